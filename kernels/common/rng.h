@@ -1,0 +1,35 @@
+/* Counter-based random numbers: a value is a pure function of (key, stream, index, dim),
+ * integer math only, so PoCL and GPU drivers draw the same stream and any chain or pixel
+ * sample can be replayed. Hash: pcg4d (Jarzynski & Olano, "Hash Functions for GPU
+ * Rendering", JCGT 2020). */
+#ifndef MLT_RNG_H
+#define MLT_RNG_H
+
+MLT_INLINE uint4 rng_pcg4d(uint4 v)
+{
+    v = v * 1664525u + 1013904223u;
+    v.x += v.y * v.w; v.y += v.z * v.x; v.z += v.x * v.y; v.w += v.y * v.z;
+    v ^= v >> 16u;
+    v.x += v.y * v.w; v.y += v.z * v.x; v.z += v.x * v.y; v.w += v.y * v.z;
+    return v;
+}
+
+/* 24 random bits -> [0, 1): never returns 1.0f. */
+MLT_INLINE float rng_to_float(uint x) { return (float)(x >> 8) * 0x1p-24f; }
+
+MLT_INLINE float rng_float(uint key, uint stream, uint index, uint dim)
+{
+    /* two rounds: the first decorrelates neighbouring keys before the counter mixes in */
+    uint4 h = rng_pcg4d((uint4)(key, stream, index, dim));
+    h = rng_pcg4d(h ^ (uint4)(0x9e3779b9u, 0x85ebca6bu, 0xc2b2ae35u, 0x27d4eb2fu));
+    return rng_to_float(h.x);
+}
+
+/* Purposes, mixed into the key so bootstrap, chains and path tracing never share numbers. */
+#define MLT_RNG_PATH      0x50415448u
+#define MLT_RNG_BOOTSTRAP 0x424f4f54u
+#define MLT_RNG_CHAIN     0x43484149u
+
+MLT_INLINE uint rng_key(uint seed, uint purpose) { return rng_pcg4d((uint4)(seed, purpose, 0u, 0u)).x; }
+
+#endif

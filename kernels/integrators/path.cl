@@ -1,0 +1,66 @@
+/* Path tracing entry points. One work-item per pixel; each launch adds `spp` samples with
+ * indices [sample_base, sample_base + spp). Non-finite samples are dropped and counted. */
+#include "common/portable.h"
+#include "common/types.h"
+#include "common/rng.h"
+#include "common/math.h"
+#include "common/sampling.h"
+#include "geometry/scene_data.h"
+#include "geometry/ray.h"
+#include "geometry/triangle.h"
+#include "geometry/sphere.h"
+#include "geometry/bvh.h"
+#include "scene/surface.h"
+#include "scene/camera.h"
+#include "scene/lights.h"
+#include "scene/texture.h"
+#include "scene/bsdf.h"
+#include "integrators/pss.h"
+#include "integrators/path.h"
+
+/* Box filter: per-pixel sums (rgb, count of finite samples) accumulated by the host. */
+__kernel void path_trace_pixels(MLT_SCENE_PARAMS, uint seed, uint sample_base, uint spp,
+                                uint max_depth, uint rr_depth,
+                                __global float* out_sum /* 4 per pixel: r, g, b, n */,
+                                __global uint* n_nonfinite)
+{
+    uint gid = get_global_id(0);
+    SceneData sc; MLT_SCENE_INIT(sc);
+    uint w = sc.cam->width, npix = w * sc.cam->height;
+    if (gid >= npix) return;
+    uint key = rng_key(seed, MLT_RNG_PATH);
+    float2 origin = (float2)((float)(gid % w), (float)(gid / w));
+    float3 sum = (float3)(0.0f);
+    uint n = 0u, bad = 0u;
+    for (uint k = 0u; k < spp; ++k) {
+        Pss ps = pss_independent(key, gid, sample_base + k);
+        float2 film;
+        float3 L = path_sample(&sc, &ps, origin, (float2)(1.0f, 1.0f), max_depth, rr_depth, &film);
+        if (is_finite3(L)) { sum += L; ++n; } else ++bad;
+    }
+    vstore4((float4)(sum, (float)n), gid, out_sum);
+    if (bad) atomic_add(n_nonfinite, bad);
+}
+
+/* Any filter: one record per sample (film x, film y, r, g, b); non-finite -> NaN x, dropped on the host. */
+__kernel void path_trace_records(MLT_SCENE_PARAMS, uint seed, uint sample_base, uint spp,
+                                 uint max_depth, uint rr_depth,
+                                 __global float* out_rec /* 5 per sample */, __global uint* n_nonfinite)
+{
+    uint gid = get_global_id(0);
+    SceneData sc; MLT_SCENE_INIT(sc);
+    uint w = sc.cam->width, npix = w * sc.cam->height;
+    if (gid >= npix) return;
+    uint key = rng_key(seed, MLT_RNG_PATH);
+    float2 origin = (float2)((float)(gid % w), (float)(gid / w));
+    uint bad = 0u;
+    for (uint k = 0u; k < spp; ++k) {
+        Pss ps = pss_independent(key, gid, sample_base + k);
+        float2 film;
+        float3 L = path_sample(&sc, &ps, origin, (float2)(1.0f, 1.0f), max_depth, rr_depth, &film);
+        __global float* r = out_rec + 5u * ((size_t)k * npix + gid);
+        if (!is_finite3(L)) { ++bad; film.x = NAN; L = (float3)(0.0f); }
+        r[0] = film.x; r[1] = film.y; r[2] = L.x; r[3] = L.y; r[4] = L.z;
+    }
+    if (bad) atomic_add(n_nonfinite, bad);
+}

@@ -1,0 +1,111 @@
+/* Unidirectional path tracer: next-event estimation and BSDF sampling combined by MIS
+ * (power-free balance heuristic, as Mitsuba 3's `path`), Russian roulette from rr_depth.
+ * max_depth counts path segments exactly as Mitsuba 3 does (1: emitters seen directly).
+ * Every random number comes from pss_get(), so PSSMLT runs this same function. */
+#ifndef MLT_PATH_H
+#define MLT_PATH_H
+
+MLT_INLINE float mis_balance(float a, float b) { return a > 0.0f ? a / (a + b) : 0.0f; }
+
+MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_depth, uint rr_depth)
+{
+    float3 L = (float3)(0.0f), beta = (float3)(1.0f);
+    float eta = 1.0f, prev_pdf_w = 1.0f;
+    int prev_delta = 1;
+    float3 prev_p = ray.o;
+    uint hide = sc->cam->hide_emitters;
+    for (uint depth = 0u;; ) {
+        Hit h = bvh_intersect(sc, &ray, 0);
+        if (h.prim == NULL_INDEX) {
+            if (sc->env_light != NULL_INDEX && !(depth == 0u && hide)) {
+                float pdf_l;
+                float3 Le = infinite_eval(sc, sc->env_light, ray.d, &pdf_l);
+                L += beta * Le * (prev_delta ? 1.0f : mis_balance(prev_pdf_w, pdf_l));
+            }
+            break;
+        }
+        Surface s = surface_at(sc, &ray, &h);
+        float3 wi_w = -ray.d;
+        if (s.light != NULL_INDEX && !(depth == 0u && hide)) {
+            float3 Le = area_emitted(sc, s.light, s.ns, wi_w);
+            if (max3(Le) > 0.0f) {
+                float w = 1.0f;
+#ifdef MLT_DEBUG_NEE_ONLY
+                if (!prev_delta) w = 0.0f;
+#endif
+#ifndef MLT_DEBUG_NO_NEE
+                if (!prev_delta) w = mis_balance(prev_pdf_w, area_pdf_w(sc, s.light, prev_p, s.p, s.ng, ray.time));
+#endif
+                L += beta * Le * w;
+            }
+        }
+        if (depth + 1u >= max_depth) break;
+
+        uint base = PSS_VERTEX_BASE + PSS_VERTEX_DIMS * depth;
+        __global const Material* m = &sc->materials[s.material];
+        float3 wi = frame_to_local(&s.frame, wi_w);
+
+        /* next-event estimation */
+#ifndef MLT_DEBUG_NO_NEE
+        if (!bsdf_is_delta(m)) {
+            LightSample ls = light_sample(sc, s.p, ray.time, pss_get(ps, base + PSS_V_LIGHT_SEL),
+                                          pss_get2(ps, base + PSS_V_LIGHT_U));
+            if (ls.pdf_w > 0.0f && max3(ls.Li) > 0.0f) {
+                float bsdf_pdf;
+                float3 f = bsdf_eval(sc, m, s.uv, wi, frame_to_local(&s.frame, ls.dir), &bsdf_pdf);
+                if (max3(f) > 0.0f) {
+                    Ray sr;
+                    sr.o = ray_offset(s.p, s.ng, ls.dir);
+                    sr.d = ls.dir; sr.tmin = 0.0f; sr.time = ray.time;
+                    sr.tmax = shadow_tmax(s.p, ls.dir, ls.dist);
+                    Hit sh = bvh_intersect(sc, &sr, 1);
+                    if (sh.prim == NULL_INDEX) {
+                        float w = ls.delta ? 1.0f : mis_balance(ls.pdf_w, bsdf_pdf);
+#ifdef MLT_DEBUG_NEE_ONLY
+                        w = 1.0f;
+#endif
+                        L += beta * f * ls.Li * (w / ls.pdf_w);
+                    }
+                }
+            }
+        }
+#else
+        prev_delta = 1;
+#endif
+
+        /* BSDF sampling */
+        BsdfSample bs = bsdf_sample(sc, m, s.uv, wi, pss_get(ps, base + PSS_V_LOBE), pss_get2(ps, base + PSS_V_BSDF_U));
+        if (bs.pdf_w <= 0.0f || max3(bs.weight) <= 0.0f) break;
+        float3 wo_w = frame_to_world(&s.frame, bs.wo);
+        beta *= bs.weight;
+        eta *= bs.eta;
+        prev_pdf_w = bs.pdf_w; prev_delta = bs.delta; prev_p = s.p;
+        ray.o = ray_offset(s.p, s.ng, wo_w);
+        ray.d = wo_w; ray.tmin = 0.0f; ray.tmax = MLT_INF;
+        ++depth;
+
+        /* Russian roulette (Mitsuba 3: from depth >= rr_depth, q = min(max(beta) eta^2, 0.95)) */
+        float beta_max = max3(beta);
+        if (depth >= rr_depth) {
+            float q = fmin(beta_max * eta * eta, 0.95f);
+            if (!(pss_get(ps, base + PSS_V_RR) < q)) break;
+            beta /= q;
+        }
+        if (!(beta_max > 0.0f)) break;
+    }
+    return L;
+}
+
+/* Film position (pixels) + shutter time from the PSS, then the camera ray. For path tracing
+ * film_origin is the pixel corner and film_scale = 1; for MLT the origin is 0 and the scale
+ * is the film size, so u[0..1] covers the whole image. */
+MLT_INLINE float3 path_sample(const SceneData* sc, const Pss* ps, float2 film_origin, float2 film_scale,
+                              uint max_depth, uint rr_depth, float2* film_out)
+{
+    float2 film = film_origin + pss_get2(ps, PSS_FILM_X) * film_scale;
+    *film_out = film;
+    Ray r = camera_ray(sc->cam, film, pss_get2(ps, PSS_LENS_U), pss_get(ps, PSS_TIME));
+    return path_li(sc, ps, r, max_depth, rr_depth);
+}
+
+#endif

@@ -1,0 +1,88 @@
+/* BSDF dispatch. Directions are in the local shading frame: wi points toward the previous
+ * vertex (the viewer side), wo is the sampled or given direction; both unit length.
+ * eval returns f(wi, wo) |cos theta_o| and its sampling density pdf_w; sample returns
+ * weight = f |cos| / pdf (delta lobes: the discrete probability is in pdf_w).
+ *
+ * Material fields per type (host side: mltcl/compile.py):
+ *   DIFFUSE        c0/tex0 reflectance
+ *   DIELECTRIC     ior = int/ext, c1/tex1 specular_reflectance, c2 specular_transmittance
+ *   CONDUCTOR      eta, k, c1/tex1 specular_reflectance
+ *   ROUGHCONDUCTOR eta, k, c1/tex1, alpha, distribution (MLT_MICROFACET_*)
+ *   PLASTIC        c0/tex0 diffuse, c1/tex1 specular, ior, spec_weight, flags & MLT_MAT_NONLINEAR
+ * flags & MLT_MAT_TWOSIDED: the same BSDF on both faces (Mitsuba `twosided`). */
+#ifndef MLT_BSDF_H
+#define MLT_BSDF_H
+
+#define MLT_BSDF_DIFFUSE        0u
+#define MLT_BSDF_DIELECTRIC     1u
+#define MLT_BSDF_CONDUCTOR      2u
+#define MLT_BSDF_ROUGHCONDUCTOR 3u
+#define MLT_BSDF_PLASTIC        4u
+
+#define MLT_MAT_TWOSIDED  1u
+#define MLT_MAT_NONLINEAR 2u
+
+typedef struct {
+    float3 wo;
+    float3 weight;
+    float pdf_w;
+    float eta;      /* relative IOR crossed (1 for reflection) */
+    int delta;
+} BsdfSample;
+
+MLT_INLINE BsdfSample bsdf_sample_none(void)
+{
+    BsdfSample bs;
+    bs.wo = (float3)(0.0f, 0.0f, 1.0f); bs.weight = (float3)(0.0f); bs.pdf_w = 0.0f; bs.eta = 1.0f; bs.delta = 0;
+    return bs;
+}
+
+#include "scene/fresnel.h"
+#include "scene/bsdf_diffuse.h"
+#include "scene/bsdf_dielectric.h"
+#include "scene/bsdf_conductor.h"
+#include "scene/bsdf_microfacet.h"
+#include "scene/bsdf_plastic.h"
+
+/* 1 if every lobe is a delta (no point in next-event estimation). */
+MLT_INLINE int bsdf_is_delta(__global const Material* m)
+{
+    return m->type == MLT_BSDF_DIELECTRIC || m->type == MLT_BSDF_CONDUCTOR;
+}
+
+MLT_INLINE float3 bsdf_eval(const SceneData* sc, __global const Material* m, float2 uv,
+                            float3 wi, float3 wo, float* pdf_w)
+{
+    *pdf_w = 0.0f;
+    if ((m->flags & MLT_MAT_TWOSIDED) && wi.z < 0.0f) { wi.z = -wi.z; wo.z = -wo.z; }
+    switch (m->type) {
+    case MLT_BSDF_DIFFUSE:
+        return diffuse_eval(tex_or_const(sc, m->tex0, m->c0, uv), wi, wo, pdf_w);
+    case MLT_BSDF_ROUGHCONDUCTOR:
+        return roughconductor_eval(sc, m, uv, wi, wo, pdf_w);
+    case MLT_BSDF_PLASTIC:
+        return plastic_eval(sc, m, uv, wi, wo, pdf_w);
+    default:
+        return (float3)(0.0f);   /* delta lobes: zero for any given direction pair */
+    }
+}
+
+MLT_INLINE BsdfSample bsdf_sample(const SceneData* sc, __global const Material* m, float2 uv,
+                                  float3 wi, float u_lobe, float2 u)
+{
+    int flip = (m->flags & MLT_MAT_TWOSIDED) && wi.z < 0.0f;
+    if (flip) wi.z = -wi.z;
+    BsdfSample bs;
+    switch (m->type) {
+    case MLT_BSDF_DIFFUSE:        bs = diffuse_sample(tex_or_const(sc, m->tex0, m->c0, uv), wi, u); break;
+    case MLT_BSDF_DIELECTRIC:     bs = dielectric_sample(sc, m, uv, wi, u_lobe); break;
+    case MLT_BSDF_CONDUCTOR:      bs = conductor_sample(sc, m, uv, wi); break;
+    case MLT_BSDF_ROUGHCONDUCTOR: bs = roughconductor_sample(sc, m, uv, wi, u); break;
+    case MLT_BSDF_PLASTIC:        bs = plastic_sample(sc, m, uv, wi, u_lobe, u); break;
+    default:                      bs = bsdf_sample_none(); break;
+    }
+    if (flip) bs.wo.z = -bs.wo.z;
+    return bs;
+}
+
+#endif

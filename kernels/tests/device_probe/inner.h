@@ -1,0 +1,2 @@
+#pragma once
+#define PROBE_ZERO 0.0f

@@ -1,0 +1,24 @@
+"""mltcl: an OpenCL Metropolis Light Transport renderer driven from Python.
+
+    import mltcl
+    scene = mltcl.load_scene("scenes/cbox.xml")
+    image = mltcl.render(scene, integrator="path", spp=64, seed=0)
+    mltcl.write_image("cbox.exr", image)
+"""
+from mltcl.errors import (BootstrapError, DeviceError, DeviceMemoryError, ImageIOError,
+                          KernelBuildError, MltclError, ParameterError, SceneError)
+from mltcl.imageio import read_image, write_image
+from mltcl.render import render
+from mltcl.scene import load_scene
+
+
+def devices():
+    """The OpenCL devices mltcl can use (list of DeviceInfo)."""
+    from mltcl.device import list_devices
+    return list_devices()
+
+
+__version__ = "0.1.0"
+__all__ = ["load_scene", "render", "write_image", "read_image", "devices", "MltclError",
+           "SceneError", "ParameterError", "DeviceError", "KernelBuildError", "DeviceMemoryError",
+           "BootstrapError", "ImageIOError"]

@@ -1,0 +1,416 @@
+"""Scene -> PackedScene: the only place where host objects become the flat arrays the
+kernels read (layouts in mltcl/device/layout.py, pointer order in
+kernels/geometry/scene_data.h). No pyopencl here except in ``PackedScene.upload``."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Dict, List
+
+import numpy as np
+
+from mltcl.accel.bvh import build_bvh
+from mltcl.device import layout as L
+from mltcl.errors import SceneError
+from mltcl.scene.types import Bsdf, Camera, Scene, Texture
+
+NULL_INDEX = 0xFFFFFFFF
+
+# kernels/geometry/scene_data.h
+TRI_HAS_NORMALS, TRI_HAS_UV, PRIM_MOVING, SPHERE_FLIP = 1, 2, 4, 8
+# kernels/scene/bsdf.h
+BSDF_TYPES = {"diffuse": 0, "dielectric": 1, "conductor": 2, "roughconductor": 3, "plastic": 4}
+MAT_TWOSIDED, MAT_NONLINEAR = 1, 2
+MICROFACET = {"beckmann": 0, "ggx": 1}
+# kernels/scene/lights.h
+LIGHT_TRIANGLE, LIGHT_SPHERE, LIGHT_POINT, LIGHT_CONSTANT, LIGHT_ENVMAP = range(5)
+# kernels/scene/texture.h
+TEX_BITMAP, TEX_CHECKER = 0, 1
+WRAP = {"repeat": 0, "clamp": 1, "mirror": 2}
+
+BVH_MAX_DEPTH = 60   # kernels use a 64-entry traversal stack
+
+
+def luminance(rgb) -> float:
+    r, g, b = np.asarray(rgb, np.float64)[:3]
+    return float(0.212671 * r + 0.715160 * g + 0.072169 * b)
+
+
+def fresnel_diffuse_reflectance(eta: float, n: int = 4096) -> float:
+    """Hemispherical average of the dielectric Fresnel reflectance, 2 * int F(mu) mu dmu,
+    by midpoint quadrature (Mitsuba approximates the same integral with fitted formulas)."""
+    mu = (np.arange(n) + 0.5) / n
+    sin_t2 = (1.0 - mu * mu) / (eta * eta)
+    cos_t = np.sqrt(np.clip(1.0 - sin_t2, 0.0, 1.0))
+    rs = (mu - eta * cos_t) / (mu + eta * cos_t)
+    rp = (eta * mu - cos_t) / (eta * mu + cos_t)
+    F = np.where(sin_t2 >= 1.0, 1.0, 0.5 * (rs * rs + rp * rp))
+    return float(2.0 * np.mean(F * mu))
+
+
+@dataclass
+class PackedScene:
+    camera: np.ndarray
+    pos0: np.ndarray
+    pos1: np.ndarray
+    normals: np.ndarray
+    uvs: np.ndarray
+    tri_vidx: np.ndarray
+    tri_info: np.ndarray
+    spheres: np.ndarray
+    nodes: np.ndarray
+    prim_index: np.ndarray
+    materials: np.ndarray
+    textures: np.ndarray
+    texels: np.ndarray
+    lights: np.ndarray
+    light_cdf: np.ndarray
+    env_data: np.ndarray
+    n_tris: int
+    n_spheres: int
+    n_lights: int
+    env_light: int
+    width: int
+    height: int
+    bvh_depth: int
+    stats: Dict[str, float] = field(default_factory=dict)
+
+    BUFFERS = ("pos0", "pos1", "normals", "uvs", "tri_vidx", "tri_info", "spheres", "nodes",
+               "prim_index", "materials", "textures", "texels", "lights", "light_cdf",
+               "env_data", "camera")
+
+    def upload(self, device) -> list:
+        """Device buffers + scalars in MLT_SCENE_PARAMS order."""
+        bufs = [device.buffer(np.ascontiguousarray(getattr(self, name))) for name in self.BUFFERS]
+        return bufs + [np.uint32(self.n_tris), np.uint32(self.n_spheres),
+                       np.uint32(self.n_lights), np.uint32(self.env_light)]
+
+    @property
+    def nbytes(self) -> int:
+        return int(sum(getattr(self, n).nbytes for n in self.BUFFERS))
+
+
+# ----------------------------------------------------------------------------- camera
+def camera_tan_half(cam: Camera):
+    w, h = cam.width, cam.height
+    aspect = w / h
+    t = math.tan(math.radians(cam.fov_deg) * 0.5)
+    axis = cam.fov_axis
+    if axis == "smaller":
+        axis = "x" if w <= h else "y"
+    elif axis == "larger":
+        axis = "y" if w <= h else "x"
+    if axis == "x":
+        return t, t / aspect
+    if axis == "y":
+        return t * aspect, t
+    if axis == "diagonal":
+        d = math.hypot(w, h)
+        return t * w / d, t * h / d
+    raise SceneError(f"unsupported fov_axis {cam.fov_axis!r} (x, y, diagonal, smaller, larger)", cam.loc)
+
+
+def pack_camera(cam: Camera, hide_emitters: bool = False) -> np.ndarray:
+    c = L.CAMERA.zeros(1)
+    m = np.asarray(cam.to_world, np.float64)
+    c["pos"] = m[:3, 3]
+    for name, col in (("axis_x", 0), ("axis_y", 1), ("axis_z", 2)):
+        v = m[:3, col]
+        n = np.linalg.norm(v)
+        if not n > 0:
+            raise SceneError("sensor to_world is singular", cam.loc)
+        c[name] = v / n
+    tx, ty = camera_tan_half(cam)
+    c["tan_half_x"], c["tan_half_y"] = tx, ty
+    c["near_clip"], c["far_clip"] = cam.near_clip, cam.far_clip
+    c["aperture_radius"] = cam.aperture_radius if cam.kind == "thinlens" else 0.0
+    c["focus_distance"] = cam.focus_distance
+    c["width"], c["height"] = cam.width, cam.height
+    c["shutter_open"], c["shutter_close"] = cam.shutter_open, cam.shutter_close
+    c["hide_emitters"] = 1 if hide_emitters else 0
+    return c
+
+
+# ----------------------------------------------------------------------------- materials
+class _TexturePool:
+    def __init__(self):
+        self.entries: List[np.void] = []
+        self.texels: List[np.ndarray] = []
+        self.n_texels = 0
+        self._ids: Dict[int, int] = {}
+
+    def add(self, tex: Texture) -> int:
+        if id(tex) in self._ids:
+            return self._ids[id(tex)]
+        t = L.TEXTURE.zeros(1)[0]
+        uv = np.asarray(tex.to_uv, np.float64)
+        t["to_uv"] = [uv[0, 0], uv[0, 1], uv[0, 2], uv[1, 0], uv[1, 1], uv[1, 2]]
+        if tex.kind == "checkerboard":
+            t["type"] = TEX_CHECKER
+            t["color0"], t["color1"] = tex.color0, tex.color1
+        else:
+            data = np.asarray(tex.data, np.float32)
+            if data.ndim == 2:
+                data = data[:, :, None]
+            if data.shape[2] == 1:
+                data = np.repeat(data, 3, axis=2)
+            data = np.ascontiguousarray(data[:, :, :3])
+            t["type"] = TEX_BITMAP
+            t["offset"] = self.n_texels * 3
+            t["height"], t["width"] = data.shape[:2]
+            t["filter"] = 1 if tex.filter_type == "nearest" else 0
+            t["wrap"] = WRAP.get(tex.wrap_mode, 0)
+            self.texels.append(data.reshape(-1))
+            self.n_texels += data.shape[0] * data.shape[1]
+        self.entries.append(t)
+        self._ids[id(tex)] = len(self.entries) - 1
+        return len(self.entries) - 1
+
+    def add_raw(self, data: np.ndarray) -> int:
+        """Append RGB texels (no Texture entry); returns the float offset."""
+        off = self.n_texels * 3
+        data = np.ascontiguousarray(np.asarray(data, np.float32)[:, :, :3])
+        self.texels.append(data.reshape(-1))
+        self.n_texels += data.shape[0] * data.shape[1]
+        return off
+
+
+def _spectrum(value, default, pool: _TexturePool):
+    """-> (rgb constant, texture index or NULL)."""
+    if value is None:
+        return np.broadcast_to(np.asarray(default, np.float64), (3,)), NULL_INDEX
+    if isinstance(value, Texture):
+        return np.zeros(3), pool.add(value)
+    return np.broadcast_to(np.asarray(value, np.float64), (3,)), NULL_INDEX
+
+
+def _mean_rgb(value, default) -> float:
+    if value is None:
+        return float(np.mean(default))
+    if isinstance(value, Texture):
+        if value.kind == "checkerboard":
+            return float(np.mean((np.asarray(value.color0) + np.asarray(value.color1)) / 2))
+        return float(np.mean(value.data))
+    return float(np.mean(value))
+
+
+def pack_material(b: Bsdf, pool: _TexturePool) -> np.void:
+    m = L.MATERIAL.zeros(1)[0]
+    if b.kind not in BSDF_TYPES:
+        raise SceneError(f"bsdf type {b.kind!r} cannot be compiled", b.loc)
+    m["type"] = BSDF_TYPES[b.kind]
+    m["flags"] = (MAT_TWOSIDED if b.twosided else 0) | (MAT_NONLINEAR if b.nonlinear else 0)
+    m["tex0"] = m["tex1"] = NULL_INDEX
+    if b.kind == "diffuse":
+        m["c0"], m["tex0"] = _spectrum(b.reflectance, 0.5, pool)
+    elif b.kind == "dielectric":
+        m["ior"] = b.int_ior / b.ext_ior
+        m["c1"], m["tex1"] = _spectrum(b.specular_reflectance, 1.0, pool)
+        c2, t2 = _spectrum(b.specular_transmittance, 1.0, pool)
+        if t2 != NULL_INDEX:
+            raise SceneError("textured specular_transmittance is not supported", b.loc)
+        m["c2"] = c2
+    elif b.kind in ("conductor", "roughconductor"):
+        m["eta"] = np.zeros(3) if b.eta is None else b.eta
+        m["k"] = np.ones(3) if b.k is None else b.k
+        m["c1"], m["tex1"] = _spectrum(b.specular_reflectance, 1.0, pool)
+        m["alpha"] = b.alpha
+        m["distribution"] = MICROFACET[b.distribution]
+    elif b.kind == "plastic":
+        eta = b.int_ior / b.ext_ior
+        m["ior"] = eta
+        m["c0"], m["tex0"] = _spectrum(b.diffuse_reflectance, 0.5, pool)
+        m["c1"], m["tex1"] = _spectrum(b.specular_reflectance, 1.0, pool)
+        s_mean = _mean_rgb(b.specular_reflectance, 1.0)
+        d_mean = _mean_rgb(b.diffuse_reflectance, 0.5)
+        m["spec_weight"] = s_mean / (d_mean + s_mean) if d_mean + s_mean > 0 else 1.0
+        m["fdr_int"] = fresnel_diffuse_reflectance(1.0 / eta)
+    return m
+
+
+# ----------------------------------------------------------------------------- envmap
+def _env_distribution(data: np.ndarray):
+    """Marginal + conditional CDFs and per-texel uv density of lum * sin(theta)."""
+    h, w = data.shape[:2]
+    lum = (0.212671 * data[:, :, 0] + 0.715160 * data[:, :, 1] + 0.072169 * data[:, :, 2]).astype(np.float64)
+    lum = np.maximum(lum, 0.0)
+    theta = (np.arange(h) + 0.5) / h * np.pi
+    f = lum * np.sin(theta)[:, None]
+    total = f.sum()
+    if not total > 0:
+        return None
+    row = f.sum(1)
+    marg = np.concatenate([[0.0], np.cumsum(row)]) / total
+    cond = np.zeros((h, w + 1))
+    for_rows = np.cumsum(f, axis=1)
+    safe = np.where(row > 0, row, 1.0)
+    cond[:, 1:] = for_rows / safe[:, None]
+    cond[row <= 0, 1:] = np.arange(1, w + 1) / w
+    marg[-1] = 1.0
+    cond[:, -1] = 1.0
+    pdf_uv = f / (total / (w * h))
+    return np.concatenate([marg, cond.reshape(-1), pdf_uv.reshape(-1)]).astype(np.float32)
+
+
+# ----------------------------------------------------------------------------- scene
+def compile_scene(scene: Scene, hide_emitters: bool | None = None) -> PackedScene:
+    cam = scene.camera
+    pool = _TexturePool()
+    materials = [pack_material(b, pool) for b in scene.bsdfs] or [pack_material(Bsdf("diffuse"), pool)]
+
+    # ---- triangles
+    verts0, verts1, norms, uvs, vidx, info = [], [], [], [], [], []
+    tri_mesh = []   # mesh index per triangle (for emitters)
+    v_off = 0
+    for mi, m in enumerate(scene.meshes):
+        nv = len(m.vertices)
+        verts0.append(np.asarray(m.vertices, np.float32))
+        moving = m.vertices_t1 is not None
+        verts1.append(np.asarray(m.vertices_t1 if moving else m.vertices, np.float32))
+        norms.append(np.asarray(m.normals, np.float32) if m.normals is not None else np.zeros((nv, 3), np.float32))
+        uvs.append(np.asarray(m.uvs, np.float32) if m.uvs is not None else np.zeros((nv, 2), np.float32))
+        f = np.asarray(m.faces, np.int64)
+        if len(f) and (f.min() < 0 or f.max() >= nv):
+            raise SceneError(f"mesh {m.name!r}: face index out of range", m.loc)
+        vidx.append((f + v_off).astype(np.uint32))
+        ti = L.TRI_INFO.zeros(len(f))
+        ti["material"] = m.bsdf
+        ti["light"] = NULL_INDEX
+        ti["flags"] = ((TRI_HAS_NORMALS if m.normals is not None else 0) | (TRI_HAS_UV if m.uvs is not None else 0)
+                       | (PRIM_MOVING if moving else 0))
+        info.append(ti)
+        tri_mesh.append(np.full(len(f), mi, np.int64))
+        v_off += nv
+    cat = lambda xs, shape, dt: np.concatenate(xs).astype(dt) if xs else np.zeros(shape, dt)  # noqa: E731
+    pos0 = cat(verts0, (0, 3), np.float32)
+    pos1 = cat(verts1, (0, 3), np.float32)
+    normals = cat(norms, (0, 3), np.float32)
+    uv = cat(uvs, (0, 2), np.float32)
+    tri_vidx = cat(vidx, (0, 3), np.uint32)
+    tri_info = np.concatenate(info) if info else L.TRI_INFO.zeros(0)
+    tri_mesh_idx = cat(tri_mesh, (0,), np.int64)
+    n_tris = len(tri_vidx)
+
+    # ---- spheres
+    spheres = L.SPHERE.zeros(len(scene.spheres))
+    for i, s in enumerate(scene.spheres):
+        spheres[i]["center"] = s.center
+        spheres[i]["center1"] = s.center if s.center_t1 is None else s.center_t1
+        spheres[i]["radius"] = s.radius
+        spheres[i]["material"] = s.bsdf
+        spheres[i]["light"] = NULL_INDEX
+        spheres[i]["flags"] = (PRIM_MOVING if s.center_t1 is not None else 0) | (SPHERE_FLIP if s.flip_normals else 0)
+
+    # ---- lights (Mitsuba 3: each emitter picked uniformly, triangles of a mesh by area)
+    lights, weights = [], []
+    n_emitters = sum(1 for e in scene.emitters if e.kind != "area") + \
+        sum(1 for m in scene.meshes if m.emitter is not None) + sum(1 for s in scene.spheres if s.emitter is not None)
+    env_light = NULL_INDEX
+    p0, p1, p2 = (pos0[tri_vidx[:, k]].astype(np.float64) for k in range(3)) if n_tris else (np.zeros((0, 3)),) * 3
+    tri_area = 0.5 * np.linalg.norm(np.cross(p1 - p0, p2 - p0), axis=1) if n_tris else np.zeros(0)
+    for mi, m in enumerate(scene.meshes):
+        if m.emitter is None:
+            continue
+        em = scene.emitters[m.emitter]
+        tris = np.nonzero(tri_mesh_idx == mi)[0]
+        areas = tri_area[tris]
+        total = areas.sum()
+        if not total > 0:
+            raise SceneError(f"emitting shape {m.name!r} has zero area", m.loc)
+        for t, a in zip(tris, areas):
+            if a <= 0:
+                continue
+            ent = L.LIGHT.zeros(1)[0]
+            ent["type"], ent["prim"] = LIGHT_TRIANGLE, t
+            ent["radiance"], ent["area"] = em.radiance, a
+            tri_info[t]["light"] = len(lights)
+            lights.append(ent)
+            weights.append(a / total / n_emitters)
+    for si, s in enumerate(scene.spheres):
+        if s.emitter is None:
+            continue
+        ent = L.LIGHT.zeros(1)[0]
+        ent["type"], ent["prim"] = LIGHT_SPHERE, n_tris + si
+        ent["radiance"] = scene.emitters[s.emitter].radiance
+        ent["area"] = 4.0 * math.pi * s.radius ** 2
+        spheres[si]["light"] = len(lights)
+        lights.append(ent)
+        weights.append(1.0 / n_emitters)
+    n_infinite = 0
+    for e in scene.emitters:
+        if e.kind == "area":
+            continue
+        ent = L.LIGHT.zeros(1)[0]
+        ent["to_local"] = np.eye(3).reshape(-1)
+        if e.kind == "point":
+            ent["type"] = LIGHT_POINT
+            ent["pos"], ent["radiance"] = e.position, e.intensity
+        elif e.kind in ("constant", "envmap"):
+            n_infinite += 1
+            if n_infinite > 1:
+                raise SceneError("only one infinite emitter (constant or envmap) per scene is supported", e.loc)
+            if e.kind == "constant":
+                ent["type"], ent["radiance"] = LIGHT_CONSTANT, e.radiance
+            else:
+                data = np.asarray(e.data, np.float32)
+                if data.ndim == 2:
+                    data = np.repeat(data[:, :, None], 3, axis=2)
+                data = data[:, :, :3]
+                dist = _env_distribution(data)
+                if dist is None:
+                    raise SceneError("envmap is black everywhere", e.loc)
+                ent["type"] = LIGHT_ENVMAP
+                ent["env_h"], ent["env_w"] = data.shape[:2]
+                ent["env_tex"] = pool.add_raw(data)
+                ent["env_cdf"] = 0   # one envmap per scene: its data starts env_data
+                ent["scale"] = e.scale
+                env_data_arr = dist
+                rot = np.asarray(e.to_world, np.float64)[:3, :3]
+                u, _, vt = np.linalg.svd(rot)
+                ent["to_local"] = (u @ vt).T.reshape(-1)   # orthonormal part, inverted
+            env_light = len(lights)
+        else:
+            raise SceneError(f"emitter type {e.kind!r} cannot be compiled", e.loc)
+        lights.append(ent)
+        weights.append(1.0 / n_emitters)
+    n_lights = len(lights)
+    w = np.asarray(weights, np.float64)
+    light_cdf = np.concatenate([[0.0], np.cumsum(w) / w.sum()]) if n_lights else np.zeros(1)
+    if n_lights:
+        light_cdf[-1] = 1.0
+    light_arr = np.array(lights, dtype=L.LIGHT.dtype) if lights else L.LIGHT.zeros(0)
+    env_data = env_data_arr if "env_data_arr" in locals() else np.zeros(1, np.float32)
+
+    # ---- BVH over triangles then spheres (bounds cover both shutter times)
+    if n_tris:
+        q0, q1, q2 = (pos1[tri_vidx[:, k]] for k in range(3))
+        tb_min = np.minimum.reduce([p0, p1, p2, q0, q1, q2]).astype(np.float64)
+        tb_max = np.maximum.reduce([p0, p1, p2, q0, q1, q2]).astype(np.float64)
+    else:
+        tb_min = tb_max = np.zeros((0, 3))
+    if len(spheres):
+        c0 = spheres["center"].astype(np.float64)
+        c1 = spheres["center1"].astype(np.float64)
+        r = spheres["radius"].astype(np.float64)[:, None]
+        sb_min, sb_max = np.minimum(c0, c1) - r, np.maximum(c0, c1) + r
+    else:
+        sb_min = sb_max = np.zeros((0, 3))
+    bvh = build_bvh(np.concatenate([tb_min, sb_min]), np.concatenate([tb_max, sb_max]))
+    if bvh.depth > BVH_MAX_DEPTH:
+        raise SceneError(f"BVH depth {bvh.depth} exceeds the traversal stack ({BVH_MAX_DEPTH})", None)
+    nodes = L.BVH_NODE.zeros(len(bvh.count))
+    nodes["bmin"], nodes["bmax"] = bvh.bmin, bvh.bmax
+    nodes["left_first"], nodes["count"] = bvh.left_first, bvh.count
+
+    textures = np.array(pool.entries, dtype=L.TEXTURE.dtype) if pool.entries else L.TEXTURE.zeros(0)
+    texels = np.concatenate(pool.texels).astype(np.float32) if pool.texels else np.zeros(4, np.float32)
+    hide = scene.defaults.hide_emitters if hide_emitters is None else hide_emitters
+    return PackedScene(
+        camera=pack_camera(cam, hide), pos0=pos0.reshape(-1), pos1=pos1.reshape(-1),
+        normals=normals.reshape(-1), uvs=uv.reshape(-1), tri_vidx=tri_vidx.reshape(-1),
+        tri_info=tri_info, spheres=spheres, nodes=nodes, prim_index=bvh.prim_index.astype(np.uint32),
+        materials=np.array(materials, dtype=L.MATERIAL.dtype), textures=textures, texels=texels,
+        lights=light_arr, light_cdf=light_cdf.astype(np.float32), env_data=env_data,
+        n_tris=n_tris, n_spheres=len(spheres), n_lights=n_lights, env_light=env_light,
+        width=cam.width, height=cam.height, bvh_depth=bvh.depth,
+        stats={"bvh_nodes": len(nodes), "bvh_depth": bvh.depth, "bvh_sah": bvh.sah_cost})

@@ -1,0 +1,232 @@
+"""OpenCL device discovery and selection (never interactive)."""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+import pyopencl as cl
+
+from mltcl.errors import DeviceError, DeviceMemoryError
+from mltcl.device import program as _program
+
+NO_PLATFORM_MESSAGE = (
+    "no OpenCL platform found. Install one: `pip install pocl-binary-distribution` (CPU) "
+    "or your GPU vendor's OpenCL driver (e.g. `apt install pocl-opencl-icd`)")
+
+ENV_DEVICE = "MLTCL_DEVICE"
+MIB = 1024 * 1024
+
+
+@dataclass(frozen=True)
+class DeviceInfo:
+    index: int
+    platform: str
+    name: str
+    type: str  # 'cpu' | 'gpu' | 'accelerator' | 'other'
+    version: str
+    driver_version: str
+    compute_units: int
+    global_mem_mib: int
+    max_alloc_mib: int
+
+    @property
+    def haystack(self) -> str:
+        return f"{self.platform} {self.name} {self.type}".lower()
+
+
+def _type_name(t: int) -> str:
+    if t & cl.device_type.GPU:
+        return "gpu"
+    if t & cl.device_type.CPU:
+        return "cpu"
+    if t & cl.device_type.ACCELERATOR:
+        return "accelerator"
+    return "other"
+
+
+def _platforms() -> list:
+    try:
+        plats = cl.get_platforms()
+    except (cl.LogicError, cl.RuntimeError, cl.Error) as e:  # e.g. PLATFORM_NOT_FOUND_KHR
+        raise DeviceError(NO_PLATFORM_MESSAGE) from e
+    if not plats:
+        raise DeviceError(NO_PLATFORM_MESSAGE)
+    return list(plats)
+
+
+def _enumerate() -> list[tuple[DeviceInfo, "cl.Device"]]:
+    out: list[tuple[DeviceInfo, cl.Device]] = []
+    for plat in _platforms():
+        try:
+            devs = plat.get_devices()
+        except (cl.LogicError, cl.RuntimeError, cl.Error):  # DEVICE_NOT_FOUND on empty platforms
+            continue
+        for d in devs:
+            info = DeviceInfo(
+                index=len(out),
+                platform=plat.name.strip(),
+                name=d.name.strip(),
+                type=_type_name(d.type),
+                version=d.version.strip(),
+                driver_version=d.driver_version.strip(),
+                compute_units=int(d.max_compute_units),
+                global_mem_mib=int(d.global_mem_size) // MIB,
+                max_alloc_mib=int(d.max_mem_alloc_size) // MIB,
+            )
+            out.append((info, d))
+    if not out:
+        raise DeviceError("OpenCL platforms found but they expose no devices. " + NO_PLATFORM_MESSAGE)
+    return out
+
+
+def list_devices() -> list[DeviceInfo]:
+    """All devices of all platforms, with global indices."""
+    return [info for info, _ in _enumerate()]
+
+
+def _default_index(infos: Sequence[DeviceInfo]) -> int:
+    for kind in ("gpu", "cpu"):
+        for i in infos:
+            if i.type == kind:
+                return i.index
+    return infos[0].index
+
+
+def _match(spec: str | int, infos: Sequence[DeviceInfo]) -> DeviceInfo:
+    def available() -> str:
+        return "available devices:\n" + "\n".join(
+            f"  [{i.index}] {i.platform}: {i.name} ({i.type})" for i in infos)
+
+    if isinstance(spec, (int, np.integer)) or (isinstance(spec, str) and spec.strip().lstrip("-").isdigit()):
+        idx = int(spec)
+        if 0 <= idx < len(infos):
+            return infos[idx]
+        raise DeviceError(f"device index {idx} out of range\n{available()}")
+    parts = [p.strip().lower() for p in str(spec).split(":") if p.strip()]
+    if not parts:
+        raise DeviceError(f"empty device spec {spec!r}\n{available()}")
+    for i in infos:
+        if all(p in i.haystack for p in parts):
+            return i
+    raise DeviceError(f"no OpenCL device matches {str(spec)!r}\n{available()}")
+
+
+class Device:
+    """One OpenCL device with its context and an in-order profiling queue."""
+
+    def __init__(self, cl_device: "cl.Device", info: DeviceInfo | None = None):
+        self.cl_device = cl_device
+        self.info = info
+        self.ctx = cl.Context([cl_device])
+        self.queue = cl.CommandQueue(
+            self.ctx, cl_device, properties=cl.command_queue_properties.PROFILING_ENABLE)
+        self.name = cl_device.name.strip()
+        self.platform_name = cl_device.platform.name.strip()
+        self.version = cl_device.version.strip()
+        self.driver_version = cl_device.driver_version.strip()
+        self.description = f"{self.name} ({self.platform_name}, {self.version}, {self.driver_version})"
+        self.is_gpu = bool(cl_device.type & cl.device_type.GPU)
+        self.is_cpu = bool(cl_device.type & cl.device_type.CPU)
+        self.global_mem_mib = int(cl_device.global_mem_size) / MIB
+        self.max_alloc_mib = int(cl_device.max_mem_alloc_size) / MIB
+        self._programs: dict[tuple[str, str], cl.Program] = {}
+        self.last_build_info: _program.BuildInfo | None = None
+
+    def __repr__(self) -> str:
+        return f"<mltcl Device {self.description}>"
+
+    # ------------------------------------------------------------------ programs
+    def build(self, entry_files: Sequence[str] | str, defines: Mapping[str, Any] | None = None,
+              prefix: str = "") -> "cl.Program":
+        """Assemble and build (memoized per (source, options) in this Device)."""
+        source = _program.assemble(entry_files, prefix)
+        options = _program.make_options(defines)
+        key = (source, options)
+        prg = self._programs.get(key)
+        if prg is None:
+            prg = _program.build_source(self, source, options)
+            self._programs[key] = prg
+        self.last_build_info = getattr(prg, "_mltcl_build_info", None)
+        return prg
+
+    # ------------------------------------------------------------------ memory
+    def _memory_error(self, nbytes: int, what: str, err: BaseException) -> DeviceMemoryError:
+        return DeviceMemoryError(
+            f"could not allocate {what} of {nbytes / MIB:.1f} MiB on {self.name}: "
+            f"device max single allocation is {self.max_alloc_mib:.0f} MiB, global memory "
+            f"{self.global_mem_mib:.0f} MiB ({err})")
+
+    def buffer(self, host_array: np.ndarray, writable: bool = False) -> "cl.Buffer":
+        """A device buffer initialised from ``host_array`` (16 bytes if it is empty)."""
+        arr = np.ascontiguousarray(host_array)
+        mf = cl.mem_flags
+        access = mf.READ_WRITE if writable else mf.READ_ONLY
+        nbytes = int(arr.nbytes)
+        if nbytes > int(self.cl_device.max_mem_alloc_size):
+            raise self._memory_error(nbytes, "buffer", RuntimeError("exceeds CL_DEVICE_MAX_MEM_ALLOC_SIZE"))
+        try:
+            if nbytes == 0:
+                return cl.Buffer(self.ctx, access | mf.COPY_HOST_PTR, hostbuf=np.zeros(16, np.uint8))
+            return cl.Buffer(self.ctx, access | mf.COPY_HOST_PTR, hostbuf=arr)
+        except (cl.MemoryError, cl.RuntimeError, cl.LogicError) as e:
+            if _program.is_memory_error(e):
+                raise self._memory_error(nbytes, "buffer", e) from None
+            raise
+
+    def empty(self, nbytes: int, writable: bool = True) -> "cl.Buffer":
+        """An uninitialised device buffer of ``nbytes`` (at least 16)."""
+        mf = cl.mem_flags
+        size = max(int(nbytes), 16)
+        if size > int(self.cl_device.max_mem_alloc_size):
+            raise self._memory_error(size, "buffer", RuntimeError("exceeds CL_DEVICE_MAX_MEM_ALLOC_SIZE"))
+        try:
+            return cl.Buffer(self.ctx, mf.READ_WRITE if writable else mf.READ_ONLY, size=size)
+        except (cl.MemoryError, cl.RuntimeError, cl.LogicError) as e:
+            if _program.is_memory_error(e):
+                raise self._memory_error(size, "buffer", e) from None
+            raise
+
+    def launch(self, kernel: "cl.Kernel", global_size: int, *args: Any, **kw: Any) -> "cl.Event":
+        return _program.launch(self.queue, kernel, global_size, *args, **kw)
+
+
+def select_device(spec: str | int | None = None) -> Device:
+    """By argument, else ``$MLTCL_DEVICE``, else first GPU, else first CPU."""
+    pairs = _enumerate()
+    infos = [i for i, _ in pairs]
+    if spec is None or (isinstance(spec, str) and not spec.strip()):
+        env = os.environ.get(ENV_DEVICE, "").strip()
+        spec = env or None
+    info = infos[_default_index(infos)] if spec is None else _match(spec, infos)
+    try:
+        return Device(pairs[info.index][1], info)
+    except (cl.LogicError, cl.RuntimeError, cl.Error) as e:
+        raise DeviceError(f"could not open OpenCL device {info.platform}: {info.name}: {e}") from e
+
+
+def describe_devices() -> str:
+    """A table of devices for ``mltcl devices``; ``*`` marks the default."""
+    infos = list_devices()
+    default = _default_index(infos)
+    env = os.environ.get(ENV_DEVICE, "").strip()
+    chosen = None
+    if env:
+        try:
+            chosen = _match(env, infos).index
+        except DeviceError:
+            chosen = None
+    mark_idx = chosen if chosen is not None else default
+    rows = [("", "#", "type", "platform", "device", "CUs", "mem MiB", "max alloc MiB", "version")]
+    for i in infos:
+        rows.append(("*" if i.index == mark_idx else "", str(i.index), i.type, i.platform, i.name,
+                     str(i.compute_units), str(i.global_mem_mib), str(i.max_alloc_mib), i.version))
+    widths = [max(len(r[c]) for r in rows) for c in range(len(rows[0]))]
+    lines = ["  ".join(cell.ljust(w) for cell, w in zip(r, widths)).rstrip() for r in rows]
+    note = (f"* = selected by {ENV_DEVICE}={env}" if chosen is not None
+            else "* = default (first GPU, else first CPU); override with --device or "
+                 f"{ENV_DEVICE}=<index|substring>")
+    if env and chosen is None:
+        note += f"\n(warning: {ENV_DEVICE}={env!r} matches no device)"
+    return "\n".join(lines + [note])

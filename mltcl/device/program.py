@@ -1,0 +1,365 @@
+"""OpenCL program assembly, building, binary caching and kernel launch.
+
+Kernel sources live in ``kernels/`` (see :data:`KERNELS_DIR`). Programs are
+assembled into one self-contained source string: ``#include "x/y.h"`` lines are
+inlined recursively (each file at most once) with ``#line`` markers, so compiler
+diagnostics name the real file and line (``geometry/bvh.h:88``) and so the
+source string -- and hence the cache key -- changes whenever any header does.
+
+Compiled binaries are cached on disk under ``$MLTCL_CACHE_DIR`` (default
+``~/.cache/mltcl/kernels``), keyed by sha256 of source + options + device name,
+device version, driver version and pyopencl version. PoCL accepts its own
+binaries (``poclbin``), so the cache works on the CPU device too; if a binary is
+ever rejected we silently rebuild from source and overwrite the cache entry.
+"""
+from __future__ import annotations
+
+import hashlib
+import logging
+import os
+import re
+import tempfile
+import time
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+import pyopencl as cl
+
+from mltcl.errors import DeviceMemoryError, KernelBuildError
+
+log = logging.getLogger("mltcl.device")
+
+BASE_OPTIONS = "-cl-std=CL1.2"
+GENERATED_NAME = "<generated>"
+
+
+# --------------------------------------------------------------------------- kernels dir
+
+def find_kernels_dir() -> Path:
+    """``$MLTCL_KERNELS_DIR``, else ``<package>/kernels`` (wheel), else ``<repo>/kernels``."""
+    env = os.environ.get("MLTCL_KERNELS_DIR")
+    if env:
+        return Path(env).expanduser().resolve()
+    pkg = Path(__file__).resolve().parent.parent  # .../mltcl
+    installed = pkg / "kernels"
+    if installed.is_dir():
+        return installed
+    return (pkg.parent / "kernels").resolve()
+
+
+KERNELS_DIR: Path = find_kernels_dir()
+
+
+def kernels_dir() -> Path:
+    """The kernels folder, honouring a ``MLTCL_KERNELS_DIR`` set after import."""
+    return find_kernels_dir() if os.environ.get("MLTCL_KERNELS_DIR") else KERNELS_DIR
+
+
+# --------------------------------------------------------------------------- assembly
+
+_INCLUDE_RE = re.compile(r'^\s*#\s*include\s*"([^"]+)"')
+_PRAGMA_ONCE_RE = re.compile(r"^\s*#\s*pragma\s+once\b")
+
+
+def _rel_name(path: Path, root: Path) -> str:
+    try:
+        return path.relative_to(root).as_posix()
+    except ValueError:
+        return path.as_posix()
+
+
+def assemble(entry_files: Sequence[str] | str, prefix: str = "",
+             root: str | os.PathLike | None = None) -> str:
+    """One source string from ``entry_files`` (relative to the kernels dir).
+
+    ``#include "rel/path.h"`` is resolved relative to the kernels dir (falling back
+    to the including file's folder), inlined once, and surrounded by ``#line``
+    markers. ``#include <...>`` is left alone. ``prefix`` comes first, as
+    ``<generated>``.
+    """
+    if isinstance(entry_files, (str, os.PathLike)):
+        entry_files = [entry_files]
+    base = Path(root).resolve() if root is not None else kernels_dir()
+    seen: set[Path] = set()
+    out: list[str] = []
+
+    if prefix:
+        out.append(f'#line 1 "{GENERATED_NAME}"\n')
+        out.append(prefix if prefix.endswith("\n") else prefix + "\n")
+
+    def emit(path: Path) -> None:
+        name = _rel_name(path, base)
+        text = path.read_text(encoding="utf-8")
+        out.append(f'#line 1 "{name}"\n')
+        lines = text.splitlines()
+        for lineno, line in enumerate(lines, start=1):
+            m = _INCLUDE_RE.match(line)
+            if m is None:
+                out.append("\n" if _PRAGMA_ONCE_RE.match(line) else line + "\n")
+                continue
+            target = _resolve_include(m.group(1), path, base)
+            if target is None:
+                raise KernelBuildError(
+                    f'{name}:{lineno}: included file "{m.group(1)}" not found '
+                    f"(searched {base} and {path.parent})")
+            if target in seen:
+                out.append("\n")  # keep line numbering
+                continue
+            seen.add(target)
+            emit(target)
+            out.append(f'#line {lineno + 1} "{name}"\n')
+
+    for entry in entry_files:
+        p = Path(entry)
+        path = (p if p.is_absolute() else base / p).resolve()
+        if not path.is_file():
+            raise KernelBuildError(f"kernel entry file not found: {entry} (in {base})")
+        if path in seen:
+            continue
+        seen.add(path)
+        emit(path)
+    return "".join(out)
+
+
+def _resolve_include(rel: str, including: Path, base: Path) -> Path | None:
+    for cand in (base / rel, including.parent / rel):
+        if cand.is_file():
+            return cand.resolve()
+    return None
+
+
+# --------------------------------------------------------------------------- options
+
+_NAME_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+
+
+def _define_value(v: Any) -> str:
+    if isinstance(v, (bool, np.bool_)):
+        return "1" if v else "0"
+    if isinstance(v, (float, np.floating)):
+        f = float(v)
+        if not np.isfinite(f):
+            raise KernelBuildError(f"define value must be finite, got {f!r}")
+        return repr(f) + "f"
+    return str(v)
+
+
+def make_options(defines: Mapping[str, Any] | None = None) -> str:
+    """``-cl-std=CL1.2 -D A=1 -D B=2`` (sorted by name; never fast-relaxed-math)."""
+    parts = [BASE_OPTIONS]
+    for name in sorted(defines or {}):
+        if not _NAME_RE.match(name):
+            raise KernelBuildError(f"invalid define name {name!r}")
+        value = (defines or {})[name]
+        if value is None:
+            parts.append(f"-D {name}")
+            continue
+        sval = _define_value(value)
+        if not sval or any(c.isspace() for c in sval) or '"' in sval:
+            raise KernelBuildError(
+                f"define {name}={sval!r}: values must be non-empty and contain no "
+                "whitespace or quotes (put complex code in the prefix instead)")
+        parts.append(f"-D {name}={sval}")
+    return " ".join(parts)
+
+
+# --------------------------------------------------------------------------- cache
+
+def cache_dir() -> Path:
+    env = os.environ.get("MLTCL_CACHE_DIR")
+    if env:
+        return Path(env).expanduser()
+    return Path.home() / ".cache" / "mltcl" / "kernels"
+
+
+def cache_key(source: str, options: str, cl_device: "cl.Device") -> str:
+    h = hashlib.sha256()
+    for part in (source, options, cl_device.name, cl_device.version,
+                 cl_device.driver_version, cl.VERSION_TEXT):
+        h.update(part.encode("utf-8", "surrogateescape"))
+        h.update(b"\0")
+    return h.hexdigest()
+
+
+@dataclass
+class BuildInfo:
+    key: str
+    options: str
+    cache_hit: bool
+    seconds: float
+    log: str
+    cache_path: Path | None
+
+
+def _device_description(device: Any) -> str:
+    desc = getattr(device, "description", None)
+    if desc:
+        return desc
+    d = _cl_device(device)
+    return f"{d.name} ({d.platform.name}, {d.version}, {d.driver_version})"
+
+
+def _cl_device(device: Any) -> "cl.Device":
+    return getattr(device, "cl_device", device)
+
+
+def _build_log(prg: Any, dev: "cl.Device") -> str:
+    try:
+        text = prg.get_build_info(dev, cl.program_build_info.LOG)
+    except Exception:  # noqa: BLE001 - log retrieval is best effort
+        return ""
+    return (text or "").strip()
+
+
+def _write_atomic(path: Path, data: bytes) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+def _save_failed_source(source: str) -> str:
+    fd, path = tempfile.mkstemp(prefix="mltcl-kernel-", suffix=".cl")
+    with os.fdopen(fd, "w", encoding="utf-8") as f:
+        f.write(source)
+    return path
+
+
+def build_source(device: Any, source: str, options: str, use_cache: bool = True) -> cl.Program:
+    """Build ``source`` for ``device`` (an mltcl Device, or needs ``ctx``+``cl_device``).
+
+    The returned program carries ``_mltcl_cache_hit``, ``_mltcl_build_time``,
+    ``_mltcl_build_log`` and ``_mltcl_build_info`` (a :class:`BuildInfo`).
+    """
+    ctx = device.ctx
+    dev = _cl_device(device)
+    key = cache_key(source, options, dev)
+    path = cache_dir() / f"{key}.bin" if use_cache and not os.environ.get("MLTCL_NO_CACHE") else None
+    t0 = time.perf_counter()
+
+    prg = None
+    hit = False
+    if path is not None and path.is_file():
+        try:
+            binary = path.read_bytes()
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", cl.CompilerWarning)
+                prg = cl.Program(ctx, [dev], [binary]).build(options=options, devices=[dev])
+            hit = True
+        except Exception as e:  # noqa: BLE001 - any failure: rebuild from source
+            log.debug("cached binary %s rejected (%s); rebuilding from source", path, e)
+            prg = None
+
+    if prg is None:
+        prg = cl.Program(ctx, source)
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", cl.CompilerWarning)
+                prg.build(options=options, devices=[dev])
+        except cl.RuntimeError as e:
+            compiler_log = _build_log(prg, dev) or str(e)
+            saved = _save_failed_source(source)
+            raise KernelBuildError(
+                "OpenCL program failed to build\n"
+                f"  device:  {_device_description(device)}\n"
+                f"  options: {options}\n"
+                f"  source:  {saved}\n"
+                f"compiler log:\n{compiler_log}") from None
+        if path is not None:
+            try:
+                binaries = prg.get_info(cl.program_info.BINARIES)
+                if binaries and binaries[0]:
+                    _write_atomic(path, bytes(binaries[0]))
+            except Exception as e:  # noqa: BLE001 - the cache is optional
+                log.debug("could not write kernel cache %s: %s", path, e)
+
+    seconds = time.perf_counter() - t0
+    info = BuildInfo(key=key, options=options, cache_hit=hit, seconds=seconds,
+                     log=_build_log(prg, dev), cache_path=path)
+    prg._mltcl_cache_hit = hit
+    prg._mltcl_build_time = seconds
+    prg._mltcl_build_log = info.log
+    prg._mltcl_build_info = info
+    log.info("built program %s… in %.3fs (%s)", key[:12], seconds,
+             "cache hit" if hit else "source build")
+    if info.log:
+        log.debug("build log:\n%s", info.log)
+    return prg
+
+
+def build(device: Any, entry_files: Sequence[str] | str, defines: Mapping[str, Any] | None = None,
+          prefix: str = "") -> cl.Program:
+    """Assemble ``entry_files`` (+ ``prefix``) and build them with ``defines``."""
+    return build_source(device, assemble(entry_files, prefix), make_options(defines))
+
+
+# --------------------------------------------------------------------------- launch
+
+_MEMORY_CODES = {cl.status_code.OUT_OF_RESOURCES, cl.status_code.MEM_OBJECT_ALLOCATION_FAILURE,
+                 cl.status_code.OUT_OF_HOST_MEMORY}
+
+
+def is_memory_error(e: BaseException) -> bool:
+    if isinstance(e, cl.MemoryError):
+        return True
+    code = getattr(e, "code", None)
+    if code is None and e.args and hasattr(e.args[0], "code"):
+        code = e.args[0].code()
+    if callable(code):
+        code = code()
+    return code in _MEMORY_CODES
+
+
+def work_group_size(kernel: "cl.Kernel", dev: "cl.Device") -> int | None:
+    try:
+        wg = int(kernel.get_work_group_info(cl.kernel_work_group_info.WORK_GROUP_SIZE, dev))
+    except Exception:  # noqa: BLE001
+        return None
+    if wg <= 0:
+        return None
+    # prefer a power of two no larger than 256 (warp/wavefront friendly)
+    p = 1
+    while p * 2 <= min(wg, 256):
+        p *= 2
+    return p
+
+
+def launch(queue: "cl.CommandQueue", kernel: "cl.Kernel", global_size: int, *args: Any,
+           local_size: int | None | str = "auto", wait_for=None) -> "cl.Event":
+    """Enqueue a 1-D ``kernel`` over ``global_size`` items.
+
+    The global size is padded up to a multiple of the work-group size, so kernels
+    must guard with ``if (gid >= n) return;``. ``local_size="auto"`` picks one from
+    the kernel's WORK_GROUP_SIZE; ``None`` lets the driver choose (no padding).
+    """
+    n = int(global_size)
+    if n <= 0:
+        return cl.enqueue_marker(queue, wait_for=wait_for)
+    if local_size == "auto":
+        local_size = work_group_size(kernel, queue.device)
+    if local_size is None:
+        gsize, lsize = (n,), None
+    else:
+        ls = int(local_size)
+        gsize, lsize = (((n + ls - 1) // ls) * ls,), (ls,)
+    try:
+        if args:
+            kernel.set_args(*args)
+        return cl.enqueue_nd_range_kernel(queue, kernel, gsize, lsize, wait_for=wait_for)
+    except (cl.MemoryError, cl.RuntimeError, cl.LogicError) as e:
+        if is_memory_error(e):
+            raise DeviceMemoryError(
+                f"device ran out of resources launching kernel "
+                f"{getattr(kernel, 'function_name', '?')} over {n} items: {e}") from None
+        raise

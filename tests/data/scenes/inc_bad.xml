@@ -1,0 +1,6 @@
+<scene version="3.0.0">
+
+    <bsdf type="diffuse" id="x">
+        <rgb name="reflectanse" value="0.5"/>
+    </bsdf>
+</scene>

@@ -1,0 +1,244 @@
+"""Device selection, program assembly, build errors, caching and launch."""
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pyopencl as cl
+import pytest
+
+from mltcl.device import context as ctxmod
+from mltcl.device import program as prog
+from mltcl.device import describe_devices, list_devices, select_device
+from mltcl.errors import DeviceError, KernelBuildError
+
+PROBE = "tests/device_probe"
+
+
+@pytest.fixture(autouse=True)
+def _fresh_cache(tmp_path, monkeypatch):
+    monkeypatch.setenv("MLTCL_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.delenv("MLTCL_DEVICE", raising=False)
+    monkeypatch.delenv("MLTCL_KERNELS_DIR", raising=False)
+    monkeypatch.delenv("MLTCL_NO_CACHE", raising=False)
+
+
+@pytest.fixture(scope="module")
+def device():
+    return select_device()
+
+
+# ----------------------------------------------------------------- discovery
+
+def test_list_devices():
+    devs = list_devices()
+    assert len(devs) >= 1
+    assert [d.index for d in devs] == list(range(len(devs)))
+    for d in devs:
+        assert d.type in ("cpu", "gpu", "accelerator", "other")
+        assert d.name and d.platform and d.compute_units >= 1 and d.max_alloc_mib >= 1
+
+
+def test_describe_devices_marks_default():
+    text = describe_devices()
+    assert list_devices()[0].name in text
+    assert any(line.startswith("*") for line in text.splitlines())
+
+
+def test_select_by_index_substring_env(monkeypatch):
+    devs = list_devices()
+    d0 = select_device(0)
+    assert d0.name == devs[0].name
+    assert select_device("0").name == devs[0].name
+    first = devs[0]
+    d = select_device(first.type.upper())
+    assert d.is_cpu == (first.type == "cpu") or d.is_gpu == (first.type == "gpu")
+    word = first.platform.split()[0].lower()
+    assert select_device(f"{word}:{first.type}").platform_name == first.platform
+    monkeypatch.setenv("MLTCL_DEVICE", first.name[:5])
+    assert select_device().name == first.name
+    assert d0.description.startswith(first.name) and first.version in d0.description
+    props = d0.queue.properties
+    assert props & cl.command_queue_properties.PROFILING_ENABLE
+
+
+def test_default_prefers_gpu():
+    devs = list_devices()
+    d = select_device()
+    if any(x.type == "gpu" for x in devs):
+        assert d.is_gpu
+    elif any(x.type == "cpu" for x in devs):
+        assert d.is_cpu
+
+
+def test_bad_spec_lists_devices(monkeypatch):
+    with pytest.raises(DeviceError, match="available devices") as ei:
+        select_device("no-such-device-xyz")
+    assert list_devices()[0].name in str(ei.value)
+    with pytest.raises(DeviceError, match="out of range"):
+        select_device(999)
+    monkeypatch.setenv("MLTCL_DEVICE", "nope:nothing")
+    with pytest.raises(DeviceError):
+        select_device()
+
+
+@pytest.mark.parametrize("behaviour", ["raise", "empty"])
+def test_no_platform(monkeypatch, behaviour):
+    def fake():
+        if behaviour == "raise":
+            raise cl.LogicError("clGetPlatformIDs failed: PLATFORM_NOT_FOUND_KHR")
+        return []
+    monkeypatch.setattr(cl, "get_platforms", fake)
+    with pytest.raises(DeviceError, match="no OpenCL platform found") as ei:
+        list_devices()
+    assert "pocl-binary-distribution" in str(ei.value)
+    with pytest.raises(DeviceError, match="no OpenCL platform found"):
+        select_device()
+
+
+# ----------------------------------------------------------------- assembly
+
+def test_kernels_dir_lookup(monkeypatch, tmp_path):
+    assert (prog.KERNELS_DIR / PROBE / "add.cl").is_file()
+    monkeypatch.setenv("MLTCL_KERNELS_DIR", str(tmp_path))
+    assert prog.find_kernels_dir() == tmp_path.resolve()
+
+
+def test_assemble_inlines_once_with_line_markers():
+    src = prog.assemble([f"{PROBE}/add.cl"], prefix="struct S { int x; };")
+    lines = src.splitlines()
+    assert lines[0] == '#line 1 "<generated>"'
+    assert lines[1] == "struct S { int x; };"
+    assert f'#line 1 "{PROBE}/add.cl"' in lines
+    assert f'#line 1 "{PROBE}/util.h"' in lines
+    assert f'#line 1 "{PROBE}/inner.h"' in lines
+    assert f'#line 2 "{PROBE}/add.cl"' in lines  # back in add.cl after the include
+    assert src.count("inline float probe_add") == 1
+    assert src.count("#define PROBE_ZERO") == 1
+    assert "#pragma once" not in src
+    assert not any(re.match(r'\s*#\s*include\s*"', ln) for ln in lines)
+
+
+def test_assemble_line_numbers_are_exact():
+    """Every source line maps back to (file, line) through the #line markers."""
+    src = prog.assemble([f"{PROBE}/add.cl"])
+    cur_file, cur_line = None, 0
+    for ln in src.splitlines():
+        m = re.match(r'#line (\d+) "(.*)"$', ln)
+        if m:
+            cur_line, cur_file = int(m.group(1)), m.group(2)
+            continue
+        if ln.strip():
+            real = (prog.KERNELS_DIR / cur_file).read_text().splitlines()[cur_line - 1]
+            assert real == ln, (cur_file, cur_line)
+        cur_line += 1
+
+
+def test_assemble_missing_include():
+    with pytest.raises(KernelBuildError, match=rf"{PROBE}/missing.cl:2: .*does_not_exist.h"):
+        prog.assemble([f"{PROBE}/missing.cl"])
+    with pytest.raises(KernelBuildError, match="not found"):
+        prog.assemble(["tests/device_probe/nope.cl"])
+
+
+def test_make_options_sorted():
+    assert prog.make_options(None) == "-cl-std=CL1.2"
+    opts = prog.make_options({"B": 2, "A": True, "C": 0.5})
+    assert opts == "-cl-std=CL1.2 -D A=1 -D B=2 -D C=0.5f"
+    assert "fast-relaxed-math" not in opts
+    with pytest.raises(KernelBuildError):
+        prog.make_options({"X": "a b"})
+
+
+# ----------------------------------------------------------------- build / run
+
+def test_build_error_names_header_and_line(device):
+    with pytest.raises(KernelBuildError) as ei:
+        device.build([f"{PROBE}/broken.cl"], defines={"FOO": 1})
+    msg = str(ei.value)
+    assert f"{PROBE}/broken.h:4" in msg
+    assert "-cl-std=CL1.2 -D FOO=1" in msg
+    assert device.name in msg
+    m = re.search(r"source:\s+(\S+\.cl)", msg)
+    assert m and "broken_fn" in Path(m.group(1)).read_text()
+    Path(m.group(1)).unlink()
+
+
+def _run_add(device, prg, n):
+    a = np.arange(n, dtype=np.float32)
+    b = np.full(n, 2.0, np.float32)
+    out = np.zeros(n, np.float32)
+    ba, bb = device.buffer(a), device.buffer(b)
+    bo = device.buffer(out, writable=True)
+    prog.launch(device.queue, cl.Kernel(prg, "add"), n, ba, bb, bo, np.int32(n))
+    cl.enqueue_copy(device.queue, out, bo)
+    device.queue.finish()
+    return a, b, out
+
+
+def test_trivial_kernel_runs(device):
+    prg = device.build([f"{PROBE}/add.cl"], defines={"SCALE": 3.0})
+    for n in (1, 37, 1000):  # not multiples of the work-group size
+        a, b, out = _run_add(device, prg, n)
+        np.testing.assert_allclose(out, (a + b) * 3.0)
+    assert device.build([f"{PROBE}/add.cl"], defines={"SCALE": 3.0}) is prg  # memoized
+    a = np.arange(5, dtype=np.float32)
+    out = np.zeros(5, np.float32)
+    bo = device.buffer(out, writable=True)
+    ev = device.launch(cl.Kernel(prg, "add"), 5, device.buffer(a), device.buffer(a), bo, np.int32(5),
+                       local_size=None)
+    ev.wait()
+    cl.enqueue_copy(device.queue, out, bo).wait()
+    np.testing.assert_allclose(out, a * 6.0)
+
+
+def test_binary_cache_hit_and_header_change(tmp_path, monkeypatch):
+    root = tmp_path / "kernels"
+    (root / PROBE).mkdir(parents=True)
+    for f in ("add.cl", "util.h", "inner.h"):
+        (root / PROBE / f).write_text((prog.KERNELS_DIR / PROBE / f).read_text())
+    monkeypatch.setenv("MLTCL_KERNELS_DIR", str(root))
+    cache = Path(prog.cache_dir())
+
+    dev1 = select_device()
+    p1 = dev1.build([f"{PROBE}/add.cl"], defines={"SCALE": 1})
+    assert p1._mltcl_cache_hit is False
+    assert len(list(cache.glob("*.bin"))) == 1
+
+    dev2 = select_device()  # fresh Device: no in-memory memo
+    p2 = dev2.build([f"{PROBE}/add.cl"], defines={"SCALE": 1})
+    assert p2._mltcl_cache_hit is True
+    assert p2._mltcl_build_info.key == p1._mltcl_build_info.key
+    a, b, out = _run_add(dev2, p2, 50)
+    np.testing.assert_allclose(out, a + b)
+
+    # editing an included header changes the source, hence the key: no stale hit
+    (root / PROBE / "inner.h").write_text("#pragma once\n#define PROBE_ZERO 10.0f\n")
+    dev3 = select_device()
+    p3 = dev3.build([f"{PROBE}/add.cl"], defines={"SCALE": 1})
+    assert p3._mltcl_cache_hit is False
+    assert p3._mltcl_build_info.key != p1._mltcl_build_info.key
+    a, b, out = _run_add(dev3, p3, 50)
+    np.testing.assert_allclose(out, a + b + 10.0)
+
+
+def test_corrupt_cache_falls_back(device, monkeypatch):
+    src = prog.assemble([f"{PROBE}/add.cl"])
+    opts = prog.make_options({"SCALE": 2})
+    key = prog.cache_key(src, opts, device.cl_device)
+    path = Path(prog.cache_dir()) / f"{key}.bin"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_bytes(b"garbage")
+    p = prog.build_source(device, src, opts)
+    assert p._mltcl_cache_hit is False
+    assert path.read_bytes() != b"garbage"  # overwritten with a good binary
+    a, b, out = _run_add(device, p, 10)
+    np.testing.assert_allclose(out, (a + b) * 2)
+
+
+def test_zero_size_buffer(device):
+    buf = device.buffer(np.zeros(0, np.float32))
+    assert buf.size >= 16
+    buf2 = device.buffer(np.zeros((0, 3), np.int32), writable=True)
+    assert buf2.size >= 16
