@@ -1,0 +1,139 @@
+/* The Metropolis engine: one chain per work-item, chain state in device buffers (structure
+ * of arrays), any target function. An entry file defines, before including this header:
+ *   MLT_TARGET_PARAMS              extra kernel parameters of the target (scene buffers, ...)
+ *   MLT_TARGET_SETUP               statements run once per work-item (e.g. build SceneData)
+ *   MLT_TARGET_EVAL(ps, film_ptr)  float3 contribution L(x) of the PSS point read via ps, and
+ *                                  its film position (pixels) through film_ptr
+ * The scalar target is I(x) = luminance(L(x)) (> 0 wherever L is non-zero and non-negative).
+ *
+ * Mutations (Kelemen et al. 2002): with probability p_large an independent sample ("large
+ * step": every coordinate redrawn), else a symmetric perturbation of every coordinate
+ * (pss_small_step, per-dimension ranges in `steps`). Both proposals are symmetric, so the
+ * acceptance probability is a = min(1, I(x') / I(x)). Each proposal records both states,
+ * x with weight 1 - a and x' with weight a (expected-value splatting, Veach 1997 sec. 11.5),
+ * with the current state's weight accumulated lazily and flushed when the state changes.
+ * Optional Kelemen large-step MIS: weights (a + [large]) / (I/b + p_large).
+ * Large steps are independent uniform samples, so their I values also estimate b; their
+ * per-launch sum is returned in large_I (the host refines b with it).
+ *
+ * Randomness: rng(key, chain, iteration, dim); dims >= MLT_DIM_CONTROL are the engine's own
+ * (mutation choice, acceptance), never used by the target. So chain c at iteration i can be
+ * replayed from (seed, c, i) and its start state. */
+#ifndef MLT_ENGINE_H
+#define MLT_ENGINE_H
+
+#define MLT_DIM_SELECT 0xfffffff0u
+#define MLT_DIM_ACCEPT 0xfffffff1u
+
+/* counters per chain: proposed/accepted large, proposed/accepted small, zero I', non-finite */
+#define MLT_NCOUNT 6u
+
+MLT_INLINE float mlt_sanitize(float3* L, uint* nonfinite)
+{
+    if (!is_finite3(*L)) { *L = (float3)(0.0f); ++*nonfinite; return 0.0f; }
+    *L = fmax(*L, (float3)(0.0f));
+    float I = luminance(*L);
+    return I > 0.0f ? I : 0.0f;
+}
+
+/* Bootstrap: n independent samples x_i (PSS points i of the bootstrap stream); I(x_i) out.
+ * Their weights are w_i = I(x_i) / p(x_i) with p = 1 on the unit hypercube. */
+__kernel void mlt_bootstrap(MLT_TARGET_PARAMS, uint key, uint index_base, uint n, __global float* out_I)
+{
+    uint gid = get_global_id(0);
+    if (gid >= n) return;
+    MLT_TARGET_SETUP
+    Pss ps = pss_independent(key, index_base + gid, 0u);
+    float2 film;
+    float3 L = MLT_TARGET_EVAL(&ps, &film);
+    uint bad = 0u;
+    out_I[gid] = mlt_sanitize(&L, &bad);
+}
+
+/* Chain start: chain c takes bootstrap sample boot_index[c]; its PSS vector is recreated
+ * from the bootstrap stream (no vector was stored) and evaluated again. */
+__kernel void mlt_init_chains(MLT_TARGET_PARAMS, uint key, uint n_chains, uint n_dims,
+                              __global const uint* boot_index, __global float* u_cur,
+                              __global float* chain_I, __global float* chain_L, __global float* chain_film)
+{
+    uint c = get_global_id(0);
+    if (c >= n_chains) return;
+    MLT_TARGET_SETUP
+    Pss ps = pss_independent(key, boot_index[c], 0u);
+    for (uint d = 0u; d < n_dims; ++d) u_cur[d * n_chains + c] = pss_get(&ps, d);
+    float2 film;
+    float3 L = MLT_TARGET_EVAL(&ps, &film);
+    uint bad = 0u;
+    chain_I[c] = mlt_sanitize(&L, &bad);
+    vstore3(L, c, chain_L);
+    vstore2(film, c, chain_film);
+}
+
+MLT_INLINE void mlt_record(__global float* rec, uint slot, float2 film, float3 mass)
+{
+    __global float* r = rec + 5u * slot;
+    r[0] = film.x; r[1] = film.y; r[2] = mass.x; r[3] = mass.y; r[4] = mass.z;
+}
+
+/* Advance every chain by n_iter iterations, starting at global iteration iter_base.
+ * Records: (2 n_iter + 1) slots of 5 floats per chain (x, y, r, g, b); unused slots have
+ * x = -1. Mass = weight * L / (I / b + pl_mis), pl_mis = p_large with MIS, else 0. */
+__kernel void mlt_run(MLT_TARGET_PARAMS, uint key, uint n_chains, uint chain_offset, uint n_dims,
+                      __global float* u_cur, __global float* chain_I, __global float* chain_L,
+                      __global float* chain_film, __global const float* steps,
+                      uint iter_base, uint n_iter, float p_large, float b, uint use_mis,
+                      __global float* rec, __global uint* counters, __global float* large_I)
+{
+    uint c = get_global_id(0);
+    if (c >= n_chains) return;
+    MLT_TARGET_SETUP
+    uint chain = chain_offset + c;
+    uint n_slots = 2u * n_iter + 1u;
+    __global float* my_rec = rec + (size_t)5u * n_slots * c;
+    for (uint s = 0u; s < n_slots; ++s) my_rec[5u * s] = -1.0f;
+
+    float I = chain_I[c];
+    float3 L = vload3(c, chain_L);
+    float2 film = vload2(c, chain_film);
+    float pl_mis = use_mis ? p_large : 0.0f;
+    float inv_b = 1.0f / b;
+    float w_cur = 0.0f;       /* lazily accumulated weight of the current state */
+    float large_sum = 0.0f;   /* sum of I over this launch's large steps (refines b on the host) */
+    uint cnt[MLT_NCOUNT];
+    for (uint k = 0u; k < MLT_NCOUNT; ++k) cnt[k] = counters[MLT_NCOUNT * c + k];
+
+    for (uint i = 0u; i < n_iter; ++i) {
+        uint it = iter_base + i;
+        int large = rng_float(key, chain, it, MLT_DIM_SELECT) < p_large;
+        Pss ps;
+        ps.key = key; ps.stream = chain; ps.index = it; ps.perturb = large ? 0u : 1u;
+        ps.u_cur = u_cur; ps.stride = n_chains; ps.chain = c; ps.steps = steps; ps.n_dims = n_dims;
+        float2 film_p;
+        float3 L_p = MLT_TARGET_EVAL(&ps, &film_p);
+        float I_p = mlt_sanitize(&L_p, &cnt[5]);
+        if (I_p == 0.0f) ++cnt[4];
+        cnt[large ? 0 : 2] += 1u;
+        if (large) large_sum += I_p;
+        float a = I > 0.0f ? fmin(1.0f, I_p / I) : 1.0f;
+
+        w_cur += 1.0f - a;
+        float w_p = a + (use_mis && large ? 1.0f : 0.0f);
+        if (rng_float(key, chain, it, MLT_DIM_ACCEPT) < a) {
+            /* accept: flush the old state, the proposal becomes current */
+            if (w_cur > 0.0f && I > 0.0f) mlt_record(my_rec, 2u * i, film, L * (w_cur / (I * inv_b + pl_mis)));
+            for (uint d = 0u; d < n_dims; ++d) u_cur[d * n_chains + c] = pss_get(&ps, d);
+            I = I_p; L = L_p; film = film_p; w_cur = w_p;
+            cnt[large ? 1 : 3] += 1u;
+        } else if (w_p > 0.0f && I_p > 0.0f) {
+            mlt_record(my_rec, 2u * i + 1u, film_p, L_p * (w_p / (I_p * inv_b + pl_mis)));
+        }
+    }
+    if (w_cur > 0.0f && I > 0.0f) mlt_record(my_rec, 2u * n_iter, film, L * (w_cur / (I * inv_b + pl_mis)));
+    chain_I[c] = I;
+    vstore3(L, c, chain_L);
+    vstore2(film, c, chain_film);
+    for (uint k = 0u; k < MLT_NCOUNT; ++k) counters[MLT_NCOUNT * c + k] = cnt[k];
+    large_I[c] = large_sum;
+}
+
+#endif

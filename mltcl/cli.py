@@ -1,0 +1,536 @@
+"""The ``mltcl`` command line: ``mltcl render``, ``mltcl info``, ``mltcl devices``.
+
+    mltcl render [SCENE] -o OUT [--integrator path|pssmlt] [--spp N | --time S] ...
+    mltcl info SCENE [-D name=value ...]
+    mltcl devices
+
+Exit codes: 0 ok, 1 an mltcl error (bad scene, bad parameter, device, I/O), 2 a usage
+error (argparse), 3 an internal error (a bug: rerun with MLTCL_DEBUG=1 for the
+traceback), 130 interrupted (Ctrl-C; the partial image is still written).
+
+Subcommands live in :data:`COMMANDS` (name -> (help, add_arguments, run)); other modules
+can add theirs with :func:`register_command`, and a module ``mltcl.toy`` exposing
+``register_cli(subparsers)`` is picked up automatically (its parsers must
+``set_defaults(func=run)`` with ``run(args) -> int``).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import time
+from typing import Callable, Dict, List, Optional, Tuple
+
+from mltcl.errors import ImageIOError, MltclError, ParameterError
+
+PROG = "mltcl"
+EXIT_OK, EXIT_ERROR, EXIT_USAGE, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+
+#: name -> (help, add_arguments(parser), run(args) -> int)
+COMMANDS: Dict[str, Tuple[str, Callable[[argparse.ArgumentParser], None], Callable[[argparse.Namespace], int]]] = {}
+
+#: modules that may contribute subcommands through ``register_cli(subparsers)``
+PLUGIN_MODULES = ("mltcl.toy",)
+
+
+def register_command(name: str, help: str, add_arguments, run) -> None:
+    """Register a subcommand: ``add_arguments(parser)`` fills its parser, ``run(args)``
+    returns the exit code."""
+    COMMANDS[name] = (help, add_arguments, run)
+
+
+def _debug() -> bool:
+    return os.environ.get("MLTCL_DEBUG", "").strip() not in ("", "0", "false", "no")
+
+
+def _eprint(*a) -> None:
+    print(*a, file=sys.stderr, flush=True)
+
+
+# ----------------------------------------------------------------------------- arg types
+def _positive_int(s: str) -> int:
+    try:
+        v = int(s)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {s!r}")
+    if v <= 0:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {s!r}")
+    return v
+
+
+def _positive_float(s: str) -> float:
+    try:
+        v = float(s)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {s!r}")
+    if not (math.isfinite(v) and v > 0):
+        raise argparse.ArgumentTypeError(f"must be a positive finite number, got {s!r}")
+    return v
+
+
+def _depth(s: str) -> int:
+    try:
+        v = int(s)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1 or -1, got {s!r}")
+    if v == 0 or v < -1:
+        raise argparse.ArgumentTypeError(f"must be >= 1 or -1 (unbounded), got {s!r}")
+    return v
+
+
+def _seed(s: str) -> int:
+    try:
+        v = int(s, 0)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer in [0, 2^32), got {s!r}")
+    if not 0 <= v < 2 ** 32:
+        raise argparse.ArgumentTypeError(f"must be in [0, 2^32), got {s!r}")
+    return v
+
+
+def _probability(s: str) -> float:
+    try:
+        v = float(s)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number in [0, 1], got {s!r}")
+    if not 0.0 <= v <= 1.0:
+        raise argparse.ArgumentTypeError(f"must be in [0, 1], got {s!r}")
+    return v
+
+
+def _define(s: str) -> Tuple[str, str]:
+    name, sep, value = s.partition("=")
+    name = name.strip()
+    if not sep or not name or not (name[0].isalpha() or name[0] == "_") or \
+            not all(c.isalnum() or c == "_" for c in name):
+        raise argparse.ArgumentTypeError(f"expected name=value (e.g. -D spp=16), got {s!r}")
+    return name, value
+
+
+def _add_defines(p: argparse.ArgumentParser) -> None:
+    p.add_argument("-D", "--define", dest="defines", action="append", type=_define, default=[],
+                   metavar="NAME=VALUE", help="set a scene parameter ($NAME in the XML); repeatable")
+
+
+def _load(path: str, defines) -> "object":
+    from mltcl.scene import load_scene
+    return load_scene(path, **dict(defines or []))
+
+
+# ----------------------------------------------------------------------------- formatting
+def _si(x: float) -> str:
+    """1234567 -> '1.23 M'."""
+    if not math.isfinite(x):
+        return "inf"
+    for div, pre in ((1e12, "T"), (1e9, "G"), (1e6, "M"), (1e3, "k")):
+        if abs(x) >= div:
+            return f"{x / div:.3g} {pre}"
+    return f"{x:.3g} "
+
+
+def _duration(s: float) -> str:
+    if not math.isfinite(s):
+        return "--"
+    s = max(0.0, s)
+    if s < 60:
+        return f"{s:.1f}s"
+    m, sec = divmod(int(round(s)), 60)
+    if m < 60:
+        return f"{m}m{sec:02d}s"
+    h, m = divmod(m, 60)
+    return f"{h}h{m:02d}m"
+
+
+class Progress:
+    """Progress callback for render(): a single self-overwriting line on a terminal,
+    otherwise at most ~10 plain lines (every 10 %)."""
+
+    def __init__(self, stream=None, enabled: bool = True):
+        self.stream = stream if stream is not None else sys.stderr
+        self.enabled = enabled
+        try:
+            self.tty = bool(self.stream.isatty())
+        except Exception:
+            self.tty = False
+        self.last_draw = 0.0
+        self.next_decile = 1
+        self.open_line = False
+        self.rate = 0.0
+        self.unit = "samples/s"
+
+    def __call__(self, fraction: float, rate: float, eta_s: float, unit: str) -> None:
+        self.rate, self.unit = float(rate), str(unit)
+        if not self.enabled:
+            return
+        fraction = min(1.0, max(0.0, float(fraction)))
+        text = f"{100 * fraction:5.1f}%  {_si(rate)}{unit}  ETA {_duration(eta_s)}"
+        if self.tty:
+            now = time.monotonic()
+            if fraction < 1.0 and now - self.last_draw < 0.1:
+                return
+            self.last_draw = now
+            bar_w = 24
+            n = int(round(bar_w * fraction))
+            self.stream.write(f"\r[{'#' * n}{'.' * (bar_w - n)}] {text}\x1b[K")
+            self.stream.flush()
+            self.open_line = True
+        else:
+            if fraction * 10 + 1e-9 >= self.next_decile:
+                self.next_decile = int(fraction * 10 + 1e-9) + 1
+                self.stream.write(text + "\n")
+                self.stream.flush()
+
+    def close(self) -> None:
+        if self.open_line:
+            self.stream.write("\n")
+            self.stream.flush()
+            self.open_line = False
+
+
+def _plain(v):
+    """numpy scalars/arrays -> Python values for JSON and image headers."""
+    try:
+        import numpy as np
+    except ImportError:  # pragma: no cover
+        np = None
+    if np is not None:
+        if isinstance(v, np.generic):
+            return v.item()
+        if isinstance(v, np.ndarray):
+            return v.tolist()
+    if isinstance(v, dict):
+        return {str(k): _plain(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_plain(x) for x in v]
+    if isinstance(v, (str, int, float, bool)) or v is None:
+        return v
+    return str(v)
+
+
+def _json_safe(v):
+    v = _plain(v)
+    if isinstance(v, float) and not math.isfinite(v):
+        return str(v)
+    if isinstance(v, dict):
+        return {k: _json_safe(x) for k, x in v.items()}
+    if isinstance(v, list):
+        return [_json_safe(x) for x in v]
+    return v
+
+
+def _metadata(stats: dict, extra: dict) -> dict:
+    meta = {}
+    for k, v in list(stats.items()) + list(extra.items()):
+        v = _plain(v)
+        if isinstance(v, (bool, int, float, str)):
+            meta[str(k)] = v
+    return meta
+
+
+# ----------------------------------------------------------------------------- devices
+def _add_devices_args(p: argparse.ArgumentParser) -> None:
+    pass
+
+
+def _run_devices(args) -> int:
+    from mltcl.device.context import describe_devices
+    print(describe_devices())
+    return EXIT_OK
+
+
+# ----------------------------------------------------------------------------- info
+def _add_info_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scene", metavar="SCENE", help="Mitsuba 3 XML scene file")
+    _add_defines(p)
+
+
+def _run_info(args) -> int:
+    import numpy as np
+    scene = _load(args.scene, args.defines)
+    kinds: Dict[str, int] = {}
+    for e in scene.emitters:
+        kinds[e.kind] = kinds.get(e.kind, 0) + 1
+    lo, hi = scene.bounds()
+    cam = scene.camera
+    d = scene.defaults
+    fmt = lambda a: "(" + ", ".join(f"{x:.4g}" for x in a) + ")"  # noqa: E731
+    moving = sum(m.vertices_t1 is not None for m in scene.meshes) + \
+        sum(s.center_t1 is not None for s in scene.spheres)
+    lines = [
+        f"scene:      {scene.path}",
+        f"shapes:     {len(scene.meshes) + len(scene.spheres)} "
+        f"({len(scene.meshes)} meshes, {len(scene.spheres)} spheres"
+        + (f", {moving} moving" if moving else "") + ")",
+        f"triangles:  {scene.n_triangles}",
+        f"bsdfs:      {len(scene.bsdfs)}",
+        "emitters:   " + (", ".join(f"{n} {k}" for k, n in sorted(kinds.items())) or "none"),
+        "bounds:     " + (f"{fmt(lo)} .. {fmt(hi)}" if np.all(np.isfinite(lo)) else "empty"),
+        f"camera:     {cam.kind} {cam.width}x{cam.height}, fov {cam.fov_deg:.4g} deg ({cam.fov_axis}), "
+        f"rfilter {cam.rfilter}"
+        + (f", aperture {cam.aperture_radius:g} focus {cam.focus_distance:g}" if cam.kind == "thinlens" else "")
+        + (f", shutter {cam.shutter_open:g}..{cam.shutter_close:g}" if cam.shutter_close > cam.shutter_open else ""),
+        f"defaults:   integrator {d.integrator}, spp {d.spp}, max_depth {d.max_depth}, "
+        f"rr_depth {d.rr_depth}" + (", hide_emitters" if d.hide_emitters else ""),
+    ]
+    print("\n".join(lines))
+    return EXIT_OK
+
+
+# ----------------------------------------------------------------------------- render
+# CLI flag dest -> integrator option name; passed only when the user gives the flag.
+INTEGRATOR_OPTIONS = ("chains", "p_large", "bootstrap", "mis")
+
+
+def _add_render_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scene", metavar="SCENE", nargs="?", default=None,
+                   help="Mitsuba 3 XML scene (default: the bundled Cornell box)")
+    p.add_argument("-o", "--output", metavar="OUT", default=None,
+                   help="output image (.exr, .png, .jpg, .hdr, .pfm); default <scene stem>.exr")
+    p.add_argument("--integrator", default=None, metavar="NAME",
+                   help="path or pssmlt (default: the scene's integrator)")
+    budget = p.add_mutually_exclusive_group()
+    budget.add_argument("--spp", type=_positive_int, default=None, metavar="N",
+                        help="samples per pixel (pssmlt: mutations per pixel); default: the scene's")
+    budget.add_argument("--time", type=_positive_float, default=None, metavar="SECONDS",
+                        help="render for this many seconds instead")
+    p.add_argument("--max-depth", type=_depth, default=None, metavar="D",
+                   help="maximum path length (-1 = unbounded); default: the scene's")
+    p.add_argument("--rr-depth", type=_positive_int, default=None, metavar="D",
+                   help="depth at which Russian roulette starts; default: the scene's")
+    p.add_argument("--seed", type=_seed, default=0, metavar="S", help="random seed (default 0)")
+    p.add_argument("--device", default=None, metavar="D",
+                   help="OpenCL device: index or name substring (see `mltcl devices`; "
+                        "default $MLTCL_DEVICE, else first GPU, else CPU)")
+    _add_defines(p)
+    p.add_argument("--stats", action="store_true", help="also write the render statistics to OUT.json")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress output")
+    g = p.add_argument_group("pssmlt options (passed to the integrator only when given)")
+    g.add_argument("--chains", type=_positive_int, default=None, metavar="N", help="number of Markov chains")
+    g.add_argument("--p-large", type=_probability, default=None, metavar="P",
+                   help="probability of a large-step mutation")
+    g.add_argument("--bootstrap", type=_positive_int, default=None, metavar="N",
+                   help="bootstrap path samples used to estimate the normalisation")
+    g.add_argument("--mis", dest="mis", action="store_true", default=None,
+                   help="combine large steps with multiple importance sampling")
+    g.add_argument("--no-mis", dest="mis", action="store_false", help="do not")
+
+
+def _check_output(out: str) -> None:
+    """Fail before rendering if the output cannot be written."""
+    from mltcl.imageio import SUPPORTED_EXTENSIONS
+    ext = os.path.splitext(out)[1].lower()
+    if ext not in SUPPORTED_EXTENSIONS:
+        raise ImageIOError(f"cannot write image {out!r}: unsupported extension {ext or '(none)'!r}; "
+                           f"supported: {', '.join(SUPPORTED_EXTENSIONS)}")
+    folder = os.path.dirname(os.path.abspath(out))
+    if not os.path.isdir(folder):
+        raise ImageIOError(f"cannot write image {out!r}: directory {folder!r} does not exist")
+    if not os.access(folder, os.W_OK):
+        raise ImageIOError(f"cannot write image {out!r}: directory {folder!r} is not writable")
+
+
+def _write_outputs(args, out: str, result, scene_path: str, integrator: str) -> None:
+    from mltcl.imageio import write_image
+    stats = dict(result.stats or {})
+    extra = {"integrator": integrator, "seed": args.seed, "scene": scene_path,
+             "mltcl_version": _version()}
+    if result.interrupted:
+        extra["interrupted"] = True
+    meta = _metadata(stats, {k: v for k, v in extra.items() if k not in stats})
+    try:
+        write_image(out, result.image, meta)
+    except OSError as e:
+        raise ImageIOError(f"cannot write image {out!r}: {e}") from e
+    if args.stats:
+        side = out + ".json"
+        doc = _json_safe(dict(stats, **{k: v for k, v in extra.items() if k not in stats}))
+        doc["output"] = out
+        try:
+            with open(side, "w", encoding="utf-8") as fh:
+                json.dump(doc, fh, indent=2, sort_keys=True)
+                fh.write("\n")
+        except OSError as e:
+            raise ImageIOError(f"cannot write statistics {side!r}: {e}") from e
+
+
+def _version() -> str:
+    try:
+        from mltcl import __version__
+        return __version__
+    except Exception:
+        return "?"
+
+
+def _summary(scene_path: str, integrator: str, result, progress: Progress, out: str) -> str:
+    st = result.stats or {}
+    secs = float(st.get("seconds", 0.0) or 0.0)
+    spp = st.get("spp", st.get("mutations_per_pixel"))
+    rate, unit = None, progress.unit
+    for key, u in (("samples_per_s", "samples/s"), ("mutations_per_s", "mutations/s")):
+        if isinstance(st.get(key), (int, float)) and not isinstance(st.get(key), bool):
+            rate, unit = float(st[key]), u
+            break
+    if rate is None:
+        rate = progress.rate
+    dev = str(st.get("device", "?"))
+    if isinstance(spp, float) and spp.is_integer():
+        spp = int(spp)
+    budget = (f"{spp:.4g} spp" if isinstance(spp, float) else f"{spp} spp") if spp is not None else "? spp"
+    return (f"{os.path.basename(scene_path)}: {integrator} {budget} in {secs:.3g} s "
+            f"({_si(rate)}{unit}) on {dev} -> {out}")
+
+
+def _run_render(args) -> int:
+    from mltcl.render import default_scene_path, render
+    scene_path = args.scene if args.scene is not None else default_scene_path()
+    out = args.output or (os.path.splitext(os.path.basename(scene_path))[0] + ".exr")
+    _check_output(out)
+    scene = _load(scene_path, args.defines)
+    options = {k: getattr(args, k) for k in INTEGRATOR_OPTIONS if getattr(args, k) is not None}
+    name = args.integrator or (scene.defaults.integrator
+                               if scene.defaults.integrator in ("path", "pssmlt") else "path")
+    if options and name == "path":
+        flags = ", ".join("--" + k.replace("_", "-") if k != "mis" else "--mis/--no-mis" for k in options)
+        raise ParameterError(f"{flags}: only for --integrator pssmlt (the path integrator has no such options)")
+    progress = Progress(enabled=not args.quiet)
+    result = None
+    failure: Optional[BaseException] = None
+    try:
+        result = render(scene, integrator=args.integrator, spp=args.spp, time=args.time,
+                        seed=args.seed, device=args.device, max_depth=args.max_depth,
+                        rr_depth=args.rr_depth, progress=progress, return_result=True, **options)
+    except KeyboardInterrupt:
+        progress.close()
+        _eprint(f"{PROG}: interrupted before any samples were rendered; nothing written")
+        return EXIT_INTERRUPTED
+    except MltclError as e:
+        failure = e
+        result = getattr(e, "result", None) or getattr(e, "partial_result", None)
+        if result is None or getattr(result, "image", None) is None:
+            raise
+    finally:
+        progress.close()
+    if failure is None and getattr(result, "error", None) is not None:
+        failure = result.error
+    integrator = str((result.stats or {}).get("integrator") or args.integrator or scene.defaults.integrator)
+    if result.image is None:
+        if failure is not None:
+            raise failure
+        raise MltclError("the render produced no image")
+    try:
+        _write_outputs(args, out, result, scene_path, integrator)
+    except KeyboardInterrupt:
+        _eprint(f"{PROG}: interrupted while writing {out}")
+        return EXIT_INTERRUPTED
+    if failure is not None:
+        _eprint(f"{PROG}: error: {failure}")
+        _eprint(f"{PROG}: wrote the partial image to {out}")
+        return EXIT_ERROR
+    print(_summary(scene_path, integrator, result, progress, out), flush=True)
+    if args.stats:
+        print(f"statistics -> {out}.json", flush=True)
+    if result.interrupted:
+        _eprint(f"{PROG}: interrupted: wrote the partial image ({result.stats.get('spp', '?')} spp) to {out}")
+        return EXIT_INTERRUPTED
+    return EXIT_OK
+
+
+register_command("render", "render a scene to an image", _add_render_args, _run_render)
+register_command("info", "summarise a scene (shapes, triangles, emitters, camera)", _add_info_args, _run_info)
+register_command("devices", "list the OpenCL devices", _add_devices_args, _run_devices)
+
+
+# ----------------------------------------------------------------------------- main
+class _Parser(argparse.ArgumentParser):
+    """argparse that raises instead of exiting, so main() can return the code."""
+
+    def exit(self, status=0, message=None):
+        if message:
+            self._print_message(message, sys.stderr)
+        raise _ParserExit(status)
+
+
+class _ParserExit(Exception):
+    def __init__(self, status):
+        super().__init__(status)
+        self.status = status
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog=PROG, description="mltcl: OpenCL Metropolis Light Transport renderer "
+                                             "(Mitsuba 3 XML scenes).")
+    parser.add_argument("--version", action="version", version=f"{PROG} {_version()}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    for name, (help_text, add_args, run) in COMMANDS.items():
+        p = sub.add_parser(name, help=help_text, description=help_text)
+        add_args(p)
+        p.set_defaults(func=run)
+    import importlib
+    for mod_name in PLUGIN_MODULES:
+        try:
+            mod = importlib.import_module(mod_name)
+        except ModuleNotFoundError as e:
+            if e.name != mod_name and _debug():
+                _eprint(f"{PROG}: note: could not import {mod_name}: {e}")
+            continue
+        except Exception as e:  # a broken plugin must not break the other commands
+            if _debug():
+                _eprint(f"{PROG}: note: could not import {mod_name}: {e!r}")
+            continue
+        reg = getattr(mod, "register_cli", None)
+        if callable(reg):
+            reg(sub)
+    return parser
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    """Run the CLI; returns the exit code."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    try:
+        parser = build_parser()
+        try:
+            args = parser.parse_args(argv)
+        except _ParserExit as e:
+            return int(e.status or 0)
+        func = getattr(args, "func", None)
+        if func is None:
+            parser.print_help(sys.stderr)
+            return EXIT_USAGE
+        code = func(args)
+        return EXIT_OK if code is None else int(code)
+    except KeyboardInterrupt:
+        _eprint(f"\n{PROG}: interrupted")
+        return EXIT_INTERRUPTED
+    except MltclError as e:
+        if _debug():
+            import traceback
+            traceback.print_exc()
+        _eprint(f"{PROG}: error: {e}")
+        return EXIT_ERROR
+    except BrokenPipeError:
+        try:  # stdout went away (e.g. `| head`): keep the interpreter's final flush quiet
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+        except Exception:
+            pass
+        return EXIT_ERROR
+    except OSError as e:  # an input/output file problem, not a bug
+        if _debug():
+            import traceback
+            traceback.print_exc()
+        _eprint(f"{PROG}: error: {e}")
+        return EXIT_ERROR
+    except Exception as e:
+        import traceback
+        if _debug():
+            traceback.print_exc()
+        _eprint(f"{PROG}: internal error: {type(e).__name__}: {e}")
+        if not _debug():
+            _eprint(f"{PROG}: this is a bug; rerun with MLTCL_DEBUG=1 for the traceback")
+        return EXIT_INTERNAL
+
+
+if __name__ == "__main__":
+    sys.exit(main())

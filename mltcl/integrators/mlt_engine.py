@@ -1,0 +1,213 @@
+"""Host side of the Metropolis engine (kernels/integrators/mlt_engine.h): bootstrap,
+start-state resampling, chain launches, splat records and counters. Used by PSSMLT and by
+the toy integrands (mltcl.toy), which differ only in the target compiled into the program.
+
+Normalisation (DESIGN.md): pixel_j = (W H / N) * sum over records in j of mass, with
+mass = w L / (I / b + p_mis) computed on the device, N the mutations executed.
+"""
+from __future__ import annotations
+
+import time as _time
+from dataclasses import dataclass, field
+from typing import List, Optional
+
+import numpy as np
+import pyopencl as cl
+
+from mltcl.errors import BootstrapError, ParameterError
+
+NCOUNT = 6   # MLT_NCOUNT
+COUNT_NAMES = ("proposed_large", "accepted_large", "proposed_small", "accepted_small",
+               "zero_proposals", "nonfinite_proposals")
+
+
+def _u32_key(seed: int, purpose: int) -> int:
+    """Same as rng_key() in kernels/common/rng.h (pcg4d of (seed, purpose, 0, 0)).x."""
+    v = np.array([seed, purpose, 0, 0], dtype=np.uint64)
+    m = np.uint64(0xFFFFFFFF)
+    v = (v * np.uint64(1664525) + np.uint64(1013904223)) & m
+    x, y, z, w = (int(a) for a in v)
+    M = 0xFFFFFFFF
+    x = (x + y * w) & M; y = (y + z * x) & M; z = (z + x * y) & M; w = (w + y * z) & M
+    x ^= x >> 16; y ^= y >> 16; z ^= z >> 16; w ^= w >> 16
+    x = (x + y * w) & M
+    return x
+
+
+RNG_BOOTSTRAP = 0x424F4F54
+RNG_CHAIN = 0x43484149
+
+
+@dataclass
+class Bootstrap:
+    n: int
+    I: np.ndarray            # float32 per sample
+    b: float                 # mean weight
+    b_se: float              # standard error of b
+    seconds: float
+    key: int
+
+
+@dataclass
+class EngineStats:
+    counts: np.ndarray = field(default_factory=lambda: np.zeros(NCOUNT, np.int64))
+    mutations: int = 0
+    seconds: float = 0.0
+
+    def as_dict(self):
+        c = self.counts
+        d = {name: int(v) for name, v in zip(COUNT_NAMES, c)}
+        d["acceptance_large"] = float(c[1] / c[0]) if c[0] else None
+        d["acceptance_small"] = float(c[3] / c[2]) if c[2] else None
+        d["acceptance"] = float((c[1] + c[3]) / max(1, c[0] + c[2]))
+        d["zero_fraction"] = float(c[4] / max(1, c[0] + c[2]))
+        d["mutations"] = int(self.mutations)
+        d["mutations_per_s"] = self.mutations / self.seconds if self.seconds > 0 else 0.0
+        return d
+
+
+def systematic_resample(weights: np.ndarray, n: int, u: float) -> np.ndarray:
+    """n indices drawn proportionally to weights by systematic resampling (one uniform u)."""
+    cdf = np.cumsum(weights, dtype=np.float64)
+    total = cdf[-1]
+    pos = (np.arange(n, dtype=np.float64) + u) / n * total
+    idx = np.searchsorted(cdf, pos, side="right")
+    return np.minimum(idx, len(weights) - 1).astype(np.uint32)
+
+
+class MltEngine:
+    """Chains of one target on one device.
+
+    program: built from an entry file that includes mlt_engine.h; target_args: the values
+    for MLT_TARGET_PARAMS; steps: float32 (n_dims, 2) small-step ranges (s1, s2) per dim.
+    """
+
+    def __init__(self, device, program, target_args: List, n_dims: int, steps: np.ndarray,
+                 n_chains: int, seed: int, chain_offset: int = 0):
+        if n_chains <= 0:
+            raise ParameterError(f"chains must be a positive integer, got {n_chains}")
+        self.dev = device
+        self.prg = program
+        self.targs = list(target_args)
+        self.n_dims = int(n_dims)
+        self.n_chains = int(n_chains)
+        self.chain_offset = int(chain_offset)
+        self.seed = int(seed)
+        self.key_boot = _u32_key(seed, RNG_BOOTSTRAP)
+        self.key_chain = _u32_key(seed, RNG_CHAIN)
+        steps = np.ascontiguousarray(np.asarray(steps, np.float32).reshape(self.n_dims, 2))
+        self.steps_buf = device.buffer(steps)
+        nc = self.n_chains
+        self.u_buf = device.empty(4 * self.n_dims * nc)
+        self.I_buf = device.empty(4 * nc)
+        self.L_buf = device.empty(12 * nc)
+        self.film_buf = device.empty(8 * nc)
+        self.cnt_buf = device.buffer(np.zeros(NCOUNT * nc, np.uint32), writable=True)
+        self.large_buf = device.empty(4 * nc)
+        self.large_sum = 0.0       # float64 sum of I over all large steps (refines b)
+        self.iteration = 0
+        self.stats = EngineStats()
+        self._k_boot = cl.Kernel(program, "mlt_bootstrap")
+        self._k_init = cl.Kernel(program, "mlt_init_chains")
+        self._k_run = cl.Kernel(program, "mlt_run")
+        self.rec_buf, self.rec_cap = None, 0
+        self.bootstrap_result: Optional[Bootstrap] = None
+        self.boot_index: Optional[np.ndarray] = None
+
+    # ------------------------------------------------------------------ bootstrap
+    def bootstrap(self, n: int, batch: int = 1 << 18) -> Bootstrap:
+        if n < self.n_chains:
+            raise ParameterError(f"bootstrap samples ({n}) must be at least the number of chains ({self.n_chains})")
+        t0 = _time.perf_counter()
+        out = np.empty(n, np.float32)
+        buf = self.dev.empty(4 * min(n, batch))
+        for base in range(0, n, batch):
+            m = min(batch, n - base)
+            self.dev.launch(self._k_boot, m, *self.targs, np.uint32(self.key_boot), np.uint32(base),
+                            np.uint32(m), buf)
+            cl.enqueue_copy(self.dev.queue, out[base:base + m], buf).wait()
+        w = out.astype(np.float64)
+        b = float(w.mean())
+        se = float(w.std(ddof=1) / np.sqrt(n)) if n > 1 else 0.0
+        if not b > 0:
+            raise BootstrapError(f"bootstrap found no light-carrying path in {n} samples; "
+                                 "is every emitter occluded or black?")
+        self.bootstrap_result = Bootstrap(n, out, b, se, _time.perf_counter() - t0, self.key_boot)
+        return self.bootstrap_result
+
+    def init_chains(self, indices: Optional[np.ndarray] = None) -> np.ndarray:
+        """Start chains from bootstrap samples (systematic resampling ∝ w_i unless given)."""
+        bs = self.bootstrap_result
+        if indices is None:
+            u = np.random.default_rng([self.seed, 0x5EED]).random()
+            indices = systematic_resample(bs.I.astype(np.float64), self.n_chains, u)
+        indices = np.ascontiguousarray(indices, np.uint32)
+        self.boot_index = indices
+        self.dev.launch(self._k_init, self.n_chains, *self.targs, np.uint32(self.key_boot),
+                        np.uint32(self.n_chains), np.uint32(self.n_dims), self.dev.buffer(indices),
+                        self.u_buf, self.I_buf, self.L_buf, self.film_buf)
+        return indices
+
+    def chain_I(self) -> np.ndarray:
+        out = np.empty(self.n_chains, np.float32)
+        cl.enqueue_copy(self.dev.queue, out, self.I_buf).wait()
+        return out
+
+    def chain_u(self) -> np.ndarray:
+        """Current PSS states, (n_chains, n_dims)."""
+        out = np.empty(self.n_dims * self.n_chains, np.float32)
+        cl.enqueue_copy(self.dev.queue, out, self.u_buf).wait()
+        return out.reshape(self.n_dims, self.n_chains).T.copy()
+
+    # ------------------------------------------------------------------ chains
+    def run(self, n_iter: int, p_large: float, use_mis: bool = False) -> np.ndarray:
+        """Advance all chains n_iter steps; returns the non-empty splat records (M, 5)."""
+        nc = self.n_chains
+        slots = 2 * n_iter + 1
+        floats = 5 * slots * nc
+        if floats > self.rec_cap:
+            self.rec_buf, self.rec_cap = self.dev.empty(4 * floats), floats
+        t0 = _time.perf_counter()
+        b = self.bootstrap_result.b
+        self.dev.launch(self._k_run, nc, *self.targs, np.uint32(self.key_chain), np.uint32(nc),
+                        np.uint32(self.chain_offset), np.uint32(self.n_dims), self.u_buf, self.I_buf,
+                        self.L_buf, self.film_buf, self.steps_buf, np.uint32(self.iteration),
+                        np.uint32(n_iter), np.float32(p_large), np.float32(b), np.uint32(1 if use_mis else 0),
+                        self.rec_buf, self.cnt_buf, self.large_buf)
+        rec = np.empty(floats, np.float32)
+        large = np.empty(nc, np.float32)
+        cl.enqueue_copy(self.dev.queue, large, self.large_buf)
+        cl.enqueue_copy(self.dev.queue, rec, self.rec_buf).wait()
+        self.large_sum += float(large.astype(np.float64).sum())
+        self.iteration += n_iter
+        self.stats.mutations += nc * n_iter
+        self.stats.seconds += _time.perf_counter() - t0
+        rec = rec.reshape(-1, 5)
+        return rec[rec[:, 0] >= 0.0]
+
+    def refined_b(self):
+        """b from the bootstrap and every large step so far (all independent uniform samples
+        of the PSS): (estimate, number of samples)."""
+        bs = self.bootstrap_result
+        self.counters()
+        n_large = int(self.stats.counts[0])
+        total = float(bs.I.astype(np.float64).sum()) + self.large_sum
+        return total / (bs.n + n_large), bs.n + n_large
+
+    def counters(self) -> np.ndarray:
+        c = np.empty(NCOUNT * self.n_chains, np.uint32)
+        cl.enqueue_copy(self.dev.queue, c, self.cnt_buf).wait()
+        self.stats.counts = c.reshape(self.n_chains, NCOUNT).astype(np.int64).sum(0)
+        return self.stats.counts
+
+
+def check_p_large(p_large) -> float:
+    if not isinstance(p_large, (int, float)) or not np.isfinite(p_large) or not 0.0 <= p_large <= 1.0:
+        raise ParameterError(f"p_large must be in [0, 1], got {p_large!r}")
+    return float(p_large)
+
+
+def check_positive_int(name, v):
+    if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v <= 0:
+        raise ParameterError(f"{name} must be a positive integer, got {v!r}")
+    return int(v)

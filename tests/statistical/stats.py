@@ -1,0 +1,96 @@
+"""Chi-square goodness-of-fit helpers for direction samplers (after Mitsuba's chi2 test).
+
+Directions are binned over the full sphere in (cos theta, phi) cells: cos theta in [-1, 1]
+with an even count (so the horizon is a cell edge and no cell straddles the discontinuity
+of one-sided BSDFs) and phi in [0, 2 pi) with an odd count (no cell edge on the phi = pi
+mirror line of the incident direction). Expected counts are the pdf integrated per cell by
+Gauss-Legendre quadrature (d omega = d cos theta d phi); the probability mass the pdf does
+not cover (failed samples, delta lobes) forms one extra cell. Cells with expected < 5 are
+pooled into one; a cell with zero expected but a non-zero count makes the test fail."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import stats as _st
+
+
+def sidak(alpha: float, n_tests: int) -> float:
+    """Per-test significance giving family-wise level alpha over n_tests independent tests."""
+    return 1.0 - (1.0 - alpha) ** (1.0 / n_tests)
+
+
+def cell_index(dirs: np.ndarray, n_cos: int, n_phi: int) -> np.ndarray:
+    d = np.asarray(dirs, np.float64)
+    d = d / np.linalg.norm(d, axis=1, keepdims=True)
+    c = np.clip(d[:, 2], -1.0, 1.0)
+    phi = np.arctan2(d[:, 1], d[:, 0]) % (2.0 * math.pi)
+    ic = np.clip(((c + 1.0) * 0.5 * n_cos).astype(np.int64), 0, n_cos - 1)
+    ip = np.clip((phi / (2.0 * math.pi) * n_phi).astype(np.int64), 0, n_phi - 1)
+    return ic * n_phi + ip
+
+
+def histogram(dirs: np.ndarray, n_cos: int, n_phi: int) -> np.ndarray:
+    """Counts per (cos theta, phi) cell, shape (n_cos, n_phi)."""
+    idx = cell_index(dirs, n_cos, n_phi)
+    return np.bincount(idx, minlength=n_cos * n_phi).reshape(n_cos, n_phi).astype(np.float64)
+
+
+def quadrature_dirs(n_cos: int, n_phi: int, n_gauss: int = 5):
+    """Gauss-Legendre nodes in every cell: directions (n_cos*n_phi*n_gauss^2, 3) and the
+    weights (same order, solid-angle measure) for integrating a density per cell."""
+    x, w = np.polynomial.legendre.leggauss(n_gauss)
+    x, w = 0.5 * (x + 1.0), 0.5 * w                 # on [0, 1]
+    dc, dp = 2.0 / n_cos, 2.0 * math.pi / n_phi
+    c = (-1.0 + dc * (np.arange(n_cos)[:, None] + x[None, :])).reshape(-1)      # n_cos*g
+    p = (dp * (np.arange(n_phi)[:, None] + x[None, :])).reshape(-1)             # n_phi*g
+    wc = np.tile(w, n_cos) * dc
+    wp = np.tile(w, n_phi) * dp
+    # order: (cos cell, cos node, phi cell, phi node)
+    C, P = np.meshgrid(c, p, indexing="ij")
+    WC, WP = np.meshgrid(wc, wp, indexing="ij")
+    s = np.sqrt(np.clip(1.0 - C * C, 0.0, 1.0))
+    dirs = np.stack([s * np.cos(P), s * np.sin(P), C], axis=-1).reshape(-1, 3)
+    return dirs, (WC * WP).reshape(-1)
+
+
+def integrate_pdf(pdf_values: np.ndarray, weights: np.ndarray, n_cos: int, n_phi: int,
+                  n_gauss: int = 5) -> np.ndarray:
+    """Per-cell integral of a density sampled at quadrature_dirs(), shape (n_cos, n_phi)."""
+    v = (np.asarray(pdf_values, np.float64) * weights).reshape(n_cos, n_gauss, n_phi, n_gauss)
+    return v.sum(axis=(1, 3))
+
+
+def chi2_test(observed: np.ndarray, expected: np.ndarray, min_expected: float = 5.0):
+    """Pearson chi-square with pooling of low-expectation cells.
+    Returns (p_value, statistic, dof, message); p = 0 for an impossible count."""
+    obs = np.asarray(observed, np.float64).reshape(-1)
+    exp = np.asarray(expected, np.float64).reshape(-1)
+    impossible = (exp <= 0.0) & (obs > 0.0)
+    if impossible.any():
+        return 0.0, math.inf, 0, f"{int(obs[impossible].sum())} samples in {int(impossible.sum())} cells with zero expected count"
+    low = exp < min_expected
+    o = list(obs[~low])
+    e = list(exp[~low])
+    po, pe = obs[low].sum(), exp[low].sum()
+    if pe > 0.0:
+        if pe < min_expected and e:
+            # too small to stand alone: merge into the smallest regular cell
+            j = int(np.argmin(e))
+            o[j] += po
+            e[j] += pe
+        else:
+            o.append(po)
+            e.append(pe)
+    o, e = np.array(o), np.array(e)
+    dof = len(o) - 1
+    if dof < 1:
+        return 1.0, 0.0, 0, "fewer than two cells"
+    stat = float(np.sum((o - e) ** 2 / e))
+    p = float(_st.chi2.sf(stat, dof))
+    return p, stat, dof, f"chi2 = {stat:.1f}, dof = {dof}, p = {p:.3g}"
+
+
+def mean_with_se(x: np.ndarray):
+    x = np.asarray(x, np.float64)
+    return x.mean(axis=0), x.std(axis=0, ddof=1) / math.sqrt(x.shape[0])
