@@ -46,10 +46,13 @@ MLT_INLINE Pss pss_independent(uint key, uint stream, uint index)
 
 /* Kelemen et al. 2002, sec. 4: symmetric perturbation with an exponential step-size
  * distribution in [s1, s2] (s1 > 0), or uniform in [-s2, s2] (s1 == 0), wrapped onto [0,1).
- * A value that rounds to exactly 1 is mapped to 0 (LuxCore and Tungsten do the same). */
+ * A value that rounds to exactly 1 is mapped to 0 (LuxCore and Tungsten do the same).
+ * s1 < 0: uniform in [-s2, s2] WITHOUT wrapping (a random walk on the interval; the target
+ * must return 0 outside [0,1), so such proposals are rejected: still symmetric). */
 MLT_INLINE float pss_small_step(float u, float xi, float s1, float s2)
 {
     float d;
+    if (s1 < 0.0f) return u + s2 * (2.0f * xi - 1.0f);
     if (s1 > 0.0f) {
         float sgn = xi < 0.5f ? 1.0f : -1.0f;
         float x = xi < 0.5f ? 2.0f * xi : 2.0f * xi - 1.0f;

@@ -1,0 +1,304 @@
+"""Toy integrands run through the real Metropolis engine (kernels/integrators/toy.cl +
+mlt_engine.h), with no scene, to show what the method predicts:
+
+* ``run_1d``: f(x) = (x - 0.5)^2 on [0, 1] with (i) the symmetric random walk only,
+  (ii) independent samples only, (iii) their mixture. Chains start on the left half; the
+  walk stays there, the mixture matches f / int f (chi-square of the final states).
+* ``run_image``: an image function L(x, y, t) over [0, W] x [0, H] x [0, 1] (an OpenCL C
+  expression, or a built-in such as a bright disk moving across a dim background), with the
+  mutations "new (x, y, t)" and "x, y +- 8 px, t +- 0.01"; pixel_j = b (W H / N) sum h_j,
+  compared with a midpoint quadrature of the same expression.
+
+CLI: ``mltcl toy 1d -o plot.png`` and ``mltcl toy image -o image.png``.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Dict, Optional
+
+import numpy as np
+import pyopencl as cl
+
+from mltcl.device import select_device
+from mltcl.errors import ParameterError
+from mltcl.integrators.mlt_engine import MltEngine, check_p_large, check_positive_int
+from mltcl.film import Film
+
+ENTRY = "integrators/toy.cl"
+TARGET_1D = "(x - 0.5f) * (x - 0.5f)"
+MODES_1D = {"walk": 0.0, "independent": 1.0, "mixture": 0.3}
+
+BUILTINS = {
+    # a bright disk moving left to right over the shutter, on a dim background
+    "moving_disk": "0.05f + 4.0f * (hypot(x - (0.2f + 0.6f * t) * W, y - 0.5f * H) < 0.12f * H ? 1.0f : 0.0f)",
+    # smooth rings plus a dim linear gradient
+    "rings": "0.1f + 0.1f * x / W + 0.5f * (1.0f + cos(0.25f * hypot(x - 0.5f * W, y - 0.5f * H)))",
+    # a small, very bright static spot: hard for independent sampling, easy for MLT
+    "spot": "0.02f + 200.0f * exp(-((x - 0.7f * W) * (x - 0.7f * W) + (y - 0.3f * H) * (y - 0.3f * H)) / (2.0f * 9.0f))",
+}
+
+
+def _program(device, defines: Dict[str, object], prefix: str):
+    return device.build([ENTRY], defines, prefix=prefix)
+
+
+def _check_expr(expr: str, what: str) -> str:
+    if not isinstance(expr, str) or not expr.strip():
+        raise ParameterError(f"{what} must be a non-empty OpenCL C expression")
+    if any(c in expr for c in ";{}#\n"):
+        raise ParameterError(f"{what} must be a single expression (no ';', braces, '#' or newlines): {expr!r}")
+    return expr
+
+
+# ----------------------------------------------------------------------------- 1D
+@dataclass
+class Toy1DResult:
+    bins: int
+    target: np.ndarray                     # normalised f / int f per bin (bin averages)
+    modes: Dict[str, Dict[str, object]] = field(default_factory=dict)
+
+
+def _chi2(counts: np.ndarray, expected_p: np.ndarray):
+    from math import lgamma  # noqa: F401  (scipy optional; we compute the p-value ourselves)
+    n = counts.sum()
+    exp = expected_p * n
+    keep = exp >= 5
+    stat = float((((counts - exp) ** 2) / np.where(exp > 0, exp, 1))[keep].sum())
+    dof = int(keep.sum()) - 1
+    return stat, dof, _chi2_sf(stat, dof)
+
+
+def _chi2_sf(x: float, k: int) -> float:
+    """Upper tail of the chi-square distribution (regularised incomplete gamma), no scipy."""
+    if k <= 0:
+        return float("nan")
+    a, xx = k / 2.0, x / 2.0
+    if xx <= 0:
+        return 1.0
+    if xx < a + 1:   # series for P, then 1 - P
+        term = total = 1.0 / a
+        n = 1
+        while abs(term) > 1e-15 * abs(total) and n < 100000:
+            term *= xx / (a + n)
+            total += term
+            n += 1
+        return max(0.0, 1.0 - total * math.exp(-xx + a * math.log(xx) - math.lgamma(a)))
+    # continued fraction for Q
+    b = xx + 1 - a
+    c, d = 1e300, 1 / b
+    h = d
+    for i in range(1, 100000):
+        an = -i * (i - a)
+        b += 2
+        d = an * d + b
+        d = 1e-300 if abs(d) < 1e-300 else d
+        c = b + an / c
+        c = 1e-300 if abs(c) < 1e-300 else c
+        d = 1 / d
+        delta = d * c
+        h *= delta
+        if abs(delta - 1) < 1e-15:
+            break
+    return h * math.exp(-xx + a * math.log(xx) - math.lgamma(a))
+
+
+def run_1d(chains: int = 4096, iterations: int = 256, bins: int = 51, step: float = 0.05,
+           seed: int = 0, device=None, modes=("walk", "independent", "mixture"),
+           start: str = "left", expr: str = TARGET_1D) -> Toy1DResult:
+    """Run the 1D toy for each mode; chains start on the left half (x < 0.5) by default
+    ('any' starts them from the bootstrap distribution, i.e. already in equilibrium)."""
+    chains = check_positive_int("chains", chains)
+    iterations = check_positive_int("iterations", iterations)
+    bins = check_positive_int("bins", bins)
+    if not (isinstance(step, (int, float)) and 0 < step <= 0.5):
+        raise ParameterError(f"step must be in (0, 0.5], got {step!r}")
+    if start not in ("left", "any"):
+        raise ParameterError(f"start must be 'left' or 'any', got {start!r}")
+    dev = device if hasattr(device, "queue") else select_device(device)
+    prg = _program(dev, {"MLT_TOY_1D": 1}, f"#define MLT_TOY_EXPR_1D(x) ({_check_expr(expr, 'expr')})\n")
+    # target per bin by fine midpoint quadrature on the host for the default f; generic
+    # expressions are integrated by the engine's own bootstrap instead (below)
+    edges = np.linspace(0.0, 1.0, bins + 1)
+    xs = (np.arange(bins * 64) + 0.5) / (bins * 64)
+    res = Toy1DResult(bins=bins, target=np.zeros(bins))
+    for mode in modes:
+        if mode not in MODES_1D:
+            raise ParameterError(f"unknown 1D mode {mode!r}; modes: {', '.join(MODES_1D)}")
+        p_large = MODES_1D[mode]
+        eng = MltEngine(dev, prg, [np.uint32(bins), np.uint32(1)], 1, np.array([[-1.0, step]], np.float32),
+                        chains, seed)
+        boot = eng.bootstrap(max(16 * chains, 1 << 16))
+        eng.init_chains()
+        if start == "left":
+            x0 = eng.chain_u()[:, 0]
+            left = eng.boot_index[x0 < 0.5]
+            if len(left) == 0:
+                raise ParameterError("no bootstrap sample on the left half")
+            eng.init_chains(np.resize(left, chains))
+        film = Film(bins, 1, "box")
+        rec = eng.run(iterations, p_large)
+        film.add_splats(rec[:, :2], rec[:, 2:])
+        x_final = eng.chain_u()[:, 0]
+        counts = np.histogram(x_final, bins=edges)[0].astype(np.float64)
+        # estimate of f averaged per bin: pixel_j = b (W H / N) sum h_j (b is in the masses)
+        f_bins = film.develop_splat(bins / eng.stats.mutations)[0, :, 0]
+        eng.counters()
+        if not res.target.any():
+            fx = np.array([eval_1d(expr, x) for x in xs]) if expr != TARGET_1D else (xs - 0.5) ** 2
+            fb = fx.reshape(bins, 64).mean(1)
+            res.target = fb / fb.mean()    # density of f / int f, per unit x
+        p_bins = res.target / res.target.sum()
+        stat, dof, p = _chi2(counts, p_bins)
+        res.modes[mode] = {
+            "p_large": p_large, "b": boot.b, "b_se": boot.b_se,
+            "final_hist": counts, "final_density": counts / counts.sum() * bins,
+            "fraction_right": float((x_final >= 0.5).mean()),
+            "chi2": stat, "dof": dof, "p_value": p,
+            "f_estimate": f_bins, "stats": eng.stats.as_dict(),
+        }
+    return res
+
+
+def eval_1d(expr: str, x: float) -> float:
+    """Host evaluation of a 1D expression for the target curve (C float literals allowed)."""
+    import re
+    py = re.sub(r"(\d+\.?\d*(?:[eE][-+]?\d+)?)f\b", r"\1", expr)
+    return float(eval(py, {"__builtins__": {}}, {"x": x, "exp": math.exp, "sin": math.sin,
+                                                  "cos": math.cos, "fabs": abs, "sqrt": math.sqrt}))
+
+
+# ----------------------------------------------------------------------------- image
+@dataclass
+class ToyImageResult:
+    image: np.ndarray          # Metropolis estimate, H x W x 3
+    reference: np.ndarray      # quadrature, H x W x 3
+    stats: Dict[str, object]
+
+
+def run_image(expr: str = "moving_disk", width: int = 128, height: int = 96,
+              mutations_per_pixel: int = 64, chains: int = 4096, p_large: float = 0.3,
+              pixel_step: float = 8.0, time_step: float = 0.01, seed: int = 0,
+              device=None, quadrature: int = 8) -> ToyImageResult:
+    width = check_positive_int("width", width)
+    height = check_positive_int("height", height)
+    mpp = check_positive_int("mutations_per_pixel", mutations_per_pixel)
+    chains = check_positive_int("chains", chains)
+    p_large = check_p_large(p_large)
+    for name, v in (("pixel_step", pixel_step), ("time_step", time_step)):
+        if not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
+            raise ParameterError(f"{name} must be a positive number, got {v!r}")
+    name = expr
+    expr = BUILTINS.get(expr, expr)
+    _check_expr(expr, "expr")
+    dev = device if hasattr(device, "queue") else select_device(device)
+    prg = _program(dev, {"MLT_TOY_IMAGE": 1}, f"#define MLT_TOY_EXPR(x, y, t, W, H) ({expr})\n")
+    steps = np.array([[0.0, pixel_step / width], [0.0, pixel_step / height], [0.0, time_step]], np.float32)
+    eng = MltEngine(dev, prg, [np.uint32(width), np.uint32(height)], 3, steps, chains, seed)
+    boot = eng.bootstrap(max(16 * chains, 1 << 16))
+    eng.init_chains()
+    film = Film(width, height, "box")
+    total = mpp * width * height
+    while eng.stats.mutations < total:
+        n_iter = int(max(1, min(256, -(-(total - eng.stats.mutations) // chains))))
+        rec = eng.run(n_iter, p_large)
+        film.add_splats(rec[:, :2], rec[:, 2:])
+    img = film.develop_splat(width * height / eng.stats.mutations)
+    ref = np.empty(width * height, np.float32)
+    buf = dev.empty(ref.nbytes)
+    k = cl.Kernel(prg, "toy_quadrature")
+    dev.launch(k, width * height, np.uint32(width), np.uint32(height), np.uint32(quadrature),
+               np.uint32(4 * quadrature), buf)
+    cl.enqueue_copy(dev.queue, ref, buf).wait()
+    ref3 = np.repeat(ref.reshape(height, width, 1), 3, axis=2)
+    eng.counters()
+    rel = float(np.mean((img - ref3) ** 2 / (ref3 ** 2 + 1e-2)))
+    stats = {"expr": name, "b": boot.b, "b_se": boot.b_se, "integral_quadrature": float(ref.mean()),
+             "relmse": rel, "mean_ratio": float(img.mean() / ref3.mean()), **eng.stats.as_dict()}
+    return ToyImageResult(img, ref3, stats)
+
+
+# ----------------------------------------------------------------------------- plots
+def plot_1d(res: Toy1DResult, path: str, panel_w: int = 300, panel_h: int = 200):
+    """A plain raster plot (no plotting dependency): one panel per mode, grey bars = final
+    chain states (density), red curve = f / int f. Written through OpenImageIO."""
+    from mltcl.imageio import write_image
+    modes = list(res.modes)
+    img = np.ones((panel_h, panel_w * len(modes) + 10 * (len(modes) - 1), 3), np.float32)
+    ymax = max(float(res.target.max()), max(float(m["final_density"].max()) for m in res.modes.values())) * 1.1
+    for k, mode in enumerate(modes):
+        x0 = k * (panel_w + 10)
+        dens = res.modes[mode]["final_density"]
+        nb = len(dens)
+        for j, v in enumerate(dens):
+            a, b = x0 + int(j * panel_w / nb), x0 + int((j + 1) * panel_w / nb) - 1
+            top = panel_h - 1 - int(min(v / ymax, 1.0) * (panel_h - 10))
+            img[top:panel_h, a:max(a + 1, b)] = 0.55
+        xs = np.arange(panel_w)
+        ys = res.target[np.minimum((xs * nb) // panel_w, nb - 1)]
+        py = panel_h - 1 - (np.clip(ys / ymax, 0, 1) * (panel_h - 10)).astype(int)
+        for dy in (-1, 0, 1):
+            img[np.clip(py + dy, 0, panel_h - 1), x0 + xs] = (0.85, 0.05, 0.05)
+        img[:, x0 + panel_w // 2] = np.where(img[:, x0 + panel_w // 2] == 1.0, 0.8, img[:, x0 + panel_w // 2])
+    img = np.clip(img, 0, 1) ** 2.2   # write_image applies the sRGB curve to PNG
+    write_image(path, img)
+
+
+def image_strip(res: ToyImageResult) -> np.ndarray:
+    """Metropolis estimate | quadrature side by side (linear)."""
+    h = res.image.shape[0]
+    gap = np.zeros((h, 4, 3), np.float32)
+    return np.concatenate([res.image, gap, res.reference], axis=1)
+
+
+# ----------------------------------------------------------------------------- CLI
+def register_cli(subparsers):
+    p = subparsers.add_parser("toy", help="toy integrands through the Metropolis engine")
+    sub = p.add_subparsers(dest="toy", required=True)
+    a = sub.add_parser("1d", help="f(x) = (x - 0.5)^2: random walk vs independent vs mixture")
+    a.add_argument("-o", "--output", default="toy1d.png")
+    a.add_argument("--chains", type=int, default=4096)
+    a.add_argument("--iterations", type=int, default=256)
+    a.add_argument("--bins", type=int, default=51)
+    a.add_argument("--step", type=float, default=0.05, help="random-walk half range")
+    a.add_argument("--start", choices=("left", "any"), default="left")
+    a.add_argument("--seed", type=int, default=0)
+    a.add_argument("--device", default=None)
+    a.set_defaults(func=_cli_1d)
+    b = sub.add_parser("image", help="image function L(x, y, t) with motion (built-in or OpenCL C expression)")
+    b.add_argument("-o", "--output", default="toy_image.png")
+    b.add_argument("--expr", default="moving_disk",
+                   help=f"built-in ({', '.join(BUILTINS)}) or an OpenCL C expression in x, y (pixels), t, W, H")
+    b.add_argument("--width", type=int, default=128)
+    b.add_argument("--height", type=int, default=96)
+    b.add_argument("--mpp", type=int, default=64, help="mutations per pixel")
+    b.add_argument("--chains", type=int, default=4096)
+    b.add_argument("--p-large", type=float, default=0.3)
+    b.add_argument("--seed", type=int, default=0)
+    b.add_argument("--device", default=None)
+    b.set_defaults(func=_cli_image)
+    return p
+
+
+def _cli_1d(args) -> int:
+    res = run_1d(chains=args.chains, iterations=args.iterations, bins=args.bins, step=args.step,
+                 seed=args.seed, device=args.device, start=args.start)
+    plot_1d(res, args.output)
+    for mode, m in res.modes.items():
+        print(f"{mode:12s} p_large={m['p_large']:.1f}  final states right of 0.5: {m['fraction_right']:.3f}"
+              f"  chi2={m['chi2']:.1f} (dof {m['dof']}, p={m['p_value']:.3g})"
+              f"  acceptance={m['stats']['acceptance']:.3f}")
+    print(f"-> {args.output}")
+    return 0
+
+
+def _cli_image(args) -> int:
+    from mltcl.imageio import write_image
+    res = run_image(expr=args.expr, width=args.width, height=args.height, mutations_per_pixel=args.mpp,
+                    chains=args.chains, p_large=args.p_large, seed=args.seed, device=args.device)
+    write_image(args.output, image_strip(res))
+    s = res.stats
+    print(f"image toy {s['expr']}: b = {s['b']:.5g} +- {s['b_se']:.2g} (quadrature {s['integral_quadrature']:.5g}),"
+          f" mean ratio {s['mean_ratio']:.4f}, relMSE {s['relmse']:.4g}, acceptance {s['acceptance']:.3f}")
+    print(f"-> {args.output} (left: Metropolis, right: quadrature)")
+    return 0
