@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from typing import Optional
 
 import numpy as np
+import pyopencl as cl
 
 from mltcl.film import Film
 from mltcl.integrators.base import (Budget, ProgressFn, RenderResult, check_budget, check_depth,
@@ -36,7 +37,7 @@ def run_path(ctx, settings: PathSettings, progress: Optional[ProgressFn] = None)
     npix = w * h
     film = Film(w, h, ctx.rfilter, radius=ctx.rfilter_radius, stddev=ctx.rfilter_stddev)
     box = film.rfilter == "box"
-    knl = prg.path_trace_pixels if box else prg.path_trace_records
+    knl = cl.Kernel(prg, "path_trace_pixels" if box else "path_trace_records")
     bad_buf = dev.buffer(np.zeros(1, np.uint32), writable=True)
     budget = Budget(settings.spp, settings.time, progress, "samples/s")
     per_spp_s = None
@@ -56,7 +57,6 @@ def run_path(ctx, settings: PathSettings, progress: Optional[ProgressFn] = None)
             dev.launch(knl, npix, *ctx.scene_args, np.uint32(seed), np.uint32(n_samples),
                        np.uint32(spp_chunk), np.uint32(max_depth), np.uint32(rr_depth), out_buf, bad_buf)
             host = np.empty(floats, np.float32)
-            import pyopencl as cl
             cl.enqueue_copy(dev.queue, host, out_buf).wait()
             if box:
                 s = host.reshape(h, w, 4).astype(np.float64)
@@ -71,7 +71,6 @@ def run_path(ctx, settings: PathSettings, progress: Optional[ProgressFn] = None)
             budget.advance(spp_chunk, n_samples * npix)
     except KeyboardInterrupt:
         result.interrupted = True
-    import pyopencl as cl
     bad = np.zeros(1, np.uint32)
     cl.enqueue_copy(dev.queue, bad, bad_buf).wait()
     result.image = film.develop()
