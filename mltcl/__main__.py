@@ -1,7 +1,9 @@
 """``python -m mltcl ...``: the same as the ``mltcl`` command."""
 import sys
 
-from mltcl.cli import main
-
 if __name__ == "__main__":
+    try:
+        from mltcl.cli import main
+    except KeyboardInterrupt:  # Ctrl-C while importing
+        sys.exit(130)
     sys.exit(main())

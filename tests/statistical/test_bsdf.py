@@ -1,0 +1,273 @@
+"""Statistical tests of the BSDFs (kernels/scene/bsdf*.h) through kernels/tests/bsdf_test.cl:
+chi-square fit of bsdf_sample against the pdf of bsdf_eval, weight == eval/pdf, energy
+bounds, reciprocity, and point evaluations against Mitsuba 3 (scalar_rgb)."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from stats import (chi2_test, histogram, integrate_pdf, mean_with_se, quadrature_dirs,
+                   sidak)
+from mltcl.compile import BSDF_TYPES, MAT_NONLINEAR, MICROFACET, NULL_INDEX, fresnel_diffuse_reflectance
+from mltcl.device import layout as L
+from mltcl.device import select_device
+
+ALPHA = 0.01                        # family-wise significance of all statistical sub-tests
+N_SAMPLES = 400_000
+N_COS, N_PHI, N_GAUSS = 128, 127, 7   # cos theta over [-1, 1] (even), phi (odd)
+
+# Cu (mltcl/scene/mitsuba_xml.py table)
+CU_ETA = (0.2004376970, 0.9240334304, 1.1022119527)
+CU_K = (3.9129485033, 2.4528477015, 2.1421879552)
+
+
+def _material(kind, **kw):
+    m = L.MATERIAL.zeros(1)[0]
+    m["type"] = BSDF_TYPES[kind]
+    m["tex0"] = m["tex1"] = NULL_INDEX
+    m["c1"] = (1.0, 1.0, 1.0)
+    if kind == "diffuse":
+        m["c0"] = kw["reflectance"]
+    elif kind == "roughconductor":
+        m["eta"], m["k"] = kw.get("eta", CU_ETA), kw.get("k", CU_K)
+        m["alpha"] = kw["alpha"]
+        m["distribution"] = MICROFACET[kw["distribution"]]
+        m["c1"] = kw.get("specular", (1.0, 1.0, 1.0))
+    elif kind == "plastic":
+        eta = kw.get("ior", 1.5)
+        d, s = np.asarray(kw["diffuse"]), np.asarray(kw.get("specular", (1.0, 1.0, 1.0)))
+        m["ior"] = eta
+        m["c0"], m["c1"] = d, s
+        m["spec_weight"] = s.mean() / (d.mean() + s.mean())
+        m["fdr_int"] = fresnel_diffuse_reflectance(1.0 / eta)
+        if kw.get("nonlinear"):
+            m["flags"] = MAT_NONLINEAR
+    return m
+
+
+MATERIALS = {
+    "diffuse": _material("diffuse", reflectance=(0.7, 0.5, 0.3)),
+    "beckmann-0.1": _material("roughconductor", alpha=0.1, distribution="beckmann"),
+    "beckmann-0.5": _material("roughconductor", alpha=0.5, distribution="beckmann"),
+    "ggx-0.1": _material("roughconductor", alpha=0.1, distribution="ggx"),
+    "ggx-0.5": _material("roughconductor", alpha=0.5, distribution="ggx"),
+    "plastic": _material("plastic", diffuse=(0.6, 0.2, 0.1)),
+    "plastic-nonlinear": _material("plastic", diffuse=(0.8, 0.5, 0.2), ior=1.33, nonlinear=True),
+}
+NAMES = list(MATERIALS)
+MAT_INDEX = {n: i for i, n in enumerate(NAMES)}
+THETAS = (10.0, 50.0, 80.0)        # incident zenith angles, degrees
+CASES = [(n, t) for n in NAMES for t in THETAS]
+# sub-tests under the Sidak correction: one chi-square per case, plus one binomial test of
+# the specular lobe probability per plastic case
+N_SUBTESTS = len(CASES) + sum(1 for n, _ in CASES if n.startswith("plastic"))
+ALPHA_SUB = sidak(ALPHA, N_SUBTESTS)
+
+
+def _wi(theta_deg, phi=0.3):
+    t = math.radians(theta_deg)
+    return np.array([math.sin(t) * math.cos(phi), math.sin(t) * math.sin(phi), math.cos(t)])
+
+
+class Harness:
+    def __init__(self, device=None):
+        self.dev = device if device is not None else select_device()
+        prg = self.dev.build(["tests/bsdf_test.cl"])
+        import pyopencl as cl
+        self.k_sample = cl.Kernel(prg, "bsdf_test_sample")
+        self.k_eval = cl.Kernel(prg, "bsdf_test_eval")
+        mats = np.concatenate([np.atleast_1d(MATERIALS[n]) for n in NAMES])
+        self.mats = self.dev.buffer(mats)
+        self.texs = self.dev.buffer(L.TEXTURE.zeros(1))
+        self.texels = self.dev.buffer(np.zeros(4, np.float32))
+
+    def _run(self, kernel, mat, a, b, width):
+        import pyopencl as cl
+        n = a.shape[0]
+        out = np.empty((n, width), np.float32)
+        ob = self.dev.empty(out.nbytes)
+        self.dev.launch(kernel, n, self.mats, self.texs, self.texels, np.uint32(MAT_INDEX[mat]),
+                        np.uint32(n), self.dev.buffer(np.ascontiguousarray(a, np.float32)),
+                        self.dev.buffer(np.ascontiguousarray(b, np.float32)), ob)
+        cl.enqueue_copy(self.dev.queue, out, ob)
+        self.dev.queue.finish()
+        return out
+
+    def sample(self, mat, wi, u):
+        """wi (n,3), u (n,3) -> wo (n,3), weight (n,3), pdf (n,), delta (n,) bool"""
+        wi = np.broadcast_to(wi, (u.shape[0], 3))
+        o = self._run(self.k_sample, mat, wi, u, 8)
+        return o[:, 0:3], o[:, 3:6], o[:, 6], o[:, 7] > 0.5
+
+    def eval(self, mat, wi, wo):
+        """-> f cos (n,3), pdf (n,)"""
+        wi = np.broadcast_to(wi, wo.shape)
+        o = self._run(self.k_eval, mat, wi, wo, 4)
+        return o[:, 0:3], o[:, 3]
+
+
+@pytest.fixture(scope="module")
+def h(device):
+    """``device``: tests/conftest.py (skips without an OpenCL device)."""
+    return Harness(device)
+
+
+@pytest.fixture(scope="module")
+def quad():
+    return quadrature_dirs(N_COS, N_PHI, N_GAUSS)
+
+
+def _uniform(n, seed):
+    return np.random.default_rng(seed).random((n, 3), dtype=np.float32)
+
+
+def _fresnel_dielectric(c, eta):
+    st2 = (1.0 - c * c) / (eta * eta)
+    ct = np.sqrt(np.clip(1.0 - st2, 0.0, 1.0))
+    rs = (c - eta * ct) / (c + eta * ct)
+    rp = (eta * c - ct) / (eta * c + ct)
+    return 0.5 * (rs * rs + rp * rp)
+
+
+# --------------------------------------------------------------------- 1. chi-square
+@pytest.mark.parametrize("name,theta", CASES)
+def test_chi2_sample_matches_pdf(h, quad, name, theta):
+    wi = _wi(theta)
+    seed = 1000 * MAT_INDEX[name] + int(theta)
+    wo, weight, pdf, delta = h.sample(name, wi, _uniform(N_SAMPLES, seed))
+    valid = (pdf > 0.0) & ~delta & np.all(weight > 0.0, axis=1)
+    obs = histogram(wo[valid], N_COS, N_PHI)
+    qdirs, qw = quad
+    _, qpdf = h.eval(name, wi, qdirs.astype(np.float32))
+    exp = integrate_pdf(qpdf, qw, N_COS, N_PHI, N_GAUSS) * N_SAMPLES
+    total = exp.sum() / N_SAMPLES
+    assert total <= 1.0 + 1e-3, f"pdf integrates to {total}"
+    # the mass not covered by the pdf: failed samples and (plastic) the specular delta lobe
+    o_rest = N_SAMPLES - valid.sum()
+    e_rest = max(N_SAMPLES - exp.sum(), 0.0)
+    p, stat, dof, msg = chi2_test(np.append(obs.ravel(), o_rest), np.append(exp.ravel(), e_rest))
+    assert p > ALPHA_SUB, f"{name} theta={theta}: {msg} (threshold {ALPHA_SUB:.2e})"
+
+
+@pytest.mark.parametrize("name,theta", [c for c in CASES if c[0].startswith("plastic")])
+def test_plastic_specular_lobe(h, name, theta):
+    """Discrete probability of the delta lobe (binomial test) and its mirror direction."""
+    from scipy.stats import binomtest
+    m = MATERIALS[name]
+    wi = _wi(theta)
+    n = 200_000
+    wo, weight, pdf, delta = h.sample(name, wi, _uniform(n, 77 + int(theta)))
+    F = _fresnel_dielectric(wi[2], float(m["ior"]))
+    sw = float(m["spec_weight"])
+    ps = F * sw / (F * sw + (1 - F) * (1 - sw))
+    k = int(delta.sum())
+    assert binomtest(k, n, ps).pvalue > ALPHA_SUB, (k / n, ps)
+    mirror = np.array([-wi[0], -wi[1], wi[2]])
+    assert np.allclose(wo[delta], mirror, atol=1e-6)
+    np.testing.assert_allclose(pdf[delta], ps, rtol=1e-4)
+    np.testing.assert_allclose(weight[delta], np.broadcast_to(m["c1"] * F / ps, (k, 3)), rtol=1e-4)
+
+
+# --------------------------------------------------------------------- 2. weight == eval / pdf
+@pytest.mark.parametrize("name,theta", CASES)
+def test_weight_is_eval_over_pdf(h, name, theta):
+    wi = _wi(theta)
+    wo, weight, pdf, delta = h.sample(name, wi, _uniform(50_000, 5 + int(theta)))
+    ok = (pdf > 0.0) & ~delta
+    assert ok.mean() > 0.3
+    f, epdf = h.eval(name, wi, wo[ok])
+    np.testing.assert_allclose(epdf, pdf[ok], rtol=1e-3)
+    np.testing.assert_allclose(weight[ok], f / epdf[:, None], rtol=1e-3, atol=1e-7)
+    # failed samples carry no weight
+    assert np.all(weight[pdf <= 0.0] == 0.0)
+
+
+# --------------------------------------------------------------------- 3. energy, reciprocity
+@pytest.mark.parametrize("name,theta", CASES)
+def test_albedo_at_most_one(h, name, theta):
+    n = 200_000
+    _, weight, _, _ = h.sample(name, _wi(theta), _uniform(n, 31 + int(theta)))
+    assert np.all(np.isfinite(weight)) and np.all(weight >= 0.0)
+    mean, se = mean_with_se(weight)
+    assert np.all(mean <= 1.0 + 3.0 * se + 1e-6), (mean, se)
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_reciprocity(h, name):
+    rng = np.random.default_rng(3)
+    n = 20_000
+    a = rng.normal(size=(n, 3)); a[:, 2] = np.abs(a[:, 2]) + 0.05
+    b = rng.normal(size=(n, 3)); b[:, 2] = np.abs(b[:, 2]) + 0.05
+    a /= np.linalg.norm(a, axis=1, keepdims=True)
+    b /= np.linalg.norm(b, axis=1, keepdims=True)
+    fab, _ = h.eval(name, a, b)
+    fba, _ = h.eval(name, b, a)
+    x = fab / b[:, 2:3]
+    y = fba / a[:, 2:3]
+    assert np.count_nonzero(x) > n // 2
+    np.testing.assert_allclose(x, y, rtol=2e-4, atol=1e-6)
+
+
+def test_one_sided(h):
+    wi = np.tile(_wi(40.0), (100, 1))
+    below = -wi.copy()
+    for name in NAMES:
+        f, pdf = h.eval(name, wi, below)
+        assert np.all(f == 0) and np.all(pdf == 0)
+        f, pdf = h.eval(name, below, wi)
+        assert np.all(f == 0) and np.all(pdf == 0)
+        _, w, pdf, _ = h.sample(name, below, _uniform(100, 1))
+        assert np.all(w == 0) and np.all(pdf == 0)
+
+
+# --------------------------------------------------------------------- 4. against Mitsuba 3
+def _mitsuba_bsdf(mi, name):
+    m = MATERIALS[name]
+    rgb = lambda v: {"type": "rgb", "value": [float(x) for x in v]}
+    if name == "diffuse":
+        return mi.load_dict({"type": "diffuse", "reflectance": rgb(m["c0"])})
+    if name.startswith(("beckmann", "ggx")):
+        return mi.load_dict({"type": "roughconductor", "distribution": name.split("-")[0],
+                             "alpha": float(m["alpha"]), "eta": rgb(m["eta"]), "k": rgb(m["k"]),
+                             # mltcl's Beckmann samples D(m) cos; its pdf is Mitsuba's non-visible one
+                             "sample_visible": name.startswith("ggx")})
+    return mi.load_dict({"type": "plastic", "diffuse_reflectance": rgb(m["c0"]),
+                         "int_ior": float(m["ior"]), "ext_ior": 1.0,
+                         "nonlinear": bool(m["flags"] & MAT_NONLINEAR)})
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_eval_matches_mitsuba(h, name):
+    mi = pytest.importorskip("mitsuba", reason="mitsuba 3 is not installed")
+    mi.set_variant("scalar_rgb")
+    bsdf = _mitsuba_bsdf(mi, name)
+    rng = np.random.default_rng(11)
+    n = 50
+    wi = rng.normal(size=(n, 3)); wi[:, 2] = np.abs(wi[:, 2]) + 0.1
+    wo = rng.normal(size=(n, 3)); wo[:, 2] = np.abs(wo[:, 2]) + 0.1
+    wi /= np.linalg.norm(wi, axis=1, keepdims=True)
+    wo /= np.linalg.norm(wo, axis=1, keepdims=True)
+    if name.startswith(("beckmann", "ggx")) and MATERIALS[name]["alpha"] < 0.2:
+        # mostly near-specular pairs so that the narrow lobe is actually exercised
+        wo[: n // 2] = np.array([-1, -1, 1]) * wi[: n // 2] + 0.1 * rng.normal(size=(n // 2, 3))
+        wo[:, 2] = np.abs(wo[:, 2]) + 0.05
+        wo /= np.linalg.norm(wo, axis=1, keepdims=True)
+    f, pdf = h.eval(name, wi.astype(np.float32), wo.astype(np.float32))
+    ctx = mi.BSDFContext()
+    ref_f, ref_pdf = np.zeros((n, 3)), np.zeros(n)
+    for i in range(n):
+        si = mi.SurfaceInteraction3f()
+        si.wi = mi.Vector3f(*wi[i])
+        si.sh_frame = mi.Frame3f(mi.Vector3f(0, 0, 1))
+        ref_f[i] = np.array(bsdf.eval(ctx, si, mi.Vector3f(*wo[i])))
+        ref_pdf[i] = float(bsdf.pdf(ctx, si, mi.Vector3f(*wo[i])))
+    # tolerance: 1e-3 relative, except for plastic, where mltcl's fdr_int is a quadrature
+    # of the Fresnel average and Mitsuba uses a fitted polynomial (differs by ~1e-3 in
+    # 1 - fdr_int); absolute floor for values near zero
+    rtol = 3e-3 if name.startswith("plastic") else 1e-3
+    scale = max(ref_f.max(), 1e-6)
+    np.testing.assert_allclose(f, ref_f, rtol=rtol, atol=1e-5 * scale)
+    np.testing.assert_allclose(pdf, ref_pdf, rtol=rtol, atol=1e-5 * max(ref_pdf.max(), 1e-6))
+    assert np.count_nonzero(ref_f[:, 0] > 1e-3 * scale) > n // 4
