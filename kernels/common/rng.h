@@ -25,6 +25,17 @@ MLT_INLINE float rng_float(uint key, uint stream, uint index, uint dim)
     return rng_to_float(h.x);
 }
 
+/* Four independent values from one hash: PSS coordinates 4g .. 4g+3 (group g). The top bit
+ * of the group keeps these counters apart from rng_float's dims. */
+MLT_INLINE float4 rng_float4(uint key, uint stream, uint index, uint group)
+{
+    uint4 h = rng_pcg4d((uint4)(key, stream, index, group | 0x80000000u));
+    h = rng_pcg4d(h ^ (uint4)(0x9e3779b9u, 0x85ebca6bu, 0xc2b2ae35u, 0x27d4eb2fu));
+    return (float4)(rng_to_float(h.x), rng_to_float(h.y), rng_to_float(h.z), rng_to_float(h.w));
+}
+
+MLT_INLINE float float4_get(float4 v, uint j) { return j == 0u ? v.x : j == 1u ? v.y : j == 2u ? v.z : v.w; }
+
 /* Purposes, mixed into the key so bootstrap, chains and path tracing never share numbers. */
 #define MLT_RNG_PATH      0x50415448u
 #define MLT_RNG_BOOTSTRAP 0x424f4f54u

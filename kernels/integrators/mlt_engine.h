@@ -60,7 +60,8 @@ __kernel void mlt_init_chains(MLT_TARGET_PARAMS, uint key, uint n_chains, uint n
     if (c >= n_chains) return;
     MLT_TARGET_SETUP
     Pss ps = pss_independent(key, boot_index[c], 0u);
-    for (uint d = 0u; d < n_dims; ++d) u_cur[d * n_chains + c] = pss_get(&ps, d);
+    ps.n_dims = n_dims; ps.stride = n_chains; ps.chain = c;
+    pss_commit(&ps, u_cur);   /* independent mode (perturb = 0): writes the bootstrap point */
     float2 film;
     float3 L = MLT_TARGET_EVAL(&ps, &film);
     uint bad = 0u;
@@ -121,7 +122,7 @@ __kernel void mlt_run(MLT_TARGET_PARAMS, uint key, uint n_chains, uint chain_off
         if (rng_float(key, chain, it, MLT_DIM_ACCEPT) < a) {
             /* accept: flush the old state, the proposal becomes current */
             if (w_cur > 0.0f && I > 0.0f) mlt_record(my_rec, 2u * i, film, L * (w_cur / (I * inv_b + pl_mis)));
-            for (uint d = 0u; d < n_dims; ++d) u_cur[d * n_chains + c] = pss_get(&ps, d);
+            pss_commit(&ps, u_cur);
             I = I_p; L = L_p; film = film_p; w_cur = w_p;
             cnt[large ? 1 : 3] += 1u;
         } else if (w_p > 0.0f && I_p > 0.0f) {

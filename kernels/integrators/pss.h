@@ -32,7 +32,7 @@ typedef struct {
     uint perturb;                     /* 0: independent, 1: small step around u_cur */
     __global const float* u_cur;      /* SoA: u_cur[dim * stride + chain] */
     uint stride, chain;
-    __global const float* steps;      /* per dim (s1, s2): s1 > 0 exponential (Kelemen), s1 == 0 uniform +-s2 */
+    __global const float* steps;      /* per dim (lr, s2), see pss_small_step */
     uint n_dims;
 } Pss;
 
@@ -44,19 +44,20 @@ MLT_INLINE Pss pss_independent(uint key, uint stream, uint index)
     return p;
 }
 
-/* Kelemen et al. 2002, sec. 4: symmetric perturbation with an exponential step-size
- * distribution in [s1, s2] (s1 > 0), or uniform in [-s2, s2] (s1 == 0), wrapped onto [0,1).
- * A value that rounds to exactly 1 is mapped to 0 (LuxCore and Tungsten do the same).
- * s1 < 0: uniform in [-s2, s2] WITHOUT wrapping (a random walk on the interval; the target
- * must return 0 outside [0,1), so such proposals are rejected: still symmetric). */
-MLT_INLINE float pss_small_step(float u, float xi, float s1, float s2)
+/* Kelemen et al. 2002, sec. 4: symmetric perturbation of one coordinate, wrapped onto
+ * [0,1); a value that rounds to exactly 1 is mapped to 0 (LuxCore and Tungsten do the same).
+ * Per-dimension parameters (lr, s2), prepared on the host (mltcl/integrators/mlt_engine.py):
+ *   lr > 0:  exponential step size in [s2 e^-lr, s2] (lr = log(s2 / s1)), random sign
+ *   lr == 0: uniform step in [-s2, s2]
+ *   lr < 0:  uniform step in [-s2, s2] WITHOUT wrapping (a random walk on the interval;
+ *            the target must be 0 outside [0,1), so such proposals are rejected). */
+MLT_INLINE float pss_small_step(float u, float xi, float lr, float s2)
 {
+    if (lr < 0.0f) return u + s2 * (2.0f * xi - 1.0f);
     float d;
-    if (s1 < 0.0f) return u + s2 * (2.0f * xi - 1.0f);
-    if (s1 > 0.0f) {
-        float sgn = xi < 0.5f ? 1.0f : -1.0f;
+    if (lr > 0.0f) {
         float x = xi < 0.5f ? 2.0f * xi : 2.0f * xi - 1.0f;
-        d = sgn * s2 * exp(-log(s2 / s1) * x);
+        d = (xi < 0.5f ? s2 : -s2) * exp(-lr * x);
     } else {
         d = s2 * (2.0f * xi - 1.0f);
     }
@@ -65,12 +66,30 @@ MLT_INLINE float pss_small_step(float u, float xi, float s1, float s2)
     return v < 1.0f ? v : 0.0f;
 }
 
+MLT_INLINE float pss_value(const Pss* p, uint dim, float xi)
+{
+    if (!p->perturb || dim >= p->n_dims) return xi;
+    return pss_small_step(p->u_cur[dim * p->stride + p->chain], xi, p->steps[2 * dim], p->steps[2 * dim + 1]);
+}
+
+/* Coordinate dim of the point described by p. Random numbers come four per hash
+ * (rng_float4, group dim / 4). */
 MLT_INLINE float pss_get(const Pss* p, uint dim)
 {
-    float xi = rng_float(p->key, p->stream, p->index, dim);
-    if (!p->perturb || dim >= p->n_dims) return xi;
-    float u = p->u_cur[dim * p->stride + p->chain];
-    return pss_small_step(u, xi, p->steps[2 * dim], p->steps[2 * dim + 1]);
+    return pss_value(p, dim, float4_get(rng_float4(p->key, p->stream, p->index, dim >> 2), dim & 3u));
+}
+
+/* Write the proposal described by p into u_cur for every dimension (after acceptance):
+ * one hash per four coordinates. Each coordinate only reads its own old value. */
+MLT_INLINE void pss_commit(const Pss* p, __global float* u_cur)
+{
+    for (uint g = 0u; 4u * g < p->n_dims; ++g) {
+        float4 h = rng_float4(p->key, p->stream, p->index, g);
+        for (uint j = 0u; j < 4u && 4u * g + j < p->n_dims; ++j) {
+            uint d = 4u * g + j;
+            u_cur[d * p->stride + p->chain] = pss_value(p, d, float4_get(h, j));
+        }
+    }
 }
 
 MLT_INLINE float2 pss_get2(const Pss* p, uint dim) { return (float2)(pss_get(p, dim), pss_get(p, dim + 1u)); }

@@ -66,6 +66,19 @@ class EngineStats:
         return d
 
 
+def kernel_steps(steps, n_dims: int) -> np.ndarray:
+    """Small-step ranges (s1, s2) per dimension -> the kernel's (lr, s2) (pss_small_step):
+    s1 > 0: exponential between s1 and s2 (lr = log(s2/s1)); s1 == 0: uniform +-s2 with
+    wrapping; s1 < 0: uniform +-s2 without wrapping."""
+    st = np.asarray(steps, np.float64).reshape(n_dims, 2)
+    s1, s2 = st[:, 0], st[:, 1]
+    if not (np.isfinite(st).all() and (s2 > 0).all()) or (s1 > s2).any():
+        raise ParameterError("small-step ranges need finite 0 < s1 <= s2 (or s1 <= 0 for uniform steps)")
+    lr = np.where(s1 > 0, np.log(s2 / np.where(s1 > 0, s1, 1.0)), np.where(s1 == 0, 0.0, -1.0))
+    lr = np.where((s1 > 0) & (lr == 0), 1e-12, lr)     # s1 == s2: a fixed step size, still exponential mode
+    return np.ascontiguousarray(np.stack([lr, s2], 1).astype(np.float32).reshape(-1))
+
+
 def systematic_resample(weights: np.ndarray, n: int, u: float) -> np.ndarray:
     """n indices drawn proportionally to weights by systematic resampling (one uniform u)."""
     cdf = np.cumsum(weights, dtype=np.float64)
@@ -95,8 +108,7 @@ class MltEngine:
         self.seed = int(seed)
         self.key_boot = _u32_key(seed, RNG_BOOTSTRAP)
         self.key_chain = _u32_key(seed, RNG_CHAIN)
-        steps = np.ascontiguousarray(np.asarray(steps, np.float32).reshape(self.n_dims, 2))
-        self.steps_buf = device.buffer(steps)
+        self.steps_buf = device.buffer(kernel_steps(steps, self.n_dims))
         nc = self.n_chains
         self.u_buf = device.empty(4 * self.n_dims * nc)
         self.I_buf = device.empty(4 * nc)

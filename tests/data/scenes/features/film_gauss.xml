@@ -1,0 +1,33 @@
+<?xml version="1.0" encoding="utf-8"?>
+<scene version="3.0.0">
+    <integrator type="path"><integer name="max_depth" value="6"/></integrator>
+    <sensor type="perspective">
+        <float name="fov" value="55"/>
+        <string name="fov_axis" value="diagonal"/>
+        <transform name="to_world">
+            <lookat origin="0, 1.5, 4.5" target="0, 0.3, 0" up="0, 1, 0"/>
+        </transform>
+        <sampler type="independent"><integer name="sample_count" value="64"/></sampler>
+        <film type="hdrfilm">
+            <integer name="width" value="64"/>
+            <integer name="height" value="96"/>
+            <rfilter type="gaussian"><float name="stddev" value="0.6"/></rfilter>
+        </film>
+    </sensor>
+    <emitter type="constant"><rgb name="radiance" value="0.4, 0.4, 0.4"/></emitter>
+    <emitter type="point"><point name="position" value="1, 3, 2"/><rgb name="intensity" value="10, 10, 10"/></emitter>
+    <shape type="sphere">
+        <point name="center" value="0, 0.6, 0"/><float name="radius" value="0.6"/>
+        <bsdf type="diffuse"><rgb name="reflectance" value="0.8, 0.8, 0.3"/></bsdf>
+    </shape>
+    <shape type="cube">
+        <transform name="to_world">
+            <matrix value="0.2 0 0 -0.9  0 0.9 0 0.9  0 0 0.2 -0.4  0 0 0 1"/>
+        </transform>
+        <bsdf type="diffuse"><rgb name="reflectance" value="0.2, 0.8, 0.8"/></bsdf>
+    </shape>
+    <shape type="rectangle">
+        <transform name="to_world"><scale value="3"/><rotate x="1" angle="-90"/></transform>
+        <bsdf type="diffuse"><rgb name="reflectance" value="0.6, 0.6, 0.55"/></bsdf>
+    </shape>
+</scene>
