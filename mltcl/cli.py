@@ -378,8 +378,18 @@ def _summary(scene_path: str, integrator: str, result, progress: Progress, out: 
     if isinstance(spp, float) and spp.is_integer():
         spp = int(spp)
     budget = (f"{spp:.4g} spp" if isinstance(spp, float) else f"{spp} spp") if spp is not None else "? spp"
-    return (f"{os.path.basename(scene_path)}: {integrator} {budget} in {secs:.3g} s "
+    line = (f"{os.path.basename(scene_path)}: {integrator} {budget} in {secs:.3g} s "
             f"({_si(rate)}{unit}) on {dev} -> {out}")
+    if st.get("nonfinite_samples"):
+        line += f"\n  {st['nonfinite_samples']} non-finite samples discarded"
+    if integrator == "pssmlt" and "b" in st:
+        pct = lambda v: "n/a" if v is None else f"{100 * v:.1f}%"  # noqa: E731
+        line += (f"\n  b = {st['b']:.5g} (bootstrap {st.get('b_bootstrap', 0):.5g} +- {st.get('b_bootstrap_se', 0):.2g},"
+                 f" {st.get('bootstrap_samples')} samples; refined with {st.get('b_samples')} samples)"
+                 f"\n  acceptance: large {pct(st.get('acceptance_large'))}, small {pct(st.get('acceptance_small'))},"
+                 f" all {pct(st.get('acceptance'))}; zero-contribution proposals {pct(st.get('zero_fraction'))};"
+                 f" non-finite {st.get('nonfinite_proposals', 0)}; {st.get('chains')} chains")
+    return line
 
 
 def _run_render(args) -> int:

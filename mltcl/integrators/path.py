@@ -10,6 +10,7 @@ from typing import Optional
 import numpy as np
 import pyopencl as cl
 
+from mltcl.errors import DeviceError, MltclError
 from mltcl.film import Film
 from mltcl.integrators.base import (Budget, ProgressFn, RenderResult, check_budget, check_depth,
                                     check_seed)
@@ -71,6 +72,11 @@ def run_path(ctx, settings: PathSettings, progress: Optional[ProgressFn] = None)
             budget.advance(spp_chunk, n_samples * npix)
     except KeyboardInterrupt:
         result.interrupted = True
+    except (MltclError, cl.Error) as e:
+        # keep what was rendered: the caller writes the partial image and reports the error
+        if budget.done == 0:
+            raise
+        result.error = e if isinstance(e, MltclError) else DeviceError(f"OpenCL error mid-render: {e}")
     bad = np.zeros(1, np.uint32)
     cl.enqueue_copy(dev.queue, bad, bad_buf).wait()
     result.image = film.develop()

@@ -12,7 +12,9 @@ from dataclasses import dataclass
 from typing import Optional
 
 import numpy as np
+import pyopencl as cl
 
+from mltcl.errors import DeviceError, MltclError
 from mltcl.film import Film
 from mltcl.integrators.base import (Budget, ProgressFn, RenderResult, check_budget, check_depth,
                                     check_seed)
@@ -34,9 +36,12 @@ class PssmltSettings:
     p_large: float = 0.3
     bootstrap: Optional[int] = None    # default: max(16 chains, 2^17)
     mis: bool = False                  # Kelemen large-step MIS weights
-    step_s1: float = 1.0 / 1024.0      # Kelemen's exponential small step, PSS units
-    step_s2: float = 1.0 / 64.0
-    film_step_px: float = 16.0         # largest film perturbation, pixels (smallest: 1/16 of it)
+    # Kelemen's exponential small step, in PSS units. Kelemen et al. used [1/1024, 1/64];
+    # smaller steps win on scenes lit through narrow gaps (bench_mlt on ajar at 30 s:
+    # relMSE 0.38 with [1/4096, 1/512], 0.47 with [1/1024, 1/256], 0.53 with [1/1024, 1/128])
+    step_s1: float = 1.0 / 4096.0
+    step_s2: float = 1.0 / 512.0
+    film_step_px: float = 4.0          # largest film perturbation, pixels (smallest: 1/16 of it)
 
 
 def default_chains(device) -> int:
@@ -102,6 +107,11 @@ def run_pssmlt(ctx, settings: PssmltSettings, progress: Optional[ProgressFn] = N
             budget.advance(n_iter * n_chains, eng.stats.mutations)
     except KeyboardInterrupt:
         result.interrupted = True
+    except (MltclError, cl.Error) as e:
+        # keep what was rendered: the caller writes the partial image and reports the error
+        if budget.done == 0:
+            raise
+        result.error = e if isinstance(e, MltclError) else DeviceError(f"OpenCL error mid-render: {e}")
     n_mut = eng.stats.mutations
     # Without MIS the image is linear in b: rescale to b refined by the large steps. With MIS,
     # b also sits in the weights' denominators, so the bootstrap b used there is kept.
