@@ -230,25 +230,32 @@ def pack_material(b: Bsdf, pool: _TexturePool) -> np.void:
 
 # ----------------------------------------------------------------------------- envmap
 def _env_distribution(data: np.ndarray):
-    """Marginal + conditional CDFs and per-texel uv density of lum * sin(theta)."""
+    """Sampling distribution of an envmap (kernels/scene/lights.h): piecewise constant over
+    the w x (h - 1) cells between texels in Mitsuba's layout (texel (i, j) at
+    u = (i + 0.5) / w, v = j / (h - 1)), cell weight = mean corner luminance x sin(theta) at
+    the cell centre. Returns marginal cdf (h), conditional cdfs ((h - 1) x (w + 1)) and the
+    per-cell density over the uv square ((h - 1) x w)."""
     h, w = data.shape[:2]
     lum = (0.212671 * data[:, :, 0] + 0.715160 * data[:, :, 1] + 0.072169 * data[:, :, 2]).astype(np.float64)
     lum = np.maximum(lum, 0.0)
-    theta = (np.arange(h) + 0.5) / h * np.pi
-    f = lum * np.sin(theta)[:, None]
+    lum = lum + np.roll(lum, -1, axis=1)           # columns i and i + 1 (periodic)
+    corner = 0.25 * (lum[:-1] + lum[1:])            # rows j and j + 1
+    hc = h - 1
+    theta = (np.arange(hc) + 0.5) / hc * np.pi
+    f = corner * np.sin(theta)[:, None]
     total = f.sum()
     if not total > 0:
         return None
     row = f.sum(1)
     marg = np.concatenate([[0.0], np.cumsum(row)]) / total
-    cond = np.zeros((h, w + 1))
+    cond = np.zeros((hc, w + 1))
     for_rows = np.cumsum(f, axis=1)
     safe = np.where(row > 0, row, 1.0)
     cond[:, 1:] = for_rows / safe[:, None]
     cond[row <= 0, 1:] = np.arange(1, w + 1) / w
     marg[-1] = 1.0
     cond[:, -1] = 1.0
-    pdf_uv = f / (total / (w * h))
+    pdf_uv = f / (total / (w * hc))
     return np.concatenate([marg, cond.reshape(-1), pdf_uv.reshape(-1)]).astype(np.float32)
 
 
@@ -356,6 +363,8 @@ def compile_scene(scene: Scene, hide_emitters: bool | None = None) -> PackedScen
                 if data.ndim == 2:
                     data = np.repeat(data[:, :, None], 3, axis=2)
                 data = data[:, :, :3]
+                if data.shape[0] == 1:   # texel rows sit on the poles: need two
+                    data = np.concatenate([data, data], axis=0)
                 dist = _env_distribution(data)
                 if dist is None:
                     raise SceneError("envmap is black everywhere", e.loc)

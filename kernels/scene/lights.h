@@ -35,20 +35,33 @@ MLT_INLINE float3 light_to_world(__global const Light* l, float3 d)   /* transpo
 }
 
 /* ---------------------------------------------------------------- envmap (lat-long)
- * Mitsuba 3: local direction v -> uv = (atan2(v.x, -v.z) / 2pi, acos(v.y) / pi).
- * env_data[env_cdf ...]: marginal cdf (h + 1), conditional cdfs (h rows of w + 1), then
- * the piecewise-constant density over the uv square per texel (h * w). Radiance is looked
- * up per texel (nearest), so evaluation and sampling describe the same function. */
-MLT_INLINE uint env_texel(__global const Light* l, float3 v_local, float* sin_theta)
+ * Mitsuba 3: local direction v -> uv = (atan2(v.x, -v.z) / 2pi, acos(v.y) / pi), and the
+ * radiance is bilinear between texels that sit at u = (i + 0.5) / w (periodic) and at
+ * v = j / (h - 1) (first and last rows on the poles), as Mitsuba's envmap.
+ * Sampling is piecewise constant over the w x (h - 1) cells between those texels (weight:
+ * mean corner luminance x sin(theta), built on the host), so light sampling covers every
+ * cell where the bilinear radiance is non-zero; eval and pdf use the same cell.
+ * env_data[env_cdf ...]: marginal cdf (h), conditional cdfs (h - 1 rows of w + 1), then the
+ * cell densities over the uv square ((h - 1) * w). */
+MLT_INLINE float3 env_lookup(const SceneData* sc, __global const Light* l, float3 v_local,
+                             uint* cell, float* sin_theta)
 {
+    uint w = l->env_w, hc = l->env_h - 1u;
     float u = atan2(v_local.x, -v_local.z) * MLT_INV_2PI;
-    u -= floor(u);
     float cos_t = clamp(v_local.y, -1.0f, 1.0f);
     float v = acos(cos_t) * MLT_INV_PI;
     *sin_theta = safe_sqrt(1.0f - cos_t * cos_t);
-    uint ix = min((uint)(u * (float)l->env_w), l->env_w - 1u);
-    uint iy = min((uint)(v * (float)l->env_h), l->env_h - 1u);
-    return iy * l->env_w + ix;
+    float x = u - 0.5f / (float)w;
+    x = (x - floor(x)) * (float)w;
+    float y = v * (float)hc;
+    uint ix = min((uint)x, w - 1u), iy = min((uint)y, hc - 1u);
+    float fx = clamp(x - (float)ix, 0.0f, 1.0f), fy = clamp(y - (float)iy, 0.0f, 1.0f);
+    uint ix1 = ix + 1u == w ? 0u : ix + 1u;
+    __global const float* t = sc->texels + l->env_tex;
+    float3 v0 = (1.0f - fx) * vload3(iy * w + ix, t) + fx * vload3(iy * w + ix1, t);
+    float3 v1 = (1.0f - fx) * vload3((iy + 1u) * w + ix, t) + fx * vload3((iy + 1u) * w + ix1, t);
+    *cell = iy * w + ix;
+    return ((1.0f - fy) * v0 + fy * v1) * l->scale;
 }
 
 MLT_INLINE float3 infinite_eval(const SceneData* sc, uint li, float3 d_world, float* pdf_w)
@@ -60,22 +73,25 @@ MLT_INLINE float3 infinite_eval(const SceneData* sc, uint li, float3 d_world, fl
         return garr3(l->radiance);
     }
     float sin_t;
-    uint t = env_texel(l, light_to_local(l, d_world), &sin_t);
-    __global const float* pdf_uv = sc->env_data + l->env_cdf + (l->env_h + 1u) + l->env_h * (l->env_w + 1u);
-    *pdf_w = sin_t > 0.0f ? pmf * pdf_uv[t] / (2.0f * MLT_PI * MLT_PI * sin_t) : 0.0f;
-    return vload3(t, sc->texels + l->env_tex) * l->scale;
+    uint cell;
+    float3 Le = env_lookup(sc, l, light_to_local(l, d_world), &cell, &sin_t);
+    uint hc = l->env_h - 1u;
+    __global const float* pdf_uv = sc->env_data + l->env_cdf + (hc + 1u) + hc * (l->env_w + 1u);
+    *pdf_w = sin_t > 0.0f ? pmf * pdf_uv[cell] / (2.0f * MLT_PI * MLT_PI * sin_t) : 0.0f;
+    return Le;
 }
 
 MLT_INLINE float3 env_sample_dir(const SceneData* sc, __global const Light* l, float2 u, float* pdf_uv_out)
 {
+    uint w = l->env_w, hc = l->env_h - 1u;
     __global const float* marg = sc->env_data + l->env_cdf;
-    uint iy = sample_cdf(marg, l->env_h, u.y);
+    uint iy = sample_cdf(marg, hc, u.y);
     float ry = (u.y - marg[iy]) / fmax(marg[iy + 1] - marg[iy], 1e-30f);
-    __global const float* cond = marg + (l->env_h + 1u) + iy * (l->env_w + 1u);
-    uint ix = sample_cdf(cond, l->env_w, u.x);
+    __global const float* cond = marg + (hc + 1u) + iy * (w + 1u);
+    uint ix = sample_cdf(cond, w, u.x);
     float rx = (u.x - cond[ix]) / fmax(cond[ix + 1] - cond[ix], 1e-30f);
-    float uu = ((float)ix + clamp(rx, 0.0f, 0.99999994f)) / (float)l->env_w;
-    float vv = ((float)iy + clamp(ry, 0.0f, 0.99999994f)) / (float)l->env_h;
+    float uu = ((float)ix + clamp(rx, 0.0f, 0.99999994f) + 0.5f) / (float)w;
+    float vv = ((float)iy + clamp(ry, 0.0f, 0.99999994f)) / (float)hc;
     float phi = uu * 2.0f * MLT_PI, theta = vv * MLT_PI;
     float st = sin(theta);
     *pdf_uv_out = st;
@@ -83,6 +99,13 @@ MLT_INLINE float3 env_sample_dir(const SceneData* sc, __global const Light* l, f
 }
 
 /* ---------------------------------------------------------------- area lights */
+/* 1 - cos(theta_max) of the cone subtended by a sphere, from sin^2(theta_max) = r^2 / d^2,
+ * without cancellation for small spheres */
+MLT_INLINE float sphere_cone_one_minus_cos(float sin2_max)
+{
+    return sin2_max / (1.0f + safe_sqrt(1.0f - sin2_max));
+}
+
 MLT_INLINE float3 area_emitted(const SceneData* sc, uint li, float3 ns, float3 w_out)
 {
     return dot(ns, w_out) > 0.0f ? garr3(sc->lights[li].radiance) : (float3)(0.0f);
@@ -97,6 +120,14 @@ MLT_INLINE float area_pdf_w(const SceneData* sc, uint li, float3 p, float3 p_l, 
         float3 p0, p1, p2;
         tri_vertices(sc, l->prim, time, &p0, &p1, &p2);
         area = 0.5f * length(cross(p1 - p0, p2 - p0));
+    }
+    if (l->type == MLT_LIGHT_SPHERE) {
+        /* from outside, spheres are sampled by the cone of directions they subtend
+         * (as Mitsuba 3's sphere): uniform solid-angle density over that cone */
+        __global const Sphere* s = &sc->spheres[l->prim - sc->n_tris];
+        float3 dc = sphere_center(s, time) - p;
+        float dc2 = dot(dc, dc), r2 = s->radius * s->radius;
+        if (dc2 > r2) return light_pmf(sc, li) / (2.0f * MLT_PI * sphere_cone_one_minus_cos(r2 / dc2));
     }
     float3 d = p_l - p;
     float d2 = dot(d, d);
@@ -152,8 +183,25 @@ MLT_INLINE LightSample light_sample(const SceneData* sc, float3 p, float time, f
         }
     } else {
         __global const Sphere* s = &sc->spheres[l->prim - sc->n_tris];
-        float3 n = sample_uniform_sphere(u);
-        p_l = sphere_center(s, time) + n * s->radius;
+        float3 c = sphere_center(s, time);
+        float3 dc = c - p;
+        float dc2 = dot(dc, dc), r2 = s->radius * s->radius;
+        float3 n;
+        if (dc2 > r2) {
+            /* outside: uniform in the subtended cone (Mitsuba 3 sphere::sample_direction) */
+            float sin2_max = r2 / dc2, inv_sin_max = rsqrt(sin2_max);
+            float omc = u.x * sphere_cone_one_minus_cos(sin2_max);   /* 1 - cos(theta) */
+            float cos_t = 1.0f - omc, sin2_t = omc * (2.0f - omc);
+            /* angle at the centre between -dc and the surface normal of the sample */
+            float cos_a = sin2_t * inv_sin_max + cos_t * safe_sqrt(1.0f - sin2_t * inv_sin_max * inv_sin_max);
+            float sin_a = safe_sqrt(1.0f - cos_a * cos_a);
+            float phi = 2.0f * MLT_PI * u.y;
+            Frame fr = frame_from_normal(-dc * rsqrt(dc2));
+            n = normalize(frame_to_world(&fr, (float3)(sin_a * cos(phi), sin_a * sin(phi), cos_a)));
+        } else {
+            n = sample_uniform_sphere(u);
+        }
+        p_l = c + n * s->radius;
         n_l = (s->flags & MLT_SPHERE_FLIP) ? -n : n;
     }
     float3 d = p_l - p;
@@ -163,6 +211,10 @@ MLT_INLINE LightSample light_sample(const SceneData* sc, float3 p, float time, f
     ls.Li = area_emitted(sc, li, n_l, -ls.dir);
     ls.pdf_w = area_pdf_w(sc, li, p, p_l, n_l, time);
     if (ls.pdf_w <= 0.0f) ls.Li = (float3)(0.0f);
+    /* a shadow ray grazing a sphere's silhouette can hit the light's own surface slightly
+     * before the sample point (float error of the near root ~ sqrt(eps) r): stop it short by
+     * a relative margin, as Mitsuba 3's ShadowEpsilon (~1e-3) does */
+    if (l->type == MLT_LIGHT_SPHERE) ls.dist *= 0.999f;
     return ls;
 }
 

@@ -540,6 +540,7 @@ class _Loader:
         self.made: Dict[str, object] = {}  # id -> bsdf index / Texture / emitter index / True
         self.in_progress = set()
         self.default_bsdf: Optional[int] = None
+        self.default_emitter_bsdf: Optional[int] = None
         self.animated = []  # (node, t0, t1)
         self.sensor_seen = None
         self.integrator_seen = None
@@ -983,6 +984,12 @@ class _Loader:
                 emitter_idx = self.add_emitter(self.parse_emitter(c))
             else:
                 raise _err(c, f"{w}: unexpected nested <{c.tag}>; allowed here: <bsdf>, <ref>, <emitter>")
+        if bsdf_idx is None and emitter_idx is not None:
+            # Mitsuba 3 (Shape::Shape): an emitting shape without a bsdf gets a black diffuse
+            if self.default_emitter_bsdf is None:
+                self.default_emitter_bsdf = self.add_bsdf(Bsdf(kind="diffuse", reflectance=np.zeros(3),
+                                                               id="__default_emitter_diffuse"))
+            bsdf_idx = self.default_emitter_bsdf
         if bsdf_idx is None:
             if self.default_bsdf is None:
                 self.default_bsdf = self.add_bsdf(Bsdf(kind="diffuse", reflectance=np.full(3, 0.5),
