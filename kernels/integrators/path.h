@@ -30,12 +30,7 @@ MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_
             float3 Le = area_emitted(sc, s.light, s.ns, wi_w);
             if (max3(Le) > 0.0f) {
                 float w = 1.0f;
-#ifdef MLT_DEBUG_NEE_ONLY
-                if (!prev_delta) w = 0.0f;
-#endif
-#ifndef MLT_DEBUG_NO_NEE
                 if (!prev_delta) w = mis_balance(prev_pdf_w, area_pdf_w(sc, s.light, prev_p, s.p, s.ng, ray.time));
-#endif
                 L += beta * Le * w;
             }
         }
@@ -46,7 +41,6 @@ MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_
         float3 wi = frame_to_local(&s.frame, wi_w);
 
         /* next-event estimation */
-#ifndef MLT_DEBUG_NO_NEE
         if (!bsdf_is_delta(m)) {
             LightSample ls = light_sample(sc, s.p, ray.time, pss_get(ps, base + PSS_V_LIGHT_SEL),
                                           pss_get2(ps, base + PSS_V_LIGHT_U));
@@ -61,17 +55,11 @@ MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_
                     Hit sh = bvh_intersect(sc, &sr, 1);
                     if (sh.prim == NULL_INDEX) {
                         float w = ls.delta ? 1.0f : mis_balance(ls.pdf_w, bsdf_pdf);
-#ifdef MLT_DEBUG_NEE_ONLY
-                        w = 1.0f;
-#endif
                         L += beta * f * ls.Li * (w / ls.pdf_w);
                     }
                 }
             }
         }
-#else
-        prev_delta = 1;
-#endif
 
         /* BSDF sampling */
         BsdfSample bs = bsdf_sample(sc, m, s.uv, wi, pss_get(ps, base + PSS_V_LOBE), pss_get2(ps, base + PSS_V_BSDF_U));

@@ -106,6 +106,15 @@ MLT_INLINE float sphere_cone_one_minus_cos(float sin2_max)
     return sin2_max / (1.0f + safe_sqrt(1.0f - sin2_max));
 }
 
+/* Is p (squared distance dc2 from the centre) outside the sphere for light sampling? As
+ * Mitsuba 3, the radius is nudged by ~1e-4 so that points on the surface itself count as
+ * outside for an outward-facing sphere and as inside for a flip_normals one. */
+MLT_INLINE int sphere_light_outside(__global const Sphere* s, float dc2)
+{
+    float ra = s->radius * ((s->flags & MLT_SPHERE_FLIP) ? 1.0001f : 0.9999f);
+    return dc2 > ra * ra;
+}
+
 MLT_INLINE float3 area_emitted(const SceneData* sc, uint li, float3 ns, float3 w_out)
 {
     return dot(ns, w_out) > 0.0f ? garr3(sc->lights[li].radiance) : (float3)(0.0f);
@@ -127,7 +136,7 @@ MLT_INLINE float area_pdf_w(const SceneData* sc, uint li, float3 p, float3 p_l, 
         __global const Sphere* s = &sc->spheres[l->prim - sc->n_tris];
         float3 dc = sphere_center(s, time) - p;
         float dc2 = dot(dc, dc), r2 = s->radius * s->radius;
-        if (dc2 > r2) return light_pmf(sc, li) / (2.0f * MLT_PI * sphere_cone_one_minus_cos(r2 / dc2));
+        if (sphere_light_outside(s, dc2)) return light_pmf(sc, li) / (2.0f * MLT_PI * sphere_cone_one_minus_cos(r2 / dc2));
     }
     float3 d = p_l - p;
     float d2 = dot(d, d);
@@ -187,7 +196,7 @@ MLT_INLINE LightSample light_sample(const SceneData* sc, float3 p, float time, f
         float3 dc = c - p;
         float dc2 = dot(dc, dc), r2 = s->radius * s->radius;
         float3 n;
-        if (dc2 > r2) {
+        if (sphere_light_outside(s, dc2)) {
             /* outside: uniform in the subtended cone (Mitsuba 3 sphere::sample_direction) */
             float sin2_max = r2 / dc2, inv_sin_max = rsqrt(sin2_max);
             float omc = u.x * sphere_cone_one_minus_cos(sin2_max);   /* 1 - cos(theta) */

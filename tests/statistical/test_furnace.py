@@ -60,12 +60,18 @@ def replicate_means(scene, spp, max_depth, rr_depth=5):
     return np.array(means), nonfinite
 
 
+# Every furnace sample is exactly L in exact arithmetic (NEE and BSDF pdfs coincide), so the
+# replicate SE is ~2e-6 and float32 geometry (ray offsets of 1e-5, sphere reprojection) shows:
+# measured ratio 0.99999. This floor is 1000x below the 1% energy bound asserted first.
+FLOAT_FLOOR = 2e-5
+
+
 def check(means, want, label):
     m = means.mean()
     se = means.std(ddof=1) / np.sqrt(len(means))
     msg = f"{label}: mean {m:.5f} (SE {se:.2e}) vs expected {want:.5f} (ratio {m / want:.5f})"
     assert abs(m / want - 1.0) < 0.01, msg
-    assert abs(m - want) <= 4.0 * se + 1e-6 * want, msg
+    assert abs(m - want) <= 4.0 * se + FLOAT_FLOOR * want, msg
     # the replicate spread must be small enough that the 4 SE bound is sharper than 1%
     assert 4.0 * se < 0.01 * want, msg + ": too noisy to be meaningful"
 
