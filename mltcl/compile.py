@@ -51,8 +51,8 @@ def fresnel_diffuse_reflectance(eta: float, n: int = 4096) -> float:
 @dataclass
 class PackedScene:
     camera: np.ndarray
-    pos0: np.ndarray
-    pos1: np.ndarray
+    pos0: np.ndarray          # 9 floats per triangle (BVH leaf order), shutter open
+    pos1: np.ndarray          # the same at shutter close (a dummy when nothing moves)
     normals: np.ndarray
     uvs: np.ndarray
     tri_vidx: np.ndarray
@@ -73,6 +73,7 @@ class PackedScene:
     width: int
     height: int
     bvh_depth: int
+    has_motion: bool = False
     stats: Dict[str, float] = field(default_factory=dict)
 
     BUFFERS = ("pos0", "pos1", "normals", "uvs", "tri_vidx", "tri_info", "spheres", "nodes",
@@ -411,15 +412,33 @@ def compile_scene(scene: Scene, hide_emitters: bool | None = None) -> PackedScen
     nodes["bmin"], nodes["bmax"] = bvh.bmin, bvh.bmax
     nodes["left_first"], nodes["count"] = bvh.left_first, bvh.count
 
+    # ---- triangles in BVH leaf order, positions unindexed (9 floats each): a leaf's
+    # triangles are contiguous in memory and traversal needs no index indirection
+    prim_index = bvh.prim_index.astype(np.int64)
+    tri_order = prim_index[prim_index < n_tris]
+    new_of_old = np.empty(n_tris, np.int64)
+    new_of_old[tri_order] = np.arange(n_tris)
+    prim_index = np.where(prim_index < n_tris, new_of_old[np.minimum(prim_index, max(n_tris - 1, 0))],
+                          prim_index) if n_tris else prim_index
+    tri_vidx = tri_vidx[tri_order]
+    tri_info = tri_info[tri_order]
+    if len(light_arr):
+        is_tri = light_arr["type"] == LIGHT_TRIANGLE
+        light_arr["prim"][is_tri] = new_of_old[light_arr["prim"][is_tri]]
+    moving = bool((tri_info["flags"] & PRIM_MOVING).any()) if n_tris else False
+    tri_pos0 = pos0[tri_vidx].reshape(-1) if n_tris else np.zeros(9, np.float32)
+    tri_pos1 = pos1[tri_vidx].reshape(-1) if moving else np.zeros(9, np.float32)
+    has_motion = moving or bool(len(spheres) and (spheres["flags"] & PRIM_MOVING).any())
+
     textures = np.array(pool.entries, dtype=L.TEXTURE.dtype) if pool.entries else L.TEXTURE.zeros(0)
     texels = np.concatenate(pool.texels).astype(np.float32) if pool.texels else np.zeros(4, np.float32)
     hide = scene.defaults.hide_emitters if hide_emitters is None else hide_emitters
     return PackedScene(
-        camera=pack_camera(cam, hide), pos0=pos0.reshape(-1), pos1=pos1.reshape(-1),
+        camera=pack_camera(cam, hide), pos0=tri_pos0.astype(np.float32), pos1=tri_pos1.astype(np.float32),
         normals=normals.reshape(-1), uvs=uv.reshape(-1), tri_vidx=tri_vidx.reshape(-1),
-        tri_info=tri_info, spheres=spheres, nodes=nodes, prim_index=bvh.prim_index.astype(np.uint32),
+        tri_info=tri_info, spheres=spheres, nodes=nodes, prim_index=prim_index.astype(np.uint32),
         materials=np.array(materials, dtype=L.MATERIAL.dtype), textures=textures, texels=texels,
         lights=light_arr, light_cdf=light_cdf.astype(np.float32), env_data=env_data,
         n_tris=n_tris, n_spheres=len(spheres), n_lights=n_lights, env_light=env_light,
-        width=cam.width, height=cam.height, bvh_depth=bvh.depth,
+        width=cam.width, height=cam.height, bvh_depth=bvh.depth, has_motion=has_motion,
         stats={"bvh_nodes": len(nodes), "bvh_depth": bvh.depth, "bvh_sah": bvh.sah_cost})

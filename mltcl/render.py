@@ -30,6 +30,7 @@ class RenderContext:
 
     def program(self, entry: str, defines: Optional[Dict[str, Any]] = None, prefix: str = ""):
         d = dict(KERNEL_DEFINES)
+        d["MLT_HAS_MOTION"] = 1 if self.packed.has_motion else 0
         d.update(defines or {})
         key = (entry, tuple(sorted(d.items())), prefix)
         if key not in self._programs:

@@ -9,9 +9,14 @@
 #define MLT_PRIM_MOVING     4u
 #define MLT_SPHERE_FLIP     8u
 
+/* -D MLT_HAS_MOTION=0 (set by the host for static scenes) drops the per-triangle motion test */
+#ifndef MLT_HAS_MOTION
+#define MLT_HAS_MOTION 1
+#endif
+
 typedef struct {
-    __global const float* pos0;        /* 3 * n_vertices, positions at shutter open */
-    __global const float* pos1;        /* 3 * n_vertices, at shutter close (moving tris) */
+    __global const float* pos0;        /* 9 * n_tris: each triangle's 3 vertices at shutter open */
+    __global const float* pos1;        /* 9 * n_tris at shutter close (read for moving tris only) */
     __global const float* normals;     /* 3 * n_vertices (zeros where a mesh has none) */
     __global const float* uvs;         /* 2 * n_vertices */
     __global const uint* tri_vidx;     /* 3 * n_tris */

@@ -1,19 +1,20 @@
 #ifndef MLT_TRIANGLE_H
 #define MLT_TRIANGLE_H
 
-MLT_INLINE float3 tri_vertex(const SceneData* sc, uint v, uint flags, float time)
-{
-    float3 p = vload3(v, sc->pos0);
-    if (flags & MLT_PRIM_MOVING) p = mix(p, vload3(v, sc->pos1), time);
-    return p;
-}
-
+/* Vertex positions of triangle tri at normalised time: unindexed, in BVH leaf order (the
+ * host permutes triangles so a leaf's triangles sit next to each other in memory). */
 MLT_INLINE void tri_vertices(const SceneData* sc, uint tri, float time, float3* p0, float3* p1, float3* p2)
 {
-    uint flags = sc->tri_info[tri].flags;
-    *p0 = tri_vertex(sc, sc->tri_vidx[3 * tri + 0], flags, time);
-    *p1 = tri_vertex(sc, sc->tri_vidx[3 * tri + 1], flags, time);
-    *p2 = tri_vertex(sc, sc->tri_vidx[3 * tri + 2], flags, time);
+    __global const float* q = sc->pos0 + 9u * tri;
+    *p0 = vload3(0, q); *p1 = vload3(1, q); *p2 = vload3(2, q);
+#if MLT_HAS_MOTION
+    if (sc->tri_info[tri].flags & MLT_PRIM_MOVING) {
+        __global const float* q1 = sc->pos1 + 9u * tri;
+        *p0 = mix(*p0, vload3(0, q1), time);
+        *p1 = mix(*p1, vload3(1, q1), time);
+        *p2 = mix(*p2, vload3(2, q1), time);
+    }
+#endif
 }
 
 /* Moller-Trumbore; returns t in (tmin, tmax) or -1. */

@@ -19,9 +19,8 @@ MLT_INLINE Surface surface_at(const SceneData* sc, const Ray* r, const Hit* h)
         uint tri = h->prim;
         __global const TriInfo* ti = &sc->tri_info[tri];
         uint i0 = sc->tri_vidx[3 * tri], i1 = sc->tri_vidx[3 * tri + 1], i2 = sc->tri_vidx[3 * tri + 2];
-        float3 p0 = tri_vertex(sc, i0, ti->flags, r->time);
-        float3 p1 = tri_vertex(sc, i1, ti->flags, r->time);
-        float3 p2 = tri_vertex(sc, i2, ti->flags, r->time);
+        float3 p0, p1, p2;
+        tri_vertices(sc, tri, r->time, &p0, &p1, &p2);
         float b1 = h->b1, b2 = h->b2, b0 = 1.0f - b1 - b2;
         s.p = b0 * p0 + b1 * p1 + b2 * p2;
         s.ng = normalize(cross(p1 - p0, p2 - p0));

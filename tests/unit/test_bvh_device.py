@@ -31,13 +31,13 @@ MAX_AMBIGUOUS = 0.005     # fraction of rays whose shrunk/expanded answers diffe
 # ----------------------------------------------------------------------------- brute force
 def _tri_arrays(ps, times):
     """Per (ray, tri) vertex positions at each ray's time: (R, T, 3) x3, or (1, T, 3) static."""
-    v = ps.tri_vidx.reshape(-1, 3).astype(np.int64)
-    P0 = ps.pos0.reshape(-1, 3).astype(np.float64)
-    P1 = ps.pos1.reshape(-1, 3).astype(np.float64)
+    # pos0/pos1: 9 floats per triangle (unindexed, BVH leaf order); pos1 only if something moves
+    P0 = ps.pos0.reshape(-1, 3, 3)[:ps.n_tris].astype(np.float64)
     moving = (ps.tri_info["flags"] & PRIM_MOVING) != 0
+    P1 = ps.pos1.reshape(-1, 3, 3).astype(np.float64) if moving.any() else P0
     out = []
     for k in range(3):
-        a, b = P0[v[:, k]], P1[v[:, k]]
+        a, b = P0[:, k], P1[:, k]
         if moving.any():
             tt = times[:, None, None] * moving[None, :, None]
             out.append(a[None] + (b - a)[None] * tt)
