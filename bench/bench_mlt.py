@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import sys
 import time
 
 from common import REPO, emit, log  # noqa: F401  (puts the repo on sys.path)

@@ -32,7 +32,7 @@ import tempfile
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from common import REPO, device_name, emit, log  # noqa: E402
+from common import device_name, emit, log  # noqa: E402
 
 _LLVM = "/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1"
 if "DRJIT_LIBLLVM_PATH" not in os.environ and os.path.exists(_LLVM):

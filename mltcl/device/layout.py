@@ -38,7 +38,7 @@ class Struct:
         return self.dtype.itemsize
 
     def c_decl(self) -> str:
-        lines = [f"/* {self.doc} */" if self.doc else "", f"typedef struct {{"]
+        lines = [f"/* {self.doc} */" if self.doc else "", "typedef struct {"]
         for fname, ctype, count in self.fields:
             lines.append(f"    {ctype} {fname}{f'[{count}]' if count > 1 else ''};")
         lines.append(f"}} {self.name};  /* sizeof == {self.size} */")

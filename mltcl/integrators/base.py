@@ -3,12 +3,13 @@ with a sample or time budget, progress reporting and interruption."""
 from __future__ import annotations
 
 import time as _time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Callable, Dict, Optional
 
 import numpy as np
 
-from mltcl.errors import ParameterError
+from mltcl.errors import DeviceError, MltclError, ParameterError
 
 UNBOUNDED_DEPTH = 0xFFFFFFFF
 
@@ -94,3 +95,19 @@ class Budget:
             left = self.time_s - self.elapsed
             n = max(1, min(n, int(left / max(per_unit_s, 1e-9)) + 1))
         return max(1, n)
+
+
+@contextmanager
+def keep_partial(result: RenderResult, budget: Budget):
+    """Around an integrator's launch loop: Ctrl-C marks the result interrupted, and an
+    error after some work was done is stored in result.error instead of raised, so the
+    caller still writes what was rendered (and then reports the error)."""
+    import pyopencl as cl
+    try:
+        yield
+    except KeyboardInterrupt:
+        result.interrupted = True
+    except (MltclError, cl.Error) as e:
+        if budget.done == 0:
+            raise
+        result.error = e if isinstance(e, MltclError) else DeviceError(f"OpenCL error mid-render: {e}")

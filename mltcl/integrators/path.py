@@ -10,10 +10,9 @@ from typing import Optional
 import numpy as np
 import pyopencl as cl
 
-from mltcl.errors import DeviceError, MltclError
 from mltcl.film import Film
 from mltcl.integrators.base import (Budget, ProgressFn, RenderResult, check_budget, check_depth,
-                                    check_seed)
+                                    check_seed, keep_partial)
 
 ENTRY = "integrators/path.cl"
 
@@ -46,7 +45,7 @@ def run_path(ctx, settings: PathSettings, progress: Optional[ProgressFn] = None)
     out_buf, out_cap = None, 0
     result = RenderResult(image=None)
     n_samples = 0
-    try:
+    with keep_partial(result, budget):
         while not budget.finished():
             if per_spp_s is not None:
                 spp_chunk = budget.next_chunk(per_spp_s, target_s=0.5 if box else 0.25,
@@ -70,13 +69,6 @@ def run_path(ctx, settings: PathSettings, progress: Optional[ProgressFn] = None)
             per_spp_s = dt / spp_chunk
             n_samples += spp_chunk
             budget.advance(spp_chunk, n_samples * npix)
-    except KeyboardInterrupt:
-        result.interrupted = True
-    except (MltclError, cl.Error) as e:
-        # keep what was rendered: the caller writes the partial image and reports the error
-        if budget.done == 0:
-            raise
-        result.error = e if isinstance(e, MltclError) else DeviceError(f"OpenCL error mid-render: {e}")
     bad = np.zeros(1, np.uint32)
     cl.enqueue_copy(dev.queue, bad, bad_buf).wait()
     result.image = film.develop()

@@ -12,12 +12,11 @@ from dataclasses import dataclass
 from typing import Optional
 
 import numpy as np
-import pyopencl as cl
 
-from mltcl.errors import DeviceError, MltclError
+from mltcl.errors import ParameterError
 from mltcl.film import Film
 from mltcl.integrators.base import (Budget, ProgressFn, RenderResult, check_budget, check_depth,
-                                    check_seed)
+                                    check_seed, keep_partial)
 from mltcl.integrators.mlt_engine import (MltEngine, check_p_large, check_positive_int)
 
 ENTRY = "integrators/pssmlt.cl"
@@ -65,7 +64,6 @@ def run_pssmlt(ctx, settings: PssmltSettings, progress: Optional[ProgressFn] = N
     for name in ("step_s1", "step_s2", "film_step_px"):
         v = getattr(settings, name)
         if not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
-            from mltcl.errors import ParameterError
             raise ParameterError(f"{name} must be a positive number, got {v!r}")
     dev, ps = ctx.device, ctx.packed
     n_chains = check_positive_int("chains", settings.chains if settings.chains is not None else default_chains(dev))
@@ -89,29 +87,16 @@ def run_pssmlt(ctx, settings: PssmltSettings, progress: Optional[ProgressFn] = N
     per_mut_s = None
     n_iter = 4
     result = RenderResult(image=None)
-    try:
+    with keep_partial(result, budget):
         while not budget.finished():
             if per_mut_s is not None:
-                per_iter = per_mut_s * n_chains
-                n_iter = int(max(1, min(512, 0.5 / max(per_iter, 1e-9))))
-                rem = budget.remaining_units()
-                if rem is not None:
-                    n_iter = max(1, min(n_iter, -(-rem // n_chains)))
-                if settings.time is not None:
-                    left = budget.time_s - budget.elapsed
-                    n_iter = max(1, min(n_iter, int(left / max(per_iter, 1e-9)) + 1))
+                units = budget.next_chunk(per_mut_s, target_s=0.5, cap=512 * n_chains)
+                n_iter = -(-units // n_chains)
             t0 = _time.perf_counter()
             rec = eng.run(n_iter, p_large, settings.mis)
             film.add_splats(rec[:, :2], rec[:, 2:])
             per_mut_s = (_time.perf_counter() - t0) / (n_iter * n_chains)
             budget.advance(n_iter * n_chains, eng.stats.mutations)
-    except KeyboardInterrupt:
-        result.interrupted = True
-    except (MltclError, cl.Error) as e:
-        # keep what was rendered: the caller writes the partial image and reports the error
-        if budget.done == 0:
-            raise
-        result.error = e if isinstance(e, MltclError) else DeviceError(f"OpenCL error mid-render: {e}")
     n_mut = eng.stats.mutations
     # Without MIS the image is linear in b: rescale to b refined by the large steps. With MIS,
     # b also sits in the weights' denominators, so the bootstrap b used there is kept.

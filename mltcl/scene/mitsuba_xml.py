@@ -22,7 +22,7 @@ import numpy as np
 
 from ..errors import SceneError
 from . import shapes as S
-from .types import (Bsdf, Camera, Emitter, Loc, Mesh, RenderDefaults, Scene, Sphere,
+from .types import (Bsdf, Camera, Emitter, Loc, Mesh, Scene, Sphere,
                     Texture)
 
 # ----------------------------------------------------------------------------- tables

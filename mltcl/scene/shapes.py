@@ -35,7 +35,7 @@ def cube() -> MeshData:
             n = np.zeros(3)
             n[axis] = sign
             # two tangent axes forming a right-handed frame (t1, t2, n)
-            a1, a2 = (axis + 1) % 3, (axis + 2) % 3
+            a1 = (axis + 1) % 3
             t1 = np.zeros(3)
             t1[a1] = 1.0
             t2 = np.cross(n, t1)

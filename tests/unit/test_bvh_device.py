@@ -14,7 +14,6 @@ import os
 
 import numpy as np
 import pyopencl as cl
-import pytest
 
 from mltcl.compile import PRIM_MOVING, compile_scene
 from mltcl.scene import load_scene

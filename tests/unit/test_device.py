@@ -8,7 +8,6 @@ import numpy as np
 import pyopencl as cl
 import pytest
 
-from mltcl.device import context as ctxmod
 from mltcl.device import program as prog
 from mltcl.device import describe_devices, list_devices, select_device
 from mltcl.errors import DeviceError, KernelBuildError
