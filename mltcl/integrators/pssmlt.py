@@ -90,7 +90,9 @@ def run_pssmlt(ctx, settings: PssmltSettings, progress: Optional[ProgressFn] = N
     with keep_partial(result, budget):
         while not budget.finished():
             if per_mut_s is not None:
-                units = budget.next_chunk(per_mut_s, target_s=0.5, cap=512 * n_chains)
+                # at most ~64 MiB of splat records per launch (2 n_iter + 1 slots of 20 B per chain)
+                max_iter = max(1, min(512, ((64 << 20) // (20 * n_chains) - 1) // 2))
+                units = budget.next_chunk(per_mut_s, target_s=0.5, cap=max_iter * n_chains)
                 n_iter = -(-units // n_chains)
             t0 = _time.perf_counter()
             rec = eng.run(n_iter, p_large, settings.mis)

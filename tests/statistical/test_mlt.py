@@ -104,6 +104,14 @@ def test_chain_start_replays_bootstrap_exactly(device):
     eng2.init_chains(idx)
     eng2.run(16, 0.3)
     assert np.array_equal(u_a, eng2.chain_u())
+    # one chain alone, from (seed, chain index, its start): the same states as in the full run
+    c = 37
+    solo = mlt_engine.MltEngine(device, prg, ctx.scene_args + [np.uint32(8), np.uint32(5)], n_dims,
+                                pss_steps(PssmltSettings(), n_dims, 32, 32), 1, seed=11, chain_offset=c)
+    solo.bootstrap_result = boot
+    solo.init_chains(idx[c:c + 1])
+    solo.run(16, 0.3)
+    assert np.array_equal(solo.chain_u()[0], u_a[c])
 
 
 def test_black_scene_bootstrap_is_an_error(device):
