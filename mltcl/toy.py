@@ -60,7 +60,7 @@ class Toy1DResult:
 
 
 def _chi2(counts: np.ndarray, expected_p: np.ndarray):
-    from math import lgamma  # noqa: F401  (scipy optional; we compute the p-value ourselves)
+    """Pearson chi-square of counts against bin probabilities (cells expecting < 5 dropped)."""
     n = counts.sum()
     exp = expected_p * n
     keep = exp >= 5
@@ -117,10 +117,7 @@ def run_1d(chains: int = 4096, iterations: int = 256, bins: int = 51, step: floa
         raise ParameterError(f"start must be 'left' or 'any', got {start!r}")
     dev = device if hasattr(device, "queue") else select_device(device)
     prg = _program(dev, {"MLT_TOY_1D": 1}, f"#define MLT_TOY_EXPR_1D(x) ({_check_expr(expr, 'expr')})\n")
-    # target per bin by fine midpoint quadrature on the host for the default f; generic
-    # expressions are integrated by the engine's own bootstrap instead (below)
     edges = np.linspace(0.0, 1.0, bins + 1)
-    xs = (np.arange(bins * 64) + 0.5) / (bins * 64)
     res = Toy1DResult(bins=bins, target=np.zeros(bins))
     for mode in modes:
         if mode not in MODES_1D:
@@ -145,9 +142,11 @@ def run_1d(chains: int = 4096, iterations: int = 256, bins: int = 51, step: floa
         f_bins = film.develop_splat(bins / eng.stats.mutations)[0, :, 0]
         eng.counters()
         if not res.target.any():
-            fx = np.array([eval_1d(expr, x) for x in xs]) if expr != TARGET_1D else (xs - 0.5) ** 2
-            fb = fx.reshape(bins, 64).mean(1)
-            res.target = fb / fb.mean()    # density of f / int f, per unit x
+            fb = np.empty(bins, np.float32)
+            buf = dev.empty(fb.nbytes)
+            dev.launch(cl.Kernel(prg, "toy1d_quadrature"), bins, np.uint32(bins), np.uint32(256), buf)
+            cl.enqueue_copy(dev.queue, fb, buf).wait()
+            res.target = fb.astype(np.float64) / fb.mean()    # density of f / int f, per unit x
         p_bins = res.target / res.target.sum()
         stat, dof, p = _chi2(counts, p_bins)
         res.modes[mode] = {
@@ -158,14 +157,6 @@ def run_1d(chains: int = 4096, iterations: int = 256, bins: int = 51, step: floa
             "f_estimate": f_bins, "stats": eng.stats.as_dict(),
         }
     return res
-
-
-def eval_1d(expr: str, x: float) -> float:
-    """Host evaluation of a 1D expression for the target curve (C float literals allowed)."""
-    import re
-    py = re.sub(r"(\d+\.?\d*(?:[eE][-+]?\d+)?)f\b", r"\1", expr)
-    return float(eval(py, {"__builtins__": {}}, {"x": x, "exp": math.exp, "sin": math.sin,
-                                                  "cos": math.cos, "fabs": abs, "sqrt": math.sqrt}))
 
 
 # ----------------------------------------------------------------------------- image

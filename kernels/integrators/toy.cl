@@ -16,6 +16,20 @@ MLT_INLINE float3 toy_eval(const Pss* ps, uint w, uint h, float2* film)
     float f = (x >= 0.0f && x < 1.0f) ? (MLT_TOY_EXPR_1D(x)) : 0.0f;
     return (float3)(f, f, f);
 }
+
+/* Midpoint quadrature of f over each of `bins` equal bins (n_sub points per bin): the
+ * target the chains' histogram is tested against. */
+__kernel void toy1d_quadrature(uint bins, uint n_sub, __global float* out)
+{
+    uint j = get_global_id(0);
+    if (j >= bins) return;
+    float sum = 0.0f;
+    for (uint i = 0u; i < n_sub; ++i) {
+        float x = ((float)j + ((float)i + 0.5f) / (float)n_sub) / (float)bins;
+        sum += (MLT_TOY_EXPR_1D(x));
+    }
+    out[j] = sum / (float)n_sub;
+}
 #else
 MLT_INLINE float3 toy_eval(const Pss* ps, uint w, uint h, float2* film)
 {
