@@ -399,8 +399,7 @@ def _run_render(args) -> int:
     _check_output(out)
     scene = _load(scene_path, args.defines)
     options = {k: getattr(args, k) for k in INTEGRATOR_OPTIONS if getattr(args, k) is not None}
-    name = args.integrator or (scene.defaults.integrator
-                               if scene.defaults.integrator in ("path", "pssmlt") else "path")
+    name = args.integrator or scene.defaults.integrator or "path"
     if options and name == "path":
         flags = ", ".join("--" + k.replace("_", "-") if k != "mis" else "--mis/--no-mis" for k in options)
         raise ParameterError(f"{flags}: only for --integrator pssmlt (the path integrator has no such options)")

@@ -70,10 +70,11 @@ def render(scene, integrator: Optional[str] = None, spp: Optional[int] = None,
     if not isinstance(scene, Scene):
         from mltcl.scene import load_scene
         scene = load_scene(scene)
-    name = integrator or (scene.defaults.integrator if scene.defaults.integrator in ("path", "pssmlt") else "path")
+    name = integrator or scene.defaults.integrator or "path"
     table = _integrators()
     if name not in table:
-        raise ParameterError(f"unknown integrator {name!r}; available: {', '.join(sorted(table))}")
+        where = "" if integrator else f" (the scene's <integrator type=\"{name}\">; override with --integrator or integrator=)"
+        raise ParameterError(f"integrator {name!r} is not available{where}; available: {', '.join(sorted(table))}")
     settings_cls, run = table[name]
     if spp is None and time is None:
         spp = scene.defaults.spp
