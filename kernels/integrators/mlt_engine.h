@@ -52,7 +52,12 @@ __kernel void mlt_bootstrap(MLT_TARGET_PARAMS, uint key, uint index_base, uint n
 
 /* Chain start: chain c takes bootstrap sample boot_index[c]; its PSS vector is recreated
  * from the bootstrap stream (no vector was stored) and evaluated again. */
-__kernel void mlt_init_chains(MLT_TARGET_PARAMS, uint key, uint n_chains, uint n_dims,
+/* Layout of u_cur: aos = 0: structure of arrays, u[dim * chains + chain] (coalesced on GPUs);
+ * aos = 1: array of structures, u[chain * dims + dim] (contiguous per work-item: CPUs). */
+#define MLT_PSS_STRIDE(aos, n_chains) ((aos) ? 1u : (n_chains))
+#define MLT_PSS_BASE(aos, c, n_dims) ((aos) ? (c) * (n_dims) : (c))
+
+__kernel void mlt_init_chains(MLT_TARGET_PARAMS, uint key, uint n_chains, uint n_dims, uint aos,
                               __global const uint* boot_index, __global float* u_cur,
                               __global float* chain_I, __global float* chain_L, __global float* chain_film)
 {
@@ -60,7 +65,7 @@ __kernel void mlt_init_chains(MLT_TARGET_PARAMS, uint key, uint n_chains, uint n
     if (c >= n_chains) return;
     MLT_TARGET_SETUP
     Pss ps = pss_independent(key, boot_index[c], 0u);
-    ps.n_dims = n_dims; ps.stride = n_chains; ps.chain = c;
+    ps.n_dims = n_dims; ps.stride = MLT_PSS_STRIDE(aos, n_chains); ps.base = MLT_PSS_BASE(aos, c, n_dims);
     pss_commit(&ps, u_cur);   /* independent mode (perturb = 0): writes the bootstrap point */
     float2 film;
     float3 L = MLT_TARGET_EVAL(&ps, &film);
@@ -79,7 +84,7 @@ MLT_INLINE void mlt_record(__global float* rec, uint slot, float2 film, float3 m
 /* Advance every chain by n_iter iterations, starting at global iteration iter_base.
  * Records: (2 n_iter + 1) slots of 5 floats per chain (x, y, r, g, b); unused slots have
  * x = -1. Mass = weight * L / (I / b + pl_mis), pl_mis = p_large with MIS, else 0. */
-__kernel void mlt_run(MLT_TARGET_PARAMS, uint key, uint n_chains, uint chain_offset, uint n_dims,
+__kernel void mlt_run(MLT_TARGET_PARAMS, uint key, uint n_chains, uint chain_offset, uint n_dims, uint aos,
                       __global float* u_cur, __global float* chain_I, __global float* chain_L,
                       __global float* chain_film, __global const float* steps,
                       uint iter_base, uint n_iter, float p_large, float b, uint use_mis,
@@ -108,7 +113,8 @@ __kernel void mlt_run(MLT_TARGET_PARAMS, uint key, uint n_chains, uint chain_off
         int large = rng_float(key, chain, it, MLT_DIM_SELECT) < p_large;
         Pss ps;
         ps.key = key; ps.stream = chain; ps.index = it; ps.perturb = large ? 0u : 1u;
-        ps.u_cur = u_cur; ps.stride = n_chains; ps.chain = c; ps.steps = steps; ps.n_dims = n_dims;
+        ps.u_cur = u_cur; ps.stride = MLT_PSS_STRIDE(aos, n_chains); ps.base = MLT_PSS_BASE(aos, c, n_dims);
+        ps.steps = steps; ps.n_dims = n_dims;
         float2 film_p;
         float3 L_p = MLT_TARGET_EVAL(&ps, &film_p);
         float I_p = mlt_sanitize(&L_p, &cnt[5]);

@@ -30,8 +30,8 @@
 typedef struct {
     uint key, stream, index;
     uint perturb;                     /* 0: independent, 1: small step around u_cur */
-    __global const float* u_cur;      /* SoA: u_cur[dim * stride + chain] */
-    uint stride, chain;
+    __global const float* u_cur;      /* this chain's coordinate dim is u_cur[base + dim * stride] */
+    uint stride, base;                /* SoA (GPU): stride = chains, base = chain; AoS (CPU): 1, chain * dims */
     __global const float* steps;      /* per dim (lr, s2), see pss_small_step */
     uint n_dims;
 } Pss;
@@ -40,7 +40,7 @@ MLT_INLINE Pss pss_independent(uint key, uint stream, uint index)
 {
     Pss p;
     p.key = key; p.stream = stream; p.index = index; p.perturb = 0u;
-    p.u_cur = 0; p.stride = 0u; p.chain = 0u; p.steps = 0; p.n_dims = 0xffffffffu;
+    p.u_cur = 0; p.stride = 0u; p.base = 0u; p.steps = 0; p.n_dims = 0xffffffffu;
     return p;
 }
 
@@ -69,7 +69,7 @@ MLT_INLINE float pss_small_step(float u, float xi, float lr, float s2)
 MLT_INLINE float pss_value(const Pss* p, uint dim, float xi)
 {
     if (!p->perturb || dim >= p->n_dims) return xi;
-    return pss_small_step(p->u_cur[dim * p->stride + p->chain], xi, p->steps[2 * dim], p->steps[2 * dim + 1]);
+    return pss_small_step(p->u_cur[p->base + dim * p->stride], xi, p->steps[2 * dim], p->steps[2 * dim + 1]);
 }
 
 /* Coordinate dim of the point described by p. Random numbers come four per hash
@@ -87,7 +87,7 @@ MLT_INLINE void pss_commit(const Pss* p, __global float* u_cur)
         float4 h = rng_float4(p->key, p->stream, p->index, g);
         for (uint j = 0u; j < 4u && 4u * g + j < p->n_dims; ++j) {
             uint d = 4u * g + j;
-            u_cur[d * p->stride + p->chain] = pss_value(p, d, float4_get(h, j));
+            u_cur[p->base + d * p->stride] = pss_value(p, d, float4_get(h, j));
         }
     }
 }

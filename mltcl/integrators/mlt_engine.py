@@ -96,7 +96,7 @@ class MltEngine:
     """
 
     def __init__(self, device, program, target_args: List, n_dims: int, steps: np.ndarray,
-                 n_chains: int, seed: int, chain_offset: int = 0):
+                 n_chains: int, seed: int, chain_offset: int = 0, aos: bool | None = None):
         if n_chains <= 0:
             raise ParameterError(f"chains must be a positive integer, got {n_chains}")
         self.dev = device
@@ -106,6 +106,9 @@ class MltEngine:
         self.n_chains = int(n_chains)
         self.chain_offset = int(chain_offset)
         self.seed = int(seed)
+        # PSS vectors: chain-major on CPUs (each work-item reads contiguous memory),
+        # dimension-major on GPUs (neighbouring work-items read neighbouring words)
+        self.aos = (not device.is_gpu) if aos is None else bool(aos)
         self.key_boot = _u32_key(seed, RNG_BOOTSTRAP)
         self.key_chain = _u32_key(seed, RNG_CHAIN)
         self.steps_buf = device.buffer(kernel_steps(steps, self.n_dims))
@@ -156,7 +159,8 @@ class MltEngine:
         indices = np.ascontiguousarray(indices, np.uint32)
         self.boot_index = indices
         self.dev.launch(self._k_init, self.n_chains, *self.targs, np.uint32(self.key_boot),
-                        np.uint32(self.n_chains), np.uint32(self.n_dims), self.dev.buffer(indices),
+                        np.uint32(self.n_chains), np.uint32(self.n_dims), np.uint32(self.aos),
+                        self.dev.buffer(indices),
                         self.u_buf, self.I_buf, self.L_buf, self.film_buf)
         return indices
 
@@ -169,6 +173,8 @@ class MltEngine:
         """Current PSS states, (n_chains, n_dims)."""
         out = np.empty(self.n_dims * self.n_chains, np.float32)
         cl.enqueue_copy(self.dev.queue, out, self.u_buf).wait()
+        if self.aos:
+            return out.reshape(self.n_chains, self.n_dims).copy()
         return out.reshape(self.n_dims, self.n_chains).T.copy()
 
     # ------------------------------------------------------------------ chains
@@ -182,7 +188,8 @@ class MltEngine:
         t0 = _time.perf_counter()
         b = self.bootstrap_result.b
         self.dev.launch(self._k_run, nc, *self.targs, np.uint32(self.key_chain), np.uint32(nc),
-                        np.uint32(self.chain_offset), np.uint32(self.n_dims), self.u_buf, self.I_buf,
+                        np.uint32(self.chain_offset), np.uint32(self.n_dims), np.uint32(self.aos),
+                        self.u_buf, self.I_buf,
                         self.L_buf, self.film_buf, self.steps_buf, np.uint32(self.iteration),
                         np.uint32(n_iter), np.float32(p_large), np.float32(b), np.uint32(1 if use_mis else 0),
                         self.rec_buf, self.cnt_buf, self.large_buf)

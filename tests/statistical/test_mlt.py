@@ -104,6 +104,15 @@ def test_chain_start_replays_bootstrap_exactly(device):
     eng2.init_chains(idx)
     eng2.run(16, 0.3)
     assert np.array_equal(u_a, eng2.chain_u())
+    # the memory layout of the PSS vectors (chain-major on CPUs, dimension-major on GPUs)
+    # changes nothing in the chains
+    for aos in (False, True):
+        e = mlt_engine.MltEngine(device, prg, ctx.scene_args + [np.uint32(8), np.uint32(5)], n_dims,
+                                 pss_steps(PssmltSettings(), n_dims, 32, 32), 512, seed=11, aos=aos)
+        e.bootstrap_result = boot
+        e.init_chains(idx)
+        e.run(16, 0.3)
+        assert np.array_equal(e.chain_u(), u_a)
     # one chain alone, from (seed, chain index, its start): the same states as in the full run
     c = 37
     solo = mlt_engine.MltEngine(device, prg, ctx.scene_args + [np.uint32(8), np.uint32(5)], n_dims,
