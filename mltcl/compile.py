@@ -345,6 +345,7 @@ def compile_scene(scene: Scene, hide_emitters: bool | None = None) -> PackedScen
         lights.append(ent)
         weights.append(1.0 / n_emitters)
     n_infinite = 0
+    env_data_arr = None
     for e in scene.emitters:
         if e.kind == "area":
             continue
@@ -389,7 +390,7 @@ def compile_scene(scene: Scene, hide_emitters: bool | None = None) -> PackedScen
     if n_lights:
         light_cdf[-1] = 1.0
     light_arr = np.array(lights, dtype=L.LIGHT.dtype) if lights else L.LIGHT.zeros(0)
-    env_data = env_data_arr if "env_data_arr" in locals() else np.zeros(1, np.float32)
+    env_data = env_data_arr if env_data_arr is not None else np.zeros(1, np.float32)
 
     # ---- BVH over triangles then spheres (bounds cover both shutter times)
     if n_tris:

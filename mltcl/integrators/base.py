@@ -37,11 +37,13 @@ def check_budget(spp, time_s):
 
 
 def check_depth(max_depth, rr_depth):
-    for name, v in (("max_depth", max_depth), ("rr_depth", rr_depth)):
-        if not isinstance(v, (int, np.integer)) or (v < 0 and v != -1) or v == 0 and name == "rr_depth":
-            raise ParameterError(f"{name} must be a positive integer or -1, got {v!r}")
-    if max_depth == 0:
-        raise ParameterError("max_depth must be at least 1 (or -1 for unbounded)")
+    """max_depth: >= 1, or -1 for unbounded (Mitsuba); rr_depth: >= 1."""
+    def is_int(v):
+        return isinstance(v, (int, np.integer)) and not isinstance(v, bool)
+    if not is_int(max_depth) or not (max_depth >= 1 or max_depth == -1):
+        raise ParameterError(f"max_depth must be an integer >= 1, or -1 for unbounded; got {max_depth!r}")
+    if not is_int(rr_depth) or rr_depth < 1:
+        raise ParameterError(f"rr_depth must be an integer >= 1, got {rr_depth!r}")
     return (UNBOUNDED_DEPTH if max_depth == -1 else int(max_depth)), int(rr_depth)
 
 
