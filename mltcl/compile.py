@@ -9,7 +9,7 @@ from typing import Dict, List
 
 import numpy as np
 
-from mltcl.accel.bvh import build_bvh
+from mltcl.accel.bvh import MAX_DEPTH as BVH_MAX_DEPTH, build_bvh
 from mltcl.device import layout as L
 from mltcl.errors import SceneError
 from mltcl.scene.types import Bsdf, Camera, Scene, Texture
@@ -28,7 +28,6 @@ LIGHT_TRIANGLE, LIGHT_SPHERE, LIGHT_POINT, LIGHT_CONSTANT, LIGHT_ENVMAP = range(
 TEX_BITMAP, TEX_CHECKER = 0, 1
 WRAP = {"repeat": 0, "clamp": 1, "mirror": 2}
 
-BVH_MAX_DEPTH = 60   # kernels use a 64-entry traversal stack
 
 
 def luminance(rgb) -> float:

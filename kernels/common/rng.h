@@ -25,8 +25,10 @@ MLT_INLINE float rng_float(uint key, uint stream, uint index, uint dim)
     return rng_to_float(h.x);
 }
 
-/* Four independent values from one hash: PSS coordinates 4g .. 4g+3 (group g). The top bit
- * of the group keeps these counters apart from rng_float's dims. */
+/* Four independent values from one hash: PSS coordinates 4g .. 4g+3 (group g) use counter
+ * 0x80000000 + g. Besides tests, rng_float serves only the Metropolis engine's control dims
+ * 0xfffffff0/1, which a group would reach only for g >= 0x7ffffff0: never, for any real
+ * primary-sample layout. */
 MLT_INLINE float4 rng_float4(uint key, uint stream, uint index, uint group)
 {
     uint4 h = rng_pcg4d((uint4)(key, stream, index, group | 0x80000000u));

@@ -35,6 +35,7 @@ MLT_INLINE float3 safe_inv_dir(float3 d)
 MLT_INLINE Hit bvh_intersect(const SceneData* sc, const Ray* r, int any_hit)
 {
     Hit h; h.t = r->tmax; h.prim = NULL_INDEX; h.b1 = 0.0f; h.b2 = 0.0f;
+    if (sc->n_tris + sc->n_spheres == 0u) return h;   /* empty scene: the root box means nothing */
     float3 inv_d = safe_inv_dir(r->d);
     uint stack[MLT_BVH_STACK];
     int sp = 0;

@@ -17,6 +17,17 @@ MLT_INLINE void tri_vertices(const SceneData* sc, uint tri, float time, float3* 
 #endif
 }
 
+/* Interpolated vertex normal at barycentrics (b1, b2) of triangle tri, or ng when the mesh
+ * has no normals (or they cancel). */
+MLT_INLINE float3 tri_shading_normal(const SceneData* sc, uint tri, float b1, float b2, float3 ng)
+{
+    if (!(sc->tri_info[tri].flags & MLT_TRI_HAS_NORMALS)) return ng;
+    uint i0 = sc->tri_vidx[3 * tri], i1 = sc->tri_vidx[3 * tri + 1], i2 = sc->tri_vidx[3 * tri + 2];
+    float3 n = (1.0f - b1 - b2) * vload3(i0, sc->normals) + b1 * vload3(i1, sc->normals) + b2 * vload3(i2, sc->normals);
+    float len = length(n);
+    return len > 0.0f ? n / len : ng;
+}
+
 /* Moller-Trumbore; returns t in (tmin, tmax) or -1. */
 MLT_INLINE float tri_intersect(float3 o, float3 d, float3 p0, float3 p1, float3 p2,
                                float tmin, float tmax, float* b1, float* b2)

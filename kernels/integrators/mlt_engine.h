@@ -33,6 +33,7 @@ MLT_INLINE float mlt_sanitize(float3* L, uint* nonfinite)
     if (!is_finite3(*L)) { *L = (float3)(0.0f); ++*nonfinite; return 0.0f; }
     *L = fmax(*L, (float3)(0.0f));
     float I = luminance(*L);
+    if (!isfinite(I)) { *L = (float3)(0.0f); ++*nonfinite; return 0.0f; }   /* overflow in the sum */
     return I > 0.0f ? I : 0.0f;
 }
 

@@ -1,7 +1,9 @@
 /* Emitters: area lights on triangles and spheres (one-sided, emitting along the shading
  * normal, as Mitsuba's `area`), point lights, and one infinite light (constant or envmap).
  * Light selection: light_cdf over Light entries (one per emitting triangle/sphere), built on
- * the host in proportion to emitted power. */
+ * the host (mltcl/compile.py) as Mitsuba 3 does: each emitter with equal probability, the
+ * triangles of an emitting mesh in proportion to their area. Densities (pdf_w) always use
+ * the geometric normal; the shading normal only decides the emitting side. */
 #ifndef MLT_LIGHTS_H
 #define MLT_LIGHTS_H
 
@@ -81,7 +83,7 @@ MLT_INLINE float3 infinite_eval(const SceneData* sc, uint li, float3 d_world, fl
     return Le;
 }
 
-MLT_INLINE float3 env_sample_dir(const SceneData* sc, __global const Light* l, float2 u, float* pdf_uv_out)
+MLT_INLINE float3 env_sample_dir(const SceneData* sc, __global const Light* l, float2 u)
 {
     uint w = l->env_w, hc = l->env_h - 1u;
     __global const float* marg = sc->env_data + l->env_cdf;
@@ -94,7 +96,6 @@ MLT_INLINE float3 env_sample_dir(const SceneData* sc, __global const Light* l, f
     float vv = ((float)iy + clamp(ry, 0.0f, 0.99999994f)) / (float)hc;
     float phi = uu * 2.0f * MLT_PI, theta = vv * MLT_PI;
     float st = sin(theta);
-    *pdf_uv_out = st;
     return light_to_world(l, (float3)(sin(phi) * st, cos(theta), -cos(phi) * st));
 }
 
@@ -170,26 +171,18 @@ MLT_INLINE LightSample light_sample(const SceneData* sc, float3 p, float time, f
         return ls;
     }
     if (l->type == MLT_LIGHT_ENVMAP) {
-        float sin_t;
-        ls.dir = env_sample_dir(sc, l, u, &sin_t);
-        float pdf_dummy;
-        ls.Li = infinite_eval(sc, li, ls.dir, &pdf_dummy);
-        ls.pdf_w = pdf_dummy;
+        ls.dir = env_sample_dir(sc, l, u);
+        ls.Li = infinite_eval(sc, li, ls.dir, &ls.pdf_w);
         return ls;
     }
-    float3 p_l, n_l;
+    float3 p_l, n_l, ns_l;   /* point, geometric normal (densities), shading normal (emitting side) */
     if (l->type == MLT_LIGHT_TRIANGLE) {
         float3 p0, p1, p2;
         tri_vertices(sc, l->prim, time, &p0, &p1, &p2);
         float2 b = sample_triangle_bary(u);
         p_l = (1.0f - b.x - b.y) * p0 + b.x * p1 + b.y * p2;
         n_l = normalize(cross(p1 - p0, p2 - p0));
-        uint tf = sc->tri_info[l->prim].flags;
-        if (tf & MLT_TRI_HAS_NORMALS) {
-            uint i0 = sc->tri_vidx[3 * l->prim], i1 = sc->tri_vidx[3 * l->prim + 1], i2 = sc->tri_vidx[3 * l->prim + 2];
-            float3 n = (1.0f - b.x - b.y) * vload3(i0, sc->normals) + b.x * vload3(i1, sc->normals) + b.y * vload3(i2, sc->normals);
-            if (length(n) > 0.0f) n_l = normalize(n);
-        }
+        ns_l = tri_shading_normal(sc, l->prim, b.x, b.y, n_l);
     } else {
         __global const Sphere* s = &sc->spheres[l->prim - sc->n_tris];
         float3 c = sphere_center(s, time);
@@ -212,12 +205,13 @@ MLT_INLINE LightSample light_sample(const SceneData* sc, float3 p, float time, f
         }
         p_l = c + n * s->radius;
         n_l = (s->flags & MLT_SPHERE_FLIP) ? -n : n;
+        ns_l = n_l;
     }
     float3 d = p_l - p;
     float d2 = dot(d, d);
     if (d2 <= 0.0f) return ls;
     ls.dist = sqrt(d2); ls.dir = d / ls.dist;
-    ls.Li = area_emitted(sc, li, n_l, -ls.dir);
+    ls.Li = area_emitted(sc, li, ns_l, -ls.dir);
     ls.pdf_w = area_pdf_w(sc, li, p, p_l, n_l, time);
     if (ls.pdf_w <= 0.0f) ls.Li = (float3)(0.0f);
     /* a shadow ray grazing a sphere's silhouette can hit the light's own surface slightly

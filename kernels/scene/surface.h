@@ -24,12 +24,7 @@ MLT_INLINE Surface surface_at(const SceneData* sc, const Ray* r, const Hit* h)
         float b1 = h->b1, b2 = h->b2, b0 = 1.0f - b1 - b2;
         s.p = b0 * p0 + b1 * p1 + b2 * p2;
         s.ng = normalize(cross(p1 - p0, p2 - p0));
-        s.ns = s.ng;
-        if (ti->flags & MLT_TRI_HAS_NORMALS) {
-            float3 n = b0 * vload3(i0, sc->normals) + b1 * vload3(i1, sc->normals) + b2 * vload3(i2, sc->normals);
-            float len = length(n);
-            if (len > 0.0f) s.ns = n / len;
-        }
+        s.ns = tri_shading_normal(sc, tri, b1, b2, s.ng);
         s.uv = (float2)(b1, b2);
         if (ti->flags & MLT_TRI_HAS_UV)
             s.uv = b0 * vload2(i0, sc->uvs) + b1 * vload2(i1, sc->uvs) + b2 * vload2(i2, sc->uvs);

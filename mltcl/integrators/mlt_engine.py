@@ -104,6 +104,8 @@ class MltEngine:
         self.targs = list(target_args)
         self.n_dims = int(n_dims)
         self.n_chains = int(n_chains)
+        if self.n_dims * self.n_chains >= 1 << 32:
+            raise ParameterError(f"{n_chains} chains x {n_dims} PSS dimensions exceed 32-bit indexing; use fewer chains")
         self.chain_offset = int(chain_offset)
         self.seed = int(seed)
         # PSS vectors: chain-major on CPUs (each work-item reads contiguous memory),

@@ -21,7 +21,7 @@ from mltcl.integrators.mlt_engine import (MltEngine, check_p_large, check_positi
 
 ENTRY = "integrators/pssmlt.cl"
 PSS_VERTEX_BASE, PSS_VERTEX_DIMS = 5, 7      # kernels/integrators/pss.h
-PSS_DEPTH_CAP = 64                           # max_depth = -1 is capped here for the PSS layout
+PSS_DEPTH_CAP = 64                           # bounces with stored coordinates (more: redrawn each step)
 
 
 @dataclass
@@ -73,7 +73,9 @@ def run_pssmlt(ctx, settings: PssmltSettings, progress: Optional[ProgressFn] = N
     n_dims = PSS_VERTEX_BASE + PSS_VERTEX_DIMS * depth_layout
     w, h = ps.width, ps.height
     prg = ctx.program(ENTRY)
-    eng = MltEngine(dev, prg, ctx.scene_args + [np.uint32(depth_layout), np.uint32(rr_depth)],
+    # the kernel gets the real max_depth: coordinates past the layout are redrawn
+    # independently at every proposal (pss_value), which keeps the proposal symmetric
+    eng = MltEngine(dev, prg, ctx.scene_args + [np.uint32(max_depth), np.uint32(rr_depth)],
                     n_dims, pss_steps(settings, n_dims, w, h), n_chains, seed)
     t_start = _time.perf_counter()
     boot = eng.bootstrap(n_boot)

@@ -31,3 +31,17 @@ def test_bad_render_parameters(device, kw):
 def test_unbounded_depth_is_accepted(device):
     img = mltcl.render(_scene(), integrator="path", spp=1, max_depth=-1, device=device)
     assert np.isfinite(img).all() and img.mean() > 0
+
+
+def test_scene_with_no_shapes_renders_the_environment(device):
+    # only a constant emitter: every camera ray misses and sees its radiance
+    from mltcl.scene.mitsuba_xml import load_string
+    sc = load_string("""<scene version="3.0.0">
+      <sensor type="perspective"><film type="hdrfilm"><integer name="width" value="8"/>
+        <integer name="height" value="8"/><rfilter type="box"/></film></sensor>
+      <emitter type="constant"><rgb name="radiance" value="0.5, 1, 2"/></emitter>
+    </scene>""")
+    img = mltcl.render(sc, integrator="path", spp=2, device=device)
+    assert np.allclose(img, [0.5, 1.0, 2.0])
+    img = mltcl.render(sc, integrator="pssmlt", spp=2, device=device, chains=16, bootstrap=256)
+    assert np.allclose(img.mean((0, 1)), [0.5, 1.0, 2.0], rtol=1e-4)
