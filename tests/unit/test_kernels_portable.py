@@ -1,0 +1,29 @@
+"""The kernel sources are plain OpenCL C 1.2 for any compiler, not just PoCL's: a strict
+clang syntax check of every entry point and -D variant (no warnings allowed). Skipped,
+with the reason, where no clang is installed (.ci/run installs Debian's clang-14)."""
+import shutil
+import subprocess
+
+import pytest
+
+from mltcl.device.program import assemble
+
+CLANG = shutil.which("clang-14") or shutil.which("clang")
+TOY = ("#define MLT_TOY_EXPR_1D(x) ((x - 0.5f) * (x - 0.5f))\n"
+       "#define MLT_TOY_EXPR(x, y, t, W, H) (x / W + y / H + t)\n")
+VARIANTS = [("integrators/path.cl", {}, ""), ("integrators/pssmlt.cl", {}, ""),
+            ("integrators/toy.cl", {"MLT_TOY_1D": 1}, TOY), ("integrators/toy.cl", {"MLT_TOY_IMAGE": 1}, TOY),
+            ("tests/bvh_test.cl", {}, ""), ("tests/bsdf_test.cl", {}, ""), ("tests/sampling_test.cl", {}, "")]
+
+
+@pytest.mark.skipif(CLANG is None, reason="no clang on PATH (apt install clang-14)")
+@pytest.mark.parametrize("motion", [0, 1])
+@pytest.mark.parametrize("entry,defines,prefix", VARIANTS, ids=[f"{v[0]}{list(v[1])}" for v in VARIANTS])
+def test_kernel_source_is_strict_opencl_1_2(tmp_path, entry, defines, prefix, motion):
+    src = tmp_path / "k.cl"
+    src.write_text(assemble([entry], prefix=prefix))
+    args = [CLANG, "-x", "cl", "-cl-std=CL1.2", "-fsyntax-only", "-Wall", "-Wextra", "-Wno-unused-parameter",
+            "-Xclang", "-finclude-default-header", f"-DMLT_HAS_MOTION={motion}"]
+    args += [f"-D{k}={v}" for k, v in defines.items()] + [str(src)]
+    r = subprocess.run(args, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0 and not r.stderr.strip(), r.stderr[:4000]
