@@ -50,34 +50,23 @@ def _eprint(*a) -> None:
 
 
 # ----------------------------------------------------------------------------- arg types
-def _positive_int(s: str) -> int:
-    try:
-        v = int(s)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {s!r}")
-    if v <= 0:
-        raise argparse.ArgumentTypeError(f"must be a positive integer, got {s!r}")
-    return v
+def _arg_type(convert, ok, expected: str, must: str):
+    """An argparse type: convert the text, then check it; both failures name the value."""
+    def parse(s: str):
+        try:
+            v = convert(s)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected {expected}, got {s!r}")
+        if not ok(v):
+            raise argparse.ArgumentTypeError(f"must be {must}, got {s!r}")
+        return v
+    return parse
 
 
-def _positive_float(s: str) -> float:
-    try:
-        v = float(s)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive number, got {s!r}")
-    if not (math.isfinite(v) and v > 0):
-        raise argparse.ArgumentTypeError(f"must be a positive finite number, got {s!r}")
-    return v
-
-
-def _depth(s: str) -> int:
-    try:
-        v = int(s)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 1 or -1, got {s!r}")
-    if v == 0 or v < -1:
-        raise argparse.ArgumentTypeError(f"must be >= 1 or -1 (unbounded), got {s!r}")
-    return v
+_positive_int = _arg_type(int, lambda v: v > 0, "a positive integer", "a positive integer")
+_positive_float = _arg_type(float, lambda v: math.isfinite(v) and v > 0, "a positive number",
+                            "a positive finite number")
+_depth = _arg_type(int, lambda v: v >= 1 or v == -1, "an integer >= 1 or -1", ">= 1 or -1 (unbounded)")
 
 
 def _seed(s: str) -> int:

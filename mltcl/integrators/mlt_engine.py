@@ -22,16 +22,12 @@ COUNT_NAMES = ("proposed_large", "accepted_large", "proposed_small", "accepted_s
 
 
 def _u32_key(seed: int, purpose: int) -> int:
-    """Same as rng_key() in kernels/common/rng.h (pcg4d of (seed, purpose, 0, 0)).x."""
-    v = np.array([seed, purpose, 0, 0], dtype=np.uint64)
-    m = np.uint64(0xFFFFFFFF)
-    v = (v * np.uint64(1664525) + np.uint64(1013904223)) & m
-    x, y, z, w = (int(a) for a in v)
+    """Same as rng_key() in kernels/common/rng.h: (pcg4d of (seed, purpose, 0, 0)).x."""
     M = 0xFFFFFFFF
+    x, y, z, w = ((v * 1664525 + 1013904223) & M for v in (seed, purpose, 0, 0))
     x = (x + y * w) & M; y = (y + z * x) & M; z = (z + x * y) & M; w = (w + y * z) & M
     x ^= x >> 16; y ^= y >> 16; z ^= z >> 16; w ^= w >> 16
-    x = (x + y * w) & M
-    return x
+    return (x + y * w) & M
 
 
 RNG_BOOTSTRAP = 0x424F4F54
