@@ -245,6 +245,9 @@ def _run_info(args) -> int:
     cam = scene.camera
     d = scene.defaults
     fmt = lambda a: "(" + ", ".join(f"{x:.4g}" for x in a) + ")"  # noqa: E731
+    normals: Dict[str, int] = {}
+    for m in scene.meshes:
+        normals[m.normals_from] = normals.get(m.normals_from, 0) + 1
     moving = sum(m.vertices_t1 is not None for m in scene.meshes) + \
         sum(s.center_t1 is not None for s in scene.spheres)
     lines = [
@@ -253,6 +256,7 @@ def _run_info(args) -> int:
         f"({len(scene.meshes)} meshes, {len(scene.spheres)} spheres"
         + (f", {moving} moving" if moving else "") + ")",
         f"triangles:  {scene.n_triangles}",
+        "normals:    " + (", ".join(f"{n} {NORMALS_FROM[k]}" for k, n in sorted(normals.items())) or "none"),
         f"bsdfs:      {len(scene.bsdfs)}",
         "emitters:   " + (", ".join(f"{n} {k}" for k, n in sorted(kinds.items())) or "none"),
         "bounds:     " + (f"{fmt(lo)} .. {fmt(hi)}" if np.all(np.isfinite(lo)) else "empty"),
@@ -265,6 +269,11 @@ def _run_info(args) -> int:
     ]
     print("\n".join(lines))
     return EXIT_OK
+
+
+# Mesh.normals_from -> how `info` says it
+NORMALS_FROM = {"file": "from the file", "recomputed": "recomputed (smooth)",
+                "flat": "flat (face_normals)", "shape": "of a built-in shape"}
 
 
 # ----------------------------------------------------------------------------- render

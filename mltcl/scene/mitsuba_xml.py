@@ -1020,6 +1020,7 @@ class _Loader:
             self.scene.spheres.append(sph)
             return
 
+        face_normals = False
         if t in MESH_FILE_TYPES:
             known |= {"filename", "face_normals"}
             if t == "obj":
@@ -1052,8 +1053,15 @@ class _Loader:
             n0 = None if n is None else S.transform_normals(M0, n)
         else:
             v0, n0 = v.copy(), (None if n is None else n.copy())
+        normals_from = "shape"
+        if t in MESH_FILE_TYPES:
+            normals_from = "flat" if face_normals else "file" if n0 is not None else "recomputed"
+        if normals_from == "recomputed":
+            # Mitsuba 3 recomputes smooth normals for a mesh file without any, on the
+            # world-space vertices (after flip_normals' reversed winding, so they flip too)
+            n0 = S.vertex_normals(v0, f)
         mesh = Mesh(name=name, vertices=v0, faces=f, normals=n0, uvs=uv, bsdf=bsdf_idx,
-                    emitter=emitter_idx, loc=node.loc)
+                    emitter=emitter_idx, normals_from=normals_from, loc=node.loc)
         if M1 is not None:
             mesh.vertices_t1 = S.transform_points(M1, v)
         if not np.all(np.isfinite(mesh.vertices)):

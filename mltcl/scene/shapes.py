@@ -140,32 +140,155 @@ def load_obj(path: str, flip_tex_coords: bool = True) -> MeshData:
     return v, np.asarray(faces, dtype=np.int64), n, uv
 
 
+# PLY vertex properties holding texture coordinates, in the order Mitsuba 3's PLY loader
+# tries them (it reads them as they are: no v flip for PLY)
+PLY_UV_NAMES = (("u", "v"), ("s", "t"), ("texture_u", "texture_v"))
+
+
 def load_mesh_file(path: str, flip_tex_coords: bool = True) -> MeshData:
-    """Load a mesh file: OBJ with the reader above, anything else through trimesh
-    (``process=False, force='mesh'``), keeping vertex normals / uvs the file has."""
+    """Load a mesh file with the vertex normals and uvs it holds (``None`` where it holds
+    none; :func:`vertex_normals` recomputes them as Mitsuba 3 does).
+
+    OBJ: the reader above. PLY, STL, OFF, GLB, glTF: trimesh's format loaders
+    (``trimesh.exchange.load.mesh_loaders``), which return the file's arrays as Trimesh
+    constructor keywords. No Trimesh object is built from them, so nothing is merged,
+    reordered or cached away: the vertices are the file's, in the file's order."""
     if not os.path.isfile(path):
         raise MeshFileError(f"mesh file not found: {path}")
-    if path.lower().endswith(".obj"):
+    ext = os.path.splitext(path)[1].lower().lstrip(".")
+    if ext == "obj":
         return load_obj(path, flip_tex_coords)
     import trimesh
+    loader = trimesh.exchange.load.mesh_loaders.get(ext)
+    if loader is None:
+        raise MeshFileError(f"cannot read mesh file {path}: unsupported extension .{ext}")
+    extra = {"fix_texture": False, "skip_materials": True} if ext == "ply" else {}
     try:
-        m = trimesh.load(path, process=False, force="mesh")
-    except Exception as e:  # trimesh raises many kinds
+        with open(path, "rb") as fh:
+            kw = loader(fh, file_type=ext, resolver=trimesh.resolvers.FilePathResolver(path), **extra)
+        parts = _trimesh_parts(kw)
+    except MeshFileError as e:
         raise MeshFileError(f"cannot read mesh file {path}: {e}")
-    if not hasattr(m, "faces") or len(m.faces) == 0:
+    except Exception as e:  # trimesh raises many kinds
+        raise MeshFileError(f"cannot read mesh file {path}: {type(e).__name__}: {e}")
+    parts = [q for q in parts if len(q[1])]
+    if not parts:
         raise MeshFileError(f"mesh file {path} has no triangles")
-    v = np.asarray(m.vertices, dtype=np.float64)
-    f = np.asarray(m.faces, dtype=np.int64)
-    n = None
-    cached = m._cache.cache.get("vertex_normals") if hasattr(m, "_cache") else None
-    if cached is not None and len(cached) == len(v):
-        n = np.asarray(cached, dtype=np.float64)
-    uv = None
-    vis = getattr(m, "visual", None)
-    if vis is not None and getattr(vis, "kind", None) == "texture" and getattr(vis, "uv", None) is not None:
-        if len(vis.uv) == len(v):
-            uv = np.asarray(vis.uv, dtype=np.float64)
+    v, f, n, uv = _concatenate(parts)
+    if uv is not None and ext in ("glb", "gltf"):
+        # trimesh turns glTF's top-left uv origin into OpenGL's bottom-left; the file's
+        # own values are what Mitsuba's texture lookup expects (as OBJ's after its v flip)
+        uv = np.column_stack([uv[:, 0], 1.0 - uv[:, 1]])
     return v, f, n, uv
+
+
+def _trimesh_parts(kw) -> list:
+    """(vertices, faces, normals|None, uvs|None) per mesh in a trimesh loader's output: one
+    mesh's keywords, a list of them, or a scene (``geometry`` + ``graph``), whose node
+    transforms are applied to the positions and normals."""
+    if isinstance(kw, (list, tuple)):
+        return [q for k in kw for q in _trimesh_parts(k)]
+    if "geometry" in kw:
+        import trimesh
+        geometry = {name: _mesh_arrays(g) for name, g in kw["geometry"].items()
+                    if isinstance(g, dict) and "faces" in g}
+        graph = trimesh.scene.transforms.SceneGraph(base_frame=kw.get("base_frame", "world"))
+        graph.from_edgelist([(e["frame_from"], e["frame_to"],
+                              {k: v for k, v in e.items() if k not in ("frame_from", "frame_to")})
+                             for e in kw.get("graph") or ()])
+        parts = []
+        for node in graph.nodes_geometry:
+            M, name = graph[node]
+            if name in geometry:
+                v, f, n, uv = geometry[name]
+                M = np.asarray(M, np.float64)
+                parts.append((transform_points(M, v), f, None if n is None else transform_normals(M, n), uv))
+        if not graph.nodes_geometry:   # no graph: every geometry at the origin
+            parts = list(geometry.values())
+        return parts
+    return [_mesh_arrays(kw)]
+
+
+def _mesh_arrays(kw) -> MeshData:
+    v = np.asarray(kw.get("vertices", np.zeros((0, 3))), dtype=np.float64).reshape(-1, 3)
+    f = triangulate(kw.get("faces", np.zeros((0, 3), np.int64)))
+    if len(f) and (f.min() < 0 or f.max() >= len(v)):
+        raise MeshFileError(f"face index {int(f.max()) if f.max() >= len(v) else int(f.min())} "
+                            f"out of range (the file has {len(v)} vertices)")
+    n = kw.get("vertex_normals")
+    n = np.asarray(n, np.float64) if n is not None and np.shape(n) == v.shape else None
+    uv = None
+    ply = (kw.get("metadata") or {}).get("_ply_raw")
+    if ply is not None and "vertex" in ply:
+        fields = ply["vertex"]["data"]
+        names = getattr(getattr(fields, "dtype", None), "names", None) or list(fields)
+        for a, b in PLY_UV_NAMES:
+            if a in names and b in names:
+                uv = np.stack([np.asarray(fields[a], np.float64).reshape(-1),
+                               np.asarray(fields[b], np.float64).reshape(-1)], 1)
+                break
+    else:
+        vis_uv = getattr(kw.get("visual"), "uv", None)
+        if vis_uv is not None and np.shape(vis_uv) == (len(v), 2):
+            uv = np.asarray(vis_uv, np.float64)
+    return v, f, n, uv
+
+
+def triangulate(faces) -> np.ndarray:
+    """Faces as (F, 3) int64: polygons (a (F, k) array or a list of index lists) split into
+    fans (0, i, i+1), the way Mitsuba 3's OBJ loader splits them."""
+    if isinstance(faces, np.ndarray) and faces.dtype != object and faces.ndim == 2:
+        rows = [faces]
+    else:
+        rows = [np.atleast_2d(np.asarray(q)) for q in faces]
+    tris = []
+    for q in rows:
+        q = np.asarray(q, np.int64).reshape(len(q), -1)
+        if q.shape[1] < 3:
+            if len(q):
+                raise MeshFileError("a face with fewer than 3 vertices")
+            continue
+        for i in range(1, q.shape[1] - 1):
+            tris.append(q[:, [0, i, i + 1]])
+    return np.concatenate(tris) if tris else np.zeros((0, 3), np.int64)
+
+
+def _concatenate(parts) -> MeshData:
+    """One mesh from several; normals (uvs) are kept only when every part has them."""
+    if len(parts) == 1:
+        return parts[0]
+    offs = np.cumsum([0] + [len(q[0]) for q in parts[:-1]])
+    v = np.concatenate([q[0] for q in parts])
+    f = np.concatenate([q[1] + o for q, o in zip(parts, offs)])
+    n = np.concatenate([q[2] for q in parts]) if all(q[2] is not None for q in parts) else None
+    uv = np.concatenate([q[3] for q in parts]) if all(q[3] is not None for q in parts) else None
+    return v, f, n, uv
+
+
+def vertex_normals(v: np.ndarray, f: np.ndarray) -> np.ndarray:
+    """Smooth vertex normals as Mitsuba 3 recomputes them for a mesh without any
+    (``Mesh::recompute_vertex_normals``): the sum over the faces around a vertex of the
+    unit face normal times the face's interior angle at that vertex (Thuermer and
+    Wuethrich 1998), normalised. Faces of zero area add nothing; a vertex whose sum is
+    zero gets Mitsuba's placeholder (1, 0, 0)."""
+    v = np.asarray(v, np.float64)
+    f = np.asarray(f, np.int64)
+    p = v[f]                                         # (F, 3 corners, 3)
+    n = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
+    length = np.linalg.norm(n, axis=1)
+    ok = length > 0
+    p, f, n = p[ok], f[ok], n[ok] / length[ok, None]
+    out = np.zeros_like(v)
+    for j in range(3):
+        a = p[:, (j + 1) % 3] - p[:, j]
+        b = p[:, (j + 2) % 3] - p[:, j]
+        angle = np.arctan2(np.linalg.norm(np.cross(a, b), axis=1), np.einsum("ij,ij->i", a, b))
+        np.add.at(out, f[:, j], n * angle[:, None])
+    length = np.linalg.norm(out, axis=1)
+    good = length > 0
+    out[good] /= length[good, None]
+    out[~good] = (1.0, 0.0, 0.0)
+    return out
 
 
 # ----------------------------------------------------------------------------- transforms

@@ -110,7 +110,9 @@ class Mesh:
     """A triangle mesh in world space.
 
     vertices (V,3) float64, faces (F,3) int64, normals (V,3) or None (flat shading),
-    uvs (V,2) or None. ``vertices_t1`` (V,3): positions at shutter close for moving meshes.
+    uvs (V,2) or None. ``normals_from``: where the normals came from: "file" (the mesh
+    file's), "recomputed" (the file had none: Mitsuba 3's smooth normals), "flat"
+    (face_normals) or "shape" (a built-in shape's). ``vertices_t1`` (V,3): positions at shutter close for moving meshes.
     ``bsdf``/``emitter`` are indices into Scene.bsdfs / Scene.emitters (emitter may be None).
     """
     name: str
@@ -121,6 +123,7 @@ class Mesh:
     bsdf: int = 0
     emitter: Optional[int] = None
     vertices_t1: Optional[np.ndarray] = None
+    normals_from: str = "shape"
     loc: Loc = field(default_factory=Loc)
 
 
