@@ -45,8 +45,8 @@ def _device(device) -> Device:
 
 
 def _integrators():
-    from mltcl.integrators import path
-    table = {"path": (path.PathSettings, path.run_path)}
+    from mltcl.integrators import bdpt, path
+    table = {"path": (path.PathSettings, path.run_path), "bdpt": (bdpt.BdptSettings, bdpt.run_bdpt)}
     try:
         from mltcl.integrators import pssmlt
         table["pssmlt"] = (pssmlt.PssmltSettings, pssmlt.run_pssmlt)

@@ -42,6 +42,7 @@ MLT_INLINE float float4_get(float4 v, uint j) { return j == 0u ? v.x : j == 1u ?
 #define MLT_RNG_PATH      0x50415448u
 #define MLT_RNG_BOOTSTRAP 0x424f4f54u
 #define MLT_RNG_CHAIN     0x43484149u
+#define MLT_RNG_BDPT      0x42445054u
 
 MLT_INLINE uint rng_key(uint seed, uint purpose) { return rng_pcg4d((uint4)(seed, purpose, 0u, 0u)).x; }
 

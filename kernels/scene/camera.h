@@ -24,4 +24,89 @@ MLT_INLINE Ray camera_ray(__global const Camera* c, float2 film, float2 u_lens, 
     return r;
 }
 
+/* ---------------------------------------------------------------- importance (BDPT)
+ * The camera as a sensor with importance We normalised so that it integrates to 1 over
+ * the film (pbrt's convention): image plane at z = 1 of area A = 4 tan_half_x tan_half_y,
+ * lens of area pi r^2 (thin lens) or a pinhole (area 1, a delta in position):
+ *   We(p_lens, d) = 1 / (A lens_area cos^4 theta)       (theta: angle of d to axis_z)
+ *   pdf_pos = 1 / lens_area,  pdf_dir_w = 1 / (A cos^3 theta)
+ * which is the density of camera_ray's directions when the film position is uniform over
+ * the whole film. */
+MLT_INLINE float camera_lens_area(__global const Camera* c)
+{
+    return c->aperture_radius > 0.0f ? MLT_PI * c->aperture_radius * c->aperture_radius : 1.0f;
+}
+
+MLT_INLINE float camera_plane_area(__global const Camera* c) { return 4.0f * c->tan_half_x * c->tan_half_y; }
+
+/* Film position (pixels) of the ray leaving lens point p_lens along d (world, unit); 0 when
+ * it misses the film or leaves backwards. Inverse of camera_ray. */
+MLT_INLINE int camera_film_pos(__global const Camera* c, float3 p_lens, float3 d, float2* film)
+{
+    float3 ax = garr3(c->axis_x), ay = garr3(c->axis_y), az = garr3(c->axis_z);
+    float3 dl = (float3)(dot(d, ax), dot(d, ay), dot(d, az));
+    if (!(dl.z > 0.0f)) return 0;
+    float x = dl.x / dl.z, y = dl.y / dl.z;
+    if (c->aperture_radius > 0.0f) {
+        /* the point on the plane of focus this ray reaches, seen from the lens centre */
+        float3 o = p_lens - garr3(c->pos);
+        float t = c->focus_distance / dl.z;
+        x = (dot(o, ax) + dl.x * t) / c->focus_distance;
+        y = (dot(o, ay) + dl.y * t) / c->focus_distance;
+    }
+    float fx = (1.0f - x / c->tan_half_x) * 0.5f * (float)c->width;
+    float fy = (1.0f - y / c->tan_half_y) * 0.5f * (float)c->height;
+    *film = (float2)(fx, fy);
+    return fx >= 0.0f && fx < (float)c->width && fy >= 0.0f && fy < (float)c->height;
+}
+
+MLT_INLINE float camera_we(__global const Camera* c, float3 p_lens, float3 d, float2* film)
+{
+    if (!camera_film_pos(c, p_lens, d, film)) return 0.0f;
+    float cos_t = dot(d, garr3(c->axis_z));
+    float c2 = cos_t * cos_t;
+    return 1.0f / (camera_plane_area(c) * camera_lens_area(c) * c2 * c2);
+}
+
+/* Solid-angle density of camera_ray producing direction d (film position uniform over the film). */
+MLT_INLINE float camera_pdf_dir_w(__global const Camera* c, float3 p_lens, float3 d)
+{
+    float2 film;
+    if (!camera_film_pos(c, p_lens, d, &film)) return 0.0f;
+    float cos_t = dot(d, garr3(c->axis_z));
+    return 1.0f / (camera_plane_area(c) * cos_t * cos_t * cos_t);
+}
+
+/* Connect point p to the camera (light tracing, t = 1): a lens point from u_lens, the unit
+ * direction wi from p toward it, its distance, We / pdf_w as the weight (pdf_w: the
+ * solid-angle density at p of choosing that lens point) and the film position. 0 when p
+ * is behind the camera, off the film, or outside the near/far clip range. */
+typedef struct {
+    float3 p_lens, wi;
+    float dist, pdf_w, we;
+    float2 film;
+} CameraSample;
+
+MLT_INLINE int camera_sample_wi(__global const Camera* c, float3 p, float2 u_lens, CameraSample* cs)
+{
+    float3 ax = garr3(c->axis_x), ay = garr3(c->axis_y), az = garr3(c->axis_z);
+    cs->p_lens = garr3(c->pos);
+    if (c->aperture_radius > 0.0f) {
+        float2 l = sample_disk_concentric(u_lens) * c->aperture_radius;
+        cs->p_lens += ax * l.x + ay * l.y;
+    }
+    float3 w = cs->p_lens - p;
+    float d2 = dot(w, w);
+    if (!(d2 > 0.0f)) return 0;
+    cs->dist = sqrt(d2);
+    cs->wi = w / cs->dist;
+    float cos_l = -dot(cs->wi, az);
+    float z = cs->dist * cos_l;      /* depth of p along the view axis, as camera_ray clips */
+    if (!(cos_l > 0.0f) || z < c->near_clip || z > c->far_clip) return 0;
+    cs->we = camera_we(c, cs->p_lens, -cs->wi, &cs->film);
+    if (!(cs->we > 0.0f)) return 0;
+    cs->pdf_w = d2 / (cos_l * camera_lens_area(c));
+    return 1;
+}
+
 #endif

@@ -19,6 +19,8 @@ typedef struct {
     float dist;      /* distance to the light sample (MLT_INF for infinite lights) */
     float pdf_w;     /* selection pmf x solid-angle density (delta lights: pmf only) */
     int delta;
+    uint light;      /* the emitter sampled (NULL_INDEX: none) */
+    float3 p, n;     /* the point sampled on it and its geometric normal (area lights) */
 } LightSample;
 
 MLT_INLINE float light_pmf(const SceneData* sc, uint li) { return sc->light_cdf[li + 1] - sc->light_cdf[li]; }
@@ -116,6 +118,9 @@ MLT_INLINE int sphere_light_outside(__global const Sphere* s, float dc2)
     return dc2 > ra * ra;
 }
 
+/* The side an area light's point emits to: its geometric normal ng turned toward ns. */
+MLT_INLINE float3 emitting_normal(float3 ng, float3 ns) { return dot(ng, ns) < 0.0f ? -ng : ng; }
+
 MLT_INLINE float3 area_emitted(const SceneData* sc, uint li, float3 ns, float3 w_out)
 {
     return dot(ns, w_out) > 0.0f ? garr3(sc->lights[li].radiance) : (float3)(0.0f);
@@ -151,17 +156,20 @@ MLT_INLINE LightSample light_sample(const SceneData* sc, float3 p, float time, f
 {
     LightSample ls;
     ls.Li = (float3)(0.0f); ls.pdf_w = 0.0f; ls.delta = 0; ls.dist = MLT_INF; ls.dir = (float3)(0.0f, 0.0f, 1.0f);
+    ls.light = NULL_INDEX; ls.p = p; ls.n = ls.dir;
     if (sc->n_lights == 0u) return ls;
     uint li = sample_cdf(sc->light_cdf, sc->n_lights, u_sel);
     __global const Light* l = &sc->lights[li];
     float pmf = light_pmf(sc, li);
     if (pmf <= 0.0f) return ls;
+    ls.light = li;
     if (l->type == MLT_LIGHT_POINT) {
         float3 d = garr3(l->pos) - p;
         float d2 = dot(d, d);
         ls.dist = sqrt(d2); ls.dir = d / ls.dist;
         ls.Li = garr3(l->radiance) / d2;
         ls.pdf_w = pmf; ls.delta = 1;
+        ls.p = garr3(l->pos);
         return ls;
     }
     if (l->type == MLT_LIGHT_CONSTANT) {
@@ -211,6 +219,7 @@ MLT_INLINE LightSample light_sample(const SceneData* sc, float3 p, float time, f
     float d2 = dot(d, d);
     if (d2 <= 0.0f) return ls;
     ls.dist = sqrt(d2); ls.dir = d / ls.dist;
+    ls.p = p_l; ls.n = emitting_normal(n_l, ns_l);
     ls.Li = area_emitted(sc, li, ns_l, -ls.dir);
     ls.pdf_w = area_pdf_w(sc, li, p, p_l, n_l, time);
     if (ls.pdf_w <= 0.0f) ls.Li = (float3)(0.0f);

@@ -64,7 +64,7 @@ TEXTURE_TYPES = ("bitmap", "checkerboard")
 SENSOR_TYPES = ("perspective", "thinlens")
 SAMPLER_TYPES = ("independent", "stratified", "multijitter", "orthogonal", "ldsampler")
 RFILTER_TYPES = ("box", "tent", "gaussian")
-INTEGRATOR_TYPES = ("path", "pssmlt", "mlt")
+INTEGRATOR_TYPES = ("path", "bdpt", "pssmlt", "mlt")
 TRANSFORM_OPS = ("translate", "rotate", "scale", "matrix", "lookat")
 
 _PARAM_RE = re.compile(r"\$([A-Za-z_][A-Za-z0-9_]*)")

@@ -1,0 +1,415 @@
+/* Bidirectional path tracing (Veach 1997, ch. 10; the structure of pbrt-v3's BDPT):
+ * a camera subpath and a light subpath per sample, every connection strategy (s light
+ * vertices, t camera vertices) of every path length up to max_depth segments, weighted by
+ * the power heuristic over all strategies of that path:
+ *   s = 0   the camera subpath reaches an emitter (or escapes to the infinite emitter)
+ *   s = 1   next-event estimation: an emitter point sampled from camera vertex t - 1
+ *   t = 1   light tracing: light vertex s - 1 connected to a lens point, splatted at its
+ *           film position (any pixel)
+ *   s, t >= 2: a shadow ray between light vertex s - 1 and camera vertex t - 1.
+ * (s, t) = (1, 1) is not used: a path of one segment is the camera seeing an emitter,
+ * which (0, 2) counts with weight 1.
+ *
+ * Transport: the camera subpath carries radiance, the light subpath importance: refraction
+ * scales only radiance (eta^2), and the light side applies Veach's shading-normal
+ * correction |wo.ns| |wi.ng| / (|wo.ng| |wi.ns|) (thesis sec. 5.3), so that both sides
+ * estimate the path tracer's measurement. Geometric normals convert densities between solid
+ * angle and area; connection cosines use shading normals.
+ *
+ * MIS: each vertex keeps pdf_fwd (the area density of generating it along its own subpath)
+ * and pdf_rev (generating it from the other side); a strategy's weight follows from the
+ * ratios of these along the path, squared for the power heuristic. Delta vertices (a
+ * specular lobe sampled there) and delta-position lights (point lights) rule out the
+ * strategies that would connect at them.
+ *
+ * Capacity: paths of up to MLT_BDPT_MAX_DEPTH segments (a compile-time -D; the host sets
+ * it to max_depth, and to MLT_BDPT_UNBOUNDED_CAP for max_depth = -1). The vertices live in
+ * private arrays: camera MLT_BDPT_MAX_DEPTH + 1, light MLT_BDPT_MAX_DEPTH. */
+#ifndef MLT_BDPT_H
+#define MLT_BDPT_H
+
+#ifndef MLT_BDPT_MAX_DEPTH
+#define MLT_BDPT_MAX_DEPTH 8
+#endif
+#define BDPT_CAM_CAP   (MLT_BDPT_MAX_DEPTH + 1)
+#define BDPT_LIGHT_CAP (MLT_BDPT_MAX_DEPTH)
+
+/* Primary-sample layout of one BDPT sample: film, lens, time; camera bounces; the light
+ * subpath (emitter, point, direction; bounces); connections (NEE per camera vertex, a lens
+ * point per light vertex). Fixed offsets, so MMLT can perturb each stream on its own. */
+#define BD_FILM_X        0u
+#define BD_LENS_U        2u
+#define BD_TIME          4u
+#define BD_CAM_BOUNCE    5u
+#define BD_BOUNCE_DIMS   4u      /* lobe, direction (2), roulette */
+#define BD_B_LOBE        0u
+#define BD_B_DIR         1u
+#define BD_B_RR          3u
+#define BD_LIGHT_BASE    (BD_CAM_BOUNCE + BD_BOUNCE_DIMS * BDPT_CAM_CAP)
+#define BD_L_SEL         0u
+#define BD_L_POS         1u
+#define BD_L_DIR         3u
+#define BD_LIGHT_BOUNCE  (BD_LIGHT_BASE + 5u)
+#define BD_CONN_NEE      (BD_LIGHT_BOUNCE + BD_BOUNCE_DIMS * BDPT_LIGHT_CAP)   /* + 3 (t - 1): selection, point (2) */
+#define BD_CONN_LENS     (BD_CONN_NEE + 3u * BDPT_CAM_CAP)                     /* + 2 (s - 1) */
+#define BD_DIMS          (BD_CONN_LENS + 2u * BDPT_LIGHT_CAP)
+
+#define VTX_CAMERA  0u
+#define VTX_LIGHT   1u      /* the first vertex of a light subpath, or the emitter point of NEE */
+#define VTX_SURFACE 2u      /* a surface hit (an emitter's surface included: light != NULL_INDEX) */
+
+typedef struct {
+    float3 p;
+    float3 ng, ns;      /* geometric / shading normal; camera: axis_z; light: emitting normal;
+                           infinite emitter: the unit direction toward it (p unused) */
+    float3 wi;          /* unit direction toward the previous vertex of its own subpath */
+    float3 beta;        /* subpath throughput up to this vertex */
+    float pdf_fwd, pdf_rev;  /* area densities (an infinite emitter's: solid angle) */
+    float2 uv;
+    uint type, material, light;
+    int delta;          /* a delta lobe was sampled here */
+    int infinite, on_surface;
+} PathVertex;
+
+MLT_INLINE float remap0(float f) { return f != 0.0f ? f : 1.0f; }
+
+MLT_INLINE int vertex_is_light(const PathVertex* v)
+{
+    return v->type == VTX_LIGHT || v->light != NULL_INDEX;
+}
+
+/* Unit direction from vertex a toward vertex b. */
+MLT_INLINE float3 vertex_dir(const PathVertex* a, const PathVertex* b)
+{
+    if (b->infinite) return b->ng;
+    if (a->infinite) return -a->ng;
+    return normalize(b->p - a->p);
+}
+
+/* Solid-angle density at `from` of the direction toward `to`, as an area density at `to`. */
+MLT_INLINE float pdf_w_to_area(float pdf_w, const PathVertex* from, const PathVertex* to)
+{
+    if (to->infinite) return pdf_w;
+    float3 d = to->p - from->p;
+    float d2 = dot(d, d);
+    if (!(d2 > 0.0f)) return 0.0f;
+    float c = to->on_surface ? fabs(dot(to->ng, d)) * rsqrt(d2) : 1.0f;
+    return pdf_w * c / d2;
+}
+
+/* Veach's correction of the adjoint BSDF for shading normals (importance transport):
+ * w_prev toward the previous vertex (where importance comes from), w_next the other one. */
+MLT_INLINE float shading_correction(const PathVertex* v, float3 w_prev, float3 w_next)
+{
+    float den = fabs(dot(w_prev, v->ng)) * fabs(dot(w_next, v->ns));
+    return den > 0.0f ? fabs(dot(w_prev, v->ns)) * fabs(dot(w_next, v->ng)) / den : 0.0f;
+}
+
+/* BSDF value f (no cosine) at surface vertex v between w_prev and w_next; importance
+ * transport includes the shading-normal correction. */
+MLT_INLINE float3 vertex_f(const SceneData* sc, const PathVertex* v, float3 w_prev, float3 w_next, int importance)
+{
+    Frame fr = frame_from_normal(v->ns);
+    float3 lo = frame_to_local(&fr, w_next);
+    if (lo.z == 0.0f) return (float3)(0.0f);
+    float pdf_w;
+    float3 f = bsdf_eval(sc, &sc->materials[v->material], v->uv, frame_to_local(&fr, w_prev), lo, &pdf_w)
+               / fabs(lo.z);
+    return importance ? f * shading_correction(v, w_prev, w_next) : f;
+}
+
+/* Area density (at `next`) of emitting toward `next` from emitter vertex v. */
+MLT_INLINE float vertex_pdf_light(const SceneData* sc, float4 world, const PathVertex* v, const PathVertex* next)
+{
+    float3 w = vertex_dir(v, next);
+    float3 n_e = v->type == VTX_LIGHT ? v->ng : emitting_normal(v->ng, v->ns);
+    float pdf = light_pdf_dir(sc, v->light, n_e, w, world);
+    if (!v->infinite) {
+        float3 d = next->p - v->p;
+        pdf /= dot(d, d);
+    }
+    if (next->on_surface) pdf *= fabs(dot(next->ng, w));
+    return pdf;
+}
+
+/* Density of emitter vertex v as the origin of a light subpath (pmf included). */
+MLT_INLINE float vertex_pdf_light_origin(const SceneData* sc, const PathVertex* v, float time)
+{
+    return light_pdf_origin(sc, v->light, v->ng, time);
+}
+
+/* Area density (at `next`) of sampling `next` from v, v having been reached from `prev`. */
+MLT_INLINE float vertex_pdf(const SceneData* sc, float4 world, const PathVertex* v,
+                            const PathVertex* prev, const PathVertex* next)
+{
+    if (v->type == VTX_LIGHT) return vertex_pdf_light(sc, world, v, next);
+    float3 wn = vertex_dir(v, next);
+    float pdf_w = 0.0f;
+    if (v->type == VTX_CAMERA) {
+        pdf_w = camera_pdf_dir_w(sc->cam, v->p, wn);
+    } else {
+        Frame fr = frame_from_normal(v->ns);
+        bsdf_eval(sc, &sc->materials[v->material], v->uv, frame_to_local(&fr, vertex_dir(v, prev)),
+                  frame_to_local(&fr, wn), &pdf_w);
+    }
+    return pdf_w_to_area(pdf_w, v, next);
+}
+
+/* Extend a subpath from path[n - 1] along ray (its direction sampled with solid-angle
+ * density pdf_dir_w, throughput beta after that sampling) up to max_vertices vertices;
+ * returns the new length. Camera subpaths (importance = 0) that escape record a vertex on
+ * the infinite emitter, if the scene has one. */
+MLT_INLINE uint bdpt_walk(const SceneData* sc, const Pss* ps, Ray ray, float3 beta, float pdf_dir_w,
+                          PathVertex* path, uint n, uint max_vertices, int importance,
+                          uint dim_bounce, uint rr_depth)
+{
+    float eta = 1.0f;
+    for (uint bounce = 0u; n < max_vertices; ++bounce) {
+        PathVertex* prev = &path[n - 1u];
+        PathVertex* v = &path[n];
+        Hit h = bvh_intersect(sc, &ray, 0);
+        v->beta = beta; v->wi = -ray.d; v->delta = 0; v->pdf_rev = 0.0f;
+        v->material = 0u; v->uv = (float2)(0.0f);
+        if (h.prim == NULL_INDEX) {
+            if (importance || sc->env_light == NULL_INDEX) break;
+            v->type = VTX_SURFACE; v->infinite = 1; v->on_surface = 0;
+            v->light = sc->env_light;
+            v->ng = v->ns = ray.d; v->p = prev->p;
+            v->pdf_fwd = pdf_dir_w;
+            ++n;
+            break;
+        }
+        Surface s = surface_at(sc, &ray, &h);
+        v->type = VTX_SURFACE; v->infinite = 0; v->on_surface = 1;
+        v->p = s.p; v->ng = s.ng; v->ns = s.ns; v->uv = s.uv;
+        v->material = s.material; v->light = s.light;
+        v->pdf_fwd = pdf_w_to_area(pdf_dir_w, prev, v);
+        ++n;
+        if (n >= max_vertices) break;
+
+        uint base = dim_bounce + BD_BOUNCE_DIMS * bounce;
+        __global const Material* m = &sc->materials[s.material];
+        float3 wi = frame_to_local(&s.frame, v->wi);
+        BsdfSample bs = bsdf_sample(sc, m, s.uv, wi, pss_get(ps, base + BD_B_LOBE), pss_get2(ps, base + BD_B_DIR));
+        if (bs.pdf_w <= 0.0f || max3(bs.weight) <= 0.0f) break;
+        float3 wo_w = frame_to_world(&s.frame, bs.wo);
+        float pdf_rev_w = 0.0f;
+        pdf_dir_w = bs.pdf_w;
+        if (bs.delta) {
+            v->delta = 1;
+            pdf_dir_w = 0.0f;
+        } else {
+            bsdf_eval(sc, m, s.uv, bs.wo, wi, &pdf_rev_w);
+        }
+        beta *= bs.weight;
+        if (importance) beta *= shading_correction(v, v->wi, wo_w) * (bs.eta * bs.eta);
+        eta *= bs.eta;
+        prev->pdf_rev = pdf_w_to_area(pdf_rev_w, v, prev);
+        ray.o = ray_offset(s.p, s.ng, wo_w);
+        ray.d = wo_w; ray.tmin = 0.0f; ray.tmax = MLT_INF;
+
+        /* Russian roulette as in path.h (from bounce rr_depth, q = min(max(beta) eta^2, 0.95)) */
+        float beta_max = max3(beta);
+        if (bounce + 1u >= rr_depth) {
+            float q = fmin(beta_max * eta * eta, 0.95f);
+            if (!(pss_get(ps, base + BD_B_RR) < q)) break;
+            beta /= q;
+        }
+        if (!(beta_max > 0.0f) || !is_finite3(beta)) break;
+    }
+    return n;
+}
+
+/* Is the segment between a and b (positions; offsets along their geometric normals where
+ * they lie on surfaces) free of occluders up to distance `clip` from b? b may be an
+ * infinite emitter. */
+MLT_INLINE int bdpt_visible(const SceneData* sc, const PathVertex* a, const PathVertex* b, float time, float clip)
+{
+    Ray r;
+    r.d = vertex_dir(a, b);
+    r.o = a->on_surface ? ray_offset(a->p, a->ng, r.d) : a->p;
+    r.tmin = 0.0f; r.time = time;
+    if (b->infinite) {
+        r.tmax = MLT_INF;
+    } else {
+        float dist = length(b->p - a->p);
+        r.tmax = fmin(shadow_tmax(a->p, r.d, dist), dist - clip);
+    }
+    return bvh_intersect(sc, &r, 1).prim == NULL_INDEX;
+}
+
+/* Power-heuristic weight of strategy (s, t) for the path made of light[0..s) and
+ * cam[0..t) (with light[0] / cam[0] already replaced by the sampled vertex for s = 1 /
+ * t = 1). The connection vertices' reverse densities are set for this path and restored. */
+MLT_INLINE float bdpt_mis_weight(const SceneData* sc, float4 world, float time,
+                                 PathVertex* cam, uint t, PathVertex* light, uint s)
+{
+    if (s + t == 2u) return 1.0f;
+    PathVertex* pt = &cam[t - 1u];
+    PathVertex* ptm = t > 1u ? &cam[t - 2u] : 0;
+    PathVertex* qs = s > 0u ? &light[s - 1u] : 0;
+    PathVertex* qsm = s > 1u ? &light[s - 2u] : 0;
+    float pt_rev = pt->pdf_rev, ptm_rev = ptm ? ptm->pdf_rev : 0.0f;
+    float qs_rev = qs ? qs->pdf_rev : 0.0f, qsm_rev = qsm ? qsm->pdf_rev : 0.0f;
+    int pt_delta = pt->delta, qs_delta = qs ? qs->delta : 0;
+    pt->delta = 0;
+    if (qs) qs->delta = 0;
+    pt->pdf_rev = s > 0u ? vertex_pdf(sc, world, qs, qsm, pt) : vertex_pdf_light_origin(sc, pt, time);
+    if (ptm) ptm->pdf_rev = s > 0u ? vertex_pdf(sc, world, pt, qs, ptm) : vertex_pdf_light(sc, world, pt, ptm);
+    if (qs) qs->pdf_rev = vertex_pdf(sc, world, pt, ptm, qs);
+    if (qsm) qsm->pdf_rev = vertex_pdf(sc, world, qs, pt, qsm);
+
+    float sum = 0.0f, r = 1.0f;
+    for (uint i = t - 1u; i > 0u; --i) {
+        r *= sqr(remap0(cam[i].pdf_rev) / remap0(cam[i].pdf_fwd));
+        if (!cam[i].delta && !cam[i - 1u].delta) sum += r;
+    }
+    r = 1.0f;
+    for (int i = (int)s - 1; i >= 0; --i) {
+        r *= sqr(remap0(light[i].pdf_rev) / remap0(light[i].pdf_fwd));
+        /* strategy s = i: impossible if it connects next to a delta vertex, or (i = 0)
+         * if the camera would have to hit a delta-position light */
+        int delta_before = i > 0 ? light[i - 1].delta : (!light[0].on_surface && !light[0].infinite);
+        if (!light[i].delta && !delta_before) sum += r;
+    }
+
+    pt->pdf_rev = pt_rev; pt->delta = pt_delta;
+    if (ptm) ptm->pdf_rev = ptm_rev;
+    if (qs) { qs->pdf_rev = qs_rev; qs->delta = qs_delta; }
+    if (qsm) qsm->pdf_rev = qsm_rev;
+    return 1.0f / (1.0f + sum);
+}
+
+/* Can a connection be made at surface vertex v (a BSDF with a non-delta part)? */
+MLT_INLINE int vertex_connectible(const SceneData* sc, const PathVertex* v)
+{
+    if (v->type != VTX_SURFACE) return 1;
+    return !v->infinite && !bsdf_is_delta(&sc->materials[v->material]);
+}
+
+/* Unweighted contribution of strategy (s, t) (times its MIS weight in *w); t = 1: *film
+ * receives the film position to splat at. */
+MLT_INLINE float3 bdpt_connect(const SceneData* sc, const Pss* ps, float4 world, float time,
+                               PathVertex* cam, uint t, PathVertex* light, uint s, float* w, float2* film)
+{
+    float3 L = (float3)(0.0f);
+    *w = 0.0f;
+    if (s == 0u) {
+        PathVertex* pt = &cam[t - 1u];
+        if (!vertex_is_light(pt)) return L;
+        if (pt->infinite) {
+            float pdf_w;
+            L = pt->beta * infinite_eval(sc, pt->light, pt->ng, &pdf_w);
+        } else {
+            L = pt->beta * area_emitted(sc, pt->light, pt->ns, pt->wi);
+        }
+        if (max3(L) <= 0.0f) return L;
+        *w = bdpt_mis_weight(sc, world, time, cam, t, light, s);
+        return L;
+    }
+    if (t == 1u) {
+        PathVertex* qs = &light[s - 1u];
+        if (!vertex_connectible(sc, qs) || qs->type != VTX_SURFACE) return L;
+        CameraSample cs;
+        if (!camera_sample_wi(sc->cam, qs->p, pss_get2(ps, BD_CONN_LENS + 2u * (s - 1u)), &cs)) return L;
+        PathVertex saved = cam[0];
+        PathVertex* c0 = &cam[0];
+        c0->p = cs.p_lens;
+        c0->beta = (float3)(cs.we / cs.pdf_w);
+        L = qs->beta * vertex_f(sc, qs, qs->wi, cs.wi, 1) * c0->beta * fabs(dot(cs.wi, qs->ns));
+        /* what lies nearer to the lens than near_clip is invisible to the camera */
+        float clip = sc->cam->near_clip / fabs(dot(cs.wi, garr3(sc->cam->axis_z)));
+        if (max3(L) > 0.0f && bdpt_visible(sc, qs, c0, time, clip)) {
+            *w = bdpt_mis_weight(sc, world, time, cam, t, light, s);
+            *film = cs.film;
+        } else {
+            L = (float3)(0.0f);
+        }
+        cam[0] = saved;
+        return L;
+    }
+    PathVertex* pt = &cam[t - 1u];
+    if (!vertex_connectible(sc, pt)) return L;
+    if (s == 1u) {
+        uint dim = BD_CONN_NEE + 3u * (t - 1u);
+        LightSample ls = light_sample(sc, pt->p, time, pss_get(ps, dim), pss_get2(ps, dim + 1u));
+        if (!(ls.pdf_w > 0.0f) || !(max3(ls.Li) > 0.0f)) return L;
+        PathVertex saved = light[0];
+        PathVertex* q = &light[0];
+        q->type = VTX_LIGHT; q->light = ls.light; q->delta = 0;   /* a point light is a delta
+                                          position, not a delta lobe: on_surface = 0 says it */
+        q->infinite = light_is_infinite(sc, ls.light);
+        q->on_surface = !q->infinite && !ls.delta;
+        q->p = ls.p;
+        q->ng = q->ns = q->infinite ? ls.dir : ls.n;
+        q->beta = ls.Li / ls.pdf_w;
+        q->pdf_rev = 0.0f;
+        q->pdf_fwd = vertex_pdf_light_origin(sc, q, time);
+        L = pt->beta * vertex_f(sc, pt, pt->wi, ls.dir, 0) * q->beta * fabs(dot(ls.dir, pt->ns));
+        if (max3(L) > 0.0f) {
+            Ray r;
+            r.o = ray_offset(pt->p, pt->ng, ls.dir); r.d = ls.dir; r.tmin = 0.0f; r.time = time;
+            r.tmax = shadow_tmax(pt->p, ls.dir, ls.dist);
+            if (bvh_intersect(sc, &r, 1).prim == NULL_INDEX) *w = bdpt_mis_weight(sc, world, time, cam, t, light, s);
+            else L = (float3)(0.0f);
+        }
+        light[0] = saved;
+        return L;
+    }
+    PathVertex* qs = &light[s - 1u];
+    if (!vertex_connectible(sc, qs) || qs->type != VTX_SURFACE) return L;
+    float3 d = qs->p - pt->p;
+    float d2 = dot(d, d);
+    if (!(d2 > 0.0f)) return L;
+    float3 w_pq = d * rsqrt(d2);
+    float g = fabs(dot(pt->ns, w_pq)) * fabs(dot(qs->ns, w_pq)) / d2;
+    L = qs->beta * vertex_f(sc, qs, qs->wi, -w_pq, 1) * vertex_f(sc, pt, pt->wi, w_pq, 0) * pt->beta * g;
+    if (max3(L) > 0.0f && bdpt_visible(sc, pt, qs, time, 0.0f)) *w = bdpt_mis_weight(sc, world, time, cam, t, light, s);
+    else L = (float3)(0.0f);
+    return L;
+}
+
+/* The camera subpath from a film position; returns its length (>= 1). */
+MLT_INLINE uint bdpt_camera_subpath(const SceneData* sc, const Pss* ps, float2 film, float time,
+                                    uint max_depth, uint rr_depth, PathVertex* cam)
+{
+    Ray r = camera_ray(sc->cam, film, pss_get2(ps, BD_LENS_U), time);
+    PathVertex* c0 = &cam[0];
+    c0->type = VTX_CAMERA; c0->p = r.o; c0->ng = c0->ns = garr3(sc->cam->axis_z);
+    c0->wi = (float3)(0.0f); c0->beta = (float3)(1.0f); c0->pdf_fwd = 1.0f; c0->pdf_rev = 0.0f;
+    c0->uv = (float2)(0.0f); c0->material = 0u; c0->light = NULL_INDEX;
+    c0->delta = 0; c0->infinite = 0; c0->on_surface = 0;
+    uint cap = min(max_depth + 1u, (uint)BDPT_CAM_CAP);
+    return bdpt_walk(sc, ps, r, (float3)(1.0f), camera_pdf_dir_w(sc->cam, r.o, r.d), cam, 1u, cap, 0,
+                     BD_CAM_BOUNCE, rr_depth);
+}
+
+/* The light subpath; returns its length (0 when the emitter sample carries nothing). */
+MLT_INLINE uint bdpt_light_subpath(const SceneData* sc, const Pss* ps, float4 world, float time,
+                                   uint max_depth, uint rr_depth, PathVertex* light)
+{
+    EmissionSample es = light_sample_emission(sc, time, world, pss_get(ps, BD_LIGHT_BASE + BD_L_SEL),
+                                              pss_get2(ps, BD_LIGHT_BASE + BD_L_POS),
+                                              pss_get2(ps, BD_LIGHT_BASE + BD_L_DIR));
+    if (!(es.pdf_pos > 0.0f) || !(es.pdf_dir > 0.0f) || !(max3(es.Le) > 0.0f)) return 0u;
+    PathVertex* q = &light[0];
+    q->type = VTX_LIGHT; q->light = es.light; q->p = es.p;
+    q->ng = q->ns = es.infinite ? -es.d : es.n_e;
+    q->wi = (float3)(0.0f); q->beta = es.Le / es.pdf_pos;
+    q->pdf_fwd = es.infinite ? es.pdf_dir : es.pdf_pos; q->pdf_rev = 0.0f;
+    q->uv = (float2)(0.0f); q->material = 0u;
+    q->delta = 0; q->infinite = es.infinite; q->on_surface = !es.delta_pos && !es.infinite;
+    float cos_e = (es.delta_pos || es.infinite) ? 1.0f : fabs(dot(es.n_e, es.d));
+    float3 beta = es.Le * (cos_e / (es.pdf_pos * es.pdf_dir));
+    Ray r;
+    r.o = q->on_surface ? ray_offset(es.p, es.n_e, es.d) : es.p;
+    r.d = es.d; r.tmin = 0.0f; r.tmax = MLT_INF; r.time = time;
+    uint cap = min(max_depth, (uint)BDPT_LIGHT_CAP);
+    uint n = bdpt_walk(sc, ps, r, beta, es.pdf_dir, light, 1u, cap, 1, BD_LIGHT_BOUNCE, rr_depth);
+    /* rays of an infinite emitter start on a disk: light[1] was reached with the disk's
+     * positional density, per area perpendicular to the ray */
+    if (es.infinite && n > 1u) light[1].pdf_fwd = es.pdf_pos * fabs(dot(light[1].ng, es.d));
+    return n;
+}
+
+#endif
