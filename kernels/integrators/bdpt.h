@@ -238,6 +238,21 @@ MLT_INLINE int bdpt_visible(const SceneData* sc, const PathVertex* a, const Path
     return bvh_intersect(sc, &r, 1).prim == NULL_INDEX;
 }
 
+/* The density with which next-event estimation from x1 picks emitter point x0, over the
+ * density of x0 as a light subpath's origin (both per area at x0, pmf included): 1 except
+ * for sphere lights, which NEE samples by the cone they subtend (scene/lights.h). */
+MLT_INLINE float nee_origin_ratio(const SceneData* sc, const PathVertex* x0, const PathVertex* x1, float time)
+{
+    if (x0->infinite || !x0->on_surface || x0->light == NULL_INDEX || x1->type != VTX_SURFACE || x1->infinite)
+        return 1.0f;
+    if (sc->lights[x0->light].type != MLT_LIGHT_SPHERE) return 1.0f;
+    float3 d = x0->p - x1->p;
+    float d2 = dot(d, d);
+    float pdf_a = area_pdf_w(sc, x0->light, x1->p, x0->p, x0->ng, time) * fabs(dot(x0->ng, d)) * rsqrt(d2) / d2;
+    float origin = vertex_pdf_light_origin(sc, x0, time);
+    return origin > 0.0f && pdf_a > 0.0f ? pdf_a / origin : 1.0f;
+}
+
 /* Power-heuristic weight of strategy (s, t) for the path made of light[0..s) and
  * cam[0..t) (with light[0] / cam[0] already replaced by the sampled vertex for s = 1 /
  * t = 1). The connection vertices' reverse densities are set for this path and restored. */
@@ -259,19 +274,29 @@ MLT_INLINE float bdpt_mis_weight(const SceneData* sc, float4 world, float time,
     if (qs) qs->pdf_rev = vertex_pdf(sc, world, pt, ptm, qs);
     if (qsm) qsm->pdf_rev = vertex_pdf(sc, world, qs, pt, qsm);
 
+    /* the ratios below assume every strategy s' >= 1 starts at x0 with the origin density;
+     * strategy 1 really has NEE's: its density is the origin one times rho */
+    const PathVertex* x0 = s > 0u ? &light[0] : pt;
+    const PathVertex* x1 = s > 1u ? &light[1] : s == 1u ? pt : ptm;
+    float rho2 = x1 ? sqr(nee_origin_ratio(sc, x0, x1, time)) : 1.0f;
     float sum = 0.0f, r = 1.0f;
     for (uint i = t - 1u; i > 0u; --i) {
         r *= sqr(remap0(cam[i].pdf_rev) / remap0(cam[i].pdf_fwd));
-        if (!cam[i].delta && !cam[i - 1u].delta) sum += r;
+        /* this is strategy s + t - i; strategy 1 when s = 0 and i = t - 1 */
+        float k1 = (s == 0u && i == t - 1u) ? rho2 : 1.0f;
+        if (!cam[i].delta && !cam[i - 1u].delta) sum += r * k1;
     }
     r = 1.0f;
     for (int i = (int)s - 1; i >= 0; --i) {
         r *= sqr(remap0(light[i].pdf_rev) / remap0(light[i].pdf_fwd));
+        float k1 = i == 1 ? rho2 : 1.0f;       /* strategy i */
         /* strategy s = i: impossible if it connects next to a delta vertex, or (i = 0)
          * if the camera would have to hit a delta-position light */
         int delta_before = i > 0 ? light[i - 1].delta : (!light[0].on_surface && !light[0].infinite);
-        if (!light[i].delta && !delta_before) sum += r;
+        if (!light[i].delta && !delta_before) sum += r * k1;
     }
+    /* the weight of strategy 1 itself: every other strategy's ratio to it is 1 / rho */
+    if (s == 1u) sum /= rho2;
 
     pt->pdf_rev = pt_rev; pt->delta = pt_delta;
     if (ptm) ptm->pdf_rev = ptm_rev;

@@ -1,4 +1,4 @@
-"""mltcl path tracer vs Mitsuba 3 on small scenes covering the rest of the XML subset.
+"""mltcl's path tracer and BDPT vs Mitsuba 3 on small scenes covering the rest of the XML subset.
 
 Scenes tests/data/scenes/features/*.xml (assets made by make_assets.py there), references
 tests/refs/features/<scene>.exr made by tests/refs/features/make_refs.py (Mitsuba 3.9.1,
@@ -18,7 +18,8 @@ llvm_ad_rgb, 8192 spp; see the README there). Mitsuba is not needed at run time.
 Per scene: the image mean must be within max(4 SE, 0.5%) and 2% of the reference (SE of the
 mean from the per-pixel spread, RMS(x - ref) / sqrt(n_pixels) / mean(ref)); every 4x4 tile
 with a non-negligible reference mean within max(6 SE_tile, 3%); and relMSE at SPP samples at
-most 1.5x Mitsuba's own relMSE at the same spp against the same reference (MI_RELMSE).
+most 1.5x Mitsuba's own relMSE at the same spp against the same reference (MI_RELMSE): for
+BDPT as for the path tracer, whose relMSE per sample BDPT's MIS should not exceed.
 """
 import os
 
@@ -60,11 +61,12 @@ def _relmse(x, r):
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("integrator", ["path", "bdpt"])
 @pytest.mark.parametrize("name", sorted(MI_RELMSE))
-def test_feature_scene_matches_mitsuba(name):
+def test_feature_scene_matches_mitsuba(name, integrator):
     ref = np.asarray(read_image(os.path.join(REFS, name + ".exr")), np.float64)[..., :3]
     scene = mltcl.load_scene(os.path.join(SCENES, name + ".xml"))
-    img = np.asarray(mltcl.render(scene, integrator="path", spp=SPP, seed=SEED), np.float64)[..., :3]
+    img = np.asarray(mltcl.render(scene, integrator=integrator, spp=SPP, seed=SEED), np.float64)[..., :3]
     assert img.shape == ref.shape
     assert np.all(np.isfinite(img))
 

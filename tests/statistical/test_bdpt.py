@@ -1,0 +1,100 @@
+"""Bidirectional path tracing: its strategy families estimate the same image on their own,
+BDPT matches the cbox reference, and bad parameters are errors. Seeds are fixed; each bound
+is stated next to its assertion."""
+import os
+
+import numpy as np
+import pytest
+
+import mltcl
+from mltcl.errors import ParameterError
+from mltcl.imageio import read_image
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+REFS = os.path.join(ROOT, "tests", "refs")
+
+
+def _block(img, k):
+    h, w, c = img.shape
+    return img.reshape(h // k, k, w // k, k, c).mean((1, 3))
+
+
+def small_cbox(res, hide_emitters=False, max_depth=None):
+    sc = mltcl.load_scene(os.path.join(ROOT, "scenes", "cbox.xml"))
+    sc.camera.width = sc.camera.height = res
+    sc.defaults.hide_emitters = hide_emitters
+    if max_depth is not None:
+        sc.defaults.max_depth = max_depth
+    return sc
+
+
+@pytest.fixture(scope="module")
+def cbox_ref64():
+    return _block(read_image(os.path.join(REFS, "cbox.exr")), 4)    # box filter: exact downsample
+
+
+# strategies alone, unweighted: light tracing (t = 1), next-event estimation (s = 1),
+# emitter hitting (s = 0), each an estimator of every path it can sample (hide_emitters:
+# paths of one segment, which light tracing cannot reach, are left out of all of them)
+# (options, samples per pixel: hitting the small light alone is the noisiest by far)
+FAMILIES = {"bdpt": ({}, 16), "light tracing": ({"only_t": 1}, 16), "nee": ({"only_s": 1}, 16),
+            "hitting": ({"only_s": 0}, 128)}
+
+
+def test_strategy_families_estimate_the_same_image(device):
+    R, SPP, RES = 6, 16, 32
+    means = {}
+    sc = small_cbox(RES, hide_emitters=True, max_depth=5)
+    for name, (kw, spp) in FAMILIES.items():
+        m = [mltcl.render(sc, integrator="bdpt", spp=spp, seed=100 + r, device=device, **kw).mean()
+             for r in range(R)]
+        means[name] = (np.mean(m), np.std(m, ddof=1) / np.sqrt(R))
+    path = [mltcl.render(sc, integrator="path", spp=SPP, seed=200 + r, device=device).mean() for r in range(R)]
+    ref, ref_se = np.mean(path), np.std(path, ddof=1) / np.sqrt(R)
+    for name, (m, se) in means.items():
+        # the replicate means' SEs are 0.2-1% (hitting: heavy-tailed, its SE estimate from
+        # 6 runs is itself rough); 5 combined SE, and at most 3% (a factor 1.05 fails)
+        tol = min(5 * np.hypot(se, ref_se), 0.03 * ref)
+        assert abs(m - ref) < tol, f"{name}: mean {m:.5f} vs path {ref:.5f} (+-{tol:.5f}); {means}"
+
+
+def test_bdpt_cbox_matches_reference(device, cbox_ref64):
+    R = 4
+    imgs = np.array([mltcl.render(small_cbox(64), integrator="bdpt", spp=32, seed=40 + r, device=device)
+                     for r in range(R)])
+    ref = cbox_ref64
+    means = imgs.mean((1, 2, 3)) / ref.mean()
+    # each run's image mean has a relative SE of ~0.3%; 1% is the issue's bound
+    assert abs(means.mean() - 1) < 0.01, means
+    # per 16x16-pixel tile: t of the replicate mean against the reference, Sidak-corrected
+    # alpha = 0.01 over the 16 tiles with R - 1 = 3 degrees of freedom
+    from scipy import stats
+    tiles = np.array([_block(i, 16).mean(-1) for i in imgs])
+    rt = _block(ref, 16).mean(-1)
+    t = (tiles.mean(0) - rt) / (tiles.std(0, ddof=1) / np.sqrt(R))
+    alpha = 1 - (1 - 0.01) ** (1 / t.size)
+    assert np.abs(t).max() < stats.t.ppf(1 - alpha / 2, R - 1), np.abs(t).max()
+    # and every tile within 3% (the replicate SE of a tile is ~0.5%)
+    assert np.abs(tiles.mean(0) / rt - 1).max() < 0.03
+
+
+def test_bdpt_beats_path_per_sample_on_cbox(device, cbox_ref64):
+    # BDPT's MIS over every strategy has less variance per sample than path tracing's two
+    # (measured 3.3x lower relMSE at 16 spp on cbox); at least 1.5x here
+    sc = small_cbox(64)
+    ref = cbox_ref64
+    rel = lambda x: float(np.mean((x - ref) ** 2 / (ref ** 2 + 1e-2)))  # noqa: E731
+    bd = rel(mltcl.render(sc, integrator="bdpt", spp=16, seed=3, device=device))
+    pt = rel(mltcl.render(sc, integrator="path", spp=16, seed=3, device=device))
+    assert bd * 1.5 < pt, (bd, pt)
+
+
+@pytest.mark.parametrize("kw", [dict(only_s=-1), dict(only_t=2.5), dict(max_depth=0), dict(rr_depth=0),
+                                dict(spp=0), dict(seed=-1), dict(chains=16)])
+def test_bdpt_bad_parameters(device, kw):
+    args = dict(integrator="bdpt", spp=1, device=device)
+    args.update(kw)
+    with pytest.raises(ParameterError) as e:
+        mltcl.render(small_cbox(8), **args)
+    assert next(iter(kw)).split("_")[-1] in str(e.value)
