@@ -1,5 +1,5 @@
 """Host scene model: plain dataclasses holding numpy arrays, produced by the Mitsuba XML
-reader (``mitsuba_xml.py``) or the dict form, consumed by ``mltcl.compile``.
+reader or the dict form (``load.py``), consumed by ``mltcl.compile``.
 
 Conventions
 -----------
@@ -18,6 +18,8 @@ from dataclasses import dataclass, field
 from typing import List, Optional
 
 import numpy as np
+
+from .tables import IOR_TABLE
 
 
 @dataclass(frozen=True)
@@ -72,8 +74,8 @@ class Bsdf:
     specular_reflectance: Spectrum = None
     specular_transmittance: Spectrum = None
     diffuse_reflectance: Spectrum = None
-    int_ior: float = 1.5046
-    ext_ior: float = 1.000277
+    int_ior: float = IOR_TABLE["bk7"]
+    ext_ior: float = IOR_TABLE["air"]
     eta: np.ndarray = None
     k: np.ndarray = None
     distribution: str = "beckmann"

@@ -1,0 +1,64 @@
+"""``<emitter>``: area (nested in a shape), point, constant and envmap."""
+from __future__ import annotations
+
+import numpy as np
+
+from . import shapes as S
+from .images import image_path, load_rgb_image
+from .nodes import scene_error
+from .registry import builder
+from .types import Emitter
+
+
+def _emitter(node) -> Emitter:
+    return Emitter(kind=node.attrs["type"], loc=node.loc)
+
+
+def build_radiance_emitter(ld, node, p):
+    """area: uniform radiance leaving the surface of the shape it is nested in;
+    constant: uniform radiance arriving from every direction."""
+    e = _emitter(node)
+    e.radiance = p.color("radiance", 1.0)
+    p.check()
+    return e
+
+
+# registered in the order errors list the types: area, point, constant, envmap
+builder("emitter", "area", props=("radiance",))(build_radiance_emitter)
+
+
+@builder("emitter", "point", props=("intensity", "position", "to_world"))
+def build_point(ld, node, p):
+    """A point light at ``position`` or at the origin of ``to_world`` (not both)."""
+    intensity = p.color("intensity", 1.0)
+    M = p.transform("to_world")
+    pos = p.point("position", None)
+    if pos is not None and M is not None:
+        raise scene_error(p.node_of("position"), f"{node.what}: give position or to_world, not both")
+    if pos is None:
+        pos = np.zeros(3) if M is None else S.transform_points(M, np.zeros(3))
+    p.check()
+    e = Emitter(kind="point", intensity=intensity, position=pos, loc=node.loc)
+    if M is not None:
+        e.to_world = M
+    return e
+
+
+builder("emitter", "constant", props=("radiance",))(build_radiance_emitter)
+
+
+@builder("emitter", "envmap", props=("filename", "scale", "to_world"))
+def build_envmap(ld, node, p):
+    """A lat-long environment image (linear, never sRGB-decoded) scaled by ``scale``."""
+    path = image_path(node, p)
+    e = _emitter(node)
+    w = node.what
+    e.scale = p.float("scale", e.scale, minimum=0.0)
+    M = p.transform("to_world")
+    if M is not None:
+        e.to_world = M
+    p.check()
+    e.data = load_rgb_image(path, False, p.node_of("filename"), w)
+    if np.any(~np.isfinite(e.data)) or np.any(e.data < 0):
+        raise scene_error(p.node_of("filename"), f"{w}: environment map has negative or non-finite pixels")
+    return e

@@ -1,0 +1,140 @@
+"""``<sensor>`` with its ``<film>`` (and ``<rfilter>``) and ``<sampler>``.
+
+Everything lands in one :class:`~mltcl.scene.types.Camera` (whose fields hold the
+defaults), except the sampler's ``sample_count``, which becomes the scene's default
+samples per pixel. Film formats and sampler kinds other than the sample count are
+checked and then ignored: mltcl writes float EXR and draws independent random numbers.
+"""
+from __future__ import annotations
+
+import math
+
+from .nodes import scene_error
+from .registry import builder
+from .types import Camera, RenderDefaults
+
+# A focal length is converted to the diagonal fov of a 36 x 24 mm ("full frame") film,
+# as Mitsuba does.
+_FILM_DIAGONAL_MM = math.sqrt(36.0 ** 2 + 24.0 ** 2)
+_FOV_AXES = ("x", "y", "diagonal", "smaller", "larger")
+_SENSOR_PROPS = ("fov", "fov_axis", "near_clip", "far_clip", "to_world", "focal_length",
+                 "shutter_open", "shutter_close")
+
+
+def build_sensor(ld, node, p):
+    """-> (Camera, samples per pixel or None when the sensor has no sampler)."""
+    t = node.attrs["type"]
+    w = node.what
+    cam = Camera(kind=t, loc=node.loc)
+    if p.has("fov") and p.has("focal_length"):
+        raise scene_error(p.node_of("focal_length"), f"{w}: give either fov or focal_length, not both")
+    if p.has("focal_length"):
+        c = p.node_of("focal_length")
+        s = p.string("focal_length", "50mm")
+        s2 = s[:-2] if s.endswith("mm") else s
+        try:
+            f = float(s2)
+        except ValueError:
+            raise scene_error(c, f'{w}: focal_length "{s}" must look like "50mm"')
+        if not f > 0 or not math.isfinite(f):
+            raise scene_error(c, f'{w}: focal_length must be > 0, got "{s}"')
+        cam.fov_deg = math.degrees(2 * math.atan(_FILM_DIAGONAL_MM / (2 * f)))
+        cam.fov_axis = "diagonal"
+        if p.has("fov_axis"):
+            raise scene_error(p.node_of("fov_axis"), f"{w}: fov_axis cannot be combined with focal_length")
+    else:
+        cam.fov_deg = p.float("fov", cam.fov_deg, positive=True)
+        if not cam.fov_deg < 180:
+            raise scene_error(p.node_of("fov"), f"{w}: fov must be < 180 degrees, got {cam.fov_deg}")
+        cam.fov_axis = p.string("fov_axis", cam.fov_axis, _FOV_AXES)
+    cam.near_clip = p.float("near_clip", cam.near_clip, positive=True)
+    cam.far_clip = p.float("far_clip", cam.far_clip, positive=True)
+    if not cam.far_clip > cam.near_clip:
+        raise scene_error(p.node_of("far_clip"), f"{w}: far_clip must be > near_clip")
+    M = p.transform("to_world")
+    if M is not None:
+        cam.to_world = M
+    cam.shutter_open = p.float("shutter_open", cam.shutter_open, minimum=0.0)
+    cam.shutter_close = p.float("shutter_close", cam.shutter_close, minimum=0.0)
+    if cam.shutter_close < cam.shutter_open:
+        raise scene_error(p.node_of("shutter_close"), f"{w}: shutter_close must be >= shutter_open")
+    if t == "thinlens":
+        cam.aperture_radius = p.float("aperture_radius", cam.aperture_radius, minimum=0.0)
+        cam.focus_distance = p.float("focus_distance", cam.focus_distance, minimum=0.0)
+    p.check()
+    spp = None
+    films = [c for c in p.nested if c.tag == "film"]
+    samplers = [c for c in p.nested if c.tag == "sampler"]
+    if len(films) > 1:
+        raise scene_error(films[1], f"{w}: more than one <film>")
+    if len(samplers) > 1:
+        raise scene_error(samplers[1], f"{w}: more than one <sampler>")
+    if films:
+        ld.build(films[0], cam)
+    if samplers:
+        spp = ld.build(samplers[0])
+    return cam, spp
+
+
+builder("sensor", "perspective", props=_SENSOR_PROPS, nested=("film", "sampler"))(build_sensor)
+builder("sensor", "thinlens", props=_SENSOR_PROPS + ("aperture_radius", "focus_distance"),
+        nested=("film", "sampler"))(build_sensor)
+
+
+@builder("film", "hdrfilm", props=("width", "height", "pixel_format", "component_format", "file_format"),
+         nested=("rfilter",))
+def build_hdrfilm(ld, node, p, cam):
+    """Sets the image size and reconstruction filter of ``cam``."""
+    cam.width = p.int("width", cam.width, minimum=1)
+    cam.height = p.int("height", cam.height, minimum=1)
+    p.string("pixel_format", "rgb")
+    p.string("component_format", "float16")
+    p.string("file_format", "openexr")
+    p.check()
+    rf = [c for c in p.nested if c.tag == "rfilter"]
+    if len(rf) > 1:
+        raise scene_error(rf[1], f"{node.what}: more than one <rfilter>")
+    if rf:
+        ld.build(rf[0], cam)
+
+
+@builder("rfilter", "box")
+def build_box_filter(ld, node, p, cam):
+    cam.rfilter = "box"
+    p.check()
+
+
+@builder("rfilter", "tent", props=("radius",))
+def build_tent_filter(ld, node, p, cam):
+    cam.rfilter = "tent"
+    cam.rfilter_radius = p.float("radius", cam.rfilter_radius, positive=True)
+    p.check()
+
+
+@builder("rfilter", "gaussian", props=("stddev",))
+def build_gaussian_filter(ld, node, p, cam):
+    cam.rfilter = "gaussian"
+    cam.rfilter_stddev = p.float("stddev", cam.rfilter_stddev, positive=True)
+    p.check()
+
+
+# Every sampler reads sample_count and seed; some also accept jitter and strength.
+_SAMPLER_PROPS = ("sample_count", "seed")
+
+
+def build_sampler(ld, node, p):
+    """-> samples per pixel."""
+    spp = p.int("sample_count", RenderDefaults.spp, minimum=1)
+    p.int("seed", 0)
+    if p.declares("jitter"):
+        p.bool("jitter", True)
+    if p.declares("strength"):
+        p.int("strength", 2)
+    p.check()
+    return spp
+
+
+builder("sampler", "independent", props=_SAMPLER_PROPS)(build_sampler)
+builder("sampler", "stratified", "multijitter", props=_SAMPLER_PROPS + ("jitter",))(build_sampler)
+builder("sampler", "orthogonal", props=_SAMPLER_PROPS + ("jitter", "strength"))(build_sampler)
+builder("sampler", "ldsampler", props=_SAMPLER_PROPS)(build_sampler)

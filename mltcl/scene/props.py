@@ -1,0 +1,220 @@
+"""Typed access to the properties of one plugin element, with file:line errors.
+
+A plugin element holds *properties* (``<float name="radius" value="0.5"/>``, or in the
+dict form ``"radius": 0.5``) and *nested plugins* (``<bsdf>`` inside ``<shape>``).
+:class:`Props` sorts them, reads each with the expected type (``float``, ``color``,
+``transform``...) and, through :meth:`Props.check`, rejects every property and nested
+plugin the builder did not declare: a typo is an error that lists the known names
+(pbrt's "unused parameter", Mitsuba's "unreferenced property").
+"""
+from __future__ import annotations
+
+import math
+from typing import Dict, Iterable, List
+
+import numpy as np
+
+from .nodes import PY_VALUE_TAG, Node, scene_error
+from .values import matrix_value, parse_floats, parse_transform, required_attr, vec3_attrs
+
+#: elements that give a property a value
+PROP_TAGS = ("float", "integer", "boolean", "string", "rgb", "spectrum", "point", "vector",
+             "transform", "animation")
+#: elements that are plugins (a named <texture>/<ref> is a property whose value is a plugin)
+PLUGIN_TAGS = ("bsdf", "emitter", "texture", "ref", "film", "sampler", "rfilter", "shape",
+               "sensor", "integrator")
+
+
+class Props:
+    """Properties and nested plugins of one plugin element.
+
+    ``known`` and ``nested_ok`` are what its builder declared: the property names it
+    reads and the tags of the nested plugins it accepts (in the order the error lists).
+    """
+
+    def __init__(self, node: Node, what: str, known: Iterable[str] = (), nested_ok: tuple = ()):
+        self.node = node
+        self.what = what
+        self.known = frozenset(known)
+        self.nested_ok = tuple(nested_ok)
+        self.checked = False
+        self.props: Dict[str, Node] = {}
+        self.nested: List[Node] = []
+        for c in node.children:
+            if (c.tag in PROP_TAGS or c.tag == PY_VALUE_TAG
+                    or (c.tag in ("texture", "ref") and c.attrs.get("name"))):
+                name = c.attrs.get("name")
+                if not name:
+                    raise scene_error(c, f'{what}: <{c.tag}> needs a "name" attribute')
+                if name in self.props:
+                    raise scene_error(c, f'{what}: property "{name}" given twice')
+                self.props[name] = c
+            elif c.tag in PLUGIN_TAGS:
+                self.nested.append(c)
+            else:
+                raise scene_error(c, f'{what}: unknown element <{c.tag}>; supported: '
+                                     + ", ".join(PROP_TAGS + PLUGIN_TAGS))
+
+    def has(self, name):
+        return name in self.props
+
+    def node_of(self, name):
+        """The element of property ``name`` (the plugin's own element when it is absent)."""
+        return self.props.get(name, self.node)
+
+    def declares(self, name) -> bool:
+        """Whether the builder declared property ``name``."""
+        return name in self.known
+
+    def check(self, also_known: Iterable[str] = ()):
+        """Reject undeclared properties and nested plugins. Builders call it once, after
+        reading their properties, so an unreadable value is reported before a typo.
+        ``also_known``: names known only at load time (a shape's named ``<ref>``s)."""
+        known = self.known | set(also_known)
+        for name, c in self.props.items():
+            if name not in known:
+                raise scene_error(c, f'{self.what}: unknown property "{name}"; known properties: '
+                                     + ", ".join(sorted(known)))
+        for c in self.nested:
+            if c.tag not in self.nested_ok:
+                ok = ", ".join(f"<{t}>" for t in self.nested_ok) if self.nested_ok else "none"
+                raise scene_error(c, f"{self.what}: unexpected nested <{c.tag}>; allowed here: {ok}")
+        self.checked = True
+
+    def _expect(self, c, tags):
+        if c.tag not in tags and c.tag != PY_VALUE_TAG:
+            raise scene_error(c, f'{self.what}: property "{c.attrs["name"]}" must be '
+                                 + " or ".join(f"<{t}>" for t in tags) + f", found <{c.tag}>")
+
+    def _bad(self, c, msg):
+        return scene_error(c, f'{self.what}: property "{c.attrs["name"]}": {msg}')
+
+    def _number(self, c, tags, py_types, convert, noun):
+        """The value of number property ``c``: a ``<tags>`` element's text, or (dict
+        form) a Python number of ``py_types`` (never a bool)."""
+        self._expect(c, tags)
+        if c.tag == PY_VALUE_TAG:
+            if isinstance(c.py, bool) or not isinstance(c.py, py_types):
+                raise self._bad(c, f"expected {noun}, got {c.py!r}")
+            return convert(c.py)
+        s = required_attr(c, "value", self.what)
+        try:
+            return convert(s)
+        except ValueError:
+            raise self._bad(c, f'cannot parse "{s}" as {noun}')
+
+    def float(self, name, default, minimum=None, positive=False):
+        c = self.props.get(name)
+        if c is None:
+            return default
+        v = self._number(c, ("float", "integer"), (int, float, np.floating, np.integer), float, "a number")
+        if not math.isfinite(v):
+            raise self._bad(c, f"value {v} is not finite (NaN/inf)")
+        if positive and not v > 0:
+            raise self._bad(c, f"must be > 0, got {v}")
+        if minimum is not None and v < minimum:
+            raise self._bad(c, f"must be >= {minimum}, got {v}")
+        return v
+
+    def int(self, name, default, minimum=None):
+        c = self.props.get(name)
+        if c is None:
+            return default
+        v = self._number(c, ("integer",), (int, np.integer), int, "an integer")
+        if minimum is not None and v < minimum:
+            raise self._bad(c, f"must be >= {minimum}, got {v}")
+        return v
+
+    def bool(self, name, default):
+        c = self.props.get(name)
+        if c is None:
+            return default
+        self._expect(c, ("boolean",))
+        if c.tag == PY_VALUE_TAG:
+            if not isinstance(c.py, (bool, np.bool_)):
+                raise self._bad(c, f"expected a boolean, got {c.py!r}")
+            return bool(c.py)
+        s = required_attr(c, "value", self.what).strip().lower()
+        if s in ("true", "1", "yes"):
+            return True
+        if s in ("false", "0", "no"):
+            return False
+        raise self._bad(c, f'expected "true" or "false", got "{s}"')
+
+    def string(self, name, default, choices=None):
+        c = self.props.get(name)
+        if c is None:
+            return default
+        self._expect(c, ("string",))
+        if c.tag == PY_VALUE_TAG:
+            if not isinstance(c.py, str):
+                raise self._bad(c, f"expected a string, got {c.py!r}")
+            v = c.py
+        else:
+            v = required_attr(c, "value", self.what)
+        if choices is not None and v not in choices:
+            raise self._bad(c, f'"{v}" is not supported; supported: ' + ", ".join(choices))
+        return v
+
+    def point(self, name, default):
+        c = self.props.get(name)
+        if c is None:
+            return None if default is None else np.array(default, dtype=np.float64)
+        self._expect(c, ("point", "vector"))
+        if c.tag == PY_VALUE_TAG:
+            v = np.asarray(c.py, dtype=np.float64).reshape(-1)
+            if v.shape != (3,) or not np.all(np.isfinite(v)):
+                raise self._bad(c, f"expected 3 finite numbers, got {c.py!r}")
+            return v
+        return vec3_attrs(c, f'{self.what}: property "{name}"')
+
+    def color(self, name, default):
+        """rgb / float / uniform spectrum -> (3,) array, all >= 0 (a scalar default is
+        grey)."""
+        c = self.props.get(name)
+        if c is None:
+            return None if default is None else np.array(
+                [default] * 3 if np.isscalar(default) else default, dtype=np.float64)
+        if c.tag == PY_VALUE_TAG:
+            v = c.py
+            if isinstance(v, dict):
+                raise self._bad(c, f"expected a colour, got {v!r}")
+            arr = np.asarray(v, dtype=np.float64).reshape(-1)
+            if arr.size == 1:
+                arr = np.repeat(arr, 3)
+            if arr.shape != (3,):
+                raise self._bad(c, f"expected 1 or 3 numbers, got {v!r}")
+        elif c.tag in ("rgb", "float"):
+            s = required_attr(c, "value", self.what)
+            vals = parse_floats(c, s, f'{self.what}: property "{name}"')
+            if len(vals) == 1:
+                vals = vals * 3
+            if len(vals) != 3:
+                raise self._bad(c, f'<{c.tag}> needs 1 or 3 values, got "{s}"')
+            arr = np.array(vals, dtype=np.float64)
+        elif c.tag == "spectrum":
+            s = required_attr(c, "value", self.what)
+            if ":" in s or "filename" in c.attrs:
+                raise self._bad(c, f'only a uniform <spectrum value="x"/> is supported, got "{s}"')
+            vals = parse_floats(c, s, f'{self.what}: property "{name}"')
+            if len(vals) != 1:
+                raise self._bad(c, f'only a uniform <spectrum value="x"/> is supported, got "{s}"')
+            arr = np.array(vals * 3, dtype=np.float64)
+        else:
+            raise self._bad(c, f"expected <rgb>, <float> or <spectrum>, found <{c.tag}>")
+        if not np.all(np.isfinite(arr)):
+            raise self._bad(c, f"value {arr.tolist()} is not finite (NaN/inf)")
+        if np.any(arr < 0):
+            raise self._bad(c, f"must be >= 0, got {arr.tolist()}")
+        return arr
+
+    def transform(self, name):
+        c = self.props.get(name)
+        if c is None:
+            return None
+        if c.tag == "animation":
+            raise self._bad(c, "<animation> is only supported for a shape's to_world")
+        self._expect(c, ("transform",))
+        if c.tag == PY_VALUE_TAG:
+            return matrix_value(c, c.py, f'{self.what}: property "{name}"')
+        return parse_transform(c, f'{self.what}: transform "{name}"')
