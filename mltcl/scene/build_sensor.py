@@ -2,8 +2,8 @@
 
 Everything lands in one :class:`~mltcl.scene.types.Camera` (whose fields hold the
 defaults), except the sampler's ``sample_count``, which becomes the scene's default
-samples per pixel. Film formats and sampler kinds other than the sample count are
-checked and then ignored: mltcl writes float EXR and draws independent random numbers.
+samples per pixel. The film's formats and the sampler's kind, seed, jitter and strength
+are checked and then ignored: they do not change how mltcl renders.
 """
 from __future__ import annotations
 

@@ -20,7 +20,8 @@ from .props import Props
 from .registry import builder_of, plugin_type
 from .types import Bsdf, Camera, Emitter, Scene
 # the builder modules register themselves on import
-from . import build_bsdf, build_emitter, build_integrator, build_sensor, build_shape, build_texture  # noqa: F401
+from . import (build_bsdf, build_emitter, build_integrator,  # noqa: F401
+               build_sensor, build_shape, build_texture)
 
 #: what <scene> may hold (default/include are gone once the XML reader has expanded them)
 SCENE_CHILDREN = ("default", "include", "integrator", "sensor", "bsdf", "texture", "shape",

@@ -47,6 +47,7 @@ _UNSUPPORTED_HINTS = {
     ("integrator", "volpath"): "volumetric path tracing is not supported",
 }
 
+
 def builder(tag: str, *types: str, props=(), nested=()):
     """Register the decorated function as the builder of ``<tag type=t>`` for each t.
     The order of registration is the order of the "supported:" lists in errors."""

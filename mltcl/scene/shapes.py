@@ -1,4 +1,4 @@
-"""Shape builders: Mitsuba's unit primitives and mesh files, in object space, plus the
+"""Shape geometry: Mitsuba's unit primitives and mesh files, in object space, plus the
 world-space transform applied on load.
 
 Every builder returns ``(vertices (V,3) float64, faces (F,3) int64, normals (V,3)|None,
