@@ -20,7 +20,7 @@ from . import shapes as S
 from .nodes import scene_error
 from .registry import builder, plugin_type
 from .types import Bsdf, Mesh, Sphere
-from .values import parse_floats, parse_transform
+from .values import parse_float, parse_transform
 
 _SHAPE_PROPS = ("to_world", "flip_normals")
 _SHAPE_NESTED = ("bsdf", "ref", "emitter")
@@ -72,8 +72,7 @@ def _animation(ld, node, w):
         ts = c.attrs.get("time")
         if ts is None:
             raise scene_error(c, f'{w}: animation keyframe needs a "time" attribute')
-        tval = parse_floats(c, ts, f"{w}: keyframe time")
-        frames.append((tval[0], parse_transform(c, f"{w}: keyframe")))
+        frames.append((parse_float(c, ts, f"{w}: keyframe time"), parse_transform(c, f"{w}: keyframe")))
     if len(frames) != 2:
         raise scene_error(node, f"{w}: exactly two animation keyframes are supported, found {len(frames)}")
     (t0, M0), (t1, M1) = frames

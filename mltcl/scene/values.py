@@ -33,6 +33,14 @@ def parse_floats(node, s, what):
     return vals
 
 
+def parse_float(node, s, what):
+    """Exactly one finite number in the attribute text ``s``."""
+    vals = parse_floats(node, s, what)
+    if len(vals) != 1:
+        raise scene_error(node, f'{what}: expected one number, got "{s}"')
+    return vals[0]
+
+
 def required_attr(node, key, what):
     """The attribute ``key`` of ``node``; an error names the element when it is missing."""
     v = node.attrs.get(key)
@@ -53,7 +61,7 @@ def vec3_attrs(node, what, default=0.0, allow_uniform=False):
     out = []
     for k in "xyz":
         if k in node.attrs:
-            out.append(parse_floats(node, node.attrs[k], f"{what} {k}")[0])
+            out.append(parse_float(node, node.attrs[k], f"{what} {k}"))
         else:
             out.append(default)
     return np.array(out, dtype=np.float64)
@@ -111,7 +119,7 @@ def parse_transform(node: Node, what) -> np.ndarray:
             axis = vec3_attrs(op, w)
             if np.linalg.norm(axis) == 0:
                 raise scene_error(op, f"{w}: rotation axis is zero (give x, y, z or value)")
-            T = _rotation(axis, parse_floats(op, ang, w + " angle")[0])
+            T = _rotation(axis, parse_float(op, ang, w + " angle"))
         elif op.tag == "matrix":
             vals = parse_floats(op, required_attr(op, "value", w), w)
             if len(vals) == 16:

@@ -620,3 +620,11 @@ def test_err_misc(tmp_path):
         <sampler type="independent"><integer name="sample_count" value="4"/></sampler>
         <film type="ldrfilm"/>
     </sensor>""", "ldrfilm", 'unsupported film type "ldrfilm"', "hdrfilm")
+
+
+@pytest.mark.parametrize("attr", ['<translate x=""/>', '<rotate y="1" angle=""/>', '<rotate y="1" angle="1 2"/>',
+                                  '<scale x=" , "/>'])
+def test_empty_or_several_numbers_where_one_is_expected(tmp_path, attr):
+    expect_error(tmp_path, f"""
+    <shape type="sphere"><transform name="to_world">{attr}</transform></shape>""", attr[:8],
+                 "expected one number")
