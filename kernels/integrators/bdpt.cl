@@ -82,10 +82,10 @@ __kernel void bdpt_trace(MLT_SCENE_PARAMS, float4 world, uint seed, uint sample_
                 float weight;
                 float2 film_s = film;
                 float3 c = bdpt_connect(&sc, &ps, world, time, cam, t, light, s, &weight, &film_s);
-                if (!(weight > 0.0f)) continue;
 #if defined(MLT_BDPT_ONLY_S) || defined(MLT_BDPT_ONLY_T)
-                weight = 1.0f;
+                weight = max3(c) > 0.0f ? 1.0f : 0.0f;      /* unweighted; c is 0 where blocked */
 #endif
+                if (!(weight > 0.0f)) continue;
                 c *= weight;
                 if (t == 1u) {
                     if (is_finite3(c)) bdpt_record(splats + 5u * (s - 1u), film_s, c);

@@ -220,20 +220,27 @@ MLT_INLINE uint bdpt_walk(const SceneData* sc, const Pss* ps, Ray ray, float3 be
     return n;
 }
 
-/* Is the segment between a and b (positions; offsets along their geometric normals where
- * they lie on surfaces) free of occluders up to distance `clip` from b? b may be an
- * infinite emitter. */
+/* Is the segment between a and b free of occluders, except within distance `clip` of b?
+ * Both ends are moved off their surfaces along the geometric normal, toward each other, and
+ * the ray aims from one moved end to the other: the ray then crosses neither end's own
+ * surface, however grazing (a ray aimed from a moved origin at the unmoved target meets the
+ * target's plane eps / |cos| early). b may be an infinite emitter. */
 MLT_INLINE int bdpt_visible(const SceneData* sc, const PathVertex* a, const PathVertex* b, float time, float clip)
 {
     Ray r;
-    r.d = vertex_dir(a, b);
-    r.o = a->on_surface ? ray_offset(a->p, a->ng, r.d) : a->p;
+    float3 d = vertex_dir(a, b);
+    r.o = a->on_surface ? ray_offset(a->p, a->ng, d) : a->p;
     r.tmin = 0.0f; r.time = time;
     if (b->infinite) {
+        r.d = d;
         r.tmax = MLT_INF;
     } else {
-        float dist = length(b->p - a->p);
-        r.tmax = fmin(shadow_tmax(a->p, r.d, dist), dist - clip);
+        float3 e = b->on_surface ? ray_offset(b->p, b->ng, -d) : b->p;
+        float3 oe = e - r.o;
+        float len = length(oe);
+        if (!(len > 0.0f)) return 1;
+        r.d = oe / len;
+        r.tmax = fmin(len * (1.0f - 1e-6f), len - clip);
     }
     return bvh_intersect(sc, &r, 1).prim == NULL_INDEX;
 }
@@ -371,13 +378,12 @@ MLT_INLINE float3 bdpt_connect(const SceneData* sc, const Pss* ps, float4 world,
         q->pdf_rev = 0.0f;
         q->pdf_fwd = vertex_pdf_light_origin(sc, q, time);
         L = pt->beta * vertex_f(sc, pt, pt->wi, ls.dir, 0) * q->beta * fabs(dot(ls.dir, pt->ns));
-        if (max3(L) > 0.0f) {
-            Ray r;
-            r.o = ray_offset(pt->p, pt->ng, ls.dir); r.d = ls.dir; r.tmin = 0.0f; r.time = time;
-            r.tmax = shadow_tmax(pt->p, ls.dir, ls.dist);
-            if (bvh_intersect(sc, &r, 1).prim == NULL_INDEX) *w = bdpt_mis_weight(sc, world, time, cam, t, light, s);
-            else L = (float3)(0.0f);
-        }
+        /* a ray grazing a sphere light's silhouette can meet the sphere slightly before the
+         * sample (float error of the near root ~ sqrt(eps) r): stop 1e-3 of the way short,
+         * as Mitsuba 3's ShadowEpsilon does and path.h does for spheres */
+        float clip = sc->lights[ls.light].type == MLT_LIGHT_SPHERE ? 1e-3f * ls.dist : 0.0f;
+        if (max3(L) > 0.0f && bdpt_visible(sc, pt, q, time, clip)) *w = bdpt_mis_weight(sc, world, time, cam, t, light, s);
+        else L = (float3)(0.0f);
         light[0] = saved;
         return L;
     }
@@ -389,7 +395,7 @@ MLT_INLINE float3 bdpt_connect(const SceneData* sc, const Pss* ps, float4 world,
     float3 w_pq = d * rsqrt(d2);
     float g = fabs(dot(pt->ns, w_pq)) * fabs(dot(qs->ns, w_pq)) / d2;
     L = qs->beta * vertex_f(sc, qs, qs->wi, -w_pq, 1) * vertex_f(sc, pt, pt->wi, w_pq, 0) * pt->beta * g;
-    if (max3(L) > 0.0f && bdpt_visible(sc, pt, qs, time, 0.0f)) *w = bdpt_mis_weight(sc, world, time, cam, t, light, s);
+    if (max3(L) > 0.0f && bdpt_visible(sc, qs, pt, time, 0.0f)) *w = bdpt_mis_weight(sc, world, time, cam, t, light, s);
     else L = (float3)(0.0f);
     return L;
 }

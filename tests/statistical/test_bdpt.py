@@ -98,3 +98,24 @@ def test_bdpt_bad_parameters(device, kw):
     with pytest.raises(ParameterError) as e:
         mltcl.render(small_cbox(8), **args)
     assert next(iter(kw)).split("_")[-1] in str(e.value)
+
+
+def test_every_strategy_of_a_length_sees_the_same_light_through_a_gap(device):
+    # ajar at max_depth 3: the light reaches the camera's room through a door opened 7
+    # degrees, on paths of 3 segments, with no delta surface on them, so each strategy of
+    # that length is a complete estimator on its own. (2, 2) joins the two rooms by a shadow
+    # ray grazing the far wall: a ray aimed from a moved origin at an unmoved target hit the
+    # target's own plane early and lost 25% of the light before bdpt_visible offset both ends.
+    sc = mltcl.load_scene(os.path.join(ROOT, "scenes", "ajar.xml"))
+    sc.camera.width = sc.camera.height = 32
+    sc.defaults.max_depth = 3
+    R, SPP = 4, 128
+    est = {}
+    for s, t in ((1, 3), (2, 2), (3, 1)):
+        m = [mltcl.render(sc, integrator="bdpt", spp=SPP, seed=70 + r, device=device, only_s=s, only_t=t).mean()
+             for r in range(R)]
+        est[(s, t)] = (np.mean(m), np.std(m, ddof=1) / np.sqrt(R))
+    ref, ref_se = est[(3, 1)]            # light tracing: the lowest variance here (SE ~2%)
+    for k, (m, se) in est.items():
+        tol = min(4 * np.hypot(se, ref_se), 0.1 * ref)
+        assert abs(m - ref) < tol, f"strategy {k}: {m:.5f} vs light tracing {ref:.5f} (+-{tol:.5f}); {est}"
