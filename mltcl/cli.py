@@ -1,6 +1,6 @@
 """The ``mltcl`` command line: ``mltcl render``, ``mltcl info``, ``mltcl devices``.
 
-    mltcl render [SCENE] -o OUT [--integrator path|pssmlt] [--spp N | --time S] ...
+    mltcl render [SCENE] -o OUT [--integrator NAME] [--spp N | --time S] ...
     mltcl info SCENE [-D name=value ...]
     mltcl devices
 
@@ -12,6 +12,9 @@ Subcommands live in :data:`COMMANDS` (name -> (help, add_arguments, run)); other
 can add theirs with :func:`register_command`, and a module ``mltcl.toy`` exposing
 ``register_cli(subparsers)`` is picked up automatically (its parsers must
 ``set_defaults(func=run)`` with ``run(args) -> int``).
+
+The render flags of integrator settings (--spp, --max-depth, --chains, ...) come from the
+declarations in mltcl/integrators/registry.py.
 """
 from __future__ import annotations
 
@@ -23,7 +26,8 @@ import sys
 import time
 from typing import Callable, Dict, List, Optional, Tuple
 
-from mltcl.errors import ImageIOError, MltclError, ParameterError
+from mltcl.errors import ImageIOError, MltclError
+from mltcl.integrators import registry
 
 PROG = "mltcl"
 EXIT_OK, EXIT_ERROR, EXIT_USAGE, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
@@ -50,45 +54,6 @@ def _eprint(*a) -> None:
 
 
 # ----------------------------------------------------------------------------- arg types
-def _arg_type(convert, ok, expected: str, must: str):
-    """An argparse type: convert the text, then check it; both failures name the value."""
-    def parse(s: str):
-        try:
-            v = convert(s)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected {expected}, got {s!r}")
-        if not ok(v):
-            raise argparse.ArgumentTypeError(f"must be {must}, got {s!r}")
-        return v
-    return parse
-
-
-_positive_int = _arg_type(int, lambda v: v > 0, "a positive integer", "a positive integer")
-_positive_float = _arg_type(float, lambda v: math.isfinite(v) and v > 0, "a positive number",
-                            "a positive finite number")
-_depth = _arg_type(int, lambda v: v >= 1 or v == -1, "an integer >= 1 or -1", ">= 1 or -1 (unbounded)")
-
-
-def _seed(s: str) -> int:
-    try:
-        v = int(s, 0)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer in [0, 2^32), got {s!r}")
-    if not 0 <= v < 2 ** 32:
-        raise argparse.ArgumentTypeError(f"must be in [0, 2^32), got {s!r}")
-    return v
-
-
-def _probability(s: str) -> float:
-    try:
-        v = float(s)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number in [0, 1], got {s!r}")
-    if not 0.0 <= v <= 1.0:
-        raise argparse.ArgumentTypeError(f"must be in [0, 1], got {s!r}")
-    return v
-
-
 def _define(s: str) -> Tuple[str, str]:
     name, sep, value = s.partition("=")
     name = name.strip()
@@ -277,42 +242,21 @@ NORMALS_FROM = {"file": "from the file", "recomputed": "recomputed (smooth)",
 
 
 # ----------------------------------------------------------------------------- render
-# CLI flag dest -> integrator option name; passed only when the user gives the flag.
-INTEGRATOR_OPTIONS = ("chains", "p_large", "bootstrap", "mis")
-
-
 def _add_render_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("scene", metavar="SCENE", nargs="?", default=None,
                    help="Mitsuba 3 XML scene (default: the bundled Cornell box)")
     p.add_argument("-o", "--output", metavar="OUT", default=None,
                    help="output image (.exr, .png, .jpg, .hdr, .pfm); default <scene stem>.exr")
     p.add_argument("--integrator", default=None, metavar="NAME",
-                   help="path or pssmlt (default: the scene's integrator)")
-    budget = p.add_mutually_exclusive_group()
-    budget.add_argument("--spp", type=_positive_int, default=None, metavar="N",
-                        help="samples per pixel (pssmlt: mutations per pixel); default: the scene's")
-    budget.add_argument("--time", type=_positive_float, default=None, metavar="SECONDS",
-                        help="render for this many seconds instead")
-    p.add_argument("--max-depth", type=_depth, default=None, metavar="D",
-                   help="maximum path length (-1 = unbounded); default: the scene's")
-    p.add_argument("--rr-depth", type=_positive_int, default=None, metavar="D",
-                   help="depth at which Russian roulette starts; default: the scene's")
-    p.add_argument("--seed", type=_seed, default=0, metavar="S", help="random seed (default 0)")
+                   help=" or ".join(registry.INTEGRATORS) + " (default: the scene's integrator)")
+    registry.add_common_cli_arguments(p, ("spp", "time", "max_depth", "rr_depth", "seed"))
     p.add_argument("--device", default=None, metavar="D",
                    help="OpenCL device: index or name substring (see `mltcl devices`; "
                         "default $MLTCL_DEVICE, else first GPU, else CPU)")
     _add_defines(p)
     p.add_argument("--stats", action="store_true", help="also write the render statistics to OUT.json")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress output")
-    g = p.add_argument_group("pssmlt options (passed to the integrator only when given)")
-    g.add_argument("--chains", type=_positive_int, default=None, metavar="N", help="number of Markov chains")
-    g.add_argument("--p-large", type=_probability, default=None, metavar="P",
-                   help="probability of a large-step mutation")
-    g.add_argument("--bootstrap", type=_positive_int, default=None, metavar="N",
-                   help="bootstrap path samples used to estimate the normalisation")
-    g.add_argument("--mis", dest="mis", action="store_true", default=None,
-                   help="combine large steps with multiple importance sampling")
-    g.add_argument("--no-mis", dest="mis", action="store_false", help="do not")
+    registry.add_integrator_cli_arguments(p)
 
 
 def _check_output(out: str) -> None:
@@ -380,13 +324,13 @@ def _summary(scene_path: str, integrator: str, result, progress: Progress, out: 
             f"({_si(rate)}{unit}) on {dev} -> {out}")
     if st.get("nonfinite_samples"):
         line += f"\n  {st['nonfinite_samples']} non-finite samples discarded"
-    if integrator == "pssmlt" and "b" in st:
-        pct = lambda v: "n/a" if v is None else f"{100 * v:.1f}%"  # noqa: E731
-        line += (f"\n  b = {st['b']:.5g} (bootstrap {st.get('b_bootstrap', 0):.5g} +- {st.get('b_bootstrap_se', 0):.2g},"
-                 f" {st.get('bootstrap_samples')} samples; refined with {st.get('b_samples')} samples)"
-                 f"\n  acceptance: large {pct(st.get('acceptance_large'))}, small {pct(st.get('acceptance_small'))},"
-                 f" all {pct(st.get('acceptance'))}; zero-contribution proposals {pct(st.get('zero_fraction'))};"
-                 f" non-finite {st.get('nonfinite_proposals', 0)}; {st.get('chains')} chains")
+    spec = registry.INTEGRATORS.get(integrator)
+    if spec is not None and spec.summary:
+        mod, _, fn = spec.summary.partition(":")
+        import importlib
+        extra = getattr(importlib.import_module(mod), fn)(st)
+        if extra:
+            line += "\n  " + extra
     return line
 
 
@@ -396,11 +340,9 @@ def _run_render(args) -> int:
     out = args.output or (os.path.splitext(os.path.basename(scene_path))[0] + ".exr")
     _check_output(out)
     scene = _load(scene_path, args.defines)
-    options = {k: getattr(args, k) for k in INTEGRATOR_OPTIONS if getattr(args, k) is not None}
+    options = registry.cli_options(args)
     name = args.integrator or scene.defaults.integrator or "path"
-    if options and name == "path":
-        flags = ", ".join("--" + k.replace("_", "-") if k != "mis" else "--mis/--no-mis" for k in options)
-        raise ParameterError(f"{flags}: only for --integrator pssmlt (the path integrator has no such options)")
+    registry.reject_foreign_options(name, options)
     progress = Progress(enabled=not args.quiet)
     result = None
     failure: Optional[BaseException] = None

@@ -10,24 +10,21 @@ from typing import Dict, List
 import numpy as np
 
 from mltcl.accel.bvh import MAX_DEPTH as BVH_MAX_DEPTH, build_bvh
-from mltcl.device import layout as L
+from mltcl.device import constants as C, layout as L
+from mltcl.device.kernel_args import SCENE
 from mltcl.errors import SceneError
 from mltcl.scene.types import Bsdf, Camera, Scene, Texture
 
-NULL_INDEX = 0xFFFFFFFF
-
-# kernels/geometry/scene_data.h
-TRI_HAS_NORMALS, TRI_HAS_UV, PRIM_MOVING, SPHERE_FLIP = 1, 2, 4, 8
-# kernels/scene/bsdf.h
-BSDF_TYPES = {"diffuse": 0, "dielectric": 1, "conductor": 2, "roughconductor": 3, "plastic": 4}
-MAT_TWOSIDED, MAT_NONLINEAR = 1, 2
-MICROFACET = {"beckmann": 0, "ggx": 1}
-# kernels/scene/lights.h
-LIGHT_TRIANGLE, LIGHT_SPHERE, LIGHT_POINT, LIGHT_CONSTANT, LIGHT_ENVMAP = range(5)
-# kernels/scene/texture.h
-TEX_BITMAP, TEX_CHECKER = 0, 1
-WRAP = {"repeat": 0, "clamp": 1, "mirror": 2}
-
+# codes shared with the kernels: declared in mltcl/device/constants.py (-> common/constants.h)
+NULL_INDEX = C.NULL["NULL_INDEX"]
+TRI_HAS_NORMALS, TRI_HAS_UV, PRIM_MOVING, SPHERE_FLIP = (
+    C.PRIM_FLAGS[k] for k in ("tri_has_normals", "tri_has_uv", "prim_moving", "sphere_flip"))
+BSDF_TYPES = C.BSDF.codes
+MAT_TWOSIDED, MAT_NONLINEAR = C.MAT_FLAGS["twosided"], C.MAT_FLAGS["nonlinear"]
+MICROFACET = C.MICROFACET.codes
+LIGHT_TRIANGLE, LIGHT_SPHERE, LIGHT_POINT, LIGHT_CONSTANT, LIGHT_ENVMAP = (C.LIGHT[k] for k in C.LIGHT.names)
+TEX_BITMAP, TEX_CHECKER = C.TEX["bitmap"], C.TEX["checker"]
+WRAP = C.WRAP.codes
 
 
 def luminance(rgb) -> float:
@@ -75,15 +72,14 @@ class PackedScene:
     has_motion: bool = False
     stats: Dict[str, float] = field(default_factory=dict)
 
-    BUFFERS = ("pos0", "pos1", "normals", "uvs", "tri_vidx", "tri_info", "spheres", "nodes",
-               "prim_index", "materials", "textures", "texels", "lights", "light_cdf",
-               "env_data", "camera")
+    # the kernels' scene parameters (mltcl/device/kernel_args.py SCENE), by attribute name
+    BUFFERS = tuple(a.host or a.name for a in SCENE.args if a.buffer)
 
-    def upload(self, device) -> list:
-        """Device buffers + scalars in MLT_SCENE_PARAMS order."""
-        bufs = [device.buffer(np.ascontiguousarray(getattr(self, name))) for name in self.BUFFERS]
-        return bufs + [np.uint32(self.n_tris), np.uint32(self.n_spheres),
-                       np.uint32(self.n_lights), np.uint32(self.env_light)]
+    def upload(self, device) -> dict:
+        """The scene's kernel arguments by name (bind with ``scene=`` or SCENE.bind): a
+        device buffer per array, the counts as scalars."""
+        return {a.name: device.buffer(np.ascontiguousarray(getattr(self, a.host or a.name))) if a.buffer
+                else getattr(self, a.host or a.name) for a in SCENE.args}
 
     @property
     def nbytes(self) -> int:
@@ -158,8 +154,8 @@ class _TexturePool:
             t["type"] = TEX_BITMAP
             t["offset"] = self.n_texels * 3
             t["height"], t["width"] = data.shape[:2]
-            t["filter"] = 1 if tex.filter_type == "nearest" else 0
-            t["wrap"] = WRAP.get(tex.wrap_mode, 0)
+            t["filter"] = C.TEX_FILTER["nearest" if tex.filter_type == "nearest" else "bilinear"]
+            t["wrap"] = WRAP.get(tex.wrap_mode, WRAP["repeat"])
             self.texels.append(data.reshape(-1))
             self.n_texels += data.shape[0] * data.shape[1]
         self.entries.append(t)

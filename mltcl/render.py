@@ -1,5 +1,6 @@
 """The public render entry point: scene + device -> compiled, uploaded RenderContext ->
-integrator -> RenderResult. Integrators are looked up by name in INTEGRATORS."""
+integrator -> RenderResult. Integrators, their settings and statistics are looked up in
+mltcl/integrators/registry.py."""
 from __future__ import annotations
 
 import os
@@ -7,7 +8,7 @@ from typing import Any, Dict, Optional
 
 from mltcl.compile import PackedScene, compile_scene
 from mltcl.device import Device, select_device
-from mltcl.errors import ParameterError
+from mltcl.integrators import registry
 from mltcl.integrators.base import ProgressFn
 from mltcl.scene.types import Scene
 
@@ -44,53 +45,35 @@ def _device(device) -> Device:
     return select_device(device)
 
 
-def _integrators():
-    from mltcl.integrators import path
-    table = {"path": (path.PathSettings, path.run_path)}
-    try:
-        from mltcl.integrators import pssmlt
-        table["pssmlt"] = (pssmlt.PssmltSettings, pssmlt.run_pssmlt)
-    except (ImportError, AttributeError):
-        pass
-    return table
-
-
 def render(scene, integrator: Optional[str] = None, spp: Optional[int] = None,
-           time: Optional[float] = None, seed: int = 0, device=None,
+           time: Optional[float] = None, seed: Optional[int] = None, device=None,
            max_depth: Optional[int] = None, rr_depth: Optional[int] = None,
            progress: Optional[ProgressFn] = None, return_result: bool = False, **options):
     """Render ``scene`` (a Scene, a path, or a dict) and return an H x W x 3 float32 image.
 
-    integrator: "path" or "pssmlt" (default: the scene's integrator, else "path").
+    integrator: a name in mltcl.integrators.registry.INTEGRATORS ("path", "pssmlt"; default:
+    the scene's integrator, else "path").
     spp / time: sample budget (samples per pixel; for MLT, mutations per pixel) or seconds.
-    With neither, the scene's sample_count is used. Further keyword ``options`` go to the
-    integrator's settings (e.g. ``p_large=0.3, chains=4096`` for pssmlt).
+    With neither, the scene's sample_count is used. Further keyword ``options`` are the
+    integrator's settings (e.g. ``p_large=0.3, chains=4096`` for pssmlt). A setting left
+    out (or None) comes from the scene's ``<integrator>``, else from its declared default.
     With ``return_result=True`` the RenderResult (image + stats) is returned instead.
     """
     if not isinstance(scene, Scene):
         from mltcl.scene import load_scene
         scene = load_scene(scene)
     name = integrator or scene.defaults.integrator or "path"
-    table = _integrators()
-    if name not in table:
-        where = "" if integrator else f" (the scene's <integrator type=\"{name}\">; override with --integrator or integrator=)"
-        raise ParameterError(f"integrator {name!r} is not available{where}; available: {', '.join(sorted(table))}")
-    settings_cls, run = table[name]
+    spec = registry.get(name, from_scene=not integrator)
     if spp is None and time is None:
         spp = scene.defaults.spp
-    kw = dict(spp=spp, time=time, seed=seed,
-              max_depth=scene.defaults.max_depth if max_depth is None else max_depth,
-              rr_depth=scene.defaults.rr_depth if rr_depth is None else rr_depth)
-    fields = set(settings_cls.__dataclass_fields__)
-    for k, v in options.items():
-        if k not in fields:
-            raise ParameterError(f"integrator {name!r} has no option {k!r}; options: {', '.join(sorted(fields))}")
-        kw[k] = v
-    settings = settings_cls(**kw)
-    ctx = RenderContext(scene, _device(device))
-    result = run(ctx, settings, progress)
-    result.stats.setdefault("device", ctx.device.description)
-    result.stats.setdefault("scene", scene.path)
+    given = dict(options, spp=spp, time=time, seed=seed, max_depth=max_depth, rr_depth=rr_depth)
+    settings = registry.resolve(spec, given, scene.defaults.options)
+    ctx = RenderContext(scene, _device(device), hide_emitters=settings.hide_emitters)
+    result = spec.runner()(ctx, settings, progress)
+    stats = dict(result.stats or {}, integrator=spec.name)
+    stats.setdefault("device", ctx.device.description)
+    stats.setdefault("scene", scene.path)
+    result.stats = registry.record_settings(spec, settings, stats)
     return result if return_result else result.image
 
 

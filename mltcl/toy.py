@@ -21,6 +21,7 @@ import numpy as np
 import pyopencl as cl
 
 from mltcl.device import select_device
+from mltcl.device.kernel_args import TOY1D_QUADRATURE, TOY_QUADRATURE, TOY_TARGET
 from mltcl.errors import ParameterError
 from mltcl.integrators.mlt_engine import MltEngine, check_p_large, check_positive_int
 from mltcl.film import Film
@@ -123,7 +124,7 @@ def run_1d(chains: int = 4096, iterations: int = 256, bins: int = 51, step: floa
         if mode not in MODES_1D:
             raise ParameterError(f"unknown 1D mode {mode!r}; modes: {', '.join(MODES_1D)}")
         p_large = MODES_1D[mode]
-        eng = MltEngine(dev, prg, [np.uint32(bins), np.uint32(1)], 1, np.array([[-1.0, step]], np.float32),
+        eng = MltEngine(dev, prg, TOY_TARGET.bind(toy_w=bins, toy_h=1), 1, np.array([[-1.0, step]], np.float32),
                         chains, seed)
         boot = eng.bootstrap(max(16 * chains, 1 << 16))
         eng.init_chains()
@@ -144,7 +145,8 @@ def run_1d(chains: int = 4096, iterations: int = 256, bins: int = 51, step: floa
         if not res.target.any():
             fb = np.empty(bins, np.float32)
             buf = dev.empty(fb.nbytes)
-            dev.launch(cl.Kernel(prg, "toy1d_quadrature"), bins, np.uint32(bins), np.uint32(256), buf)
+            dev.launch(cl.Kernel(prg, TOY1D_QUADRATURE.name), bins,
+                       *TOY1D_QUADRATURE.bind(bins=bins, n_sub=256, out=buf))
             cl.enqueue_copy(dev.queue, fb, buf).wait()
             res.target = fb.astype(np.float64) / fb.mean()    # density of f / int f, per unit x
         p_bins = res.target / res.target.sum()
@@ -185,7 +187,7 @@ def run_image(expr: str = "moving_disk", width: int = 128, height: int = 96,
     dev = device if hasattr(device, "queue") else select_device(device)
     prg = _program(dev, {"MLT_TOY_IMAGE": 1}, f"#define MLT_TOY_EXPR(x, y, t, W, H) ({expr})\n")
     steps = np.array([[0.0, pixel_step / width], [0.0, pixel_step / height], [0.0, time_step]], np.float32)
-    eng = MltEngine(dev, prg, [np.uint32(width), np.uint32(height)], 3, steps, chains, seed)
+    eng = MltEngine(dev, prg, TOY_TARGET.bind(toy_w=width, toy_h=height), 3, steps, chains, seed)
     boot = eng.bootstrap(max(16 * chains, 1 << 16))
     eng.init_chains()
     film = Film(width, height, "box")
@@ -197,9 +199,9 @@ def run_image(expr: str = "moving_disk", width: int = 128, height: int = 96,
     img = film.develop_splat(width * height / eng.stats.mutations)
     ref = np.empty(width * height, np.float32)
     buf = dev.empty(ref.nbytes)
-    k = cl.Kernel(prg, "toy_quadrature")
-    dev.launch(k, width * height, np.uint32(width), np.uint32(height), np.uint32(quadrature),
-               np.uint32(4 * quadrature), buf)
+    k = cl.Kernel(prg, TOY_QUADRATURE.name)
+    dev.launch(k, width * height, *TOY_QUADRATURE.bind(w=width, h=height, n_sub=quadrature,
+                                                       n_t=4 * quadrature, out=buf))
     cl.enqueue_copy(dev.queue, ref, buf).wait()
     ref3 = np.repeat(ref.reshape(height, width, 1), 3, axis=2)
     eng.counters()

@@ -38,11 +38,8 @@ MLT_INLINE float4 rng_float4(uint key, uint stream, uint index, uint group)
 
 MLT_INLINE float float4_get(float4 v, uint j) { return j == 0u ? v.x : j == 1u ? v.y : j == 2u ? v.z : v.w; }
 
-/* Purposes, mixed into the key so bootstrap, chains and path tracing never share numbers. */
-#define MLT_RNG_PATH      0x50415448u
-#define MLT_RNG_BOOTSTRAP 0x424f4f54u
-#define MLT_RNG_CHAIN     0x43484149u
-
+/* Purposes MLT_RNG_* (common/constants.h), mixed into the key so bootstrap, chains and path
+ * tracing never share numbers. */
 MLT_INLINE uint rng_key(uint seed, uint purpose) { return rng_pcg4d((uint4)(seed, purpose, 0u, 0u)).x; }
 
 #endif

@@ -1,6 +1,9 @@
 /* The Metropolis engine: one chain per work-item, chain state in device buffers (structure
- * of arrays), any target function. An entry file defines, before including this header:
- *   MLT_TARGET_PARAMS              extra kernel parameters of the target (scene buffers, ...)
+ * of arrays), any target function. Kernel parameters: MLT_KARGS_mlt_* (declared in
+ * mltcl/device/kernel_args.py), which start with the target's. An entry file defines, before
+ * including this header:
+ *   MLT_TARGET_PARAMS              the target's kernel parameters: one of the declared target
+ *                                  groups (MLT_PSSMLT_TARGET_PARAMS, MLT_TOY_TARGET_PARAMS)
  *   MLT_TARGET_SETUP               statements run once per work-item (e.g. build SceneData)
  *   MLT_TARGET_EVAL(ps, film_ptr)  float3 contribution L(x) of the PSS point read via ps, and
  *                                  its film position (pixels) through film_ptr
@@ -22,11 +25,10 @@
 #ifndef MLT_ENGINE_H
 #define MLT_ENGINE_H
 
-#define MLT_DIM_SELECT 0xfffffff0u
-#define MLT_DIM_ACCEPT 0xfffffff1u
+#include "common/splat.h"
 
-/* counters per chain: proposed/accepted large, proposed/accepted small, zero I', non-finite */
-#define MLT_NCOUNT 6u
+/* MLT_DIM_SELECT / MLT_DIM_ACCEPT and the MLT_NCOUNT counters per chain (MLT_COUNT_*:
+ * proposed/accepted large, proposed/accepted small, zero I', non-finite): common/constants.h */
 
 MLT_INLINE float mlt_sanitize(float3* L, uint* nonfinite)
 {
@@ -39,7 +41,7 @@ MLT_INLINE float mlt_sanitize(float3* L, uint* nonfinite)
 
 /* Bootstrap: n independent samples x_i (PSS points i of the bootstrap stream); I(x_i) out.
  * Their weights are w_i = I(x_i) / p(x_i) with p = 1 on the unit hypercube. */
-__kernel void mlt_bootstrap(MLT_TARGET_PARAMS, uint key, uint index_base, uint n, __global float* out_I)
+__kernel void mlt_bootstrap(MLT_KARGS_mlt_bootstrap)
 {
     uint gid = get_global_id(0);
     if (gid >= n) return;
@@ -58,9 +60,7 @@ __kernel void mlt_bootstrap(MLT_TARGET_PARAMS, uint key, uint index_base, uint n
 #define MLT_PSS_STRIDE(aos, n_chains) ((aos) ? 1u : (n_chains))
 #define MLT_PSS_BASE(aos, c, n_dims) ((aos) ? (c) * (n_dims) : (c))
 
-__kernel void mlt_init_chains(MLT_TARGET_PARAMS, uint key, uint n_chains, uint n_dims, uint aos,
-                              __global const uint* boot_index, __global float* u_cur,
-                              __global float* chain_I, __global float* chain_L, __global float* chain_film)
+__kernel void mlt_init_chains(MLT_KARGS_mlt_init_chains)
 {
     uint c = get_global_id(0);
     if (c >= n_chains) return;
@@ -76,28 +76,18 @@ __kernel void mlt_init_chains(MLT_TARGET_PARAMS, uint key, uint n_chains, uint n
     vstore2(film, c, chain_film);
 }
 
-MLT_INLINE void mlt_record(__global float* rec, uint slot, float2 film, float3 mass)
-{
-    __global float* r = rec + 5u * slot;
-    r[0] = film.x; r[1] = film.y; r[2] = mass.x; r[3] = mass.y; r[4] = mass.z;
-}
-
 /* Advance every chain by n_iter iterations, starting at global iteration iter_base.
- * Records: (2 n_iter + 1) slots of 5 floats per chain (x, y, r, g, b); unused slots have
- * x = -1. Mass = weight * L / (I / b + pl_mis), pl_mis = p_large with MIS, else 0. */
-__kernel void mlt_run(MLT_TARGET_PARAMS, uint key, uint n_chains, uint chain_offset, uint n_dims, uint aos,
-                      __global float* u_cur, __global float* chain_I, __global float* chain_L,
-                      __global float* chain_film, __global const float* steps,
-                      uint iter_base, uint n_iter, float p_large, float b, uint use_mis,
-                      __global float* rec, __global uint* counters, __global float* large_I)
+ * Records: (2 n_iter + 1) splat slots per chain (common/splat.h); unused slots are empty.
+ * Mass = weight * L / (I / b + pl_mis), pl_mis = p_large with MIS, else 0. */
+__kernel void mlt_run(MLT_KARGS_mlt_run)
 {
     uint c = get_global_id(0);
     if (c >= n_chains) return;
     MLT_TARGET_SETUP
     uint chain = chain_offset + c;
     uint n_slots = 2u * n_iter + 1u;
-    __global float* my_rec = rec + (size_t)5u * n_slots * c;
-    for (uint s = 0u; s < n_slots; ++s) my_rec[5u * s] = -1.0f;
+    __global float* my_rec = rec + (size_t)MLT_SPLAT_FLOATS * n_slots * c;
+    for (uint s = 0u; s < n_slots; ++s) splat_clear(my_rec, s);
 
     float I = chain_I[c];
     float3 L = vload3(c, chain_L);
@@ -118,9 +108,9 @@ __kernel void mlt_run(MLT_TARGET_PARAMS, uint key, uint n_chains, uint chain_off
         ps.steps = steps; ps.n_dims = n_dims;
         float2 film_p;
         float3 L_p = MLT_TARGET_EVAL(&ps, &film_p);
-        float I_p = mlt_sanitize(&L_p, &cnt[5]);
-        if (I_p == 0.0f) ++cnt[4];
-        cnt[large ? 0 : 2] += 1u;
+        float I_p = mlt_sanitize(&L_p, &cnt[MLT_COUNT_NONFINITE_PROPOSALS]);
+        if (I_p == 0.0f) ++cnt[MLT_COUNT_ZERO_PROPOSALS];
+        cnt[large ? MLT_COUNT_PROPOSED_LARGE : MLT_COUNT_PROPOSED_SMALL] += 1u;
         if (large) large_sum += I_p;
         float a = I > 0.0f ? fmin(1.0f, I_p / I) : 1.0f;
 
@@ -128,15 +118,15 @@ __kernel void mlt_run(MLT_TARGET_PARAMS, uint key, uint n_chains, uint chain_off
         float w_p = a + (use_mis && large ? 1.0f : 0.0f);
         if (rng_float(key, chain, it, MLT_DIM_ACCEPT) < a) {
             /* accept: flush the old state, the proposal becomes current */
-            if (w_cur > 0.0f && I > 0.0f) mlt_record(my_rec, 2u * i, film, L * (w_cur / (I * inv_b + pl_mis)));
+            if (w_cur > 0.0f && I > 0.0f) splat_write(my_rec, 2u * i, film, L * (w_cur / (I * inv_b + pl_mis)));
             pss_commit(&ps, u_cur);
             I = I_p; L = L_p; film = film_p; w_cur = w_p;
-            cnt[large ? 1 : 3] += 1u;
+            cnt[large ? MLT_COUNT_ACCEPTED_LARGE : MLT_COUNT_ACCEPTED_SMALL] += 1u;
         } else if (w_p > 0.0f && I_p > 0.0f) {
-            mlt_record(my_rec, 2u * i + 1u, film_p, L_p * (w_p / (I_p * inv_b + pl_mis)));
+            splat_write(my_rec, 2u * i + 1u, film_p, L_p * (w_p / (I_p * inv_b + pl_mis)));
         }
     }
-    if (w_cur > 0.0f && I > 0.0f) mlt_record(my_rec, 2u * n_iter, film, L * (w_cur / (I * inv_b + pl_mis)));
+    if (w_cur > 0.0f && I > 0.0f) splat_write(my_rec, 2u * n_iter, film, L * (w_cur / (I * inv_b + pl_mis)));
     chain_I[c] = I;
     vstore3(L, c, chain_L);
     vstore2(film, c, chain_film);

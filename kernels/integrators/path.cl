@@ -1,5 +1,6 @@
 /* Path tracing entry points. One work-item per pixel; each launch adds `spp` samples with
- * indices [sample_base, sample_base + spp). Non-finite samples are dropped and counted. */
+ * indices [sample_base, sample_base + spp). Non-finite samples are dropped and counted.
+ * Parameters: MLT_KARGS_* declared in mltcl/device/kernel_args.py (bound by name on the host). */
 #include "common/portable.h"
 #include "common/types.h"
 #include "common/rng.h"
@@ -17,12 +18,10 @@
 #include "scene/bsdf.h"
 #include "integrators/pss.h"
 #include "integrators/path.h"
+#include "common/splat.h"
 
 /* Box filter: per-pixel sums (rgb, count of finite samples) accumulated by the host. */
-__kernel void path_trace_pixels(MLT_SCENE_PARAMS, uint seed, uint sample_base, uint spp,
-                                uint max_depth, uint rr_depth,
-                                __global float* out_sum /* 4 per pixel: r, g, b, n */,
-                                __global uint* n_nonfinite)
+__kernel void path_trace_pixels(MLT_KARGS_path_trace_pixels)   /* out_sum: r, g, b, n per pixel */
 {
     uint gid = get_global_id(0);
     SceneData sc; MLT_SCENE_INIT(sc);
@@ -42,10 +41,9 @@ __kernel void path_trace_pixels(MLT_SCENE_PARAMS, uint seed, uint sample_base, u
     if (bad) atomic_add(n_nonfinite, bad);
 }
 
-/* Any filter: one record per sample (film x, film y, r, g, b); non-finite -> NaN x, dropped on the host. */
-__kernel void path_trace_records(MLT_SCENE_PARAMS, uint seed, uint sample_base, uint spp,
-                                 uint max_depth, uint rr_depth,
-                                 __global float* out_rec /* 5 per sample */, __global uint* n_nonfinite)
+/* Any filter: one splat record per sample (common/splat.h); a non-finite sample leaves an
+ * empty record, dropped on the host. */
+__kernel void path_trace_records(MLT_KARGS_path_trace_records)
 {
     uint gid = get_global_id(0);
     SceneData sc; MLT_SCENE_INIT(sc);
@@ -58,9 +56,9 @@ __kernel void path_trace_records(MLT_SCENE_PARAMS, uint seed, uint sample_base, 
         Pss ps = pss_independent(key, gid, sample_base + k);
         float2 film;
         float3 L = path_sample(&sc, &ps, origin, (float2)(1.0f, 1.0f), max_depth, rr_depth, &film);
-        __global float* r = out_rec + 5u * ((size_t)k * npix + gid);
-        if (!is_finite3(L)) { ++bad; film.x = NAN; L = (float3)(0.0f); }
-        r[0] = film.x; r[1] = film.y; r[2] = L.x; r[3] = L.y; r[4] = L.z;
+        size_t slot = (size_t)k * npix + gid;
+        if (is_finite3(L)) splat_write(out_rec, slot, film, L);
+        else { ++bad; splat_clear(out_rec, slot); }
     }
     if (bad) atomic_add(n_nonfinite, bad);
 }

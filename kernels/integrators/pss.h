@@ -10,21 +10,9 @@
 #ifndef MLT_PSS_H
 #define MLT_PSS_H
 
-#define PSS_FILM_X 0u
-#define PSS_FILM_Y 1u
-#define PSS_LENS_U 2u
-#define PSS_LENS_V 3u
-#define PSS_TIME   4u
-#define PSS_VERTEX_BASE 5u
-#define PSS_VERTEX_DIMS 7u
-/* per path vertex (bounce) b, offsets from PSS_VERTEX_BASE + PSS_VERTEX_DIMS * b */
-#define PSS_V_LIGHT_SEL 0u
-#define PSS_V_LIGHT_U   1u
-#define PSS_V_LIGHT_V   2u
-#define PSS_V_LOBE      3u
-#define PSS_V_BSDF_U    4u
-#define PSS_V_BSDF_V    5u
-#define PSS_V_RR        6u
+/* The layout (common/constants.h, declared in mltcl/device/constants.py): PSS_FILM_X/Y,
+ * PSS_LENS_U/V, PSS_TIME, then per path vertex (bounce) b the offsets PSS_V_* from
+ * PSS_VERTEX_BASE + PSS_VERTEX_DIMS * b. */
 #define PSS_DIMS(max_depth) (PSS_VERTEX_BASE + PSS_VERTEX_DIMS * (max_depth))
 
 typedef struct {

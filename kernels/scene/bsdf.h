@@ -13,14 +13,7 @@
 #ifndef MLT_BSDF_H
 #define MLT_BSDF_H
 
-#define MLT_BSDF_DIFFUSE        0u
-#define MLT_BSDF_DIELECTRIC     1u
-#define MLT_BSDF_CONDUCTOR      2u
-#define MLT_BSDF_ROUGHCONDUCTOR 3u
-#define MLT_BSDF_PLASTIC        4u
-
-#define MLT_MAT_TWOSIDED  1u
-#define MLT_MAT_NONLINEAR 2u
+/* codes MLT_BSDF_* and MLT_MAT_* flags: common/constants.h (mltcl/device/constants.py) */
 
 typedef struct {
     float3 wo;

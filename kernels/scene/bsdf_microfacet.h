@@ -8,8 +8,7 @@
 #ifndef MLT_BSDF_MICROFACET_H
 #define MLT_BSDF_MICROFACET_H
 
-#define MLT_MICROFACET_BECKMANN 0u
-#define MLT_MICROFACET_GGX 1u
+/* MLT_MICROFACET_BECKMANN / _GGX: common/constants.h */
 
 /* Normal distribution D(m), normalised so that int D(m) cos_m dm = 1. */
 MLT_INLINE float microfacet_D(uint type, float alpha, float3 m)

@@ -7,11 +7,7 @@
 #ifndef MLT_LIGHTS_H
 #define MLT_LIGHTS_H
 
-#define MLT_LIGHT_TRIANGLE 0u
-#define MLT_LIGHT_SPHERE   1u
-#define MLT_LIGHT_POINT    2u
-#define MLT_LIGHT_CONSTANT 3u
-#define MLT_LIGHT_ENVMAP   4u
+/* Light.type codes MLT_LIGHT_*: common/constants.h */
 
 typedef struct {
     float3 Li;       /* radiance (or intensity / d^2 for point lights) arriving at the shading point */

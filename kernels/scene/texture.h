@@ -3,12 +3,7 @@
 #ifndef MLT_TEXTURE_H
 #define MLT_TEXTURE_H
 
-#define MLT_TEX_BITMAP 0u
-#define MLT_TEX_CHECKER 1u
-#define MLT_TEX_NEAREST 1u
-#define MLT_WRAP_REPEAT 0u
-#define MLT_WRAP_CLAMP 1u
-#define MLT_WRAP_MIRROR 2u
+/* codes MLT_TEX_*, MLT_FILTER_*, MLT_WRAP_*: common/constants.h */
 
 MLT_INLINE int tex_wrap(int i, int n, uint mode)
 {
@@ -39,7 +34,7 @@ MLT_INLINE float3 tex_eval(const SceneData* sc, uint ti, float2 uv)
     /* Mitsuba 3: v = 0 is the top row of the bitmap (texels stored top row first); OBJ
      * uvs are flipped at load time (flip_tex_coords), as Mitsuba does */
     float x = u * (float)t->width, y = v * (float)t->height;
-    if (t->filter == MLT_TEX_NEAREST) return tex_texel(sc, t, (int)floor(x), (int)floor(y));
+    if (t->filter == MLT_FILTER_NEAREST) return tex_texel(sc, t, (int)floor(x), (int)floor(y));
     x -= 0.5f; y -= 0.5f;
     float fx = floor(x), fy = floor(y);
     float ax = x - fx, ay = y - fy;

@@ -11,8 +11,6 @@ import numpy as np
 
 from mltcl.errors import DeviceError, MltclError, ParameterError
 
-UNBOUNDED_DEPTH = 0xFFFFFFFF
-
 # kernels every integrator program is assembled from (one program per integrator entry file)
 ProgressFn = Callable[[float, float, float, str], None]   # (fraction, rate, eta_s, unit)
 
@@ -26,31 +24,10 @@ class RenderResult:
 
 
 def check_budget(spp, time_s):
+    """Each value is checked by its declaration (mltcl/integrators/registry.py); here only
+    that one of them is given."""
     if spp is None and time_s is None:
         raise ParameterError("give a sample budget (spp) or a time budget (time)")
-    if spp is not None:
-        if not isinstance(spp, (int, np.integer)) or spp <= 0:
-            raise ParameterError(f"spp must be a positive integer, got {spp!r}")
-    if time_s is not None:
-        if not (isinstance(time_s, (int, float)) and np.isfinite(time_s) and time_s > 0):
-            raise ParameterError(f"time must be a positive number of seconds, got {time_s!r}")
-
-
-def check_depth(max_depth, rr_depth):
-    """max_depth: >= 1, or -1 for unbounded (Mitsuba); rr_depth: >= 1."""
-    def is_int(v):
-        return isinstance(v, (int, np.integer)) and not isinstance(v, bool)
-    if not is_int(max_depth) or not (max_depth >= 1 or max_depth == -1):
-        raise ParameterError(f"max_depth must be an integer >= 1, or -1 for unbounded; got {max_depth!r}")
-    if not is_int(rr_depth) or rr_depth < 1:
-        raise ParameterError(f"rr_depth must be an integer >= 1, got {rr_depth!r}")
-    return (UNBOUNDED_DEPTH if max_depth == -1 else int(max_depth)), int(rr_depth)
-
-
-def check_seed(seed):
-    if not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2 ** 32:
-        raise ParameterError(f"seed must be an integer in [0, 2^32), got {seed!r}")
-    return int(seed)
 
 
 class Budget:

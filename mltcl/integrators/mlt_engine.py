@@ -9,16 +9,17 @@ from __future__ import annotations
 
 import time as _time
 from dataclasses import dataclass, field
-from typing import List, Optional
+from typing import Optional
 
 import numpy as np
 import pyopencl as cl
 
+from mltcl.device.constants import MLT_COUNT, RNG_PURPOSE, SPLAT
+from mltcl.device.kernel_args import MLT_BOOTSTRAP, MLT_INIT_CHAINS, MLT_RUN, Bound
 from mltcl.errors import BootstrapError, ParameterError
 
-NCOUNT = 6   # MLT_NCOUNT
-COUNT_NAMES = ("proposed_large", "accepted_large", "proposed_small", "accepted_small",
-               "zero_proposals", "nonfinite_proposals")
+NCOUNT = len(MLT_COUNT)         # MLT_NCOUNT
+COUNT_NAMES = MLT_COUNT.names   # in counter order (MLT_COUNT_*)
 
 
 def _u32_key(seed: int, purpose: int) -> int:
@@ -30,8 +31,8 @@ def _u32_key(seed: int, purpose: int) -> int:
     return (x + y * w) & M
 
 
-RNG_BOOTSTRAP = 0x424F4F54
-RNG_CHAIN = 0x43484149
+RNG_BOOTSTRAP = RNG_PURPOSE["bootstrap"]
+RNG_CHAIN = RNG_PURPOSE["chain"]
 
 
 @dataclass
@@ -52,11 +53,13 @@ class EngineStats:
 
     def as_dict(self):
         c = self.counts
-        d = {name: int(v) for name, v in zip(COUNT_NAMES, c)}
-        d["acceptance_large"] = float(c[1] / c[0]) if c[0] else None
-        d["acceptance_small"] = float(c[3] / c[2]) if c[2] else None
-        d["acceptance"] = float((c[1] + c[3]) / max(1, c[0] + c[2]))
-        d["zero_fraction"] = float(c[4] / max(1, c[0] + c[2]))
+        d = {name: int(c[MLT_COUNT[name]]) for name in COUNT_NAMES}
+        pl, al = d["proposed_large"], d["accepted_large"]
+        ps, as_ = d["proposed_small"], d["accepted_small"]
+        d["acceptance_large"] = float(al / pl) if pl else None
+        d["acceptance_small"] = float(as_ / ps) if ps else None
+        d["acceptance"] = float((al + as_) / max(1, pl + ps))
+        d["zero_fraction"] = float(d["zero_proposals"] / max(1, pl + ps))
         d["mutations"] = int(self.mutations)
         d["mutations_per_s"] = self.mutations / self.seconds if self.seconds > 0 else 0.0
         return d
@@ -87,17 +90,21 @@ def systematic_resample(weights: np.ndarray, n: int, u: float) -> np.ndarray:
 class MltEngine:
     """Chains of one target on one device.
 
-    program: built from an entry file that includes mlt_engine.h; target_args: the values
-    for MLT_TARGET_PARAMS; steps: float32 (n_dims, 2) small-step ranges (s1, s2) per dim.
+    program: built from an entry file that includes mlt_engine.h; target: the values of
+    its MLT_TARGET_PARAMS, bound by name (e.g. ``PSSMLT_TARGET.bind(scene=..., max_depth=8,
+    rr_depth=5)``, mltcl/device/kernel_args.py); steps: float32 (n_dims, 2) small-step
+    ranges (s1, s2) per dim.
     """
 
-    def __init__(self, device, program, target_args: List, n_dims: int, steps: np.ndarray,
+    def __init__(self, device, program, target: Bound, n_dims: int, steps: np.ndarray,
                  n_chains: int, seed: int, chain_offset: int = 0, aos: bool | None = None):
         if n_chains <= 0:
             raise ParameterError(f"chains must be a positive integer, got {n_chains}")
         self.dev = device
         self.prg = program
-        self.targs = list(target_args)
+        if not isinstance(target, Bound):
+            raise ParameterError("MltEngine: target must be a bound target group (e.g. PSSMLT_TARGET.bind(...))")
+        self.target = target
         self.n_dims = int(n_dims)
         self.n_chains = int(n_chains)
         if self.n_dims * self.n_chains >= 1 << 32:
@@ -120,9 +127,9 @@ class MltEngine:
         self.large_sum = 0.0       # float64 sum of I over all large steps (refines b)
         self.iteration = 0
         self.stats = EngineStats()
-        self._k_boot = cl.Kernel(program, "mlt_bootstrap")
-        self._k_init = cl.Kernel(program, "mlt_init_chains")
-        self._k_run = cl.Kernel(program, "mlt_run")
+        self._k_boot = cl.Kernel(program, MLT_BOOTSTRAP.name)
+        self._k_init = cl.Kernel(program, MLT_INIT_CHAINS.name)
+        self._k_run = cl.Kernel(program, MLT_RUN.name)
         self.rec_buf, self.rec_cap = None, 0
         self.bootstrap_result: Optional[Bootstrap] = None
         self.boot_index: Optional[np.ndarray] = None
@@ -136,8 +143,8 @@ class MltEngine:
         buf = self.dev.empty(4 * min(n, batch))
         for base in range(0, n, batch):
             m = min(batch, n - base)
-            self.dev.launch(self._k_boot, m, *self.targs, np.uint32(self.key_boot), np.uint32(base),
-                            np.uint32(m), buf)
+            self.dev.launch(self._k_boot, m, *MLT_BOOTSTRAP.bind(target=self.target, key=self.key_boot,
+                                                                 index_base=base, n=m, out_I=buf))
             cl.enqueue_copy(self.dev.queue, out[base:base + m], buf).wait()
         w = out.astype(np.float64)
         b = float(w.mean())
@@ -156,10 +163,10 @@ class MltEngine:
             indices = systematic_resample(bs.I.astype(np.float64), self.n_chains, u)
         indices = np.ascontiguousarray(indices, np.uint32)
         self.boot_index = indices
-        self.dev.launch(self._k_init, self.n_chains, *self.targs, np.uint32(self.key_boot),
-                        np.uint32(self.n_chains), np.uint32(self.n_dims), np.uint32(self.aos),
-                        self.dev.buffer(indices),
-                        self.u_buf, self.I_buf, self.L_buf, self.film_buf)
+        self.dev.launch(self._k_init, self.n_chains, *MLT_INIT_CHAINS.bind(
+            target=self.target, key=self.key_boot, n_chains=self.n_chains, n_dims=self.n_dims,
+            aos=int(self.aos), boot_index=self.dev.buffer(indices), u_cur=self.u_buf, chain_I=self.I_buf,
+            chain_L=self.L_buf, chain_film=self.film_buf))
         return indices
 
     def chain_I(self) -> np.ndarray:
@@ -177,20 +184,20 @@ class MltEngine:
 
     # ------------------------------------------------------------------ chains
     def run(self, n_iter: int, p_large: float, use_mis: bool = False) -> np.ndarray:
-        """Advance all chains n_iter steps; returns the non-empty splat records (M, 5)."""
+        """Advance all chains n_iter steps; returns the non-empty splat records (M, SPLAT.floats)."""
         nc = self.n_chains
         slots = 2 * n_iter + 1
-        floats = 5 * slots * nc
+        floats = SPLAT.floats * slots * nc
         if floats > self.rec_cap:
             self.rec_buf, self.rec_cap = self.dev.empty(4 * floats), floats
         t0 = _time.perf_counter()
         b = self.bootstrap_result.b
-        self.dev.launch(self._k_run, nc, *self.targs, np.uint32(self.key_chain), np.uint32(nc),
-                        np.uint32(self.chain_offset), np.uint32(self.n_dims), np.uint32(self.aos),
-                        self.u_buf, self.I_buf,
-                        self.L_buf, self.film_buf, self.steps_buf, np.uint32(self.iteration),
-                        np.uint32(n_iter), np.float32(p_large), np.float32(b), np.uint32(1 if use_mis else 0),
-                        self.rec_buf, self.cnt_buf, self.large_buf)
+        self.dev.launch(self._k_run, nc, *MLT_RUN.bind(
+            target=self.target, key=self.key_chain, n_chains=nc, chain_offset=self.chain_offset,
+            n_dims=self.n_dims, aos=int(self.aos), u_cur=self.u_buf, chain_I=self.I_buf, chain_L=self.L_buf,
+            chain_film=self.film_buf, steps=self.steps_buf, iter_base=self.iteration, n_iter=n_iter,
+            p_large=p_large, b=b, use_mis=1 if use_mis else 0, rec=self.rec_buf, counters=self.cnt_buf,
+            large_I=self.large_buf))
         rec = np.empty(floats, np.float32)
         large = np.empty(nc, np.float32)
         cl.enqueue_copy(self.dev.queue, large, self.large_buf)
@@ -199,15 +206,14 @@ class MltEngine:
         self.iteration += n_iter
         self.stats.mutations += nc * n_iter
         self.stats.seconds += _time.perf_counter() - t0
-        rec = rec.reshape(-1, 5)
-        return rec[rec[:, 0] >= 0.0]
+        return SPLAT.kept(rec)
 
     def refined_b(self):
         """b from the bootstrap and every large step so far (all independent uniform samples
         of the PSS): (estimate, number of samples)."""
         bs = self.bootstrap_result
         self.counters()
-        n_large = int(self.stats.counts[0])
+        n_large = int(self.stats.counts[MLT_COUNT["proposed_large"]])
         total = float(bs.I.astype(np.float64).sum()) + self.large_sum
         return total / (bs.n + n_large), bs.n + n_large
 

@@ -8,39 +8,25 @@ so a time-budgeted or interrupted render is still an unbiased-in-the-limit image
 from __future__ import annotations
 
 import time as _time
-from dataclasses import dataclass
 from typing import Optional
 
 import numpy as np
 
-from mltcl.errors import ParameterError
+from mltcl.device.constants import PSS_CAMERA, PSS_LAYOUT, SPLAT
+from mltcl.device.kernel_args import PSSMLT_TARGET
 from mltcl.film import Film
-from mltcl.integrators.base import (Budget, ProgressFn, RenderResult, check_budget, check_depth,
-                                    check_seed, keep_partial)
-from mltcl.integrators.mlt_engine import (MltEngine, check_p_large, check_positive_int)
+from mltcl.integrators import registry
+from mltcl.integrators.base import Budget, ProgressFn, RenderResult, check_budget, keep_partial
+from mltcl.integrators.mlt_engine import MltEngine
 
 ENTRY = "integrators/pssmlt.cl"
-PSS_VERTEX_BASE, PSS_VERTEX_DIMS = 5, 7      # kernels/integrators/pss.h
+PSS_VERTEX_BASE, PSS_VERTEX_DIMS = PSS_LAYOUT["vertex_base"], PSS_LAYOUT["vertex_dims"]
 PSS_DEPTH_CAP = 64                           # bounces with stored coordinates (more: redrawn each step)
 
 
-@dataclass
-class PssmltSettings:
-    spp: Optional[int] = None          # mutations per pixel
-    time: Optional[float] = None
-    seed: int = 0
-    max_depth: int = -1
-    rr_depth: int = 5
-    chains: Optional[int] = None       # default: sized for the device
-    p_large: float = 0.3
-    bootstrap: Optional[int] = None    # default: max(16 chains, 2^17)
-    mis: bool = False                  # Kelemen large-step MIS weights
-    # Kelemen's exponential small step, in PSS units. Kelemen et al. used [1/1024, 1/64];
-    # smaller steps win on scenes lit through narrow gaps (bench_mlt on ajar at 30 s:
-    # relMSE 0.38 with [1/4096, 1/512], 0.47 with [1/1024, 1/256], 0.53 with [1/1024, 1/128])
-    step_s1: float = 1.0 / 4096.0
-    step_s2: float = 1.0 / 512.0
-    film_step_px: float = 4.0          # largest film perturbation, pixels (smallest: 1/16 of it)
+#: settings (declared, with their defaults and where they were measured, in
+#: mltcl/integrators/registry.py PSSMLT)
+PssmltSettings = registry.PSSMLT.settings_class()
 
 
 def default_chains(device) -> int:
@@ -50,32 +36,28 @@ def default_chains(device) -> int:
 def pss_steps(settings: PssmltSettings, n_dims: int, width: int, height: int) -> np.ndarray:
     steps = np.empty((n_dims, 2), np.float32)
     steps[:, 0], steps[:, 1] = settings.step_s1, settings.step_s2
-    for d, size in ((0, width), (1, height)):
+    for d, size in ((PSS_CAMERA["film_x"], width), (PSS_CAMERA["film_y"], height)):
         s2 = min(settings.film_step_px / size, 0.5)
         steps[d] = (s2 / 16.0, s2)
     return steps
 
 
 def run_pssmlt(ctx, settings: PssmltSettings, progress: Optional[ProgressFn] = None) -> RenderResult:
+    registry.checked(registry.PSSMLT, settings)
     check_budget(settings.spp, settings.time)
-    max_depth, rr_depth = check_depth(settings.max_depth, settings.rr_depth)
-    seed = check_seed(settings.seed)
-    p_large = check_p_large(settings.p_large)
-    for name in ("step_s1", "step_s2", "film_step_px"):
-        v = getattr(settings, name)
-        if not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
-            raise ParameterError(f"{name} must be a positive number, got {v!r}")
+    max_depth, rr_depth = registry.depth(settings)
+    seed = int(settings.seed)
+    p_large = float(settings.p_large)
     dev, ps = ctx.device, ctx.packed
-    n_chains = check_positive_int("chains", settings.chains if settings.chains is not None else default_chains(dev))
-    n_boot = check_positive_int("bootstrap", settings.bootstrap if settings.bootstrap is not None
-                                else max(16 * n_chains, 1 << 17))
+    n_chains = int(settings.chains) if settings.chains is not None else default_chains(dev)
+    n_boot = int(settings.bootstrap) if settings.bootstrap is not None else max(16 * n_chains, 1 << 17)
     depth_layout = min(max_depth, PSS_DEPTH_CAP)
     n_dims = PSS_VERTEX_BASE + PSS_VERTEX_DIMS * depth_layout
     w, h = ps.width, ps.height
     prg = ctx.program(ENTRY)
     # the kernel gets the real max_depth: coordinates past the layout are redrawn
     # independently at every proposal (pss_value), which keeps the proposal symmetric
-    eng = MltEngine(dev, prg, ctx.scene_args + [np.uint32(max_depth), np.uint32(rr_depth)],
+    eng = MltEngine(dev, prg, PSSMLT_TARGET.bind(scene=ctx.scene_args, max_depth=max_depth, rr_depth=rr_depth),
                     n_dims, pss_steps(settings, n_dims, w, h), n_chains, seed)
     t_start = _time.perf_counter()
     boot = eng.bootstrap(n_boot)
@@ -92,8 +74,8 @@ def run_pssmlt(ctx, settings: PssmltSettings, progress: Optional[ProgressFn] = N
     with keep_partial(result, budget):
         while not budget.finished():
             if per_mut_s is not None:
-                # at most ~64 MiB of splat records per launch (2 n_iter + 1 slots of 20 B per chain)
-                max_iter = max(1, min(512, ((64 << 20) // (20 * n_chains) - 1) // 2))
+                # at most ~64 MiB of splat records per launch (2 n_iter + 1 slots per chain)
+                max_iter = max(1, min(512, ((64 << 20) // (SPLAT.nbytes * n_chains) - 1) // 2))
                 units = budget.next_chunk(per_mut_s, target_s=0.5, cap=max_iter * n_chains)
                 n_iter = -(-units // n_chains)
             t0 = _time.perf_counter()
@@ -120,3 +102,15 @@ def run_pssmlt(ctx, settings: PssmltSettings, progress: Optional[ProgressFn] = N
         "pss_dims": n_dims, "max_depth": settings.max_depth, "rr_depth": rr_depth, **st,
     }
     return result
+
+
+def summary(st: dict) -> str:
+    """Extra lines of the CLI's summary (registry.PSSMLT.summary)."""
+    if "b" not in st:
+        return ""
+    pct = lambda v: "n/a" if v is None else f"{100 * v:.1f}%"  # noqa: E731
+    return (f"b = {st['b']:.5g} (bootstrap {st.get('b_bootstrap', 0):.5g} +- {st.get('b_bootstrap_se', 0):.2g},"
+            f" {st.get('bootstrap_samples')} samples; refined with {st.get('b_samples')} samples)"
+            f"\n  acceptance: large {pct(st.get('acceptance_large'))}, small {pct(st.get('acceptance_small'))},"
+            f" all {pct(st.get('acceptance'))}; zero-contribution proposals {pct(st.get('zero_fraction'))};"
+            f" non-finite {st.get('nonfinite_proposals', 0)}; {st.get('chains')} chains")

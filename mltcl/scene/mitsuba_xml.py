@@ -21,6 +21,7 @@ from xml.parsers import expat
 import numpy as np
 
 from ..errors import SceneError
+from ..integrators import registry as integrator_registry
 from . import shapes as S
 from .types import (Bsdf, Camera, Emitter, Loc, Mesh, Scene, Sphere,
                     Texture)
@@ -64,7 +65,7 @@ TEXTURE_TYPES = ("bitmap", "checkerboard")
 SENSOR_TYPES = ("perspective", "thinlens")
 SAMPLER_TYPES = ("independent", "stratified", "multijitter", "orthogonal", "ldsampler")
 RFILTER_TYPES = ("box", "tent", "gaussian")
-INTEGRATOR_TYPES = ("path", "pssmlt", "mlt")
+INTEGRATOR_TYPES = integrator_registry.xml_types()
 TRANSFORM_OPS = ("translate", "rotate", "scale", "matrix", "lookat")
 
 _PARAM_RE = re.compile(r"\$([A-Za-z_][A-Za-z0-9_]*)")
@@ -650,16 +651,22 @@ class _Loader:
                     self.parse_texture(c)
         return self.scene
 
-    # -- integrator
+    # -- integrator: its properties are the integrator's declared settings
     def parse_integrator(self, node):
-        t = self.type_of(node, INTEGRATOR_TYPES)
+        t = self.type_of(node, integrator_registry.xml_types())
         p = Props(node, self.what(node))
         d = self.scene.defaults
         d.integrator = t
-        d.max_depth = p.int("max_depth", -1, minimum=-1)
-        d.rr_depth = p.int("rr_depth", 5, minimum=1)
-        d.hide_emitters = p.bool("hide_emitters", False)
-        p.check({"max_depth", "rr_depth", "hide_emitters"})
+        settings = integrator_registry.xml_settings(t)
+        read = {int: p.int, float: p.float, bool: p.bool}
+        for s in settings:
+            v = read[s.type](s.name, None)
+            if v is not None:
+                problem = s.problem(v)
+                if problem is not None:
+                    raise p._bad(p.node_of(s.name), f"{problem}, got {v}")
+                d.options[s.name] = v
+        p.check({s.name for s in settings})
 
     # -- sensor
     def parse_sensor(self, node):

@@ -15,7 +15,7 @@ Conventions
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import List, Optional
+from typing import Any, Dict, List, Optional
 
 import numpy as np
 
@@ -171,12 +171,24 @@ class Camera:
 
 @dataclass
 class RenderDefaults:
-    """Values the scene file gives as defaults for a render (integrator + sampler)."""
+    """Values the scene file gives as defaults for a render: the sampler's sample_count, the
+    <integrator> type and the properties it sets (``options``, checked against the
+    integrator's declared settings in mltcl/integrators/registry.py, which also holds every
+    default)."""
     integrator: str = "path"
     spp: int = 4
-    max_depth: int = -1      # Mitsuba: -1 = unbounded (we cap at MAX_DEPTH_CAP)
-    rr_depth: int = 5
-    hide_emitters: bool = False
+    options: Dict[str, Any] = field(default_factory=dict)
+
+    def setting(self, name: str):
+        """The scene's value of an integrator setting, else the declared default."""
+        if name in self.options:
+            return self.options[name]
+        from mltcl.integrators.registry import INTEGRATORS, PATH
+        return INTEGRATORS.get(self.integrator, PATH).setting(name).default
+
+    max_depth = property(lambda self: self.setting("max_depth"))
+    rr_depth = property(lambda self: self.setting("rr_depth"))
+    hide_emitters = property(lambda self: self.setting("hide_emitters"))
 
 
 @dataclass

@@ -82,13 +82,18 @@ def test_systematic_resampling_is_proportional():
     assert np.allclose(counts / 8000, w / w.sum(), atol=1 / 8000 + 1e-12)
 
 
+def _target(ctx):
+    from mltcl.device.kernel_args import PSSMLT_TARGET
+    return PSSMLT_TARGET.bind(scene=ctx.scene_args, max_depth=8, rr_depth=5)
+
+
 def test_chain_start_replays_bootstrap_exactly(device):
     from mltcl.render import RenderContext
     from mltcl.integrators.pssmlt import PssmltSettings, pss_steps
     ctx = RenderContext(small_cbox(32), device)
     prg = ctx.program("integrators/pssmlt.cl")
     n_dims = 5 + 7 * 8
-    eng = mlt_engine.MltEngine(device, prg, ctx.scene_args + [np.uint32(8), np.uint32(5)], n_dims,
+    eng = mlt_engine.MltEngine(device, prg, _target(ctx), n_dims,
                                pss_steps(PssmltSettings(), n_dims, 32, 32), 512, seed=11)
     boot = eng.bootstrap(1 << 14)
     idx = eng.init_chains()
@@ -98,7 +103,7 @@ def test_chain_start_replays_bootstrap_exactly(device):
     # and a chain replays: same seed and start -> identical states after some iterations
     eng.run(16, 0.3)
     u_a = eng.chain_u()
-    eng2 = mlt_engine.MltEngine(device, prg, ctx.scene_args + [np.uint32(8), np.uint32(5)], n_dims,
+    eng2 = mlt_engine.MltEngine(device, prg, _target(ctx), n_dims,
                                 pss_steps(PssmltSettings(), n_dims, 32, 32), 512, seed=11)
     eng2.bootstrap(1 << 14)
     eng2.init_chains(idx)
@@ -107,7 +112,7 @@ def test_chain_start_replays_bootstrap_exactly(device):
     # the memory layout of the PSS vectors (chain-major on CPUs, dimension-major on GPUs)
     # changes nothing in the chains
     for aos in (False, True):
-        e = mlt_engine.MltEngine(device, prg, ctx.scene_args + [np.uint32(8), np.uint32(5)], n_dims,
+        e = mlt_engine.MltEngine(device, prg, _target(ctx), n_dims,
                                  pss_steps(PssmltSettings(), n_dims, 32, 32), 512, seed=11, aos=aos)
         e.bootstrap_result = boot
         e.init_chains(idx)
@@ -115,7 +120,7 @@ def test_chain_start_replays_bootstrap_exactly(device):
         assert np.array_equal(e.chain_u(), u_a)
     # one chain alone, from (seed, chain index, its start): the same states as in the full run
     c = 37
-    solo = mlt_engine.MltEngine(device, prg, ctx.scene_args + [np.uint32(8), np.uint32(5)], n_dims,
+    solo = mlt_engine.MltEngine(device, prg, _target(ctx), n_dims,
                                 pss_steps(PssmltSettings(), n_dims, 32, 32), 1, seed=11, chain_offset=c)
     solo.bootstrap_result = boot
     solo.init_chains(idx[c:c + 1])

@@ -16,6 +16,7 @@ import numpy as np
 import pyopencl as cl
 
 from mltcl.compile import PRIM_MOVING, compile_scene
+from mltcl.device.kernel_args import SCENE
 from mltcl.scene import load_scene
 from mltcl.scene.types import Bsdf, Camera, Mesh, Scene, Sphere
 
@@ -108,7 +109,7 @@ _KERNELS = {}
 def device_intersect(device, ps, rays, any_hit):
     prg = device.build(["tests/bvh_test.cl"])
     knl = _KERNELS.setdefault(id(prg), (prg, cl.Kernel(prg, "bvh_test_intersect")))[1]
-    args = ps.upload(device)
+    args = SCENE.bind(ps.upload(device)).values
     n = len(rays)
     out_t = device.empty(4 * n)
     out_p = device.empty(4 * n)

@@ -115,8 +115,8 @@ def test_bad_spp(tmp_path, capsys, spp):
 
 
 def test_unknown_integrator(tmp_path, capsys):
-    code, so, se = run(capsys, "render", *TINY_ARGS, "--integrator", "bdpt", "-o", tmp_path / "x.exr")
-    assert code == 1 and "bdpt" in se and "Traceback" not in se
+    code, so, se = run(capsys, "render", *TINY_ARGS, "--integrator", "nosuch", "-o", tmp_path / "x.exr")
+    assert code == 1 and "nosuch" in se and "Traceback" not in se
 
 
 def test_pssmlt_options_rejected_for_path(tmp_path, capsys):

@@ -19,7 +19,7 @@ def _scene():
 @pytest.mark.parametrize("kw", [dict(max_depth=0), dict(max_depth=-2), dict(rr_depth=0), dict(rr_depth=-1),
                                 dict(max_depth=2.5), dict(spp=0), dict(spp=-3), dict(spp=None, time=-1.0),
                                 dict(spp=None, time=float("nan")), dict(seed=-1), dict(seed=2 ** 32),
-                                dict(integrator="bdpt"), dict(chains=4)])
+                                dict(integrator="nosuch"), dict(chains=4)])
 def test_bad_render_parameters(device, kw):
     args = dict(integrator="path", spp=1, device=device)
     args.update(kw)

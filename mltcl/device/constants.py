@@ -1,0 +1,180 @@
+"""Host/kernel constants, declared once: enum codes, flags, RNG purposes, the primary-sample
+layout, Metropolis counters and the splat record.
+
+Each :class:`Group` maps host names to codes; ``generate_header()`` writes
+``kernels/common/constants.h`` (``#define`` per member, included by common/portable.h), the
+host reads the same objects (``BSDF["plastic"]``, ``PSS_VERTEX.dims``, ``SPLAT.floats``).
+tests/unit/test_constants.py checks that the header is fresh, that no other kernel file
+defines one of these names, and that a device compiles the header to the host's values.
+
+    python -m mltcl.device.generate     # rewrite every generated kernel header
+"""
+from __future__ import annotations
+
+import os
+from typing import Dict, Iterable, Iterator, Mapping, Sequence, Tuple, Union
+
+import numpy as np
+
+
+class Group:
+    """Named uint codes with a C prefix: member ``key`` is ``#define PREFIX_KEY valueu``.
+
+    ``members``: a mapping key -> code, or a sequence of keys (codes 0, 1, 2, ...).
+    """
+
+    def __init__(self, prefix: str, members: Union[Mapping[str, int], Sequence[str]], doc: str,
+                 hex: bool = False):
+        self.prefix = prefix
+        if isinstance(members, Mapping):
+            self.codes: Dict[str, int] = {k: int(v) for k, v in members.items()}
+        else:
+            self.codes = {k: i for i, k in enumerate(members)}
+        self.doc = doc
+        self.hex = hex
+        for k, v in self.codes.items():
+            assert 0 <= v <= 0xFFFFFFFF, f"{prefix}{k}: {v} is not a uint"
+
+    def __getitem__(self, key: str) -> int:
+        return self.codes[key]
+
+    def __contains__(self, key: str) -> bool:
+        return key in self.codes
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self.codes)
+
+    def __len__(self) -> int:
+        return len(self.codes)
+
+    @property
+    def names(self) -> Tuple[str, ...]:
+        """Keys in code order."""
+        return tuple(sorted(self.codes, key=self.codes.__getitem__))
+
+    def c_name(self, key: str) -> str:
+        return self.prefix + key.upper()
+
+    def c_defines(self) -> Iterable[Tuple[str, int]]:
+        return ((self.c_name(k), v) for k, v in self.codes.items())
+
+    def c_decl(self) -> str:
+        lines = [f"/* {self.doc} */"]
+        width = max(len(n) for n, _ in self.c_defines())
+        for name, v in self.c_defines():
+            lit = f"0x{v:08x}u" if self.hex else f"{v}u"
+            lines.append(f"#define {name.ljust(width)} {lit}")
+        return "\n".join(lines)
+
+
+def fourcc(text: str) -> int:
+    """'BOOT' -> 0x424F4F54: four ASCII letters as a big-endian uint (readable in a dump)."""
+    assert len(text) == 4 and text.isascii()
+    return int.from_bytes(text.encode("ascii"), "big")
+
+
+class Record:
+    """A flat float record the kernels write and the host reads as rows of ``floats``
+    columns; a row whose first field is NaN is empty (``#define PREFIX_EMPTY NAN``)."""
+
+    def __init__(self, prefix: str, fields: Sequence[str], doc: str):
+        self.prefix = prefix
+        self.fields = tuple(fields)
+        self.offsets = Group(prefix, self.fields, doc)
+        self.doc = doc
+
+    @property
+    def floats(self) -> int:
+        return len(self.fields)
+
+    @property
+    def nbytes(self) -> int:
+        return 4 * self.floats
+
+    def rows(self, flat: np.ndarray) -> np.ndarray:
+        return np.asarray(flat).reshape(-1, self.floats)
+
+    def kept(self, flat: np.ndarray) -> np.ndarray:
+        """The non-empty rows of a record buffer read back from the device."""
+        rec = self.rows(flat)
+        return rec[~np.isnan(rec[:, 0])]
+
+    def c_decl(self) -> str:
+        n = self.prefix + "FLOATS"
+        return (self.offsets.c_decl() + f"\n#define {n} {self.floats}u"
+                f"\n#define {self.prefix}EMPTY NAN   /* in field {self.fields[0]}: an empty or dropped record */")
+
+
+NULL = Group("", {"NULL_INDEX": 0xFFFFFFFF}, "no index (no texture, no light, no hit)", hex=True)
+
+# ---- scene (mltcl/compile.py <-> kernels/geometry, kernels/scene)
+PRIM_FLAGS = Group("MLT_", {"tri_has_normals": 1, "tri_has_uv": 2, "prim_moving": 4, "sphere_flip": 8},
+                   "TriInfo.flags / Sphere.flags bits")
+BSDF = Group("MLT_BSDF_", ("diffuse", "dielectric", "conductor", "roughconductor", "plastic"),
+             "Material.type (field meanings per type: kernels/scene/bsdf.h)")
+MAT_FLAGS = Group("MLT_MAT_", {"twosided": 1, "nonlinear": 2}, "Material.flags bits")
+MICROFACET = Group("MLT_MICROFACET_", ("beckmann", "ggx"), "Material.distribution")
+LIGHT = Group("MLT_LIGHT_", ("triangle", "sphere", "point", "constant", "envmap"), "Light.type")
+TEX = Group("MLT_TEX_", ("bitmap", "checker"), "Texture.type")
+TEX_FILTER = Group("MLT_FILTER_", ("bilinear", "nearest"), "Texture.filter")
+WRAP = Group("MLT_WRAP_", ("repeat", "clamp", "mirror"), "Texture.wrap")
+
+# ---- randomness (mltcl/integrators/mlt_engine.py <-> kernels/common/rng.h)
+RNG_PURPOSE = Group("MLT_RNG_", {"path": fourcc("PATH"), "bootstrap": fourcc("BOOT"), "chain": fourcc("CHAI")},
+                    "purposes mixed into rng_key(seed, purpose): path tracing, bootstrap and chains "
+                    "never share numbers (ASCII 'PATH', 'BOOT', 'CHAI')", hex=True)
+ENGINE_DIM = Group("MLT_DIM_", {"select": 0xFFFFFFF0, "accept": 0xFFFFFFF1},
+                   "the Metropolis engine's own random dims (mutation choice, acceptance), never a target's",
+                   hex=True)
+
+# ---- primary sample space (mltcl/integrators/pssmlt.py <-> kernels/integrators/pss.h)
+PSS_CAMERA = Group("PSS_", ("film_x", "film_y", "lens_u", "lens_v", "time"),
+                   "primary-sample coordinates of the camera sample")
+PSS_VERTEX = Group("PSS_V_", ("light_sel", "light_u", "light_v", "lobe", "bsdf_u", "bsdf_v", "rr"),
+                   "per bounce b, offsets from PSS_VERTEX_BASE + PSS_VERTEX_DIMS * b")
+PSS_LAYOUT = Group("PSS_", {"vertex_base": len(PSS_CAMERA), "vertex_dims": len(PSS_VERTEX)},
+                   "where the per-bounce coordinates start, and how many each bounce has")
+
+# ---- Metropolis engine (mltcl/integrators/mlt_engine.py <-> kernels/integrators/mlt_engine.h)
+MLT_COUNT = Group("MLT_COUNT_", ("proposed_large", "accepted_large", "proposed_small", "accepted_small",
+                                 "zero_proposals", "nonfinite_proposals"),
+                  "per-chain counters, MLT_NCOUNT of them per chain")
+MLT_NCOUNT = Group("MLT_", {"ncount": len(MLT_COUNT)}, "counters per chain")
+
+# ---- film (every integrator -> mltcl/film.py)
+SPLAT = Record("MLT_SPLAT_", ("x", "y", "r", "g", "b"),
+               "splat record: film position (pixels) and rgb, written by common/splat.h")
+
+GROUPS = [NULL, PRIM_FLAGS, BSDF, MAT_FLAGS, MICROFACET, LIGHT, TEX, TEX_FILTER, WRAP, RNG_PURPOSE,
+          ENGINE_DIM, PSS_CAMERA, PSS_VERTEX, PSS_LAYOUT, MLT_COUNT, MLT_NCOUNT, SPLAT.offsets]
+
+BANNER = "/* GENERATED by mltcl/device/constants.py (python -m mltcl.device.generate); do not edit. */\n"
+HEADER = "common/constants.h"
+
+
+def all_defines() -> Dict[str, int]:
+    """C name -> value of every uint constant (names are unique across groups)."""
+    out: Dict[str, int] = {}
+    for g in GROUPS:
+        for name, v in g.c_defines():
+            assert name not in out, f"{name} declared twice"
+            out[name] = v
+    out[SPLAT.prefix + "FLOATS"] = SPLAT.floats
+    return out
+
+
+def generate_header() -> str:
+    all_defines()   # uniqueness
+    parts = [BANNER, "#ifndef MLT_CONSTANTS_H\n#define MLT_CONSTANTS_H\n"]
+    for g in GROUPS:
+        if g is SPLAT.offsets:
+            parts.append(SPLAT.c_decl() + "\n")
+        else:
+            parts.append(g.c_decl() + "\n")
+    parts.append("#endif\n")
+    return "\n".join(parts)
+
+
+def header_path() -> str:
+    from .program import KERNELS_DIR
+    return os.path.join(KERNELS_DIR, *HEADER.split("/"))

@@ -1,0 +1,323 @@
+"""Kernel parameter lists, declared once and bound by name.
+
+Each :class:`Kernel` lists its parameters (:class:`Arg`, or a :class:`Params` group such as
+the scene buffers). From that one list come
+
+* the C parameter list: ``#define MLT_KARGS_<kernel> ...`` in the generated
+  ``kernels/common/kernel_args.h``; the kernel is written ``__kernel void name(MLT_KARGS_name)``
+  and its body reads the parameters by their declared names;
+* the host call: ``Kernel.bind(name=value, ...)`` returns the values in declaration order,
+  converted to the declared scalar types; a missing or unknown name is an error.
+
+A group's members become a struct too when it asks for one: the scene buffers are the
+``SceneData`` struct (``kernels/geometry/scene_params.h``, generated), filled by
+``MLT_SCENE_INIT(sc)`` from the kernel parameters.
+
+The Metropolis engine's kernels start with ``MLT_TARGET_PARAMS``, the parameters of the
+target compiled into the program (an entry file defines it as one of the declared target
+groups, e.g. ``#define MLT_TARGET_PARAMS MLT_PSSMLT_TARGET_PARAMS``); the host binds them
+with ``target=TARGET.bind(...)``. :data:`PROGRAMS` says which kernels each entry file
+defines with which target; tests/unit/test_kernel_args.py compiles every one with
+``-cl-kernel-arg-info`` and compares the device's parameter names and types with this file.
+
+    python -m mltcl.device.generate     # rewrite every generated kernel header
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, List, Mapping, Optional, Tuple, Union
+
+import numpy as np
+
+from mltcl.errors import ParameterError
+
+_SCALARS = {"uint": np.uint32, "int": np.int32, "float": np.float32}
+
+
+@dataclass(frozen=True)
+class Arg:
+    """One kernel parameter: a scalar (``ctype`` uint/int/float) or a ``__global`` buffer of
+    ``ctype`` elements (``buffer=True``; ``const`` for read-only)."""
+    name: str
+    ctype: str
+    buffer: bool = False
+    const: bool = False
+    doc: str = ""
+    host: str = ""           # host-side attribute name where it differs (PackedScene.camera -> cam)
+
+    def c_type(self) -> str:
+        if self.buffer:
+            return f"__global {'const ' if self.const else ''}{self.ctype}*"
+        return self.ctype
+
+    def value(self, v: Any, where: str) -> Any:
+        if self.buffer:
+            if v is None or isinstance(v, (int, float, np.generic)):
+                raise ParameterError(f"{where}: argument {self.name!r} must be a device buffer, got {v!r}")
+            return v
+        t = _SCALARS[self.ctype]
+        if isinstance(v, np.generic) and v.dtype == np.dtype(t):
+            return v
+        if self.ctype == "uint" and not (isinstance(v, (int, np.integer)) and 0 <= int(v) < 1 << 32):
+            raise ParameterError(f"{where}: argument {self.name!r} must be a uint, got {v!r}")
+        return t(v)
+
+
+def scalar(name: str, ctype: str = "uint", doc: str = "") -> Arg:
+    return Arg(name, ctype, doc=doc)
+
+
+def inbuf(name: str, ctype: str = "float", doc: str = "", host: str = "") -> Arg:
+    return Arg(name, ctype, buffer=True, const=True, doc=doc, host=host)
+
+
+def outbuf(name: str, ctype: str = "float", doc: str = "") -> Arg:
+    return Arg(name, ctype, buffer=True, doc=doc)
+
+
+class _ParamList:
+    """An ordered parameter list: Args, nested Params groups (their own macro) and Slots."""
+    items: Tuple["Item", ...]
+    c_prefix: str = ""
+
+    def c_params(self) -> str:
+        return ", ".join(it.macro if isinstance(it, (Params, Slot)) else f"{it.c_type()} {self.c_prefix}{it.name}"
+                         for it in self.items)
+
+    def c_flat(self, slots: Optional[Mapping[str, "Params"]] = None) -> List[Tuple[str, str]]:
+        """(C name, C type) of every parameter, nested groups expanded, each Slot filled
+        from ``slots``."""
+        out: List[Tuple[str, str]] = []
+        for it in self.items:
+            if isinstance(it, (Params, Slot)):
+                out += (slots[it.name] if isinstance(it, Slot) else it).c_flat(slots)
+            else:
+                out.append((self.c_prefix + it.name, it.c_type()))
+        return out
+
+    def c_names(self, slots: Optional[Mapping[str, "Params"]] = None) -> List[str]:
+        return [n for n, _ in self.c_flat(slots)]
+
+    def c_types(self, slots: Optional[Mapping[str, "Params"]] = None) -> List[str]:
+        return [t for _, t in self.c_flat(slots)]
+
+    @property
+    def args(self) -> Tuple[Arg, ...]:
+        """The plain Args of this list (not those of nested groups)."""
+        return tuple(it for it in self.items if isinstance(it, Arg))
+
+    def _values(self, values: Mapping[str, Any], where: str) -> List[Any]:
+        names = [it.name for it in self.items]
+        missing = [n for n in names if n not in values]
+        unknown = sorted(set(values) - set(names))
+        if missing or unknown:
+            msg = (["missing " + ", ".join(missing)] if missing else []) + \
+                  (["unknown " + ", ".join(unknown)] if unknown else [])
+            raise ParameterError(f"{where}: arguments do not match the declaration ({'; '.join(msg)}); "
+                                 f"declared: {', '.join(names)}")
+        out: List[Any] = []
+        for it in self.items:
+            v = values[it.name]
+            if isinstance(it, Slot):
+                if not isinstance(v, Bound):
+                    raise ParameterError(f"{where}: {it.name!r} must be a bound group (GROUP.bind(...))")
+                out += v.values
+            elif isinstance(it, Params):
+                out += v.values if isinstance(v, Bound) and v.group is it else it.bind(v).values
+            else:
+                out.append(it.value(v, where))
+        return out
+
+
+@dataclass(frozen=True)
+class Params(_ParamList):
+    """A named group of parameters with its own C macro (``macro``). ``c_prefix`` is put
+    before each member's C parameter name (so struct fields and parameters can share names);
+    ``struct`` names the C struct generated from the members, filled by ``init_macro``."""
+    name: str = ""
+    macro: str = ""
+    items: Tuple["Item", ...] = ()
+    c_prefix: str = ""
+    struct: str = ""
+    init_macro: str = ""
+    doc: str = ""
+
+    def bind(self, values: Optional[Mapping[str, Any]] = None, **kw: Any) -> "Bound":
+        return Bound(self, self._values({**(values or {}), **kw}, f"parameters {self.name}"))
+
+
+@dataclass(frozen=True)
+class Slot:
+    """Parameters supplied by the program (``macro`` defined by the entry file), bound on the
+    host as a :class:`Bound` group under ``name``."""
+    name: str
+    macro: str
+
+
+@dataclass
+class Bound:
+    """Values of a group, in order, ready to splice into a launch."""
+    group: Params
+    values: List[Any] = field(default_factory=list)
+
+
+Item = Union[Arg, Params, Slot]
+
+
+@dataclass(frozen=True)
+class Kernel(_ParamList):
+    """A ``__kernel``'s declared parameter list: ``__kernel void name(MLT_KARGS_name)``."""
+    name: str = ""
+    items: Tuple[Item, ...] = ()
+    doc: str = ""
+
+    @property
+    def macro(self) -> str:
+        return f"MLT_KARGS_{self.name}"
+
+    def bind(self, **values: Any) -> List[Any]:
+        """Launch arguments in declaration order. A Params item takes a mapping (or its
+        Bound) under its name, a Slot the Bound of the program's target group."""
+        return self._values(values, f"kernel {self.name}")
+
+
+# ============================================================================ declarations
+SCENE = Params("scene", "MLT_SCENE_PARAMS", items=(
+    inbuf("pos0", doc="9 * n_tris: each triangle's 3 vertices at shutter open"),
+    inbuf("pos1", doc="9 * n_tris at shutter close (read for moving tris only)"),
+    inbuf("normals", doc="3 * n_vertices (zeros where a mesh has none)"),
+    inbuf("uvs", doc="2 * n_vertices"),
+    inbuf("tri_vidx", "uint", doc="3 * n_tris"),
+    inbuf("tri_info", "TriInfo", doc="n_tris"),
+    inbuf("spheres", "Sphere", doc="n_spheres"),
+    inbuf("nodes", "BvhNode"),
+    inbuf("prim_index", "uint", doc="primitive p < n_tris: triangle p, else sphere p - n_tris"),
+    inbuf("materials", "Material"),
+    inbuf("textures", "Texture"),
+    inbuf("texels"),
+    inbuf("lights", "Light"),
+    inbuf("light_cdf", doc="n_lights + 1"),
+    inbuf("env_data", doc="envmap CDFs and pdfs, see scene/lights.h"),
+    inbuf("cam", "Camera", host="camera"),
+    scalar("n_tris"), scalar("n_spheres"), scalar("n_lights"), scalar("env_light"),
+), c_prefix="s_", struct="SceneData", init_macro="MLT_SCENE_INIT",
+    doc="the packed scene (mltcl/compile.py PackedScene.upload)")
+
+# ---- path tracing (mltcl/integrators/path.py <-> kernels/integrators/path.cl)
+_PATH_COMMON = (SCENE, scalar("seed"), scalar("sample_base"), scalar("spp"), scalar("max_depth"),
+                scalar("rr_depth"))
+PATH_TRACE_PIXELS = Kernel(name="path_trace_pixels", items=_PATH_COMMON + (
+    outbuf("out_sum", doc="4 per pixel: r, g, b, n"), outbuf("n_nonfinite", "uint")))
+PATH_TRACE_RECORDS = Kernel(name="path_trace_records", items=_PATH_COMMON + (
+    outbuf("out_rec", doc="a splat record per sample"), outbuf("n_nonfinite", "uint")))
+
+# ---- Metropolis engine (mltcl/integrators/mlt_engine.py <-> kernels/integrators/mlt_engine.h)
+TARGET = Slot("target", "MLT_TARGET_PARAMS")
+MLT_BOOTSTRAP = Kernel(name="mlt_bootstrap", items=(
+    TARGET, scalar("key"), scalar("index_base"), scalar("n"), outbuf("out_I")))
+MLT_INIT_CHAINS = Kernel(name="mlt_init_chains", items=(
+    TARGET, scalar("key"), scalar("n_chains"), scalar("n_dims"), scalar("aos"),
+    inbuf("boot_index", "uint"), outbuf("u_cur"), outbuf("chain_I"), outbuf("chain_L"), outbuf("chain_film")))
+MLT_RUN = Kernel(name="mlt_run", items=(
+    TARGET, scalar("key"), scalar("n_chains"), scalar("chain_offset"), scalar("n_dims"), scalar("aos"),
+    outbuf("u_cur"), outbuf("chain_I"), outbuf("chain_L"), outbuf("chain_film"), inbuf("steps"),
+    scalar("iter_base"), scalar("n_iter"), scalar("p_large", "float"), scalar("b", "float"),
+    scalar("use_mis"), outbuf("rec"), outbuf("counters", "uint"), outbuf("large_I")))
+ENGINE_KERNELS = (MLT_BOOTSTRAP, MLT_INIT_CHAINS, MLT_RUN)
+
+# targets of the engine
+PSSMLT_TARGET = Params("target", "MLT_PSSMLT_TARGET_PARAMS",
+                       items=(SCENE, scalar("max_depth"), scalar("rr_depth")),
+                       doc="PSSMLT over the path tracer (integrators/pssmlt.cl)")
+TOY_TARGET = Params("target", "MLT_TOY_TARGET_PARAMS", items=(scalar("toy_w"), scalar("toy_h")),
+                    doc="toy integrands (integrators/toy.cl)")
+
+# ---- toy quadratures (mltcl/toy.py <-> kernels/integrators/toy.cl)
+TOY1D_QUADRATURE = Kernel(name="toy1d_quadrature", items=(scalar("bins"), scalar("n_sub"), outbuf("out")))
+TOY_QUADRATURE = Kernel(name="toy_quadrature", items=(scalar("w"), scalar("h"), scalar("n_sub"), scalar("n_t"),
+                                                      outbuf("out")))
+
+KERNELS = (PATH_TRACE_PIXELS, PATH_TRACE_RECORDS) + ENGINE_KERNELS + (TOY1D_QUADRATURE, TOY_QUADRATURE)
+GROUPS = (SCENE, PSSMLT_TARGET, TOY_TARGET)
+
+
+@dataclass(frozen=True)
+class Program:
+    """An entry file, the -D defines of one variant, its engine target and its kernels."""
+    entry: str
+    kernels: Tuple[Kernel, ...]
+    target: Optional[Params] = None
+    defines: Tuple[Tuple[str, Any], ...] = ()
+
+
+PROGRAMS = (
+    Program("integrators/path.cl", (PATH_TRACE_PIXELS, PATH_TRACE_RECORDS)),
+    Program("integrators/pssmlt.cl", ENGINE_KERNELS, PSSMLT_TARGET),
+    Program("integrators/toy.cl", ENGINE_KERNELS + (TOY1D_QUADRATURE,), TOY_TARGET, (("MLT_TOY_1D", 1),)),
+    Program("integrators/toy.cl", ENGINE_KERNELS + (TOY_QUADRATURE,), TOY_TARGET, (("MLT_TOY_IMAGE", 1),)),
+)
+
+
+# ============================================================================ generation
+BANNER = "/* GENERATED by mltcl/device/kernel_args.py (python -m mltcl.device.generate); do not edit. */\n"
+HEADER = "common/kernel_args.h"
+SCENE_HEADER = "geometry/scene_params.h"
+
+
+def _wrap_macro(name: str, params: str) -> str:
+    parts = [p.strip() for p in params.split(", ")] if params else []
+    lines, cur = [], ""
+    for p in parts:
+        piece = p + ","
+        if cur and len(cur) + len(piece) > 92:
+            lines.append(cur.rstrip())
+            cur = ""
+        cur += piece + " "
+    if cur:
+        lines.append(cur.rstrip())
+    if lines:
+        lines[-1] = lines[-1].rstrip(",")
+    return f"#define {name} \\\n    " + " \\\n    ".join(lines) if lines else f"#define {name}"
+
+
+def generate_header() -> str:
+    """Parameter-list macros of every declared kernel and group (no types: any entry can
+    include it)."""
+    parts = [BANNER, "#ifndef MLT_KERNEL_ARGS_H\n#define MLT_KERNEL_ARGS_H\n"]
+    for g in GROUPS:
+        if g is SCENE:
+            continue   # with its struct, in geometry/scene_params.h
+        parts.append(f"/* {g.doc} */\n" + _wrap_macro(g.macro, g.c_params()) + "\n")
+    for k in KERNELS:
+        parts.append(_wrap_macro(k.macro, k.c_params()) + "\n")
+    parts.append("#endif\n")
+    return "\n".join(parts)
+
+
+def generate_scene_header() -> str:
+    g = SCENE
+    width = max(len(a.c_type()) + 1 + len(a.name) + 1 for a in g.args if a.buffer)
+    lines = [BANNER, "#ifndef MLT_SCENE_PARAMS_H\n#define MLT_SCENE_PARAMS_H\n",
+             f"/* {g.doc}: a private struct of pointers into the global buffers */", "typedef struct {"]
+    for a in g.args:
+        if a.buffer:
+            decl = f"{a.c_type()} {a.name};"
+            lines.append((f"    {decl.ljust(width)}  /* {a.doc} */" if a.doc else f"    {decl}"))
+    scalars = [a for a in g.args if not a.buffer]
+    for ctype in sorted({a.ctype for a in scalars}):
+        lines.append(f"    {ctype} " + ", ".join(a.name for a in scalars if a.ctype == ctype) + ";")
+    lines.append(f"}} {g.struct};\n")
+    lines.append(_wrap_macro(g.macro, g.c_params()) + "\n")
+    assigns = [f"(sc).{a.name} = {g.c_prefix}{a.name};" for a in g.args]
+    lines.append(_wrap_macro(f"{g.init_macro}(sc)", "") .rstrip() + " do { \\")
+    cur = "   "
+    body = []
+    for s in assigns:
+        if len(cur) + len(s) > 92:
+            body.append(cur + " \\")
+            cur = "   "
+        cur += " " + s
+    body.append(cur + " } while (0)")
+    lines += body
+    lines.append("\n#endif")
+    return "\n".join(lines) + "\n"

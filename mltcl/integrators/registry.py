@@ -1,0 +1,378 @@
+"""The integrator registry: every integrator's settings and statistics, declared once.
+
+An :class:`IntegratorSpec` names its run function (``"module:function"``, imported only when
+it renders), its :class:`Setting` s and its :class:`Stat` s. Everything else reads them:
+
+* ``mltcl.render(**kw)``: the keywords it accepts, their defaults and their checks
+  (:func:`resolve`, which also merges the scene file's ``<integrator>`` properties);
+* the ``<integrator type=...>`` element of a scene (mltcl/scene/mitsuba_xml.py asks
+  :func:`xml_types` and :func:`xml_settings`);
+* ``mltcl render`` flags (:func:`add_cli_arguments` / :func:`cli_options`, mltcl/cli.py);
+* the statistics in the EXR header and in ``--stats`` (:func:`check_stats`): each
+  integrator returns exactly its declared stats, plus the shared ones.
+
+This module imports no device code (the scene parser reads it).
+
+Adding an integrator: write ``mltcl/integrators/<name>.py`` with
+``run_<name>(ctx, settings, progress) -> RenderResult`` and add one entry to
+:data:`INTEGRATORS` (see README.md, "Adding an integrator").
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import math
+from dataclasses import dataclass, field, make_dataclass
+from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
+
+import numpy as np
+
+from mltcl.errors import ParameterError
+
+UNBOUNDED_DEPTH = 0xFFFFFFFF   # the kernels' max_depth for -1 (unbounded)
+
+
+# ============================================================================ settings
+@dataclass(frozen=True)
+class Setting:
+    """One integrator setting: the Python keyword, the XML property and the settings
+    attribute are all ``name``; the CLI flag is ``--name-with-dashes`` unless ``flag`` says
+    otherwise (None: no flag). ``None`` as a value means "not given" (``default=None``: the
+    integrator chooses, e.g. from the device)."""
+    name: str
+    type: type                          # int, float or bool
+    default: Any
+    help: str
+    minimum: Optional[float] = None     # allowed range (inclusive unless open_minimum)
+    maximum: Optional[float] = None
+    open_minimum: bool = False          # value > minimum
+    special: Tuple[Any, ...] = ()       # allowed besides the range (max_depth: -1)
+    must: str = ""                      # the range in words, for messages
+    flag: Optional[str] = ""            # "" -> derived from name
+    metavar: str = "N"
+    xml: bool = True                    # an <integrator> property
+    exclusive: str = ""                 # CLI flags in one mutually exclusive group (spp | time)
+    int_base: int = 10                  # 0: the CLI also takes 0x.. (seed)
+
+    @property
+    def cli_flag(self) -> Optional[str]:
+        if self.flag is None:
+            return None
+        return self.flag or "--" + self.name.replace("_", "-")
+
+    def problem(self, v: Any) -> Optional[str]:
+        """None if v is allowed, else what it must be."""
+        if v is None:
+            return None if self.default is None else f"{self.name} is required"
+        if self.type is bool:
+            return None if isinstance(v, (bool, np.bool_)) else "must be true or false"
+        numeric = (int, np.integer) if self.type is int else (int, float, np.integer, np.floating)
+        if isinstance(v, (bool, np.bool_)) or not isinstance(v, numeric):
+            return f"must be {self.must}"
+        if v in self.special:
+            return None
+        fv = float(v)
+        if not math.isfinite(fv):
+            return f"must be {self.must}"
+        if self.minimum is not None and (fv <= self.minimum if self.open_minimum else fv < self.minimum):
+            return f"must be {self.must}"
+        if self.maximum is not None and fv > self.maximum:
+            return f"must be {self.must}"
+        return None
+
+    def check(self, v: Any) -> Any:
+        """v as the setting's type, or a ParameterError naming the setting."""
+        p = self.problem(v)
+        if p is not None:
+            raise ParameterError(f"{self.name} {p}, got {v!r}")
+        if v is None:
+            return None
+        return self.type(v)
+
+    def parse_cli(self, text: str) -> Any:
+        """argparse ``type=``: the text as a value, checked."""
+        try:
+            v = int(text, self.int_base) if self.type is int else float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected {self.must}, got {text!r}")
+        if self.problem(v) is not None:
+            raise argparse.ArgumentTypeError(f"must be {self.must}, got {text!r}")
+        return v
+
+
+def _int(name, default, help, minimum=1, must="a positive integer", **kw) -> Setting:
+    return Setting(name, int, default, help, minimum=minimum, must=must, **kw)
+
+
+def _pos_float(name, default, help, must="a positive number", **kw) -> Setting:
+    return Setting(name, float, default, help, minimum=0.0, open_minimum=True, must=must, **kw)
+
+
+@dataclass(frozen=True)
+class Stat:
+    """A statistic an integrator reports (EXR header, ``--stats`` JSON, RenderResult.stats)."""
+    name: str
+    help: str
+
+
+# settings every integrator has
+SPP = _int("spp", None, "samples per pixel (pssmlt: mutations per pixel); default: the scene's",
+           xml=False, exclusive="budget")
+TIME = _pos_float("time", None, "render for this many seconds instead", xml=False, exclusive="budget",
+                  metavar="SECONDS", must="a positive number of seconds")
+SEED = _int("seed", 0, "random seed (default 0)", minimum=0, maximum=2 ** 32 - 1, must="an integer in [0, 2^32)",
+            xml=False, metavar="S", int_base=0)
+MAX_DEPTH = _int("max_depth", -1, "maximum path length (-1 = unbounded); default: the scene's",
+                 special=(-1,), must="an integer >= 1, or -1 for unbounded", metavar="D")
+RR_DEPTH = _int("rr_depth", 5, "depth at which Russian roulette starts; default: the scene's",
+                must="an integer >= 1", metavar="D")
+HIDE_EMITTERS = Setting("hide_emitters", bool, False, "camera rays do not see emitters", flag=None)
+COMMON: Tuple[Setting, ...] = (SPP, TIME, SEED, MAX_DEPTH, RR_DEPTH, HIDE_EMITTERS)
+
+# statistics every integrator reports (render() adds device and scene)
+COMMON_STATS: Tuple[Stat, ...] = (
+    Stat("integrator", "the integrator's name"),
+    Stat("seed", "the random seed"),
+    Stat("seconds", "wall time of the render"),
+    Stat("spp", "samples per pixel done (pssmlt: mutations per pixel)"),
+    Stat("max_depth", "maximum path length as given (-1 = unbounded)"),
+    Stat("rr_depth", "Russian roulette start depth"),
+    Stat("device", "the OpenCL device"),
+    Stat("scene", "the scene file"),
+)
+
+
+# ============================================================================ integrators
+@dataclass(frozen=True)
+class IntegratorSpec:
+    name: str
+    help: str                           # one line, for --integrator and the README
+    run: str                            # "module:function", run(ctx, settings, progress) -> RenderResult
+    settings: Tuple[Setting, ...]       # COMMON + its own
+    stats: Tuple[Stat, ...] = ()        # its own, besides COMMON_STATS
+    summary: str = ""                   # optional "module:function", summary(stats) -> extra CLI lines
+
+    def setting(self, name: str) -> Setting:
+        for s in self.settings:
+            if s.name == name:
+                return s
+        raise KeyError(name)
+
+    @property
+    def own_settings(self) -> Tuple[Setting, ...]:
+        return tuple(s for s in self.settings if s not in COMMON)
+
+    @property
+    def all_stats(self) -> Tuple[Stat, ...]:
+        return COMMON_STATS + self.stats
+
+    def settings_class(self):
+        """A dataclass with one field per setting, defaults from the declaration."""
+        return _settings_class(self)
+
+    def runner(self) -> Callable:
+        mod, _, fn = self.run.partition(":")
+        return getattr(importlib.import_module(mod), fn)
+
+
+_CLASSES: Dict[str, type] = {}
+
+
+def _settings_class(spec: IntegratorSpec) -> type:
+    if spec.name not in _CLASSES:
+        cls_name = spec.name.capitalize() + "Settings"
+        _CLASSES[spec.name] = make_dataclass(cls_name, [(s.name, Any, field(default=s.default))
+                                                       for s in spec.settings])
+        _CLASSES[spec.name].__doc__ = f"Settings of the {spec.name} integrator (mltcl/integrators/registry.py)."
+    return _CLASSES[spec.name]
+
+
+PATH = IntegratorSpec(
+    "path", "unidirectional path tracer with next-event estimation and MIS (the reference)",
+    "mltcl.integrators.path:run_path", COMMON,
+    stats=(Stat("samples_per_s", "camera samples per second"),
+           Stat("nonfinite_samples", "NaN/Inf samples discarded")))
+
+PSSMLT = IntegratorSpec(
+    "pssmlt", "primary-sample-space MLT (Kelemen et al. 2002) over the path tracer",
+    "mltcl.integrators.pssmlt:run_pssmlt", COMMON + (
+        _int("chains", None, "number of Markov chains (default: 4096 on a CPU, 65536 on a GPU)"),
+        Setting("p_large", float, 0.3, "probability of a large-step mutation", minimum=0.0, maximum=1.0,
+                must="in [0, 1]", metavar="P"),
+        _int("bootstrap", None, "bootstrap path samples used to estimate the normalisation "
+                                "(default max(16 x chains, 2^17))"),
+        Setting("mis", bool, False, "combine large steps with multiple importance sampling"),
+        # Kelemen's exponential small step, in PSS units. Kelemen et al. used [1/1024, 1/64];
+        # smaller steps win on scenes lit through narrow gaps (bench_mlt on ajar at 30 s:
+        # relMSE 0.38 with [1/4096, 1/512], 0.47 with [1/1024, 1/256], 0.53 with [1/1024, 1/128])
+        _pos_float("step_s1", 1.0 / 4096.0, "smallest small-step size (PSS units)", metavar="S"),
+        _pos_float("step_s2", 1.0 / 512.0, "largest small-step size (PSS units)", metavar="S"),
+        _pos_float("film_step_px", 4.0, "largest film perturbation in pixels (smallest: 1/16 of it)",
+                   metavar="PX"),
+    ),
+    stats=(Stat("chains", "number of chains"), Stat("mutations_per_pixel", "mutations per pixel"),
+           Stat("bootstrap_samples", "bootstrap samples"), Stat("b", "normalisation b used for the image"),
+           Stat("b_bootstrap", "b from the bootstrap"), Stat("b_bootstrap_se", "its standard error"),
+           Stat("b_samples", "samples behind b"), Stat("bootstrap_seconds", "bootstrap wall time"),
+           Stat("p_large", "large-step probability"), Stat("mis", "large-step MIS on"),
+           Stat("pss_dims", "stored primary-sample dimensions per chain"),
+           Stat("proposed_large", "large steps proposed"), Stat("accepted_large", "large steps accepted"),
+           Stat("proposed_small", "small steps proposed"), Stat("accepted_small", "small steps accepted"),
+           Stat("zero_proposals", "proposals with I = 0"), Stat("nonfinite_proposals", "NaN/Inf proposals"),
+           Stat("acceptance_large", "acceptance rate of large steps"),
+           Stat("acceptance_small", "acceptance rate of small steps"), Stat("acceptance", "overall acceptance"),
+           Stat("zero_fraction", "fraction of zero proposals"), Stat("mutations", "mutations executed"),
+           Stat("mutations_per_s", "mutations per second")),
+    summary="mltcl.integrators.pssmlt:summary")
+
+#: name -> spec. One entry per integrator.
+INTEGRATORS: Dict[str, IntegratorSpec] = {s.name: s for s in (PATH, PSSMLT)}
+
+#: integrator types a scene file may name that cannot render yet (parsed with COMMON settings)
+RESERVED: Dict[str, str] = {"mlt": "path-space MLT (Veach 1997) is not implemented yet"}
+
+
+# ============================================================================ queries
+def get(name: str, from_scene: bool = False) -> IntegratorSpec:
+    if name not in INTEGRATORS:
+        where = (f" (the scene's <integrator type=\"{name}\">; override with --integrator or integrator=)"
+                 if from_scene else "")
+        why = f" ({RESERVED[name]})" if name in RESERVED else ""
+        raise ParameterError(f"integrator {name!r} is not available{why}{where}; "
+                             f"available: {', '.join(sorted(INTEGRATORS))}")
+    return INTEGRATORS[name]
+
+
+def xml_types() -> Tuple[str, ...]:
+    return tuple(INTEGRATORS) + tuple(RESERVED)
+
+
+def xml_settings(name: str) -> Tuple[Setting, ...]:
+    """The ``<integrator type=name>`` properties."""
+    settings = INTEGRATORS[name].settings if name in INTEGRATORS else COMMON
+    return tuple(s for s in settings if s.xml)
+
+
+def resolve(spec: IntegratorSpec, given: Mapping[str, Any], scene_options: Mapping[str, Any]):
+    """The settings object for a render: ``given`` (API keywords; None = not given) over the
+    scene file's ``<integrator>`` properties over the declared defaults, each checked."""
+    names = {s.name for s in spec.settings}
+    for k in given:
+        if k not in names:
+            raise ParameterError(f"integrator {spec.name!r} has no option {k!r}; "
+                                 f"options: {', '.join(sorted(names))}")
+    values = {}
+    for s in spec.settings:
+        v = given.get(s.name)
+        if v is None:
+            v = scene_options.get(s.name)
+        values[s.name] = s.default if v is None else s.check(v)
+    return spec.settings_class()(**values)
+
+
+def checked(spec: IntegratorSpec, settings):
+    """``settings`` with every field checked against its declaration (for run functions
+    called directly, without :func:`resolve`)."""
+    for s in spec.settings:
+        v = getattr(settings, s.name)
+        if v is not None:
+            s.check(v)
+    return settings
+
+
+def depth(settings) -> Tuple[int, int]:
+    """(max_depth, rr_depth) as the kernels take them: -1 -> UNBOUNDED_DEPTH."""
+    md = int(settings.max_depth)
+    return (UNBOUNDED_DEPTH if md == -1 else md), int(settings.rr_depth)
+
+
+def record_settings(spec: IntegratorSpec, settings, stats: Dict[str, Any]) -> Dict[str, Any]:
+    """The statistics of a render: what the integrator reported, then every setting's value
+    that it did not report itself (so the header says how the image was made)."""
+    out = dict(stats)
+    for s in spec.settings:
+        out.setdefault(s.name, getattr(settings, s.name))
+    check_stats(spec, out)
+    return out
+
+
+def check_stats(spec: IntegratorSpec, stats: Mapping[str, Any]) -> None:
+    """Every reported statistic is a declared Stat or setting (a typo or a new field must be
+    declared first)."""
+    declared = {s.name for s in spec.all_stats} | {s.name for s in spec.settings}
+    extra = sorted(set(stats) - declared)
+    if extra:
+        raise AssertionError(f"integrator {spec.name!r} reports undeclared statistics: {', '.join(extra)} "
+                             "(declare them in mltcl/integrators/registry.py)")
+
+
+# ============================================================================ CLI
+def cli_settings() -> List[Tuple[Setting, List[str]]]:
+    """(setting, integrators declaring it) for every non-common setting with a flag, in
+    registry order; a setting several integrators share appears once."""
+    out: Dict[str, Tuple[Setting, List[str]]] = {}
+    for spec in INTEGRATORS.values():
+        for s in spec.own_settings:
+            if s.cli_flag is None:
+                continue
+            if s.name in out:
+                if out[s.name][0].type is not s.type:
+                    raise AssertionError(f"setting {s.name!r} has different types in {out[s.name][1]} and {spec.name}")
+                out[s.name][1].append(spec.name)
+            else:
+                out[s.name] = (s, [spec.name])
+    return list(out.values())
+
+
+def _add_flag(p, s: Setting, help: str) -> None:
+    if s.type is bool:
+        p.add_argument(s.cli_flag, dest=s.name, action="store_true", default=None, help=help)
+        p.add_argument("--no-" + s.cli_flag[2:], dest=s.name, action="store_false", help="do not")
+    else:
+        p.add_argument(s.cli_flag, dest=s.name, type=s.parse_cli, default=None, metavar=s.metavar, help=help)
+
+
+def add_common_cli_arguments(p: argparse.ArgumentParser, names: Sequence[str]) -> None:
+    """The flags of the COMMON settings ``names`` (in that order), into parser ``p``."""
+    groups: Dict[str, Any] = {}
+    for n in names:
+        s = next(c for c in COMMON if c.name == n)
+        target = p
+        if s.exclusive:
+            if s.exclusive not in groups:
+                groups[s.exclusive] = p.add_mutually_exclusive_group()
+            target = groups[s.exclusive]
+        _add_flag(target, s, s.help)
+
+
+def add_integrator_cli_arguments(p: argparse.ArgumentParser) -> None:
+    """One argument group per integrator with the flags of its own settings."""
+    groups: Dict[str, Any] = {}
+    for s, owners in cli_settings():
+        g = groups.get(owners[0])
+        if g is None:
+            g = groups[owners[0]] = p.add_argument_group(
+                f"{owners[0]} options (passed to the integrator only when given)")
+        _add_flag(g, s, s.help + (f" ({', '.join(owners)})" if len(owners) > 1 else ""))
+
+
+def cli_options(args: argparse.Namespace) -> Dict[str, Any]:
+    """Integrator-specific options the user gave on the command line."""
+    return {s.name: getattr(args, s.name) for s, _ in cli_settings() if getattr(args, s.name, None) is not None}
+
+
+def reject_foreign_options(name: str, options: Iterable[str]) -> None:
+    """A flag of another integrator given for ``name``: a ParameterError naming the flags."""
+    spec = INTEGRATORS.get(name)
+    mine = {s.name for s in spec.settings} if spec else set()
+    foreign = [o for o in options if o not in mine]
+    if not foreign:
+        return
+    owners = sorted({i for s, ow in cli_settings() if s.name in foreign for i in ow})
+    flags = ", ".join(_flag_text(next(s for s, _ in cli_settings() if s.name == o)) for o in foreign)
+    raise ParameterError(f"{flags}: only for --integrator {' or '.join(owners)} "
+                         f"(the {name} integrator has no such options)")
+
+
+def _flag_text(s: Setting) -> str:
+    return f"{s.cli_flag}/--no-{s.cli_flag[2:]}" if s.type is bool else s.cli_flag
