@@ -43,15 +43,17 @@ def bias(x, r):
 
 def bench_mutations(dev):
     from mltcl.device.kernel_args import PSSMLT_TARGET
+    from mltcl.integrators.registry import RR_DEPTH
     from mltcl.integrators import mlt_engine
-    from mltcl.integrators.pssmlt import PssmltSettings, pss_steps
+    from mltcl.integrators.pssmlt import PssmltSettings, default_chains, pss_dims, pss_steps
     scene = mltcl.load_scene(os.path.join(REPO, "scenes", "cbox.xml"))
     ctx = RenderContext(scene, dev)
     prg = ctx.program("integrators/pssmlt.cl")
-    n_dims = 5 + 7 * 8
-    chains = 65536 if dev.is_gpu else 4096
-    eng = mlt_engine.MltEngine(dev, prg, PSSMLT_TARGET.bind(scene=ctx.scene_args, max_depth=8, rr_depth=5), n_dims,
-                               pss_steps(PssmltSettings(), n_dims, 256, 256), chains, seed=0)
+    n_dims = pss_dims(8)
+    chains = default_chains(dev)
+    target = PSSMLT_TARGET.bind(scene=ctx.scene_args, max_depth=8, rr_depth=RR_DEPTH.default)
+    eng = mlt_engine.MltEngine(dev, prg, target, n_dims, pss_steps(PssmltSettings(), n_dims, 256, 256),
+                               chains, seed=0)
     eng.bootstrap(1 << 17)
     eng.init_chains()
     eng.run(8, 0.3)

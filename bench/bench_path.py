@@ -54,7 +54,7 @@ SPP = int(os.environ.get("BENCH_SPP", "8" if QUICK else "32"))
 
 
 def _path(ctx, spp, max_depth, seed=1):
-    r = run_path(ctx, PathSettings(spp=spp, seed=seed, max_depth=max_depth, rr_depth=5))
+    r = run_path(ctx, PathSettings(spp=spp, seed=seed, max_depth=max_depth))
     return r.stats
 
 

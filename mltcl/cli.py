@@ -325,12 +325,9 @@ def _summary(scene_path: str, integrator: str, result, progress: Progress, out: 
     if st.get("nonfinite_samples"):
         line += f"\n  {st['nonfinite_samples']} non-finite samples discarded"
     spec = registry.INTEGRATORS.get(integrator)
-    if spec is not None and spec.summary:
-        mod, _, fn = spec.summary.partition(":")
-        import importlib
-        extra = getattr(importlib.import_module(mod), fn)(st)
-        if extra:
-            line += "\n  " + extra
+    extra = spec.summary_lines(st) if spec is not None else ""
+    if extra:
+        line += "\n  " + extra
     return line
 
 

@@ -13,7 +13,7 @@
 /* The layout (common/constants.h, declared in mltcl/device/constants.py): PSS_FILM_X/Y,
  * PSS_LENS_U/V, PSS_TIME, then per path vertex (bounce) b the offsets PSS_V_* from
  * PSS_VERTEX_BASE + PSS_VERTEX_DIMS * b. */
-#define PSS_DIMS(max_depth) (PSS_VERTEX_BASE + PSS_VERTEX_DIMS * (max_depth))
+/* dimensions stored for a depth: mltcl/integrators/pssmlt.py pss_dims() */
 
 typedef struct {
     uint key, stream, index;

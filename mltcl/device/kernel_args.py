@@ -309,7 +309,7 @@ def generate_scene_header() -> str:
     lines.append(f"}} {g.struct};\n")
     lines.append(_wrap_macro(g.macro, g.c_params()) + "\n")
     assigns = [f"(sc).{a.name} = {g.c_prefix}{a.name};" for a in g.args]
-    lines.append(_wrap_macro(f"{g.init_macro}(sc)", "") .rstrip() + " do { \\")
+    lines.append(f"#define {g.init_macro}(sc) do {{ \\")
     cur = "   "
     body = []
     for s in assigns:

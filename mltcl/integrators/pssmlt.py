@@ -29,6 +29,11 @@ PSS_DEPTH_CAP = 64                           # bounces with stored coordinates (
 PssmltSettings = registry.PSSMLT.settings_class()
 
 
+def pss_dims(depth: int) -> int:
+    """Primary-sample dimensions of a path of ``depth`` bounces (kernels/integrators/pss.h)."""
+    return PSS_VERTEX_BASE + PSS_VERTEX_DIMS * int(depth)
+
+
 def default_chains(device) -> int:
     return 65536 if device.is_gpu else 4096
 
@@ -52,7 +57,7 @@ def run_pssmlt(ctx, settings: PssmltSettings, progress: Optional[ProgressFn] = N
     n_chains = int(settings.chains) if settings.chains is not None else default_chains(dev)
     n_boot = int(settings.bootstrap) if settings.bootstrap is not None else max(16 * n_chains, 1 << 17)
     depth_layout = min(max_depth, PSS_DEPTH_CAP)
-    n_dims = PSS_VERTEX_BASE + PSS_VERTEX_DIMS * depth_layout
+    n_dims = pss_dims(depth_layout)
     w, h = ps.width, ps.height
     prg = ctx.program(ENTRY)
     # the kernel gets the real max_depth: coordinates past the layout are redrawn

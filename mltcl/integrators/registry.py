@@ -40,7 +40,7 @@ class Setting:
     otherwise (None: no flag). ``None`` as a value means "not given" (``default=None``: the
     integrator chooses, e.g. from the device)."""
     name: str
-    type: type                          # int, float or bool
+    type: type                          # int, float, bool or str
     default: Any
     help: str
     minimum: Optional[float] = None     # allowed range (inclusive unless open_minimum)
@@ -66,6 +66,8 @@ class Setting:
             return None if self.default is None else f"{self.name} is required"
         if self.type is bool:
             return None if isinstance(v, (bool, np.bool_)) else "must be true or false"
+        if self.type is str:
+            return None if isinstance(v, str) and v else f"must be {self.must or 'a non-empty string'}"
         numeric = (int, np.integer) if self.type is int else (int, float, np.integer, np.floating)
         if isinstance(v, (bool, np.bool_)) or not isinstance(v, numeric):
             return f"must be {self.must}"
@@ -92,7 +94,7 @@ class Setting:
     def parse_cli(self, text: str) -> Any:
         """argparse ``type=``: the text as a value, checked."""
         try:
-            v = int(text, self.int_base) if self.type is int else float(text)
+            v = int(text, self.int_base) if self.type is int else text if self.type is str else float(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"expected {self.must}, got {text!r}")
         if self.problem(v) is not None:
@@ -171,8 +173,16 @@ class IntegratorSpec:
         return _settings_class(self)
 
     def runner(self) -> Callable:
-        mod, _, fn = self.run.partition(":")
-        return getattr(importlib.import_module(mod), fn)
+        return _import(self.run)
+
+    def summary_lines(self, stats: Mapping[str, Any]) -> str:
+        """Extra lines for the CLI's summary ("" without a summary function)."""
+        return _import(self.summary)(stats) if self.summary else ""
+
+
+def _import(ref: str) -> Callable:
+    mod, _, fn = ref.partition(":")
+    return getattr(importlib.import_module(mod), fn)
 
 
 _CLASSES: Dict[str, type] = {}

@@ -658,7 +658,7 @@ class _Loader:
         d = self.scene.defaults
         d.integrator = t
         settings = integrator_registry.xml_settings(t)
-        read = {int: p.int, float: p.float, bool: p.bool}
+        read = {int: p.int, float: p.float, bool: p.bool, str: p.string}
         for s in settings:
             v = read[s.type](s.name, None)
             if v is not None:

@@ -89,10 +89,10 @@ def _target(ctx):
 
 def test_chain_start_replays_bootstrap_exactly(device):
     from mltcl.render import RenderContext
-    from mltcl.integrators.pssmlt import PssmltSettings, pss_steps
+    from mltcl.integrators.pssmlt import PssmltSettings, pss_dims, pss_steps
     ctx = RenderContext(small_cbox(32), device)
     prg = ctx.program("integrators/pssmlt.cl")
-    n_dims = 5 + 7 * 8
+    n_dims = pss_dims(8)
     eng = mlt_engine.MltEngine(device, prg, _target(ctx), n_dims,
                                pss_steps(PssmltSettings(), n_dims, 32, 32), 512, seed=11)
     boot = eng.bootstrap(1 << 14)

@@ -87,17 +87,30 @@ def test_a_new_integrator_is_one_registry_entry(monkeypatch, tmp_path, capsys):
     # an integrator that runs the path tracer, with one setting and one statistic of its own
     spec = R.IntegratorSpec("echo", "test integrator", "mltcl.integrators.path:run_path",
                             R.COMMON + (R.Setting("gain", float, 1.0, "a gain", minimum=0.0, open_minimum=True,
-                                                  must="a positive number", metavar="G"),),
+                                                  must="a positive number", metavar="G"),
+                                        R.Setting("label", str, None, "a name", metavar="TEXT")),
                             stats=R.PATH.stats)
     monkeypatch.setitem(R.INTEGRATORS, "echo", spec)
     out = tmp_path / "e.exr"
-    assert main(["render", *TINY_ARGS, "--integrator", "echo", "--gain", "2.5", "-o", str(out), "--stats"]) == 0
+    assert main(["render", *TINY_ARGS, "--integrator", "echo", "--gain", "2.5", "--label", "x",
+                 "-o", str(out), "--stats"]) == 0
     _, meta = read_image_with_meta(str(out))
-    assert float(meta["gain"]) == 2.5 and meta["integrator"] == "echo"
+    assert float(meta["gain"]) == 2.5 and meta["label"] == "x" and meta["integrator"] == "echo"
     assert json.loads((tmp_path / "e.exr.json").read_text())["gain"] == 2.5
     assert main(["render", *TINY_ARGS, "--gain", "2", "-o", str(out)]) == 1
     assert "--gain: only for --integrator echo" in capsys.readouterr().err
-    sc = load_string(_xml('<integrator type="echo"><float name="gain" value="3"/></integrator>'))
-    assert R.resolve(spec, {}, sc.defaults.options).gain == 3.0
+    sc = load_string(_xml('<integrator type="echo"><float name="gain" value="3"/>'
+                          '<string name="label" value="y"/></integrator>'))
+    assert (R.resolve(spec, {}, sc.defaults.options).gain, sc.defaults.options["label"]) == (3.0, "y")
     with pytest.raises(ParameterError, match="gain must be a positive number"):
         R.resolve(spec, {"gain": -1.0}, {})
+
+
+def test_readme_lists_every_setting():
+    readme = open(os.path.join(HERE, "..", "..", "README.md"), encoding="utf-8").read()
+    table = readme.split("## Integrator settings", 1)[1].split("### Adding an integrator", 1)[0]
+    for spec in R.INTEGRATORS.values():
+        for s in spec.settings:
+            assert f"`{s.name}`" in table, f"README.md, Integrator settings: no row for {s.name}"
+            if s.cli_flag:
+                assert f"`{s.cli_flag}`" in table, f"README.md, Integrator settings: no flag {s.cli_flag}"
