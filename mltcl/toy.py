@@ -21,6 +21,7 @@ import numpy as np
 import pyopencl as cl
 
 from mltcl.device import select_device
+from mltcl.device.constants import SPLAT
 from mltcl.device.kernel_args import TOY1D_QUADRATURE, TOY_QUADRATURE, TOY_TARGET
 from mltcl.errors import ParameterError
 from mltcl.integrators.mlt_engine import MltEngine, check_p_large, check_positive_int
@@ -136,7 +137,7 @@ def run_1d(chains: int = 4096, iterations: int = 256, bins: int = 51, step: floa
             eng.init_chains(np.resize(left, chains))
         film = Film(bins, 1, "box")
         rec = eng.run(iterations, p_large)
-        film.add_splats(rec[:, :2], rec[:, 2:])
+        film.add_splats(*SPLAT.film_rgb(rec))
         x_final = eng.chain_u()[:, 0]
         counts = np.histogram(x_final, bins=edges)[0].astype(np.float64)
         # estimate of f averaged per bin: pixel_j = b (W H / N) sum h_j (b is in the masses)
@@ -195,7 +196,7 @@ def run_image(expr: str = "moving_disk", width: int = 128, height: int = 96,
     while eng.stats.mutations < total:
         n_iter = int(max(1, min(256, -(-(total - eng.stats.mutations) // chains))))
         rec = eng.run(n_iter, p_large)
-        film.add_splats(rec[:, :2], rec[:, 2:])
+        film.add_splats(*SPLAT.film_rgb(rec))
     img = film.develop_splat(width * height / eng.stats.mutations)
     ref = np.empty(width * height, np.float32)
     buf = dev.empty(ref.nbytes)

@@ -97,7 +97,17 @@ class Record:
     def kept(self, flat: np.ndarray) -> np.ndarray:
         """The non-empty rows of a record buffer read back from the device."""
         rec = self.rows(flat)
-        return rec[~np.isnan(rec[:, 0])]
+        return rec[~np.isnan(rec[:, self.offsets[self.fields[0]]])]
+
+    def cols(self, rows: np.ndarray, *names: str) -> np.ndarray:
+        """Columns ``names`` (consecutive fields) of record rows: ``cols(rec, "x", "y")``."""
+        i = [self.offsets[n] for n in names]
+        assert i == list(range(i[0], i[0] + len(i))), f"{names} are not consecutive fields"
+        return rows[:, i[0]:i[0] + len(i)]
+
+    def film_rgb(self, rows: np.ndarray):
+        """(film xy, rgb) of splat rows, as Film.add_samples / add_splats take them."""
+        return self.cols(rows, "x", "y"), self.cols(rows, "r", "g", "b")
 
     def c_decl(self) -> str:
         n = self.prefix + "FLOATS"

@@ -62,7 +62,7 @@ def run_path(ctx, settings: PathSettings, progress: Optional[ProgressFn] = None)
                 film.add_pixel_sums(s[:, :, :3], s[:, :, 3])
             else:
                 rec = SPLAT.kept(host)
-                film.add_samples(rec[:, :2], rec[:, 2:])
+                film.add_samples(*SPLAT.film_rgb(rec))
             dt = _time.perf_counter() - t0
             per_spp_s = dt / spp_chunk
             n_samples += spp_chunk

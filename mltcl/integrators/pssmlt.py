@@ -85,7 +85,7 @@ def run_pssmlt(ctx, settings: PssmltSettings, progress: Optional[ProgressFn] = N
                 n_iter = -(-units // n_chains)
             t0 = _time.perf_counter()
             rec = eng.run(n_iter, p_large, settings.mis)
-            film.add_splats(rec[:, :2], rec[:, 2:])
+            film.add_splats(*SPLAT.film_rgb(rec))
             per_mut_s = (_time.perf_counter() - t0) / (n_iter * n_chains)
             budget.advance(n_iter * n_chains, eng.stats.mutations)
     n_mut = eng.stats.mutations

@@ -11,7 +11,8 @@ it renders), its :class:`Setting` s and its :class:`Stat` s. Everything else rea
 * the statistics in the EXR header and in ``--stats`` (:func:`check_stats`): each
   integrator returns exactly its declared stats, plus the shared ones.
 
-This module imports no device code (the scene parser reads it).
+This module imports no device code beyond the pure declarations in mltcl/device/constants.py
+(the scene parser reads it).
 
 Adding an integrator: write ``mltcl/integrators/<name>.py`` with
 ``run_<name>(ctx, settings, progress) -> RenderResult`` and add one entry to
@@ -27,6 +28,7 @@ from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Seque
 
 import numpy as np
 
+from mltcl.device.constants import MLT_COUNT
 from mltcl.errors import ParameterError
 
 UNBOUNDED_DEPTH = 0xFFFFFFFF   # the kernels' max_depth for -1 (unbounded)
@@ -226,9 +228,7 @@ PSSMLT = IntegratorSpec(
            Stat("b_samples", "samples behind b"), Stat("bootstrap_seconds", "bootstrap wall time"),
            Stat("p_large", "large-step probability"), Stat("mis", "large-step MIS on"),
            Stat("pss_dims", "stored primary-sample dimensions per chain"),
-           Stat("proposed_large", "large steps proposed"), Stat("accepted_large", "large steps accepted"),
-           Stat("proposed_small", "small steps proposed"), Stat("accepted_small", "small steps accepted"),
-           Stat("zero_proposals", "proposals with I = 0"), Stat("nonfinite_proposals", "NaN/Inf proposals"),
+           *(Stat(n, f"summed chain counter MLT_COUNT_{n.upper()}") for n in MLT_COUNT.names),
            Stat("acceptance_large", "acceptance rate of large steps"),
            Stat("acceptance_small", "acceptance rate of small steps"), Stat("acceptance", "overall acceptance"),
            Stat("zero_fraction", "fraction of zero proposals"), Stat("mutations", "mutations executed"),
