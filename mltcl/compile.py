@@ -1,6 +1,7 @@
 """Scene -> PackedScene: the only place where host objects become the flat arrays the
-kernels read (layouts in mltcl/device/layout.py, pointer order in
-kernels/geometry/scene_data.h). No pyopencl here except in ``PackedScene.upload``."""
+kernels read (struct layouts in mltcl/device/layout.py, codes in mltcl/device/constants.py,
+the kernels' scene parameters in mltcl/device/kernel_args.py SCENE). No pyopencl here except
+in ``PackedScene.upload``."""
 from __future__ import annotations
 
 import math
