@@ -40,4 +40,27 @@
 #define MLT_KARGS_toy_quadrature \
     uint w, uint h, uint n_sub, uint n_t, __global float* out
 
+#define MLT_KARGS_bvh_test_intersect \
+    MLT_SCENE_PARAMS, __global const float* rays, uint n, uint any_hit, __global float* out_t, \
+    __global uint* out_prim
+
+#define MLT_KARGS_bsdf_test_sample \
+    __global const Material* mats, __global const Texture* texs, __global const float* texels, \
+    uint mat, uint n, __global const float* wi, __global const float* u, __global float* out
+
+#define MLT_KARGS_bsdf_test_eval \
+    __global const Material* mats, __global const Texture* texs, __global const float* texels, \
+    uint mat, uint n, __global const float* wi, __global const float* wo, __global float* out
+
+#define MLT_KARGS_sampling_test_warp \
+    __global const float* u, uint n, uint mode, __global float* out
+
+#define MLT_KARGS_sampling_test_cdf \
+    __global const float* cdf, uint n_entries, __global const float* u, uint n, \
+    __global uint* out
+
+#define MLT_KARGS_sampling_test_rng \
+    __global const uint* q, uint n, __global float* out_f, __global uint* out_hash, \
+    __global uint* out_key
+
 #endif

@@ -21,9 +21,7 @@ MLT_INLINE SceneData bsdf_test_scene(__global const Material* mats, __global con
 }
 
 /* in: wi (3 per item), u (u_lobe, u0, u1); out: wo xyz, weight rgb, pdf_w, delta (8 per item) */
-__kernel void bsdf_test_sample(__global const Material* mats, __global const Texture* texs,
-                               __global const float* texels, uint mat, uint n,
-                               __global const float* wi, __global const float* u, __global float* out)
+__kernel void bsdf_test_sample(MLT_KARGS_bsdf_test_sample)
 {
     uint gid = get_global_id(0);
     if (gid >= n) return;
@@ -38,9 +36,7 @@ __kernel void bsdf_test_sample(__global const Material* mats, __global const Tex
 }
 
 /* in: wi, wo (3 per item); out: f cos rgb, pdf_w (4 per item) */
-__kernel void bsdf_test_eval(__global const Material* mats, __global const Texture* texs,
-                             __global const float* texels, uint mat, uint n,
-                             __global const float* wi, __global const float* wo, __global float* out)
+__kernel void bsdf_test_eval(MLT_KARGS_bsdf_test_eval)
 {
     uint gid = get_global_id(0);
     if (gid >= n) return;

@@ -10,8 +10,8 @@
 #include "geometry/sphere.h"
 #include "geometry/bvh.h"
 
-__kernel void bvh_test_intersect(MLT_SCENE_PARAMS, __global const float* rays /* ox oy oz dx dy dz tmax time */,
-                                 uint n, uint any_hit, __global float* out_t, __global uint* out_prim)
+/* rays: ox oy oz dx dy dz tmax time per ray */
+__kernel void bvh_test_intersect(MLT_KARGS_bvh_test_intersect)
 {
     uint gid = get_global_id(0);
     if (gid >= n) return;

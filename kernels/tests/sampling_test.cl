@@ -7,7 +7,7 @@
 /* mode 0: sample_cosine_hemisphere (+ pdf_cosine_hemisphere_w), 1: sample_uniform_sphere
  * (+ pdf_uniform_sphere_w), 2: sample_disk_concentric (pdf 1/pi), 3: sample_triangle_bary
  * (pdf 2 on the barycentric triangle). out: x, y, z, pdf per sample. */
-__kernel void sampling_test_warp(__global const float* u, uint n, uint mode, __global float* out)
+__kernel void sampling_test_warp(MLT_KARGS_sampling_test_warp)
 {
     uint gid = get_global_id(0);
     if (gid >= n) return;
@@ -29,8 +29,7 @@ __kernel void sampling_test_warp(__global const float* u, uint n, uint mode, __g
     vstore4(r, gid, out);
 }
 
-__kernel void sampling_test_cdf(__global const float* cdf, uint n_entries, __global const float* u,
-                                uint n, __global uint* out)
+__kernel void sampling_test_cdf(MLT_KARGS_sampling_test_cdf)
 {
     uint gid = get_global_id(0);
     if (gid >= n) return;
@@ -38,8 +37,7 @@ __kernel void sampling_test_cdf(__global const float* cdf, uint n_entries, __glo
 }
 
 /* q: key, stream, index, dim per item -> rng_float; also rng_pcg4d(q).x and rng_key(q.x, q.y). */
-__kernel void sampling_test_rng(__global const uint* q, uint n, __global float* out_f,
-                                __global uint* out_hash, __global uint* out_key)
+__kernel void sampling_test_rng(MLT_KARGS_sampling_test_rng)
 {
     uint gid = get_global_id(0);
     if (gid >= n) return;

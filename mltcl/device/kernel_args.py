@@ -18,7 +18,9 @@ target compiled into the program (an entry file defines it as one of the declare
 groups, e.g. ``#define MLT_TARGET_PARAMS MLT_PSSMLT_TARGET_PARAMS``); the host binds them
 with ``target=TARGET.bind(...)``. :data:`PROGRAMS` says which kernels each entry file
 defines with which target; tests/unit/test_kernel_args.py compiles every one with
-``-cl-kernel-arg-info`` and compares the device's parameter names and types with this file.
+``-cl-kernel-arg-info`` and compares the device's parameter names and types with this file,
+and fails on a ``__kernel`` in kernels/integrators/ or kernels/tests/ that is not declared
+here or not written with its macro.
 
     python -m mltcl.device.generate     # rewrite every generated kernel header
 """
@@ -237,7 +239,24 @@ TOY1D_QUADRATURE = Kernel(name="toy1d_quadrature", items=(scalar("bins"), scalar
 TOY_QUADRATURE = Kernel(name="toy_quadrature", items=(scalar("w"), scalar("h"), scalar("n_sub"), scalar("n_t"),
                                                       outbuf("out")))
 
-KERNELS = (PATH_TRACE_PIXELS, PATH_TRACE_RECORDS) + ENGINE_KERNELS + (TOY1D_QUADRATURE, TOY_QUADRATURE)
+# ---- test wrappers around single device functions (kernels/tests/*.cl <-> tests/)
+BVH_TEST_INTERSECT = Kernel(name="bvh_test_intersect", items=(
+    SCENE, inbuf("rays", doc="ox oy oz dx dy dz tmax time"), scalar("n"), scalar("any_hit"),
+    outbuf("out_t"), outbuf("out_prim", "uint")))
+_BSDF_TEST = (inbuf("mats", "Material"), inbuf("texs", "Texture"), inbuf("texels"), scalar("mat"), scalar("n"),
+              inbuf("wi"))
+BSDF_TEST_SAMPLE = Kernel(name="bsdf_test_sample", items=_BSDF_TEST + (inbuf("u"), outbuf("out")))
+BSDF_TEST_EVAL = Kernel(name="bsdf_test_eval", items=_BSDF_TEST + (inbuf("wo"), outbuf("out")))
+SAMPLING_TEST_WARP = Kernel(name="sampling_test_warp", items=(inbuf("u"), scalar("n"), scalar("mode"), outbuf("out")))
+SAMPLING_TEST_CDF = Kernel(name="sampling_test_cdf", items=(
+    inbuf("cdf"), scalar("n_entries"), inbuf("u"), scalar("n"), outbuf("out", "uint")))
+SAMPLING_TEST_RNG = Kernel(name="sampling_test_rng", items=(
+    inbuf("q", "uint"), scalar("n"), outbuf("out_f"), outbuf("out_hash", "uint"), outbuf("out_key", "uint")))
+TEST_KERNELS = (BVH_TEST_INTERSECT, BSDF_TEST_SAMPLE, BSDF_TEST_EVAL, SAMPLING_TEST_WARP, SAMPLING_TEST_CDF,
+                SAMPLING_TEST_RNG)
+
+KERNELS = ((PATH_TRACE_PIXELS, PATH_TRACE_RECORDS) + ENGINE_KERNELS + (TOY1D_QUADRATURE, TOY_QUADRATURE)
+           + TEST_KERNELS)
 GROUPS = (SCENE, PSSMLT_TARGET, TOY_TARGET)
 
 
@@ -255,6 +274,9 @@ PROGRAMS = (
     Program("integrators/pssmlt.cl", ENGINE_KERNELS, PSSMLT_TARGET),
     Program("integrators/toy.cl", ENGINE_KERNELS + (TOY1D_QUADRATURE,), TOY_TARGET, (("MLT_TOY_1D", 1),)),
     Program("integrators/toy.cl", ENGINE_KERNELS + (TOY_QUADRATURE,), TOY_TARGET, (("MLT_TOY_IMAGE", 1),)),
+    Program("tests/bvh_test.cl", (BVH_TEST_INTERSECT,)),
+    Program("tests/bsdf_test.cl", (BSDF_TEST_SAMPLE, BSDF_TEST_EVAL)),
+    Program("tests/sampling_test.cl", (SAMPLING_TEST_WARP, SAMPLING_TEST_CDF, SAMPLING_TEST_RNG)),
 )
 
 

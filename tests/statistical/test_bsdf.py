@@ -12,6 +12,7 @@ from stats import (chi2_test, histogram, integrate_pdf, mean_with_se, quadrature
                    sidak)
 from mltcl.compile import BSDF_TYPES, MAT_NONLINEAR, MICROFACET, NULL_INDEX, fresnel_diffuse_reflectance
 from mltcl.device import layout as L
+from mltcl.device.kernel_args import BSDF_TEST_EVAL, BSDF_TEST_SAMPLE
 from mltcl.device import select_device
 
 ALPHA = 0.01                        # family-wise significance of all statistical sub-tests
@@ -76,8 +77,8 @@ class Harness:
         self.dev = device if device is not None else select_device()
         prg = self.dev.build(["tests/bsdf_test.cl"])
         import pyopencl as cl
-        self.k_sample = cl.Kernel(prg, "bsdf_test_sample")
-        self.k_eval = cl.Kernel(prg, "bsdf_test_eval")
+        self.k_sample = (BSDF_TEST_SAMPLE, cl.Kernel(prg, BSDF_TEST_SAMPLE.name))
+        self.k_eval = (BSDF_TEST_EVAL, cl.Kernel(prg, BSDF_TEST_EVAL.name))
         mats = np.concatenate([np.atleast_1d(MATERIALS[n]) for n in NAMES])
         self.mats = self.dev.buffer(mats)
         self.texs = self.dev.buffer(L.TEXTURE.zeros(1))
@@ -85,12 +86,14 @@ class Harness:
 
     def _run(self, kernel, mat, a, b, width):
         import pyopencl as cl
+        sig, knl = kernel
         n = a.shape[0]
         out = np.empty((n, width), np.float32)
         ob = self.dev.empty(out.nbytes)
-        self.dev.launch(kernel, n, self.mats, self.texs, self.texels, np.uint32(MAT_INDEX[mat]),
-                        np.uint32(n), self.dev.buffer(np.ascontiguousarray(a, np.float32)),
-                        self.dev.buffer(np.ascontiguousarray(b, np.float32)), ob)
+        second = "u" if sig is BSDF_TEST_SAMPLE else "wo"
+        self.dev.launch(knl, n, *sig.bind(mats=self.mats, texs=self.texs, texels=self.texels, mat=MAT_INDEX[mat],
+                                          n=n, wi=self.dev.buffer(np.ascontiguousarray(a, np.float32)),
+                                          out=ob, **{second: self.dev.buffer(np.ascontiguousarray(b, np.float32))}))
         cl.enqueue_copy(self.dev.queue, out, ob)
         self.dev.queue.finish()
         return out

@@ -16,7 +16,7 @@ import numpy as np
 import pyopencl as cl
 
 from mltcl.compile import PRIM_MOVING, compile_scene
-from mltcl.device.kernel_args import SCENE
+from mltcl.device.kernel_args import BVH_TEST_INTERSECT
 from mltcl.scene import load_scene
 from mltcl.scene.types import Bsdf, Camera, Mesh, Scene, Sphere
 
@@ -108,13 +108,12 @@ _KERNELS = {}
 
 def device_intersect(device, ps, rays, any_hit):
     prg = device.build(["tests/bvh_test.cl"])
-    knl = _KERNELS.setdefault(id(prg), (prg, cl.Kernel(prg, "bvh_test_intersect")))[1]
-    args = SCENE.bind(ps.upload(device)).values
+    knl = _KERNELS.setdefault(id(prg), (prg, cl.Kernel(prg, BVH_TEST_INTERSECT.name)))[1]
     n = len(rays)
     out_t = device.empty(4 * n)
     out_p = device.empty(4 * n)
-    device.launch(knl, n, *args, device.buffer(rays.astype(np.float32)),
-                  np.uint32(n), np.uint32(1 if any_hit else 0), out_t, out_p)
+    device.launch(knl, n, *BVH_TEST_INTERSECT.bind(scene=ps.upload(device), rays=device.buffer(rays.astype(np.float32)),
+                                                   n=n, any_hit=1 if any_hit else 0, out_t=out_t, out_prim=out_p))
     t = np.empty(n, np.float32)
     p = np.empty(n, np.uint32)
     cl.enqueue_copy(device.queue, t, out_t)

@@ -14,6 +14,8 @@ import pyopencl as cl
 import pytest
 from scipy import stats
 
+from mltcl.device import kernel_args as K
+
 ENTRY = "tests/sampling_test.cl"
 H = 1e-3
 _KERNELS = {}
@@ -37,8 +39,8 @@ def warp(device, mode, u):
     u = np.ascontiguousarray(u, np.float32)
     n = len(u)
     out = device.empty(16 * n)
-    device.launch(_kernel(device, "sampling_test_warp"), n, device.buffer(u.reshape(-1)), np.uint32(n),
-                  np.uint32(mode), out)
+    device.launch(_kernel(device, K.SAMPLING_TEST_WARP.name), n,
+                  *K.SAMPLING_TEST_WARP.bind(u=device.buffer(u.reshape(-1)), n=n, mode=mode, out=out))
     return _read(device, out, np.float32, 4 * n).reshape(n, 4).astype(np.float64)
 
 
@@ -123,8 +125,9 @@ def _cdf_pick(device, cdf, u):
     u = np.ascontiguousarray(u, np.float32)
     n = len(u)
     out = device.empty(4 * n)
-    device.launch(_kernel(device, "sampling_test_cdf"), n, device.buffer(cdf), np.uint32(len(cdf) - 1),
-                  device.buffer(u), np.uint32(n), out)
+    device.launch(_kernel(device, K.SAMPLING_TEST_CDF.name), n,
+                  *K.SAMPLING_TEST_CDF.bind(cdf=device.buffer(cdf), n_entries=len(cdf) - 1, u=device.buffer(u),
+                                            n=n, out=out))
     return _read(device, out, np.uint32, n).astype(np.int64)
 
 
@@ -202,7 +205,8 @@ def rng_device(device, q):
     q = np.ascontiguousarray(q, np.uint32)
     n = len(q)
     f, hsh, key = device.empty(4 * n), device.empty(16 * n), device.empty(4 * n)
-    device.launch(_kernel(device, "sampling_test_rng"), n, device.buffer(q.reshape(-1)), np.uint32(n), f, hsh, key)
+    device.launch(_kernel(device, K.SAMPLING_TEST_RNG.name), n,
+                  *K.SAMPLING_TEST_RNG.bind(q=device.buffer(q.reshape(-1)), n=n, out_f=f, out_hash=hsh, out_key=key))
     return (_read(device, f, np.float32, n), _read(device, hsh, np.uint32, 4 * n).reshape(n, 4),
             _read(device, key, np.uint32, n))
 
