@@ -1,9 +1,9 @@
 /* Bidirectional path tracing entry point (kernels/integrators/bdpt.h). One work-item per
  * pixel; each launch adds `spp` samples with indices [sample_base, sample_base + spp).
- * Per sample: one record (film x, film y, r, g, b) of the strategies with t >= 2 at the
+ * Per sample: one splat record (common/splat.h) of the strategies with t >= 2 at the
  * sample's own film position, and BDPT_LIGHT_CAP records of the light-tracing strategies
  * (t = 1) at the film positions they reach. Unused records and non-finite ones (counted)
- * have x = NaN and are dropped on the host. */
+ * are empty and dropped on the host. */
 #include "common/portable.h"
 #include "common/types.h"
 #include "common/rng.h"
@@ -21,6 +21,7 @@
 #include "scene/texture.h"
 #include "scene/bsdf.h"
 #include "integrators/pss.h"
+#include "common/splat.h"
 #include "integrators/bdpt.h"
 
 /* -D MLT_BDPT_ONLY_S=s or MLT_BDPT_ONLY_T=t (tests): only the strategies with that many
@@ -40,16 +41,7 @@ MLT_INLINE int bdpt_strategy_on(uint s, uint t)
 }
 #endif
 
-MLT_INLINE void bdpt_record(__global float* r, float2 film, float3 L)
-{
-    r[0] = film.x; r[1] = film.y; r[2] = L.x; r[3] = L.y; r[4] = L.z;
-}
-
-__kernel void bdpt_trace(MLT_SCENE_PARAMS, float4 world, uint seed, uint sample_base, uint spp,
-                         uint max_depth, uint rr_depth,
-                         __global float* out_cam /* 5 per sample */,
-                         __global float* out_splat /* 5 * BDPT_LIGHT_CAP per sample */,
-                         __global uint* n_nonfinite)
+__kernel void bdpt_trace(MLT_KARGS_bdpt_trace)
 {
     uint gid = get_global_id(0);
     SceneData sc; MLT_SCENE_INIT(sc);
@@ -68,8 +60,8 @@ __kernel void bdpt_trace(MLT_SCENE_PARAMS, float4 world, uint seed, uint sample_
         uint nc = bdpt_camera_subpath(&sc, &ps, film, time, max_depth, rr_depth, cam);
         uint nl = bdpt_light_subpath(&sc, &ps, world, time, max_depth, rr_depth, light);
         size_t sample = (size_t)k * npix + gid;
-        __global float* splats = out_splat + 5u * BDPT_LIGHT_CAP * sample;
-        for (uint s = 0u; s < BDPT_LIGHT_CAP; ++s) splats[5u * s] = NAN;
+        __global float* splats = out_splat + MLT_SPLAT_FLOATS * BDPT_LIGHT_CAP * sample;
+        for (uint s = 0u; s < BDPT_LIGHT_CAP; ++s) splat_clear(splats, s);
         float3 L = (float3)(0.0f);
         for (uint t = 1u; t <= nc; ++t) {
             for (uint s = 0u; s <= nl; ++s) {
@@ -88,15 +80,15 @@ __kernel void bdpt_trace(MLT_SCENE_PARAMS, float4 world, uint seed, uint sample_
                 if (!(weight > 0.0f)) continue;
                 c *= weight;
                 if (t == 1u) {
-                    if (is_finite3(c)) bdpt_record(splats + 5u * (s - 1u), film_s, c);
+                    if (is_finite3(c)) splat_write(splats, s - 1u, film_s, c);
                     else ++bad;
                 } else {
                     L += c;
                 }
             }
         }
-        if (!is_finite3(L)) { ++bad; film.x = NAN; L = (float3)(0.0f); }
-        bdpt_record(out_cam + 5u * sample, film, L);
+        if (is_finite3(L)) splat_write(out_cam, sample, film, L);
+        else { ++bad; splat_clear(out_cam, sample); }
     }
     if (bad) atomic_add(n_nonfinite, bad);
 }

@@ -1,18 +1,35 @@
-"""``<integrator>``: which integrator renders the scene by default, and its depths.
+"""``<integrator>``: which integrator renders the scene by default, and the settings the
+file gives it.
 
-The values land in ``Scene.defaults`` (:class:`~mltcl.scene.types.RenderDefaults`,
-which also holds their defaults); the render call and the CLI may override them.
+The properties an ``<integrator type=...>`` accepts are that integrator's declared
+settings (mltcl/integrators/registry.py, which also holds their types, ranges and
+defaults); the values land in ``Scene.defaults.options``, and the render call and the CLI
+may override them.
 """
 from __future__ import annotations
 
-from .registry import builder
+from ..integrators import registry as integrator_registry
+from .registry import Builder, builders_from
 
 
-@builder("integrator", "path", "bdpt", "pssmlt", "mlt", props=("max_depth", "rr_depth", "hide_emitters"))
 def build_integrator(ld, node, p):
     d = ld.scene.defaults
-    d.integrator = node.attrs["type"]
-    d.max_depth = p.int("max_depth", d.max_depth, minimum=-1)
-    d.rr_depth = p.int("rr_depth", d.rr_depth, minimum=1)
-    d.hide_emitters = p.bool("hide_emitters", d.hide_emitters)
+    t = node.attrs["type"]
+    d.integrator = t
+    read = {int: p.int, float: p.float, bool: p.bool, str: p.string}
+    for s in integrator_registry.xml_settings(t):
+        v = read[s.type](s.name, None)
+        if v is not None:
+            problem = s.problem(v)
+            if problem is not None:
+                raise p._bad(p.node_of(s.name), f"{problem}, got {v}")
+            d.options[s.name] = v
     p.check()
+
+
+def _integrator_builders():
+    return tuple(Builder("integrator", t, build_integrator, tuple(s.name for s in integrator_registry.xml_settings(t)))
+                 for t in integrator_registry.xml_types())
+
+
+builders_from("integrator", _integrator_builders)

@@ -59,14 +59,33 @@ def builder(tag: str, *types: str, props=(), nested=()):
     return register
 
 
+# tag -> a function giving that tag's builders when asked (for plugins declared elsewhere,
+# e.g. <integrator>, whose types and properties are the integrator registry's)
+_PROVIDERS: Dict[str, Callable[[], Tuple[Builder, ...]]] = {}
+
+
+def builders_from(tag: str, provider: Callable[[], Tuple[Builder, ...]]) -> None:
+    """Let ``provider()`` give the builders of ``<tag>`` at every lookup."""
+    _PROVIDERS[tag] = provider
+
+
+def _builders() -> Dict[Tuple[str, str], Builder]:
+    if not _PROVIDERS:
+        return _BUILDERS
+    out = dict(_BUILDERS)
+    for tag, provider in _PROVIDERS.items():
+        out.update(((tag, b.type), b) for b in provider())
+    return out
+
+
 def types_of(tag: str) -> Tuple[str, ...]:
     """The supported types of plugin ``tag``, in registration order."""
-    return tuple(t for (g, t) in _BUILDERS if g == tag)
+    return tuple(t for (g, t) in _builders() if g == tag)
 
 
 def tag_of_type() -> Dict[str, str]:
     """type -> tag for every registered and every known-unsupported type."""
-    out = {t: g for (g, t) in _BUILDERS}
+    out = {t: g for (g, t) in _builders()}
     for g, types in UNSUPPORTED_TYPES.items():
         out.update((t, g) for t in types)
     return out
@@ -87,4 +106,4 @@ def plugin_type(node: Node) -> str:
 
 def builder_of(node: Node) -> Builder:
     """The builder of a plugin element (its type checked by :func:`plugin_type`)."""
-    return _BUILDERS[(node.tag, plugin_type(node))]
+    return _builders()[(node.tag, plugin_type(node))]

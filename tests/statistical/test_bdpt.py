@@ -23,9 +23,9 @@ def _block(img, k):
 def small_cbox(res, hide_emitters=False, max_depth=None):
     sc = mltcl.load_scene(os.path.join(ROOT, "scenes", "cbox.xml"))
     sc.camera.width = sc.camera.height = res
-    sc.defaults.hide_emitters = hide_emitters
+    sc.defaults.options["hide_emitters"] = hide_emitters
     if max_depth is not None:
-        sc.defaults.max_depth = max_depth
+        sc.defaults.options["max_depth"] = max_depth
     return sc
 
 
@@ -90,14 +90,14 @@ def test_bdpt_beats_path_per_sample_on_cbox(device, cbox_ref64):
     assert bd * 1.5 < pt, (bd, pt)
 
 
-@pytest.mark.parametrize("kw", [dict(only_s=-1), dict(only_t=2.5), dict(max_depth=0), dict(rr_depth=0),
-                                dict(spp=0), dict(seed=-1), dict(chains=16)])
+@pytest.mark.parametrize("kw", [dict(only_s=-1), dict(only_t=2.5), dict(only_t=0), dict(only_s=99),
+                                dict(max_depth=0), dict(rr_depth=0), dict(spp=0), dict(seed=-1), dict(chains=16)])
 def test_bdpt_bad_parameters(device, kw):
     args = dict(integrator="bdpt", spp=1, device=device)
     args.update(kw)
     with pytest.raises(ParameterError) as e:
         mltcl.render(small_cbox(8), **args)
-    assert next(iter(kw)).split("_")[-1] in str(e.value)
+    assert next(iter(kw)) in str(e.value), str(e.value)
 
 
 def test_every_strategy_of_a_length_sees_the_same_light_through_a_gap(device):
@@ -108,7 +108,7 @@ def test_every_strategy_of_a_length_sees_the_same_light_through_a_gap(device):
     # target's own plane early and lost 25% of the light before bdpt_visible offset both ends.
     sc = mltcl.load_scene(os.path.join(ROOT, "scenes", "ajar.xml"))
     sc.camera.width = sc.camera.height = 32
-    sc.defaults.max_depth = 3
+    sc.defaults.options["max_depth"] = 3
     R, SPP = 4, 128
     est = {}
     for s, t in ((1, 3), (2, 2), (3, 1)):

@@ -9,6 +9,7 @@ import pyopencl as cl
 import pytest
 
 from mltcl.compile import pack_camera
+from mltcl.device.kernel_args import CAMERA_TEST_ROUNDTRIP, CAMERA_TEST_SAMPLE_WI, CAMERA_TEST_WE
 from mltcl.scene import load_scene
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -27,13 +28,17 @@ def _camera(name):
     return cam, c
 
 
+KERNELS = {k.name: k for k in (CAMERA_TEST_WE, CAMERA_TEST_ROUNDTRIP, CAMERA_TEST_SAMPLE_WI)}
+
+
 def _run(device, kernel, cam_arr, data, n_out):
     prg = device.build(["tests/camera_test.cl"])
     knl = cl.Kernel(prg, kernel)
     n = len(data)
     out = device.empty(4 * n * n_out)
-    device.launch(knl, n, device.buffer(cam_arr), device.buffer(np.ascontiguousarray(data, np.float32)),
-                  np.uint32(n), out)
+    device.launch(knl, n, *KERNELS[kernel].bind(cam=device.buffer(cam_arr),
+                                                data=device.buffer(np.ascontiguousarray(data, np.float32)),
+                                                n=n, out=out))
     host = np.empty(n * n_out, np.float32)
     cl.enqueue_copy(device.queue, host, out).wait()
     return host.reshape(n, n_out).astype(np.float64)
