@@ -41,54 +41,100 @@ MLT_INLINE int bdpt_strategy_on(uint s, uint t)
 }
 #endif
 
+/* Per-strategy images (the strategies setting): strategies of up to BDPT_STRAT_K segments.
+ * Camera-side strategy (s, t >= 2) of k = s + t - 1 segments has index k (k - 1) / 2 + s;
+ * out_strat holds, per index, a weighted and an unweighted rgb sum per pixel. */
+#define BDPT_STRAT_K (MLT_BDPT_MAX_DEPTH < 6 ? MLT_BDPT_MAX_DEPTH : 6)
+#define BDPT_N_STRAT (BDPT_STRAT_K * (BDPT_STRAT_K + 1) / 2)
+
+/* One BDPT sample of pixel gid: its camera-side estimate goes to out_cam, its light-tracing
+ * splats to out_splat (unweighted copies to out_splat_uw and per-strategy sums to out_strat
+ * when those are given). Returns the number of non-finite contributions dropped. */
+MLT_INLINE uint bdpt_pixel_sample(const SceneData* sc, float4 world, uint key, uint gid, uint index,
+                                  size_t sample, uint max_depth, uint rr_depth,
+                                  PathVertex* cam, PathVertex* light,
+                                  __global float* out_cam, __global float* out_splat,
+                                  __global float* out_strat, __global float* out_splat_uw)
+{
+    uint w = sc->cam->width, npix = w * sc->cam->height;
+    float2 origin = (float2)((float)(gid % w), (float)(gid / w));
+    uint bad = 0u;
+    int hide = sc->cam->hide_emitters != 0u;
+    Pss ps = pss_independent(key, gid, index);
+    float2 film = origin + pss_get2(&ps, BD_FILM_X);
+    float time = pss_get(&ps, BD_TIME);
+    uint nc = bdpt_camera_subpath(sc, &ps, film, time, max_depth, rr_depth, cam);
+    uint nl = bdpt_light_subpath(sc, &ps, world, time, max_depth, rr_depth, light);
+    __global float* splats = out_splat + MLT_SPLAT_FLOATS * BDPT_LIGHT_CAP * sample;
+    __global float* splats_uw = out_splat_uw ? out_splat_uw + MLT_SPLAT_FLOATS * BDPT_LIGHT_CAP * sample : 0;
+    for (uint s = 0u; s < BDPT_LIGHT_CAP; ++s) {
+        splat_clear(splats, s);
+        if (splats_uw) splat_clear(splats_uw, s);
+    }
+    float3 L = (float3)(0.0f);
+    for (uint t = 1u; t <= nc; ++t) {
+        for (uint s = 0u; s <= nl; ++s) {
+            uint segments = s + t - 1u;
+            if (segments < 1u || segments > max_depth || (s == 1u && t == 1u)) continue;
+            if (hide && s == 0u && t == 2u) continue;
+#if defined(MLT_BDPT_ONLY_S) || defined(MLT_BDPT_ONLY_T)
+            if (!bdpt_strategy_on(s, t)) continue;
+#endif
+            float weight;
+            float2 film_s = film;
+            float3 c = bdpt_connect(sc, &ps, world, time, cam, t, light, s, &weight, &film_s);
+#if defined(MLT_BDPT_ONLY_S) || defined(MLT_BDPT_ONLY_T)
+            weight = max3(c) > 0.0f ? 1.0f : 0.0f;      /* unweighted; c is 0 where blocked */
+#endif
+            if (!(weight > 0.0f)) continue;
+            if (!is_finite3(c) || !isfinite(weight)) { ++bad; continue; }
+            if (t == 1u) {
+                splat_write(splats, s - 1u, film_s, c * weight);
+                if (splats_uw) splat_write(splats_uw, s - 1u, film_s, c);
+            } else {
+                L += c * weight;
+                if (out_strat && segments <= (uint)BDPT_STRAT_K) {
+                    uint idx = segments * (segments - 1u) / 2u + s;
+                    __global float* q = out_strat + 3u * ((size_t)idx * npix + gid);
+                    __global float* q_uw = q + 3u * (size_t)BDPT_N_STRAT * npix;
+                    q[0] += c.x * weight; q[1] += c.y * weight; q[2] += c.z * weight;
+                    q_uw[0] += c.x; q_uw[1] += c.y; q_uw[2] += c.z;
+                }
+            }
+        }
+    }
+    if (is_finite3(L)) splat_write(out_cam, sample, film, L);
+    else { ++bad; splat_clear(out_cam, sample); }
+    return bad;
+}
+
 __kernel void bdpt_trace(MLT_KARGS_bdpt_trace)
 {
     uint gid = get_global_id(0);
     SceneData sc; MLT_SCENE_INIT(sc);
-    uint w = sc.cam->width, npix = w * sc.cam->height;
+    uint npix = sc.cam->width * sc.cam->height;
     if (gid >= npix) return;
-    uint key = rng_key(seed, MLT_RNG_BDPT);
-    float2 origin = (float2)((float)(gid % w), (float)(gid / w));
-    uint bad = 0u;
-    int hide = sc.cam->hide_emitters != 0u;
+    uint key = rng_key(seed, MLT_RNG_BDPT), bad = 0u;
     PathVertex cam[BDPT_CAM_CAP];
     PathVertex light[BDPT_LIGHT_CAP];
-    for (uint k = 0u; k < spp; ++k) {
-        Pss ps = pss_independent(key, gid, sample_base + k);
-        float2 film = origin + pss_get2(&ps, BD_FILM_X);
-        float time = pss_get(&ps, BD_TIME);
-        uint nc = bdpt_camera_subpath(&sc, &ps, film, time, max_depth, rr_depth, cam);
-        uint nl = bdpt_light_subpath(&sc, &ps, world, time, max_depth, rr_depth, light);
-        size_t sample = (size_t)k * npix + gid;
-        __global float* splats = out_splat + MLT_SPLAT_FLOATS * BDPT_LIGHT_CAP * sample;
-        for (uint s = 0u; s < BDPT_LIGHT_CAP; ++s) splat_clear(splats, s);
-        float3 L = (float3)(0.0f);
-        for (uint t = 1u; t <= nc; ++t) {
-            for (uint s = 0u; s <= nl; ++s) {
-                uint segments = s + t - 1u;
-                if (segments < 1u || segments > max_depth || (s == 1u && t == 1u)) continue;
-                if (hide && s == 0u && t == 2u) continue;
-#if defined(MLT_BDPT_ONLY_S) || defined(MLT_BDPT_ONLY_T)
-                if (!bdpt_strategy_on(s, t)) continue;
-#endif
-                float weight;
-                float2 film_s = film;
-                float3 c = bdpt_connect(&sc, &ps, world, time, cam, t, light, s, &weight, &film_s);
-#if defined(MLT_BDPT_ONLY_S) || defined(MLT_BDPT_ONLY_T)
-                weight = max3(c) > 0.0f ? 1.0f : 0.0f;      /* unweighted; c is 0 where blocked */
-#endif
-                if (!(weight > 0.0f)) continue;
-                c *= weight;
-                if (t == 1u) {
-                    if (is_finite3(c)) splat_write(splats, s - 1u, film_s, c);
-                    else ++bad;
-                } else {
-                    L += c;
-                }
-            }
-        }
-        if (is_finite3(L)) splat_write(out_cam, sample, film, L);
-        else { ++bad; splat_clear(out_cam, sample); }
-    }
+    for (uint k = 0u; k < spp; ++k)
+        bad += bdpt_pixel_sample(&sc, world, key, gid, sample_base + k, (size_t)k * npix + gid, max_depth,
+                                 rr_depth, cam, light, out_cam, out_splat, 0, 0);
+    if (bad) atomic_add(n_nonfinite, bad);
+}
+
+/* The same samples as bdpt_trace, plus the per-strategy images. */
+__kernel void bdpt_trace_strategies(MLT_KARGS_bdpt_trace_strategies)
+{
+    uint gid = get_global_id(0);
+    SceneData sc; MLT_SCENE_INIT(sc);
+    uint npix = sc.cam->width * sc.cam->height;
+    if (gid >= npix) return;
+    uint key = rng_key(seed, MLT_RNG_BDPT), bad = 0u;
+    PathVertex cam[BDPT_CAM_CAP];
+    PathVertex light[BDPT_LIGHT_CAP];
+    for (uint k = 0u; k < spp; ++k)
+        bad += bdpt_pixel_sample(&sc, world, key, gid, sample_base + k, (size_t)k * npix + gid, max_depth,
+                                 rr_depth, cam, light, out_cam, out_splat, out_strat, out_splat_uw);
     if (bad) atomic_add(n_nonfinite, bad);
 }

@@ -221,12 +221,16 @@ PATH_TRACE_RECORDS = Kernel(name="path_trace_records", items=_PATH_COMMON + (
     outbuf("out_rec", doc="a splat record per sample"), outbuf("n_nonfinite", "uint")))
 
 # ---- bidirectional path tracing (mltcl/integrators/bdpt.py <-> kernels/integrators/bdpt.cl)
-BDPT_TRACE = Kernel(name="bdpt_trace", items=(
+_BDPT_COMMON = (
     SCENE, scalar("world", "float4", doc="centre and radius of a sphere around the scene"),
     scalar("seed"), scalar("sample_base"), scalar("spp"), scalar("max_depth"), scalar("rr_depth"),
     outbuf("out_cam", doc="a splat record per sample: its camera-side strategies"),
     outbuf("out_splat", doc="BDPT_LIGHT_CAP splat records per sample: light tracing (t = 1)"),
-    outbuf("n_nonfinite", "uint")))
+    outbuf("n_nonfinite", "uint"))
+BDPT_TRACE = Kernel(name="bdpt_trace", items=_BDPT_COMMON)
+BDPT_TRACE_STRATEGIES = Kernel(name="bdpt_trace_strategies", items=_BDPT_COMMON + (
+    outbuf("out_strat", doc="per camera-side strategy: weighted then unweighted rgb sums per pixel"),
+    outbuf("out_splat_uw", doc="the light-tracing records unweighted")))
 
 # ---- Metropolis engine (mltcl/integrators/mlt_engine.py <-> kernels/integrators/mlt_engine.h)
 TARGET = Slot("target", "MLT_TARGET_PARAMS")
@@ -274,7 +278,7 @@ CAMERA_TEST_SAMPLE_WI = Kernel(name="camera_test_sample_wi", items=_CAMERA_TEST)
 TEST_KERNELS = (BVH_TEST_INTERSECT, BSDF_TEST_SAMPLE, BSDF_TEST_EVAL, SAMPLING_TEST_WARP, SAMPLING_TEST_CDF,
                 SAMPLING_TEST_RNG, CAMERA_TEST_WE, CAMERA_TEST_ROUNDTRIP, CAMERA_TEST_SAMPLE_WI)
 
-KERNELS = ((PATH_TRACE_PIXELS, PATH_TRACE_RECORDS, BDPT_TRACE) + ENGINE_KERNELS + (TOY1D_QUADRATURE, TOY_QUADRATURE)
+KERNELS = ((PATH_TRACE_PIXELS, PATH_TRACE_RECORDS, BDPT_TRACE, BDPT_TRACE_STRATEGIES) + ENGINE_KERNELS + (TOY1D_QUADRATURE, TOY_QUADRATURE)
            + TEST_KERNELS)
 GROUPS = (SCENE, PSSMLT_TARGET, TOY_TARGET)
 
@@ -290,7 +294,7 @@ class Program:
 
 PROGRAMS = (
     Program("integrators/path.cl", (PATH_TRACE_PIXELS, PATH_TRACE_RECORDS)),
-    Program("integrators/bdpt.cl", (BDPT_TRACE,), defines=(("MLT_BDPT_MAX_DEPTH", 4),)),
+    Program("integrators/bdpt.cl", (BDPT_TRACE, BDPT_TRACE_STRATEGIES), defines=(("MLT_BDPT_MAX_DEPTH", 4),)),
     Program("integrators/pssmlt.cl", ENGINE_KERNELS, PSSMLT_TARGET),
     Program("integrators/toy.cl", ENGINE_KERNELS + (TOY1D_QUADRATURE,), TOY_TARGET, (("MLT_TOY_1D", 1),)),
     Program("integrators/toy.cl", ENGINE_KERNELS + (TOY_QUADRATURE,), TOY_TARGET, (("MLT_TOY_IMAGE", 1),)),

@@ -6,6 +6,7 @@ the light-tracing splats (t = 1), which land on any pixel: pbrt's film, with the
 scaled by 1 / (samples per pixel)."""
 from __future__ import annotations
 
+import os
 import time as _time
 from typing import Optional
 
@@ -13,7 +14,7 @@ import numpy as np
 import pyopencl as cl
 
 from mltcl.device.constants import SPLAT
-from mltcl.device.kernel_args import BDPT_TRACE
+from mltcl.device.kernel_args import BDPT_TRACE, BDPT_TRACE_STRATEGIES
 from mltcl.errors import ParameterError
 from mltcl.film import Film
 from mltcl.integrators import registry
@@ -41,6 +42,58 @@ def world_sphere(scene) -> np.ndarray:
     return np.array([c[0], c[1], c[2], r], np.float32)
 
 
+STRATEGY_SEGMENTS = 6        # strategy images: paths of up to this many segments (bdpt.cl BDPT_STRAT_K)
+
+
+def strategy_index(s: int, t: int) -> int:
+    """Index of camera-side strategy (s, t >= 2) in the kernel's out_strat (bdpt.cl)."""
+    k = s + t - 1
+    return k * (k - 1) // 2 + s
+
+
+class _StrategyImages:
+    """Per-strategy accumulation for the strategies setting: camera-side sums on the device
+    (box-filtered: a pixel's own samples), light-tracing splats in one film per s."""
+
+    def __init__(self, dev, cap, w, h, rfilter, radius, stddev):
+        self.K = min(cap, STRATEGY_SEGMENTS)
+        self.n = self.K * (self.K + 1) // 2
+        self.w, self.h = w, h
+        self.buf = dev.buffer(np.zeros(2 * self.n * w * h * 3, np.float32), writable=True)
+        self.films = {(s, weighted): Film(w, h, rfilter, radius=radius, stddev=stddev)
+                      for s in range(2, self.K + 1) for weighted in (True, False)}
+
+    def add_splats(self, records, weighted, cap):
+        rec = records.reshape(-1, cap, SPLAT.floats)
+        for s in range(2, self.K + 1):
+            kept = SPLAT.kept(rec[:, s - 1].reshape(-1))
+            if len(kept):
+                self.films[(s, weighted)].add_splats(*SPLAT.film_rgb(kept))
+
+    def write(self, dev, folder, n_samples):
+        from mltcl.imageio import write_image
+        os.makedirs(folder, exist_ok=True)
+        host = np.empty(2 * self.n * self.w * self.h * 3, np.float32)
+        cl.enqueue_copy(dev.queue, host, self.buf).wait()
+        sums = host.reshape(2, self.n, self.h, self.w, 3).astype(np.float64) / max(n_samples, 1)
+        written = 0
+        for k in range(1, self.K + 1):
+            for s in range(0, k + 1):
+                t = k + 1 - s
+                if (s, t) == (1, 1):
+                    continue
+                for weighted in (True, False):
+                    if t == 1:
+                        img = self.films[(s, weighted)].develop_splat(1.0 / max(n_samples, 1))
+                    else:
+                        img = sums[0 if weighted else 1, strategy_index(s, t)].astype(np.float32)
+                    name = f"bdpt_s{s}_t{t}{'' if weighted else '_unweighted'}.exr"
+                    write_image(os.path.join(folder, name), img, metadata={"s": s, "t": t, "weighted": weighted,
+                                                                           "spp": n_samples})
+                    written += 1
+        return written
+
+
 def run_bdpt(ctx, settings: BdptSettings, progress: Optional[ProgressFn] = None) -> RenderResult:
     """ctx: mltcl.render.RenderContext (device, packed scene, uploaded buffers, film spec)."""
     registry.checked(registry.BDPT, settings)
@@ -53,23 +106,27 @@ def run_bdpt(ctx, settings: BdptSettings, progress: Optional[ProgressFn] = None)
     defines = {"MLT_BDPT_MAX_DEPTH": cap}
     for name, v in (("MLT_BDPT_ONLY_S", settings.only_s), ("MLT_BDPT_ONLY_T", settings.only_t)):
         if v is not None:
-            if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or not 0 <= v <= cap + 1:
-                raise ParameterError(f"{name.lower()[9:]} must be an integer in [0, {cap + 1}], got {v!r}")
+            if v > cap + 1:
+                raise ParameterError(f"{name.lower()[9:]} must be at most max_depth + 1 = {cap + 1}, got {v!r}")
             defines[name] = int(v)
     prg = ctx.program(ENTRY, defines)
-    knl = cl.Kernel(prg, BDPT_TRACE.name)
+    sig = BDPT_TRACE_STRATEGIES if settings.strategies else BDPT_TRACE
+    knl = cl.Kernel(prg, sig.name)
     w, h = ps.width, ps.height
     npix = w * h
     film = Film(w, h, ctx.rfilter, radius=ctx.rfilter_radius, stddev=ctx.rfilter_stddev)
+    strat = (_StrategyImages(dev, cap, w, h, ctx.rfilter, ctx.rfilter_radius, ctx.rfilter_stddev)
+             if settings.strategies else None)
     world = world_sphere(ctx.scene)
     bad_buf = dev.buffer(np.zeros(1, np.uint32), writable=True)
     budget = Budget(settings.spp, settings.time, progress, "samples/s")
     splats_per_sample = cap
-    bytes_per_spp = SPLAT.nbytes * npix * (1 + splats_per_sample)
+    copies = 2 if strat else 1
+    bytes_per_spp = SPLAT.nbytes * npix * (1 + copies * splats_per_sample)
     spp_cap = max(1, MAX_RECORD_BYTES // bytes_per_spp)
     per_spp_s = None
     spp_chunk = 1
-    cam_buf = splat_buf = None
+    bufs = {}
     buf_spp = 0
     result = RenderResult(image=None)
     n_samples = 0
@@ -78,22 +135,29 @@ def run_bdpt(ctx, settings: BdptSettings, progress: Optional[ProgressFn] = None)
             if per_spp_s is not None:
                 spp_chunk = budget.next_chunk(per_spp_s, target_s=0.5, cap=spp_cap)
             if spp_chunk > buf_spp:
-                cam_buf = dev.empty(SPLAT.nbytes * npix * spp_chunk)
-                splat_buf = dev.empty(SPLAT.nbytes * npix * spp_chunk * splats_per_sample)
+                bufs = {"out_cam": dev.empty(SPLAT.nbytes * npix * spp_chunk),
+                        "out_splat": dev.empty(SPLAT.nbytes * npix * spp_chunk * splats_per_sample)}
+                if strat:
+                    bufs["out_splat_uw"] = dev.empty(SPLAT.nbytes * npix * spp_chunk * splats_per_sample)
                 buf_spp = spp_chunk
             t0 = _time.perf_counter()
-            dev.launch(knl, npix, *BDPT_TRACE.bind(scene=ctx.scene_args, world=world, seed=seed,
-                                                   sample_base=n_samples, spp=spp_chunk, max_depth=max_depth,
-                                                   rr_depth=rr_depth, out_cam=cam_buf, out_splat=splat_buf,
-                                                   n_nonfinite=bad_buf))
-            cam = np.empty(SPLAT.floats * npix * spp_chunk, np.float32)
-            spl = np.empty(SPLAT.floats * npix * spp_chunk * splats_per_sample, np.float32)
-            cl.enqueue_copy(dev.queue, cam, cam_buf)
-            cl.enqueue_copy(dev.queue, spl, splat_buf).wait()
-            film.add_samples(*SPLAT.film_rgb(SPLAT.kept(cam)))
-            rec = SPLAT.kept(spl)
+            extra = {"out_strat": strat.buf} if strat else {}
+            dev.launch(knl, npix, *sig.bind(scene=ctx.scene_args, world=world, seed=seed, sample_base=n_samples,
+                                            spp=spp_chunk, max_depth=max_depth, rr_depth=rr_depth,
+                                            n_nonfinite=bad_buf, **bufs, **extra))
+            host = {}
+            for name in bufs:
+                n = SPLAT.floats * npix * spp_chunk * (1 if name == "out_cam" else splats_per_sample)
+                host[name] = np.empty(n, np.float32)
+                cl.enqueue_copy(dev.queue, host[name], bufs[name])
+            dev.queue.finish()
+            film.add_samples(*SPLAT.film_rgb(SPLAT.kept(host["out_cam"])))
+            rec = SPLAT.kept(host["out_splat"])
             if len(rec):
                 film.add_splats(*SPLAT.film_rgb(rec))
+            if strat:
+                strat.add_splats(host["out_splat"], True, splats_per_sample)
+                strat.add_splats(host["out_splat_uw"], False, splats_per_sample)
             dt = _time.perf_counter() - t0
             per_spp_s = dt / spp_chunk
             n_samples += spp_chunk
@@ -111,4 +175,6 @@ def run_bdpt(ctx, settings: BdptSettings, progress: Optional[ProgressFn] = None)
         "nonfinite_samples": int(bad[0]), "max_depth": settings.max_depth, "rr_depth": rr_depth,
         "max_depth_effective": cap,
     }
+    if strat and n_samples:
+        result.stats["strategy_images"] = strat.write(dev, settings.strategies, n_samples)
     return result

@@ -215,10 +215,14 @@ BDPT = IntegratorSpec(
              minimum=0, must="an integer >= 0", xml=False, metavar="S"),
         _int("only_t", None, "use only the strategies with this many camera vertices, unweighted",
              minimum=1, must="an integer >= 1", xml=False, metavar="T"),
+        Setting("strategies", str, None, "also write each strategy's image (weighted and unweighted, "
+                "paths of up to 6 segments) as EXR files into this folder", xml=False, metavar="DIR",
+                must="a folder name"),
     ),
     stats=(Stat("samples_per_s", "camera samples (each with a light subpath) per second"),
            Stat("nonfinite_samples", "NaN/Inf contributions discarded"),
-           Stat("max_depth_effective", "the path-length capacity compiled (max_depth, or 32 for -1)")))
+           Stat("max_depth_effective", "the path-length capacity compiled (max_depth, or 32 for -1)"),
+           Stat("strategy_images", "per-strategy EXR files written (the strategies setting)")))
 
 PSSMLT = IntegratorSpec(
     "pssmlt", "primary-sample-space MLT (Kelemen et al. 2002) over the path tracer",
