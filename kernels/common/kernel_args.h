@@ -54,6 +54,9 @@
     MLT_SCENE_PARAMS, __global const float* rays, uint n, uint any_hit, __global float* out_t, \
     __global uint* out_prim
 
+#define MLT_KARGS_emission_test_sample \
+    MLT_SCENE_PARAMS, float4 world, __global const float* u, uint n, __global float* out
+
 #define MLT_KARGS_bsdf_test_sample \
     __global const Material* mats, __global const Texture* texs, __global const float* texels, \
     uint mat, uint n, __global const float* wi, __global const float* u, __global float* out

@@ -275,7 +275,9 @@ _CAMERA_TEST = (inbuf("cam", "Camera"), inbuf("data"), scalar("n"), outbuf("out"
 CAMERA_TEST_WE = Kernel(name="camera_test_we", items=_CAMERA_TEST)
 CAMERA_TEST_ROUNDTRIP = Kernel(name="camera_test_roundtrip", items=_CAMERA_TEST)
 CAMERA_TEST_SAMPLE_WI = Kernel(name="camera_test_sample_wi", items=_CAMERA_TEST)
-TEST_KERNELS = (BVH_TEST_INTERSECT, BSDF_TEST_SAMPLE, BSDF_TEST_EVAL, SAMPLING_TEST_WARP, SAMPLING_TEST_CDF,
+EMISSION_TEST_SAMPLE = Kernel(name="emission_test_sample", items=(
+    SCENE, scalar("world", "float4"), inbuf("u", doc="5 per sample"), scalar("n"), outbuf("out", doc="16 per sample")))
+TEST_KERNELS = (BVH_TEST_INTERSECT, EMISSION_TEST_SAMPLE, BSDF_TEST_SAMPLE, BSDF_TEST_EVAL, SAMPLING_TEST_WARP, SAMPLING_TEST_CDF,
                 SAMPLING_TEST_RNG, CAMERA_TEST_WE, CAMERA_TEST_ROUNDTRIP, CAMERA_TEST_SAMPLE_WI)
 
 KERNELS = ((PATH_TRACE_PIXELS, PATH_TRACE_RECORDS, BDPT_TRACE, BDPT_TRACE_STRATEGIES) + ENGINE_KERNELS + (TOY1D_QUADRATURE, TOY_QUADRATURE)
@@ -302,6 +304,7 @@ PROGRAMS = (
     Program("tests/bsdf_test.cl", (BSDF_TEST_SAMPLE, BSDF_TEST_EVAL)),
     Program("tests/sampling_test.cl", (SAMPLING_TEST_WARP, SAMPLING_TEST_CDF, SAMPLING_TEST_RNG)),
     Program("tests/camera_test.cl", (CAMERA_TEST_WE, CAMERA_TEST_ROUNDTRIP, CAMERA_TEST_SAMPLE_WI)),
+    Program("tests/emission_test.cl", (EMISSION_TEST_SAMPLE,)),
 )
 
 
