@@ -27,6 +27,10 @@
 #define MLT_MICROFACET_BECKMANN 0u
 #define MLT_MICROFACET_GGX      1u
 
+/* what a path carries (kernels/scene/bsdf.h bsdf_sample_mode, BDPT's two subpaths) */
+#define MLT_TRANSPORT_RADIANCE   0u
+#define MLT_TRANSPORT_IMPORTANCE 1u
+
 /* Light.type */
 #define MLT_LIGHT_TRIANGLE 0u
 #define MLT_LIGHT_SPHERE   1u

@@ -65,6 +65,11 @@
     __global const Material* mats, __global const Texture* texs, __global const float* texels, \
     uint mat, uint n, __global const float* wi, __global const float* wo, __global float* out
 
+#define MLT_KARGS_bsdf_test_bidir \
+    __global const Material* mats, __global const Texture* texs, __global const float* texels, \
+    uint mat, uint n, __global const float* wi, __global const float* wo, float u_lobe, \
+    __global float* out
+
 #define MLT_KARGS_sampling_test_warp \
     __global const float* u, uint n, uint mode, __global float* out
 

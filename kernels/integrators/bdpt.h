@@ -110,11 +110,10 @@ MLT_INLINE float shading_correction(const PathVertex* v, float3 w_prev, float3 w
 MLT_INLINE float3 vertex_f(const SceneData* sc, const PathVertex* v, float3 w_prev, float3 w_next, int importance)
 {
     Frame fr = frame_from_normal(v->ns);
-    float3 lo = frame_to_local(&fr, w_next);
-    if (lo.z == 0.0f) return (float3)(0.0f);
-    float pdf_w;
-    float3 f = bsdf_eval(sc, &sc->materials[v->material], v->uv, frame_to_local(&fr, w_prev), lo, &pdf_w)
-               / fabs(lo.z);
+    float pdf_fwd, pdf_rev;
+    float3 f = bsdf_eval_bidir(sc, &sc->materials[v->material], v->uv, frame_to_local(&fr, w_prev),
+                               frame_to_local(&fr, w_next),
+                               importance ? MLT_TRANSPORT_IMPORTANCE : MLT_TRANSPORT_RADIANCE, &pdf_fwd, &pdf_rev);
     return importance ? f * shading_correction(v, w_prev, w_next) : f;
 }
 
@@ -190,7 +189,8 @@ MLT_INLINE uint bdpt_walk(const SceneData* sc, const Pss* ps, Ray ray, float3 be
         uint base = dim_bounce + BD_BOUNCE_DIMS * bounce;
         __global const Material* m = &sc->materials[s.material];
         float3 wi = frame_to_local(&s.frame, v->wi);
-        BsdfSample bs = bsdf_sample(sc, m, s.uv, wi, pss_get(ps, base + BD_B_LOBE), pss_get2(ps, base + BD_B_DIR));
+        BsdfSample bs = bsdf_sample_mode(sc, m, s.uv, wi, pss_get(ps, base + BD_B_LOBE), pss_get2(ps, base + BD_B_DIR),
+                                         importance ? MLT_TRANSPORT_IMPORTANCE : MLT_TRANSPORT_RADIANCE);
         if (bs.pdf_w <= 0.0f || max3(bs.weight) <= 0.0f) break;
         float3 wo_w = frame_to_world(&s.frame, bs.wo);
         float pdf_rev_w = 0.0f;
@@ -202,7 +202,7 @@ MLT_INLINE uint bdpt_walk(const SceneData* sc, const Pss* ps, Ray ray, float3 be
             bsdf_eval(sc, m, s.uv, bs.wo, wi, &pdf_rev_w);
         }
         beta *= bs.weight;
-        if (importance) beta *= shading_correction(v, v->wi, wo_w) * (bs.eta * bs.eta);
+        if (importance) beta *= shading_correction(v, v->wi, wo_w);
         eta *= bs.eta;
         prev->pdf_rev = pdf_w_to_area(pdf_rev_w, v, prev);
         ray.o = ray_offset(s.p, s.ng, wo_w);

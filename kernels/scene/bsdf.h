@@ -78,4 +78,33 @@ MLT_INLINE BsdfSample bsdf_sample(const SceneData* sc, __global const Material* 
     return bs;
 }
 
+/* ---------------------------------------------------------------- both transport modes
+ * For bidirectional methods. A camera subpath carries radiance, a light subpath importance
+ * (MLT_TRANSPORT_*). The non-delta lobes here (diffuse, rough conductor, plastic's
+ * substrate) are reciprocal, so f is the same in both modes; only refraction differs:
+ * radiance is scaled by eta_ti^2 across an interface, importance is not (Veach 1997, sec.
+ * 5.2). The shading-normal correction of the adjoint needs the geometric normal and lives
+ * with the path vertices (integrators/bdpt.h shading_correction). */
+
+/* f(wi, wo) without the cosine, with the density of sampling wo from wi (pdf_fwd) and of
+ * sampling wi from wo (pdf_rev); 0 for delta lobes. */
+MLT_INLINE float3 bsdf_eval_bidir(const SceneData* sc, __global const Material* m, float2 uv,
+                                  float3 wi, float3 wo, uint mode, float* pdf_fwd, float* pdf_rev)
+{
+    (void)mode;   /* reciprocal: the same in both modes */
+    float3 fc = bsdf_eval(sc, m, uv, wi, wo, pdf_fwd);
+    float3 dummy = bsdf_eval(sc, m, uv, wo, wi, pdf_rev);
+    (void)dummy;
+    return wo.z != 0.0f ? fc / fabs(wo.z) : (float3)(0.0f);
+}
+
+/* bsdf_sample for transport mode `mode`: the importance weight drops radiance's eta^2. */
+MLT_INLINE BsdfSample bsdf_sample_mode(const SceneData* sc, __global const Material* m, float2 uv,
+                                       float3 wi, float u_lobe, float2 u, uint mode)
+{
+    BsdfSample bs = bsdf_sample(sc, m, uv, wi, u_lobe, u);
+    if (mode == MLT_TRANSPORT_IMPORTANCE) bs.weight *= bs.eta * bs.eta;   /* bs.eta = eta_it = 1 / eta_ti */
+    return bs;
+}
+
 #endif

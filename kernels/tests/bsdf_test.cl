@@ -45,3 +45,23 @@ __kernel void bsdf_test_eval(MLT_KARGS_bsdf_test_eval)
     float3 f = bsdf_eval(&sc, &sc.materials[mat], (float2)(0.5f, 0.5f), vload3(gid, wi), vload3(gid, wo), &pdf);
     vstore4((float4)(f, pdf), gid, out);
 }
+
+/* in: wi, wo (3 per item); out per item (16): for mode radiance then importance:
+ * f rgb, pdf_fwd, pdf_rev (eval_bidir), then sample_mode(wi, u = (0.3, 0.5, 0.5)) weight rgb */
+__kernel void bsdf_test_bidir(MLT_KARGS_bsdf_test_bidir)
+{
+    uint gid = get_global_id(0);
+    if (gid >= n) return;
+    SceneData sc = bsdf_test_scene(mats, texs, texels);
+    float3 a = vload3(gid, wi), b = vload3(gid, wo);
+    __global float* o = out + 16u * gid;
+    for (uint mode = 0u; mode < 2u; ++mode) {
+        float pf, pr;
+        float3 f = bsdf_eval_bidir(&sc, &sc.materials[mat], (float2)(0.5f, 0.5f), a, b, mode, &pf, &pr);
+        BsdfSample bs = bsdf_sample_mode(&sc, &sc.materials[mat], (float2)(0.5f, 0.5f), a, u_lobe,
+                                         (float2)(0.5f, 0.5f), mode);
+        __global float* q = o + 8u * mode;
+        q[0] = f.x; q[1] = f.y; q[2] = f.z; q[3] = pf; q[4] = pr;
+        q[5] = bs.weight.x; q[6] = bs.weight.y; q[7] = bs.weight.z;
+    }
+}

@@ -266,6 +266,8 @@ _BSDF_TEST = (inbuf("mats", "Material"), inbuf("texs", "Texture"), inbuf("texels
               inbuf("wi"))
 BSDF_TEST_SAMPLE = Kernel(name="bsdf_test_sample", items=_BSDF_TEST + (inbuf("u"), outbuf("out")))
 BSDF_TEST_EVAL = Kernel(name="bsdf_test_eval", items=_BSDF_TEST + (inbuf("wo"), outbuf("out")))
+BSDF_TEST_BIDIR = Kernel(name="bsdf_test_bidir", items=_BSDF_TEST + (inbuf("wo"), scalar("u_lobe", "float"),
+                                                                     outbuf("out")))
 SAMPLING_TEST_WARP = Kernel(name="sampling_test_warp", items=(inbuf("u"), scalar("n"), scalar("mode"), outbuf("out")))
 SAMPLING_TEST_CDF = Kernel(name="sampling_test_cdf", items=(
     inbuf("cdf"), scalar("n_entries"), inbuf("u"), scalar("n"), outbuf("out", "uint")))
@@ -277,7 +279,7 @@ CAMERA_TEST_ROUNDTRIP = Kernel(name="camera_test_roundtrip", items=_CAMERA_TEST)
 CAMERA_TEST_SAMPLE_WI = Kernel(name="camera_test_sample_wi", items=_CAMERA_TEST)
 EMISSION_TEST_SAMPLE = Kernel(name="emission_test_sample", items=(
     SCENE, scalar("world", "float4"), inbuf("u", doc="5 per sample"), scalar("n"), outbuf("out", doc="16 per sample")))
-TEST_KERNELS = (BVH_TEST_INTERSECT, EMISSION_TEST_SAMPLE, BSDF_TEST_SAMPLE, BSDF_TEST_EVAL, SAMPLING_TEST_WARP, SAMPLING_TEST_CDF,
+TEST_KERNELS = (BVH_TEST_INTERSECT, EMISSION_TEST_SAMPLE, BSDF_TEST_SAMPLE, BSDF_TEST_EVAL, BSDF_TEST_BIDIR, SAMPLING_TEST_WARP, SAMPLING_TEST_CDF,
                 SAMPLING_TEST_RNG, CAMERA_TEST_WE, CAMERA_TEST_ROUNDTRIP, CAMERA_TEST_SAMPLE_WI)
 
 KERNELS = ((PATH_TRACE_PIXELS, PATH_TRACE_RECORDS, BDPT_TRACE, BDPT_TRACE_STRATEGIES) + ENGINE_KERNELS + (TOY1D_QUADRATURE, TOY_QUADRATURE)
@@ -301,7 +303,7 @@ PROGRAMS = (
     Program("integrators/toy.cl", ENGINE_KERNELS + (TOY1D_QUADRATURE,), TOY_TARGET, (("MLT_TOY_1D", 1),)),
     Program("integrators/toy.cl", ENGINE_KERNELS + (TOY_QUADRATURE,), TOY_TARGET, (("MLT_TOY_IMAGE", 1),)),
     Program("tests/bvh_test.cl", (BVH_TEST_INTERSECT,)),
-    Program("tests/bsdf_test.cl", (BSDF_TEST_SAMPLE, BSDF_TEST_EVAL)),
+    Program("tests/bsdf_test.cl", (BSDF_TEST_SAMPLE, BSDF_TEST_EVAL, BSDF_TEST_BIDIR)),
     Program("tests/sampling_test.cl", (SAMPLING_TEST_WARP, SAMPLING_TEST_CDF, SAMPLING_TEST_RNG)),
     Program("tests/camera_test.cl", (CAMERA_TEST_WE, CAMERA_TEST_ROUNDTRIP, CAMERA_TEST_SAMPLE_WI)),
     Program("tests/emission_test.cl", (EMISSION_TEST_SAMPLE,)),

@@ -12,7 +12,7 @@ from stats import (chi2_test, histogram, integrate_pdf, mean_with_se, quadrature
                    sidak)
 from mltcl.compile import BSDF_TYPES, MAT_NONLINEAR, MICROFACET, NULL_INDEX, fresnel_diffuse_reflectance
 from mltcl.device import layout as L
-from mltcl.device.kernel_args import BSDF_TEST_EVAL, BSDF_TEST_SAMPLE
+from mltcl.device.kernel_args import BSDF_TEST_BIDIR, BSDF_TEST_EVAL, BSDF_TEST_SAMPLE
 from mltcl.device import select_device
 
 ALPHA = 0.01                        # family-wise significance of all statistical sub-tests
@@ -211,6 +211,64 @@ def test_reciprocity(h, name):
     y = fba / a[:, 2:3]
     assert np.count_nonzero(x) > n // 2
     np.testing.assert_allclose(x, y, rtol=2e-4, atol=1e-6)
+
+
+def _bidir(h, mats, mat, a, b, u_lobe):
+    """bsdf_test_bidir over materials ``mats`` -> (n, 2 modes, 8): f rgb, pdf_fwd, pdf_rev, weight rgb."""
+    import pyopencl as cl
+    prg = h.dev.build(["tests/bsdf_test.cl"])
+    knl = cl.Kernel(prg, BSDF_TEST_BIDIR.name)
+    n = a.shape[0]
+    out = np.empty((n, 16), np.float32)
+    ob = h.dev.empty(out.nbytes)
+    h.dev.launch(knl, n, *BSDF_TEST_BIDIR.bind(
+        mats=h.dev.buffer(mats), texs=h.texs, texels=h.texels, mat=mat, n=n, u_lobe=u_lobe, out=ob,
+        wi=h.dev.buffer(np.ascontiguousarray(a, np.float32)), wo=h.dev.buffer(np.ascontiguousarray(b, np.float32))))
+    cl.enqueue_copy(h.dev.queue, out, ob)
+    h.dev.queue.finish()
+    return out.reshape(n, 2, 8).astype(np.float64)
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_both_transport_modes(h, name):
+    # bsdf_eval_bidir: the same f in radiance and importance mode (every non-delta lobe here
+    # is reciprocal), f(wi, wo) = f(wo, wi), pdf_rev(wi, wo) = pdf_fwd(wo, wi), and f cos
+    # equal to bsdf_eval's; bsdf_sample_mode: equal weights for reflection
+    rng = np.random.default_rng(4)
+    n = 20_000
+    a = rng.normal(size=(n, 3)); a[:, 2] = np.abs(a[:, 2]) + 0.05
+    b = rng.normal(size=(n, 3)); b[:, 2] = np.abs(b[:, 2]) + 0.05
+    a /= np.linalg.norm(a, axis=1, keepdims=True)
+    b /= np.linalg.norm(b, axis=1, keepdims=True)
+    mats = np.concatenate([np.atleast_1d(MATERIALS[k]) for k in NAMES])
+    ab = _bidir(h, mats, MAT_INDEX[name], a, b, 0.3)
+    ba = _bidir(h, mats, MAT_INDEX[name], b, a, 0.3)
+    np.testing.assert_allclose(ab[:, 1, :5], ab[:, 0, :5], rtol=1e-6, atol=1e-9)
+    np.testing.assert_allclose(ab[:, 0, :3], ba[:, 0, :3], rtol=2e-4, atol=1e-6)
+    np.testing.assert_allclose(ab[:, 0, 4], ba[:, 0, 3], rtol=2e-4, atol=1e-6)
+    fcos, pdf = h.eval(name, a, b)
+    np.testing.assert_allclose(ab[:, 0, :3] * b[:, 2:3], fcos, rtol=2e-5, atol=1e-7)
+    np.testing.assert_allclose(ab[:, 0, 3], pdf, rtol=2e-5, atol=1e-7)
+    np.testing.assert_allclose(ab[:, 1, 5:8], ab[:, 0, 5:8], rtol=1e-6)
+
+
+def test_refraction_scales_radiance_not_importance(h):
+    # smooth glass (ior 1.5) entered from outside (cos > 0) and left from inside: radiance is
+    # scaled by eta_ti^2 (1/1.5^2 entering, 1.5^2 leaving), importance is not
+    glass = L.MATERIAL.zeros(1)
+    glass["type"] = BSDF_TYPES["dielectric"]
+    glass["tex0"] = glass["tex1"] = NULL_INDEX
+    glass["ior"] = 1.5
+    glass["c1"] = glass["c2"] = (1.0, 1.0, 1.0)
+    for cz, eta_ti in ((0.8, 1 / 1.5), (-0.95, 1.5)):
+        wi = np.array([[math.sqrt(1 - cz * cz), 0.0, cz]])
+        r = _bidir(h, glass, 0, wi, wi, 0.999)           # u_lobe near 1: the refraction lobe
+        rad, imp = r[0, 0, 5:8], r[0, 1, 5:8]
+        np.testing.assert_allclose(rad, eta_ti ** 2 * np.ones(3), rtol=1e-5)
+        np.testing.assert_allclose(imp, np.ones(3), rtol=1e-5)
+        r = _bidir(h, glass, 0, wi, wi, 0.0)             # u_lobe 0: reflection, the same in both
+        np.testing.assert_allclose(r[0, 0, 5:8], r[0, 1, 5:8], rtol=1e-6)
+        np.testing.assert_allclose(r[0, 0, :5], 0.0)      # a delta lobe evaluates to nothing
 
 
 def test_one_sided(h):
