@@ -93,12 +93,10 @@ def _icosphere_obj(path, subdivisions):
     return len(f)
 
 
-def bench_mesh(dev, scene_path, tmp):
-    subdiv = 6 if QUICK else 8   # 20 * 4^8 = 1.31 M triangles
+def _mesh_scene_xml(scene_path, tmp, subdiv):
+    """cbox.xml with its small box replaced by an icosphere of 20 * 4^subdiv triangles."""
     obj = os.path.join(tmp, "icosphere.obj")
-    t = time.perf_counter()
     n_tris = _icosphere_obj(obj, subdiv)
-    gen = time.perf_counter() - t
     with open(scene_path) as fh:
         xml = fh.read()
     shape = (f'<shape type="obj" id="bigmesh"><string name="filename" value="{obj}"/>'
@@ -112,6 +110,14 @@ def bench_mesh(dev, scene_path, tmp):
     xml_path = os.path.join(tmp, "cbox_1m.xml")
     with open(xml_path, "w") as fh:
         fh.write(xml)
+    return xml_path, n_tris
+
+
+def bench_mesh(dev, scene_path, tmp):
+    subdiv = 6 if QUICK else 8   # 20 * 4^8 = 1.31 M triangles
+    t = time.perf_counter()
+    xml_path, n_tris = _mesh_scene_xml(scene_path, tmp, subdiv)
+    gen = time.perf_counter() - t
     t = time.perf_counter()
     scene = load_scene(xml_path)
     load_s = time.perf_counter() - t

@@ -10,11 +10,14 @@ from typing import Dict, List
 import numpy as np
 
 from mltcl.accel.bvh import MAX_DEPTH as BVH_MAX_DEPTH, build_bvh
+from mltcl.accel.wide import collapse_bvh, leaf_blocks, wide_sah_cost
 from mltcl.device import layout as L
 from mltcl.errors import SceneError
 from mltcl.scene.types import Bsdf, Camera, Scene, Texture
 
 NULL_INDEX = 0xFFFFFFFF
+#: traversal stack entries the kernels have unless the host asks for more (common/portable.h)
+BVH_STACK_DEFAULT = 64
 
 # kernels/geometry/scene_data.h
 TRI_HAS_NORMALS, TRI_HAS_UV, PRIM_MOVING, SPHERE_FLIP = 1, 2, 4, 8
@@ -57,8 +60,10 @@ class PackedScene:
     tri_vidx: np.ndarray
     tri_info: np.ndarray
     spheres: np.ndarray
-    nodes: np.ndarray
-    prim_index: np.ndarray
+    nodes: np.ndarray         # BvhNode (bvh_width 2) or BvhNode4 / BvhNode8
+    prim_index: np.ndarray    # binary tree only (a dummy for wide trees)
+    blocks: np.ndarray        # TriBlock leaf blocks (wide trees; a dummy for the binary one)
+    blocks1: np.ndarray       # the same at shutter close (a dummy unless a triangle moves)
     materials: np.ndarray
     textures: np.ndarray
     texels: np.ndarray
@@ -73,11 +78,20 @@ class PackedScene:
     height: int
     bvh_depth: int
     has_motion: bool = False
+    bvh_width: int = 2
+    bvh_stack: int = BVH_STACK_DEFAULT
     stats: Dict[str, float] = field(default_factory=dict)
 
     BUFFERS = ("pos0", "pos1", "normals", "uvs", "tri_vidx", "tri_info", "spheres", "nodes",
-               "prim_index", "materials", "textures", "texels", "lights", "light_cdf",
-               "env_data", "camera")
+               "prim_index", "blocks", "blocks1", "materials", "textures", "texels", "lights",
+               "light_cdf", "env_data", "camera")
+
+    def kernel_defines(self) -> Dict[str, int]:
+        """-D values every program that traverses this scene must be built with."""
+        d = {"MLT_HAS_MOTION": 1 if self.has_motion else 0, "MLT_BVH_WIDTH": self.bvh_width}
+        if self.bvh_stack > BVH_STACK_DEFAULT:
+            d["MLT_BVH_STACK"] = self.bvh_stack
+        return d
 
     def upload(self, device) -> list:
         """Device buffers + scalars in MLT_SCENE_PARAMS order."""
@@ -260,7 +274,11 @@ def _env_distribution(data: np.ndarray):
 
 
 # ----------------------------------------------------------------------------- scene
-def compile_scene(scene: Scene, hide_emitters: bool | None = None) -> PackedScene:
+def compile_scene(scene: Scene, hide_emitters: bool | None = None, bvh_width: int = 8) -> PackedScene:
+    """Flatten ``scene`` into kernel arrays. ``bvh_width``: 2 (binary BVH) or one of the
+    wide widths in ``layout.BVH_WIDTHS`` (kernels built with -D MLT_BVH_WIDTH to match)."""
+    if bvh_width not in L.BVH_WIDTHS:
+        raise ValueError(f"bvh_width must be one of {L.BVH_WIDTHS}, got {bvh_width!r}")
     cam = scene.camera
     pool = _TexturePool()
     materials = [pack_material(b, pool) for b in scene.bsdfs] or [pack_material(Bsdf("diffuse"), pool)]
@@ -408,9 +426,6 @@ def compile_scene(scene: Scene, hide_emitters: bool | None = None) -> PackedScen
     bvh = build_bvh(np.concatenate([tb_min, sb_min]), np.concatenate([tb_max, sb_max]))
     if bvh.depth > BVH_MAX_DEPTH:
         raise SceneError(f"BVH depth {bvh.depth} exceeds the traversal stack ({BVH_MAX_DEPTH})", None)
-    nodes = L.BVH_NODE.zeros(len(bvh.count))
-    nodes["bmin"], nodes["bmax"] = bvh.bmin, bvh.bmax
-    nodes["left_first"], nodes["count"] = bvh.left_first, bvh.count
 
     # ---- triangles in BVH leaf order, positions unindexed (9 floats each): a leaf's
     # triangles are contiguous in memory and traversal needs no index indirection
@@ -430,6 +445,30 @@ def compile_scene(scene: Scene, hide_emitters: bool | None = None) -> PackedScen
     tri_pos1 = pos1[tri_vidx].reshape(-1) if moving else np.zeros(9, np.float32)
     has_motion = moving or bool(len(spheres) and (spheres["flags"] & PRIM_MOVING).any())
 
+    stats = {"bvh_width": bvh_width, "bvh_depth": bvh.depth, "bvh_sah": bvh.sah_cost}
+    blocks = blocks1 = L.TRI_BLOCK_S.zeros(1)
+    bvh_stack = BVH_STACK_DEFAULT
+    if bvh_width == 2:
+        nodes = L.BVH_NODE.zeros(len(bvh.count))
+        nodes["bmin"], nodes["bmax"] = bvh.bmin, bvh.bmax
+        nodes["left_first"], nodes["count"] = bvh.left_first, bvh.count
+        stats["bvh_nodes"] = len(nodes)
+    else:
+        wide = collapse_bvh(bvh, bvh_width)
+        slot_block, slot_lane, n_blocks = leaf_blocks(bvh, wide, L.TRI_BLOCK)
+        node_t = L.BVH_NODE4 if bvh_width == 4 else L.BVH_NODE8
+        nodes = node_t.zeros(wide.n_nodes)
+        nodes["bounds"] = wide.bounds.reshape(wide.n_nodes, -1)
+        nodes["child"] = wide.child
+        blocks, blocks1 = _pack_blocks(prim_index, slot_block, slot_lane, max(n_blocks, 1), n_tris,
+                                       tri_pos0, tri_pos1 if moving else None, tri_info)
+        prim_index = np.zeros(1, np.int64)
+        if wide.stack_need > BVH_STACK_DEFAULT:
+            bvh_stack = 1 << int(math.ceil(math.log2(wide.stack_need)))
+        stats.update({"bvh_nodes": wide.n_nodes, "bvh_wide_depth": wide.depth, "bvh_blocks": n_blocks,
+                      "bvh_stack_need": wide.stack_need,
+                      "bvh_sah_wide": wide_sah_cost(wide)})
+
     textures = np.array(pool.entries, dtype=L.TEXTURE.dtype) if pool.entries else L.TEXTURE.zeros(0)
     texels = np.concatenate(pool.texels).astype(np.float32) if pool.texels else np.zeros(4, np.float32)
     hide = scene.defaults.hide_emitters if hide_emitters is None else hide_emitters
@@ -437,8 +476,40 @@ def compile_scene(scene: Scene, hide_emitters: bool | None = None) -> PackedScen
         camera=pack_camera(cam, hide), pos0=tri_pos0.astype(np.float32), pos1=tri_pos1.astype(np.float32),
         normals=normals.reshape(-1), uvs=uv.reshape(-1), tri_vidx=tri_vidx.reshape(-1),
         tri_info=tri_info, spheres=spheres, nodes=nodes, prim_index=prim_index.astype(np.uint32),
+        blocks=blocks, blocks1=blocks1,
         materials=np.array(materials, dtype=L.MATERIAL.dtype), textures=textures, texels=texels,
         lights=light_arr, light_cdf=light_cdf.astype(np.float32), env_data=env_data,
         n_tris=n_tris, n_spheres=len(spheres), n_lights=n_lights, env_light=env_light,
         width=cam.width, height=cam.height, bvh_depth=bvh.depth, has_motion=has_motion,
-        stats={"bvh_nodes": len(nodes), "bvh_depth": bvh.depth, "bvh_sah": bvh.sah_cost})
+        bvh_width=bvh_width, bvh_stack=bvh_stack, stats=stats)
+
+
+def _pack_blocks(prim_index, slot_block, slot_lane, n_blocks, n_tris, tri_pos0, tri_pos1, tri_info):
+    """TriBlock arrays (shutter open, shutter close) for the wide BVH leaves: slot j of
+    prim_index goes to lane slot_lane[j] of block slot_block[j]. Edges are computed in
+    float32, exactly as the kernel's binary path computes them from pos0."""
+    blocks = L.TRI_BLOCK_S.zeros(n_blocks)
+    blocks["prim"] = NULL_INDEX
+    blocks1 = L.TRI_BLOCK_S.zeros(n_blocks if tri_pos1 is not None else 1)
+    is_tri = prim_index < n_tris
+    tb, tl, tp = slot_block[is_tri], slot_lane[is_tri], prim_index[is_tri]
+    sb, sl, sp = slot_block[~is_tri], slot_lane[~is_tri], prim_index[~is_tri]
+    for dst, pos in ((blocks, tri_pos0), (blocks1, tri_pos1)):
+        if pos is None or not len(tp):
+            continue
+        P = pos.reshape(-1, 3, 3)[tp]
+        e1, e2 = P[:, 1] - P[:, 0], P[:, 2] - P[:, 0]
+        for a, ax in enumerate("xyz"):
+            dst[f"v0{ax}"][tb, tl] = P[:, 0, a]
+            dst[f"e1{ax}"][tb, tl] = e1[:, a]
+            dst[f"e2{ax}"][tb, tl] = e2[:, a]
+    blocks["prim"][tb, tl] = tp
+    blocks["prim"][sb, sl] = sp
+    flags = np.zeros(n_blocks, np.uint32)
+    np.bitwise_or.at(flags, sb, (1 << sl).astype(np.uint32))
+    if tri_pos1 is not None and len(tp):
+        mv = (tri_info["flags"][tp] & PRIM_MOVING) != 0
+        flags[tb[mv]] |= np.uint32(1 << L.TRI_BLOCK)
+        blocks1["prim"] = blocks["prim"]
+    blocks["flags"] = flags
+    return blocks, blocks1

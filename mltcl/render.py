@@ -14,13 +14,31 @@ from mltcl.scene.types import Scene
 KERNEL_DEFINES: Dict[str, Any] = {}
 
 
+def default_bvh_width(device: Device) -> int:
+    """BVH width for ``device``: ``$MLTCL_BVH_WIDTH`` (2, 4 or 8) if set, else 8 on CPUs
+    (one AVX float8 slab test per node) and 4 elsewhere (float4: fewer registers per
+    work-item on GPUs)."""
+    env = os.environ.get("MLTCL_BVH_WIDTH", "").strip()
+    if env:
+        try:
+            w = int(env)
+        except ValueError:
+            w = -1
+        if w not in (2, 4, 8):
+            raise ParameterError(f"MLTCL_BVH_WIDTH must be 2, 4 or 8, got {env!r}")
+        return w
+    return 8 if getattr(device, "is_cpu", False) else 4
+
+
 class RenderContext:
     """A scene compiled and uploaded to one device, plus its programs (built once)."""
 
-    def __init__(self, scene: Scene, device: Device, hide_emitters: Optional[bool] = None):
+    def __init__(self, scene: Scene, device: Device, hide_emitters: Optional[bool] = None,
+                 bvh_width: Optional[int] = None):
         self.scene = scene
         self.device = device
-        self.packed: PackedScene = compile_scene(scene, hide_emitters)
+        width = default_bvh_width(device) if bvh_width is None else bvh_width
+        self.packed: PackedScene = compile_scene(scene, hide_emitters, bvh_width=width)
         self.scene_args = self.packed.upload(device)
         cam = scene.camera
         self.rfilter = cam.rfilter
@@ -30,7 +48,7 @@ class RenderContext:
 
     def program(self, entry: str, defines: Optional[Dict[str, Any]] = None, prefix: str = ""):
         d = dict(KERNEL_DEFINES)
-        d["MLT_HAS_MOTION"] = 1 if self.packed.has_motion else 0
+        d.update(self.packed.kernel_defines())
         d.update(defines or {})
         key = (entry, tuple(sorted(d.items())), prefix)
         if key not in self._programs:

@@ -3,6 +3,13 @@
 #ifndef MLT_TYPES_H
 #define MLT_TYPES_H
 
+#define MLT_TRI_BLOCK 0x4u  /* primitives per TriBlock */
+#define MLT_BLOCK_MOVING 0x10u  /* TriBlock.flags: the block holds a moving triangle */
+#define MLT_BVH_LEAF_BIT 0x80000000u  /* wide child: a leaf (else an inner node index) */
+#define MLT_BVH_BLOCK_MASK 0x7ffffffu  /* wide leaf child: first TriBlock */
+#define MLT_BVH_LEAF_SHIFT 0x1bu  /* wide leaf child: block count - 1 above this bit */
+#define MLT_BVH_LEAF_MAXB 0x10u  /* wide leaf: at most this many blocks */
+
 /* pinhole / thin-lens camera; image x runs along -axis_x (Mitsuba) */
 typedef struct {
     float pos[3];
@@ -49,6 +56,34 @@ typedef struct {
     float bmax[3];
     uint count;
 } BvhNode;  /* sizeof == 32 */
+
+/* 4-wide node: child bounds as SoA rows (min_x[4], max_x[4], min_y, max_y, min_z, max_z); child: NULL_INDEX empty, bit 31 clear: inner node index, set: leaf, bits 0-26 first TriBlock, bits 27-30 block count - 1 (kernels/geometry/bvh_wide.h) */
+typedef struct {
+    float bounds[24];
+    uint child[4];
+} BvhNode4;  /* sizeof == 112 */
+
+/* 8-wide node: child bounds as SoA rows (min_x[8], max_x[8], min_y, max_y, min_z, max_z); child: NULL_INDEX empty, bit 31 clear: inner node index, set: leaf, bits 0-26 first TriBlock, bits 27-30 block count - 1 (kernels/geometry/bvh_wide.h) */
+typedef struct {
+    float bounds[48];
+    uint child[8];
+} BvhNode8;  /* sizeof == 224 */
+
+/* 4 primitives of a wide-BVH leaf, SoA: triangle lanes hold v0, e1 = v1 - v0, e2 = v2 - v0 (float32, as the kernel would compute them); prim: primitive id (NULL_INDEX: empty lane, all zeros); flags bits 0-3: lane is a sphere (geometry zero), bit 4: holds a moving triangle */
+typedef struct {
+    float v0x[4];
+    float v0y[4];
+    float v0z[4];
+    float e1x[4];
+    float e1y[4];
+    float e1z[4];
+    float e2x[4];
+    float e2y[4];
+    float e2z[4];
+    uint prim[4];
+    uint flags;
+    uint _pad[3];
+} TriBlock;  /* sizeof == 176 */
 
 /* BSDF parameters; meaning of c0/c1/c2/tex0/tex1 per type in kernels/scene/bsdf.h */
 typedef struct {

@@ -1,6 +1,18 @@
-/* BVH traversal with a fixed-size stack (no recursion). Node layout: mltcl/accel/bvh.py. */
+/* BVH traversal with a fixed-size stack (no recursion). -D MLT_BVH_WIDTH=2: the binary tree
+ * below (node layout: mltcl/accel/bvh.py); 4 or 8: the wide tree of geometry/bvh_wide.h. */
 #ifndef MLT_BVH_H
 #define MLT_BVH_H
+
+MLT_INLINE float3 safe_inv_dir(float3 d)
+{
+    const float big = 1e30f;
+    return (float3)(d.x != 0.0f ? 1.0f / d.x : big, d.y != 0.0f ? 1.0f / d.y : big,
+                    d.z != 0.0f ? 1.0f / d.z : big);
+}
+
+#if MLT_BVH_WIDTH != 2
+#include "geometry/bvh_wide.h"
+#else
 
 MLT_INLINE float bvh_box_hit(__global const BvhNode* n, float3 o, float3 inv_d, float tmax)
 {
@@ -22,13 +34,6 @@ MLT_INLINE float prim_intersect(const SceneData* sc, uint p, const Ray* r, float
     }
     __global const Sphere* s = &sc->spheres[p - sc->n_tris];
     return sphere_intersect(r->o, r->d, sphere_center(s, r->time), s->radius, r->tmin, tmax);
-}
-
-MLT_INLINE float3 safe_inv_dir(float3 d)
-{
-    const float big = 1e30f;
-    return (float3)(d.x != 0.0f ? 1.0f / d.x : big, d.y != 0.0f ? 1.0f / d.y : big,
-                    d.z != 0.0f ? 1.0f / d.z : big);
 }
 
 /* Closest hit along r within (tmin, tmax). any_hit != 0: stop at the first hit (shadow rays). */
@@ -74,5 +79,7 @@ MLT_INLINE Hit bvh_intersect(const SceneData* sc, const Ray* r, int any_hit)
         }
     }
 }
+
+#endif /* MLT_BVH_WIDTH */
 
 #endif

@@ -13,7 +13,7 @@ MLT_INLINE SceneData bsdf_test_scene(__global const Material* mats, __global con
 {
     SceneData sc;
     sc.pos0 = 0; sc.pos1 = 0; sc.normals = 0; sc.uvs = 0; sc.tri_vidx = 0; sc.tri_info = 0;
-    sc.spheres = 0; sc.nodes = 0; sc.prim_index = 0; sc.lights = 0; sc.light_cdf = 0;
+    sc.spheres = 0; sc.nodes = 0; sc.prim_index = 0; sc.blocks = 0; sc.blocks1 = 0; sc.lights = 0; sc.light_cdf = 0;
     sc.env_data = 0; sc.cam = 0;
     sc.materials = mats; sc.textures = texs; sc.texels = texels;
     sc.n_tris = 0u; sc.n_spheres = 0u; sc.n_lights = 0u; sc.env_light = NULL_INDEX;

@@ -14,6 +14,7 @@ import os
 
 import numpy as np
 import pyopencl as cl
+import pytest
 
 from mltcl.compile import PRIM_MOVING, compile_scene
 from mltcl.scene import load_scene
@@ -106,7 +107,7 @@ _KERNELS = {}
 
 
 def device_intersect(device, ps, rays, any_hit):
-    prg = device.build(["tests/bvh_test.cl"])
+    prg = device.build(["tests/bvh_test.cl"], ps.kernel_defines())
     knl = _KERNELS.setdefault(id(prg), (prg, cl.Kernel(prg, "bvh_test_intersect")))[1]
     args = ps.upload(device)
     n = len(rays)
@@ -202,18 +203,23 @@ def _run(device, ps, seed, times=False):
 
 
 # ----------------------------------------------------------------------------- scenes
+WIDTHS = [2, 4, 8]
+
+
 def _cam():
     return Camera(width=4, height=4)
 
 
-def test_bvh_cbox(device):
-    ps = compile_scene(load_scene(os.path.join(REPO, "scenes", "cbox.xml")))
+@pytest.mark.parametrize("width", WIDTHS)
+def test_bvh_cbox(device, width):
+    ps = compile_scene(load_scene(os.path.join(REPO, "scenes", "cbox.xml")), bvh_width=width)
     assert ps.n_tris > 0
     _run(device, ps, 1)
 
 
-def test_bvh_ajar(device):
-    ps = compile_scene(load_scene(os.path.join(REPO, "scenes", "ajar.xml")))
+@pytest.mark.parametrize("width", WIDTHS)
+def test_bvh_ajar(device, width):
+    ps = compile_scene(load_scene(os.path.join(REPO, "scenes", "ajar.xml")), bvh_width=width)
     assert ps.n_tris > 2000 and ps.n_spheres >= 1
     _run(device, ps, 2)
 
@@ -235,19 +241,21 @@ def soup_scene(rng, n_tris=5000, n_spheres=24, moving=False):
     return Scene(camera=_cam(), meshes=[mesh], spheres=spheres, bsdfs=[Bsdf("diffuse")])
 
 
-def test_bvh_triangle_soup_and_spheres(device):
+@pytest.mark.parametrize("width", WIDTHS)
+def test_bvh_triangle_soup_and_spheres(device, width):
     rng = np.random.default_rng(3)
-    ps = compile_scene(soup_scene(rng))
+    ps = compile_scene(soup_scene(rng), bvh_width=width)
     assert ps.n_tris == 5000 and ps.n_spheres == 24
     _run(device, ps, 4)
 
 
-def test_bvh_moving(device):
+@pytest.mark.parametrize("width", WIDTHS)
+def test_bvh_moving(device, width):
     """Moving mesh + moving and static spheres; rays at random shutter times."""
     rng = np.random.default_rng(5)
     sc = soup_scene(rng, n_tris=1500, n_spheres=16, moving=True)
     sc.meshes.append(Mesh("static", vertices=rng.uniform(-1, 1, (300, 3)), faces=np.arange(300).reshape(-1, 3)))
-    ps = compile_scene(sc)
+    ps = compile_scene(sc, bvh_width=width)
     assert (ps.tri_info["flags"] & PRIM_MOVING).any() and (ps.spheres["flags"] & PRIM_MOVING).any()
     _run(device, ps, 6, times=True)
     # the motion matters: the same rays at time 0 give different answers for many of them
@@ -256,3 +264,70 @@ def test_bvh_moving(device):
     rays[:, 7] = 0.0
     t0, _ = device_intersect(device, ps, rays, any_hit=False)
     assert (np.abs(t1 - t0) > 1e-3).mean() > 0.05
+
+
+def _icosphere_scene(subdivisions=3, radius=0.8):
+    import trimesh
+    m = trimesh.creation.icosphere(subdivisions=subdivisions, radius=radius)
+    mesh = Mesh("ico", vertices=np.asarray(m.vertices, np.float64), faces=np.asarray(m.faces, np.int64))
+    box = Mesh("floor", vertices=np.array([[-2, -1, -2], [2, -1, -2], [2, -1, 2], [-2, -1, 2]], np.float64),
+               faces=np.array([[0, 1, 2], [0, 2, 3]]))
+    return Scene(camera=_cam(), meshes=[mesh, box], bsdfs=[Bsdf("diffuse")])
+
+
+@pytest.mark.parametrize("width", WIDTHS)
+def test_bvh_rays_through_edges_and_vertices_do_not_leak(device, width):
+    """Rays from outside aimed exactly at vertices and edge points of a closed mesh must hit
+    it, no farther than the aimed-at point (shared edges and vertices never let a ray
+    through), and the answers bracket brute force like every other ray."""
+    ps = compile_scene(_icosphere_scene(), bvh_width=width)
+    rng = np.random.default_rng(11)
+    tris = ps.pos0.reshape(-1, 3, 3)[:ps.n_tris - 2].astype(np.float64)   # the icosphere's
+    n = 4000
+    pick = rng.integers(0, len(tris), n)
+    k = rng.integers(0, 3, n)
+    a = tris[pick, k]
+    b = tris[pick, (k + 1) % 3]
+    w = np.where(np.arange(n) % 2 == 0, 0.0, rng.random(n))[:, None]   # vertices, then edge points
+    target = a + (b - a) * w
+    o = rng.normal(size=(n, 3))
+    o *= (2.0 + rng.random((n, 1))) / np.linalg.norm(o, axis=1, keepdims=True)
+    d = target - o
+    dist = np.linalg.norm(d, axis=1)
+    rays = np.zeros((n, 8), np.float32)
+    rays[:, :3], rays[:, 3:6], rays[:, 6] = o, d / dist[:, None], 1e30
+    t, p = device_intersect(device, ps, rays, any_hit=False)
+    ico = p < ps.n_tris - 2
+    leak = ~ico | (t > dist * (1 + 1e-4) + 1e-4)
+    assert not leak.any(), f"{leak.sum()} of {n} rays through edges/vertices leaked, e.g. {np.nonzero(leak)[0][:5]}"
+    _, p_any = device_intersect(device, ps, rays, any_hit=True)
+    assert (p_any != 0xFFFFFFFF).all()
+
+
+@pytest.mark.parametrize("width", WIDTHS)
+def test_bvh_rays_starting_on_surfaces(device, width):
+    """Rays leaving points on the surfaces (origin moved off by ray_offset's rule, as the
+    path tracer does) never report their own surface and otherwise match brute force."""
+    ps = compile_scene(_icosphere_scene(), bvh_width=width)
+    rng = np.random.default_rng(12)
+    tris = ps.pos0.reshape(-1, 3, 3).astype(np.float64)
+    n = N_RAYS
+    pick = rng.integers(0, len(tris), n)
+    u, v = rng.random(n), rng.random(n)
+    flip = u + v > 1
+    u[flip], v[flip] = 1 - u[flip], 1 - v[flip]
+    P = tris[pick]
+    pt = P[:, 0] + (P[:, 1] - P[:, 0]) * u[:, None] + (P[:, 2] - P[:, 0]) * v[:, None]
+    ng = np.cross(P[:, 1] - P[:, 0], P[:, 2] - P[:, 0])
+    ng /= np.linalg.norm(ng, axis=1, keepdims=True)
+    d = rng.normal(size=(n, 3))
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    side = np.sign(np.einsum("ij,ij->i", d, ng))
+    eps = 1e-5 * np.maximum(1.0, np.abs(pt).max(axis=1))
+    o = pt + ng * (side * eps)[:, None]
+    rays = np.zeros((n, 8), np.float32)
+    rays[:, :3], rays[:, 3:6], rays[:, 6] = o, d, 1e30
+    t_dev, p_dev = device_intersect(device, ps, rays, any_hit=False)
+    self_hit = (p_dev == pick) & (t_dev < 1e-3)
+    assert not self_hit.any(), f"{self_hit.sum()} rays hit their own surface"
+    check_closest(device, ps, rays)

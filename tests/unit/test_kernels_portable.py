@@ -6,6 +6,7 @@ import subprocess
 
 import pytest
 
+from mltcl.device.layout import BVH_WIDTHS
 from mltcl.device.program import assemble
 
 CLANG = shutil.which("clang-14") or shutil.which("clang")
@@ -17,13 +18,14 @@ VARIANTS = [("integrators/path.cl", {}, ""), ("integrators/pssmlt.cl", {}, ""),
 
 
 @pytest.mark.skipif(CLANG is None, reason="no clang on PATH (apt install clang-14)")
+@pytest.mark.parametrize("width", BVH_WIDTHS)
 @pytest.mark.parametrize("motion", [0, 1])
 @pytest.mark.parametrize("entry,defines,prefix", VARIANTS, ids=[f"{v[0]}{list(v[1])}" for v in VARIANTS])
-def test_kernel_source_is_strict_opencl_1_2(tmp_path, entry, defines, prefix, motion):
+def test_kernel_source_is_strict_opencl_1_2(tmp_path, entry, defines, prefix, motion, width):
     src = tmp_path / "k.cl"
     src.write_text(assemble([entry], prefix=prefix))
     args = [CLANG, "-x", "cl", "-cl-std=CL1.2", "-fsyntax-only", "-Wall", "-Wextra", "-Wno-unused-parameter",
-            "-Xclang", "-finclude-default-header", f"-DMLT_HAS_MOTION={motion}"]
+            "-Xclang", "-finclude-default-header", f"-DMLT_HAS_MOTION={motion}", f"-DMLT_BVH_WIDTH={width}"]
     args += [f"-D{k}={v}" for k, v in defines.items()] + [str(src)]
     r = subprocess.run(args, capture_output=True, text=True, timeout=120)
     assert r.returncode == 0 and not r.stderr.strip(), r.stderr[:4000]

@@ -1,0 +1,201 @@
+"""Traversal micro-benchmark, binary vs wide BVH: prints one JSON object
+
+    {"bench": "traverse", "commit": ..., "device": ..., "figures": {...}}
+
+For each scene (cbox; cbox with a ~1.3 M-triangle icosphere unless BENCH_QUICK=1) and each
+ray kind, the same rays are traced with kernels/tests/bvh_test.cl for every BVH width
+(2 = binary, 4, 8), the widths alternated over BENCH_REPS rounds; the figure is the median
+kernel time (OpenCL profiling events, warm-up launch excluded) as Mrays/s.
+
+ray kinds
+  camera   pinhole camera rays through jittered pixel positions (coherent), closest hit
+  bounce   cosine-distributed rays leaving the camera-ray hit points (incoherent), closest hit
+  shadow   rays from the camera-ray hit points to uniformly chosen points on the emitters,
+           any hit (stop at the first occluder), tmax just short of the light
+
+figures[scene][kind][f"w{width}"] = Mrays/s; figures[scene][kind]["speedup_8_over_2"];
+figures[scene]["build"][f"w{width}"] = compile_scene seconds; plus ray counts and hit rates.
+Environment: MLTCL_DEVICE, BENCH_QUICK=1, BENCH_REPS (default 5), BENCH_RAYS (default 262144).
+"""
+from __future__ import annotations
+
+import os
+import sys
+import tempfile
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from common import device_name, emit, log  # noqa: E402
+
+import numpy as np  # noqa: E402
+import pyopencl as cl  # noqa: E402
+
+from mltcl.compile import LIGHT_TRIANGLE, compile_scene  # noqa: E402
+from mltcl.device import select_device  # noqa: E402
+from mltcl.render import default_scene_path  # noqa: E402
+from mltcl.scene import load_scene  # noqa: E402
+
+QUICK = os.environ.get("BENCH_QUICK", "") not in ("", "0")
+REPS = int(os.environ.get("BENCH_REPS", "5"))
+N_RAYS = int(os.environ.get("BENCH_RAYS", str(1 << 16 if QUICK else 1 << 18)))
+WIDTHS = (2, 4, 8)
+
+
+class Tracer:
+    def __init__(self, dev, ps):
+        self.dev, self.ps = dev, ps
+        prg = dev.build(["tests/bvh_test.cl"], ps.kernel_defines())
+        self.knl = cl.Kernel(prg, "bvh_test_intersect")
+        self.args = ps.upload(dev)
+
+    def trace(self, rays_buf, n, any_hit, reps=1):
+        out_t, out_p = self.dev.empty(4 * n), self.dev.empty(4 * n)
+        times = []
+        for _ in range(reps):
+            ev = self.dev.launch(self.knl, n, *self.args, rays_buf, np.uint32(n), np.uint32(any_hit), out_t, out_p)
+            ev.wait()
+            times.append((ev.profile.end - ev.profile.start) * 1e-9)
+        t = np.empty(n, np.float32)
+        p = np.empty(n, np.uint32)
+        cl.enqueue_copy(self.dev.queue, t, out_t)
+        cl.enqueue_copy(self.dev.queue, p, out_p).wait()
+        return t, p, times
+
+
+def camera_rays(ps, rng, n):
+    c = ps.camera[0]
+    w, h = int(c["width"]), int(c["height"])
+    k = rng.integers(0, w * h, n)
+    fx = (k % w) + rng.random(n)
+    fy = (k // w) + rng.random(n)
+    x = (1.0 - 2.0 * fx / w) * c["tan_half_x"]
+    y = (1.0 - 2.0 * fy / h) * c["tan_half_y"]
+    d = x[:, None] * c["axis_x"] + y[:, None] * c["axis_y"] + c["axis_z"][None, :]
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    order = np.argsort(k, kind="stable")        # pixel order: coherent like a real launch
+    rays = np.zeros((n, 8), np.float32)
+    rays[:, :3] = c["pos"]
+    rays[:, 3:6] = d[order]
+    rays[:, 6] = 1e30
+    return rays
+
+
+def hit_frames(ps, rays, t, p):
+    """Hit points and geometric normals (facing the incoming ray) of the rays that hit."""
+    m = p != 0xFFFFFFFF
+    o, d = rays[m, :3].astype(np.float64), rays[m, 3:6].astype(np.float64)
+    pt = o + d * t[m, None]
+    prim = p[m].astype(np.int64)
+    n = np.zeros_like(pt)
+    tri = prim < ps.n_tris
+    P = ps.pos0.reshape(-1, 3, 3).astype(np.float64)[prim[tri]]
+    n[tri] = np.cross(P[:, 1] - P[:, 0], P[:, 2] - P[:, 0])
+    sph = ~tri
+    if sph.any():
+        s = ps.spheres[prim[sph] - ps.n_tris]
+        n[sph] = pt[sph] - s["center"]
+    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-30)
+    n *= -np.sign(np.einsum("ij,ij->i", n, d))[:, None]
+    return pt, n
+
+
+def offset(pt, n):
+    return pt + n * (1e-5 * np.maximum(1.0, np.abs(pt).max(axis=1)))[:, None]
+
+
+def bounce_rays(pt, n, rng):
+    k = len(pt)
+    u1, u2 = rng.random(k), rng.random(k)
+    r, phi = np.sqrt(u1), 2 * np.pi * u2
+    local = np.stack([r * np.cos(phi), r * np.sin(phi), np.sqrt(np.maximum(0, 1 - u1))], 1)
+    a = np.where(np.abs(n[:, :1]) > 0.9, [[0.0, 1.0, 0.0]], [[1.0, 0.0, 0.0]])
+    s = np.cross(n, a)
+    s /= np.linalg.norm(s, axis=1, keepdims=True)
+    tt = np.cross(n, s)
+    d = local[:, :1] * s + local[:, 1:2] * tt + local[:, 2:] * n
+    rays = np.zeros((k, 8), np.float32)
+    rays[:, :3] = offset(pt, n)
+    rays[:, 3:6] = d
+    rays[:, 6] = 1e30
+    return rays
+
+
+def shadow_rays(ps, pt, n, rng):
+    lights = ps.lights[ps.lights["type"] == LIGHT_TRIANGLE] if len(ps.lights) else ps.lights
+    if not len(lights):
+        return None
+    k = len(pt)
+    pick = lights["prim"][rng.integers(0, len(lights), k)].astype(np.int64)
+    P = ps.pos0.reshape(-1, 3, 3).astype(np.float64)[pick]
+    u1, u2 = rng.random(k), rng.random(k)
+    su = np.sqrt(u1)
+    q = P[:, 0] * (1 - su)[:, None] + P[:, 1] * (su * (1 - u2))[:, None] + P[:, 2] * (su * u2)[:, None]
+    o = offset(pt, n)
+    d = q - o
+    dist = np.linalg.norm(d, axis=1)
+    rays = np.zeros((k, 8), np.float32)
+    rays[:, :3] = o
+    rays[:, 3:6] = d / dist[:, None]
+    rays[:, 6] = dist * (1 - 1e-4)
+    return rays
+
+
+def bench_scene(dev, scene, rng):
+    fig = {"build": {}}
+    tracers = {}
+    for w in WIDTHS:
+        t = time.perf_counter()
+        ps = compile_scene(scene, bvh_width=w)
+        fig["build"][f"w{w}"] = round(time.perf_counter() - t, 3)
+        tracers[w] = Tracer(dev, ps)
+        fig["build"][f"w{w}_nodes"] = ps.stats["bvh_nodes"]
+    fig["triangles"] = tracers[2].ps.n_tris
+    cam = camera_rays(tracers[2].ps, rng, N_RAYS)
+    buf = dev.buffer(cam)
+    t, p, _ = tracers[2].trace(buf, len(cam), 0)
+    pt, nrm = hit_frames(tracers[2].ps, cam, t, p)
+    kinds = {"camera": (cam, 0), "bounce": (bounce_rays(pt, nrm, rng), 0)}
+    sh = shadow_rays(tracers[2].ps, pt, nrm, rng)
+    if sh is not None:
+        kinds["shadow"] = (sh, 1)
+    for kind, (rays, any_hit) in kinds.items():
+        buf = dev.buffer(rays)
+        n = len(rays)
+        res = {w: [] for w in WIDTHS}
+        hits = {}
+        for w in WIDTHS:   # warm-up (and the hit counts, which must agree)
+            _, p, _ = tracers[w].trace(buf, n, any_hit)
+            hits[w] = float((p != 0xFFFFFFFF).mean())
+        for _ in range(REPS):
+            for w in WIDTHS:
+                res[w] += tracers[w].trace(buf, n, any_hit)[2]
+        f = {"rays": n, "hit_fraction": round(hits[2], 4)}
+        for w in WIDTHS:
+            f[f"w{w}"] = round(n / float(np.median(res[w])) / 1e6, 3)
+            if abs(hits[w] - hits[2]) > 1e-3:
+                f[f"w{w}_hit_fraction"] = round(hits[w], 4)
+        f["speedup_8_over_2"] = round(f["w8"] / f["w2"], 3)
+        f["speedup_4_over_2"] = round(f["w4"] / f["w2"], 3)
+        fig[kind] = f
+        log(kind, f)
+    return fig
+
+
+def main():
+    dev = select_device()
+    rng = np.random.default_rng(0)
+    figures = {"reps": REPS}
+    scene_path = default_scene_path()
+    log("cbox ...")
+    figures["cbox"] = bench_scene(dev, load_scene(scene_path), rng)
+    if not QUICK:
+        from bench_path import _mesh_scene_xml
+        log("1.3M-triangle mesh ...")
+        with tempfile.TemporaryDirectory(prefix="mltcl_bench_") as tmp:
+            xml_path, _ = _mesh_scene_xml(scene_path, tmp, 8)
+            figures["mesh_1m"] = bench_scene(dev, load_scene(xml_path), rng)
+    emit("traverse", figures, device=device_name(dev))
+
+
+if __name__ == "__main__":
+    main()
