@@ -497,16 +497,13 @@ def _pack_blocks(prim_index, slot_block, slot_lane, n_blocks, n_tris, tri_pos0, 
     for dst, pos in ((blocks, tri_pos0), (blocks1, tri_pos1)):
         if pos is None or not len(tp):
             continue
-        P = pos.reshape(-1, 3, 3)[tp]
-        e1, e2 = P[:, 1] - P[:, 0], P[:, 2] - P[:, 0]
-        for a, ax in enumerate("xyz"):
-            dst[f"v0{ax}"][tb, tl] = P[:, 0, a]
-            dst[f"e1{ax}"][tb, tl] = e1[:, a]
-            dst[f"e2{ax}"][tb, tl] = e2[:, a]
+        P = pos.reshape(-1, 9)[tp]          # vertex k, axis a at 3 * k + a
+        dst["v"][tb[:, None], L.TRI_BLOCK * np.arange(9)[None, :] + tl[:, None]] = P
     blocks["prim"][tb, tl] = tp
     blocks["prim"][sb, sl] = sp
     flags = np.zeros(n_blocks, np.uint32)
     np.bitwise_or.at(flags, sb, (1 << sl).astype(np.uint32))
+    np.bitwise_or.at(flags, tb, (1 << (tl + L.TRI_BLOCK + 1)).astype(np.uint32))
     if tri_pos1 is not None and len(tp):
         mv = (tri_info["flags"][tp] & PRIM_MOVING) != 0
         flags[tb[mv]] |= np.uint32(1 << L.TRI_BLOCK)

@@ -5,6 +5,7 @@
 
 #define MLT_TRI_BLOCK 0x4u  /* primitives per TriBlock */
 #define MLT_BLOCK_MOVING 0x10u  /* TriBlock.flags: the block holds a moving triangle */
+#define MLT_BLOCK_TRI_SHIFT 0x5u  /* TriBlock.flags: triangle-lane bits start here */
 #define MLT_BVH_LEAF_BIT 0x80000000u  /* wide child: a leaf (else an inner node index) */
 #define MLT_BVH_BLOCK_MASK 0x7ffffffu  /* wide leaf child: first TriBlock */
 #define MLT_BVH_LEAF_SHIFT 0x1bu  /* wide leaf child: block count - 1 above this bit */
@@ -69,17 +70,9 @@ typedef struct {
     uint child[8];
 } BvhNode8;  /* sizeof == 224 */
 
-/* 4 primitives of a wide-BVH leaf, SoA: triangle lanes hold v0, e1 = v1 - v0, e2 = v2 - v0 (float32, as the kernel would compute them); prim: primitive id (NULL_INDEX: empty lane, all zeros); flags bits 0-3: lane is a sphere (geometry zero), bit 4: holds a moving triangle */
+/* 4 primitives of a wide-BVH leaf, SoA: v row 3 * k + a holds coordinate a of vertex k of each lane (exact float32 vertex positions, so shared edges give the watertight test the same numbers); prim: primitive id (NULL_INDEX: empty lane, all zeros); flags bits 0-3: lane is a sphere (geometry zero), bit 4: holds a moving triangle, bits 5-8: lane is a triangle */
 typedef struct {
-    float v0x[4];
-    float v0y[4];
-    float v0z[4];
-    float e1x[4];
-    float e1y[4];
-    float e1z[4];
-    float e2x[4];
-    float e2y[4];
-    float e2z[4];
+    float v[36];
     uint prim[4];
     uint flags;
     uint _pad[3];

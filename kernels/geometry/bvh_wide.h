@@ -2,7 +2,7 @@
  * one float4 / float8 slab test (Embree-style single-ray SIMD, which PoCL's CPU compiler
  * turns into SSE / AVX inside one work-item), children visited near to far from a fixed
  * stack of (node, entry distance) pairs, leaves of TriBlocks tested MLT_TRI_BLOCK triangles
- * at a time (float4 Moller-Trumbore). Tree layout: mltcl/accel/wide.py. */
+ * at a time (float4, watertight). Tree layout: mltcl/accel/wide.py. */
 #ifndef MLT_BVH_WIDE_H
 #define MLT_BVH_WIDE_H
 
@@ -22,45 +22,86 @@ typedef int4 MltWInt;
 #error "TriBlock lanes are tested as float4"
 #endif
 
-/* Closest (or, with h->prim set on return, any) hit of r among the primitives of block bi,
- * nearer than h->t. Empty lanes and sphere lanes have zero edges, so det == 0 rejects them. */
-MLT_INLINE void block_intersect(const SceneData* sc, uint bi, const Ray* r, Hit* h)
+/* Per-ray constants of the watertight ray/triangle test (Woop, Benthin and Wald 2013,
+ * "Watertight Ray/Triangle Intersection", JCGT 2(1)): kz is the axis where |d| is largest,
+ * kx, ky the other two (swapped for a negative d[kz] to keep the winding), o permuted, and
+ * the shear that maps d to (0, 0, 1). */
+typedef struct {
+    uint kx, ky, kz;
+    float sx, sy, sz;
+    float ox, oy, oz;
+} RayShear;
+
+MLT_INLINE float comp3(float3 v, uint k) { return k == 0u ? v.x : (k == 1u ? v.y : v.z); }
+
+MLT_INLINE RayShear ray_shear(const Ray* r)
 {
-    __global const TriBlock* b = &sc->blocks[bi];
-    float4 v0x = vload4(0, b->v0x), v0y = vload4(0, b->v0y), v0z = vload4(0, b->v0z);
-    float4 e1x = vload4(0, b->e1x), e1y = vload4(0, b->e1y), e1z = vload4(0, b->e1z);
-    float4 e2x = vload4(0, b->e2x), e2y = vload4(0, b->e2y), e2z = vload4(0, b->e2z);
-    uint flags = b->flags;
+    RayShear s;
+    float3 ad = fabs(r->d);
+    uint kz = ad.x > ad.y ? (ad.x > ad.z ? 0u : 2u) : (ad.y > ad.z ? 1u : 2u);
+    uint kx = kz == 2u ? 0u : kz + 1u;
+    uint ky = kx == 2u ? 0u : kx + 1u;
+    float dz = comp3(r->d, kz);
+    if (dz < 0.0f) { uint t = kx; kx = ky; ky = t; }
+    s.kx = kx; s.ky = ky; s.kz = kz;
+    s.sx = comp3(r->d, kx) / dz; s.sy = comp3(r->d, ky) / dz; s.sz = 1.0f / dz;
+    s.ox = comp3(r->o, kx); s.oy = comp3(r->o, ky); s.oz = comp3(r->o, kz);
+    return s;
+}
+
+/* One vertex coordinate row of a block, at the ray's time for moving blocks. The lerp is
+ * written out so that a lane whose two positions are equal keeps its position exactly. */
+MLT_INLINE float4 block_row(const SceneData* sc, __global const TriBlock* b, uint bi, uint row, float time, int moving)
+{
+    float4 v = vload4(row, b->v);
 #if MLT_HAS_MOTION
-    if (flags & MLT_BLOCK_MOVING) {
-        __global const TriBlock* b1 = &sc->blocks1[bi];
-        float4 tt = (float4)(r->time);
-        v0x = mix(v0x, vload4(0, b1->v0x), tt); v0y = mix(v0y, vload4(0, b1->v0y), tt);
-        v0z = mix(v0z, vload4(0, b1->v0z), tt);
-        e1x = mix(e1x, vload4(0, b1->e1x), tt); e1y = mix(e1y, vload4(0, b1->e1y), tt);
-        e1z = mix(e1z, vload4(0, b1->e1z), tt);
-        e2x = mix(e2x, vload4(0, b1->e2x), tt); e2y = mix(e2y, vload4(0, b1->e2y), tt);
-        e2z = mix(e2z, vload4(0, b1->e2z), tt);
-    }
+    if (moving) v = v + (vload4(row, sc->blocks1[bi].v) - v) * (float4)(time);
 #endif
-    float4 dx = (float4)(r->d.x), dy = (float4)(r->d.y), dz = (float4)(r->d.z);
-    /* pv = d x e2, det = e1 . pv */
-    float4 pvx = dy * e2z - dz * e2y, pvy = dz * e2x - dx * e2z, pvz = dx * e2y - dy * e2x;
-    float4 det = e1x * pvx + e1y * pvy + e1z * pvz;
-    float4 inv = 1.0f / det;
-    float4 tvx = (float4)(r->o.x) - v0x, tvy = (float4)(r->o.y) - v0y, tvz = (float4)(r->o.z) - v0z;
-    float4 u = (tvx * pvx + tvy * pvy + tvz * pvz) * inv;
-    /* qv = tv x e1 */
-    float4 qvx = tvy * e1z - tvz * e1y, qvy = tvz * e1x - tvx * e1z, qvz = tvx * e1y - tvy * e1x;
-    float4 v = (dx * qvx + dy * qvy + dz * qvz) * inv;
-    float4 t = (e2x * qvx + e2y * qvy + e2z * qvz) * inv;
-    int4 ok = (det != (float4)(0.0f)) & isfinite(det) & (u >= (float4)(0.0f)) & (u <= (float4)(1.0f))
-            & (v >= (float4)(0.0f)) & (u + v <= (float4)(1.0f))
-            & (t > (float4)(r->tmin)) & (t < (float4)(h->t));
+    return v;
+}
+
+/* Closest hit of r among the primitives of block bi nearer than h->t (h updated). The edge
+ * functions of a shared edge are computed from the same exact numbers in both triangles,
+ * with FMA contraction off, so a ray through an edge or a vertex never slips between them.
+ * Only the lanes flagged as triangles count (empty and sphere lanes hold zeros). */
+MLT_INLINE void block_intersect(const SceneData* sc, uint bi, const Ray* r, const RayShear* k, Hit* h)
+{
+#pragma OPENCL FP_CONTRACT OFF
+    __global const TriBlock* b = &sc->blocks[bi];
+    uint flags = b->flags;
+    int moving = (flags & MLT_BLOCK_MOVING) != 0u;
+    float4 ox = (float4)(k->ox), oy = (float4)(k->oy), oz = (float4)(k->oz);
+    float4 sx = (float4)(k->sx), sy = (float4)(k->sy), sz = (float4)(k->sz);
+    float4 az = block_row(sc, b, bi, k->kz, r->time, moving) - oz;
+    float4 bz = block_row(sc, b, bi, 3u + k->kz, r->time, moving) - oz;
+    float4 cz = block_row(sc, b, bi, 6u + k->kz, r->time, moving) - oz;
+    float4 ax = block_row(sc, b, bi, k->kx, r->time, moving) - ox - sx * az;
+    float4 ay = block_row(sc, b, bi, k->ky, r->time, moving) - oy - sy * az;
+    float4 bx = block_row(sc, b, bi, 3u + k->kx, r->time, moving) - ox - sx * bz;
+    float4 by = block_row(sc, b, bi, 3u + k->ky, r->time, moving) - oy - sy * bz;
+    float4 cx = block_row(sc, b, bi, 6u + k->kx, r->time, moving) - ox - sx * cz;
+    float4 cy = block_row(sc, b, bi, 6u + k->ky, r->time, moving) - oy - sy * cz;
+    float4 u = cx * by - cy * bx;
+    float4 v = ax * cy - ay * cx;
+    float4 w = bx * ay - by * ax;
+    float4 zero = (float4)(0.0f);
+    int4 neg = (u < zero) | (v < zero) | (w < zero);
+    int4 pos = (u > zero) | (v > zero) | (w > zero);
+    float4 det = u + v + w;
+    float4 tt = (u * az + v * bz + w * cz) * sz;   /* t * det */
+    /* t = tt / det in (tmin, h->t), compared without dividing: flip signs for det < 0 */
+    int4 dneg = det < zero;
+    float4 adet = fabs(det);
+    float4 stt = select(tt, -tt, dneg);
+    int4 lane = (((int4)((int)flags) >> (int4)(MLT_BLOCK_TRI_SHIFT, MLT_BLOCK_TRI_SHIFT + 1,
+                                                MLT_BLOCK_TRI_SHIFT + 2, MLT_BLOCK_TRI_SHIFT + 3)) & (int4)(1)) != (int4)(0);
+    int4 ok = lane & ~(neg & pos) & (det != zero) & isfinite(det)
+            & (stt > (float4)(r->tmin) * adet) & (stt < (float4)(h->t) * adet);
     if (any(ok)) {
+        float4 inv = 1.0f / det;
         float tl[4], ul[4], vl[4];
-        vstore4(select((float4)(MLT_INF), t, ok), 0, tl);
-        vstore4(u, 0, ul); vstore4(v, 0, vl);
+        vstore4(select((float4)(MLT_INF), tt * inv, ok), 0, tl);
+        vstore4(v * inv, 0, ul); vstore4(w * inv, 0, vl);
         for (uint i = 0u; i < 4u; ++i) {
             if (tl[i] < h->t) { h->t = tl[i]; h->prim = b->prim[i]; h->b1 = ul[i]; h->b2 = vl[i]; }
         }
@@ -83,6 +124,7 @@ MLT_INLINE Hit bvh_intersect(const SceneData* sc, const Ray* r, int any_hit)
     Hit h; h.t = r->tmax; h.prim = NULL_INDEX; h.b1 = 0.0f; h.b2 = 0.0f;
     if (sc->n_tris + sc->n_spheres == 0u) return h;
     float3 inv_d = safe_inv_dir(r->d);
+    RayShear shear = ray_shear(r);
     /* rows of the near and far planes per axis (bounds rows: min_x, max_x, min_y, max_y,
      * min_z, max_z): the near plane is the min for a positive direction. Empty child slots
      * have inverted boxes, which this test always rejects. */
@@ -127,7 +169,7 @@ MLT_INLINE Hit bvh_intersect(const SceneData* sc, const Ray* r, int any_hit)
             uint c = st_node[sp];
             if (!(c & MLT_BVH_LEAF_BIT)) { cur = c; break; }
             uint first = c & MLT_BVH_BLOCK_MASK, nb = ((c >> MLT_BVH_LEAF_SHIFT) & (MLT_BVH_LEAF_MAXB - 1u)) + 1u;
-            for (uint k = 0u; k < nb; ++k) block_intersect(sc, first + k, r, &h);
+            for (uint k = 0u; k < nb; ++k) block_intersect(sc, first + k, r, &shear, &h);
             if (any_hit && h.prim != NULL_INDEX) return h;
         }
         if (cur == NULL_INDEX) return h;

@@ -100,13 +100,13 @@ BVH_NODE4 = _wide_node(4)
 BVH_NODE8 = _wide_node(8)
 
 TRI_BLOCK_S = Struct("TriBlock", [
-    _f("v0x", TRI_BLOCK), _f("v0y", TRI_BLOCK), _f("v0z", TRI_BLOCK),
-    _f("e1x", TRI_BLOCK), _f("e1y", TRI_BLOCK), _f("e1z", TRI_BLOCK),
-    _f("e2x", TRI_BLOCK), _f("e2y", TRI_BLOCK), _f("e2z", TRI_BLOCK),
+    _f("v", 9 * TRI_BLOCK),
     _u("prim", TRI_BLOCK), _u("flags"), _u("_pad", 3),
-], f"{TRI_BLOCK} primitives of a wide-BVH leaf, SoA: triangle lanes hold v0, e1 = v1 - v0, e2 = v2 - v0 "
-   f"(float32, as the kernel would compute them); prim: primitive id (NULL_INDEX: empty lane, all zeros); "
-   f"flags bits 0-{TRI_BLOCK - 1}: lane is a sphere (geometry zero), bit {TRI_BLOCK}: holds a moving triangle")
+], f"{TRI_BLOCK} primitives of a wide-BVH leaf, SoA: v row 3 * k + a holds coordinate a of vertex k "
+   f"of each lane (exact float32 vertex positions, so shared edges give the watertight test the same "
+   f"numbers); prim: primitive id (NULL_INDEX: empty lane, all zeros); flags bits 0-{TRI_BLOCK - 1}: "
+   f"lane is a sphere (geometry zero), bit {TRI_BLOCK}: holds a moving triangle, bits {TRI_BLOCK + 1}-"
+   f"{2 * TRI_BLOCK}: lane is a triangle")
 
 MATERIAL = Struct("Material", [
     _u("type"), _u("flags"), _u("tex0"), _u("tex1"),
@@ -133,6 +133,7 @@ STRUCTS = [CAMERA, TRI_INFO, SPHERE, BVH_NODE, BVH_NODE4, BVH_NODE8, TRI_BLOCK_S
 CONSTANTS = [
     ("MLT_TRI_BLOCK", TRI_BLOCK, "primitives per TriBlock"),
     ("MLT_BLOCK_MOVING", 1 << TRI_BLOCK, "TriBlock.flags: the block holds a moving triangle"),
+    ("MLT_BLOCK_TRI_SHIFT", TRI_BLOCK + 1, "TriBlock.flags: triangle-lane bits start here"),
     ("MLT_BVH_LEAF_BIT", _wide.LEAF_BIT, "wide child: a leaf (else an inner node index)"),
     ("MLT_BVH_BLOCK_MASK", _wide.BLOCK_MASK, "wide leaf child: first TriBlock"),
     ("MLT_BVH_LEAF_SHIFT", _wide.LEAF_COUNT_SHIFT, "wide leaf child: block count - 1 above this bit"),

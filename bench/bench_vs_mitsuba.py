@@ -1,0 +1,108 @@
+"""Whole-process render time, mltcl's path tracer against Mitsuba 3, alternated in one run:
+prints one JSON object
+
+    {"bench": "vs_mitsuba", "commit": ..., "device": ..., "figures": {...}}
+
+Each round runs every contestant once, one after the other, as a fresh process rendering
+the same scene file at the same spp to a temporary EXR (so import, scene load, BVH build,
+kernel build or cache load, JIT and image write all count):
+
+  mltcl        python -m mltcl render SCENE --spp N (this checkout; BVH width by device)
+  mltcl_w2     the same with MLTCL_BVH_WIDTH=2 (the binary BVH)
+  baseline     the same from another checkout given with --baseline DIR (e.g. an exported
+               older commit: git archive 587e344 | tar -x -C /tmp/base)
+  mitsuba      mi.load_file + mi.render + write, variant llvm_ad_rgb when DRJIT_LIBLLVM_PATH
+               is set (this script sets it if Debian's libLLVM 19 is there), else scalar_rgb
+
+figures[scene]: per contestant the median seconds over the rounds and all rounds' times;
+``speed_ratio_<name>`` = Mitsuba seconds / <name> seconds (>= 1: as fast as Mitsuba or faster).
+
+    python bench/bench_vs_mitsuba.py [--scenes cbox ajar] [--spp 1024 256] [--rounds 3]
+                                     [--baseline DIR] [--no-w2]
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+from common import REPO, device_name, emit, log
+
+import numpy as np
+
+_LLVM = "/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1"
+
+MITSUBA_SNIPPET = """
+import sys, mitsuba as mi
+variant = sys.argv[4]
+mi.set_variant(variant)
+scene = mi.load_file(sys.argv[1])
+img = mi.render(scene, spp=int(sys.argv[2]))
+mi.util.write_bitmap(sys.argv[3], img)
+"""
+
+
+def _run(cmd, env):
+    t = time.perf_counter()
+    r = subprocess.run(cmd, env=env, capture_output=True, text=True)
+    dt = time.perf_counter() - t
+    if r.returncode != 0:
+        raise RuntimeError(f"{' '.join(cmd)} failed:\n{r.stderr[-2000:]}")
+    return dt
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--scenes", nargs="+", default=["cbox", "ajar"])
+    ap.add_argument("--spp", nargs="+", type=int, default=[1024, 256])
+    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--baseline", default=None, help="another mltcl checkout to time as 'baseline'")
+    ap.add_argument("--no-w2", action="store_true", help="skip the binary-BVH contestant")
+    args = ap.parse_args()
+    env = dict(os.environ)
+    if "DRJIT_LIBLLVM_PATH" not in env and os.path.exists(_LLVM):
+        env["DRJIT_LIBLLVM_PATH"] = _LLVM
+    variant = env.get("BENCH_MITSUBA_VARIANT") or ("llvm_ad_rgb" if env.get("DRJIT_LIBLLVM_PATH") else "scalar_rgb")
+    py = sys.executable
+    try:
+        subprocess.run([py, "-c", "import mitsuba"], env=env, check=True, capture_output=True)
+        have_mi = True
+    except subprocess.CalledProcessError:
+        have_mi = False
+    figures = {"rounds": args.rounds, "mitsuba_variant": variant if have_mi else None}
+    with tempfile.TemporaryDirectory(prefix="mltcl_vs_mi_") as tmp:
+        out = os.path.join(tmp, "out.exr")
+        contestants = {"mltcl": (REPO, {})}
+        if not args.no_w2:
+            contestants["mltcl_w2"] = (REPO, {"MLTCL_BVH_WIDTH": "2"})
+        if args.baseline:
+            contestants["baseline"] = (os.path.abspath(args.baseline), {})
+        for name, spp in zip(args.scenes, args.spp):
+            path = os.path.join(REPO, "scenes", f"{name}.xml")
+            times = {k: [] for k in contestants}
+            if have_mi:
+                times["mitsuba"] = []
+            for _ in range(args.rounds):
+                for k, (root, extra) in contestants.items():
+                    e = dict(env, **extra)
+                    e["PYTHONPATH"] = root + os.pathsep + e.get("PYTHONPATH", "")
+                    times[k].append(_run([py, "-m", "mltcl", "render", path, "--spp", str(spp), "-q",
+                                          "-o", out], e))
+                if have_mi:
+                    times["mitsuba"].append(_run([py, "-c", MITSUBA_SNIPPET, path, str(spp), out, variant], env))
+                log(name, {k: round(v[-1], 2) for k, v in times.items()})
+            f = {"spp": spp}
+            for k, v in times.items():
+                f[k] = {"median_s": round(float(np.median(v)), 3), "all_s": [round(x, 3) for x in v]}
+            if have_mi:
+                for k in contestants:
+                    f[f"speed_ratio_{k}"] = round(f["mitsuba"]["median_s"] / f[k]["median_s"], 3)
+            figures[name] = f
+    emit("vs_mitsuba", figures, device=device_name())
+
+
+if __name__ == "__main__":
+    main()
