@@ -2,7 +2,18 @@
 #ifndef MLT_MATH_H
 #define MLT_MATH_H
 
-MLT_INLINE float3 load3(__global const float* p, uint i) { return vload3(i, p); }
+/* PoCL 3.0 calls vload3, dot, cross, length and normalize out of line (together ~10% of a
+ * path in perf), so the kernels use these inline forms; normalize/length skip the builtins'
+ * rescaling of huge or tiny vectors, which no direction or normal here needs. */
+MLT_INLINE float mlt_dot(float3 a, float3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+MLT_INLINE float3 mlt_cross(float3 a, float3 b)
+{
+    return (float3)(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x);
+}
+MLT_INLINE float mlt_length(float3 a) { return sqrt(mlt_dot(a, a)); }
+MLT_INLINE float3 mlt_normalize(float3 a) { return a * (1.0f / sqrt(mlt_dot(a, a))); }
+
+MLT_INLINE float3 load3(__global const float* p, uint i) { p += 3u * i; return (float3)(p[0], p[1], p[2]); }
 MLT_INLINE float3 arr3(const float* a) { return (float3)(a[0], a[1], a[2]); }
 MLT_INLINE float3 garr3(__global const float* a) { return (float3)(a[0], a[1], a[2]); }
 MLT_INLINE float3 carr3(__constant const float* a) { return (float3)(a[0], a[1], a[2]); }
@@ -29,5 +40,30 @@ MLT_INLINE Frame frame_from_normal(float3 n)
 }
 MLT_INLINE float3 frame_to_local(const Frame* f, float3 v) { return (float3)(dot(v, f->s), dot(v, f->t), dot(v, f->n)); }
 MLT_INLINE float3 frame_to_world(const Frame* f, float3 v) { return f->s * v.x + f->t * v.y + f->n * v.z; }
+
+/* sin and cos of a in [-pi/4, pi/4] from Taylor polynomials (remainders below 3e-9 and
+ * 2e-10, under half an ulp), avoiding the library's general argument reduction (PoCL 3.0
+ * spends ~7% of a path in sin/cos). Returns (sin a, cos a). */
+MLT_INLINE float2 mlt_sincos_quarter(float a)
+{
+    float a2 = a * a;
+    float s = a * (1.0f + a2 * (-1.0f / 6.0f + a2 * (1.0f / 120.0f + a2 * (-1.0f / 5040.0f + a2 * (1.0f / 362880.0f)))));
+    float c = 1.0f + a2 * (-0.5f + a2 * (1.0f / 24.0f + a2 * (-1.0f / 720.0f + a2 * (1.0f / 40320.0f
+              + a2 * (-1.0f / 3628800.0f)))));
+    return (float2)(s, c);
+}
+
+/* (sin, cos) of 2 pi u for any finite u: the quadrant is taken off u exactly, the rest
+ * (|2 pi f| <= pi/4) goes to mlt_sincos_quarter. */
+MLT_INLINE float2 mlt_sincos_2pi(float u)
+{
+    float q = floor(4.0f * u + 0.5f);
+    float2 sc = mlt_sincos_quarter(2.0f * MLT_PI * (u - 0.25f * q));
+    int k = (int)(q - 4.0f * floor(0.25f * q));
+    if (k == 1) return (float2)(sc.y, -sc.x);
+    if (k == 2) return (float2)(-sc.x, -sc.y);
+    if (k == 3) return (float2)(-sc.y, sc.x);
+    return sc;
+}
 
 #endif

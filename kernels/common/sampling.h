@@ -7,10 +7,13 @@ MLT_INLINE float2 sample_disk_concentric(float2 u)
 {
     float x = 2.0f * u.x - 1.0f, y = 2.0f * u.y - 1.0f;
     if (x == 0.0f && y == 0.0f) return (float2)(0.0f, 0.0f);
-    float r, phi;
-    if (fabs(x) > fabs(y)) { r = x; phi = (MLT_PI / 4.0f) * (y / x); }
-    else { r = y; phi = (MLT_PI / 2.0f) - (MLT_PI / 4.0f) * (x / y); }
-    return (float2)(r * cos(phi), r * sin(phi));
+    /* phi = (pi/4) y/x, or pi/2 - (pi/4) x/y: both from sin and cos of an angle in [-pi/4, pi/4] */
+    if (fabs(x) > fabs(y)) {
+        float2 sc = mlt_sincos_quarter((MLT_PI / 4.0f) * (y / x));
+        return (float2)(x * sc.y, x * sc.x);
+    }
+    float2 sc = mlt_sincos_quarter((MLT_PI / 4.0f) * (x / y));
+    return (float2)(y * sc.x, y * sc.y);
 }
 
 MLT_INLINE float3 sample_cosine_hemisphere(float2 u)
@@ -25,8 +28,8 @@ MLT_INLINE float3 sample_uniform_sphere(float2 u)
 {
     float z = 1.0f - 2.0f * u.y;
     float r = safe_sqrt(1.0f - z * z);
-    float phi = 2.0f * MLT_PI * u.x;
-    return (float3)(r * cos(phi), r * sin(phi), z);
+    float2 sc = mlt_sincos_2pi(u.x);
+    return (float3)(r * sc.y, r * sc.x, z);
 }
 MLT_INLINE float pdf_uniform_sphere_w(void) { return MLT_INV_4PI; }
 

@@ -6,17 +6,29 @@
 #ifndef MLT_BVH_WIDE_H
 #define MLT_BVH_WIDE_H
 
+/* PoCL 3.0 calls its vloadn / any / fmin / fmax builtins out of line (perf shows them as
+ * functions of their own, ~15% of the path tracer), so the hot loops below use aligned
+ * vector loads through pointer casts (node rows are 16 / 32-byte aligned: sizeof is a
+ * multiple of 32 for BvhNode8 and of 16 for BvhNode4 and TriBlock, and buffers are aligned
+ * to at least 128 bytes), component-wise ?: for min / max (no NaN can occur: inverse
+ * directions are finite) and unions to read lanes. */
 #if MLT_BVH_WIDTH == 8
 typedef float8 MltWFloat;
 typedef int8 MltWInt;
-#define MLT_WLOAD vload8
-#define MLT_WSTORE vstore8
+MLT_INLINE int mlt_any_w(int8 m) { int4 a = m.lo | m.hi; int2 b = a.lo | a.hi; return (b.x | b.y) < 0; }
 #else
 typedef float4 MltWFloat;
 typedef int4 MltWInt;
-#define MLT_WLOAD vload4
-#define MLT_WSTORE vstore4
+MLT_INLINE int mlt_any_w(int4 m) { int2 b = m.lo | m.hi; return (b.x | b.y) < 0; }
 #endif
+MLT_INLINE int mlt_any4(int4 m) { int2 b = m.lo | m.hi; return (b.x | b.y) < 0; }
+#define MLT_WROW(p, row) (((__global const MltWFloat*)(p))[row])
+#define MLT_ROW4(p, row) (((__global const float4*)(p))[row])
+#define MLT_VMIN(a, b) ((a) < (b) ? (a) : (b))
+#define MLT_VMAX(a, b) ((a) > (b) ? (a) : (b))
+typedef union { float4 v; float s[4]; } MltLanes4;
+typedef union { MltWFloat v; float s[MLT_BVH_WIDTH]; } MltLanesWF;
+typedef union { MltWInt v; int s[MLT_BVH_WIDTH]; } MltLanesWI;
 
 #if MLT_TRI_BLOCK != 4
 #error "TriBlock lanes are tested as float4"
@@ -53,9 +65,9 @@ MLT_INLINE RayShear ray_shear(const Ray* r)
  * written out so that a lane whose two positions are equal keeps its position exactly. */
 MLT_INLINE float4 block_row(const SceneData* sc, __global const TriBlock* b, uint bi, uint row, float time, int moving)
 {
-    float4 v = vload4(row, b->v);
+    float4 v = MLT_ROW4(b->v, row);
 #if MLT_HAS_MOTION
-    if (moving) v = v + (vload4(row, sc->blocks1[bi].v) - v) * (float4)(time);
+    if (moving) v = v + (MLT_ROW4(sc->blocks1[bi].v, row) - v) * (float4)(time);
 #endif
     return v;
 }
@@ -85,25 +97,26 @@ MLT_INLINE void block_intersect(const SceneData* sc, uint bi, const Ray* r, cons
     float4 v = ax * cy - ay * cx;
     float4 w = bx * ay - by * ax;
     float4 zero = (float4)(0.0f);
-    int4 neg = (u < zero) | (v < zero) | (w < zero);
-    int4 pos = (u > zero) | (v > zero) | (w > zero);
+    /* inside: u, v, w all >= 0 or all <= 0 (as min / max: Oclgrind 21.10 mis-evaluates the
+     * equivalent chain of or-ed vector comparisons, (u < 0) | (v < 0) | (w < 0)) */
+    float4 lo = MLT_VMIN(u, MLT_VMIN(v, w)), hi = MLT_VMAX(u, MLT_VMAX(v, w));
     float4 det = u + v + w;
     float4 tt = (u * az + v * bz + w * cz) * sz;   /* t * det */
     /* t = tt / det in (tmin, h->t), compared without dividing: flip signs for det < 0 */
     int4 dneg = det < zero;
-    float4 adet = fabs(det);
-    float4 stt = select(tt, -tt, dneg);
+    float4 adet = dneg ? -det : det;
+    float4 stt = dneg ? -tt : tt;
     int4 lane = (((int4)((int)flags) >> (int4)(MLT_BLOCK_TRI_SHIFT, MLT_BLOCK_TRI_SHIFT + 1,
                                                 MLT_BLOCK_TRI_SHIFT + 2, MLT_BLOCK_TRI_SHIFT + 3)) & (int4)(1)) != (int4)(0);
-    int4 ok = lane & ~(neg & pos) & (det != zero) & isfinite(det)
+    int4 ok = lane & ((lo >= zero) | (hi <= zero)) & (det != zero) & (adet < (float4)(INFINITY))
             & (stt > (float4)(r->tmin) * adet) & (stt < (float4)(h->t) * adet);
-    if (any(ok)) {
+    if (mlt_any4(ok)) {
         float4 inv = 1.0f / det;
-        float tl[4], ul[4], vl[4];
-        vstore4(select((float4)(MLT_INF), tt * inv, ok), 0, tl);
-        vstore4(v * inv, 0, ul); vstore4(w * inv, 0, vl);
+        MltLanes4 tl, ul, vl;
+        tl.v = ok ? tt * inv : (float4)(MLT_INF);
+        ul.v = v * inv; vl.v = w * inv;
         for (uint i = 0u; i < 4u; ++i) {
-            if (tl[i] < h->t) { h->t = tl[i]; h->prim = b->prim[i]; h->b1 = ul[i]; h->b2 = vl[i]; }
+            if (tl.s[i] < h->t) { h->t = tl.s[i]; h->prim = b->prim[i]; h->b1 = ul.s[i]; h->b2 = vl.s[i]; }
         }
     }
     uint sph = flags & ((1u << MLT_TRI_BLOCK) - 1u);
@@ -138,24 +151,24 @@ MLT_INLINE Hit bvh_intersect(const SceneData* sc, const Ray* r, int any_hit)
     uint cur = 0u;
     for (;;) {
         __global const float* bb = sc->nodes[cur].bounds;
-        MltWFloat tnx = (MLT_WLOAD(rnx, bb) - ox) * ix, tfx = (MLT_WLOAD(rfx, bb) - ox) * ix;
-        MltWFloat tny = (MLT_WLOAD(rny, bb) - oy) * iy, tfy = (MLT_WLOAD(rfy, bb) - oy) * iy;
-        MltWFloat tnz = (MLT_WLOAD(rnz, bb) - oz) * iz, tfz = (MLT_WLOAD(rfz, bb) - oz) * iz;
-        MltWFloat tn = fmax(fmax(tnx, tny), fmax(tnz, (MltWFloat)(0.0f)));
-        MltWFloat tf = fmin(fmin(tfx, tfy), fmin(tfz, (MltWFloat)(h.t)));
+        MltWFloat tnx = (MLT_WROW(bb, rnx) - ox) * ix, tfx = (MLT_WROW(bb, rfx) - ox) * ix;
+        MltWFloat tny = (MLT_WROW(bb, rny) - oy) * iy, tfy = (MLT_WROW(bb, rfy) - oy) * iy;
+        MltWFloat tnz = (MLT_WROW(bb, rnz) - oz) * iz, tfz = (MLT_WROW(bb, rfz) - oz) * iz;
+        MltWFloat tn = MLT_VMAX(MLT_VMAX(tnx, tny), MLT_VMAX(tnz, (MltWFloat)(0.0f)));
+        MltWFloat tf = MLT_VMIN(MLT_VMIN(tfx, tfy), MLT_VMIN(tfz, (MltWFloat)(h.t)));
         /* 1 + 2 ulp slack keeps axis-aligned slabs from being missed at grazing angles */
         MltWInt hit = tn <= tf * 1.00000024f;
-        if (any(hit)) {
-            float dist[MLT_BVH_WIDTH];
-            int hm[MLT_BVH_WIDTH];
-            MLT_WSTORE(tn, 0, dist);
-            MLT_WSTORE(hit, 0, hm);
+        if (mlt_any_w(hit)) {
+            MltLanesWF dist;
+            MltLanesWI hm;
+            dist.v = tn;
+            hm.v = hit;
             __global const uint* ch = sc->nodes[cur].child;
             /* push the hit children, keeping this node's run sorted far (bottom) to near (top) */
             int base = sp;
             for (int i = 0; i < MLT_BVH_WIDTH; ++i) {
-                if (!hm[i] || sp >= MLT_BVH_STACK) continue;
-                float d = dist[i];
+                if (!hm.s[i] || sp >= MLT_BVH_STACK) continue;
+                float d = dist.s[i];
                 int j = sp++;
                 while (j > base && st_t[j - 1] < d) { st_node[j] = st_node[j - 1]; st_t[j] = st_t[j - 1]; --j; }
                 st_node[j] = ch[i]; st_t[j] = d;

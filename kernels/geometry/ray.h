@@ -14,7 +14,7 @@ typedef struct {
 MLT_INLINE float3 ray_offset(float3 p, float3 ng, float3 dir)
 {
     float eps = MLT_EPS_RAY * fmax(1.0f, max3(fabs(p)));
-    return p + ng * (dot(ng, dir) >= 0.0f ? eps : -eps);
+    return p + ng * (mlt_dot(ng, dir) >= 0.0f ? eps : -eps);
 }
 
 /* Far end of a shadow ray toward a point at distance dist from p (the origin having been

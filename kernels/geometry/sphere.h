@@ -12,15 +12,15 @@ MLT_INLINE float3 sphere_center(__global const Sphere* s, float time)
 MLT_INLINE float sphere_intersect(float3 o, float3 d, float3 c, float r, float tmin, float tmax)
 {
     float3 oc = o - c;
-    float a = dot(d, d);
-    float b = dot(oc, d);
+    float a = mlt_dot(d, d);
+    float b = mlt_dot(oc, d);
     /* discriminant via the distance of the centre to the line (Haines et al., Ray Tracing Gems ch. 7) */
     float3 l = oc - (b / a) * d;
-    float disc = r * r - dot(l, l);
+    float disc = r * r - mlt_dot(l, l);
     if (disc < 0.0f) return -1.0f;
     float sq = sqrt(a * disc);
     float q = -b - copysign(sq, b);
-    float cc = dot(oc, oc) - r * r;
+    float cc = mlt_dot(oc, oc) - r * r;
     float t0 = cc / q, t1 = q / a;
     if (q == 0.0f) { t0 = 0.0f; t1 = 0.0f; }
     float tn = fmin(t0, t1), tf = fmax(t0, t1);

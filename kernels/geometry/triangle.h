@@ -6,13 +6,13 @@
 MLT_INLINE void tri_vertices(const SceneData* sc, uint tri, float time, float3* p0, float3* p1, float3* p2)
 {
     __global const float* q = sc->pos0 + 9u * tri;
-    *p0 = vload3(0, q); *p1 = vload3(1, q); *p2 = vload3(2, q);
+    *p0 = load3(q, 0); *p1 = load3(q, 1); *p2 = load3(q, 2);
 #if MLT_HAS_MOTION
     if (sc->tri_info[tri].flags & MLT_PRIM_MOVING) {
         __global const float* q1 = sc->pos1 + 9u * tri;
-        *p0 = mix(*p0, vload3(0, q1), time);
-        *p1 = mix(*p1, vload3(1, q1), time);
-        *p2 = mix(*p2, vload3(2, q1), time);
+        *p0 = mix(*p0, load3(q1, 0), time);
+        *p1 = mix(*p1, load3(q1, 1), time);
+        *p2 = mix(*p2, load3(q1, 2), time);
     }
 #endif
 }
@@ -23,8 +23,8 @@ MLT_INLINE float3 tri_shading_normal(const SceneData* sc, uint tri, float b1, fl
 {
     if (!(sc->tri_info[tri].flags & MLT_TRI_HAS_NORMALS)) return ng;
     uint i0 = sc->tri_vidx[3 * tri], i1 = sc->tri_vidx[3 * tri + 1], i2 = sc->tri_vidx[3 * tri + 2];
-    float3 n = (1.0f - b1 - b2) * vload3(i0, sc->normals) + b1 * vload3(i1, sc->normals) + b2 * vload3(i2, sc->normals);
-    float len = length(n);
+    float3 n = (1.0f - b1 - b2) * load3(sc->normals, i0) + b1 * load3(sc->normals, i1) + b2 * load3(sc->normals, i2);
+    float len = mlt_length(n);
     return len > 0.0f ? n / len : ng;
 }
 
@@ -33,17 +33,17 @@ MLT_INLINE float tri_intersect(float3 o, float3 d, float3 p0, float3 p1, float3 
                                float tmin, float tmax, float* b1, float* b2)
 {
     float3 e1 = p1 - p0, e2 = p2 - p0;
-    float3 pv = cross(d, e2);
-    float det = dot(e1, pv);
+    float3 pv = mlt_cross(d, e2);
+    float det = mlt_dot(e1, pv);
     if (det == 0.0f || !isfinite(det)) return -1.0f;
     float inv = 1.0f / det;
     float3 tv = o - p0;
-    float u = dot(tv, pv) * inv;
+    float u = mlt_dot(tv, pv) * inv;
     if (u < 0.0f || u > 1.0f) return -1.0f;
-    float3 qv = cross(tv, e1);
-    float v = dot(d, qv) * inv;
+    float3 qv = mlt_cross(tv, e1);
+    float v = mlt_dot(d, qv) * inv;
     if (v < 0.0f || u + v > 1.0f) return -1.0f;
-    float t = dot(e2, qv) * inv;
+    float t = mlt_dot(e2, qv) * inv;
     if (!(t > tmin && t < tmax)) return -1.0f;
     *b1 = u; *b2 = v;
     return t;

@@ -100,7 +100,7 @@ __kernel void mlt_run(MLT_TARGET_PARAMS, uint key, uint n_chains, uint chain_off
     for (uint s = 0u; s < n_slots; ++s) my_rec[5u * s] = -1.0f;
 
     float I = chain_I[c];
-    float3 L = vload3(c, chain_L);
+    float3 L = load3(chain_L, c);
     float2 film = vload2(c, chain_film);
     float pl_mis = use_mis ? p_large : 0.0f;
     float inv_b = 1.0f / b;

@@ -1,7 +1,7 @@
 /* Unidirectional path tracer: next-event estimation and BSDF sampling combined by MIS
  * (power-free balance heuristic, as Mitsuba 3's `path`), Russian roulette from rr_depth.
  * max_depth counts path segments exactly as Mitsuba 3 does (1: emitters seen directly).
- * Every random number comes from pss_get(), so PSSMLT runs this same function. */
+ * Every random number comes from the PSS (pss_get_n), so PSSMLT runs this same function. */
 #ifndef MLT_PATH_H
 #define MLT_PATH_H
 
@@ -36,14 +36,15 @@ MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_
         }
         if (depth + 1u >= max_depth) break;
 
-        uint base = PSS_VERTEX_BASE + PSS_VERTEX_DIMS * depth;
+        float u[PSS_VERTEX_DIMS];
+        pss_get_n(ps, PSS_VERTEX_BASE + PSS_VERTEX_DIMS * depth, PSS_VERTEX_DIMS, u);
         __global const Material* m = &sc->materials[s.material];
         float3 wi = frame_to_local(&s.frame, wi_w);
 
         /* next-event estimation */
         if (!bsdf_is_delta(m)) {
-            LightSample ls = light_sample(sc, s.p, ray.time, pss_get(ps, base + PSS_V_LIGHT_SEL),
-                                          pss_get2(ps, base + PSS_V_LIGHT_U));
+            LightSample ls = light_sample(sc, s.p, ray.time, u[PSS_V_LIGHT_SEL],
+                                          (float2)(u[PSS_V_LIGHT_U], u[PSS_V_LIGHT_V]));
             if (ls.pdf_w > 0.0f && max3(ls.Li) > 0.0f) {
                 float bsdf_pdf;
                 float3 f = bsdf_eval(sc, m, s.uv, wi, frame_to_local(&s.frame, ls.dir), &bsdf_pdf);
@@ -62,7 +63,7 @@ MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_
         }
 
         /* BSDF sampling */
-        BsdfSample bs = bsdf_sample(sc, m, s.uv, wi, pss_get(ps, base + PSS_V_LOBE), pss_get2(ps, base + PSS_V_BSDF_U));
+        BsdfSample bs = bsdf_sample(sc, m, s.uv, wi, u[PSS_V_LOBE], (float2)(u[PSS_V_BSDF_U], u[PSS_V_BSDF_V]));
         if (bs.pdf_w <= 0.0f || max3(bs.weight) <= 0.0f) break;
         float3 wo_w = frame_to_world(&s.frame, bs.wo);
         beta *= bs.weight;
@@ -76,7 +77,7 @@ MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_
         float beta_max = max3(beta);
         if (depth >= rr_depth) {
             float q = fmin(beta_max * eta * eta, 0.95f);
-            if (!(pss_get(ps, base + PSS_V_RR) < q)) break;
+            if (!(u[PSS_V_RR] < q)) break;
             beta /= q;
         }
         if (!(beta_max > 0.0f)) break;
@@ -90,9 +91,11 @@ MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_
 MLT_INLINE float3 path_sample(const SceneData* sc, const Pss* ps, float2 film_origin, float2 film_scale,
                               uint max_depth, uint rr_depth, float2* film_out)
 {
-    float2 film = film_origin + pss_get2(ps, PSS_FILM_X) * film_scale;
+    float u[PSS_VERTEX_BASE];
+    pss_get_n(ps, 0u, PSS_VERTEX_BASE, u);
+    float2 film = film_origin + (float2)(u[PSS_FILM_X], u[PSS_FILM_Y]) * film_scale;
     *film_out = film;
-    Ray r = camera_ray(sc->cam, film, pss_get2(ps, PSS_LENS_U), pss_get(ps, PSS_TIME));
+    Ray r = camera_ray(sc->cam, film, (float2)(u[PSS_LENS_U], u[PSS_LENS_V]), u[PSS_TIME]);
     return path_li(sc, ps, r, max_depth, rr_depth);
 }
 

@@ -1,5 +1,5 @@
 /* Rough conductor (Mitsuba 3 `roughconductor`), isotropic Beckmann or GGX microfacets.
- *   f cos_o = F_conductor(wi.m) D(m) G(wi, wo, m) / (4 cos_i),  m = normalize(wi + wo)
+ *   f cos_o = F_conductor(wi.m) D(m) G(wi, wo, m) / (4 cos_i),  m = mlt_normalize(wi + wo)
  * G = G1(wi) G1(wo) (separable Smith); G1 is the exact form for GGX and Walter et al.'s
  * rational approximation for Beckmann (as Mitsuba's MicrofacetDistribution::smith_g1).
  * Sampling: GGX draws visible normals (Heitz 2018, exact for GGX), pdf_w =
@@ -28,7 +28,7 @@ MLT_INLINE float microfacet_D(uint type, float alpha, float3 m)
 /* Smith masking G1(v, m), 0 where v is on the back of m or of the macro surface. */
 MLT_INLINE float microfacet_G1(uint type, float alpha, float3 v, float3 m)
 {
-    if (dot(v, m) * v.z <= 0.0f) return 0.0f;
+    if (mlt_dot(v, m) * v.z <= 0.0f) return 0.0f;
     float xy2 = alpha * alpha * (v.x * v.x + v.y * v.y);
     if (xy2 <= 0.0f) return 1.0f;
     float ta2 = xy2 / (v.z * v.z);            /* alpha^2 tan^2 theta_v */
@@ -43,7 +43,7 @@ MLT_INLINE float microfacet_pdf_m(uint type, float alpha, float3 wi, float3 m)
 {
     float d = microfacet_D(type, alpha, m);
     if (type == MLT_MICROFACET_GGX)
-        return d * microfacet_G1(type, alpha, wi, m) * fmax(dot(wi, m), 0.0f) / wi.z;
+        return d * microfacet_G1(type, alpha, wi, m) * fmax(mlt_dot(wi, m), 0.0f) / wi.z;
     return d * m.z;
 }
 
@@ -51,23 +51,24 @@ MLT_INLINE float3 microfacet_sample(uint type, float alpha, float3 wi, float2 u)
 {
     if (type == MLT_MICROFACET_GGX) {
         /* Heitz 2018, "Sampling the GGX Distribution of Visible Normals" */
-        float3 vh = normalize((float3)(alpha * wi.x, alpha * wi.y, wi.z));
+        float3 vh = mlt_normalize((float3)(alpha * wi.x, alpha * wi.y, wi.z));
         float lensq = vh.x * vh.x + vh.y * vh.y;
         float3 t1 = lensq > 0.0f ? (float3)(-vh.y, vh.x, 0.0f) * rsqrt(lensq) : (float3)(1.0f, 0.0f, 0.0f);
-        float3 t2 = cross(vh, t1);
-        float r = sqrt(u.x), phi = 2.0f * MLT_PI * u.y;
-        float p1 = r * cos(phi), p2 = r * sin(phi);
+        float3 t2 = mlt_cross(vh, t1);
+        float r = sqrt(u.x);
+        float2 sc = mlt_sincos_2pi(u.y);
+        float p1 = r * sc.y, p2 = r * sc.x;
         float s = 0.5f * (1.0f + vh.z);
         p2 = (1.0f - s) * safe_sqrt(1.0f - p1 * p1) + s * p2;
         float3 nh = p1 * t1 + p2 * t2 + safe_sqrt(1.0f - p1 * p1 - p2 * p2) * vh;
-        return normalize((float3)(alpha * nh.x, alpha * nh.y, fmax(nh.z, 1e-7f)));
+        return mlt_normalize((float3)(alpha * nh.x, alpha * nh.y, fmax(nh.z, 1e-7f)));
     }
     /* Beckmann: tan^2 theta_m = -alpha^2 log(1 - u) gives density D(m) cos_m */
     float t2 = -alpha * alpha * log(1.0f - u.x);
     float cm = rsqrt(1.0f + t2);
     float sm = safe_sqrt(1.0f - cm * cm);
-    float phi = 2.0f * MLT_PI * u.y;
-    return (float3)(sm * cos(phi), sm * sin(phi), cm);
+    float2 sc = mlt_sincos_2pi(u.y);
+    return (float3)(sm * sc.y, sm * sc.x, cm);
 }
 
 MLT_INLINE float3 roughconductor_eval(const SceneData* sc, __global const Material* m, float2 uv,
@@ -75,16 +76,16 @@ MLT_INLINE float3 roughconductor_eval(const SceneData* sc, __global const Materi
 {
     *pdf_w = 0.0f;
     if (wi.z <= 0.0f || wo.z <= 0.0f) return (float3)(0.0f);
-    float3 h = normalize(wi + wo);
+    float3 h = mlt_normalize(wi + wo);
     uint type = m->distribution;
     float alpha = m->alpha;
     float d = microfacet_D(type, alpha, h);
     if (d == 0.0f) return (float3)(0.0f);
     float g = microfacet_G1(type, alpha, wi, h) * microfacet_G1(type, alpha, wo, h);
-    float woh = dot(wo, h);
+    float woh = mlt_dot(wo, h);
     if (woh <= 0.0f) return (float3)(0.0f);
     *pdf_w = microfacet_pdf_m(type, alpha, wi, h) / (4.0f * woh);
-    float3 F = fresnel_conductor(dot(wi, h), m->eta, m->k) * tex_or_const(sc, m->tex1, m->c1, uv);
+    float3 F = fresnel_conductor(mlt_dot(wi, h), m->eta, m->k) * tex_or_const(sc, m->tex1, m->c1, uv);
     return F * (d * g / (4.0f * wi.z));
 }
 
@@ -96,11 +97,11 @@ MLT_INLINE BsdfSample roughconductor_sample(const SceneData* sc, __global const 
     uint type = m->distribution;
     float alpha = m->alpha;
     float3 h = microfacet_sample(type, alpha, wi, u);
-    float wih = dot(wi, h);
+    float wih = mlt_dot(wi, h);
     if (wih <= 0.0f) return bs;
     float3 wo = 2.0f * wih * h - wi;
     if (wo.z <= 0.0f) return bs;
-    wo = normalize(wo);
+    wo = mlt_normalize(wo);
     float pdf_m = microfacet_pdf_m(type, alpha, wi, h);
     if (!(pdf_m > 0.0f)) return bs;
     float pdf = pdf_m / (4.0f * wih);

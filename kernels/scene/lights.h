@@ -118,7 +118,7 @@ MLT_INLINE int sphere_light_outside(__global const Sphere* s, float dc2)
 
 MLT_INLINE float3 area_emitted(const SceneData* sc, uint li, float3 ns, float3 w_out)
 {
-    return dot(ns, w_out) > 0.0f ? garr3(sc->lights[li].radiance) : (float3)(0.0f);
+    return mlt_dot(ns, w_out) > 0.0f ? garr3(sc->lights[li].radiance) : (float3)(0.0f);
 }
 
 /* Solid-angle density of reaching surface point (p_l, n_l) of light li from p by light sampling. */
@@ -129,19 +129,19 @@ MLT_INLINE float area_pdf_w(const SceneData* sc, uint li, float3 p, float3 p_l, 
     if (l->type == MLT_LIGHT_TRIANGLE) {
         float3 p0, p1, p2;
         tri_vertices(sc, l->prim, time, &p0, &p1, &p2);
-        area = 0.5f * length(cross(p1 - p0, p2 - p0));
+        area = 0.5f * mlt_length(mlt_cross(p1 - p0, p2 - p0));
     }
     if (l->type == MLT_LIGHT_SPHERE) {
         /* from outside, spheres are sampled by the cone of directions they subtend
          * (as Mitsuba 3's sphere): uniform solid-angle density over that cone */
         __global const Sphere* s = &sc->spheres[l->prim - sc->n_tris];
         float3 dc = sphere_center(s, time) - p;
-        float dc2 = dot(dc, dc), r2 = s->radius * s->radius;
+        float dc2 = mlt_dot(dc, dc), r2 = s->radius * s->radius;
         if (sphere_light_outside(s, dc2)) return light_pmf(sc, li) / (2.0f * MLT_PI * sphere_cone_one_minus_cos(r2 / dc2));
     }
     float3 d = p_l - p;
-    float d2 = dot(d, d);
-    float cos_l = fabs(dot(n_l, d)) / sqrt(d2);
+    float d2 = mlt_dot(d, d);
+    float cos_l = fabs(mlt_dot(n_l, d)) / sqrt(d2);
     if (cos_l <= 0.0f || area <= 0.0f) return 0.0f;
     return light_pmf(sc, li) * d2 / (area * cos_l);
 }
@@ -158,7 +158,7 @@ MLT_INLINE LightSample light_sample(const SceneData* sc, float3 p, float time, f
     if (pmf <= 0.0f) return ls;
     if (l->type == MLT_LIGHT_POINT) {
         float3 d = garr3(l->pos) - p;
-        float d2 = dot(d, d);
+        float d2 = mlt_dot(d, d);
         ls.dist = sqrt(d2); ls.dir = d / ls.dist;
         ls.Li = garr3(l->radiance) / d2;
         ls.pdf_w = pmf; ls.delta = 1;
@@ -181,13 +181,13 @@ MLT_INLINE LightSample light_sample(const SceneData* sc, float3 p, float time, f
         tri_vertices(sc, l->prim, time, &p0, &p1, &p2);
         float2 b = sample_triangle_bary(u);
         p_l = (1.0f - b.x - b.y) * p0 + b.x * p1 + b.y * p2;
-        n_l = normalize(cross(p1 - p0, p2 - p0));
+        n_l = mlt_normalize(mlt_cross(p1 - p0, p2 - p0));
         ns_l = tri_shading_normal(sc, l->prim, b.x, b.y, n_l);
     } else {
         __global const Sphere* s = &sc->spheres[l->prim - sc->n_tris];
         float3 c = sphere_center(s, time);
         float3 dc = c - p;
-        float dc2 = dot(dc, dc), r2 = s->radius * s->radius;
+        float dc2 = mlt_dot(dc, dc), r2 = s->radius * s->radius;
         float3 n;
         if (sphere_light_outside(s, dc2)) {
             /* outside: uniform in the subtended cone (Mitsuba 3 sphere::sample_direction) */
@@ -197,9 +197,9 @@ MLT_INLINE LightSample light_sample(const SceneData* sc, float3 p, float time, f
             /* angle at the centre between -dc and the surface normal of the sample */
             float cos_a = sin2_t * inv_sin_max + cos_t * safe_sqrt(1.0f - sin2_t * inv_sin_max * inv_sin_max);
             float sin_a = safe_sqrt(1.0f - cos_a * cos_a);
-            float phi = 2.0f * MLT_PI * u.y;
+            float2 sc = mlt_sincos_2pi(u.y);
             Frame fr = frame_from_normal(-dc * rsqrt(dc2));
-            n = normalize(frame_to_world(&fr, (float3)(sin_a * cos(phi), sin_a * sin(phi), cos_a)));
+            n = mlt_normalize(frame_to_world(&fr, (float3)(sin_a * sc.y, sin_a * sc.x, cos_a)));
         } else {
             n = sample_uniform_sphere(u);
         }
@@ -208,7 +208,7 @@ MLT_INLINE LightSample light_sample(const SceneData* sc, float3 p, float time, f
         ns_l = n_l;
     }
     float3 d = p_l - p;
-    float d2 = dot(d, d);
+    float d2 = mlt_dot(d, d);
     if (d2 <= 0.0f) return ls;
     ls.dist = sqrt(d2); ls.dir = d / ls.dist;
     ls.Li = area_emitted(sc, li, ns_l, -ls.dir);

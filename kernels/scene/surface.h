@@ -23,7 +23,7 @@ MLT_INLINE Surface surface_at(const SceneData* sc, const Ray* r, const Hit* h)
         tri_vertices(sc, tri, r->time, &p0, &p1, &p2);
         float b1 = h->b1, b2 = h->b2, b0 = 1.0f - b1 - b2;
         s.p = b0 * p0 + b1 * p1 + b2 * p2;
-        s.ng = normalize(cross(p1 - p0, p2 - p0));
+        s.ng = mlt_normalize(mlt_cross(p1 - p0, p2 - p0));
         s.ns = tri_shading_normal(sc, tri, b1, b2, s.ng);
         s.uv = (float2)(b1, b2);
         if (ti->flags & MLT_TRI_HAS_UV)
@@ -34,7 +34,7 @@ MLT_INLINE Surface surface_at(const SceneData* sc, const Ray* r, const Hit* h)
         __global const Sphere* sp = &sc->spheres[h->prim - sc->n_tris];
         float3 c = sphere_center(sp, r->time);
         float3 p = r->o + r->d * h->t;
-        float3 n = normalize(p - c);
+        float3 n = mlt_normalize(p - c);
         s.p = c + n * sp->radius;          /* reproject onto the surface */
         s.ng = (sp->flags & MLT_SPHERE_FLIP) ? -n : n;
         s.ns = s.ng;

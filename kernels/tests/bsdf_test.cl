@@ -28,8 +28,8 @@ __kernel void bsdf_test_sample(__global const Material* mats, __global const Tex
     uint gid = get_global_id(0);
     if (gid >= n) return;
     SceneData sc = bsdf_test_scene(mats, texs, texels);
-    float3 w = vload3(gid, wi);
-    float3 uu = vload3(gid, u);
+    float3 w = load3(wi, gid);
+    float3 uu = load3(u, gid);
     BsdfSample bs = bsdf_sample(&sc, &sc.materials[mat], (float2)(0.5f, 0.5f), w, uu.x, uu.yz);
     __global float* o = out + 8u * gid;
     o[0] = bs.wo.x; o[1] = bs.wo.y; o[2] = bs.wo.z;
@@ -46,6 +46,6 @@ __kernel void bsdf_test_eval(__global const Material* mats, __global const Textu
     if (gid >= n) return;
     SceneData sc = bsdf_test_scene(mats, texs, texels);
     float pdf;
-    float3 f = bsdf_eval(&sc, &sc.materials[mat], (float2)(0.5f, 0.5f), vload3(gid, wi), vload3(gid, wo), &pdf);
+    float3 f = bsdf_eval(&sc, &sc.materials[mat], (float2)(0.5f, 0.5f), load3(wi, gid), load3(wo, gid), &pdf);
     vstore4((float4)(f, pdf), gid, out);
 }

@@ -10,14 +10,16 @@ Wide tree (kernels/geometry/bvh_wide.h relies on it exactly)
   empty slots have ``child = NULL_INDEX`` and the inverted box (+1e30, -1e30);
 * ``child < 2**31``: an inner wide node; ``child >= 2**31``: a leaf,
   ``child & 0x07FFFFFF`` its first block and ``(child >> 27) & 15`` its block count - 1;
-* a leaf is one binary leaf: its ``count`` primitives fill ``ceil(count / block)`` blocks in
-  prim_index order (so a leaf has at most 16 blocks: the builder caps leaves at
-  ``max_sah_leaf`` primitives).
+* a leaf is one binary subtree (a binary leaf, or a small merged subtree): its primitives,
+  one contiguous run of prim_index, fill ``ceil(count / block)`` blocks in order (at most 16
+  blocks: builder leaves have at most ``max_sah_leaf`` = 16 primitives, merged subtrees too).
 
 Collapse (Wald et al. 2008, "Getting rid of packets"; Embree's BVH8 builder): each wide node
 starts from its binary node's two children and repeatedly opens the inner child with the
 largest surface area until it has ``width`` children or only leaves; all wide nodes of a
-level are collapsed at once.
+level are collapsed at once. Before that, a bottom-up SAH pass (merge_small_subtrees) turns
+binary subtrees of up to 16 primitives into single leaves where testing their blocks is
+cheaper than keeping the split.
 """
 from __future__ import annotations
 
@@ -49,6 +51,8 @@ class WideBvh:
     leaf_ref: np.ndarray    # (M, width) int64: binary leaf node of a leaf slot, else -1
     stack_need: int         # traversal stack entries that always suffice (pushes along any path + 1)
     depth: int              # wide nodes on the longest root-to-leaf path
+    leaf_start: np.ndarray  # per binary node: first prim_index slot of its subtree
+    leaf_count: np.ndarray  # per binary node: primitives in its subtree
 
     @property
     def n_nodes(self) -> int:
@@ -60,13 +64,87 @@ def _area(lo, hi):
     return 2.0 * (d[..., 0] * d[..., 1] + d[..., 1] * d[..., 2] + d[..., 2] * d[..., 0])
 
 
-def collapse_bvh(bvh: Bvh, width: int) -> WideBvh:
-    """Collapse ``bvh`` into a ``width``-wide tree (leaf slots refer to binary leaves)."""
+def subtree_ranges(bvh: Bvh):
+    """(first prim_index slot, primitive count) of every binary node's subtree: a subtree's
+    primitives are contiguous in prim_index (the builder lays children out left, right)."""
+    lf = bvh.left_first.astype(np.int64)
+    if bvh.n_prims == 0:
+        return np.zeros(bvh.n_nodes, np.int64), np.zeros(bvh.n_nodes, np.int64)
+    inner = bvh.count == 0
+    lo = np.arange(bvh.n_nodes)
+    hi = lo.copy()
+    for _ in range(bvh.depth + 1):        # pointer jumping to the leftmost / rightmost leaf
+        m = inner[lo]
+        if not m.any():
+            break
+        lo[m] = lf[lo[m]]
+    for _ in range(bvh.depth + 1):
+        m = inner[hi]
+        if not m.any():
+            break
+        hi[m] = lf[hi[m]] + 1
+    start = lf[lo]
+    end = lf[hi] + bvh.count[hi].astype(np.int64)
+    return start, end - start
+
+
+def _node_levels(bvh: Bvh) -> list:
+    """Binary node ids per level, root first."""
+    lf = bvh.left_first.astype(np.int64)
+    out = []
+    cur = np.zeros(1, np.int64)
+    while cur.size:
+        out.append(cur)
+        inner = cur[bvh.count[cur] == 0] if bvh.n_prims else np.zeros(0, np.int64)
+        cur = np.concatenate([lf[inner], lf[inner] + 1]) if inner.size else np.zeros(0, np.int64)
+    return out
+
+
+def merge_small_subtrees(bvh: Bvh, block: int, node_cost: float, max_prims: int) -> np.ndarray:
+    """Which binary nodes end a wide-tree path as one leaf: bottom-up SAH choice between
+    testing a subtree of at most ``max_prims`` primitives as one run of ceil(n / block)
+    blocks and keeping its split (``node_cost`` per binary inner node, relative to a block
+    test). Binary leaves are always leaves; the root never merges."""
+    lf = bvh.left_first.astype(np.int64)
+    _, sub_count = subtree_ranges(bvh)
+    area = _area(bvh.bmin, bvh.bmax)
+    blocks = (sub_count + block - 1) // block
+    best = np.zeros(bvh.n_nodes)
+    merge = bvh.count > 0
+    for ids in reversed(_node_levels(bvh)):
+        leaf = bvh.count[ids] > 0
+        li = ids[leaf]
+        best[li] = area[li] * blocks[li]
+        ii = ids[~leaf]
+        if ii.size:
+            keep = area[ii] * node_cost + best[lf[ii]] + best[lf[ii] + 1]
+            as_leaf = np.where(sub_count[ii] <= max_prims, area[ii] * blocks[ii], np.inf)
+            m = as_leaf <= keep
+            best[ii] = np.where(m, as_leaf, keep)
+            merge[ii[m]] = True
+    if bvh.n_nodes:
+        merge[0] = bvh.count[0] > 0
+    return merge
+
+
+#: SAH merge of small subtrees into one leaf: cost of a binary split relative to one block
+#: test. Measured on PoCL (bench_traverse rays on ajar and an 82k-triangle icosphere): 0 to
+#: 0.6 trace within noise of each other, 1.0 is 20-40% slower on ajar; 0.5 merges the soups
+#: of tiny triangles (many two-leaf nodes) and leaves meshes almost as they are.
+MERGE_NODE_COST = 0.5
+
+
+def collapse_bvh(bvh: Bvh, width: int, node_cost: float | None = None) -> WideBvh:
+    """Collapse ``bvh`` into a ``width``-wide tree; small subtrees become one leaf where the
+    SAH says so (merge_small_subtrees); leaf slots name the binary node."""
     W = int(width)
     if W < 2:
         raise ValueError("width must be >= 2")
+    if node_cost is None:
+        node_cost = MERGE_NODE_COST
     lf = bvh.left_first.astype(np.int64)
-    is_leaf = bvh.count > 0
+    sub_start, sub_count = subtree_ranges(bvh)
+    is_leaf = merge_small_subtrees(bvh, TRI_BLOCK, node_cost, 4 * TRI_BLOCK) if bvh.n_prims else bvh.count > 0
     area = _area(bvh.bmin, bvh.bmax)
     empty = bvh.n_prims == 0
 
@@ -148,21 +226,25 @@ def collapse_bvh(bvh: Bvh, width: int) -> WideBvh:
         need[ids] = np.maximum(kids[ids] - 1, 0) + sub
     stack_need = int(need[0]) + 1 if M else 1
     return WideBvh(width=W, bounds=bounds, child=child, leaf_ref=leaf_ref,
-                   stack_need=stack_need, depth=len(levels))
+                   stack_need=stack_need, depth=len(levels), leaf_start=sub_start, leaf_count=sub_count)
 
 
 def leaf_blocks(bvh: Bvh, wide: WideBvh, block: int):
     """Block layout of the leaves: fills the block ranges into ``wide.child`` and returns
     ``slot_block, slot_lane`` (for every prim_index slot, the block and lane it goes to) and
-    the number of blocks."""
+    the number of blocks. A leaf's primitives are one contiguous run of prim_index."""
     n = bvh.n_prims
-    leaves = np.flatnonzero(bvh.count > 0)
-    cnt = bvh.count[leaves].astype(np.int64)
+    m = wide.leaf_ref >= 0
+    leaves = wide.leaf_ref[m]
+    start = wide.leaf_start[leaves]
+    cnt = wide.leaf_count[leaves]
+    order = np.argsort(start, kind="stable")       # leaves in prim_index order
+    leaves, start, cnt = leaves[order], start[order], cnt[order]
+    if leaves.size and (np.sum(cnt) != n or np.any(start != np.concatenate([[0], np.cumsum(cnt)[:-1]]))):
+        raise AssertionError("wide leaves do not tile prim_index")
     nb = (cnt + block - 1) // block
     if nb.size and nb.max() > MAX_LEAF_BLOCKS:
         raise ValueError(f"a leaf has {int(cnt.max())} primitives, more than {MAX_LEAF_BLOCKS} blocks")
-    order = np.argsort(bvh.left_first[leaves], kind="stable")   # leaves in prim_index order
-    leaves, cnt, nb = leaves[order], cnt[order], nb[order]
     first = np.zeros(leaves.size, np.int64)
     np.cumsum(nb[:-1], out=first[1:])
     n_blocks = int(nb.sum())
@@ -170,11 +252,8 @@ def leaf_blocks(bvh: Bvh, wide: WideBvh, block: int):
         raise ValueError("too many leaf blocks for the wide BVH encoding")
     code = np.zeros(bvh.n_nodes, np.int64)
     code[leaves] = LEAF_BIT | ((nb - 1) << LEAF_COUNT_SHIFT) | first
-    m = wide.leaf_ref >= 0
     wide.child[m] = code[wide.leaf_ref[m]].astype(np.uint32)
-    # slots: leaf ranges tile [0, n) in order
-    slot_start = np.repeat(bvh.left_first[leaves].astype(np.int64), cnt)
-    rank = np.arange(n, dtype=np.int64) - slot_start if n else np.zeros(0, np.int64)
+    rank = np.arange(n, dtype=np.int64) - np.repeat(start, cnt) if n else np.zeros(0, np.int64)
     slot_block = np.repeat(first, cnt) + rank // block
     slot_lane = rank % block
     return slot_block, slot_lane, n_blocks

@@ -86,12 +86,18 @@ def list_devices() -> list[DeviceInfo]:
     return [info for info, _ in _enumerate()]
 
 
+#: platforms that are debugging tools, never picked by default (Oclgrind reports itself as
+#: a GPU; select it by name: --device oclgrind / MLTCL_DEVICE=oclgrind)
+_NOT_DEFAULT = ("oclgrind",)
+
+
 def _default_index(infos: Sequence[DeviceInfo]) -> int:
+    usable = [i for i in infos if not any(t in i.platform.lower() for t in _NOT_DEFAULT)] or list(infos)
     for kind in ("gpu", "cpu"):
-        for i in infos:
+        for i in usable:
             if i.type == kind:
                 return i.index
-    return infos[0].index
+    return usable[0].index
 
 
 def _match(spec: str | int, infos: Sequence[DeviceInfo]) -> DeviceInfo:
