@@ -36,6 +36,30 @@ MLT_INLINE float4 rng_float4(uint key, uint stream, uint index, uint group)
     return (float4)(rng_to_float(h.x), rng_to_float(h.y), rng_to_float(h.z), rng_to_float(h.w));
 }
 
+/* rng_float4 of the four groups g0 .. g0 + 3 at once, transposed: lane j of x, y, z, w is
+ * the state of group g0 + j, so each pcg4d step is one SIMD multiply for all four groups
+ * instead of four serial scalar chains. Returns, per group j, coordinates 4 (g0 + j) + c in
+ * out[4 j + c]: bit for bit what rng_float4(key, stream, index, g0 + j) gives. */
+MLT_INLINE void rng_float4_x4(uint key, uint stream, uint index, uint g0, float* out)
+{
+    uint4 x = (uint4)(key), y = (uint4)(stream), z = (uint4)(index);
+    uint4 w = ((uint4)(g0) + (uint4)(0u, 1u, 2u, 3u)) | (uint4)(0x80000000u);
+    for (int round = 0; round < 2; ++round) {
+        if (round) { x ^= (uint4)(0x9e3779b9u); y ^= (uint4)(0x85ebca6bu); z ^= (uint4)(0xc2b2ae35u); w ^= (uint4)(0x27d4eb2fu); }
+        x = x * 1664525u + 1013904223u; y = y * 1664525u + 1013904223u;
+        z = z * 1664525u + 1013904223u; w = w * 1664525u + 1013904223u;
+        x += y * w; y += z * x; z += x * y; w += y * z;
+        x ^= x >> 16u; y ^= y >> 16u; z ^= z >> 16u; w ^= w >> 16u;
+        x += y * w; y += z * x; z += x * y; w += y * z;
+    }
+    float4 fx = convert_float4(x >> 8u) * 0x1p-24f, fy = convert_float4(y >> 8u) * 0x1p-24f;
+    float4 fz = convert_float4(z >> 8u) * 0x1p-24f, fw = convert_float4(w >> 8u) * 0x1p-24f;
+    out[0] = fx.x; out[1] = fy.x; out[2] = fz.x; out[3] = fw.x;
+    out[4] = fx.y; out[5] = fy.y; out[6] = fz.y; out[7] = fw.y;
+    out[8] = fx.z; out[9] = fy.z; out[10] = fz.z; out[11] = fw.z;
+    out[12] = fx.w; out[13] = fy.w; out[14] = fz.w; out[15] = fw.w;
+}
+
 MLT_INLINE float float4_get(float4 v, uint j) { return j == 0u ? v.x : j == 1u ? v.y : j == 2u ? v.z : v.w; }
 
 /* Purposes, mixed into the key so bootstrap, chains and path tracing never share numbers. */

@@ -94,19 +94,15 @@ MLT_INLINE void pss_commit(const Pss* p, __global float* u_cur)
 
 MLT_INLINE float2 pss_get2(const Pss* p, uint dim) { return (float2)(pss_get(p, dim), pss_get(p, dim + 1u)); }
 
-/* Coordinates dim0 .. dim0 + n - 1 into out[0 .. n-1]: the same values as pss_get, one hash
- * per group of four instead of one per coordinate (a path vertex reads 7 coordinates). */
+/* Coordinates dim0 .. dim0 + n - 1 (n <= 13, so at most four groups) into out[0 .. n-1]:
+ * the same values as pss_get, with the hashes of all the groups involved computed together
+ * (rng_float4_x4) instead of one per coordinate (a path vertex reads 7 coordinates). */
 MLT_INLINE void pss_get_n(const Pss* p, uint dim0, uint n, float* out)
 {
-    uint end = dim0 + n;
-    for (uint g = dim0 >> 2; 4u * g < end; ++g) {
-        float hv[4];
-        vstore4(rng_float4(p->key, p->stream, p->index, g), 0, hv);
-        for (uint j = 0u; j < 4u; ++j) {
-            uint d = 4u * g + j;
-            if (d >= dim0 && d < end) out[d - dim0] = pss_value(p, d, hv[j]);
-        }
-    }
+    uint g0 = dim0 >> 2;
+    float hv[16];
+    rng_float4_x4(p->key, p->stream, p->index, g0, hv);
+    for (uint i = 0u; i < n; ++i) out[i] = pss_value(p, dim0 + i, hv[dim0 + i - 4u * g0]);
 }
 
 #endif
