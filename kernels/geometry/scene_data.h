@@ -13,6 +13,22 @@
 #define MLT_HAS_MOTION 1
 #endif
 
+/* -D MLT_BVH_WIDTH: 2 = binary BvhNode tree (geometry/bvh.h), 4 or 8 = wide BvhNode4 /
+ * BvhNode8 tree with TriBlock leaves (geometry/bvh_wide.h). The host packs the scene for
+ * one width (PackedScene.bvh_width) and always passes the matching -D. */
+#ifndef MLT_BVH_WIDTH
+#define MLT_BVH_WIDTH 8
+#endif
+#if MLT_BVH_WIDTH == 2
+typedef BvhNode MltBvhNode;
+#elif MLT_BVH_WIDTH == 4
+typedef BvhNode4 MltBvhNode;
+#elif MLT_BVH_WIDTH == 8
+typedef BvhNode8 MltBvhNode;
+#else
+#error "MLT_BVH_WIDTH must be 2, 4 or 8"
+#endif
+
 #include "geometry/scene_params.h"
 
 #endif

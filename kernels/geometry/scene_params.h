@@ -12,8 +12,10 @@ typedef struct {
     __global const uint* tri_vidx;       /* 3 * n_tris */
     __global const TriInfo* tri_info;    /* n_tris */
     __global const Sphere* spheres;      /* n_spheres */
-    __global const BvhNode* nodes;
-    __global const uint* prim_index;     /* primitive p < n_tris: triangle p, else sphere p - n_tris */
+    __global const MltBvhNode* nodes;    /* BvhNode, BvhNode4 or BvhNode8 for -D MLT_BVH_WIDTH 2, 4, 8 */
+    __global const uint* prim_index;     /* binary tree: primitive p < n_tris: triangle p, else sphere p - n_tris */
+    __global const TriBlock* blocks;     /* wide tree: leaf blocks at shutter open */
+    __global const TriBlock* blocks1;    /* wide tree: the same at shutter close (moving blocks only) */
     __global const Material* materials;
     __global const Texture* textures;
     __global const float* texels;
@@ -28,7 +30,8 @@ typedef struct {
     __global const float* s_pos0, __global const float* s_pos1, __global const float* s_normals, \
     __global const float* s_uvs, __global const uint* s_tri_vidx, \
     __global const TriInfo* s_tri_info, __global const Sphere* s_spheres, \
-    __global const BvhNode* s_nodes, __global const uint* s_prim_index, \
+    __global const MltBvhNode* s_nodes, __global const uint* s_prim_index, \
+    __global const TriBlock* s_blocks, __global const TriBlock* s_blocks1, \
     __global const Material* s_materials, __global const Texture* s_textures, \
     __global const float* s_texels, __global const Light* s_lights, \
     __global const float* s_light_cdf, __global const float* s_env_data, \
@@ -38,10 +41,10 @@ typedef struct {
 #define MLT_SCENE_INIT(sc) do { \
     (sc).pos0 = s_pos0; (sc).pos1 = s_pos1; (sc).normals = s_normals; (sc).uvs = s_uvs; \
     (sc).tri_vidx = s_tri_vidx; (sc).tri_info = s_tri_info; (sc).spheres = s_spheres; \
-    (sc).nodes = s_nodes; (sc).prim_index = s_prim_index; (sc).materials = s_materials; \
-    (sc).textures = s_textures; (sc).texels = s_texels; (sc).lights = s_lights; \
-    (sc).light_cdf = s_light_cdf; (sc).env_data = s_env_data; (sc).cam = s_cam; \
-    (sc).n_tris = s_n_tris; (sc).n_spheres = s_n_spheres; (sc).n_lights = s_n_lights; \
-    (sc).env_light = s_env_light; } while (0)
+    (sc).nodes = s_nodes; (sc).prim_index = s_prim_index; (sc).blocks = s_blocks; \
+    (sc).blocks1 = s_blocks1; (sc).materials = s_materials; (sc).textures = s_textures; \
+    (sc).texels = s_texels; (sc).lights = s_lights; (sc).light_cdf = s_light_cdf; \
+    (sc).env_data = s_env_data; (sc).cam = s_cam; (sc).n_tris = s_n_tris; \
+    (sc).n_spheres = s_n_spheres; (sc).n_lights = s_n_lights; (sc).env_light = s_env_light; } while (0)
 
 #endif

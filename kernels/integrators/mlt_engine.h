@@ -90,7 +90,7 @@ __kernel void mlt_run(MLT_KARGS_mlt_run)
     for (uint s = 0u; s < n_slots; ++s) splat_clear(my_rec, s);
 
     float I = chain_I[c];
-    float3 L = vload3(c, chain_L);
+    float3 L = load3(chain_L, c);
     float2 film = vload2(c, chain_film);
     float pl_mis = use_mis ? p_large : 0.0f;
     float inv_b = 1.0f / b;

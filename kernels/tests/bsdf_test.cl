@@ -13,7 +13,7 @@ MLT_INLINE SceneData bsdf_test_scene(__global const Material* mats, __global con
 {
     SceneData sc;
     sc.pos0 = 0; sc.pos1 = 0; sc.normals = 0; sc.uvs = 0; sc.tri_vidx = 0; sc.tri_info = 0;
-    sc.spheres = 0; sc.nodes = 0; sc.prim_index = 0; sc.lights = 0; sc.light_cdf = 0;
+    sc.spheres = 0; sc.nodes = 0; sc.prim_index = 0; sc.blocks = 0; sc.blocks1 = 0; sc.lights = 0; sc.light_cdf = 0;
     sc.env_data = 0; sc.cam = 0;
     sc.materials = mats; sc.textures = texs; sc.texels = texels;
     sc.n_tris = 0u; sc.n_spheres = 0u; sc.n_lights = 0u; sc.env_light = NULL_INDEX;
@@ -26,8 +26,8 @@ __kernel void bsdf_test_sample(MLT_KARGS_bsdf_test_sample)
     uint gid = get_global_id(0);
     if (gid >= n) return;
     SceneData sc = bsdf_test_scene(mats, texs, texels);
-    float3 w = vload3(gid, wi);
-    float3 uu = vload3(gid, u);
+    float3 w = load3(wi, gid);
+    float3 uu = load3(u, gid);
     BsdfSample bs = bsdf_sample(&sc, &sc.materials[mat], (float2)(0.5f, 0.5f), w, uu.x, uu.yz);
     __global float* o = out + 8u * gid;
     o[0] = bs.wo.x; o[1] = bs.wo.y; o[2] = bs.wo.z;
@@ -42,7 +42,7 @@ __kernel void bsdf_test_eval(MLT_KARGS_bsdf_test_eval)
     if (gid >= n) return;
     SceneData sc = bsdf_test_scene(mats, texs, texels);
     float pdf;
-    float3 f = bsdf_eval(&sc, &sc.materials[mat], (float2)(0.5f, 0.5f), vload3(gid, wi), vload3(gid, wo), &pdf);
+    float3 f = bsdf_eval(&sc, &sc.materials[mat], (float2)(0.5f, 0.5f), load3(wi, gid), load3(wo, gid), &pdf);
     vstore4((float4)(f, pdf), gid, out);
 }
 
