@@ -57,6 +57,10 @@
 #define MLT_KARGS_emission_test_sample \
     MLT_SCENE_PARAMS, float4 world, __global const float* u, uint n, __global float* out
 
+#define MLT_KARGS_path_vertex_test_roundtrip \
+    __global const float* in, uint n, __global uint* aos, __global uint* soa, \
+    __global uint* back
+
 #define MLT_KARGS_bsdf_test_sample \
     __global const Material* mats, __global const Texture* texs, __global const float* texels, \
     uint mat, uint n, __global const float* wi, __global const float* u, __global float* out

@@ -10,6 +10,7 @@
 #define MLT_BVH_BLOCK_MASK 0x7ffffffu  /* wide leaf child: first TriBlock */
 #define MLT_BVH_LEAF_SHIFT 0x1bu  /* wide leaf child: block count - 1 above this bit */
 #define MLT_BVH_LEAF_MAXB 0x10u  /* wide leaf: at most this many blocks */
+#define MLT_PATH_VERTEX_WORDS 0x18u  /* 4-byte words of a PathVertexStore */
 
 /* pinhole / thin-lens camera; image x runs along -axis_x (Mitsuba) */
 typedef struct {
@@ -125,5 +126,22 @@ typedef struct {
     float to_local[9];
     float _pad;
 } Light;  /* sizeof == 96 */
+
+/* a BDPT path vertex as stored in global memory (integrators/path_vertex.h: the private PathVertex of integrators/bdpt.h, packed; flags bit 0 delta, 1 infinite, 2 on_surface); per chain or work-item, vertex-major (AoS) or word-major (SoA) by a stride */
+typedef struct {
+    float p[3];
+    float ng[3];
+    float ns[3];
+    float wi[3];
+    float beta[3];
+    float pdf_fwd;
+    float pdf_rev;
+    float uv[2];
+    uint type;
+    uint material;
+    uint light;
+    uint flags;
+    uint _pad;
+} PathVertexStore;  /* sizeof == 96 */
 
 #endif

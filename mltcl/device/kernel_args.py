@@ -281,7 +281,10 @@ CAMERA_TEST_ROUNDTRIP = Kernel(name="camera_test_roundtrip", items=_CAMERA_TEST)
 CAMERA_TEST_SAMPLE_WI = Kernel(name="camera_test_sample_wi", items=_CAMERA_TEST)
 EMISSION_TEST_SAMPLE = Kernel(name="emission_test_sample", items=(
     SCENE, scalar("world", "float4"), inbuf("u", doc="5 per sample"), scalar("n"), outbuf("out", doc="16 per sample")))
-TEST_KERNELS = (BVH_TEST_INTERSECT, EMISSION_TEST_SAMPLE, BSDF_TEST_SAMPLE, BSDF_TEST_EVAL, BSDF_TEST_BIDIR, SAMPLING_TEST_WARP, SAMPLING_TEST_CDF,
+PATH_VERTEX_TEST_ROUNDTRIP = Kernel(name="path_vertex_test_roundtrip", items=(
+    inbuf("in", doc="24 floats per vertex"), scalar("n"), outbuf("aos", "uint"), outbuf("soa", "uint"),
+    outbuf("back", "uint")))
+TEST_KERNELS = (BVH_TEST_INTERSECT, EMISSION_TEST_SAMPLE, PATH_VERTEX_TEST_ROUNDTRIP, BSDF_TEST_SAMPLE, BSDF_TEST_EVAL, BSDF_TEST_BIDIR, SAMPLING_TEST_WARP, SAMPLING_TEST_CDF,
                 SAMPLING_TEST_RNG, CAMERA_TEST_WE, CAMERA_TEST_ROUNDTRIP, CAMERA_TEST_SAMPLE_WI)
 
 KERNELS = ((PATH_TRACE_PIXELS, PATH_TRACE_RECORDS, BDPT_TRACE, BDPT_TRACE_STRATEGIES) + ENGINE_KERNELS + (TOY1D_QUADRATURE, TOY_QUADRATURE)
@@ -309,6 +312,7 @@ PROGRAMS = (
     Program("tests/sampling_test.cl", (SAMPLING_TEST_WARP, SAMPLING_TEST_CDF, SAMPLING_TEST_RNG)),
     Program("tests/camera_test.cl", (CAMERA_TEST_WE, CAMERA_TEST_ROUNDTRIP, CAMERA_TEST_SAMPLE_WI)),
     Program("tests/emission_test.cl", (EMISSION_TEST_SAMPLE,)),
+    Program("tests/path_vertex_test.cl", (PATH_VERTEX_TEST_ROUNDTRIP,), defines=(("MLT_BDPT_MAX_DEPTH", 4),)),
 )
 
 
