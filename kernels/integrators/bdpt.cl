@@ -61,9 +61,12 @@ MLT_INLINE uint bdpt_pixel_sample(const SceneData* sc, float4 world, uint key, u
     uint bad = 0u;
     int hide = sc->cam->hide_emitters != 0u;
     Pss ps = pss_independent(key, gid, index);
-    float2 film = origin + pss_get2(&ps, BD_FILM_X);
-    float time = pss_get(&ps, BD_TIME);
-    uint nc = bdpt_camera_subpath(sc, &ps, film, time, max_depth, rr_depth, cam);
+    float u[5];                                   /* film (2), lens (2), time */
+    pss_get_n(&ps, BD_FILM_X, 5u, u);
+    float2 film = origin + (float2)(u[BD_FILM_X], u[BD_FILM_X + 1u]);
+    float time = u[BD_TIME];
+    uint nc = bdpt_camera_subpath(sc, &ps, film, (float2)(u[BD_LENS_U], u[BD_LENS_U + 1u]), time, max_depth,
+                                  rr_depth, cam);
     uint nl = bdpt_light_subpath(sc, &ps, world, time, max_depth, rr_depth, light);
     __global float* splats = out_splat + MLT_SPLAT_FLOATS * BDPT_LIGHT_CAP * sample;
     __global float* splats_uw = out_splat_uw ? out_splat_uw + MLT_SPLAT_FLOATS * BDPT_LIGHT_CAP * sample : 0;

@@ -105,15 +105,17 @@ MLT_INLINE float shading_correction(const PathVertex* v, float3 w_prev, float3 w
     return den > 0.0f ? fabs(dot(w_prev, v->ns)) * fabs(dot(w_next, v->ng)) / den : 0.0f;
 }
 
-/* BSDF value f (no cosine) at surface vertex v between w_prev and w_next; importance
- * transport includes the shading-normal correction. */
-MLT_INLINE float3 vertex_f(const SceneData* sc, const PathVertex* v, float3 w_prev, float3 w_next, int importance)
+/* BSDF value f (no cosine) at surface vertex v between w_prev and w_next (importance
+ * transport: with the shading-normal correction), and the solid-angle densities of sampling
+ * w_next from w_prev (pdf_fwd_w) and w_prev from w_next (pdf_rev_w): what MIS asks of a
+ * connection vertex. */
+MLT_INLINE float3 vertex_f_pdfs(const SceneData* sc, const PathVertex* v, float3 w_prev, float3 w_next, int importance,
+                                float* pdf_fwd_w, float* pdf_rev_w)
 {
     Frame fr = frame_from_normal(v->ns);
-    float pdf_fwd, pdf_rev;
     float3 f = bsdf_eval_bidir(sc, &sc->materials[v->material], v->uv, frame_to_local(&fr, w_prev),
                                frame_to_local(&fr, w_next),
-                               importance ? MLT_TRANSPORT_IMPORTANCE : MLT_TRANSPORT_RADIANCE, &pdf_fwd, &pdf_rev);
+                               importance ? MLT_TRANSPORT_IMPORTANCE : MLT_TRANSPORT_RADIANCE, pdf_fwd_w, pdf_rev_w);
     return importance ? f * shading_correction(v, w_prev, w_next) : f;
 }
 
@@ -186,10 +188,11 @@ MLT_INLINE uint bdpt_walk(const SceneData* sc, const Pss* ps, Ray ray, float3 be
         ++n;
         if (n >= max_vertices) break;
 
-        uint base = dim_bounce + BD_BOUNCE_DIMS * bounce;
+        float u[BD_BOUNCE_DIMS];
+        pss_get_n(ps, dim_bounce + BD_BOUNCE_DIMS * bounce, BD_BOUNCE_DIMS, u);
         __global const Material* m = &sc->materials[s.material];
         float3 wi = frame_to_local(&s.frame, v->wi);
-        BsdfSample bs = bsdf_sample_mode(sc, m, s.uv, wi, pss_get(ps, base + BD_B_LOBE), pss_get2(ps, base + BD_B_DIR),
+        BsdfSample bs = bsdf_sample_mode(sc, m, s.uv, wi, u[BD_B_LOBE], (float2)(u[BD_B_DIR], u[BD_B_DIR + 1u]),
                                          importance ? MLT_TRANSPORT_IMPORTANCE : MLT_TRANSPORT_RADIANCE);
         if (bs.pdf_w <= 0.0f || max3(bs.weight) <= 0.0f) break;
         float3 wo_w = frame_to_world(&s.frame, bs.wo);
@@ -212,7 +215,7 @@ MLT_INLINE uint bdpt_walk(const SceneData* sc, const Pss* ps, Ray ray, float3 be
         float beta_max = max3(beta);
         if (bounce + 1u >= rr_depth) {
             float q = fmin(beta_max * eta * eta, 0.95f);
-            if (!(pss_get(ps, base + BD_B_RR) < q)) break;
+            if (!(u[BD_B_RR] < q)) break;
             beta /= q;
         }
         if (!(beta_max > 0.0f) || !is_finite3(beta)) break;
@@ -263,8 +266,14 @@ MLT_INLINE float nee_origin_ratio(const SceneData* sc, const PathVertex* x0, con
 /* Power-heuristic weight of strategy (s, t) for the path made of light[0..s) and
  * cam[0..t) (with light[0] / cam[0] already replaced by the sampled vertex for s = 1 /
  * t = 1). The connection vertices' reverse densities are set for this path and restored. */
+/* Reverse area densities of a connection's vertices that the caller already has from its
+ * BSDF evaluations (a negative entry: bdpt_mis_weight computes it). */
+typedef struct { float pt, ptm, qs, qsm; } MisGiven;
+
+MLT_INLINE MisGiven mis_none(void) { MisGiven g; g.pt = g.ptm = g.qs = g.qsm = -1.0f; return g; }
+
 MLT_INLINE float bdpt_mis_weight(const SceneData* sc, float4 world, float time,
-                                 PathVertex* cam, uint t, PathVertex* light, uint s)
+                                 PathVertex* cam, uint t, PathVertex* light, uint s, MisGiven given)
 {
     if (s + t == 2u) return 1.0f;
     PathVertex* pt = &cam[t - 1u];
@@ -276,10 +285,12 @@ MLT_INLINE float bdpt_mis_weight(const SceneData* sc, float4 world, float time,
     int pt_delta = pt->delta, qs_delta = qs ? qs->delta : 0;
     pt->delta = 0;
     if (qs) qs->delta = 0;
-    pt->pdf_rev = s > 0u ? vertex_pdf(sc, world, qs, qsm, pt) : vertex_pdf_light_origin(sc, pt, time);
-    if (ptm) ptm->pdf_rev = s > 0u ? vertex_pdf(sc, world, pt, qs, ptm) : vertex_pdf_light(sc, world, pt, ptm);
-    if (qs) qs->pdf_rev = vertex_pdf(sc, world, pt, ptm, qs);
-    if (qsm) qsm->pdf_rev = vertex_pdf(sc, world, qs, pt, qsm);
+    pt->pdf_rev = given.pt >= 0.0f ? given.pt
+                : s > 0u ? vertex_pdf(sc, world, qs, qsm, pt) : vertex_pdf_light_origin(sc, pt, time);
+    if (ptm) ptm->pdf_rev = given.ptm >= 0.0f ? given.ptm
+                          : s > 0u ? vertex_pdf(sc, world, pt, qs, ptm) : vertex_pdf_light(sc, world, pt, ptm);
+    if (qs) qs->pdf_rev = given.qs >= 0.0f ? given.qs : vertex_pdf(sc, world, pt, ptm, qs);
+    if (qsm) qsm->pdf_rev = given.qsm >= 0.0f ? given.qsm : vertex_pdf(sc, world, qs, pt, qsm);
 
     /* the ratios below assume every strategy s' >= 1 starts at x0 with the origin density;
      * strategy 1 really has NEE's: its density is the origin one times rho */
@@ -336,23 +347,29 @@ MLT_INLINE float3 bdpt_connect(const SceneData* sc, const Pss* ps, float4 world,
             L = pt->beta * area_emitted(sc, pt->light, pt->ns, pt->wi);
         }
         if (max3(L) <= 0.0f) return L;
-        *w = bdpt_mis_weight(sc, world, time, cam, t, light, s);
+        *w = bdpt_mis_weight(sc, world, time, cam, t, light, s, mis_none());
         return L;
     }
     if (t == 1u) {
         PathVertex* qs = &light[s - 1u];
         if (!vertex_connectible(sc, qs) || qs->type != VTX_SURFACE) return L;
         CameraSample cs;
-        if (!camera_sample_wi(sc->cam, qs->p, pss_get2(ps, BD_CONN_LENS + 2u * (s - 1u)), &cs)) return L;
+        float u[2];
+        pss_get_n(ps, BD_CONN_LENS + 2u * (s - 1u), 2u, u);
+        if (!camera_sample_wi(sc->cam, qs->p, (float2)(u[0], u[1]), &cs)) return L;
         PathVertex saved = cam[0];
         PathVertex* c0 = &cam[0];
         c0->p = cs.p_lens;
         c0->beta = (float3)(cs.we / cs.pdf_w);
-        L = qs->beta * vertex_f(sc, qs, qs->wi, cs.wi, 1) * c0->beta * fabs(dot(cs.wi, qs->ns));
+        float fwd_w, rev_w;
+        L = qs->beta * vertex_f_pdfs(sc, qs, qs->wi, cs.wi, 1, &fwd_w, &rev_w) * c0->beta * fabs(dot(cs.wi, qs->ns));
         /* what lies nearer to the lens than near_clip is invisible to the camera */
         float clip = sc->cam->near_clip / fabs(dot(cs.wi, garr3(sc->cam->axis_z)));
         if (max3(L) > 0.0f && bdpt_visible(sc, qs, c0, time, clip)) {
-            *w = bdpt_mis_weight(sc, world, time, cam, t, light, s);
+            MisGiven g = mis_none();
+            g.pt = pdf_w_to_area(fwd_w, qs, c0);
+            if (s > 1u) g.qsm = pdf_w_to_area(rev_w, qs, &light[s - 2u]);
+            *w = bdpt_mis_weight(sc, world, time, cam, t, light, s, g);
             *film = cs.film;
         } else {
             L = (float3)(0.0f);
@@ -363,8 +380,9 @@ MLT_INLINE float3 bdpt_connect(const SceneData* sc, const Pss* ps, float4 world,
     PathVertex* pt = &cam[t - 1u];
     if (!vertex_connectible(sc, pt)) return L;
     if (s == 1u) {
-        uint dim = BD_CONN_NEE + 3u * (t - 1u);
-        LightSample ls = light_sample(sc, pt->p, time, pss_get(ps, dim), pss_get2(ps, dim + 1u));
+        float u[3];
+        pss_get_n(ps, BD_CONN_NEE + 3u * (t - 1u), 3u, u);
+        LightSample ls = light_sample(sc, pt->p, time, u[0], (float2)(u[1], u[2]));
         if (!(ls.pdf_w > 0.0f) || !(max3(ls.Li) > 0.0f)) return L;
         PathVertex saved = light[0];
         PathVertex* q = &light[0];
@@ -377,13 +395,20 @@ MLT_INLINE float3 bdpt_connect(const SceneData* sc, const Pss* ps, float4 world,
         q->beta = ls.Li / ls.pdf_w;
         q->pdf_rev = 0.0f;
         q->pdf_fwd = vertex_pdf_light_origin(sc, q, time);
-        L = pt->beta * vertex_f(sc, pt, pt->wi, ls.dir, 0) * q->beta * fabs(dot(ls.dir, pt->ns));
+        float fwd_w, rev_w;
+        L = pt->beta * vertex_f_pdfs(sc, pt, pt->wi, ls.dir, 0, &fwd_w, &rev_w) * q->beta * fabs(dot(ls.dir, pt->ns));
         /* a ray grazing a sphere light's silhouette can meet the sphere slightly before the
          * sample (float error of the near root ~ sqrt(eps) r): stop 1e-3 of the way short,
          * as Mitsuba 3's ShadowEpsilon does and path.h does for spheres */
         float clip = sc->lights[ls.light].type == MLT_LIGHT_SPHERE ? 1e-3f * ls.dist : 0.0f;
-        if (max3(L) > 0.0f && bdpt_visible(sc, pt, q, time, clip)) *w = bdpt_mis_weight(sc, world, time, cam, t, light, s);
-        else L = (float3)(0.0f);
+        if (max3(L) > 0.0f && bdpt_visible(sc, pt, q, time, clip)) {
+            MisGiven g = mis_none();
+            g.qs = pdf_w_to_area(fwd_w, pt, q);
+            g.ptm = pdf_w_to_area(rev_w, pt, &cam[t - 2u]);
+            *w = bdpt_mis_weight(sc, world, time, cam, t, light, s, g);
+        } else {
+            L = (float3)(0.0f);
+        }
         light[0] = saved;
         return L;
     }
@@ -394,17 +419,27 @@ MLT_INLINE float3 bdpt_connect(const SceneData* sc, const Pss* ps, float4 world,
     if (!(d2 > 0.0f)) return L;
     float3 w_pq = d * rsqrt(d2);
     float g = fabs(dot(pt->ns, w_pq)) * fabs(dot(qs->ns, w_pq)) / d2;
-    L = qs->beta * vertex_f(sc, qs, qs->wi, -w_pq, 1) * vertex_f(sc, pt, pt->wi, w_pq, 0) * pt->beta * g;
-    if (max3(L) > 0.0f && bdpt_visible(sc, qs, pt, time, 0.0f)) *w = bdpt_mis_weight(sc, world, time, cam, t, light, s);
-    else L = (float3)(0.0f);
+    float q_fwd_w, q_rev_w, p_fwd_w, p_rev_w;
+    L = qs->beta * vertex_f_pdfs(sc, qs, qs->wi, -w_pq, 1, &q_fwd_w, &q_rev_w)
+      * vertex_f_pdfs(sc, pt, pt->wi, w_pq, 0, &p_fwd_w, &p_rev_w) * pt->beta * g;
+    if (max3(L) > 0.0f && bdpt_visible(sc, qs, pt, time, 0.0f)) {
+        MisGiven m;
+        m.pt = pdf_w_to_area(q_fwd_w, qs, pt);
+        m.qsm = pdf_w_to_area(q_rev_w, qs, &light[s - 2u]);
+        m.qs = pdf_w_to_area(p_fwd_w, pt, qs);
+        m.ptm = pdf_w_to_area(p_rev_w, pt, &cam[t - 2u]);
+        *w = bdpt_mis_weight(sc, world, time, cam, t, light, s, m);
+    } else {
+        L = (float3)(0.0f);
+    }
     return L;
 }
 
 /* The camera subpath from a film position; returns its length (>= 1). */
-MLT_INLINE uint bdpt_camera_subpath(const SceneData* sc, const Pss* ps, float2 film, float time,
+MLT_INLINE uint bdpt_camera_subpath(const SceneData* sc, const Pss* ps, float2 film, float2 u_lens, float time,
                                     uint max_depth, uint rr_depth, PathVertex* cam)
 {
-    Ray r = camera_ray(sc->cam, film, pss_get2(ps, BD_LENS_U), time);
+    Ray r = camera_ray(sc->cam, film, u_lens, time);
     PathVertex* c0 = &cam[0];
     c0->type = VTX_CAMERA; c0->p = r.o; c0->ng = c0->ns = garr3(sc->cam->axis_z);
     c0->wi = (float3)(0.0f); c0->beta = (float3)(1.0f); c0->pdf_fwd = 1.0f; c0->pdf_rev = 0.0f;
@@ -419,9 +454,10 @@ MLT_INLINE uint bdpt_camera_subpath(const SceneData* sc, const Pss* ps, float2 f
 MLT_INLINE uint bdpt_light_subpath(const SceneData* sc, const Pss* ps, float4 world, float time,
                                    uint max_depth, uint rr_depth, PathVertex* light)
 {
-    EmissionSample es = light_sample_emission(sc, time, world, pss_get(ps, BD_LIGHT_BASE + BD_L_SEL),
-                                              pss_get2(ps, BD_LIGHT_BASE + BD_L_POS),
-                                              pss_get2(ps, BD_LIGHT_BASE + BD_L_DIR));
+    float u[5];
+    pss_get_n(ps, BD_LIGHT_BASE, 5u, u);
+    EmissionSample es = light_sample_emission(sc, time, world, u[BD_L_SEL], (float2)(u[BD_L_POS], u[BD_L_POS + 1u]),
+                                              (float2)(u[BD_L_DIR], u[BD_L_DIR + 1u]));
     if (!(es.pdf_pos > 0.0f) || !(es.pdf_dir > 0.0f) || !(max3(es.Le) > 0.0f)) return 0u;
     PathVertex* q = &light[0];
     q->type = VTX_LIGHT; q->light = es.light; q->p = es.p;
