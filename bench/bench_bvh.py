@@ -1,4 +1,13 @@
-"""BVH build benchmark: prints one JSON object (see the task brief for the schema)."""
+"""BVH build benchmark: prints one JSON object
+
+    {"bench": "bvh_build", "commit": ..., "device": "host", "figures": {"10k": {...}, ...}}
+
+Per soup size (10k, 100k, 1M triangles scattered over a bumpy sphere): build_s (binned SAH,
+best of 3 below 1M), mtris_per_s, sah_cost (binary: traversal 1 + intersection 1 per
+primitive, relative to the root area), depth, nodes; then the 8-wide collapse and leaf
+blocking: collapse_s, wide_nodes, sah_cost_wide8 (1 per wide node visit + 1 per 4-primitive
+block), wide_stack_need.
+"""
 from __future__ import annotations
 
 import json
@@ -12,6 +21,7 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
 from mltcl.accel import build_bvh, triangle_bounds  # noqa: E402
+from mltcl.accel.wide import TRI_BLOCK, collapse_bvh, leaf_blocks, wide_sah_cost  # noqa: E402
 
 
 def _commit():
@@ -46,8 +56,14 @@ def main():
             t = time.perf_counter()
             bvh = build_bvh(lo, hi)
             best = min(best, time.perf_counter() - t)
-        figures[name] = {"tris": n, "build_s": round(best, 4), "nodes": bvh.n_nodes,
-                         "sah_cost": round(bvh.sah_cost, 3), "depth": bvh.depth}
+        t = time.perf_counter()
+        wide = collapse_bvh(bvh, 8)
+        leaf_blocks(bvh, wide, TRI_BLOCK)
+        collapse_s = time.perf_counter() - t
+        figures[name] = {"tris": n, "build_s": round(best, 4), "mtris_per_s": round(n / best / 1e6, 3),
+                         "nodes": bvh.n_nodes, "sah_cost": round(bvh.sah_cost, 3), "depth": bvh.depth,
+                         "collapse_s": round(collapse_s, 4), "wide_nodes": wide.n_nodes,
+                         "sah_cost_wide8": round(wide_sah_cost(wide), 3), "wide_stack_need": wide.stack_need}
     print(json.dumps({"bench": "bvh_build", "commit": _commit(), "device": "host",
                       "figures": figures}))
 

@@ -3,9 +3,10 @@ prints one JSON object
 
     {"bench": "vs_mitsuba", "commit": ..., "device": ..., "figures": {...}}
 
-Each round runs every contestant once, one after the other, as a fresh process rendering
-the same scene file at the same spp to a temporary EXR (so import, scene load, BVH build,
-kernel build or cache load, JIT and image write all count):
+After one untimed warm-up render per contestant and scene (so compiled kernels are in the
+caches, as for any second render), each round runs every contestant once, one after the
+other, as a fresh process rendering the same scene file at the same spp to a temporary EXR
+(so import, scene load, BVH build, kernel cache load, JIT and image write all count):
 
   mltcl        python -m mltcl render SCENE --spp N (this checkout; BVH width by device)
   mltcl_w2     the same with MLTCL_BVH_WIDTH=2 (the binary BVH)
@@ -16,6 +17,10 @@ kernel build or cache load, JIT and image write all count):
 
 figures[scene]: per contestant the median seconds over the rounds and all rounds' times;
 ``speed_ratio_<name>`` = Mitsuba seconds / <name> seconds (>= 1: as fast as Mitsuba or faster).
+With ``--pssmlt SCENE SPP``: ``figures["pssmlt_<scene>"]``, the mltcl contestants rendering
+with ``--integrator pssmlt`` (alternated likewise): whole-process seconds and mutations/s
+per pixel (mutations per pixel / the integrator's own seconds, bootstrap included, from
+``--stats``).
 
     python bench/bench_vs_mitsuba.py [--scenes cbox ajar] [--spp 1024 256] [--rounds 3]
                                      [--baseline DIR] [--no-w2]
@@ -23,6 +28,7 @@ figures[scene]: per contestant the median seconds over the rounds and all rounds
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import subprocess
 import sys
@@ -47,7 +53,7 @@ mi.util.write_bitmap(sys.argv[3], img)
 
 def _run(cmd, env):
     t = time.perf_counter()
-    r = subprocess.run(cmd, env=env, capture_output=True, text=True)
+    r = subprocess.run(cmd, env=env, capture_output=True, text=True, cwd=tempfile.gettempdir())
     dt = time.perf_counter() - t
     if r.returncode != 0:
         raise RuntimeError(f"{' '.join(cmd)} failed:\n{r.stderr[-2000:]}")
@@ -61,6 +67,8 @@ def main():
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--baseline", default=None, help="another mltcl checkout to time as 'baseline'")
     ap.add_argument("--no-w2", action="store_true", help="skip the binary-BVH contestant")
+    ap.add_argument("--pssmlt", nargs=2, metavar=("SCENE", "SPP"), default=None,
+                    help="also time PSSMLT renders of SCENE at SPP mutations per pixel")
     args = ap.parse_args()
     env = dict(os.environ)
     if "DRJIT_LIBLLVM_PATH" not in env and os.path.exists(_LLVM):
@@ -80,6 +88,18 @@ def main():
             contestants["mltcl_w2"] = (REPO, {"MLTCL_BVH_WIDTH": "2"})
         if args.baseline:
             contestants["baseline"] = (os.path.abspath(args.baseline), {})
+        # warm-up, not timed: kernel binaries / PoCL work-group functions / Dr.Jit kernels cached
+        for name in args.scenes + ([args.pssmlt[0]] if args.pssmlt else []):
+            path = os.path.join(REPO, "scenes", f"{name}.xml")
+            for k, (root, extra) in contestants.items():
+                e = dict(env, **extra)
+                e["PYTHONPATH"] = root + os.pathsep + e.get("PYTHONPATH", "")
+                _run([py, "-m", "mltcl", "render", path, "--spp", "1", "-q", "-o", out], e)
+                if args.pssmlt and name == args.pssmlt[0]:
+                    _run([py, "-m", "mltcl", "render", path, "--integrator", "pssmlt", "--spp", "1", "-q",
+                          "-o", out], e)
+            if have_mi:
+                _run([py, "-c", MITSUBA_SNIPPET, path, "1", out, variant], env)
         for name, spp in zip(args.scenes, args.spp):
             path = os.path.join(REPO, "scenes", f"{name}.xml")
             times = {k: [] for k in contestants}
@@ -101,6 +121,26 @@ def main():
                 for k in contestants:
                     f[f"speed_ratio_{k}"] = round(f["mitsuba"]["median_s"] / f[k]["median_s"], 3)
             figures[name] = f
+        if args.pssmlt:
+            name, spp = args.pssmlt[0], int(args.pssmlt[1])
+            path = os.path.join(REPO, "scenes", f"{name}.xml")
+            secs = {k: [] for k in contestants}
+            rates = {k: [] for k in contestants}
+            for _ in range(args.rounds):
+                for k, (root, extra) in contestants.items():
+                    e = dict(env, **extra)
+                    e["PYTHONPATH"] = root + os.pathsep + e.get("PYTHONPATH", "")
+                    secs[k].append(_run([py, "-m", "mltcl", "render", path, "--integrator", "pssmlt",
+                                         "--spp", str(spp), "-q", "--stats", "-o", out], e))
+                    with open(out + ".json") as fh:
+                        st = json.load(fh)
+                    rates[k].append(st["mutations_per_pixel"] / st["seconds"])
+                log("pssmlt", name, {k: round(v[-1], 2) for k, v in secs.items()})
+            f = {"spp": spp}
+            for k in contestants:
+                f[k] = {"median_s": round(float(np.median(secs[k])), 3), "all_s": [round(x, 3) for x in secs[k]],
+                        "mutations_per_s_per_pixel": round(float(np.median(rates[k])), 3)}
+            figures[f"pssmlt_{name}"] = f
     emit("vs_mitsuba", figures, device=device_name())
 
 
