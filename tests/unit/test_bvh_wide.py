@@ -89,3 +89,31 @@ def test_wide_empty_tree():
     assert wide.n_nodes == 1 and (wide.child == NULL).all()
     _, _, n_blocks = leaf_blocks(bvh, wide, TRI_BLOCK)
     assert n_blocks == 0
+
+
+def test_default_bvh_width_by_device_and_env(monkeypatch):
+    from types import SimpleNamespace
+
+    from mltcl.errors import ParameterError
+    from mltcl.render import default_bvh_width
+    monkeypatch.delenv("MLTCL_BVH_WIDTH", raising=False)
+    assert default_bvh_width(SimpleNamespace(is_cpu=True)) == 8
+    assert default_bvh_width(SimpleNamespace(is_cpu=False)) == 4
+    monkeypatch.setenv("MLTCL_BVH_WIDTH", "2")
+    assert default_bvh_width(SimpleNamespace(is_cpu=True)) == 2
+    monkeypatch.setenv("MLTCL_BVH_WIDTH", "16")
+    with pytest.raises(ParameterError, match="MLTCL_BVH_WIDTH must be 2, 4 or 8"):
+        default_bvh_width(SimpleNamespace(is_cpu=True))
+
+
+def test_packed_scene_defines_match_its_width():
+    from mltcl.compile import compile_scene
+    from mltcl.scene.types import Bsdf, Camera, Mesh, Scene
+    v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], np.float64)
+    sc = Scene(camera=Camera(width=4, height=4), meshes=[Mesh("t", vertices=v, faces=np.array([[0, 1, 2]]))],
+               bsdfs=[Bsdf("diffuse")])
+    for w in (2, 4, 8):
+        ps = compile_scene(sc, bvh_width=w)
+        assert ps.kernel_defines() == {"MLT_HAS_MOTION": 0, "MLT_BVH_WIDTH": w}
+    with pytest.raises(ValueError):
+        compile_scene(sc, bvh_width=3)
