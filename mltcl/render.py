@@ -8,6 +8,7 @@ from typing import Any, Dict, Optional
 
 from mltcl.compile import PackedScene, compile_scene
 from mltcl.device import Device, select_device
+from mltcl.errors import ParameterError
 from mltcl.integrators import registry
 from mltcl.integrators.base import ProgressFn
 from mltcl.scene.types import Scene
