@@ -41,6 +41,7 @@ class Budget:
         self.t0 = _time.perf_counter()
         self.done = 0
         self.launches = 0
+        self.first = 1
 
     @property
     def elapsed(self) -> float:
@@ -55,6 +56,8 @@ class Budget:
         return self.time_s is not None and self.elapsed >= self.time_s
 
     def advance(self, units: int, rate_units: float):
+        if self.launches == 0:
+            self.first = units
         self.done += units
         self.launches += 1
         if self.progress is not None:
@@ -68,13 +71,13 @@ class Budget:
 
     def next_chunk(self, per_unit_s: float, target_s: float = 0.5, cap: int = 1 << 20) -> int:
         """Units to launch next. With a time budget: so that a launch takes about target_s.
-        With a unit budget alone: a schedule that does not depend on timing (1, 2, 4, ...
-        up to cap, as long as launches stay under target_s), so that the same seed gives the
-        same image bit for bit: how the samples are split into launches changes the float32
-        sums the kernels return. ``cap`` bounds the launch size (callers derive it from the
-        film and record memory, never from timing)."""
+        With a unit budget alone: a schedule that does not depend on timing (the first
+        launch's size times 1, 2, 4, ... up to cap), so that the same seed gives the same
+        image bit for bit: how the samples are split into launches changes the float32 sums
+        the kernels return. ``cap`` bounds the launch size (callers derive it from the film
+        and record memory, never from timing)."""
         if self.time_s is None:
-            n = min(cap, 1 << min(self.launches, 20))
+            n = min(cap, max(1, self.first) << min(self.launches, 20))
         else:
             n = int(max(1, min(cap, target_s / max(per_unit_s, 1e-9))))
         rem = self.remaining_units()
