@@ -73,8 +73,13 @@ class Film:
         self._pad = 0 if rfilter == "box" else self._k
         self._wp = width + 2 * self._pad
         self._hp = height + 2 * self._pad
-        self._acc = np.zeros((4, self._hp * self._wp), np.float64)   # r, g, b, weight
-        self._spl = np.zeros((3, self._hp * self._wp), np.float64)   # splat mass
+        try:
+            self._acc = np.zeros((4, self._hp * self._wp), np.float64)   # r, g, b, weight
+            self._spl = np.zeros((3, self._hp * self._wp), np.float64)   # splat mass
+        except MemoryError:
+            gib = 7 * 8 * self._hp * self._wp / 2 ** 30
+            raise ParameterError(f"a {width} x {height} film needs {gib:.1f} GiB of host memory for its "
+                                 f"float64 accumulators, more than this machine can allocate") from None
         self.n_samples = 0
         self.n_records = 0
         self.n_dropped = 0

@@ -81,12 +81,26 @@ builder("sensor", "thinlens", props=_SENSOR_PROPS + ("aperture_radius", "focus_d
         nested=("film", "sampler"))(build_sensor)
 
 
+#: film limits: pixel positions stay exact in float32 (2^24 / 256 sub-pixel steps per
+#: side), and a film's host accumulators (7 float64 per pixel) stay within reach
+MAX_FILM_SIDE = 65536
+MAX_FILM_PIXELS = 1 << 28
+
+
 @builder("film", "hdrfilm", props=("width", "height", "pixel_format", "component_format", "file_format"),
          nested=("rfilter",))
 def build_hdrfilm(ld, node, p, cam):
     """Sets the image size and reconstruction filter of ``cam``."""
     cam.width = p.int("width", cam.width, minimum=1)
     cam.height = p.int("height", cam.height, minimum=1)
+    for name, v in (("width", cam.width), ("height", cam.height)):
+        if v > MAX_FILM_SIDE:
+            raise p._bad(p.node_of(name), f"must be at most {MAX_FILM_SIDE} (film coordinates are float32 "
+                                          f"on the device), got {v}")
+    if cam.width * cam.height > MAX_FILM_PIXELS:
+        raise p._bad(p.node_of("width"), f"a {cam.width} x {cam.height} film has {cam.width * cam.height} pixels; "
+                                         f"at most {MAX_FILM_PIXELS} (2^28: its float64 accumulators alone would "
+                                         f"need {cam.width * cam.height * 56 / 2 ** 30:.0f} GiB)")
     p.string("pixel_format", "rgb")
     p.string("component_format", "float16")
     p.string("file_format", "openexr")

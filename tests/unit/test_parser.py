@@ -628,3 +628,11 @@ def test_empty_or_several_numbers_where_one_is_expected(tmp_path, attr):
     expect_error(tmp_path, f"""
     <shape type="sphere"><transform name="to_world">{attr}</transform></shape>""", attr[:8],
                  "expected one number")
+
+
+@pytest.mark.parametrize("w,h,needle", [(70000, 10, "at most 65536"), (40000, 40000, "at most 268435456")])
+def test_huge_film_is_a_scene_error(tmp_path, w, h, needle):
+    expect_error(tmp_path, f"""
+    <sensor type="perspective"><film type="hdrfilm">
+        <integer name="width" value="{w}"/><integer name="height" value="{h}"/>
+    </film></sensor>""", 'name="width"', needle)
