@@ -111,33 +111,34 @@ MLT_INLINE uint bdpt_pixel_sample(const SceneData* sc, float4 world, uint key, u
     return bad;
 }
 
-__kernel void bdpt_trace(MLT_KARGS_bdpt_trace)
+/* All `spp` samples of work-item gid's pixel (both kernels); non-finite ones counted. */
+MLT_INLINE void bdpt_trace_pixel(const SceneData* sc, uint gid, float4 world, uint seed, uint sample_base,
+                                 uint spp, uint max_depth, uint rr_depth, __global float* out_cam,
+                                 __global float* out_splat, __global float* out_strat,
+                                 __global float* out_splat_uw, __global uint* n_nonfinite)
 {
-    uint gid = get_global_id(0);
-    SceneData sc; MLT_SCENE_INIT(sc);
-    uint npix = sc.cam->width * sc.cam->height;
+    uint npix = sc->cam->width * sc->cam->height;
     if (gid >= npix) return;
     uint key = rng_key(seed, MLT_RNG_BDPT), bad = 0u;
     PathVertex cam[BDPT_CAM_CAP];
     PathVertex light[BDPT_LIGHT_CAP];
     for (uint k = 0u; k < spp; ++k)
-        bad += bdpt_pixel_sample(&sc, world, key, gid, sample_base + k, (size_t)k * npix + gid, max_depth,
-                                 rr_depth, cam, light, out_cam, out_splat, 0, 0);
+        bad += bdpt_pixel_sample(sc, world, key, gid, sample_base + k, (size_t)k * npix + gid, max_depth,
+                                 rr_depth, cam, light, out_cam, out_splat, out_strat, out_splat_uw);
     if (bad) atomic_add(n_nonfinite, bad);
+}
+
+__kernel void bdpt_trace(MLT_KARGS_bdpt_trace)
+{
+    SceneData sc; MLT_SCENE_INIT(sc);
+    bdpt_trace_pixel(&sc, get_global_id(0), world, seed, sample_base, spp, max_depth, rr_depth, out_cam,
+                     out_splat, 0, 0, n_nonfinite);
 }
 
 /* The same samples as bdpt_trace, plus the per-strategy images. */
 __kernel void bdpt_trace_strategies(MLT_KARGS_bdpt_trace_strategies)
 {
-    uint gid = get_global_id(0);
     SceneData sc; MLT_SCENE_INIT(sc);
-    uint npix = sc.cam->width * sc.cam->height;
-    if (gid >= npix) return;
-    uint key = rng_key(seed, MLT_RNG_BDPT), bad = 0u;
-    PathVertex cam[BDPT_CAM_CAP];
-    PathVertex light[BDPT_LIGHT_CAP];
-    for (uint k = 0u; k < spp; ++k)
-        bad += bdpt_pixel_sample(&sc, world, key, gid, sample_base + k, (size_t)k * npix + gid, max_depth,
-                                 rr_depth, cam, light, out_cam, out_splat, out_strat, out_splat_uw);
-    if (bad) atomic_add(n_nonfinite, bad);
+    bdpt_trace_pixel(&sc, get_global_id(0), world, seed, sample_base, spp, max_depth, rr_depth, out_cam,
+                     out_splat, out_strat, out_splat_uw, n_nonfinite);
 }

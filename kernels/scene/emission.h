@@ -46,11 +46,10 @@ MLT_INLINE EmissionSample light_sample_emission(const SceneData* sc, float time,
     EmissionSample es;
     es.p = (float3)(0.0f); es.n_e = (float3)(0.0f, 0.0f, 1.0f); es.d = es.n_e; es.Le = (float3)(0.0f);
     es.pdf_pos = 0.0f; es.pdf_dir = 0.0f; es.light = NULL_INDEX; es.delta_pos = 0; es.infinite = 0;
-    if (sc->n_lights == 0u) return es;
-    uint li = sample_cdf(sc->light_cdf, sc->n_lights, u_sel);
+    float pmf;
+    uint li = light_pick(sc, u_sel, &pmf);
+    if (li == NULL_INDEX) return es;
     __global const Light* l = &sc->lights[li];
-    float pmf = light_pmf(sc, li);
-    if (pmf <= 0.0f) return es;
     es.light = li;
     if (l->type == MLT_LIGHT_POINT) {
         es.p = garr3(l->pos);

@@ -147,17 +147,27 @@ MLT_INLINE float area_pdf_w(const SceneData* sc, uint li, float3 p, float3 p_l, 
     return light_pmf(sc, li) * d2 / (area * cos_l);
 }
 
+/* The light u_sel picks from light_cdf, with its selection pmf; NULL_INDEX when the scene
+ * has none or the pick has zero probability. */
+MLT_INLINE uint light_pick(const SceneData* sc, float u_sel, float* pmf)
+{
+    *pmf = 0.0f;
+    if (sc->n_lights == 0u) return NULL_INDEX;
+    uint li = sample_cdf(sc->light_cdf, sc->n_lights, u_sel);
+    *pmf = light_pmf(sc, li);
+    return *pmf > 0.0f ? li : NULL_INDEX;
+}
+
 /* Sample a light for shading point p at normalised time. u_sel picks the light, u a point. */
 MLT_INLINE LightSample light_sample(const SceneData* sc, float3 p, float time, float u_sel, float2 u)
 {
     LightSample ls;
     ls.Li = (float3)(0.0f); ls.pdf_w = 0.0f; ls.delta = 0; ls.dist = MLT_INF; ls.dir = (float3)(0.0f, 0.0f, 1.0f);
     ls.light = NULL_INDEX; ls.p = p; ls.n = ls.dir;
-    if (sc->n_lights == 0u) return ls;
-    uint li = sample_cdf(sc->light_cdf, sc->n_lights, u_sel);
+    float pmf;
+    uint li = light_pick(sc, u_sel, &pmf);
+    if (li == NULL_INDEX) return ls;
     __global const Light* l = &sc->lights[li];
-    float pmf = light_pmf(sc, li);
-    if (pmf <= 0.0f) return ls;
     ls.light = li;
     if (l->type == MLT_LIGHT_POINT) {
         float3 d = garr3(l->pos) - p;

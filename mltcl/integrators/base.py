@@ -23,6 +23,17 @@ class RenderResult:
     error: Optional[BaseException] = None
 
 
+def begin(spec, settings):
+    """What every run function does first: the settings checked against the integrator's
+    declaration (mltcl/integrators/registry.py) and the budget; returns (max_depth, rr_depth,
+    seed) as the kernels take them."""
+    from mltcl.integrators import registry
+    registry.checked(spec, settings)
+    check_budget(settings.spp, settings.time)
+    max_depth, rr_depth = registry.depth(settings)
+    return max_depth, rr_depth, int(settings.seed)
+
+
 def check_budget(spp, time_s):
     """Each value is checked by its declaration (mltcl/integrators/registry.py); here only
     that one of them is given."""

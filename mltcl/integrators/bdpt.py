@@ -18,7 +18,7 @@ from mltcl.device.kernel_args import BDPT_TRACE, BDPT_TRACE_STRATEGIES
 from mltcl.errors import ParameterError
 from mltcl.film import Film
 from mltcl.integrators import registry
-from mltcl.integrators.base import Budget, ProgressFn, RenderResult, check_budget, keep_partial
+from mltcl.integrators.base import Budget, ProgressFn, RenderResult, begin, keep_partial
 
 ENTRY = "integrators/bdpt.cl"
 # Path vertices live in fixed private arrays sized at compile time (-D MLT_BDPT_MAX_DEPTH,
@@ -96,10 +96,7 @@ class _StrategyImages:
 
 def run_bdpt(ctx, settings: BdptSettings, progress: Optional[ProgressFn] = None) -> RenderResult:
     """ctx: mltcl.render.RenderContext (device, packed scene, uploaded buffers, film spec)."""
-    registry.checked(registry.BDPT, settings)
-    check_budget(settings.spp, settings.time)
-    max_depth, rr_depth = registry.depth(settings)
-    seed = int(settings.seed)
+    max_depth, rr_depth, seed = begin(registry.BDPT, settings)
     cap = UNBOUNDED_CAP if max_depth == registry.UNBOUNDED_DEPTH else max_depth
     max_depth = cap
     dev, ps = ctx.device, ctx.packed

@@ -13,7 +13,7 @@ from mltcl.device.constants import SPLAT
 from mltcl.device.kernel_args import PATH_TRACE_PIXELS, PATH_TRACE_RECORDS
 from mltcl.film import Film
 from mltcl.integrators import registry
-from mltcl.integrators.base import Budget, ProgressFn, RenderResult, check_budget, keep_partial
+from mltcl.integrators.base import Budget, ProgressFn, RenderResult, begin, keep_partial
 
 ENTRY = "integrators/path.cl"
 
@@ -23,10 +23,7 @@ PathSettings = registry.PATH.settings_class()
 
 def run_path(ctx, settings: PathSettings, progress: Optional[ProgressFn] = None) -> RenderResult:
     """ctx: mltcl.render.RenderContext (device, packed scene, uploaded buffers, film spec)."""
-    registry.checked(registry.PATH, settings)
-    check_budget(settings.spp, settings.time)
-    max_depth, rr_depth = registry.depth(settings)
-    seed = int(settings.seed)
+    max_depth, rr_depth, seed = begin(registry.PATH, settings)
     dev, ps = ctx.device, ctx.packed
     prg = ctx.program(ENTRY)
     w, h = ps.width, ps.height

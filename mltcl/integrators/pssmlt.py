@@ -16,7 +16,7 @@ from mltcl.device.constants import PSS_CAMERA, PSS_LAYOUT, SPLAT
 from mltcl.device.kernel_args import PSSMLT_TARGET
 from mltcl.film import Film
 from mltcl.integrators import registry
-from mltcl.integrators.base import Budget, ProgressFn, RenderResult, check_budget, keep_partial
+from mltcl.integrators.base import Budget, ProgressFn, RenderResult, begin, keep_partial
 from mltcl.integrators.mlt_engine import MltEngine
 
 ENTRY = "integrators/pssmlt.cl"
@@ -48,10 +48,7 @@ def pss_steps(settings: PssmltSettings, n_dims: int, width: int, height: int) ->
 
 
 def run_pssmlt(ctx, settings: PssmltSettings, progress: Optional[ProgressFn] = None) -> RenderResult:
-    registry.checked(registry.PSSMLT, settings)
-    check_budget(settings.spp, settings.time)
-    max_depth, rr_depth = registry.depth(settings)
-    seed = int(settings.seed)
+    max_depth, rr_depth, seed = begin(registry.PSSMLT, settings)
     p_large = float(settings.p_large)
     dev, ps = ctx.device, ctx.packed
     n_chains = int(settings.chains) if settings.chains is not None else default_chains(dev)

@@ -94,3 +94,10 @@ def chi2_test(observed: np.ndarray, expected: np.ndarray, min_expected: float = 
 def mean_with_se(x: np.ndarray):
     x = np.asarray(x, np.float64)
     return x.mean(axis=0), x.std(axis=0, ddof=1) / math.sqrt(x.shape[0])
+
+
+def block_mean(img: np.ndarray, k: int) -> np.ndarray:
+    """Means over k x k pixel blocks of an (H, W, C) image (for a box filter: the exact
+    image at 1/k the resolution)."""
+    h, w, c = img.shape
+    return img.reshape(h // k, k, w // k, k, c).mean((1, 3))

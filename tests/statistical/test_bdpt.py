@@ -9,15 +9,13 @@ import pytest
 import mltcl
 from mltcl.errors import ParameterError
 from mltcl.imageio import read_image
+from stats import block_mean
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 REFS = os.path.join(ROOT, "tests", "refs")
 
 
-def _block(img, k):
-    h, w, c = img.shape
-    return img.reshape(h // k, k, w // k, k, c).mean((1, 3))
 
 
 def small_cbox(res, hide_emitters=False, max_depth=None):
@@ -31,7 +29,7 @@ def small_cbox(res, hide_emitters=False, max_depth=None):
 
 @pytest.fixture(scope="module")
 def cbox_ref64():
-    return _block(read_image(os.path.join(REFS, "cbox.exr")), 4)    # box filter: exact downsample
+    return block_mean(read_image(os.path.join(REFS, "cbox.exr")), 4)    # box filter: exact downsample
 
 
 # strategies alone, unweighted: light tracing (t = 1), next-event estimation (s = 1),
@@ -70,8 +68,8 @@ def test_bdpt_cbox_matches_reference(device, cbox_ref64):
     # per 16x16-pixel tile: t of the replicate mean against the reference, Sidak-corrected
     # alpha = 0.01 over the 16 tiles with R - 1 = 3 degrees of freedom
     from scipy import stats
-    tiles = np.array([_block(i, 16).mean(-1) for i in imgs])
-    rt = _block(ref, 16).mean(-1)
+    tiles = np.array([block_mean(i, 16).mean(-1) for i in imgs])
+    rt = block_mean(ref, 16).mean(-1)
     t = (tiles.mean(0) - rt) / (tiles.std(0, ddof=1) / np.sqrt(R))
     alpha = 1 - (1 - 0.01) ** (1 / t.size)
     assert np.abs(t).max() < stats.t.ppf(1 - alpha / 2, R - 1), np.abs(t).max()

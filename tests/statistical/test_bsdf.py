@@ -197,14 +197,18 @@ def test_albedo_at_most_one(h, name, theta):
     assert np.all(mean <= 1.0 + 3.0 * se + 1e-6), (mean, se)
 
 
+def _upper_dirs(rng, n):
+    """n random unit directions above the surface (z >= ~0.05 before normalising)."""
+    d = rng.normal(size=(n, 3))
+    d[:, 2] = np.abs(d[:, 2]) + 0.05
+    return d / np.linalg.norm(d, axis=1, keepdims=True)
+
+
 @pytest.mark.parametrize("name", NAMES)
 def test_reciprocity(h, name):
     rng = np.random.default_rng(3)
     n = 20_000
-    a = rng.normal(size=(n, 3)); a[:, 2] = np.abs(a[:, 2]) + 0.05
-    b = rng.normal(size=(n, 3)); b[:, 2] = np.abs(b[:, 2]) + 0.05
-    a /= np.linalg.norm(a, axis=1, keepdims=True)
-    b /= np.linalg.norm(b, axis=1, keepdims=True)
+    a, b = _upper_dirs(rng, n), _upper_dirs(rng, n)
     fab, _ = h.eval(name, a, b)
     fba, _ = h.eval(name, b, a)
     x = fab / b[:, 2:3]
@@ -214,7 +218,8 @@ def test_reciprocity(h, name):
 
 
 def _bidir(h, mats, mat, a, b, u_lobe):
-    """bsdf_test_bidir over materials ``mats`` -> (n, 2 modes, 8): f rgb, pdf_fwd, pdf_rev, weight rgb."""
+    """bsdf_test_bidir over the material buffer ``mats`` -> (n, 2 modes, 8): f rgb, pdf_fwd,
+    pdf_rev, weight rgb."""
     import pyopencl as cl
     prg = h.dev.build(["tests/bsdf_test.cl"])
     knl = cl.Kernel(prg, BSDF_TEST_BIDIR.name)
@@ -222,7 +227,7 @@ def _bidir(h, mats, mat, a, b, u_lobe):
     out = np.empty((n, 16), np.float32)
     ob = h.dev.empty(out.nbytes)
     h.dev.launch(knl, n, *BSDF_TEST_BIDIR.bind(
-        mats=h.dev.buffer(mats), texs=h.texs, texels=h.texels, mat=mat, n=n, u_lobe=u_lobe, out=ob,
+        mats=mats, texs=h.texs, texels=h.texels, mat=mat, n=n, u_lobe=u_lobe, out=ob,
         wi=h.dev.buffer(np.ascontiguousarray(a, np.float32)), wo=h.dev.buffer(np.ascontiguousarray(b, np.float32))))
     cl.enqueue_copy(h.dev.queue, out, ob)
     h.dev.queue.finish()
@@ -236,13 +241,9 @@ def test_both_transport_modes(h, name):
     # equal to bsdf_eval's; bsdf_sample_mode: equal weights for reflection
     rng = np.random.default_rng(4)
     n = 20_000
-    a = rng.normal(size=(n, 3)); a[:, 2] = np.abs(a[:, 2]) + 0.05
-    b = rng.normal(size=(n, 3)); b[:, 2] = np.abs(b[:, 2]) + 0.05
-    a /= np.linalg.norm(a, axis=1, keepdims=True)
-    b /= np.linalg.norm(b, axis=1, keepdims=True)
-    mats = np.concatenate([np.atleast_1d(MATERIALS[k]) for k in NAMES])
-    ab = _bidir(h, mats, MAT_INDEX[name], a, b, 0.3)
-    ba = _bidir(h, mats, MAT_INDEX[name], b, a, 0.3)
+    a, b = _upper_dirs(rng, n), _upper_dirs(rng, n)
+    ab = _bidir(h, h.mats, MAT_INDEX[name], a, b, 0.3)
+    ba = _bidir(h, h.mats, MAT_INDEX[name], b, a, 0.3)
     np.testing.assert_allclose(ab[:, 1, :5], ab[:, 0, :5], rtol=1e-6, atol=1e-9)
     np.testing.assert_allclose(ab[:, 0, :3], ba[:, 0, :3], rtol=2e-4, atol=1e-6)
     np.testing.assert_allclose(ab[:, 0, 4], ba[:, 0, 3], rtol=2e-4, atol=1e-6)
@@ -260,13 +261,14 @@ def test_refraction_scales_radiance_not_importance(h):
     glass["tex0"] = glass["tex1"] = NULL_INDEX
     glass["ior"] = 1.5
     glass["c1"] = glass["c2"] = (1.0, 1.0, 1.0)
+    glass_buf = h.dev.buffer(glass)
     for cz, eta_ti in ((0.8, 1 / 1.5), (-0.95, 1.5)):
         wi = np.array([[math.sqrt(1 - cz * cz), 0.0, cz]])
-        r = _bidir(h, glass, 0, wi, wi, 0.999)           # u_lobe near 1: the refraction lobe
+        r = _bidir(h, glass_buf, 0, wi, wi, 0.999)           # u_lobe near 1: the refraction lobe
         rad, imp = r[0, 0, 5:8], r[0, 1, 5:8]
         np.testing.assert_allclose(rad, eta_ti ** 2 * np.ones(3), rtol=1e-5)
         np.testing.assert_allclose(imp, np.ones(3), rtol=1e-5)
-        r = _bidir(h, glass, 0, wi, wi, 0.0)             # u_lobe 0: reflection, the same in both
+        r = _bidir(h, glass_buf, 0, wi, wi, 0.0)             # u_lobe 0: reflection, the same in both
         np.testing.assert_allclose(r[0, 0, 5:8], r[0, 1, 5:8], rtol=1e-6)
         np.testing.assert_allclose(r[0, 0, :5], 0.0)      # a delta lobe evaluates to nothing
 

@@ -11,15 +11,13 @@ from mltcl import toy
 from mltcl.errors import BootstrapError, ParameterError
 from mltcl.integrators import mlt_engine
 from mltcl.imageio import read_image
+from stats import block_mean
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 REFS = os.path.join(ROOT, "tests", "refs")
 
 
-def _block(img, k):
-    h, w, c = img.shape
-    return img.reshape(h // k, k, w // k, k, c).mean((1, 3))
 
 
 def small_cbox(res=64):
@@ -60,7 +58,7 @@ def test_image_function_matches_quadrature(device):
     # global mean: the image integral is b (bootstrap + chains), 1.5% >> its SE (~0.3%)
     assert abs(res.stats["mean_ratio"] - 1) < 0.015, res.stats
     # tiles of 8x8 pixels (each gets ~16k mutations): within 5% of the quadrature
-    a, b = _block(res.image, 8), _block(res.reference, 8)
+    a, b = block_mean(res.image, 8), block_mean(res.reference, 8)
     assert np.max(np.abs(a / b - 1)) < 0.05
 
 
@@ -150,7 +148,7 @@ def test_pssmlt_bad_parameters(device, kw):
 # ----------------------------------------------------------------------------- images
 @pytest.fixture(scope="module")
 def cbox_ref64():
-    return _block(read_image(os.path.join(REFS, "cbox.exr")), 4)    # box filter: exact downsample
+    return block_mean(read_image(os.path.join(REFS, "cbox.exr")), 4)    # box filter: exact downsample
 
 
 def test_p_large_one_reproduces_path_tracer(device, cbox_ref64):
@@ -195,8 +193,8 @@ def test_pssmlt_cbox_matches_reference(device, cbox_ref64):
     # per 16x16-pixel tile: Welch-style t of the replicate mean against the reference,
     # Sidak-corrected alpha = 0.01 over the 16 tiles with R - 1 = 5 degrees of freedom
     from scipy import stats
-    tiles = np.array([_block(i, 16).mean(-1) for i in imgs])
-    rt = _block(ref, 16).mean(-1)
+    tiles = np.array([block_mean(i, 16).mean(-1) for i in imgs])
+    rt = block_mean(ref, 16).mean(-1)
     t = (tiles.mean(0) - rt) / (tiles.std(0, ddof=1) / np.sqrt(R))
     alpha = 1 - (1 - 0.01) ** (1 / t.size)
     t_crit = stats.t.ppf(1 - alpha / 2, R - 1)

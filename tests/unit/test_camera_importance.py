@@ -83,13 +83,18 @@ def test_importance_and_direction_density_integrate_to_one(device, name):
     np.testing.assert_allclose(we[inside], pdf[inside] / (lens_area * cos[inside]), rtol=1e-4)
 
 
+def _random_camera_rays(device, cam, c, rng, n):
+    """Film positions uniform over the film and lens samples -> (film, camera_test_roundtrip
+    output: ray origin, direction, film position recovered from the ray)."""
+    film = rng.random((n, 2)) * [cam.width, cam.height]
+    data = np.concatenate([film, rng.random((n, 2))], 1)
+    return film, _run(device, "camera_test_roundtrip", c, data, 8)
+
+
 @pytest.mark.parametrize("name", sorted(SCENES))
 def test_film_position_inverts_camera_ray(device, name):
     cam, c = _camera(name)
-    rng = np.random.default_rng(8)
-    film = rng.random((20_000, 2)) * [cam.width, cam.height]
-    data = np.concatenate([film, rng.random((20_000, 2))], 1)
-    out = _run(device, "camera_test_roundtrip", c, data, 8)
+    film, out = _random_camera_rays(device, cam, c, np.random.default_rng(8), 20_000)
     assert np.all(np.isfinite(out[:, 6]))
     np.testing.assert_allclose(out[:, 6:8], film, atol=2e-3 * max(cam.width, cam.height) / 64)
 
@@ -99,9 +104,7 @@ def test_lens_sampling_finds_the_ray_through_the_point(device, name):
     cam, c = _camera(name)
     rng = np.random.default_rng(9)
     # points on camera rays through random film positions, at random depths
-    film = rng.random((5000, 2)) * [cam.width, cam.height]
-    data = np.concatenate([film, rng.random((5000, 2))], 1)
-    rays = _run(device, "camera_test_roundtrip", c, data, 8)
+    _, rays = _random_camera_rays(device, cam, c, rng, 5000)
     depth = 1.0 + 4.0 * rng.random(5000)
     p = rays[:, :3] + rays[:, 3:6] * depth[:, None]
     out = _run(device, "camera_test_sample_wi", c, np.concatenate([p, rng.random((5000, 2))], 1), 12)
