@@ -10,6 +10,7 @@ from mltcl.errors import (BootstrapError, DeviceError, DeviceMemoryError, ImageI
 from mltcl.imageio import read_image, write_image
 from mltcl.render import render
 from mltcl.scene import load_scene
+from mltcl.signals import stop_on_signals
 
 
 def devices():
@@ -21,4 +22,4 @@ def devices():
 __version__ = "0.1.0"
 __all__ = ["load_scene", "render", "write_image", "read_image", "devices", "MltclError",
            "SceneError", "ParameterError", "DeviceError", "KernelBuildError", "DeviceMemoryError",
-           "BootstrapError", "ImageIOError"]
+           "BootstrapError", "ImageIOError", "stop_on_signals"]

@@ -6,7 +6,8 @@
 
 Exit codes: 0 ok, 1 an mltcl error (bad scene, bad parameter, device, I/O), 2 a usage
 error (argparse), 3 an internal error (a bug: rerun with MLTCL_DEBUG=1 for the
-traceback), 130 interrupted (Ctrl-C; the partial image is still written).
+traceback), 130 interrupted (Ctrl-C; the partial image is still written), 143 / 129
+stopped by SIGTERM / SIGHUP (handled like Ctrl-C: the partial image is still written).
 
 Subcommands live in :data:`COMMANDS` (name -> (help, add_arguments, run)); other modules
 can add theirs with :func:`register_command`, and a module ``mltcl.toy`` exposing
@@ -28,6 +29,7 @@ from typing import Callable, Dict, List, Optional, Tuple
 
 from mltcl.errors import ImageIOError, MltclError
 from mltcl.integrators import registry
+from mltcl.signals import stop_on_signals
 
 PROG = "mltcl"
 EXIT_OK, EXIT_ERROR, EXIT_USAGE, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
@@ -280,6 +282,8 @@ def _write_outputs(args, out: str, result, scene_path: str, integrator: str) -> 
              "mltcl_version": _version()}
     if result.interrupted:
         extra["interrupted"] = True
+        if result.stop_signal:
+            extra["signal"] = result.stop_signal
     meta = _metadata(stats, {k: v for k, v in extra.items() if k not in stats})
     try:
         write_image(out, result.image, meta)
@@ -332,7 +336,7 @@ def _summary(scene_path: str, integrator: str, result, progress: Progress, out: 
 
 
 def _run_render(args) -> int:
-    from mltcl.render import default_scene_path, render
+    from mltcl.render import default_scene_path
     scene_path = args.scene if args.scene is not None else default_scene_path()
     out = args.output or (os.path.splitext(os.path.basename(scene_path))[0] + ".exr")
     _check_output(out)
@@ -341,6 +345,12 @@ def _run_render(args) -> int:
     name = args.integrator or scene.defaults.integrator or "path"
     registry.reject_foreign_options(name, options)
     progress = Progress(enabled=not args.quiet)
+    with stop_on_signals() as caught:
+        return _render_and_write(args, scene, scene_path, out, options, progress, caught)
+
+
+def _render_and_write(args, scene, scene_path, out, options, progress, caught) -> int:
+    from mltcl.render import render
     result = None
     failure: Optional[BaseException] = None
     try:
@@ -349,8 +359,8 @@ def _run_render(args) -> int:
                         rr_depth=args.rr_depth, progress=progress, return_result=True, **options)
     except KeyboardInterrupt:
         progress.close()
-        _eprint(f"{PROG}: interrupted before any samples were rendered; nothing written")
-        return EXIT_INTERRUPTED
+        _eprint(f"{PROG}: {_stop_reason(caught)} before any samples were rendered; nothing written")
+        return caught.exit_code
     except MltclError as e:
         failure = e
         result = getattr(e, "result", None) or getattr(e, "partial_result", None)
@@ -369,7 +379,7 @@ def _run_render(args) -> int:
         _write_outputs(args, out, result, scene_path, integrator)
     except KeyboardInterrupt:
         _eprint(f"{PROG}: interrupted while writing {out}")
-        return EXIT_INTERRUPTED
+        return caught.exit_code
     if failure is not None:
         _eprint(f"{PROG}: error: {failure}")
         _eprint(f"{PROG}: wrote the partial image to {out}")
@@ -378,9 +388,13 @@ def _run_render(args) -> int:
     if args.stats:
         print(f"statistics -> {out}.json", flush=True)
     if result.interrupted:
-        _eprint(f"{PROG}: interrupted: wrote the partial image ({result.stats.get('spp', '?')} spp) to {out}")
-        return EXIT_INTERRUPTED
+        _eprint(f"{PROG}: {_stop_reason(caught)}: wrote the partial image ({result.stats.get('spp', '?')} spp) to {out}")
+        return caught.exit_code
     return EXIT_OK
+
+
+def _stop_reason(caught) -> str:
+    return f"stopped by {caught.signal}" if caught.signal else "interrupted"
 
 
 register_command("render", "render a scene to an image", _add_render_args, _run_render)

@@ -21,6 +21,7 @@ class RenderResult:
     stats: Dict[str, object] = field(default_factory=dict)
     interrupted: bool = False
     error: Optional[BaseException] = None
+    stop_signal: Optional[str] = None  # "SIGTERM" / "SIGHUP" when a signal interrupted it (mltcl/signals.py)
 
 
 def begin(spec, settings):
@@ -102,14 +103,16 @@ class Budget:
 
 @contextmanager
 def keep_partial(result: RenderResult, budget: Budget):
-    """Around an integrator's launch loop: Ctrl-C marks the result interrupted, and an
+    """Around an integrator's launch loop: Ctrl-C (or SIGTERM / SIGHUP inside
+    mltcl.signals.stop_on_signals) marks the result interrupted, and an
     error after some work was done is stored in result.error instead of raised, so the
     caller still writes what was rendered (and then reports the error)."""
     import pyopencl as cl
     try:
         yield
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as e:
         result.interrupted = True
+        result.stop_signal = getattr(e, "signal", None)
     except (MltclError, cl.Error) as e:
         if budget.done == 0:
             raise
