@@ -72,7 +72,9 @@ def _add_defines(p: argparse.ArgumentParser) -> None:
 
 def _load(path: str, defines) -> "object":
     from mltcl.scene import load_scene
-    return load_scene(path, **dict(defines or []))
+    scene = load_scene(path, **dict(defines or []))
+    scene.params = dict(defines or [])      # what a checkpoint records to load it again
+    return scene
 
 
 # ----------------------------------------------------------------------------- formatting
@@ -328,6 +330,11 @@ def _summary(scene_path: str, integrator: str, result, progress: Progress, out: 
             f"({_si(rate)}{unit}) on {dev} -> {out}")
     if st.get("nonfinite_samples"):
         line += f"\n  {st['nonfinite_samples']} non-finite samples discarded"
+    share = st.get("device_share") or []
+    if len(share) > 1:
+        total = sum(d.get("units", 0) for d in share) or 1
+        line += "".join(f"\n  {d['device']}: {d.get('units', 0)} units ({100 * d.get('units', 0) / total:.0f}%)"
+                        + (f", failed: {d['error']}" if d.get("error") else "") for d in share)
     spec = registry.INTEGRATORS.get(integrator)
     extra = spec.summary_lines(st) if spec is not None else ""
     if extra:

@@ -255,6 +255,20 @@ class Film:
         self.n_records += other.n_records
         self.n_dropped += other.n_dropped
 
+    def state(self) -> dict:
+        """The accumulators and counters (for checkpoints, mltcl/checkpoint.py)."""
+        return {"acc": self._acc, "spl": self._spl, "counts": np.array(
+            [self.n_samples, self.n_records, self.n_dropped], np.int64)}
+
+    def load_state(self, state) -> None:
+        """Restore what :meth:`state` returned (same film size and filter)."""
+        acc, spl = np.asarray(state["acc"]), np.asarray(state["spl"])
+        if acc.shape != self._acc.shape or spl.shape != self._spl.shape:
+            raise ParameterError(f"film state of shape {acc.shape} does not fit a {self!r}")
+        self._acc[...] = acc
+        self._spl[...] = spl
+        self.n_samples, self.n_records, self.n_dropped = (int(v) for v in state["counts"])
+
     def reset(self) -> None:
         self._acc.fill(0.0)
         self._spl.fill(0.0)

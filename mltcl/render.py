@@ -4,10 +4,10 @@ mltcl/integrators/registry.py."""
 from __future__ import annotations
 
 import os
-from typing import Any, Dict, Optional
+from typing import Any, Dict, List, Optional, Sequence
 
 from mltcl.compile import PackedScene, compile_scene
-from mltcl.device import Device, select_device
+from mltcl.device import Device, select_device, select_devices
 from mltcl.errors import ParameterError
 from mltcl.integrators import registry
 from mltcl.integrators.base import ProgressFn
@@ -36,12 +36,17 @@ class RenderContext:
     """A scene compiled and uploaded to one device, plus its programs (built once)."""
 
     def __init__(self, scene: Scene, device: Device, hide_emitters: Optional[bool] = None,
-                 bvh_width: Optional[int] = None):
+                 bvh_width: Optional[int] = None, packed: Optional[PackedScene] = None):
         self.scene = scene
         self.device = device
         width = default_bvh_width(device) if bvh_width is None else bvh_width
-        self.packed: PackedScene = compile_scene(scene, hide_emitters, bvh_width=width)
+        if packed is None or packed.bvh_width != width:
+            packed = compile_scene(scene, hide_emitters, bvh_width=width)
+        self.packed: PackedScene = packed
+        from mltcl import memory
+        memory.check(memory.scene_needs(self.packed), [device])
         self.scene_args = self.packed.upload(device)
+        self.job = None            # mltcl.integrators.units.Job, set by render()
         cam = scene.camera
         self.rfilter = cam.rfilter
         self.rfilter_radius = cam.rfilter_radius if cam.rfilter == "tent" else None
@@ -58,16 +63,50 @@ class RenderContext:
         return self._programs[key]
 
 
-def _device(device) -> Device:
+def _devices(device) -> List[Device]:
     if isinstance(device, Device):
-        return device
-    return select_device(device)
+        return [device]
+    if isinstance(device, (list, tuple)) and device and all(isinstance(d, Device) for d in device):
+        return list(device)
+    return select_devices(device)
 
 
-def render(scene, integrator: Optional[str] = None, spp: Optional[int] = None,
+def contexts_for(scene: Scene, devices: Sequence[Device], hide_emitters=None) -> List[RenderContext]:
+    """A RenderContext per device; the scene is compiled once per BVH width."""
+    out: List[RenderContext] = []
+    for d in devices:
+        packed = next((c.packed for c in out if c.packed.bvh_width == default_bvh_width(d)), None)
+        out.append(RenderContext(scene, d, hide_emitters=hide_emitters, packed=packed))
+    return out
+
+
+def camera_spec(ctx: RenderContext) -> dict:
+    """The film as the checkpoint's scene hash covers it."""
+    return {"width": ctx.packed.width, "height": ctx.packed.height, "rfilter": ctx.rfilter,
+            "radius": ctx.rfilter_radius, "stddev": ctx.rfilter_stddev}
+
+
+def _resume_settings(ck, spec, given: Dict[str, Any]) -> Dict[str, Any]:
+    """The settings of a resumed render: the checkpoint's, with the budget (and any setting
+    given again, which Checkpoint.check then compares) from ``given``."""
+    stored = dict(ck.header["settings"])
+    out = {k: v for k, v in stored.items() if k not in ("spp", "time")}
+    out.update({k: v for k, v in given.items() if v is not None})
+    if given.get("spp") is None and given.get("time") is None:
+        budget = ck.header.get("budget", {})
+        if budget.get("spp") is not None:
+            out["spp"] = budget["spp"]
+        elif budget.get("time") is not None:
+            out["time"] = max(1e-9, float(budget["time"]) - float(ck.header.get("seconds", 0.0)))
+    return out
+
+
+def render(scene=None, integrator: Optional[str] = None, spp: Optional[int] = None,
            time: Optional[float] = None, seed: Optional[int] = None, device=None,
            max_depth: Optional[int] = None, rr_depth: Optional[int] = None,
-           progress: Optional[ProgressFn] = None, return_result: bool = False, **options):
+           progress: Optional[ProgressFn] = None, return_result: bool = False,
+           checkpoint: Optional[str] = None, checkpoint_every: Optional[float] = None,
+           resume=None, client=None, **options):
     """Render ``scene`` (a Scene, a path, or a dict) and return an H x W x 3 float32 image.
 
     integrator: a name in mltcl.integrators.registry.INTEGRATORS ("path", "pssmlt"; default:
@@ -77,23 +116,86 @@ def render(scene, integrator: Optional[str] = None, spp: Optional[int] = None,
     integrator's settings (e.g. ``p_large=0.3, chains=4096`` for pssmlt). A setting left
     out (or None) comes from the scene's ``<integrator>``, else from its declared default.
     With ``return_result=True`` the RenderResult (image + stats) is returned instead.
+
+    device: one device (index, name substring, Device), several (``"all"``, ``"0,2"``, a
+    list), default ``$MLTCL_DEVICE`` (which may be a list too), else the first GPU, else
+    the CPU. Work units go to whichever device is free (mltcl/integrators/units.py).
+    checkpoint: a file the render's state is written to every ``checkpoint_every`` seconds
+    (default 60) and at the end; resume: such a file (or a loaded mltcl.checkpoint
+    Checkpoint): the render continues where it stopped, to the ``spp`` or for ``time``
+    more seconds given, else to its own budget (``scene`` may be left out: the checkpoint's
+    scene file and parameters are loaded). client: a ``dask.distributed.Client``: units run
+    as tasks on its workers (mltcl/cluster.py).
     """
+    from mltcl import checkpoint as ckm
+    from mltcl.integrators import units
+    ck = None
+    if resume is not None:
+        ck = resume if isinstance(resume, ckm.Checkpoint) else ckm.load(str(resume))
+        if integrator and integrator != ck.integrator:
+            raise ckm.CheckpointError(f"checkpoint {ck.path!r} is a {ck.integrator} render, not {integrator}")
+        integrator = ck.integrator
+        if scene is None:
+            scene = _scene_of(ck)
+    if scene is None:
+        raise ParameterError("render: give a scene (a Scene, an XML path or a dict)")
     if not isinstance(scene, Scene):
         from mltcl.scene import load_scene
         scene = load_scene(scene)
     name = integrator or scene.defaults.integrator or "path"
     spec = registry.get(name, from_scene=not integrator)
-    if spp is None and time is None:
+    if ck is None and spp is None and time is None:
         spp = scene.defaults.spp
     given = dict(options, spp=spp, time=time, seed=seed, max_depth=max_depth, rr_depth=rr_depth)
+    if ck is not None:
+        given = _resume_settings(ck, spec, given)
     settings = registry.resolve(spec, given, scene.defaults.options)
-    ctx = RenderContext(scene, _device(device), hide_emitters=settings.hide_emitters)
+    if checkpoint_every is not None and not (isinstance(checkpoint_every, (int, float)) and checkpoint_every > 0):
+        raise ParameterError(f"checkpoint_every must be a positive number of seconds, got {checkpoint_every!r}")
+    devices = [] if client is not None else _devices(device)
+    contexts = contexts_for(scene, devices or [select_device(device)] if client is None else
+                            [_host_context_device()], hide_emitters=settings.hide_emitters)
+    ctx = contexts[0]
+    h = ckm.scene_hash(ctx.packed, camera_spec(ctx))
+    settings_doc = {s.name: getattr(settings, s.name) for s in spec.settings}
+    if ck is not None:
+        ck.check(spec.name, settings_doc, h)
+    ctx.job = units.Job(
+        contexts=contexts if client is None else [], client=client,
+        checkpoint=str(checkpoint) if checkpoint else None,
+        checkpoint_every_s=float(checkpoint_every or units.DEFAULT_CHECKPOINT_EVERY_S),
+        resume=ck, scene_hash=h, scene=scene,
+        header={"integrator": spec.name, "settings": settings_doc, "scene_hash": h, "scene": scene.path,
+                "params": dict(getattr(scene, "params", None) or {})})
     result = spec.runner()(ctx, settings, progress)
     stats = dict(result.stats or {}, integrator=spec.name)
-    stats.setdefault("device", ctx.device.description)
+    stats.setdefault("device", " + ".join(c.device.description for c in contexts) if client is None
+                     else f"dask cluster {getattr(client, 'scheduler_info', lambda: {})().get('address', '')}")
     stats.setdefault("scene", scene.path)
+    stats["checkpoint"] = str(checkpoint) if checkpoint else None
+    for k in ("units", "device_share", "resumed_from_spp"):
+        stats.setdefault(k, None)
     result.stats = registry.record_settings(spec, settings, stats)
     return result if return_result else result.image
+
+
+def _scene_of(ck) -> Scene:
+    """The scene a checkpoint was rendered from (its file and parameters)."""
+    from mltcl import checkpoint as ckm
+    from mltcl.scene import load_scene
+    path = ck.header.get("scene")
+    if not path or path.startswith("<") or not os.path.exists(path):
+        raise ckm.CheckpointError(f"checkpoint {ck.path!r} was rendered from {path!r}, which cannot be "
+                                  "loaded again; give the scene")
+    scene = load_scene(path, **ck.header.get("params", {}))
+    scene.params = dict(ck.header.get("params", {}))
+    return scene
+
+
+def _host_context_device() -> Device:
+    """With a cluster, the scene is still compiled here (for its hash and the film); on a
+    device of this machine, which renders nothing."""
+    return select_device(None)
 
 
 def default_scene_path() -> str:

@@ -10,7 +10,7 @@ import importlib
 from typing import Any
 
 _LAZY = {"Device": "context", "DeviceInfo": "context", "describe_devices": "context",
-         "list_devices": "context", "select_device": "context",
+         "list_devices": "context", "select_device": "context", "select_devices": "context",
          "KERNELS_DIR": "program", "BuildInfo": "program", "assemble": "program", "build": "program",
          "build_source": "program", "launch": "program", "make_options": "program"}
 

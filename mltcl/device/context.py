@@ -212,6 +212,35 @@ def select_device(spec: str | int | None = None) -> Device:
         raise DeviceError(f"could not open OpenCL device {info.platform}: {info.name}: {e}") from e
 
 
+def select_devices(spec: str | int | Sequence | None = None) -> list[Device]:
+    """One or several devices: ``"all"`` (every device but debugging tools such as
+    Oclgrind), a comma-separated list (``"0,2"``, ``"gpu,cpu"``), a sequence of specs,
+    or one spec as :func:`select_device` takes it (``None``: ``$MLTCL_DEVICE``, which may
+    itself be ``all`` or a list). Each device gets its own context and queue."""
+    if spec is None or (isinstance(spec, str) and not spec.strip()):
+        spec = os.environ.get(ENV_DEVICE, "").strip() or None
+    if spec is None or isinstance(spec, (int, np.integer)):
+        return [select_device(spec)]
+    pairs = _enumerate()
+    infos = [i for i, _ in pairs]
+    if isinstance(spec, str) and spec.strip().lower() == "all":
+        chosen = [i for i in infos if not any(t in i.platform.lower() for t in _NOT_DEFAULT)] or infos
+    else:
+        parts = spec.split(",") if isinstance(spec, str) else list(spec)
+        if not parts or any(not str(p).strip() for p in parts):
+            raise DeviceError(f"empty entry in device list {spec!r}")
+        chosen = [_match(p.strip() if isinstance(p, str) else p, infos) for p in parts]
+        if len({i.index for i in chosen}) != len(chosen):
+            raise DeviceError(f"device list {spec!r} names a device twice")
+    out = []
+    for info in chosen:
+        try:
+            out.append(Device(pairs[info.index][1], info))
+        except (cl.LogicError, cl.RuntimeError, cl.Error) as e:
+            raise DeviceError(f"could not open OpenCL device {info.platform}: {info.name}: {e}") from e
+    return out
+
+
 def describe_devices() -> str:
     """A table of devices for ``mltcl devices``; ``*`` marks the default."""
     infos = list_devices()

@@ -7,7 +7,6 @@ scaled by 1 / (samples per pixel)."""
 from __future__ import annotations
 
 import os
-import time as _time
 from typing import Optional
 
 import numpy as np
@@ -17,8 +16,9 @@ from mltcl.device.constants import SPLAT
 from mltcl.device.kernel_args import BDPT_TRACE, BDPT_TRACE_STRATEGIES
 from mltcl.errors import ParameterError
 from mltcl.film import Film
-from mltcl.integrators import registry
-from mltcl.integrators.base import Budget, ProgressFn, RenderResult, begin, keep_partial
+from mltcl.integrators import registry, units
+from mltcl.integrators.base import ProgressFn, RenderResult
+from mltcl.integrators.path import SamplePass, max_alloc_bytes
 
 ENTRY = "integrators/bdpt.cl"
 # Path vertices live in fixed private arrays sized at compile time (-D MLT_BDPT_MAX_DEPTH,
@@ -94,84 +94,98 @@ class _StrategyImages:
         return written
 
 
+class BdptPass(SamplePass):
+    """BDPT as a pass of mltcl/integrators/units.py: a unit's camera-side records land in
+    the average film, its light-tracing splats in the splat film (scaled by 1 / spp)."""
+    name = "bdpt"
+
+    def __init__(self, ctx, settings):
+        super().__init__(registry.BDPT, ctx, settings)
+        self.cap = UNBOUNDED_CAP if self.max_depth == registry.UNBOUNDED_DEPTH else self.max_depth
+        self.max_depth = self.cap
+        self.defines = {"MLT_BDPT_MAX_DEPTH": self.cap}
+        for name, v in (("MLT_BDPT_ONLY_S", settings.only_s), ("MLT_BDPT_ONLY_T", settings.only_t)):
+            if v is not None:
+                if v > self.cap + 1:
+                    raise ParameterError(f"{name.lower()[9:]} must be at most max_depth + 1 = {self.cap + 1}, got {v!r}")
+                self.defines[name] = int(v)
+        self.sig = BDPT_TRACE_STRATEGIES if settings.strategies else BDPT_TRACE
+        self.world = world_sphere(ctx.scene)
+        copies = 2 if settings.strategies else 1
+        bytes_per_spp = SPLAT.nbytes * self.n_pixels * (1 + copies * self.cap)
+        largest_per_spp = SPLAT.nbytes * self.n_pixels * self.cap          # out_splat
+        cap = min(MAX_RECORD_BYTES // bytes_per_spp, max_alloc_bytes(ctx) // largest_per_spp)
+        self.spp_cap = units.spp_cap(self.n_pixels, max(1, cap))
+        self.strat = None
+
+    def sizes(self, spp) -> dict:
+        n = SPLAT.floats * self.n_pixels * spp
+        out = {"out_cam": n, "out_splat": n * self.cap}
+        if self.settings.strategies:
+            out["out_splat_uw"] = n * self.cap
+        return out
+
+    def plan(self, devices) -> list:
+        rows = [self.film_need()]
+        for name, n in self.sizes(self.spp_cap).items():
+            rows += self.record_needs(f"a unit's {name} records", n, 1)
+        return rows
+
+    def prepare(self, ctx):
+        dev = ctx.device
+        st = {"ctx": ctx, "knl": cl.Kernel(ctx.program(ENTRY, self.defines), self.sig.name),
+              "bad": dev.buffer(np.zeros(1, np.uint32), writable=True),
+              "bufs": {name: dev.empty(4 * n) for name, n in self.sizes(self.spp_cap).items()}}
+        if self.settings.strategies:
+            self.strat = _StrategyImages(dev, self.cap, self.width, self.height, self.rfilter,
+                                         self.radius, self.stddev)
+            self.strat_dev = dev
+        return st
+
+    def run_unit(self, st, unit) -> dict:
+        ctx = st["ctx"]
+        dev = ctx.device
+        self.reset_counter(dev, st["bad"])
+        extra = {"out_strat": self.strat.buf} if self.strat else {}
+        dev.launch(st["knl"], self.n_pixels, *self.sig.bind(
+            scene=ctx.scene_args, world=self.world, seed=self.seed, sample_base=unit.sample_base,
+            spp=unit.spp, max_depth=self.max_depth, rr_depth=self.rr_depth, n_nonfinite=st["bad"],
+            **st["bufs"], **extra))
+        host = self.read(dev, st["bufs"], self.sizes(unit.spp))
+        dev.queue.finish()
+        raw = {"out": SPLAT.kept(host["out_cam"]), "splats": SPLAT.kept(host["out_splat"]),
+               "nonfinite": self.nonfinite(dev, st["bad"])}
+        if self.strat:
+            raw["strat"] = (host["out_splat"], host["out_splat_uw"])
+        return raw
+
+    def merge(self, film: Film, raw) -> None:
+        film.add_samples(*SPLAT.film_rgb(raw["out"]))
+        if len(raw["splats"]):
+            film.add_splats(*SPLAT.film_rgb(raw["splats"]))
+        if self.strat:
+            self.strat.add_splats(raw["strat"][0], True, self.cap)
+            self.strat.add_splats(raw["strat"][1], False, self.cap)
+
+    def image(self, film: Film, n_samples: int) -> np.ndarray:
+        if not n_samples:
+            return film.develop()
+        return (film.develop() + film.develop_splat(1.0 / n_samples)).astype(np.float32)
+
+    def stats(self, n_samples, seconds) -> dict:
+        return dict(super().stats(n_samples, seconds), max_depth_effective=self.cap)
+
+
 def run_bdpt(ctx, settings: BdptSettings, progress: Optional[ProgressFn] = None) -> RenderResult:
-    """ctx: mltcl.render.RenderContext (device, packed scene, uploaded buffers, film spec)."""
-    max_depth, rr_depth, seed = begin(registry.BDPT, settings)
-    cap = UNBOUNDED_CAP if max_depth == registry.UNBOUNDED_DEPTH else max_depth
-    max_depth = cap
-    dev, ps = ctx.device, ctx.packed
-    defines = {"MLT_BDPT_MAX_DEPTH": cap}
-    for name, v in (("MLT_BDPT_ONLY_S", settings.only_s), ("MLT_BDPT_ONLY_T", settings.only_t)):
-        if v is not None:
-            if v > cap + 1:
-                raise ParameterError(f"{name.lower()[9:]} must be at most max_depth + 1 = {cap + 1}, got {v!r}")
-            defines[name] = int(v)
-    prg = ctx.program(ENTRY, defines)
-    sig = BDPT_TRACE_STRATEGIES if settings.strategies else BDPT_TRACE
-    knl = cl.Kernel(prg, sig.name)
-    w, h = ps.width, ps.height
-    npix = w * h
-    film = Film(w, h, ctx.rfilter, radius=ctx.rfilter_radius, stddev=ctx.rfilter_stddev)
-    strat = (_StrategyImages(dev, cap, w, h, ctx.rfilter, ctx.rfilter_radius, ctx.rfilter_stddev)
-             if settings.strategies else None)
-    world = world_sphere(ctx.scene)
-    bad_buf = dev.buffer(np.zeros(1, np.uint32), writable=True)
-    budget = Budget(settings.spp, settings.time, progress, "samples/s")
-    splats_per_sample = cap
-    copies = 2 if strat else 1
-    bytes_per_spp = SPLAT.nbytes * npix * (1 + copies * splats_per_sample)
-    spp_cap = max(1, MAX_RECORD_BYTES // bytes_per_spp)
-    per_spp_s = None
-    spp_chunk = 1
-    bufs = {}
-    buf_spp = 0
-    result = RenderResult(image=None)
-    n_samples = 0
-    with keep_partial(result, budget):
-        while not budget.finished():
-            if per_spp_s is not None:
-                spp_chunk = budget.next_chunk(per_spp_s, target_s=0.5, cap=spp_cap)
-            if spp_chunk > buf_spp:
-                bufs = {"out_cam": dev.empty(SPLAT.nbytes * npix * spp_chunk),
-                        "out_splat": dev.empty(SPLAT.nbytes * npix * spp_chunk * splats_per_sample)}
-                if strat:
-                    bufs["out_splat_uw"] = dev.empty(SPLAT.nbytes * npix * spp_chunk * splats_per_sample)
-                buf_spp = spp_chunk
-            t0 = _time.perf_counter()
-            extra = {"out_strat": strat.buf} if strat else {}
-            dev.launch(knl, npix, *sig.bind(scene=ctx.scene_args, world=world, seed=seed, sample_base=n_samples,
-                                            spp=spp_chunk, max_depth=max_depth, rr_depth=rr_depth,
-                                            n_nonfinite=bad_buf, **bufs, **extra))
-            host = {}
-            for name in bufs:
-                n = SPLAT.floats * npix * spp_chunk * (1 if name == "out_cam" else splats_per_sample)
-                host[name] = np.empty(n, np.float32)
-                cl.enqueue_copy(dev.queue, host[name], bufs[name])
-            dev.queue.finish()
-            film.add_samples(*SPLAT.film_rgb(SPLAT.kept(host["out_cam"])))
-            rec = SPLAT.kept(host["out_splat"])
-            if len(rec):
-                film.add_splats(*SPLAT.film_rgb(rec))
-            if strat:
-                strat.add_splats(host["out_splat"], True, splats_per_sample)
-                strat.add_splats(host["out_splat_uw"], False, splats_per_sample)
-            dt = _time.perf_counter() - t0
-            per_spp_s = dt / spp_chunk
-            n_samples += spp_chunk
-            budget.advance(spp_chunk, n_samples * npix)
-    bad = np.zeros(1, np.uint32)
-    cl.enqueue_copy(dev.queue, bad, bad_buf).wait()
-    if n_samples:
-        result.image = (film.develop() + film.develop_splat(1.0 / n_samples)).astype(np.float32)
-    else:
-        result.image = film.develop()
-    el = budget.elapsed
-    result.stats = {
-        "integrator": "bdpt", "spp": int(n_samples), "seconds": el, "seed": seed,
-        "samples_per_s": n_samples * npix / el if el > 0 else 0.0,
-        "nonfinite_samples": int(bad[0]), "max_depth": settings.max_depth, "rr_depth": rr_depth,
-        "max_depth_effective": cap,
-    }
-    if strat and n_samples:
-        result.stats["strategy_images"] = strat.write(dev, settings.strategies, n_samples)
+    """ctx: mltcl.render.RenderContext (device, packed scene, uploaded buffers, film spec;
+    ctx.job: the devices, checkpoint and cluster of the render)."""
+    pass_ = BdptPass(ctx, settings)
+    job = units.job_of(ctx)
+    if settings.strategies and (len(job.contexts) > 1 or job.client is not None or job.checkpoint or job.resume):
+        raise ParameterError("strategies (per-strategy images) renders on one device, without a cluster, "
+                             "checkpoint or resume")
+    result = units.run_units(pass_, settings, progress, job)
+    n = result.stats["spp"]
+    if pass_.strat and n:
+        result.stats["strategy_images"] = pass_.strat.write(pass_.strat_dev, settings.strategies, n)
     return result

@@ -1,0 +1,352 @@
+"""Work units of the sample-pass integrators (path, bdpt) and the loop that runs them on
+one or several devices, checkpoints them and merges their results.
+
+A unit is a run of samples per pixel, ``[sample_base, sample_base + spp)``, keyed by its
+index. Its result is a pure function of (scene, settings, seed, unit): the kernels draw
+sample ``k`` of pixel ``p`` from (seed, p, k) alone, and a unit is exactly one kernel
+launch, so which device ran it, and when, does not change a bit of it. The schedule of
+units depends only on the budget and the film size (never on timing or on the devices):
+unit i has ``min(cap, 2^i)`` spp, the last one cut to the sample budget. The host film
+(float64 sums plus the counts that normalise them) adds the units' results strictly in
+unit-index order, since float64 addition is not associative: the image of a render is the
+same whether one device or four ran it, and whether it ran through or was resumed from a
+checkpoint (tests/scale).
+
+A *pass* is the integrator's side (mltcl/integrators/path.py PathPass, bdpt.py BdptPass):
+
+    spp_cap                      the unit size cap (from the film size and record memory)
+    plan(devices)                memory needed, as mltcl.memory.Need rows (checked before
+                                 anything is allocated)
+    new_film()                   an empty host Film
+    prepare(ctx)                 per-device state (kernel, buffers) on a RenderContext
+    run_unit(state, unit)        the unit's raw result: {"out": host arrays, "nonfinite": n}
+    merge(film, raw)             add a raw result to the film
+    image(film, n_samples)       the developed image
+    stats(n_samples, seconds)    the integrator's statistics
+
+:func:`run_units` drives a pass over lanes: one thread per local device, each taking the
+next unit when it is free (a faster device does more units), or a Dask cluster
+(mltcl/cluster.py) whose tasks are units.
+"""
+from __future__ import annotations
+
+import queue
+import threading
+import time as _time
+from dataclasses import dataclass, field
+from typing import Dict, List, Optional
+
+from mltcl.errors import DeviceError, MltclError
+from mltcl.integrators.base import RenderResult
+
+#: camera samples per unit at most (spp x pixels): a unit takes about 0.1 to 1 s on a CPU,
+#: so several devices share the work evenly and a time budget is met within a unit
+UNIT_SAMPLES = 1 << 20
+#: units that may finish ahead of the first unmerged one (bounds the host memory they hold)
+MAX_AHEAD_PER_LANE = 4
+#: seconds between checkpoints by default (--checkpoint-every)
+DEFAULT_CHECKPOINT_EVERY_S = 60.0
+
+
+@dataclass(frozen=True)
+class Unit:
+    index: int
+    sample_base: int
+    spp: int
+
+
+def spp_cap(n_pixels: int, cap_spp: int) -> int:
+    """Largest unit (spp) for a film of ``n_pixels``: at most UNIT_SAMPLES samples and the
+    integrator's own cap (``cap_spp``, from its record memory)."""
+    return max(1, min(int(cap_spp), UNIT_SAMPLES // max(1, int(n_pixels))))
+
+
+class Schedule:
+    """Units in index order from (next_index, next_base); ``total_spp`` None = open-ended
+    (a time budget); indices in ``skip`` were done already (merged past a gap)."""
+
+    def __init__(self, cap: int, total_spp: Optional[int], next_index: int = 0, next_base: int = 0,
+                 skip=()):
+        self.cap = int(cap)
+        self.total = None if total_spp is None else int(total_spp)
+        self.index, self.base = int(next_index), int(next_base)
+        self.skip = {int(u[0]): int(u[2]) for u in skip}      # index -> spp (of (index, base, spp))
+
+    def size(self, index: int) -> int:
+        return min(self.cap, 1 << min(index, 30))
+
+    def next(self) -> Optional[Unit]:
+        while True:
+            n = self.size(self.index)
+            if self.total is not None:
+                n = min(n, self.total - self.base)
+                if n <= 0:
+                    return None
+            u = Unit(self.index, self.base, n)
+            self.index += 1
+            if u.index in self.skip:
+                self.base += self.skip[u.index]
+                continue
+            self.base += n
+            return u
+
+
+@dataclass
+class Job:
+    """How a render runs besides its settings: devices, checkpointing, resumption, cluster."""
+    contexts: list = field(default_factory=list)   # RenderContexts, one per local device
+    checkpoint: Optional[str] = None
+    checkpoint_every_s: float = DEFAULT_CHECKPOINT_EVERY_S
+    resume: Optional[object] = None                 # mltcl.checkpoint.Checkpoint
+    client: Optional[object] = None                 # a dask.distributed.Client
+    scene_hash: str = ""
+    scene: Optional[object] = None                  # the Scene (sent to cluster workers)
+    header: dict = field(default_factory=dict)      # what a checkpoint records besides the state
+
+
+def job_of(ctx) -> Job:
+    """The Job a RenderContext carries (mltcl/render.py), or one for that context alone."""
+    job = getattr(ctx, "job", None)
+    return job if job is not None else Job(contexts=[ctx])
+
+
+class _Dispatch:
+    """Hands out units in order to whichever lane asks (under a lock); lost units go out
+    again first."""
+
+    def __init__(self, schedule: Schedule, time_s: Optional[float], t0: float, max_ahead: int):
+        self.lock = threading.Lock()
+        self.schedule = schedule
+        self.time_s, self.t0 = time_s, t0
+        self.retry: List[Unit] = []
+        self.stopped = False
+        self.max_ahead = max_ahead
+        self.merged_next = schedule.index            # first unmerged index (set by the merger)
+
+    def take(self, wait: bool = True) -> Optional[Unit]:
+        while True:
+            with self.lock:
+                if self.retry:
+                    return self.retry.pop(0)
+                if self.stopped:
+                    return None
+                if self.time_s is not None and _time.perf_counter() - self.t0 >= self.time_s:
+                    self.stopped = True
+                    return None
+                if self.schedule.index < self.merged_next + self.max_ahead:
+                    u = self.schedule.next()
+                    if u is None:
+                        self.stopped = True
+                    return u
+            if not wait:
+                return False
+            _time.sleep(0.005)
+
+    def give_back(self, unit: Unit) -> None:
+        with self.lock:
+            self.retry.append(unit)
+            self.retry.sort(key=lambda u: u.index)
+
+    def stop(self) -> None:
+        with self.lock:
+            self.stopped = True
+
+
+@dataclass
+class LaneStats:
+    name: str
+    units: int = 0
+    spp: int = 0
+    seconds: float = 0.0
+    error: Optional[str] = None
+
+
+def lane_name(device) -> str:
+    info = getattr(device, "info", None)
+    return f"[{info.index}] {device.name}" if info is not None else device.name
+
+
+def _local_lane(pass_, ctx, lane: LaneStats, dispatch: _Dispatch, results: "queue.Queue"):
+    try:
+        state = pass_.prepare(ctx)
+    except BaseException as e:  # noqa: B902 - reported by the merger
+        results.put(("dead", lane, None, e))
+        return
+    while True:
+        unit = dispatch.take()
+        if unit is None:
+            break
+        try:
+            t0 = _time.perf_counter()
+            raw = pass_.run_unit(state, unit)
+            lane.seconds += _time.perf_counter() - t0
+        except BaseException as e:  # noqa: B902
+            dispatch.give_back(unit)
+            results.put(("dead", lane, unit, e))
+            return
+        results.put(("done", lane, unit, raw))
+    results.put(("exit", lane, None, None))
+
+
+class _State:
+    """What the merger holds: the film of the merged units and the counts."""
+
+    def __init__(self, pass_, resume):
+        self.film = pass_.new_film()
+        self.n_samples = 0
+        self.nonfinite = 0
+        self.seconds_before = 0.0
+        self.next_index, self.next_base = 0, 0
+        self.beyond: List[tuple] = []       # merged units past the first gap: (index, base, spp)
+        if resume is not None:
+            resume.restore_film(self.film)
+            h = resume.header
+            self.n_samples, self.nonfinite = int(h["n_samples"]), int(h["nonfinite"])
+            self.seconds_before = float(h["seconds"])
+            self.next_index, self.next_base = int(h["next_index"]), int(h["next_base"])
+            self.beyond = [tuple(u) for u in h.get("beyond", [])]
+
+    def add(self, pass_, unit: Unit, raw) -> None:
+        pass_.merge(self.film, raw)
+        self.n_samples += unit.spp
+        self.nonfinite += int(raw["nonfinite"])
+        if unit.index == self.next_index:
+            self.next_index, self.next_base = unit.index + 1, unit.sample_base + unit.spp
+            done = {u[0]: u for u in self.beyond}
+            while self.next_index in done:               # a gap closed
+                u = done.pop(self.next_index)
+                self.next_index, self.next_base = u[0] + 1, u[1] + u[2]
+            self.beyond = sorted(done.values())
+        else:
+            self.beyond = sorted(self.beyond + [(unit.index, unit.sample_base, unit.spp)])
+
+
+def run_units(pass_, settings, progress, job: Job, spp_word: str = "samples/s") -> RenderResult:
+    """Run ``pass_``'s units for the budget in ``settings`` (spp: total samples per pixel,
+    or time: seconds of this run) on ``job``'s lanes; see the module docstring."""
+    from mltcl import checkpoint as ckpt
+    from mltcl import memory
+    contexts = job.contexts
+    n_lanes = len(contexts) if job.client is None else 0
+    memory.check(pass_.plan([c.device for c in contexts]), [c.device for c in contexts],
+                 host_copies=1 + MAX_AHEAD_PER_LANE * max(1, n_lanes) + max(1, n_lanes))
+    st = _State(pass_, job.resume)
+    if job.resume is not None and int(job.resume.header.get("spp_cap", -1)) != pass_.spp_cap:
+        raise ckpt.CheckpointError(f"checkpoint {job.resume.path!r} has units of up to "
+                                   f"{job.resume.header.get('spp_cap')} spp, this render {pass_.spp_cap}")
+    npix = pass_.n_pixels
+    total = None if settings.spp is None else int(settings.spp)
+    schedule = Schedule(pass_.spp_cap, total, st.next_index, st.next_base, st.beyond)
+    t0 = _time.perf_counter()
+    result = RenderResult(image=None)
+    results: "queue.Queue" = queue.Queue()
+    if job.client is not None:
+        from mltcl import cluster
+        lanes = cluster.start_lanes(job.client, pass_, job, results)
+        max_ahead = MAX_AHEAD_PER_LANE * max(1, len(lanes))
+    else:
+        lanes = [LaneStats(lane_name(c.device)) for c in contexts]
+        max_ahead = MAX_AHEAD_PER_LANE * len(lanes)
+    dispatch = _Dispatch(schedule, settings.time, t0, max_ahead)
+    if job.client is not None:
+        pump = cluster.Pump(job.client, pass_, job, dispatch, results, lanes)
+        live = 1
+    else:
+        pump = None
+        for c, lane in zip(contexts, lanes):
+            threading.Thread(target=_local_lane, args=(pass_, c, lane, dispatch, results),
+                             daemon=True, name=f"mltcl-{lane.name}").start()
+        live = len(lanes)
+    pending: Dict[int, tuple] = {}
+    errors: List[BaseException] = []
+    last_ckpt = _time.perf_counter()
+    every = float(job.checkpoint_every_s)
+
+    def merge_ready(all_of_them=False):
+        while pending and (st.next_index in pending or all_of_them):
+            idx = st.next_index if st.next_index in pending else min(pending)
+            unit, raw = pending.pop(idx)
+            st.add(pass_, unit, raw)
+        dispatch.merged_next = st.next_index
+
+    def save():
+        if job.checkpoint:
+            ckpt.save_samples(job.checkpoint, job, pass_, st, _time.perf_counter() - t0, settings)
+
+    def report():
+        if progress is None:
+            return
+        el = _time.perf_counter() - t0
+        fr = max(st.n_samples / total if total else 0.0, el / settings.time if settings.time else 0.0)
+        fr = min(1.0, fr)
+        rate = (st.n_samples * npix) / (el + st.seconds_before) if el > 0 else 0.0
+        progress(fr, rate, el * (1 - fr) / fr if fr > 0 else float("inf"), spp_word)
+
+    def handle(msg):
+        nonlocal live
+        kind, lane, unit, payload = msg
+        if kind == "done":
+            lane.units += 1
+            lane.spp += unit.spp
+            pending[unit.index] = (unit, payload)
+            merge_ready()
+            report()
+        elif kind == "dead":
+            lane.error = f"{type(payload).__name__}: {payload}"
+            errors.append(payload)
+            live -= 1
+        else:
+            live -= 1
+
+    try:
+        while live > 0:
+            if pump is not None:
+                live = pump.step(handle)
+                continue
+            try:
+                msg = results.get(timeout=0.1)
+            except queue.Empty:
+                msg = None
+            if msg is not None:
+                handle(msg)
+            if job.checkpoint and _time.perf_counter() - last_ckpt >= every:
+                save()
+                last_ckpt = _time.perf_counter()
+    except KeyboardInterrupt as e:
+        result.interrupted = True
+        result.stop_signal = getattr(e, "signal", None)
+        dispatch.stop()
+        try:          # the lanes finish the unit they run (a second Ctrl-C abandons them)
+            while live > 0:
+                if pump is not None:
+                    live = pump.drain(handle)
+                    break
+                msg = results.get(timeout=0.1) if live else None
+                if msg is not None:
+                    handle(msg)
+        except (KeyboardInterrupt, queue.Empty):
+            pass
+    merge_ready(all_of_them=True)
+    if errors and st.n_samples == 0 and not result.interrupted:
+        e = errors[0]
+        if isinstance(e, MltclError):
+            raise e
+        raise DeviceError(f"{type(e).__name__}: {e}") from e
+    if errors and (dispatch.retry or not dispatch.stopped):        # every lane died with work left
+        e = errors[0]
+        result.error = e if isinstance(e, MltclError) else DeviceError(f"error mid-render: {type(e).__name__}: {e}")
+    el = _time.perf_counter() - t0
+    save()
+    result.image = pass_.image(st.film, st.n_samples)
+    seconds = st.seconds_before + el
+    result.stats = pass_.stats(st.n_samples, seconds)
+    result.stats.update({
+        "nonfinite_samples": st.nonfinite, "units": st.next_index + len(st.beyond),
+        "samples_per_s": st.n_samples * npix / seconds if seconds > 0 else 0.0,
+        "device_share": [{"device": ln.name, "units": ln.units, "spp": ln.spp,
+                          "seconds": round(ln.seconds, 3), **({"error": ln.error} if ln.error else {})}
+                         for ln in lanes],
+    })
+    if job.resume is not None:
+        result.stats["resumed_from_spp"] = int(job.resume.header["n_samples"])
+    return result

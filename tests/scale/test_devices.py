@@ -1,0 +1,63 @@
+"""Several devices in one process (PoCL's two-device configurations, set in a subprocess
+since PoCL reads POCL_DEVICES when it loads): the image equals the one-device image bit
+for bit (units are pure functions of their index, merged in index order), and both
+devices take units."""
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from mltcl.imageio import read_image
+from scale_helpers import TINY, mltcl_cmd
+
+SNIPPET = r"""
+import json, sys, numpy as np, mltcl
+sc = mltcl.load_scene(sys.argv[1], res=32)
+out = {}
+for integ in ("path", "bdpt"):
+    one = mltcl.render(sc, integrator=integ, spp=96, seed=4, device=0)
+    both = mltcl.render(sc, integrator=integ, spp=96, seed=4, device="all", return_result=True)
+    out[integ] = {"equal": bool(np.array_equal(one, both.image)),
+                  "units": [d["units"] for d in both.stats["device_share"]],
+                  "devices": len(mltcl.devices())}
+print(json.dumps(out))
+"""
+
+
+def _env(pocl_devices):
+    env = dict(os.environ, POCL_DEVICES=pocl_devices)
+    env.pop("MLTCL_DEVICE", None)
+    return env
+
+
+@pytest.mark.parametrize("pocl_devices", ["pthread pthread", "pthread basic"])
+def test_two_devices_render_the_one_device_image(pocl_devices):
+    p = subprocess.run([sys.executable, "-c", SNIPPET, TINY], capture_output=True, text=True,
+                       env=_env(pocl_devices), timeout=600)
+    assert p.returncode == 0, p.stderr
+    res = json.loads(p.stdout.strip().splitlines()[-1])
+    for integ, r in res.items():
+        assert r["devices"] == 2
+        # pthread and basic compile the same kernels for the same CPU: bit-exact too
+        assert r["equal"], (integ, r)
+        assert sum(r["units"]) >= 7 and min(r["units"]) >= 1, (integ, r)
+
+
+def test_cli_device_all_and_list(tmp_path):
+    env = _env("pthread pthread")
+    outs = {}
+    for dev in ("0", "all", "0,1"):
+        out = tmp_path / f"d{dev.replace(',', '_')}.exr"
+        p = subprocess.run(mltcl_cmd("render", TINY, "-D", "res=16", "--spp", "64", "--device", dev, "-q",
+                                     "-o", out, "--stats"), capture_output=True, text=True, env=env, timeout=600)
+        assert p.returncode == 0, p.stderr
+        outs[dev] = read_image(str(out))
+        share = json.loads(open(str(out) + ".json").read())["device_share"]
+        assert len(share) == (1 if dev == "0" else 2)
+    assert np.array_equal(outs["0"], outs["all"]) and np.array_equal(outs["0"], outs["0,1"])
+    p = subprocess.run(mltcl_cmd("render", TINY, "--spp", "1", "--device", "0,0", "-q", "-o", tmp_path / "x.exr"),
+                       capture_output=True, text=True, env=env, timeout=600)
+    assert p.returncode == 1 and "names a device twice" in p.stderr and "Traceback" not in p.stderr

@@ -1,0 +1,137 @@
+"""Work units: the schedule depends only on the budget and the film, a unit's result only
+on (scene, seed, unit), units go to whichever lane is free, and memory is planned."""
+import os
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import mltcl
+from mltcl.integrators import registry, units
+from mltcl.integrators.path import PathPass
+from mltcl.memory import MemoryPlanError
+from mltcl.render import RenderContext
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+def _scene(res=24):
+    sc = mltcl.load_scene(os.path.join(ROOT, "scenes", "cbox.xml"))
+    sc.camera.width = sc.camera.height = res
+    return sc
+
+
+def _all(schedule):
+    out = []
+    while (u := schedule.next()) is not None:
+        out.append(u)
+    return out
+
+
+def test_schedule_doubles_to_the_cap_and_cuts_the_last_unit():
+    us = _all(units.Schedule(cap=16, total_spp=100))
+    assert [u.spp for u in us] == [1, 2, 4, 8, 16, 16, 16, 16, 16, 5]
+    assert [u.index for u in us] == list(range(10))
+    assert all(a.sample_base + a.spp == b.sample_base for a, b in zip(us, us[1:]))
+    # resumed part-way, with unit 7 already merged past a gap: the same units, 7 skipped
+    rest = _all(units.Schedule(16, 100, next_index=5, next_base=31, skip=[(7, 63, 16)]))
+    assert rest == [u for u in us if u.index >= 5 and u.index != 7]
+
+
+def test_unit_cap_follows_the_film_not_the_device():
+    assert units.spp_cap(1 << 20, 64) == 1
+    assert units.spp_cap(256 * 256, 64) == 16
+    assert units.spp_cap(24 * 24, 64) == 64
+
+
+def test_unit_result_is_a_pure_function_of_the_unit(device):
+    sc = _scene()
+    ctx = RenderContext(sc, device)
+    settings = registry.resolve(registry.PATH, {"spp": 40, "seed": 5}, sc.defaults.options)
+    p = PathPass(ctx, settings)
+    st = p.prepare(ctx)
+    u = units.Unit(3, 7, 8)
+    a = p.run_unit(st, u)["out"]
+    p.run_unit(st, units.Unit(0, 0, 1))           # other work between
+    b = p.run_unit(st, u)["out"]
+    assert np.array_equal(a, b)
+    # the render merges units in index order: running them in reverse order and merging
+    # them in index order gives the render's image bit for bit
+    raws = {x.index: p.run_unit(st, x) for x in reversed(_all(units.Schedule(p.spp_cap, 40)))}
+    film = p.new_film()
+    for i in sorted(raws):
+        p.merge(film, raws[i])
+    img = mltcl.render(sc, integrator="path", spp=40, seed=5, device=device)
+    assert np.array_equal(p.image(film, 40), img)
+
+
+class _SlowPass:
+    """A pass whose units take a lane-dependent time (no device): lane 'slow' 10x slower."""
+    n_pixels, spp_cap = 1, 1
+
+    def plan(self, devices):
+        return []
+
+    def new_film(self):
+        return {"sum": 0.0}
+
+    def prepare(self, ctx):
+        return ctx
+
+    def run_unit(self, ctx, unit):
+        time.sleep(0.05 if ctx.name == "slow" else 0.005)
+        return {"value": float(unit.index), "nonfinite": 0, "lane": threading.current_thread().name}
+
+    def merge(self, film, raw):
+        film["sum"] = film["sum"] * 0.5 + raw["value"]      # order-dependent on purpose
+
+    def image(self, film, n):
+        return np.array([film["sum"]])
+
+    def stats(self, n, s):
+        return {"spp": n, "seconds": s}
+
+
+class _FakeCtx:
+    def __init__(self, name):
+        self.name = name
+        self.device = type("D", (), {"name": name, "info": None, "max_alloc_mib": 1e9,
+                                     "global_mem_mib": 1e9})()
+
+
+class _Budget:
+    def __init__(self, spp):
+        self.spp, self.time = spp, None
+
+
+def test_faster_lane_takes_more_units_and_merge_order_is_fixed():
+    job = units.Job(contexts=[_FakeCtx("slow"), _FakeCtx("fast")])
+    r = units.run_units(_SlowPass(), _Budget(60), None, job)
+    share = {d["device"]: d["units"] for d in r.stats["device_share"]}
+    assert share["fast"] + share["slow"] == 60 and share["fast"] > 3 * share["slow"]
+    one = units.run_units(_SlowPass(), _Budget(60), None, units.Job(contexts=[_FakeCtx("fast")]))
+    assert np.array_equal(r.image, one.image)
+
+
+def test_film_too_large_for_host_memory_is_planned(device, monkeypatch):
+    monkeypatch.setenv("MLTCL_HOST_MEMORY_MIB", "32")
+    with pytest.raises(MemoryPlanError, match=r"needs [0-9.]+ MiB of host memory.*smaller film"):
+        mltcl.render(_scene(1024), integrator="path", spp=1, device=device)
+
+
+def test_units_fit_the_max_allocation_or_the_render_is_refused(device, monkeypatch):
+    sc = _scene(64)
+    full = mltcl.render(sc, integrator="bdpt", spp=3, seed=1, device=device, return_result=True)
+    # a device with a small CL_DEVICE_MAX_MEM_ALLOC_SIZE gets 1-spp units (a unit's light
+    # splats: 64 x 64 x max_depth records of 20 bytes per spp): the same samples, so the
+    # same image up to the float64 order of addition
+    per_spp_mib = 20 * 64 * 64 * full.stats["max_depth_effective"] / 2 ** 20
+    monkeypatch.setattr(device, "max_alloc_mib", 1.5 * per_spp_mib)
+    small = mltcl.render(sc, integrator="bdpt", spp=3, seed=1, device=device, return_result=True)
+    assert small.stats["units"] == 3 and full.stats["units"] == 2
+    np.testing.assert_allclose(small.image, full.image, rtol=1e-5, atol=1e-6)
+    # below one spp's buffer it is an error before any allocation
+    monkeypatch.setattr(device, "max_alloc_mib", 0.5 * per_spp_mib)
+    with pytest.raises(MemoryPlanError, match=r"out_splat records needs one allocation of .*CL_DEVICE_MAX_MEM_ALLOC_SIZE"):
+        mltcl.render(sc, integrator="bdpt", spp=1, device=device)
