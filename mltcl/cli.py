@@ -1,6 +1,7 @@
 """The ``mltcl`` command line: ``mltcl render``, ``mltcl info``, ``mltcl devices``.
 
     mltcl render [SCENE] -o OUT [--integrator NAME] [--spp N | --time S] ...
+    mltcl render --resume CHECKPOINT [-o OUT] [--spp N | --time S]
     mltcl info SCENE [-D name=value ...]
     mltcl devices
 
@@ -65,6 +66,16 @@ def _define(s: str) -> Tuple[str, str]:
     return name, value
 
 
+def _positive_float(s: str) -> float:
+    try:
+        v = float(s)
+    except ValueError:
+        v = float("nan")
+    if not (math.isfinite(v) and v > 0):
+        raise argparse.ArgumentTypeError(f"expected a positive number of seconds, got {s!r}")
+    return v
+
+
 def _add_defines(p: argparse.ArgumentParser) -> None:
     p.add_argument("-D", "--define", dest="defines", action="append", type=_define, default=[],
                    metavar="NAME=VALUE", help="set a scene parameter ($NAME in the XML); repeatable")
@@ -72,9 +83,7 @@ def _add_defines(p: argparse.ArgumentParser) -> None:
 
 def _load(path: str, defines) -> "object":
     from mltcl.scene import load_scene
-    scene = load_scene(path, **dict(defines or []))
-    scene.params = dict(defines or [])      # what a checkpoint records to load it again
-    return scene
+    return load_scene(path, **dict(defines or []))
 
 
 # ----------------------------------------------------------------------------- formatting
@@ -258,6 +267,13 @@ def _add_render_args(p: argparse.ArgumentParser) -> None:
                    help="OpenCL device: index or name substring (see `mltcl devices`; "
                         "default $MLTCL_DEVICE, else first GPU, else CPU)")
     _add_defines(p)
+    p.add_argument("--checkpoint", metavar="FILE", default=None,
+                   help="write the render's state to FILE every --checkpoint-every seconds and at the end")
+    p.add_argument("--checkpoint-every", metavar="SECONDS", type=_positive_float, default=None,
+                   help="seconds between checkpoints (default 60)")
+    p.add_argument("--resume", metavar="FILE", default=None,
+                   help="continue the render of checkpoint FILE (to --spp N in all, or for --time S more "
+                        "seconds, else to its own budget); SCENE defaults to the checkpoint's")
     p.add_argument("--stats", action="store_true", help="also write the render statistics to OUT.json")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress output")
     registry.add_integrator_cli_arguments(p)
@@ -344,13 +360,24 @@ def _summary(scene_path: str, integrator: str, result, progress: Progress, out: 
 
 def _run_render(args) -> int:
     from mltcl.render import default_scene_path
+    ck = None
+    defines = args.defines
+    if args.resume:
+        from mltcl.checkpoint import load
+        ck = load(args.resume)
+        if args.scene is None:
+            args.scene = ck.header.get("scene")
+            defines = defines or list(ck.header.get("params", {}).items())
+        if args.checkpoint is None:
+            args.checkpoint = args.resume       # a resumed render keeps its checkpoint up to date
     scene_path = args.scene if args.scene is not None else default_scene_path()
     out = args.output or (os.path.splitext(os.path.basename(scene_path))[0] + ".exr")
     _check_output(out)
-    scene = _load(scene_path, args.defines)
+    scene = _load(scene_path, defines)
     options = registry.cli_options(args)
-    name = args.integrator or scene.defaults.integrator or "path"
+    name = (ck.integrator if ck is not None else None) or args.integrator or scene.defaults.integrator or "path"
     registry.reject_foreign_options(name, options)
+    args.resume_checkpoint = ck
     progress = Progress(enabled=not args.quiet)
     with stop_on_signals() as caught:
         return _render_and_write(args, scene, scene_path, out, options, progress, caught)
@@ -363,7 +390,9 @@ def _render_and_write(args, scene, scene_path, out, options, progress, caught) -
     try:
         result = render(scene, integrator=args.integrator, spp=args.spp, time=args.time,
                         seed=args.seed, device=args.device, max_depth=args.max_depth,
-                        rr_depth=args.rr_depth, progress=progress, return_result=True, **options)
+                        rr_depth=args.rr_depth, progress=progress, return_result=True,
+                        checkpoint=args.checkpoint, checkpoint_every=args.checkpoint_every,
+                        resume=args.resume_checkpoint, **options)
     except KeyboardInterrupt:
         progress.close()
         _eprint(f"{PROG}: {_stop_reason(caught)} before any samples were rendered; nothing written")

@@ -187,9 +187,7 @@ def _scene_of(ck) -> Scene:
     if not path or path.startswith("<") or not os.path.exists(path):
         raise ckm.CheckpointError(f"checkpoint {ck.path!r} was rendered from {path!r}, which cannot be "
                                   "loaded again; give the scene")
-    scene = load_scene(path, **ck.header.get("params", {}))
-    scene.params = dict(ck.header.get("params", {}))
-    return scene
+    return load_scene(path, **ck.header.get("params", {}))
 
 
 def _host_context_device() -> Device:

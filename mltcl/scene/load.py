@@ -53,4 +53,6 @@ def load_scene(src, **params) -> Scene:
         if params:
             raise SceneError("load_scene: parameters are only supported for XML files")
         return load_dict(src)
-    return load_xml(src, **params)
+    scene = load_xml(src, **params)
+    scene.params = dict(params)     # the $name values it was loaded with (a checkpoint loads it again)
+    return scene

@@ -6,6 +6,7 @@ import signal
 import numpy as np
 import pytest
 
+from mltcl.checkpoint import load
 from mltcl.imageio import read_image_with_meta
 from scale_helpers import TINY, start
 
@@ -14,7 +15,8 @@ from scale_helpers import TINY, start
 def test_stop_signal_writes_partial_image(tmp_path, sig):
     out = tmp_path / "part.exr"
     # a long time budget; the progress line at 10 % (2 s in) says samples are being rendered
-    p = start("render", TINY, "-D", "res=16", "--time", "20", "-o", out, "--stats")
+    ck = tmp_path / "part.ckpt"
+    p = start("render", TINY, "-D", "res=16", "--time", "20", "-o", out, "--stats", "--checkpoint", ck)
     first = p.stderr.readline()
     assert first, p.communicate()
     p.send_signal(sig)
@@ -26,3 +28,5 @@ def test_stop_signal_writes_partial_image(tmp_path, sig):
     doc = json.loads((tmp_path / "part.exr.json").read_text())
     assert doc["interrupted"] is True and doc["signal"] == sig.name
     assert 0 < doc["spp"] and doc["seconds"] < 15
+    # and a final checkpoint of exactly what the image holds
+    assert load(str(ck)).header["n_samples"] == doc["spp"]
