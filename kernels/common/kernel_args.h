@@ -7,6 +7,10 @@
 #define MLT_PSSMLT_TARGET_PARAMS \
     MLT_SCENE_PARAMS, uint max_depth, uint rr_depth
 
+/* multiplexed MLT over BDPT (integrators/mmlt.cl) */
+#define MLT_MMLT_TARGET_PARAMS \
+    MLT_SCENE_PARAMS, float4 world, uint depth_lo, uint n_depths
+
 /* toy integrands (integrators/toy.cl) */
 #define MLT_TOY_TARGET_PARAMS \
     uint toy_w, uint toy_h
@@ -30,19 +34,24 @@
     __global uint* n_nonfinite, __global float* out_strat, __global float* out_splat_uw
 
 #define MLT_KARGS_mlt_bootstrap \
-    MLT_TARGET_PARAMS, uint key, uint index_base, uint n, __global float* out_I
+    MLT_TARGET_PARAMS, uint key, uint index_base, uint n, __global float* out_I, \
+    __global uint* out_tag
 
 #define MLT_KARGS_mlt_init_chains \
     MLT_TARGET_PARAMS, uint key, uint n_chains, uint n_dims, uint aos, \
     __global const uint* boot_index, __global float* u_cur, __global float* chain_I, \
-    __global float* chain_L, __global float* chain_film
+    __global float* chain_L, __global float* chain_film, __global uint* chain_tag
 
 #define MLT_KARGS_mlt_run \
     MLT_TARGET_PARAMS, uint key, uint n_chains, uint chain_offset, uint n_dims, uint aos, \
     __global float* u_cur, __global float* chain_I, __global float* chain_L, \
-    __global float* chain_film, __global const float* steps, uint iter_base, uint n_iter, \
-    float p_large, float b, uint use_mis, __global float* rec, __global uint* counters, \
+    __global float* chain_film, __global const uint* chain_tag, \
+    __global const float* chain_norm, __global const float* steps, uint iter_base, uint n_iter, \
+    float p_large, uint use_mis, __global float* rec, __global uint* counters, \
     __global float* large_I
+
+#define MLT_KARGS_mmlt_layout \
+    __global uint* out
 
 #define MLT_KARGS_toy1d_quadrature \
     uint bins, uint n_sub, __global float* out

@@ -5,8 +5,12 @@
  *   MLT_TARGET_PARAMS              the target's kernel parameters: one of the declared target
  *                                  groups (MLT_PSSMLT_TARGET_PARAMS, MLT_TOY_TARGET_PARAMS)
  *   MLT_TARGET_SETUP               statements run once per work-item (e.g. build SceneData)
- *   MLT_TARGET_EVAL(ps, film_ptr)  float3 contribution L(x) of the PSS point read via ps, and
- *                                  its film position (pixels) through film_ptr
+ *   MLT_TARGET_EVAL(ps, film_ptr, tag)  float3 contribution L(x) of the PSS point read via ps
+ *                                  in the state space named by tag, and its film position
+ *                                  (pixels) through film_ptr
+ *   MLT_TARGET_TAG(i)              optional: the tag (state space) of bootstrap sample i, e.g.
+ *                                  the path length of an MMLT chain; default 0. A chain keeps
+ *                                  the tag of its start sample for its whole life.
  * The scalar target is I(x) = luminance(L(x)) (> 0 wherever L is non-zero and non-negative).
  *
  * Mutations (Kelemen et al. 2002): with probability p_large an independent sample ("large
@@ -16,6 +20,8 @@
  * x with weight 1 - a and x' with weight a (expected-value splatting, Veach 1997 sec. 11.5),
  * with the current state's weight accumulated lazily and flushed when the state changes.
  * Optional Kelemen large-step MIS: weights (a + [large]) / (I/b + p_large).
+ * Normalisation per chain, chain_norm[c] = (b_c, scale_c): mass = scale_c w L / (I/b_c + p_mis)
+ * (PSSMLT: (b, 1); MMLT: b of the chain's path length, scale chains / chains of that length).
  * Large steps are independent uniform samples, so their I values also estimate b; their
  * per-launch sum is returned in large_I (the host refines b with it).
  *
@@ -26,6 +32,10 @@
 #define MLT_ENGINE_H
 
 #include "common/splat.h"
+
+#ifndef MLT_TARGET_TAG
+#define MLT_TARGET_TAG(i) 0u
+#endif
 
 /* MLT_DIM_SELECT / MLT_DIM_ACCEPT and the MLT_NCOUNT counters per chain (MLT_COUNT_*:
  * proposed/accepted large, proposed/accepted small, zero I', non-finite): common/constants.h */
@@ -46,11 +56,15 @@ __kernel void mlt_bootstrap(MLT_KARGS_mlt_bootstrap)
     uint gid = get_global_id(0);
     if (gid >= n) return;
     MLT_TARGET_SETUP
-    Pss ps = pss_independent(key, index_base + gid, 0u);
+    uint i = index_base + gid;
+    uint tag = MLT_TARGET_TAG(i);
+    (void)tag;                /* targets with one state space ignore it */
+    Pss ps = pss_independent(key, i, 0u);
     float2 film;
-    float3 L = MLT_TARGET_EVAL(&ps, &film);
+    float3 L = MLT_TARGET_EVAL(&ps, &film, tag);
     uint bad = 0u;
     out_I[gid] = mlt_sanitize(&L, &bad);
+    out_tag[gid] = tag;
 }
 
 /* Chain start: chain c takes bootstrap sample boot_index[c]; its PSS vector is recreated
@@ -65,20 +79,23 @@ __kernel void mlt_init_chains(MLT_KARGS_mlt_init_chains)
     uint c = get_global_id(0);
     if (c >= n_chains) return;
     MLT_TARGET_SETUP
+    uint tag = MLT_TARGET_TAG(boot_index[c]);
+    (void)tag;
     Pss ps = pss_independent(key, boot_index[c], 0u);
     ps.n_dims = n_dims; ps.stride = MLT_PSS_STRIDE(aos, n_chains); ps.base = MLT_PSS_BASE(aos, c, n_dims);
     pss_commit(&ps, u_cur);   /* independent mode (perturb = 0): writes the bootstrap point */
     float2 film;
-    float3 L = MLT_TARGET_EVAL(&ps, &film);
+    float3 L = MLT_TARGET_EVAL(&ps, &film, tag);
     uint bad = 0u;
     chain_I[c] = mlt_sanitize(&L, &bad);
+    chain_tag[c] = tag;
     vstore3(L, c, chain_L);
     vstore2(film, c, chain_film);
 }
 
 /* Advance every chain by n_iter iterations, starting at global iteration iter_base.
  * Records: (2 n_iter + 1) splat slots per chain (common/splat.h); unused slots are empty.
- * Mass = weight * L / (I / b + pl_mis), pl_mis = p_large with MIS, else 0. */
+ * Mass = scale_c * weight * L / (I / b_c + pl_mis), pl_mis = p_large with MIS, else 0. */
 __kernel void mlt_run(MLT_KARGS_mlt_run)
 {
     uint c = get_global_id(0);
@@ -92,8 +109,11 @@ __kernel void mlt_run(MLT_KARGS_mlt_run)
     float I = chain_I[c];
     float3 L = load3(chain_L, c);
     float2 film = vload2(c, chain_film);
+    uint tag = chain_tag[c];
+    (void)tag;
+    float2 norm = vload2(c, chain_norm);
     float pl_mis = use_mis ? p_large : 0.0f;
-    float inv_b = 1.0f / b;
+    float inv_b = 1.0f / norm.x, scale = norm.y;
     float w_cur = 0.0f;       /* lazily accumulated weight of the current state */
     float large_sum = 0.0f;   /* sum of I over this launch's large steps (refines b on the host) */
     uint cnt[MLT_NCOUNT];
@@ -107,7 +127,7 @@ __kernel void mlt_run(MLT_KARGS_mlt_run)
         ps.u_cur = u_cur; ps.stride = MLT_PSS_STRIDE(aos, n_chains); ps.base = MLT_PSS_BASE(aos, c, n_dims);
         ps.steps = steps; ps.n_dims = n_dims;
         float2 film_p;
-        float3 L_p = MLT_TARGET_EVAL(&ps, &film_p);
+        float3 L_p = MLT_TARGET_EVAL(&ps, &film_p, tag);
         float I_p = mlt_sanitize(&L_p, &cnt[MLT_COUNT_NONFINITE_PROPOSALS]);
         if (I_p == 0.0f) ++cnt[MLT_COUNT_ZERO_PROPOSALS];
         cnt[large ? MLT_COUNT_PROPOSED_LARGE : MLT_COUNT_PROPOSED_SMALL] += 1u;
@@ -118,15 +138,15 @@ __kernel void mlt_run(MLT_KARGS_mlt_run)
         float w_p = a + (use_mis && large ? 1.0f : 0.0f);
         if (rng_float(key, chain, it, MLT_DIM_ACCEPT) < a) {
             /* accept: flush the old state, the proposal becomes current */
-            if (w_cur > 0.0f && I > 0.0f) splat_write(my_rec, 2u * i, film, L * (w_cur / (I * inv_b + pl_mis)));
+            if (w_cur > 0.0f && I > 0.0f) splat_write(my_rec, 2u * i, film, L * (scale * w_cur / (I * inv_b + pl_mis)));
             pss_commit(&ps, u_cur);
             I = I_p; L = L_p; film = film_p; w_cur = w_p;
             cnt[large ? MLT_COUNT_ACCEPTED_LARGE : MLT_COUNT_ACCEPTED_SMALL] += 1u;
         } else if (w_p > 0.0f && I_p > 0.0f) {
-            splat_write(my_rec, 2u * i + 1u, film_p, L_p * (w_p / (I_p * inv_b + pl_mis)));
+            splat_write(my_rec, 2u * i + 1u, film_p, L_p * (scale * w_p / (I_p * inv_b + pl_mis)));
         }
     }
-    if (w_cur > 0.0f && I > 0.0f) splat_write(my_rec, 2u * n_iter, film, L * (w_cur / (I * inv_b + pl_mis)));
+    if (w_cur > 0.0f && I > 0.0f) splat_write(my_rec, 2u * n_iter, film, L * (scale * w_cur / (I * inv_b + pl_mis)));
     chain_I[c] = I;
     vstore3(L, c, chain_L);
     vstore2(film, c, chain_film);

@@ -63,6 +63,6 @@ __kernel void toy_quadrature(MLT_KARGS_toy_quadrature)
 
 #define MLT_TARGET_PARAMS MLT_TOY_TARGET_PARAMS   /* toy_w, toy_h */
 #define MLT_TARGET_SETUP
-#define MLT_TARGET_EVAL(ps, film) toy_eval((ps), toy_w, toy_h, (film))
+#define MLT_TARGET_EVAL(ps, film, tag) toy_eval((ps), toy_w, toy_h, (film))
 
 #include "integrators/mlt_engine.h"

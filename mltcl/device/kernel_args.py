@@ -237,14 +237,17 @@ BDPT_TRACE_STRATEGIES = Kernel(name="bdpt_trace_strategies", items=_BDPT_COMMON 
 # ---- Metropolis engine (mltcl/integrators/mlt_engine.py <-> kernels/integrators/mlt_engine.h)
 TARGET = Slot("target", "MLT_TARGET_PARAMS")
 MLT_BOOTSTRAP = Kernel(name="mlt_bootstrap", items=(
-    TARGET, scalar("key"), scalar("index_base"), scalar("n"), outbuf("out_I")))
+    TARGET, scalar("key"), scalar("index_base"), scalar("n"), outbuf("out_I"),
+    outbuf("out_tag", "uint", doc="MLT_TARGET_TAG of each sample")))
 MLT_INIT_CHAINS = Kernel(name="mlt_init_chains", items=(
     TARGET, scalar("key"), scalar("n_chains"), scalar("n_dims"), scalar("aos"),
-    inbuf("boot_index", "uint"), outbuf("u_cur"), outbuf("chain_I"), outbuf("chain_L"), outbuf("chain_film")))
+    inbuf("boot_index", "uint"), outbuf("u_cur"), outbuf("chain_I"), outbuf("chain_L"), outbuf("chain_film"),
+    outbuf("chain_tag", "uint")))
 MLT_RUN = Kernel(name="mlt_run", items=(
     TARGET, scalar("key"), scalar("n_chains"), scalar("chain_offset"), scalar("n_dims"), scalar("aos"),
-    outbuf("u_cur"), outbuf("chain_I"), outbuf("chain_L"), outbuf("chain_film"), inbuf("steps"),
-    scalar("iter_base"), scalar("n_iter"), scalar("p_large", "float"), scalar("b", "float"),
+    outbuf("u_cur"), outbuf("chain_I"), outbuf("chain_L"), outbuf("chain_film"), inbuf("chain_tag", "uint"),
+    inbuf("chain_norm", doc="per chain (b, scale): mass = scale w L / (I / b + p_mis)"), inbuf("steps"),
+    scalar("iter_base"), scalar("n_iter"), scalar("p_large", "float"),
     scalar("use_mis"), outbuf("rec"), outbuf("counters", "uint"), outbuf("large_I")))
 ENGINE_KERNELS = (MLT_BOOTSTRAP, MLT_INIT_CHAINS, MLT_RUN)
 
@@ -252,6 +255,12 @@ ENGINE_KERNELS = (MLT_BOOTSTRAP, MLT_INIT_CHAINS, MLT_RUN)
 PSSMLT_TARGET = Params("target", "MLT_PSSMLT_TARGET_PARAMS",
                        items=(SCENE, scalar("max_depth"), scalar("rr_depth")),
                        doc="PSSMLT over the path tracer (integrators/pssmlt.cl)")
+MMLT_TARGET = Params("target", "MLT_MMLT_TARGET_PARAMS",
+                     items=(SCENE, scalar("world", "float4", doc="centre and radius of a sphere around the scene"),
+                            scalar("depth_lo", doc="shortest path length (segments) of the chains"),
+                            scalar("n_depths", doc="path lengths depth_lo .. depth_lo + n_depths - 1")),
+                     doc="multiplexed MLT over BDPT (integrators/mmlt.cl)")
+MMLT_LAYOUT = Kernel(name="mmlt_layout", items=(outbuf("out", "uint", doc="dims, film_x, strategy"),))
 TOY_TARGET = Params("target", "MLT_TOY_TARGET_PARAMS", items=(scalar("toy_w"), scalar("toy_h")),
                     doc="toy integrands (integrators/toy.cl)")
 
@@ -287,9 +296,10 @@ PATH_VERTEX_TEST_ROUNDTRIP = Kernel(name="path_vertex_test_roundtrip", items=(
 TEST_KERNELS = (BVH_TEST_INTERSECT, EMISSION_TEST_SAMPLE, PATH_VERTEX_TEST_ROUNDTRIP, BSDF_TEST_SAMPLE, BSDF_TEST_EVAL, BSDF_TEST_BIDIR, SAMPLING_TEST_WARP, SAMPLING_TEST_CDF,
                 SAMPLING_TEST_RNG, CAMERA_TEST_WE, CAMERA_TEST_ROUNDTRIP, CAMERA_TEST_SAMPLE_WI)
 
-KERNELS = ((PATH_TRACE_PIXELS, PATH_TRACE_RECORDS, BDPT_TRACE, BDPT_TRACE_STRATEGIES) + ENGINE_KERNELS + (TOY1D_QUADRATURE, TOY_QUADRATURE)
+KERNELS = ((PATH_TRACE_PIXELS, PATH_TRACE_RECORDS, BDPT_TRACE, BDPT_TRACE_STRATEGIES) + ENGINE_KERNELS
+           + (MMLT_LAYOUT, TOY1D_QUADRATURE, TOY_QUADRATURE)
            + TEST_KERNELS)
-GROUPS = (SCENE, PSSMLT_TARGET, TOY_TARGET)
+GROUPS = (SCENE, PSSMLT_TARGET, MMLT_TARGET, TOY_TARGET)
 
 
 @dataclass(frozen=True)
@@ -305,6 +315,7 @@ PROGRAMS = (
     Program("integrators/path.cl", (PATH_TRACE_PIXELS, PATH_TRACE_RECORDS)),
     Program("integrators/bdpt.cl", (BDPT_TRACE, BDPT_TRACE_STRATEGIES), defines=(("MLT_BDPT_MAX_DEPTH", 4),)),
     Program("integrators/pssmlt.cl", ENGINE_KERNELS, PSSMLT_TARGET),
+    Program("integrators/mmlt.cl", ENGINE_KERNELS + (MMLT_LAYOUT,), MMLT_TARGET, (("MLT_BDPT_MAX_DEPTH", 4),)),
     Program("integrators/toy.cl", ENGINE_KERNELS + (TOY1D_QUADRATURE,), TOY_TARGET, (("MLT_TOY_1D", 1),)),
     Program("integrators/toy.cl", ENGINE_KERNELS + (TOY_QUADRATURE,), TOY_TARGET, (("MLT_TOY_IMAGE", 1),)),
     Program("tests/bvh_test.cl", (BVH_TEST_INTERSECT,)),

@@ -43,6 +43,15 @@ class Bootstrap:
     b_se: float              # standard error of b
     seconds: float
     key: int
+    tag: Optional[np.ndarray] = None   # uint32 per sample: MLT_TARGET_TAG (state space)
+
+    def by_tag(self, tag: int):
+        """(b, standard error, samples) of the samples with this tag."""
+        w = self.I[self.tag == tag].astype(np.float64)
+        if not len(w):
+            return 0.0, 0.0, 0
+        se = float(w.std(ddof=1) / np.sqrt(len(w))) if len(w) > 1 else 0.0
+        return float(w.mean()), se, len(w)
 
 
 @dataclass
@@ -124,7 +133,11 @@ class MltEngine:
         self.film_buf = device.empty(8 * nc)
         self.cnt_buf = device.buffer(np.zeros(NCOUNT * nc, np.uint32), writable=True)
         self.large_buf = device.empty(4 * nc)
+        self.tag_buf = device.buffer(np.zeros(nc, np.uint32), writable=True)
+        self.norm_buf = device.empty(8 * nc)
         self.large_sum = 0.0       # float64 sum of I over all large steps (refines b)
+        self.large_sum_chain = np.zeros(nc, np.float64)   # the same per chain
+        self.tags = np.zeros(nc, np.uint32)               # each chain's MLT_TARGET_TAG
         self.iteration = 0
         self.stats = EngineStats()
         self._k_boot = cl.Kernel(program, MLT_BOOTSTRAP.name)
@@ -140,11 +153,14 @@ class MltEngine:
             raise ParameterError(f"bootstrap samples ({n}) must be at least the number of chains ({self.n_chains})")
         t0 = _time.perf_counter()
         out = np.empty(n, np.float32)
+        tags = np.empty(n, np.uint32)
         buf = self.dev.empty(4 * min(n, batch))
+        tag_buf = self.dev.empty(4 * min(n, batch))
         for base in range(0, n, batch):
             m = min(batch, n - base)
             self.dev.launch(self._k_boot, m, *MLT_BOOTSTRAP.bind(target=self.target, key=self.key_boot,
-                                                                 index_base=base, n=m, out_I=buf))
+                                                                 index_base=base, n=m, out_I=buf, out_tag=tag_buf))
+            cl.enqueue_copy(self.dev.queue, tags[base:base + m], tag_buf)
             cl.enqueue_copy(self.dev.queue, out[base:base + m], buf).wait()
         w = out.astype(np.float64)
         b = float(w.mean())
@@ -152,7 +168,7 @@ class MltEngine:
         if not b > 0:
             raise BootstrapError(f"bootstrap found no light-carrying path in {n} samples; "
                                  "is every emitter occluded or black?")
-        self.bootstrap_result = Bootstrap(n, out, b, se, _time.perf_counter() - t0, self.key_boot)
+        self.bootstrap_result = Bootstrap(n, out, b, se, _time.perf_counter() - t0, self.key_boot, tags)
         return self.bootstrap_result
 
     def init_chains(self, indices: Optional[np.ndarray] = None) -> np.ndarray:
@@ -166,8 +182,18 @@ class MltEngine:
         self.dev.launch(self._k_init, self.n_chains, *MLT_INIT_CHAINS.bind(
             target=self.target, key=self.key_boot, n_chains=self.n_chains, n_dims=self.n_dims,
             aos=int(self.aos), boot_index=self.dev.buffer(indices), u_cur=self.u_buf, chain_I=self.I_buf,
-            chain_L=self.L_buf, chain_film=self.film_buf))
+            chain_L=self.L_buf, chain_film=self.film_buf, chain_tag=self.tag_buf))
+        cl.enqueue_copy(self.dev.queue, self.tags, self.tag_buf).wait()
+        self.set_norm(np.full(self.n_chains, self.bootstrap_result.b), np.ones(self.n_chains))
         return indices
+
+    def set_norm(self, b, scale):
+        """Per-chain normalisation for the following launches (mlt_run's chain_norm):
+        mass = scale w L / (I / b + p_mis)."""
+        norm = np.stack([np.broadcast_to(b, self.n_chains), np.broadcast_to(scale, self.n_chains)], 1)
+        if not (np.isfinite(norm).all() and (norm[:, 0] > 0).all()):
+            raise ValueError("chain normalisation needs finite b > 0")
+        cl.enqueue_copy(self.dev.queue, self.norm_buf, np.ascontiguousarray(norm, np.float32)).wait()
 
     def chain_I(self) -> np.ndarray:
         out = np.empty(self.n_chains, np.float32)
@@ -184,24 +210,25 @@ class MltEngine:
 
     # ------------------------------------------------------------------ chains
     def run(self, n_iter: int, p_large: float, use_mis: bool = False) -> np.ndarray:
-        """Advance all chains n_iter steps; returns the non-empty splat records (M, SPLAT.floats)."""
+        """Advance all chains n_iter steps; returns the non-empty splat records (M, SPLAT.floats),
+        masses normalised as set by :meth:`set_norm` (by default: b of the bootstrap)."""
         nc = self.n_chains
         slots = 2 * n_iter + 1
         floats = SPLAT.floats * slots * nc
         if floats > self.rec_cap:
             self.rec_buf, self.rec_cap = self.dev.empty(4 * floats), floats
         t0 = _time.perf_counter()
-        b = self.bootstrap_result.b
         self.dev.launch(self._k_run, nc, *MLT_RUN.bind(
             target=self.target, key=self.key_chain, n_chains=nc, chain_offset=self.chain_offset,
             n_dims=self.n_dims, aos=int(self.aos), u_cur=self.u_buf, chain_I=self.I_buf, chain_L=self.L_buf,
-            chain_film=self.film_buf, steps=self.steps_buf, iter_base=self.iteration, n_iter=n_iter,
-            p_large=p_large, b=b, use_mis=1 if use_mis else 0, rec=self.rec_buf, counters=self.cnt_buf,
+            chain_film=self.film_buf, chain_tag=self.tag_buf, chain_norm=self.norm_buf, steps=self.steps_buf,
+            iter_base=self.iteration, n_iter=n_iter, p_large=p_large, use_mis=1 if use_mis else 0, rec=self.rec_buf, counters=self.cnt_buf,
             large_I=self.large_buf))
         rec = np.empty(floats, np.float32)
         large = np.empty(nc, np.float32)
         cl.enqueue_copy(self.dev.queue, large, self.large_buf)
         cl.enqueue_copy(self.dev.queue, rec, self.rec_buf).wait()
+        self.large_sum_chain += large
         self.large_sum += float(large.astype(np.float64).sum())
         self.iteration += n_iter
         self.stats.mutations += nc * n_iter
@@ -218,10 +245,50 @@ class MltEngine:
         return total / (bs.n + n_large), bs.n + n_large
 
     def counters(self) -> np.ndarray:
+        self.stats.counts = self.chain_counters().sum(0)
+        return self.stats.counts
+
+    def chain_counters(self) -> np.ndarray:
+        """(n_chains, NCOUNT) int64: each chain's MLT_COUNT_* counters."""
         c = np.empty(NCOUNT * self.n_chains, np.uint32)
         cl.enqueue_copy(self.dev.queue, c, self.cnt_buf).wait()
-        self.stats.counts = c.reshape(self.n_chains, NCOUNT).astype(np.int64).sum(0)
-        return self.stats.counts
+        return c.reshape(self.n_chains, NCOUNT).astype(np.int64)
+
+
+def chain_film_budget(ctx, settings, progress, t_start: float):
+    """The splat film and the mutation budget of a Metropolis render (settings.spp mutations
+    per pixel, or settings.time seconds counted from t_start, the bootstrap included)."""
+    from mltcl.film import Film
+    from mltcl.integrators.base import Budget
+    w, h = ctx.packed.width, ctx.packed.height
+    film = Film(w, h, ctx.rfilter, radius=ctx.rfilter_radius, stddev=ctx.rfilter_stddev)
+    total = None if settings.spp is None else int(settings.spp) * w * h
+    budget = Budget(total, settings.time, progress, "mutations/s")
+    if settings.time is not None:
+        budget.time_s = max(1e-3, settings.time - (_time.perf_counter() - t_start))
+    return film, budget
+
+
+def run_chains(eng: MltEngine, film, budget, p_large: float, use_mis: bool, n_iter: int = 4,
+               after_launch=None) -> None:
+    """Launch eng's chains until ``budget`` (mltcl.integrators.base.Budget, in mutations) is
+    spent, adding each launch's splats to ``film``. The first launch runs n_iter iterations
+    per chain; later ones follow budget.next_chunk, at most ~64 MiB of splat records each.
+    after_launch(eng), if given, runs after every launch (e.g. to refine the normalisation)."""
+    n_chains = eng.n_chains
+    per_mut_s = None
+    max_iter = max(1, min(512, ((64 << 20) // (SPLAT.nbytes * n_chains) - 1) // 2))
+    while not budget.finished():
+        if per_mut_s is not None:
+            units = budget.next_chunk(per_mut_s, target_s=0.5, cap=max_iter * n_chains)
+            n_iter = -(-units // n_chains)
+        t0 = _time.perf_counter()
+        rec = eng.run(n_iter, p_large, use_mis)
+        film.add_splats(*SPLAT.film_rgb(rec))
+        if after_launch is not None:
+            after_launch(eng)
+        per_mut_s = (_time.perf_counter() - t0) / (n_iter * n_chains)
+        budget.advance(n_iter * n_chains, eng.stats.mutations)
 
 
 def check_p_large(p_large) -> float:

@@ -12,12 +12,11 @@ from typing import Optional
 
 import numpy as np
 
-from mltcl.device.constants import PSS_CAMERA, PSS_LAYOUT, SPLAT
+from mltcl.device.constants import PSS_CAMERA, PSS_LAYOUT
 from mltcl.device.kernel_args import PSSMLT_TARGET
-from mltcl.film import Film
 from mltcl.integrators import registry
-from mltcl.integrators.base import Budget, ProgressFn, RenderResult, begin, keep_partial
-from mltcl.integrators.mlt_engine import MltEngine
+from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
+from mltcl.integrators.mlt_engine import MltEngine, chain_film_budget, run_chains
 
 ENTRY = "integrators/pssmlt.cl"
 PSS_VERTEX_BASE, PSS_VERTEX_DIMS = PSS_LAYOUT["vertex_base"], PSS_LAYOUT["vertex_dims"]
@@ -38,10 +37,12 @@ def default_chains(device) -> int:
     return 65536 if device.is_gpu else 4096
 
 
-def pss_steps(settings: PssmltSettings, n_dims: int, width: int, height: int) -> np.ndarray:
+def pss_steps(settings, n_dims: int, width: int, height: int, film_x: int = PSS_CAMERA["film_x"]) -> np.ndarray:
+    """Small-step ranges (s1, s2) per dimension: the settings' step_s1/s2, and for the film
+    coordinates film_x, film_x + 1 steps of film_step_px pixels down to 1/16 of that."""
     steps = np.empty((n_dims, 2), np.float32)
     steps[:, 0], steps[:, 1] = settings.step_s1, settings.step_s2
-    for d, size in ((PSS_CAMERA["film_x"], width), (PSS_CAMERA["film_y"], height)):
+    for d, size in ((film_x, width), (film_x + 1, height)):
         s2 = min(settings.film_step_px / size, 0.5)
         steps[d] = (s2 / 16.0, s2)
     return steps
@@ -65,26 +66,10 @@ def run_pssmlt(ctx, settings: PssmltSettings, progress: Optional[ProgressFn] = N
     boot = eng.bootstrap(n_boot)
     eng.init_chains()
 
-    film = Film(w, h, ctx.rfilter, radius=ctx.rfilter_radius, stddev=ctx.rfilter_stddev)
-    total = None if settings.spp is None else int(settings.spp) * w * h
-    budget = Budget(total, settings.time, progress, "mutations/s")
-    if settings.time is not None:
-        budget.time_s = max(1e-3, settings.time - (_time.perf_counter() - t_start))
-    per_mut_s = None
-    n_iter = 4
+    film, budget = chain_film_budget(ctx, settings, progress, t_start)
     result = RenderResult(image=None)
     with keep_partial(result, budget):
-        while not budget.finished():
-            if per_mut_s is not None:
-                # at most ~64 MiB of splat records per launch (2 n_iter + 1 slots per chain)
-                max_iter = max(1, min(512, ((64 << 20) // (SPLAT.nbytes * n_chains) - 1) // 2))
-                units = budget.next_chunk(per_mut_s, target_s=0.5, cap=max_iter * n_chains)
-                n_iter = -(-units // n_chains)
-            t0 = _time.perf_counter()
-            rec = eng.run(n_iter, p_large, settings.mis)
-            film.add_splats(*SPLAT.film_rgb(rec))
-            per_mut_s = (_time.perf_counter() - t0) / (n_iter * n_chains)
-            budget.advance(n_iter * n_chains, eng.stats.mutations)
+        run_chains(eng, film, budget, p_large, settings.mis)
     n_mut = eng.stats.mutations
     # Without MIS the image is linear in b: rescale to b refined by the large steps. With MIS,
     # b also sits in the weights' denominators, so the bootstrap b used there is kept.

@@ -224,38 +224,55 @@ BDPT = IntegratorSpec(
            Stat("max_depth_effective", "the path-length capacity compiled (max_depth, or 32 for -1)"),
            Stat("strategy_images", "per-strategy EXR files written (the strategies setting)")))
 
+# settings of the Metropolis integrators (pssmlt, mmlt)
+_MLT_SETTINGS = (
+    _int("chains", None, "number of Markov chains (default: 4096 on a CPU, 65536 on a GPU)"),
+    Setting("p_large", float, 0.3, "probability of a large-step mutation", minimum=0.0, maximum=1.0,
+            must="in [0, 1]", metavar="P"),
+    _int("bootstrap", None, "bootstrap path samples used to estimate the normalisation "
+                            "(default max(16 x chains, 2^17))"),
+    Setting("mis", bool, False, "combine large steps with multiple importance sampling"),
+    # Kelemen's exponential small step, in PSS units. Kelemen et al. used [1/1024, 1/64];
+    # smaller steps win on scenes lit through narrow gaps (bench_mlt on ajar at 30 s:
+    # relMSE 0.38 with [1/4096, 1/512], 0.47 with [1/1024, 1/256], 0.53 with [1/1024, 1/128])
+    _pos_float("step_s1", 1.0 / 4096.0, "smallest small-step size (PSS units)", metavar="S"),
+    _pos_float("step_s2", 1.0 / 512.0, "largest small-step size (PSS units)", metavar="S"),
+    _pos_float("film_step_px", 4.0, "largest film perturbation in pixels (smallest: 1/16 of it)",
+               metavar="PX"),
+)
+_MLT_STATS = (
+    Stat("chains", "number of chains"), Stat("mutations_per_pixel", "mutations per pixel"),
+    Stat("bootstrap_samples", "bootstrap samples"), Stat("b", "normalisation b used for the image"),
+    Stat("b_bootstrap", "b from the bootstrap"), Stat("b_bootstrap_se", "its standard error"),
+    Stat("b_samples", "samples behind b"), Stat("bootstrap_seconds", "bootstrap wall time"),
+    Stat("p_large", "large-step probability"), Stat("mis", "large-step MIS on"),
+    Stat("pss_dims", "stored primary-sample dimensions per chain"),
+    *(Stat(n, f"summed chain counter MLT_COUNT_{n.upper()}") for n in MLT_COUNT.names),
+    Stat("acceptance_large", "acceptance rate of large steps"),
+    Stat("acceptance_small", "acceptance rate of small steps"), Stat("acceptance", "overall acceptance"),
+    Stat("zero_fraction", "fraction of zero proposals"), Stat("mutations", "mutations executed"),
+    Stat("mutations_per_s", "mutations per second"),
+)
+
 PSSMLT = IntegratorSpec(
     "pssmlt", "primary-sample-space MLT (Kelemen et al. 2002) over the path tracer",
-    "mltcl.integrators.pssmlt:run_pssmlt", COMMON + (
-        _int("chains", None, "number of Markov chains (default: 4096 on a CPU, 65536 on a GPU)"),
-        Setting("p_large", float, 0.3, "probability of a large-step mutation", minimum=0.0, maximum=1.0,
-                must="in [0, 1]", metavar="P"),
-        _int("bootstrap", None, "bootstrap path samples used to estimate the normalisation "
-                                "(default max(16 x chains, 2^17))"),
-        Setting("mis", bool, False, "combine large steps with multiple importance sampling"),
-        # Kelemen's exponential small step, in PSS units. Kelemen et al. used [1/1024, 1/64];
-        # smaller steps win on scenes lit through narrow gaps (bench_mlt on ajar at 30 s:
-        # relMSE 0.38 with [1/4096, 1/512], 0.47 with [1/1024, 1/256], 0.53 with [1/1024, 1/128])
-        _pos_float("step_s1", 1.0 / 4096.0, "smallest small-step size (PSS units)", metavar="S"),
-        _pos_float("step_s2", 1.0 / 512.0, "largest small-step size (PSS units)", metavar="S"),
-        _pos_float("film_step_px", 4.0, "largest film perturbation in pixels (smallest: 1/16 of it)",
-                   metavar="PX"),
-    ),
-    stats=(Stat("chains", "number of chains"), Stat("mutations_per_pixel", "mutations per pixel"),
-           Stat("bootstrap_samples", "bootstrap samples"), Stat("b", "normalisation b used for the image"),
-           Stat("b_bootstrap", "b from the bootstrap"), Stat("b_bootstrap_se", "its standard error"),
-           Stat("b_samples", "samples behind b"), Stat("bootstrap_seconds", "bootstrap wall time"),
-           Stat("p_large", "large-step probability"), Stat("mis", "large-step MIS on"),
-           Stat("pss_dims", "stored primary-sample dimensions per chain"),
-           *(Stat(n, f"summed chain counter MLT_COUNT_{n.upper()}") for n in MLT_COUNT.names),
-           Stat("acceptance_large", "acceptance rate of large steps"),
-           Stat("acceptance_small", "acceptance rate of small steps"), Stat("acceptance", "overall acceptance"),
-           Stat("zero_fraction", "fraction of zero proposals"), Stat("mutations", "mutations executed"),
-           Stat("mutations_per_s", "mutations per second")),
+    "mltcl.integrators.pssmlt:run_pssmlt", COMMON + _MLT_SETTINGS, stats=_MLT_STATS,
     summary="mltcl.integrators.pssmlt:summary")
 
+MMLT = IntegratorSpec(
+    "mmlt", "multiplexed MLT (Hachisuka et al. 2014): primary-sample chains over BDPT, one per path length",
+    "mltcl.integrators.mmlt:run_mmlt", COMMON + _MLT_SETTINGS + (
+        _int("depth", None, "render only the paths of exactly this many segments (default: every length "
+                            "up to max_depth)", metavar="K"),
+    ),
+    stats=_MLT_STATS + (
+        Stat("depths", "per path length: b and its standard error, bootstrap samples, chains, acceptance "
+                       "of large and small steps"),
+        Stat("max_depth_effective", "the path-length capacity compiled (max_depth, or 32 for -1)")),
+    summary="mltcl.integrators.mmlt:summary")
+
 #: name -> spec. One entry per integrator.
-INTEGRATORS: Dict[str, IntegratorSpec] = {s.name: s for s in (PATH, BDPT, PSSMLT)}
+INTEGRATORS: Dict[str, IntegratorSpec] = {s.name: s for s in (PATH, BDPT, PSSMLT, MMLT)}
 
 #: integrator types a scene file may name that cannot render yet (parsed with COMMON settings)
 RESERVED: Dict[str, str] = {"mlt": "path-space MLT (Veach 1997) is not implemented yet"}

@@ -1,15 +1,18 @@
-"""BDPT benchmarks: samples/s, and equal-time convergence of bdpt against the path tracer
-(relMSE against the references in tests/refs), all in one run, alternated.
+"""Equal-time convergence of the integrators against the references in tests/refs, all in
+one run: each integrator renders each scene for the same wall time T (its program built by
+a short warm-up render first; Metropolis bootstraps count in T).
 
-    python bench/bench_bdpt.py [--time 60] [--scenes cbox cbox-spheres ajar slit]
+    python bench/bench_equal_time.py [--time 60] [--scenes cbox cbox-spheres ajar slit]
+                                     [--integrators path bdpt pssmlt mmlt] [--seed 1]
 
-Figures (one JSON object on stdout), per scene: path and bdpt rendered for the same wall
-time T (kernel build excluded: each program is built by a short warm-up render first),
-their samples/s, spp reached, relMSE and image-mean bias against the reference, and
-ratio_path_over_bdpt = relMSE(path) / relMSE(bdpt) (> 1: BDPT wins at equal time)."""
+Figures (one JSON object on stdout), per scene and integrator: spp (mutations per pixel for
+the Metropolis ones), relMSE (compare.py's: mean of (x - r)^2 / (r^2 + 1e-2)) and image-mean
+bias against the reference; per scene, ratio_<a>_over_<b> = relMSE(a) / relMSE(b) for every
+pair (> 1: b wins at equal time)."""
 from __future__ import annotations
 
 import argparse
+import itertools
 import os
 
 from common import REPO, emit, log  # noqa: F401  (puts the repo on sys.path)
@@ -30,6 +33,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--time", type=float, default=60.0)
     ap.add_argument("--scenes", nargs="*", default=["cbox", "cbox-spheres", "ajar", "slit"])
+    ap.add_argument("--integrators", nargs="*", default=["path", "bdpt", "pssmlt", "mmlt"])
     ap.add_argument("--seed", type=int, default=1)
     a = ap.parse_args()
     dev = select_device()
@@ -38,16 +42,17 @@ def main():
         scene = mltcl.load_scene(os.path.join(REPO, "scenes", name + ".xml"))
         ref = np.asarray(read_image(os.path.join(REPO, "tests", "refs", name + ".exr")), np.float64)[..., :3]
         out = {}
-        for integ in ("path", "bdpt"):
+        for integ in a.integrators:
             mltcl.render(scene, integrator=integ, spp=1, seed=0, device=dev)      # build the program
             res = mltcl.render(scene, integrator=integ, time=a.time, seed=a.seed, device=dev, return_result=True)
             img = np.asarray(res.image, np.float64)
-            out[integ] = {"spp": res.stats["spp"], "samples_per_s": res.stats["samples_per_s"],
+            out[integ] = {"spp": res.stats["spp"], "seconds": res.stats["seconds"],
                           "relmse": relmse(img, ref), "bias": float(img.mean() / ref.mean() - 1.0)}
             log(name, integ, out[integ])
-        out["ratio_path_over_bdpt"] = out["path"]["relmse"] / max(out["bdpt"]["relmse"], 1e-30)
+        for x, y in itertools.permutations(a.integrators, 2):
+            out[f"ratio_{x}_over_{y}"] = out[x]["relmse"] / max(out[y]["relmse"], 1e-30)
         figures[name] = out
-    emit("bdpt", figures, device=dev.description)
+    emit("equal_time", figures, device=dev.description)
 
 
 if __name__ == "__main__":

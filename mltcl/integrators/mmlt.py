@@ -1,0 +1,186 @@
+"""Multiplexed MLT (Hachisuka, Kaplanyan and Dachsbacher 2014) over BDPT: primary-sample
+chains (the Metropolis engine, kernels/integrators/mlt_engine.h) whose target is one BDPT
+strategy of a fixed path length, picked by a primary-sample coordinate
+(kernels/integrators/mmlt.cl).
+
+Every chain has a path length k (its tag) for its whole life. The bootstrap's sample i
+explores length depth_lo + i mod n_depths; per length k it gives b_k = mean f_k, the image
+of the paths of k segments integrated over the film. Chains are allotted to the lengths in
+proportion to b_k (at least one per length that carries light), and each length's chains
+start from its own bootstrap samples, resampled in proportion to their weights.
+
+Normalisation per length (as Tungsten's multiplexed_mlt does, so that the split of chains
+between lengths cannot bias the image, pbrt-v4 #525): the image of length k is
+    (W H / N_k) * sum over its mutations of w L / (I / b_k + p_mis),
+N_k its mutations. The engine computes scale_c * w L / (I / b_c + p_mis) per chain, with
+b_c = b_k and scale_c = chains / chains_k, and the film is scaled by W H / N (all mutations).
+Without large-step MIS, b_k is refined after every launch with that length's large steps
+(independent samples of the same f_k), as in pssmlt.
+"""
+from __future__ import annotations
+
+import time as _time
+from typing import List, Optional
+
+import numpy as np
+import pyopencl as cl
+
+from mltcl.device.constants import MLT_COUNT
+from mltcl.device.kernel_args import MMLT_LAYOUT, MMLT_TARGET
+from mltcl.errors import BootstrapError, ParameterError
+from mltcl.integrators import registry
+from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
+from mltcl.integrators.bdpt import UNBOUNDED_CAP, world_sphere
+from mltcl.integrators.mlt_engine import MltEngine, chain_film_budget, run_chains, systematic_resample
+from mltcl.integrators.pssmlt import default_chains, pss_steps, summary as pssmlt_summary
+
+ENTRY = "integrators/mmlt.cl"
+
+#: settings (declared in mltcl/integrators/registry.py MMLT)
+MmltSettings = registry.MMLT.settings_class()
+
+
+def layout(dev, prg):
+    """(primary-sample dimensions, first film coordinate, strategy coordinate) of the
+    compiled program (kernels/integrators/mmlt.cl mmlt_layout)."""
+    buf = dev.empty(12)
+    dev.launch(cl.Kernel(prg, MMLT_LAYOUT.name), 1, *MMLT_LAYOUT.bind(out=buf))
+    out = np.empty(3, np.uint32)
+    cl.enqueue_copy(dev.queue, out, buf).wait()
+    return int(out[0]), int(out[1]), int(out[2])
+
+
+def allot_chains(I: np.ndarray, tags: np.ndarray, depths: List[int], n_chains: int, u: float):
+    """Chains per path length in proportion to b_k (the largest-remainder rounding of
+    n_chains b_k / sum b), at least one for each length with b_k > 0; then each length's
+    start samples by systematic resampling of its own bootstrap samples. Returns the
+    bootstrap indices, grouped by length in the order of ``depths``."""
+    I = I.astype(np.float64)
+    b = np.array([I[tags == k].mean() if np.any(tags == k) else 0.0 for k in depths])
+    live = b > 0
+    share = n_chains * b / b.sum()
+    n = np.floor(share).astype(np.int64)
+    rest = n_chains - int(n.sum())
+    if rest > 0:
+        n[np.argsort(-(share - n), kind="stable")[:rest]] += 1
+    n = np.where(live, np.maximum(n, 1), 0)
+    out = []
+    for k, nk in zip(depths, n):
+        if nk == 0:
+            continue
+        idx = np.flatnonzero(tags == k)
+        out.append(idx[systematic_resample(I[idx], int(nk), u)])
+    return np.concatenate(out).astype(np.uint32)
+
+
+class DepthNorm:
+    """Per-length b_k (bootstrap, refined by large steps) and the chains' normalisation."""
+
+    def __init__(self, eng: MltEngine, depths: List[int], refine: bool):
+        bs = eng.bootstrap_result
+        self.eng, self.depths, self.refine = eng, depths, refine
+        I64 = bs.I.astype(np.float64)
+        self.boot_sum = {k: float(I64[bs.tag == k].sum()) for k in depths}
+        self.boot_n = {k: int(np.count_nonzero(bs.tag == k)) for k in depths}
+        self.chains = {k: int(np.count_nonzero(eng.tags == k)) for k in depths}
+        self.b = {k: (self.boot_sum[k] / self.boot_n[k] if self.boot_n[k] else 0.0) for k in depths}
+        self.n_b = dict(self.boot_n)
+        self.apply()
+
+    def apply(self):
+        tags = self.eng.tags
+        b = np.array([self.b[int(k)] for k in tags], np.float64)
+        scale = np.array([self.eng.n_chains / self.chains[int(k)] for k in tags], np.float64)
+        self.eng.set_norm(b, scale)
+
+    def after_launch(self, eng: MltEngine):
+        if not self.refine:
+            return
+        counts = eng.chain_counters()[:, MLT_COUNT["proposed_large"]]
+        for k in self.depths:
+            sel = eng.tags == k
+            if not sel.any():
+                continue
+            n = self.boot_n[k] + int(counts[sel].sum())
+            total = self.boot_sum[k] + float(eng.large_sum_chain[sel].sum())
+            if total > 0:
+                self.b[k], self.n_b[k] = total / n, n
+        self.apply()
+
+
+def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None) -> RenderResult:
+    max_depth, rr_depth, seed = begin(registry.MMLT, settings)
+    cap = UNBOUNDED_CAP if max_depth == registry.UNBOUNDED_DEPTH else max_depth
+    if settings.depth is not None:
+        if settings.depth > cap:
+            raise ParameterError(f"depth must be at most max_depth = {cap}, got {settings.depth!r}")
+        depths = [int(settings.depth)]
+    else:
+        depths = list(range(1, cap + 1))
+    p_large = float(settings.p_large)
+    dev, ps = ctx.device, ctx.packed
+    w, h = ps.width, ps.height
+    n_chains = int(settings.chains) if settings.chains is not None else default_chains(dev)
+    n_boot = int(settings.bootstrap) if settings.bootstrap is not None else max(16 * n_chains, 1 << 17)
+    prg = ctx.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap})
+    n_dims, film_x, _ = layout(dev, prg)
+    target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=depths[0],
+                              n_depths=len(depths))
+    t_start = _time.perf_counter()
+    eng = MltEngine(dev, prg, target, n_dims, pss_steps(settings, n_dims, w, h, film_x), n_chains, seed)
+    boot = eng.bootstrap(n_boot)
+    live = sum(1 for k in depths if np.any(boot.I[boot.tag == k] > 0))
+    if live > n_chains:
+        raise ParameterError(f"chains must be at least the number of path lengths that carry light ({live}), "
+                             f"got {n_chains}")
+    u = np.random.default_rng([seed, 0x5EED]).random()
+    eng.init_chains(allot_chains(boot.I, boot.tag, depths, n_chains, u))
+    norm = DepthNorm(eng, depths, refine=not settings.mis)
+
+    film, budget = chain_film_budget(ctx, settings, progress, t_start)
+    result = RenderResult(image=None)
+    with keep_partial(result, budget):
+        run_chains(eng, film, budget, p_large, settings.mis, after_launch=norm.after_launch)
+    n_mut = eng.stats.mutations
+    result.image = film.develop_splat(w * h / n_mut) if n_mut else np.zeros((h, w, 3), np.float32)
+    counts = eng.chain_counters()
+    eng.counters()
+    per_depth = []
+    for k in depths:
+        sel = eng.tags == k
+        c = counts[sel].sum(0)
+        b_boot, se, n_k = boot.by_tag(k)
+        pl, al = int(c[MLT_COUNT["proposed_large"]]), int(c[MLT_COUNT["accepted_large"]])
+        psm, asm = int(c[MLT_COUNT["proposed_small"]]), int(c[MLT_COUNT["accepted_small"]])
+        per_depth.append({"depth": k, "b": norm.b[k], "b_bootstrap": b_boot, "b_bootstrap_se": se,
+                          "bootstrap_samples": n_k, "b_samples": norm.n_b[k], "chains": int(sel.sum()),
+                          "acceptance_large": al / pl if pl else None,
+                          "acceptance_small": asm / psm if psm else None})
+    st = eng.stats.as_dict()
+    el = _time.perf_counter() - t_start
+    b_total = float(sum(norm.b.values()))
+    b_se = float(np.sqrt(sum(d["b_bootstrap_se"] ** 2 for d in per_depth)))
+    if not b_total > 0:
+        raise BootstrapError("mmlt: no path length carries light")
+    result.stats = {
+        "integrator": "mmlt", "seed": seed, "seconds": el, "chains": n_chains,
+        "mutations_per_pixel": n_mut / (w * h), "spp": n_mut / (w * h),
+        "bootstrap_samples": n_boot, "b": b_total, "b_bootstrap": float(boot.b * len(depths)),
+        "b_bootstrap_se": b_se, "b_samples": int(sum(norm.n_b.values())),
+        "bootstrap_seconds": boot.seconds, "p_large": p_large, "mis": bool(settings.mis),
+        "pss_dims": n_dims, "max_depth": settings.max_depth, "rr_depth": rr_depth,
+        "max_depth_effective": cap, "depth": settings.depth, "depths": per_depth, **st,
+    }
+    return result
+
+
+def summary(st: dict) -> str:
+    """Extra lines of the CLI's summary (registry.MMLT.summary): pssmlt's, then per length."""
+    lines = [pssmlt_summary(st)]
+    pct = lambda v: "  n/a" if v is None else f"{100 * v:4.1f}%"  # noqa: E731
+    for d in st.get("depths", []):
+        if d["chains"] or d["b"] > 0:
+            lines.append(f"  length {d['depth']:2d}: b = {d['b']:.4g} (bootstrap {d['b_bootstrap']:.4g} +- "
+                         f"{d['b_bootstrap_se']:.2g}), {d['chains']} chains, acceptance large "
+                         f"{pct(d['acceptance_large'])}, small {pct(d['acceptance_small'])}")
+    return "\n".join(lines)
