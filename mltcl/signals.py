@@ -8,7 +8,10 @@ checkpoint) is written, and the process exits with 128 + the signal's number.
 
 Python runs signal handlers in the main thread only, between bytecodes: the render loop
 waits on its device threads with a timeout, so a signal is seen within a fraction of a
-second.
+second. Within the block Ctrl-C (SIGINT) is handled here too, so that a signal arriving in
+a :func:`critical` section (a merge of a unit into the film, a chain launch and its
+bookkeeping, a checkpoint) is raised only when the section ends: the state written to
+the image and the checkpoint is always consistent.
 """
 from __future__ import annotations
 
@@ -44,6 +47,32 @@ class Caught:
         return 128 + (self.signum if self.signum is not None else int(signal.SIGINT))
 
 
+_pending: list = []          # a signal that came inside a critical section
+_depth = [0]                 # nesting of critical sections (main thread only)
+
+
+def _raise(signum: int):
+    if signum == signal.SIGINT:
+        raise KeyboardInterrupt
+    raise Stopped(signum)
+
+
+@contextmanager
+def critical():
+    """A section a stop signal must not split (when stop_on_signals is active): the
+    signal is raised when the outermost section ends."""
+    main = threading.current_thread() is threading.main_thread()
+    if main:
+        _depth[0] += 1
+    try:
+        yield
+    finally:
+        if main:
+            _depth[0] -= 1
+            if _depth[0] == 0 and _pending:
+                _raise(_pending.pop())
+
+
 @contextmanager
 def stop_on_signals():
     """Within the block, SIGTERM and SIGHUP raise :class:`Stopped` (a KeyboardInterrupt)
@@ -55,13 +84,17 @@ def stop_on_signals():
         return
 
     def handler(signum, frame):
-        first = caught.signum is None
-        if first:
-            caught.signum, caught.signal = int(signum), signal.Signals(signum).name
-            raise Stopped(signum)
-        # a second signal while the partial image is being written: keep writing
+        if caught.signum is not None:
+            return      # a second signal while the partial image is being written: keep writing
+        caught.signum = int(signum)
+        if signum != signal.SIGINT:
+            caught.signal = signal.Signals(signum).name
+        if _depth[0] > 0:
+            _pending[:] = [signum]
+            return
+        _raise(signum)
 
-    previous = {s: signal.signal(s, handler) for s in STOP_SIGNALS}
+    previous = {s: signal.signal(s, handler) for s in STOP_SIGNALS + (signal.SIGINT,)}
     try:
         yield caught
     finally:

@@ -38,6 +38,7 @@ from typing import Dict, List, Optional
 
 from mltcl.errors import DeviceError, MltclError
 from mltcl.integrators.base import RenderResult
+from mltcl.signals import critical
 
 #: camera samples per unit at most (spp x pixels): a unit takes about 0.1 to 1 s on a CPU,
 #: so several devices share the work evenly and a time budget is met within a unit
@@ -240,23 +241,22 @@ def run_units(pass_, settings, progress, job: Job, spp_word: str = "samples/s") 
     t0 = _time.perf_counter()
     result = RenderResult(image=None)
     results: "queue.Queue" = queue.Queue()
-    if job.client is not None:
+    if job.client is not None:      # Dask: a thread per task slot, each waiting on its task
         from mltcl import cluster
-        lanes = cluster.start_lanes(job.client, pass_, job, results)
-        max_ahead = MAX_AHEAD_PER_LANE * max(1, len(lanes))
+        slots = cluster.task_slots(job.client)
+        lanes: List[LaneStats] = []
+        dispatch = _Dispatch(schedule, settings.time, t0, MAX_AHEAD_PER_LANE * slots)
+        runner = cluster.lane_runner(job.client, pass_, job, lanes)
+        threads = [threading.Thread(target=runner, args=(dispatch, results), daemon=True,
+                                    name=f"mltcl-dask-{i}") for i in range(slots)]
     else:
         lanes = [LaneStats(lane_name(c.device)) for c in contexts]
-        max_ahead = MAX_AHEAD_PER_LANE * len(lanes)
-    dispatch = _Dispatch(schedule, settings.time, t0, max_ahead)
-    if job.client is not None:
-        pump = cluster.Pump(job.client, pass_, job, dispatch, results, lanes)
-        live = 1
-    else:
-        pump = None
-        for c, lane in zip(contexts, lanes):
-            threading.Thread(target=_local_lane, args=(pass_, c, lane, dispatch, results),
-                             daemon=True, name=f"mltcl-{lane.name}").start()
-        live = len(lanes)
+        dispatch = _Dispatch(schedule, settings.time, t0, MAX_AHEAD_PER_LANE * len(lanes))
+        threads = [threading.Thread(target=_local_lane, args=(pass_, c, lane, dispatch, results),
+                                    daemon=True, name=f"mltcl-{lane.name}") for c, lane in zip(contexts, lanes)]
+    for t in threads:
+        t.start()
+    live = len(threads)
     pending: Dict[int, tuple] = {}
     errors: List[BaseException] = []
     last_ckpt = _time.perf_counter()
@@ -300,31 +300,29 @@ def run_units(pass_, settings, progress, job: Job, spp_word: str = "samples/s") 
 
     try:
         while live > 0:
-            if pump is not None:
-                live = pump.step(handle)
-                continue
             try:
                 msg = results.get(timeout=0.1)
             except queue.Empty:
                 msg = None
-            if msg is not None:
-                handle(msg)
-            if job.checkpoint and _time.perf_counter() - last_ckpt >= every:
-                save()
-                last_ckpt = _time.perf_counter()
+            with critical():            # a stop signal waits until the film and counts agree
+                if msg is not None:
+                    handle(msg)
+                if job.checkpoint and _time.perf_counter() - last_ckpt >= every:
+                    save()
+                    last_ckpt = _time.perf_counter()
     except KeyboardInterrupt as e:
         result.interrupted = True
         result.stop_signal = getattr(e, "signal", None)
         dispatch.stop()
         try:          # the lanes finish the unit they run (a second Ctrl-C abandons them)
             while live > 0:
-                if pump is not None:
-                    live = pump.drain(handle)
-                    break
-                msg = results.get(timeout=0.1) if live else None
-                if msg is not None:
+                try:
+                    msg = results.get(timeout=0.1)
+                except queue.Empty:
+                    continue
+                with critical():
                     handle(msg)
-        except (KeyboardInterrupt, queue.Empty):
+        except KeyboardInterrupt:
             pass
     merge_ready(all_of_them=True)
     if errors and st.n_samples == 0 and not result.interrupted:
