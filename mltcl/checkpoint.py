@@ -138,3 +138,56 @@ def save_samples(path: str, job, pass_, st, elapsed_s: float, settings) -> None:
                   next_base=st.next_base, beyond=[list(u) for u in st.beyond], spp_cap=pass_.spp_cap,
                   budget={"spp": settings.spp, "time": settings.time})
     write(path, header, {"film_acc": fs["acc"], "film_spl": fs["spl"], "film_counts": fs["counts"]})
+
+
+class ChainCheckpoints:
+    """Checkpoints of a Metropolis render (pssmlt, mmlt: anything on mltcl/integrators/
+    mlt_engine.py): the engine's whole state (MltEngine.state: every chain buffer, b and
+    its large-step sums, counters, iteration, the bootstrap), the splat film and the
+    mutation budget's schedule. Called after every launch (run_chains' after_launch);
+    writes when ``every_s`` has passed, and at the end (:meth:`save`)."""
+
+    def __init__(self, job, eng, film, budget, then=None):
+        import time as _time
+        self._time = _time
+        self.job, self.eng, self.film, self.budget, self.then = job, eng, film, budget, then
+        self.last = _time.perf_counter()
+        self.seconds_before = float(job.resume.header["seconds"]) if job.resume is not None else 0.0
+
+    def restore(self) -> None:
+        """Load the job's resumed checkpoint into the engine, film and budget."""
+        ck = self.job.resume
+        if ck.header.get("kind") != "chains":
+            raise CheckpointError(f"checkpoint {ck.path!r} is not a Metropolis render's")
+        eng_state = {k[4:]: v for k, v in ck.arrays.items() if k.startswith("eng_")}
+        try:
+            self.eng.load_state(eng_state)
+        except (KeyError, MltclError) as e:
+            raise CheckpointError(f"checkpoint {ck.path!r}: its chains do not fit this render ({e})") from None
+        ck.restore_film(self.film)
+        b = ck.header["budget_state"]
+        self.budget.done, self.budget.launches, self.budget.first = int(b["done"]), int(b["launches"]), int(b["first"])
+
+    def __call__(self, eng) -> None:
+        if self.then is not None:
+            self.then(eng)
+        if self.job.checkpoint and self._time.perf_counter() - self.last >= self.job.checkpoint_every_s:
+            self.save()
+
+    def save(self) -> None:
+        if not self.job.checkpoint:
+            return
+        from mltcl.signals import critical
+        with critical():
+            fs = self.film.state()
+            arrays = {"eng_" + k: v for k, v in self.eng.state().items()}
+            arrays.update(film_acc=fs["acc"], film_spl=fs["spl"], film_counts=fs["counts"])
+            b = self.budget
+            header = dict(self.job.header, kind="chains", seconds=self.seconds_before + b.elapsed,
+                          n_samples=self.eng.stats.mutations / max(1, self.film.width * self.film.height),
+                          mutations=self.eng.stats.mutations,
+                          budget={"spp": self.job.header["settings"].get("spp"),
+                                  "time": self.job.header["settings"].get("time")},
+                          budget_state={"done": b.done, "launches": b.launches, "first": b.first})
+            write(self.job.checkpoint, header, arrays)
+            self.last = self._time.perf_counter()

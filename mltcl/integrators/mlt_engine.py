@@ -99,11 +99,22 @@ def systematic_resample(weights: np.ndarray, n: int, u: float) -> np.ndarray:
 class MltEngine:
     """Chains of one target on one device.
 
+    The chains' state is :data:`STATE_BUFFERS` (device buffers, in one place: a new
+    buffer that carries state across launches goes there) plus :data:`STATE_HOST` and
+    the bootstrap; :meth:`state` / :meth:`load_state` save and restore all of it
+    (checkpoints, mltcl/checkpoint.py), whatever the target.
+
     program: built from an entry file that includes mlt_engine.h; target: the values of
     its MLT_TARGET_PARAMS, bound by name (e.g. ``PSSMLT_TARGET.bind(scene=..., max_depth=8,
     rr_depth=5)``, mltcl/device/kernel_args.py); steps: float32 (n_dims, 2) small-step
     ranges (s1, s2) per dim.
     """
+
+    #: device buffers carried from launch to launch: attribute -> dtype
+    STATE_BUFFERS = {"u_buf": np.float32, "I_buf": np.float32, "L_buf": np.float32, "film_buf": np.float32,
+                     "cnt_buf": np.uint32, "tag_buf": np.uint32, "norm_buf": np.float32}
+    #: host values carried from launch to launch (besides the bootstrap)
+    STATE_HOST = ("large_sum", "large_sum_chain", "tags", "iteration", "boot_index")
 
     def __init__(self, device, program, target: Bound, n_dims: int, steps: np.ndarray,
                  n_chains: int, seed: int, chain_offset: int = 0, aos: bool | None = None):
@@ -208,6 +219,50 @@ class MltEngine:
             return out.reshape(self.n_chains, self.n_dims).copy()
         return out.reshape(self.n_dims, self.n_chains).T.copy()
 
+    # ------------------------------------------------------------------ state
+    def state(self) -> dict:
+        """Everything the chains carry between launches, as numpy arrays and scalars."""
+        out = {}
+        for name, dtype in self.STATE_BUFFERS.items():
+            buf = getattr(self, name)
+            a = np.empty(buf.size // np.dtype(dtype).itemsize, dtype)
+            cl.enqueue_copy(self.dev.queue, a, buf)
+            out["buf_" + name] = a
+        self.dev.queue.finish()
+        for name in self.STATE_HOST:
+            v = getattr(self, name)
+            out["host_" + name] = np.zeros(0, np.uint32) if v is None else np.asarray(v)
+        bs = self.bootstrap_result
+        out.update(boot_I=bs.I, boot_tag=bs.tag if bs.tag is not None else np.zeros(0, np.uint32),
+                   boot_scalars=np.array([bs.n, bs.b, bs.b_se, bs.seconds, bs.key], np.float64),
+                   stats_counts=self.stats.counts, stats_scalars=np.array([self.stats.mutations, self.stats.seconds]),
+                   layout=np.array([self.n_chains, self.n_dims, int(self.aos), self.seed], np.int64))
+        return out
+
+    def load_state(self, st) -> None:
+        """Restore :meth:`state` (same target, chains, dimensions, layout and seed)."""
+        layout = [int(v) for v in st["layout"]]
+        if layout != [self.n_chains, self.n_dims, int(self.aos), self.seed]:
+            raise ParameterError(f"chain state of (chains, dims, aos, seed) = {tuple(layout)} does not fit "
+                                 f"{(self.n_chains, self.n_dims, int(self.aos), self.seed)}")
+        for name, dtype in self.STATE_BUFFERS.items():
+            a = np.ascontiguousarray(st["buf_" + name], dtype)
+            if a.nbytes != getattr(self, name).size:
+                raise ParameterError(f"chain state {name}: {a.nbytes} bytes, the engine's buffer {getattr(self, name).size}")
+            cl.enqueue_copy(self.dev.queue, getattr(self, name), a)
+        self.dev.queue.finish()
+        self.large_sum = float(st["host_large_sum"])
+        self.large_sum_chain = np.array(st["host_large_sum_chain"], np.float64)
+        self.tags = np.array(st["host_tags"], np.uint32)
+        self.iteration = int(st["host_iteration"])
+        self.boot_index = np.array(st["host_boot_index"], np.uint32) if st["host_boot_index"].size else None
+        n, b, se, secs, key = st["boot_scalars"]
+        tag = np.array(st["boot_tag"], np.uint32) if st["boot_tag"].size else None
+        self.bootstrap_result = Bootstrap(int(n), np.array(st["boot_I"], np.float32), float(b), float(se),
+                                          float(secs), int(key), tag)
+        self.stats.counts = np.array(st["stats_counts"], np.int64)
+        self.stats.mutations, self.stats.seconds = int(st["stats_scalars"][0]), float(st["stats_scalars"][1])
+
     # ------------------------------------------------------------------ chains
     def run(self, n_iter: int, p_large: float, use_mis: bool = False) -> np.ndarray:
         """Advance all chains n_iter steps; returns the non-empty splat records (M, SPLAT.floats),
@@ -278,17 +333,19 @@ def run_chains(eng: MltEngine, film, budget, p_large: float, use_mis: bool, n_it
     n_chains = eng.n_chains
     per_mut_s = None
     max_iter = max(1, min(512, ((64 << 20) // (SPLAT.nbytes * n_chains) - 1) // 2))
+    from mltcl.signals import critical
     while not budget.finished():
-        if per_mut_s is not None:
-            units = budget.next_chunk(per_mut_s, target_s=0.5, cap=max_iter * n_chains)
+        if per_mut_s is not None or (budget.launches and budget.time_s is None):   # resumed: its schedule
+            units = budget.next_chunk(per_mut_s or 1e-6, target_s=0.5, cap=max_iter * n_chains)
             n_iter = -(-units // n_chains)
-        t0 = _time.perf_counter()
-        rec = eng.run(n_iter, p_large, use_mis)
-        film.add_splats(*SPLAT.film_rgb(rec))
-        if after_launch is not None:
-            after_launch(eng)
-        per_mut_s = (_time.perf_counter() - t0) / (n_iter * n_chains)
-        budget.advance(n_iter * n_chains, eng.stats.mutations)
+        with critical():      # a stop signal waits until the film, chains and budget agree
+            t0 = _time.perf_counter()
+            rec = eng.run(n_iter, p_large, use_mis)
+            film.add_splats(*SPLAT.film_rgb(rec))
+            per_mut_s = (_time.perf_counter() - t0) / (n_iter * n_chains)
+            budget.advance(n_iter * n_chains, eng.stats.mutations)
+            if after_launch is not None:
+                after_launch(eng)
 
 
 def check_p_large(p_large) -> float:

@@ -25,6 +25,7 @@ from typing import List, Optional
 import numpy as np
 import pyopencl as cl
 
+from mltcl.checkpoint import ChainCheckpoints
 from mltcl.device.constants import MLT_COUNT
 from mltcl.device.kernel_args import MMLT_LAYOUT, MMLT_TARGET
 from mltcl.errors import BootstrapError, ParameterError
@@ -32,7 +33,7 @@ from mltcl.integrators import registry
 from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
 from mltcl.integrators.bdpt import UNBOUNDED_CAP, world_sphere
 from mltcl.integrators.mlt_engine import MltEngine, chain_film_budget, run_chains, systematic_resample
-from mltcl.integrators.pssmlt import default_chains, pss_steps, summary as pssmlt_summary
+from mltcl.integrators.pssmlt import chain_job, default_chains, pss_steps, summary as pssmlt_summary
 
 ENTRY = "integrators/mmlt.cl"
 
@@ -128,19 +129,29 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
                               n_depths=len(depths))
     t_start = _time.perf_counter()
     eng = MltEngine(dev, prg, target, n_dims, pss_steps(settings, n_dims, w, h, film_x), n_chains, seed)
-    boot = eng.bootstrap(n_boot)
-    live = sum(1 for k in depths if np.any(boot.I[boot.tag == k] > 0))
-    if live > n_chains:
-        raise ParameterError(f"chains must be at least the number of path lengths that carry light ({live}), "
-                             f"got {n_chains}")
-    u = np.random.default_rng([seed, 0x5EED]).random()
-    eng.init_chains(allot_chains(boot.I, boot.tag, depths, n_chains, u))
-    norm = DepthNorm(eng, depths, refine=not settings.mis)
-
+    job = chain_job(ctx, "mmlt")
     film, budget = chain_film_budget(ctx, settings, progress, t_start)
+    ckpts = ChainCheckpoints(job, eng, film, budget)
+    if job.resume is None:
+        boot = eng.bootstrap(n_boot)
+        live = sum(1 for k in depths if np.any(boot.I[boot.tag == k] > 0))
+        if live > n_chains:
+            raise ParameterError(f"chains must be at least the number of path lengths that carry light ({live}), "
+                                 f"got {n_chains}")
+        u = np.random.default_rng([seed, 0x5EED]).random()
+        eng.init_chains(allot_chains(boot.I, boot.tag, depths, n_chains, u))
+    else:
+        ckpts.restore()        # the whole engine state (mltcl/checkpoint.py ChainCheckpoints)
+        boot = eng.bootstrap_result
+    norm = DepthNorm(eng, depths, refine=not settings.mis)
+    if job.resume is not None:
+        norm.after_launch(eng)  # b_k refined by the large steps so far, as after the last launch
+    ckpts.then = norm.after_launch
+
     result = RenderResult(image=None)
     with keep_partial(result, budget):
-        run_chains(eng, film, budget, p_large, settings.mis, after_launch=norm.after_launch)
+        run_chains(eng, film, budget, p_large, settings.mis, after_launch=ckpts)
+    ckpts.save()
     n_mut = eng.stats.mutations
     result.image = film.develop_splat(w * h / n_mut) if n_mut else np.zeros((h, w, 3), np.float32)
     counts = eng.chain_counters()
@@ -157,7 +168,7 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
                           "acceptance_large": al / pl if pl else None,
                           "acceptance_small": asm / psm if psm else None})
     st = eng.stats.as_dict()
-    el = _time.perf_counter() - t_start
+    el = _time.perf_counter() - t_start + ckpts.seconds_before
     b_total = float(sum(norm.b.values()))
     b_se = float(np.sqrt(sum(d["b_bootstrap_se"] ** 2 for d in per_depth)))
     if not b_total > 0:
@@ -171,6 +182,8 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
         "pss_dims": n_dims, "max_depth": settings.max_depth, "rr_depth": rr_depth,
         "max_depth_effective": cap, "depth": settings.depth, "depths": per_depth, **st,
     }
+    if job.resume is not None:
+        result.stats["resumed_from_spp"] = job.resume.header["n_samples"]
     return result
 
 

@@ -12,8 +12,10 @@ from typing import Optional
 
 import numpy as np
 
+from mltcl.checkpoint import ChainCheckpoints
 from mltcl.device.constants import PSS_CAMERA, PSS_LAYOUT
 from mltcl.device.kernel_args import PSSMLT_TARGET
+from mltcl.errors import ParameterError
 from mltcl.integrators import registry
 from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
 from mltcl.integrators.mlt_engine import MltEngine, chain_film_budget, run_chains
@@ -62,14 +64,20 @@ def run_pssmlt(ctx, settings: PssmltSettings, progress: Optional[ProgressFn] = N
     # independently at every proposal (pss_value), which keeps the proposal symmetric
     eng = MltEngine(dev, prg, PSSMLT_TARGET.bind(scene=ctx.scene_args, max_depth=max_depth, rr_depth=rr_depth),
                     n_dims, pss_steps(settings, n_dims, w, h), n_chains, seed)
+    job = chain_job(ctx, "pssmlt")
     t_start = _time.perf_counter()
-    boot = eng.bootstrap(n_boot)
-    eng.init_chains()
-
+    if job.resume is None:
+        eng.bootstrap(n_boot)
+        eng.init_chains()
     film, budget = chain_film_budget(ctx, settings, progress, t_start)
+    ckpts = ChainCheckpoints(job, eng, film, budget)
+    if job.resume is not None:
+        ckpts.restore()
+    boot = eng.bootstrap_result
     result = RenderResult(image=None)
     with keep_partial(result, budget):
-        run_chains(eng, film, budget, p_large, settings.mis)
+        run_chains(eng, film, budget, p_large, settings.mis, after_launch=ckpts)
+    ckpts.save()
     n_mut = eng.stats.mutations
     # Without MIS the image is linear in b: rescale to b refined by the large steps. With MIS,
     # b also sits in the weights' denominators, so the bootstrap b used there is kept.
@@ -79,7 +87,7 @@ def run_pssmlt(ctx, settings: PssmltSettings, progress: Optional[ProgressFn] = N
     scale = (w * h / n_mut) * (b_final / boot.b) if n_mut else 0.0
     result.image = film.develop_splat(scale) if n_mut else np.zeros((h, w, 3), np.float32)
     st = eng.stats.as_dict()
-    el = _time.perf_counter() - t_start
+    el = _time.perf_counter() - t_start + ckpts.seconds_before
     result.stats = {
         "integrator": "pssmlt", "seed": seed, "seconds": el, "chains": n_chains,
         "mutations_per_pixel": n_mut / (w * h), "spp": n_mut / (w * h),
@@ -88,7 +96,18 @@ def run_pssmlt(ctx, settings: PssmltSettings, progress: Optional[ProgressFn] = N
         "bootstrap_seconds": boot.seconds, "p_large": p_large, "mis": bool(settings.mis),
         "pss_dims": n_dims, "max_depth": settings.max_depth, "rr_depth": rr_depth, **st,
     }
+    if job.resume is not None:
+        result.stats["resumed_from_spp"] = job.resume.header["n_samples"]
     return result
+
+
+def chain_job(ctx, name: str):
+    """The render's Job (mltcl/integrators/units.py) for a Metropolis integrator: one device."""
+    from mltcl.integrators import units
+    job = units.job_of(ctx)
+    if len(job.contexts) > 1 or job.client is not None:
+        raise ParameterError(f"{name} renders on one device (several devices and clusters: path and bdpt)")
+    return job
 
 
 def summary(st: dict) -> str:

@@ -99,3 +99,24 @@ def test_time_budget_resume_adds_time(tmp_path, device):
                      return_result=True)
     b = mltcl.render(None, time=0.3, device=device, resume=ck, return_result=True)
     assert b.stats["spp"] > a.stats["spp"] and b.stats["seconds"] >= a.stats["seconds"] + 0.25
+
+
+@pytest.mark.parametrize("integrator", ["pssmlt", "mmlt"])
+def test_metropolis_resume_continues_the_same_chains(tmp_path, device, integrator):
+    sc = mltcl.load_scene(TINY, res=16)
+    kw = dict(integrator=integrator, seed=5, device=device, chains=256, bootstrap=4096, return_result=True)
+    ck, ref_ck = tmp_path / "a.ckpt", tmp_path / "ref.ckpt"
+    # 256 chains on 256 pixels: spp = iterations per chain; launches of 4, 8, 16, 32, 64
+    # iterations, so 28 spp ends a launch and 124 spp continues the same schedule
+    first = mltcl.render(sc, spp=28, checkpoint=ck, **kw)
+    assert first.stats["spp"] == 28
+    more = mltcl.render(sc, spp=124, resume=ck, checkpoint=tmp_path / "b.ckpt", **kw)
+    ref = mltcl.render(sc, spp=124, checkpoint=ref_ck, **kw)
+    a, b = load(str(tmp_path / "b.ckpt")).arrays, load(str(ref_ck)).arrays
+    for name in ("eng_buf_u_buf", "eng_buf_I_buf", "eng_buf_cnt_buf", "eng_buf_norm_buf", "eng_host_large_sum"):
+        assert np.array_equal(a[name], b[name]), name
+    assert more.stats["mutations"] == ref.stats["mutations"] and more.stats["b"] == ref.stats["b"]
+    assert more.stats["resumed_from_spp"] == 28
+    assert np.array_equal(more.image, ref.image)
+    with pytest.raises(CheckpointError, match="chains = 256"):
+        mltcl.render(sc, spp=200, resume=ck, **dict(kw, chains=128))
