@@ -274,6 +274,9 @@ def _add_render_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--resume", metavar="FILE", default=None,
                    help="continue the render of checkpoint FILE (to --spp N in all, or for --time S more "
                         "seconds, else to its own budget); SCENE defaults to the checkpoint's")
+    p.add_argument("--cluster", metavar="ADDRESS", default=None,
+                   help="render path/bdpt units on a Dask cluster: a scheduler address (tcp://HOST:PORT) "
+                        "or local:N (N worker processes here); needs mltcl[cluster]")
     p.add_argument("--stats", action="store_true", help="also write the render statistics to OUT.json")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress output")
     registry.add_integrator_cli_arguments(p)
@@ -379,8 +382,16 @@ def _run_render(args) -> int:
     registry.reject_foreign_options(name, options)
     args.resume_checkpoint = ck
     progress = Progress(enabled=not args.quiet)
-    with stop_on_signals() as caught:
-        return _render_and_write(args, scene, scene_path, out, options, progress, caught)
+    args.client = None
+    if args.cluster:
+        from mltcl import cluster
+        args.client = cluster.connect(args.cluster)
+    try:
+        with stop_on_signals() as caught:
+            return _render_and_write(args, scene, scene_path, out, options, progress, caught)
+    finally:
+        if args.client is not None:
+            cluster.close(args.client)
 
 
 def _render_and_write(args, scene, scene_path, out, options, progress, caught) -> int:
@@ -392,7 +403,7 @@ def _render_and_write(args, scene, scene_path, out, options, progress, caught) -
                         seed=args.seed, device=args.device, max_depth=args.max_depth,
                         rr_depth=args.rr_depth, progress=progress, return_result=True,
                         checkpoint=args.checkpoint, checkpoint_every=args.checkpoint_every,
-                        resume=args.resume_checkpoint, **options)
+                        resume=args.resume_checkpoint, client=args.client, **options)
     except KeyboardInterrupt:
         progress.close()
         _eprint(f"{PROG}: {_stop_reason(caught)} before any samples were rendered; nothing written")

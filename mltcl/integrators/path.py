@@ -55,6 +55,18 @@ class SamplePass:
         self.rfilter, self.radius, self.stddev = ctx.rfilter, ctx.rfilter_radius, ctx.rfilter_stddev
         self.box = self.rfilter == "box"
 
+    def __getstate__(self):
+        """Picklable (a cluster's tasks carry the pass): the settings as a dict."""
+        import dataclasses
+        d = dict(self.__dict__)
+        d["settings"] = dataclasses.asdict(self.settings)
+        return d
+
+    def __setstate__(self, d):
+        d = dict(d)
+        d["settings"] = registry.INTEGRATORS[self.name].settings_class()(**d["settings"])
+        self.__dict__.update(d)
+
     def new_film(self) -> Film:
         return Film(self.width, self.height, self.rfilter, radius=self.radius, stddev=self.stddev)
 

@@ -1,0 +1,144 @@
+"""Rendering on a Dask cluster (the optional extra ``mltcl[cluster]``: the ``distributed``
+package). The work units of path and bdpt (mltcl/integrators/units.py) become Dask tasks:
+each worker loads the scene once (sent to it once), compiles it for its own default
+OpenCL device (``MLTCL_DEVICE`` in the worker's environment), and returns the raw results
+of the units it is given; this process merges them in unit-index order, so the image is
+the one this process would render on a device of the same kind. Dask reruns the task of a
+worker that dies on another one: nothing is lost, and since the merge is keyed by unit
+index nothing is counted twice.
+
+    mltcl render scene.xml --cluster tcp://scheduler:8786 -o out.exr
+    mltcl render scene.xml --cluster local:2 -o out.exr      # a LocalCluster of 2 processes
+    mltcl.render(scene, client=dask.distributed.Client(...))
+"""
+from __future__ import annotations
+
+import os
+import threading
+import time as _time
+from typing import Dict, List
+
+from mltcl.errors import DeviceError, MltclError, ParameterError
+
+#: tasks in flight per worker thread (one runs, one waits: the worker is never idle)
+TASKS_PER_THREAD = 2
+
+_worker_lock = threading.Lock()
+_worker_cache: Dict[str, tuple] = {}      # scene hash -> (RenderContext, {pass key: state})
+
+
+def _distributed():
+    try:
+        import distributed
+    except ImportError:
+        raise ParameterError("rendering on a cluster needs the distributed package: "
+                             "pip install 'mltcl[cluster]'") from None
+    return distributed
+
+
+def connect(address: str):
+    """A Client for ``address``: a scheduler (``tcp://HOST:PORT``) or ``local:N`` (a
+    LocalCluster of N single-threaded worker processes on this machine)."""
+    distributed = _distributed()
+    address = str(address).strip()
+    if address.startswith("local:"):
+        try:
+            n = int(address[6:])
+        except ValueError:
+            n = 0
+        if n < 1:
+            raise ParameterError(f"--cluster local:N needs a positive number of workers, got {address!r}")
+        cluster = distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                           dashboard_address=":0")
+        return distributed.Client(cluster)
+    try:
+        return distributed.Client(address, timeout=30)
+    except (OSError, TimeoutError) as e:
+        raise DeviceError(f"cannot reach the Dask scheduler {address!r}: {e}") from None
+
+
+def close(client) -> None:
+    cluster = getattr(client, "cluster", None)
+    client.close()
+    if cluster is not None:
+        cluster.close()
+
+
+def task_slots(client) -> int:
+    """Tasks to keep in flight: TASKS_PER_THREAD per worker thread (at least 1)."""
+    info = client.scheduler_info(n_workers=-1) if _accepts_n_workers(client) else client.scheduler_info()
+    threads = sum(int(w.get("nthreads", 1)) for w in info.get("workers", {}).values())
+    if threads < 1:
+        client.wait_for_workers(1, timeout=60)
+        return task_slots(client)
+    return TASKS_PER_THREAD * threads
+
+
+def _accepts_n_workers(client) -> bool:
+    import inspect
+    try:
+        return "n_workers" in inspect.signature(client.scheduler_info).parameters
+    except (TypeError, ValueError):
+        return False
+
+
+def run_unit_task(scene, scene_hash: str, pass_, unit) -> dict:
+    """On a worker: the raw result of ``unit`` (the scene compiled and the pass prepared
+    once per worker process and kept)."""
+    from distributed import get_worker
+    from mltcl.device import select_device
+    from mltcl.render import RenderContext
+    with _worker_lock:             # one unit at a time on the worker's device
+        entry = _worker_cache.get(scene_hash)
+        if entry is None:
+            _worker_cache.clear()
+            ctx = RenderContext(scene, select_device(os.environ.get("MLTCL_DEVICE") or None),
+                                hide_emitters=pass_.settings.hide_emitters)
+            entry = _worker_cache[scene_hash] = (ctx, {})
+        ctx, states = entry
+        key = repr(sorted(pass_.__getstate__()["settings"].items())) + pass_.name
+        if key not in states:
+            states[key] = pass_.prepare(ctx)
+        t0 = _time.perf_counter()
+        raw = pass_.run_unit(states[key], unit)
+        raw["seconds"] = _time.perf_counter() - t0
+    raw["worker"] = get_worker().address
+    return raw
+
+
+def lane_runner(client, pass_, job, lanes: List):
+    """The body of one task slot's thread in run_units: take a unit, run it as a task, hand
+    its result to the merger (as the lane of the worker that ran it)."""
+    from mltcl.integrators.units import LaneStats
+    scene_f = client.scatter(job.scene, broadcast=True, hash=False)
+    pass_f = client.scatter(pass_, broadcast=True, hash=False)
+    by_worker: Dict[str, LaneStats] = {}
+    lock = threading.Lock()
+
+    def lane_of(worker: str):
+        with lock:
+            if worker not in by_worker:
+                by_worker[worker] = LaneStats(f"dask worker {worker}")
+                lanes.append(by_worker[worker])
+            return by_worker[worker]
+
+    def run(dispatch, results):
+        while True:
+            unit = dispatch.take()
+            if unit is None:
+                break
+            fut = client.submit(run_unit_task, scene_f, job.scene_hash, pass_f, unit, pure=False,
+                                key=f"mltcl-unit-{job.scene_hash[:12]}-{unit.index}-{id(dispatch)}")
+            try:
+                raw = fut.result()
+            except BaseException as e:  # noqa: B902 - a unit Dask could not finish anywhere
+                dispatch.give_back(unit)
+                err = e if isinstance(e, MltclError) else DeviceError(f"cluster task failed: {type(e).__name__}: {e}")
+                results.put(("dead", lane_of("(cluster)"), unit, err))
+                return
+            lane = lane_of(raw.pop("worker"))
+            lane.seconds += raw.pop("seconds")
+            results.put(("done", lane, unit, raw))
+        results.put(("exit", None, None, None))
+
+    return run
