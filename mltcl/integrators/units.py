@@ -40,9 +40,11 @@ from mltcl.errors import DeviceError, MltclError
 from mltcl.integrators.base import RenderResult
 from mltcl.signals import critical
 
-#: camera samples per unit at most (spp x pixels): a unit takes about 0.1 to 1 s on a CPU,
-#: so several devices share the work evenly and a time budget is met within a unit
-UNIT_SAMPLES = 1 << 20
+#: camera samples per unit at most (spp x pixels): a unit takes about 0.05 to 0.5 s on a
+#: CPU, so several devices share the work evenly to the end (the last unit is the only
+#: one a device may wait for) and a time budget is met within a unit; a film of more
+#: pixels than this has 1-spp units
+UNIT_SAMPLES = 1 << 18
 #: units that may finish ahead of the first unmerged one (bounds the host memory they hold)
 MAX_AHEAD_PER_LANE = 4
 #: seconds between checkpoints by default (--checkpoint-every)

@@ -41,7 +41,7 @@ def test_schedule_doubles_to_the_cap_and_cuts_the_last_unit():
 
 def test_unit_cap_follows_the_film_not_the_device():
     assert units.spp_cap(1 << 20, 64) == 1
-    assert units.spp_cap(256 * 256, 64) == 16
+    assert units.spp_cap(128 * 128, 64) == 16
     assert units.spp_cap(24 * 24, 64) == 64
 
 
