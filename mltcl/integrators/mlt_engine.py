@@ -96,6 +96,15 @@ def systematic_resample(weights: np.ndarray, n: int, u: float) -> np.ndarray:
     return np.minimum(idx, len(weights) - 1).astype(np.uint32)
 
 
+def start_indices(bs: Bootstrap, n_chains: int, seed: int, indices=None) -> np.ndarray:
+    """The bootstrap samples the chains start from: ``indices`` if given, else systematic
+    resampling proportional to the samples' I (one uniform from the seed)."""
+    if indices is None:
+        u = np.random.default_rng([seed, 0x5EED]).random()
+        indices = systematic_resample(bs.I.astype(np.float64), n_chains, u)
+    return np.ascontiguousarray(indices, np.uint32)
+
+
 class MltEngine:
     """Chains of one target on one device.
 
@@ -165,30 +174,36 @@ class MltEngine:
         t0 = _time.perf_counter()
         out = np.empty(n, np.float32)
         tags = np.empty(n, np.uint32)
-        buf = self.dev.empty(4 * min(n, batch))
-        tag_buf = self.dev.empty(4 * min(n, batch))
         for base in range(0, n, batch):
             m = min(batch, n - base)
-            self.dev.launch(self._k_boot, m, *MLT_BOOTSTRAP.bind(target=self.target, key=self.key_boot,
-                                                                 index_base=base, n=m, out_I=buf, out_tag=tag_buf))
-            cl.enqueue_copy(self.dev.queue, tags[base:base + m], tag_buf)
-            cl.enqueue_copy(self.dev.queue, out[base:base + m], buf).wait()
+            self.bootstrap_range(base, m, out[base:base + m], tags[base:base + m])
+        return self.set_bootstrap(out, tags, _time.perf_counter() - t0)
+
+    def bootstrap_range(self, base: int, m: int, out_I: np.ndarray, out_tag: np.ndarray) -> None:
+        """Bootstrap samples [base, base + m) into out_I, out_tag (each sample is a pure
+        function of its index: ranges can run on any device, in any order)."""
+        if getattr(self, "_boot_cap", 0) < m:
+            self._boot_buf, self._boot_tag_buf, self._boot_cap = self.dev.empty(4 * m), self.dev.empty(4 * m), m
+        self.dev.launch(self._k_boot, m, *MLT_BOOTSTRAP.bind(target=self.target, key=self.key_boot, index_base=base,
+                                                             n=m, out_I=self._boot_buf, out_tag=self._boot_tag_buf))
+        cl.enqueue_copy(self.dev.queue, out_tag, self._boot_tag_buf)
+        cl.enqueue_copy(self.dev.queue, out_I, self._boot_buf).wait()
+
+    def set_bootstrap(self, out: np.ndarray, tags: np.ndarray, seconds: float) -> Bootstrap:
+        """The bootstrap from all its samples' I and tags (b, its standard error)."""
+        n = len(out)
         w = out.astype(np.float64)
         b = float(w.mean())
         se = float(w.std(ddof=1) / np.sqrt(n)) if n > 1 else 0.0
         if not b > 0:
             raise BootstrapError(f"bootstrap found no light-carrying path in {n} samples; "
                                  "is every emitter occluded or black?")
-        self.bootstrap_result = Bootstrap(n, out, b, se, _time.perf_counter() - t0, self.key_boot, tags)
+        self.bootstrap_result = Bootstrap(n, out, b, se, seconds, self.key_boot, tags)
         return self.bootstrap_result
 
     def init_chains(self, indices: Optional[np.ndarray] = None) -> np.ndarray:
         """Start chains from bootstrap samples (systematic resampling ∝ w_i unless given)."""
-        bs = self.bootstrap_result
-        if indices is None:
-            u = np.random.default_rng([self.seed, 0x5EED]).random()
-            indices = systematic_resample(bs.I.astype(np.float64), self.n_chains, u)
-        indices = np.ascontiguousarray(indices, np.uint32)
+        indices = start_indices(self.bootstrap_result, self.n_chains, self.seed, indices)
         self.boot_index = indices
         self.dev.launch(self._k_init, self.n_chains, *MLT_INIT_CHAINS.bind(
             target=self.target, key=self.key_boot, n_chains=self.n_chains, n_dims=self.n_dims,
@@ -229,6 +244,8 @@ class MltEngine:
             cl.enqueue_copy(self.dev.queue, a, buf)
             out["buf_" + name] = a
         self.dev.queue.finish()
+        if not self.aos:       # stored chain-major whatever the device's layout
+            out["buf_u_buf"] = out["buf_u_buf"].reshape(self.n_dims, self.n_chains).T.reshape(-1).copy()
         for name in self.STATE_HOST:
             v = getattr(self, name)
             out["host_" + name] = np.zeros(0, np.uint32) if v is None else np.asarray(v)
@@ -236,17 +253,16 @@ class MltEngine:
         out.update(boot_I=bs.I, boot_tag=bs.tag if bs.tag is not None else np.zeros(0, np.uint32),
                    boot_scalars=np.array([bs.n, bs.b, bs.b_se, bs.seconds, bs.key], np.float64),
                    stats_counts=self.stats.counts, stats_scalars=np.array([self.stats.mutations, self.stats.seconds]),
-                   layout=np.array([self.n_chains, self.n_dims, int(self.aos), self.seed], np.int64))
+                   layout=np.array([self.n_chains, self.n_dims, self.seed], np.int64))
         return out
 
     def load_state(self, st) -> None:
-        """Restore :meth:`state` (same target, chains, dimensions, layout and seed)."""
-        layout = [int(v) for v in st["layout"]]
-        if layout != [self.n_chains, self.n_dims, int(self.aos), self.seed]:
-            raise ParameterError(f"chain state of (chains, dims, aos, seed) = {tuple(layout)} does not fit "
-                                 f"{(self.n_chains, self.n_dims, int(self.aos), self.seed)}")
+        """Restore :meth:`state` (same target, chains, dimensions and seed; any device)."""
+        self.check_layout(st)
         for name, dtype in self.STATE_BUFFERS.items():
             a = np.ascontiguousarray(st["buf_" + name], dtype)
+            if name == "u_buf" and not self.aos:
+                a = np.ascontiguousarray(a.reshape(self.n_chains, self.n_dims).T)
             if a.nbytes != getattr(self, name).size:
                 raise ParameterError(f"chain state {name}: {a.nbytes} bytes, the engine's buffer {getattr(self, name).size}")
             cl.enqueue_copy(self.dev.queue, getattr(self, name), a)
@@ -262,6 +278,12 @@ class MltEngine:
                                           float(secs), int(key), tag)
         self.stats.counts = np.array(st["stats_counts"], np.int64)
         self.stats.mutations, self.stats.seconds = int(st["stats_scalars"][0]), float(st["stats_scalars"][1])
+
+    def check_layout(self, st) -> None:
+        layout = [int(v) for v in st["layout"]]
+        if layout != [self.n_chains, self.n_dims, self.seed]:
+            raise ParameterError(f"chain state of (chains, dims, seed) = {tuple(layout)} does not fit "
+                                 f"{(self.n_chains, self.n_dims, self.seed)}")
 
     # ------------------------------------------------------------------ chains
     def run(self, n_iter: int, p_large: float, use_mis: bool = False) -> np.ndarray:
@@ -283,6 +305,7 @@ class MltEngine:
         large = np.empty(nc, np.float32)
         cl.enqueue_copy(self.dev.queue, large, self.large_buf)
         cl.enqueue_copy(self.dev.queue, rec, self.rec_buf).wait()
+        self.last_large_I = large
         self.large_sum_chain += large
         self.large_sum += float(large.astype(np.float64).sum())
         self.iteration += n_iter

@@ -33,7 +33,7 @@ from mltcl.integrators import registry
 from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
 from mltcl.integrators.bdpt import UNBOUNDED_CAP, world_sphere
 from mltcl.integrators.mlt_engine import MltEngine, chain_film_budget, run_chains, systematic_resample
-from mltcl.integrators.pssmlt import chain_job, default_chains, pss_steps, summary as pssmlt_summary
+from mltcl.integrators.pssmlt import chain_engine, chain_job, default_chains, pss_steps, summary as pssmlt_summary
 
 ENTRY = "integrators/mmlt.cl"
 
@@ -125,11 +125,16 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
     n_boot = int(settings.bootstrap) if settings.bootstrap is not None else max(16 * n_chains, 1 << 17)
     prg = ctx.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap})
     n_dims, film_x, _ = layout(dev, prg)
-    target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=depths[0],
-                              n_depths=len(depths))
+    world = world_sphere(ctx.scene)
+    steps = pss_steps(settings, n_dims, w, h, film_x)
+
+    def make(c, n, offset=0):
+        target = MMLT_TARGET.bind(scene=c.scene_args, world=world, depth_lo=depths[0], n_depths=len(depths))
+        return MltEngine(c.device, c.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap}), target, n_dims, steps, n, seed,
+                         chain_offset=offset)
     t_start = _time.perf_counter()
-    eng = MltEngine(dev, prg, target, n_dims, pss_steps(settings, n_dims, w, h, film_x), n_chains, seed)
     job = chain_job(ctx, "mmlt")
+    eng = chain_engine(job, make, n_chains, seed)
     film, budget = chain_film_budget(ctx, settings, progress, t_start)
     ckpts = ChainCheckpoints(job, eng, film, budget)
     if job.resume is None:
@@ -184,6 +189,8 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
     }
     if job.resume is not None:
         result.stats["resumed_from_spp"] = job.resume.header["n_samples"]
+    if hasattr(eng, "device_share"):
+        result.stats["device_share"] = eng.device_share()
     return result
 
 

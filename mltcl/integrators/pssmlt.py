@@ -59,12 +59,15 @@ def run_pssmlt(ctx, settings: PssmltSettings, progress: Optional[ProgressFn] = N
     depth_layout = min(max_depth, PSS_DEPTH_CAP)
     n_dims = pss_dims(depth_layout)
     w, h = ps.width, ps.height
-    prg = ctx.program(ENTRY)
-    # the kernel gets the real max_depth: coordinates past the layout are redrawn
-    # independently at every proposal (pss_value), which keeps the proposal symmetric
-    eng = MltEngine(dev, prg, PSSMLT_TARGET.bind(scene=ctx.scene_args, max_depth=max_depth, rr_depth=rr_depth),
-                    n_dims, pss_steps(settings, n_dims, w, h), n_chains, seed)
+    steps = pss_steps(settings, n_dims, w, h)
+
+    def make(c, n, offset=0):
+        # the kernel gets the real max_depth: coordinates past the layout are redrawn
+        # independently at every proposal (pss_value), which keeps the proposal symmetric
+        return MltEngine(c.device, c.program(ENTRY), PSSMLT_TARGET.bind(
+            scene=c.scene_args, max_depth=max_depth, rr_depth=rr_depth), n_dims, steps, n, seed, chain_offset=offset)
     job = chain_job(ctx, "pssmlt")
+    eng = chain_engine(job, make, n_chains, seed)
     t_start = _time.perf_counter()
     if job.resume is None:
         eng.bootstrap(n_boot)
@@ -98,15 +101,25 @@ def run_pssmlt(ctx, settings: PssmltSettings, progress: Optional[ProgressFn] = N
     }
     if job.resume is not None:
         result.stats["resumed_from_spp"] = job.resume.header["n_samples"]
+    if hasattr(eng, "device_share"):
+        result.stats["device_share"] = eng.device_share()
     return result
 
 
+def chain_engine(job, make, n_chains: int, seed: int):
+    """One device: its MltEngine; several: a MultiEngine over them (mltcl/integrators/mlt_multi.py)."""
+    if len(job.contexts) == 1:
+        return make(job.contexts[0], n_chains)
+    from mltcl.integrators.mlt_multi import MultiEngine
+    return MultiEngine(job.contexts, make, n_chains, seed)
+
+
 def chain_job(ctx, name: str):
-    """The render's Job (mltcl/integrators/units.py) for a Metropolis integrator: one device."""
+    """The render's Job (mltcl/integrators/units.py) for a Metropolis integrator: local devices."""
     from mltcl.integrators import units
     job = units.job_of(ctx)
-    if len(job.contexts) > 1 or job.client is not None:
-        raise ParameterError(f"{name} renders on one device (several devices and clusters: path and bdpt)")
+    if job.client is not None:
+        raise ParameterError(f"{name} renders on the devices of one process (a cluster: path and bdpt)")
     return job
 
 

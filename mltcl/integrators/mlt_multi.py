@@ -1,0 +1,193 @@
+"""The Metropolis engine on several devices of one process: one bootstrap for all of them,
+its index ranges handed to whichever device is free (each sample is a pure function of
+its index), then the chains split into contiguous blocks, one per device, sized by each
+device's share of the bootstrap (a faster device runs more chains). Each launch advances
+every block at once, a thread per device.
+
+A chain's random numbers depend on its global index (the kernel's chain_offset) and its
+records are chain-major, so the blocks' records concatenated in chain order are the
+one-device records, and the large-step sums are added over the chains in the same order:
+the image, b and the counters equal the one-device render's bit for bit, however the
+chains are split (tests/scale/test_devices.py). The state (MltEngine.state, stored
+chain-major) is the concatenation of the blocks', so a checkpoint resumes on any number
+of devices.
+
+:class:`MultiEngine` has the interface of mltcl/integrators/mlt_engine.py MltEngine that
+pssmlt, mmlt and run_chains use.
+"""
+from __future__ import annotations
+
+import threading
+import time as _time
+from concurrent.futures import ThreadPoolExecutor
+from typing import Callable, List, Optional
+
+import numpy as np
+
+from mltcl.errors import ParameterError
+from mltcl.integrators.mlt_engine import NCOUNT, EngineStats, MltEngine, start_indices
+
+#: bootstrap ranges per device at least (how its speed is measured)
+BOOT_RANGES_PER_DEVICE = 16
+
+#: per-chain state arrays and how many values each chain has in them
+_PER_CHAIN = {"buf_I_buf": 1, "buf_L_buf": 3, "buf_film_buf": 2, "buf_cnt_buf": NCOUNT, "buf_tag_buf": 1,
+              "buf_norm_buf": 2, "host_large_sum_chain": 1, "host_tags": 1, "host_boot_index": 1}
+
+
+class MultiEngine:
+    """Chains of one target over several devices; ``make(ctx, n_chains, chain_offset)``
+    builds one device's MltEngine (its program and target bound on that device)."""
+
+    def __init__(self, contexts: list, make: Callable, n_chains: int, seed: int):
+        if n_chains < len(contexts):
+            raise ParameterError(f"chains ({n_chains}) must be at least the number of devices ({len(contexts)})")
+        self.contexts, self.make = contexts, make
+        self.n_chains, self.seed = int(n_chains), int(seed)
+        self.pool = ThreadPoolExecutor(max_workers=len(contexts), thread_name_prefix="mltcl-mlt")
+        # a one-chain engine per device runs its share of the bootstrap
+        self.probes: List[MltEngine] = [make(c, 1, 0) for c in contexts]
+        self.n_dims = self.probes[0].n_dims
+        self.engines: List[MltEngine] = []
+        self.bootstrap_result = None
+        self.boot_share = np.ones(len(contexts))
+        self.large_sum = 0.0
+        self.iteration = 0
+        self.stats = EngineStats()
+
+    # ------------------------------------------------------------------ bootstrap
+    def bootstrap(self, n: int):
+        if n < self.n_chains:
+            raise ParameterError(f"bootstrap samples ({n}) must be at least the number of chains ({self.n_chains})")
+        t0 = _time.perf_counter()
+        out = np.empty(n, np.float32)
+        tags = np.empty(n, np.uint32)
+        batch = max(1024, min(1 << 18, n // (BOOT_RANGES_PER_DEVICE * len(self.contexts))))
+        ranges = [(b, min(batch, n - b)) for b in range(0, n, batch)]
+        lock = threading.Lock()
+        done = np.zeros(len(self.contexts))
+        busy = np.zeros(len(self.contexts))
+
+        def worker(i):
+            while True:
+                with lock:
+                    if not ranges:
+                        return
+                    base, m = ranges.pop(0)
+                t = _time.perf_counter()
+                self.probes[i].bootstrap_range(base, m, out[base:base + m], tags[base:base + m])
+                busy[i] += _time.perf_counter() - t
+                done[i] += m
+
+        list(self.pool.map(worker, range(len(self.contexts))))
+        # each device's speed in samples/s (one that got no range: the mean of the others)
+        speed = np.where(busy > 0, done / np.maximum(busy, 1e-9), np.nan)
+        speed = np.where(np.isfinite(speed), speed, np.nanmean(speed))
+        self.boot_share = speed / speed.sum()
+        self.bootstrap_result = self.probes[0].set_bootstrap(out, tags, _time.perf_counter() - t0)
+        return self.bootstrap_result
+
+    def _blocks(self) -> List[tuple]:
+        """(offset, count) per device: proportional to its bootstrap share, at least 1."""
+        k = len(self.contexts)
+        want = np.maximum(1, np.floor(self.boot_share * self.n_chains).astype(int))
+        want[np.argmax(want)] += self.n_chains - int(want.sum())
+        offs = np.concatenate([[0], np.cumsum(want)[:-1]])
+        return [(int(offs[i]), int(want[i])) for i in range(k)]
+
+    def _build(self, blocks) -> None:
+        self.blocks = blocks
+        self.engines = [self.make(c, n, off) for c, (off, n) in zip(self.contexts, blocks)]
+        for e in self.engines:
+            e.bootstrap_result = self.bootstrap_result
+
+    def _each(self, fn):
+        return list(self.pool.map(fn, range(len(self.engines))))
+
+    def init_chains(self, indices: Optional[np.ndarray] = None) -> np.ndarray:
+        indices = start_indices(self.bootstrap_result, self.n_chains, self.seed, indices)
+        self._build(self._blocks())
+        self._each(lambda i: self.engines[i].init_chains(indices[self.blocks[i][0]:sum(self.blocks[i])]))
+        self.boot_index = indices
+        return indices
+
+    # ------------------------------------------------------------------ per-chain views
+    @property
+    def tags(self) -> np.ndarray:
+        return np.concatenate([e.tags for e in self.engines])
+
+    @property
+    def large_sum_chain(self) -> np.ndarray:
+        return np.concatenate([e.large_sum_chain for e in self.engines])
+
+    def set_norm(self, b, scale) -> None:
+        b = np.broadcast_to(b, self.n_chains)
+        scale = np.broadcast_to(scale, self.n_chains)
+        for e, (off, n) in zip(self.engines, self.blocks):
+            e.set_norm(b[off:off + n], scale[off:off + n])
+
+    def chain_counters(self) -> np.ndarray:
+        return np.concatenate([e.chain_counters() for e in self.engines])
+
+    def chain_u(self) -> np.ndarray:
+        return np.concatenate([e.chain_u() for e in self.engines])
+
+    def device_share(self) -> list:
+        from mltcl.integrators.units import lane_name
+        return [{"device": lane_name(c.device), "chains": n, "bootstrap_share": round(float(s), 4)}
+                for c, (_, n), s in zip(self.contexts, self.blocks, self.boot_share)]
+
+    # ------------------------------------------------------------------ chains
+    def run(self, n_iter: int, p_large: float, use_mis: bool = False) -> np.ndarray:
+        t0 = _time.perf_counter()
+        recs = self._each(lambda i: self.engines[i].run(n_iter, p_large, use_mis))
+        large = np.concatenate([e.last_large_I for e in self.engines])
+        self.large_sum += float(large.astype(np.float64).sum())     # over all chains, as one device does
+        self.iteration += n_iter
+        self.stats.mutations += self.n_chains * n_iter
+        self.stats.seconds += _time.perf_counter() - t0
+        return np.concatenate(recs)
+
+    # the same bookkeeping as one engine's (they read bootstrap_result, stats, large_sum, chain_counters)
+    refined_b = MltEngine.refined_b
+    counters = MltEngine.counters
+    check_layout = MltEngine.check_layout
+
+    # ------------------------------------------------------------------ state
+    def state(self) -> dict:
+        parts = self._each(lambda i: self.engines[i].state())
+        out = dict(parts[0])
+        for k in _PER_CHAIN:
+            out[k] = np.concatenate([p[k] for p in parts])
+        out["buf_u_buf"] = np.concatenate([p["buf_u_buf"] for p in parts])
+        out["host_large_sum"] = np.asarray(self.large_sum)
+        out["stats_counts"] = sum(p["stats_counts"] for p in parts)
+        out["stats_scalars"] = np.array([self.stats.mutations, self.stats.seconds])
+        out["layout"] = np.array([self.n_chains, self.n_dims, self.seed], np.int64)
+        return out
+
+    def load_state(self, st) -> None:
+        self.check_layout(st)
+        # bootstrap first (a probe restores it), then blocks of equal size
+        k = len(self.contexts)
+        self.boot_share = np.full(k, 1.0 / k)
+        self._build(self._blocks())
+        for e, (off, n) in zip(self.engines, self.blocks):
+            part = dict(st)
+            for key, per in _PER_CHAIN.items():
+                if st[key].size:
+                    part[key] = st[key][off * per:(off + n) * per]
+            part["buf_u_buf"] = st["buf_u_buf"][off * self.n_dims:(off + n) * self.n_dims]
+            part["host_large_sum"] = np.asarray(0.0)
+            part["stats_counts"] = np.zeros_like(st["stats_counts"])
+            part["stats_scalars"] = np.array([0, 0.0])
+            part["layout"] = np.array([n, self.n_dims, self.seed], np.int64)
+            e.load_state(part)
+        self.bootstrap_result = self.engines[0].bootstrap_result
+        for e in self.engines:
+            e.bootstrap_result = self.bootstrap_result
+        self.large_sum = float(st["host_large_sum"])
+        self.iteration = int(st["host_iteration"])
+        self.boot_index = np.array(st["host_boot_index"], np.uint32)
+        self.stats.counts = np.array(st["stats_counts"], np.int64)
+        self.stats.mutations, self.stats.seconds = int(st["stats_scalars"][0]), float(st["stats_scalars"][1])
