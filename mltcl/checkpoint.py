@@ -133,7 +133,8 @@ def save_samples(path: str, job, pass_, st, elapsed_s: float, settings) -> None:
     """A sample-pass render (path, bdpt; mltcl/integrators/units.py): the film of the
     merged units, which units those are, and the counters."""
     fs = st.film.state()
-    header = dict(job.header, kind="samples", n_samples=st.n_samples, nonfinite=st.nonfinite,
+    header = dict(job.header, kind="samples", n_samples=st.n_samples, pixel_samples=st.pixel_samples,
+                  nonfinite=st.nonfinite, tile=pass_.tile,
                   seconds=st.seconds_before + elapsed_s, next_index=st.next_index,
                   next_base=st.next_base, beyond=[list(u) for u in st.beyond], spp_cap=pass_.spp_cap,
                   budget={"spp": settings.spp, "time": settings.time})

@@ -198,6 +198,22 @@ class Film:
         self.n_samples += int(round(float(count) * self.width * self.height
                                     if count.ndim == 0 else float(count.sum())))
 
+    def add_pixel_range_sums(self, first: int, rgb_sum, count) -> None:
+        """Box-filter fast path for a range of pixels (row-major from pixel ``first``):
+        per-pixel sums (n, 3) and counts (n,)."""
+        if self.rfilter != "box":
+            raise ParameterError("add_pixel_range_sums is only valid with the box filter "
+                                 f"(film filter is {self.rfilter!r})")
+        rgb_sum = np.asarray(rgb_sum, dtype=np.float64)
+        count = np.asarray(count, dtype=np.float64)
+        n = rgb_sum.shape[0]
+        if rgb_sum.shape != (n, 3) or count.shape != (n,) or not 0 <= first <= self.width * self.height - n:
+            raise ParameterError(f"pixel range sums of shape {rgb_sum.shape}, {count.shape} at pixel {first} "
+                                 f"do not fit a {self.width} x {self.height} film")
+        self._acc[:3, first:first + n] += rgb_sum.T
+        self._acc[3, first:first + n] += count
+        self.n_samples += int(round(float(count.sum())))
+
     def weight_sum(self) -> np.ndarray:
         """Per-pixel filter weight sum (H, W) float64 (a copy)."""
         return self._view(self._acc)[3].copy()

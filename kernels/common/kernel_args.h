@@ -16,22 +16,23 @@
     uint toy_w, uint toy_h
 
 #define MLT_KARGS_path_trace_pixels \
-    MLT_SCENE_PARAMS, uint seed, uint sample_base, uint spp, uint max_depth, uint rr_depth, \
-    __global float* out_sum, __global uint* n_nonfinite
+    MLT_SCENE_PARAMS, uint seed, uint sample_base, uint spp, uint pixel_base, uint pixel_count, \
+    uint max_depth, uint rr_depth, __global float* out_sum, __global uint* n_nonfinite
 
 #define MLT_KARGS_path_trace_records \
-    MLT_SCENE_PARAMS, uint seed, uint sample_base, uint spp, uint max_depth, uint rr_depth, \
-    __global float* out_rec, __global uint* n_nonfinite
+    MLT_SCENE_PARAMS, uint seed, uint sample_base, uint spp, uint pixel_base, uint pixel_count, \
+    uint max_depth, uint rr_depth, __global float* out_rec, __global uint* n_nonfinite
 
 #define MLT_KARGS_bdpt_trace \
-    MLT_SCENE_PARAMS, float4 world, uint seed, uint sample_base, uint spp, uint max_depth, \
-    uint rr_depth, __global float* out_cam, __global float* out_splat, \
-    __global uint* n_nonfinite
+    MLT_SCENE_PARAMS, float4 world, uint seed, uint sample_base, uint spp, uint pixel_base, \
+    uint pixel_count, uint max_depth, uint rr_depth, __global float* out_cam, \
+    __global float* out_splat, __global uint* n_nonfinite
 
 #define MLT_KARGS_bdpt_trace_strategies \
-    MLT_SCENE_PARAMS, float4 world, uint seed, uint sample_base, uint spp, uint max_depth, \
-    uint rr_depth, __global float* out_cam, __global float* out_splat, \
-    __global uint* n_nonfinite, __global float* out_strat, __global float* out_splat_uw
+    MLT_SCENE_PARAMS, float4 world, uint seed, uint sample_base, uint spp, uint pixel_base, \
+    uint pixel_count, uint max_depth, uint rr_depth, __global float* out_cam, \
+    __global float* out_splat, __global uint* n_nonfinite, __global float* out_strat, \
+    __global float* out_splat_uw
 
 #define MLT_KARGS_mlt_bootstrap \
     MLT_TARGET_PARAMS, uint key, uint index_base, uint n, __global float* out_I, \

@@ -111,19 +111,20 @@ MLT_INLINE uint bdpt_pixel_sample(const SceneData* sc, float4 world, uint key, u
     return bad;
 }
 
-/* All `spp` samples of work-item gid's pixel (both kernels); non-finite ones counted. */
-MLT_INLINE void bdpt_trace_pixel(const SceneData* sc, uint gid, float4 world, uint seed, uint sample_base,
-                                 uint spp, uint max_depth, uint rr_depth, __global float* out_cam,
-                                 __global float* out_splat, __global float* out_strat,
+/* All `spp` samples of work-item lid's pixel pixel_base + lid (both kernels), stored at
+ * sample k * pixel_count + lid; non-finite ones counted. */
+MLT_INLINE void bdpt_trace_pixel(const SceneData* sc, uint lid, uint pixel_base, uint pixel_count, float4 world,
+                                 uint seed, uint sample_base, uint spp, uint max_depth, uint rr_depth,
+                                 __global float* out_cam, __global float* out_splat, __global float* out_strat,
                                  __global float* out_splat_uw, __global uint* n_nonfinite)
 {
-    uint npix = sc->cam->width * sc->cam->height;
-    if (gid >= npix) return;
+    uint npix = sc->cam->width * sc->cam->height, gid = pixel_base + lid;
+    if (lid >= pixel_count || gid >= npix) return;
     uint key = rng_key(seed, MLT_RNG_BDPT), bad = 0u;
     PathVertex cam[BDPT_CAM_CAP];
     PathVertex light[BDPT_LIGHT_CAP];
     for (uint k = 0u; k < spp; ++k)
-        bad += bdpt_pixel_sample(sc, world, key, gid, sample_base + k, (size_t)k * npix + gid, max_depth,
+        bad += bdpt_pixel_sample(sc, world, key, gid, sample_base + k, (size_t)k * pixel_count + lid, max_depth,
                                  rr_depth, cam, light, out_cam, out_splat, out_strat, out_splat_uw);
     if (bad) atomic_add(n_nonfinite, bad);
 }
@@ -131,14 +132,14 @@ MLT_INLINE void bdpt_trace_pixel(const SceneData* sc, uint gid, float4 world, ui
 __kernel void bdpt_trace(MLT_KARGS_bdpt_trace)
 {
     SceneData sc; MLT_SCENE_INIT(sc);
-    bdpt_trace_pixel(&sc, get_global_id(0), world, seed, sample_base, spp, max_depth, rr_depth, out_cam,
-                     out_splat, 0, 0, n_nonfinite);
+    bdpt_trace_pixel(&sc, get_global_id(0), pixel_base, pixel_count, world, seed, sample_base, spp, max_depth,
+                     rr_depth, out_cam, out_splat, 0, 0, n_nonfinite);
 }
 
 /* The same samples as bdpt_trace, plus the per-strategy images. */
 __kernel void bdpt_trace_strategies(MLT_KARGS_bdpt_trace_strategies)
 {
     SceneData sc; MLT_SCENE_INIT(sc);
-    bdpt_trace_pixel(&sc, get_global_id(0), world, seed, sample_base, spp, max_depth, rr_depth, out_cam,
-                     out_splat, out_strat, out_splat_uw, n_nonfinite);
+    bdpt_trace_pixel(&sc, get_global_id(0), pixel_base, pixel_count, world, seed, sample_base, spp, max_depth,
+                     rr_depth, out_cam, out_splat, out_strat, out_splat_uw, n_nonfinite);
 }

@@ -215,7 +215,10 @@ SCENE = Params("scene", "MLT_SCENE_PARAMS", items=(
     doc="the packed scene (mltcl/compile.py PackedScene.upload)")
 
 # ---- path tracing (mltcl/integrators/path.py <-> kernels/integrators/path.cl)
-_PATH_COMMON = (SCENE, scalar("seed"), scalar("sample_base"), scalar("spp"), scalar("max_depth"),
+# a launch renders pixels [pixel_base, pixel_base + pixel_count) (work-item i: pixel_base + i;
+# its outputs at i): films too large for one launch's buffers are split into pixel ranges
+_PIXELS = (scalar("pixel_base", doc="first pixel of the launch"), scalar("pixel_count", doc="pixels in the launch"))
+_PATH_COMMON = (SCENE, scalar("seed"), scalar("sample_base"), scalar("spp"), *_PIXELS, scalar("max_depth"),
                 scalar("rr_depth"))
 PATH_TRACE_PIXELS = Kernel(name="path_trace_pixels", items=_PATH_COMMON + (
     outbuf("out_sum", doc="4 per pixel: r, g, b, n"), outbuf("n_nonfinite", "uint")))
@@ -225,7 +228,7 @@ PATH_TRACE_RECORDS = Kernel(name="path_trace_records", items=_PATH_COMMON + (
 # ---- bidirectional path tracing (mltcl/integrators/bdpt.py <-> kernels/integrators/bdpt.cl)
 _BDPT_COMMON = (
     SCENE, scalar("world", "float4", doc="centre and radius of a sphere around the scene"),
-    scalar("seed"), scalar("sample_base"), scalar("spp"), scalar("max_depth"), scalar("rr_depth"),
+    scalar("seed"), scalar("sample_base"), scalar("spp"), *_PIXELS, scalar("max_depth"), scalar("rr_depth"),
     outbuf("out_cam", doc="a splat record per sample: its camera-side strategies"),
     outbuf("out_splat", doc="BDPT_LIGHT_CAP splat records per sample: light tracing (t = 1)"),
     outbuf("n_nonfinite", "uint"))

@@ -25,7 +25,6 @@ ENTRY = "integrators/bdpt.cl"
 # one program per max_depth). max_depth = -1 (unbounded) is rendered with paths of up to
 # this many segments; longer paths are not sampled (stats: "max_depth_effective").
 UNBOUNDED_CAP = 32
-MAX_RECORD_BYTES = 64 << 20  # splat records per launch
 
 #: settings (declared in mltcl/integrators/registry.py BDPT)
 BdptSettings = registry.BDPT.settings_class()
@@ -112,14 +111,13 @@ class BdptPass(SamplePass):
         self.sig = BDPT_TRACE_STRATEGIES if settings.strategies else BDPT_TRACE
         self.world = world_sphere(ctx.scene)
         copies = 2 if settings.strategies else 1
-        bytes_per_spp = SPLAT.nbytes * self.n_pixels * (1 + copies * self.cap)
-        largest_per_spp = SPLAT.nbytes * self.n_pixels * self.cap          # out_splat
-        cap = min(MAX_RECORD_BYTES // bytes_per_spp, max_alloc_bytes(ctx) // largest_per_spp)
-        self.spp_cap = units.spp_cap(self.n_pixels, max(1, cap))
+        # records per pixel sample: out_cam (1), out_splat (cap) and out_splat_uw (cap)
+        self.tile, self.spp_cap = units.unit_shape(self.n_pixels, 1 << 30, SPLAT.nbytes * (1 + copies * self.cap),
+                                                   SPLAT.nbytes * self.cap, max_alloc=max_alloc_bytes(ctx))
         self.strat = None
 
-    def sizes(self, spp) -> dict:
-        n = SPLAT.floats * self.n_pixels * spp
+    def sizes(self, spp, pixels) -> dict:
+        n = SPLAT.floats * pixels * spp
         out = {"out_cam": n, "out_splat": n * self.cap}
         if self.settings.strategies:
             out["out_splat_uw"] = n * self.cap
@@ -127,7 +125,7 @@ class BdptPass(SamplePass):
 
     def plan(self, devices) -> list:
         rows = [self.film_need()]
-        for name, n in self.sizes(self.spp_cap).items():
+        for name, n in self.sizes(self.spp_cap, self.tile).items():
             rows += self.record_needs(f"a unit's {name} records", n, 1)
         return rows
 
@@ -135,7 +133,7 @@ class BdptPass(SamplePass):
         dev = ctx.device
         st = {"ctx": ctx, "knl": cl.Kernel(ctx.program(ENTRY, self.defines), self.sig.name),
               "bad": dev.buffer(np.zeros(1, np.uint32), writable=True),
-              "bufs": {name: dev.empty(4 * n) for name, n in self.sizes(self.spp_cap).items()}}
+              "bufs": {name: dev.empty(4 * n) for name, n in self.sizes(self.spp_cap, self.tile).items()}}
         if self.settings.strategies:
             self.strat = _StrategyImages(dev, self.cap, self.width, self.height, self.rfilter,
                                          self.radius, self.stddev)
@@ -147,11 +145,11 @@ class BdptPass(SamplePass):
         dev = ctx.device
         self.reset_counter(dev, st["bad"])
         extra = {"out_strat": self.strat.buf} if self.strat else {}
-        dev.launch(st["knl"], self.n_pixels, *self.sig.bind(
+        dev.launch(st["knl"], unit.pixel_count, *self.sig.bind(
             scene=ctx.scene_args, world=self.world, seed=self.seed, sample_base=unit.sample_base,
-            spp=unit.spp, max_depth=self.max_depth, rr_depth=self.rr_depth, n_nonfinite=st["bad"],
-            **st["bufs"], **extra))
-        host = self.read(dev, st["bufs"], self.sizes(unit.spp))
+            spp=unit.spp, pixel_base=unit.pixel_base, pixel_count=unit.pixel_count, max_depth=self.max_depth,
+            rr_depth=self.rr_depth, n_nonfinite=st["bad"], **st["bufs"], **extra))
+        host = self.read(dev, st["bufs"], self.sizes(unit.spp, unit.pixel_count))
         dev.queue.finish()
         raw = {"out": SPLAT.kept(host["out_cam"]), "splats": SPLAT.kept(host["out_splat"]),
                "nonfinite": self.nonfinite(dev, st["bad"])}
@@ -159,7 +157,7 @@ class BdptPass(SamplePass):
             raw["strat"] = (host["out_splat"], host["out_splat_uw"])
         return raw
 
-    def merge(self, film: Film, raw) -> None:
+    def merge(self, film: Film, raw, unit) -> None:
         film.add_samples(*SPLAT.film_rgb(raw["out"]))
         if len(raw["splats"]):
             film.add_splats(*SPLAT.film_rgb(raw["splats"]))

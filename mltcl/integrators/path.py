@@ -18,7 +18,6 @@ from mltcl.integrators.base import ProgressFn, RenderResult, begin
 from mltcl.memory import Need, film_bytes
 
 ENTRY = "integrators/path.cl"
-MAX_RECORD_BYTES = 64 << 20   # splat records per launch (non-box filters)
 BOX_MAX_SPP = 64              # box filter: samples per pixel per launch at most (float32 pixel sums)
 
 #: settings (declared in mltcl/integrators/registry.py PATH)
@@ -37,6 +36,8 @@ def max_alloc_bytes(ctx) -> int:
     """The smallest CL_DEVICE_MAX_MEM_ALLOC_SIZE of the render's devices: units are sized
     so that their buffers fit it (no real device has less than MAX_RECORD_BYTES, so the
     units, and the image, do not depend on the devices)."""
+    if units.job_of(ctx).client is not None:
+        return units.MAX_RECORD_BYTES * 2      # a cluster's workers: a device of at least that (OpenCL's minimum)
     devs = [c.device for c in units.job_of(ctx).contexts] or [ctx.device]
     return int(min(d.max_alloc_mib for d in devs) * (1 << 20))
 
@@ -99,7 +100,7 @@ class SamplePass:
         cl.enqueue_copy(dev.queue, bad_buf, np.zeros(1, np.uint32))
 
     def stats(self, n_samples, seconds) -> dict:
-        return {"integrator": self.name, "spp": int(n_samples), "seconds": seconds, "seed": self.seed,
+        return {"integrator": self.name, "spp": n_samples, "seconds": seconds, "seed": self.seed,
                 "max_depth": self.settings.max_depth, "rr_depth": self.rr_depth}
 
 
@@ -108,40 +109,44 @@ class PathPass(SamplePass):
 
     def __init__(self, ctx, settings):
         super().__init__(registry.PATH, ctx, settings)
-        per_spp = SPLAT.nbytes * self.n_pixels
-        cap = BOX_MAX_SPP if self.box else max(1, min(MAX_RECORD_BYTES, max_alloc_bytes(ctx)) // per_spp)
-        self.spp_cap = units.spp_cap(self.n_pixels, cap)
+        if self.box:      # float32 pixel sums: 16 bytes per pixel whatever the spp
+            self.tile, self.spp_cap = units.unit_shape(self.n_pixels, BOX_MAX_SPP, launch_bytes=16,
+                                                       max_alloc=max_alloc_bytes(ctx))
+        else:             # a splat record per sample
+            self.tile, self.spp_cap = units.unit_shape(self.n_pixels, 1 << 30, SPLAT.nbytes, SPLAT.nbytes,
+                                                       max_alloc=max_alloc_bytes(ctx))
         self.sig = PATH_TRACE_PIXELS if self.box else PATH_TRACE_RECORDS
 
-    def floats(self, spp: int) -> int:
-        return 4 * self.n_pixels if self.box else SPLAT.floats * self.n_pixels * spp
+    def floats(self, spp: int, pixels: int) -> int:
+        return 4 * pixels if self.box else SPLAT.floats * pixels * spp
 
     def plan(self, devices) -> list:
-        return [self.film_need()] + self.record_needs("a unit's path samples", self.floats(self.spp_cap), 1)
+        return [self.film_need()] + self.record_needs("a unit's path samples", self.floats(self.spp_cap, self.tile), 1)
 
     def prepare(self, ctx):
         dev = ctx.device
         return {"ctx": ctx, "knl": cl.Kernel(ctx.program(ENTRY), self.sig.name),
                 "bad": dev.buffer(np.zeros(1, np.uint32), writable=True),
-                "out": dev.empty(4 * self.floats(self.spp_cap))}
+                "out": dev.empty(4 * self.floats(self.spp_cap, self.tile))}
 
     def run_unit(self, st, unit) -> dict:
         ctx = st["ctx"]
         dev = ctx.device
         self.reset_counter(dev, st["bad"])
         out = {"out_sum": st["out"]} if self.box else {"out_rec": st["out"]}
-        dev.launch(st["knl"], self.n_pixels, *self.sig.bind(
+        dev.launch(st["knl"], unit.pixel_count, *self.sig.bind(
             scene=ctx.scene_args, seed=self.seed, sample_base=unit.sample_base, spp=unit.spp,
-            max_depth=self.max_depth, rr_depth=self.rr_depth, n_nonfinite=st["bad"], **out))
-        host = self.read(dev, {"out": st["out"]}, {"out": self.floats(unit.spp)})["out"]
+            pixel_base=unit.pixel_base, pixel_count=unit.pixel_count, max_depth=self.max_depth,
+            rr_depth=self.rr_depth, n_nonfinite=st["bad"], **out))
+        host = self.read(dev, {"out": st["out"]}, {"out": self.floats(unit.spp, unit.pixel_count)})["out"]
         if not self.box:
             host = SPLAT.kept(host)
         return {"out": host, "nonfinite": self.nonfinite(dev, st["bad"])}
 
-    def merge(self, film: Film, raw) -> None:
+    def merge(self, film: Film, raw, unit) -> None:
         if self.box:
-            s = raw["out"].reshape(self.height, self.width, 4).astype(np.float64)
-            film.add_pixel_sums(s[:, :, :3], s[:, :, 3])
+            s = raw["out"].reshape(unit.pixel_count, 4).astype(np.float64)
+            film.add_pixel_range_sums(unit.pixel_base, s[:, :3], s[:, 3])
         else:
             film.add_samples(*SPLAT.film_rgb(raw["out"]))
 

@@ -1,8 +1,9 @@
 """Work units of the sample-pass integrators (path, bdpt) and the loop that runs them on
 one or several devices, checkpoints them and merges their results.
 
-A unit is a run of samples per pixel, ``[sample_base, sample_base + spp)``, keyed by its
-index. Its result is a pure function of (scene, settings, seed, unit): the kernels draw
+A unit is a run of samples per pixel, ``[sample_base, sample_base + spp)``, of a range of
+pixels (the whole film unless the film is larger than a unit: then a unit is one sample
+of ``tile`` consecutive pixels), keyed by its index. Its result is a pure function of (scene, settings, seed, unit): the kernels draw
 sample ``k`` of pixel ``p`` from (seed, p, k) alone, and a unit is exactly one kernel
 launch, so which device ran it, and when, does not change a bit of it. The schedule of
 units depends only on the budget and the film size (never on timing or on the devices):
@@ -14,7 +15,7 @@ checkpoint (tests/scale).
 
 A *pass* is the integrator's side (mltcl/integrators/path.py PathPass, bdpt.py BdptPass):
 
-    spp_cap                      the unit size cap (from the film size and record memory)
+    spp_cap, tile                the unit size cap (spp) and pixels per unit (unit_shape)
     plan(devices)                memory needed, as mltcl.memory.Need rows (checked before
                                  anything is allocated)
     new_film()                   an empty host Film
@@ -51,47 +52,83 @@ MAX_AHEAD_PER_LANE = 4
 DEFAULT_CHECKPOINT_EVERY_S = 60.0
 
 
+#: record bytes of one unit at most (splat records, host and device)
+MAX_RECORD_BYTES = 64 << 20
+
+
 @dataclass(frozen=True)
 class Unit:
     index: int
     sample_base: int
     spp: int
+    pixel_base: int = 0
+    pixel_count: int = 0          # 0: the whole film
 
 
-def spp_cap(n_pixels: int, cap_spp: int) -> int:
-    """Largest unit (spp) for a film of ``n_pixels``: at most UNIT_SAMPLES samples and the
-    integrator's own cap (``cap_spp``, from its record memory)."""
-    return max(1, min(int(cap_spp), UNIT_SAMPLES // max(1, int(n_pixels))))
+def unit_shape(n_pixels: int, spp_max: int, sample_bytes: int = 0, largest_sample_bytes: int = 0,
+               launch_bytes: int = 0, max_alloc: int = 1 << 62):
+    """(tile, spp_cap): pixels and samples per pixel of a unit. A unit has at most
+    UNIT_SAMPLES samples, at most MAX_RECORD_BYTES of records (``sample_bytes`` per pixel
+    sample, in all its buffers) and no buffer above ``max_alloc`` (``largest_sample_bytes``
+    per pixel sample in the largest, ``launch_bytes`` per pixel whatever the spp). A film
+    that fits is one tile; a larger one is cut into tiles of 1-spp units."""
+    limit = UNIT_SAMPLES
+    if sample_bytes:
+        limit = min(limit, MAX_RECORD_BYTES // sample_bytes, max_alloc // max(1, largest_sample_bytes))
+    if launch_bytes:
+        limit = min(limit, max_alloc // launch_bytes) if n_pixels > max_alloc // launch_bytes else limit
+    limit = max(1, limit)
+    if n_pixels <= limit:
+        return n_pixels, max(1, min(int(spp_max), limit // n_pixels))
+    return limit, 1
 
 
 class Schedule:
     """Units in index order from (next_index, next_base); ``total_spp`` None = open-ended
-    (a time budget); indices in ``skip`` were done already (merged past a gap)."""
+    (a time budget); indices in ``skip`` were done already (merged past a gap). One tile
+    (``tile`` >= n_pixels): unit i has min(cap, 2^i) spp; several: unit i is sample
+    i // n_tiles of tile i % n_tiles."""
 
     def __init__(self, cap: int, total_spp: Optional[int], next_index: int = 0, next_base: int = 0,
-                 skip=()):
+                 skip=(), n_pixels: int = 1, tile: int = 1):
         self.cap = int(cap)
         self.total = None if total_spp is None else int(total_spp)
         self.index, self.base = int(next_index), int(next_base)
         self.skip = {int(u[0]): int(u[2]) for u in skip}      # index -> spp (of (index, base, spp))
+        self.n_pixels, self.tile = int(n_pixels), max(1, int(tile))
+        self.n_tiles = -(-self.n_pixels // self.tile) if self.tile < self.n_pixels else 1
 
     def size(self, index: int) -> int:
         return min(self.cap, 1 << min(index, 30))
 
     def next(self) -> Optional[Unit]:
+        if self.n_tiles > 1:
+            return self._next_tile()
         while True:
             n = self.size(self.index)
             if self.total is not None:
                 n = min(n, self.total - self.base)
                 if n <= 0:
                     return None
-            u = Unit(self.index, self.base, n)
+            u = Unit(self.index, self.base, n, 0, self.n_pixels)
             self.index += 1
             if u.index in self.skip:
                 self.base += self.skip[u.index]
                 continue
             self.base += n
             return u
+
+    def _next_tile(self) -> Optional[Unit]:
+        while True:
+            k, t = divmod(self.index, self.n_tiles)
+            if self.total is not None and k >= self.total:
+                return None
+            first = t * self.tile
+            u = Unit(self.index, k, 1, first, min(self.tile, self.n_pixels - first))
+            self.index += 1
+            self.base = self.index // self.n_tiles
+            if u.index not in self.skip:
+                return u
 
 
 @dataclass
@@ -196,7 +233,8 @@ class _State:
 
     def __init__(self, pass_, resume):
         self.film = pass_.new_film()
-        self.n_samples = 0
+        self.n_pixels = pass_.n_pixels
+        self.pixel_samples = 0
         self.nonfinite = 0
         self.seconds_before = 0.0
         self.next_index, self.next_base = 0, 0
@@ -204,14 +242,20 @@ class _State:
         if resume is not None:
             resume.restore_film(self.film)
             h = resume.header
-            self.n_samples, self.nonfinite = int(h["n_samples"]), int(h["nonfinite"])
+            self.pixel_samples, self.nonfinite = int(h["pixel_samples"]), int(h["nonfinite"])
             self.seconds_before = float(h["seconds"])
             self.next_index, self.next_base = int(h["next_index"]), int(h["next_base"])
             self.beyond = [tuple(u) for u in h.get("beyond", [])]
 
+    @property
+    def n_samples(self):
+        """Samples per pixel done (a fraction while a pass over the tiles is partial)."""
+        q, r = divmod(self.pixel_samples, self.n_pixels)
+        return q if r == 0 else self.pixel_samples / self.n_pixels
+
     def add(self, pass_, unit: Unit, raw) -> None:
-        pass_.merge(self.film, raw)
-        self.n_samples += unit.spp
+        pass_.merge(self.film, raw, unit)
+        self.pixel_samples += unit.spp * unit.pixel_count
         self.nonfinite += int(raw["nonfinite"])
         if unit.index == self.next_index:
             self.next_index, self.next_base = unit.index + 1, unit.sample_base + unit.spp
@@ -234,12 +278,14 @@ def run_units(pass_, settings, progress, job: Job, spp_word: str = "samples/s") 
     memory.check(pass_.plan([c.device for c in contexts]), [c.device for c in contexts],
                  host_copies=1 + MAX_AHEAD_PER_LANE * max(1, n_lanes) + max(1, n_lanes))
     st = _State(pass_, job.resume)
-    if job.resume is not None and int(job.resume.header.get("spp_cap", -1)) != pass_.spp_cap:
-        raise ckpt.CheckpointError(f"checkpoint {job.resume.path!r} has units of up to "
-                                   f"{job.resume.header.get('spp_cap')} spp, this render {pass_.spp_cap}")
+    if job.resume is not None and [job.resume.header.get("spp_cap"), job.resume.header.get("tile")] != \
+            [pass_.spp_cap, pass_.tile]:
+        raise ckpt.CheckpointError(f"checkpoint {job.resume.path!r} has units of up to {job.resume.header.get('spp_cap')} "
+                                   f"spp of {job.resume.header.get('tile')} pixels, this render "
+                                   f"{pass_.spp_cap} spp of {pass_.tile} pixels (devices with less memory?)")
     npix = pass_.n_pixels
     total = None if settings.spp is None else int(settings.spp)
-    schedule = Schedule(pass_.spp_cap, total, st.next_index, st.next_base, st.beyond)
+    schedule = Schedule(pass_.spp_cap, total, st.next_index, st.next_base, st.beyond, npix, pass_.tile)
     t0 = _time.perf_counter()
     result = RenderResult(image=None)
     results: "queue.Queue" = queue.Queue()
@@ -279,9 +325,9 @@ def run_units(pass_, settings, progress, job: Job, spp_word: str = "samples/s") 
         if progress is None:
             return
         el = _time.perf_counter() - t0
-        fr = max(st.n_samples / total if total else 0.0, el / settings.time if settings.time else 0.0)
+        fr = max(st.pixel_samples / (total * npix) if total else 0.0, el / settings.time if settings.time else 0.0)
         fr = min(1.0, fr)
-        rate = (st.n_samples * npix) / (el + st.seconds_before) if el > 0 else 0.0
+        rate = st.pixel_samples / (el + st.seconds_before) if el > 0 else 0.0
         progress(fr, rate, el * (1 - fr) / fr if fr > 0 else float("inf"), spp_word)
 
     def handle(msg):
@@ -327,7 +373,7 @@ def run_units(pass_, settings, progress, job: Job, spp_word: str = "samples/s") 
         except KeyboardInterrupt:
             pass
     merge_ready(all_of_them=True)
-    if errors and st.n_samples == 0 and not result.interrupted:
+    if errors and st.pixel_samples == 0 and not result.interrupted:
         e = errors[0]
         if isinstance(e, MltclError):
             raise e
@@ -342,11 +388,11 @@ def run_units(pass_, settings, progress, job: Job, spp_word: str = "samples/s") 
     result.stats = pass_.stats(st.n_samples, seconds)
     result.stats.update({
         "nonfinite_samples": st.nonfinite, "units": st.next_index + len(st.beyond),
-        "samples_per_s": st.n_samples * npix / seconds if seconds > 0 else 0.0,
+        "samples_per_s": st.pixel_samples / seconds if seconds > 0 else 0.0,
         "device_share": [{"device": ln.name, "units": ln.units, "spp": ln.spp,
                           "seconds": round(ln.seconds, 3), **({"error": ln.error} if ln.error else {})}
                          for ln in lanes],
     })
     if job.resume is not None:
-        result.stats["resumed_from_spp"] = int(job.resume.header["n_samples"])
+        result.stats["resumed_from_spp"] = job.resume.header["n_samples"]
     return result
