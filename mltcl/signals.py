@@ -85,7 +85,11 @@ def stop_on_signals():
 
     def handler(signum, frame):
         if caught.signum is not None:
-            return      # a second signal while the partial image is being written: keep writing
+            # a second SIGTERM / SIGHUP while the lanes finish and the image is written: keep
+            # going; a second Ctrl-C: stop waiting for the units in flight
+            if signum == signal.SIGINT and _depth[0] == 0:
+                raise KeyboardInterrupt
+            return
         caught.signum = int(signum)
         if signum != signal.SIGINT:
             caught.signal = signal.Signals(signum).name

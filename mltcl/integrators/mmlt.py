@@ -134,7 +134,7 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
                          chain_offset=offset)
     t_start = _time.perf_counter()
     job = chain_job(ctx, "mmlt")
-    eng = chain_engine(job, make, n_chains, seed)
+    eng = chain_engine(job, make, n_chains, seed, n_dims, n_boot)
     film, budget = chain_film_budget(ctx, settings, progress, t_start)
     ckpts = ChainCheckpoints(job, eng, film, budget)
     if job.resume is None:

@@ -18,7 +18,8 @@ from mltcl.device.kernel_args import PSSMLT_TARGET
 from mltcl.errors import ParameterError
 from mltcl.integrators import registry
 from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
-from mltcl.integrators.mlt_engine import MltEngine, chain_film_budget, run_chains
+from mltcl.integrators.mlt_engine import NCOUNT, MltEngine, chain_film_budget, run_chains
+from mltcl.integrators.path import film_padding
 
 ENTRY = "integrators/pssmlt.cl"
 PSS_VERTEX_BASE, PSS_VERTEX_DIMS = PSS_LAYOUT["vertex_base"], PSS_LAYOUT["vertex_dims"]
@@ -67,7 +68,7 @@ def run_pssmlt(ctx, settings: PssmltSettings, progress: Optional[ProgressFn] = N
         return MltEngine(c.device, c.program(ENTRY), PSSMLT_TARGET.bind(
             scene=c.scene_args, max_depth=max_depth, rr_depth=rr_depth), n_dims, steps, n, seed, chain_offset=offset)
     job = chain_job(ctx, "pssmlt")
-    eng = chain_engine(job, make, n_chains, seed)
+    eng = chain_engine(job, make, n_chains, seed, n_dims, n_boot)
     t_start = _time.perf_counter()
     if job.resume is None:
         eng.bootstrap(n_boot)
@@ -106,8 +107,26 @@ def run_pssmlt(ctx, settings: PssmltSettings, progress: Optional[ProgressFn] = N
     return result
 
 
-def chain_engine(job, make, n_chains: int, seed: int):
-    """One device: its MltEngine; several: a MultiEngine over them (mltcl/integrators/mlt_multi.py)."""
+def chain_engine(job, make, n_chains: int, seed: int, n_dims: int, n_boot: int):
+    """One device: its MltEngine; several: a MultiEngine over them (mltcl/integrators/mlt_multi.py).
+    The chains' state is planned first (mltcl/memory.py)."""
+    from mltcl import memory
+    devices = [c.device for c in job.contexts]
+    change = "fewer chains (chains)"
+    needs = [memory.Need(f"{n_chains} chains' primary-sample vectors ({n_dims} floats each)",
+                         4 * n_dims * n_chains, "device", change),
+             memory.Need(f"{n_chains} chains' state and counters", (4 * (9 + 4) + 4 * NCOUNT) * n_chains, "device",
+                         change, single=False),
+             memory.Need("a launch's splat records", 64 << 20, "device", change),
+             memory.Need(f"{n_boot} bootstrap samples", 8 * n_boot, "host", "fewer bootstrap samples (bootstrap)"),
+             memory.Need("the chains' state (a checkpoint's copy)", 4 * (n_dims + 13 + NCOUNT) * n_chains, "host",
+                         change)]
+    ctx = job.contexts[0]
+    pad = film_padding(ctx.rfilter, ctx.rfilter_radius, ctx.rfilter_stddev)
+    needs.append(memory.Need(f"a {ctx.packed.width} x {ctx.packed.height} film's float64 accumulators",
+                             memory.film_bytes(ctx.packed.width, ctx.packed.height, pad), "host",
+                             "a smaller film (width, height)"))
+    memory.check(needs, devices)
     if len(job.contexts) == 1:
         return make(job.contexts[0], n_chains)
     from mltcl.integrators.mlt_multi import MultiEngine

@@ -144,7 +144,8 @@ COMMON_STATS: Tuple[Stat, ...] = (
     Stat("device", "the OpenCL device"),
     Stat("scene", "the scene file"),
     Stat("units", "work units merged into the image (mltcl/integrators/units.py)"),
-    Stat("device_share", "per device (or cluster worker): units, samples or mutations, seconds, error"),
+    Stat("device_share", "per device or cluster worker: units, spp and seconds (path, bdpt), or chains and "
+                         "bootstrap share (pssmlt, mmlt)"),
     Stat("resumed_from_spp", "samples per pixel (pssmlt: mutations per pixel) in the checkpoint resumed from"),
     Stat("checkpoint", "the checkpoint file written"),
 )

@@ -168,3 +168,14 @@ def test_tiled_units_render_the_same_image(device, monkeypatch, integrator):
     tiled = mltcl.render(sc, integrator=integrator, spp=6, seed=4, device=device, return_result=True)
     assert tiled.stats["units"] == 6 * 6 and tiled.stats["spp"] == 6
     np.testing.assert_allclose(tiled.image, whole.image, rtol=1e-5, atol=1e-6)
+
+
+def test_chain_state_too_large_is_planned(device, monkeypatch):
+    sc = _scene(16)
+    monkeypatch.setattr(device, "max_alloc_mib", 1.0)       # the scene's buffers fit, 2^16 chains' vectors not
+    with pytest.raises(MemoryPlanError, match=r"65536 chains' primary-sample vectors .*CL_DEVICE_MAX_MEM_ALLOC_SIZE.*fewer chains"):
+        mltcl.render(sc, integrator="pssmlt", spp=1, chains=65536, device=device)
+    monkeypatch.setenv("MLTCL_HOST_MEMORY_MIB", "1")
+    monkeypatch.setattr(device, "max_alloc_mib", 1e6)
+    with pytest.raises(MemoryPlanError, match=r"host memory.*bootstrap samples.*fewer bootstrap samples"):
+        mltcl.render(sc, integrator="pssmlt", spp=1, chains=64, bootstrap=1 << 20, device=device)
