@@ -61,13 +61,14 @@ MLT_INLINE uint bdpt_pixel_sample(const SceneData* sc, float4 world, uint key, u
     uint bad = 0u;
     int hide = sc->cam->hide_emitters != 0u;
     Pss ps = pss_independent(key, gid, index);
-    float u[5];                                   /* film (2), lens (2), time */
-    pss_get_n(&ps, BD_FILM_X, 5u, u);
+    BdLayout lay = bd_layout(BD_FIXED_DIMS, BDPT_CAM_CAP, BDPT_LIGHT_CAP);
+    float u[BD_FIXED_DIMS];                       /* film (2), lens (2), time */
+    pss_get_n(&ps, BD_FILM_X, BD_FIXED_DIMS, u);
     float2 film = origin + (float2)(u[BD_FILM_X], u[BD_FILM_X + 1u]);
     float time = u[BD_TIME];
-    uint nc = bdpt_camera_subpath(sc, &ps, film, (float2)(u[BD_LENS_U], u[BD_LENS_U + 1u]), time, max_depth,
+    uint nc = bdpt_camera_subpath(sc, &ps, &lay, film, (float2)(u[BD_LENS_U], u[BD_LENS_U + 1u]), time, max_depth,
                                   rr_depth, cam);
-    uint nl = bdpt_light_subpath(sc, &ps, world, time, max_depth, rr_depth, light);
+    uint nl = bdpt_light_subpath(sc, &ps, &lay, world, time, max_depth, rr_depth, light);
     __global float* splats = out_splat + MLT_SPLAT_FLOATS * BDPT_LIGHT_CAP * sample;
     __global float* splats_uw = out_splat_uw ? out_splat_uw + MLT_SPLAT_FLOATS * BDPT_LIGHT_CAP * sample : 0;
     for (uint s = 0u; s < BDPT_LIGHT_CAP; ++s) {
@@ -85,7 +86,7 @@ MLT_INLINE uint bdpt_pixel_sample(const SceneData* sc, float4 world, uint key, u
 #endif
             float weight;
             float2 film_s = film;
-            float3 c = bdpt_connect(sc, &ps, world, time, cam, t, light, s, &weight, &film_s);
+            float3 c = bdpt_connect(sc, &ps, &lay, world, time, cam, t, light, s, &weight, &film_s);
 #if defined(MLT_BDPT_ONLY_S) || defined(MLT_BDPT_ONLY_T)
             weight = max3(c) > 0.0f ? 1.0f : 0.0f;      /* unweighted; c is 0 where blocked */
 #endif

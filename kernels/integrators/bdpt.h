@@ -34,25 +34,49 @@
 #define BDPT_CAM_CAP   (MLT_BDPT_MAX_DEPTH + 1)
 #define BDPT_LIGHT_CAP (MLT_BDPT_MAX_DEPTH)
 
-/* Primary-sample layout of one BDPT sample: film, lens, time; camera bounces; the light
- * subpath (emitter, point, direction; bounces); connections (NEE per camera vertex, a lens
- * point per light vertex). Fixed offsets, so MMLT can perturb each stream on its own. */
+/* Primary-sample layout of one BDPT sample: film, lens, time at fixed offsets; then, from
+ * `first`, the camera bounces; the light subpath (emitter, point, direction; bounces);
+ * connections (NEE per camera vertex, a lens point per light vertex), each block sized for
+ * the subpath capacities it is made for (bd_layout). Fixed offsets per layout, so MMLT can
+ * perturb each stream on its own; MMLT sizes the blocks for one path length, so that the
+ * coordinates a chain can read are a prefix of its vector. */
 #define BD_FILM_X        0u
 #define BD_LENS_U        2u
 #define BD_TIME          4u
-#define BD_CAM_BOUNCE    5u
+#define BD_FIXED_DIMS    5u
 #define BD_BOUNCE_DIMS   4u      /* lobe, direction (2), roulette */
 #define BD_B_LOBE        0u
 #define BD_B_DIR         1u
 #define BD_B_RR          3u
-#define BD_LIGHT_BASE    (BD_CAM_BOUNCE + BD_BOUNCE_DIMS * BDPT_CAM_CAP)
-#define BD_L_SEL         0u
+#define BD_L_SEL         0u      /* light subpath origin: selection, point (2), direction (2) */
 #define BD_L_POS         1u
 #define BD_L_DIR         3u
-#define BD_LIGHT_BOUNCE  (BD_LIGHT_BASE + 5u)
-#define BD_CONN_NEE      (BD_LIGHT_BOUNCE + BD_BOUNCE_DIMS * BDPT_LIGHT_CAP)   /* + 3 (t - 1): selection, point (2) */
-#define BD_CONN_LENS     (BD_CONN_NEE + 3u * BDPT_CAM_CAP)                     /* + 2 (s - 1) */
-#define BD_DIMS          (BD_CONN_LENS + 2u * BDPT_LIGHT_CAP)
+#define BD_LIGHT_DIMS    5u
+#define BD_NEE_DIMS      3u      /* per camera vertex t - 1: selection, point (2) */
+#define BD_LENS_DIMS     2u      /* per light vertex s - 1 */
+
+typedef struct {
+    uint cam_bounce;     /* + BD_BOUNCE_DIMS * bounce */
+    uint light_base;     /* the light subpath's origin */
+    uint light_bounce;   /* + BD_BOUNCE_DIMS * bounce */
+    uint conn_nee;       /* + BD_NEE_DIMS * (t - 1) */
+    uint conn_lens;      /* + BD_LENS_DIMS * (s - 1) */
+    uint dims;           /* the end of the layout */
+} BdLayout;
+
+/* The layout from dimension `first` for camera subpaths of up to cam_cap vertices and light
+ * subpaths of up to light_cap. */
+MLT_INLINE BdLayout bd_layout(uint first, uint cam_cap, uint light_cap)
+{
+    BdLayout l;
+    l.cam_bounce = first;
+    l.light_base = l.cam_bounce + BD_BOUNCE_DIMS * cam_cap;
+    l.light_bounce = l.light_base + BD_LIGHT_DIMS;
+    l.conn_nee = l.light_bounce + BD_BOUNCE_DIMS * light_cap;
+    l.conn_lens = l.conn_nee + BD_NEE_DIMS * cam_cap;
+    l.dims = l.conn_lens + BD_LENS_DIMS * light_cap;
+    return l;
+}
 
 #define VTX_CAMERA  0u
 #define VTX_LIGHT   1u      /* the first vertex of a light subpath, or the emitter point of NEE */
@@ -332,7 +356,7 @@ MLT_INLINE int vertex_connectible(const SceneData* sc, const PathVertex* v)
 
 /* Unweighted contribution of strategy (s, t) (times its MIS weight in *w); t = 1: *film
  * receives the film position to splat at. */
-MLT_INLINE float3 bdpt_connect(const SceneData* sc, const Pss* ps, float4 world, float time,
+MLT_INLINE float3 bdpt_connect(const SceneData* sc, const Pss* ps, const BdLayout* lay, float4 world, float time,
                                PathVertex* cam, uint t, PathVertex* light, uint s, float* w, float2* film)
 {
     float3 L = (float3)(0.0f);
@@ -355,7 +379,7 @@ MLT_INLINE float3 bdpt_connect(const SceneData* sc, const Pss* ps, float4 world,
         if (!vertex_connectible(sc, qs) || qs->type != VTX_SURFACE) return L;
         CameraSample cs;
         float u[2];
-        pss_get_n(ps, BD_CONN_LENS + 2u * (s - 1u), 2u, u);
+        pss_get_n(ps, lay->conn_lens + BD_LENS_DIMS * (s - 1u), BD_LENS_DIMS, u);
         if (!camera_sample_wi(sc->cam, qs->p, (float2)(u[0], u[1]), &cs)) return L;
         PathVertex saved = cam[0];
         PathVertex* c0 = &cam[0];
@@ -381,7 +405,7 @@ MLT_INLINE float3 bdpt_connect(const SceneData* sc, const Pss* ps, float4 world,
     if (!vertex_connectible(sc, pt)) return L;
     if (s == 1u) {
         float u[3];
-        pss_get_n(ps, BD_CONN_NEE + 3u * (t - 1u), 3u, u);
+        pss_get_n(ps, lay->conn_nee + BD_NEE_DIMS * (t - 1u), BD_NEE_DIMS, u);
         LightSample ls = light_sample(sc, pt->p, time, u[0], (float2)(u[1], u[2]));
         if (!(ls.pdf_w > 0.0f) || !(max3(ls.Li) > 0.0f)) return L;
         PathVertex saved = light[0];
@@ -436,8 +460,8 @@ MLT_INLINE float3 bdpt_connect(const SceneData* sc, const Pss* ps, float4 world,
 }
 
 /* The camera subpath from a film position; returns its length (>= 1). */
-MLT_INLINE uint bdpt_camera_subpath(const SceneData* sc, const Pss* ps, float2 film, float2 u_lens, float time,
-                                    uint max_depth, uint rr_depth, PathVertex* cam)
+MLT_INLINE uint bdpt_camera_subpath(const SceneData* sc, const Pss* ps, const BdLayout* lay, float2 film,
+                                    float2 u_lens, float time, uint max_depth, uint rr_depth, PathVertex* cam)
 {
     Ray r = camera_ray(sc->cam, film, u_lens, time);
     PathVertex* c0 = &cam[0];
@@ -447,15 +471,15 @@ MLT_INLINE uint bdpt_camera_subpath(const SceneData* sc, const Pss* ps, float2 f
     c0->delta = 0; c0->infinite = 0; c0->on_surface = 0;
     uint cap = min(max_depth + 1u, (uint)BDPT_CAM_CAP);
     return bdpt_walk(sc, ps, r, (float3)(1.0f), camera_pdf_dir_w(sc->cam, r.o, r.d), cam, 1u, cap, 0,
-                     BD_CAM_BOUNCE, rr_depth);
+                     lay->cam_bounce, rr_depth);
 }
 
 /* The light subpath; returns its length (0 when the emitter sample carries nothing). */
-MLT_INLINE uint bdpt_light_subpath(const SceneData* sc, const Pss* ps, float4 world, float time,
-                                   uint max_depth, uint rr_depth, PathVertex* light)
+MLT_INLINE uint bdpt_light_subpath(const SceneData* sc, const Pss* ps, const BdLayout* lay, float4 world,
+                                   float time, uint max_depth, uint rr_depth, PathVertex* light)
 {
-    float u[5];
-    pss_get_n(ps, BD_LIGHT_BASE, 5u, u);
+    float u[BD_LIGHT_DIMS];
+    pss_get_n(ps, lay->light_base, BD_LIGHT_DIMS, u);
     EmissionSample es = light_sample_emission(sc, time, world, u[BD_L_SEL], (float2)(u[BD_L_POS], u[BD_L_POS + 1u]),
                                               (float2)(u[BD_L_DIR], u[BD_L_DIR + 1u]));
     if (!(es.pdf_pos > 0.0f) || !(es.pdf_dir > 0.0f) || !(max3(es.Le) > 0.0f)) return 0u;
@@ -472,7 +496,7 @@ MLT_INLINE uint bdpt_light_subpath(const SceneData* sc, const Pss* ps, float4 wo
     r.o = q->on_surface ? ray_offset(es.p, es.n_e, es.d) : es.p;
     r.d = es.d; r.tmin = 0.0f; r.tmax = MLT_INF; r.time = time;
     uint cap = min(max_depth, (uint)BDPT_LIGHT_CAP);
-    uint n = bdpt_walk(sc, ps, r, beta, es.pdf_dir, light, 1u, cap, 1, BD_LIGHT_BOUNCE, rr_depth);
+    uint n = bdpt_walk(sc, ps, r, beta, es.pdf_dir, light, 1u, cap, 1, lay->light_bounce, rr_depth);
     /* rays of an infinite emitter start on a disk: light[1] was reached with the disk's
      * positional density, per area perpendicular to the ray */
     if (es.infinite && n > 1u) light[1].pdf_fwd = es.pdf_pos * fabs(dot(light[1].ng, es.d));

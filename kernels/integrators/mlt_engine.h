@@ -11,6 +11,9 @@
  *   MLT_TARGET_TAG(i)              optional: the tag (state space) of bootstrap sample i, e.g.
  *                                  the path length of an MMLT chain; default 0. A chain keeps
  *                                  the tag of its start sample for its whole life.
+ *   MLT_TARGET_DIMS(tag)           optional: how many leading PSS coordinates a state of that
+ *                                  tag can read (<= n_dims; default n_dims). Only those are
+ *                                  stored and perturbed; the target must never read others.
  * The scalar target is I(x) = luminance(L(x)) (> 0 wherever L is non-zero and non-negative).
  *
  * Mutations (Kelemen et al. 2002): with probability p_large an independent sample ("large
@@ -35,6 +38,9 @@
 
 #ifndef MLT_TARGET_TAG
 #define MLT_TARGET_TAG(i) 0u
+#endif
+#ifndef MLT_TARGET_DIMS
+#define MLT_TARGET_DIMS(tag) n_dims
 #endif
 
 /* MLT_DIM_SELECT / MLT_DIM_ACCEPT and the MLT_NCOUNT counters per chain (MLT_COUNT_*:
@@ -82,7 +88,7 @@ __kernel void mlt_init_chains(MLT_KARGS_mlt_init_chains)
     uint tag = MLT_TARGET_TAG(boot_index[c]);
     (void)tag;
     Pss ps = pss_independent(key, boot_index[c], 0u);
-    ps.n_dims = n_dims; ps.stride = MLT_PSS_STRIDE(aos, n_chains); ps.base = MLT_PSS_BASE(aos, c, n_dims);
+    ps.n_dims = min((uint)(MLT_TARGET_DIMS(tag)), n_dims); ps.stride = MLT_PSS_STRIDE(aos, n_chains); ps.base = MLT_PSS_BASE(aos, c, n_dims);
     pss_commit(&ps, u_cur);   /* independent mode (perturb = 0): writes the bootstrap point */
     float2 film;
     float3 L = MLT_TARGET_EVAL(&ps, &film, tag);
@@ -111,6 +117,7 @@ __kernel void mlt_run(MLT_KARGS_mlt_run)
     float2 film = vload2(c, chain_film);
     uint tag = chain_tag[c];
     (void)tag;
+    uint tag_dims = min((uint)(MLT_TARGET_DIMS(tag)), n_dims);
     float2 norm = vload2(c, chain_norm);
     float pl_mis = use_mis ? p_large : 0.0f;
     float inv_b = 1.0f / norm.x, scale = norm.y;
@@ -125,7 +132,7 @@ __kernel void mlt_run(MLT_KARGS_mlt_run)
         Pss ps;
         ps.key = key; ps.stream = chain; ps.index = it; ps.perturb = large ? 0u : 1u;
         ps.u_cur = u_cur; ps.stride = MLT_PSS_STRIDE(aos, n_chains); ps.base = MLT_PSS_BASE(aos, c, n_dims);
-        ps.steps = steps; ps.n_dims = n_dims;
+        ps.steps = steps; ps.n_dims = tag_dims;
         float2 film_p;
         float3 L_p = MLT_TARGET_EVAL(&ps, &film_p, tag);
         float I_p = mlt_sanitize(&L_p, &cnt[MLT_COUNT_NONFINITE_PROPOSALS]);

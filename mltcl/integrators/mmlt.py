@@ -135,7 +135,7 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
                              f"got {n_chains}")
     u = np.random.default_rng([seed, 0x5EED]).random()
     eng.init_chains(allot_chains(boot.I, boot.tag, depths, n_chains, u))
-    norm = DepthNorm(eng, depths, refine=not settings.mis)
+    norm = DepthNorm(eng, depths, refine=True)
 
     film, budget = chain_film_budget(ctx, settings, progress, t_start)
     result = RenderResult(image=None)
