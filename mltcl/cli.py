@@ -175,11 +175,15 @@ def _json_safe(v):
 
 
 def _metadata(stats: dict, extra: dict) -> dict:
+    """Image-header attributes: scalars as they are, lists and dicts (e.g. mmlt's per-length
+    statistics) as JSON text."""
     meta = {}
     for k, v in list(stats.items()) + list(extra.items()):
         v = _plain(v)
         if isinstance(v, (bool, int, float, str)):
             meta[str(k)] = v
+        elif isinstance(v, (list, tuple, dict)):
+            meta[str(k)] = json.dumps(_json_safe(list(v) if isinstance(v, tuple) else v))
     return meta
 
 

@@ -33,6 +33,11 @@
     uint rr_depth, __global float* out_cam, __global float* out_splat, \
     __global uint* n_nonfinite, __global float* out_strat, __global float* out_splat_uw
 
+#define MLT_KARGS_bdpt_trace_lengths \
+    MLT_SCENE_PARAMS, float4 world, uint seed, uint sample_base, uint spp, uint max_depth, \
+    uint rr_depth, __global float* out_cam, __global float* out_splat, \
+    __global uint* n_nonfinite, __global float* out_len
+
 #define MLT_KARGS_mlt_bootstrap \
     MLT_TARGET_PARAMS, uint key, uint index_base, uint n, __global float* out_I, \
     __global uint* out_tag

@@ -49,12 +49,16 @@ MLT_INLINE int bdpt_strategy_on(uint s, uint t)
 
 /* One BDPT sample of pixel gid: its camera-side estimate goes to out_cam, its light-tracing
  * splats to out_splat (unweighted copies to out_splat_uw and per-strategy sums to out_strat
- * when those are given). Returns the number of non-finite contributions dropped. */
+ * when those are given; when out_len is given, the luminance of all its contributions per
+ * path length k = 1 .. MLT_BDPT_MAX_DEPTH at out_len[MLT_BDPT_MAX_DEPTH * sample + k - 1]:
+ * averaged over the samples, the image of length k integrated over the film, which
+ * normalises mmlt). Returns the number of non-finite contributions dropped. */
 MLT_INLINE uint bdpt_pixel_sample(const SceneData* sc, float4 world, uint key, uint gid, uint index,
                                   size_t sample, uint max_depth, uint rr_depth,
                                   PathVertex* cam, PathVertex* light,
                                   __global float* out_cam, __global float* out_splat,
-                                  __global float* out_strat, __global float* out_splat_uw)
+                                  __global float* out_strat, __global float* out_splat_uw,
+                                  __global float* out_len)
 {
     uint w = sc->cam->width, npix = w * sc->cam->height;
     float2 origin = (float2)((float)(gid % w), (float)(gid / w));
@@ -76,6 +80,8 @@ MLT_INLINE uint bdpt_pixel_sample(const SceneData* sc, float4 world, uint key, u
         if (splats_uw) splat_clear(splats_uw, s);
     }
     float3 L = (float3)(0.0f);
+    float len_lum[MLT_BDPT_MAX_DEPTH];
+    for (uint k = 0u; k < (uint)MLT_BDPT_MAX_DEPTH; ++k) len_lum[k] = 0.0f;
     for (uint t = 1u; t <= nc; ++t) {
         for (uint s = 0u; s <= nl; ++s) {
             uint segments = s + t - 1u;
@@ -92,6 +98,7 @@ MLT_INLINE uint bdpt_pixel_sample(const SceneData* sc, float4 world, uint key, u
 #endif
             if (!(weight > 0.0f)) continue;
             if (!is_finite3(c) || !isfinite(weight)) { ++bad; continue; }
+            len_lum[segments - 1u] += luminance(fmax(c * weight, (float3)(0.0f)));
             if (t == 1u) {
                 splat_write(splats, s - 1u, film_s, c * weight);
                 if (splats_uw) splat_write(splats_uw, s - 1u, film_s, c);
@@ -109,6 +116,8 @@ MLT_INLINE uint bdpt_pixel_sample(const SceneData* sc, float4 world, uint key, u
     }
     if (is_finite3(L)) splat_write(out_cam, sample, film, L);
     else { ++bad; splat_clear(out_cam, sample); }
+    if (out_len)
+        for (uint k = 0u; k < (uint)MLT_BDPT_MAX_DEPTH; ++k) out_len[(size_t)MLT_BDPT_MAX_DEPTH * sample + k] = len_lum[k];
     return bad;
 }
 
@@ -116,7 +125,7 @@ MLT_INLINE uint bdpt_pixel_sample(const SceneData* sc, float4 world, uint key, u
 MLT_INLINE void bdpt_trace_pixel(const SceneData* sc, uint gid, float4 world, uint seed, uint sample_base,
                                  uint spp, uint max_depth, uint rr_depth, __global float* out_cam,
                                  __global float* out_splat, __global float* out_strat,
-                                 __global float* out_splat_uw, __global uint* n_nonfinite)
+                                 __global float* out_splat_uw, __global float* out_len, __global uint* n_nonfinite)
 {
     uint npix = sc->cam->width * sc->cam->height;
     if (gid >= npix) return;
@@ -125,7 +134,7 @@ MLT_INLINE void bdpt_trace_pixel(const SceneData* sc, uint gid, float4 world, ui
     PathVertex light[BDPT_LIGHT_CAP];
     for (uint k = 0u; k < spp; ++k)
         bad += bdpt_pixel_sample(sc, world, key, gid, sample_base + k, (size_t)k * npix + gid, max_depth,
-                                 rr_depth, cam, light, out_cam, out_splat, out_strat, out_splat_uw);
+                                 rr_depth, cam, light, out_cam, out_splat, out_strat, out_splat_uw, out_len);
     if (bad) atomic_add(n_nonfinite, bad);
 }
 
@@ -133,7 +142,7 @@ __kernel void bdpt_trace(MLT_KARGS_bdpt_trace)
 {
     SceneData sc; MLT_SCENE_INIT(sc);
     bdpt_trace_pixel(&sc, get_global_id(0), world, seed, sample_base, spp, max_depth, rr_depth, out_cam,
-                     out_splat, 0, 0, n_nonfinite);
+                     out_splat, 0, 0, 0, n_nonfinite);
 }
 
 /* The same samples as bdpt_trace, plus the per-strategy images. */
@@ -141,5 +150,13 @@ __kernel void bdpt_trace_strategies(MLT_KARGS_bdpt_trace_strategies)
 {
     SceneData sc; MLT_SCENE_INIT(sc);
     bdpt_trace_pixel(&sc, get_global_id(0), world, seed, sample_base, spp, max_depth, rr_depth, out_cam,
-                     out_splat, out_strat, out_splat_uw, n_nonfinite);
+                     out_splat, out_strat, out_splat_uw, 0, n_nonfinite);
+}
+
+/* The same samples as bdpt_trace, plus each sample's luminance per path length (out_len). */
+__kernel void bdpt_trace_lengths(MLT_KARGS_bdpt_trace_lengths)
+{
+    SceneData sc; MLT_SCENE_INIT(sc);
+    bdpt_trace_pixel(&sc, get_global_id(0), world, seed, sample_base, spp, max_depth, rr_depth, out_cam,
+                     out_splat, 0, 0, out_len, n_nonfinite);
 }

@@ -233,6 +233,8 @@ BDPT_TRACE = Kernel(name="bdpt_trace", items=_BDPT_COMMON)
 BDPT_TRACE_STRATEGIES = Kernel(name="bdpt_trace_strategies", items=_BDPT_COMMON + (
     outbuf("out_strat", doc="per camera-side strategy: weighted then unweighted rgb sums per pixel"),
     outbuf("out_splat_uw", doc="the light-tracing records unweighted")))
+BDPT_TRACE_LENGTHS = Kernel(name="bdpt_trace_lengths", items=_BDPT_COMMON + (
+    outbuf("out_len", doc="MLT_BDPT_MAX_DEPTH per sample: its luminance per path length"),))
 
 # ---- Metropolis engine (mltcl/integrators/mlt_engine.py <-> kernels/integrators/mlt_engine.h)
 TARGET = Slot("target", "MLT_TARGET_PARAMS")
@@ -296,7 +298,7 @@ PATH_VERTEX_TEST_ROUNDTRIP = Kernel(name="path_vertex_test_roundtrip", items=(
 TEST_KERNELS = (BVH_TEST_INTERSECT, EMISSION_TEST_SAMPLE, PATH_VERTEX_TEST_ROUNDTRIP, BSDF_TEST_SAMPLE, BSDF_TEST_EVAL, BSDF_TEST_BIDIR, SAMPLING_TEST_WARP, SAMPLING_TEST_CDF,
                 SAMPLING_TEST_RNG, CAMERA_TEST_WE, CAMERA_TEST_ROUNDTRIP, CAMERA_TEST_SAMPLE_WI)
 
-KERNELS = ((PATH_TRACE_PIXELS, PATH_TRACE_RECORDS, BDPT_TRACE, BDPT_TRACE_STRATEGIES) + ENGINE_KERNELS
+KERNELS = ((PATH_TRACE_PIXELS, PATH_TRACE_RECORDS, BDPT_TRACE, BDPT_TRACE_STRATEGIES, BDPT_TRACE_LENGTHS) + ENGINE_KERNELS
            + (MMLT_LAYOUT, TOY1D_QUADRATURE, TOY_QUADRATURE)
            + TEST_KERNELS)
 GROUPS = (SCENE, PSSMLT_TARGET, MMLT_TARGET, TOY_TARGET)
@@ -313,7 +315,8 @@ class Program:
 
 PROGRAMS = (
     Program("integrators/path.cl", (PATH_TRACE_PIXELS, PATH_TRACE_RECORDS)),
-    Program("integrators/bdpt.cl", (BDPT_TRACE, BDPT_TRACE_STRATEGIES), defines=(("MLT_BDPT_MAX_DEPTH", 4),)),
+    Program("integrators/bdpt.cl", (BDPT_TRACE, BDPT_TRACE_STRATEGIES, BDPT_TRACE_LENGTHS),
+            defines=(("MLT_BDPT_MAX_DEPTH", 4),)),
     Program("integrators/pssmlt.cl", ENGINE_KERNELS, PSSMLT_TARGET),
     Program("integrators/mmlt.cl", ENGINE_KERNELS + (MMLT_LAYOUT,), MMLT_TARGET, (("MLT_BDPT_MAX_DEPTH", 4),)),
     Program("integrators/toy.cl", ENGINE_KERNELS + (TOY1D_QUADRATURE,), TOY_TARGET, (("MLT_TOY_1D", 1),)),

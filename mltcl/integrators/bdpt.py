@@ -14,7 +14,7 @@ import numpy as np
 import pyopencl as cl
 
 from mltcl.device.constants import SPLAT
-from mltcl.device.kernel_args import BDPT_TRACE, BDPT_TRACE_STRATEGIES
+from mltcl.device.kernel_args import BDPT_TRACE, BDPT_TRACE_LENGTHS, BDPT_TRACE_STRATEGIES
 from mltcl.errors import ParameterError
 from mltcl.film import Film
 from mltcl.integrators import registry
@@ -175,3 +175,39 @@ def run_bdpt(ctx, settings: BdptSettings, progress: Optional[ProgressFn] = None)
     if strat and n_samples:
         result.stats["strategy_images"] = strat.write(dev, settings.strategies, n_samples)
     return result
+
+
+def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int):
+    """BDPT's estimate, from at least n_samples samples (whole passes over the film), of the
+    image of each path length k = 1 .. cap integrated over the film (mean luminance per
+    pixel): returns (means, variances of the means, samples), float64 arrays of length cap.
+    It normalises mmlt: every strategy of a sample adds to its length, so the estimate is
+    far less noisy than one from single strategies."""
+    dev, npix = ctx.device, ctx.packed.width * ctx.packed.height
+    prg = ctx.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap})
+    knl = cl.Kernel(prg, BDPT_TRACE_LENGTHS.name)
+    spp = max(1, -(-int(n_samples) // npix))
+    per_spp = npix * (SPLAT.nbytes * (1 + cap) + 4 * cap)
+    chunk = max(1, min(spp, MAX_RECORD_BYTES // per_spp))
+    bufs = {"out_cam": dev.empty(SPLAT.nbytes * npix * chunk),
+            "out_splat": dev.empty(SPLAT.nbytes * npix * chunk * cap),
+            "out_len": dev.empty(4 * cap * npix * chunk)}
+    bad = dev.buffer(np.zeros(1, np.uint32), writable=True)
+    world = world_sphere(ctx.scene)
+    total, total_sq = np.zeros(cap), np.zeros(cap)
+    done = 0
+    while done < spp:
+        m = min(chunk, spp - done)
+        dev.launch(knl, npix, *BDPT_TRACE_LENGTHS.bind(scene=ctx.scene_args, world=world, seed=seed, sample_base=done,
+                                                       spp=m, max_depth=cap, rr_depth=rr_depth, n_nonfinite=bad,
+                                                       **bufs))
+        out = np.empty(cap * npix * m, np.float32)
+        cl.enqueue_copy(dev.queue, out, bufs["out_len"]).wait()
+        x = out.reshape(-1, cap).astype(np.float64)
+        total += x.sum(0)
+        total_sq += (x * x).sum(0)
+        done += m
+    n = spp * npix
+    mean = total / n
+    var = np.maximum(total_sq / n - mean * mean, 0.0) / max(n - 1, 1)
+    return mean, var, n

@@ -127,7 +127,7 @@ class MltEngine:
         self.key_chain = _u32_key(seed, RNG_CHAIN)
         self.steps_buf = device.buffer(kernel_steps(steps, self.n_dims))
         nc = self.n_chains
-        self.u_buf = device.empty(4 * self.n_dims * nc)
+        self.u_buf = device.buffer(np.zeros(self.n_dims * nc, np.float32), writable=True)  # unread dims stay 0
         self.I_buf = device.empty(4 * nc)
         self.L_buf = device.empty(12 * nc)
         self.film_buf = device.empty(8 * nc)

@@ -30,11 +30,12 @@ from mltcl.device.kernel_args import MMLT_LAYOUT, MMLT_TARGET
 from mltcl.errors import BootstrapError, ParameterError
 from mltcl.integrators import registry
 from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
-from mltcl.integrators.bdpt import UNBOUNDED_CAP, world_sphere
+from mltcl.integrators.bdpt import UNBOUNDED_CAP, length_means, world_sphere
 from mltcl.integrators.mlt_engine import MltEngine, chain_film_budget, run_chains, systematic_resample
 from mltcl.integrators.pssmlt import default_chains, pss_steps, summary as pssmlt_summary
 
 ENTRY = "integrators/mmlt.cl"
+NORM_SAMPLES = 1 << 17     # BDPT samples (whole passes over the film, at least one) that estimate b_k
 
 #: settings (declared in mltcl/integrators/registry.py MMLT)
 MmltSettings = registry.MMLT.settings_class()
@@ -51,19 +52,19 @@ def layout(dev, prg):
 
 
 def allot_chains(I: np.ndarray, tags: np.ndarray, depths: List[int], n_chains: int, u: float):
-    """Chains per path length in proportion to b_k (the largest-remainder rounding of
-    n_chains b_k / sum b), at least one for each length with b_k > 0; then each length's
-    start samples by systematic resampling of its own bootstrap samples. Returns the
-    bootstrap indices, grouped by length in the order of ``depths``."""
+    """One chain for each path length with b_k > 0 (its light would otherwise be lost), the
+    rest in proportion to b_k (largest-remainder rounding); then each length's start samples
+    by systematic resampling of its own bootstrap samples. Returns the bootstrap indices,
+    grouped by length in the order of ``depths``."""
     I = I.astype(np.float64)
     b = np.array([I[tags == k].mean() if np.any(tags == k) else 0.0 for k in depths])
     live = b > 0
-    share = n_chains * b / b.sum()
+    share = (n_chains - int(live.sum())) * b / b.sum()
     n = np.floor(share).astype(np.int64)
-    rest = n_chains - int(n.sum())
+    rest = n_chains - int(live.sum()) - int(n.sum())
     if rest > 0:
         n[np.argsort(-(share - n), kind="stable")[:rest]] += 1
-    n = np.where(live, np.maximum(n, 1), 0)
+    n = np.where(live, n + 1, 0)
     out = []
     for k, nk in zip(depths, n):
         if nk == 0:
@@ -74,38 +75,52 @@ def allot_chains(I: np.ndarray, tags: np.ndarray, depths: List[int], n_chains: i
 
 
 class DepthNorm:
-    """Per-length b_k (bootstrap, refined by large steps) and the chains' normalisation."""
+    """Per-length b_k and the chains' normalisation. Two unbiased estimates of each b_k are
+    combined with inverse-variance weights: BDPT's (length_means: every strategy of a sample
+    counts) and the mean of the independent samples of f_k (the bootstrap, then every large
+    step of that length's chains), whose variance per sample is the bootstrap's."""
 
-    def __init__(self, eng: MltEngine, depths: List[int], refine: bool):
+    def __init__(self, eng: MltEngine, depths: List[int], bdpt_mean, bdpt_var):
         bs = eng.bootstrap_result
-        self.eng, self.depths, self.refine = eng, depths, refine
+        self.eng, self.depths = eng, depths
         I64 = bs.I.astype(np.float64)
         self.boot_sum = {k: float(I64[bs.tag == k].sum()) for k in depths}
         self.boot_n = {k: int(np.count_nonzero(bs.tag == k)) for k in depths}
+        self.var_I = {k: float(I64[bs.tag == k].var()) if self.boot_n[k] > 1 else 0.0 for k in depths}
         self.chains = {k: int(np.count_nonzero(eng.tags == k)) for k in depths}
-        self.b = {k: (self.boot_sum[k] / self.boot_n[k] if self.boot_n[k] else 0.0) for k in depths}
+        self.bdpt = {k: (float(bdpt_mean[k - 1]), float(bdpt_var[k - 1])) for k in depths}
         self.n_b = dict(self.boot_n)
-        self.apply()
+        self.b = {}
+        self.b_se = {}
+        self.update({k: 0 for k in depths}, {k: 0.0 for k in depths})
 
-    def apply(self):
+    def update(self, n_large, large_sum):
+        for k in self.depths:
+            n = self.boot_n[k] + n_large[k]
+            b_u = (self.boot_sum[k] + large_sum[k]) / n if n else 0.0
+            v_u = self.var_I[k] / n if n else 0.0
+            b_d, v_d = self.bdpt[k]
+            if v_u > 0 and v_d > 0:
+                b, v = (b_u / v_u + b_d / v_d) / (1 / v_u + 1 / v_d), 1 / (1 / v_u + 1 / v_d)
+            elif v_d > 0:         # the independent samples saw no (varying) light
+                b, v = b_d, v_d
+            else:
+                b, v = (b_u, v_u) if v_u > 0 else (max(b_u, b_d), 0.0)
+            self.b[k], self.b_se[k], self.n_b[k] = b, float(np.sqrt(v)), n
         tags = self.eng.tags
-        b = np.array([self.b[int(k)] for k in tags], np.float64)
-        scale = np.array([self.eng.n_chains / self.chains[int(k)] for k in tags], np.float64)
-        self.eng.set_norm(b, scale)
+        live = [self.b[int(k)] for k in tags]
+        if all(b > 0 for b in live):
+            scale = np.array([self.eng.n_chains / self.chains[int(k)] for k in tags], np.float64)
+            self.eng.set_norm(np.array(live, np.float64), scale)
 
     def after_launch(self, eng: MltEngine):
-        if not self.refine:
-            return
         counts = eng.chain_counters()[:, MLT_COUNT["proposed_large"]]
+        n_large, large_sum = {}, {}
         for k in self.depths:
             sel = eng.tags == k
-            if not sel.any():
-                continue
-            n = self.boot_n[k] + int(counts[sel].sum())
-            total = self.boot_sum[k] + float(eng.large_sum_chain[sel].sum())
-            if total > 0:
-                self.b[k], self.n_b[k] = total / n, n
-        self.apply()
+            n_large[k] = int(counts[sel].sum())
+            large_sum[k] = float(eng.large_sum_chain[sel].sum())
+        self.update(n_large, large_sum)
 
 
 def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None) -> RenderResult:
@@ -121,13 +136,17 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
     dev, ps = ctx.device, ctx.packed
     w, h = ps.width, ps.height
     n_chains = int(settings.chains) if settings.chains is not None else default_chains(dev)
-    n_boot = int(settings.bootstrap) if settings.bootstrap is not None else max(16 * n_chains, 1 << 17)
+    # a large pool keeps few chains starting from the same sample (duplicates stay together
+    # for many small steps: bright blobs). ajar, 4096 chains, 16 mutations per pixel, relMSE
+    # (2 seeds): 0.96 with 2^17 samples, 0.38 with 2^19, 0.30 with 2^21
+    n_boot = int(settings.bootstrap) if settings.bootstrap is not None else max(256 * n_chains, 1 << 18)
     prg = ctx.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap})
     n_dims, film_x, _ = layout(dev, prg)
     target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=depths[0],
                               n_depths=len(depths))
     t_start = _time.perf_counter()
     eng = MltEngine(dev, prg, target, n_dims, pss_steps(settings, n_dims, w, h, film_x), n_chains, seed)
+    bd_mean, bd_var, _ = length_means(ctx, cap, NORM_SAMPLES, seed, rr_depth)
     boot = eng.bootstrap(n_boot)
     live = sum(1 for k in depths if np.any(boot.I[boot.tag == k] > 0))
     if live > n_chains:
@@ -135,7 +154,7 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
                              f"got {n_chains}")
     u = np.random.default_rng([seed, 0x5EED]).random()
     eng.init_chains(allot_chains(boot.I, boot.tag, depths, n_chains, u))
-    norm = DepthNorm(eng, depths, refine=True)
+    norm = DepthNorm(eng, depths, bd_mean, bd_var)
 
     film, budget = chain_film_budget(ctx, settings, progress, t_start)
     result = RenderResult(image=None)
@@ -152,8 +171,10 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
         b_boot, se, n_k = boot.by_tag(k)
         pl, al = int(c[MLT_COUNT["proposed_large"]]), int(c[MLT_COUNT["accepted_large"]])
         psm, asm = int(c[MLT_COUNT["proposed_small"]]), int(c[MLT_COUNT["accepted_small"]])
-        per_depth.append({"depth": k, "b": norm.b[k], "b_bootstrap": b_boot, "b_bootstrap_se": se,
-                          "bootstrap_samples": n_k, "b_samples": norm.n_b[k], "chains": int(sel.sum()),
+        per_depth.append({"depth": k, "b": norm.b[k], "b_se": norm.b_se[k], "b_bdpt": norm.bdpt[k][0],
+                          "b_bdpt_se": float(np.sqrt(norm.bdpt[k][1])), "b_bootstrap": b_boot,
+                          "b_bootstrap_se": se, "bootstrap_samples": n_k, "b_samples": norm.n_b[k],
+                          "chains": int(sel.sum()),
                           "acceptance_large": al / pl if pl else None,
                           "acceptance_small": asm / psm if psm else None})
     st = eng.stats.as_dict()

@@ -1,0 +1,183 @@
+"""Multiplexed MLT (mmlt): chain replay, p_large = 1 against bdpt, per-length images against
+bdpt's strategy images, the cbox reference, statistics, bad parameters. Seeds are fixed;
+each bound is stated next to its assertion."""
+import json
+import os
+
+import numpy as np
+import pytest
+
+import mltcl
+from mltcl.errors import ParameterError
+from mltcl.imageio import read_image, read_image_with_meta
+from mltcl.integrators import mlt_engine
+from stats import block_mean
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+REFS = os.path.join(ROOT, "tests", "refs")
+
+
+def small_cbox(res=64):
+    sc = mltcl.load_scene(os.path.join(ROOT, "scenes", "cbox.xml"))
+    sc.camera.width = sc.camera.height = res
+    return sc
+
+
+@pytest.fixture(scope="module")
+def cbox_ref64():
+    return block_mean(read_image(os.path.join(REFS, "cbox.exr")), 4)    # box filter: exact downsample
+
+
+def _engine(device, ctx, prg, n_chains, seed=11, **kw):
+    from mltcl.device.kernel_args import MMLT_TARGET
+    from mltcl.integrators.bdpt import world_sphere
+    from mltcl.integrators.mmlt import MmltSettings, layout
+    from mltcl.integrators.pssmlt import pss_steps
+    n_dims, film_x, _ = layout(device, prg)
+    target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=1, n_depths=5)
+    return mlt_engine.MltEngine(device, prg, target, n_dims, pss_steps(MmltSettings(), n_dims, 32, 32, film_x),
+                                n_chains, seed, **kw)
+
+
+def test_mmlt_chains_replay(device):
+    from mltcl.integrators.mmlt import allot_chains
+    from mltcl.render import RenderContext
+    ctx = RenderContext(small_cbox(32), device)
+    prg = ctx.program("integrators/mmlt.cl", {"MLT_BDPT_MAX_DEPTH": 5})
+    eng = _engine(device, ctx, prg, 256)
+    boot = eng.bootstrap(1 << 13)
+    # bootstrap sample i explores path length 1 + i mod 5
+    assert np.array_equal(boot.tag, 1 + np.arange(1 << 13) % 5)
+    idx = allot_chains(boot.I, boot.tag, [1, 2, 3, 4, 5], 256, 0.5)
+    eng.init_chains(idx)
+    # a chain's start recreated from its bootstrap index has the same f, bit for bit, and
+    # keeps that sample's length
+    assert np.array_equal(eng.chain_I(), boot.I[idx]) and (eng.chain_I() > 0).all()
+    assert np.array_equal(eng.tags, boot.tag[idx])
+    eng.run(16, 0.3)
+    u_a, I_a = eng.chain_u(), eng.chain_I()
+    # one chain alone, from (seed, chain index, its start): the same states as in the full run
+    for c in (0, 101, 255):
+        solo = _engine(device, ctx, prg, 1, chain_offset=c)
+        solo.bootstrap_result = boot
+        solo.init_chains(idx[c:c + 1])
+        solo.run(16, 0.3)
+        assert np.array_equal(solo.chain_u()[0], u_a[c]) and solo.chain_I()[0] == I_a[c]
+
+
+def test_chains_are_allotted_by_length_weight():
+    from mltcl.integrators.mmlt import allot_chains
+    rng = np.random.default_rng(0)
+    tags = np.repeat(np.arange(1, 5), 1000).astype(np.uint32)
+    I = rng.random(4000) * np.repeat([0.0, 1.0, 3.0, 0.001], 1000)
+    idx = allot_chains(I, tags, [1, 2, 3, 4], 400, 0.3)
+    n = np.bincount(tags[idx], minlength=5)[1:]
+    # length 1 carries nothing: no chain; each other length one chain (length 4's tiny share
+    # would otherwise round to none and its light be lost), the other 397 in proportion to
+    # b_k, to the nearest chain
+    assert n[0] == 0 and n[3] == 1 and n.sum() == 400
+    b = np.array([I[tags == k].mean() for k in (1, 2, 3, 4)])
+    share = 397 * b / b.sum()
+    assert np.all(np.abs(n[1:3] - 1 - share[1:3]) <= 1.0), (n, share)
+    assert (I[idx] > 0).all()
+
+
+def test_p_large_one_mean_equals_bdpt(device):
+    # p_large = 1: every proposal is an independent sample of f_k, and every one refines b_k.
+    # The image mean is sum_k b_k, so it must equal bdpt's image mean. Relative SEs,
+    # measured over seeds: bdpt at 128 spp 0.3%, mmlt's b here 0.4%; 2% is > 4 combined SEs
+    # and still catches a factor 1.05.
+    sc = small_cbox(64)
+    bd = mltcl.render(sc, integrator="bdpt", spp=128, seed=3, device=device, max_depth=5)
+    ml = mltcl.render(sc, integrator="mmlt", spp=64, seed=4, device=device, max_depth=5, p_large=1.0,
+                      chains=1024, bootstrap=1 << 16)
+    assert abs(ml.mean() / bd.mean() - 1) < 0.02, (ml.mean(), bd.mean())
+
+
+def welch_t(a, b):
+    """Per-element Welch t of replicate means a (Ra, ...) against b (Rb, ...), and its
+    degrees of freedom (Welch-Satterthwaite)."""
+    va, vb = a.var(0, ddof=1) / len(a), b.var(0, ddof=1) / len(b)
+    t = (a.mean(0) - b.mean(0)) / np.sqrt(va + vb)
+    df = (va + vb) ** 2 / (va ** 2 / (len(a) - 1) + vb ** 2 / (len(b) - 1))
+    return t, df
+
+
+@pytest.mark.parametrize("k", [2, 3])
+def test_one_length_matches_bdpt_strategy_images(device, tmp_path, k):
+    # mmlt with depth = k renders exactly the paths of k segments; bdpt's MIS-weighted
+    # strategy images of length k add up to the same image. Replicates: bdpt 4 x 64 spp,
+    # mmlt 6 x 64 mutations per pixel. Image means: relative SEs 0.2% (bdpt) and 0.5% (mmlt)
+    # measured, so 2% is > 3.5 combined SEs and catches a factor 1.05. Per 16x16 tile: Welch
+    # t, Sidak-corrected alpha = 0.01 over the 16 tiles.
+    from scipy import stats
+    sc = small_cbox(64)
+    bds = []
+    for r in range(4):
+        folder = str(tmp_path / f"strat{r}")
+        mltcl.render(sc, integrator="bdpt", spp=64, seed=5 + r, device=device, max_depth=5, strategies=folder)
+        bds.append(sum(read_image(os.path.join(folder, f"bdpt_s{s}_t{k + 1 - s}.exr")) for s in range(0, k + 1)
+                       if (s, k + 1 - s) != (1, 1)))
+    runs = [mltcl.render(sc, integrator="mmlt", spp=64, seed=10 + r, device=device, max_depth=5, depth=k,
+                         chains=512, bootstrap=1 << 15, return_result=True) for r in range(6)]
+    for r in runs:
+        assert [d["depth"] for d in r.stats["depths"]] == [k] and r.stats["depths"][0]["chains"] == 512
+    ml = np.array([r.image for r in runs])
+    bd = np.array(bds)
+    assert abs(ml.mean() / bd.mean() - 1) < 0.02, (ml.mean(), bd.mean())
+    t, df = welch_t(np.array([block_mean(i, 16).mean(-1) for i in ml]),
+                    np.array([block_mean(i, 16).mean(-1) for i in bd]))
+    alpha = 1 - (1 - 0.01) ** (1 / t.size)
+    assert np.all(np.abs(t) < stats.t.ppf(1 - alpha / 2, df)), (t, df)
+
+
+def test_mmlt_cbox_matches_reference(device, cbox_ref64):
+    # R = 4 independent seeded runs (own bootstrap each), compared as mean +- SE
+    R = 4
+    runs = [mltcl.render(small_cbox(64), integrator="mmlt", spp=64, seed=40 + r, device=device,
+                         chains=1024, bootstrap=1 << 16, return_result=True) for r in range(R)]
+    imgs = np.array([r.image for r in runs])
+    ref = cbox_ref64
+    means = imgs.mean((1, 2, 3)) / ref.mean()
+    # each run's image mean is sum_k b_k, refined by the large steps (relative SE ~0.5%);
+    # 2% is > 4 SE of one run and catches a factor 1.05
+    assert np.all(np.abs(means - 1) < 0.02), means
+    for r in runs:
+        st = r.stats
+        assert st["mutations"] == 64 * 64 * 64 and st["nonfinite_proposals"] == 0
+        assert 0.05 < st["acceptance"] < 0.95
+        assert sum(d["chains"] for d in st["depths"]) == 1024
+    # per 16x16-pixel tile: t of the replicate mean against the reference, Sidak-corrected
+    # alpha = 0.01 over the 16 tiles, R - 1 = 3 degrees of freedom
+    from scipy import stats
+    tiles = np.array([block_mean(i, 16).mean(-1) for i in imgs])
+    rt = block_mean(ref, 16).mean(-1)
+    t = (tiles.mean(0) - rt) / (tiles.std(0, ddof=1) / np.sqrt(R))
+    alpha = 1 - (1 - 0.01) ** (1 / t.size)
+    assert np.max(np.abs(t)) < stats.t.ppf(1 - alpha / 2, R - 1), t
+
+
+def test_mmlt_statistics_in_header_and_json(device, tmp_path):
+    from mltcl.cli import main
+    scene = os.path.join(ROOT, "tests", "data", "scenes", "tiny.xml")
+    out = tmp_path / "m.exr"
+    assert main(["render", scene, "--integrator", "mmlt", "--spp", "2", "--max-depth", "5", "--chains", "64",
+                 "--bootstrap", "4096", "-D", "res=16", "-q", "--stats", "-o", str(out)]) == 0
+    st = json.load(open(str(out) + ".json"))
+    depths = st["depths"]
+    assert [d["depth"] for d in depths] == [1, 2, 3, 4, 5]
+    for d in depths:
+        assert set(d) >= {"b", "b_bootstrap", "b_bootstrap_se", "chains", "acceptance_large", "acceptance_small", "b_se", "b_bdpt", "b_bdpt_se"}
+        assert d["b"] > 0 and d["chains"] >= 1
+    meta = read_image_with_meta(str(out))[1]
+    assert json.loads(meta["depths"]) == depths
+
+
+@pytest.mark.parametrize("kw", [dict(depth=0), dict(depth=4, max_depth=3), dict(p_large=1.5), dict(chains=0),
+                                dict(chains=2, max_depth=5)])
+def test_mmlt_bad_parameters(device, kw):
+    args = dict(spp=1, chains=64, bootstrap=4096, max_depth=5)
+    args.update(kw)
+    with pytest.raises(ParameterError):
+        mltcl.render(small_cbox(16), integrator="mmlt", device=device, **args)
