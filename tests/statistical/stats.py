@@ -10,9 +10,24 @@ pooled into one; a cell with zero expected but a non-zero count makes the test f
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 from scipy import stats as _st
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+REFS = os.path.join(ROOT, "tests", "refs")
+
+
+def small_cbox(res=64, hide_emitters=False, max_depth=None):
+    """scenes/cbox.xml at res x res (optionally hiding emitters, or with another max_depth)."""
+    import mltcl
+    sc = mltcl.load_scene(os.path.join(ROOT, "scenes", "cbox.xml"))
+    sc.camera.width = sc.camera.height = res
+    sc.defaults.options["hide_emitters"] = hide_emitters
+    if max_depth is not None:
+        sc.defaults.options["max_depth"] = max_depth
+    return sc
 
 
 def sidak(alpha: float, n_tests: int) -> float:

@@ -9,27 +9,7 @@ import pytest
 import mltcl
 from mltcl.errors import ParameterError
 from mltcl.imageio import read_image
-from stats import block_mean
-
-HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.dirname(os.path.dirname(HERE))
-REFS = os.path.join(ROOT, "tests", "refs")
-
-
-
-
-def small_cbox(res, hide_emitters=False, max_depth=None):
-    sc = mltcl.load_scene(os.path.join(ROOT, "scenes", "cbox.xml"))
-    sc.camera.width = sc.camera.height = res
-    sc.defaults.options["hide_emitters"] = hide_emitters
-    if max_depth is not None:
-        sc.defaults.options["max_depth"] = max_depth
-    return sc
-
-
-@pytest.fixture(scope="module")
-def cbox_ref64():
-    return block_mean(read_image(os.path.join(REFS, "cbox.exr")), 4)    # box filter: exact downsample
+from stats import ROOT, block_mean, small_cbox
 
 
 # strategies alone, unweighted: light tracing (t = 1), next-event estimation (s = 1),

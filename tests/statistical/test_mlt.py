@@ -1,7 +1,6 @@
 """The Metropolis engine and PSSMLT: analytic targets with no scene, start-state replay,
 p_large = 1 against the path tracer, PSSMLT against the cbox reference, bad parameters.
 Seeds are fixed; each bound is stated next to its assertion."""
-import os
 
 import numpy as np
 import pytest
@@ -10,20 +9,7 @@ import mltcl
 from mltcl import toy
 from mltcl.errors import BootstrapError, ParameterError
 from mltcl.integrators import mlt_engine
-from mltcl.imageio import read_image
-from stats import block_mean
-
-HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.dirname(os.path.dirname(HERE))
-REFS = os.path.join(ROOT, "tests", "refs")
-
-
-
-
-def small_cbox(res=64):
-    sc = mltcl.load_scene(os.path.join(ROOT, "scenes", "cbox.xml"))
-    sc.camera.width = sc.camera.height = res
-    return sc
+from stats import block_mean, small_cbox
 
 
 # ----------------------------------------------------------------------------- toy targets
@@ -146,9 +132,6 @@ def test_pssmlt_bad_parameters(device, kw):
 
 
 # ----------------------------------------------------------------------------- images
-@pytest.fixture(scope="module")
-def cbox_ref64():
-    return block_mean(read_image(os.path.join(REFS, "cbox.exr")), 4)    # box filter: exact downsample
 
 
 def test_p_large_one_reproduces_path_tracer(device, cbox_ref64):

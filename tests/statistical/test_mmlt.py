@@ -11,22 +11,7 @@ import mltcl
 from mltcl.errors import ParameterError
 from mltcl.imageio import read_image, read_image_with_meta
 from mltcl.integrators import mlt_engine
-from stats import block_mean
-
-HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.dirname(os.path.dirname(HERE))
-REFS = os.path.join(ROOT, "tests", "refs")
-
-
-def small_cbox(res=64):
-    sc = mltcl.load_scene(os.path.join(ROOT, "scenes", "cbox.xml"))
-    sc.camera.width = sc.camera.height = res
-    return sc
-
-
-@pytest.fixture(scope="module")
-def cbox_ref64():
-    return block_mean(read_image(os.path.join(REFS, "cbox.exr")), 4)    # box filter: exact downsample
+from stats import ROOT, block_mean, small_cbox
 
 
 def _engine(device, ctx, prg, n_chains, seed=11, **kw):
