@@ -49,25 +49,30 @@ MLT_INLINE int bdpt_strategy_on(uint s, uint t)
 
 /* One BDPT sample of pixel gid: its camera-side estimate goes to out_cam, its light-tracing
  * splats to out_splat (unweighted copies to out_splat_uw and per-strategy sums to out_strat
- * when those are given). Returns the number of non-finite contributions dropped. */
+ * when those are given; when out_len is given, the luminance of all its contributions per
+ * path length k = 1 .. MLT_BDPT_MAX_DEPTH at out_len[MLT_BDPT_MAX_DEPTH * sample + k - 1]:
+ * averaged over the samples, the image of length k integrated over the film, which
+ * normalises mmlt). Returns the number of non-finite contributions dropped. */
 MLT_INLINE uint bdpt_pixel_sample(const SceneData* sc, float4 world, uint key, uint gid, uint index,
                                   size_t sample, uint max_depth, uint rr_depth,
                                   PathVertex* cam, PathVertex* light,
                                   __global float* out_cam, __global float* out_splat,
-                                  __global float* out_strat, __global float* out_splat_uw)
+                                  __global float* out_strat, __global float* out_splat_uw,
+                                  __global float* out_len)
 {
     uint w = sc->cam->width, npix = w * sc->cam->height;
     float2 origin = (float2)((float)(gid % w), (float)(gid / w));
     uint bad = 0u;
     int hide = sc->cam->hide_emitters != 0u;
     Pss ps = pss_independent(key, gid, index);
-    float u[5];                                   /* film (2), lens (2), time */
-    pss_get_n(&ps, BD_FILM_X, 5u, u);
+    BdLayout lay = bd_layout(BD_FIXED_DIMS, BDPT_CAM_CAP, BDPT_LIGHT_CAP);
+    float u[BD_FIXED_DIMS];                       /* film (2), lens (2), time */
+    pss_get_n(&ps, BD_FILM_X, BD_FIXED_DIMS, u);
     float2 film = origin + (float2)(u[BD_FILM_X], u[BD_FILM_X + 1u]);
     float time = u[BD_TIME];
-    uint nc = bdpt_camera_subpath(sc, &ps, film, (float2)(u[BD_LENS_U], u[BD_LENS_U + 1u]), time, max_depth,
+    uint nc = bdpt_camera_subpath(sc, &ps, &lay, film, (float2)(u[BD_LENS_U], u[BD_LENS_U + 1u]), time, max_depth,
                                   rr_depth, cam);
-    uint nl = bdpt_light_subpath(sc, &ps, world, time, max_depth, rr_depth, light);
+    uint nl = bdpt_light_subpath(sc, &ps, &lay, world, time, max_depth, rr_depth, light);
     __global float* splats = out_splat + MLT_SPLAT_FLOATS * BDPT_LIGHT_CAP * sample;
     __global float* splats_uw = out_splat_uw ? out_splat_uw + MLT_SPLAT_FLOATS * BDPT_LIGHT_CAP * sample : 0;
     for (uint s = 0u; s < BDPT_LIGHT_CAP; ++s) {
@@ -75,6 +80,8 @@ MLT_INLINE uint bdpt_pixel_sample(const SceneData* sc, float4 world, uint key, u
         if (splats_uw) splat_clear(splats_uw, s);
     }
     float3 L = (float3)(0.0f);
+    float len_lum[MLT_BDPT_MAX_DEPTH];
+    for (uint k = 0u; k < (uint)MLT_BDPT_MAX_DEPTH; ++k) len_lum[k] = 0.0f;
     for (uint t = 1u; t <= nc; ++t) {
         for (uint s = 0u; s <= nl; ++s) {
             uint segments = s + t - 1u;
@@ -85,12 +92,13 @@ MLT_INLINE uint bdpt_pixel_sample(const SceneData* sc, float4 world, uint key, u
 #endif
             float weight;
             float2 film_s = film;
-            float3 c = bdpt_connect(sc, &ps, world, time, cam, t, light, s, &weight, &film_s);
+            float3 c = bdpt_connect(sc, &ps, &lay, world, time, cam, t, light, s, &weight, &film_s);
 #if defined(MLT_BDPT_ONLY_S) || defined(MLT_BDPT_ONLY_T)
             weight = max3(c) > 0.0f ? 1.0f : 0.0f;      /* unweighted; c is 0 where blocked */
 #endif
             if (!(weight > 0.0f)) continue;
             if (!is_finite3(c) || !isfinite(weight)) { ++bad; continue; }
+            len_lum[segments - 1u] += luminance(fmax(c * weight, (float3)(0.0f)));
             if (t == 1u) {
                 splat_write(splats, s - 1u, film_s, c * weight);
                 if (splats_uw) splat_write(splats_uw, s - 1u, film_s, c);
@@ -108,15 +116,17 @@ MLT_INLINE uint bdpt_pixel_sample(const SceneData* sc, float4 world, uint key, u
     }
     if (is_finite3(L)) splat_write(out_cam, sample, film, L);
     else { ++bad; splat_clear(out_cam, sample); }
+    if (out_len)
+        for (uint k = 0u; k < (uint)MLT_BDPT_MAX_DEPTH; ++k) out_len[(size_t)MLT_BDPT_MAX_DEPTH * sample + k] = len_lum[k];
     return bad;
 }
 
-/* All `spp` samples of work-item lid's pixel pixel_base + lid (both kernels), stored at
+/* All `spp` samples of work-item lid's pixel pixel_base + lid (all three kernels), stored at
  * sample k * pixel_count + lid; non-finite ones counted. */
 MLT_INLINE void bdpt_trace_pixel(const SceneData* sc, uint lid, uint pixel_base, uint pixel_count, float4 world,
                                  uint seed, uint sample_base, uint spp, uint max_depth, uint rr_depth,
                                  __global float* out_cam, __global float* out_splat, __global float* out_strat,
-                                 __global float* out_splat_uw, __global uint* n_nonfinite)
+                                 __global float* out_splat_uw, __global float* out_len, __global uint* n_nonfinite)
 {
     uint npix = sc->cam->width * sc->cam->height, gid = pixel_base + lid;
     if (lid >= pixel_count || gid >= npix) return;
@@ -125,7 +135,7 @@ MLT_INLINE void bdpt_trace_pixel(const SceneData* sc, uint lid, uint pixel_base,
     PathVertex light[BDPT_LIGHT_CAP];
     for (uint k = 0u; k < spp; ++k)
         bad += bdpt_pixel_sample(sc, world, key, gid, sample_base + k, (size_t)k * pixel_count + lid, max_depth,
-                                 rr_depth, cam, light, out_cam, out_splat, out_strat, out_splat_uw);
+                                 rr_depth, cam, light, out_cam, out_splat, out_strat, out_splat_uw, out_len);
     if (bad) atomic_add(n_nonfinite, bad);
 }
 
@@ -133,7 +143,7 @@ __kernel void bdpt_trace(MLT_KARGS_bdpt_trace)
 {
     SceneData sc; MLT_SCENE_INIT(sc);
     bdpt_trace_pixel(&sc, get_global_id(0), pixel_base, pixel_count, world, seed, sample_base, spp, max_depth,
-                     rr_depth, out_cam, out_splat, 0, 0, n_nonfinite);
+                     rr_depth, out_cam, out_splat, 0, 0, 0, n_nonfinite);
 }
 
 /* The same samples as bdpt_trace, plus the per-strategy images. */
@@ -141,5 +151,13 @@ __kernel void bdpt_trace_strategies(MLT_KARGS_bdpt_trace_strategies)
 {
     SceneData sc; MLT_SCENE_INIT(sc);
     bdpt_trace_pixel(&sc, get_global_id(0), pixel_base, pixel_count, world, seed, sample_base, spp, max_depth,
-                     rr_depth, out_cam, out_splat, out_strat, out_splat_uw, n_nonfinite);
+                     rr_depth, out_cam, out_splat, out_strat, out_splat_uw, 0, n_nonfinite);
+}
+
+/* The same samples as bdpt_trace, plus each sample's luminance per path length (out_len). */
+__kernel void bdpt_trace_lengths(MLT_KARGS_bdpt_trace_lengths)
+{
+    SceneData sc; MLT_SCENE_INIT(sc);
+    bdpt_trace_pixel(&sc, get_global_id(0), pixel_base, pixel_count, world, seed, sample_base, spp, max_depth,
+                     rr_depth, out_cam, out_splat, 0, 0, out_len, n_nonfinite);
 }
