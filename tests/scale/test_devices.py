@@ -15,12 +15,14 @@ from mltcl.imageio import read_image
 from scale_helpers import TINY, mltcl_cmd
 
 SNIPPET = r"""
-import json, sys, numpy as np, mltcl
+import json, sys, numpy as np, mltcl, mltcl.device
 sc = mltcl.load_scene(sys.argv[1], res=32)
 out = {}
-for integ in ("path", "bdpt"):
-    one = mltcl.render(sc, integrator=integ, spp=96, seed=4, device=0)
-    both = mltcl.render(sc, integrator=integ, spp=96, seed=4, device="all", return_result=True)
+devices = mltcl.device.select_devices("all")
+for integ, spp in (("path", 1024), ("bdpt", 256)):
+    mltcl.render(sc, integrator=integ, spp=1, device=devices)     # both devices build their programs
+    one = mltcl.render(sc, integrator=integ, spp=spp, seed=4, device=devices[:1])
+    both = mltcl.render(sc, integrator=integ, spp=spp, seed=4, device=devices, return_result=True)
     out[integ] = {"equal": bool(np.array_equal(one, both.image)),
                   "units": [d["units"] for d in both.stats["device_share"]],
                   "devices": len(mltcl.devices())}
