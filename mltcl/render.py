@@ -169,7 +169,7 @@ def render(scene=None, integrator: Optional[str] = None, spp: Optional[int] = No
                 "params": dict(getattr(scene, "params", None) or {})})
     result = spec.runner()(ctx, settings, progress)
     stats = dict(result.stats or {}, integrator=spec.name)
-    stats.setdefault("device", " + ".join(c.device.description for c in contexts) if client is None
+    stats.setdefault("device", devices_description([c.device for c in contexts]) if client is None
                      else f"dask cluster {getattr(client, 'scheduler_info', lambda: {})().get('address', '')}")
     stats.setdefault("scene", scene.path)
     stats["checkpoint"] = str(checkpoint) if checkpoint else None
@@ -177,6 +177,14 @@ def render(scene=None, integrator: Optional[str] = None, spp: Optional[int] = No
         stats.setdefault(k, None)
     result.stats = registry.record_settings(spec, settings, stats)
     return result if return_result else result.image
+
+
+def devices_description(devices: Sequence[Device]) -> str:
+    """"<description>", or "2 x <description> + <other>" for several devices."""
+    names: Dict[str, int] = {}
+    for d in devices:
+        names[d.description] = names.get(d.description, 0) + 1
+    return " + ".join(name if n == 1 else f"{n} x {name}" for name, n in names.items())
 
 
 def _scene_of(ck) -> Scene:

@@ -21,7 +21,7 @@ A *pass* is the integrator's side (mltcl/integrators/path.py PathPass, bdpt.py B
     new_film()                   an empty host Film
     prepare(ctx)                 per-device state (kernel, buffers) on a RenderContext
     run_unit(state, unit)        the unit's raw result: {"out": host arrays, "nonfinite": n}
-    merge(film, raw)             add a raw result to the film
+    merge(film, raw, unit)       add a unit's raw result to the film
     image(film, n_samples)       the developed image
     stats(n_samples, seconds)    the integrator's statistics
 
@@ -274,7 +274,11 @@ def run_units(pass_, settings, progress, job: Job, spp_word: str = "samples/s") 
     from mltcl import checkpoint as ckpt
     from mltcl import memory
     contexts = job.contexts
-    n_lanes = len(contexts) if job.client is None else 0
+    if job.client is not None:
+        from mltcl import cluster
+        n_lanes = cluster.task_slots(job.client)
+    else:
+        n_lanes = len(contexts)
     memory.check(pass_.plan([c.device for c in contexts]), [c.device for c in contexts],
                  host_copies=1 + MAX_AHEAD_PER_LANE * max(1, n_lanes) + max(1, n_lanes))
     st = _State(pass_, job.resume)
@@ -290,8 +294,7 @@ def run_units(pass_, settings, progress, job: Job, spp_word: str = "samples/s") 
     result = RenderResult(image=None)
     results: "queue.Queue" = queue.Queue()
     if job.client is not None:      # Dask: a thread per task slot, each waiting on its task
-        from mltcl import cluster
-        slots = cluster.task_slots(job.client)
+        slots = n_lanes
         lanes: List[LaneStats] = []
         dispatch = _Dispatch(schedule, settings.time, t0, MAX_AHEAD_PER_LANE * slots)
         runner = cluster.lane_runner(job.client, pass_, job, lanes)
