@@ -118,7 +118,7 @@ def lane_runner(client, pass_, job, lanes: List):
     def lane_of(worker: str):
         with lock:
             if worker not in by_worker:
-                by_worker[worker] = LaneStats(f"dask worker {worker}")
+                by_worker[worker] = LaneStats(f"dask worker {worker}", label=worker.rsplit("/", 1)[-1])
                 lanes.append(by_worker[worker])
             return by_worker[worker]
 

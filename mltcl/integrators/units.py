@@ -195,10 +195,14 @@ class _Dispatch:
 @dataclass
 class LaneStats:
     name: str
+    label: str = ""               # short, for the progress line (default: the name's first word)
     units: int = 0
     spp: int = 0
     seconds: float = 0.0
     error: Optional[str] = None
+
+    def __post_init__(self):
+        self.label = self.label or self.name.split(" ")[0]
 
 
 def lane_name(device) -> str:
@@ -331,7 +335,11 @@ def run_units(pass_, settings, progress, job: Job, spp_word: str = "samples/s") 
         fr = max(st.pixel_samples / (total * npix) if total else 0.0, el / settings.time if settings.time else 0.0)
         fr = min(1.0, fr)
         rate = st.pixel_samples / (el + st.seconds_before) if el > 0 else 0.0
-        progress(fr, rate, el * (1 - fr) / fr if fr > 0 else float("inf"), spp_word)
+        word = spp_word
+        done = sum(ln.units for ln in lanes)
+        if len(lanes) > 1 and done:     # each device's (or worker's) share of the units so far
+            word += " (" + ", ".join(f"{ln.label} {100 * ln.units / done:.0f}%" for ln in lanes) + ")"
+        progress(fr, rate, el * (1 - fr) / fr if fr > 0 else float("inf"), word)
 
     def handle(msg):
         nonlocal live

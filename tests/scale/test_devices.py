@@ -71,9 +71,12 @@ def test_cli_device_all_and_list(tmp_path):
     outs = {}
     for dev in ("0", "all", "0,1"):
         out = tmp_path / f"d{dev.replace(',', '_')}.exr"
-        p = subprocess.run(mltcl_cmd("render", TINY, "-D", "res=16", "--spp", "64", "--device", dev, "-q",
+        p = subprocess.run(mltcl_cmd("render", TINY, "-D", "res=16", "--spp", "64", "--device", dev,
                                      "-o", out, "--stats"), capture_output=True, text=True, env=env, timeout=600)
         assert p.returncode == 0, p.stderr
+        # the progress line shows each device's share of the units (the summary too)
+        last = p.stderr.strip().splitlines()[-1]
+        assert ("([0] " in last and "%, [1] " in last) == (dev != "0"), last
         outs[dev] = read_image(str(out))
         share = json.loads(open(str(out) + ".json").read())["device_share"]
         assert len(share) == (1 if dev == "0" else 2)
