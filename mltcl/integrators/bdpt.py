@@ -177,10 +177,11 @@ def run_bdpt(ctx, settings: BdptSettings, progress: Optional[ProgressFn] = None)
     return result
 
 
-def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int):
-    """BDPT's estimate, from at least n_samples samples (whole passes over the film), of the
-    image of each path length k = 1 .. cap integrated over the film (mean luminance per
-    pixel): returns (means, variances of the means, samples), float64 arrays of length cap.
+def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_seconds: float = 0.0):
+    """BDPT's estimate, from at least n_samples samples (whole passes over the film) and at
+    least min_seconds of rendering, of the image of each path length k = 1 .. cap integrated
+    over the film (mean luminance per pixel): returns (means, variances of the means,
+    samples), float64 arrays of length cap.
     It normalises mmlt: every strategy of a sample adds to its length, so the estimate is
     far less noisy than one from single strategies."""
     dev, npix = ctx.device, ctx.packed.width * ctx.packed.height
@@ -196,8 +197,9 @@ def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int):
     world = world_sphere(ctx.scene)
     total, total_sq = np.zeros(cap), np.zeros(cap)
     done = 0
-    while done < spp:
-        m = min(chunk, spp - done)
+    t0 = _time.perf_counter()
+    while done < spp or _time.perf_counter() - t0 < min_seconds:
+        m = min(chunk, spp - done) if done < spp else 1
         dev.launch(knl, npix, *BDPT_TRACE_LENGTHS.bind(scene=ctx.scene_args, world=world, seed=seed, sample_base=done,
                                                        spp=m, max_depth=cap, rr_depth=rr_depth, n_nonfinite=bad,
                                                        **bufs))
@@ -207,7 +209,7 @@ def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int):
         total += x.sum(0)
         total_sq += (x * x).sum(0)
         done += m
-    n = spp * npix
+    n = done * npix
     mean = total / n
     var = np.maximum(total_sq / n - mean * mean, 0.0) / max(n - 1, 1)
     return mean, var, n

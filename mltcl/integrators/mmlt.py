@@ -35,7 +35,10 @@ from mltcl.integrators.mlt_engine import MltEngine, chain_film_budget, run_chain
 from mltcl.integrators.pssmlt import default_chains, pss_steps, summary as pssmlt_summary
 
 ENTRY = "integrators/mmlt.cl"
-NORM_SAMPLES = 1 << 17     # BDPT samples (whole passes over the film, at least one) that estimate b_k
+# b_k comes from BDPT passes over the film: at least NORM_SAMPLES samples, and with a time
+# budget at least NORM_TIME_SHARE of it (the 1% accuracy of the image mean needs it)
+NORM_SAMPLES = 1 << 17
+NORM_TIME_SHARE = 0.08
 
 #: settings (declared in mltcl/integrators/registry.py MMLT)
 MmltSettings = registry.MMLT.settings_class()
@@ -146,7 +149,8 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
                               n_depths=len(depths))
     t_start = _time.perf_counter()
     eng = MltEngine(dev, prg, target, n_dims, pss_steps(settings, n_dims, w, h, film_x), n_chains, seed)
-    bd_mean, bd_var, _ = length_means(ctx, cap, NORM_SAMPLES, seed, rr_depth)
+    bd_mean, bd_var, _ = length_means(ctx, cap, NORM_SAMPLES, seed, rr_depth,
+                                      min_seconds=NORM_TIME_SHARE * settings.time if settings.time else 0.0)
     boot = eng.bootstrap(n_boot)
     live = sum(1 for k in depths if np.any(boot.I[boot.tag == k] > 0))
     if live > n_chains:

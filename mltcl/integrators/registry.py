@@ -23,7 +23,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import math
-from dataclasses import dataclass, field, make_dataclass
+from dataclasses import dataclass, field, make_dataclass, replace
 from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
@@ -225,10 +225,11 @@ BDPT = IntegratorSpec(
            Stat("strategy_images", "per-strategy EXR files written (the strategies setting)")))
 
 # settings of the Metropolis integrators (pssmlt, mmlt)
+_P_LARGE = Setting("p_large", float, 0.3, "probability of a large-step mutation (default: pssmlt 0.3, mmlt 0.1)",
+                   minimum=0.0, maximum=1.0, must="in [0, 1]", metavar="P")
 _MLT_SETTINGS = (
     _int("chains", None, "number of Markov chains (default: 4096 on a CPU, 65536 on a GPU)"),
-    Setting("p_large", float, 0.3, "probability of a large-step mutation", minimum=0.0, maximum=1.0,
-            must="in [0, 1]", metavar="P"),
+    _P_LARGE,
     _int("bootstrap", None, "bootstrap samples: chain starts are resampled from them (pssmlt: and b is "
                             "estimated; default max(16 x chains, 2^17); mmlt: max(256 x chains, 2^18))"),
     Setting("mis", bool, False, "combine large steps with multiple importance sampling"),
@@ -261,7 +262,10 @@ PSSMLT = IntegratorSpec(
 
 MMLT = IntegratorSpec(
     "mmlt", "multiplexed MLT (Hachisuka et al. 2014): primary-sample chains over BDPT, one per path length",
-    "mltcl.integrators.mmlt:run_mmlt", COMMON + _MLT_SETTINGS + (
+    # large steps are rarely accepted on hard scenes; fewer win (ajar, 32 mutations per pixel,
+    # relMSE: 0.163 with p_large 0.3, 0.155 with 0.1, seeds 1 and 2)
+    "mltcl.integrators.mmlt:run_mmlt", tuple(replace(s, default=0.1) if s is _P_LARGE else s
+                                             for s in COMMON + _MLT_SETTINGS) + (
         _int("depth", None, "render only the paths of exactly this many segments (default: every length "
                             "up to max_depth)", metavar="K"),
     ),
