@@ -39,6 +39,11 @@ ENTRY = "integrators/mmlt.cl"
 # budget at least NORM_TIME_SHARE of it (the 1% accuracy of the image mean needs it)
 NORM_SAMPLES = 1 << 17
 NORM_TIME_SHARE = 0.08
+# Paths of one segment (the camera sees an emitter) are rendered apart, by BDPT's (0, 2)
+# strategy at this many samples per pixel (as Mitsuba's MLT renders direct light apart):
+# one ray per sample, stratified by pixel, where chains would sit on the emitter's pixels
+# (on cbox they took 56% of the chains).
+DIRECT_SPP = 16
 
 #: settings (declared in mltcl/integrators/registry.py MMLT)
 MmltSettings = registry.MMLT.settings_class()
@@ -134,7 +139,8 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
             raise ParameterError(f"depth must be at most max_depth = {cap}, got {settings.depth!r}")
         depths = [int(settings.depth)]
     else:
-        depths = list(range(1, cap + 1))
+        depths = list(range(1 if cap == 1 else 2, cap + 1))
+    direct_spp = DIRECT_SPP if settings.depth is None and depths[0] > 1 else 0
     p_large = float(settings.p_large)
     dev, ps = ctx.device, ctx.packed
     w, h = ps.width, ps.height
@@ -148,6 +154,11 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
     target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=depths[0],
                               n_depths=len(depths))
     t_start = _time.perf_counter()
+    direct = None
+    if direct_spp:
+        from mltcl.integrators.bdpt import BdptSettings, run_bdpt
+        direct = run_bdpt(ctx, BdptSettings(spp=direct_spp, seed=seed, max_depth=1, rr_depth=rr_depth,
+                                            only_s=0)).image
     eng = MltEngine(dev, prg, target, n_dims, pss_steps(settings, n_dims, w, h, film_x), n_chains, seed)
     bd_mean, bd_var, _ = length_means(ctx, cap, NORM_SAMPLES, seed, rr_depth,
                                       min_seconds=NORM_TIME_SHARE * settings.time if settings.time else 0.0)
@@ -166,6 +177,8 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
         run_chains(eng, film, budget, p_large, settings.mis, after_launch=norm.after_launch)
     n_mut = eng.stats.mutations
     result.image = film.develop_splat(w * h / n_mut) if n_mut else np.zeros((h, w, 3), np.float32)
+    if direct is not None:
+        result.image = (result.image + direct).astype(np.float32)
     counts = eng.chain_counters()
     eng.counters()
     per_depth = []
@@ -194,7 +207,7 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
         "b_bootstrap_se": b_se, "b_samples": int(sum(norm.n_b.values())),
         "bootstrap_seconds": boot.seconds, "p_large": p_large, "mis": bool(settings.mis),
         "pss_dims": n_dims, "max_depth": settings.max_depth, "rr_depth": rr_depth,
-        "max_depth_effective": cap, "depth": settings.depth, "depths": per_depth, **st,
+        "max_depth_effective": cap, "depth": settings.depth, "depths": per_depth, "direct_spp": direct_spp, **st,
     }
     return result
 
@@ -205,7 +218,9 @@ def summary(st: dict) -> str:
     pct = lambda v: "  n/a" if v is None else f"{100 * v:4.1f}%"  # noqa: E731
     for d in st.get("depths", []):
         if d["chains"] or d["b"] > 0:
-            lines.append(f"  length {d['depth']:2d}: b = {d['b']:.4g} (bootstrap {d['b_bootstrap']:.4g} +- "
-                         f"{d['b_bootstrap_se']:.2g}), {d['chains']} chains, acceptance large "
+            lines.append(f"  length {d['depth']:2d}: b = {d['b']:.4g} +- {d['b_se']:.2g} (BDPT {d['b_bdpt']:.4g}, "
+                         f"independent samples {d['b_bootstrap']:.4g}), {d['chains']} chains, acceptance large "
                          f"{pct(d['acceptance_large'])}, small {pct(d['acceptance_small'])}")
+    if st.get("direct_spp"):
+        lines.append(f"  length  1 (camera sees an emitter): BDPT at {st['direct_spp']} spp")
     return "\n".join(lines)

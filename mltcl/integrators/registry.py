@@ -272,7 +272,8 @@ MMLT = IntegratorSpec(
     stats=_MLT_STATS + (
         Stat("depths", "per path length: b and its standard error, bootstrap samples, chains, acceptance "
                        "of large and small steps"),
-        Stat("max_depth_effective", "the path-length capacity compiled (max_depth, or 32 for -1)")),
+        Stat("max_depth_effective", "the path-length capacity compiled (max_depth, or 32 for -1)"),
+        Stat("direct_spp", "samples per pixel of the paths of one segment, rendered apart by BDPT (0: by chains)")),
     summary="mltcl.integrators.mmlt:summary")
 
 #: name -> spec. One entry per integrator.

@@ -151,7 +151,8 @@ def test_mmlt_statistics_in_header_and_json(device, tmp_path):
                  "--bootstrap", "4096", "-D", "res=16", "-q", "--stats", "-o", str(out)]) == 0
     st = json.load(open(str(out) + ".json"))
     depths = st["depths"]
-    assert [d["depth"] for d in depths] == [1, 2, 3, 4, 5]
+    # paths of one segment are rendered apart (BDPT's (0, 2) strategy), the others by chains
+    assert [d["depth"] for d in depths] == [2, 3, 4, 5] and st["direct_spp"] == 16
     for d in depths:
         assert set(d) >= {"b", "b_bootstrap", "b_bootstrap_se", "chains", "acceptance_large", "acceptance_small", "b_se", "b_bdpt", "b_bdpt_se"}
         assert d["b"] > 0 and d["chains"] >= 1
