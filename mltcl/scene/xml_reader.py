@@ -4,6 +4,8 @@ What happens here, in order (:func:`read_scene_elements`):
 
 1. expat parses the file; every element keeps its file and line (``nodes.Node``);
 2. the root must be ``<scene version="2.x|3.x">`` (an included file may omit ``version``);
+   a Mitsuba 0.5/0.6 file (``version="0.6.0"``) is upgraded in memory as Mitsuba 3 does
+   (``upgrade.py``), each file by its own version;
 3. ``<include filename="..."/>`` is replaced by the children of the included file (its
    nodes keep their own file:line), ``<default name value/>`` gives a ``$name`` a value
    unless the caller passed one;
@@ -23,12 +25,15 @@ import numpy as np
 from ..errors import SceneError
 from .nodes import Node, remember_source, scene_error
 from .types import Loc
+from .upgrade import UPGRADED_MINOR_VERSIONS, parse_version, upgrade_tree
 
-#: scene format versions read here (Mitsuba 2 and 3 XML share the syntax)
+#: scene format versions read here (Mitsuba 2 and 3 XML share the syntax; 0.5 and 0.6 are
+#: upgraded first)
 SUPPORTED_MAJOR_VERSIONS = (2, 3)
 #: deeper nesting than this is taken for an include cycle
 MAX_INCLUDE_DEPTH = 32
-_SUPPORTED_TEXT = ", ".join(f"{major}.x" for major in SUPPORTED_MAJOR_VERSIONS)  # "2.x, 3.x"
+_SUPPORTED_TEXT = ", ".join([f"0.{minor}.x" for minor in UPGRADED_MINOR_VERSIONS]
+                            + [f"{major}.x" for major in SUPPORTED_MAJOR_VERSIONS])  # "0.5.x, 0.6.x, 2.x, 3.x"
 
 _PARAM_RE = re.compile(r"\$([A-Za-z_][A-Za-z0-9_]*)")
 
@@ -73,6 +78,7 @@ def parse_xml_file(path: str, from_node: Optional[Node] = None) -> Node:
 
 
 def _check_version(root: Node, required=True):
+    """Check the root element and its version; a 0.5/0.6 tree is upgraded in place."""
     if root.tag != "scene":
         raise scene_error(root, f'root element must be <scene>, found <{root.tag}>')
     ver = root.attrs.get("version")
@@ -84,9 +90,14 @@ def _check_version(root: Node, required=True):
         major = int(ver.strip().split(".")[0])
     except ValueError:
         raise scene_error(root, f'bad scene version "{ver}"; supported: {_SUPPORTED_TEXT}')
+    if major == 0:
+        version = parse_version(root, ver.strip())
+        if version[1] in UPGRADED_MINOR_VERSIONS:
+            upgrade_tree(root, version)
+            return
     if major not in SUPPORTED_MAJOR_VERSIONS:
         raise scene_error(root, f'unsupported scene version "{ver}" (Mitsuba {major}.x format); '
-                                f'supported: {_SUPPORTED_TEXT} (Mitsuba 3 XML)')
+                                f'supported: {_SUPPORTED_TEXT} (Mitsuba 3 XML; 0.5/0.6 upgraded as Mitsuba 3 does)')
 
 
 def _expand(root: Node, params: Dict[str, str], overrides: set, depth=0) -> List[Node]:
