@@ -3,6 +3,7 @@
     mltcl render [SCENE] -o OUT [--integrator NAME] [--spp N | --time S] ...
     mltcl info SCENE [-D name=value ...]
     mltcl devices
+    mltcl compare TEST REF [-o ERR.png]       (mltcl/metrics.py)
 
 Exit codes: 0 ok, 1 an mltcl error (bad scene, bad parameter, device, I/O), 2 a usage
 error (argparse), 3 an internal error (a bug: rerun with MLTCL_DEBUG=1 for the
@@ -36,7 +37,7 @@ EXIT_OK, EXIT_ERROR, EXIT_USAGE, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 1
 COMMANDS: Dict[str, Tuple[str, Callable[[argparse.ArgumentParser], None], Callable[[argparse.Namespace], int]]] = {}
 
 #: modules that may contribute subcommands through ``register_cli(subparsers)``
-PLUGIN_MODULES = ("mltcl.toy",)
+PLUGIN_MODULES = ("mltcl.toy", "mltcl.metrics")
 
 
 def register_command(name: str, help: str, add_arguments, run) -> None:
