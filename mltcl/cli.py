@@ -258,6 +258,9 @@ def _add_render_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--stats", action="store_true", help="also write the render statistics to OUT.json")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress output")
     registry.add_integrator_cli_arguments(p)
+    # -- display output, AOVs, denoising, plots (mltcl/cli_extras.py)
+    from mltcl import cli_extras
+    cli_extras.add_output_arguments(p)
 
 
 def _check_output(out: str) -> None:
@@ -275,15 +278,17 @@ def _check_output(out: str) -> None:
 
 
 def _write_outputs(args, out: str, result, scene_path: str, integrator: str) -> None:
+    from mltcl import cli_extras
     from mltcl.imageio import write_image
     stats = dict(result.stats or {})
     extra = {"integrator": integrator, "seed": args.seed, "scene": scene_path,
-             "mltcl_version": _version()}
+             "mltcl_version": _version(), "Software": f"{PROG} {_version()}",
+             **cli_extras.display_metadata(args, out)}
     if result.interrupted:
         extra["interrupted"] = True
     meta = _metadata(stats, {k: v for k, v in extra.items() if k not in stats})
     try:
-        write_image(out, result.image, meta)
+        write_image(out, result.image, meta, **cli_extras.image_options(args))
     except OSError as e:
         raise ImageIOError(f"cannot write image {out!r}: {e}") from e
     if args.stats:
@@ -337,6 +342,8 @@ def _run_render(args) -> int:
     scene_path = args.scene if args.scene is not None else default_scene_path()
     out = args.output or (os.path.splitext(os.path.basename(scene_path))[0] + ".exr")
     _check_output(out)
+    from mltcl import cli_extras
+    cli_extras.check_output_options(args, out)
     scene = _load(scene_path, args.defines)
     options = registry.cli_options(args)
     name = args.integrator or scene.defaults.integrator or "path"

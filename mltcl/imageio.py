@@ -2,10 +2,12 @@
 
 * :func:`read_image` / :func:`read_image_with_meta` return float32 ``(H, W, C)`` arrays,
   row 0 = top, values as stored (8-bit files map to [0, 1], no colour conversion).
-* :func:`write_image` picks the format from the extension: ``.exr`` (float32 RGB with
-  header attributes from ``metadata``), ``.png``/``.jpg``/``.jpeg`` (linear -> sRGB,
-  clipped, rounded to 8 bit), ``.hdr`` (RGBE) and ``.pfm`` (float). Writes are atomic:
-  the image goes to a temporary file in the target folder, then ``os.replace``.
+* :func:`write_image` picks the format from the extension: ``.exr`` (float32 RGB, plus
+  extra named channels such as AOVs, with header attributes from ``metadata``),
+  ``.png``/``.jpg``/``.jpeg`` (exposure, tone curve and sRGB encoding of
+  ``mltcl/tonemap.py``, rounded to 8 bit, or 16 bit for PNG), ``.hdr`` (RGBE) and
+  ``.pfm`` (float). Writes are atomic: the image goes to a temporary file in the target
+  folder, then ``os.replace``.
 """
 from __future__ import annotations
 
@@ -15,7 +17,7 @@ import tempfile
 import numpy as np
 import OpenImageIO as oiio
 
-from .errors import ImageIOError
+from .errors import ImageIOError, ParameterError
 
 #: extension -> (kind, OIIO pixel format)
 _FORMATS = {
@@ -27,6 +29,8 @@ _FORMATS = {
     ".jpeg": ("8bit", oiio.UINT8),
 }
 SUPPORTED_EXTENSIONS = tuple(_FORMATS)
+#: bits per channel of PNG output (JPEG is 8 bit)
+PNG_BITS = (8, 16)
 
 _INT32_MIN, _INT32_MAX = -(2 ** 31), 2 ** 31 - 1
 
@@ -167,19 +171,41 @@ def _set_attribute(spec, key: str, value) -> None:
         spec.attribute(key, str(value))
 
 
-def _prepare_pixels(image, kind: str) -> np.ndarray:
+def _prepare_pixels(image, kind: str, exposure: float, tonemap: str, bits: int,
+                    channel_names) -> np.ndarray:
+    from mltcl.tonemap import display
     img = np.asarray(image)
-    if img.ndim != 3 or img.shape[2] != 3 or img.shape[0] < 1 or img.shape[1] < 1:
-        raise ImageIOError(f"write_image expects an (H, W, 3) image, got shape {img.shape}")
+    extra = channel_names is not None and kind == "float"
+    if img.ndim != 3 or img.shape[0] < 1 or img.shape[1] < 1 or \
+            (img.shape[2] != 3 if not extra else img.shape[2] != len(channel_names)):
+        want = f"(H, W, {len(channel_names)})" if extra else "(H, W, 3)"
+        raise ImageIOError(f"write_image expects an {want} image, got shape {img.shape}")
     if kind == "float":
         return np.ascontiguousarray(img, dtype=np.float32)
-    x = np.nan_to_num(img.astype(np.float64), nan=0.0, posinf=0.0, neginf=0.0)
-    x = np.clip(linear_to_srgb(np.clip(x, 0.0, 1.0)), 0.0, 1.0)
-    return np.ascontiguousarray(np.rint(x * 255.0).astype(np.uint8))
+    x = display(img, exposure, tonemap)
+    top = (1 << bits) - 1
+    return np.ascontiguousarray(np.rint(x * top).astype(np.uint16 if bits == 16 else np.uint8))
 
 
-def write_image(path, image, metadata: dict | None = None) -> None:
-    """Write an (H, W, 3) linear float image; the format comes from the extension."""
+def _check_channels(path: str, ext: str, channel_names) -> None:
+    if channel_names is None:
+        return
+    names = list(channel_names)
+    if ext != ".exr":
+        raise ImageIOError(f"cannot write image {path!r}: extra channels (AOVs) need an .exr file")
+    if names[:3] != ["R", "G", "B"] or len(set(names)) != len(names):
+        raise ImageIOError(f"cannot write image {path!r}: channel names must start with R, G, B "
+                           f"and be distinct, got {names}")
+
+
+def write_image(path, image, metadata: dict | None = None, *, exposure: float = 0.0,
+                tonemap: str = "clamp", bits: int = 8, channel_names=None) -> None:
+    """Write an (H, W, 3) linear float image; the format comes from the extension.
+
+    PNG/JPEG: ``exposure`` (stops), ``tonemap`` ("clamp" or "filmic", mltcl/tonemap.py)
+    and ``bits`` (8, or 16 for PNG) decide the display values; float formats store the
+    radiance as it is. ``channel_names`` (EXR only): names of all C channels of an
+    (H, W, C) image, starting with R, G, B (e.g. AOVs ``albedo.R``)."""
     path = os.fspath(path)
     ext = os.path.splitext(path)[1].lower()
     if ext not in _FORMATS:
@@ -190,12 +216,19 @@ def write_image(path, image, metadata: dict | None = None) -> None:
     if not os.path.isdir(folder):
         raise ImageIOError(f"cannot write image {path!r}: directory {folder!r} does not exist")
     kind, fmt = _FORMATS[ext]
-    pixels = _prepare_pixels(image, kind)
+    if bits not in PNG_BITS or (bits == 16 and ext != ".png"):
+        raise ParameterError(f"bits must be 8, or 16 for a .png file, got {bits!r} for {ext}")
+    if kind == "8bit" and bits == 16:
+        fmt = oiio.UINT16
+    _check_channels(path, ext, channel_names)
+    pixels = _prepare_pixels(image, kind, exposure, tonemap, bits, channel_names)
     if ext == ".pfm" and _pfm_flips()[1]:
         pixels = np.ascontiguousarray(pixels[::-1])
     h, w, c = pixels.shape
 
     spec = oiio.ImageSpec(w, h, c, fmt)
+    if channel_names is not None:
+        spec.channelnames = tuple(str(n) for n in channel_names)
     if ext == ".exr":
         spec.attribute("compression", "zip")
     if metadata:
