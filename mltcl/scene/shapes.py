@@ -72,72 +72,98 @@ class MeshFileError(Exception):
     """Raised by the file loaders; the XML reader turns it into a SceneError."""
 
 
-def load_obj(path: str, flip_tex_coords: bool = True) -> MeshData:
-    """Minimal Wavefront OBJ reader (v / vt / vn / f, polygons fan-triangulated, negative
-    indices). Vertices are unified per (v, vt, vn) triple so file normals/uvs are kept
-    exactly. ``flip_tex_coords`` (Mitsuba's default) stores v as 1 - v."""
-    P, T, N = [], [], []
-    key_index = {}
-    out_v, out_t, out_n, faces = [], [], [], []
-    has_t = has_n = True
-    any_face = False
-    with open(path, "r", errors="replace") as fh:
-        for lineno, line in enumerate(fh, 1):
-            parts = line.split()
-            if not parts or parts[0].startswith("#"):
+#: OBJ statements that only split a file into objects, groups, materials or smoothing
+#: groups: mltcl reads an OBJ file as one mesh (as Mitsuba 3 does), so they are dropped
+#: before trimesh sees the text (it would make one mesh per chunk)
+_OBJ_GROUPING = (b"o", b"g", b"usemtl", b"mtllib", b"s")
+_OBJ_ATTRIBUTES = (b"v", b"vt", b"vn")
+
+
+def _obj_text_for_trimesh(path: str, data: bytes) -> bytes:
+    """The OBJ text trimesh loads, after a check of every v/vt/vn/f statement (errors
+    name the file:line, which trimesh's loader cannot): numbers must parse, a face needs
+    3 or more corners whose indices exist. Negative (relative) indices become absolute
+    ones, counted from the statement as OBJ and Mitsuba define them (trimesh counts them
+    from the end of the file); polygons become Mitsuba's fans of triangles (0, i, i+1).
+    Grouping statements are dropped."""
+    counts = dict.fromkeys(_OBJ_ATTRIBUTES, 0)
+    out = []
+    for lineno, line in enumerate(data.splitlines(), 1):
+        parts = line.split()
+        if not parts or parts[0] in _OBJ_GROUPING:
+            continue
+        tag = parts[0]
+        try:
+            if tag in counts:
+                [float(x) for x in parts[1:]]
+                if len(parts) < (3 if tag == b"vt" else 4):
+                    raise ValueError
+                counts[tag] += 1
+            elif tag == b"f":
+                if len(parts) < 4:
+                    raise MeshFileError(f"{path}:{lineno}: face with fewer than 3 vertices")
+                corners = []
+                for c in parts[1:]:
+                    idx = c.split(b"/")
+                    fixed = []
+                    for kind, i in zip(_OBJ_ATTRIBUTES, idx):
+                        if not i:
+                            fixed.append(b"")
+                            continue
+                        k = int(i)
+                        k = k if k > 0 else counts[kind] + k + 1
+                        if not 1 <= k <= counts[kind]:
+                            raise MeshFileError(f"{path}:{lineno}: face index {i.decode()} out of range "
+                                                f"({counts[kind]} {kind.decode()} so far)")
+                        fixed.append(b"%d" % k)
+                    corners.append(b"/".join(fixed))
+                # polygons as fans (0, i, i+1) here: trimesh's own split of quads differs
+                out.extend(b"f " + b" ".join((corners[0], corners[i], corners[i + 1]))
+                           for i in range(1, len(corners) - 1))
                 continue
-            tag = parts[0]
-            try:
-                if tag == "v":
-                    P.append([float(x) for x in parts[1:4]])
-                elif tag == "vt":
-                    T.append([float(x) for x in parts[1:3]] + [0.0] * (2 - len(parts[1:3])))
-                elif tag == "vn":
-                    N.append([float(x) for x in parts[1:4]])
-                elif tag == "f":
-                    any_face = True
-                    idx = []
-                    for c in parts[1:]:
-                        s = c.split("/")
-                        vi = int(s[0])
-                        vi = vi - 1 if vi > 0 else len(P) + vi
-                        ti = int(s[1]) if len(s) > 1 and s[1] else None
-                        ni = int(s[2]) if len(s) > 2 and s[2] else None
-                        if ti is not None:
-                            ti = ti - 1 if ti > 0 else len(T) + ti
-                        if ni is not None:
-                            ni = ni - 1 if ni > 0 else len(N) + ni
-                        if not (0 <= vi < len(P)) or (ti is not None and not 0 <= ti < len(T)) \
-                                or (ni is not None and not 0 <= ni < len(N)):
-                            raise MeshFileError(f"{path}:{lineno}: face index out of range")
-                        has_t &= ti is not None
-                        has_n &= ni is not None
-                        key = (vi, ti, ni)
-                        j = key_index.get(key)
-                        if j is None:
-                            j = key_index[key] = len(out_v)
-                            out_v.append(vi)
-                            out_t.append(ti)
-                            out_n.append(ni)
-                        idx.append(j)
-                    if len(idx) < 3:
-                        raise MeshFileError(f"{path}:{lineno}: face with fewer than 3 vertices")
-                    for i in range(1, len(idx) - 1):
-                        faces.append([idx[0], idx[i], idx[i + 1]])
-            except ValueError:
-                raise MeshFileError(f"{path}:{lineno}: cannot parse {line.strip()!r}")
-    if not any_face:
+        except ValueError:
+            raise MeshFileError(f"{path}:{lineno}: cannot parse {line.decode(errors='replace').strip()!r}")
+        out.append(line)
+    if not any(ln.startswith(b"f ") for ln in out):
         raise MeshFileError(f"{path}: OBJ file has no faces")
-    P = np.asarray(P, dtype=np.float64)
-    v = P[np.asarray(out_v)]
-    n = uv = None
-    if has_n and N:
-        n = np.asarray(N, dtype=np.float64)[np.asarray(out_n)]
-    if has_t and T:
-        uv = np.asarray(T, dtype=np.float64)[np.asarray(out_t)]
-        if flip_tex_coords:
-            uv[:, 1] = 1.0 - uv[:, 1]
-    return v, np.asarray(faces, dtype=np.int64), n, uv
+    return b"\n".join(out)
+
+
+def load_obj(path: str, flip_tex_coords: bool = True) -> MeshData:
+    """A Wavefront OBJ file through trimesh's OBJ loader, as Mitsuba 3 reads it: one mesh,
+    one vertex per distinct ``v/vt/vn`` triple (trimesh's "unmerge" of the face indices),
+    in the order the faces first use them, polygons split into fans, normals and uvs kept
+    when every face has them. ``flip_tex_coords`` (Mitsuba's default) stores v as 1 - v."""
+    import io
+    import trimesh
+    with open(path, "rb") as fh:
+        text = _obj_text_for_trimesh(path, fh.read())
+    try:
+        kw = trimesh.exchange.obj.load_obj(io.BytesIO(text), group_material=False, skip_materials=True,
+                                           maintain_order=False)
+        # one geometry per chunk, at the origin (OBJ has no node transforms)
+        parts = [_mesh_arrays(g) for g in (kw["geometry"] if "geometry" in kw else {"": kw}).values()]
+    except MeshFileError as e:
+        raise MeshFileError(f"cannot read OBJ file {path}: {e}")
+    except Exception as e:  # trimesh raises many kinds (IndexError, ValueError, ...)
+        raise MeshFileError(f"cannot read OBJ file {path}: {type(e).__name__}: {e}")
+    parts = [q for q in parts if len(q[1])]
+    if len(parts) != 1:
+        raise MeshFileError(f"cannot read OBJ file {path}: trimesh found {len(parts)} meshes in it")
+    v, f, n, uv = _first_use_order(*parts[0])
+    if uv is not None and flip_tex_coords:
+        uv = np.column_stack([uv[:, 0], 1.0 - uv[:, 1]])
+    return v, f, n, uv
+
+
+def _first_use_order(v, f, n, uv) -> MeshData:
+    """The vertices renumbered in the order the faces first use them (the order of
+    Mitsuba's OBJ loader); unused vertices dropped."""
+    used, first = np.unique(f.reshape(-1), return_index=True)
+    order = used[np.argsort(first, kind="stable")]
+    new_index = np.full(len(v), -1, np.int64)
+    new_index[order] = np.arange(len(order))
+    return (v[order], new_index[f], None if n is None else n[order], None if uv is None else uv[order])
 
 
 # PLY vertex properties holding texture coordinates, in the order Mitsuba 3's PLY loader
@@ -149,7 +175,7 @@ def load_mesh_file(path: str, flip_tex_coords: bool = True) -> MeshData:
     """Load a mesh file with the vertex normals and uvs it holds (``None`` where it holds
     none; :func:`vertex_normals` recomputes them as Mitsuba 3 does).
 
-    OBJ: the reader above. PLY, STL, OFF, GLB, glTF: trimesh's format loaders
+    OBJ: :func:`load_obj` (trimesh's OBJ loader). PLY, STL, OFF, GLB, glTF: trimesh's format loaders
     (``trimesh.exchange.load.mesh_loaders``), which return the file's arrays as Trimesh
     constructor keywords. No Trimesh object is built from them, so nothing is merged,
     reordered or cached away: the vertices are the file's, in the file's order."""
@@ -248,8 +274,8 @@ def triangulate(faces) -> np.ndarray:
             if len(q):
                 raise MeshFileError("a face with fewer than 3 vertices")
             continue
-        for i in range(1, q.shape[1] - 1):
-            tris.append(q[:, [0, i, i + 1]])
+        fan = [[0, i, i + 1] for i in range(1, q.shape[1] - 1)]
+        tris.append(q[:, fan].reshape(-1, 3))      # each face's triangles together, in face order
     return np.concatenate(tris) if tris else np.zeros((0, 3), np.int64)
 
 
