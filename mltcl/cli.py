@@ -24,11 +24,11 @@ import json
 import math
 import os
 import sys
-import time
 from typing import Callable, Dict, List, Optional, Tuple
 
 from mltcl.errors import ImageIOError, MltclError
 from mltcl.integrators import registry
+from mltcl.progress import Progress, si   # the progress callback (tqdm)
 
 PROG = "mltcl"
 EXIT_OK, EXIT_ERROR, EXIT_USAGE, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
@@ -75,75 +75,6 @@ def _load(path: str, defines) -> "object":
 
 
 # ----------------------------------------------------------------------------- formatting
-def _si(x: float) -> str:
-    """1234567 -> '1.23 M'."""
-    if not math.isfinite(x):
-        return "inf"
-    for div, pre in ((1e12, "T"), (1e9, "G"), (1e6, "M"), (1e3, "k")):
-        if abs(x) >= div:
-            return f"{x / div:.3g} {pre}"
-    return f"{x:.3g} "
-
-
-def _duration(s: float) -> str:
-    if not math.isfinite(s):
-        return "--"
-    s = max(0.0, s)
-    if s < 60:
-        return f"{s:.1f}s"
-    m, sec = divmod(int(round(s)), 60)
-    if m < 60:
-        return f"{m}m{sec:02d}s"
-    h, m = divmod(m, 60)
-    return f"{h}h{m:02d}m"
-
-
-class Progress:
-    """Progress callback for render(): a single self-overwriting line on a terminal,
-    otherwise at most ~10 plain lines (every 10 %)."""
-
-    def __init__(self, stream=None, enabled: bool = True):
-        self.stream = stream if stream is not None else sys.stderr
-        self.enabled = enabled
-        try:
-            self.tty = bool(self.stream.isatty())
-        except Exception:
-            self.tty = False
-        self.last_draw = 0.0
-        self.next_decile = 1
-        self.open_line = False
-        self.rate = 0.0
-        self.unit = "samples/s"
-
-    def __call__(self, fraction: float, rate: float, eta_s: float, unit: str) -> None:
-        self.rate, self.unit = float(rate), str(unit)
-        if not self.enabled:
-            return
-        fraction = min(1.0, max(0.0, float(fraction)))
-        text = f"{100 * fraction:5.1f}%  {_si(rate)}{unit}  ETA {_duration(eta_s)}"
-        if self.tty:
-            now = time.monotonic()
-            if fraction < 1.0 and now - self.last_draw < 0.1:
-                return
-            self.last_draw = now
-            bar_w = 24
-            n = int(round(bar_w * fraction))
-            self.stream.write(f"\r[{'#' * n}{'.' * (bar_w - n)}] {text}\x1b[K")
-            self.stream.flush()
-            self.open_line = True
-        else:
-            if fraction * 10 + 1e-9 >= self.next_decile:
-                self.next_decile = int(fraction * 10 + 1e-9) + 1
-                self.stream.write(text + "\n")
-                self.stream.flush()
-
-    def close(self) -> None:
-        if self.open_line:
-            self.stream.write("\n")
-            self.stream.flush()
-            self.open_line = False
-
-
 def _plain(v):
     """numpy scalars/arrays -> Python values for JSON and image headers."""
     try:
@@ -327,7 +258,7 @@ def _summary(scene_path: str, integrator: str, result, progress: Progress, out: 
         spp = int(spp)
     budget = (f"{spp:.4g} spp" if isinstance(spp, float) else f"{spp} spp") if spp is not None else "? spp"
     line = (f"{os.path.basename(scene_path)}: {integrator} {budget} in {secs:.3g} s "
-            f"({_si(rate)}{unit}) on {dev} -> {out}")
+            f"({si(rate)}{unit}) on {dev} -> {out}")
     if st.get("nonfinite_samples"):
         line += f"\n  {st['nonfinite_samples']} non-finite samples discarded"
     spec = registry.INTEGRATORS.get(integrator)

@@ -40,3 +40,17 @@ class BootstrapError(MltclError):
 
 class ImageIOError(MltclError):
     """An image could not be read or written."""
+
+
+class MissingDependencyError(MltclError):
+    """An optional feature's package is not installed (the message names the pip extra)."""
+
+
+def require(module: str, feature: str, extra: str):
+    """``import module``, or a MissingDependencyError saying which extra to install."""
+    import importlib
+    try:
+        return importlib.import_module(module)
+    except ImportError as e:
+        raise MissingDependencyError(f"{feature} needs the {module.split('.')[0]} package: "
+                                     f"pip install 'mltcl[{extra}]' ({e})") from None

@@ -77,7 +77,22 @@ def render(scene, integrator: Optional[str] = None, spp: Optional[int] = None,
     integrator's settings (e.g. ``p_large=0.3, chains=4096`` for pssmlt). A setting left
     out (or None) comes from the scene's ``<integrator>``, else from its declared default.
     With ``return_result=True`` the RenderResult (image + stats) is returned instead.
+    progress: a callback ``(fraction, rate, eta_s, unit)``, or True for a tqdm bar
+    (mltcl/progress.py: the notebook widget in Jupyter, a text bar elsewhere).
     """
+    if progress is True:
+        from mltcl.progress import Progress
+        bar = Progress()
+        try:
+            return render(scene, integrator, spp, time, seed, device, max_depth, rr_depth, bar,
+                          return_result, **options)
+        finally:
+            bar.close()
+    if progress is False:
+        progress = None
+    elif progress is not None and not callable(progress):
+        raise ParameterError(f"progress must be a callable (fraction, rate, eta_s, unit), True or None, "
+                             f"got {progress!r}")
     if not isinstance(scene, Scene):
         from mltcl.scene import load_scene
         scene = load_scene(scene)

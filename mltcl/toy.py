@@ -9,11 +9,11 @@ mlt_engine.h), with no scene, to show what the method predicts:
   mutations "new (x, y, t)" and "x, y +- 8 px, t +- 0.01"; pixel_j = b (W H / N) sum h_j,
   compared with a midpoint quadrature of the same expression.
 
-CLI: ``mltcl toy 1d -o plot.png`` and ``mltcl toy image -o image.png``.
+CLI: ``mltcl toy 1d -o plot.png`` (the plot needs the ``[plot]`` extra: matplotlib) and
+``mltcl toy image -o image.png``.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Dict
 
@@ -26,6 +26,7 @@ from mltcl.device.kernel_args import TOY1D_QUADRATURE, TOY_QUADRATURE, TOY_TARGE
 from mltcl.errors import ParameterError
 from mltcl.integrators.mlt_engine import MltEngine, check_p_large, check_positive_int
 from mltcl.film import Film
+from mltcl.stats import chi2_test
 
 ENTRY = "integrators/toy.cl"
 TARGET_1D = "(x - 0.5f) * (x - 0.5f)"
@@ -59,50 +60,6 @@ class Toy1DResult:
     bins: int
     target: np.ndarray                     # normalised f / int f per bin (bin averages)
     modes: Dict[str, Dict[str, object]] = field(default_factory=dict)
-
-
-def _chi2(counts: np.ndarray, expected_p: np.ndarray):
-    """Pearson chi-square of counts against bin probabilities (cells expecting < 5 dropped)."""
-    n = counts.sum()
-    exp = expected_p * n
-    keep = exp >= 5
-    stat = float((((counts - exp) ** 2) / np.where(exp > 0, exp, 1))[keep].sum())
-    dof = int(keep.sum()) - 1
-    return stat, dof, _chi2_sf(stat, dof)
-
-
-def _chi2_sf(x: float, k: int) -> float:
-    """Upper tail of the chi-square distribution (regularised incomplete gamma), no scipy."""
-    if k <= 0:
-        return float("nan")
-    a, xx = k / 2.0, x / 2.0
-    if xx <= 0:
-        return 1.0
-    if xx < a + 1:   # series for P, then 1 - P
-        term = total = 1.0 / a
-        n = 1
-        while abs(term) > 1e-15 * abs(total) and n < 100000:
-            term *= xx / (a + n)
-            total += term
-            n += 1
-        return max(0.0, 1.0 - total * math.exp(-xx + a * math.log(xx) - math.lgamma(a)))
-    # continued fraction for Q
-    b = xx + 1 - a
-    c, d = 1e300, 1 / b
-    h = d
-    for i in range(1, 100000):
-        an = -i * (i - a)
-        b += 2
-        d = an * d + b
-        d = 1e-300 if abs(d) < 1e-300 else d
-        c = b + an / c
-        c = 1e-300 if abs(c) < 1e-300 else c
-        d = 1 / d
-        delta = d * c
-        h *= delta
-        if abs(delta - 1) < 1e-15:
-            break
-    return h * math.exp(-xx + a * math.log(xx) - math.lgamma(a))
 
 
 def run_1d(chains: int = 4096, iterations: int = 256, bins: int = 51, step: float = 0.05,
@@ -151,7 +108,7 @@ def run_1d(chains: int = 4096, iterations: int = 256, bins: int = 51, step: floa
             cl.enqueue_copy(dev.queue, fb, buf).wait()
             res.target = fb.astype(np.float64) / fb.mean()    # density of f / int f, per unit x
         p_bins = res.target / res.target.sum()
-        stat, dof, p = _chi2(counts, p_bins)
+        p, stat, dof, _ = chi2_test(counts, p_bins * counts.sum())
         res.modes[mode] = {
             "p_large": p_large, "b": boot.b, "b_se": boot.b_se,
             "final_hist": counts, "final_density": counts / counts.sum() * bins,
@@ -213,29 +170,11 @@ def run_image(expr: str = "moving_disk", width: int = 128, height: int = 96,
 
 
 # ----------------------------------------------------------------------------- plots
-def plot_1d(res: Toy1DResult, path: str, panel_w: int = 300, panel_h: int = 200):
-    """A plain raster plot (no plotting dependency): one panel per mode, grey bars = final
-    chain states (density), red curve = f / int f. Written through OpenImageIO."""
-    from mltcl.imageio import write_image
-    modes = list(res.modes)
-    img = np.ones((panel_h, panel_w * len(modes) + 10 * (len(modes) - 1), 3), np.float32)
-    ymax = max(float(res.target.max()), max(float(m["final_density"].max()) for m in res.modes.values())) * 1.1
-    for k, mode in enumerate(modes):
-        x0 = k * (panel_w + 10)
-        dens = res.modes[mode]["final_density"]
-        nb = len(dens)
-        for j, v in enumerate(dens):
-            a, b = x0 + int(j * panel_w / nb), x0 + int((j + 1) * panel_w / nb) - 1
-            top = panel_h - 1 - int(min(v / ymax, 1.0) * (panel_h - 10))
-            img[top:panel_h, a:max(a + 1, b)] = 0.55
-        xs = np.arange(panel_w)
-        ys = res.target[np.minimum((xs * nb) // panel_w, nb - 1)]
-        py = panel_h - 1 - (np.clip(ys / ymax, 0, 1) * (panel_h - 10)).astype(int)
-        for dy in (-1, 0, 1):
-            img[np.clip(py + dy, 0, panel_h - 1), x0 + xs] = (0.85, 0.05, 0.05)
-        img[:, x0 + panel_w // 2] = np.where(img[:, x0 + panel_w // 2] == 1.0, 0.8, img[:, x0 + panel_w // 2])
-    img = np.clip(img, 0, 1) ** 2.2   # write_image applies the sRGB curve to PNG
-    write_image(path, img)
+def plot_1d(res: Toy1DResult, path: str) -> str:
+    """The final chain states of each mode against f / int f, through matplotlib (the
+    ``[plot]`` extra): see :func:`mltcl.plots.plot_toy_1d`."""
+    from mltcl.plots import plot_toy_1d
+    return plot_toy_1d(res, path)
 
 
 def image_strip(res: ToyImageResult) -> np.ndarray:
@@ -275,6 +214,8 @@ def register_cli(subparsers):
 
 
 def _cli_1d(args) -> int:
+    from mltcl.plots import pyplot
+    pyplot()                 # the plot needs matplotlib: say so before running the toy
     res = run_1d(chains=args.chains, iterations=args.iterations, bins=args.bins, step=args.step,
                  seed=args.seed, device=args.device, start=args.start)
     plot_1d(res, args.output)

@@ -6,13 +6,13 @@ of one-sided BSDFs) and phi in [0, 2 pi) with an odd count (no cell edge on the 
 mirror line of the incident direction). Expected counts are the pdf integrated per cell by
 Gauss-Legendre quadrature (d omega = d cos theta d phi); the probability mass the pdf does
 not cover (failed samples, delta lobes) forms one extra cell. Cells with expected < 5 are
-pooled into one; a cell with zero expected but a non-zero count makes the test fail."""
+pooled into one; a cell with zero expected but a non-zero count makes the test fail
+(``mltcl.stats.chi2_test``, shared with the toys)."""
 from __future__ import annotations
 
 import math
 
 import numpy as np
-from scipy import stats as _st
 
 
 def sidak(alpha: float, n_tests: int) -> float:
@@ -59,36 +59,6 @@ def integrate_pdf(pdf_values: np.ndarray, weights: np.ndarray, n_cos: int, n_phi
     """Per-cell integral of a density sampled at quadrature_dirs(), shape (n_cos, n_phi)."""
     v = (np.asarray(pdf_values, np.float64) * weights).reshape(n_cos, n_gauss, n_phi, n_gauss)
     return v.sum(axis=(1, 3))
-
-
-def chi2_test(observed: np.ndarray, expected: np.ndarray, min_expected: float = 5.0):
-    """Pearson chi-square with pooling of low-expectation cells.
-    Returns (p_value, statistic, dof, message); p = 0 for an impossible count."""
-    obs = np.asarray(observed, np.float64).reshape(-1)
-    exp = np.asarray(expected, np.float64).reshape(-1)
-    impossible = (exp <= 0.0) & (obs > 0.0)
-    if impossible.any():
-        return 0.0, math.inf, 0, f"{int(obs[impossible].sum())} samples in {int(impossible.sum())} cells with zero expected count"
-    low = exp < min_expected
-    o = list(obs[~low])
-    e = list(exp[~low])
-    po, pe = obs[low].sum(), exp[low].sum()
-    if pe > 0.0:
-        if pe < min_expected and e:
-            # too small to stand alone: merge into the smallest regular cell
-            j = int(np.argmin(e))
-            o[j] += po
-            e[j] += pe
-        else:
-            o.append(po)
-            e.append(pe)
-    o, e = np.array(o), np.array(e)
-    dof = len(o) - 1
-    if dof < 1:
-        return 1.0, 0.0, 0, "fewer than two cells"
-    stat = float(np.sum((o - e) ** 2 / e))
-    p = float(_st.chi2.sf(stat, dof))
-    return p, stat, dof, f"chi2 = {stat:.1f}, dof = {dof}, p = {p:.3g}"
 
 
 def mean_with_se(x: np.ndarray):

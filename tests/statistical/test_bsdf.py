@@ -8,11 +8,12 @@ import math
 import numpy as np
 import pytest
 
-from stats import (chi2_test, histogram, integrate_pdf, mean_with_se, quadrature_dirs,
+from stats import (histogram, integrate_pdf, mean_with_se, quadrature_dirs,
                    sidak)
 from mltcl.compile import BSDF_TYPES, MAT_NONLINEAR, MICROFACET, NULL_INDEX, fresnel_diffuse_reflectance
 from mltcl.device import layout as L
 from mltcl.device.kernel_args import BSDF_TEST_BIDIR, BSDF_TEST_EVAL, BSDF_TEST_SAMPLE
+from mltcl.stats import chi2_test
 from mltcl.device import select_device
 
 ALPHA = 0.01                        # family-wise significance of all statistical sub-tests

@@ -76,3 +76,4 @@ def test_cli(tmp_path, capsys):
     mltcl.write_image(tmp_path / "small.exr", np.zeros((2, 2, 3), np.float32))
     assert main(["compare", str(tmp_path / "small.exr"), str(tmp_path / "r.exr")]) == 1
     assert "differ in size" in capsys.readouterr().err
+
