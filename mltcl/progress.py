@@ -3,13 +3,13 @@
 
 * on a terminal: one tqdm bar that redraws itself (percent, bar, rate, ETA), at most ten
   times a second;
-* in a Jupyter notebook: tqdm's notebook widget (``tqdm.auto``; tqdm's text bar where
-  ipywidgets is missing);
+* in a Jupyter notebook: tqdm's notebook widget (``tqdm.auto``) where ipywidgets is
+  installed, else tqdm's text bar;
 * elsewhere (a log file, a pipe): no redrawing, at most about ten plain lines, one per
   10 % (tqdm's bar would fill a log with carriage returns).
 
 The rate and the ETA are the integrator's (it knows its budget: samples or seconds), so
-the bar counts per mille of the budget and shows them as its postfix.
+the bar counts per mille of the budget and shows them as its description.
 """
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ import math
 import sys
 
 STEPS = 1000              # the bar's total: per mille of the budget
-_BAR_FORMAT = "{percentage:5.1f}%|{bar:24}| {postfix}"
+_BAR_FORMAT = "{percentage:5.1f}%|{bar:24}| {desc}"     # desc: the integrator's rate and ETA
 
 
 def si(x: float) -> str:
@@ -71,15 +71,13 @@ class Progress:
         self.rate = 0.0
         self.unit = "samples/s"
 
-    def _open_bar(self):
-        kw = dict(total=STEPS, bar_format=_BAR_FORMAT, mininterval=0.1, leave=True)
-        if self.notebook:
-            try:
-                from tqdm.auto import tqdm
-                return tqdm(**kw)
-            except ImportError:     # tqdm.notebook without ipywidgets
-                pass
-        from tqdm import tqdm
+    def _open_bar(self, text: str, n: int):
+        import importlib.util
+        kw = dict(total=STEPS, initial=n, bar_format=_BAR_FORMAT, mininterval=0.1, leave=True, desc=text)
+        if self.notebook and importlib.util.find_spec("ipywidgets") is not None:
+            from tqdm.auto import tqdm          # the notebook widget
+            return tqdm(**kw)
+        from tqdm import tqdm                   # text (also in a notebook without ipywidgets)
         return tqdm(file=self.stream, dynamic_ncols=True, **kw)
 
     def __call__(self, fraction: float, rate: float, eta_s: float, unit: str) -> None:
@@ -89,13 +87,11 @@ class Progress:
         fraction = min(1.0, max(0.0, float(fraction)))
         text = f"{si(rate)}{unit}  ETA {duration(eta_s)}"
         if self.tty or self.notebook:
-            if self.bar is None:
-                self.bar = self._open_bar()
-            self.bar.set_postfix_str(text, refresh=False)
             n = int(round(fraction * STEPS))
-            self.bar.update(n - self.bar.n)
-            if fraction >= 1.0:
-                self.bar.refresh()
+            if self.bar is None:
+                self.bar = self._open_bar(text, n)
+            self.bar.set_description_str(text, refresh=False)
+            self.bar.update(n - self.bar.n)          # drawn at most every 0.1 s
         elif fraction * 10 + 1e-9 >= self.next_decile:
             self.next_decile = int(fraction * 10 + 1e-9) + 1
             self.stream.write(f"{100 * fraction:5.1f}%  {text}\n")

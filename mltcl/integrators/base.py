@@ -10,13 +10,15 @@ from typing import Callable, Dict, Optional
 import numpy as np
 
 from mltcl.errors import DeviceError, MltclError, ParameterError
+from mltcl.notebook import ResultDisplay
 
 # kernels every integrator program is assembled from (one program per integrator entry file)
 ProgressFn = Callable[[float, float, float, str], None]   # (fraction, rate, eta_s, unit)
 
 
 @dataclass
-class RenderResult:
+class RenderResult(ResultDisplay):
+    """The image and statistics of a render; in a notebook it shows itself (mltcl/notebook.py)."""
     image: np.ndarray                  # H x W x 3 float32, linear
     stats: Dict[str, object] = field(default_factory=dict)
     interrupted: bool = False
