@@ -10,6 +10,7 @@ from mltcl.errors import (BootstrapError, DeviceError, DeviceMemoryError, ImageI
 from mltcl.imageio import read_image, write_image
 from mltcl.metrics import compare
 from mltcl.notebook import show
+from mltcl.diagnostics import plot_stats
 from mltcl.render import render
 from mltcl.scene import load_scene
 
@@ -21,6 +22,6 @@ def devices():
 
 
 __version__ = "0.1.0"
-__all__ = ["load_scene", "render", "write_image", "read_image", "compare", "show", "devices", "MltclError",
+__all__ = ["load_scene", "render", "write_image", "read_image", "compare", "show", "plot_stats", "devices", "MltclError",
            "SceneError", "ParameterError", "DeviceError", "KernelBuildError", "DeviceMemoryError",
            "BootstrapError", "ImageIOError"]

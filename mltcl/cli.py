@@ -4,6 +4,7 @@
     mltcl info SCENE [-D name=value ...]
     mltcl devices
     mltcl compare TEST REF [-o ERR.png]       (mltcl/metrics.py)
+    mltcl plot STATS.json [-o FILE]           (mltcl/diagnostics.py)
 
 Exit codes: 0 ok, 1 an mltcl error (bad scene, bad parameter, device, I/O), 2 a usage
 error (argparse), 3 an internal error (a bug: rerun with MLTCL_DEBUG=1 for the
@@ -37,7 +38,7 @@ EXIT_OK, EXIT_ERROR, EXIT_USAGE, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 1
 COMMANDS: Dict[str, Tuple[str, Callable[[argparse.ArgumentParser], None], Callable[[argparse.Namespace], int]]] = {}
 
 #: modules that may contribute subcommands through ``register_cli(subparsers)``
-PLUGIN_MODULES = ("mltcl.toy", "mltcl.metrics")
+PLUGIN_MODULES = ("mltcl.toy", "mltcl.metrics", "mltcl.diagnostics")
 
 
 def register_command(name: str, help: str, add_arguments, run) -> None:
@@ -273,12 +274,12 @@ def _run_render(args) -> int:
     scene_path = args.scene if args.scene is not None else default_scene_path()
     out = args.output or (os.path.splitext(os.path.basename(scene_path))[0] + ".exr")
     _check_output(out)
-    from mltcl import cli_extras
-    cli_extras.check_output_options(args, out)
     scene = _load(scene_path, args.defines)
     options = registry.cli_options(args)
     name = args.integrator or scene.defaults.integrator or "path"
     registry.reject_foreign_options(name, options)
+    from mltcl import cli_extras
+    cli_extras.check_output_options(args, out, name)
     progress = Progress(enabled=not args.quiet)
     result = None
     failure: Optional[BaseException] = None
@@ -314,6 +315,7 @@ def _run_render(args) -> int:
         _eprint(f"{PROG}: wrote the partial image to {out}")
         return EXIT_ERROR
     print(_summary(scene_path, integrator, result, progress, out), flush=True)
+    cli_extras.after_render(args, result)
     if args.stats:
         print(f"statistics -> {out}.json", flush=True)
     if result.interrupted:

@@ -12,7 +12,7 @@ from typing import Optional
 
 import numpy as np
 
-from mltcl.device.constants import PSS_CAMERA, PSS_LAYOUT, SPLAT
+from mltcl.device.constants import MLT_COUNT, PSS_CAMERA, PSS_LAYOUT, SPLAT
 from mltcl.device.kernel_args import PSSMLT_TARGET
 from mltcl.film import Film
 from mltcl.integrators import registry
@@ -73,6 +73,8 @@ def run_pssmlt(ctx, settings: PssmltSettings, progress: Optional[ProgressFn] = N
     per_mut_s = None
     n_iter = 4
     result = RenderResult(image=None)
+    reference = _reference(settings.reference, w, h)
+    history = []
     with keep_partial(result, budget):
         while not budget.finished():
             if per_mut_s is not None:
@@ -85,6 +87,8 @@ def run_pssmlt(ctx, settings: PssmltSettings, progress: Optional[ProgressFn] = N
             film.add_splats(*SPLAT.film_rgb(rec))
             per_mut_s = (_time.perf_counter() - t0) / (n_iter * n_chains)
             budget.advance(n_iter * n_chains, eng.stats.mutations)
+            history.append(_launch_record(eng, boot, film, w * h, _time.perf_counter() - t_start,
+                                          1.0 / per_mut_s, settings.mis, reference))
     n_mut = eng.stats.mutations
     # Without MIS the image is linear in b: rescale to b refined by the large steps. With MIS,
     # b also sits in the weights' denominators, so the bootstrap b used there is kept.
@@ -102,8 +106,55 @@ def run_pssmlt(ctx, settings: PssmltSettings, progress: Optional[ProgressFn] = N
         "b_samples": n_b,
         "bootstrap_seconds": boot.seconds, "p_large": p_large, "mis": bool(settings.mis),
         "pss_dims": n_dims, "max_depth": settings.max_depth, "rr_depth": rr_depth, **st,
+        "history": history, "bootstrap_history": bootstrap_history(boot.I),
     }
     return result
+
+
+# ----------------------------------------------------------------------------- time series
+def _reference(path, w: int, h: int):
+    """The reference image for the relMSE of the time series (None without one)."""
+    if path is None:
+        return None
+    from mltcl.errors import ParameterError
+    from mltcl.imageio import read_image
+    ref = read_image(path)
+    if ref.shape[:2] != (h, w) or ref.shape[2] < 3:
+        raise ParameterError(f"reference {path!r} is {ref.shape[1]} x {ref.shape[0]}, the film {w} x {h}")
+    return np.asarray(ref[:, :, :3], np.float64)
+
+
+def _launch_record(eng, boot, film, n_pixels: int, seconds: float, launch_rate: float, mis: bool, reference):
+    """One record of the ``history`` statistic, after a launch."""
+    from mltcl.metrics import relative_squared_error
+    b, n_b = eng.refined_b()                  # also reads the chain counters
+    c = eng.stats.counts
+    # the large steps are independent samples like the bootstrap's: the bootstrap's
+    # spread gives the standard error of b from n_b of them
+    sd = boot.b_se * np.sqrt(boot.n)
+    rec = {"seconds": seconds, "mutations": int(eng.stats.mutations), "mutations_per_s": launch_rate,
+           **{k: int(c[MLT_COUNT[k]]) for k in ("proposed_large", "accepted_large", "proposed_small",
+                                               "accepted_small")},
+           "b": b, "b_se": float(sd / np.sqrt(n_b)), "b_samples": int(n_b)}
+    if reference is not None:
+        b_img = boot.b if mis else b
+        img = film.develop_splat(n_pixels / eng.stats.mutations * b_img / boot.b)
+        rec["relmse"] = float(relative_squared_error(img.astype(np.float64), reference).mean())
+    return rec
+
+
+def bootstrap_history(I: np.ndarray, first: int = 64):
+    """(samples, b, b_se) over the bootstrap's prefixes of first, 2 first, ... samples and
+    all of them: how b settles as the bootstrap grows."""
+    w = np.asarray(I, np.float64)
+    s1, s2 = np.cumsum(w), np.cumsum(w * w)
+    ns = [n for n in (first << k for k in range(64)) if n < len(w)] + [len(w)]
+    out = []
+    for n in ns:
+        mean = s1[n - 1] / n
+        var = max(0.0, (s2[n - 1] - n * mean * mean) / (n - 1)) if n > 1 else 0.0
+        out.append({"samples": int(n), "b": float(mean), "b_se": float(np.sqrt(var / n))})
+    return out
 
 
 def summary(st: dict) -> str:

@@ -240,6 +240,9 @@ PSSMLT = IntegratorSpec(
         _pos_float("step_s2", 1.0 / 512.0, "largest small-step size (PSS units)", metavar="S"),
         _pos_float("film_step_px", 4.0, "largest film perturbation in pixels (smallest: 1/16 of it)",
                    metavar="PX"),
+        Setting("reference", str, None, "a reference image (EXR) of the same size: the time series in the "
+                "statistics (history) then also records the relMSE after every launch", xml=False,
+                metavar="REF", must="an image file name"),
     ),
     stats=(Stat("chains", "number of chains"), Stat("mutations_per_pixel", "mutations per pixel"),
            Stat("bootstrap_samples", "bootstrap samples"), Stat("b", "normalisation b used for the image"),
@@ -251,7 +254,12 @@ PSSMLT = IntegratorSpec(
            Stat("acceptance_large", "acceptance rate of large steps"),
            Stat("acceptance_small", "acceptance rate of small steps"), Stat("acceptance", "overall acceptance"),
            Stat("zero_fraction", "fraction of zero proposals"), Stat("mutations", "mutations executed"),
-           Stat("mutations_per_s", "mutations per second")),
+           Stat("mutations_per_s", "mutations per second"),
+           Stat("history", "time series: one record per launch (seconds, mutations, mutations_per_s, the "
+                           "cumulative proposed/accepted large and small steps, b refined with its SE, relmse "
+                           "given a reference); mltcl/diagnostics.py plots it"),
+           Stat("bootstrap_history", "b and its standard error as the bootstrap grows: records of "
+                                     "(samples, b, b_se) over doubling prefixes of the bootstrap")),
     summary="mltcl.integrators.pssmlt:summary")
 
 #: name -> spec. One entry per integrator.

@@ -57,6 +57,7 @@ def test_example_notebook_runs():
     nbformat = pytest.importorskip("nbformat")
     nbclient = pytest.importorskip("nbclient")
     pytest.importorskip("ipykernel")
+    pytest.importorskip("matplotlib")           # its last cell plots
     nb = nbformat.read(NOTEBOOK, as_version=4)
     client = nbclient.NotebookClient(nb, timeout=300, kernel_name="python3",
                                      resources={"metadata": {"path": os.path.dirname(NOTEBOOK)}})
@@ -64,7 +65,7 @@ def test_example_notebook_runs():
     outputs = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", [])]
     assert not [o for o in outputs if o.output_type == "error"]
     shown = [o for o in outputs if o.output_type in ("execute_result", "display_data")]
-    assert sum("image/png" in o.data for o in shown) >= 3          # two results and a show()
+    assert sum("image/png" in o.data for o in shown) >= 4          # two results, a show(), a plot
     assert any("samples_per_s" in o.data.get("text/html", "") for o in shown)
     text = "".join(o.get("text", "") for o in outputs if o.output_type == "stream")
     assert "relMSE" in text
