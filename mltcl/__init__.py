@@ -11,6 +11,8 @@ from mltcl.imageio import read_image, write_image
 from mltcl.metrics import compare
 from mltcl.notebook import show
 from mltcl.diagnostics import plot_stats
+from mltcl.aov import render_aovs
+from mltcl.denoise import denoise
 from mltcl.render import render
 from mltcl.scene import load_scene
 
@@ -22,6 +24,6 @@ def devices():
 
 
 __version__ = "0.1.0"
-__all__ = ["load_scene", "render", "write_image", "read_image", "compare", "show", "plot_stats", "devices", "MltclError",
+__all__ = ["load_scene", "render", "write_image", "read_image", "compare", "show", "plot_stats", "render_aovs", "denoise", "devices", "MltclError",
            "SceneError", "ParameterError", "DeviceError", "KernelBuildError", "DeviceMemoryError",
            "BootstrapError", "ImageIOError"]

@@ -211,7 +211,6 @@ def _check_output(out: str) -> None:
 
 def _write_outputs(args, out: str, result, scene_path: str, integrator: str) -> None:
     from mltcl import cli_extras
-    from mltcl.imageio import write_image
     stats = dict(result.stats or {})
     extra = {"integrator": integrator, "seed": args.seed, "scene": scene_path,
              "mltcl_version": _version(), "Software": f"{PROG} {_version()}",
@@ -220,7 +219,7 @@ def _write_outputs(args, out: str, result, scene_path: str, integrator: str) -> 
         extra["interrupted"] = True
     meta = _metadata(stats, {k: v for k, v in extra.items() if k not in stats})
     try:
-        write_image(out, result.image, meta, **cli_extras.image_options(args))
+        cli_extras.write_render_image(args, out, result, meta)
     except OSError as e:
         raise ImageIOError(f"cannot write image {out!r}: {e}") from e
     if args.stats:
@@ -286,7 +285,8 @@ def _run_render(args) -> int:
     try:
         result = render(scene, integrator=args.integrator, spp=args.spp, time=args.time,
                         seed=args.seed, device=args.device, max_depth=args.max_depth,
-                        rr_depth=args.rr_depth, progress=progress, return_result=True, **options)
+                        rr_depth=args.rr_depth, progress=progress, return_result=True,
+                        **cli_extras.render_options(args), **options)
     except KeyboardInterrupt:
         progress.close()
         _eprint(f"{PROG}: interrupted before any samples were rendered; nothing written")

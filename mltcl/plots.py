@@ -24,12 +24,12 @@ def pyplot():
     return plt
 
 
-def save(fig, path) -> str:
+def save(fig, path, dpi: int = 110) -> str:
     """Save and close ``fig``; an ImageIOError for a path that cannot be written."""
     from mltcl.errors import ImageIOError
     path = os.fspath(path)
     try:
-        fig.savefig(path, dpi=110, bbox_inches="tight")
+        fig.savefig(path, dpi=dpi, bbox_inches="tight")
     except (OSError, ValueError) as e:
         raise ImageIOError(f"cannot write plot {path!r}: {e}") from e
     finally:

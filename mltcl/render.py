@@ -67,7 +67,8 @@ def _device(device) -> Device:
 def render(scene, integrator: Optional[str] = None, spp: Optional[int] = None,
            time: Optional[float] = None, seed: Optional[int] = None, device=None,
            max_depth: Optional[int] = None, rr_depth: Optional[int] = None,
-           progress: Optional[ProgressFn] = None, return_result: bool = False, **options):
+           progress: Optional[ProgressFn] = None, return_result: bool = False, aovs=None,
+           denoise: bool = False, aov_spp: Optional[int] = None, **options):
     """Render ``scene`` (a Scene, a path, or a dict) and return an H x W x 3 float32 image.
 
     integrator: a name in mltcl.integrators.registry.INTEGRATORS ("path", "pssmlt"; default:
@@ -79,13 +80,17 @@ def render(scene, integrator: Optional[str] = None, spp: Optional[int] = None,
     With ``return_result=True`` the RenderResult (image + stats) is returned instead.
     progress: a callback ``(fraction, rate, eta_s, unit)``, or True for a tqdm bar
     (mltcl/progress.py: the notebook widget in Jupyter, a text bar elsewhere).
+    aovs: first-hit AOVs to compute after the render ("albedo,normal,depth" or Mitsuba's
+    name:type items; mltcl/aov.py), in ``result.aovs``, from ``aov_spp`` rays per pixel
+    (default 16). denoise: denoise the image with Open Image Denoise guided by the albedo
+    and normal AOVs (the [denoise] extra); the image before is ``result.noisy``.
     """
     if progress is True:
         from mltcl.progress import Progress
         bar = Progress()
         try:
             return render(scene, integrator, spp, time, seed, device, max_depth, rr_depth, bar,
-                          return_result, **options)
+                          return_result, aovs, denoise, aov_spp, **options)
         finally:
             bar.close()
     if progress is False:
@@ -108,6 +113,9 @@ def render(scene, integrator: Optional[str] = None, spp: Optional[int] = None,
     stats.setdefault("device", ctx.device.description)
     stats.setdefault("scene", scene.path)
     result.stats = registry.record_settings(spec, settings, stats)
+    if (aovs or denoise) and result.image is not None:
+        from mltcl.aov import finish
+        finish(result, ctx, aovs, denoise, aov_spp, settings.seed)
     return result if return_result else result.image
 
 

@@ -56,6 +56,7 @@
 #define MLT_RNG_BOOTSTRAP 0x424f4f54u
 #define MLT_RNG_CHAIN     0x43484149u
 #define MLT_RNG_BDPT      0x42445054u
+#define MLT_RNG_AOV       0x414f5653u
 
 /* the Metropolis engine's own random dims (mutation choice, acceptance), never a target's */
 #define MLT_DIM_SELECT 0xfffffff0u
@@ -100,5 +101,17 @@
 #define MLT_SPLAT_B 4u
 #define MLT_SPLAT_FLOATS 5u
 #define MLT_SPLAT_EMPTY NAN   /* in field x: an empty or dropped record */
+
+/* per-pixel means of the first-hit AOVs, MLT_AOV_NFLOATS floats per pixel */
+#define MLT_AOV_ALBEDO_R 0u
+#define MLT_AOV_ALBEDO_G 1u
+#define MLT_AOV_ALBEDO_B 2u
+#define MLT_AOV_NORMAL_X 3u
+#define MLT_AOV_NORMAL_Y 4u
+#define MLT_AOV_NORMAL_Z 5u
+#define MLT_AOV_DEPTH    6u
+
+/* floats per pixel of the AOV kernel */
+#define MLT_AOV_NFLOATS 7u
 
 #endif

@@ -29,6 +29,9 @@
     uint rr_depth, __global float* out_cam, __global float* out_splat, \
     __global uint* n_nonfinite, __global float* out_strat, __global float* out_splat_uw
 
+#define MLT_KARGS_aov_first_hit \
+    MLT_SCENE_PARAMS, uint seed, uint spp, __global float* out
+
 #define MLT_KARGS_mlt_bootstrap \
     MLT_TARGET_PARAMS, uint key, uint index_base, uint n, __global float* out_I
 

@@ -234,6 +234,11 @@ BDPT_TRACE_STRATEGIES = Kernel(name="bdpt_trace_strategies", items=_BDPT_COMMON 
     outbuf("out_strat", doc="per camera-side strategy: weighted then unweighted rgb sums per pixel"),
     outbuf("out_splat_uw", doc="the light-tracing records unweighted")))
 
+# ---- first-hit AOVs (mltcl/aov.py <-> kernels/integrators/aov.cl)
+AOV_FIRST_HIT = Kernel(name="aov_first_hit", items=(
+    SCENE, scalar("seed"), scalar("spp"),
+    outbuf("out", doc="MLT_AOV_NFLOATS per pixel: albedo rgb, shading normal xyz, depth (means over spp)")))
+
 # ---- Metropolis engine (mltcl/integrators/mlt_engine.py <-> kernels/integrators/mlt_engine.h)
 TARGET = Slot("target", "MLT_TARGET_PARAMS")
 MLT_BOOTSTRAP = Kernel(name="mlt_bootstrap", items=(
@@ -287,7 +292,8 @@ PATH_VERTEX_TEST_ROUNDTRIP = Kernel(name="path_vertex_test_roundtrip", items=(
 TEST_KERNELS = (BVH_TEST_INTERSECT, EMISSION_TEST_SAMPLE, PATH_VERTEX_TEST_ROUNDTRIP, BSDF_TEST_SAMPLE, BSDF_TEST_EVAL, BSDF_TEST_BIDIR, SAMPLING_TEST_WARP, SAMPLING_TEST_CDF,
                 SAMPLING_TEST_RNG, CAMERA_TEST_WE, CAMERA_TEST_ROUNDTRIP, CAMERA_TEST_SAMPLE_WI)
 
-KERNELS = ((PATH_TRACE_PIXELS, PATH_TRACE_RECORDS, BDPT_TRACE, BDPT_TRACE_STRATEGIES) + ENGINE_KERNELS + (TOY1D_QUADRATURE, TOY_QUADRATURE)
+KERNELS = ((PATH_TRACE_PIXELS, PATH_TRACE_RECORDS, BDPT_TRACE, BDPT_TRACE_STRATEGIES, AOV_FIRST_HIT) + ENGINE_KERNELS
+           + (TOY1D_QUADRATURE, TOY_QUADRATURE)
            + TEST_KERNELS)
 GROUPS = (SCENE, PSSMLT_TARGET, TOY_TARGET)
 
@@ -305,6 +311,7 @@ PROGRAMS = (
     Program("integrators/path.cl", (PATH_TRACE_PIXELS, PATH_TRACE_RECORDS)),
     Program("integrators/bdpt.cl", (BDPT_TRACE, BDPT_TRACE_STRATEGIES), defines=(("MLT_BDPT_MAX_DEPTH", 4),)),
     Program("integrators/pssmlt.cl", ENGINE_KERNELS, PSSMLT_TARGET),
+    Program("integrators/aov.cl", (AOV_FIRST_HIT,)),
     Program("integrators/toy.cl", ENGINE_KERNELS + (TOY1D_QUADRATURE,), TOY_TARGET, (("MLT_TOY_1D", 1),)),
     Program("integrators/toy.cl", ENGINE_KERNELS + (TOY_QUADRATURE,), TOY_TARGET, (("MLT_TOY_IMAGE", 1),)),
     Program("tests/bvh_test.cl", (BVH_TEST_INTERSECT,)),

@@ -23,6 +23,8 @@ class RenderResult(ResultDisplay):
     stats: Dict[str, object] = field(default_factory=dict)
     interrupted: bool = False
     error: Optional[BaseException] = None
+    aovs: Dict[str, np.ndarray] = field(default_factory=dict)   # first-hit AOVs by channel (mltcl/aov.py)
+    noisy: Optional[np.ndarray] = None    # with denoise: the image before denoising
 
 
 def begin(spec, settings):
