@@ -1,18 +1,18 @@
 """Mitsuba 0.5 / 0.6 scene files -> the Mitsuba 3 form, in memory, as Mitsuba 3 does it.
 
 Mitsuba 3 loads a file whose ``<scene version=...>`` is below 2.0.0 by upgrading it
-(``upgrade_from_v1`` in src/core/parser.cpp of Mitsuba 3.7+; ``upgrade_tree`` in the
-src/core/xml.cpp of earlier 3.x). :func:`upgrade_tree` does the same on one file's
+(``upgrade_from_v1`` in src/core/parser.cpp of recent Mitsuba 3, e.g. 3.9.1; ``upgrade_tree``
+in the src/core/xml.cpp of earlier 3.x). :func:`upgrade_tree` does the same on one file's
 :class:`~mltcl.scene.nodes.Node` tree; an included file is upgraded by its own version:
 
 1. every property name from camelCase to snake_case (``sampleCount`` -> ``sample_count``,
    ``intIOR`` -> ``int_ior``, ``toWorld`` -> ``to_world``); ``<default>`` names stay;
-2. ``<lookAt>`` -> ``<lookat>`` (Mitsuba 3 before 3.7; 3.7+ rejects ``<lookAt>``);
+2. ``<lookAt>`` -> ``<lookat>`` (as xml.cpp did; parser.cpp, e.g. in 3.9.1, rejects ``<lookAt>``);
 3. ``diffuse_reflectance`` of a ``diffuse`` bsdf -> ``reflectance``;
 4. ``uoffset``/``voffset``/``uscale``/``vscale`` -> a ``to_uv`` transform: translate by the
    offsets, then scale.
 
-(Mitsuba 3 before 3.7 also renamed ids starting with ``_`` to ``ID_...__UPGR`` because it
+(xml.cpp also renamed ids starting with ``_`` to ``ID_...__UPGR`` because it
 reserves them; mltcl reserves no ids, so they stay as written.)
 
 Then, beyond Mitsuba 3 (which has no plugins of these 0.6 names), the 0.6 names of plugins
