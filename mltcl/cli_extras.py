@@ -17,6 +17,7 @@ gives the keywords of :func:`mltcl.render` and :func:`image_options` those of
 from __future__ import annotations
 
 import argparse
+import os
 from typing import Any, Dict
 
 from mltcl.imageio import PNG_BITS
@@ -74,7 +75,6 @@ def image_options(args: argparse.Namespace) -> Dict[str, Any]:
 
 def check_output_options(args: argparse.Namespace, out: str, integrator: str) -> None:
     """Before rendering: the flags fit the output file and the integrator."""
-    import os
     from mltcl.errors import ParameterError
     from mltcl.integrators import registry
     if args.png_bits == 16 and os.path.splitext(out)[1].lower() != ".png":
@@ -117,7 +117,6 @@ def render_options(args: argparse.Namespace) -> Dict[str, Any]:
 
 def noisy_path(out: str) -> str:
     """Where --denoise puts the noisy image: cbox.exr -> cbox.noisy.exr."""
-    import os
     stem, ext = os.path.splitext(out)
     return f"{stem}.noisy{ext}"
 
@@ -145,7 +144,6 @@ def _with_aovs(image, aovs):
 
 def display_metadata(args: argparse.Namespace, out: str) -> Dict[str, Any]:
     """What a PNG/JPEG header records about its display transform."""
-    import os
     if os.path.splitext(out)[1].lower() not in (".png", ".jpg", ".jpeg"):
         return {}
     return {"exposure": args.exposure, "tonemap": args.tonemap}

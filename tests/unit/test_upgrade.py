@@ -82,8 +82,9 @@ def test_uv_offsets_become_to_uv(tmp_path):
     np.testing.assert_allclose(t.to_uv, [[2, 0, 0.5], [0, 3, 0], [0, 0, 1]])
 
 
-def test_lookat_and_to_world_camel_case(tmp_path):
-    path, _ = write(tmp_path, """
+@pytest.mark.parametrize("version", ["0.5.0", "0.6.0"])   # 0.5 and 0.6 share the format
+def test_lookat_and_to_world_camel_case(tmp_path, version):
+    path, _ = write(tmp_path, version=version, body="""
     <sensor type="perspective"><transform name="toWorld">
         <lookAt origin="0, 0, 5" target="0, 0, 0" up="0, 1, 0"/></transform>
         <float name="nearClip" value="0.5"/></sensor>""")
