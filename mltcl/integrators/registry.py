@@ -257,7 +257,17 @@ _MLT_STATS = (
 
 PSSMLT = IntegratorSpec(
     "pssmlt", "primary-sample-space MLT (Kelemen et al. 2002) over the path tracer",
-    "mltcl.integrators.pssmlt:run_pssmlt", COMMON + _MLT_SETTINGS, stats=_MLT_STATS,
+    "mltcl.integrators.pssmlt:run_pssmlt", COMMON + _MLT_SETTINGS + (
+        Setting("reference", str, None, "a reference image (EXR) of the same size: the time series in the "
+                "statistics (history) then also records the relMSE after every launch", xml=False,
+                metavar="REF", must="an image file name"),
+    ),
+    stats=_MLT_STATS + (
+           Stat("history", "time series: one record per launch (seconds, mutations, mutations_per_s, the "
+                           "cumulative proposed/accepted large and small steps, b refined with its SE, relmse "
+                           "given a reference); mltcl/diagnostics.py plots it"),
+           Stat("bootstrap_history", "b and its standard error as the bootstrap grows: records of "
+                                     "(samples, b, b_se) over doubling prefixes of the bootstrap")),
     summary="mltcl.integrators.pssmlt:summary")
 
 MMLT = IntegratorSpec(
