@@ -148,12 +148,18 @@ class ChainCheckpoints:
     mutation budget's schedule. Called after every launch (run_chains' after_launch);
     writes when ``every_s`` has passed, and at the end (:meth:`save`)."""
 
-    def __init__(self, job, eng, film, budget, then=None):
+    def __init__(self, job, eng, film, budget, then=None, extra=None):
         import time as _time
         self._time = _time
         self.job, self.eng, self.film, self.budget, self.then = job, eng, film, budget, then
+        self.extra = dict(extra or {})     # the integrator's own arrays (mmlt: its b_k passes)
         self.last = _time.perf_counter()
         self.seconds_before = float(job.resume.header["seconds"]) if job.resume is not None else 0.0
+
+    @staticmethod
+    def extra_of(ck) -> dict:
+        """The integrator's own arrays saved with ``extra``."""
+        return {k[6:]: v for k, v in ck.arrays.items() if k.startswith("extra_")}
 
     def restore(self) -> None:
         """Load the job's resumed checkpoint into the engine, film and budget."""
@@ -183,6 +189,7 @@ class ChainCheckpoints:
             fs = self.film.state()
             arrays = {"eng_" + k: v for k, v in self.eng.state().items()}
             arrays.update(film_acc=fs["acc"], film_spl=fs["spl"], film_counts=fs["counts"])
+            arrays.update({"extra_" + k: np.asarray(v) for k, v in self.extra.items()})
             b = self.budget
             header = dict(self.job.header, kind="chains", seconds=self.seconds_before + b.elapsed,
                           n_samples=self.eng.stats.mutations / max(1, self.film.width * self.film.height),

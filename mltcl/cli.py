@@ -4,6 +4,8 @@
     mltcl render --resume CHECKPOINT [-o OUT] [--spp N | --time S]
     mltcl info SCENE [-D name=value ...]
     mltcl devices
+    mltcl compare TEST REF [-o ERR.png]       (mltcl/metrics.py)
+    mltcl plot STATS.json [-o FILE]           (mltcl/diagnostics.py)
 
 Exit codes: 0 ok, 1 an mltcl error (bad scene, bad parameter, device, I/O), 2 a usage
 error (argparse), 3 an internal error (a bug: rerun with MLTCL_DEBUG=1 for the
@@ -25,12 +27,12 @@ import json
 import math
 import os
 import sys
-import time
 from typing import Callable, Dict, List, Optional, Tuple
 
 from mltcl.errors import ImageIOError, MltclError
 from mltcl.integrators import registry
 from mltcl.signals import stop_on_signals
+from mltcl.progress import Progress, si   # the progress callback (tqdm)
 
 PROG = "mltcl"
 EXIT_OK, EXIT_ERROR, EXIT_USAGE, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
@@ -39,7 +41,7 @@ EXIT_OK, EXIT_ERROR, EXIT_USAGE, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 1
 COMMANDS: Dict[str, Tuple[str, Callable[[argparse.ArgumentParser], None], Callable[[argparse.Namespace], int]]] = {}
 
 #: modules that may contribute subcommands through ``register_cli(subparsers)``
-PLUGIN_MODULES = ("mltcl.toy",)
+PLUGIN_MODULES = ("mltcl.toy", "mltcl.metrics", "mltcl.diagnostics")
 
 
 def register_command(name: str, help: str, add_arguments, run) -> None:
@@ -87,75 +89,6 @@ def _load(path: str, defines) -> "object":
 
 
 # ----------------------------------------------------------------------------- formatting
-def _si(x: float) -> str:
-    """1234567 -> '1.23 M'."""
-    if not math.isfinite(x):
-        return "inf"
-    for div, pre in ((1e12, "T"), (1e9, "G"), (1e6, "M"), (1e3, "k")):
-        if abs(x) >= div:
-            return f"{x / div:.3g} {pre}"
-    return f"{x:.3g} "
-
-
-def _duration(s: float) -> str:
-    if not math.isfinite(s):
-        return "--"
-    s = max(0.0, s)
-    if s < 60:
-        return f"{s:.1f}s"
-    m, sec = divmod(int(round(s)), 60)
-    if m < 60:
-        return f"{m}m{sec:02d}s"
-    h, m = divmod(m, 60)
-    return f"{h}h{m:02d}m"
-
-
-class Progress:
-    """Progress callback for render(): a single self-overwriting line on a terminal,
-    otherwise at most ~10 plain lines (every 10 %)."""
-
-    def __init__(self, stream=None, enabled: bool = True):
-        self.stream = stream if stream is not None else sys.stderr
-        self.enabled = enabled
-        try:
-            self.tty = bool(self.stream.isatty())
-        except Exception:
-            self.tty = False
-        self.last_draw = 0.0
-        self.next_decile = 1
-        self.open_line = False
-        self.rate = 0.0
-        self.unit = "samples/s"
-
-    def __call__(self, fraction: float, rate: float, eta_s: float, unit: str) -> None:
-        self.rate, self.unit = float(rate), str(unit)
-        if not self.enabled:
-            return
-        fraction = min(1.0, max(0.0, float(fraction)))
-        text = f"{100 * fraction:5.1f}%  {_si(rate)}{unit}  ETA {_duration(eta_s)}"
-        if self.tty:
-            now = time.monotonic()
-            if fraction < 1.0 and now - self.last_draw < 0.1:
-                return
-            self.last_draw = now
-            bar_w = 24
-            n = int(round(bar_w * fraction))
-            self.stream.write(f"\r[{'#' * n}{'.' * (bar_w - n)}] {text}\x1b[K")
-            self.stream.flush()
-            self.open_line = True
-        else:
-            if fraction * 10 + 1e-9 >= self.next_decile:
-                self.next_decile = int(fraction * 10 + 1e-9) + 1
-                self.stream.write(text + "\n")
-                self.stream.flush()
-
-    def close(self) -> None:
-        if self.open_line:
-            self.stream.write("\n")
-            self.stream.flush()
-            self.open_line = False
-
-
 def _plain(v):
     """numpy scalars/arrays -> Python values for JSON and image headers."""
     try:
@@ -284,6 +217,9 @@ def _add_render_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--stats", action="store_true", help="also write the render statistics to OUT.json")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress output")
     registry.add_integrator_cli_arguments(p)
+    # -- display output, AOVs, denoising, plots (mltcl/cli_extras.py)
+    from mltcl import cli_extras
+    cli_extras.add_output_arguments(p)
 
 
 def _check_output(out: str) -> None:
@@ -301,17 +237,18 @@ def _check_output(out: str) -> None:
 
 
 def _write_outputs(args, out: str, result, scene_path: str, integrator: str) -> None:
-    from mltcl.imageio import write_image
+    from mltcl import cli_extras
     stats = dict(result.stats or {})
     extra = {"integrator": integrator, "seed": args.seed, "scene": scene_path,
-             "mltcl_version": _version()}
+             "mltcl_version": _version(), "Software": f"{PROG} {_version()}",
+             **cli_extras.display_metadata(args, out)}
     if result.interrupted:
         extra["interrupted"] = True
         if result.stop_signal:
             extra["signal"] = result.stop_signal
     meta = _metadata(stats, {k: v for k, v in extra.items() if k not in stats})
     try:
-        write_image(out, result.image, meta)
+        cli_extras.write_render_image(args, out, result, meta)
     except OSError as e:
         raise ImageIOError(f"cannot write image {out!r}: {e}") from e
     if args.stats:
@@ -350,7 +287,7 @@ def _summary(scene_path: str, integrator: str, result, progress: Progress, out: 
         spp = int(spp)
     budget = (f"{spp:.4g} spp" if isinstance(spp, float) else f"{spp} spp") if spp is not None else "? spp"
     line = (f"{os.path.basename(scene_path)}: {integrator} {budget} in {secs:.3g} s "
-            f"({_si(rate)}{unit}) on {dev} -> {out}")
+            f"({si(rate)}{unit}) on {dev} -> {out}")
     if st.get("nonfinite_samples"):
         line += f"\n  {st['nonfinite_samples']} non-finite samples discarded"
     share = st.get("device_share") or []
@@ -385,6 +322,8 @@ def _run_render(args) -> int:
     name = (ck.integrator if ck is not None else None) or args.integrator or scene.defaults.integrator or "path"
     registry.reject_foreign_options(name, options)
     args.resume_checkpoint = ck
+    from mltcl import cli_extras
+    cli_extras.check_output_options(args, out, name)
     progress = Progress(enabled=not args.quiet)
     args.client = None
     if args.cluster:
@@ -399,6 +338,7 @@ def _run_render(args) -> int:
 
 
 def _render_and_write(args, scene, scene_path, out, options, progress, caught) -> int:
+    from mltcl import cli_extras
     from mltcl.render import render
     result = None
     failure: Optional[BaseException] = None
@@ -407,7 +347,8 @@ def _render_and_write(args, scene, scene_path, out, options, progress, caught) -
                         seed=args.seed, device=args.device, max_depth=args.max_depth,
                         rr_depth=args.rr_depth, progress=progress, return_result=True,
                         checkpoint=args.checkpoint, checkpoint_every=args.checkpoint_every,
-                        resume=args.resume_checkpoint, client=args.client, **options)
+                        resume=args.resume_checkpoint, client=args.client,
+                        **cli_extras.render_options(args), **options)
     except KeyboardInterrupt:
         progress.close()
         _eprint(f"{PROG}: {_stop_reason(caught)} before any samples were rendered; nothing written")
@@ -436,6 +377,7 @@ def _render_and_write(args, scene, scene_path, out, options, progress, caught) -
         _eprint(f"{PROG}: wrote the partial image to {out}")
         return EXIT_ERROR
     print(_summary(scene_path, integrator, result, progress, out), flush=True)
+    cli_extras.after_render(args, result)
     if args.stats:
         print(f"statistics -> {out}.json", flush=True)
     if result.interrupted:

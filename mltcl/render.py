@@ -106,7 +106,8 @@ def render(scene=None, integrator: Optional[str] = None, spp: Optional[int] = No
            max_depth: Optional[int] = None, rr_depth: Optional[int] = None,
            progress: Optional[ProgressFn] = None, return_result: bool = False,
            checkpoint: Optional[str] = None, checkpoint_every: Optional[float] = None,
-           resume=None, client=None, **options):
+           resume=None, client=None, aovs=None, denoise: bool = False, aov_spp: Optional[int] = None,
+           **options):
     """Render ``scene`` (a Scene, a path, or a dict) and return an H x W x 3 float32 image.
 
     integrator: a name in mltcl.integrators.registry.INTEGRATORS ("path", "pssmlt"; default:
@@ -117,6 +118,12 @@ def render(scene=None, integrator: Optional[str] = None, spp: Optional[int] = No
     out (or None) comes from the scene's ``<integrator>``, else from its declared default.
     With ``return_result=True`` the RenderResult (image + stats) is returned instead.
 
+    progress: a callback ``(fraction, rate, eta_s, unit)``, or True for a tqdm bar
+    (mltcl/progress.py: the notebook widget in Jupyter, a text bar elsewhere).
+    aovs: first-hit AOVs to compute after the render ("albedo,normal,depth" or Mitsuba's
+    name:type items; mltcl/aov.py), in ``result.aovs``, from ``aov_spp`` rays per pixel
+    (default 16). denoise: denoise the image with Open Image Denoise guided by the albedo
+    and normal AOVs (the [denoise] extra); the image before is ``result.noisy``.
     device: one device (index, name substring, Device), several (``"all"``, ``"0,2"``, a
     list), default ``$MLTCL_DEVICE`` (which may be a list too), else the first GPU, else
     the CPU. Work units go to whichever device is free (mltcl/integrators/units.py).
@@ -127,6 +134,21 @@ def render(scene=None, integrator: Optional[str] = None, spp: Optional[int] = No
     scene file and parameters are loaded). client: a ``dask.distributed.Client``: units run
     as tasks on its workers (mltcl/cluster.py).
     """
+    if progress is True:
+        from mltcl.progress import Progress
+        bar = Progress()
+        try:
+            return render(scene, integrator, spp, time, seed, device, max_depth, rr_depth, bar,
+                          return_result, checkpoint=checkpoint, checkpoint_every=checkpoint_every,
+                          resume=resume, client=client, aovs=aovs, denoise=denoise, aov_spp=aov_spp,
+                          **options)
+        finally:
+            bar.close()
+    if progress is False:
+        progress = None
+    elif progress is not None and not callable(progress):
+        raise ParameterError(f"progress must be a callable (fraction, rate, eta_s, unit), True or None, "
+                             f"got {progress!r}")
     from mltcl import checkpoint as ckm
     from mltcl.integrators import units
     ck = None
@@ -152,9 +174,8 @@ def render(scene=None, integrator: Optional[str] = None, spp: Optional[int] = No
     settings = registry.resolve(spec, given, scene.defaults.options)
     if checkpoint_every is not None and not (isinstance(checkpoint_every, (int, float)) and checkpoint_every > 0):
         raise ParameterError(f"checkpoint_every must be a positive number of seconds, got {checkpoint_every!r}")
-    devices = [] if client is not None else _devices(device)
-    contexts = contexts_for(scene, devices or [select_device(device)] if client is None else
-                            [_host_context_device()], hide_emitters=settings.hide_emitters)
+    devices = _devices(device) if client is None else [_host_context_device()]
+    contexts = contexts_for(scene, devices, hide_emitters=settings.hide_emitters)
     ctx = contexts[0]
     h = ckm.scene_hash(ctx.packed, camera_spec(ctx))
     settings_doc = {s.name: getattr(settings, s.name) for s in spec.settings}
@@ -176,6 +197,9 @@ def render(scene=None, integrator: Optional[str] = None, spp: Optional[int] = No
     for k in ("units", "device_share", "resumed_from_spp"):
         stats.setdefault(k, None)
     result.stats = registry.record_settings(spec, settings, stats)
+    if (aovs or denoise) and result.image is not None:
+        from mltcl.aov import finish
+        finish(result, ctx, aovs, denoise, aov_spp, settings.seed)
     return result if return_result else result.image
 
 

@@ -39,6 +39,9 @@
     uint pixel_count, uint max_depth, uint rr_depth, __global float* out_cam, \
     __global float* out_splat, __global uint* n_nonfinite, __global float* out_len
 
+#define MLT_KARGS_aov_first_hit \
+    MLT_SCENE_PARAMS, uint seed, uint spp, __global float* out
+
 #define MLT_KARGS_mlt_bootstrap \
     MLT_TARGET_PARAMS, uint key, uint index_base, uint n, __global float* out_I, \
     __global uint* out_tag

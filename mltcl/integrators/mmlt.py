@@ -36,7 +36,15 @@ from mltcl.integrators.mlt_engine import MltEngine, chain_film_budget, run_chain
 from mltcl.integrators.pssmlt import chain_engine, chain_job, default_chains, pss_steps, summary as pssmlt_summary
 
 ENTRY = "integrators/mmlt.cl"
-NORM_SAMPLES = 1 << 17     # BDPT samples (whole passes over the film, at least one) that estimate b_k
+# b_k comes from BDPT passes over the film: at least NORM_SAMPLES samples, and with a time
+# budget at least NORM_TIME_SHARE of it (the 1% accuracy of the image mean needs it)
+NORM_SAMPLES = 1 << 17
+NORM_TIME_SHARE = 0.08
+# Paths of one segment (the camera sees an emitter) are rendered apart, by BDPT's (0, 2)
+# strategy at this many samples per pixel (as Mitsuba's MLT renders direct light apart):
+# one ray per sample, stratified by pixel, where chains would sit on the emitter's pixels
+# (on cbox they took 56% of the chains).
+DIRECT_SPP = 16
 
 #: settings (declared in mltcl/integrators/registry.py MMLT)
 MmltSettings = registry.MMLT.settings_class()
@@ -124,6 +132,18 @@ class DepthNorm:
         self.update(n_large, large_sum)
 
 
+def _direct_image(ctx, job, spp: int, seed: int, rr_depth: int) -> np.ndarray:
+    """Paths of one segment by BDPT's (0, 2) strategy, on the render's devices (without its
+    checkpoint: the result goes into the mmlt checkpoint)."""
+    from mltcl.integrators import units
+    from mltcl.integrators.bdpt import BdptSettings, run_bdpt
+    saved, ctx.job = ctx.job, units.Job(contexts=job.contexts)
+    try:
+        return run_bdpt(ctx, BdptSettings(spp=spp, seed=seed, max_depth=1, rr_depth=rr_depth, only_s=0)).image
+    finally:
+        ctx.job = saved
+
+
 def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None) -> RenderResult:
     max_depth, rr_depth, seed = begin(registry.MMLT, settings)
     cap = UNBOUNDED_CAP if max_depth == registry.UNBOUNDED_DEPTH else max_depth
@@ -132,7 +152,8 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
             raise ParameterError(f"depth must be at most max_depth = {cap}, got {settings.depth!r}")
         depths = [int(settings.depth)]
     else:
-        depths = list(range(1, cap + 1))
+        depths = list(range(1 if cap == 1 else 2, cap + 1))
+    direct_spp = DIRECT_SPP if settings.depth is None and depths[0] > 1 else 0
     p_large = float(settings.p_large)
     dev, ps = ctx.device, ctx.packed
     w, h = ps.width, ps.height
@@ -153,9 +174,18 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
     t_start = _time.perf_counter()
     job = chain_job(ctx, "mmlt")
     eng = chain_engine(job, make, n_chains, seed, n_dims, n_boot)
-    bd_mean, bd_var, _ = length_means(ctx, cap, NORM_SAMPLES, seed, rr_depth)   # deterministic: redone on resume
+    if job.resume is None:
+        direct = None
+        if direct_spp:
+            direct = _direct_image(ctx, job, direct_spp, seed, rr_depth)
+        bd_mean, bd_var, _ = length_means(ctx, cap, NORM_SAMPLES, seed, rr_depth,
+                                          min_seconds=NORM_TIME_SHARE * settings.time if settings.time else 0.0)
+    else:                   # what those passes gave, from the checkpoint
+        extra = ChainCheckpoints.extra_of(job.resume)
+        bd_mean, bd_var, direct = extra["bd_mean"], extra["bd_var"], extra.get("direct")
     film, budget = chain_film_budget(ctx, settings, progress, t_start)
-    ckpts = ChainCheckpoints(job, eng, film, budget)
+    ckpts = ChainCheckpoints(job, eng, film, budget, extra=dict(
+        bd_mean=bd_mean, bd_var=bd_var, **({} if direct is None else {"direct": direct})))
     if job.resume is None:
         boot = eng.bootstrap(n_boot)
         live = sum(1 for k in depths if np.any(boot.I[boot.tag == k] > 0))
@@ -178,6 +208,8 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
     ckpts.save()
     n_mut = eng.stats.mutations
     result.image = film.develop_splat(w * h / n_mut) if n_mut else np.zeros((h, w, 3), np.float32)
+    if direct is not None:
+        result.image = (result.image + direct).astype(np.float32)
     counts = eng.chain_counters()
     eng.counters()
     per_depth = []
@@ -206,7 +238,7 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
         "b_bootstrap_se": b_se, "b_samples": int(sum(norm.n_b.values())),
         "bootstrap_seconds": boot.seconds, "p_large": p_large, "mis": bool(settings.mis),
         "pss_dims": n_dims, "max_depth": settings.max_depth, "rr_depth": rr_depth,
-        "max_depth_effective": cap, "depth": settings.depth, "depths": per_depth, **st,
+        "max_depth_effective": cap, "depth": settings.depth, "depths": per_depth, "direct_spp": direct_spp, **st,
     }
     if job.resume is not None:
         result.stats["resumed_from_spp"] = job.resume.header["n_samples"]
@@ -221,7 +253,9 @@ def summary(st: dict) -> str:
     pct = lambda v: "  n/a" if v is None else f"{100 * v:4.1f}%"  # noqa: E731
     for d in st.get("depths", []):
         if d["chains"] or d["b"] > 0:
-            lines.append(f"  length {d['depth']:2d}: b = {d['b']:.4g} (bootstrap {d['b_bootstrap']:.4g} +- "
-                         f"{d['b_bootstrap_se']:.2g}), {d['chains']} chains, acceptance large "
+            lines.append(f"  length {d['depth']:2d}: b = {d['b']:.4g} +- {d['b_se']:.2g} (BDPT {d['b_bdpt']:.4g}, "
+                         f"independent samples {d['b_bootstrap']:.4g}), {d['chains']} chains, acceptance large "
                          f"{pct(d['acceptance_large'])}, small {pct(d['acceptance_small'])}")
+    if st.get("direct_spp"):
+        lines.append(f"  length  1 (camera sees an emitter): BDPT at {st['direct_spp']} spp")
     return "\n".join(lines)

@@ -23,7 +23,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import math
-from dataclasses import dataclass, field, make_dataclass
+from dataclasses import dataclass, field, make_dataclass, replace
 from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
@@ -230,10 +230,11 @@ BDPT = IntegratorSpec(
            Stat("strategy_images", "per-strategy EXR files written (the strategies setting)")))
 
 # settings of the Metropolis integrators (pssmlt, mmlt)
+_P_LARGE = Setting("p_large", float, 0.3, "probability of a large-step mutation (default: pssmlt 0.3, mmlt 0.1)",
+                   minimum=0.0, maximum=1.0, must="in [0, 1]", metavar="P")
 _MLT_SETTINGS = (
     _int("chains", None, "number of Markov chains (default: 4096 on a CPU, 65536 on a GPU)"),
-    Setting("p_large", float, 0.3, "probability of a large-step mutation", minimum=0.0, maximum=1.0,
-            must="in [0, 1]", metavar="P"),
+    _P_LARGE,
     _int("bootstrap", None, "bootstrap samples: chain starts are resampled from them (pssmlt: and b is "
                             "estimated; default max(16 x chains, 2^17); mmlt: max(256 x chains, 2^18))"),
     Setting("mis", bool, False, "combine large steps with multiple importance sampling"),
@@ -261,19 +262,33 @@ _MLT_STATS = (
 
 PSSMLT = IntegratorSpec(
     "pssmlt", "primary-sample-space MLT (Kelemen et al. 2002) over the path tracer",
-    "mltcl.integrators.pssmlt:run_pssmlt", COMMON + _MLT_SETTINGS, stats=_MLT_STATS,
+    "mltcl.integrators.pssmlt:run_pssmlt", COMMON + _MLT_SETTINGS + (
+        Setting("reference", str, None, "a reference image (EXR) of the same size: the time series in the "
+                "statistics (history) then also records the relMSE after every launch", xml=False,
+                metavar="REF", must="an image file name"),
+    ),
+    stats=_MLT_STATS + (
+           Stat("history", "time series: one record per launch (seconds, mutations, mutations_per_s, the "
+                           "cumulative proposed/accepted large and small steps, b refined with its SE, relmse "
+                           "given a reference); mltcl/diagnostics.py plots it"),
+           Stat("bootstrap_history", "b and its standard error as the bootstrap grows: records of "
+                                     "(samples, b, b_se) over doubling prefixes of the bootstrap")),
     summary="mltcl.integrators.pssmlt:summary")
 
 MMLT = IntegratorSpec(
     "mmlt", "multiplexed MLT (Hachisuka et al. 2014): primary-sample chains over BDPT, one per path length",
-    "mltcl.integrators.mmlt:run_mmlt", COMMON + _MLT_SETTINGS + (
+    # large steps are rarely accepted on hard scenes; fewer win (ajar, 32 mutations per pixel,
+    # relMSE: 0.163 with p_large 0.3, 0.155 with 0.1, seeds 1 and 2)
+    "mltcl.integrators.mmlt:run_mmlt", tuple(replace(s, default=0.1) if s is _P_LARGE else s
+                                             for s in COMMON + _MLT_SETTINGS) + (
         _int("depth", None, "render only the paths of exactly this many segments (default: every length "
                             "up to max_depth)", metavar="K"),
     ),
     stats=_MLT_STATS + (
         Stat("depths", "per path length: b and its standard error, bootstrap samples, chains, acceptance "
                        "of large and small steps"),
-        Stat("max_depth_effective", "the path-length capacity compiled (max_depth, or 32 for -1)")),
+        Stat("max_depth_effective", "the path-length capacity compiled (max_depth, or 32 for -1)"),
+        Stat("direct_spp", "samples per pixel of the paths of one segment, rendered apart by BDPT (0: by chains)")),
     summary="mltcl.integrators.mmlt:summary")
 
 #: name -> spec. One entry per integrator.
