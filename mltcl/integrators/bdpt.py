@@ -7,6 +7,7 @@ scaled by 1 / (samples per pixel)."""
 from __future__ import annotations
 
 import os
+import time as _time
 from typing import Optional
 
 import numpy as np
