@@ -63,6 +63,13 @@ class RenderContext:
         return self._programs[key]
 
 
+def _device(device) -> Device:
+    """One device (a Device, or a spec for select_device)."""
+    if isinstance(device, Device):
+        return device
+    return select_device(device)
+
+
 def _devices(device) -> List[Device]:
     if isinstance(device, Device):
         return [device]
