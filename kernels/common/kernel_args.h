@@ -50,6 +50,14 @@
 #define MLT_KARGS_toy_quadrature \
     uint w, uint h, uint n_sub, uint n_t, __global float* out
 
+#define MLT_KARGS_bvh_build_level \
+    __global float4* lo, __global float4* hi, __global const uint* open_start, \
+    __global const uint* open_count, __global const uint* open_id, \
+    __global const uint* open_rec, uint n_open, __global const float4* rec, uint level, \
+    uint max_leaf, uint max_sah_leaf, uint max_depth, __global float4* node_lo, \
+    __global float4* node_hi, __global uint* prim_index, __global uint* split_out, \
+    __global float4* dst_lo, __global float4* dst_hi, __global float4* child_rec
+
 #define MLT_KARGS_bvh_test_intersect \
     MLT_SCENE_PARAMS, __global const float* rays, uint n, uint any_hit, __global float* out_t, \
     __global uint* out_prim

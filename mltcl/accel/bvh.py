@@ -135,17 +135,10 @@ def _empty_bvh() -> Bvh:
                depth=1, sah_cost=0.0)
 
 
-def build_bvh(bmin, bmax, centroid=None, max_leaf: int = 4, n_bins: int = 16,
-              max_sah_leaf: int = 16) -> Bvh:
-    """Build a binned-SAH BVH over primitives given by their AABBs.
-
-    ``bmin``/``bmax``: (N, 3) primitive bounds; ``centroid``: (N, 3) split
-    points (default: box centres).  ``max_leaf``: nodes with at most this many
-    primitives always become leaves; ``max_sah_leaf``: nodes above this size
-    are always split (in between, the SAH decides).  See the module docstring
-    for the node layout.  Raises ``ValueError`` on bad shapes or non-finite
-    input.
-    """
+def prepare_bounds(bmin, bmax, centroid=None, max_leaf: int = 4, n_bins: int = 16):
+    """Checked float32 builder input: ``(lo32, hi32, cent32)``, the boxes rounded outwards
+    (``None`` for an empty input). Raises ``ValueError`` on bad shapes, parameters or
+    non-finite input. Shared by this builder and the device one (bvh_device.py)."""
     bmin = np.asarray(bmin)
     bmax = np.asarray(bmax)
     if bmin.ndim != 2 or bmin.shape[1] != 3 or bmax.shape != bmin.shape:
@@ -154,12 +147,9 @@ def build_bvh(bmin, bmax, centroid=None, max_leaf: int = 4, n_bins: int = 16,
         raise ValueError("max_leaf must be >= 1")
     if int(n_bins) < 2:
         raise ValueError("n_bins must be >= 2")
-    max_leaf = int(max_leaf)
-    nb = int(n_bins)
-    max_sah_leaf = max(int(max_sah_leaf), max_leaf)
     n = bmin.shape[0]
     if n == 0:
-        return _empty_bvh()
+        return None
     if n >= 2**31:
         raise ValueError("too many primitives")
     if not np.issubdtype(bmin.dtype, np.floating):
@@ -182,6 +172,28 @@ def build_bvh(bmin, bmax, centroid=None, max_leaf: int = 4, n_bins: int = 16,
         if not np.isfinite(cent).all():
             raise ValueError("centroids must be finite")
         cent = cent.astype(np.float32)
+    return lo32, hi32, cent
+
+
+def build_bvh(bmin, bmax, centroid=None, max_leaf: int = 4, n_bins: int = 16,
+              max_sah_leaf: int = 16) -> Bvh:
+    """Build a binned-SAH BVH over primitives given by their AABBs.
+
+    ``bmin``/``bmax``: (N, 3) primitive bounds; ``centroid``: (N, 3) split
+    points (default: box centres).  ``max_leaf``: nodes with at most this many
+    primitives always become leaves; ``max_sah_leaf``: nodes above this size
+    are always split (in between, the SAH decides).  See the module docstring
+    for the node layout.  Raises ``ValueError`` on bad shapes or non-finite
+    input.
+    """
+    prepared = prepare_bounds(bmin, bmax, centroid, max_leaf, n_bins)
+    if prepared is None:
+        return _empty_bvh()
+    lo32, hi32, cent = prepared
+    n = lo32.shape[0]
+    max_leaf = int(max_leaf)
+    nb = int(n_bins)
+    max_sah_leaf = max(int(max_sah_leaf), max_leaf)
     cent_t = [np.ascontiguousarray(cent[:, a]) for a in range(3)]
     packed = np.concatenate([lo32, -hi32], axis=1)          # (N, 6): min-reducible
     gmin = lo32.min(axis=0).astype(np.float64)

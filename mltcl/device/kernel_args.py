@@ -264,6 +264,20 @@ TOY_QUADRATURE = Kernel(name="toy_quadrature", items=(scalar("w"), scalar("h"), 
 BVH_TEST_INTERSECT = Kernel(name="bvh_test_intersect", items=(
     SCENE, inbuf("rays", doc="ox oy oz dx dy dz tmax time"), scalar("n"), scalar("any_hit"),
     outbuf("out_t"), outbuf("out_prim", "uint")))
+# ---- device BVH build (mltcl/accel/bvh_device.py <-> kernels/accel/bvh_build.cl)
+BVH_BUILD_LEVEL = Kernel(name="bvh_build_level", items=(
+    outbuf("lo", "float4", doc="primitive boxes' min (w: the primitive id's bits); median splits reorder"),
+    outbuf("hi", "float4"),
+    inbuf("open_start", "uint", doc="first primitive slot of each open node"), inbuf("open_count", "uint"),
+    inbuf("open_id", "uint", doc="node id of each open node"),
+    inbuf("open_rec", "uint", doc="each open node's record in rec"), scalar("n_open"),
+    inbuf("rec", "float4", doc="4 per record: box min, max; centroid min, max"),
+    scalar("level"), scalar("max_leaf"), scalar("max_sah_leaf"), scalar("max_depth"),
+    outbuf("node_lo", "float4", doc="by node id"), outbuf("node_hi", "float4"),
+    outbuf("prim_index", "uint", doc="leaves' primitive ids, at their slots"),
+    outbuf("split_out", "uint", doc="2 per open node: mode (leaf, bins, median), left count"),
+    outbuf("dst_lo", "float4", doc="split nodes' ranges, partitioned"), outbuf("dst_hi", "float4"),
+    outbuf("child_rec", "float4", doc="2 records per open node")))
 _BSDF_TEST = (inbuf("mats", "Material"), inbuf("texs", "Texture"), inbuf("texels"), scalar("mat"), scalar("n"),
               inbuf("wi"))
 BSDF_TEST_SAMPLE = Kernel(name="bsdf_test_sample", items=_BSDF_TEST + (inbuf("u"), outbuf("out")))
@@ -288,7 +302,7 @@ TEST_KERNELS = (BVH_TEST_INTERSECT, EMISSION_TEST_SAMPLE, PATH_VERTEX_TEST_ROUND
                 SAMPLING_TEST_RNG, CAMERA_TEST_WE, CAMERA_TEST_ROUNDTRIP, CAMERA_TEST_SAMPLE_WI)
 
 KERNELS = ((PATH_TRACE_PIXELS, PATH_TRACE_RECORDS, BDPT_TRACE, BDPT_TRACE_STRATEGIES) + ENGINE_KERNELS + (TOY1D_QUADRATURE, TOY_QUADRATURE)
-           + TEST_KERNELS)
+           + (BVH_BUILD_LEVEL,) + TEST_KERNELS)
 GROUPS = (SCENE, PSSMLT_TARGET, TOY_TARGET)
 
 
@@ -307,6 +321,7 @@ PROGRAMS = (
     Program("integrators/pssmlt.cl", ENGINE_KERNELS, PSSMLT_TARGET),
     Program("integrators/toy.cl", ENGINE_KERNELS + (TOY1D_QUADRATURE,), TOY_TARGET, (("MLT_TOY_1D", 1),)),
     Program("integrators/toy.cl", ENGINE_KERNELS + (TOY_QUADRATURE,), TOY_TARGET, (("MLT_TOY_IMAGE", 1),)),
+    Program("accel/bvh_build.cl", (BVH_BUILD_LEVEL,)),
     Program("tests/bvh_test.cl", (BVH_TEST_INTERSECT,)),
     Program("tests/bsdf_test.cl", (BSDF_TEST_SAMPLE, BSDF_TEST_EVAL, BSDF_TEST_BIDIR)),
     Program("tests/sampling_test.cl", (SAMPLING_TEST_WARP, SAMPLING_TEST_CDF, SAMPLING_TEST_RNG)),

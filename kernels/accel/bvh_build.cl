@@ -1,0 +1,187 @@
+/* Binned-SAH BVH build on the device, one launch per tree level (host driver:
+ * mltcl/accel/bvh_device.py). The same algorithm and decisions as the numpy builder
+ * (mltcl/accel/bvh.py): per node, MLT_BUILD_BINS centroid bins per axis, cost traversal 1 +
+ * intersection 1, leaves of up to max_leaf always, up to max_sah_leaf when splitting costs
+ * more; a median split along the widest centroid axis where no bin split separates the
+ * primitives or the depth budget runs out.
+ *
+ * Every open node of a level is one work-item. It owns its contiguous range
+ * [start, start + count) of the primitive boxes (lo.w holds the primitive id's bits; the
+ * split point is the box centre, computed as the numpy builder rounds it) and
+ * reads its record (4 float4: box min, max; centroid min, max) at rec[open_rec[gid]]. It
+ * bins its primitives, picks the split and partitions the range stably from src into dst,
+ * writing its children's records at child_rec[2 gid], [2 gid + 1]; a leaf writes its
+ * primitive ids into prim_index instead. split_out[gid] = (mode, left count). The host
+ * turns those into the next level's open nodes (ids breadth first, left child first), so
+ * the tree is the same on every run. */
+#include "common/portable.h"
+
+#ifndef MLT_BUILD_BINS
+#define MLT_BUILD_BINS 16
+#endif
+
+#define SPLIT_LEAF 0
+#define SPLIT_BINS 1
+#define SPLIT_MEDIAN 2
+
+MLT_INLINE float axis_of(float4 v, int a) { return a == 0 ? v.x : (a == 1 ? v.y : v.z); }
+
+/* area of a box, its extents scaled by inv (boxes relative to the node keep costs finite) */
+MLT_INLINE float scaled_area(float4 lo, float4 hi, float inv)
+{
+    float4 d = fmax(hi - lo, (float4)(0.0f)) * inv;
+    return 2.0f * (d.x * d.y + d.y * d.z + d.z * d.x);
+}
+
+/* 0.5 lo + 0.5 hi: both halves exact, one rounding, as numpy's float64 midpoint rounded */
+MLT_INLINE float4 centre(float4 l, float4 h) { return 0.5f * l + 0.5f * h; }
+
+MLT_INLINE int bin_of(float c, float cmin, float scale)
+{
+    float t = fmin((c - cmin) * scale, (float)(MLT_BUILD_BINS - 1));
+    return (int)t;
+}
+
+/* in-place nth_element on centroid axis a over [first, last]: afterwards element k has the
+ * key it would have in sorted order, none before it is larger and none after it smaller */
+MLT_INLINE float key_of(__global const float4* lo, __global const float4* hi, int i, int a)
+{
+    return axis_of(centre(lo[i], hi[i]), a);
+}
+
+MLT_INLINE void select_kth(__global float4* lo, __global float4* hi, int first, int last, int k, int a)
+{
+    while (last > first) {
+        int m = first + (last - first) / 2;
+        float pivot = key_of(lo, hi, m, a);
+        int i = first, j = last;
+        while (i <= j) {               /* Hoare: [first, j] <= pivot <= [i, last] */
+            while (key_of(lo, hi, i, a) < pivot) i++;
+            while (key_of(lo, hi, j, a) > pivot) j--;
+            if (i <= j) {
+                float4 t0 = lo[i]; lo[i] = lo[j]; lo[j] = t0;
+                float4 t1 = hi[i]; hi[i] = hi[j]; hi[j] = t1;
+                i++;
+                j--;
+            }
+        }
+        if (k <= j) last = j;
+        else if (k >= i) first = i;
+        else return;
+    }
+}
+
+__kernel void bvh_build_level(MLT_KARGS_bvh_build_level)
+{
+    uint gid = get_global_id(0);
+    if (gid >= n_open) return;
+    uint start = open_start[gid], count = open_count[gid], id = open_id[gid];
+    uint end = start + count;
+    __global const float4* r = rec + 4 * open_rec[gid];
+    float4 nlo = r[0], nhi = r[1], cmin = r[2], cmax = r[3];
+    node_lo[id] = nlo;
+    node_hi[id] = nhi;
+
+    int mode = SPLIT_LEAF, best_axis = 0, best_bin = 0;
+    uint best_left = 0;
+    float best_cost = INFINITY, best_cmin = 0.0f, best_scale = 0.0f;
+    if (count > max_leaf) {
+        float4 ext4 = cmax - cmin;
+        float ext[3] = {ext4.x, ext4.y, ext4.z};
+        float cm[3] = {cmin.x, cmin.y, cmin.z};
+        float scale[3];
+        for (int a = 0; a < 3; a++)
+            scale[a] = ext[a] > 0.0f ? fmin((float)MLT_BUILD_BINS / ext[a], 1e37f) : 0.0f;
+        float4 box_ext = nhi - nlo;
+        float span = fmax(fmax(box_ext.x, box_ext.y), box_ext.z);
+        float inv = span > 0.0f ? 1.0f / span : 1.0f;
+
+        float4 blo[3 * MLT_BUILD_BINS], bhi[3 * MLT_BUILD_BINS];
+        uint bcnt[3 * MLT_BUILD_BINS];
+        for (int b = 0; b < 3 * MLT_BUILD_BINS; b++) {
+            blo[b] = (float4)(MLT_INF); bhi[b] = (float4)(-MLT_INF); bcnt[b] = 0;
+        }
+        for (uint i = start; i < end; i++) {
+            float4 l = lo[i], h = hi[i], c = centre(l, h);
+            int b0 = bin_of(c.x, cm[0], scale[0]);
+            int b1 = MLT_BUILD_BINS + bin_of(c.y, cm[1], scale[1]);
+            int b2 = 2 * MLT_BUILD_BINS + bin_of(c.z, cm[2], scale[2]);
+            blo[b0] = fmin(blo[b0], l); bhi[b0] = fmax(bhi[b0], h); bcnt[b0]++;
+            blo[b1] = fmin(blo[b1], l); bhi[b1] = fmax(bhi[b1], h); bcnt[b1]++;
+            blo[b2] = fmin(blo[b2], l); bhi[b2] = fmax(bhi[b2], h); bcnt[b2]++;
+        }
+        for (int a = 0; a < 3; a++) {
+            if (!(ext[a] > 0.0f)) continue;
+            __private float4* alo = blo + a * MLT_BUILD_BINS;
+            __private float4* ahi = bhi + a * MLT_BUILD_BINS;
+            __private uint* acnt = bcnt + a * MLT_BUILD_BINS;
+            /* right_area[b]: the box of bins b.. (only read after a non-empty bin b - 1) */
+            float right_area[MLT_BUILD_BINS];
+            float4 rlo = (float4)(MLT_INF), rhi = (float4)(-MLT_INF);
+            float ra = 0.0f;
+            for (int b = MLT_BUILD_BINS - 1; b > 0; b--) {
+                if (acnt[b]) {
+                    rlo = fmin(rlo, alo[b]); rhi = fmax(rhi, ahi[b]);
+                    ra = scaled_area(rlo, rhi, inv);
+                }
+                right_area[b] = ra;
+            }
+            float4 llo = (float4)(MLT_INF), lhi = (float4)(-MLT_INF);
+            uint n_left = 0;
+            for (int b = 0; b < MLT_BUILD_BINS - 1; b++) {
+                if (acnt[b] == 0) continue;        /* splits only after a non-empty bin */
+                llo = fmin(llo, alo[b]); lhi = fmax(lhi, ahi[b]);
+                n_left += acnt[b];
+                if (n_left == count) break;        /* nothing right of it */
+                float cost = scaled_area(llo, lhi, inv) * (float)n_left + right_area[b + 1] * (float)(count - n_left);
+                if (cost < best_cost) {
+                    best_cost = cost; best_axis = a; best_bin = b + 1; best_left = n_left;
+                    best_cmin = cm[a]; best_scale = scale[a];
+                }
+            }
+        }
+        float a_par = scaled_area(nlo, nhi, inv);
+        float split_cost = isinf(best_cost) ? INFINITY : 1.0f + best_cost / fmax(a_par, 1e-30f);
+        bool leaf = count <= max_sah_leaf && split_cost >= (float)count;
+        if (!leaf) {
+            uint log2c = 32 - clz(count - 1);   /* ceil(log2(count)) for count >= 2 */
+            if (isinf(best_cost) || level + log2c + 1 >= max_depth - 1) {
+                best_axis = 0;
+                for (int a = 1; a < 3; a++)
+                    if (ext[a] > ext[best_axis]) best_axis = a;
+                best_left = count / 2;
+                select_kth(lo, hi, (int)start, (int)end - 1, (int)(start + best_left), best_axis);
+                mode = SPLIT_MEDIAN;
+            } else {
+                mode = SPLIT_BINS;
+            }
+        }
+    }
+    split_out[2 * gid + 0] = mode;
+    split_out[2 * gid + 1] = best_left;
+    if (mode == SPLIT_LEAF) {
+        for (uint i = start; i < end; i++)
+            prim_index[i] = as_uint(lo[i].w);
+        return;
+    }
+    /* stable partition into dst, growing the children's records */
+    uint mid = start + best_left, l = start, rr = mid;
+    float4 llo = (float4)(MLT_INF), lhi = (float4)(-MLT_INF), lcmin = (float4)(MLT_INF), lcmax = (float4)(-MLT_INF);
+    float4 rlo = llo, rhi = lhi, rcmin = lcmin, rcmax = lcmax;
+    const float4 big = (float4)(MLT_INF);
+    for (uint i = start; i < end; i++) {
+        float4 lo_i = lo[i], hi_i = hi[i], c = centre(lo_i, hi_i);
+        bool left = mode == SPLIT_MEDIAN ? i < mid : bin_of(axis_of(c, best_axis), best_cmin, best_scale) < best_bin;
+        uint o = left ? l++ : rr++;
+        dst_lo[o] = lo_i; dst_hi[o] = hi_i;
+        llo = fmin(llo, left ? lo_i : big); lhi = fmax(lhi, left ? hi_i : -big);
+        lcmin = fmin(lcmin, left ? c : big); lcmax = fmax(lcmax, left ? c : -big);
+        rlo = fmin(rlo, left ? big : lo_i); rhi = fmax(rhi, left ? -big : hi_i);
+        rcmin = fmin(rcmin, left ? big : c); rcmax = fmax(rcmax, left ? -big : c);
+    }
+    __global float4* cr = child_rec + 8 * gid;
+    cr[0] = (float4)(llo.xyz, 0.0f); cr[1] = (float4)(lhi.xyz, 0.0f);
+    cr[2] = (float4)(lcmin.xyz, 0.0f); cr[3] = (float4)(lcmax.xyz, 0.0f);
+    cr[4] = (float4)(rlo.xyz, 0.0f); cr[5] = (float4)(rhi.xyz, 0.0f);
+    cr[6] = (float4)(rcmin.xyz, 0.0f); cr[7] = (float4)(rcmax.xyz, 0.0f);
+}

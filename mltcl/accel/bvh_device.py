@@ -1,0 +1,161 @@
+"""Binned-SAH BVH build on an OpenCL device (kernels/accel/bvh_build.cl).
+
+The same algorithm, parameters and node layout as the numpy builder (mltcl/accel/bvh.py,
+whose module docstring is the specification): breadth-first, one launch pair per tree
+level, every open node of the level one work-item that bins and partitions its own range
+of primitives (compiled code instead of numpy passes over every primitive per level,
+about 10x faster on a 2-core CPU with PoCL). The host keeps only per-node bookkeeping:
+from each level's split records it numbers the next level's nodes (breadth first, the left
+child first, the two children adjacent), so the tree is the same on every run.
+
+The two builders take the same decisions up to float rounding (the device computes areas
+in float32 relative to the node box, the numpy builder in float64), so their SAH costs
+agree to well under 1% (tests/unit/test_bvh_build_device.py, bench/bench_build.py).
+"""
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from mltcl.accel.bvh import MAX_DEPTH, Bvh, _empty_bvh, build_bvh, prepare_bounds, sah_cost
+from mltcl.errors import ParameterError
+
+__all__ = ["build_bvh_device", "build_bvh_auto", "DEVICE_BUILD_MIN_PRIMS", "BUILDERS"]
+
+#: below this many primitives the numpy builder is as fast (and needs no build kernel)
+DEVICE_BUILD_MIN_PRIMS = 20_000
+#: $MLTCL_BVH_BUILDER values
+BUILDERS = ("auto", "host", "device")
+
+_SPLIT_LEAF = 0
+_ENTRY = "accel/bvh_build.cl"
+
+
+def _float4(xyz: np.ndarray, w_bits: np.ndarray | None = None) -> np.ndarray:
+    out = np.zeros((xyz.shape[0], 4), np.float32)
+    out[:, :3] = xyz
+    if w_bits is not None:
+        out.view(np.uint32)[:, 3] = w_bits
+    return out
+
+
+def _local_size(n_open: int, device) -> int:
+    """Few wide nodes near the root: one work-item per work-group, so that each runs on
+    its own core; many small nodes further down: groups amortise the scheduling."""
+    if n_open < 1024:
+        return 1
+    return 64 if getattr(device, "is_gpu", False) else 32
+
+
+def build_bvh_device(device, bmin, bmax, max_leaf: int = 4, n_bins: int = 16,
+                     max_sah_leaf: int = 16) -> Bvh:
+    """:func:`mltcl.accel.bvh.build_bvh` on ``device`` (an mltcl Device): same arguments
+    (the split points are the box centres), same :class:`Bvh`. ``n_bins`` is a
+    compile-time constant of the build kernel."""
+    import pyopencl as cl
+
+    from mltcl.device.kernel_args import BVH_BUILD_LEVEL
+
+    prepared = prepare_bounds(bmin, bmax, None, max_leaf, n_bins)
+    if prepared is None:
+        return _empty_bvh()
+    lo32, hi32, cent = prepared
+    n = lo32.shape[0]
+    max_leaf = int(max_leaf)
+    max_sah_leaf = max(int(max_sah_leaf), max_leaf)
+    kernel = cl.Kernel(device.build([_ENTRY], {"MLT_BUILD_BINS": int(n_bins)}), BVH_BUILD_LEVEL.name)
+    q = device.queue
+
+    src = [device.buffer(_float4(lo32, np.arange(n, dtype=np.uint32)), writable=True),
+           device.buffer(_float4(hi32), writable=True)]
+    dst = [device.empty(16 * n) for _ in range(2)]
+    max_nodes = 2 * n - 1
+    node_lo = device.empty(16 * max_nodes)
+    node_hi = device.empty(16 * max_nodes)
+    prim_index_buf = device.empty(4 * n)
+    # a level has at most max_open nodes (children of nodes above max_leaf primitives)
+    max_open = max(1, 2 * (n // (max_leaf + 1)))
+    open_bufs = [device.empty(4 * max_open, writable=False) for _ in range(4)]
+    split_out = device.empty(8 * max_open)
+    root_rec = np.zeros((4, 4), np.float32)
+    root_rec[:, :3] = [lo32.min(axis=0), hi32.max(axis=0), cent.min(axis=0), cent.max(axis=0)]
+    recs = [device.empty(128 * max_open), device.empty(128 * max_open)]
+    cl.enqueue_copy(q, recs[0], root_rec)
+
+    out_lf = np.zeros(max_nodes, np.uint32)
+    out_cnt = np.zeros(max_nodes, np.uint32)
+    start = np.zeros(1, np.uint32)
+    count = np.array([n], np.uint32)
+    nid = np.zeros(1, np.uint32)
+    rec_of = np.zeros(1, np.uint32)
+    next_id, level, depth = 1, 0, 1
+    while count.size:
+        K = count.size
+        for buf, arr in zip(open_bufs, (start, count, nid, rec_of)):
+            cl.enqueue_copy(q, buf, arr)
+        device.launch(kernel, K, *BVH_BUILD_LEVEL.bind(
+            lo=src[0], hi=src[1], open_start=open_bufs[0], open_count=open_bufs[1],
+            open_id=open_bufs[2], open_rec=open_bufs[3], n_open=K, rec=recs[0], level=level,
+            max_leaf=max_leaf, max_sah_leaf=max_sah_leaf, max_depth=MAX_DEPTH, node_lo=node_lo,
+            node_hi=node_hi, prim_index=prim_index_buf, split_out=split_out, dst_lo=dst[0],
+            dst_hi=dst[1], child_rec=recs[1]), local_size=_local_size(K, device))
+        split = np.empty((K, 2), np.uint32)
+        cl.enqueue_copy(q, split, split_out)          # blocking: this level's decisions
+        internal = split[:, 0] != _SPLIT_LEAF
+        leaf_ids = nid[~internal]
+        out_cnt[leaf_ids] = count[~internal]
+        out_lf[leaf_ids] = start[~internal]
+        if leaf_ids.size:
+            depth = max(depth, level + 1)
+        n_int = int(internal.sum())
+        if n_int == 0:
+            break
+        child_base = next_id + 2 * np.arange(n_int, dtype=np.uint32)
+        out_lf[nid[internal]] = child_base
+        next_id += 2 * n_int
+        s_i, c_i, n_l = start[internal], count[internal], split[internal, 1]
+        g_i = 2 * np.flatnonzero(internal).astype(np.uint32)
+        start, count, nid, rec_of = (np.empty(2 * n_int, np.uint32) for _ in range(4))
+        start[0::2], start[1::2] = s_i, s_i + n_l
+        count[0::2], count[1::2] = n_l, c_i - n_l
+        nid[0::2], nid[1::2] = child_base, child_base + 1
+        rec_of[0::2], rec_of[1::2] = g_i, g_i + 1
+        # the split nodes' ranges are in dst now; leaves' ranges are final (prim_index)
+        src, dst = dst, src
+        recs.reverse()
+        level += 1
+
+    m = next_id
+    lo4 = np.empty((m, 4), np.float32)
+    hi4 = np.empty((m, 4), np.float32)
+    prim_index = np.empty(n, np.uint32)
+    cl.enqueue_copy(q, lo4, node_lo)
+    cl.enqueue_copy(q, hi4, node_hi)
+    cl.enqueue_copy(q, prim_index, prim_index_buf)
+    for b in src + dst + recs + open_bufs + [node_lo, node_hi, prim_index_buf, split_out]:
+        b.release()
+    bvh = Bvh(bmin=np.ascontiguousarray(lo4[:, :3]), bmax=np.ascontiguousarray(hi4[:, :3]),
+              left_first=out_lf[:m].copy(), count=out_cnt[:m].copy(), prim_index=prim_index,
+              depth=int(depth), sah_cost=0.0)
+    bvh.sah_cost = sah_cost(bvh)
+    return bvh
+
+
+def builder_choice() -> str:
+    """``$MLTCL_BVH_BUILDER``: auto (the default), host or device."""
+    v = os.environ.get("MLTCL_BVH_BUILDER", "").strip().lower() or "auto"
+    if v not in BUILDERS:
+        raise ParameterError(f"MLTCL_BVH_BUILDER must be one of {', '.join(BUILDERS)}, got {v!r}")
+    return v
+
+
+def build_bvh_auto(bmin, bmax, device=None) -> Bvh:
+    """The scene compiler's build: on ``device`` when there is one and the scene has at
+    least DEVICE_BUILD_MIN_PRIMS primitives (``$MLTCL_BVH_BUILDER`` = host / device forces
+    one), else the numpy builder."""
+    choice = builder_choice()
+    n = int(np.shape(bmin)[0])
+    if device is not None and (choice == "device" or (choice == "auto" and n >= DEVICE_BUILD_MIN_PRIMS)):
+        return build_bvh_device(device, bmin, bmax)
+    return build_bvh(bmin, bmax)
