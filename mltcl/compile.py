@@ -10,7 +10,8 @@ from typing import Dict, List
 
 import numpy as np
 
-from mltcl.accel.bvh import MAX_DEPTH as BVH_MAX_DEPTH, build_bvh
+from mltcl.accel.bvh import MAX_DEPTH as BVH_MAX_DEPTH
+from mltcl.accel.bvh_device import build_bvh_auto
 from mltcl.accel.wide import collapse_bvh, leaf_blocks, wide_sah_cost
 from mltcl.device import constants as C, layout as L
 from mltcl.device.kernel_args import SCENE
@@ -271,9 +272,12 @@ def _env_distribution(data: np.ndarray):
 
 
 # ----------------------------------------------------------------------------- scene
-def compile_scene(scene: Scene, hide_emitters: bool | None = None, bvh_width: int = 8) -> PackedScene:
+def compile_scene(scene: Scene, hide_emitters: bool | None = None, bvh_width: int = 8,
+                  device=None) -> PackedScene:
     """Flatten ``scene`` into kernel arrays. ``bvh_width``: 2 (binary BVH) or one of the
-    wide widths in ``layout.BVH_WIDTHS`` (kernels built with -D MLT_BVH_WIDTH to match)."""
+    wide widths in ``layout.BVH_WIDTHS`` (kernels built with -D MLT_BVH_WIDTH to match).
+    ``device``: an mltcl Device that builds the BVH of a large scene (mltcl.accel.bvh_device;
+    without one, or for a small scene, the numpy builder does)."""
     if bvh_width not in L.BVH_WIDTHS:
         raise ValueError(f"bvh_width must be one of {L.BVH_WIDTHS}, got {bvh_width!r}")
     cam = scene.camera
@@ -420,7 +424,7 @@ def compile_scene(scene: Scene, hide_emitters: bool | None = None, bvh_width: in
         sb_min, sb_max = np.minimum(c0, c1) - r, np.maximum(c0, c1) + r
     else:
         sb_min = sb_max = np.zeros((0, 3))
-    bvh = build_bvh(np.concatenate([tb_min, sb_min]), np.concatenate([tb_max, sb_max]))
+    bvh = build_bvh_auto(np.concatenate([tb_min, sb_min]), np.concatenate([tb_max, sb_max]), device)
     if bvh.depth > BVH_MAX_DEPTH:
         raise SceneError(f"BVH depth {bvh.depth} exceeds the traversal stack ({BVH_MAX_DEPTH})", None)
 

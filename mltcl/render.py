@@ -40,7 +40,7 @@ class RenderContext:
         self.scene = scene
         self.device = device
         width = default_bvh_width(device) if bvh_width is None else bvh_width
-        self.packed: PackedScene = compile_scene(scene, hide_emitters, bvh_width=width)
+        self.packed: PackedScene = compile_scene(scene, hide_emitters, bvh_width=width, device=device)
         self.scene_args = self.packed.upload(device)
         cam = scene.camera
         self.rfilter = cam.rfilter

@@ -20,6 +20,11 @@
 #define MLT_BUILD_BINS 16
 #endif
 
+/* PoCL 3.0 calls fmin / fmax / isinf out of line (kernels/geometry/bvh_wide.h): component-wise
+ * ?: instead (no NaN can occur: boxes are finite or the +-MLT_INF of an empty union) */
+#define BMIN(a, b) ((a) < (b) ? (a) : (b))
+#define BMAX(a, b) ((a) > (b) ? (a) : (b))
+
 #define SPLIT_LEAF 0
 #define SPLIT_BINS 1
 #define SPLIT_MEDIAN 2
@@ -29,7 +34,7 @@ MLT_INLINE float axis_of(float4 v, int a) { return a == 0 ? v.x : (a == 1 ? v.y 
 /* area of a box, its extents scaled by inv (boxes relative to the node keep costs finite) */
 MLT_INLINE float scaled_area(float4 lo, float4 hi, float inv)
 {
-    float4 d = fmax(hi - lo, (float4)(0.0f)) * inv;
+    float4 d = BMAX(hi - lo, (float4)(0.0f)) * inv;
     return 2.0f * (d.x * d.y + d.y * d.z + d.z * d.x);
 }
 
@@ -38,7 +43,7 @@ MLT_INLINE float4 centre(float4 l, float4 h) { return 0.5f * l + 0.5f * h; }
 
 MLT_INLINE int bin_of(float c, float cmin, float scale)
 {
-    float t = fmin((c - cmin) * scale, (float)(MLT_BUILD_BINS - 1));
+    float t = BMIN((c - cmin) * scale, (float)(MLT_BUILD_BINS - 1));
     return (int)t;
 }
 
@@ -91,9 +96,9 @@ __kernel void bvh_build_level(MLT_KARGS_bvh_build_level)
         float cm[3] = {cmin.x, cmin.y, cmin.z};
         float scale[3];
         for (int a = 0; a < 3; a++)
-            scale[a] = ext[a] > 0.0f ? fmin((float)MLT_BUILD_BINS / ext[a], 1e37f) : 0.0f;
+            scale[a] = ext[a] > 0.0f ? BMIN((float)MLT_BUILD_BINS / ext[a], 1e37f) : 0.0f;
         float4 box_ext = nhi - nlo;
-        float span = fmax(fmax(box_ext.x, box_ext.y), box_ext.z);
+        float span = BMAX(BMAX(box_ext.x, box_ext.y), box_ext.z);
         float inv = span > 0.0f ? 1.0f / span : 1.0f;
 
         float4 blo[3 * MLT_BUILD_BINS], bhi[3 * MLT_BUILD_BINS];
@@ -106,46 +111,48 @@ __kernel void bvh_build_level(MLT_KARGS_bvh_build_level)
             int b0 = bin_of(c.x, cm[0], scale[0]);
             int b1 = MLT_BUILD_BINS + bin_of(c.y, cm[1], scale[1]);
             int b2 = 2 * MLT_BUILD_BINS + bin_of(c.z, cm[2], scale[2]);
-            blo[b0] = fmin(blo[b0], l); bhi[b0] = fmax(bhi[b0], h); bcnt[b0]++;
-            blo[b1] = fmin(blo[b1], l); bhi[b1] = fmax(bhi[b1], h); bcnt[b1]++;
-            blo[b2] = fmin(blo[b2], l); bhi[b2] = fmax(bhi[b2], h); bcnt[b2]++;
+            blo[b0] = BMIN(blo[b0], l); bhi[b0] = BMAX(bhi[b0], h); bcnt[b0]++;
+            blo[b1] = BMIN(blo[b1], l); bhi[b1] = BMAX(bhi[b1], h); bcnt[b1]++;
+            blo[b2] = BMIN(blo[b2], l); bhi[b2] = BMAX(bhi[b2], h); bcnt[b2]++;
         }
+        /* sweeps without data-dependent branches: empty bins hold inverted boxes (no-ops
+         * in the unions), and a boundary after an empty bin repeats the previous boundary's
+         * cost exactly, which the strict < never takes */
         for (int a = 0; a < 3; a++) {
-            if (!(ext[a] > 0.0f)) continue;
             __private float4* alo = blo + a * MLT_BUILD_BINS;
             __private float4* ahi = bhi + a * MLT_BUILD_BINS;
             __private uint* acnt = bcnt + a * MLT_BUILD_BINS;
-            /* right_area[b]: the box of bins b.. (only read after a non-empty bin b - 1) */
             float right_area[MLT_BUILD_BINS];
             float4 rlo = (float4)(MLT_INF), rhi = (float4)(-MLT_INF);
-            float ra = 0.0f;
             for (int b = MLT_BUILD_BINS - 1; b > 0; b--) {
-                if (acnt[b]) {
-                    rlo = fmin(rlo, alo[b]); rhi = fmax(rhi, ahi[b]);
-                    ra = scaled_area(rlo, rhi, inv);
-                }
-                right_area[b] = ra;
+                rlo = BMIN(rlo, alo[b]); rhi = BMAX(rhi, ahi[b]);
+                right_area[b] = scaled_area(rlo, rhi, inv);
             }
             float4 llo = (float4)(MLT_INF), lhi = (float4)(-MLT_INF);
             uint n_left = 0;
+            float axis_cost = INFINITY;
+            int axis_bin = 0;
+            uint axis_left = 0;
             for (int b = 0; b < MLT_BUILD_BINS - 1; b++) {
-                if (acnt[b] == 0) continue;        /* splits only after a non-empty bin */
-                llo = fmin(llo, alo[b]); lhi = fmax(lhi, ahi[b]);
+                llo = BMIN(llo, alo[b]); lhi = BMAX(lhi, ahi[b]);
                 n_left += acnt[b];
-                if (n_left == count) break;        /* nothing right of it */
                 float cost = scaled_area(llo, lhi, inv) * (float)n_left + right_area[b + 1] * (float)(count - n_left);
-                if (cost < best_cost) {
-                    best_cost = cost; best_axis = a; best_bin = b + 1; best_left = n_left;
-                    best_cmin = cm[a]; best_scale = scale[a];
-                }
+                bool better = n_left > 0 && n_left < count && cost < axis_cost;
+                axis_cost = better ? cost : axis_cost;
+                axis_bin = better ? b + 1 : axis_bin;
+                axis_left = better ? n_left : axis_left;
+            }
+            if (ext[a] > 0.0f && axis_cost < best_cost) {
+                best_cost = axis_cost; best_axis = a; best_bin = axis_bin; best_left = axis_left;
+                best_cmin = cm[a]; best_scale = scale[a];
             }
         }
         float a_par = scaled_area(nlo, nhi, inv);
-        float split_cost = isinf(best_cost) ? INFINITY : 1.0f + best_cost / fmax(a_par, 1e-30f);
+        float split_cost = best_cost == INFINITY ? INFINITY : 1.0f + best_cost / BMAX(a_par, 1e-30f);
         bool leaf = count <= max_sah_leaf && split_cost >= (float)count;
         if (!leaf) {
             uint log2c = 32 - clz(count - 1);   /* ceil(log2(count)) for count >= 2 */
-            if (isinf(best_cost) || level + log2c + 1 >= max_depth - 1) {
+            if (best_cost == INFINITY || level + log2c + 1 >= max_depth - 1) {
                 best_axis = 0;
                 for (int a = 1; a < 3; a++)
                     if (ext[a] > ext[best_axis]) best_axis = a;
@@ -174,10 +181,10 @@ __kernel void bvh_build_level(MLT_KARGS_bvh_build_level)
         bool left = mode == SPLIT_MEDIAN ? i < mid : bin_of(axis_of(c, best_axis), best_cmin, best_scale) < best_bin;
         uint o = left ? l++ : rr++;
         dst_lo[o] = lo_i; dst_hi[o] = hi_i;
-        llo = fmin(llo, left ? lo_i : big); lhi = fmax(lhi, left ? hi_i : -big);
-        lcmin = fmin(lcmin, left ? c : big); lcmax = fmax(lcmax, left ? c : -big);
-        rlo = fmin(rlo, left ? big : lo_i); rhi = fmax(rhi, left ? -big : hi_i);
-        rcmin = fmin(rcmin, left ? big : c); rcmax = fmax(rcmax, left ? -big : c);
+        llo = BMIN(llo, left ? lo_i : big); lhi = BMAX(lhi, left ? hi_i : -big);
+        lcmin = BMIN(lcmin, left ? c : big); lcmax = BMAX(lcmax, left ? c : -big);
+        rlo = BMIN(rlo, left ? big : lo_i); rhi = BMAX(rhi, left ? -big : hi_i);
+        rcmin = BMIN(rcmin, left ? big : c); rcmax = BMAX(rcmax, left ? -big : c);
     }
     __global float4* cr = child_rec + 8 * gid;
     cr[0] = (float4)(llo.xyz, 0.0f); cr[1] = (float4)(lhi.xyz, 0.0f);

@@ -109,21 +109,29 @@ def sah_cost(bvh: Bvh) -> float:
 
 
 def _to_f32_down(x):
+    """float32 values <= x (x rounded towards -inf)."""
     f = x.astype(np.float32)
     if x.dtype != np.float32:
-        bad = f.astype(x.dtype) > x
-        if bad.any():
-            f[bad] = np.nextafter(f[bad], -_F32_INF)
+        f = np.where(f.astype(x.dtype) > x, np.nextafter(f, -_F32_INF), f)
     return f
 
 
 def _to_f32_up(x):
+    """float32 values >= x (x rounded towards +inf)."""
     f = x.astype(np.float32)
     if x.dtype != np.float32:
-        bad = f.astype(x.dtype) < x
-        if bad.any():
-            f[bad] = np.nextafter(f[bad], _F32_INF)
+        f = np.where(f.astype(x.dtype) < x, np.nextafter(f, _F32_INF), f)
     return f
+
+
+def column_min(a: np.ndarray) -> np.ndarray:
+    """``a.min(axis=0)`` of an (N, 3) array, per column (numpy's axis-0 reduction over
+    three-wide rows is ~10x slower)."""
+    return np.array([a[:, k].min() for k in range(a.shape[1])], a.dtype)
+
+
+def column_max(a: np.ndarray) -> np.ndarray:
+    return np.array([a[:, k].max() for k in range(a.shape[1])], a.dtype)
 
 
 def _empty_bvh() -> Bvh:
@@ -135,8 +143,8 @@ def _empty_bvh() -> Bvh:
                depth=1, sah_cost=0.0)
 
 
-def prepare_bounds(bmin, bmax, centroid=None, max_leaf: int = 4, n_bins: int = 16):
-    """Checked float32 builder input: ``(lo32, hi32, cent32)``, the boxes rounded outwards
+def prepare_bounds(bmin, bmax, max_leaf: int = 4, n_bins: int = 16):
+    """Checked float32 builder input: ``(lo32, hi32)``, the boxes rounded outwards
     (``None`` for an empty input). Raises ``ValueError`` on bad shapes, parameters or
     non-finite input. Shared by this builder and the device one (bvh_device.py)."""
     bmin = np.asarray(bmin)
@@ -163,16 +171,18 @@ def prepare_bounds(bmin, bmax, centroid=None, max_leaf: int = 4, n_bins: int = 1
     hi32 = _to_f32_up(bmax)
     # keep boxes well formed (an inverted prim box would still be "contained")
     lo32, hi32 = np.minimum(lo32, hi32), np.maximum(lo32, hi32)
+    return lo32, hi32
+
+
+def _centroids(lo32, hi32, centroid):
     if centroid is None:
-        cent = (0.5 * (lo32.astype(np.float64) + hi32)).astype(np.float32)
-    else:
-        cent = np.asarray(centroid)
-        if cent.shape != bmin.shape:
-            raise ValueError(f"centroid must be (N, 3); got {cent.shape}")
-        if not np.isfinite(cent).all():
-            raise ValueError("centroids must be finite")
-        cent = cent.astype(np.float32)
-    return lo32, hi32, cent
+        return (0.5 * (lo32.astype(np.float64) + hi32)).astype(np.float32)
+    cent = np.asarray(centroid)
+    if cent.shape != lo32.shape:
+        raise ValueError(f"centroid must be (N, 3); got {cent.shape}")
+    if not np.isfinite(cent).all():
+        raise ValueError("centroids must be finite")
+    return cent.astype(np.float32)
 
 
 def build_bvh(bmin, bmax, centroid=None, max_leaf: int = 4, n_bins: int = 16,
@@ -186,10 +196,11 @@ def build_bvh(bmin, bmax, centroid=None, max_leaf: int = 4, n_bins: int = 16,
     for the node layout.  Raises ``ValueError`` on bad shapes or non-finite
     input.
     """
-    prepared = prepare_bounds(bmin, bmax, centroid, max_leaf, n_bins)
+    prepared = prepare_bounds(bmin, bmax, max_leaf, n_bins)
     if prepared is None:
         return _empty_bvh()
-    lo32, hi32, cent = prepared
+    lo32, hi32 = prepared
+    cent = _centroids(lo32, hi32, centroid)
     n = lo32.shape[0]
     max_leaf = int(max_leaf)
     nb = int(n_bins)

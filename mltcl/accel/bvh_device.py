@@ -18,7 +18,8 @@ import os
 
 import numpy as np
 
-from mltcl.accel.bvh import MAX_DEPTH, Bvh, _empty_bvh, build_bvh, prepare_bounds, sah_cost
+from mltcl.accel.bvh import (MAX_DEPTH, Bvh, _empty_bvh, build_bvh, column_max, column_min, prepare_bounds,
+                             sah_cost)
 from mltcl.errors import ParameterError
 
 __all__ = ["build_bvh_device", "build_bvh_auto", "DEVICE_BUILD_MIN_PRIMS", "BUILDERS"]
@@ -57,10 +58,10 @@ def build_bvh_device(device, bmin, bmax, max_leaf: int = 4, n_bins: int = 16,
 
     from mltcl.device.kernel_args import BVH_BUILD_LEVEL
 
-    prepared = prepare_bounds(bmin, bmax, None, max_leaf, n_bins)
+    prepared = prepare_bounds(bmin, bmax, max_leaf, n_bins)
     if prepared is None:
         return _empty_bvh()
-    lo32, hi32, cent = prepared
+    lo32, hi32 = prepared
     n = lo32.shape[0]
     max_leaf = int(max_leaf)
     max_sah_leaf = max(int(max_sah_leaf), max_leaf)
@@ -79,7 +80,9 @@ def build_bvh_device(device, bmin, bmax, max_leaf: int = 4, n_bins: int = 16,
     open_bufs = [device.empty(4 * max_open, writable=False) for _ in range(4)]
     split_out = device.empty(8 * max_open)
     root_rec = np.zeros((4, 4), np.float32)
-    root_rec[:, :3] = [lo32.min(axis=0), hi32.max(axis=0), cent.min(axis=0), cent.max(axis=0)]
+    cent = np.float32(0.5) * lo32 + np.float32(0.5) * hi32     # the kernel's centre()
+    root_rec[:, :3] = [column_min(lo32), column_max(hi32), column_min(cent), column_max(cent)]
+    del cent
     recs = [device.empty(128 * max_open), device.empty(128 * max_open)]
     cl.enqueue_copy(q, recs[0], root_rec)
 
