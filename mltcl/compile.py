@@ -332,14 +332,13 @@ def compile_scene(scene: Scene, hide_emitters: bool | None = None, bvh_width: in
     n_emitters = sum(1 for e in scene.emitters if e.kind != "area") + \
         sum(1 for m in scene.meshes if m.emitter is not None) + sum(1 for s in scene.spheres if s.emitter is not None)
     env_light = NULL_INDEX
-    p0, p1, p2 = (pos0[tri_vidx[:, k]].astype(np.float64) for k in range(3)) if n_tris else (np.zeros((0, 3)),) * 3
-    tri_area = 0.5 * np.linalg.norm(np.cross(p1 - p0, p2 - p0), axis=1) if n_tris else np.zeros(0)
     for mi, m in enumerate(scene.meshes):
         if m.emitter is None:
             continue
         em = scene.emitters[m.emitter]
         tris = np.nonzero(tri_mesh_idx == mi)[0]
-        areas = tri_area[tris]
+        p0, p1, p2 = (pos0[tri_vidx[tris, k]].astype(np.float64) for k in range(3))
+        areas = 0.5 * np.linalg.norm(np.cross(p1 - p0, p2 - p0), axis=1)
         total = areas.sum()
         if not total > 0:
             raise SceneError(f"emitting shape {m.name!r} has zero area", m.loc)
@@ -411,10 +410,13 @@ def compile_scene(scene: Scene, hide_emitters: bool | None = None, bvh_width: in
     env_data = env_data_arr if env_data_arr is not None else np.zeros(1, np.float32)
 
     # ---- BVH over triangles then spheres (bounds cover both shutter times)
-    if n_tris:
-        q0, q1, q2 = (pos1[tri_vidx[:, k]] for k in range(3))
-        tb_min = np.minimum.reduce([p0, p1, p2, q0, q1, q2]).astype(np.float64)
-        tb_max = np.maximum.reduce([p0, p1, p2, q0, q1, q2]).astype(np.float64)
+    if n_tris:   # float32 corners: their bounds are exact
+        corners = [pos0[tri_vidx[:, k]] for k in range(3)]
+        if (tri_info["flags"] & PRIM_MOVING).any():
+            corners += [pos1[tri_vidx[:, k]] for k in range(3)]
+        tb_min, tb_max = corners[0], corners[0]
+        for c in corners[1:]:
+            tb_min, tb_max = np.minimum(tb_min, c), np.maximum(tb_max, c)
     else:
         tb_min = tb_max = np.zeros((0, 3))
     if len(spheres):
@@ -423,7 +425,7 @@ def compile_scene(scene: Scene, hide_emitters: bool | None = None, bvh_width: in
         r = spheres["radius"].astype(np.float64)[:, None]
         sb_min, sb_max = np.minimum(c0, c1) - r, np.maximum(c0, c1) + r
     else:
-        sb_min = sb_max = np.zeros((0, 3))
+        sb_min = sb_max = np.zeros((0, 3), np.float32)
     bvh = build_bvh_auto(np.concatenate([tb_min, sb_min]), np.concatenate([tb_max, sb_max]), device)
     if bvh.depth > BVH_MAX_DEPTH:
         raise SceneError(f"BVH depth {bvh.depth} exceeds the traversal stack ({BVH_MAX_DEPTH})", None)
@@ -489,25 +491,29 @@ def _pack_blocks(prim_index, slot_block, slot_lane, n_blocks, n_tris, tri_pos0, 
     """TriBlock arrays (shutter open, shutter close) for the wide BVH leaves: slot j of
     prim_index goes to lane slot_lane[j] of block slot_block[j]. Edges are computed in
     float32, exactly as the kernel's binary path computes them from pos0."""
+    B = L.TRI_BLOCK
     blocks = L.TRI_BLOCK_S.zeros(n_blocks)
-    blocks["prim"] = NULL_INDEX
     blocks1 = L.TRI_BLOCK_S.zeros(n_blocks if tri_pos1 is not None else 1)
     is_tri = prim_index < n_tris
-    tb, tl, tp = slot_block[is_tri], slot_lane[is_tri], prim_index[is_tri]
-    sb, sl, sp = slot_block[~is_tri], slot_lane[~is_tri], prim_index[~is_tri]
+    lane = slot_block * B + slot_lane          # (block, lane) as one flat index
+    tf, tp, sf, sp = lane[is_tri], prim_index[is_tri], lane[~is_tri], prim_index[~is_tri]
     for dst, pos in ((blocks, tri_pos0), (blocks1, tri_pos1)):
         if pos is None or not len(tp):
             continue
-        P = pos.reshape(-1, 9)[tp]          # vertex k, axis a at 3 * k + a
-        dst["v"][tb[:, None], L.TRI_BLOCK * np.arange(9)[None, :] + tl[:, None]] = P
-    blocks["prim"][tb, tl] = tp
-    blocks["prim"][sb, sl] = sp
-    flags = np.zeros(n_blocks, np.uint32)
-    np.bitwise_or.at(flags, sb, (1 << sl).astype(np.uint32))
-    np.bitwise_or.at(flags, tb, (1 << (tl + L.TRI_BLOCK + 1)).astype(np.uint32))
+        rows = np.zeros((n_blocks * B, 9), np.float32)     # (block, lane) -> vertex k, axis a at 3k + a
+        rows[tf] = pos.reshape(-1, 9)[tp]
+        dst["v"] = rows.reshape(n_blocks, B, 9).transpose(0, 2, 1).reshape(n_blocks, 9 * B)
+    prim = np.full(n_blocks * B, NULL_INDEX, np.uint32)
+    prim[tf] = tp
+    prim[sf] = sp
+    blocks["prim"] = prim.reshape(n_blocks, B)
+    # lanes are distinct bits of their block's flags: a sum per block is their OR
+    bits = np.concatenate([np.left_shift(1, slot_lane[~is_tri]), np.left_shift(1, slot_lane[is_tri] + B + 1)])
+    flags = np.bincount(np.concatenate([slot_block[~is_tri], slot_block[is_tri]]), weights=bits,
+                        minlength=n_blocks).astype(np.uint32)
     if tri_pos1 is not None and len(tp):
         mv = (tri_info["flags"][tp] & PRIM_MOVING) != 0
-        flags[tb[mv]] |= np.uint32(1 << L.TRI_BLOCK)
+        flags[slot_block[is_tri][mv]] |= np.uint32(1 << B)
         blocks1["prim"] = blocks["prim"]
     blocks["flags"] = flags
     return blocks, blocks1
