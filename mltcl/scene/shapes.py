@@ -272,18 +272,20 @@ def vertex_normals(v: np.ndarray, f: np.ndarray) -> np.ndarray:
     Wuethrich 1998), normalised. Faces of zero area add nothing; a vertex whose sum is
     zero gets Mitsuba's placeholder (1, 0, 0)."""
     v = np.asarray(v, np.float64)
-    f = np.asarray(f, np.int64)
-    p = v[f]                                         # (F, 3 corners, 3)
-    n = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
-    length = np.linalg.norm(n, axis=1)
-    ok = length > 0
-    p, f, n = p[ok], f[ok], n[ok] / length[ok, None]
+    f = np.asarray(f, np.int64).reshape(-1, 3)
+    p0 = v[f[:, 0]]
+    e01, e02 = v[f[:, 1]] - p0, v[f[:, 2]] - p0
+    e12 = e02 - e01
+    n = np.cross(e01, e02)
+    length = np.sqrt(np.einsum("ij,ij->i", n, n))
+    inv = np.divide(1.0, length, out=np.zeros_like(length), where=length > 0)   # zero-area faces add nothing
+    # interior angle at each corner: atan2(|a x b|, a . b); |a x b| is twice the area at all three
+    dots = (np.einsum("ij,ij->i", e01, e02), -np.einsum("ij,ij->i", e12, e01), np.einsum("ij,ij->i", e02, e12))
     out = np.zeros_like(v)
-    for j in range(3):
-        a = p[:, (j + 1) % 3] - p[:, j]
-        b = p[:, (j + 2) % 3] - p[:, j]
-        angle = np.arctan2(np.linalg.norm(np.cross(a, b), axis=1), np.einsum("ij,ij->i", a, b))
-        np.add.at(out, f[:, j], n * angle[:, None])
+    for j, d in enumerate(dots):
+        w = np.arctan2(length, d) * inv
+        for a in range(3):
+            out[:, a] += np.bincount(f[:, j], weights=n[:, a] * w, minlength=len(v))
     length = np.linalg.norm(out, axis=1)
     good = length > 0
     out[good] /= length[good, None]
