@@ -42,6 +42,7 @@ and therefore always terminates within the depth limit.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Optional
 
 import numpy as np
 
@@ -62,6 +63,10 @@ class Bvh:
     prim_index: np.ndarray  # (N,) uint32: primitive ids in leaf order
     depth: int              # nodes on the longest root-to-leaf path (<= MAX_DEPTH)
     sah_cost: float         # SAH cost (traversal 1, intersection 1), relative to the root area
+    #: per node: first prim_index slot and primitive count of its subtree (the builders
+    #: know them; None: mltcl.accel.wide.subtree_ranges derives them)
+    sub_start: Optional[np.ndarray] = None
+    sub_count: Optional[np.ndarray] = None
 
     @property
     def n_nodes(self) -> int:
@@ -219,6 +224,8 @@ def build_bvh(bmin, bmax, centroid=None, max_leaf: int = 4, n_bins: int = 16,
     out_hi = np.empty((max_nodes, 3), np.float32)
     out_lf = np.zeros(max_nodes, np.uint32)
     out_cnt = np.zeros(max_nodes, np.uint32)
+    out_start = np.zeros(max_nodes, np.int64)
+    out_size = np.zeros(max_nodes, np.int64)
     prim_index = np.empty(n, np.uint32)
 
     # per-axis orderings of the active primitives, sorted by centroid in each node
@@ -338,6 +345,8 @@ def build_bvh(bmin, bmax, centroid=None, max_leaf: int = 4, n_bins: int = 16,
 
         out_lo[nid] = node_lo
         out_hi[nid] = node_hi
+        out_start[nid] = gstart
+        out_size[nid] = cnt
         leaf_ids = nid[is_leaf]
         out_cnt[leaf_ids] = cnt[is_leaf]
         out_lf[leaf_ids] = gstart[is_leaf]
@@ -413,6 +422,7 @@ def build_bvh(bmin, bmax, centroid=None, max_leaf: int = 4, n_bins: int = 16,
     m_nodes = next_id
     bvh = Bvh(bmin=out_lo[:m_nodes].copy(), bmax=out_hi[:m_nodes].copy(),
               left_first=out_lf[:m_nodes].copy(), count=out_cnt[:m_nodes].copy(),
-              prim_index=prim_index, depth=int(depth), sah_cost=0.0)
+              prim_index=prim_index, depth=int(depth), sah_cost=0.0,
+              sub_start=out_start[:m_nodes].copy(), sub_count=out_size[:m_nodes].copy())
     bvh.sah_cost = sah_cost(bvh)
     return bvh

@@ -88,6 +88,8 @@ def build_bvh_device(device, bmin, bmax, max_leaf: int = 4, n_bins: int = 16,
 
     out_lf = np.zeros(max_nodes, np.uint32)
     out_cnt = np.zeros(max_nodes, np.uint32)
+    sub_start = np.zeros(max_nodes, np.int64)
+    sub_count = np.zeros(max_nodes, np.int64)
     start = np.zeros(1, np.uint32)
     count = np.array([n], np.uint32)
     nid = np.zeros(1, np.uint32)
@@ -106,6 +108,8 @@ def build_bvh_device(device, bmin, bmax, max_leaf: int = 4, n_bins: int = 16,
         split = np.empty((K, 2), np.uint32)
         cl.enqueue_copy(q, split, split_out)          # blocking: this level's decisions
         internal = split[:, 0] != _SPLIT_LEAF
+        sub_start[nid] = start
+        sub_count[nid] = count
         leaf_ids = nid[~internal]
         out_cnt[leaf_ids] = count[~internal]
         out_lf[leaf_ids] = start[~internal]
@@ -140,7 +144,7 @@ def build_bvh_device(device, bmin, bmax, max_leaf: int = 4, n_bins: int = 16,
         b.release()
     bvh = Bvh(bmin=np.ascontiguousarray(lo4[:, :3]), bmax=np.ascontiguousarray(hi4[:, :3]),
               left_first=out_lf[:m].copy(), count=out_cnt[:m].copy(), prim_index=prim_index,
-              depth=int(depth), sah_cost=0.0)
+              depth=int(depth), sah_cost=0.0, sub_start=sub_start[:m], sub_count=sub_count[:m])
     bvh.sah_cost = sah_cost(bvh)
     return bvh
 

@@ -67,6 +67,8 @@ def _area(lo, hi):
 def subtree_ranges(bvh: Bvh):
     """(first prim_index slot, primitive count) of every binary node's subtree: a subtree's
     primitives are contiguous in prim_index (the builder lays children out left, right)."""
+    if bvh.sub_start is not None and bvh.sub_count is not None:
+        return bvh.sub_start, bvh.sub_count
     lf = bvh.left_first.astype(np.int64)
     if bvh.n_prims == 0:
         return np.zeros(bvh.n_nodes, np.int64), np.zeros(bvh.n_nodes, np.int64)
