@@ -93,13 +93,23 @@ def _icosphere_obj(path, subdivisions):
     return len(f)
 
 
-def _mesh_scene_xml(scene_path, tmp, subdiv):
-    """cbox.xml with its small box replaced by an icosphere of 20 * 4^subdiv triangles."""
-    obj = os.path.join(tmp, "icosphere.obj")
-    n_tris = _icosphere_obj(obj, subdiv)
+def _icosphere_ply(path, subdivisions):
+    """The same icosphere as a binary little-endian PLY (trimesh's writer)."""
+    import trimesh
+    m = trimesh.creation.icosphere(subdivisions=subdivisions, radius=1.0)
+    with open(path, "wb") as fh:
+        fh.write(trimesh.exchange.ply.export_ply(m, encoding="binary", vertex_normal=False))
+    return len(m.faces)
+
+
+def _mesh_scene_xml(scene_path, tmp, subdiv, fmt="obj"):
+    """cbox.xml with its small box replaced by an icosphere of 20 * 4^subdiv triangles, in
+    an OBJ (``fmt="obj"``) or binary PLY (``fmt="ply"``) file."""
+    obj = os.path.join(tmp, f"icosphere.{fmt}")
+    n_tris = (_icosphere_ply if fmt == "ply" else _icosphere_obj)(obj, subdiv)
     with open(scene_path) as fh:
         xml = fh.read()
-    shape = (f'<shape type="obj" id="bigmesh"><string name="filename" value="{obj}"/>'
+    shape = (f'<shape type="{fmt}" id="bigmesh"><string name="filename" value="{obj}"/>'
              '<transform name="to_world"><scale value="0.3"/>'
              '<translate x="0.335" y="-0.7" z="0.38"/></transform><ref id="white"/></shape>\n</scene>')
     start = xml.find('<shape type="cube" id="small-box">')
@@ -107,7 +117,7 @@ def _mesh_scene_xml(scene_path, tmp, subdiv):
         end = xml.find("</shape>", start) + len("</shape>")
         xml = xml[:start] + xml[end:]
     xml = xml.replace("</scene>", shape)
-    xml_path = os.path.join(tmp, "cbox_1m.xml")
+    xml_path = os.path.join(tmp, f"cbox_1m_{fmt}.xml")
     with open(xml_path, "w") as fh:
         fh.write(xml)
     return xml_path, n_tris

@@ -147,7 +147,7 @@ def bench_scene(dev, scene, rng):
     tracers = {}
     for w in WIDTHS:
         t = time.perf_counter()
-        ps = compile_scene(scene, bvh_width=w)
+        ps = compile_scene(scene, bvh_width=w, device=dev)
         fig["build"][f"w{w}"] = round(time.perf_counter() - t, 3)
         tracers[w] = Tracer(dev, ps)
         fig["build"][f"w{w}_nodes"] = ps.stats["bvh_nodes"]

@@ -1,0 +1,193 @@
+"""Scene build benchmark: BVH build speed and quality, and time to first render of a
+1.3 M-triangle binary PLY. Prints one JSON object
+
+    {"bench": "build", "commit": ..., "device": ..., "figures": {...}}
+
+figures:
+  build       per input (cbox; ajar (its torus.obj); the test mesh lumpy_bare.ply; soups of
+              10k / 100k / 1M triangles as bench_bvh.py makes them; the 1.3 M-triangle
+              icosphere): the numpy builder (``host``, mltcl.accel.bvh, the builder before
+              issue 7) and the device builder (``device``, mltcl.accel.bvh_device), runs
+              alternated, median seconds and M triangles/s of each, and the SAH cost of both
+              trees: ``sah`` binary (traversal 1 + intersection 1 per primitive) and
+              ``sah_wide8`` (the 8-wide tree the renderer traverses: 1 per node visit, 1 per
+              4-triangle block); ``sah_ratio`` = device / host (1.0: same quality)
+  trace       Mrays/s of camera and diffuse-bounce rays through the 8-wide trees of both
+              builders on cbox + the 1.3 M-triangle icosphere (kernels/tests/bvh_test.cl, as
+              bench_traverse.py; alternated): render speed must not drop
+  first_render whole-process seconds of ``python -m mltcl render cbox_1m_ply.xml --spp 1``
+              (load the PLY, vertex normals, compile, BVH build, upload, kernel build, one
+              launch of 1 spp, EXR write): ``cold`` with empty mltcl and PoCL kernel caches,
+              ``warm`` with filled ones (median of --rounds), ``host_builder`` warm with
+              MLTCL_BVH_BUILDER=host; with --baseline DIR also another checkout (warm)
+
+Environment: MLTCL_DEVICE picks the OpenCL device. BENCH_QUICK=1: soups up to 100k, a
+82k-triangle icosphere, one round. Takes ~3 minutes on a 2-core CPU (the numpy builder on
+the 1.3 M mesh is most of it).
+
+    python bench/bench_build.py [--rounds 3] [--baseline /path/to/old/checkout] >> bench/history.jsonl
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from common import REPO, device_name, emit, log  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from bench_bvh import sphere_soup  # noqa: E402
+from bench_path import _mesh_scene_xml  # noqa: E402
+from mltcl.accel.bvh import build_bvh  # noqa: E402
+from mltcl.accel.bvh_device import build_bvh_device  # noqa: E402
+from mltcl.accel.wide import TRI_BLOCK, collapse_bvh, leaf_blocks, wide_sah_cost  # noqa: E402
+from mltcl.compile import compile_scene  # noqa: E402
+from mltcl.device import select_device  # noqa: E402
+from mltcl.render import default_scene_path  # noqa: E402
+from mltcl.scene import load_scene  # noqa: E402
+
+QUICK = os.environ.get("BENCH_QUICK", "") not in ("", "0")
+
+
+def scene_bounds(scene_path):
+    """Primitive bounds of a scene as compile_scene passes them to the builder."""
+    ps = compile_scene(load_scene(scene_path), bvh_width=2)
+    p = ps.pos0.reshape(-1, 3, 3)[:ps.n_tris]
+    lo, hi = p.min(axis=1), p.max(axis=1)
+    if ps.n_spheres:
+        c, r = ps.spheres["center"], ps.spheres["radius"][:, None]
+        lo, hi = np.concatenate([lo, c - r]), np.concatenate([hi, c + r])
+    return lo, hi
+
+
+def _wide8_sah(bvh):
+    wide = collapse_bvh(bvh, 8)
+    leaf_blocks(bvh, wide, TRI_BLOCK)
+    return wide_sah_cost(wide)
+
+
+def bench_builders(dev, name, lo, hi, reps):
+    times = {"host": [], "device": []}
+    trees = {}
+    for _ in range(reps):
+        for k, fn in (("host", lambda: build_bvh(lo, hi)), ("device", lambda: build_bvh_device(dev, lo, hi))):
+            t = time.perf_counter()
+            trees[k] = fn()
+            times[k].append(time.perf_counter() - t)
+    n = len(lo)
+    f = {"tris": n}
+    for k, v in times.items():
+        s = float(np.median(v))
+        f[k] = {"seconds": round(s, 4), "mtris_per_s": round(n / s / 1e6, 3), "all_s": [round(x, 4) for x in v],
+                "sah": round(trees[k].sah_cost, 4), "sah_wide8": round(_wide8_sah(trees[k]), 4),
+                "depth": trees[k].depth, "nodes": trees[k].n_nodes}
+    f["speedup"] = round(f["host"]["seconds"] / f["device"]["seconds"], 2)
+    f["sah_ratio"] = round(f["device"]["sah"] / f["host"]["sah"], 5)
+    f["sah_wide8_ratio"] = round(f["device"]["sah_wide8"] / f["host"]["sah_wide8"], 5)
+    log(name, f)
+    return f
+
+
+def bench_trace(dev, scene_path, reps=5):
+    """Camera and bounce rays through the 8-wide trees of both builders (alternated)."""
+    import mltcl.accel.bvh_device as bd
+    from bench_traverse import N_RAYS, Tracer, bounce_rays, camera_rays, hit_frames
+    scene = load_scene(scene_path)
+    tracers = {}
+    for k in ("host", "device"):
+        os.environ["MLTCL_BVH_BUILDER"] = k
+        try:
+            tracers[k] = Tracer(dev, compile_scene(scene, bvh_width=8, device=dev))
+        finally:
+            del os.environ["MLTCL_BVH_BUILDER"]
+    assert bd.builder_choice() == "auto"
+    rng = np.random.default_rng(0)
+    ps = tracers["host"].ps
+    cam = camera_rays(ps, rng, N_RAYS)
+    t, p, _ = tracers["host"].trace(dev.buffer(cam), len(cam), 0)
+    pt, nrm = hit_frames(ps, cam, t, p)
+    fig = {}
+    for kind, rays in (("camera", cam), ("bounce", bounce_rays(pt, nrm, rng))):
+        buf = dev.buffer(rays)
+        res = {k: [] for k in tracers}
+        hits = {k: float((tr.trace(buf, len(rays), 0)[1] != 0xFFFFFFFF).mean()) for k, tr in tracers.items()}
+        for _ in range(reps):
+            for k, tr in tracers.items():
+                res[k] += tr.trace(buf, len(rays), 0)[2]
+        fig[kind] = {"rays": len(rays), "hit_fraction": {k: round(v, 4) for k, v in hits.items()},
+                     **{f"{k}_mrays_s": round(len(rays) / float(np.median(v)) / 1e6, 3) for k, v in res.items()}}
+        fig[kind]["ratio_device_over_host"] = round(fig[kind]["device_mrays_s"] / fig[kind]["host_mrays_s"], 3)
+        log(kind, fig[kind])
+    return fig
+
+
+def _render_s(scene_path, out, env):
+    cmd = [sys.executable, "-m", "mltcl", "render", scene_path, "--spp", "1", "-q", "-o", out]
+    t = time.perf_counter()
+    r = subprocess.run(cmd, env=env, capture_output=True, text=True, cwd=tempfile.gettempdir())
+    dt = time.perf_counter() - t
+    if r.returncode != 0:
+        raise RuntimeError(f"{' '.join(cmd)} failed:\n{r.stderr[-2000:]}")
+    return dt
+
+
+def bench_first_render(scene_path, tmp, rounds, baseline):
+    out = os.path.join(tmp, "out.exr")
+    base_env = dict(os.environ)
+    base_env["PYTHONPATH"] = REPO + os.pathsep + base_env.get("PYTHONPATH", "")
+    cold_dir = os.path.join(tmp, "cold")
+    cold = []
+    for i in range(rounds):
+        e = dict(base_env, MLTCL_CACHE_DIR=os.path.join(cold_dir, f"mltcl{i}"),
+                 POCL_CACHE_DIR=os.path.join(cold_dir, f"pocl{i}"))
+        cold.append(_render_s(scene_path, out, e))
+    contestants = {"warm": base_env, "host_builder": dict(base_env, MLTCL_BVH_BUILDER="host")}
+    if baseline:
+        contestants["baseline"] = dict(base_env, PYTHONPATH=os.path.abspath(baseline) + os.pathsep
+                                       + os.environ.get("PYTHONPATH", ""))
+    for e in contestants.values():   # warm-up: kernel caches
+        _render_s(scene_path, out, e)
+    times = {k: [] for k in contestants}
+    for _ in range(rounds):
+        for k, e in contestants.items():
+            times[k].append(_render_s(scene_path, out, e))
+        log("first render", {k: round(v[-1], 2) for k, v in times.items()})
+    fig = {"cold": {"median_s": round(float(np.median(cold)), 3), "all_s": [round(x, 3) for x in cold]}}
+    for k, v in times.items():
+        fig[k] = {"median_s": round(float(np.median(v)), 3), "all_s": [round(x, 3) for x in v]}
+    return fig
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--rounds", type=int, default=1 if QUICK else 3)
+    ap.add_argument("--baseline", default=None, help="another mltcl checkout to time in first_render")
+    args = ap.parse_args()
+    dev = select_device()
+    figures = {"build": {}}
+    build_bvh_device(dev, *sphere_soup(1000))      # build kernel compiled / loaded from cache
+    inputs = [("cbox", lambda: scene_bounds(default_scene_path())),
+              ("lumpy_ply", lambda: scene_bounds(os.path.join(REPO, "tests", "data", "scenes", "meshes",
+                                                              "ply_bare.xml"))),
+              ("ajar", lambda: scene_bounds(os.path.join(REPO, "scenes", "ajar.xml")))]
+    inputs += [(f"soup_{k}", lambda n=n: sphere_soup(n)) for k, n in
+               [("10k", 10_000), ("100k", 100_000)] + ([] if QUICK else [("1M", 1_000_000)])]
+    with tempfile.TemporaryDirectory(prefix="mltcl_bench_build_") as tmp:
+        xml_path, n_tris = _mesh_scene_xml(default_scene_path(), tmp, 6 if QUICK else 8, fmt="ply")
+        inputs.append(("icosphere_ply", lambda: scene_bounds(xml_path)))
+        for name, make in inputs:
+            lo, hi = make()
+            figures["build"][name] = bench_builders(dev, name, lo, hi, 3 if len(lo) <= 200_000 else 2)
+        figures["trace"] = bench_trace(dev, xml_path)
+        figures["first_render"] = bench_first_render(xml_path, tmp, args.rounds, args.baseline)
+        figures["first_render"]["scene_tris"] = n_tris
+    emit("build", figures, device=device_name(dev))
+
+
+if __name__ == "__main__":
+    main()
