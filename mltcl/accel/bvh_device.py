@@ -42,11 +42,13 @@ def _float4(xyz: np.ndarray, w_bits: np.ndarray | None = None) -> np.ndarray:
 
 
 def _local_size(n_open: int, device) -> int:
-    """Few wide nodes near the root: one work-item per work-group, so that each runs on
-    its own core; many small nodes further down: groups amortise the scheduling."""
-    if n_open < 1024:
+    """CPU: one work-item per work-group, so that the few wide nodes near the root run on
+    cores of their own, and one work-group function for PoCL to compile (a second local size
+    costs ~1 s more on a cold kernel cache; larger groups are no faster further down). GPU:
+    groups of 64 once a level has enough nodes."""
+    if n_open < 1024 or not getattr(device, "is_gpu", False):
         return 1
-    return 64 if getattr(device, "is_gpu", False) else 32
+    return 64
 
 
 def build_bvh_device(device, bmin, bmax, max_leaf: int = 4, n_bins: int = 16,

@@ -266,6 +266,19 @@ def test_bvh_moving(device, width):
     assert (np.abs(t1 - t0) > 1e-3).mean() > 0.05
 
 
+@pytest.mark.parametrize("width", WIDTHS)
+def test_bvh_built_on_the_device(device, width, monkeypatch):
+    """The device builder's trees (mltcl/accel/bvh_device.py), static and moving, give the
+    brute-force hits too."""
+    monkeypatch.setenv("MLTCL_BVH_BUILDER", "device")
+    rng = np.random.default_rng(13)
+    ps = compile_scene(soup_scene(rng), bvh_width=width, device=device)
+    _run(device, ps, 4)
+    sc = soup_scene(rng, n_tris=1500, n_spheres=16, moving=True)
+    ps = compile_scene(sc, bvh_width=width, device=device)
+    _run(device, ps, 4, times=True)
+
+
 def _icosphere_scene(subdivisions=3, radius=0.8):
     import trimesh
     m = trimesh.creation.icosphere(subdivisions=subdivisions, radius=radius)

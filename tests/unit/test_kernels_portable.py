@@ -17,7 +17,8 @@ VARIANTS = [("integrators/path.cl", {}, ""), ("integrators/pssmlt.cl", {}, ""),
             ("integrators/bdpt.cl", {"MLT_BDPT_MAX_DEPTH": 3}, ""),
             ("integrators/bdpt.cl", {"MLT_BDPT_MAX_DEPTH": 8, "MLT_BDPT_ONLY_S": 1}, ""),
             ("integrators/bdpt.cl", {"MLT_BDPT_MAX_DEPTH": 8, "MLT_BDPT_ONLY_T": 1}, ""),
-            ("tests/bvh_test.cl", {}, ""), ("tests/bsdf_test.cl", {}, ""), ("tests/sampling_test.cl", {}, "")]
+            ("tests/bvh_test.cl", {}, ""), ("tests/bsdf_test.cl", {}, ""), ("tests/sampling_test.cl", {}, ""),
+            ("accel/bvh_build.cl", {}, ""), ("accel/bvh_build.cl", {"MLT_BUILD_BINS": 8}, "")]
 
 
 @pytest.mark.skipif(CLANG is None, reason="no clang on PATH (apt install clang-14)")
