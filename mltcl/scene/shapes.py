@@ -244,6 +244,8 @@ def triangulate(faces) -> np.ndarray:
     tris = []
     for q in rows:
         q = np.asarray(q, np.int64).reshape(len(q), -1)
+        if q.shape[1] == 3 and len(rows) == 1:
+            return q                      # triangles already: no fan to split
         if q.shape[1] < 3:
             if len(q):
                 raise MeshFileError("a face with fewer than 3 vertices")
@@ -297,9 +299,9 @@ def vertex_normals(v: np.ndarray, f: np.ndarray) -> np.ndarray:
 def transform_points(M: np.ndarray, p: np.ndarray) -> np.ndarray:
     p = np.asarray(p, dtype=np.float64)
     h = p @ M[:3, :3].T + M[:3, 3]
-    w = p @ M[3, :3] + M[3, 3]
     if np.allclose(M[3], [0, 0, 0, 1]):
         return h
+    w = p @ M[3, :3] + M[3, 3]
     return h / w[..., None]
 
 
