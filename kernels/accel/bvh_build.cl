@@ -41,6 +41,15 @@ MLT_INLINE float scaled_area(float4 lo, float4 hi, float inv)
 /* 0.5 lo + 0.5 hi: both halves exact, one rounding, as numpy's float64 midpoint rounded */
 MLT_INLINE float4 centre(float4 l, float4 h) { return 0.5f * l + 0.5f * h; }
 
+/* the areas of three boxes, given as lanes: x0/x1 their min/max x, ... (scaled by inv) */
+MLT_INLINE float4 lanes_area(float4 x0, float4 x1, float4 y0, float4 y1, float4 z0, float4 z1, float inv)
+{
+    float4 dx = BMAX(x1 - x0, (float4)(0.0f)) * inv;
+    float4 dy = BMAX(y1 - y0, (float4)(0.0f)) * inv;
+    float4 dz = BMAX(z1 - z0, (float4)(0.0f)) * inv;
+    return 2.0f * (dx * dy + dy * dz + dz * dx);
+}
+
 MLT_INLINE int bin_of(float c, float cmin, float scale)
 {
     float t = BMIN((c - cmin) * scale, (float)(MLT_BUILD_BINS - 1));
@@ -76,10 +85,9 @@ MLT_INLINE void select_kth(__global float4* lo, __global float4* hi, int first, 
     }
 }
 
-__kernel void bvh_build_level(MLT_KARGS_bvh_build_level)
+/* open node gid of the level (the kernel's parameters, as declared) */
+MLT_INLINE void build_node(uint gid, MLT_KARGS_bvh_build_level)
 {
-    uint gid = get_global_id(0);
-    if (gid >= n_open) return;
     uint start = open_start[gid], count = open_count[gid], id = open_id[gid];
     uint end = start + count;
     __global const float4* r = rec + 4 * open_rec[gid];
@@ -115,35 +123,45 @@ __kernel void bvh_build_level(MLT_KARGS_bvh_build_level)
             blo[b1] = BMIN(blo[b1], l); bhi[b1] = BMAX(bhi[b1], h); bcnt[b1]++;
             blo[b2] = BMIN(blo[b2], l); bhi[b2] = BMAX(bhi[b2], h); bcnt[b2]++;
         }
-        /* sweeps without data-dependent branches: empty bins hold inverted boxes (no-ops
-         * in the unions), and a boundary after an empty bin repeats the previous boundary's
-         * cost exactly, which the strict < never takes */
+        /* the sweeps of the three axes at once, one float4 lane per binning axis (bin
+         * boxes transposed on the fly), without data-dependent branches: empty bins hold
+         * inverted boxes (no-ops in the unions), and a boundary after an empty bin repeats
+         * the previous boundary's cost exactly, which the strict < never takes */
+        float4 right_area[MLT_BUILD_BINS];
+        float4 rx0 = (float4)(MLT_INF), ry0 = rx0, rz0 = rx0, rx1 = -rx0, ry1 = rx1, rz1 = rx1;
+        for (int b = MLT_BUILD_BINS - 1; b > 0; b--) {
+            float4 l0 = blo[b], l1 = blo[MLT_BUILD_BINS + b], l2 = blo[2 * MLT_BUILD_BINS + b];
+            float4 h0 = bhi[b], h1 = bhi[MLT_BUILD_BINS + b], h2 = bhi[2 * MLT_BUILD_BINS + b];
+            rx0 = BMIN(rx0, ((float4)(l0.x, l1.x, l2.x, 0.0f))); rx1 = BMAX(rx1, ((float4)(h0.x, h1.x, h2.x, 0.0f)));
+            ry0 = BMIN(ry0, ((float4)(l0.y, l1.y, l2.y, 0.0f))); ry1 = BMAX(ry1, ((float4)(h0.y, h1.y, h2.y, 0.0f)));
+            rz0 = BMIN(rz0, ((float4)(l0.z, l1.z, l2.z, 0.0f))); rz1 = BMAX(rz1, ((float4)(h0.z, h1.z, h2.z, 0.0f)));
+            right_area[b] = lanes_area(rx0, rx1, ry0, ry1, rz0, rz1, inv);
+        }
+        float4 lx0 = (float4)(MLT_INF), ly0 = lx0, lz0 = lx0, lx1 = -lx0, ly1 = lx1, lz1 = lx1;
+        uint4 n_left = (uint4)(0), best_left4 = (uint4)(0);
+        int4 best_bin4 = (int4)(0);
+        float4 best_cost4 = (float4)(INFINITY);
+        const uint4 n_all = (uint4)(count);
+        for (int b = 0; b < MLT_BUILD_BINS - 1; b++) {
+            float4 l0 = blo[b], l1 = blo[MLT_BUILD_BINS + b], l2 = blo[2 * MLT_BUILD_BINS + b];
+            float4 h0 = bhi[b], h1 = bhi[MLT_BUILD_BINS + b], h2 = bhi[2 * MLT_BUILD_BINS + b];
+            lx0 = BMIN(lx0, ((float4)(l0.x, l1.x, l2.x, 0.0f))); lx1 = BMAX(lx1, ((float4)(h0.x, h1.x, h2.x, 0.0f)));
+            ly0 = BMIN(ly0, ((float4)(l0.y, l1.y, l2.y, 0.0f))); ly1 = BMAX(ly1, ((float4)(h0.y, h1.y, h2.y, 0.0f)));
+            lz0 = BMIN(lz0, ((float4)(l0.z, l1.z, l2.z, 0.0f))); lz1 = BMAX(lz1, ((float4)(h0.z, h1.z, h2.z, 0.0f)));
+            n_left += (uint4)(bcnt[b], bcnt[MLT_BUILD_BINS + b], bcnt[2 * MLT_BUILD_BINS + b], 0);
+            float4 cost = lanes_area(lx0, lx1, ly0, ly1, lz0, lz1, inv) * convert_float4(n_left)
+                          + right_area[b + 1] * convert_float4(n_all - n_left);
+            int4 better = (n_left > (uint4)(0)) & (n_left < n_all) & (cost < best_cost4);
+            best_cost4 = better ? cost : best_cost4;
+            best_bin4 = better ? (int4)(b + 1) : best_bin4;
+            best_left4 = better ? n_left : best_left4;
+        }
+        float axis_cost[3] = {best_cost4.x, best_cost4.y, best_cost4.z};
+        int axis_bin[3] = {best_bin4.x, best_bin4.y, best_bin4.z};
+        uint axis_left[3] = {best_left4.x, best_left4.y, best_left4.z};
         for (int a = 0; a < 3; a++) {
-            __private float4* alo = blo + a * MLT_BUILD_BINS;
-            __private float4* ahi = bhi + a * MLT_BUILD_BINS;
-            __private uint* acnt = bcnt + a * MLT_BUILD_BINS;
-            float right_area[MLT_BUILD_BINS];
-            float4 rlo = (float4)(MLT_INF), rhi = (float4)(-MLT_INF);
-            for (int b = MLT_BUILD_BINS - 1; b > 0; b--) {
-                rlo = BMIN(rlo, alo[b]); rhi = BMAX(rhi, ahi[b]);
-                right_area[b] = scaled_area(rlo, rhi, inv);
-            }
-            float4 llo = (float4)(MLT_INF), lhi = (float4)(-MLT_INF);
-            uint n_left = 0;
-            float axis_cost = INFINITY;
-            int axis_bin = 0;
-            uint axis_left = 0;
-            for (int b = 0; b < MLT_BUILD_BINS - 1; b++) {
-                llo = BMIN(llo, alo[b]); lhi = BMAX(lhi, ahi[b]);
-                n_left += acnt[b];
-                float cost = scaled_area(llo, lhi, inv) * (float)n_left + right_area[b + 1] * (float)(count - n_left);
-                bool better = n_left > 0 && n_left < count && cost < axis_cost;
-                axis_cost = better ? cost : axis_cost;
-                axis_bin = better ? b + 1 : axis_bin;
-                axis_left = better ? n_left : axis_left;
-            }
-            if (ext[a] > 0.0f && axis_cost < best_cost) {
-                best_cost = axis_cost; best_axis = a; best_bin = axis_bin; best_left = axis_left;
+            if (ext[a] > 0.0f && axis_cost[a] < best_cost) {
+                best_cost = axis_cost[a]; best_axis = a; best_bin = axis_bin[a]; best_left = axis_left[a];
                 best_cmin = cm[a]; best_scale = scale[a];
             }
         }
@@ -191,4 +209,13 @@ __kernel void bvh_build_level(MLT_KARGS_bvh_build_level)
     cr[2] = (float4)(lcmin.xyz, 0.0f); cr[3] = (float4)(lcmax.xyz, 0.0f);
     cr[4] = (float4)(rlo.xyz, 0.0f); cr[5] = (float4)(rhi.xyz, 0.0f);
     cr[6] = (float4)(rcmin.xyz, 0.0f); cr[7] = (float4)(rcmax.xyz, 0.0f);
+}
+
+/* each work-item takes open nodes gid, gid + global size, ...: on CPUs fewer work-groups
+ * than nodes (PoCL's per-group overhead is ~1 us, as much as a small node's work) */
+__kernel void bvh_build_level(MLT_KARGS_bvh_build_level)
+{
+    for (uint gid = get_global_id(0); gid < n_open; gid += get_global_size(0))
+        build_node(gid, lo, hi, open_start, open_count, open_id, open_rec, n_open, rec, level, max_leaf,
+                   max_sah_leaf, max_depth, node_lo, node_hi, prim_index, split_out, dst_lo, dst_hi, child_rec);
 }

@@ -41,14 +41,20 @@ def _float4(xyz: np.ndarray, w_bits: np.ndarray | None = None) -> np.ndarray:
     return out
 
 
-def _local_size(n_open: int, device) -> int:
-    """CPU: one work-item per work-group, so that the few wide nodes near the root run on
-    cores of their own, and one work-group function for PoCL to compile (a second local size
-    costs ~1 s more on a cold kernel cache; larger groups are no faster further down). GPU:
-    groups of 64 once a level has enough nodes."""
-    if n_open < 1024 or not getattr(device, "is_gpu", False):
-        return 1
-    return 64
+#: CPU: work-items per level at most (each takes every n-th open node)
+CPU_ITEMS = 1024
+
+
+def _launch_shape(n_open: int, device):
+    """(work-items, local size) for a level. CPU: one work-item per work-group, so that the
+    few wide nodes near the root run on cores of their own, and one work-group function for
+    PoCL to compile (a second local size costs ~1 s more on a cold kernel cache); at most
+    CPU_ITEMS work-items, each looping over nodes, since PoCL's per-group overhead is as
+    much as a small node's work. GPU: a work-item per node, groups of 64 once a level has
+    enough nodes."""
+    if not getattr(device, "is_gpu", False):
+        return min(n_open, CPU_ITEMS), 1
+    return n_open, (1 if n_open < 1024 else 64)
 
 
 def build_bvh_device(device, bmin, bmax, max_leaf: int = 4, n_bins: int = 16,
@@ -101,12 +107,13 @@ def build_bvh_device(device, bmin, bmax, max_leaf: int = 4, n_bins: int = 16,
         K = count.size
         for buf, arr in zip(open_bufs, (start, count, nid, rec_of)):
             cl.enqueue_copy(q, buf, arr)
-        device.launch(kernel, K, *BVH_BUILD_LEVEL.bind(
+        items, ls = _launch_shape(K, device)
+        device.launch(kernel, items, *BVH_BUILD_LEVEL.bind(
             lo=src[0], hi=src[1], open_start=open_bufs[0], open_count=open_bufs[1],
             open_id=open_bufs[2], open_rec=open_bufs[3], n_open=K, rec=recs[0], level=level,
             max_leaf=max_leaf, max_sah_leaf=max_sah_leaf, max_depth=MAX_DEPTH, node_lo=node_lo,
             node_hi=node_hi, prim_index=prim_index_buf, split_out=split_out, dst_lo=dst[0],
-            dst_hi=dst[1], child_rec=recs[1]), local_size=_local_size(K, device))
+            dst_hi=dst[1], child_rec=recs[1]), local_size=ls)
         split = np.empty((K, 2), np.uint32)
         cl.enqueue_copy(q, split, split_out)          # blocking: this level's decisions
         internal = split[:, 0] != _SPLIT_LEAF
