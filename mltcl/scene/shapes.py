@@ -280,19 +280,27 @@ def vertex_normals(v: np.ndarray, f: np.ndarray) -> np.ndarray:
     zero gets Mitsuba's placeholder (1, 0, 0)."""
     v = np.asarray(v, np.float64)
     f = np.asarray(f, np.int64).reshape(-1, 3)
-    p0 = v[f[:, 0]]
-    e01, e02 = v[f[:, 1]] - p0, v[f[:, 2]] - p0
-    e12 = e02 - e01
-    n = np.cross(e01, e02)
-    length = np.sqrt(np.einsum("ij,ij->i", n, n))
+    # one coordinate / one corner at a time: contiguous 1-D passes only
+    i0, i1, i2 = (np.ascontiguousarray(f[:, j]) for j in range(3))
+    xyz = [np.ascontiguousarray(v[:, a]) for a in range(3)]
+    p0 = [c[i0] for c in xyz]
+    e01 = [c[i1] - q for c, q in zip(xyz, p0)]
+    e02 = [c[i2] - q for c, q in zip(xyz, p0)]
+    e12 = [b - a for a, b in zip(e01, e02)]
+    n = [e01[1] * e02[2] - e01[2] * e02[1], e01[2] * e02[0] - e01[0] * e02[2], e01[0] * e02[1] - e01[1] * e02[0]]
+    length = np.sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2])
     inv = np.divide(1.0, length, out=np.zeros_like(length), where=length > 0)   # zero-area faces add nothing
+
+    def dot(a, b):
+        return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
     # interior angle at each corner: atan2(|a x b|, a . b); |a x b| is twice the area at all three
-    dots = (np.einsum("ij,ij->i", e01, e02), -np.einsum("ij,ij->i", e12, e01), np.einsum("ij,ij->i", e02, e12))
+    dots = (dot(e01, e02), -dot(e12, e01), dot(e02, e12))
     out = np.zeros_like(v)
-    for j, d in enumerate(dots):
+    for idx, d in zip((i0, i1, i2), dots):
         w = np.arctan2(length, d) * inv
         for a in range(3):
-            out[:, a] += np.bincount(f[:, j], weights=n[:, a] * w, minlength=len(v))
+            out[:, a] += np.bincount(idx, weights=n[a] * w, minlength=len(v))
     length = np.linalg.norm(out, axis=1)
     good = length > 0
     out[good] /= length[good, None]
