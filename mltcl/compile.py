@@ -497,12 +497,13 @@ def _pack_blocks(prim_index, slot_block, slot_lane, n_blocks, n_tris, tri_pos0, 
     is_tri = prim_index < n_tris
     lane = slot_block * B + slot_lane          # (block, lane) as one flat index
     tf, tp, sf, sp = lane[is_tri], prim_index[is_tri], lane[~is_tri], prim_index[~is_tri]
+    in_order = np.array_equal(tp, np.arange(len(tp)))   # triangles numbered in leaf order
     for dst, pos in ((blocks, tri_pos0), (blocks1, tri_pos1)):
         if pos is None or not len(tp):
             continue
-        rows = np.zeros((n_blocks * B, 9), np.float32)     # (block, lane) -> vertex k, axis a at 3k + a
-        rows[tf] = pos.reshape(-1, 9)[tp]
-        dst["v"] = rows.reshape(n_blocks, B, 9).transpose(0, 2, 1).reshape(n_blocks, 9 * B)
+        P = pos.reshape(-1, 9) if in_order else pos.reshape(-1, 9)[tp]
+        # v row 3k + a, lane l: a view (block, row, lane) of the struct field
+        dst["v"].reshape(n_blocks, 9, B)[tf // B, :, tf % B] = P
     prim = np.full(n_blocks * B, NULL_INDEX, np.uint32)
     prim[tf] = tp
     prim[sf] = sp
