@@ -7,7 +7,7 @@
  *
  * Every open node of a level is one work-item. It owns its contiguous range
  * [start, start + count) of the primitive boxes (lo.w holds the primitive id's bits; the
- * split point is the box centre, computed as the numpy builder rounds it) and
+ * split point is the box centre) and
  * reads its record (4 float4: box min, max; centroid min, max) at rec[open_rec[gid]]. It
  * bins its primitives, picks the split and partitions the range stably from src into dst,
  * writing its children's records at child_rec[2 gid], [2 gid + 1]; a leaf writes its
@@ -38,7 +38,8 @@ MLT_INLINE float scaled_area(float4 lo, float4 hi, float inv)
     return 2.0f * (d.x * d.y + d.y * d.z + d.z * d.x);
 }
 
-/* 0.5 lo + 0.5 hi: both halves exact, one rounding, as numpy's float64 midpoint rounded */
+/* 0.5 lo + 0.5 hi: both halves exact and one rounding, so (but for double rounding in the
+ * numpy builder's float64 sum) the centroid the numpy builder uses */
 MLT_INLINE float4 centre(float4 l, float4 h) { return 0.5f * l + 0.5f * h; }
 
 /* the areas of three boxes, given as lanes: x0/x1 their min/max x, ... (scaled by inv) */

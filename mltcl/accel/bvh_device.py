@@ -1,16 +1,20 @@
 """Binned-SAH BVH build on an OpenCL device (kernels/accel/bvh_build.cl).
 
 The same algorithm, parameters and node layout as the numpy builder (mltcl/accel/bvh.py,
-whose module docstring is the specification): breadth-first, one launch pair per tree
-level, every open node of the level one work-item that bins and partitions its own range
-of primitives (compiled code instead of numpy passes over every primitive per level,
-about 10x faster on a 2-core CPU with PoCL). The host keeps only per-node bookkeeping:
+whose module docstring is the specification): breadth-first, one launch per tree level,
+every open node of the level one work-item that bins and partitions its own range of
+primitives (compiled code instead of numpy passes over every primitive per level, about
+10x faster on a 2-core CPU with PoCL). The host keeps only per-node bookkeeping:
 from each level's split records it numbers the next level's nodes (breadth first, the left
 child first, the two children adjacent), so the tree is the same on every run.
 
 The two builders take the same decisions up to float rounding (the device computes areas
-in float32 relative to the node box, the numpy builder in float64), so their SAH costs
-agree to well under 1% (tests/unit/test_bvh_build_device.py, bench/bench_build.py).
+in float32 relative to the node box and the box centres as 0.5 lo + 0.5 hi in float32, the
+numpy builder in float64), so near-ties may go the other way; their SAH costs agree to
+0.1% or better (tests/unit/test_bvh_build_device.py, bench/bench_build.py).
+
+Device memory: about 250 bytes per primitive while building (primitive boxes twice, node
+boxes, per-level records), freed before it returns.
 """
 from __future__ import annotations
 

@@ -20,7 +20,7 @@ def test_kernels_use_their_declared_parameter_list():
     root = Path(find_kernels_dir())
     declared = {k.name for k in K.KERNELS}
     seen, bad = set(), []
-    for path in sorted(root.glob("integrators/*")) + sorted(root.glob("tests/*.cl")):
+    for path in sorted(root.glob("integrators/*")) + sorted(root.glob("accel/*.cl")) + sorted(root.glob("tests/*.cl")):
         for m in re.finditer(r"__kernel\s+void\s+(\w+)\s*\(([^)]*)\)", path.read_text(encoding="utf-8")):
             name, params = m.group(1), m.group(2).strip()
             seen.add(name)
