@@ -93,7 +93,7 @@ def bench_builders(dev, name, lo, hi, reps):
     return f
 
 
-def bench_trace(dev, scene_path, reps=5):
+def bench_trace(dev, scene_path, reps=10):
     """Camera and bounce rays through the 8-wide trees of both builders (alternated)."""
     import mltcl.accel.bvh_device as bd
     from bench_traverse import N_RAYS, Tracer, bounce_rays, camera_rays, hit_frames
@@ -116,8 +116,8 @@ def bench_trace(dev, scene_path, reps=5):
         buf = dev.buffer(rays)
         res = {k: [] for k in tracers}
         hits = {k: float((tr.trace(buf, len(rays), 0)[1] != 0xFFFFFFFF).mean()) for k, tr in tracers.items()}
-        for _ in range(reps):
-            for k, tr in tracers.items():
+        for r in range(reps):   # order alternated too: identical trees differ by a few % by position
+            for k, tr in (list(tracers.items()) if r % 2 == 0 else list(tracers.items())[::-1]):
                 res[k] += tr.trace(buf, len(rays), 0)[2]
         fig[kind] = {"rays": len(rays), "hit_fraction": {k: round(v, 4) for k, v in hits.items()},
                      **{f"{k}_mrays_s": round(len(rays) / float(np.median(v)) / 1e6, 3) for k, v in res.items()}}
