@@ -24,7 +24,7 @@ import numpy as np
 
 from mltcl.accel.bvh import (MAX_DEPTH, Bvh, _empty_bvh, build_bvh, column_max, column_min, prepare_bounds,
                              sah_cost)
-from mltcl.errors import ParameterError
+from mltcl.errors import MltclError, ParameterError
 
 __all__ = ["build_bvh_device", "build_bvh_auto", "DEVICE_BUILD_MIN_PRIMS", "BUILDERS"]
 
@@ -177,5 +177,9 @@ def build_bvh_auto(bmin, bmax, device=None) -> Bvh:
     choice = builder_choice()
     n = int(np.shape(bmin)[0])
     if device is not None and (choice == "device" or (choice == "auto" and n >= DEVICE_BUILD_MIN_PRIMS)):
-        return build_bvh_device(device, bmin, bmax)
+        try:
+            return build_bvh_device(device, bmin, bmax)
+        except MltclError as e:   # a device or kernel build error: say how to avoid the device
+            raise type(e)(f"{e} (while building the BVH on the device; MLTCL_BVH_BUILDER=host builds it "
+                          f"with numpy)") from e
     return build_bvh(bmin, bmax)

@@ -9,7 +9,7 @@ import pytest
 from mltcl.accel import MAX_DEPTH, build_bvh, triangle_bounds
 from mltcl.accel.bvh_device import DEVICE_BUILD_MIN_PRIMS, build_bvh_auto, build_bvh_device
 from mltcl.accel.wide import subtree_ranges
-from mltcl.errors import ParameterError
+from mltcl.errors import DeviceMemoryError, ParameterError
 
 from test_bvh_build import check_ray_sets, check_structure, icosphere_tris, random_triangles
 
@@ -151,3 +151,15 @@ def test_builder_choice(device, monkeypatch):
     monkeypatch.setenv("MLTCL_BVH_BUILDER", "gpu")
     with pytest.raises(ParameterError, match="MLTCL_BVH_BUILDER"):
         build_bvh_auto(lo, hi, device)
+
+
+def test_device_errors_name_the_host_builder(device, monkeypatch):
+    import mltcl.accel.bvh_device as bd
+
+    def no_memory(*a, **k):
+        raise DeviceMemoryError("could not allocate buffer of 99.0 MiB")
+    monkeypatch.setattr(bd, "build_bvh_device", no_memory)
+    monkeypatch.setenv("MLTCL_BVH_BUILDER", "device")
+    lo = np.zeros((10, 3))
+    with pytest.raises(DeviceMemoryError, match="99.0 MiB.*MLTCL_BVH_BUILDER=host"):
+        bd.build_bvh_auto(lo, lo + 1, device)
