@@ -12,7 +12,7 @@ figures:
               trees: ``sah`` binary (traversal 1 + intersection 1 per primitive) and
               ``sah_wide8`` (the 8-wide tree the renderer traverses: 1 per node visit, 1 per
               4-triangle block); ``sah_ratio`` = device / host (1.0: same quality)
-  trace       Mrays/s of camera and diffuse-bounce rays through the 8-wide trees of both
+  trace       Mrays/s of camera, diffuse-bounce and shadow rays through the 8-wide trees of both
               builders on cbox + the 1.3 M-triangle icosphere (kernels/tests/bvh_test.cl, as
               bench_traverse.py; alternated): render speed must not drop
   first_render whole-process seconds of ``python -m mltcl render cbox_1m_ply.xml --spp 1``
@@ -96,7 +96,7 @@ def bench_builders(dev, name, lo, hi, reps):
 def bench_trace(dev, scene_path, reps=10):
     """Camera and bounce rays through the 8-wide trees of both builders (alternated)."""
     import mltcl.accel.bvh_device as bd
-    from bench_traverse import N_RAYS, Tracer, bounce_rays, camera_rays, hit_frames
+    from bench_traverse import N_RAYS, Tracer, bounce_rays, camera_rays, hit_frames, shadow_rays
     scene = load_scene(scene_path)
     tracers = {}
     for k in ("host", "device"):
@@ -112,13 +112,14 @@ def bench_trace(dev, scene_path, reps=10):
     t, p, _ = tracers["host"].trace(dev.buffer(cam), len(cam), 0)
     pt, nrm = hit_frames(ps, cam, t, p)
     fig = {}
-    for kind, rays in (("camera", cam), ("bounce", bounce_rays(pt, nrm, rng))):
+    kinds = (("camera", cam, 0), ("bounce", bounce_rays(pt, nrm, rng), 0), ("shadow", shadow_rays(ps, pt, nrm, rng), 1))
+    for kind, rays, any_hit in kinds:
         buf = dev.buffer(rays)
         res = {k: [] for k in tracers}
-        hits = {k: float((tr.trace(buf, len(rays), 0)[1] != 0xFFFFFFFF).mean()) for k, tr in tracers.items()}
+        hits = {k: float((tr.trace(buf, len(rays), any_hit)[1] != 0xFFFFFFFF).mean()) for k, tr in tracers.items()}
         for r in range(reps):   # order alternated too: identical trees differ by a few % by position
             for k, tr in (list(tracers.items()) if r % 2 == 0 else list(tracers.items())[::-1]):
-                res[k] += tr.trace(buf, len(rays), 0)[2]
+                res[k] += tr.trace(buf, len(rays), any_hit)[2]
         fig[kind] = {"rays": len(rays), "hit_fraction": {k: round(v, 4) for k, v in hits.items()},
                      **{f"{k}_mrays_s": round(len(rays) / float(np.median(v)) / 1e6, 3) for k, v in res.items()}}
         fig[kind]["ratio_device_over_host"] = round(fig[kind]["device_mrays_s"] / fig[kind]["host_mrays_s"], 3)
