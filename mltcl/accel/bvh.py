@@ -42,6 +42,7 @@ and therefore always terminates within the depth limit.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Optional
 
 import numpy as np
 
@@ -62,6 +63,10 @@ class Bvh:
     prim_index: np.ndarray  # (N,) uint32: primitive ids in leaf order
     depth: int              # nodes on the longest root-to-leaf path (<= MAX_DEPTH)
     sah_cost: float         # SAH cost (traversal 1, intersection 1), relative to the root area
+    #: per node: first prim_index slot and primitive count of its subtree (the builders
+    #: know them; None: mltcl.accel.wide.subtree_ranges derives them)
+    sub_start: Optional[np.ndarray] = None
+    sub_count: Optional[np.ndarray] = None
 
     @property
     def n_nodes(self) -> int:
@@ -109,21 +114,29 @@ def sah_cost(bvh: Bvh) -> float:
 
 
 def _to_f32_down(x):
+    """float32 values <= x (x rounded towards -inf)."""
     f = x.astype(np.float32)
     if x.dtype != np.float32:
-        bad = f.astype(x.dtype) > x
-        if bad.any():
-            f[bad] = np.nextafter(f[bad], -_F32_INF)
+        f = np.where(f.astype(x.dtype) > x, np.nextafter(f, -_F32_INF), f)
     return f
 
 
 def _to_f32_up(x):
+    """float32 values >= x (x rounded towards +inf)."""
     f = x.astype(np.float32)
     if x.dtype != np.float32:
-        bad = f.astype(x.dtype) < x
-        if bad.any():
-            f[bad] = np.nextafter(f[bad], _F32_INF)
+        f = np.where(f.astype(x.dtype) < x, np.nextafter(f, _F32_INF), f)
     return f
+
+
+def column_min(a: np.ndarray) -> np.ndarray:
+    """``a.min(axis=0)`` of an (N, 3) array, per column (numpy's axis-0 reduction over
+    three-wide rows is ~10x slower)."""
+    return np.array([a[:, k].min() for k in range(a.shape[1])], a.dtype)
+
+
+def column_max(a: np.ndarray) -> np.ndarray:
+    return np.array([a[:, k].max() for k in range(a.shape[1])], a.dtype)
 
 
 def _empty_bvh() -> Bvh:
@@ -135,17 +148,10 @@ def _empty_bvh() -> Bvh:
                depth=1, sah_cost=0.0)
 
 
-def build_bvh(bmin, bmax, centroid=None, max_leaf: int = 4, n_bins: int = 16,
-              max_sah_leaf: int = 16) -> Bvh:
-    """Build a binned-SAH BVH over primitives given by their AABBs.
-
-    ``bmin``/``bmax``: (N, 3) primitive bounds; ``centroid``: (N, 3) split
-    points (default: box centres).  ``max_leaf``: nodes with at most this many
-    primitives always become leaves; ``max_sah_leaf``: nodes above this size
-    are always split (in between, the SAH decides).  See the module docstring
-    for the node layout.  Raises ``ValueError`` on bad shapes or non-finite
-    input.
-    """
+def prepare_bounds(bmin, bmax, max_leaf: int = 4, n_bins: int = 16):
+    """Checked float32 builder input: ``(lo32, hi32)``, the boxes rounded outwards
+    (``None`` for an empty input). Raises ``ValueError`` on bad shapes, parameters or
+    non-finite input. Shared by this builder and the device one (bvh_device.py)."""
     bmin = np.asarray(bmin)
     bmax = np.asarray(bmax)
     if bmin.ndim != 2 or bmin.shape[1] != 3 or bmax.shape != bmin.shape:
@@ -154,12 +160,9 @@ def build_bvh(bmin, bmax, centroid=None, max_leaf: int = 4, n_bins: int = 16,
         raise ValueError("max_leaf must be >= 1")
     if int(n_bins) < 2:
         raise ValueError("n_bins must be >= 2")
-    max_leaf = int(max_leaf)
-    nb = int(n_bins)
-    max_sah_leaf = max(int(max_sah_leaf), max_leaf)
     n = bmin.shape[0]
     if n == 0:
-        return _empty_bvh()
+        return None
     if n >= 2**31:
         raise ValueError("too many primitives")
     if not np.issubdtype(bmin.dtype, np.floating):
@@ -173,15 +176,40 @@ def build_bvh(bmin, bmax, centroid=None, max_leaf: int = 4, n_bins: int = 16,
     hi32 = _to_f32_up(bmax)
     # keep boxes well formed (an inverted prim box would still be "contained")
     lo32, hi32 = np.minimum(lo32, hi32), np.maximum(lo32, hi32)
+    return lo32, hi32
+
+
+def _centroids(lo32, hi32, centroid):
     if centroid is None:
-        cent = (0.5 * (lo32.astype(np.float64) + hi32)).astype(np.float32)
-    else:
-        cent = np.asarray(centroid)
-        if cent.shape != bmin.shape:
-            raise ValueError(f"centroid must be (N, 3); got {cent.shape}")
-        if not np.isfinite(cent).all():
-            raise ValueError("centroids must be finite")
-        cent = cent.astype(np.float32)
+        return (0.5 * (lo32.astype(np.float64) + hi32)).astype(np.float32)
+    cent = np.asarray(centroid)
+    if cent.shape != lo32.shape:
+        raise ValueError(f"centroid must be (N, 3); got {cent.shape}")
+    if not np.isfinite(cent).all():
+        raise ValueError("centroids must be finite")
+    return cent.astype(np.float32)
+
+
+def build_bvh(bmin, bmax, centroid=None, max_leaf: int = 4, n_bins: int = 16,
+              max_sah_leaf: int = 16) -> Bvh:
+    """Build a binned-SAH BVH over primitives given by their AABBs.
+
+    ``bmin``/``bmax``: (N, 3) primitive bounds; ``centroid``: (N, 3) split
+    points (default: box centres).  ``max_leaf``: nodes with at most this many
+    primitives always become leaves; ``max_sah_leaf``: nodes above this size
+    are always split (in between, the SAH decides).  See the module docstring
+    for the node layout.  Raises ``ValueError`` on bad shapes or non-finite
+    input.
+    """
+    prepared = prepare_bounds(bmin, bmax, max_leaf, n_bins)
+    if prepared is None:
+        return _empty_bvh()
+    lo32, hi32 = prepared
+    cent = _centroids(lo32, hi32, centroid)
+    n = lo32.shape[0]
+    max_leaf = int(max_leaf)
+    nb = int(n_bins)
+    max_sah_leaf = max(int(max_sah_leaf), max_leaf)
     cent_t = [np.ascontiguousarray(cent[:, a]) for a in range(3)]
     packed = np.concatenate([lo32, -hi32], axis=1)          # (N, 6): min-reducible
     gmin = lo32.min(axis=0).astype(np.float64)
@@ -196,6 +224,8 @@ def build_bvh(bmin, bmax, centroid=None, max_leaf: int = 4, n_bins: int = 16,
     out_hi = np.empty((max_nodes, 3), np.float32)
     out_lf = np.zeros(max_nodes, np.uint32)
     out_cnt = np.zeros(max_nodes, np.uint32)
+    out_start = np.zeros(max_nodes, np.int64)
+    out_size = np.zeros(max_nodes, np.int64)
     prim_index = np.empty(n, np.uint32)
 
     # per-axis orderings of the active primitives, sorted by centroid in each node
@@ -315,6 +345,8 @@ def build_bvh(bmin, bmax, centroid=None, max_leaf: int = 4, n_bins: int = 16,
 
         out_lo[nid] = node_lo
         out_hi[nid] = node_hi
+        out_start[nid] = gstart
+        out_size[nid] = cnt
         leaf_ids = nid[is_leaf]
         out_cnt[leaf_ids] = cnt[is_leaf]
         out_lf[leaf_ids] = gstart[is_leaf]
@@ -390,6 +422,7 @@ def build_bvh(bmin, bmax, centroid=None, max_leaf: int = 4, n_bins: int = 16,
     m_nodes = next_id
     bvh = Bvh(bmin=out_lo[:m_nodes].copy(), bmax=out_hi[:m_nodes].copy(),
               left_first=out_lf[:m_nodes].copy(), count=out_cnt[:m_nodes].copy(),
-              prim_index=prim_index, depth=int(depth), sah_cost=0.0)
+              prim_index=prim_index, depth=int(depth), sah_cost=0.0,
+              sub_start=out_start[:m_nodes].copy(), sub_count=out_size[:m_nodes].copy())
     bvh.sah_cost = sah_cost(bvh)
     return bvh
