@@ -26,10 +26,14 @@ from mltcl.accel.bvh import (MAX_DEPTH, Bvh, _empty_bvh, build_bvh, column_max, 
                              sah_cost)
 from mltcl.errors import MltclError, ParameterError
 
-__all__ = ["build_bvh_device", "build_bvh_auto", "DEVICE_BUILD_MIN_PRIMS", "BUILDERS"]
+__all__ = ["build_bvh_device", "build_bvh_auto", "DEVICE_BUILD_MIN_PRIMS", "DEVICE_BUILD_MIN_PRIMS_UNCACHED",
+           "BUILDERS"]
 
 #: below this many primitives the numpy builder is as fast (and needs no build kernel)
 DEVICE_BUILD_MIN_PRIMS = 20_000
+#: the same while the build kernel is not in mltcl's kernel cache: compiling it takes ~3 s
+#: on a 2-core CPU with PoCL, about what numpy takes for this many primitives
+DEVICE_BUILD_MIN_PRIMS_UNCACHED = 300_000
 #: $MLTCL_BVH_BUILDER values
 BUILDERS = ("auto", "host", "device")
 
@@ -170,13 +174,26 @@ def builder_choice() -> str:
     return v
 
 
+def _kernel_cached(device) -> bool:
+    """Whether the build kernel's binary for ``device`` is in mltcl's kernel cache."""
+    from mltcl.device import program as P
+    if os.environ.get("MLTCL_NO_CACHE"):
+        return False
+    source = P.assemble([_ENTRY])
+    key = P.cache_key(source, P.make_options({"MLT_BUILD_BINS": 16}), device.cl_device)
+    return (P.cache_dir() / f"{key}.bin").is_file()
+
+
 def build_bvh_auto(bmin, bmax, device=None) -> Bvh:
     """The scene compiler's build: on ``device`` when there is one and the scene has at
-    least DEVICE_BUILD_MIN_PRIMS primitives (``$MLTCL_BVH_BUILDER`` = host / device forces
-    one), else the numpy builder."""
+    least DEVICE_BUILD_MIN_PRIMS primitives (DEVICE_BUILD_MIN_PRIMS_UNCACHED while the
+    build kernel still has to be compiled), else the numpy builder. ``$MLTCL_BVH_BUILDER``
+    = host / device forces one."""
     choice = builder_choice()
     n = int(np.shape(bmin)[0])
-    if device is not None and (choice == "device" or (choice == "auto" and n >= DEVICE_BUILD_MIN_PRIMS)):
+    auto = choice == "auto" and n >= DEVICE_BUILD_MIN_PRIMS and (
+        n >= DEVICE_BUILD_MIN_PRIMS_UNCACHED or device is None or _kernel_cached(device))
+    if device is not None and (choice == "device" or auto):
         try:
             return build_bvh_device(device, bmin, bmax)
         except MltclError as e:   # a device or kernel build error: say how to avoid the device

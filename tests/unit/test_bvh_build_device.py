@@ -153,6 +153,27 @@ def test_builder_choice(device, monkeypatch):
         build_bvh_auto(lo, hi, device)
 
 
+def test_auto_choice_follows_the_kernel_cache(device, monkeypatch, tmp_path):
+    """Mid-size scenes build on the device only once its build kernel is cached (compiling
+    it costs about what numpy takes for them)."""
+    import mltcl.accel.bvh_device as bd
+    monkeypatch.delenv("MLTCL_BVH_BUILDER", raising=False)
+    monkeypatch.delenv("MLTCL_NO_CACHE", raising=False)
+    monkeypatch.setenv("MLTCL_CACHE_DIR", str(tmp_path))
+    n = 2 * bd.DEVICE_BUILD_MIN_PRIMS
+    assert n < bd.DEVICE_BUILD_MIN_PRIMS_UNCACHED
+    lo, hi = triangle_bounds(*random_triangles(np.random.default_rng(8), n))
+    assert not bd._kernel_cached(device)
+    host = build_bvh(lo, hi)
+    assert np.array_equal(build_bvh_auto(lo, hi, device).prim_index, host.prim_index)   # numpy's order
+    from mltcl.device import program as P                     # compile it into the (empty) cache
+    P.build_source(device, P.assemble([bd._ENTRY]), P.make_options({"MLT_BUILD_BINS": 16}))
+    assert bd._kernel_cached(device)
+    built = build_bvh_auto(lo, hi, device)
+    assert not np.array_equal(built.prim_index, host.prim_index)   # the device's order
+    same_quality(built, host)
+
+
 def test_device_errors_name_the_host_builder(device, monkeypatch):
     import mltcl.accel.bvh_device as bd
 
