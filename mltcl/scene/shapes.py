@@ -184,11 +184,6 @@ def load_mesh_file(path: str, flip_tex_coords: bool = True) -> MeshData:
     ext = os.path.splitext(path)[1].lower().lstrip(".")
     if ext == "obj":
         return load_obj(path, flip_tex_coords)
-    if ext == "ply":   # the common binary triangle layout without importing trimesh
-        from mltcl.scene.ply_fast import read_binary_triangles
-        fast = read_binary_triangles(path, PLY_UV_NAMES)
-        if fast is not None:
-            return fast
     import trimesh
     loader = trimesh.exchange.load.mesh_loaders.get(ext)
     if loader is None:
