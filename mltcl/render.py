@@ -41,7 +41,7 @@ class RenderContext:
         self.device = device
         width = default_bvh_width(device) if bvh_width is None else bvh_width
         if packed is None or packed.bvh_width != width:
-            packed = compile_scene(scene, hide_emitters, bvh_width=width)
+            packed = compile_scene(scene, hide_emitters, bvh_width=width, device=device)
         self.packed: PackedScene = packed
         from mltcl import memory
         memory.check(memory.scene_needs(self.packed), [device])

@@ -270,6 +270,8 @@ def triangulate(faces) -> np.ndarray:
     tris = []
     for q in rows:
         q = np.asarray(q, np.int64).reshape(len(q), -1)
+        if q.shape[1] == 3 and len(rows) == 1:
+            return q                      # triangles already: no fan to split
         if q.shape[1] < 3:
             if len(q):
                 raise MeshFileError("a face with fewer than 3 vertices")
@@ -298,18 +300,28 @@ def vertex_normals(v: np.ndarray, f: np.ndarray) -> np.ndarray:
     Wuethrich 1998), normalised. Faces of zero area add nothing; a vertex whose sum is
     zero gets Mitsuba's placeholder (1, 0, 0)."""
     v = np.asarray(v, np.float64)
-    f = np.asarray(f, np.int64)
-    p = v[f]                                         # (F, 3 corners, 3)
-    n = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
-    length = np.linalg.norm(n, axis=1)
-    ok = length > 0
-    p, f, n = p[ok], f[ok], n[ok] / length[ok, None]
+    f = np.asarray(f, np.int64).reshape(-1, 3)
+    # one coordinate / one corner at a time: contiguous 1-D passes only
+    i0, i1, i2 = (np.ascontiguousarray(f[:, j]) for j in range(3))
+    xyz = [np.ascontiguousarray(v[:, a]) for a in range(3)]
+    p0 = [c[i0] for c in xyz]
+    e01 = [c[i1] - q for c, q in zip(xyz, p0)]
+    e02 = [c[i2] - q for c, q in zip(xyz, p0)]
+    e12 = [b - a for a, b in zip(e01, e02)]
+    n = [e01[1] * e02[2] - e01[2] * e02[1], e01[2] * e02[0] - e01[0] * e02[2], e01[0] * e02[1] - e01[1] * e02[0]]
+    length = np.sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2])
+    inv = np.divide(1.0, length, out=np.zeros_like(length), where=length > 0)   # zero-area faces add nothing
+
+    def dot(a, b):
+        return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+    # interior angle at each corner: atan2(|a x b|, a . b); |a x b| is twice the area at all three
+    dots = (dot(e01, e02), -dot(e12, e01), dot(e02, e12))
     out = np.zeros_like(v)
-    for j in range(3):
-        a = p[:, (j + 1) % 3] - p[:, j]
-        b = p[:, (j + 2) % 3] - p[:, j]
-        angle = np.arctan2(np.linalg.norm(np.cross(a, b), axis=1), np.einsum("ij,ij->i", a, b))
-        np.add.at(out, f[:, j], n * angle[:, None])
+    for idx, d in zip((i0, i1, i2), dots):
+        w = np.arctan2(length, d) * inv
+        for a in range(3):
+            out[:, a] += np.bincount(idx, weights=n[a] * w, minlength=len(v))
     length = np.linalg.norm(out, axis=1)
     good = length > 0
     out[good] /= length[good, None]
@@ -321,9 +333,9 @@ def vertex_normals(v: np.ndarray, f: np.ndarray) -> np.ndarray:
 def transform_points(M: np.ndarray, p: np.ndarray) -> np.ndarray:
     p = np.asarray(p, dtype=np.float64)
     h = p @ M[:3, :3].T + M[:3, 3]
-    w = p @ M[3, :3] + M[3, 3]
     if np.allclose(M[3], [0, 0, 0, 1]):
         return h
+    w = p @ M[3, :3] + M[3, 3]
     return h / w[..., None]
 
 
