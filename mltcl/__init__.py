@@ -15,6 +15,7 @@ from mltcl.aov import render_aovs
 from mltcl.denoise import denoise
 from mltcl.render import render
 from mltcl.scene import load_scene
+from mltcl.signals import stop_on_signals
 
 
 def devices():
@@ -26,4 +27,4 @@ def devices():
 __version__ = "0.1.0"
 __all__ = ["load_scene", "render", "write_image", "read_image", "compare", "show", "plot_stats", "render_aovs", "denoise", "devices", "MltclError",
            "SceneError", "ParameterError", "DeviceError", "KernelBuildError", "DeviceMemoryError",
-           "BootstrapError", "ImageIOError"]
+           "BootstrapError", "ImageIOError", "stop_on_signals"]

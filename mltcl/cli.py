@@ -1,6 +1,7 @@
 """The ``mltcl`` command line: ``mltcl render``, ``mltcl info``, ``mltcl devices``.
 
     mltcl render [SCENE] -o OUT [--integrator NAME] [--spp N | --time S] ...
+    mltcl render --resume CHECKPOINT [-o OUT] [--spp N | --time S]
     mltcl info SCENE [-D name=value ...]
     mltcl devices
     mltcl compare TEST REF [-o ERR.png]       (mltcl/metrics.py)
@@ -8,7 +9,8 @@
 
 Exit codes: 0 ok, 1 an mltcl error (bad scene, bad parameter, device, I/O), 2 a usage
 error (argparse), 3 an internal error (a bug: rerun with MLTCL_DEBUG=1 for the
-traceback), 130 interrupted (Ctrl-C; the partial image is still written).
+traceback), 130 interrupted (Ctrl-C; the partial image is still written), 143 / 129
+stopped by SIGTERM / SIGHUP (handled like Ctrl-C: the partial image is still written).
 
 Subcommands live in :data:`COMMANDS` (name -> (help, add_arguments, run)); other modules
 can add theirs with :func:`register_command`, and a module ``mltcl.toy`` exposing
@@ -29,6 +31,7 @@ from typing import Callable, Dict, List, Optional, Tuple
 
 from mltcl.errors import ImageIOError, MltclError
 from mltcl.integrators import registry
+from mltcl.signals import stop_on_signals
 from mltcl.progress import Progress, si   # the progress callback (tqdm)
 
 PROG = "mltcl"
@@ -63,6 +66,16 @@ def _define(s: str) -> Tuple[str, str]:
             not all(c.isalnum() or c == "_" for c in name):
         raise argparse.ArgumentTypeError(f"expected name=value (e.g. -D spp=16), got {s!r}")
     return name, value
+
+
+def _positive_float(s: str) -> float:
+    try:
+        v = float(s)
+    except ValueError:
+        v = float("nan")
+    if not (math.isfinite(v) and v > 0):
+        raise argparse.ArgumentTypeError(f"expected a positive number of seconds, got {s!r}")
+    return v
 
 
 def _add_defines(p: argparse.ArgumentParser) -> None:
@@ -191,6 +204,16 @@ def _add_render_args(p: argparse.ArgumentParser) -> None:
                    help="OpenCL device: index or name substring (see `mltcl devices`; "
                         "default $MLTCL_DEVICE, else first GPU, else CPU)")
     _add_defines(p)
+    p.add_argument("--checkpoint", metavar="FILE", default=None,
+                   help="write the render's state to FILE every --checkpoint-every seconds and at the end")
+    p.add_argument("--checkpoint-every", metavar="SECONDS", type=_positive_float, default=None,
+                   help="seconds between checkpoints (default 60)")
+    p.add_argument("--resume", metavar="FILE", default=None,
+                   help="continue the render of checkpoint FILE (to --spp N in all, or for --time S more "
+                        "seconds, else to its own budget); SCENE defaults to the checkpoint's")
+    p.add_argument("--cluster", metavar="ADDRESS", default=None,
+                   help="render path/bdpt units on a Dask cluster: a scheduler address (tcp://HOST:PORT) "
+                        "or local:N (N worker processes here); needs mltcl[cluster]")
     p.add_argument("--stats", action="store_true", help="also write the render statistics to OUT.json")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress output")
     registry.add_integrator_cli_arguments(p)
@@ -221,6 +244,8 @@ def _write_outputs(args, out: str, result, scene_path: str, integrator: str) -> 
              **cli_extras.display_metadata(args, out)}
     if result.interrupted:
         extra["interrupted"] = True
+        if result.stop_signal:
+            extra["signal"] = result.stop_signal
     meta = _metadata(stats, {k: v for k, v in extra.items() if k not in stats})
     try:
         cli_extras.write_render_image(args, out, result, meta)
@@ -265,6 +290,11 @@ def _summary(scene_path: str, integrator: str, result, progress: Progress, out: 
             f"({si(rate)}{unit}) on {dev} -> {out}")
     if st.get("nonfinite_samples"):
         line += f"\n  {st['nonfinite_samples']} non-finite samples discarded"
+    share = st.get("device_share") or []
+    if len(share) > 1:
+        total = sum(d.get("units", 0) for d in share) or 1
+        line += "".join(f"\n  {d['device']}: {d.get('units', 0)} units ({100 * d.get('units', 0) / total:.0f}%)"
+                        + (f", failed: {d['error']}" if d.get("error") else "") for d in share)
     spec = registry.INTEGRATORS.get(integrator)
     extra = spec.summary_lines(st) if spec is not None else ""
     if extra:
@@ -273,28 +303,56 @@ def _summary(scene_path: str, integrator: str, result, progress: Progress, out: 
 
 
 def _run_render(args) -> int:
-    from mltcl.render import default_scene_path, render
+    from mltcl.render import default_scene_path
+    ck = None
+    defines = args.defines
+    if args.resume:
+        from mltcl.checkpoint import load
+        ck = load(args.resume)
+        if args.scene is None:
+            args.scene = ck.header.get("scene")
+            defines = defines or list(ck.header.get("params", {}).items())
+        if args.checkpoint is None:
+            args.checkpoint = args.resume       # a resumed render keeps its checkpoint up to date
     scene_path = args.scene if args.scene is not None else default_scene_path()
     out = args.output or (os.path.splitext(os.path.basename(scene_path))[0] + ".exr")
     _check_output(out)
-    scene = _load(scene_path, args.defines)
+    scene = _load(scene_path, defines)
     options = registry.cli_options(args)
-    name = args.integrator or scene.defaults.integrator or "path"
+    name = (ck.integrator if ck is not None else None) or args.integrator or scene.defaults.integrator or "path"
     registry.reject_foreign_options(name, options)
+    args.resume_checkpoint = ck
     from mltcl import cli_extras
     cli_extras.check_output_options(args, out, name)
     progress = Progress(enabled=not args.quiet)
+    args.client = None
+    if args.cluster:
+        from mltcl import cluster
+        args.client = cluster.connect(args.cluster)
+    try:
+        with stop_on_signals() as caught:
+            return _render_and_write(args, scene, scene_path, out, options, progress, caught)
+    finally:
+        if args.client is not None:
+            cluster.close(args.client)
+
+
+def _render_and_write(args, scene, scene_path, out, options, progress, caught) -> int:
+    from mltcl import cli_extras
+    from mltcl.render import render
     result = None
     failure: Optional[BaseException] = None
     try:
         result = render(scene, integrator=args.integrator, spp=args.spp, time=args.time,
                         seed=args.seed, device=args.device, max_depth=args.max_depth,
                         rr_depth=args.rr_depth, progress=progress, return_result=True,
+                        checkpoint=args.checkpoint, checkpoint_every=args.checkpoint_every,
+                        resume=args.resume_checkpoint, client=args.client,
                         **cli_extras.render_options(args), **options)
     except KeyboardInterrupt:
         progress.close()
-        _eprint(f"{PROG}: interrupted before any samples were rendered; nothing written")
-        return EXIT_INTERRUPTED
+        _eprint(f"{PROG}: {_stop_reason(caught)} before any samples were rendered; nothing written")
+        return caught.exit_code
     except MltclError as e:
         failure = e
         result = getattr(e, "result", None) or getattr(e, "partial_result", None)
@@ -313,7 +371,7 @@ def _run_render(args) -> int:
         _write_outputs(args, out, result, scene_path, integrator)
     except KeyboardInterrupt:
         _eprint(f"{PROG}: interrupted while writing {out}")
-        return EXIT_INTERRUPTED
+        return caught.exit_code
     if failure is not None:
         _eprint(f"{PROG}: error: {failure}")
         _eprint(f"{PROG}: wrote the partial image to {out}")
@@ -323,9 +381,13 @@ def _run_render(args) -> int:
     if args.stats:
         print(f"statistics -> {out}.json", flush=True)
     if result.interrupted:
-        _eprint(f"{PROG}: interrupted: wrote the partial image ({result.stats.get('spp', '?')} spp) to {out}")
-        return EXIT_INTERRUPTED
+        _eprint(f"{PROG}: {_stop_reason(caught)}: wrote the partial image ({result.stats.get('spp', '?')} spp) to {out}")
+        return caught.exit_code
     return EXIT_OK
+
+
+def _stop_reason(caught) -> str:
+    return f"stopped by {caught.signal}" if caught.signal else "interrupted"
 
 
 register_command("render", "render a scene to an image", _add_render_args, _run_render)

@@ -198,6 +198,22 @@ class Film:
         self.n_samples += int(round(float(count) * self.width * self.height
                                     if count.ndim == 0 else float(count.sum())))
 
+    def add_pixel_range_sums(self, first: int, rgb_sum, count) -> None:
+        """Box-filter fast path for a range of pixels (row-major from pixel ``first``):
+        per-pixel sums (n, 3) and counts (n,)."""
+        if self.rfilter != "box":
+            raise ParameterError("add_pixel_range_sums is only valid with the box filter "
+                                 f"(film filter is {self.rfilter!r})")
+        rgb_sum = np.asarray(rgb_sum, dtype=np.float64)
+        count = np.asarray(count, dtype=np.float64)
+        n = rgb_sum.shape[0]
+        if rgb_sum.shape != (n, 3) or count.shape != (n,) or not 0 <= first <= self.width * self.height - n:
+            raise ParameterError(f"pixel range sums of shape {rgb_sum.shape}, {count.shape} at pixel {first} "
+                                 f"do not fit a {self.width} x {self.height} film")
+        self._acc[:3, first:first + n] += rgb_sum.T
+        self._acc[3, first:first + n] += count
+        self.n_samples += int(round(float(count.sum())))
+
     def weight_sum(self) -> np.ndarray:
         """Per-pixel filter weight sum (H, W) float64 (a copy)."""
         return self._view(self._acc)[3].copy()
@@ -254,6 +270,20 @@ class Film:
         self.n_samples += other.n_samples
         self.n_records += other.n_records
         self.n_dropped += other.n_dropped
+
+    def state(self) -> dict:
+        """The accumulators and counters (for checkpoints, mltcl/checkpoint.py)."""
+        return {"acc": self._acc, "spl": self._spl, "counts": np.array(
+            [self.n_samples, self.n_records, self.n_dropped], np.int64)}
+
+    def load_state(self, state) -> None:
+        """Restore what :meth:`state` returned (same film size and filter)."""
+        acc, spl = np.asarray(state["acc"]), np.asarray(state["spl"])
+        if acc.shape != self._acc.shape or spl.shape != self._spl.shape:
+            raise ParameterError(f"film state of shape {acc.shape} does not fit a {self!r}")
+        self._acc[...] = acc
+        self._spl[...] = spl
+        self.n_samples, self.n_records, self.n_dropped = (int(v) for v in state["counts"])
 
     def reset(self) -> None:
         self._acc.fill(0.0)

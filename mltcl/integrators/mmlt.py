@@ -25,6 +25,7 @@ from typing import List, Optional
 import numpy as np
 import pyopencl as cl
 
+from mltcl.checkpoint import ChainCheckpoints
 from mltcl.device.constants import MLT_COUNT
 from mltcl.device.kernel_args import MMLT_LAYOUT, MMLT_TARGET
 from mltcl.errors import BootstrapError, ParameterError
@@ -32,7 +33,7 @@ from mltcl.integrators import registry
 from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
 from mltcl.integrators.bdpt import UNBOUNDED_CAP, length_means, world_sphere
 from mltcl.integrators.mlt_engine import MltEngine, chain_film_budget, run_chains, systematic_resample
-from mltcl.integrators.pssmlt import default_chains, pss_steps, summary as pssmlt_summary
+from mltcl.integrators.pssmlt import chain_engine, chain_job, default_chains, pss_steps, summary as pssmlt_summary
 
 ENTRY = "integrators/mmlt.cl"
 # b_k comes from BDPT passes over the film: at least NORM_SAMPLES samples, and with a time
@@ -131,6 +132,18 @@ class DepthNorm:
         self.update(n_large, large_sum)
 
 
+def _direct_image(ctx, job, spp: int, seed: int, rr_depth: int) -> np.ndarray:
+    """Paths of one segment by BDPT's (0, 2) strategy, on the render's devices (without its
+    checkpoint: the result goes into the mmlt checkpoint)."""
+    from mltcl.integrators import units
+    from mltcl.integrators.bdpt import BdptSettings, run_bdpt
+    saved, ctx.job = ctx.job, units.Job(contexts=job.contexts)
+    try:
+        return run_bdpt(ctx, BdptSettings(spp=spp, seed=seed, max_depth=1, rr_depth=rr_depth, only_s=0)).image
+    finally:
+        ctx.job = saved
+
+
 def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None) -> RenderResult:
     max_depth, rr_depth, seed = begin(registry.MMLT, settings)
     cap = UNBOUNDED_CAP if max_depth == registry.UNBOUNDED_DEPTH else max_depth
@@ -151,30 +164,48 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
     n_boot = int(settings.bootstrap) if settings.bootstrap is not None else max(256 * n_chains, 1 << 18)
     prg = ctx.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap})
     n_dims, film_x, _ = layout(dev, prg)
-    target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=depths[0],
-                              n_depths=len(depths))
-    t_start = _time.perf_counter()
-    direct = None
-    if direct_spp:
-        from mltcl.integrators.bdpt import BdptSettings, run_bdpt
-        direct = run_bdpt(ctx, BdptSettings(spp=direct_spp, seed=seed, max_depth=1, rr_depth=rr_depth,
-                                            only_s=0)).image
-    eng = MltEngine(dev, prg, target, n_dims, pss_steps(settings, n_dims, w, h, film_x), n_chains, seed)
-    bd_mean, bd_var, _ = length_means(ctx, cap, NORM_SAMPLES, seed, rr_depth,
-                                      min_seconds=NORM_TIME_SHARE * settings.time if settings.time else 0.0)
-    boot = eng.bootstrap(n_boot)
-    live = sum(1 for k in depths if np.any(boot.I[boot.tag == k] > 0))
-    if live > n_chains:
-        raise ParameterError(f"chains must be at least the number of path lengths that carry light ({live}), "
-                             f"got {n_chains}")
-    u = np.random.default_rng([seed, 0x5EED]).random()
-    eng.init_chains(allot_chains(boot.I, boot.tag, depths, n_chains, u))
-    norm = DepthNorm(eng, depths, bd_mean, bd_var)
+    world = world_sphere(ctx.scene)
+    steps = pss_steps(settings, n_dims, w, h, film_x)
 
+    def make(c, n, offset=0):
+        target = MMLT_TARGET.bind(scene=c.scene_args, world=world, depth_lo=depths[0], n_depths=len(depths))
+        return MltEngine(c.device, c.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap}), target, n_dims, steps, n, seed,
+                         chain_offset=offset)
+    t_start = _time.perf_counter()
+    job = chain_job(ctx, "mmlt")
+    eng = chain_engine(job, make, n_chains, seed, n_dims, n_boot)
+    if job.resume is None:
+        direct = None
+        if direct_spp:
+            direct = _direct_image(ctx, job, direct_spp, seed, rr_depth)
+        bd_mean, bd_var, _ = length_means(ctx, cap, NORM_SAMPLES, seed, rr_depth,
+                                          min_seconds=NORM_TIME_SHARE * settings.time if settings.time else 0.0)
+    else:                   # what those passes gave, from the checkpoint
+        extra = ChainCheckpoints.extra_of(job.resume)
+        bd_mean, bd_var, direct = extra["bd_mean"], extra["bd_var"], extra.get("direct")
     film, budget = chain_film_budget(ctx, settings, progress, t_start)
+    ckpts = ChainCheckpoints(job, eng, film, budget, extra=dict(
+        bd_mean=bd_mean, bd_var=bd_var, **({} if direct is None else {"direct": direct})))
+    if job.resume is None:
+        boot = eng.bootstrap(n_boot)
+        live = sum(1 for k in depths if np.any(boot.I[boot.tag == k] > 0))
+        if live > n_chains:
+            raise ParameterError(f"chains must be at least the number of path lengths that carry light ({live}), "
+                                 f"got {n_chains}")
+        u = np.random.default_rng([seed, 0x5EED]).random()
+        eng.init_chains(allot_chains(boot.I, boot.tag, depths, n_chains, u))
+    else:
+        ckpts.restore()        # the whole engine state (mltcl/checkpoint.py ChainCheckpoints)
+        boot = eng.bootstrap_result
+    norm = DepthNorm(eng, depths, bd_mean, bd_var)
+    if job.resume is not None:
+        norm.after_launch(eng)  # b_k refined by the large steps so far, as after the last launch
+    ckpts.then = norm.after_launch
+
     result = RenderResult(image=None)
     with keep_partial(result, budget):
-        run_chains(eng, film, budget, p_large, settings.mis, after_launch=norm.after_launch)
+        run_chains(eng, film, budget, p_large, settings.mis, after_launch=ckpts)
+    ckpts.save()
     n_mut = eng.stats.mutations
     result.image = film.develop_splat(w * h / n_mut) if n_mut else np.zeros((h, w, 3), np.float32)
     if direct is not None:
@@ -195,7 +226,7 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
                           "acceptance_large": al / pl if pl else None,
                           "acceptance_small": asm / psm if psm else None})
     st = eng.stats.as_dict()
-    el = _time.perf_counter() - t_start
+    el = _time.perf_counter() - t_start + ckpts.seconds_before
     b_total = float(sum(norm.b.values()))
     b_se = float(np.sqrt(sum(d["b_bootstrap_se"] ** 2 for d in per_depth)))
     if not b_total > 0:
@@ -209,6 +240,10 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
         "pss_dims": n_dims, "max_depth": settings.max_depth, "rr_depth": rr_depth,
         "max_depth_effective": cap, "depth": settings.depth, "depths": per_depth, "direct_spp": direct_spp, **st,
     }
+    if job.resume is not None:
+        result.stats["resumed_from_spp"] = job.resume.header["n_samples"]
+    if hasattr(eng, "device_share"):
+        result.stats["device_share"] = eng.device_share()
     return result
 
 

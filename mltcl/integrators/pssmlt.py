@@ -12,11 +12,14 @@ from typing import Optional
 
 import numpy as np
 
+from mltcl.checkpoint import ChainCheckpoints
 from mltcl.device.constants import MLT_COUNT, PSS_CAMERA, PSS_LAYOUT
 from mltcl.device.kernel_args import PSSMLT_TARGET
+from mltcl.errors import ParameterError
 from mltcl.integrators import registry
 from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
-from mltcl.integrators.mlt_engine import MltEngine, chain_film_budget, run_chains
+from mltcl.integrators.mlt_engine import NCOUNT, MltEngine, chain_film_budget, run_chains
+from mltcl.integrators.path import film_padding
 
 ENTRY = "integrators/pssmlt.cl"
 PSS_VERTEX_BASE, PSS_VERTEX_DIMS = PSS_LAYOUT["vertex_base"], PSS_LAYOUT["vertex_dims"]
@@ -57,16 +60,24 @@ def run_pssmlt(ctx, settings: PssmltSettings, progress: Optional[ProgressFn] = N
     depth_layout = min(max_depth, PSS_DEPTH_CAP)
     n_dims = pss_dims(depth_layout)
     w, h = ps.width, ps.height
-    prg = ctx.program(ENTRY)
-    # the kernel gets the real max_depth: coordinates past the layout are redrawn
-    # independently at every proposal (pss_value), which keeps the proposal symmetric
-    eng = MltEngine(dev, prg, PSSMLT_TARGET.bind(scene=ctx.scene_args, max_depth=max_depth, rr_depth=rr_depth),
-                    n_dims, pss_steps(settings, n_dims, w, h), n_chains, seed)
-    t_start = _time.perf_counter()
-    boot = eng.bootstrap(n_boot)
-    eng.init_chains()
+    steps = pss_steps(settings, n_dims, w, h)
 
+    def make(c, n, offset=0):
+        # the kernel gets the real max_depth: coordinates past the layout are redrawn
+        # independently at every proposal (pss_value), which keeps the proposal symmetric
+        return MltEngine(c.device, c.program(ENTRY), PSSMLT_TARGET.bind(
+            scene=c.scene_args, max_depth=max_depth, rr_depth=rr_depth), n_dims, steps, n, seed, chain_offset=offset)
+    job = chain_job(ctx, "pssmlt")
+    eng = chain_engine(job, make, n_chains, seed, n_dims, n_boot)
+    t_start = _time.perf_counter()
+    if job.resume is None:
+        eng.bootstrap(n_boot)
+        eng.init_chains()
     film, budget = chain_film_budget(ctx, settings, progress, t_start)
+    ckpts = ChainCheckpoints(job, eng, film, budget)
+    if job.resume is not None:
+        ckpts.restore()
+    boot = eng.bootstrap_result
     result = RenderResult(image=None)
     reference = _reference(settings.reference, w, h)
     history = []
@@ -78,7 +89,9 @@ def run_pssmlt(ctx, settings: PssmltSettings, progress: Optional[ProgressFn] = N
             rate = (n - last[1]) / max(now - last[0], 1e-9)
             last[:] = [now, n]
             history.append(_launch_record(eng, boot, film, w * h, now - t_start, rate, settings.mis, reference))
-        run_chains(eng, film, budget, p_large, settings.mis, after_launch=record)
+        ckpts.then = record                    # then a checkpoint, when one is due
+        run_chains(eng, film, budget, p_large, settings.mis, after_launch=ckpts)
+    ckpts.save()
     n_mut = eng.stats.mutations
     # Without MIS the image is linear in b: rescale to b refined by the large steps. With MIS,
     # b also sits in the weights' denominators, so the bootstrap b used there is kept.
@@ -88,7 +101,7 @@ def run_pssmlt(ctx, settings: PssmltSettings, progress: Optional[ProgressFn] = N
     scale = (w * h / n_mut) * (b_final / boot.b) if n_mut else 0.0
     result.image = film.develop_splat(scale) if n_mut else np.zeros((h, w, 3), np.float32)
     st = eng.stats.as_dict()
-    el = _time.perf_counter() - t_start
+    el = _time.perf_counter() - t_start + ckpts.seconds_before
     result.stats = {
         "integrator": "pssmlt", "seed": seed, "seconds": el, "chains": n_chains,
         "mutations_per_pixel": n_mut / (w * h), "spp": n_mut / (w * h),
@@ -98,7 +111,46 @@ def run_pssmlt(ctx, settings: PssmltSettings, progress: Optional[ProgressFn] = N
         "pss_dims": n_dims, "max_depth": settings.max_depth, "rr_depth": rr_depth, **st,
         "history": history, "bootstrap_history": bootstrap_history(boot.I),
     }
+    if job.resume is not None:
+        result.stats["resumed_from_spp"] = job.resume.header["n_samples"]
+    if hasattr(eng, "device_share"):
+        result.stats["device_share"] = eng.device_share()
     return result
+
+
+def chain_engine(job, make, n_chains: int, seed: int, n_dims: int, n_boot: int):
+    """One device: its MltEngine; several: a MultiEngine over them (mltcl/integrators/mlt_multi.py).
+    The chains' state is planned first (mltcl/memory.py)."""
+    from mltcl import memory
+    devices = [c.device for c in job.contexts]
+    change = "fewer chains (chains)"
+    needs = [memory.Need(f"{n_chains} chains' primary-sample vectors ({n_dims} floats each)",
+                         4 * n_dims * n_chains, "device", change),
+             memory.Need(f"{n_chains} chains' state and counters", (4 * (9 + 4) + 4 * NCOUNT) * n_chains, "device",
+                         change, single=False),
+             memory.Need("a launch's splat records", 64 << 20, "device", change),
+             memory.Need(f"{n_boot} bootstrap samples", 8 * n_boot, "host", "fewer bootstrap samples (bootstrap)"),
+             memory.Need("the chains' state (a checkpoint's copy)", 4 * (n_dims + 13 + NCOUNT) * n_chains, "host",
+                         change)]
+    ctx = job.contexts[0]
+    pad = film_padding(ctx.rfilter, ctx.rfilter_radius, ctx.rfilter_stddev)
+    needs.append(memory.Need(f"a {ctx.packed.width} x {ctx.packed.height} film's float64 accumulators",
+                             memory.film_bytes(ctx.packed.width, ctx.packed.height, pad), "host",
+                             "a smaller film (width, height)"))
+    memory.check(needs, devices)
+    if len(job.contexts) == 1:
+        return make(job.contexts[0], n_chains)
+    from mltcl.integrators.mlt_multi import MultiEngine
+    return MultiEngine(job.contexts, make, n_chains, seed)
+
+
+def chain_job(ctx, name: str):
+    """The render's Job (mltcl/integrators/units.py) for a Metropolis integrator: local devices."""
+    from mltcl.integrators import units
+    job = units.job_of(ctx)
+    if job.client is not None:
+        raise ParameterError(f"{name} renders on the devices of one process (a cluster: path and bdpt)")
+    return job
 
 
 # ----------------------------------------------------------------------------- time series

@@ -1,0 +1,86 @@
+"""Several devices in one process (PoCL's two-device configurations, set in a subprocess
+since PoCL reads POCL_DEVICES when it loads): the image equals the one-device image bit
+for bit (path/bdpt: units are pure functions of their index, merged in index order;
+pssmlt/mmlt: one bootstrap split over the devices, chains in blocks whose records are
+concatenated in chain order), and both devices take work."""
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from mltcl.imageio import read_image
+from scale_helpers import TINY, mltcl_cmd
+
+SNIPPET = r"""
+import json, sys, numpy as np, mltcl, mltcl.device
+sc = mltcl.load_scene(sys.argv[1], res=32)
+out = {}
+devices = mltcl.device.select_devices("all")
+for integ, spp in (("path", 1024), ("bdpt", 256)):
+    mltcl.render(sc, integrator=integ, spp=1, device=devices)     # both devices build their programs
+    one = mltcl.render(sc, integrator=integ, spp=spp, seed=4, device=devices[:1])
+    both = mltcl.render(sc, integrator=integ, spp=spp, seed=4, device=devices, return_result=True)
+    out[integ] = {"equal": bool(np.array_equal(one, both.image)),
+                  "units": [d["units"] for d in both.stats["device_share"]],
+                  "devices": len(mltcl.devices())}
+for integ in ("pssmlt", "mmlt"):
+    kw = dict(integrator=integ, spp=20, seed=2, chains=512, bootstrap=8192, return_result=True)
+    one = mltcl.render(sc, device=0, **kw)
+    both = mltcl.render(sc, device="all", **kw)
+    out[integ] = {"equal": bool(np.array_equal(one.image, both.image)) and one.stats["b"] == both.stats["b"]
+                  and one.stats["accepted_small"] == both.stats["accepted_small"],
+                  "units": [d["chains"] for d in both.stats["device_share"]], "devices": len(mltcl.devices())}
+# a pssmlt checkpoint of one device resumed on both continues the same chains
+import tempfile, os
+ck = os.path.join(tempfile.mkdtemp(), "c.ckpt")
+kw = dict(integrator="pssmlt", seed=2, chains=1024, bootstrap=8192)   # 1024 pixels: launches end at 28, 124 spp
+mltcl.render(sc, spp=28, device=0, checkpoint=ck, **kw)
+resumed = mltcl.render(sc, spp=124, device="all", resume=ck, **kw)
+out["pssmlt_resume_on_two"] = {"equal": bool(np.array_equal(resumed, mltcl.render(sc, spp=124, device=0, **kw))),
+                               "units": [1, 1], "devices": 2}
+print(json.dumps(out))
+"""
+
+
+def _env(pocl_devices):
+    env = dict(os.environ, POCL_DEVICES=pocl_devices)
+    env.pop("MLTCL_DEVICE", None)
+    return env
+
+
+@pytest.mark.parametrize("pocl_devices", ["pthread pthread", "pthread basic"])
+def test_two_devices_render_the_one_device_image(pocl_devices):
+    p = subprocess.run([sys.executable, "-c", SNIPPET, TINY], capture_output=True, text=True,
+                       env=_env(pocl_devices), timeout=600)
+    assert p.returncode == 0, p.stderr
+    res = json.loads(p.stdout.strip().splitlines()[-1])
+    for integ, r in res.items():
+        assert r["devices"] == 2
+        # pthread and basic compile the same kernels for the same CPU: bit-exact too
+        assert r["equal"], (integ, r)
+        assert min(r["units"]) >= 1, (integ, r)
+        if integ in ("path", "bdpt"):
+            assert sum(r["units"]) >= 7, (integ, r)
+
+
+def test_cli_device_all_and_list(tmp_path):
+    env = _env("pthread pthread")
+    outs = {}
+    for dev in ("0", "all", "0,1"):
+        out = tmp_path / f"d{dev.replace(',', '_')}.exr"
+        p = subprocess.run(mltcl_cmd("render", TINY, "-D", "res=16", "--spp", "64", "--device", dev,
+                                     "-o", out, "--stats"), capture_output=True, text=True, env=env, timeout=600)
+        assert p.returncode == 0, p.stderr
+        # the progress line shows each device's share of the units (the summary too)
+        last = p.stderr.strip().splitlines()[-1]
+        assert ("([0] " in last and "%, [1] " in last) == (dev != "0"), last
+        outs[dev] = read_image(str(out))
+        share = json.loads(open(str(out) + ".json").read())["device_share"]
+        assert len(share) == (1 if dev == "0" else 2)
+    assert np.array_equal(outs["0"], outs["all"]) and np.array_equal(outs["0"], outs["0,1"])
+    p = subprocess.run(mltcl_cmd("render", TINY, "--spp", "1", "--device", "0,0", "-q", "-o", tmp_path / "x.exr"),
+                       capture_output=True, text=True, env=env, timeout=600)
+    assert p.returncode == 1 and "names a device twice" in p.stderr and "Traceback" not in p.stderr
