@@ -31,13 +31,12 @@ from __future__ import annotations
 
 import argparse
 import os
-import subprocess
 import sys
 import tempfile
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from common import REPO, device_name, emit, log  # noqa: E402
+from common import REPO, device_name, emit, log, run_timed  # noqa: E402
 
 import numpy as np  # noqa: E402
 
@@ -128,13 +127,7 @@ def bench_trace(dev, scene_path, reps=10):
 
 
 def _render_s(scene_path, out, env):
-    cmd = [sys.executable, "-m", "mltcl", "render", scene_path, "--spp", "1", "-q", "-o", out]
-    t = time.perf_counter()
-    r = subprocess.run(cmd, env=env, capture_output=True, text=True, cwd=tempfile.gettempdir())
-    dt = time.perf_counter() - t
-    if r.returncode != 0:
-        raise RuntimeError(f"{' '.join(cmd)} failed:\n{r.stderr[-2000:]}")
-    return dt
+    return run_timed([sys.executable, "-m", "mltcl", "render", scene_path, "--spp", "1", "-q", "-o", out], env)
 
 
 def bench_first_render(scene_path, tmp, rounds, baseline):

@@ -33,9 +33,8 @@ import os
 import subprocess
 import sys
 import tempfile
-import time
 
-from common import REPO, device_name, emit, log
+from common import REPO, device_name, emit, log, run_timed
 
 import numpy as np
 
@@ -49,15 +48,6 @@ scene = mi.load_file(sys.argv[1])
 img = mi.render(scene, spp=int(sys.argv[2]))
 mi.util.write_bitmap(sys.argv[3], img)
 """
-
-
-def _run(cmd, env):
-    t = time.perf_counter()
-    r = subprocess.run(cmd, env=env, capture_output=True, text=True, cwd=tempfile.gettempdir())
-    dt = time.perf_counter() - t
-    if r.returncode != 0:
-        raise RuntimeError(f"{' '.join(cmd)} failed:\n{r.stderr[-2000:]}")
-    return dt
 
 
 def main():
@@ -94,12 +84,12 @@ def main():
             for k, (root, extra) in contestants.items():
                 e = dict(env, **extra)
                 e["PYTHONPATH"] = root + os.pathsep + e.get("PYTHONPATH", "")
-                _run([py, "-m", "mltcl", "render", path, "--spp", "1", "-q", "-o", out], e)
+                run_timed([py, "-m", "mltcl", "render", path, "--spp", "1", "-q", "-o", out], e)
                 if args.pssmlt and name == args.pssmlt[0]:
-                    _run([py, "-m", "mltcl", "render", path, "--integrator", "pssmlt", "--spp", "1", "-q",
+                    run_timed([py, "-m", "mltcl", "render", path, "--integrator", "pssmlt", "--spp", "1", "-q",
                           "-o", out], e)
             if have_mi:
-                _run([py, "-c", MITSUBA_SNIPPET, path, "1", out, variant], env)
+                run_timed([py, "-c", MITSUBA_SNIPPET, path, "1", out, variant], env)
         for name, spp in zip(args.scenes, args.spp):
             path = os.path.join(REPO, "scenes", f"{name}.xml")
             times = {k: [] for k in contestants}
@@ -109,10 +99,10 @@ def main():
                 for k, (root, extra) in contestants.items():
                     e = dict(env, **extra)
                     e["PYTHONPATH"] = root + os.pathsep + e.get("PYTHONPATH", "")
-                    times[k].append(_run([py, "-m", "mltcl", "render", path, "--spp", str(spp), "-q",
+                    times[k].append(run_timed([py, "-m", "mltcl", "render", path, "--spp", str(spp), "-q",
                                           "-o", out], e))
                 if have_mi:
-                    times["mitsuba"].append(_run([py, "-c", MITSUBA_SNIPPET, path, str(spp), out, variant], env))
+                    times["mitsuba"].append(run_timed([py, "-c", MITSUBA_SNIPPET, path, str(spp), out, variant], env))
                 log(name, {k: round(v[-1], 2) for k, v in times.items()})
             f = {"spp": spp}
             for k, v in times.items():
@@ -130,7 +120,7 @@ def main():
                 for k, (root, extra) in contestants.items():
                     e = dict(env, **extra)
                     e["PYTHONPATH"] = root + os.pathsep + e.get("PYTHONPATH", "")
-                    secs[k].append(_run([py, "-m", "mltcl", "render", path, "--integrator", "pssmlt",
+                    secs[k].append(run_timed([py, "-m", "mltcl", "render", path, "--integrator", "pssmlt",
                                          "--spp", str(spp), "-q", "--stats", "-o", out], e))
                     with open(out + ".json") as fh:
                         st = json.load(fh)

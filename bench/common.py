@@ -82,3 +82,14 @@ def timed(out: dict, key: str):
         yield
     finally:
         out[key] = round(time.perf_counter() - t, 4)
+
+
+def run_timed(cmd, env) -> float:
+    """Wall seconds of a whole process (run from the temp folder); its stderr on failure."""
+    import tempfile
+    t = time.perf_counter()
+    r = subprocess.run(cmd, env=env, capture_output=True, text=True, cwd=tempfile.gettempdir())
+    dt = time.perf_counter() - t
+    if r.returncode != 0:
+        raise RuntimeError(f"{' '.join(cmd)} failed:\n{r.stderr[-2000:]}")
+    return dt

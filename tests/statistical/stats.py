@@ -86,3 +86,16 @@ def block_mean(img: np.ndarray, k: int) -> np.ndarray:
     image at 1/k the resolution)."""
     h, w, c = img.shape
     return img.reshape(h // k, k, w // k, k, c).mean((1, 3))
+
+
+def tile_t_vs_reference(imgs: np.ndarray, ref: np.ndarray, tile: int = 16, alpha: float = 0.01):
+    """t of the replicate mean of each tile x tile block (R replicate images imgs against
+    the reference), and the two-sided critical value at Sidak-corrected alpha over the
+    tiles with R - 1 degrees of freedom: (t, t_crit)."""
+    from scipy import stats
+    R = len(imgs)
+    tiles = np.array([block_mean(i, tile).mean(-1) for i in imgs])
+    rt = block_mean(ref, tile).mean(-1)
+    t = (tiles.mean(0) - rt) / (tiles.std(0, ddof=1) / np.sqrt(R))
+    a = 1 - (1 - alpha) ** (1 / t.size)
+    return t, float(stats.t.ppf(1 - a / 2, R - 1))

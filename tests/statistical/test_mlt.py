@@ -9,7 +9,7 @@ import mltcl
 from mltcl import toy
 from mltcl.errors import BootstrapError, ParameterError
 from mltcl.integrators import mlt_engine
-from stats import block_mean, small_cbox
+from stats import block_mean, small_cbox, tile_t_vs_reference
 
 
 # ----------------------------------------------------------------------------- toy targets
@@ -175,10 +175,5 @@ def test_pssmlt_cbox_matches_reference(device, cbox_ref64):
         assert 0.05 < st["acceptance"] < 0.95 and st["nonfinite_proposals"] == 0
     # per 16x16-pixel tile: Welch-style t of the replicate mean against the reference,
     # Sidak-corrected alpha = 0.01 over the 16 tiles with R - 1 = 5 degrees of freedom
-    from scipy import stats
-    tiles = np.array([block_mean(i, 16).mean(-1) for i in imgs])
-    rt = block_mean(ref, 16).mean(-1)
-    t = (tiles.mean(0) - rt) / (tiles.std(0, ddof=1) / np.sqrt(R))
-    alpha = 1 - (1 - 0.01) ** (1 / t.size)
-    t_crit = stats.t.ppf(1 - alpha / 2, R - 1)
+    t, t_crit = tile_t_vs_reference(imgs, ref, 16, 0.01)
     assert np.abs(t).max() < t_crit, (np.abs(t).max(), t_crit)

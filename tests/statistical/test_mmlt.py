@@ -11,7 +11,7 @@ import mltcl
 from mltcl.errors import ParameterError
 from mltcl.imageio import read_image, read_image_with_meta
 from mltcl.integrators import mlt_engine
-from stats import ROOT, block_mean, small_cbox
+from stats import ROOT, block_mean, small_cbox, tile_t_vs_reference
 
 
 def _engine(device, ctx, prg, n_chains, seed=11, **kw):
@@ -135,12 +135,8 @@ def test_mmlt_cbox_matches_reference(device, cbox_ref64):
         assert sum(d["chains"] for d in st["depths"]) == 1024
     # per 16x16-pixel tile: t of the replicate mean against the reference, Sidak-corrected
     # alpha = 0.01 over the 16 tiles, R - 1 = 3 degrees of freedom
-    from scipy import stats
-    tiles = np.array([block_mean(i, 16).mean(-1) for i in imgs])
-    rt = block_mean(ref, 16).mean(-1)
-    t = (tiles.mean(0) - rt) / (tiles.std(0, ddof=1) / np.sqrt(R))
-    alpha = 1 - (1 - 0.01) ** (1 / t.size)
-    assert np.max(np.abs(t)) < stats.t.ppf(1 - alpha / 2, R - 1), t
+    t, t_crit = tile_t_vs_reference(imgs, ref, 16, 0.01)
+    assert np.max(np.abs(t)) < t_crit, t
 
 
 def test_mmlt_statistics_in_header_and_json(device, tmp_path):
