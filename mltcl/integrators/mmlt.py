@@ -28,7 +28,7 @@ import pyopencl as cl
 from mltcl.checkpoint import ChainCheckpoints
 from mltcl.device.constants import MLT_COUNT
 from mltcl.device.kernel_args import MMLT_LAYOUT, MMLT_TARGET
-from mltcl.errors import BootstrapError, ParameterError
+from mltcl.errors import ParameterError
 from mltcl.integrators import registry
 from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
 from mltcl.integrators.bdpt import UNBOUNDED_CAP, length_means, world_sphere
@@ -229,8 +229,6 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
     el = _time.perf_counter() - t_start + ckpts.seconds_before
     b_total = float(sum(norm.b.values()))
     b_se = float(np.sqrt(sum(d["b_bootstrap_se"] ** 2 for d in per_depth)))
-    if not b_total > 0:
-        raise BootstrapError("mmlt: no path length carries light")
     result.stats = {
         "integrator": "mmlt", "seed": seed, "seconds": el, "chains": n_chains,
         "mutations_per_pixel": n_mut / (w * h), "spp": n_mut / (w * h),
