@@ -93,6 +93,36 @@
 /* counters per chain */
 #define MLT_NCOUNT 6u
 
+/* mutation kinds of path-space MLT */
+#define PMLT_KIND_BIDIR   0u
+#define PMLT_KIND_LENS    1u
+#define PMLT_KIND_CAUSTIC 2u
+
+/* per chain and kind: counter PMLT_CSTRIDE * kind + PMLT_COUNT_* (invalid: no path could be made or the kind does not apply; zero: f(y) = 0) */
+#define PMLT_COUNT_PROPOSED 0u
+#define PMLT_COUNT_ACCEPTED 1u
+#define PMLT_COUNT_INVALID  2u
+#define PMLT_COUNT_ZERO     3u
+
+/* counters per kind, counters per chain */
+#define PMLT_CSTRIDE 4u
+#define PMLT_NCOUNT  12u
+
+/* random dims of one mutation (rng(key, chain, iteration, dim)); generated vertex g reads VERTEX_BASE + VERTEX_DIMS g + (0 lobe, 1-2 direction or point, 3 light selection) */
+#define PMLT_DIM_KIND        0u
+#define PMLT_DIM_DEL         1u
+#define PMLT_DIM_ADD         2u
+#define PMLT_DIM_SPLIT       3u
+#define PMLT_DIM_LENS_U      4u
+#define PMLT_DIM_LENS_V      5u
+#define PMLT_DIM_FILM_X      6u
+#define PMLT_DIM_FILM_Y      7u
+#define PMLT_DIM_PERTURB_R   8u
+#define PMLT_DIM_PERTURB_PHI 9u
+#define PMLT_DIM_TIME        10u
+#define PMLT_DIM_VERTEX_BASE 16u
+#define PMLT_DIM_VERTEX_DIMS 4u
+
 /* splat record: film position (pixels) and rgb, written by common/splat.h */
 #define MLT_SPLAT_X 0u
 #define MLT_SPLAT_Y 1u

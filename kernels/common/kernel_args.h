@@ -62,6 +62,21 @@
 #define MLT_KARGS_mmlt_layout \
     __global uint* out
 
+#define MLT_KARGS_pmlt_check \
+    MLT_MMLT_TARGET_PARAMS, uint key, uint index_base, uint n, __global float* out
+
+#define MLT_KARGS_pmlt_init \
+    MLT_MMLT_TARGET_PARAMS, uint key, __global const uint* boot_index, uint n_chains, uint aos, \
+    __global uint* verts, __global uint* chain_n, __global float* chain_time, \
+    __global float* chain_log_I, __global float* chain_film
+
+#define MLT_KARGS_pmlt_run \
+    MLT_MMLT_TARGET_PARAMS, uint key, uint chain_offset, uint n_chains, uint aos, \
+    __global uint* verts, __global uint* chain_n, __global float* chain_time, \
+    __global float* chain_log_I, __global float* chain_film, uint max_vertices, float b, \
+    uint iter_base, uint n_iter, float p_lens, float p_caustic, float lens_r1, float lens_r2, \
+    float caustic_t1, float caustic_t2, __global float* rec, __global uint* counters
+
 #define MLT_KARGS_toy1d_quadrature \
     uint bins, uint n_sub, __global float* out
 

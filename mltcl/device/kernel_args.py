@@ -270,6 +270,25 @@ MMLT_TARGET = Params("target", "MLT_MMLT_TARGET_PARAMS",
                             scalar("depth_lo", doc="shortest path length (segments) of the chains"),
                             scalar("n_depths", doc="path lengths depth_lo .. depth_lo + n_depths - 1")),
                      doc="multiplexed MLT over BDPT (integrators/mmlt.cl)")
+# path-space MLT (mltcl/integrators/pmlt.py <-> kernels/integrators/pmlt.cl); its program also
+# holds MMLT's engine kernels (the bootstrap)
+_PMLT_STATE = (scalar("n_chains"), scalar("aos"),
+               outbuf("verts", "uint", doc="PMLT_MAX_V path vertices (PathVertexStore) per chain"),
+               outbuf("chain_n", "uint", doc="vertices of each chain's path"), outbuf("chain_time"),
+               outbuf("chain_log_I", doc="log luminance of f"), outbuf("chain_film", doc="2 per chain"))
+PMLT_CHECK = Kernel(name="pmlt_check", items=(
+    MMLT_TARGET, scalar("key"), scalar("index_base"), scalar("n"),
+    outbuf("out", doc="4 per bootstrap sample: MMLT's I, the same from the path, s, vertices")))
+PMLT_INIT = Kernel(name="pmlt_init", items=(MMLT_TARGET, scalar("key"), inbuf("boot_index", "uint")) + _PMLT_STATE)
+PMLT_RUN = Kernel(name="pmlt_run", items=(
+    MMLT_TARGET, scalar("key"), scalar("chain_offset")) + _PMLT_STATE + (
+    scalar("max_vertices", doc="longest path (vertices) a mutation may make"),
+    scalar("b", "float", doc="the normalisation: mass = b w f / I(f)"),
+    scalar("iter_base"), scalar("n_iter"),
+    scalar("p_lens", "float"), scalar("p_caustic", "float", doc="the rest: bidirectional"),
+    scalar("lens_r1", "float", doc="film perturbation radii (pixels)"), scalar("lens_r2", "float"),
+    scalar("caustic_t1", "float", doc="caustic perturbation angles (radians)"), scalar("caustic_t2", "float"),
+    outbuf("rec"), outbuf("counters", "uint", doc="PMLT_NCOUNT per chain")))
 MMLT_LAYOUT = Kernel(name="mmlt_layout", items=(outbuf("out", "uint", doc="dims, film_x, strategy"),))
 TOY_TARGET = Params("target", "MLT_TOY_TARGET_PARAMS", items=(scalar("toy_w"), scalar("toy_h")),
                     doc="toy integrands (integrators/toy.cl)")
@@ -321,7 +340,7 @@ TEST_KERNELS = (BVH_TEST_INTERSECT, EMISSION_TEST_SAMPLE, PATH_VERTEX_TEST_ROUND
                 SAMPLING_TEST_RNG, CAMERA_TEST_WE, CAMERA_TEST_ROUNDTRIP, CAMERA_TEST_SAMPLE_WI)
 
 KERNELS = ((PATH_TRACE_PIXELS, PATH_TRACE_RECORDS, BDPT_TRACE, BDPT_TRACE_STRATEGIES, BDPT_TRACE_LENGTHS,
-            AOV_FIRST_HIT) + ENGINE_KERNELS + (MMLT_LAYOUT, TOY1D_QUADRATURE, TOY_QUADRATURE)
+            AOV_FIRST_HIT) + ENGINE_KERNELS + (MMLT_LAYOUT, PMLT_CHECK, PMLT_INIT, PMLT_RUN, TOY1D_QUADRATURE, TOY_QUADRATURE)
            + (BVH_BUILD_LEVEL,) + TEST_KERNELS)
 GROUPS = (SCENE, PSSMLT_TARGET, MMLT_TARGET, TOY_TARGET)
 
@@ -341,6 +360,8 @@ PROGRAMS = (
             defines=(("MLT_BDPT_MAX_DEPTH", 4),)),
     Program("integrators/pssmlt.cl", ENGINE_KERNELS, PSSMLT_TARGET),
     Program("integrators/mmlt.cl", ENGINE_KERNELS + (MMLT_LAYOUT,), MMLT_TARGET, (("MLT_BDPT_MAX_DEPTH", 4),)),
+    Program("integrators/pmlt.cl", ENGINE_KERNELS + (MMLT_LAYOUT, PMLT_CHECK, PMLT_INIT, PMLT_RUN), MMLT_TARGET,
+            (("MLT_BDPT_MAX_DEPTH", 4),)),
     Program("integrators/aov.cl", (AOV_FIRST_HIT,)),
     Program("integrators/toy.cl", ENGINE_KERNELS + (TOY1D_QUADRATURE,), TOY_TARGET, (("MLT_TOY_1D", 1),)),
     Program("integrators/toy.cl", ENGINE_KERNELS + (TOY_QUADRATURE,), TOY_TARGET, (("MLT_TOY_IMAGE", 1),)),

@@ -83,6 +83,16 @@ def allot_chains(I: np.ndarray, tags: np.ndarray, depths: List[int], n_chains: i
     return np.concatenate(out).astype(np.uint32)
 
 
+def combine_means(b_u: float, v_u: float, b_d: float, v_d: float):
+    """Two unbiased estimates of one mean (values b, variances v of the estimates) combined
+    by inverse-variance weights: (mean, variance)."""
+    if v_u > 0 and v_d > 0:
+        return (b_u / v_u + b_d / v_d) / (1 / v_u + 1 / v_d), 1 / (1 / v_u + 1 / v_d)
+    if v_d > 0:               # the independent samples saw no (varying) light
+        return b_d, v_d
+    return (b_u, v_u) if v_u > 0 else (max(b_u, b_d), 0.0)
+
+
 class DepthNorm:
     """Per-length b_k and the chains' normalisation. Two unbiased estimates of each b_k are
     combined with inverse-variance weights: BDPT's (length_means: every strategy of a sample
@@ -108,13 +118,7 @@ class DepthNorm:
             n = self.boot_n[k] + n_large[k]
             b_u = (self.boot_sum[k] + large_sum[k]) / n if n else 0.0
             v_u = self.var_I[k] / n if n else 0.0
-            b_d, v_d = self.bdpt[k]
-            if v_u > 0 and v_d > 0:
-                b, v = (b_u / v_u + b_d / v_d) / (1 / v_u + 1 / v_d), 1 / (1 / v_u + 1 / v_d)
-            elif v_d > 0:         # the independent samples saw no (varying) light
-                b, v = b_d, v_d
-            else:
-                b, v = (b_u, v_u) if v_u > 0 else (max(b_u, b_d), 0.0)
+            b, v = combine_means(b_u, v_u, *self.bdpt[k])
             self.b[k], self.b_se[k], self.n_b[k] = b, float(np.sqrt(v)), n
         tags = self.eng.tags
         live = [self.b[int(k)] for k in tags]

@@ -291,11 +291,39 @@ MMLT = IntegratorSpec(
         Stat("direct_spp", "samples per pixel of the paths of one segment, rendered apart by BDPT (0: by chains)")),
     summary="mltcl.integrators.mmlt:summary")
 
+MLT = IntegratorSpec(
+    "mlt", "path-space MLT (Veach and Guibas 1997): chains over path vertices; bidirectional mutation, "
+           "lens and caustic perturbations",
+    "mltcl.integrators.pmlt:run_mlt", COMMON + (
+        _int("chains", None, "number of Markov chains (default: 4096 on a CPU, 65536 on a GPU)"),
+        _int("bootstrap", None, "bootstrap samples (MMLT's BDPT strategies) the chain starts are resampled from "
+                                "(default max(64 x chains, 2^18))"),
+        Setting("p_lens", float, 0.25, "probability of a lens perturbation (paths E S* D)", minimum=0.0,
+                maximum=1.0, must="in [0, 1]", metavar="P"),
+        Setting("p_caustic", float, 0.25, "probability of a caustic perturbation (paths E D S+ D); the rest "
+                                          "is the bidirectional mutation", minimum=0.0, maximum=1.0,
+                must="in [0, 1]", metavar="P"),
+        _pos_float("caustic_theta1", 1e-4, "smallest caustic perturbation angle (radians)", metavar="RAD"),
+        _pos_float("caustic_theta2", 0.1, "largest caustic perturbation angle (radians)", metavar="RAD"),
+    ),
+    stats=(Stat("chains", "number of chains"), Stat("bootstrap_samples", "bootstrap samples"),
+           Stat("b", "normalisation b (sum of b per path length)"), Stat("b_se", "its standard error"),
+           Stat("depths", "per path length of 2 or more segments: b and its standard error"),
+           Stat("start_failures", "chains whose start path did not evaluate again (they record nothing)"),
+           Stat("direct_spp", "samples per pixel of the paths of one segment, rendered apart by BDPT"),
+           Stat("max_depth_effective", "the path-length capacity compiled (max_depth, or 32 for -1)"),
+           Stat("p_lens", "lens perturbation probability"), Stat("p_caustic", "caustic perturbation probability"),
+           Stat("mutation_kinds", "per mutation kind (bidir, lens, caustic): proposed, accepted, invalid (the kind "
+                                  "does not apply or made no path), zero (f = 0) and the acceptance rate"),
+           Stat("acceptance", "accepted / all mutations"), Stat("mutations", "mutations executed"),
+           Stat("mutations_per_s", "mutations per second")),
+    summary="mltcl.integrators.pmlt:summary")
+
 #: name -> spec. One entry per integrator.
-INTEGRATORS: Dict[str, IntegratorSpec] = {s.name: s for s in (PATH, BDPT, PSSMLT, MMLT)}
+INTEGRATORS: Dict[str, IntegratorSpec] = {s.name: s for s in (PATH, BDPT, PSSMLT, MMLT, MLT)}
 
 #: integrator types a scene file may name that cannot render yet (parsed with COMMON settings)
-RESERVED: Dict[str, str] = {"mlt": "path-space MLT (Veach 1997) is not implemented yet"}
+RESERVED: Dict[str, str] = {}
 
 
 # ============================================================================ queries

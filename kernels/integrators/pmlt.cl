@@ -1,0 +1,245 @@
+/* Path-space MLT (integrators/pmlt.h): chains over path vertices. The program also holds
+ * MMLT's engine kernels (integrators/mmlt.cl): the bootstrap is MMLT's (bootstrap sample i a
+ * BDPT strategy of path length depth_lo + i mod n_depths, its weight n_strat w C), and a
+ * chain starts from the path of the strategy its bootstrap sample drew (pmlt_init).
+ *
+ * Chain state (per chain c): PMLT_MAX_V path vertices (integrators/path_vertex.h, slot
+ * c * PMLT_MAX_V + i, vertex-major on CPUs (aos = 1), word-major on GPUs), the vertex count,
+ * the time, log I and the film position. */
+#include "integrators/mmlt.cl"
+#include "integrators/pmlt.h"
+
+#define PMLT_SLOT_BASE(aos, c, i, n_chains) ((aos) ? ((size_t)(c) * PMLT_MAX_V + (i)) * MLT_PATH_VERTEX_WORDS \
+                                                   : (size_t)(c) * PMLT_MAX_V + (i))
+#define PMLT_SLOT_STRIDE(aos, n_chains) ((aos) ? (size_t)1 : (size_t)(n_chains) * PMLT_MAX_V)
+
+/* The path of the strategy MMLT's sample (point ps, path length k) draws, in camera order;
+ * its vertex count (0 when the strategy carries nothing) and, through *mmlt_I, the
+ * sample's MMLT target luminance(n_strat w C), through *s_out its strategy's s. */
+MLT_INLINE int pmlt_start_path(const SceneData* sc, const Pss* ps, float4 world, uint k, float2 film_scale,
+                               PathVertex* z, float* time_out, float* mmlt_I, uint* s_out)
+{
+    *mmlt_I = 0.0f;
+    float2 film;
+    float3 L = mmlt_sample(sc, ps, world, k, film_scale, &film);
+    *mmlt_I = luminance(L);
+    if (!(max3(L) > 0.0f)) return 0;
+    /* the same subpaths again (mmlt_sample keeps none) */
+    float u[BD_FIXED_DIMS + 1u];
+    pss_get_n(ps, BD_FILM_X, BD_FIXED_DIMS + 1u, u);
+    film = (float2)(u[BD_FILM_X], u[BD_FILM_X + 1u]) * film_scale;
+    uint n_strat = mmlt_strategies(k);
+    uint s = k == 1u ? 0u : min((uint)(u[MMLT_DIM_STRATEGY] * (float)n_strat), n_strat - 1u);
+    uint t = k + 1u - s;
+    float time = u[BD_TIME];
+    *time_out = time; *s_out = s;
+    PathVertex cam[BDPT_CAM_CAP];
+    PathVertex light[BDPT_LIGHT_CAP];
+    BdLayout lay = mmlt_layout_of(k);
+    if (bdpt_camera_subpath(sc, ps, &lay, film, (float2)(u[BD_LENS_U], u[BD_LENS_U + 1u]), time, t - 1u, MMLT_NO_RR,
+                            cam) != t)
+        return 0;
+    if (s >= 2u && bdpt_light_subpath(sc, ps, &lay, world, time, s, MMLT_NO_RR, light) != s) return 0;
+    if (t == 1u) {
+        CameraSample cs;
+        float ul[2];
+        pss_get_n(ps, lay.conn_lens + BD_LENS_DIMS * (s - 1u), BD_LENS_DIMS, ul);
+        if (!camera_sample_wi(sc->cam, light[s - 1u].p, (float2)(ul[0], ul[1]), &cs)) return 0;
+        pmlt_camera_vertex(&z[0], cs.p_lens, garr3(sc->cam->axis_z));
+    } else {
+        for (uint i = 0u; i < t; ++i) z[i] = cam[i];
+    }
+    if (s == 0u) {
+        PathVertex* e = &z[t - 1u];
+        if (e->infinite) pmlt_light_vertex(e, e->light, e->p, e->ng, 1, 0);
+        else pmlt_light_vertex(e, e->light, e->p, emitting_normal(e->ng, e->ns), 0, 1);
+    } else if (s == 1u) {
+        float un[3];
+        pss_get_n(ps, lay.conn_nee + BD_NEE_DIMS * (t - 1u), BD_NEE_DIMS, un);
+        LightSample ls = light_sample(sc, cam[t - 1u].p, time, un[0], (float2)(un[1], un[2]));
+        int inf = light_is_infinite(sc, ls.light);
+        pmlt_light_vertex(&z[t], ls.light, ls.p, inf ? ls.dir : ls.n, inf, !inf && !ls.delta);
+    } else {
+        for (uint j = 0u; j < s; ++j) z[t + j] = light[s - 1u - j];
+    }
+    z[t - 1u].delta = 0;
+    if (s > 0u) z[t].delta = 0;
+    return (int)(k + 1u);
+}
+
+/* BDPT's power-heuristic weight of strategy s for path z (n vertices) from its densities
+ * (strategies as bdpt.h counts them: t >= 1, (1, 1) unused, no connection at a delta
+ * vertex, a density generated from a delta vertex counted as 1 (bdpt.h's remap0); NEE's
+ * light density taken as the light subpath origin's). */
+MLT_INLINE float pmlt_mis_weight(const SceneData* sc, const PathVertex* z, int n, const float* pc, const float* pl, int s)
+{
+    float lp[PMLT_MAX_V + 1];
+    float mx = PMLT_NEG_INF;
+    for (int sp = 0; sp < n; ++sp) {
+        int t = n - sp;
+        lp[sp] = PMLT_NEG_INF;
+        if (n == 2 && sp != 0) continue;
+        if (sp > 0 && (!pmlt_connectible(sc, &z[t - 1]) || !pmlt_connectible(sc, &z[t]))) continue;
+        float v = 0.0f;
+        for (int i = 0; i < t; ++i) v += i > 0 && z[i - 1].delta ? 0.0f : pmlt_log(pc[i]);
+        for (int i = t; i < n; ++i) v += i + 1 < n && z[i + 1].delta ? 0.0f : pmlt_log(pl[i]);
+        lp[sp] = v;
+        mx = fmax(mx, v);
+    }
+    if (lp[s] == PMLT_NEG_INF) return 0.0f;
+    float sum = 0.0f;
+    for (int sp = 0; sp < n; ++sp)
+        if (lp[sp] > PMLT_NEG_INF) sum += exp(2.0f * (lp[sp] - mx));
+    return exp(2.0f * (lp[s] - mx)) / sum;
+}
+
+MLT_INLINE void pmlt_store(__global uint* verts, uint aos, uint c, uint n_chains, const PathVertex* z, int n)
+{
+    for (int i = 0; i < n; ++i)
+        path_vertex_store(verts, PMLT_SLOT_BASE(aos, c, i, n_chains), PMLT_SLOT_STRIDE(aos, n_chains), &z[i]);
+}
+
+MLT_INLINE void pmlt_load(__global const uint* verts, uint aos, uint c, uint n_chains, PathVertex* z, int n)
+{
+    for (int i = 0; i < n; ++i)
+        z[i] = path_vertex_load(verts, PMLT_SLOT_BASE(aos, c, i, n_chains), PMLT_SLOT_STRIDE(aos, n_chains));
+}
+
+/* The bootstrap samples' paths checked against BDPT: per sample i (4 floats) MMLT's target
+ * luminance(n_strat w C), the same from this file's f, densities and MIS weight, the
+ * strategy's s and the vertex count (0: no path). */
+__kernel void pmlt_check(MLT_KARGS_pmlt_check)
+{
+    uint gid = get_global_id(0);
+    if (gid >= n) return;
+    MLT_TARGET_SETUP
+    uint i = index_base + gid;
+    uint k = MLT_TARGET_TAG(i);
+    Pss ps = pss_independent(key, i, 0u);
+    PathVertex z[PMLT_MAX_V];
+    float time, I_mmlt;
+    uint s;
+    int nz = pmlt_start_path(&sc, &ps, world, k, film_scale, z, &time, &I_mmlt, &s);
+    float mine = 0.0f;
+    if (nz > 0) {
+        LogRgb f;
+        float2 film;
+        float pc[PMLT_MAX_V], pl[PMLT_MAX_V];
+        if (pmlt_eval(&sc, world, time, z, nz, &f, &film, pc, pl)) {
+            int t = nz - (int)s;
+            float lp = 0.0f;
+            for (int j = 0; j < t; ++j) lp += pmlt_log(pc[j]);
+            for (int j = t; j < nz; ++j) lp += pmlt_log(pl[j]);
+            float w = pmlt_mis_weight(&sc, z, nz, pc, pl, (int)s);
+            mine = w > 0.0f ? (float)mmlt_strategies(k) * w * exp(logrgb_log_I(&f) - lp) : 0.0f;
+        }
+    }
+    out[4u * gid + 0u] = I_mmlt;
+    out[4u * gid + 1u] = mine;
+    out[4u * gid + 2u] = (float)s;
+    out[4u * gid + 3u] = (float)nz;
+}
+
+/* Chain c starts from bootstrap sample boot_index[c]. */
+__kernel void pmlt_init(MLT_KARGS_pmlt_init)
+{
+    uint c = get_global_id(0);
+    if (c >= n_chains) return;
+    MLT_TARGET_SETUP
+    uint i = boot_index[c];
+    Pss ps = pss_independent(key, i, 0u);
+    PathVertex z[PMLT_MAX_V];
+    float time, I_mmlt;
+    uint s;
+    int n = pmlt_start_path(&sc, &ps, world, MLT_TARGET_TAG(i), film_scale, z, &time, &I_mmlt, &s);
+    LogRgb f;
+    float2 film = (float2)(0.0f);
+    float pc[PMLT_MAX_V], pl[PMLT_MAX_V];
+    float log_I = n > 0 && pmlt_eval(&sc, world, time, z, n, &f, &film, pc, pl) ? logrgb_log_I(&f) : PMLT_NEG_INF;
+    if (log_I == PMLT_NEG_INF) n = 0;
+    pmlt_store(verts, aos, c, n_chains, z, n);
+    chain_n[c] = (uint)n;
+    chain_time[c] = time;
+    chain_log_I[c] = log_I;
+    vstore2(film, c, chain_film);
+}
+
+/* Advance every chain n_iter mutations (kinds picked with probabilities p_lens, p_caustic, the rest bidirectional), with
+ * expected-value splats as the engine's (integrators/mlt_engine.h): mass = b w f / I(f).
+ * Records: 2 n_iter + 1 slots per chain. A chain without a path (n < 3) records nothing. */
+__kernel void pmlt_run(MLT_KARGS_pmlt_run)
+{
+    uint c = get_global_id(0);
+    if (c >= n_chains) return;
+    MLT_TARGET_SETUP
+    uint chain = chain_offset + c;
+    uint n_slots = 2u * n_iter + 1u;
+    __global float* my_rec = rec + (size_t)MLT_SPLAT_FLOATS * n_slots * c;
+    for (uint q = 0u; q < n_slots; ++q) splat_clear(my_rec, q);
+    int nx = (int)chain_n[c];
+    if (nx < 3) return;
+    PathVertex x[PMLT_MAX_V], y[PMLT_MAX_V];
+    float pcx[PMLT_MAX_V], plx[PMLT_MAX_V], pcy[PMLT_MAX_V], ply[PMLT_MAX_V];
+    pmlt_load(verts, aos, c, n_chains, x, nx);
+    float time = chain_time[c];
+    LogRgb fx;
+    float2 film_x = (float2)(0.0f);
+    float log_Ix = pmlt_eval(&sc, world, time, x, nx, &fx, &film_x, pcx, plx) ? logrgb_log_I(&fx) : PMLT_NEG_INF;
+    float3 col_x = log_Ix > PMLT_NEG_INF ? fx.c / luminance(fx.c) : (float3)(0.0f);
+    uint cnt[PMLT_NCOUNT];
+    for (uint q = 0u; q < PMLT_NCOUNT; ++q) cnt[q] = counters[PMLT_NCOUNT * c + q];
+    int max_v = min((int)max_vertices, (int)PMLT_MAX_V);
+    float w_cur = 0.0f;
+
+    for (uint step = 0u; step < n_iter; ++step) {
+        uint it = iter_base + step;
+        float u_kind = PMLT_U(PMLT_DIM_KIND);
+        uint kind = u_kind < p_lens ? PMLT_KIND_LENS : u_kind < p_lens + p_caustic ? PMLT_KIND_CAUSTIC : PMLT_KIND_BIDIR;
+        cnt[PMLT_CSTRIDE * kind + PMLT_COUNT_PROPOSED] += 1u;
+        int ny = nx, made = 0, j = 0;
+        int4 desc = (int4)(0);
+        float time_y = time;
+        if (kind == PMLT_KIND_BIDIR)
+            made = pmlt_bidir(&sc, world, time, x, nx, max_v, key, chain, it, y, &ny, &desc, &time_y);
+        else if (kind == PMLT_KIND_LENS)
+            made = pmlt_lens(&sc, time, x, nx, film_x, lens_r1, lens_r2, key, chain, it, y, &j);
+        else
+            made = pmlt_caustic(&sc, time, x, nx, caustic_t1, caustic_t2, key, chain, it, y, &j);
+        float a = 0.0f, log_Iy = PMLT_NEG_INF;
+        LogRgb fy;
+        float2 film_y = (float2)(0.0f);
+        if (!made) {
+            cnt[PMLT_CSTRIDE * kind + PMLT_COUNT_INVALID] += 1u;
+        } else {
+            if (pmlt_eval(&sc, world, time_y, y, ny, &fy, &film_y, pcy, ply)) log_Iy = logrgb_log_I(&fy);
+            if (log_Iy == PMLT_NEG_INF) {
+                cnt[PMLT_CSTRIDE * kind + PMLT_COUNT_ZERO] += 1u;
+            } else {
+                float log_t = kind == PMLT_KIND_BIDIR ? pmlt_bidir_log_t(&sc, x, nx, pcx, plx, y, ny, pcy, ply, desc)
+                            : kind == PMLT_KIND_LENS ? pmlt_lens_log_j(&sc, x, j) - pmlt_lens_log_j(&sc, y, j)
+                            : pmlt_caustic_log_j(x, j) - pmlt_caustic_log_j(y, j);
+                float log_r = log_Iy - log_Ix + log_t;
+                a = log_Ix == PMLT_NEG_INF ? 1.0f : log_r >= 0.0f ? 1.0f : isnan(log_r) ? 0.0f : exp(log_r);
+            }
+        }
+        w_cur += 1.0f - a;
+        if (a > 0.0f && rng_float(key, chain, it, MLT_DIM_ACCEPT) < a) {
+            if (w_cur > 0.0f && log_Ix > PMLT_NEG_INF) splat_write(my_rec, 2u * step, film_x, col_x * (b * w_cur));
+            for (int q = 0; q < ny; ++q) x[q] = y[q];
+            for (int q = 0; q < ny; ++q) { pcx[q] = pcy[q]; plx[q] = ply[q]; }
+            nx = ny; time = time_y; fx = fy; log_Ix = log_Iy; film_x = film_y;
+            col_x = fx.c / luminance(fx.c);
+            w_cur = a;
+            cnt[PMLT_CSTRIDE * kind + PMLT_COUNT_ACCEPTED] += 1u;
+        } else if (a > 0.0f) {
+            splat_write(my_rec, 2u * step + 1u, film_y, fy.c / luminance(fy.c) * (b * a));
+        }
+    }
+    if (w_cur > 0.0f && log_Ix > PMLT_NEG_INF) splat_write(my_rec, 2u * n_iter, film_x, col_x * (b * w_cur));
+    pmlt_store(verts, aos, c, n_chains, x, nx);
+    chain_n[c] = (uint)nx;
+    chain_time[c] = time;
+    chain_log_I[c] = log_Ix;
+    vstore2(film_x, c, chain_film);
+    for (uint q = 0u; q < PMLT_NCOUNT; ++q) counters[PMLT_NCOUNT * c + q] = cnt[q];
+}

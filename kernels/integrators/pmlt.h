@@ -1,0 +1,540 @@
+/* Path-space Metropolis light transport (Veach and Guibas 1997; Veach's thesis, ch. 11):
+ * the state of a chain is a light path z[0 .. n) in camera order, z[0] on the lens, z[n-1]
+ * on an emitter (an emitter at infinity: a direction), n - 1 segments. Its contribution in
+ * the area-product measure (radiance convention, as the path tracer measures it):
+ *   f(z) = We(z0 -> z1) conv(z0 -> z1) * prod_{i=1}^{n-2} fs_i |ns_i . w_{i,i+1}| conv(z_i -> z_{i+1}) * Le(z_{n-1} -> z_{n-2})
+ * with conv(a -> b) = |ng_b . w| / |b - a|^2 the solid-angle-to-area factor at b (1 for an
+ * infinite vertex, 1 / d^2 for a point light) and We = pdf_lens * pdf_dir_w of the camera
+ * (a film position uniform over the whole film, scene/camera.h), so that f(z) dA(z) equals the
+ * primary-sample measure's L(u) du of the other integrators.
+ *
+ * Specular (delta) vertices: a vertex whose scattering event is a delta lobe has
+ * z.delta = 1; its fs is the lobe's coefficient (pmlt_delta_eval) and its sampling density
+ * the lobe's discrete probability, so the deltas of f and of every density cancel in the
+ * acceptance ratio (Veach 1997, sec. 8.3.2, 10.3.5). A connection (an edge not made by
+ * tracing a sampled direction) can never touch a delta vertex.
+ *
+ * Densities per vertex (area measure, or discrete for the lens of a pinhole, delta lobes):
+ *   pc[i]  of generating z_i from the camera side (given z_{i-1}, z_{i-2})
+ *   pl[i]  of generating z_i from the light side (given z_{i+1}, z_{i+2})
+ * BDPT's density of strategy (s, t) is prod_{i<t} pc[i] prod_{i>=t} pl[i], which the
+ * bootstrap check (kernel pmlt_check) compares with BDPT's own contributions.
+ *
+ * Mutations (each proposal returns log T(y->x) - log T(x->y); kernel pmlt_run accepts):
+ *   bidirectional  (sec. 11.4.2) delete the vertices [a, b) (and the edges around them: kd
+ *                  >= 1 edges), add m = b - a + delta vertices (delta in {-1, 0, +1}), c' of
+ *                  them from the camera side and m - c' from the light side, connect. T sums
+ *                  over every split c' that could have made the new vertices.
+ *   lens           (sec. 11.4.3) paths E S* D (D | L): move the film point by r ~ 1/r, retrace
+ *                  the same specular bounces, reconnect to the next vertex.
+ *   caustic        (sec. 11.4.4) paths E D S+ (D | L): turn the direction leaving the vertex
+ *                  before the specular chain by theta ~ 1/theta, retrace, connect to the lens.
+ * Randomness: rng(key, chain, iteration, PMLT_DIM_*). */
+#ifndef MLT_PMLT_H
+#define MLT_PMLT_H
+
+#include "integrators/path_vertex.h"
+
+#define PMLT_MAX_V (MLT_BDPT_MAX_DEPTH + 1)
+#define PMLT_NEG_INF (-INFINITY)
+
+/* ---------------------------------------------------------------- contributions in log form
+ * value = c * exp(lg), max3(c) = 1 (c = 0: the value is 0); products of many area factors
+ * (1 / d^2 of short or long edges) stay in range. */
+typedef struct { float3 c; float lg; } LogRgb;
+
+MLT_INLINE LogRgb logrgb_one(void) { LogRgb v; v.c = (float3)(1.0f); v.lg = 0.0f; return v; }
+
+MLT_INLINE void logrgb_mul(LogRgb* v, float3 x)
+{
+    v->c *= x;
+    float m = max3(v->c);
+    if (!(m > 0.0f) || !isfinite(m)) { v->c = (float3)(0.0f); v->lg = PMLT_NEG_INF; return; }
+    v->c /= m;
+    v->lg += log(m);
+}
+
+MLT_INLINE void logrgb_scale(LogRgb* v, float s)
+{
+    if (!(s > 0.0f) || !isfinite(s)) { v->c = (float3)(0.0f); v->lg = PMLT_NEG_INF; return; }
+    v->lg += log(s);
+}
+
+/* log of the scalar target I = luminance(f) (-inf for 0) */
+MLT_INLINE float logrgb_log_I(const LogRgb* v)
+{
+    float y = luminance(v->c);
+    return y > 0.0f && v->lg > PMLT_NEG_INF ? log(y) + v->lg : PMLT_NEG_INF;
+}
+
+MLT_INLINE float pmlt_log(float x) { return x > 0.0f ? log(x) : PMLT_NEG_INF; }
+
+/* log(exp(a) + exp(b)) */
+MLT_INLINE float pmlt_log_add(float a, float b)
+{
+    if (a == PMLT_NEG_INF) return b;
+    if (b == PMLT_NEG_INF) return a;
+    float m = fmax(a, b);
+    return m + log(exp(a - m) + exp(b - m));
+}
+
+/* ---------------------------------------------------------------- vertices */
+MLT_INLINE void pmlt_camera_vertex(PathVertex* v, float3 p, float3 axis_z)
+{
+    v->type = VTX_CAMERA; v->p = p; v->ng = v->ns = axis_z; v->wi = (float3)(0.0f); v->beta = (float3)(1.0f);
+    v->pdf_fwd = v->pdf_rev = 0.0f; v->uv = (float2)(0.0f); v->material = 0u; v->light = NULL_INDEX;
+    v->delta = 0; v->infinite = 0; v->on_surface = 0;
+}
+
+/* The emitter end of a path: ng = ns = the emitting normal (infinite: the direction toward
+ * the emitter; a point light: unused). */
+MLT_INLINE void pmlt_light_vertex(PathVertex* v, uint light, float3 p, float3 n_e, int infinite, int on_surface)
+{
+    v->type = VTX_LIGHT; v->light = light; v->p = p; v->ng = v->ns = n_e; v->wi = (float3)(0.0f);
+    v->beta = (float3)(1.0f); v->pdf_fwd = v->pdf_rev = 0.0f; v->uv = (float2)(0.0f); v->material = 0u;
+    v->delta = 0; v->infinite = infinite; v->on_surface = on_surface;
+}
+
+/* Can a connection edge end at v? (not at a delta event, not at a purely specular surface) */
+MLT_INLINE int pmlt_connectible(const SceneData* sc, const PathVertex* v)
+{
+    if (v->delta) return 0;
+    if (v->type != VTX_SURFACE) return 1;
+    return !bsdf_is_delta(&sc->materials[v->material]);
+}
+
+/* Solid-angle-to-area factor at b for a direction leaving a (pdf_w_to_area of a density 1). */
+MLT_INLINE float pmlt_conv(const PathVertex* a, const PathVertex* b) { return pdf_w_to_area(1.0f, a, b); }
+
+/* Does v scatter by reflection (both directions on the same side of its surface)? */
+MLT_INLINE int pmlt_reflects(const PathVertex* v, float3 w_a, float3 w_b)
+{
+    return (dot(w_a, v->ng) > 0.0f) == (dot(w_b, v->ng) > 0.0f);
+}
+
+/* A delta lobe of the BSDF at local directions wi -> wo: the lobe (reflection or
+ * refraction) the geometry names, its coefficient fs |cos_o| (the sampler's weight times
+ * its probability) and the lobe's probabilities of being picked from wi and from wo.
+ * 0 when no delta lobe maps wi to wo. */
+MLT_INLINE float3 pmlt_delta_eval(const SceneData* sc, __global const Material* m, float2 uv, float3 wi, float3 wo,
+                                  float* p_fwd, float* p_rev)
+{
+    *p_fwd = *p_rev = 0.0f;
+    int reflect = (wi.z > 0.0f) == (wo.z > 0.0f);
+    float u_lobe = reflect ? 0.0f : 0x1.fffffep-1f;
+    BsdfSample bs = bsdf_sample_mode(sc, m, uv, wi, u_lobe, (float2)(0.5f), MLT_TRANSPORT_RADIANCE);
+    if (!bs.delta || !(bs.pdf_w > 0.0f) || dot(bs.wo, wo) < 1.0f - 1e-4f) return (float3)(0.0f);
+    BsdfSample back = bsdf_sample_mode(sc, m, uv, wo, u_lobe, (float2)(0.5f), MLT_TRANSPORT_RADIANCE);
+    *p_fwd = bs.pdf_w;
+    *p_rev = back.delta && dot(back.wo, wi) >= 1.0f - 1e-4f ? back.pdf_w : 0.0f;
+    return bs.weight * bs.pdf_w;
+}
+
+/* fs |ns . w_l| at surface vertex v between the directions toward the camera side (w_c)
+ * and the light side (w_l), with the densities of sampling w_l from w_c (*p_cl) and w_c
+ * from w_l (*p_lc); delta vertices by their lobe. */
+MLT_INLINE float3 pmlt_scatter(const SceneData* sc, const PathVertex* v, float3 w_c, float3 w_l, float* p_cl, float* p_lc)
+{
+    Frame fr = frame_from_normal(v->ns);
+    float3 lc = frame_to_local(&fr, w_c), ll = frame_to_local(&fr, w_l);
+    __global const Material* m = &sc->materials[v->material];
+    if (v->delta) return pmlt_delta_eval(sc, m, v->uv, lc, ll, p_cl, p_lc);
+    float3 f = bsdf_eval(sc, m, v->uv, lc, ll, p_cl);
+    bsdf_eval(sc, m, v->uv, ll, lc, p_lc);
+    return f;
+}
+
+/* ---------------------------------------------------------------- evaluation
+ * f(z) (log form), the film position, and pc / pl per vertex. Returns 0 when f is 0 or the
+ * path cannot be seen (off the film, nearer than the near clip). Visibility is not tested:
+ * every edge is either traced or tested when it is made. */
+MLT_INLINE int pmlt_eval(const SceneData* sc, float4 world, float time, const PathVertex* z, uint n,
+                         LogRgb* f, float2* film, float* pc, float* pl)
+{
+    __global const Camera* cam = sc->cam;
+    *f = logrgb_one();
+    for (uint i = 0u; i < n; ++i) pc[i] = pl[i] = 0.0f;
+    if (n < 2u || z[0].type != VTX_CAMERA || z[n - 1u].type != VTX_LIGHT) return 0;
+    float3 d01 = vertex_dir(&z[0], &z[1]);
+    if (!camera_film_pos(cam, z[0].p, d01, film)) return 0;
+    if (!z[1].infinite) {
+        float depth = dot(z[1].p - z[0].p, garr3(cam->axis_z));
+        if (depth < cam->near_clip || depth > cam->far_clip) return 0;
+    }
+    float pdf_lens = 1.0f / camera_lens_area(cam);
+    pc[0] = pdf_lens;
+    pc[1] = camera_pdf_dir_w(cam, z[0].p, d01) * pmlt_conv(&z[0], &z[1]);
+    logrgb_scale(f, pdf_lens * pc[1]);
+    for (uint i = 1u; i + 1u < n; ++i) {
+        const PathVertex* v = &z[i];
+        if (v->type != VTX_SURFACE || v->infinite) return 0;
+        float p_cl, p_lc;
+        float3 fs = pmlt_scatter(sc, v, vertex_dir(v, &z[i - 1u]), vertex_dir(v, &z[i + 1u]), &p_cl, &p_lc);
+        float conv = pmlt_conv(v, &z[i + 1u]);
+        logrgb_mul(f, fs * conv);
+        pc[i + 1u] = p_cl * conv;
+        if (i >= 2u) pl[i - 1u] = p_lc * pmlt_conv(v, &z[i - 1u]);
+    }
+    const PathVertex* e = &z[n - 1u];
+    float3 Le;
+    if (e->infinite) {
+        float pdf_w;
+        Le = infinite_eval(sc, e->light, e->ng, &pdf_w);
+    } else if (!e->on_surface) {
+        Le = garr3(sc->lights[e->light].radiance);           /* a point light's intensity */
+        pc[n - 1u] = 0.0f;                                     /* no ray hits a point */
+    } else {
+        Le = dot(e->ng, vertex_dir(e, &z[n - 2u])) > 0.0f ? garr3(sc->lights[e->light].radiance) : (float3)(0.0f);
+    }
+    logrgb_mul(f, Le);
+    pl[n - 1u] = light_pdf_origin(sc, e->light, e->ng, time);
+    if (n >= 3u) pl[n - 2u] = vertex_pdf_light(sc, world, e, &z[n - 2u]);
+    pl[0] = 0.0f;                                              /* no light path reaches the lens */
+    return f->lg > PMLT_NEG_INF;
+}
+
+/* ---------------------------------------------------------------- generating vertices */
+/* Trace from vertex `from` along unit d; the hit is written to *v as a surface vertex, or,
+ * when `as_light` (the path's emitter end), as a light vertex (a surface emitter, or the
+ * infinite emitter when the ray escapes). Returns 0 when nothing usable is hit. */
+MLT_INLINE int pmlt_trace(const SceneData* sc, const PathVertex* from, float3 d, float time, int as_light, PathVertex* v)
+{
+    Ray r;
+    r.d = d; r.time = time; r.tmin = 0.0f; r.tmax = MLT_INF;
+    if (from->type == VTX_CAMERA) {
+        float cz = dot(d, garr3(sc->cam->axis_z));
+        if (!(cz > 0.0f)) return 0;
+        r.o = from->p; r.tmin = sc->cam->near_clip / cz; r.tmax = sc->cam->far_clip / cz;
+    } else {
+        r.o = from->on_surface ? ray_offset(from->p, from->ng, d) : from->p;
+    }
+    Hit h = bvh_intersect(sc, &r, 0);
+    if (h.prim == NULL_INDEX) {
+        if (!as_light || sc->env_light == NULL_INDEX) return 0;
+        pmlt_light_vertex(v, sc->env_light, from->p, d, 1, 0);
+        return 1;
+    }
+    Surface s = surface_at(sc, &r, &h);
+    if (as_light) {
+        if (s.light == NULL_INDEX) return 0;
+        pmlt_light_vertex(v, s.light, s.p, emitting_normal(s.ng, s.ns), 0, 1);
+        return 1;
+    }
+    v->type = VTX_SURFACE; v->p = s.p; v->ng = s.ng; v->ns = s.ns; v->uv = s.uv; v->material = s.material;
+    v->light = s.light; v->wi = -d; v->beta = (float3)(1.0f); v->pdf_fwd = v->pdf_rev = 0.0f;
+    v->delta = 0; v->infinite = 0; v->on_surface = 1;
+    return 1;
+}
+
+/* Sample a scattering direction at surface vertex v arriving from w_from (unit, toward
+ * the vertex it was reached from); sets v->delta. lobe >= 0 forces a delta lobe
+ * (1: reflection, 0: refraction) instead of sampling one. Returns 0 when none. */
+MLT_INLINE int pmlt_scatter_dir(const SceneData* sc, PathVertex* v, float3 w_from, float u_lobe, float2 u, int lobe,
+                                uint mode, float3* d)
+{
+    if (v->type != VTX_SURFACE) return 0;
+    Frame fr = frame_from_normal(v->ns);
+    float3 wi = frame_to_local(&fr, w_from);
+    if (lobe >= 0) u_lobe = lobe ? 0.0f : 0x1.fffffep-1f;
+    BsdfSample bs = bsdf_sample_mode(sc, &sc->materials[v->material], v->uv, wi, u_lobe, u, mode);
+    if (!(bs.pdf_w > 0.0f) || !(max3(bs.weight) > 0.0f)) return 0;
+    if (lobe >= 0 && (!bs.delta || ((wi.z > 0.0f) == (bs.wo.z > 0.0f)) != (lobe == 1))) return 0;
+    v->delta = bs.delta;
+    *d = normalize(frame_to_world(&fr, bs.wo));
+    return 1;
+}
+
+/* The ray an emitter vertex sends along a sampled direction (area: cosine about n_e;
+ * point: uniform; infinite: a point on the disk facing the scene, world.w its radius). */
+MLT_INLINE int pmlt_emit_dir(const PathVertex* e, float4 world, float2 u, PathVertex* origin, float3* d)
+{
+    *origin = *e;
+    if (e->infinite) {
+        Frame fr = frame_from_normal(e->ng);
+        float2 q = sample_disk_concentric(u) * world.w;
+        origin->p = world.xyz + e->ng * world.w + fr.s * q.x + fr.t * q.y;
+        origin->on_surface = 0; origin->infinite = 0;
+        *d = -e->ng;
+        return 1;
+    }
+    if (!e->on_surface) { *d = sample_uniform_sphere(u); return 1; }
+    Frame fr = frame_from_normal(e->ng);
+    float3 dl = sample_cosine_hemisphere(u);
+    if (!(dl.z > 0.0f)) return 0;
+    *d = normalize(frame_to_world(&fr, dl));
+    return 1;
+}
+
+/* A new emitter vertex, as light subpaths start it (scene/emission.h; its density is
+ * light_pdf_origin): an area or point light's point from u, or an infinite light's
+ * direction from u. */
+MLT_INLINE int pmlt_sample_light(const SceneData* sc, float4 world, float time, float u_sel, float2 u, PathVertex* e)
+{
+    EmissionSample es = light_sample_emission(sc, time, world, u_sel, u, u);
+    if (!(es.pdf_pos > 0.0f) || !(es.pdf_dir > 0.0f)) return 0;
+    if (es.infinite) pmlt_light_vertex(e, es.light, world.xyz, -es.d, 1, 0);
+    else pmlt_light_vertex(e, es.light, es.p, es.n_e, 0, !es.delta_pos);
+    return 1;
+}
+
+/* Film position -> unit direction from lens point p_lens (inverse of camera_film_pos). */
+MLT_INLINE float3 pmlt_camera_dir(__global const Camera* c, float3 p_lens, float2 film)
+{
+    float x = (1.0f - 2.0f * film.x / (float)c->width) * c->tan_half_x;
+    float y = (1.0f - 2.0f * film.y / (float)c->height) * c->tan_half_y;
+    float3 ax = garr3(c->axis_x), ay = garr3(c->axis_y), az = garr3(c->axis_z);
+    float3 d;
+    if (c->aperture_radius > 0.0f) {
+        float3 focus = garr3(c->pos) + (ax * x + ay * y + az) * c->focus_distance;
+        d = focus - p_lens;
+    } else {
+        d = ax * x + ay * y + az;
+    }
+    return normalize(d);
+}
+
+/* Is the connection edge a - b free? (b may be the lens or an emitter; clipped as BDPT's
+ * connections are) */
+MLT_INLINE int pmlt_visible(const SceneData* sc, const PathVertex* a, const PathVertex* b, float time)
+{
+    if (a->type == VTX_CAMERA) { const PathVertex* t = a; a = b; b = t; }
+    float clip = 0.0f;
+    if (b->type == VTX_CAMERA) {
+        float c = fabs(dot(vertex_dir(a, b), garr3(sc->cam->axis_z)));
+        clip = c > 0.0f ? sc->cam->near_clip / c : 0.0f;
+    } else if (b->type == VTX_LIGHT && !b->infinite && b->on_surface &&
+               sc->lights[b->light].type == MLT_LIGHT_SPHERE) {
+        clip = 1e-3f * length(b->p - a->p);
+    } else if (a->type == VTX_LIGHT && !a->infinite && a->on_surface &&
+               sc->lights[a->light].type == MLT_LIGHT_SPHERE) {
+        const PathVertex* t = a; a = b; b = t;
+        clip = 1e-3f * length(b->p - a->p);
+    }
+    return bdpt_visible(sc, a, b, time, clip);
+}
+
+/* ---------------------------------------------------------------- the bidirectional mutation
+ * Deletion [a, b) of a path of n vertices: kd = b - a + 1 - [a == 0] - [b == n] edges,
+ * chosen with probability q(kd) / Z(n), q = (0.25, 0.5, 2^-kd for kd >= 3) as Veach's p_d. */
+MLT_INLINE float pmlt_q_del(int kd) { return kd <= 0 ? 0.0f : kd == 1 ? 0.25f : kd == 2 ? 0.5f : exp2(-(float)kd); }
+MLT_INLINE int pmlt_kd(int a, int b, int n) { return b - a + 1 - (a == 0) - (b == n); }
+
+MLT_INLINE float pmlt_del_norm(int n)
+{
+    float z = 0.0f;
+    for (int a = 0; a <= n; ++a)
+        for (int b = a; b <= n; ++b) z += pmlt_q_del(pmlt_kd(a, b, n));
+    return z;
+}
+
+MLT_INLINE float pmlt_log_p_del(int a, int b, int n) { return log(pmlt_q_del(pmlt_kd(a, b, n)) / pmlt_del_norm(n)); }
+
+MLT_INLINE void pmlt_pick_del(int n, float u, int* a_out, int* b_out)
+{
+    float target = u * pmlt_del_norm(n), acc = 0.0f;
+    *a_out = 0; *b_out = n;
+    for (int a = 0; a <= n; ++a)
+        for (int b = a; b <= n; ++b) {
+            float q = pmlt_q_del(pmlt_kd(a, b, n));
+            if (q > 0.0f) { *a_out = a; *b_out = b; }
+            acc += q;
+            if (acc > target && q > 0.0f) return;
+        }
+}
+
+/* Probability of adding m = d + delta vertices where d were deleted: d = 0 (an edge only):
+ * delta = +1; else (0.25, 0.5, 0.25) for delta = -1, 0, +1. */
+MLT_INLINE float pmlt_p_add(int d, int delta)
+{
+    if (d == 0) return delta == 1 ? 1.0f : 0.0f;
+    return delta == 0 ? 0.5f : (delta == 1 || delta == -1) ? 0.25f : 0.0f;
+}
+
+/* log of the sum over splits of the m vertices [a, a + m) of path z (n vertices): c'' from
+ * the camera side, m - c'' from the light side, each split with probability 1 / (m + 1). */
+MLT_INLINE float pmlt_log_splits(const SceneData* sc, const PathVertex* z, int n, const float* pc, const float* pl,
+                                 int a, int m)
+{
+    float total = PMLT_NEG_INF;
+    for (int c = 0; c <= m; ++c) {
+        if (a == 0 && c == 0) continue;                      /* nobody generates the lens point */
+        int e1 = a + c - 1, e2 = a + c;                      /* the connection edge, if e2 < n */
+        if (e2 < n && (!pmlt_connectible(sc, &z[e1]) || !pmlt_connectible(sc, &z[e2]))) continue;
+        float lp = 0.0f;
+        for (int i = a; i < a + c; ++i) lp += pmlt_log(pc[i]);
+        for (int i = a + c; i < a + m; ++i) lp += pmlt_log(pl[i]);
+        total = pmlt_log_add(total, lp);
+    }
+    return total - log((float)(m + 1));
+}
+
+/* Random numbers of iteration it of chain `chain` (dims PMLT_DIM_*: common/constants.h) */
+#define PMLT_U(dim) rng_float(key, chain, it, (dim))
+#define PMLT_UV(g, j) PMLT_U(PMLT_DIM_VERTEX_BASE + PMLT_DIM_VERTEX_DIMS * (uint)(g) + (j))
+
+/* Propose y from x by deleting [a, b) and adding m vertices; *desc = (a, b, m). Returns 0
+ * when the choice cannot make a path (the chain stays). *time_y: the proposal's time (a
+ * new one only when every vertex is replaced). */
+MLT_INLINE int pmlt_bidir(const SceneData* sc, float4 world, float time, const PathVertex* x, int nx, int max_v,
+                          uint key, uint chain, uint it, PathVertex* y, int* ny_out, int4* desc, float* time_y)
+{
+    int a, b;
+    pmlt_pick_del(nx, PMLT_U(PMLT_DIM_DEL), &a, &b);
+    int d = b - a;
+    float u_add = PMLT_U(PMLT_DIM_ADD);
+    int delta = d == 0 ? 1 : u_add < 0.25f ? -1 : u_add < 0.75f ? 0 : 1;
+    int m = d + delta, ny = nx - d + m;
+    *desc = (int4)(a, b, m, delta);
+    if (m < 0 || ny < 3 || ny > max_v) return 0;
+    int c = min((int)(PMLT_U(PMLT_DIM_SPLIT) * (float)(m + 1)), m);      /* from the camera side */
+    if (a == 0 && c == 0) return 0;
+    *time_y = (a == 0 && b == nx) ? PMLT_U(PMLT_DIM_TIME) : time;
+    float t_y = *time_y;
+    for (int i = 0; i < a; ++i) y[i] = x[i];
+    for (int i = 0; i < nx - b; ++i) y[a + m + i] = x[b + i];
+    __global const Camera* cam = sc->cam;
+    for (int i = a; i < a + c; ++i) {
+        int g = i - a;
+        if (i == 0) {
+            float3 p = garr3(cam->pos);
+            if (cam->aperture_radius > 0.0f) {
+                float2 l = sample_disk_concentric((float2)(PMLT_U(PMLT_DIM_LENS_U), PMLT_U(PMLT_DIM_LENS_V)))
+                         * cam->aperture_radius;
+                p += garr3(cam->axis_x) * l.x + garr3(cam->axis_y) * l.y;
+            }
+            pmlt_camera_vertex(&y[0], p, garr3(cam->axis_z));
+            continue;
+        }
+        float3 dir;
+        if (i == 1) {
+            float2 film = (float2)(PMLT_U(PMLT_DIM_FILM_X) * (float)cam->width, PMLT_U(PMLT_DIM_FILM_Y) * (float)cam->height);
+            dir = pmlt_camera_dir(cam, y[0].p, film);
+        } else if (!pmlt_scatter_dir(sc, &y[i - 1], vertex_dir(&y[i - 1], &y[i - 2]), PMLT_UV(g, 0),
+                                     (float2)(PMLT_UV(g, 1), PMLT_UV(g, 2)), -1, MLT_TRANSPORT_RADIANCE, &dir)) {
+            return 0;
+        }
+        if (!pmlt_trace(sc, &y[i - 1], dir, t_y, i == ny - 1, &y[i])) return 0;
+    }
+    for (int i = a + m - 1; i >= a + c; --i) {
+        int g = c + (a + m - 1 - i);
+        if (i == ny - 1) {
+            if (!pmlt_sample_light(sc, world, t_y, PMLT_UV(g, 3), (float2)(PMLT_UV(g, 1), PMLT_UV(g, 2)), &y[i])) return 0;
+            continue;
+        }
+        PathVertex* from = &y[i + 1];
+        float3 dir;
+        if (from->type == VTX_LIGHT) {
+            PathVertex origin;
+            if (!pmlt_emit_dir(from, world, (float2)(PMLT_UV(g, 1), PMLT_UV(g, 2)), &origin, &dir)) return 0;
+            if (!pmlt_trace(sc, &origin, dir, t_y, 0, &y[i])) return 0;
+        } else {
+            if (!pmlt_scatter_dir(sc, from, vertex_dir(from, &y[i + 2]), PMLT_UV(g, 0),
+                                  (float2)(PMLT_UV(g, 1), PMLT_UV(g, 2)), -1, MLT_TRANSPORT_IMPORTANCE, &dir))
+                return 0;
+            if (!pmlt_trace(sc, from, dir, t_y, 0, &y[i])) return 0;
+        }
+    }
+    int e2 = a + c;
+    if (e2 < ny) {                   /* connect the two sides */
+        y[e2 - 1].delta = 0; y[e2].delta = 0;
+        if (!pmlt_connectible(sc, &y[e2 - 1]) || !pmlt_connectible(sc, &y[e2])) return 0;
+        if (!pmlt_visible(sc, &y[e2 - 1], &y[e2], t_y)) return 0;
+    }
+    *ny_out = ny;
+    return 1;
+}
+
+/* log T(y -> x) - log T(x -> y) of a bidirectional proposal desc = (a, b, m, delta). */
+MLT_INLINE float pmlt_bidir_log_t(const SceneData* sc, const PathVertex* x, int nx, const float* pcx, const float* plx,
+                                  const PathVertex* y, int ny, const float* pcy, const float* ply, int4 desc)
+{
+    int a = desc.x, b = desc.y, m = desc.z, delta = desc.w, d = b - a;
+    float fwd = pmlt_log_p_del(a, b, nx) + pmlt_log(pmlt_p_add(d, delta)) + pmlt_log_splits(sc, y, ny, pcy, ply, a, m);
+    float rev = pmlt_log_p_del(a, a + m, ny) + pmlt_log(pmlt_p_add(m, -delta)) + pmlt_log_splits(sc, x, nx, pcx, plx, a, d);
+    return rev - fwd;
+}
+
+/* log of the Jacobian of a retraced chain: the density of z[1 .. j] per unit film area
+ * (lens perturbation, from the camera side) ... */
+MLT_INLINE float pmlt_lens_log_j(const SceneData* sc, const PathVertex* z, int j)
+{
+    float lj = pmlt_log(camera_pdf_dir_w(sc->cam, z[0].p, vertex_dir(&z[0], &z[1])) * pmlt_conv(&z[0], &z[1]));
+    for (int i = 2; i <= j; ++i) lj += pmlt_log(pmlt_conv(&z[i - 1], &z[i]));
+    return lj;
+}
+
+/* ... and per unit solid angle at z[j] (caustic perturbation, from the light side). */
+MLT_INLINE float pmlt_caustic_log_j(const PathVertex* z, int j)
+{
+    float lj = 0.0f;
+    for (int i = 1; i < j; ++i) lj += pmlt_log(pmlt_conv(&z[i + 1], &z[i]));
+    return lj;
+}
+
+/* The lobe x uses at its specular vertex i (1: reflection, 0: refraction). */
+MLT_INLINE int pmlt_lobe_of(const PathVertex* x, int i)
+{
+    return pmlt_reflects(&x[i], vertex_dir(&x[i], &x[i - 1]), vertex_dir(&x[i], &x[i + 1]));
+}
+
+/* Lens perturbation of x = E S* D ... (j = its first non-specular vertex after the lens):
+ * the film point moves by r in [r1, r2] pixels (density ~ 1/r), the same specular bounces are
+ * retraced and z[j] is reconnected to z[j + 1]. *j_out = j. */
+MLT_INLINE int pmlt_lens(const SceneData* sc, float time, const PathVertex* x, int nx, float2 film_x, float r1, float r2,
+                         uint key, uint chain, uint it, PathVertex* y, int* j_out)
+{
+    int j = 1;
+    while (j < nx - 1 && x[j].delta) ++j;
+    *j_out = j;
+    if (j < nx - 1 && (!pmlt_connectible(sc, &x[j]) || !pmlt_connectible(sc, &x[j + 1]))) return 0;
+    float r = r2 * exp(-log(r2 / r1) * PMLT_U(PMLT_DIM_PERTURB_R));
+    float2 sc2 = mlt_sincos_2pi(PMLT_U(PMLT_DIM_PERTURB_PHI));
+    float2 film = film_x + r * (float2)(sc2.y, sc2.x);
+    __global const Camera* cam = sc->cam;
+    if (!(film.x >= 0.0f && film.x < (float)cam->width && film.y >= 0.0f && film.y < (float)cam->height)) return 0;
+    for (int i = 0; i < nx; ++i) y[i] = x[i];
+    float3 dir = pmlt_camera_dir(cam, y[0].p, film);
+    for (int i = 1; i <= j; ++i) {
+        if (i >= 2 && !pmlt_scatter_dir(sc, &y[i - 1], vertex_dir(&y[i - 1], &y[i - 2]), 0.0f, (float2)(0.5f),
+                                        pmlt_lobe_of(x, i - 1), MLT_TRANSPORT_RADIANCE, &dir))
+            return 0;
+        if (!pmlt_trace(sc, &y[i - 1], dir, time, i == nx - 1, &y[i])) return 0;
+    }
+    if (j < nx - 1) {
+        if (!pmlt_connectible(sc, &y[j])) return 0;
+        if (!pmlt_visible(sc, &y[j], &y[j + 1], time)) return 0;
+    }
+    return 1;
+}
+
+/* Caustic perturbation of x = E D S+ (D | L) ... (j = the first non-specular vertex after
+ * the specular chain): the direction from z[j] toward z[j - 1] turns by theta in [t1, t2]
+ * (density ~ 1/theta), the same specular bounces are retraced to a new z[1], which is
+ * connected to the lens. */
+MLT_INLINE int pmlt_caustic(const SceneData* sc, float time, const PathVertex* x, int nx, float t1, float t2,
+                            uint key, uint chain, uint it, PathVertex* y, int* j_out)
+{
+    *j_out = 0;
+    if (nx < 4 || x[1].delta || !x[2].delta || !pmlt_connectible(sc, &x[1])) return 0;
+    int j = 2;
+    while (j < nx - 1 && x[j].delta) ++j;
+    *j_out = j;
+    if (x[j].delta || x[j].infinite) return 0;
+    float3 w = vertex_dir(&x[j], &x[j - 1]);
+    float theta = t2 * exp(-log(t2 / t1) * PMLT_U(PMLT_DIM_PERTURB_R));
+    float2 phi = mlt_sincos_2pi(PMLT_U(PMLT_DIM_PERTURB_PHI));
+    Frame fr = frame_from_normal(w);
+    float st = sin(theta);
+    float3 dir = normalize(frame_to_world(&fr, (float3)(st * phi.y, st * phi.x, cos(theta))));
+    for (int i = 0; i < nx; ++i) y[i] = x[i];
+    for (int i = j - 1; i >= 1; --i) {
+        if (i < j - 1 && !pmlt_scatter_dir(sc, &y[i + 1], vertex_dir(&y[i + 1], &y[i + 2]), 0.0f, (float2)(0.5f),
+                                           pmlt_lobe_of(x, i + 1), MLT_TRANSPORT_IMPORTANCE, &dir))
+            return 0;
+        if (!pmlt_trace(sc, &y[i + 1], dir, time, 0, &y[i])) return 0;
+    }
+    if (!pmlt_connectible(sc, &y[1])) return 0;
+    return pmlt_visible(sc, &y[1], &y[0], time);
+}
+
+#endif

@@ -1,0 +1,285 @@
+"""Path-space Metropolis light transport (Veach and Guibas 1997; Veach's thesis, ch. 11):
+chains whose state is a light path's vertices, mutated by the bidirectional mutation, the
+lens perturbation and the caustic perturbation (kernels/integrators/pmlt.h, pmlt.cl).
+
+Pipeline:
+1. BDPT normalisation passes give b_k, the image of the paths of k segments integrated over
+   the film, for k = 2 .. max_depth (mltcl/integrators/bdpt.py length_means), combined with
+   the bootstrap's own estimate by inverse variance (as mmlt does); b = sum of b_k.
+2. The bootstrap is MMLT's (kernels/integrators/mmlt.cl): sample i is one BDPT strategy of
+   path length 2 + i mod (max_depth - 1) with weight n_strat w C; chains start from
+   samples resampled in proportion to their weights, each from the path its strategy drew
+   (pmlt_init), which removes start-up bias up to the bootstrap's resolution.
+3. Chains: each mutation proposes y from x with the real T(x -> y) and is accepted with
+   a = min(1, f(y) T(y -> x) / (f(x) T(x -> y))); both states are recorded (expected-value
+   splats, mass = b w f / I(f)); pixel = (W H / N) * sum of masses.
+4. Paths of one segment (the camera sees an emitter) are rendered apart by BDPT's (0, 2)
+   strategy, as mmlt does (mltcl/integrators/mmlt.py DIRECT_SPP).
+"""
+from __future__ import annotations
+
+import time as _time
+from typing import Optional
+
+import numpy as np
+import pyopencl as cl
+
+from mltcl.checkpoint import ChainCheckpoints
+from mltcl.device.constants import PMLT_COUNT, PMLT_KIND, SPLAT
+from mltcl.device.kernel_args import MMLT_TARGET, PMLT_CHECK, PMLT_INIT, PMLT_RUN
+from mltcl.errors import BootstrapError, ParameterError
+from mltcl.integrators import registry
+from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
+from mltcl.integrators.bdpt import UNBOUNDED_CAP, length_means, world_sphere
+from mltcl.integrators.mlt_engine import (RNG_BOOTSTRAP, RNG_CHAIN, EngineStats, MltEngine, _u32_key, chain_film_budget, run_chains,
+                                          systematic_resample)
+from mltcl.integrators.mmlt import DIRECT_SPP, NORM_SAMPLES, NORM_TIME_SHARE, _direct_image, combine_means, layout
+from mltcl.integrators.pssmlt import chain_job, default_chains
+
+ENTRY = "integrators/pmlt.cl"
+PATH_VERTEX_WORDS = 24          # MLT_PATH_VERTEX_WORDS (mltcl/device/layout.py PATH_VERTEX)
+NCOUNT = len(PMLT_COUNT) * len(PMLT_KIND)
+
+#: settings (declared in mltcl/integrators/registry.py MLT)
+MltSettings = registry.MLT.settings_class()
+
+
+class PathChains:
+    """The chains' paths on one device, and the launches that start and advance them. Its
+    whole state is :data:`STATE_BUFFERS` plus :data:`STATE_HOST` (:meth:`state`,
+    :meth:`load_state`: checkpoints)."""
+
+    STATE_BUFFERS = {"verts": np.uint32, "chain_n": np.uint32, "chain_time": np.float32,
+                     "chain_log_I": np.float32, "chain_film": np.float32, "counters": np.uint32}
+    STATE_HOST = ("iteration", "b")
+
+    def __init__(self, device, program, target, n_chains: int, cap: int, seed: int, aos: Optional[bool] = None):
+        self.dev, self.prg, self.target = device, program, target
+        self.n_chains, self.cap, self.seed = int(n_chains), int(cap), int(seed)
+        self.max_v = cap + 1
+        self.aos = (not device.is_gpu) if aos is None else bool(aos)
+        nc = self.n_chains
+        self.verts = device.empty(4 * PATH_VERTEX_WORDS * self.max_v * nc)
+        self.chain_n = device.buffer(np.zeros(nc, np.uint32), writable=True)
+        self.chain_time = device.empty(4 * nc)
+        self.chain_log_I = device.empty(4 * nc)
+        self.chain_film = device.empty(8 * nc)
+        self.counters = device.buffer(np.zeros(NCOUNT * nc, np.uint32), writable=True)
+        self.key = _u32_key(seed, RNG_CHAIN)
+        self.iteration = 0
+        self.b = 0.0
+        self.stats = EngineStats()
+        self.rec_buf, self.rec_cap = None, 0
+        self.kinds = dict(p_lens=0.0, p_caustic=0.0, lens_r1=0.1, lens_r2=10.0, caustic_t1=1e-4, caustic_t2=0.1)
+        self._k_init = cl.Kernel(program, PMLT_INIT.name)
+        self._k_run = cl.Kernel(program, PMLT_RUN.name)
+
+    def _state_args(self):
+        return dict(n_chains=self.n_chains, aos=int(self.aos), verts=self.verts, chain_n=self.chain_n,
+                    chain_time=self.chain_time, chain_log_I=self.chain_log_I, chain_film=self.chain_film)
+
+    def init(self, key_boot: int, boot_index: np.ndarray) -> int:
+        """Start chain c from bootstrap sample boot_index[c]; returns how many chains got no
+        path (their sample's path did not evaluate again: such chains record nothing)."""
+        self.dev.launch(self._k_init, self.n_chains, *PMLT_INIT.bind(
+            target=self.target, key=key_boot, boot_index=self.dev.buffer(np.ascontiguousarray(boot_index, np.uint32)),
+            **self._state_args()))
+        return int(np.count_nonzero(self.path_lengths() == 0))
+
+    def path_lengths(self) -> np.ndarray:
+        n = np.empty(self.n_chains, np.uint32)
+        cl.enqueue_copy(self.dev.queue, n, self.chain_n).wait()
+        return n
+
+    def run(self, n_iter: int, p_large: float = 0.0, use_mis: bool = False) -> np.ndarray:
+        """Advance every chain n_iter mutations; the non-empty splat records. (p_large and
+        use_mis: the engine's signature, mltcl/integrators/mlt_engine.py run_chains; path
+        space has no large steps.)"""
+        nc = self.n_chains
+        floats = SPLAT.floats * (2 * n_iter + 1) * nc
+        if floats > self.rec_cap:
+            self.rec_buf, self.rec_cap = self.dev.empty(4 * floats), floats
+        t0 = _time.perf_counter()
+        self.dev.launch(self._k_run, nc, *PMLT_RUN.bind(
+            target=self.target, key=self.key, chain_offset=0, max_vertices=self.max_v, b=self.b,
+            iter_base=self.iteration, n_iter=n_iter, rec=self.rec_buf, counters=self.counters,
+            **self.kinds, **self._state_args()))
+        rec = np.empty(floats, np.float32)
+        cl.enqueue_copy(self.dev.queue, rec, self.rec_buf).wait()
+        self.iteration += n_iter
+        self.stats.mutations += nc * n_iter
+        self.stats.seconds += _time.perf_counter() - t0
+        return SPLAT.kept(rec)
+
+    def chain_counters(self) -> np.ndarray:
+        """(n_chains, kinds, PMLT_COUNT) int64."""
+        c = np.empty(NCOUNT * self.n_chains, np.uint32)
+        cl.enqueue_copy(self.dev.queue, c, self.counters).wait()
+        return c.reshape(self.n_chains, len(PMLT_KIND), len(PMLT_COUNT)).astype(np.int64)
+
+    def state(self) -> dict:
+        out = {}
+        for name, dtype in self.STATE_BUFFERS.items():
+            buf = getattr(self, name)
+            a = np.empty(buf.size // np.dtype(dtype).itemsize, dtype)
+            cl.enqueue_copy(self.dev.queue, a, buf)
+            out["buf_" + name] = a
+        self.dev.queue.finish()
+        for name in self.STATE_HOST:
+            out["host_" + name] = np.asarray(getattr(self, name))
+        out["stats_scalars"] = np.array([self.stats.mutations, self.stats.seconds])
+        out["layout"] = np.array([self.n_chains, self.max_v, self.seed, int(self.aos)], np.int64)
+        return out
+
+    def load_state(self, st) -> None:
+        layout_ = [int(v) for v in st["layout"]]
+        if layout_ != [self.n_chains, self.max_v, self.seed, int(self.aos)]:
+            raise ParameterError(f"path chains of (chains, vertices, seed, aos) = {tuple(layout_)} do not fit "
+                                 f"{(self.n_chains, self.max_v, self.seed, int(self.aos))}")
+        for name, dtype in self.STATE_BUFFERS.items():
+            cl.enqueue_copy(self.dev.queue, getattr(self, name), np.ascontiguousarray(st["buf_" + name], dtype))
+        self.dev.queue.finish()
+        self.iteration = int(st["host_iteration"])
+        self.b = float(st["host_b"])
+        self.stats.mutations, self.stats.seconds = int(st["stats_scalars"][0]), float(st["stats_scalars"][1])
+
+
+def check_paths(ctx, cap: int, n: int, seed: int = 0) -> np.ndarray:
+    """(n, 4) per MMLT bootstrap sample of paths of 2 .. cap segments: MMLT's target I, the
+    same recomputed from the sample's path by pmlt.h (f, densities, BDPT's MIS weight),
+    its strategy s and its vertex count (kernel pmlt_check): the two must agree."""
+    prg = ctx.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap})
+    target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=2, n_depths=cap - 1)
+    buf = ctx.device.empty(16 * n)
+    ctx.device.launch(cl.Kernel(prg, PMLT_CHECK.name), n, *PMLT_CHECK.bind(
+        target=target, key=_u32_key(seed, RNG_BOOTSTRAP), index_base=0, n=n, out=buf))
+    out = np.empty(4 * n, np.float32)
+    cl.enqueue_copy(ctx.device.queue, out, buf).wait()
+    return out.reshape(n, 4)
+
+
+def _b_per_length(boot, depths, bd_mean, bd_var):
+    """b_k per length: the bootstrap's mean of its length-k samples and BDPT's, by inverse
+    variance (mltcl/integrators/mmlt.py combine_means); with their standard errors."""
+    I = boot.I.astype(np.float64)
+    b, se = {}, {}
+    for k in depths:
+        w = I[boot.tag == k]
+        b_u, v_u = (float(w.mean()), float(w.var() / len(w))) if len(w) > 1 else (0.0, 0.0)
+        bk, vk = combine_means(b_u, v_u, float(bd_mean[k - 1]), float(bd_var[k - 1]))
+        b[k], se[k] = bk, float(np.sqrt(vk))
+    return b, se
+
+
+def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -> RenderResult:
+    max_depth, rr_depth, seed = begin(registry.MLT, settings)
+    cap = UNBOUNDED_CAP if max_depth == registry.UNBOUNDED_DEPTH else max_depth
+    p_lens, p_caustic = float(settings.p_lens), float(settings.p_caustic)
+    if p_lens + p_caustic > 1.0:
+        raise ParameterError(f"p_lens + p_caustic must be at most 1 (the rest is the bidirectional mutation), "
+                             f"got {p_lens} + {p_caustic}")
+    dev, ps = ctx.device, ctx.packed
+    w, h = ps.width, ps.height
+    n_chains = int(settings.chains) if settings.chains is not None else default_chains(dev)
+    n_boot = int(settings.bootstrap) if settings.bootstrap is not None else max(64 * n_chains, 1 << 18)
+    job = chain_job(ctx, "mlt")
+    if len(job.contexts) > 1:
+        raise ParameterError("mlt renders on one device (--device with one index)")
+    t_start = _time.perf_counter()
+    depths = list(range(2, cap + 1))
+    direct = _direct_image(ctx, job, DIRECT_SPP, seed, rr_depth) if job.resume is None else None
+    result = RenderResult(image=None)
+    if not depths:                    # max_depth 1: the camera sees the emitters, nothing else
+        result.image = direct
+        result.stats = _stats(settings, seed, n_chains, 0, None, {}, {}, [], 0, _time.perf_counter() - t_start, cap)
+        return result
+    prg = ctx.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap})
+    world = world_sphere(ctx.scene)
+    target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world, depth_lo=depths[0], n_depths=len(depths))
+    chains = PathChains(dev, prg, target, n_chains, cap, seed)
+    chains.kinds.update(p_lens=p_lens, p_caustic=p_caustic, lens_r1=0.1,
+                        lens_r2=float(np.sqrt(0.05 * w * h / np.pi)),
+                        caustic_t1=float(settings.caustic_theta1), caustic_t2=float(settings.caustic_theta2))
+    # the bootstrap: MMLT's target on a one-chain engine (its chains are not used)
+    n_dims = layout(dev, prg)[0]
+    boot_eng = MltEngine(dev, prg, target, n_dims, np.full((n_dims, 2), (1e-3, 1e-2)), 1, seed)
+    if job.resume is None:
+        bd_mean, bd_var, _ = length_means(ctx, cap, NORM_SAMPLES, seed, rr_depth,
+                                          min_seconds=NORM_TIME_SHARE * settings.time if settings.time else 0.0)
+    film, budget = chain_film_budget(ctx, settings, progress, t_start)
+    failures = 0
+    if job.resume is None:
+        try:
+            boot = boot_eng.bootstrap(n_boot)
+        except BootstrapError:
+            boot = None
+        b_k, b_se = _b_per_length(boot, depths, bd_mean, bd_var) if boot is not None else ({}, {})
+        if boot is None or not sum(b_k.values()) > 0:
+            raise BootstrapError(f"the bootstrap found no light-carrying path of 2 or more segments in {n_boot} "
+                                 "samples; is every emitter occluded or black?")
+        chains.b = float(sum(b_k.values()))
+        u = np.random.default_rng([seed, 0x5EED]).random()
+        failures = chains.init(boot.key, systematic_resample(boot.I.astype(np.float64), n_chains, u))
+        extra = dict(direct=direct, b_k=np.array([b_k[k] for k in depths]), b_se=np.array([b_se[k] for k in depths]),
+                     boot_scalars=np.array([boot.n, boot.seconds, failures]))
+    ckpts = ChainCheckpoints(job, chains, film, budget, extra=extra if job.resume is None else None)
+    if job.resume is not None:
+        ckpts.restore()
+        extra = ChainCheckpoints.extra_of(job.resume)
+        ckpts.extra = extra
+        direct = extra["direct"]
+        failures = int(extra["boot_scalars"][2])
+    b_k = dict(zip(depths, (float(v) for v in extra["b_k"])))
+    b_se = dict(zip(depths, (float(v) for v in extra["b_se"])))
+    with keep_partial(result, budget):
+        run_chains(chains, film, budget, 0.0, False, after_launch=ckpts)
+    ckpts.save()
+    n_mut = chains.stats.mutations
+    image = film.develop_splat(w * h / n_mut) if n_mut else np.zeros((h, w, 3), np.float32)
+    result.image = (image + direct).astype(np.float32)
+    el = _time.perf_counter() - t_start + ckpts.seconds_before
+    result.stats = _stats(settings, seed, n_chains, int(extra["boot_scalars"][0]), chains, b_k, b_se, depths,
+                          failures, el, cap)
+    if job.resume is not None:
+        result.stats["resumed_from_spp"] = job.resume.header["n_samples"]
+    return result
+
+
+def _stats(settings, seed, n_chains, n_boot, chains, b_k, b_se, depths, failures, seconds, cap) -> dict:
+    w_h = None
+    st = {"integrator": "mlt", "seed": seed, "seconds": seconds, "chains": n_chains, "bootstrap_samples": n_boot,
+          "b": float(sum(b_k.values())), "b_se": float(np.sqrt(sum(v * v for v in b_se.values()))),
+          "depths": [{"depth": k, "b": b_k[k], "b_se": b_se[k]} for k in depths],
+          "start_failures": failures, "direct_spp": DIRECT_SPP, "max_depth": settings.max_depth,
+          "max_depth_effective": cap, "p_lens": float(settings.p_lens), "p_caustic": float(settings.p_caustic)}
+    kinds = {}
+    mutations = 0
+    if chains is not None:
+        c = chains.chain_counters().sum(0)
+        for kind in PMLT_KIND.names:
+            row = {name: int(c[PMLT_KIND[kind], PMLT_COUNT[name]]) for name in PMLT_COUNT.names}
+            row["acceptance"] = row["accepted"] / row["proposed"] if row["proposed"] else None
+            kinds[kind] = row
+        mutations = chains.stats.mutations
+        w_h = mutations / max(chains.stats.seconds, 1e-9)
+    st["mutation_kinds"] = kinds
+    acc = sum(k["accepted"] for k in kinds.values())
+    st["acceptance"] = acc / mutations if mutations else None
+    st["mutations"] = mutations
+    st["mutations_per_s"] = w_h or 0.0
+    return st
+
+
+def summary(st: dict) -> str:
+    """Extra lines of the CLI's summary (registry.MLT.summary)."""
+    lines = [f"  b = {st['b']:.4g} +- {st['b_se']:.2g} over {len(st['depths'])} path lengths, "
+             f"{st['chains']} chains, {st['mutations_per_s']:.3g} mutations/s"]
+    for kind, row in st.get("mutation_kinds", {}).items():
+        if row["proposed"]:
+            acc = row["acceptance"]
+            lines.append(f"  {kind:8s}: {row['proposed']} proposed, {100 * acc:4.1f}% accepted, "
+                         f"{100 * row['invalid'] / row['proposed']:4.1f}% not applicable or no path, "
+                         f"{100 * row['zero'] / row['proposed']:4.1f}% f = 0")
+    if st.get("start_failures"):
+        lines.append(f"  {st['start_failures']} chains found no start path")
+    return "\n".join(lines)
