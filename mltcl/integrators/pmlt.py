@@ -14,7 +14,7 @@ Pipeline:
    a = min(1, f(y) T(y -> x) / (f(x) T(x -> y))); both states are recorded (expected-value
    splats, mass = b w f / I(f)); pixel = (W H / N) * sum of masses.
 4. Paths of one segment (the camera sees an emitter) are rendered apart by BDPT's (0, 2)
-   strategy, as mmlt does (mltcl/integrators/mmlt.py DIRECT_SPP).
+   strategy at direct_spp samples per pixel, as mmlt does (mltcl/integrators/mmlt.py DIRECT_SPP).
 """
 from __future__ import annotations
 
@@ -33,7 +33,7 @@ from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
 from mltcl.integrators.bdpt import UNBOUNDED_CAP, length_means, world_sphere
 from mltcl.integrators.mlt_engine import (RNG_BOOTSTRAP, RNG_CHAIN, EngineStats, MltEngine, _u32_key, chain_film_budget, run_chains,
                                           systematic_resample)
-from mltcl.integrators.mmlt import DIRECT_SPP, NORM_SAMPLES, NORM_TIME_SHARE, _direct_image, combine_means, layout
+from mltcl.integrators.mmlt import NORM_SAMPLES, NORM_TIME_SHARE, _direct_image, layout
 from mltcl.integrators.pssmlt import chain_job, default_chains
 
 ENTRY = "integrators/pmlt.cl"
@@ -159,15 +159,20 @@ def check_paths(ctx, cap: int, n: int, seed: int = 0) -> np.ndarray:
 
 
 def _b_per_length(boot, depths, bd_mean, bd_var):
-    """b_k per length: the bootstrap's mean of its length-k samples and BDPT's, by inverse
-    variance (mltcl/integrators/mmlt.py combine_means); with their standard errors."""
+    """b_k per length, with its standard error: BDPT's estimate (length_means: every strategy
+    of a sample counts); the bootstrap's mean only for a length BDPT saw no light on. (Not
+    their inverse-variance combination: with heavy-tailed weights, as caustics give, the
+    bootstrap's variance estimate is small exactly when its mean is low, and the combination
+    leans low: cbox-spheres, 2^20 bootstrap samples, b 1.6% under BDPT's.)"""
     I = boot.I.astype(np.float64)
     b, se = {}, {}
     for k in depths:
-        w = I[boot.tag == k]
-        b_u, v_u = (float(w.mean()), float(w.var() / len(w))) if len(w) > 1 else (0.0, 0.0)
-        bk, vk = combine_means(b_u, v_u, float(bd_mean[k - 1]), float(bd_var[k - 1]))
-        b[k], se[k] = bk, float(np.sqrt(vk))
+        if bd_var[k - 1] > 0 or bd_mean[k - 1] > 0:
+            b[k], se[k] = float(bd_mean[k - 1]), float(np.sqrt(bd_var[k - 1]))
+        else:
+            w = I[boot.tag == k]
+            b[k] = float(w.mean()) if len(w) else 0.0
+            se[k] = float(w.std(ddof=1) / np.sqrt(len(w))) if len(w) > 1 else 0.0
     return b, se
 
 
@@ -187,7 +192,7 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
         raise ParameterError("mlt renders on one device (--device with one index)")
     t_start = _time.perf_counter()
     depths = list(range(2, cap + 1))
-    direct = _direct_image(ctx, job, DIRECT_SPP, seed, rr_depth) if job.resume is None else None
+    direct = _direct_image(ctx, job, int(settings.direct_spp), seed, rr_depth) if job.resume is None else None
     result = RenderResult(image=None)
     if not depths:                    # max_depth 1: the camera sees the emitters, nothing else
         result.image = direct
@@ -250,7 +255,7 @@ def _stats(settings, seed, n_chains, n_boot, chains, b_k, b_se, depths, failures
     st = {"integrator": "mlt", "seed": seed, "seconds": seconds, "chains": n_chains, "bootstrap_samples": n_boot,
           "b": float(sum(b_k.values())), "b_se": float(np.sqrt(sum(v * v for v in b_se.values()))),
           "depths": [{"depth": k, "b": b_k[k], "b_se": b_se[k]} for k in depths],
-          "start_failures": failures, "direct_spp": DIRECT_SPP, "max_depth": settings.max_depth,
+          "start_failures": failures, "direct_spp": int(settings.direct_spp), "max_depth": settings.max_depth,
           "max_depth_effective": cap, "p_lens": float(settings.p_lens), "p_caustic": float(settings.p_caustic)}
     kinds = {}
     mutations = 0

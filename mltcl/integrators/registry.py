@@ -303,6 +303,8 @@ MLT = IntegratorSpec(
         Setting("p_caustic", float, 0.25, "probability of a caustic perturbation (paths E D S+ D); the rest "
                                           "is the bidirectional mutation", minimum=0.0, maximum=1.0,
                 must="in [0, 1]", metavar="P"),
+        _int("direct_spp", 16, "samples per pixel of BDPT's (0, 2) strategy for the paths of one segment (the "
+                               "camera sees an emitter), rendered apart from the chains"),
         _pos_float("caustic_theta1", 1e-4, "smallest caustic perturbation angle (radians)", metavar="RAD"),
         _pos_float("caustic_theta2", 0.1, "largest caustic perturbation angle (radians)", metavar="RAD"),
     ),
