@@ -79,12 +79,24 @@ class PathChains:
                     chain_time=self.chain_time, chain_log_I=self.chain_log_I, chain_film=self.chain_film)
 
     def init(self, key_boot: int, boot_index: np.ndarray) -> int:
-        """Start chain c from bootstrap sample boot_index[c]; returns how many chains got no
-        path (their sample's path did not evaluate again: such chains record nothing)."""
-        self.dev.launch(self._k_init, self.n_chains, *PMLT_INIT.bind(
-            target=self.target, key=key_boot, boot_index=self.dev.buffer(np.ascontiguousarray(boot_index, np.uint32)),
-            **self._state_args()))
-        return int(np.count_nonzero(self.path_lengths() == 0))
+        """Start chain c from bootstrap sample boot_index[c]. A sample whose path does not
+        evaluate again (pmlt.h finds f = 0 where BDPT found light: a grazing specular
+        bounce beyond pmlt_delta_eval's tolerance, about 1 in 10^5 samples on cbox-spheres)
+        is replaced by the start of the chain before it. Returns how many were replaced."""
+        idx = np.ascontiguousarray(boot_index, np.uint32)
+        failed = np.zeros(self.n_chains, bool)
+        for _ in range(2):
+            self.dev.launch(self._k_init, self.n_chains, *PMLT_INIT.bind(
+                target=self.target, key=key_boot, boot_index=self.dev.buffer(idx), **self._state_args()))
+            bad = self.path_lengths() == 0
+            failed |= bad
+            if not bad.any() or bad.all():
+                break
+            good = np.flatnonzero(~bad)
+            pos = np.searchsorted(good, np.flatnonzero(bad)) - 1       # the chain before it (wrapping)
+            idx = idx.copy()
+            idx[bad] = idx[good[pos]]
+        return int(failed.sum())
 
     def path_lengths(self) -> np.ndarray:
         n = np.empty(self.n_chains, np.uint32)

@@ -1,0 +1,121 @@
+"""Path-space MLT (mlt): the path's f and densities against BDPT's own contributions, images
+of independent seeded runs against the references with each mutation kind weighted in,
+replay, statistics, bad parameters. Seeds are fixed; each bound is stated next to its
+assertion."""
+import json
+import os
+
+import numpy as np
+import pytest
+
+import mltcl
+from mltcl.errors import ParameterError
+from mltcl.imageio import read_image, read_image_with_meta
+from stats import REFS, ROOT, block_mean, small_cbox, tile_t_vs_reference
+
+LUM = np.array([0.212671, 0.715160, 0.072169])
+
+
+def _scene(name, res=64):
+    sc = mltcl.load_scene(os.path.join(ROOT, "scenes", name + ".xml"))
+    sc.camera.width = sc.camera.height = res
+    return sc
+
+
+@pytest.mark.parametrize("name", ["cbox", "cbox-spheres"])
+def test_path_f_and_densities_match_bdpt(device, name):
+    # Every MMLT bootstrap sample is one BDPT strategy (s, t) of a path; from that path alone
+    # pmlt.h recomputes f(z), the camera- and light-side densities of every vertex, the
+    # strategy's density and BDPT's power-heuristic weight. Their product n_strat w f / p
+    # must be BDPT's own weighted contribution: float32 round-off (relative 1e-5 typical).
+    # cbox-spheres has a glass and a mirror sphere: delta vertices, both transport modes.
+    from mltcl.integrators.pmlt import check_paths
+    from mltcl.render import RenderContext
+    ctx = RenderContext(_scene(name, 32), device)
+    out = check_paths(ctx, 5, 1 << 14, seed=3)
+    I, mine, s, n = out.T
+    live = I > 0
+    assert live.sum() > 2000 and np.all(n[live] > 0)
+    rel = np.abs(mine[live] - I[live]) / I[live]
+    # a few grazing connections lose digits in either code; the bulk agrees to 1e-4 and
+    # the sums (what images see) to 1e-4
+    assert np.quantile(rel, 0.98) < 1e-3, np.quantile(rel, [0.5, 0.9, 0.98])
+    assert abs(mine[live].sum() / I[live].sum() - 1) < 1e-4
+    for ss in range(5):            # every strategy was checked
+        assert np.any(live & (s == ss)), ss
+
+
+def _runs(name, R, kw, seed0):
+    return [mltcl.render(_scene(name), integrator="mlt", spp=64, seed=seed0 + r, chains=1024,
+                         bootstrap=1 << 16, direct_spp=256, return_result=True, **kw) for r in range(R)]
+
+
+@pytest.mark.parametrize("name,kw", [
+    ("cbox", dict(p_lens=0.0, p_caustic=0.0)),         # the bidirectional mutation alone (ergodic)
+    ("cbox", dict(p_lens=0.7, p_caustic=0.0)),         # mostly lens perturbations
+    ("cbox-spheres", dict(p_lens=0.3, p_caustic=0.5)), # caustics through the glass sphere
+])
+def test_mlt_matches_reference(device, name, kw):
+    # R = 5 independent runs (own bootstrap and b each). Image mean: b (BDPT's passes, SE
+    # ~0.3%) plus the direct image at 256 spp; 2% catches a factor 1.05. Per 16x16 tile:
+    # t of the replicate mean against the reference, Sidak alpha = 0.01 over 16 tiles, 4
+    # degrees of freedom; a wrong transition ratio moves light between tiles (a factor 1.05
+    # on a tile is > 3 SE here: tile SEs 0.5-1.5% measured).
+    R = 5
+    runs = _runs(name, R, kw, 20)
+    imgs = np.array([r.image for r in runs])
+    ref = block_mean(read_image(os.path.join(REFS, name + ".exr"))[:, :, :3], 4)
+    means = (imgs.mean((1, 2)) @ LUM) / (ref.mean((0, 1)) @ LUM)
+    assert np.all(np.abs(means - 1) < 0.02), means
+    t, t_crit = tile_t_vs_reference(imgs, ref, 16, 0.01)
+    assert np.max(np.abs(t)) < t_crit, (t, t_crit)
+    tiles = np.array([block_mean(i, 16).mean(-1) for i in imgs]).mean(0) / block_mean(ref, 16).mean(-1)
+    assert np.all(np.abs(tiles - 1) < 0.1), tiles
+    for r in runs:
+        st = r.stats
+        # a start whose path does not evaluate again is replaced (PathChains.init): rare
+        assert st["start_failures"] <= 2 and st["mutations"] == 64 * 64 * 64
+        for kind, p in (("lens", kw["p_lens"]), ("caustic", kw["p_caustic"])):
+            k = st["mutation_kinds"][kind]
+            assert (k["proposed"] > 0) == (p > 0)
+        assert 0.05 < st["mutation_kinds"]["bidir"]["acceptance"] < 0.6
+    if kw["p_caustic"] > 0:
+        assert runs[0].stats["mutation_kinds"]["caustic"]["accepted"] > 0
+
+
+def test_mlt_replays_bit_for_bit(device):
+    # the same seed gives the same chains: every random number is rng(key, chain, iteration, dim)
+    a = mltcl.render(small_cbox(32), integrator="mlt", spp=8, seed=5, max_depth=5, chains=256, bootstrap=1 << 13,
+                     device=device)
+    b = mltcl.render(small_cbox(32), integrator="mlt", spp=8, seed=5, max_depth=5, chains=256, bootstrap=1 << 13,
+                     device=device)
+    c = mltcl.render(small_cbox(32), integrator="mlt", spp=8, seed=6, max_depth=5, chains=256, bootstrap=1 << 13,
+                     device=device)
+    assert np.array_equal(a, b)
+    assert not np.array_equal(a, c)
+
+
+def test_mlt_statistics_in_header_and_json(device, tmp_path):
+    from mltcl.cli import main
+    scene = os.path.join(ROOT, "tests", "data", "scenes", "tiny.xml")
+    out = tmp_path / "m.exr"
+    assert main(["render", scene, "--integrator", "mlt", "--spp", "2", "--max-depth", "5", "--chains", "64",
+                 "--bootstrap", "4096", "-D", "res=16", "-q", "--stats", "-o", str(out)]) == 0
+    st = json.load(open(str(out) + ".json"))
+    assert [d["depth"] for d in st["depths"]] == [2, 3, 4, 5]
+    assert set(st["mutation_kinds"]) == {"bidir", "lens", "caustic"}
+    for row in st["mutation_kinds"].values():
+        assert set(row) == {"proposed", "accepted", "invalid", "zero", "acceptance"}
+        assert row["accepted"] <= row["proposed"]
+    assert sum(r["proposed"] for r in st["mutation_kinds"].values()) == st["mutations"] == 2 * 16 * 16
+    meta = read_image_with_meta(str(out))[1]
+    assert json.loads(meta["mutation_kinds"]) == st["mutation_kinds"]
+
+
+@pytest.mark.parametrize("kw", [dict(p_lens=1.5), dict(p_lens=0.6, p_caustic=0.6), dict(chains=0),
+                                dict(caustic_theta1=0.0), dict(direct_spp=0)])
+def test_mlt_bad_parameters(device, kw):
+    args = dict(spp=1, chains=64, bootstrap=4096, max_depth=5)
+    args.update(kw)
+    with pytest.raises(ParameterError):
+        mltcl.render(small_cbox(16), integrator="mlt", device=device, **args)
