@@ -156,6 +156,46 @@ class PathChains:
         self.stats.mutations, self.stats.seconds = int(st["stats_scalars"][0]), float(st["stats_scalars"][1])
 
 
+class Autocorrelation:
+    """The chains' autocorrelation between consecutive launches (lag: the launch's mutations
+    per chain): Pearson correlation over the chains of each state's film position and of
+    its log I with the same chain's state one launch later, averaged over launches. Near 1:
+    chains hardly move between launches (streaks, blotches); near 0: they mix."""
+
+    def __init__(self, chains: "PathChains"):
+        self.chains, self.prev, self.it_prev = chains, None, chains.iteration
+        self.sums = np.zeros(3)
+        self.lags, self.n = 0, 0
+
+    def _read(self):
+        c = self.chains
+        film = np.empty(2 * c.n_chains, np.float32)
+        log_i = np.empty(c.n_chains, np.float32)
+        cl.enqueue_copy(c.dev.queue, film, c.chain_film)
+        cl.enqueue_copy(c.dev.queue, log_i, c.chain_log_I).wait()
+        return np.column_stack([film.reshape(-1, 2), log_i]).astype(np.float64)
+
+    def __call__(self, _eng=None) -> None:
+        cur = self._read()
+        if self.prev is not None:
+            ok = np.all(np.isfinite(cur), 1) & np.all(np.isfinite(self.prev), 1)
+            if ok.sum() > 2:
+                a, b = self.prev[ok], cur[ok]
+                sa, sb = a.std(0), b.std(0)
+                r = np.where((sa > 0) & (sb > 0), ((a - a.mean(0)) * (b - b.mean(0))).mean(0) / np.maximum(sa * sb, 1e-300),
+                             1.0)
+                self.sums += r
+                self.lags += self.chains.iteration - self.it_prev
+                self.n += 1
+        self.prev, self.it_prev = cur, self.chains.iteration
+
+    def as_dict(self):
+        if not self.n:
+            return None
+        r = self.sums / self.n
+        return {"lag_mutations": self.lags / self.n, "film_x": float(r[0]), "film_y": float(r[1]), "log_I": float(r[2])}
+
+
 def check_paths(ctx, cap: int, n: int, seed: int = 0) -> np.ndarray:
     """(n, 4) per MMLT bootstrap sample of paths of 2 .. cap segments: MMLT's target I, the
     same recomputed from the sample's path by pmlt.h (f, densities, BDPT's MIS weight),
@@ -248,8 +288,14 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
         failures = int(extra["boot_scalars"][2])
     b_k = dict(zip(depths, (float(v) for v in extra["b_k"])))
     b_se = dict(zip(depths, (float(v) for v in extra["b_se"])))
+    acf = Autocorrelation(chains)
+    acf()
+
+    def after_launch(eng):
+        acf()
+        ckpts(eng)
     with keep_partial(result, budget):
-        run_chains(chains, film, budget, 0.0, False, after_launch=ckpts)
+        run_chains(chains, film, budget, 0.0, False, after_launch=after_launch)
     ckpts.save()
     n_mut = chains.stats.mutations
     image = film.develop_splat(w * h / n_mut) if n_mut else np.zeros((h, w, 3), np.float32)
@@ -257,6 +303,7 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
     el = _time.perf_counter() - t_start + ckpts.seconds_before
     result.stats = _stats(settings, seed, n_chains, int(extra["boot_scalars"][0]), chains, b_k, b_se, depths,
                           failures, el, cap)
+    result.stats["autocorrelation"] = acf.as_dict()
     if job.resume is not None:
         result.stats["resumed_from_spp"] = job.resume.header["n_samples"]
     return result
@@ -280,6 +327,7 @@ def _stats(settings, seed, n_chains, n_boot, chains, b_k, b_se, depths, failures
         mutations = chains.stats.mutations
         w_h = mutations / max(chains.stats.seconds, 1e-9)
     st["mutation_kinds"] = kinds
+    st["autocorrelation"] = None
     acc = sum(k["accepted"] for k in kinds.values())
     st["acceptance"] = acc / mutations if mutations else None
     st["mutations"] = mutations
@@ -297,6 +345,10 @@ def summary(st: dict) -> str:
             lines.append(f"  {kind:8s}: {row['proposed']} proposed, {100 * acc:4.1f}% accepted, "
                          f"{100 * row['invalid'] / row['proposed']:4.1f}% not applicable or no path, "
                          f"{100 * row['zero'] / row['proposed']:4.1f}% f = 0")
+    ac = st.get("autocorrelation")
+    if ac:
+        lines.append(f"  autocorrelation over {ac['lag_mutations']:.0f} mutations: film x {ac['film_x']:.2f}, "
+                     f"y {ac['film_y']:.2f}, log I {ac['log_I']:.2f}")
     if st.get("start_failures"):
         lines.append(f"  {st['start_failures']} chains found no start path")
     return "\n".join(lines)

@@ -318,7 +318,10 @@ MLT = IntegratorSpec(
            Stat("mutation_kinds", "per mutation kind (bidir, lens, caustic): proposed, accepted, invalid (the kind "
                                   "does not apply or made no path), zero (f = 0) and the acceptance rate"),
            Stat("acceptance", "accepted / all mutations"), Stat("mutations", "mutations executed"),
-           Stat("mutations_per_s", "mutations per second")),
+           Stat("mutations_per_s", "mutations per second"),
+           Stat("autocorrelation", "the chains' correlation between consecutive launches (lag_mutations apart): "
+                                   "of the film position (film_x, film_y) and of log I; near 1: the chains "
+                                   "hardly move")),
     summary="mltcl.integrators.pmlt:summary")
 
 #: name -> spec. One entry per integrator.
