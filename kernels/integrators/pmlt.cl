@@ -215,7 +215,7 @@ __kernel void pmlt_run(MLT_KARGS_pmlt_run)
             if (log_Iy == PMLT_NEG_INF) {
                 cnt[PMLT_CSTRIDE * kind + PMLT_COUNT_ZERO] += 1u;
             } else {
-                float log_t = kind == PMLT_KIND_BIDIR ? pmlt_bidir_log_t(&sc, x, nx, pcx, plx, y, ny, pcy, ply, desc)
+                float log_t = kind == PMLT_KIND_BIDIR ? pmlt_bidir_log_t(&sc, x, nx, pcx, plx, y, ny, pcy, ply, desc, max_v)
                             : kind == PMLT_KIND_LENS ? pmlt_lens_log_j(&sc, x, j) - pmlt_lens_log_j(&sc, y, j)
                             : pmlt_caustic_log_j(x, j) - pmlt_caustic_log_j(y, j);
                 float log_r = log_Iy - log_Ix + log_t;

@@ -342,16 +342,28 @@ MLT_INLINE void pmlt_pick_del(int n, float u, int* a_out, int* b_out)
         }
 }
 
-/* Probability of adding m = d + delta vertices where d were deleted: d = 0 (an edge only):
- * delta = +1; else (0.25, 0.5, 0.25) for delta = -1, 0, +1. */
-MLT_INLINE float pmlt_p_add(int d, int delta)
+/* Probability of adding m = d + delta vertices where the d vertices [a, a + d) of a path
+ * of n were deleted: delta in (-1, 0, +1) with weights (0.25, 0.5, 0.25), only d = 0 (an
+ * edge alone) +1, renormalised over the choices that make a path of 3 .. max_v vertices
+ * with at least one vertex to add when the lens point was deleted. */
+MLT_INLINE float pmlt_add_weight(int a, int d, int delta, int n, int max_v)
 {
+    int m = d + delta, ny = n - d + m;
+    if (m < 0 || ny < 3 || ny > max_v || (a == 0 && m == 0)) return 0.0f;
     if (d == 0) return delta == 1 ? 1.0f : 0.0f;
     return delta == 0 ? 0.5f : (delta == 1 || delta == -1) ? 0.25f : 0.0f;
 }
 
+MLT_INLINE float pmlt_p_add(int a, int d, int delta, int n, int max_v)
+{
+    float z = 0.0f;
+    for (int e = -1; e <= 1; ++e) z += pmlt_add_weight(a, d, e, n, max_v);
+    return z > 0.0f ? pmlt_add_weight(a, d, delta, n, max_v) / z : 0.0f;
+}
+
 /* log of the sum over splits of the m vertices [a, a + m) of path z (n vertices): c'' from
- * the camera side, m - c'' from the light side, each split with probability 1 / (m + 1). */
+ * the camera side, m - c'' from the light side, each split with probability 1 / (m + 1)
+ * (1 / m when a = 0: the camera side must make the lens point). */
 MLT_INLINE float pmlt_log_splits(const SceneData* sc, const PathVertex* z, int n, const float* pc, const float* pl,
                                  int a, int m)
 {
@@ -365,7 +377,7 @@ MLT_INLINE float pmlt_log_splits(const SceneData* sc, const PathVertex* z, int n
         for (int i = a + c; i < a + m; ++i) lp += pmlt_log(pl[i]);
         total = pmlt_log_add(total, lp);
     }
-    return total - log((float)(m + 1));
+    return total - log((float)(m + 1 - (a == 0)));
 }
 
 /* Random numbers of iteration it of chain `chain` (dims PMLT_DIM_*: common/constants.h) */
@@ -381,13 +393,22 @@ MLT_INLINE int pmlt_bidir(const SceneData* sc, float4 world, float time, const P
     int a, b;
     pmlt_pick_del(nx, PMLT_U(PMLT_DIM_DEL), &a, &b);
     int d = b - a;
-    float u_add = PMLT_U(PMLT_DIM_ADD);
-    int delta = d == 0 ? 1 : u_add < 0.25f ? -1 : u_add < 0.75f ? 0 : 1;
+    float u_add = PMLT_U(PMLT_DIM_ADD), acc = 0.0f;
+    int delta = 2;
+    for (int e = -1; e <= 1 && delta == 2; ++e) {
+        float p = pmlt_p_add(a, d, e, nx, max_v);
+        acc += p;
+        if (p > 0.0f && (u_add < acc || e == 1)) delta = e;
+    }
+    if (delta == 2) {                        /* rounding left u_add above the last choice */
+        for (int e = 1; e >= -1 && delta == 2; --e)
+            if (pmlt_p_add(a, d, e, nx, max_v) > 0.0f) delta = e;
+    }
     int m = d + delta, ny = nx - d + m;
     *desc = (int4)(a, b, m, delta);
-    if (m < 0 || ny < 3 || ny > max_v) return 0;
-    int c = min((int)(PMLT_U(PMLT_DIM_SPLIT) * (float)(m + 1)), m);      /* from the camera side */
-    if (a == 0 && c == 0) return 0;
+    if (delta == 2) return 0;                /* no length fits */
+    int c_lo = a == 0;                       /* the camera side makes the lens point */
+    int c = min(c_lo + (int)(PMLT_U(PMLT_DIM_SPLIT) * (float)(m + 1 - c_lo)), m);
     *time_y = (a == 0 && b == nx) ? PMLT_U(PMLT_DIM_TIME) : time;
     float t_y = *time_y;
     for (int i = 0; i < a; ++i) y[i] = x[i];
@@ -446,11 +467,14 @@ MLT_INLINE int pmlt_bidir(const SceneData* sc, float4 world, float time, const P
 
 /* log T(y -> x) - log T(x -> y) of a bidirectional proposal desc = (a, b, m, delta). */
 MLT_INLINE float pmlt_bidir_log_t(const SceneData* sc, const PathVertex* x, int nx, const float* pcx, const float* plx,
-                                  const PathVertex* y, int ny, const float* pcy, const float* ply, int4 desc)
+                                  const PathVertex* y, int ny, const float* pcy, const float* ply, int4 desc,
+                                  int max_v)
 {
     int a = desc.x, b = desc.y, m = desc.z, delta = desc.w, d = b - a;
-    float fwd = pmlt_log_p_del(a, b, nx) + pmlt_log(pmlt_p_add(d, delta)) + pmlt_log_splits(sc, y, ny, pcy, ply, a, m);
-    float rev = pmlt_log_p_del(a, a + m, ny) + pmlt_log(pmlt_p_add(m, -delta)) + pmlt_log_splits(sc, x, nx, pcx, plx, a, d);
+    float fwd = pmlt_log_p_del(a, b, nx) + pmlt_log(pmlt_p_add(a, d, delta, nx, max_v))
+              + pmlt_log_splits(sc, y, ny, pcy, ply, a, m);
+    float rev = pmlt_log_p_del(a, a + m, ny) + pmlt_log(pmlt_p_add(a, m, -delta, ny, max_v))
+              + pmlt_log_splits(sc, x, nx, pcx, plx, a, d);
     return rev - fwd;
 }
 

@@ -45,9 +45,9 @@ def test_path_f_and_densities_match_bdpt(device, name):
         assert np.any(live & (s == ss)), ss
 
 
-def _runs(name, R, kw, seed0):
-    return [mltcl.render(_scene(name), integrator="mlt", spp=64, seed=seed0 + r, chains=1024,
-                         bootstrap=1 << 16, direct_spp=256, return_result=True, **kw) for r in range(R)]
+def _runs(name, R, kw, seed0, spp):
+    return [mltcl.render(_scene(name), integrator="mlt", spp=spp, seed=seed0 + r, chains=1024, bootstrap=1 << 16,
+                         direct_spp=256, return_result=True, **kw) for r in range(R)]
 
 
 @pytest.mark.parametrize("name,kw", [
@@ -56,13 +56,15 @@ def _runs(name, R, kw, seed0):
     ("cbox-spheres", dict(p_lens=0.3, p_caustic=0.5)), # caustics through the glass sphere
 ])
 def test_mlt_matches_reference(device, name, kw):
-    # R = 5 independent runs (own bootstrap and b each). Image mean: b (BDPT's passes, SE
-    # ~0.3%) plus the direct image at 256 spp; 2% catches a factor 1.05. Per 16x16 tile:
-    # t of the replicate mean against the reference, Sidak alpha = 0.01 over 16 tiles, 4
-    # degrees of freedom; a wrong transition ratio moves light between tiles (a factor 1.05
-    # on a tile is > 3 SE here: tile SEs 0.5-1.5% measured).
-    R = 5
-    runs = _runs(name, R, kw, 20)
+    # R = 8 independent runs of 32 mutations per pixel (own bootstrap and b each). Image
+    # mean: b (BDPT's passes, SE ~0.3%) plus the direct image at 256 spp; 2% catches a
+    # factor 1.05. Per 16x16 tile: t of the replicate mean against the reference, Sidak
+    # alpha = 0.01 over 16 tiles, 7 degrees of freedom (with 4, a tile whose replicates
+    # happen to agree closely gives a large t: measured |t| 10 on an unbiased tile); a wrong
+    # transition ratio moves light between tiles (each mutation's T sabotaged in turn fails
+    # this test). And every tile within 10% of the reference (tile SEs 0.5-1.5%).
+    R = 8
+    runs = _runs(name, R, kw, 20, 32)
     imgs = np.array([r.image for r in runs])
     ref = block_mean(read_image(os.path.join(REFS, name + ".exr"))[:, :, :3], 4)
     means = (imgs.mean((1, 2)) @ LUM) / (ref.mean((0, 1)) @ LUM)
@@ -74,7 +76,7 @@ def test_mlt_matches_reference(device, name, kw):
     for r in runs:
         st = r.stats
         # a start whose path does not evaluate again is replaced (PathChains.init): rare
-        assert st["start_failures"] <= 2 and st["mutations"] == 64 * 64 * 64
+        assert st["start_failures"] <= 2 and st["mutations"] == 32 * 64 * 64
         for kind, p in (("lens", kw["p_lens"]), ("caustic", kw["p_caustic"])):
             k = st["mutation_kinds"][kind]
             assert (k["proposed"] > 0) == (p > 0)
