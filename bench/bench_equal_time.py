@@ -3,7 +3,7 @@ one run: each integrator renders each scene for the same wall time T (its progra
 a short warm-up render first; Metropolis bootstraps count in T).
 
     python bench/bench_equal_time.py [--time 60] [--scenes cbox cbox-spheres ajar slit]
-                                     [--integrators path bdpt pssmlt mmlt] [--seed 1]
+                                     [--integrators path bdpt pssmlt mmlt mlt] [--seed 1]
 
 Figures (one JSON object on stdout), per scene and integrator: spp (mutations per pixel for
 the Metropolis ones), relMSE (compare.py's: mean of (x - r)^2 / (r^2 + 1e-2)) and image-mean
@@ -33,7 +33,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--time", type=float, default=60.0)
     ap.add_argument("--scenes", nargs="*", default=["cbox", "cbox-spheres", "ajar", "slit"])
-    ap.add_argument("--integrators", nargs="*", default=["path", "bdpt", "pssmlt", "mmlt"])
+    ap.add_argument("--integrators", nargs="*", default=["path", "bdpt", "pssmlt", "mmlt", "mlt"])
     ap.add_argument("--seed", type=int, default=1)
     a = ap.parse_args()
     dev = select_device()
@@ -48,6 +48,9 @@ def main():
             img = np.asarray(res.image, np.float64)
             out[integ] = {"spp": res.stats["spp"], "seconds": res.stats["seconds"],
                           "relmse": relmse(img, ref), "bias": float(img.mean() / ref.mean() - 1.0)}
+            if "mutation_kinds" in res.stats:         # mlt: mutations/s and acceptance per kind
+                out[integ]["mutations_per_s"] = res.stats["mutations_per_s"]
+                out[integ]["acceptance"] = {k: v["acceptance"] for k, v in res.stats["mutation_kinds"].items()}
             log(name, integ, out[integ])
         for x, y in itertools.permutations(a.integrators, 2):
             out[f"ratio_{x}_over_{y}"] = out[x]["relmse"] / max(out[y]["relmse"], 1e-30)

@@ -304,6 +304,7 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
     result.stats = _stats(settings, seed, n_chains, int(extra["boot_scalars"][0]), chains, b_k, b_se, depths,
                           failures, el, cap)
     result.stats["autocorrelation"] = acf.as_dict()
+    result.stats["spp"] = n_mut / (w * h)          # mutations per pixel (the budget's unit)
     if job.resume is not None:
         result.stats["resumed_from_spp"] = job.resume.header["n_samples"]
     return result
