@@ -190,6 +190,9 @@ __kernel void pmlt_run(MLT_KARGS_pmlt_run)
     for (uint q = 0u; q < PMLT_NCOUNT; ++q) cnt[q] = counters[PMLT_NCOUNT * c + q];
     int max_v = min((int)max_vertices, (int)PMLT_MAX_V);
     float w_cur = 0.0f;
+    float len_w[PMLT_MAX_V + 1];      /* recorded weight per vertex count (b_k / b in equilibrium) */
+    __global float* my_len_w = len_weight + (size_t)(PMLT_MAX_V + 1) * c;
+    for (int q = 0; q <= PMLT_MAX_V; ++q) len_w[q] = my_len_w[q];
 
     for (uint step = 0u; step < n_iter; ++step) {
         uint it = iter_base + step;
@@ -223,6 +226,8 @@ __kernel void pmlt_run(MLT_KARGS_pmlt_run)
             }
         }
         w_cur += 1.0f - a;
+        len_w[nx] += 1.0f - a;
+        len_w[ny] += a;
         if (a > 0.0f && rng_float(key, chain, it, MLT_DIM_ACCEPT) < a) {
             if (w_cur > 0.0f && log_Ix > PMLT_NEG_INF) splat_write(my_rec, 2u * step, film_x, col_x * (b * w_cur));
             for (int q = 0; q < ny; ++q) x[q] = y[q];
@@ -242,4 +247,5 @@ __kernel void pmlt_run(MLT_KARGS_pmlt_run)
     chain_log_I[c] = log_Ix;
     vstore2(film_x, c, chain_film);
     for (uint q = 0u; q < PMLT_NCOUNT; ++q) counters[PMLT_NCOUNT * c + q] = cnt[q];
+    for (int q = 0; q <= PMLT_MAX_V; ++q) my_len_w[q] = len_w[q];
 }

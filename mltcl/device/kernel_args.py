@@ -288,7 +288,8 @@ PMLT_RUN = Kernel(name="pmlt_run", items=(
     scalar("p_lens", "float"), scalar("p_caustic", "float", doc="the rest: bidirectional"),
     scalar("lens_r1", "float", doc="film perturbation radii (pixels)"), scalar("lens_r2", "float"),
     scalar("caustic_t1", "float", doc="caustic perturbation angles (radians)"), scalar("caustic_t2", "float"),
-    outbuf("rec"), outbuf("counters", "uint", doc="PMLT_NCOUNT per chain")))
+    outbuf("rec"), outbuf("counters", "uint", doc="PMLT_NCOUNT per chain"),
+    outbuf("len_weight", doc="PMLT_MAX_V + 1 per chain: the recorded weight of the states with n vertices")))
 MMLT_LAYOUT = Kernel(name="mmlt_layout", items=(outbuf("out", "uint", doc="dims, film_x, strategy"),))
 TOY_TARGET = Params("target", "MLT_TOY_TARGET_PARAMS", items=(scalar("toy_w"), scalar("toy_h")),
                     doc="toy integrands (integrators/toy.cl)")

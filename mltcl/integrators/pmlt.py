@@ -50,7 +50,8 @@ class PathChains:
     :meth:`load_state`: checkpoints)."""
 
     STATE_BUFFERS = {"verts": np.uint32, "chain_n": np.uint32, "chain_time": np.float32,
-                     "chain_log_I": np.float32, "chain_film": np.float32, "counters": np.uint32}
+                     "chain_log_I": np.float32, "chain_film": np.float32, "counters": np.uint32,
+                     "len_weight": np.float32}
     STATE_HOST = ("iteration", "b")
 
     def __init__(self, device, program, target, n_chains: int, cap: int, seed: int, aos: Optional[bool] = None):
@@ -65,6 +66,7 @@ class PathChains:
         self.chain_log_I = device.empty(4 * nc)
         self.chain_film = device.empty(8 * nc)
         self.counters = device.buffer(np.zeros(NCOUNT * nc, np.uint32), writable=True)
+        self.len_weight = device.buffer(np.zeros((self.max_v + 1) * nc, np.float32), writable=True)
         self.key = _u32_key(seed, RNG_CHAIN)
         self.iteration = 0
         self.b = 0.0
@@ -115,6 +117,7 @@ class PathChains:
         self.dev.launch(self._k_run, nc, *PMLT_RUN.bind(
             target=self.target, key=self.key, chain_offset=0, max_vertices=self.max_v, b=self.b,
             iter_base=self.iteration, n_iter=n_iter, rec=self.rec_buf, counters=self.counters,
+            len_weight=self.len_weight,
             **self.kinds, **self._state_args()))
         rec = np.empty(floats, np.float32)
         cl.enqueue_copy(self.dev.queue, rec, self.rec_buf).wait()
@@ -122,6 +125,13 @@ class PathChains:
         self.stats.mutations += nc * n_iter
         self.stats.seconds += _time.perf_counter() - t0
         return SPLAT.kept(rec)
+
+    def length_share(self) -> np.ndarray:
+        """Share of the recorded weight (all chains, all mutations) at each vertex count."""
+        lw = np.empty((self.max_v + 1) * self.n_chains, np.float32)
+        cl.enqueue_copy(self.dev.queue, lw, self.len_weight).wait()
+        tot = lw.reshape(self.n_chains, -1).astype(np.float64).sum(0)
+        return tot / max(tot.sum(), 1e-300)
 
     def chain_counters(self) -> np.ndarray:
         """(n_chains, kinds, PMLT_COUNT) int64."""
@@ -304,6 +314,9 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
     result.stats = _stats(settings, seed, n_chains, int(extra["boot_scalars"][0]), chains, b_k, b_se, depths,
                           failures, el, cap)
     result.stats["autocorrelation"] = acf.as_dict()
+    share = chains.length_share()
+    for d in result.stats["depths"]:        # where the chains were, against b_k / b
+        d["chain_share"] = float(share[d["depth"] + 1])
     result.stats["spp"] = n_mut / (w * h)          # mutations per pixel (the budget's unit)
     if job.resume is not None:
         result.stats["resumed_from_spp"] = job.resume.header["n_samples"]

@@ -310,7 +310,8 @@ MLT = IntegratorSpec(
     ),
     stats=(Stat("chains", "number of chains"), Stat("bootstrap_samples", "bootstrap samples"),
            Stat("b", "normalisation b (sum of b per path length)"), Stat("b_se", "its standard error"),
-           Stat("depths", "per path length of 2 or more segments: b and its standard error"),
+           Stat("depths", "per path length of 2 or more segments: b and its standard error, and the share of "
+                          "the chains' recorded weight at that length (chain_share; it estimates b_k / b)"),
            Stat("start_failures", "chains whose start path did not evaluate again (they record nothing)"),
            Stat("direct_spp", "samples per pixel of the paths of one segment, rendered apart by BDPT"),
            Stat("max_depth_effective", "the path-length capacity compiled (max_depth, or 32 for -1)"),

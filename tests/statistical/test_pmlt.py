@@ -121,3 +121,24 @@ def test_mlt_bad_parameters(device, kw):
     args.update(kw)
     with pytest.raises(ParameterError):
         mltcl.render(small_cbox(16), integrator="mlt", device=device, **args)
+
+
+def test_chain_lengths_follow_bdpt(device):
+    # The bidirectional mutation changes the path length by -1, 0 or +1 with its real T; in
+    # equilibrium the chains' recorded weight (expected-value splats) falls at length k in
+    # the share b_k / b, where b_k is BDPT's estimate (an independent code: its passes'
+    # per-length luminance). 1024 chains, 1024 mutations per pixel at 32 x 32 (1M mutations).
+    # Measured: 0.0035 absolute on length 2 (share 0.50), <= 1.5% relative on every length.
+    # Bounds: 0.01 absolute, 8% relative where the share is > 0.01; a T off by a factor 1.05
+    # per added vertex moves the shares of lengths 5-8 by 15-30%.
+    sc = small_cbox(32)
+    r = mltcl.render(sc, integrator="mlt", spp=1024, seed=8, chains=1024, bootstrap=1 << 16, p_lens=0.0,
+                     p_caustic=0.0, device=device, return_result=True)
+    d = r.stats["depths"]
+    b = sum(x["b"] for x in d)
+    for x in d:
+        want, got = x["b"] / b, x["chain_share"]
+        assert abs(got - want) < 0.01, (x["depth"], got, want)
+        if want > 0.01:
+            assert abs(got / want - 1) < 0.08, (x["depth"], got, want)
+    assert r.stats["autocorrelation"]["log_I"] < 0.95
