@@ -23,7 +23,7 @@ from mltcl.errors import DeviceError, MltclError, ParameterError
 #: tasks in flight per worker thread (one runs, one waits: the worker is never idle)
 TASKS_PER_THREAD = 2
 
-_worker_lock = threading.Lock()
+worker_lock = threading.Lock()       # one task at a time on a worker's device
 _worker_cache: Dict[str, tuple] = {}      # scene hash -> (RenderContext, {pass key: state})
 
 
@@ -82,27 +82,37 @@ def _accepts_n_workers(client) -> bool:
         return False
 
 
+def worker_context(scene, scene_hash: str, hide_emitters):
+    """On a worker (its lock held): (RenderContext, a dict kept with it) of the scene,
+    compiled for the worker's device once per worker process (the last scene only)."""
+    from mltcl.device import select_device
+    from mltcl.render import RenderContext
+    entry = _worker_cache.get(scene_hash)
+    if entry is None:
+        _worker_cache.clear()
+        ctx = RenderContext(scene, select_device(os.environ.get("MLTCL_DEVICE") or None),
+                            hide_emitters=hide_emitters)
+        entry = _worker_cache[scene_hash] = (ctx, {})
+    return entry
+
+
+def worker_address() -> str:
+    from distributed import get_worker
+    return get_worker().address
+
+
 def run_unit_task(scene, scene_hash: str, pass_, unit) -> dict:
     """On a worker: the raw result of ``unit`` (the scene compiled and the pass prepared
     once per worker process and kept)."""
-    from distributed import get_worker
-    from mltcl.device import select_device
-    from mltcl.render import RenderContext
-    with _worker_lock:             # one unit at a time on the worker's device
-        entry = _worker_cache.get(scene_hash)
-        if entry is None:
-            _worker_cache.clear()
-            ctx = RenderContext(scene, select_device(os.environ.get("MLTCL_DEVICE") or None),
-                                hide_emitters=pass_.settings.hide_emitters)
-            entry = _worker_cache[scene_hash] = (ctx, {})
-        ctx, states = entry
+    with worker_lock:             # one unit at a time on the worker's device
+        ctx, states = worker_context(scene, scene_hash, pass_.settings.hide_emitters)
         key = repr(sorted(pass_.__getstate__()["settings"].items())) + pass_.name
         if key not in states:
             states[key] = pass_.prepare(ctx)
         t0 = _time.perf_counter()
         raw = pass_.run_unit(states[key], unit)
         raw["seconds"] = _time.perf_counter() - t0
-    raw["worker"] = get_worker().address
+    raw["worker"] = worker_address()
     return raw
 
 

@@ -192,7 +192,7 @@ def render(scene=None, integrator: Optional[str] = None, spp: Optional[int] = No
         contexts=contexts if client is None else [], client=client,
         checkpoint=str(checkpoint) if checkpoint else None,
         checkpoint_every_s=float(checkpoint_every or units.DEFAULT_CHECKPOINT_EVERY_S),
-        resume=ck, scene_hash=h, scene=scene,
+        resume=ck, scene_hash=h, scene=scene, host=ctx if client is not None else None,
         header={"integrator": spec.name, "settings": settings_doc, "scene_hash": h, "scene": scene.path,
                 "params": dict(getattr(scene, "params", None) or {})})
     result = spec.runner()(ctx, settings, progress)

@@ -19,6 +19,7 @@ Without large-step MIS, b_k is refined after every launch with that length's lar
 """
 from __future__ import annotations
 
+import functools
 import time as _time
 from typing import List, Optional
 
@@ -132,12 +133,21 @@ class DepthNorm:
         self.update(n_large, large_sum)
 
 
+def make_engine(c, n: int, offset: int = 0, *, cap: int, depth_lo: int, n_depths: int, world, n_dims: int,
+                steps, seed: int):
+    """The MltEngine of n chains from chain ``offset`` on RenderContext c."""
+    target = MMLT_TARGET.bind(scene=c.scene_args, world=world, depth_lo=depth_lo, n_depths=n_depths)
+    return MltEngine(c.device, c.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap}), target, n_dims, steps, n, seed,
+                     chain_offset=offset)
+
+
 def _direct_image(ctx, job, spp: int, seed: int, rr_depth: int) -> np.ndarray:
-    """Paths of one segment by BDPT's (0, 2) strategy, on the render's devices (without its
-    checkpoint: the result goes into the mmlt checkpoint)."""
+    """Paths of one segment by BDPT's (0, 2) strategy, on the render's devices or cluster
+    (without its checkpoint: the result goes into the mmlt checkpoint)."""
     from mltcl.integrators import units
     from mltcl.integrators.bdpt import BdptSettings, run_bdpt
-    saved, ctx.job = ctx.job, units.Job(contexts=job.contexts)
+    saved, ctx.job = ctx.job, units.Job(contexts=job.contexts, client=job.client, scene=job.scene,
+                                       scene_hash=job.scene_hash)
     try:
         return run_bdpt(ctx, BdptSettings(spp=spp, seed=seed, max_depth=1, rr_depth=rr_depth, only_s=0)).image
     finally:
@@ -167,10 +177,9 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
     world = world_sphere(ctx.scene)
     steps = pss_steps(settings, n_dims, w, h, film_x)
 
-    def make(c, n, offset=0):
-        target = MMLT_TARGET.bind(scene=c.scene_args, world=world, depth_lo=depths[0], n_depths=len(depths))
-        return MltEngine(c.device, c.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap}), target, n_dims, steps, n, seed,
-                         chain_offset=offset)
+    # picklable: cluster workers build their own engines (mltcl/cluster_mlt.py)
+    make = functools.partial(make_engine, cap=cap, depth_lo=depths[0], n_depths=len(depths), world=world,
+                             n_dims=n_dims, steps=steps, seed=seed)
     t_start = _time.perf_counter()
     job = chain_job(ctx, "mmlt")
     eng = chain_engine(job, make, n_chains, seed, n_dims, n_boot)

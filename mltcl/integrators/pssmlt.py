@@ -7,6 +7,7 @@ so a time-budgeted or interrupted render is still an unbiased-in-the-limit image
 """
 from __future__ import annotations
 
+import functools
 import time as _time
 from typing import Optional
 
@@ -15,7 +16,6 @@ import numpy as np
 from mltcl.checkpoint import ChainCheckpoints
 from mltcl.device.constants import MLT_COUNT, PSS_CAMERA, PSS_LAYOUT
 from mltcl.device.kernel_args import PSSMLT_TARGET
-from mltcl.errors import ParameterError
 from mltcl.integrators import registry
 from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
 from mltcl.integrators.mlt_engine import NCOUNT, MltEngine, chain_film_budget, run_chains
@@ -62,11 +62,9 @@ def run_pssmlt(ctx, settings: PssmltSettings, progress: Optional[ProgressFn] = N
     w, h = ps.width, ps.height
     steps = pss_steps(settings, n_dims, w, h)
 
-    def make(c, n, offset=0):
-        # the kernel gets the real max_depth: coordinates past the layout are redrawn
-        # independently at every proposal (pss_value), which keeps the proposal symmetric
-        return MltEngine(c.device, c.program(ENTRY), PSSMLT_TARGET.bind(
-            scene=c.scene_args, max_depth=max_depth, rr_depth=rr_depth), n_dims, steps, n, seed, chain_offset=offset)
+    # picklable: cluster workers build their own engines (mltcl/cluster_mlt.py)
+    make = functools.partial(make_engine, max_depth=max_depth, rr_depth=rr_depth, n_dims=n_dims, steps=steps,
+                             seed=seed)
     job = chain_job(ctx, "pssmlt")
     eng = chain_engine(job, make, n_chains, seed, n_dims, n_boot)
     t_start = _time.perf_counter()
@@ -118,9 +116,18 @@ def run_pssmlt(ctx, settings: PssmltSettings, progress: Optional[ProgressFn] = N
     return result
 
 
+def make_engine(c, n: int, offset: int = 0, *, max_depth: int, rr_depth: int, n_dims: int, steps, seed: int):
+    """The MltEngine of n chains from chain ``offset`` on RenderContext c."""
+    # the kernel gets the real max_depth: coordinates past the layout are redrawn
+    # independently at every proposal (pss_value), which keeps the proposal symmetric
+    return MltEngine(c.device, c.program(ENTRY), PSSMLT_TARGET.bind(
+        scene=c.scene_args, max_depth=max_depth, rr_depth=rr_depth), n_dims, steps, n, seed, chain_offset=offset)
+
+
 def chain_engine(job, make, n_chains: int, seed: int, n_dims: int, n_boot: int):
-    """One device: its MltEngine; several: a MultiEngine over them (mltcl/integrators/mlt_multi.py).
-    The chains' state is planned first (mltcl/memory.py)."""
+    """One device: its MltEngine; several: a MultiEngine over them (mltcl/integrators/mlt_multi.py);
+    a cluster: a ClusterEngine (mltcl/cluster_mlt.py). The chains' state is planned first
+    (mltcl/memory.py)."""
     from mltcl import memory
     devices = [c.device for c in job.contexts]
     change = "fewer chains (chains)"
@@ -132,12 +139,15 @@ def chain_engine(job, make, n_chains: int, seed: int, n_dims: int, n_boot: int):
              memory.Need(f"{n_boot} bootstrap samples", 8 * n_boot, "host", "fewer bootstrap samples (bootstrap)"),
              memory.Need("the chains' state (a checkpoint's copy)", 4 * (n_dims + 13 + NCOUNT) * n_chains, "host",
                          change)]
-    ctx = job.contexts[0]
+    ctx = job.contexts[0] if job.contexts else job.host
     pad = film_padding(ctx.rfilter, ctx.rfilter_radius, ctx.rfilter_stddev)
     needs.append(memory.Need(f"a {ctx.packed.width} x {ctx.packed.height} film's float64 accumulators",
                              memory.film_bytes(ctx.packed.width, ctx.packed.height, pad), "host",
                              "a smaller film (width, height)"))
     memory.check(needs, devices)
+    if job.client is not None:
+        from mltcl.cluster_mlt import ClusterEngine
+        return ClusterEngine(job, make, n_chains, seed, n_dims)
     if len(job.contexts) == 1:
         return make(job.contexts[0], n_chains)
     from mltcl.integrators.mlt_multi import MultiEngine
@@ -145,12 +155,10 @@ def chain_engine(job, make, n_chains: int, seed: int, n_dims: int, n_boot: int):
 
 
 def chain_job(ctx, name: str):
-    """The render's Job (mltcl/integrators/units.py) for a Metropolis integrator: local devices."""
+    """The render's Job (mltcl/integrators/units.py) for a Metropolis integrator: local
+    devices, or a cluster."""
     from mltcl.integrators import units
-    job = units.job_of(ctx)
-    if job.client is not None:
-        raise ParameterError(f"{name} renders on the devices of one process (a cluster: path and bdpt)")
-    return job
+    return units.job_of(ctx)
 
 
 # ----------------------------------------------------------------------------- time series

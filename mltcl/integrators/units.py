@@ -141,6 +141,7 @@ class Job:
     client: Optional[object] = None                 # a dask.distributed.Client
     scene_hash: str = ""
     scene: Optional[object] = None                  # the Scene (sent to cluster workers)
+    host: Optional[object] = None                   # with a cluster: this process's RenderContext
     header: dict = field(default_factory=dict)      # what a checkpoint records besides the state
 
 

@@ -1,0 +1,278 @@
+"""The Metropolis engine on a Dask cluster (pssmlt, mmlt with ``--cluster`` / ``client=``):
+:class:`ClusterEngine` has the interface of mltcl/integrators/mlt_engine.py MltEngine that
+pssmlt, mmlt, run_chains and the checkpoints use, and runs its work as Dask tasks.
+
+- The bootstrap: index ranges, each a task (a bootstrap sample is a pure function of its
+  index, MltEngine.bootstrap_range), merged here in index order.
+- The chains: contiguous blocks of chains (as many as the cluster has task slots, sizes
+  differing by at most one), advanced by rounds. A round is one task per block, whose
+  inputs are the block's chain state (every MltEngine.STATE_BUFFERS array, chain-major),
+  the iteration and the launch size, and whose result is the block's splat records, its
+  large-step I and its new state: a pure function of (scene, seed, block, round), since a
+  chain's random numbers depend on its global index (the kernel's chain_offset) and
+  iteration alone. This process keeps every block's state, merges a round when all its
+  blocks are back (records concatenated in chain order, as mltcl/integrators/mlt_multi.py
+  does, so the film, b and the counters equal the one-process render's bit for bit), then
+  starts the next round (mmlt changes the chains' normalisation between rounds).
+
+A worker that dies mid-task has its task rerun by Dask on another worker, from the inputs
+the scheduler holds; a task that still fails is resubmitted from here (RETRIES times). A
+result is merged once per (block, round), so nothing is counted twice or lost. The chain
+state held here is also what a checkpoint writes (ChainCheckpoints: MltEngine.state's
+format), so a cluster render resumes on one process or on a cluster, and back.
+
+Each worker builds one engine per block size (its chain_offset set per task) from the
+render's ``make`` (a picklable ``make(ctx, n_chains, chain_offset)``), on the scene
+compiled once per worker (mltcl/cluster.py worker_context).
+"""
+from __future__ import annotations
+
+import time as _time
+import uuid
+from typing import Dict, List
+
+import numpy as np
+
+from mltcl.errors import DeviceError, MltclError, ParameterError
+from mltcl.integrators.mlt_engine import (NCOUNT, RNG_BOOTSTRAP, Bootstrap, EngineStats, MltEngine, _u32_key,
+                                          start_indices)
+
+#: bootstrap ranges per task slot at least (so that every worker gets several)
+BOOT_RANGES_PER_SLOT = 4
+#: submissions of one task from here after Dask gave up on it (Dask reruns a task whose
+#: worker died by itself, up to its distributed.scheduler.allowed-failures)
+RETRIES = 2
+
+#: values per chain in each state buffer (MltEngine.STATE_BUFFERS; u_buf: n_dims)
+_PER_CHAIN = {"buf_I_buf": 1, "buf_L_buf": 3, "buf_film_buf": 2, "buf_cnt_buf": NCOUNT, "buf_tag_buf": 1,
+              "buf_norm_buf": 2}
+
+
+# ----------------------------------------------------------------------------- on a worker
+def _worker_engine(scene, scene_hash: str, hide_emitters, make, token: str, n: int) -> MltEngine:
+    """The worker's engine of n chains for this render (built once; the lock is held)."""
+    from mltcl import cluster
+    ctx, store = cluster.worker_context(scene, scene_hash, hide_emitters)
+    cache = store.setdefault("mlt", {})
+    if cache.get("token") != token:            # another render: its engines go
+        cache.clear()
+        cache["token"] = token
+    if n not in cache:
+        eng = make(ctx, n, 0)
+        eng.bootstrap_result = Bootstrap(0, np.zeros(0, np.float32), 1.0, 0.0, 0.0, eng.key_boot)
+        cache[n] = eng
+    return cache[n]
+
+
+def _buffers(eng: MltEngine) -> Dict[str, np.ndarray]:
+    return {k: v for k, v in eng.state().items() if k.startswith("buf_")}
+
+
+def _load(eng: MltEngine, bufs, iteration: int) -> None:
+    """Put a block's state into the engine (MltEngine.load_state with its host values empty)."""
+    n = eng.n_chains
+    eng.load_state(dict(
+        bufs, host_large_sum=np.asarray(0.0), host_large_sum_chain=np.zeros(n), host_tags=bufs["buf_tag_buf"],
+        host_iteration=np.asarray(iteration), host_boot_index=np.zeros(0, np.uint32),
+        boot_I=np.zeros(0, np.float32), boot_tag=np.zeros(0, np.uint32),
+        boot_scalars=np.array([0, 1.0, 0.0, 0.0, eng.key_boot], np.float64),
+        stats_counts=np.zeros(NCOUNT, np.int64), stats_scalars=np.array([0, 0.0]),
+        layout=np.array([n, eng.n_dims, eng.seed], np.int64)))
+
+
+def bootstrap_task(scene, scene_hash, hide_emitters, make, token, base: int, m: int) -> dict:
+    """Bootstrap samples [base, base + m)."""
+    from mltcl import cluster
+    with cluster.worker_lock:
+        eng = _worker_engine(scene, scene_hash, hide_emitters, make, token, 1)
+        t0 = _time.perf_counter()
+        I, tag = np.empty(m, np.float32), np.empty(m, np.uint32)
+        eng.bootstrap_range(base, m, I, tag)
+        seconds = _time.perf_counter() - t0
+    return {"I": I, "tag": tag, "seconds": seconds, "worker": cluster.worker_address()}
+
+
+def init_task(scene, scene_hash, hide_emitters, make, token, offset: int, indices, b: float) -> dict:
+    """A block's chains started from bootstrap samples ``indices``, normalised by b."""
+    from mltcl import cluster
+    with cluster.worker_lock:
+        eng = _worker_engine(scene, scene_hash, hide_emitters, make, token, len(indices))
+        eng.chain_offset = offset
+        eng.bootstrap_result = Bootstrap(0, np.zeros(0, np.float32), float(b), 0.0, 0.0, eng.key_boot)
+        t0 = _time.perf_counter()
+        eng.init_chains(np.asarray(indices, np.uint32))
+        out = {"bufs": _buffers(eng), "seconds": _time.perf_counter() - t0}
+    out["worker"] = cluster.worker_address()
+    return out
+
+
+def round_task(scene, scene_hash, hide_emitters, make, token, offset: int, bufs, iteration: int,
+               n_iter: int, p_large: float, use_mis: bool) -> dict:
+    """One round of a block: n_iter iterations of its chains from state ``bufs``."""
+    from mltcl import cluster
+    with cluster.worker_lock:
+        eng = _worker_engine(scene, scene_hash, hide_emitters, make, token, len(bufs["buf_tag_buf"]))
+        eng.chain_offset = offset
+        t0 = _time.perf_counter()
+        _load(eng, bufs, iteration)
+        rec = eng.run(n_iter, p_large, use_mis)
+        out = {"rec": rec, "large": eng.last_large_I.copy(), "bufs": _buffers(eng),
+               "seconds": _time.perf_counter() - t0}
+    out["worker"] = cluster.worker_address()
+    return out
+
+
+# ----------------------------------------------------------------------------- here
+class ClusterEngine:
+    """Chains of one target on a Dask cluster (see the module docstring)."""
+
+    def __init__(self, job, make, n_chains: int, seed: int, n_dims: int):
+        from mltcl import cluster
+        self.client = job.client
+        slots = cluster.task_slots(self.client)
+        self.n_chains, self.seed, self.n_dims = int(n_chains), int(seed), int(n_dims)
+        if self.n_dims * self.n_chains >= 1 << 32:
+            raise ParameterError(f"{n_chains} chains x {n_dims} PSS dimensions exceed 32-bit indexing; use fewer chains")
+        self.slots = slots
+        edges = np.linspace(0, self.n_chains, min(self.n_chains, slots) + 1).astype(np.int64)
+        self.blocks = [(int(a), int(b - a)) for a, b in zip(edges[:-1], edges[1:])]
+        self.key_boot = _u32_key(self.seed, RNG_BOOTSTRAP)
+        self.token = uuid.uuid4().hex[:16]
+        scene_f = self.client.scatter(job.scene, broadcast=True, hash=False)
+        self.args = (scene_f, job.scene_hash, job.header.get("settings", {}).get("hide_emitters"), make, self.token)
+        self.bufs: List[Dict[str, np.ndarray]] = []
+        self.bootstrap_result = None
+        self.boot_index = None
+        self.large_sum = 0.0
+        self.large_sum_chain = np.zeros(self.n_chains, np.float64)
+        self.iteration = 0
+        self.stats = EngineStats()
+        self.rounds = 0
+        self.share: Dict[str, dict] = {}      # worker address -> its tasks and seconds
+
+    # the same bookkeeping as one engine's
+    set_bootstrap = MltEngine.set_bootstrap
+    refined_b = MltEngine.refined_b
+    counters = MltEngine.counters
+    check_layout = MltEngine.check_layout
+
+    def _tasks(self, fn, kind: str, calls: list) -> list:
+        """Run ``fn(*self.args, *call)`` for every call as tasks; their results in order."""
+        futs = [self._submit(fn, kind, i, 0, c) for i, c in enumerate(calls)]
+        out = []
+        for i, (fut, c) in enumerate(zip(futs, calls)):
+            for attempt in range(1, RETRIES + 2):
+                try:
+                    r = fut.result()
+                    break
+                except MltclError:
+                    raise
+                except Exception as e:  # noqa: B902 - Dask could not finish it (its workers died)
+                    if attempt > RETRIES:
+                        raise DeviceError(f"cluster task failed {attempt} times: {type(e).__name__}: {e}") from None
+                    fut = self._submit(fn, kind, i, attempt, c)
+            w = self.share.setdefault(r.pop("worker"), {"tasks": 0, "bootstrap_ranges": 0, "seconds": 0.0})
+            w["tasks"] += 1
+            w["bootstrap_ranges"] += kind == "boot"
+            w["seconds"] += r.pop("seconds")
+            out.append(r)
+        return out
+
+    def _submit(self, fn, kind: str, i: int, attempt: int, call):
+        import warnings
+        with warnings.catch_warnings():        # a block's state is part of its task (so Dask can rerun it)
+            warnings.filterwarnings("ignore", message=".*[Ll]arge.*")
+            return self.client.submit(fn, *self.args, *call, pure=False,
+                                      key=f"mltcl-mlt-{self.token}-{kind}{self.rounds}-{i}-{attempt}")
+
+    # ------------------------------------------------------------------ bootstrap
+    def bootstrap(self, n: int):
+        if n < self.n_chains:
+            raise ParameterError(f"bootstrap samples ({n}) must be at least the number of chains ({self.n_chains})")
+        t0 = _time.perf_counter()
+        batch = max(1024, min(1 << 18, n // (BOOT_RANGES_PER_SLOT * self.slots)))
+        ranges = [(b, min(batch, n - b)) for b in range(0, n, batch)]
+        parts = self._tasks(bootstrap_task, "boot", ranges)
+        return self.set_bootstrap(np.concatenate([p["I"] for p in parts]), np.concatenate([p["tag"] for p in parts]),
+                                  _time.perf_counter() - t0)
+
+    def init_chains(self, indices=None) -> np.ndarray:
+        indices = start_indices(self.bootstrap_result, self.n_chains, self.seed, indices)
+        b = self.bootstrap_result.b
+        parts = self._tasks(init_task, "init", [(off, indices[off:off + n], b) for off, n in self.blocks])
+        self.bufs = [p["bufs"] for p in parts]
+        self.boot_index = indices
+        return indices
+
+    # ------------------------------------------------------------------ per-chain views
+    def _cat(self, key: str) -> np.ndarray:
+        return np.concatenate([b[key] for b in self.bufs])
+
+    @property
+    def tags(self) -> np.ndarray:
+        return self._cat("buf_tag_buf")
+
+    def set_norm(self, b, scale) -> None:
+        norm = np.stack([np.broadcast_to(b, self.n_chains), np.broadcast_to(scale, self.n_chains)], 1)
+        if not (np.isfinite(norm).all() and (norm[:, 0] > 0).all()):
+            raise ValueError("chain normalisation needs finite b > 0")
+        norm = norm.astype(np.float32)
+        for bufs, (off, n) in zip(self.bufs, self.blocks):
+            bufs["buf_norm_buf"] = np.ascontiguousarray(norm[off:off + n].reshape(-1))
+
+    def chain_counters(self) -> np.ndarray:
+        return self._cat("buf_cnt_buf").reshape(self.n_chains, NCOUNT).astype(np.int64)
+
+    def chain_u(self) -> np.ndarray:
+        return self._cat("buf_u_buf").reshape(self.n_chains, self.n_dims).copy()
+
+    def device_share(self) -> list:
+        return [{"device": f"dask worker {w}", "units": s["tasks"], "bootstrap_ranges": s["bootstrap_ranges"],
+                 "seconds": round(s["seconds"], 3)} for w, s in sorted(self.share.items())]
+
+    # ------------------------------------------------------------------ chains
+    def run(self, n_iter: int, p_large: float, use_mis: bool = False) -> np.ndarray:
+        t0 = _time.perf_counter()
+        calls = [(off, bufs, self.iteration, int(n_iter), float(p_large), bool(use_mis))
+                 for (off, _), bufs in zip(self.blocks, self.bufs)]
+        parts = self._tasks(round_task, "round", calls)
+        self.rounds += 1
+        self.bufs = [p["bufs"] for p in parts]
+        large = np.concatenate([p["large"] for p in parts])
+        self.last_large_I = large
+        self.large_sum_chain += large
+        self.large_sum += float(large.astype(np.float64).sum())      # over all chains, as one device does
+        self.iteration += n_iter
+        self.stats.mutations += self.n_chains * n_iter
+        self.stats.seconds += _time.perf_counter() - t0
+        return np.concatenate([p["rec"] for p in parts])
+
+    # ------------------------------------------------------------------ state (MltEngine.state's format)
+    def state(self) -> dict:
+        out = {k: self._cat(k) for k in self.bufs[0]}
+        bs = self.bootstrap_result
+        self.counters()
+        out.update(host_large_sum=np.asarray(self.large_sum), host_large_sum_chain=self.large_sum_chain.copy(),
+                   host_tags=self.tags, host_iteration=np.asarray(self.iteration),
+                   host_boot_index=np.zeros(0, np.uint32) if self.boot_index is None else np.asarray(self.boot_index),
+                   boot_I=bs.I, boot_tag=bs.tag if bs.tag is not None else np.zeros(0, np.uint32),
+                   boot_scalars=np.array([bs.n, bs.b, bs.b_se, bs.seconds, bs.key], np.float64),
+                   stats_counts=self.stats.counts, stats_scalars=np.array([self.stats.mutations, self.stats.seconds]),
+                   layout=np.array([self.n_chains, self.n_dims, self.seed], np.int64))
+        return out
+
+    def load_state(self, st) -> None:
+        self.check_layout(st)
+        per = dict(_PER_CHAIN, buf_u_buf=self.n_dims)
+        self.bufs = [{k: np.ascontiguousarray(st[k][off * m:(off + n) * m]) for k, m in per.items()}
+                     for off, n in self.blocks]
+        self.large_sum = float(st["host_large_sum"])
+        self.large_sum_chain = np.array(st["host_large_sum_chain"], np.float64)
+        self.iteration = int(st["host_iteration"])
+        self.boot_index = np.array(st["host_boot_index"], np.uint32) if st["host_boot_index"].size else None
+        n, b, se, secs, key = st["boot_scalars"]
+        tag = np.array(st["boot_tag"], np.uint32) if st["boot_tag"].size else None
+        self.bootstrap_result = Bootstrap(int(n), np.array(st["boot_I"], np.float32), float(b), float(se),
+                                          float(secs), int(key), tag)
+        self.stats.counts = np.array(st["stats_counts"], np.int64)
+        self.stats.mutations, self.stats.seconds = int(st["stats_scalars"][0]), float(st["stats_scalars"][1])
