@@ -1,6 +1,8 @@
 """A Dask LocalCluster of 2 worker processes renders the image of one process (bit for
-bit: the same units on the same kind of device, merged in index order), also when a
-worker is killed mid-render (Dask reruns its tasks elsewhere; nothing counted twice)."""
+bit: path/bdpt: the same units on the same kind of device, merged in index order;
+pssmlt/mmlt: bootstrap ranges merged in index order, chain blocks whose records are
+concatenated in chain order each round), also when a worker is killed mid-render (Dask
+reruns its tasks elsewhere; nothing counted twice)."""
 import os
 import signal
 
@@ -53,11 +55,71 @@ def test_killed_worker_still_gives_the_complete_image(client):
     assert np.array_equal(res.image, one)
 
 
+MLT_KW = dict(spp=100, seed=5, chains=512, bootstrap=8192)
+
+
+@pytest.mark.parametrize("integrator", ["pssmlt", "mmlt"])
+def test_local_cluster_renders_the_one_process_mlt_image(client, integrator):
+    sc = mltcl.load_scene(TINY, res=24)
+    one = mltcl.render(sc, integrator=integrator, return_result=True, **MLT_KW)
+    res = mltcl.render(sc, integrator=integrator, client=client, return_result=True, **MLT_KW)
+    assert np.array_equal(res.image, one.image)
+    for k in ("b", "mutations", "accepted_small", "accepted_large", "proposed_large"):
+        assert res.stats[k] == one.stats[k], k
+    share = res.stats["device_share"]
+    # both workers ran bootstrap ranges and chain rounds
+    assert len(share) == 2 and all(d["units"] > d["bootstrap_ranges"] > 0 for d in share), share
+
+
+def _kill_once(marker, flag):
+    """A worker plugin: the first worker to start executing a task whose key contains
+    ``marker`` kills its own process (SIGKILL: mid-task, no result); ``flag`` (a file made
+    with O_EXCL) keeps the restarted worker alive. (Defined here so that it is pickled by
+    value: workers cannot import this module.)"""
+
+    class KillOnce(distributed.WorkerPlugin):
+        def transition(self, key, start, finish, **kwargs):
+            if finish == "executing" and marker in str(key):
+                try:
+                    os.close(os.open(flag, os.O_CREAT | os.O_EXCL | os.O_WRONLY))
+                except FileExistsError:
+                    return
+                os.kill(os.getpid(), signal.SIGKILL)
+    return KillOnce()
+
+
+def test_killed_worker_mid_round_still_gives_the_complete_mlt_image(client, tmp_path):
+    sc = mltcl.load_scene(TINY, res=24)
+    one = mltcl.render(sc, integrator="pssmlt", return_result=True, **MLT_KW)
+    flag = str(tmp_path / "killed")
+    register = getattr(client, "register_plugin", None) or client.register_worker_plugin
+    register(_kill_once("-round2-", flag), name="mltcl-kill-once")     # the 3rd of 5 rounds
+    try:
+        res = mltcl.render(sc, integrator="pssmlt", client=client, return_result=True, **MLT_KW)
+    finally:
+        client.unregister_worker_plugin("mltcl-kill-once")
+    assert os.path.exists(flag), "no worker was killed"
+    assert res.error is None and res.stats["mutations"] == one.stats["mutations"] >= MLT_KW["spp"] * 24 * 24
+    assert np.array_equal(res.image, one.image) and res.stats["b"] == one.stats["b"]
+
+
+def test_cluster_mlt_checkpoint_resumes_in_one_process(client, tmp_path):
+    sc = mltcl.load_scene(TINY, res=32)
+    ck = str(tmp_path / "c.ckpt")
+    kw = dict(integrator="pssmlt", seed=2, chains=1024, bootstrap=8192)   # 1024 pixels: launches end at 28, 124 spp
+    mltcl.render(sc, spp=28, client=client, checkpoint=ck, **kw)
+    resumed = mltcl.render(sc, spp=124, resume=ck, **kw)
+    assert np.array_equal(resumed, mltcl.render(sc, spp=124, **kw))
+
+
 def test_cli_cluster_local(tmp_path):
     out, ref = tmp_path / "c.exr", tmp_path / "r.exr"
     assert main(["render", TINY, "-D", "res=16", "--spp", "64", "--cluster", "local:2", "-q", "-o", str(out)]) == 0
     assert main(["render", TINY, "-D", "res=16", "--spp", "64", "-q", "-o", str(ref)]) == 0
     assert np.array_equal(read_image(str(out)), read_image(str(ref)))
     assert main(["render", TINY, "--spp", "1", "--cluster", "local:0", "-q", "-o", str(out)]) == 1
-    assert main(["render", TINY, "--integrator", "pssmlt", "--spp", "1", "--cluster", "local:1", "-q",
-                 "-o", str(out)]) == 1
+    args = [TINY, "-D", "res=16", "--integrator", "pssmlt", "--spp", "8", "--chains", "256", "--bootstrap", "4096",
+            "-q"]
+    assert main(["render", *args, "--cluster", "local:1", "-o", str(out)]) == 0
+    assert main(["render", *args, "-o", str(ref)]) == 0
+    assert np.array_equal(read_image(str(out)), read_image(str(ref)))
