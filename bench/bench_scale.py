@@ -8,12 +8,14 @@ run, each pair alternated over --rounds and reported as medians:
   >= 0.9); ``ratio_two_shared_cores_over_one``: both devices on every core (oversubscribed);
 * cluster: a Dask LocalCluster of 2 worker processes against this process alone:
   ``ratio_cluster_over_one`` (goal >= 0.8; the workers' one-time scene compile and kernel
-  build are warmed up first);
+  build are warmed up first); then pssmlt (``mlt``: --mlt-spp mutations per pixel, the
+  bootstrap included) in the same way, ``mlt.ratio_cluster_over_one`` = mutations per
+  second of the whole render (mltcl/cluster_mlt.py);
 * checkpoint: a render checkpointing every second against one that does not; the cost of a
   checkpoint, and ``percent_at_default`` = that cost over the default interval (60 s)
   (goal < 2 %); also a checkpoint of a 1920 x 1080 film timed alone.
 
-    python bench/bench_scale.py [--integrator path] [--res 128] [--spp 512] [--rounds 3]
+    python bench/bench_scale.py [--integrator path] [--res 128] [--spp 512] [--mlt-spp 128] [--rounds 3]
 """
 from __future__ import annotations
 
@@ -116,9 +118,32 @@ def cluster(a):
             equal &= bool(np.array_equal(img1.image, img2.image))
             log(f"cluster round {i}: one process {r1 / 1e6:.3f} M/s, 2 workers {r2 / 1e6:.3f} M/s ({wall2:.2f} s)")
         return {"one_process_samples_per_s": median(one), "cluster_samples_per_s": median(two),
-                "ratio_cluster_over_one": median(two) / median(one), "images_equal": equal, "workers": 2}
+                "ratio_cluster_over_one": median(two) / median(one), "images_equal": equal, "workers": 2,
+                "mlt": cluster_mlt(a, sc, dev, client)}
     finally:
         cl.close(client)
+
+
+def mlt_rate(sc, a, **kw):
+    """pssmlt's mutations per second over the whole render (bootstrap included)."""
+    r = mltcl.render(sc, integrator="pssmlt", spp=a.mlt_spp, seed=1, return_result=True, **kw)
+    return r.stats["mutations"] / r.stats["seconds"], r
+
+
+def cluster_mlt(a, sc, dev, client):
+    mlt_rate(sc, a, device=dev)
+    mlt_rate(sc, a, client=client)
+    one, two, equal = [], [], True
+    for i in range(a.rounds):
+        r1, img1 = mlt_rate(sc, a, device=dev)
+        r2, img2 = mlt_rate(sc, a, client=client)
+        one.append(r1)
+        two.append(r2)
+        equal &= bool(np.array_equal(img1.image, img2.image))
+        log(f"cluster pssmlt round {i}: one process {r1 / 1e6:.3f} M mutations/s, 2 workers {r2 / 1e6:.3f} M/s")
+    return {"integrator": "pssmlt", "mutations_per_pixel": a.mlt_spp, "one_process_mutations_per_s": median(one),
+            "cluster_mutations_per_s": median(two), "ratio_cluster_over_one": median(two) / median(one),
+            "images_equal": equal}
 
 
 def checkpoint(a):
@@ -174,6 +199,7 @@ def main():
     ap.add_argument("--integrator", default="path", choices=["path", "bdpt"])
     ap.add_argument("--res", type=int, default=128)
     ap.add_argument("--spp", type=int, default=512)
+    ap.add_argument("--mlt-spp", type=int, default=128, help="pssmlt mutations per pixel on the cluster")
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--only", nargs="*", default=["devices", "cluster", "checkpoint"])
     ap.add_argument("--child", default=None, help=argparse.SUPPRESS)
@@ -181,7 +207,7 @@ def main():
     a = ap.parse_args()
     if a.child == "render":
         return child_render(a)
-    figures = {"integrator": a.integrator, "res": a.res, "spp": a.spp, "rounds": a.rounds}
+    figures = {"integrator": a.integrator, "res": a.res, "spp": a.spp, "mlt_spp": a.mlt_spp, "rounds": a.rounds}
     for name, fn in (("devices", devices), ("cluster", cluster), ("checkpoint", checkpoint)):
         if name in a.only:
             log(f"== {name}")

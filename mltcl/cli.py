@@ -212,8 +212,9 @@ def _add_render_args(p: argparse.ArgumentParser) -> None:
                    help="continue the render of checkpoint FILE (to --spp N in all, or for --time S more "
                         "seconds, else to its own budget); SCENE defaults to the checkpoint's")
     p.add_argument("--cluster", metavar="ADDRESS", default=None,
-                   help="render path/bdpt units on a Dask cluster: a scheduler address (tcp://HOST:PORT) "
-                        "or local:N (N worker processes here); needs mltcl[cluster]")
+                   help="render on a Dask cluster (path/bdpt: sample units; pssmlt/mmlt: the bootstrap, "
+                        "then blocks of chains): a scheduler address (tcp://HOST:PORT) or local:N (N worker "
+                        "processes here); needs mltcl[cluster]")
     p.add_argument("--stats", action="store_true", help="also write the render statistics to OUT.json")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress output")
     registry.add_integrator_cli_arguments(p)

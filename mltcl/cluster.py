@@ -1,6 +1,6 @@
 """Rendering on a Dask cluster (the optional extra ``mltcl[cluster]``: the ``distributed``
-package). The work units of path and bdpt (mltcl/integrators/units.py) become Dask tasks:
-each worker loads the scene once (sent to it once), compiles it for its own default
+package). The work units of path and bdpt (mltcl/integrators/units.py) become Dask tasks
+(the Metropolis integrators' bootstrap and chains too: mltcl/cluster_mlt.py): each worker loads the scene once (sent to it once), compiles it for its own default
 OpenCL device (``MLTCL_DEVICE`` in the worker's environment), and returns the raw results
 of the units it is given; this process merges them in unit-index order, so the image is
 the one this process would render on a device of the same kind. Dask reruns the task of a
