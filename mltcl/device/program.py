@@ -28,6 +28,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 import pyopencl as cl
 
+from mltcl.device import nogil
 from mltcl.errors import DeviceMemoryError, KernelBuildError
 
 log = logging.getLogger("mltcl.device")
@@ -356,7 +357,7 @@ def launch(queue: "cl.CommandQueue", kernel: "cl.Kernel", global_size: int, *arg
     try:
         if args:
             kernel.set_args(*args)
-        return cl.enqueue_nd_range_kernel(queue, kernel, gsize, lsize, wait_for=wait_for)
+        return nogil.enqueue_nd_range_kernel(queue, kernel, gsize, lsize, wait_for=wait_for)
     except (cl.MemoryError, cl.RuntimeError, cl.LogicError) as e:
         if is_memory_error(e):
             raise DeviceMemoryError(

@@ -145,7 +145,8 @@ COMMON_STATS: Tuple[Stat, ...] = (
     Stat("scene", "the scene file"),
     Stat("units", "work units merged into the image (mltcl/integrators/units.py)"),
     Stat("device_share", "per device or cluster worker: units, spp and seconds (path, bdpt), or chains and "
-                         "bootstrap share (pssmlt, mmlt)"),
+                         "bootstrap share (pssmlt, mmlt on several devices), or units (tasks: bootstrap ranges, "
+                         "chain blocks' rounds), bootstrap ranges and seconds (pssmlt, mmlt on a cluster)"),
     Stat("resumed_from_spp", "samples per pixel (pssmlt: mutations per pixel) in the checkpoint resumed from"),
     Stat("checkpoint", "the checkpoint file written"),
 )

@@ -84,3 +84,48 @@ def test_cli_device_all_and_list(tmp_path):
     p = subprocess.run(mltcl_cmd("render", TINY, "--spp", "1", "--device", "0,0", "-q", "-o", tmp_path / "x.exr"),
                        capture_output=True, text=True, env=env, timeout=600)
     assert p.returncode == 1 and "names a device twice" in p.stderr and "Traceback" not in p.stderr
+
+
+SPEED_SNIPPET = r"""
+import json, sys, time, mltcl, mltcl.device
+sc = mltcl.load_scene(sys.argv[1], res=64)
+devices = mltcl.device.select_devices("all")
+mltcl.render(sc, integrator="path", spp=1, device=devices)     # both devices build their programs
+mltcl.render(sc, integrator="pssmlt", spp=1, chains=64, bootstrap=4096, device=devices)
+solo = {d.name: 0.0 for d in devices}
+for _ in range(2):                                              # interleaved: the same load for both
+    for d in devices:
+        t = time.perf_counter()
+        mltcl.render(sc, integrator="path", spp=128, seed=1, device=[d])
+        solo[d.name] += time.perf_counter() - t
+both = mltcl.render(sc, integrator="path", spp=1024, seed=1, device=devices, return_result=True)
+mlt = mltcl.render(sc, integrator="pssmlt", spp=1, seed=1, chains=1024, bootstrap=1 << 17, device=devices,
+                   return_result=True)
+print(json.dumps({"solo_s": solo, "units": {d["device"]: d["units"] for d in both.stats["device_share"]},
+                  "chains": {d["device"]: d["chains"] for d in mlt.stats["device_share"]}}))
+"""
+
+
+def test_pthread_basic_the_faster_device_does_most_units():
+    """POCL_DEVICES="pthread basic": a device on every core and one on a single thread. Units
+    go to whichever device is free, so the faster one does most of them (path), and the
+    bootstrap ranges, which size each device's block of chains (pssmlt), too. That needs
+    every device's thread to run while another one's kernel does: PoCL's basic device runs
+    a kernel inside the enqueue call (mltcl/device/nogil.py releases the GIL there; before,
+    the basic device did most units). The faster device is measured alone first: on a
+    machine whose cores are all busy with other work, the pthread device is no faster, and
+    the check cannot tell anything."""
+    p = subprocess.run([sys.executable, "-c", SPEED_SNIPPET, TINY], capture_output=True, text=True,
+                       env=_env("pthread basic"), timeout=600)
+    assert p.returncode == 0, p.stderr
+    res = json.loads(p.stdout.strip().splitlines()[-1])
+    solo = res["solo_s"]
+    fast = min(solo, key=solo.get)
+    slow = max(solo, key=solo.get)
+    if solo[slow] < 1.25 * solo[fast]:
+        pytest.skip(f"no device is clearly faster alone on this machine now: {solo}")
+    assert "pthread" in fast, solo
+    units = {name.split("] ", 1)[1]: n for name, n in res["units"].items()}
+    chains = {name.split("] ", 1)[1]: n for name, n in res["chains"].items()}
+    assert units[fast] > units[slow], (units, solo)
+    assert chains[fast] > chains[slow], (chains, solo)
