@@ -181,7 +181,7 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
     make = functools.partial(make_engine, cap=cap, depth_lo=depths[0], n_depths=len(depths), world=world,
                              n_dims=n_dims, steps=steps, seed=seed)
     t_start = _time.perf_counter()
-    job = chain_job(ctx, "mmlt")
+    job = chain_job(ctx, "mmlt", cluster=True)
     eng = chain_engine(job, make, n_chains, seed, n_dims, n_boot)
     if job.resume is None:
         direct = None

@@ -16,6 +16,7 @@ import numpy as np
 from mltcl.checkpoint import ChainCheckpoints
 from mltcl.device.constants import MLT_COUNT, PSS_CAMERA, PSS_LAYOUT
 from mltcl.device.kernel_args import PSSMLT_TARGET
+from mltcl.errors import ParameterError
 from mltcl.integrators import registry
 from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
 from mltcl.integrators.mlt_engine import NCOUNT, MltEngine, chain_film_budget, run_chains
@@ -65,7 +66,7 @@ def run_pssmlt(ctx, settings: PssmltSettings, progress: Optional[ProgressFn] = N
     # picklable: cluster workers build their own engines (mltcl/cluster_mlt.py)
     make = functools.partial(make_engine, max_depth=max_depth, rr_depth=rr_depth, n_dims=n_dims, steps=steps,
                              seed=seed)
-    job = chain_job(ctx, "pssmlt")
+    job = chain_job(ctx, "pssmlt", cluster=True)
     eng = chain_engine(job, make, n_chains, seed, n_dims, n_boot)
     t_start = _time.perf_counter()
     if job.resume is None:
@@ -154,11 +155,16 @@ def chain_engine(job, make, n_chains: int, seed: int, n_dims: int, n_boot: int):
     return MultiEngine(job.contexts, make, n_chains, seed)
 
 
-def chain_job(ctx, name: str):
+def chain_job(ctx, name: str, cluster: bool = False):
     """The render's Job (mltcl/integrators/units.py) for a Metropolis integrator: local
-    devices, or a cluster."""
+    devices, or a cluster where the integrator runs on one (``cluster``: its engine comes
+    from chain_engine and its ``make`` pickles)."""
     from mltcl.integrators import units
-    return units.job_of(ctx)
+    job = units.job_of(ctx)
+    if job.client is not None and not cluster:
+        raise ParameterError(f"{name} renders on the devices of one process "
+                             "(on a cluster: path, bdpt, pssmlt, mmlt)")
+    return job
 
 
 # ----------------------------------------------------------------------------- time series
