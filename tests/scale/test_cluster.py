@@ -123,3 +123,15 @@ def test_cli_cluster_local(tmp_path):
     assert main(["render", *args, "--cluster", "local:1", "-o", str(out)]) == 0
     assert main(["render", *args, "-o", str(ref)]) == 0
     assert np.array_equal(read_image(str(out)), read_image(str(ref)))
+
+
+def test_a_metropolis_integrator_without_a_cluster_engine_says_so():
+    from types import SimpleNamespace
+
+    from mltcl.errors import ParameterError
+    from mltcl.integrators import units
+    from mltcl.integrators.pssmlt import chain_job
+    ctx = SimpleNamespace(job=units.Job(client=object()))
+    assert chain_job(ctx, "pssmlt", cluster=True) is ctx.job
+    with pytest.raises(ParameterError, match="devices of one process"):
+        chain_job(ctx, "other")
