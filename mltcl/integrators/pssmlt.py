@@ -7,6 +7,7 @@ so a time-budgeted or interrupted render is still an unbiased-in-the-limit image
 """
 from __future__ import annotations
 
+import functools
 import time as _time
 from typing import Optional
 
@@ -62,12 +63,10 @@ def run_pssmlt(ctx, settings: PssmltSettings, progress: Optional[ProgressFn] = N
     w, h = ps.width, ps.height
     steps = pss_steps(settings, n_dims, w, h)
 
-    def make(c, n, offset=0):
-        # the kernel gets the real max_depth: coordinates past the layout are redrawn
-        # independently at every proposal (pss_value), which keeps the proposal symmetric
-        return MltEngine(c.device, c.program(ENTRY), PSSMLT_TARGET.bind(
-            scene=c.scene_args, max_depth=max_depth, rr_depth=rr_depth), n_dims, steps, n, seed, chain_offset=offset)
-    job = chain_job(ctx, "pssmlt")
+    # picklable: cluster workers build their own engines (mltcl/cluster_mlt.py)
+    make = functools.partial(make_engine, max_depth=max_depth, rr_depth=rr_depth, n_dims=n_dims, steps=steps,
+                             seed=seed)
+    job = chain_job(ctx, "pssmlt", cluster=True)
     eng = chain_engine(job, make, n_chains, seed, n_dims, n_boot)
     t_start = _time.perf_counter()
     if job.resume is None:
@@ -118,9 +117,18 @@ def run_pssmlt(ctx, settings: PssmltSettings, progress: Optional[ProgressFn] = N
     return result
 
 
+def make_engine(c, n: int, offset: int = 0, *, max_depth: int, rr_depth: int, n_dims: int, steps, seed: int):
+    """The MltEngine of n chains from chain ``offset`` on RenderContext c."""
+    # the kernel gets the real max_depth: coordinates past the layout are redrawn
+    # independently at every proposal (pss_value), which keeps the proposal symmetric
+    return MltEngine(c.device, c.program(ENTRY), PSSMLT_TARGET.bind(
+        scene=c.scene_args, max_depth=max_depth, rr_depth=rr_depth), n_dims, steps, n, seed, chain_offset=offset)
+
+
 def chain_engine(job, make, n_chains: int, seed: int, n_dims: int, n_boot: int):
-    """One device: its MltEngine; several: a MultiEngine over them (mltcl/integrators/mlt_multi.py).
-    The chains' state is planned first (mltcl/memory.py)."""
+    """One device: its MltEngine; several: a MultiEngine over them (mltcl/integrators/mlt_multi.py);
+    a cluster: a ClusterEngine (mltcl/cluster_mlt.py). The chains' state is planned first
+    (mltcl/memory.py)."""
     from mltcl import memory
     devices = [c.device for c in job.contexts]
     change = "fewer chains (chains)"
@@ -132,24 +140,30 @@ def chain_engine(job, make, n_chains: int, seed: int, n_dims: int, n_boot: int):
              memory.Need(f"{n_boot} bootstrap samples", 8 * n_boot, "host", "fewer bootstrap samples (bootstrap)"),
              memory.Need("the chains' state (a checkpoint's copy)", 4 * (n_dims + 13 + NCOUNT) * n_chains, "host",
                          change)]
-    ctx = job.contexts[0]
+    ctx = job.contexts[0] if job.contexts else job.host
     pad = film_padding(ctx.rfilter, ctx.rfilter_radius, ctx.rfilter_stddev)
     needs.append(memory.Need(f"a {ctx.packed.width} x {ctx.packed.height} film's float64 accumulators",
                              memory.film_bytes(ctx.packed.width, ctx.packed.height, pad), "host",
                              "a smaller film (width, height)"))
     memory.check(needs, devices)
+    if job.client is not None:
+        from mltcl.cluster_mlt import ClusterEngine
+        return ClusterEngine(job, make, n_chains, seed, n_dims)
     if len(job.contexts) == 1:
         return make(job.contexts[0], n_chains)
     from mltcl.integrators.mlt_multi import MultiEngine
     return MultiEngine(job.contexts, make, n_chains, seed)
 
 
-def chain_job(ctx, name: str):
-    """The render's Job (mltcl/integrators/units.py) for a Metropolis integrator: local devices."""
+def chain_job(ctx, name: str, cluster: bool = False):
+    """The render's Job (mltcl/integrators/units.py) for a Metropolis integrator: local
+    devices, or a cluster where the integrator runs on one (``cluster``: its engine comes
+    from chain_engine and its ``make`` pickles)."""
     from mltcl.integrators import units
     job = units.job_of(ctx)
-    if job.client is not None:
-        raise ParameterError(f"{name} renders on the devices of one process (a cluster: path and bdpt)")
+    if job.client is not None and not cluster:
+        raise ParameterError(f"{name} renders on the devices of one process "
+                             "(on a cluster: path, bdpt, pssmlt, mmlt)")
     return job
 
 
