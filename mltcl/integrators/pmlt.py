@@ -52,7 +52,7 @@ class PathChains:
     STATE_BUFFERS = {"verts": np.uint32, "chain_n": np.uint32, "chain_time": np.float32,
                      "chain_log_I": np.float32, "chain_film": np.float32, "counters": np.uint32,
                      "len_weight": np.float32}
-    STATE_HOST = ("iteration", "b")
+    STATE_HOST = ("iteration", "b", "epoch")
 
     def __init__(self, device, program, target, n_chains: int, cap: int, seed: int, aos: Optional[bool] = None):
         self.dev, self.prg, self.target = device, program, target
@@ -70,6 +70,7 @@ class PathChains:
         self.key = _u32_key(seed, RNG_CHAIN)
         self.iteration = 0
         self.b = 0.0
+        self.epoch = 0               # restarts so far (Restarts)
         self.stats = EngineStats()
         self.rec_buf, self.rec_cap = None, 0
         self.kinds = dict(p_lens=0.0, p_caustic=0.0, lens_r1=0.1, lens_r2=10.0, caustic_t1=1e-4, caustic_t2=0.1)
@@ -163,7 +164,41 @@ class PathChains:
         self.dev.queue.finish()
         self.iteration = int(st["host_iteration"])
         self.b = float(st["host_b"])
+        self.epoch = int(st["host_epoch"])
         self.stats.mutations, self.stats.seconds = int(st["stats_scalars"][0]), float(st["stats_scalars"][1])
+
+
+class Restarts:
+    """Every ``every`` mutations per chain, every chain starts again from a fresh bootstrap:
+    n_boot new independent samples (the bootstrap stream's next index range), resampled in
+    proportion to their weights, as the first start. Each epoch is a start-up-bias-free
+    run of the same target, so the image (all epochs' splats over all mutations) stays
+    consistent; a bootstrap sample far heavier than its share of b (a BDPT firefly that
+    takes many chains to a small, bright caustic region they mix out of slowly) then
+    weighs on one epoch only."""
+
+    def __init__(self, chains: "PathChains", boot_eng, n_boot: int, every: Optional[int], seed: int):
+        self.chains, self.boot_eng, self.n_boot, self.every, self.seed = chains, boot_eng, n_boot, every, seed
+        self.failures = 0
+        self.seconds = 0.0
+
+    def __call__(self, _eng=None) -> None:
+        c = self.chains
+        if not self.every or c.iteration < (c.epoch + 1) * self.every:
+            return
+        t0 = _time.perf_counter()
+        c.epoch += 1
+        base = c.epoch * self.n_boot
+        I = np.empty(self.n_boot, np.float32)
+        tags = np.empty(self.n_boot, np.uint32)
+        for off in range(0, self.n_boot, 1 << 18):
+            m = min(1 << 18, self.n_boot - off)
+            self.boot_eng.bootstrap_range(base + off, m, I[off:off + m], tags[off:off + m])
+        if I.max() > 0:
+            u = np.random.default_rng([self.seed, 0x5EED, c.epoch]).random()
+            idx = systematic_resample(I.astype(np.float64), c.n_chains, u).astype(np.uint64) + base
+            self.failures += c.init(self.boot_eng.key_boot, idx.astype(np.uint32))
+        self.seconds += _time.perf_counter() - t0
 
 
 class Autocorrelation:
@@ -300,9 +335,14 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
     b_se = dict(zip(depths, (float(v) for v in extra["b_se"])))
     acf = Autocorrelation(chains)
     acf()
+    restarts = Restarts(chains, boot_eng, n_boot, settings.restart, seed)
 
     def after_launch(eng):
         acf()
+        epoch = chains.epoch
+        restarts()
+        if chains.epoch != epoch:
+            acf.prev = None            # a restart is no step of the chains
         ckpts(eng)
     with keep_partial(result, budget):
         run_chains(chains, film, budget, 0.0, False, after_launch=after_launch)
@@ -318,6 +358,8 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
     for d in result.stats["depths"]:        # where the chains were, against b_k / b
         d["chain_share"] = float(share[d["depth"] + 1])
     result.stats["spp"] = n_mut / (w * h)          # mutations per pixel (the budget's unit)
+    result.stats["restarts"] = int(chains.epoch)
+    result.stats["start_failures"] += restarts.failures
     if job.resume is not None:
         result.stats["resumed_from_spp"] = job.resume.header["n_samples"]
     return result
@@ -342,6 +384,7 @@ def _stats(settings, seed, n_chains, n_boot, chains, b_k, b_se, depths, failures
         w_h = mutations / max(chains.stats.seconds, 1e-9)
     st["mutation_kinds"] = kinds
     st["autocorrelation"] = None
+    st["restarts"] = 0
     acc = sum(k["accepted"] for k in kinds.values())
     st["acceptance"] = acc / mutations if mutations else None
     st["mutations"] = mutations

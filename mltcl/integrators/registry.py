@@ -304,6 +304,8 @@ MLT = IntegratorSpec(
         Setting("p_caustic", float, 0.25, "probability of a caustic perturbation (paths E D S+ D); the rest "
                                           "is the bidirectional mutation", minimum=0.0, maximum=1.0,
                 must="in [0, 1]", metavar="P"),
+        _int("restart", None, "restart every chain from a fresh bootstrap after this many mutations per chain "
+                              "(default: never)", metavar="M"),
         _int("direct_spp", 16, "samples per pixel of BDPT's (0, 2) strategy for the paths of one segment (the "
                                "camera sees an emitter), rendered apart from the chains"),
         _pos_float("caustic_theta1", 1e-4, "smallest caustic perturbation angle (radians)", metavar="RAD"),
@@ -321,6 +323,7 @@ MLT = IntegratorSpec(
                                   "does not apply or made no path), zero (f = 0) and the acceptance rate"),
            Stat("acceptance", "accepted / all mutations"), Stat("mutations", "mutations executed"),
            Stat("mutations_per_s", "mutations per second"),
+           Stat("restarts", "times every chain restarted from a fresh bootstrap (the restart setting)"),
            Stat("autocorrelation", "the chains' correlation between consecutive launches (lag_mutations apart): "
                                    "of the film position (film_x, film_y) and of log I; near 1: the chains "
                                    "hardly move")),
