@@ -205,7 +205,7 @@ __kernel void pmlt_run(MLT_KARGS_pmlt_run)
         if (kind == PMLT_KIND_BIDIR)
             made = pmlt_bidir(&sc, world, time, x, nx, max_v, key, chain, it, y, &ny, &desc, &time_y);
         else if (kind == PMLT_KIND_LENS)
-            made = pmlt_lens(&sc, time, x, nx, film_x, lens_r1, lens_r2, key, chain, it, y, &j);
+            made = pmlt_lens(&sc, time, x, nx, film_x, lens_r1, lens_r2, caustic_t1, caustic_t2, key, chain, it, y, &j);
         else
             made = pmlt_caustic(&sc, time, x, nx, caustic_t1, caustic_t2, key, chain, it, y, &j);
         float a = 0.0f, log_Iy = PMLT_NEG_INF;

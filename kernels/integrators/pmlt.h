@@ -501,16 +501,33 @@ MLT_INLINE int pmlt_lobe_of(const PathVertex* x, int i)
     return pmlt_reflects(&x[i], vertex_dir(&x[i], &x[i - 1]), vertex_dir(&x[i], &x[i + 1]));
 }
 
-/* Lens perturbation of x = E S* D ... (j = its first non-specular vertex after the lens):
- * the film point moves by r in [r1, r2] pixels (density ~ 1/r), the same specular bounces are
- * retraced and z[j] is reconnected to z[j + 1]. *j_out = j. */
+/* A unit direction turned away from w by theta in [t1, t2] (density ~ 1/theta) and a
+ * uniform azimuth: a density that depends on the angle between them only (symmetric). */
+MLT_INLINE float3 pmlt_turn(float3 w, float t1, float t2, float u_theta, float u_phi)
+{
+    float theta = t2 * exp(-log(t2 / t1) * u_theta);
+    float2 phi = mlt_sincos_2pi(u_phi);
+    Frame fr = frame_from_normal(w);
+    float st = sin(theta);
+    return normalize(frame_to_world(&fr, (float3)(st * phi.y, st * phi.x, cos(theta))));
+}
+
+/* Lens perturbation of x = E S* D ..., with Veach's multi-chain extension (thesis sec.
+ * 11.4.3-11.4.4): the film point moves by r in [r1, r2] pixels (density ~ 1/r) and the same
+ * specular bounces are retraced to the first non-specular vertex z[j]. If z[j + 1] is not
+ * specular, z[j] is reconnected to it (E S* D D: the lens perturbation). Otherwise (E S* D S+
+ * ...) the direction leaving z[j] toward the next specular chain turns by theta in [t1, t2]
+ * (density ~ 1/theta), that chain is retraced too, and so on, until a vertex whose successor
+ * is not specular (reconnected) or the emitter (which the last chain must hit). Every
+ * perturbation is symmetric, so T(y -> x) / T(x -> y) is the ratio of the Jacobians of the
+ * retraced vertices (pmlt_lens_log_j over z[1 .. *j_out]). */
 MLT_INLINE int pmlt_lens(const SceneData* sc, float time, const PathVertex* x, int nx, float2 film_x, float r1, float r2,
-                         uint key, uint chain, uint it, PathVertex* y, int* j_out)
+                         float t1, float t2, uint key, uint chain, uint it, PathVertex* y, int* j_out)
 {
     int j = 1;
     while (j < nx - 1 && x[j].delta) ++j;
     *j_out = j;
-    if (j < nx - 1 && (!pmlt_connectible(sc, &x[j]) || !pmlt_connectible(sc, &x[j + 1]))) return 0;
+    if (!pmlt_connectible(sc, &x[j]) && j < nx - 1) return 0;
     float r = r2 * exp(-log(r2 / r1) * PMLT_U(PMLT_DIM_PERTURB_R));
     float2 sc2 = mlt_sincos_2pi(PMLT_U(PMLT_DIM_PERTURB_PHI));
     float2 film = film_x + r * (float2)(sc2.y, sc2.x);
@@ -518,15 +535,35 @@ MLT_INLINE int pmlt_lens(const SceneData* sc, float time, const PathVertex* x, i
     if (!(film.x >= 0.0f && film.x < (float)cam->width && film.y >= 0.0f && film.y < (float)cam->height)) return 0;
     for (int i = 0; i < nx; ++i) y[i] = x[i];
     float3 dir = pmlt_camera_dir(cam, y[0].p, film);
-    for (int i = 1; i <= j; ++i) {
-        if (i >= 2 && !pmlt_scatter_dir(sc, &y[i - 1], vertex_dir(&y[i - 1], &y[i - 2]), 0.0f, (float2)(0.5f),
-                                        pmlt_lobe_of(x, i - 1), MLT_TRANSPORT_RADIANCE, &dir))
-            return 0;
-        if (!pmlt_trace(sc, &y[i - 1], dir, time, i == nx - 1, &y[i])) return 0;
-    }
-    if (j < nx - 1) {
+    int i = 1, k = 0;
+    for (;;) {
+        /* retrace up to the non-specular vertex j: from the lens or a turned direction at i - 1 */
+        for (; i <= j; ++i) {
+            if (i >= 2 && y[i - 1].delta &&
+                !pmlt_scatter_dir(sc, &y[i - 1], vertex_dir(&y[i - 1], &y[i - 2]), 0.0f, (float2)(0.5f),
+                                  pmlt_lobe_of(x, i - 1), MLT_TRANSPORT_RADIANCE, &dir))
+                return 0;
+            if (!pmlt_trace(sc, &y[i - 1], dir, time, i == nx - 1, &y[i])) return 0;
+            if (i < j) y[i].delta = 1;         /* a specular vertex: its lobe is forced next */
+        }
+        if (j == nx - 1) break;                 /* the emitter was hit */
+        if (!x[j + 1].delta) {                  /* E S* D D: reconnect */
+            if (!pmlt_connectible(sc, &y[j]) || !pmlt_connectible(sc, &x[j + 1])) return 0;
+            if (!pmlt_visible(sc, &y[j], &y[j + 1], time)) return 0;
+            break;
+        }
+        /* E S* D S+ ...: turn the direction toward the next specular chain */
         if (!pmlt_connectible(sc, &y[j])) return 0;
-        if (!pmlt_visible(sc, &y[j], &y[j + 1], time)) return 0;
+        int j2 = j + 1;
+        while (j2 < nx - 1 && x[j2].delta) ++j2;
+        ++k;
+        dir = pmlt_turn(vertex_dir(&x[j], &x[j + 1]), t1, t2, PMLT_UV(k, 0), PMLT_UV(k, 1));
+        y[j].delta = 0;
+        if (!pmlt_trace(sc, &y[j], dir, time, j + 1 == nx - 1, &y[j + 1])) return 0;
+        if (j + 1 < j2) y[j + 1].delta = 1;
+        i = j + 2;
+        j = j2;
+        *j_out = j;
     }
     return 1;
 }
@@ -544,12 +581,8 @@ MLT_INLINE int pmlt_caustic(const SceneData* sc, float time, const PathVertex* x
     while (j < nx - 1 && x[j].delta) ++j;
     *j_out = j;
     if (x[j].delta || x[j].infinite) return 0;
-    float3 w = vertex_dir(&x[j], &x[j - 1]);
-    float theta = t2 * exp(-log(t2 / t1) * PMLT_U(PMLT_DIM_PERTURB_R));
-    float2 phi = mlt_sincos_2pi(PMLT_U(PMLT_DIM_PERTURB_PHI));
-    Frame fr = frame_from_normal(w);
-    float st = sin(theta);
-    float3 dir = normalize(frame_to_world(&fr, (float3)(st * phi.y, st * phi.x, cos(theta))));
+    float3 dir = pmlt_turn(vertex_dir(&x[j], &x[j - 1]), t1, t2, PMLT_U(PMLT_DIM_PERTURB_R),
+                           PMLT_U(PMLT_DIM_PERTURB_PHI));
     for (int i = 0; i < nx; ++i) y[i] = x[i];
     for (int i = j - 1; i >= 1; --i) {
         if (i < j - 1 && !pmlt_scatter_dir(sc, &y[i + 1], vertex_dir(&y[i + 1], &y[i + 2]), 0.0f, (float2)(0.5f),

@@ -54,6 +54,7 @@ def _runs(name, R, kw, seed0, spp):
     ("cbox", dict(p_lens=0.0, p_caustic=0.0)),         # the bidirectional mutation alone (ergodic)
     ("cbox", dict(p_lens=0.7, p_caustic=0.0)),         # mostly lens perturbations
     ("cbox-spheres", dict(p_lens=0.3, p_caustic=0.5)), # caustics through the glass sphere
+    ("glass-ball", dict(p_lens=0.6, p_caustic=0.2)),   # E S D S L: multi-chain lens perturbations
 ])
 def test_mlt_matches_reference(device, name, kw):
     # R = 8 independent runs of 32 mutations per pixel (own bootstrap and b each). Image
@@ -62,17 +63,20 @@ def test_mlt_matches_reference(device, name, kw):
     # alpha = 0.01 over 16 tiles, 7 degrees of freedom (with 4, a tile whose replicates
     # happen to agree closely gives a large t: measured |t| 10 on an unbiased tile); a wrong
     # transition ratio moves light between tiles (each mutation's T sabotaged in turn fails
-    # this test). And every tile within 10% of the reference (tile SEs 0.5-1.5%).
+    # this test).
     R = 8
     runs = _runs(name, R, kw, 20, 32)
     imgs = np.array([r.image for r in runs])
-    ref = block_mean(read_image(os.path.join(REFS, name + ".exr"))[:, :, :3], 4)
+    ref = block_mean(read_image(os.path.join(REFS, name + ".exr"))[:, :, :3], 4)   # tests/refs
     means = (imgs.mean((1, 2)) @ LUM) / (ref.mean((0, 1)) @ LUM)
     assert np.all(np.abs(means - 1) < 0.02), means
     t, t_crit = tile_t_vs_reference(imgs, ref, 16, 0.01)
     assert np.max(np.abs(t)) < t_crit, (t, t_crit)
-    tiles = np.array([block_mean(i, 16).mean(-1) for i in imgs]).mean(0) / block_mean(ref, 16).mean(-1)
-    assert np.all(np.abs(tiles - 1) < 0.1), tiles
+    per_run = np.array([block_mean(i, 16).mean(-1) for i in imgs]) / block_mean(ref, 16).mean(-1)
+    tiles, se = per_run.mean(0), per_run.std(0, ddof=1) / np.sqrt(R)
+    # and no tile off by more than 10% where the runs are that precise (4 SE where they are
+    # not: glass-ball's corners, tile SE up to 5% at 32 mutations per pixel)
+    assert np.all(np.abs(tiles - 1) < np.maximum(0.1, 4 * se)), (tiles, se)
     for r in runs:
         st = r.stats
         # a start whose path does not evaluate again is replaced (PathChains.init): rare
