@@ -62,6 +62,14 @@
 #define MLT_KARGS_mmlt_layout \
     __global uint* out
 
+#define MLT_KARGS_mmlt_pool \
+    MLT_MMLT_TARGET_PARAMS, uint key, uint index_base, uint n, __global float* out_f
+
+#define MLT_KARGS_mmlt_init_chains \
+    MLT_MMLT_TARGET_PARAMS, uint key, uint n_chains, uint n_dims, uint aos, \
+    __global const uint* candidate, __global float* u_cur, __global float* chain_I, \
+    __global float* chain_L, __global float* chain_film, __global uint* chain_tag
+
 #define MLT_KARGS_toy1d_quadrature \
     uint bins, uint n_sub, __global float* out
 

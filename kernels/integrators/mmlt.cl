@@ -47,25 +47,20 @@ MLT_INLINE uint mmlt_dims(uint k) { return mmlt_layout_of(k).dims; }
  * one segment (the camera sees an emitter) has only (0, 2); (1, 1) is not used. */
 MLT_INLINE uint mmlt_strategies(uint k) { return k == 1u ? 1u : k + 1u; }
 
-MLT_INLINE float3 mmlt_sample(const SceneData* sc, const Pss* ps, float4 world, uint k, float2 film_scale,
-                              float2* film)
+/* Strategy s of the path of k segments read via ps (t = k + 1 - s), MIS-weighted and times
+ * n_strat: f_k at any point whose strategy coordinate picks s. film: the film position of
+ * the point (t >= 2); a t = 1 strategy replaces it by where its light vertex projects. */
+MLT_INLINE float3 mmlt_strategy(const SceneData* sc, const Pss* ps, float4 world, uint k, uint s, float time,
+                                float2 lens, float2* film)
 {
-    float u[BD_FIXED_DIMS + 1u];                  /* film (2), lens (2), time, strategy */
-    pss_get_n(ps, BD_FILM_X, BD_FIXED_DIMS + 1u, u);
-    *film = (float2)(u[BD_FILM_X], u[BD_FILM_X + 1u]) * film_scale;
     float3 zero = (float3)(0.0f);
-    if (k < 1u || k > (uint)MLT_BDPT_MAX_DEPTH) return zero;
     uint n_strat = mmlt_strategies(k);
-    uint s = k == 1u ? 0u : min((uint)(u[MMLT_DIM_STRATEGY] * (float)n_strat), n_strat - 1u);
     uint t = k + 1u - s;
     if (s == 0u && t == 2u && sc->cam->hide_emitters != 0u) return zero;
-    float time = u[BD_TIME];
     PathVertex cam[BDPT_CAM_CAP];
     PathVertex light[BDPT_LIGHT_CAP];
     BdLayout lay = mmlt_layout_of(k);
-    if (bdpt_camera_subpath(sc, ps, &lay, *film, (float2)(u[BD_LENS_U], u[BD_LENS_U + 1u]), time, t - 1u, MMLT_NO_RR,
-                            cam) != t)
-        return zero;
+    if (bdpt_camera_subpath(sc, ps, &lay, *film, lens, time, t - 1u, MMLT_NO_RR, cam) != t) return zero;
     if (s >= 2u && bdpt_light_subpath(sc, ps, &lay, world, time, s, MMLT_NO_RR, light) != s) return zero;
     float weight;
     float2 film_s = *film;
@@ -73,6 +68,20 @@ MLT_INLINE float3 mmlt_sample(const SceneData* sc, const Pss* ps, float4 world, 
     if (!(weight > 0.0f)) return zero;
     if (t == 1u) *film = film_s;
     return c * (weight * (float)n_strat);
+}
+
+/* The strategy the coordinate MMLT_DIM_STRATEGY picks for paths of k segments. */
+MLT_INLINE uint mmlt_pick(uint k, float u) { return k == 1u ? 0u : min((uint)(u * (float)mmlt_strategies(k)), k); }
+
+MLT_INLINE float3 mmlt_sample(const SceneData* sc, const Pss* ps, float4 world, uint k, float2 film_scale,
+                              float2* film)
+{
+    float u[BD_FIXED_DIMS + 1u];                  /* film (2), lens (2), time, strategy */
+    pss_get_n(ps, BD_FILM_X, BD_FIXED_DIMS + 1u, u);
+    *film = (float2)(u[BD_FILM_X], u[BD_FILM_X + 1u]) * film_scale;
+    if (k < 1u || k > (uint)MLT_BDPT_MAX_DEPTH) return (float3)(0.0f);
+    return mmlt_strategy(sc, ps, world, k, mmlt_pick(k, u[MMLT_DIM_STRATEGY]), u[BD_TIME],
+                         (float2)(u[BD_LENS_U], u[BD_LENS_U + 1u]), film);
 }
 
 /* The layout the host sizes the chains' state by: out[0] the primary-sample dimensions of
@@ -95,3 +104,82 @@ __kernel void mmlt_layout(MLT_KARGS_mmlt_layout)
 #define MLT_TARGET_EVAL(ps, film, tag) mmlt_sample(&sc, (ps), world, (tag), film_scale, (film))
 
 #include "integrators/mlt_engine.h"
+
+/* Every strategy of one point of length k at once (the candidate pool, mmlt_pool): one
+ * camera subpath of k + 1 vertices and one light subpath of k, each strategy connecting
+ * their prefixes. A prefix is the subpath mmlt_strategy traces for that strategy (no
+ * Russian roulette; the connection and its MIS weight overwrite, then restore, what tracing
+ * further changed at the connected vertices), so out[s] is f_k at this point with the
+ * strategy coordinate in stratum s, bit for bit. out[s] for s >= n_strat: 0. */
+MLT_INLINE void mmlt_all_strategies(const SceneData* sc, const Pss* ps, float4 world, uint k, float2 film_scale,
+                                    __global float* out)
+{
+    for (uint s = 0u; s <= (uint)MLT_BDPT_MAX_DEPTH; ++s) out[s] = 0.0f;
+    if (k < 1u || k > (uint)MLT_BDPT_MAX_DEPTH) return;
+    float u[BD_FIXED_DIMS];
+    pss_get_n(ps, BD_FILM_X, BD_FIXED_DIMS, u);
+    float2 film = (float2)(u[BD_FILM_X], u[BD_FILM_X + 1u]) * film_scale;
+    float time = u[BD_TIME];
+    PathVertex cam[BDPT_CAM_CAP];
+    PathVertex light[BDPT_LIGHT_CAP];
+    BdLayout lay = mmlt_layout_of(k);
+    uint n_cam = bdpt_camera_subpath(sc, ps, &lay, film, (float2)(u[BD_LENS_U], u[BD_LENS_U + 1u]), time, k,
+                                     MMLT_NO_RR, cam);
+    uint n_light = k >= 2u ? bdpt_light_subpath(sc, ps, &lay, world, time, k, MMLT_NO_RR, light) : 0u;
+    uint n_strat = mmlt_strategies(k);
+    for (uint s = 0u; s < n_strat; ++s) {
+        uint t = k + 1u - s;
+        if (n_cam < t || (s >= 2u && n_light < s)) continue;
+        if (s == 0u && t == 2u && sc->cam->hide_emitters != 0u) continue;
+        float weight;
+        float2 film_s = film;
+        float3 c = bdpt_connect(sc, ps, &lay, world, time, cam, t, light, s, &weight, &film_s);
+        if (!(weight > 0.0f)) continue;
+        float3 L = c * (weight * (float)n_strat);
+        uint bad = 0u;
+        out[s] = mlt_sanitize(&L, &bad);
+    }
+}
+
+/* The candidate pool: point i of the bootstrap stream (length depth_lo + i mod n_depths)
+ * with every strategy s: out_f[(MLT_BDPT_MAX_DEPTH + 1) i + s] = f_k (0 for no strategy). */
+__kernel void mmlt_pool(MLT_KARGS_mmlt_pool)
+{
+    uint gid = get_global_id(0);
+    if (gid >= n) return;
+    MLT_TARGET_SETUP
+    uint i = index_base + gid;
+    Pss ps = pss_independent(key, i, 0u);
+    mmlt_all_strategies(&sc, &ps, world, MLT_TARGET_TAG(i), film_scale,
+                        out_f + (size_t)((uint)MLT_BDPT_MAX_DEPTH + 1u) * gid);
+}
+
+/* Chain start from candidate (i, s), candidate[c] = (MLT_BDPT_MAX_DEPTH + 1) i + s: point i
+ * of the bootstrap stream with its strategy coordinate moved into stratum s (its position
+ * within the stratum kept), evaluated again (mlt_init_chains for candidates). */
+__kernel void mmlt_init_chains(MLT_KARGS_mmlt_init_chains)
+{
+    uint c = get_global_id(0);
+    if (c >= n_chains) return;
+    MLT_TARGET_SETUP
+    uint i = candidate[c] / ((uint)MLT_BDPT_MAX_DEPTH + 1u);
+    uint s = candidate[c] % ((uint)MLT_BDPT_MAX_DEPTH + 1u);
+    uint k = MLT_TARGET_TAG(i);
+    Pss ps = pss_independent(key, i, 0u);
+    ps.n_dims = min(mmlt_dims(k), n_dims); ps.stride = MLT_PSS_STRIDE(aos, n_chains); ps.base = MLT_PSS_BASE(aos, c, n_dims);
+    pss_commit(&ps, u_cur);
+    float n_strat = (float)mmlt_strategies(k);
+    float v = pss_get(&ps, MMLT_DIM_STRATEGY) * n_strat;
+    float u_s = ((float)s + (v - floor(v))) / n_strat;
+    if (mmlt_pick(k, u_s) != s) u_s = ((float)s + 0.5f) / n_strat;
+    u_cur[ps.base + MMLT_DIM_STRATEGY * ps.stride] = u_s;
+    float u[BD_FIXED_DIMS];
+    pss_get_n(&ps, BD_FILM_X, BD_FIXED_DIMS, u);
+    float2 film = (float2)(u[BD_FILM_X], u[BD_FILM_X + 1u]) * film_scale;
+    float3 L = mmlt_strategy(&sc, &ps, world, k, s, u[BD_TIME], (float2)(u[BD_LENS_U], u[BD_LENS_U + 1u]), &film);
+    uint bad = 0u;
+    chain_I[c] = mlt_sanitize(&L, &bad);
+    chain_tag[c] = k;
+    vstore3(L, c, chain_L);
+    vstore2(film, c, chain_film);
+}

@@ -271,6 +271,14 @@ MMLT_TARGET = Params("target", "MLT_MMLT_TARGET_PARAMS",
                             scalar("n_depths", doc="path lengths depth_lo .. depth_lo + n_depths - 1")),
                      doc="multiplexed MLT over BDPT (integrators/mmlt.cl)")
 MMLT_LAYOUT = Kernel(name="mmlt_layout", items=(outbuf("out", "uint", doc="dims, film_x, strategy"),))
+MMLT_POOL = Kernel(name="mmlt_pool", items=(
+    MMLT_TARGET, scalar("key"), scalar("index_base"), scalar("n"),
+    outbuf("out_f", doc="MLT_BDPT_MAX_DEPTH + 1 per point: f_k of each strategy s of its length")))
+MMLT_INIT_CHAINS = Kernel(name="mmlt_init_chains", items=(
+    MMLT_TARGET, scalar("key"), scalar("n_chains"), scalar("n_dims"), scalar("aos"),
+    inbuf("candidate", "uint", doc="per chain (MLT_BDPT_MAX_DEPTH + 1) * point + strategy"), outbuf("u_cur"),
+    outbuf("chain_I"), outbuf("chain_L"), outbuf("chain_film"), outbuf("chain_tag", "uint")))
+MMLT_KERNELS = (MMLT_LAYOUT, MMLT_POOL, MMLT_INIT_CHAINS)
 TOY_TARGET = Params("target", "MLT_TOY_TARGET_PARAMS", items=(scalar("toy_w"), scalar("toy_h")),
                     doc="toy integrands (integrators/toy.cl)")
 
@@ -321,7 +329,7 @@ TEST_KERNELS = (BVH_TEST_INTERSECT, EMISSION_TEST_SAMPLE, PATH_VERTEX_TEST_ROUND
                 SAMPLING_TEST_RNG, CAMERA_TEST_WE, CAMERA_TEST_ROUNDTRIP, CAMERA_TEST_SAMPLE_WI)
 
 KERNELS = ((PATH_TRACE_PIXELS, PATH_TRACE_RECORDS, BDPT_TRACE, BDPT_TRACE_STRATEGIES, BDPT_TRACE_LENGTHS,
-            AOV_FIRST_HIT) + ENGINE_KERNELS + (MMLT_LAYOUT, TOY1D_QUADRATURE, TOY_QUADRATURE)
+            AOV_FIRST_HIT) + ENGINE_KERNELS + MMLT_KERNELS + (TOY1D_QUADRATURE, TOY_QUADRATURE)
            + (BVH_BUILD_LEVEL,) + TEST_KERNELS)
 GROUPS = (SCENE, PSSMLT_TARGET, MMLT_TARGET, TOY_TARGET)
 
@@ -340,7 +348,7 @@ PROGRAMS = (
     Program("integrators/bdpt.cl", (BDPT_TRACE, BDPT_TRACE_STRATEGIES, BDPT_TRACE_LENGTHS),
             defines=(("MLT_BDPT_MAX_DEPTH", 4),)),
     Program("integrators/pssmlt.cl", ENGINE_KERNELS, PSSMLT_TARGET),
-    Program("integrators/mmlt.cl", ENGINE_KERNELS + (MMLT_LAYOUT,), MMLT_TARGET, (("MLT_BDPT_MAX_DEPTH", 4),)),
+    Program("integrators/mmlt.cl", ENGINE_KERNELS + MMLT_KERNELS, MMLT_TARGET, (("MLT_BDPT_MAX_DEPTH", 4),)),
     Program("integrators/aov.cl", (AOV_FIRST_HIT,)),
     Program("integrators/toy.cl", ENGINE_KERNELS + (TOY1D_QUADRATURE,), TOY_TARGET, (("MLT_TOY_1D", 1),)),
     Program("integrators/toy.cl", ENGINE_KERNELS + (TOY_QUADRATURE,), TOY_TARGET, (("MLT_TOY_IMAGE", 1),)),

@@ -27,12 +27,13 @@ import pyopencl as cl
 
 from mltcl.checkpoint import ChainCheckpoints
 from mltcl.device.constants import MLT_COUNT
-from mltcl.device.kernel_args import MMLT_LAYOUT, MMLT_TARGET
-from mltcl.errors import ParameterError
+from mltcl.device.kernel_args import MMLT_INIT_CHAINS, MMLT_LAYOUT, MMLT_POOL, MMLT_TARGET
+from mltcl.errors import BootstrapError, ParameterError
 from mltcl.integrators import registry
 from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
 from mltcl.integrators.bdpt import UNBOUNDED_CAP, length_means, world_sphere
-from mltcl.integrators.mlt_engine import MltEngine, chain_film_budget, run_chains, systematic_resample
+from mltcl.integrators.mlt_engine import (RNG_BOOTSTRAP, Bootstrap, MltEngine, _u32_key, chain_film_budget,
+                                         run_chains, systematic_resample)
 from mltcl.integrators.pssmlt import chain_engine, chain_job, default_chains, pss_steps, summary as pssmlt_summary
 
 ENTRY = "integrators/mmlt.cl"
@@ -60,13 +61,17 @@ def layout(dev, prg):
     return int(out[0]), int(out[1]), int(out[2])
 
 
-def allot_chains(I: np.ndarray, tags: np.ndarray, depths: List[int], n_chains: int, u: float):
-    """One chain for each path length with b_k > 0 (its light would otherwise be lost), the
-    rest in proportion to b_k (largest-remainder rounding); then each length's start samples
-    by systematic resampling of its own bootstrap samples. Returns the bootstrap indices,
-    grouped by length in the order of ``depths``."""
+def allot_chains(I: np.ndarray, tags: np.ndarray, depths: List[int], n_chains: int, u: float, b=None):
+    """One chain for each path length with b_k > 0 and a sample with I > 0 (its light would
+    otherwise be lost), the rest in proportion to b_k (largest-remainder rounding; b: given
+    per length in the order of ``depths``, else the mean I of each length's samples); then
+    each length's start samples by systematic resampling of its own samples ∝ I. Returns
+    the sample indices, grouped by length in the order of ``depths``."""
     I = I.astype(np.float64)
-    b = np.array([I[tags == k].mean() if np.any(tags == k) else 0.0 for k in depths])
+    if b is None:
+        b = [I[tags == k].mean() if np.any(tags == k) else 0.0 for k in depths]
+    b = np.array(b, np.float64)
+    b = np.where([np.any(I[tags == k] > 0) for k in depths], b, 0.0)
     live = b > 0
     share = (n_chains - int(live.sum())) * b / b.sum()
     n = np.floor(share).astype(np.int64)
@@ -83,53 +88,141 @@ def allot_chains(I: np.ndarray, tags: np.ndarray, depths: List[int], n_chains: i
     return np.concatenate(out).astype(np.uint32)
 
 
+def cross_fit(halves):
+    """Unbiased combination of independent unbiased estimates of one mean. ``halves``: per
+    estimator two independent halves, each (mean, per-sample variance, samples). Weighting
+    each estimate by its own variance estimate biases the result (on heavy tails a high mean
+    comes with a high variance, so it gets less weight: the mean came out 16% low on slit);
+    here each half's means are combined with inverse-variance weights from the other half
+    (independent of them), and the two combinations averaged. A half that saw no variation
+    gets no weight (all of them none: weights by samples). Returns (estimate, its standard
+    error from the per-sample variances of all samples)."""
+    est = []
+    for h in (0, 1):
+        m = np.array([e[h][0] for e in halves])
+        n = np.array([e[h][2] for e in halves], np.float64)
+        var_other = np.array([e[1 - h][1] for e in halves])
+        w = np.where(var_other > 0, n / np.where(var_other > 0, var_other, 1.0), 0.0)
+        if not w.sum() > 0:
+            w = n
+        est.append(float((w * m).sum() / w.sum()) if w.sum() > 0 else 0.0)
+    prec = 0.0
+    for e in halves:
+        n = e[0][2] + e[1][2]
+        v = (e[0][1] * e[0][2] + e[1][1] * e[1][2]) / n if n else 0.0
+        prec += n / v if v > 0 else 0.0
+    return 0.5 * (est[0] + est[1]), (float(1 / np.sqrt(prec)) if prec > 0 else 0.0)
+
+
+def _moments(x: np.ndarray):
+    """(mean, per-sample variance, samples) of x."""
+    return (float(x.mean()), float(x.var(ddof=1)), len(x)) if len(x) > 1 else (float(x.sum()), 0.0, len(x))
+
+
+class CandidatePool:
+    """The bootstrap of mmlt (Tungsten's and pbrt's start-state pool): n points of the
+    bootstrap stream, point i exploring length k = depth_lo + i mod n_depths, each with
+    every strategy s of that length as a candidate of weight f[i, s] = f_k (mmlt_pool).
+    Per length, the mean over points of sum_s f[i, s] / n_strat is BDPT's (MIS-combined)
+    estimate of b_k from paths of exactly that layout, far less noisy than one strategy per
+    point, and the pool holds n_strat candidates per point for one subpath pair's work."""
+
+    def __init__(self, f: np.ndarray, depths: List[int], seconds: float, key: int):
+        self.f, self.depths, self.seconds, self.key = f, depths, seconds, key
+        n, self.width = f.shape
+        self.tag = (depths[0] + np.arange(n) % len(depths)).astype(np.uint32)
+
+    @classmethod
+    def render(cls, dev, prg, target, key: int, n: int, depths: List[int], cap: int, batch: int = 1 << 16):
+        t0 = _time.perf_counter()
+        width = cap + 1
+        f = np.empty((n, width), np.float32)
+        m_max = min(batch, n)
+        buf = dev.empty(4 * width * m_max)
+        knl = cl.Kernel(prg, MMLT_POOL.name)
+        for base in range(0, n, m_max):
+            m = min(m_max, n - base)
+            dev.launch(knl, m, *MMLT_POOL.bind(target=target, key=key, index_base=base, n=m, out_f=buf))
+            cl.enqueue_copy(dev.queue, f[base:base + m], buf).wait()
+        return cls(f, depths, _time.perf_counter() - t0, key)
+
+    @staticmethod
+    def strategies(k: int) -> int:
+        return 1 if k == 1 else k + 1         # kernels/integrators/mmlt.cl mmlt_strategies
+
+    def point_means(self, k: int) -> np.ndarray:
+        """Per point of length k: sum_s f / n_strat (float64)."""
+        return self.f[self.tag == k].astype(np.float64).sum(1) / self.strategies(k)
+
+    def halves(self, k: int):
+        """The two independent halves (alternate points) of length k as (mean, variance, n)."""
+        g = self.point_means(k)
+        return _moments(g[0::2]), _moments(g[1::2])
+
+    def bootstrap(self) -> Bootstrap:
+        """The pool as the engine's Bootstrap (its candidates flattened: index (cap + 1) i + s),
+        kept in checkpoints with the chains."""
+        I = np.ascontiguousarray(self.f.reshape(-1))
+        b = float(sum(self.point_means(k).mean() for k in self.depths if np.any(self.tag == k)))
+        return Bootstrap(len(I), I, b, 0.0, self.seconds, self.key, np.repeat(self.tag, self.width))
+
+    @classmethod
+    def of_bootstrap(cls, bs: Bootstrap, depths: List[int], cap: int):
+        return cls(bs.I.reshape(-1, cap + 1), depths, bs.seconds, bs.key)
+
+
+class PoolChains(MltEngine):
+    """MltEngine whose chains start from pool candidates (kernels/integrators/mmlt.cl
+    mmlt_init_chains): indices are candidate indices (cap + 1) point + strategy."""
+
+    def init_chains(self, indices: Optional[np.ndarray] = None) -> np.ndarray:
+        if indices is None:
+            raise ParameterError("mmlt chains start from candidates chosen by allot_chains")
+        cand = np.ascontiguousarray(indices, np.uint32)
+        self.boot_index = cand
+        self.dev.launch(cl.Kernel(self.prg, MMLT_INIT_CHAINS.name), self.n_chains, *MMLT_INIT_CHAINS.bind(
+            target=self.target, key=self.key_boot, n_chains=self.n_chains, n_dims=self.n_dims, aos=int(self.aos),
+            candidate=self.dev.buffer(cand), u_cur=self.u_buf, chain_I=self.I_buf, chain_L=self.L_buf,
+            chain_film=self.film_buf, chain_tag=self.tag_buf))
+        cl.enqueue_copy(self.dev.queue, self.tags, self.tag_buf).wait()
+        self.set_norm(np.full(self.n_chains, self.bootstrap_result.b), np.ones(self.n_chains))
+        return cand
+
+
 class DepthNorm:
-    """Per-length b_k and the chains' normalisation. Two unbiased estimates of each b_k are
-    combined with inverse-variance weights: BDPT's (length_means: every strategy of a sample
-    counts) and the mean of the independent samples of f_k (the bootstrap, then every large
-    step of that length's chains), whose variance per sample is the bootstrap's."""
+    """Per-length b_k and the chains' normalisation, fixed for the render: the cross-fitted
+    combination (cross_fit) of two unbiased estimates, BDPT's (length_means, two independent
+    passes: every strategy of a sample counts, every length from one sample) and the
+    candidate pool's."""
 
-    def __init__(self, eng: MltEngine, depths: List[int], bdpt_mean, bdpt_var):
-        bs = eng.bootstrap_result
-        self.eng, self.depths = eng, depths
-        I64 = bs.I.astype(np.float64)
-        self.boot_sum = {k: float(I64[bs.tag == k].sum()) for k in depths}
-        self.boot_n = {k: int(np.count_nonzero(bs.tag == k)) for k in depths}
-        self.var_I = {k: float(I64[bs.tag == k].var()) if self.boot_n[k] > 1 else 0.0 for k in depths}
+    def __init__(self, eng, depths: List[int], pool: CandidatePool, bd_halves):
+        self.eng, self.depths, self.pool = eng, depths, pool
         self.chains = {k: int(np.count_nonzero(eng.tags == k)) for k in depths}
-        self.bdpt = {k: (float(bdpt_mean[k - 1]), float(bdpt_var[k - 1])) for k in depths}
-        self.n_b = dict(self.boot_n)
-        self.b = {}
-        self.b_se = {}
-        self.update({k: 0 for k in depths}, {k: 0.0 for k in depths})
-
-    def update(self, n_large, large_sum):
-        for k in self.depths:
-            n = self.boot_n[k] + n_large[k]
-            b_u = (self.boot_sum[k] + large_sum[k]) / n if n else 0.0
-            v_u = self.var_I[k] / n if n else 0.0
-            b_d, v_d = self.bdpt[k]
-            if v_u > 0 and v_d > 0:
-                b, v = (b_u / v_u + b_d / v_d) / (1 / v_u + 1 / v_d), 1 / (1 / v_u + 1 / v_d)
-            elif v_d > 0:         # the independent samples saw no (varying) light
-                b, v = b_d, v_d
-            else:
-                b, v = (b_u, v_u) if v_u > 0 else (max(b_u, b_d), 0.0)
-            self.b[k], self.b_se[k], self.n_b[k] = b, float(np.sqrt(v)), n
-        tags = self.eng.tags
+        self.b, self.b_se, self.b_pool, self.b_bdpt, self.b_bdpt_se = {}, {}, {}, {}, {}
+        for k in depths:
+            bd = [(float(m[k - 1]), float(v[k - 1]), int(n)) for m, v, n in bd_halves]
+            pool_h = pool.halves(k)
+            self.b[k], self.b_se[k] = cross_fit([bd, pool_h])
+            self.b_bdpt[k], self.b_bdpt_se[k] = cross_fit([bd])
+            self.b_pool[k] = cross_fit([pool_h])
+        tags = eng.tags
         live = [self.b[int(k)] for k in tags]
         if all(b > 0 for b in live):
-            scale = np.array([self.eng.n_chains / self.chains[int(k)] for k in tags], np.float64)
-            self.eng.set_norm(np.array(live, np.float64), scale)
+            scale = np.array([eng.n_chains / self.chains[int(k)] for k in tags], np.float64)
+            eng.set_norm(np.array(live, np.float64), scale)
+        else:
+            raise BootstrapError("a path length with chains has b = 0")
 
-    def after_launch(self, eng: MltEngine):
-        counts = eng.chain_counters()[:, MLT_COUNT["proposed_large"]]
-        n_large, large_sum = {}, {}
-        for k in self.depths:
-            sel = eng.tags == k
-            n_large[k] = int(counts[sel].sum())
-            large_sum[k] = float(eng.large_sum_chain[sel].sum())
-        self.update(n_large, large_sum)
+
+def bdpt_halves(ctx, cap: int, seed: int, rr_depth: int, seconds: float):
+    """Two independent length_means passes (seeds derived from the render's, distinct from
+    every render seed's BDPT stream): per pass (means, per-sample variances, samples)."""
+    out = []
+    for h in (1, 2):
+        s = _u32_key(seed, RNG_BOOTSTRAP + 16 * h) & 0x7FFFFFFF
+        m, v, n = length_means(ctx, cap, NORM_SAMPLES // 2, s, rr_depth, min_seconds=seconds / 2)
+        out.append((m, v * max(n - 1, 1), n))       # length_means gives the variance of the mean
+    return out
 
 
 def _direct_image(ctx, job, spp: int, seed: int, rr_depth: int) -> np.ndarray:
@@ -167,40 +260,48 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
     world = world_sphere(ctx.scene)
     steps = pss_steps(settings, n_dims, w, h, film_x)
 
+    def target_of(c):
+        return MMLT_TARGET.bind(scene=c.scene_args, world=world, depth_lo=depths[0], n_depths=len(depths))
+
     def make(c, n, offset=0):
-        target = MMLT_TARGET.bind(scene=c.scene_args, world=world, depth_lo=depths[0], n_depths=len(depths))
-        return MltEngine(c.device, c.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap}), target, n_dims, steps, n, seed,
-                         chain_offset=offset)
+        return PoolChains(c.device, c.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap}), target_of(c), n_dims, steps, n,
+                          seed, chain_offset=offset)
     t_start = _time.perf_counter()
     job = chain_job(ctx, "mmlt")
-    eng = chain_engine(job, make, n_chains, seed, n_dims, n_boot)
+    eng = chain_engine(job, make, n_chains, seed, n_dims, n_boot * (cap + 1))
     if job.resume is None:
         direct = None
         if direct_spp:
             direct = _direct_image(ctx, job, direct_spp, seed, rr_depth)
-        bd_mean, bd_var, _ = length_means(ctx, cap, NORM_SAMPLES, seed, rr_depth,
-                                          min_seconds=NORM_TIME_SHARE * settings.time if settings.time else 0.0)
+        bd_halves = bdpt_halves(ctx, cap, seed, rr_depth, NORM_TIME_SHARE * settings.time if settings.time else 0.0)
     else:                   # what those passes gave, from the checkpoint
         extra = ChainCheckpoints.extra_of(job.resume)
-        bd_mean, bd_var, direct = extra["bd_mean"], extra["bd_var"], extra.get("direct")
+        bd_halves = list(zip(extra["bd_mean"], extra["bd_var"], (int(n) for n in extra["bd_n"])))
+        direct = extra.get("direct")
     film, budget = chain_film_budget(ctx, settings, progress, t_start)
     ckpts = ChainCheckpoints(job, eng, film, budget, extra=dict(
-        bd_mean=bd_mean, bd_var=bd_var, **({} if direct is None else {"direct": direct})))
+        bd_mean=np.array([h[0] for h in bd_halves]), bd_var=np.array([h[1] for h in bd_halves]),
+        bd_n=np.array([h[2] for h in bd_halves], np.int64), **({} if direct is None else {"direct": direct})))
     if job.resume is None:
-        boot = eng.bootstrap(n_boot)
+        pool = CandidatePool.render(dev, prg, target_of(ctx), _u32_key(seed, RNG_BOOTSTRAP), n_boot, depths, cap)
+        eng.bootstrap_result = pool.bootstrap()
+        boot = eng.bootstrap_result
         live = sum(1 for k in depths if np.any(boot.I[boot.tag == k] > 0))
+        if live == 0:
+            raise BootstrapError(f"bootstrap found no light-carrying path in {n_boot} samples; "
+                                 "is every emitter occluded or black?")
         if live > n_chains:
             raise ParameterError(f"chains must be at least the number of path lengths that carry light ({live}), "
                                  f"got {n_chains}")
+        b_start = [cross_fit([[(float(m[k - 1]), float(v[k - 1]), int(n)) for m, v, n in bd_halves],
+                              pool.halves(k)])[0] for k in depths]
         u = np.random.default_rng([seed, 0x5EED]).random()
-        eng.init_chains(allot_chains(boot.I, boot.tag, depths, n_chains, u))
+        eng.init_chains(allot_chains(boot.I, boot.tag, depths, n_chains, u, b=b_start))
     else:
         ckpts.restore()        # the whole engine state (mltcl/checkpoint.py ChainCheckpoints)
         boot = eng.bootstrap_result
-    norm = DepthNorm(eng, depths, bd_mean, bd_var)
-    if job.resume is not None:
-        norm.after_launch(eng)  # b_k refined by the large steps so far, as after the last launch
-    ckpts.then = norm.after_launch
+        pool = CandidatePool.of_bootstrap(boot, depths, cap)
+    norm = DepthNorm(eng, depths, pool, bd_halves)
 
     result = RenderResult(image=None)
     with keep_partial(result, budget):
@@ -216,12 +317,15 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
     for k in depths:
         sel = eng.tags == k
         c = counts[sel].sum(0)
-        b_boot, se, n_k = boot.by_tag(k)
+        b_pool, se_pool = norm.b_pool[k]
+        n_k = int(np.count_nonzero(pool.tag == k))
         pl, al = int(c[MLT_COUNT["proposed_large"]]), int(c[MLT_COUNT["accepted_large"]])
         psm, asm = int(c[MLT_COUNT["proposed_small"]]), int(c[MLT_COUNT["accepted_small"]])
-        per_depth.append({"depth": k, "b": norm.b[k], "b_se": norm.b_se[k], "b_bdpt": norm.bdpt[k][0],
-                          "b_bdpt_se": float(np.sqrt(norm.bdpt[k][1])), "b_bootstrap": b_boot,
-                          "b_bootstrap_se": se, "bootstrap_samples": n_k, "b_samples": norm.n_b[k],
+        per_depth.append({"depth": k, "b": norm.b[k], "b_se": norm.b_se[k], "b_bdpt": norm.b_bdpt[k],
+                          "b_bdpt_se": norm.b_bdpt_se[k], "b_bootstrap": b_pool,
+                          "b_bootstrap_se": se_pool, "bootstrap_samples": n_k,
+                          "b_samples": n_k + sum(int(hh[2]) for hh in bd_halves),
+                          "candidates": int(np.count_nonzero(boot.I[boot.tag == k] > 0)),
                           "chains": int(sel.sum()),
                           "acceptance_large": al / pl if pl else None,
                           "acceptance_small": asm / psm if psm else None})
@@ -232,8 +336,8 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
     result.stats = {
         "integrator": "mmlt", "seed": seed, "seconds": el, "chains": n_chains,
         "mutations_per_pixel": n_mut / (w * h), "spp": n_mut / (w * h),
-        "bootstrap_samples": n_boot, "b": b_total, "b_bootstrap": float(boot.b * len(depths)),
-        "b_bootstrap_se": b_se, "b_samples": int(sum(norm.n_b.values())),
+        "bootstrap_samples": n_boot, "b": b_total, "b_bootstrap": float(sum(d["b_bootstrap"] for d in per_depth)),
+        "b_bootstrap_se": b_se, "b_samples": int(sum(d["b_samples"] for d in per_depth)),
         "bootstrap_seconds": boot.seconds, "p_large": p_large, "mis": bool(settings.mis),
         "pss_dims": n_dims, "max_depth": settings.max_depth, "rr_depth": rr_depth,
         "max_depth_effective": cap, "depth": settings.depth, "depths": per_depth, "direct_spp": direct_spp, **st,

@@ -17,12 +17,21 @@ from stats import ROOT, block_mean, small_cbox, tile_t_vs_reference
 def _engine(device, ctx, prg, n_chains, seed=11, **kw):
     from mltcl.device.kernel_args import MMLT_TARGET
     from mltcl.integrators.bdpt import world_sphere
-    from mltcl.integrators.mmlt import MmltSettings, layout
+    from mltcl.integrators.mmlt import MmltSettings, PoolChains, layout
     from mltcl.integrators.pssmlt import pss_steps
     n_dims, film_x, _ = layout(device, prg)
     target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=1, n_depths=5)
-    return mlt_engine.MltEngine(device, prg, target, n_dims, pss_steps(MmltSettings(), n_dims, 32, 32, film_x),
-                                n_chains, seed, **kw)
+    return PoolChains(device, prg, target, n_dims, pss_steps(MmltSettings(), n_dims, 32, 32, film_x),
+                      n_chains, seed, **kw)
+
+
+def _pool(device, ctx, prg, n, seed=11):
+    from mltcl.device.kernel_args import MMLT_TARGET
+    from mltcl.integrators.bdpt import world_sphere
+    from mltcl.integrators.mmlt import CandidatePool
+    target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=1, n_depths=5)
+    return CandidatePool.render(device, prg, target, mlt_engine._u32_key(seed, mlt_engine.RNG_BOOTSTRAP), n,
+                                [1, 2, 3, 4, 5], 5)
 
 
 def test_mmlt_chains_replay(device):
@@ -30,14 +39,16 @@ def test_mmlt_chains_replay(device):
     from mltcl.render import RenderContext
     ctx = RenderContext(small_cbox(32), device)
     prg = ctx.program("integrators/mmlt.cl", {"MLT_BDPT_MAX_DEPTH": 5})
+    pool = _pool(device, ctx, prg, 1 << 12)
     eng = _engine(device, ctx, prg, 256)
-    boot = eng.bootstrap(1 << 13)
-    # bootstrap sample i explores path length 1 + i mod 5
-    assert np.array_equal(boot.tag, 1 + np.arange(1 << 13) % 5)
+    eng.bootstrap_result = boot = pool.bootstrap()
+    # pool point i explores path length 1 + i mod 5; candidate (i, s) has index 6 i + s
+    assert np.array_equal(pool.tag, 1 + np.arange(1 << 12) % 5)
+    assert np.array_equal(boot.tag, np.repeat(pool.tag, 6)) and np.array_equal(boot.I, pool.f.reshape(-1))
     idx = allot_chains(boot.I, boot.tag, [1, 2, 3, 4, 5], 256, 0.5)
     eng.init_chains(idx)
-    # a chain's start recreated from its bootstrap index has the same f, bit for bit, and
-    # keeps that sample's length
+    # a chain's start recreated from its candidate has the same f, bit for bit, and keeps
+    # that candidate's length
     assert np.array_equal(eng.chain_I(), boot.I[idx]) and (eng.chain_I() > 0).all()
     assert np.array_equal(eng.tags, boot.tag[idx])
     eng.run(16, 0.3)
@@ -49,6 +60,57 @@ def test_mmlt_chains_replay(device):
         solo.init_chains(idx[c:c + 1])
         solo.run(16, 0.3)
         assert np.array_equal(solo.chain_u()[0], u_a[c]) and solo.chain_I()[0] == I_a[c]
+
+
+def test_pool_candidates_are_the_single_strategy_targets(device):
+    # mmlt_pool traces one subpath pair per point and connects every strategy of its length;
+    # each candidate (i, s) must be exactly f_k of point i with the strategy coordinate in
+    # stratum s, as a chain evaluates it (mmlt_init_chains traces only what strategy s
+    # needs): every candidate of 2^10 points, zero or not, bit for bit
+    from mltcl.render import RenderContext
+    ctx = RenderContext(small_cbox(32), device)
+    prg = ctx.program("integrators/mmlt.cl", {"MLT_BDPT_MAX_DEPTH": 5})
+    pool = _pool(device, ctx, prg, 1 << 10, seed=3)
+    boot = pool.bootstrap()
+    k = pool.tag.repeat(6)
+    s = np.tile(np.arange(6), 1 << 10)
+    cand = np.flatnonzero(s < np.where(k == 1, 1, k + 1)).astype(np.uint32)   # the strategies that exist
+    eng = _engine(device, ctx, prg, len(cand), seed=3)
+    eng.bootstrap_result = boot
+    eng.init_chains(cand)
+    assert np.array_equal(eng.chain_I(), boot.I[cand])
+    assert np.count_nonzero(boot.I[cand]) > 1000 and np.all(boot.I[s >= np.where(k == 1, 1, k + 1)] == 0)
+    # the pool's b_k (mean of sum_s f / n_strat per point) agrees with the single-strategy
+    # bootstrap's (mean f of one strategy picked per point) within 4 combined SEs
+    single = _engine(device, ctx, prg, 16, seed=5).bootstrap(1 << 16)
+    for d in (2, 3, 4):
+        g = pool.point_means(d)
+        b1, se1, _ = single.by_tag(d)
+        assert abs(g.mean() - b1) < 4 * np.hypot(g.std() / np.sqrt(len(g)), se1), (d, g.mean(), b1)
+
+
+def test_cross_fit_is_unbiased_on_heavy_tails():
+    # Two estimators of a mean of 1 from lognormal samples (sigma 2: per-sample relative
+    # variance e^4 - 1 = 54, like slit's rare bright paths), 2000 samples each, 3000
+    # replicates (seed 7). Weighting each estimate by its own variance estimate comes out
+    # 4.4% low here (a high mean comes with a high variance estimate); the cross-fitted
+    # combination's mean must be within 4 SEs (SE of the replicate mean ~0.35%) of 1 and
+    # catches a factor 1.05.
+    from mltcl.integrators.mmlt import _moments, cross_fit
+    rng = np.random.default_rng(7)
+    est, naive = [], []
+    for _ in range(3000):
+        a, b = rng.lognormal(-2.0, 2.0, 2000), rng.lognormal(-2.0, 2.0, 2000)
+        est.append(cross_fit([(_moments(a[0::2]), _moments(a[1::2])), (_moments(b[0::2]), _moments(b[1::2]))])[0])
+        va, vb = a.var(ddof=1), b.var(ddof=1)
+        naive.append((a.mean() / va + b.mean() / vb) / (1 / va + 1 / vb))
+    est = np.array(est)
+    se = est.std(ddof=1) / np.sqrt(len(est))
+    assert abs(est.mean() - 1) < 4 * se and se < 0.005, (est.mean(), se)
+    assert np.mean(naive) < 0.97       # the naive weighting this replaces is biased
+    # one estimator: its own mean; a half that saw no variation gets no weight
+    assert cross_fit([((2.0, 1.0, 10), (4.0, 1.0, 10))])[0] == 3.0
+    assert cross_fit([((2.0, 1.0, 10), (2.0, 1.0, 10)), ((0.0, 0.0, 10), (0.0, 0.0, 10))])[0] == 2.0
 
 
 def test_chains_are_allotted_by_length_weight():
