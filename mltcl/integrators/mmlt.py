@@ -46,9 +46,23 @@ NORM_TIME_SHARE = 0.08
 # one ray per sample, stratified by pixel, where chains would sit on the emitter's pixels
 # (on cbox they took 56% of the chains).
 DIRECT_SPP = 16
+# Chains on a CPU (a GPU: pssmlt's default). More, shorter chains make smaller blotches, as
+# long as the pool keeps them apart (few chains starting from the same candidate): ajar at
+# 64 mutations per pixel, relMSE (seeds 1, 2): 4096 chains, 2^18 pool points: 0.097, 0.099;
+# 16384, 2^19: 0.065, 0.064; 32768, 2^19: 0.059, 0.062 (52% of the chains start apart);
+# 32768, 2^20: 0.051 (12 s of pool on a loaded machine). But shorter chains carry more of
+# the pool's start-up error: slit at 64 mutations per pixel (one bright candidate can draw
+# hundreds of chains): 4096, 2^18: 1.34, 0.38; 16384, 2^19: 6.4, 0.36; 32768, 2^20: 5.6.
+CPU_CHAINS = 16384
+# pool points per chain (the pool's default size, at least 2^18 points)
+POOL_PER_CHAIN = 32
 
 #: settings (declared in mltcl/integrators/registry.py MMLT)
 MmltSettings = registry.MMLT.settings_class()
+
+
+def default_mmlt_chains(dev) -> int:
+    return default_chains(dev) if dev.is_gpu else CPU_CHAINS
 
 
 def layout(dev, prg):
@@ -122,18 +136,20 @@ def _moments(x: np.ndarray):
 class CandidatePool:
     """The bootstrap of mmlt (Tungsten's and pbrt's start-state pool): n points of the
     bootstrap stream, point i exploring length k = depth_lo + i mod n_depths, each with
-    every strategy s of that length as a candidate of weight f[i, s] = f_k (mmlt_pool).
-    Per length, the mean over points of sum_s f[i, s] / n_strat is BDPT's (MIS-combined)
-    estimate of b_k from paths of exactly that layout, far less noisy than one strategy per
-    point, and the pool holds n_strat candidates per point for one subpath pair's work."""
+    every strategy s of that length as a candidate of weight f[i, s] = f_k (mmlt_pool), at
+    candidate index (cap + 1) i + s. Per length, the mean over points of
+    g_i = sum_s f[i, s] / n_strat is BDPT's (MIS-combined) estimate of b_k from paths of
+    exactly that layout, far less noisy than one strategy per point, and the pool holds
+    n_strat candidates per point for one subpath pair's work. g (float32) is what the
+    checkpoint keeps (the engine's Bootstrap); the candidates only serve the chains' start."""
 
-    def __init__(self, f: np.ndarray, depths: List[int], seconds: float, key: int):
-        self.f, self.depths, self.seconds, self.key = f, depths, seconds, key
-        n, self.width = f.shape
-        self.tag = (depths[0] + np.arange(n) % len(depths)).astype(np.uint32)
+    def __init__(self, g: np.ndarray, depths: List[int], seconds: float, key: int, f=None):
+        self.g, self.f, self.depths, self.seconds, self.key = g, f, depths, seconds, key
+        self.tag = (depths[0] + np.arange(len(g)) % len(depths)).astype(np.uint32)
 
     @classmethod
     def render(cls, dev, prg, target, key: int, n: int, depths: List[int], cap: int, batch: int = 1 << 16):
+        """Points 0 .. n - 1 of the bootstrap stream."""
         t0 = _time.perf_counter()
         width = cap + 1
         f = np.empty((n, width), np.float32)
@@ -144,31 +160,32 @@ class CandidatePool:
             m = min(m_max, n - base)
             dev.launch(knl, m, *MMLT_POOL.bind(target=target, key=key, index_base=base, n=m, out_f=buf))
             cl.enqueue_copy(dev.queue, f[base:base + m], buf).wait()
-        return cls(f, depths, _time.perf_counter() - t0, key)
-
-    @staticmethod
-    def strategies(k: int) -> int:
-        return 1 if k == 1 else k + 1         # kernels/integrators/mmlt.cl mmlt_strategies
-
-    def point_means(self, k: int) -> np.ndarray:
-        """Per point of length k: sum_s f / n_strat (float64)."""
-        return self.f[self.tag == k].astype(np.float64).sum(1) / self.strategies(k)
+        tag = depths[0] + np.arange(n) % len(depths)
+        g = (f.astype(np.float64).sum(1) / np.where(tag == 1, 1, tag + 1)).astype(np.float32)   # mmlt_strategies
+        return cls(g, depths, _time.perf_counter() - t0, key, f=f)
 
     def halves(self, k: int):
         """The two independent halves (alternate points) of length k as (mean, variance, n)."""
-        g = self.point_means(k)
+        g = self.g[self.tag == k].astype(np.float64)
         return _moments(g[0::2]), _moments(g[1::2])
 
+    def candidates(self, k: int) -> Optional[int]:
+        """Candidates of length k that carry light (None for a pool restored from a checkpoint)."""
+        return None if self.f is None else int(np.count_nonzero(self.f[self.tag == k] > 0))
+
+    def starts(self, n_chains: int, u: float, b) -> np.ndarray:
+        """The chains' start candidates: allot_chains over the candidates."""
+        return allot_chains(self.f.reshape(-1), np.repeat(self.tag, self.f.shape[1]), self.depths, n_chains, u, b=b)
+
     def bootstrap(self) -> Bootstrap:
-        """The pool as the engine's Bootstrap (its candidates flattened: index (cap + 1) i + s),
-        kept in checkpoints with the chains."""
-        I = np.ascontiguousarray(self.f.reshape(-1))
-        b = float(sum(self.point_means(k).mean() for k in self.depths if np.any(self.tag == k)))
-        return Bootstrap(len(I), I, b, 0.0, self.seconds, self.key, np.repeat(self.tag, self.width))
+        """The pool as the engine's Bootstrap (kept in checkpoints with the chains): per point g
+        and its length."""
+        b = float(sum(self.g[self.tag == k].astype(np.float64).mean() for k in self.depths if np.any(self.tag == k)))
+        return Bootstrap(len(self.g), self.g, b, 0.0, self.seconds, self.key, self.tag)
 
     @classmethod
-    def of_bootstrap(cls, bs: Bootstrap, depths: List[int], cap: int):
-        return cls(bs.I.reshape(-1, cap + 1), depths, bs.seconds, bs.key)
+    def of_bootstrap(cls, bs: Bootstrap, depths: List[int]):
+        return cls(bs.I, depths, bs.seconds, bs.key)
 
 
 class PoolChains(MltEngine):
@@ -197,7 +214,6 @@ class DepthNorm:
 
     def __init__(self, eng, depths: List[int], pool: CandidatePool, bd_halves):
         self.eng, self.depths, self.pool = eng, depths, pool
-        self.chains = {k: int(np.count_nonzero(eng.tags == k)) for k in depths}
         self.b, self.b_se, self.b_pool, self.b_bdpt, self.b_bdpt_se = {}, {}, {}, {}, {}
         for k in depths:
             bd = [(float(m[k - 1]), float(v[k - 1]), int(n)) for m, v, n in bd_halves]
@@ -205,13 +221,17 @@ class DepthNorm:
             self.b[k], self.b_se[k] = cross_fit([bd, pool_h])
             self.b_bdpt[k], self.b_bdpt_se[k] = cross_fit([bd])
             self.b_pool[k] = cross_fit([pool_h])
+        self.apply(eng)
+
+    def apply(self, eng) -> None:
+        """The chains' normalisation (b of their length, chains / chains of their length)."""
         tags = eng.tags
+        self.chains = {k: int(np.count_nonzero(tags == k)) for k in self.depths}
         live = [self.b[int(k)] for k in tags]
-        if all(b > 0 for b in live):
-            scale = np.array([eng.n_chains / self.chains[int(k)] for k in tags], np.float64)
-            eng.set_norm(np.array(live, np.float64), scale)
-        else:
+        if not all(b > 0 for b in live):
             raise BootstrapError("a path length with chains has b = 0")
+        scale = np.array([eng.n_chains / self.chains[int(k)] for k in tags], np.float64)
+        eng.set_norm(np.array(live, np.float64), scale)
 
 
 def bdpt_halves(ctx, cap: int, seed: int, rr_depth: int, seconds: float):
@@ -250,11 +270,8 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
     p_large = float(settings.p_large)
     dev, ps = ctx.device, ctx.packed
     w, h = ps.width, ps.height
-    n_chains = int(settings.chains) if settings.chains is not None else default_chains(dev)
-    # a large pool keeps few chains starting from the same sample (duplicates stay together
-    # for many small steps: bright blobs). ajar, 4096 chains, 16 mutations per pixel, relMSE
-    # (2 seeds): 0.96 with 2^17 samples, 0.38 with 2^19, 0.30 with 2^21
-    n_boot = int(settings.bootstrap) if settings.bootstrap is not None else max(256 * n_chains, 1 << 18)
+    n_chains = int(settings.chains) if settings.chains is not None else default_mmlt_chains(dev)
+    n_boot = int(settings.bootstrap) if settings.bootstrap is not None else max(POOL_PER_CHAIN * n_chains, 1 << 18)
     prg = ctx.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap})
     n_dims, film_x, _ = layout(dev, prg)
     world = world_sphere(ctx.scene)
@@ -284,9 +301,8 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
         bd_n=np.array([h[2] for h in bd_halves], np.int64), **({} if direct is None else {"direct": direct})))
     if job.resume is None:
         pool = CandidatePool.render(dev, prg, target_of(ctx), _u32_key(seed, RNG_BOOTSTRAP), n_boot, depths, cap)
-        eng.bootstrap_result = pool.bootstrap()
-        boot = eng.bootstrap_result
-        live = sum(1 for k in depths if np.any(boot.I[boot.tag == k] > 0))
+        eng.bootstrap_result = boot = pool.bootstrap()
+        live = sum(1 for k in depths if pool.candidates(k))
         if live == 0:
             raise BootstrapError(f"bootstrap found no light-carrying path in {n_boot} samples; "
                                  "is every emitter occluded or black?")
@@ -296,11 +312,11 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
         b_start = [cross_fit([[(float(m[k - 1]), float(v[k - 1]), int(n)) for m, v, n in bd_halves],
                               pool.halves(k)])[0] for k in depths]
         u = np.random.default_rng([seed, 0x5EED]).random()
-        eng.init_chains(allot_chains(boot.I, boot.tag, depths, n_chains, u, b=b_start))
+        eng.init_chains(pool.starts(n_chains, u, b_start))
     else:
         ckpts.restore()        # the whole engine state (mltcl/checkpoint.py ChainCheckpoints)
         boot = eng.bootstrap_result
-        pool = CandidatePool.of_bootstrap(boot, depths, cap)
+        pool = CandidatePool.of_bootstrap(boot, depths)
     norm = DepthNorm(eng, depths, pool, bd_halves)
 
     result = RenderResult(image=None)
@@ -325,7 +341,8 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
                           "b_bdpt_se": norm.b_bdpt_se[k], "b_bootstrap": b_pool,
                           "b_bootstrap_se": se_pool, "bootstrap_samples": n_k,
                           "b_samples": n_k + sum(int(hh[2]) for hh in bd_halves),
-                          "candidates": int(np.count_nonzero(boot.I[boot.tag == k] > 0)),
+                          "candidates": pool.candidates(k),
+                          "distinct_starts": int(len(np.unique(np.asarray(eng.boot_index)[sel]))),
                           "chains": int(sel.sum()),
                           "acceptance_large": al / pl if pl else None,
                           "acceptance_small": asm / psm if psm else None})

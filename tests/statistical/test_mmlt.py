@@ -43,14 +43,16 @@ def test_mmlt_chains_replay(device):
     eng = _engine(device, ctx, prg, 256)
     eng.bootstrap_result = boot = pool.bootstrap()
     # pool point i explores path length 1 + i mod 5; candidate (i, s) has index 6 i + s
-    assert np.array_equal(pool.tag, 1 + np.arange(1 << 12) % 5)
-    assert np.array_equal(boot.tag, np.repeat(pool.tag, 6)) and np.array_equal(boot.I, pool.f.reshape(-1))
-    idx = allot_chains(boot.I, boot.tag, [1, 2, 3, 4, 5], 256, 0.5)
+    assert np.array_equal(pool.tag, 1 + np.arange(1 << 12) % 5) and np.array_equal(boot.tag, pool.tag)
+    b = [pool.g[pool.tag == k].mean() for k in (1, 2, 3, 4, 5)]
+    idx = pool.starts(256, 0.5, b)
+    I = pool.f.reshape(-1)
+    assert np.array_equal(idx, allot_chains(I, np.repeat(pool.tag, 6), [1, 2, 3, 4, 5], 256, 0.5, b))
     eng.init_chains(idx)
     # a chain's start recreated from its candidate has the same f, bit for bit, and keeps
     # that candidate's length
-    assert np.array_equal(eng.chain_I(), boot.I[idx]) and (eng.chain_I() > 0).all()
-    assert np.array_equal(eng.tags, boot.tag[idx])
+    assert np.array_equal(eng.chain_I(), I[idx]) and (eng.chain_I() > 0).all()
+    assert np.array_equal(eng.tags, pool.tag[idx // 6])
     eng.run(16, 0.3)
     u_a, I_a = eng.chain_u(), eng.chain_I()
     # one chain alone, from (seed, chain index, its start): the same states as in the full run
@@ -71,20 +73,20 @@ def test_pool_candidates_are_the_single_strategy_targets(device):
     ctx = RenderContext(small_cbox(32), device)
     prg = ctx.program("integrators/mmlt.cl", {"MLT_BDPT_MAX_DEPTH": 5})
     pool = _pool(device, ctx, prg, 1 << 10, seed=3)
-    boot = pool.bootstrap()
+    I = pool.f.reshape(-1)
     k = pool.tag.repeat(6)
     s = np.tile(np.arange(6), 1 << 10)
     cand = np.flatnonzero(s < np.where(k == 1, 1, k + 1)).astype(np.uint32)   # the strategies that exist
     eng = _engine(device, ctx, prg, len(cand), seed=3)
-    eng.bootstrap_result = boot
+    eng.bootstrap_result = pool.bootstrap()
     eng.init_chains(cand)
-    assert np.array_equal(eng.chain_I(), boot.I[cand])
-    assert np.count_nonzero(boot.I[cand]) > 1000 and np.all(boot.I[s >= np.where(k == 1, 1, k + 1)] == 0)
-    # the pool's b_k (mean of sum_s f / n_strat per point) agrees with the single-strategy
+    assert np.array_equal(eng.chain_I(), I[cand])
+    assert np.count_nonzero(I[cand]) > 1000 and np.all(I[s >= np.where(k == 1, 1, k + 1)] == 0)
+    # the pool's b_k (mean of g = sum_s f / n_strat per point) agrees with the single-strategy
     # bootstrap's (mean f of one strategy picked per point) within 4 combined SEs
     single = _engine(device, ctx, prg, 16, seed=5).bootstrap(1 << 16)
     for d in (2, 3, 4):
-        g = pool.point_means(d)
+        g = pool.g[pool.tag == d].astype(np.float64)
         b1, se1, _ = single.by_tag(d)
         assert abs(g.mean() - b1) < 4 * np.hypot(g.std() / np.sqrt(len(g)), se1), (d, g.mean(), b1)
 
