@@ -3,19 +3,20 @@ chains (the Metropolis engine, kernels/integrators/mlt_engine.h) whose target is
 strategy of a fixed path length, picked by a primary-sample coordinate
 (kernels/integrators/mmlt.cl).
 
-Every chain has a path length k (its tag) for its whole life. The bootstrap's sample i
-explores length depth_lo + i mod n_depths; per length k it gives b_k = mean f_k, the image
-of the paths of k segments integrated over the film. Chains are allotted to the lengths in
-proportion to b_k (at least one per length that carries light), and each length's chains
-start from its own bootstrap samples, resampled in proportion to their weights.
+Every chain has a path length k (its tag) for its whole life. The bootstrap is a candidate
+pool (CandidatePool): point i explores length depth_lo + i mod n_depths and gives every
+strategy of that length as a start candidate; per length k its points estimate b_k, the
+image of the paths of k segments integrated over the film. b_k is the cross-fitted
+combination (cross_fit) of that estimate and BDPT's (length_means), fixed for the render.
+Chains are allotted to the lengths in proportion to b_k (at least one per length that
+carries light), and each length's chains start from its own candidates, resampled in
+proportion to their weights.
 
 Normalisation per length (as Tungsten's multiplexed_mlt does, so that the split of chains
 between lengths cannot bias the image, pbrt-v4 #525): the image of length k is
     (W H / N_k) * sum over its mutations of w L / (I / b_k + p_mis),
 N_k its mutations. The engine computes scale_c * w L / (I / b_c + p_mis) per chain, with
 b_c = b_k and scale_c = chains / chains_k, and the film is scaled by W H / N (all mutations).
-Without large-step MIS, b_k is refined after every launch with that length's large steps
-(independent samples of the same f_k), as in pssmlt.
 """
 from __future__ import annotations
 
@@ -302,6 +303,8 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
     if job.resume is None:
         pool = CandidatePool.render(dev, prg, target_of(ctx), _u32_key(seed, RNG_BOOTSTRAP), n_boot, depths, cap)
         eng.bootstrap_result = boot = pool.bootstrap()
+        if hasattr(eng, "boot_share"):   # several devices (MultiEngine): the pool ran on the first, so
+            eng.boot_share = np.full(len(eng.contexts), 1.0 / len(eng.contexts))    # equal blocks of chains
         live = sum(1 for k in depths if pool.candidates(k))
         if live == 0:
             raise BootstrapError(f"bootstrap found no light-carrying path in {n_boot} samples; "
@@ -373,7 +376,8 @@ def summary(st: dict) -> str:
     for d in st.get("depths", []):
         if d["chains"] or d["b"] > 0:
             lines.append(f"  length {d['depth']:2d}: b = {d['b']:.4g} +- {d['b_se']:.2g} (BDPT {d['b_bdpt']:.4g}, "
-                         f"independent samples {d['b_bootstrap']:.4g}), {d['chains']} chains, acceptance large "
+                         f"pool {d['b_bootstrap']:.4g}), {d['chains']} chains ({d['distinct_starts']} distinct "
+                         f"starts), acceptance large "
                          f"{pct(d['acceptance_large'])}, small {pct(d['acceptance_small'])}")
     if st.get("direct_spp"):
         lines.append(f"  length  1 (camera sees an emitter): BDPT at {st['direct_spp']} spp")

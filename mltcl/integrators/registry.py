@@ -233,10 +233,11 @@ BDPT = IntegratorSpec(
 _P_LARGE = Setting("p_large", float, 0.3, "probability of a large-step mutation (default: pssmlt 0.3, mmlt 0.1)",
                    minimum=0.0, maximum=1.0, must="in [0, 1]", metavar="P")
 _MLT_SETTINGS = (
-    _int("chains", None, "number of Markov chains (default: 4096 on a CPU, 65536 on a GPU)"),
+    _int("chains", None, "number of Markov chains (default: 4096, mmlt 16384, on a CPU; 65536 on a GPU)"),
     _P_LARGE,
     _int("bootstrap", None, "bootstrap samples: chain starts are resampled from them (pssmlt: and b is "
-                            "estimated; default max(16 x chains, 2^17); mmlt: max(256 x chains, 2^18))"),
+                            "estimated; default max(16 x chains, 2^17); mmlt: candidate-pool points, every "
+                            "strategy of a point a candidate, default max(32 x chains, 2^18))"),
     Setting("mis", bool, False, "combine large steps with multiple importance sampling"),
     # Kelemen's exponential small step, in PSS units. Kelemen et al. used [1/1024, 1/64];
     # smaller steps win on scenes lit through narrow gaps (bench_mlt on ajar at 30 s:
