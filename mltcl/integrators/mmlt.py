@@ -20,6 +20,7 @@ b_c = b_k and scale_c = chains / chains_k, and the film is scaled by W H / N (al
 """
 from __future__ import annotations
 
+import functools
 import time as _time
 from typing import List, Optional
 
@@ -207,6 +208,14 @@ class PoolChains(MltEngine):
         return cand
 
 
+def make_engine(c, n: int, offset: int = 0, *, cap: int, depth_lo: int, n_depths: int, world, n_dims: int,
+                steps, seed: int):
+    """The PoolChains of n chains from chain ``offset`` on RenderContext c."""
+    target = MMLT_TARGET.bind(scene=c.scene_args, world=world, depth_lo=depth_lo, n_depths=n_depths)
+    return PoolChains(c.device, c.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap}), target, n_dims, steps, n, seed,
+                      chain_offset=offset)
+
+
 class DepthNorm:
     """Per-length b_k and the chains' normalisation, fixed for the render: the cross-fitted
     combination (cross_fit) of two unbiased estimates, BDPT's (length_means, two independent
@@ -247,11 +256,12 @@ def bdpt_halves(ctx, cap: int, seed: int, rr_depth: int, seconds: float):
 
 
 def _direct_image(ctx, job, spp: int, seed: int, rr_depth: int) -> np.ndarray:
-    """Paths of one segment by BDPT's (0, 2) strategy, on the render's devices (without its
-    checkpoint: the result goes into the mmlt checkpoint)."""
+    """Paths of one segment by BDPT's (0, 2) strategy, on the render's devices or cluster
+    (without its checkpoint: the result goes into the mmlt checkpoint)."""
     from mltcl.integrators import units
     from mltcl.integrators.bdpt import BdptSettings, run_bdpt
-    saved, ctx.job = ctx.job, units.Job(contexts=job.contexts)
+    saved, ctx.job = ctx.job, units.Job(contexts=job.contexts, client=job.client, scene=job.scene,
+                                       scene_hash=job.scene_hash)
     try:
         return run_bdpt(ctx, BdptSettings(spp=spp, seed=seed, max_depth=1, rr_depth=rr_depth, only_s=0)).image
     finally:
@@ -281,11 +291,11 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
     def target_of(c):
         return MMLT_TARGET.bind(scene=c.scene_args, world=world, depth_lo=depths[0], n_depths=len(depths))
 
-    def make(c, n, offset=0):
-        return PoolChains(c.device, c.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap}), target_of(c), n_dims, steps, n,
-                          seed, chain_offset=offset)
+    # picklable: cluster workers build their own engines (mltcl/cluster_mlt.py)
+    make = functools.partial(make_engine, cap=cap, depth_lo=depths[0], n_depths=len(depths), world=world,
+                             n_dims=n_dims, steps=steps, seed=seed)
     t_start = _time.perf_counter()
-    job = chain_job(ctx, "mmlt")
+    job = chain_job(ctx, "mmlt", cluster=True)
     eng = chain_engine(job, make, n_chains, seed, n_dims, n_boot * (cap + 1))
     if job.resume is None:
         direct = None

@@ -67,8 +67,10 @@ def test_local_cluster_renders_the_one_process_mlt_image(client, integrator):
     for k in ("b", "mutations", "accepted_small", "accepted_large", "proposed_large"):
         assert res.stats[k] == one.stats[k], k
     share = res.stats["device_share"]
-    # both workers ran bootstrap ranges and chain rounds
-    assert len(share) == 2 and all(d["units"] > d["bootstrap_ranges"] > 0 for d in share), share
+    # both workers ran chain rounds; pssmlt's bootstrap ranges too (mmlt's candidate pool is
+    # rendered on this process's device, mltcl/integrators/mmlt.py CandidatePool)
+    assert len(share) == 2 and all(d["units"] > d["bootstrap_ranges"] for d in share), share
+    assert all((d["bootstrap_ranges"] > 0) == (integrator == "pssmlt") for d in share), share
 
 
 def _kill_once(marker, flag):
