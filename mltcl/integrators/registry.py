@@ -300,9 +300,12 @@ MLT = IntegratorSpec(
         _int("chains", None, "number of Markov chains (default: 4096 on a CPU, 65536 on a GPU)"),
         _int("bootstrap", None, "bootstrap samples (MMLT's BDPT strategies) the chain starts are resampled from "
                                 "(default max(64 x chains, 2^18))"),
-        Setting("p_lens", float, 0.25, "probability of a lens perturbation (paths E S* D)", minimum=0.0,
+        # 20 s, seed 1, relMSE with (p_lens, p_caustic) = (0.25, 0.25) -> (0.5, 0.1): ajar 0.025 ->
+        # 0.016, cbox-spheres 0.029 -> 0.021, slit 0.14 -> 0.16 (within its seed-to-seed spread)
+        Setting("p_lens", float, 0.5, "probability of a lens perturbation (paths E S* D ..., with the multi-chain "
+                                      "extension)", minimum=0.0,
                 maximum=1.0, must="in [0, 1]", metavar="P"),
-        Setting("p_caustic", float, 0.25, "probability of a caustic perturbation (paths E D S+ D); the rest "
+        Setting("p_caustic", float, 0.1, "probability of a caustic perturbation (paths E D S+ D); the rest "
                                           "is the bidirectional mutation", minimum=0.0, maximum=1.0,
                 must="in [0, 1]", metavar="P"),
         _int("restart", None, "restart every chain from a fresh bootstrap after this many mutations per chain "
