@@ -35,7 +35,7 @@ import numpy as np
 
 from mltcl.errors import DeviceError, MltclError, ParameterError
 from mltcl.integrators.mlt_engine import (NCOUNT, RNG_BOOTSTRAP, Bootstrap, EngineStats, MltEngine, _u32_key,
-                                          start_indices)
+                                          restore_host_state, start_indices)
 
 #: bootstrap ranges per task slot at least (so that every worker gets several)
 BOOT_RANGES_PER_SLOT = 4
@@ -266,13 +266,4 @@ class ClusterEngine:
         per = dict(_PER_CHAIN, buf_u_buf=self.n_dims)
         self.bufs = [{k: np.ascontiguousarray(st[k][off * m:(off + n) * m]) for k, m in per.items()}
                      for off, n in self.blocks]
-        self.large_sum = float(st["host_large_sum"])
-        self.large_sum_chain = np.array(st["host_large_sum_chain"], np.float64)
-        self.iteration = int(st["host_iteration"])
-        self.boot_index = np.array(st["host_boot_index"], np.uint32) if st["host_boot_index"].size else None
-        n, b, se, secs, key = st["boot_scalars"]
-        tag = np.array(st["boot_tag"], np.uint32) if st["boot_tag"].size else None
-        self.bootstrap_result = Bootstrap(int(n), np.array(st["boot_I"], np.float32), float(b), float(se),
-                                          float(secs), int(key), tag)
-        self.stats.counts = np.array(st["stats_counts"], np.int64)
-        self.stats.mutations, self.stats.seconds = int(st["stats_scalars"][0]), float(st["stats_scalars"][1])
+        restore_host_state(self, st)

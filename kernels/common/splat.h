@@ -18,4 +18,14 @@ MLT_INLINE void splat_clear(__global float* rec, size_t slot)
     rec[MLT_SPLAT_FLOATS * slot + MLT_SPLAT_X] = MLT_SPLAT_EMPTY;
 }
 
+/* The 2 n_iter + 1 record slots of chain c in a Metropolis launch (one per state recorded:
+ * a proposal and a flushed state per iteration, the last state at the end), cleared. */
+MLT_INLINE __global float* splat_chain_records(__global float* rec, uint c, uint n_iter)
+{
+    uint n_slots = 2u * n_iter + 1u;
+    __global float* my_rec = rec + (size_t)MLT_SPLAT_FLOATS * n_slots * c;
+    for (uint s = 0u; s < n_slots; ++s) splat_clear(my_rec, s);
+    return my_rec;
+}
+
 #endif

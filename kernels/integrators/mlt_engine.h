@@ -108,9 +108,7 @@ __kernel void mlt_run(MLT_KARGS_mlt_run)
     if (c >= n_chains) return;
     MLT_TARGET_SETUP
     uint chain = chain_offset + c;
-    uint n_slots = 2u * n_iter + 1u;
-    __global float* my_rec = rec + (size_t)MLT_SPLAT_FLOATS * n_slots * c;
-    for (uint s = 0u; s < n_slots; ++s) splat_clear(my_rec, s);
+    __global float* my_rec = splat_chain_records(rec, c, n_iter);
 
     float I = chain_I[c];
     float3 L = load3(chain_L, c);

@@ -173,9 +173,7 @@ __kernel void pmlt_run(MLT_KARGS_pmlt_run)
     if (c >= n_chains) return;
     MLT_TARGET_SETUP
     uint chain = chain_offset + c;
-    uint n_slots = 2u * n_iter + 1u;
-    __global float* my_rec = rec + (size_t)MLT_SPLAT_FLOATS * n_slots * c;
-    for (uint q = 0u; q < n_slots; ++q) splat_clear(my_rec, q);
+    __global float* my_rec = splat_chain_records(rec, c, n_iter);
     int nx = (int)chain_n[c];
     if (nx < 3) return;
     PathVertex x[PMLT_MAX_V], y[PMLT_MAX_V];

@@ -237,13 +237,7 @@ class MltEngine:
     # ------------------------------------------------------------------ state
     def state(self) -> dict:
         """Everything the chains carry between launches, as numpy arrays and scalars."""
-        out = {}
-        for name, dtype in self.STATE_BUFFERS.items():
-            buf = getattr(self, name)
-            a = np.empty(buf.size // np.dtype(dtype).itemsize, dtype)
-            cl.enqueue_copy(self.dev.queue, a, buf)
-            out["buf_" + name] = a
-        self.dev.queue.finish()
+        out = read_state_buffers(self)
         if not self.aos:       # stored chain-major whatever the device's layout
             out["buf_u_buf"] = out["buf_u_buf"].reshape(self.n_dims, self.n_chains).T.reshape(-1).copy()
         for name in self.STATE_HOST:
@@ -267,17 +261,8 @@ class MltEngine:
                 raise ParameterError(f"chain state {name}: {a.nbytes} bytes, the engine's buffer {getattr(self, name).size}")
             cl.enqueue_copy(self.dev.queue, getattr(self, name), a)
         self.dev.queue.finish()
-        self.large_sum = float(st["host_large_sum"])
-        self.large_sum_chain = np.array(st["host_large_sum_chain"], np.float64)
         self.tags = np.array(st["host_tags"], np.uint32)
-        self.iteration = int(st["host_iteration"])
-        self.boot_index = np.array(st["host_boot_index"], np.uint32) if st["host_boot_index"].size else None
-        n, b, se, secs, key = st["boot_scalars"]
-        tag = np.array(st["boot_tag"], np.uint32) if st["boot_tag"].size else None
-        self.bootstrap_result = Bootstrap(int(n), np.array(st["boot_I"], np.float32), float(b), float(se),
-                                          float(secs), int(key), tag)
-        self.stats.counts = np.array(st["stats_counts"], np.int64)
-        self.stats.mutations, self.stats.seconds = int(st["stats_scalars"][0]), float(st["stats_scalars"][1])
+        restore_host_state(self, st)
 
     def check_layout(self, st) -> None:
         layout = [int(v) for v in st["layout"]]
@@ -331,6 +316,35 @@ class MltEngine:
         c = np.empty(NCOUNT * self.n_chains, np.uint32)
         cl.enqueue_copy(self.dev.queue, c, self.cnt_buf).wait()
         return c.reshape(self.n_chains, NCOUNT).astype(np.int64)
+
+
+def read_state_buffers(eng) -> dict:
+    """``buf_<name>``: a host copy of each of eng.STATE_BUFFERS (attribute -> dtype), read from
+    eng.dev."""
+    out = {}
+    for name, dtype in eng.STATE_BUFFERS.items():
+        buf = getattr(eng, name)
+        a = np.empty(buf.size // np.dtype(dtype).itemsize, dtype)
+        cl.enqueue_copy(eng.dev.queue, a, buf)
+        out["buf_" + name] = a
+    eng.dev.queue.finish()
+    return out
+
+
+def restore_host_state(eng, st) -> None:
+    """The host side of :meth:`MltEngine.state` back into eng (an MltEngine or anything that
+    keeps the same state, mltcl/cluster_mlt.py ClusterEngine): b's large-step sums, the
+    iteration, the chain starts, the bootstrap and the counters."""
+    eng.large_sum = float(st["host_large_sum"])
+    eng.large_sum_chain = np.array(st["host_large_sum_chain"], np.float64)
+    eng.iteration = int(st["host_iteration"])
+    eng.boot_index = np.array(st["host_boot_index"], np.uint32) if st["host_boot_index"].size else None
+    n, b, se, secs, key = st["boot_scalars"]
+    tag = np.array(st["boot_tag"], np.uint32) if st["boot_tag"].size else None
+    eng.bootstrap_result = Bootstrap(int(n), np.array(st["boot_I"], np.float32), float(b), float(se),
+                                     float(secs), int(key), tag)
+    eng.stats.counts = np.array(st["stats_counts"], np.int64)
+    eng.stats.mutations, eng.stats.seconds = int(st["stats_scalars"][0]), float(st["stats_scalars"][1])
 
 
 def chain_film_budget(ctx, settings, progress, t_start: float):

@@ -31,8 +31,8 @@ from mltcl.errors import BootstrapError, ParameterError
 from mltcl.integrators import registry
 from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
 from mltcl.integrators.bdpt import UNBOUNDED_CAP, length_means, world_sphere
-from mltcl.integrators.mlt_engine import (RNG_BOOTSTRAP, RNG_CHAIN, EngineStats, MltEngine, _u32_key, chain_film_budget, run_chains,
-                                          systematic_resample)
+from mltcl.integrators.mlt_engine import (RNG_BOOTSTRAP, RNG_CHAIN, EngineStats, MltEngine, _u32_key, chain_film_budget,
+                                          read_state_buffers, run_chains, systematic_resample)
 from mltcl.integrators.mmlt import NORM_SAMPLES, NORM_TIME_SHARE, _direct_image, layout
 from mltcl.integrators.pssmlt import chain_job, default_chains
 
@@ -141,13 +141,7 @@ class PathChains:
         return c.reshape(self.n_chains, len(PMLT_KIND), len(PMLT_COUNT)).astype(np.int64)
 
     def state(self) -> dict:
-        out = {}
-        for name, dtype in self.STATE_BUFFERS.items():
-            buf = getattr(self, name)
-            a = np.empty(buf.size // np.dtype(dtype).itemsize, dtype)
-            cl.enqueue_copy(self.dev.queue, a, buf)
-            out["buf_" + name] = a
-        self.dev.queue.finish()
+        out = read_state_buffers(self)
         for name in self.STATE_HOST:
             out["host_" + name] = np.asarray(getattr(self, name))
         out["stats_scalars"] = np.array([self.stats.mutations, self.stats.seconds])
