@@ -20,7 +20,16 @@
  * and pdf_rev (generating it from the other side); a strategy's weight follows from the
  * ratios of these along the path, squared for the power heuristic. Delta vertices (a
  * specular lobe sampled there) and delta-position lights (point lights) rule out the
- * strategies that would connect at them.
+ * strategies that would connect at them. A delta vertex's solid-angle densities are its
+ * lobe's discrete probabilities (the delta itself is common to every strategy left), turned
+ * into area densities with the edges' own cos / d^2, as for any other vertex: across a
+ * specular chain the 1 / d^2 of its inner edges then cancel from every ratio, so that, e.g.,
+ * light tracing and the camera path compare for E D S L as (1 / area of the light) against
+ * the camera's density at D, which is right for any mirror (SmallVCM's recursion does the
+ * same). pbrt's convention, a density of 1 after a delta vertex, leaves the ratio of two
+ * edges' squared lengths in: on slit (a light 3 m beyond a slit, a glass sphere in its fan)
+ * it gave the camera path most of the weight of the caustics and of the light's reflections,
+ * the noisiest strategy for them.
  *
  * Capacity: paths of up to MLT_BDPT_MAX_DEPTH segments (a compile-time -D; the host sets
  * it to max_depth, and to MLT_BDPT_UNBOUNDED_CAP for max_depth = -1). The vertices live in
@@ -223,8 +232,9 @@ MLT_INLINE uint bdpt_walk(const SceneData* sc, const Pss* ps, Ray ray, float3 be
         float pdf_rev_w = 0.0f;
         pdf_dir_w = bs.pdf_w;
         if (bs.delta) {
+            /* a delta lobe's densities are its discrete probabilities both ways (see MIS) */
             v->delta = 1;
-            pdf_dir_w = 0.0f;
+            pdf_rev_w = bsdf_delta_pdf(sc, m, s.uv, bs.wo, wi);
         } else {
             bsdf_eval(sc, m, s.uv, bs.wo, wi, &pdf_rev_w);
         }

@@ -69,8 +69,8 @@ MLT_INLINE int pmlt_start_path(const SceneData* sc, const Pss* ps, float4 world,
 
 /* BDPT's power-heuristic weight of strategy s for path z (n vertices) from its densities
  * (strategies as bdpt.h counts them: t >= 1, (1, 1) unused, no connection at a delta
- * vertex, a density generated from a delta vertex counted as 1 (bdpt.h's remap0); NEE's
- * light density taken as the light subpath origin's). */
+ * vertex, a delta vertex's densities its lobe's probabilities as bdpt.h's; NEE's light
+ * density taken as the light subpath origin's). */
 MLT_INLINE float pmlt_mis_weight(const SceneData* sc, const PathVertex* z, int n, const float* pc, const float* pl, int s)
 {
     float lp[PMLT_MAX_V + 1];
@@ -81,8 +81,8 @@ MLT_INLINE float pmlt_mis_weight(const SceneData* sc, const PathVertex* z, int n
         if (n == 2 && sp != 0) continue;
         if (sp > 0 && (!pmlt_connectible(sc, &z[t - 1]) || !pmlt_connectible(sc, &z[t]))) continue;
         float v = 0.0f;
-        for (int i = 0; i < t; ++i) v += i > 0 && z[i - 1].delta ? 0.0f : pmlt_log(pc[i]);
-        for (int i = t; i < n; ++i) v += i + 1 < n && z[i + 1].delta ? 0.0f : pmlt_log(pl[i]);
+        for (int i = 0; i < t; ++i) v += pmlt_log(pc[i]);
+        for (int i = t; i < n; ++i) v += pmlt_log(pl[i]);
         lp[sp] = v;
         mx = fmax(mx, v);
     }

@@ -124,9 +124,8 @@ MLT_INLINE float3 pmlt_delta_eval(const SceneData* sc, __global const Material* 
     float u_lobe = reflect ? 0.0f : 0x1.fffffep-1f;
     BsdfSample bs = bsdf_sample_mode(sc, m, uv, wi, u_lobe, (float2)(0.5f), MLT_TRANSPORT_RADIANCE);
     if (!bs.delta || !(bs.pdf_w > 0.0f) || dot(bs.wo, wo) < 1.0f - 1e-4f) return (float3)(0.0f);
-    BsdfSample back = bsdf_sample_mode(sc, m, uv, wo, u_lobe, (float2)(0.5f), MLT_TRANSPORT_RADIANCE);
     *p_fwd = bs.pdf_w;
-    *p_rev = back.delta && dot(back.wo, wi) >= 1.0f - 1e-4f ? back.pdf_w : 0.0f;
+    *p_rev = bsdf_delta_pdf(sc, m, uv, wo, wi);
     return bs.weight * bs.pdf_w;
 }
 
