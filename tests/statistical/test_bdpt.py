@@ -117,3 +117,21 @@ def test_weighted_strategy_images_sum_to_the_image(device, tmp_path):
             uw = read_image(str(tmp_path / n)).astype(np.float64)
             wt = read_image(str(tmp_path / n.replace("_unweighted", ""))).astype(np.float64)
             assert np.all(uw >= wt - 1e-6), n
+
+
+def test_specular_chains_weighted_toward_light_tracing_on_slit(device):
+    # slit: the light is 3 m outside a narrow slit and a glass sphere stands in its fan, so
+    # the light's reflections in the sphere (E D S L) and its caustic (E D S S L) are found
+    # by light tracing and almost never by the camera path. With pbrt's convention (a density
+    # of 1 after a delta vertex) the MIS ratio kept the squared lengths of the chain's edges
+    # and gave the camera path most of their weight: 64x64, 64 spp, these 4 seeds, relMSE
+    # 43.8, 9.8, 52.0, 24.2 against the 4x4 block means of the reference. With a delta
+    # vertex's densities its lobe's probabilities (bdpt.h, MIS): 1.97, 1.38, 1.62, 1.81.
+    ref = block_mean(read_image(os.path.join(ROOT, "tests", "refs", "slit.exr")).astype(np.float64), 4)
+    sc = mltcl.load_scene(os.path.join(ROOT, "scenes", "slit.xml"))
+    sc.camera.width = sc.camera.height = 64
+    rel = [float(np.mean((img - ref) ** 2 / (ref ** 2 + 1e-2)))
+           for img in (mltcl.render(sc, integrator="bdpt", spp=64, seed=s, device=device) for s in (11, 12, 13, 14))]
+    # bounds near the geometric middle of the two conventions' medians (1.7, 34) and of the
+    # new maximum and the old minimum (1.97, 9.8)
+    assert np.median(rel) < 7 and max(rel) < 4.5, rel
