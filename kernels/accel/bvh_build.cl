@@ -214,7 +214,7 @@ MLT_INLINE void build_node(uint gid, MLT_KARGS_bvh_build_level)
 
 /* each work-item takes open nodes gid, gid + global size, ...: on CPUs fewer work-groups
  * than nodes (PoCL's per-group overhead is ~1 us, as much as a small node's work) */
-__kernel void bvh_build_level(MLT_KARGS_bvh_build_level)
+__kernel MLT_KERNEL_HINT void bvh_build_level(MLT_KARGS_bvh_build_level)
 {
     for (uint gid = get_global_id(0); gid < n_open; gid += get_global_size(0))
         build_node(gid, lo, hi, open_start, open_count, open_id, open_rec, n_open, rec, level, max_leaf,

@@ -3,6 +3,13 @@
 #define MLT_PORTABLE_H
 
 #define MLT_INLINE inline
+/* On every entry point (__kernel MLT_KERNEL_HINT void name(...)): OpenCL C 1.2's
+ * vec_type_hint, saying the kernel computes in float4 (its float3 math). Intel's CPU runtime
+ * then does not vectorize across work-items: its 8-wide (AVX2) work-item vectorization of
+ * these kernels returns wrong values (2026.2: path_li's float3 result shifted by one float
+ * from lane to lane, garbage in the gaps; right at work-group sizes <= 4), see
+ * bench/bench_runtimes.py. PoCL and GPU compilers take it as a hint only. */
+#define MLT_KERNEL_HINT __attribute__((vec_type_hint(float4)))
 #define MLT_PI 3.14159265358979323846f
 #define MLT_INV_PI 0.31830988618379067154f
 #define MLT_INV_2PI 0.15915494309189533577f

@@ -19,7 +19,7 @@
 #include "scene/texture.h"
 #include "scene/bsdf.h"
 
-__kernel void aov_first_hit(MLT_KARGS_aov_first_hit)
+__kernel MLT_KERNEL_HINT void aov_first_hit(MLT_KARGS_aov_first_hit)
 {
     uint gid = get_global_id(0);
     SceneData sc; MLT_SCENE_INIT(sc);

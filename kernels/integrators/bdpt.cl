@@ -139,7 +139,7 @@ MLT_INLINE void bdpt_trace_pixel(const SceneData* sc, uint lid, uint pixel_base,
     if (bad) atomic_add(n_nonfinite, bad);
 }
 
-__kernel void bdpt_trace(MLT_KARGS_bdpt_trace)
+__kernel MLT_KERNEL_HINT void bdpt_trace(MLT_KARGS_bdpt_trace)
 {
     SceneData sc; MLT_SCENE_INIT(sc);
     bdpt_trace_pixel(&sc, get_global_id(0), pixel_base, pixel_count, world, seed, sample_base, spp, max_depth,
@@ -147,7 +147,7 @@ __kernel void bdpt_trace(MLT_KARGS_bdpt_trace)
 }
 
 /* The same samples as bdpt_trace, plus the per-strategy images. */
-__kernel void bdpt_trace_strategies(MLT_KARGS_bdpt_trace_strategies)
+__kernel MLT_KERNEL_HINT void bdpt_trace_strategies(MLT_KARGS_bdpt_trace_strategies)
 {
     SceneData sc; MLT_SCENE_INIT(sc);
     bdpt_trace_pixel(&sc, get_global_id(0), pixel_base, pixel_count, world, seed, sample_base, spp, max_depth,
@@ -155,7 +155,7 @@ __kernel void bdpt_trace_strategies(MLT_KARGS_bdpt_trace_strategies)
 }
 
 /* The same samples as bdpt_trace, plus each sample's luminance per path length (out_len). */
-__kernel void bdpt_trace_lengths(MLT_KARGS_bdpt_trace_lengths)
+__kernel MLT_KERNEL_HINT void bdpt_trace_lengths(MLT_KARGS_bdpt_trace_lengths)
 {
     SceneData sc; MLT_SCENE_INIT(sc);
     bdpt_trace_pixel(&sc, get_global_id(0), pixel_base, pixel_count, world, seed, sample_base, spp, max_depth,

@@ -57,7 +57,7 @@ MLT_INLINE float mlt_sanitize(float3* L, uint* nonfinite)
 
 /* Bootstrap: n independent samples x_i (PSS points i of the bootstrap stream); I(x_i) out.
  * Their weights are w_i = I(x_i) / p(x_i) with p = 1 on the unit hypercube. */
-__kernel void mlt_bootstrap(MLT_KARGS_mlt_bootstrap)
+__kernel MLT_KERNEL_HINT void mlt_bootstrap(MLT_KARGS_mlt_bootstrap)
 {
     uint gid = get_global_id(0);
     if (gid >= n) return;
@@ -80,7 +80,7 @@ __kernel void mlt_bootstrap(MLT_KARGS_mlt_bootstrap)
 #define MLT_PSS_STRIDE(aos, n_chains) ((aos) ? 1u : (n_chains))
 #define MLT_PSS_BASE(aos, c, n_dims) ((aos) ? (c) * (n_dims) : (c))
 
-__kernel void mlt_init_chains(MLT_KARGS_mlt_init_chains)
+__kernel MLT_KERNEL_HINT void mlt_init_chains(MLT_KARGS_mlt_init_chains)
 {
     uint c = get_global_id(0);
     if (c >= n_chains) return;
@@ -102,7 +102,7 @@ __kernel void mlt_init_chains(MLT_KARGS_mlt_init_chains)
 /* Advance every chain by n_iter iterations, starting at global iteration iter_base.
  * Records: (2 n_iter + 1) splat slots per chain (common/splat.h); unused slots are empty.
  * Mass = scale_c * weight * L / (I / b_c + pl_mis), pl_mis = p_large with MIS, else 0. */
-__kernel void mlt_run(MLT_KARGS_mlt_run)
+__kernel MLT_KERNEL_HINT void mlt_run(MLT_KARGS_mlt_run)
 {
     uint c = get_global_id(0);
     if (c >= n_chains) return;

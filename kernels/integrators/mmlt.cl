@@ -87,7 +87,7 @@ MLT_INLINE float3 mmlt_sample(const SceneData* sc, const Pss* ps, float4 world, 
 /* The layout the host sizes the chains' state by: out[0] the primary-sample dimensions of
  * the longest paths compiled for, out[1] the first of the two film coordinates, out[2] the
  * strategy coordinate. */
-__kernel void mmlt_layout(MLT_KARGS_mmlt_layout)
+__kernel MLT_KERNEL_HINT void mmlt_layout(MLT_KARGS_mmlt_layout)
 {
     if (get_global_id(0) != 0u) return;
     out[0] = mmlt_dims((uint)MLT_BDPT_MAX_DEPTH);
@@ -143,7 +143,7 @@ MLT_INLINE void mmlt_all_strategies(const SceneData* sc, const Pss* ps, float4 w
 
 /* The candidate pool: point i of the bootstrap stream (length depth_lo + i mod n_depths)
  * with every strategy s: out_f[(MLT_BDPT_MAX_DEPTH + 1) i + s] = f_k (0 for no strategy). */
-__kernel void mmlt_pool(MLT_KARGS_mmlt_pool)
+__kernel MLT_KERNEL_HINT void mmlt_pool(MLT_KARGS_mmlt_pool)
 {
     uint gid = get_global_id(0);
     if (gid >= n) return;
@@ -157,7 +157,7 @@ __kernel void mmlt_pool(MLT_KARGS_mmlt_pool)
 /* Chain start from candidate (i, s), candidate[c] = (MLT_BDPT_MAX_DEPTH + 1) i + s: point i
  * of the bootstrap stream with its strategy coordinate moved into stratum s (its position
  * within the stratum kept), evaluated again (mlt_init_chains for candidates). */
-__kernel void mmlt_init_chains(MLT_KARGS_mmlt_init_chains)
+__kernel MLT_KERNEL_HINT void mmlt_init_chains(MLT_KARGS_mmlt_init_chains)
 {
     uint c = get_global_id(0);
     if (c >= n_chains) return;

@@ -22,7 +22,7 @@
 #include "common/splat.h"
 
 /* Box filter: per-pixel sums (rgb, count of finite samples) accumulated by the host. */
-__kernel void path_trace_pixels(MLT_KARGS_path_trace_pixels)   /* out_sum: r, g, b, n per pixel */
+__kernel MLT_KERNEL_HINT void path_trace_pixels(MLT_KARGS_path_trace_pixels)   /* out_sum: r, g, b, n per pixel */
 {
     uint lid = get_global_id(0), gid = pixel_base + lid;
     SceneData sc; MLT_SCENE_INIT(sc);
@@ -44,7 +44,7 @@ __kernel void path_trace_pixels(MLT_KARGS_path_trace_pixels)   /* out_sum: r, g,
 
 /* Any filter: one splat record per sample (common/splat.h); a non-finite sample leaves an
  * empty record, dropped on the host. */
-__kernel void path_trace_records(MLT_KARGS_path_trace_records)
+__kernel MLT_KERNEL_HINT void path_trace_records(MLT_KARGS_path_trace_records)
 {
     uint lid = get_global_id(0), gid = pixel_base + lid;
     SceneData sc; MLT_SCENE_INIT(sc);

@@ -108,7 +108,7 @@ MLT_INLINE void pmlt_load(__global const uint* verts, uint aos, uint c, uint n_c
 /* The bootstrap samples' paths checked against BDPT: per sample i (4 floats) MMLT's target
  * luminance(n_strat w C), the same from this file's f, densities and MIS weight, the
  * strategy's s and the vertex count (0: no path). */
-__kernel void pmlt_check(MLT_KARGS_pmlt_check)
+__kernel MLT_KERNEL_HINT void pmlt_check(MLT_KARGS_pmlt_check)
 {
     uint gid = get_global_id(0);
     if (gid >= n) return;
@@ -141,7 +141,7 @@ __kernel void pmlt_check(MLT_KARGS_pmlt_check)
 }
 
 /* Chain c starts from bootstrap sample boot_index[c]. */
-__kernel void pmlt_init(MLT_KARGS_pmlt_init)
+__kernel MLT_KERNEL_HINT void pmlt_init(MLT_KARGS_pmlt_init)
 {
     uint c = get_global_id(0);
     if (c >= n_chains) return;
@@ -167,7 +167,7 @@ __kernel void pmlt_init(MLT_KARGS_pmlt_init)
 /* Advance every chain n_iter mutations (kinds picked with probabilities p_lens, p_caustic, the rest bidirectional), with
  * expected-value splats as the engine's (integrators/mlt_engine.h): mass = b w f / I(f).
  * Records: 2 n_iter + 1 slots per chain. A chain without a path (n < 3) records nothing. */
-__kernel void pmlt_run(MLT_KARGS_pmlt_run)
+__kernel MLT_KERNEL_HINT void pmlt_run(MLT_KARGS_pmlt_run)
 {
     uint c = get_global_id(0);
     if (c >= n_chains) return;

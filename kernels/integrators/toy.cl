@@ -19,7 +19,7 @@ MLT_INLINE float3 toy_eval(const Pss* ps, uint w, uint h, float2* film)
 
 /* Midpoint quadrature of f over each of `bins` equal bins (n_sub points per bin): the
  * target the chains' histogram is tested against. */
-__kernel void toy1d_quadrature(MLT_KARGS_toy1d_quadrature)
+__kernel MLT_KERNEL_HINT void toy1d_quadrature(MLT_KARGS_toy1d_quadrature)
 {
     uint j = get_global_id(0);
     if (j >= bins) return;
@@ -42,7 +42,7 @@ MLT_INLINE float3 toy_eval(const Pss* ps, uint w, uint h, float2* film)
 
 /* Deterministic midpoint quadrature of the same expression: per pixel n_sub x n_sub
  * positions and n_t times; the reference the Metropolis image is compared with. */
-__kernel void toy_quadrature(MLT_KARGS_toy_quadrature)
+__kernel MLT_KERNEL_HINT void toy_quadrature(MLT_KARGS_toy_quadrature)
 {
     uint gid = get_global_id(0);
     if (gid >= w * h) return;

@@ -4,8 +4,9 @@ Each :class:`Kernel` lists its parameters (:class:`Arg`, or a :class:`Params` gr
 the scene buffers). From that one list come
 
 * the C parameter list: ``#define MLT_KARGS_<kernel> ...`` in the generated
-  ``kernels/common/kernel_args.h``; the kernel is written ``__kernel void name(MLT_KARGS_name)``
-  and its body reads the parameters by their declared names;
+  ``kernels/common/kernel_args.h``; the kernel is written
+  ``__kernel MLT_KERNEL_HINT void name(MLT_KARGS_name)`` (MLT_KERNEL_HINT:
+  kernels/common/portable.h) and its body reads the parameters by their declared names;
 * the host call: ``Kernel.bind(name=value, ...)`` returns the values in declaration order,
   converted to the declared scalar types; a missing or unknown name is an error.
 
@@ -175,7 +176,7 @@ Item = Union[Arg, Params, Slot]
 
 @dataclass(frozen=True)
 class Kernel(_ParamList):
-    """A ``__kernel``'s declared parameter list: ``__kernel void name(MLT_KARGS_name)``."""
+    """A ``__kernel``'s declared parameter list: ``__kernel MLT_KERNEL_HINT void name(MLT_KARGS_name)``."""
     name: str = ""
     items: Tuple[Item, ...] = ()
     doc: str = ""

@@ -21,7 +21,7 @@ def test_kernels_use_their_declared_parameter_list():
     declared = {k.name for k in K.KERNELS}
     seen, bad = set(), []
     for path in sorted(root.glob("integrators/*")) + sorted(root.glob("accel/*.cl")) + sorted(root.glob("tests/*.cl")):
-        for m in re.finditer(r"__kernel\s+void\s+(\w+)\s*\(([^)]*)\)", path.read_text(encoding="utf-8")):
+        for m in re.finditer(r"__kernel\s+(?:MLT_KERNEL_HINT\s+)?void\s+(\w+)\s*\(([^)]*)\)", path.read_text(encoding="utf-8")):
             name, params = m.group(1), m.group(2).strip()
             seen.add(name)
             if name not in declared:
