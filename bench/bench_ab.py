@@ -4,11 +4,12 @@ prints one JSON object
     {"bench": "ab", "commit": ..., "device": ..., "figures": {...}}
 
     python bench/bench_ab.py A_KERNELS_DIR [B_KERNELS_DIR] [--scene cbox] [--spp 16] [--rounds 5]
+                             [--integrator path|bdpt]
 
 A and B are kernels/ folders (B defaults to this checkout's; export an older one with
 ``git archive HEAD kernels | tar -x -C /tmp/a``). The scene is compiled once per tree (same
 host code), both programs are built, then path-tracer launches alternate A, B, A, B ... for
-``rounds`` rounds; figures: median samples/s of each, the ratio B / A, and whether the two
+``rounds`` rounds (``--integrator bdpt``: BDPT launches instead); figures: median samples/s of each, the ratio B / A, and whether the two
 images are bitwise equal at the same seed (a pure speed change must keep them equal).
 """
 from __future__ import annotations
@@ -23,7 +24,7 @@ from common import REPO, device_name, emit, log  # noqa: E402
 import numpy as np  # noqa: E402
 
 from mltcl.device import select_device  # noqa: E402
-from mltcl.integrators.path import PathSettings, run_path  # noqa: E402
+from mltcl.integrators import bdpt, path as path_integrator  # noqa: E402
 from mltcl.render import RenderContext  # noqa: E402
 from mltcl.scene import load_scene  # noqa: E402
 
@@ -36,30 +37,34 @@ def main():
     ap.add_argument("--spp", type=int, default=16)
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--max-depth", type=int, default=None)
+    ap.add_argument("--integrator", choices=("path", "bdpt"), default="path")
     args = ap.parse_args()
     dev = select_device()
     path = args.scene if os.path.exists(args.scene) else os.path.join(REPO, "scenes", f"{args.scene}.xml")
     scene = load_scene(path)
     md = scene.defaults.max_depth if args.max_depth is None else args.max_depth
+    integ = bdpt if args.integrator == "bdpt" else path_integrator
+    settings = bdpt.BdptSettings if args.integrator == "bdpt" else path_integrator.PathSettings
+    run = bdpt.run_bdpt if args.integrator == "bdpt" else path_integrator.run_path
     ctxs = {}
     for name, kdir in (("a", args.a), ("b", args.b)):
         os.environ["MLTCL_KERNELS_DIR"] = os.path.abspath(kdir)
         ctx = RenderContext(scene, dev)
-        ctx.program("integrators/path.cl")      # build now, from this tree
+        ctx.program(integ.ENTRY)                # build now, from this tree
         ctxs[name] = ctx
     os.environ.pop("MLTCL_KERNELS_DIR", None)
     rates = {"a": [], "b": []}
     images = {}
     for r in range(args.rounds + 1):
         for name, ctx in ctxs.items():
-            res = run_path(ctx, PathSettings(spp=args.spp if r else 1, seed=7, max_depth=md, rr_depth=5))
+            res = run(ctx, settings(spp=args.spp if r else 1, seed=7, max_depth=md, rr_depth=5))
             if r:   # round 0 is the warm-up
                 rates[name].append(res.stats["samples_per_s"])
                 images[name] = res.image
         if r:
             log(r, {k: round(v[-1]) for k, v in rates.items()})
     fa, fb = float(np.median(rates["a"])), float(np.median(rates["b"]))
-    figures = {"scene": args.scene, "spp": args.spp, "max_depth": md, "rounds": args.rounds,
+    figures = {"integrator": args.integrator, "scene": args.scene, "spp": args.spp, "max_depth": md, "rounds": args.rounds,
                "a": os.path.abspath(args.a), "b": os.path.abspath(args.b),
                "a_samples_per_s": round(fa, 1), "b_samples_per_s": round(fb, 1),
                "ratio_b_over_a": round(fb / fa, 4),

@@ -18,6 +18,31 @@ MLT_INLINE float3 arr3(const float* a) { return (float3)(a[0], a[1], a[2]); }
 MLT_INLINE float3 garr3(__global const float* a) { return (float3)(a[0], a[1], a[2]); }
 MLT_INLINE float3 carr3(__constant const float* a) { return (float3)(a[0], a[1], a[2]); }
 
+/* floor, inline (PoCL 3.0 calls floor out of line: ~7% of a PSSMLT mutation in perf); a
+ * float of magnitude 2^23 or more is an integer already. */
+MLT_INLINE float mlt_floor(float x)
+{
+    if (!(x < 8388608.0f && x > -8388608.0f)) return x;
+    float t = (float)(int)x;
+    return t > x ? t - 1.0f : t;
+}
+
+/* e^-y for y >= 0, inline (PoCL 3.0 calls exp out of line: ~10% of a PSSMLT mutation in
+ * perf): e^-y = 2^-k e^-g with t = y log2(e), k = floor(t), g = (t - k) ln 2 in [0, ln 2),
+ * e^-g by its Taylor polynomial of degree 8 (remainder below 1.1e-7). Relative error about
+ * 1e-6 for y <= 20 (t - k loses the bits of k), up to 8e-6 near the end of the range: ample
+ * for the small step's size (pss.h), whose symmetry holds for any fixed map of xi. */
+MLT_INLINE float mlt_exp_neg(float y)
+{
+    float t = y * 1.44269504f;
+    if (!(t < 126.0f)) return 0.0f;
+    int k = (int)t;
+    float g = (t - (float)k) * 0.693147181f;
+    float e = 1.0f - g * (1.0f - g * (1.0f / 2.0f - g * (1.0f / 6.0f - g * (1.0f / 24.0f - g * (1.0f / 120.0f
+              - g * (1.0f / 720.0f - g * (1.0f / 5040.0f - g * (1.0f / 40320.0f))))))));
+    return e * as_float((127 - k) << 23);
+}
+
 MLT_INLINE float luminance(float3 c) { return 0.212671f * c.x + 0.715160f * c.y + 0.072169f * c.z; }
 MLT_INLINE float max3(float3 c) { return fmax(c.x, fmax(c.y, c.z)); }
 MLT_INLINE int is_finite3(float3 c) { return isfinite(c.x) && isfinite(c.y) && isfinite(c.z); }
@@ -38,7 +63,7 @@ MLT_INLINE Frame frame_from_normal(float3 n)
     f.n = n;
     return f;
 }
-MLT_INLINE float3 frame_to_local(const Frame* f, float3 v) { return (float3)(dot(v, f->s), dot(v, f->t), dot(v, f->n)); }
+MLT_INLINE float3 frame_to_local(const Frame* f, float3 v) { return (float3)(mlt_dot(v, f->s), mlt_dot(v, f->t), mlt_dot(v, f->n)); }
 MLT_INLINE float3 frame_to_world(const Frame* f, float3 v) { return f->s * v.x + f->t * v.y + f->n * v.z; }
 
 /* sin and cos of a in [-pi/4, pi/4] from Taylor polynomials (remainders below 3e-9 and
@@ -57,9 +82,9 @@ MLT_INLINE float2 mlt_sincos_quarter(float a)
  * (|2 pi f| <= pi/4) goes to mlt_sincos_quarter. */
 MLT_INLINE float2 mlt_sincos_2pi(float u)
 {
-    float q = floor(4.0f * u + 0.5f);
+    float q = mlt_floor(4.0f * u + 0.5f);
     float2 sc = mlt_sincos_quarter(2.0f * MLT_PI * (u - 0.25f * q));
-    int k = (int)(q - 4.0f * floor(0.25f * q));
+    int k = (int)(q - 4.0f * mlt_floor(0.25f * q));
     if (k == 1) return (float2)(sc.y, -sc.x);
     if (k == 2) return (float2)(-sc.x, -sc.y);
     if (k == 3) return (float2)(-sc.y, sc.x);

@@ -170,7 +170,7 @@ __kernel MLT_KERNEL_HINT void mmlt_init_chains(MLT_KARGS_mmlt_init_chains)
     pss_commit(&ps, u_cur);
     float n_strat = (float)mmlt_strategies(k);
     float v = pss_get(&ps, MMLT_DIM_STRATEGY) * n_strat;
-    float u_s = ((float)s + (v - floor(v))) / n_strat;
+    float u_s = ((float)s + (v - mlt_floor(v))) / n_strat;
     if (mmlt_pick(k, u_s) != s) u_s = ((float)s + 0.5f) / n_strat;
     u_cur[ps.base + MMLT_DIM_STRATEGY * ps.stride] = u_s;
     float u[BD_FIXED_DIMS];

@@ -109,7 +109,7 @@ MLT_INLINE float pmlt_conv(const PathVertex* a, const PathVertex* b) { return pd
 /* Does v scatter by reflection (both directions on the same side of its surface)? */
 MLT_INLINE int pmlt_reflects(const PathVertex* v, float3 w_a, float3 w_b)
 {
-    return (dot(w_a, v->ng) > 0.0f) == (dot(w_b, v->ng) > 0.0f);
+    return (mlt_dot(w_a, v->ng) > 0.0f) == (mlt_dot(w_b, v->ng) > 0.0f);
 }
 
 /* A delta lobe of the BSDF at local directions wi -> wo: the lobe (reflection or
@@ -123,7 +123,7 @@ MLT_INLINE float3 pmlt_delta_eval(const SceneData* sc, __global const Material* 
     int reflect = (wi.z > 0.0f) == (wo.z > 0.0f);
     float u_lobe = reflect ? 0.0f : 0x1.fffffep-1f;
     BsdfSample bs = bsdf_sample_mode(sc, m, uv, wi, u_lobe, (float2)(0.5f), MLT_TRANSPORT_RADIANCE);
-    if (!bs.delta || !(bs.pdf_w > 0.0f) || dot(bs.wo, wo) < 1.0f - 1e-4f) return (float3)(0.0f);
+    if (!bs.delta || !(bs.pdf_w > 0.0f) || mlt_dot(bs.wo, wo) < 1.0f - 1e-4f) return (float3)(0.0f);
     *p_fwd = bs.pdf_w;
     *p_rev = bsdf_delta_pdf(sc, m, uv, wo, wi);
     return bs.weight * bs.pdf_w;
@@ -157,7 +157,7 @@ MLT_INLINE int pmlt_eval(const SceneData* sc, float4 world, float time, const Pa
     float3 d01 = vertex_dir(&z[0], &z[1]);
     if (!camera_film_pos(cam, z[0].p, d01, film)) return 0;
     if (!z[1].infinite) {
-        float depth = dot(z[1].p - z[0].p, garr3(cam->axis_z));
+        float depth = mlt_dot(z[1].p - z[0].p, garr3(cam->axis_z));
         if (depth < cam->near_clip || depth > cam->far_clip) return 0;
     }
     float pdf_lens = 1.0f / camera_lens_area(cam);
@@ -183,7 +183,7 @@ MLT_INLINE int pmlt_eval(const SceneData* sc, float4 world, float time, const Pa
         Le = garr3(sc->lights[e->light].radiance);           /* a point light's intensity */
         pc[n - 1u] = 0.0f;                                     /* no ray hits a point */
     } else {
-        Le = dot(e->ng, vertex_dir(e, &z[n - 2u])) > 0.0f ? garr3(sc->lights[e->light].radiance) : (float3)(0.0f);
+        Le = mlt_dot(e->ng, vertex_dir(e, &z[n - 2u])) > 0.0f ? garr3(sc->lights[e->light].radiance) : (float3)(0.0f);
     }
     logrgb_mul(f, Le);
     pl[n - 1u] = light_pdf_origin(sc, e->light, e->ng, time);
@@ -201,7 +201,7 @@ MLT_INLINE int pmlt_trace(const SceneData* sc, const PathVertex* from, float3 d,
     Ray r;
     r.d = d; r.time = time; r.tmin = 0.0f; r.tmax = MLT_INF;
     if (from->type == VTX_CAMERA) {
-        float cz = dot(d, garr3(sc->cam->axis_z));
+        float cz = mlt_dot(d, garr3(sc->cam->axis_z));
         if (!(cz > 0.0f)) return 0;
         r.o = from->p; r.tmin = sc->cam->near_clip / cz; r.tmax = sc->cam->far_clip / cz;
     } else {
@@ -289,7 +289,7 @@ MLT_INLINE float3 pmlt_camera_dir(__global const Camera* c, float3 p_lens, float
     } else {
         d = ax * x + ay * y + az;
     }
-    return normalize(d);
+    return mlt_normalize(d);
 }
 
 /* Is the connection edge a - b free? (b may be the lens or an emitter; clipped as BDPT's
@@ -299,15 +299,15 @@ MLT_INLINE int pmlt_visible(const SceneData* sc, const PathVertex* a, const Path
     if (a->type == VTX_CAMERA) { const PathVertex* t = a; a = b; b = t; }
     float clip = 0.0f;
     if (b->type == VTX_CAMERA) {
-        float c = fabs(dot(vertex_dir(a, b), garr3(sc->cam->axis_z)));
+        float c = fabs(mlt_dot(vertex_dir(a, b), garr3(sc->cam->axis_z)));
         clip = c > 0.0f ? sc->cam->near_clip / c : 0.0f;
     } else if (b->type == VTX_LIGHT && !b->infinite && b->on_surface &&
                sc->lights[b->light].type == MLT_LIGHT_SPHERE) {
-        clip = 1e-3f * length(b->p - a->p);
+        clip = 1e-3f * mlt_length(b->p - a->p);
     } else if (a->type == VTX_LIGHT && !a->infinite && a->on_surface &&
                sc->lights[a->light].type == MLT_LIGHT_SPHERE) {
         const PathVertex* t = a; a = b; b = t;
-        clip = 1e-3f * length(b->p - a->p);
+        clip = 1e-3f * mlt_length(b->p - a->p);
     }
     return bdpt_visible(sc, a, b, time, clip);
 }
@@ -508,7 +508,7 @@ MLT_INLINE float3 pmlt_turn(float3 w, float t1, float t2, float u_theta, float u
     float2 phi = mlt_sincos_2pi(u_phi);
     Frame fr = frame_from_normal(w);
     float st = sin(theta);
-    return normalize(frame_to_world(&fr, (float3)(st * phi.y, st * phi.x, cos(theta))));
+    return mlt_normalize(frame_to_world(&fr, (float3)(st * phi.y, st * phi.x, cos(theta))));
 }
 
 /* Lens perturbation of x = E S* D ..., with Veach's multi-chain extension (thesis sec.

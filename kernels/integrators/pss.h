@@ -45,12 +45,12 @@ MLT_INLINE float pss_small_step(float u, float xi, float lr, float s2)
     float d;
     if (lr > 0.0f) {
         float x = xi < 0.5f ? 2.0f * xi : 2.0f * xi - 1.0f;
-        d = (xi < 0.5f ? s2 : -s2) * exp(-lr * x);
+        d = (xi < 0.5f ? s2 : -s2) * mlt_exp_neg(lr * x);
     } else {
         d = s2 * (2.0f * xi - 1.0f);
     }
     float v = u + d;
-    v -= floor(v);
+    v -= mlt_floor(v);
     return v < 1.0f ? v : 0.0f;
 }
 

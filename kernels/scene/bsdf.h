@@ -115,7 +115,7 @@ MLT_INLINE float bsdf_delta_pdf(const SceneData* sc, __global const Material* m,
 {
     int reflect = (wi.z > 0.0f) == (wo.z > 0.0f);
     BsdfSample bs = bsdf_sample(sc, m, uv, wi, reflect ? 0.0f : 0x1.fffffep-1f, (float2)(0.5f));
-    return bs.delta && bs.pdf_w > 0.0f && dot(bs.wo, wo) >= 1.0f - 1e-4f ? bs.pdf_w : 0.0f;
+    return bs.delta && bs.pdf_w > 0.0f && mlt_dot(bs.wo, wo) >= 1.0f - 1e-4f ? bs.pdf_w : 0.0f;
 }
 
 #endif

@@ -44,15 +44,15 @@ MLT_INLINE float camera_plane_area(__global const Camera* c) { return 4.0f * c->
 MLT_INLINE int camera_film_pos(__global const Camera* c, float3 p_lens, float3 d, float2* film)
 {
     float3 ax = garr3(c->axis_x), ay = garr3(c->axis_y), az = garr3(c->axis_z);
-    float3 dl = (float3)(dot(d, ax), dot(d, ay), dot(d, az));
+    float3 dl = (float3)(mlt_dot(d, ax), mlt_dot(d, ay), mlt_dot(d, az));
     if (!(dl.z > 0.0f)) return 0;
     float x = dl.x / dl.z, y = dl.y / dl.z;
     if (c->aperture_radius > 0.0f) {
         /* the point on the plane of focus this ray reaches, seen from the lens centre */
         float3 o = p_lens - garr3(c->pos);
         float t = c->focus_distance / dl.z;
-        x = (dot(o, ax) + dl.x * t) / c->focus_distance;
-        y = (dot(o, ay) + dl.y * t) / c->focus_distance;
+        x = (mlt_dot(o, ax) + dl.x * t) / c->focus_distance;
+        y = (mlt_dot(o, ay) + dl.y * t) / c->focus_distance;
     }
     float fx = (1.0f - x / c->tan_half_x) * 0.5f * (float)c->width;
     float fy = (1.0f - y / c->tan_half_y) * 0.5f * (float)c->height;
@@ -63,7 +63,7 @@ MLT_INLINE int camera_film_pos(__global const Camera* c, float3 p_lens, float3 d
 MLT_INLINE float camera_we(__global const Camera* c, float3 p_lens, float3 d, float2* film)
 {
     if (!camera_film_pos(c, p_lens, d, film)) return 0.0f;
-    float cos_t = dot(d, garr3(c->axis_z));
+    float cos_t = mlt_dot(d, garr3(c->axis_z));
     float c2 = cos_t * cos_t;
     return 1.0f / (camera_plane_area(c) * camera_lens_area(c) * c2 * c2);
 }
@@ -73,7 +73,7 @@ MLT_INLINE float camera_pdf_dir_w(__global const Camera* c, float3 p_lens, float
 {
     float2 film;
     if (!camera_film_pos(c, p_lens, d, &film)) return 0.0f;
-    float cos_t = dot(d, garr3(c->axis_z));
+    float cos_t = mlt_dot(d, garr3(c->axis_z));
     return 1.0f / (camera_plane_area(c) * cos_t * cos_t * cos_t);
 }
 
@@ -96,11 +96,11 @@ MLT_INLINE int camera_sample_wi(__global const Camera* c, float3 p, float2 u_len
         cs->p_lens += ax * l.x + ay * l.y;
     }
     float3 w = cs->p_lens - p;
-    float d2 = dot(w, w);
+    float d2 = mlt_dot(w, w);
     if (!(d2 > 0.0f)) return 0;
     cs->dist = sqrt(d2);
     cs->wi = w / cs->dist;
-    float cos_l = -dot(cs->wi, az);
+    float cos_l = -mlt_dot(cs->wi, az);
     float z = cs->dist * cos_l;      /* depth of p along the view axis, as camera_ray clips */
     if (!(cos_l > 0.0f) || z < c->near_clip || z > c->far_clip) return 0;
     cs->we = camera_we(c, cs->p_lens, -cs->wi, &cs->film);

@@ -31,7 +31,7 @@ MLT_INLINE float light_area(const SceneData* sc, uint li, float time)
     if (l->type != MLT_LIGHT_TRIANGLE) return l->area;
     float3 p0, p1, p2;
     tri_vertices(sc, l->prim, time, &p0, &p1, &p2);
-    return 0.5f * length(cross(p1 - p0, p2 - p0));
+    return 0.5f * mlt_length(mlt_cross(p1 - p0, p2 - p0));
 }
 
 MLT_INLINE int light_is_infinite(const SceneData* sc, uint li)
@@ -83,7 +83,7 @@ MLT_INLINE EmissionSample light_sample_emission(const SceneData* sc, float time,
         tri_vertices(sc, l->prim, time, &p0, &p1, &p2);
         float2 b = sample_triangle_bary(u_pos);
         es.p = (1.0f - b.x - b.y) * p0 + b.x * p1 + b.y * p2;
-        ng = normalize(cross(p1 - p0, p2 - p0));
+        ng = mlt_normalize(mlt_cross(p1 - p0, p2 - p0));
         ns = tri_shading_normal(sc, l->prim, b.x, b.y, ng);
     } else {
         __global const Sphere* s = &sc->spheres[l->prim - sc->n_tris];
@@ -95,7 +95,7 @@ MLT_INLINE EmissionSample light_sample_emission(const SceneData* sc, float time,
     es.n_e = emitting_normal(ng, ns);
     float3 dl = sample_cosine_hemisphere(u_dir);
     Frame fr = frame_from_normal(es.n_e);
-    es.d = normalize(frame_to_world(&fr, dl));
+    es.d = mlt_normalize(frame_to_world(&fr, dl));
     es.Le = area_emitted(sc, li, ns, es.d);
     es.pdf_pos = pmf / light_area(sc, li, time);
     es.pdf_dir = pdf_cosine_hemisphere_w(dl);
@@ -123,7 +123,7 @@ MLT_INLINE float light_pdf_dir(const SceneData* sc, uint li, float3 n_e, float3 
     uint t = sc->lights[li].type;
     if (t == MLT_LIGHT_POINT) return pdf_uniform_sphere_w();
     if (t == MLT_LIGHT_CONSTANT || t == MLT_LIGHT_ENVMAP) return 1.0f / (MLT_PI * world.w * world.w);
-    return fmax(dot(n_e, d), 0.0f) * MLT_INV_PI;
+    return fmax(mlt_dot(n_e, d), 0.0f) * MLT_INV_PI;
 }
 
 #endif

@@ -52,7 +52,7 @@ MLT_INLINE float3 env_lookup(const SceneData* sc, __global const Light* l, float
     float v = acos(cos_t) * MLT_INV_PI;
     *sin_theta = safe_sqrt(1.0f - cos_t * cos_t);
     float x = u - 0.5f / (float)w;
-    x = (x - floor(x)) * (float)w;
+    x = (x - mlt_floor(x)) * (float)w;
     float y = v * (float)hc;
     uint ix = min((uint)x, w - 1u), iy = min((uint)y, hc - 1u);
     float fx = clamp(x - (float)ix, 0.0f, 1.0f), fy = clamp(y - (float)iy, 0.0f, 1.0f);
@@ -115,7 +115,7 @@ MLT_INLINE int sphere_light_outside(__global const Sphere* s, float dc2)
 }
 
 /* The side an area light's point emits to: its geometric normal ng turned toward ns. */
-MLT_INLINE float3 emitting_normal(float3 ng, float3 ns) { return dot(ng, ns) < 0.0f ? -ng : ng; }
+MLT_INLINE float3 emitting_normal(float3 ng, float3 ns) { return mlt_dot(ng, ns) < 0.0f ? -ng : ng; }
 
 MLT_INLINE float3 area_emitted(const SceneData* sc, uint li, float3 ns, float3 w_out)
 {
