@@ -190,13 +190,15 @@ def run_bdpt(ctx, settings: BdptSettings, progress: Optional[ProgressFn] = None)
     return result
 
 
-def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_seconds: float = 0.0):
+def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_seconds: float = 0.0,
+                 max_seconds: float = 0.0, rel_se: float = 0.0):
     """BDPT's estimate, from at least n_samples samples (whole passes over the film) and at
     least min_seconds of rendering, of the image of each path length k = 1 .. cap integrated
     over the film (mean luminance per pixel): returns (means, variances of the means,
-    samples), float64 arrays of length cap.
-    It normalises mmlt: every strategy of a sample adds to its length, so the estimate is
-    far less noisy than one from single strategies."""
+    samples), float64 arrays of length cap. Past those minimums, passes go on while the
+    relative standard error of the sum over the lengths is above rel_se, up to max_seconds.
+    It normalises mmlt and mlt: every strategy of a sample adds to its length, so the
+    estimate is far less noisy than one from single strategies."""
     dev, npix = ctx.device, ctx.packed.width * ctx.packed.height
     prg = ctx.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap})
     knl = cl.Kernel(prg, BDPT_TRACE_LENGTHS.name)
@@ -209,9 +211,21 @@ def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_se
     bad = dev.buffer(np.zeros(1, np.uint32), writable=True)
     world = world_sphere(ctx.scene)
     total, total_sq = np.zeros(cap), np.zeros(cap)
+    sum_sq = 0.0                     # of each sample's sum over the lengths
     done = 0
     t0 = _time.perf_counter()
-    while done < spp or _time.perf_counter() - t0 < min_seconds:
+
+    def more() -> bool:
+        el = _time.perf_counter() - t0
+        if done < spp or el < min_seconds:
+            return True
+        if el >= max_seconds or not rel_se > 0:
+            return False
+        n = done * npix
+        mean = total.sum() / n
+        var = max(sum_sq / n - mean * mean, 0.0) / max(n - 1, 1)
+        return mean > 0 and np.sqrt(var) > rel_se * mean
+    while more():
         m = min(chunk, spp - done) if done < spp else 1
         dev.launch(knl, npix, *BDPT_TRACE_LENGTHS.bind(scene=ctx.scene_args, world=world, seed=seed, sample_base=done,
                                                        spp=m, pixel_base=0, pixel_count=npix, max_depth=cap,
@@ -221,6 +235,7 @@ def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_se
         x = out.reshape(-1, cap).astype(np.float64)
         total += x.sum(0)
         total_sq += (x * x).sum(0)
+        sum_sq += float(np.square(x.sum(1)).sum())
         done += m
     n = done * npix
     mean = total / n

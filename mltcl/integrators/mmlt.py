@@ -40,9 +40,13 @@ from mltcl.integrators.pssmlt import chain_engine, chain_job, default_chains, ps
 
 ENTRY = "integrators/mmlt.cl"
 # b_k comes from BDPT passes over the film: at least NORM_SAMPLES samples, and with a time
-# budget at least NORM_TIME_SHARE of it (the 1% accuracy of the image mean needs it)
+# budget at least NORM_TIME_SHARE of it; then on while the relative standard error of b is
+# above NORM_REL_SE, up to NORM_TIME_SHARE_MAX of the budget (the image mean is b: its 1%
+# accuracy needs it; ajar at 60 s, 8% of the time: b's error over 8 seeds had an SD of 0.8%)
 NORM_SAMPLES = 1 << 17
 NORM_TIME_SHARE = 0.08
+NORM_TIME_SHARE_MAX = 0.25
+NORM_REL_SE = 0.003
 # Paths of one segment (the camera sees an emitter) are rendered apart, by BDPT's (0, 2)
 # strategy at this many samples per pixel (as Mitsuba's MLT renders direct light apart):
 # one ray per sample, stratified by pixel, where chains would sit on the emitter's pixels
@@ -244,13 +248,16 @@ class DepthNorm:
         eng.set_norm(np.array(live, np.float64), scale)
 
 
-def bdpt_halves(ctx, cap: int, seed: int, rr_depth: int, seconds: float):
+def bdpt_halves(ctx, cap: int, seed: int, rr_depth: int, time_budget: float):
     """Two independent length_means passes (seeds derived from the render's, distinct from
-    every render seed's BDPT stream): per pass (means, per-sample variances, samples)."""
+    every render seed's BDPT stream), together the share of time_budget (0: none) that
+    NORM_TIME_SHARE .. NORM_TIME_SHARE_MAX and NORM_REL_SE ask for: per pass (means,
+    per-sample variances, samples)."""
     out = []
     for h in (1, 2):
         s = _u32_key(seed, RNG_BOOTSTRAP + 16 * h) & 0x7FFFFFFF
-        m, v, n = length_means(ctx, cap, NORM_SAMPLES // 2, s, rr_depth, min_seconds=seconds / 2)
+        m, v, n = length_means(ctx, cap, NORM_SAMPLES // 2, s, rr_depth, min_seconds=NORM_TIME_SHARE * time_budget / 2,
+                               max_seconds=NORM_TIME_SHARE_MAX * time_budget / 2, rel_se=NORM_REL_SE * np.sqrt(2.0))
         out.append((m, v * max(n - 1, 1), n))       # length_means gives the variance of the mean
     return out
 
@@ -301,7 +308,7 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
         direct = None
         if direct_spp:
             direct = _direct_image(ctx, job, direct_spp, seed, rr_depth)
-        bd_halves = bdpt_halves(ctx, cap, seed, rr_depth, NORM_TIME_SHARE * settings.time if settings.time else 0.0)
+        bd_halves = bdpt_halves(ctx, cap, seed, rr_depth, settings.time or 0.0)
     else:                   # what those passes gave, from the checkpoint
         extra = ChainCheckpoints.extra_of(job.resume)
         bd_halves = list(zip(extra["bd_mean"], extra["bd_var"], (int(n) for n in extra["bd_n"])))

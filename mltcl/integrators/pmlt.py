@@ -33,7 +33,8 @@ from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
 from mltcl.integrators.bdpt import UNBOUNDED_CAP, length_means, world_sphere
 from mltcl.integrators.mlt_engine import (RNG_BOOTSTRAP, RNG_CHAIN, EngineStats, MltEngine, _u32_key, chain_film_budget,
                                           read_state_buffers, run_chains, systematic_resample)
-from mltcl.integrators.mmlt import NORM_SAMPLES, NORM_TIME_SHARE, _direct_image, layout
+from mltcl.integrators.mmlt import (NORM_REL_SE, NORM_SAMPLES, NORM_TIME_SHARE, NORM_TIME_SHARE_MAX, _direct_image,
+                                    layout)
 from mltcl.integrators.pssmlt import chain_job, default_chains
 
 ENTRY = "integrators/pmlt.cl"
@@ -300,8 +301,9 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
     n_dims = layout(dev, prg)[0]
     boot_eng = MltEngine(dev, prg, target, n_dims, np.full((n_dims, 2), (1e-3, 1e-2)), 1, seed)
     if job.resume is None:
-        bd_mean, bd_var, _ = length_means(ctx, cap, NORM_SAMPLES, seed, rr_depth,
-                                          min_seconds=NORM_TIME_SHARE * settings.time if settings.time else 0.0)
+        budget_s = settings.time or 0.0
+        bd_mean, bd_var, _ = length_means(ctx, cap, NORM_SAMPLES, seed, rr_depth, min_seconds=NORM_TIME_SHARE * budget_s,
+                                          max_seconds=NORM_TIME_SHARE_MAX * budget_s, rel_se=NORM_REL_SE)
     film, budget = chain_film_budget(ctx, settings, progress, t_start)
     failures = 0
     if job.resume is None:
