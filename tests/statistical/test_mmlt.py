@@ -227,3 +227,20 @@ def test_mmlt_bad_parameters(device, kw):
     args.update(kw)
     with pytest.raises(ParameterError):
         mltcl.render(small_cbox(16), integrator="mmlt", device=device, **args)
+
+
+def test_normalisation_passes_go_on_until_b_is_precise(device):
+    # length_means (b for mmlt and mlt): past its minimums, passes go on while the relative
+    # SE of b is above rel_se, up to max_seconds; a target already met stops at the minimum
+    from mltcl.integrators.bdpt import length_means
+    from mltcl.render import RenderContext
+    ctx = RenderContext(small_cbox(16), device)
+    npix = 16 * 16
+    _, _, n_min = length_means(ctx, 5, npix, 3, 5)
+    assert n_min == npix
+    m_loose, v_loose, n_loose = length_means(ctx, 5, npix, 3, 5, max_seconds=30.0, rel_se=0.9)
+    assert n_loose == npix                        # 1 spp of cbox: b's relative SE is ~2%
+    m, v, n = length_means(ctx, 5, npix, 3, 5, max_seconds=0.5, rel_se=1e-9)
+    assert n > 2 * npix                           # unreachable target: on until max_seconds
+    rel = np.sqrt(v.sum()) / m.sum()
+    assert rel < np.sqrt(v_loose.sum()) / m_loose.sum()
