@@ -99,7 +99,7 @@ for _ in range(2):                                              # interleaved: t
         mltcl.render(sc, integrator="path", spp=128, seed=1, device=[d])
         solo[d.name] += time.perf_counter() - t
 both = mltcl.render(sc, integrator="path", spp=1024, seed=1, device=devices, return_result=True)
-mlt = mltcl.render(sc, integrator="pssmlt", spp=1, seed=1, chains=1024, bootstrap=1 << 17, device=devices,
+mlt = mltcl.render(sc, integrator="pssmlt", spp=1, seed=1, chains=1024, bootstrap=1 << 20, device=devices,
                    return_result=True)
 print(json.dumps({"solo_s": solo, "units": {d["device"]: d["units"] for d in both.stats["device_share"]},
                   "chains": {d["device"]: d["chains"] for d in mlt.stats["device_share"]}}))
@@ -114,7 +114,11 @@ def test_pthread_basic_the_faster_device_does_most_units():
     a kernel inside the enqueue call (mltcl/device/nogil.py releases the GIL there; before,
     the basic device did most units). The faster device is measured alone first: on a
     machine whose cores are all busy with other work, the pthread device is no faster, and
-    the check cannot tell anything."""
+    the check cannot tell anything. The pssmlt bootstrap is 2^20 samples, so that its ranges
+    (n / 32 samples) take more than a launch's overhead: with 2^17 (4096-sample ranges) the
+    basic device, which runs a kernel inside the enqueue call, measured faster on them and
+    got more chains (quiet 2-core machine: 611 against 413, while path's units went 13 to 9
+    the other way)."""
     p = subprocess.run([sys.executable, "-c", SPEED_SNIPPET, TINY], capture_output=True, text=True,
                        env=_env("pthread basic"), timeout=600)
     assert p.returncode == 0, p.stderr
