@@ -117,8 +117,8 @@ def test_pthread_basic_the_faster_device_does_most_units():
     the check cannot tell anything. The pssmlt bootstrap is 2^20 samples, so that its ranges
     (n / 32 samples) take more than a launch's overhead: with 2^17 (4096-sample ranges) the
     basic device, which runs a kernel inside the enqueue call, measured faster on them and
-    got more chains (quiet 2-core machine: 611 against 413, while path's units went 13 to 9
-    the other way)."""
+    got more chains (quiet 2-core machine: 611 against 413, while path's units went to the
+    pthread device as they should)."""
     p = subprocess.run([sys.executable, "-c", SPEED_SNIPPET, TINY], capture_output=True, text=True,
                        env=_env("pthread basic"), timeout=600)
     assert p.returncode == 0, p.stderr
