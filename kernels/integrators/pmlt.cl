@@ -80,9 +80,7 @@ MLT_INLINE float pmlt_mis_weight(const SceneData* sc, const PathVertex* z, int n
         lp[sp] = PMLT_NEG_INF;
         if (n == 2 && sp != 0) continue;
         if (sp > 0 && (!pmlt_connectible(sc, &z[t - 1]) || !pmlt_connectible(sc, &z[t]))) continue;
-        float v = 0.0f;
-        for (int i = 0; i < t; ++i) v += pmlt_log(pc[i]);
-        for (int i = t; i < n; ++i) v += pmlt_log(pl[i]);
+        float v = pmlt_log_split_pdf(pc, pl, 0, t, n);
         lp[sp] = v;
         mx = fmax(mx, v);
     }
@@ -127,9 +125,7 @@ __kernel MLT_KERNEL_HINT void pmlt_check(MLT_KARGS_pmlt_check)
         float pc[PMLT_MAX_V], pl[PMLT_MAX_V];
         if (pmlt_eval(&sc, world, time, z, nz, &f, &film, pc, pl)) {
             int t = nz - (int)s;
-            float lp = 0.0f;
-            for (int j = 0; j < t; ++j) lp += pmlt_log(pc[j]);
-            for (int j = t; j < nz; ++j) lp += pmlt_log(pl[j]);
+            float lp = pmlt_log_split_pdf(pc, pl, 0, t, nz);
             float w = pmlt_mis_weight(&sc, z, nz, pc, pl, (int)s);
             mine = w > 0.0f ? (float)mmlt_strategies(k) * w * exp(logrgb_log_I(&f) - lp) : 0.0f;
         }

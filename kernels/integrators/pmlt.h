@@ -69,6 +69,17 @@ MLT_INLINE float logrgb_log_I(const LogRgb* v)
 
 MLT_INLINE float pmlt_log(float x) { return x > 0.0f ? log(x) : PMLT_NEG_INF; }
 
+/* log of the density of generating vertices [lo, hi) with [lo, split) from the camera side
+ * and [split, hi) from the light side: sum of log pc over the first, log pl over the rest
+ * (BDPT's strategy (s, t) of an n-vertex path: lo = 0, split = t, hi = n) */
+MLT_INLINE float pmlt_log_split_pdf(const float* pc, const float* pl, int lo, int split, int hi)
+{
+    float v = 0.0f;
+    for (int i = lo; i < split; ++i) v += pmlt_log(pc[i]);
+    for (int i = split; i < hi; ++i) v += pmlt_log(pl[i]);
+    return v;
+}
+
 /* log(exp(a) + exp(b)) */
 MLT_INLINE float pmlt_log_add(float a, float b)
 {
@@ -120,10 +131,8 @@ MLT_INLINE float3 pmlt_delta_eval(const SceneData* sc, __global const Material* 
                                   float* p_fwd, float* p_rev)
 {
     *p_fwd = *p_rev = 0.0f;
-    int reflect = (wi.z > 0.0f) == (wo.z > 0.0f);
-    float u_lobe = reflect ? 0.0f : 0x1.fffffep-1f;
-    BsdfSample bs = bsdf_sample_mode(sc, m, uv, wi, u_lobe, (float2)(0.5f), MLT_TRANSPORT_RADIANCE);
-    if (!bs.delta || !(bs.pdf_w > 0.0f) || mlt_dot(bs.wo, wo) < 1.0f - 1e-4f) return (float3)(0.0f);
+    BsdfSample bs = bsdf_delta_lobe(sc, m, uv, wi, wo);
+    if (!(bs.pdf_w > 0.0f)) return (float3)(0.0f);
     *p_fwd = bs.pdf_w;
     *p_rev = bsdf_delta_pdf(sc, m, uv, wo, wi);
     return bs.weight * bs.pdf_w;
@@ -371,10 +380,7 @@ MLT_INLINE float pmlt_log_splits(const SceneData* sc, const PathVertex* z, int n
         if (a == 0 && c == 0) continue;                      /* nobody generates the lens point */
         int e1 = a + c - 1, e2 = a + c;                      /* the connection edge, if e2 < n */
         if (e2 < n && (!pmlt_connectible(sc, &z[e1]) || !pmlt_connectible(sc, &z[e2]))) continue;
-        float lp = 0.0f;
-        for (int i = a; i < a + c; ++i) lp += pmlt_log(pc[i]);
-        for (int i = a + c; i < a + m; ++i) lp += pmlt_log(pl[i]);
-        total = pmlt_log_add(total, lp);
+        total = pmlt_log_add(total, pmlt_log_split_pdf(pc, pl, a, a + c, a + m));
     }
     return total - log((float)(m + 1 - (a == 0)));
 }

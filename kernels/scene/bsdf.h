@@ -107,15 +107,22 @@ MLT_INLINE BsdfSample bsdf_sample_mode(const SceneData* sc, __global const Mater
     return bs;
 }
 
-/* The discrete probability with which sampling from wi picks a delta lobe that sends it to
- * wo (0 when none does): the density of a delta sample, forward or, with the directions
- * swapped, reverse. The lobe is told by the geometry: reflection is every delta BSDF's
- * first lobe (u_lobe = 0), refraction the dielectric's second. */
-MLT_INLINE float bsdf_delta_pdf(const SceneData* sc, __global const Material* m, float2 uv, float3 wi, float3 wo)
+/* The sample (radiance transport) of the delta lobe that sends wi to wo, or none (pdf_w 0).
+ * The lobe is told by the geometry: reflection is every delta BSDF's first lobe
+ * (u_lobe = 0), refraction the dielectric's second. */
+MLT_INLINE BsdfSample bsdf_delta_lobe(const SceneData* sc, __global const Material* m, float2 uv, float3 wi, float3 wo)
 {
     int reflect = (wi.z > 0.0f) == (wo.z > 0.0f);
     BsdfSample bs = bsdf_sample(sc, m, uv, wi, reflect ? 0.0f : 0x1.fffffep-1f, (float2)(0.5f));
-    return bs.delta && bs.pdf_w > 0.0f && mlt_dot(bs.wo, wo) >= 1.0f - 1e-4f ? bs.pdf_w : 0.0f;
+    return bs.delta && bs.pdf_w > 0.0f && mlt_dot(bs.wo, wo) >= 1.0f - 1e-4f ? bs : bsdf_sample_none();
+}
+
+/* The discrete probability with which sampling from wi picks a delta lobe that sends it to
+ * wo (0 when none does): the density of a delta sample, forward or, with the directions
+ * swapped, reverse. */
+MLT_INLINE float bsdf_delta_pdf(const SceneData* sc, __global const Material* m, float2 uv, float3 wi, float3 wo)
+{
+    return bsdf_delta_lobe(sc, m, uv, wi, wo).pdf_w;
 }
 
 #endif
