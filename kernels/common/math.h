@@ -2,6 +2,25 @@
 #ifndef MLT_MATH_H
 #define MLT_MATH_H
 
+/* Scalar sqrt, 1/sqrt, fabs, fmax, fmin, copysign, isfinite (see MLT_SCALAR_BUILTINS). */
+#ifdef MLT_SCALAR_BUILTINS
+MLT_INLINE float mlt_sqrt(float x) { return __builtin_sqrtf(x); }
+MLT_INLINE float mlt_rsqrt(float x) { return 1.0f / __builtin_sqrtf(x); }
+MLT_INLINE float mlt_fabs(float x) { return __builtin_fabsf(x); }
+MLT_INLINE float mlt_fmax(float a, float b) { return __builtin_fmaxf(a, b); }
+MLT_INLINE float mlt_fmin(float a, float b) { return __builtin_fminf(a, b); }
+MLT_INLINE float mlt_copysign(float a, float b) { return __builtin_copysignf(a, b); }
+MLT_INLINE int mlt_isfinite(float x) { return __builtin_isfinite(x); }
+#else
+MLT_INLINE float mlt_sqrt(float x) { return sqrt(x); }
+MLT_INLINE float mlt_rsqrt(float x) { return rsqrt(x); }
+MLT_INLINE float mlt_fabs(float x) { return fabs(x); }
+MLT_INLINE float mlt_fmax(float a, float b) { return fmax(a, b); }
+MLT_INLINE float mlt_fmin(float a, float b) { return fmin(a, b); }
+MLT_INLINE float mlt_copysign(float a, float b) { return copysign(a, b); }
+MLT_INLINE int mlt_isfinite(float x) { return isfinite(x); }
+#endif
+
 /* PoCL 3.0 calls vload3, dot, cross, length and normalize out of line (together ~10% of a
  * path in perf), so the kernels use these inline forms; normalize/length skip the builtins'
  * rescaling of huge or tiny vectors, which no direction or normal here needs. */
@@ -10,8 +29,8 @@ MLT_INLINE float3 mlt_cross(float3 a, float3 b)
 {
     return (float3)(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x);
 }
-MLT_INLINE float mlt_length(float3 a) { return sqrt(mlt_dot(a, a)); }
-MLT_INLINE float3 mlt_normalize(float3 a) { return a * (1.0f / sqrt(mlt_dot(a, a))); }
+MLT_INLINE float mlt_length(float3 a) { return mlt_sqrt(mlt_dot(a, a)); }
+MLT_INLINE float3 mlt_normalize(float3 a) { return a * (1.0f / mlt_sqrt(mlt_dot(a, a))); }
 
 MLT_INLINE float3 load3(__global const float* p, uint i) { p += 3u * i; return (float3)(p[0], p[1], p[2]); }
 MLT_INLINE float3 arr3(const float* a) { return (float3)(a[0], a[1], a[2]); }
@@ -44,10 +63,10 @@ MLT_INLINE float mlt_exp_neg(float y)
 }
 
 MLT_INLINE float luminance(float3 c) { return 0.212671f * c.x + 0.715160f * c.y + 0.072169f * c.z; }
-MLT_INLINE float max3(float3 c) { return fmax(c.x, fmax(c.y, c.z)); }
-MLT_INLINE int is_finite3(float3 c) { return isfinite(c.x) && isfinite(c.y) && isfinite(c.z); }
+MLT_INLINE float max3(float3 c) { return mlt_fmax(c.x, mlt_fmax(c.y, c.z)); }
+MLT_INLINE int is_finite3(float3 c) { return mlt_isfinite(c.x) && mlt_isfinite(c.y) && mlt_isfinite(c.z); }
 MLT_INLINE float sqr(float x) { return x * x; }
-MLT_INLINE float safe_sqrt(float x) { return sqrt(fmax(x, 0.0f)); }
+MLT_INLINE float safe_sqrt(float x) { return mlt_sqrt(mlt_fmax(x, 0.0f)); }
 
 /* Orthonormal basis from a unit normal (Duff et al. 2017, "Building an Orthonormal Basis, Revisited"). */
 typedef struct { float3 s, t, n; } Frame;
@@ -55,7 +74,7 @@ typedef struct { float3 s, t, n; } Frame;
 MLT_INLINE Frame frame_from_normal(float3 n)
 {
     Frame f;
-    float sign = copysign(1.0f, n.z);
+    float sign = mlt_copysign(1.0f, n.z);
     float a = -1.0f / (sign + n.z);
     float b = n.x * n.y * a;
     f.s = (float3)(1.0f + sign * n.x * n.x * a, sign * b, -sign * n.x);

@@ -14,6 +14,16 @@
 #define MLT_INV_PI 0.31830988618379067154f
 #define MLT_INV_2PI 0.15915494309189533577f
 #define MLT_INV_4PI 0.07957747154594766788f
+/* Clang (PoCL, most GPU drivers) has inline builtins for scalar sqrt, fabs, fmax, fmin,
+ * copysign and isfinite: the same IEEE operations as OpenCL's builtins, which PoCL 3.0 calls
+ * out of line (~9% of a BDPT sample in perf, and the xmm spills around each call). math.h's
+ * mlt_sqrt and the others use them where the compiler has them, else OpenCL's. */
+#if defined(__has_builtin)
+#if __has_builtin(__builtin_sqrtf) && __has_builtin(__builtin_fabsf) && __has_builtin(__builtin_fmaxf) \
+    && __has_builtin(__builtin_fminf) && __has_builtin(__builtin_copysignf) && __has_builtin(__builtin_isfinite)
+#define MLT_SCALAR_BUILTINS 1
+#endif
+#endif
 #define MLT_EPS_RAY 1e-5f
 #define MLT_INF 1e30f
 

@@ -8,7 +8,7 @@ MLT_INLINE float2 sample_disk_concentric(float2 u)
     float x = 2.0f * u.x - 1.0f, y = 2.0f * u.y - 1.0f;
     if (x == 0.0f && y == 0.0f) return (float2)(0.0f, 0.0f);
     /* phi = (pi/4) y/x, or pi/2 - (pi/4) x/y: both from sin and cos of an angle in [-pi/4, pi/4] */
-    if (fabs(x) > fabs(y)) {
+    if (mlt_fabs(x) > mlt_fabs(y)) {
         float2 sc = mlt_sincos_quarter((MLT_PI / 4.0f) * (y / x));
         return (float2)(x * sc.y, x * sc.x);
     }
@@ -37,7 +37,7 @@ MLT_INLINE float pdf_uniform_sphere_w(void) { return MLT_INV_4PI; }
  * needed: the classic square-root map is exact. */
 MLT_INLINE float2 sample_triangle_bary(float2 u)
 {
-    float su = sqrt(u.x);
+    float su = mlt_sqrt(u.x);
     return (float2)(1.0f - su, u.y * su);
 }
 

@@ -19,8 +19,8 @@ MLT_INLINE float bvh_box_hit(__global const BvhNode* n, float3 o, float3 inv_d, 
     float3 t0 = (garr3(n->bmin) - o) * inv_d;
     float3 t1 = (garr3(n->bmax) - o) * inv_d;
     float3 tn = fmin(t0, t1), tf = fmax(t0, t1);
-    float enter = fmax(fmax(tn.x, tn.y), fmax(tn.z, 0.0f));
-    float leave = fmin(fmin(tf.x, tf.y), fmin(tf.z, tmax));
+    float enter = mlt_fmax(mlt_fmax(tn.x, tn.y), mlt_fmax(tn.z, 0.0f));
+    float leave = mlt_fmin(mlt_fmin(tf.x, tf.y), mlt_fmin(tf.z, tmax));
     /* 1 + 2 ulp slack keeps axis-aligned slabs from being missed at grazing angles */
     return enter <= leave * 1.00000024f ? enter : MLT_INF;
 }

@@ -13,7 +13,7 @@ typedef struct {
  * (float32 positions carry a relative error of ~1e-7). */
 MLT_INLINE float3 ray_offset(float3 p, float3 ng, float3 dir)
 {
-    float eps = MLT_EPS_RAY * fmax(1.0f, max3(fabs(p)));
+    float eps = MLT_EPS_RAY * mlt_fmax(1.0f, max3(fabs(p)));
     return p + ng * (mlt_dot(ng, dir) >= 0.0f ? eps : -eps);
 }
 
@@ -24,7 +24,7 @@ MLT_INLINE float shadow_tmax(float3 p, float3 dir, float dist)
 {
     if (!(dist < MLT_INF)) return MLT_INF;
     float3 target = p + dir * dist;
-    float eps = MLT_EPS_RAY * (fmax(1.0f, max3(fabs(p))) + fmax(1.0f, max3(fabs(target))));
+    float eps = MLT_EPS_RAY * (mlt_fmax(1.0f, max3(fabs(p))) + mlt_fmax(1.0f, max3(fabs(target))));
     return dist - 2.0f * eps;
 }
 

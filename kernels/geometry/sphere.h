@@ -18,12 +18,12 @@ MLT_INLINE float sphere_intersect(float3 o, float3 d, float3 c, float r, float t
     float3 l = oc - (b / a) * d;
     float disc = r * r - mlt_dot(l, l);
     if (disc < 0.0f) return -1.0f;
-    float sq = sqrt(a * disc);
-    float q = -b - copysign(sq, b);
+    float sq = mlt_sqrt(a * disc);
+    float q = -b - mlt_copysign(sq, b);
     float cc = mlt_dot(oc, oc) - r * r;
     float t0 = cc / q, t1 = q / a;
     if (q == 0.0f) { t0 = 0.0f; t1 = 0.0f; }
-    float tn = fmin(t0, t1), tf = fmax(t0, t1);
+    float tn = mlt_fmin(t0, t1), tf = mlt_fmax(t0, t1);
     if (tn > tmin && tn < tmax) return tn;
     if (tf > tmin && tf < tmax) return tf;
     return -1.0f;

@@ -35,7 +35,7 @@ MLT_INLINE float tri_intersect(float3 o, float3 d, float3 p0, float3 p1, float3 
     float3 e1 = p1 - p0, e2 = p2 - p0;
     float3 pv = mlt_cross(d, e2);
     float det = mlt_dot(e1, pv);
-    if (det == 0.0f || !isfinite(det)) return -1.0f;
+    if (det == 0.0f || !mlt_isfinite(det)) return -1.0f;
     float inv = 1.0f / det;
     float3 tv = o - p0;
     float u = mlt_dot(tv, pv) * inv;

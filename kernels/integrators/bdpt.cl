@@ -97,7 +97,7 @@ MLT_INLINE uint bdpt_pixel_sample(const SceneData* sc, float4 world, uint key, u
             weight = max3(c) > 0.0f ? 1.0f : 0.0f;      /* unweighted; c is 0 where blocked */
 #endif
             if (!(weight > 0.0f)) continue;
-            if (!is_finite3(c) || !isfinite(weight)) { ++bad; continue; }
+            if (!is_finite3(c) || !mlt_isfinite(weight)) { ++bad; continue; }
             len_lum[segments - 1u] += luminance(fmax(c * weight, (float3)(0.0f)));
             if (t == 1u) {
                 splat_write(splats, s - 1u, film_s, c * weight);

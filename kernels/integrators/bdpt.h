@@ -126,7 +126,7 @@ MLT_INLINE float pdf_w_to_area(float pdf_w, const PathVertex* from, const PathVe
     float3 d = to->p - from->p;
     float d2 = mlt_dot(d, d);
     if (!(d2 > 0.0f)) return 0.0f;
-    float c = to->on_surface ? fabs(mlt_dot(to->ng, d)) * rsqrt(d2) : 1.0f;
+    float c = to->on_surface ? mlt_fabs(mlt_dot(to->ng, d)) * mlt_rsqrt(d2) : 1.0f;
     return pdf_w * c / d2;
 }
 
@@ -134,8 +134,8 @@ MLT_INLINE float pdf_w_to_area(float pdf_w, const PathVertex* from, const PathVe
  * w_prev toward the previous vertex (where importance comes from), w_next the other one. */
 MLT_INLINE float shading_correction(const PathVertex* v, float3 w_prev, float3 w_next)
 {
-    float den = fabs(mlt_dot(w_prev, v->ng)) * fabs(mlt_dot(w_next, v->ns));
-    return den > 0.0f ? fabs(mlt_dot(w_prev, v->ns)) * fabs(mlt_dot(w_next, v->ng)) / den : 0.0f;
+    float den = mlt_fabs(mlt_dot(w_prev, v->ng)) * mlt_fabs(mlt_dot(w_next, v->ns));
+    return den > 0.0f ? mlt_fabs(mlt_dot(w_prev, v->ns)) * mlt_fabs(mlt_dot(w_next, v->ng)) / den : 0.0f;
 }
 
 /* BSDF value f (no cosine) at surface vertex v between w_prev and w_next (importance
@@ -162,7 +162,7 @@ MLT_INLINE float vertex_pdf_light(const SceneData* sc, float4 world, const PathV
         float3 d = next->p - v->p;
         pdf /= mlt_dot(d, d);
     }
-    if (next->on_surface) pdf *= fabs(mlt_dot(next->ng, w));
+    if (next->on_surface) pdf *= mlt_fabs(mlt_dot(next->ng, w));
     return pdf;
 }
 
@@ -248,7 +248,7 @@ MLT_INLINE uint bdpt_walk(const SceneData* sc, const Pss* ps, Ray ray, float3 be
         /* Russian roulette as in path.h (from bounce rr_depth, q = min(max(beta) eta^2, 0.95)) */
         float beta_max = max3(beta);
         if (bounce + 1u >= rr_depth) {
-            float q = fmin(beta_max * eta * eta, 0.95f);
+            float q = mlt_fmin(beta_max * eta * eta, 0.95f);
             if (!(u[BD_B_RR] < q)) break;
             beta /= q;
         }
@@ -277,7 +277,7 @@ MLT_INLINE int bdpt_visible(const SceneData* sc, const PathVertex* a, const Path
         float len = mlt_length(oe);
         if (!(len > 0.0f)) return 1;
         r.d = oe / len;
-        r.tmax = fmin(len * (1.0f - 1e-6f), len - clip);
+        r.tmax = mlt_fmin(len * (1.0f - 1e-6f), len - clip);
     }
     return bvh_intersect(sc, &r, 1).prim == NULL_INDEX;
 }
@@ -292,7 +292,7 @@ MLT_INLINE float nee_origin_ratio(const SceneData* sc, const PathVertex* x0, con
     if (sc->lights[x0->light].type != MLT_LIGHT_SPHERE) return 1.0f;
     float3 d = x0->p - x1->p;
     float d2 = mlt_dot(d, d);
-    float pdf_a = area_pdf_w(sc, x0->light, x1->p, x0->p, x0->ng, time) * fabs(mlt_dot(x0->ng, d)) * rsqrt(d2) / d2;
+    float pdf_a = area_pdf_w(sc, x0->light, x1->p, x0->p, x0->ng, time) * mlt_fabs(mlt_dot(x0->ng, d)) * mlt_rsqrt(d2) / d2;
     float origin = vertex_pdf_light_origin(sc, x0, time);
     return origin > 0.0f && pdf_a > 0.0f ? pdf_a / origin : 1.0f;
 }
@@ -396,9 +396,9 @@ MLT_INLINE float3 bdpt_connect(const SceneData* sc, const Pss* ps, const BdLayou
         c0->p = cs.p_lens;
         c0->beta = (float3)(cs.we / cs.pdf_w);
         float fwd_w, rev_w;
-        L = qs->beta * vertex_f_pdfs(sc, qs, qs->wi, cs.wi, 1, &fwd_w, &rev_w) * c0->beta * fabs(mlt_dot(cs.wi, qs->ns));
+        L = qs->beta * vertex_f_pdfs(sc, qs, qs->wi, cs.wi, 1, &fwd_w, &rev_w) * c0->beta * mlt_fabs(mlt_dot(cs.wi, qs->ns));
         /* what lies nearer to the lens than near_clip is invisible to the camera */
-        float clip = sc->cam->near_clip / fabs(mlt_dot(cs.wi, garr3(sc->cam->axis_z)));
+        float clip = sc->cam->near_clip / mlt_fabs(mlt_dot(cs.wi, garr3(sc->cam->axis_z)));
         if (max3(L) > 0.0f && bdpt_visible(sc, qs, c0, time, clip)) {
             MisGiven g = mis_none();
             g.pt = pdf_w_to_area(fwd_w, qs, c0);
@@ -430,7 +430,7 @@ MLT_INLINE float3 bdpt_connect(const SceneData* sc, const Pss* ps, const BdLayou
         q->pdf_rev = 0.0f;
         q->pdf_fwd = vertex_pdf_light_origin(sc, q, time);
         float fwd_w, rev_w;
-        L = pt->beta * vertex_f_pdfs(sc, pt, pt->wi, ls.dir, 0, &fwd_w, &rev_w) * q->beta * fabs(mlt_dot(ls.dir, pt->ns));
+        L = pt->beta * vertex_f_pdfs(sc, pt, pt->wi, ls.dir, 0, &fwd_w, &rev_w) * q->beta * mlt_fabs(mlt_dot(ls.dir, pt->ns));
         /* a ray grazing a sphere light's silhouette can meet the sphere slightly before the
          * sample (float error of the near root ~ sqrt(eps) r): stop 1e-3 of the way short,
          * as Mitsuba 3's ShadowEpsilon does and path.h does for spheres */
@@ -451,8 +451,8 @@ MLT_INLINE float3 bdpt_connect(const SceneData* sc, const Pss* ps, const BdLayou
     float3 d = qs->p - pt->p;
     float d2 = mlt_dot(d, d);
     if (!(d2 > 0.0f)) return L;
-    float3 w_pq = d * rsqrt(d2);
-    float g = fabs(mlt_dot(pt->ns, w_pq)) * fabs(mlt_dot(qs->ns, w_pq)) / d2;
+    float3 w_pq = d * mlt_rsqrt(d2);
+    float g = mlt_fabs(mlt_dot(pt->ns, w_pq)) * mlt_fabs(mlt_dot(qs->ns, w_pq)) / d2;
     float q_fwd_w, q_rev_w, p_fwd_w, p_rev_w;
     L = qs->beta * vertex_f_pdfs(sc, qs, qs->wi, -w_pq, 1, &q_fwd_w, &q_rev_w)
       * vertex_f_pdfs(sc, pt, pt->wi, w_pq, 0, &p_fwd_w, &p_rev_w) * pt->beta * g;
@@ -500,7 +500,7 @@ MLT_INLINE uint bdpt_light_subpath(const SceneData* sc, const Pss* ps, const BdL
     q->pdf_fwd = es.infinite ? es.pdf_dir : es.pdf_pos; q->pdf_rev = 0.0f;
     q->uv = (float2)(0.0f); q->material = 0u;
     q->delta = 0; q->infinite = es.infinite; q->on_surface = !es.delta_pos && !es.infinite;
-    float cos_e = (es.delta_pos || es.infinite) ? 1.0f : fabs(mlt_dot(es.n_e, es.d));
+    float cos_e = (es.delta_pos || es.infinite) ? 1.0f : mlt_fabs(mlt_dot(es.n_e, es.d));
     float3 beta = es.Le * (cos_e / (es.pdf_pos * es.pdf_dir));
     Ray r;
     r.o = q->on_surface ? ray_offset(es.p, es.n_e, es.d) : es.p;
@@ -509,7 +509,7 @@ MLT_INLINE uint bdpt_light_subpath(const SceneData* sc, const Pss* ps, const BdL
     uint n = bdpt_walk(sc, ps, r, beta, es.pdf_dir, light, 1u, cap, 1, lay->light_bounce, rr_depth);
     /* rays of an infinite emitter start on a disk: light[1] was reached with the disk's
      * positional density, per area perpendicular to the ray */
-    if (es.infinite && n > 1u) light[1].pdf_fwd = es.pdf_pos * fabs(mlt_dot(light[1].ng, es.d));
+    if (es.infinite && n > 1u) light[1].pdf_fwd = es.pdf_pos * mlt_fabs(mlt_dot(light[1].ng, es.d));
     return n;
 }
 

@@ -51,7 +51,7 @@ MLT_INLINE float mlt_sanitize(float3* L, uint* nonfinite)
     if (!is_finite3(*L)) { *L = (float3)(0.0f); ++*nonfinite; return 0.0f; }
     *L = fmax(*L, (float3)(0.0f));
     float I = luminance(*L);
-    if (!isfinite(I)) { *L = (float3)(0.0f); ++*nonfinite; return 0.0f; }   /* overflow in the sum */
+    if (!mlt_isfinite(I)) { *L = (float3)(0.0f); ++*nonfinite; return 0.0f; }   /* overflow in the sum */
     return I > 0.0f ? I : 0.0f;
 }
 
@@ -137,7 +137,7 @@ __kernel MLT_KERNEL_HINT void mlt_run(MLT_KARGS_mlt_run)
         if (I_p == 0.0f) ++cnt[MLT_COUNT_ZERO_PROPOSALS];
         cnt[large ? MLT_COUNT_PROPOSED_LARGE : MLT_COUNT_PROPOSED_SMALL] += 1u;
         if (large) large_sum += I_p;
-        float a = I > 0.0f ? fmin(1.0f, I_p / I) : 1.0f;
+        float a = I > 0.0f ? mlt_fmin(1.0f, I_p / I) : 1.0f;
 
         w_cur += 1.0f - a;
         float w_p = a + (use_mis && large ? 1.0f : 0.0f);

@@ -76,7 +76,7 @@ MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_
         /* Russian roulette (Mitsuba 3: from depth >= rr_depth, q = min(max(beta) eta^2, 0.95)) */
         float beta_max = max3(beta);
         if (depth >= rr_depth) {
-            float q = fmin(beta_max * eta * eta, 0.95f);
+            float q = mlt_fmin(beta_max * eta * eta, 0.95f);
             if (!(u[PSS_V_RR] < q)) break;
             beta /= q;
         }

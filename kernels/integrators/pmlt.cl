@@ -82,7 +82,7 @@ MLT_INLINE float pmlt_mis_weight(const SceneData* sc, const PathVertex* z, int n
         if (sp > 0 && (!pmlt_connectible(sc, &z[t - 1]) || !pmlt_connectible(sc, &z[t]))) continue;
         float v = pmlt_log_split_pdf(pc, pl, 0, t, n);
         lp[sp] = v;
-        mx = fmax(mx, v);
+        mx = mlt_fmax(mx, v);
     }
     if (lp[s] == PMLT_NEG_INF) return 0.0f;
     float sum = 0.0f;

@@ -49,14 +49,14 @@ MLT_INLINE void logrgb_mul(LogRgb* v, float3 x)
 {
     v->c *= x;
     float m = max3(v->c);
-    if (!(m > 0.0f) || !isfinite(m)) { v->c = (float3)(0.0f); v->lg = PMLT_NEG_INF; return; }
+    if (!(m > 0.0f) || !mlt_isfinite(m)) { v->c = (float3)(0.0f); v->lg = PMLT_NEG_INF; return; }
     v->c /= m;
     v->lg += log(m);
 }
 
 MLT_INLINE void logrgb_scale(LogRgb* v, float s)
 {
-    if (!(s > 0.0f) || !isfinite(s)) { v->c = (float3)(0.0f); v->lg = PMLT_NEG_INF; return; }
+    if (!(s > 0.0f) || !mlt_isfinite(s)) { v->c = (float3)(0.0f); v->lg = PMLT_NEG_INF; return; }
     v->lg += log(s);
 }
 
@@ -85,7 +85,7 @@ MLT_INLINE float pmlt_log_add(float a, float b)
 {
     if (a == PMLT_NEG_INF) return b;
     if (b == PMLT_NEG_INF) return a;
-    float m = fmax(a, b);
+    float m = mlt_fmax(a, b);
     return m + log(exp(a - m) + exp(b - m));
 }
 
@@ -308,7 +308,7 @@ MLT_INLINE int pmlt_visible(const SceneData* sc, const PathVertex* a, const Path
     if (a->type == VTX_CAMERA) { const PathVertex* t = a; a = b; b = t; }
     float clip = 0.0f;
     if (b->type == VTX_CAMERA) {
-        float c = fabs(mlt_dot(vertex_dir(a, b), garr3(sc->cam->axis_z)));
+        float c = mlt_fabs(mlt_dot(vertex_dir(a, b), garr3(sc->cam->axis_z)));
         clip = c > 0.0f ? sc->cam->near_clip / c : 0.0f;
     } else if (b->type == VTX_LIGHT && !b->infinite && b->on_surface &&
                sc->lights[b->light].type == MLT_LIGHT_SPHERE) {

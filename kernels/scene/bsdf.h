@@ -95,7 +95,7 @@ MLT_INLINE float3 bsdf_eval_bidir(const SceneData* sc, __global const Material* 
     float3 fc = bsdf_eval(sc, m, uv, wi, wo, pdf_fwd);
     float3 dummy = bsdf_eval(sc, m, uv, wo, wi, pdf_rev);
     (void)dummy;
-    return wo.z != 0.0f ? fc / fabs(wo.z) : (float3)(0.0f);
+    return wo.z != 0.0f ? fc / mlt_fabs(wo.z) : (float3)(0.0f);
 }
 
 /* bsdf_sample for transport mode `mode`: the importance weight drops radiance's eta^2. */

@@ -31,8 +31,8 @@ MLT_INLINE float microfacet_G1(uint type, float alpha, float3 v, float3 m)
     float xy2 = alpha * alpha * (v.x * v.x + v.y * v.y);
     if (xy2 <= 0.0f) return 1.0f;
     float ta2 = xy2 / (v.z * v.z);            /* alpha^2 tan^2 theta_v */
-    if (type == MLT_MICROFACET_GGX) return 2.0f / (1.0f + sqrt(1.0f + ta2));
-    float a = rsqrt(ta2);                      /* 1 / (alpha tan theta) */
+    if (type == MLT_MICROFACET_GGX) return 2.0f / (1.0f + mlt_sqrt(1.0f + ta2));
+    float a = mlt_rsqrt(ta2);                      /* 1 / (alpha tan theta) */
     if (a >= 1.6f) return 1.0f;
     return (3.535f * a + 2.181f * a * a) / (1.0f + 2.276f * a + 2.577f * a * a);
 }
@@ -42,7 +42,7 @@ MLT_INLINE float microfacet_pdf_m(uint type, float alpha, float3 wi, float3 m)
 {
     float d = microfacet_D(type, alpha, m);
     if (type == MLT_MICROFACET_GGX)
-        return d * microfacet_G1(type, alpha, wi, m) * fmax(mlt_dot(wi, m), 0.0f) / wi.z;
+        return d * microfacet_G1(type, alpha, wi, m) * mlt_fmax(mlt_dot(wi, m), 0.0f) / wi.z;
     return d * m.z;
 }
 
@@ -52,19 +52,19 @@ MLT_INLINE float3 microfacet_sample(uint type, float alpha, float3 wi, float2 u)
         /* Heitz 2018, "Sampling the GGX Distribution of Visible Normals" */
         float3 vh = mlt_normalize((float3)(alpha * wi.x, alpha * wi.y, wi.z));
         float lensq = vh.x * vh.x + vh.y * vh.y;
-        float3 t1 = lensq > 0.0f ? (float3)(-vh.y, vh.x, 0.0f) * rsqrt(lensq) : (float3)(1.0f, 0.0f, 0.0f);
+        float3 t1 = lensq > 0.0f ? (float3)(-vh.y, vh.x, 0.0f) * mlt_rsqrt(lensq) : (float3)(1.0f, 0.0f, 0.0f);
         float3 t2 = mlt_cross(vh, t1);
-        float r = sqrt(u.x);
+        float r = mlt_sqrt(u.x);
         float2 sc = mlt_sincos_2pi(u.y);
         float p1 = r * sc.y, p2 = r * sc.x;
         float s = 0.5f * (1.0f + vh.z);
         p2 = (1.0f - s) * safe_sqrt(1.0f - p1 * p1) + s * p2;
         float3 nh = p1 * t1 + p2 * t2 + safe_sqrt(1.0f - p1 * p1 - p2 * p2) * vh;
-        return mlt_normalize((float3)(alpha * nh.x, alpha * nh.y, fmax(nh.z, 1e-7f)));
+        return mlt_normalize((float3)(alpha * nh.x, alpha * nh.y, mlt_fmax(nh.z, 1e-7f)));
     }
     /* Beckmann: tan^2 theta_m = -alpha^2 log(1 - u) gives density D(m) cos_m */
     float t2 = -alpha * alpha * log(1.0f - u.x);
-    float cm = rsqrt(1.0f + t2);
+    float cm = mlt_rsqrt(1.0f + t2);
     float sm = safe_sqrt(1.0f - cm * cm);
     float2 sc = mlt_sincos_2pi(u.y);
     return (float3)(sm * sc.y, sm * sc.x, cm);

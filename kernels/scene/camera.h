@@ -98,7 +98,7 @@ MLT_INLINE int camera_sample_wi(__global const Camera* c, float3 p, float2 u_len
     float3 w = cs->p_lens - p;
     float d2 = mlt_dot(w, w);
     if (!(d2 > 0.0f)) return 0;
-    cs->dist = sqrt(d2);
+    cs->dist = mlt_sqrt(d2);
     cs->wi = w / cs->dist;
     float cos_l = -mlt_dot(cs->wi, az);
     float z = cs->dist * cos_l;      /* depth of p along the view axis, as camera_ray clips */

@@ -123,7 +123,7 @@ MLT_INLINE float light_pdf_dir(const SceneData* sc, uint li, float3 n_e, float3 
     uint t = sc->lights[li].type;
     if (t == MLT_LIGHT_POINT) return pdf_uniform_sphere_w();
     if (t == MLT_LIGHT_CONSTANT || t == MLT_LIGHT_ENVMAP) return 1.0f / (MLT_PI * world.w * world.w);
-    return fmax(mlt_dot(n_e, d), 0.0f) * MLT_INV_PI;
+    return mlt_fmax(mlt_dot(n_e, d), 0.0f) * MLT_INV_PI;
 }
 
 #endif

@@ -11,7 +11,7 @@ MLT_INLINE float fresnel_dielectric(float cos_theta_i, float eta, float* cos_the
     *eta_it = outside ? eta : rcp_eta;
     *eta_ti = outside ? rcp_eta : eta;
     float ct_sqr = 1.0f - sqr(*eta_ti) * (1.0f - sqr(cos_theta_i));
-    float ci = fabs(cos_theta_i);
+    float ci = mlt_fabs(cos_theta_i);
     float ct = safe_sqrt(ct_sqr);
     float r;
     if (eta == 1.0f) r = 0.0f;

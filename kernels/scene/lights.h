@@ -86,10 +86,10 @@ MLT_INLINE float3 env_sample_dir(const SceneData* sc, __global const Light* l, f
     uint w = l->env_w, hc = l->env_h - 1u;
     __global const float* marg = sc->env_data + l->env_cdf;
     uint iy = sample_cdf(marg, hc, u.y);
-    float ry = (u.y - marg[iy]) / fmax(marg[iy + 1] - marg[iy], 1e-30f);
+    float ry = (u.y - marg[iy]) / mlt_fmax(marg[iy + 1] - marg[iy], 1e-30f);
     __global const float* cond = marg + (hc + 1u) + iy * (w + 1u);
     uint ix = sample_cdf(cond, w, u.x);
-    float rx = (u.x - cond[ix]) / fmax(cond[ix + 1] - cond[ix], 1e-30f);
+    float rx = (u.x - cond[ix]) / mlt_fmax(cond[ix + 1] - cond[ix], 1e-30f);
     float uu = ((float)ix + clamp(rx, 0.0f, 0.99999994f) + 0.5f) / (float)w;
     float vv = ((float)iy + clamp(ry, 0.0f, 0.99999994f)) / (float)hc;
     float phi = uu * 2.0f * MLT_PI, theta = vv * MLT_PI;
@@ -142,7 +142,7 @@ MLT_INLINE float area_pdf_w(const SceneData* sc, uint li, float3 p, float3 p_l, 
     }
     float3 d = p_l - p;
     float d2 = mlt_dot(d, d);
-    float cos_l = fabs(mlt_dot(n_l, d)) / sqrt(d2);
+    float cos_l = mlt_fabs(mlt_dot(n_l, d)) / mlt_sqrt(d2);
     if (cos_l <= 0.0f || area <= 0.0f) return 0.0f;
     return light_pmf(sc, li) * d2 / (area * cos_l);
 }
@@ -172,7 +172,7 @@ MLT_INLINE LightSample light_sample(const SceneData* sc, float3 p, float time, f
     if (l->type == MLT_LIGHT_POINT) {
         float3 d = garr3(l->pos) - p;
         float d2 = mlt_dot(d, d);
-        ls.dist = sqrt(d2); ls.dir = d / ls.dist;
+        ls.dist = mlt_sqrt(d2); ls.dir = d / ls.dist;
         ls.Li = garr3(l->radiance) / d2;
         ls.pdf_w = pmf; ls.delta = 1;
         ls.p = garr3(l->pos);
@@ -205,14 +205,14 @@ MLT_INLINE LightSample light_sample(const SceneData* sc, float3 p, float time, f
         float3 n;
         if (sphere_light_outside(s, dc2)) {
             /* outside: uniform in the subtended cone (Mitsuba 3 sphere::sample_direction) */
-            float sin2_max = r2 / dc2, inv_sin_max = rsqrt(sin2_max);
+            float sin2_max = r2 / dc2, inv_sin_max = mlt_rsqrt(sin2_max);
             float omc = u.x * sphere_cone_one_minus_cos(sin2_max);   /* 1 - cos(theta) */
             float cos_t = 1.0f - omc, sin2_t = omc * (2.0f - omc);
             /* angle at the centre between -dc and the surface normal of the sample */
             float cos_a = sin2_t * inv_sin_max + cos_t * safe_sqrt(1.0f - sin2_t * inv_sin_max * inv_sin_max);
             float sin_a = safe_sqrt(1.0f - cos_a * cos_a);
             float2 sc = mlt_sincos_2pi(u.y);
-            Frame fr = frame_from_normal(-dc * rsqrt(dc2));
+            Frame fr = frame_from_normal(-dc * mlt_rsqrt(dc2));
             n = mlt_normalize(frame_to_world(&fr, (float3)(sin_a * sc.y, sin_a * sc.x, cos_a)));
         } else {
             n = sample_uniform_sphere(u);
@@ -224,7 +224,7 @@ MLT_INLINE LightSample light_sample(const SceneData* sc, float3 p, float time, f
     float3 d = p_l - p;
     float d2 = mlt_dot(d, d);
     if (d2 <= 0.0f) return ls;
-    ls.dist = sqrt(d2); ls.dir = d / ls.dist;
+    ls.dist = mlt_sqrt(d2); ls.dir = d / ls.dist;
     ls.p = p_l; ls.n = emitting_normal(n_l, ns_l);
     ls.Li = area_emitted(sc, li, ns_l, -ls.dir);
     ls.pdf_w = area_pdf_w(sc, li, p, p_l, n_l, time);
