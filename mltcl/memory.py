@@ -26,6 +26,7 @@ class Need:
     change: str               # what to change to need less, e.g. "a smaller film"
     single: bool = True       # one allocation (checked against the device's max allocation)
     per_copy: bool = False    # host: held once per unit in flight (x host_copies)
+    copies: int = 1           # device: this many allocations of nbytes each
 
 
 def _size(n: float) -> str:
@@ -80,13 +81,14 @@ def check(needs: Iterable[Need], devices: Sequence = (), host_copies: int = 1) -
                 raise MemoryPlanError(
                     f"{n.what} needs one allocation of {_size(n.nbytes)} on {d.name}, whose largest "
                     f"allocation (CL_DEVICE_MAX_MEM_ALLOC_SIZE) is {_size(max_alloc)}: use {n.change}")
-        total = sum(n.nbytes for n in dev_needs)
+        total = sum(n.nbytes * n.copies for n in dev_needs)
         glob = int(d.global_mem_mib * MIB)
         if dev_needs and total > glob:
-            big = max(dev_needs, key=lambda n: n.nbytes)
+            big = max(dev_needs, key=lambda n: n.nbytes * n.copies)
             raise MemoryPlanError(
                 f"this render needs {_size(total)} of memory on {d.name}, which has {_size(glob)}; "
-                f"the largest part is {big.what} ({_size(big.nbytes)}): use {big.change}")
+                f"the largest part is {big.what} ({_size(big.nbytes)}"
+                + (f" x {big.copies}" if big.copies > 1 else "") + f"): use {big.change}")
 
 
 def film_bytes(width: int, height: int, pad: int) -> int:

@@ -131,31 +131,24 @@ class BdptPass(SamplePass):
         return rows
 
     def prepare(self, ctx):
-        dev = ctx.device
-        st = {"ctx": ctx, "knl": cl.Kernel(ctx.program(ENTRY, self.defines), self.sig.name),
-              "bad": dev.buffer(np.zeros(1, np.uint32), writable=True),
-              "bufs": {name: dev.empty(4 * n) for name, n in self.sizes(self.spp_cap, self.tile).items()}}
-        if self.settings.strategies:
-            self.strat = _StrategyImages(dev, self.cap, self.width, self.height, self.rfilter,
+        if self.settings.strategies and self.strat is None:
+            self.strat = _StrategyImages(ctx.device, self.cap, self.width, self.height, self.rfilter,
                                          self.radius, self.stddev)
-            self.strat_dev = dev
-        return st
+            self.strat_dev = ctx.device
+        return self.new_state(ctx, ctx.program(ENTRY, self.defines), self.sig.name)
 
-    def run_unit(self, st, unit) -> dict:
+    def launch(self, st, unit) -> None:
         ctx = st["ctx"]
-        dev = ctx.device
-        self.reset_counter(dev, st["bad"])
         extra = {"out_strat": self.strat.buf} if self.strat else {}
-        dev.launch(st["knl"], unit.pixel_count, *self.sig.bind(
+        ctx.device.launch(st["knl"], unit.pixel_count, *self.sig.bind(
             scene=ctx.scene_args, world=self.world, seed=self.seed, sample_base=unit.sample_base,
             spp=unit.spp, pixel_base=unit.pixel_base, pixel_count=unit.pixel_count, max_depth=self.max_depth,
             rr_depth=self.rr_depth, n_nonfinite=st["bad"], **st["bufs"], **extra))
-        host = self.read(dev, st["bufs"], self.sizes(unit.spp, unit.pixel_count))
-        dev.queue.finish()
-        raw = {"out": SPLAT.kept(host["out_cam"]), "splats": SPLAT.kept(host["out_splat"]),
-               "nonfinite": self.nonfinite(dev, st["bad"])}
+
+    def raw(self, st, unit, host) -> dict:
+        raw = {"out": SPLAT.kept(host["out_cam"]), "splats": SPLAT.kept(host["out_splat"])}
         if self.strat:
-            raw["strat"] = (host["out_splat"], host["out_splat_uw"])
+            raw["strat"] = (host["out_splat"].copy(), host["out_splat_uw"].copy())
         return raw
 
     def merge(self, film: Film, raw, unit) -> None:

@@ -77,27 +77,58 @@ class SamplePass:
                     film_bytes(self.width, self.height, pad), "host", "a smaller film (width, height)")
 
     def record_needs(self, what, floats_per_spp, spp) -> list:
-        """A device buffer and its host copy (per unit in flight) of ``floats_per_spp`` x spp floats."""
+        """Device buffers (one per unit a lane has in flight) and their host copies (per unit
+        in flight, counted by run_units) of ``floats_per_spp`` x spp floats."""
         n = 4 * floats_per_spp * spp
         change = "a smaller film (width, height)" + ("" if self.box else ", or the box filter")
-        return [Need(what, n, "device", change), Need(what + " (host copy)", n, "host", change, per_copy=True)]
+        return [Need(what, n, "device", change, copies=self.IN_FLIGHT),
+                Need(what + " (host copy)", n, "host", change, per_copy=True)]
 
-    def read(self, dev, bufs, sizes) -> dict:
-        """Copy device buffers back: {name: float32 array of sizes[name] floats}."""
-        host = {name: np.empty(sizes[name], np.float32) for name in bufs}
-        for name, buf in bufs.items():
-            cl.enqueue_copy(dev.queue, host[name], buf)
-        return host
+    # A lane (mltcl/integrators/units.py) keeps IN_FLIGHT units on its device, each in its own
+    # state: while the device runs one, the host reads back and filters another's records.
+    # A pass declares sizes(spp, pixels) (its output buffers: {kernel argument: floats}),
+    # launch(st, unit) (binds the kernel's arguments and enqueues it) and raw(st, unit, host)
+    # (the unit's raw result from its host copies, which the next unit overwrites).
+    IN_FLIGHT = 2
 
-    @staticmethod
-    def nonfinite(dev, bad_buf) -> int:
-        bad = np.zeros(1, np.uint32)
-        cl.enqueue_copy(dev.queue, bad, bad_buf).wait()
-        return int(bad[0])
+    def new_state(self, ctx, program, kernel: str) -> dict:
+        """Per-device state of one unit in flight: the kernel, the output buffers for the
+        largest unit and their host copies, the non-finite counter."""
+        dev = ctx.device
+        sizes = self.sizes(self.spp_cap, self.tile)
+        return {"ctx": ctx, "knl": cl.Kernel(program, kernel),
+                "bad": dev.buffer(np.zeros(1, np.uint32), writable=True),
+                "bad_host": np.zeros(1, np.uint32), "zero": np.zeros(1, np.uint32),
+                "bufs": {name: dev.empty(4 * n) for name, n in sizes.items()},
+                "host": {name: np.empty(n, np.float32) for name, n in sizes.items()},
+                "events": [], "unit": None}
 
-    @staticmethod
-    def reset_counter(dev, bad_buf) -> None:
-        cl.enqueue_copy(dev.queue, bad_buf, np.zeros(1, np.uint32))
+    def start_unit(self, st, unit) -> None:
+        """Enqueue ``unit`` on st's device: counter reset, kernel, and the reads of its
+        outputs, none of them waited for."""
+        q = st["ctx"].device.queue
+        cl.enqueue_copy(q, st["bad"], st["zero"], is_blocking=False)
+        self.launch(st, unit)
+        sizes = self.sizes(unit.spp, unit.pixel_count)
+        st["events"] = [cl.enqueue_copy(q, st["host"][name][:sizes[name]], buf, is_blocking=False)
+                        for name, buf in st["bufs"].items()]
+        st["events"].append(cl.enqueue_copy(q, st["bad_host"], st["bad"], is_blocking=False))
+        st["unit"] = unit
+        q.flush()
+
+    def finish_unit(self, st) -> dict:
+        """Wait for st's unit; its raw result (copied out of st's host arrays)."""
+        cl.wait_for_events(st["events"])
+        unit, st["events"], st["unit"] = st["unit"], [], None
+        sizes = self.sizes(unit.spp, unit.pixel_count)
+        raw = self.raw(st, unit, {name: a[:sizes[name]] for name, a in st["host"].items()})
+        raw["nonfinite"] = int(st["bad_host"][0])
+        return raw
+
+    def run_unit(self, st, unit) -> dict:
+        """One unit, start to finish (a cluster's task)."""
+        self.start_unit(st, unit)
+        return self.finish_unit(st)
 
     def stats(self, n_samples, seconds) -> dict:
         return {"integrator": self.name, "spp": n_samples, "seconds": seconds, "seed": self.seed,
@@ -117,31 +148,29 @@ class PathPass(SamplePass):
                                                        max_alloc=max_alloc_bytes(ctx))
         self.sig = PATH_TRACE_PIXELS if self.box else PATH_TRACE_RECORDS
 
-    def floats(self, spp: int, pixels: int) -> int:
-        return 4 * pixels if self.box else SPLAT.floats * pixels * spp
+    def sizes(self, spp: int, pixels: int) -> dict:
+        if self.box:
+            return {"out_sum": 4 * pixels}
+        return {"out_rec": SPLAT.floats * pixels * spp}
 
     def plan(self, devices) -> list:
-        return [self.film_need()] + self.record_needs("a unit's path samples", self.floats(self.spp_cap, self.tile), 1)
+        (name, n), = self.sizes(self.spp_cap, self.tile).items()
+        return [self.film_need()] + self.record_needs("a unit's path samples", n, 1)
 
     def prepare(self, ctx):
-        dev = ctx.device
-        return {"ctx": ctx, "knl": cl.Kernel(ctx.program(ENTRY), self.sig.name),
-                "bad": dev.buffer(np.zeros(1, np.uint32), writable=True),
-                "out": dev.empty(4 * self.floats(self.spp_cap, self.tile))}
+        return self.new_state(ctx, ctx.program(ENTRY), self.sig.name)
 
-    def run_unit(self, st, unit) -> dict:
+    def launch(self, st, unit) -> None:
         ctx = st["ctx"]
-        dev = ctx.device
-        self.reset_counter(dev, st["bad"])
-        out = {"out_sum": st["out"]} if self.box else {"out_rec": st["out"]}
-        dev.launch(st["knl"], unit.pixel_count, *self.sig.bind(
+        ctx.device.launch(st["knl"], unit.pixel_count, *self.sig.bind(
             scene=ctx.scene_args, seed=self.seed, sample_base=unit.sample_base, spp=unit.spp,
             pixel_base=unit.pixel_base, pixel_count=unit.pixel_count, max_depth=self.max_depth,
-            rr_depth=self.rr_depth, n_nonfinite=st["bad"], **out))
-        host = self.read(dev, {"out": st["out"]}, {"out": self.floats(unit.spp, unit.pixel_count)})["out"]
-        if not self.box:
-            host = SPLAT.kept(host)
-        return {"out": host, "nonfinite": self.nonfinite(dev, st["bad"])}
+            rr_depth=self.rr_depth, n_nonfinite=st["bad"], **st["bufs"]))
+
+    def raw(self, st, unit, host) -> dict:
+        if self.box:
+            return {"out": host["out_sum"].copy()}
+        return {"out": SPLAT.kept(host["out_rec"])}
 
     def merge(self, film: Film, raw, unit) -> None:
         if self.box:

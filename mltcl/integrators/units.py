@@ -21,6 +21,10 @@ A *pass* is the integrator's side (mltcl/integrators/path.py PathPass, bdpt.py B
     new_film()                   an empty host Film
     prepare(ctx)                 per-device state (kernel, buffers) on a RenderContext
     run_unit(state, unit)        the unit's raw result: {"out": host arrays, "nonfinite": n}
+    start_unit(state, unit),     optional, with IN_FLIGHT: run_unit in two halves, enqueue
+    finish_unit(state)           and wait; a lane then keeps IN_FLIGHT units on its device,
+                                 each in its own state, so that the device runs the next
+                                 while the host reads back the last (path.py SamplePass)
     merge(film, raw, unit)       add a unit's raw result to the film
     image(film, n_samples)       the developed image
     stats(n_samples, seconds)    the integrator's statistics
@@ -211,25 +215,56 @@ def lane_name(device) -> str:
     return f"[{info.index}] {device.name}" if info is not None else device.name
 
 
+def in_flight(pass_) -> int:
+    """Units a local lane keeps on its device at once (see the module docstring)."""
+    return int(getattr(pass_, "IN_FLIGHT", 1)) if hasattr(pass_, "start_unit") else 1
+
+
 def _local_lane(pass_, ctx, lane: LaneStats, dispatch: _Dispatch, results: "queue.Queue"):
+    """A local device's thread: up to in_flight(pass_) units enqueued at once, each in its
+    own state, finished in the order they started, so that the device need not wait for
+    the host's reading of the last one."""
+    if hasattr(pass_, "start_unit"):
+        start, finish = pass_.start_unit, pass_.finish_unit
+    else:                              # a pass with run_unit only: one unit at a time
+        def start(state, unit):
+            state["unit"] = unit
+
+        def finish(state):
+            return pass_.run_unit(state["state"], state.pop("unit"))
+    flying: List[tuple] = []           # (state, unit), oldest first
     try:
-        state = pass_.prepare(ctx)
+        free = [pass_.prepare(ctx) for _ in range(in_flight(pass_))]
+        if not hasattr(pass_, "start_unit"):
+            free = [{"state": s} for s in free]
     except BaseException as e:  # noqa: B902 - reported by the merger
         results.put(("dead", lane, None, e))
         return
-    while True:
-        unit = dispatch.take()
-        if unit is None:
-            break
-        try:
-            t0 = _time.perf_counter()
-            raw = pass_.run_unit(state, unit)
-            lane.seconds += _time.perf_counter() - t0
-        except BaseException as e:  # noqa: B902
-            dispatch.give_back(unit)
-            results.put(("dead", lane, unit, e))
-            return
-        results.put(("done", lane, unit, raw))
+    busy_since = None                  # the device has had work since then
+    unit = None
+    try:
+        while True:
+            while free:
+                unit = dispatch.take(wait=not flying)
+                if not unit:           # None: no more units; False: too far ahead for now
+                    break
+                start(free[-1], unit)
+                flying.append((free.pop(), unit))
+                busy_since = busy_since if busy_since is not None else _time.perf_counter()
+            if not flying:
+                break
+            state, unit = flying.pop(0)
+            raw = finish(state)
+            free.append(state)
+            now = _time.perf_counter()
+            lane.seconds += now - busy_since
+            busy_since = now if flying else None
+            results.put(("done", lane, unit, raw))
+    except BaseException as e:  # noqa: B902
+        for u in {id(u): u for u in [unit] + [u for _, u in flying] if u}.values():
+            dispatch.give_back(u)
+        results.put(("dead", lane, unit, e))
+        return
     results.put(("exit", lane, None, None))
 
 
@@ -285,7 +320,7 @@ def run_units(pass_, settings, progress, job: Job, spp_word: str = "samples/s") 
     else:
         n_lanes = len(contexts)
     memory.check(pass_.plan([c.device for c in contexts]), [c.device for c in contexts],
-                 host_copies=1 + MAX_AHEAD_PER_LANE * max(1, n_lanes) + max(1, n_lanes))
+                 host_copies=1 + MAX_AHEAD_PER_LANE * max(1, n_lanes) + in_flight(pass_) * max(1, n_lanes))
     st = _State(pass_, job.resume)
     if job.resume is not None and [job.resume.header.get("spp_cap"), job.resume.header.get("tile")] != \
             [pass_.spp_cap, pass_.tile]:
