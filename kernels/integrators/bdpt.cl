@@ -73,6 +73,8 @@ MLT_INLINE uint bdpt_pixel_sample(const SceneData* sc, float4 world, uint key, u
     uint nc = bdpt_camera_subpath(sc, &ps, &lay, film, (float2)(u[BD_LENS_U], u[BD_LENS_U + 1u]), time, max_depth,
                                   rr_depth, cam);
     uint nl = bdpt_light_subpath(sc, &ps, &lay, world, time, max_depth, rr_depth, light);
+    MisPrefix pre;
+    mis_prefix(sc, cam, nc, light, nl, time, &pre);
     __global float* splats = out_splat + MLT_SPLAT_FLOATS * BDPT_LIGHT_CAP * sample;
     __global float* splats_uw = out_splat_uw ? out_splat_uw + MLT_SPLAT_FLOATS * BDPT_LIGHT_CAP * sample : 0;
     for (uint s = 0u; s < BDPT_LIGHT_CAP; ++s) {
@@ -92,7 +94,7 @@ MLT_INLINE uint bdpt_pixel_sample(const SceneData* sc, float4 world, uint key, u
 #endif
             float weight;
             float2 film_s = film;
-            float3 c = bdpt_connect(sc, &ps, &lay, world, time, cam, t, light, s, &weight, &film_s);
+            float3 c = bdpt_connect(sc, &ps, &lay, world, time, cam, t, light, s, &pre, &weight, &film_s);
 #if defined(MLT_BDPT_ONLY_S) || defined(MLT_BDPT_ONLY_T)
             weight = max3(c) > 0.0f ? 1.0f : 0.0f;      /* unweighted; c is 0 where blocked */
 #endif

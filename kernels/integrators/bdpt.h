@@ -297,17 +297,72 @@ MLT_INLINE float nee_origin_ratio(const SceneData* sc, const PathVertex* x0, con
     return origin > 0.0f && pdf_a > 0.0f ? pdf_a / origin : 1.0f;
 }
 
-/* Power-heuristic weight of strategy (s, t) for the path made of light[0..s) and
- * cam[0..t) (with light[0] / cam[0] already replaced by the sampled vertex for s = 1 /
- * t = 1). The connection vertices' reverse densities are set for this path and restored. */
 /* Reverse area densities of a connection's vertices that the caller already has from its
  * BSDF evaluations (a negative entry: bdpt_mis_weight computes it). */
 typedef struct { float pt, ptm, qs, qsm; } MisGiven;
 
 MLT_INLINE MisGiven mis_none(void) { MisGiven g; g.pt = g.ptm = g.qs = g.qsm = -1.0f; return g; }
 
+/* The power heuristic's ratio of the strategy that samples vertex v from the other side to
+ * the one that samples it from its own subpath. */
+MLT_INLINE float mis_ratio(const PathVertex* v) { return sqr(remap0(v->pdf_rev) / remap0(v->pdf_fwd)); }
+
+/* Is the strategy whose last camera vertex is cam[i] (i >= 1) possible? */
+MLT_INLINE int mis_cam_ok(const PathVertex* cam, uint i) { return !cam[i].delta && !cam[i - 1u].delta; }
+
+/* Is strategy s = i possible (not connecting next to a delta vertex; for i = 0, the camera
+ * cannot hit a delta-position light)? */
+MLT_INLINE int mis_light_ok(const PathVertex* light, uint i)
+{
+    int delta_before = i > 0u ? light[i - 1u].delta : (!light[0].on_surface && !light[0].infinite);
+    return !light[i].delta && !delta_before;
+}
+
+/* The sums of the weight's ratios over the vertices a connection leaves alone (Veach's
+ * thesis 10.2; SmallVCM carries the same sums as its recursive dVC quantities):
+ *   cam[k]   = sum over 1 <= i <= k of [mis_cam_ok(i)] prod_{j = i .. k} mis_ratio(cam[j])
+ *   light[k] = sum over 0 <= i <= k of [mis_light_ok(i)] k1(i) prod_{j = i .. k} mis_ratio(light[j])
+ * with k1(1) = rho2 (strategy 1's NEE density, see bdpt_mis_weight), else 1. A connection
+ * changes the densities of the two vertices next to it on each side only, so its weight
+ * needs one entry per side: O(1) per strategy instead of O(s + t). */
+typedef struct { float cam[BDPT_CAM_CAP], light[BDPT_LIGHT_CAP]; } MisPrefix;
+
+MLT_INLINE float mis_cam_step(const PathVertex* cam, uint k, float sum)
+{
+    float a = sum + (mis_cam_ok(cam, k) ? 1.0f : 0.0f);
+    return a > 0.0f ? mis_ratio(&cam[k]) * a : 0.0f;
+}
+
+MLT_INLINE float mis_light_step(const PathVertex* light, uint k, float sum, float rho2)
+{
+    float a = sum + (mis_light_ok(light, k) ? (k == 1u ? rho2 : 1.0f) : 0.0f);
+    return a > 0.0f ? mis_ratio(&light[k]) * a : 0.0f;
+}
+
+/* rho2 of the strategies s >= 2 of a light subpath of nl vertices. */
+MLT_INLINE float mis_light_rho2(const SceneData* sc, const PathVertex* light, uint nl, float time)
+{
+    return nl > 1u ? sqr(nee_origin_ratio(sc, &light[0], &light[1], time)) : 1.0f;
+}
+
+MLT_INLINE void mis_prefix(const SceneData* sc, const PathVertex* cam, uint nc, const PathVertex* light, uint nl,
+                           float time, MisPrefix* pre)
+{
+    float sum = 0.0f;
+    pre->cam[0] = 0.0f;
+    for (uint k = 1u; k < nc; ++k) pre->cam[k] = sum = mis_cam_step(cam, k, sum);
+    float rho2 = mis_light_rho2(sc, light, nl, time);
+    sum = 0.0f;
+    for (uint k = 0u; k < nl; ++k) pre->light[k] = sum = mis_light_step(light, k, sum, rho2);
+}
+
+/* Power-heuristic weight of strategy (s, t) for the path made of light[0..s) and
+ * cam[0..t) (with light[0] / cam[0] already replaced by the sampled vertex for s = 1 /
+ * t = 1). The connection vertices' reverse densities are set for this path and restored.
+ * pre: mis_prefix of the subpaths as they were sampled, or 0 (then the sums are taken here). */
 MLT_INLINE float bdpt_mis_weight(const SceneData* sc, float4 world, float time,
-                                 PathVertex* cam, uint t, PathVertex* light, uint s, MisGiven given)
+                                 PathVertex* cam, uint t, PathVertex* light, uint s, MisGiven given,
+                                 const MisPrefix* pre)
 {
     if (s + t == 2u) return 1.0f;
     PathVertex* pt = &cam[t - 1u];
@@ -331,21 +386,38 @@ MLT_INLINE float bdpt_mis_weight(const SceneData* sc, float4 world, float time,
     const PathVertex* x0 = s > 0u ? &light[0] : pt;
     const PathVertex* x1 = s > 1u ? &light[1] : s == 1u ? pt : ptm;
     float rho2 = x1 ? sqr(nee_origin_ratio(sc, x0, x1, time)) : 1.0f;
-    float sum = 0.0f, r = 1.0f;
-    for (uint i = t - 1u; i > 0u; --i) {
-        r *= sqr(remap0(cam[i].pdf_rev) / remap0(cam[i].pdf_fwd));
-        /* this is strategy s + t - i; strategy 1 when s = 0 and i = t - 1 */
-        float k1 = (s == 0u && i == t - 1u) ? rho2 : 1.0f;
-        if (!cam[i].delta && !cam[i - 1u].delta) sum += r * k1;
+    float sum = 0.0f;
+    /* camera side, the strategies with fewer camera vertices: the one ending at cam[i] has
+     * ratio prod_{j = i .. t-1} mis_ratio(cam[j]); only pt and ptm changed */
+    if (t > 1u) {
+        float r = mis_ratio(pt);
+        if (mis_cam_ok(cam, t - 1u)) sum += r * (s == 0u ? rho2 : 1.0f);   /* strategy s + 1 */
+        if (t > 2u) {
+            r *= mis_ratio(ptm);
+            if (mis_cam_ok(cam, t - 2u)) sum += r;
+            if (t > 3u) {
+                float rest = 0.0f;
+                if (pre) rest = pre->cam[t - 3u];
+                else for (uint k = 1u; k <= t - 3u; ++k) rest = mis_cam_step(cam, k, rest);
+                sum += r * rest;
+            }
+        }
     }
-    r = 1.0f;
-    for (int i = (int)s - 1; i >= 0; --i) {
-        r *= sqr(remap0(light[i].pdf_rev) / remap0(light[i].pdf_fwd));
-        float k1 = i == 1 ? rho2 : 1.0f;       /* strategy i */
-        /* strategy s = i: impossible if it connects next to a delta vertex, or (i = 0)
-         * if the camera would have to hit a delta-position light */
-        int delta_before = i > 0 ? light[i - 1].delta : (!light[0].on_surface && !light[0].infinite);
-        if (!light[i].delta && !delta_before) sum += r * k1;
+    /* light side, the strategies with fewer light vertices: strategy i has ratio
+     * prod_{j = i .. s-1} mis_ratio(light[j]); only qs and qsm changed */
+    if (s > 0u) {
+        float r = mis_ratio(qs);
+        if (mis_light_ok(light, s - 1u)) sum += r * (s - 1u == 1u ? rho2 : 1.0f);
+        if (s > 1u) {
+            r *= mis_ratio(qsm);
+            if (mis_light_ok(light, s - 2u)) sum += r * (s - 2u == 1u ? rho2 : 1.0f);
+            if (s > 2u) {       /* here s >= 3: rho2 is the subpath's own (light[0], light[1]) */
+                float rest = 0.0f;
+                if (pre) rest = pre->light[s - 3u];
+                else for (uint k = 0u; k <= s - 3u; ++k) rest = mis_light_step(light, k, rest, rho2);
+                sum += r * rest;
+            }
+        }
     }
     /* the weight of strategy 1 itself: every other strategy's ratio to it is 1 / rho */
     if (s == 1u) sum /= rho2;
@@ -367,7 +439,8 @@ MLT_INLINE int vertex_connectible(const SceneData* sc, const PathVertex* v)
 /* Unweighted contribution of strategy (s, t) (times its MIS weight in *w); t = 1: *film
  * receives the film position to splat at. */
 MLT_INLINE float3 bdpt_connect(const SceneData* sc, const Pss* ps, const BdLayout* lay, float4 world, float time,
-                               PathVertex* cam, uint t, PathVertex* light, uint s, float* w, float2* film)
+                               PathVertex* cam, uint t, PathVertex* light, uint s, const MisPrefix* pre,
+                               float* w, float2* film)
 {
     float3 L = (float3)(0.0f);
     *w = 0.0f;
@@ -381,7 +454,7 @@ MLT_INLINE float3 bdpt_connect(const SceneData* sc, const Pss* ps, const BdLayou
             L = pt->beta * area_emitted(sc, pt->light, pt->ns, pt->wi);
         }
         if (max3(L) <= 0.0f) return L;
-        *w = bdpt_mis_weight(sc, world, time, cam, t, light, s, mis_none());
+        *w = bdpt_mis_weight(sc, world, time, cam, t, light, s, mis_none(), pre);
         return L;
     }
     if (t == 1u) {
@@ -403,7 +476,7 @@ MLT_INLINE float3 bdpt_connect(const SceneData* sc, const Pss* ps, const BdLayou
             MisGiven g = mis_none();
             g.pt = pdf_w_to_area(fwd_w, qs, c0);
             if (s > 1u) g.qsm = pdf_w_to_area(rev_w, qs, &light[s - 2u]);
-            *w = bdpt_mis_weight(sc, world, time, cam, t, light, s, g);
+            *w = bdpt_mis_weight(sc, world, time, cam, t, light, s, g, pre);
             *film = cs.film;
         } else {
             L = (float3)(0.0f);
@@ -439,7 +512,7 @@ MLT_INLINE float3 bdpt_connect(const SceneData* sc, const Pss* ps, const BdLayou
             MisGiven g = mis_none();
             g.qs = pdf_w_to_area(fwd_w, pt, q);
             g.ptm = pdf_w_to_area(rev_w, pt, &cam[t - 2u]);
-            *w = bdpt_mis_weight(sc, world, time, cam, t, light, s, g);
+            *w = bdpt_mis_weight(sc, world, time, cam, t, light, s, g, pre);
         } else {
             L = (float3)(0.0f);
         }
@@ -462,7 +535,7 @@ MLT_INLINE float3 bdpt_connect(const SceneData* sc, const Pss* ps, const BdLayou
         m.qsm = pdf_w_to_area(q_rev_w, qs, &light[s - 2u]);
         m.qs = pdf_w_to_area(p_fwd_w, pt, qs);
         m.ptm = pdf_w_to_area(p_rev_w, pt, &cam[t - 2u]);
-        *w = bdpt_mis_weight(sc, world, time, cam, t, light, s, m);
+        *w = bdpt_mis_weight(sc, world, time, cam, t, light, s, m, pre);
     } else {
         L = (float3)(0.0f);
     }
