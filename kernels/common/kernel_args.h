@@ -62,6 +62,9 @@
 #define MLT_KARGS_mmlt_layout \
     __global uint* out
 
+#define MLT_KARGS_mmlt_reads_of \
+    uint k, uint s, __global uint* out
+
 #define MLT_KARGS_mmlt_pool \
     MLT_MMLT_TARGET_PARAMS, uint key, uint index_base, uint n, __global float* out_f
 

@@ -14,6 +14,14 @@
  *   MLT_TARGET_DIMS(tag)           optional: how many leading PSS coordinates a state of that
  *                                  tag can read (<= n_dims; default n_dims). Only those are
  *                                  stored and perturbed; the target must never read others.
+ *   MLT_TARGET_COMMIT(ps, u_cur, tag)  optional: write the accepted proposal read via ps into
+ *                                  u_cur; default: all MLT_TARGET_DIMS(tag) coordinates
+ *                                  (pss_commit). A target whose states read only a subset of
+ *                                  them, a function M(x) of the state, may write the union
+ *                                  M(x) u M(x') only (x current, x' proposed, the others kept):
+ *                                  a step then moves the same coordinates forward and back,
+ *                                  so it stays symmetric (and M(x) decides f(x), the others
+ *                                  being uniform under the target); MMLT does (mmlt.cl).
  * The scalar target is I(x) = luminance(L(x)) (> 0 wherever L is non-zero and non-negative).
  *
  * Mutations (Kelemen et al. 2002): with probability p_large an independent sample ("large
@@ -41,6 +49,9 @@
 #endif
 #ifndef MLT_TARGET_DIMS
 #define MLT_TARGET_DIMS(tag) n_dims
+#endif
+#ifndef MLT_TARGET_COMMIT
+#define MLT_TARGET_COMMIT(ps, u_cur, tag) pss_commit((ps), (u_cur))
 #endif
 
 /* MLT_DIM_SELECT / MLT_DIM_ACCEPT and the MLT_NCOUNT counters per chain (MLT_COUNT_*:
@@ -144,7 +155,7 @@ __kernel MLT_KERNEL_HINT void mlt_run(MLT_KARGS_mlt_run)
         if (rng_float(key, chain, it, MLT_DIM_ACCEPT) < a) {
             /* accept: flush the old state, the proposal becomes current */
             if (w_cur > 0.0f && I > 0.0f) splat_write(my_rec, 2u * i, film, L * (scale * w_cur / (I * inv_b + pl_mis)));
-            pss_commit(&ps, u_cur);
+            MLT_TARGET_COMMIT(&ps, u_cur, tag);
             I = I_p; L = L_p; film = film_p; w_cur = w_p;
             cnt[large ? MLT_COUNT_ACCEPTED_LARGE : MLT_COUNT_ACCEPTED_SMALL] += 1u;
         } else if (w_p > 0.0f && I_p > 0.0f) {

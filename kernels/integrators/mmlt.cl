@@ -84,6 +84,46 @@ MLT_INLINE float3 mmlt_sample(const SceneData* sc, const Pss* ps, float4 world, 
                          (float2)(u[BD_LENS_U], u[BD_LENS_U + 1u]), film);
 }
 
+/* The coordinates strategy s of a path of k segments reads (t = k + 1 - s), as n <= 4
+ * increasing ranges [r.x, r.y): film, lens, time and strategy; the camera bounces from
+ * vertices 1 .. t - 2; for s >= 2 the light subpath's origin and its bounces from vertices
+ * 1 .. s - 2; for s = 1 the NEE sample at vertex t - 1; for t = 1 the lens point for
+ * vertex s - 1 (bdpt.h). tests/statistical/test_mmlt.py checks that f_k of a point does
+ * not change when any other coordinate does. Returns n. */
+MLT_INLINE uint mmlt_reads(uint k, uint s, uint2* r)
+{
+    BdLayout l = mmlt_layout_of(k);
+    uint t = k + 1u - s, n = 0u;
+    r[n++] = (uint2)(0u, MMLT_DIM_STRATEGY + 1u);
+    if (t > 2u) r[n++] = (uint2)(l.cam_bounce, l.cam_bounce + BD_BOUNCE_DIMS * (t - 2u));
+    if (s >= 2u) r[n++] = (uint2)(l.light_base, l.light_bounce + BD_BOUNCE_DIMS * (s - 2u));
+    if (s == 1u) r[n++] = (uint2)(l.conn_nee + BD_NEE_DIMS * (t - 1u), l.conn_nee + BD_NEE_DIMS * t);
+    if (t == 1u) r[n++] = (uint2)(l.conn_lens + BD_LENS_DIMS * (s - 1u), l.conn_lens + BD_LENS_DIMS * s);
+    return n;
+}
+
+/* MLT_TARGET_COMMIT for chains of k segments: the coordinates the current state's strategy
+ * reads and those the proposal's reads (mlt_engine.h), each once: a proposal commonly reads
+ * a third of the coordinates stored for its length. */
+MLT_INLINE void mmlt_commit(const Pss* ps, __global float* u_cur, uint k)
+{
+    uint2 rx[4], ry[4];
+    uint sx = mmlt_pick(k, u_cur[ps->base + MMLT_DIM_STRATEGY * ps->stride]);   /* before it is overwritten */
+    uint sy = mmlt_pick(k, pss_get(ps, MMLT_DIM_STRATEGY));
+    uint nx = mmlt_reads(k, sx, rx), ny = mmlt_reads(k, sy, ry);
+    for (uint j = 0u; j < ny; ++j) pss_commit_range(ps, u_cur, ry[j].x, ry[j].y);
+    for (uint i = 0u; i < nx; ++i) {              /* the parts of rx[i] outside every ry */
+        uint a = rx[i].x;
+        for (uint j = 0u; j < ny && a < rx[i].y; ++j) {
+            if (ry[j].y <= a) continue;
+            if (ry[j].x >= rx[i].y) break;
+            if (ry[j].x > a) pss_commit_range(ps, u_cur, a, ry[j].x);
+            a = ry[j].y;
+        }
+        if (a < rx[i].y) pss_commit_range(ps, u_cur, a, rx[i].y);
+    }
+}
+
 /* The layout the host sizes the chains' state by: out[0] the primary-sample dimensions of
  * the longest paths compiled for, out[1] the first of the two film coordinates, out[2] the
  * strategy coordinate. */
@@ -95,12 +135,23 @@ __kernel MLT_KERNEL_HINT void mmlt_layout(MLT_KARGS_mmlt_layout)
     out[2] = MMLT_DIM_STRATEGY;
 }
 
+/* mmlt_reads for the host (tests): out[0] = n, out[1 + 2 j], out[2 + 2 j] = range j. */
+__kernel MLT_KERNEL_HINT void mmlt_reads_of(MLT_KARGS_mmlt_reads_of)
+{
+    if (get_global_id(0) != 0u) return;
+    uint2 r[4];
+    uint n = mmlt_reads(k, s, r);
+    out[0] = n;
+    for (uint j = 0u; j < n; ++j) { out[1u + 2u * j] = r[j].x; out[2u + 2u * j] = r[j].y; }
+}
+
 #define MLT_TARGET_PARAMS MLT_MMLT_TARGET_PARAMS   /* scene, world, depth_lo, n_depths */
 #define MLT_TARGET_SETUP SceneData sc; MLT_SCENE_INIT(sc); \
     float2 film_scale = (float2)((float)sc.cam->width, (float)sc.cam->height);
 /* bootstrap sample i explores path length depth_lo + i mod n_depths */
 #define MLT_TARGET_TAG(i) (depth_lo + (i) % n_depths)
 #define MLT_TARGET_DIMS(tag) mmlt_dims(tag)
+#define MLT_TARGET_COMMIT(ps, u_cur, tag) mmlt_commit((ps), (u_cur), (tag))
 #define MLT_TARGET_EVAL(ps, film, tag) mmlt_sample(&sc, (ps), world, (tag), film_scale, (film))
 
 #include "integrators/mlt_engine.h"

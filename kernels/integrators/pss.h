@@ -6,7 +6,8 @@
  *   independent: u[dim] = rng(key, stream, index, dim)       (path tracing, bootstrap, large steps)
  *   perturbed:   u[dim] = wrap(u_cur[dim] + delta(rng(...)))  (MLT small steps)
  * A proposal is a pure function of (u_cur, key, stream, index), so an accepted proposal is
- * written back by re-evaluating pss_get for every dimension (pss_commit). */
+ * written back by re-evaluating pss_get for every dimension (pss_commit), or for those the
+ * current and the proposed state can read (mlt_engine.h MLT_TARGET_COMMIT). */
 #ifndef MLT_PSS_H
 #define MLT_PSS_H
 
@@ -67,18 +68,21 @@ MLT_INLINE float pss_get(const Pss* p, uint dim)
     return pss_value(p, dim, float4_get(rng_float4(p->key, p->stream, p->index, dim >> 2), dim & 3u));
 }
 
-/* Write the proposal described by p into u_cur for every dimension (after acceptance):
+/* Write the proposal described by p into u_cur for dimensions [d0, d1) (after acceptance):
  * one hash per four coordinates. Each coordinate only reads its own old value. */
-MLT_INLINE void pss_commit(const Pss* p, __global float* u_cur)
+MLT_INLINE void pss_commit_range(const Pss* p, __global float* u_cur, uint d0, uint d1)
 {
-    for (uint g = 0u; 4u * g < p->n_dims; ++g) {
+    for (uint g = d0 >> 2; 4u * g < d1; ++g) {
         float4 h = rng_float4(p->key, p->stream, p->index, g);
-        for (uint j = 0u; j < 4u && 4u * g + j < p->n_dims; ++j) {
+        for (uint j = 0u; j < 4u; ++j) {
             uint d = 4u * g + j;
-            u_cur[p->base + d * p->stride] = pss_value(p, d, float4_get(h, j));
+            if (d >= d0 && d < d1) u_cur[p->base + d * p->stride] = pss_value(p, d, float4_get(h, j));
         }
     }
 }
+
+/* The same for every dimension of the state (p->n_dims). */
+MLT_INLINE void pss_commit(const Pss* p, __global float* u_cur) { pss_commit_range(p, u_cur, 0u, p->n_dims); }
 
 MLT_INLINE float2 pss_get2(const Pss* p, uint dim) { return (float2)(pss_get(p, dim), pss_get(p, dim + 1u)); }
 

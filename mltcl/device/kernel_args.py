@@ -292,6 +292,8 @@ PMLT_RUN = Kernel(name="pmlt_run", items=(
     outbuf("rec"), outbuf("counters", "uint", doc="PMLT_NCOUNT per chain"),
     outbuf("len_weight", doc="PMLT_MAX_V + 1 per chain: the recorded weight of the states with n vertices")))
 MMLT_LAYOUT = Kernel(name="mmlt_layout", items=(outbuf("out", "uint", doc="dims, film_x, strategy"),))
+MMLT_READS_OF = Kernel(name="mmlt_reads_of", items=(
+    scalar("k"), scalar("s"), outbuf("out", "uint", doc="n, then n ranges [a, b) of the coordinates strategy s reads")))
 MMLT_POOL = Kernel(name="mmlt_pool", items=(
     MMLT_TARGET, scalar("key"), scalar("index_base"), scalar("n"),
     outbuf("out_f", doc="MLT_BDPT_MAX_DEPTH + 1 per point: f_k of each strategy s of its length")))
@@ -299,7 +301,7 @@ MMLT_INIT_CHAINS = Kernel(name="mmlt_init_chains", items=(
     MMLT_TARGET, scalar("key"), scalar("n_chains"), scalar("n_dims"), scalar("aos"),
     inbuf("candidate", "uint", doc="per chain (MLT_BDPT_MAX_DEPTH + 1) * point + strategy"), outbuf("u_cur"),
     outbuf("chain_I"), outbuf("chain_L"), outbuf("chain_film"), outbuf("chain_tag", "uint")))
-MMLT_KERNELS = (MMLT_LAYOUT, MMLT_POOL, MMLT_INIT_CHAINS)
+MMLT_KERNELS = (MMLT_LAYOUT, MMLT_READS_OF, MMLT_POOL, MMLT_INIT_CHAINS)
 TOY_TARGET = Params("target", "MLT_TOY_TARGET_PARAMS", items=(scalar("toy_w"), scalar("toy_h")),
                     doc="toy integrands (integrators/toy.cl)")
 

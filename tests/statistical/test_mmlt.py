@@ -91,6 +91,69 @@ def test_pool_candidates_are_the_single_strategy_targets(device):
         assert abs(g.mean() - b1) < 4 * np.hypot(g.std() / np.sqrt(len(g)), se1), (d, g.mean(), b1)
 
 
+def _reads(device, prg, k, s):
+    """The coordinate ranges strategy s of paths of k segments reads (mmlt.cl mmlt_reads)."""
+    import pyopencl as cl
+    from mltcl.device.kernel_args import MMLT_READS_OF
+    out = np.zeros(9, np.uint32)
+    buf = device.buffer(out, writable=True)
+    device.launch(cl.Kernel(prg, MMLT_READS_OF.name), 1, *MMLT_READS_OF.bind(k=k, s=s, out=buf))
+    cl.enqueue_copy(device.queue, out, buf).wait()
+    return [(int(out[1 + 2 * j]), int(out[2 + 2 * j])) for j in range(out[0])]
+
+
+def test_a_strategy_reads_only_its_coordinates(device):
+    # A chain's accepted step writes only the coordinates its current and its proposed
+    # strategy read (mmlt_commit), which is right only if f_k of a point depends on no
+    # other coordinate. Every strategy of lengths 1-5 at 2^10 pool points (1400 non-zero):
+    # the chains' f, re-evaluated (one step of size 0) after every other coordinate is
+    # redrawn, must be the same bit for bit; redrawing the coordinates it reads (but the
+    # strategy's) must change it at nearly every point.
+    import pyopencl as cl
+    from mltcl.integrators.mmlt import PoolChains, layout
+    from mltcl.device.kernel_args import MMLT_TARGET
+    from mltcl.integrators.bdpt import world_sphere
+    from mltcl.render import RenderContext
+    ctx = RenderContext(small_cbox(32), device)
+    prg = ctx.program("integrators/mmlt.cl", {"MLT_BDPT_MAX_DEPTH": 5})
+    pool = _pool(device, ctx, prg, 1 << 10, seed=3)
+    I = pool.f.reshape(-1)
+    k = pool.tag.repeat(6)
+    s = np.tile(np.arange(6), 1 << 10)
+    cand = np.flatnonzero((s < np.where(k == 1, 1, k + 1)) & (I > 0)).astype(np.uint32)
+    assert len(cand) > 1000
+    n_dims, film_x, strat = layout(device, prg)
+    still = np.tile([-1.0, 1e-30], n_dims)      # steps of +-1e-30 (no wrapping): u stays as it is
+    target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=1, n_depths=5)
+    eng = PoolChains(device, prg, target, n_dims, still, len(cand), 3)
+    eng.bootstrap_result = pool.bootstrap()
+    eng.init_chains(cand)
+    assert np.array_equal(eng.chain_I(), I[cand])
+    u = eng.chain_u()
+    rng = np.random.default_rng(5)
+    kept = np.zeros_like(u, bool)
+    for c, (kk, ss) in enumerate(zip(k[cand], s[cand])):
+        ranges = _reads(device, prg, int(kk), int(ss)) if c == 0 or (kk, ss) != (k[cand[c - 1]], s[cand[c - 1]]) \
+            else ranges
+        for a, b in ranges:
+            kept[c, a:b] = True
+    assert (kept.sum(1) < n_dims).all()
+
+    def f_at(v):
+        """f at the chains' points v: one step of size 0 from there, always accepted (the
+        chains' f set to 1e-30 first)."""
+        cl.enqueue_copy(device.queue, eng.u_buf, np.ascontiguousarray(v if eng.aos else v.T, np.float32))
+        cl.enqueue_copy(device.queue, eng.I_buf, np.full(len(cand), 1e-30, np.float32)).wait()
+        eng.run(1, 0.0)
+        return eng.chain_I()
+
+    redrawn = np.where(kept, u, rng.random(u.shape, dtype=np.float32))
+    assert np.array_equal(f_at(redrawn), I[cand])
+    read = kept & (np.arange(n_dims) != strat)
+    moved = np.where(read, rng.random(u.shape, dtype=np.float32), u)
+    assert np.mean(f_at(moved) != I[cand]) > 0.9
+
+
 def test_cross_fit_is_unbiased_on_heavy_tails():
     # Two estimators of a mean of 1 from lognormal samples (sigma 2: per-sample relative
     # variance e^4 - 1 = 54, like slit's rare bright paths), 2000 samples each, 3000
