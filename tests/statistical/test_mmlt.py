@@ -132,10 +132,9 @@ def test_a_strategy_reads_only_its_coordinates(device):
     u = eng.chain_u()
     rng = np.random.default_rng(5)
     kept = np.zeros_like(u, bool)
-    for c, (kk, ss) in enumerate(zip(k[cand], s[cand])):
-        ranges = _reads(device, prg, int(kk), int(ss)) if c == 0 or (kk, ss) != (k[cand[c - 1]], s[cand[c - 1]]) \
-            else ranges
-        for a, b in ranges:
+    ranges = {(kk, ss): _reads(device, prg, kk, ss) for kk, ss in set(zip(k[cand].tolist(), s[cand].tolist()))}
+    for c, (kk, ss) in enumerate(zip(k[cand].tolist(), s[cand].tolist())):
+        for a, b in ranges[(kk, ss)]:
             kept[c, a:b] = True
     assert (kept.sum(1) < n_dims).all()
 
