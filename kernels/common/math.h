@@ -62,6 +62,26 @@ MLT_INLINE float mlt_exp_neg(float y)
     return e * as_float((127 - k) << 23);
 }
 
+/* mlt_floor and mlt_exp_neg on four values at once (SIMD), lane for lane the same
+ * operations, so the same results (pss.h's groups of four coordinates). */
+MLT_INLINE float4 mlt_floor4(float4 x)
+{
+    int4 small = x < (float4)(8388608.0f) && x > (float4)(-8388608.0f);
+    float4 t = convert_float4(convert_int4(select((float4)(0.0f), x, small)));
+    return select(x, t > x ? t - 1.0f : t, small);
+}
+
+MLT_INLINE float4 mlt_exp_neg4(float4 y)
+{
+    float4 t = y * 1.44269504f;
+    int4 ok = t < (float4)(126.0f);
+    int4 k = convert_int4(select((float4)(0.0f), t, ok));
+    float4 g = (t - convert_float4(k)) * 0.693147181f;
+    float4 e = 1.0f - g * (1.0f - g * (1.0f / 2.0f - g * (1.0f / 6.0f - g * (1.0f / 24.0f - g * (1.0f / 120.0f
+               - g * (1.0f / 720.0f - g * (1.0f / 5040.0f - g * (1.0f / 40320.0f))))))));
+    return select((float4)(0.0f), e * as_float4((127 - k) << 23), ok);
+}
+
 MLT_INLINE float luminance(float3 c) { return 0.212671f * c.x + 0.715160f * c.y + 0.072169f * c.z; }
 MLT_INLINE float max3(float3 c) { return mlt_fmax(c.x, mlt_fmax(c.y, c.z)); }
 MLT_INLINE int is_finite3(float3 c) { return mlt_isfinite(c.x) && mlt_isfinite(c.y) && mlt_isfinite(c.z); }

@@ -26,7 +26,7 @@
  *
  * Mutations (Kelemen et al. 2002): with probability p_large an independent sample ("large
  * step": every coordinate redrawn), else a symmetric perturbation of every coordinate
- * (pss_small_step, per-dimension ranges in `steps`). Both proposals are symmetric, so the
+ * (pss_small_step4, per-dimension ranges in `steps`). Both proposals are symmetric, so the
  * acceptance probability is a = min(1, I(x') / I(x)). Each proposal records both states,
  * x with weight 1 - a and x' with weight a (expected-value splatting, Veach 1997 sec. 11.5),
  * with the current state's weight accumulated lazily and flushed when the state changes.

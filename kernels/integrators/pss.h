@@ -21,7 +21,7 @@ typedef struct {
     uint perturb;                     /* 0: independent, 1: small step around u_cur */
     __global const float* u_cur;      /* this chain's coordinate dim is u_cur[base + dim * stride] */
     uint stride, base;                /* SoA (GPU): stride = chains, base = chain; AoS (CPU): 1, chain * dims */
-    __global const float* steps;      /* per dim (lr, s2), see pss_small_step */
+    __global const float* steps;      /* per dim (lr, s2), see pss_small_step4 */
     uint n_dims;
 } Pss;
 
@@ -40,32 +40,41 @@ MLT_INLINE Pss pss_independent(uint key, uint stream, uint index)
  *   lr == 0: uniform step in [-s2, s2]
  *   lr < 0:  uniform step in [-s2, s2] WITHOUT wrapping (a random walk on the interval;
  *            the target must be 0 outside [0,1), so such proposals are rejected). */
-MLT_INLINE float pss_small_step(float u, float xi, float lr, float s2)
+MLT_INLINE float4 pss_small_step4(float4 u, float4 xi, float4 lr, float4 s2)
 {
-    if (lr < 0.0f) return u + s2 * (2.0f * xi - 1.0f);
-    float d;
-    if (lr > 0.0f) {
-        float x = xi < 0.5f ? 2.0f * xi : 2.0f * xi - 1.0f;
-        d = (xi < 0.5f ? s2 : -s2) * mlt_exp_neg(lr * x);
-    } else {
-        d = s2 * (2.0f * xi - 1.0f);
-    }
-    float v = u + d;
-    v -= mlt_floor(v);
-    return v < 1.0f ? v : 0.0f;
+    int4 lo = xi < (float4)(0.5f);
+    float4 x = select(2.0f * xi - 1.0f, 2.0f * xi, lo);
+    float4 d_exp = select(-s2, s2, lo) * mlt_exp_neg4(lr * x);
+    float4 d_unif = s2 * (2.0f * xi - 1.0f);
+    float4 v = u + select(d_unif, d_exp, lr > (float4)(0.0f));
+    v -= mlt_floor4(v);
+    v = select((float4)(0.0f), v, v < (float4)(1.0f));
+    return select(v, u + d_unif, lr < (float4)(0.0f));
 }
 
-MLT_INLINE float pss_value(const Pss* p, uint dim, float xi)
+/* The coordinates 4 g .. 4 g + 3 of the point described by p, from their random numbers xi
+ * (one hash, rng_float4): four small steps at once. */
+MLT_INLINE float4 pss_value4(const Pss* p, uint g, float4 xi)
 {
-    if (!p->perturb || dim >= p->n_dims) return xi;
-    return pss_small_step(p->u_cur[p->base + dim * p->stride], xi, p->steps[2 * dim], p->steps[2 * dim + 1]);
+    uint d0 = 4u * g;
+    if (!p->perturb || d0 >= p->n_dims) return xi;
+    uint4 d = (uint4)(d0) + (uint4)(0u, 1u, 2u, 3u);
+    int4 in = convert_int4(d) < (int4)((int)p->n_dims);      /* others: independent (xi) */
+    uint4 di = select((uint4)(d0), d, as_uint4(in));         /* a coordinate the state has */
+    float4 u = (float4)(p->u_cur[p->base + di.x * p->stride], p->u_cur[p->base + di.y * p->stride],
+                        p->u_cur[p->base + di.z * p->stride], p->u_cur[p->base + di.w * p->stride]);
+    float4 lr = (float4)(p->steps[2u * di.x], p->steps[2u * di.y], p->steps[2u * di.z], p->steps[2u * di.w]);
+    float4 s2 = (float4)(p->steps[2u * di.x + 1u], p->steps[2u * di.y + 1u], p->steps[2u * di.z + 1u],
+                         p->steps[2u * di.w + 1u]);
+    return select(xi, pss_small_step4(u, xi, lr, s2), in);
 }
 
 /* Coordinate dim of the point described by p. Random numbers come four per hash
  * (rng_float4, group dim / 4). */
 MLT_INLINE float pss_get(const Pss* p, uint dim)
 {
-    return pss_value(p, dim, float4_get(rng_float4(p->key, p->stream, p->index, dim >> 2), dim & 3u));
+    uint g = dim >> 2;
+    return float4_get(pss_value4(p, g, rng_float4(p->key, p->stream, p->index, g)), dim & 3u);
 }
 
 /* Write the proposal described by p into u_cur for dimensions [d0, d1) (after acceptance):
@@ -73,10 +82,10 @@ MLT_INLINE float pss_get(const Pss* p, uint dim)
 MLT_INLINE void pss_commit_range(const Pss* p, __global float* u_cur, uint d0, uint d1)
 {
     for (uint g = d0 >> 2; 4u * g < d1; ++g) {
-        float4 h = rng_float4(p->key, p->stream, p->index, g);
+        float4 v = pss_value4(p, g, rng_float4(p->key, p->stream, p->index, g));
         for (uint j = 0u; j < 4u; ++j) {
             uint d = 4u * g + j;
-            if (d >= d0 && d < d1) u_cur[p->base + d * p->stride] = pss_value(p, d, float4_get(h, j));
+            if (d >= d0 && d < d1) u_cur[p->base + d * p->stride] = float4_get(v, j);
         }
     }
 }
@@ -91,10 +100,15 @@ MLT_INLINE float2 pss_get2(const Pss* p, uint dim) { return (float2)(pss_get(p, 
  * (rng_float4_x4) instead of one per coordinate (a path vertex reads 7 coordinates). */
 MLT_INLINE void pss_get_n(const Pss* p, uint dim0, uint n, float* out)
 {
-    uint g0 = dim0 >> 2;
+    uint g0 = dim0 >> 2, g1 = (dim0 + n + 3u) >> 2;
     float hv[16];
     rng_float4_x4(p->key, p->stream, p->index, g0, hv);
-    for (uint i = 0u; i < n; ++i) out[i] = pss_value(p, dim0 + i, hv[dim0 + i - 4u * g0]);
+    for (uint g = g0; g < g1; ++g) {
+        uint j = 4u * (g - g0);
+        float4 v = pss_value4(p, g, (float4)(hv[j], hv[j + 1u], hv[j + 2u], hv[j + 3u]));
+        hv[j] = v.x; hv[j + 1u] = v.y; hv[j + 2u] = v.z; hv[j + 3u] = v.w;
+    }
+    for (uint i = 0u; i < n; ++i) out[i] = hv[dim0 + i - 4u * g0];
 }
 
 #endif

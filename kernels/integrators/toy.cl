@@ -12,7 +12,7 @@ MLT_INLINE float3 toy_eval(const Pss* ps, uint w, uint h, float2* film)
 {
     float x = pss_get(ps, 0u);
     *film = (float2)(x * (float)w, 0.5f);
-    /* the random walk does not wrap (pss_small_step with s1 < 0): outside [0,1) f = 0 */
+    /* the random walk does not wrap (pss_small_step4 with s1 < 0): outside [0,1) f = 0 */
     float f = (x >= 0.0f && x < 1.0f) ? (MLT_TOY_EXPR_1D(x)) : 0.0f;
     return (float3)(f, f, f);
 }
