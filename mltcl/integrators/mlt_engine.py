@@ -75,7 +75,7 @@ class EngineStats:
 
 
 def kernel_steps(steps, n_dims: int) -> np.ndarray:
-    """Small-step ranges (s1, s2) per dimension -> the kernel's (lr, s2) (pss_small_step):
+    """Small-step ranges (s1, s2) per dimension -> the kernel's (lr, s2) (pss_small_step4):
     s1 > 0: exponential between s1 and s2 (lr = log(s2/s1)); s1 == 0: uniform +-s2 with
     wrapping; s1 < 0: uniform +-s2 without wrapping."""
     st = np.asarray(steps, np.float64).reshape(n_dims, 2)
