@@ -63,23 +63,24 @@ MLT_INLINE float mlt_exp_neg(float y)
 }
 
 /* mlt_floor and mlt_exp_neg on four values at once (SIMD), lane for lane the same
- * operations, so the same results (pss.h's groups of four coordinates). */
+ * operations, so the same results (pss.h's groups of four coordinates). Vector ?: rather
+ * than select(), which PoCL 3.0 calls out of line. */
 MLT_INLINE float4 mlt_floor4(float4 x)
 {
     int4 small = x < (float4)(8388608.0f) && x > (float4)(-8388608.0f);
-    float4 t = convert_float4(convert_int4(select((float4)(0.0f), x, small)));
-    return select(x, t > x ? t - 1.0f : t, small);
+    float4 t = convert_float4(convert_int4(small ? x : (float4)(0.0f)));
+    return small ? (t > x ? t - 1.0f : t) : x;
 }
 
 MLT_INLINE float4 mlt_exp_neg4(float4 y)
 {
     float4 t = y * 1.44269504f;
     int4 ok = t < (float4)(126.0f);
-    int4 k = convert_int4(select((float4)(0.0f), t, ok));
+    int4 k = convert_int4(ok ? t : (float4)(0.0f));
     float4 g = (t - convert_float4(k)) * 0.693147181f;
     float4 e = 1.0f - g * (1.0f - g * (1.0f / 2.0f - g * (1.0f / 6.0f - g * (1.0f / 24.0f - g * (1.0f / 120.0f
                - g * (1.0f / 720.0f - g * (1.0f / 5040.0f - g * (1.0f / 40320.0f))))))));
-    return select((float4)(0.0f), e * as_float4((127 - k) << 23), ok);
+    return ok ? e * as_float4((127 - k) << 23) : (float4)(0.0f);
 }
 
 MLT_INLINE float luminance(float3 c) { return 0.212671f * c.x + 0.715160f * c.y + 0.072169f * c.z; }

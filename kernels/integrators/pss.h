@@ -43,13 +43,13 @@ MLT_INLINE Pss pss_independent(uint key, uint stream, uint index)
 MLT_INLINE float4 pss_small_step4(float4 u, float4 xi, float4 lr, float4 s2)
 {
     int4 lo = xi < (float4)(0.5f);
-    float4 x = select(2.0f * xi - 1.0f, 2.0f * xi, lo);
-    float4 d_exp = select(-s2, s2, lo) * mlt_exp_neg4(lr * x);
+    float4 x = lo ? 2.0f * xi : 2.0f * xi - 1.0f;
+    float4 d_exp = (lo ? s2 : -s2) * mlt_exp_neg4(lr * x);
     float4 d_unif = s2 * (2.0f * xi - 1.0f);
-    float4 v = u + select(d_unif, d_exp, lr > (float4)(0.0f));
+    float4 v = u + (lr > (float4)(0.0f) ? d_exp : d_unif);
     v -= mlt_floor4(v);
-    v = select((float4)(0.0f), v, v < (float4)(1.0f));
-    return select(v, u + d_unif, lr < (float4)(0.0f));
+    v = v < (float4)(1.0f) ? v : (float4)(0.0f);
+    return lr < (float4)(0.0f) ? u + d_unif : v;
 }
 
 /* The coordinates 4 g .. 4 g + 3 of the point described by p, from their random numbers xi
@@ -60,13 +60,13 @@ MLT_INLINE float4 pss_value4(const Pss* p, uint g, float4 xi)
     if (!p->perturb || d0 >= p->n_dims) return xi;
     uint4 d = (uint4)(d0) + (uint4)(0u, 1u, 2u, 3u);
     int4 in = convert_int4(d) < (int4)((int)p->n_dims);      /* others: independent (xi) */
-    uint4 di = select((uint4)(d0), d, as_uint4(in));         /* a coordinate the state has */
+    uint4 di = in ? d : (uint4)(d0);                         /* a coordinate the state has */
     float4 u = (float4)(p->u_cur[p->base + di.x * p->stride], p->u_cur[p->base + di.y * p->stride],
                         p->u_cur[p->base + di.z * p->stride], p->u_cur[p->base + di.w * p->stride]);
     float4 lr = (float4)(p->steps[2u * di.x], p->steps[2u * di.y], p->steps[2u * di.z], p->steps[2u * di.w]);
     float4 s2 = (float4)(p->steps[2u * di.x + 1u], p->steps[2u * di.y + 1u], p->steps[2u * di.z + 1u],
                          p->steps[2u * di.w + 1u]);
-    return select(xi, pss_small_step4(u, xi, lr, s2), in);
+    return in ? pss_small_step4(u, xi, lr, s2) : xi;
 }
 
 /* Coordinate dim of the point described by p. Random numbers come four per hash
