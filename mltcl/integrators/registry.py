@@ -243,8 +243,10 @@ _MLT_SETTINGS = (
     # Kelemen's exponential small step, in PSS units. Kelemen et al. used [1/1024, 1/64];
     # smaller steps win on scenes lit through narrow gaps (bench_mlt on ajar at 30 s:
     # relMSE 0.38 with [1/4096, 1/512], 0.47 with [1/1024, 1/256], 0.53 with [1/1024, 1/128])
-    _pos_float("step_s1", 1.0 / 4096.0, "smallest small-step size (PSS units)", metavar="S"),
-    _pos_float("step_s2", 1.0 / 512.0, "largest small-step size (PSS units)", metavar="S"),
+    _pos_float("step_s1", 1.0 / 4096.0, "smallest small-step size (PSS units; default: pssmlt 1/4096, mmlt "
+                                         "1/2048)", metavar="S"),
+    _pos_float("step_s2", 1.0 / 512.0, "largest small-step size (PSS units; default: pssmlt 1/512, mmlt 1/256)",
+               metavar="S"),
     _pos_float("film_step_px", 4.0, "largest film perturbation in pixels (smallest: 1/16 of it)",
                metavar="PX"),
 )
@@ -277,12 +279,16 @@ PSSMLT = IntegratorSpec(
                                      "(samples, b, b_se) over doubling prefixes of the bootstrap")),
     summary="mltcl.integrators.pssmlt:summary")
 
+_MMLT_DEFAULTS = {"p_large": 0.1, "step_s1": 1.0 / 2048.0, "step_s2": 1.0 / 256.0}
 MMLT = IntegratorSpec(
     "mmlt", "multiplexed MLT (Hachisuka et al. 2014): primary-sample chains over BDPT, one per path length",
     # large steps are rarely accepted on hard scenes; fewer win (ajar, 32 mutations per pixel,
-    # relMSE: 0.163 with p_large 0.3, 0.155 with 0.1, seeds 1 and 2)
-    "mltcl.integrators.mmlt:run_mmlt", tuple(replace(s, default=0.1) if s is _P_LARGE else s
-                                             for s in COMMON + _MLT_SETTINGS) + (
+    # relMSE: 0.163 with p_large 0.3, 0.155 with 0.1, seeds 1 and 2; at 60 s, p_large 0.05:
+    # 0.0099, 0.0094 against 0.1: 0.0096, 0.0091). Small steps twice pssmlt's (ajar at 60 s,
+    # seeds 1, 2: [1/4096, 1/512] 0.0110, 0.0107; [1/2048, 1/256] 0.0096, 0.0091; [1/1024,
+    # 1/128] 0.0099, 0.0096): a chain's step moves only the coordinates its strategies read.
+    "mltcl.integrators.mmlt:run_mmlt", tuple(replace(s, default=_MMLT_DEFAULTS[s.name]) if s.name in _MMLT_DEFAULTS
+                                             else s for s in COMMON + _MLT_SETTINGS) + (
         _int("depth", None, "render only the paths of exactly this many segments (default: every length "
                             "up to max_depth)", metavar="K"),
     ),
