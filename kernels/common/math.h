@@ -2,24 +2,20 @@
 #ifndef MLT_MATH_H
 #define MLT_MATH_H
 
-/* Scalar sqrt, 1/sqrt, fabs, fmax, fmin, copysign, isfinite (see MLT_SCALAR_BUILTINS). */
+/* Scalar sqrt, 1/sqrt, fabs, fmax, fmin, copysign, isfinite: Clang's inline builtins where
+ * the compiler has them (MLT_SCALAR_BUILTINS, portable.h), else OpenCL's. */
 #ifdef MLT_SCALAR_BUILTINS
-MLT_INLINE float mlt_sqrt(float x) { return __builtin_sqrtf(x); }
-MLT_INLINE float mlt_rsqrt(float x) { return 1.0f / __builtin_sqrtf(x); }
-MLT_INLINE float mlt_fabs(float x) { return __builtin_fabsf(x); }
-MLT_INLINE float mlt_fmax(float a, float b) { return __builtin_fmaxf(a, b); }
-MLT_INLINE float mlt_fmin(float a, float b) { return __builtin_fminf(a, b); }
-MLT_INLINE float mlt_copysign(float a, float b) { return __builtin_copysignf(a, b); }
-MLT_INLINE int mlt_isfinite(float x) { return __builtin_isfinite(x); }
+#define MLT_SCALAR(opencl, builtin) builtin
 #else
-MLT_INLINE float mlt_sqrt(float x) { return sqrt(x); }
-MLT_INLINE float mlt_rsqrt(float x) { return rsqrt(x); }
-MLT_INLINE float mlt_fabs(float x) { return fabs(x); }
-MLT_INLINE float mlt_fmax(float a, float b) { return fmax(a, b); }
-MLT_INLINE float mlt_fmin(float a, float b) { return fmin(a, b); }
-MLT_INLINE float mlt_copysign(float a, float b) { return copysign(a, b); }
-MLT_INLINE int mlt_isfinite(float x) { return isfinite(x); }
+#define MLT_SCALAR(opencl, builtin) opencl
 #endif
+MLT_INLINE float mlt_sqrt(float x) { return MLT_SCALAR(sqrt, __builtin_sqrtf)(x); }
+MLT_INLINE float mlt_rsqrt(float x) { return MLT_SCALAR(rsqrt(x), 1.0f / __builtin_sqrtf(x)); }
+MLT_INLINE float mlt_fabs(float x) { return MLT_SCALAR(fabs, __builtin_fabsf)(x); }
+MLT_INLINE float mlt_fmax(float a, float b) { return MLT_SCALAR(fmax, __builtin_fmaxf)(a, b); }
+MLT_INLINE float mlt_fmin(float a, float b) { return MLT_SCALAR(fmin, __builtin_fminf)(a, b); }
+MLT_INLINE float mlt_copysign(float a, float b) { return MLT_SCALAR(copysign, __builtin_copysignf)(a, b); }
+MLT_INLINE int mlt_isfinite(float x) { return MLT_SCALAR(isfinite, __builtin_isfinite)(x); }
 
 /* PoCL 3.0 calls vload3, dot, cross, length and normalize out of line (together ~10% of a
  * path in perf), so the kernels use these inline forms; normalize/length skip the builtins'

@@ -34,6 +34,16 @@ def _pool(device, ctx, prg, n, seed=11):
                                 [1, 2, 3, 4, 5], 5)
 
 
+def _pool_candidates(device, n=1 << 10, seed=3):
+    """A pool of n points of lengths 1-5 on the small cbox: (ctx, prg, pool, f of every
+    candidate (i, s) at index 6 i + s, their lengths k and strategies s)."""
+    from mltcl.render import RenderContext
+    ctx = RenderContext(small_cbox(32), device)
+    prg = ctx.program("integrators/mmlt.cl", {"MLT_BDPT_MAX_DEPTH": 5})
+    pool = _pool(device, ctx, prg, n, seed=seed)
+    return ctx, prg, pool, pool.f.reshape(-1), pool.tag.repeat(6), np.tile(np.arange(6), n)
+
+
 def test_mmlt_chains_replay(device):
     from mltcl.integrators.mmlt import allot_chains
     from mltcl.render import RenderContext
@@ -69,13 +79,7 @@ def test_pool_candidates_are_the_single_strategy_targets(device):
     # each candidate (i, s) must be exactly f_k of point i with the strategy coordinate in
     # stratum s, as a chain evaluates it (mmlt_init_chains traces only what strategy s
     # needs): every candidate of 2^10 points, zero or not, bit for bit
-    from mltcl.render import RenderContext
-    ctx = RenderContext(small_cbox(32), device)
-    prg = ctx.program("integrators/mmlt.cl", {"MLT_BDPT_MAX_DEPTH": 5})
-    pool = _pool(device, ctx, prg, 1 << 10, seed=3)
-    I = pool.f.reshape(-1)
-    k = pool.tag.repeat(6)
-    s = np.tile(np.arange(6), 1 << 10)
+    ctx, prg, pool, I, k, s = _pool_candidates(device)
     cand = np.flatnonzero(s < np.where(k == 1, 1, k + 1)).astype(np.uint32)   # the strategies that exist
     eng = _engine(device, ctx, prg, len(cand), seed=3)
     eng.bootstrap_result = pool.bootstrap()
@@ -113,13 +117,7 @@ def test_a_strategy_reads_only_its_coordinates(device):
     from mltcl.integrators.mmlt import PoolChains, layout
     from mltcl.device.kernel_args import MMLT_TARGET
     from mltcl.integrators.bdpt import world_sphere
-    from mltcl.render import RenderContext
-    ctx = RenderContext(small_cbox(32), device)
-    prg = ctx.program("integrators/mmlt.cl", {"MLT_BDPT_MAX_DEPTH": 5})
-    pool = _pool(device, ctx, prg, 1 << 10, seed=3)
-    I = pool.f.reshape(-1)
-    k = pool.tag.repeat(6)
-    s = np.tile(np.arange(6), 1 << 10)
+    ctx, prg, pool, I, k, s = _pool_candidates(device)
     cand = np.flatnonzero((s < np.where(k == 1, 1, k + 1)) & (I > 0)).astype(np.uint32)
     assert len(cand) > 1000
     n_dims, film_x, strat = layout(device, prg)
