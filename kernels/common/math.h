@@ -42,25 +42,8 @@ MLT_INLINE float mlt_floor(float x)
     return t > x ? t - 1.0f : t;
 }
 
-/* e^-y for y >= 0, inline (PoCL 3.0 calls exp out of line: ~10% of a PSSMLT mutation in
- * perf): e^-y = 2^-k e^-g with t = y log2(e), k = floor(t), g = (t - k) ln 2 in [0, ln 2),
- * e^-g by its Taylor polynomial of degree 8 (remainder below 1.1e-7). Relative error about
- * 1e-6 for y <= 20 (t - k loses the bits of k), up to 8e-6 near the end of the range: ample
- * for the small step's size (pss.h), whose symmetry holds for any fixed map of xi. */
-MLT_INLINE float mlt_exp_neg(float y)
-{
-    float t = y * 1.44269504f;
-    if (!(t < 126.0f)) return 0.0f;
-    int k = (int)t;
-    float g = (t - (float)k) * 0.693147181f;
-    float e = 1.0f - g * (1.0f - g * (1.0f / 2.0f - g * (1.0f / 6.0f - g * (1.0f / 24.0f - g * (1.0f / 120.0f
-              - g * (1.0f / 720.0f - g * (1.0f / 5040.0f - g * (1.0f / 40320.0f))))))));
-    return e * as_float((127 - k) << 23);
-}
-
-/* mlt_floor and mlt_exp_neg on four values at once (SIMD), lane for lane the same
- * operations, so the same results (pss.h's groups of four coordinates). Vector ?: rather
- * than select(), which PoCL 3.0 calls out of line. */
+/* mlt_floor on four values at once (SIMD), lane for lane the same operations. Here and in
+ * pss.h, vector ?: rather than select(), which PoCL 3.0 calls out of line. */
 MLT_INLINE float4 mlt_floor4(float4 x)
 {
     int4 small = x < (float4)(8388608.0f) && x > (float4)(-8388608.0f);
@@ -68,6 +51,12 @@ MLT_INLINE float4 mlt_floor4(float4 x)
     return small ? (t > x ? t - 1.0f : t) : x;
 }
 
+/* e^-y for y >= 0 on four values at once (SIMD; PoCL 3.0 calls exp out of line: ~10% of a
+ * PSSMLT mutation in perf): e^-y = 2^-k e^-g with t = y log2(e), k = floor(t), g = (t - k)
+ * ln 2 in [0, ln 2), e^-g by its Taylor polynomial of degree 8 (remainder below 1.1e-7).
+ * Relative error about 1e-6 for y <= 20 (t - k loses the bits of k), up to 8e-6 near the end
+ * of the range: ample for the small step's size (pss.h), whose symmetry holds for any fixed
+ * map of xi. */
 MLT_INLINE float4 mlt_exp_neg4(float4 y)
 {
     float4 t = y * 1.44269504f;

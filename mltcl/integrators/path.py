@@ -101,7 +101,7 @@ class SamplePass:
                 "bad_host": np.zeros(1, np.uint32), "zero": np.zeros(1, np.uint32),
                 "bufs": {name: dev.empty(4 * n) for name, n in sizes.items()},
                 "host": {name: np.empty(n, np.float32) for name, n in sizes.items()},
-                "events": [], "unit": None}
+                "events": [], "unit": None, "views": None}
 
     def start_unit(self, st, unit) -> None:
         """Enqueue ``unit`` on st's device: counter reset, kernel, and the reads of its
@@ -110,7 +110,8 @@ class SamplePass:
         cl.enqueue_copy(q, st["bad"], st["zero"], is_blocking=False)
         self.launch(st, unit)
         sizes = self.sizes(unit.spp, unit.pixel_count)
-        st["events"] = [cl.enqueue_copy(q, st["host"][name][:sizes[name]], buf, is_blocking=False)
+        st["views"] = {name: a[:sizes[name]] for name, a in st["host"].items()}     # this unit's part
+        st["events"] = [cl.enqueue_copy(q, st["views"][name], buf, is_blocking=False)
                         for name, buf in st["bufs"].items()]
         st["events"].append(cl.enqueue_copy(q, st["bad_host"], st["bad"], is_blocking=False))
         st["unit"] = unit
@@ -119,9 +120,9 @@ class SamplePass:
     def finish_unit(self, st) -> dict:
         """Wait for st's unit; its raw result (copied out of st's host arrays)."""
         cl.wait_for_events(st["events"])
-        unit, st["events"], st["unit"] = st["unit"], [], None
-        sizes = self.sizes(unit.spp, unit.pixel_count)
-        raw = self.raw(st, unit, {name: a[:sizes[name]] for name, a in st["host"].items()})
+        unit, views = st["unit"], st["views"]
+        st["events"], st["unit"], st["views"] = [], None, None
+        raw = self.raw(st, unit, views)
         raw["nonfinite"] = int(st["bad_host"][0])
         return raw
 
