@@ -35,7 +35,7 @@ import numpy as np
 
 from mltcl.errors import DeviceError, MltclError, ParameterError
 from mltcl.integrators.mlt_engine import (NCOUNT, RNG_BOOTSTRAP, Bootstrap, EngineStats, MltEngine, _u32_key,
-                                          restore_host_state, start_indices)
+                                          kept_starts, restore_host_state, start_indices)
 
 #: bootstrap ranges per task slot at least (so that every worker gets several)
 BOOT_RANGES_PER_SLOT = 4
@@ -100,6 +100,23 @@ def init_task(scene, scene_hash, hide_emitters, make, token, offset: int, indice
         eng.chain_offset = offset
         eng.bootstrap_result = Bootstrap(0, np.zeros(0, np.float32), float(b), 0.0, 0.0, eng.key_boot)
         t0 = _time.perf_counter()
+        eng.init_chains(np.asarray(indices, np.uint32))
+        out = {"bufs": _buffers(eng), "seconds": _time.perf_counter() - t0}
+    out["worker"] = cluster.worker_address()
+    return out
+
+
+def restart_task(scene, scene_hash, hide_emitters, make, token, offset: int, bufs, iteration: int, indices,
+                 b: float) -> dict:
+    """A block's chains restarted from candidates ``indices`` (NULL_INDEX: the chain keeps
+    its state ``bufs``); counters kept."""
+    from mltcl import cluster
+    with cluster.worker_lock:
+        eng = _worker_engine(scene, scene_hash, hide_emitters, make, token, len(indices))
+        eng.chain_offset = offset
+        t0 = _time.perf_counter()
+        _load(eng, bufs, iteration)
+        eng.bootstrap_result = Bootstrap(0, np.zeros(0, np.float32), float(b), 0.0, 0.0, eng.key_boot)
         eng.init_chains(np.asarray(indices, np.uint32))
         out = {"bufs": _buffers(eng), "seconds": _time.perf_counter() - t0}
     out["worker"] = cluster.worker_address()
@@ -203,6 +220,16 @@ class ClusterEngine:
         self.bufs = [p["bufs"] for p in parts]
         self.boot_index = indices
         return indices
+
+    def restart_chains(self, indices: np.ndarray) -> None:
+        """Start the chains afresh from ``indices`` (NULL_INDEX: keep the chain), keeping their
+        counters."""
+        b = self.bootstrap_result.b
+        parts = self._tasks(restart_task, "restart", [(off, bufs, self.iteration, indices[off:off + n], b)
+                                                      for (off, n), bufs in zip(self.blocks, self.bufs)])
+        self.bufs = [p["bufs"] for p in parts]
+        self.rounds += 1
+        self.boot_index = kept_starts(self.boot_index, indices)
 
     # ------------------------------------------------------------------ per-chain views
     def _cat(self, key: str) -> np.ndarray:

@@ -211,7 +211,7 @@ __kernel MLT_KERNEL_HINT void mmlt_pool(MLT_KARGS_mmlt_pool)
 __kernel MLT_KERNEL_HINT void mmlt_init_chains(MLT_KARGS_mmlt_init_chains)
 {
     uint c = get_global_id(0);
-    if (c >= n_chains) return;
+    if (c >= n_chains || candidate[c] == NULL_INDEX) return;    /* NULL_INDEX: the chain keeps its state */
     MLT_TARGET_SETUP
     uint i = candidate[c] / ((uint)MLT_BDPT_MAX_DEPTH + 1u);
     uint s = candidate[c] % ((uint)MLT_BDPT_MAX_DEPTH + 1u);

@@ -184,12 +184,14 @@ def run_bdpt(ctx, settings: BdptSettings, progress: Optional[ProgressFn] = None)
 
 
 def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_seconds: float = 0.0,
-                 max_seconds: float = 0.0, rel_se: float = 0.0):
+                 max_seconds: float = 0.0, rel_se: float = 0.0, other_var: float = 0.0):
     """BDPT's estimate, from at least n_samples samples (whole passes over the film) and at
     least min_seconds of rendering, of the image of each path length k = 1 .. cap integrated
     over the film (mean luminance per pixel): returns (means, variances of the means,
     samples), float64 arrays of length cap. Past those minimums, passes go on while the
-    relative standard error of the sum over the lengths is above rel_se, up to max_seconds.
+    relative standard error of the sum over the lengths is above rel_se, up to max_seconds
+    (other_var > 0: the variance of another, independent estimate of that sum, with which
+    this one will be combined by inverse variance: the error of the combination counts).
     It normalises mmlt and mlt: every strategy of a sample adds to its length, so the
     estimate is far less noisy than one from single strategies."""
     dev, npix = ctx.device, ctx.packed.width * ctx.packed.height
@@ -217,6 +219,8 @@ def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_se
         n = done * npix
         mean = total.sum() / n
         var = max(sum_sq / n - mean * mean, 0.0) / max(n - 1, 1)
+        if other_var > 0:
+            var = var * other_var / (var + other_var) if var > 0 else 0.0
         return mean > 0 and np.sqrt(var) > rel_se * mean
     while more():
         m = min(chunk, spp - done) if done < spp else 1

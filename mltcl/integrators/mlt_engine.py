@@ -14,7 +14,7 @@ from typing import Optional
 import numpy as np
 import pyopencl as cl
 
-from mltcl.device.constants import MLT_COUNT, RNG_PURPOSE, SPLAT
+from mltcl.device.constants import MLT_COUNT, NULL, RNG_PURPOSE, SPLAT
 from mltcl.device.kernel_args import MLT_BOOTSTRAP, MLT_INIT_CHAINS, MLT_RUN, Bound
 from mltcl.errors import BootstrapError, ParameterError
 
@@ -94,6 +94,13 @@ def systematic_resample(weights: np.ndarray, n: int, u: float) -> np.ndarray:
     pos = (np.arange(n, dtype=np.float64) + u) / n * total
     idx = np.searchsorted(cdf, pos, side="right")
     return np.minimum(idx, len(weights) - 1).astype(np.uint32)
+
+
+def kept_starts(old: Optional[np.ndarray], new: np.ndarray) -> np.ndarray:
+    """The chains' start indices after a restart from ``new``: where new is NULL_INDEX (the
+    chain kept its state), ``old``."""
+    new = np.ascontiguousarray(new, np.uint32)
+    return new if old is None else np.where(new == NULL["NULL_INDEX"], old, new).astype(np.uint32)
 
 
 def start_indices(bs: Bootstrap, n_chains: int, seed: int, indices=None) -> np.ndarray:
@@ -212,6 +219,11 @@ class MltEngine:
         cl.enqueue_copy(self.dev.queue, self.tags, self.tag_buf).wait()
         self.set_norm(np.full(self.n_chains, self.bootstrap_result.b), np.ones(self.n_chains))
         return indices
+
+    def restart_chains(self, indices: np.ndarray) -> None:
+        """Start the chains afresh from ``indices`` (as init_chains), keeping their counters,
+        iteration and large-step sums."""
+        self.init_chains(indices)
 
     def set_norm(self, b, scale):
         """Per-chain normalisation for the following launches (mlt_run's chain_norm):
@@ -362,11 +374,12 @@ def chain_film_budget(ctx, settings, progress, t_start: float):
 
 
 def run_chains(eng: MltEngine, film, budget, p_large: float, use_mis: bool, n_iter: int = 4,
-               after_launch=None) -> None:
+               after_launch=None, round_end=None) -> None:
     """Launch eng's chains until ``budget`` (mltcl.integrators.base.Budget, in mutations) is
     spent, adding each launch's splats to ``film``. The first launch runs n_iter iterations
     per chain; later ones follow budget.next_chunk, at most ~64 MiB of splat records each.
-    after_launch(eng), if given, runs after every launch (e.g. to refine the normalisation)."""
+    after_launch(eng), if given, runs after every launch (e.g. to refine the normalisation);
+    round_end(eng), if given, is an iteration no launch runs past (or None)."""
     n_chains = eng.n_chains
     per_mut_s = None
     max_iter = max(1, min(512, ((64 << 20) // (SPLAT.nbytes * n_chains) - 1) // 2))
@@ -375,6 +388,9 @@ def run_chains(eng: MltEngine, film, budget, p_large: float, use_mis: bool, n_it
         if per_mut_s is not None or (budget.launches and budget.time_s is None):   # resumed: its schedule
             units = budget.next_chunk(per_mut_s or 1e-6, target_s=0.5, cap=max_iter * n_chains)
             n_iter = -(-units // n_chains)
+        end = round_end(eng) if round_end is not None else None
+        if end is not None and end > eng.iteration:
+            n_iter = min(n_iter, end - eng.iteration)
         with critical():      # a stop signal waits until the film, chains and budget agree
             t0 = _time.perf_counter()
             rec = eng.run(n_iter, p_large, use_mis)

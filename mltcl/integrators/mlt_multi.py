@@ -25,7 +25,7 @@ from typing import Callable, List, Optional
 import numpy as np
 
 from mltcl.errors import ParameterError
-from mltcl.integrators.mlt_engine import NCOUNT, EngineStats, MltEngine, start_indices
+from mltcl.integrators.mlt_engine import NCOUNT, EngineStats, MltEngine, kept_starts, start_indices
 
 #: bootstrap ranges per device at least (how its speed is measured)
 BOOT_RANGES_PER_DEVICE = 16
@@ -110,6 +110,12 @@ class MultiEngine:
         self._each(lambda i: self.engines[i].init_chains(indices[self.blocks[i][0]:sum(self.blocks[i])]))
         self.boot_index = indices
         return indices
+
+    def restart_chains(self, indices: np.ndarray) -> None:
+        """Start every device's block of chains afresh from its part of ``indices``."""
+        indices = np.ascontiguousarray(indices, np.uint32)
+        self._each(lambda i: self.engines[i].restart_chains(indices[self.blocks[i][0]:sum(self.blocks[i])]))
+        self.boot_index = kept_starts(self.boot_index, indices)
 
     # ------------------------------------------------------------------ per-chain views
     @property

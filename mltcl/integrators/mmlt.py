@@ -12,6 +12,12 @@ Chains are allotted to the lengths in proportion to b_k (at least one per length
 carries light), and each length's chains start from its own candidates, resampled in
 proportion to their weights.
 
+Rounds: the chains restart from a fresh, independent pool every round (each its own part
+of the bootstrap stream). Each round's starts are resampled in proportion to f from its
+own pool, so (Veach 1997, sec. 11.3.2) each round's image is an unbiased estimate; the
+film averages the rounds weighted by their mutations. Every pool also adds its points to
+b_k, so the BDPT passes can stay at their minimum share of the time.
+
 Normalisation per length (as Tungsten's multiplexed_mlt does, so that the split of chains
 between lengths cannot bias the image, pbrt-v4 #525): the image of length k is
     (W H / N_k) * sum over its mutations of w L / (I / b_k + p_mis),
@@ -28,14 +34,14 @@ import numpy as np
 import pyopencl as cl
 
 from mltcl.checkpoint import ChainCheckpoints
-from mltcl.device.constants import MLT_COUNT
+from mltcl.device.constants import MLT_COUNT, NULL
 from mltcl.device.kernel_args import MMLT_INIT_CHAINS, MMLT_LAYOUT, MMLT_POOL, MMLT_TARGET
 from mltcl.errors import BootstrapError, ParameterError
 from mltcl.integrators import registry
 from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
 from mltcl.integrators.bdpt import UNBOUNDED_CAP, length_means, world_sphere
 from mltcl.integrators.mlt_engine import (RNG_BOOTSTRAP, Bootstrap, MltEngine, _u32_key, chain_film_budget,
-                                         run_chains, systematic_resample)
+                                         kept_starts, run_chains, systematic_resample)
 from mltcl.integrators.pssmlt import chain_engine, chain_job, default_chains, pss_steps, summary as pssmlt_summary
 
 ENTRY = "integrators/mmlt.cl"
@@ -60,8 +66,35 @@ DIRECT_SPP = 16
 # the pool's start-up error: slit at 64 mutations per pixel (one bright candidate can draw
 # hundreds of chains): 4096, 2^18: 1.34, 0.38; 16384, 2^19: 6.4, 0.36; 32768, 2^20: 5.6.
 CPU_CHAINS = 16384
-# pool points per chain (the pool's default size, at least 2^18 points)
-POOL_PER_CHAIN = 32
+# pool points per chain in each round (the pool's default size, at least 2^17 points); a
+# render of one round (no length restarts) draws its starts from a pool of
+# POOL_PER_CHAIN_ONE_ROUND points per chain (slit at 60 s: relMSE 0.28 from 2^17 points,
+# 0.14 from 2^19)
+POOL_PER_CHAIN = 8
+POOL_MIN = 1 << 17
+POOL_PER_CHAIN_ONE_ROUND = 32
+
+# Rounds. Long chains carry their stuck states (a chain on a rare bright path splats it
+# for hundreds of steps) into the image; fresh starts from a new pool cut those runs
+# short. ajar at 512 mutations per pixel, 2^19-point pools, variance over seed pairs: 1
+# round 0.0121, 8 rounds 0.0077. ajar at 60 s, relMSE (seeds 1, 2), pools about 20% of the
+# time: one round of 2^19 points 0.0122 (BDPT passes at 25% for b); 8 rounds of 2^19
+# points 0.0093, 0.0084; 16 of 2^18: 0.0082, 0.0079; 40 of 2^17: 0.0073, 0.0068; 64 of
+# 2^16: 0.0079, 0.0079. With a time budget the pools take about POOL_TIME_SHARE of it
+# (rounds = that time / the first pool's); with an spp budget a round is ROUND_MUTATIONS
+# mutations per chain. At most what MAX_ROUND_STARTS_BYTES of start indices hold, and what
+# 32-bit candidate indices (cap + 1) * point allow.
+POOL_TIME_SHARE = 0.2
+ROUND_MUTATIONS = 64
+MAX_ROUND_STARTS_BYTES = 64 << 20
+# A length's chains restart only where its pool gives them distinct starts: slit's pools
+# have effective sample sizes of 0.00-0.05 per chain (one bright candidate draws hundreds
+# of chains; 10 rounds at 60 s: relMSE 0.29 against one round's 0.14), ajar's 0.10-1.6.
+RESTART_ESS = 0.08
+KEEP_CHAIN = NULL["NULL_INDEX"]         # a start index: the chain keeps its state
+# with a time budget, the rounds' length (iterations) is fixed once the chains have run
+# this long (their rate measured)
+ROUND_CALIBRATE_S = 1.0
 
 #: settings (declared in mltcl/integrators/registry.py MMLT)
 MmltSettings = registry.MMLT.settings_class()
@@ -81,12 +114,11 @@ def layout(dev, prg):
     return int(out[0]), int(out[1]), int(out[2])
 
 
-def allot_chains(I: np.ndarray, tags: np.ndarray, depths: List[int], n_chains: int, u: float, b=None):
-    """One chain for each path length with b_k > 0 and a sample with I > 0 (its light would
-    otherwise be lost), the rest in proportion to b_k (largest-remainder rounding; b: given
-    per length in the order of ``depths``, else the mean I of each length's samples); then
-    each length's start samples by systematic resampling of its own samples ∝ I. Returns
-    the sample indices, grouped by length in the order of ``depths``."""
+def allot_counts(I: np.ndarray, tags: np.ndarray, depths: List[int], n_chains: int, b=None) -> np.ndarray:
+    """Chains per length (in the order of ``depths``): one for each path length with b_k > 0
+    and a sample with I > 0 (its light would otherwise be lost), the rest in proportion to
+    b_k (largest-remainder rounding; b: given per length, else the mean I of each length's
+    samples)."""
     I = I.astype(np.float64)
     if b is None:
         b = [I[tags == k].mean() if np.any(tags == k) else 0.0 for k in depths]
@@ -98,14 +130,30 @@ def allot_chains(I: np.ndarray, tags: np.ndarray, depths: List[int], n_chains: i
     rest = n_chains - int(live.sum()) - int(n.sum())
     if rest > 0:
         n[np.argsort(-(share - n), kind="stable")[:rest]] += 1
-    n = np.where(live, n + 1, 0)
+    return np.where(live, n + 1, 0)
+
+
+def resample_by_length(I: np.ndarray, tags: np.ndarray, depths: List[int], counts, u: float) -> List[Optional[np.ndarray]]:
+    """Per length (in the order of ``depths``), counts[k] sample indices by systematic
+    resampling of that length's samples ∝ I; None where a length with chains has no sample
+    with I > 0."""
+    I = I.astype(np.float64)
     out = []
-    for k, nk in zip(depths, n):
-        if nk == 0:
-            continue
+    for k, nk in zip(depths, counts):
         idx = np.flatnonzero(tags == k)
-        out.append(idx[systematic_resample(I[idx], int(nk), u)])
-    return np.concatenate(out).astype(np.uint32)
+        if nk == 0 or not np.any(I[idx] > 0):
+            out.append(None if nk else np.zeros(0, np.uint32))
+            continue
+        out.append(idx[systematic_resample(I[idx], int(nk), u)].astype(np.uint32))
+    return out
+
+
+def allot_chains(I: np.ndarray, tags: np.ndarray, depths: List[int], n_chains: int, u: float, b=None):
+    """The chains' start samples: allot_counts chains per length, each length's by
+    resample_by_length. Returns the sample indices, grouped by length in the order of
+    ``depths``."""
+    parts = resample_by_length(I, tags, depths, allot_counts(I, tags, depths, n_chains, b), u)
+    return np.concatenate([p for p in parts if p is not None]).astype(np.uint32)
 
 
 def cross_fit(halves):
@@ -149,13 +197,14 @@ class CandidatePool:
     n_strat candidates per point for one subpath pair's work. g (float32) is what the
     checkpoint keeps (the engine's Bootstrap); the candidates only serve the chains' start."""
 
-    def __init__(self, g: np.ndarray, depths: List[int], seconds: float, key: int, f=None):
-        self.g, self.f, self.depths, self.seconds, self.key = g, f, depths, seconds, key
-        self.tag = (depths[0] + np.arange(len(g)) % len(depths)).astype(np.uint32)
+    def __init__(self, g: np.ndarray, depths: List[int], seconds: float, key: int, f=None, first: int = 0):
+        self.g, self.f, self.depths, self.seconds, self.key, self.first = g, f, depths, seconds, key, first
+        self.tag = (depths[0] + (first + np.arange(len(g))) % len(depths)).astype(np.uint32)
 
     @classmethod
-    def render(cls, dev, prg, target, key: int, n: int, depths: List[int], cap: int, batch: int = 1 << 16):
-        """Points 0 .. n - 1 of the bootstrap stream."""
+    def render(cls, dev, prg, target, key: int, n: int, depths: List[int], cap: int, batch: int = 1 << 16,
+               first: int = 0):
+        """Points first .. first + n - 1 of the bootstrap stream."""
         t0 = _time.perf_counter()
         width = cap + 1
         f = np.empty((n, width), np.float32)
@@ -164,11 +213,11 @@ class CandidatePool:
         knl = cl.Kernel(prg, MMLT_POOL.name)
         for base in range(0, n, m_max):
             m = min(m_max, n - base)
-            dev.launch(knl, m, *MMLT_POOL.bind(target=target, key=key, index_base=base, n=m, out_f=buf))
+            dev.launch(knl, m, *MMLT_POOL.bind(target=target, key=key, index_base=first + base, n=m, out_f=buf))
             cl.enqueue_copy(dev.queue, f[base:base + m], buf).wait()
-        tag = depths[0] + np.arange(n) % len(depths)
+        tag = depths[0] + (first + np.arange(n)) % len(depths)
         g = (f.astype(np.float64).sum(1) / np.where(tag == 1, 1, tag + 1)).astype(np.float32)   # mmlt_strategies
-        return cls(g, depths, _time.perf_counter() - t0, key, f=f)
+        return cls(g, depths, _time.perf_counter() - t0, key, f=f, first=first)
 
     def halves(self, k: int):
         """The two independent halves (alternate points) of length k as (mean, variance, n)."""
@@ -179,9 +228,49 @@ class CandidatePool:
         """Candidates of length k that carry light (None for a pool restored from a checkpoint)."""
         return None if self.f is None else int(np.count_nonzero(self.f[self.tag == k] > 0))
 
-    def starts(self, n_chains: int, u: float, b) -> np.ndarray:
-        """The chains' start candidates: allot_chains over the candidates."""
-        return allot_chains(self.f.reshape(-1), np.repeat(self.tag, self.f.shape[1]), self.depths, n_chains, u, b=b)
+    def counts(self, n_chains: int, b) -> np.ndarray:
+        """Chains per length (allot_counts over the candidates)."""
+        return allot_counts(self.f.reshape(-1), np.repeat(self.tag, self.f.shape[1]), self.depths, n_chains, b)
+
+    def starts(self, counts, u: float) -> List[Optional[np.ndarray]]:
+        """Per length, its chains' start candidates (global candidate indices (cap + 1) point +
+        s), each length's by systematic resampling of its candidates ∝ f; None for a length
+        with chains but no live candidate here. (resample_by_length, on the rows of each length.)"""
+        width = self.f.shape[1]
+        out = []
+        for k, nk in zip(self.depths, counts):
+            rows = np.flatnonzero(self.tag == k)
+            f = self.f[rows].reshape(-1).astype(np.float64)
+            if nk == 0 or not np.any(f > 0):
+                out.append(None if nk else np.zeros(0, np.uint32))
+                continue
+            j = systematic_resample(f, int(nk), u).astype(np.int64)
+            out.append(((self.first + rows[j // width]) * width + j % width).astype(np.uint32))
+        return out
+
+    def extended(self, dev, prg, target, cap: int, n_more: int) -> "CandidatePool":
+        """This pool and its next n_more points (the same pool as one rendered that large)."""
+        if n_more <= 0:
+            return self
+        more = CandidatePool.render(dev, prg, target, self.key, n_more, self.depths, cap,
+                                    first=self.first + len(self.g))
+        return CandidatePool(np.concatenate([self.g, more.g]), self.depths, self.seconds + more.seconds, self.key,
+                             f=np.concatenate([self.f, more.f]), first=self.first)
+
+    def variance_of_b(self) -> float:
+        """The variance of this pool's estimate of b = sum over the lengths of b_k (its points
+        are independent, each of one length)."""
+        v = 0.0
+        for k in self.depths:
+            g = self.g[self.tag == k].astype(np.float64)
+            v += g.var(ddof=1) / len(g) if len(g) > 1 else 0.0
+        return v
+
+    @staticmethod
+    def join(pools: List["CandidatePool"]) -> "CandidatePool":
+        """The pools of every round as one (their points are consecutive), without candidates."""
+        return CandidatePool(np.concatenate([p.g for p in pools]), pools[0].depths, sum(p.seconds for p in pools),
+                             pools[0].key, first=pools[0].first)
 
     def bootstrap(self) -> Bootstrap:
         """The pool as the engine's Bootstrap (kept in checkpoints with the chains): per point g
@@ -202,7 +291,7 @@ class PoolChains(MltEngine):
         if indices is None:
             raise ParameterError("mmlt chains start from candidates chosen by allot_chains")
         cand = np.ascontiguousarray(indices, np.uint32)
-        self.boot_index = cand
+        self.boot_index = kept_starts(self.boot_index, cand)
         self.dev.launch(cl.Kernel(self.prg, MMLT_INIT_CHAINS.name), self.n_chains, *MMLT_INIT_CHAINS.bind(
             target=self.target, key=self.key_boot, n_chains=self.n_chains, n_dims=self.n_dims, aos=int(self.aos),
             candidate=self.dev.buffer(cand), u_cur=self.u_buf, chain_I=self.I_buf, chain_L=self.L_buf,
@@ -248,16 +337,18 @@ class DepthNorm:
         eng.set_norm(np.array(live, np.float64), scale)
 
 
-def bdpt_halves(ctx, cap: int, seed: int, rr_depth: int, time_budget: float):
+def bdpt_halves(ctx, cap: int, seed: int, rr_depth: int, time_budget: float, other_var: float = 0.0):
     """Two independent length_means passes (seeds derived from the render's, distinct from
     every render seed's BDPT stream), together the share of time_budget (0: none) that
-    NORM_TIME_SHARE .. NORM_TIME_SHARE_MAX and NORM_REL_SE ask for: per pass (means,
+    NORM_TIME_SHARE .. NORM_TIME_SHARE_MAX and NORM_REL_SE ask for, counting the variance
+    ``other_var`` of the pools' estimate of b it will be combined with: per pass (means,
     per-sample variances, samples)."""
     out = []
     for h in (1, 2):
         s = _u32_key(seed, RNG_BOOTSTRAP + 16 * h) & 0x7FFFFFFF
         m, v, n = length_means(ctx, cap, NORM_SAMPLES // 2, s, rr_depth, min_seconds=NORM_TIME_SHARE * time_budget / 2,
-                               max_seconds=NORM_TIME_SHARE_MAX * time_budget / 2, rel_se=NORM_REL_SE * np.sqrt(2.0))
+                               max_seconds=NORM_TIME_SHARE_MAX * time_budget / 2, rel_se=NORM_REL_SE * np.sqrt(2.0),
+                               other_var=2.0 * other_var)
         out.append((m, v * max(n - 1, 1), n))       # length_means gives the variance of the mean
     return out
 
@@ -275,6 +366,108 @@ def _direct_image(ctx, job, spp: int, seed: int, rr_depth: int) -> np.ndarray:
         ctx.job = saved
 
 
+def round_count(settings, pool_seconds: float, n_chains: int, n_pixels: int, n_boot: int, cap: int) -> int:
+    """The render's rounds: settings.rounds, else with a time budget POOL_TIME_SHARE of it over
+    the first pool's time, with an spp budget one per ROUND_MUTATIONS mutations per chain;
+    at most what MAX_ROUND_STARTS_BYTES and 32-bit candidate indices allow."""
+    fit = max(1, min(0xFFFFFFFF // ((cap + 1) * n_boot), MAX_ROUND_STARTS_BYTES // (4 * n_chains)))
+    if settings.rounds is not None:
+        if settings.rounds > fit:
+            raise ParameterError(f"rounds must be at most {fit} with {n_chains} chains and {n_boot} pool points "
+                                 f"of {cap + 1} candidates (32-bit candidate indices, {MAX_ROUND_STARTS_BYTES >> 20} "
+                                 f"MiB of start indices), got {settings.rounds}; use fewer rounds, chains or "
+                                 "bootstrap points")
+        return int(settings.rounds)
+    if settings.time is not None:
+        n = int(POOL_TIME_SHARE * settings.time / max(pool_seconds, 1e-6))
+    else:
+        n = int(round(int(settings.spp) * n_pixels / n_chains / ROUND_MUTATIONS))
+    return max(1, min(n, fit))
+
+
+def round_iterations(settings, n_rounds: int, n_chains: int, n_pixels: int) -> int:
+    """Iterations per round with an spp budget (the last round takes what is left); -1 with
+    a time budget (measured once the chains run, Rounds)."""
+    if n_rounds == 1 or settings.time is not None:
+        return -1
+    total = -(-int(settings.spp) * n_pixels // n_chains)
+    return max(1, -(-total // n_rounds))
+
+
+def restarting(pool0: CandidatePool, counts) -> dict:
+    """Per length: whether its chains restart each round, i.e. whether pool0's candidates
+    of that length have an effective sample size (sum f)^2 / sum f^2 of at least
+    RESTART_ESS per chain of the length."""
+    out = {}
+    for k, nk in zip(pool0.depths, counts):
+        f = pool0.f[pool0.tag == k].reshape(-1).astype(np.float64)
+        sq = float((f * f).sum())
+        out[k] = bool(nk > 0 and sq > 0 and f.sum() ** 2 / sq >= RESTART_ESS * nk)
+    return out
+
+
+def round_starts(pool0: CandidatePool, n_rounds: int, counts, restart: dict, seed: int, dev, prg, target, cap: int):
+    """The chains' starts of every round, (n_rounds, n_chains) candidate indices, ``counts``
+    chains per length: round 0 from pool0, round r resampled from its own pool r (points
+    r n .. (r + 1) n - 1 of the bootstrap stream), rendered here in turn (its candidates
+    freed once drawn). A length that does not ``restart``, or has no live candidate in pool
+    r, keeps its chains (NULL_INDEX). Returns (starts, all pools joined, live candidates per
+    length summed over the pools)."""
+    rng = np.random.default_rng([seed, 0x5EED])
+    n = len(pool0.g)
+    pools, rows = [], []
+    candidates = {}
+    for r in range(n_rounds):
+        p = pool0 if r == 0 else CandidatePool.render(dev, prg, target, pool0.key, n, pool0.depths, cap,
+                                                      first=r * n)
+        parts = p.starts(counts, rng.random())
+        if r:
+            parts = [q if q is not None and restart[k] else np.full(nk, KEEP_CHAIN, np.uint32)
+                     for q, k, nk in zip(parts, p.depths, counts)]
+        rows.append(np.concatenate(parts))
+        for k in p.depths:
+            candidates[k] = candidates.get(k, 0) + p.candidates(k)
+        if r:
+            p.f = None
+        pools.append(p)
+    return np.stack(rows).astype(np.uint32), CandidatePool.join(pools), candidates
+
+
+class Rounds:
+    """After every launch (ChainCheckpoints' ``then``): restart the chains from the next
+    round's starts once they have run its iterations (``end``: where the current round
+    ends, for run_chains to stop a launch there). With a time budget the rounds' length is
+    set once the chains have run ROUND_CALIBRATE_S: the iterations the rest of the budget
+    allows at the rate so far, over the rounds (kept in ``extra``, the checkpoint's)."""
+
+    def __init__(self, eng, norm: DepthNorm, starts: np.ndarray, budget, iters: int, extra: dict):
+        self.norm, self.starts, self.budget, self.iters, self.extra = norm, starts, budget, int(iters), extra
+        self.current = 0 if self.iters <= 0 else min(len(starts) - 1, eng.iteration // self.iters)
+        self.t0, self.it0 = budget.elapsed, eng.iteration
+
+    def end(self, eng) -> Optional[int]:
+        if self.iters <= 0 or self.current >= len(self.starts) - 1:
+            return None
+        return (self.current + 1) * self.iters
+
+    def __call__(self, eng) -> None:
+        if len(self.starts) == 1:
+            return
+        if self.iters <= 0:
+            el = self.budget.elapsed - self.t0
+            if el < ROUND_CALIBRATE_S or eng.iteration <= self.it0:
+                return
+            rate = (eng.iteration - self.it0) / el
+            total = eng.iteration + rate * max(0.0, self.budget.time_s - self.budget.elapsed)
+            self.iters = max(1, int(np.ceil(total / len(self.starts))))
+            self.extra["round_iterations"] = np.array([self.iters], np.int64)
+        r = min(len(self.starts) - 1, eng.iteration // self.iters)
+        if r > self.current:
+            eng.restart_chains(self.starts[r])
+            self.norm.apply(eng)
+            self.current = r
+
+
 def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None) -> RenderResult:
     max_depth, rr_depth, seed = begin(registry.MMLT, settings)
     cap = UNBOUNDED_CAP if max_depth == registry.UNBOUNDED_DEPTH else max_depth
@@ -289,7 +482,7 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
     dev, ps = ctx.device, ctx.packed
     w, h = ps.width, ps.height
     n_chains = int(settings.chains) if settings.chains is not None else default_mmlt_chains(dev)
-    n_boot = int(settings.bootstrap) if settings.bootstrap is not None else max(POOL_PER_CHAIN * n_chains, 1 << 18)
+    n_boot = int(settings.bootstrap) if settings.bootstrap is not None else max(POOL_PER_CHAIN * n_chains, POOL_MIN)
     prg = ctx.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap})
     n_dims, film_x, _ = layout(dev, prg)
     world = world_sphere(ctx.scene)
@@ -304,11 +497,23 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
     t_start = _time.perf_counter()
     job = chain_job(ctx, "mmlt", cluster=True)
     eng = chain_engine(job, make, n_chains, seed, n_dims, n_boot * (cap + 1))
+    key = _u32_key(seed, RNG_BOOTSTRAP)
     if job.resume is None:
         direct = None
         if direct_spp:
             direct = _direct_image(ctx, job, direct_spp, seed, rr_depth)
-        bd_halves = bdpt_halves(ctx, cap, seed, rr_depth, settings.time or 0.0)
+        pool0 = CandidatePool.render(dev, prg, target_of(ctx), key, n_boot, depths, cap)
+        n_rounds = round_count(settings, pool0.seconds, n_chains, w * h, n_boot, cap)
+        if settings.rounds is None:        # chains of lengths whose pool gives them distinct starts
+            restart = restarting(pool0, pool0.counts(n_chains, None))
+            n_rounds = n_rounds if any(restart.values()) else 1
+            if n_rounds == 1 and settings.bootstrap is None:
+                pool0 = pool0.extended(dev, prg, target_of(ctx), cap,
+                                       max(POOL_PER_CHAIN_ONE_ROUND * n_chains, POOL_MIN) - n_boot)
+        else:
+            restart = dict.fromkeys(depths, True)
+        bd_halves = bdpt_halves(ctx, cap, seed, rr_depth, settings.time or 0.0,
+                                other_var=pool0.variance_of_b() / n_rounds)
     else:                   # what those passes gave, from the checkpoint
         extra = ChainCheckpoints.extra_of(job.resume)
         bd_halves = list(zip(extra["bd_mean"], extra["bd_var"], (int(n) for n in extra["bd_n"])))
@@ -318,11 +523,7 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
         bd_mean=np.array([h[0] for h in bd_halves]), bd_var=np.array([h[1] for h in bd_halves]),
         bd_n=np.array([h[2] for h in bd_halves], np.int64), **({} if direct is None else {"direct": direct})))
     if job.resume is None:
-        pool = CandidatePool.render(dev, prg, target_of(ctx), _u32_key(seed, RNG_BOOTSTRAP), n_boot, depths, cap)
-        eng.bootstrap_result = boot = pool.bootstrap()
-        if hasattr(eng, "boot_share"):   # several devices (MultiEngine): the pool ran on the first, so
-            eng.boot_share = np.full(len(eng.contexts), 1.0 / len(eng.contexts))    # equal blocks of chains
-        live = sum(1 for k in depths if pool.candidates(k))
+        live = sum(1 for k in depths if pool0.candidates(k))
         if live == 0:
             raise BootstrapError(f"bootstrap found no light-carrying path in {n_boot} samples; "
                                  "is every emitter occluded or black?")
@@ -330,18 +531,31 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
             raise ParameterError(f"chains must be at least the number of path lengths that carry light ({live}), "
                                  f"got {n_chains}")
         b_start = [cross_fit([[(float(m[k - 1]), float(v[k - 1]), int(n)) for m, v, n in bd_halves],
-                              pool.halves(k)])[0] for k in depths]
-        u = np.random.default_rng([seed, 0x5EED]).random()
-        eng.init_chains(pool.starts(n_chains, u, b_start))
+                              pool0.halves(k)])[0] for k in depths]
+        counts = pool0.counts(n_chains, b_start)
+        starts, pool, candidates = round_starts(pool0, n_rounds, counts, restart, seed, dev, prg, target_of(ctx), cap)
+        eng.bootstrap_result = boot = pool.bootstrap()
+        if hasattr(eng, "boot_share"):   # several devices (MultiEngine): the pool ran on the first, so
+            eng.boot_share = np.full(len(eng.contexts), 1.0 / len(eng.contexts))    # equal blocks of chains
+        eng.init_chains(starts[0])
+        iters = round_iterations(settings, n_rounds, n_chains, w * h)
+        ckpts.extra.update(round_starts=starts, round_iterations=np.array([iters], np.int64),
+                           candidates=np.array([candidates.get(k, 0) for k in depths], np.int64))
     else:
         ckpts.restore()        # the whole engine state (mltcl/checkpoint.py ChainCheckpoints)
         boot = eng.bootstrap_result
         pool = CandidatePool.of_bootstrap(boot, depths)
+        starts, iters = extra["round_starts"], int(extra["round_iterations"][0])
+        candidates = dict(zip(depths, (int(c) for c in extra["candidates"])))
+        ckpts.extra.update(round_starts=starts, round_iterations=np.array([iters], np.int64),
+                           candidates=extra["candidates"])
     norm = DepthNorm(eng, depths, pool, bd_halves)
+    rounds = Rounds(eng, norm, starts, budget, iters, ckpts.extra)
+    ckpts.then = rounds
 
     result = RenderResult(image=None)
     with keep_partial(result, budget):
-        run_chains(eng, film, budget, p_large, settings.mis, after_launch=ckpts)
+        run_chains(eng, film, budget, p_large, settings.mis, after_launch=ckpts, round_end=rounds.end)
     ckpts.save()
     n_mut = eng.stats.mutations
     result.image = film.develop_splat(w * h / n_mut) if n_mut else np.zeros((h, w, 3), np.float32)
@@ -361,7 +575,7 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
                           "b_bdpt_se": norm.b_bdpt_se[k], "b_bootstrap": b_pool,
                           "b_bootstrap_se": se_pool, "bootstrap_samples": n_k,
                           "b_samples": n_k + sum(int(hh[2]) for hh in bd_halves),
-                          "candidates": pool.candidates(k),
+                          "candidates": candidates.get(k, 0),
                           "distinct_starts": int(len(np.unique(np.asarray(eng.boot_index)[sel]))),
                           "chains": int(sel.sum()),
                           "acceptance_large": al / pl if pl else None,
@@ -373,7 +587,8 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
     result.stats = {
         "integrator": "mmlt", "seed": seed, "seconds": el, "chains": n_chains,
         "mutations_per_pixel": n_mut / (w * h), "spp": n_mut / (w * h),
-        "bootstrap_samples": n_boot, "b": b_total, "b_bootstrap": float(sum(d["b_bootstrap"] for d in per_depth)),
+        "bootstrap_samples": len(pool.g) // len(starts), "rounds": len(starts), "round_iterations": rounds.iters,
+        "pool_points": len(pool.g), "b": b_total, "b_bootstrap": float(sum(d["b_bootstrap"] for d in per_depth)),
         "b_bootstrap_se": b_se, "b_samples": int(sum(d["b_samples"] for d in per_depth)),
         "bootstrap_seconds": boot.seconds, "p_large": p_large, "mis": bool(settings.mis),
         "pss_dims": n_dims, "max_depth": settings.max_depth, "rr_depth": rr_depth,
@@ -389,6 +604,9 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
 def summary(st: dict) -> str:
     """Extra lines of the CLI's summary (registry.MMLT.summary): pssmlt's, then per length."""
     lines = [pssmlt_summary(st)]
+    if st.get("rounds", 1) > 1:
+        lines.append(f"  rounds: {st['rounds']} ({st['round_iterations']} iterations per chain each), "
+                     f"{st['pool_points']} pool points in all")
     pct = lambda v: "  n/a" if v is None else f"{100 * v:4.1f}%"  # noqa: E731
     for d in st.get("depths", []):
         if d["chains"] or d["b"] > 0:

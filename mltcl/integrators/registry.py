@@ -238,7 +238,7 @@ _MLT_SETTINGS = (
     _P_LARGE,
     _int("bootstrap", None, "bootstrap samples: chain starts are resampled from them (pssmlt: and b is "
                             "estimated; default max(16 x chains, 2^17); mmlt: candidate-pool points, every "
-                            "strategy of a point a candidate, default max(32 x chains, 2^18))"),
+                            "strategy of a point a candidate, default max(8 x chains, 2^17), one pool per round)"),
     Setting("mis", bool, False, "combine large steps with multiple importance sampling"),
     # Kelemen's exponential small step, in PSS units. Kelemen et al. used [1/1024, 1/64];
     # smaller steps win on scenes lit through narrow gaps (bench_mlt on ajar at 30 s:
@@ -291,12 +291,18 @@ MMLT = IntegratorSpec(
                                              else s for s in COMMON + _MLT_SETTINGS) + (
         _int("depth", None, "render only the paths of exactly this many segments (default: every length "
                             "up to max_depth)", metavar="K"),
+        _int("rounds", None, "restart the chains this many times from fresh candidate pools (default: pools "
+                             "take about 20% of a time budget; with spp, one round per 64 mutations per chain)",
+             metavar="N"),
     ),
     stats=_MLT_STATS + (
         Stat("depths", "per path length: b and its standard error, bootstrap samples, chains, acceptance "
                        "of large and small steps"),
         Stat("max_depth_effective", "the path-length capacity compiled (max_depth, or 32 for -1)"),
-        Stat("direct_spp", "samples per pixel of the paths of one segment, rendered apart by BDPT (0: by chains)")),
+        Stat("direct_spp", "samples per pixel of the paths of one segment, rendered apart by BDPT (0: by chains)"),
+        Stat("rounds", "rounds: the chains restarted from a fresh candidate pool each"),
+        Stat("round_iterations", "iterations per chain per round (-1: one round)"),
+        Stat("pool_points", "candidate-pool points of every round together")),
     summary="mltcl.integrators.mmlt:summary")
 
 MLT = IntegratorSpec(

@@ -105,6 +105,8 @@ def test_time_budget_resume_adds_time(tmp_path, device):
 def test_metropolis_resume_continues_the_same_chains(tmp_path, device, integrator):
     sc = mltcl.load_scene(TINY, res=16)
     kw = dict(integrator=integrator, seed=5, device=device, chains=256, bootstrap=4096, return_result=True)
+    if integrator == "mmlt":      # a render's rounds are planned from its own budget (and kept on resume)
+        kw["rounds"] = 1
     ck, ref_ck = tmp_path / "a.ckpt", tmp_path / "ref.ckpt"
     # 256 chains on 256 pixels: spp = iterations per chain; launches of 4, 8, 16, 32, 64
     # iterations, so 28 spp ends a launch and 124 spp continues the same schedule
@@ -120,3 +122,20 @@ def test_metropolis_resume_continues_the_same_chains(tmp_path, device, integrato
     assert np.array_equal(more.image, ref.image)
     with pytest.raises(CheckpointError, match="chains = 256"):
         mltcl.render(sc, spp=200, resume=ck, **dict(kw, chains=128))
+
+
+def test_mmlt_resume_keeps_its_rounds(tmp_path, device):
+    """A resumed mmlt render goes on with the rounds planned at its start: the chains restart
+    from the checkpoint's start indices."""
+    sc = mltcl.load_scene(TINY, res=16)
+    kw = dict(integrator="mmlt", seed=5, device=device, chains=256, bootstrap=4096, return_result=True, rounds=3)
+    ck = tmp_path / "a.ckpt"
+    first = mltcl.render(sc, spp=12, checkpoint=ck, **kw)       # rounds of 4 iterations
+    assert first.stats["rounds"] == 3 and first.stats["round_iterations"] == 4
+    more = mltcl.render(sc, spp=40, resume=ck, checkpoint=tmp_path / "b.ckpt", **kw)
+    assert more.stats["rounds"] == 3 and more.stats["round_iterations"] == 4 and more.stats["mutations"] == 40 * 256
+    starts = load(str(ck)).arrays["extra_round_starts"]
+    assert starts.shape == (3, 256)
+    assert np.array_equal(load(str(tmp_path / "b.ckpt")).arrays["eng_host_boot_index"],
+                          np.where(starts[2] == 0xFFFFFFFF, starts[1], starts[2]))
+    assert np.isfinite(more.image).all() and more.image.mean() > 0

@@ -55,7 +55,7 @@ def test_mmlt_chains_replay(device):
     # pool point i explores path length 1 + i mod 5; candidate (i, s) has index 6 i + s
     assert np.array_equal(pool.tag, 1 + np.arange(1 << 12) % 5) and np.array_equal(boot.tag, pool.tag)
     b = [pool.g[pool.tag == k].mean() for k in (1, 2, 3, 4, 5)]
-    idx = pool.starts(256, 0.5, b)
+    idx = np.concatenate(pool.starts(pool.counts(256, b), 0.5))
     I = pool.f.reshape(-1)
     assert np.array_equal(idx, allot_chains(I, np.repeat(pool.tag, 6), [1, 2, 3, 4, 5], 256, 0.5, b))
     eng.init_chains(idx)
