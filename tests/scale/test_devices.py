@@ -28,6 +28,8 @@ for integ, spp in (("path", 1024), ("bdpt", 256)):
                   "devices": len(mltcl.devices())}
 for integ in ("pssmlt", "mmlt"):
     kw = dict(integrator=integ, spp=20, seed=2, chains=512, bootstrap=8192, return_result=True)
+    if integ == "mmlt":       # its chains restart in place on each device
+        kw["rounds"] = 3
     one = mltcl.render(sc, device=0, **kw)
     both = mltcl.render(sc, device="all", **kw)
     out[integ] = {"equal": bool(np.array_equal(one.image, both.image)) and one.stats["b"] == both.stats["b"]
