@@ -257,6 +257,8 @@ def test_mmlt_cbox_matches_reference(device, cbox_ref64):
         assert st["mutations"] == 64 * 64 * 64 and st["nonfinite_proposals"] == 0
         assert 0.05 < st["acceptance"] < 0.95
         assert sum(d["chains"] for d in st["depths"]) == 1024
+        # 256 mutations per chain: 4 rounds of 64, each from its own pool of 2^16 points
+        assert st["rounds"] == 4 and st["round_iterations"] == 64 and st["pool_points"] == 4 << 16
     # per 16x16-pixel tile: t of the replicate mean against the reference, Sidak-corrected
     # alpha = 0.01 over the 16 tiles, R - 1 = 3 degrees of freedom
     t, t_crit = tile_t_vs_reference(imgs, ref, 16, 0.01)
@@ -281,7 +283,7 @@ def test_mmlt_statistics_in_header_and_json(device, tmp_path):
 
 
 @pytest.mark.parametrize("kw", [dict(depth=0), dict(depth=4, max_depth=3), dict(p_large=1.5), dict(chains=0),
-                                dict(chains=2, max_depth=5)])
+                                dict(chains=2, max_depth=5), dict(rounds=0), dict(rounds=1 << 20)])
 def test_mmlt_bad_parameters(device, kw):
     args = dict(spp=1, chains=64, bootstrap=4096, max_depth=5)
     args.update(kw)
@@ -304,3 +306,20 @@ def test_normalisation_passes_go_on_until_b_is_precise(device):
     assert n > 2 * npix                           # unreachable target: on until max_seconds
     rel = np.sqrt(v.sum()) / m.sum()
     assert rel < np.sqrt(v_loose.sum()) / m_loose.sum()
+
+
+def test_lengths_restart_only_where_the_pool_gives_distinct_starts():
+    # restarting: a length's chains restart each round only if its candidates' effective
+    # sample size (sum f)^2 / sum f^2 is at least RESTART_ESS per chain of the length
+    from mltcl.integrators.mmlt import RESTART_ESS, CandidatePool, restarting
+    n, width = 4000, 4
+    f = np.full((n, width), 1.0, np.float32)
+    tag = 2 + np.arange(n) % 2
+    f[tag == 3] = 0.0
+    f[np.flatnonzero(tag == 3)[:3]] = [1e6, 0, 0, 0]      # three bright candidates: ESS ~3
+    pool = CandidatePool(f.sum(1) / width, [2, 3], 0.0, 0, f=f)
+    counts = np.array([100, 100])
+    assert restarting(pool, counts) == {2: True, 3: False}
+    # the threshold itself: 8000 equal candidates of length 2 give ESS 8000
+    assert restarting(pool, np.array([int(8000 / RESTART_ESS), 1]))[2]
+    assert not restarting(pool, np.array([int(8000 / RESTART_ESS) + 1, 1]))[2]
