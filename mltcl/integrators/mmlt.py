@@ -68,11 +68,12 @@ DIRECT_SPP = 16
 CPU_CHAINS = 16384
 # pool points per chain in each round (the pool's default size, at least 2^17 points); a
 # render of one round (no length restarts) draws its starts from a pool of
-# POOL_PER_CHAIN_ONE_ROUND points per chain (slit at 60 s: relMSE 0.28 from 2^17 points,
-# 0.14 from 2^19)
+# POOL_PER_CHAIN_ONE_ROUND points per chain, at least 2^18 (slit at 60 s: relMSE 0.28 from
+# 2^17 points, 0.14 from 2^19)
 POOL_PER_CHAIN = 8
 POOL_MIN = 1 << 17
 POOL_PER_CHAIN_ONE_ROUND = 32
+POOL_MIN_ONE_ROUND = 1 << 18
 
 # Rounds. Long chains carry their stuck states (a chain on a rare bright path splats it
 # for hundreds of steps) into the image; fresh starts from a new pool cut those runs
@@ -509,7 +510,7 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
             n_rounds = n_rounds if any(restart.values()) else 1
             if n_rounds == 1 and settings.bootstrap is None:
                 pool0 = pool0.extended(dev, prg, target_of(ctx), cap,
-                                       max(POOL_PER_CHAIN_ONE_ROUND * n_chains, POOL_MIN) - n_boot)
+                                       max(POOL_PER_CHAIN_ONE_ROUND * n_chains, POOL_MIN_ONE_ROUND) - n_boot)
         else:
             restart = dict.fromkeys(depths, True)
         bd_halves = bdpt_halves(ctx, cap, seed, rr_depth, settings.time or 0.0,
