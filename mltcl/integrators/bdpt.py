@@ -184,13 +184,14 @@ def run_bdpt(ctx, settings: BdptSettings, progress: Optional[ProgressFn] = None)
 
 
 def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_seconds: float = 0.0,
-                 max_seconds: float = 0.0, rel_se: float = 0.0, other_var: float = 0.0):
+                 max_seconds: float = 0.0, rel_se: float = 0.0, other_var: float = 0.0, max_samples: int = 0):
     """BDPT's estimate, from at least n_samples samples (whole passes over the film) and at
     least min_seconds of rendering, of the image of each path length k = 1 .. cap integrated
     over the film (mean luminance per pixel): returns (means, variances of the means,
     samples), float64 arrays of length cap. Past those minimums, passes go on while the
     relative standard error of the sum over the lengths is above rel_se, up to max_seconds
-    (other_var > 0: the variance of another, independent estimate of that sum, with which
+    (or, with max_samples > 0, up to that many samples: a schedule that does not depend on
+    timing) (other_var > 0: the variance of another, independent estimate of that sum, with which
     this one will be combined by inverse variance: the error of the combination counts).
     It normalises mmlt and mlt: every strategy of a sample adds to its length, so the
     estimate is far less noisy than one from single strategies."""
@@ -214,9 +215,9 @@ def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_se
         el = _time.perf_counter() - t0
         if done < spp or el < min_seconds:
             return True
-        if el >= max_seconds or not rel_se > 0:
-            return False
         n = done * npix
+        if not rel_se > 0 or (n >= max_samples if max_samples > 0 else el >= max_seconds):
+            return False
         mean = total.sum() / n
         var = max(sum_sq / n - mean * mean, 0.0) / max(n - 1, 1)
         if other_var > 0:

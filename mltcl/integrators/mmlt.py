@@ -50,6 +50,10 @@ ENTRY = "integrators/mmlt.cl"
 # above NORM_REL_SE, up to NORM_TIME_SHARE_MAX of the budget (the image mean is b: its 1%
 # accuracy needs it; ajar at 60 s, 8% of the time: b's error over 8 seeds had an SD of 0.8%)
 NORM_SAMPLES = 1 << 17
+# with an spp budget, past NORM_SAMPLES the passes go on while b's relative SE is above
+# NORM_REL_SE, up to one sample per NORM_MUTATIONS_PER_SAMPLE mutations of the budget (slit
+# at 256 mutations per pixel: b from 2^17 samples alone was 5.3% low)
+NORM_MUTATIONS_PER_SAMPLE = 4
 NORM_TIME_SHARE = 0.08
 NORM_TIME_SHARE_MAX = 0.25
 NORM_REL_SE = 0.003
@@ -338,10 +342,20 @@ class DepthNorm:
         eng.set_norm(np.array(live, np.float64), scale)
 
 
-def bdpt_halves(ctx, cap: int, seed: int, rr_depth: int, time_budget: float, other_var: float = 0.0):
+def norm_max_samples(settings, n_pixels: int) -> int:
+    """With an spp budget, the most BDPT samples behind b (one per NORM_MUTATIONS_PER_SAMPLE
+    mutations, at least NORM_SAMPLES); 0 with a time budget (a share of the time instead)."""
+    if settings.spp is None:
+        return 0
+    return max(NORM_SAMPLES, int(settings.spp) * n_pixels // NORM_MUTATIONS_PER_SAMPLE)
+
+
+def bdpt_halves(ctx, cap: int, seed: int, rr_depth: int, time_budget: float, other_var: float = 0.0,
+                max_samples: int = 0):
     """Two independent length_means passes (seeds derived from the render's, distinct from
-    every render seed's BDPT stream), together the share of time_budget (0: none) that
-    NORM_TIME_SHARE .. NORM_TIME_SHARE_MAX and NORM_REL_SE ask for, counting the variance
+    every render seed's BDPT stream), together the share of time_budget that NORM_TIME_SHARE
+    .. NORM_TIME_SHARE_MAX and NORM_REL_SE ask for (no time budget: NORM_SAMPLES, on up to
+    max_samples while NORM_REL_SE asks), counting the variance
     ``other_var`` of the pools' estimate of b it will be combined with: per pass (means,
     per-sample variances, samples)."""
     out = []
@@ -349,7 +363,7 @@ def bdpt_halves(ctx, cap: int, seed: int, rr_depth: int, time_budget: float, oth
         s = _u32_key(seed, RNG_BOOTSTRAP + 16 * h) & 0x7FFFFFFF
         m, v, n = length_means(ctx, cap, NORM_SAMPLES // 2, s, rr_depth, min_seconds=NORM_TIME_SHARE * time_budget / 2,
                                max_seconds=NORM_TIME_SHARE_MAX * time_budget / 2, rel_se=NORM_REL_SE * np.sqrt(2.0),
-                               other_var=2.0 * other_var)
+                               other_var=2.0 * other_var, max_samples=max_samples // 2)
         out.append((m, v * max(n - 1, 1), n))       # length_means gives the variance of the mean
     return out
 
@@ -514,7 +528,7 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
         else:
             restart = dict.fromkeys(depths, True)
         bd_halves = bdpt_halves(ctx, cap, seed, rr_depth, settings.time or 0.0,
-                                other_var=pool0.variance_of_b() / n_rounds)
+                                other_var=pool0.variance_of_b() / n_rounds, max_samples=norm_max_samples(settings, w * h))
     else:                   # what those passes gave, from the checkpoint
         extra = ChainCheckpoints.extra_of(job.resume)
         bd_halves = list(zip(extra["bd_mean"], extra["bd_var"], (int(n) for n in extra["bd_n"])))

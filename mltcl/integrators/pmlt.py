@@ -34,7 +34,7 @@ from mltcl.integrators.bdpt import UNBOUNDED_CAP, length_means, world_sphere
 from mltcl.integrators.mlt_engine import (RNG_BOOTSTRAP, RNG_CHAIN, EngineStats, MltEngine, _u32_key, chain_film_budget,
                                           read_state_buffers, run_chains, systematic_resample)
 from mltcl.integrators.mmlt import (NORM_REL_SE, NORM_SAMPLES, NORM_TIME_SHARE, NORM_TIME_SHARE_MAX, _direct_image,
-                                    layout)
+                                    layout, norm_max_samples)
 from mltcl.integrators.pssmlt import chain_job, default_chains
 
 ENTRY = "integrators/pmlt.cl"
@@ -303,7 +303,8 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
     if job.resume is None:
         budget_s = settings.time or 0.0
         bd_mean, bd_var, _ = length_means(ctx, cap, NORM_SAMPLES, seed, rr_depth, min_seconds=NORM_TIME_SHARE * budget_s,
-                                          max_seconds=NORM_TIME_SHARE_MAX * budget_s, rel_se=NORM_REL_SE)
+                                          max_seconds=NORM_TIME_SHARE_MAX * budget_s, rel_se=NORM_REL_SE,
+                                          max_samples=norm_max_samples(settings, w * h))
     film, budget = chain_film_budget(ctx, settings, progress, t_start)
     failures = 0
     if job.resume is None:
