@@ -92,30 +92,18 @@ def bootstrap_task(scene, scene_hash, hide_emitters, make, token, base: int, m: 
     return {"I": I, "tag": tag, "seconds": seconds, "worker": cluster.worker_address()}
 
 
-def init_task(scene, scene_hash, hide_emitters, make, token, offset: int, indices, b: float) -> dict:
-    """A block's chains started from bootstrap samples ``indices``, normalised by b."""
-    from mltcl import cluster
-    with cluster.worker_lock:
-        eng = _worker_engine(scene, scene_hash, hide_emitters, make, token, len(indices))
-        eng.chain_offset = offset
-        eng.bootstrap_result = Bootstrap(0, np.zeros(0, np.float32), float(b), 0.0, 0.0, eng.key_boot)
-        t0 = _time.perf_counter()
-        eng.init_chains(np.asarray(indices, np.uint32))
-        out = {"bufs": _buffers(eng), "seconds": _time.perf_counter() - t0}
-    out["worker"] = cluster.worker_address()
-    return out
-
-
-def restart_task(scene, scene_hash, hide_emitters, make, token, offset: int, bufs, iteration: int, indices,
-                 b: float) -> dict:
-    """A block's chains restarted from candidates ``indices`` (NULL_INDEX: the chain keeps
-    its state ``bufs``); counters kept."""
+def init_task(scene, scene_hash, hide_emitters, make, token, offset: int, indices, b: float, bufs=None,
+              iteration: int = 0) -> dict:
+    """A block's chains started from candidates or bootstrap samples ``indices``, normalised
+    by b; with ``bufs`` (a restart), from that state first: a chain whose index is NULL_INDEX
+    keeps it, and the counters are kept."""
     from mltcl import cluster
     with cluster.worker_lock:
         eng = _worker_engine(scene, scene_hash, hide_emitters, make, token, len(indices))
         eng.chain_offset = offset
         t0 = _time.perf_counter()
-        _load(eng, bufs, iteration)
+        if bufs is not None:
+            _load(eng, bufs, iteration)
         eng.bootstrap_result = Bootstrap(0, np.zeros(0, np.float32), float(b), 0.0, 0.0, eng.key_boot)
         eng.init_chains(np.asarray(indices, np.uint32))
         out = {"bufs": _buffers(eng), "seconds": _time.perf_counter() - t0}
@@ -225,8 +213,8 @@ class ClusterEngine:
         """Start the chains afresh from ``indices`` (NULL_INDEX: keep the chain), keeping their
         counters."""
         b = self.bootstrap_result.b
-        parts = self._tasks(restart_task, "restart", [(off, bufs, self.iteration, indices[off:off + n], b)
-                                                      for (off, n), bufs in zip(self.blocks, self.bufs)])
+        parts = self._tasks(init_task, "restart", [(off, indices[off:off + n], b, bufs, self.iteration)
+                                                   for (off, n), bufs in zip(self.blocks, self.bufs)])
         self.bufs = [p["bufs"] for p in parts]
         self.rounds += 1
         self.boot_index = kept_starts(self.boot_index, indices)

@@ -138,18 +138,25 @@ def allot_counts(I: np.ndarray, tags: np.ndarray, depths: List[int], n_chains: i
     return np.where(live, n + 1, 0)
 
 
+def resample_group(w: np.ndarray, nk: int, u: float) -> Optional[np.ndarray]:
+    """nk indices into w by systematic resampling ∝ w (int64; empty for nk = 0), None where
+    nk > 0 but no weight is positive."""
+    if nk == 0:
+        return np.zeros(0, np.int64)
+    if not np.any(w > 0):
+        return None
+    return systematic_resample(w, int(nk), u).astype(np.int64)
+
+
 def resample_by_length(I: np.ndarray, tags: np.ndarray, depths: List[int], counts, u: float) -> List[Optional[np.ndarray]]:
-    """Per length (in the order of ``depths``), counts[k] sample indices by systematic
-    resampling of that length's samples ∝ I; None where a length with chains has no sample
-    with I > 0."""
+    """Per length (in the order of ``depths``), counts[k] sample indices by resample_group of
+    that length's samples; None where a length with chains has no sample with I > 0."""
     I = I.astype(np.float64)
     out = []
     for k, nk in zip(depths, counts):
         idx = np.flatnonzero(tags == k)
-        if nk == 0 or not np.any(I[idx] > 0):
-            out.append(None if nk else np.zeros(0, np.uint32))
-            continue
-        out.append(idx[systematic_resample(I[idx], int(nk), u)].astype(np.uint32))
+        j = resample_group(I[idx], nk, u)
+        out.append(None if j is None else idx[j].astype(np.uint32))
     return out
 
 
@@ -239,18 +246,14 @@ class CandidatePool:
 
     def starts(self, counts, u: float) -> List[Optional[np.ndarray]]:
         """Per length, its chains' start candidates (global candidate indices (cap + 1) point +
-        s), each length's by systematic resampling of its candidates ∝ f; None for a length
-        with chains but no live candidate here. (resample_by_length, on the rows of each length.)"""
+        s) by resample_group of its candidates; None for a length with chains but no live
+        candidate here. (resample_by_length's result, from each length's rows directly.)"""
         width = self.f.shape[1]
         out = []
         for k, nk in zip(self.depths, counts):
             rows = np.flatnonzero(self.tag == k)
-            f = self.f[rows].reshape(-1).astype(np.float64)
-            if nk == 0 or not np.any(f > 0):
-                out.append(None if nk else np.zeros(0, np.uint32))
-                continue
-            j = systematic_resample(f, int(nk), u).astype(np.int64)
-            out.append(((self.first + rows[j // width]) * width + j % width).astype(np.uint32))
+            j = resample_group(self.f[rows].reshape(-1).astype(np.float64), nk, u)
+            out.append(None if j is None else ((self.first + rows[j // width]) * width + j % width).astype(np.uint32))
         return out
 
     def extended(self, dev, prg, target, cap: int, n_more: int) -> "CandidatePool":
@@ -554,16 +557,14 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
             eng.boot_share = np.full(len(eng.contexts), 1.0 / len(eng.contexts))    # equal blocks of chains
         eng.init_chains(starts[0])
         iters = round_iterations(settings, n_rounds, n_chains, w * h)
-        ckpts.extra.update(round_starts=starts, round_iterations=np.array([iters], np.int64),
-                           candidates=np.array([candidates.get(k, 0) for k in depths], np.int64))
     else:
         ckpts.restore()        # the whole engine state (mltcl/checkpoint.py ChainCheckpoints)
         boot = eng.bootstrap_result
         pool = CandidatePool.of_bootstrap(boot, depths)
         starts, iters = extra["round_starts"], int(extra["round_iterations"][0])
         candidates = dict(zip(depths, (int(c) for c in extra["candidates"])))
-        ckpts.extra.update(round_starts=starts, round_iterations=np.array([iters], np.int64),
-                           candidates=extra["candidates"])
+    ckpts.extra.update(round_starts=starts, round_iterations=np.array([iters], np.int64),
+                       candidates=np.array([candidates.get(k, 0) for k in depths], np.int64))
     norm = DepthNorm(eng, depths, pool, bd_halves)
     rounds = Rounds(eng, norm, starts, budget, iters, ckpts.extra)
     ckpts.then = rounds
