@@ -37,7 +37,8 @@
 #define MLT_KARGS_bdpt_trace_lengths \
     MLT_SCENE_PARAMS, float4 world, uint seed, uint sample_base, uint spp, uint pixel_base, \
     uint pixel_count, uint max_depth, uint rr_depth, __global float* out_cam, \
-    __global float* out_splat, __global uint* n_nonfinite, __global float* out_len
+    __global float* out_splat, __global uint* n_nonfinite, __global float* out_len, \
+    uint use_importance, __global const float* importance
 
 #define MLT_KARGS_aov_first_hit \
     MLT_SCENE_PARAMS, uint seed, uint spp, __global float* out
@@ -76,18 +77,22 @@
 #define MLT_KARGS_pmlt_check \
     MLT_MMLT_TARGET_PARAMS, uint key, uint index_base, uint n, __global float* out
 
+#define MLT_KARGS_pmlt_start_weights \
+    MLT_MMLT_TARGET_PARAMS, uint key, uint index_base, uint n, __global const float* importance, \
+    __global float* out
+
 #define MLT_KARGS_pmlt_init \
     MLT_MMLT_TARGET_PARAMS, uint key, __global const uint* boot_index, uint n_chains, uint aos, \
     __global uint* verts, __global uint* chain_n, __global float* chain_time, \
-    __global float* chain_log_I, __global float* chain_film
+    __global float* chain_log_I, __global float* chain_film, __global const float* importance
 
 #define MLT_KARGS_pmlt_run \
     MLT_MMLT_TARGET_PARAMS, uint key, uint chain_offset, uint n_chains, uint aos, \
     __global uint* verts, __global uint* chain_n, __global float* chain_time, \
-    __global float* chain_log_I, __global float* chain_film, uint max_vertices, float b, \
-    uint iter_base, uint n_iter, float p_lens, float p_caustic, float lens_r1, float lens_r2, \
-    float caustic_t1, float caustic_t2, __global float* rec, __global uint* counters, \
-    __global float* len_weight
+    __global float* chain_log_I, __global float* chain_film, __global const float* importance, \
+    uint max_vertices, float b, uint iter_base, uint n_iter, float p_lens, float p_caustic, \
+    float lens_r1, float lens_r2, float caustic_t1, float caustic_t2, __global float* rec, \
+    __global uint* counters, __global float* len_weight
 
 #define MLT_KARGS_toy1d_quadrature \
     uint bins, uint n_sub, __global float* out
@@ -146,5 +151,11 @@
 
 #define MLT_KARGS_camera_test_sample_wi \
     __global const Camera* cam, __global const float* data, uint n, __global float* out
+
+#define MLT_KARGS_pmlt_balance_test \
+    MLT_MMLT_TARGET_PARAMS, uint key, uint n_chains, uint aos, __global const uint* verts, \
+    __global const uint* chain_n, __global const float* chain_time, uint max_vertices, \
+    uint kind, uint iter_base, uint n_iter, float p_lens, float p_caustic, float lens_r1, \
+    float lens_r2, float caustic_t1, float caustic_t2, __global float* out
 
 #endif

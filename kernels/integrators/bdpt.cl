@@ -52,13 +52,15 @@ MLT_INLINE int bdpt_strategy_on(uint s, uint t)
  * when those are given; when out_len is given, the luminance of all its contributions per
  * path length k = 1 .. MLT_BDPT_MAX_DEPTH at out_len[MLT_BDPT_MAX_DEPTH * sample + k - 1]:
  * averaged over the samples, the image of length k integrated over the film, which
- * normalises mmlt). Returns the number of non-finite contributions dropped. */
+ * normalises mmlt and mlt; each contribution weighted by len_g at its pixel when len_g is
+ * given: the integral of a target g(pixel) Y(f), integrators/pmlt.cl). Returns the number of
+ * non-finite contributions dropped. */
 MLT_INLINE uint bdpt_pixel_sample(const SceneData* sc, float4 world, uint key, uint gid, uint index,
                                   size_t sample, uint max_depth, uint rr_depth,
                                   PathVertex* cam, PathVertex* light,
                                   __global float* out_cam, __global float* out_splat,
                                   __global float* out_strat, __global float* out_splat_uw,
-                                  __global float* out_len)
+                                  __global float* out_len, __global const float* len_g)
 {
     uint w = sc->cam->width, npix = w * sc->cam->height;
     float2 origin = (float2)((float)(gid % w), (float)(gid / w));
@@ -100,7 +102,8 @@ MLT_INLINE uint bdpt_pixel_sample(const SceneData* sc, float4 world, uint key, u
 #endif
             if (!(weight > 0.0f)) continue;
             if (!is_finite3(c) || !mlt_isfinite(weight)) { ++bad; continue; }
-            len_lum[segments - 1u] += luminance(fmax(c * weight, (float3)(0.0f)));
+            float g = len_g ? len_g[t == 1u ? camera_film_pixel(sc->cam, film_s) : gid] : 1.0f;
+            len_lum[segments - 1u] += g * luminance(fmax(c * weight, (float3)(0.0f)));
             if (t == 1u) {
                 splat_write(splats, s - 1u, film_s, c * weight);
                 if (splats_uw) splat_write(splats_uw, s - 1u, film_s, c);
@@ -128,7 +131,8 @@ MLT_INLINE uint bdpt_pixel_sample(const SceneData* sc, float4 world, uint key, u
 MLT_INLINE void bdpt_trace_pixel(const SceneData* sc, uint lid, uint pixel_base, uint pixel_count, float4 world,
                                  uint seed, uint sample_base, uint spp, uint max_depth, uint rr_depth,
                                  __global float* out_cam, __global float* out_splat, __global float* out_strat,
-                                 __global float* out_splat_uw, __global float* out_len, __global uint* n_nonfinite)
+                                 __global float* out_splat_uw, __global float* out_len, __global const float* len_g,
+                                 __global uint* n_nonfinite)
 {
     uint npix = sc->cam->width * sc->cam->height, gid = pixel_base + lid;
     if (lid >= pixel_count || gid >= npix) return;
@@ -137,7 +141,7 @@ MLT_INLINE void bdpt_trace_pixel(const SceneData* sc, uint lid, uint pixel_base,
     PathVertex light[BDPT_LIGHT_CAP];
     for (uint k = 0u; k < spp; ++k)
         bad += bdpt_pixel_sample(sc, world, key, gid, sample_base + k, (size_t)k * pixel_count + lid, max_depth,
-                                 rr_depth, cam, light, out_cam, out_splat, out_strat, out_splat_uw, out_len);
+                                 rr_depth, cam, light, out_cam, out_splat, out_strat, out_splat_uw, out_len, len_g);
     if (bad) atomic_add(n_nonfinite, bad);
 }
 
@@ -145,7 +149,7 @@ __kernel MLT_KERNEL_HINT void bdpt_trace(MLT_KARGS_bdpt_trace)
 {
     SceneData sc; MLT_SCENE_INIT(sc);
     bdpt_trace_pixel(&sc, get_global_id(0), pixel_base, pixel_count, world, seed, sample_base, spp, max_depth,
-                     rr_depth, out_cam, out_splat, 0, 0, 0, n_nonfinite);
+                     rr_depth, out_cam, out_splat, 0, 0, 0, 0, n_nonfinite);
 }
 
 /* The same samples as bdpt_trace, plus the per-strategy images. */
@@ -153,13 +157,14 @@ __kernel MLT_KERNEL_HINT void bdpt_trace_strategies(MLT_KARGS_bdpt_trace_strateg
 {
     SceneData sc; MLT_SCENE_INIT(sc);
     bdpt_trace_pixel(&sc, get_global_id(0), pixel_base, pixel_count, world, seed, sample_base, spp, max_depth,
-                     rr_depth, out_cam, out_splat, out_strat, out_splat_uw, 0, n_nonfinite);
+                     rr_depth, out_cam, out_splat, out_strat, out_splat_uw, 0, 0, n_nonfinite);
 }
 
-/* The same samples as bdpt_trace, plus each sample's luminance per path length (out_len). */
+/* The same samples as bdpt_trace, plus each sample's luminance per path length (out_len),
+ * weighted by importance at each contribution's pixel when use_importance. */
 __kernel MLT_KERNEL_HINT void bdpt_trace_lengths(MLT_KARGS_bdpt_trace_lengths)
 {
     SceneData sc; MLT_SCENE_INIT(sc);
     bdpt_trace_pixel(&sc, get_global_id(0), pixel_base, pixel_count, world, seed, sample_base, spp, max_depth,
-                     rr_depth, out_cam, out_splat, 0, 0, out_len, n_nonfinite);
+                     rr_depth, out_cam, out_splat, 0, 0, out_len, use_importance ? importance : 0, n_nonfinite);
 }

@@ -103,6 +103,39 @@ MLT_INLINE void pmlt_load(__global const uint* verts, uint aos, uint c, uint n_c
         z[i] = path_vertex_load(verts, PMLT_SLOT_BASE(aos, c, i, n_chains), PMLT_SLOT_STRIDE(aos, n_chains));
 }
 
+/* The target I = g(pixel) Y(f) of a path (log; -inf for f = 0): importance holds g per
+ * pixel (all 1 for Veach's I = Y(f); mltcl/integrators/importance.py); *g its value at the
+ * path's film position. */
+MLT_INLINE float pmlt_log_target(const SceneData* sc, __global const float* importance, const LogRgb* f, float2 film,
+                                 float* g)
+{
+    *g = importance[camera_film_pixel(sc->cam, film)];
+    float l = logrgb_log_I(f);
+    return l > PMLT_NEG_INF && *g > 0.0f ? l + log(*g) : PMLT_NEG_INF;
+}
+
+/* Bootstrap sample i (MMLT's: point i of the bootstrap stream, path length k) from the path
+ * its strategy drew (pmlt_start_path): MMLT's target luminance(n_strat w C) (*I_mmlt), the same from this
+ * file's f, densities and MIS weight (returned), its strategy's s, vertex count (0: no
+ * path) and film position. */
+MLT_INLINE float pmlt_boot_sample(const SceneData* sc, float4 world, float2 film_scale, uint key, uint i, uint k,
+                                  float* I_mmlt, uint* s, int* nz, float2* film)
+{
+    Pss ps = pss_independent(key, i, 0u);
+    PathVertex z[PMLT_MAX_V];
+    float time;
+    *film = (float2)(0.0f);
+    *nz = pmlt_start_path(sc, &ps, world, k, film_scale, z, &time, I_mmlt, s);
+    if (*nz <= 0) return 0.0f;
+    LogRgb f;
+    float pc[PMLT_MAX_V], pl[PMLT_MAX_V];
+    if (!pmlt_eval(sc, world, time, z, *nz, &f, film, pc, pl)) return 0.0f;
+    int t = *nz - (int)*s;
+    float lp = pmlt_log_split_pdf(pc, pl, 0, t, *nz);
+    float w = pmlt_mis_weight(sc, z, *nz, pc, pl, (int)*s);
+    return w > 0.0f ? (float)mmlt_strategies(k) * w * exp(logrgb_log_I(&f) - lp) : 0.0f;
+}
+
 /* The bootstrap samples' paths checked against BDPT: per sample i (4 floats) MMLT's target
  * luminance(n_strat w C), the same from this file's f, densities and MIS weight, the
  * strategy's s and the vertex count (0: no path). */
@@ -111,29 +144,33 @@ __kernel MLT_KERNEL_HINT void pmlt_check(MLT_KARGS_pmlt_check)
     uint gid = get_global_id(0);
     if (gid >= n) return;
     MLT_TARGET_SETUP
-    uint i = index_base + gid;
-    uint k = MLT_TARGET_TAG(i);
-    Pss ps = pss_independent(key, i, 0u);
-    PathVertex z[PMLT_MAX_V];
-    float time, I_mmlt;
+    float I_mmlt;
     uint s;
-    int nz = pmlt_start_path(&sc, &ps, world, k, film_scale, z, &time, &I_mmlt, &s);
-    float mine = 0.0f;
-    if (nz > 0) {
-        LogRgb f;
-        float2 film;
-        float pc[PMLT_MAX_V], pl[PMLT_MAX_V];
-        if (pmlt_eval(&sc, world, time, z, nz, &f, &film, pc, pl)) {
-            int t = nz - (int)s;
-            float lp = pmlt_log_split_pdf(pc, pl, 0, t, nz);
-            float w = pmlt_mis_weight(&sc, z, nz, pc, pl, (int)s);
-            mine = w > 0.0f ? (float)mmlt_strategies(k) * w * exp(logrgb_log_I(&f) - lp) : 0.0f;
-        }
-    }
+    int nz;
+    float2 film;
+    uint i = index_base + gid;
+    float mine = pmlt_boot_sample(&sc, world, film_scale, key, i, MLT_TARGET_TAG(i), &I_mmlt, &s, &nz, &film);
     out[4u * gid + 0u] = I_mmlt;
     out[4u * gid + 1u] = mine;
     out[4u * gid + 2u] = (float)s;
     out[4u * gid + 3u] = (float)nz;
+}
+
+/* The start weight of bootstrap samples index_base .. + n: g(pixel) times the sample's
+ * weight recomputed from its path (pmlt_boot_sample), 0 where the path does not evaluate;
+ * chains start from samples resampled in proportion (pmlt_init). */
+__kernel MLT_KERNEL_HINT void pmlt_start_weights(MLT_KARGS_pmlt_start_weights)
+{
+    uint gid = get_global_id(0);
+    if (gid >= n) return;
+    MLT_TARGET_SETUP
+    float I_mmlt;
+    uint s;
+    int nz;
+    float2 film;
+    uint i = index_base + gid;
+    float mine = pmlt_boot_sample(&sc, world, film_scale, key, i, MLT_TARGET_TAG(i), &I_mmlt, &s, &nz, &film);
+    out[gid] = mine > 0.0f ? mine * importance[camera_film_pixel(sc.cam, film)] : 0.0f;
 }
 
 /* Chain c starts from bootstrap sample boot_index[c]. */
@@ -151,7 +188,9 @@ __kernel MLT_KERNEL_HINT void pmlt_init(MLT_KARGS_pmlt_init)
     LogRgb f;
     float2 film = (float2)(0.0f);
     float pc[PMLT_MAX_V], pl[PMLT_MAX_V];
-    float log_I = n > 0 && pmlt_eval(&sc, world, time, z, n, &f, &film, pc, pl) ? logrgb_log_I(&f) : PMLT_NEG_INF;
+    float g;
+    float log_I = n > 0 && pmlt_eval(&sc, world, time, z, n, &f, &film, pc, pl)
+                ? pmlt_log_target(&sc, importance, &f, film, &g) : PMLT_NEG_INF;
     if (log_I == PMLT_NEG_INF) n = 0;
     pmlt_store(verts, aos, c, n_chains, z, n);
     chain_n[c] = (uint)n;
@@ -161,7 +200,7 @@ __kernel MLT_KERNEL_HINT void pmlt_init(MLT_KARGS_pmlt_init)
 }
 
 /* Advance every chain n_iter mutations (kinds picked with probabilities p_lens, p_caustic, the rest bidirectional), with
- * expected-value splats as the engine's (integrators/mlt_engine.h): mass = b w f / I(f).
+ * expected-value splats as the engine's (integrators/mlt_engine.h): mass = b w f / I, I = g Y(f) (pmlt_log_target).
  * Records: 2 n_iter + 1 slots per chain. A chain without a path (n < 3) records nothing. */
 __kernel MLT_KERNEL_HINT void pmlt_run(MLT_KARGS_pmlt_run)
 {
@@ -178,8 +217,10 @@ __kernel MLT_KERNEL_HINT void pmlt_run(MLT_KARGS_pmlt_run)
     float time = chain_time[c];
     LogRgb fx;
     float2 film_x = (float2)(0.0f);
-    float log_Ix = pmlt_eval(&sc, world, time, x, nx, &fx, &film_x, pcx, plx) ? logrgb_log_I(&fx) : PMLT_NEG_INF;
-    float3 col_x = log_Ix > PMLT_NEG_INF ? fx.c / luminance(fx.c) : (float3)(0.0f);
+    float g_x = 1.0f, g_y = 1.0f;
+    float log_Ix = pmlt_eval(&sc, world, time, x, nx, &fx, &film_x, pcx, plx)
+                 ? pmlt_log_target(&sc, importance, &fx, film_x, &g_x) : PMLT_NEG_INF;
+    float3 col_x = log_Ix > PMLT_NEG_INF ? fx.c / (luminance(fx.c) * g_x) : (float3)(0.0f);
     uint cnt[PMLT_NCOUNT];
     for (uint q = 0u; q < PMLT_NCOUNT; ++q) cnt[q] = counters[PMLT_NCOUNT * c + q];
     int max_v = min((int)max_vertices, (int)PMLT_MAX_V);
@@ -208,7 +249,8 @@ __kernel MLT_KERNEL_HINT void pmlt_run(MLT_KARGS_pmlt_run)
         if (!made) {
             cnt[PMLT_CSTRIDE * kind + PMLT_COUNT_INVALID] += 1u;
         } else {
-            if (pmlt_eval(&sc, world, time_y, y, ny, &fy, &film_y, pcy, ply)) log_Iy = logrgb_log_I(&fy);
+            if (pmlt_eval(&sc, world, time_y, y, ny, &fy, &film_y, pcy, ply))
+                log_Iy = pmlt_log_target(&sc, importance, &fy, film_y, &g_y);
             if (log_Iy == PMLT_NEG_INF) {
                 cnt[PMLT_CSTRIDE * kind + PMLT_COUNT_ZERO] += 1u;
             } else {
@@ -226,12 +268,12 @@ __kernel MLT_KERNEL_HINT void pmlt_run(MLT_KARGS_pmlt_run)
             if (w_cur > 0.0f && log_Ix > PMLT_NEG_INF) splat_write(my_rec, 2u * step, film_x, col_x * (b * w_cur));
             for (int q = 0; q < ny; ++q) x[q] = y[q];
             for (int q = 0; q < ny; ++q) { pcx[q] = pcy[q]; plx[q] = ply[q]; }
-            nx = ny; time = time_y; fx = fy; log_Ix = log_Iy; film_x = film_y;
-            col_x = fx.c / luminance(fx.c);
+            nx = ny; time = time_y; fx = fy; log_Ix = log_Iy; film_x = film_y; g_x = g_y;
+            col_x = fx.c / (luminance(fx.c) * g_x);
             w_cur = a;
             cnt[PMLT_CSTRIDE * kind + PMLT_COUNT_ACCEPTED] += 1u;
         } else if (a > 0.0f) {
-            splat_write(my_rec, 2u * step + 1u, film_y, fy.c / luminance(fy.c) * (b * a));
+            splat_write(my_rec, 2u * step + 1u, film_y, fy.c / (luminance(fy.c) * g_y) * (b * a));
         }
     }
     if (w_cur > 0.0f && log_Ix > PMLT_NEG_INF) splat_write(my_rec, 2u * n_iter, film_x, col_x * (b * w_cur));

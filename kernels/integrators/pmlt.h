@@ -123,10 +123,17 @@ MLT_INLINE int pmlt_reflects(const PathVertex* v, float3 w_a, float3 w_b)
     return (mlt_dot(w_a, v->ng) > 0.0f) == (mlt_dot(w_b, v->ng) > 0.0f);
 }
 
-/* A delta lobe of the BSDF at local directions wi -> wo: the lobe (reflection or
- * refraction) the geometry names, its coefficient fs |cos_o| (the sampler's weight times
- * its probability) and the lobe's probabilities of being picked from wi and from wo.
- * 0 when no delta lobe maps wi to wo. */
+/* A delta lobe of the BSDF at local directions wi (toward the camera side) -> wo: the lobe
+ * (reflection or refraction) the geometry names, its coefficient fs |cos_o| (the sampler's
+ * radiance weight times its probability) and the densities of picking it from wi and from wo.
+ * 0 when no delta lobe maps wi to wo.
+ * Both densities are in the measure of the camera side's delta, the one the coefficient is
+ * in: sampled from wi the lobe's probability; sampled from wo (a light subpath, importance
+ * transport) the lobe's probability in the light side's delta, which a refraction from IOR
+ * eta_c (wi's side) to eta_l maps to the camera side's by (eta_c / eta_l)^2 = 1 / bs.eta^2 (the
+ * radiance weight's eta^2, which importance transport drops: bsdf.h bsdf_sample_mode). Without
+ * it a path that crosses an interface an odd number of times on its light side (an emitter
+ * inside glass) gets a light-side density 2.25x too high against BDPT's (ior 1.5). */
 MLT_INLINE float3 pmlt_delta_eval(const SceneData* sc, __global const Material* m, float2 uv, float3 wi, float3 wo,
                                   float* p_fwd, float* p_rev)
 {
@@ -134,7 +141,7 @@ MLT_INLINE float3 pmlt_delta_eval(const SceneData* sc, __global const Material* 
     BsdfSample bs = bsdf_delta_lobe(sc, m, uv, wi, wo);
     if (!(bs.pdf_w > 0.0f)) return (float3)(0.0f);
     *p_fwd = bs.pdf_w;
-    *p_rev = bsdf_delta_pdf(sc, m, uv, wo, wi);
+    *p_rev = bsdf_delta_pdf(sc, m, uv, wo, wi) / (bs.eta * bs.eta);
     return bs.weight * bs.pdf_w;
 }
 
@@ -506,6 +513,19 @@ MLT_INLINE int pmlt_lobe_of(const PathVertex* x, int i)
     return pmlt_reflects(&x[i], vertex_dir(&x[i], &x[i - 1]), vertex_dir(&x[i], &x[i + 1]));
 }
 
+/* The direction of the ray pmlt_trace casts from `from` that meets `to`: from the offset
+ * origin (ray_offset) when `from` is on a surface. A perturbation turns about this one, not
+ * about the vertex-to-vertex direction, so the reverse turn (about the direction the
+ * proposal traced) is the same angle: turning about the vertex direction makes theta and
+ * its reverse differ by up to 5e-5 rad, which near theta1 = 1e-4 breaks detailed balance
+ * (tests/statistical/test_pmlt_balance.py). */
+MLT_INLINE float3 pmlt_traced_dir(const PathVertex* from, const PathVertex* to)
+{
+    float3 d = vertex_dir(from, to);
+    if (!from->on_surface) return d;
+    return mlt_normalize(to->p - ray_offset(from->p, from->ng, d));
+}
+
 /* A unit direction turned away from w by theta in [t1, t2] (density ~ 1/theta) and a
  * uniform azimuth: a density that depends on the angle between them only (symmetric). */
 MLT_INLINE float3 pmlt_turn(float3 w, float t1, float t2, float u_theta, float u_phi)
@@ -562,7 +582,7 @@ MLT_INLINE int pmlt_lens(const SceneData* sc, float time, const PathVertex* x, i
         int j2 = j + 1;
         while (j2 < nx - 1 && x[j2].delta) ++j2;
         ++k;
-        dir = pmlt_turn(vertex_dir(&x[j], &x[j + 1]), t1, t2, PMLT_UV(k, 0), PMLT_UV(k, 1));
+        dir = pmlt_turn(pmlt_traced_dir(&x[j], &x[j + 1]), t1, t2, PMLT_UV(k, 0), PMLT_UV(k, 1));
         y[j].delta = 0;
         if (!pmlt_trace(sc, &y[j], dir, time, j + 1 == nx - 1, &y[j + 1])) return 0;
         if (j + 1 < j2) y[j + 1].delta = 1;
@@ -586,7 +606,7 @@ MLT_INLINE int pmlt_caustic(const SceneData* sc, float time, const PathVertex* x
     while (j < nx - 1 && x[j].delta) ++j;
     *j_out = j;
     if (x[j].delta || x[j].infinite) return 0;
-    float3 dir = pmlt_turn(vertex_dir(&x[j], &x[j - 1]), t1, t2, PMLT_U(PMLT_DIM_PERTURB_R),
+    float3 dir = pmlt_turn(pmlt_traced_dir(&x[j], &x[j - 1]), t1, t2, PMLT_U(PMLT_DIM_PERTURB_R),
                            PMLT_U(PMLT_DIM_PERTURB_PHI));
     for (int i = 0; i < nx; ++i) y[i] = x[i];
     for (int i = j - 1; i >= 1; --i) {

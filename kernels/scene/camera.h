@@ -60,6 +60,14 @@ MLT_INLINE int camera_film_pos(__global const Camera* c, float3 p_lens, float3 d
     return fx >= 0.0f && fx < (float)c->width && fy >= 0.0f && fy < (float)c->height;
 }
 
+/* The pixel (row-major index) a film position falls in, clamped to the film. */
+MLT_INLINE uint camera_film_pixel(__global const Camera* c, float2 film)
+{
+    uint x = (uint)clamp((int)floor(film.x), 0, (int)c->width - 1);
+    uint y = (uint)clamp((int)floor(film.y), 0, (int)c->height - 1);
+    return y * c->width + x;
+}
+
 MLT_INLINE float camera_we(__global const Camera* c, float3 p_lens, float3 d, float2* film)
 {
     if (!camera_film_pos(c, p_lens, d, film)) return 0.0f;

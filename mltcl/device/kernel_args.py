@@ -238,7 +238,9 @@ BDPT_TRACE_STRATEGIES = Kernel(name="bdpt_trace_strategies", items=_BDPT_COMMON 
     outbuf("out_strat", doc="per camera-side strategy: weighted then unweighted rgb sums per pixel"),
     outbuf("out_splat_uw", doc="the light-tracing records unweighted")))
 BDPT_TRACE_LENGTHS = Kernel(name="bdpt_trace_lengths", items=_BDPT_COMMON + (
-    outbuf("out_len", doc="MLT_BDPT_MAX_DEPTH per sample: its luminance per path length"),))
+    outbuf("out_len", doc="MLT_BDPT_MAX_DEPTH per sample: its luminance per path length"),
+    scalar("use_importance", doc="1: weight each contribution by importance at its pixel"),
+    inbuf("importance", doc="per pixel: the factor g of a target g(pixel) Y(f) (mltcl/integrators/importance.py)")))
 
 # ---- first-hit AOVs (mltcl/aov.py <-> kernels/integrators/aov.cl)
 AOV_FIRST_HIT = Kernel(name="aov_first_hit", items=(
@@ -280,9 +282,15 @@ _PMLT_STATE = (scalar("n_chains"), scalar("aos"),
 PMLT_CHECK = Kernel(name="pmlt_check", items=(
     MMLT_TARGET, scalar("key"), scalar("index_base"), scalar("n"),
     outbuf("out", doc="4 per bootstrap sample: MMLT's I, the same from the path, s, vertices")))
-PMLT_INIT = Kernel(name="pmlt_init", items=(MMLT_TARGET, scalar("key"), inbuf("boot_index", "uint")) + _PMLT_STATE)
+_PMLT_IMPORTANCE = inbuf("importance", doc="per pixel: the factor g of the chains' target g Y(f) "
+                                          "(mltcl/integrators/importance.py)")
+PMLT_START_WEIGHTS = Kernel(name="pmlt_start_weights", items=(
+    MMLT_TARGET, scalar("key"), scalar("index_base"), scalar("n"), _PMLT_IMPORTANCE,
+    outbuf("out", doc="per bootstrap sample: its start weight g Y(f) / p")))
+PMLT_INIT = Kernel(name="pmlt_init", items=(MMLT_TARGET, scalar("key"), inbuf("boot_index", "uint"))
+                   + _PMLT_STATE + (_PMLT_IMPORTANCE,))
 PMLT_RUN = Kernel(name="pmlt_run", items=(
-    MMLT_TARGET, scalar("key"), scalar("chain_offset")) + _PMLT_STATE + (
+    MMLT_TARGET, scalar("key"), scalar("chain_offset")) + _PMLT_STATE + (_PMLT_IMPORTANCE,) + (
     scalar("max_vertices", doc="longest path (vertices) a mutation may make"),
     scalar("b", "float", doc="the normalisation: mass = b w f / I(f)"),
     scalar("iter_base"), scalar("n_iter"),
@@ -348,12 +356,22 @@ EMISSION_TEST_SAMPLE = Kernel(name="emission_test_sample", items=(
 PATH_VERTEX_TEST_ROUNDTRIP = Kernel(name="path_vertex_test_roundtrip", items=(
     inbuf("in", doc="24 floats per vertex"), scalar("n"), outbuf("aos", "uint"), outbuf("soa", "uint"),
     outbuf("back", "uint")))
+# path-space MLT's mutations pairwise (kernels/tests/pmlt_balance_test.cl <-> tests/statistical/test_pmlt_balance.py)
+PMLT_BALANCE_TEST = Kernel(name="pmlt_balance_test", items=(
+    MMLT_TARGET, scalar("key"), scalar("n_chains"), scalar("aos"),
+    inbuf("verts", "uint", doc="the chains' paths, as PathChains keeps them"), inbuf("chain_n", "uint"),
+    inbuf("chain_time"), scalar("max_vertices"), scalar("kind", doc="PMLT_KIND_* of every proposal"),
+    scalar("iter_base"), scalar("n_iter", doc="proposals per chain, from its one state"),
+    scalar("p_lens", "float"), scalar("p_caustic", "float"), scalar("lens_r1", "float"), scalar("lens_r2", "float"),
+    scalar("caustic_t1", "float"), scalar("caustic_t2", "float"),
+    outbuf("out", doc="BAL_NOUT (40) per proposal, chain-major: see the kernel")))
 TEST_KERNELS = (BVH_TEST_INTERSECT, EMISSION_TEST_SAMPLE, PATH_VERTEX_TEST_ROUNDTRIP, BSDF_TEST_SAMPLE, BSDF_TEST_EVAL, BSDF_TEST_BIDIR, SAMPLING_TEST_WARP, SAMPLING_TEST_CDF,
                 SAMPLING_TEST_RNG, CAMERA_TEST_WE, CAMERA_TEST_ROUNDTRIP, CAMERA_TEST_SAMPLE_WI)
+TEST_KERNELS = TEST_KERNELS + (PMLT_BALANCE_TEST,)
 
 KERNELS = ((PATH_TRACE_PIXELS, PATH_TRACE_RECORDS, BDPT_TRACE, BDPT_TRACE_STRATEGIES, BDPT_TRACE_LENGTHS,
-            AOV_FIRST_HIT) + ENGINE_KERNELS + MMLT_KERNELS + (PMLT_CHECK, PMLT_INIT, PMLT_RUN, TOY1D_QUADRATURE,
-                                                              TOY_QUADRATURE)
+            AOV_FIRST_HIT) + ENGINE_KERNELS + MMLT_KERNELS
+           + (PMLT_CHECK, PMLT_START_WEIGHTS, PMLT_INIT, PMLT_RUN, TOY1D_QUADRATURE, TOY_QUADRATURE)
            + (BVH_BUILD_LEVEL,) + TEST_KERNELS)
 GROUPS = (SCENE, PSSMLT_TARGET, MMLT_TARGET, TOY_TARGET)
 
@@ -373,8 +391,8 @@ PROGRAMS = (
             defines=(("MLT_BDPT_MAX_DEPTH", 4),)),
     Program("integrators/pssmlt.cl", ENGINE_KERNELS, PSSMLT_TARGET),
     Program("integrators/mmlt.cl", ENGINE_KERNELS + MMLT_KERNELS, MMLT_TARGET, (("MLT_BDPT_MAX_DEPTH", 4),)),
-    Program("integrators/pmlt.cl", ENGINE_KERNELS + MMLT_KERNELS + (PMLT_CHECK, PMLT_INIT, PMLT_RUN), MMLT_TARGET,
-            (("MLT_BDPT_MAX_DEPTH", 4),)),
+    Program("integrators/pmlt.cl", ENGINE_KERNELS + MMLT_KERNELS + (PMLT_CHECK, PMLT_START_WEIGHTS, PMLT_INIT, PMLT_RUN),
+            MMLT_TARGET, (("MLT_BDPT_MAX_DEPTH", 4),)),
     Program("integrators/aov.cl", (AOV_FIRST_HIT,)),
     Program("integrators/toy.cl", ENGINE_KERNELS + (TOY1D_QUADRATURE,), TOY_TARGET, (("MLT_TOY_1D", 1),)),
     Program("integrators/toy.cl", ENGINE_KERNELS + (TOY_QUADRATURE,), TOY_TARGET, (("MLT_TOY_IMAGE", 1),)),
@@ -386,6 +404,9 @@ PROGRAMS = (
     Program("tests/emission_test.cl", (EMISSION_TEST_SAMPLE,)),
     Program("tests/path_vertex_test.cl", (PATH_VERTEX_TEST_ROUNDTRIP,), defines=(("MLT_BDPT_MAX_DEPTH", 4),)),
 )
+
+PROGRAMS = PROGRAMS + (Program("tests/pmlt_balance_test.cl", (PMLT_BALANCE_TEST,), MMLT_TARGET,
+                              (("MLT_BDPT_MAX_DEPTH", 4),)),)
 
 
 # ============================================================================ generation

@@ -184,7 +184,8 @@ def run_bdpt(ctx, settings: BdptSettings, progress: Optional[ProgressFn] = None)
 
 
 def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_seconds: float = 0.0,
-                 max_seconds: float = 0.0, rel_se: float = 0.0, other_var: float = 0.0, max_samples: int = 0):
+                 max_seconds: float = 0.0, rel_se: float = 0.0, other_var: float = 0.0, max_samples: int = 0,
+                 importance: Optional[np.ndarray] = None):
     """BDPT's estimate, from at least n_samples samples (whole passes over the film) and at
     least min_seconds of rendering, of the image of each path length k = 1 .. cap integrated
     over the film (mean luminance per pixel): returns (means, variances of the means,
@@ -194,7 +195,9 @@ def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_se
     timing) (other_var > 0: the variance of another, independent estimate of that sum, with which
     this one will be combined by inverse variance: the error of the combination counts).
     It normalises mmlt and mlt: every strategy of a sample adds to its length, so the
-    estimate is far less noisy than one from single strategies."""
+    estimate is far less noisy than one from single strategies. With ``importance`` (a
+    factor g per pixel, row-major), each contribution counts g at its pixel: the integral of
+    the target g Y(f) (mltcl/integrators/importance.py)."""
     dev, npix = ctx.device, ctx.packed.width * ctx.packed.height
     prg = ctx.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap})
     knl = cl.Kernel(prg, BDPT_TRACE_LENGTHS.name)
@@ -205,6 +208,8 @@ def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_se
             "out_splat": dev.empty(SPLAT.nbytes * npix * chunk * cap),
             "out_len": dev.empty(4 * cap * npix * chunk)}
     bad = dev.buffer(np.zeros(1, np.uint32), writable=True)
+    use_g = importance is not None
+    g_buf = dev.buffer(np.ascontiguousarray(importance, np.float32).ravel() if use_g else np.ones(1, np.float32))
     world = world_sphere(ctx.scene)
     total, total_sq = np.zeros(cap), np.zeros(cap)
     sum_sq = 0.0                     # of each sample's sum over the lengths
@@ -227,7 +232,8 @@ def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_se
         m = min(chunk, spp - done) if done < spp else 1
         dev.launch(knl, npix, *BDPT_TRACE_LENGTHS.bind(scene=ctx.scene_args, world=world, seed=seed, sample_base=done,
                                                        spp=m, pixel_base=0, pixel_count=npix, max_depth=cap,
-                                                       rr_depth=rr_depth, n_nonfinite=bad, **bufs))
+                                                       rr_depth=rr_depth, n_nonfinite=bad, use_importance=int(use_g),
+                                                       importance=g_buf, **bufs))
         out = np.empty(cap * npix * m, np.float32)
         cl.enqueue_copy(dev.queue, out, bufs["out_len"]).wait()
         x = out.reshape(-1, cap).astype(np.float64)

@@ -26,9 +26,10 @@ import pyopencl as cl
 
 from mltcl.checkpoint import ChainCheckpoints
 from mltcl.device.constants import PMLT_COUNT, PMLT_KIND, SPLAT
-from mltcl.device.kernel_args import MMLT_TARGET, PMLT_CHECK, PMLT_INIT, PMLT_RUN
+from mltcl.device.kernel_args import MMLT_TARGET, PMLT_CHECK, PMLT_INIT, PMLT_RUN, PMLT_START_WEIGHTS
 from mltcl.errors import BootstrapError, ParameterError
 from mltcl.integrators import registry
+from mltcl.integrators.importance import importance
 from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
 from mltcl.integrators.bdpt import UNBOUNDED_CAP, length_means, world_sphere
 from mltcl.integrators.mlt_engine import (RNG_BOOTSTRAP, RNG_CHAIN, EngineStats, MltEngine, _u32_key, chain_film_budget,
@@ -55,7 +56,8 @@ class PathChains:
                      "len_weight": np.float32}
     STATE_HOST = ("iteration", "b", "epoch")
 
-    def __init__(self, device, program, target, n_chains: int, cap: int, seed: int, aos: Optional[bool] = None):
+    def __init__(self, device, program, target, n_chains: int, cap: int, seed: int, n_pixels: int,
+                 aos: Optional[bool] = None):
         self.dev, self.prg, self.target = device, program, target
         self.n_chains, self.cap, self.seed = int(n_chains), int(cap), int(seed)
         self.max_v = cap + 1
@@ -75,8 +77,30 @@ class PathChains:
         self.stats = EngineStats()
         self.rec_buf, self.rec_cap = None, 0
         self.kinds = dict(p_lens=0.0, p_caustic=0.0, lens_r1=0.1, lens_r2=10.0, caustic_t1=1e-4, caustic_t2=0.1)
+        self.n_pixels = int(n_pixels)
+        self.set_importance(None)
         self._k_init = cl.Kernel(program, PMLT_INIT.name)
         self._k_run = cl.Kernel(program, PMLT_RUN.name)
+        self._k_weights = cl.Kernel(program, PMLT_START_WEIGHTS.name)
+
+    def set_importance(self, g: Optional[np.ndarray]) -> None:
+        """The target's factor per pixel (mltcl/integrators/importance.py; None: 1)."""
+        self.g = None if g is None else np.ascontiguousarray(g, np.float32).ravel()
+        if self.g is not None and self.g.size != self.n_pixels:
+            raise ParameterError(f"importance of {self.g.size} pixels for a film of {self.n_pixels}")
+        self.g_buf = self.dev.buffer(self.g if self.g is not None else np.ones(self.n_pixels, np.float32))
+
+    def start_weights(self, key_boot: int, index_base: int, n: int, batch: int = 1 << 18) -> np.ndarray:
+        """g Y(f) / p of bootstrap samples index_base .. + n from their paths (kernel
+        pmlt_start_weights): the chains start from samples resampled in proportion."""
+        out = np.empty(n, np.float32)
+        buf = self.dev.empty(4 * min(batch, max(n, 1)))
+        for off in range(0, n, batch):
+            m = min(batch, n - off)
+            self.dev.launch(self._k_weights, m, *PMLT_START_WEIGHTS.bind(
+                target=self.target, key=key_boot, index_base=index_base + off, n=m, importance=self.g_buf, out=buf))
+            cl.enqueue_copy(self.dev.queue, out[off:off + m], buf).wait()
+        return out
 
     def _state_args(self):
         return dict(n_chains=self.n_chains, aos=int(self.aos), verts=self.verts, chain_n=self.chain_n,
@@ -91,7 +115,8 @@ class PathChains:
         failed = np.zeros(self.n_chains, bool)
         for _ in range(2):
             self.dev.launch(self._k_init, self.n_chains, *PMLT_INIT.bind(
-                target=self.target, key=key_boot, boot_index=self.dev.buffer(idx), **self._state_args()))
+                target=self.target, key=key_boot, boot_index=self.dev.buffer(idx), importance=self.g_buf,
+                **self._state_args()))
             bad = self.path_lengths() == 0
             failed |= bad
             if not bad.any() or bad.all():
@@ -119,7 +144,7 @@ class PathChains:
         self.dev.launch(self._k_run, nc, *PMLT_RUN.bind(
             target=self.target, key=self.key, chain_offset=0, max_vertices=self.max_v, b=self.b,
             iter_base=self.iteration, n_iter=n_iter, rec=self.rec_buf, counters=self.counters,
-            len_weight=self.len_weight,
+            len_weight=self.len_weight, importance=self.g_buf,
             **self.kinds, **self._state_args()))
         rec = np.empty(floats, np.float32)
         cl.enqueue_copy(self.dev.queue, rec, self.rec_buf).wait()
@@ -189,6 +214,8 @@ class Restarts:
         for off in range(0, self.n_boot, 1 << 18):
             m = min(1 << 18, self.n_boot - off)
             self.boot_eng.bootstrap_range(base + off, m, I[off:off + m], tags[off:off + m])
+        if c.g is not None:
+            I = c.start_weights(self.boot_eng.key_boot, base, self.n_boot)
         if I.max() > 0:
             u = np.random.default_rng([self.seed, 0x5EED, c.epoch]).random()
             idx = systematic_resample(I.astype(np.float64), c.n_chains, u).astype(np.uint64) + base
@@ -250,13 +277,14 @@ def check_paths(ctx, cap: int, n: int, seed: int = 0) -> np.ndarray:
     return out.reshape(n, 4)
 
 
-def _b_per_length(boot, depths, bd_mean, bd_var):
+def _b_per_length(boot, depths, bd_mean, bd_var, weights=None):
     """b_k per length, with its standard error: BDPT's estimate (length_means: every strategy
-    of a sample counts); the bootstrap's mean only for a length BDPT saw no light on. (Not
+    of a sample counts); the bootstrap's mean (of ``weights``, the start weights, where the
+    target is not Y(f)) only for a length BDPT saw no light on. (Not
     their inverse-variance combination: with heavy-tailed weights, as caustics give, the
     bootstrap's variance estimate is small exactly when its mean is low, and the combination
     leans low: cbox-spheres, 2^20 bootstrap samples, b 1.6% under BDPT's.)"""
-    I = boot.I.astype(np.float64)
+    I = (boot.I if weights is None else weights).astype(np.float64)
     b, se = {}, {}
     for k in depths:
         if bd_var[k - 1] > 0 or bd_mean[k - 1] > 0:
@@ -293,7 +321,7 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
     prg = ctx.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap})
     world = world_sphere(ctx.scene)
     target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world, depth_lo=depths[0], n_depths=len(depths))
-    chains = PathChains(dev, prg, target, n_chains, cap, seed)
+    chains = PathChains(dev, prg, target, n_chains, cap, seed, n_pixels=w * h)
     chains.kinds.update(p_lens=p_lens, p_caustic=p_caustic, lens_r1=0.1,
                         lens_r2=float(np.sqrt(0.05 * w * h / np.pi)),
                         caustic_t1=float(settings.caustic_theta1), caustic_t2=float(settings.caustic_theta2))
@@ -302,9 +330,10 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
     boot_eng = MltEngine(dev, prg, target, n_dims, np.full((n_dims, 2), (1e-3, 1e-2)), 1, seed)
     if job.resume is None:
         budget_s = settings.time or 0.0
+        chains.set_importance(importance(ctx, job, settings.target, cap, seed, rr_depth))
         bd_mean, bd_var, _ = length_means(ctx, cap, NORM_SAMPLES, seed, rr_depth, min_seconds=NORM_TIME_SHARE * budget_s,
                                           max_seconds=NORM_TIME_SHARE_MAX * budget_s, rel_se=NORM_REL_SE,
-                                          max_samples=norm_max_samples(settings, w * h))
+                                          max_samples=norm_max_samples(settings, w * h), importance=chains.g)
     film, budget = chain_film_budget(ctx, settings, progress, t_start)
     failures = 0
     if job.resume is None:
@@ -312,15 +341,20 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
             boot = boot_eng.bootstrap(n_boot)
         except BootstrapError:
             boot = None
-        b_k, b_se = _b_per_length(boot, depths, bd_mean, bd_var) if boot is not None else ({}, {})
+        weights = None
+        if boot is not None and chains.g is not None:
+            weights = chains.start_weights(boot.key, 0, boot.n)
+        b_k, b_se = _b_per_length(boot, depths, bd_mean, bd_var, weights) if boot is not None else ({}, {})
         if boot is None or not sum(b_k.values()) > 0:
             raise BootstrapError(f"the bootstrap found no light-carrying path of 2 or more segments in {n_boot} "
                                  "samples; is every emitter occluded or black?")
         chains.b = float(sum(b_k.values()))
         u = np.random.default_rng([seed, 0x5EED]).random()
-        failures = chains.init(boot.key, systematic_resample(boot.I.astype(np.float64), n_chains, u))
+        failures = chains.init(boot.key, systematic_resample((boot.I if weights is None else weights).astype(np.float64),
+                                                             n_chains, u))
         extra = dict(direct=direct, b_k=np.array([b_k[k] for k in depths]), b_se=np.array([b_se[k] for k in depths]),
-                     boot_scalars=np.array([boot.n, boot.seconds, failures]))
+                     boot_scalars=np.array([boot.n, boot.seconds, failures]),
+                     importance=chains.g if chains.g is not None else np.zeros(0, np.float32))
     ckpts = ChainCheckpoints(job, chains, film, budget, extra=extra if job.resume is None else None)
     if job.resume is not None:
         ckpts.restore()
@@ -328,6 +362,8 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
         ckpts.extra = extra
         direct = extra["direct"]
         failures = int(extra["boot_scalars"][2])
+        g = np.asarray(extra["importance"]) if "importance" in extra else np.zeros(0)
+        chains.set_importance(g if g.size else None)
     b_k = dict(zip(depths, (float(v) for v in extra["b_k"])))
     b_se = dict(zip(depths, (float(v) for v in extra["b_se"])))
     acf = Autocorrelation(chains)
@@ -368,7 +404,8 @@ def _stats(settings, seed, n_chains, n_boot, chains, b_k, b_se, depths, failures
           "b": float(sum(b_k.values())), "b_se": float(np.sqrt(sum(v * v for v in b_se.values()))),
           "depths": [{"depth": k, "b": b_k[k], "b_se": b_se[k]} for k in depths],
           "start_failures": failures, "direct_spp": int(settings.direct_spp), "max_depth": settings.max_depth,
-          "max_depth_effective": cap, "p_lens": float(settings.p_lens), "p_caustic": float(settings.p_caustic)}
+          "max_depth_effective": cap, "p_lens": float(settings.p_lens), "p_caustic": float(settings.p_caustic),
+          "target": settings.target}
     kinds = {}
     mutations = 0
     if chains is not None:

@@ -30,6 +30,7 @@ import numpy as np
 
 from mltcl.device.constants import MLT_COUNT
 from mltcl.errors import ParameterError
+from mltcl.integrators.importance import TARGETS
 
 UNBOUNDED_DEPTH = 0xFFFFFFFF   # the kernels' max_depth for -1 (unbounded)
 
@@ -48,7 +49,7 @@ class Setting:
     minimum: Optional[float] = None     # allowed range (inclusive unless open_minimum)
     maximum: Optional[float] = None
     open_minimum: bool = False          # value > minimum
-    special: Tuple[Any, ...] = ()       # allowed besides the range (max_depth: -1)
+    special: Tuple[Any, ...] = ()       # allowed besides the range (max_depth: -1); a str setting: the choices
     must: str = ""                      # the range in words, for messages
     flag: Optional[str] = ""            # "" -> derived from name
     metavar: str = "N"
@@ -69,7 +70,8 @@ class Setting:
         if self.type is bool:
             return None if isinstance(v, (bool, np.bool_)) else "must be true or false"
         if self.type is str:
-            return None if isinstance(v, str) and v else f"must be {self.must or 'a non-empty string'}"
+            ok = isinstance(v, str) and v and (not self.special or v in self.special)
+            return None if ok else f"must be {self.must or 'a non-empty string'}"
         numeric = (int, np.integer) if self.type is int else (int, float, np.integer, np.floating)
         if isinstance(v, (bool, np.bool_)) or not isinstance(v, numeric):
             return f"must be {self.must}"
@@ -326,6 +328,10 @@ MLT = IntegratorSpec(
                                "camera sees an emitter), rendered apart from the chains"),
         _pos_float("caustic_theta1", 1e-4, "smallest caustic perturbation angle (radians)", metavar="RAD"),
         _pos_float("caustic_theta2", 0.1, "largest caustic perturbation angle (radians)", metavar="RAD"),
+        Setting("target", str, "relative", "the chains' target: relative (Y(f) over a pilot's brightness per 8 x 8 "
+                                           "pixels: effort where relMSE measures the error) or luminance "
+                                           "(Y(f), Veach's)", special=TARGETS,
+                must=" or ".join(TARGETS), metavar="NAME"),
     ),
     stats=(Stat("chains", "number of chains"), Stat("bootstrap_samples", "bootstrap samples"),
            Stat("b", "normalisation b (sum of b per path length)"), Stat("b_se", "its standard error"),
@@ -335,6 +341,7 @@ MLT = IntegratorSpec(
            Stat("direct_spp", "samples per pixel of the paths of one segment, rendered apart by BDPT"),
            Stat("max_depth_effective", "the path-length capacity compiled (max_depth, or 32 for -1)"),
            Stat("p_lens", "lens perturbation probability"), Stat("p_caustic", "caustic perturbation probability"),
+           Stat("target", "the chains' target (relative or luminance)"),
            Stat("mutation_kinds", "per mutation kind (bidir, lens, caustic): proposed, accepted, invalid (the kind "
                                   "does not apply or made no path), zero (f = 0) and the acceptance rate"),
            Stat("acceptance", "accepted / all mutations"), Stat("mutations", "mutations executed"),
