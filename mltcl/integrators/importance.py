@@ -22,7 +22,7 @@ from typing import Optional
 
 import numpy as np
 
-TARGETS = ("relative", "luminance")
+TARGETS = ("luminance", "relative")
 #: relMSE's constant: (x - r)^2 / (r^2 + REL_EPS) (../shared/tools/compare.py)
 REL_EPS = 0.01
 #: pilot block size (pixels) and BDPT samples per pixel

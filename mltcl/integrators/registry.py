@@ -328,9 +328,13 @@ MLT = IntegratorSpec(
                                "camera sees an emitter), rendered apart from the chains"),
         _pos_float("caustic_theta1", 1e-4, "smallest caustic perturbation angle (radians)", metavar="RAD"),
         _pos_float("caustic_theta2", 0.1, "largest caustic perturbation angle (radians)", metavar="RAD"),
-        Setting("target", str, "relative", "the chains' target: relative (Y(f) over a pilot's brightness per 8 x 8 "
-                                           "pixels: effort where relMSE measures the error) or luminance "
-                                           "(Y(f), Veach's)", special=TARGETS,
+        # 60 s, seeds 1, 2, relMSE luminance -> relative: slit 0.090, 0.035 -> 0.117, 0.048 (image mean
+        # -0.5%, -6.2%); glass-enclosed 0.063, 0.075 -> 0.069, 0.059 (-1.4%, +5.8%); 30 s: ajar 0.025 ->
+        # 0.018, cbox-spheres 0.026 -> 0.012. Relative gives the bright regions, which carry the image
+        # mean, few mutations: lower relMSE where chains mix, a noisier image mean everywhere.
+        Setting("target", str, "luminance", "the chains' target: luminance (Y(f), Veach's) or relative (Y(f) over "
+                                            "a pilot's brightness per 8 x 8 pixels: effort where relMSE measures "
+                                            "the error)", special=TARGETS,
                 must=" or ".join(TARGETS), metavar="NAME"),
     ),
     stats=(Stat("chains", "number of chains"), Stat("bootstrap_samples", "bootstrap samples"),

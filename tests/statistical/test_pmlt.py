@@ -54,6 +54,9 @@ def _runs(name, R, kw, seed0, spp):
     ("cbox", dict(p_lens=0.0, p_caustic=0.0)),         # the bidirectional mutation alone (ergodic)
     ("cbox", dict(p_lens=0.7, p_caustic=0.0)),         # mostly lens perturbations
     ("cbox-spheres", dict(p_lens=0.3, p_caustic=0.5)), # caustics through the glass sphere
+    # the relative target: b from BDPT's passes weighted by g at each contribution's pixel, starts
+    # resampled by g Y / p, mass b f / (g Y) (a g missing from any one of them moves the tiles)
+    ("cbox-spheres", dict(p_lens=0.3, p_caustic=0.5, target="relative")),
     ("glass-ball", dict(p_lens=0.6, p_caustic=0.2)),   # E S D S L: multi-chain lens perturbations
 ])
 def test_mlt_matches_reference(device, name, kw):
@@ -119,7 +122,7 @@ def test_mlt_statistics_in_header_and_json(device, tmp_path):
 
 
 @pytest.mark.parametrize("kw", [dict(p_lens=1.5), dict(p_lens=0.6, p_caustic=0.6), dict(chains=0),
-                                dict(caustic_theta1=0.0), dict(direct_spp=0)])
+                                dict(caustic_theta1=0.0), dict(direct_spp=0), dict(target="tonemapped")])
 def test_mlt_bad_parameters(device, kw):
     args = dict(spp=1, chains=64, bootstrap=4096, max_depth=5)
     args.update(kw)
