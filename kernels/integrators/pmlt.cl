@@ -229,10 +229,12 @@ __kernel MLT_KERNEL_HINT void pmlt_run(MLT_KARGS_pmlt_run)
     __global float* my_len_w = len_weight + (size_t)(PMLT_MAX_V + 1) * c;
     for (int q = 0; q <= PMLT_MAX_V; ++q) len_w[q] = my_len_w[q];
 
+    float norm_x = pmlt_kind_norm(&sc, x, nx, p_lens, p_caustic);
     for (uint step = 0u; step < n_iter; ++step) {
         uint it = iter_base + step;
         float u_kind = PMLT_U(PMLT_DIM_KIND);
-        uint kind = u_kind < p_lens ? PMLT_KIND_LENS : u_kind < p_lens + p_caustic ? PMLT_KIND_CAUSTIC : PMLT_KIND_BIDIR;
+        uint kind = norm_x > 0.0f ? pmlt_pick_kind(&sc, x, nx, p_lens, p_caustic, norm_x, u_kind)
+                  : u_kind < p_lens ? PMLT_KIND_LENS : u_kind < p_lens + p_caustic ? PMLT_KIND_CAUSTIC : PMLT_KIND_BIDIR;
         cnt[PMLT_CSTRIDE * kind + PMLT_COUNT_PROPOSED] += 1u;
         int ny = nx, made = 0, j = 0;
         int4 desc = (int4)(0);
@@ -243,7 +245,7 @@ __kernel MLT_KERNEL_HINT void pmlt_run(MLT_KARGS_pmlt_run)
             made = pmlt_lens(&sc, time, x, nx, film_x, lens_r1, lens_r2, caustic_t1, caustic_t2, key, chain, it, y, &j);
         else
             made = pmlt_caustic(&sc, time, x, nx, caustic_t1, caustic_t2, key, chain, it, y, &j);
-        float a = 0.0f, log_Iy = PMLT_NEG_INF;
+        float a = 0.0f, log_Iy = PMLT_NEG_INF, norm_y = norm_x;
         LogRgb fy;
         float2 film_y = (float2)(0.0f);
         if (!made) {
@@ -257,6 +259,8 @@ __kernel MLT_KERNEL_HINT void pmlt_run(MLT_KARGS_pmlt_run)
                 float log_t = kind == PMLT_KIND_BIDIR ? pmlt_bidir_log_t(&sc, x, nx, pcx, plx, y, ny, pcy, ply, desc, max_v)
                             : kind == PMLT_KIND_LENS ? pmlt_lens_log_j(&sc, x, j) - pmlt_lens_log_j(&sc, y, j)
                             : pmlt_caustic_log_j(x, j) - pmlt_caustic_log_j(y, j);
+                norm_y = pmlt_kind_norm(&sc, y, ny, p_lens, p_caustic);
+                log_t += log(norm_x) - log(norm_y);             /* the kinds' selection (pmlt.h) */
                 float log_r = log_Iy - log_Ix + log_t;
                 a = log_Ix == PMLT_NEG_INF ? 1.0f : log_r >= 0.0f ? 1.0f : isnan(log_r) ? 0.0f : exp(log_r);
             }
@@ -268,7 +272,7 @@ __kernel MLT_KERNEL_HINT void pmlt_run(MLT_KARGS_pmlt_run)
             if (w_cur > 0.0f && log_Ix > PMLT_NEG_INF) splat_write(my_rec, 2u * step, film_x, col_x * (b * w_cur));
             for (int q = 0; q < ny; ++q) x[q] = y[q];
             for (int q = 0; q < ny; ++q) { pcx[q] = pcy[q]; plx[q] = ply[q]; }
-            nx = ny; time = time_y; fx = fy; log_Ix = log_Iy; film_x = film_y; g_x = g_y;
+            nx = ny; time = time_y; fx = fy; log_Ix = log_Iy; film_x = film_y; g_x = g_y; norm_x = norm_y;
             col_x = fx.c / (luminance(fx.c) * g_x);
             w_cur = a;
             cnt[PMLT_CSTRIDE * kind + PMLT_COUNT_ACCEPTED] += 1u;

@@ -537,6 +537,50 @@ MLT_INLINE float3 pmlt_turn(float3 w, float t1, float t2, float u_theta, float u
     return mlt_normalize(frame_to_world(&fr, (float3)(st * phi.y, st * phi.x, cos(theta))));
 }
 
+/* ---------------------------------------------------------------- the kinds
+ * A chain picks among the kinds that apply to its path: bidirectional always, the lens
+ * perturbation where the first non-specular vertex after the lens is connectible or the
+ * emitter, the caustic perturbation on E D S+ (D | L). Kind k is picked with probability
+ * p_k / norm(x), norm(x) the sum of p over the kinds that apply, so T(x -> y) carries
+ * 1 / norm(x) and the ratio log norm(x) - log norm(y) (no proposal is spent on a kind that
+ * cannot apply: slit's caustic proposals were 98% of that). */
+MLT_INLINE int pmlt_lens_applies(const SceneData* sc, const PathVertex* x, int nx)
+{
+    int j = 1;
+    while (j < nx - 1 && x[j].delta) ++j;
+    return j == nx - 1 || pmlt_connectible(sc, &x[j]);
+}
+
+MLT_INLINE int pmlt_caustic_applies(const SceneData* sc, const PathVertex* x, int nx)
+{
+    if (nx < 4 || x[1].delta || !x[2].delta || !pmlt_connectible(sc, &x[1])) return 0;
+    int j = 2;
+    while (j < nx - 1 && x[j].delta) ++j;
+    return !x[j].delta && !x[j].infinite;
+}
+
+MLT_INLINE float pmlt_kind_norm(const SceneData* sc, const PathVertex* x, int nx, float p_lens, float p_caustic)
+{
+    return mlt_fmax(1.0f - p_lens - p_caustic, 0.0f) + (pmlt_lens_applies(sc, x, nx) ? p_lens : 0.0f)
+         + (pmlt_caustic_applies(sc, x, nx) ? p_caustic : 0.0f);
+}
+
+/* The kind u in [0, 1) picks among those that apply (norm = pmlt_kind_norm(x) > 0). */
+MLT_INLINE uint pmlt_pick_kind(const SceneData* sc, const PathVertex* x, int nx, float p_lens, float p_caustic,
+                               float norm, float u)
+{
+    float t = u * norm;
+    int lens = pmlt_lens_applies(sc, x, nx), caustic = pmlt_caustic_applies(sc, x, nx);
+    if (lens && p_lens > 0.0f) {
+        if (t < p_lens) return PMLT_KIND_LENS;
+        t -= p_lens;
+    }
+    if (caustic && p_caustic > 0.0f && (t < p_caustic || !(1.0f - p_lens - p_caustic > 0.0f)))
+        return PMLT_KIND_CAUSTIC;
+    if (!(1.0f - p_lens - p_caustic > 0.0f) && lens && p_lens > 0.0f) return PMLT_KIND_LENS;   /* round-off */
+    return PMLT_KIND_BIDIR;
+}
+
 /* Lens perturbation of x = E S* D ..., with Veach's multi-chain extension (thesis sec.
  * 11.4.3-11.4.4): the film point moves by r in [r1, r2] pixels (density ~ 1/r) and the same
  * specular bounces are retraced to the first non-specular vertex z[j]. If z[j + 1] is not
@@ -552,7 +596,7 @@ MLT_INLINE int pmlt_lens(const SceneData* sc, float time, const PathVertex* x, i
     int j = 1;
     while (j < nx - 1 && x[j].delta) ++j;
     *j_out = j;
-    if (!pmlt_connectible(sc, &x[j]) && j < nx - 1) return 0;
+    if (!pmlt_lens_applies(sc, x, nx)) return 0;
     float r = r2 * exp(-log(r2 / r1) * PMLT_U(PMLT_DIM_PERTURB_R));
     float2 sc2 = mlt_sincos_2pi(PMLT_U(PMLT_DIM_PERTURB_PHI));
     float2 film = film_x + r * (float2)(sc2.y, sc2.x);
@@ -601,11 +645,10 @@ MLT_INLINE int pmlt_caustic(const SceneData* sc, float time, const PathVertex* x
                             uint key, uint chain, uint it, PathVertex* y, int* j_out)
 {
     *j_out = 0;
-    if (nx < 4 || x[1].delta || !x[2].delta || !pmlt_connectible(sc, &x[1])) return 0;
+    if (!pmlt_caustic_applies(sc, x, nx)) return 0;
     int j = 2;
     while (j < nx - 1 && x[j].delta) ++j;
     *j_out = j;
-    if (x[j].delta || x[j].infinite) return 0;
     float3 dir = pmlt_turn(pmlt_traced_dir(&x[j], &x[j - 1]), t1, t2, PMLT_U(PMLT_DIM_PERTURB_R),
                            PMLT_U(PMLT_DIM_PERTURB_PHI));
     for (int i = 0; i < nx; ++i) y[i] = x[i];

@@ -333,6 +333,22 @@ MLT_INLINE float bal_caustic_log_T(const SceneData* sc, const PathVertex* x, con
     return *why ? PMLT_NEG_INF : lt;
 }
 
+/* -------------------------------------------------------------- the kinds' selection */
+/* The probability that a chain at z picks kind k (pmlt.h's design: among the kinds that
+ * apply, in proportion to their p): the lens perturbation applies where the first
+ * non-delta vertex after the lens is connectible or the emitter, the caustic one where
+ * bal_caustic_j finds a chain, the bidirectional mutation always. */
+MLT_INLINE float bal_kind_p(const SceneData* sc, const PathVertex* z, int n, uint k, float p_lens, float p_caustic)
+{
+    int j = 1;
+    while (j < n - 1 && z[j].delta) ++j;
+    float pl = (j == n - 1 || bal_conn(sc, &z[j])) ? p_lens : 0.0f;
+    float pc = bal_caustic_j(sc, z, n) ? p_caustic : 0.0f;
+    float pb = fmax(1.0f - p_lens - p_caustic, 0.0f);
+    float p = k == PMLT_KIND_LENS ? pl : k == PMLT_KIND_CAUSTIC ? pc : pb;
+    return pb + pl + pc > 0.0f ? p / (pb + pl + pc) : 0.0f;
+}
+
 /* -------------------------------------------------------------- the kernel */
 __kernel MLT_KERNEL_HINT void pmlt_balance_test(MLT_KARGS_pmlt_balance_test)
 {
@@ -356,7 +372,6 @@ __kernel MLT_KERNEL_HINT void pmlt_balance_test(MLT_KARGS_pmlt_balance_test)
     o[3] = log_Ix; o[20] = film_x.x; o[21] = film_x.y;
     if (log_Ix == PMLT_NEG_INF) return;
     int max_v = min((int)max_vertices, (int)PMLT_MAX_V);
-    float p_bidir = 1.0f - p_lens - p_caustic;
     for (int i = 0; i < nx; ++i) y[i] = x[i];       /* so a partly made proposal shows what it drew */
 
     /* ---- the proposal, as pmlt_run makes it */
@@ -417,6 +432,9 @@ __kernel MLT_KERNEL_HINT void pmlt_balance_test(MLT_KARGS_pmlt_balance_test)
         log_t = pmlt_caustic_log_j(x, j) - pmlt_caustic_log_j(y, j);
         log_t_rev = pmlt_caustic_log_j(y, j) - pmlt_caustic_log_j(x, j);
     }
+    float sel = log(pmlt_kind_norm(&sc, x, nx, p_lens, p_caustic)) - log(pmlt_kind_norm(&sc, y, ny, p_lens, p_caustic));
+    log_t += sel;                                    /* pmlt_run's selection term */
+    log_t_rev -= sel;
     o[5] = log_t; o[6] = log_t_rev;
     o[7] = log_Iy - log_Ix + log_t;
     o[8] = log_Ix - log_Iy + log_t_rev;
@@ -449,8 +467,10 @@ __kernel MLT_KERNEL_HINT void pmlt_balance_test(MLT_KARGS_pmlt_balance_test)
         }
         o[34] = (float)(pre > a || suf > nx - b);                         /* ambiguous */
         float lpf, lpr;
-        lT_f = bal_bidir_log_T(&sc, world, time_y, y, ny, nx, a, b, m, max_v, p_bidir, &lpf);
-        lT_r = bal_bidir_log_T(&sc, world, time, x, nx, ny, a, a + m, b - a, max_v, p_bidir, &lpr);
+        lT_f = bal_bidir_log_T(&sc, world, time_y, y, ny, nx, a, b, m, max_v,
+                               bal_kind_p(&sc, x, nx, kind, p_lens, p_caustic), &lpf);
+        lT_r = bal_bidir_log_T(&sc, world, time, x, nx, ny, a, a + m, b - a, max_v,
+                               bal_kind_p(&sc, y, ny, kind, p_lens, p_caustic), &lpr);
         o[25] = lpf; o[26] = lpr;
     } else {
         /* The turn angles three ways (var). 0, symmetric (o[27], o[28]): both T with the angle
@@ -461,6 +481,7 @@ __kernel MLT_KERNEL_HINT void pmlt_balance_test(MLT_KARGS_pmlt_balance_test)
          * (its centre from y's vertices, the ray to x's vertex). 2, as traced with the centre
          * from the ray origin (o[35], o[36]): the same for a sampler that centres its turn on
          * the direction from ray_offset's origin to the old vertex. */
+        float p_kx = bal_kind_p(&sc, x, nx, kind, p_lens, p_caustic), p_ky = bal_kind_p(&sc, y, ny, kind, p_lens, p_caustic);
         for (int var = 0; var < 3; ++var) {
             const PathVertex* rm = var ? x : y;
             const PathVertex* rf = var ? y : x;
@@ -470,14 +491,14 @@ __kernel MLT_KERNEL_HINT void pmlt_balance_test(MLT_KARGS_pmlt_balance_test)
             uint wf, wr;
             float lf, lr;
             if (kind == PMLT_KIND_LENS) {
-                lf = bal_lens_log_T(&sc, x, y, nx, p_lens, lens_r1, lens_r2, caustic_t1, caustic_t2, y, x, off, var, &r_f,
+                lf = bal_lens_log_T(&sc, x, y, nx, p_kx, lens_r1, lens_r2, caustic_t1, caustic_t2, y, x, off, var, &r_f,
                                     &th_f, &nt_f, &wf);
-                lr = bal_lens_log_T(&sc, y, x, nx, p_lens, lens_r1, lens_r2, caustic_t1, caustic_t2, rm, rf, off, var, &r_r,
+                lr = bal_lens_log_T(&sc, y, x, nx, p_ky, lens_r1, lens_r2, caustic_t1, caustic_t2, rm, rf, off, var, &r_r,
                                     &th_r, &nt_r, &wr);
                 o[18] = r_f; o[23] = (float)nt_f;
             } else {
-                lf = bal_caustic_log_T(&sc, x, y, nx, p_caustic, caustic_t1, caustic_t2, y, x, off, var, &th_f, &wf);
-                lr = bal_caustic_log_T(&sc, y, x, nx, p_caustic, caustic_t1, caustic_t2, rm, rf, off, var, &th_r, &wr);
+                lf = bal_caustic_log_T(&sc, x, y, nx, p_kx, caustic_t1, caustic_t2, y, x, off, var, &th_f, &wf);
+                lr = bal_caustic_log_T(&sc, y, x, nx, p_ky, caustic_t1, caustic_t2, rm, rf, off, var, &th_r, &wr);
             }
             if (var == 1) { lT_f = lf; lT_r = lr; why_f = wf; why_r = wr; o[25] = th_f; o[26] = th_r; }
             else if (var == 0) { o[27] = lf; o[28] = lr; o[29] = (float)(wf | (wr << 8)); o[30] = th_f; o[31] = th_r; }
