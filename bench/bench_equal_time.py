@@ -2,7 +2,7 @@
 one run: each integrator renders each scene for the same wall time T (its program built by
 a short warm-up render first; Metropolis bootstraps count in T).
 
-    python bench/bench_equal_time.py [--time 60] [--scenes cbox cbox-spheres ajar slit]
+    python bench/bench_equal_time.py [--time 60] [--scenes cbox cbox-spheres ajar slit glass-enclosed]
                                      [--integrators path bdpt pssmlt mmlt mlt] [--seed 1]
 
 Figures (one JSON object on stdout), per scene and integrator: spp (mutations per pixel for
@@ -32,7 +32,7 @@ def relmse(x, r):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--time", type=float, default=60.0)
-    ap.add_argument("--scenes", nargs="*", default=["cbox", "cbox-spheres", "ajar", "slit"])
+    ap.add_argument("--scenes", nargs="*", default=["cbox", "cbox-spheres", "ajar", "slit", "glass-enclosed"])
     ap.add_argument("--integrators", nargs="*", default=["path", "bdpt", "pssmlt", "mmlt", "mlt"])
     ap.add_argument("--seed", type=int, default=1)
     a = ap.parse_args()

@@ -10,7 +10,7 @@ Bounds (derived, not tuned):
   the test also asserts that 4 SE stays below 5%.
 * relMSE (compare.py's metric) <= 1.3 x Mitsuba's own path tracer at the same spp, scaled
   from its 64-spp figure as 1/spp (cbox 0.00428, cbox-spheres 0.0454 at 64 spp).
-* ajar and slit are much noisier (Mitsuba relMSE at 64 spp: 1.26 and 62). At 8 spp they are
+* ajar, slit and glass-enclosed are much noisier (Mitsuba relMSE at 64 spp: 1.26, 62 and 0.487). At 8 spp they are
   checked for finite output and an image mean within 4 SE (SE as above, measured from the
   render; about 7% for ajar and 30-40% for slit): a loose bound that still catches a missing
   or doubled light transport path (e.g. no light through the door/slit), not a 5% error.
@@ -32,7 +32,8 @@ REFS = os.path.join(REPO, "tests", "refs")
 SCENES = os.path.join(REPO, "scenes")
 EPS = 1e-2   # compare.py
 
-MITSUBA_RELMSE_64 = {"cbox": 0.00428, "cbox-spheres": 0.0454, "ajar": 1.26, "slit": 62.0}
+# glass-enclosed: four Mitsuba renders at 64 spp against its 16384-spp reference, 0.482 .. 0.490
+MITSUBA_RELMSE_64 = {"cbox": 0.00428, "cbox-spheres": 0.0454, "ajar": 1.26, "slit": 62.0, "glass-enclosed": 0.487}
 
 
 def metrics(x, r):
@@ -79,7 +80,8 @@ def test_reference_scene(device, name, spp, seed):
 
 # relMSE slack over Mitsuba at the same spp: 1.3 x as for cbox; slit is firefly-dominated
 # (relMSE of a single render varies by about +-25% between seeds at 8 spp), so 2 x there.
-@pytest.mark.parametrize("name,spp,seed,slack", [("ajar", 8, 3, 1.3), ("slit", 8, 4, 2.0)])
+# glass-enclosed (lit only through glass: emitters reached by BSDF sampling alone) as ajar.
+@pytest.mark.parametrize("name,spp,seed,slack", [("ajar", 8, 3, 1.3), ("slit", 8, 4, 2.0), ("glass-enclosed", 8, 5, 1.3)])
 def test_hard_scene_sanity(device, name, spp, seed, slack):
     img, ref, st = render(name, spp, seed)
     m = metrics(img, ref)
