@@ -139,3 +139,21 @@ def test_mmlt_resume_keeps_its_rounds(tmp_path, device):
     assert np.array_equal(load(str(tmp_path / "b.ckpt")).arrays["eng_host_boot_index"],
                           np.where(starts[2] == 0xFFFFFFFF, starts[1], starts[2]))
     assert np.isfinite(more.image).all() and more.image.mean() > 0
+
+
+@pytest.mark.parametrize("target", ["luminance", "relative"])
+def test_mlt_resume_continues_the_same_chains(tmp_path, device, target):
+    """A resumed mlt render goes on from the checkpoint's paths with its b, its bootstrap
+    and (target relative) its importance image: the image of 28 + 96 mutations per pixel is
+    the uninterrupted 124's, bit for bit."""
+    sc = mltcl.load_scene(TINY, res=16)
+    kw = dict(integrator="mlt", seed=5, device=device, chains=256, bootstrap=4096, target=target,
+              return_result=True)
+    ck = tmp_path / "a.ckpt"
+    first = mltcl.render(sc, spp=28, checkpoint=ck, **kw)
+    assert first.stats["spp"] == 28
+    more = mltcl.render(sc, spp=124, resume=ck, **kw)
+    ref = mltcl.render(sc, spp=124, **kw)
+    assert more.stats["resumed_from_spp"] == 28 and more.stats["target"] == target
+    assert more.stats["mutations"] == ref.stats["mutations"] and more.stats["b"] == ref.stats["b"]
+    assert np.array_equal(more.image, ref.image)
