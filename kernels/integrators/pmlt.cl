@@ -236,15 +236,11 @@ __kernel MLT_KERNEL_HINT void pmlt_run(MLT_KARGS_pmlt_run)
         uint kind = norm_x > 0.0f ? pmlt_pick_kind(&sc, x, nx, p_lens, p_caustic, norm_x, u_kind)
                   : u_kind < p_lens ? PMLT_KIND_LENS : u_kind < p_lens + p_caustic ? PMLT_KIND_CAUSTIC : PMLT_KIND_BIDIR;
         cnt[PMLT_CSTRIDE * kind + PMLT_COUNT_PROPOSED] += 1u;
-        int ny = nx, made = 0, j = 0;
-        int4 desc = (int4)(0);
-        float time_y = time;
-        if (kind == PMLT_KIND_BIDIR)
-            made = pmlt_bidir(&sc, world, time, x, nx, max_v, key, chain, it, y, &ny, &desc, &time_y);
-        else if (kind == PMLT_KIND_LENS)
-            made = pmlt_lens(&sc, time, x, nx, film_x, lens_r1, lens_r2, caustic_t1, caustic_t2, key, chain, it, y, &j);
-        else
-            made = pmlt_caustic(&sc, time, x, nx, caustic_t1, caustic_t2, key, chain, it, y, &j);
+        int ny, j;
+        int4 desc;
+        float time_y;
+        int made = pmlt_propose(&sc, world, time, x, nx, film_x, kind, max_v, lens_r1, lens_r2, caustic_t1, caustic_t2,
+                                key, chain, it, y, &ny, &desc, &j, &time_y);
         float a = 0.0f, log_Iy = PMLT_NEG_INF, norm_y = norm_x;
         LogRgb fy;
         float2 film_y = (float2)(0.0f);
@@ -256,9 +252,7 @@ __kernel MLT_KERNEL_HINT void pmlt_run(MLT_KARGS_pmlt_run)
             if (log_Iy == PMLT_NEG_INF) {
                 cnt[PMLT_CSTRIDE * kind + PMLT_COUNT_ZERO] += 1u;
             } else {
-                float log_t = kind == PMLT_KIND_BIDIR ? pmlt_bidir_log_t(&sc, x, nx, pcx, plx, y, ny, pcy, ply, desc, max_v)
-                            : kind == PMLT_KIND_LENS ? pmlt_lens_log_j(&sc, x, j) - pmlt_lens_log_j(&sc, y, j)
-                            : pmlt_caustic_log_j(x, j) - pmlt_caustic_log_j(y, j);
+                float log_t = pmlt_proposal_log_t(&sc, kind, x, nx, pcx, plx, y, ny, pcy, ply, desc, j, max_v);
                 norm_y = pmlt_kind_norm(&sc, y, ny, p_lens, p_caustic);
                 log_t += log(norm_x) - log(norm_y);             /* the kinds' selection (pmlt.h) */
                 float log_r = log_Iy - log_Ix + log_t;

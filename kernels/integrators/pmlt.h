@@ -662,4 +662,29 @@ MLT_INLINE int pmlt_caustic(const SceneData* sc, float time, const PathVertex* x
     return pmlt_visible(sc, &y[1], &y[0], time);
 }
 
+/* ---------------------------------------------------------------- one proposal
+ * y from x by mutation `kind` (pmlt_run's and tests/statistical/test_pmlt_balance.py's):
+ * its vertex count and time, and what its ratio needs (*desc: the bidirectional mutation's
+ * (a, b, m, delta); *j: the perturbation's last retraced vertex). 0: no path was made. */
+MLT_INLINE int pmlt_propose(const SceneData* sc, float4 world, float time, const PathVertex* x, int nx, float2 film_x,
+                            uint kind, int max_v, float lens_r1, float lens_r2, float t1, float t2, uint key, uint chain,
+                            uint it, PathVertex* y, int* ny, int4* desc, int* j, float* time_y)
+{
+    *ny = nx; *j = 0; *desc = (int4)(0); *time_y = time;
+    if (kind == PMLT_KIND_BIDIR) return pmlt_bidir(sc, world, time, x, nx, max_v, key, chain, it, y, ny, desc, time_y);
+    if (kind == PMLT_KIND_LENS) return pmlt_lens(sc, time, x, nx, film_x, lens_r1, lens_r2, t1, t2, key, chain, it, y, j);
+    return pmlt_caustic(sc, time, x, nx, t1, t2, key, chain, it, y, j);
+}
+
+/* log T(y -> x) - log T(x -> y) of a proposal pmlt_propose made (the kinds' selection
+ * apart: pmlt_kind_norm). */
+MLT_INLINE float pmlt_proposal_log_t(const SceneData* sc, uint kind, const PathVertex* x, int nx, const float* pcx,
+                                     const float* plx, const PathVertex* y, int ny, const float* pcy, const float* ply,
+                                     int4 desc, int j, int max_v)
+{
+    if (kind == PMLT_KIND_BIDIR) return pmlt_bidir_log_t(sc, x, nx, pcx, plx, y, ny, pcy, ply, desc, max_v);
+    if (kind == PMLT_KIND_LENS) return pmlt_lens_log_j(sc, x, j) - pmlt_lens_log_j(sc, y, j);
+    return pmlt_caustic_log_j(x, j) - pmlt_caustic_log_j(y, j);
+}
+
 #endif

@@ -375,15 +375,11 @@ __kernel MLT_KERNEL_HINT void pmlt_balance_test(MLT_KARGS_pmlt_balance_test)
     for (int i = 0; i < nx; ++i) y[i] = x[i];       /* so a partly made proposal shows what it drew */
 
     /* ---- the proposal, as pmlt_run makes it */
-    int ny = nx, made = 0, j = 0;
-    int4 desc = (int4)(0);
-    float time_y = time;
-    if (kind == PMLT_KIND_BIDIR)
-        made = pmlt_bidir(&sc, world, time, x, nx, max_v, key, chain, it, y, &ny, &desc, &time_y);
-    else if (kind == PMLT_KIND_LENS)
-        made = pmlt_lens(&sc, time, x, nx, film_x, lens_r1, lens_r2, caustic_t1, caustic_t2, key, chain, it, y, &j);
-    else
-        made = pmlt_caustic(&sc, time, x, nx, caustic_t1, caustic_t2, key, chain, it, y, &j);
+    int ny, j;
+    int4 desc;
+    float time_y;
+    int made = pmlt_propose(&sc, world, time, x, nx, film_x, kind, max_v, lens_r1, lens_r2, caustic_t1, caustic_t2,
+                            key, chain, it, y, &ny, &desc, &j, &time_y);
     o[11] = (float)desc.x; o[12] = (float)desc.y; o[13] = (float)desc.z; o[14] = (float)desc.w;
     o[15] = (float)j;
 
@@ -421,17 +417,9 @@ __kernel MLT_KERNEL_HINT void pmlt_balance_test(MLT_KARGS_pmlt_balance_test)
 
     /* ---- pmlt_run's ratio, forward and (a chain at y proposing x) reverse */
     float log_t, log_t_rev;
-    if (kind == PMLT_KIND_BIDIR) {
-        int4 rdesc = (int4)(desc.x, desc.x + desc.z, desc.y - desc.x, -desc.w);
-        log_t = pmlt_bidir_log_t(&sc, x, nx, pcx, plx, y, ny, pcy, ply, desc, max_v);
-        log_t_rev = pmlt_bidir_log_t(&sc, y, ny, pcy, ply, x, nx, pcx, plx, rdesc, max_v);
-    } else if (kind == PMLT_KIND_LENS) {
-        log_t = pmlt_lens_log_j(&sc, x, j) - pmlt_lens_log_j(&sc, y, j);
-        log_t_rev = pmlt_lens_log_j(&sc, y, j) - pmlt_lens_log_j(&sc, x, j);
-    } else {
-        log_t = pmlt_caustic_log_j(x, j) - pmlt_caustic_log_j(y, j);
-        log_t_rev = pmlt_caustic_log_j(y, j) - pmlt_caustic_log_j(x, j);
-    }
+    int4 rdesc = (int4)(desc.x, desc.x + desc.z, desc.y - desc.x, -desc.w);   /* bidir: y -> x */
+    log_t = pmlt_proposal_log_t(&sc, kind, x, nx, pcx, plx, y, ny, pcy, ply, desc, j, max_v);
+    log_t_rev = pmlt_proposal_log_t(&sc, kind, y, ny, pcy, ply, x, nx, pcx, plx, rdesc, j, max_v);
     float sel = log(pmlt_kind_norm(&sc, x, nx, p_lens, p_caustic)) - log(pmlt_kind_norm(&sc, y, ny, p_lens, p_caustic));
     log_t += sel;                                    /* pmlt_run's selection term */
     log_t_rev -= sel;
