@@ -75,9 +75,6 @@
     __global float* chain_L, __global float* chain_film, __global uint* chain_tag
 
 #define MLT_KARGS_pmlt_check \
-    MLT_MMLT_TARGET_PARAMS, uint key, uint index_base, uint n, __global float* out
-
-#define MLT_KARGS_pmlt_start_weights \
     MLT_MMLT_TARGET_PARAMS, uint key, uint index_base, uint n, __global const float* importance, \
     __global float* out
 

@@ -136,9 +136,11 @@ MLT_INLINE float pmlt_boot_sample(const SceneData* sc, float4 world, float2 film
     return w > 0.0f ? (float)mmlt_strategies(k) * w * exp(logrgb_log_I(&f) - lp) : 0.0f;
 }
 
-/* The bootstrap samples' paths checked against BDPT: per sample i (4 floats) MMLT's target
- * luminance(n_strat w C), the same from this file's f, densities and MIS weight, the
- * strategy's s and the vertex count (0: no path). */
+/* Bootstrap samples index_base .. + n from their paths, 4 floats each: MMLT's target
+ * luminance(n_strat w C), the same from this file's f, densities and MIS weight times g at
+ * the path's pixel (the start weight g Y / p: chains start from samples resampled in
+ * proportion, pmlt_init; with importance all 1 the check against BDPT), the strategy's s
+ * and the vertex count (0: no path). */
 __kernel MLT_KERNEL_HINT void pmlt_check(MLT_KARGS_pmlt_check)
 {
     uint gid = get_global_id(0);
@@ -151,26 +153,9 @@ __kernel MLT_KERNEL_HINT void pmlt_check(MLT_KARGS_pmlt_check)
     uint i = index_base + gid;
     float mine = pmlt_boot_sample(&sc, world, film_scale, key, i, MLT_TARGET_TAG(i), &I_mmlt, &s, &nz, &film);
     out[4u * gid + 0u] = I_mmlt;
-    out[4u * gid + 1u] = mine;
+    out[4u * gid + 1u] = mine > 0.0f ? mine * importance[camera_film_pixel(sc.cam, film)] : 0.0f;
     out[4u * gid + 2u] = (float)s;
     out[4u * gid + 3u] = (float)nz;
-}
-
-/* The start weight of bootstrap samples index_base .. + n: g(pixel) times the sample's
- * weight recomputed from its path (pmlt_boot_sample), 0 where the path does not evaluate;
- * chains start from samples resampled in proportion (pmlt_init). */
-__kernel MLT_KERNEL_HINT void pmlt_start_weights(MLT_KARGS_pmlt_start_weights)
-{
-    uint gid = get_global_id(0);
-    if (gid >= n) return;
-    MLT_TARGET_SETUP
-    float I_mmlt;
-    uint s;
-    int nz;
-    float2 film;
-    uint i = index_base + gid;
-    float mine = pmlt_boot_sample(&sc, world, film_scale, key, i, MLT_TARGET_TAG(i), &I_mmlt, &s, &nz, &film);
-    out[gid] = mine > 0.0f ? mine * importance[camera_film_pixel(sc.cam, film)] : 0.0f;
 }
 
 /* Chain c starts from bootstrap sample boot_index[c]. */
@@ -229,11 +214,12 @@ __kernel MLT_KERNEL_HINT void pmlt_run(MLT_KARGS_pmlt_run)
     __global float* my_len_w = len_weight + (size_t)(PMLT_MAX_V + 1) * c;
     for (int q = 0; q <= PMLT_MAX_V; ++q) len_w[q] = my_len_w[q];
 
-    float norm_x = pmlt_kind_norm(&sc, x, nx, p_lens, p_caustic);
+    uint kinds_x = pmlt_kinds_applying(&sc, x, nx);
+    float norm_x = pmlt_kind_norm(kinds_x, p_lens, p_caustic);
     for (uint step = 0u; step < n_iter; ++step) {
         uint it = iter_base + step;
         float u_kind = PMLT_U(PMLT_DIM_KIND);
-        uint kind = norm_x > 0.0f ? pmlt_pick_kind(&sc, x, nx, p_lens, p_caustic, norm_x, u_kind)
+        uint kind = norm_x > 0.0f ? pmlt_pick_kind(kinds_x, p_lens, p_caustic, norm_x, u_kind)
                   : u_kind < p_lens ? PMLT_KIND_LENS : u_kind < p_lens + p_caustic ? PMLT_KIND_CAUSTIC : PMLT_KIND_BIDIR;
         cnt[PMLT_CSTRIDE * kind + PMLT_COUNT_PROPOSED] += 1u;
         int ny, j;
@@ -242,6 +228,7 @@ __kernel MLT_KERNEL_HINT void pmlt_run(MLT_KARGS_pmlt_run)
         int made = pmlt_propose(&sc, world, time, x, nx, film_x, kind, max_v, lens_r1, lens_r2, caustic_t1, caustic_t2,
                                 key, chain, it, y, &ny, &desc, &j, &time_y);
         float a = 0.0f, log_Iy = PMLT_NEG_INF, norm_y = norm_x;
+        uint kinds_y = kinds_x;
         LogRgb fy;
         float2 film_y = (float2)(0.0f);
         if (!made) {
@@ -253,7 +240,8 @@ __kernel MLT_KERNEL_HINT void pmlt_run(MLT_KARGS_pmlt_run)
                 cnt[PMLT_CSTRIDE * kind + PMLT_COUNT_ZERO] += 1u;
             } else {
                 float log_t = pmlt_proposal_log_t(&sc, kind, x, nx, pcx, plx, y, ny, pcy, ply, desc, j, max_v);
-                norm_y = pmlt_kind_norm(&sc, y, ny, p_lens, p_caustic);
+                kinds_y = pmlt_kinds_applying(&sc, y, ny);
+                norm_y = pmlt_kind_norm(kinds_y, p_lens, p_caustic);
                 log_t += log(norm_x) - log(norm_y);             /* the kinds' selection (pmlt.h) */
                 float log_r = log_Iy - log_Ix + log_t;
                 a = log_Ix == PMLT_NEG_INF ? 1.0f : log_r >= 0.0f ? 1.0f : isnan(log_r) ? 0.0f : exp(log_r);
@@ -266,7 +254,7 @@ __kernel MLT_KERNEL_HINT void pmlt_run(MLT_KARGS_pmlt_run)
             if (w_cur > 0.0f && log_Ix > PMLT_NEG_INF) splat_write(my_rec, 2u * step, film_x, col_x * (b * w_cur));
             for (int q = 0; q < ny; ++q) x[q] = y[q];
             for (int q = 0; q < ny; ++q) { pcx[q] = pcy[q]; plx[q] = ply[q]; }
-            nx = ny; time = time_y; fx = fy; log_Ix = log_Iy; film_x = film_y; g_x = g_y; norm_x = norm_y;
+            nx = ny; time = time_y; fx = fy; log_Ix = log_Iy; film_x = film_y; g_x = g_y; norm_x = norm_y; kinds_x = kinds_y;
             col_x = fx.c / (luminance(fx.c) * g_x);
             w_cur = a;
             cnt[PMLT_CSTRIDE * kind + PMLT_COUNT_ACCEPTED] += 1u;

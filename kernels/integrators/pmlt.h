@@ -559,18 +559,25 @@ MLT_INLINE int pmlt_caustic_applies(const SceneData* sc, const PathVertex* x, in
     return !x[j].delta && !x[j].infinite;
 }
 
-MLT_INLINE float pmlt_kind_norm(const SceneData* sc, const PathVertex* x, int nx, float p_lens, float p_caustic)
+/* The perturbations that apply to x: bit PMLT_KIND_LENS, bit PMLT_KIND_CAUSTIC. */
+MLT_INLINE uint pmlt_kinds_applying(const SceneData* sc, const PathVertex* x, int nx)
 {
-    return mlt_fmax(1.0f - p_lens - p_caustic, 0.0f) + (pmlt_lens_applies(sc, x, nx) ? p_lens : 0.0f)
-         + (pmlt_caustic_applies(sc, x, nx) ? p_caustic : 0.0f);
+    return (pmlt_lens_applies(sc, x, nx) ? 1u << PMLT_KIND_LENS : 0u)
+         | (pmlt_caustic_applies(sc, x, nx) ? 1u << PMLT_KIND_CAUSTIC : 0u);
 }
 
-/* The kind u in [0, 1) picks among those that apply (norm = pmlt_kind_norm(x) > 0). */
-MLT_INLINE uint pmlt_pick_kind(const SceneData* sc, const PathVertex* x, int nx, float p_lens, float p_caustic,
-                               float norm, float u)
+/* norm(x) of the kinds that apply (pmlt_kinds_applying). */
+MLT_INLINE float pmlt_kind_norm(uint kinds, float p_lens, float p_caustic)
+{
+    return mlt_fmax(1.0f - p_lens - p_caustic, 0.0f) + ((kinds >> PMLT_KIND_LENS) & 1u ? p_lens : 0.0f)
+         + ((kinds >> PMLT_KIND_CAUSTIC) & 1u ? p_caustic : 0.0f);
+}
+
+/* The kind u in [0, 1) picks among those that apply (norm = pmlt_kind_norm(kinds) > 0). */
+MLT_INLINE uint pmlt_pick_kind(uint kinds, float p_lens, float p_caustic, float norm, float u)
 {
     float t = u * norm;
-    int lens = pmlt_lens_applies(sc, x, nx), caustic = pmlt_caustic_applies(sc, x, nx);
+    int lens = (kinds >> PMLT_KIND_LENS) & 1u, caustic = (kinds >> PMLT_KIND_CAUSTIC) & 1u;
     if (lens && p_lens > 0.0f) {
         if (t < p_lens) return PMLT_KIND_LENS;
         t -= p_lens;

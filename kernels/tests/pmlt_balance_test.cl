@@ -420,7 +420,8 @@ __kernel MLT_KERNEL_HINT void pmlt_balance_test(MLT_KARGS_pmlt_balance_test)
     int4 rdesc = (int4)(desc.x, desc.x + desc.z, desc.y - desc.x, -desc.w);   /* bidir: y -> x */
     log_t = pmlt_proposal_log_t(&sc, kind, x, nx, pcx, plx, y, ny, pcy, ply, desc, j, max_v);
     log_t_rev = pmlt_proposal_log_t(&sc, kind, y, ny, pcy, ply, x, nx, pcx, plx, rdesc, j, max_v);
-    float sel = log(pmlt_kind_norm(&sc, x, nx, p_lens, p_caustic)) - log(pmlt_kind_norm(&sc, y, ny, p_lens, p_caustic));
+    float sel = log(pmlt_kind_norm(pmlt_kinds_applying(&sc, x, nx), p_lens, p_caustic))
+              - log(pmlt_kind_norm(pmlt_kinds_applying(&sc, y, ny), p_lens, p_caustic));
     log_t += sel;                                    /* pmlt_run's selection term */
     log_t_rev -= sel;
     o[5] = log_t; o[6] = log_t_rev;

@@ -279,14 +279,12 @@ _PMLT_STATE = (scalar("n_chains"), scalar("aos"),
                outbuf("verts", "uint", doc="PMLT_MAX_V path vertices (PathVertexStore) per chain"),
                outbuf("chain_n", "uint", doc="vertices of each chain's path"), outbuf("chain_time"),
                outbuf("chain_log_I", doc="log luminance of f"), outbuf("chain_film", doc="2 per chain"))
-PMLT_CHECK = Kernel(name="pmlt_check", items=(
-    MMLT_TARGET, scalar("key"), scalar("index_base"), scalar("n"),
-    outbuf("out", doc="4 per bootstrap sample: MMLT's I, the same from the path, s, vertices")))
 _PMLT_IMPORTANCE = inbuf("importance", doc="per pixel: the factor g of the chains' target g Y(f) "
                                           "(mltcl/integrators/importance.py)")
-PMLT_START_WEIGHTS = Kernel(name="pmlt_start_weights", items=(
+PMLT_CHECK = Kernel(name="pmlt_check", items=(
     MMLT_TARGET, scalar("key"), scalar("index_base"), scalar("n"), _PMLT_IMPORTANCE,
-    outbuf("out", doc="per bootstrap sample: its start weight g Y(f) / p")))
+    outbuf("out", doc="4 per bootstrap sample: MMLT's I, the same from the path times g (the start weight), s, "
+                      "vertices")))
 PMLT_INIT = Kernel(name="pmlt_init", items=(MMLT_TARGET, scalar("key"), inbuf("boot_index", "uint"))
                    + _PMLT_STATE + (_PMLT_IMPORTANCE,))
 PMLT_RUN = Kernel(name="pmlt_run", items=(
@@ -366,12 +364,11 @@ PMLT_BALANCE_TEST = Kernel(name="pmlt_balance_test", items=(
     scalar("caustic_t1", "float"), scalar("caustic_t2", "float"),
     outbuf("out", doc="BAL_NOUT (40) per proposal, chain-major: see the kernel")))
 TEST_KERNELS = (BVH_TEST_INTERSECT, EMISSION_TEST_SAMPLE, PATH_VERTEX_TEST_ROUNDTRIP, BSDF_TEST_SAMPLE, BSDF_TEST_EVAL, BSDF_TEST_BIDIR, SAMPLING_TEST_WARP, SAMPLING_TEST_CDF,
-                SAMPLING_TEST_RNG, CAMERA_TEST_WE, CAMERA_TEST_ROUNDTRIP, CAMERA_TEST_SAMPLE_WI)
-TEST_KERNELS = TEST_KERNELS + (PMLT_BALANCE_TEST,)
+                SAMPLING_TEST_RNG, CAMERA_TEST_WE, CAMERA_TEST_ROUNDTRIP, CAMERA_TEST_SAMPLE_WI, PMLT_BALANCE_TEST)
 
 KERNELS = ((PATH_TRACE_PIXELS, PATH_TRACE_RECORDS, BDPT_TRACE, BDPT_TRACE_STRATEGIES, BDPT_TRACE_LENGTHS,
             AOV_FIRST_HIT) + ENGINE_KERNELS + MMLT_KERNELS
-           + (PMLT_CHECK, PMLT_START_WEIGHTS, PMLT_INIT, PMLT_RUN, TOY1D_QUADRATURE, TOY_QUADRATURE)
+           + (PMLT_CHECK, PMLT_INIT, PMLT_RUN, TOY1D_QUADRATURE, TOY_QUADRATURE)
            + (BVH_BUILD_LEVEL,) + TEST_KERNELS)
 GROUPS = (SCENE, PSSMLT_TARGET, MMLT_TARGET, TOY_TARGET)
 
@@ -391,8 +388,8 @@ PROGRAMS = (
             defines=(("MLT_BDPT_MAX_DEPTH", 4),)),
     Program("integrators/pssmlt.cl", ENGINE_KERNELS, PSSMLT_TARGET),
     Program("integrators/mmlt.cl", ENGINE_KERNELS + MMLT_KERNELS, MMLT_TARGET, (("MLT_BDPT_MAX_DEPTH", 4),)),
-    Program("integrators/pmlt.cl", ENGINE_KERNELS + MMLT_KERNELS + (PMLT_CHECK, PMLT_START_WEIGHTS, PMLT_INIT, PMLT_RUN),
-            MMLT_TARGET, (("MLT_BDPT_MAX_DEPTH", 4),)),
+    Program("integrators/pmlt.cl", ENGINE_KERNELS + MMLT_KERNELS + (PMLT_CHECK, PMLT_INIT, PMLT_RUN), MMLT_TARGET,
+            (("MLT_BDPT_MAX_DEPTH", 4),)),
     Program("integrators/aov.cl", (AOV_FIRST_HIT,)),
     Program("integrators/toy.cl", ENGINE_KERNELS + (TOY1D_QUADRATURE,), TOY_TARGET, (("MLT_TOY_1D", 1),)),
     Program("integrators/toy.cl", ENGINE_KERNELS + (TOY_QUADRATURE,), TOY_TARGET, (("MLT_TOY_IMAGE", 1),)),
@@ -403,10 +400,8 @@ PROGRAMS = (
     Program("tests/camera_test.cl", (CAMERA_TEST_WE, CAMERA_TEST_ROUNDTRIP, CAMERA_TEST_SAMPLE_WI)),
     Program("tests/emission_test.cl", (EMISSION_TEST_SAMPLE,)),
     Program("tests/path_vertex_test.cl", (PATH_VERTEX_TEST_ROUNDTRIP,), defines=(("MLT_BDPT_MAX_DEPTH", 4),)),
+    Program("tests/pmlt_balance_test.cl", (PMLT_BALANCE_TEST,), MMLT_TARGET, (("MLT_BDPT_MAX_DEPTH", 4),)),
 )
-
-PROGRAMS = PROGRAMS + (Program("tests/pmlt_balance_test.cl", (PMLT_BALANCE_TEST,), MMLT_TARGET,
-                              (("MLT_BDPT_MAX_DEPTH", 4),)),)
 
 
 # ============================================================================ generation

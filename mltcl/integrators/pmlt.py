@@ -26,7 +26,7 @@ import pyopencl as cl
 
 from mltcl.checkpoint import ChainCheckpoints
 from mltcl.device.constants import PMLT_COUNT, PMLT_KIND, SPLAT
-from mltcl.device.kernel_args import MMLT_TARGET, PMLT_CHECK, PMLT_INIT, PMLT_RUN, PMLT_START_WEIGHTS
+from mltcl.device.kernel_args import MMLT_TARGET, PMLT_CHECK, PMLT_INIT, PMLT_RUN
 from mltcl.errors import BootstrapError, ParameterError
 from mltcl.integrators import registry
 from mltcl.integrators.importance import importance
@@ -81,7 +81,7 @@ class PathChains:
         self.set_importance(None)
         self._k_init = cl.Kernel(program, PMLT_INIT.name)
         self._k_run = cl.Kernel(program, PMLT_RUN.name)
-        self._k_weights = cl.Kernel(program, PMLT_START_WEIGHTS.name)
+        self._k_check = cl.Kernel(program, PMLT_CHECK.name)
 
     def set_importance(self, g: Optional[np.ndarray]) -> None:
         """The target's factor per pixel (mltcl/integrators/importance.py; None: 1)."""
@@ -92,12 +92,17 @@ class PathChains:
 
     def start_weights(self, key_boot: int, index_base: int, n: int, batch: int = 1 << 18) -> np.ndarray:
         """g Y(f) / p of bootstrap samples index_base .. + n from their paths (kernel
-        pmlt_start_weights): the chains start from samples resampled in proportion."""
-        out = np.empty(n, np.float32)
-        buf = self.dev.empty(4 * min(batch, max(n, 1)))
+        pmlt_check's second column): the chains start from samples resampled in proportion."""
+        return self.check(key_boot, index_base, n, batch)[:, 1].copy()
+
+    def check(self, key_boot: int, index_base: int, n: int, batch: int = 1 << 18) -> np.ndarray:
+        """(n, 4) per bootstrap sample (kernel pmlt_check): MMLT's I, the same recomputed from
+        its path times g, its strategy s and its vertex count."""
+        out = np.empty((n, 4), np.float32)
+        buf = self.dev.empty(16 * min(batch, max(n, 1)))
         for off in range(0, n, batch):
             m = min(batch, n - off)
-            self.dev.launch(self._k_weights, m, *PMLT_START_WEIGHTS.bind(
+            self.dev.launch(self._k_check, m, *PMLT_CHECK.bind(
                 target=self.target, key=key_boot, index_base=index_base + off, n=m, importance=self.g_buf, out=buf))
             cl.enqueue_copy(self.dev.queue, out[off:off + m], buf).wait()
         return out
@@ -266,15 +271,11 @@ class Autocorrelation:
 def check_paths(ctx, cap: int, n: int, seed: int = 0) -> np.ndarray:
     """(n, 4) per MMLT bootstrap sample of paths of 2 .. cap segments: MMLT's target I, the
     same recomputed from the sample's path by pmlt.h (f, densities, BDPT's MIS weight),
-    its strategy s and its vertex count (kernel pmlt_check): the two must agree."""
+    its strategy s and its vertex count (kernel pmlt_check, g = 1): the two must agree."""
     prg = ctx.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap})
     target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=2, n_depths=cap - 1)
-    buf = ctx.device.empty(16 * n)
-    ctx.device.launch(cl.Kernel(prg, PMLT_CHECK.name), n, *PMLT_CHECK.bind(
-        target=target, key=_u32_key(seed, RNG_BOOTSTRAP), index_base=0, n=n, out=buf))
-    out = np.empty(4 * n, np.float32)
-    cl.enqueue_copy(ctx.device.queue, out, buf).wait()
-    return out.reshape(n, 4)
+    chains = PathChains(ctx.device, prg, target, 1, cap, seed, n_pixels=ctx.packed.width * ctx.packed.height)
+    return chains.check(_u32_key(seed, RNG_BOOTSTRAP), 0, n)
 
 
 def _b_per_length(boot, depths, bd_mean, bd_var, weights=None):
