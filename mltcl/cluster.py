@@ -20,6 +20,9 @@ from typing import Dict, List
 
 from mltcl.errors import DeviceError, MltclError, ParameterError
 
+#: submissions of a task from here after Dask gave up on it (Dask reruns a task whose
+#: worker died by itself, up to its distributed.scheduler.allowed-failures)
+RETRIES = 2
 #: tasks in flight per worker thread (one runs, one waits: the worker is never idle)
 TASKS_PER_THREAD = 2
 
@@ -82,6 +85,32 @@ def _accepts_n_workers(client) -> bool:
         return False
 
 
+class Shared:
+    """An object scattered to every worker, and scattered again when the cluster has lost
+    it: Dask's memory manager keeps as few replicas as its tasks need, so a worker that dies
+    can take the only one with it (its tasks then fail with "lost dependencies")."""
+
+    def __init__(self, client, obj):
+        self.client, self.obj = client, obj
+        self._lock = threading.Lock()
+        self._fut = self._scatter()
+
+    def _scatter(self):
+        return self.client.scatter(self.obj, broadcast=True, hash=False)
+
+    def future(self):
+        with self._lock:
+            return self._fut
+
+    def renew(self, used):
+        """The future to resubmit with after a task given ``used`` failed: scattered anew
+        if ``used`` is still the current one (once however many tasks failed with it)."""
+        with self._lock:
+            if self._fut is used:
+                self._fut = self._scatter()
+            return self._fut
+
+
 def worker_context(scene, scene_hash: str, hide_emitters):
     """On a worker (its lock held): (RenderContext, a dict kept with it) of the scene,
     compiled for the worker's device once per worker process (the last scene only)."""
@@ -120,8 +149,7 @@ def lane_runner(client, pass_, job, lanes: List):
     """The body of one task slot's thread in run_units: take a unit, run it as a task, hand
     its result to the merger (as the lane of the worker that ran it)."""
     from mltcl.integrators.units import LaneStats
-    scene_f = client.scatter(job.scene, broadcast=True, hash=False)
-    pass_f = client.scatter(pass_, broadcast=True, hash=False)
+    scene_s, pass_s = Shared(client, job.scene), Shared(client, pass_)
     by_worker: Dict[str, LaneStats] = {}
     lock = threading.Lock()
 
@@ -137,13 +165,21 @@ def lane_runner(client, pass_, job, lanes: List):
             unit = dispatch.take()
             if unit is None:
                 break
-            fut = client.submit(run_unit_task, scene_f, job.scene_hash, pass_f, unit, pure=False,
-                                key=f"mltcl-unit-{job.scene_hash[:12]}-{unit.index}-{id(dispatch)}")
-            try:
-                raw = fut.result()
-            except BaseException as e:  # noqa: B902 - a unit Dask could not finish anywhere
+            scene_f, pass_f = scene_s.future(), pass_s.future()
+            for attempt in range(RETRIES + 1):
+                fut = client.submit(run_unit_task, scene_f, job.scene_hash, pass_f, unit, pure=False,
+                                    key=f"mltcl-unit-{job.scene_hash[:12]}-{unit.index}-{id(dispatch)}-{attempt}")
+                try:
+                    raw = fut.result()
+                    break
+                except MltclError as e:
+                    err = e
+                except BaseException as e:  # noqa: B902 - a unit Dask could not finish anywhere
+                    err = DeviceError(f"cluster task failed {attempt + 1} times: {type(e).__name__}: {e}")
+                    if attempt < RETRIES:
+                        scene_f, pass_f = scene_s.renew(scene_f), pass_s.renew(pass_f)
+                        continue
                 dispatch.give_back(unit)
-                err = e if isinstance(e, MltclError) else DeviceError(f"cluster task failed: {type(e).__name__}: {e}")
                 results.put(("dead", lane_of("(cluster)"), unit, err))
                 return
             lane = lane_of(raw.pop("worker"))

@@ -16,7 +16,8 @@ pssmlt, mmlt, run_chains and the checkpoints use, and runs its work as Dask task
   starts the next round (mmlt changes the chains' normalisation between rounds).
 
 A worker that dies mid-task has its task rerun by Dask on another worker, from the inputs
-the scheduler holds; a task that still fails is resubmitted from here (RETRIES times). A
+the scheduler holds; a task that still fails is resubmitted from here (cluster.RETRIES
+times, with the scene scattered again if it went with the worker: cluster.Shared). A
 result is merged once per (block, round), so nothing is counted twice or lost. The chain
 state held here is also what a checkpoint writes (ChainCheckpoints: MltEngine.state's
 format), so a cluster render resumes on one process or on a cluster, and back.
@@ -33,15 +34,13 @@ from typing import Dict, List
 
 import numpy as np
 
+from mltcl import cluster
 from mltcl.errors import DeviceError, MltclError, ParameterError
 from mltcl.integrators.mlt_engine import (NCOUNT, RNG_BOOTSTRAP, Bootstrap, EngineStats, MltEngine, _u32_key,
                                           kept_starts, restore_host_state, start_indices)
 
 #: bootstrap ranges per task slot at least (so that every worker gets several)
 BOOT_RANGES_PER_SLOT = 4
-#: submissions of one task from here after Dask gave up on it (Dask reruns a task whose
-#: worker died by itself, up to its distributed.scheduler.allowed-failures)
-RETRIES = 2
 
 #: values per chain in each state buffer (MltEngine.STATE_BUFFERS; u_buf: n_dims)
 _PER_CHAIN = {"buf_I_buf": 1, "buf_L_buf": 3, "buf_film_buf": 2, "buf_cnt_buf": NCOUNT, "buf_tag_buf": 1,
@@ -51,7 +50,6 @@ _PER_CHAIN = {"buf_I_buf": 1, "buf_L_buf": 3, "buf_film_buf": 2, "buf_cnt_buf": 
 # ----------------------------------------------------------------------------- on a worker
 def _worker_engine(scene, scene_hash: str, hide_emitters, make, token: str, n: int) -> MltEngine:
     """The worker's engine of n chains for this render (built once; the lock is held)."""
-    from mltcl import cluster
     ctx, store = cluster.worker_context(scene, scene_hash, hide_emitters)
     cache = store.setdefault("mlt", {})
     if cache.get("token") != token:            # another render: its engines go
@@ -82,7 +80,6 @@ def _load(eng: MltEngine, bufs, iteration: int) -> None:
 
 def bootstrap_task(scene, scene_hash, hide_emitters, make, token, base: int, m: int) -> dict:
     """Bootstrap samples [base, base + m)."""
-    from mltcl import cluster
     with cluster.worker_lock:
         eng = _worker_engine(scene, scene_hash, hide_emitters, make, token, 1)
         t0 = _time.perf_counter()
@@ -97,7 +94,6 @@ def init_task(scene, scene_hash, hide_emitters, make, token, offset: int, indice
     """A block's chains started from candidates or bootstrap samples ``indices``, normalised
     by b; with ``bufs`` (a restart), from that state first: a chain whose index is NULL_INDEX
     keeps it, and the counters are kept."""
-    from mltcl import cluster
     with cluster.worker_lock:
         eng = _worker_engine(scene, scene_hash, hide_emitters, make, token, len(indices))
         eng.chain_offset = offset
@@ -114,7 +110,6 @@ def init_task(scene, scene_hash, hide_emitters, make, token, offset: int, indice
 def round_task(scene, scene_hash, hide_emitters, make, token, offset: int, bufs, iteration: int,
                n_iter: int, p_large: float, use_mis: bool) -> dict:
     """One round of a block: n_iter iterations of its chains from state ``bufs``."""
-    from mltcl import cluster
     with cluster.worker_lock:
         eng = _worker_engine(scene, scene_hash, hide_emitters, make, token, len(bufs["buf_tag_buf"]))
         eng.chain_offset = offset
@@ -132,7 +127,6 @@ class ClusterEngine:
     """Chains of one target on a Dask cluster (see the module docstring)."""
 
     def __init__(self, job, make, n_chains: int, seed: int, n_dims: int):
-        from mltcl import cluster
         self.client = job.client
         slots = cluster.task_slots(self.client)
         self.n_chains, self.seed, self.n_dims = int(n_chains), int(seed), int(n_dims)
@@ -143,8 +137,8 @@ class ClusterEngine:
         self.blocks = [(int(a), int(b - a)) for a, b in zip(edges[:-1], edges[1:])]
         self.key_boot = _u32_key(self.seed, RNG_BOOTSTRAP)
         self.token = uuid.uuid4().hex[:16]
-        scene_f = self.client.scatter(job.scene, broadcast=True, hash=False)
-        self.args = (scene_f, job.scene_hash, job.header.get("settings", {}).get("hide_emitters"), make, self.token)
+        self.scene = cluster.Shared(self.client, job.scene)
+        self.args = (job.scene_hash, job.header.get("settings", {}).get("hide_emitters"), make, self.token)
         self.bufs: List[Dict[str, np.ndarray]] = []
         self.bootstrap_result = None
         self.boot_index = None
@@ -162,20 +156,23 @@ class ClusterEngine:
     check_layout = MltEngine.check_layout
 
     def _tasks(self, fn, kind: str, calls: list) -> list:
-        """Run ``fn(*self.args, *call)`` for every call as tasks; their results in order."""
-        futs = [self._submit(fn, kind, i, 0, c) for i, c in enumerate(calls)]
+        """Run ``fn(scene, *self.args, *call)`` for every call as tasks; their results in order."""
+        scene_f = self.scene.future()
+        futs = [self._submit(fn, kind, i, 0, c, scene_f) for i, c in enumerate(calls)]
         out = []
         for i, (fut, c) in enumerate(zip(futs, calls)):
-            for attempt in range(1, RETRIES + 2):
+            used = scene_f
+            for attempt in range(1, cluster.RETRIES + 2):
                 try:
                     r = fut.result()
                     break
                 except MltclError:
                     raise
                 except Exception as e:  # noqa: B902 - Dask could not finish it (its workers died)
-                    if attempt > RETRIES:
+                    if attempt > cluster.RETRIES:
                         raise DeviceError(f"cluster task failed {attempt} times: {type(e).__name__}: {e}") from None
-                    fut = self._submit(fn, kind, i, attempt, c)
+                    used = self.scene.renew(used)      # the scene may have gone with the worker
+                    fut = self._submit(fn, kind, i, attempt, c, used)
             w = self.share.setdefault(r.pop("worker"), {"tasks": 0, "bootstrap_ranges": 0, "seconds": 0.0})
             w["tasks"] += 1
             w["bootstrap_ranges"] += kind == "boot"
@@ -183,11 +180,11 @@ class ClusterEngine:
             out.append(r)
         return out
 
-    def _submit(self, fn, kind: str, i: int, attempt: int, call):
+    def _submit(self, fn, kind: str, i: int, attempt: int, call, scene_f):
         import warnings
         with warnings.catch_warnings():        # a block's state is part of its task (so Dask can rerun it)
             warnings.filterwarnings("ignore", message=".*[Ll]arge.*")
-            return self.client.submit(fn, *self.args, *call, pure=False,
+            return self.client.submit(fn, scene_f, *self.args, *call, pure=False,
                                       key=f"mltcl-mlt-{self.token}-{kind}{self.rounds}-{i}-{attempt}")
 
     # ------------------------------------------------------------------ bootstrap

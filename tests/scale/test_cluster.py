@@ -137,3 +137,17 @@ def test_a_metropolis_integrator_without_a_cluster_engine_says_so():
     assert chain_job(ctx, "pssmlt", cluster=True) is ctx.job
     with pytest.raises(ParameterError, match="devices of one process"):
         chain_job(ctx, "other")
+
+
+def test_a_scattered_object_the_cluster_lost_is_scattered_again(client):
+    """A worker that dies can take the only replica of the scene (Dask's memory manager
+    drops the others): the tasks resubmitted after it get the scene scattered anew, once."""
+    from mltcl.cluster import Shared
+    shared = Shared(client, np.arange(5))
+    used = shared.future()
+    client.cancel(used)                       # as the scheduler does with data it lost
+    with pytest.raises(Exception):
+        client.submit(np.sum, used).result(timeout=30)
+    fresh = shared.renew(used)
+    assert fresh is not used and shared.renew(used) is fresh and shared.future() is fresh
+    assert client.submit(np.sum, fresh).result(timeout=30) == 10
