@@ -123,6 +123,16 @@
 #define PMLT_DIM_VERTEX_BASE 16u
 #define PMLT_DIM_VERTEX_DIMS 4u
 
+/* per bootstrap sample (kernel pmlt_check): MMLT's I, the same recomputed from the path times g (the start weight; 0 for a path not the chains'), BDPT's s, the path's vertices, its film position (pixels), 1 if the path is E S+ L (pmlt_specular_only) */
+#define PMLT_CHECK_I_MMLT   0u
+#define PMLT_CHECK_WEIGHT   1u
+#define PMLT_CHECK_STRATEGY 2u
+#define PMLT_CHECK_VERTICES 3u
+#define PMLT_CHECK_FILM_X   4u
+#define PMLT_CHECK_FILM_Y   5u
+#define PMLT_CHECK_SPECULAR 6u
+#define PMLT_CHECK_FLOATS 7u
+
 /* splat record: film position (pixels) and rgb, written by common/splat.h */
 #define MLT_SPLAT_X 0u
 #define MLT_SPLAT_Y 1u

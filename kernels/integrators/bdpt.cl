@@ -47,20 +47,30 @@ MLT_INLINE int bdpt_strategy_on(uint s, uint t)
 #define BDPT_STRAT_K (MLT_BDPT_MAX_DEPTH < 6 ? MLT_BDPT_MAX_DEPTH : 6)
 #define BDPT_N_STRAT (BDPT_STRAT_K * (BDPT_STRAT_K + 1) / 2)
 
+/* Does the camera subpath reach the emitter at cam[t - 1] through delta events alone (a path
+ * mlt's chains leave out when len_skip_specular: pmlt.h pmlt_specular_only)? */
+MLT_INLINE int bdpt_camera_specular_only(const PathVertex* cam, uint t)
+{
+    for (uint i = 1u; i + 1u < t; ++i)
+        if (!cam[i].delta) return 0;
+    return t >= 3u;
+}
+
 /* One BDPT sample of pixel gid: its camera-side estimate goes to out_cam, its light-tracing
  * splats to out_splat (unweighted copies to out_splat_uw and per-strategy sums to out_strat
  * when those are given; when out_len is given, the luminance of all its contributions per
  * path length k = 1 .. MLT_BDPT_MAX_DEPTH at out_len[MLT_BDPT_MAX_DEPTH * sample + k - 1]:
  * averaged over the samples, the image of length k integrated over the film, which
  * normalises mmlt and mlt; each contribution weighted by len_g at its pixel when len_g is
- * given: the integral of a target g(pixel) Y(f), integrators/pmlt.cl). Returns the number of
- * non-finite contributions dropped. */
+ * given: the integral of a target g(pixel) Y(f), integrators/pmlt.cl; without the paths
+ * bdpt_camera_specular_only finds when len_skip_specular). Returns the number of non-finite
+ * contributions dropped. */
 MLT_INLINE uint bdpt_pixel_sample(const SceneData* sc, float4 world, uint key, uint gid, uint index,
                                   size_t sample, uint max_depth, uint rr_depth,
                                   PathVertex* cam, PathVertex* light,
                                   __global float* out_cam, __global float* out_splat,
                                   __global float* out_strat, __global float* out_splat_uw,
-                                  __global float* out_len, __global const float* len_g)
+                                  __global float* out_len, __global const float* len_g, int len_skip_specular)
 {
     uint w = sc->cam->width, npix = w * sc->cam->height;
     float2 origin = (float2)((float)(gid % w), (float)(gid / w));
@@ -103,7 +113,8 @@ MLT_INLINE uint bdpt_pixel_sample(const SceneData* sc, float4 world, uint key, u
             if (!(weight > 0.0f)) continue;
             if (!is_finite3(c) || !mlt_isfinite(weight)) { ++bad; continue; }
             float g = len_g ? len_g[t == 1u ? camera_film_pixel(sc->cam, film_s) : gid] : 1.0f;
-            len_lum[segments - 1u] += g * luminance(fmax(c * weight, (float3)(0.0f)));
+            if (!(len_skip_specular && s == 0u && bdpt_camera_specular_only(cam, t)))
+                len_lum[segments - 1u] += g * luminance(fmax(c * weight, (float3)(0.0f)));
             if (t == 1u) {
                 splat_write(splats, s - 1u, film_s, c * weight);
                 if (splats_uw) splat_write(splats_uw, s - 1u, film_s, c);
@@ -132,7 +143,7 @@ MLT_INLINE void bdpt_trace_pixel(const SceneData* sc, uint lid, uint pixel_base,
                                  uint seed, uint sample_base, uint spp, uint max_depth, uint rr_depth,
                                  __global float* out_cam, __global float* out_splat, __global float* out_strat,
                                  __global float* out_splat_uw, __global float* out_len, __global const float* len_g,
-                                 __global uint* n_nonfinite)
+                                 int len_skip_specular, __global uint* n_nonfinite)
 {
     uint npix = sc->cam->width * sc->cam->height, gid = pixel_base + lid;
     if (lid >= pixel_count || gid >= npix) return;
@@ -141,7 +152,8 @@ MLT_INLINE void bdpt_trace_pixel(const SceneData* sc, uint lid, uint pixel_base,
     PathVertex light[BDPT_LIGHT_CAP];
     for (uint k = 0u; k < spp; ++k)
         bad += bdpt_pixel_sample(sc, world, key, gid, sample_base + k, (size_t)k * pixel_count + lid, max_depth,
-                                 rr_depth, cam, light, out_cam, out_splat, out_strat, out_splat_uw, out_len, len_g);
+                                 rr_depth, cam, light, out_cam, out_splat, out_strat, out_splat_uw, out_len, len_g,
+                                 len_skip_specular);
     if (bad) atomic_add(n_nonfinite, bad);
 }
 
@@ -149,7 +161,7 @@ __kernel MLT_KERNEL_HINT void bdpt_trace(MLT_KARGS_bdpt_trace)
 {
     SceneData sc; MLT_SCENE_INIT(sc);
     bdpt_trace_pixel(&sc, get_global_id(0), pixel_base, pixel_count, world, seed, sample_base, spp, max_depth,
-                     rr_depth, out_cam, out_splat, 0, 0, 0, 0, n_nonfinite);
+                     rr_depth, out_cam, out_splat, 0, 0, 0, 0, 0, n_nonfinite);
 }
 
 /* The same samples as bdpt_trace, plus the per-strategy images. */
@@ -157,14 +169,16 @@ __kernel MLT_KERNEL_HINT void bdpt_trace_strategies(MLT_KARGS_bdpt_trace_strateg
 {
     SceneData sc; MLT_SCENE_INIT(sc);
     bdpt_trace_pixel(&sc, get_global_id(0), pixel_base, pixel_count, world, seed, sample_base, spp, max_depth,
-                     rr_depth, out_cam, out_splat, out_strat, out_splat_uw, 0, 0, n_nonfinite);
+                     rr_depth, out_cam, out_splat, out_strat, out_splat_uw, 0, 0, 0, n_nonfinite);
 }
 
 /* The same samples as bdpt_trace, plus each sample's luminance per path length (out_len),
- * weighted by importance at each contribution's pixel when use_importance. */
+ * weighted by importance at each contribution's pixel when use_importance, without the E S+ L
+ * paths when skip_specular. */
 __kernel MLT_KERNEL_HINT void bdpt_trace_lengths(MLT_KARGS_bdpt_trace_lengths)
 {
     SceneData sc; MLT_SCENE_INIT(sc);
     bdpt_trace_pixel(&sc, get_global_id(0), pixel_base, pixel_count, world, seed, sample_base, spp, max_depth,
-                     rr_depth, out_cam, out_splat, 0, 0, out_len, use_importance ? importance : 0, n_nonfinite);
+                     rr_depth, out_cam, out_splat, 0, 0, out_len, use_importance ? importance : 0, (int)skip_specular,
+                     n_nonfinite);
 }

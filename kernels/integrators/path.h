@@ -1,7 +1,11 @@
 /* Unidirectional path tracer: next-event estimation and BSDF sampling combined by MIS
  * (power-free balance heuristic, as Mitsuba 3's `path`), Russian roulette from rr_depth.
  * max_depth counts path segments exactly as Mitsuba 3 does (1: emitters seen directly).
- * Every random number comes from the PSS (pss_get_n), so PSSMLT runs this same function. */
+ * Every random number comes from the PSS (pss_get_n), so PSSMLT runs this same function.
+ * -D MLT_PATH_SPECULAR_ONLY: only the paths on which the camera sees an emitter directly or
+ * through delta bounces alone (E S* L; mlt renders them apart from its chains, pmlt.h
+ * pmlt_specular_only): no next-event estimation, and the walk ends at its first non-delta
+ * event. */
 #ifndef MLT_PATH_H
 #define MLT_PATH_H
 
@@ -41,6 +45,7 @@ MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_
         __global const Material* m = &sc->materials[s.material];
         float3 wi = frame_to_local(&s.frame, wi_w);
 
+#ifndef MLT_PATH_SPECULAR_ONLY
         /* next-event estimation */
         if (!bsdf_is_delta(m)) {
             LightSample ls = light_sample(sc, s.p, ray.time, u[PSS_V_LIGHT_SEL],
@@ -61,10 +66,14 @@ MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_
                 }
             }
         }
+#endif
 
         /* BSDF sampling */
         BsdfSample bs = bsdf_sample(sc, m, s.uv, wi, u[PSS_V_LOBE], (float2)(u[PSS_V_BSDF_U], u[PSS_V_BSDF_V]));
         if (bs.pdf_w <= 0.0f || max3(bs.weight) <= 0.0f) break;
+#ifdef MLT_PATH_SPECULAR_ONLY
+        if (!bs.delta) break;
+#endif
         float3 wo_w = frame_to_world(&s.frame, bs.wo);
         beta *= bs.weight;
         eta *= bs.eta;

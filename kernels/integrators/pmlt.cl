@@ -20,7 +20,7 @@ MLT_INLINE int pmlt_start_path(const SceneData* sc, const Pss* ps, float4 world,
                                PathVertex* z, float* time_out, float* mmlt_I, uint* s_out)
 {
     *mmlt_I = 0.0f;
-    float2 film;
+    float2 film = (float2)(0.0f);
     float3 L = mmlt_sample(sc, ps, world, k, film_scale, &film);
     *mmlt_I = luminance(L);
     if (!(max3(L) > 0.0f)) return 0;
@@ -119,14 +119,16 @@ MLT_INLINE float pmlt_log_target(const SceneData* sc, __global const float* impo
  * file's f, densities and MIS weight (returned), its strategy's s, vertex count (0: no
  * path) and film position. */
 MLT_INLINE float pmlt_boot_sample(const SceneData* sc, float4 world, float2 film_scale, uint key, uint i, uint k,
-                                  float* I_mmlt, uint* s, int* nz, float2* film)
+                                  float* I_mmlt, uint* s, int* nz, float2* film, int* specular)
 {
     Pss ps = pss_independent(key, i, 0u);
     PathVertex z[PMLT_MAX_V];
     float time;
     *film = (float2)(0.0f);
+    *specular = 0;
     *nz = pmlt_start_path(sc, &ps, world, k, film_scale, z, &time, I_mmlt, s);
     if (*nz <= 0) return 0.0f;
+    *specular = pmlt_specular_only(z, (uint)*nz);
     LogRgb f;
     float pc[PMLT_MAX_V], pl[PMLT_MAX_V];
     if (!pmlt_eval(sc, world, time, z, *nz, &f, film, pc, pl)) return 0.0f;
@@ -136,11 +138,12 @@ MLT_INLINE float pmlt_boot_sample(const SceneData* sc, float4 world, float2 film
     return w > 0.0f ? (float)mmlt_strategies(k) * w * exp(logrgb_log_I(&f) - lp) : 0.0f;
 }
 
-/* Bootstrap samples index_base .. + n from their paths, 4 floats each: MMLT's target
- * luminance(n_strat w C), the same from this file's f, densities and MIS weight times g at
- * the path's pixel (the start weight g Y / p: chains start from samples resampled in
- * proportion, pmlt_init; with importance all 1 the check against BDPT), the strategy's s
- * and the vertex count (0: no path). */
+/* Bootstrap samples index_base .. + n from their paths, a PMLT_CHECK record each: MMLT's
+ * target luminance(n_strat w C), the same from this file's f, densities and MIS weight times
+ * g at the path's pixel (the start weight g Y / p: chains start from samples resampled in
+ * proportion, pmlt_init; with importance all 1 the check against BDPT; 0 for an E S+ L
+ * path), the strategy's s, the vertex count (0: no path), the film position and whether
+ * the path is E S+ L (pmlt_specular_only). */
 __kernel MLT_KERNEL_HINT void pmlt_check(MLT_KARGS_pmlt_check)
 {
     uint gid = get_global_id(0);
@@ -148,14 +151,19 @@ __kernel MLT_KERNEL_HINT void pmlt_check(MLT_KARGS_pmlt_check)
     MLT_TARGET_SETUP
     float I_mmlt;
     uint s;
-    int nz;
-    float2 film;
+    int nz, specular;
+    float2 film = (float2)(0.0f);
     uint i = index_base + gid;
-    float mine = pmlt_boot_sample(&sc, world, film_scale, key, i, MLT_TARGET_TAG(i), &I_mmlt, &s, &nz, &film);
-    out[4u * gid + 0u] = I_mmlt;
-    out[4u * gid + 1u] = mine > 0.0f ? mine * importance[camera_film_pixel(sc.cam, film)] : 0.0f;
-    out[4u * gid + 2u] = (float)s;
-    out[4u * gid + 3u] = (float)nz;
+    float mine = pmlt_boot_sample(&sc, world, film_scale, key, i, MLT_TARGET_TAG(i), &I_mmlt, &s, &nz, &film,
+                                  &specular);
+    __global float* row = out + PMLT_CHECK_FLOATS * gid;
+    row[PMLT_CHECK_I_MMLT] = I_mmlt;
+    row[PMLT_CHECK_WEIGHT] = mine > 0.0f ? mine * importance[camera_film_pixel(sc.cam, film)] : 0.0f;
+    row[PMLT_CHECK_STRATEGY] = (float)s;
+    row[PMLT_CHECK_VERTICES] = (float)nz;
+    row[PMLT_CHECK_FILM_X] = film.x;
+    row[PMLT_CHECK_FILM_Y] = film.y;
+    row[PMLT_CHECK_SPECULAR] = (float)specular;
 }
 
 /* Chain c starts from bootstrap sample boot_index[c]. */

@@ -160,9 +160,24 @@ MLT_INLINE float3 pmlt_scatter(const SceneData* sc, const PathVertex* v, float3 
 }
 
 /* ---------------------------------------------------------------- evaluation
- * f(z) (log form), the film position, and pc / pl per vertex. Returns 0 when f is 0 or the
- * path cannot be seen (off the film, nearer than the near clip). Visibility is not tested:
- * every edge is either traced or tested when it is made. */
+ * Is z a path on which the camera sees an emitter through specular bounces alone (E S+ L:
+ * every interior vertex a delta event)? The chains leave these out (f = 0 for them, in b
+ * too: bdpt_trace_lengths' skip_specular); the path tracer renders them apart with E L
+ * (path.h MLT_PATH_SPECULAR_ONLY, mltcl/integrators/pmlt.py). Only a lens perturbation or
+ * a whole new path could move such a chain, and its pixels, which are bright (a lamp seen
+ * through a window: 43% of glass-enclosed's image mean), would take as large a share of
+ * the chains. */
+MLT_INLINE int pmlt_specular_only(const PathVertex* z, uint n)
+{
+    for (uint i = 1u; i + 1u < n; ++i)
+        if (!z[i].delta) return 0;
+    return n >= 3u;
+}
+
+/* f(z) (log form), the film position, and pc / pl per vertex. Returns 0 when f is 0, the
+ * path cannot be seen (off the film, nearer than the near clip) or is not the chains'
+ * (pmlt_specular_only). Visibility is not tested: every edge is either traced or tested
+ * when it is made. */
 MLT_INLINE int pmlt_eval(const SceneData* sc, float4 world, float time, const PathVertex* z, uint n,
                          LogRgb* f, float2* film, float* pc, float* pl)
 {
@@ -205,7 +220,7 @@ MLT_INLINE int pmlt_eval(const SceneData* sc, float4 world, float time, const Pa
     pl[n - 1u] = light_pdf_origin(sc, e->light, e->ng, time);
     if (n >= 3u) pl[n - 2u] = vertex_pdf_light(sc, world, e, &z[n - 2u]);
     pl[0] = 0.0f;                                              /* no light path reaches the lens */
-    return f->lg > PMLT_NEG_INF;
+    return f->lg > PMLT_NEG_INF && !pmlt_specular_only(z, n);
 }
 
 /* ---------------------------------------------------------------- generating vertices */

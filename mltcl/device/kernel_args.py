@@ -240,7 +240,8 @@ BDPT_TRACE_STRATEGIES = Kernel(name="bdpt_trace_strategies", items=_BDPT_COMMON 
 BDPT_TRACE_LENGTHS = Kernel(name="bdpt_trace_lengths", items=_BDPT_COMMON + (
     outbuf("out_len", doc="MLT_BDPT_MAX_DEPTH per sample: its luminance per path length"),
     scalar("use_importance", doc="1: weight each contribution by importance at its pixel"),
-    inbuf("importance", doc="per pixel: the factor g of a target g(pixel) Y(f) (mltcl/integrators/importance.py)")))
+    inbuf("importance", doc="per pixel: the factor g of a target g(pixel) Y(f) (mltcl/integrators/importance.py)"),
+    scalar("skip_specular", doc="1: leave out the paths E S+ L (mlt's chains do: pmlt.h pmlt_specular_only)")))
 
 # ---- first-hit AOVs (mltcl/aov.py <-> kernels/integrators/aov.cl)
 AOV_FIRST_HIT = Kernel(name="aov_first_hit", items=(
@@ -283,8 +284,7 @@ _PMLT_IMPORTANCE = inbuf("importance", doc="per pixel: the factor g of the chain
                                           "(mltcl/integrators/importance.py)")
 PMLT_CHECK = Kernel(name="pmlt_check", items=(
     MMLT_TARGET, scalar("key"), scalar("index_base"), scalar("n"), _PMLT_IMPORTANCE,
-    outbuf("out", doc="4 per bootstrap sample: MMLT's I, the same from the path times g (the start weight), s, "
-                      "vertices")))
+    outbuf("out", doc="PMLT_CHECK_FLOATS per bootstrap sample (record PMLT_CHECK_*)")))
 PMLT_INIT = Kernel(name="pmlt_init", items=(MMLT_TARGET, scalar("key"), inbuf("boot_index", "uint"))
                    + _PMLT_STATE + (_PMLT_IMPORTANCE,))
 PMLT_RUN = Kernel(name="pmlt_run", items=(

@@ -139,7 +139,7 @@ class SamplePass:
 class PathPass(SamplePass):
     name = "path"
 
-    def __init__(self, ctx, settings):
+    def __init__(self, ctx, settings, specular_only: bool = False):
         super().__init__(registry.PATH, ctx, settings)
         if self.box:      # float32 pixel sums: 16 bytes per pixel whatever the spp
             self.tile, self.spp_cap = units.unit_shape(self.n_pixels, BOX_MAX_SPP, launch_bytes=16,
@@ -148,6 +148,7 @@ class PathPass(SamplePass):
             self.tile, self.spp_cap = units.unit_shape(self.n_pixels, 1 << 30, SPLAT.nbytes, SPLAT.nbytes,
                                                        max_alloc=max_alloc_bytes(ctx))
         self.sig = PATH_TRACE_PIXELS if self.box else PATH_TRACE_RECORDS
+        self.defines = {"MLT_PATH_SPECULAR_ONLY": 1} if specular_only else {}
 
     def sizes(self, spp: int, pixels: int) -> dict:
         if self.box:
@@ -159,7 +160,7 @@ class PathPass(SamplePass):
         return [self.film_need()] + self.record_needs("a unit's path samples", n, 1)
 
     def prepare(self, ctx):
-        return self.new_state(ctx, ctx.program(ENTRY), self.sig.name)
+        return self.new_state(ctx, ctx.program(ENTRY, self.defines), self.sig.name)
 
     def launch(self, st, unit) -> None:
         ctx = st["ctx"]
@@ -184,7 +185,10 @@ class PathPass(SamplePass):
         return film.develop()
 
 
-def run_path(ctx, settings: PathSettings, progress: Optional[ProgressFn] = None) -> RenderResult:
+def run_path(ctx, settings: PathSettings, progress: Optional[ProgressFn] = None,
+             specular_only: bool = False) -> RenderResult:
     """ctx: mltcl.render.RenderContext (device, packed scene, uploaded buffers, film spec;
-    ctx.job: the devices, checkpoint and cluster of the render)."""
-    return units.run_units(PathPass(ctx, settings), settings, progress, units.job_of(ctx))
+    ctx.job: the devices, checkpoint and cluster of the render). specular_only: only the
+    paths on which the camera sees an emitter directly or through specular bounces alone
+    (E L, E S+ L: the part mlt renders apart from its chains; path.h MLT_PATH_SPECULAR_ONLY)."""
+    return units.run_units(PathPass(ctx, settings, specular_only), settings, progress, units.job_of(ctx))

@@ -4,38 +4,43 @@ lens perturbation and the caustic perturbation (kernels/integrators/pmlt.h, pmlt
 
 Pipeline:
 1. BDPT normalisation passes give b_k, the image of the paths of k segments integrated over
-   the film, for k = 2 .. max_depth (mltcl/integrators/bdpt.py length_means), combined with
-   the bootstrap's own estimate by inverse variance (as mmlt does); b = sum of b_k.
+   the film, for k = 2 .. max_depth (mltcl/integrators/bdpt.py length_means; the
+   bootstrap's mean only for a length BDPT saw no light on: _b_per_length); b = sum of b_k.
 2. The bootstrap is MMLT's (kernels/integrators/mmlt.cl): sample i is one BDPT strategy of
-   path length 2 + i mod (max_depth - 1) with weight n_strat w C; chains start from
-   samples resampled in proportion to their weights, each from the path its strategy drew
+   path length 2 + i mod (max_depth - 1); its start weight g Y(f) / p is recomputed from the
+   path its strategy drew (kernel pmlt_check), and the chains start from samples resampled
+   in proportion, stratified over the film (stratified_starts), each from its path
    (pmlt_init), which removes start-up bias up to the bootstrap's resolution.
 3. Chains: each mutation proposes y from x with the real T(x -> y) and is accepted with
    a = min(1, f(y) T(y -> x) / (f(x) T(x -> y))); both states are recorded (expected-value
    splats, mass = b w f / I(f)); pixel = (W H / N) * sum of masses.
-4. Paths of one segment (the camera sees an emitter) are rendered apart by BDPT's (0, 2)
-   strategy at direct_spp samples per pixel, as mmlt does (mltcl/integrators/mmlt.py DIRECT_SPP).
+4. The paths on which the camera sees an emitter directly or through specular bounces alone
+   (E L, E S+ L) are path traced apart at direct_spp samples per pixel (specular_image): the
+   chains, their b and their starts leave them out (pmlt.h pmlt_specular_only). Only a lens
+   perturbation or a whole new path could move such a chain, and they are bright (on
+   glass-enclosed, a lamp seen through a window, 43% of the image mean), so they took as
+   large a share of the chains and mutations.
 """
 from __future__ import annotations
 
 import time as _time
-from typing import Optional
+from typing import NamedTuple, Optional
 
 import numpy as np
 import pyopencl as cl
 
 from mltcl.checkpoint import ChainCheckpoints
-from mltcl.device.constants import PMLT_COUNT, PMLT_KIND, SPLAT
+from mltcl.device.constants import PMLT_CHECK as CHECK, PMLT_COUNT, PMLT_KIND, SPLAT
 from mltcl.device.kernel_args import MMLT_TARGET, PMLT_CHECK, PMLT_INIT, PMLT_RUN
 from mltcl.errors import BootstrapError, ParameterError
 from mltcl.integrators import registry
 from mltcl.integrators.importance import importance
 from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
 from mltcl.integrators.bdpt import UNBOUNDED_CAP, length_means, world_sphere
-from mltcl.integrators.mlt_engine import (RNG_BOOTSTRAP, RNG_CHAIN, EngineStats, MltEngine, _u32_key, chain_film_budget,
+from mltcl.integrators.mlt_engine import (RNG_BOOTSTRAP, RNG_CHAIN, EngineStats, _u32_key, chain_film_budget,
                                           read_state_buffers, run_chains, systematic_resample)
-from mltcl.integrators.mmlt import (NORM_REL_SE, NORM_SAMPLES, NORM_TIME_SHARE, NORM_TIME_SHARE_MAX, _direct_image,
-                                    layout, norm_max_samples)
+from mltcl.integrators.mmlt import (NORM_REL_SE, NORM_SAMPLES, NORM_TIME_SHARE, NORM_TIME_SHARE_MAX,
+                                    norm_max_samples)
 from mltcl.integrators.pssmlt import chain_job, default_chains
 
 ENTRY = "integrators/pmlt.cl"
@@ -44,6 +49,17 @@ NCOUNT = len(PMLT_COUNT) * len(PMLT_KIND)
 
 #: settings (declared in mltcl/integrators/registry.py MLT)
 MltSettings = registry.MLT.settings_class()
+
+#: bootstrap samples per check launch; the default bootstrap's least size
+BOOT_BATCH = 1 << 18
+#: with a time budget and no bootstrap size given, the bootstrap grows past its least size
+#: while it takes at most this share of the budget, up to BOOT_MAX samples: each chain start
+#: is a sample, so a region's share of the chains, which slow-mixing chains keep, follows b
+#: only as closely as the bootstrap resolves it (glass-enclosed at 2^18 samples: 1469
+#: distinct starts for 4096 chains, one sample copied to 127; 60 s, seed 2, relMSE at 2^18,
+#: 2^21, 2^22 samples 0.046, 0.029, 0.018)
+BOOT_TIME_SHARE = 0.1
+BOOT_MAX = 1 << 23
 
 
 class PathChains:
@@ -56,7 +72,7 @@ class PathChains:
                      "len_weight": np.float32}
     STATE_HOST = ("iteration", "b", "epoch")
 
-    def __init__(self, device, program, target, n_chains: int, cap: int, seed: int, n_pixels: int,
+    def __init__(self, device, program, target, n_chains: int, cap: int, seed: int, film_size: tuple,
                  aos: Optional[bool] = None):
         self.dev, self.prg, self.target = device, program, target
         self.n_chains, self.cap, self.seed = int(n_chains), int(cap), int(seed)
@@ -77,7 +93,8 @@ class PathChains:
         self.stats = EngineStats()
         self.rec_buf, self.rec_cap = None, 0
         self.kinds = dict(p_lens=0.0, p_caustic=0.0, lens_r1=0.1, lens_r2=10.0, caustic_t1=1e-4, caustic_t2=0.1)
-        self.n_pixels = int(n_pixels)
+        self.width, self.height = (int(v) for v in film_size)
+        self.n_pixels = self.width * self.height
         self.set_importance(None)
         self._k_init = cl.Kernel(program, PMLT_INIT.name)
         self._k_run = cl.Kernel(program, PMLT_RUN.name)
@@ -90,16 +107,12 @@ class PathChains:
             raise ParameterError(f"importance of {self.g.size} pixels for a film of {self.n_pixels}")
         self.g_buf = self.dev.buffer(self.g if self.g is not None else np.ones(self.n_pixels, np.float32))
 
-    def start_weights(self, key_boot: int, index_base: int, n: int, batch: int = 1 << 18) -> np.ndarray:
-        """g Y(f) / p of bootstrap samples index_base .. + n from their paths (kernel
-        pmlt_check's second column): the chains start from samples resampled in proportion."""
-        return self.check(key_boot, index_base, n, batch)[:, 1].copy()
-
     def check(self, key_boot: int, index_base: int, n: int, batch: int = 1 << 18) -> np.ndarray:
-        """(n, 4) per bootstrap sample (kernel pmlt_check): MMLT's I, the same recomputed from
-        its path times g, its strategy s and its vertex count."""
-        out = np.empty((n, 4), np.float32)
-        buf = self.dev.empty(16 * min(batch, max(n, 1)))
+        """(n, PMLT_CHECK.floats) per bootstrap sample (kernel pmlt_check, record PMLT_CHECK):
+        MMLT's I, the same recomputed from its path times g, its strategy s, its vertex
+        count and its film position."""
+        out = np.empty((n, CHECK.floats), np.float32)
+        buf = self.dev.empty(CHECK.nbytes * min(batch, max(n, 1)))
         for off in range(0, n, batch):
             m = min(batch, n - off)
             self.dev.launch(self._k_check, m, *PMLT_CHECK.bind(
@@ -158,12 +171,19 @@ class PathChains:
         self.stats.seconds += _time.perf_counter() - t0
         return SPLAT.kept(rec)
 
-    def length_share(self) -> np.ndarray:
-        """Share of the recorded weight (all chains, all mutations) at each vertex count."""
+    def length_share(self):
+        """Share of the recorded weight (all chains, all mutations) at each vertex count, and
+        its standard error over the chains (of the ratio of sums; the chains taken as
+        independent, which the copies of one start are not quite)."""
         lw = np.empty((self.max_v + 1) * self.n_chains, np.float32)
         cl.enqueue_copy(self.dev.queue, lw, self.len_weight).wait()
-        tot = lw.reshape(self.n_chains, -1).astype(np.float64).sum(0)
-        return tot / max(tot.sum(), 1e-300)
+        per = lw.reshape(self.n_chains, -1).astype(np.float64)
+        W = per.sum(1)
+        share = per.sum(0) / max(W.sum(), 1e-300)
+        n = self.n_chains
+        resid = per - np.outer(W, share)
+        se = np.sqrt((resid ** 2).sum(0) / max(n * (n - 1), 1)) / max(W.mean(), 1e-300)
+        return share, se
 
     def chain_counters(self) -> np.ndarray:
         """(n_chains, kinds, PMLT_COUNT) int64."""
@@ -202,8 +222,10 @@ class Restarts:
     takes many chains to a small, bright caustic region they mix out of slowly) then
     weighs on one epoch only."""
 
-    def __init__(self, chains: "PathChains", boot_eng, n_boot: int, every: Optional[int], seed: int):
-        self.chains, self.boot_eng, self.n_boot, self.every, self.seed = chains, boot_eng, n_boot, every, seed
+    def __init__(self, chains: "PathChains", key_boot: int, n_boot: int, depths: list, every: Optional[int],
+                 seed: int):
+        self.chains, self.key_boot, self.n_boot, self.every, self.seed = chains, key_boot, n_boot, every, seed
+        self.depths = depths
         self.failures = 0
         self.seconds = 0.0
 
@@ -214,17 +236,11 @@ class Restarts:
         t0 = _time.perf_counter()
         c.epoch += 1
         base = c.epoch * self.n_boot
-        I = np.empty(self.n_boot, np.float32)
-        tags = np.empty(self.n_boot, np.uint32)
-        for off in range(0, self.n_boot, 1 << 18):
-            m = min(1 << 18, self.n_boot - off)
-            self.boot_eng.bootstrap_range(base + off, m, I[off:off + m], tags[off:off + m])
-        if c.g is not None:
-            I = c.start_weights(self.boot_eng.key_boot, base, self.n_boot)
-        if I.max() > 0:
+        boot = draw_bootstrap(c, self.key_boot, base, self.n_boot, self.n_boot, 0.0, self.depths)
+        if boot.weights.max() > 0:
             u = np.random.default_rng([self.seed, 0x5EED, c.epoch]).random()
-            idx = systematic_resample(I.astype(np.float64), c.n_chains, u).astype(np.uint64) + base
-            self.failures += c.init(self.boot_eng.key_boot, idx.astype(np.uint32))
+            idx = stratified_starts(boot.weights, boot.film, c.n_chains, u).astype(np.uint64) + base
+            self.failures += c.init(self.key_boot, idx.astype(np.uint32))
         self.seconds += _time.perf_counter() - t0
 
 
@@ -269,29 +285,102 @@ class Autocorrelation:
 
 
 def check_paths(ctx, cap: int, n: int, seed: int = 0) -> np.ndarray:
-    """(n, 4) per MMLT bootstrap sample of paths of 2 .. cap segments: MMLT's target I, the
+    """(n, PMLT_CHECK.floats) per MMLT bootstrap sample of paths of 2 .. cap segments: MMLT's target I, the
     same recomputed from the sample's path by pmlt.h (f, densities, BDPT's MIS weight),
     its strategy s and its vertex count (kernel pmlt_check, g = 1): the two must agree."""
     prg = ctx.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap})
     target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=2, n_depths=cap - 1)
-    chains = PathChains(ctx.device, prg, target, 1, cap, seed, n_pixels=ctx.packed.width * ctx.packed.height)
+    chains = PathChains(ctx.device, prg, target, 1, cap, seed, film_size=(ctx.packed.width, ctx.packed.height))
     return chains.check(_u32_key(seed, RNG_BOOTSTRAP), 0, n)
 
 
-def _b_per_length(boot, depths, bd_mean, bd_var, weights=None):
+def specular_image(ctx, job, spp: int, seed: int, cap: int, rr_depth: int) -> np.ndarray:
+    """The paths the chains leave out, on which the camera sees an emitter directly or
+    through specular bounces alone (E L, E S+ L; pmlt.h pmlt_specular_only): path traced
+    apart (path.h MLT_PATH_SPECULAR_ONLY), on the render's devices or cluster (without its
+    checkpoint: the result goes into the mlt checkpoint)."""
+    from mltcl.integrators import units
+    from mltcl.integrators.path import PathSettings, run_path
+    saved, ctx.job = ctx.job, units.Job(contexts=job.contexts, client=job.client, scene=job.scene,
+                                       scene_hash=job.scene_hash)
+    try:
+        return run_path(ctx, PathSettings(spp=spp, seed=seed, max_depth=cap, rr_depth=rr_depth),
+                        specular_only=True).image
+    finally:
+        ctx.job = saved
+
+
+def morton2(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Z-order (Morton) codes of non-negative integer coordinates below 2^16."""
+    def spread(v):
+        v = v.astype(np.uint32) & 0xFFFF
+        v = (v | (v << 8)) & 0x00FF00FF
+        v = (v | (v << 4)) & 0x0F0F0F0F
+        v = (v | (v << 2)) & 0x33333333
+        return (v | (v << 1)) & 0x55555555
+    return spread(x) | (spread(y) << 1)
+
+
+def stratified_starts(weights: np.ndarray, film: np.ndarray, n: int, u: float) -> np.ndarray:
+    """n sample indices drawn in proportion to ``weights`` by systematic resampling along the
+    Z-order of the samples' pixels (``film``: (N, 2) positions in pixels): every sample keeps
+    its expected count n w_i / sum w, and any region of the film that is one run of that
+    order gets its expected number of chains to within one. (In the samples' own order, a
+    region's count is a multinomial draw: a dim region of 1% of b gets 4096 chains' 41 +- 6,
+    and its brightness on the image is off by as much while the chains mix out of it
+    slowly.)"""
+    pix = np.clip(np.floor(film), 0, 0xFFFF).astype(np.uint32)
+    order = np.argsort(morton2(pix[:, 0], pix[:, 1]), kind="stable")
+    return order[systematic_resample(np.asarray(weights, np.float64)[order], n, u)].astype(np.uint32)
+
+
+class PathBootstrap(NamedTuple):
+    """Bootstrap samples base .. base + n: their start weights g Y(f) / p and film positions
+    (kernel pmlt_check), path lengths (segments) and the seconds they took."""
+    base: int
+    weights: np.ndarray
+    film: np.ndarray
+    lengths: np.ndarray
+    seconds: float
+
+    @property
+    def n(self) -> int:
+        return len(self.weights)
+
+
+def draw_bootstrap(chains: PathChains, key: int, base: int, n_min: int, n_max: int, seconds: float,
+                   depths: list) -> PathBootstrap:
+    """Bootstrap samples from index ``base``, BOOT_BATCH at a time: n_min of them, then more
+    while they take less than ``seconds`` in all, up to n_max. (Sample i is MMLT's: one BDPT
+    strategy of a path of depths[i mod len(depths)] segments, kernels/integrators/mmlt.cl.)"""
+    t0 = _time.perf_counter()
+    weights, film = [], []
+    done = 0
+    while done < n_min or (done < n_max and _time.perf_counter() - t0 < seconds):
+        m = min(BOOT_BATCH, (n_min if done < n_min else n_max) - done)
+        rows = chains.check(key, base + done, m)
+        weights.append(rows[:, CHECK["weight"]].copy())
+        film.append(CHECK.cols(rows, "film_x", "film_y").copy())
+        done += m
+    idx = base + np.arange(done, dtype=np.int64)
+    return PathBootstrap(base, np.concatenate(weights), np.concatenate(film), depths[0] + idx % len(depths),
+                         _time.perf_counter() - t0)
+
+
+def _b_per_length(boot: PathBootstrap, depths, bd_mean, bd_var):
     """b_k per length, with its standard error: BDPT's estimate (length_means: every strategy
-    of a sample counts); the bootstrap's mean (of ``weights``, the start weights, where the
-    target is not Y(f)) only for a length BDPT saw no light on. (Not
-    their inverse-variance combination: with heavy-tailed weights, as caustics give, the
-    bootstrap's variance estimate is small exactly when its mean is low, and the combination
-    leans low: cbox-spheres, 2^20 bootstrap samples, b 1.6% under BDPT's.)"""
-    I = (boot.I if weights is None else weights).astype(np.float64)
+    of a sample counts); the bootstrap's mean of the start weights only for a length BDPT saw
+    no light on. (Not their inverse-variance combination: with heavy-tailed weights, as
+    caustics give, the bootstrap's variance estimate is small exactly when its mean is low,
+    and the combination leans low: cbox-spheres, 2^20 bootstrap samples, b 1.6% under
+    BDPT's.)"""
+    I = boot.weights.astype(np.float64)
     b, se = {}, {}
     for k in depths:
         if bd_var[k - 1] > 0 or bd_mean[k - 1] > 0:
             b[k], se[k] = float(bd_mean[k - 1]), float(np.sqrt(bd_var[k - 1]))
         else:
-            w = I[boot.tag == k]
+            w = I[boot.lengths == k]
             b[k] = float(w.mean()) if len(w) else 0.0
             se[k] = float(w.std(ddof=1) / np.sqrt(len(w))) if len(w) > 1 else 0.0
     return b, se
@@ -307,13 +396,15 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
     dev, ps = ctx.device, ctx.packed
     w, h = ps.width, ps.height
     n_chains = int(settings.chains) if settings.chains is not None else default_chains(dev)
-    n_boot = int(settings.bootstrap) if settings.bootstrap is not None else max(64 * n_chains, 1 << 18)
+    n_boot = int(settings.bootstrap) if settings.bootstrap is not None else max(64 * n_chains, BOOT_BATCH)
+    if n_boot < n_chains:
+        raise ParameterError(f"bootstrap samples ({n_boot}) must be at least the number of chains ({n_chains})")
     job = chain_job(ctx, "mlt")
     if len(job.contexts) > 1:
         raise ParameterError("mlt renders on one device (--device with one index)")
     t_start = _time.perf_counter()
     depths = list(range(2, cap + 1))
-    direct = _direct_image(ctx, job, int(settings.direct_spp), seed, rr_depth) if job.resume is None else None
+    direct = specular_image(ctx, job, int(settings.direct_spp), seed, cap, rr_depth) if job.resume is None else None
     result = RenderResult(image=None)
     if not depths:                    # max_depth 1: the camera sees the emitters, nothing else
         result.image = direct
@@ -322,37 +413,31 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
     prg = ctx.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap})
     world = world_sphere(ctx.scene)
     target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world, depth_lo=depths[0], n_depths=len(depths))
-    chains = PathChains(dev, prg, target, n_chains, cap, seed, n_pixels=w * h)
+    chains = PathChains(dev, prg, target, n_chains, cap, seed, film_size=(w, h))
     chains.kinds.update(p_lens=p_lens, p_caustic=p_caustic, lens_r1=0.1,
                         lens_r2=float(np.sqrt(0.05 * w * h / np.pi)),
                         caustic_t1=float(settings.caustic_theta1), caustic_t2=float(settings.caustic_theta2))
-    # the bootstrap: MMLT's target on a one-chain engine (its chains are not used)
-    n_dims = layout(dev, prg)[0]
-    boot_eng = MltEngine(dev, prg, target, n_dims, np.full((n_dims, 2), (1e-3, 1e-2)), 1, seed)
+    key_boot = _u32_key(seed, RNG_BOOTSTRAP)
     if job.resume is None:
         budget_s = settings.time or 0.0
         chains.set_importance(importance(ctx, job, settings.target, cap, seed, rr_depth))
         bd_mean, bd_var, _ = length_means(ctx, cap, NORM_SAMPLES, seed, rr_depth, min_seconds=NORM_TIME_SHARE * budget_s,
                                           max_seconds=NORM_TIME_SHARE_MAX * budget_s, rel_se=NORM_REL_SE,
-                                          max_samples=norm_max_samples(settings, w * h), importance=chains.g)
+                                          max_samples=norm_max_samples(settings, w * h), importance=chains.g,
+                                          skip_specular=True)
     film, budget = chain_film_budget(ctx, settings, progress, t_start)
     failures = 0
     if job.resume is None:
-        try:
-            boot = boot_eng.bootstrap(n_boot)
-        except BootstrapError:
-            boot = None
-        weights = None
-        if boot is not None and chains.g is not None:
-            weights = chains.start_weights(boot.key, 0, boot.n)
-        b_k, b_se = _b_per_length(boot, depths, bd_mean, bd_var, weights) if boot is not None else ({}, {})
-        if boot is None or not sum(b_k.values()) > 0:
-            raise BootstrapError(f"the bootstrap found no light-carrying path of 2 or more segments in {n_boot} "
+        grow = settings.bootstrap is None and settings.time is not None
+        boot = draw_bootstrap(chains, key_boot, 0, n_boot, max(n_boot, BOOT_MAX) if grow else n_boot,
+                              BOOT_TIME_SHARE * float(settings.time or 0.0), depths)
+        b_k, b_se = _b_per_length(boot, depths, bd_mean, bd_var)
+        if not (sum(b_k.values()) > 0 and boot.weights.max() > 0):
+            raise BootstrapError(f"the bootstrap found no light-carrying path of 2 or more segments in {boot.n} "
                                  "samples; is every emitter occluded or black?")
         chains.b = float(sum(b_k.values()))
         u = np.random.default_rng([seed, 0x5EED]).random()
-        failures = chains.init(boot.key, systematic_resample((boot.I if weights is None else weights).astype(np.float64),
-                                                             n_chains, u))
+        failures = chains.init(key_boot, stratified_starts(boot.weights, boot.film, n_chains, u))
         extra = dict(direct=direct, b_k=np.array([b_k[k] for k in depths]), b_se=np.array([b_se[k] for k in depths]),
                      boot_scalars=np.array([boot.n, boot.seconds, failures]),
                      importance=chains.g if chains.g is not None else np.zeros(0, np.float32))
@@ -369,7 +454,7 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
     b_se = dict(zip(depths, (float(v) for v in extra["b_se"])))
     acf = Autocorrelation(chains)
     acf()
-    restarts = Restarts(chains, boot_eng, n_boot, settings.restart, seed)
+    restarts = Restarts(chains, key_boot, int(extra["boot_scalars"][0]), depths, settings.restart, seed)
 
     def after_launch(eng):
         acf()
@@ -388,9 +473,10 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
     result.stats = _stats(settings, seed, n_chains, int(extra["boot_scalars"][0]), chains, b_k, b_se, depths,
                           failures, el, cap)
     result.stats["autocorrelation"] = acf.as_dict()
-    share = chains.length_share()
+    share, share_se = chains.length_share()
     for d in result.stats["depths"]:        # where the chains were, against b_k / b
         d["chain_share"] = float(share[d["depth"] + 1])
+        d["chain_share_se"] = float(share_se[d["depth"] + 1])
     result.stats["spp"] = n_mut / (w * h)          # mutations per pixel (the budget's unit)
     result.stats["restarts"] = int(chains.epoch)
     result.stats["start_failures"] += restarts.failures

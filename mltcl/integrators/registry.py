@@ -313,7 +313,8 @@ MLT = IntegratorSpec(
     "mltcl.integrators.pmlt:run_mlt", COMMON + (
         _int("chains", None, "number of Markov chains (default: 4096 on a CPU, 65536 on a GPU)"),
         _int("bootstrap", None, "bootstrap samples (MMLT's BDPT strategies) the chain starts are resampled from "
-                                "(default max(64 x chains, 2^18))"),
+                                "(default max(64 x chains, 2^18), and with a time budget more while they take "
+                                "under 10% of it, up to 2^23)"),
         # 20 s, seed 1, relMSE with (p_lens, p_caustic) = (0.25, 0.25) -> (0.5, 0.1): ajar 0.025 ->
         # 0.016, cbox-spheres 0.029 -> 0.021, slit 0.14 -> 0.16 (within its seed-to-seed spread)
         Setting("p_lens", float, 0.5, "probability of a lens perturbation (paths E S* D ..., with the multi-chain "
@@ -324,8 +325,9 @@ MLT = IntegratorSpec(
                 must="in [0, 1]", metavar="P"),
         _int("restart", None, "restart every chain from a fresh bootstrap after this many mutations per chain "
                               "(default: never)", metavar="M"),
-        _int("direct_spp", 16, "samples per pixel of BDPT's (0, 2) strategy for the paths of one segment (the "
-                               "camera sees an emitter), rendered apart from the chains"),
+        _int("direct_spp", 16, "samples per pixel of the path-traced paths on which the camera sees an emitter "
+                               "directly or through specular bounces alone (E L, E S+ L), rendered apart from "
+                               "the chains"),
         _pos_float("caustic_theta1", 1e-4, "smallest caustic perturbation angle (radians)", metavar="RAD"),
         _pos_float("caustic_theta2", 0.1, "largest caustic perturbation angle (radians)", metavar="RAD"),
         # 60 s, seeds 1, 2, relMSE luminance -> relative: slit 0.090, 0.035 -> 0.117, 0.048 (image mean
@@ -340,9 +342,10 @@ MLT = IntegratorSpec(
     stats=(Stat("chains", "number of chains"), Stat("bootstrap_samples", "bootstrap samples"),
            Stat("b", "normalisation b (sum of b per path length)"), Stat("b_se", "its standard error"),
            Stat("depths", "per path length of 2 or more segments: b and its standard error, and the share of "
-                          "the chains' recorded weight at that length (chain_share; it estimates b_k / b)"),
+                          "the chains' recorded weight at that length (chain_share; it estimates b_k / b) with its "
+                          "standard error over the chains (chain_share_se)"),
            Stat("start_failures", "chains whose start path did not evaluate again (they record nothing)"),
-           Stat("direct_spp", "samples per pixel of the paths of one segment, rendered apart by BDPT"),
+           Stat("direct_spp", "samples per pixel of the paths E L and E S+ L, path traced apart from the chains"),
            Stat("max_depth_effective", "the path-length capacity compiled (max_depth, or 32 for -1)"),
            Stat("p_lens", "lens perturbation probability"), Stat("p_caustic", "caustic perturbation probability"),
            Stat("target", "the chains' target (relative or luminance)"),

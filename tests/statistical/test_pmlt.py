@@ -33,8 +33,14 @@ def test_path_f_and_densities_match_bdpt(device, name):
     from mltcl.render import RenderContext
     ctx = RenderContext(_scene(name, 32), device)
     out = check_paths(ctx, 5, 1 << 14, seed=3)
-    I, mine, s, n = out.T
-    live = I > 0
+    from mltcl.device.constants import PMLT_CHECK
+    I, mine, s, n, specular = (out[:, PMLT_CHECK[c]] for c in ("i_mmlt", "weight", "strategy", "vertices",
+                                                                  "specular"))
+    # the paths E S+ L (the camera sees an emitter through specular bounces alone: the mirror
+    # and glass spheres' images of the lamp) are the path tracer's, not the chains': weight 0
+    spec = (I > 0) & (specular == 1)
+    assert np.all(mine[spec] == 0) and np.all(s[spec] == 0)
+    live = (I > 0) & ~spec
     assert live.sum() > 2000 and np.all(n[live] > 0)
     rel = np.abs(mine[live] - I[live]) / I[live]
     # a few grazing connections lose digits in either code; the bulk agrees to 1e-4 and
@@ -43,6 +49,33 @@ def test_path_f_and_densities_match_bdpt(device, name):
     assert abs(mine[live].sum() / I[live].sum() - 1) < 1e-4
     for ss in range(5):            # every strategy was checked
         assert np.any(live & (s == ss)), ss
+
+
+def test_specular_paths_are_the_path_tracers_and_left_out_of_b(device):
+    # mlt splits the image: the paths E L and E S+ L (the camera sees an emitter through
+    # specular bounces alone) are path traced (specular_image), every other path is the
+    # chains', whose b leaves those out (length_means skip_specular). On glass-enclosed,
+    # where the lamp is seen through the window and its glass ball (45% of the image mean),
+    # the two parts must add up to BDPT's whole within 4 standard errors (BDPT's, 1.1% of
+    # the whole for each estimate; the path-traced part's from its two runs): a part counted
+    # twice or lost is 45% off. Measured: -1.3% and -0.6% at 2^19 samples (0.8 and 0.4 SE).
+    from mltcl.integrators import units
+    from mltcl.integrators.bdpt import length_means
+    from mltcl.integrators.pmlt import specular_image
+    from mltcl.render import RenderContext
+    sc = _scene("glass-enclosed", 32)
+    ctx = RenderContext(sc, device)
+    cap = 10
+    whole, var_w, _ = length_means(ctx, cap, 1 << 19, 3, 5)
+    chains, var_c, _ = length_means(ctx, cap, 1 << 19, 4, 5, skip_specular=True)
+    assert whole[0] == chains[0] == 0                    # the camera sees no emitter but through glass
+    spec = [float(np.mean(specular_image(ctx, units.job_of(ctx), 512, s, cap, 5) @ LUM)) for s in (1, 2)]
+    spec_mean = float(np.mean(spec))
+    split = spec_mean + chains.sum()
+    se = np.sqrt(var_w.sum() + var_c.sum() + (spec[0] - spec[1]) ** 2 / 4)
+    assert se < 0.02 * whole.sum(), (se, whole.sum())
+    assert abs(split - whole.sum()) < 4 * se, (split, whole.sum(), se, spec)
+    assert 0.3 < spec_mean / whole.sum() < 0.6, (spec_mean, whole.sum())      # what the split is about
 
 
 def _runs(name, R, kw, seed0, spp):
@@ -135,17 +168,21 @@ def test_chain_lengths_follow_bdpt(device):
     # equilibrium the chains' recorded weight (expected-value splats) falls at length k in
     # the share b_k / b, where b_k is BDPT's estimate (an independent code: its passes'
     # per-length luminance). 1024 chains, 1024 mutations per pixel at 32 x 32 (1M mutations).
-    # Measured: 0.0035 absolute on length 2 (share 0.50), <= 1.5% relative on every length.
-    # Bounds: 0.01 absolute, 8% relative where the share is > 0.01; a T off by a factor 1.05
-    # per added vertex moves the shares of lengths 5-8 by 15-30%.
+    # The chains' share has a standard error over the chains (chain_share_se: 0.8% relative
+    # on length 2, 2.3% on 5, 7% on 8, which has 1% of the weight; seeds 8 to 12 gave
+    # deviations of up to 1.4 of it). Bounds: 0.01 absolute, and 4 combined standard errors
+    # (the share's and b_k's) with the share's SE at most 3% wherever the share is > 0.05:
+    # a T off by a factor 1.05 per added vertex moves the shares of lengths 5-8 by 15-30%.
     sc = small_cbox(32)
     r = mltcl.render(sc, integrator="mlt", spp=1024, seed=8, chains=1024, bootstrap=1 << 16, p_lens=0.0,
                      p_caustic=0.0, device=device, return_result=True)
     d = r.stats["depths"]
     b = sum(x["b"] for x in d)
     for x in d:
-        want, got = x["b"] / b, x["chain_share"]
+        want, got, se = x["b"] / b, x["chain_share"], x["chain_share_se"]
+        se = np.hypot(se, want * x["b_se"] / x["b"])
         assert abs(got - want) < 0.01, (x["depth"], got, want)
-        if want > 0.01:
-            assert abs(got / want - 1) < 0.08, (x["depth"], got, want)
+        assert abs(got - want) < 4 * se, (x["depth"], got, want, se)
+        if want > 0.05:
+            assert se < 0.03 * want, (x["depth"], se, want)
     assert r.stats["autocorrelation"]["log_I"] < 0.95

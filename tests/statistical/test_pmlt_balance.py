@@ -80,7 +80,7 @@ def _proposals(dev, scene_name):
     ctx = RenderContext(sc, dev)
     prg = ctx.program("tests/pmlt_balance_test.cl", {"MLT_BDPT_MAX_DEPTH": CAP})
     target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=2, n_depths=CAP - 1)
-    chains = PathChains(dev, prg, target, N_CHAINS, CAP, SEED, n_pixels=RES * RES)   # importance all 1: I = Y(f)
+    chains = PathChains(dev, prg, target, N_CHAINS, CAP, SEED, film_size=(RES, RES))   # importance all 1: I = Y(f)
     chains.kinds.update(KINDS)
     n_dims = layout(dev, prg)[0]
     boot_eng = MltEngine(dev, prg, target, n_dims, np.full((n_dims, 2), (1e-3, 1e-2)), 1, SEED)
