@@ -50,6 +50,9 @@ NCOUNT = len(PMLT_COUNT) * len(PMLT_KIND)
 #: settings (declared in mltcl/integrators/registry.py MLT)
 MltSettings = registry.MLT.settings_class()
 
+#: chains on a CPU device (60 s, seeds 1, 2, relMSE with 4096 -> 8192 chains: glass-enclosed
+#: 0.018, 0.022-0.028 -> 0.015, 0.023; slit 0.044, 0.039 -> 0.045, 0.038; ajar 0.0071 -> 0.0062)
+CPU_CHAINS = 8192
 #: bootstrap samples per check launch; the default bootstrap's least size
 BOOT_BATCH = 1 << 18
 #: with a time budget and no bootstrap size given, the bootstrap grows past its least size
@@ -395,7 +398,8 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
                              f"got {p_lens} + {p_caustic}")
     dev, ps = ctx.device, ctx.packed
     w, h = ps.width, ps.height
-    n_chains = int(settings.chains) if settings.chains is not None else default_chains(dev)
+    n_chains = int(settings.chains) if settings.chains is not None else (default_chains(dev) if dev.is_gpu
+                                                                         else CPU_CHAINS)
     n_boot = int(settings.bootstrap) if settings.bootstrap is not None else max(64 * n_chains, BOOT_BATCH)
     if n_boot < n_chains:
         raise ParameterError(f"bootstrap samples ({n_boot}) must be at least the number of chains ({n_chains})")

@@ -311,7 +311,7 @@ MLT = IntegratorSpec(
     "mlt", "path-space MLT (Veach and Guibas 1997): chains over path vertices; bidirectional mutation, "
            "lens and caustic perturbations",
     "mltcl.integrators.pmlt:run_mlt", COMMON + (
-        _int("chains", None, "number of Markov chains (default: 4096 on a CPU, 65536 on a GPU)"),
+        _int("chains", None, "number of Markov chains (default: 8192 on a CPU, 65536 on a GPU)"),
         _int("bootstrap", None, "bootstrap samples (MMLT's BDPT strategies) the chain starts are resampled from "
                                 "(default max(64 x chains, 2^18), and with a time budget more while they take "
                                 "under 10% of it, up to 2^23)"),
