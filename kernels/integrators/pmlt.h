@@ -165,7 +165,7 @@ MLT_INLINE float3 pmlt_scatter(const SceneData* sc, const PathVertex* v, float3 
  * too: bdpt_trace_lengths' skip_specular); the path tracer renders them apart with E L
  * (path.h MLT_PATH_SPECULAR_ONLY, mltcl/integrators/pmlt.py). Only a lens perturbation or
  * a whole new path could move such a chain, and its pixels, which are bright (a lamp seen
- * through a window: 43% of glass-enclosed's image mean), would take as large a share of
+ * through a window: 45% of glass-enclosed's image mean), would take as large a share of
  * the chains. */
 MLT_INLINE int pmlt_specular_only(const PathVertex* z, uint n)
 {

@@ -18,7 +18,7 @@ Pipeline:
    (E L, E S+ L) are path traced apart at direct_spp samples per pixel (specular_image): the
    chains, their b and their starts leave them out (pmlt.h pmlt_specular_only). Only a lens
    perturbation or a whole new path could move such a chain, and they are bright (on
-   glass-enclosed, a lamp seen through a window, 43% of the image mean), so they took as
+   glass-enclosed, a lamp seen through a window, 45% of the image mean), so they took as
    large a share of the chains and mutations.
 """
 from __future__ import annotations
@@ -112,8 +112,8 @@ class PathChains:
 
     def check(self, key_boot: int, index_base: int, n: int, batch: int = 1 << 18) -> np.ndarray:
         """(n, PMLT_CHECK.floats) per bootstrap sample (kernel pmlt_check, record PMLT_CHECK):
-        MMLT's I, the same recomputed from its path times g, its strategy s, its vertex
-        count and its film position."""
+        MMLT's I, the same recomputed from its path times g (0 for a path E S+ L), its
+        strategy s, its vertex count, its film position and whether it is E S+ L."""
         out = np.empty((n, CHECK.floats), np.float32)
         buf = self.dev.empty(CHECK.nbytes * min(batch, max(n, 1)))
         for off in range(0, n, batch):
