@@ -123,7 +123,7 @@
 #define PMLT_DIM_VERTEX_BASE 16u
 #define PMLT_DIM_VERTEX_DIMS 4u
 
-/* per bootstrap sample (kernel pmlt_check): MMLT's I, the same recomputed from the path times g (the start weight; 0 for a path not the chains'), BDPT's s, the path's vertices, its film position (pixels), 1 if the path is E S+ L (pmlt_specular_only) */
+/* per bootstrap sample (kernel pmlt_check): MMLT's I, the same recomputed from the path times g (the start weight; 0 for a path not the chains'), BDPT's s, the path's vertices, its film position (pixels), 1 if the path is E S+ L (bdpt.h path_specular_only) */
 #define PMLT_CHECK_I_MMLT   0u
 #define PMLT_CHECK_WEIGHT   1u
 #define PMLT_CHECK_STRATEGY 2u

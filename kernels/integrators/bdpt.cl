@@ -47,15 +47,6 @@ MLT_INLINE int bdpt_strategy_on(uint s, uint t)
 #define BDPT_STRAT_K (MLT_BDPT_MAX_DEPTH < 6 ? MLT_BDPT_MAX_DEPTH : 6)
 #define BDPT_N_STRAT (BDPT_STRAT_K * (BDPT_STRAT_K + 1) / 2)
 
-/* Does the camera subpath reach the emitter at cam[t - 1] through delta events alone (a path
- * mlt's chains leave out when len_skip_specular: pmlt.h pmlt_specular_only)? */
-MLT_INLINE int bdpt_camera_specular_only(const PathVertex* cam, uint t)
-{
-    for (uint i = 1u; i + 1u < t; ++i)
-        if (!cam[i].delta) return 0;
-    return t >= 3u;
-}
-
 /* One BDPT sample of pixel gid: its camera-side estimate goes to out_cam, its light-tracing
  * splats to out_splat (unweighted copies to out_splat_uw and per-strategy sums to out_strat
  * when those are given; when out_len is given, the luminance of all its contributions per
@@ -63,7 +54,7 @@ MLT_INLINE int bdpt_camera_specular_only(const PathVertex* cam, uint t)
  * averaged over the samples, the image of length k integrated over the film, which
  * normalises mmlt and mlt; each contribution weighted by len_g at its pixel when len_g is
  * given: the integral of a target g(pixel) Y(f), integrators/pmlt.cl; without the paths
- * bdpt_camera_specular_only finds when len_skip_specular). Returns the number of non-finite
+ * E S+ L, bdpt.h path_specular_only, when len_skip_specular). Returns the number of non-finite
  * contributions dropped. */
 MLT_INLINE uint bdpt_pixel_sample(const SceneData* sc, float4 world, uint key, uint gid, uint index,
                                   size_t sample, uint max_depth, uint rr_depth,
@@ -113,7 +104,7 @@ MLT_INLINE uint bdpt_pixel_sample(const SceneData* sc, float4 world, uint key, u
             if (!(weight > 0.0f)) continue;
             if (!is_finite3(c) || !mlt_isfinite(weight)) { ++bad; continue; }
             float g = len_g ? len_g[t == 1u ? camera_film_pixel(sc->cam, film_s) : gid] : 1.0f;
-            if (!(len_skip_specular && s == 0u && bdpt_camera_specular_only(cam, t)))
+            if (!(len_skip_specular && s == 0u && path_specular_only(cam, t)))
                 len_lum[segments - 1u] += g * luminance(fmax(c * weight, (float3)(0.0f)));
             if (t == 1u) {
                 splat_write(splats, s - 1u, film_s, c * weight);

@@ -104,6 +104,17 @@ typedef struct {
     int infinite, on_surface;
 } PathVertex;
 
+/* Does the path z[0 .. n) in camera order (z[n - 1] on an emitter) reach the emitter through
+ * delta events alone (E S+ L: every interior vertex a delta event)? mlt's chains leave these
+ * paths out (integrators/pmlt.h pmlt_eval; b too: bdpt.cl's len_skip_specular); the path
+ * tracer renders them apart with E L (path.h MLT_PATH_SPECULAR_ONLY). */
+MLT_INLINE int path_specular_only(const PathVertex* z, uint n)
+{
+    for (uint i = 1u; i + 1u < n; ++i)
+        if (!z[i].delta) return 0;
+    return n >= 3u;
+}
+
 MLT_INLINE float remap0(float f) { return f != 0.0f ? f : 1.0f; }
 
 MLT_INLINE int vertex_is_light(const PathVertex* v)

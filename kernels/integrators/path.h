@@ -3,8 +3,8 @@
  * max_depth counts path segments exactly as Mitsuba 3 does (1: emitters seen directly).
  * Every random number comes from the PSS (pss_get_n), so PSSMLT runs this same function.
  * -D MLT_PATH_SPECULAR_ONLY: only the paths on which the camera sees an emitter directly or
- * through delta bounces alone (E S* L; mlt renders them apart from its chains, pmlt.h
- * pmlt_specular_only): no next-event estimation, and the walk ends at its first non-delta
+ * through delta bounces alone (E S* L; mlt renders them apart from its chains, bdpt.h
+ * path_specular_only): no next-event estimation, and the walk ends at its first non-delta
  * event. */
 #ifndef MLT_PATH_H
 #define MLT_PATH_H

@@ -128,7 +128,7 @@ MLT_INLINE float pmlt_boot_sample(const SceneData* sc, float4 world, float2 film
     *specular = 0;
     *nz = pmlt_start_path(sc, &ps, world, k, film_scale, z, &time, I_mmlt, s);
     if (*nz <= 0) return 0.0f;
-    *specular = pmlt_specular_only(z, (uint)*nz);
+    *specular = path_specular_only(z, (uint)*nz);
     LogRgb f;
     float pc[PMLT_MAX_V], pl[PMLT_MAX_V];
     if (!pmlt_eval(sc, world, time, z, *nz, &f, film, pc, pl)) return 0.0f;
@@ -143,7 +143,7 @@ MLT_INLINE float pmlt_boot_sample(const SceneData* sc, float4 world, float2 film
  * g at the path's pixel (the start weight g Y / p: chains start from samples resampled in
  * proportion, pmlt_init; with importance all 1 the check against BDPT; 0 for an E S+ L
  * path), the strategy's s, the vertex count (0: no path), the film position and whether
- * the path is E S+ L (pmlt_specular_only). */
+ * the path is E S+ L (bdpt.h path_specular_only). */
 __kernel MLT_KERNEL_HINT void pmlt_check(MLT_KARGS_pmlt_check)
 {
     uint gid = get_global_id(0);

@@ -160,23 +160,13 @@ MLT_INLINE float3 pmlt_scatter(const SceneData* sc, const PathVertex* v, float3 
 }
 
 /* ---------------------------------------------------------------- evaluation
- * Is z a path on which the camera sees an emitter through specular bounces alone (E S+ L:
- * every interior vertex a delta event)? The chains leave these out (f = 0 for them, in b
- * too: bdpt_trace_lengths' skip_specular); the path tracer renders them apart with E L
- * (path.h MLT_PATH_SPECULAR_ONLY, mltcl/integrators/pmlt.py). Only a lens perturbation or
- * a whole new path could move such a chain, and its pixels, which are bright (a lamp seen
- * through a window: 45% of glass-enclosed's image mean), would take as large a share of
- * the chains. */
-MLT_INLINE int pmlt_specular_only(const PathVertex* z, uint n)
-{
-    for (uint i = 1u; i + 1u < n; ++i)
-        if (!z[i].delta) return 0;
-    return n >= 3u;
-}
-
+ * The chains leave out the paths E S+ L (bdpt.h path_specular_only), which the path tracer
+ * renders apart: only a lens perturbation or a whole new path could move such a chain, and
+ * their pixels, which are bright (a lamp seen through a window: 45% of glass-enclosed's
+ * image mean), would take as large a share of the chains. */
 /* f(z) (log form), the film position, and pc / pl per vertex. Returns 0 when f is 0, the
  * path cannot be seen (off the film, nearer than the near clip) or is not the chains'
- * (pmlt_specular_only). Visibility is not tested: every edge is either traced or tested
+ * (path_specular_only). Visibility is not tested: every edge is either traced or tested
  * when it is made. */
 MLT_INLINE int pmlt_eval(const SceneData* sc, float4 world, float time, const PathVertex* z, uint n,
                          LogRgb* f, float2* film, float* pc, float* pl)
@@ -220,7 +210,7 @@ MLT_INLINE int pmlt_eval(const SceneData* sc, float4 world, float time, const Pa
     pl[n - 1u] = light_pdf_origin(sc, e->light, e->ng, time);
     if (n >= 3u) pl[n - 2u] = vertex_pdf_light(sc, world, e, &z[n - 2u]);
     pl[0] = 0.0f;                                              /* no light path reaches the lens */
-    return f->lg > PMLT_NEG_INF && !pmlt_specular_only(z, n);
+    return f->lg > PMLT_NEG_INF && !path_specular_only(z, n);
 }
 
 /* ---------------------------------------------------------------- generating vertices */
@@ -559,18 +549,24 @@ MLT_INLINE float3 pmlt_turn(float3 w, float t1, float t2, float u_theta, float u
  * p_k / norm(x), norm(x) the sum of p over the kinds that apply, so T(x -> y) carries
  * 1 / norm(x) and the ratio log norm(x) - log norm(y) (no proposal is spent on a kind that
  * cannot apply: slit's caustic proposals were 98% of that). */
+/* The first vertex from `from` on that is not a delta event, or the emitter (nx - 1). */
+MLT_INLINE int pmlt_next_non_delta(const PathVertex* x, int nx, int from)
+{
+    int j = from;
+    while (j < nx - 1 && x[j].delta) ++j;
+    return j;
+}
+
 MLT_INLINE int pmlt_lens_applies(const SceneData* sc, const PathVertex* x, int nx)
 {
-    int j = 1;
-    while (j < nx - 1 && x[j].delta) ++j;
+    int j = pmlt_next_non_delta(x, nx, 1);
     return j == nx - 1 || pmlt_connectible(sc, &x[j]);
 }
 
 MLT_INLINE int pmlt_caustic_applies(const SceneData* sc, const PathVertex* x, int nx)
 {
     if (nx < 4 || x[1].delta || !x[2].delta || !pmlt_connectible(sc, &x[1])) return 0;
-    int j = 2;
-    while (j < nx - 1 && x[j].delta) ++j;
+    int j = pmlt_next_non_delta(x, nx, 2);
     return !x[j].delta && !x[j].infinite;
 }
 
@@ -615,8 +611,7 @@ MLT_INLINE uint pmlt_pick_kind(uint kinds, float p_lens, float p_caustic, float 
 MLT_INLINE int pmlt_lens(const SceneData* sc, float time, const PathVertex* x, int nx, float2 film_x, float r1, float r2,
                          float t1, float t2, uint key, uint chain, uint it, PathVertex* y, int* j_out)
 {
-    int j = 1;
-    while (j < nx - 1 && x[j].delta) ++j;
+    int j = pmlt_next_non_delta(x, nx, 1);
     *j_out = j;
     if (!pmlt_lens_applies(sc, x, nx)) return 0;
     float r = r2 * exp(-log(r2 / r1) * PMLT_U(PMLT_DIM_PERTURB_R));
@@ -645,8 +640,7 @@ MLT_INLINE int pmlt_lens(const SceneData* sc, float time, const PathVertex* x, i
         }
         /* E S* D S+ ...: turn the direction toward the next specular chain */
         if (!pmlt_connectible(sc, &y[j])) return 0;
-        int j2 = j + 1;
-        while (j2 < nx - 1 && x[j2].delta) ++j2;
+        int j2 = pmlt_next_non_delta(x, nx, j + 1);
         ++k;
         dir = pmlt_turn(pmlt_traced_dir(&x[j], &x[j + 1]), t1, t2, PMLT_UV(k, 0), PMLT_UV(k, 1));
         y[j].delta = 0;
@@ -668,8 +662,7 @@ MLT_INLINE int pmlt_caustic(const SceneData* sc, float time, const PathVertex* x
 {
     *j_out = 0;
     if (!pmlt_caustic_applies(sc, x, nx)) return 0;
-    int j = 2;
-    while (j < nx - 1 && x[j].delta) ++j;
+    int j = pmlt_next_non_delta(x, nx, 2);
     *j_out = j;
     float3 dir = pmlt_turn(pmlt_traced_dir(&x[j], &x[j - 1]), t1, t2, PMLT_U(PMLT_DIM_PERTURB_R),
                            PMLT_U(PMLT_DIM_PERTURB_PHI));

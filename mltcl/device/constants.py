@@ -175,7 +175,7 @@ PMLT_DIM = Group("PMLT_DIM_", {"kind": 0, "del": 1, "add": 2, "split": 3, "lens_
 PMLT_CHECK = Record("PMLT_CHECK_", ("i_mmlt", "weight", "strategy", "vertices", "film_x", "film_y", "specular"),
                     "per bootstrap sample (kernel pmlt_check): MMLT's I, the same recomputed from the path "
                     "times g (the start weight; 0 for a path not the chains'), BDPT's s, the path's vertices, "
-                    "its film position (pixels), 1 if the path is E S+ L (pmlt_specular_only)",
+                    "its film position (pixels), 1 if the path is E S+ L (bdpt.h path_specular_only)",
                     empty=False)
 
 # ---- film (every integrator -> mltcl/film.py)

@@ -241,7 +241,7 @@ BDPT_TRACE_LENGTHS = Kernel(name="bdpt_trace_lengths", items=_BDPT_COMMON + (
     outbuf("out_len", doc="MLT_BDPT_MAX_DEPTH per sample: its luminance per path length"),
     scalar("use_importance", doc="1: weight each contribution by importance at its pixel"),
     inbuf("importance", doc="per pixel: the factor g of a target g(pixel) Y(f) (mltcl/integrators/importance.py)"),
-    scalar("skip_specular", doc="1: leave out the paths E S+ L (mlt's chains do: pmlt.h pmlt_specular_only)")))
+    scalar("skip_specular", doc="1: leave out the paths E S+ L (mlt's chains do: bdpt.h path_specular_only)")))
 
 # ---- first-hit AOVs (mltcl/aov.py <-> kernels/integrators/aov.cl)
 AOV_FIRST_HIT = Kernel(name="aov_first_hit", items=(

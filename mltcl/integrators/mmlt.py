@@ -376,12 +376,8 @@ def _direct_image(ctx, job, spp: int, seed: int, rr_depth: int) -> np.ndarray:
     (without its checkpoint: the result goes into the mmlt checkpoint)."""
     from mltcl.integrators import units
     from mltcl.integrators.bdpt import BdptSettings, run_bdpt
-    saved, ctx.job = ctx.job, units.Job(contexts=job.contexts, client=job.client, scene=job.scene,
-                                       scene_hash=job.scene_hash)
-    try:
+    with units.side_pass(ctx, job):
         return run_bdpt(ctx, BdptSettings(spp=spp, seed=seed, max_depth=1, rr_depth=rr_depth, only_s=0)).image
-    finally:
-        ctx.job = saved
 
 
 def round_count(settings, pool_seconds: float, n_chains: int, n_pixels: int, n_boot: int, cap: int) -> int:

@@ -16,7 +16,7 @@ Pipeline:
    splats, mass = b w f / I(f)); pixel = (W H / N) * sum of masses.
 4. The paths on which the camera sees an emitter directly or through specular bounces alone
    (E L, E S+ L) are path traced apart at direct_spp samples per pixel (specular_image): the
-   chains, their b and their starts leave them out (pmlt.h pmlt_specular_only). Only a lens
+   chains, their b and their starts leave them out (bdpt.h path_specular_only). Only a lens
    perturbation or a whole new path could move such a chain, and they are bright (on
    glass-enclosed, a lamp seen through a window, 45% of the image mean), so they took as
    large a share of the chains and mutations.
@@ -225,10 +225,8 @@ class Restarts:
     takes many chains to a small, bright caustic region they mix out of slowly) then
     weighs on one epoch only."""
 
-    def __init__(self, chains: "PathChains", key_boot: int, n_boot: int, depths: list, every: Optional[int],
-                 seed: int):
+    def __init__(self, chains: "PathChains", key_boot: int, n_boot: int, every: Optional[int], seed: int):
         self.chains, self.key_boot, self.n_boot, self.every, self.seed = chains, key_boot, n_boot, every, seed
-        self.depths = depths
         self.failures = 0
         self.seconds = 0.0
 
@@ -239,7 +237,7 @@ class Restarts:
         t0 = _time.perf_counter()
         c.epoch += 1
         base = c.epoch * self.n_boot
-        boot = draw_bootstrap(c, self.key_boot, base, self.n_boot, self.n_boot, 0.0, self.depths)
+        boot = draw_bootstrap(c, self.key_boot, base, self.n_boot, self.n_boot, 0.0)
         if boot.weights.max() > 0:
             u = np.random.default_rng([self.seed, 0x5EED, c.epoch]).random()
             idx = stratified_starts(boot.weights, boot.film, c.n_chains, u).astype(np.uint64) + base
@@ -299,18 +297,14 @@ def check_paths(ctx, cap: int, n: int, seed: int = 0) -> np.ndarray:
 
 def specular_image(ctx, job, spp: int, seed: int, cap: int, rr_depth: int) -> np.ndarray:
     """The paths the chains leave out, on which the camera sees an emitter directly or
-    through specular bounces alone (E L, E S+ L; pmlt.h pmlt_specular_only): path traced
+    through specular bounces alone (E L, E S+ L; bdpt.h path_specular_only): path traced
     apart (path.h MLT_PATH_SPECULAR_ONLY), on the render's devices or cluster (without its
     checkpoint: the result goes into the mlt checkpoint)."""
     from mltcl.integrators import units
     from mltcl.integrators.path import PathSettings, run_path
-    saved, ctx.job = ctx.job, units.Job(contexts=job.contexts, client=job.client, scene=job.scene,
-                                       scene_hash=job.scene_hash)
-    try:
+    with units.side_pass(ctx, job):
         return run_path(ctx, PathSettings(spp=spp, seed=seed, max_depth=cap, rr_depth=rr_depth),
                         specular_only=True).image
-    finally:
-        ctx.job = saved
 
 
 def morton2(x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -339,23 +333,25 @@ def stratified_starts(weights: np.ndarray, film: np.ndarray, n: int, u: float) -
 
 class PathBootstrap(NamedTuple):
     """Bootstrap samples base .. base + n: their start weights g Y(f) / p and film positions
-    (kernel pmlt_check), path lengths (segments) and the seconds they took."""
+    (kernel pmlt_check) and the seconds they took."""
     base: int
     weights: np.ndarray
     film: np.ndarray
-    lengths: np.ndarray
     seconds: float
 
     @property
     def n(self) -> int:
         return len(self.weights)
 
+    def lengths(self, depths: list) -> np.ndarray:
+        """The samples' path lengths (segments): sample i is MMLT's, one BDPT strategy of a
+        path of depths[i mod len(depths)] segments (kernels/integrators/mmlt.cl)."""
+        return depths[0] + (self.base + np.arange(self.n, dtype=np.int64)) % len(depths)
 
-def draw_bootstrap(chains: PathChains, key: int, base: int, n_min: int, n_max: int, seconds: float,
-                   depths: list) -> PathBootstrap:
+
+def draw_bootstrap(chains: PathChains, key: int, base: int, n_min: int, n_max: int, seconds: float) -> PathBootstrap:
     """Bootstrap samples from index ``base``, BOOT_BATCH at a time: n_min of them, then more
-    while they take less than ``seconds`` in all, up to n_max. (Sample i is MMLT's: one BDPT
-    strategy of a path of depths[i mod len(depths)] segments, kernels/integrators/mmlt.cl.)"""
+    while they take less than ``seconds`` in all, up to n_max."""
     t0 = _time.perf_counter()
     weights, film = [], []
     done = 0
@@ -365,9 +361,7 @@ def draw_bootstrap(chains: PathChains, key: int, base: int, n_min: int, n_max: i
         weights.append(rows[:, CHECK["weight"]].copy())
         film.append(CHECK.cols(rows, "film_x", "film_y").copy())
         done += m
-    idx = base + np.arange(done, dtype=np.int64)
-    return PathBootstrap(base, np.concatenate(weights), np.concatenate(film), depths[0] + idx % len(depths),
-                         _time.perf_counter() - t0)
+    return PathBootstrap(base, np.concatenate(weights), np.concatenate(film), _time.perf_counter() - t0)
 
 
 def _b_per_length(boot: PathBootstrap, depths, bd_mean, bd_var):
@@ -378,12 +372,13 @@ def _b_per_length(boot: PathBootstrap, depths, bd_mean, bd_var):
     and the combination leans low: cbox-spheres, 2^20 bootstrap samples, b 1.6% under
     BDPT's.)"""
     I = boot.weights.astype(np.float64)
+    lengths = boot.lengths(depths)
     b, se = {}, {}
     for k in depths:
         if bd_var[k - 1] > 0 or bd_mean[k - 1] > 0:
             b[k], se[k] = float(bd_mean[k - 1]), float(np.sqrt(bd_var[k - 1]))
         else:
-            w = I[boot.lengths == k]
+            w = I[lengths == k]
             b[k] = float(w.mean()) if len(w) else 0.0
             se[k] = float(w.std(ddof=1) / np.sqrt(len(w))) if len(w) > 1 else 0.0
     return b, se
@@ -434,7 +429,7 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
     if job.resume is None:
         grow = settings.bootstrap is None and settings.time is not None
         boot = draw_bootstrap(chains, key_boot, 0, n_boot, max(n_boot, BOOT_MAX) if grow else n_boot,
-                              BOOT_TIME_SHARE * float(settings.time or 0.0), depths)
+                              BOOT_TIME_SHARE * float(settings.time or 0.0))
         b_k, b_se = _b_per_length(boot, depths, bd_mean, bd_var)
         if not (sum(b_k.values()) > 0 and boot.weights.max() > 0):
             raise BootstrapError(f"the bootstrap found no light-carrying path of 2 or more segments in {boot.n} "
@@ -458,7 +453,7 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
     b_se = dict(zip(depths, (float(v) for v in extra["b_se"])))
     acf = Autocorrelation(chains)
     acf()
-    restarts = Restarts(chains, key_boot, int(extra["boot_scalars"][0]), depths, settings.restart, seed)
+    restarts = Restarts(chains, key_boot, int(extra["boot_scalars"][0]), settings.restart, seed)
 
     def after_launch(eng):
         acf()

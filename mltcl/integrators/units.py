@@ -38,6 +38,7 @@ from __future__ import annotations
 import queue
 import threading
 import time as _time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional
 
@@ -153,6 +154,19 @@ def job_of(ctx) -> Job:
     """The Job a RenderContext carries (mltcl/render.py), or one for that context alone."""
     job = getattr(ctx, "job", None)
     return job if job is not None else Job(contexts=[ctx])
+
+
+@contextmanager
+def side_pass(ctx, job: Job):
+    """ctx.job while a Metropolis render runs a pass of its own (mmlt's direct image, mlt's
+    specular image): ``job``'s devices and cluster without its checkpoint or resumption (the
+    pass's result goes into the caller's checkpoint)."""
+    saved, ctx.job = ctx.job, Job(contexts=job.contexts, client=job.client, scene=job.scene,
+                                  scene_hash=job.scene_hash)
+    try:
+        yield
+    finally:
+        ctx.job = saved
 
 
 class _Dispatch:
