@@ -101,10 +101,13 @@ for _ in range(2):                                              # interleaved: t
         mltcl.render(sc, integrator="path", spp=128, seed=1, device=[d])
         solo[d.name] += time.perf_counter() - t
 both = mltcl.render(sc, integrator="path", spp=1024, seed=1, device=devices, return_result=True)
-mlt = mltcl.render(sc, integrator="pssmlt", spp=1, seed=1, chains=1024, bootstrap=1 << 20, device=devices,
-                   return_result=True)
+shares = []
+for _ in range(3):
+    mlt = mltcl.render(sc, integrator="pssmlt", spp=1, seed=1, chains=1024, bootstrap=1 << 20, device=devices,
+                       return_result=True)
+    shares.append({d["device"]: (d["chains"], d["bootstrap_share"]) for d in mlt.stats["device_share"]})
 print(json.dumps({"solo_s": solo, "units": {d["device"]: d["units"] for d in both.stats["device_share"]},
-                  "chains": {d["device"]: d["chains"] for d in mlt.stats["device_share"]}}))
+                  "chains": shares}))
 """
 
 
@@ -132,6 +135,13 @@ def test_pthread_basic_the_faster_device_does_most_units():
         pytest.skip(f"no device is clearly faster alone on this machine now: {solo}")
     assert "pthread" in fast, solo
     units = {name.split("] ", 1)[1]: n for name, n in res["units"].items()}
-    chains = {name.split("] ", 1)[1]: n for name, n in res["chains"].items()}
     assert units[fast] > units[slow], (units, solo)
-    assert chains[fast] > chains[slow], (chains, solo)
+    runs = [{name.split("] ", 1)[1]: v for name, v in run.items()} for run in res["chains"]]
+    for run in runs:        # every split follows that render's measured bootstrap speeds
+        for chains, share in run.values():
+            assert abs(chains - share * 1024) <= 2, run
+    # the bootstrap's speeds are measured with both devices running, so one render can land
+    # on a moment the machine gives the pthread device's threads less (CI once: 503 chains
+    # against 521, with the pthread device 1.7x faster alone); a split that ignored or
+    # inverted the speeds fails all three renders (a quiet machine: 590-630 against 390-440)
+    assert any(run[fast][0] > run[slow][0] for run in runs), (runs, solo)
