@@ -9,7 +9,7 @@
 
 /* multiplexed MLT over BDPT (integrators/mmlt.cl) */
 #define MLT_MMLT_TARGET_PARAMS \
-    MLT_SCENE_PARAMS, float4 world, uint depth_lo, uint n_depths
+    MLT_SCENE_PARAMS, float4 world, uint depth_lo, uint n_depths, float short_edge
 
 /* toy integrands (integrators/toy.cl) */
 #define MLT_TOY_TARGET_PARAMS \
@@ -17,11 +17,13 @@
 
 #define MLT_KARGS_path_trace_pixels \
     MLT_SCENE_PARAMS, uint seed, uint sample_base, uint spp, uint pixel_base, uint pixel_count, \
-    uint max_depth, uint rr_depth, __global float* out_sum, __global uint* n_nonfinite
+    uint max_depth, uint rr_depth, float short_edge, __global float* out_sum, \
+    __global uint* n_nonfinite
 
 #define MLT_KARGS_path_trace_records \
     MLT_SCENE_PARAMS, uint seed, uint sample_base, uint spp, uint pixel_base, uint pixel_count, \
-    uint max_depth, uint rr_depth, __global float* out_rec, __global uint* n_nonfinite
+    uint max_depth, uint rr_depth, float short_edge, __global float* out_rec, \
+    __global uint* n_nonfinite
 
 #define MLT_KARGS_bdpt_trace \
     MLT_SCENE_PARAMS, float4 world, uint seed, uint sample_base, uint spp, uint pixel_base, \
@@ -38,7 +40,7 @@
     MLT_SCENE_PARAMS, float4 world, uint seed, uint sample_base, uint spp, uint pixel_base, \
     uint pixel_count, uint max_depth, uint rr_depth, __global float* out_cam, \
     __global float* out_splat, __global uint* n_nonfinite, __global float* out_len, \
-    uint use_importance, __global const float* importance, uint skip_specular
+    uint use_importance, __global const float* importance, uint skip_specular, float short_edge
 
 #define MLT_KARGS_aov_first_hit \
     MLT_SCENE_PARAMS, uint seed, uint spp, __global float* out

@@ -28,6 +28,14 @@ MLT_INLINE float3 mlt_cross(float3 a, float3 b)
 MLT_INLINE float mlt_length(float3 a) { return mlt_sqrt(mlt_dot(a, a)); }
 MLT_INLINE float3 mlt_normalize(float3 a) { return a * (1.0f / mlt_sqrt(mlt_dot(a, a))); }
 
+/* h of an edge of length d for mlt's short-edge split, d0 > 0 (integrators/bdpt.h
+ * path_short_edge_h): smoothstep(d / d0), 3 d^2 / d0^2 near 0, 1 from d0 on. */
+MLT_INLINE float short_edge_h(float d, float d0)
+{
+    float x = d / d0;
+    return x >= 1.0f ? 1.0f : x * x * (3.0f - 2.0f * x);
+}
+
 MLT_INLINE float3 load3(__global const float* p, uint i) { p += 3u * i; return (float3)(p[0], p[1], p[2]); }
 MLT_INLINE float3 arr3(const float* a) { return (float3)(a[0], a[1], a[2]); }
 MLT_INLINE float3 garr3(__global const float* a) { return (float3)(a[0], a[1], a[2]); }

@@ -54,14 +54,16 @@ MLT_INLINE int bdpt_strategy_on(uint s, uint t)
  * averaged over the samples, the image of length k integrated over the film, which
  * normalises mmlt and mlt; each contribution weighted by len_g at its pixel when len_g is
  * given: the integral of a target g(pixel) Y(f), integrators/pmlt.cl; without the paths
- * E S+ L, bdpt.h path_specular_only, when len_skip_specular). Returns the number of non-finite
+ * E S+ L, bdpt.h path_specular_only, when len_skip_specular; each times h, bdpt.h
+ * path_short_edge_h, when len_short_edge > 0). Returns the number of non-finite
  * contributions dropped. */
 MLT_INLINE uint bdpt_pixel_sample(const SceneData* sc, float4 world, uint key, uint gid, uint index,
                                   size_t sample, uint max_depth, uint rr_depth,
                                   PathVertex* cam, PathVertex* light,
                                   __global float* out_cam, __global float* out_splat,
                                   __global float* out_strat, __global float* out_splat_uw,
-                                  __global float* out_len, __global const float* len_g, int len_skip_specular)
+                                  __global float* out_len, __global const float* len_g, int len_skip_specular,
+                                  float len_short_edge)
 {
     uint w = sc->cam->width, npix = w * sc->cam->height;
     float2 origin = (float2)((float)(gid % w), (float)(gid / w));
@@ -97,15 +99,20 @@ MLT_INLINE uint bdpt_pixel_sample(const SceneData* sc, float4 world, uint key, u
 #endif
             float weight;
             float2 film_s = film;
-            float3 c = bdpt_connect(sc, &ps, &lay, world, time, cam, t, light, s, &pre, &weight, &film_s);
+            PathVertex q;                              /* s = 1: the emitter vertex sampled */
+            float3 c = bdpt_connect(sc, &ps, &lay, world, time, cam, t, light, s, &pre, &weight, &film_s,
+                                    len_short_edge > 0.0f ? &q : 0);
 #if defined(MLT_BDPT_ONLY_S) || defined(MLT_BDPT_ONLY_T)
             weight = max3(c) > 0.0f ? 1.0f : 0.0f;      /* unweighted; c is 0 where blocked */
 #endif
             if (!(weight > 0.0f)) continue;
             if (!is_finite3(c) || !mlt_isfinite(weight)) { ++bad; continue; }
             float g = len_g ? len_g[t == 1u ? camera_film_pixel(sc->cam, film_s) : gid] : 1.0f;
-            if (!(len_skip_specular && s == 0u && path_specular_only(cam, t)))
-                len_lum[segments - 1u] += g * luminance(fmax(c * weight, (float3)(0.0f)));
+            if (!(len_skip_specular && s == 0u && path_specular_only(cam, t))) {
+                float h = len_short_edge > 0.0f ? path_short_edge_h(cam, t, s == 1u ? &q : light, s, len_short_edge)
+                                                : 1.0f;
+                len_lum[segments - 1u] += g * h * luminance(fmax(c * weight, (float3)(0.0f)));
+            }
             if (t == 1u) {
                 splat_write(splats, s - 1u, film_s, c * weight);
                 if (splats_uw) splat_write(splats_uw, s - 1u, film_s, c);
@@ -134,7 +141,7 @@ MLT_INLINE void bdpt_trace_pixel(const SceneData* sc, uint lid, uint pixel_base,
                                  uint seed, uint sample_base, uint spp, uint max_depth, uint rr_depth,
                                  __global float* out_cam, __global float* out_splat, __global float* out_strat,
                                  __global float* out_splat_uw, __global float* out_len, __global const float* len_g,
-                                 int len_skip_specular, __global uint* n_nonfinite)
+                                 int len_skip_specular, float len_short_edge, __global uint* n_nonfinite)
 {
     uint npix = sc->cam->width * sc->cam->height, gid = pixel_base + lid;
     if (lid >= pixel_count || gid >= npix) return;
@@ -144,7 +151,7 @@ MLT_INLINE void bdpt_trace_pixel(const SceneData* sc, uint lid, uint pixel_base,
     for (uint k = 0u; k < spp; ++k)
         bad += bdpt_pixel_sample(sc, world, key, gid, sample_base + k, (size_t)k * pixel_count + lid, max_depth,
                                  rr_depth, cam, light, out_cam, out_splat, out_strat, out_splat_uw, out_len, len_g,
-                                 len_skip_specular);
+                                 len_skip_specular, len_short_edge);
     if (bad) atomic_add(n_nonfinite, bad);
 }
 
@@ -152,7 +159,7 @@ __kernel MLT_KERNEL_HINT void bdpt_trace(MLT_KARGS_bdpt_trace)
 {
     SceneData sc; MLT_SCENE_INIT(sc);
     bdpt_trace_pixel(&sc, get_global_id(0), pixel_base, pixel_count, world, seed, sample_base, spp, max_depth,
-                     rr_depth, out_cam, out_splat, 0, 0, 0, 0, 0, n_nonfinite);
+                     rr_depth, out_cam, out_splat, 0, 0, 0, 0, 0, 0.0f, n_nonfinite);
 }
 
 /* The same samples as bdpt_trace, plus the per-strategy images. */
@@ -160,16 +167,16 @@ __kernel MLT_KERNEL_HINT void bdpt_trace_strategies(MLT_KARGS_bdpt_trace_strateg
 {
     SceneData sc; MLT_SCENE_INIT(sc);
     bdpt_trace_pixel(&sc, get_global_id(0), pixel_base, pixel_count, world, seed, sample_base, spp, max_depth,
-                     rr_depth, out_cam, out_splat, out_strat, out_splat_uw, 0, 0, 0, n_nonfinite);
+                     rr_depth, out_cam, out_splat, out_strat, out_splat_uw, 0, 0, 0, 0.0f, n_nonfinite);
 }
 
 /* The same samples as bdpt_trace, plus each sample's luminance per path length (out_len),
  * weighted by importance at each contribution's pixel when use_importance, without the E S+ L
- * paths when skip_specular. */
+ * paths when skip_specular, times h (bdpt.h path_short_edge_h) when short_edge > 0. */
 __kernel MLT_KERNEL_HINT void bdpt_trace_lengths(MLT_KARGS_bdpt_trace_lengths)
 {
     SceneData sc; MLT_SCENE_INIT(sc);
     bdpt_trace_pixel(&sc, get_global_id(0), pixel_base, pixel_count, world, seed, sample_base, spp, max_depth,
                      rr_depth, out_cam, out_splat, 0, 0, out_len, use_importance ? importance : 0, (int)skip_specular,
-                     n_nonfinite);
+                     short_edge, n_nonfinite);
 }

@@ -115,6 +115,38 @@ MLT_INLINE int path_specular_only(const PathVertex* z, uint n)
     return n >= 3u;
 }
 
+/* mlt's split of path space at short edges. A path's first edge between two non-delta
+ * vertices (the camera's left out; an emitter end counts when it is on a surface) has
+ * length d; its chains' weight is h = smoothstep(d / d0) (common/math.h short_edge_h; 1 when
+ * no such edge), and the path tracer renders the rest, 1 - h (path.h MLT_PATH_MLT_SIDE).
+ * f carries 1 / d^2 on that edge: where two walls meet, the camera sees points whose next
+ * vertex is millimetres away across the corner, and a chain on such a path stays for
+ * thousands of mutations on one pixel (every move lowers f by orders of magnitude). h ~ 3
+ * d^2 / d0^2 makes the chains' f h bounded there, while BSDF sampling, whose density
+ * carries the same 1 / d^2, renders f (1 - h) well. */
+/* Is the vertex non-delta in the path it is part of? Endpoints and BDPT's connection
+ * vertices (`pinned`) are evaluated, not sampled: non-delta when on a surface. */
+MLT_INLINE int path_vertex_non_delta(const PathVertex* v, int pinned)
+{
+    return pinned ? (v->on_surface && !v->infinite) : !v->delta;
+}
+
+/* h of the path cam[0 .. t) followed by light[s - 1] .. light[0] (s = 0: cam alone, ending
+ * on an emitter; t = 1: light tracing), d0 > 0 (see short_edge_h). */
+MLT_INLINE float path_short_edge_h(const PathVertex* cam, uint t, const PathVertex* light, uint s, float d0)
+{
+    uint n = s + t;
+    for (uint k = 1u; k + 1u < n; ++k) {
+        const PathVertex* a = k < t ? &cam[k] : &light[n - 1u - k];
+        const PathVertex* b = k + 1u < t ? &cam[k + 1u] : &light[n - 2u - k];
+        int pin_a = s > 0u && (k + 1u == t || k == t);
+        int pin_b = k + 2u == n || (s > 0u && (k + 2u == t || k + 1u == t));
+        if (path_vertex_non_delta(a, pin_a) && path_vertex_non_delta(b, pin_b))
+            return short_edge_h(mlt_length(b->p - a->p), d0);
+    }
+    return 1.0f;
+}
+
 MLT_INLINE float remap0(float f) { return f != 0.0f ? f : 1.0f; }
 
 MLT_INLINE int vertex_is_light(const PathVertex* v)
@@ -448,10 +480,11 @@ MLT_INLINE int vertex_connectible(const SceneData* sc, const PathVertex* v)
 }
 
 /* Unweighted contribution of strategy (s, t) (times its MIS weight in *w); t = 1: *film
- * receives the film position to splat at. */
+ * receives the film position to splat at; s = 1, when light0_used is given: the emitter
+ * vertex it sampled (light[0] is the light subpath's again on return). */
 MLT_INLINE float3 bdpt_connect(const SceneData* sc, const Pss* ps, const BdLayout* lay, float4 world, float time,
                                PathVertex* cam, uint t, PathVertex* light, uint s, const MisPrefix* pre,
-                               float* w, float2* film)
+                               float* w, float2* film, PathVertex* light0_used)
 {
     float3 L = (float3)(0.0f);
     *w = 0.0f;
@@ -527,6 +560,7 @@ MLT_INLINE float3 bdpt_connect(const SceneData* sc, const Pss* ps, const BdLayou
         } else {
             L = (float3)(0.0f);
         }
+        if (light0_used) *light0_used = *q;
         light[0] = saved;
         return L;
     }

@@ -64,7 +64,7 @@ MLT_INLINE float3 mmlt_strategy(const SceneData* sc, const Pss* ps, float4 world
     if (s >= 2u && bdpt_light_subpath(sc, ps, &lay, world, time, s, MMLT_NO_RR, light) != s) return zero;
     float weight;
     float2 film_s = *film;
-    float3 c = bdpt_connect(sc, ps, &lay, world, time, cam, t, light, s, 0, &weight, &film_s);
+    float3 c = bdpt_connect(sc, ps, &lay, world, time, cam, t, light, s, 0, &weight, &film_s, 0);
     if (!(weight > 0.0f)) return zero;
     if (t == 1u) *film = film_s;
     return c * (weight * (float)n_strat);
@@ -184,7 +184,7 @@ MLT_INLINE void mmlt_all_strategies(const SceneData* sc, const Pss* ps, float4 w
         if (s == 0u && t == 2u && sc->cam->hide_emitters != 0u) continue;
         float weight;
         float2 film_s = film;
-        float3 c = bdpt_connect(sc, ps, &lay, world, time, cam, t, light, s, 0, &weight, &film_s);
+        float3 c = bdpt_connect(sc, ps, &lay, world, time, cam, t, light, s, 0, &weight, &film_s, 0);
         if (!(weight > 0.0f)) continue;
         float3 L = c * (weight * (float)n_strat);
         uint bad = 0u;

@@ -35,7 +35,7 @@ __kernel MLT_KERNEL_HINT void path_trace_pixels(MLT_KARGS_path_trace_pixels)   /
     for (uint k = 0u; k < spp; ++k) {
         Pss ps = pss_independent(key, gid, sample_base + k);
         float2 film;
-        float3 L = path_sample(&sc, &ps, origin, (float2)(1.0f, 1.0f), max_depth, rr_depth, &film);
+        float3 L = path_sample(&sc, &ps, origin, (float2)(1.0f, 1.0f), max_depth, rr_depth, short_edge, &film);
         if (is_finite3(L)) { sum += L; ++n; } else ++bad;
     }
     vstore4((float4)(sum, (float)n), lid, out_sum);
@@ -56,7 +56,7 @@ __kernel MLT_KERNEL_HINT void path_trace_records(MLT_KARGS_path_trace_records)
     for (uint k = 0u; k < spp; ++k) {
         Pss ps = pss_independent(key, gid, sample_base + k);
         float2 film;
-        float3 L = path_sample(&sc, &ps, origin, (float2)(1.0f, 1.0f), max_depth, rr_depth, &film);
+        float3 L = path_sample(&sc, &ps, origin, (float2)(1.0f, 1.0f), max_depth, rr_depth, short_edge, &film);
         size_t slot = (size_t)k * pixel_count + lid;
         if (is_finite3(L)) splat_write(out_rec, slot, film, L);
         else { ++bad; splat_clear(out_rec, slot); }

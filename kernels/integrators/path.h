@@ -2,36 +2,58 @@
  * (power-free balance heuristic, as Mitsuba 3's `path`), Russian roulette from rr_depth.
  * max_depth counts path segments exactly as Mitsuba 3 does (1: emitters seen directly).
  * Every random number comes from the PSS (pss_get_n), so PSSMLT runs this same function.
- * -D MLT_PATH_SPECULAR_ONLY: only the paths on which the camera sees an emitter directly or
- * through delta bounces alone (E S* L; mlt renders them apart from its chains, bdpt.h
- * path_specular_only): no next-event estimation, and the walk ends at its first non-delta
- * event. */
+ * -D MLT_PATH_MLT_SIDE: the part of path space mlt renders apart from its chains: each
+ * contribution times 1 for a path on which the camera sees an emitter directly or through
+ * delta bounces alone (E S* L, bdpt.h path_specular_only), else 1 - h (bdpt.h
+ * path_short_edge_h with d0 = short_edge; h = 1 when short_edge is 0). A walk ends as soon
+ * as its every later contribution would weigh 0 (its first edge between non-delta vertices
+ * is d0 or longer). short_edge is unused otherwise. */
 #ifndef MLT_PATH_H
 #define MLT_PATH_H
 
 MLT_INLINE float mis_balance(float a, float b) { return a > 0.0f ? a / (a + b) : 0.0f; }
 
-MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_depth, uint rr_depth)
+MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_depth, uint rr_depth,
+                          float short_edge)
 {
     float3 L = (float3)(0.0f), beta = (float3)(1.0f);
     float eta = 1.0f, prev_pdf_w = 1.0f;
     int prev_delta = 1;
     float3 prev_p = ray.o;
     uint hide = sc->cam->hide_emitters;
+#ifdef MLT_PATH_MLT_SIDE
+    int specular = 1;          /* every vertex so far is a delta event */
+    int prev_non_delta = 0;    /* the previous vertex is a non-delta surface vertex */
+    int h_known = 0;           /* the first edge between non-delta vertices is behind (h_path) */
+    float h_path = 1.0f;
+#else
+    (void)short_edge;
+#endif
     for (uint depth = 0u;; ) {
         Hit h = bvh_intersect(sc, &ray, 0);
         if (h.prim == NULL_INDEX) {
             if (sc->env_light != NULL_INDEX && !(depth == 0u && hide)) {
                 float pdf_l;
                 float3 Le = infinite_eval(sc, sc->env_light, ray.d, &pdf_l);
+#ifdef MLT_PATH_MLT_SIDE
+                Le *= specular ? 1.0f : 1.0f - h_path;     /* an infinite emitter ends no such edge */
+#endif
                 L += beta * Le * (prev_delta ? 1.0f : mis_balance(prev_pdf_w, pdf_l));
             }
             break;
         }
         Surface s = surface_at(sc, &ray, &h);
         float3 wi_w = -ray.d;
+#ifdef MLT_PATH_MLT_SIDE
+        /* h if the edge arriving here is the path's first between non-delta vertices */
+        float h_edge = h_known ? h_path
+                     : prev_non_delta && short_edge > 0.0f ? short_edge_h(mlt_length(s.p - prev_p), short_edge) : 1.0f;
+#endif
         if (s.light != NULL_INDEX && !(depth == 0u && hide)) {
             float3 Le = area_emitted(sc, s.light, s.ns, wi_w);
+#ifdef MLT_PATH_MLT_SIDE
+            Le *= specular ? 1.0f : 1.0f - h_edge;
+#endif
             if (max3(Le) > 0.0f) {
                 float w = 1.0f;
                 if (!prev_delta) w = mis_balance(prev_pdf_w, area_pdf_w(sc, s.light, prev_p, s.p, s.ng, ray.time));
@@ -45,11 +67,17 @@ MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_
         __global const Material* m = &sc->materials[s.material];
         float3 wi = frame_to_local(&s.frame, wi_w);
 
-#ifndef MLT_PATH_SPECULAR_ONLY
         /* next-event estimation */
         if (!bsdf_is_delta(m)) {
             LightSample ls = light_sample(sc, s.p, ray.time, u[PSS_V_LIGHT_SEL],
                                           (float2)(u[PSS_V_LIGHT_U], u[PSS_V_LIGHT_V]));
+#ifdef MLT_PATH_MLT_SIDE
+            /* this vertex is non-delta on the path: the edge arriving here counts, else the
+             * one to the light when it ends on a surface */
+            float h_nee = h_known || prev_non_delta ? h_edge
+                        : !ls.delta && ls.dist < MLT_INF && short_edge > 0.0f ? short_edge_h(ls.dist, short_edge) : 1.0f;
+            ls.Li *= 1.0f - h_nee;
+#endif
             if (ls.pdf_w > 0.0f && max3(ls.Li) > 0.0f) {
                 float bsdf_pdf;
                 float3 f = bsdf_eval(sc, m, s.uv, wi, frame_to_local(&s.frame, ls.dir), &bsdf_pdf);
@@ -66,13 +94,19 @@ MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_
                 }
             }
         }
-#endif
 
         /* BSDF sampling */
         BsdfSample bs = bsdf_sample(sc, m, s.uv, wi, u[PSS_V_LOBE], (float2)(u[PSS_V_BSDF_U], u[PSS_V_BSDF_V]));
         if (bs.pdf_w <= 0.0f || max3(bs.weight) <= 0.0f) break;
-#ifdef MLT_PATH_SPECULAR_ONLY
-        if (!bs.delta) break;
+#ifdef MLT_PATH_MLT_SIDE
+        if (bs.delta) {
+            if (!h_known) prev_non_delta = 0;
+        } else {
+            if (!h_known && prev_non_delta) { h_known = 1; h_path = h_edge; }
+            specular = 0;
+            prev_non_delta = 1;
+            if (!(short_edge > 0.0f) || (h_known && h_path >= 1.0f)) break;    /* the rest weighs 0 */
+        }
 #endif
         float3 wo_w = frame_to_world(&s.frame, bs.wo);
         beta *= bs.weight;
@@ -98,14 +132,14 @@ MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_
  * film_origin is the pixel corner and film_scale = 1; for MLT the origin is 0 and the scale
  * is the film size, so u[0..1] covers the whole image. */
 MLT_INLINE float3 path_sample(const SceneData* sc, const Pss* ps, float2 film_origin, float2 film_scale,
-                              uint max_depth, uint rr_depth, float2* film_out)
+                              uint max_depth, uint rr_depth, float short_edge, float2* film_out)
 {
     float u[PSS_VERTEX_BASE];
     pss_get_n(ps, 0u, PSS_VERTEX_BASE, u);
     float2 film = film_origin + (float2)(u[PSS_FILM_X], u[PSS_FILM_Y]) * film_scale;
     *film_out = film;
     Ray r = camera_ray(sc->cam, film, (float2)(u[PSS_LENS_U], u[PSS_LENS_V]), u[PSS_TIME]);
-    return path_li(sc, ps, r, max_depth, rr_depth);
+    return path_li(sc, ps, r, max_depth, rr_depth, short_edge);
 }
 
 #endif

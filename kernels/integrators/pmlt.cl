@@ -118,7 +118,8 @@ MLT_INLINE float pmlt_log_target(const SceneData* sc, __global const float* impo
  * its strategy drew (pmlt_start_path): MMLT's target luminance(n_strat w C) (*I_mmlt), the same from this
  * file's f, densities and MIS weight (returned), its strategy's s, vertex count (0: no
  * path) and film position. */
-MLT_INLINE float pmlt_boot_sample(const SceneData* sc, float4 world, float2 film_scale, uint key, uint i, uint k,
+MLT_INLINE float pmlt_boot_sample(const SceneData* sc, float4 world, float short_edge, float2 film_scale, uint key,
+                                  uint i, uint k,
                                   float* I_mmlt, uint* s, int* nz, float2* film, int* specular)
 {
     Pss ps = pss_independent(key, i, 0u);
@@ -131,7 +132,7 @@ MLT_INLINE float pmlt_boot_sample(const SceneData* sc, float4 world, float2 film
     *specular = path_specular_only(z, (uint)*nz);
     LogRgb f;
     float pc[PMLT_MAX_V], pl[PMLT_MAX_V];
-    if (!pmlt_eval(sc, world, time, z, *nz, &f, film, pc, pl)) return 0.0f;
+    if (!pmlt_eval(sc, world, short_edge, time, z, *nz, &f, film, pc, pl)) return 0.0f;
     int t = *nz - (int)*s;
     float lp = pmlt_log_split_pdf(pc, pl, 0, t, *nz);
     float w = pmlt_mis_weight(sc, z, *nz, pc, pl, (int)*s);
@@ -154,7 +155,7 @@ __kernel MLT_KERNEL_HINT void pmlt_check(MLT_KARGS_pmlt_check)
     int nz, specular;
     float2 film = (float2)(0.0f);
     uint i = index_base + gid;
-    float mine = pmlt_boot_sample(&sc, world, film_scale, key, i, MLT_TARGET_TAG(i), &I_mmlt, &s, &nz, &film,
+    float mine = pmlt_boot_sample(&sc, world, short_edge, film_scale, key, i, MLT_TARGET_TAG(i), &I_mmlt, &s, &nz, &film,
                                   &specular);
     __global float* row = out + PMLT_CHECK_FLOATS * gid;
     row[PMLT_CHECK_I_MMLT] = I_mmlt;
@@ -182,7 +183,7 @@ __kernel MLT_KERNEL_HINT void pmlt_init(MLT_KARGS_pmlt_init)
     float2 film = (float2)(0.0f);
     float pc[PMLT_MAX_V], pl[PMLT_MAX_V];
     float g;
-    float log_I = n > 0 && pmlt_eval(&sc, world, time, z, n, &f, &film, pc, pl)
+    float log_I = n > 0 && pmlt_eval(&sc, world, short_edge, time, z, n, &f, &film, pc, pl)
                 ? pmlt_log_target(&sc, importance, &f, film, &g) : PMLT_NEG_INF;
     if (log_I == PMLT_NEG_INF) n = 0;
     pmlt_store(verts, aos, c, n_chains, z, n);
@@ -211,7 +212,7 @@ __kernel MLT_KERNEL_HINT void pmlt_run(MLT_KARGS_pmlt_run)
     LogRgb fx;
     float2 film_x = (float2)(0.0f);
     float g_x = 1.0f, g_y = 1.0f;
-    float log_Ix = pmlt_eval(&sc, world, time, x, nx, &fx, &film_x, pcx, plx)
+    float log_Ix = pmlt_eval(&sc, world, short_edge, time, x, nx, &fx, &film_x, pcx, plx)
                  ? pmlt_log_target(&sc, importance, &fx, film_x, &g_x) : PMLT_NEG_INF;
     float3 col_x = log_Ix > PMLT_NEG_INF ? fx.c / (luminance(fx.c) * g_x) : (float3)(0.0f);
     uint cnt[PMLT_NCOUNT];
@@ -242,7 +243,7 @@ __kernel MLT_KERNEL_HINT void pmlt_run(MLT_KARGS_pmlt_run)
         if (!made) {
             cnt[PMLT_CSTRIDE * kind + PMLT_COUNT_INVALID] += 1u;
         } else {
-            if (pmlt_eval(&sc, world, time_y, y, ny, &fy, &film_y, pcy, ply))
+            if (pmlt_eval(&sc, world, short_edge, time_y, y, ny, &fy, &film_y, pcy, ply))
                 log_Iy = pmlt_log_target(&sc, importance, &fy, film_y, &g_y);
             if (log_Iy == PMLT_NEG_INF) {
                 cnt[PMLT_CSTRIDE * kind + PMLT_COUNT_ZERO] += 1u;

@@ -164,12 +164,13 @@ MLT_INLINE float3 pmlt_scatter(const SceneData* sc, const PathVertex* v, float3 
  * renders apart: only a lens perturbation or a whole new path could move such a chain, and
  * their pixels, which are bright (a lamp seen through a window: 45% of glass-enclosed's
  * image mean), would take as large a share of the chains. */
-/* f(z) (log form), the film position, and pc / pl per vertex. Returns 0 when f is 0, the
- * path cannot be seen (off the film, nearer than the near clip) or is not the chains'
- * (path_specular_only). Visibility is not tested: every edge is either traced or tested
- * when it is made. */
-MLT_INLINE int pmlt_eval(const SceneData* sc, float4 world, float time, const PathVertex* z, uint n,
-                         LogRgb* f, float2* film, float* pc, float* pl)
+/* f(z) h(z) (log form; h: bdpt.h path_short_edge_h when short_edge > 0, the chains' share
+ * of a path with a short edge), the film position, and pc / pl per vertex. Returns 0 when
+ * f is 0, the path cannot be seen (off the film, nearer than the near clip) or is not the
+ * chains' (path_specular_only). Visibility is not tested: every edge is either traced or
+ * tested when it is made. */
+MLT_INLINE int pmlt_eval(const SceneData* sc, float4 world, float short_edge, float time, const PathVertex* z,
+                         uint n, LogRgb* f, float2* film, float* pc, float* pl)
 {
     __global const Camera* cam = sc->cam;
     *f = logrgb_one();
@@ -210,6 +211,7 @@ MLT_INLINE int pmlt_eval(const SceneData* sc, float4 world, float time, const Pa
     pl[n - 1u] = light_pdf_origin(sc, e->light, e->ng, time);
     if (n >= 3u) pl[n - 2u] = vertex_pdf_light(sc, world, e, &z[n - 2u]);
     pl[0] = 0.0f;                                              /* no light path reaches the lens */
+    if (short_edge > 0.0f) logrgb_scale(f, path_short_edge_h(z, n, z, 0u, short_edge));
     return f->lg > PMLT_NEG_INF && !path_specular_only(z, n);
 }
 

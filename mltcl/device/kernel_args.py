@@ -220,7 +220,8 @@ SCENE = Params("scene", "MLT_SCENE_PARAMS", items=(
 # its outputs at i): films too large for one launch's buffers are split into pixel ranges
 _PIXELS = (scalar("pixel_base", doc="first pixel of the launch"), scalar("pixel_count", doc="pixels in the launch"))
 _PATH_COMMON = (SCENE, scalar("seed"), scalar("sample_base"), scalar("spp"), *_PIXELS, scalar("max_depth"),
-                scalar("rr_depth"))
+                scalar("rr_depth"), scalar("short_edge", "float", doc="-D MLT_PATH_MLT_SIDE: d0 of bdpt.h "
+                                                                      "path_short_edge_h (unused otherwise)"))
 PATH_TRACE_PIXELS = Kernel(name="path_trace_pixels", items=_PATH_COMMON + (
     outbuf("out_sum", doc="4 per pixel: r, g, b, n"), outbuf("n_nonfinite", "uint")))
 PATH_TRACE_RECORDS = Kernel(name="path_trace_records", items=_PATH_COMMON + (
@@ -241,7 +242,8 @@ BDPT_TRACE_LENGTHS = Kernel(name="bdpt_trace_lengths", items=_BDPT_COMMON + (
     outbuf("out_len", doc="MLT_BDPT_MAX_DEPTH per sample: its luminance per path length"),
     scalar("use_importance", doc="1: weight each contribution by importance at its pixel"),
     inbuf("importance", doc="per pixel: the factor g of a target g(pixel) Y(f) (mltcl/integrators/importance.py)"),
-    scalar("skip_specular", doc="1: leave out the paths E S+ L (mlt's chains do: bdpt.h path_specular_only)")))
+    scalar("skip_specular", doc="1: leave out the paths E S+ L (mlt's chains do: bdpt.h path_specular_only)"),
+    scalar("short_edge", "float", doc="> 0: each contribution times h (bdpt.h path_short_edge_h), as mlt's chains")))
 
 # ---- first-hit AOVs (mltcl/aov.py <-> kernels/integrators/aov.cl)
 AOV_FIRST_HIT = Kernel(name="aov_first_hit", items=(
@@ -272,7 +274,9 @@ PSSMLT_TARGET = Params("target", "MLT_PSSMLT_TARGET_PARAMS",
 MMLT_TARGET = Params("target", "MLT_MMLT_TARGET_PARAMS",
                      items=(SCENE, scalar("world", "float4", doc="centre and radius of a sphere around the scene"),
                             scalar("depth_lo", doc="shortest path length (segments) of the chains"),
-                            scalar("n_depths", doc="path lengths depth_lo .. depth_lo + n_depths - 1")),
+                            scalar("n_depths", doc="path lengths depth_lo .. depth_lo + n_depths - 1"),
+                            scalar("short_edge", "float", doc="mlt: d0 of the chains' weight h of a path with a "
+                                                              "short edge (bdpt.h path_short_edge_h; 0: h = 1)")),
                      doc="multiplexed MLT over BDPT (integrators/mmlt.cl)")
 # path-space MLT (mltcl/integrators/pmlt.py <-> kernels/integrators/pmlt.cl); its program also
 # holds MMLT's engine kernels (the bootstrap)

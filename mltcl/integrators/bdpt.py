@@ -185,7 +185,7 @@ def run_bdpt(ctx, settings: BdptSettings, progress: Optional[ProgressFn] = None)
 
 def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_seconds: float = 0.0,
                  max_seconds: float = 0.0, rel_se: float = 0.0, other_var: float = 0.0, max_samples: int = 0,
-                 importance: Optional[np.ndarray] = None, skip_specular: bool = False):
+                 importance: Optional[np.ndarray] = None, skip_specular: bool = False, short_edge: float = 0.0):
     """BDPT's estimate, from at least n_samples samples (whole passes over the film) and at
     least min_seconds of rendering, of the image of each path length k = 1 .. cap integrated
     over the film (mean luminance per pixel): returns (means, variances of the means,
@@ -198,7 +198,8 @@ def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_se
     estimate is far less noisy than one from single strategies. With ``importance`` (a
     factor g per pixel, row-major), each contribution counts g at its pixel: the integral of
     the target g Y(f) (mltcl/integrators/importance.py). With ``skip_specular``, without the
-    paths E S+ L (mlt's chains leave them out)."""
+    paths E S+ L (mlt's chains leave them out); with ``short_edge`` > 0, each path times the
+    chains' share h of it (bdpt.h path_short_edge_h, d0 = short_edge)."""
     dev, npix = ctx.device, ctx.packed.width * ctx.packed.height
     prg = ctx.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap})
     knl = cl.Kernel(prg, BDPT_TRACE_LENGTHS.name)
@@ -234,7 +235,8 @@ def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_se
         dev.launch(knl, npix, *BDPT_TRACE_LENGTHS.bind(scene=ctx.scene_args, world=world, seed=seed, sample_base=done,
                                                        spp=m, pixel_base=0, pixel_count=npix, max_depth=cap,
                                                        rr_depth=rr_depth, n_nonfinite=bad, use_importance=int(use_g),
-                                                       importance=g_buf, skip_specular=int(skip_specular), **bufs))
+                                                       importance=g_buf, skip_specular=int(skip_specular),
+                                                       short_edge=float(short_edge), **bufs))
         out = np.empty(cap * npix * m, np.float32)
         cl.enqueue_copy(dev.queue, out, bufs["out_len"]).wait()
         x = out.reshape(-1, cap).astype(np.float64)

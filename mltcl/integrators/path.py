@@ -139,8 +139,9 @@ class SamplePass:
 class PathPass(SamplePass):
     name = "path"
 
-    def __init__(self, ctx, settings, specular_only: bool = False):
+    def __init__(self, ctx, settings, mlt_side: Optional[float] = None):
         super().__init__(registry.PATH, ctx, settings)
+        self.short_edge = float(mlt_side or 0.0)
         if self.box:      # float32 pixel sums: 16 bytes per pixel whatever the spp
             self.tile, self.spp_cap = units.unit_shape(self.n_pixels, BOX_MAX_SPP, launch_bytes=16,
                                                        max_alloc=max_alloc_bytes(ctx))
@@ -148,7 +149,7 @@ class PathPass(SamplePass):
             self.tile, self.spp_cap = units.unit_shape(self.n_pixels, 1 << 30, SPLAT.nbytes, SPLAT.nbytes,
                                                        max_alloc=max_alloc_bytes(ctx))
         self.sig = PATH_TRACE_PIXELS if self.box else PATH_TRACE_RECORDS
-        self.defines = {"MLT_PATH_SPECULAR_ONLY": 1} if specular_only else {}
+        self.defines = {"MLT_PATH_MLT_SIDE": 1} if mlt_side is not None else {}
 
     def sizes(self, spp: int, pixels: int) -> dict:
         if self.box:
@@ -167,7 +168,7 @@ class PathPass(SamplePass):
         ctx.device.launch(st["knl"], unit.pixel_count, *self.sig.bind(
             scene=ctx.scene_args, seed=self.seed, sample_base=unit.sample_base, spp=unit.spp,
             pixel_base=unit.pixel_base, pixel_count=unit.pixel_count, max_depth=self.max_depth,
-            rr_depth=self.rr_depth, n_nonfinite=st["bad"], **st["bufs"]))
+            rr_depth=self.rr_depth, short_edge=self.short_edge, n_nonfinite=st["bad"], **st["bufs"]))
 
     def raw(self, st, unit, host) -> dict:
         if self.box:
@@ -186,9 +187,10 @@ class PathPass(SamplePass):
 
 
 def run_path(ctx, settings: PathSettings, progress: Optional[ProgressFn] = None,
-             specular_only: bool = False) -> RenderResult:
+             mlt_side: Optional[float] = None) -> RenderResult:
     """ctx: mltcl.render.RenderContext (device, packed scene, uploaded buffers, film spec;
-    ctx.job: the devices, checkpoint and cluster of the render). specular_only: only the
-    paths on which the camera sees an emitter directly or through specular bounces alone
-    (E L, E S+ L: the part mlt renders apart from its chains; path.h MLT_PATH_SPECULAR_ONLY)."""
-    return units.run_units(PathPass(ctx, settings, specular_only), settings, progress, units.job_of(ctx))
+    ctx.job: the devices, checkpoint and cluster of the render). mlt_side (d0 of mlt's
+    short-edge split, 0: none): only the part mlt renders apart from its chains, the paths
+    on which the camera sees an emitter directly or through specular bounces alone (E L,
+    E S+ L) and the share 1 - h of the others (path.h MLT_PATH_MLT_SIDE)."""
+    return units.run_units(PathPass(ctx, settings, mlt_side), settings, progress, units.job_of(ctx))

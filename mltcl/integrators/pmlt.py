@@ -14,12 +14,18 @@ Pipeline:
 3. Chains: each mutation proposes y from x with the real T(x -> y) and is accepted with
    a = min(1, f(y) T(y -> x) / (f(x) T(x -> y))); both states are recorded (expected-value
    splats, mass = b w f / I(f)); pixel = (W H / N) * sum of masses.
-4. The paths on which the camera sees an emitter directly or through specular bounces alone
-   (E L, E S+ L) are path traced apart at direct_spp samples per pixel (specular_image): the
-   chains, their b and their starts leave them out (bdpt.h path_specular_only). Only a lens
-   perturbation or a whole new path could move such a chain, and they are bright (on
-   glass-enclosed, a lamp seen through a window, 45% of the image mean), so they took as
-   large a share of the chains and mutations.
+4. A side part is path traced apart at direct_spp samples per pixel (side_image); the
+   chains, their b and their starts leave it out:
+   - the paths on which the camera sees an emitter directly or through specular bounces
+     alone (E L, E S+ L; bdpt.h path_specular_only). Only a lens perturbation or a whole new
+     path could move such a chain, and they are bright (on glass-enclosed, a lamp seen
+     through a window, 45% of the image mean), so they took as large a share of the chains
+     and mutations;
+   - the share 1 - h of the paths whose first edge between non-delta vertices is shorter
+     than d0 = short_edge x the scene's radius (bdpt.h path_short_edge_h): the chains'
+     target is f h, bounded where f's 1 / d^2 is not. Where two walls meet, chains sat on
+     such paths for thousands of mutations on one pixel: the box's edges were most of the
+     top error pixels of glass-enclosed.
 """
 from __future__ import annotations
 
@@ -290,21 +296,23 @@ def check_paths(ctx, cap: int, n: int, seed: int = 0) -> np.ndarray:
     same recomputed from the sample's path by pmlt.h (f, densities, BDPT's MIS weight),
     its strategy s and its vertex count (kernel pmlt_check, g = 1): the two must agree."""
     prg = ctx.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap})
-    target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=2, n_depths=cap - 1)
+    target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=2, n_depths=cap - 1, short_edge=0.0)
     chains = PathChains(ctx.device, prg, target, 1, cap, seed, film_size=(ctx.packed.width, ctx.packed.height))
     return chains.check(_u32_key(seed, RNG_BOOTSTRAP), 0, n)
 
 
-def specular_image(ctx, job, spp: int, seed: int, cap: int, rr_depth: int) -> np.ndarray:
-    """The paths the chains leave out, on which the camera sees an emitter directly or
-    through specular bounces alone (E L, E S+ L; bdpt.h path_specular_only): path traced
-    apart (path.h MLT_PATH_SPECULAR_ONLY), on the render's devices or cluster (without its
-    checkpoint: the result goes into the mlt checkpoint)."""
+def side_image(ctx, job, spp: int, seed: int, cap: int, rr_depth: int, short_edge: float) -> np.ndarray:
+    """The part of path space the chains leave out: the paths on which the camera sees an
+    emitter directly or through specular bounces alone (E L, E S+ L; bdpt.h
+    path_specular_only), and the share 1 - h of the paths whose first edge between non-delta
+    vertices is shorter than short_edge (bdpt.h path_short_edge_h). Path traced apart (path.h
+    MLT_PATH_MLT_SIDE), on the render's devices or cluster (without its checkpoint: the
+    result goes into the mlt checkpoint)."""
     from mltcl.integrators import units
     from mltcl.integrators.path import PathSettings, run_path
     with units.side_pass(ctx, job):
         return run_path(ctx, PathSettings(spp=spp, seed=seed, max_depth=cap, rr_depth=rr_depth),
-                        specular_only=True).image
+                        mlt_side=short_edge).image
 
 
 def morton2(x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -403,15 +411,18 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
         raise ParameterError("mlt renders on one device (--device with one index)")
     t_start = _time.perf_counter()
     depths = list(range(2, cap + 1))
-    direct = specular_image(ctx, job, int(settings.direct_spp), seed, cap, rr_depth) if job.resume is None else None
+    world = world_sphere(ctx.scene)
+    short_edge = float(settings.short_edge) * float(world[3])
+    direct = (side_image(ctx, job, int(settings.direct_spp), seed, cap, rr_depth, short_edge)
+              if job.resume is None else None)
     result = RenderResult(image=None)
     if not depths:                    # max_depth 1: the camera sees the emitters, nothing else
         result.image = direct
-        result.stats = _stats(settings, seed, n_chains, 0, None, {}, {}, [], 0, _time.perf_counter() - t_start, cap)
+        result.stats = _stats(settings, seed, n_chains, 0, None, {}, {}, [], 0, _time.perf_counter() - t_start, cap,
+                              short_edge)
         return result
     prg = ctx.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap})
-    world = world_sphere(ctx.scene)
-    target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world, depth_lo=depths[0], n_depths=len(depths))
+    target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world, depth_lo=depths[0], n_depths=len(depths), short_edge=short_edge)
     chains = PathChains(dev, prg, target, n_chains, cap, seed, film_size=(w, h))
     chains.kinds.update(p_lens=p_lens, p_caustic=p_caustic, lens_r1=0.1,
                         lens_r2=float(np.sqrt(0.05 * w * h / np.pi)),
@@ -423,7 +434,7 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
         bd_mean, bd_var, _ = length_means(ctx, cap, NORM_SAMPLES, seed, rr_depth, min_seconds=NORM_TIME_SHARE * budget_s,
                                           max_seconds=NORM_TIME_SHARE_MAX * budget_s, rel_se=NORM_REL_SE,
                                           max_samples=norm_max_samples(settings, w * h), importance=chains.g,
-                                          skip_specular=True)
+                                          skip_specular=True, short_edge=short_edge)
     film, budget = chain_film_budget(ctx, settings, progress, t_start)
     failures = 0
     if job.resume is None:
@@ -470,7 +481,7 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
     result.image = (image + direct).astype(np.float32)
     el = _time.perf_counter() - t_start + ckpts.seconds_before
     result.stats = _stats(settings, seed, n_chains, int(extra["boot_scalars"][0]), chains, b_k, b_se, depths,
-                          failures, el, cap)
+                          failures, el, cap, short_edge)
     result.stats["autocorrelation"] = acf.as_dict()
     share, share_se = chains.length_share()
     for d in result.stats["depths"]:        # where the chains were, against b_k / b
@@ -484,14 +495,14 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
     return result
 
 
-def _stats(settings, seed, n_chains, n_boot, chains, b_k, b_se, depths, failures, seconds, cap) -> dict:
+def _stats(settings, seed, n_chains, n_boot, chains, b_k, b_se, depths, failures, seconds, cap, short_edge) -> dict:
     w_h = None
     st = {"integrator": "mlt", "seed": seed, "seconds": seconds, "chains": n_chains, "bootstrap_samples": n_boot,
           "b": float(sum(b_k.values())), "b_se": float(np.sqrt(sum(v * v for v in b_se.values()))),
           "depths": [{"depth": k, "b": b_k[k], "b_se": b_se[k]} for k in depths],
           "start_failures": failures, "direct_spp": int(settings.direct_spp), "max_depth": settings.max_depth,
           "max_depth_effective": cap, "p_lens": float(settings.p_lens), "p_caustic": float(settings.p_caustic),
-          "target": settings.target}
+          "target": settings.target, "short_edge_d0": short_edge}
     kinds = {}
     mutations = 0
     if chains is not None:

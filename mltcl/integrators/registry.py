@@ -325,9 +325,14 @@ MLT = IntegratorSpec(
                 must="in [0, 1]", metavar="P"),
         _int("restart", None, "restart every chain from a fresh bootstrap after this many mutations per chain "
                               "(default: never)", metavar="M"),
-        _int("direct_spp", 16, "samples per pixel of the path-traced paths on which the camera sees an emitter "
-                               "directly or through specular bounces alone (E L, E S+ L), rendered apart from "
-                               "the chains"),
+        _int("direct_spp", 64, "samples per pixel of the path-traced part rendered apart from the chains: the "
+                               "paths on which the camera sees an emitter directly or through specular bounces "
+                               "alone (E L, E S+ L), and the share 1 - h of the paths with a short edge"),
+        Setting("short_edge", float, 0.02, "length d0, as a fraction of the radius of a sphere around the scene, "
+                                           "below which a path's first edge between non-delta vertices makes it "
+                                           "partly the path tracer's: the chains take the share h = "
+                                           "smoothstep(d / d0) (0: none)", minimum=0.0, must="0 or more",
+                metavar="F"),
         _pos_float("caustic_theta1", 1e-4, "smallest caustic perturbation angle (radians)", metavar="RAD"),
         _pos_float("caustic_theta2", 0.1, "largest caustic perturbation angle (radians)", metavar="RAD"),
         # 60 s, seeds 1, 2, relMSE luminance -> relative: slit 0.090, 0.035 -> 0.117, 0.048 (image mean
@@ -345,7 +350,9 @@ MLT = IntegratorSpec(
                           "the chains' recorded weight at that length (chain_share; it estimates b_k / b) with its "
                           "standard error over the chains (chain_share_se)"),
            Stat("start_failures", "chains whose start path did not evaluate again (they record nothing)"),
-           Stat("direct_spp", "samples per pixel of the paths E L and E S+ L, path traced apart from the chains"),
+           Stat("direct_spp", "samples per pixel of the part path traced apart from the chains (E L, E S+ L, "
+                              "and 1 - h of the paths with a short edge)"),
+           Stat("short_edge_d0", "the short-edge split's length d0 in scene units (0: none)"),
            Stat("max_depth_effective", "the path-length capacity compiled (max_depth, or 32 for -1)"),
            Stat("p_lens", "lens perturbation probability"), Stat("p_caustic", "caustic perturbation probability"),
            Stat("target", "the chains' target (relative or luminance)"),

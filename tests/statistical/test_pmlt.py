@@ -53,7 +53,7 @@ def test_path_f_and_densities_match_bdpt(device, name):
 
 def test_specular_paths_are_the_path_tracers_and_left_out_of_b(device):
     # mlt splits the image: the paths E L and E S+ L (the camera sees an emitter through
-    # specular bounces alone) are path traced (specular_image), every other path is the
+    # specular bounces alone) are path traced (side_image), every other path is the
     # chains', whose b leaves those out (length_means skip_specular). On glass-enclosed,
     # where the lamp is seen through the window and its glass ball (45% of the image mean),
     # the two parts must add up to BDPT's whole within 4 standard errors (BDPT's, 1.1% of
@@ -61,7 +61,7 @@ def test_specular_paths_are_the_path_tracers_and_left_out_of_b(device):
     # twice or lost is 45% off. Measured: -1.3% and -0.6% at 2^19 samples (0.8 and 0.4 SE).
     from mltcl.integrators import units
     from mltcl.integrators.bdpt import length_means
-    from mltcl.integrators.pmlt import specular_image
+    from mltcl.integrators.pmlt import side_image
     from mltcl.render import RenderContext
     sc = _scene("glass-enclosed", 32)
     ctx = RenderContext(sc, device)
@@ -69,13 +69,41 @@ def test_specular_paths_are_the_path_tracers_and_left_out_of_b(device):
     whole, var_w, _ = length_means(ctx, cap, 1 << 19, 3, 5)
     chains, var_c, _ = length_means(ctx, cap, 1 << 19, 4, 5, skip_specular=True)
     assert whole[0] == chains[0] == 0                    # the camera sees no emitter but through glass
-    spec = [float(np.mean(specular_image(ctx, units.job_of(ctx), 512, s, cap, 5) @ LUM)) for s in (1, 2)]
+    spec = [float(np.mean(side_image(ctx, units.job_of(ctx), 512, s, cap, 5, 0.0) @ LUM)) for s in (1, 2)]
     spec_mean = float(np.mean(spec))
     split = spec_mean + chains.sum()
     se = np.sqrt(var_w.sum() + var_c.sum() + (spec[0] - spec[1]) ** 2 / 4)
     assert se < 0.02 * whole.sum(), (se, whole.sum())
     assert abs(split - whole.sum()) < 4 * se, (split, whole.sum(), se, spec)
     assert 0.3 < spec_mean / whole.sum() < 0.6, (spec_mean, whole.sum())      # what the split is about
+
+
+def test_short_edge_paths_are_split_between_the_path_tracer_and_the_chains(device):
+    # A path whose first edge between non-delta vertices is shorter than d0 is the chains'
+    # by h = smoothstep(d / d0) and the path tracer's by 1 - h: path.h (MLT_PATH_MLT_SIDE)
+    # and bdpt.cl (b: length_means short_edge) each find that edge on their own, through
+    # BSDF-sampled edges, next-event edges to the light (s = 1) and light-tracing paths
+    # (t = 1). On cbox at d0 = the scene's radius (most first edges are shorter), the parts
+    # must add up to BDPT's whole within 4 standard errors (1% of the whole), and the
+    # short-edge part must be large (measured 12% of the whole) so that a part lost or
+    # counted twice fails. Measured: side + chains - whole = -0.4% (0.4 SE).
+    from mltcl.integrators import units
+    from mltcl.integrators.bdpt import length_means, world_sphere
+    from mltcl.integrators.pmlt import side_image
+    from mltcl.render import RenderContext
+    sc = _scene("cbox", 32)
+    ctx = RenderContext(sc, device)
+    cap, d0 = 6, float(world_sphere(sc)[3])
+    whole, var_w, _ = length_means(ctx, cap, 1 << 19, 3, 5)
+    chains, var_c, _ = length_means(ctx, cap, 1 << 19, 4, 5, skip_specular=True, short_edge=d0)
+    chains0, _, _ = length_means(ctx, cap, 1 << 19, 4, 5, skip_specular=True)
+    side = [float(np.mean(side_image(ctx, units.job_of(ctx), 512, s, cap, 5, d0) @ LUM)) for s in (1, 2)]
+    side_mean = float(np.mean(side))
+    split = side_mean + chains[1:].sum()           # the chains' lengths are 2 and more: E L is the side's
+    se = np.sqrt(var_w.sum() + var_c[1:].sum() + (side[0] - side[1]) ** 2 / 4)
+    assert se < 0.015 * whole.sum(), (se, whole.sum())
+    assert abs(split - whole.sum()) < 4 * se, (split, whole.sum(), se, side)
+    assert (chains0[1:].sum() - chains[1:].sum()) / whole.sum() > 0.08, (chains0, chains, whole.sum())
 
 
 def _runs(name, R, kw, seed0, spp):
@@ -91,6 +119,9 @@ def _runs(name, R, kw, seed0, spp):
     # resampled by g Y / p, mass b f / (g Y) (a g missing from any one of them moves the tiles)
     ("cbox-spheres", dict(p_lens=0.3, p_caustic=0.5, target="relative")),
     ("glass-ball", dict(p_lens=0.6, p_caustic=0.2)),   # E S D S L: multi-chain lens perturbations
+    # the chains' f h with a large short-edge split (pmlt.h pmlt_eval): an h there unlike
+    # b's or the path tracer's moves light between the corners' tiles and the rest
+    ("cbox", dict(p_lens=0.5, p_caustic=0.0, short_edge=1.0)),
 ])
 def test_mlt_matches_reference(device, name, kw):
     # R = 8 independent runs of 32 mutations per pixel (own bootstrap and b each). Image
