@@ -6,8 +6,7 @@
  * contribution times 1 for a path on which the camera sees an emitter directly or through
  * delta bounces alone (E S* L, bdpt.h path_specular_only), else 1 - h (bdpt.h
  * path_short_edge_h with d0 = short_edge; h = 1 when short_edge is 0). A walk ends as soon
- * as its every later contribution would weigh 0 (its first edge between non-delta vertices
- * is d0 or longer). short_edge is unused otherwise. */
+ * as its every later contribution would weigh 0. short_edge is unused otherwise. */
 #ifndef MLT_PATH_H
 #define MLT_PATH_H
 
@@ -24,8 +23,10 @@ MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_
 #ifdef MLT_PATH_MLT_SIDE
     int specular = 1;          /* every vertex so far is a delta event */
     int prev_non_delta = 0;    /* the previous vertex is a non-delta surface vertex */
-    int h_known = 0;           /* the first edge between non-delta vertices is behind (h_path) */
-    float h_path = 1.0f;
+    int pending = 0;           /* the first edge between non-delta vertices ends at the previous
+                                  vertex: h_pending, if this vertex turns out delta */
+    int h_known = 0;           /* h of every later contribution is h_path */
+    float h_pending = 1.0f, h_path = 1.0f;
 #else
     (void)short_edge;
 #endif
@@ -36,7 +37,7 @@ MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_
                 float pdf_l;
                 float3 Le = infinite_eval(sc, sc->env_light, ray.d, &pdf_l);
 #ifdef MLT_PATH_MLT_SIDE
-                Le *= specular ? 1.0f : 1.0f - h_path;     /* an infinite emitter ends no such edge */
+                Le *= specular ? 1.0f : h_known ? 1.0f - h_path : 0.0f;
 #endif
                 L += beta * Le * (prev_delta ? 1.0f : mis_balance(prev_pdf_w, pdf_l));
             }
@@ -45,14 +46,14 @@ MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_
         Surface s = surface_at(sc, &ray, &h);
         float3 wi_w = -ray.d;
 #ifdef MLT_PATH_MLT_SIDE
-        /* h if the edge arriving here is the path's first between non-delta vertices */
-        float h_edge = h_known ? h_path
-                     : prev_non_delta && short_edge > 0.0f ? short_edge_h(mlt_length(s.p - prev_p), short_edge) : 1.0f;
+        /* the side's share of a path ending here (as an emitter, or by next-event estimation
+         * from this non-delta vertex: h = 1 unless h is known) */
+        float side_w = specular ? 1.0f : h_known ? 1.0f - h_path : 0.0f;
 #endif
         if (s.light != NULL_INDEX && !(depth == 0u && hide)) {
             float3 Le = area_emitted(sc, s.light, s.ns, wi_w);
 #ifdef MLT_PATH_MLT_SIDE
-            Le *= specular ? 1.0f : 1.0f - h_edge;
+            Le *= side_w;
 #endif
             if (max3(Le) > 0.0f) {
                 float w = 1.0f;
@@ -72,11 +73,7 @@ MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_
             LightSample ls = light_sample(sc, s.p, ray.time, u[PSS_V_LIGHT_SEL],
                                           (float2)(u[PSS_V_LIGHT_U], u[PSS_V_LIGHT_V]));
 #ifdef MLT_PATH_MLT_SIDE
-            /* this vertex is non-delta on the path: the edge arriving here counts, else the
-             * one to the light when it ends on a surface */
-            float h_nee = h_known || prev_non_delta ? h_edge
-                        : !ls.delta && ls.dist < MLT_INF && short_edge > 0.0f ? short_edge_h(ls.dist, short_edge) : 1.0f;
-            ls.Li *= 1.0f - h_nee;
+            ls.Li *= h_known ? 1.0f - h_path : 0.0f;     /* never specular: this vertex is not */
 #endif
             if (ls.pdf_w > 0.0f && max3(ls.Li) > 0.0f) {
                 float bsdf_pdf;
@@ -99,14 +96,19 @@ MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_
         BsdfSample bs = bsdf_sample(sc, m, s.uv, wi, u[PSS_V_LOBE], (float2)(u[PSS_V_BSDF_U], u[PSS_V_BSDF_V]));
         if (bs.pdf_w <= 0.0f || max3(bs.weight) <= 0.0f) break;
 #ifdef MLT_PATH_MLT_SIDE
-        if (bs.delta) {
-            if (!h_known) prev_non_delta = 0;
-        } else {
-            if (!h_known && prev_non_delta) { h_known = 1; h_path = h_edge; }
-            specular = 0;
-            prev_non_delta = 1;
-            if (!(short_edge > 0.0f) || (h_known && h_path >= 1.0f)) break;    /* the rest weighs 0 */
+        if (!h_known) {
+            if (pending) {                       /* a b S ...: split; a b D ...: the chains' */
+                h_known = 1;
+                h_path = bs.delta ? h_pending : 1.0f;
+            } else if (!bs.delta && prev_non_delta) {
+                h_pending = short_edge > 0.0f ? short_edge_h(mlt_length(s.p - prev_p), short_edge) : 1.0f;
+                pending = h_pending < 1.0f;
+                h_known = !pending;
+            }
+            prev_non_delta = !bs.delta;
         }
+        if (!bs.delta) specular = 0;
+        if ((!specular && !(short_edge > 0.0f)) || (h_known && h_path >= 1.0f)) break;   /* the rest weighs 0 */
 #endif
         float3 wo_w = frame_to_world(&s.frame, bs.wo);
         beta *= bs.weight;

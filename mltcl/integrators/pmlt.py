@@ -21,11 +21,12 @@ Pipeline:
      path could move such a chain, and they are bright (on glass-enclosed, a lamp seen
      through a window, 45% of the image mean), so they took as large a share of the chains
      and mutations;
-   - the share 1 - h of the paths whose first edge between non-delta vertices is shorter
-     than d0 = short_edge x the scene's radius (bdpt.h path_short_edge_h): the chains'
-     target is f h, bounded where f's 1 / d^2 is not. Where two walls meet, chains sat on
-     such paths for thousands of mutations on one pixel: the box's edges were most of the
-     top error pixels of glass-enclosed.
+   - the share 1 - h of the paths whose first edge between non-delta vertices a b is
+     followed by a delta vertex (a b S ...) and shorter than d0 = short_edge x the scene's
+     radius (bdpt.h path_short_edge_h): the chains' target is f h, bounded where f's 1 / d^2
+     is not. Where two walls meet, chains sat on such paths for thousands of mutations on
+     one pixel (a new b must be sampled from a, and the specular tail after b found again):
+     the box's edges held most of the top error pixels of glass-enclosed.
 """
 from __future__ import annotations
 
@@ -291,12 +292,14 @@ class Autocorrelation:
         return {"lag_mutations": self.lags / self.n, "film_x": float(r[0]), "film_y": float(r[1]), "log_I": float(r[2])}
 
 
-def check_paths(ctx, cap: int, n: int, seed: int = 0) -> np.ndarray:
+def check_paths(ctx, cap: int, n: int, seed: int = 0, short_edge: float = 0.0) -> np.ndarray:
     """(n, PMLT_CHECK.floats) per MMLT bootstrap sample of paths of 2 .. cap segments: MMLT's target I, the
-    same recomputed from the sample's path by pmlt.h (f, densities, BDPT's MIS weight),
-    its strategy s and its vertex count (kernel pmlt_check, g = 1): the two must agree."""
+    same recomputed from the sample's path by pmlt.h (f, densities, BDPT's MIS weight; times
+    h with short_edge > 0, bdpt.h path_short_edge_h), its strategy s and its vertex count
+    (kernel pmlt_check, g = 1): the two must agree."""
     prg = ctx.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap})
-    target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=2, n_depths=cap - 1, short_edge=0.0)
+    target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=2, n_depths=cap - 1,
+                              short_edge=short_edge)
     chains = PathChains(ctx.device, prg, target, 1, cap, seed, film_size=(ctx.packed.width, ctx.packed.height))
     return chains.check(_u32_key(seed, RNG_BOOTSTRAP), 0, n)
 
@@ -305,7 +308,8 @@ def side_image(ctx, job, spp: int, seed: int, cap: int, rr_depth: int, short_edg
     """The part of path space the chains leave out: the paths on which the camera sees an
     emitter directly or through specular bounces alone (E L, E S+ L; bdpt.h
     path_specular_only), and the share 1 - h of the paths whose first edge between non-delta
-    vertices is shorter than short_edge (bdpt.h path_short_edge_h). Path traced apart (path.h
+    vertices is followed by a delta vertex and shorter than short_edge (bdpt.h
+    path_short_edge_h). Path traced apart (path.h
     MLT_PATH_MLT_SIDE), on the render's devices or cluster (without its checkpoint: the
     result goes into the mlt checkpoint)."""
     from mltcl.integrators import units

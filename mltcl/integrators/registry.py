@@ -329,10 +329,10 @@ MLT = IntegratorSpec(
                                "paths on which the camera sees an emitter directly or through specular bounces "
                                "alone (E L, E S+ L), and the share 1 - h of the paths with a short edge"),
         Setting("short_edge", float, 0.02, "length d0, as a fraction of the radius of a sphere around the scene, "
-                                           "below which a path's first edge between non-delta vertices makes it "
-                                           "partly the path tracer's: the chains take the share h = "
-                                           "smoothstep(d / d0) (0: none)", minimum=0.0, must="0 or more",
-                metavar="F"),
+                                           "below which a path's first edge between non-delta vertices, when a "
+                                           "delta vertex follows it, makes the path partly the path tracer's: "
+                                           "the chains take the share h = smoothstep(d / d0) (0: none)",
+                minimum=0.0, must="0 or more", metavar="F"),
         _pos_float("caustic_theta1", 1e-4, "smallest caustic perturbation angle (radians)", metavar="RAD"),
         _pos_float("caustic_theta2", 0.1, "largest caustic perturbation angle (radians)", metavar="RAD"),
         # 60 s, seeds 1, 2, relMSE luminance -> relative: slit 0.090, 0.035 -> 0.117, 0.048 (image mean

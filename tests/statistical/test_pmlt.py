@@ -79,31 +79,61 @@ def test_specular_paths_are_the_path_tracers_and_left_out_of_b(device):
 
 
 def test_short_edge_paths_are_split_between_the_path_tracer_and_the_chains(device):
-    # A path whose first edge between non-delta vertices is shorter than d0 is the chains'
-    # by h = smoothstep(d / d0) and the path tracer's by 1 - h: path.h (MLT_PATH_MLT_SIDE)
-    # and bdpt.cl (b: length_means short_edge) each find that edge on their own, through
-    # BSDF-sampled edges, next-event edges to the light (s = 1) and light-tracing paths
-    # (t = 1). On cbox at d0 = the scene's radius (most first edges are shorter), the parts
-    # must add up to BDPT's whole within 4 standard errors (1% of the whole), and the
-    # short-edge part must be large (measured 12% of the whole) so that a part lost or
-    # counted twice fails. Measured: side + chains - whole = -0.4% (0.4 SE).
+    # A path whose first edge between non-delta vertices is followed by a delta vertex (a b
+    # S ...) and shorter than d0 is the chains' by h = smoothstep(d / d0), the path tracer's
+    # by 1 - h: path.h (MLT_PATH_MLT_SIDE) and bdpt.cl (b: length_means short_edge) each find
+    # that edge on their own. On glass-enclosed (E S S D D S L: the lamp in its glass ball)
+    # at d0 = 4 x the scene's radius, the parts must add up to BDPT's whole within 4
+    # standard errors (1.5% of the whole), and the short-edge part must be large (measured
+    # 11% of the whole; 3.7% at d0 = the radius) so that a part lost or counted twice
+    # fails. Measured: side + chains - whole = -0.4% (0.2 SE).
     from mltcl.integrators import units
     from mltcl.integrators.bdpt import length_means, world_sphere
     from mltcl.integrators.pmlt import side_image
     from mltcl.render import RenderContext
-    sc = _scene("cbox", 32)
+    sc = _scene("glass-enclosed", 32)
     ctx = RenderContext(sc, device)
-    cap, d0 = 6, float(world_sphere(sc)[3])
+    cap, d0 = 10, 4.0 * float(world_sphere(sc)[3])
     whole, var_w, _ = length_means(ctx, cap, 1 << 19, 3, 5)
     chains, var_c, _ = length_means(ctx, cap, 1 << 19, 4, 5, skip_specular=True, short_edge=d0)
     chains0, _, _ = length_means(ctx, cap, 1 << 19, 4, 5, skip_specular=True)
     side = [float(np.mean(side_image(ctx, units.job_of(ctx), 512, s, cap, 5, d0) @ LUM)) for s in (1, 2)]
-    side_mean = float(np.mean(side))
-    split = side_mean + chains[1:].sum()           # the chains' lengths are 2 and more: E L is the side's
-    se = np.sqrt(var_w.sum() + var_c[1:].sum() + (side[0] - side[1]) ** 2 / 4)
-    assert se < 0.015 * whole.sum(), (se, whole.sum())
+    spec = [float(np.mean(side_image(ctx, units.job_of(ctx), 512, s, cap, 5, 0.0) @ LUM)) for s in (1, 2)]
+    split = float(np.mean(side)) + chains.sum()
+    se = np.sqrt(var_w.sum() + var_c.sum() + (side[0] - side[1]) ** 2 / 4)
+    assert se < 0.02 * whole.sum(), (se, whole.sum())
     assert abs(split - whole.sum()) < 4 * se, (split, whole.sum(), se, side)
-    assert (chains0[1:].sum() - chains[1:].sum()) / whole.sum() > 0.08, (chains0, chains, whole.sum())
+    short = (chains0.sum() - chains.sum()) / whole.sum()
+    assert short > 0.08, (chains0, chains, whole.sum())
+    # the side pass's short-edge part is the chains' loss, within the same errors
+    assert abs(float(np.mean(side)) - float(np.mean(spec)) - (chains0.sum() - chains.sum())) < 4 * se, (side, spec)
+
+
+def test_the_chains_weigh_short_edge_paths_by_the_h_of_b(device):
+    # The chains' f h (pmlt.h pmlt_eval) must be the f h whose integral b is (bdpt.cl's
+    # path_short_edge_h): the bootstrap's start weights with and without the split, over the
+    # same 2^20 paths, must shrink in the ratio BDPT's b does (glass-enclosed, d0 = 4 x the
+    # radius: measured 0.795 +- 0.014 against 0.788 +- 0.014; without h the ratio is 1), and
+    # every path's weight by a factor h in [0, 1].
+    from mltcl.device.constants import PMLT_CHECK as CHECK
+    from mltcl.integrators.bdpt import length_means, world_sphere
+    from mltcl.integrators.pmlt import check_paths
+    from mltcl.render import RenderContext
+    sc = _scene("glass-enclosed", 32)
+    ctx = RenderContext(sc, device)
+    cap, d0, n = 10, 4.0 * float(world_sphere(sc)[3]), 1 << 20
+    w0 = check_paths(ctx, cap, n, 7)[:, CHECK["weight"]].astype(np.float64)
+    wh = check_paths(ctx, cap, n, 7, d0)[:, CHECK["weight"]].astype(np.float64)
+    h = wh[w0 > 0] / w0[w0 > 0]
+    assert h.min() >= 0 and h.max() <= 1 + 1e-5 and 0.05 < np.mean(h < 1 - 1e-5) < 0.5, (h.min(), h.max())
+    r_boot = wh.sum() / w0.sum()
+    se_boot = np.sqrt(np.var(wh - r_boot * w0) / n) / w0.mean()
+    b_h, var_h, _ = length_means(ctx, cap, 1 << 19, 4, 5, skip_specular=True, short_edge=d0)
+    b_0, var_0, _ = length_means(ctx, cap, 1 << 19, 4, 5, skip_specular=True)
+    r_bdpt = b_h.sum() / b_0.sum()
+    se_bdpt = np.sqrt(var_h.sum() + r_bdpt ** 2 * var_0.sum()) / b_0.sum()
+    assert r_bdpt < 0.9, r_bdpt
+    assert abs(r_boot - r_bdpt) < 4 * np.hypot(se_boot, se_bdpt), (r_boot, se_boot, r_bdpt, se_bdpt)
 
 
 def _runs(name, R, kw, seed0, spp):
@@ -119,9 +149,6 @@ def _runs(name, R, kw, seed0, spp):
     # resampled by g Y / p, mass b f / (g Y) (a g missing from any one of them moves the tiles)
     ("cbox-spheres", dict(p_lens=0.3, p_caustic=0.5, target="relative")),
     ("glass-ball", dict(p_lens=0.6, p_caustic=0.2)),   # E S D S L: multi-chain lens perturbations
-    # the chains' f h with a large short-edge split (pmlt.h pmlt_eval): an h there unlike
-    # b's or the path tracer's moves light between the corners' tiles and the rest
-    ("cbox", dict(p_lens=0.5, p_caustic=0.0, short_edge=1.0)),
 ])
 def test_mlt_matches_reference(device, name, kw):
     # R = 8 independent runs of 32 mutations per pixel (own bootstrap and b each). Image
