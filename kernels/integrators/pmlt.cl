@@ -155,8 +155,8 @@ __kernel MLT_KERNEL_HINT void pmlt_check(MLT_KARGS_pmlt_check)
     int nz, specular;
     float2 film = (float2)(0.0f);
     uint i = index_base + gid;
-    float mine = pmlt_boot_sample(&sc, world, short_edge, film_scale, key, i, MLT_TARGET_TAG(i), &I_mmlt, &s, &nz, &film,
-                                  &specular);
+    float mine = pmlt_boot_sample(&sc, world, short_edge, film_scale, key, i, MLT_TARGET_TAG(i), &I_mmlt, &s, &nz,
+                                  &film, &specular);
     __global float* row = out + PMLT_CHECK_FLOATS * gid;
     row[PMLT_CHECK_I_MMLT] = I_mmlt;
     row[PMLT_CHECK_WEIGHT] = mine > 0.0f ? mine * importance[camera_film_pixel(sc.cam, film)] : 0.0f;

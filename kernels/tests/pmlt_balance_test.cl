@@ -368,7 +368,8 @@ __kernel MLT_KERNEL_HINT void pmlt_balance_test(MLT_KARGS_pmlt_balance_test)
     float time = chain_time[c];
     LogRgb fx, fy;
     float2 film_x = (float2)(0.0f), film_y = (float2)(0.0f);
-    float log_Ix = pmlt_eval(&sc, world, short_edge, time, x, nx, &fx, &film_x, pcx, plx) ? logrgb_log_I(&fx) : PMLT_NEG_INF;
+    float log_Ix = pmlt_eval(&sc, world, short_edge, time, x, nx, &fx, &film_x, pcx, plx) ? logrgb_log_I(&fx)
+                                                                                           : PMLT_NEG_INF;
     o[3] = log_Ix; o[20] = film_x.x; o[21] = film_x.y;
     if (log_Ix == PMLT_NEG_INF) return;
     int max_v = min((int)max_vertices, (int)PMLT_MAX_V);
@@ -410,7 +411,8 @@ __kernel MLT_KERNEL_HINT void pmlt_balance_test(MLT_KARGS_pmlt_balance_test)
     if (!made) return;
     o[0] = 1.0f;
     o[2] = (float)ny;
-    float log_Iy = pmlt_eval(&sc, world, short_edge, time_y, y, ny, &fy, &film_y, pcy, ply) ? logrgb_log_I(&fy) : PMLT_NEG_INF;
+    float log_Iy = pmlt_eval(&sc, world, short_edge, time_y, y, ny, &fy, &film_y, pcy, ply) ? logrgb_log_I(&fy)
+                                                                                               : PMLT_NEG_INF;
     o[4] = log_Iy;
     if (log_Iy == PMLT_NEG_INF) return;
     o[0] = 2.0f;

@@ -503,7 +503,8 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
     steps = pss_steps(settings, n_dims, w, h, film_x)
 
     def target_of(c):
-        return MMLT_TARGET.bind(scene=c.scene_args, world=world, depth_lo=depths[0], n_depths=len(depths), short_edge=0.0)
+        return MMLT_TARGET.bind(scene=c.scene_args, world=world, depth_lo=depths[0], n_depths=len(depths),
+                                short_edge=0.0)
 
     # picklable: cluster workers build their own engines (mltcl/cluster_mlt.py)
     make = functools.partial(make_engine, cap=cap, depth_lo=depths[0], n_depths=len(depths), world=world,

@@ -426,7 +426,8 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
                               short_edge)
         return result
     prg = ctx.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap})
-    target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world, depth_lo=depths[0], n_depths=len(depths), short_edge=short_edge)
+    target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world, depth_lo=depths[0], n_depths=len(depths),
+                              short_edge=short_edge)
     chains = PathChains(dev, prg, target, n_chains, cap, seed, film_size=(w, h))
     chains.kinds.update(p_lens=p_lens, p_caustic=p_caustic, lens_r1=0.1,
                         lens_r2=float(np.sqrt(0.05 * w * h / np.pi)),

@@ -79,7 +79,8 @@ def _proposals(dev, scene_name):
     sc.camera.width = sc.camera.height = RES
     ctx = RenderContext(sc, dev)
     prg = ctx.program("tests/pmlt_balance_test.cl", {"MLT_BDPT_MAX_DEPTH": CAP})
-    target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=2, n_depths=CAP - 1, short_edge=0.0)
+    target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=2, n_depths=CAP - 1,
+                              short_edge=0.0)
     chains = PathChains(dev, prg, target, N_CHAINS, CAP, SEED, film_size=(RES, RES))   # importance all 1: I = Y(f)
     chains.kinds.update(KINDS)
     n_dims = layout(dev, prg)[0]
