@@ -466,6 +466,7 @@ def cli_settings() -> List[Tuple[Setting, List[str]]]:
 
 
 def _add_flag(p, s: Setting, help: str) -> None:
+    help = help.replace("%", "%%")      # argparse %-formats help texts ("10% of" is no format)
     if s.type is bool:
         p.add_argument(s.cli_flag, dest=s.name, action="store_true", default=None, help=help)
         p.add_argument("--no-" + s.cli_flag[2:], dest=s.name, action="store_false", help="do not")

@@ -189,3 +189,16 @@ def test_subprocess_exit_codes(tmp_path):
                         "-o", str(tmp_path / "m.exr")], capture_output=True, text=True, env=env, timeout=300)
     assert p.returncode == 1
     assert p.stderr.startswith("mltcl: error:") and "Traceback" not in p.stderr
+
+
+def test_every_command_prints_its_help(capsys):
+    # argparse %-formats help texts: a setting's "10% of" once made `mltcl render --help`
+    # an internal error (TypeError: %o format)
+    from mltcl.cli import build_parser
+    parser = build_parser()
+    commands = next(a for a in parser._actions if a.dest == "command").choices
+    assert "render" in commands
+    for name in [None, *commands]:
+        code, out, err = run(capsys, *(["--help"] if name is None else [name, "--help"]))
+        assert code == 0, (name, err)
+        assert "usage:" in out and "internal error" not in out + err, (name, err)
