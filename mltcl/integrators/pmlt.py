@@ -309,9 +309,8 @@ def side_image(ctx, job, spp: int, seed: int, cap: int, rr_depth: int, short_edg
     emitter directly or through specular bounces alone (E L, E S+ L; bdpt.h
     path_specular_only), and the share 1 - h of the paths whose first edge between non-delta
     vertices is followed by a delta vertex and shorter than short_edge (bdpt.h
-    path_short_edge_h). Path traced apart (path.h
-    MLT_PATH_MLT_SIDE), on the render's devices or cluster (without its checkpoint: the
-    result goes into the mlt checkpoint)."""
+    path_short_edge_h). Path traced apart (path.h MLT_PATH_MLT_SIDE), on the render's
+    devices or cluster (without its checkpoint: the result goes into the mlt checkpoint)."""
     from mltcl.integrators import units
     from mltcl.integrators.path import PathSettings, run_path
     with units.side_pass(ctx, job):
