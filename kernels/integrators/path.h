@@ -31,13 +31,20 @@ MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_
     (void)short_edge;
 #endif
     for (uint depth = 0u;; ) {
+#ifdef MLT_PATH_MLT_SIDE
+        /* the side's share of a path that ends at the next vertex: by next-event estimation
+         * from it (it is non-delta there, so the path is not E S* L: 1 - h, h = 1 unless
+         * known), or on an emitter there (1 as well for E S* L) */
+        float side_nee = h_known ? 1.0f - h_path : 0.0f;
+        float side_end = specular ? 1.0f : side_nee;
+#endif
         Hit h = bvh_intersect(sc, &ray, 0);
         if (h.prim == NULL_INDEX) {
             if (sc->env_light != NULL_INDEX && !(depth == 0u && hide)) {
                 float pdf_l;
                 float3 Le = infinite_eval(sc, sc->env_light, ray.d, &pdf_l);
 #ifdef MLT_PATH_MLT_SIDE
-                Le *= specular ? 1.0f : h_known ? 1.0f - h_path : 0.0f;
+                Le *= side_end;
 #endif
                 L += beta * Le * (prev_delta ? 1.0f : mis_balance(prev_pdf_w, pdf_l));
             }
@@ -45,15 +52,10 @@ MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_
         }
         Surface s = surface_at(sc, &ray, &h);
         float3 wi_w = -ray.d;
-#ifdef MLT_PATH_MLT_SIDE
-        /* the side's share of a path ending here (as an emitter, or by next-event estimation
-         * from this non-delta vertex: h = 1 unless h is known) */
-        float side_w = specular ? 1.0f : h_known ? 1.0f - h_path : 0.0f;
-#endif
         if (s.light != NULL_INDEX && !(depth == 0u && hide)) {
             float3 Le = area_emitted(sc, s.light, s.ns, wi_w);
 #ifdef MLT_PATH_MLT_SIDE
-            Le *= side_w;
+            Le *= side_end;
 #endif
             if (max3(Le) > 0.0f) {
                 float w = 1.0f;
@@ -73,7 +75,7 @@ MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_
             LightSample ls = light_sample(sc, s.p, ray.time, u[PSS_V_LIGHT_SEL],
                                           (float2)(u[PSS_V_LIGHT_U], u[PSS_V_LIGHT_V]));
 #ifdef MLT_PATH_MLT_SIDE
-            ls.Li *= h_known ? 1.0f - h_path : 0.0f;     /* never specular: this vertex is not */
+            ls.Li *= side_nee;
 #endif
             if (ls.pdf_w > 0.0f && max3(ls.Li) > 0.0f) {
                 float bsdf_pdf;
