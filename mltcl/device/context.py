@@ -56,14 +56,56 @@ def _platforms() -> list:
     return list(plats)
 
 
+#: a kernel every OpenCL C compiler must build: a device whose compiler fails on it is left
+#: out (PoCL 3.0 from pip, whose LLVM 14 does not know AMD's Zen 5, targets CPU 'generic',
+#: which its own clang rejects: every build fails with "unknown target CPU 'generic'")
+_PROBE_SOURCE = "__kernel void mltcl_probe(__global int* a) { a[get_global_id(0)] = 1; }"
+#: (platform, device, version) -> None when the probe built, else the compiler's first error
+_probed: dict[tuple, str | None] = {}
+#: devices left out by the probe, as "platform: device: reason", for messages
+UNUSABLE: list[str] = []
+
+
+def _compiler_fault(plat, d) -> str | None:
+    """Why ``d``'s OpenCL C compiler cannot build kernels, or None. Only PoCL (a CPU
+    compiler that targets the host it runs on) is probed; a vendor's GPU driver is taken
+    as it is (a context per probe would cost seconds there)."""
+    if "portable computing language" not in plat.name.lower():
+        return None
+    key = (plat.name, plat.version, d.name, d.version)
+    if key not in _probed:
+        try:
+            ctx = cl.Context([d])
+            prg = cl.Program(ctx, _PROBE_SOURCE)
+            try:
+                prg.build()
+                _probed[key] = None
+            except (cl.LogicError, cl.RuntimeError, cl.Error) as e:
+                try:
+                    log = prg.get_build_info(d, cl.program_build_info.LOG)
+                except (cl.LogicError, cl.RuntimeError, cl.Error):
+                    log = ""
+                lines = [ln.strip() for ln in (log or str(e)).splitlines() if ln.strip()]
+                _probed[key] = next((ln for ln in lines if "error" in ln.lower()), lines[0] if lines else str(e))
+        except (cl.LogicError, cl.RuntimeError, cl.Error) as e:
+            _probed[key] = f"no context: {e}"
+    return _probed[key]
+
+
 def _enumerate() -> list[tuple[DeviceInfo, "cl.Device"]]:
     out: list[tuple[DeviceInfo, cl.Device]] = []
+    UNUSABLE.clear()
     for plat in _platforms():
         try:
             devs = plat.get_devices()
         except (cl.LogicError, cl.RuntimeError, cl.Error):  # DEVICE_NOT_FOUND on empty platforms
             continue
         for d in devs:
+            fault = _compiler_fault(plat, d)
+            if fault is not None:
+                UNUSABLE.append(f"{plat.name.strip()} ({plat.version.strip()}): {d.name.strip()}: "
+                                f"its compiler fails: {fault}")
+                continue
             info = DeviceInfo(
                 index=len(out),
                 platform=plat.name.strip(),
@@ -76,9 +118,19 @@ def _enumerate() -> list[tuple[DeviceInfo, "cl.Device"]]:
                 max_alloc_mib=int(d.max_mem_alloc_size) // MIB,
             )
             out.append((info, d))
+    if not out and UNUSABLE:
+        raise DeviceError("no OpenCL device can build kernels:\n" + _unusable_note() + "\n" + UNUSABLE_FIX)
     if not out:
         raise DeviceError("OpenCL platforms found but they expose no devices. " + NO_PLATFORM_MESSAGE)
     return out
+
+
+UNUSABLE_FIX = ("PoCL from pip (pocl-binary-distribution 3.0, LLVM 14) does not know the newest CPUs; "
+                "Debian's PoCL does: `apt install pocl-opencl-icd` (its platform is found beside pip's)")
+
+
+def _unusable_note() -> str:
+    return "\n".join(f"  (left out) {u}" for u in UNUSABLE)
 
 
 def list_devices() -> list[DeviceInfo]:
@@ -103,7 +155,7 @@ def _default_index(infos: Sequence[DeviceInfo]) -> int:
 def _match(spec: str | int, infos: Sequence[DeviceInfo]) -> DeviceInfo:
     def available() -> str:
         return "available devices:\n" + "\n".join(
-            f"  [{i.index}] {i.platform}: {i.name} ({i.type})" for i in infos)
+            [f"  [{i.index}] {i.platform}: {i.name} ({i.type})" for i in infos] + ([_unusable_note()] if UNUSABLE else []))
 
     if isinstance(spec, (int, np.integer)) or (isinstance(spec, str) and spec.strip().lstrip("-").isdigit()):
         idx = int(spec)
@@ -264,4 +316,6 @@ def describe_devices() -> str:
                  f"{ENV_DEVICE}=<index|substring>")
     if env and chosen is None:
         note += f"\n(warning: {ENV_DEVICE}={env!r} matches no device)"
+    if UNUSABLE:
+        note += "\n" + _unusable_note()
     return "\n".join(lines + [note])

@@ -96,6 +96,36 @@ def test_no_platform(monkeypatch, behaviour):
         select_device()
 
 
+def test_a_device_whose_compiler_fails_is_left_out(monkeypatch):
+    # pip's PoCL 3.0 (LLVM 14) on a CPU its LLVM does not know (AMD Zen 5) targets CPU
+    # 'generic', which its clang rejects: every build fails. Such a device is probed, left
+    # out of the list and named in `mltcl devices`; with none left, the error says why and
+    # what to install.
+    from mltcl.device import context
+    real = context._compiler_fault
+    devs = list_devices()
+    first = devs[0]
+
+    def first_fails(plat, d):
+        if d.name.strip() == first.name and plat.name.strip() == first.platform:
+            return "error: unknown target CPU 'generic'"
+        return real(plat, d)
+    monkeypatch.setattr(context, "_compiler_fault", first_fails)
+    n_left = len(devs) - sum(1 for d in devs if (d.name, d.platform) == (first.name, first.platform))
+    if n_left:
+        left = list_devices()
+        assert len(left) == n_left and [d.index for d in left] == list(range(n_left))
+        assert first.name not in [d.name for d in left if d.platform == first.platform]
+        assert "(left out)" in describe_devices() and "unknown target CPU" in describe_devices()
+    monkeypatch.setattr(context, "_compiler_fault", lambda plat, d: "error: unknown target CPU 'generic'")
+    with pytest.raises(DeviceError, match="no OpenCL device can build kernels") as ei:
+        select_device()
+    assert "unknown target CPU 'generic'" in str(ei.value) and "pocl-opencl-icd" in str(ei.value)
+    # the real probe passes the device the tests run on
+    monkeypatch.setattr(context, "_compiler_fault", real)
+    assert list_devices() == devs
+
+
 # ----------------------------------------------------------------- assembly
 
 def test_kernels_dir_lookup(monkeypatch, tmp_path):
