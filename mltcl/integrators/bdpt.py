@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import os
 import time as _time
-from typing import Optional
+from typing import NamedTuple, Optional
 
 import numpy as np
 import pyopencl as cl
@@ -183,13 +183,23 @@ def run_bdpt(ctx, settings: BdptSettings, progress: Optional[ProgressFn] = None)
     return result
 
 
+class LengthMeans(NamedTuple):
+    """length_means' estimate: per path length k = 1 .. cap (index k - 1) the mean over the
+    film and the variance of that mean; the samples; and the variance of the mean of the
+    sum over the lengths (not the sum of the lengths' variances: a sample that finds light
+    at one length tends to find it at the next, so the lengths covary; ajar: 1.7x the sum)."""
+    mean: np.ndarray
+    var: np.ndarray
+    n: int
+    var_total: float
+
+
 def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_seconds: float = 0.0,
                  max_seconds: float = 0.0, rel_se: float = 0.0, other_var: float = 0.0, max_samples: int = 0,
                  importance: Optional[np.ndarray] = None, skip_specular: bool = False, short_edge: float = 0.0):
     """BDPT's estimate, from at least n_samples samples (whole passes over the film) and at
     least min_seconds of rendering, of the image of each path length k = 1 .. cap integrated
-    over the film (mean luminance per pixel): returns (means, variances of the means,
-    samples), float64 arrays of length cap. Past those minimums, passes go on while the
+    over the film (mean luminance per pixel): a LengthMeans. Past those minimums, passes go on while the
     relative standard error of the sum over the lengths is above rel_se, up to max_seconds
     (or, with max_samples > 0, up to that many samples: a schedule that does not depend on
     timing) (other_var > 0: the variance of another, independent estimate of that sum, with which
@@ -247,4 +257,5 @@ def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_se
     n = done * npix
     mean = total / n
     var = np.maximum(total_sq / n - mean * mean, 0.0) / max(n - 1, 1)
-    return mean, var, n
+    var_total = max(sum_sq / n - float(mean.sum()) ** 2, 0.0) / max(n - 1, 1)
+    return LengthMeans(mean, var, n, var_total)

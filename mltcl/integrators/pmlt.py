@@ -46,7 +46,7 @@ from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
 from mltcl.integrators.bdpt import UNBOUNDED_CAP, length_means, world_sphere
 from mltcl.integrators.mlt_engine import (RNG_BOOTSTRAP, RNG_CHAIN, EngineStats, _u32_key, chain_film_budget,
                                           read_state_buffers, run_chains, systematic_resample)
-from mltcl.integrators.mmlt import (NORM_REL_SE, NORM_SAMPLES, NORM_TIME_SHARE, NORM_TIME_SHARE_MAX,
+from mltcl.integrators.mmlt import (NORM_SAMPLES, NORM_TIME_SHARE, NORM_TIME_SHARE_MAX,
                                     norm_max_samples)
 from mltcl.integrators.pssmlt import chain_job, default_chains
 
@@ -70,6 +70,15 @@ BOOT_BATCH = 1 << 18
 #: 2^21, 2^22 samples 0.046, 0.029, 0.018)
 BOOT_TIME_SHARE = 0.1
 BOOT_MAX = 1 << 23
+
+
+#: mlt's b: BDPT passes (mmlt's NORM_SAMPLES, NORM_TIME_SHARE .. NORM_TIME_SHARE_MAX) go on
+#: while b's relative standard error is above this. Looser than mmlt's NORM_REL_SE: mlt's
+#: chains are one for all lengths, their relMSE pays for b's time, and b's error barely
+#: shows in it (60 s, seed 1, 0.003 -> 0.005: glass-enclosed relMSE 0.0118 -> 0.0100, the
+#: BDPT passes 15.1 s -> 7.4 s, b's SE 0.35% -> 0.49%; slit and ajar unchanged: slit's b
+#: stays above 0.5% to the time cap, ajar's is below at the least share)
+MLT_NORM_REL_SE = 0.005
 
 
 class PathChains:
@@ -375,9 +384,10 @@ def draw_bootstrap(chains: PathChains, key: int, base: int, n_min: int, n_max: i
     return PathBootstrap(base, np.concatenate(weights), np.concatenate(film), _time.perf_counter() - t0)
 
 
-def _b_per_length(boot: PathBootstrap, depths, bd_mean, bd_var):
-    """b_k per length, with its standard error: BDPT's estimate (length_means: every strategy
-    of a sample counts); the bootstrap's mean of the start weights only for a length BDPT saw
+def _b_per_length(boot: PathBootstrap, depths, bd):
+    """b_k per length, with its standard error, and the standard error of b = their sum:
+    BDPT's estimate (``bd``: length_means, every strategy of a sample counts; its lengths
+    covary, var_total); the bootstrap's mean of the start weights only for a length BDPT saw
     no light on. (Not their inverse-variance combination: with heavy-tailed weights, as
     caustics give, the bootstrap's variance estimate is small exactly when its mean is low,
     and the combination leans low: cbox-spheres, 2^20 bootstrap samples, b 1.6% under
@@ -385,14 +395,16 @@ def _b_per_length(boot: PathBootstrap, depths, bd_mean, bd_var):
     I = boot.weights.astype(np.float64)
     lengths = boot.lengths(depths)
     b, se = {}, {}
+    var_total = float(bd.var_total)
     for k in depths:
-        if bd_var[k - 1] > 0 or bd_mean[k - 1] > 0:
-            b[k], se[k] = float(bd_mean[k - 1]), float(np.sqrt(bd_var[k - 1]))
+        if bd.var[k - 1] > 0 or bd.mean[k - 1] > 0:
+            b[k], se[k] = float(bd.mean[k - 1]), float(np.sqrt(bd.var[k - 1]))
         else:
             w = I[lengths == k]
             b[k] = float(w.mean()) if len(w) else 0.0
             se[k] = float(w.std(ddof=1) / np.sqrt(len(w))) if len(w) > 1 else 0.0
-    return b, se
+            var_total += se[k] ** 2
+    return b, se, float(np.sqrt(var_total))
 
 
 def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -> RenderResult:
@@ -435,17 +447,17 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
     if job.resume is None:
         budget_s = settings.time or 0.0
         chains.set_importance(importance(ctx, job, settings.target, cap, seed, rr_depth))
-        bd_mean, bd_var, _ = length_means(ctx, cap, NORM_SAMPLES, seed, rr_depth, min_seconds=NORM_TIME_SHARE * budget_s,
-                                          max_seconds=NORM_TIME_SHARE_MAX * budget_s, rel_se=NORM_REL_SE,
-                                          max_samples=norm_max_samples(settings, w * h), importance=chains.g,
-                                          skip_specular=True, short_edge=short_edge)
+        bd = length_means(ctx, cap, NORM_SAMPLES, seed, rr_depth, min_seconds=NORM_TIME_SHARE * budget_s,
+                          max_seconds=NORM_TIME_SHARE_MAX * budget_s, rel_se=MLT_NORM_REL_SE,
+                          max_samples=norm_max_samples(settings, w * h), importance=chains.g,
+                          skip_specular=True, short_edge=short_edge)
     film, budget = chain_film_budget(ctx, settings, progress, t_start)
     failures = 0
     if job.resume is None:
         grow = settings.bootstrap is None and settings.time is not None
         boot = draw_bootstrap(chains, key_boot, 0, n_boot, max(n_boot, BOOT_MAX) if grow else n_boot,
                               BOOT_TIME_SHARE * float(settings.time or 0.0))
-        b_k, b_se = _b_per_length(boot, depths, bd_mean, bd_var)
+        b_k, b_se, b_se_total = _b_per_length(boot, depths, bd)
         if not (sum(b_k.values()) > 0 and boot.weights.max() > 0):
             raise BootstrapError(f"the bootstrap found no light-carrying path of 2 or more segments in {boot.n} "
                                  "samples; is every emitter occluded or black?")
@@ -453,6 +465,7 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
         u = np.random.default_rng([seed, 0x5EED]).random()
         failures = chains.init(key_boot, stratified_starts(boot.weights, boot.film, n_chains, u))
         extra = dict(direct=direct, b_k=np.array([b_k[k] for k in depths]), b_se=np.array([b_se[k] for k in depths]),
+                     b_se_total=np.array([b_se_total]),
                      boot_scalars=np.array([boot.n, boot.seconds, failures]),
                      importance=chains.g if chains.g is not None else np.zeros(0, np.float32))
     ckpts = ChainCheckpoints(job, chains, film, budget, extra=extra if job.resume is None else None)
@@ -484,8 +497,10 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
     image = film.develop_splat(w * h / n_mut) if n_mut else np.zeros((h, w, 3), np.float32)
     result.image = (image + direct).astype(np.float32)
     el = _time.perf_counter() - t_start + ckpts.seconds_before
+    b_se_total = (float(extra["b_se_total"][0]) if "b_se_total" in extra     # older checkpoints: lengths as
+                  else float(np.sqrt(sum(v * v for v in b_se.values()))))     # independent
     result.stats = _stats(settings, seed, n_chains, int(extra["boot_scalars"][0]), chains, b_k, b_se, depths,
-                          failures, el, cap, short_edge)
+                          failures, el, cap, short_edge, b_se_total)
     result.stats["autocorrelation"] = acf.as_dict()
     share, share_se = chains.length_share()
     for d in result.stats["depths"]:        # where the chains were, against b_k / b
@@ -499,10 +514,11 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
     return result
 
 
-def _stats(settings, seed, n_chains, n_boot, chains, b_k, b_se, depths, failures, seconds, cap, short_edge) -> dict:
+def _stats(settings, seed, n_chains, n_boot, chains, b_k, b_se, depths, failures, seconds, cap, short_edge,
+           b_se_total: float = 0.0) -> dict:
     w_h = None
     st = {"integrator": "mlt", "seed": seed, "seconds": seconds, "chains": n_chains, "bootstrap_samples": n_boot,
-          "b": float(sum(b_k.values())), "b_se": float(np.sqrt(sum(v * v for v in b_se.values()))),
+          "b": float(sum(b_k.values())), "b_se": float(b_se_total),
           "depths": [{"depth": k, "b": b_k[k], "b_se": b_se[k]} for k in depths],
           "start_failures": failures, "direct_spp": int(settings.direct_spp), "max_depth": settings.max_depth,
           "max_depth_effective": cap, "p_lens": float(settings.p_lens), "p_caustic": float(settings.p_caustic),

@@ -345,7 +345,7 @@ MLT = IntegratorSpec(
                 must=" or ".join(TARGETS), metavar="NAME"),
     ),
     stats=(Stat("chains", "number of chains"), Stat("bootstrap_samples", "bootstrap samples"),
-           Stat("b", "normalisation b (sum of b per path length)"), Stat("b_se", "its standard error"),
+           Stat("b", "normalisation b (sum of b per path length)"), Stat("b_se", "its standard error (of the sum: the lengths covary)"),
            Stat("depths", "per path length of 2 or more segments: b and its standard error, and the share of "
                           "the chains' recorded weight at that length (chain_share; it estimates b_k / b) with its "
                           "standard error over the chains (chain_share_se)"),

@@ -301,11 +301,11 @@ def test_normalisation_passes_go_on_until_b_is_precise(device):
     from mltcl.render import RenderContext
     ctx = RenderContext(small_cbox(16), device)
     npix = 16 * 16
-    _, _, n_min = length_means(ctx, 5, npix, 3, 5)
+    _, _, n_min, _ = length_means(ctx, 5, npix, 3, 5)
     assert n_min == npix
-    m_loose, v_loose, n_loose = length_means(ctx, 5, npix, 3, 5, max_seconds=30.0, rel_se=0.9)
+    m_loose, v_loose, n_loose, _ = length_means(ctx, 5, npix, 3, 5, max_seconds=30.0, rel_se=0.9)
     assert n_loose == npix                        # 1 spp of cbox: b's relative SE is ~2%
-    m, v, n = length_means(ctx, 5, npix, 3, 5, max_seconds=0.5, rel_se=1e-9)
+    m, v, n, _ = length_means(ctx, 5, npix, 3, 5, max_seconds=0.5, rel_se=1e-9)
     assert n > 2 * npix                           # unreachable target: on until max_seconds
     rel = np.sqrt(v.sum()) / m.sum()
     assert rel < np.sqrt(v_loose.sum()) / m_loose.sum()

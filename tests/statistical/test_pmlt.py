@@ -58,7 +58,7 @@ def test_specular_paths_are_the_path_tracers_and_left_out_of_b(device):
     # where the lamp is seen through the window and its glass ball (45% of the image mean),
     # the two parts must add up to BDPT's whole within 4 standard errors (BDPT's, 1.1% of
     # the whole for each estimate; the path-traced part's from its two runs): a part counted
-    # twice or lost is 45% off. Measured: -1.3% and -0.6% at 2^19 samples (0.8 and 0.4 SE).
+    # twice or lost is 45% off. Measured: -0.2% at 2^19 samples (0.2 SE).
     from mltcl.integrators import units
     from mltcl.integrators.bdpt import length_means
     from mltcl.integrators.pmlt import side_image
@@ -66,16 +66,35 @@ def test_specular_paths_are_the_path_tracers_and_left_out_of_b(device):
     sc = _scene("glass-enclosed", 32)
     ctx = RenderContext(sc, device)
     cap = 10
-    whole, var_w, _ = length_means(ctx, cap, 1 << 19, 3, 5)
-    chains, var_c, _ = length_means(ctx, cap, 1 << 19, 4, 5, skip_specular=True)
+    whole, _, _, var_w = length_means(ctx, cap, 1 << 19, 3, 5)
+    chains, _, _, var_c = length_means(ctx, cap, 1 << 19, 4, 5, skip_specular=True)
     assert whole[0] == chains[0] == 0                    # the camera sees no emitter but through glass
     spec = [float(np.mean(side_image(ctx, units.job_of(ctx), 512, s, cap, 5, 0.0) @ LUM)) for s in (1, 2)]
     spec_mean = float(np.mean(spec))
     split = spec_mean + chains.sum()
-    se = np.sqrt(var_w.sum() + var_c.sum() + (spec[0] - spec[1]) ** 2 / 4)
+    se = np.sqrt(var_w + var_c + (spec[0] - spec[1]) ** 2 / 4)
     assert se < 0.02 * whole.sum(), (se, whole.sum())
     assert abs(split - whole.sum()) < 4 * se, (split, whole.sum(), se, spec)
     assert 0.3 < spec_mean / whole.sum() < 0.6, (spec_mean, whole.sum())      # what the split is about
+
+
+def test_the_standard_error_of_b_counts_the_covariance_of_the_lengths(device):
+    # b = the sum over path lengths of BDPT's length_means; a sample that finds light at one
+    # length tends to find it at the next, so the variance of the sum is not the sum of the
+    # lengths' variances (ajar, 32 px: 2.35x). Over 40 seeds (2^15 samples each) the spread
+    # of the sums must match var_total: a sample variance over 39 degrees of freedom lies in
+    # [0.49, 1.77] x the true one with 99.9% (measured 0.82; against the sum of the lengths'
+    # variances, 1.93).
+    from mltcl.integrators.bdpt import length_means
+    from mltcl.render import RenderContext
+    ctx = RenderContext(_scene("ajar", 32), device)
+    res = [length_means(ctx, 8, 1 << 15, s, 5) for s in range(1, 41)]
+    totals = np.array([r.mean.sum() for r in res])
+    var_total = np.mean([r.var_total for r in res])
+    var_sum = np.mean([r.var.sum() for r in res])
+    assert var_total > 1.5 * var_sum, (var_total, var_sum)          # the case this test is about
+    ratio = totals.var(ddof=1) / var_total
+    assert 0.49 < ratio < 1.77, (ratio, totals.var(ddof=1) / var_sum)
 
 
 def test_short_edge_paths_are_split_between_the_path_tracer_and_the_chains(device):
@@ -94,13 +113,13 @@ def test_short_edge_paths_are_split_between_the_path_tracer_and_the_chains(devic
     sc = _scene("glass-enclosed", 32)
     ctx = RenderContext(sc, device)
     cap, d0 = 10, 4.0 * float(world_sphere(sc)[3])
-    whole, var_w, _ = length_means(ctx, cap, 1 << 19, 3, 5)
-    chains, var_c, _ = length_means(ctx, cap, 1 << 19, 4, 5, skip_specular=True, short_edge=d0)
-    chains0, _, _ = length_means(ctx, cap, 1 << 19, 4, 5, skip_specular=True)
+    whole, _, _, var_w = length_means(ctx, cap, 1 << 19, 3, 5)
+    chains, _, _, var_c = length_means(ctx, cap, 1 << 19, 4, 5, skip_specular=True, short_edge=d0)
+    chains0, _, _, _ = length_means(ctx, cap, 1 << 19, 4, 5, skip_specular=True)
     side = [float(np.mean(side_image(ctx, units.job_of(ctx), 512, s, cap, 5, d0) @ LUM)) for s in (1, 2)]
     spec = [float(np.mean(side_image(ctx, units.job_of(ctx), 512, s, cap, 5, 0.0) @ LUM)) for s in (1, 2)]
     split = float(np.mean(side)) + chains.sum()
-    se = np.sqrt(var_w.sum() + var_c.sum() + (side[0] - side[1]) ** 2 / 4)
+    se = np.sqrt(var_w + var_c + (side[0] - side[1]) ** 2 / 4)
     assert se < 0.02 * whole.sum(), (se, whole.sum())
     assert abs(split - whole.sum()) < 4 * se, (split, whole.sum(), se, side)
     short = (chains0.sum() - chains.sum()) / whole.sum()
@@ -128,10 +147,10 @@ def test_the_chains_weigh_short_edge_paths_by_the_h_of_b(device):
     assert h.min() >= 0 and h.max() <= 1 + 1e-5 and 0.05 < np.mean(h < 1 - 1e-5) < 0.5, (h.min(), h.max())
     r_boot = wh.sum() / w0.sum()
     se_boot = np.sqrt(np.var(wh - r_boot * w0) / n) / w0.mean()
-    b_h, var_h, _ = length_means(ctx, cap, 1 << 19, 4, 5, skip_specular=True, short_edge=d0)
-    b_0, var_0, _ = length_means(ctx, cap, 1 << 19, 4, 5, skip_specular=True)
+    b_h, _, _, var_h = length_means(ctx, cap, 1 << 19, 4, 5, skip_specular=True, short_edge=d0)
+    b_0, _, _, var_0 = length_means(ctx, cap, 1 << 19, 4, 5, skip_specular=True)
     r_bdpt = b_h.sum() / b_0.sum()
-    se_bdpt = np.sqrt(var_h.sum() + r_bdpt ** 2 * var_0.sum()) / b_0.sum()
+    se_bdpt = np.sqrt(var_h + r_bdpt ** 2 * var_0) / b_0.sum()
     assert r_bdpt < 0.9, r_bdpt
     assert abs(r_boot - r_bdpt) < 4 * np.hypot(se_boot, se_bdpt), (r_boot, se_boot, r_bdpt, se_bdpt)
 
