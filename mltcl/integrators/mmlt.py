@@ -364,10 +364,10 @@ def bdpt_halves(ctx, cap: int, seed: int, rr_depth: int, time_budget: float, oth
     out = []
     for h in (1, 2):
         s = _u32_key(seed, RNG_BOOTSTRAP + 16 * h) & 0x7FFFFFFF
-        m, v, n, _ = length_means(ctx, cap, NORM_SAMPLES // 2, s, rr_depth, min_seconds=NORM_TIME_SHARE * time_budget / 2,
-                               max_seconds=NORM_TIME_SHARE_MAX * time_budget / 2, rel_se=NORM_REL_SE * np.sqrt(2.0),
-                               other_var=2.0 * other_var, max_samples=max_samples // 2)
-        out.append((m, v * max(n - 1, 1), n))       # length_means gives the variance of the mean
+        lm = length_means(ctx, cap, NORM_SAMPLES // 2, s, rr_depth, min_seconds=NORM_TIME_SHARE * time_budget / 2,
+                          max_seconds=NORM_TIME_SHARE_MAX * time_budget / 2, rel_se=NORM_REL_SE * np.sqrt(2.0),
+                          other_var=2.0 * other_var, max_samples=max_samples // 2)
+        out.append((lm.mean, lm.var * max(lm.n - 1, 1), lm.n))   # length_means: the variance of the mean
     return out
 
 

@@ -241,8 +241,10 @@ class Restarts:
     takes many chains to a small, bright caustic region they mix out of slowly) then
     weighs on one epoch only."""
 
-    def __init__(self, chains: "PathChains", key_boot: int, n_boot: int, every: Optional[int], seed: int):
+    def __init__(self, chains: "PathChains", key_boot: int, n_boot: int, every: Optional[int], seed: int,
+                 depths: Optional[list] = None, b_len: Optional[np.ndarray] = None):
         self.chains, self.key_boot, self.n_boot, self.every, self.seed = chains, key_boot, n_boot, every, seed
+        self.depths, self.b_len = depths, b_len        # the lengths' shares of the starts (stratified_starts)
         self.failures = 0
         self.seconds = 0.0
 
@@ -256,7 +258,9 @@ class Restarts:
         boot = draw_bootstrap(c, self.key_boot, base, self.n_boot, self.n_boot, 0.0)
         if boot.weights.max() > 0:
             u = np.random.default_rng([self.seed, 0x5EED, c.epoch]).random()
-            idx = stratified_starts(boot.weights, boot.film, c.n_chains, u).astype(np.uint64) + base
+            lengths = boot.lengths(self.depths) - self.depths[0] if self.depths else None
+            idx = stratified_starts(boot.weights, boot.film, c.n_chains, u, lengths,
+                                    self.b_len).astype(np.uint64) + base
             self.failures += c.init(self.key_boot, idx.astype(np.uint32))
         self.seconds += _time.perf_counter() - t0
 
@@ -338,17 +342,38 @@ def morton2(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return spread(x) | (spread(y) << 1)
 
 
-def stratified_starts(weights: np.ndarray, film: np.ndarray, n: int, u: float) -> np.ndarray:
+def stratified_starts(weights: np.ndarray, film: np.ndarray, n: int, u: float,
+                      lengths: Optional[np.ndarray] = None, b_len: Optional[np.ndarray] = None) -> np.ndarray:
     """n sample indices drawn in proportion to ``weights`` by systematic resampling along the
     Z-order of the samples' pixels (``film``: (N, 2) positions in pixels): every sample keeps
     its expected count n w_i / sum w, and any region of the film that is one run of that
     order gets its expected number of chains to within one. (In the samples' own order, a
     region's count is a multinomial draw: a dim region of 1% of b gets 4096 chains' 41 +- 6,
     and its brightness on the image is off by as much while the chains mix out of it
-    slowly.)"""
+    slowly.)
+
+    With ``lengths`` (each sample's path length - depths[0]) and ``b_len`` (BDPT's b per
+    length), the weights of each length are first scaled together so that the length draws
+    chains in proportion to BDPT's share of b (a length with no bootstrap weight draws none),
+    within it still in proportion to the weights. BDPT, whose every sample tries every
+    strategy, knows a length's share far better than the bootstrap, whose sample tries one,
+    and a chain mixes out of a bright region slowly, so the region keeps its start share on
+    the image (slit: a caustic of 15% of the image that light tracing alone finds; seed 3's
+    2^23 samples put 23% of b there, one path of 5 segments 41% of it; its 60 s image had 7%
+    of its energy too much there and length 5 held 13% of the chains' weight against BDPT's
+    8%)."""
+    wt = np.asarray(weights, np.float64)
+    if lengths is not None and b_len is not None:
+        k = np.asarray(lengths, np.int64)
+        want = np.maximum(np.asarray(b_len, np.float64), 0.0)
+        have = np.bincount(k, weights=wt, minlength=len(want))[:len(want)]
+        want = np.where(have > 0, want, 0.0)
+        if want.sum() > 0:
+            scale = np.divide(want / want.sum() * wt.sum(), have, out=np.zeros_like(want), where=have > 0)
+            wt = wt * scale[k]
     pix = np.clip(np.floor(film), 0, 0xFFFF).astype(np.uint32)
     order = np.argsort(morton2(pix[:, 0], pix[:, 1]), kind="stable")
-    return order[systematic_resample(np.asarray(weights, np.float64)[order], n, u)].astype(np.uint32)
+    return order[systematic_resample(wt[order], n, u)].astype(np.uint32)
 
 
 class PathBootstrap(NamedTuple):
@@ -463,7 +488,9 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
                                  "samples; is every emitter occluded or black?")
         chains.b = float(sum(b_k.values()))
         u = np.random.default_rng([seed, 0x5EED]).random()
-        failures = chains.init(key_boot, stratified_starts(boot.weights, boot.film, n_chains, u))
+        b_len = np.array([b_k[k] for k in depths])
+        failures = chains.init(key_boot, stratified_starts(boot.weights, boot.film, n_chains, u,
+                                                           boot.lengths(depths) - depths[0], b_len))
         extra = dict(direct=direct, b_k=np.array([b_k[k] for k in depths]), b_se=np.array([b_se[k] for k in depths]),
                      b_se_total=np.array([b_se_total]),
                      boot_scalars=np.array([boot.n, boot.seconds, failures]),
@@ -481,7 +508,8 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
     b_se = dict(zip(depths, (float(v) for v in extra["b_se"])))
     acf = Autocorrelation(chains)
     acf()
-    restarts = Restarts(chains, key_boot, int(extra["boot_scalars"][0]), settings.restart, seed)
+    restarts = Restarts(chains, key_boot, int(extra["boot_scalars"][0]), settings.restart, seed,
+                        depths=depths, b_len=extra["b_k"])
 
     def after_launch(eng):
         acf()
