@@ -9,8 +9,9 @@ Pipeline:
 2. The bootstrap is MMLT's (kernels/integrators/mmlt.cl): sample i is one BDPT strategy of
    path length 2 + i mod (max_depth - 1); its start weight g Y(f) / p is recomputed from the
    path its strategy drew (kernel pmlt_check), and the chains start from samples resampled
-   in proportion, stratified over the film (stratified_starts), each from its path
-   (pmlt_init), which removes start-up bias up to the bootstrap's resolution.
+   in proportion, each length's weights first scaled to its BDPT share b_k / b, stratified
+   over the film (stratified_starts), each from its path (pmlt_init), which removes
+   start-up bias up to the bootstrap's resolution.
 3. Chains: each mutation proposes y from x with the real T(x -> y) and is accepted with
    a = min(1, f(y) T(y -> x) / (f(x) T(x -> y))); both states are recorded (expected-value
    splats, mass = b w f / I(f)); pixel = (W H / N) * sum of masses.
