@@ -74,22 +74,50 @@ def _compiler_fault(plat, d) -> str | None:
         return None
     key = (plat.name, plat.version, d.name, d.version)
     if key not in _probed:
-        try:
-            ctx = cl.Context([d])
-            prg = cl.Program(ctx, _PROBE_SOURCE)
-            try:
-                prg.build()
-                _probed[key] = None
-            except (cl.LogicError, cl.RuntimeError, cl.Error) as e:
-                try:
-                    log = prg.get_build_info(d, cl.program_build_info.LOG)
-                except (cl.LogicError, cl.RuntimeError, cl.Error):
-                    log = ""
-                lines = [ln.strip() for ln in (log or str(e)).splitlines() if ln.strip()]
-                _probed[key] = next((ln for ln in lines if "error" in ln.lower()), lines[0] if lines else str(e))
-        except (cl.LogicError, cl.RuntimeError, cl.Error) as e:
-            _probed[key] = f"no context: {e}"
+        _probed[key] = _probe_on_disk(plat, d)
     return _probed[key]
+
+
+def _probe_on_disk(plat, d) -> str | None:
+    """_compiler_fault's answer, kept in the kernel cache (``<key>.probe``: empty when the probe
+    built, else the error) so that a process whose kernels come from the cache does not
+    start a compiler for the probe (0.2 s with PoCL); without a cache, probe each time."""
+    path = None
+    if not os.environ.get("MLTCL_NO_CACHE"):
+        path = _program.cache_dir() / (_program.cache_key(_PROBE_SOURCE, plat.version, d) + ".probe")
+        try:
+            text = path.read_text(encoding="utf-8")
+            return text or None
+        except (OSError, UnicodeDecodeError):
+            pass
+    fault, keep = _probe(d)
+    if path is not None and keep:
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(fault or "", encoding="utf-8")
+        except OSError:
+            pass
+    return fault
+
+
+def _probe(d) -> tuple[str | None, bool]:
+    """Build _PROBE_SOURCE on ``d``: (None, or the compiler's first error line; whether the
+    answer is the compiler's, to keep: a context that cannot be made now may be later)."""
+    try:
+        ctx = cl.Context([d])
+    except (cl.LogicError, cl.RuntimeError, cl.Error) as e:
+        return f"no context: {e}", False
+    prg = cl.Program(ctx, _PROBE_SOURCE)
+    try:
+        prg.build()
+        return None, True
+    except (cl.LogicError, cl.RuntimeError, cl.Error) as e:
+        try:
+            log = prg.get_build_info(d, cl.program_build_info.LOG)
+        except (cl.LogicError, cl.RuntimeError, cl.Error):
+            log = ""
+        lines = [ln.strip() for ln in (log or str(e)).splitlines() if ln.strip()]
+        return next((ln for ln in lines if "error" in ln.lower()), lines[0] if lines else str(e)), True
 
 
 def _enumerate() -> list[tuple[DeviceInfo, "cl.Device"]]:

@@ -126,6 +126,32 @@ def test_a_device_whose_compiler_fails_is_left_out(monkeypatch):
     assert list_devices() == devs
 
 
+def test_the_probe_answer_is_kept_in_the_kernel_cache(tmp_path, monkeypatch):
+    # the probe's answer per PoCL device lives in the kernel cache (<key>.probe), so that a
+    # process whose kernels come from the cache starts no compiler for it; MLTCL_NO_CACHE
+    # probes again
+    from mltcl.device import context
+    devs = list_devices()
+    pocl = [d for d in devs if "portable computing language" in d.platform.lower()]
+    if not pocl:
+        pytest.skip("no PoCL device: nothing is probed")
+    context._probed.clear()
+    assert list_devices() == devs
+    kept = sorted(p.name for p in (tmp_path / "cache").glob("*.probe"))
+    assert len(kept) >= len(pocl)
+
+    def no_compiler(d):
+        raise AssertionError("probed again")
+    monkeypatch.setattr(context, "_probe", no_compiler)
+    context._probed.clear()
+    assert list_devices() == devs                      # answered from the cache
+    monkeypatch.setenv("MLTCL_NO_CACHE", "1")
+    context._probed.clear()
+    with pytest.raises(AssertionError, match="probed again"):
+        list_devices()
+    context._probed.clear()
+
+
 # ----------------------------------------------------------------- assembly
 
 def test_kernels_dir_lookup(monkeypatch, tmp_path):
