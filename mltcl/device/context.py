@@ -182,8 +182,8 @@ def _default_index(infos: Sequence[DeviceInfo]) -> int:
 
 def _match(spec: str | int, infos: Sequence[DeviceInfo]) -> DeviceInfo:
     def available() -> str:
-        return "available devices:\n" + "\n".join(
-            [f"  [{i.index}] {i.platform}: {i.name} ({i.type})" for i in infos] + ([_unusable_note()] if UNUSABLE else []))
+        rows = [f"  [{i.index}] {i.platform}: {i.name} ({i.type})" for i in infos]
+        return "available devices:\n" + "\n".join(rows + ([_unusable_note()] if UNUSABLE else []))
 
     if isinstance(spec, (int, np.integer)) or (isinstance(spec, str) and spec.strip().lstrip("-").isdigit()):
         idx = int(spec)

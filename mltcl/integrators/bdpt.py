@@ -187,7 +187,8 @@ class LengthMeans(NamedTuple):
     """length_means' estimate: per path length k = 1 .. cap (index k - 1) the mean over the
     film and the variance of that mean; the samples; and the variance of the mean of the
     sum over the lengths (not the sum of the lengths' variances: a sample that finds light
-    at one length tends to find it at the next, so the lengths covary; ajar: 1.7x the sum)."""
+    at one length tends to find it at the next, so the lengths covary; ajar: 2.35x the sum at
+    32 px, the standard error 1.7x at 256 px)."""
     mean: np.ndarray
     var: np.ndarray
     n: int
@@ -199,8 +200,8 @@ def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_se
                  importance: Optional[np.ndarray] = None, skip_specular: bool = False, short_edge: float = 0.0):
     """BDPT's estimate, from at least n_samples samples (whole passes over the film) and at
     least min_seconds of rendering, of the image of each path length k = 1 .. cap integrated
-    over the film (mean luminance per pixel): a LengthMeans. Past those minimums, passes go on while the
-    relative standard error of the sum over the lengths is above rel_se, up to max_seconds
+    over the film (mean luminance per pixel): a LengthMeans. Past those minimums, passes go
+    on while the relative standard error of the sum over the lengths is above rel_se, up to max_seconds
     (or, with max_samples > 0, up to that many samples: a schedule that does not depend on
     timing) (other_var > 0: the variance of another, independent estimate of that sum, with which
     this one will be combined by inverse variance: the error of the combination counts).

@@ -243,7 +243,7 @@ class Restarts:
     weighs on one epoch only."""
 
     def __init__(self, chains: "PathChains", key_boot: int, n_boot: int, every: Optional[int], seed: int,
-                 depths: Optional[list] = None, b_len: Optional[np.ndarray] = None):
+                 depths: list, b_len: np.ndarray):
         self.chains, self.key_boot, self.n_boot, self.every, self.seed = chains, key_boot, n_boot, every, seed
         self.depths, self.b_len = depths, b_len        # the lengths' shares of the starts (stratified_starts)
         self.failures = 0
@@ -259,8 +259,7 @@ class Restarts:
         boot = draw_bootstrap(c, self.key_boot, base, self.n_boot, self.n_boot, 0.0)
         if boot.weights.max() > 0:
             u = np.random.default_rng([self.seed, 0x5EED, c.epoch]).random()
-            lengths = boot.lengths(self.depths) - self.depths[0] if self.depths else None
-            idx = stratified_starts(boot.weights, boot.film, c.n_chains, u, lengths,
+            idx = stratified_starts(boot.weights, boot.film, c.n_chains, u, boot.length_index(self.depths),
                                     self.b_len).astype(np.uint64) + base
             self.failures += c.init(self.key_boot, idx.astype(np.uint32))
         self.seconds += _time.perf_counter() - t0
@@ -394,6 +393,10 @@ class PathBootstrap(NamedTuple):
         path of depths[i mod len(depths)] segments (kernels/integrators/mmlt.cl)."""
         return depths[0] + (self.base + np.arange(self.n, dtype=np.int64)) % len(depths)
 
+    def length_index(self, depths: list) -> np.ndarray:
+        """The samples' path lengths as indices into ``depths`` (stratified_starts)."""
+        return self.lengths(depths) - depths[0]
+
 
 def draw_bootstrap(chains: PathChains, key: int, base: int, n_min: int, n_max: int, seconds: float) -> PathBootstrap:
     """Bootstrap samples from index ``base``, BOOT_BATCH at a time: n_min of them, then more
@@ -491,8 +494,8 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
         u = np.random.default_rng([seed, 0x5EED]).random()
         b_len = np.array([b_k[k] for k in depths])
         failures = chains.init(key_boot, stratified_starts(boot.weights, boot.film, n_chains, u,
-                                                           boot.lengths(depths) - depths[0], b_len))
-        extra = dict(direct=direct, b_k=np.array([b_k[k] for k in depths]), b_se=np.array([b_se[k] for k in depths]),
+                                                           boot.length_index(depths), b_len))
+        extra = dict(direct=direct, b_k=b_len, b_se=np.array([b_se[k] for k in depths]),
                      b_se_total=np.array([b_se_total]),
                      boot_scalars=np.array([boot.n, boot.seconds, failures]),
                      importance=chains.g if chains.g is not None else np.zeros(0, np.float32))
