@@ -16,15 +16,17 @@ from mltcl.accel.wide import collapse_bvh, leaf_blocks, wide_sah_cost
 from mltcl.device import constants as C, layout as L
 from mltcl.device.kernel_args import SCENE
 from mltcl.errors import SceneError
+from mltcl.scene.bsdf_plugin import fresnel_diffuse_reflectance  # noqa: F401 (tests use it from here)
+from mltcl.scene.build_bsdf import BSDF_PLUGINS
 from mltcl.scene.types import Bsdf, Camera, Scene, Texture
 
 # codes shared with the kernels: declared in mltcl/device/constants.py (-> common/constants.h)
 NULL_INDEX = C.NULL["NULL_INDEX"]
 TRI_HAS_NORMALS, TRI_HAS_UV, PRIM_MOVING, SPHERE_FLIP = (
     C.PRIM_FLAGS[k] for k in ("tri_has_normals", "tri_has_uv", "prim_moving", "sphere_flip"))
-BSDF_TYPES = C.BSDF.codes
 MAT_TWOSIDED, MAT_NONLINEAR = C.MAT_FLAGS["twosided"], C.MAT_FLAGS["nonlinear"]
 MICROFACET = C.MICROFACET.codes
+BSDF_TYPES = {name: p.code for name, p in BSDF_PLUGINS.items()}   # Material.type per Bsdf.kind
 LIGHT_TRIANGLE, LIGHT_SPHERE, LIGHT_POINT, LIGHT_CONSTANT, LIGHT_ENVMAP = (C.LIGHT[k] for k in C.LIGHT.names)
 TEX_BITMAP, TEX_CHECKER = C.TEX["bitmap"], C.TEX["checker"]
 WRAP = C.WRAP.codes
@@ -35,18 +37,6 @@ BVH_STACK_DEFAULT = 64
 def luminance(rgb) -> float:
     r, g, b = np.asarray(rgb, np.float64)[:3]
     return float(0.212671 * r + 0.715160 * g + 0.072169 * b)
-
-
-def fresnel_diffuse_reflectance(eta: float, n: int = 4096) -> float:
-    """Hemispherical average of the dielectric Fresnel reflectance, 2 * int F(mu) mu dmu,
-    by midpoint quadrature (Mitsuba approximates the same integral with fitted formulas)."""
-    mu = (np.arange(n) + 0.5) / n
-    sin_t2 = (1.0 - mu * mu) / (eta * eta)
-    cos_t = np.sqrt(np.clip(1.0 - sin_t2, 0.0, 1.0))
-    rs = (mu - eta * cos_t) / (mu + eta * cos_t)
-    rp = (eta * mu - cos_t) / (eta * mu + cos_t)
-    F = np.where(sin_t2 >= 1.0, 1.0, 0.5 * (rs * rs + rp * rp))
-    return float(2.0 * np.mean(F * mu))
 
 
 @dataclass
@@ -178,6 +168,18 @@ class _TexturePool:
         self._ids[id(tex)] = len(self.entries) - 1
         return len(self.entries) - 1
 
+    # what a BSDF's packing uses (mltcl/scene/bsdf_plugin.py)
+    NULL = NULL_INDEX
+    MAT_NONLINEAR = MAT_NONLINEAR
+
+    def spectrum(self, value, default):
+        """A reflectance -> (rgb constant, texture index or NULL_INDEX)."""
+        return _spectrum(value, default, self)
+
+    def mean_rgb(self, value, default) -> float:
+        """The mean over channels (and texels) of a reflectance."""
+        return _mean_rgb(value, default)
+
     def add_raw(self, data: np.ndarray) -> int:
         """Append RGB texels (no Texture entry); returns the float offset."""
         off = self.n_texels * 3
@@ -207,36 +209,15 @@ def _mean_rgb(value, default) -> float:
 
 
 def pack_material(b: Bsdf, pool: _TexturePool) -> np.void:
+    """The Material record of ``b``: the plug-in's packing (mltcl/scene/bsdfs/)."""
     m = L.MATERIAL.zeros(1)[0]
-    if b.kind not in BSDF_TYPES:
+    plugin = BSDF_PLUGINS.get(b.kind)
+    if plugin is None:
         raise SceneError(f"bsdf type {b.kind!r} cannot be compiled", b.loc)
-    m["type"] = BSDF_TYPES[b.kind]
-    m["flags"] = (MAT_TWOSIDED if b.twosided else 0) | (MAT_NONLINEAR if b.nonlinear else 0)
+    m["type"] = plugin.code
+    m["flags"] = MAT_TWOSIDED if b.twosided else 0
     m["tex0"] = m["tex1"] = NULL_INDEX
-    if b.kind == "diffuse":
-        m["c0"], m["tex0"] = _spectrum(b.reflectance, 0.5, pool)
-    elif b.kind == "dielectric":
-        m["ior"] = b.int_ior / b.ext_ior
-        m["c1"], m["tex1"] = _spectrum(b.specular_reflectance, 1.0, pool)
-        c2, t2 = _spectrum(b.specular_transmittance, 1.0, pool)
-        if t2 != NULL_INDEX:
-            raise SceneError("textured specular_transmittance is not supported", b.loc)
-        m["c2"] = c2
-    elif b.kind in ("conductor", "roughconductor"):
-        m["eta"] = np.zeros(3) if b.eta is None else b.eta
-        m["k"] = np.ones(3) if b.k is None else b.k
-        m["c1"], m["tex1"] = _spectrum(b.specular_reflectance, 1.0, pool)
-        m["alpha"] = b.alpha
-        m["distribution"] = MICROFACET[b.distribution]
-    elif b.kind == "plastic":
-        eta = b.int_ior / b.ext_ior
-        m["ior"] = eta
-        m["c0"], m["tex0"] = _spectrum(b.diffuse_reflectance, 0.5, pool)
-        m["c1"], m["tex1"] = _spectrum(b.specular_reflectance, 1.0, pool)
-        s_mean = _mean_rgb(b.specular_reflectance, 1.0)
-        d_mean = _mean_rgb(b.diffuse_reflectance, 0.5)
-        m["spec_weight"] = s_mean / (d_mean + s_mean) if d_mean + s_mean > 0 else 1.0
-        m["fdr_int"] = fresnel_diffuse_reflectance(1.0 / eta)
+    plugin.pack(b, m, pool)
     return m
 
 

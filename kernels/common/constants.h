@@ -12,13 +12,6 @@
 #define MLT_PRIM_MOVING     4u
 #define MLT_SPHERE_FLIP     8u
 
-/* Material.type (field meanings per type: kernels/scene/bsdf.h) */
-#define MLT_BSDF_DIFFUSE        0u
-#define MLT_BSDF_DIELECTRIC     1u
-#define MLT_BSDF_CONDUCTOR      2u
-#define MLT_BSDF_ROUGHCONDUCTOR 3u
-#define MLT_BSDF_PLASTIC        4u
-
 /* Material.flags bits */
 #define MLT_MAT_TWOSIDED  1u
 #define MLT_MAT_NONLINEAR 2u

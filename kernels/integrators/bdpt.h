@@ -202,9 +202,10 @@ MLT_INLINE float3 vertex_f_pdfs(const SceneData* sc, const PathVertex* v, float3
                                 float* pdf_fwd_w, float* pdf_rev_w)
 {
     Frame fr = frame_from_normal(v->ns);
-    float3 f = bsdf_eval_bidir(sc, &sc->materials[v->material], v->uv, frame_to_local(&fr, w_prev),
-                               frame_to_local(&fr, w_next),
-                               importance ? MLT_TRANSPORT_IMPORTANCE : MLT_TRANSPORT_RADIANCE, pdf_fwd_w, pdf_rev_w);
+    float3 wo = frame_to_local(&fr, w_next);
+    float3 fc = bsdf_eval_bidir(sc, &sc->materials[v->material], v->uv, frame_to_local(&fr, w_prev), wo,
+                                importance ? MLT_TRANSPORT_IMPORTANCE : MLT_TRANSPORT_RADIANCE, pdf_fwd_w, pdf_rev_w);
+    float3 f = wo.z != 0.0f ? fc / mlt_fabs(wo.z) : (float3)(0.0f);
     return importance ? f * shading_correction(v, w_prev, w_next) : f;
 }
 

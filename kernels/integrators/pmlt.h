@@ -9,7 +9,7 @@
  * primary-sample measure's L(u) du of the other integrators.
  *
  * Specular (delta) vertices: a vertex whose scattering event is a delta lobe has
- * z.delta = 1; its fs is the lobe's coefficient (pmlt_delta_eval) and its sampling density
+ * z.delta = 1; its fs is the lobe's coefficient (scene/bsdf.h bsdf_delta_eval) and its sampling density
  * the lobe's discrete probability, so the deltas of f and of every density cancel in the
  * acceptance ratio (Veach 1997, sec. 8.3.2, 10.3.5). A connection (an edge not made by
  * tracing a sampled direction) can never touch a delta vertex.
@@ -123,28 +123,6 @@ MLT_INLINE int pmlt_reflects(const PathVertex* v, float3 w_a, float3 w_b)
     return (mlt_dot(w_a, v->ng) > 0.0f) == (mlt_dot(w_b, v->ng) > 0.0f);
 }
 
-/* A delta lobe of the BSDF at local directions wi (toward the camera side) -> wo: the lobe
- * (reflection or refraction) the geometry names, its coefficient fs |cos_o| (the sampler's
- * radiance weight times its probability) and the densities of picking it from wi and from wo.
- * 0 when no delta lobe maps wi to wo.
- * Both densities are in the measure of the camera side's delta, the one the coefficient is
- * in: sampled from wi the lobe's probability; sampled from wo (a light subpath, importance
- * transport) the lobe's probability in the light side's delta, which a refraction from IOR
- * eta_c (wi's side) to eta_l maps to the camera side's by (eta_c / eta_l)^2 = 1 / bs.eta^2 (the
- * radiance weight's eta^2, which importance transport drops: bsdf.h bsdf_sample_mode). Without
- * it a path that crosses an interface an odd number of times on its light side (an emitter
- * inside glass) gets a light-side density 2.25x too high against BDPT's (ior 1.5). */
-MLT_INLINE float3 pmlt_delta_eval(const SceneData* sc, __global const Material* m, float2 uv, float3 wi, float3 wo,
-                                  float* p_fwd, float* p_rev)
-{
-    *p_fwd = *p_rev = 0.0f;
-    BsdfSample bs = bsdf_delta_lobe(sc, m, uv, wi, wo);
-    if (!(bs.pdf_w > 0.0f)) return (float3)(0.0f);
-    *p_fwd = bs.pdf_w;
-    *p_rev = bsdf_delta_pdf(sc, m, uv, wo, wi) / (bs.eta * bs.eta);
-    return bs.weight * bs.pdf_w;
-}
-
 /* fs |ns . w_l| at surface vertex v between the directions toward the camera side (w_c)
  * and the light side (w_l), with the densities of sampling w_l from w_c (*p_cl) and w_c
  * from w_l (*p_lc); delta vertices by their lobe. */
@@ -153,10 +131,8 @@ MLT_INLINE float3 pmlt_scatter(const SceneData* sc, const PathVertex* v, float3 
     Frame fr = frame_from_normal(v->ns);
     float3 lc = frame_to_local(&fr, w_c), ll = frame_to_local(&fr, w_l);
     __global const Material* m = &sc->materials[v->material];
-    if (v->delta) return pmlt_delta_eval(sc, m, v->uv, lc, ll, p_cl, p_lc);
-    float3 f = bsdf_eval(sc, m, v->uv, lc, ll, p_cl);
-    bsdf_eval(sc, m, v->uv, ll, lc, p_lc);
-    return f;
+    if (v->delta) return bsdf_delta_eval(sc, m, v->uv, lc, ll, p_cl, p_lc);
+    return bsdf_eval_bidir(sc, m, v->uv, lc, ll, MLT_TRANSPORT_RADIANCE, p_cl, p_lc);
 }
 
 /* ---------------------------------------------------------------- evaluation

@@ -1,25 +1,33 @@
-/* BSDF dispatch. Directions are in the local shading frame: wi points toward the previous
- * vertex (the viewer side), wo is the sampled or given direction; both unit length.
- * eval returns f(wi, wo) |cos theta_o| and its sampling density pdf_w; sample returns
- * weight = f |cos| / pdf (delta lobes: the discrete probability is in pdf_w).
+/* The BSDF interface every integrator uses. Directions are in the local shading frame: wi
+ * points toward the previous vertex (the viewer side for radiance transport), wo is the
+ * sampled or given direction; both unit length.
  *
- * Material fields per type (host side: mltcl/compile.py):
- *   DIFFUSE        c0/tex0 reflectance
- *   DIELECTRIC     ior = int/ext, c1/tex1 specular_reflectance, c2 specular_transmittance
- *   CONDUCTOR      eta, k, c1/tex1 specular_reflectance
- *   ROUGHCONDUCTOR eta, k, c1/tex1, alpha, distribution (MLT_MICROFACET_*)
- *   PLASTIC        c0/tex0 diffuse, c1/tex1 specular, ior, spec_weight, flags & MLT_MAT_NONLINEAR
+ *   bsdf_eval_bidir   f(wi, wo) |cos theta_o| in transport mode `mode` (MLT_TRANSPORT_*), with
+ *                     the density of sampling wo from wi (pdf_fwd) and of wi from wo (pdf_rev,
+ *                     may be 0 when not wanted); 0 for delta lobes
+ *   bsdf_eval         the same in radiance mode with the forward density only
+ *   bsdf_sample_mode  a direction wo from wi: weight = f |cos| / pdf in mode `mode` (delta
+ *                     lobes: the discrete probability is in pdf_w, delta = 1)
+ *   bsdf_delta_eval   the delta lobe that maps wi to wo, with both its discrete densities
+ *   bsdf_is_delta     every lobe a delta (no next-event estimation, no connection)
+ *
+ * Each BSDF is one header scene/bsdf_<name>.h defining <name>_sample and (if it has
+ * non-delta lobes) <name>_eval with the signatures of bsdf_sample_dispatch and
+ * bsdf_eval_dispatch, and one declaration in mltcl/scene/bsdfs/<name>.py (type code, what
+ * it reads from a Material, the XML builder). scene/bsdf_dispatch.h, generated from those
+ * declarations when a program is assembled, defines the codes MLT_BSDF_*, the mask
+ * MLT_BSDF_ALL_DELTA, includes every BSDF header and switches on Material.type.
  * flags & MLT_MAT_TWOSIDED: the same BSDF on both faces (Mitsuba `twosided`). */
 #ifndef MLT_BSDF_H
 #define MLT_BSDF_H
 
-/* codes MLT_BSDF_* and MLT_MAT_* flags: common/constants.h (mltcl/device/constants.py) */
+/* MLT_MAT_* flags and MLT_MICROFACET_*: common/constants.h (mltcl/device/constants.py) */
 
 typedef struct {
     float3 wo;
     float3 weight;
     float pdf_w;
-    float eta;      /* relative IOR crossed (1 for reflection) */
+    float eta;      /* relative IOR crossed, eta_it (1 for reflection) */
     int delta;
 } BsdfSample;
 
@@ -30,75 +38,52 @@ MLT_INLINE BsdfSample bsdf_sample_none(void)
     return bs;
 }
 
-#include "scene/fresnel.h"
-#include "scene/bsdf_diffuse.h"
-#include "scene/bsdf_dielectric.h"
-#include "scene/bsdf_conductor.h"
-#include "scene/bsdf_microfacet.h"
-#include "scene/bsdf_plastic.h"
+/* Both densities of an evaluation: the forward one always, the reverse one when asked. */
+MLT_INLINE void bsdf_set_pdfs(float* pdf_fwd, float* pdf_rev, float fwd, float rev)
+{
+    *pdf_fwd = fwd;
+    if (pdf_rev) *pdf_rev = rev;
+}
 
-/* 1 if every lobe is a delta (no point in next-event estimation). */
+#include "scene/fresnel.h"
+#include "scene/microfacet.h"
+#include "scene/bsdf_dispatch.h"
+
+/* 1 if every lobe is a delta (no point in next-event estimation or a connection). */
 MLT_INLINE int bsdf_is_delta(__global const Material* m)
 {
-    return m->type == MLT_BSDF_DIELECTRIC || m->type == MLT_BSDF_CONDUCTOR;
+    return (int)((MLT_BSDF_ALL_DELTA >> m->type) & 1u);
+}
+
+MLT_INLINE float3 bsdf_eval_bidir(const SceneData* sc, __global const Material* m, float2 uv,
+                                  float3 wi, float3 wo, uint mode, float* pdf_fwd, float* pdf_rev)
+{
+    if ((m->flags & MLT_MAT_TWOSIDED) && wi.z < 0.0f) { wi.z = -wi.z; wo.z = -wo.z; }
+    return bsdf_eval_dispatch(sc, m, uv, wi, wo, mode, pdf_fwd, pdf_rev);
 }
 
 MLT_INLINE float3 bsdf_eval(const SceneData* sc, __global const Material* m, float2 uv,
                             float3 wi, float3 wo, float* pdf_w)
 {
-    *pdf_w = 0.0f;
-    if ((m->flags & MLT_MAT_TWOSIDED) && wi.z < 0.0f) { wi.z = -wi.z; wo.z = -wo.z; }
-    switch (m->type) {
-    case MLT_BSDF_DIFFUSE:
-        return diffuse_eval(tex_or_const(sc, m->tex0, m->c0, uv), wi, wo, pdf_w);
-    case MLT_BSDF_ROUGHCONDUCTOR:
-        return roughconductor_eval(sc, m, uv, wi, wo, pdf_w);
-    case MLT_BSDF_PLASTIC:
-        return plastic_eval(sc, m, uv, wi, wo, pdf_w);
-    default:
-        return (float3)(0.0f);   /* delta lobes: zero for any given direction pair */
-    }
+    return bsdf_eval_bidir(sc, m, uv, wi, wo, MLT_TRANSPORT_RADIANCE, pdf_w, 0);
 }
 
+/* A sample in radiance transport. */
 MLT_INLINE BsdfSample bsdf_sample(const SceneData* sc, __global const Material* m, float2 uv,
                                   float3 wi, float u_lobe, float2 u)
 {
     int flip = (m->flags & MLT_MAT_TWOSIDED) && wi.z < 0.0f;
     if (flip) wi.z = -wi.z;
-    BsdfSample bs;
-    switch (m->type) {
-    case MLT_BSDF_DIFFUSE:        bs = diffuse_sample(tex_or_const(sc, m->tex0, m->c0, uv), wi, u); break;
-    case MLT_BSDF_DIELECTRIC:     bs = dielectric_sample(sc, m, uv, wi, u_lobe); break;
-    case MLT_BSDF_CONDUCTOR:      bs = conductor_sample(sc, m, uv, wi); break;
-    case MLT_BSDF_ROUGHCONDUCTOR: bs = roughconductor_sample(sc, m, uv, wi, u); break;
-    case MLT_BSDF_PLASTIC:        bs = plastic_sample(sc, m, uv, wi, u_lobe, u); break;
-    default:                      bs = bsdf_sample_none(); break;
-    }
+    BsdfSample bs = bsdf_sample_dispatch(sc, m, uv, wi, u_lobe, u);
     if (flip) bs.wo.z = -bs.wo.z;
     return bs;
 }
 
-/* ---------------------------------------------------------------- both transport modes
- * For bidirectional methods. A camera subpath carries radiance, a light subpath importance
- * (MLT_TRANSPORT_*). The non-delta lobes here (diffuse, rough conductor, plastic's
- * substrate) are reciprocal, so f is the same in both modes; only refraction differs:
- * radiance is scaled by eta_ti^2 across an interface, importance is not (Veach 1997, sec.
- * 5.2). The shading-normal correction of the adjoint needs the geometric normal and lives
- * with the path vertices (integrators/bdpt.h shading_correction). */
-
-/* f(wi, wo) without the cosine, with the density of sampling wo from wi (pdf_fwd) and of
- * sampling wi from wo (pdf_rev); 0 for delta lobes. */
-MLT_INLINE float3 bsdf_eval_bidir(const SceneData* sc, __global const Material* m, float2 uv,
-                                  float3 wi, float3 wo, uint mode, float* pdf_fwd, float* pdf_rev)
-{
-    (void)mode;   /* reciprocal: the same in both modes */
-    float3 fc = bsdf_eval(sc, m, uv, wi, wo, pdf_fwd);
-    float3 dummy = bsdf_eval(sc, m, uv, wo, wi, pdf_rev);
-    (void)dummy;
-    return wo.z != 0.0f ? fc / mlt_fabs(wo.z) : (float3)(0.0f);
-}
-
-/* bsdf_sample for transport mode `mode`: the importance weight drops radiance's eta^2. */
+/* A camera subpath carries radiance, a light subpath importance (MLT_TRANSPORT_*).
+ * Radiance is scaled by eta_ti^2 across an interface, importance is not (Veach 1997, sec.
+ * 5.2): the importance weight drops the radiance weight's eta^2. The shading-normal
+ * correction of the adjoint needs the geometric normal and lives with the path vertices
+ * (integrators/bdpt.h shading_correction). */
 MLT_INLINE BsdfSample bsdf_sample_mode(const SceneData* sc, __global const Material* m, float2 uv,
                                        float3 wi, float u_lobe, float2 u, uint mode)
 {
@@ -107,9 +92,10 @@ MLT_INLINE BsdfSample bsdf_sample_mode(const SceneData* sc, __global const Mater
     return bs;
 }
 
+/* ---------------------------------------------------------------- delta lobes */
 /* The sample (radiance transport) of the delta lobe that sends wi to wo, or none (pdf_w 0).
  * The lobe is told by the geometry: reflection is every delta BSDF's first lobe
- * (u_lobe = 0), refraction the dielectric's second. */
+ * (u_lobe = 0), refraction (transmission) its last. */
 MLT_INLINE BsdfSample bsdf_delta_lobe(const SceneData* sc, __global const Material* m, float2 uv, float3 wi, float3 wo)
 {
     int reflect = (wi.z > 0.0f) == (wo.z > 0.0f);
@@ -123,6 +109,28 @@ MLT_INLINE BsdfSample bsdf_delta_lobe(const SceneData* sc, __global const Materi
 MLT_INLINE float bsdf_delta_pdf(const SceneData* sc, __global const Material* m, float2 uv, float3 wi, float3 wo)
 {
     return bsdf_delta_lobe(sc, m, uv, wi, wo).pdf_w;
+}
+
+/* A delta lobe at wi (toward the camera side) -> wo: the lobe (reflection or refraction)
+ * the geometry names, its coefficient fs |cos_o| in radiance transport (the sampler's
+ * weight times its probability) and the densities of picking it from wi and from wo; 0 when
+ * no delta lobe maps wi to wo.
+ * Both densities are in the measure of the camera side's delta, the one the coefficient is
+ * in: sampled from wi the lobe's probability; sampled from wo (a light subpath, importance
+ * transport) the lobe's probability in the light side's delta, which a refraction from IOR
+ * eta_c (wi's side) to eta_l maps to the camera side's by (eta_c / eta_l)^2 = 1 / bs.eta^2 (the
+ * radiance weight's eta^2, which importance transport drops: bsdf_sample_mode). Without
+ * it a path that crosses an interface an odd number of times on its light side (an emitter
+ * inside glass) gets a light-side density 2.25x too high against BDPT's (ior 1.5). */
+MLT_INLINE float3 bsdf_delta_eval(const SceneData* sc, __global const Material* m, float2 uv, float3 wi, float3 wo,
+                                  float* p_fwd, float* p_rev)
+{
+    *p_fwd = *p_rev = 0.0f;
+    BsdfSample bs = bsdf_delta_lobe(sc, m, uv, wi, wo);
+    if (!(bs.pdf_w > 0.0f)) return (float3)(0.0f);
+    *p_fwd = bs.pdf_w;
+    *p_rev = bsdf_delta_pdf(sc, m, uv, wo, wi) / (bs.eta * bs.eta);
+    return bs.weight * bs.pdf_w;
 }
 
 #endif

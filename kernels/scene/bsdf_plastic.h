@@ -3,7 +3,9 @@
  *   f_d cos_o = (1 - F_i)(1 - F_o) / eta^2 * rho / (1 - (nonlinear ? rho fdr_int : fdr_int)) cos_o / pi
  * Lobe choice: P_s ~ F_i spec_weight, P_d ~ (1 - F_i)(1 - spec_weight), normalised.
  * eval gives the diffuse part with pdf_w = P_d cos_o / pi; sample returns the specular lobe
- * as delta = 1 with pdf_w = P_s. One-sided. */
+ * as delta = 1 with pdf_w = P_s. One-sided, reciprocal.
+ * Material: c0/tex0 diffuse_reflectance, c1/tex1 specular_reflectance, ior = int/ext,
+ * spec_weight, fdr_int, flags & MLT_MAT_NONLINEAR. */
 #ifndef MLT_BSDF_PLASTIC_H
 #define MLT_BSDF_PLASTIC_H
 
@@ -31,13 +33,15 @@ MLT_INLINE float3 plastic_diffuse(const SceneData* sc, __global const Material* 
 }
 
 MLT_INLINE float3 plastic_eval(const SceneData* sc, __global const Material* m, float2 uv,
-                               float3 wi, float3 wo, float* pdf_w)
+                               float3 wi, float3 wo, uint mode, float* pdf_fwd, float* pdf_rev)
 {
-    *pdf_w = 0.0f;
+    (void)mode;   /* reciprocal */
+    bsdf_set_pdfs(pdf_fwd, pdf_rev, 0.0f, 0.0f);
     if (wi.z <= 0.0f || wo.z <= 0.0f) return (float3)(0.0f);
     float fi = plastic_fresnel(wi.z, m->ior), fo = plastic_fresnel(wo.z, m->ior);
     float pd = plastic_prob_diffuse(fi, m->spec_weight);
-    *pdf_w = pd * wo.z * MLT_INV_PI;
+    *pdf_fwd = pd * wo.z * MLT_INV_PI;
+    if (pdf_rev) *pdf_rev = plastic_prob_diffuse(fo, m->spec_weight) * wi.z * MLT_INV_PI;
     return plastic_diffuse(sc, m, uv, fi, fo) * (wo.z * MLT_INV_PI);
 }
 

@@ -47,7 +47,7 @@ __kernel void bsdf_test_eval(MLT_KARGS_bsdf_test_eval)
 }
 
 /* in: wi, wo (3 per item); out per item (16): for mode radiance then importance:
- * f rgb, pdf_fwd, pdf_rev (eval_bidir), then sample_mode(wi, u = (0.3, 0.5, 0.5)) weight rgb */
+ * f rgb (eval_bidir's f cos / |cos|), pdf_fwd, pdf_rev, then sample_mode(wi, u = (0.3, 0.5, 0.5)) weight rgb */
 __kernel void bsdf_test_bidir(MLT_KARGS_bsdf_test_bidir)
 {
     uint gid = get_global_id(0);
@@ -57,7 +57,8 @@ __kernel void bsdf_test_bidir(MLT_KARGS_bsdf_test_bidir)
     __global float* o = out + 16u * gid;
     for (uint mode = 0u; mode < 2u; ++mode) {
         float pf, pr;
-        float3 f = bsdf_eval_bidir(&sc, &sc.materials[mat], (float2)(0.5f, 0.5f), a, b, mode, &pf, &pr);
+        float3 fc = bsdf_eval_bidir(&sc, &sc.materials[mat], (float2)(0.5f, 0.5f), a, b, mode, &pf, &pr);
+        float3 f = b.z != 0.0f ? fc / mlt_fabs(b.z) : (float3)(0.0f);
         BsdfSample bs = bsdf_sample_mode(&sc, &sc.materials[mat], (float2)(0.5f, 0.5f), a, u_lobe,
                                          (float2)(0.5f, 0.5f), mode);
         __global float* q = o + 8u * mode;

@@ -3,7 +3,7 @@ layout, Metropolis counters and the splat record.
 
 Each :class:`Group` maps host names to codes; ``generate_header()`` writes
 ``kernels/common/constants.h`` (``#define`` per member, included by common/portable.h), the
-host reads the same objects (``BSDF["plastic"]``, ``PSS_VERTEX.dims``, ``SPLAT.floats``).
+host reads the same objects (``LIGHT["point"]``, ``PSS_VERTEX.dims``, ``SPLAT.floats``).
 tests/unit/test_constants.py checks that the header is fresh, that no other kernel file
 defines one of these names, and that a device compiles the header to the host's values.
 
@@ -125,8 +125,6 @@ NULL = Group("", {"NULL_INDEX": 0xFFFFFFFF}, "no index (no texture, no light, no
 # ---- scene (mltcl/compile.py <-> kernels/geometry, kernels/scene)
 PRIM_FLAGS = Group("MLT_", {"tri_has_normals": 1, "tri_has_uv": 2, "prim_moving": 4, "sphere_flip": 8},
                    "TriInfo.flags / Sphere.flags bits")
-BSDF = Group("MLT_BSDF_", ("diffuse", "dielectric", "conductor", "roughconductor", "plastic"),
-             "Material.type (field meanings per type: kernels/scene/bsdf.h)")
 MAT_FLAGS = Group("MLT_MAT_", {"twosided": 1, "nonlinear": 2}, "Material.flags bits")
 MICROFACET = Group("MLT_MICROFACET_", ("beckmann", "ggx"), "Material.distribution")
 TRANSPORT = Group("MLT_TRANSPORT_", ("radiance", "importance"),
@@ -187,7 +185,7 @@ AOV_PIXEL = Group("MLT_AOV_", ("albedo_r", "albedo_g", "albedo_b", "normal_x", "
                   "per-pixel means of the first-hit AOVs, MLT_AOV_NFLOATS floats per pixel")
 AOV_NFLOATS = Group("MLT_AOV_", {"nfloats": len(AOV_PIXEL)}, "floats per pixel of the AOV kernel")
 
-GROUPS = [NULL, PRIM_FLAGS, BSDF, MAT_FLAGS, MICROFACET, TRANSPORT, LIGHT, TEX, TEX_FILTER, WRAP, RNG_PURPOSE,
+GROUPS = [NULL, PRIM_FLAGS, MAT_FLAGS, MICROFACET, TRANSPORT, LIGHT, TEX, TEX_FILTER, WRAP, RNG_PURPOSE,
           ENGINE_DIM, PSS_CAMERA, PSS_VERTEX, PSS_LAYOUT, MLT_COUNT, MLT_NCOUNT, PMLT_KIND, PMLT_COUNT,
           PMLT_SIZES, PMLT_DIM, PMLT_CHECK.offsets, SPLAT.offsets, AOV_PIXEL,
           AOV_NFLOATS]

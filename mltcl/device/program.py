@@ -61,6 +61,17 @@ def kernels_dir() -> Path:
 
 # --------------------------------------------------------------------------- assembly
 
+# kernels-relative header name -> function giving its text: headers generated from host
+# declarations when a program is assembled (not files; e.g. scene/bsdf_dispatch.h, from
+# the BSDF declarations in mltcl/scene/bsdfs/)
+_GENERATED_INCLUDES: dict = {}
+
+
+def generated_include(rel: str, text_of) -> None:
+    """Let ``#include "rel"`` insert ``text_of()`` (called at every assembly)."""
+    _GENERATED_INCLUDES[rel] = text_of
+
+
 _INCLUDE_RE = re.compile(r'^\s*#\s*include\s*"([^"]+)"')
 _PRAGMA_ONCE_RE = re.compile(r"^\s*#\s*pragma\s+once\b")
 
@@ -91,9 +102,12 @@ def assemble(entry_files: Sequence[str] | str, prefix: str = "",
         out.append(f'#line 1 "{GENERATED_NAME}"\n')
         out.append(prefix if prefix.endswith("\n") else prefix + "\n")
 
-    def emit(path: Path) -> None:
-        name = _rel_name(path, base)
-        text = path.read_text(encoding="utf-8")
+    def emit(path, text: str | None = None) -> None:
+        """Inline file ``path``, or the generated header named ``path`` with ``text``."""
+        name = path if text is not None else _rel_name(path, base)
+        including = base / path if text is not None else path
+        if text is None:
+            text = path.read_text(encoding="utf-8")
         out.append(f'#line 1 "{name}"\n')
         lines = text.splitlines()
         for lineno, line in enumerate(lines, start=1):
@@ -101,11 +115,20 @@ def assemble(entry_files: Sequence[str] | str, prefix: str = "",
             if m is None:
                 out.append("\n" if _PRAGMA_ONCE_RE.match(line) else line + "\n")
                 continue
-            target = _resolve_include(m.group(1), path, base)
+            rel = m.group(1)
+            if rel in _GENERATED_INCLUDES:
+                if rel not in seen:
+                    seen.add(rel)
+                    emit(rel, _GENERATED_INCLUDES[rel]())
+                    out.append(f'#line {lineno + 1} "{name}"\n')
+                else:
+                    out.append("\n")
+                continue
+            target = _resolve_include(rel, including, base)
             if target is None:
                 raise KernelBuildError(
                     f'{name}:{lineno}: included file "{m.group(1)}" not found '
-                    f"(searched {base} and {path.parent})")
+                    f"(searched {base} and {including.parent})")
             if target in seen:
                 out.append("\n")  # keep line numbering
                 continue

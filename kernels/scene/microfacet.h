@@ -1,12 +1,10 @@
-/* Rough conductor (Mitsuba 3 `roughconductor`), isotropic Beckmann or GGX microfacets.
- *   f cos_o = F_conductor(wi.m) D(m) G(wi, wo, m) / (4 cos_i),  m = mlt_normalize(wi + wo)
- * G = G1(wi) G1(wo) (separable Smith); G1 is the exact form for GGX and Walter et al.'s
- * rational approximation for Beckmann (as Mitsuba's MicrofacetDistribution::smith_g1).
- * Sampling: GGX draws visible normals (Heitz 2018, exact for GGX), pdf_w =
- * G1(wi) max(0, wi.m) D(m) / (cos_i 4 wo.m); Beckmann draws D(m) cos_m (exact sampling
- * of the normal distribution), pdf_w = D(m) cos_m / (4 wo.m). Both one-sided. */
-#ifndef MLT_BSDF_MICROFACET_H
-#define MLT_BSDF_MICROFACET_H
+/* Microfacet distributions (Mitsuba 3 MicrofacetDistribution), isotropic Beckmann or GGX.
+ * G1 is the exact form for GGX and Walter et al.'s rational approximation for Beckmann (as
+ * Mitsuba's smith_g1). Sampling: GGX draws visible normals (Heitz 2018, exact for GGX),
+ * density D(m) G1(wi) max(0, wi.m) / cos_i; Beckmann draws D(m) cos_m (exact sampling of
+ * the normal distribution). */
+#ifndef MLT_MICROFACET_H
+#define MLT_MICROFACET_H
 
 /* MLT_MICROFACET_BECKMANN / _GGX: common/constants.h */
 
@@ -68,54 +66,6 @@ MLT_INLINE float3 microfacet_sample(uint type, float alpha, float3 wi, float2 u)
     float sm = safe_sqrt(1.0f - cm * cm);
     float2 sc = mlt_sincos_2pi(u.y);
     return (float3)(sm * sc.y, sm * sc.x, cm);
-}
-
-MLT_INLINE float3 roughconductor_eval(const SceneData* sc, __global const Material* m, float2 uv,
-                                      float3 wi, float3 wo, float* pdf_w)
-{
-    *pdf_w = 0.0f;
-    if (wi.z <= 0.0f || wo.z <= 0.0f) return (float3)(0.0f);
-    float3 h = mlt_normalize(wi + wo);
-    uint type = m->distribution;
-    float alpha = m->alpha;
-    float d = microfacet_D(type, alpha, h);
-    if (d == 0.0f) return (float3)(0.0f);
-    float g = microfacet_G1(type, alpha, wi, h) * microfacet_G1(type, alpha, wo, h);
-    float woh = mlt_dot(wo, h);
-    if (woh <= 0.0f) return (float3)(0.0f);
-    *pdf_w = microfacet_pdf_m(type, alpha, wi, h) / (4.0f * woh);
-    float3 F = fresnel_conductor(mlt_dot(wi, h), m->eta, m->k) * tex_or_const(sc, m->tex1, m->c1, uv);
-    return F * (d * g / (4.0f * wi.z));
-}
-
-MLT_INLINE BsdfSample roughconductor_sample(const SceneData* sc, __global const Material* m, float2 uv,
-                                            float3 wi, float2 u)
-{
-    BsdfSample bs = bsdf_sample_none();
-    if (wi.z <= 0.0f) return bs;
-    uint type = m->distribution;
-    float alpha = m->alpha;
-    float3 h = microfacet_sample(type, alpha, wi, u);
-    float wih = mlt_dot(wi, h);
-    if (wih <= 0.0f) return bs;
-    float3 wo = 2.0f * wih * h - wi;
-    if (wo.z <= 0.0f) return bs;
-    wo = mlt_normalize(wo);
-    float pdf_m = microfacet_pdf_m(type, alpha, wi, h);
-    if (!(pdf_m > 0.0f)) return bs;
-    float pdf = pdf_m / (4.0f * wih);
-    float g1o = microfacet_G1(type, alpha, wo, h);
-    float3 F = fresnel_conductor(wih, m->eta, m->k) * tex_or_const(sc, m->tex1, m->c1, uv);
-    /* f cos_o / pdf = F D G1i G1o / (4 cos_i) * 4 wo.h / pdf_m; wo.h == wi.h */
-    float w;
-    if (type == MLT_MICROFACET_GGX) w = g1o;   /* the D G1i wi.h / cos_i factors cancel */
-    else w = microfacet_G1(type, alpha, wi, h) * g1o * wih / (wi.z * h.z);
-    bs.wo = wo;
-    bs.pdf_w = pdf;
-    bs.weight = F * w;
-    bs.delta = 0;
-    bs.eta = 1.0f;
-    return bs;
 }
 
 #endif

@@ -1,0 +1,127 @@
+"""What a BSDF plug-in declares, and the helpers its builder and packing share.
+
+A BSDF is one kernel header (``kernels/scene/bsdf_<name>.h``: ``<name>_sample`` and, when
+it has a non-delta lobe, ``<name>_eval``; kernels/scene/bsdf.h gives the signatures) and one
+module ``mltcl/scene/bsdfs/<name>.py`` that holds its XML builder (``@builder("bsdf", ...)``)
+and its declaration::
+
+    @bsdf_plugin("diffuse", code=0, header="scene/bsdf_diffuse.h")
+    def pack(b, m, pool):                 # Bsdf -> the Material record m
+        m["c0"], m["tex0"] = pool.spectrum(b.reflectance, 0.5)
+
+The package ``mltcl.scene.bsdfs`` imports every module in its folder; the declarations
+give the kernel's type codes and its dispatch (:func:`dispatch_header`, the generated
+``scene/bsdf_dispatch.h``), and ``mltcl.compile`` packs each Bsdf through its plug-in.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Dict
+
+import numpy as np
+
+from .nodes import PY_VALUE_TAG, scene_error
+from .tables import IOR_TABLE
+from .types import Bsdf, Texture
+
+
+@dataclass(frozen=True)
+class BsdfPlugin:
+    name: str             # the Mitsuba type (Bsdf.kind) and the kernel functions' prefix
+    code: int             # Material.type, MLT_BSDF_<NAME>
+    header: str           # kernels-relative header
+    pack: Callable        # pack(bsdf, material_record, pool)
+    all_delta: bool       # every lobe a delta: no <name>_eval, no connections or NEE
+
+
+BSDF_PLUGINS: Dict[str, BsdfPlugin] = {}
+
+
+def bsdf_plugin(name: str, code: int, header: str, all_delta: bool = False):
+    """Declare BSDF ``name`` with the decorated packing function."""
+    def register(pack):
+        assert name not in BSDF_PLUGINS, f"two declarations of bsdf {name!r}"
+        assert all(p.code != code for p in BSDF_PLUGINS.values()), f"bsdf code {code} used twice"
+        assert 0 <= code < 32, "MLT_BSDF_ALL_DELTA is a 32-bit mask"
+        BSDF_PLUGINS[name] = BsdfPlugin(name, code, header, pack, all_delta)
+        return pack
+    return register
+
+
+def dispatch_header() -> str:
+    """scene/bsdf_dispatch.h: the type codes, the all-delta mask, every BSDF header and the
+    switches of bsdf_eval_dispatch / bsdf_sample_dispatch (kernels/scene/bsdf.h)."""
+    plugins = sorted(BSDF_PLUGINS.values(), key=lambda p: p.code)
+    w = max(len(p.name) for p in plugins)
+    out = ["/* GENERATED from mltcl/scene/bsdfs/ (mltcl/scene/bsdf_plugin.py) at kernel assembly. */",
+           "#ifndef MLT_BSDF_DISPATCH_H", "#define MLT_BSDF_DISPATCH_H", "",
+           "/* Material.type */"]
+    out += [f"#define MLT_BSDF_{p.name.upper():<{w}} {p.code}u" for p in plugins]
+    mask = " | ".join(f"(1u << MLT_BSDF_{p.name.upper()})" for p in plugins if p.all_delta) or "0u"
+    out += ["", "/* types whose every lobe is a delta */", f"#define MLT_BSDF_ALL_DELTA ({mask})", ""]
+    out += [f'#include "{p.header}"' for p in plugins]
+    out += ["",
+            "MLT_INLINE float3 bsdf_eval_dispatch(const SceneData* sc, __global const Material* m, float2 uv,",
+            "                                     float3 wi, float3 wo, uint mode, float* pdf_fwd, float* pdf_rev)",
+            "{", "    switch (m->type) {"]
+    for p in plugins:
+        if not p.all_delta:
+            out.append(f"    case MLT_BSDF_{p.name.upper()}: return {p.name}_eval(sc, m, uv, wi, wo, mode, pdf_fwd, pdf_rev);")
+    out += ["    default:   /* delta lobes: zero for any given direction pair */",
+            "        bsdf_set_pdfs(pdf_fwd, pdf_rev, 0.0f, 0.0f);",
+            "        return (float3)(0.0f);", "    }", "}", "",
+            "MLT_INLINE BsdfSample bsdf_sample_dispatch(const SceneData* sc, __global const Material* m, float2 uv,",
+            "                                           float3 wi, float u_lobe, float2 u)",
+            "{", "    switch (m->type) {"]
+    for p in plugins:
+        out.append(f"    case MLT_BSDF_{p.name.upper()}: return {p.name}_sample(sc, m, uv, wi, u_lobe, u);")
+    out += ["    default: return bsdf_sample_none();", "    }", "}", "", "#endif", ""]
+    return "\n".join(out)
+
+
+# ----------------------------------------------------------------------------- builder helpers
+def new_bsdf(node) -> Bsdf:
+    return Bsdf(kind=node.attrs["type"], id=node.attrs.get("id", ""), loc=node.loc)
+
+
+def spectrum_or_texture(ld, p, name, default):
+    """A reflectance: a colour (default: ``default``), a nested named ``<texture>``, a
+    ``<ref>`` to one, or (dict form) a Texture object."""
+    c = p.props.get(name)
+    if c is None:
+        return p.color(name, default)
+    if c.tag == "texture":
+        return ld.build(c)
+    if c.tag == "ref":
+        val, _ = ld.resolve(c, ("texture",))
+        return val
+    if c.tag == PY_VALUE_TAG and isinstance(c.py, Texture):
+        return c.py
+    return p.color(name, default)
+
+
+def ior(p, name, default):
+    """An index of refraction: a positive number or a name from IOR_TABLE (any case);
+    ``default`` is a table name."""
+    c = p.props.get(name)
+    if c is None:
+        return IOR_TABLE[default]
+    if c.tag == "string" or (c.tag == PY_VALUE_TAG and isinstance(c.py, str)):
+        s = p.string(name, default)
+        if s.lower() not in IOR_TABLE:
+            raise scene_error(c, f'{p.what}: unknown {name} material "{s}"; known: '
+                                 + ", ".join(sorted(IOR_TABLE)))
+        return IOR_TABLE[s.lower()]
+    return p.float(name, IOR_TABLE[default], positive=True)
+
+
+def fresnel_diffuse_reflectance(eta: float, n: int = 4096) -> float:
+    """Hemispherical average of the dielectric Fresnel reflectance, 2 * int F(mu) mu dmu,
+    by midpoint quadrature (Mitsuba approximates the same integral with fitted formulas)."""
+    mu = (np.arange(n) + 0.5) / n
+    sin_t2 = (1.0 - mu * mu) / (eta * eta)
+    cos_t = np.sqrt(np.clip(1.0 - sin_t2, 0.0, 1.0))
+    rs = (mu - eta * cos_t) / (mu + eta * cos_t)
+    rp = (eta * mu - cos_t) / (eta * mu + cos_t)
+    F = np.where(sin_t2 >= 1.0, 1.0, 0.5 * (rs * rs + rp * rp))
+    return float(2.0 * np.mean(F * mu))
