@@ -27,9 +27,10 @@ import json
 import math
 import os
 import sys
+import warnings
 from typing import Callable, Dict, List, Optional, Tuple
 
-from mltcl.errors import ImageIOError, MltclError
+from mltcl.errors import ImageIOError, MltclError, SceneWarning
 from mltcl.integrators import registry
 from mltcl.signals import stop_on_signals
 from mltcl.progress import Progress, si   # the progress callback (tqdm)
@@ -83,9 +84,10 @@ def _add_defines(p: argparse.ArgumentParser) -> None:
                    metavar="NAME=VALUE", help="set a scene parameter ($NAME in the XML); repeatable")
 
 
-def _load(path: str, defines) -> "object":
-    from mltcl.scene import load_scene
-    return load_scene(path, **dict(defines or []))
+def _load(path: str, defines, integrator: Optional[str] = None) -> "object":
+    """The scene at ``path``; ``integrator``: the one chosen for the render (None: the scene's)."""
+    from mltcl.scene.load import load_scene_to_render
+    return load_scene_to_render(path, dict(defines or []), integrator)
 
 
 # ----------------------------------------------------------------------------- formatting
@@ -318,7 +320,7 @@ def _run_render(args) -> int:
     scene_path = args.scene if args.scene is not None else default_scene_path()
     out = args.output or (os.path.splitext(os.path.basename(scene_path))[0] + ".exr")
     _check_output(out)
-    scene = _load(scene_path, defines)
+    scene = _load(scene_path, defines, (ck.integrator if ck is not None else None) or args.integrator)
     options = registry.cli_options(args)
     name = (ck.integrator if ck is not None else None) or args.integrator or scene.defaults.integrator or "path"
     registry.reject_foreign_options(name, options)
@@ -439,6 +441,14 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """Scene warnings as ``mltcl: warning: ...``; other warnings as Python prints them."""
+    if issubclass(category, SceneWarning):
+        _eprint(f"{PROG}: warning: {message}")
+    else:
+        _eprint(warnings.formatwarning(message, category, filename, lineno, line).rstrip())
+
+
 def main(argv: Optional[List[str]] = None) -> int:
     """Run the CLI; returns the exit code."""
     argv = list(sys.argv[1:] if argv is None else argv)
@@ -452,7 +462,10 @@ def main(argv: Optional[List[str]] = None) -> int:
         if func is None:
             parser.print_help(sys.stderr)
             return EXIT_USAGE
-        code = func(args)
+        with warnings.catch_warnings():
+            warnings.simplefilter("always", SceneWarning)
+            warnings.showwarning = _show_warning
+            code = func(args)
         return EXIT_OK if code is None else int(code)
     except KeyboardInterrupt:
         _eprint(f"\n{PROG}: interrupted")

@@ -18,6 +18,10 @@ class SceneError(MltclError):
         super().__init__(text)
 
 
+class SceneWarning(UserWarning):
+    """Something in a scene that mltcl skips (the CLI prints it as ``mltcl: warning: ...``)."""
+
+
 class ParameterError(MltclError):
     """A bad render parameter (negative time, p_large outside [0, 1], NaN, ...)."""
 

@@ -169,8 +169,8 @@ def render(scene=None, integrator: Optional[str] = None, spp: Optional[int] = No
     if scene is None:
         raise ParameterError("render: give a scene (a Scene, an XML path or a dict)")
     if not isinstance(scene, Scene):
-        from mltcl.scene import load_scene
-        scene = load_scene(scene)
+        from mltcl.scene.load import load_scene_to_render
+        scene = load_scene_to_render(scene, None, integrator)
     name = integrator or scene.defaults.integrator or "path"
     spec = registry.get(name, from_scene=not integrator)
     if ck is None and spp is None and time is None:
@@ -221,12 +221,12 @@ def devices_description(devices: Sequence[Device]) -> str:
 def _scene_of(ck) -> Scene:
     """The scene a checkpoint was rendered from (its file and parameters)."""
     from mltcl import checkpoint as ckm
-    from mltcl.scene import load_scene
+    from mltcl.scene.load import load_scene_to_render
     path = ck.header.get("scene")
     if not path or path.startswith("<") or not os.path.exists(path):
         raise ckm.CheckpointError(f"checkpoint {ck.path!r} was rendered from {path!r}, which cannot be "
                                   "loaded again; give the scene")
-    return load_scene(path, **ck.header.get("params", {}))
+    return load_scene_to_render(path, ck.header.get("params", {}), ck.integrator)
 
 
 def _host_context_device() -> Device:

@@ -24,9 +24,13 @@ from .xml_reader import parse_xml_file, parse_xml_text, read_scene_elements
 
 def load_xml(path, **params) -> Scene:
     """Read a Mitsuba 3 XML scene; keyword arguments override ``<default>`` values."""
+    return _load_xml(path, params, None)
+
+
+def _load_xml(path, params, chosen_integrator) -> Scene:
     path = os.fspath(path)
     root = parse_xml_file(path)
-    return SceneLoader(read_scene_elements(root, params), path).run()
+    return SceneLoader(read_scene_elements(root, params), path, chosen_integrator).run()
 
 
 def load_string(text: str, path: str = "<string>", **params) -> Scene:
@@ -49,10 +53,19 @@ def load_dict(d: dict) -> Scene:
 
 def load_scene(src, **params) -> Scene:
     """Load a scene from an XML path (with ``$name`` overrides) or a dict."""
+    return load_scene_to_render(src, params, None)
+
+
+def load_scene_to_render(src, params=None, integrator=None) -> Scene:
+    """:func:`load_scene` for a render with the integrator the caller chose (None: the
+    scene's). With a choice, the scene's ``<integrator>`` only gives settings: one mltcl
+    does not have (sppm, vcm, ...), or one whose properties it does not know, is skipped
+    with a :class:`~mltcl.errors.SceneWarning` naming it (and its file:line)."""
+    params = dict(params or {})
     if isinstance(src, dict):
         if params:
             raise SceneError("load_scene: parameters are only supported for XML files")
-        return load_dict(src)
-    scene = load_xml(src, **params)
-    scene.params = dict(params)     # the $name values it was loaded with (a checkpoint loads it again)
+        return SceneLoader(dict_scene_elements(src), DICT_FILE, integrator).run()
+    scene = _load_xml(src, params, integrator)
+    scene.params = params     # the $name values it was loaded with (a checkpoint loads it again)
     return scene

@@ -13,8 +13,10 @@ which error a broken scene reports first:
 """
 from __future__ import annotations
 
-from typing import Dict, List
+import warnings
+from typing import Dict, List, Optional
 
+from ..errors import SceneError, SceneWarning
 from .nodes import Node, scene_error
 from .props import Props
 from .registry import builder_of, plugin_type
@@ -33,8 +35,9 @@ REFERENCEABLE_TAGS = ("bsdf", "texture", "shape", "emitter")
 class SceneLoader:
     """One load: the scene being built and the bookkeeping builders share."""
 
-    def __init__(self, top: List[Node], base_file: str):
+    def __init__(self, top: List[Node], base_file: str, chosen_integrator: Optional[str] = None):
         self.top = top
+        self.chosen_integrator = chosen_integrator  # the caller's choice (None: the scene's)
         self.scene = Scene(camera=Camera(), path=base_file)
         self.ids: Dict[str, Node] = {}
         self.made: Dict[str, object] = {}  # id -> bsdf index / Texture / emitter index / True
@@ -110,6 +113,22 @@ class SceneLoader:
             raise scene_error(node, 'an "area" emitter must be nested inside a <shape>')
         return self.add_emitter(self.build(node))
 
+    def build_integrator(self, node: Node):
+        """The scene's ``<integrator>``. When the caller chose the integrator, one that
+        cannot be read (a type mltcl lacks, a property it does not know) is skipped with a
+        warning: the render does not use it. Without a choice that is the error."""
+        if self.chosen_integrator is None:
+            self.build(node)
+            return
+        try:
+            self.build(node)
+        except SceneError as e:
+            self.scene.defaults.options.clear()
+            self.scene.defaults.integrator = self.chosen_integrator
+            note = f'{e}\n    the scene\'s <integrator> is ignored: rendering with "{self.chosen_integrator}" as chosen'
+            self.scene.ignored.append(note)
+            warnings.warn(note, SceneWarning, stacklevel=2)
+
     # -- top level
     def run(self) -> Scene:
         for c in self.top:
@@ -139,7 +158,7 @@ class SceneLoader:
                     raise scene_error(c, f"only one <integrator> is supported "
                                          f"(first at {self.integrator_seen.loc})")
                 self.integrator_seen = c
-                self.build(c)
+                self.build_integrator(c)
             elif c.tag in REFERENCEABLE_TAGS:
                 if c.attrs.get("id") is not None:
                     self.instantiate(c)

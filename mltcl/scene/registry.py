@@ -39,13 +39,19 @@ UNSUPPORTED_TYPES: Dict[str, Tuple[str, ...]] = {
     "bsdf": ("thindielectric", "roughdielectric", "roughplastic", "principled"),
     "emitter": ("spot", "directional"),
     "sensor": ("orthographic",),
-    "integrator": ("volpath", "direct", "ptracer", "aov"),
+    # Mitsuba 3's, then Mitsuba 0.6's and other renderers' (a file may still name them)
+    "integrator": ("volpath", "volpathmis", "prbvolpath", "direct", "ptracer", "aov", "moment", "prb",
+                   "prb_basic", "direct_projective", "prb_projective", "stokes", "depth",
+                   "sppm", "ppm", "photonmapper", "vpl", "ao", "erpt", "adaptive", "irrcache",
+                   "multichannel", "field", "vcm", "guided", "guided_path"),
 }
 # ... and what the error adds for some of them
 _UNSUPPORTED_HINTS = {
     ("bsdf", "thindielectric"): "thindielectric is not supported",
-    ("integrator", "volpath"): "volumetric path tracing is not supported",
+    ("integrator", "volpath"): "media are not supported",
 }
+# ... and for every unsupported type of some tags
+_TAG_HINTS = {"integrator": "; or choose one: --integrator NAME, render(..., integrator=NAME)"}
 
 
 def builder(tag: str, *types: str, props=(), nested=()):
@@ -100,7 +106,8 @@ def plugin_type(node: Node) -> str:
     if t not in allowed:
         hint = _UNSUPPORTED_HINTS.get((node.tag, t))
         extra = f" ({hint})" if hint else ""
-        raise scene_error(node, f'unsupported {node.tag} type "{t}"{extra}; supported: ' + ", ".join(allowed))
+        raise scene_error(node, f'unsupported {node.tag} type "{t}"{extra}; supported: ' + ", ".join(allowed)
+                          + _TAG_HINTS.get(node.tag, ""))
     return t
 
 

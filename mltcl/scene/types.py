@@ -202,6 +202,8 @@ class Scene:
     emitters: List[Emitter] = field(default_factory=list)
     defaults: RenderDefaults = field(default_factory=RenderDefaults)
     path: str = "<dict>"
+    #: what the file gives that mltcl accepts and ignores, one "file:line: what" each
+    ignored: List[str] = field(default_factory=list)
 
     # -- summaries used by `mltcl info`
     @property
