@@ -19,7 +19,7 @@ from typing import Dict, List, Optional
 from ..errors import SceneError, SceneWarning
 from .nodes import Node, scene_error
 from .props import Props
-from .registry import builder_of, plugin_type
+from .registry import UNSUPPORTED_ELEMENTS, builder_of, plugin_type
 from .types import Bsdf, Camera, Emitter, Scene
 # the builder modules register themselves on import
 from . import (build_bsdf, build_emitter, build_integrator,  # noqa: F401
@@ -132,6 +132,8 @@ class SceneLoader:
     # -- top level
     def run(self) -> Scene:
         for c in self.top:
+            if c.tag in UNSUPPORTED_ELEMENTS:
+                raise scene_error(c, f"{UNSUPPORTED_ELEMENTS[c.tag]} (<{c.tag}>)")
             if c.tag not in SCENE_CHILDREN:
                 raise scene_error(c, f"unknown element <{c.tag}> in <scene>; supported: "
                                      + ", ".join(SCENE_CHILDREN))

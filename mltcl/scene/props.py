@@ -15,6 +15,7 @@ from typing import Dict, Iterable, List
 import numpy as np
 
 from .nodes import PY_VALUE_TAG, Node, scene_error
+from .registry import UNSUPPORTED_ELEMENTS
 from .values import matrix_value, parse_floats, parse_transform, required_attr, vec3_attrs
 
 #: elements that give a property a value
@@ -51,9 +52,11 @@ class Props:
                 self.props[name] = c
             elif c.tag in PLUGIN_TAGS:
                 self.nested.append(c)
+            elif c.tag in UNSUPPORTED_ELEMENTS:
+                raise scene_error(c, f"{UNSUPPORTED_ELEMENTS[c.tag]} (<{c.tag}> in {what})")
             else:
-                raise scene_error(c, f'{what}: unknown element <{c.tag}>; supported: '
-                                     + ", ".join(PROP_TAGS + PLUGIN_TAGS))
+                raise scene_error(c, f'{what}: unknown element <{c.tag}>; supported here: '
+                                     + ", ".join(PROP_TAGS + self.nested_ok))
 
     def has(self, name):
         return name in self.props

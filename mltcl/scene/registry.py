@@ -36,6 +36,9 @@ _BUILDERS: Dict[Tuple[str, str], Builder] = {}
 # Mitsuba plugin types known not to be supported: the dict form still recognises their
 # tag (so its error says "unsupported bsdf type" rather than "unknown plugin type").
 UNSUPPORTED_TYPES: Dict[str, Tuple[str, ...]] = {
+    "medium": ("homogeneous", "heterogeneous"),
+    "phase": ("isotropic", "hg", "rayleigh", "sggx", "blendphase", "tabphase"),
+    "volume": ("gridvolume", "constvolume"),
     "bsdf": ("thindielectric", "roughdielectric", "roughplastic", "principled"),
     "emitter": ("spot", "directional"),
     "sensor": ("orthographic",),
@@ -49,7 +52,17 @@ UNSUPPORTED_TYPES: Dict[str, Tuple[str, ...]] = {
 _UNSUPPORTED_HINTS = {
     ("bsdf", "thindielectric"): "thindielectric is not supported",
     ("integrator", "volpath"): "media are not supported",
+    ("integrator", "volpathmis"): "media are not supported",
+    ("integrator", "prbvolpath"): "media are not supported",
+    ("shape", "hair"): "hair is not supported",
+    ("shape", "bsplinecurve"): "curves are not supported",
+    ("shape", "linearcurve"): "curves are not supported",
+    ("shape", "shapegroup"): "instancing is not supported",
+    ("shape", "instance"): "instancing is not supported",
 }
+#: elements of whole features mltcl does not have: what an error says wherever they appear
+UNSUPPORTED_ELEMENTS = {"medium": "media are not supported", "phase": "media are not supported",
+                        "volume": "media (volume grids) are not supported"}
 # ... and for every unsupported type of some tags
 _TAG_HINTS = {"integrator": "; or choose one: --integrator NAME, render(..., integrator=NAME)"}
 

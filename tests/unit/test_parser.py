@@ -466,7 +466,8 @@ def test_malformed_xml(tmp_path):
 
 
 def test_err_unknown_element(tmp_path):
-    expect_error(tmp_path, '  <medium type="homogeneous"/>', "<medium", "unknown element <medium>", "shape")
+    expect_error(tmp_path, '  <volume type="x"/>', "<volume", "media (volume grids) are not supported")
+    expect_error(tmp_path, '  <film type="hdrfilm"/>', "<film", "unknown element <film>", "shape")
 
 
 def test_err_unknown_property(tmp_path):

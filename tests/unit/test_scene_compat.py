@@ -66,3 +66,53 @@ def test_unknown_integrator_property_overridden(tmp_path):
         sc = load_scene_to_render(path, {}, "path")
     assert sc.defaults.integrator == "path" and sc.defaults.options == {}
     assert any("strict_normals" in n for n in sc.ignored)
+
+
+# ----------------------------------------------------------------------------- plain errors
+def _write(tmp_path, body, version="3.0.0", name="s.xml"):
+    text = f'<?xml version="1.0"?>\n<scene version="{version}">\n{body}\n</scene>\n'
+    p = tmp_path / name
+    p.write_text(text)
+    return str(p), text
+
+
+def _error(tmp_path, body, marker, *needles, version="3.0.0"):
+    path, text = _write(tmp_path, body, version)
+    line = next(i for i, t in enumerate(text.splitlines(), 1) if marker in t)
+    with pytest.raises(SceneError) as ei:
+        load_scene(path)
+    msg = str(ei.value)
+    assert msg.startswith(f"{path}:{line}: "), msg
+    for n in needles:
+        assert n in msg, msg
+    return msg
+
+
+@pytest.mark.parametrize("body, marker", [
+    ('<medium type="homogeneous" id="fog"><rgb name="sigma_t" value="1"/></medium>', "<medium"),
+    ('<shape type="sphere">\n<medium name="interior" type="homogeneous"/>\n</shape>', "<medium"),
+    ('<sensor type="perspective">\n<medium type="homogeneous" name="exterior">\n'
+     '<phase type="hg"/></medium>\n</sensor>', "<medium"),
+    ('<integrator type="volpath"/>', "volpath"),
+])
+def test_media_are_named_plainly(tmp_path, body, marker):
+    msg = _error(tmp_path, body, marker, "media are not supported")
+    assert "film" not in msg and "sensor" not in msg.split("media")[0]
+
+
+def test_media_in_the_dict_form():
+    with pytest.raises(SceneError, match="media are not supported"):
+        mltcl.scene.load_dict({"type": "scene", "s": {"type": "sphere",
+                                                     "interior": {"type": "homogeneous"}}})
+
+
+def test_unknown_element_in_a_shape_lists_what_a_shape_holds(tmp_path):
+    msg = _error(tmp_path, '<shape type="sphere">\n<bogus name="x"/>\n</shape>', "<bogus",
+                 "unknown element <bogus>", "bsdf", "emitter", "float")
+    assert "film" not in msg and "sensor" not in msg and "sampler" not in msg
+
+
+@pytest.mark.parametrize("t, why", [("hair", "hair is not supported"),
+                                    ("instance", "instancing is not supported")])
+def test_unsupported_shapes_say_why(tmp_path, t, why):
+    _error(tmp_path, f'<shape type="{t}"/>', t, f'unsupported shape type "{t}"', why)
