@@ -3,8 +3,9 @@
 A plugin is a dict with a ``"type"``; its tag (bsdf, shape, ...) follows from the type
 (``registry.tag_of_type``). Other entries are properties (a ``_py`` node holding the
 Python value, read by ``Props`` like the XML value text) or nested plugins. Colours are
-``{"type": "rgb", "value": [...]}``, ``{"type": "spectrum", "value": x}`` (uniform
-only), a list or a number; ``{"type": "ref", "id": ...}`` names a top-level plugin.
+``{"type": "rgb", "value": [...]}``, ``{"type": "spectrum", "value": x}`` (x a number,
+three numbers or (wavelength, value) pairs), ``{"type": "blackbody", "temperature": T}``, a
+list or a number; ``{"type": "ref", "id": ...}`` names a top-level plugin.
 Nodes of the dict form have the location ``<dict>`` (line 0).
 """
 from __future__ import annotations
@@ -29,17 +30,14 @@ def _dict_node(key, d, where, tags) -> Node:
         t = d.get("type")
         if not isinstance(t, str):
             raise SceneError(f'{where}: dict entry "{key}" has no "type"', loc=loc)
-        if t in ("rgb", "spectrum"):
-            extra = set(d) - {"type", "value"}
+        if t in ("rgb", "spectrum", "blackbody"):
+            keys = {"type", "temperature", "scale"} if t == "blackbody" else {"type", "value"}
+            extra = set(d) - keys
             if extra:
                 raise SceneError(f'{where}: "{key}" ({t}): unknown key "{sorted(extra)[0]}"', loc=loc)
-            n = Node(PY_VALUE_TAG, {"name": key}, DICT_FILE, 0, py=d.get("value"))
-            if t == "spectrum":
-                v = np.asarray(d.get("value"), dtype=object).reshape(-1)
-                if v.size != 1:
-                    raise SceneError(f'{where}: "{key}": only a uniform spectrum (one value) is supported',
-                                     loc=loc)
-            return n
+            if t == "rgb":
+                return Node(PY_VALUE_TAG, {"name": key}, DICT_FILE, 0, py=d.get("value"))
+            return Node(t, dict(_spectrum_attrs(d, where, key, loc), name=key), DICT_FILE, 0)
         if t == "ref":
             return Node("ref", {"name": key, "id": str(d.get("id", ""))}, DICT_FILE, 0)
         tag = tags.get(t)
@@ -55,6 +53,21 @@ def _dict_node(key, d, where, tags) -> Node:
             n.children.append(_dict_node(k, v, f"{where}.{key}", tags))
         return n
     return Node(PY_VALUE_TAG, {"name": key}, DICT_FILE, 0, py=d)
+
+
+def _spectrum_attrs(d, where, key, loc) -> dict:
+    """The XML attributes of a dict-form spectrum: ``value`` a number, three numbers or
+    (wavelength, value) pairs; a blackbody's ``temperature`` (and ``scale``)."""
+    if d["type"] == "blackbody":
+        return {k: str(d[k]) for k in ("temperature", "scale") if k in d}
+    v = d.get("value")
+    try:
+        if np.ndim(v) == 2:
+            return {"value": ", ".join(f"{float(w)!r}:{float(x)!r}" for w, x in v)}
+        return {"value": ", ".join(repr(float(x)) for x in np.asarray(v, np.float64).reshape(-1))}
+    except (TypeError, ValueError):
+        raise SceneError(f'{where}: "{key}" (spectrum): expected a number, three numbers or '
+                         f'(wavelength, value) pairs, got {v!r}', loc=loc)
 
 
 def dict_scene_elements(d: dict) -> List[Node]:

@@ -14,13 +14,14 @@ from typing import Dict, Iterable, List
 
 import numpy as np
 
+from .colors import COLOR_TAGS, ILLUMINANT, REFLECTANCE, UNBOUNDED, color_element
 from .nodes import PY_VALUE_TAG, Node, scene_error
 from .registry import UNSUPPORTED_ELEMENTS
 from .values import matrix_value, parse_floats, parse_transform, required_attr, vec3_attrs
 
 #: elements that give a property a value
-PROP_TAGS = ("float", "integer", "boolean", "string", "rgb", "spectrum", "point", "vector",
-             "transform", "animation")
+PROP_TAGS = ("float", "integer", "boolean", "string", "rgb", "srgb", "spectrum", "blackbody", "point",
+             "vector", "transform", "animation")
 #: elements that are plugins (a named <texture>/<ref> is a property whose value is a plugin)
 PLUGIN_TAGS = ("bsdf", "emitter", "texture", "ref", "film", "sampler", "rfilter", "shape",
                "sensor", "integrator")
@@ -171,9 +172,16 @@ class Props:
             return v
         return vec3_attrs(c, f'{self.what}: property "{name}"')
 
+    def color_kind(self, name) -> str:
+        """How a spectrum in property ``name`` converts to RGB (``colors.py``): an
+        emitter's colours are light, ``eta``/``k`` unbounded, the rest reflectances."""
+        if self.node.tag == "emitter":
+            return ILLUMINANT
+        return UNBOUNDED if name in ("eta", "k") else REFLECTANCE
+
     def color(self, name, default):
-        """rgb / float / uniform spectrum -> (3,) array, all >= 0 (a scalar default is
-        grey)."""
+        """A colour element (``colors.COLOR_TAGS``: rgb, srgb, float, spectrum, blackbody)
+        -> linear RGB (3,), all >= 0 (a scalar default is grey)."""
         c = self.props.get(name)
         if c is None:
             return None if default is None else np.array(
@@ -187,24 +195,10 @@ class Props:
                 arr = np.repeat(arr, 3)
             if arr.shape != (3,):
                 raise self._bad(c, f"expected 1 or 3 numbers, got {v!r}")
-        elif c.tag in ("rgb", "float"):
-            s = required_attr(c, "value", self.what)
-            vals = parse_floats(c, s, f'{self.what}: property "{name}"')
-            if len(vals) == 1:
-                vals = vals * 3
-            if len(vals) != 3:
-                raise self._bad(c, f'<{c.tag}> needs 1 or 3 values, got "{s}"')
-            arr = np.array(vals, dtype=np.float64)
-        elif c.tag == "spectrum":
-            s = required_attr(c, "value", self.what)
-            if ":" in s or "filename" in c.attrs:
-                raise self._bad(c, f'only a uniform <spectrum value="x"/> is supported, got "{s}"')
-            vals = parse_floats(c, s, f'{self.what}: property "{name}"')
-            if len(vals) != 1:
-                raise self._bad(c, f'only a uniform <spectrum value="x"/> is supported, got "{s}"')
-            arr = np.array(vals * 3, dtype=np.float64)
+        elif c.tag in COLOR_TAGS:
+            arr = color_element(c, self.color_kind(name), f'{self.what}: property "{name}"')
         else:
-            raise self._bad(c, f"expected <rgb>, <float> or <spectrum>, found <{c.tag}>")
+            raise self._bad(c, "expected " + ", ".join(f"<{t}>" for t in COLOR_TAGS) + f", found <{c.tag}>")
         if not np.all(np.isfinite(arr)):
             raise self._bad(c, f"value {arr.tolist()} is not finite (NaN/inf)")
         if np.any(arr < 0):

@@ -598,8 +598,8 @@ def test_err_misc(tmp_path):
     </bsdf>""", "-1.5", "int_ior")
     expect_error(tmp_path, """
     <bsdf type="diffuse">
-        <spectrum name="reflectance" value="400:0.1, 700:0.5"/>
-    </bsdf>""", "400:", "uniform")
+        <spectrum name="reflectance" value="400:0.1, 700"/>
+    </bsdf>""", "400:", '"700" is not a wavelength:value pair')
     expect_error(tmp_path, """
     <bsdf type="diffuse" id="a"/>
     <bsdf type="conductor" id="a"/>""", 'type="conductor"', 'duplicate id "a"')

@@ -116,3 +116,99 @@ def test_unknown_element_in_a_shape_lists_what_a_shape_holds(tmp_path):
                                     ("instance", "instancing is not supported")])
 def test_unsupported_shapes_say_why(tmp_path, t, why):
     _error(tmp_path, f'<shape type="{t}"/>', t, f'unsupported shape type "{t}"', why)
+
+
+# ----------------------------------------------------------------------------- spectra and colours
+# Linear RGB that Mitsuba 3.9.1 (scalar_rgb) gives the same elements (mi.traverse of the
+# loaded scene), and, for black bodies, a scalar_spectral render of a constant emitter
+# (262144 samples): Mitsuba 3's RGB variants have no black body.
+MI_REFL_LIST = (0.731215, 0.646851, 0.271934)      # diffuse reflectance 400:0.1, 500:0.5, 600:0.8, 700:0.2
+MI_LIGHT_LIST = (0.858937, 0.620227, 0.236591)     # constant emitter radiance, same spectrum
+MI_LIGHT_BRIGHT = (8.62022, 6.16327, 2.85413)      # radiance 400:2, 500:5, 600:8, 700:2 (reflectance: clamped to 1)
+MI_AREA_23 = (3.33969, 2.35376, 1.92058)           # area emitter radiance 400:2, 700:3
+MI_ETA_23 = (2.79483, 2.47597, 2.12586)            # conductor eta 400:2, 700:3
+MI_POINT_UNIFORM_2 = (2.40959, 1.89658, 1.81783)   # point intensity <spectrum value="2"/>
+MI_BLACKBODY_5000 = (15275.1, 12096.7, 9605.5)     # scalar_spectral, radiance of a 5000 K black body
+MI_BLACKBODY_2700 = (314.486, 130.634, 31.2109)
+
+
+def _colours(tmp_path, bsdf_prop="", emitter_prop="", point_prop="", conductor_prop="", version="3.0.0"):
+    body = f"""
+    <bsdf type="diffuse" id="d">{bsdf_prop}</bsdf>
+    <bsdf type="conductor" id="c">{conductor_prop}</bsdf>
+    <shape type="sphere"><emitter type="area">{emitter_prop}</emitter></shape>
+    <emitter type="point">{point_prop}</emitter>"""
+    path, _ = _write(tmp_path, body, version)
+    sc = load_scene(path)
+    return sc.bsdfs[0].reflectance, sc.bsdfs[1].eta, sc.emitters[0].radiance, sc.emitters[1].intensity
+
+
+def test_wavelength_lists_as_mitsuba_converts_them(tmp_path):
+    spec = "400:0.1, 500:0.5, 600:0.8, 700:0.2"
+    refl, _, rad, _ = _colours(tmp_path, f'<spectrum name="reflectance" value="{spec}"/>',
+                               f'<spectrum name="radiance" value="{spec}"/>')
+    np.testing.assert_allclose(refl, MI_REFL_LIST, rtol=2e-5)
+    np.testing.assert_allclose(rad, MI_LIGHT_LIST, rtol=2e-5)
+    bright = "400:2, 500:5, 600:8, 700:2"
+    refl, eta, rad, _ = _colours(tmp_path, f'<spectrum name="reflectance" value="{bright}"/>',
+                                 '<spectrum name="radiance" value="400:2 700:3"/>',
+                                 conductor_prop='<spectrum name="eta" value="400:2, 700:3"/>')
+    np.testing.assert_array_equal(refl, (1.0, 1.0, 1.0))            # a reflectance is clamped to [0, 1]
+    np.testing.assert_allclose(rad, MI_AREA_23, rtol=2e-5)
+    np.testing.assert_allclose(eta, MI_ETA_23, rtol=2e-5)           # eta: under D65, not clamped
+    _, _, rad, _ = _colours(tmp_path, emitter_prop=f'<spectrum name="radiance" value="{bright}"/>')
+    np.testing.assert_allclose(rad, MI_LIGHT_BRIGHT, rtol=2e-5)
+
+
+def test_uniform_and_three_value_spectra(tmp_path):
+    refl, _, rad, inten = _colours(tmp_path, '<spectrum name="reflectance" value="0.5"/>',
+                                   '<spectrum name="radiance" value="0.1, 0.2, 0.3"/>',
+                                   '<spectrum name="intensity" value="2"/>')
+    np.testing.assert_array_equal(refl, (0.5, 0.5, 0.5))
+    np.testing.assert_array_equal(rad, (0.1, 0.2, 0.3))             # three values: RGB
+    np.testing.assert_allclose(inten, MI_POINT_UNIFORM_2, rtol=1e-3)  # light: the equal-energy white
+
+
+def test_blackbody(tmp_path):
+    _, _, rad, inten = _colours(tmp_path, emitter_prop='<blackbody name="radiance" temperature="5000K"/>',
+                                point_prop='<blackbody name="intensity" temperature="2700" scale="2"/>')
+    np.testing.assert_allclose(rad, MI_BLACKBODY_5000, rtol=3e-3)
+    np.testing.assert_allclose(inten, 2 * np.array(MI_BLACKBODY_2700), rtol=3e-3)
+    _, _, rad, _ = _colours(tmp_path, emitter_prop='<spectrum type="blackbody" name="radiance">'
+                                                   '<float name="temperature" value="5000"/></spectrum>')
+    np.testing.assert_allclose(rad, MI_BLACKBODY_5000, rtol=3e-3)
+
+
+def test_srgb_and_hex(tmp_path):
+    refl, _, rad, inten = _colours(tmp_path, '<srgb name="reflectance" value="0.5, 0.2, 0.1"/>',
+                                   '<rgb name="radiance" value="#ff8000"/>', '<srgb name="intensity" value="#ff8000"/>',
+                                   version="0.6.0")
+    # the sRGB transfer function: ((v + 0.055) / 1.055) ** 2.4 above 0.04045
+    np.testing.assert_allclose(refl, (0.21404114, 0.03310477, 0.01002283), rtol=1e-6)
+    np.testing.assert_allclose(rad, (1.0, 128 / 255, 0.0), rtol=1e-12)   # <rgb>: bytes / 255, linear
+    np.testing.assert_allclose(inten, (1.0, 0.21586050, 0.0), rtol=1e-6)
+
+
+def test_spectrum_file_and_dict_form(tmp_path):
+    (tmp_path / "s.spd").write_text("# wavelength value\n400 0.1\n500 0.5\n600 0.8  # peak\n700 0.2\n")
+    refl, _, _, _ = _colours(tmp_path, '<spectrum name="reflectance" filename="s.spd"/>')
+    np.testing.assert_allclose(refl, MI_REFL_LIST, rtol=2e-5)
+    sc = mltcl.scene.load_dict({"type": "scene", "d": {"type": "diffuse", "reflectance": {
+        "type": "spectrum", "value": [(400, 0.1), (500, 0.5), (600, 0.8), (700, 0.2)]}},
+        "p": {"type": "point", "intensity": {"type": "blackbody", "temperature": 5000}}})
+    np.testing.assert_allclose(sc.bsdfs[0].reflectance, MI_REFL_LIST, rtol=2e-5)
+    np.testing.assert_allclose(sc.emitters[0].intensity, MI_BLACKBODY_5000, rtol=3e-3)
+
+
+@pytest.mark.parametrize("prop, needle", [
+    ('<spectrum name="reflectance" value="500:0.5"/>', "at least two"),
+    ('<spectrum name="reflectance" value="600:0.5, 500:0.2"/>', "must increase"),
+    ('<spectrum name="reflectance" value="0.1, 0.2"/>', "needs 3 values or wavelength:value pairs"),
+    ('<spectrum name="reflectance" value="500:x, 600:1"/>', '"500:x" is not a wavelength:value pair'),
+    ('<spectrum name="reflectance" filename="none.spd"/>', "cannot read spectrum file"),
+    ('<blackbody name="reflectance" temperature="-5"/>', "must be > 0 K"),
+    ('<rgb name="reflectance" value="#ff80"/>', 'not a colour "#rrggbb"'),
+    ('<spectrum type="d65" name="reflectance"/>', 'unsupported spectrum type "d65"'),
+])
+def test_colour_errors_name_the_line(tmp_path, prop, needle):
+    _error(tmp_path, f'<bsdf type="diffuse">\n{prop}\n</bsdf>', prop.split()[0], 'property "reflectance"', needle)
