@@ -1,4 +1,4 @@
-"""Makes docs/denoise.png (README, "AOVs and denoising"): scenes/cbox-spheres.xml with the
+"""Makes docs/denoise.png (docs/output.md, "AOVs and denoising"): scenes/cbox-spheres.xml with the
 path tracer at 4 spp, seed 0, before and after --denoise, next to the Mitsuba 3 reference
 (tests/refs/cbox-spheres.exr), with each image's relMSE. Needs the [plot] and [denoise]
 extras:  python docs/make_denoise_figure.py"""

@@ -16,7 +16,7 @@ This module imports no device code beyond the pure declarations in mltcl/device/
 
 Adding an integrator: write ``mltcl/integrators/<name>.py`` with
 ``run_<name>(ctx, settings, progress) -> RenderResult`` and add one entry to
-:data:`INTEGRATORS` (see README.md, "Adding an integrator").
+:data:`INTEGRATORS` (see docs/developers.md, "Adding an integrator").
 """
 from __future__ import annotations
 
