@@ -466,7 +466,8 @@ def test_malformed_xml(tmp_path):
 
 
 def test_err_unknown_element(tmp_path):
-    expect_error(tmp_path, '  <medium type="homogeneous"/>', "<medium", "unknown element <medium>", "shape")
+    expect_error(tmp_path, '  <volume type="x"/>', "<volume", "media (volume grids) are not supported")
+    expect_error(tmp_path, '  <film type="hdrfilm"/>', "<film", "unknown element <film>", "shape")
 
 
 def test_err_unknown_property(tmp_path):
@@ -597,8 +598,8 @@ def test_err_misc(tmp_path):
     </bsdf>""", "-1.5", "int_ior")
     expect_error(tmp_path, """
     <bsdf type="diffuse">
-        <spectrum name="reflectance" value="400:0.1, 700:0.5"/>
-    </bsdf>""", "400:", "uniform")
+        <spectrum name="reflectance" value="400:0.1, 700"/>
+    </bsdf>""", "400:", '"700" is not a wavelength:value pair')
     expect_error(tmp_path, """
     <bsdf type="diffuse" id="a"/>
     <bsdf type="conductor" id="a"/>""", 'type="conductor"', 'duplicate id "a"')
