@@ -39,7 +39,8 @@ UNSUPPORTED_TYPES: Dict[str, Tuple[str, ...]] = {
     "medium": ("homogeneous", "heterogeneous"),
     "phase": ("isotropic", "hg", "rayleigh", "sggx", "blendphase", "tabphase"),
     "volume": ("gridvolume", "constvolume"),
-    "bsdf": ("thindielectric", "roughdielectric", "roughplastic", "principled"),
+    "bsdf": ("principled", "principledthin", "hair", "measured", "pplastic", "polarizer", "retarder",
+             "circular", "null"),
     "emitter": ("spot", "directional"),
     "sensor": ("orthographic",),
     # Mitsuba 3's, then Mitsuba 0.6's and other renderers' (a file may still name them)
@@ -50,7 +51,6 @@ UNSUPPORTED_TYPES: Dict[str, Tuple[str, ...]] = {
 }
 # ... and what the error adds for some of them
 _UNSUPPORTED_HINTS = {
-    ("bsdf", "thindielectric"): "thindielectric is not supported",
     ("integrator", "volpath"): "media are not supported",
     ("integrator", "volpathmis"): "media are not supported",
     ("integrator", "prbvolpath"): "media are not supported",

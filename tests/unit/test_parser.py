@@ -452,8 +452,8 @@ def test_dict_errors():
         load_dict({"type": "scene", "s": {"type": "cube", "bsdf": {"type": "ref", "id": "nope"}}})
     with pytest.raises(SceneError, match="radius"):
         load_dict({"type": "scene", "s": {"type": "sphere", "radius": -1.0}})
-    with pytest.raises(SceneError, match="thindielectric"):
-        load_dict({"type": "scene", "b": {"type": "thindielectric"}})
+    with pytest.raises(SceneError, match='unsupported bsdf type "principled"'):
+        load_dict({"type": "scene", "b": {"type": "principled"}})
 
 
 # ----------------------------------------------------------------------------- errors with file:line
@@ -541,7 +541,7 @@ def test_err_version(tmp_path):
 
 def test_err_unsupported_bsdf(tmp_path):
     expect_error(tmp_path, """
-    <bsdf type="thindielectric" id="g"/>""", "thindielectric", 'unsupported bsdf type "thindielectric"',
+    <bsdf type="principled" id="g"/>""", "principled", 'unsupported bsdf type "principled"',
                  "diffuse", "plastic")
     expect_error(tmp_path, """
     <integrator type="volpath"/>""", "volpath", "volpath", "path")

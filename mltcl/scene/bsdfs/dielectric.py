@@ -5,14 +5,22 @@ from ..bsdf_plugin import bsdf_plugin, ior, new_bsdf, spectrum_or_texture
 from ..registry import builder
 
 
-@builder("bsdf", "dielectric",
-         props=("int_ior", "ext_ior", "specular_reflectance", "specular_transmittance"))
-def build(ld, node, p):
+DIELECTRIC_PROPS = ("int_ior", "ext_ior", "specular_reflectance", "specular_transmittance")
+
+
+def dielectric_props(ld, node, p):
+    """The properties every dielectric reads: the two IORs and the two tints."""
     b = new_bsdf(node)
     b.int_ior = ior(p, "int_ior", "bk7")
     b.ext_ior = ior(p, "ext_ior", "air")
     b.specular_reflectance = spectrum_or_texture(ld, p, "specular_reflectance", 1.0)
     b.specular_transmittance = spectrum_or_texture(ld, p, "specular_transmittance", 1.0)
+    return b
+
+
+@builder("bsdf", "dielectric", props=DIELECTRIC_PROPS)
+def build(ld, node, p):
+    b = dielectric_props(ld, node, p)
     p.check()
     return b
 

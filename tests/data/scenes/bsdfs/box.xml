@@ -1,0 +1,84 @@
+<?xml version="1.0" encoding="utf-8"?>
+<scene version="3.0.0">
+    <!-- the Cornell box every BSDF scene in this folder includes (not a test scene itself) -->
+    <integrator type="path">
+        <integer name="max_depth" value="10"/>
+    </integrator>
+    <sensor type="perspective">
+        <float name="fov" value="39.3077"/>
+        <string name="fov_axis" value="smaller"/>
+        <transform name="to_world">
+            <lookat origin="0, 0, 3.9" target="0, 0, 0" up="0, 1, 0"/>
+        </transform>
+        <sampler type="independent">
+            <integer name="sample_count" value="64"/>
+        </sampler>
+        <film type="hdrfilm">
+            <integer name="width" value="96"/>
+            <integer name="height" value="96"/>
+            <string name="pixel_format" value="rgb"/>
+            <rfilter type="box"/>
+        </film>
+    </sensor>
+
+    <!-- materials (values of mitsuba.cornell_box()) -->
+    <bsdf type="diffuse" id="white">
+        <rgb name="reflectance" value="0.885809, 0.698859, 0.666422"/>
+    </bsdf>
+    <bsdf type="diffuse" id="green">
+        <rgb name="reflectance" value="0.105421, 0.37798, 0.076425"/>
+    </bsdf>
+    <bsdf type="diffuse" id="red">
+        <rgb name="reflectance" value="0.570068, 0.0430135, 0.0443706"/>
+    </bsdf>
+
+    <!-- ceiling light: rectangle 0.46 x 0.38 at y = 0.99, facing down -->
+    <shape type="rectangle" id="light">
+        <transform name="to_world">
+            <scale x="0.23" y="0.19" z="0.19"/>
+            <rotate x="1" angle="90"/>
+            <translate x="0" y="0.99" z="0.01"/>
+        </transform>
+        <ref id="white"/>
+        <emitter type="area">
+            <rgb name="radiance" value="18.387, 13.9873, 6.75357"/>
+        </emitter>
+    </shape>
+
+    <!-- walls: unit rectangles ([-1,1]^2, normal +z) facing into the box -->
+    <shape type="rectangle" id="floor">
+        <transform name="to_world">
+            <rotate x="1" angle="-90"/>
+            <translate x="0" y="-1" z="0"/>
+        </transform>
+        <ref id="white"/>
+    </shape>
+    <shape type="rectangle" id="ceiling">
+        <transform name="to_world">
+            <rotate x="1" angle="90"/>
+            <translate x="0" y="1" z="0"/>
+        </transform>
+        <ref id="white"/>
+    </shape>
+    <shape type="rectangle" id="back">
+        <transform name="to_world">
+            <translate x="0" y="0" z="-1"/>
+        </transform>
+        <ref id="white"/>
+    </shape>
+    <shape type="rectangle" id="green-wall">
+        <transform name="to_world">
+            <rotate y="1" angle="-90"/>
+            <translate x="1" y="0" z="0"/>
+        </transform>
+        <ref id="green"/>
+    </shape>
+    <shape type="rectangle" id="red-wall">
+        <transform name="to_world">
+            <rotate y="1" angle="90"/>
+            <translate x="-1" y="0" z="0"/>
+        </transform>
+        <ref id="red"/>
+    </shape>
+
+    </scene>
