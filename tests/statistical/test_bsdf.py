@@ -335,3 +335,52 @@ def test_eval_matches_mitsuba(h, name):
     np.testing.assert_allclose(f, ref_f, rtol=rtol, atol=1e-5 * scale)
     np.testing.assert_allclose(pdf, ref_pdf, rtol=rtol, atol=1e-5 * max(ref_pdf.max(), 1e-6))
     assert np.count_nonzero(ref_f[:, 0] > 1e-3 * scale) > n // 4
+
+
+# --------------------------------------------------------------------- 5. delta BSDFs
+def _sample_on(h, mats, wi, u):
+    """bsdf_test_sample on material 0 of the buffer ``mats``."""
+    import pyopencl as cl
+    n = u.shape[0]
+    wi = np.ascontiguousarray(np.broadcast_to(wi, (n, 3)), np.float32)
+    out = np.empty((n, 8), np.float32)
+    ob = h.dev.empty(out.nbytes)
+    sig, knl = h.k_sample
+    h.dev.launch(knl, n, *sig.bind(mats=mats, texs=h.texs, texels=h.texels, mat=0, n=n,
+                                   wi=h.dev.buffer(wi), u=h.dev.buffer(np.ascontiguousarray(u, np.float32)), out=ob))
+    cl.enqueue_copy(h.dev.queue, out, ob)
+    h.dev.queue.finish()
+    return out[:, 0:3], out[:, 3:6], out[:, 6], out[:, 7] > 0.5
+
+
+@pytest.mark.parametrize("cz", [0.9, 0.3, -0.6])
+def test_thindielectric(h, cz):
+    """Reflection with the sheet's probability R = F + (1 - F)^2 F / (1 - F^2) (binomial
+    test), else straight through; weights the two tints, in both transport modes alike;
+    both faces alike; nothing to evaluate."""
+    from scipy.stats import binomtest
+    m = L.MATERIAL.zeros(1)
+    m["type"] = BSDF_TYPES["thindielectric"]
+    m["tex0"] = m["tex1"] = NULL_INDEX
+    m["ior"] = 1.5
+    m["c1"] = (0.9, 0.8, 0.7)
+    m["c2"] = (0.5, 0.6, 0.3)
+    mats = h.dev.buffer(m)
+    wi = np.array([math.sqrt(1 - cz * cz), 0.0, cz])
+    F = _fresnel_dielectric(abs(cz), 1.5)
+    R = F + (1 - F) ** 2 * F / (1 - F * F)
+    n = 200_000
+    wo, weight, pdf, delta = _sample_on(h, mats, wi, _uniform(n, 91 + int(10 * cz)))
+    assert np.all(delta)
+    refl = wo[:, 2] * cz > 0
+    assert binomtest(int(refl.sum()), n, R).pvalue > 1e-3, (refl.mean(), R)
+    np.testing.assert_allclose(wo[refl], np.broadcast_to([-wi[0], -wi[1], wi[2]], (int(refl.sum()), 3)), atol=1e-6)
+    np.testing.assert_allclose(wo[~refl], np.broadcast_to(-wi, (int((~refl).sum()), 3)), atol=1e-6)
+    np.testing.assert_allclose(pdf[refl], R, rtol=1e-4)
+    np.testing.assert_allclose(pdf[~refl], 1 - R, rtol=1e-4)
+    np.testing.assert_allclose(weight[refl], np.broadcast_to(m["c1"][0], (int(refl.sum()), 3)), rtol=1e-6)
+    np.testing.assert_allclose(weight[~refl], np.broadcast_to(m["c2"][0], (int((~refl).sum()), 3)), rtol=1e-6)
+    for u_lobe in (0.0, 0.999):
+        r = _bidir(h, mats, 0, wi[None], -wi[None], u_lobe)
+        np.testing.assert_allclose(r[0, 0, 5:8], r[0, 1, 5:8], rtol=1e-6)   # radiance == importance
+        np.testing.assert_allclose(r[0, 0, :5], 0.0)                       # delta: no eval
