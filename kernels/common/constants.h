@@ -154,4 +154,30 @@
 /* floats per pixel of the AOV kernel */
 #define MLT_AOV_NFLOATS 7u
 
+/* interfaces a specular chain of manifold next-event estimation has at most */
+#define MLT_MANIFOLD_MAX 4u
+
+/* per query of kernels/tests/manifold_test.cl: success, chain vertices, geometry term, light-sampling area density, lobe probability, throughput, the vertices (MLT_MANIFOLD_MAX) */
+#define MLT_MFTEST_OK        0u
+#define MLT_MFTEST_K         1u
+#define MLT_MFTEST_J         2u
+#define MLT_MFTEST_PDF_LIGHT 3u
+#define MLT_MFTEST_SEL       4u
+#define MLT_MFTEST_T_R       5u
+#define MLT_MFTEST_T_G       6u
+#define MLT_MFTEST_T_B       7u
+#define MLT_MFTEST_P0X       8u
+#define MLT_MFTEST_P0Y       9u
+#define MLT_MFTEST_P0Z       10u
+#define MLT_MFTEST_P1X       11u
+#define MLT_MFTEST_P1Y       12u
+#define MLT_MFTEST_P1Z       13u
+#define MLT_MFTEST_P2X       14u
+#define MLT_MFTEST_P2Y       15u
+#define MLT_MFTEST_P2Z       16u
+#define MLT_MFTEST_P3X       17u
+#define MLT_MFTEST_P3Y       18u
+#define MLT_MFTEST_P3Z       19u
+#define MLT_MFTEST_FLOATS 20u
+
 #endif

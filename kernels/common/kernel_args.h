@@ -157,4 +157,8 @@
     uint kind, uint iter_base, uint n_iter, float p_lens, float p_caustic, float lens_r1, \
     float lens_r2, float caustic_t1, float caustic_t2, __global float* out
 
+#define MLT_KARGS_manifold_test_connect \
+    MLT_SCENE_PARAMS, __global const float* q, uint n, uint k_max, uint light, \
+    __global float* out
+
 #endif

@@ -358,6 +358,10 @@ EMISSION_TEST_SAMPLE = Kernel(name="emission_test_sample", items=(
 PATH_VERTEX_TEST_ROUNDTRIP = Kernel(name="path_vertex_test_roundtrip", items=(
     inbuf("in", doc="24 floats per vertex"), scalar("n"), outbuf("aos", "uint"), outbuf("soa", "uint"),
     outbuf("back", "uint")))
+MANIFOLD_TEST_CONNECT = Kernel(name="manifold_test_connect", items=(
+    SCENE, inbuf("q", doc="12 per query: x0, ng0, y, ny"), scalar("n"), scalar("k_max"),
+    scalar("light", doc="light index of the y (area density), NULL_INDEX: none"),
+    outbuf("out", doc="MLT_MFTEST_FLOATS per query")))
 # path-space MLT's mutations pairwise (kernels/tests/pmlt_balance_test.cl <-> tests/statistical/test_pmlt_balance.py)
 PMLT_BALANCE_TEST = Kernel(name="pmlt_balance_test", items=(
     MMLT_TARGET, scalar("key"), scalar("n_chains"), scalar("aos"),
@@ -368,7 +372,8 @@ PMLT_BALANCE_TEST = Kernel(name="pmlt_balance_test", items=(
     scalar("caustic_t1", "float"), scalar("caustic_t2", "float"),
     outbuf("out", doc="BAL_NOUT (40) per proposal, chain-major: see the kernel")))
 TEST_KERNELS = (BVH_TEST_INTERSECT, EMISSION_TEST_SAMPLE, PATH_VERTEX_TEST_ROUNDTRIP, BSDF_TEST_SAMPLE, BSDF_TEST_EVAL, BSDF_TEST_BIDIR, SAMPLING_TEST_WARP, SAMPLING_TEST_CDF,
-                SAMPLING_TEST_RNG, CAMERA_TEST_WE, CAMERA_TEST_ROUNDTRIP, CAMERA_TEST_SAMPLE_WI, PMLT_BALANCE_TEST)
+                SAMPLING_TEST_RNG, CAMERA_TEST_WE, CAMERA_TEST_ROUNDTRIP, CAMERA_TEST_SAMPLE_WI, PMLT_BALANCE_TEST,
+                MANIFOLD_TEST_CONNECT)
 
 KERNELS = ((PATH_TRACE_PIXELS, PATH_TRACE_RECORDS, BDPT_TRACE, BDPT_TRACE_STRATEGIES, BDPT_TRACE_LENGTHS,
             AOV_FIRST_HIT) + ENGINE_KERNELS + MMLT_KERNELS
@@ -403,6 +408,7 @@ PROGRAMS = (
     Program("tests/sampling_test.cl", (SAMPLING_TEST_WARP, SAMPLING_TEST_CDF, SAMPLING_TEST_RNG)),
     Program("tests/camera_test.cl", (CAMERA_TEST_WE, CAMERA_TEST_ROUNDTRIP, CAMERA_TEST_SAMPLE_WI)),
     Program("tests/emission_test.cl", (EMISSION_TEST_SAMPLE,)),
+    Program("tests/manifold_test.cl", (MANIFOLD_TEST_CONNECT,)),
     Program("tests/path_vertex_test.cl", (PATH_VERTEX_TEST_ROUNDTRIP,), defines=(("MLT_BDPT_MAX_DEPTH", 4),)),
     Program("tests/pmlt_balance_test.cl", (PMLT_BALANCE_TEST,), MMLT_TARGET, (("MLT_BDPT_MAX_DEPTH", 4),)),
 )

@@ -1,0 +1,346 @@
+/* Specular manifolds (Jakob and Marschner 2012, sec. 4-5; Hanika et al. 2015): a chain of
+ * smooth interfaces x_1 .. x_k between a fixed non-delta vertex x_0 and a fixed point x_{k+1}
+ * (on a light), walked by Newton's method to the path on which every x_i satisfies its
+ * generalised half-vector constraint, and the generalised geometry term of that path.
+ *
+ * Constraint at x_i: h = eta_a w_a + eta_b w_b (w_a, w_b unit directions toward x_{i-1} and
+ * x_{i+1}, eta_a, eta_b the IORs of the media they lie in; eta_a = eta_b for a reflection)
+ * must be parallel to the shading normal n_i: c_i = (h x n_i) in the shading frame (s_i, t_i)
+ * = 0. The zero set is Snell's law (refraction) or the mirror law; a per-vertex invertible
+ * map of c_i (here: the turn by 90 degrees) leaves the zeros and dx_1/dx_{k+1} there unchanged.
+ * Vertices move in the geometric tangent plane (orthonormal u_i, v_i around n_g, so that
+ * du dv is the area measure); dc_i/dx_j is the 2x2 block of the block-tridiagonal derivative
+ * (A_i: j = i-1, B_i: j = i, C_i: j = i+1), with the shading normal's change along the
+ * surface (dn/du, dn/dv: spheres 1/r, meshes from the vertex normals) in B_i.
+ *
+ * Newton step: solve M d = -c (block Thomas algorithm), move x_i by beta d_i in its tangent
+ * plane, project the chain back onto the surfaces by tracing x_0 -> x_1' -> ... (each hit must
+ * be on an interface of the same material, reached from the same side), accept when it
+ * projects and |c| decreases (beta = min(1, 2 beta)), else halve beta; fail when beta falls
+ * below MF_BETA_MIN, after MF_MAX_ITER steps, or on a singular M.
+ *
+ * Geometry term: with x_0 fixed, dx_1/dx_{k+1} = -(M^-1)_{1k} C_k, and the solid angle at x_0
+ * per unit area at x_{k+1}: J = |n_g1 . w_01| / |x_1 - x_0|^2 |det dx_1/dx_{k+1}| (for k = 0
+ * this would be the usual cos / r^2).
+ * Requires the scene, ray, BVH, surface and BSDF headers. No recursion, fixed-size arrays. */
+#ifndef MLT_MANIFOLD_H
+#define MLT_MANIFOLD_H
+
+/* MLT_MANIFOLD_MAX (chain vertices at most): common/constants.h */
+#define MF_MAX_ITER 24
+#define MF_TOL 2e-5f          /* max |c_i| at convergence (|c_i| ~ eta sin(angle)) */
+#define MF_BETA_MIN 1e-4f
+#define MF_SAME_TOL 1e-3f     /* vertices within this fraction of their edge: the same chain */
+
+typedef struct {
+    float3 p, ng, ns;
+    float3 u, v;          /* geometric tangent frame (position coordinates) */
+    float3 dn_u, dn_v;    /* d ns along u and v */
+    float2 uv;
+    uint material;
+    float eta_a, eta_b;   /* IOR on the side toward x_{i-1}, toward x_{i+1} */
+} MfVertex;
+
+typedef struct {
+    int k;                          /* chain vertices (0: no chain) */
+    MfVertex v[MLT_MANIFOLD_MAX];
+} MfChain;
+
+/* 2x2 matrices as float4 (a, b; c, d) = (x, y, z, w) */
+MLT_INLINE float mf_det(float4 m) { return m.x * m.w - m.y * m.z; }
+MLT_INLINE float4 mf_mul(float4 a, float4 b)
+{
+    return (float4)(a.x * b.x + a.y * b.z, a.x * b.y + a.y * b.w, a.z * b.x + a.w * b.z, a.z * b.y + a.w * b.w);
+}
+MLT_INLINE float2 mf_mulv(float4 a, float2 x) { return (float2)(a.x * x.x + a.y * x.y, a.z * x.x + a.w * x.y); }
+MLT_INLINE int mf_inv(float4 m, float4* out)
+{
+    float d = mf_det(m);
+    if (!(mlt_fabs(d) > 1e-20f) || !mlt_isfinite(d)) return 0;
+    float r = 1.0f / d;
+    *out = (float4)(m.w * r, -m.y * r, -m.z * r, m.x * r);
+    return 1;
+}
+
+/* (I - w w^T) q / len: the change of unit direction w (length len) as its far end moves by q */
+MLT_INLINE float3 mf_dir_change(float3 w, float3 q, float len) { return (q - w * mlt_dot(w, q)) / len; }
+
+/* the 2x2 block of c's change: the changes of h x n along the two tangent motions, in (s, t) */
+MLT_INLINE float4 mf_block(const Frame* f, float3 du, float3 dv)
+{
+    return (float4)(mlt_dot(du, f->s), mlt_dot(dv, f->s), mlt_dot(du, f->t), mlt_dot(dv, f->t));
+}
+
+/* The manifold data of a surface point: tangent frame, normal derivatives, material. */
+MLT_INLINE MfVertex mf_vertex(const SceneData* sc, const Surface* s, float time)
+{
+    MfVertex mv;
+    mv.p = s->p; mv.ng = s->ng; mv.ns = s->ns; mv.uv = s->uv; mv.material = s->material;
+    Frame fg = frame_from_normal(s->ng);
+    mv.u = fg.s; mv.v = fg.t;
+    mv.dn_u = (float3)(0.0f); mv.dn_v = (float3)(0.0f);
+    mv.eta_a = 1.0f; mv.eta_b = 1.0f;
+    if (s->prim >= sc->n_tris) {
+        __global const Sphere* sp = &sc->spheres[s->prim - sc->n_tris];
+        float k = ((sp->flags & MLT_SPHERE_FLIP) ? -1.0f : 1.0f) / sp->radius;
+        mv.dn_u = mv.u * k; mv.dn_v = mv.v * k;
+    } else if (sc->tri_info[s->prim].flags & MLT_TRI_HAS_NORMALS) {
+        uint tri = s->prim;
+        float3 p0, p1, p2;
+        tri_vertices(sc, tri, time, &p0, &p1, &p2);
+        uint i0 = sc->tri_vidx[3 * tri], i1 = sc->tri_vidx[3 * tri + 1], i2 = sc->tri_vidx[3 * tri + 2];
+        float3 n0 = load3(sc->normals, i0), n1 = load3(sc->normals, i1), n2 = load3(sc->normals, i2);
+        float3 e1 = p1 - p0, e2 = p2 - p0;
+        /* barycentric motion (db1, db2) along a tangent t: Gram system of e1, e2 */
+        float g11 = mlt_dot(e1, e1), g12 = mlt_dot(e1, e2), g22 = mlt_dot(e2, e2);
+        float gd = g11 * g22 - g12 * g12;
+        float3 b = s->p - p0;
+        float b1 = (g22 * mlt_dot(e1, b) - g12 * mlt_dot(e2, b)) / gd;
+        float b2 = (g11 * mlt_dot(e2, b) - g12 * mlt_dot(e1, b)) / gd;
+        float3 nu = (1.0f - b1 - b2) * n0 + b1 * n1 + b2 * n2;
+        float len = mlt_length(nu);
+        if (gd > 0.0f && len > 0.0f) {
+            float3 t2[2] = {mv.u, mv.v};
+            float3 d[2];
+            for (int j = 0; j < 2; ++j) {
+                float d1 = (g22 * mlt_dot(e1, t2[j]) - g12 * mlt_dot(e2, t2[j])) / gd;
+                float d2 = (g11 * mlt_dot(e2, t2[j]) - g12 * mlt_dot(e1, t2[j])) / gd;
+                float3 dnu = (n1 - n0) * d1 + (n2 - n0) * d2;
+                d[j] = (dnu - s->ns * mlt_dot(s->ns, dnu)) / len;
+            }
+            mv.dn_u = d[0]; mv.dn_v = d[1];
+        }
+    }
+    return mv;
+}
+
+/* Constraint c_i (2) and its blocks at chain vertex x (between a and b, whose tangent frames
+ * are (au, av) and (bu, bv)). c = ((h x n) . s, (h x n) . t) with (s, t) the shading frame
+ * at x, held fixed: h x n is tangent, so this is h's tangent part turned by 90 degrees, and
+ * its derivative needs no frame derivative: d(h x n) = dh x n + h x dn. */
+MLT_INLINE float2 mf_constraint(const MfVertex* x, float3 a, float3 b, float3 au, float3 av, float3 bu, float3 bv,
+                                float4* A, float4* B, float4* C)
+{
+    float3 da = a - x->p, db = b - x->p;
+    float la = mlt_length(da), lb = mlt_length(db);
+    float3 wa = da / la, wb = db / lb;
+    float ea = x->eta_a, eb = x->eta_b;
+    float3 h = ea * wa + eb * wb, n = x->ns;
+    float3 hn = mlt_cross(h, n);
+    Frame f = frame_from_normal(n);
+    *A = mf_block(&f, mlt_cross(ea * mf_dir_change(wa, au, la), n), mlt_cross(ea * mf_dir_change(wa, av, la), n));
+    *C = mf_block(&f, mlt_cross(eb * mf_dir_change(wb, bu, lb), n), mlt_cross(eb * mf_dir_change(wb, bv, lb), n));
+    /* moving x by u moves both far ends by -u */
+    float3 dhu = -(ea * mf_dir_change(wa, x->u, la) + eb * mf_dir_change(wb, x->u, lb));
+    float3 dhv = -(ea * mf_dir_change(wa, x->v, la) + eb * mf_dir_change(wb, x->v, lb));
+    *B = mf_block(&f, mlt_cross(dhu, n) + mlt_cross(h, x->dn_u), mlt_cross(dhv, n) + mlt_cross(h, x->dn_v));
+    return (float2)(mlt_dot(hn, f.s), mlt_dot(hn, f.t));
+}
+
+/* Every constraint and block of the chain between x0 and y (tangent frame yu, yv); the
+ * largest |c_i| (whose frames turn from step to step: the length is what they agree on). */
+MLT_INLINE float mf_system(const MfChain* ch, float3 x0, float3 y, float3 yu, float3 yv,
+                           float2* c, float4* A, float4* B, float4* C)
+{
+    float m = 0.0f;
+    for (int i = 0; i < ch->k; ++i) {
+        float3 a = i > 0 ? ch->v[i - 1].p : x0;
+        float3 au = i > 0 ? ch->v[i - 1].u : (float3)(0.0f), av = i > 0 ? ch->v[i - 1].v : (float3)(0.0f);
+        float3 b = i + 1 < ch->k ? ch->v[i + 1].p : y;
+        float3 bu = i + 1 < ch->k ? ch->v[i + 1].u : yu, bv = i + 1 < ch->k ? ch->v[i + 1].v : yv;
+        c[i] = mf_constraint(&ch->v[i], a, b, au, av, bu, bv, &A[i], &B[i], &C[i]);
+        m = mlt_fmax(m, mlt_sqrt(c[i].x * c[i].x + c[i].y * c[i].y));
+    }
+    return m;
+}
+
+/* Solve the block-tridiagonal M x = r (A_i below, B_i on, C_i above the diagonal) in place
+ * of r; 0 if a pivot block is singular. */
+MLT_INLINE int mf_solve(int k, const float4* A, const float4* B, const float4* C, float2* r)
+{
+    float4 Binv[MLT_MANIFOLD_MAX];
+    float4 Bp = B[0];
+    if (!mf_inv(Bp, &Binv[0])) return 0;
+    for (int i = 1; i < k; ++i) {
+        float4 L = mf_mul(A[i], Binv[i - 1]);
+        float4 Lc = mf_mul(L, C[i - 1]);
+        Bp = B[i] - Lc;
+        r[i] -= mf_mulv(L, r[i - 1]);
+        if (!mf_inv(Bp, &Binv[i])) return 0;
+    }
+    r[k - 1] = mf_mulv(Binv[k - 1], r[k - 1]);
+    for (int i = k - 2; i >= 0; --i) r[i] = mf_mulv(Binv[i], r[i] - mf_mulv(C[i], r[i + 1]));
+    return 1;
+}
+
+/* The surface hit by a ray from `from` (normal ng_from) toward target, if it is an interface
+ * of `material` entered from the side `side` (sign of the ray's -d . ns); 0 otherwise. */
+MLT_INLINE int mf_trace_to(const SceneData* sc, float3 from, float3 ng_from, float3 target, float time,
+                           uint material, float side, Surface* s)
+{
+    Ray r;
+    r.o = ray_offset(from, ng_from, target - from);
+    float3 d = target - r.o;       /* aimed from the offset origin: the hit lands at the target */
+    float len = mlt_length(d);
+    if (!(len > 0.0f)) return 0;
+    r.d = d / len; r.tmin = 0.0f; r.tmax = MLT_INF; r.time = time;
+    Hit h = bvh_intersect(sc, &r, 0);
+    if (h.prim == NULL_INDEX) return 0;
+    *s = surface_at(sc, &r, &h);
+    return s->material == material && -mlt_dot(r.d, s->ns) * side > 0.0f;
+}
+
+/* The seed chain: the interfaces of smooth dielectrics the segment x0 -> y crosses (x0 has
+ * geometric normal ng0), at most k_max of them; k = 0 if the segment is clear, -1 if it
+ * meets anything else or more interfaces. */
+MLT_INLINE int mf_seed(const SceneData* sc, float3 x0, float3 ng0, float3 y, float time, int k_max, MfChain* ch)
+{
+    ch->k = 0;
+    float3 d = y - x0;
+    float dist = mlt_length(d);
+    if (!(dist > 0.0f)) return -1;
+    d /= dist;
+    float3 o = x0, ng = ng0;
+    for (;;) {
+        Ray r;
+        r.d = d; r.o = ray_offset(o, ng, d); r.tmin = 0.0f; r.time = time;
+        r.tmax = shadow_tmax(o, d, mlt_length(y - o));
+        Hit h = bvh_intersect(sc, &r, 0);
+        if (h.prim == NULL_INDEX) return ch->k;
+        Surface s = surface_at(sc, &r, &h);
+        __global const Material* m = &sc->materials[s.material];
+        if (m->type != MLT_BSDF_DIELECTRIC || ch->k >= k_max || m->ior == 1.0f) return -1;
+        MfVertex mv = mf_vertex(sc, &s, time);
+        int outside = -mlt_dot(d, s.ns) > 0.0f;      /* x_{i-1} lies outside */
+        mv.eta_a = outside ? 1.0f : m->ior;
+        mv.eta_b = outside ? m->ior : 1.0f;
+        ch->v[ch->k++] = mv;
+        o = s.p; ng = s.ng;
+    }
+}
+
+/* Side of vertex i's previous neighbour (+1: along ns): the projection keeps it. */
+MLT_INLINE float mf_side(const MfVertex* v) { return v->eta_a == 1.0f ? 1.0f : -1.0f; }
+
+/* Newton's method on ch (seeded) between x0 (normal ng0) and y (tangents yu, yv): 1 when
+ * every constraint is met to MF_TOL; ch then holds the solution, *J its geometry term. */
+MLT_INLINE int mf_newton(const SceneData* sc, MfChain* ch, float3 x0, float3 ng0, float3 y, float3 yu, float3 yv,
+                         float time, float* J)
+{
+    int k = ch->k;
+    float2 c[MLT_MANIFOLD_MAX], d[MLT_MANIFOLD_MAX];
+    float4 A[MLT_MANIFOLD_MAX], B[MLT_MANIFOLD_MAX], C[MLT_MANIFOLD_MAX];
+    float err = mf_system(ch, x0, y, yu, yv, c, A, B, C);
+    float beta = 1.0f;
+    int ok = 0;
+    for (int it = 0; it < MF_MAX_ITER; ++it) {
+        if (err < MF_TOL) { ok = 1; break; }
+        for (int i = 0; i < k; ++i) d[i] = -c[i];
+        if (!mf_solve(k, A, B, C, d)) return 0;
+        for (;;) {
+            MfChain nc = *ch;
+            int proj = 1;
+            float3 from = x0, ng_from = ng0;
+            for (int i = 0; i < k && proj; ++i) {
+                const MfVertex* v = &ch->v[i];
+                float3 target = v->p + beta * (d[i].x * v->u + d[i].y * v->v);
+                Surface s;
+                proj = mf_trace_to(sc, from, ng_from, target, time, v->material, mf_side(v), &s);
+                if (proj) {
+                    MfVertex mv = mf_vertex(sc, &s, time);
+                    mv.eta_a = v->eta_a; mv.eta_b = v->eta_b;
+                    nc.v[i] = mv;
+                    from = s.p; ng_from = s.ng;
+                }
+            }
+            if (proj) {
+                float2 c2[MLT_MANIFOLD_MAX];
+                float4 A2[MLT_MANIFOLD_MAX], B2[MLT_MANIFOLD_MAX], C2[MLT_MANIFOLD_MAX];
+                float e2 = mf_system(&nc, x0, y, yu, yv, c2, A2, B2, C2);
+                if (e2 < err) {
+                    *ch = nc;
+                    err = e2;
+                    for (int i = 0; i < k; ++i) { c[i] = c2[i]; A[i] = A2[i]; B[i] = B2[i]; C[i] = C2[i]; }
+                    beta = mlt_fmin(1.0f, 2.0f * beta);
+                    break;
+                }
+            }
+            beta *= 0.5f;
+            if (beta < MF_BETA_MIN) return 0;
+        }
+    }
+    if (!ok && !(err < MF_TOL)) return 0;
+    /* geometry term: the two columns of dx_1/dy = -(M^-1 [0 .. 0 C_k])_1 */
+    float2 col0[MLT_MANIFOLD_MAX], col1[MLT_MANIFOLD_MAX];
+    for (int i = 0; i < k; ++i) { col0[i] = (float2)(0.0f); col1[i] = (float2)(0.0f); }
+    col0[k - 1] = (float2)(C[k - 1].x, C[k - 1].z);
+    col1[k - 1] = (float2)(C[k - 1].y, C[k - 1].w);
+    if (!mf_solve(k, A, B, C, col0) || !mf_solve(k, A, B, C, col1)) return 0;
+    float det = col0[0].x * col1[0].y - col1[0].x * col0[0].y;
+    float3 w = ch->v[0].p - x0;
+    float d2 = mlt_dot(w, w);
+    *J = mlt_fabs(mlt_dot(ch->v[0].ng, w)) * mlt_rsqrt(d2) / d2 * mlt_fabs(det);
+    return mlt_isfinite(*J) && *J > 0.0f;
+}
+
+/* Seed and solve: the refraction chain (1 .. k_max interfaces) from x0 to y, checked as a
+ * light path: every vertex refracts (its neighbours on opposite sides), the last edge is
+ * clear. 1 with ch, *J on success. */
+MLT_INLINE int mf_connect(const SceneData* sc, float3 x0, float3 ng0, float3 y, float3 ny, float time, int k_max,
+                          MfChain* ch, float* J)
+{
+    if (k_max < 1) return 0;
+    if (mf_seed(sc, x0, ng0, y, time, k_max, ch) < 1) return 0;
+    Frame fy = frame_from_normal(ny);
+    if (!mf_newton(sc, ch, x0, ng0, y, fy.s, fy.t, time, J)) return 0;
+    for (int i = 0; i < ch->k; ++i) {
+        float3 a = i > 0 ? ch->v[i - 1].p : x0, b = i + 1 < ch->k ? ch->v[i + 1].p : y;
+        if (mlt_dot(a - ch->v[i].p, ch->v[i].ns) * mlt_dot(b - ch->v[i].p, ch->v[i].ns) >= 0.0f) return 0;
+    }
+    const MfVertex* last = &ch->v[ch->k - 1];
+    float3 d = y - last->p;
+    float dist = mlt_length(d);
+    d /= dist;
+    Ray r;
+    r.d = d; r.o = ray_offset(last->p, last->ng, d); r.tmin = 0.0f; r.time = time;
+    r.tmax = shadow_tmax(last->p, d, dist) * 0.999f;
+    Hit h = bvh_intersect(sc, &r, 1);
+    return h.prim == NULL_INDEX;
+}
+
+/* The chain's radiance throughput toward x0 (each refraction's f, discrete lobes: weight x
+ * probability) and the probability that BSDF sampling from x0's side picks its lobes. */
+MLT_INLINE float3 mf_throughput(const SceneData* sc, const MfChain* ch, float3 x0, float3 y, float* sel)
+{
+    float3 t = (float3)(1.0f);
+    *sel = 1.0f;
+    for (int i = 0; i < ch->k; ++i) {
+        const MfVertex* v = &ch->v[i];
+        float3 a = i > 0 ? ch->v[i - 1].p : x0, b = i + 1 < ch->k ? ch->v[i + 1].p : y;
+        Frame f = frame_from_normal(v->ns);
+        float3 wi = frame_to_local(&f, mlt_normalize(a - v->p)), wo = frame_to_local(&f, mlt_normalize(b - v->p));
+        BsdfSample bs = bsdf_delta_lobe(sc, &sc->materials[v->material], v->uv, wi, wo);
+        t *= bs.weight * bs.pdf_w;
+        *sel *= bs.pdf_w;
+    }
+    return t;
+}
+
+/* Area density of light sampling from x choosing point y (geometric normal n_y) of light li:
+ * area_pdf_w's solid-angle density over cos / d^2; for a sphere seen from outside, zero
+ * beyond the cap it samples. */
+MLT_INLINE float mf_light_pdf_area(const SceneData* sc, uint li, float3 x, float3 y, float3 n_y, float time)
+{
+    __global const Light* l = &sc->lights[li];
+    if (l->type != MLT_LIGHT_TRIANGLE && l->type != MLT_LIGHT_SPHERE) return 0.0f;
+    float3 d = x - y;
+    float d2 = mlt_dot(d, d);
+    if (l->type == MLT_LIGHT_SPHERE) {
+        __global const Sphere* s = &sc->spheres[l->prim - sc->n_tris];
+        float3 dc = sphere_center(s, time) - x;
+        if (sphere_light_outside(s, mlt_dot(dc, dc)) && mlt_dot(y - sphere_center(s, time), d) <= 0.0f) return 0.0f;
+    }
+    return area_pdf_w(sc, li, x, y, n_y, time) * mlt_fabs(mlt_dot(n_y, d)) * mlt_rsqrt(d2) / d2;
+}
+
+#endif
