@@ -183,7 +183,8 @@ def _run_info(args) -> int:
         + (f", shutter {cam.shutter_open:g}..{cam.shutter_close:g}" if cam.shutter_close > cam.shutter_open else ""),
         f"defaults:   integrator {d.integrator}, spp {d.spp}, max_depth {d.max_depth}, "
         f"rr_depth {d.rr_depth}" + (", hide_emitters" if d.hide_emitters else ""),
-    ]
+    ] + [("ignored:    " if i == 0 else "            ") + note.splitlines()[0]
+         for i, note in enumerate(scene.ignored)]
     print("\n".join(lines))
     return EXIT_OK
 

@@ -61,6 +61,10 @@ def build_sensor(ld, node, p):
     if t == "thinlens":
         cam.aperture_radius = p.float("aperture_radius", cam.aperture_radius, minimum=0.0)
         cam.focus_distance = p.float("focus_distance", cam.focus_distance, minimum=0.0)
+    elif p.has("focus_distance"):
+        p.float("focus_distance", 0.0, minimum=0.0)
+        ld.ignored(p.node_of("focus_distance"), f"{w}: focus_distance ignored (a pinhole camera has no focus; "
+                                                "thinlens uses it)")
     p.check()
     spp = None
     films = [c for c in p.nested if c.tag == "film"]
@@ -76,7 +80,7 @@ def build_sensor(ld, node, p):
     return cam, spp
 
 
-builder("sensor", "perspective", props=_SENSOR_PROPS, nested=("film", "sampler"))(build_sensor)
+builder("sensor", "perspective", props=_SENSOR_PROPS + ("focus_distance",), nested=("film", "sampler"))(build_sensor)
 builder("sensor", "thinlens", props=_SENSOR_PROPS + ("aperture_radius", "focus_distance"),
         nested=("film", "sampler"))(build_sensor)
 
@@ -87,10 +91,18 @@ MAX_FILM_SIDE = 65536
 MAX_FILM_PIXELS = 1 << 28
 
 
-@builder("film", "hdrfilm", props=("width", "height", "pixel_format", "component_format", "file_format"),
-         nested=("rfilter",))
-def build_hdrfilm(ld, node, p, cam):
-    """Sets the image size and reconstruction filter of ``cam``."""
+#: film properties that only change how a film is stored or displayed (Mitsuba 0.6's
+#: banner, log, edge quality, ldrfilm's tone mapping): read, checked and ignored, since mltcl
+#: writes the radiance in the format of the output file it is given
+_FILM_DISPLAY = {"banner": "bool", "attach_log": "bool", "high_quality_edges": "bool"}
+_LDRFILM_DISPLAY = dict(_FILM_DISPLAY, gamma="float", exposure="float", tonemap_method="string",
+                        key="float", burn="float")
+_FILM_FORMATS = ("width", "height", "pixel_format", "component_format", "file_format")
+
+
+def build_film(ld, node, p, cam):
+    """Sets the image size and reconstruction filter of ``cam``. ``ldrfilm`` (Mitsuba 0.6)
+    renders as ``hdrfilm``: its tone mapping is a display option, noted as ignored."""
     cam.width = p.int("width", cam.width, minimum=1)
     cam.height = p.int("height", cam.height, minimum=1)
     for name, v in (("width", cam.width), ("height", cam.height)):
@@ -104,12 +116,22 @@ def build_hdrfilm(ld, node, p, cam):
     p.string("pixel_format", "rgb")
     p.string("component_format", "float16")
     p.string("file_format", "openexr")
+    display = _LDRFILM_DISPLAY if node.attrs["type"] == "ldrfilm" else _FILM_DISPLAY
+    read = {"bool": p.bool, "float": p.float, "string": p.string}
+    given = [n for n, kind in display.items() if read[kind](n, None) is not None]
+    if given:
+        ld.ignored(p.node_of(given[0]), f"{node.what}: {', '.join(given)} ignored (display options; the output "
+                                        f"file gets the rendered radiance)")
     p.check()
     rf = [c for c in p.nested if c.tag == "rfilter"]
     if len(rf) > 1:
         raise scene_error(rf[1], f"{node.what}: more than one <rfilter>")
     if rf:
         ld.build(rf[0], cam)
+
+
+builder("film", "hdrfilm", props=_FILM_FORMATS + tuple(_FILM_DISPLAY), nested=("rfilter",))(build_film)
+builder("film", "ldrfilm", props=_FILM_FORMATS + tuple(_LDRFILM_DISPLAY), nested=("rfilter",))(build_film)
 
 
 @builder("rfilter", "box")

@@ -99,6 +99,11 @@ class SceneLoader:
             return True
         return self.add_top_emitter(node)  # the last of REFERENCEABLE_TAGS
 
+    def ignored(self, node: Node, what: str) -> None:
+        """Note that the scene gives ``what`` at ``node`` and mltcl ignores it
+        (``Scene.ignored``, listed by ``mltcl info``)."""
+        self.scene.ignored.append(f"{node.loc}: {what}")
+
     def add_bsdf(self, b: Bsdf) -> int:
         self.scene.bsdfs.append(b)
         return len(self.scene.bsdfs) - 1
@@ -138,9 +143,7 @@ class SceneLoader:
                 raise scene_error(c, f"unknown element <{c.tag}> in <scene>; supported: "
                                      + ", ".join(SCENE_CHILDREN))
             rid = c.attrs.get("id")
-            if rid is not None:
-                if c.tag not in REFERENCEABLE_TAGS:
-                    raise scene_error(c, f'"id" is not supported on <{c.tag}>')
+            if rid is not None:     # on a sensor or integrator it only names it (a <ref> to it is an error)
                 if rid in self.ids:
                     prev = self.ids[rid]
                     raise scene_error(c, f'duplicate id "{rid}" (first defined at {prev.loc})')

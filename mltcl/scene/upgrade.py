@@ -16,9 +16,12 @@ in the src/core/xml.cpp of earlier 3.x). :func:`upgrade_tree` does the same on o
 reserves them; mltcl reserves no ids, so they stay as written.)
 
 Then, beyond Mitsuba 3 (which has no plugins of these 0.6 names), the 0.6 names of plugins
-mltcl has are mapped (:data:`OLD_PLUGIN_TYPES`, :data:`OLD_PROPERTIES`). What remains
-outside the supported subset (``ldrfilm``, ``twoStage``, ...) is reported by the builders
-as for any Mitsuba 3 file: an error with the file:line of the element.
+mltcl has are mapped (:data:`OLD_PLUGIN_TYPES`, :data:`OLD_PROPERTIES`). The builders
+accept the 0.6 leftovers that only change storage or display (``ldrfilm`` and its tone
+mapping, ``banner``, ``attach_log``, ``high_quality_edges``, ``focus_distance`` on a
+``perspective``, mipmapped ``filter_type``s: noted in ``Scene.ignored``); ``<default>``
+may stand inside any element. What remains outside the supported subset (``twoStage``,
+crop windows, ...) is reported as for any Mitsuba 3 file: an error with the file:line.
 """
 from __future__ import annotations
 

@@ -107,14 +107,7 @@ def _expand(root: Node, params: Dict[str, str], overrides: set, depth=0) -> List
     out = []
     for c in root.children:
         if c.tag == "default":
-            name, value = c.attrs.get("name"), c.attrs.get("value")
-            if not name or value is None:
-                raise scene_error(c, '<default> needs "name" and "value" attributes')
-            extra = set(c.attrs) - {"name", "value"}
-            if extra:
-                raise scene_error(c, f'<default>: unknown attribute "{sorted(extra)[0]}"')
-            if name not in overrides and name not in params:
-                params[name] = value
+            _default(c, params, overrides)
         elif c.tag == "include":
             fn = c.attrs.get("filename")
             if not fn:
@@ -125,8 +118,33 @@ def _expand(root: Node, params: Dict[str, str], overrides: set, depth=0) -> List
             _check_version(sub, required=False)
             out.extend(_expand(sub, params, overrides, depth + 1))
         else:
+            _nested_defaults(c, params, overrides)
             out.append(c)
     return out
+
+
+def _default(c: Node, params, overrides) -> None:
+    """``<default name value/>``: the value of ``$name`` unless the caller or an earlier
+    default gave one."""
+    name, value = c.attrs.get("name"), c.attrs.get("value")
+    if not name or value is None:
+        raise scene_error(c, '<default> needs "name" and "value" attributes')
+    extra = set(c.attrs) - {"name", "value"}
+    if extra:
+        raise scene_error(c, f'<default>: unknown attribute "{sorted(extra)[0]}"')
+    if name not in overrides and name not in params:
+        params[name] = value
+
+
+def _nested_defaults(node: Node, params, overrides) -> None:
+    """The ``<default>``s inside an element (Mitsuba allows them in any element), in file
+    order; they leave the tree."""
+    for c in list(node.children):
+        if c.tag == "default":
+            _default(c, params, overrides)
+            node.children.remove(c)
+        else:
+            _nested_defaults(c, params, overrides)
 
 
 def _substitute(s: str, params, node):

@@ -619,8 +619,8 @@ def test_err_misc(tmp_path):
     expect_error(tmp_path, """
     <sensor type="perspective">
         <sampler type="independent"><integer name="sample_count" value="4"/></sampler>
-        <film type="ldrfilm"/>
-    </sensor>""", "ldrfilm", 'unsupported film type "ldrfilm"', "hdrfilm")
+        <film type="specfilm"/>
+    </sensor>""", "specfilm", 'unsupported film type "specfilm"', "hdrfilm", "ldrfilm")
 
 
 @pytest.mark.parametrize("attr", ['<translate x=""/>', '<rotate y="1" angle=""/>', '<rotate y="1" angle="1 2"/>',

@@ -212,3 +212,89 @@ def test_spectrum_file_and_dict_form(tmp_path):
 ])
 def test_colour_errors_name_the_line(tmp_path, prop, needle):
     _error(tmp_path, f'<bsdf type="diffuse">\n{prop}\n</bsdf>', prop.split()[0], 'property "reflectance"', needle)
+
+
+# ----------------------------------------------------------------------------- 0.5/0.6 leftovers
+def _png(path, value=128):
+    import OpenImageIO as oiio
+    out = oiio.ImageOutput.create(str(path))
+    out.open(str(path), oiio.ImageSpec(4, 4, 3, "uint8"))
+    out.write_image(np.full((4, 4, 3), value, np.uint8))
+    out.close()
+
+
+OLD_SCENE = """
+    <sensor type="perspective" id="Camera-camera">
+        <float name="focusDistance" value="4.5"/>
+        <float name="fov" value="40"/>
+        <sampler type="independent"><integer name="sampleCount" value="$spp"/></sampler>
+        <film type="{film}">
+            <integer name="width" value="8"/>
+            <integer name="height" value="6"/>
+            <boolean name="banner" value="false"/>
+            <boolean name="attachLog" value="false"/>
+            <boolean name="highQualityEdges" value="true"/>
+            {film_extra}
+            <rfilter type="gaussian"/>
+        </film>
+    </sensor>
+    <bsdf type="diffuse" id="tex">
+        <default name="spp" value="5"/>
+        <texture type="bitmap" name="reflectance">
+            <string name="filename" value="t.png"/>
+            <string name="filterType" value="trilinear"/>
+            <float name="maxAnisotropy" value="20"/>
+            <string name="wrapModeU" value="clamp"/>
+            <string name="wrapModeV" value="clamp"/>
+        </texture>
+    </bsdf>
+    <shape type="sphere"><ref id="tex"/></shape>"""
+
+
+@pytest.mark.parametrize("film, extra", [
+    ("hdrfilm", '<string name="fileFormat" value="openexr"/>'),
+    ("ldrfilm", '<float name="gamma" value="2.2"/><float name="exposure" value="1"/>'
+                '<string name="tonemapMethod" value="gamma"/>')])
+def test_old_film_texture_and_sensor_leftovers(tmp_path, capsys, film, extra):
+    _png(tmp_path / "t.png")
+    path, text = _write(tmp_path, OLD_SCENE.format(film=film, film_extra=extra), "0.6.0")
+    sc = load_scene(path)
+    assert (sc.camera.width, sc.camera.height, sc.camera.kind) == (8, 6, "perspective")
+    assert sc.defaults.spp == 5                               # <default> inside a bsdf
+    tex = sc.bsdfs[0].reflectance
+    assert tex.filter_type == "bilinear" and tex.wrap_mode == "clamp"
+    lines = text.splitlines()
+    line = lambda marker: next(i for i, t in enumerate(lines, 1) if marker in t)  # noqa: E731
+    notes = "\n".join(sc.ignored)
+    assert f"{path}:{line('focusDistance')}: " in notes and "focus_distance ignored" in notes
+    assert f"{path}:{line('banner')}: " in notes
+    assert "banner, attach_log, high_quality_edges" + (", gamma, exposure, tonemap_method" if film == "ldrfilm"
+                                                        else "") + " ignored" in notes
+    assert f"{path}:{line('filterType')}: " in notes and '"trilinear" read as "bilinear"' in notes
+    assert "max_anisotropy ignored" in notes
+    assert main(["info", path]) == 0
+    out = capsys.readouterr().out
+    assert "ignored:" in out and "focus_distance ignored" in out and "trilinear" in out
+
+
+def test_bitmap_gamma_and_wrap_modes(tmp_path):
+    _png(tmp_path / "t.png", 128)
+    def refl(props):
+        path, _ = _write(tmp_path, f'<bsdf type="diffuse"><texture type="bitmap" name="reflectance">'
+                                   f'<string name="filename" value="t.png"/>{props}</texture></bsdf>', "0.6.0")
+        return load_scene(path).bsdfs[0].reflectance
+    assert refl('<float name="gamma" value="1"/>').data[0, 0, 0] == pytest.approx(128 / 255, rel=1e-6)
+    assert refl('<float name="gamma" value="-1"/>').data[0, 0, 0] == pytest.approx(0.2158605, rel=1e-5)
+    _error(tmp_path, '<bsdf type="diffuse"><texture type="bitmap" name="reflectance">'
+                     '<string name="filename" value="t.png"/>\n<float name="gamma" value="2.2"/></texture></bsdf>',
+           "gamma", "gamma 2.2 is not supported", version="0.6.0")
+    _error(tmp_path, '<bsdf type="diffuse"><texture type="bitmap" name="reflectance">'
+                     '<string name="filename" value="t.png"/><string name="wrapModeU" value="clamp"/>\n'
+                     '<string name="wrapModeV" value="repeat"/></texture></bsdf>',
+           "wrapModeV", "must be given together and agree", version="0.6.0")
+
+
+def test_ids_on_the_sensor_name_it_only(tmp_path):
+    path, _ = _write(tmp_path, '<sensor type="perspective" id="cam"/>\n<shape type="sphere">\n<ref id="cam"/>\n</shape>')
+    with pytest.raises(SceneError, match='reference "cam" is a <sensor>, expected <bsdf> or <emitter>'):
+        load_scene(path)

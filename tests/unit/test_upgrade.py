@@ -115,8 +115,10 @@ def test_included_file_upgraded_by_its_own_version(tmp_path):
 def test_outside_the_subset_errors_name_the_line(tmp_path):
     expect_error(tmp_path, """
     <sensor type="perspective">
-        <film type="ldrfilm"/>
-    </sensor>""", "ldrfilm", 'unsupported film type "ldrfilm"', "hdrfilm")
+        <film type="hdrfilm">
+            <integer name="cropOffsetX" value="4"/>
+        </film>
+    </sensor>""", "cropOffsetX", 'unknown property "crop_offset_x"')
     expect_error(tmp_path, """
     <integrator type="pssmlt">
         <boolean name="twoStage" value="true"/>
