@@ -1,4 +1,5 @@
-"""``<shape>``: mesh files, the built-in rectangle/cube/disk, and analytic spheres.
+"""``<shape>``: mesh files (also Mitsuba's serialized), the built-in rectangle/cube/disk,
+tessellated cylinders, and analytic spheres.
 
 Every shape has the same frame (:func:`_shape_frame`): a name (its id, or a generated
 ``<type>_<n>``), ``to_world`` (a ``<transform>``, or an ``<animation>`` with keyframes
@@ -16,6 +17,7 @@ from typing import List, Optional
 
 import numpy as np
 
+from . import serialized
 from . import shapes as S
 from .nodes import scene_error
 from .registry import builder, plugin_type
@@ -126,9 +128,10 @@ def _shape_frame(ld, node, p) -> _ShapeFrame:
 
 
 def build_mesh_file(ld, node, p):
-    """A mesh file, with its own normals and uvs where it has them (``shapes.py``).
-    ``face_normals`` drops the normals (flat shading); ``flip_tex_coords`` (OBJ only)
-    is Mitsuba's v flip."""
+    """A mesh file, with its own normals and uvs where it has them (``shapes.py``;
+    ``serialized.py`` for Mitsuba's own format, whose ``shape_index`` picks one of the
+    meshes in the file). ``face_normals`` drops
+    the normals (flat shading); ``flip_tex_coords`` (OBJ only) is Mitsuba's v flip."""
     s = _shape_frame(ld, node, p)
     w = node.what
     if not p.has("filename"):
@@ -136,14 +139,19 @@ def build_mesh_file(ld, node, p):
     fn = p.string("filename", "")
     face_normals = p.bool("face_normals", False)
     flip_tc = p.bool("flip_tex_coords", True)  # read for every type: check() rejects it but for OBJ
+    index = p.int("shape_index", 0, minimum=0)  # likewise, but for serialized
     p.check(s.ref_names)
     path = node.path_of(fn)
     if not os.path.isfile(path):
         raise scene_error(p.node_of("filename"), f'{w}: mesh file not found: "{path}"')
     try:
-        data = S.load_mesh_file(path, flip_tc)
+        if node.attrs["type"] == "serialized":
+            # the file's own face-normals flag is ignored, as Mitsuba 3's loader ignores it
+            data, _, _ = serialized.open_cached(path, ld.serialized_files).mesh(index)
+        else:
+            data = S.load_mesh_file(path, flip_tc)
     except S.MeshFileError as ex:
-        raise scene_error(p.node_of("filename"), f"{w}: {ex}")
+        raise scene_error(p.node_of("shape_index" if "shape_index" in str(ex) else "filename"), f"{w}: {ex}")
     if face_normals:
         data = (data[0], data[1], None, data[3])
         normals_from = "flat"
@@ -157,6 +165,8 @@ builder("shape", "obj", props=_SHAPE_PROPS + ("filename", "face_normals", "flip_
         nested=_SHAPE_NESTED)(build_mesh_file)
 builder("shape", "ply", "stl", "off", "glb", "gltf", props=_SHAPE_PROPS + ("filename", "face_normals"),
         nested=_SHAPE_NESTED)(build_mesh_file)
+builder("shape", "serialized", props=_SHAPE_PROPS + ("filename", "face_normals", "shape_index"),
+        nested=_SHAPE_NESTED)(build_mesh_file)
 
 _BUILTIN_MESHES = {"rectangle": S.rectangle, "cube": S.cube, "disk": S.disk}
 
@@ -166,6 +176,20 @@ def build_builtin_mesh(ld, node, p):
     s = _shape_frame(ld, node, p)
     p.check(s.ref_names)
     _add_mesh(ld, node, s, _BUILTIN_MESHES[node.attrs["type"]](), "shape")
+
+
+@builder("shape", "cylinder", props=_SHAPE_PROPS + ("p0", "p1", "radius"), nested=_SHAPE_NESTED)
+def build_cylinder(ld, node, p):
+    """Mitsuba 3's open cylinder from ``p0`` to ``p1`` (defaults (0,0,0), (0,0,1)) of
+    ``radius`` (default 1), tessellated finely with smooth normals (``shapes.cylinder``)."""
+    s = _shape_frame(ld, node, p)
+    p0 = p.point("p0", (0.0, 0.0, 0.0))
+    p1 = p.point("p1", (0.0, 0.0, 1.0))
+    radius = p.float("radius", 1.0, positive=True)
+    p.check(s.ref_names)
+    if np.linalg.norm(p1 - p0) == 0:
+        raise scene_error(p.node_of("p1"), f"{node.what}: p0 and p1 must differ (the cylinder has no length)")
+    _add_mesh(ld, node, s, S.cylinder(p0, p1, radius), "shape")
 
 
 def _add_mesh(ld, node, s: _ShapeFrame, data, normals_from):

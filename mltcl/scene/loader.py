@@ -49,6 +49,7 @@ class SceneLoader:
         self.shape_names = set()
         self.unnamed_shapes = 0
         self.default_bsdfs: Dict[str, int] = {}
+        self.serialized_files: Dict[str, object] = {}   # path -> serialized.SerializedFile
 
     # -- building
     def build(self, node: Node, *args):

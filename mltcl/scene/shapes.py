@@ -67,6 +67,44 @@ def disk(segments: int = DISK_SEGMENTS) -> MeshData:
     return v, f, n, uv
 
 
+#: segments around a tessellated cylinder (as DISK_SEGMENTS: its area is short by a factor
+#: sin(2 pi/N) / (2 pi/N), about 1e-4, and its silhouette by r (1 - cos(pi/N)), about 8e-5 r)
+CYLINDER_SEGMENTS = 256
+
+
+def onb(n: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+    """Two unit vectors s, t with (s, t, n) right-handed and orthonormal: the frame
+    Mitsuba 3 builds around a unit ``n`` (Duff et al. 2017), which fixes where a
+    cylinder's u = 0 is."""
+    x, y, z = n
+    sign = 1.0 if z >= 0 else -1.0
+    a = -1.0 / (sign + z)
+    b = x * y * a
+    return (np.array([1 + sign * x * x * a, sign * b, -sign * x]), np.array([b, sign + y * y * a, -y]))
+
+
+def cylinder(p0, p1, radius: float, segments: int = CYLINDER_SEGMENTS) -> MeshData:
+    """Mitsuba 3's ``cylinder`` (open, no caps: the side of radius ``radius`` around the
+    segment p0 -> p1), tessellated into ``segments`` quads around with the exact smooth
+    normals (outward) at the vertices. uv as Mitsuba: u = phi / 2pi about the axis (phi
+    measured from the frame's s towards t, :func:`onb`), v = 0 at p0 and 1 at p1; the
+    seam's vertices are doubled so that u runs 0..1 on it."""
+    p0, p1 = np.asarray(p0, np.float64), np.asarray(p1, np.float64)
+    d = p1 - p0
+    sv, tv = onb(d / np.linalg.norm(d))
+    phi = np.linspace(0.0, 2.0 * np.pi, segments + 1)
+    ring = np.cos(phi)[:, None] * sv + np.sin(phi)[:, None] * tv
+    ring[-1] = ring[0]
+    v = np.vstack([p0 + radius * ring, p1 + radius * ring])
+    n = np.vstack([ring, ring])
+    u = phi / (2.0 * np.pi)
+    uv = np.concatenate([np.stack([u, np.zeros_like(u)], 1), np.stack([u, np.ones_like(u)], 1)])
+    j = np.arange(segments)
+    top = j + segments + 1
+    f = np.concatenate([np.stack([j, j + 1, top + 1], 1), np.stack([j, top + 1, top], 1)]).astype(np.int64)
+    return v, f, n, uv
+
+
 # ----------------------------------------------------------------------------- files
 class MeshFileError(Exception):
     """Raised by the file loaders; the XML reader turns it into a SceneError."""

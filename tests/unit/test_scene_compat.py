@@ -298,3 +298,112 @@ def test_ids_on_the_sensor_name_it_only(tmp_path):
     path, _ = _write(tmp_path, '<sensor type="perspective" id="cam"/>\n<shape type="sphere">\n<ref id="cam"/>\n</shape>')
     with pytest.raises(SceneError, match='reference "cam" is a <sensor>, expected <bsdf> or <emitter>'):
         load_scene(path)
+
+
+# ----------------------------------------------------------------------------- serialized meshes
+def _two_meshes():
+    """A quad with normals and uvs, and a double-precision tetrahedron without either."""
+    quad = dict(v=[[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], f=[[0, 1, 2], [2, 3, 0]],
+                n=[[0, 0, 1]] * 4, uv=[[0, 0], [1, 0], [1, 1], [0, 1]], name="quad")
+    tet = dict(v=[[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], f=[[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
+               colors=[[1, 0, 0]] * 4, double=True, name="tet")
+    return quad, tet
+
+
+@pytest.mark.parametrize("version", [3, 4])
+def test_serialized_meshes(tmp_path, version):
+    from serialized_writer import write_serialized
+    quad, tet = _two_meshes()
+    write_serialized(tmp_path / "m.serialized", [quad, tet, dict(tet, face_normals=True)], version)
+    path, _ = _write(tmp_path, """
+    <shape type="serialized"><string name="filename" value="m.serialized"/></shape>
+    <shape type="serialized"><string name="filename" value="m.serialized"/><integer name="shape_index" value="1"/>
+        <transform name="to_world"><translate x="2"/></transform></shape>
+    <shape type="serialized"><string name="filename" value="m.serialized"/><integer name="shape_index" value="2"/></shape>
+    <shape type="serialized"><string name="filename" value="m.serialized"/><integer name="shape_index" value="0"/>
+        <boolean name="face_normals" value="true"/><boolean name="flip_normals" value="true"/></shape>""")
+    a, b, c, d = load_scene(path).meshes
+    np.testing.assert_array_equal(a.vertices, quad["v"])
+    np.testing.assert_array_equal(a.faces, quad["f"])
+    np.testing.assert_array_equal(a.normals, quad["n"])
+    np.testing.assert_array_equal(a.uvs, quad["uv"])
+    assert a.normals_from == "file"
+    np.testing.assert_array_equal(b.vertices, np.array(tet["v"]) + [2, 0, 0])
+    assert b.normals_from == "recomputed" and b.uvs is None and b.normals.shape == (4, 3)
+    assert c.normals_from == "recomputed"        # the file's face-normals flag is ignored, as Mitsuba 3 does
+    assert d.normals is None and d.normals_from == "flat"
+    np.testing.assert_array_equal(d.faces, np.array(quad["f"])[:, [0, 2, 1]])
+
+
+def test_serialized_errors_name_file_and_index(tmp_path):
+    from serialized_writer import write_serialized
+    quad, tet = _two_meshes()
+    write_serialized(tmp_path / "m.serialized", [quad, tet])
+    shape = '<shape type="serialized">\n<string name="filename" value="{f}"/>\n{extra}</shape>'
+    _error(tmp_path, shape.format(f="m.serialized", extra='<integer name="shape_index" value="2"/>\n'),
+           "shape_index", "m.serialized", "shape_index 2 is out of range: the file holds 2 meshes (0..1)")
+    (tmp_path / "bad.serialized").write_bytes(b"\x1c\x04\x04\x00not zlib data")
+    _error(tmp_path, shape.format(f="bad.serialized", extra=""), "bad.serialized", "mesh 0: corrupt compressed data")
+    (tmp_path / "obj.serialized").write_bytes(b"v 0 0 0\n")
+    _error(tmp_path, shape.format(f="obj.serialized", extra=""), "obj.serialized", "not a Mitsuba serialized mesh")
+    write_serialized(tmp_path / "broken.serialized", [dict(quad, f=[[0, 1, 7]])])
+    _error(tmp_path, shape.format(f="broken.serialized", extra=""), "broken.serialized",
+           "mesh 0: triangle index 7 out of range (the mesh has 4 vertices)")
+
+
+def test_serialized_as_mitsuba_reads_it(tmp_path):
+    """Mitsuba 3 (when installed; not a test dependency) reads the writer's file as mltcl does."""
+    mi = pytest.importorskip("mitsuba")
+    mi.set_variant("scalar_rgb")
+    from serialized_writer import write_serialized
+    quad, tet = _two_meshes()
+    write_serialized(tmp_path / "m.serialized", [quad, tet])
+    for index in (0, 1):
+        xml = (f'<shape type="serialized"><string name="filename" value="{tmp_path / "m.serialized"}"/>'
+               f'<integer name="shape_index" value="{index}"/></shape>')
+        params = mi.traverse(mi.load_string(f'<scene version="3.0.0">{xml}</scene>'))
+        key = next(k for k in params.keys() if k.endswith("vertex_positions")).rsplit(".", 1)[0]
+        path, _ = _write(tmp_path, xml)
+        m = load_scene(path).meshes[0]
+        np.testing.assert_allclose(np.array(params[key + ".vertex_positions"]).reshape(-1, 3), m.vertices)
+        np.testing.assert_array_equal(np.array(params[key + ".faces"]).reshape(-1, 3), m.faces)
+        np.testing.assert_allclose(np.array(params[key + ".vertex_normals"]).reshape(-1, 3), m.normals, atol=1e-6)
+        if m.uvs is not None:
+            np.testing.assert_allclose(np.array(params[key + ".vertex_texcoords"]).reshape(-1, 2), m.uvs)
+
+
+# ----------------------------------------------------------------------------- cylinder
+def test_cylinder_as_mitsuba_defines_it(tmp_path):
+    # points, uvs and normals Mitsuba 3.9.1 (scalar_rgb) reports at ray hits on
+    # <shape type="cylinder"> with p0 (1,2,0), p1 (1,2,2), radius 0.5 / p0 (0,0,0), p1 (1,1,0)
+    path, _ = _write(tmp_path, """
+    <shape type="cylinder"><point name="p0" x="1" y="2" z="0"/><point name="p1" x="1" y="2" z="2"/>
+        <float name="radius" value="0.5"/></shape>
+    <shape type="cylinder"><point name="p0" x="0" y="0" z="0"/><point name="p1" x="1" y="1" z="0"/></shape>
+    <shape type="cylinder"><boolean name="flip_normals" value="true"/>
+        <transform name="to_world"><scale value="2"/></transform></shape>""")
+    a, b, c = load_scene(path).meshes
+    mi_hits = [(a, (1.5, 2, 0.5), (0, 0.25), (1, 0, 0)), (a, (1, 2.5, 1.5), (0.25, 0.75), (0, 1, 0)),
+               (a, (0.5, 2, 0.25), (0.5, 0.125), (-1, 0, 0)), (b, (0.5, 0.5, 1), (0.625, 0.5), (0, 0, 1)),
+               (b, (0.5, 0.5, -1), (0.125, 0.5), (0, 0, -1)),
+               (b, (1.20711, -0.207107, 0), (0.875, 0.5), (0.707107, -0.707107, 0))]
+    for m, p, uv, n in mi_hits:
+        # the hit lies on the tessellation's vertical line of the same u: compare there
+        k = np.argmin(np.linalg.norm(m.vertices - p, axis=1) + 10 * np.abs(m.uvs[:, 1] - uv[1]))
+        along = m.vertices[len(m.vertices) // 2] - m.vertices[0]
+        q = m.vertices[k % (len(m.vertices) // 2)] + uv[1] * along
+        np.testing.assert_allclose(q, p, atol=2e-3)
+        np.testing.assert_allclose(m.uvs[k, 0] % 1.0, uv[0], atol=2e-3)
+        np.testing.assert_allclose(m.normals[k], n, atol=2e-2)
+    def face_normals(m):
+        return np.cross(m.vertices[m.faces[:, 1]] - m.vertices[m.faces[:, 0]],
+                        m.vertices[m.faces[:, 2]] - m.vertices[m.faces[:, 0]])
+    # area 2 pi r L (Mitsuba: 6.2832 for the first), within the tessellation's 1e-4
+    for m, area in ((a, 2 * np.pi * 0.5 * 2), (c, 2 * np.pi * 2 * 2)):
+        assert np.sum(np.linalg.norm(face_normals(m), axis=1)) / 2 == pytest.approx(area, rel=2e-4)
+        # the winding agrees with the shading normals
+        assert np.all(np.sum(face_normals(m) * m.normals[m.faces[:, 0]], 1) > 0)
+    assert np.all(np.sum(a.normals * (a.vertices - [1, 2, 0]) * [1, 1, 0], 1) > 0)   # outward
+    assert np.all(np.sum(c.normals * c.vertices * [1, 1, 0], 1) < 0)                 # flipped: inward
+    _error(tmp_path, '<shape type="cylinder">\n<point name="p1" x="0" y="0" z="0"/>\n</shape>', "p1",
+           "p0 and p1 must differ")
