@@ -308,10 +308,17 @@ def compile_scene(scene: Scene, hide_emitters: bool | None = None, bvh_width: in
         spheres[i]["light"] = NULL_INDEX
         spheres[i]["flags"] = (PRIM_MOVING if s.center_t1 is not None else 0) | (SPHERE_FLIP if s.flip_normals else 0)
 
-    # ---- lights (Mitsuba 3: each emitter picked uniformly, triangles of a mesh by area)
+    # ---- lights (Mitsuba 3: each emitter picked in proportion to its sampling_weight, the
+    # triangles of a mesh by area)
     lights, weights = [], []
-    n_emitters = sum(1 for e in scene.emitters if e.kind != "area") + \
-        sum(1 for m in scene.meshes if m.emitter is not None) + sum(1 for s in scene.spheres if s.emitter is not None)
+    lit = [e for e in scene.emitters if e.kind != "area"] + [scene.emitters[x.emitter] for x in scene.meshes + scene.spheres
+                                                              if x.emitter is not None]
+    total_weight = sum(e.sampling_weight for e in lit)
+    if lit and not total_weight > 0:
+        raise SceneError("every emitter has sampling_weight 0: light sampling needs one above 0", lit[0].loc)
+
+    def share(e):   # the emitter's selection probability, as 1 / n when every weight is 1
+        return 0.0 if e.sampling_weight == 0 else 1.0 / (total_weight / e.sampling_weight)
     env_light = NULL_INDEX
     for mi, m in enumerate(scene.meshes):
         if m.emitter is None:
@@ -331,7 +338,7 @@ def compile_scene(scene: Scene, hide_emitters: bool | None = None, bvh_width: in
             ent["radiance"], ent["area"] = em.radiance, a
             tri_info[t]["light"] = len(lights)
             lights.append(ent)
-            weights.append(a / total / n_emitters)
+            weights.append(0.0 if em.sampling_weight == 0 else a / total / (total_weight / em.sampling_weight))
     for si, s in enumerate(scene.spheres):
         if s.emitter is None:
             continue
@@ -341,7 +348,7 @@ def compile_scene(scene: Scene, hide_emitters: bool | None = None, bvh_width: in
         ent["area"] = 4.0 * math.pi * s.radius ** 2
         spheres[si]["light"] = len(lights)
         lights.append(ent)
-        weights.append(1.0 / n_emitters)
+        weights.append(share(scene.emitters[s.emitter]))
     n_infinite = 0
     env_data_arr = None
     for e in scene.emitters:
@@ -381,7 +388,7 @@ def compile_scene(scene: Scene, hide_emitters: bool | None = None, bvh_width: in
         else:
             raise SceneError(f"emitter type {e.kind!r} cannot be compiled", e.loc)
         lights.append(ent)
-        weights.append(1.0 / n_emitters)
+        weights.append(share(e))
     n_lights = len(lights)
     w = np.asarray(weights, np.float64)
     light_cdf = np.concatenate([[0.0], np.cumsum(w) / w.sum()]) if n_lights else np.zeros(1)

@@ -10,24 +10,26 @@ from .registry import builder
 from .types import Emitter
 
 
-def _emitter(node) -> Emitter:
-    return Emitter(kind=node.attrs["type"], loc=node.loc)
+def _emitter(node, p) -> Emitter:
+    """An Emitter of the element's kind with its ``sampling_weight`` (every emitter's)."""
+    return Emitter(kind=node.attrs["type"], sampling_weight=p.float("sampling_weight", 1.0, minimum=0.0),
+                   loc=node.loc)
 
 
 def build_radiance_emitter(ld, node, p):
     """area: uniform radiance leaving the surface of the shape it is nested in;
     constant: uniform radiance arriving from every direction."""
-    e = _emitter(node)
+    e = _emitter(node, p)
     e.radiance = p.color("radiance", 1.0)
     p.check()
     return e
 
 
 # registered in the order errors list the types: area, point, constant, envmap
-builder("emitter", "area", props=("radiance",))(build_radiance_emitter)
+builder("emitter", "area", props=("radiance", "sampling_weight"))(build_radiance_emitter)
 
 
-@builder("emitter", "point", props=("intensity", "position", "to_world"))
+@builder("emitter", "point", props=("intensity", "position", "to_world", "sampling_weight"))
 def build_point(ld, node, p):
     """A point light at ``position`` or at the origin of ``to_world`` (not both)."""
     intensity = p.color("intensity", 1.0)
@@ -37,21 +39,22 @@ def build_point(ld, node, p):
         raise scene_error(p.node_of("position"), f"{node.what}: give position or to_world, not both")
     if pos is None:
         pos = np.zeros(3) if M is None else S.transform_points(M, np.zeros(3))
+    e = _emitter(node, p)
     p.check()
-    e = Emitter(kind="point", intensity=intensity, position=pos, loc=node.loc)
+    e.intensity, e.position = intensity, pos
     if M is not None:
         e.to_world = M
     return e
 
 
-builder("emitter", "constant", props=("radiance",))(build_radiance_emitter)
+builder("emitter", "constant", props=("radiance", "sampling_weight"))(build_radiance_emitter)
 
 
-@builder("emitter", "envmap", props=("filename", "scale", "to_world"))
+@builder("emitter", "envmap", props=("filename", "scale", "to_world", "sampling_weight"))
 def build_envmap(ld, node, p):
     """A lat-long environment image (linear, never sRGB-decoded) scaled by ``scale``."""
     path = image_path(node, p)
-    e = _emitter(node)
+    e = _emitter(node, p)
     w = node.what
     e.scale = p.float("scale", e.scale, minimum=0.0)
     M = p.transform("to_world")

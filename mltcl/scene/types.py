@@ -103,6 +103,7 @@ class Emitter:
     data: Optional[np.ndarray] = None
     scale: float = 1.0
     to_world: np.ndarray = field(default_factory=lambda: np.eye(4))
+    sampling_weight: float = 1.0     # relative probability of being picked by light sampling
     loc: Loc = field(default_factory=Loc)
 
 

@@ -407,3 +407,36 @@ def test_cylinder_as_mitsuba_defines_it(tmp_path):
     assert np.all(np.sum(c.normals * c.vertices * [1, 1, 0], 1) < 0)                 # flipped: inward
     _error(tmp_path, '<shape type="cylinder">\n<point name="p1" x="0" y="0" z="0"/>\n</shape>', "p1",
            "p0 and p1 must differ")
+
+
+# ----------------------------------------------------------------------------- emitters
+def test_sampling_weight_sets_the_light_selection(tmp_path):
+    from mltcl.compile import compile_scene
+    path, _ = _write(tmp_path, """
+    <shape type="rectangle"><emitter type="area"><rgb name="radiance" value="1"/>
+        <float name="sampling_weight" value="3"/></emitter></shape>
+    <shape type="sphere"><emitter type="area"><rgb name="radiance" value="1"/></emitter></shape>
+    <emitter type="point"><float name="sampling_weight" value="0"/></emitter>
+    <emitter type="constant"><float name="sampling_weight" value="4"/></emitter>""")
+    pmf = np.diff(compile_scene(load_scene(path)).light_cdf.astype(np.float64))
+    # the rectangle's two triangles share its 3/8 by area; sphere 1/8, point 0, constant 4/8
+    np.testing.assert_allclose(pmf, [3 / 16, 3 / 16, 1 / 8, 0.0, 4 / 8], rtol=1e-6)
+    _error(tmp_path, '<emitter type="point">\n<float name="sampling_weight" value="-1"/>\n</emitter>',
+           "sampling_weight", "must be >= 0")
+
+
+def test_sampling_weight_leaves_the_image_unbiased(tmp_path):
+    """tiny.xml's light picked 20x less often than a dim second light: the same image in
+    expectation (path: NEE + MIS; bdpt: light subpaths too)."""
+    text = open(TINY, encoding="utf-8").read()
+    extra = ('<emitter type="point"><point name="position" x="0" y="0.5" z="0.5"/>'
+             '<rgb name="intensity" value="0.05"/><float name="sampling_weight" value="{w}"/></emitter>\n</scene>')
+    means = {}
+    for w in (1, 20):
+        p = tmp_path / f"w{w}.xml"
+        p.write_text(text.replace("</scene>", extra.format(w=w)))
+        for integ in ("path", "bdpt"):     # 16 x 16 at 512 spp: the mean's noise is about 0.5%
+            img = mltcl.render(mltcl.load_scene(str(p), res=16), integrator=integ, spp=512, seed=3)
+            means[integ, w] = float(np.mean(img))
+    for integ in ("path", "bdpt"):
+        assert means[integ, 20] == pytest.approx(means[integ, 1], rel=0.02), means
