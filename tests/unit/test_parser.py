@@ -598,8 +598,8 @@ def test_err_misc(tmp_path):
     </bsdf>""", "-1.5", "int_ior")
     expect_error(tmp_path, """
     <bsdf type="diffuse">
-        <spectrum name="reflectance" value="400:0.1, 700:0.5"/>
-    </bsdf>""", "400:", "uniform")
+        <spectrum name="reflectance" value="400:0.1, 700"/>
+    </bsdf>""", "400:", '"700" is not a wavelength:value pair')
     expect_error(tmp_path, """
     <bsdf type="diffuse" id="a"/>
     <bsdf type="conductor" id="a"/>""", 'type="conductor"', 'duplicate id "a"')
@@ -619,8 +619,8 @@ def test_err_misc(tmp_path):
     expect_error(tmp_path, """
     <sensor type="perspective">
         <sampler type="independent"><integer name="sample_count" value="4"/></sampler>
-        <film type="ldrfilm"/>
-    </sensor>""", "ldrfilm", 'unsupported film type "ldrfilm"', "hdrfilm")
+        <film type="specfilm"/>
+    </sensor>""", "specfilm", 'unsupported film type "specfilm"', "hdrfilm", "ldrfilm")
 
 
 @pytest.mark.parametrize("attr", ['<translate x=""/>', '<rotate y="1" angle=""/>', '<rotate y="1" angle="1 2"/>',
