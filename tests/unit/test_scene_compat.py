@@ -212,3 +212,231 @@ def test_spectrum_file_and_dict_form(tmp_path):
 ])
 def test_colour_errors_name_the_line(tmp_path, prop, needle):
     _error(tmp_path, f'<bsdf type="diffuse">\n{prop}\n</bsdf>', prop.split()[0], 'property "reflectance"', needle)
+
+
+# ----------------------------------------------------------------------------- 0.5/0.6 leftovers
+def _png(path, value=128):
+    import OpenImageIO as oiio
+    out = oiio.ImageOutput.create(str(path))
+    out.open(str(path), oiio.ImageSpec(4, 4, 3, "uint8"))
+    out.write_image(np.full((4, 4, 3), value, np.uint8))
+    out.close()
+
+
+OLD_SCENE = """
+    <sensor type="perspective" id="Camera-camera">
+        <float name="focusDistance" value="4.5"/>
+        <float name="fov" value="40"/>
+        <sampler type="independent"><integer name="sampleCount" value="$spp"/></sampler>
+        <film type="{film}">
+            <integer name="width" value="8"/>
+            <integer name="height" value="6"/>
+            <boolean name="banner" value="false"/>
+            <boolean name="attachLog" value="false"/>
+            <boolean name="highQualityEdges" value="true"/>
+            {film_extra}
+            <rfilter type="gaussian"/>
+        </film>
+    </sensor>
+    <bsdf type="diffuse" id="tex">
+        <default name="spp" value="5"/>
+        <texture type="bitmap" name="reflectance">
+            <string name="filename" value="t.png"/>
+            <string name="filterType" value="trilinear"/>
+            <float name="maxAnisotropy" value="20"/>
+            <string name="wrapModeU" value="clamp"/>
+            <string name="wrapModeV" value="clamp"/>
+        </texture>
+    </bsdf>
+    <shape type="sphere"><ref id="tex"/></shape>"""
+
+
+@pytest.mark.parametrize("film, extra", [
+    ("hdrfilm", '<string name="fileFormat" value="openexr"/>'),
+    ("ldrfilm", '<float name="gamma" value="2.2"/><float name="exposure" value="1"/>'
+                '<string name="tonemapMethod" value="gamma"/>')])
+def test_old_film_texture_and_sensor_leftovers(tmp_path, capsys, film, extra):
+    _png(tmp_path / "t.png")
+    path, text = _write(tmp_path, OLD_SCENE.format(film=film, film_extra=extra), "0.6.0")
+    sc = load_scene(path)
+    assert (sc.camera.width, sc.camera.height, sc.camera.kind) == (8, 6, "perspective")
+    assert sc.defaults.spp == 5                               # <default> inside a bsdf
+    tex = sc.bsdfs[0].reflectance
+    assert tex.filter_type == "bilinear" and tex.wrap_mode == "clamp"
+    lines = text.splitlines()
+    line = lambda marker: next(i for i, t in enumerate(lines, 1) if marker in t)  # noqa: E731
+    notes = "\n".join(sc.ignored)
+    assert f"{path}:{line('focusDistance')}: " in notes and "focus_distance ignored" in notes
+    assert f"{path}:{line('banner')}: " in notes
+    assert "banner, attach_log, high_quality_edges" + (", gamma, exposure, tonemap_method" if film == "ldrfilm"
+                                                        else "") + " ignored" in notes
+    assert f"{path}:{line('filterType')}: " in notes and '"trilinear" read as "bilinear"' in notes
+    assert "max_anisotropy ignored" in notes
+    assert main(["info", path]) == 0
+    out = capsys.readouterr().out
+    assert "ignored:" in out and "focus_distance ignored" in out and "trilinear" in out
+
+
+def test_bitmap_gamma_and_wrap_modes(tmp_path):
+    _png(tmp_path / "t.png", 128)
+    def refl(props):
+        path, _ = _write(tmp_path, f'<bsdf type="diffuse"><texture type="bitmap" name="reflectance">'
+                                   f'<string name="filename" value="t.png"/>{props}</texture></bsdf>', "0.6.0")
+        return load_scene(path).bsdfs[0].reflectance
+    assert refl('<float name="gamma" value="1"/>').data[0, 0, 0] == pytest.approx(128 / 255, rel=1e-6)
+    assert refl('<float name="gamma" value="-1"/>').data[0, 0, 0] == pytest.approx(0.2158605, rel=1e-5)
+    _error(tmp_path, '<bsdf type="diffuse"><texture type="bitmap" name="reflectance">'
+                     '<string name="filename" value="t.png"/>\n<float name="gamma" value="2.2"/></texture></bsdf>',
+           "gamma", "gamma 2.2 is not supported", version="0.6.0")
+    _error(tmp_path, '<bsdf type="diffuse"><texture type="bitmap" name="reflectance">'
+                     '<string name="filename" value="t.png"/><string name="wrapModeU" value="clamp"/>\n'
+                     '<string name="wrapModeV" value="repeat"/></texture></bsdf>',
+           "wrapModeV", "must be given together and agree", version="0.6.0")
+
+
+def test_ids_on_the_sensor_name_it_only(tmp_path):
+    path, _ = _write(tmp_path, '<sensor type="perspective" id="cam"/>\n<shape type="sphere">\n<ref id="cam"/>\n</shape>')
+    with pytest.raises(SceneError, match='reference "cam" is a <sensor>, expected <bsdf> or <emitter>'):
+        load_scene(path)
+
+
+# ----------------------------------------------------------------------------- serialized meshes
+def _two_meshes():
+    """A quad with normals and uvs, and a double-precision tetrahedron without either."""
+    quad = dict(v=[[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], f=[[0, 1, 2], [2, 3, 0]],
+                n=[[0, 0, 1]] * 4, uv=[[0, 0], [1, 0], [1, 1], [0, 1]], name="quad")
+    tet = dict(v=[[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], f=[[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
+               colors=[[1, 0, 0]] * 4, double=True, name="tet")
+    return quad, tet
+
+
+@pytest.mark.parametrize("version", [3, 4])
+def test_serialized_meshes(tmp_path, version):
+    from serialized_writer import write_serialized
+    quad, tet = _two_meshes()
+    write_serialized(tmp_path / "m.serialized", [quad, tet, dict(tet, face_normals=True)], version)
+    path, _ = _write(tmp_path, """
+    <shape type="serialized"><string name="filename" value="m.serialized"/></shape>
+    <shape type="serialized"><string name="filename" value="m.serialized"/><integer name="shape_index" value="1"/>
+        <transform name="to_world"><translate x="2"/></transform></shape>
+    <shape type="serialized"><string name="filename" value="m.serialized"/><integer name="shape_index" value="2"/></shape>
+    <shape type="serialized"><string name="filename" value="m.serialized"/><integer name="shape_index" value="0"/>
+        <boolean name="face_normals" value="true"/><boolean name="flip_normals" value="true"/></shape>""")
+    a, b, c, d = load_scene(path).meshes
+    np.testing.assert_array_equal(a.vertices, quad["v"])
+    np.testing.assert_array_equal(a.faces, quad["f"])
+    np.testing.assert_array_equal(a.normals, quad["n"])
+    np.testing.assert_array_equal(a.uvs, quad["uv"])
+    assert a.normals_from == "file"
+    np.testing.assert_array_equal(b.vertices, np.array(tet["v"]) + [2, 0, 0])
+    assert b.normals_from == "recomputed" and b.uvs is None and b.normals.shape == (4, 3)
+    assert c.normals_from == "recomputed"        # the file's face-normals flag is ignored, as Mitsuba 3 does
+    assert d.normals is None and d.normals_from == "flat"
+    np.testing.assert_array_equal(d.faces, np.array(quad["f"])[:, [0, 2, 1]])
+
+
+def test_serialized_errors_name_file_and_index(tmp_path):
+    from serialized_writer import write_serialized
+    quad, tet = _two_meshes()
+    write_serialized(tmp_path / "m.serialized", [quad, tet])
+    shape = '<shape type="serialized">\n<string name="filename" value="{f}"/>\n{extra}</shape>'
+    _error(tmp_path, shape.format(f="m.serialized", extra='<integer name="shape_index" value="2"/>\n'),
+           "shape_index", "m.serialized", "shape_index 2 is out of range: the file holds 2 meshes (0..1)")
+    (tmp_path / "bad.serialized").write_bytes(b"\x1c\x04\x04\x00not zlib data")
+    _error(tmp_path, shape.format(f="bad.serialized", extra=""), "bad.serialized", "mesh 0: corrupt compressed data")
+    (tmp_path / "obj.serialized").write_bytes(b"v 0 0 0\n")
+    _error(tmp_path, shape.format(f="obj.serialized", extra=""), "obj.serialized", "not a Mitsuba serialized mesh")
+    write_serialized(tmp_path / "broken.serialized", [dict(quad, f=[[0, 1, 7]])])
+    _error(tmp_path, shape.format(f="broken.serialized", extra=""), "broken.serialized",
+           "mesh 0: triangle index 7 out of range (the mesh has 4 vertices)")
+
+
+def test_serialized_as_mitsuba_reads_it(tmp_path):
+    """Mitsuba 3 (when installed; not a test dependency) reads the writer's file as mltcl does."""
+    mi = pytest.importorskip("mitsuba")
+    mi.set_variant("scalar_rgb")
+    from serialized_writer import write_serialized
+    quad, tet = _two_meshes()
+    write_serialized(tmp_path / "m.serialized", [quad, tet])
+    for index in (0, 1):
+        xml = (f'<shape type="serialized"><string name="filename" value="{tmp_path / "m.serialized"}"/>'
+               f'<integer name="shape_index" value="{index}"/></shape>')
+        params = mi.traverse(mi.load_string(f'<scene version="3.0.0">{xml}</scene>'))
+        key = next(k for k in params.keys() if k.endswith("vertex_positions")).rsplit(".", 1)[0]
+        path, _ = _write(tmp_path, xml)
+        m = load_scene(path).meshes[0]
+        np.testing.assert_allclose(np.array(params[key + ".vertex_positions"]).reshape(-1, 3), m.vertices)
+        np.testing.assert_array_equal(np.array(params[key + ".faces"]).reshape(-1, 3), m.faces)
+        np.testing.assert_allclose(np.array(params[key + ".vertex_normals"]).reshape(-1, 3), m.normals, atol=1e-6)
+        if m.uvs is not None:
+            np.testing.assert_allclose(np.array(params[key + ".vertex_texcoords"]).reshape(-1, 2), m.uvs)
+
+
+# ----------------------------------------------------------------------------- cylinder
+def test_cylinder_as_mitsuba_defines_it(tmp_path):
+    # points, uvs and normals Mitsuba 3.9.1 (scalar_rgb) reports at ray hits on
+    # <shape type="cylinder"> with p0 (1,2,0), p1 (1,2,2), radius 0.5 / p0 (0,0,0), p1 (1,1,0)
+    path, _ = _write(tmp_path, """
+    <shape type="cylinder"><point name="p0" x="1" y="2" z="0"/><point name="p1" x="1" y="2" z="2"/>
+        <float name="radius" value="0.5"/></shape>
+    <shape type="cylinder"><point name="p0" x="0" y="0" z="0"/><point name="p1" x="1" y="1" z="0"/></shape>
+    <shape type="cylinder"><boolean name="flip_normals" value="true"/>
+        <transform name="to_world"><scale value="2"/></transform></shape>""")
+    a, b, c = load_scene(path).meshes
+    mi_hits = [(a, (1.5, 2, 0.5), (0, 0.25), (1, 0, 0)), (a, (1, 2.5, 1.5), (0.25, 0.75), (0, 1, 0)),
+               (a, (0.5, 2, 0.25), (0.5, 0.125), (-1, 0, 0)), (b, (0.5, 0.5, 1), (0.625, 0.5), (0, 0, 1)),
+               (b, (0.5, 0.5, -1), (0.125, 0.5), (0, 0, -1)),
+               (b, (1.20711, -0.207107, 0), (0.875, 0.5), (0.707107, -0.707107, 0))]
+    for m, p, uv, n in mi_hits:
+        # the hit lies on the tessellation's vertical line of the same u: compare there
+        k = np.argmin(np.linalg.norm(m.vertices - p, axis=1) + 10 * np.abs(m.uvs[:, 1] - uv[1]))
+        along = m.vertices[len(m.vertices) // 2] - m.vertices[0]
+        q = m.vertices[k % (len(m.vertices) // 2)] + uv[1] * along
+        np.testing.assert_allclose(q, p, atol=2e-3)
+        np.testing.assert_allclose(m.uvs[k, 0] % 1.0, uv[0], atol=2e-3)
+        np.testing.assert_allclose(m.normals[k], n, atol=2e-2)
+    def face_normals(m):
+        return np.cross(m.vertices[m.faces[:, 1]] - m.vertices[m.faces[:, 0]],
+                        m.vertices[m.faces[:, 2]] - m.vertices[m.faces[:, 0]])
+    # area 2 pi r L (Mitsuba: 6.2832 for the first), within the tessellation's 1e-4
+    for m, area in ((a, 2 * np.pi * 0.5 * 2), (c, 2 * np.pi * 2 * 2)):
+        assert np.sum(np.linalg.norm(face_normals(m), axis=1)) / 2 == pytest.approx(area, rel=2e-4)
+        # the winding agrees with the shading normals
+        assert np.all(np.sum(face_normals(m) * m.normals[m.faces[:, 0]], 1) > 0)
+    assert np.all(np.sum(a.normals * (a.vertices - [1, 2, 0]) * [1, 1, 0], 1) > 0)   # outward
+    assert np.all(np.sum(c.normals * c.vertices * [1, 1, 0], 1) < 0)                 # flipped: inward
+    _error(tmp_path, '<shape type="cylinder">\n<point name="p1" x="0" y="0" z="0"/>\n</shape>', "p1",
+           "p0 and p1 must differ")
+
+
+# ----------------------------------------------------------------------------- emitters
+def test_sampling_weight_sets_the_light_selection(tmp_path):
+    from mltcl.compile import compile_scene
+    path, _ = _write(tmp_path, """
+    <shape type="rectangle"><emitter type="area"><rgb name="radiance" value="1"/>
+        <float name="sampling_weight" value="3"/></emitter></shape>
+    <shape type="sphere"><emitter type="area"><rgb name="radiance" value="1"/></emitter></shape>
+    <emitter type="point"><float name="sampling_weight" value="0"/></emitter>
+    <emitter type="constant"><float name="sampling_weight" value="4"/></emitter>""")
+    pmf = np.diff(compile_scene(load_scene(path)).light_cdf.astype(np.float64))
+    # the rectangle's two triangles share its 3/8 by area; sphere 1/8, point 0, constant 4/8
+    np.testing.assert_allclose(pmf, [3 / 16, 3 / 16, 1 / 8, 0.0, 4 / 8], rtol=1e-6)
+    _error(tmp_path, '<emitter type="point">\n<float name="sampling_weight" value="-1"/>\n</emitter>',
+           "sampling_weight", "must be >= 0")
+
+
+def test_sampling_weight_leaves_the_image_unbiased(tmp_path):
+    """tiny.xml's light picked 20x less often than a dim second light: the same image in
+    expectation (path: NEE + MIS; bdpt: light subpaths too)."""
+    text = open(TINY, encoding="utf-8").read()
+    extra = ('<emitter type="point"><point name="position" x="0" y="0.5" z="0.5"/>'
+             '<rgb name="intensity" value="0.05"/><float name="sampling_weight" value="{w}"/></emitter>\n</scene>')
+    means = {}
+    for w in (1, 20):
+        p = tmp_path / f"w{w}.xml"
+        p.write_text(text.replace("</scene>", extra.format(w=w)))
+        for integ in ("path", "bdpt"):     # 16 x 16 at 512 spp: the mean's noise is about 0.5%
+            img = mltcl.render(mltcl.load_scene(str(p), res=16), integrator=integ, spp=512, seed=3)
+            means[integ, w] = float(np.mean(img))
+    for integ in ("path", "bdpt"):
+        assert means[integ, 20] == pytest.approx(means[integ, 1], rel=0.02), means
