@@ -17,7 +17,7 @@ from mltcl.device import constants as C, layout as L
 from mltcl.device.kernel_args import SCENE
 from mltcl.errors import SceneError
 from mltcl.scene.bsdf_plugin import fresnel_diffuse_reflectance  # noqa: F401 (tests use it from here)
-from mltcl.scene.build_bsdf import BSDF_PLUGINS
+from mltcl.scene.build_bsdf import BSDF_MODIFIERS, BSDF_PLUGINS
 from mltcl.scene.types import Bsdf, Camera, Scene, Texture
 
 # codes shared with the kernels: declared in mltcl/device/constants.py (-> common/constants.h)
@@ -171,10 +171,16 @@ class _TexturePool:
     # what a BSDF's packing uses (mltcl/scene/bsdf_plugin.py)
     NULL = NULL_INDEX
     MAT_NONLINEAR = MAT_NONLINEAR
+    MICROFACET = MICROFACET
+    MAT_NORMALMAP = C.MAT_FLAGS["normalmap"]
 
     def spectrum(self, value, default):
         """A reflectance -> (rgb constant, texture index or NULL_INDEX)."""
         return _spectrum(value, default, self)
+
+    def texture(self, tex: Texture) -> int:
+        """The index of a texture."""
+        return self.add(tex)
 
     def mean_rgb(self, value, default) -> float:
         """The mean over channels (and texels) of a reflectance."""
@@ -208,16 +214,27 @@ def _mean_rgb(value, default) -> float:
     return float(np.mean(value))
 
 
+def blank_material(n: int = 1) -> np.ndarray:
+    """n Material records with no texture (every tex* NULL_INDEX) and opacity 1."""
+    m = L.MATERIAL.zeros(n)
+    for t in L.MATERIAL.dtype.names:
+        if t.startswith("tex"):
+            m[t] = NULL_INDEX
+    m["opacity"] = 1.0
+    return m
+
+
 def pack_material(b: Bsdf, pool: _TexturePool) -> np.void:
     """The Material record of ``b``: the plug-in's packing (mltcl/scene/bsdfs/)."""
-    m = L.MATERIAL.zeros(1)[0]
+    m = blank_material()[0]
     plugin = BSDF_PLUGINS.get(b.kind)
     if plugin is None:
         raise SceneError(f"bsdf type {b.kind!r} cannot be compiled", b.loc)
     m["type"] = plugin.code
     m["flags"] = MAT_TWOSIDED if b.twosided else 0
-    m["tex0"] = m["tex1"] = NULL_INDEX
     plugin.pack(b, m, pool)
+    for modifier in BSDF_MODIFIERS:
+        modifier(b, m, pool)
     return m
 
 

@@ -15,6 +15,7 @@
 /* Material.flags bits */
 #define MLT_MAT_TWOSIDED  1u
 #define MLT_MAT_NONLINEAR 2u
+#define MLT_MAT_NORMALMAP 4u
 
 /* Material.distribution */
 #define MLT_MICROFACET_BECKMANN 0u

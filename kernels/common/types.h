@@ -79,7 +79,7 @@ typedef struct {
     uint _pad[3];
 } TriBlock;  /* sizeof == 176 */
 
-/* BSDF parameters; meaning of c0/c1/c2/tex0/tex1 per type in kernels/scene/bsdf.h */
+/* BSDF parameters, meaning per type in the BSDF's header kernels/scene/bsdf_<type>.h; every tex* NULL_INDEX unless set; alpha, alpha_v, tex_alpha: microfacet roughness (scene/microfacet.h); tex2: a BSDF's own table; opacity, tex_opacity: Mitsuba's mask, tex_normal, bump_scale: its bumpmap / normalmap, for every type */
 typedef struct {
     uint type;
     uint flags;
@@ -95,7 +95,15 @@ typedef struct {
     uint distribution;
     float spec_weight;
     float fdr_int;
-} Material;  /* sizeof == 96 */
+    float alpha_v;
+    uint tex_alpha;
+    uint tex2;
+    float opacity;
+    uint tex_opacity;
+    uint tex_normal;
+    float bump_scale;
+    uint _pad;
+} Material;  /* sizeof == 128 */
 
 /* bitmap (texels at offset, RGB float) or checkerboard; to_uv: 2x3 affine */
 typedef struct {

@@ -49,17 +49,34 @@ MLT_INLINE void bsdf_set_pdfs(float* pdf_fwd, float* pdf_rev, float fwd, float r
 #include "scene/microfacet.h"
 #include "scene/bsdf_dispatch.h"
 
+/* Mitsuba's `mask`, on any type: the opacity a at uv (Material.opacity, or the luminance of
+ * tex_opacity). With a < 1 the surface is the BSDF scaled by a plus a pass-through delta
+ * lobe wo = -wi of probability and coefficient 1 - a (Mitsuba's null BSDF); a = 0 is
+ * Mitsuba's `null`. */
+MLT_INLINE float bsdf_opacity(const SceneData* sc, __global const Material* m, float2 uv)
+{
+    if (m->tex_opacity == NULL_INDEX) return m->opacity;
+    return clamp(luminance(tex_eval(sc, m->tex_opacity, uv)), 0.0f, 1.0f);
+}
+
 /* 1 if every lobe is a delta (no point in next-event estimation or a connection). */
 MLT_INLINE int bsdf_is_delta(__global const Material* m)
 {
-    return (int)((MLT_BSDF_ALL_DELTA >> m->type) & 1u);
+    return (int)((MLT_BSDF_ALL_DELTA >> m->type) & 1u) || (m->tex_opacity == NULL_INDEX && m->opacity <= 0.0f);
 }
 
 MLT_INLINE float3 bsdf_eval_bidir(const SceneData* sc, __global const Material* m, float2 uv,
                                   float3 wi, float3 wo, uint mode, float* pdf_fwd, float* pdf_rev)
 {
     if ((m->flags & MLT_MAT_TWOSIDED) && wi.z < 0.0f) { wi.z = -wi.z; wo.z = -wo.z; }
-    return bsdf_eval_dispatch(sc, m, uv, wi, wo, mode, pdf_fwd, pdf_rev);
+    float3 f = bsdf_eval_dispatch(sc, m, uv, wi, wo, mode, pdf_fwd, pdf_rev);
+    float a = bsdf_opacity(sc, m, uv);
+    if (a < 1.0f) {
+        f *= a;
+        *pdf_fwd *= a;
+        if (pdf_rev) *pdf_rev *= a;
+    }
+    return f;
 }
 
 MLT_INLINE float3 bsdf_eval(const SceneData* sc, __global const Material* m, float2 uv,
@@ -72,10 +89,20 @@ MLT_INLINE float3 bsdf_eval(const SceneData* sc, __global const Material* m, flo
 MLT_INLINE BsdfSample bsdf_sample(const SceneData* sc, __global const Material* m, float2 uv,
                                   float3 wi, float u_lobe, float2 u)
 {
+    float a = bsdf_opacity(sc, m, uv);
+    if (a < 1.0f) {
+        if (!(u_lobe < a)) {                       /* the pass-through lobe */
+            BsdfSample bs = bsdf_sample_none();
+            bs.wo = -wi; bs.weight = (float3)(1.0f); bs.pdf_w = 1.0f - a; bs.delta = 1;
+            return bs;
+        }
+        u_lobe /= a;
+    }
     int flip = (m->flags & MLT_MAT_TWOSIDED) && wi.z < 0.0f;
     if (flip) wi.z = -wi.z;
     BsdfSample bs = bsdf_sample_dispatch(sc, m, uv, wi, u_lobe, u);
     if (flip) bs.wo.z = -bs.wo.z;
+    if (a < 1.0f) bs.pdf_w *= a;
     return bs;
 }
 
@@ -100,6 +127,11 @@ MLT_INLINE BsdfSample bsdf_delta_lobe(const SceneData* sc, __global const Materi
 {
     int reflect = (wi.z > 0.0f) == (wo.z > 0.0f);
     BsdfSample bs = bsdf_sample(sc, m, uv, wi, reflect ? 0.0f : 0x1.fffffep-1f, (float2)(0.5f));
+    if (bs.delta && bs.pdf_w > 0.0f && mlt_dot(bs.wo, wo) >= 1.0f - 1e-4f) return bs;
+    float a = bsdf_opacity(sc, m, uv);
+    if (reflect || !(a < 1.0f)) return bsdf_sample_none();
+    /* a masked BSDF's own transmission lobe lies just below the pass-through's */
+    bs = bsdf_sample(sc, m, uv, wi, a * 0x1.fffffep-1f, (float2)(0.5f));
     return bs.delta && bs.pdf_w > 0.0f && mlt_dot(bs.wo, wo) >= 1.0f - 1e-4f ? bs : bsdf_sample_none();
 }
 

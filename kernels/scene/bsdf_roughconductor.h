@@ -1,7 +1,8 @@
 /* Rough conductor (Mitsuba 3 `roughconductor`), Beckmann or GGX microfacets (microfacet.h):
  *   f cos_o = F_conductor(wi.m) D(m) G1(wi, m) G1(wo, m) / (4 cos_i),  m = normalize(wi + wo)
  * pdf_w = pdf_m(wi, m) / (4 wo.m). One-sided, reciprocal.
- * Material: eta, k, c1/tex1 specular_reflectance, alpha, distribution (MLT_MICROFACET_*). */
+ * Material: eta, k, c1/tex1 specular_reflectance, alpha/alpha_v/tex_alpha (microfacet_alpha),
+ * distribution (MLT_MICROFACET_*). */
 #ifndef MLT_BSDF_ROUGHCONDUCTOR_H
 #define MLT_BSDF_ROUGHCONDUCTOR_H
 
@@ -13,7 +14,7 @@ MLT_INLINE float3 roughconductor_eval(const SceneData* sc, __global const Materi
     if (wi.z <= 0.0f || wo.z <= 0.0f) return (float3)(0.0f);
     float3 h = mlt_normalize(wi + wo);
     uint type = m->distribution;
-    float alpha = m->alpha;
+    float2 alpha = microfacet_alpha(sc, m, uv);
     float d = microfacet_D(type, alpha, h);
     if (d == 0.0f) return (float3)(0.0f);
     float wih = mlt_dot(wi, h), woh = mlt_dot(wo, h);
@@ -32,7 +33,7 @@ MLT_INLINE BsdfSample roughconductor_sample(const SceneData* sc, __global const 
     BsdfSample bs = bsdf_sample_none();
     if (wi.z <= 0.0f) return bs;
     uint type = m->distribution;
-    float alpha = m->alpha;
+    float2 alpha = microfacet_alpha(sc, m, uv);
     float3 h = microfacet_sample(type, alpha, wi, u);
     float wih = mlt_dot(wi, h);
     if (wih <= 0.0f) return bs;

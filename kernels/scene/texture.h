@@ -43,6 +43,26 @@ MLT_INLINE float3 tex_eval(const SceneData* sc, uint ti, float2 uv)
          + ay * ((1.0f - ax) * tex_texel(sc, t, ix, iy + 1) + ax * tex_texel(sc, t, ix + 1, iy + 1));
 }
 
+/* The gradient of texture ti's luminance with respect to the surface uv (Mitsuba's
+ * eval_1_grad): a bitmap's bilinear interpolant differentiated in its cell (a nearest
+ * lookup or a checkerboard is piecewise constant: 0), through to_uv. */
+MLT_INLINE float2 tex_grad(const SceneData* sc, uint ti, float2 uv)
+{
+    __global const Texture* t = &sc->textures[ti];
+    if (t->type == MLT_TEX_CHECKER || t->filter == MLT_FILTER_NEAREST) return (float2)(0.0f);
+    float u = t->to_uv[0] * uv.x + t->to_uv[1] * uv.y + t->to_uv[2];
+    float v = t->to_uv[3] * uv.x + t->to_uv[4] * uv.y + t->to_uv[5];
+    float x = u * (float)t->width - 0.5f, y = v * (float)t->height - 0.5f;
+    float fx = floor(x), fy = floor(y);
+    float ax = x - fx, ay = y - fy;
+    int ix = (int)fx, iy = (int)fy;
+    float f00 = luminance(tex_texel(sc, t, ix, iy)), f10 = luminance(tex_texel(sc, t, ix + 1, iy));
+    float f01 = luminance(tex_texel(sc, t, ix, iy + 1)), f11 = luminance(tex_texel(sc, t, ix + 1, iy + 1));
+    float dfx = ((1.0f - ay) * (f10 - f00) + ay * (f11 - f01)) * (float)t->width;    /* d / du' */
+    float dfy = ((1.0f - ax) * (f01 - f00) + ax * (f11 - f10)) * (float)t->height;   /* d / dv' */
+    return (float2)(dfx * t->to_uv[0] + dfy * t->to_uv[3], dfx * t->to_uv[1] + dfy * t->to_uv[4]);
+}
+
 /* A reflectance parameter: texture ti if set, else the constant c. */
 MLT_INLINE float3 tex_or_const(const SceneData* sc, uint ti, __global const float* c, float2 uv)
 {

@@ -113,7 +113,12 @@ MATERIAL = Struct("Material", [
     _f("c0", 3), _f("c1", 3), _f("c2", 3),
     _f("eta", 3), _f("k", 3),
     _f("ior"), _f("alpha"), _u("distribution"), _f("spec_weight"), _f("fdr_int"),
-], "BSDF parameters; meaning of c0/c1/c2/tex0/tex1 per type in kernels/scene/bsdf.h")
+    _f("alpha_v"), _u("tex_alpha"), _u("tex2"), _f("opacity"), _u("tex_opacity"),
+    _u("tex_normal"), _f("bump_scale"), _u("_pad"),
+], "BSDF parameters, meaning per type in the BSDF's header kernels/scene/bsdf_<type>.h; every tex* "
+   "NULL_INDEX unless set; alpha, alpha_v, tex_alpha: microfacet roughness (scene/microfacet.h); "
+   "tex2: a BSDF's own table; opacity, tex_opacity: Mitsuba's mask, tex_normal, bump_scale: its "
+   "bumpmap / normalmap, for every type")
 
 TEXTURE = Struct("Texture", [
     _u("type"), _u("offset"), _u("width"), _u("height"),

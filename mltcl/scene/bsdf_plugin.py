@@ -15,10 +15,13 @@ give the kernel's type codes and its dispatch (:func:`dispatch_header`, the gene
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Callable, Dict
 
 import numpy as np
+
+from mltcl.device.constants import MICROFACET
 
 from .nodes import PY_VALUE_TAG, scene_error
 from .tables import IOR_TABLE
@@ -35,6 +38,14 @@ class BsdfPlugin:
 
 
 BSDF_PLUGINS: Dict[str, BsdfPlugin] = {}
+#: what wrappers of any BSDF (mask, ...) add to its Material: modifier(bsdf, record, pool)
+BSDF_MODIFIERS: list = []
+
+
+def bsdf_modifier(fn):
+    """Declare a packing step that every Material goes through after its type's packing."""
+    BSDF_MODIFIERS.append(fn)
+    return fn
 
 
 def bsdf_plugin(name: str, code: int, header: str, all_delta: bool = False):
@@ -84,6 +95,18 @@ def new_bsdf(node) -> Bsdf:
     return Bsdf(kind=node.attrs["type"], id=node.attrs.get("id", ""), loc=node.loc)
 
 
+def wrapped_bsdf(ld, node, p):
+    """The one nested (or referenced) bsdf of a wrapper element, and its element."""
+    inner = p.nested
+    if len(inner) != 1:
+        raise scene_error(node, f"{node.what}: must wrap exactly one nested <bsdf> (found {len(inner)})")
+    c = inner[0]
+    if c.tag == "ref":
+        idx, _ = ld.resolve(c, ("bsdf",))
+        return ld.scene.bsdfs[idx], c
+    return ld.build(c), c
+
+
 def spectrum_or_texture(ld, p, name, default):
     """A reflectance: a colour (default: ``default``), a nested named ``<texture>``, a
     ``<ref>`` to one, or (dict form) a Texture object."""
@@ -113,6 +136,54 @@ def ior(p, name, default):
                                  + ", ".join(sorted(IOR_TABLE)))
         return IOR_TABLE[s.lower()]
     return p.float(name, IOR_TABLE[default], positive=True)
+
+
+def scalar_texture(t: Texture) -> Texture:
+    """A texture read as one number (an opacity, a roughness) as Mitsuba 3 reads it
+    (Texture::eval_1): the same, except that Mitsuba 3's checkerboard eval_1 gives color1
+    where its eval gives color0 and the reverse (measured: Mitsuba 3.9.1, uv (0.25, 0.25):
+    eval 0.1 = color0, eval_1 0.9 = color1), so a checkerboard's colours are swapped."""
+    if t.kind == "checkerboard":
+        return dataclasses.replace(t, color0=t.color1, color1=t.color0)
+    return t
+
+
+def microfacet_props(ld, node, p, b):
+    """The microfacet BSDFs' roughness: ``distribution``, ``alpha`` (a number or a texture)
+    or ``alpha_u``/``alpha_v`` (anisotropic), ``sample_visible`` (accepted: GGX always
+    samples visible normals, Beckmann its distribution)."""
+    b.distribution = p.string("distribution", b.distribution, ("beckmann", "ggx"))
+    p.bool("sample_visible", True)
+    if p.has("alpha_u") or p.has("alpha_v"):
+        if p.has("alpha"):
+            raise scene_error(p.node_of("alpha"), f"{node.what}: give alpha or alpha_u/alpha_v, not both")
+        for name in ("alpha_u", "alpha_v"):
+            if p.has(name) and p.props[name].tag in ("texture", "ref"):
+                raise scene_error(p.node_of(name), f"{node.what}: a textured {name} is not supported "
+                                                    "(a textured isotropic alpha is)")
+        b.alpha = p.float("alpha_u", b.alpha, minimum=0.0)
+        b.alpha_v = p.float("alpha_v", b.alpha, minimum=0.0)
+    elif p.has("alpha") and (p.props["alpha"].tag in ("texture", "ref")
+                             or (p.props["alpha"].tag == PY_VALUE_TAG and isinstance(p.props["alpha"].py, Texture))):
+        b.alpha = spectrum_or_texture(ld, p, "alpha", b.alpha)
+    else:
+        b.alpha = p.float("alpha", b.alpha, minimum=0.0)
+    return b
+
+
+microfacet_props.PROPS = ("distribution", "alpha", "alpha_u", "alpha_v", "sample_visible")
+
+
+def pack_microfacet(b, m, pool):
+    """alpha, alpha_v (or tex_alpha), distribution; roughness at least 1e-4, as Mitsuba
+    clamps it."""
+    if isinstance(b.alpha, Texture):
+        m["alpha"] = m["alpha_v"] = 0.0
+        m["tex_alpha"] = pool.texture(scalar_texture(b.alpha))
+    else:
+        m["alpha"] = max(b.alpha, 1e-4)
+        m["alpha_v"] = max(b.alpha if b.alpha_v is None else b.alpha_v, 1e-4)
+    m["distribution"] = MICROFACET[b.distribution]
 
 
 def fresnel_diffuse_reflectance(eta: float, n: int = 4096) -> float:

@@ -6,4 +6,4 @@ indices of refraction take a number or a name from ``tables.IOR_TABLE``; conduct
 a ``material`` from ``tables.CONDUCTOR_TABLE`` or explicit ``eta``/``k``.
 """
 from . import bsdfs  # noqa: F401
-from .bsdf_plugin import BSDF_PLUGINS, spectrum_or_texture  # noqa: F401
+from .bsdf_plugin import BSDF_MODIFIERS, BSDF_PLUGINS, spectrum_or_texture  # noqa: F401

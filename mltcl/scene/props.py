@@ -179,9 +179,9 @@ class Props:
             return ILLUMINANT
         return UNBOUNDED if name in ("eta", "k") else REFLECTANCE
 
-    def color(self, name, default):
+    def color(self, name, default, signed=False):
         """A colour element (``colors.COLOR_TAGS``: rgb, srgb, float, spectrum, blackbody)
-        -> linear RGB (3,), all >= 0 (a scalar default is grey)."""
+        -> linear RGB (3,), all >= 0 unless ``signed`` (a scalar default is grey)."""
         c = self.props.get(name)
         if c is None:
             return None if default is None else np.array(
@@ -201,7 +201,7 @@ class Props:
             raise self._bad(c, "expected " + ", ".join(f"<{t}>" for t in COLOR_TAGS) + f", found <{c.tag}>")
         if not np.all(np.isfinite(arr)):
             raise self._bad(c, f"value {arr.tolist()} is not finite (NaN/inf)")
-        if np.any(arr < 0):
+        if not signed and np.any(arr < 0):
             raise self._bad(c, f"must be >= 0, got {arr.tolist()}")
         return arr
 

@@ -64,9 +64,11 @@ class Bsdf:
     diffuse:        reflectance
     dielectric:     int_ior, ext_ior, specular_reflectance, specular_transmittance
     conductor:      eta (3,), k (3,), specular_reflectance
-    roughconductor: eta, k, specular_reflectance, distribution ('beckmann'|'ggx'), alpha
+    roughconductor: eta, k, specular_reflectance, distribution ('beckmann'|'ggx'), alpha, alpha_v
+    other kinds:    see their plug-in module in ``bsdfs/``; ``params`` holds what no field names
     plastic:        diffuse_reflectance, specular_reflectance, int_ior, ext_ior, nonlinear
-    ``twosided`` wraps any of them (Mitsuba's ``twosided``: the same BSDF on both faces).
+    ``twosided`` wraps any of them (Mitsuba's ``twosided``: the same BSDF on both faces),
+    ``opacity`` too (Mitsuba's ``mask``; 0: ``null``).
     A ``None`` bsdf on a shape means Mitsuba's default: diffuse 0.5.
     """
     kind: str
@@ -79,9 +81,12 @@ class Bsdf:
     eta: np.ndarray = None
     k: np.ndarray = None
     distribution: str = "beckmann"
-    alpha: float = 0.1
+    alpha: float = 0.1            # or a Texture (its red channel; isotropic)
+    alpha_v: float = None         # anisotropic roughness along v (None: alpha)
     nonlinear: bool = False
     twosided: bool = False
+    opacity: object = 1.0         # Mitsuba's mask around it: a number or a Texture
+    params: dict = field(default_factory=dict)
     id: str = ""
     loc: Loc = field(default_factory=Loc)
 

@@ -148,6 +148,18 @@ def _old_names(node: Node) -> None:
                     c.attrs["name"] = new
         if n.tag == "integrator" and t == "pssmlt":
             _pssmlt_bidirectional(n)
+        _smooth_bsdf_roughness(n)
+
+
+#: roughness properties 0.6's smooth BSDFs were often given and ignored (rendering them
+#: smooth); upgraded files drop them, as 0.6 rendered them
+SMOOTH_BSDF_IGNORED = {"conductor", "dielectric", "plastic", "thindielectric"}
+ROUGHNESS_PROPERTIES = {"alpha", "alpha_u", "alpha_v", "distribution"}
+
+
+def _smooth_bsdf_roughness(n: Node) -> None:
+    if n.tag == "bsdf" and n.attrs.get("type") in SMOOTH_BSDF_IGNORED:
+        n.children = [c for c in n.children if c.attrs.get("name") not in ROUGHNESS_PROPERTIES]
 
 
 def _pssmlt_bidirectional(n: Node) -> None:

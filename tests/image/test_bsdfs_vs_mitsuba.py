@@ -5,11 +5,11 @@ the BSDF <name>), references tests/refs/bsdfs/<name>.exr and Mitsuba's own noise
 NOISE_SPP samples (<name>.json), both made by tests/refs/bsdfs/make_refs.py (Mitsuba 3
 llvm_ad_rgb path tracer). Mitsuba is not needed at run time.
 
-  path                at the reference's noise spp: relMSE at most RELMSE_FACTOR x Mitsuba's
-                      own at the same spp, image mean within MAX_BIAS
-  bdpt, pssmlt,       on the same scene at half resolution (the reference box-filtered
-  mmlt, mlt           2 x 2, which a box pixel filter makes the same expectation): image
-                      mean within MAX_BIAS
+  path                every scene, at the reference's noise spp: relMSE at most
+                      RELMSE_FACTOR x Mitsuba's own at the same spp, image mean within MAX_BIAS
+  bdpt, pssmlt,       scene ``all`` (every new BSDF together) at half resolution (the
+  mmlt, mlt           reference box-filtered 2 x 2, which a box pixel filter makes the same
+                      expectation): image mean within MAX_BIAS
 """
 import glob
 import json
@@ -34,7 +34,7 @@ MAX_BIAS = 0.01
 OTHERS = {
     "bdpt": dict(spp=32),
     "pssmlt": dict(spp=128, bootstrap=1 << 21),
-    "mmlt": dict(spp=128, bootstrap=1 << 19),
+    "mmlt": dict(spp=128, bootstrap=1 << 21),
     "mlt": dict(spp=256, bootstrap=1 << 21),
 }
 
@@ -64,7 +64,7 @@ def test_path_matches_mitsuba(name):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("integrator", sorted(OTHERS))
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", ["all"])
 def test_other_integrators_mean(name, integrator):
     ref, _ = _ref(name)
     ref = ref.reshape(ref.shape[0] // 2, 2, ref.shape[1] // 2, 2, 3).mean(axis=(1, 3))

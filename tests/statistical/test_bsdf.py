@@ -10,8 +10,9 @@ import pytest
 
 from stats import (histogram, integrate_pdf, mean_with_se, quadrature_dirs,
                    sidak)
-from mltcl.compile import BSDF_TYPES, MAT_NONLINEAR, MICROFACET, NULL_INDEX, fresnel_diffuse_reflectance
+from mltcl.compile import BSDF_TYPES, MAT_NONLINEAR, blank_material, MICROFACET, NULL_INDEX, fresnel_diffuse_reflectance
 from mltcl.device import layout as L
+from mltcl.scene.bsdfs.roughplastic import coating_tables
 from mltcl.device.kernel_args import BSDF_TEST_BIDIR, BSDF_TEST_EVAL, BSDF_TEST_SAMPLE
 from mltcl.stats import chi2_test
 from mltcl.device import select_device
@@ -25,18 +26,40 @@ CU_ETA = (0.2004376970, 0.9240334304, 1.1022119527)
 CU_K = (3.9129485033, 2.4528477015, 2.1421879552)
 
 
+TEXELS = [0.0, 0.0, 0.0, 0.0]     # the roughplastic tables (bsdf_roughplastic.h)
+
+
 def _material(kind, **kw):
-    m = L.MATERIAL.zeros(1)[0]
+    m = blank_material()[0]
     m["type"] = BSDF_TYPES[kind]
-    m["tex0"] = m["tex1"] = NULL_INDEX
     m["c1"] = (1.0, 1.0, 1.0)
     if kind == "diffuse":
         m["c0"] = kw["reflectance"]
     elif kind == "roughconductor":
         m["eta"], m["k"] = kw.get("eta", CU_ETA), kw.get("k", CU_K)
         m["alpha"] = kw["alpha"]
+        m["alpha_v"] = kw.get("alpha_v", kw["alpha"])
         m["distribution"] = MICROFACET[kw["distribution"]]
         m["c1"] = kw.get("specular", (1.0, 1.0, 1.0))
+    elif kind == "roughdielectric":
+        m["ior"] = kw.get("ior", 1.5)
+        m["alpha"] = kw["alpha"]
+        m["alpha_v"] = kw.get("alpha_v", kw["alpha"])
+        m["distribution"] = MICROFACET[kw["distribution"]]
+        m["c2"] = (1.0, 1.0, 1.0)
+    elif kind == "roughplastic":
+        eta = kw.get("ior", 1.5)
+        d, s = np.asarray(kw["diffuse"]), np.asarray((1.0, 1.0, 1.0))
+        m["ior"] = eta
+        m["c0"], m["c1"] = d, s
+        m["spec_weight"] = s.mean() / (d.mean() + s.mean())
+        m["alpha"] = m["alpha_v"] = kw["alpha"]
+        m["distribution"] = MICROFACET[kw["distribution"]]
+        t, m["fdr_int"] = coating_tables(eta, kw["alpha"], kw["distribution"] == "ggx")
+        m["tex2"] = len(TEXELS)
+        TEXELS.extend(np.repeat(t.astype(np.float32), 3))
+        if kw.get("nonlinear"):
+            m["flags"] = MAT_NONLINEAR
     elif kind == "plastic":
         eta = kw.get("ior", 1.5)
         d, s = np.asarray(kw["diffuse"]), np.asarray(kw.get("specular", (1.0, 1.0, 1.0)))
@@ -55,13 +78,22 @@ MATERIALS = {
     "beckmann-0.5": _material("roughconductor", alpha=0.5, distribution="beckmann"),
     "ggx-0.1": _material("roughconductor", alpha=0.1, distribution="ggx"),
     "ggx-0.5": _material("roughconductor", alpha=0.5, distribution="ggx"),
+    "aniso-ggx": _material("roughconductor", alpha=0.1, alpha_v=0.4, distribution="ggx"),
+    "aniso-beckmann": _material("roughconductor", alpha=0.4, alpha_v=0.15, distribution="beckmann"),
+    "glass-ggx-0.3": _material("roughdielectric", alpha=0.3, distribution="ggx"),
+    "glass-beckmann-0.2": _material("roughdielectric", alpha=0.2, distribution="beckmann", ior=1.33),
+    "glass-ggx-aniso": _material("roughdielectric", alpha=0.12, alpha_v=0.35, distribution="ggx"),
+    "roughplastic-ggx": _material("roughplastic", diffuse=(0.6, 0.2, 0.1), alpha=0.2, distribution="ggx"),
+    "roughplastic-beckmann": _material("roughplastic", diffuse=(0.3, 0.5, 0.7), alpha=0.4, distribution="beckmann",
+                                       ior=1.33, nonlinear=True),
     "plastic": _material("plastic", diffuse=(0.6, 0.2, 0.1)),
     "plastic-nonlinear": _material("plastic", diffuse=(0.8, 0.5, 0.2), ior=1.33, nonlinear=True),
 }
 NAMES = list(MATERIALS)
 MAT_INDEX = {n: i for i, n in enumerate(NAMES)}
 THETAS = (10.0, 50.0, 80.0)        # incident zenith angles, degrees
-CASES = [(n, t) for n in NAMES for t in THETAS]
+TRANSMISSIVE = [n for n in NAMES if n.startswith("glass")]
+CASES = [(n, t) for n in NAMES for t in THETAS] + [(n, t) for n in TRANSMISSIVE for t in (120.0, 160.0)]
 # sub-tests under the Sidak correction: one chi-square per case, plus one binomial test of
 # the specular lobe probability per plastic case
 N_SUBTESTS = len(CASES) + sum(1 for n, _ in CASES if n.startswith("plastic"))
@@ -83,7 +115,7 @@ class Harness:
         mats = np.concatenate([np.atleast_1d(MATERIALS[n]) for n in NAMES])
         self.mats = self.dev.buffer(mats)
         self.texs = self.dev.buffer(L.TEXTURE.zeros(1))
-        self.texels = self.dev.buffer(np.zeros(4, np.float32))
+        self.texels = self.dev.buffer(np.asarray(TEXELS, np.float32))
 
     def _run(self, kernel, mat, a, b, width):
         import pyopencl as cl
@@ -193,6 +225,8 @@ def test_weight_is_eval_over_pdf(h, name, theta):
 def test_albedo_at_most_one(h, name, theta):
     n = 200_000
     _, weight, _, _ = h.sample(name, _wi(theta), _uniform(n, 31 + int(theta)))
+    if theta > 90.0:    # leaving the denser side: radiance gains eta^2 = ior^2 at most
+        weight = weight / float(MATERIALS[name]["ior"]) ** 2
     assert np.all(np.isfinite(weight)) and np.all(weight >= 0.0)
     mean, se = mean_with_se(weight)
     assert np.all(mean <= 1.0 + 3.0 * se + 1e-6), (mean, se)
@@ -235,7 +269,7 @@ def _bidir(h, mats, mat, a, b, u_lobe):
     return out.reshape(n, 2, 8).astype(np.float64)
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", [n for n in NAMES if n not in TRANSMISSIVE])
 def test_both_transport_modes(h, name):
     # bsdf_eval_bidir: the same f in radiance and importance mode (every non-delta lobe here
     # is reciprocal), f(wi, wo) = f(wo, wi), pdf_rev(wi, wo) = pdf_fwd(wo, wi), and f cos
@@ -257,9 +291,8 @@ def test_both_transport_modes(h, name):
 def test_refraction_scales_radiance_not_importance(h):
     # smooth glass (ior 1.5) entered from outside (cos > 0) and left from inside: radiance is
     # scaled by eta_ti^2 (1/1.5^2 entering, 1.5^2 leaving), importance is not
-    glass = L.MATERIAL.zeros(1)
+    glass = blank_material()
     glass["type"] = BSDF_TYPES["dielectric"]
-    glass["tex0"] = glass["tex1"] = NULL_INDEX
     glass["ior"] = 1.5
     glass["c1"] = glass["c2"] = (1.0, 1.0, 1.0)
     glass_buf = h.dev.buffer(glass)
@@ -277,7 +310,7 @@ def test_refraction_scales_radiance_not_importance(h):
 def test_one_sided(h):
     wi = np.tile(_wi(40.0), (100, 1))
     below = -wi.copy()
-    for name in NAMES:
+    for name in (n for n in NAMES if n not in TRANSMISSIVE):
         f, pdf = h.eval(name, wi, below)
         assert np.all(f == 0) and np.all(pdf == 0)
         f, pdf = h.eval(name, below, wi)
@@ -290,6 +323,18 @@ def test_one_sided(h):
 def _mitsuba_bsdf(mi, name):
     m = MATERIALS[name]
     rgb = lambda v: {"type": "rgb", "value": [float(x) for x in v]}
+    dist = "ggx" if m["distribution"] == MICROFACET["ggx"] else "beckmann"
+    rough = {"distribution": dist, "alpha_u": float(m["alpha"]), "alpha_v": float(m["alpha_v"]),
+             # mltcl's Beckmann samples D(m) cos; its pdf is Mitsuba's non-visible one
+             "sample_visible": dist == "ggx"}
+    if name.startswith("glass"):
+        return mi.load_dict({"type": "roughdielectric", "int_ior": float(m["ior"]), "ext_ior": 1.0, **rough})
+    if name.startswith("aniso"):
+        return mi.load_dict({"type": "roughconductor", "eta": rgb(m["eta"]), "k": rgb(m["k"]), **rough})
+    if name.startswith("roughplastic"):
+        return mi.load_dict({"type": "roughplastic", "diffuse_reflectance": rgb(m["c0"]), "int_ior": float(m["ior"]),
+                             "ext_ior": 1.0, "nonlinear": bool(m["flags"] & MAT_NONLINEAR), "distribution": dist,
+                             "alpha": float(m["alpha"]), "sample_visible": dist == "ggx"})
     if name == "diffuse":
         return mi.load_dict({"type": "diffuse", "reflectance": rgb(m["c0"])})
     if name.startswith(("beckmann", "ggx")):
@@ -311,6 +356,9 @@ def test_eval_matches_mitsuba(h, name):
     n = 50
     wi = rng.normal(size=(n, 3)); wi[:, 2] = np.abs(wi[:, 2]) + 0.1
     wo = rng.normal(size=(n, 3)); wo[:, 2] = np.abs(wo[:, 2]) + 0.1
+    if name in TRANSMISSIVE:   # both sides, transmission and reflection
+        wi[::3, 2] *= -1.0
+        wo[::2, 2] *= -1.0
     wi /= np.linalg.norm(wi, axis=1, keepdims=True)
     wo /= np.linalg.norm(wo, axis=1, keepdims=True)
     if name.startswith(("beckmann", "ggx")) and MATERIALS[name]["alpha"] < 0.2:
@@ -330,11 +378,16 @@ def test_eval_matches_mitsuba(h, name):
     # tolerance: 1e-3 relative, except for plastic, where mltcl's fdr_int is a quadrature
     # of the Fresnel average and Mitsuba uses a fitted polynomial (differs by ~1e-3 in
     # 1 - fdr_int); absolute floor for values near zero
-    rtol = 3e-3 if name.startswith("plastic") else 1e-3
+    # roughplastic: its coating tables are quadratures of the same integrals as Mitsuba's,
+    # by other rules (Beckmann, nonlinear: up to 0.8% apart)
+    rtol = 3e-3 if name.startswith("plastic") else 1e-2 if name.startswith("roughplastic") else 1e-3
     scale = max(ref_f.max(), 1e-6)
     np.testing.assert_allclose(f, ref_f, rtol=rtol, atol=1e-5 * scale)
-    np.testing.assert_allclose(pdf, ref_pdf, rtol=rtol, atol=1e-5 * max(ref_pdf.max(), 1e-6))
-    assert np.count_nonzero(ref_f[:, 0] > 1e-3 * scale) > n // 4
+    if not (name.startswith(("aniso", "glass")) and "beckmann" in name):
+        # Mitsuba's non-visible Beckmann samples a widened distribution (alpha scaled by
+        # 1.2 - 0.2 sqrt(cos)); mltcl's pdf is that of the distribution itself
+        np.testing.assert_allclose(pdf, ref_pdf, rtol=rtol, atol=1e-5 * max(ref_pdf.max(), 1e-6))
+    assert np.count_nonzero(ref_f[:, 0] > 1e-3 * scale) > (n // 10 if name in TRANSMISSIVE else n // 4)
 
 
 # --------------------------------------------------------------------- 5. delta BSDFs
@@ -359,9 +412,8 @@ def test_thindielectric(h, cz):
     test), else straight through; weights the two tints, in both transport modes alike;
     both faces alike; nothing to evaluate."""
     from scipy.stats import binomtest
-    m = L.MATERIAL.zeros(1)
+    m = blank_material()
     m["type"] = BSDF_TYPES["thindielectric"]
-    m["tex0"] = m["tex1"] = NULL_INDEX
     m["ior"] = 1.5
     m["c1"] = (0.9, 0.8, 0.7)
     m["c2"] = (0.5, 0.6, 0.3)
@@ -384,3 +436,65 @@ def test_thindielectric(h, cz):
         r = _bidir(h, mats, 0, wi[None], -wi[None], u_lobe)
         np.testing.assert_allclose(r[0, 0, 5:8], r[0, 1, 5:8], rtol=1e-6)   # radiance == importance
         np.testing.assert_allclose(r[0, 0, :5], 0.0)                       # delta: no eval
+
+
+@pytest.mark.parametrize("name", TRANSMISSIVE)
+def test_rough_transmission_modes(h, name):
+    """Across the interface (a above, b below and the reverse): importance is radiance
+    times eta_i^2 (the IOR ratio seen from wi), the adjoint f_imp(b, a) = f_rad(a, b), the
+    reverse density pdf_rev(a, b) = pdf_fwd(b, a), sample weights in the two modes differ
+    by eta^2 on transmission."""
+    rng = np.random.default_rng(8)
+    n = 20_000
+    a, b = _upper_dirs(rng, n), _upper_dirs(rng, n)
+    b[:, 2] *= -1.0
+    a[: n // 2, 2] *= -1.0          # half of the pairs from below
+    b[: n // 2, 2] *= -1.0
+    ior = float(MATERIALS[name]["ior"])
+    eta_i = np.where(a[:, 2] > 0, ior, 1.0 / ior)[:, None]
+    ab = _bidir(h, h.mats, MAT_INDEX[name], a, b, 0.999)
+    ba = _bidir(h, h.mats, MAT_INDEX[name], b, a, 0.999)
+    rad, imp = ab[:, 0, :3], ab[:, 1, :3]
+    assert np.count_nonzero(rad[:, 0]) > n // 20
+    np.testing.assert_allclose(imp, rad * eta_i ** 2, rtol=1e-5, atol=1e-9)
+    np.testing.assert_allclose(ba[:, 1, :3], rad, rtol=2e-3, atol=1e-6 * rad.max())
+    np.testing.assert_allclose(ab[:, 0, 4], ba[:, 0, 3], rtol=2e-3, atol=1e-6 * ab[:, 0, 3].max())
+    wr, wimp = ab[:, 0, 5:8], ab[:, 1, 5:8]
+    moved = wr[:, 0] > 0
+    ratio = wimp[moved, 0] / wr[moved, 0]
+    assert np.all(np.isclose(ratio, eta_i[moved, 0] ** 2, rtol=1e-5) | np.isclose(ratio, 1.0, rtol=1e-5))
+
+
+@pytest.mark.parametrize("inner", ["diffuse", "dielectric"])
+def test_mask(h, inner):
+    """Mitsuba's mask (opacity a = 0.35) on a diffuse and on a delta BSDF: pass-through
+    wo = -wi with probability 1 - a and weight 1 (binomial test), the BSDF's own lobes
+    otherwise with their weights and densities times a, eval times a, the pass-through's
+    delta lobe found with its densities."""
+    from scipy.stats import binomtest
+    a = 0.35
+    m = blank_material(2)
+    m["type"] = BSDF_TYPES[inner]
+    m["c0"] = (0.6, 0.4, 0.2)
+    m["c1"] = m["c2"] = (1.0, 1.0, 1.0)
+    m["ior"] = 1.5
+    m["opacity"] = (1.0, a)
+    mats = h.dev.buffer(m)
+    wi = _wi(40.0)
+    n = 100_000
+    u = _uniform(n, 123)
+    wo, weight, pdf, delta = _sample_on(h, h.dev.buffer(m[1:]), wi, u)
+    wo1, weight1, pdf1, delta1 = _sample_on(h, h.dev.buffer(m[:1]), wi, np.column_stack([u[:, 0] / a, u[:, 1:]]))
+    through = np.all(np.isclose(wo, -wi, atol=1e-6), axis=1) & delta
+    assert binomtest(int(through.sum()), n, 1 - a).pvalue > 1e-3
+    np.testing.assert_array_equal(through, u[:, 0] >= a)
+    np.testing.assert_allclose(weight[through], 1.0)
+    np.testing.assert_allclose(pdf[through], 1 - a, rtol=1e-6)
+    own = ~through & (pdf > 0)
+    np.testing.assert_allclose(wo[own], wo1[own], atol=1e-6)
+    np.testing.assert_allclose(weight[own], weight1[own], rtol=1e-5)
+    np.testing.assert_allclose(pdf[own], a * pdf1[own], rtol=1e-5)
+    b = _upper_dirs(np.random.default_rng(5), 100)
+    r0 = _bidir(h, mats, 0, np.tile(wi, (100, 1)), b, 0.0)
+    r1 = _bidir(h, mats, 1, np.tile(wi, (100, 1)), b, 0.0)
+    np.testing.assert_allclose(r1[:, :, :5], a * r0[:, :, :5], rtol=1e-5, atol=1e-9)

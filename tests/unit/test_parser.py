@@ -560,8 +560,10 @@ def test_err_anisotropic_and_nonuniform_sphere(tmp_path):
     expect_error(tmp_path, """
     <bsdf type="roughconductor">
         <float name="alpha_u" value="0.1"/>
-        <float name="alpha_v" value="0.2"/>
-    </bsdf>""", "alpha_v", "anisotropic not supported")
+        <float name="alpha" value="0.2"/>
+    </bsdf>""", 'name="alpha"', "give alpha or alpha_u/alpha_v, not both")
+    b = load_dict({"type": "scene", "b": {"type": "roughconductor", "alpha_u": 0.1, "alpha_v": 0.2}}).bsdfs[0]
+    assert (b.alpha, b.alpha_v) == (0.1, 0.2)
     expect_error(tmp_path, """
     <shape type="sphere">
         <transform name="to_world">

@@ -1,16 +1,20 @@
 """``conductor`` (Mitsuba 3): a smooth metal; kernels/scene/bsdf_conductor.h."""
 import numpy as np
 
-from ..bsdf_plugin import bsdf_plugin, new_bsdf, spectrum_or_texture
+from ..bsdf_plugin import bsdf_plugin, ior, new_bsdf, spectrum_or_texture
 from ..nodes import scene_error
 from ..registry import builder
 from ..tables import CONDUCTOR_TABLE
 
-CONDUCTOR_PROPS = ("material", "eta", "k", "specular_reflectance")
+CONDUCTOR_PROPS = ("material", "eta", "k", "ext_eta", "specular_reflectance")
 
 
 def conductor_props(ld, node, p):
-    """The properties conductor and roughconductor share: (eta, k) and the tint."""
+    """The properties conductor and roughconductor share: (eta, k) and the tint.
+    Negative eta or k (RGB fits of measured data) count as their magnitudes: the conductor
+    Fresnel term depends on eta^2 and k^2 only, so Mitsuba 3 renders them so too. Mitsuba
+    0.6's ``extEta`` (a number or an IOR name; upgraded to ``ext_eta``) divides both, as
+    its conductors did."""
     b = new_bsdf(node)
     mat = p.string("material", "none", tuple(CONDUCTOR_TABLE))
     if (p.has("eta") or p.has("k")) and p.has("material"):
@@ -20,11 +24,12 @@ def conductor_props(ld, node, p):
         # one of them given: the other is that of the perfect mirror
         eta, k = CONDUCTOR_TABLE["none"]
         if p.has("eta"):
-            eta = p.color("eta", None)
+            eta = np.abs(p.color("eta", None, signed=True))
         if p.has("k"):
-            k = p.color("k", None)
-    b.eta = np.array(eta, dtype=np.float64)
-    b.k = np.array(k, dtype=np.float64)
+            k = np.abs(p.color("k", None, signed=True))
+    ext = ior(p, "ext_eta", "air") if p.has("ext_eta") else 1.0
+    b.eta = np.array(eta, dtype=np.float64) / ext
+    b.k = np.array(k, dtype=np.float64) / ext
     b.specular_reflectance = spectrum_or_texture(ld, p, "specular_reflectance", 1.0)
     return b
 

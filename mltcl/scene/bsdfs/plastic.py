@@ -4,15 +4,23 @@ from ..bsdf_plugin import bsdf_plugin, fresnel_diffuse_reflectance, ior, new_bsd
 from ..registry import builder
 
 
-@builder("bsdf", "plastic",
-         props=("diffuse_reflectance", "specular_reflectance", "int_ior", "ext_ior", "nonlinear"))
-def build(ld, node, p):
+PLASTIC_PROPS = ("diffuse_reflectance", "specular_reflectance", "int_ior", "ext_ior", "nonlinear")
+
+
+def plastic_props(ld, node, p):
+    """The properties plastic and roughplastic share."""
     b = new_bsdf(node)
     b.diffuse_reflectance = spectrum_or_texture(ld, p, "diffuse_reflectance", 0.5)
     b.specular_reflectance = spectrum_or_texture(ld, p, "specular_reflectance", 1.0)
     b.int_ior = ior(p, "int_ior", "polypropylene")
     b.ext_ior = ior(p, "ext_ior", "air")
     b.nonlinear = p.bool("nonlinear", b.nonlinear)
+    return b
+
+
+@builder("bsdf", "plastic", props=PLASTIC_PROPS)
+def build(ld, node, p):
+    b = plastic_props(ld, node, p)
     p.check()
     return b
 

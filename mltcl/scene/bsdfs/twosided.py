@@ -2,6 +2,7 @@
 applied in kernels/scene/bsdf.h); no kernel type of its own."""
 import dataclasses
 
+from ..bsdf_plugin import wrapped_bsdf
 from ..nodes import scene_error
 from ..registry import builder
 
@@ -10,15 +11,7 @@ from ..registry import builder
 def build(ld, node, p):
     """The wrapped bsdf (nested or referenced) with ``twosided`` set, under this id."""
     p.check()
-    inner = p.nested
-    if len(inner) != 1:
-        raise scene_error(node, f"{node.what}: must wrap exactly one nested <bsdf> (found {len(inner)})")
-    c = inner[0]
-    if c.tag == "ref":
-        idx, _ = ld.resolve(c, ("bsdf",))
-        src = ld.scene.bsdfs[idx]
-    else:
-        src = ld.build(c)
+    src, c = wrapped_bsdf(ld, node, p)
     if src.twosided:
         raise scene_error(c, f"{node.what}: nested twosided bsdfs are not supported")
     return dataclasses.replace(src, twosided=True, id=node.attrs.get("id", ""), loc=node.loc)

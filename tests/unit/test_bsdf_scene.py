@@ -1,0 +1,98 @@
+"""BSDF scene elements: the plug-ins' declarations and builders (mltcl/scene/bsdfs/) and
+the BSDF parts of the Mitsuba 0.6 upgrade."""
+import numpy as np
+import pytest
+
+from mltcl.compile import BSDF_TYPES, compile_scene
+from mltcl.scene import load_dict, load_scene
+from mltcl.scene.bsdf_plugin import BSDF_PLUGINS, dispatch_header
+
+import test_parser  # the XML-writing and error helpers
+
+
+def test_every_declared_bsdf_has_a_builder_and_a_case():
+    from mltcl.scene.registry import types_of
+    text = dispatch_header()
+    codes = sorted(p.code for p in BSDF_PLUGINS.values())
+    assert codes == sorted(set(codes)) and BSDF_TYPES == {n: p.code for n, p in BSDF_PLUGINS.items()}
+    for name, p in BSDF_PLUGINS.items():
+        assert name in types_of("bsdf")
+        assert f"case MLT_BSDF_{name.upper()}: return {name}_sample(" in text
+        assert (f"return {name}_eval(" in text) != p.all_delta
+
+
+def _bsdf(body, version="3.0.0", tmp_path=None):
+    return load_scene(test_parser.write(tmp_path, body, version=version)[0]).bsdfs
+
+
+def test_negative_eta_k_are_magnitudes(tmp_path):
+    b = _bsdf("""<bsdf type="conductor"><rgb name="eta" value="-0.2, 0.5, 1.1"/>
+                 <rgb name="k" value="3, -2.5, 2"/></bsdf>""", tmp_path=tmp_path)[0]
+    np.testing.assert_allclose(b.eta, [0.2, 0.5, 1.1])
+    np.testing.assert_allclose(b.k, [3, 2.5, 2])
+
+
+def test_06_ext_eta_divides_eta_and_k(tmp_path):
+    b = _bsdf("""<bsdf type="roughconductor"><rgb name="eta" value="0.2, 0.5, 1.1"/>
+                 <rgb name="k" value="3, 2.5, 2"/><float name="extEta" value="1.333"/>
+                 <float name="alpha" value="0.2"/></bsdf>""", version="0.6.0", tmp_path=tmp_path)[0]
+    np.testing.assert_allclose(b.eta, np.array([0.2, 0.5, 1.1]) / 1.333)
+    np.testing.assert_allclose(b.k, np.array([3, 2.5, 2]) / 1.333)
+
+
+def test_06_alpha_on_smooth_bsdfs_is_dropped(tmp_path):
+    bs = _bsdf("""<bsdf type="conductor"><float name="alpha" value="0.2"/></bsdf>
+                  <bsdf type="dielectric"><string name="distribution" value="ggx"/>
+                  <float name="alphaU" value="0.1"/></bsdf>""", version="0.6.0", tmp_path=tmp_path)
+    assert [b.kind for b in bs] == ["conductor", "dielectric"]
+    # in a Mitsuba 3 file it stays an error naming the property
+    test_parser.expect_error(tmp_path, """
+    <bsdf type="conductor"><float name="alpha" value="0.2"/></bsdf>""", "alpha", 'unknown property "alpha"')
+
+
+@pytest.mark.parametrize("kind, hint", [("phong", "roughplastic"), ("ward", "roughconductor"),
+                                        ("roughdiffuse", "diffuse"), ("mixturebsdf", "blendbsdf")])
+def test_06_bsdfs_without_a_mitsuba3_form(tmp_path, kind, hint):
+    test_parser.expect_error(tmp_path, f"""
+    <bsdf type="{kind}"/>""", kind, f'unsupported bsdf type "{kind}"', hint, version="0.6.0")
+
+
+def test_microfacet_roughness_forms(tmp_path):
+    bs = _bsdf("""<bsdf type="roughdielectric"><float name="alpha_u" value="0.1"/>
+                  <float name="alpha_v" value="0.3"/></bsdf>
+                  <bsdf type="roughconductor"><texture type="checkerboard" name="alpha">
+                  <rgb name="color0" value="0.1"/><rgb name="color1" value="0.4"/></texture></bsdf>
+                  <bsdf type="roughplastic"><float name="alpha" value="0"/></bsdf>""", tmp_path=tmp_path)
+    assert (bs[0].alpha, bs[0].alpha_v) == (0.1, 0.3)
+    assert bs[1].alpha.kind == "checkerboard"
+    test_parser.expect_error(tmp_path, """
+    <bsdf type="roughplastic"><float name="alpha_u" value="0.1"/><float name="alpha_v" value="0.3"/></bsdf>""",
+                             "alpha_v", "anisotropic roughness is not supported by roughplastic")
+
+
+def test_mask_null_bump_normal_wrappers(tmp_path):
+    import shutil
+    import os
+    src = os.path.join(os.path.dirname(__file__), "..", "data", "scenes", "bsdfs")
+    for f in ("bumps.png", "normals.png"):
+        shutil.copy(os.path.join(src, f), tmp_path / f)
+    bs = _bsdf("""<bsdf type="mask"><float name="opacity" value="0.5"/>
+                  <bsdf type="mask"><float name="opacity" value="0.4"/><bsdf type="diffuse"/></bsdf></bsdf>
+                  <bsdf type="null"/>
+                  <bsdf type="bumpmap"><texture type="bitmap"><string name="filename" value="bumps.png"/></texture>
+                  <float name="scale" value="0.1"/><bsdf type="roughplastic"/></bsdf>
+                  <bsdf type="normalmap"><texture type="bitmap" name="normalmap">
+                  <string name="filename" value="normals.png"/><boolean name="raw" value="true"/></texture>
+                  <bsdf type="twosided"><bsdf type="diffuse"/></bsdf></bsdf>""", tmp_path=tmp_path)
+    assert bs[0].opacity == pytest.approx(0.2) and bs[0].kind == "diffuse"
+    assert bs[1].opacity == 0.0
+    assert bs[2].kind == "roughplastic" and bs[2].params["bump_scale"] == 0.1 and not bs[2].params["normalmap"]
+    assert bs[3].twosided and bs[3].params["normalmap"]
+    mats = compile_scene(load_scene(test_parser.write(tmp_path, """
+    <bsdf type="bumpmap" id="b"><texture type="bitmap"><string name="filename" value="bumps.png"/></texture>
+    <bsdf type="diffuse"/></bsdf>
+    <shape type="sphere"><ref id="b"/></shape>""")[0])).materials
+    assert mats[0]["tex_normal"] != 0xFFFFFFFF and mats[0]["bump_scale"] == 1.0
+    test_parser.expect_error(tmp_path, """
+    <bsdf type="mask"><float name="opacity" value="1.5"/><bsdf type="diffuse"/></bsdf>""",
+                             "opacity", "opacity 1.5 is not in [0, 1]")
