@@ -17,8 +17,11 @@
 /* Clang (PoCL, most GPU drivers) has inline builtins for scalar sqrt, fabs, fmax, fmin,
  * copysign and isfinite: the same IEEE operations as OpenCL's builtins, which PoCL 3.0 calls
  * out of line (~9% of a BDPT sample in perf, and the xmm spills around each call). math.h's
- * mlt_sqrt and the others use them where the compiler has them, else OpenCL's. */
-#if defined(__has_builtin)
+ * mlt_sqrt and the others use them where the compiler has them, else OpenCL's. The host
+ * defines MLT_OPENCL_BUILTINS for a device whose back end cannot call the LLVM intrinsics
+ * they lower to (llvm.sqrt.f32, ...: Oclgrind; mltcl/device/program.py
+ * needs_opencl_builtins), which then gets OpenCL's. */
+#if defined(__has_builtin) && !defined(MLT_OPENCL_BUILTINS)
 #if __has_builtin(__builtin_sqrtf) && __has_builtin(__builtin_fabsf) && __has_builtin(__builtin_fmaxf) \
     && __has_builtin(__builtin_fminf) && __has_builtin(__builtin_copysignf) && __has_builtin(__builtin_isfinite)
 #define MLT_SCALAR_BUILTINS 1

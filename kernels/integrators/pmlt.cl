@@ -20,6 +20,8 @@ MLT_INLINE int pmlt_start_path(const SceneData* sc, const Pss* ps, float4 world,
                                PathVertex* z, float* time_out, float* mmlt_I, uint* s_out)
 {
     *mmlt_I = 0.0f;
+    *s_out = 0u;        /* a sample that carries nothing has s 0 (pmlt_check records it) */
+    *time_out = 0.0f;
     float2 film = (float2)(0.0f);
     float3 L = mmlt_sample(sc, ps, world, k, film_scale, &film);
     *mmlt_I = luminance(L);

@@ -100,7 +100,7 @@ def build_bvh_device(device, bmin, bmax, max_leaf: int = 4, n_bins: int = 16,
     root_rec[:, :3] = [column_min(lo32), column_max(hi32), column_min(cent), column_max(cent)]
     del cent
     recs = [device.empty(128 * max_open), device.empty(128 * max_open)]
-    cl.enqueue_copy(q, recs[0], root_rec)
+    device.write(recs[0], root_rec)
 
     out_lf = np.zeros(max_nodes, np.uint32)
     out_cnt = np.zeros(max_nodes, np.uint32)
@@ -180,7 +180,8 @@ def _kernel_cached(device) -> bool:
     if os.environ.get("MLTCL_NO_CACHE"):
         return False
     source = P.assemble([_ENTRY])
-    key = P.cache_key(source, P.make_options({"MLT_BUILD_BINS": 16}), device.cl_device)
+    options = P.device_options(P.make_options({"MLT_BUILD_BINS": 16}), device)
+    key = P.cache_key(source, options, device.cl_device)
     return (P.cache_dir() / f"{key}.bin").is_file()
 
 

@@ -217,6 +217,21 @@ class Device:
         self.is_cpu = bool(cl_device.type & cl.device_type.CPU)
         self.global_mem_mib = int(cl_device.global_mem_size) / MIB
         self.max_alloc_mib = int(cl_device.max_mem_alloc_size) / MIB
+        # Oclgrind's uninitialised-value checker (OCLGRIND_UNINITIALIZED, read when the context
+        # is made) keeps its shadow-memory pool per thread, made in the context's thread and
+        # in its own work-group threads only: a buffer write from any other thread dereferences
+        # no pool (a segmentation fault in Uninitialized::hostMemoryStore, Oclgrind 21.10), so
+        # mltcl then makes every host call from this thread (units.run_units runs lanes inline)
+        self.host_thread_only = ("oclgrind" in self.platform_name.lower()
+                                 and os.environ.get("OCLGRIND_UNINITIALIZED", "0") not in ("", "0"))
+        # It also sizes a buffer's shadow by the last thing that made one: a host write
+        # (of part of the buffer: its size), or a freed buffer's shadow for the next buffer
+        # given the same index; words past that size then read as uninitialised whatever a
+        # kernel writes. So then no buffer is freed before the Device is, an empty() buffer
+        # is passed to a kernel that does nothing (a launch makes the full-size shadow,
+        # uninitialised), and write() writes whole buffers.
+        self._kept_buffers: list | None = [] if self.host_thread_only else None
+        self._touch_kernel = None
         self._programs: dict[tuple[str, str], cl.Program] = {}
         self.last_build_info: _program.BuildInfo | None = None
 
@@ -244,6 +259,27 @@ class Device:
             f"device max single allocation is {self.max_alloc_mib:.0f} MiB, global memory "
             f"{self.global_mem_mib:.0f} MiB ({err})")
 
+    def _keep(self, buf: "cl.Buffer", touch: bool = False) -> "cl.Buffer":
+        if self._kept_buffers is not None:
+            self._kept_buffers.append(buf)
+            if touch:
+                if self._touch_kernel is None:
+                    prg = cl.Program(self.ctx, "__kernel void mltcl_touch(__global uchar* b) { }").build()
+                    self._touch_kernel = cl.Kernel(prg, "mltcl_touch")
+                self._touch_kernel.set_arg(0, buf)
+                cl.enqueue_nd_range_kernel(self.queue, self._touch_kernel, (1,), None).wait()
+        return buf
+
+    def write(self, buf: "cl.Buffer", host_array: np.ndarray) -> None:
+        """Write ``host_array`` to the start of ``buf`` (blocking); on a host_thread_only
+        device the rest of the buffer is written too, with zeros."""
+        arr = np.ascontiguousarray(host_array)
+        if self._kept_buffers is not None and arr.nbytes < buf.size:
+            full = np.zeros(buf.size, np.uint8)
+            full[:arr.nbytes] = arr.view(np.uint8).ravel()
+            arr = full
+        cl.enqueue_copy(self.queue, buf, arr).wait()
+
     def buffer(self, host_array: np.ndarray, writable: bool = False) -> "cl.Buffer":
         """A device buffer initialised from ``host_array`` (16 bytes if it is empty)."""
         arr = np.ascontiguousarray(host_array)
@@ -254,8 +290,8 @@ class Device:
             raise self._memory_error(nbytes, "buffer", RuntimeError("exceeds CL_DEVICE_MAX_MEM_ALLOC_SIZE"))
         try:
             if nbytes == 0:
-                return cl.Buffer(self.ctx, access | mf.COPY_HOST_PTR, hostbuf=np.zeros(16, np.uint8))
-            return cl.Buffer(self.ctx, access | mf.COPY_HOST_PTR, hostbuf=arr)
+                return self._keep(cl.Buffer(self.ctx, access | mf.COPY_HOST_PTR, hostbuf=np.zeros(16, np.uint8)))
+            return self._keep(cl.Buffer(self.ctx, access | mf.COPY_HOST_PTR, hostbuf=arr))
         except (cl.MemoryError, cl.RuntimeError, cl.LogicError) as e:
             if _program.is_memory_error(e):
                 raise self._memory_error(nbytes, "buffer", e) from None
@@ -268,7 +304,7 @@ class Device:
         if size > int(self.cl_device.max_mem_alloc_size):
             raise self._memory_error(size, "buffer", RuntimeError("exceeds CL_DEVICE_MAX_MEM_ALLOC_SIZE"))
         try:
-            return cl.Buffer(self.ctx, mf.READ_WRITE if writable else mf.READ_ONLY, size=size)
+            return self._keep(cl.Buffer(self.ctx, mf.READ_WRITE if writable else mf.READ_ONLY, size=size), touch=True)
         except (cl.MemoryError, cl.RuntimeError, cl.LogicError) as e:
             if _program.is_memory_error(e):
                 raise self._memory_error(size, "buffer", e) from None

@@ -167,6 +167,60 @@ def make_options(defines: Mapping[str, Any] | None = None) -> str:
     return " ".join(parts)
 
 
+# --------------------------------------------------------------------------- device options
+
+#: the define that makes kernels/common/portable.h keep OpenCL's scalar builtins (sqrt, fabs,
+#: fmax, ...) instead of Clang's inline __builtin_* forms, which lower to LLVM intrinsics
+#: (llvm.sqrt.f32, ...) that some devices' back ends cannot call: Oclgrind's interpreter
+#: ("Undefined external function: llvm.sqrt.f32" at clCreateKernel)
+OPENCL_BUILTINS_DEFINE = "MLT_OPENCL_BUILTINS"
+#: a kernel calling each of portable.h's inline builtins
+_BUILTINS_PROBE = (
+    "__kernel void mltcl_builtins_probe(__global float* a) {"
+    " float x = a[0], y = a[1];"
+    " a[0] = __builtin_sqrtf(__builtin_fabsf(x)) + __builtin_fmaxf(x, y) + __builtin_fminf(x, y)"
+    " + __builtin_copysignf(x, y) + (float)__builtin_isfinite(y); }")
+#: (platform, device, version, driver) -> whether the device needs OPENCL_BUILTINS_DEFINE
+_needs_builtins: dict[tuple, bool] = {}
+
+
+def _platform_name(dev: "cl.Device") -> str:
+    return dev.platform.name.strip().lower()
+
+
+def needs_opencl_builtins(device: Any) -> bool:
+    """Whether ``device`` cannot run Clang's inline scalar builtins. PoCL runs them (no
+    probe, no change to its options); Oclgrind cannot (known by its platform name, so its
+    fatal-error message is not printed for a probe); any other device is asked once per
+    process by building and creating _BUILTINS_PROBE in its context."""
+    dev = _cl_device(device)
+    plat = _platform_name(dev)
+    if "portable computing language" in plat:
+        return False
+    if "oclgrind" in plat:
+        return True
+    key = (plat, dev.name, dev.version, dev.driver_version)
+    if key not in _needs_builtins:
+        ctx = getattr(device, "ctx", None) or cl.Context([dev])
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", cl.CompilerWarning)
+                prg = cl.Program(ctx, _BUILTINS_PROBE).build(options=BASE_OPTIONS, devices=[dev])
+            cl.Kernel(prg, "mltcl_builtins_probe")
+            _needs_builtins[key] = False
+        except (cl.LogicError, cl.RuntimeError, cl.Error):
+            _needs_builtins[key] = True
+    return _needs_builtins[key]
+
+
+def device_options(options: str, device: Any) -> str:
+    """``options`` as built for ``device``: with ``-D MLT_OPENCL_BUILTINS`` where the device
+    needs OpenCL's own builtins (needs_opencl_builtins), else unchanged."""
+    if needs_opencl_builtins(device) and OPENCL_BUILTINS_DEFINE not in options.split():
+        return f"{options} -D {OPENCL_BUILTINS_DEFINE}"
+    return options
+
+
 # --------------------------------------------------------------------------- cache
 
 def cache_dir() -> Path:
@@ -245,6 +299,7 @@ def build_source(device: Any, source: str, options: str, use_cache: bool = True)
     """
     ctx = device.ctx
     dev = _cl_device(device)
+    options = device_options(options, device)
     key = cache_key(source, options, dev)
     path = cache_dir() / f"{key}.bin" if use_cache and not os.environ.get("MLTCL_NO_CACHE") else None
     t0 = time.perf_counter()

@@ -347,6 +347,7 @@ def run_units(pass_, settings, progress, job: Job, spp_word: str = "samples/s") 
     t0 = _time.perf_counter()
     result = RenderResult(image=None)
     results: "queue.Queue" = queue.Queue()
+    inline = False
     if job.client is not None:      # Dask: a thread per task slot, each waiting on its task
         slots = n_lanes
         lanes: List[LaneStats] = []
@@ -356,11 +357,19 @@ def run_units(pass_, settings, progress, job: Job, spp_word: str = "samples/s") 
                                     name=f"mltcl-dask-{i}") for i in range(slots)]
     else:
         lanes = [LaneStats(lane_name(c.device)) for c in contexts]
-        dispatch = _Dispatch(schedule, settings.time, t0, MAX_AHEAD_PER_LANE * len(lanes))
+        # a device that takes host calls from its context's thread only (Device.host_thread_only:
+        # Oclgrind checking uninitialised values) runs its lanes here, one after the other,
+        # before the merger (so with no bound on the units ahead of it)
+        inline = any(getattr(c.device, "host_thread_only", False) for c in contexts)
+        dispatch = _Dispatch(schedule, settings.time, t0,
+                             1 << 62 if inline else MAX_AHEAD_PER_LANE * len(lanes))
         threads = [threading.Thread(target=_local_lane, args=(pass_, c, lane, dispatch, results),
                                     daemon=True, name=f"mltcl-{lane.name}") for c, lane in zip(contexts, lanes)]
     for t in threads:
-        t.start()
+        if inline:
+            t.run()
+        else:
+            t.start()
     live = len(threads)
     pending: Dict[int, tuple] = {}
     errors: List[BaseException] = []

@@ -1,6 +1,7 @@
 """Device selection, program assembly, build errors, caching and launch."""
 from __future__ import annotations
 
+import os
 import re
 from pathlib import Path
 
@@ -297,3 +298,34 @@ def test_zero_size_buffer(device):
     assert buf.size >= 16
     buf2 = device.buffer(np.zeros((0, 3), np.int32), writable=True)
     assert buf2.size >= 16
+
+
+def test_opencl_builtins_define_only_where_needed(device):
+    # PoCL runs Clang's inline scalar builtins: its options (and kernels) stay as they are;
+    # Oclgrind cannot call the LLVM intrinsics they lower to: it gets -D MLT_OPENCL_BUILTINS
+    opts = prog.make_options({"A": 1})
+    plat = device.cl_device.platform.name.lower()
+    if "portable computing language" in plat:
+        assert not prog.needs_opencl_builtins(device)
+        assert prog.device_options(opts, device) == opts
+    if "oclgrind" in plat:
+        assert prog.device_options(opts, device) == opts + " -D MLT_OPENCL_BUILTINS"
+        assert prog.device_options(prog.device_options(opts, device), device).count("MLT_OPENCL_BUILTINS") == 1
+
+
+def test_host_thread_only_device_runs_lanes_inline(device, monkeypatch):
+    # a device whose host calls must come from its context's thread (Oclgrind checking
+    # uninitialised values): the sample passes run in the calling thread, same image
+    import threading
+    import mltcl
+    from mltcl.scene import load_scene
+    sc = load_scene(os.path.join(os.path.dirname(__file__), "..", "..", "scenes", "cbox.xml"))
+    sc.camera.width = sc.camera.height = 8
+    threaded = mltcl.render(sc, integrator="path", spp=3, seed=2, device=device)
+    started = []
+    real_start = threading.Thread.start
+    monkeypatch.setattr(threading.Thread, "start", lambda self: (started.append(self.name), real_start(self))[1])
+    monkeypatch.setattr(device, "host_thread_only", True)
+    inline = mltcl.render(sc, integrator="path", spp=3, seed=2, device=device)
+    assert not [n for n in started if n.startswith("mltcl-")]
+    assert np.array_equal(threaded, inline)
