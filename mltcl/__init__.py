@@ -13,6 +13,7 @@ from mltcl.notebook import show
 from mltcl.diagnostics import plot_stats
 from mltcl.aov import render_aovs
 from mltcl.denoise import denoise
+from mltcl.device import list_devices
 from mltcl.render import render
 from mltcl.scene import load_scene
 from mltcl.signals import stop_on_signals
@@ -20,7 +21,6 @@ from mltcl.signals import stop_on_signals
 
 def devices():
     """The OpenCL devices mltcl can use (list of DeviceInfo)."""
-    from mltcl.device import list_devices
     return list_devices()
 
 

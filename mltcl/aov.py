@@ -23,10 +23,14 @@ from __future__ import annotations
 from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
+import pyopencl as cl
 
+from mltcl.denoise import denoise as run_denoise, denoiser_name
 from mltcl.device.constants import AOV_PIXEL
 from mltcl.device.kernel_args import AOV_FIRST_HIT
 from mltcl.errors import ParameterError
+from mltcl.render_context import RenderContext, device_of
+from mltcl.scene import load_scene
 
 ENTRY = "integrators/aov.cl"
 DEFAULT_SPP = 16
@@ -70,7 +74,6 @@ def channel_names(aovs: Sequence[Tuple[str, str]]) -> List[str]:
 
 def first_hit(ctx, spp: int = DEFAULT_SPP, seed: int = 0) -> np.ndarray:
     """The AOV kernel on a RenderContext: (H, W, MLT_AOV_NFLOATS) float32, fields AOV_PIXEL."""
-    import pyopencl as cl
     if not isinstance(spp, (int, np.integer)) or isinstance(spp, bool) or spp < 1:
         raise ParameterError(f"aov_spp must be a positive integer, got {spp!r}")
     dev, ps = ctx.device, ctx.packed
@@ -98,13 +101,11 @@ def render_aovs(scene, aovs="albedo,normal,depth", spp: int = DEFAULT_SPP, seed:
                 ctx=None) -> Dict[str, np.ndarray]:
     """The AOVs of ``scene`` (a Scene, path or dict): {channel name: (H, W) float32}, in
     Mitsuba's channel order. ``ctx``: an existing RenderContext to reuse."""
-    from mltcl.render import RenderContext, _device
     parse_aovs(aovs)
     if ctx is None:
         if not hasattr(scene, "camera"):
-            from mltcl.scene import load_scene
             scene = load_scene(scene)
-        ctx = RenderContext(scene, _device(device))
+        ctx = RenderContext(scene, device_of(device))
     return select(first_hit(ctx, spp, seed), aovs)
 
 
@@ -117,7 +118,6 @@ def finish(result, ctx, aovs, denoise: bool, spp: Optional[int], seed: int) -> N
     if aovs:
         parse_aovs(aovs)
     if denoise:
-        from mltcl.denoise import denoise as run_denoise, denoiser_name
         denoiser_name()                      # pyoidn is there (or which extra to install)
     px = first_hit(ctx, DEFAULT_SPP if spp is None else spp, seed)
     if aovs:

@@ -23,6 +23,7 @@ from typing import Any, Dict, Mapping
 import numpy as np
 
 from mltcl.errors import MltclError
+from mltcl.signals import critical
 
 FORMAT = "mltcl-checkpoint"
 VERSION = 1
@@ -184,7 +185,6 @@ class ChainCheckpoints:
     def save(self) -> None:
         if not self.job.checkpoint:
             return
-        from mltcl.signals import critical
         with critical():
             fs = self.film.state()
             arrays = {"eng_" + k: v for k, v in self.eng.state().items()}

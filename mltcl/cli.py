@@ -29,10 +29,16 @@ import os
 import sys
 from typing import Callable, Dict, List, Optional, Tuple
 
+from mltcl import __version__, cli_extras, cluster
+from mltcl.checkpoint import load as load_checkpoint
+from mltcl.device.context import describe_devices
 from mltcl.errors import ImageIOError, MltclError
+from mltcl.imageio import SUPPORTED_EXTENSIONS
 from mltcl.integrators import registry
-from mltcl.signals import stop_on_signals
 from mltcl.progress import Progress, si   # the progress callback (tqdm)
+from mltcl.render import default_scene_path, render
+from mltcl.scene import load_scene
+from mltcl.signals import stop_on_signals
 
 PROG = "mltcl"
 EXIT_OK, EXIT_ERROR, EXIT_USAGE, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
@@ -84,7 +90,6 @@ def _add_defines(p: argparse.ArgumentParser) -> None:
 
 
 def _load(path: str, defines) -> "object":
-    from mltcl.scene import load_scene
     return load_scene(path, **dict(defines or []))
 
 
@@ -139,7 +144,6 @@ def _add_devices_args(p: argparse.ArgumentParser) -> None:
 
 
 def _run_devices(args) -> int:
-    from mltcl.device.context import describe_devices
     print(describe_devices())
     return EXIT_OK
 
@@ -219,13 +223,11 @@ def _add_render_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("-q", "--quiet", action="store_true", help="no progress output")
     registry.add_integrator_cli_arguments(p)
     # -- display output, AOVs, denoising, plots (mltcl/cli_extras.py)
-    from mltcl import cli_extras
     cli_extras.add_output_arguments(p)
 
 
 def _check_output(out: str) -> None:
     """Fail before rendering if the output cannot be written."""
-    from mltcl.imageio import SUPPORTED_EXTENSIONS
     ext = os.path.splitext(out)[1].lower()
     if ext not in SUPPORTED_EXTENSIONS:
         raise ImageIOError(f"cannot write image {out!r}: unsupported extension {ext or '(none)'!r}; "
@@ -238,10 +240,9 @@ def _check_output(out: str) -> None:
 
 
 def _write_outputs(args, out: str, result, scene_path: str, integrator: str) -> None:
-    from mltcl import cli_extras
     stats = dict(result.stats or {})
     extra = {"integrator": integrator, "seed": args.seed, "scene": scene_path,
-             "mltcl_version": _version(), "Software": f"{PROG} {_version()}",
+             "mltcl_version": __version__, "Software": f"{PROG} {__version__}",
              **cli_extras.display_metadata(args, out)}
     if result.interrupted:
         extra["interrupted"] = True
@@ -262,14 +263,6 @@ def _write_outputs(args, out: str, result, scene_path: str, integrator: str) -> 
                 fh.write("\n")
         except OSError as e:
             raise ImageIOError(f"cannot write statistics {side!r}: {e}") from e
-
-
-def _version() -> str:
-    try:
-        from mltcl import __version__
-        return __version__
-    except Exception:
-        return "?"
 
 
 def _summary(scene_path: str, integrator: str, result, progress: Progress, out: str) -> str:
@@ -304,12 +297,10 @@ def _summary(scene_path: str, integrator: str, result, progress: Progress, out: 
 
 
 def _run_render(args) -> int:
-    from mltcl.render import default_scene_path
     ck = None
     defines = args.defines
     if args.resume:
-        from mltcl.checkpoint import load
-        ck = load(args.resume)
+        ck = load_checkpoint(args.resume)
         if args.scene is None:
             args.scene = ck.header.get("scene")
             defines = defines or list(ck.header.get("params", {}).items())
@@ -323,12 +314,10 @@ def _run_render(args) -> int:
     name = (ck.integrator if ck is not None else None) or args.integrator or scene.defaults.integrator or "path"
     registry.reject_foreign_options(name, options)
     args.resume_checkpoint = ck
-    from mltcl import cli_extras
     cli_extras.check_output_options(args, out, name)
     progress = Progress(enabled=not args.quiet)
     args.client = None
     if args.cluster:
-        from mltcl import cluster
         args.client = cluster.connect(args.cluster)
     try:
         with stop_on_signals() as caught:
@@ -339,10 +328,6 @@ def _run_render(args) -> int:
 
 
 def _render_and_write(args, scene, scene_path, out, options, progress, caught) -> int:
-    from mltcl import cli_extras
-    from mltcl.render import render
-    result = None
-    failure: Optional[BaseException] = None
     try:
         result = render(scene, integrator=args.integrator, spp=args.spp, time=args.time,
                         seed=args.seed, device=args.device, max_depth=args.max_depth,
@@ -354,15 +339,9 @@ def _render_and_write(args, scene, scene_path, out, options, progress, caught) -
         progress.close()
         _eprint(f"{PROG}: {_stop_reason(caught)} before any samples were rendered; nothing written")
         return caught.exit_code
-    except MltclError as e:
-        failure = e
-        result = getattr(e, "result", None) or getattr(e, "partial_result", None)
-        if result is None or getattr(result, "image", None) is None:
-            raise
     finally:
         progress.close()
-    if failure is None and getattr(result, "error", None) is not None:
-        failure = result.error
+    failure: Optional[BaseException] = result.error
     integrator = str((result.stats or {}).get("integrator") or args.integrator or scene.defaults.integrator)
     if result.image is None:
         if failure is not None:
@@ -415,7 +394,7 @@ class _ParserExit(Exception):
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog=PROG, description="mltcl: OpenCL Metropolis Light Transport renderer "
                                              "(Mitsuba 3 XML scenes).")
-    parser.add_argument("--version", action="version", version=f"{PROG} {_version()}")
+    parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name, (help_text, add_args, run) in COMMANDS.items():
         p = sub.add_parser(name, help=help_text, description=help_text)

@@ -20,7 +20,13 @@ import argparse
 import os
 from typing import Any, Dict
 
-from mltcl.imageio import PNG_BITS
+from mltcl.aov import parse_aovs, stack
+from mltcl.denoise import denoiser_name
+from mltcl.diagnostics import plot_stats
+from mltcl.errors import ParameterError
+from mltcl.imageio import PNG_BITS, write_image
+from mltcl.integrators import registry
+from mltcl.plots import pyplot
 from mltcl.tonemap import TONEMAPS
 
 
@@ -75,8 +81,6 @@ def image_options(args: argparse.Namespace) -> Dict[str, Any]:
 
 def check_output_options(args: argparse.Namespace, out: str, integrator: str) -> None:
     """Before rendering: the flags fit the output file and the integrator."""
-    from mltcl.errors import ParameterError
-    from mltcl.integrators import registry
     if args.png_bits == 16 and os.path.splitext(out)[1].lower() != ".png":
         raise ParameterError(f"--png-bits 16 needs a .png output, got {out!r}")
     if args.plot is not None:
@@ -85,18 +89,15 @@ def check_output_options(args: argparse.Namespace, out: str, integrator: str) ->
             with_history = [n for n, sp in registry.INTEGRATORS.items() if "history" in {s.name for s in sp.stats}]
             raise ParameterError(f"--plot: the {integrator} integrator records no time series to plot "
                                  f"(use --integrator {' or '.join(with_history)})")
-        from mltcl.plots import pyplot
         pyplot()                                  # matplotlib is there (or say which extra)
         folder = os.path.dirname(os.path.abspath(args.plot))
         if not os.path.isdir(folder):
             raise ParameterError(f"--plot {args.plot!r}: directory {folder!r} does not exist")
     if args.aov is not None:
-        from mltcl.aov import parse_aovs
         parse_aovs(args.aov)
         if os.path.splitext(out)[1].lower() != ".exr":
             raise ParameterError(f"--aov: AOVs are extra channels of an EXR file; the output is {out!r}")
     if args.denoise:
-        from mltcl.denoise import denoiser_name
         denoiser_name()                           # pyoidn is there (or say which extra)
     reference = getattr(args, "reference", None)
     if reference is not None and not os.path.isfile(reference):
@@ -106,7 +107,6 @@ def check_output_options(args: argparse.Namespace, out: str, integrator: str) ->
 def after_render(args: argparse.Namespace, result) -> None:
     """What is written after the image: the diagnostics plot."""
     if args.plot is not None:
-        from mltcl.diagnostics import plot_stats
         print(f"diagnostics -> {plot_stats(result, args.plot)}", flush=True)
 
 
@@ -123,10 +123,8 @@ def noisy_path(out: str) -> str:
 
 def write_render_image(args: argparse.Namespace, out: str, result, meta: Dict[str, Any]) -> None:
     """The image (its AOVs as extra EXR channels); with --denoise also the noisy one."""
-    from mltcl.imageio import write_image
     opts = image_options(args)
     if result.noisy is not None:
-        from mltcl.denoise import denoiser_name
         pixels, names = _with_aovs(result.noisy, result.aovs)
         write_image(noisy_path(out), pixels, meta, channel_names=names, **opts)
         meta = dict(meta, denoiser=denoiser_name())
@@ -138,7 +136,6 @@ def _with_aovs(image, aovs):
     """(pixels, channel names or None): the image with its AOV channels."""
     if not aovs:
         return image, None
-    from mltcl.aov import stack
     return stack(image, aovs)
 
 

@@ -16,9 +16,11 @@ from __future__ import annotations
 import os
 import threading
 import time as _time
-from typing import Dict, List
+from typing import Any, Callable, Dict, List
 
+from mltcl.device import select_device
 from mltcl.errors import DeviceError, MltclError, ParameterError
+from mltcl.render_context import RenderContext
 
 #: submissions of a task from here after Dask gave up on it (Dask reruns a task whose
 #: worker died by itself, up to its distributed.scheduler.allowed-failures)
@@ -114,8 +116,6 @@ class Shared:
 def worker_context(scene, scene_hash: str, hide_emitters):
     """On a worker (its lock held): (RenderContext, a dict kept with it) of the scene,
     compiled for the worker's device once per worker process (the last scene only)."""
-    from mltcl.device import select_device
-    from mltcl.render import RenderContext
     entry = _worker_cache.get(scene_hash)
     if entry is None:
         _worker_cache.clear()
@@ -145,18 +145,18 @@ def run_unit_task(scene, scene_hash: str, pass_, unit) -> dict:
     return raw
 
 
-def lane_runner(client, pass_, job, lanes: List):
+def lane_runner(client, pass_, job, lanes: List, new_lane: Callable):
     """The body of one task slot's thread in run_units: take a unit, run it as a task, hand
-    its result to the merger (as the lane of the worker that ran it)."""
-    from mltcl.integrators.units import LaneStats
+    its result to the merger (as the lane of the worker that ran it: ``lanes`` gets one per
+    worker, made by ``new_lane(name, label=...)``, run_units' LaneStats)."""
     scene_s, pass_s = Shared(client, job.scene), Shared(client, pass_)
-    by_worker: Dict[str, LaneStats] = {}
+    by_worker: Dict[str, Any] = {}
     lock = threading.Lock()
 
     def lane_of(worker: str):
         with lock:
             if worker not in by_worker:
-                by_worker[worker] = LaneStats(f"dask worker {worker}", label=worker.rsplit("/", 1)[-1])
+                by_worker[worker] = new_lane(f"dask worker {worker}", label=worker.rsplit("/", 1)[-1])
                 lanes.append(by_worker[worker])
             return by_worker[worker]
 

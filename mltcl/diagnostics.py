@@ -22,6 +22,7 @@ import os
 import numpy as np
 
 from mltcl.errors import ImageIOError, ParameterError
+from mltcl.plots import pyplot, save
 
 
 def load_stats(src) -> dict:
@@ -55,7 +56,6 @@ def plot_stats(src, path=None):
     """Draw the diagnostics of ``src`` (statistics dict, RenderResult or JSON path); save
     to ``path`` (format from the extension) or, without one, return the Figure (a
     notebook shows it)."""
-    from mltcl.plots import pyplot, save
     st = load_stats(src)
     history = st.get("history")
     if not history:

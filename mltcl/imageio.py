@@ -18,6 +18,7 @@ import numpy as np
 import OpenImageIO as oiio
 
 from .errors import ImageIOError, ParameterError
+from .tonemap import display
 
 #: extension -> (kind, OIIO pixel format)
 _FORMATS = {
@@ -38,31 +39,6 @@ _INT32_MIN, _INT32_MAX = -(2 ** 31), 2 ** 31 - 1
 _UMASK = os.umask(0)
 os.umask(_UMASK)
 _FILE_MODE = 0o666 & ~_UMASK
-
-
-# ---------------------------------------------------------------------------- sRGB curves
-
-def _as_float(x):
-    a = np.asarray(x)
-    return a if np.issubdtype(a.dtype, np.floating) else a.astype(np.float64)
-
-
-def srgb_to_linear(x):
-    """Exact piecewise sRGB decoding (IEC 61966-2-1), vectorised; keeps float dtypes."""
-    a = _as_float(x)
-    xf = a.astype(np.float64)
-    out = np.where(xf <= 0.04045, xf / 12.92,
-                   np.power((np.maximum(xf, 0.04045) + 0.055) / 1.055, 2.4))
-    return out.astype(a.dtype)
-
-
-def linear_to_srgb(x):
-    """Exact piecewise sRGB encoding (IEC 61966-2-1), vectorised; keeps float dtypes."""
-    a = _as_float(x)
-    xf = a.astype(np.float64)
-    out = np.where(xf <= 0.0031308, xf * 12.92,
-                   1.055 * np.power(np.maximum(xf, 0.0031308), 1.0 / 2.4) - 0.055)
-    return out.astype(a.dtype)
 
 
 # ---------------------------------------------------------------------------- PFM orientation
@@ -173,7 +149,6 @@ def _set_attribute(spec, key: str, value) -> None:
 
 def _prepare_pixels(image, kind: str, exposure: float, tonemap: str, bits: int,
                     channel_names) -> np.ndarray:
-    from mltcl.tonemap import display
     img = np.asarray(image)
     extra = channel_names is not None and kind == "float"
     if img.ndim != 3 or img.shape[0] < 1 or img.shape[1] < 1 or \

@@ -24,6 +24,7 @@ from typing import Optional, Sequence, Tuple
 import numpy as np
 
 from mltcl.errors import ImageIOError, ParameterError
+from mltcl.imageio import read_image, write_image
 
 EPS = 1e-2                  # compare.py
 ERROR_LOG10_RANGE = (-4.0, 0.0)
@@ -34,7 +35,6 @@ def _rgb(image, what: str) -> np.ndarray:
     """An (H, W, 3) float64 array from an array or an image path (extra channels, e.g.
     AOVs, dropped; one channel repeated)."""
     if isinstance(image, (str, os.PathLike)):
-        from mltcl.imageio import read_image
         image = read_image(image)
     a = np.asarray(image, dtype=np.float64)
     if a.ndim == 2:
@@ -111,7 +111,6 @@ def compare(test, ref, error_png=None, crop: Optional[Sequence[int]] = None) -> 
     r = _crop(_rgb(ref, "reference image"), crop)
     m, rel = metrics(x, r)
     if error_png is not None:
-        from mltcl.imageio import write_image
         write_image(error_png, error_image(rel))
         m["error_png"] = os.fspath(error_png)
     return m

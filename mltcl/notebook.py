@@ -17,13 +17,15 @@ import tempfile
 
 import numpy as np
 
+from mltcl.imageio import read_image, write_image
+from mltcl.progress import in_notebook
+
 #: statistics that tables leave out (time series, long per-launch records)
 _TABLE_SKIP = ("history",)
 
 
 def png_bytes(image, exposure: float = 0.0, tonemap: str = "clamp") -> bytes:
     """An (H, W, 3) linear image as 8-bit PNG bytes (through OpenImageIO)."""
-    from mltcl.imageio import write_image
     with tempfile.TemporaryDirectory(prefix="mltcl_png_") as d:
         path = os.path.join(d, "image.png")
         write_image(path, np.asarray(image)[:, :, :3], exposure=exposure, tonemap=tonemap)
@@ -88,11 +90,9 @@ class ResultDisplay:
 def show(image, exposure: float = 0.0, tonemap: str = "clamp", caption: str = "") -> Picture:
     """Display ``image`` (an (H, W, 3) linear array, an image path or a RenderResult)
     tonemapped (mltcl/tonemap.py); in a notebook it is shown at once."""
-    from mltcl.progress import in_notebook
     if hasattr(image, "image") and hasattr(image, "stats"):
         image = image.image
     elif isinstance(image, (str, os.PathLike)):
-        from mltcl.imageio import read_image
         image = read_image(image)
     a = np.asarray(image)
     if a.ndim == 2:

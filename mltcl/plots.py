@@ -12,11 +12,12 @@ from __future__ import annotations
 
 import os
 
+from mltcl.errors import ImageIOError, require
+from mltcl.progress import in_notebook
+
 
 def pyplot():
     """matplotlib.pyplot on the Agg backend (a MissingDependencyError when missing)."""
-    from mltcl.errors import require
-    from mltcl.progress import in_notebook
     mpl = require("matplotlib", "plotting", "plot")
     if not in_notebook():          # notebooks keep their inline backend
         mpl.use("Agg")
@@ -26,7 +27,6 @@ def pyplot():
 
 def save(fig, path, dpi: int = 110) -> str:
     """Save and close ``fig``; an ImageIOError for a path that cannot be written."""
-    from mltcl.errors import ImageIOError
     path = os.fspath(path)
     try:
         fig.savefig(path, dpi=dpi, bbox_inches="tight")

@@ -1,73 +1,21 @@
-"""The public render entry point: scene + device -> compiled, uploaded RenderContext ->
-integrator -> RenderResult. Integrators, their settings and statistics are looked up in
-mltcl/integrators/registry.py."""
+"""The public render entry point: scene + device -> compiled, uploaded RenderContext
+(mltcl/render_context.py, imported from here too) -> integrator -> RenderResult.
+Integrators, their settings and statistics are looked up in mltcl/integrators/registry.py."""
 from __future__ import annotations
 
 import os
 from typing import Any, Dict, List, Optional, Sequence
 
-from mltcl.compile import PackedScene, compile_scene
+from mltcl import checkpoint as ckm
+from mltcl.aov import finish
 from mltcl.device import Device, select_device, select_devices
 from mltcl.errors import ParameterError
-from mltcl.integrators import registry
+from mltcl.integrators import registry, units
 from mltcl.integrators.base import ProgressFn
+from mltcl.progress import Progress
+from mltcl.render_context import RenderContext, camera_spec, contexts_for  # noqa: F401
+from mltcl.scene import load_scene
 from mltcl.scene.types import Scene
-
-KERNEL_DEFINES: Dict[str, Any] = {}
-
-
-def default_bvh_width(device: Device) -> int:
-    """BVH width for ``device``: ``$MLTCL_BVH_WIDTH`` (2, 4 or 8) if set, else 8 on CPUs
-    (one AVX float8 slab test per node) and 4 elsewhere (float4: fewer registers per
-    work-item on GPUs)."""
-    env = os.environ.get("MLTCL_BVH_WIDTH", "").strip()
-    if env:
-        try:
-            w = int(env)
-        except ValueError:
-            w = -1
-        if w not in (2, 4, 8):
-            raise ParameterError(f"MLTCL_BVH_WIDTH must be 2, 4 or 8, got {env!r}")
-        return w
-    return 8 if getattr(device, "is_cpu", False) else 4
-
-
-class RenderContext:
-    """A scene compiled and uploaded to one device, plus its programs (built once)."""
-
-    def __init__(self, scene: Scene, device: Device, hide_emitters: Optional[bool] = None,
-                 bvh_width: Optional[int] = None, packed: Optional[PackedScene] = None):
-        self.scene = scene
-        self.device = device
-        width = default_bvh_width(device) if bvh_width is None else bvh_width
-        if packed is None or packed.bvh_width != width:
-            packed = compile_scene(scene, hide_emitters, bvh_width=width, device=device)
-        self.packed: PackedScene = packed
-        from mltcl import memory
-        memory.check(memory.scene_needs(self.packed), [device])
-        self.scene_args = self.packed.upload(device)
-        self.job = None            # mltcl.integrators.units.Job, set by render()
-        cam = scene.camera
-        self.rfilter = cam.rfilter
-        self.rfilter_radius = cam.rfilter_radius if cam.rfilter == "tent" else None
-        self.rfilter_stddev = cam.rfilter_stddev
-        self._programs: Dict[tuple, Any] = {}
-
-    def program(self, entry: str, defines: Optional[Dict[str, Any]] = None, prefix: str = ""):
-        d = dict(KERNEL_DEFINES)
-        d.update(self.packed.kernel_defines())
-        d.update(defines or {})
-        key = (entry, tuple(sorted(d.items())), prefix)
-        if key not in self._programs:
-            self._programs[key] = self.device.build([entry], d, prefix=prefix)
-        return self._programs[key]
-
-
-def _device(device) -> Device:
-    """One device (a Device, or a spec for select_device)."""
-    if isinstance(device, Device):
-        return device
-    return select_device(device)
 
 
 def _devices(device) -> List[Device]:
@@ -76,21 +24,6 @@ def _devices(device) -> List[Device]:
     if isinstance(device, (list, tuple)) and device and all(isinstance(d, Device) for d in device):
         return list(device)
     return select_devices(device)
-
-
-def contexts_for(scene: Scene, devices: Sequence[Device], hide_emitters=None) -> List[RenderContext]:
-    """A RenderContext per device; the scene is compiled once per BVH width."""
-    out: List[RenderContext] = []
-    for d in devices:
-        packed = next((c.packed for c in out if c.packed.bvh_width == default_bvh_width(d)), None)
-        out.append(RenderContext(scene, d, hide_emitters=hide_emitters, packed=packed))
-    return out
-
-
-def camera_spec(ctx: RenderContext) -> dict:
-    """The film as the checkpoint's scene hash covers it."""
-    return {"width": ctx.packed.width, "height": ctx.packed.height, "rfilter": ctx.rfilter,
-            "radius": ctx.rfilter_radius, "stddev": ctx.rfilter_stddev}
 
 
 def _resume_settings(ck, spec, given: Dict[str, Any]) -> Dict[str, Any]:
@@ -142,7 +75,6 @@ def render(scene=None, integrator: Optional[str] = None, spp: Optional[int] = No
     as tasks on its workers (mltcl/cluster.py).
     """
     if progress is True:
-        from mltcl.progress import Progress
         bar = Progress()
         try:
             return render(scene, integrator, spp, time, seed, device, max_depth, rr_depth, bar,
@@ -156,8 +88,6 @@ def render(scene=None, integrator: Optional[str] = None, spp: Optional[int] = No
     elif progress is not None and not callable(progress):
         raise ParameterError(f"progress must be a callable (fraction, rate, eta_s, unit), True or None, "
                              f"got {progress!r}")
-    from mltcl import checkpoint as ckm
-    from mltcl.integrators import units
     ck = None
     if resume is not None:
         ck = resume if isinstance(resume, ckm.Checkpoint) else ckm.load(str(resume))
@@ -169,7 +99,6 @@ def render(scene=None, integrator: Optional[str] = None, spp: Optional[int] = No
     if scene is None:
         raise ParameterError("render: give a scene (a Scene, an XML path or a dict)")
     if not isinstance(scene, Scene):
-        from mltcl.scene import load_scene
         scene = load_scene(scene)
     name = integrator or scene.defaults.integrator or "path"
     spec = registry.get(name, from_scene=not integrator)
@@ -205,7 +134,6 @@ def render(scene=None, integrator: Optional[str] = None, spp: Optional[int] = No
         stats.setdefault(k, None)
     result.stats = registry.record_settings(spec, settings, stats)
     if (aovs or denoise) and result.image is not None:
-        from mltcl.aov import finish
         finish(result, ctx, aovs, denoise, aov_spp, settings.seed)
     return result if return_result else result.image
 
@@ -220,8 +148,6 @@ def devices_description(devices: Sequence[Device]) -> str:
 
 def _scene_of(ck) -> Scene:
     """The scene a checkpoint was rendered from (its file and parameters)."""
-    from mltcl import checkpoint as ckm
-    from mltcl.scene import load_scene
     path = ck.header.get("scene")
     if not path or path.startswith("<") or not os.path.exists(path):
         raise ckm.CheckpointError(f"checkpoint {ck.path!r} was rendered from {path!r}, which cannot be "

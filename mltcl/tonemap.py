@@ -11,6 +11,9 @@ and plots.
 3. the sRGB encoding curve (IEC 61966-2-1).
 
 NaN and infinite values become 0, negative values 0.
+
+``linear_to_srgb`` / ``srgb_to_linear``: the exact sRGB curves (the second decodes 8-bit
+textures, mltcl/scene/images.py).
 """
 from __future__ import annotations
 
@@ -22,6 +25,29 @@ TONEMAPS = ("clamp", "filmic")
 
 # Narkowicz, "ACES Filmic Tone Mapping Curve" (2015)
 _ACES_A, _ACES_B, _ACES_C, _ACES_D, _ACES_E = 2.51, 0.03, 2.43, 0.59, 0.14
+
+
+def _as_float(x):
+    a = np.asarray(x)
+    return a if np.issubdtype(a.dtype, np.floating) else a.astype(np.float64)
+
+
+def srgb_to_linear(x):
+    """Exact piecewise sRGB decoding (IEC 61966-2-1), vectorised; keeps float dtypes."""
+    a = _as_float(x)
+    xf = a.astype(np.float64)
+    out = np.where(xf <= 0.04045, xf / 12.92,
+                   np.power((np.maximum(xf, 0.04045) + 0.055) / 1.055, 2.4))
+    return out.astype(a.dtype)
+
+
+def linear_to_srgb(x):
+    """Exact piecewise sRGB encoding (IEC 61966-2-1), vectorised; keeps float dtypes."""
+    a = _as_float(x)
+    xf = a.astype(np.float64)
+    out = np.where(xf <= 0.0031308, xf * 12.92,
+                   1.055 * np.power(np.maximum(xf, 0.0031308), 1.0 / 2.4) - 0.055)
+    return out.astype(a.dtype)
 
 
 def check_display(exposure, tonemap) -> float:
@@ -45,7 +71,6 @@ def aces_filmic(x: np.ndarray) -> np.ndarray:
 
 def display(image, exposure: float = 0.0, tonemap: str = "clamp") -> np.ndarray:
     """(H, W, 3) linear float -> float64 display values in [0, 1] (sRGB-encoded)."""
-    from mltcl.imageio import linear_to_srgb
     ev = check_display(exposure, tonemap)
     x = np.nan_to_num(np.asarray(image, dtype=np.float64), nan=0.0, posinf=0.0, neginf=0.0)
     x = np.maximum(x * (2.0 ** ev), 0.0)

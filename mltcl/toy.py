@@ -26,6 +26,8 @@ from mltcl.device.kernel_args import TOY1D_QUADRATURE, TOY_QUADRATURE, TOY_TARGE
 from mltcl.errors import ParameterError
 from mltcl.integrators.mlt_engine import MltEngine, check_p_large, check_positive_int
 from mltcl.film import Film
+from mltcl.imageio import write_image
+from mltcl.plots import plot_toy_1d, pyplot
 from mltcl.stats import chi2_test
 
 ENTRY = "integrators/toy.cl"
@@ -173,7 +175,6 @@ def run_image(expr: str = "moving_disk", width: int = 128, height: int = 96,
 def plot_1d(res: Toy1DResult, path: str) -> str:
     """The final chain states of each mode against f / int f, through matplotlib (the
     ``[plot]`` extra): see :func:`mltcl.plots.plot_toy_1d`."""
-    from mltcl.plots import plot_toy_1d
     return plot_toy_1d(res, path)
 
 
@@ -214,7 +215,6 @@ def register_cli(subparsers):
 
 
 def _cli_1d(args) -> int:
-    from mltcl.plots import pyplot
     pyplot()                 # the plot needs matplotlib: say so before running the toy
     res = run_1d(chains=args.chains, iterations=args.iterations, bins=args.bins, step=args.step,
                  seed=args.seed, device=args.device, start=args.start)
@@ -228,7 +228,6 @@ def _cli_1d(args) -> int:
 
 
 def _cli_image(args) -> int:
-    from mltcl.imageio import write_image
     res = run_image(expr=args.expr, width=args.width, height=args.height, mutations_per_pixel=args.mpp,
                     chains=args.chains, p_large=args.p_large, seed=args.seed, device=args.device)
     write_image(args.output, image_strip(res))

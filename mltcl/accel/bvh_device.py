@@ -21,9 +21,12 @@ from __future__ import annotations
 import os
 
 import numpy as np
+import pyopencl as cl
 
 from mltcl.accel.bvh import (MAX_DEPTH, Bvh, _empty_bvh, build_bvh, column_max, column_min, prepare_bounds,
                              sah_cost)
+from mltcl.device import program as P
+from mltcl.device.kernel_args import BVH_BUILD_LEVEL
 from mltcl.errors import MltclError, ParameterError
 
 __all__ = ["build_bvh_device", "build_bvh_auto", "DEVICE_BUILD_MIN_PRIMS", "DEVICE_BUILD_MIN_PRIMS_UNCACHED",
@@ -70,10 +73,6 @@ def build_bvh_device(device, bmin, bmax, max_leaf: int = 4, n_bins: int = 16,
     """:func:`mltcl.accel.bvh.build_bvh` on ``device`` (an mltcl Device): same arguments
     (the split points are the box centres), same :class:`Bvh`. ``n_bins`` is a
     compile-time constant of the build kernel."""
-    import pyopencl as cl
-
-    from mltcl.device.kernel_args import BVH_BUILD_LEVEL
-
     prepared = prepare_bounds(bmin, bmax, max_leaf, n_bins)
     if prepared is None:
         return _empty_bvh()
@@ -176,7 +175,6 @@ def builder_choice() -> str:
 
 def _kernel_cached(device) -> bool:
     """Whether the build kernel's binary for ``device`` is in mltcl's kernel cache."""
-    from mltcl.device import program as P
     if os.environ.get("MLTCL_NO_CACHE"):
         return False
     source = P.assemble([_ENTRY])

@@ -28,18 +28,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from mltcl.accel.bvh import Bvh
+from mltcl.device.constants import NULL
+from mltcl.device.layout import BLOCK_MASK, LEAF_BIT, LEAF_COUNT_SHIFT, MAX_LEAF_BLOCKS, TRI_BLOCK
 
 __all__ = ["WideBvh", "collapse_bvh", "leaf_blocks", "wide_sah_cost", "LEAF_BIT", "BLOCK_MASK",
            "LEAF_COUNT_SHIFT", "MAX_LEAF_BLOCKS", "TRI_BLOCK"]
 
-NULL_INDEX = 0xFFFFFFFF
-#: wide child encoding (mltcl/device/layout.py writes these into kernels/common/types.h)
-LEAF_BIT = 0x80000000
-BLOCK_MASK = 0x07FFFFFF
-LEAF_COUNT_SHIFT = 27
-MAX_LEAF_BLOCKS = 16
-#: primitives per leaf block (one float4 test per block)
-TRI_BLOCK = 4
+NULL_INDEX = NULL["NULL_INDEX"]
 _BIG = np.float32(1e30)
 
 

@@ -16,6 +16,8 @@ from typing import Dict, Iterable, Iterator, Mapping, Sequence, Tuple, Union
 
 import numpy as np
 
+from mltcl.device.paths import KERNELS_DIR
+
 
 class Group:
     """Named uint codes with a C prefix: member ``key`` is ``#define PREFIX_KEY valueu``.
@@ -221,5 +223,4 @@ def generate_header() -> str:
 
 
 def header_path() -> str:
-    from .program import KERNELS_DIR
     return os.path.join(KERNELS_DIR, *HEADER.split("/"))

@@ -14,10 +14,12 @@ from __future__ import annotations
 import os
 from typing import Dict
 
+from mltcl.device import constants, kernel_args, layout
+from mltcl.device.paths import KERNELS_DIR
+
 
 def generated_headers() -> Dict[str, str]:
     """kernels-relative path -> text."""
-    from mltcl.device import constants, kernel_args, layout
     return {"common/types.h": layout.generate_header(),
             constants.HEADER: constants.generate_header(),
             kernel_args.HEADER: kernel_args.generate_header(),
@@ -25,7 +27,6 @@ def generated_headers() -> Dict[str, str]:
 
 
 def write_all() -> list:
-    from .program import KERNELS_DIR
     written = []
     for rel, text in generated_headers().items():
         path = os.path.join(KERNELS_DIR, *rel.split("/"))

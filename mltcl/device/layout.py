@@ -15,7 +15,7 @@ from typing import List, Tuple
 
 import numpy as np
 
-from mltcl.accel import wide as _wide
+from mltcl.device.paths import KERNELS_DIR
 
 _NP = {"float": np.float32, "uint": np.uint32, "int": np.int32}
 
@@ -84,7 +84,12 @@ BVH_NODE = Struct("BvhNode", [
 #: Wide BVH widths the kernels support (-D MLT_BVH_WIDTH; 2 = the binary BvhNode tree above).
 BVH_WIDTHS = (2, 4, 8)
 #: Triangles (or spheres) per leaf block: one float4 Moller-Trumbore test covers a block.
-TRI_BLOCK = _wide.TRI_BLOCK
+TRI_BLOCK = 4
+#: wide child encoding (mltcl/accel/wide.py builds it, kernels/geometry/bvh_wide.h reads it)
+LEAF_BIT = 0x80000000
+BLOCK_MASK = 0x07FFFFFF
+LEAF_COUNT_SHIFT = 27
+MAX_LEAF_BLOCKS = 16
 
 
 def _wide_node(width: int) -> Struct:
@@ -143,10 +148,10 @@ CONSTANTS = [
     ("MLT_TRI_BLOCK", TRI_BLOCK, "primitives per TriBlock"),
     ("MLT_BLOCK_MOVING", 1 << TRI_BLOCK, "TriBlock.flags: the block holds a moving triangle"),
     ("MLT_BLOCK_TRI_SHIFT", TRI_BLOCK + 1, "TriBlock.flags: triangle-lane bits start here"),
-    ("MLT_BVH_LEAF_BIT", _wide.LEAF_BIT, "wide child: a leaf (else an inner node index)"),
-    ("MLT_BVH_BLOCK_MASK", _wide.BLOCK_MASK, "wide leaf child: first TriBlock"),
-    ("MLT_BVH_LEAF_SHIFT", _wide.LEAF_COUNT_SHIFT, "wide leaf child: block count - 1 above this bit"),
-    ("MLT_BVH_LEAF_MAXB", _wide.MAX_LEAF_BLOCKS, "wide leaf: at most this many blocks"),
+    ("MLT_BVH_LEAF_BIT", LEAF_BIT, "wide child: a leaf (else an inner node index)"),
+    ("MLT_BVH_BLOCK_MASK", BLOCK_MASK, "wide leaf child: first TriBlock"),
+    ("MLT_BVH_LEAF_SHIFT", LEAF_COUNT_SHIFT, "wide leaf child: block count - 1 above this bit"),
+    ("MLT_BVH_LEAF_MAXB", MAX_LEAF_BLOCKS, "wide leaf: at most this many blocks"),
     ("MLT_PATH_VERTEX_WORDS", PATH_VERTEX.size // 4, "4-byte words of a PathVertexStore"),
 ]
 
@@ -163,7 +168,6 @@ def generate_header() -> str:
 
 
 def header_path() -> str:
-    from .program import KERNELS_DIR
     return os.path.join(KERNELS_DIR, "common", "types.h")
 
 

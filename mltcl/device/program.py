@@ -29,34 +29,13 @@ import numpy as np
 import pyopencl as cl
 
 from mltcl.device import nogil
+from mltcl.device.paths import KERNELS_DIR, find_kernels_dir, kernels_dir  # noqa: F401
 from mltcl.errors import DeviceMemoryError, KernelBuildError
 
 log = logging.getLogger("mltcl.device")
 
 BASE_OPTIONS = "-cl-std=CL1.2"
 GENERATED_NAME = "<generated>"
-
-
-# --------------------------------------------------------------------------- kernels dir
-
-def find_kernels_dir() -> Path:
-    """``$MLTCL_KERNELS_DIR``, else ``<package>/kernels`` (wheel), else ``<repo>/kernels``."""
-    env = os.environ.get("MLTCL_KERNELS_DIR")
-    if env:
-        return Path(env).expanduser().resolve()
-    pkg = Path(__file__).resolve().parent.parent  # .../mltcl
-    installed = pkg / "kernels"
-    if installed.is_dir():
-        return installed
-    return (pkg.parent / "kernels").resolve()
-
-
-KERNELS_DIR: Path = find_kernels_dir()
-
-
-def kernels_dir() -> Path:
-    """The kernels folder, honouring a ``MLTCL_KERNELS_DIR`` set after import."""
-    return find_kernels_dir() if os.environ.get("MLTCL_KERNELS_DIR") else KERNELS_DIR
 
 
 # --------------------------------------------------------------------------- assembly

@@ -10,6 +10,7 @@ from typing import Callable, Dict, Optional
 import numpy as np
 
 from mltcl.errors import DeviceError, MltclError, ParameterError
+from mltcl.integrators import registry
 from mltcl.notebook import ResultDisplay
 
 # kernels every integrator program is assembled from (one program per integrator entry file)
@@ -32,7 +33,6 @@ def begin(spec, settings):
     """What every run function does first: the settings checked against the integrator's
     declaration (mltcl/integrators/registry.py) and the budget; returns (max_depth, rr_depth,
     seed) as the kernels take them."""
-    from mltcl.integrators import registry
     registry.checked(spec, settings)
     check_budget(settings.spp, settings.time)
     max_depth, rr_depth = registry.depth(settings)

@@ -17,6 +17,7 @@ from mltcl.device.constants import SPLAT
 from mltcl.device.kernel_args import BDPT_TRACE, BDPT_TRACE_LENGTHS, BDPT_TRACE_STRATEGIES
 from mltcl.errors import ParameterError
 from mltcl.film import Film
+from mltcl.imageio import write_image
 from mltcl.integrators import registry, units
 from mltcl.integrators.base import ProgressFn, RenderResult
 from mltcl.integrators.path import SamplePass, max_alloc_bytes
@@ -71,7 +72,6 @@ class _StrategyImages:
                 self.films[(s, weighted)].add_splats(*SPLAT.film_rgb(kept))
 
     def write(self, dev, folder, n_samples):
-        from mltcl.imageio import write_image
         os.makedirs(folder, exist_ok=True)
         host = np.empty(2 * self.n * self.w * self.h * 3, np.float32)
         cl.enqueue_copy(dev.queue, host, self.buf).wait()
@@ -169,7 +169,7 @@ class BdptPass(SamplePass):
 
 
 def run_bdpt(ctx, settings: BdptSettings, progress: Optional[ProgressFn] = None) -> RenderResult:
-    """ctx: mltcl.render.RenderContext (device, packed scene, uploaded buffers, film spec;
+    """ctx: mltcl.render_context.RenderContext (device, packed scene, uploaded buffers, film spec;
     ctx.job: the devices, checkpoint and cluster of the render)."""
     pass_ = BdptPass(ctx, settings)
     job = units.job_of(ctx)

@@ -22,7 +22,9 @@ from typing import Optional
 
 import numpy as np
 
-TARGETS = ("luminance", "relative")
+from mltcl.integrators import units
+from mltcl.integrators.bdpt import BdptSettings, run_bdpt
+
 #: relMSE's constant: (x - r)^2 / (r^2 + REL_EPS) (../shared/tools/compare.py)
 REL_EPS = 0.01
 #: pilot block size (pixels) and BDPT samples per pixel
@@ -59,15 +61,9 @@ def relative_importance(pilot: np.ndarray, block: int = BLOCK) -> np.ndarray:
 def pilot_image(ctx, job, cap: int, seed: int, rr_depth: int, spp: int = PILOT_SPP) -> np.ndarray:
     """A BDPT image of all path lengths up to cap at spp samples per pixel, with a seed of its
     own, on the render's devices (the checkpoint keeps the importance made from it)."""
-    from mltcl.integrators import units
-    from mltcl.integrators.bdpt import BdptSettings, run_bdpt
-    saved, ctx.job = ctx.job, units.Job(contexts=job.contexts, client=job.client, scene=job.scene,
-                                       scene_hash=job.scene_hash)
-    try:
+    with units.side_pass(ctx, job):
         return run_bdpt(ctx, BdptSettings(spp=spp, seed=(seed + PILOT_SEED_OFFSET) & 0xFFFFFFFF, max_depth=cap,
                                           rr_depth=rr_depth)).image
-    finally:
-        ctx.job = saved
 
 
 def importance(ctx, job, target: str, cap: int, seed: int, rr_depth: int) -> Optional[np.ndarray]:

@@ -188,7 +188,7 @@ class PathPass(SamplePass):
 
 def run_path(ctx, settings: PathSettings, progress: Optional[ProgressFn] = None,
              mlt_side: Optional[float] = None) -> RenderResult:
-    """ctx: mltcl.render.RenderContext (device, packed scene, uploaded buffers, film spec;
+    """ctx: mltcl.render_context.RenderContext (device, packed scene, uploaded buffers, film spec;
     ctx.job: the devices, checkpoint and cluster of the render). mlt_side (d0 of mlt's
     short-edge split, 0: none): only the part mlt renders apart from its chains, the paths
     on which the camera sees an emitter directly or through specular bounces alone (E L,

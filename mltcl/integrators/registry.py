@@ -5,14 +5,14 @@ it renders), its :class:`Setting` s and its :class:`Stat` s. Everything else rea
 
 * ``mltcl.render(**kw)``: the keywords it accepts, their defaults and their checks
   (:func:`resolve`, which also merges the scene file's ``<integrator>`` properties);
-* the ``<integrator type=...>`` element of a scene (mltcl/scene/mitsuba_xml.py asks
-  :func:`xml_types` and :func:`xml_settings`);
+* the ``<integrator type=...>`` element of a scene: importing this module hands the scene
+  layer's table (mltcl/scene/integrator_settings.py, which mltcl/scene/build_integrator.py
+  reads) every integrator's settings, so that the scene layer imports no integrator code;
 * ``mltcl render`` flags (:func:`add_cli_arguments` / :func:`cli_options`, mltcl/cli.py);
 * the statistics in the EXR header and in ``--stats`` (:func:`check_stats`): each
   integrator returns exactly its declared stats, plus the shared ones.
 
-This module imports no device code beyond the pure declarations in mltcl/device/constants.py
-(the scene parser reads it).
+This module imports no device code beyond the pure declarations in mltcl/device/constants.py.
 
 Adding an integrator: write ``mltcl/integrators/<name>.py`` with
 ``run_<name>(ctx, settings, progress) -> RenderResult`` and add one entry to
@@ -30,7 +30,7 @@ import numpy as np
 
 from mltcl.device.constants import MLT_COUNT
 from mltcl.errors import ParameterError
-from mltcl.integrators.importance import TARGETS
+from mltcl.scene import integrator_settings
 
 UNBOUNDED_DEPTH = 0xFFFFFFFF   # the kernels' max_depth for -1 (unbounded)
 
@@ -232,6 +232,9 @@ BDPT = IntegratorSpec(
            Stat("max_depth_effective", "the path-length capacity compiled (max_depth, or 32 for -1)"),
            Stat("strategy_images", "per-strategy EXR files written (the strategies setting)")))
 
+# the chains' targets of path-space MLT (mltcl/integrators/importance.py)
+TARGETS = ("luminance", "relative")
+
 # settings of the Metropolis integrators (pssmlt, mmlt)
 _P_LARGE = Setting("p_large", float, 0.3, "probability of a large-step mutation (default: pssmlt 0.3, mmlt 0.1)",
                    minimum=0.0, maximum=1.0, must="in [0, 1]", metavar="P")
@@ -368,9 +371,8 @@ MLT = IntegratorSpec(
 
 #: name -> spec. One entry per integrator.
 INTEGRATORS: Dict[str, IntegratorSpec] = {s.name: s for s in (PATH, BDPT, PSSMLT, MMLT, MLT)}
-
-#: integrator types a scene file may name that cannot render yet (parsed with COMMON settings)
-RESERVED: Dict[str, str] = {}
+integrator_settings.declare(lambda: {name: spec.settings for name, spec in INTEGRATORS.items()},
+                            fallback=PATH.name)
 
 
 # ============================================================================ queries
@@ -378,20 +380,9 @@ def get(name: str, from_scene: bool = False) -> IntegratorSpec:
     if name not in INTEGRATORS:
         where = (f" (the scene's <integrator type=\"{name}\">; override with --integrator or integrator=)"
                  if from_scene else "")
-        why = f" ({RESERVED[name]})" if name in RESERVED else ""
-        raise ParameterError(f"integrator {name!r} is not available{why}{where}; "
+        raise ParameterError(f"integrator {name!r} is not available{where}; "
                              f"available: {', '.join(sorted(INTEGRATORS))}")
     return INTEGRATORS[name]
-
-
-def xml_types() -> Tuple[str, ...]:
-    return tuple(INTEGRATORS) + tuple(RESERVED)
-
-
-def xml_settings(name: str) -> Tuple[Setting, ...]:
-    """The ``<integrator type=name>`` properties."""
-    settings = INTEGRATORS[name].settings if name in INTEGRATORS else COMMON
-    return tuple(s for s in settings if s.xml)
 
 
 def resolve(spec: IntegratorSpec, given: Mapping[str, Any], scene_options: Mapping[str, Any]):

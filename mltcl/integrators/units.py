@@ -351,7 +351,7 @@ def run_units(pass_, settings, progress, job: Job, spp_word: str = "samples/s") 
         slots = n_lanes
         lanes: List[LaneStats] = []
         dispatch = _Dispatch(schedule, settings.time, t0, MAX_AHEAD_PER_LANE * slots)
-        runner = cluster.lane_runner(job.client, pass_, job, lanes)
+        runner = cluster.lane_runner(job.client, pass_, job, lanes, LaneStats)
         threads = [threading.Thread(target=runner, args=(dispatch, results), daemon=True,
                                     name=f"mltcl-dask-{i}") for i in range(slots)]
     else:

@@ -11,6 +11,7 @@ Modules, in the order a scene passes through them:
 ``values``      number lists, 3-vectors, transforms (``look_at``)
 ``tables``      named IORs and conductors
 ``images``      bitmap/envmap pixels in linear RGB
+``integrator_settings``  the integrators' settings, handed down by mltcl/integrators/registry.py
 ``build_integrator``, ``build_sensor`` (film, rfilter, sampler), ``build_texture``,
 ``build_bsdf``, ``build_emitter``, ``build_shape``: one module per plugin kind
 ``shapes``      object-space shape geometry, mesh files, transforms

@@ -2,13 +2,13 @@
 file gives it.
 
 The properties an ``<integrator type=...>`` accepts are that integrator's declared
-settings (mltcl/integrators/registry.py, which also holds their types, ranges and
-defaults); the values land in ``Scene.defaults.options``, and the render call and the CLI
-may override them.
+settings (declared in mltcl/integrators/registry.py with their types, ranges and defaults,
+which hands them to this layer's table, integrator_settings.py); the values land in
+``Scene.defaults.options``, and the render call and the CLI may override them.
 """
 from __future__ import annotations
 
-from ..integrators import registry as integrator_registry
+from . import integrator_settings
 from .registry import Builder, builders_from
 
 
@@ -17,7 +17,7 @@ def build_integrator(ld, node, p):
     t = node.attrs["type"]
     d.integrator = t
     read = {int: p.int, float: p.float, bool: p.bool, str: p.string}
-    for s in integrator_registry.xml_settings(t):
+    for s in integrator_settings.xml_settings(t):
         v = read[s.type](s.name, None)
         if v is not None:
             problem = s.problem(v)
@@ -28,8 +28,8 @@ def build_integrator(ld, node, p):
 
 
 def _integrator_builders():
-    return tuple(Builder("integrator", t, build_integrator, tuple(s.name for s in integrator_registry.xml_settings(t)))
-                 for t in integrator_registry.xml_types())
+    return tuple(Builder("integrator", t, build_integrator, tuple(s.name for s in integrator_settings.xml_settings(t)))
+                 for t in integrator_settings.types())
 
 
 builders_from("integrator", _integrator_builders)

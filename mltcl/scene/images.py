@@ -6,7 +6,8 @@ import os
 import numpy as np
 import OpenImageIO as oiio
 
-from ..imageio import read_image, srgb_to_linear
+from ..imageio import read_image
+from ..tonemap import srgb_to_linear
 from .nodes import scene_error
 
 #: extensions whose pixels are linear floats (no sRGB decoding); other files count as

@@ -19,6 +19,7 @@ from typing import Any, Dict, List, Optional
 
 import numpy as np
 
+from . import integrator_settings
 from .tables import IOR_TABLE
 
 
@@ -176,7 +177,7 @@ class RenderDefaults:
     """Values the scene file gives as defaults for a render: the sampler's sample_count, the
     <integrator> type and the properties it sets (``options``, checked against the
     integrator's declared settings in mltcl/integrators/registry.py, which also holds every
-    default)."""
+    default and hands them to integrator_settings.py)."""
     integrator: str = "path"
     spp: int = 4
     options: Dict[str, Any] = field(default_factory=dict)
@@ -185,8 +186,7 @@ class RenderDefaults:
         """The scene's value of an integrator setting, else the declared default."""
         if name in self.options:
             return self.options[name]
-        from mltcl.integrators.registry import INTEGRATORS, PATH
-        return INTEGRATORS.get(self.integrator, PATH).setting(name).default
+        return integrator_settings.default(self.integrator, name)
 
     max_depth = property(lambda self: self.setting("max_depth"))
     rr_depth = property(lambda self: self.setting("rr_depth"))

@@ -95,7 +95,7 @@ def test_default_bvh_width_by_device_and_env(monkeypatch):
     from types import SimpleNamespace
 
     from mltcl.errors import ParameterError
-    from mltcl.render import default_bvh_width
+    from mltcl.render_context import default_bvh_width
     monkeypatch.delenv("MLTCL_BVH_WIDTH", raising=False)
     assert default_bvh_width(SimpleNamespace(is_cpu=True)) == 8
     assert default_bvh_width(SimpleNamespace(is_cpu=False)) == 4

@@ -152,8 +152,7 @@ def test_interrupted_render_writes_partial_image(tmp_path, capsys, monkeypatch):
                                    "device": "fake", "samples_per_s": np.float64(48.0)},
                             interrupted=True)
 
-    R = sys.modules["mltcl.render"]
-    monkeypatch.setattr(R, "render", fake_render)
+    monkeypatch.setattr(sys.modules["mltcl.cli"], "render", fake_render)
     out = tmp_path / "part.exr"
     code, so, se = run(capsys, "render", TINY, "-o", out, "--stats")
     assert code == 130
@@ -162,12 +161,10 @@ def test_interrupted_render_writes_partial_image(tmp_path, capsys, monkeypatch):
 
 
 def test_internal_error_is_reported_without_traceback(tmp_path, capsys, monkeypatch):
-    R = sys.modules["mltcl.render"]
-
     def boom(*a, **k):
         raise RuntimeError("kaboom")
 
-    monkeypatch.setattr(R, "render", boom)
+    monkeypatch.setattr(sys.modules["mltcl.cli"], "render", boom)
     monkeypatch.delenv("MLTCL_DEBUG", raising=False)
     code, so, se = run(capsys, "render", *TINY_ARGS, "-o", tmp_path / "x.exr")
     assert code == 3 and "internal error" in se and "MLTCL_DEBUG=1" in se

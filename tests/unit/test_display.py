@@ -9,7 +9,7 @@ import pytest
 import mltcl
 from mltcl.cli import main
 from mltcl.errors import ParameterError
-from mltcl.imageio import linear_to_srgb
+from mltcl.tonemap import linear_to_srgb
 from mltcl.tonemap import aces_filmic, display
 
 HERE = os.path.dirname(os.path.abspath(__file__))

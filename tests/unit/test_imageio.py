@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from mltcl.errors import ImageIOError
-from mltcl.imageio import (linear_to_srgb, read_image, read_image_with_meta, srgb_to_linear,
-                           write_image)
+from mltcl.imageio import read_image, read_image_with_meta, write_image
+from mltcl.tonemap import linear_to_srgb, srgb_to_linear
 
 
 def _img(h=6, w=7, seed=1):
