@@ -14,7 +14,7 @@ from mltcl.integrators import registry, units
 from mltcl.integrators.base import ProgressFn
 from mltcl.progress import Progress
 from mltcl.render_context import RenderContext, camera_spec, contexts_for  # noqa: F401
-from mltcl.scene import load_scene
+from mltcl.scene.load import load_scene_to_render
 from mltcl.scene.types import Scene
 
 
@@ -99,7 +99,7 @@ def render(scene=None, integrator: Optional[str] = None, spp: Optional[int] = No
     if scene is None:
         raise ParameterError("render: give a scene (a Scene, an XML path or a dict)")
     if not isinstance(scene, Scene):
-        scene = load_scene(scene)
+        scene = load_scene_to_render(scene, None, integrator)
     name = integrator or scene.defaults.integrator or "path"
     spec = registry.get(name, from_scene=not integrator)
     if ck is None and spp is None and time is None:
@@ -152,7 +152,7 @@ def _scene_of(ck) -> Scene:
     if not path or path.startswith("<") or not os.path.exists(path):
         raise ckm.CheckpointError(f"checkpoint {ck.path!r} was rendered from {path!r}, which cannot be "
                                   "loaded again; give the scene")
-    return load_scene(path, **ck.header.get("params", {}))
+    return load_scene_to_render(path, ck.header.get("params", {}), ck.integrator)
 
 
 def _host_context_device() -> Device:

@@ -104,6 +104,7 @@ class Emitter:
     data: Optional[np.ndarray] = None
     scale: float = 1.0
     to_world: np.ndarray = field(default_factory=lambda: np.eye(4))
+    sampling_weight: float = 1.0     # relative probability of being picked by light sampling
     loc: Loc = field(default_factory=Loc)
 
 
@@ -202,6 +203,8 @@ class Scene:
     emitters: List[Emitter] = field(default_factory=list)
     defaults: RenderDefaults = field(default_factory=RenderDefaults)
     path: str = "<dict>"
+    #: what the file gives that mltcl accepts and ignores, one "file:line: what" each
+    ignored: List[str] = field(default_factory=list)
 
     # -- summaries used by `mltcl info`
     @property
