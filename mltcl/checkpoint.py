@@ -17,6 +17,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import time as _time
 import zipfile
 from typing import Any, Dict, Mapping
 
@@ -150,8 +151,6 @@ class ChainCheckpoints:
     writes when ``every_s`` has passed, and at the end (:meth:`save`)."""
 
     def __init__(self, job, eng, film, budget, then=None, extra=None):
-        import time as _time
-        self._time = _time
         self.job, self.eng, self.film, self.budget, self.then = job, eng, film, budget, then
         self.extra = dict(extra or {})     # the integrator's own arrays (mmlt: its b_k passes)
         self.last = _time.perf_counter()
@@ -179,7 +178,7 @@ class ChainCheckpoints:
     def __call__(self, eng) -> None:
         if self.then is not None:
             self.then(eng)
-        if self.job.checkpoint and self._time.perf_counter() - self.last >= self.job.checkpoint_every_s:
+        if self.job.checkpoint and _time.perf_counter() - self.last >= self.job.checkpoint_every_s:
             self.save()
 
     def save(self) -> None:
@@ -198,4 +197,4 @@ class ChainCheckpoints:
                                   "time": self.job.header["settings"].get("time")},
                           budget_state={"done": b.done, "launches": b.launches, "first": b.first})
             write(self.job.checkpoint, header, arrays)
-            self.last = self._time.perf_counter()
+            self.last = _time.perf_counter()

@@ -23,12 +23,16 @@ declarations in mltcl/integrators/registry.py.
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import math
 import os
 import sys
+import traceback
 import warnings
 from typing import Callable, Dict, List, Optional, Tuple
+
+import numpy as np
 
 from mltcl import __version__, cli_extras, cluster
 from mltcl.checkpoint import load as load_checkpoint
@@ -98,15 +102,10 @@ def _load(path: str, defines, integrator: Optional[str] = None) -> "object":
 # ----------------------------------------------------------------------------- formatting
 def _plain(v):
     """numpy scalars/arrays -> Python values for JSON and image headers."""
-    try:
-        import numpy as np
-    except ImportError:  # pragma: no cover
-        np = None
-    if np is not None:
-        if isinstance(v, np.generic):
-            return v.item()
-        if isinstance(v, np.ndarray):
-            return v.tolist()
+    if isinstance(v, np.generic):
+        return v.item()
+    if isinstance(v, np.ndarray):
+        return v.tolist()
     if isinstance(v, dict):
         return {str(k): _plain(x) for k, x in v.items()}
     if isinstance(v, (list, tuple)):
@@ -157,7 +156,6 @@ def _add_info_args(p: argparse.ArgumentParser) -> None:
 
 
 def _run_info(args) -> int:
-    import numpy as np
     scene = _load(args.scene, args.defines)
     kinds: Dict[str, int] = {}
     for e in scene.emitters:
@@ -403,7 +401,6 @@ def build_parser() -> argparse.ArgumentParser:
         p = sub.add_parser(name, help=help_text, description=help_text)
         add_args(p)
         p.set_defaults(func=run)
-    import importlib
     for mod_name in PLUGIN_MODULES:
         try:
             mod = importlib.import_module(mod_name)
@@ -452,7 +449,6 @@ def main(argv: Optional[List[str]] = None) -> int:
         return EXIT_INTERRUPTED
     except MltclError as e:
         if _debug():
-            import traceback
             traceback.print_exc()
         _eprint(f"{PROG}: error: {e}")
         return EXIT_ERROR
@@ -465,12 +461,10 @@ def main(argv: Optional[List[str]] = None) -> int:
         return EXIT_ERROR
     except OSError as e:  # an input/output file problem, not a bug
         if _debug():
-            import traceback
             traceback.print_exc()
         _eprint(f"{PROG}: error: {e}")
         return EXIT_ERROR
     except Exception as e:
-        import traceback
         if _debug():
             traceback.print_exc()
         _eprint(f"{PROG}: internal error: {type(e).__name__}: {e}")

@@ -13,6 +13,7 @@ index nothing is counted twice.
 """
 from __future__ import annotations
 
+import inspect
 import os
 import threading
 import time as _time
@@ -80,7 +81,6 @@ def task_slots(client) -> int:
 
 
 def _accepts_n_workers(client) -> bool:
-    import inspect
     try:
         return "n_workers" in inspect.signature(client.scheduler_info).parameters
     except (TypeError, ValueError):

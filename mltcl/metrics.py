@@ -22,6 +22,7 @@ import os
 from typing import Optional, Sequence, Tuple
 
 import numpy as np
+import OpenImageIO as oiio
 
 from mltcl.errors import ImageIOError, ParameterError
 from mltcl.imageio import read_image, write_image
@@ -89,7 +90,6 @@ def metrics(x: np.ndarray, r: np.ndarray) -> Tuple[dict, np.ndarray]:
 def error_image(rel: np.ndarray) -> np.ndarray:
     """The false-colour map (linear RGB, for :func:`mltcl.write_image`) of a relative
     squared error array: channel mean, log10 from 1e-4 to 1, a colour bar underneath."""
-    import OpenImageIO as oiio
     lo, hi = ERROR_LOG10_RANGE
     e = rel.mean(axis=2) if rel.ndim == 3 else rel
     t = np.clip((np.log10(np.maximum(e, 1e-12)) - lo) / (hi - lo), 0.0, 1.0)

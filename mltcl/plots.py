@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import os
 
+import numpy as np
+
 from mltcl.errors import ImageIOError, require
 from mltcl.progress import in_notebook
 
@@ -40,7 +42,6 @@ def save(fig, path, dpi: int = 110) -> str:
 def plot_toy_1d(res, path) -> str:
     """One panel per mode: grey bars = density of the final chain states, red line =
     f / int f (the target), x = 0.5 marked."""
-    import numpy as np
     plt = pyplot()
     modes = list(res.modes)
     fig, axes = plt.subplots(1, len(modes), figsize=(3.6 * len(modes), 3.0), sharey=True, squeeze=False)

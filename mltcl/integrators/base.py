@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 from typing import Callable, Dict, Optional
 
 import numpy as np
+import pyopencl as cl
 
 from mltcl.errors import DeviceError, MltclError, ParameterError
 from mltcl.integrators import registry
@@ -111,7 +112,6 @@ def keep_partial(result: RenderResult, budget: Budget):
     mltcl.signals.stop_on_signals) marks the result interrupted, and an
     error after some work was done is stored in result.error instead of raised, so the
     caller still writes what was rendered (and then reports the error)."""
-    import pyopencl as cl
     try:
         yield
     except KeyboardInterrupt as e:

@@ -4,6 +4,7 @@ mltcl/integrators/units.py) adds a run of samples per pixel; the host film accum
 float64, unit by unit in index order."""
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Optional
 
@@ -58,7 +59,6 @@ class SamplePass:
 
     def __getstate__(self):
         """Picklable (a cluster's tasks carry the pass): the settings as a dict."""
-        import dataclasses
         d = dict(self.__dict__)
         d["settings"] = dataclasses.asdict(self.settings)
         return d
