@@ -63,7 +63,8 @@ def test_select_by_index_substring_env(monkeypatch):
 
 
 def test_default_prefers_gpu():
-    devs = list_devices()
+    # debugging platforms (Oclgrind reports itself as a GPU) are never the default
+    devs = [x for x in list_devices() if "oclgrind" not in x.platform.lower()]
     d = select_device()
     if any(x.type == "gpu" for x in devs):
         assert d.is_gpu
