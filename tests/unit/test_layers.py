@@ -220,6 +220,8 @@ def _integrator_imports() -> Set[Tuple[str, str]]:
 
 
 def test_no_new_integrator_imports():
+    """Passes with today's integrator -> integrator imports (KNOWN_INTEGRATOR_IMPORTS) or
+    fewer; fails on any other one."""
     new = _integrator_imports() - KNOWN_INTEGRATOR_IMPORTS
     assert not new, f"an integrator module imports another (issue 22: integrators are siblings): {sorted(new)}"
 
@@ -227,6 +229,8 @@ def test_no_new_integrator_imports():
 @pytest.mark.xfail(strict=True, reason="issue 22: the integrators still import each other "
                                        "(KNOWN_INTEGRATOR_IMPORTS); remove this marker when none is left")
 def test_integrators_are_siblings():
+    """Issue 22's goal: no integrator module imports another. Expected to fail while
+    KNOWN_INTEGRATOR_IMPORTS is not empty."""
     assert not _integrator_imports()
 
 
