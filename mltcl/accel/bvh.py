@@ -139,7 +139,8 @@ def column_max(a: np.ndarray) -> np.ndarray:
     return np.array([a[:, k].max() for k in range(a.shape[1])], a.dtype)
 
 
-def _empty_bvh() -> Bvh:
+def empty_bvh() -> Bvh:
+    """The tree of no primitives: one leaf with an inverted box and no primitives."""
     return Bvh(bmin=np.full((1, 3), _BIG, np.float32),
                bmax=np.full((1, 3), -_BIG, np.float32),
                left_first=np.zeros(1, np.uint32),
@@ -203,7 +204,7 @@ def build_bvh(bmin, bmax, centroid=None, max_leaf: int = 4, n_bins: int = 16,
     """
     prepared = prepare_bounds(bmin, bmax, max_leaf, n_bins)
     if prepared is None:
-        return _empty_bvh()
+        return empty_bvh()
     lo32, hi32 = prepared
     cent = _centroids(lo32, hi32, centroid)
     n = lo32.shape[0]

@@ -23,7 +23,7 @@ import os
 import numpy as np
 import pyopencl as cl
 
-from mltcl.accel.bvh import (MAX_DEPTH, Bvh, _empty_bvh, build_bvh, column_max, column_min, prepare_bounds,
+from mltcl.accel.bvh import (MAX_DEPTH, Bvh, empty_bvh, build_bvh, column_max, column_min, prepare_bounds,
                              sah_cost)
 from mltcl.device import program as P
 from mltcl.device.kernel_args import BVH_BUILD_LEVEL
@@ -75,7 +75,7 @@ def build_bvh_device(device, bmin, bmax, max_leaf: int = 4, n_bins: int = 16,
     compile-time constant of the build kernel."""
     prepared = prepare_bounds(bmin, bmax, max_leaf, n_bins)
     if prepared is None:
-        return _empty_bvh()
+        return empty_bvh()
     lo32, hi32 = prepared
     n = lo32.shape[0]
     max_leaf = int(max_leaf)

@@ -22,7 +22,7 @@ def build_integrator(ld, node, p):
         if v is not None:
             problem = s.problem(v)
             if problem is not None:
-                raise p._bad(p.node_of(s.name), f"{problem}, got {v}")
+                raise p.error(s.name, f"{problem}, got {v}")
             d.options[s.name] = v
     p.check()
 

@@ -107,12 +107,12 @@ def build_film(ld, node, p, cam):
     cam.height = p.int("height", cam.height, minimum=1)
     for name, v in (("width", cam.width), ("height", cam.height)):
         if v > MAX_FILM_SIDE:
-            raise p._bad(p.node_of(name), f"must be at most {MAX_FILM_SIDE} (film coordinates are float32 "
-                                          f"on the device), got {v}")
+            raise p.error(name, f"must be at most {MAX_FILM_SIDE} (film coordinates are float32 on the device), "
+                                f"got {v}")
     if cam.width * cam.height > MAX_FILM_PIXELS:
-        raise p._bad(p.node_of("width"), f"a {cam.width} x {cam.height} film has {cam.width * cam.height} pixels; "
-                                         f"at most {MAX_FILM_PIXELS} (2^28: its float64 accumulators alone would "
-                                         f"need {cam.width * cam.height * 56 / 2 ** 30:.0f} GiB)")
+        raise p.error("width", f"a {cam.width} x {cam.height} film has {cam.width * cam.height} pixels; "
+                               f"at most {MAX_FILM_PIXELS} (2^28: its float64 accumulators alone would "
+                               f"need {cam.width * cam.height * 56 / 2 ** 30:.0f} GiB)")
     p.string("pixel_format", "rgb")
     p.string("component_format", "float16")
     p.string("file_format", "openexr")

@@ -93,6 +93,10 @@ class Props:
     def _bad(self, c, msg):
         return scene_error(c, f'{self.what}: property "{c.attrs["name"]}": {msg}')
 
+    def error(self, name, msg):
+        """The SceneError for property ``name``'s value (its file:line): ``msg`` says why."""
+        return self._bad(self.node_of(name), msg)
+
     def _number(self, c, tags, py_types, convert, noun):
         """The value of number property ``c``: a ``<tags>`` element's text, or (dict
         form) a Python number of ``py_types`` (never a bool)."""
