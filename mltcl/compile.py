@@ -27,7 +27,8 @@ TRI_HAS_NORMALS, TRI_HAS_UV, PRIM_MOVING, SPHERE_FLIP = (
 MAT_TWOSIDED, MAT_NONLINEAR = C.MAT_FLAGS["twosided"], C.MAT_FLAGS["nonlinear"]
 MICROFACET = C.MICROFACET.codes
 BSDF_TYPES = {name: p.code for name, p in BSDF_PLUGINS.items()}   # Material.type per Bsdf.kind
-LIGHT_TRIANGLE, LIGHT_SPHERE, LIGHT_POINT, LIGHT_CONSTANT, LIGHT_ENVMAP = (C.LIGHT[k] for k in C.LIGHT.names)
+(LIGHT_TRIANGLE, LIGHT_SPHERE, LIGHT_POINT, LIGHT_CONSTANT, LIGHT_ENVMAP, LIGHT_SPOT,
+ LIGHT_DIRECTIONAL) = (C.LIGHT[k] for k in C.LIGHT.names)
 TEX_BITMAP, TEX_CHECKER = C.TEX["bitmap"], C.TEX["checker"]
 WRAP = C.WRAP.codes
 #: traversal stack entries the kernels have unless the host asks for more (common/portable.h)
@@ -222,6 +223,13 @@ def pack_material(b: Bsdf, pool: _TexturePool) -> np.void:
 
 
 # ----------------------------------------------------------------------------- envmap
+def _rotation_part(to_world) -> np.ndarray:
+    """The rotation in a 4x4 transform: the orthonormal factor of its 3x3 part (its polar
+    decomposition), which a light's frame keeps; scale and shear are dropped."""
+    u, _, vt = np.linalg.svd(np.asarray(to_world, np.float64)[:3, :3])
+    return u @ vt
+
+
 def _env_distribution(data: np.ndarray):
     """Sampling distribution of an envmap (kernels/scene/lights.h): piecewise constant over
     the w x (h - 1) cells between texels in Mitsuba's layout (texel (i, j) at
@@ -359,6 +367,13 @@ def compile_scene(scene: Scene, hide_emitters: bool | None = None, bvh_width: in
         if e.kind == "point":
             ent["type"] = LIGHT_POINT
             ent["pos"], ent["radiance"] = e.position, e.intensity
+        elif e.kind == "spot":
+            ent["type"] = LIGHT_SPOT
+            ent["pos"], ent["radiance"] = e.position, e.intensity
+            ent["to_local"] = _rotation_part(e.to_world).T.reshape(-1)
+            cutoff, beam = math.radians(e.cutoff_angle), math.radians(e.beam_width)
+            ent["cutoff"] = cutoff
+            ent["scale"] = 1.0 / (cutoff - beam) if cutoff > beam else np.inf
         elif e.kind in ("constant", "envmap"):
             n_infinite += 1
             if n_infinite > 1:
@@ -381,9 +396,7 @@ def compile_scene(scene: Scene, hide_emitters: bool | None = None, bvh_width: in
                 ent["env_cdf"] = 0   # one envmap per scene: its data starts env_data
                 ent["scale"] = e.scale
                 env_data_arr = dist
-                rot = np.asarray(e.to_world, np.float64)[:3, :3]
-                u, _, vt = np.linalg.svd(rot)
-                ent["to_local"] = (u @ vt).T.reshape(-1)   # orthonormal part, inverted
+                ent["to_local"] = _rotation_part(e.to_world).T.reshape(-1)
             env_light = len(lights)
         else:
             raise SceneError(f"emitter type {e.kind!r} cannot be compiled", e.loc)

@@ -25,11 +25,13 @@
 #define MLT_TRANSPORT_IMPORTANCE 1u
 
 /* Light.type */
-#define MLT_LIGHT_TRIANGLE 0u
-#define MLT_LIGHT_SPHERE   1u
-#define MLT_LIGHT_POINT    2u
-#define MLT_LIGHT_CONSTANT 3u
-#define MLT_LIGHT_ENVMAP   4u
+#define MLT_LIGHT_TRIANGLE    0u
+#define MLT_LIGHT_SPHERE      1u
+#define MLT_LIGHT_POINT       2u
+#define MLT_LIGHT_CONSTANT    3u
+#define MLT_LIGHT_ENVMAP      4u
+#define MLT_LIGHT_SPOT        5u
+#define MLT_LIGHT_DIRECTIONAL 6u
 
 /* Texture.type */
 #define MLT_TEX_BITMAP  0u

@@ -111,7 +111,7 @@ typedef struct {
     float _pad[2];
 } Texture;  /* sizeof == 80 */
 
-/* area (triangle or sphere), point, constant, envmap; to_local: world->envmap rotation */
+/* area (triangle or sphere), point, spot, directional, constant, envmap; to_local: world->local rotation (envmap; spot: local +z the axis; directional: local +z the direction of travel); spot: cutoff angle (radians) and scale = 1 / (cutoff - beam width), the falloff's slope */
 typedef struct {
     uint type;
     uint prim;
@@ -124,7 +124,7 @@ typedef struct {
     float area;
     float scale;
     float to_local[9];
-    float _pad;
+    float cutoff;
 } Light;  /* sizeof == 96 */
 
 /* a BDPT path vertex as stored in global memory (integrators/path_vertex.h: the private PathVertex of integrators/bdpt.h, packed; flags bit 0 delta, 1 infinite, 2 on_surface); per chain or work-item, vertex-major (AoS) or word-major (SoA) by a stride */

@@ -178,7 +178,7 @@ MLT_INLINE int pmlt_eval(const SceneData* sc, float4 world, float short_edge, fl
         float pdf_w;
         Le = infinite_eval(sc, e->light, e->ng, &pdf_w);
     } else if (!e->on_surface) {
-        Le = garr3(sc->lights[e->light].radiance);           /* a point light's intensity */
+        Le = point_intensity(&sc->lights[e->light], vertex_dir(e, &z[n - 2u]));   /* a point or spot light's */
         pc[n - 1u] = 0.0f;                                     /* no ray hits a point */
     } else {
         Le = mlt_dot(e->ng, vertex_dir(e, &z[n - 2u])) > 0.0f ? garr3(sc->lights[e->light].radiance) : (float3)(0.0f);
@@ -243,8 +243,10 @@ MLT_INLINE int pmlt_scatter_dir(const SceneData* sc, PathVertex* v, float3 w_fro
 }
 
 /* The ray an emitter vertex sends along a sampled direction (area: cosine about n_e;
- * point: uniform; infinite: a point on the disk facing the scene, world.w its radius). */
-MLT_INLINE int pmlt_emit_dir(const PathVertex* e, float4 world, float2 u, PathVertex* origin, float3* d)
+ * point: uniform, spot: its cone (emission.h); infinite: a point on the disk facing the
+ * scene, world.w its radius). */
+MLT_INLINE int pmlt_emit_dir(const SceneData* sc, const PathVertex* e, float4 world, float2 u, PathVertex* origin,
+                             float3* d)
 {
     *origin = *e;
     if (e->infinite) {
@@ -255,7 +257,7 @@ MLT_INLINE int pmlt_emit_dir(const PathVertex* e, float4 world, float2 u, PathVe
         *d = -e->ng;
         return 1;
     }
-    if (!e->on_surface) { *d = sample_uniform_sphere(u); return 1; }
+    if (!e->on_surface) { *d = point_light_sample_dir(&sc->lights[e->light], u); return 1; }
     Frame fr = frame_from_normal(e->ng);
     float3 dl = sample_cosine_hemisphere(u);
     if (!(dl.z > 0.0f)) return 0;
@@ -441,7 +443,7 @@ MLT_INLINE int pmlt_bidir(const SceneData* sc, float4 world, float time, const P
         float3 dir;
         if (from->type == VTX_LIGHT) {
             PathVertex origin;
-            if (!pmlt_emit_dir(from, world, (float2)(PMLT_UV(g, 1), PMLT_UV(g, 2)), &origin, &dir)) return 0;
+            if (!pmlt_emit_dir(sc, from, world, (float2)(PMLT_UV(g, 1), PMLT_UV(g, 2)), &origin, &dir)) return 0;
             if (!pmlt_trace(sc, &origin, dir, t_y, 0, &y[i])) return 0;
         } else {
             if (!pmlt_scatter_dir(sc, from, vertex_dir(from, &y[i + 2]), PMLT_UV(g, 0),

@@ -5,10 +5,10 @@
  * geometric normal turned to the side the shading normal emits from), or, for an infinite
  * emitter, a direction: such rays start on a disk of the world's bounding sphere (centre,
  * radius world.w) facing the scene, as pbrt does. Densities:
- *   pdf_pos: per area of p, the light-selection pmf included (point lights: the pmf, a
- *            delta in position; infinite lights: 1 / (pi R^2) of the disk)
+ *   pdf_pos: per area of p, the light-selection pmf included (point and spot lights: the
+ *            pmf, a delta in position; infinite lights: 1 / (pi R^2) of the disk)
  *   pdf_dir: per solid angle of the emitted direction (area lights: cosine about n_e;
- *            point lights: uniform sphere; infinite lights: the envmap's own direction
+ *            point lights: uniform sphere; spots: uniform in the cutoff cone; infinite lights: the envmap's own direction
  *            density, pmf included, as infinite_eval returns it).
  * Densities from NEE (light_sample, scene/lights.h) are not these: spheres are sampled by
  * their cone there. */
@@ -23,6 +23,25 @@ typedef struct {
     uint light;
     int delta_pos, infinite;
 } EmissionSample;
+
+/* The direction a point light emits along (uniform over the sphere), or a spot (uniform
+ * over its cutoff cone, as Mitsuba 3's spot), and its solid-angle density. */
+MLT_INLINE float3 point_light_sample_dir(__global const Light* l, float2 u)
+{
+    if (l->type != MLT_LIGHT_SPOT) return sample_uniform_sphere(u);
+    float cos_t = 1.0f - u.x * (1.0f - cos(l->cutoff));
+    float sin_t = safe_sqrt(1.0f - cos_t * cos_t);
+    float2 sc = mlt_sincos_2pi(u.y);
+    return light_to_world(l, (float3)(sin_t * sc.y, sin_t * sc.x, cos_t));
+}
+
+MLT_INLINE float point_light_pdf_dir(__global const Light* l, float3 d)
+{
+    if (l->type != MLT_LIGHT_SPOT) return pdf_uniform_sphere_w();
+    float cos_t = l->to_local[6] * d.x + l->to_local[7] * d.y + l->to_local[8] * d.z;
+    float cos_max = cos(l->cutoff);
+    return cos_t > cos_max ? 1.0f / (2.0f * MLT_PI * (1.0f - cos_max)) : 0.0f;
+}
 
 /* Area of emitting primitive li at normalised time (triangles move; spheres keep radius). */
 MLT_INLINE float light_area(const SceneData* sc, uint li, float time)
@@ -51,13 +70,13 @@ MLT_INLINE EmissionSample light_sample_emission(const SceneData* sc, float time,
     if (li == NULL_INDEX) return es;
     __global const Light* l = &sc->lights[li];
     es.light = li;
-    if (l->type == MLT_LIGHT_POINT) {
+    if (light_is_point(l->type)) {
         es.p = garr3(l->pos);
-        es.d = sample_uniform_sphere(u_dir);
+        es.d = point_light_sample_dir(l, u_dir);
         es.n_e = es.d;
-        es.Le = garr3(l->radiance);
+        es.Le = point_intensity(l, es.d);
         es.pdf_pos = pmf;
-        es.pdf_dir = pdf_uniform_sphere_w();
+        es.pdf_dir = point_light_pdf_dir(l, es.d);
         es.delta_pos = 1;
         return es;
     }
@@ -111,7 +130,7 @@ MLT_INLINE float light_pdf_origin(const SceneData* sc, uint li, float3 to_env, f
         infinite_eval(sc, li, to_env, &pdf_w);
         return pdf_w;
     }
-    if (sc->lights[li].type == MLT_LIGHT_POINT) return light_pmf(sc, li);
+    if (light_is_point(sc->lights[li].type)) return light_pmf(sc, li);
     return light_pmf(sc, li) / light_area(sc, li, time);
 }
 
@@ -121,7 +140,7 @@ MLT_INLINE float light_pdf_origin(const SceneData* sc, uint li, float3 to_env, f
 MLT_INLINE float light_pdf_dir(const SceneData* sc, uint li, float3 n_e, float3 d, float4 world)
 {
     uint t = sc->lights[li].type;
-    if (t == MLT_LIGHT_POINT) return pdf_uniform_sphere_w();
+    if (light_is_point(t)) return point_light_pdf_dir(&sc->lights[li], d);
     if (t == MLT_LIGHT_CONSTANT || t == MLT_LIGHT_ENVMAP) return 1.0f / (MLT_PI * world.w * world.w);
     return mlt_fmax(mlt_dot(n_e, d), 0.0f) * MLT_INV_PI;
 }

@@ -1,5 +1,5 @@
 /* Emitters: area lights on triangles and spheres (one-sided, emitting along the shading
- * normal, as Mitsuba's `area`), point lights, and one infinite light (constant or envmap).
+ * normal, as Mitsuba's `area`), point and spot lights, and one infinite light (constant or envmap).
  * Light selection: light_cdf over Light entries (one per emitting triangle/sphere), built on
  * the host (mltcl/compile.py) as Mitsuba 3 does: each emitter with equal probability, the
  * triangles of an emitting mesh in proportion to their area. Densities (pdf_w) always use
@@ -32,6 +32,22 @@ MLT_INLINE float3 light_to_world(__global const Light* l, float3 d)   /* transpo
     return (float3)(l->to_local[0] * d.x + l->to_local[3] * d.y + l->to_local[6] * d.z,
                     l->to_local[1] * d.x + l->to_local[4] * d.y + l->to_local[7] * d.z,
                     l->to_local[2] * d.x + l->to_local[5] * d.y + l->to_local[8] * d.z);
+}
+
+/* ---------------------------------------------------------------- point and spot lights
+ * A spot (Mitsuba 3's `spot`) is a point light whose intensity falls off with the angle
+ * theta to its axis (local +z): 1 within the beam width, linearly in theta down to 0 at the
+ * cutoff angle (Light.cutoff; Light.scale = 1 / (cutoff - beam width)), 0 beyond. */
+MLT_INLINE int light_is_point(uint type) { return type == MLT_LIGHT_POINT || type == MLT_LIGHT_SPOT; }
+
+/* Intensity (W/sr) that point or spot light l sends along unit world direction d_out. */
+MLT_INLINE float3 point_intensity(__global const Light* l, float3 d_out)
+{
+    float3 I = garr3(l->radiance);
+    if (l->type != MLT_LIGHT_SPOT) return I;
+    float cos_t = l->to_local[6] * d_out.x + l->to_local[7] * d_out.y + l->to_local[8] * d_out.z;
+    if (!(cos_t > cos(l->cutoff))) return (float3)(0.0f);
+    return I * mlt_fmin((l->cutoff - acos(mlt_fmin(cos_t, 1.0f))) * l->scale, 1.0f);
 }
 
 /* ---------------------------------------------------------------- envmap (lat-long)
@@ -169,11 +185,11 @@ MLT_INLINE LightSample light_sample(const SceneData* sc, float3 p, float time, f
     if (li == NULL_INDEX) return ls;
     __global const Light* l = &sc->lights[li];
     ls.light = li;
-    if (l->type == MLT_LIGHT_POINT) {
+    if (light_is_point(l->type)) {
         float3 d = garr3(l->pos) - p;
         float d2 = mlt_dot(d, d);
         ls.dist = mlt_sqrt(d2); ls.dir = d / ls.dist;
-        ls.Li = garr3(l->radiance) / d2;
+        ls.Li = point_intensity(l, -ls.dir) / d2;
         ls.pdf_w = pmf; ls.delta = 1;
         ls.p = garr3(l->pos);
         return ls;

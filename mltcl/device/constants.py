@@ -129,7 +129,7 @@ MAT_FLAGS = Group("MLT_MAT_", {"twosided": 1, "nonlinear": 2}, "Material.flags b
 MICROFACET = Group("MLT_MICROFACET_", ("beckmann", "ggx"), "Material.distribution")
 TRANSPORT = Group("MLT_TRANSPORT_", ("radiance", "importance"),
                   "what a path carries (kernels/scene/bsdf.h bsdf_sample_mode, BDPT's two subpaths)")
-LIGHT = Group("MLT_LIGHT_", ("triangle", "sphere", "point", "constant", "envmap"), "Light.type")
+LIGHT = Group("MLT_LIGHT_", ("triangle", "sphere", "point", "constant", "envmap", "spot", "directional"), "Light.type")
 TEX = Group("MLT_TEX_", ("bitmap", "checker"), "Texture.type")
 TEX_FILTER = Group("MLT_FILTER_", ("bilinear", "nearest"), "Texture.filter")
 WRAP = Group("MLT_WRAP_", ("repeat", "clamp", "mirror"), "Texture.wrap")

@@ -124,8 +124,10 @@ TEXTURE = Struct("Texture", [
 LIGHT = Struct("Light", [
     _u("type"), _u("prim"), _u("env_w"), _u("env_h"), _u("env_tex"), _u("env_cdf"),
     _f("radiance", 3), _f("pos", 3), _f("area"), _f("scale"),
-    _f("to_local", 9), _f("_pad"),
-], "area (triangle or sphere), point, constant, envmap; to_local: world->envmap rotation")
+    _f("to_local", 9), _f("cutoff"),
+], "area (triangle or sphere), point, spot, directional, constant, envmap; to_local: world->local rotation "
+   "(envmap; spot: local +z the axis; directional: local +z the direction of travel); spot: cutoff angle "
+   "(radians) and scale = 1 / (cutoff - beam width), the falloff's slope")
 
 PATH_VERTEX = Struct("PathVertexStore", [
     _f("p", 3), _f("ng", 3), _f("ns", 3), _f("wi", 3), _f("beta", 3),

@@ -1,4 +1,4 @@
-"""``<emitter>``: area (nested in a shape), point, constant and envmap."""
+"""``<emitter>``: area (nested in a shape), point, spot, constant and envmap."""
 from __future__ import annotations
 
 import numpy as np
@@ -25,7 +25,7 @@ def build_radiance_emitter(ld, node, p):
     return e
 
 
-# registered in the order errors list the types: area, point, constant, envmap
+# registered in the order errors list the types: area, point, spot, constant, envmap
 builder("emitter", "area", props=("radiance", "sampling_weight"))(build_radiance_emitter)
 
 
@@ -44,6 +44,31 @@ def build_point(ld, node, p):
     e.intensity, e.position = intensity, pos
     if M is not None:
         e.to_world = M
+    return e
+
+
+@builder("emitter", "spot", props=("intensity", "cutoff_angle", "beam_width", "to_world", "sampling_weight"))
+def build_spot(ld, node, p):
+    """Mitsuba 3's spot: at the origin of ``to_world``, lighting along its +z axis, full
+    intensity within ``beam_width`` (default 3/4 of ``cutoff_angle``, default 20 degrees),
+    falling linearly in the angle to 0 at the cutoff. A beam wider than the cutoff is the
+    cutoff (noted, as Mitsuba 3 warns)."""
+    e = _emitter(node, p)
+    e.intensity = p.color("intensity", 1.0)
+    e.cutoff_angle = p.float("cutoff_angle", e.cutoff_angle, positive=True)
+    if not e.cutoff_angle < 180.0:
+        raise scene_error(p.node_of("cutoff_angle"), f"{node.what}: cutoff_angle must be < 180 degrees, "
+                                                     f"got {e.cutoff_angle:g}")
+    e.beam_width = p.float("beam_width", 0.75 * e.cutoff_angle, minimum=0.0)
+    if e.beam_width > e.cutoff_angle:
+        ld.ignored(p.node_of("beam_width"), f"{node.what}: beam_width {e.beam_width:g} > cutoff_angle "
+                                            f"{e.cutoff_angle:g}: the beam is the cutoff")
+        e.beam_width = e.cutoff_angle
+    M = p.transform("to_world")
+    p.check()
+    if M is not None:
+        e.to_world = M
+    e.position = S.transform_points(e.to_world, np.zeros(3))
     return e
 
 

@@ -40,7 +40,7 @@ UNSUPPORTED_TYPES: Dict[str, Tuple[str, ...]] = {
     "phase": ("isotropic", "hg", "rayleigh", "sggx", "blendphase", "tabphase"),
     "volume": ("gridvolume", "constvolume"),
     "bsdf": ("thindielectric", "roughdielectric", "roughplastic", "principled"),
-    "emitter": ("spot", "directional"),
+    "emitter": ("directional",),
     "sensor": ("orthographic",),
     # Mitsuba 3's, then Mitsuba 0.6's and other renderers' (a file may still name them)
     "integrator": ("volpath", "volpathmis", "prbvolpath", "direct", "ptracer", "aov", "moment", "prb",

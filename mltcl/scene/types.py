@@ -89,10 +89,12 @@ class Bsdf:
 # ----------------------------------------------------------------------------- emitters
 @dataclass
 class Emitter:
-    """kind: 'area' | 'point' | 'constant' | 'envmap'.
+    """kind: 'area' | 'point' | 'spot' | 'constant' | 'envmap'.
 
     area:     radiance (3,) (attached to exactly one shape, which points back at it)
     point:    intensity (3,), position (3,)
+    spot:     intensity (3,), position (3,), to_world (its axis: local +z), cutoff_angle and
+              beam_width (degrees)
     constant: radiance (3,)
     envmap:   data float32 (H, W, 3) linear lat-long (Mitsuba convention), scale, to_world 4x4
     """
@@ -103,6 +105,8 @@ class Emitter:
     data: Optional[np.ndarray] = None
     scale: float = 1.0
     to_world: np.ndarray = field(default_factory=lambda: np.eye(4))
+    cutoff_angle: float = 20.0
+    beam_width: float = 15.0
     sampling_weight: float = 1.0     # relative probability of being picked by light sampling
     loc: Loc = field(default_factory=Loc)
 

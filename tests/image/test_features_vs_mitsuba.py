@@ -14,6 +14,8 @@ llvm_ad_rgb, 8192 spp; see the README there). Mitsuba is not needed at run time.
   film_tent             tent rfilter (radius 1.5), fov_axis x, 96x64, matrix + scale
   film_gauss            gaussian rfilter (stddev 0.6), fov_axis diagonal, 64x96, matrix
   nearclip_spherelight  near_clip removing an occluder, area emitter on a sphere
+  spot_shapes           spot (cutoff/beam, a wavelength:value intensity), cylinder,
+                        serialized mesh (shape_index), area light with sampling_weight
 
 Per scene: the image mean must be within max(4 SE, 0.5%) and 2% of the reference (SE of the
 mean from the per-pixel spread, RMS(x - ref) / sqrt(n_pixels) / mean(ref)); every 4x4 tile
@@ -46,6 +48,7 @@ MI_RELMSE = {
     "film_tent": 0.00013,
     "film_gauss": 0.00017,
     "nearclip_spherelight": 0.00056,
+    "spot_shapes": 0.01281,
 }
 RELMSE_FACTOR = 1.5
 # constant: mltcl's relMSE is consistently ~1.45-1.55x Mitsuba's (at 128 and 256 spp, with

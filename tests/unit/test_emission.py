@@ -89,3 +89,27 @@ def test_emission_densities(device, name):
         cen = np.asarray(s["center"], np.float64)
         sel = types == LIGHT["sphere"]
         np.testing.assert_allclose(np.linalg.norm(p[sel] - cen, axis=1), float(s["radius"]), rtol=1e-5)
+
+
+def test_spot_emission(device):
+    """A spot's rays fill its cutoff cone uniformly (E[1/pdf_dir] = P(spot) x its solid
+    angle), the densities agree with the queries, and the intensity follows Mitsuba 3's
+    falloff: 1 within the beam width, linear in the angle down to 0 at the cutoff."""
+    ps, world, o = _sample(device, os.path.join(FEATURES, "spot_shapes.xml"))
+    d, lum, pdf_pos, pdf_dir = o[:, 6:9], o[:, 9], o[:, 10], o[:, 11]
+    li = o[:, 12].astype(np.int64)
+    spot = ps.lights["type"][li] == LIGHT["spot"]
+    k = int(np.nonzero(ps.lights["type"] == LIGHT["spot"])[0][0])
+    L = ps.lights[k]
+    pmf = float(np.diff(ps.light_cdf.astype(np.float64))[k])
+    cutoff, beam = np.radians(35.0), np.radians(20.0)
+    assert float(L["cutoff"]) == pytest.approx(cutoff) and 1 / float(L["scale"]) == pytest.approx(cutoff - beam)
+    np.testing.assert_allclose(pdf_pos[spot], pmf, rtol=1e-6)
+    np.testing.assert_allclose(o[spot, 15], pdf_dir[spot], rtol=2e-5)
+    assert np.mean(np.where(spot, 1 / pdf_dir, 0)) == pytest.approx(pmf * 2 * np.pi * (1 - np.cos(cutoff)), rel=0.01)
+    axis = np.asarray(L["to_local"], np.float64).reshape(3, 3)[2]
+    theta = np.arccos(np.clip(d[spot] @ axis, -1, 1))
+    assert theta.max() < cutoff * (1 + 1e-4)
+    i_lum = float(np.asarray(L["radiance"], np.float64) @ [0.212671, 0.715160, 0.072169])
+    falloff = np.clip((cutoff - theta) / (cutoff - beam), 0, 1)
+    np.testing.assert_allclose(lum[spot], i_lum * falloff, rtol=1e-3, atol=1e-4 * i_lum)

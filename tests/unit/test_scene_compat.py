@@ -440,3 +440,19 @@ def test_sampling_weight_leaves_the_image_unbiased(tmp_path):
             means[integ, w] = float(np.mean(img))
     for integ in ("path", "bdpt"):
         assert means[integ, 20] == pytest.approx(means[integ, 1], rel=0.02), means
+
+
+def test_spot_properties(tmp_path):
+    path, _ = _write(tmp_path, """
+    <emitter type="spot"><transform name="to_world"><translate x="1" y="2" z="3"/></transform></emitter>
+    <emitter type="spot"><float name="cutoff_angle" value="30"/>
+        <float name="beam_width" value="40"/></emitter>""")
+    sc = load_scene(path)
+    a, b = sc.emitters
+    assert (a.cutoff_angle, a.beam_width) == (20.0, 15.0)        # Mitsuba 3's defaults: 20, 3/4 of it
+    np.testing.assert_array_equal(a.position, (1, 2, 3))
+    np.testing.assert_array_equal(a.intensity, (1, 1, 1))
+    assert (b.cutoff_angle, b.beam_width) == (30.0, 30.0)        # a beam wider than the cutoff is the cutoff
+    assert any("beam_width 40 > cutoff_angle 30" in n for n in sc.ignored)
+    _error(tmp_path, '<emitter type="spot">\n<float name="cutoff_angle" value="180"/>\n</emitter>',
+           "cutoff_angle", "must be < 180 degrees")

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Generate the small assets of the feature scenes (run once; outputs are committed):
 tex.png (8x8 sRGB colour ramp), env.exr (64x32 lat-long sky with a smooth sun blob),
-quad.obj (a bent 2x2 quad strip with uvs and normals)."""
+quad.obj (a bent 2x2 quad strip with uvs and normals), wedge.serialized (below)."""
 import os
 import numpy as np
 import OpenImageIO as oiio
@@ -44,3 +44,15 @@ for i in range(3):
     a, b, c, d = 2 * i + 1, 2 * i + 3, 2 * i + 4, 2 * i + 2
     lines.append(f"f {a}/{a}/1 {b}/{b}/1 {c}/{c}/1 {d}/{d}/1")
 open(os.path.join(HERE, "quad.obj"), "w").write("\n".join(lines) + "\n")
+
+# wedge.serialized: two meshes (Mitsuba's serialized format, tests/unit/serialized_writer.py):
+# 0 a unit quad with normals and uvs, 1 a wedge (a triangular prism, float64, no normals:
+# they are recomputed); the scenes use shape_index 1
+import sys  # noqa: E402
+sys.path.insert(0, os.path.join(HERE, "..", "..", "..", "unit"))
+from serialized_writer import write_serialized  # noqa: E402
+quad = dict(v=[[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], f=[[0, 1, 2], [2, 3, 0]], n=[[0, 0, 1]] * 4,
+            uv=[[0, 0], [1, 0], [1, 1], [0, 1]], name="quad")
+wv = [[-0.5, 0, -0.4], [0.5, 0, -0.4], [0, 0.7, -0.4], [-0.5, 0, 0.4], [0.5, 0, 0.4], [0, 0.7, 0.4]]
+wf = [[0, 2, 1], [3, 4, 5], [0, 1, 4], [0, 4, 3], [1, 2, 5], [1, 5, 4], [2, 0, 3], [2, 3, 5]]
+write_serialized(os.path.join(HERE, "wedge.serialized"), [quad, dict(v=wv, f=wf, double=True, name="wedge")])
