@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 from scipy import constants
 
-from ..imageio import srgb_to_linear
+from ..tonemap import srgb_to_linear
 from .nodes import scene_error
 from .values import parse_float, parse_floats, required_attr
 
