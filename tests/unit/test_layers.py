@@ -26,6 +26,8 @@ import pytest
 
 import mltcl
 from mltcl.integrators import registry
+from mltcl.scene import integrator_settings
+from mltcl.scene.types import RenderDefaults
 
 PACKAGE = Path(mltcl.__file__).resolve().parent
 
@@ -243,3 +245,13 @@ def test_the_walker_and_the_cycle_finder():
     assert _cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
     assert _cycles({"a": {"b"}, "b": set(), "c": {"a", "b"}}) == []
     assert _layer("mltcl.integrators.registry") > _layer("mltcl.scene.types")
+
+
+def test_the_scene_layer_reads_the_registry_settings():
+    """The table the registry hands the scene layer is the registry's, live."""
+    assert integrator_settings.types() == tuple(registry.INTEGRATORS)
+    assert RenderDefaults(integrator="mmlt").setting("p_large") == registry.MMLT.setting("p_large").default != \
+        registry.PSSMLT.setting("p_large").default
+    assert RenderDefaults(integrator="not-declared").rr_depth == registry.PATH.setting("rr_depth").default
+    assert [s.name for s in integrator_settings.xml_settings("bdpt")] == \
+        [s.name for s in registry.BDPT.settings if s.xml]
