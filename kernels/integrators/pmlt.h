@@ -9,7 +9,7 @@
  * primary-sample measure's L(u) du of the other integrators.
  *
  * Specular (delta) vertices: a vertex whose scattering event is a delta lobe has
- * z.delta = 1; its fs is the lobe's coefficient (pmlt_delta_eval) and its sampling density
+ * z.delta = 1; its fs is the lobe's coefficient (scene/bsdf.h bsdf_delta_eval) and its sampling density
  * the lobe's discrete probability, so the deltas of f and of every density cancel in the
  * acceptance ratio (Veach 1997, sec. 8.3.2, 10.3.5). A connection (an edge not made by
  * tracing a sampled direction) can never touch a delta vertex.
@@ -123,28 +123,6 @@ MLT_INLINE int pmlt_reflects(const PathVertex* v, float3 w_a, float3 w_b)
     return (mlt_dot(w_a, v->ng) > 0.0f) == (mlt_dot(w_b, v->ng) > 0.0f);
 }
 
-/* A delta lobe of the BSDF at local directions wi (toward the camera side) -> wo: the lobe
- * (reflection or refraction) the geometry names, its coefficient fs |cos_o| (the sampler's
- * radiance weight times its probability) and the densities of picking it from wi and from wo.
- * 0 when no delta lobe maps wi to wo.
- * Both densities are in the measure of the camera side's delta, the one the coefficient is
- * in: sampled from wi the lobe's probability; sampled from wo (a light subpath, importance
- * transport) the lobe's probability in the light side's delta, which a refraction from IOR
- * eta_c (wi's side) to eta_l maps to the camera side's by (eta_c / eta_l)^2 = 1 / bs.eta^2 (the
- * radiance weight's eta^2, which importance transport drops: bsdf.h bsdf_sample_mode). Without
- * it a path that crosses an interface an odd number of times on its light side (an emitter
- * inside glass) gets a light-side density 2.25x too high against BDPT's (ior 1.5). */
-MLT_INLINE float3 pmlt_delta_eval(const SceneData* sc, __global const Material* m, float2 uv, float3 wi, float3 wo,
-                                  float* p_fwd, float* p_rev)
-{
-    *p_fwd = *p_rev = 0.0f;
-    BsdfSample bs = bsdf_delta_lobe(sc, m, uv, wi, wo);
-    if (!(bs.pdf_w > 0.0f)) return (float3)(0.0f);
-    *p_fwd = bs.pdf_w;
-    *p_rev = bsdf_delta_pdf(sc, m, uv, wo, wi) / (bs.eta * bs.eta);
-    return bs.weight * bs.pdf_w;
-}
-
 /* fs |ns . w_l| at surface vertex v between the directions toward the camera side (w_c)
  * and the light side (w_l), with the densities of sampling w_l from w_c (*p_cl) and w_c
  * from w_l (*p_lc); delta vertices by their lobe. */
@@ -153,10 +131,8 @@ MLT_INLINE float3 pmlt_scatter(const SceneData* sc, const PathVertex* v, float3 
     Frame fr = frame_from_normal(v->ns);
     float3 lc = frame_to_local(&fr, w_c), ll = frame_to_local(&fr, w_l);
     __global const Material* m = &sc->materials[v->material];
-    if (v->delta) return pmlt_delta_eval(sc, m, v->uv, lc, ll, p_cl, p_lc);
-    float3 f = bsdf_eval(sc, m, v->uv, lc, ll, p_cl);
-    bsdf_eval(sc, m, v->uv, ll, lc, p_lc);
-    return f;
+    if (v->delta) return bsdf_delta_eval(sc, m, v->uv, lc, ll, p_cl, p_lc);
+    return bsdf_eval_bidir(sc, m, v->uv, lc, ll, MLT_TRANSPORT_RADIANCE, p_cl, p_lc);
 }
 
 /* ---------------------------------------------------------------- evaluation
@@ -202,7 +178,7 @@ MLT_INLINE int pmlt_eval(const SceneData* sc, float4 world, float short_edge, fl
         float pdf_w;
         Le = infinite_eval(sc, e->light, e->ng, &pdf_w);
     } else if (!e->on_surface) {
-        Le = garr3(sc->lights[e->light].radiance);           /* a point light's intensity */
+        Le = point_intensity(&sc->lights[e->light], vertex_dir(e, &z[n - 2u]));   /* a point or spot light's */
         pc[n - 1u] = 0.0f;                                     /* no ray hits a point */
     } else {
         Le = mlt_dot(e->ng, vertex_dir(e, &z[n - 2u])) > 0.0f ? garr3(sc->lights[e->light].radiance) : (float3)(0.0f);
@@ -267,8 +243,10 @@ MLT_INLINE int pmlt_scatter_dir(const SceneData* sc, PathVertex* v, float3 w_fro
 }
 
 /* The ray an emitter vertex sends along a sampled direction (area: cosine about n_e;
- * point: uniform; infinite: a point on the disk facing the scene, world.w its radius). */
-MLT_INLINE int pmlt_emit_dir(const PathVertex* e, float4 world, float2 u, PathVertex* origin, float3* d)
+ * point: uniform, spot: its cone (emission.h); infinite: a point on the disk facing the
+ * scene, world.w its radius). */
+MLT_INLINE int pmlt_emit_dir(const SceneData* sc, const PathVertex* e, float4 world, float2 u, PathVertex* origin,
+                             float3* d)
 {
     *origin = *e;
     if (e->infinite) {
@@ -279,7 +257,7 @@ MLT_INLINE int pmlt_emit_dir(const PathVertex* e, float4 world, float2 u, PathVe
         *d = -e->ng;
         return 1;
     }
-    if (!e->on_surface) { *d = sample_uniform_sphere(u); return 1; }
+    if (!e->on_surface) { *d = point_light_sample_dir(&sc->lights[e->light], u); return 1; }
     Frame fr = frame_from_normal(e->ng);
     float3 dl = sample_cosine_hemisphere(u);
     if (!(dl.z > 0.0f)) return 0;
@@ -465,7 +443,7 @@ MLT_INLINE int pmlt_bidir(const SceneData* sc, float4 world, float time, const P
         float3 dir;
         if (from->type == VTX_LIGHT) {
             PathVertex origin;
-            if (!pmlt_emit_dir(from, world, (float2)(PMLT_UV(g, 1), PMLT_UV(g, 2)), &origin, &dir)) return 0;
+            if (!pmlt_emit_dir(sc, from, world, (float2)(PMLT_UV(g, 1), PMLT_UV(g, 2)), &origin, &dir)) return 0;
             if (!pmlt_trace(sc, &origin, dir, t_y, 0, &y[i])) return 0;
         } else {
             if (!pmlt_scatter_dir(sc, from, vertex_dir(from, &y[i + 2]), PMLT_UV(g, 0),

@@ -8,8 +8,10 @@ from dataclasses import dataclass, field
 from typing import Callable, Dict, Optional
 
 import numpy as np
+import pyopencl as cl
 
 from mltcl.errors import DeviceError, MltclError, ParameterError
+from mltcl.integrators import registry
 from mltcl.notebook import ResultDisplay
 
 # kernels every integrator program is assembled from (one program per integrator entry file)
@@ -32,7 +34,6 @@ def begin(spec, settings):
     """What every run function does first: the settings checked against the integrator's
     declaration (mltcl/integrators/registry.py) and the budget; returns (max_depth, rr_depth,
     seed) as the kernels take them."""
-    from mltcl.integrators import registry
     registry.checked(spec, settings)
     check_budget(settings.spp, settings.time)
     max_depth, rr_depth = registry.depth(settings)
@@ -111,7 +112,6 @@ def keep_partial(result: RenderResult, budget: Budget):
     mltcl.signals.stop_on_signals) marks the result interrupted, and an
     error after some work was done is stored in result.error instead of raised, so the
     caller still writes what was rendered (and then reports the error)."""
-    import pyopencl as cl
     try:
         yield
     except KeyboardInterrupt as e:
