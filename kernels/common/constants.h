@@ -82,31 +82,26 @@
 #define PSS_VERTEX_BASE 5u
 #define PSS_VERTEX_DIMS 7u
 
-/* per-chain counters, MLT_NCOUNT of them per chain */
-#define MLT_COUNT_PROPOSED_LARGE      0u
-#define MLT_COUNT_ACCEPTED_LARGE      1u
-#define MLT_COUNT_PROPOSED_SMALL      2u
-#define MLT_COUNT_ACCEPTED_SMALL      3u
-#define MLT_COUNT_ZERO_PROPOSALS      4u
-#define MLT_COUNT_NONFINITE_PROPOSALS 5u
+/* per chain and kind: counter MLT_CSTRIDE * kind + MLT_COUNT_* (not_applicable: the kind does not apply or made no state; zero: f(y) = 0, the non-finite ones too; nonfinite: f(y) was not finite) */
+#define MLT_COUNT_PROPOSED       0u
+#define MLT_COUNT_ACCEPTED       1u
+#define MLT_COUNT_NOT_APPLICABLE 2u
+#define MLT_COUNT_ZERO           3u
+#define MLT_COUNT_NONFINITE      4u
 
-/* counters per chain */
-#define MLT_NCOUNT 6u
+/* counters per kind, the most kinds a plug-in declares, counters per chain */
+#define MLT_CSTRIDE   5u
+#define MLT_MAX_KINDS 3u
+#define MLT_NCOUNT    15u
+
+/* mutation kinds of the primary-sample plug-in (kernels/mlt/primary_sample.h) */
+#define PSS_KIND_SMALL 0u
+#define PSS_KIND_LARGE 1u
 
 /* mutation kinds of path-space MLT */
 #define PMLT_KIND_BIDIR   0u
 #define PMLT_KIND_LENS    1u
 #define PMLT_KIND_CAUSTIC 2u
-
-/* per chain and kind: counter PMLT_CSTRIDE * kind + PMLT_COUNT_* (invalid: no path could be made or the kind does not apply; zero: f(y) = 0) */
-#define PMLT_COUNT_PROPOSED 0u
-#define PMLT_COUNT_ACCEPTED 1u
-#define PMLT_COUNT_INVALID  2u
-#define PMLT_COUNT_ZERO     3u
-
-/* counters per kind, counters per chain */
-#define PMLT_CSTRIDE 4u
-#define PMLT_NCOUNT  12u
 
 /* random dims of one mutation (rng(key, chain, iteration, dim)); generated vertex g reads VERTEX_BASE + VERTEX_DIMS g + (0 lobe, 1-2 direction or point, 3 light selection) */
 #define PMLT_DIM_KIND        0u

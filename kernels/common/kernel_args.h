@@ -89,9 +89,9 @@
     MLT_MMLT_TARGET_PARAMS, uint key, uint chain_offset, uint n_chains, uint aos, \
     __global uint* verts, __global uint* chain_n, __global float* chain_time, \
     __global float* chain_log_I, __global float* chain_film, __global const float* importance, \
-    uint max_vertices, float b, uint iter_base, uint n_iter, float p_lens, float p_caustic, \
-    float lens_r1, float lens_r2, float caustic_t1, float caustic_t2, __global float* rec, \
-    __global uint* counters, __global float* len_weight
+    uint max_vertices, __global const float* chain_norm, uint iter_base, uint n_iter, \
+    float p_lens, float p_caustic, float lens_r1, float lens_r2, float caustic_t1, \
+    float caustic_t2, __global float* rec, __global uint* counters, __global float* len_weight
 
 #define MLT_KARGS_toy1d_quadrature \
     uint bins, uint n_sub, __global float* out

@@ -1,13 +1,18 @@
-/* Path-space MLT (integrators/pmlt.h): chains over path vertices. The program also holds
- * MMLT's engine kernels (integrators/mmlt.cl): the bootstrap is MMLT's (bootstrap sample i a
- * BDPT strategy of path length depth_lo + i mod n_depths, its weight n_strat w C), and a
- * chain starts from the path of the strategy its bootstrap sample drew (pmlt_init).
+/* Path-space MLT (integrators/pmlt.h): the path-space plug-in of the Metropolis engine
+ * (mlt/engine.h), chains over path vertices. The bootstrap is MMLT's (integrators/mmlt.h:
+ * bootstrap sample i a BDPT strategy of path length depth_lo + i mod n_depths, its weight
+ * n_strat w C), and a chain starts from the path of the strategy its bootstrap sample drew
+ * (pmlt_init).
  *
  * Chain state (per chain c): PMLT_MAX_V path vertices (integrators/path_vertex.h, slot
  * c * PMLT_MAX_V + i, vertex-major on CPUs (aos = 1), word-major on GPUs), the vertex count,
  * the time, log I and the film position. */
-#include "integrators/mmlt.cl"
+#include "integrators/mmlt.h"
 #include "integrators/pmlt.h"
+
+/* the kernels' parameters start with MMLT's target (MLT_MMLT_TARGET_PARAMS) */
+#define MLT_TARGET_SETUP MMLT_SETUP
+#define MLT_TARGET_TAG(i) MMLT_TAG(i)
 
 #define PMLT_SLOT_BASE(aos, c, i, n_chains) ((aos) ? ((size_t)(c) * PMLT_MAX_V + (i)) * MLT_PATH_VERTEX_WORDS \
                                                    : (size_t)(c) * PMLT_MAX_V + (i))
@@ -193,90 +198,93 @@ __kernel MLT_KERNEL_HINT void pmlt_init(MLT_KARGS_pmlt_init)
     vstore2(film, c, chain_film);
 }
 
-/* Advance every chain n_iter mutations (kinds picked with probabilities p_lens, p_caustic, the rest bidirectional), with
- * expected-value splats as the engine's (integrators/mlt_engine.h): mass = b w f / I, I = g Y(f) (pmlt_log_target).
- * Records: 2 n_iter + 1 slots per chain. A chain without a path (n < 3) records nothing. */
-__kernel MLT_KERNEL_HINT void pmlt_run(MLT_KARGS_pmlt_run)
-{
-    uint c = get_global_id(0);
-    if (c >= n_chains) return;
-    MLT_TARGET_SETUP
-    uint chain = chain_offset + c;
-    __global float* my_rec = splat_chain_records(rec, c, n_iter);
-    int nx = (int)chain_n[c];
-    if (nx < 3) return;
-    PathVertex x[PMLT_MAX_V], y[PMLT_MAX_V];
-    float pcx[PMLT_MAX_V], plx[PMLT_MAX_V], pcy[PMLT_MAX_V], ply[PMLT_MAX_V];
-    pmlt_load(verts, aos, c, n_chains, x, nx);
-    float time = chain_time[c];
-    LogRgb fx;
-    float2 film_x = (float2)(0.0f);
-    float g_x = 1.0f, g_y = 1.0f;
-    float log_Ix = pmlt_eval(&sc, world, short_edge, time, x, nx, &fx, &film_x, pcx, plx)
-                 ? pmlt_log_target(&sc, importance, &fx, film_x, &g_x) : PMLT_NEG_INF;
-    float3 col_x = log_Ix > PMLT_NEG_INF ? fx.c / (luminance(fx.c) * g_x) : (float3)(0.0f);
-    uint cnt[PMLT_NCOUNT];
-    for (uint q = 0u; q < PMLT_NCOUNT; ++q) cnt[q] = counters[PMLT_NCOUNT * c + q];
-    int max_v = min((int)max_vertices, (int)PMLT_MAX_V);
-    float w_cur = 0.0f;
-    float len_w[PMLT_MAX_V + 1];      /* recorded weight per vertex count (b_k / b in equilibrium) */
-    __global float* my_len_w = len_weight + (size_t)(PMLT_MAX_V + 1) * c;
-    for (int q = 0; q <= PMLT_MAX_V; ++q) len_w[q] = my_len_w[q];
+/* ---------------------------------------------------------------- the plug-in
+ * A chain's state: its path (n vertices, the time), the vertices' camera- and light-side
+ * densities and g at its pixel; a proposal's also what its ratio needs (pmlt_propose).
+ * Kinds PMLT_KIND_* with probabilities (the rest, p_lens, p_caustic); the target I = g Y(f)
+ * is held as log I (pmlt_log_target), eval's colour is f / I: mass = b w f / I. A chain
+ * without a path (n < 3) records nothing. */
+typedef struct {
+    PathVertex z[PMLT_MAX_V];
+    float pc[PMLT_MAX_V], pl[PMLT_MAX_V];
+    int n;
+    float time, g;
+    int4 desc;
+    int j;
+} PathState;
 
-    uint kinds_x = pmlt_kinds_applying(&sc, x, nx);
-    float norm_x = pmlt_kind_norm(kinds_x, p_lens, p_caustic);
-    for (uint step = 0u; step < n_iter; ++step) {
-        uint it = iter_base + step;
-        float u_kind = PMLT_U(PMLT_DIM_KIND);
-        uint kind = norm_x > 0.0f ? pmlt_pick_kind(kinds_x, p_lens, p_caustic, norm_x, u_kind)
-                  : u_kind < p_lens ? PMLT_KIND_LENS : u_kind < p_lens + p_caustic ? PMLT_KIND_CAUSTIC : PMLT_KIND_BIDIR;
-        cnt[PMLT_CSTRIDE * kind + PMLT_COUNT_PROPOSED] += 1u;
-        int ny, j;
-        int4 desc;
-        float time_y;
-        int made = pmlt_propose(&sc, world, time, x, nx, film_x, kind, max_v, lens_r1, lens_r2, caustic_t1, caustic_t2,
-                                key, chain, it, y, &ny, &desc, &j, &time_y);
-        float a = 0.0f, log_Iy = PMLT_NEG_INF, norm_y = norm_x;
-        uint kinds_y = kinds_x;
-        LogRgb fy;
-        float2 film_y = (float2)(0.0f);
-        if (!made) {
-            cnt[PMLT_CSTRIDE * kind + PMLT_COUNT_INVALID] += 1u;
-        } else {
-            if (pmlt_eval(&sc, world, short_edge, time_y, y, ny, &fy, &film_y, pcy, ply))
-                log_Iy = pmlt_log_target(&sc, importance, &fy, film_y, &g_y);
-            if (log_Iy == PMLT_NEG_INF) {
-                cnt[PMLT_CSTRIDE * kind + PMLT_COUNT_ZERO] += 1u;
-            } else {
-                float log_t = pmlt_proposal_log_t(&sc, kind, x, nx, pcx, plx, y, ny, pcy, ply, desc, j, max_v);
-                kinds_y = pmlt_kinds_applying(&sc, y, ny);
-                norm_y = pmlt_kind_norm(kinds_y, p_lens, p_caustic);
-                log_t += log(norm_x) - log(norm_y);             /* the kinds' selection (pmlt.h) */
-                float log_r = log_Iy - log_Ix + log_t;
-                a = log_Ix == PMLT_NEG_INF ? 1.0f : log_r >= 0.0f ? 1.0f : isnan(log_r) ? 0.0f : exp(log_r);
-            }
-        }
-        w_cur += 1.0f - a;
-        len_w[nx] += 1.0f - a;
-        len_w[ny] += a;
-        if (a > 0.0f && rng_float(key, chain, it, MLT_DIM_ACCEPT) < a) {
-            if (w_cur > 0.0f && log_Ix > PMLT_NEG_INF) splat_write(my_rec, 2u * step, film_x, col_x * (b * w_cur));
-            for (int q = 0; q < ny; ++q) x[q] = y[q];
-            for (int q = 0; q < ny; ++q) { pcx[q] = pcy[q]; plx[q] = ply[q]; }
-            nx = ny; time = time_y; fx = fy; log_Ix = log_Iy; film_x = film_y; g_x = g_y; norm_x = norm_y; kinds_x = kinds_y;
-            col_x = fx.c / (luminance(fx.c) * g_x);
-            w_cur = a;
-            cnt[PMLT_CSTRIDE * kind + PMLT_COUNT_ACCEPTED] += 1u;
-        } else if (a > 0.0f) {
-            splat_write(my_rec, 2u * step + 1u, film_y, fy.c / (luminance(fy.c) * g_y) * (b * a));
-        }
-    }
-    if (w_cur > 0.0f && log_Ix > PMLT_NEG_INF) splat_write(my_rec, 2u * n_iter, film_x, col_x * (b * w_cur));
-    pmlt_store(verts, aos, c, n_chains, x, nx);
-    chain_n[c] = (uint)nx;
-    chain_time[c] = time;
-    chain_log_I[c] = log_Ix;
-    vstore2(film_x, c, chain_film);
-    for (uint q = 0u; q < PMLT_NCOUNT; ++q) counters[PMLT_NCOUNT * c + q] = cnt[q];
-    for (int q = 0; q <= PMLT_MAX_V; ++q) my_len_w[q] = len_w[q];
+/* log I of x (PMLT_NEG_INF: f = 0), its colour f / I and film position; x's densities and g. */
+MLT_INLINE float path_state_eval(const SceneData* sc, float4 world, float short_edge, __global const float* importance,
+                                 PathState* x, float3* col, float2* film)
+{
+    LogRgb f;
+    float v = pmlt_eval(sc, world, short_edge, x->time, x->z, x->n, &f, film, x->pc, x->pl)
+            ? pmlt_log_target(sc, importance, &f, *film, &x->g) : PMLT_NEG_INF;
+    *col = v > PMLT_NEG_INF ? f.c / (luminance(f.c) * x->g) : (float3)(0.0f);
+    return v;
+}
+
+MLT_INLINE int path_state_load(const SceneData* sc, float4 world, float short_edge, __global const float* importance,
+                               __global const uint* verts, __global const uint* chain_n,
+                               __global const float* chain_time, uint aos, uint c, uint n_chains, PathState* x,
+                               float* v, float3* col, float2* film)
+{
+    x->n = (int)chain_n[c];
+    if (x->n < 3) return 0;
+    pmlt_load(verts, aos, c, n_chains, x->z, x->n);
+    x->time = chain_time[c];
+    x->g = 1.0f;
+    *film = (float2)(0.0f);
+    *v = path_state_eval(sc, world, short_edge, importance, x, col, film);
+    return 1;
+}
+
+MLT_INLINE void path_state_commit(PathState* x, const PathState* y)
+{
+    for (int q = 0; q < y->n; ++q) x->z[q] = y->z[q];
+    for (int q = 0; q < y->n; ++q) { x->pc[q] = y->pc[q]; x->pl[q] = y->pl[q]; }
+    x->n = y->n; x->time = y->time; x->g = y->g;
+}
+
+#define MLT_PLUGIN_RUN pmlt_run
+#define MLT_PLUGIN_RUN_KARGS MLT_KARGS_pmlt_run
+#define MLT_PLUGIN_SETUP MLT_TARGET_SETUP \
+    int max_v = min((int)max_vertices, (int)PMLT_MAX_V); \
+    float len_w[PMLT_MAX_V + 1];      /* recorded weight per vertex count (b_k / b in equilibrium) */ \
+    __global float* my_len_w = len_weight + (size_t)(PMLT_MAX_V + 1) * c; \
+    for (int q = 0; q <= PMLT_MAX_V; ++q) len_w[q] = my_len_w[q];
+#define MLT_PLUGIN_KINDS 3u
+#define MLT_PLUGIN_KIND_P(p) \
+    ((p)[PMLT_KIND_BIDIR] = 0.0f, (p)[PMLT_KIND_LENS] = p_lens, (p)[PMLT_KIND_CAUSTIC] = p_caustic)
+#define MLT_PLUGIN_DIM_KIND PMLT_DIM_KIND
+#define MLT_PLUGIN_LOG_TARGET 1
+#define MLT_STATE PathState
+#define MLT_PROPOSAL PathState
+#define MLT_PLUGIN_LOAD(x, v, col, film) \
+    path_state_load(&sc, world, short_edge, importance, verts, chain_n, chain_time, aos, c, n_chains, (x), (v), \
+                    (col), (film))
+#define MLT_PLUGIN_STORE(x, v, col, film) \
+    { pmlt_store(verts, aos, c, n_chains, (x)->z, (x)->n); chain_n[c] = (uint)(x)->n; chain_time[c] = (x)->time; \
+      chain_log_I[c] = (v); vstore2((film), c, chain_film); }
+#define MLT_PLUGIN_APPLIES(x) pmlt_kinds_applying(&sc, (x)->z, (x)->n)
+#define MLT_PLUGIN_PROPOSE(x, film, kind, y) \
+    pmlt_propose(&sc, world, (x)->time, (x)->z, (x)->n, (film), (kind), max_v, lens_r1, lens_r2, caustic_t1, \
+                 caustic_t2, key, chain, it, (y)->z, &(y)->n, &(y)->desc, &(y)->j, &(y)->time)
+#define MLT_PLUGIN_EVAL(x, y, col, film, bad) path_state_eval(&sc, world, short_edge, importance, (y), (col), (film))
+#define MLT_PLUGIN_LOG_T(kind, x, y) \
+    pmlt_proposal_log_t(&sc, (kind), (x)->z, (x)->n, (x)->pc, (x)->pl, (y)->z, (y)->n, (y)->pc, (y)->pl, (y)->desc, \
+                        (y)->j, max_v)
+#define MLT_PLUGIN_COMMIT(x, y) path_state_commit((x), (y))
+#define MLT_PLUGIN_WEIGH(x, y, a) { len_w[(x)->n] += 1.0f - (a); len_w[(y)->n] += (a); }
+#define MLT_PLUGIN_FINISH for (int q = 0; q <= PMLT_MAX_V; ++q) my_len_w[q] = len_w[q];
+
+#include "mlt/engine.h"
+
+/* norm(x) of the kinds that apply (pmlt_kinds_applying), with probabilities p_lens,
+ * p_caustic and the rest bidirectional (mlt/engine.h mlt_kind_norm). */
+MLT_INLINE float pmlt_kind_norm(uint kinds, float p_lens, float p_caustic)
+{
+    float p[3];
+    p[PMLT_KIND_BIDIR] = 0.0f; p[PMLT_KIND_LENS] = p_lens; p[PMLT_KIND_CAUSTIC] = p_caustic;
+    return mlt_kind_norm(kinds, p, 3u);
 }

@@ -547,10 +547,8 @@ MLT_INLINE float3 pmlt_turn(float3 w, float t1, float t2, float u_theta, float u
 /* ---------------------------------------------------------------- the kinds
  * A chain picks among the kinds that apply to its path: bidirectional always, the lens
  * perturbation where the first non-specular vertex after the lens is connectible or the
- * emitter, the caustic perturbation on E D S+ (D | L). Kind k is picked with probability
- * p_k / norm(x), norm(x) the sum of p over the kinds that apply, so T(x -> y) carries
- * 1 / norm(x) and the ratio log norm(x) - log norm(y) (no proposal is spent on a kind that
- * cannot apply: slit's caustic proposals were 98% of that). */
+ * emitter, the caustic perturbation on E D S+ (D | L). The engine (mlt/engine.h) picks
+ * among them in proportion to their p and carries the ratio of the choices into a. */
 /* The first vertex from `from` on that is not a delta event, or the emitter (nx - 1). */
 MLT_INLINE int pmlt_next_non_delta(const PathVertex* x, int nx, int from)
 {
@@ -577,28 +575,6 @@ MLT_INLINE uint pmlt_kinds_applying(const SceneData* sc, const PathVertex* x, in
 {
     return (pmlt_lens_applies(sc, x, nx) ? 1u << PMLT_KIND_LENS : 0u)
          | (pmlt_caustic_applies(sc, x, nx) ? 1u << PMLT_KIND_CAUSTIC : 0u);
-}
-
-/* norm(x) of the kinds that apply (pmlt_kinds_applying). */
-MLT_INLINE float pmlt_kind_norm(uint kinds, float p_lens, float p_caustic)
-{
-    return mlt_fmax(1.0f - p_lens - p_caustic, 0.0f) + ((kinds >> PMLT_KIND_LENS) & 1u ? p_lens : 0.0f)
-         + ((kinds >> PMLT_KIND_CAUSTIC) & 1u ? p_caustic : 0.0f);
-}
-
-/* The kind u in [0, 1) picks among those that apply (norm = pmlt_kind_norm(kinds) > 0). */
-MLT_INLINE uint pmlt_pick_kind(uint kinds, float p_lens, float p_caustic, float norm, float u)
-{
-    float t = u * norm;
-    int lens = (kinds >> PMLT_KIND_LENS) & 1u, caustic = (kinds >> PMLT_KIND_CAUSTIC) & 1u;
-    if (lens && p_lens > 0.0f) {
-        if (t < p_lens) return PMLT_KIND_LENS;
-        t -= p_lens;
-    }
-    if (caustic && p_caustic > 0.0f && (t < p_caustic || !(1.0f - p_lens - p_caustic > 0.0f)))
-        return PMLT_KIND_CAUSTIC;
-    if (!(1.0f - p_lens - p_caustic > 0.0f) && lens && p_lens > 0.0f) return PMLT_KIND_LENS;   /* round-off */
-    return PMLT_KIND_BIDIR;
 }
 
 /* Lens perturbation of x = E S* D ..., with Veach's multi-chain extension (thesis sec.
@@ -680,7 +656,8 @@ MLT_INLINE int pmlt_caustic(const SceneData* sc, float time, const PathVertex* x
 }
 
 /* ---------------------------------------------------------------- one proposal
- * y from x by mutation `kind` (pmlt_run's and tests/statistical/test_pmlt_balance.py's):
+ * y from x by mutation `kind` (the path-space plug-in's propose, pmlt.cl, and
+ * tests/statistical/test_pmlt_balance.py's):
  * its vertex count and time, and what its ratio needs (*desc: the bidirectional mutation's
  * (a, b, m, delta); *j: the perturbation's last retraced vertex). 0: no path was made. */
 MLT_INLINE int pmlt_propose(const SceneData* sc, float4 world, float time, const PathVertex* x, int nx, float2 film_x,
@@ -693,8 +670,8 @@ MLT_INLINE int pmlt_propose(const SceneData* sc, float4 world, float time, const
     return pmlt_caustic(sc, time, x, nx, t1, t2, key, chain, it, y, j);
 }
 
-/* log T(y -> x) - log T(x -> y) of a proposal pmlt_propose made (the kinds' selection
- * apart: pmlt_kind_norm). */
+/* log T(y -> x) - log T(x -> y) of a proposal pmlt_propose made (the kinds' choice apart:
+ * the engine's). */
 MLT_INLINE float pmlt_proposal_log_t(const SceneData* sc, uint kind, const PathVertex* x, int nx, const float* pcx,
                                      const float* plx, const PathVertex* y, int ny, const float* pcy, const float* ply,
                                      int4 desc, int j, int max_v)

@@ -24,4 +24,4 @@
 #define MLT_TARGET_EVAL(ps, film, tag) \
     path_sample(&sc, (ps), (float2)(0.0f, 0.0f), film_scale, max_depth, rr_depth, 0.0f, (film))
 
-#include "integrators/mlt_engine.h"
+#include "mlt/primary_sample.h"

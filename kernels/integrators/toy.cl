@@ -1,4 +1,4 @@
-/* Toy integrands through the same Metropolis engine (mlt_engine.h), no scene:
+/* Toy integrands through the same Metropolis engine (mlt/engine.h, mlt/primary_sample.h), no scene:
  *   MLT_TOY_1D:    state x = u[0] in [0,1), f(x) = MLT_TOY_EXPR_1D(x); film position (x W, 0.5)
  *   MLT_TOY_IMAGE: state (u, v, t) = (u[0] W, u[1] H, u[2]), L = MLT_TOY_EXPR(x, y, t)
  * The expressions come from the host as a generated prefix (mltcl/toy.py). */
@@ -65,4 +65,4 @@ __kernel MLT_KERNEL_HINT void toy_quadrature(MLT_KARGS_toy_quadrature)
 #define MLT_TARGET_SETUP
 #define MLT_TARGET_EVAL(ps, film, tag) toy_eval((ps), toy_w, toy_h, (film))
 
-#include "integrators/mlt_engine.h"
+#include "mlt/primary_sample.h"

@@ -20,6 +20,7 @@
  *     proposal fails later: the film distance of the retraced first vertex (lens), the turn
  *     angle of the first retraced ray (caustic; lens turns), the description (bidir).
  * The host (tests/statistical/test_pmlt_balance.py) does the comparisons in float64. */
+#include "integrators/mmlt.cl"      /* the bootstrap (mlt_bootstrap) and layout the host uses */
 #include "integrators/pmlt.cl"
 
 #define BAL_NOUT 40u

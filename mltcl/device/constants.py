@@ -153,19 +153,19 @@ PSS_VERTEX = Group("PSS_V_", ("light_sel", "light_u", "light_v", "lobe", "bsdf_u
 PSS_LAYOUT = Group("PSS_", {"vertex_base": len(PSS_CAMERA), "vertex_dims": len(PSS_VERTEX)},
                    "where the per-bounce coordinates start, and how many each bounce has")
 
-# ---- Metropolis engine (mltcl/integrators/mlt_engine.py <-> kernels/integrators/mlt_engine.h)
-MLT_COUNT = Group("MLT_COUNT_", ("proposed_large", "accepted_large", "proposed_small", "accepted_small",
-                                 "zero_proposals", "nonfinite_proposals"),
-                  "per-chain counters, MLT_NCOUNT of them per chain")
-MLT_NCOUNT = Group("MLT_", {"ncount": len(MLT_COUNT)}, "counters per chain")
-
-# ---- path-space MLT (mltcl/integrators/pmlt.py <-> kernels/integrators/pmlt.h, pmlt.cl)
+# ---- Metropolis engine (mltcl/integrators/mlt_engine.py <-> kernels/mlt/engine.h): one counter
+# table for every plug-in, per chain and mutation kind
+MLT_COUNT = Group("MLT_COUNT_", ("proposed", "accepted", "not_applicable", "zero", "nonfinite"),
+                  "per chain and kind: counter MLT_CSTRIDE * kind + MLT_COUNT_* (not_applicable: the kind "
+                  "does not apply or made no state; zero: f(y) = 0, the non-finite ones too; nonfinite: f(y) "
+                  "was not finite)")
+MLT_COUNTERS = Group("MLT_", {"cstride": len(MLT_COUNT), "max_kinds": 3, "ncount": 3 * len(MLT_COUNT)},
+                     "counters per kind, the most kinds a plug-in declares, counters per chain")
+# kind 0 of every plug-in is "the rest": probability 1 - the others', it always applies
+PSS_KIND = Group("PSS_KIND_", ("small", "large"),
+                 "mutation kinds of the primary-sample plug-in (kernels/mlt/primary_sample.h)")
 PMLT_KIND = Group("PMLT_KIND_", ("bidir", "lens", "caustic"), "mutation kinds of path-space MLT")
-PMLT_COUNT = Group("PMLT_COUNT_", ("proposed", "accepted", "invalid", "zero"),
-                   "per chain and kind: counter PMLT_CSTRIDE * kind + PMLT_COUNT_* (invalid: no path could be "
-                   "made or the kind does not apply; zero: f(y) = 0)")
-PMLT_SIZES = Group("PMLT_", {"cstride": len(PMLT_COUNT), "ncount": len(PMLT_COUNT) * len(PMLT_KIND)},
-                   "counters per kind, counters per chain")
+# ---- path-space MLT (mltcl/integrators/pmlt.py <-> kernels/integrators/pmlt.h, pmlt.cl)
 PMLT_DIM = Group("PMLT_DIM_", {"kind": 0, "del": 1, "add": 2, "split": 3, "lens_u": 4, "lens_v": 5, "film_x": 6,
                                "film_y": 7, "perturb_r": 8, "perturb_phi": 9, "time": 10, "vertex_base": 16,
                                "vertex_dims": 4},
@@ -188,8 +188,8 @@ AOV_PIXEL = Group("MLT_AOV_", ("albedo_r", "albedo_g", "albedo_b", "normal_x", "
 AOV_NFLOATS = Group("MLT_AOV_", {"nfloats": len(AOV_PIXEL)}, "floats per pixel of the AOV kernel")
 
 GROUPS = [NULL, PRIM_FLAGS, BSDF, MAT_FLAGS, MICROFACET, TRANSPORT, LIGHT, TEX, TEX_FILTER, WRAP, RNG_PURPOSE,
-          ENGINE_DIM, PSS_CAMERA, PSS_VERTEX, PSS_LAYOUT, MLT_COUNT, MLT_NCOUNT, PMLT_KIND, PMLT_COUNT,
-          PMLT_SIZES, PMLT_DIM, PMLT_CHECK.offsets, SPLAT.offsets, AOV_PIXEL,
+          ENGINE_DIM, PSS_CAMERA, PSS_VERTEX, PSS_LAYOUT, MLT_COUNT, MLT_COUNTERS, PSS_KIND, PMLT_KIND,
+          PMLT_DIM, PMLT_CHECK.offsets, SPLAT.offsets, AOV_PIXEL,
           AOV_NFLOATS]
 
 RECORDS = (PMLT_CHECK, SPLAT)

@@ -250,7 +250,8 @@ AOV_FIRST_HIT = Kernel(name="aov_first_hit", items=(
     SCENE, scalar("seed"), scalar("spp"),
     outbuf("out", doc="MLT_AOV_NFLOATS per pixel: albedo rgb, shading normal xyz, depth (means over spp)")))
 
-# ---- Metropolis engine (mltcl/integrators/mlt_engine.py <-> kernels/integrators/mlt_engine.h)
+# ---- Metropolis engine, primary-sample plug-in (mltcl/integrators/mlt_engine.py <->
+# kernels/mlt/engine.h, kernels/mlt/primary_sample.h)
 TARGET = Slot("target", "MLT_TARGET_PARAMS")
 MLT_BOOTSTRAP = Kernel(name="mlt_bootstrap", items=(
     TARGET, scalar("key"), scalar("index_base"), scalar("n"), outbuf("out_I"),
@@ -278,8 +279,8 @@ MMLT_TARGET = Params("target", "MLT_MMLT_TARGET_PARAMS",
                             scalar("short_edge", "float", doc="mlt: d0 of the chains' weight h of a path with a "
                                                               "short edge (bdpt.h path_short_edge_h; 0: h = 1)")),
                      doc="multiplexed MLT over BDPT (integrators/mmlt.cl)")
-# path-space MLT (mltcl/integrators/pmlt.py <-> kernels/integrators/pmlt.cl); its program also
-# holds MMLT's engine kernels (the bootstrap)
+# path-space MLT (mltcl/integrators/pmlt.py <-> kernels/integrators/pmlt.cl, the engine's
+# path-space plug-in); its bootstrap is MMLT's (integrators/mmlt.h)
 _PMLT_STATE = (scalar("n_chains"), scalar("aos"),
                outbuf("verts", "uint", doc="PMLT_MAX_V path vertices (PathVertexStore) per chain"),
                outbuf("chain_n", "uint", doc="vertices of each chain's path"), outbuf("chain_time"),
@@ -294,12 +295,12 @@ PMLT_INIT = Kernel(name="pmlt_init", items=(MMLT_TARGET, scalar("key"), inbuf("b
 PMLT_RUN = Kernel(name="pmlt_run", items=(
     MMLT_TARGET, scalar("key"), scalar("chain_offset")) + _PMLT_STATE + (_PMLT_IMPORTANCE,) + (
     scalar("max_vertices", doc="longest path (vertices) a mutation may make"),
-    scalar("b", "float", doc="the normalisation: mass = b w f / I(f)"),
+    inbuf("chain_norm", doc="per chain (b, scale): mass = b w f / I(f)"),
     scalar("iter_base"), scalar("n_iter"),
     scalar("p_lens", "float"), scalar("p_caustic", "float", doc="the rest: bidirectional"),
     scalar("lens_r1", "float", doc="film perturbation radii (pixels)"), scalar("lens_r2", "float"),
     scalar("caustic_t1", "float", doc="caustic perturbation angles (radians)"), scalar("caustic_t2", "float"),
-    outbuf("rec"), outbuf("counters", "uint", doc="PMLT_NCOUNT per chain"),
+    outbuf("rec"), outbuf("counters", "uint", doc="MLT_NCOUNT per chain (kind x MLT_COUNT_*)"),
     outbuf("len_weight", doc="PMLT_MAX_V + 1 per chain: the recorded weight of the states with n vertices")))
 MMLT_LAYOUT = Kernel(name="mmlt_layout", items=(outbuf("out", "uint", doc="dims, film_x, strategy"),))
 MMLT_READS_OF = Kernel(name="mmlt_reads_of", items=(
@@ -392,8 +393,7 @@ PROGRAMS = (
             defines=(("MLT_BDPT_MAX_DEPTH", 4),)),
     Program("integrators/pssmlt.cl", ENGINE_KERNELS, PSSMLT_TARGET),
     Program("integrators/mmlt.cl", ENGINE_KERNELS + MMLT_KERNELS, MMLT_TARGET, (("MLT_BDPT_MAX_DEPTH", 4),)),
-    Program("integrators/pmlt.cl", ENGINE_KERNELS + MMLT_KERNELS + (PMLT_CHECK, PMLT_INIT, PMLT_RUN), MMLT_TARGET,
-            (("MLT_BDPT_MAX_DEPTH", 4),)),
+    Program("integrators/pmlt.cl", (PMLT_CHECK, PMLT_INIT, PMLT_RUN), MMLT_TARGET, (("MLT_BDPT_MAX_DEPTH", 4),)),
     Program("integrators/aov.cl", (AOV_FIRST_HIT,)),
     Program("integrators/toy.cl", ENGINE_KERNELS + (TOY1D_QUADRATURE,), TOY_TARGET, (("MLT_TOY_1D", 1),)),
     Program("integrators/toy.cl", ENGINE_KERNELS + (TOY_QUADRATURE,), TOY_TARGET, (("MLT_TOY_IMAGE", 1),)),

@@ -63,6 +63,13 @@ def kernels_dir() -> Path:
 
 _INCLUDE_RE = re.compile(r'^\s*#\s*include\s*"([^"]+)"')
 _PRAGMA_ONCE_RE = re.compile(r"^\s*#\s*pragma\s+once\b")
+#: a file holding this line is inlined at every include, not once (a template such as
+#: kernels/mlt/engine.h, which makes one kernel per plug-in that includes it)
+_PRAGMA_EACH_RE = re.compile(r"^\s*#\s*pragma\s+mltcl_each_include\b")
+
+
+def _each_include(path: Path) -> bool:
+    return any(_PRAGMA_EACH_RE.match(line) for line in path.read_text(encoding="utf-8").splitlines())
 
 
 def _rel_name(path: Path, root: Path) -> str:
@@ -77,8 +84,8 @@ def assemble(entry_files: Sequence[str] | str, prefix: str = "",
     """One source string from ``entry_files`` (relative to the kernels dir).
 
     ``#include "rel/path.h"`` is resolved relative to the kernels dir (falling back
-    to the including file's folder), inlined once, and surrounded by ``#line``
-    markers. ``#include <...>`` is left alone. ``prefix`` comes first, as
+    to the including file's folder), inlined once (at every include if the file holds
+    ``#pragma mltcl_each_include``), and surrounded by ``#line`` markers. ``#include <...>`` is left alone. ``prefix`` comes first, as
     ``<generated>``.
     """
     if isinstance(entry_files, (str, os.PathLike)):
@@ -99,14 +106,14 @@ def assemble(entry_files: Sequence[str] | str, prefix: str = "",
         for lineno, line in enumerate(lines, start=1):
             m = _INCLUDE_RE.match(line)
             if m is None:
-                out.append("\n" if _PRAGMA_ONCE_RE.match(line) else line + "\n")
+                out.append("\n" if _PRAGMA_ONCE_RE.match(line) or _PRAGMA_EACH_RE.match(line) else line + "\n")
                 continue
             target = _resolve_include(m.group(1), path, base)
             if target is None:
                 raise KernelBuildError(
                     f'{name}:{lineno}: included file "{m.group(1)}" not found '
                     f"(searched {base} and {path.parent})")
-            if target in seen:
+            if target in seen and not _each_include(target):
                 out.append("\n")  # keep line numbering
                 continue
             seen.add(target)

@@ -1,4 +1,5 @@
-"""Host side of the Metropolis engine (kernels/integrators/mlt_engine.h): bootstrap,
+"""Host side of the Metropolis engine's primary-sample chains (kernels/mlt/engine.h,
+kernels/mlt/primary_sample.h): bootstrap,
 start-state resampling, chain launches, splat records and counters. Used by PSSMLT and by
 the toy integrands (mltcl.toy), which differ only in the target compiled into the program.
 
@@ -14,12 +15,31 @@ from typing import Optional
 import numpy as np
 import pyopencl as cl
 
-from mltcl.device.constants import MLT_COUNT, NULL, RNG_PURPOSE, SPLAT
+from mltcl.device.constants import MLT_COUNT, MLT_COUNTERS, NULL, PSS_KIND, RNG_PURPOSE, SPLAT
 from mltcl.device.kernel_args import MLT_BOOTSTRAP, MLT_INIT_CHAINS, MLT_RUN, Bound
 from mltcl.errors import BootstrapError, ParameterError
 
-NCOUNT = len(MLT_COUNT)         # MLT_NCOUNT
-COUNT_NAMES = MLT_COUNT.names   # in counter order (MLT_COUNT_*)
+NCOUNT = MLT_COUNTERS["ncount"]     # MLT_NCOUNT counters per chain: kind x MLT_COUNT_*
+#: the primary-sample chains' summed counters as reported (PSS_KIND large/small x MLT_COUNT)
+COUNT_NAMES = ("proposed_large", "accepted_large", "proposed_small", "accepted_small", "zero_proposals",
+               "nonfinite_proposals")
+
+
+def count_table(counts: np.ndarray) -> np.ndarray:
+    """(..., MLT_MAX_KINDS, len(MLT_COUNT)) view of counters laid out MLT_CSTRIDE * kind + MLT_COUNT_*
+    (last axis NCOUNT)."""
+    c = np.asarray(counts)
+    return c.reshape(c.shape[:-1] + (MLT_COUNTERS["max_kinds"], MLT_COUNTERS["cstride"]))
+
+
+def pss_counts(counts: np.ndarray) -> dict:
+    """COUNT_NAMES of the primary-sample plug-in's summed counters (NCOUNT)."""
+    t = count_table(counts)
+    large, small = t[PSS_KIND["large"]], t[PSS_KIND["small"]]
+    return {"proposed_large": int(large[MLT_COUNT["proposed"]]), "accepted_large": int(large[MLT_COUNT["accepted"]]),
+            "proposed_small": int(small[MLT_COUNT["proposed"]]), "accepted_small": int(small[MLT_COUNT["accepted"]]),
+            "zero_proposals": int(t[:, MLT_COUNT["zero"]].sum()),
+            "nonfinite_proposals": int(t[:, MLT_COUNT["nonfinite"]].sum())}
 
 
 def _u32_key(seed: int, purpose: int) -> int:
@@ -62,7 +82,7 @@ class EngineStats:
 
     def as_dict(self):
         c = self.counts
-        d = {name: int(c[MLT_COUNT[name]]) for name in COUNT_NAMES}
+        d = pss_counts(c)
         pl, al = d["proposed_large"], d["accepted_large"]
         ps, as_ = d["proposed_small"], d["accepted_small"]
         d["acceptance_large"] = float(al / pl) if pl else None
@@ -315,7 +335,7 @@ class MltEngine:
         of the PSS): (estimate, number of samples)."""
         bs = self.bootstrap_result
         self.counters()
-        n_large = int(self.stats.counts[MLT_COUNT["proposed_large"]])
+        n_large = pss_counts(self.stats.counts)["proposed_large"]
         total = float(bs.I.astype(np.float64).sum()) + self.large_sum
         return total / (bs.n + n_large), bs.n + n_large
 
@@ -324,7 +344,7 @@ class MltEngine:
         return self.stats.counts
 
     def chain_counters(self) -> np.ndarray:
-        """(n_chains, NCOUNT) int64: each chain's MLT_COUNT_* counters."""
+        """(n_chains, NCOUNT) int64: each chain's counters (count_table)."""
         c = np.empty(NCOUNT * self.n_chains, np.uint32)
         cl.enqueue_copy(self.dev.queue, c, self.cnt_buf).wait()
         return c.reshape(self.n_chains, NCOUNT).astype(np.int64)

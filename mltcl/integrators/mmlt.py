@@ -34,13 +34,13 @@ import numpy as np
 import pyopencl as cl
 
 from mltcl.checkpoint import ChainCheckpoints
-from mltcl.device.constants import MLT_COUNT, NULL
+from mltcl.device.constants import NULL
 from mltcl.device.kernel_args import MMLT_INIT_CHAINS, MMLT_LAYOUT, MMLT_POOL, MMLT_TARGET
 from mltcl.errors import BootstrapError, ParameterError
 from mltcl.integrators import registry
 from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
 from mltcl.integrators.bdpt import UNBOUNDED_CAP, length_means, world_sphere
-from mltcl.integrators.mlt_engine import (RNG_BOOTSTRAP, Bootstrap, MltEngine, _u32_key, chain_film_budget,
+from mltcl.integrators.mlt_engine import (RNG_BOOTSTRAP, Bootstrap, MltEngine, _u32_key, chain_film_budget, pss_counts,
                                          kept_starts, run_chains, systematic_resample)
 from mltcl.integrators.pssmlt import chain_engine, chain_job, default_chains, pss_steps, summary as pssmlt_summary
 
@@ -582,8 +582,8 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
         c = counts[sel].sum(0)
         b_pool, se_pool = norm.b_pool[k]
         n_k = int(np.count_nonzero(pool.tag == k))
-        pl, al = int(c[MLT_COUNT["proposed_large"]]), int(c[MLT_COUNT["accepted_large"]])
-        psm, asm = int(c[MLT_COUNT["proposed_small"]]), int(c[MLT_COUNT["accepted_small"]])
+        cd = pss_counts(c)
+        pl, al, psm, asm = (cd[n] for n in ("proposed_large", "accepted_large", "proposed_small", "accepted_small"))
         per_depth.append({"depth": k, "b": norm.b[k], "b_se": norm.b_se[k], "b_bdpt": norm.b_bdpt[k],
                           "b_bdpt_se": norm.b_bdpt_se[k], "b_bootstrap": b_pool,
                           "b_bootstrap_se": se_pool, "bootstrap_samples": n_k,

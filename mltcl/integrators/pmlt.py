@@ -38,22 +38,22 @@ import numpy as np
 import pyopencl as cl
 
 from mltcl.checkpoint import ChainCheckpoints
-from mltcl.device.constants import PMLT_CHECK as CHECK, PMLT_COUNT, PMLT_KIND, SPLAT
+from mltcl.device.constants import MLT_COUNT, PMLT_CHECK as CHECK, PMLT_KIND, SPLAT
 from mltcl.device.kernel_args import MMLT_TARGET, PMLT_CHECK, PMLT_INIT, PMLT_RUN
 from mltcl.errors import BootstrapError, ParameterError
 from mltcl.integrators import registry
 from mltcl.integrators.importance import importance
 from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
 from mltcl.integrators.bdpt import UNBOUNDED_CAP, length_means, world_sphere
-from mltcl.integrators.mlt_engine import (RNG_BOOTSTRAP, RNG_CHAIN, EngineStats, _u32_key, chain_film_budget,
-                                          read_state_buffers, run_chains, systematic_resample)
+from mltcl.integrators.mlt_engine import (NCOUNT, RNG_BOOTSTRAP, RNG_CHAIN, EngineStats, _u32_key,
+                                          chain_film_budget, count_table, read_state_buffers, run_chains,
+                                          systematic_resample)
 from mltcl.integrators.mmlt import (NORM_SAMPLES, NORM_TIME_SHARE, NORM_TIME_SHARE_MAX,
                                     norm_max_samples)
 from mltcl.integrators.pssmlt import chain_job, default_chains
 
 ENTRY = "integrators/pmlt.cl"
 PATH_VERTEX_WORDS = 24          # MLT_PATH_VERTEX_WORDS (mltcl/device/layout.py PATH_VERTEX)
-NCOUNT = len(PMLT_COUNT) * len(PMLT_KIND)
 
 #: settings (declared in mltcl/integrators/registry.py MLT)
 MltSettings = registry.MLT.settings_class()
@@ -106,6 +106,8 @@ class PathChains:
         self.chain_film = device.empty(8 * nc)
         self.counters = device.buffer(np.zeros(NCOUNT * nc, np.uint32), writable=True)
         self.len_weight = device.buffer(np.zeros((self.max_v + 1) * nc, np.float32), writable=True)
+        self.norm_buf = device.empty(8 * nc)
+        self._norm_b = None         # the b in norm_buf
         self.key = _u32_key(seed, RNG_CHAIN)
         self.iteration = 0
         self.b = 0.0
@@ -178,9 +180,13 @@ class PathChains:
         floats = SPLAT.floats * (2 * n_iter + 1) * nc
         if floats > self.rec_cap:
             self.rec_buf, self.rec_cap = self.dev.empty(4 * floats), floats
+        if self._norm_b != self.b:
+            norm = np.tile(np.array([self.b, 1.0], np.float32), nc)
+            cl.enqueue_copy(self.dev.queue, self.norm_buf, norm).wait()
+            self._norm_b = self.b
         t0 = _time.perf_counter()
         self.dev.launch(self._k_run, nc, *PMLT_RUN.bind(
-            target=self.target, key=self.key, chain_offset=0, max_vertices=self.max_v, b=self.b,
+            target=self.target, key=self.key, chain_offset=0, max_vertices=self.max_v, chain_norm=self.norm_buf,
             iter_base=self.iteration, n_iter=n_iter, rec=self.rec_buf, counters=self.counters,
             len_weight=self.len_weight, importance=self.g_buf,
             **self.kinds, **self._state_args()))
@@ -206,10 +212,10 @@ class PathChains:
         return share, se
 
     def chain_counters(self) -> np.ndarray:
-        """(n_chains, kinds, PMLT_COUNT) int64."""
+        """(n_chains, MLT_MAX_KINDS, MLT_COUNT) int64 (kinds PMLT_KIND_*)."""
         c = np.empty(NCOUNT * self.n_chains, np.uint32)
         cl.enqueue_copy(self.dev.queue, c, self.counters).wait()
-        return c.reshape(self.n_chains, len(PMLT_KIND), len(PMLT_COUNT)).astype(np.int64)
+        return count_table(c.reshape(self.n_chains, NCOUNT)).astype(np.int64)
 
     def state(self) -> dict:
         out = read_state_buffers(self)
@@ -560,7 +566,7 @@ def _stats(settings, seed, n_chains, n_boot, chains, b_k, b_se, depths, failures
     if chains is not None:
         c = chains.chain_counters().sum(0)
         for kind in PMLT_KIND.names:
-            row = {name: int(c[PMLT_KIND[kind], PMLT_COUNT[name]]) for name in PMLT_COUNT.names}
+            row = {name: int(c[PMLT_KIND[kind], MLT_COUNT[name]]) for name in MLT_COUNT.names}
             row["acceptance"] = row["accepted"] / row["proposed"] if row["proposed"] else None
             kinds[kind] = row
         mutations = chains.stats.mutations
@@ -583,7 +589,7 @@ def summary(st: dict) -> str:
         if row["proposed"]:
             acc = row["acceptance"]
             lines.append(f"  {kind:8s}: {row['proposed']} proposed, {100 * acc:4.1f}% accepted, "
-                         f"{100 * row['invalid'] / row['proposed']:4.1f}% not applicable or no path, "
+                         f"{100 * row['not_applicable'] / row['proposed']:4.1f}% not applicable or no path, "
                          f"{100 * row['zero'] / row['proposed']:4.1f}% f = 0")
     ac = st.get("autocorrelation")
     if ac:

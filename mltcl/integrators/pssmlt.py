@@ -14,12 +14,12 @@ from typing import Optional
 import numpy as np
 
 from mltcl.checkpoint import ChainCheckpoints
-from mltcl.device.constants import MLT_COUNT, PSS_CAMERA, PSS_LAYOUT
+from mltcl.device.constants import PSS_CAMERA, PSS_LAYOUT
 from mltcl.device.kernel_args import PSSMLT_TARGET
 from mltcl.errors import ParameterError
 from mltcl.integrators import registry
 from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
-from mltcl.integrators.mlt_engine import NCOUNT, MltEngine, chain_film_budget, run_chains
+from mltcl.integrators.mlt_engine import NCOUNT, MltEngine, chain_film_budget, pss_counts, run_chains
 from mltcl.integrators.path import film_padding
 
 ENTRY = "integrators/pssmlt.cl"
@@ -189,8 +189,7 @@ def _launch_record(eng, boot, film, n_pixels: int, seconds: float, launch_rate: 
     # spread gives the standard error of b from n_b of them
     sd = boot.b_se * np.sqrt(boot.n)
     rec = {"seconds": seconds, "mutations": int(eng.stats.mutations), "mutations_per_s": launch_rate,
-           **{k: int(c[MLT_COUNT[k]]) for k in ("proposed_large", "accepted_large", "proposed_small",
-                                               "accepted_small")},
+           **{k: v for k, v in pss_counts(c).items() if k.startswith(("proposed", "accepted"))},
            "b": b, "b_se": float(sd / np.sqrt(n_b)), "b_samples": int(n_b)}
     if reference is not None:
         b_img = boot.b if mis else b

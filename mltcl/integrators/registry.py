@@ -28,7 +28,7 @@ from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Seque
 
 import numpy as np
 
-from mltcl.device.constants import MLT_COUNT
+from mltcl.integrators.mlt_engine import COUNT_NAMES as PSS_COUNT_NAMES
 from mltcl.errors import ParameterError
 from mltcl.integrators.importance import TARGETS
 
@@ -259,7 +259,7 @@ _MLT_STATS = (
     Stat("b_samples", "samples behind b"), Stat("bootstrap_seconds", "bootstrap wall time"),
     Stat("p_large", "large-step probability"), Stat("mis", "large-step MIS on"),
     Stat("pss_dims", "stored primary-sample dimensions per chain"),
-    *(Stat(n, f"summed chain counter MLT_COUNT_{n.upper()}") for n in MLT_COUNT.names),
+    *(Stat(n, f"summed chain counter {n} (mltcl/integrators/mlt_engine.py pss_counts)") for n in PSS_COUNT_NAMES),
     Stat("acceptance_large", "acceptance rate of large steps"),
     Stat("acceptance_small", "acceptance rate of small steps"), Stat("acceptance", "overall acceptance"),
     Stat("zero_fraction", "fraction of zero proposals"), Stat("mutations", "mutations executed"),

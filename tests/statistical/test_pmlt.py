@@ -224,7 +224,7 @@ def test_mlt_statistics_in_header_and_json(device, tmp_path):
     assert [d["depth"] for d in st["depths"]] == [2, 3, 4, 5]
     assert set(st["mutation_kinds"]) == {"bidir", "lens", "caustic"}
     for row in st["mutation_kinds"].values():
-        assert set(row) == {"proposed", "accepted", "invalid", "zero", "acceptance"}
+        assert set(row) == {"proposed", "accepted", "not_applicable", "zero", "nonfinite", "acceptance"}
         assert row["accepted"] <= row["proposed"]
     assert sum(r["proposed"] for r in st["mutation_kinds"].values()) == st["mutations"] == 2 * 16 * 16
     meta = read_image_with_meta(str(out))[1]

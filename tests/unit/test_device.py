@@ -175,6 +175,16 @@ def test_assemble_inlines_once_with_line_markers():
     assert not any(re.match(r'\s*#\s*include\s*"', ln) for ln in lines)
 
 
+def test_assemble_inlines_a_template_at_every_include(tmp_path):
+    (tmp_path / "tmpl.h").write_text("#pragma mltcl_each_include\nKERNEL(NAME)\n#undef NAME\n")
+    (tmp_path / "once.h").write_text("int once;\n")
+    (tmp_path / "entry.cl").write_text('#define NAME a\n#include "tmpl.h"\n#include "once.h"\n'
+                                       '#define NAME b\n#include "tmpl.h"\n#include "once.h"\n')
+    src = prog.assemble(["entry.cl"], root=tmp_path)
+    assert src.count("KERNEL(NAME)") == 2 and src.count("int once;") == 1
+    assert "mltcl_each_include" not in src
+
+
 def test_assemble_line_numbers_are_exact():
     """Every source line maps back to (file, line) through the #line markers."""
     src = prog.assemble([f"{PROBE}/add.cl"])

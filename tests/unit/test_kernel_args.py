@@ -20,9 +20,18 @@ def test_kernels_use_their_declared_parameter_list():
     root = Path(find_kernels_dir())
     declared = {k.name for k in K.KERNELS}
     seen, bad = set(), []
-    for path in sorted(root.glob("integrators/*")) + sorted(root.glob("accel/*.cl")) + sorted(root.glob("tests/*.cl")):
-        for m in re.finditer(r"__kernel\s+(?:MLT_KERNEL_HINT\s+)?void\s+(\w+)\s*\(([^)]*)\)", path.read_text(encoding="utf-8")):
-            name, params = m.group(1), m.group(2).strip()
+    for path in (sorted(root.glob("integrators/*")) + sorted(root.glob("mlt/*")) + sorted(root.glob("accel/*.cl"))
+                 + sorted(root.glob("tests/*.cl"))):
+        text = path.read_text(encoding="utf-8")
+        kernels = [(m.group(1), m.group(2).strip())
+                   for m in re.finditer(r"__kernel\s+(?:MLT_KERNEL_HINT\s+)?void\s+(\w+)\s*\(([^)]*)\)", text)]
+        # a plug-in of the Metropolis engine names the engine's run kernel (kernels/mlt/engine.h)
+        run = re.search(r"#define MLT_PLUGIN_RUN (\w+)\s*\n#define MLT_PLUGIN_RUN_KARGS (\w+)", text)
+        if run:
+            kernels.append(run.groups())
+        for name, params in kernels:
+            if name == "MLT_PLUGIN_RUN":
+                continue
             seen.add(name)
             if name not in declared:
                 bad.append(f"{path.name}: kernel {name} is not declared in mltcl/device/kernel_args.py")
