@@ -18,11 +18,10 @@ import pyopencl as cl
 from mltcl.device.constants import MLT_COUNT, MLT_COUNTERS, NULL, PSS_KIND, RNG_PURPOSE, SPLAT
 from mltcl.device.kernel_args import MLT_BOOTSTRAP, MLT_INIT_CHAINS, MLT_RUN, Bound
 from mltcl.errors import BootstrapError, ParameterError
+from mltcl.integrators.registry import PSS_COUNT_NAMES
 
 NCOUNT = MLT_COUNTERS["ncount"]     # MLT_NCOUNT counters per chain: kind x MLT_COUNT_*
-#: the primary-sample chains' summed counters as reported (PSS_KIND large/small x MLT_COUNT)
-COUNT_NAMES = ("proposed_large", "accepted_large", "proposed_small", "accepted_small", "zero_proposals",
-               "nonfinite_proposals")
+COUNT_NAMES = PSS_COUNT_NAMES       # the primary-sample chains' summed counters as reported (pss_counts)
 
 
 def count_table(counts: np.ndarray) -> np.ndarray:

@@ -36,16 +36,35 @@ _BUILDERS: Dict[Tuple[str, str], Builder] = {}
 # Mitsuba plugin types known not to be supported: the dict form still recognises their
 # tag (so its error says "unsupported bsdf type" rather than "unknown plugin type").
 UNSUPPORTED_TYPES: Dict[str, Tuple[str, ...]] = {
-    "bsdf": ("thindielectric", "roughdielectric", "roughplastic", "principled"),
+    "medium": ("homogeneous", "heterogeneous"),
+    "phase": ("isotropic", "hg", "rayleigh", "sggx", "blendphase", "tabphase"),
+    "volume": ("gridvolume", "constvolume"),
+    "bsdf": ("principled", "principledthin", "hair", "measured", "pplastic", "polarizer", "retarder",
+             "circular", "null"),
     "emitter": ("spot", "directional"),
     "sensor": ("orthographic",),
-    "integrator": ("volpath", "direct", "ptracer", "aov"),
+    # Mitsuba 3's, then Mitsuba 0.6's and other renderers' (a file may still name them)
+    "integrator": ("volpath", "volpathmis", "prbvolpath", "direct", "ptracer", "aov", "moment", "prb",
+                   "prb_basic", "direct_projective", "prb_projective", "stokes", "depth",
+                   "sppm", "ppm", "photonmapper", "vpl", "ao", "erpt", "adaptive", "irrcache",
+                   "multichannel", "field", "vcm", "guided", "guided_path"),
 }
 # ... and what the error adds for some of them
 _UNSUPPORTED_HINTS = {
-    ("bsdf", "thindielectric"): "thindielectric is not supported",
-    ("integrator", "volpath"): "volumetric path tracing is not supported",
+    ("integrator", "volpath"): "media are not supported",
+    ("integrator", "volpathmis"): "media are not supported",
+    ("integrator", "prbvolpath"): "media are not supported",
+    ("shape", "hair"): "hair is not supported",
+    ("shape", "bsplinecurve"): "curves are not supported",
+    ("shape", "linearcurve"): "curves are not supported",
+    ("shape", "shapegroup"): "instancing is not supported",
+    ("shape", "instance"): "instancing is not supported",
 }
+#: elements of whole features mltcl does not have: what an error says wherever they appear
+UNSUPPORTED_ELEMENTS = {"medium": "media are not supported", "phase": "media are not supported",
+                        "volume": "media (volume grids) are not supported"}
+# ... and for every unsupported type of some tags
+_TAG_HINTS = {"integrator": "; or choose one: --integrator NAME, render(..., integrator=NAME)"}
 
 
 def builder(tag: str, *types: str, props=(), nested=()):
@@ -100,7 +119,8 @@ def plugin_type(node: Node) -> str:
     if t not in allowed:
         hint = _UNSUPPORTED_HINTS.get((node.tag, t))
         extra = f" ({hint})" if hint else ""
-        raise scene_error(node, f'unsupported {node.tag} type "{t}"{extra}; supported: ' + ", ".join(allowed))
+        raise scene_error(node, f'unsupported {node.tag} type "{t}"{extra}; supported: ' + ", ".join(allowed)
+                          + _TAG_HINTS.get(node.tag, ""))
     return t
 
 

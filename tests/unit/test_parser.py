@@ -452,8 +452,8 @@ def test_dict_errors():
         load_dict({"type": "scene", "s": {"type": "cube", "bsdf": {"type": "ref", "id": "nope"}}})
     with pytest.raises(SceneError, match="radius"):
         load_dict({"type": "scene", "s": {"type": "sphere", "radius": -1.0}})
-    with pytest.raises(SceneError, match="thindielectric"):
-        load_dict({"type": "scene", "b": {"type": "thindielectric"}})
+    with pytest.raises(SceneError, match='unsupported bsdf type "principled"'):
+        load_dict({"type": "scene", "b": {"type": "principled"}})
 
 
 # ----------------------------------------------------------------------------- errors with file:line
@@ -466,7 +466,8 @@ def test_malformed_xml(tmp_path):
 
 
 def test_err_unknown_element(tmp_path):
-    expect_error(tmp_path, '  <medium type="homogeneous"/>', "<medium", "unknown element <medium>", "shape")
+    expect_error(tmp_path, '  <volume type="x"/>', "<volume", "media (volume grids) are not supported")
+    expect_error(tmp_path, '  <film type="hdrfilm"/>', "<film", "unknown element <film>", "shape")
 
 
 def test_err_unknown_property(tmp_path):
@@ -540,7 +541,7 @@ def test_err_version(tmp_path):
 
 def test_err_unsupported_bsdf(tmp_path):
     expect_error(tmp_path, """
-    <bsdf type="thindielectric" id="g"/>""", "thindielectric", 'unsupported bsdf type "thindielectric"',
+    <bsdf type="principled" id="g"/>""", "principled", 'unsupported bsdf type "principled"',
                  "diffuse", "plastic")
     expect_error(tmp_path, """
     <integrator type="volpath"/>""", "volpath", "volpath", "path")
@@ -597,8 +598,8 @@ def test_err_misc(tmp_path):
     </bsdf>""", "-1.5", "int_ior")
     expect_error(tmp_path, """
     <bsdf type="diffuse">
-        <spectrum name="reflectance" value="400:0.1, 700:0.5"/>
-    </bsdf>""", "400:", "uniform")
+        <spectrum name="reflectance" value="400:0.1, 700"/>
+    </bsdf>""", "400:", '"700" is not a wavelength:value pair')
     expect_error(tmp_path, """
     <bsdf type="diffuse" id="a"/>
     <bsdf type="conductor" id="a"/>""", 'type="conductor"', 'duplicate id "a"')
@@ -618,8 +619,8 @@ def test_err_misc(tmp_path):
     expect_error(tmp_path, """
     <sensor type="perspective">
         <sampler type="independent"><integer name="sample_count" value="4"/></sampler>
-        <film type="ldrfilm"/>
-    </sensor>""", "ldrfilm", 'unsupported film type "ldrfilm"', "hdrfilm")
+        <film type="specfilm"/>
+    </sensor>""", "specfilm", 'unsupported film type "specfilm"', "hdrfilm", "ldrfilm")
 
 
 @pytest.mark.parametrize("attr", ['<translate x=""/>', '<rotate y="1" angle=""/>', '<rotate y="1" angle="1 2"/>',
