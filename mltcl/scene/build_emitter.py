@@ -8,6 +8,7 @@ from .images import image_path, load_rgb_image
 from .nodes import scene_error
 from .registry import builder
 from .types import Emitter
+from .values import check_magnitude
 
 
 def _emitter(node, p) -> Emitter:
@@ -41,6 +42,7 @@ def build_point(ld, node, p):
         pos = np.zeros(3) if M is None else S.transform_points(M, np.zeros(3))
     e = _emitter(node, p)
     p.check()
+    check_magnitude(node, node.what, "its position", pos)
     e.intensity, e.position = intensity, pos
     if M is not None:
         e.to_world = M
@@ -69,6 +71,7 @@ def build_spot(ld, node, p):
     if M is not None:
         e.to_world = M
     e.position = S.transform_points(e.to_world, np.zeros(3))
+    check_magnitude(node, node.what, "its position", e.position)
     return e
 
 

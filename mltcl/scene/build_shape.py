@@ -22,7 +22,7 @@ from . import shapes as S
 from .nodes import scene_error
 from .registry import builder, plugin_type
 from .types import Bsdf, Mesh, Sphere
-from .values import parse_float, parse_transform
+from .values import check_magnitude, parse_float, parse_transform
 
 _SHAPE_PROPS = ("to_world", "flip_normals")
 _SHAPE_NESTED = ("bsdf", "ref", "emitter")
@@ -214,8 +214,8 @@ def _add_mesh(ld, node, s: _ShapeFrame, data, normals_from):
                 emitter=s.emitter, normals_from=normals_from, loc=node.loc)
     if s.to_world_t1 is not None:
         mesh.vertices_t1 = S.transform_points(s.to_world_t1, v)
-    if not np.all(np.isfinite(mesh.vertices)):
-        raise scene_error(node, f"{w}: non-finite vertex positions")
+    for key in ("vertices", "vertices_t1"):
+        check_magnitude(node, w, "its geometry after to_world", getattr(mesh, key, None))
     ld.scene.meshes.append(mesh)
 
 
@@ -240,6 +240,8 @@ def build_sphere(ld, node, p):
                                                f"(uniform scale, rotation, translation); non-uniform scale found")
         centers.append(S.transform_points(M, center))
         radii.append(radius * scale)
+    for c, r in zip(centers, radii):
+        check_magnitude(node, w, "its geometry after to_world", c, float(r))
     if len(radii) == 2 and not np.isclose(radii[0], radii[1], rtol=1e-6):
         raise scene_error(s.to_world_node, f"{w}: the sphere's radius must not change during the animation")
     sph = Sphere(name=s.name, center=centers[0], radius=float(radii[0]), bsdf=s.bsdf,

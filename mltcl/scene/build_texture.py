@@ -11,6 +11,7 @@ from .images import image_path, load_rgb_image
 from .nodes import scene_error
 from .registry import builder
 from .types import Texture
+from .values import check_magnitude
 
 _BITMAP_FILTERS = ("bilinear", "nearest")
 #: Mitsuba 0.6's mipmapped filters: the lookups here are not mipmapped (no ray footprints),
@@ -26,6 +27,7 @@ def _texture(node, p) -> Texture:
     M = p.transform("to_uv")
     if M is not None:
         tex.to_uv = M[np.ix_([0, 1, 3], [0, 1, 3])].copy()
+        check_magnitude(p.node_of("to_uv"), node.what, "to_uv", tex.to_uv)
     return tex
 
 

@@ -17,7 +17,7 @@ import numpy as np
 from .colors import COLOR_TAGS, ILLUMINANT, REFLECTANCE, UNBOUNDED, color_element
 from .nodes import PY_VALUE_TAG, Node, scene_error
 from .registry import UNSUPPORTED_ELEMENTS
-from .values import matrix_value, parse_floats, parse_transform, required_attr, vec3_attrs
+from .values import check_magnitude, matrix_value, parse_floats, parse_transform, required_attr, vec3_attrs
 
 #: elements that give a property a value
 PROP_TAGS = ("float", "integer", "boolean", "string", "rgb", "srgb", "spectrum", "blackbody", "point",
@@ -207,6 +207,7 @@ class Props:
             raise self._bad(c, f"value {arr.tolist()} is not finite (NaN/inf)")
         if np.any(arr < 0):
             raise self._bad(c, f"must be >= 0, got {arr.tolist()}")
+        check_magnitude(c, self.what, f'property "{name}"', arr)
         return arr
 
     def transform(self, name):

@@ -17,6 +17,27 @@ from .nodes import Node, scene_error
 #: the operations a <transform> may hold (also the "supported:" list of the error)
 TRANSFORM_OPS = ("translate", "rotate", "scale", "matrix", "lookat")
 
+#: the largest magnitude of a world-space coordinate, a texture transform's entry or a
+#: colour: the kernels compute in float32, square distances (2 sqrt(3) x this between two
+#: points: 1.2e37 < FLT_MAX = 3.4e38) and multiply radiances by path throughputs
+MAGNITUDE_LIMIT = 1e18
+
+
+def check_magnitude(node, what: str, label: str, values, radius: float = 0.0) -> None:
+    """A SceneError at ``node`` unless ``values`` (and ``radius``) are finite and every value,
+    its magnitude grown by ``radius``, is within +-MAGNITUDE_LIMIT: finite scene values can
+    leave float32's range after a transform (a scale of 1e39, a product of two 1e200s)."""
+    if values is None:
+        return
+    v = np.asarray(values, np.float64)
+    if not (np.all(np.isfinite(v)) and math.isfinite(radius)):
+        raise scene_error(node, f"{what}: {label} is not finite (NaN/inf)")
+    top = (float(np.max(np.abs(v))) if v.size else 0.0) + radius
+    if not top <= MAGNITUDE_LIMIT:
+        raise scene_error(node, f"{what}: {label} reaches {top:.3g}, beyond {MAGNITUDE_LIMIT:.0e}, the largest "
+                                f"magnitude the float32 kernels can use")
+
+
 # numbers in an attribute are separated by commas and/or whitespace
 _SPLIT_RE = re.compile(r"[,\s]+")
 
@@ -117,7 +138,7 @@ def parse_transform(node: Node, what) -> np.ndarray:
             if ang is None:
                 raise scene_error(op, f'{w} needs an "angle" attribute (degrees)')
             axis = vec3_attrs(op, w)
-            if np.linalg.norm(axis) == 0:
+            if not np.any(axis):
                 raise scene_error(op, f"{w}: rotation axis is zero (give x, y, z or value)")
             T = _rotation(axis, parse_float(op, ang, w + " angle"))
         elif op.tag == "matrix":
@@ -135,13 +156,15 @@ def parse_transform(node: Node, what) -> np.ndarray:
             u = parse_floats(op, op.attrs.get("up", "0, 1, 0"), w + " up")
             if len(o) != 3 or len(t) != 3 or len(u) != 3:
                 raise scene_error(op, f"{w}: origin, target and up need 3 values each")
-            T = look_at(o, t, u)
+            with np.errstate(over="ignore", invalid="ignore"):   # huge values: not finite, said below
+                T = look_at(o, t, u)
             if T is None:
                 raise scene_error(op, f"{w}: degenerate (origin == target or up parallel to the view direction)")
         else:
             raise scene_error(op, f'{what}: unknown transform operation <{op.tag}>; supported: '
                                   + ", ".join(TRANSFORM_OPS))
-        M = T @ M
+        with np.errstate(over="ignore", invalid="ignore"):       # the same
+            M = T @ M
     if not np.all(np.isfinite(M)):
         raise scene_error(node, f"{what}: transform is not finite")
     return M
