@@ -230,6 +230,15 @@ def _rotation_part(to_world) -> np.ndarray:
     return u @ vt
 
 
+def _frame_along(d) -> np.ndarray:
+    """A world -> local rotation whose local +z is the unit vector d (rows: s, t, d)."""
+    d = np.asarray(d, np.float64)
+    a = np.array([1.0, 0.0, 0.0]) if abs(d[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    s = np.cross(a, d)
+    s /= np.linalg.norm(s)
+    return np.stack([s, np.cross(d, s), d])
+
+
 def _env_distribution(data: np.ndarray):
     """Sampling distribution of an envmap (kernels/scene/lights.h): piecewise constant over
     the w x (h - 1) cells between texels in Mitsuba's layout (texel (i, j) at
@@ -374,6 +383,9 @@ def compile_scene(scene: Scene, hide_emitters: bool | None = None, bvh_width: in
             cutoff, beam = math.radians(e.cutoff_angle), math.radians(e.beam_width)
             ent["cutoff"] = cutoff
             ent["scale"] = 1.0 / (cutoff - beam) if cutoff > beam else np.inf
+        elif e.kind == "directional":
+            ent["type"], ent["radiance"] = LIGHT_DIRECTIONAL, e.irradiance
+            ent["to_local"] = _frame_along(e.direction).reshape(-1)
         elif e.kind in ("constant", "envmap"):
             n_infinite += 1
             if n_infinite > 1:

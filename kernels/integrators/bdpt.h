@@ -162,6 +162,12 @@ MLT_INLINE float path_short_edge_h(const PathVertex* cam, uint t, const PathVert
 
 MLT_INLINE float remap0(float f) { return f != 0.0f ? f : 1.0f; }
 
+/* Is v the vertex of a directional light (a delta in direction: no ray reaches it)? */
+MLT_INLINE int light_is_delta_dir(const SceneData* sc, const PathVertex* v)
+{
+    return v->infinite && v->light != NULL_INDEX && sc->lights[v->light].type == MLT_LIGHT_DIRECTIONAL;
+}
+
 MLT_INLINE int vertex_is_light(const PathVertex* v)
 {
     return v->type == VTX_LIGHT || v->light != NULL_INDEX;
@@ -368,10 +374,11 @@ MLT_INLINE float mis_ratio(const PathVertex* v) { return sqr(remap0(v->pdf_rev) 
 MLT_INLINE int mis_cam_ok(const PathVertex* cam, uint i) { return !cam[i].delta && !cam[i - 1u].delta; }
 
 /* Is strategy s = i possible (not connecting next to a delta vertex; for i = 0, the camera
- * cannot hit a delta-position light)? */
-MLT_INLINE int mis_light_ok(const PathVertex* light, uint i)
+ * cannot hit a delta-position light, nor a directional one)? */
+MLT_INLINE int mis_light_ok(const SceneData* sc, const PathVertex* light, uint i)
 {
-    int delta_before = i > 0u ? light[i - 1u].delta : (!light[0].on_surface && !light[0].infinite);
+    int delta_before = i > 0u ? light[i - 1u].delta
+                     : (!light[0].on_surface && !light[0].infinite) || light_is_delta_dir(sc, &light[0]);
     return !light[i].delta && !delta_before;
 }
 
@@ -390,9 +397,9 @@ MLT_INLINE float mis_cam_step(const PathVertex* cam, uint k, float sum)
     return a > 0.0f ? mis_ratio(&cam[k]) * a : 0.0f;
 }
 
-MLT_INLINE float mis_light_step(const PathVertex* light, uint k, float sum, float rho2)
+MLT_INLINE float mis_light_step(const SceneData* sc, const PathVertex* light, uint k, float sum, float rho2)
 {
-    float a = sum + (mis_light_ok(light, k) ? (k == 1u ? rho2 : 1.0f) : 0.0f);
+    float a = sum + (mis_light_ok(sc, light, k) ? (k == 1u ? rho2 : 1.0f) : 0.0f);
     return a > 0.0f ? mis_ratio(&light[k]) * a : 0.0f;
 }
 
@@ -410,7 +417,7 @@ MLT_INLINE void mis_prefix(const SceneData* sc, const PathVertex* cam, uint nc, 
     for (uint k = 1u; k < nc; ++k) pre->cam[k] = sum = mis_cam_step(cam, k, sum);
     float rho2 = mis_light_rho2(sc, light, nl, time);
     sum = 0.0f;
-    for (uint k = 0u; k < nl; ++k) pre->light[k] = sum = mis_light_step(light, k, sum, rho2);
+    for (uint k = 0u; k < nl; ++k) pre->light[k] = sum = mis_light_step(sc, light, k, sum, rho2);
 }
 
 /* Power-heuristic weight of strategy (s, t) for the path made of light[0..s) and
@@ -464,14 +471,14 @@ MLT_INLINE float bdpt_mis_weight(const SceneData* sc, float4 world, float time,
      * prod_{j = i .. s-1} mis_ratio(light[j]); only qs and qsm changed */
     if (s > 0u) {
         float r = mis_ratio(qs);
-        if (mis_light_ok(light, s - 1u)) sum += r * (s - 1u == 1u ? rho2 : 1.0f);
+        if (mis_light_ok(sc, light, s - 1u)) sum += r * (s - 1u == 1u ? rho2 : 1.0f);
         if (s > 1u) {
             r *= mis_ratio(qsm);
-            if (mis_light_ok(light, s - 2u)) sum += r * (s - 2u == 1u ? rho2 : 1.0f);
+            if (mis_light_ok(sc, light, s - 2u)) sum += r * (s - 2u == 1u ? rho2 : 1.0f);
             if (s > 2u) {       /* here s >= 3: rho2 is the subpath's own (light[0], light[1]) */
                 float rest = 0.0f;
                 if (pre) rest = pre->light[s - 3u];
-                else for (uint k = 0u; k <= s - 3u; ++k) rest = mis_light_step(light, k, rest, rho2);
+                else for (uint k = 0u; k <= s - 3u; ++k) rest = mis_light_step(sc, light, k, rest, rho2);
                 sum += r * rest;
             }
         }

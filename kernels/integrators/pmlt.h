@@ -177,6 +177,7 @@ MLT_INLINE int pmlt_eval(const SceneData* sc, float4 world, float short_edge, fl
     if (e->infinite) {
         float pdf_w;
         Le = infinite_eval(sc, e->light, e->ng, &pdf_w);
+        if (light_is_delta_dir(sc, e)) pc[n - 1u] = 0.0f;     /* no ray hits a directional light */
     } else if (!e->on_surface) {
         Le = point_intensity(&sc->lights[e->light], vertex_dir(e, &z[n - 2u]));   /* a point or spot light's */
         pc[n - 1u] = 0.0f;                                     /* no ray hits a point */

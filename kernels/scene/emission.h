@@ -4,7 +4,8 @@
  * A light vertex is the emitter's surface point p with its emitting normal n_e (the
  * geometric normal turned to the side the shading normal emits from), or, for an infinite
  * emitter, a direction: such rays start on a disk of the world's bounding sphere (centre,
- * radius world.w) facing the scene, as pbrt does. Densities:
+ * radius world.w) facing the scene, as pbrt does (a directional light's all along its one
+ * direction: a delta in direction, whose "density" is the pmf alone). Densities:
  *   pdf_pos: per area of p, the light-selection pmf included (point and spot lights: the
  *            pmf, a delta in position; infinite lights: 1 / (pi R^2) of the disk)
  *   pdf_dir: per solid angle of the emitted direction (area lights: cosine about n_e;
@@ -53,10 +54,11 @@ MLT_INLINE float light_area(const SceneData* sc, uint li, float time)
     return 0.5f * mlt_length(mlt_cross(p1 - p0, p2 - p0));
 }
 
+/* Is emitter li at infinity (constant, envmap, directional: its vertices are directions)? */
 MLT_INLINE int light_is_infinite(const SceneData* sc, uint li)
 {
     uint t = sc->lights[li].type;
-    return t == MLT_LIGHT_CONSTANT || t == MLT_LIGHT_ENVMAP;
+    return t == MLT_LIGHT_CONSTANT || t == MLT_LIGHT_ENVMAP || t == MLT_LIGHT_DIRECTIONAL;
 }
 
 MLT_INLINE EmissionSample light_sample_emission(const SceneData* sc, float time, float4 world,
@@ -82,7 +84,8 @@ MLT_INLINE EmissionSample light_sample_emission(const SceneData* sc, float time,
     }
     if (light_is_infinite(sc, li)) {
         /* a direction toward the emitter, then a point on the disk facing it */
-        float3 to_env = l->type == MLT_LIGHT_CONSTANT ? sample_uniform_sphere(u_dir) : env_sample_dir(sc, l, u_dir);
+        float3 to_env = l->type == MLT_LIGHT_CONSTANT ? sample_uniform_sphere(u_dir)
+                      : l->type == MLT_LIGHT_DIRECTIONAL ? directional_to_light(l) : env_sample_dir(sc, l, u_dir);
         float pdf_w;
         es.Le = infinite_eval(sc, li, to_env, &pdf_w);
         Frame fr = frame_from_normal(to_env);
@@ -141,7 +144,7 @@ MLT_INLINE float light_pdf_dir(const SceneData* sc, uint li, float3 n_e, float3 
 {
     uint t = sc->lights[li].type;
     if (light_is_point(t)) return point_light_pdf_dir(&sc->lights[li], d);
-    if (t == MLT_LIGHT_CONSTANT || t == MLT_LIGHT_ENVMAP) return 1.0f / (MLT_PI * world.w * world.w);
+    if (light_is_infinite(sc, li)) return 1.0f / (MLT_PI * world.w * world.w);
     return mlt_fmax(mlt_dot(n_e, d), 0.0f) * MLT_INV_PI;
 }
 

@@ -1,5 +1,6 @@
 /* Emitters: area lights on triangles and spheres (one-sided, emitting along the shading
- * normal, as Mitsuba's `area`), point and spot lights, and one infinite light (constant or envmap).
+ * normal, as Mitsuba's `area`), point and spot lights, directional lights, and one infinite
+ * light (constant or envmap).
  * Light selection: light_cdf over Light entries (one per emitting triangle/sphere), built on
  * the host (mltcl/compile.py) as Mitsuba 3 does: each emitter with equal probability, the
  * triangles of an emitting mesh in proportion to their area. Densities (pdf_w) always use
@@ -50,6 +51,14 @@ MLT_INLINE float3 point_intensity(__global const Light* l, float3 d_out)
     return I * mlt_fmin((l->cutoff - acos(mlt_fmin(cos_t, 1.0f))) * l->scale, 1.0f);
 }
 
+/* A directional light (Mitsuba 3's `directional`): irradiance (Light.radiance) arriving
+ * from one direction, infinitely far; Light.to_local's local +z is its direction of travel.
+ * The unit direction toward it: */
+MLT_INLINE float3 directional_to_light(__global const Light* l)
+{
+    return -(float3)(l->to_local[6], l->to_local[7], l->to_local[8]);
+}
+
 /* ---------------------------------------------------------------- envmap (lat-long)
  * Mitsuba 3: local direction v -> uv = (atan2(v.x, -v.z) / 2pi, acos(v.y) / pi), and the
  * radiance is bilinear between texels that sit at u = (i + 0.5) / w (periodic) and at
@@ -80,10 +89,18 @@ MLT_INLINE float3 env_lookup(const SceneData* sc, __global const Light* l, float
     return ((1.0f - fy) * v0 + fy * v1) * l->scale;
 }
 
+/* The radiance an infinite emitter sends from direction d_world and the density of light
+ * sampling picking that direction (pmf included). A directional light is a delta in
+ * direction: its irradiance and its pmf, for the one direction it has (a path's emitter
+ * vertex keeps that direction exactly; no ray can hit it). */
 MLT_INLINE float3 infinite_eval(const SceneData* sc, uint li, float3 d_world, float* pdf_w)
 {
     __global const Light* l = &sc->lights[li];
     float pmf = light_pmf(sc, li);
+    if (l->type == MLT_LIGHT_DIRECTIONAL) {
+        *pdf_w = pmf;
+        return garr3(l->radiance);
+    }
     if (l->type == MLT_LIGHT_CONSTANT) {
         *pdf_w = pmf * MLT_INV_4PI;
         return garr3(l->radiance);
@@ -198,6 +215,13 @@ MLT_INLINE LightSample light_sample(const SceneData* sc, float3 p, float time, f
         ls.dir = sample_uniform_sphere(u);
         ls.Li = garr3(l->radiance);
         ls.pdf_w = pmf * MLT_INV_4PI;
+        return ls;
+    }
+    if (l->type == MLT_LIGHT_DIRECTIONAL) {
+        ls.dir = directional_to_light(l);
+        ls.n = ls.dir;
+        ls.Li = garr3(l->radiance);
+        ls.pdf_w = pmf; ls.delta = 1;
         return ls;
     }
     if (l->type == MLT_LIGHT_ENVMAP) {

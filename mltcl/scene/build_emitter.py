@@ -1,4 +1,4 @@
-"""``<emitter>``: area (nested in a shape), point, spot, constant and envmap."""
+"""``<emitter>``: area (nested in a shape), point, spot, directional, constant and envmap."""
 from __future__ import annotations
 
 import numpy as np
@@ -25,7 +25,7 @@ def build_radiance_emitter(ld, node, p):
     return e
 
 
-# registered in the order errors list the types: area, point, spot, constant, envmap
+# registered in the order errors list the types: area, point, spot, directional, constant, envmap
 builder("emitter", "area", props=("radiance", "sampling_weight"))(build_radiance_emitter)
 
 
@@ -69,6 +69,27 @@ def build_spot(ld, node, p):
     if M is not None:
         e.to_world = M
     e.position = S.transform_points(e.to_world, np.zeros(3))
+    return e
+
+
+@builder("emitter", "directional", props=("irradiance", "direction", "to_world", "sampling_weight"))
+def build_directional(ld, node, p):
+    """Mitsuba 3's directional light: ``irradiance`` (W/m^2) arriving along ``direction``
+    (the direction the light travels) or the +z axis of ``to_world`` (not both)."""
+    e = _emitter(node, p)
+    e.irradiance = p.color("irradiance", 1.0)
+    d = p.point("direction", None)
+    M = p.transform("to_world")
+    p.check()
+    if d is not None and M is not None:
+        raise scene_error(p.node_of("direction"), f"{node.what}: give direction or to_world, not both")
+    if d is None:
+        d = (np.eye(4) if M is None else M)[:3, :3] @ np.array([0.0, 0.0, 1.0])
+    n = np.linalg.norm(d)
+    if not n > 0:
+        raise scene_error(p.node_of("direction" if p.has("direction") else "to_world"),
+                          f"{node.what}: the direction is zero")
+    e.direction = d / n
     return e
 
 

@@ -41,7 +41,7 @@ UNSUPPORTED_TYPES: Dict[str, Tuple[str, ...]] = {
     "volume": ("gridvolume", "constvolume"),
     "bsdf": ("principled", "principledthin", "hair", "measured", "pplastic", "polarizer", "retarder",
              "circular", "null"),
-    "emitter": ("directional",),
+    "emitter": ("sunsky", "sun", "sky", "projector", "directionalarea", "collimated"),
     "sensor": ("orthographic",),
     # Mitsuba 3's, then Mitsuba 0.6's and other renderers' (a file may still name them)
     "integrator": ("volpath", "volpathmis", "prbvolpath", "direct", "ptracer", "aov", "moment", "prb",

@@ -90,12 +90,13 @@ class Bsdf:
 # ----------------------------------------------------------------------------- emitters
 @dataclass
 class Emitter:
-    """kind: 'area' | 'point' | 'spot' | 'constant' | 'envmap'.
+    """kind: 'area' | 'point' | 'spot' | 'directional' | 'constant' | 'envmap'.
 
     area:     radiance (3,) (attached to exactly one shape, which points back at it)
     point:    intensity (3,), position (3,)
     spot:     intensity (3,), position (3,), to_world (its axis: local +z), cutoff_angle and
               beam_width (degrees)
+    directional: irradiance (3,), direction (3,): the unit direction the light travels in
     constant: radiance (3,)
     envmap:   data float32 (H, W, 3) linear lat-long (Mitsuba convention), scale, to_world 4x4
     """
@@ -106,6 +107,8 @@ class Emitter:
     data: Optional[np.ndarray] = None
     scale: float = 1.0
     to_world: np.ndarray = field(default_factory=lambda: np.eye(4))
+    irradiance: np.ndarray = None
+    direction: np.ndarray = None
     cutoff_angle: float = 20.0
     beam_width: float = 15.0
     sampling_weight: float = 1.0     # relative probability of being picked by light sampling

@@ -16,6 +16,11 @@ llvm_ad_rgb, 8192 spp; see the README there). Mitsuba is not needed at run time.
   nearclip_spherelight  near_clip removing an occluder, area emitter on a sphere
   spot_shapes           spot (cutoff/beam, a wavelength:value intensity), cylinder,
                         serialized mesh (shape_index), area light with sampling_weight
+  directional           two directional lights (direction / to_world, sampling_weight) and
+                        a constant sky
+
+The delta lights (spot, directional) also in pssmlt, mmlt and mlt: image mean within 1%
+(test_delta_lights_in_the_mlt_integrators; at seed 5 and 128 spp the largest is 0.63%).
 
 Per scene: the image mean must be within max(4 SE, 0.5%) and 2% of the reference (SE of the
 mean from the per-pixel spread, RMS(x - ref) / sqrt(n_pixels) / mean(ref)); every 4x4 tile
@@ -49,6 +54,7 @@ MI_RELMSE = {
     "film_gauss": 0.00017,
     "nearclip_spherelight": 0.00056,
     "spot_shapes": 0.01281,
+    "directional": 0.00305,
 }
 RELMSE_FACTOR = 1.5
 # constant: mltcl's relMSE is consistently ~1.45-1.55x Mitsuba's (at 128 and 256 spp, with
@@ -95,3 +101,18 @@ def test_feature_scene_matches_mitsuba(name, integrator):
     factor = RELMSE_FACTOR_SCENE.get(name, RELMSE_FACTOR)
     bound = factor * MI_RELMSE[name]
     assert rel <= bound, f"{name}: relMSE {rel:.5f} > {bound:.5f} ({factor}x Mitsuba's {MI_RELMSE[name]:.5f})"
+
+
+MLT_FAMILY_BIAS = 0.01
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("integrator", ["pssmlt", "mmlt", "mlt"])
+@pytest.mark.parametrize("name", ["spot_shapes", "directional"])
+def test_delta_lights_in_the_mlt_integrators(name, integrator):
+    ref = np.asarray(read_image(os.path.join(REFS, name + ".exr")), np.float64)[..., :3]
+    scene = mltcl.load_scene(os.path.join(SCENES, name + ".xml"))
+    img = np.asarray(mltcl.render(scene, integrator=integrator, spp=SPP, seed=SEED), np.float64)[..., :3]
+    assert np.all(np.isfinite(img))
+    bias = img.mean() / ref.mean() - 1.0
+    assert abs(bias) < MLT_FAMILY_BIAS, f"{name} {integrator}: image-mean bias {bias:+.4f}"

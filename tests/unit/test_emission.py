@@ -113,3 +113,27 @@ def test_spot_emission(device):
     i_lum = float(np.asarray(L["radiance"], np.float64) @ [0.212671, 0.715160, 0.072169])
     falloff = np.clip((cutoff - theta) / (cutoff - beam), 0, 1)
     np.testing.assert_allclose(lum[spot], i_lum * falloff, rtol=1e-3, atol=1e-4 * i_lum)
+
+
+def test_directional_emission(device):
+    """A directional light's rays all travel along its direction from the disk facing the
+    scene (density 1 / (pi R^2), the disk's), with the pmf as the direction's "density"
+    (a delta), and the queries agree; its radiance along them is the irradiance."""
+    ps, world, o = _sample(device, os.path.join(FEATURES, "directional.xml"))
+    p, d, lum, pdf_pos, pdf_dir = o[:, 0:3], o[:, 6:9], o[:, 9], o[:, 10], o[:, 11]
+    li = o[:, 12].astype(np.int64)
+    pmf = np.diff(ps.light_cdf.astype(np.float64))
+    for k in np.nonzero(ps.lights["type"] == LIGHT["directional"])[0]:
+        sel = li == k
+        assert sel.mean() == pytest.approx(pmf[k], abs=0.005)            # sampling_weight 3 : 1 : 1
+        travel = np.asarray(ps.lights[k]["to_local"], np.float64).reshape(3, 3)[2]
+        np.testing.assert_allclose(d[sel], np.broadcast_to(travel, d[sel].shape), atol=1e-6)
+        np.testing.assert_allclose(pdf_dir[sel], pmf[k], rtol=1e-6)
+        np.testing.assert_allclose(pdf_pos[sel], 1 / (np.pi * world[3] ** 2), rtol=1e-5)
+        np.testing.assert_allclose(o[sel, 14], pdf_dir[sel], rtol=1e-6)    # light_pdf_origin
+        np.testing.assert_allclose(o[sel, 15], pdf_pos[sel], rtol=1e-5)    # light_pdf_dir: the disk's
+        irr = np.asarray(ps.lights[k]["radiance"], np.float64) @ [0.212671, 0.715160, 0.072169]
+        np.testing.assert_allclose(lum[sel], irr, rtol=1e-5)
+        c, r = world[:3].astype(np.float64), float(world[3])
+        np.testing.assert_allclose(np.sum((p[sel] - c) * -d[sel], 1), r, rtol=1e-4)
+    np.testing.assert_allclose(pmf[ps.lights["type"] == LIGHT["directional"]], [3 / 5, 1 / 5], rtol=1e-6)

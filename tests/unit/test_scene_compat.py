@@ -456,3 +456,21 @@ def test_spot_properties(tmp_path):
     assert any("beam_width 40 > cutoff_angle 30" in n for n in sc.ignored)
     _error(tmp_path, '<emitter type="spot">\n<float name="cutoff_angle" value="180"/>\n</emitter>',
            "cutoff_angle", "must be < 180 degrees")
+
+
+def test_directional_properties(tmp_path):
+    path, _ = _write(tmp_path, """
+    <emitter type="directional"><vector name="direction" value="0, -2, 0"/><rgb name="irradiance" value="3"/></emitter>
+    <emitter type="directional"><transform name="to_world"><rotate x="1" angle="90"/></transform></emitter>
+    <emitter type="directional"/>""")
+    a, b, c = load_scene(path).emitters
+    np.testing.assert_allclose(a.direction, (0, -1, 0))
+    np.testing.assert_array_equal(a.irradiance, (3, 3, 3))
+    np.testing.assert_allclose(b.direction, (0, -1, 0), atol=1e-12)   # to_world's +z
+    np.testing.assert_array_equal(c.direction, (0, 0, 1))
+    np.testing.assert_array_equal(c.irradiance, (1, 1, 1))
+    _error(tmp_path, '<emitter type="directional">\n<vector name="direction" value="0, 0, 1"/>\n'
+                     '<transform name="to_world"><translate x="1"/></transform></emitter>', 'name="direction"',
+           "give direction or to_world, not both")
+    _error(tmp_path, '<emitter type="directional">\n<vector name="direction" value="0, 0, 0"/>\n</emitter>',
+           'name="direction"', "the direction is zero")
