@@ -27,9 +27,9 @@
 #define MLT_MANIFOLD_H
 
 /* MLT_MANIFOLD_MAX (chain vertices at most): common/constants.h */
-#define MF_MAX_ITER 24
+#define MF_MAX_ITER 16
 #define MF_TOL 2e-5f          /* max |c_i| at convergence (|c_i| ~ eta sin(angle)) */
-#define MF_BETA_MIN 1e-4f
+#define MF_BETA_MIN 1e-2f
 #define MF_SAME_TOL 1e-3f     /* vertices within this fraction of their edge: the same chain */
 
 typedef struct {
@@ -341,6 +341,99 @@ MLT_INLINE float mf_light_pdf_area(const SceneData* sc, uint li, float3 x, float
         if (sphere_light_outside(s, mlt_dot(dc, dc)) && mlt_dot(y - sphere_center(s, time), d) <= 0.0f) return 0.0f;
     }
     return area_pdf_w(sc, li, x, y, n_y, time) * mlt_fabs(mlt_dot(n_y, d)) * mlt_rsqrt(d2) / d2;
+}
+
+/* ---------------------------------------------------------------- manifold next-event estimation
+ * (integrators/path.h, -D MLT_PATH_MANIFOLD_NEE). From a non-delta vertex x0 whose light
+ * sample y is hidden behind smooth dielectrics only, the refraction chain to y is solved
+ * (mf_connect, the seed being the segment x0 -> y); the estimate is f(x0) T(chain) Le(y) J /
+ * p_L(y), p_L the light-sampling density of y per area. Emitter hits of BSDF sampling reach
+ * the same paths (x0, then refractions only, then the light): both are weighted by the
+ * balance heuristic between p_L and p_B = p_bsdf(x0) P(lobes) J, the density of BSDF
+ * sampling per area of y. The solve from (x0, y) is deterministic, so a BSDF-sampled path
+ * counts as the manifold strategy's only where solving from its own x0 and y gives it back
+ * (mnee_bsdf_weight); elsewhere its weight is 1. The weights of every path sum to 1. */
+
+/* What a path tracer keeps about the walk since its last non-delta vertex. */
+typedef struct {
+    float3 x0, ng0;       /* the last non-delta vertex */
+    float pdf_w;          /* BSDF density of the direction sampled there */
+    float sel;            /* product of the delta lobes' probabilities since */
+    int k;                /* refractions since (-1: none yet, or not a chain of refractions) */
+    uint depth0;          /* x0's depth */
+    float3 v[MLT_MANIFOLD_MAX];
+} MneeTrack;
+
+MLT_INLINE void mnee_track_init(MneeTrack* t) { t->k = -1; t->x0 = (float3)(0.0f); t->ng0 = t->x0; t->pdf_w = 0.0f; t->sel = 0.0f; t->depth0 = 0u; }
+
+/* After BSDF sampling bs at s (wi local, depth): start a chain or extend it. */
+MLT_INLINE void mnee_track(MneeTrack* t, __global const Material* m, const Surface* s, float3 wi,
+                           const BsdfSample* bs, uint depth)
+{
+    if (!bs->delta) {
+        t->x0 = s->p; t->ng0 = s->ng; t->pdf_w = bs->pdf_w; t->sel = 1.0f; t->k = 0; t->depth0 = depth;
+    } else if (t->k >= 0) {
+        int refract = (wi.z > 0.0f) != (bs->wo.z > 0.0f);
+        if (m->type == MLT_BSDF_DIELECTRIC && refract && t->k < MLT_MANIFOLD_MAX) {
+            t->v[t->k++] = s->p;
+            t->sel *= bs->pdf_w;
+        } else t->k = -1;
+    }
+}
+
+/* Whether a chain to the light sample can exist, from the shadow ray traced to it (if
+ * traced): the segment is blocked, and by a dielectric (a segment that meets anything else
+ * has no seed: mf_seed would fail, so skipping it changes nothing). */
+MLT_INLINE int mnee_may_connect(const SceneData* sc, int traced, uint prim)
+{
+    if (!traced) return 1;
+    if (prim == NULL_INDEX) return 0;
+    uint mat = prim < sc->n_tris ? sc->tri_info[prim].material : sc->spheres[prim - sc->n_tris].material;
+    return sc->materials[mat].type == MLT_BSDF_DIELECTRIC;
+}
+
+/* Interfaces a chain from a vertex at depth may have within max_depth segments (0: none). */
+MLT_INLINE int mnee_k_max(uint depth, uint max_depth)
+{
+    if (depth + 3u > max_depth || depth + 3u < depth) return 0;
+    return (int)min(max_depth - depth - 2u, (uint)MLT_MANIFOLD_MAX);
+}
+
+/* The manifold strategy's weighted estimate from s (material m, wi local) with the light
+ * sample ls (beta not applied). */
+MLT_INLINE float3 mnee_estimate(const SceneData* sc, const Surface* s, __global const Material* m, float3 wi,
+                                const LightSample* ls, int k_max, float time)
+{
+    if (ls->light == NULL_INDEX || ls->delta || !(ls->dist < MLT_INF) || k_max < 1) return (float3)(0.0f);
+    MfChain ch;
+    float J;
+    if (!mf_connect(sc, s->p, s->ng, ls->p, ls->n, time, k_max, &ch, &J)) return (float3)(0.0f);
+    float pdf_b;
+    float3 w01 = mlt_normalize(ch.v[0].p - s->p);
+    float3 f = bsdf_eval(sc, m, s->uv, wi, frame_to_local(&s->frame, w01), &pdf_b);
+    float3 Le = area_emitted(sc, ls->light, ls->n, mlt_normalize(ch.v[ch.k - 1].p - ls->p));
+    float p_l = mf_light_pdf_area(sc, ls->light, s->p, ls->p, ls->n, time);
+    if (!(max3(f) > 0.0f) || !(max3(Le) > 0.0f) || !(p_l > 0.0f)) return (float3)(0.0f);
+    float sel;
+    float3 T = mf_throughput(sc, &ch, s->p, ls->p, &sel);
+    return f * T * Le * (J / (p_l + pdf_b * sel * J));
+}
+
+/* The balance weight of a BSDF-sampled emitter hit e (light e->light) after the walk t. */
+MLT_INLINE float mnee_bsdf_weight(const SceneData* sc, const MneeTrack* t, const Surface* e, uint max_depth, float time)
+{
+    if (t->k < 1) return 1.0f;
+    MfChain ch;
+    float J;
+    if (!mf_connect(sc, t->x0, t->ng0, e->p, e->ng, time, mnee_k_max(t->depth0, max_depth), &ch, &J) || ch.k != t->k)
+        return 1.0f;
+    for (int i = 0; i < ch.k; ++i) {
+        float3 a = i > 0 ? t->v[i - 1] : t->x0;
+        if (mlt_length(ch.v[i].p - t->v[i]) > MF_SAME_TOL * mlt_length(t->v[i] - a)) return 1.0f;
+    }
+    float p_l = mf_light_pdf_area(sc, e->light, t->x0, e->p, e->ng, time);
+    float p_b = t->pdf_w * t->sel * J;
+    return p_b / (p_b + p_l);
 }
 
 #endif

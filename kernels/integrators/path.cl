@@ -18,6 +18,7 @@
 #include "scene/texture.h"
 #include "scene/bsdf.h"
 #include "integrators/pss.h"
+#include "integrators/manifold.h"
 #include "integrators/path.h"
 #include "common/splat.h"
 

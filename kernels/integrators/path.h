@@ -6,7 +6,9 @@
  * contribution times 1 for a path on which the camera sees an emitter directly or through
  * delta bounces alone (E S* L, bdpt.h path_specular_only), else 1 - h (bdpt.h
  * path_short_edge_h with d0 = short_edge; h = 1 when short_edge is 0). A walk ends as soon
- * as its every later contribution would weigh 0. short_edge is unused otherwise. */
+ * as its every later contribution would weigh 0. short_edge is unused otherwise.
+ * -D MLT_PATH_MANIFOLD_NEE: also manifold next-event estimation through smooth dielectrics
+ * (integrators/manifold.h), MIS-weighted against the BSDF-sampled emitter hits it covers. */
 #ifndef MLT_PATH_H
 #define MLT_PATH_H
 
@@ -29,6 +31,13 @@ MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_
     float h_pending = 1.0f, h_path = 1.0f;
 #else
     (void)short_edge;
+#endif
+#ifdef MLT_PATH_MANIFOLD_NEE
+#ifdef MLT_PATH_MLT_SIDE
+#error "manifold next-event estimation is not a part of mlt's side pass"
+#endif
+    MneeTrack mt;
+    mnee_track_init(&mt);
 #endif
     for (uint depth = 0u;; ) {
 #ifdef MLT_PATH_MLT_SIDE
@@ -60,6 +69,9 @@ MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_
             if (max3(Le) > 0.0f) {
                 float w = 1.0f;
                 if (!prev_delta) w = mis_balance(prev_pdf_w, area_pdf_w(sc, s.light, prev_p, s.p, s.ng, ray.time));
+#ifdef MLT_PATH_MANIFOLD_NEE
+                else w = mnee_bsdf_weight(sc, &mt, &s, max_depth, ray.time);
+#endif
                 L += beta * Le * w;
             }
         }
@@ -77,6 +89,8 @@ MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_
 #ifdef MLT_PATH_MLT_SIDE
             ls.Li *= side_nee;
 #endif
+            int nee_traced = 0;          /* a shadow ray was traced to the light sample */
+            uint nee_prim = NULL_INDEX;  /* what it met */
             if (ls.pdf_w > 0.0f && max3(ls.Li) > 0.0f) {
                 float bsdf_pdf;
                 float3 f = bsdf_eval(sc, m, s.uv, wi, frame_to_local(&s.frame, ls.dir), &bsdf_pdf);
@@ -86,17 +100,27 @@ MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_
                     sr.d = ls.dir; sr.tmin = 0.0f; sr.time = ray.time;
                     sr.tmax = shadow_tmax(s.p, ls.dir, ls.dist);
                     Hit sh = bvh_intersect(sc, &sr, 1);
+                    nee_traced = 1; nee_prim = sh.prim;
                     if (sh.prim == NULL_INDEX) {
                         float w = ls.delta ? 1.0f : mis_balance(ls.pdf_w, bsdf_pdf);
                         L += beta * f * ls.Li * (w / ls.pdf_w);
                     }
                 }
             }
+#ifdef MLT_PATH_MANIFOLD_NEE
+            if (mnee_may_connect(sc, nee_traced, nee_prim))
+                L += beta * mnee_estimate(sc, &s, m, wi, &ls, mnee_k_max(depth, max_depth), ray.time);
+#else
+            (void)nee_traced; (void)nee_prim;
+#endif
         }
 
         /* BSDF sampling */
         BsdfSample bs = bsdf_sample(sc, m, s.uv, wi, u[PSS_V_LOBE], (float2)(u[PSS_V_BSDF_U], u[PSS_V_BSDF_V]));
         if (bs.pdf_w <= 0.0f || max3(bs.weight) <= 0.0f) break;
+#ifdef MLT_PATH_MANIFOLD_NEE
+        mnee_track(&mt, m, &s, wi, &bs, depth);
+#endif
 #ifdef MLT_PATH_MLT_SIDE
         if (!h_known) {
             if (pending) {                       /* a b S ...: split; a b D ...: the chains' */

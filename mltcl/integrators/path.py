@@ -150,6 +150,8 @@ class PathPass(SamplePass):
                                                        max_alloc=max_alloc_bytes(ctx))
         self.sig = PATH_TRACE_PIXELS if self.box else PATH_TRACE_RECORDS
         self.defines = {"MLT_PATH_MLT_SIDE": 1} if mlt_side is not None else {}
+        if getattr(settings, "manifold_nee", False):     # mlt's side pass has no such setting
+            self.defines["MLT_PATH_MANIFOLD_NEE"] = 1
 
     def sizes(self, spp: int, pixels: int) -> dict:
         if self.box:

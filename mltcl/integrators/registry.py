@@ -209,7 +209,10 @@ def _settings_class(spec: IntegratorSpec) -> type:
 
 PATH = IntegratorSpec(
     "path", "unidirectional path tracer with next-event estimation and MIS (the reference)",
-    "mltcl.integrators.path:run_path", COMMON,
+    "mltcl.integrators.path:run_path", COMMON + (
+        Setting("manifold_nee", bool, False, "manifold next-event estimation: connect to light samples hidden "
+                "behind smooth dielectrics through the refraction chain (Newton's method on the specular "
+                "manifold, MIS with BSDF sampling)"),),
     stats=(Stat("samples_per_s", "camera samples per second"),
            Stat("nonfinite_samples", "NaN/Inf samples discarded")))
 
@@ -413,9 +416,10 @@ def resolve(spec: IntegratorSpec, given: Mapping[str, Any], scene_options: Mappi
 
 def checked(spec: IntegratorSpec, settings):
     """``settings`` with every field checked against its declaration (for run functions
-    called directly, without :func:`resolve`)."""
+    called directly, without :func:`resolve`). A field the settings lack is not checked
+    (another integrator's settings run through path's pass: its own, not path's)."""
     for s in spec.settings:
-        v = getattr(settings, s.name)
+        v = getattr(settings, s.name, None)
         if v is not None:
             s.check(v)
     return settings

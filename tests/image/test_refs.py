@@ -53,9 +53,9 @@ def metrics(x, r):
     return out
 
 
-def render(name, spp, seed):
+def render(name, spp, seed, **options):
     res = mltcl.render(os.path.join(SCENES, f"{name}.xml"), integrator="path", spp=spp, seed=seed,
-                       return_result=True)
+                       return_result=True, **options)
     ref = read_image(os.path.join(REFS, f"{name}.exr"))
     img = np.asarray(res.image, np.float64)
     assert img.shape[:2] == ref.shape[:2] == (256, 256)
@@ -83,12 +83,27 @@ def test_reference_scene(device, name, spp, seed):
 # glass-enclosed (lit only through glass: emitters reached by BSDF sampling alone) as ajar.
 @pytest.mark.parametrize("name,spp,seed,slack", [("ajar", 8, 3, 1.3), ("slit", 8, 4, 2.0), ("glass-enclosed", 8, 5, 1.3)])
 def test_hard_scene_sanity(device, name, spp, seed, slack):
-    img, ref, st = render(name, spp, seed)
+    check_mean_and_relmse(name, spp, seed, 0.5, slack)
+
+
+def check_mean_and_relmse(name, spp, seed, max_4se, slack, **options):
+    """Image mean within 4 SE (4 SE itself below max_4se) and relMSE <= slack x Mitsuba's at spp."""
+    img, ref, st = render(name, spp, seed, **options)
     m = metrics(img, ref)
-    info = (f"{name} @ {spp} spp: bias {m['bias']:+.4f} (SE {m['se']:.4f}), per channel "
+    info = (f"{name} @ {spp} spp {options}: bias {m['bias']:+.4f} (SE {m['se']:.4f}), per channel "
             f"{np.round(m['bias_rgb'], 4)} (SE {np.round(m['se_rgb'], 4)}), relMSE {m['relmse']:.4g}")
-    assert 4 * m["se"] < 0.5, info + ": SE estimate too large for a meaningful check"
+    assert 4 * m["se"] < max_4se, info + ": SE estimate too large for a meaningful check"
     assert abs(m["bias"]) < 4 * m["se"], info
     assert (np.abs(m["bias_rgb"]) < 4 * m["se_rgb"]).all(), info
     bound = slack * MITSUBA_RELMSE_64[name] * 64 / spp
     assert m["relmse"] <= bound, info + f" > {bound:.4g} ({slack} x Mitsuba at {spp} spp)"
+
+
+# path with manifold next-event estimation (kernels/integrators/manifold.h): unbiased (image
+# mean within 4 SE, as above) where it solves chains through one glass ball (glass-enclosed,
+# behind a window too) and a glass sphere next to a mirror one (cbox-spheres); and it must
+# pay: relMSE at most `gain` x Mitsuba's path tracer at the same spp (measured at 64 spp:
+# glass-enclosed 0.070 against Mitsuba's 0.487, 0.14 x; cbox-spheres 0.038 against 0.0454).
+@pytest.mark.parametrize("name,spp,seed,gain", [("glass-enclosed", 8, 6, 0.3), ("cbox-spheres", 16, 7, 1.0)])
+def test_manifold_nee(device, name, spp, seed, gain):
+    check_mean_and_relmse(name, spp, seed, 0.05, gain, manifold_nee=True)
