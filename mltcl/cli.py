@@ -23,17 +23,27 @@ declarations in mltcl/integrators/registry.py.
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import math
 import os
 import sys
+import traceback
 import warnings
 from typing import Callable, Dict, List, Optional, Tuple
 
+import numpy as np
+
+from mltcl import __version__, cli_extras, cluster
+from mltcl.checkpoint import load as load_checkpoint
+from mltcl.device.context import describe_devices
 from mltcl.errors import ImageIOError, MltclError, SceneWarning
+from mltcl.imageio import SUPPORTED_EXTENSIONS
 from mltcl.integrators import registry
-from mltcl.signals import stop_on_signals
 from mltcl.progress import Progress, si   # the progress callback (tqdm)
+from mltcl.render import default_scene_path, render
+from mltcl.scene.load import load_scene_to_render
+from mltcl.signals import stop_on_signals
 
 PROG = "mltcl"
 EXIT_OK, EXIT_ERROR, EXIT_USAGE, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
@@ -86,22 +96,16 @@ def _add_defines(p: argparse.ArgumentParser) -> None:
 
 def _load(path: str, defines, integrator: Optional[str] = None) -> "object":
     """The scene at ``path``; ``integrator``: the one chosen for the render (None: the scene's)."""
-    from mltcl.scene.load import load_scene_to_render
     return load_scene_to_render(path, dict(defines or []), integrator)
 
 
 # ----------------------------------------------------------------------------- formatting
 def _plain(v):
     """numpy scalars/arrays -> Python values for JSON and image headers."""
-    try:
-        import numpy as np
-    except ImportError:  # pragma: no cover
-        np = None
-    if np is not None:
-        if isinstance(v, np.generic):
-            return v.item()
-        if isinstance(v, np.ndarray):
-            return v.tolist()
+    if isinstance(v, np.generic):
+        return v.item()
+    if isinstance(v, np.ndarray):
+        return v.tolist()
     if isinstance(v, dict):
         return {str(k): _plain(x) for k, x in v.items()}
     if isinstance(v, (list, tuple)):
@@ -141,7 +145,6 @@ def _add_devices_args(p: argparse.ArgumentParser) -> None:
 
 
 def _run_devices(args) -> int:
-    from mltcl.device.context import describe_devices
     print(describe_devices())
     return EXIT_OK
 
@@ -153,7 +156,6 @@ def _add_info_args(p: argparse.ArgumentParser) -> None:
 
 
 def _run_info(args) -> int:
-    import numpy as np
     scene = _load(args.scene, args.defines)
     kinds: Dict[str, int] = {}
     for e in scene.emitters:
@@ -222,13 +224,11 @@ def _add_render_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("-q", "--quiet", action="store_true", help="no progress output")
     registry.add_integrator_cli_arguments(p)
     # -- display output, AOVs, denoising, plots (mltcl/cli_extras.py)
-    from mltcl import cli_extras
     cli_extras.add_output_arguments(p)
 
 
 def _check_output(out: str) -> None:
     """Fail before rendering if the output cannot be written."""
-    from mltcl.imageio import SUPPORTED_EXTENSIONS
     ext = os.path.splitext(out)[1].lower()
     if ext not in SUPPORTED_EXTENSIONS:
         raise ImageIOError(f"cannot write image {out!r}: unsupported extension {ext or '(none)'!r}; "
@@ -241,10 +241,9 @@ def _check_output(out: str) -> None:
 
 
 def _write_outputs(args, out: str, result, scene_path: str, integrator: str) -> None:
-    from mltcl import cli_extras
     stats = dict(result.stats or {})
     extra = {"integrator": integrator, "seed": args.seed, "scene": scene_path,
-             "mltcl_version": _version(), "Software": f"{PROG} {_version()}",
+             "mltcl_version": __version__, "Software": f"{PROG} {__version__}",
              **cli_extras.display_metadata(args, out)}
     if result.interrupted:
         extra["interrupted"] = True
@@ -265,14 +264,6 @@ def _write_outputs(args, out: str, result, scene_path: str, integrator: str) -> 
                 fh.write("\n")
         except OSError as e:
             raise ImageIOError(f"cannot write statistics {side!r}: {e}") from e
-
-
-def _version() -> str:
-    try:
-        from mltcl import __version__
-        return __version__
-    except Exception:
-        return "?"
 
 
 def _summary(scene_path: str, integrator: str, result, progress: Progress, out: str) -> str:
@@ -307,12 +298,10 @@ def _summary(scene_path: str, integrator: str, result, progress: Progress, out: 
 
 
 def _run_render(args) -> int:
-    from mltcl.render import default_scene_path
     ck = None
     defines = args.defines
     if args.resume:
-        from mltcl.checkpoint import load
-        ck = load(args.resume)
+        ck = load_checkpoint(args.resume)
         if args.scene is None:
             args.scene = ck.header.get("scene")
             defines = defines or list(ck.header.get("params", {}).items())
@@ -326,12 +315,10 @@ def _run_render(args) -> int:
     name = (ck.integrator if ck is not None else None) or args.integrator or scene.defaults.integrator or "path"
     registry.reject_foreign_options(name, options)
     args.resume_checkpoint = ck
-    from mltcl import cli_extras
     cli_extras.check_output_options(args, out, name)
     progress = Progress(enabled=not args.quiet)
     args.client = None
     if args.cluster:
-        from mltcl import cluster
         args.client = cluster.connect(args.cluster)
     try:
         with stop_on_signals() as caught:
@@ -342,10 +329,6 @@ def _run_render(args) -> int:
 
 
 def _render_and_write(args, scene, scene_path, out, options, progress, caught) -> int:
-    from mltcl import cli_extras
-    from mltcl.render import render
-    result = None
-    failure: Optional[BaseException] = None
     try:
         result = render(scene, integrator=args.integrator, spp=args.spp, time=args.time,
                         seed=args.seed, device=args.device, max_depth=args.max_depth,
@@ -357,15 +340,9 @@ def _render_and_write(args, scene, scene_path, out, options, progress, caught) -
         progress.close()
         _eprint(f"{PROG}: {_stop_reason(caught)} before any samples were rendered; nothing written")
         return caught.exit_code
-    except MltclError as e:
-        failure = e
-        result = getattr(e, "result", None) or getattr(e, "partial_result", None)
-        if result is None or getattr(result, "image", None) is None:
-            raise
     finally:
         progress.close()
-    if failure is None and getattr(result, "error", None) is not None:
-        failure = result.error
+    failure: Optional[BaseException] = result.error
     integrator = str((result.stats or {}).get("integrator") or args.integrator or scene.defaults.integrator)
     if result.image is None:
         if failure is not None:
@@ -418,13 +395,12 @@ class _ParserExit(Exception):
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog=PROG, description="mltcl: OpenCL Metropolis Light Transport renderer "
                                              "(Mitsuba 3 XML scenes).")
-    parser.add_argument("--version", action="version", version=f"{PROG} {_version()}")
+    parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name, (help_text, add_args, run) in COMMANDS.items():
         p = sub.add_parser(name, help=help_text, description=help_text)
         add_args(p)
         p.set_defaults(func=run)
-    import importlib
     for mod_name in PLUGIN_MODULES:
         try:
             mod = importlib.import_module(mod_name)
@@ -473,7 +449,6 @@ def main(argv: Optional[List[str]] = None) -> int:
         return EXIT_INTERRUPTED
     except MltclError as e:
         if _debug():
-            import traceback
             traceback.print_exc()
         _eprint(f"{PROG}: error: {e}")
         return EXIT_ERROR
@@ -486,12 +461,10 @@ def main(argv: Optional[List[str]] = None) -> int:
         return EXIT_ERROR
     except OSError as e:  # an input/output file problem, not a bug
         if _debug():
-            import traceback
             traceback.print_exc()
         _eprint(f"{PROG}: error: {e}")
         return EXIT_ERROR
     except Exception as e:
-        import traceback
         if _debug():
             traceback.print_exc()
         _eprint(f"{PROG}: internal error: {type(e).__name__}: {e}")

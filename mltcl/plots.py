@@ -12,11 +12,14 @@ from __future__ import annotations
 
 import os
 
+import numpy as np
+
+from mltcl.errors import ImageIOError, require
+from mltcl.progress import in_notebook
+
 
 def pyplot():
     """matplotlib.pyplot on the Agg backend (a MissingDependencyError when missing)."""
-    from mltcl.errors import require
-    from mltcl.progress import in_notebook
     mpl = require("matplotlib", "plotting", "plot")
     if not in_notebook():          # notebooks keep their inline backend
         mpl.use("Agg")
@@ -26,7 +29,6 @@ def pyplot():
 
 def save(fig, path, dpi: int = 110) -> str:
     """Save and close ``fig``; an ImageIOError for a path that cannot be written."""
-    from mltcl.errors import ImageIOError
     path = os.fspath(path)
     try:
         fig.savefig(path, dpi=dpi, bbox_inches="tight")
@@ -40,7 +42,6 @@ def save(fig, path, dpi: int = 110) -> str:
 def plot_toy_1d(res, path) -> str:
     """One panel per mode: grey bars = density of the final chain states, red line =
     f / int f (the target), x = 0.5 marked."""
-    import numpy as np
     plt = pyplot()
     modes = list(res.modes)
     fig, axes = plt.subplots(1, len(modes), figsize=(3.6 * len(modes), 3.0), sharey=True, squeeze=False)

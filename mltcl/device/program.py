@@ -29,34 +29,13 @@ import numpy as np
 import pyopencl as cl
 
 from mltcl.device import nogil
+from mltcl.device.paths import KERNELS_DIR, find_kernels_dir, kernels_dir  # noqa: F401
 from mltcl.errors import DeviceMemoryError, KernelBuildError
 
 log = logging.getLogger("mltcl.device")
 
 BASE_OPTIONS = "-cl-std=CL1.2"
 GENERATED_NAME = "<generated>"
-
-
-# --------------------------------------------------------------------------- kernels dir
-
-def find_kernels_dir() -> Path:
-    """``$MLTCL_KERNELS_DIR``, else ``<package>/kernels`` (wheel), else ``<repo>/kernels``."""
-    env = os.environ.get("MLTCL_KERNELS_DIR")
-    if env:
-        return Path(env).expanduser().resolve()
-    pkg = Path(__file__).resolve().parent.parent  # .../mltcl
-    installed = pkg / "kernels"
-    if installed.is_dir():
-        return installed
-    return (pkg.parent / "kernels").resolve()
-
-
-KERNELS_DIR: Path = find_kernels_dir()
-
-
-def kernels_dir() -> Path:
-    """The kernels folder, honouring a ``MLTCL_KERNELS_DIR`` set after import."""
-    return find_kernels_dir() if os.environ.get("MLTCL_KERNELS_DIR") else KERNELS_DIR
 
 
 # --------------------------------------------------------------------------- assembly
@@ -74,6 +53,13 @@ def generated_include(rel: str, text_of) -> None:
 
 _INCLUDE_RE = re.compile(r'^\s*#\s*include\s*"([^"]+)"')
 _PRAGMA_ONCE_RE = re.compile(r"^\s*#\s*pragma\s+once\b")
+#: a file holding this line is inlined at every include, not once (a template such as
+#: kernels/mlt/engine.h, which makes one kernel per plug-in that includes it)
+_PRAGMA_EACH_RE = re.compile(r"^\s*#\s*pragma\s+mltcl_each_include\b")
+
+
+def _each_include(path: Path) -> bool:
+    return any(_PRAGMA_EACH_RE.match(line) for line in path.read_text(encoding="utf-8").splitlines())
 
 
 def _rel_name(path: Path, root: Path) -> str:
@@ -88,9 +74,9 @@ def assemble(entry_files: Sequence[str] | str, prefix: str = "",
     """One source string from ``entry_files`` (relative to the kernels dir).
 
     ``#include "rel/path.h"`` is resolved relative to the kernels dir (falling back
-    to the including file's folder), inlined once, and surrounded by ``#line``
-    markers. ``#include <...>`` is left alone. ``prefix`` comes first, as
-    ``<generated>``.
+    to the including file's folder), inlined once (at every include if the file holds
+    ``#pragma mltcl_each_include``), and surrounded by ``#line`` markers. ``#include <...>``
+    is left alone. ``prefix`` comes first, as ``<generated>``.
     """
     if isinstance(entry_files, (str, os.PathLike)):
         entry_files = [entry_files]
@@ -113,7 +99,7 @@ def assemble(entry_files: Sequence[str] | str, prefix: str = "",
         for lineno, line in enumerate(lines, start=1):
             m = _INCLUDE_RE.match(line)
             if m is None:
-                out.append("\n" if _PRAGMA_ONCE_RE.match(line) else line + "\n")
+                out.append("\n" if _PRAGMA_ONCE_RE.match(line) or _PRAGMA_EACH_RE.match(line) else line + "\n")
                 continue
             rel = m.group(1)
             if rel in _GENERATED_INCLUDES:
@@ -129,7 +115,7 @@ def assemble(entry_files: Sequence[str] | str, prefix: str = "",
                 raise KernelBuildError(
                     f'{name}:{lineno}: included file "{m.group(1)}" not found '
                     f"(searched {base} and {including.parent})")
-            if target in seen:
+            if target in seen and not _each_include(target):
                 out.append("\n")  # keep line numbering
                 continue
             seen.add(target)

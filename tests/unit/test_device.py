@@ -63,7 +63,8 @@ def test_select_by_index_substring_env(monkeypatch):
 
 
 def test_default_prefers_gpu():
-    devs = list_devices()
+    # debugging platforms (Oclgrind reports itself as a GPU) are never the default
+    devs = [x for x in list_devices() if "oclgrind" not in x.platform.lower()]
     d = select_device()
     if any(x.type == "gpu" for x in devs):
         assert d.is_gpu
@@ -173,6 +174,16 @@ def test_assemble_inlines_once_with_line_markers():
     assert src.count("#define PROBE_ZERO") == 1
     assert "#pragma once" not in src
     assert not any(re.match(r'\s*#\s*include\s*"', ln) for ln in lines)
+
+
+def test_assemble_inlines_a_template_at_every_include(tmp_path):
+    (tmp_path / "tmpl.h").write_text("#pragma mltcl_each_include\nKERNEL(NAME)\n#undef NAME\n")
+    (tmp_path / "once.h").write_text("int once;\n")
+    (tmp_path / "entry.cl").write_text('#define NAME a\n#include "tmpl.h"\n#include "once.h"\n'
+                                       '#define NAME b\n#include "tmpl.h"\n#include "once.h"\n')
+    src = prog.assemble(["entry.cl"], root=tmp_path)
+    assert src.count("KERNEL(NAME)") == 2 and src.count("int once;") == 1
+    assert "mltcl_each_include" not in src
 
 
 def test_assemble_line_numbers_are_exact():
