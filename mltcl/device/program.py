@@ -53,6 +53,13 @@ def generated_include(rel: str, text_of) -> None:
 
 _INCLUDE_RE = re.compile(r'^\s*#\s*include\s*"([^"]+)"')
 _PRAGMA_ONCE_RE = re.compile(r"^\s*#\s*pragma\s+once\b")
+#: a file holding this line is inlined at every include, not once (a template such as
+#: kernels/mlt/engine.h, which makes one kernel per plug-in that includes it)
+_PRAGMA_EACH_RE = re.compile(r"^\s*#\s*pragma\s+mltcl_each_include\b")
+
+
+def _each_include(path: Path) -> bool:
+    return any(_PRAGMA_EACH_RE.match(line) for line in path.read_text(encoding="utf-8").splitlines())
 
 
 def _rel_name(path: Path, root: Path) -> str:
@@ -67,9 +74,9 @@ def assemble(entry_files: Sequence[str] | str, prefix: str = "",
     """One source string from ``entry_files`` (relative to the kernels dir).
 
     ``#include "rel/path.h"`` is resolved relative to the kernels dir (falling back
-    to the including file's folder), inlined once, and surrounded by ``#line``
-    markers. ``#include <...>`` is left alone. ``prefix`` comes first, as
-    ``<generated>``.
+    to the including file's folder), inlined once (at every include if the file holds
+    ``#pragma mltcl_each_include``), and surrounded by ``#line`` markers. ``#include <...>``
+    is left alone. ``prefix`` comes first, as ``<generated>``.
     """
     if isinstance(entry_files, (str, os.PathLike)):
         entry_files = [entry_files]
@@ -92,7 +99,7 @@ def assemble(entry_files: Sequence[str] | str, prefix: str = "",
         for lineno, line in enumerate(lines, start=1):
             m = _INCLUDE_RE.match(line)
             if m is None:
-                out.append("\n" if _PRAGMA_ONCE_RE.match(line) else line + "\n")
+                out.append("\n" if _PRAGMA_ONCE_RE.match(line) or _PRAGMA_EACH_RE.match(line) else line + "\n")
                 continue
             rel = m.group(1)
             if rel in _GENERATED_INCLUDES:
@@ -108,7 +115,7 @@ def assemble(entry_files: Sequence[str] | str, prefix: str = "",
                 raise KernelBuildError(
                     f'{name}:{lineno}: included file "{m.group(1)}" not found '
                     f"(searched {base} and {including.parent})")
-            if target in seen:
+            if target in seen and not _each_include(target):
                 out.append("\n")  # keep line numbering
                 continue
             seen.add(target)
@@ -167,6 +174,60 @@ def make_options(defines: Mapping[str, Any] | None = None) -> str:
                 "whitespace or quotes (put complex code in the prefix instead)")
         parts.append(f"-D {name}={sval}")
     return " ".join(parts)
+
+
+# --------------------------------------------------------------------------- device options
+
+#: the define that makes kernels/common/portable.h keep OpenCL's scalar builtins (sqrt, fabs,
+#: fmax, ...) instead of Clang's inline __builtin_* forms, which lower to LLVM intrinsics
+#: (llvm.sqrt.f32, ...) that some devices' back ends cannot call: Oclgrind's interpreter
+#: ("Undefined external function: llvm.sqrt.f32" at clCreateKernel)
+OPENCL_BUILTINS_DEFINE = "MLT_OPENCL_BUILTINS"
+#: a kernel calling each of portable.h's inline builtins
+_BUILTINS_PROBE = (
+    "__kernel void mltcl_builtins_probe(__global float* a) {"
+    " float x = a[0], y = a[1];"
+    " a[0] = __builtin_sqrtf(__builtin_fabsf(x)) + __builtin_fmaxf(x, y) + __builtin_fminf(x, y)"
+    " + __builtin_copysignf(x, y) + (float)__builtin_isfinite(y); }")
+#: (platform, device, version, driver) -> whether the device needs OPENCL_BUILTINS_DEFINE
+_needs_builtins: dict[tuple, bool] = {}
+
+
+def _platform_name(dev: "cl.Device") -> str:
+    return dev.platform.name.strip().lower()
+
+
+def needs_opencl_builtins(device: Any) -> bool:
+    """Whether ``device`` cannot run Clang's inline scalar builtins. PoCL runs them (no
+    probe, no change to its options); Oclgrind cannot (known by its platform name, so its
+    fatal-error message is not printed for a probe); any other device is asked once per
+    process by building and creating _BUILTINS_PROBE in its context."""
+    dev = _cl_device(device)
+    plat = _platform_name(dev)
+    if "portable computing language" in plat:
+        return False
+    if "oclgrind" in plat:
+        return True
+    key = (plat, dev.name, dev.version, dev.driver_version)
+    if key not in _needs_builtins:
+        ctx = getattr(device, "ctx", None) or cl.Context([dev])
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", cl.CompilerWarning)
+                prg = cl.Program(ctx, _BUILTINS_PROBE).build(options=BASE_OPTIONS, devices=[dev])
+            cl.Kernel(prg, "mltcl_builtins_probe")
+            _needs_builtins[key] = False
+        except (cl.LogicError, cl.RuntimeError, cl.Error):
+            _needs_builtins[key] = True
+    return _needs_builtins[key]
+
+
+def device_options(options: str, device: Any) -> str:
+    """``options`` as built for ``device``: with ``-D MLT_OPENCL_BUILTINS`` where the device
+    needs OpenCL's own builtins (needs_opencl_builtins), else unchanged."""
+    if needs_opencl_builtins(device) and OPENCL_BUILTINS_DEFINE not in options.split():
+        return f"{options} -D {OPENCL_BUILTINS_DEFINE}"
+    return options
 
 
 # --------------------------------------------------------------------------- cache
@@ -247,6 +308,7 @@ def build_source(device: Any, source: str, options: str, use_cache: bool = True)
     """
     ctx = device.ctx
     dev = _cl_device(device)
+    options = device_options(options, device)
     key = cache_key(source, options, dev)
     path = cache_dir() / f"{key}.bin" if use_cache and not os.environ.get("MLTCL_NO_CACHE") else None
     t0 = time.perf_counter()

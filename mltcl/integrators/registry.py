@@ -28,7 +28,6 @@ from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Seque
 
 import numpy as np
 
-from mltcl.device.constants import MLT_COUNT
 from mltcl.errors import ParameterError
 from mltcl.scene import integrator_settings
 
@@ -209,7 +208,10 @@ def _settings_class(spec: IntegratorSpec) -> type:
 
 PATH = IntegratorSpec(
     "path", "unidirectional path tracer with next-event estimation and MIS (the reference)",
-    "mltcl.integrators.path:run_path", COMMON,
+    "mltcl.integrators.path:run_path", COMMON + (
+        Setting("manifold_nee", bool, False, "manifold next-event estimation: connect to light samples hidden "
+                "behind smooth dielectrics through the refraction chain (Newton's method on the specular "
+                "manifold, MIS with BSDF sampling)"),),
     stats=(Stat("samples_per_s", "camera samples per second"),
            Stat("nonfinite_samples", "NaN/Inf samples discarded")))
 
@@ -255,6 +257,10 @@ _MLT_SETTINGS = (
     _pos_float("film_step_px", 4.0, "largest film perturbation in pixels (smallest: 1/16 of it)",
                metavar="PX"),
 )
+#: the primary-sample chains' summed counters as reported (mltcl/integrators/mlt_engine.py pss_counts:
+#: the engine's table, kinds PSS_KIND_* x MLT_COUNT_*)
+PSS_COUNT_NAMES = ("proposed_large", "accepted_large", "proposed_small", "accepted_small", "zero_proposals",
+                   "nonfinite_proposals")
 _MLT_STATS = (
     Stat("chains", "number of chains"), Stat("mutations_per_pixel", "mutations per pixel"),
     Stat("bootstrap_samples", "bootstrap samples"), Stat("b", "normalisation b used for the image"),
@@ -262,7 +268,7 @@ _MLT_STATS = (
     Stat("b_samples", "samples behind b"), Stat("bootstrap_seconds", "bootstrap wall time"),
     Stat("p_large", "large-step probability"), Stat("mis", "large-step MIS on"),
     Stat("pss_dims", "stored primary-sample dimensions per chain"),
-    *(Stat(n, f"summed chain counter MLT_COUNT_{n.upper()}") for n in MLT_COUNT.names),
+    *(Stat(n, f"summed chain counter {n} (mltcl/integrators/mlt_engine.py pss_counts)") for n in PSS_COUNT_NAMES),
     Stat("acceptance_large", "acceptance rate of large steps"),
     Stat("acceptance_small", "acceptance rate of small steps"), Stat("acceptance", "overall acceptance"),
     Stat("zero_fraction", "fraction of zero proposals"), Stat("mutations", "mutations executed"),
@@ -404,9 +410,10 @@ def resolve(spec: IntegratorSpec, given: Mapping[str, Any], scene_options: Mappi
 
 def checked(spec: IntegratorSpec, settings):
     """``settings`` with every field checked against its declaration (for run functions
-    called directly, without :func:`resolve`)."""
+    called directly, without :func:`resolve`). A field the settings lack is not checked
+    (another integrator's settings run through path's pass: its own, not path's)."""
     for s in spec.settings:
-        v = getattr(settings, s.name)
+        v = getattr(settings, s.name, None)
         if v is not None:
             s.check(v)
     return settings

@@ -1,6 +1,7 @@
 """Device selection, program assembly, build errors, caching and launch."""
 from __future__ import annotations
 
+import os
 import re
 from pathlib import Path
 
@@ -176,6 +177,16 @@ def test_assemble_inlines_once_with_line_markers():
     assert not any(re.match(r'\s*#\s*include\s*"', ln) for ln in lines)
 
 
+def test_assemble_inlines_a_template_at_every_include(tmp_path):
+    (tmp_path / "tmpl.h").write_text("#pragma mltcl_each_include\nKERNEL(NAME)\n#undef NAME\n")
+    (tmp_path / "once.h").write_text("int once;\n")
+    (tmp_path / "entry.cl").write_text('#define NAME a\n#include "tmpl.h"\n#include "once.h"\n'
+                                       '#define NAME b\n#include "tmpl.h"\n#include "once.h"\n')
+    src = prog.assemble(["entry.cl"], root=tmp_path)
+    assert src.count("KERNEL(NAME)") == 2 and src.count("int once;") == 1
+    assert "mltcl_each_include" not in src
+
+
 def test_assemble_line_numbers_are_exact():
     """Every source line maps back to (file, line) through the #line markers."""
     src = prog.assemble([f"{PROBE}/add.cl"])
@@ -298,3 +309,34 @@ def test_zero_size_buffer(device):
     assert buf.size >= 16
     buf2 = device.buffer(np.zeros((0, 3), np.int32), writable=True)
     assert buf2.size >= 16
+
+
+def test_opencl_builtins_define_only_where_needed(device):
+    # PoCL runs Clang's inline scalar builtins: its options (and kernels) stay as they are;
+    # Oclgrind cannot call the LLVM intrinsics they lower to: it gets -D MLT_OPENCL_BUILTINS
+    opts = prog.make_options({"A": 1})
+    plat = device.cl_device.platform.name.lower()
+    if "portable computing language" in plat:
+        assert not prog.needs_opencl_builtins(device)
+        assert prog.device_options(opts, device) == opts
+    if "oclgrind" in plat:
+        assert prog.device_options(opts, device) == opts + " -D MLT_OPENCL_BUILTINS"
+        assert prog.device_options(prog.device_options(opts, device), device).count("MLT_OPENCL_BUILTINS") == 1
+
+
+def test_host_thread_only_device_runs_lanes_inline(device, monkeypatch):
+    # a device whose host calls must come from its context's thread (Oclgrind checking
+    # uninitialised values): the sample passes run in the calling thread, same image
+    import threading
+    import mltcl
+    from mltcl.scene import load_scene
+    sc = load_scene(os.path.join(os.path.dirname(__file__), "..", "..", "scenes", "cbox.xml"))
+    sc.camera.width = sc.camera.height = 8
+    threaded = mltcl.render(sc, integrator="path", spp=3, seed=2, device=device)
+    started = []
+    real_start = threading.Thread.start
+    monkeypatch.setattr(threading.Thread, "start", lambda self: (started.append(self.name), real_start(self))[1])
+    monkeypatch.setattr(device, "host_thread_only", True)
+    inline = mltcl.render(sc, integrator="path", spp=3, seed=2, device=device)
+    assert not [n for n in started if n.startswith("mltcl-")]
+    assert np.array_equal(threaded, inline)
