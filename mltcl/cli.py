@@ -152,11 +152,13 @@ def _run_devices(args) -> int:
 # ----------------------------------------------------------------------------- info
 def _add_info_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("scene", metavar="SCENE", help="Mitsuba 3 XML scene file")
+    p.add_argument("--integrator", default=None, metavar="NAME",
+                   help="the integrator a render would use: the scene's own <integrator> then only warns")
     _add_defines(p)
 
 
 def _run_info(args) -> int:
-    scene = _load(args.scene, args.defines)
+    scene = _load(args.scene, args.defines, args.integrator)
     kinds: Dict[str, int] = {}
     for e in scene.emitters:
         kinds[e.kind] = kinds.get(e.kind, 0) + 1

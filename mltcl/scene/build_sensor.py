@@ -94,9 +94,8 @@ MAX_FILM_PIXELS = 1 << 28
 #: film properties that only change how a film is stored or displayed (Mitsuba 0.6's
 #: banner, log, edge quality, ldrfilm's tone mapping): read, checked and ignored, since mltcl
 #: writes the radiance in the format of the output file it is given
-_FILM_DISPLAY = {"banner": "bool", "attach_log": "bool", "high_quality_edges": "bool"}
-_LDRFILM_DISPLAY = dict(_FILM_DISPLAY, gamma="float", exposure="float", tonemap_method="string",
-                        key="float", burn="float")
+_FILM_DISPLAY = {"banner": "bool", "attach_log": "bool", "high_quality_edges": "bool", "gamma": "float"}
+_LDRFILM_DISPLAY = dict(_FILM_DISPLAY, exposure="float", tonemap_method="string", key="float", burn="float")
 _FILM_FORMATS = ("width", "height", "pixel_format", "component_format", "file_format")
 
 

@@ -277,6 +277,15 @@ def test_old_film_texture_and_sensor_leftovers(tmp_path, capsys, film, extra):
     assert "ignored:" in out and "focus_distance ignored" in out and "trilinear" in out
 
 
+def test_info_with_a_chosen_integrator(tmp_path, capsys):
+    path, line = _tiny_with(tmp_path, '<integrator type="sppm"/>')
+    assert main(["info", path]) == 1
+    assert f"{path}:{line}:" in capsys.readouterr().err
+    assert main(["info", path, "--integrator", "path"]) == 0
+    out, err = capsys.readouterr()
+    assert "integrator path" in out and f"{path}:{line}:" in out and "warning" in err
+
+
 def test_bitmap_gamma_and_wrap_modes(tmp_path):
     _png(tmp_path / "t.png", 128)
     def refl(props):
