@@ -483,3 +483,84 @@ def test_directional_properties(tmp_path):
            "give direction or to_world, not both")
     _error(tmp_path, '<emitter type="directional">\n<vector name="direction" value="0, 0, 0"/>\n</emitter>',
            'name="direction"', "the direction is zero")
+
+
+# ----------------------------------------------------------------------------- a published-style 0.6 file
+OLD_PUBLISHED = """
+    <integrator type="path">
+        <integer name="maxDepth" value="65"/>
+        <boolean name="strictNormals" value="true"/>
+    </integrator>
+    <sensor type="perspective" id="Camera-camera">
+        <float name="farClip" value="100"/>
+        <float name="focusDistance" value="4"/>
+        <float name="fov" value="50"/>
+        <string name="fovAxis" value="x"/>
+        <float name="nearClip" value="0.1"/>
+        <transform name="toWorld"><lookAt origin="0, 2, 4.5" target="0, 0.5, 0" up="0, 1, 0"/></transform>
+        <sampler type="independent"><integer name="sampleCount" value="16"/></sampler>
+        <film type="ldrfilm">
+            <integer name="width" value="8"/><integer name="height" value="6"/>
+            <float name="gamma" value="2.2"/><boolean name="banner" value="false"/>
+            <rfilter type="gaussian"/>
+        </film>
+    </sensor>
+    <bsdf type="twosided" id="Floor">
+        <bsdf type="diffuse">
+            <texture type="bitmap" name="reflectance">
+                <string name="filename" value="t.png"/>
+                <string name="filterType" value="trilinear"/>
+            </texture>
+        </bsdf>
+    </bsdf>
+    <bsdf type="diffuse" id="Paint"><srgb name="reflectance" value="#c08040"/></bsdf>
+    <shape type="serialized">
+        <string name="filename" value="m.serialized"/>
+        <integer name="shapeIndex" value="1"/>
+        <boolean name="faceNormals" value="true"/>
+        <transform name="toWorld"><scale value="3"/><rotate x="1" angle="-90"/></transform>
+        <ref id="Floor"/>
+    </shape>
+    <shape type="cylinder">
+        <point name="p0" x="0.5" y="0" z="0"/><point name="p1" x="0.5" y="1" z="0"/>
+        <float name="radius" value="0.3"/>
+        <ref id="Paint"/>
+    </shape>
+    <shape type="rectangle">
+        <transform name="toWorld"><scale value="0.3"/><rotate x="1" angle="90"/><translate y="2.5"/></transform>
+        <emitter type="area">
+            <blackbody name="radiance" temperature="4500K" scale="0.002"/>
+            <float name="samplingWeight" value="2"/>
+        </emitter>
+    </shape>
+    <emitter type="spot">
+        <transform name="toWorld"><lookAt origin="-1, 2, 1" target="0, 0, 0" up="0, 1, 0"/></transform>
+        <spectrum name="intensity" value="400:5, 700:8"/>
+        <float name="cutoffAngle" value="30"/>
+    </emitter>
+    <emitter type="directional">
+        <vector name="direction" x="0.3" y="-1" z="-0.2"/>
+        <spectrum name="irradiance" value="0.5"/>
+    </emitter>"""
+
+
+def test_a_published_style_06_scene_renders_in_every_integrator(tmp_path, capsys):
+    """Mitsuba 0.6 leftovers, colours, serialized, cylinder, spot and directional in one
+    file, rendered as a new user would: --integrator NAME."""
+    from serialized_writer import write_serialized
+    _png(tmp_path / "t.png", 150)
+    quad, tet = _two_meshes()
+    write_serialized(tmp_path / "m.serialized", [tet, dict(quad, v=np.array(quad["v"]) - [0.5, 0.5, 0])])
+    path, _ = _write(tmp_path, OLD_PUBLISHED, "0.6.0")
+    means = {}
+    for integ in ("path", "bdpt", "pssmlt", "mmlt", "mlt"):
+        out = tmp_path / f"{integ}.exr"
+        code = main(["render", path, "--integrator", integ, "--spp", "4", "--seed", "1", "-q", "-o", str(out)])
+        err = capsys.readouterr().err
+        assert code == 0, err
+        assert "strict_normals" in err and "Traceback" not in err
+        from mltcl.imageio import read_image
+        img = np.asarray(read_image(str(out)), np.float64)
+        assert img.shape[:2] == (6, 8) and np.all(np.isfinite(img))
+        means[integ] = img.mean()
+    assert all(m > 0 for m in means.values()), means
