@@ -436,7 +436,8 @@ def test_sampling_weight_sets_the_light_selection(tmp_path):
 
 def test_sampling_weight_leaves_the_image_unbiased(tmp_path):
     """tiny.xml's light picked 20x less often than a dim second light: the same image in
-    expectation (path: NEE + MIS; bdpt: light subpaths too)."""
+    expectation (path: NEE + MIS; bdpt: light subpaths too), within 2% (about 2 SE of
+    the difference)."""
     text = open(TINY, encoding="utf-8").read()
     extra = ('<emitter type="point"><point name="position" x="0" y="0.5" z="0.5"/>'
              '<rgb name="intensity" value="0.05"/><float name="sampling_weight" value="{w}"/></emitter>\n</scene>')
@@ -444,8 +445,9 @@ def test_sampling_weight_leaves_the_image_unbiased(tmp_path):
     for w in (1, 20):
         p = tmp_path / f"w{w}.xml"
         p.write_text(text.replace("</scene>", extra.format(w=w)))
-        for integ in ("path", "bdpt"):     # 16 x 16 at 512 spp: the mean's noise is about 0.5%
-            img = mltcl.render(mltcl.load_scene(str(p), res=16), integrator=integ, spp=512, seed=3)
+        # 16 x 16: the mean's noise is about 0.7% (path at 2048 spp, bdpt at 512)
+        for integ, spp in (("path", 2048), ("bdpt", 512)):
+            img = mltcl.render(mltcl.load_scene(str(p), res=16), integrator=integ, spp=spp, seed=3)
             means[integ, w] = float(np.mean(img))
     for integ in ("path", "bdpt"):
         assert means[integ, 20] == pytest.approx(means[integ, 1], rel=0.02), means
