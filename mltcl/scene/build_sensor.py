@@ -12,6 +12,7 @@ import math
 from .nodes import scene_error
 from .registry import builder
 from .types import Camera, RenderDefaults
+from .values import check_magnitude
 
 # A focal length is converted to the diagonal fov of a 36 x 24 mm ("full frame") film,
 # as Mitsuba does.
@@ -53,6 +54,7 @@ def build_sensor(ld, node, p):
         raise scene_error(p.node_of("far_clip"), f"{w}: far_clip must be > near_clip")
     M = p.transform("to_world")
     if M is not None:
+        check_magnitude(p.node_of("to_world"), w, "its position (to_world)", M[:3, 3])
         cam.to_world = M
     cam.shutter_open = p.float("shutter_open", cam.shutter_open, minimum=0.0)
     cam.shutter_close = p.float("shutter_close", cam.shutter_close, minimum=0.0)

@@ -122,6 +122,7 @@ class Props:
             raise self._bad(c, f"must be > 0, got {v}")
         if minimum is not None and v < minimum:
             raise self._bad(c, f"must be >= {minimum}, got {v}")
+        check_magnitude(c, self.what, f'property "{name}"', v)
         return v
 
     def int(self, name, default, minimum=None):

@@ -20,7 +20,12 @@ CASES = {
                   "shape (rectangle): its geometry"),
     "matrix": ('<shape type="disk"><transform name="to_world"><matrix value="1e30 0 0 0 0 1e30 0 0 0 0 1e30 0 '
                '0 0 0 1"/></transform></shape>', "shape (disk): its geometry"),
-    "radius": ('<shape type="sphere"><float name="radius" value="1e39"/></shape>', "shape (sphere): its geometry"),
+    "radius": ('<shape type="sphere"><float name="radius" value="1e39"/></shape>',
+               'shape (sphere): property "radius" reaches 1e+39'),
+    "scaled radius": ('<shape type="sphere"><float name="radius" value="1e10"/><transform name="to_world">'
+                      '<scale value="1e10"/></transform></shape>', "shape (sphere): its geometry after to_world"),
+    "alpha": ('<shape type="cube"><bsdf type="roughconductor"><float name="alpha" value="1e39"/></bsdf></shape>',
+              'property "alpha" reaches 1e+39'),
     "center": ('<shape type="sphere"><point name="center" x="0" y="1e20" z="0"/></shape>', "shape (sphere)"),
     "point light": ('<emitter type="point"><point name="position" x="1e39" y="0" z="0"/></emitter>',
                     "emitter (point): its position"),
@@ -39,6 +44,14 @@ def test_out_of_range_is_a_scene_error(tmp_path, name):
     with pytest.raises(SceneError) as e:
         mltcl.load_scene(str(path))
     assert f"{path}:6:" in str(e.value) and message in str(e.value), str(e.value)
+
+
+def test_sensor_position_out_of_range(tmp_path):
+    path = tmp_path / "s.xml"
+    path.write_text(HEAD.replace('origin="0, 0, 4" target="0, 0, 0"', 'origin="0, 0, 1e39" target="0, 0, 0"')
+                    + "</scene>\n")
+    with pytest.raises(SceneError, match=r"s\.xml:3: sensor \(perspective\): its position \(to_world\) reaches 1e\+39"):
+        mltcl.load_scene(str(path))
 
 
 def test_large_but_usable_values_load(tmp_path):
