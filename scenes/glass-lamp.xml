@@ -5,8 +5,8 @@
          middle of a glass ball of radius 0.12. Every lit surface is reached through one or two
          interfaces (D S L): next-event estimation is always blocked by the glass and BSDF sampling
          rarely finds the lamp, so plain path tracing fails here; manifold next-event estimation
-         (path manifold_nee) solves the refraction through the ball, and light tracing (bdpt) reaches
-         the walls too. -->
+         (path manifold_nee) solves the refraction through the ball, and light tracing (bdpt, Mitsuba's
+         ptracer) reaches every path the camera sees. -->
     <integrator type="path">
         <integer name="max_depth" value="8"/>
     </integrator>
@@ -57,6 +57,17 @@
         <point name="center" value="0, 0.55, 0"/>
         <float name="radius" value="0.12"/>
         <ref id="glass"/>
+    </shape>
+
+    <!-- a white shade between the camera and the lamp: the camera sees no glass, so every path
+         it sees is E D ... S L (a light tracer reaches all of them) and the tiny, bright lamp does
+         not dominate the image mean -->
+    <shape type="rectangle" id="shade">
+        <transform name="to_world">
+            <scale x="0.17" y="0.17"/>
+            <translate x="0" y="0.55" z="0.25"/>
+        </transform>
+        <ref id="white"/>
     </shape>
 
     <!-- walls: unit rectangles ([-1,1]^2, normal +z) facing into the box -->

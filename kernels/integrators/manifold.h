@@ -37,7 +37,7 @@ typedef struct {
     float3 u, v;          /* geometric tangent frame (position coordinates) */
     float3 dn_u, dn_v;    /* d ns along u and v */
     float2 uv;
-    uint material;
+    uint material, prim;
     float eta_a, eta_b;   /* IOR on the side toward x_{i-1}, toward x_{i+1} */
 } MfVertex;
 
@@ -75,7 +75,7 @@ MLT_INLINE float4 mf_block(const Frame* f, float3 du, float3 dv)
 MLT_INLINE MfVertex mf_vertex(const SceneData* sc, const Surface* s, float time)
 {
     MfVertex mv;
-    mv.p = s->p; mv.ng = s->ng; mv.ns = s->ns; mv.uv = s->uv; mv.material = s->material;
+    mv.p = s->p; mv.ng = s->ng; mv.ns = s->ns; mv.uv = s->uv; mv.material = s->material; mv.prim = s->prim;
     Frame fg = frame_from_normal(s->ng);
     mv.u = fg.s; mv.v = fg.t;
     mv.dn_u = (float3)(0.0f); mv.dn_v = (float3)(0.0f);
@@ -174,9 +174,11 @@ MLT_INLINE int mf_solve(int k, const float4* A, const float4* B, const float4* C
 }
 
 /* The surface hit by a ray from `from` (normal ng_from) toward target, if it is an interface
- * of `material` entered from the side `side` (sign of the ray's -d . ns); 0 otherwise. */
+ * of `material` entered from the side `side` (sign of the ray's -d . ns); 0 otherwise. A
+ * sphere's vertex stays on its sphere: the ray meets that sphere alone (what may lie between
+ * is checked once, on the solution: mf_clear); a mesh's vertex may move to any triangle. */
 MLT_INLINE int mf_trace_to(const SceneData* sc, float3 from, float3 ng_from, float3 target, float time,
-                           uint material, float side, Surface* s)
+                           uint material, uint prim, float side, Surface* s)
 {
     Ray r;
     r.o = ray_offset(from, ng_from, target - from);
@@ -184,7 +186,13 @@ MLT_INLINE int mf_trace_to(const SceneData* sc, float3 from, float3 ng_from, flo
     float len = mlt_length(d);
     if (!(len > 0.0f)) return 0;
     r.d = d / len; r.tmin = 0.0f; r.tmax = MLT_INF; r.time = time;
-    Hit h = bvh_intersect(sc, &r, 0);
+    Hit h;
+    if (prim >= sc->n_tris) {
+        __global const Sphere* sp = &sc->spheres[prim - sc->n_tris];
+        h.t = sphere_intersect(r.o, r.d, sphere_center(sp, time), sp->radius, 0.0f, MLT_INF);
+        h.prim = h.t > 0.0f ? prim : NULL_INDEX;
+        h.b1 = 0.0f; h.b2 = 0.0f;
+    } else h = bvh_intersect(sc, &r, 0);
     if (h.prim == NULL_INDEX) return 0;
     *s = surface_at(sc, &r, &h);
     return s->material == material && -mlt_dot(r.d, s->ns) * side > 0.0f;
@@ -245,7 +253,7 @@ MLT_INLINE int mf_newton(const SceneData* sc, MfChain* ch, float3 x0, float3 ng0
                 const MfVertex* v = &ch->v[i];
                 float3 target = v->p + beta * (d[i].x * v->u + d[i].y * v->v);
                 Surface s;
-                proj = mf_trace_to(sc, from, ng_from, target, time, v->material, mf_side(v), &s);
+                proj = mf_trace_to(sc, from, ng_from, target, time, v->material, v->prim, mf_side(v), &s);
                 if (proj) {
                     MfVertex mv = mf_vertex(sc, &s, time);
                     mv.eta_a = v->eta_a; mv.eta_b = v->eta_b;
@@ -283,8 +291,21 @@ MLT_INLINE int mf_newton(const SceneData* sc, MfChain* ch, float3 x0, float3 ng0
     return mlt_isfinite(*J) && *J > 0.0f;
 }
 
+/* Whether the segment a (normal na) -> b meets nothing short of b (its length times shorten,
+ * less the ray offsets). */
+MLT_INLINE int mf_clear(const SceneData* sc, float3 a, float3 na, float3 b, float shorten, float time)
+{
+    float3 d = b - a;
+    float dist = mlt_length(d);
+    d /= dist;
+    Ray r;
+    r.d = d; r.o = ray_offset(a, na, d); r.tmin = 0.0f; r.time = time;
+    r.tmax = shadow_tmax(a, d, dist) * shorten;
+    return bvh_intersect(sc, &r, 1).prim == NULL_INDEX;
+}
+
 /* Seed and solve: the refraction chain (1 .. k_max interfaces) from x0 to y, checked as a
- * light path: every vertex refracts (its neighbours on opposite sides), the last edge is
+ * light path: every vertex refracts (its neighbours on opposite sides), the edges are
  * clear. 1 with ch, *J on success. */
 MLT_INLINE int mf_connect(const SceneData* sc, float3 x0, float3 ng0, float3 y, float3 ny, float time, int k_max,
                           MfChain* ch, float* J)
@@ -297,15 +318,12 @@ MLT_INLINE int mf_connect(const SceneData* sc, float3 x0, float3 ng0, float3 y, 
         float3 a = i > 0 ? ch->v[i - 1].p : x0, b = i + 1 < ch->k ? ch->v[i + 1].p : y;
         if (mlt_dot(a - ch->v[i].p, ch->v[i].ns) * mlt_dot(b - ch->v[i].p, ch->v[i].ns) >= 0.0f) return 0;
     }
+    for (int i = 0; i < ch->k; ++i)    /* the edges into sphere vertices (mf_trace_to) */
+        if (ch->v[i].prim >= sc->n_tris
+            && !mf_clear(sc, i > 0 ? ch->v[i - 1].p : x0, i > 0 ? ch->v[i - 1].ng : ng0, ch->v[i].p, 1.0f, time))
+            return 0;
     const MfVertex* last = &ch->v[ch->k - 1];
-    float3 d = y - last->p;
-    float dist = mlt_length(d);
-    d /= dist;
-    Ray r;
-    r.d = d; r.o = ray_offset(last->p, last->ng, d); r.tmin = 0.0f; r.time = time;
-    r.tmax = shadow_tmax(last->p, d, dist) * 0.999f;
-    Hit h = bvh_intersect(sc, &r, 1);
-    return h.prim == NULL_INDEX;
+    return mf_clear(sc, last->p, last->ng, y, 0.999f, time);
 }
 
 /* The chain's radiance throughput toward x0 (each refraction's f, discrete lobes: weight x

@@ -107,3 +107,23 @@ def check_mean_and_relmse(name, spp, seed, max_4se, slack, **options):
 @pytest.mark.parametrize("name,spp,seed,gain", [("glass-enclosed", 8, 6, 0.3), ("cbox-spheres", 16, 7, 1.0)])
 def test_manifold_nee(device, name, spp, seed, gain):
     check_mean_and_relmse(name, spp, seed, 0.05, gain, manifold_nee=True)
+
+
+def test_glass_lamp_needs_manifold_nee(device):
+    """scenes/glass-lamp.xml (128 x 128): a lamp of under 1% of cbox's light area inside a glass
+    ball, reference by Mitsuba's light tracer (tests/refs/README.md). At 32 spp, seed 8: with
+    manifold NEE the image mean is within 4 SE of the reference (4 SE ~3%) and relMSE below
+    1.2 (measured 0.45 at 64 spp, ~1/spp); plain path tracing fails (relMSE 19.5 at 64 spp)
+    and must stay over 10 x worse at the same spp."""
+    ref = read_image(os.path.join(REFS, "glass-lamp.exr"))
+    scene = os.path.join(SCENES, "glass-lamp.xml")
+    img = np.asarray(mltcl.render(scene, integrator="path", spp=32, seed=8, manifold_nee=True), np.float64)
+    plain = np.asarray(mltcl.render(scene, integrator="path", spp=32, seed=8), np.float64)
+    assert img.shape[:2] == ref.shape[:2] == (128, 128) and np.isfinite(img).all()
+    m, mp = metrics(img, ref), metrics(plain, ref)
+    info = f"glass-lamp @ 32 spp: manifold_nee bias {m['bias']:+.4f} (SE {m['se']:.4f}), relMSE {m['relmse']:.4g}; " \
+           f"plain relMSE {mp['relmse']:.4g}"
+    assert 4 * m["se"] < 0.05, info
+    assert abs(m["bias"]) < 4 * m["se"] and (np.abs(m["bias_rgb"]) < 4 * m["se_rgb"]).all(), info
+    assert m["relmse"] < 1.2, info
+    assert mp["relmse"] > 10 * m["relmse"], info
