@@ -277,6 +277,15 @@ def test_old_film_texture_and_sensor_leftovers(tmp_path, capsys, film, extra):
     assert "ignored:" in out and "focus_distance ignored" in out and "trilinear" in out
 
 
+def test_info_with_a_chosen_integrator(tmp_path, capsys):
+    path, line = _tiny_with(tmp_path, '<integrator type="sppm"/>')
+    assert main(["info", path]) == 1
+    assert f"{path}:{line}:" in capsys.readouterr().err
+    assert main(["info", path, "--integrator", "path"]) == 0
+    out, err = capsys.readouterr()
+    assert "integrator path" in out and f"{path}:{line}:" in out and "warning" in err
+
+
 def test_bitmap_gamma_and_wrap_modes(tmp_path):
     _png(tmp_path / "t.png", 128)
     def refl(props):
@@ -427,7 +436,8 @@ def test_sampling_weight_sets_the_light_selection(tmp_path):
 
 def test_sampling_weight_leaves_the_image_unbiased(tmp_path):
     """tiny.xml's light picked 20x less often than a dim second light: the same image in
-    expectation (path: NEE + MIS; bdpt: light subpaths too)."""
+    expectation (path: NEE + MIS; bdpt: light subpaths too), within 2% (about 2 SE of
+    the difference)."""
     text = open(TINY, encoding="utf-8").read()
     extra = ('<emitter type="point"><point name="position" x="0" y="0.5" z="0.5"/>'
              '<rgb name="intensity" value="0.05"/><float name="sampling_weight" value="{w}"/></emitter>\n</scene>')
@@ -435,8 +445,9 @@ def test_sampling_weight_leaves_the_image_unbiased(tmp_path):
     for w in (1, 20):
         p = tmp_path / f"w{w}.xml"
         p.write_text(text.replace("</scene>", extra.format(w=w)))
-        for integ in ("path", "bdpt"):     # 16 x 16 at 512 spp: the mean's noise is about 0.5%
-            img = mltcl.render(mltcl.load_scene(str(p), res=16), integrator=integ, spp=512, seed=3)
+        # 16 x 16: the mean's noise is about 0.7% (path at 2048 spp, bdpt at 512)
+        for integ, spp in (("path", 2048), ("bdpt", 512)):
+            img = mltcl.render(mltcl.load_scene(str(p), res=16), integrator=integ, spp=spp, seed=3)
             means[integ, w] = float(np.mean(img))
     for integ in ("path", "bdpt"):
         assert means[integ, 20] == pytest.approx(means[integ, 1], rel=0.02), means
@@ -456,3 +467,102 @@ def test_spot_properties(tmp_path):
     assert any("beam_width 40 > cutoff_angle 30" in n for n in sc.ignored)
     _error(tmp_path, '<emitter type="spot">\n<float name="cutoff_angle" value="180"/>\n</emitter>',
            "cutoff_angle", "must be < 180 degrees")
+
+
+def test_directional_properties(tmp_path):
+    path, _ = _write(tmp_path, """
+    <emitter type="directional"><vector name="direction" value="0, -2, 0"/><rgb name="irradiance" value="3"/></emitter>
+    <emitter type="directional"><transform name="to_world"><rotate x="1" angle="90"/></transform></emitter>
+    <emitter type="directional"/>""")
+    a, b, c = load_scene(path).emitters
+    np.testing.assert_allclose(a.direction, (0, -1, 0))
+    np.testing.assert_array_equal(a.irradiance, (3, 3, 3))
+    np.testing.assert_allclose(b.direction, (0, -1, 0), atol=1e-12)   # to_world's +z
+    np.testing.assert_array_equal(c.direction, (0, 0, 1))
+    np.testing.assert_array_equal(c.irradiance, (1, 1, 1))
+    _error(tmp_path, '<emitter type="directional">\n<vector name="direction" value="0, 0, 1"/>\n'
+                     '<transform name="to_world"><translate x="1"/></transform></emitter>', 'name="direction"',
+           "give direction or to_world, not both")
+    _error(tmp_path, '<emitter type="directional">\n<vector name="direction" value="0, 0, 0"/>\n</emitter>',
+           'name="direction"', "the direction is zero")
+
+
+# ----------------------------------------------------------------------------- a published-style 0.6 file
+OLD_PUBLISHED = """
+    <integrator type="path">
+        <integer name="maxDepth" value="65"/>
+        <boolean name="strictNormals" value="true"/>
+    </integrator>
+    <sensor type="perspective" id="Camera-camera">
+        <float name="farClip" value="100"/>
+        <float name="focusDistance" value="4"/>
+        <float name="fov" value="50"/>
+        <string name="fovAxis" value="x"/>
+        <float name="nearClip" value="0.1"/>
+        <transform name="toWorld"><lookAt origin="0, 2, 4.5" target="0, 0.5, 0" up="0, 1, 0"/></transform>
+        <sampler type="independent"><integer name="sampleCount" value="16"/></sampler>
+        <film type="ldrfilm">
+            <integer name="width" value="8"/><integer name="height" value="6"/>
+            <float name="gamma" value="2.2"/><boolean name="banner" value="false"/>
+            <rfilter type="gaussian"/>
+        </film>
+    </sensor>
+    <bsdf type="twosided" id="Floor">
+        <bsdf type="diffuse">
+            <texture type="bitmap" name="reflectance">
+                <string name="filename" value="t.png"/>
+                <string name="filterType" value="trilinear"/>
+            </texture>
+        </bsdf>
+    </bsdf>
+    <bsdf type="diffuse" id="Paint"><srgb name="reflectance" value="#c08040"/></bsdf>
+    <shape type="serialized">
+        <string name="filename" value="m.serialized"/>
+        <integer name="shapeIndex" value="1"/>
+        <boolean name="faceNormals" value="true"/>
+        <transform name="toWorld"><scale value="3"/><rotate x="1" angle="-90"/></transform>
+        <ref id="Floor"/>
+    </shape>
+    <shape type="cylinder">
+        <point name="p0" x="0.5" y="0" z="0"/><point name="p1" x="0.5" y="1" z="0"/>
+        <float name="radius" value="0.3"/>
+        <ref id="Paint"/>
+    </shape>
+    <shape type="rectangle">
+        <transform name="toWorld"><scale value="0.3"/><rotate x="1" angle="90"/><translate y="2.5"/></transform>
+        <emitter type="area">
+            <blackbody name="radiance" temperature="4500K" scale="0.002"/>
+            <float name="samplingWeight" value="2"/>
+        </emitter>
+    </shape>
+    <emitter type="spot">
+        <transform name="toWorld"><lookAt origin="-1, 2, 1" target="0, 0, 0" up="0, 1, 0"/></transform>
+        <spectrum name="intensity" value="400:5, 700:8"/>
+        <float name="cutoffAngle" value="30"/>
+    </emitter>
+    <emitter type="directional">
+        <vector name="direction" x="0.3" y="-1" z="-0.2"/>
+        <spectrum name="irradiance" value="0.5"/>
+    </emitter>"""
+
+
+def test_a_published_style_06_scene_renders_in_every_integrator(tmp_path, capsys):
+    """Mitsuba 0.6 leftovers, colours, serialized, cylinder, spot and directional in one
+    file, rendered as a new user would: --integrator NAME."""
+    from serialized_writer import write_serialized
+    _png(tmp_path / "t.png", 150)
+    quad, tet = _two_meshes()
+    write_serialized(tmp_path / "m.serialized", [tet, dict(quad, v=np.array(quad["v"]) - [0.5, 0.5, 0])])
+    path, _ = _write(tmp_path, OLD_PUBLISHED, "0.6.0")
+    means = {}
+    for integ in ("path", "bdpt", "pssmlt", "mmlt", "mlt"):
+        out = tmp_path / f"{integ}.exr"
+        code = main(["render", path, "--integrator", integ, "--spp", "4", "--seed", "1", "-q", "-o", str(out)])
+        err = capsys.readouterr().err
+        assert code == 0, err
+        assert "strict_normals" in err and "Traceback" not in err
+        from mltcl.imageio import read_image
+        img = np.asarray(read_image(str(out)), np.float64)
+        assert img.shape[:2] == (6, 8) and np.all(np.isfinite(img))
+        means[integ] = img.mean()
+    assert all(m > 0 for m in means.values()), means
