@@ -11,7 +11,7 @@ from mltcl.aov import finish
 from mltcl.device import Device, select_device, select_devices
 from mltcl.errors import ParameterError
 from mltcl.integrators import registry, units
-from mltcl.integrators.base import ProgressFn
+from mltcl.integrators.base import ProgressFn, RenderResult
 from mltcl.progress import Progress
 from mltcl.render_context import RenderContext, camera_spec, contexts_for  # noqa: F401
 from mltcl.scene.load import load_scene_to_render
@@ -124,7 +124,13 @@ def render(scene=None, integrator: Optional[str] = None, spp: Optional[int] = No
         resume=ck, scene_hash=h, scene=scene, host=ctx if client is not None else None,
         header={"integrator": spec.name, "settings": settings_doc, "scene_hash": h, "scene": scene.path,
                 "params": dict(getattr(scene, "params", None) or {})})
-    result = spec.runner()(ctx, settings, progress)
+    try:
+        result = spec.runner()(ctx, settings, progress)
+    except KeyboardInterrupt as e:
+        result = _stopped_early(ctx.job, e)
+    result.stats = dict(result.stats or {})
+    result.stats.setdefault("phase", "done")
+    result.stats["interrupted"] = bool(result.interrupted)
     stats = dict(result.stats or {}, integrator=spec.name)
     stats.setdefault("device", devices_description([c.device for c in contexts]) if client is None
                      else f"dask cluster {getattr(client, 'scheduler_info', lambda: {})().get('address', '')}")
@@ -136,6 +142,17 @@ def render(scene=None, integrator: Optional[str] = None, spp: Optional[int] = No
     if (aovs or denoise) and result.image is not None:
         finish(result, ctx, aovs, denoise, aov_spp, settings.seed)
     return result if return_result else result.image
+
+
+def _stopped_early(job, stop: KeyboardInterrupt) -> RenderResult:
+    """A Metropolis render stopped (Ctrl-C, a stop signal) before its chains started: the
+    image of its normalisation passes (mltcl/integrators/bdpt.py PassImage), flagged by
+    stats["phase"]; with none yet, the stop goes on up."""
+    acc = job.pass_image
+    if acc is None or acc.spp == 0:
+        raise stop
+    return RenderResult(image=acc.image(), interrupted=True, stop_signal=getattr(stop, "signal", None),
+                        stats={"phase": acc.phase, "spp": acc.spp})
 
 
 def devices_description(devices: Sequence[Device]) -> str:

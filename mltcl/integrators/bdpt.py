@@ -21,6 +21,7 @@ from mltcl.imageio import write_image
 from mltcl.integrators import registry, units
 from mltcl.integrators.base import ProgressFn, RenderResult
 from mltcl.integrators.path import SamplePass, max_alloc_bytes
+from mltcl.signals import critical
 
 ENTRY = "integrators/bdpt.cl"
 # Path vertices live in fixed private arrays sized at compile time (-D MLT_BDPT_MAX_DEPTH,
@@ -195,6 +196,44 @@ class LengthMeans(NamedTuple):
     var_total: float
 
 
+class PassImage:
+    """The BDPT image of a Metropolis render's normalisation passes (length_means: every
+    pass of one render, both of mmlt's halves): what a stop before the chains start keeps
+    (mltcl/render.py). ``spp`` counts the passes' samples per pixel."""
+
+    phase = "normalisation"
+
+    def __init__(self, ctx):
+        self.film = Film(ctx.packed.width, ctx.packed.height, ctx.rfilter, radius=ctx.rfilter_radius,
+                         stddev=ctx.rfilter_stddev)
+        self.spp = 0
+
+    def add(self, cam: np.ndarray, splats: np.ndarray, spp: int) -> None:
+        with critical():                 # a stop signal waits until film and spp agree
+            self.film.add_samples(*SPLAT.film_rgb(SPLAT.kept(cam)))
+            kept = SPLAT.kept(splats)
+            if len(kept):
+                self.film.add_splats(*SPLAT.film_rgb(kept))
+            self.spp += int(spp)
+
+    def image(self) -> np.ndarray:
+        return (self.film.develop() + self.film.develop_splat(1.0 / max(self.spp, 1))).astype(np.float32)
+
+
+#: called with the PassImage after each normalisation pass is merged (tests stop renders here)
+PASS_HOOK = None
+
+
+def pass_image_of(ctx) -> Optional[PassImage]:
+    """The render's PassImage (on its Job, made on first use); None without a Job."""
+    job = getattr(ctx, "job", None)
+    if job is None:
+        return None
+    if job.pass_image is None:
+        job.pass_image = PassImage(ctx)
+    return job.pass_image
+
+
 def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_seconds: float = 0.0,
                  max_seconds: float = 0.0, rel_se: float = 0.0, other_var: float = 0.0, max_samples: int = 0,
                  importance: Optional[np.ndarray] = None, skip_specular: bool = False, short_edge: float = 0.0):
@@ -210,8 +249,11 @@ def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_se
     factor g per pixel, row-major), each contribution counts g at its pixel: the integral of
     the target g Y(f) (mltcl/integrators/importance.py). With ``skip_specular``, without the
     paths E S+ L (mlt's chains leave them out); with ``short_edge`` > 0, each path times the
-    chains' share h of it (bdpt.h path_short_edge_h, d0 = short_edge)."""
+    chains' share h of it (bdpt.h path_short_edge_h, d0 = short_edge). The samples' image
+    (out_cam, out_splat: BDPT's, without importance, skipping or h) goes into the render's
+    PassImage."""
     dev, npix = ctx.device, ctx.packed.width * ctx.packed.height
+    acc = pass_image_of(ctx)
     prg = ctx.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap})
     knl = cl.Kernel(prg, BDPT_TRACE_LENGTHS.name)
     spp = max(1, -(-int(n_samples) // npix))
@@ -250,6 +292,14 @@ def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_se
                                                        short_edge=float(short_edge), **bufs))
         out = np.empty(cap * npix * m, np.float32)
         cl.enqueue_copy(dev.queue, out, bufs["out_len"]).wait()
+        if acc is not None:
+            cam = np.empty(SPLAT.floats * npix * m, np.float32)
+            splats = np.empty(SPLAT.floats * npix * m * cap, np.float32)
+            cl.enqueue_copy(dev.queue, cam, bufs["out_cam"])
+            cl.enqueue_copy(dev.queue, splats, bufs["out_splat"]).wait()
+            acc.add(cam, splats, m)
+            if PASS_HOOK is not None:
+                PASS_HOOK(acc)
         x = out.reshape(-1, cap).astype(np.float64)
         total += x.sum(0)
         total_sq += (x * x).sum(0)

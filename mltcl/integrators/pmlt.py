@@ -463,11 +463,10 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
     depths = list(range(2, cap + 1))
     world = world_sphere(ctx.scene)
     short_edge = float(settings.short_edge) * float(world[3])
-    direct = (side_image(ctx, job, int(settings.direct_spp), seed, cap, rr_depth, short_edge)
-              if job.resume is None else None)
+    direct = None
     result = RenderResult(image=None)
     if not depths:                    # max_depth 1: the camera sees the emitters, nothing else
-        result.image = direct
+        result.image = side_image(ctx, job, int(settings.direct_spp), seed, cap, rr_depth, short_edge)
         result.stats = _stats(settings, seed, n_chains, 0, None, {}, {}, [], 0, _time.perf_counter() - t_start, cap,
                               short_edge)
         return result
@@ -486,6 +485,8 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
                           max_seconds=NORM_TIME_SHARE_MAX * budget_s, rel_se=MLT_NORM_REL_SE,
                           max_samples=norm_max_samples(settings, w * h), importance=chains.g,
                           skip_specular=True, short_edge=short_edge)
+        # after the normalisation passes, whose BDPT image a stop from here on keeps (mltcl/render.py)
+        direct = side_image(ctx, job, int(settings.direct_spp), seed, cap, rr_depth, short_edge)
     film, budget = chain_film_budget(ctx, settings, progress, t_start)
     failures = 0
     if job.resume is None:

@@ -148,6 +148,8 @@ class Job:
     scene: Optional[object] = None                  # the Scene (sent to cluster workers)
     host: Optional[object] = None                   # with a cluster: this process's RenderContext
     header: dict = field(default_factory=dict)      # what a checkpoint records besides the state
+    pass_image: Optional[object] = None             # a Metropolis render's normalisation image (bdpt.PassImage)
+    side: bool = False                              # a side pass (side_pass): a stop ends the whole render
 
 
 def job_of(ctx) -> Job:
@@ -162,7 +164,7 @@ def side_pass(ctx, job: Job):
     specular image): ``job``'s devices and cluster without its checkpoint or resumption (the
     pass's result goes into the caller's checkpoint)."""
     saved, ctx.job = ctx.job, Job(contexts=job.contexts, client=job.client, scene=job.scene,
-                                  scene_hash=job.scene_hash)
+                                  scene_hash=job.scene_hash, side=True)
     try:
         yield
     finally:
@@ -442,6 +444,8 @@ def run_units(pass_, settings, progress, job: Job, spp_word: str = "samples/s") 
                     handle(msg)
         except KeyboardInterrupt:
             pass
+        if job.side:      # the Metropolis render it is part of stops (mltcl/render.py keeps what it can)
+            raise
     merge_ready(all_of_them=True)
     if errors and st.pixel_samples == 0 and not result.interrupted:
         e = errors[0]
