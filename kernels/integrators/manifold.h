@@ -200,8 +200,10 @@ MLT_INLINE int mf_trace_to(const SceneData* sc, float3 from, float3 ng_from, flo
 
 /* The seed chain: the interfaces of smooth dielectrics the segment x0 -> y crosses (x0 has
  * geometric normal ng0), at most k_max of them; k = 0 if the segment is clear, -1 if it
- * meets anything else or more interfaces. */
-MLT_INLINE int mf_seed(const SceneData* sc, float3 x0, float3 ng0, float3 y, float time, int k_max, MfChain* ch)
+ * meets anything else or more interfaces. r0, h0 (or 0): the segment's first ray, already
+ * traced to its closest hit (next-event estimation's shadow ray). */
+MLT_INLINE int mf_seed(const SceneData* sc, float3 x0, float3 ng0, float3 y, float time, int k_max,
+                       const Ray* r0, const Hit* h0, MfChain* ch)
 {
     ch->k = 0;
     float3 d = y - x0;
@@ -211,9 +213,14 @@ MLT_INLINE int mf_seed(const SceneData* sc, float3 x0, float3 ng0, float3 y, flo
     float3 o = x0, ng = ng0;
     for (;;) {
         Ray r;
-        r.d = d; r.o = ray_offset(o, ng, d); r.tmin = 0.0f; r.time = time;
-        r.tmax = shadow_tmax(o, d, mlt_length(y - o));
-        Hit h = bvh_intersect(sc, &r, 0);
+        Hit h;
+        if (r0 && ch->k == 0) {
+            r = *r0; h = *h0; d = r.d;
+        } else {
+            r.d = d; r.o = ray_offset(o, ng, d); r.tmin = 0.0f; r.time = time;
+            r.tmax = shadow_tmax(o, d, mlt_length(y - o));
+            h = bvh_intersect(sc, &r, 0);
+        }
         if (h.prim == NULL_INDEX) return ch->k;
         Surface s = surface_at(sc, &r, &h);
         __global const Material* m = &sc->materials[s.material];
@@ -306,12 +313,12 @@ MLT_INLINE int mf_clear(const SceneData* sc, float3 a, float3 na, float3 b, floa
 
 /* Seed and solve: the refraction chain (1 .. k_max interfaces) from x0 to y, checked as a
  * light path: every vertex refracts (its neighbours on opposite sides), the edges are
- * clear. 1 with ch, *J on success. */
+ * clear. 1 with ch, *J on success. r0, h0: as mf_seed. */
 MLT_INLINE int mf_connect(const SceneData* sc, float3 x0, float3 ng0, float3 y, float3 ny, float time, int k_max,
-                          MfChain* ch, float* J)
+                          const Ray* r0, const Hit* h0, MfChain* ch, float* J)
 {
     if (k_max < 1) return 0;
-    if (mf_seed(sc, x0, ng0, y, time, k_max, ch) < 1) return 0;
+    if (mf_seed(sc, x0, ng0, y, time, k_max, r0, h0, ch) < 1) return 0;
     Frame fy = frame_from_normal(ny);
     if (!mf_newton(sc, ch, x0, ng0, y, fy.s, fy.t, time, J)) return 0;
     for (int i = 0; i < ch->k; ++i) {
@@ -420,12 +427,12 @@ MLT_INLINE int mnee_k_max(uint depth, uint max_depth)
 /* The manifold strategy's weighted estimate from s (material m, wi local) with the light
  * sample ls (beta not applied). */
 MLT_INLINE float3 mnee_estimate(const SceneData* sc, const Surface* s, __global const Material* m, float3 wi,
-                                const LightSample* ls, int k_max, float time)
+                                const LightSample* ls, int k_max, const Ray* r0, const Hit* h0, float time)
 {
     if (ls->light == NULL_INDEX || ls->delta || !(ls->dist < MLT_INF) || k_max < 1) return (float3)(0.0f);
     MfChain ch;
     float J;
-    if (!mf_connect(sc, s->p, s->ng, ls->p, ls->n, time, k_max, &ch, &J)) return (float3)(0.0f);
+    if (!mf_connect(sc, s->p, s->ng, ls->p, ls->n, time, k_max, r0, h0, &ch, &J)) return (float3)(0.0f);
     float pdf_b;
     float3 w01 = mlt_normalize(ch.v[0].p - s->p);
     float3 f = bsdf_eval(sc, m, s->uv, wi, frame_to_local(&s->frame, w01), &pdf_b);
@@ -443,7 +450,8 @@ MLT_INLINE float mnee_bsdf_weight(const SceneData* sc, const MneeTrack* t, const
     if (t->k < 1) return 1.0f;
     MfChain ch;
     float J;
-    if (!mf_connect(sc, t->x0, t->ng0, e->p, e->ng, time, mnee_k_max(t->depth0, max_depth), &ch, &J) || ch.k != t->k)
+    if (!mf_connect(sc, t->x0, t->ng0, e->p, e->ng, time, mnee_k_max(t->depth0, max_depth), 0, 0, &ch, &J)
+        || ch.k != t->k)
         return 1.0f;
     for (int i = 0; i < ch.k; ++i) {
         float3 a = i > 0 ? t->v[i - 1] : t->x0;

@@ -12,6 +12,12 @@
 #ifndef MLT_PATH_H
 #define MLT_PATH_H
 
+#ifdef MLT_PATH_MANIFOLD_NEE
+#define PATH_SHADOW_ANY_HIT 0    /* the seed of the manifold chain starts from the closest hit */
+#else
+#define PATH_SHADOW_ANY_HIT 1
+#endif
+
 MLT_INLINE float mis_balance(float a, float b) { return a > 0.0f ? a / (a + b) : 0.0f; }
 
 MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_depth, uint rr_depth,
@@ -89,8 +95,10 @@ MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_
 #ifdef MLT_PATH_MLT_SIDE
             ls.Li *= side_nee;
 #endif
-            int nee_traced = 0;          /* a shadow ray was traced to the light sample */
-            uint nee_prim = NULL_INDEX;  /* what it met */
+            int nee_traced = 0;          /* a shadow ray was traced to the light sample: */
+            Ray nee_ray;                 /* it, and what it met (manifold NEE: the closest hit) */
+            Hit nee_hit;
+            nee_hit.prim = NULL_INDEX;
             if (ls.pdf_w > 0.0f && max3(ls.Li) > 0.0f) {
                 float bsdf_pdf;
                 float3 f = bsdf_eval(sc, m, s.uv, wi, frame_to_local(&s.frame, ls.dir), &bsdf_pdf);
@@ -99,8 +107,8 @@ MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_
                     sr.o = ray_offset(s.p, s.ng, ls.dir);
                     sr.d = ls.dir; sr.tmin = 0.0f; sr.time = ray.time;
                     sr.tmax = shadow_tmax(s.p, ls.dir, ls.dist);
-                    Hit sh = bvh_intersect(sc, &sr, 1);
-                    nee_traced = 1; nee_prim = sh.prim;
+                    Hit sh = bvh_intersect(sc, &sr, PATH_SHADOW_ANY_HIT);
+                    nee_traced = 1; nee_ray = sr; nee_hit = sh;
                     if (sh.prim == NULL_INDEX) {
                         float w = ls.delta ? 1.0f : mis_balance(ls.pdf_w, bsdf_pdf);
                         L += beta * f * ls.Li * (w / ls.pdf_w);
@@ -108,10 +116,11 @@ MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_
                 }
             }
 #ifdef MLT_PATH_MANIFOLD_NEE
-            if (mnee_may_connect(sc, nee_traced, nee_prim))
-                L += beta * mnee_estimate(sc, &s, m, wi, &ls, mnee_k_max(depth, max_depth), ray.time);
+            if (mnee_may_connect(sc, nee_traced, nee_hit.prim))
+                L += beta * mnee_estimate(sc, &s, m, wi, &ls, mnee_k_max(depth, max_depth),
+                                          nee_traced ? &nee_ray : 0, nee_traced ? &nee_hit : 0, ray.time);
 #else
-            (void)nee_traced; (void)nee_prim;
+            (void)nee_traced; (void)nee_ray; (void)nee_hit;
 #endif
         }
 

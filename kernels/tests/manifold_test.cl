@@ -30,7 +30,7 @@ __kernel MLT_KERNEL_HINT void manifold_test_connect(MLT_KARGS_manifold_test_conn
     for (uint i = 0u; i < MLT_MFTEST_FLOATS; ++i) o[i] = 0.0f;
     MfChain ch;
     float J = 0.0f;
-    int ok = mf_connect(&sc, x0, ng0, y, ny, 0.0f, (int)k_max, &ch, &J);
+    int ok = mf_connect(&sc, x0, ng0, y, ny, 0.0f, (int)k_max, 0, 0, &ch, &J);
     o[MLT_MFTEST_OK] = (float)ok;
     o[MLT_MFTEST_K] = (float)ch.k;
     if (!ok) return;
