@@ -17,7 +17,7 @@ import numpy as np
 from .colors import COLOR_TAGS, ILLUMINANT, REFLECTANCE, UNBOUNDED, color_element
 from .nodes import PY_VALUE_TAG, Node, scene_error
 from .registry import UNSUPPORTED_ELEMENTS
-from .values import matrix_value, parse_floats, parse_transform, required_attr, vec3_attrs
+from .values import check_magnitude, matrix_value, parse_floats, parse_transform, required_attr, vec3_attrs
 
 #: elements that give a property a value
 PROP_TAGS = ("float", "integer", "boolean", "string", "rgb", "srgb", "spectrum", "blackbody", "point",
@@ -122,6 +122,7 @@ class Props:
             raise self._bad(c, f"must be > 0, got {v}")
         if minimum is not None and v < minimum:
             raise self._bad(c, f"must be >= {minimum}, got {v}")
+        check_magnitude(c, self.what, f'property "{name}"', v)
         return v
 
     def int(self, name, default, minimum=None):
@@ -207,6 +208,7 @@ class Props:
             raise self._bad(c, f"value {arr.tolist()} is not finite (NaN/inf)")
         if np.any(arr < 0):
             raise self._bad(c, f"must be >= 0, got {arr.tolist()}")
+        check_magnitude(c, self.what, f'property "{name}"', arr)
         return arr
 
     def transform(self, name):
