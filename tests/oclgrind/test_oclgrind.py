@@ -45,7 +45,7 @@ if _REASON:
 import mltcl  # noqa: E402
 
 CASES = ([f"render:{s}:{i}" for s in ("cbox-spheres", "metals") for i in ("path", "bdpt", "pssmlt", "mmlt", "mlt")]
-         + ["bvh", "aov"])
+         + ["render:glass-ball:path-manifold", "bvh", "aov"])   # path-manifold: path with manifold_nee
 
 
 def run_case(case: str, tmp_path) -> dict:

@@ -18,6 +18,7 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 SCENES = {"cbox-spheres": os.path.join(ROOT, "scenes", "cbox-spheres.xml"),
+          "glass-ball": os.path.join(ROOT, "scenes", "glass-ball.xml"),
           "metals": os.path.join(ROOT, "tests", "data", "scenes", "features", "metals.xml")}
 SIZE = 4
 #: module constants set lower for an interpreter: (module, name, value)
@@ -25,7 +26,7 @@ SMALL = (("mltcl.integrators.mmlt", "NORM_SAMPLES", 32), ("mltcl.integrators.pml
          ("mltcl.integrators.mmlt", "POOL_MIN", 64), ("mltcl.integrators.mmlt", "POOL_MIN_ONE_ROUND", 64))
 #: integrator options per integrator: few chains and samples; mmlt in two rounds (the chains
 #: restart from a second pool: MltEngine.restart_chains), mlt restarting after 2 mutations
-OPTIONS = {"path": {}, "bdpt": {},
+OPTIONS = {"path": {}, "bdpt": {}, "path-manifold": dict(manifold_nee=True),
            "pssmlt": dict(chains=16, bootstrap=64),
            "mmlt": dict(chains=16, bootstrap=64, rounds=2),
            "mlt": dict(chains=16, bootstrap=64, restart=2, direct_spp=1)}
@@ -50,7 +51,7 @@ def render(scene: str, integrator: str) -> dict:
     _small()
     sc = mltcl.load_scene(SCENES[scene])
     sc.camera.width = sc.camera.height = SIZE
-    r = mltcl.render(sc, integrator=integrator, spp=1, seed=1, device=_device(), return_result=True,
+    r = mltcl.render(sc, integrator=integrator.split("-")[0], spp=1, seed=1, device=_device(), return_result=True,
                      **OPTIONS[integrator])
     keys = ("accepted_small", "accepted_large", "rounds", "restarts", "acceptance", "mutations")
     return {"mean": float(np.mean(r.image)), "finite": bool(np.all(np.isfinite(r.image))),
