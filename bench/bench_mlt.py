@@ -45,7 +45,8 @@ def bench_mutations(dev):
     from mltcl.device.kernel_args import PSSMLT_TARGET
     from mltcl.integrators.registry import RR_DEPTH
     from mltcl.integrators import mlt_engine
-    from mltcl.integrators.pssmlt import PssmltSettings, default_chains, pss_dims, pss_steps
+    from mltcl.integrators.chain_setup import default_chains, pss_steps
+    from mltcl.integrators.pssmlt import PssmltSettings, pss_dims
     scene = mltcl.load_scene(os.path.join(REPO, "scenes", "cbox.xml"))
     ctx = RenderContext(scene, dev)
     prg = ctx.program("integrators/pssmlt.cl")

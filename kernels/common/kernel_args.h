@@ -17,10 +17,18 @@
 
 #define MLT_KARGS_path_trace_pixels \
     MLT_SCENE_PARAMS, uint seed, uint sample_base, uint spp, uint pixel_base, uint pixel_count, \
+    uint max_depth, uint rr_depth, __global float* out_sum, __global uint* n_nonfinite
+
+#define MLT_KARGS_path_trace_records \
+    MLT_SCENE_PARAMS, uint seed, uint sample_base, uint spp, uint pixel_base, uint pixel_count, \
+    uint max_depth, uint rr_depth, __global float* out_rec, __global uint* n_nonfinite
+
+#define MLT_KARGS_mlt_side_pixels \
+    MLT_SCENE_PARAMS, uint seed, uint sample_base, uint spp, uint pixel_base, uint pixel_count, \
     uint max_depth, uint rr_depth, float short_edge, __global float* out_sum, \
     __global uint* n_nonfinite
 
-#define MLT_KARGS_path_trace_records \
+#define MLT_KARGS_mlt_side_records \
     MLT_SCENE_PARAMS, uint seed, uint sample_base, uint spp, uint pixel_base, uint pixel_count, \
     uint max_depth, uint rr_depth, float short_edge, __global float* out_rec, \
     __global uint* n_nonfinite

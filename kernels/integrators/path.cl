@@ -21,46 +21,21 @@
 #include "integrators/manifold.h"
 #include "integrators/path.h"
 #include "common/splat.h"
+#include "integrators/path_pixel.h"
 
 /* Box filter: per-pixel sums (rgb, count of finite samples) accumulated by the host. */
 __kernel MLT_KERNEL_HINT void path_trace_pixels(MLT_KARGS_path_trace_pixels)   /* out_sum: r, g, b, n per pixel */
 {
-    uint lid = get_global_id(0), gid = pixel_base + lid;
     SceneData sc; MLT_SCENE_INIT(sc);
-    uint w = sc.cam->width, npix = w * sc.cam->height;
-    if (lid >= pixel_count || gid >= npix) return;
-    uint key = rng_key(seed, MLT_RNG_PATH);
-    float2 origin = (float2)((float)(gid % w), (float)(gid / w));
-    float3 sum = (float3)(0.0f);
-    uint n = 0u, bad = 0u;
-    for (uint k = 0u; k < spp; ++k) {
-        Pss ps = pss_independent(key, gid, sample_base + k);
-        float2 film;
-        float3 L = path_sample(&sc, &ps, origin, (float2)(1.0f, 1.0f), max_depth, rr_depth, short_edge, &film);
-        if (is_finite3(L)) { sum += L; ++n; } else ++bad;
-    }
-    vstore4((float4)(sum, (float)n), lid, out_sum);
-    if (bad) atomic_add(n_nonfinite, bad);
+    path_trace_pixel(&sc, get_global_id(0), seed, sample_base, spp, pixel_base, pixel_count, max_depth, rr_depth,
+                     out_sum, 0, n_nonfinite);
 }
 
 /* Any filter: one splat record per sample (common/splat.h); a non-finite sample leaves an
  * empty record, dropped on the host. */
 __kernel MLT_KERNEL_HINT void path_trace_records(MLT_KARGS_path_trace_records)
 {
-    uint lid = get_global_id(0), gid = pixel_base + lid;
     SceneData sc; MLT_SCENE_INIT(sc);
-    uint w = sc.cam->width, npix = w * sc.cam->height;
-    if (lid >= pixel_count || gid >= npix) return;
-    uint key = rng_key(seed, MLT_RNG_PATH);
-    float2 origin = (float2)((float)(gid % w), (float)(gid / w));
-    uint bad = 0u;
-    for (uint k = 0u; k < spp; ++k) {
-        Pss ps = pss_independent(key, gid, sample_base + k);
-        float2 film;
-        float3 L = path_sample(&sc, &ps, origin, (float2)(1.0f, 1.0f), max_depth, rr_depth, short_edge, &film);
-        size_t slot = (size_t)k * pixel_count + lid;
-        if (is_finite3(L)) splat_write(out_rec, slot, film, L);
-        else { ++bad; splat_clear(out_rec, slot); }
-    }
-    if (bad) atomic_add(n_nonfinite, bad);
+    path_trace_pixel(&sc, get_global_id(0), seed, sample_base, spp, pixel_base, pixel_count, max_depth, rr_depth,
+                     0, out_rec, n_nonfinite);
 }

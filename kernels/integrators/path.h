@@ -2,59 +2,64 @@
  * (power-free balance heuristic, as Mitsuba 3's `path`), Russian roulette from rr_depth.
  * max_depth counts path segments exactly as Mitsuba 3 does (1: emitters seen directly).
  * Every random number comes from the PSS (pss_get_n), so PSSMLT runs this same function.
- * -D MLT_PATH_MLT_SIDE: the part of path space mlt renders apart from its chains: each
- * contribution times 1 for a path on which the camera sees an emitter directly or through
- * delta bounces alone (E S* L, bdpt.h path_specular_only), else 1 - h (bdpt.h
- * path_short_edge_h with d0 = short_edge; h = 1 when short_edge is 0). A walk ends as soon
- * as its every later contribution would weigh 0. short_edge is unused otherwise.
  * -D MLT_PATH_MANIFOLD_NEE: also manifold next-event estimation through smooth dielectrics
- * (integrators/manifold.h), MIS-weighted against the BSDF-sampled emitter hits it covers. */
+ * (integrators/manifold.h), MIS-weighted against the BSDF-sampled emitter hits it covers.
+ *
+ * The per-vertex weight hook. A program that renders only a share of path space (mlt's side
+ * pass, integrators/mlt_side.cl) defines MLT_PATH_HOOK before including this file, and with
+ * it:
+ *   PathHook                   the hook's state along one walk;
+ *   MLT_PATH_HOOK_PARAMS/ARGS  its extra parameters of path_li .. path_trace_records, as a
+ *                              parameter list and as arguments (each with a leading comma);
+ *   path_hook_init(&hk MLT_PATH_HOOK_ARGS)  the state at the camera;
+ *   path_hook_emitter(&hk)     the weight of a contribution that ends on an emitter at the
+ *                              next vertex (or on the environment after it);
+ *   path_hook_nee(&hk)         the weight of next-event estimation from the next vertex;
+ *   path_hook_scatter(&hk, p, prev_p, delta)  after a BSDF sample at p (prev_p: the vertex
+ *                              before, delta: a delta lobe was sampled): 0 ends the walk,
+ *                              every later contribution weighing 0.
+ * Without it (below), every weight is 1 and no walk ends by it. */
 #ifndef MLT_PATH_H
 #define MLT_PATH_H
 
 MLT_INLINE float mis_balance(float a, float b) { return a > 0.0f ? a / (a + b) : 0.0f; }
 
-MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_depth, uint rr_depth,
-                          float short_edge)
+#ifndef MLT_PATH_HOOK
+typedef struct { int none; } PathHook;
+#define MLT_PATH_HOOK_PARAMS
+#define MLT_PATH_HOOK_ARGS
+MLT_INLINE void path_hook_init(PathHook* hk) { hk->none = 0; }
+MLT_INLINE float path_hook_emitter(const PathHook* hk) { (void)hk; return 1.0f; }
+MLT_INLINE float path_hook_nee(const PathHook* hk) { (void)hk; return 1.0f; }
+MLT_INLINE int path_hook_scatter(PathHook* hk, float3 p, float3 prev_p, int delta)
+{
+    (void)hk; (void)p; (void)prev_p; (void)delta;
+    return 1;
+}
+#elif defined(MLT_PATH_MANIFOLD_NEE)
+#error "manifold next-event estimation is not a part of a hooked path tracer (mlt's side pass)"
+#endif
+
+MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_depth, uint rr_depth
+                          MLT_PATH_HOOK_PARAMS)
 {
     float3 L = (float3)(0.0f), beta = (float3)(1.0f);
     float eta = 1.0f, prev_pdf_w = 1.0f;
     int prev_delta = 1;
     float3 prev_p = ray.o;
     uint hide = sc->cam->hide_emitters;
-#ifdef MLT_PATH_MLT_SIDE
-    int specular = 1;          /* every vertex so far is a delta event */
-    int prev_non_delta = 0;    /* the previous vertex is a non-delta surface vertex */
-    int pending = 0;           /* the first edge between non-delta vertices ends at the previous
-                                  vertex: h_pending, if this vertex turns out delta */
-    int h_known = 0;           /* h of every later contribution is h_path */
-    float h_pending = 1.0f, h_path = 1.0f;
-#else
-    (void)short_edge;
-#endif
+    PathHook hk;
+    path_hook_init(&hk MLT_PATH_HOOK_ARGS);
 #ifdef MLT_PATH_MANIFOLD_NEE
-#ifdef MLT_PATH_MLT_SIDE
-#error "manifold next-event estimation is not a part of mlt's side pass"
-#endif
     MneeTrack mt;
     mnee_track_init(&mt);
 #endif
     for (uint depth = 0u;; ) {
-#ifdef MLT_PATH_MLT_SIDE
-        /* the side's share of a path that ends at the next vertex: by next-event estimation
-         * from it (it is non-delta there, so the path is not E S* L: 1 - h, h = 1 unless
-         * known), or on an emitter there (1 as well for E S* L) */
-        float side_nee = h_known ? 1.0f - h_path : 0.0f;
-        float side_end = specular ? 1.0f : side_nee;
-#endif
         Hit h = bvh_intersect(sc, &ray, 0);
         if (h.prim == NULL_INDEX) {
             if (sc->env_light != NULL_INDEX && !(depth == 0u && hide)) {
                 float pdf_l;
-                float3 Le = infinite_eval(sc, sc->env_light, ray.d, &pdf_l);
-#ifdef MLT_PATH_MLT_SIDE
-                Le *= side_end;
-#endif
+                float3 Le = infinite_eval(sc, sc->env_light, ray.d, &pdf_l) * path_hook_emitter(&hk);
                 L += beta * Le * (prev_delta ? 1.0f : mis_balance(prev_pdf_w, pdf_l));
             }
             break;
@@ -62,10 +67,7 @@ MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_
         Surface s = surface_at(sc, &ray, &h);
         float3 wi_w = -ray.d;
         if (s.light != NULL_INDEX && !(depth == 0u && hide)) {
-            float3 Le = area_emitted(sc, s.light, s.ns, wi_w);
-#ifdef MLT_PATH_MLT_SIDE
-            Le *= side_end;
-#endif
+            float3 Le = area_emitted(sc, s.light, s.ns, wi_w) * path_hook_emitter(&hk);
             if (max3(Le) > 0.0f) {
                 float w = 1.0f;
                 if (!prev_delta) w = mis_balance(prev_pdf_w, area_pdf_w(sc, s.light, prev_p, s.p, s.ng, ray.time));
@@ -86,9 +88,7 @@ MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_
         if (!bsdf_is_delta(m)) {
             LightSample ls = light_sample(sc, s.p, ray.time, u[PSS_V_LIGHT_SEL],
                                           (float2)(u[PSS_V_LIGHT_U], u[PSS_V_LIGHT_V]));
-#ifdef MLT_PATH_MLT_SIDE
-            ls.Li *= side_nee;
-#endif
+            ls.Li *= path_hook_nee(&hk);
             int nee_traced = 0;          /* a shadow ray was traced to the light sample */
             uint nee_prim = NULL_INDEX;  /* what it met */
             if (ls.pdf_w > 0.0f && max3(ls.Li) > 0.0f) {
@@ -121,21 +121,7 @@ MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_
 #ifdef MLT_PATH_MANIFOLD_NEE
         mnee_track(&mt, m, &s, wi, &bs, depth);
 #endif
-#ifdef MLT_PATH_MLT_SIDE
-        if (!h_known) {
-            if (pending) {                       /* a b S ...: split; a b D ...: the chains' */
-                h_known = 1;
-                h_path = bs.delta ? h_pending : 1.0f;
-            } else if (!bs.delta && prev_non_delta) {
-                h_pending = short_edge > 0.0f ? short_edge_h(mlt_length(s.p - prev_p), short_edge) : 1.0f;
-                pending = h_pending < 1.0f;
-                h_known = !pending;
-            }
-            prev_non_delta = !bs.delta;
-        }
-        if (!bs.delta) specular = 0;
-        if ((!specular && !(short_edge > 0.0f)) || (h_known && h_path >= 1.0f)) break;   /* the rest weighs 0 */
-#endif
+        if (!path_hook_scatter(&hk, s.p, prev_p, bs.delta)) break;   /* the rest weighs 0 */
         float3 wo_w = frame_to_world(&s.frame, bs.wo);
         beta *= bs.weight;
         eta *= bs.eta;
@@ -160,14 +146,14 @@ MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_
  * film_origin is the pixel corner and film_scale = 1; for MLT the origin is 0 and the scale
  * is the film size, so u[0..1] covers the whole image. */
 MLT_INLINE float3 path_sample(const SceneData* sc, const Pss* ps, float2 film_origin, float2 film_scale,
-                              uint max_depth, uint rr_depth, float short_edge, float2* film_out)
+                              uint max_depth, uint rr_depth MLT_PATH_HOOK_PARAMS, float2* film_out)
 {
     float u[PSS_VERTEX_BASE];
     pss_get_n(ps, 0u, PSS_VERTEX_BASE, u);
     float2 film = film_origin + (float2)(u[PSS_FILM_X], u[PSS_FILM_Y]) * film_scale;
     *film_out = film;
     Ray r = camera_ray(sc->cam, film, (float2)(u[PSS_LENS_U], u[PSS_LENS_V]), u[PSS_TIME]);
-    return path_li(sc, ps, r, max_depth, rr_depth, short_edge);
+    return path_li(sc, ps, r, max_depth, rr_depth MLT_PATH_HOOK_ARGS);
 }
 
 #endif

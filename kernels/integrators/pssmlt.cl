@@ -22,6 +22,6 @@
 #define MLT_TARGET_SETUP SceneData sc; MLT_SCENE_INIT(sc); \
     float2 film_scale = (float2)((float)sc.cam->width, (float)sc.cam->height);
 #define MLT_TARGET_EVAL(ps, film, tag) \
-    path_sample(&sc, (ps), (float2)(0.0f, 0.0f), film_scale, max_depth, rr_depth, 0.0f, (film))
+    path_sample(&sc, (ps), (float2)(0.0f, 0.0f), film_scale, max_depth, rr_depth, (film))
 
 #include "mlt/primary_sample.h"

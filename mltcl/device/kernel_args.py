@@ -220,12 +220,17 @@ SCENE = Params("scene", "MLT_SCENE_PARAMS", items=(
 # its outputs at i): films too large for one launch's buffers are split into pixel ranges
 _PIXELS = (scalar("pixel_base", doc="first pixel of the launch"), scalar("pixel_count", doc="pixels in the launch"))
 _PATH_COMMON = (SCENE, scalar("seed"), scalar("sample_base"), scalar("spp"), *_PIXELS, scalar("max_depth"),
-                scalar("rr_depth"), scalar("short_edge", "float", doc="-D MLT_PATH_MLT_SIDE: d0 of bdpt.h "
-                                                                      "path_short_edge_h (unused otherwise)"))
-PATH_TRACE_PIXELS = Kernel(name="path_trace_pixels", items=_PATH_COMMON + (
-    outbuf("out_sum", doc="4 per pixel: r, g, b, n"), outbuf("n_nonfinite", "uint")))
-PATH_TRACE_RECORDS = Kernel(name="path_trace_records", items=_PATH_COMMON + (
-    outbuf("out_rec", doc="a splat record per sample"), outbuf("n_nonfinite", "uint")))
+                scalar("rr_depth"))
+_PATH_SUMS = (outbuf("out_sum", doc="4 per pixel: r, g, b, n"), outbuf("n_nonfinite", "uint"))
+_PATH_RECORDS = (outbuf("out_rec", doc="a splat record per sample"), outbuf("n_nonfinite", "uint"))
+PATH_TRACE_PIXELS = Kernel(name="path_trace_pixels", items=_PATH_COMMON + _PATH_SUMS)
+PATH_TRACE_RECORDS = Kernel(name="path_trace_records", items=_PATH_COMMON + _PATH_RECORDS)
+
+# ---- mlt's side pass (mltcl/integrators/pmlt.py <-> kernels/integrators/mlt_side.cl): the path
+# tracer's kernels with its weight hook's one parameter
+_MLT_SIDE = (scalar("short_edge", "float", doc="d0 of bdpt.h path_short_edge_h (0: h = 1)"),)
+MLT_SIDE_PIXELS = Kernel(name="mlt_side_pixels", items=_PATH_COMMON + _MLT_SIDE + _PATH_SUMS)
+MLT_SIDE_RECORDS = Kernel(name="mlt_side_records", items=_PATH_COMMON + _MLT_SIDE + _PATH_RECORDS)
 
 # ---- bidirectional path tracing (mltcl/integrators/bdpt.py <-> kernels/integrators/bdpt.cl)
 _BDPT_COMMON = (
@@ -376,7 +381,7 @@ TEST_KERNELS = (BVH_TEST_INTERSECT, EMISSION_TEST_SAMPLE, PATH_VERTEX_TEST_ROUND
                 SAMPLING_TEST_RNG, CAMERA_TEST_WE, CAMERA_TEST_ROUNDTRIP, CAMERA_TEST_SAMPLE_WI, PMLT_BALANCE_TEST,
                 MANIFOLD_TEST_CONNECT)
 
-KERNELS = ((PATH_TRACE_PIXELS, PATH_TRACE_RECORDS, BDPT_TRACE, BDPT_TRACE_STRATEGIES, BDPT_TRACE_LENGTHS,
+KERNELS = ((PATH_TRACE_PIXELS, PATH_TRACE_RECORDS, MLT_SIDE_PIXELS, MLT_SIDE_RECORDS, BDPT_TRACE, BDPT_TRACE_STRATEGIES, BDPT_TRACE_LENGTHS,
             AOV_FIRST_HIT) + ENGINE_KERNELS + MMLT_KERNELS
            + (PMLT_CHECK, PMLT_INIT, PMLT_RUN, TOY1D_QUADRATURE, TOY_QUADRATURE)
            + (BVH_BUILD_LEVEL,) + TEST_KERNELS)
@@ -394,6 +399,7 @@ class Program:
 
 PROGRAMS = (
     Program("integrators/path.cl", (PATH_TRACE_PIXELS, PATH_TRACE_RECORDS)),
+    Program("integrators/mlt_side.cl", (MLT_SIDE_PIXELS, MLT_SIDE_RECORDS)),
     Program("integrators/bdpt.cl", (BDPT_TRACE, BDPT_TRACE_STRATEGIES, BDPT_TRACE_LENGTHS),
             defines=(("MLT_BDPT_MAX_DEPTH", 4),)),
     Program("integrators/pssmlt.cl", ENGINE_KERNELS, PSSMLT_TARGET),

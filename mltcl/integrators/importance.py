@@ -2,8 +2,8 @@
 with g fixed per pixel before the chains start (kernels/integrators/pmlt.cl pmlt_log_target).
 
 Any fixed, positive g keeps the image unbiased: a state's splat carries b f / I, where b is the
-integral of I (BDPT's passes weight each contribution by g at its pixel, mltcl/integrators/bdpt.py
-length_means), and the chains start from bootstrap samples resampled in proportion to g Y / p
+integral of I (BDPT's passes weight each contribution by g at its pixel,
+mltcl/integrators/normalisation.py length_means), and the chains start from bootstrap samples resampled in proportion to g Y / p
 (Hoberock and Hart 2010, "Arbitrary importance functions for Metropolis light transport").
 
 ``luminance``: g = 1, Veach's target: a pixel gets mutations in proportion to its brightness, so
@@ -22,8 +22,8 @@ from typing import Optional
 
 import numpy as np
 
-from mltcl.integrators import units
-from mltcl.integrators.bdpt import BdptSettings, run_bdpt
+from mltcl.integrators import registry
+from mltcl.integrators.passes import BdptPass, side_image
 
 #: relMSE's constant: (x - r)^2 / (r^2 + REL_EPS) (../shared/tools/compare.py)
 REL_EPS = 0.01
@@ -61,9 +61,9 @@ def relative_importance(pilot: np.ndarray, block: int = BLOCK) -> np.ndarray:
 def pilot_image(ctx, job, cap: int, seed: int, rr_depth: int, spp: int = PILOT_SPP) -> np.ndarray:
     """A BDPT image of all path lengths up to cap at spp samples per pixel, with a seed of its
     own, on the render's devices (the checkpoint keeps the importance made from it)."""
-    with units.side_pass(ctx, job):
-        return run_bdpt(ctx, BdptSettings(spp=spp, seed=(seed + PILOT_SEED_OFFSET) & 0xFFFFFFFF, max_depth=cap,
-                                          rr_depth=rr_depth)).image
+    settings = registry.BDPT.settings_class()(spp=spp, seed=(seed + PILOT_SEED_OFFSET) & 0xFFFFFFFF, max_depth=cap,
+                                              rr_depth=rr_depth)
+    return side_image(ctx, job, BdptPass, settings)
 
 
 def importance(ctx, job, target: str, cap: int, seed: int, rr_depth: int) -> Optional[np.ndarray]:

@@ -39,24 +39,14 @@ from mltcl.device.kernel_args import MMLT_INIT_CHAINS, MMLT_LAYOUT, MMLT_POOL, M
 from mltcl.errors import BootstrapError, ParameterError
 from mltcl.integrators import registry
 from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
-from mltcl.integrators.bdpt import UNBOUNDED_CAP, length_means, world_sphere
+from mltcl.integrators.chain_setup import chain_engine, chain_job, default_chains, pss_steps, pss_summary
+from mltcl.integrators.normalisation import (NORM_REL_SE, NORM_SAMPLES, NORM_TIME_SHARE, NORM_TIME_SHARE_MAX,
+                                            length_means, norm_max_samples)
+from mltcl.integrators.passes import UNBOUNDED_CAP, BdptPass, side_image, world_sphere
 from mltcl.integrators.mlt_engine import (RNG_BOOTSTRAP, Bootstrap, MltEngine, _u32_key, chain_film_budget, pss_counts,
                                          kept_starts, run_chains, systematic_resample)
-from mltcl.integrators.pssmlt import chain_engine, chain_job, default_chains, pss_steps, summary as pssmlt_summary
 
 ENTRY = "integrators/mmlt.cl"
-# b_k comes from BDPT passes over the film: at least NORM_SAMPLES samples, and with a time
-# budget at least NORM_TIME_SHARE of it; then on while the relative standard error of b is
-# above NORM_REL_SE, up to NORM_TIME_SHARE_MAX of the budget (the image mean is b: its 1%
-# accuracy needs it; ajar at 60 s, 8% of the time: b's error over 8 seeds had an SD of 0.8%)
-NORM_SAMPLES = 1 << 17
-# with an spp budget, past NORM_SAMPLES the passes go on while b's relative SE is above
-# NORM_REL_SE, up to one sample per NORM_MUTATIONS_PER_SAMPLE mutations of the budget (slit
-# at 256 mutations per pixel: b from 2^17 samples alone was 5.3% low)
-NORM_MUTATIONS_PER_SAMPLE = 4
-NORM_TIME_SHARE = 0.08
-NORM_TIME_SHARE_MAX = 0.25
-NORM_REL_SE = 0.003
 # Paths of one segment (the camera sees an emitter) are rendered apart, by BDPT's (0, 2)
 # strategy at this many samples per pixel (as Mitsuba's MLT renders direct light apart):
 # one ray per sample, stratified by pixel, where chains would sit on the emitter's pixels
@@ -345,14 +335,6 @@ class DepthNorm:
         eng.set_norm(np.array(live, np.float64), scale)
 
 
-def norm_max_samples(settings, n_pixels: int) -> int:
-    """With an spp budget, the most BDPT samples behind b (one per NORM_MUTATIONS_PER_SAMPLE
-    mutations, at least NORM_SAMPLES); 0 with a time budget (a share of the time instead)."""
-    if settings.spp is None:
-        return 0
-    return max(NORM_SAMPLES, int(settings.spp) * n_pixels // NORM_MUTATIONS_PER_SAMPLE)
-
-
 def bdpt_halves(ctx, cap: int, seed: int, rr_depth: int, time_budget: float, other_var: float = 0.0,
                 max_samples: int = 0):
     """Two independent length_means passes (seeds derived from the render's, distinct from
@@ -374,10 +356,8 @@ def bdpt_halves(ctx, cap: int, seed: int, rr_depth: int, time_budget: float, oth
 def _direct_image(ctx, job, spp: int, seed: int, rr_depth: int) -> np.ndarray:
     """Paths of one segment by BDPT's (0, 2) strategy, on the render's devices or cluster
     (without its checkpoint: the result goes into the mmlt checkpoint)."""
-    from mltcl.integrators import units
-    from mltcl.integrators.bdpt import BdptSettings, run_bdpt
-    with units.side_pass(ctx, job):
-        return run_bdpt(ctx, BdptSettings(spp=spp, seed=seed, max_depth=1, rr_depth=rr_depth, only_s=0)).image
+    return side_image(ctx, job, BdptPass, registry.BDPT.settings_class()(spp=spp, seed=seed, max_depth=1,
+                                                                         rr_depth=rr_depth, only_s=0))
 
 
 def round_count(settings, pool_seconds: float, n_chains: int, n_pixels: int, n_boot: int, cap: int) -> int:
@@ -616,7 +596,7 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
 
 def summary(st: dict) -> str:
     """Extra lines of the CLI's summary (registry.MMLT.summary): pssmlt's, then per length."""
-    lines = [pssmlt_summary(st)]
+    lines = [pss_summary(st)]
     if st.get("rounds", 1) > 1:
         lines.append(f"  rounds: {st['rounds']} ({st['round_iterations']} iterations per chain each), "
                      f"{st['pool_points']} pool points in all")

@@ -31,6 +31,7 @@ Pipeline:
 """
 from __future__ import annotations
 
+import functools
 import time as _time
 from typing import NamedTuple, Optional
 
@@ -39,20 +40,22 @@ import pyopencl as cl
 
 from mltcl.checkpoint import ChainCheckpoints
 from mltcl.device.constants import MLT_COUNT, PMLT_CHECK as CHECK, PMLT_KIND, SPLAT
-from mltcl.device.kernel_args import MMLT_TARGET, PMLT_CHECK, PMLT_INIT, PMLT_RUN
+from mltcl.device.kernel_args import (MLT_SIDE_PIXELS, MLT_SIDE_RECORDS, MMLT_TARGET, PMLT_CHECK, PMLT_INIT,
+                                     PMLT_RUN)
 from mltcl.errors import BootstrapError, ParameterError
 from mltcl.integrators import registry
 from mltcl.integrators.importance import importance
 from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
-from mltcl.integrators.bdpt import UNBOUNDED_CAP, length_means, world_sphere
+from mltcl.integrators.chain_setup import chain_job, default_chains
 from mltcl.integrators.mlt_engine import (NCOUNT, RNG_BOOTSTRAP, RNG_CHAIN, EngineStats, _u32_key,
                                           chain_film_budget, count_table, read_state_buffers, run_chains,
                                           systematic_resample)
-from mltcl.integrators.mmlt import (NORM_SAMPLES, NORM_TIME_SHARE, NORM_TIME_SHARE_MAX,
-                                    norm_max_samples)
-from mltcl.integrators.pssmlt import chain_job, default_chains
+from mltcl.integrators.normalisation import (NORM_SAMPLES, NORM_TIME_SHARE, NORM_TIME_SHARE_MAX, length_means,
+                                            norm_max_samples)
+from mltcl.integrators.passes import UNBOUNDED_CAP, PixelPass, side_image as pass_image, world_sphere
 
 ENTRY = "integrators/pmlt.cl"
+SIDE_ENTRY = "integrators/mlt_side.cl"      # the side pass: the path tracer with its hook
 PATH_VERTEX_WORDS = 24          # MLT_PATH_VERTEX_WORDS (mltcl/device/layout.py PATH_VERTEX)
 
 #: settings (declared in mltcl/integrators/registry.py MLT)
@@ -328,13 +331,12 @@ def side_image(ctx, job, spp: int, seed: int, cap: int, rr_depth: int, short_edg
     emitter directly or through specular bounces alone (E L, E S+ L; bdpt.h
     path_specular_only), and the share 1 - h of the paths whose first edge between non-delta
     vertices is followed by a delta vertex and shorter than short_edge (bdpt.h
-    path_short_edge_h). Path traced apart (path.h MLT_PATH_MLT_SIDE), on the render's
+    path_short_edge_h). Path traced apart (kernels/integrators/mlt_side.cl), on the render's
     devices or cluster (without its checkpoint: the result goes into the mlt checkpoint)."""
-    from mltcl.integrators import units
-    from mltcl.integrators.path import PathSettings, run_path
-    with units.side_pass(ctx, job):
-        return run_path(ctx, PathSettings(spp=spp, seed=seed, max_depth=cap, rr_depth=rr_depth),
-                        mlt_side=short_edge).image
+    side = functools.partial(PixelPass, entry=SIDE_ENTRY, kernels=(MLT_SIDE_PIXELS, MLT_SIDE_RECORDS),
+                             args={"short_edge": float(short_edge)})
+    return pass_image(ctx, job, side, registry.PATH.settings_class()(spp=spp, seed=seed, max_depth=cap,
+                                                                      rr_depth=rr_depth))
 
 
 def morton2(x: np.ndarray, y: np.ndarray) -> np.ndarray:

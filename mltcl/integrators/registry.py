@@ -288,7 +288,7 @@ PSSMLT = IntegratorSpec(
                            "given a reference); mltcl/diagnostics.py plots it"),
            Stat("bootstrap_history", "b and its standard error as the bootstrap grows: records of "
                                      "(samples, b, b_se) over doubling prefixes of the bootstrap")),
-    summary="mltcl.integrators.pssmlt:summary")
+    summary="mltcl.integrators.chain_setup:pss_summary")
 
 _MMLT_DEFAULTS = {"p_large": 0.1, "step_s1": 1.0 / 2048.0, "step_s2": 1.0 / 256.0}
 MMLT = IntegratorSpec(

@@ -132,7 +132,7 @@ def test_a_metropolis_integrator_without_a_cluster_engine_says_so():
 
     from mltcl.errors import ParameterError
     from mltcl.integrators import units
-    from mltcl.integrators.pssmlt import chain_job
+    from mltcl.integrators.chain_setup import chain_job
     ctx = SimpleNamespace(job=units.Job(client=object()))
     assert chain_job(ctx, "pssmlt", cluster=True) is ctx.job
     with pytest.raises(ParameterError, match="devices of one process"):

@@ -73,7 +73,8 @@ def _target(ctx):
 
 def test_chain_start_replays_bootstrap_exactly(device):
     from mltcl.render import RenderContext
-    from mltcl.integrators.pssmlt import PssmltSettings, pss_dims, pss_steps
+    from mltcl.integrators.chain_setup import pss_steps
+    from mltcl.integrators.pssmlt import PssmltSettings, pss_dims
     ctx = RenderContext(small_cbox(32), device)
     prg = ctx.program("integrators/pssmlt.cl")
     n_dims = pss_dims(8)

@@ -16,7 +16,7 @@ from stats import ROOT, block_mean, small_cbox, tile_t_vs_reference
 
 def _engine(device, ctx, prg, n_chains, seed=11, **kw):
     from mltcl.device.kernel_args import MMLT_TARGET
-    from mltcl.integrators.bdpt import world_sphere
+    from mltcl.integrators.passes import world_sphere
     from mltcl.integrators.mmlt import MmltSettings, PoolChains, layout
     from mltcl.integrators.pssmlt import pss_steps
     n_dims, film_x, _ = layout(device, prg)
@@ -28,7 +28,7 @@ def _engine(device, ctx, prg, n_chains, seed=11, **kw):
 
 def _pool(device, ctx, prg, n, seed=11):
     from mltcl.device.kernel_args import MMLT_TARGET
-    from mltcl.integrators.bdpt import world_sphere
+    from mltcl.integrators.passes import world_sphere
     from mltcl.integrators.mmlt import CandidatePool
     target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=1, n_depths=5,
                               short_edge=0.0)
@@ -118,7 +118,7 @@ def test_a_strategy_reads_only_its_coordinates(device):
     import pyopencl as cl
     from mltcl.integrators.mmlt import PoolChains, layout
     from mltcl.device.kernel_args import MMLT_TARGET
-    from mltcl.integrators.bdpt import world_sphere
+    from mltcl.integrators.passes import world_sphere
     ctx, prg, pool, I, k, s = _pool_candidates(device)
     cand = np.flatnonzero((s < np.where(k == 1, 1, k + 1)) & (I > 0)).astype(np.uint32)
     assert len(cand) > 1000
@@ -297,7 +297,7 @@ def test_mmlt_bad_parameters(device, kw):
 def test_normalisation_passes_go_on_until_b_is_precise(device):
     # length_means (b for mmlt and mlt): past its minimums, passes go on while the relative
     # SE of b is above rel_se, up to max_seconds; a target already met stops at the minimum
-    from mltcl.integrators.bdpt import length_means
+    from mltcl.integrators.normalisation import length_means
     from mltcl.render import RenderContext
     ctx = RenderContext(small_cbox(16), device)
     npix = 16 * 16

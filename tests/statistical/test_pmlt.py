@@ -60,7 +60,7 @@ def test_specular_paths_are_the_path_tracers_and_left_out_of_b(device):
     # the whole for each estimate; the path-traced part's from its two runs): a part counted
     # twice or lost is 45% off. Measured: -0.2% at 2^19 samples (0.2 SE).
     from mltcl.integrators import units
-    from mltcl.integrators.bdpt import length_means
+    from mltcl.integrators.normalisation import length_means
     from mltcl.integrators.pmlt import side_image
     from mltcl.render import RenderContext
     sc = _scene("glass-enclosed", 32)
@@ -85,7 +85,7 @@ def test_the_standard_error_of_b_counts_the_covariance_of_the_lengths(device):
     # of the sums must match var_total: a sample variance over 39 degrees of freedom lies in
     # [0.49, 1.77] x the true one with 99.9% (measured 0.82; against the sum of the lengths'
     # variances, 1.93).
-    from mltcl.integrators.bdpt import length_means
+    from mltcl.integrators.normalisation import length_means
     from mltcl.render import RenderContext
     ctx = RenderContext(_scene("ajar", 32), device)
     res = [length_means(ctx, 8, 1 << 15, s, 5) for s in range(1, 41)]
@@ -107,7 +107,8 @@ def test_short_edge_paths_are_split_between_the_path_tracer_and_the_chains(devic
     # 11% of the whole; 3.7% at d0 = the radius) so that a part lost or counted twice
     # fails. Measured: side + chains - whole = -0.4% (0.2 SE).
     from mltcl.integrators import units
-    from mltcl.integrators.bdpt import length_means, world_sphere
+    from mltcl.integrators.normalisation import length_means
+    from mltcl.integrators.passes import world_sphere
     from mltcl.integrators.pmlt import side_image
     from mltcl.render import RenderContext
     sc = _scene("glass-enclosed", 32)
@@ -135,7 +136,8 @@ def test_the_chains_weigh_short_edge_paths_by_the_h_of_b(device):
     # radius: measured 0.795 +- 0.014 against 0.788 +- 0.014; without h the ratio is 1), and
     # every path's weight by a factor h in [0, 1].
     from mltcl.device.constants import PMLT_CHECK as CHECK
-    from mltcl.integrators.bdpt import length_means, world_sphere
+    from mltcl.integrators.normalisation import length_means
+    from mltcl.integrators.passes import world_sphere
     from mltcl.integrators.pmlt import check_paths
     from mltcl.render import RenderContext
     sc = _scene("glass-enclosed", 32)

@@ -41,7 +41,7 @@ import mltcl
 from mltcl.device.constants import PMLT_KIND
 from mltcl.device.kernel_args import MMLT_TARGET, PMLT_BALANCE_TEST
 from mltcl.integrators import registry
-from mltcl.integrators.bdpt import world_sphere
+from mltcl.integrators.passes import world_sphere
 from mltcl.integrators.mlt_engine import MltEngine, systematic_resample
 from mltcl.integrators.mmlt import layout
 from mltcl.integrators.pmlt import PathChains

@@ -11,7 +11,7 @@ import pytest
 from mltcl.compile import compile_scene
 from mltcl.device.constants import LIGHT
 from mltcl.device.kernel_args import EMISSION_TEST_SAMPLE
-from mltcl.integrators.bdpt import world_sphere
+from mltcl.integrators.passes import world_sphere
 from mltcl.scene import load_scene
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))

@@ -10,11 +10,9 @@ names (``from package import name`` names the submodule when there is one). The 
 * a function-local import of an mltcl module (an optional third-party package, e.g.
   distributed, matplotlib, pyoidn, mitsuba, may still be imported where it is used), except
   in ENGINE_MODULES, the Metropolis engine files being restructured for issue 22;
-* a new import of one integrator module by another (integrator modules: those the registry
-  runs, ``IntegratorSpec.run``). Issue 22 asks for none at all; today's are
-  KNOWN_INTEGRATOR_IMPORTS, a set that may only shrink (test_no_new_integrator_imports).
-  test_integrators_are_siblings asserts that none is left and is marked as an expected
-  failure (strict: once the set is empty it passes, and the marker and the set must go).
+* an import of one integrator module by another (integrator modules: those the registry
+  runs, ``IntegratorSpec.run``; issue 22: integrators are siblings, what they share lives
+  in modules below them, e.g. mltcl/integrators/passes.py, normalisation.py, chain_setup.py).
 """
 from __future__ import annotations
 
@@ -51,19 +49,6 @@ LAYERS: Tuple[Tuple[str, Tuple[str, ...]], ...] = (
 #: imports are left to that work
 ENGINE_MODULES = frozenset(f"mltcl.integrators.{m}" for m in ("mlt_engine", "pmlt", "pssmlt", "mmlt", "mlt_multi",
                                                               "units")) | {"mltcl.cluster_mlt"}
-
-#: integrator module -> integrator module imports of today (issue 22: none should be left)
-KNOWN_INTEGRATOR_IMPORTS = frozenset({
-    ("mltcl.integrators.bdpt", "mltcl.integrators.path"),
-    ("mltcl.integrators.pssmlt", "mltcl.integrators.path"),
-    ("mltcl.integrators.mmlt", "mltcl.integrators.bdpt"),
-    ("mltcl.integrators.mmlt", "mltcl.integrators.pssmlt"),
-    ("mltcl.integrators.pmlt", "mltcl.integrators.path"),
-    ("mltcl.integrators.pmlt", "mltcl.integrators.bdpt"),
-    ("mltcl.integrators.pmlt", "mltcl.integrators.pssmlt"),
-    ("mltcl.integrators.pmlt", "mltcl.integrators.mmlt"),
-})
-
 
 class Import:
     """One import edge: where (file:line), whether inside a function, what it names."""
@@ -221,19 +206,10 @@ def _integrator_imports() -> Set[Tuple[str, str]]:
             and i.source != i.target}
 
 
-def test_no_new_integrator_imports():
-    """Passes with today's integrator -> integrator imports (KNOWN_INTEGRATOR_IMPORTS) or
-    fewer; fails on any other one."""
-    new = _integrator_imports() - KNOWN_INTEGRATOR_IMPORTS
-    assert not new, f"an integrator module imports another (issue 22: integrators are siblings): {sorted(new)}"
-
-
-@pytest.mark.xfail(strict=True, reason="issue 22: the integrators still import each other "
-                                       "(KNOWN_INTEGRATOR_IMPORTS); remove this marker when none is left")
 def test_integrators_are_siblings():
-    """Issue 22's goal: no integrator module imports another. Expected to fail while
-    KNOWN_INTEGRATOR_IMPORTS is not empty."""
-    assert not _integrator_imports()
+    """Issue 22: no integrator module imports another."""
+    assert not _integrator_imports(), "an integrator module imports another (issue 22: integrators are siblings): " \
+        f"{sorted(_integrator_imports())}"
 
 
 def test_the_walker_and_the_cycle_finder():

@@ -1,0 +1,86 @@
+/* mlt's side pass: the part of path space the path-space chains (integrators/pmlt.cl) leave
+ * out, path traced apart. The path tracer (integrators/path.h) with its per-vertex weight
+ * hook: each contribution times 1 for a path on which the camera sees an emitter directly or
+ * through delta bounces alone (E S* L, bdpt.h path_specular_only), else 1 - h (bdpt.h
+ * path_short_edge_h with d0 = short_edge; h = 1 when short_edge is 0). A walk ends as soon as
+ * its every later contribution would weigh 0. One work-item per pixel, as path.cl. */
+#include "common/portable.h"
+#include "common/types.h"
+#include "common/rng.h"
+#include "common/math.h"
+#include "common/sampling.h"
+#include "geometry/scene_data.h"
+#include "geometry/ray.h"
+#include "geometry/triangle.h"
+#include "geometry/sphere.h"
+#include "geometry/bvh.h"
+#include "scene/surface.h"
+#include "scene/camera.h"
+#include "scene/lights.h"
+#include "scene/texture.h"
+#include "scene/bsdf.h"
+#include "integrators/pss.h"
+
+#define MLT_PATH_HOOK 1
+typedef struct {
+    float d0;             /* short_edge */
+    int specular;         /* every vertex so far is a delta event */
+    int prev_non_delta;   /* the previous vertex is a non-delta surface vertex */
+    int pending;          /* the first edge between non-delta vertices ends at the previous
+                             vertex: h_pending, if this vertex turns out delta */
+    int h_known;          /* h of every later contribution is h_path */
+    float h_pending, h_path;
+} PathHook;
+#define MLT_PATH_HOOK_PARAMS , float short_edge
+#define MLT_PATH_HOOK_ARGS , short_edge
+
+MLT_INLINE void path_hook_init(PathHook* hk, float short_edge)
+{
+    hk->d0 = short_edge;
+    hk->specular = 1; hk->prev_non_delta = 0; hk->pending = 0; hk->h_known = 0;
+    hk->h_pending = 1.0f; hk->h_path = 1.0f;
+}
+
+/* The side's share of a path that ends at the next vertex by next-event estimation from it
+ * (it is non-delta there, so the path is not E S* L: 1 - h, h = 1 unless known) */
+MLT_INLINE float path_hook_nee(const PathHook* hk) { return hk->h_known ? 1.0f - hk->h_path : 0.0f; }
+
+/* ... or on an emitter there (1 as well for E S* L) */
+MLT_INLINE float path_hook_emitter(const PathHook* hk) { return hk->specular ? 1.0f : path_hook_nee(hk); }
+
+MLT_INLINE int path_hook_scatter(PathHook* hk, float3 p, float3 prev_p, int delta)
+{
+    if (!hk->h_known) {
+        if (hk->pending) {                       /* a b S ...: split; a b D ...: the chains' */
+            hk->h_known = 1;
+            hk->h_path = delta ? hk->h_pending : 1.0f;
+        } else if (!delta && hk->prev_non_delta) {
+            hk->h_pending = hk->d0 > 0.0f ? short_edge_h(mlt_length(p - prev_p), hk->d0) : 1.0f;
+            hk->pending = hk->h_pending < 1.0f;
+            hk->h_known = !hk->pending;
+        }
+        hk->prev_non_delta = !delta;
+    }
+    if (!delta) hk->specular = 0;
+    return !((!hk->specular && !(hk->d0 > 0.0f)) || (hk->h_known && hk->h_path >= 1.0f));
+}
+
+#include "integrators/path.h"
+#include "common/splat.h"
+#include "integrators/path_pixel.h"
+
+/* Box filter: per-pixel sums (rgb, count of finite samples), as path.cl path_trace_pixels. */
+__kernel MLT_KERNEL_HINT void mlt_side_pixels(MLT_KARGS_mlt_side_pixels)
+{
+    SceneData sc; MLT_SCENE_INIT(sc);
+    path_trace_pixel(&sc, get_global_id(0), seed, sample_base, spp, pixel_base, pixel_count, max_depth, rr_depth,
+                     short_edge, out_sum, 0, n_nonfinite);
+}
+
+/* Any filter: one splat record per sample, as path.cl path_trace_records. */
+__kernel MLT_KERNEL_HINT void mlt_side_records(MLT_KARGS_mlt_side_records)
+{
+    SceneData sc; MLT_SCENE_INIT(sc);
+    path_trace_pixel(&sc, get_global_id(0), seed, sample_base, spp, pixel_base, pixel_count, max_depth, rr_depth,
+                     short_edge, 0, out_rec, n_nonfinite);
+}

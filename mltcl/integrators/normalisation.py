@@ -1,0 +1,115 @@
+"""The normalisation passes of the Metropolis integrators (mmlt, mlt): b, the image of each
+path length integrated over the film, from BDPT's samples (length_means), and how long they
+run (NORM_*)."""
+from __future__ import annotations
+
+import time as _time
+from typing import NamedTuple, Optional
+
+import numpy as np
+import pyopencl as cl
+
+from mltcl.device.constants import SPLAT
+from mltcl.device.kernel_args import BDPT_TRACE_LENGTHS
+from mltcl.integrators import units
+from mltcl.integrators.passes import BDPT_ENTRY, world_sphere
+
+# b (mmlt: b_k per path length) comes from BDPT passes over the film: at least NORM_SAMPLES
+# samples, and with a time budget at least NORM_TIME_SHARE of it; then on while the relative standard error of b is
+# above NORM_REL_SE, up to NORM_TIME_SHARE_MAX of the budget (the image mean is b: its 1%
+# accuracy needs it; ajar at 60 s, 8% of the time: b's error over 8 seeds had an SD of 0.8%)
+NORM_SAMPLES = 1 << 17
+# with an spp budget, past NORM_SAMPLES the passes go on while b's relative SE is above
+# NORM_REL_SE, up to one sample per NORM_MUTATIONS_PER_SAMPLE mutations of the budget (slit
+# at 256 mutations per pixel: b from 2^17 samples alone was 5.3% low)
+NORM_MUTATIONS_PER_SAMPLE = 4
+NORM_TIME_SHARE = 0.08
+NORM_TIME_SHARE_MAX = 0.25
+NORM_REL_SE = 0.003
+
+
+def norm_max_samples(settings, n_pixels: int) -> int:
+    """With an spp budget, the most BDPT samples behind b (one per NORM_MUTATIONS_PER_SAMPLE
+    mutations, at least NORM_SAMPLES); 0 with a time budget (a share of the time instead)."""
+    if settings.spp is None:
+        return 0
+    return max(NORM_SAMPLES, int(settings.spp) * n_pixels // NORM_MUTATIONS_PER_SAMPLE)
+
+
+class LengthMeans(NamedTuple):
+    """length_means' estimate: per path length k = 1 .. cap (index k - 1) the mean over the
+    film and the variance of that mean; the samples; and the variance of the mean of the
+    sum over the lengths (not the sum of the lengths' variances: a sample that finds light
+    at one length tends to find it at the next, so the lengths covary; ajar: 2.35x the sum at
+    32 px, the standard error 1.7x at 256 px)."""
+    mean: np.ndarray
+    var: np.ndarray
+    n: int
+    var_total: float
+
+
+def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_seconds: float = 0.0,
+                 max_seconds: float = 0.0, rel_se: float = 0.0, other_var: float = 0.0, max_samples: int = 0,
+                 importance: Optional[np.ndarray] = None, skip_specular: bool = False, short_edge: float = 0.0):
+    """BDPT's estimate, from at least n_samples samples (whole passes over the film) and at
+    least min_seconds of rendering, of the image of each path length k = 1 .. cap integrated
+    over the film (mean luminance per pixel): a LengthMeans. Past those minimums, passes go
+    on while the relative standard error of the sum over the lengths is above rel_se, up to max_seconds
+    (or, with max_samples > 0, up to that many samples: a schedule that does not depend on
+    timing) (other_var > 0: the variance of another, independent estimate of that sum, with which
+    this one will be combined by inverse variance: the error of the combination counts).
+    It normalises mmlt and mlt: every strategy of a sample adds to its length, so the
+    estimate is far less noisy than one from single strategies. With ``importance`` (a
+    factor g per pixel, row-major), each contribution counts g at its pixel: the integral of
+    the target g Y(f) (mltcl/integrators/importance.py). With ``skip_specular``, without the
+    paths E S+ L (mlt's chains leave them out); with ``short_edge`` > 0, each path times the
+    chains' share h of it (bdpt.h path_short_edge_h, d0 = short_edge)."""
+    dev, npix = ctx.device, ctx.packed.width * ctx.packed.height
+    prg = ctx.program(BDPT_ENTRY, {"MLT_BDPT_MAX_DEPTH": cap})
+    knl = cl.Kernel(prg, BDPT_TRACE_LENGTHS.name)
+    spp = max(1, -(-int(n_samples) // npix))
+    per_spp = npix * (SPLAT.nbytes * (1 + cap) + 4 * cap)
+    chunk = max(1, min(spp, units.MAX_RECORD_BYTES // per_spp))
+    bufs = {"out_cam": dev.empty(SPLAT.nbytes * npix * chunk),
+            "out_splat": dev.empty(SPLAT.nbytes * npix * chunk * cap),
+            "out_len": dev.empty(4 * cap * npix * chunk)}
+    bad = dev.buffer(np.zeros(1, np.uint32), writable=True)
+    use_g = importance is not None
+    g_buf = dev.buffer(np.ascontiguousarray(importance, np.float32).ravel() if use_g else np.ones(1, np.float32))
+    world = world_sphere(ctx.scene)
+    total, total_sq = np.zeros(cap), np.zeros(cap)
+    sum_sq = 0.0                     # of each sample's sum over the lengths
+    done = 0
+    t0 = _time.perf_counter()
+
+    def more() -> bool:
+        el = _time.perf_counter() - t0
+        if done < spp or el < min_seconds:
+            return True
+        n = done * npix
+        if not rel_se > 0 or (n >= max_samples if max_samples > 0 else el >= max_seconds):
+            return False
+        mean = total.sum() / n
+        var = max(sum_sq / n - mean * mean, 0.0) / max(n - 1, 1)
+        if other_var > 0:
+            var = var * other_var / (var + other_var) if var > 0 else 0.0
+        return mean > 0 and np.sqrt(var) > rel_se * mean
+    while more():
+        m = min(chunk, spp - done) if done < spp else 1
+        dev.launch(knl, npix, *BDPT_TRACE_LENGTHS.bind(scene=ctx.scene_args, world=world, seed=seed, sample_base=done,
+                                                       spp=m, pixel_base=0, pixel_count=npix, max_depth=cap,
+                                                       rr_depth=rr_depth, n_nonfinite=bad, use_importance=int(use_g),
+                                                       importance=g_buf, skip_specular=int(skip_specular),
+                                                       short_edge=float(short_edge), **bufs))
+        out = np.empty(cap * npix * m, np.float32)
+        cl.enqueue_copy(dev.queue, out, bufs["out_len"]).wait()
+        x = out.reshape(-1, cap).astype(np.float64)
+        total += x.sum(0)
+        total_sq += (x * x).sum(0)
+        sum_sq += float(np.square(x.sum(1)).sum())
+        done += m
+    n = done * npix
+    mean = total / n
+    var = np.maximum(total_sq / n - mean * mean, 0.0) / max(n - 1, 1)
+    var_total = max(sum_sq / n - float(mean.sum()) ** 2, 0.0) / max(n - 1, 1)
+    return LengthMeans(mean, var, n, var_total)
