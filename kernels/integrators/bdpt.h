@@ -107,7 +107,7 @@ typedef struct {
 /* Does the path z[0 .. n) in camera order (z[n - 1] on an emitter) reach the emitter through
  * delta events alone (E S+ L: every interior vertex a delta event)? mlt's chains leave these
  * paths out (integrators/pmlt.h pmlt_eval; b too: bdpt.cl's len_skip_specular); the path
- * tracer renders them apart with E L (path.h MLT_PATH_MLT_SIDE). */
+ * tracer renders them apart with E L (integrators/mlt_side.cl). */
 MLT_INLINE int path_specular_only(const PathVertex* z, uint n)
 {
     for (uint i = 1u; i + 1u < n; ++i)
@@ -119,7 +119,7 @@ MLT_INLINE int path_specular_only(const PathVertex* z, uint n)
  * non-delta vertices a, b (the camera's left out; an emitter end counts when it is on a
  * surface) is followed by a delta vertex (a b S ...), its length d gives the chains' share
  * h = smoothstep(d / d0) of the path (common/math.h short_edge_h; h = 1 for every other
- * path), and the path tracer renders the rest, 1 - h (path.h MLT_PATH_MLT_SIDE). f carries
+ * path), and the path tracer renders the rest, 1 - h (integrators/mlt_side.cl). f carries
  * 1 / d^2 on that edge: where two walls meet, the camera sees points whose next vertex is
  * millimetres away across the corner. A chain can leave such a path only by sampling a new
  * b from a (BSDF sampling, whose density carries the same 1 / d^2), and the bidirectional

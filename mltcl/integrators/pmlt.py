@@ -4,7 +4,7 @@ lens perturbation and the caustic perturbation (kernels/integrators/pmlt.h, pmlt
 
 Pipeline:
 1. BDPT normalisation passes give b_k, the image of the paths of k segments integrated over
-   the film, for k = 2 .. max_depth (mltcl/integrators/bdpt.py length_means; the
+   the film, for k = 2 .. max_depth (mltcl/integrators/normalisation.py length_means; the
    bootstrap's mean only for a length BDPT saw no light on: _b_per_length); b = sum of b_k.
 2. The bootstrap is MMLT's (kernels/integrators/mmlt.cl): sample i is one BDPT strategy of
    path length 2 + i mod (max_depth - 1); its start weight g Y(f) / p is recomputed from the

@@ -13,7 +13,7 @@ unit-index order, since float64 addition is not associative: the image of a rend
 same whether one device or four ran it, and whether it ran through or was resumed from a
 checkpoint (tests/scale).
 
-A *pass* is the integrator's side (mltcl/integrators/path.py PathPass, bdpt.py BdptPass):
+A *pass* is the integrator's side (mltcl/integrators/passes.py PixelPass, BdptPass):
 
     spp_cap, tile                the unit size cap (spp) and pixels per unit (unit_shape)
     plan(devices)                memory needed, as mltcl.memory.Need rows (checked before
@@ -24,7 +24,7 @@ A *pass* is the integrator's side (mltcl/integrators/path.py PathPass, bdpt.py B
     start_unit(state, unit),     optional, with IN_FLIGHT: run_unit in two halves, enqueue
     finish_unit(state)           and wait; a lane then keeps IN_FLIGHT units on its device,
                                  each in its own state, so that the device runs the next
-                                 while the host reads back the last (path.py SamplePass)
+                                 while the host reads back the last (passes.py SamplePass)
     merge(film, raw, unit)       add a unit's raw result to the film
     image(film, n_samples)       the developed image
     stats(n_samples, seconds)    the integrator's statistics

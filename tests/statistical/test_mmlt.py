@@ -18,7 +18,7 @@ def _engine(device, ctx, prg, n_chains, seed=11, **kw):
     from mltcl.device.kernel_args import MMLT_TARGET
     from mltcl.integrators.passes import world_sphere
     from mltcl.integrators.mmlt import MmltSettings, PoolChains, layout
-    from mltcl.integrators.pssmlt import pss_steps
+    from mltcl.integrators.chain_setup import pss_steps
     n_dims, film_x, _ = layout(device, prg)
     target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=1, n_depths=5,
                               short_edge=0.0)

@@ -100,7 +100,7 @@ def test_the_standard_error_of_b_counts_the_covariance_of_the_lengths(device):
 def test_short_edge_paths_are_split_between_the_path_tracer_and_the_chains(device):
     # A path whose first edge between non-delta vertices is followed by a delta vertex (a b
     # S ...) and shorter than d0 is the chains' by h = smoothstep(d / d0), the path tracer's
-    # by 1 - h: path.h (MLT_PATH_MLT_SIDE) and bdpt.cl (b: length_means short_edge) each find
+    # by 1 - h: mlt_side.cl (path.h's hook) and bdpt.cl (b: length_means short_edge) each find
     # that edge on their own. On glass-enclosed (E S S D D S L: the lamp in its glass ball)
     # at d0 = 4 x the scene's radius, the parts must add up to BDPT's whole within 4
     # standard errors (1.5% of the whole), and the short-edge part must be large (measured
