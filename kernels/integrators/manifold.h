@@ -399,7 +399,7 @@ MLT_INLINE void mnee_track(MneeTrack* t, __global const Material* m, const Surfa
         t->x0 = s->p; t->ng0 = s->ng; t->pdf_w = bs->pdf_w; t->sel = 1.0f; t->k = 0; t->depth0 = depth;
     } else if (t->k >= 0) {
         int refract = (wi.z > 0.0f) != (bs->wo.z > 0.0f);
-        if (m->type == MLT_BSDF_DIELECTRIC && refract && t->k < MLT_MANIFOLD_MAX) {
+        if (m->type == MLT_BSDF_DIELECTRIC && refract && t->k < (int)MLT_MANIFOLD_MAX) {
             t->v[t->k++] = s->p;
             t->sel *= bs->pdf_w;
         } else t->k = -1;
