@@ -146,7 +146,7 @@ def render(scene=None, integrator: Optional[str] = None, spp: Optional[int] = No
 
 def _stopped_early(job, stop: KeyboardInterrupt) -> RenderResult:
     """A Metropolis render stopped (Ctrl-C, a stop signal) before its chains started: the
-    image of its normalisation passes (mltcl/integrators/bdpt.py PassImage), flagged by
+    image of its normalisation passes (mltcl/integrators/normalisation.py PassImage), flagged by
     stats["phase"]; with none yet, the stop goes on up."""
     acc = job.pass_image
     if acc is None or acc.spp == 0:

@@ -1,7 +1,7 @@
 """A Metropolis render (mmlt, mlt) stopped before its chains start keeps the image of its
-normalisation passes (mltcl/integrators/bdpt.py PassImage, mltcl/render.py): BDPT's image
+normalisation passes (mltcl/integrators/normalisation.py PassImage, mltcl/render.py): BDPT's image
 of the samples done, flagged stats["phase"] = "normalisation" and interrupted. The stops
-are made at a phase, not at a time: bdpt.PASS_HOOK raises the stop after a pass is merged
+are made at a phase, not at a time: normalisation.PASS_HOOK raises the stop after a pass is merged
 (as the signal handler of mltcl/signals.py raises it), or a side pass (mlt's direct image,
 run after the normalisation passes) stops in its first unit."""
 import os
@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import mltcl
-import mltcl.integrators.bdpt as bdpt
+import mltcl.integrators.normalisation as normalisation
 import mltcl.integrators.units as units
 from mltcl.signals import Stopped
 from scale_helpers import TINY
@@ -40,7 +40,7 @@ def _stop_after_first_pass(stop):
 @pytest.mark.parametrize("stop", ["SIGTERM", "SIGHUP", "SIGINT"])
 def test_stop_in_normalisation_keeps_its_image(monkeypatch, reference_mean, integrator, stop):
     exc = KeyboardInterrupt() if stop == "SIGINT" else Stopped(getattr(signal, stop))
-    monkeypatch.setattr(bdpt, "PASS_HOOK", _stop_after_first_pass(exc))
+    monkeypatch.setattr(normalisation, "PASS_HOOK", _stop_after_first_pass(exc))
     r = mltcl.render(_scene(), integrator=integrator, spp=64, seed=1, return_result=True)
     assert r.interrupted and r.stats["interrupted"] is True and r.stats["phase"] == "normalisation"
     assert r.stop_signal == (None if stop == "SIGINT" else stop)
