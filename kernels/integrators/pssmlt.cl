@@ -16,6 +16,7 @@
 #include "scene/texture.h"
 #include "scene/bsdf.h"
 #include "integrators/pss.h"
+#include "integrators/manifold.h"
 #include "integrators/path.h"
 
 #define MLT_TARGET_PARAMS MLT_PSSMLT_TARGET_PARAMS   /* scene, max_depth, rr_depth */

@@ -49,7 +49,7 @@ def run_pssmlt(ctx, settings: PssmltSettings, progress: Optional[ProgressFn] = N
 
     # picklable: cluster workers build their own engines (mltcl/cluster_mlt.py)
     make = functools.partial(make_engine, max_depth=max_depth, rr_depth=rr_depth, n_dims=n_dims, steps=steps,
-                             seed=seed)
+                             seed=seed, manifold_nee=bool(settings.manifold_nee))
     job = chain_job(ctx, "pssmlt", cluster=True)
     eng = chain_engine(job, make, n_chains, seed, n_dims, n_boot)
     t_start = _time.perf_counter()
@@ -101,11 +101,14 @@ def run_pssmlt(ctx, settings: PssmltSettings, progress: Optional[ProgressFn] = N
     return result
 
 
-def make_engine(c, n: int, offset: int = 0, *, max_depth: int, rr_depth: int, n_dims: int, steps, seed: int):
-    """The MltEngine of n chains from chain ``offset`` on RenderContext c."""
+def make_engine(c, n: int, offset: int = 0, *, max_depth: int, rr_depth: int, n_dims: int, steps, seed: int,
+                manifold_nee: bool = False):
+    """The MltEngine of n chains from chain ``offset`` on RenderContext c (manifold_nee: the
+    path tracer with manifold next-event estimation, path.h; it draws no other numbers)."""
     # the kernel gets the real max_depth: coordinates past the layout are redrawn
     # independently at every proposal (pss_value), which keeps the proposal symmetric
-    return MltEngine(c.device, c.program(ENTRY), PSSMLT_TARGET.bind(
+    defines = {"MLT_PATH_MANIFOLD_NEE": 1} if manifold_nee else {}
+    return MltEngine(c.device, c.program(ENTRY, defines), PSSMLT_TARGET.bind(
         scene=c.scene_args, max_depth=max_depth, rr_depth=rr_depth), n_dims, steps, n, seed, chain_offset=offset)
 
 

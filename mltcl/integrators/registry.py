@@ -206,12 +206,14 @@ def _settings_class(spec: IntegratorSpec) -> type:
     return _CLASSES[spec.name]
 
 
+# the path tracer's manifold next-event estimation (path, and pssmlt's path tracer)
+MANIFOLD_NEE = Setting("manifold_nee", bool, False, "manifold next-event estimation: connect to light samples hidden "
+                       "behind smooth dielectrics through the refraction chain (Newton's method on the specular "
+                       "manifold, MIS with BSDF sampling)")
+
 PATH = IntegratorSpec(
     "path", "unidirectional path tracer with next-event estimation and MIS (the reference)",
-    "mltcl.integrators.path:run_path", COMMON + (
-        Setting("manifold_nee", bool, False, "manifold next-event estimation: connect to light samples hidden "
-                "behind smooth dielectrics through the refraction chain (Newton's method on the specular "
-                "manifold, MIS with BSDF sampling)"),),
+    "mltcl.integrators.path:run_path", COMMON + (MANIFOLD_NEE,),
     stats=(Stat("samples_per_s", "camera samples per second"),
            Stat("nonfinite_samples", "NaN/Inf samples discarded")))
 
@@ -278,6 +280,7 @@ _MLT_STATS = (
 PSSMLT = IntegratorSpec(
     "pssmlt", "primary-sample-space MLT (Kelemen et al. 2002) over the path tracer",
     "mltcl.integrators.pssmlt:run_pssmlt", COMMON + _MLT_SETTINGS + (
+        MANIFOLD_NEE,
         Setting("reference", str, None, "a reference image (EXR) of the same size: the time series in the "
                 "statistics (history) then also records the relMSE after every launch", xml=False,
                 metavar="REF", must="an image file name"),

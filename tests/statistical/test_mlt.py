@@ -178,3 +178,24 @@ def test_pssmlt_cbox_matches_reference(device, cbox_ref64):
     # Sidak-corrected alpha = 0.01 over the 16 tiles with R - 1 = 5 degrees of freedom
     t, t_crit = tile_t_vs_reference(imgs, ref, 16, 0.01)
     assert np.abs(t).max() < t_crit, (np.abs(t).max(), t_crit)
+
+
+def test_pssmlt_with_manifold_nee_matches_reference(device):
+    # PSSMLT over the path tracer with manifold next-event estimation (path.h, no extra
+    # random numbers) on glass-ball at 64 x 64, where nearly all light reaches the diffuse
+    # ball through glass. Two seeded runs, own bootstrap each: image mean within 3% of the
+    # reference (each run's b has a relative SE of ~1%; measured -1.4% at 16 spp on 256 x 256,
+    # the plain one -1.0%), so a factor 1.05 fails; and better than the same chains without it
+    # at equal mutations (relMSE measured 0.100 against 0.134 at 16 spp on 256 x 256).
+    import os
+    from mltcl.imageio import read_image
+    from stats import REFS, ROOT
+    sc = mltcl.load_scene(os.path.join(ROOT, "scenes", "glass-ball.xml"))
+    sc.camera.width = sc.camera.height = 64
+    ref = block_mean(read_image(os.path.join(REFS, "glass-ball.exr")), 4)
+    rel = lambda x: float(np.mean((x - ref) ** 2 / (ref ** 2 + 1e-2)))  # noqa: E731
+    kw = dict(integrator="pssmlt", spp=64, device=device, chains=1024, bootstrap=1 << 16)
+    mnee = [mltcl.render(sc, seed=40 + r, manifold_nee=True, **kw) for r in range(2)]
+    plain = mltcl.render(sc, seed=40, **kw)
+    assert abs(np.mean(mnee) / ref.mean() - 1) < 0.03, [m.mean() / ref.mean() for m in mnee]
+    assert rel(mnee[0]) < rel(plain), (rel(mnee[0]), rel(plain))
