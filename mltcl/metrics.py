@@ -22,8 +22,10 @@ import os
 from typing import Optional, Sequence, Tuple
 
 import numpy as np
+import OpenImageIO as oiio
 
 from mltcl.errors import ImageIOError, ParameterError
+from mltcl.imageio import read_image, write_image
 
 EPS = 1e-2                  # compare.py
 ERROR_LOG10_RANGE = (-4.0, 0.0)
@@ -34,7 +36,6 @@ def _rgb(image, what: str) -> np.ndarray:
     """An (H, W, 3) float64 array from an array or an image path (extra channels, e.g.
     AOVs, dropped; one channel repeated)."""
     if isinstance(image, (str, os.PathLike)):
-        from mltcl.imageio import read_image
         image = read_image(image)
     a = np.asarray(image, dtype=np.float64)
     if a.ndim == 2:
@@ -89,7 +90,6 @@ def metrics(x: np.ndarray, r: np.ndarray) -> Tuple[dict, np.ndarray]:
 def error_image(rel: np.ndarray) -> np.ndarray:
     """The false-colour map (linear RGB, for :func:`mltcl.write_image`) of a relative
     squared error array: channel mean, log10 from 1e-4 to 1, a colour bar underneath."""
-    import OpenImageIO as oiio
     lo, hi = ERROR_LOG10_RANGE
     e = rel.mean(axis=2) if rel.ndim == 3 else rel
     t = np.clip((np.log10(np.maximum(e, 1e-12)) - lo) / (hi - lo), 0.0, 1.0)
@@ -111,7 +111,6 @@ def compare(test, ref, error_png=None, crop: Optional[Sequence[int]] = None) -> 
     r = _crop(_rgb(ref, "reference image"), crop)
     m, rel = metrics(x, r)
     if error_png is not None:
-        from mltcl.imageio import write_image
         write_image(error_png, error_image(rel))
         m["error_png"] = os.fspath(error_png)
     return m

@@ -17,10 +17,18 @@
 
 #define MLT_KARGS_path_trace_pixels \
     MLT_SCENE_PARAMS, uint seed, uint sample_base, uint spp, uint pixel_base, uint pixel_count, \
+    uint max_depth, uint rr_depth, __global float* out_sum, __global uint* n_nonfinite
+
+#define MLT_KARGS_path_trace_records \
+    MLT_SCENE_PARAMS, uint seed, uint sample_base, uint spp, uint pixel_base, uint pixel_count, \
+    uint max_depth, uint rr_depth, __global float* out_rec, __global uint* n_nonfinite
+
+#define MLT_KARGS_mlt_side_pixels \
+    MLT_SCENE_PARAMS, uint seed, uint sample_base, uint spp, uint pixel_base, uint pixel_count, \
     uint max_depth, uint rr_depth, float short_edge, __global float* out_sum, \
     __global uint* n_nonfinite
 
-#define MLT_KARGS_path_trace_records \
+#define MLT_KARGS_mlt_side_records \
     MLT_SCENE_PARAMS, uint seed, uint sample_base, uint spp, uint pixel_base, uint pixel_count, \
     uint max_depth, uint rr_depth, float short_edge, __global float* out_rec, \
     __global uint* n_nonfinite
@@ -89,9 +97,9 @@
     MLT_MMLT_TARGET_PARAMS, uint key, uint chain_offset, uint n_chains, uint aos, \
     __global uint* verts, __global uint* chain_n, __global float* chain_time, \
     __global float* chain_log_I, __global float* chain_film, __global const float* importance, \
-    uint max_vertices, float b, uint iter_base, uint n_iter, float p_lens, float p_caustic, \
-    float lens_r1, float lens_r2, float caustic_t1, float caustic_t2, __global float* rec, \
-    __global uint* counters, __global float* len_weight
+    uint max_vertices, __global const float* chain_norm, uint iter_base, uint n_iter, \
+    float p_lens, float p_caustic, float lens_r1, float lens_r2, float caustic_t1, \
+    float caustic_t2, __global float* rec, __global uint* counters, __global float* len_weight
 
 #define MLT_KARGS_toy1d_quadrature \
     uint bins, uint n_sub, __global float* out

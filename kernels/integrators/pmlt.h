@@ -177,8 +177,9 @@ MLT_INLINE int pmlt_eval(const SceneData* sc, float4 world, float short_edge, fl
     if (e->infinite) {
         float pdf_w;
         Le = infinite_eval(sc, e->light, e->ng, &pdf_w);
+        if (light_is_delta_dir(sc, e)) pc[n - 1u] = 0.0f;     /* no ray hits a directional light */
     } else if (!e->on_surface) {
-        Le = garr3(sc->lights[e->light].radiance);           /* a point light's intensity */
+        Le = point_intensity(&sc->lights[e->light], vertex_dir(e, &z[n - 2u]));   /* a point or spot light's */
         pc[n - 1u] = 0.0f;                                     /* no ray hits a point */
     } else {
         Le = mlt_dot(e->ng, vertex_dir(e, &z[n - 2u])) > 0.0f ? garr3(sc->lights[e->light].radiance) : (float3)(0.0f);
@@ -243,8 +244,10 @@ MLT_INLINE int pmlt_scatter_dir(const SceneData* sc, PathVertex* v, float3 w_fro
 }
 
 /* The ray an emitter vertex sends along a sampled direction (area: cosine about n_e;
- * point: uniform; infinite: a point on the disk facing the scene, world.w its radius). */
-MLT_INLINE int pmlt_emit_dir(const PathVertex* e, float4 world, float2 u, PathVertex* origin, float3* d)
+ * point: uniform, spot: its cone (emission.h); infinite: a point on the disk facing the
+ * scene, world.w its radius). */
+MLT_INLINE int pmlt_emit_dir(const SceneData* sc, const PathVertex* e, float4 world, float2 u, PathVertex* origin,
+                             float3* d)
 {
     *origin = *e;
     if (e->infinite) {
@@ -255,7 +258,7 @@ MLT_INLINE int pmlt_emit_dir(const PathVertex* e, float4 world, float2 u, PathVe
         *d = -e->ng;
         return 1;
     }
-    if (!e->on_surface) { *d = sample_uniform_sphere(u); return 1; }
+    if (!e->on_surface) { *d = point_light_sample_dir(&sc->lights[e->light], u); return 1; }
     Frame fr = frame_from_normal(e->ng);
     float3 dl = sample_cosine_hemisphere(u);
     if (!(dl.z > 0.0f)) return 0;
@@ -441,7 +444,7 @@ MLT_INLINE int pmlt_bidir(const SceneData* sc, float4 world, float time, const P
         float3 dir;
         if (from->type == VTX_LIGHT) {
             PathVertex origin;
-            if (!pmlt_emit_dir(from, world, (float2)(PMLT_UV(g, 1), PMLT_UV(g, 2)), &origin, &dir)) return 0;
+            if (!pmlt_emit_dir(sc, from, world, (float2)(PMLT_UV(g, 1), PMLT_UV(g, 2)), &origin, &dir)) return 0;
             if (!pmlt_trace(sc, &origin, dir, t_y, 0, &y[i])) return 0;
         } else {
             if (!pmlt_scatter_dir(sc, from, vertex_dir(from, &y[i + 2]), PMLT_UV(g, 0),
@@ -523,10 +526,8 @@ MLT_INLINE float3 pmlt_turn(float3 w, float t1, float t2, float u_theta, float u
 /* ---------------------------------------------------------------- the kinds
  * A chain picks among the kinds that apply to its path: bidirectional always, the lens
  * perturbation where the first non-specular vertex after the lens is connectible or the
- * emitter, the caustic perturbation on E D S+ (D | L). Kind k is picked with probability
- * p_k / norm(x), norm(x) the sum of p over the kinds that apply, so T(x -> y) carries
- * 1 / norm(x) and the ratio log norm(x) - log norm(y) (no proposal is spent on a kind that
- * cannot apply: slit's caustic proposals were 98% of that). */
+ * emitter, the caustic perturbation on E D S+ (D | L). The engine (mlt/engine.h) picks
+ * among them in proportion to their p and carries the ratio of the choices into a. */
 /* The first vertex from `from` on that is not a delta event, or the emitter (nx - 1). */
 MLT_INLINE int pmlt_next_non_delta(const PathVertex* x, int nx, int from)
 {
@@ -553,28 +554,6 @@ MLT_INLINE uint pmlt_kinds_applying(const SceneData* sc, const PathVertex* x, in
 {
     return (pmlt_lens_applies(sc, x, nx) ? 1u << PMLT_KIND_LENS : 0u)
          | (pmlt_caustic_applies(sc, x, nx) ? 1u << PMLT_KIND_CAUSTIC : 0u);
-}
-
-/* norm(x) of the kinds that apply (pmlt_kinds_applying). */
-MLT_INLINE float pmlt_kind_norm(uint kinds, float p_lens, float p_caustic)
-{
-    return mlt_fmax(1.0f - p_lens - p_caustic, 0.0f) + ((kinds >> PMLT_KIND_LENS) & 1u ? p_lens : 0.0f)
-         + ((kinds >> PMLT_KIND_CAUSTIC) & 1u ? p_caustic : 0.0f);
-}
-
-/* The kind u in [0, 1) picks among those that apply (norm = pmlt_kind_norm(kinds) > 0). */
-MLT_INLINE uint pmlt_pick_kind(uint kinds, float p_lens, float p_caustic, float norm, float u)
-{
-    float t = u * norm;
-    int lens = (kinds >> PMLT_KIND_LENS) & 1u, caustic = (kinds >> PMLT_KIND_CAUSTIC) & 1u;
-    if (lens && p_lens > 0.0f) {
-        if (t < p_lens) return PMLT_KIND_LENS;
-        t -= p_lens;
-    }
-    if (caustic && p_caustic > 0.0f && (t < p_caustic || !(1.0f - p_lens - p_caustic > 0.0f)))
-        return PMLT_KIND_CAUSTIC;
-    if (!(1.0f - p_lens - p_caustic > 0.0f) && lens && p_lens > 0.0f) return PMLT_KIND_LENS;   /* round-off */
-    return PMLT_KIND_BIDIR;
 }
 
 /* Lens perturbation of x = E S* D ..., with Veach's multi-chain extension (thesis sec.
@@ -656,7 +635,8 @@ MLT_INLINE int pmlt_caustic(const SceneData* sc, float time, const PathVertex* x
 }
 
 /* ---------------------------------------------------------------- one proposal
- * y from x by mutation `kind` (pmlt_run's and tests/statistical/test_pmlt_balance.py's):
+ * y from x by mutation `kind` (the path-space plug-in's propose, pmlt.cl, and
+ * tests/statistical/test_pmlt_balance.py's):
  * its vertex count and time, and what its ratio needs (*desc: the bidirectional mutation's
  * (a, b, m, delta); *j: the perturbation's last retraced vertex). 0: no path was made. */
 MLT_INLINE int pmlt_propose(const SceneData* sc, float4 world, float time, const PathVertex* x, int nx, float2 film_x,
@@ -669,8 +649,8 @@ MLT_INLINE int pmlt_propose(const SceneData* sc, float4 world, float time, const
     return pmlt_caustic(sc, time, x, nx, t1, t2, key, chain, it, y, j);
 }
 
-/* log T(y -> x) - log T(x -> y) of a proposal pmlt_propose made (the kinds' selection
- * apart: pmlt_kind_norm). */
+/* log T(y -> x) - log T(x -> y) of a proposal pmlt_propose made (the kinds' choice apart:
+ * the engine's). */
 MLT_INLINE float pmlt_proposal_log_t(const SceneData* sc, uint kind, const PathVertex* x, int nx, const float* pcx,
                                      const float* plx, const PathVertex* y, int ny, const float* pcy, const float* ply,
                                      int4 desc, int j, int max_v)

@@ -220,12 +220,17 @@ SCENE = Params("scene", "MLT_SCENE_PARAMS", items=(
 # its outputs at i): films too large for one launch's buffers are split into pixel ranges
 _PIXELS = (scalar("pixel_base", doc="first pixel of the launch"), scalar("pixel_count", doc="pixels in the launch"))
 _PATH_COMMON = (SCENE, scalar("seed"), scalar("sample_base"), scalar("spp"), *_PIXELS, scalar("max_depth"),
-                scalar("rr_depth"), scalar("short_edge", "float", doc="-D MLT_PATH_MLT_SIDE: d0 of bdpt.h "
-                                                                      "path_short_edge_h (unused otherwise)"))
-PATH_TRACE_PIXELS = Kernel(name="path_trace_pixels", items=_PATH_COMMON + (
-    outbuf("out_sum", doc="4 per pixel: r, g, b, n"), outbuf("n_nonfinite", "uint")))
-PATH_TRACE_RECORDS = Kernel(name="path_trace_records", items=_PATH_COMMON + (
-    outbuf("out_rec", doc="a splat record per sample"), outbuf("n_nonfinite", "uint")))
+                scalar("rr_depth"))
+_PATH_SUMS = (outbuf("out_sum", doc="4 per pixel: r, g, b, n"), outbuf("n_nonfinite", "uint"))
+_PATH_RECORDS = (outbuf("out_rec", doc="a splat record per sample"), outbuf("n_nonfinite", "uint"))
+PATH_TRACE_PIXELS = Kernel(name="path_trace_pixels", items=_PATH_COMMON + _PATH_SUMS)
+PATH_TRACE_RECORDS = Kernel(name="path_trace_records", items=_PATH_COMMON + _PATH_RECORDS)
+
+# ---- mlt's side pass (mltcl/integrators/pmlt.py <-> kernels/integrators/mlt_side.cl): the path
+# tracer's kernels with its weight hook's one parameter
+_MLT_SIDE = (scalar("short_edge", "float", doc="d0 of bdpt.h path_short_edge_h (0: h = 1)"),)
+MLT_SIDE_PIXELS = Kernel(name="mlt_side_pixels", items=_PATH_COMMON + _MLT_SIDE + _PATH_SUMS)
+MLT_SIDE_RECORDS = Kernel(name="mlt_side_records", items=_PATH_COMMON + _MLT_SIDE + _PATH_RECORDS)
 
 # ---- bidirectional path tracing (mltcl/integrators/bdpt.py <-> kernels/integrators/bdpt.cl)
 _BDPT_COMMON = (
@@ -250,7 +255,8 @@ AOV_FIRST_HIT = Kernel(name="aov_first_hit", items=(
     SCENE, scalar("seed"), scalar("spp"),
     outbuf("out", doc="MLT_AOV_NFLOATS per pixel: albedo rgb, shading normal xyz, depth (means over spp)")))
 
-# ---- Metropolis engine (mltcl/integrators/mlt_engine.py <-> kernels/integrators/mlt_engine.h)
+# ---- Metropolis engine, primary-sample plug-in (mltcl/integrators/mlt_engine.py <->
+# kernels/mlt/engine.h, kernels/mlt/primary_sample.h)
 TARGET = Slot("target", "MLT_TARGET_PARAMS")
 MLT_BOOTSTRAP = Kernel(name="mlt_bootstrap", items=(
     TARGET, scalar("key"), scalar("index_base"), scalar("n"), outbuf("out_I"),
@@ -278,8 +284,8 @@ MMLT_TARGET = Params("target", "MLT_MMLT_TARGET_PARAMS",
                             scalar("short_edge", "float", doc="mlt: d0 of the chains' weight h of a path with a "
                                                               "short edge (bdpt.h path_short_edge_h; 0: h = 1)")),
                      doc="multiplexed MLT over BDPT (integrators/mmlt.cl)")
-# path-space MLT (mltcl/integrators/pmlt.py <-> kernels/integrators/pmlt.cl); its program also
-# holds MMLT's engine kernels (the bootstrap)
+# path-space MLT (mltcl/integrators/pmlt.py <-> kernels/integrators/pmlt.cl, the engine's
+# path-space plug-in); its bootstrap is MMLT's (integrators/mmlt.h)
 _PMLT_STATE = (scalar("n_chains"), scalar("aos"),
                outbuf("verts", "uint", doc="PMLT_MAX_V path vertices (PathVertexStore) per chain"),
                outbuf("chain_n", "uint", doc="vertices of each chain's path"), outbuf("chain_time"),
@@ -294,12 +300,12 @@ PMLT_INIT = Kernel(name="pmlt_init", items=(MMLT_TARGET, scalar("key"), inbuf("b
 PMLT_RUN = Kernel(name="pmlt_run", items=(
     MMLT_TARGET, scalar("key"), scalar("chain_offset")) + _PMLT_STATE + (_PMLT_IMPORTANCE,) + (
     scalar("max_vertices", doc="longest path (vertices) a mutation may make"),
-    scalar("b", "float", doc="the normalisation: mass = b w f / I(f)"),
+    inbuf("chain_norm", doc="per chain (b, scale): mass = b w f / I(f)"),
     scalar("iter_base"), scalar("n_iter"),
     scalar("p_lens", "float"), scalar("p_caustic", "float", doc="the rest: bidirectional"),
     scalar("lens_r1", "float", doc="film perturbation radii (pixels)"), scalar("lens_r2", "float"),
     scalar("caustic_t1", "float", doc="caustic perturbation angles (radians)"), scalar("caustic_t2", "float"),
-    outbuf("rec"), outbuf("counters", "uint", doc="PMLT_NCOUNT per chain"),
+    outbuf("rec"), outbuf("counters", "uint", doc="MLT_NCOUNT per chain (kind x MLT_COUNT_*)"),
     outbuf("len_weight", doc="PMLT_MAX_V + 1 per chain: the recorded weight of the states with n vertices")))
 MMLT_LAYOUT = Kernel(name="mmlt_layout", items=(outbuf("out", "uint", doc="dims, film_x, strategy"),))
 MMLT_READS_OF = Kernel(name="mmlt_reads_of", items=(
@@ -375,7 +381,7 @@ TEST_KERNELS = (BVH_TEST_INTERSECT, EMISSION_TEST_SAMPLE, PATH_VERTEX_TEST_ROUND
                 SAMPLING_TEST_RNG, CAMERA_TEST_WE, CAMERA_TEST_ROUNDTRIP, CAMERA_TEST_SAMPLE_WI, PMLT_BALANCE_TEST,
                 MANIFOLD_TEST_CONNECT)
 
-KERNELS = ((PATH_TRACE_PIXELS, PATH_TRACE_RECORDS, BDPT_TRACE, BDPT_TRACE_STRATEGIES, BDPT_TRACE_LENGTHS,
+KERNELS = ((PATH_TRACE_PIXELS, PATH_TRACE_RECORDS, MLT_SIDE_PIXELS, MLT_SIDE_RECORDS, BDPT_TRACE, BDPT_TRACE_STRATEGIES, BDPT_TRACE_LENGTHS,
             AOV_FIRST_HIT) + ENGINE_KERNELS + MMLT_KERNELS
            + (PMLT_CHECK, PMLT_INIT, PMLT_RUN, TOY1D_QUADRATURE, TOY_QUADRATURE)
            + (BVH_BUILD_LEVEL,) + TEST_KERNELS)
@@ -393,12 +399,12 @@ class Program:
 
 PROGRAMS = (
     Program("integrators/path.cl", (PATH_TRACE_PIXELS, PATH_TRACE_RECORDS)),
+    Program("integrators/mlt_side.cl", (MLT_SIDE_PIXELS, MLT_SIDE_RECORDS)),
     Program("integrators/bdpt.cl", (BDPT_TRACE, BDPT_TRACE_STRATEGIES, BDPT_TRACE_LENGTHS),
             defines=(("MLT_BDPT_MAX_DEPTH", 4),)),
     Program("integrators/pssmlt.cl", ENGINE_KERNELS, PSSMLT_TARGET),
     Program("integrators/mmlt.cl", ENGINE_KERNELS + MMLT_KERNELS, MMLT_TARGET, (("MLT_BDPT_MAX_DEPTH", 4),)),
-    Program("integrators/pmlt.cl", ENGINE_KERNELS + MMLT_KERNELS + (PMLT_CHECK, PMLT_INIT, PMLT_RUN), MMLT_TARGET,
-            (("MLT_BDPT_MAX_DEPTH", 4),)),
+    Program("integrators/pmlt.cl", (PMLT_CHECK, PMLT_INIT, PMLT_RUN), MMLT_TARGET, (("MLT_BDPT_MAX_DEPTH", 4),)),
     Program("integrators/aov.cl", (AOV_FIRST_HIT,)),
     Program("integrators/toy.cl", ENGINE_KERNELS + (TOY1D_QUADRATURE,), TOY_TARGET, (("MLT_TOY_1D", 1),)),
     Program("integrators/toy.cl", ENGINE_KERNELS + (TOY_QUADRATURE,), TOY_TARGET, (("MLT_TOY_IMAGE", 1),)),

@@ -4,7 +4,7 @@ lens perturbation and the caustic perturbation (kernels/integrators/pmlt.h, pmlt
 
 Pipeline:
 1. BDPT normalisation passes give b_k, the image of the paths of k segments integrated over
-   the film, for k = 2 .. max_depth (mltcl/integrators/bdpt.py length_means; the
+   the film, for k = 2 .. max_depth (mltcl/integrators/normalisation.py length_means; the
    bootstrap's mean only for a length BDPT saw no light on: _b_per_length); b = sum of b_k.
 2. The bootstrap is MMLT's (kernels/integrators/mmlt.cl): sample i is one BDPT strategy of
    path length 2 + i mod (max_depth - 1); its start weight g Y(f) / p is recomputed from the
@@ -31,6 +31,7 @@ Pipeline:
 """
 from __future__ import annotations
 
+import functools
 import time as _time
 from typing import NamedTuple, Optional
 
@@ -38,22 +39,24 @@ import numpy as np
 import pyopencl as cl
 
 from mltcl.checkpoint import ChainCheckpoints
-from mltcl.device.constants import PMLT_CHECK as CHECK, PMLT_COUNT, PMLT_KIND, SPLAT
-from mltcl.device.kernel_args import MMLT_TARGET, PMLT_CHECK, PMLT_INIT, PMLT_RUN
+from mltcl.device.constants import MLT_COUNT, PMLT_CHECK as CHECK, PMLT_KIND, SPLAT
+from mltcl.device.kernel_args import (MLT_SIDE_PIXELS, MLT_SIDE_RECORDS, MMLT_TARGET, PMLT_CHECK, PMLT_INIT,
+                                     PMLT_RUN)
 from mltcl.errors import BootstrapError, ParameterError
 from mltcl.integrators import registry
 from mltcl.integrators.importance import importance
 from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
-from mltcl.integrators.bdpt import UNBOUNDED_CAP, length_means, world_sphere
-from mltcl.integrators.mlt_engine import (RNG_BOOTSTRAP, RNG_CHAIN, EngineStats, _u32_key, chain_film_budget,
-                                          read_state_buffers, run_chains, systematic_resample)
-from mltcl.integrators.mmlt import (NORM_SAMPLES, NORM_TIME_SHARE, NORM_TIME_SHARE_MAX,
-                                    norm_max_samples)
-from mltcl.integrators.pssmlt import chain_job, default_chains
+from mltcl.integrators.chain_setup import chain_job, default_chains
+from mltcl.integrators.mlt_engine import (NCOUNT, RNG_BOOTSTRAP, RNG_CHAIN, EngineStats, _u32_key,
+                                          chain_film_budget, count_table, read_state_buffers, run_chains,
+                                          systematic_resample)
+from mltcl.integrators.normalisation import (NORM_SAMPLES, NORM_TIME_SHARE, NORM_TIME_SHARE_MAX, length_means,
+                                            norm_max_samples)
+from mltcl.integrators.passes import UNBOUNDED_CAP, PixelPass, side_image as pass_image, world_sphere
 
 ENTRY = "integrators/pmlt.cl"
+SIDE_ENTRY = "integrators/mlt_side.cl"      # the side pass: the path tracer with its hook
 PATH_VERTEX_WORDS = 24          # MLT_PATH_VERTEX_WORDS (mltcl/device/layout.py PATH_VERTEX)
-NCOUNT = len(PMLT_COUNT) * len(PMLT_KIND)
 
 #: settings (declared in mltcl/integrators/registry.py MLT)
 MltSettings = registry.MLT.settings_class()
@@ -106,6 +109,8 @@ class PathChains:
         self.chain_film = device.empty(8 * nc)
         self.counters = device.buffer(np.zeros(NCOUNT * nc, np.uint32), writable=True)
         self.len_weight = device.buffer(np.zeros((self.max_v + 1) * nc, np.float32), writable=True)
+        self.norm_buf = device.empty(8 * nc)
+        self._norm_b = None         # the b in norm_buf
         self.key = _u32_key(seed, RNG_CHAIN)
         self.iteration = 0
         self.b = 0.0
@@ -178,9 +183,13 @@ class PathChains:
         floats = SPLAT.floats * (2 * n_iter + 1) * nc
         if floats > self.rec_cap:
             self.rec_buf, self.rec_cap = self.dev.empty(4 * floats), floats
+        if self._norm_b != self.b:
+            norm = np.tile(np.array([self.b, 1.0], np.float32), nc)
+            cl.enqueue_copy(self.dev.queue, self.norm_buf, norm).wait()
+            self._norm_b = self.b
         t0 = _time.perf_counter()
         self.dev.launch(self._k_run, nc, *PMLT_RUN.bind(
-            target=self.target, key=self.key, chain_offset=0, max_vertices=self.max_v, b=self.b,
+            target=self.target, key=self.key, chain_offset=0, max_vertices=self.max_v, chain_norm=self.norm_buf,
             iter_base=self.iteration, n_iter=n_iter, rec=self.rec_buf, counters=self.counters,
             len_weight=self.len_weight, importance=self.g_buf,
             **self.kinds, **self._state_args()))
@@ -206,10 +215,10 @@ class PathChains:
         return share, se
 
     def chain_counters(self) -> np.ndarray:
-        """(n_chains, kinds, PMLT_COUNT) int64."""
+        """(n_chains, MLT_MAX_KINDS, MLT_COUNT) int64 (kinds PMLT_KIND_*)."""
         c = np.empty(NCOUNT * self.n_chains, np.uint32)
         cl.enqueue_copy(self.dev.queue, c, self.counters).wait()
-        return c.reshape(self.n_chains, len(PMLT_KIND), len(PMLT_COUNT)).astype(np.int64)
+        return count_table(c.reshape(self.n_chains, NCOUNT)).astype(np.int64)
 
     def state(self) -> dict:
         out = read_state_buffers(self)
@@ -322,13 +331,12 @@ def side_image(ctx, job, spp: int, seed: int, cap: int, rr_depth: int, short_edg
     emitter directly or through specular bounces alone (E L, E S+ L; bdpt.h
     path_specular_only), and the share 1 - h of the paths whose first edge between non-delta
     vertices is followed by a delta vertex and shorter than short_edge (bdpt.h
-    path_short_edge_h). Path traced apart (path.h MLT_PATH_MLT_SIDE), on the render's
+    path_short_edge_h). Path traced apart (kernels/integrators/mlt_side.cl), on the render's
     devices or cluster (without its checkpoint: the result goes into the mlt checkpoint)."""
-    from mltcl.integrators import units
-    from mltcl.integrators.path import PathSettings, run_path
-    with units.side_pass(ctx, job):
-        return run_path(ctx, PathSettings(spp=spp, seed=seed, max_depth=cap, rr_depth=rr_depth),
-                        mlt_side=short_edge).image
+    side = functools.partial(PixelPass, entry=SIDE_ENTRY, kernels=(MLT_SIDE_PIXELS, MLT_SIDE_RECORDS),
+                             args={"short_edge": float(short_edge)})
+    return pass_image(ctx, job, side, registry.PATH.settings_class()(spp=spp, seed=seed, max_depth=cap,
+                                                                      rr_depth=rr_depth))
 
 
 def morton2(x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -457,11 +465,10 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
     depths = list(range(2, cap + 1))
     world = world_sphere(ctx.scene)
     short_edge = float(settings.short_edge) * float(world[3])
-    direct = (side_image(ctx, job, int(settings.direct_spp), seed, cap, rr_depth, short_edge)
-              if job.resume is None else None)
+    direct = None
     result = RenderResult(image=None)
     if not depths:                    # max_depth 1: the camera sees the emitters, nothing else
-        result.image = direct
+        result.image = side_image(ctx, job, int(settings.direct_spp), seed, cap, rr_depth, short_edge)
         result.stats = _stats(settings, seed, n_chains, 0, None, {}, {}, [], 0, _time.perf_counter() - t_start, cap,
                               short_edge)
         return result
@@ -480,6 +487,8 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
                           max_seconds=NORM_TIME_SHARE_MAX * budget_s, rel_se=MLT_NORM_REL_SE,
                           max_samples=norm_max_samples(settings, w * h), importance=chains.g,
                           skip_specular=True, short_edge=short_edge)
+        # after the normalisation passes, whose BDPT image a stop from here on keeps (mltcl/render.py)
+        direct = side_image(ctx, job, int(settings.direct_spp), seed, cap, rr_depth, short_edge)
     film, budget = chain_film_budget(ctx, settings, progress, t_start)
     failures = 0
     if job.resume is None:
@@ -560,7 +569,7 @@ def _stats(settings, seed, n_chains, n_boot, chains, b_k, b_se, depths, failures
     if chains is not None:
         c = chains.chain_counters().sum(0)
         for kind in PMLT_KIND.names:
-            row = {name: int(c[PMLT_KIND[kind], PMLT_COUNT[name]]) for name in PMLT_COUNT.names}
+            row = {name: int(c[PMLT_KIND[kind], MLT_COUNT[name]]) for name in MLT_COUNT.names}
             row["acceptance"] = row["accepted"] / row["proposed"] if row["proposed"] else None
             kinds[kind] = row
         mutations = chains.stats.mutations
@@ -583,7 +592,7 @@ def summary(st: dict) -> str:
         if row["proposed"]:
             acc = row["acceptance"]
             lines.append(f"  {kind:8s}: {row['proposed']} proposed, {100 * acc:4.1f}% accepted, "
-                         f"{100 * row['invalid'] / row['proposed']:4.1f}% not applicable or no path, "
+                         f"{100 * row['not_applicable'] / row['proposed']:4.1f}% not applicable or no path, "
                          f"{100 * row['zero'] / row['proposed']:4.1f}% f = 0")
     ac = st.get("autocorrelation")
     if ac:

@@ -13,7 +13,7 @@ unit-index order, since float64 addition is not associative: the image of a rend
 same whether one device or four ran it, and whether it ran through or was resumed from a
 checkpoint (tests/scale).
 
-A *pass* is the integrator's side (mltcl/integrators/path.py PathPass, bdpt.py BdptPass):
+A *pass* is the integrator's side (mltcl/integrators/passes.py PixelPass, BdptPass):
 
     spp_cap, tile                the unit size cap (spp) and pixels per unit (unit_shape)
     plan(devices)                memory needed, as mltcl.memory.Need rows (checked before
@@ -24,7 +24,7 @@ A *pass* is the integrator's side (mltcl/integrators/path.py PathPass, bdpt.py B
     start_unit(state, unit),     optional, with IN_FLIGHT: run_unit in two halves, enqueue
     finish_unit(state)           and wait; a lane then keeps IN_FLIGHT units on its device,
                                  each in its own state, so that the device runs the next
-                                 while the host reads back the last (path.py SamplePass)
+                                 while the host reads back the last (passes.py SamplePass)
     merge(film, raw, unit)       add a unit's raw result to the film
     image(film, n_samples)       the developed image
     stats(n_samples, seconds)    the integrator's statistics
@@ -148,6 +148,8 @@ class Job:
     scene: Optional[object] = None                  # the Scene (sent to cluster workers)
     host: Optional[object] = None                   # with a cluster: this process's RenderContext
     header: dict = field(default_factory=dict)      # what a checkpoint records besides the state
+    pass_image: Optional[object] = None             # a Metropolis render's normalisation image (normalisation.PassImage)
+    side: bool = False                              # a side pass (side_pass): a stop ends the whole render
 
 
 def job_of(ctx) -> Job:
@@ -162,7 +164,7 @@ def side_pass(ctx, job: Job):
     specular image): ``job``'s devices and cluster without its checkpoint or resumption (the
     pass's result goes into the caller's checkpoint)."""
     saved, ctx.job = ctx.job, Job(contexts=job.contexts, client=job.client, scene=job.scene,
-                                  scene_hash=job.scene_hash)
+                                  scene_hash=job.scene_hash, side=True)
     try:
         yield
     finally:
@@ -347,20 +349,29 @@ def run_units(pass_, settings, progress, job: Job, spp_word: str = "samples/s") 
     t0 = _time.perf_counter()
     result = RenderResult(image=None)
     results: "queue.Queue" = queue.Queue()
+    inline = False
     if job.client is not None:      # Dask: a thread per task slot, each waiting on its task
         slots = n_lanes
         lanes: List[LaneStats] = []
         dispatch = _Dispatch(schedule, settings.time, t0, MAX_AHEAD_PER_LANE * slots)
-        runner = cluster.lane_runner(job.client, pass_, job, lanes)
+        runner = cluster.lane_runner(job.client, pass_, job, lanes, LaneStats)
         threads = [threading.Thread(target=runner, args=(dispatch, results), daemon=True,
                                     name=f"mltcl-dask-{i}") for i in range(slots)]
     else:
         lanes = [LaneStats(lane_name(c.device)) for c in contexts]
-        dispatch = _Dispatch(schedule, settings.time, t0, MAX_AHEAD_PER_LANE * len(lanes))
+        # a device that takes host calls from its context's thread only (Device.host_thread_only:
+        # Oclgrind checking uninitialised values) runs its lanes here, one after the other,
+        # before the merger (so with no bound on the units ahead of it)
+        inline = any(getattr(c.device, "host_thread_only", False) for c in contexts)
+        dispatch = _Dispatch(schedule, settings.time, t0,
+                             1 << 62 if inline else MAX_AHEAD_PER_LANE * len(lanes))
         threads = [threading.Thread(target=_local_lane, args=(pass_, c, lane, dispatch, results),
                                     daemon=True, name=f"mltcl-{lane.name}") for c, lane in zip(contexts, lanes)]
     for t in threads:
-        t.start()
+        if inline:
+            t.run()
+        else:
+            t.start()
     live = len(threads)
     pending: Dict[int, tuple] = {}
     errors: List[BaseException] = []
@@ -433,6 +444,8 @@ def run_units(pass_, settings, progress, job: Job, spp_word: str = "samples/s") 
                     handle(msg)
         except KeyboardInterrupt:
             pass
+        if job.side:      # the Metropolis render it is part of stops (mltcl/render.py keeps what it can)
+            raise
     merge_ready(all_of_them=True)
     if errors and st.pixel_samples == 0 and not result.interrupted:
         e = errors[0]

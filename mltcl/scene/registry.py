@@ -44,7 +44,7 @@ UNSUPPORTED_TYPES: Dict[str, Tuple[str, ...]] = {
              # Mitsuba 0.6's, which Mitsuba 3 has no form of
              "phong", "ward", "roughdiffuse", "mixturebsdf", "coating", "roughcoating", "difftrans", "hk",
              "irawan", "dipole", "sssbrdf"),
-    "emitter": ("spot", "directional"),
+    "emitter": ("sunsky", "sun", "sky", "projector", "directionalarea", "collimated"),
     "sensor": ("orthographic",),
     # Mitsuba 3's, then Mitsuba 0.6's and other renderers' (a file may still name them)
     "integrator": ("volpath", "volpathmis", "prbvolpath", "direct", "ptracer", "aov", "moment", "prb",
