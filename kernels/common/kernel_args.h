@@ -48,7 +48,13 @@
     MLT_SCENE_PARAMS, float4 world, uint seed, uint sample_base, uint spp, uint pixel_base, \
     uint pixel_count, uint max_depth, uint rr_depth, __global float* out_cam, \
     __global float* out_splat, __global uint* n_nonfinite, __global float* out_len, \
-    uint use_importance, __global const float* importance, uint skip_specular, float short_edge
+    uint use_importance, __global const float* importance
+
+#define MLT_KARGS_mlt_chain_lengths \
+    MLT_SCENE_PARAMS, float4 world, uint seed, uint sample_base, uint spp, uint pixel_base, \
+    uint pixel_count, uint max_depth, uint rr_depth, __global float* out_cam, \
+    __global float* out_splat, __global uint* n_nonfinite, __global float* out_len, \
+    uint use_importance, __global const float* importance, float short_edge
 
 #define MLT_KARGS_aov_first_hit \
     MLT_SCENE_PARAMS, uint seed, uint spp, __global float* out

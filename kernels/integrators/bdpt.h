@@ -106,7 +106,7 @@ typedef struct {
 
 /* Does the path z[0 .. n) in camera order (z[n - 1] on an emitter) reach the emitter through
  * delta events alone (E S+ L: every interior vertex a delta event)? mlt's chains leave these
- * paths out (integrators/pmlt.h pmlt_eval; b too: bdpt.cl's len_skip_specular); the path
+ * paths out (integrators/pmlt.h pmlt_eval; b too: mlt_side.cl's bdpt_length_weight); the path
  * tracer renders them apart with E L (integrators/mlt_side.cl). */
 MLT_INLINE int path_specular_only(const PathVertex* z, uint n)
 {

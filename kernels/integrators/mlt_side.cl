@@ -1,9 +1,14 @@
-/* mlt's side pass: the part of path space the path-space chains (integrators/pmlt.cl) leave
- * out, path traced apart. The path tracer (integrators/path.h) with its per-vertex weight
- * hook: each contribution times 1 for a path on which the camera sees an emitter directly or
+/* mlt's passes beside its chains (integrators/pmlt.cl), the path tracer's and BDPT's with
+ * their hooks.
+ * Without -D MLT_BDPT_MAX_DEPTH, the side pass: the part of path space the chains leave out,
+ * path traced apart. The path tracer (integrators/path.h) with its per-vertex weight hook:
+ * each contribution times 1 for a path on which the camera sees an emitter directly or
  * through delta bounces alone (E S* L, bdpt.h path_specular_only), else 1 - h (bdpt.h
  * path_short_edge_h with d0 = short_edge; h = 1 when short_edge is 0). A walk ends as soon as
- * its every later contribution would weigh 0. One work-item per pixel, as path.cl. */
+ * its every later contribution would weigh 0. One work-item per pixel, as path.cl.
+ * With -D MLT_BDPT_MAX_DEPTH, the chains' share of each path length for b: BDPT's per-length
+ * sums (bdpt.cl bdpt_trace_lengths) with its length hook: without the paths E S+ L, each
+ * path times h (short_edge > 0). */
 #include "common/portable.h"
 #include "common/types.h"
 #include "common/rng.h"
@@ -17,10 +22,13 @@
 #include "scene/surface.h"
 #include "scene/camera.h"
 #include "scene/lights.h"
+#include "scene/emission.h"
 #include "scene/texture.h"
 #include "scene/bsdf.h"
 #include "integrators/pss.h"
+#include "common/splat.h"
 
+#ifndef MLT_BDPT_MAX_DEPTH
 #define MLT_PATH_HOOK 1
 typedef struct {
     float d0;             /* short_edge */
@@ -66,7 +74,6 @@ MLT_INLINE int path_hook_scatter(PathHook* hk, float3 p, float3 prev_p, int delt
 }
 
 #include "integrators/path.h"
-#include "common/splat.h"
 #include "integrators/path_pixel.h"
 
 /* Box filter: per-pixel sums (rgb, count of finite samples), as path.cl path_trace_pixels. */
@@ -84,3 +91,31 @@ __kernel MLT_KERNEL_HINT void mlt_side_records(MLT_KARGS_mlt_side_records)
     path_trace_pixel(&sc, get_global_id(0), seed, sample_base, spp, pixel_base, pixel_count, max_depth, rr_depth,
                      short_edge, 0, out_rec, n_nonfinite);
 }
+
+#else
+#include "integrators/bdpt.h"
+
+#define MLT_BDPT_LENGTH_HOOK 1
+#define MLT_BDPT_LENGTH_PARAMS , float short_edge
+#define MLT_BDPT_LENGTH_ARGS , short_edge
+#define MLT_BDPT_LENGTH_NEEDS_Q (short_edge > 0.0f)
+
+/* The chains' share of the path cam[0 .. t) followed by light[s - 1] .. light[0]: 0 for
+ * E S+ L (the side pass's), else h (1 when short_edge is 0). */
+MLT_INLINE float bdpt_length_weight(const PathVertex* cam, uint t, const PathVertex* light, uint s, float short_edge)
+{
+    if (s == 0u && path_specular_only(cam, t)) return 0.0f;
+    return short_edge > 0.0f ? path_short_edge_h(cam, t, light, s, short_edge) : 1.0f;
+}
+
+#include "integrators/bdpt_sample.h"
+
+/* bdpt.cl bdpt_trace_lengths' samples, their per-length sums weighted by the hook. */
+__kernel MLT_KERNEL_HINT void mlt_chain_lengths(MLT_KARGS_mlt_chain_lengths)
+{
+    SceneData sc; MLT_SCENE_INIT(sc);
+    bdpt_trace_pixel(&sc, get_global_id(0), pixel_base, pixel_count, world, seed, sample_base, spp, max_depth,
+                     rr_depth, out_cam, out_splat, 0, 0, out_len, use_importance ? importance : 0, short_edge,
+                     n_nonfinite);
+}
+#endif

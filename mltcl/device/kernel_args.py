@@ -243,12 +243,14 @@ BDPT_TRACE = Kernel(name="bdpt_trace", items=_BDPT_COMMON)
 BDPT_TRACE_STRATEGIES = Kernel(name="bdpt_trace_strategies", items=_BDPT_COMMON + (
     outbuf("out_strat", doc="per camera-side strategy: weighted then unweighted rgb sums per pixel"),
     outbuf("out_splat_uw", doc="the light-tracing records unweighted")))
-BDPT_TRACE_LENGTHS = Kernel(name="bdpt_trace_lengths", items=_BDPT_COMMON + (
-    outbuf("out_len", doc="MLT_BDPT_MAX_DEPTH per sample: its luminance per path length"),
-    scalar("use_importance", doc="1: weight each contribution by importance at its pixel"),
-    inbuf("importance", doc="per pixel: the factor g of a target g(pixel) Y(f) (mltcl/integrators/importance.py)"),
-    scalar("skip_specular", doc="1: leave out the paths E S+ L (mlt's chains do: bdpt.h path_specular_only)"),
-    scalar("short_edge", "float", doc="> 0: each contribution times h (bdpt.h path_short_edge_h), as mlt's chains")))
+_LENGTHS = (outbuf("out_len", doc="MLT_BDPT_MAX_DEPTH per sample: its luminance per path length"),
+            scalar("use_importance", doc="1: weight each contribution by importance at its pixel"),
+            inbuf("importance", doc="per pixel: the factor g of a target g(pixel) Y(f) "
+                                    "(mltcl/integrators/importance.py)"))
+BDPT_TRACE_LENGTHS = Kernel(name="bdpt_trace_lengths", items=_BDPT_COMMON + _LENGTHS)
+# mlt's chains' share of them (kernels/integrators/mlt_side.cl: the E S+ L paths left out)
+MLT_CHAIN_LENGTHS = Kernel(name="mlt_chain_lengths", items=_BDPT_COMMON + _LENGTHS + (
+    scalar("short_edge", "float", doc="> 0: each contribution times h (bdpt.h path_short_edge_h), as mlt's chains"),))
 
 # ---- first-hit AOVs (mltcl/aov.py <-> kernels/integrators/aov.cl)
 AOV_FIRST_HIT = Kernel(name="aov_first_hit", items=(
@@ -381,8 +383,8 @@ TEST_KERNELS = (BVH_TEST_INTERSECT, EMISSION_TEST_SAMPLE, PATH_VERTEX_TEST_ROUND
                 SAMPLING_TEST_RNG, CAMERA_TEST_WE, CAMERA_TEST_ROUNDTRIP, CAMERA_TEST_SAMPLE_WI, PMLT_BALANCE_TEST,
                 MANIFOLD_TEST_CONNECT)
 
-KERNELS = ((PATH_TRACE_PIXELS, PATH_TRACE_RECORDS, MLT_SIDE_PIXELS, MLT_SIDE_RECORDS, BDPT_TRACE, BDPT_TRACE_STRATEGIES, BDPT_TRACE_LENGTHS,
-            AOV_FIRST_HIT) + ENGINE_KERNELS + MMLT_KERNELS
+KERNELS = ((PATH_TRACE_PIXELS, PATH_TRACE_RECORDS, MLT_SIDE_PIXELS, MLT_SIDE_RECORDS, BDPT_TRACE,
+            BDPT_TRACE_STRATEGIES, BDPT_TRACE_LENGTHS, MLT_CHAIN_LENGTHS, AOV_FIRST_HIT) + ENGINE_KERNELS + MMLT_KERNELS
            + (PMLT_CHECK, PMLT_INIT, PMLT_RUN, TOY1D_QUADRATURE, TOY_QUADRATURE)
            + (BVH_BUILD_LEVEL,) + TEST_KERNELS)
 GROUPS = (SCENE, PSSMLT_TARGET, MMLT_TARGET, TOY_TARGET)
@@ -400,6 +402,7 @@ class Program:
 PROGRAMS = (
     Program("integrators/path.cl", (PATH_TRACE_PIXELS, PATH_TRACE_RECORDS)),
     Program("integrators/mlt_side.cl", (MLT_SIDE_PIXELS, MLT_SIDE_RECORDS)),
+    Program("integrators/mlt_side.cl", (MLT_CHAIN_LENGTHS,), defines=(("MLT_BDPT_MAX_DEPTH", 4),)),
     Program("integrators/bdpt.cl", (BDPT_TRACE, BDPT_TRACE_STRATEGIES, BDPT_TRACE_LENGTHS),
             defines=(("MLT_BDPT_MAX_DEPTH", 4),)),
     Program("integrators/pssmlt.cl", ENGINE_KERNELS, PSSMLT_TARGET),

@@ -4,13 +4,13 @@ run (NORM_*)."""
 from __future__ import annotations
 
 import time as _time
-from typing import NamedTuple, Optional
+from typing import Any, NamedTuple, Optional, Tuple
 
 import numpy as np
 import pyopencl as cl
 
 from mltcl.device.constants import SPLAT
-from mltcl.device.kernel_args import BDPT_TRACE_LENGTHS
+from mltcl.device.kernel_args import BDPT_TRACE_LENGTHS, Kernel
 from mltcl.integrators import units
 from mltcl.integrators.passes import BDPT_ENTRY, world_sphere
 
@@ -36,6 +36,14 @@ def norm_max_samples(settings, n_pixels: int) -> int:
     return max(NORM_SAMPLES, int(settings.spp) * n_pixels // NORM_MUTATIONS_PER_SAMPLE)
 
 
+class LengthKernel(NamedTuple):
+    """The kernel length_means runs: ``sig`` (BDPT_TRACE_LENGTHS's parameters, then those of
+    ``args``) of ``entry``, built with -D MLT_BDPT_MAX_DEPTH."""
+    entry: str = BDPT_ENTRY
+    sig: Kernel = BDPT_TRACE_LENGTHS
+    args: Tuple[Tuple[str, Any], ...] = ()
+
+
 class LengthMeans(NamedTuple):
     """length_means' estimate: per path length k = 1 .. cap (index k - 1) the mean over the
     film and the variance of that mean; the samples; and the variance of the mean of the
@@ -50,7 +58,7 @@ class LengthMeans(NamedTuple):
 
 def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_seconds: float = 0.0,
                  max_seconds: float = 0.0, rel_se: float = 0.0, other_var: float = 0.0, max_samples: int = 0,
-                 importance: Optional[np.ndarray] = None, skip_specular: bool = False, short_edge: float = 0.0):
+                 importance: Optional[np.ndarray] = None, kernel: Optional["LengthKernel"] = None):
     """BDPT's estimate, from at least n_samples samples (whole passes over the film) and at
     least min_seconds of rendering, of the image of each path length k = 1 .. cap integrated
     over the film (mean luminance per pixel): a LengthMeans. Past those minimums, passes go
@@ -61,12 +69,13 @@ def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_se
     It normalises mmlt and mlt: every strategy of a sample adds to its length, so the
     estimate is far less noisy than one from single strategies. With ``importance`` (a
     factor g per pixel, row-major), each contribution counts g at its pixel: the integral of
-    the target g Y(f) (mltcl/integrators/importance.py). With ``skip_specular``, without the
-    paths E S+ L (mlt's chains leave them out); with ``short_edge`` > 0, each path times the
-    chains' share h of it (bdpt.h path_short_edge_h, d0 = short_edge)."""
+    the target g Y(f) (mltcl/integrators/importance.py). ``kernel``: a hooked program's
+    kernel in place of bdpt.cl's bdpt_trace_lengths (kernels/integrators/bdpt_sample.h's
+    length hook: mlt's chains' share, mltcl/integrators/pmlt.py chain_lengths)."""
     dev, npix = ctx.device, ctx.packed.width * ctx.packed.height
-    prg = ctx.program(BDPT_ENTRY, {"MLT_BDPT_MAX_DEPTH": cap})
-    knl = cl.Kernel(prg, BDPT_TRACE_LENGTHS.name)
+    kernel = kernel or LengthKernel()
+    prg = ctx.program(kernel.entry, {"MLT_BDPT_MAX_DEPTH": cap})
+    knl = cl.Kernel(prg, kernel.sig.name)
     spp = max(1, -(-int(n_samples) // npix))
     per_spp = npix * (SPLAT.nbytes * (1 + cap) + 4 * cap)
     chunk = max(1, min(spp, units.MAX_RECORD_BYTES // per_spp))
@@ -96,11 +105,10 @@ def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_se
         return mean > 0 and np.sqrt(var) > rel_se * mean
     while more():
         m = min(chunk, spp - done) if done < spp else 1
-        dev.launch(knl, npix, *BDPT_TRACE_LENGTHS.bind(scene=ctx.scene_args, world=world, seed=seed, sample_base=done,
-                                                       spp=m, pixel_base=0, pixel_count=npix, max_depth=cap,
-                                                       rr_depth=rr_depth, n_nonfinite=bad, use_importance=int(use_g),
-                                                       importance=g_buf, skip_specular=int(skip_specular),
-                                                       short_edge=float(short_edge), **bufs))
+        dev.launch(knl, npix, *kernel.sig.bind(scene=ctx.scene_args, world=world, seed=seed, sample_base=done, spp=m,
+                                               pixel_base=0, pixel_count=npix, max_depth=cap, rr_depth=rr_depth,
+                                               n_nonfinite=bad, use_importance=int(use_g), importance=g_buf,
+                                               **dict(kernel.args), **bufs))
         out = np.empty(cap * npix * m, np.float32)
         cl.enqueue_copy(dev.queue, out, bufs["out_len"]).wait()
         x = out.reshape(-1, cap).astype(np.float64)

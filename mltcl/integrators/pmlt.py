@@ -40,8 +40,8 @@ import pyopencl as cl
 
 from mltcl.checkpoint import ChainCheckpoints
 from mltcl.device.constants import MLT_COUNT, PMLT_CHECK as CHECK, PMLT_KIND, SPLAT
-from mltcl.device.kernel_args import (MLT_SIDE_PIXELS, MLT_SIDE_RECORDS, MMLT_TARGET, PMLT_CHECK, PMLT_INIT,
-                                     PMLT_RUN)
+from mltcl.device.kernel_args import (MLT_CHAIN_LENGTHS, MLT_SIDE_PIXELS, MLT_SIDE_RECORDS, MMLT_TARGET, PMLT_CHECK,
+                                     PMLT_INIT, PMLT_RUN)
 from mltcl.errors import BootstrapError, ParameterError
 from mltcl.integrators import registry
 from mltcl.integrators.importance import importance
@@ -50,8 +50,8 @@ from mltcl.integrators.chain_setup import chain_job, default_chains
 from mltcl.integrators.mlt_engine import (NCOUNT, RNG_BOOTSTRAP, RNG_CHAIN, EngineStats, _u32_key,
                                           chain_film_budget, count_table, read_state_buffers, run_chains,
                                           systematic_resample)
-from mltcl.integrators.normalisation import (NORM_SAMPLES, NORM_TIME_SHARE, NORM_TIME_SHARE_MAX, length_means,
-                                            norm_max_samples)
+from mltcl.integrators.normalisation import (NORM_SAMPLES, NORM_TIME_SHARE, NORM_TIME_SHARE_MAX, LengthKernel,
+                                            length_means, norm_max_samples)
 from mltcl.integrators.passes import UNBOUNDED_CAP, PixelPass, side_image as pass_image, world_sphere
 
 ENTRY = "integrators/pmlt.cl"
@@ -326,6 +326,13 @@ def check_paths(ctx, cap: int, n: int, seed: int = 0, short_edge: float = 0.0) -
     return chains.check(_u32_key(seed, RNG_BOOTSTRAP), 0, n)
 
 
+def chain_lengths(short_edge: float) -> LengthKernel:
+    """length_means' kernel for b: the chains' share of each path length, without the paths
+    E S+ L (the side pass's), each path times h when short_edge > 0 (bdpt.h
+    path_short_edge_h; kernels/integrators/mlt_side.cl mlt_chain_lengths)."""
+    return LengthKernel(SIDE_ENTRY, MLT_CHAIN_LENGTHS, (("short_edge", float(short_edge)),))
+
+
 def side_image(ctx, job, spp: int, seed: int, cap: int, rr_depth: int, short_edge: float) -> np.ndarray:
     """The part of path space the chains leave out: the paths on which the camera sees an
     emitter directly or through specular bounces alone (E L, E S+ L; bdpt.h
@@ -487,7 +494,7 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
         bd = length_means(ctx, cap, NORM_SAMPLES, seed, rr_depth, min_seconds=NORM_TIME_SHARE * budget_s,
                           max_seconds=NORM_TIME_SHARE_MAX * budget_s, rel_se=MLT_NORM_REL_SE,
                           max_samples=norm_max_samples(settings, w * h), importance=chains.g,
-                          skip_specular=True, short_edge=short_edge)
+                          kernel=chain_lengths(short_edge))
     film, budget = chain_film_budget(ctx, settings, progress, t_start)
     failures = 0
     if job.resume is None:

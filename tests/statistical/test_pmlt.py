@@ -54,20 +54,20 @@ def test_path_f_and_densities_match_bdpt(device, name):
 def test_specular_paths_are_the_path_tracers_and_left_out_of_b(device):
     # mlt splits the image: the paths E L and E S+ L (the camera sees an emitter through
     # specular bounces alone) are path traced (side_image), every other path is the
-    # chains', whose b leaves those out (length_means skip_specular). On glass-enclosed,
+    # chains', whose b leaves those out (pmlt.py chain_lengths). On glass-enclosed,
     # where the lamp is seen through the window and its glass ball (45% of the image mean),
     # the two parts must add up to BDPT's whole within 4 standard errors (BDPT's, 1.1% of
     # the whole for each estimate; the path-traced part's from its two runs): a part counted
     # twice or lost is 45% off. Measured: -0.2% at 2^19 samples (0.2 SE).
     from mltcl.integrators import units
     from mltcl.integrators.normalisation import length_means
-    from mltcl.integrators.pmlt import side_image
+    from mltcl.integrators.pmlt import chain_lengths, side_image
     from mltcl.render import RenderContext
     sc = _scene("glass-enclosed", 32)
     ctx = RenderContext(sc, device)
     cap = 10
     whole, _, _, var_w = length_means(ctx, cap, 1 << 19, 3, 5)
-    chains, _, _, var_c = length_means(ctx, cap, 1 << 19, 4, 5, skip_specular=True)
+    chains, _, _, var_c = length_means(ctx, cap, 1 << 19, 4, 5, kernel=chain_lengths(0.0))
     assert whole[0] == chains[0] == 0                    # the camera sees no emitter but through glass
     spec = [float(np.mean(side_image(ctx, units.job_of(ctx), 512, s, cap, 5, 0.0) @ LUM)) for s in (1, 2)]
     spec_mean = float(np.mean(spec))
@@ -100,8 +100,8 @@ def test_the_standard_error_of_b_counts_the_covariance_of_the_lengths(device):
 def test_short_edge_paths_are_split_between_the_path_tracer_and_the_chains(device):
     # A path whose first edge between non-delta vertices is followed by a delta vertex (a b
     # S ...) and shorter than d0 is the chains' by h = smoothstep(d / d0), the path tracer's
-    # by 1 - h: mlt_side.cl (path.h's hook) and bdpt.cl (b: length_means short_edge) each find
-    # that edge on their own. On glass-enclosed (E S S D D S L: the lamp in its glass ball)
+    # by 1 - h: the side pass (path.h's hook) and b (bdpt_sample.h's), both in mlt_side.cl,
+    # each find that edge on their own. On glass-enclosed (E S S D D S L: the lamp in its glass ball)
     # at d0 = 4 x the scene's radius, the parts must add up to BDPT's whole within 4
     # standard errors (1.5% of the whole), and the short-edge part must be large (measured
     # 11% of the whole; 3.7% at d0 = the radius) so that a part lost or counted twice
@@ -109,14 +109,14 @@ def test_short_edge_paths_are_split_between_the_path_tracer_and_the_chains(devic
     from mltcl.integrators import units
     from mltcl.integrators.normalisation import length_means
     from mltcl.integrators.passes import world_sphere
-    from mltcl.integrators.pmlt import side_image
+    from mltcl.integrators.pmlt import chain_lengths, side_image
     from mltcl.render import RenderContext
     sc = _scene("glass-enclosed", 32)
     ctx = RenderContext(sc, device)
     cap, d0 = 10, 4.0 * float(world_sphere(sc)[3])
     whole, _, _, var_w = length_means(ctx, cap, 1 << 19, 3, 5)
-    chains, _, _, var_c = length_means(ctx, cap, 1 << 19, 4, 5, skip_specular=True, short_edge=d0)
-    chains0, _, _, _ = length_means(ctx, cap, 1 << 19, 4, 5, skip_specular=True)
+    chains, _, _, var_c = length_means(ctx, cap, 1 << 19, 4, 5, kernel=chain_lengths(d0))
+    chains0, _, _, _ = length_means(ctx, cap, 1 << 19, 4, 5, kernel=chain_lengths(0.0))
     side = [float(np.mean(side_image(ctx, units.job_of(ctx), 512, s, cap, 5, d0) @ LUM)) for s in (1, 2)]
     spec = [float(np.mean(side_image(ctx, units.job_of(ctx), 512, s, cap, 5, 0.0) @ LUM)) for s in (1, 2)]
     split = float(np.mean(side)) + chains.sum()
@@ -138,7 +138,7 @@ def test_the_chains_weigh_short_edge_paths_by_the_h_of_b(device):
     from mltcl.device.constants import PMLT_CHECK as CHECK
     from mltcl.integrators.normalisation import length_means
     from mltcl.integrators.passes import world_sphere
-    from mltcl.integrators.pmlt import check_paths
+    from mltcl.integrators.pmlt import chain_lengths, check_paths
     from mltcl.render import RenderContext
     sc = _scene("glass-enclosed", 32)
     ctx = RenderContext(sc, device)
@@ -149,8 +149,8 @@ def test_the_chains_weigh_short_edge_paths_by_the_h_of_b(device):
     assert h.min() >= 0 and h.max() <= 1 + 1e-5 and 0.05 < np.mean(h < 1 - 1e-5) < 0.5, (h.min(), h.max())
     r_boot = wh.sum() / w0.sum()
     se_boot = np.sqrt(np.var(wh - r_boot * w0) / n) / w0.mean()
-    b_h, _, _, var_h = length_means(ctx, cap, 1 << 19, 4, 5, skip_specular=True, short_edge=d0)
-    b_0, _, _, var_0 = length_means(ctx, cap, 1 << 19, 4, 5, skip_specular=True)
+    b_h, _, _, var_h = length_means(ctx, cap, 1 << 19, 4, 5, kernel=chain_lengths(d0))
+    b_0, _, _, var_0 = length_means(ctx, cap, 1 << 19, 4, 5, kernel=chain_lengths(0.0))
     r_bdpt = b_h.sum() / b_0.sum()
     se_bdpt = np.sqrt(var_h + r_bdpt ** 2 * var_0) / b_0.sum()
     assert r_bdpt < 0.9, r_bdpt
