@@ -12,12 +12,14 @@ import pyopencl as cl
 from mltcl.device.constants import SPLAT
 from mltcl.device.kernel_args import BDPT_TRACE_LENGTHS, Kernel
 from mltcl.integrators import units
+from mltcl.film import Film
 from mltcl.integrators.passes import BDPT_ENTRY, world_sphere
+from mltcl.signals import critical
 
 # b (mmlt: b_k per path length) comes from BDPT passes over the film: at least NORM_SAMPLES
-# samples, and with a time budget at least NORM_TIME_SHARE of it; then on while the relative standard error of b is
-# above NORM_REL_SE, up to NORM_TIME_SHARE_MAX of the budget (the image mean is b: its 1%
-# accuracy needs it; ajar at 60 s, 8% of the time: b's error over 8 seeds had an SD of 0.8%)
+# samples, and with a time budget at least NORM_TIME_SHARE of it; then on while the relative
+# standard error of b is above NORM_REL_SE, up to NORM_TIME_SHARE_MAX of the budget (the
+# image mean is b: its 1% accuracy needs it; ajar at 60 s, 8% of the time: b's error over 8 seeds had an SD of 0.8%)
 NORM_SAMPLES = 1 << 17
 # with an spp budget, past NORM_SAMPLES the passes go on while b's relative SE is above
 # NORM_REL_SE, up to one sample per NORM_MUTATIONS_PER_SAMPLE mutations of the budget (slit
@@ -26,6 +28,44 @@ NORM_MUTATIONS_PER_SAMPLE = 4
 NORM_TIME_SHARE = 0.08
 NORM_TIME_SHARE_MAX = 0.25
 NORM_REL_SE = 0.003
+
+
+class PassImage:
+    """The BDPT image of a Metropolis render's normalisation passes (length_means: every
+    pass of one render, both of mmlt's halves): what a stop before the chains start keeps
+    (mltcl/render.py). ``spp`` counts the passes' samples per pixel."""
+
+    phase = "normalisation"
+
+    def __init__(self, ctx):
+        self.film = Film(ctx.packed.width, ctx.packed.height, ctx.rfilter, radius=ctx.rfilter_radius,
+                         stddev=ctx.rfilter_stddev)
+        self.spp = 0
+
+    def add(self, cam: np.ndarray, splats: np.ndarray, spp: int) -> None:
+        with critical():                 # a stop signal waits until film and spp agree
+            self.film.add_samples(*SPLAT.film_rgb(SPLAT.kept(cam)))
+            kept = SPLAT.kept(splats)
+            if len(kept):
+                self.film.add_splats(*SPLAT.film_rgb(kept))
+            self.spp += int(spp)
+
+    def image(self) -> np.ndarray:
+        return (self.film.develop() + self.film.develop_splat(1.0 / max(self.spp, 1))).astype(np.float32)
+
+
+#: called with the PassImage after each normalisation pass is merged (tests stop renders here)
+PASS_HOOK = None
+
+
+def pass_image_of(ctx) -> Optional[PassImage]:
+    """The render's PassImage (on its Job, made on first use); None without a Job."""
+    job = getattr(ctx, "job", None)
+    if job is None:
+        return None
+    if job.pass_image is None:
+        job.pass_image = PassImage(ctx)
+    return job.pass_image
 
 
 def norm_max_samples(settings, n_pixels: int) -> int:
@@ -71,8 +111,11 @@ def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_se
     factor g per pixel, row-major), each contribution counts g at its pixel: the integral of
     the target g Y(f) (mltcl/integrators/importance.py). ``kernel``: a hooked program's
     kernel in place of bdpt.cl's bdpt_trace_lengths (kernels/integrators/bdpt_sample.h's
-    length hook: mlt's chains' share, mltcl/integrators/pmlt.py chain_lengths)."""
+    length hook: mlt's chains' share, mltcl/integrators/pmlt.py chain_lengths). The samples'
+    image (out_cam, out_splat: BDPT's, without importance or the hook's weight) goes into the
+    render's PassImage."""
     dev, npix = ctx.device, ctx.packed.width * ctx.packed.height
+    acc = pass_image_of(ctx)
     kernel = kernel or LengthKernel()
     prg = ctx.program(kernel.entry, {"MLT_BDPT_MAX_DEPTH": cap})
     knl = cl.Kernel(prg, kernel.sig.name)
@@ -111,6 +154,14 @@ def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_se
                                                **dict(kernel.args), **bufs))
         out = np.empty(cap * npix * m, np.float32)
         cl.enqueue_copy(dev.queue, out, bufs["out_len"]).wait()
+        if acc is not None:
+            cam = np.empty(SPLAT.floats * npix * m, np.float32)
+            splats = np.empty(SPLAT.floats * npix * m * cap, np.float32)
+            cl.enqueue_copy(dev.queue, cam, bufs["out_cam"])
+            cl.enqueue_copy(dev.queue, splats, bufs["out_splat"]).wait()
+            acc.add(cam, splats, m)
+            if PASS_HOOK is not None:
+                PASS_HOOK(acc)
         x = out.reshape(-1, cap).astype(np.float64)
         total += x.sum(0)
         total_sq += (x * x).sum(0)

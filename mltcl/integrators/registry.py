@@ -150,6 +150,9 @@ COMMON_STATS: Tuple[Stat, ...] = (
                          "chain blocks' rounds), bootstrap ranges and seconds (pssmlt, mmlt on a cluster)"),
     Stat("resumed_from_spp", "samples per pixel (pssmlt: mutations per pixel) in the checkpoint resumed from"),
     Stat("checkpoint", "the checkpoint file written"),
+    Stat("phase", "where the render ended: done, or normalisation (a Metropolis render stopped before its "
+                  "chains started: the image is its normalisation passes' BDPT image, spp their samples)"),
+    Stat("interrupted", "whether a stop (Ctrl-C, SIGTERM, SIGHUP) ended the render early"),
 )
 
 
@@ -206,12 +209,14 @@ def _settings_class(spec: IntegratorSpec) -> type:
     return _CLASSES[spec.name]
 
 
+# the path tracer's manifold next-event estimation (path, and pssmlt's path tracer)
+MANIFOLD_NEE = Setting("manifold_nee", bool, False, "manifold next-event estimation: connect to light samples hidden "
+                       "behind smooth dielectrics through the refraction chain (Newton's method on the specular "
+                       "manifold, MIS with BSDF sampling)")
+
 PATH = IntegratorSpec(
     "path", "unidirectional path tracer with next-event estimation and MIS (the reference)",
-    "mltcl.integrators.path:run_path", COMMON + (
-        Setting("manifold_nee", bool, False, "manifold next-event estimation: connect to light samples hidden "
-                "behind smooth dielectrics through the refraction chain (Newton's method on the specular "
-                "manifold, MIS with BSDF sampling)"),),
+    "mltcl.integrators.path:run_path", COMMON + (MANIFOLD_NEE,),
     stats=(Stat("samples_per_s", "camera samples per second"),
            Stat("nonfinite_samples", "NaN/Inf samples discarded")))
 
@@ -278,6 +283,7 @@ _MLT_STATS = (
 PSSMLT = IntegratorSpec(
     "pssmlt", "primary-sample-space MLT (Kelemen et al. 2002) over the path tracer",
     "mltcl.integrators.pssmlt:run_pssmlt", COMMON + _MLT_SETTINGS + (
+        MANIFOLD_NEE,
         Setting("reference", str, None, "a reference image (EXR) of the same size: the time series in the "
                 "statistics (history) then also records the relMSE after every launch", xml=False,
                 metavar="REF", must="an image file name"),
