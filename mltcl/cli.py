@@ -293,7 +293,7 @@ def _summary(scene_path: str, integrator: str, result, progress: Progress, out: 
         line += "".join(f"\n  {d['device']}: {d.get('units', 0)} units ({100 * d.get('units', 0) / total:.0f}%)"
                         + (f", failed: {d['error']}" if d.get("error") else "") for d in share)
     spec = registry.INTEGRATORS.get(integrator)
-    if st.get("phase", "done") != "done":      # stopped before the integrator's own statistics
+    if st.get("phase", "render") != "render":      # stopped before the integrator's own statistics
         return line + f"\n  the {st['phase']} passes' BDPT image (stopped before the chains started)"
     extra = spec.summary_lines(st) if spec is not None else ""
     if extra:

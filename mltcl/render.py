@@ -129,7 +129,7 @@ def render(scene=None, integrator: Optional[str] = None, spp: Optional[int] = No
     except KeyboardInterrupt as e:
         result = _stopped_early(ctx.job, e)
     result.stats = dict(result.stats or {})
-    result.stats.setdefault("phase", "done")
+    result.stats.setdefault("phase", "render")
     result.stats["interrupted"] = bool(result.interrupted)
     stats = dict(result.stats or {}, integrator=spec.name)
     stats.setdefault("device", devices_description([c.device for c in contexts]) if client is None

@@ -150,8 +150,9 @@ COMMON_STATS: Tuple[Stat, ...] = (
                          "chain blocks' rounds), bootstrap ranges and seconds (pssmlt, mmlt on a cluster)"),
     Stat("resumed_from_spp", "samples per pixel (pssmlt: mutations per pixel) in the checkpoint resumed from"),
     Stat("checkpoint", "the checkpoint file written"),
-    Stat("phase", "where the render ended: done, or normalisation (a Metropolis render stopped before its "
-                  "chains started: the image is its normalisation passes' BDPT image, spp their samples)"),
+    Stat("phase", "where the render ended: render (its own sampling or chains, finished or, with interrupted, "
+                  "stopped), or normalisation (a Metropolis render stopped before its chains started: the image "
+                  "is its normalisation passes' BDPT image, spp their samples)"),
     Stat("interrupted", "whether a stop (Ctrl-C, SIGTERM, SIGHUP) ended the render early"),
 )
 

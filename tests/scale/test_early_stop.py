@@ -75,6 +75,6 @@ def test_stop_before_any_pass_still_stops(monkeypatch):
         mltcl.render(_scene(), integrator="mmlt", spp=64, seed=1, return_result=True)
 
 
-def test_a_finished_render_says_done():
+def test_a_finished_render_says_render():
     r = mltcl.render(_scene(), integrator="path", spp=2, seed=1, return_result=True)
-    assert r.stats["phase"] == "done" and r.stats["interrupted"] is False
+    assert r.stats["phase"] == "render" and r.stats["interrupted"] is False
