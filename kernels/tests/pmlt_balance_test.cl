@@ -136,12 +136,14 @@ MLT_INLINE float bal_pl(const SceneData* sc, float4 world, float time, const Pat
     }
     float p = bal_scatter_pdf(sc, v, bal_dir(v, &z[i + 2]), bal_dir(v, &z[i])) * bal_g(v, &z[i]);
     /* a refraction sampled from the light side is a delta in the light side's directions; f
-     * (radiance transport) is in the camera side's: (eta_c / eta_l)^2 maps one to the other */
+     * (radiance transport) is in the camera side's: (eta_c / eta_l)^2 maps one to the other,
+     * eta_l / eta_c the relative IOR the lobe crosses from the camera side (BsdfSample.eta:
+     * 1 for a thin sheet or a mask's pass-through) */
     if (v->delta && !bal_reflects(z, i + 1)) {
-        float ior = sc->materials[v->material].ior;
-        float eta_c = dot(bal_dir(v, &z[i]), v->ng) > 0.0f ? 1.0f : ior;
-        float eta_l = dot(bal_dir(v, &z[i + 2]), v->ng) > 0.0f ? 1.0f : ior;
-        p *= (eta_c / eta_l) * (eta_c / eta_l);
+        Frame fr = frame_from_normal(v->ns);
+        BsdfSample bs = bsdf_delta_lobe(sc, &sc->materials[v->material], v->uv, frame_to_local(&fr, bal_dir(v, &z[i])),
+                                        frame_to_local(&fr, bal_dir(v, &z[i + 2])));
+        if (bs.pdf_w > 0.0f) p /= bs.eta * bs.eta;
     }
     return p;
 }

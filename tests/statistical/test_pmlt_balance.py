@@ -29,7 +29,8 @@ perturbation and of the lens perturbation's multi-chain turns against ~ 1/theta 
 Parameters as run_mlt sets them (mltcl/integrators/pmlt.py): lens_r1 = 0.1,
 lens_r2 = sqrt(0.05 W H / pi), caustic angles and kind probabilities from the registry's
 defaults. Scenes: cbox-spheres (glass and mirror spheres: E D S+ D caustics, E S+ D lens
-paths) and glass-ball (E S D S L: the lens perturbation's multi-chain branch). Seeds fixed.
+paths), glass-ball (E S D S L: the lens perturbation's multi-chain branch) and materials
+(rough transmission, a thin sheet's and a mask's delta pass-through). Seeds fixed.
 """
 import os
 
@@ -119,9 +120,12 @@ class _Float64(dict):
 # connection needs two diffuse vertices, and every light-side vertex a refraction out of the
 # glass, whose density pmlt_delta_eval maps by eta^2); lens 55000, 58000, 42500; multi-chain turns
 # 2300, 5700, 12600; caustic 4900, 3900, none (the camera sees everything through the window).
+# materials (rough glass, rough plastic, anisotropic metal, a thin pane, a masked panel: rough
+# transmission and pass-through): bidir 21400, lens 53500, turns 3160, caustic 7350.
 MIN_PAIRS = {"cbox-spheres": dict(bidir=10000, lens=20000, turn=500, caustic=1500),
              "glass-ball": dict(bidir=10000, lens=20000, turn=2000, caustic=1500),
-             "glass-enclosed": dict(bidir=1000, lens=20000, turn=5000, caustic=0)}
+             "glass-enclosed": dict(bidir=1000, lens=20000, turn=5000, caustic=0),
+             "materials": dict(bidir=8000, lens=20000, turn=1000, caustic=3000)}
 
 
 def _needs_caustics(name):
