@@ -252,9 +252,9 @@ def test_reciprocity(h, name):
     np.testing.assert_allclose(x, y, rtol=2e-4, atol=1e-6)
 
 
-def _bidir(h, mats, mat, a, b, u_lobe):
-    """bsdf_test_bidir over the material buffer ``mats`` -> (n, 2 modes, 8): f rgb, pdf_fwd,
-    pdf_rev, weight rgb."""
+def _bidir(h, mats, mat, a, b, u_lobe, texs=None):
+    """bsdf_test_bidir over the material buffer ``mats`` (and texture buffer ``texs``) ->
+    (n, 2 modes, 8): f rgb, pdf_fwd, pdf_rev, weight rgb."""
     import pyopencl as cl
     prg = h.dev.build(["tests/bsdf_test.cl"])
     knl = cl.Kernel(prg, BSDF_TEST_BIDIR.name)
@@ -262,7 +262,7 @@ def _bidir(h, mats, mat, a, b, u_lobe):
     out = np.empty((n, 16), np.float32)
     ob = h.dev.empty(out.nbytes)
     h.dev.launch(knl, n, *BSDF_TEST_BIDIR.bind(
-        mats=mats, texs=h.texs, texels=h.texels, mat=mat, n=n, u_lobe=u_lobe, out=ob,
+        mats=mats, texs=h.texs if texs is None else texs, texels=h.texels, mat=mat, n=n, u_lobe=u_lobe, out=ob,
         wi=h.dev.buffer(np.ascontiguousarray(a, np.float32)), wo=h.dev.buffer(np.ascontiguousarray(b, np.float32))))
     cl.enqueue_copy(h.dev.queue, out, ob)
     h.dev.queue.finish()
@@ -498,3 +498,26 @@ def test_mask(h, inner):
     r0 = _bidir(h, mats, 0, np.tile(wi, (100, 1)), b, 0.0)
     r1 = _bidir(h, mats, 1, np.tile(wi, (100, 1)), b, 0.0)
     np.testing.assert_allclose(r1[:, :, :5], a * r0[:, :, :5], rtol=1e-5, atol=1e-9)
+
+
+@pytest.mark.parametrize("kind", ["roughconductor", "roughdielectric"])
+def test_textured_alpha(h, kind):
+    """alpha from a texture (Material.tex_alpha, its red channel) evaluates and samples as
+    the same alpha given as a number."""
+    from mltcl.compile import TEX_CHECKER
+    tex = L.TEXTURE.zeros(1)
+    tex["type"] = TEX_CHECKER
+    tex["to_uv"] = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0)
+    tex["color0"] = tex["color1"] = (0.3, 0.9, 0.9)
+    m = np.concatenate([np.atleast_1d(_material(kind, alpha=0.3, distribution="ggx"))] * 2)
+    m[1]["alpha"] = m[1]["alpha_v"] = 0.0
+    m[1]["tex_alpha"] = 0
+    mats = h.dev.buffer(m)
+    rng = np.random.default_rng(21)
+    a, b = _upper_dirs(rng, 2000), _upper_dirs(rng, 2000)
+    if kind == "roughdielectric":
+        b[::2, 2] *= -1.0
+    r0 = _bidir(h, mats, 0, a, b, 0.4, texs=h.dev.buffer(tex))
+    r1 = _bidir(h, mats, 1, a, b, 0.4, texs=h.dev.buffer(tex))
+    assert np.count_nonzero(r0[:, 0, 0]) > 500
+    np.testing.assert_array_equal(r1, r0)
