@@ -10,7 +10,7 @@
 #include "integrators/mmlt.h"
 #include "integrators/pmlt.h"
 
-/* the kernels' parameters start with MMLT's target (MLT_MMLT_TARGET_PARAMS) */
+/* the kernels' parameters start with MLT_PMLT_TARGET_PARAMS: MMLT's target (its bootstrap) and short_edge */
 #define MLT_TARGET_SETUP MMLT_SETUP
 #define MLT_TARGET_TAG(i) MMLT_TAG(i)
 

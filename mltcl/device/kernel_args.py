@@ -282,10 +282,13 @@ PSSMLT_TARGET = Params("target", "MLT_PSSMLT_TARGET_PARAMS",
 MMLT_TARGET = Params("target", "MLT_MMLT_TARGET_PARAMS",
                      items=(SCENE, scalar("world", "float4", doc="centre and radius of a sphere around the scene"),
                             scalar("depth_lo", doc="shortest path length (segments) of the chains"),
-                            scalar("n_depths", doc="path lengths depth_lo .. depth_lo + n_depths - 1"),
-                            scalar("short_edge", "float", doc="mlt: d0 of the chains' weight h of a path with a "
-                                                              "short edge (bdpt.h path_short_edge_h; 0: h = 1)")),
+                            scalar("n_depths", doc="path lengths depth_lo .. depth_lo + n_depths - 1")),
                      doc="multiplexed MLT over BDPT (integrators/mmlt.cl)")
+# path-space MLT's: MMLT's (its bootstrap) and its chains' short-edge weight
+PMLT_TARGET = Params("target", "MLT_PMLT_TARGET_PARAMS", items=MMLT_TARGET.items + (
+    scalar("short_edge", "float", doc="d0 of the chains' weight h of a path with a short edge "
+                                      "(bdpt.h path_short_edge_h; 0: h = 1)"),),
+                     doc="path-space MLT (integrators/pmlt.cl), its bootstrap MMLT's")
 # path-space MLT (mltcl/integrators/pmlt.py <-> kernels/integrators/pmlt.cl, the engine's
 # path-space plug-in); its bootstrap is MMLT's (integrators/mmlt.h)
 _PMLT_STATE = (scalar("n_chains"), scalar("aos"),
@@ -295,12 +298,12 @@ _PMLT_STATE = (scalar("n_chains"), scalar("aos"),
 _PMLT_IMPORTANCE = inbuf("importance", doc="per pixel: the factor g of the chains' target g Y(f) "
                                           "(mltcl/integrators/importance.py)")
 PMLT_CHECK = Kernel(name="pmlt_check", items=(
-    MMLT_TARGET, scalar("key"), scalar("index_base"), scalar("n"), _PMLT_IMPORTANCE,
+    PMLT_TARGET, scalar("key"), scalar("index_base"), scalar("n"), _PMLT_IMPORTANCE,
     outbuf("out", doc="PMLT_CHECK_FLOATS per bootstrap sample (record PMLT_CHECK_*)")))
-PMLT_INIT = Kernel(name="pmlt_init", items=(MMLT_TARGET, scalar("key"), inbuf("boot_index", "uint"))
+PMLT_INIT = Kernel(name="pmlt_init", items=(PMLT_TARGET, scalar("key"), inbuf("boot_index", "uint"))
                    + _PMLT_STATE + (_PMLT_IMPORTANCE,))
 PMLT_RUN = Kernel(name="pmlt_run", items=(
-    MMLT_TARGET, scalar("key"), scalar("chain_offset")) + _PMLT_STATE + (_PMLT_IMPORTANCE,) + (
+    PMLT_TARGET, scalar("key"), scalar("chain_offset")) + _PMLT_STATE + (_PMLT_IMPORTANCE,) + (
     scalar("max_vertices", doc="longest path (vertices) a mutation may make"),
     inbuf("chain_norm", doc="per chain (b, scale): mass = b w f / I(f)"),
     scalar("iter_base"), scalar("n_iter"),
@@ -372,7 +375,7 @@ MANIFOLD_TEST_CONNECT = Kernel(name="manifold_test_connect", items=(
     outbuf("out", doc="MLT_MFTEST_FLOATS per query")))
 # path-space MLT's mutations pairwise (kernels/tests/pmlt_balance_test.cl <-> tests/statistical/test_pmlt_balance.py)
 PMLT_BALANCE_TEST = Kernel(name="pmlt_balance_test", items=(
-    MMLT_TARGET, scalar("key"), scalar("n_chains"), scalar("aos"),
+    PMLT_TARGET, scalar("key"), scalar("n_chains"), scalar("aos"),
     inbuf("verts", "uint", doc="the chains' paths, as PathChains keeps them"), inbuf("chain_n", "uint"),
     inbuf("chain_time"), scalar("max_vertices"), scalar("kind", doc="PMLT_KIND_* of every proposal"),
     scalar("iter_base"), scalar("n_iter", doc="proposals per chain, from its one state"),
@@ -387,7 +390,7 @@ KERNELS = ((PATH_TRACE_PIXELS, PATH_TRACE_RECORDS, MLT_SIDE_PIXELS, MLT_SIDE_REC
             BDPT_TRACE_STRATEGIES, BDPT_TRACE_LENGTHS, MLT_CHAIN_LENGTHS, AOV_FIRST_HIT) + ENGINE_KERNELS + MMLT_KERNELS
            + (PMLT_CHECK, PMLT_INIT, PMLT_RUN, TOY1D_QUADRATURE, TOY_QUADRATURE)
            + (BVH_BUILD_LEVEL,) + TEST_KERNELS)
-GROUPS = (SCENE, PSSMLT_TARGET, MMLT_TARGET, TOY_TARGET)
+GROUPS = (SCENE, PSSMLT_TARGET, MMLT_TARGET, PMLT_TARGET, TOY_TARGET)
 
 
 @dataclass(frozen=True)
@@ -407,7 +410,7 @@ PROGRAMS = (
             defines=(("MLT_BDPT_MAX_DEPTH", 4),)),
     Program("integrators/pssmlt.cl", ENGINE_KERNELS, PSSMLT_TARGET),
     Program("integrators/mmlt.cl", ENGINE_KERNELS + MMLT_KERNELS, MMLT_TARGET, (("MLT_BDPT_MAX_DEPTH", 4),)),
-    Program("integrators/pmlt.cl", (PMLT_CHECK, PMLT_INIT, PMLT_RUN), MMLT_TARGET, (("MLT_BDPT_MAX_DEPTH", 4),)),
+    Program("integrators/pmlt.cl", (PMLT_CHECK, PMLT_INIT, PMLT_RUN), PMLT_TARGET, (("MLT_BDPT_MAX_DEPTH", 4),)),
     Program("integrators/aov.cl", (AOV_FIRST_HIT,)),
     Program("integrators/toy.cl", ENGINE_KERNELS + (TOY1D_QUADRATURE,), TOY_TARGET, (("MLT_TOY_1D", 1),)),
     Program("integrators/toy.cl", ENGINE_KERNELS + (TOY_QUADRATURE,), TOY_TARGET, (("MLT_TOY_IMAGE", 1),)),
@@ -419,7 +422,7 @@ PROGRAMS = (
     Program("tests/emission_test.cl", (EMISSION_TEST_SAMPLE,)),
     Program("tests/manifold_test.cl", (MANIFOLD_TEST_CONNECT,)),
     Program("tests/path_vertex_test.cl", (PATH_VERTEX_TEST_ROUNDTRIP,), defines=(("MLT_BDPT_MAX_DEPTH", 4),)),
-    Program("tests/pmlt_balance_test.cl", (PMLT_BALANCE_TEST,), MMLT_TARGET, (("MLT_BDPT_MAX_DEPTH", 4),)),
+    Program("tests/pmlt_balance_test.cl", (PMLT_BALANCE_TEST,), PMLT_TARGET, (("MLT_BDPT_MAX_DEPTH", 4),)),
 )
 
 

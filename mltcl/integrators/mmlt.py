@@ -302,7 +302,7 @@ class PoolChains(MltEngine):
 def make_engine(c, n: int, offset: int = 0, *, cap: int, depth_lo: int, n_depths: int, world, n_dims: int,
                 steps, seed: int):
     """The PoolChains of n chains from chain ``offset`` on RenderContext c."""
-    target = MMLT_TARGET.bind(scene=c.scene_args, world=world, depth_lo=depth_lo, n_depths=n_depths, short_edge=0.0)
+    target = MMLT_TARGET.bind(scene=c.scene_args, world=world, depth_lo=depth_lo, n_depths=n_depths)
     return PoolChains(c.device, c.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap}), target, n_dims, steps, n, seed,
                       chain_offset=offset)
 
@@ -483,8 +483,7 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
     steps = pss_steps(settings, n_dims, w, h, film_x)
 
     def target_of(c):
-        return MMLT_TARGET.bind(scene=c.scene_args, world=world, depth_lo=depths[0], n_depths=len(depths),
-                                short_edge=0.0)
+        return MMLT_TARGET.bind(scene=c.scene_args, world=world, depth_lo=depths[0], n_depths=len(depths))
 
     # picklable: cluster workers build their own engines (mltcl/cluster_mlt.py)
     make = functools.partial(make_engine, cap=cap, depth_lo=depths[0], n_depths=len(depths), world=world,

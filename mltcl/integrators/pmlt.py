@@ -40,7 +40,7 @@ import pyopencl as cl
 
 from mltcl.checkpoint import ChainCheckpoints
 from mltcl.device.constants import MLT_COUNT, PMLT_CHECK as CHECK, PMLT_KIND, SPLAT
-from mltcl.device.kernel_args import (MLT_CHAIN_LENGTHS, MLT_SIDE_PIXELS, MLT_SIDE_RECORDS, MMLT_TARGET, PMLT_CHECK,
+from mltcl.device.kernel_args import (MLT_CHAIN_LENGTHS, MLT_SIDE_PIXELS, MLT_SIDE_RECORDS, PMLT_CHECK, PMLT_TARGET,
                                      PMLT_INIT, PMLT_RUN)
 from mltcl.errors import BootstrapError, ParameterError
 from mltcl.integrators import registry
@@ -320,7 +320,7 @@ def check_paths(ctx, cap: int, n: int, seed: int = 0, short_edge: float = 0.0) -
     h with short_edge > 0, bdpt.h path_short_edge_h), its strategy s and its vertex count
     (kernel pmlt_check, g = 1): the two must agree."""
     prg = ctx.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap})
-    target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=2, n_depths=cap - 1,
+    target = PMLT_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=2, n_depths=cap - 1,
                               short_edge=short_edge)
     chains = PathChains(ctx.device, prg, target, 1, cap, seed, film_size=(ctx.packed.width, ctx.packed.height))
     return chains.check(_u32_key(seed, RNG_BOOTSTRAP), 0, n)
@@ -480,7 +480,7 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
                               short_edge)
         return result
     prg = ctx.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap})
-    target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world, depth_lo=depths[0], n_depths=len(depths),
+    target = PMLT_TARGET.bind(scene=ctx.scene_args, world=world, depth_lo=depths[0], n_depths=len(depths),
                               short_edge=short_edge)
     chains = PathChains(dev, prg, target, n_chains, cap, seed, film_size=(w, h))
     chains.kinds.update(p_lens=p_lens, p_caustic=p_caustic, lens_r1=0.1,

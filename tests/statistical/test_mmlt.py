@@ -20,8 +20,7 @@ def _engine(device, ctx, prg, n_chains, seed=11, **kw):
     from mltcl.integrators.mmlt import MmltSettings, PoolChains, layout
     from mltcl.integrators.chain_setup import pss_steps
     n_dims, film_x, _ = layout(device, prg)
-    target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=1, n_depths=5,
-                              short_edge=0.0)
+    target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=1, n_depths=5)
     return PoolChains(device, prg, target, n_dims, pss_steps(MmltSettings(), n_dims, 32, 32, film_x),
                       n_chains, seed, **kw)
 
@@ -30,8 +29,7 @@ def _pool(device, ctx, prg, n, seed=11):
     from mltcl.device.kernel_args import MMLT_TARGET
     from mltcl.integrators.passes import world_sphere
     from mltcl.integrators.mmlt import CandidatePool
-    target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=1, n_depths=5,
-                              short_edge=0.0)
+    target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=1, n_depths=5)
     return CandidatePool.render(device, prg, target, mlt_engine._u32_key(seed, mlt_engine.RNG_BOOTSTRAP), n,
                                 [1, 2, 3, 4, 5], 5)
 
@@ -124,8 +122,7 @@ def test_a_strategy_reads_only_its_coordinates(device):
     assert len(cand) > 1000
     n_dims, film_x, strat = layout(device, prg)
     still = np.tile([-1.0, 1e-30], n_dims)      # steps of +-1e-30 (no wrapping): u stays as it is
-    target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=1, n_depths=5,
-                              short_edge=0.0)
+    target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=1, n_depths=5)
     eng = PoolChains(device, prg, target, n_dims, still, len(cand), 3)
     eng.bootstrap_result = pool.bootstrap()
     eng.init_chains(cand)

@@ -39,7 +39,7 @@ import pytest
 
 import mltcl
 from mltcl.device.constants import PMLT_KIND
-from mltcl.device.kernel_args import MMLT_TARGET, PMLT_BALANCE_TEST
+from mltcl.device.kernel_args import MMLT_TARGET, PMLT_BALANCE_TEST, PMLT_TARGET
 from mltcl.integrators import registry
 from mltcl.integrators.passes import world_sphere
 from mltcl.integrators.mlt_engine import MltEngine, systematic_resample
@@ -79,12 +79,12 @@ def _proposals(dev, scene_name):
     sc.camera.width = sc.camera.height = RES
     ctx = RenderContext(sc, dev)
     prg = ctx.program("tests/pmlt_balance_test.cl", {"MLT_BDPT_MAX_DEPTH": CAP})
-    target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=2, n_depths=CAP - 1,
-                              short_edge=0.0)
+    mmlt_target = dict(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=2, n_depths=CAP - 1)
+    target = PMLT_TARGET.bind(**mmlt_target, short_edge=0.0)
     chains = PathChains(dev, prg, target, N_CHAINS, CAP, SEED, film_size=(RES, RES))   # importance all 1: I = Y(f)
     chains.kinds.update(KINDS)
     n_dims = layout(dev, prg)[0]
-    boot_eng = MltEngine(dev, prg, target, n_dims, np.full((n_dims, 2), (1e-3, 1e-2)), 1, SEED)
+    boot_eng = MltEngine(dev, prg, MMLT_TARGET.bind(**mmlt_target), n_dims, np.full((n_dims, 2), (1e-3, 1e-2)), 1, SEED)
     boot = boot_eng.bootstrap(1 << 16)
     u = np.random.default_rng([SEED, 0x5EED]).random()
     chains.init(boot.key, systematic_resample(boot.I.astype(np.float64), N_CHAINS, u))
