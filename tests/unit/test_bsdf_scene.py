@@ -51,7 +51,8 @@ def test_06_alpha_on_smooth_bsdfs_is_dropped(tmp_path):
 
 
 @pytest.mark.parametrize("kind, hint", [("phong", "roughplastic"), ("ward", "roughconductor"),
-                                        ("roughdiffuse", "diffuse"), ("mixturebsdf", "blendbsdf")])
+                                        ("roughdiffuse", "diffuse"), ("mixturebsdf", "blendbsdf"),
+                                        ("blendbsdf", "blendbsdf is not supported")])
 def test_06_bsdfs_without_a_mitsuba3_form(tmp_path, kind, hint):
     test_parser.expect_error(tmp_path, f"""
     <bsdf type="{kind}"/>""", kind, f'unsupported bsdf type "{kind}"', hint, version="0.6.0")
