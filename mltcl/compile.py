@@ -141,6 +141,8 @@ class _TexturePool:
         self.texels: List[np.ndarray] = []
         self.n_texels = 0
         self._ids: Dict[int, int] = {}
+        self.n_main = 0                        # the scene's own Materials come first
+        self.sub_materials: List[np.void] = []
 
     def add(self, tex: Texture) -> int:
         if id(tex) in self._ids:
@@ -174,6 +176,13 @@ class _TexturePool:
     MAT_NONLINEAR = MAT_NONLINEAR
     MICROFACET = MICROFACET
     MAT_NORMALMAP = C.MAT_FLAGS["normalmap"]
+
+    def material(self, b: Bsdf) -> int:
+        """The index of a Material packed for ``b`` after the scene's own (a composite's part)."""
+        self.sub_materials.append(None)
+        k = len(self.sub_materials) - 1
+        self.sub_materials[k] = pack_material(b, self)
+        return self.n_main + k
 
     def spectrum(self, value, default):
         """A reflectance -> (rgb constant, texture index or NULL_INDEX)."""
@@ -297,7 +306,9 @@ def compile_scene(scene: Scene, hide_emitters: bool | None = None, bvh_width: in
         raise ValueError(f"bvh_width must be one of {L.BVH_WIDTHS}, got {bvh_width!r}")
     cam = scene.camera
     pool = _TexturePool()
+    pool.n_main = max(len(scene.bsdfs), 1)
     materials = [pack_material(b, pool) for b in scene.bsdfs] or [pack_material(Bsdf("diffuse"), pool)]
+    materials += pool.sub_materials
 
     # ---- triangles
     verts0, verts1, norms, uvs, vidx, info = [], [], [], [], [], []

@@ -79,7 +79,7 @@ typedef struct {
     uint _pad[3];
 } TriBlock;  /* sizeof == 176 */
 
-/* BSDF parameters, meaning per type in the BSDF's header kernels/scene/bsdf_<type>.h; every tex* NULL_INDEX unless set; alpha, alpha_v, tex_alpha: microfacet roughness (scene/microfacet.h); tex2: a BSDF's own table; opacity, tex_opacity: Mitsuba's mask, tex_normal, bump_scale: its bumpmap / normalmap, for every type */
+/* BSDF parameters, meaning per type in the BSDF's header kernels/scene/bsdf_<type>.h; every tex* NULL_INDEX unless set; alpha, alpha_v, tex_alpha: microfacet roughness (scene/microfacet.h); tex2: a BSDF's own table; sub0, sub1, weight, tex_weight: a composite's two Materials and its mix (blendbsdf); opacity, tex_opacity: Mitsuba's mask, tex_normal, bump_scale: its bumpmap / normalmap, for every type */
 typedef struct {
     uint type;
     uint flags;
@@ -102,8 +102,12 @@ typedef struct {
     uint tex_opacity;
     uint tex_normal;
     float bump_scale;
+    uint sub0;
+    uint sub1;
+    float weight;
+    uint tex_weight;
     uint _pad;
-} Material;  /* sizeof == 128 */
+} Material;  /* sizeof == 144 */
 
 /* bitmap (texels at offset, RGB float) or checkerboard; to_uv: 2x3 affine */
 typedef struct {

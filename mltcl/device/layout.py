@@ -119,10 +119,12 @@ MATERIAL = Struct("Material", [
     _f("eta", 3), _f("k", 3),
     _f("ior"), _f("alpha"), _u("distribution"), _f("spec_weight"), _f("fdr_int"),
     _f("alpha_v"), _u("tex_alpha"), _u("tex2"), _f("opacity"), _u("tex_opacity"),
-    _u("tex_normal"), _f("bump_scale"), _u("_pad"),
+    _u("tex_normal"), _f("bump_scale"), _u("sub0"),
+    _u("sub1"), _f("weight"), _u("tex_weight"), _u("_pad"),
 ], "BSDF parameters, meaning per type in the BSDF's header kernels/scene/bsdf_<type>.h; every tex* "
    "NULL_INDEX unless set; alpha, alpha_v, tex_alpha: microfacet roughness (scene/microfacet.h); "
-   "tex2: a BSDF's own table; opacity, tex_opacity: Mitsuba's mask, tex_normal, bump_scale: its "
+   "tex2: a BSDF's own table; sub0, sub1, weight, tex_weight: a composite's two Materials and its "
+   "mix (blendbsdf); opacity, tex_opacity: Mitsuba's mask, tex_normal, bump_scale: its "
    "bumpmap / normalmap, for every type")
 
 TEXTURE = Struct("Texture", [

@@ -35,6 +35,8 @@ class BsdfPlugin:
     header: str           # kernels-relative header
     pack: Callable        # pack(bsdf, material_record, pool)
     all_delta: bool       # every lobe a delta: no <name>_eval, no connections or NEE
+    composite: bool       # made of other Materials (sub0, sub1), which it evaluates through
+                          # bsdf_eval_leaf / bsdf_sample_leaf (no composite of composites)
 
 
 BSDF_PLUGINS: Dict[str, BsdfPlugin] = {}
@@ -48,21 +50,42 @@ def bsdf_modifier(fn):
     return fn
 
 
-def bsdf_plugin(name: str, code: int, header: str, all_delta: bool = False):
+def bsdf_plugin(name: str, code: int, header: str, all_delta: bool = False, composite: bool = False):
     """Declare BSDF ``name`` with the decorated packing function."""
     def register(pack):
         assert name not in BSDF_PLUGINS, f"two declarations of bsdf {name!r}"
         assert all(p.code != code for p in BSDF_PLUGINS.values()), f"bsdf code {code} used twice"
         assert 0 <= code < 32, "MLT_BSDF_ALL_DELTA is a 32-bit mask"
-        BSDF_PLUGINS[name] = BsdfPlugin(name, code, header, pack, all_delta)
+        BSDF_PLUGINS[name] = BsdfPlugin(name, code, header, pack, all_delta, composite)
         return pack
     return register
 
 
+def _switches(plugins, suffix, fallback_eval, fallback_sample):
+    """bsdf_eval_<suffix> / bsdf_sample_<suffix>: a switch over ``plugins``."""
+    out = [f"MLT_INLINE float3 bsdf_eval_{suffix}(const SceneData* sc, __global const Material* m, float2 uv,",
+           "                                 float3 wi, float3 wo, uint mode, float* pdf_fwd, float* pdf_rev)",
+           "{", "    switch (m->type) {"]
+    for p in plugins:
+        if not p.all_delta:
+            out.append(f"    case MLT_BSDF_{p.name.upper()}: return {p.name}_eval(sc, m, uv, wi, wo, mode, pdf_fwd, pdf_rev);")
+    out += ["    default: " + fallback_eval, "    }", "}", "",
+            f"MLT_INLINE BsdfSample bsdf_sample_{suffix}(const SceneData* sc, __global const Material* m, float2 uv,",
+            "                                       float3 wi, float u_lobe, float2 u)",
+            "{", "    switch (m->type) {"]
+    for p in plugins:
+        out.append(f"    case MLT_BSDF_{p.name.upper()}: return {p.name}_sample(sc, m, uv, wi, u_lobe, u);")
+    out += ["    default: " + fallback_sample, "    }", "}", ""]
+    return out
+
+
 def dispatch_header() -> str:
     """scene/bsdf_dispatch.h: the type codes, the all-delta mask, every BSDF header and the
-    switches of bsdf_eval_dispatch / bsdf_sample_dispatch (kernels/scene/bsdf.h)."""
+    switches of bsdf_eval_dispatch / bsdf_sample_dispatch (kernels/scene/bsdf.h): the leaf
+    types' (bsdf_eval_leaf, bsdf_sample_leaf), then the composites' headers, which use them."""
     plugins = sorted(BSDF_PLUGINS.values(), key=lambda p: p.code)
+    leaves = [p for p in plugins if not p.composite]
+    composites = [p for p in plugins if p.composite]
     w = max(len(p.name) for p in plugins)
     out = ["/* GENERATED from mltcl/scene/bsdfs/ (mltcl/scene/bsdf_plugin.py) at kernel assembly. */",
            "#ifndef MLT_BSDF_DISPATCH_H", "#define MLT_BSDF_DISPATCH_H", "",
@@ -70,23 +93,15 @@ def dispatch_header() -> str:
     out += [f"#define MLT_BSDF_{p.name.upper():<{w}} {p.code}u" for p in plugins]
     mask = " | ".join(f"(1u << MLT_BSDF_{p.name.upper()})" for p in plugins if p.all_delta) or "0u"
     out += ["", "/* types whose every lobe is a delta */", f"#define MLT_BSDF_ALL_DELTA ({mask})", ""]
-    out += [f'#include "{p.header}"' for p in plugins]
-    out += ["",
-            "MLT_INLINE float3 bsdf_eval_dispatch(const SceneData* sc, __global const Material* m, float2 uv,",
-            "                                     float3 wi, float3 wo, uint mode, float* pdf_fwd, float* pdf_rev)",
-            "{", "    switch (m->type) {"]
-    for p in plugins:
-        if not p.all_delta:
-            out.append(f"    case MLT_BSDF_{p.name.upper()}: return {p.name}_eval(sc, m, uv, wi, wo, mode, pdf_fwd, pdf_rev);")
-    out += ["    default:   /* delta lobes: zero for any given direction pair */",
-            "        bsdf_set_pdfs(pdf_fwd, pdf_rev, 0.0f, 0.0f);",
-            "        return (float3)(0.0f);", "    }", "}", "",
-            "MLT_INLINE BsdfSample bsdf_sample_dispatch(const SceneData* sc, __global const Material* m, float2 uv,",
-            "                                           float3 wi, float u_lobe, float2 u)",
-            "{", "    switch (m->type) {"]
-    for p in plugins:
-        out.append(f"    case MLT_BSDF_{p.name.upper()}: return {p.name}_sample(sc, m, uv, wi, u_lobe, u);")
-    out += ["    default: return bsdf_sample_none();", "    }", "}", "", "#endif", ""]
+    out += [f'#include "{p.header}"' for p in leaves] + [""]
+    out += _switches(leaves, "leaf",
+                     "bsdf_set_pdfs(pdf_fwd, pdf_rev, 0.0f, 0.0f); return (float3)(0.0f);   /* delta lobes */",
+                     "return bsdf_sample_none();")
+    out += [f'#include "{p.header}"' for p in composites] + [""]
+    out += _switches(composites, "dispatch",
+                     "return bsdf_eval_leaf(sc, m, uv, wi, wo, mode, pdf_fwd, pdf_rev);",
+                     "return bsdf_sample_leaf(sc, m, uv, wi, u_lobe, u);")
+    out += ["#endif", ""]
     return "\n".join(out)
 
 

@@ -40,7 +40,7 @@ UNSUPPORTED_TYPES: Dict[str, Tuple[str, ...]] = {
     "phase": ("isotropic", "hg", "rayleigh", "sggx", "blendphase", "tabphase"),
     "volume": ("gridvolume", "constvolume"),
     "bsdf": ("principled", "principledthin", "hair", "measured", "pplastic", "polarizer", "retarder",
-             "circular", "blendbsdf",
+             "circular",
              # Mitsuba 0.6's, which Mitsuba 3 has no form of
              "phong", "ward", "roughdiffuse", "mixturebsdf", "coating", "roughcoating", "difftrans", "hk",
              "irawan", "dipole", "sssbrdf"),
@@ -57,9 +57,7 @@ _UNSUPPORTED_HINTS = {
     ("bsdf", "phong"): "Mitsuba 0.6's phong has no Mitsuba 3 form; the nearest is roughplastic",
     ("bsdf", "ward"): "Mitsuba 0.6's ward has no Mitsuba 3 form; the nearest is roughplastic or roughconductor",
     ("bsdf", "roughdiffuse"): "Mitsuba 0.6's roughdiffuse (Oren-Nayar) has no Mitsuba 3 form; the nearest is diffuse",
-    ("bsdf", "mixturebsdf"): "Mitsuba 0.6's mixturebsdf has no Mitsuba 3 form (Mitsuba 3's blendbsdf, "
-                             "which mixes two, is not supported either)",
-    ("bsdf", "blendbsdf"): "blendbsdf is not supported",
+    ("bsdf", "mixturebsdf"): "Mitsuba 0.6's mixturebsdf has no Mitsuba 3 form; Mitsuba 3's blendbsdf mixes two",
     ("bsdf", "coating"): "Mitsuba 0.6's coating has no Mitsuba 3 form; the nearest is plastic",
     ("bsdf", "roughcoating"): "Mitsuba 0.6's roughcoating has no Mitsuba 3 form; the nearest is roughplastic",
     ("integrator", "volpath"): "media are not supported",

@@ -89,6 +89,11 @@ MATERIALS = {
     "plastic": _material("plastic", diffuse=(0.6, 0.2, 0.1)),
     "plastic-nonlinear": _material("plastic", diffuse=(0.8, 0.5, 0.2), ior=1.33, nonlinear=True),
 }
+# blendbsdf: 0.7 x diffuse + 0.3 x ggx-0.5, its parts the records of those two cases
+MATERIALS["blend"] = _material("diffuse", reflectance=(0.0, 0.0, 0.0))
+MATERIALS["blend"]["type"] = BSDF_TYPES["blendbsdf"]
+MATERIALS["blend"]["weight"] = 0.3
+MATERIALS["blend"]["sub0"], MATERIALS["blend"]["sub1"] = list(MATERIALS).index("diffuse"), list(MATERIALS).index("ggx-0.5")
 NAMES = list(MATERIALS)
 MAT_INDEX = {n: i for i, n in enumerate(NAMES)}
 THETAS = (10.0, 50.0, 80.0)        # incident zenith angles, degrees
@@ -331,6 +336,9 @@ def _mitsuba_bsdf(mi, name):
         return mi.load_dict({"type": "roughdielectric", "int_ior": float(m["ior"]), "ext_ior": 1.0, **rough})
     if name.startswith("aniso"):
         return mi.load_dict({"type": "roughconductor", "eta": rgb(m["eta"]), "k": rgb(m["k"]), **rough})
+    if name == "blend":
+        return mi.load_dict({"type": "blendbsdf", "weight": 0.3, "a": _mitsuba_bsdf(mi, "diffuse"),
+                             "b": _mitsuba_bsdf(mi, "ggx-0.5")})
     if name.startswith("roughplastic"):
         return mi.load_dict({"type": "roughplastic", "diffuse_reflectance": rgb(m["c0"]), "int_ior": float(m["ior"]),
                              "ext_ior": 1.0, "nonlinear": bool(m["flags"] & MAT_NONLINEAR), "distribution": dist,

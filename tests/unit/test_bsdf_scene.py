@@ -51,8 +51,7 @@ def test_06_alpha_on_smooth_bsdfs_is_dropped(tmp_path):
 
 
 @pytest.mark.parametrize("kind, hint", [("phong", "roughplastic"), ("ward", "roughconductor"),
-                                        ("roughdiffuse", "diffuse"), ("mixturebsdf", "blendbsdf"),
-                                        ("blendbsdf", "blendbsdf is not supported")])
+                                        ("roughdiffuse", "diffuse"), ("mixturebsdf", "blendbsdf")])
 def test_06_bsdfs_without_a_mitsuba3_form(tmp_path, kind, hint):
     test_parser.expect_error(tmp_path, f"""
     <bsdf type="{kind}"/>""", kind, f'unsupported bsdf type "{kind}"', hint, version="0.6.0")
@@ -97,3 +96,17 @@ def test_mask_null_bump_normal_wrappers(tmp_path):
     test_parser.expect_error(tmp_path, """
     <bsdf type="mask"><float name="opacity" value="1.5"/><bsdf type="diffuse"/></bsdf>""",
                              "opacity", "opacity 1.5 is not in [0, 1]")
+
+
+def test_blendbsdf_parts_are_materials_of_their_own(tmp_path):
+    mats = compile_scene(load_scene(test_parser.write(tmp_path, """
+    <bsdf type="blendbsdf" id="b"><float name="weight" value="0.25"/>
+    <bsdf type="diffuse"/><bsdf type="twosided"><bsdf type="roughplastic"/></bsdf></bsdf>
+    <shape type="sphere"><ref id="b"/></shape>""")[0])).materials
+    assert len(mats) == 3 and mats[0]["type"] == BSDF_TYPES["blendbsdf"] and mats[0]["weight"] == 0.25
+    assert (mats[mats[0]["sub0"]]["type"], mats[mats[0]["sub1"]]["type"]) == (BSDF_TYPES["diffuse"],
+                                                                            BSDF_TYPES["roughplastic"])
+    assert mats[mats[0]["sub1"]]["flags"] & 1     # twosided
+    test_parser.expect_error(tmp_path, """
+    <bsdf type="blendbsdf"><bsdf type="diffuse"/><bsdf type="conductor"/></bsdf>""",
+                             'type="conductor"', "blending conductor is not supported")
