@@ -1,7 +1,8 @@
 <?xml version="1.0" encoding="utf-8"?>
 <!-- every BSDF added with the plug-ins together (the other integrators' image-mean test):
      a thin tinted pane, a GGX rough glass ball, a Beckmann rough plastic ball (nonlinear)
-     and a checkerboard-masked panel under the light -->
+     a checkerboard-masked panel under the light, a bump-mapped floor tile and a blend of
+     diffuse and rough copper -->
 <scene version="3.0.0">
     <include filename="box.xml"/>
     <bsdf type="thindielectric" id="pane">
@@ -56,5 +57,38 @@
             <translate x="0.1" y="0.6" z="-0.2"/>
         </transform>
         <ref id="panel"/>
+    </shape>
+    <shape type="rectangle">
+        <transform name="to_world">
+            <scale x="0.5" y="0.35"/>
+            <rotate x="1" angle="-90"/>
+            <translate x="-0.2" y="-0.99" z="0.45"/>
+        </transform>
+        <bsdf type="bumpmap">
+            <texture type="bitmap">
+                <string name="filename" value="bumps.png"/>
+                <boolean name="raw" value="true"/>
+            </texture>
+            <float name="scale" value="0.02"/>
+            <bsdf type="diffuse">
+                <rgb name="reflectance" value="0.6, 0.6, 0.4"/>
+            </bsdf>
+        </bsdf>
+    </shape>
+    <shape type="sphere">
+        <point name="center" value="0.35, -0.8, -0.55"/>
+        <float name="radius" value="0.2"/>
+        <bsdf type="blendbsdf">
+            <float name="weight" value="0.5"/>
+            <bsdf type="diffuse">
+                <rgb name="reflectance" value="0.7, 0.7, 0.2"/>
+            </bsdf>
+            <bsdf type="roughconductor">
+                <string name="distribution" value="ggx"/>
+                <float name="alpha" value="0.2"/>
+                <rgb name="eta" value="0.2004376970, 0.9240334304, 1.1022119527"/>
+                <rgb name="k" value="3.9129485033, 2.4528477015, 2.1421879552"/>
+            </bsdf>
+        </bsdf>
     </shape>
 </scene>
