@@ -1,12 +1,15 @@
-"""The Metropolis engine on a Dask cluster (pssmlt, mmlt with ``--cluster`` / ``client=``):
-:class:`ClusterEngine` has the interface of mltcl/integrators/mlt_engine.py MltEngine that
-pssmlt, mmlt, run_chains and the checkpoints use, and runs its work as Dask tasks.
+"""The Metropolis engine on a Dask cluster (pssmlt, mmlt, mlt with ``--cluster`` /
+``client=``): :class:`ClusterEngine` wraps one worker's engine (mltcl/integrators/
+chain_engine.py ChainEngine, either plug-in); it has the interface of
+mltcl/integrators/mlt_engine.py MltEngine that pssmlt, mmlt, run_chains and the checkpoints
+use, and that of mltcl/integrators/path_space.py PathSpaceChains that mlt uses, and runs its
+work as Dask tasks.
 
 - The bootstrap: index ranges, each a task (a bootstrap sample is a pure function of its
-  index, MltEngine.bootstrap_range), merged here in index order.
+  index, MltEngine.bootstrap_range, PathSpaceChains.check), merged here in index order.
 - The chains: contiguous blocks of chains (as many as the cluster has task slots, sizes
   differing by at most one), advanced by rounds. A round is one task per block, whose
-  inputs are the block's chain state (every MltEngine.STATE_BUFFERS array, chain-major),
+  inputs are the block's chain state (every ChainEngine.state_buffers array, chain-major),
   the iteration and the launch size, and whose result is the block's splat records, its
   large-step I and its new state: a pure function of (scene, seed, block, round), since a
   chain's random numbers depend on its global index (the kernel's chain_offset) and
@@ -30,25 +33,24 @@ from __future__ import annotations
 
 import time as _time
 import uuid
-from typing import Dict, List
+from typing import Dict, List, Optional
 
 import numpy as np
 
 from mltcl import cluster
 from mltcl.errors import DeviceError, MltclError, ParameterError
-from mltcl.integrators.mlt_engine import (NCOUNT, RNG_BOOTSTRAP, Bootstrap, EngineStats, MltEngine, _u32_key,
-                                          kept_starts, restore_host_state, start_indices)
+from mltcl.integrators.chain_engine import NCOUNT, RNG_BOOTSTRAP, u32_key
+from mltcl.integrators.mlt_engine import (Bootstrap, EngineStats, MltEngine, kept_starts, restore_host_state,
+                                          start_indices)
+from mltcl.integrators.path_space import PathSpaceViews, restore_path_host
 
 #: bootstrap ranges per task slot at least (so that every worker gets several)
 BOOT_RANGES_PER_SLOT = 4
 
-#: values per chain in each state buffer (MltEngine.STATE_BUFFERS; u_buf: n_dims)
-_PER_CHAIN = {"buf_I_buf": 1, "buf_L_buf": 3, "buf_film_buf": 2, "buf_cnt_buf": NCOUNT, "buf_tag_buf": 1,
-              "buf_norm_buf": 2}
 
 
 # ----------------------------------------------------------------------------- on a worker
-def _worker_engine(scene, scene_hash: str, hide_emitters, make, token: str, n: int) -> MltEngine:
+def _worker_engine(scene, scene_hash: str, hide_emitters, make, token: str, n: int):
     """The worker's engine of n chains for this render (built once; the lock is held)."""
     ctx, store = cluster.worker_context(scene, scene_hash, hide_emitters)
     cache = store.setdefault("mlt", {})
@@ -57,25 +59,22 @@ def _worker_engine(scene, scene_hash: str, hide_emitters, make, token: str, n: i
         cache["token"] = token
     if n not in cache:
         eng = make(ctx, n, 0)
-        eng.bootstrap_result = Bootstrap(0, np.zeros(0, np.float32), 1.0, 0.0, 0.0, eng.key_boot)
+        if isinstance(eng, MltEngine):
+            eng.bootstrap_result = Bootstrap(0, np.zeros(0, np.float32), 1.0, 0.0, 0.0, eng.key_boot)
         cache[n] = eng
     return cache[n]
 
 
-def _buffers(eng: MltEngine) -> Dict[str, np.ndarray]:
-    return {k: v for k, v in eng.state().items() if k.startswith("buf_")}
+def _buffers(eng) -> Dict[str, np.ndarray]:
+    return eng.read_buffers()
 
 
-def _load(eng: MltEngine, bufs, iteration: int) -> None:
-    """Put a block's state into the engine (MltEngine.load_state with its host values empty)."""
-    n = eng.n_chains
-    eng.load_state(dict(
-        bufs, host_large_sum=np.asarray(0.0), host_large_sum_chain=np.zeros(n), host_tags=bufs["buf_tag_buf"],
-        host_iteration=np.asarray(iteration), host_boot_index=np.zeros(0, np.uint32),
-        boot_I=np.zeros(0, np.float32), boot_tag=np.zeros(0, np.uint32),
-        boot_scalars=np.array([0, 1.0, 0.0, 0.0, eng.key_boot], np.float64),
-        stats_counts=np.zeros(NCOUNT, np.int64), stats_scalars=np.array([0, 0.0]),
-        layout=np.array([n, eng.n_dims, eng.seed], np.int64)))
+def _load(eng, bufs, iteration: int) -> None:
+    """Put a block's state into the engine (its host values empty)."""
+    eng.write_buffers(bufs)
+    eng.iteration = int(iteration)
+    if isinstance(eng, MltEngine):
+        eng.tags = np.array(bufs["buf_tag_buf"], np.uint32)
 
 
 def bootstrap_task(scene, scene_hash, hide_emitters, make, token, base: int, m: int) -> dict:
@@ -87,6 +86,33 @@ def bootstrap_task(scene, scene_hash, hide_emitters, make, token, base: int, m: 
         eng.bootstrap_range(base, m, I, tag)
         seconds = _time.perf_counter() - t0
     return {"I": I, "tag": tag, "seconds": seconds, "worker": cluster.worker_address()}
+
+
+def check_task(scene, scene_hash, hide_emitters, make, token, key_boot: int, base: int, m: int) -> dict:
+    """Path space: the bootstrap samples' rows [base, base + m) (PathSpaceChains.check)."""
+    with cluster.worker_lock:
+        eng = _worker_engine(scene, scene_hash, hide_emitters, make, token, 1)
+        t0 = _time.perf_counter()
+        rows = eng.check(key_boot, base, m)
+        seconds = _time.perf_counter() - t0
+    return {"rows": rows, "seconds": seconds, "worker": cluster.worker_address()}
+
+
+def start_task(scene, scene_hash, hide_emitters, make, token, offset: int, n: int, key_boot: int, indices,
+               bufs=None, iteration: int = 0) -> dict:
+    """Path space: a block's n chains started from bootstrap samples ``indices``
+    (PathSpaceChains.start), from state ``bufs`` (a restart: counters kept) or a new one."""
+    with cluster.worker_lock:
+        eng = _worker_engine(scene, scene_hash, hide_emitters, make, token, n)
+        eng.chain_offset = offset
+        t0 = _time.perf_counter()
+        if bufs is None:
+            bufs = {"buf_" + k: np.zeros(n * per, dt) for k, (dt, per) in eng.state_buffers().items()}
+        _load(eng, bufs, iteration)
+        eng.start(key_boot, np.asarray(indices, np.uint32))
+        out = {"bufs": _buffers(eng), "layout": eng.layout(), "seconds": _time.perf_counter() - t0}
+    out["worker"] = cluster.worker_address()
+    return out
 
 
 def init_task(scene, scene_hash, hide_emitters, make, token, offset: int, indices, b: float, bufs=None,
@@ -111,31 +137,33 @@ def round_task(scene, scene_hash, hide_emitters, make, token, offset: int, bufs,
                n_iter: int, p_large: float, use_mis: bool) -> dict:
     """One round of a block: n_iter iterations of its chains from state ``bufs``."""
     with cluster.worker_lock:
-        eng = _worker_engine(scene, scene_hash, hide_emitters, make, token, len(bufs["buf_tag_buf"]))
+        eng = _worker_engine(scene, scene_hash, hide_emitters, make, token, len(bufs["buf_norm_buf"]) // 2)
         eng.chain_offset = offset
         t0 = _time.perf_counter()
         _load(eng, bufs, iteration)
         rec = eng.run(n_iter, p_large, use_mis)
-        out = {"rec": rec, "large": eng.last_large_I.copy(), "bufs": _buffers(eng),
-               "seconds": _time.perf_counter() - t0}
+        large = eng.last_large_I.copy() if isinstance(eng, MltEngine) else None
+        out = {"rec": rec, "large": large, "bufs": _buffers(eng), "seconds": _time.perf_counter() - t0}
     out["worker"] = cluster.worker_address()
     return out
 
 
 # ----------------------------------------------------------------------------- here
-class ClusterEngine:
+class ClusterEngine(PathSpaceViews):
     """Chains of one target on a Dask cluster (see the module docstring)."""
 
-    def __init__(self, job, make, n_chains: int, seed: int, n_dims: int):
+    def __init__(self, job, make, n_chains: int, seed: int, n_dims: Optional[int] = None):
+        """n_dims: the primary-sample plug-in's dimensions; None: path space."""
         self.client = job.client
         slots = cluster.task_slots(self.client)
-        self.n_chains, self.seed, self.n_dims = int(n_chains), int(seed), int(n_dims)
-        if self.n_dims * self.n_chains >= 1 << 32:
+        self.n_chains, self.seed = int(n_chains), int(seed)
+        self.n_dims = None if n_dims is None else int(n_dims)
+        if self.n_dims is not None and self.n_dims * self.n_chains >= 1 << 32:
             raise ParameterError(f"{n_chains} chains x {n_dims} PSS dimensions exceed 32-bit indexing; use fewer chains")
         self.slots = slots
         edges = np.linspace(0, self.n_chains, min(self.n_chains, slots) + 1).astype(np.int64)
         self.blocks = [(int(a), int(b - a)) for a, b in zip(edges[:-1], edges[1:])]
-        self.key_boot = _u32_key(self.seed, RNG_BOOTSTRAP)
+        self.key_boot = u32_key(self.seed, RNG_BOOTSTRAP)
         self.token = uuid.uuid4().hex[:16]
         self.scene = cluster.Shared(self.client, job.scene)
         self.args = (job.scene_hash, job.header.get("settings", {}).get("hide_emitters"), make, self.token)
@@ -148,6 +176,8 @@ class ClusterEngine:
         self.stats = EngineStats()
         self.rounds = 0
         self.share: Dict[str, dict] = {}      # worker address -> its tasks and seconds
+        self.epoch = 0                        # path space: restarts so far
+        self.path_layout = None               # path space: PathSpaceChains.layout of a block
 
     # the same bookkeeping as one engine's
     set_bootstrap = MltEngine.set_bootstrap
@@ -175,7 +205,7 @@ class ClusterEngine:
                     fut = self._submit(fn, kind, i, attempt, c, used)
             w = self.share.setdefault(r.pop("worker"), {"tasks": 0, "bootstrap_ranges": 0, "seconds": 0.0})
             w["tasks"] += 1
-            w["bootstrap_ranges"] += kind == "boot"
+            w["bootstrap_ranges"] += kind in ("boot", "check")
             w["seconds"] += r.pop("seconds")
             out.append(r)
         return out
@@ -216,6 +246,38 @@ class ClusterEngine:
         self.rounds += 1
         self.boot_index = kept_starts(self.boot_index, indices)
 
+    # ------------------------------------------------------------------ path space
+    def check(self, key_boot: int, index_base: int, n: int) -> np.ndarray:
+        """PathSpaceChains.check as tasks over index ranges."""
+        batch = max(1024, min(1 << 18, n // (BOOT_RANGES_PER_SLOT * self.slots)))
+        calls = [(key_boot, index_base + b, min(batch, n - b)) for b in range(0, n, batch)]
+        return np.concatenate([p["rows"] for p in self._tasks(check_task, "check", calls)])
+
+    def start(self, key_boot: int, boot_index: np.ndarray) -> None:
+        """PathSpaceChains.start, a task per block (from its state, if it has one)."""
+        idx = np.ascontiguousarray(boot_index, np.uint32)
+        calls = [(off, n, key_boot, idx[off:off + n], self.bufs[i] if self.bufs else None, self.iteration)
+                 for i, (off, n) in enumerate(self.blocks)]
+        parts = self._tasks(start_task, "start", calls)
+        self.bufs = [p["bufs"] for p in parts]
+        self.path_layout = parts[0]["layout"]
+        self.rounds += 1
+        if self._b > 0:
+            self.set_norm(self._b, 1.0)
+
+    def path_lengths(self) -> np.ndarray:
+        return self._cat("buf_chain_n")
+
+    def film_log_I(self) -> np.ndarray:
+        return np.column_stack([self._cat("buf_chain_film").reshape(-1, 2), self._cat("buf_chain_log_I")]
+                               ).astype(np.float64)
+
+    def length_weights(self) -> np.ndarray:
+        return self._cat("buf_len_weight").reshape(self.n_chains, -1).astype(np.float64)
+
+    def has_chains(self) -> bool:
+        return bool(self.bufs)
+
     # ------------------------------------------------------------------ per-chain views
     def _cat(self, key: str) -> np.ndarray:
         return np.concatenate([b[key] for b in self.bufs])
@@ -250,10 +312,11 @@ class ClusterEngine:
         parts = self._tasks(round_task, "round", calls)
         self.rounds += 1
         self.bufs = [p["bufs"] for p in parts]
-        large = np.concatenate([p["large"] for p in parts])
-        self.last_large_I = large
-        self.large_sum_chain += large
-        self.large_sum += float(large.astype(np.float64).sum())      # over all chains, as one device does
+        if parts[0]["large"] is not None:
+            large = np.concatenate([p["large"] for p in parts])
+            self.last_large_I = large
+            self.large_sum_chain += large
+            self.large_sum += float(large.astype(np.float64).sum())      # over all chains, as one device does
         self.iteration += n_iter
         self.stats.mutations += self.n_chains * n_iter
         self.stats.seconds += _time.perf_counter() - t0
@@ -262,6 +325,12 @@ class ClusterEngine:
     # ------------------------------------------------------------------ state (MltEngine.state's format)
     def state(self) -> dict:
         out = {k: self._cat(k) for k in self.bufs[0]}
+        if self.n_dims is None:                  # path space (PathSpaceChains.state's format)
+            out.update(host_iteration=np.asarray(self.iteration), host_b=np.asarray(self._b),
+                       host_epoch=np.asarray(self.epoch),
+                       stats_scalars=np.array([self.stats.mutations, self.stats.seconds]),
+                       layout=np.array([self.n_chains, *self.path_layout[1:]], np.int64))
+            return out
         bs = self.bootstrap_result
         self.counters()
         out.update(host_large_sum=np.asarray(self.large_sum), host_large_sum_chain=self.large_sum_chain.copy(),
@@ -274,8 +343,19 @@ class ClusterEngine:
         return out
 
     def load_state(self, st) -> None:
-        self.check_layout(st)
-        per = dict(_PER_CHAIN, buf_u_buf=self.n_dims)
-        self.bufs = [{k: np.ascontiguousarray(st[k][off * m:(off + n) * m]) for k, m in per.items()}
+        if self.n_dims is None:
+            layout = [int(v) for v in st["layout"]]
+            if layout[0] != self.n_chains or layout[2] != self.seed:
+                raise ParameterError(f"path chains of (chains, vertices, seed) = {tuple(layout)} do not fit "
+                                     f"{self.n_chains} chains of seed {self.seed}")
+            self.path_layout = layout
+        else:
+            self.check_layout(st)
+        keys = [k for k in st if k.startswith("buf_")]
+        self.bufs = [{k: np.ascontiguousarray(st[k][off * (st[k].size // self.n_chains):
+                                                    (off + n) * (st[k].size // self.n_chains)]) for k in keys}
                      for off, n in self.blocks]
-        restore_host_state(self, st)
+        if self.n_dims is None:
+            restore_path_host(self, st)
+        else:
+            restore_host_state(self, st)

@@ -366,7 +366,7 @@ MANIFOLD_TEST_CONNECT = Kernel(name="manifold_test_connect", items=(
 # path-space MLT's mutations pairwise (kernels/tests/pmlt_balance_test.cl <-> tests/statistical/test_pmlt_balance.py)
 PMLT_BALANCE_TEST = Kernel(name="pmlt_balance_test", items=(
     MMLT_TARGET, scalar("key"), scalar("n_chains"), scalar("aos"),
-    inbuf("verts", "uint", doc="the chains' paths, as PathChains keeps them"), inbuf("chain_n", "uint"),
+    inbuf("verts", "uint", doc="the chains' paths, as PathSpaceChains keeps them"), inbuf("chain_n", "uint"),
     inbuf("chain_time"), scalar("max_vertices"), scalar("kind", doc="PMLT_KIND_* of every proposal"),
     scalar("iter_base"), scalar("n_iter", doc="proposals per chain, from its one state"),
     scalar("p_lens", "float"), scalar("p_caustic", "float"), scalar("lens_r1", "float"), scalar("lens_r2", "float"),

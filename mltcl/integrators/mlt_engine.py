@@ -9,26 +9,19 @@ mass = w L / (I / b + p_mis) computed on the device, N the mutations executed.
 from __future__ import annotations
 
 import time as _time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Optional
 
 import numpy as np
 import pyopencl as cl
 
-from mltcl.device.constants import MLT_COUNT, MLT_COUNTERS, NULL, PSS_KIND, RNG_PURPOSE, SPLAT
+from mltcl.device.constants import MLT_COUNT, NULL, PSS_KIND, SPLAT
 from mltcl.device.kernel_args import MLT_BOOTSTRAP, MLT_INIT_CHAINS, MLT_RUN, Bound
 from mltcl.errors import BootstrapError, ParameterError
+from mltcl.integrators.chain_engine import NCOUNT, ChainEngine, EngineStats as _Stats, count_table
 from mltcl.integrators.registry import PSS_COUNT_NAMES
 
-NCOUNT = MLT_COUNTERS["ncount"]     # MLT_NCOUNT counters per chain: kind x MLT_COUNT_*
 COUNT_NAMES = PSS_COUNT_NAMES       # the primary-sample chains' summed counters as reported (pss_counts)
-
-
-def count_table(counts: np.ndarray) -> np.ndarray:
-    """(..., MLT_MAX_KINDS, len(MLT_COUNT)) view of counters laid out MLT_CSTRIDE * kind + MLT_COUNT_*
-    (last axis NCOUNT)."""
-    c = np.asarray(counts)
-    return c.reshape(c.shape[:-1] + (MLT_COUNTERS["max_kinds"], MLT_COUNTERS["cstride"]))
 
 
 def pss_counts(counts: np.ndarray) -> dict:
@@ -39,19 +32,6 @@ def pss_counts(counts: np.ndarray) -> dict:
             "proposed_small": int(small[MLT_COUNT["proposed"]]), "accepted_small": int(small[MLT_COUNT["accepted"]]),
             "zero_proposals": int(t[:, MLT_COUNT["zero"]].sum()),
             "nonfinite_proposals": int(t[:, MLT_COUNT["nonfinite"]].sum())}
-
-
-def _u32_key(seed: int, purpose: int) -> int:
-    """Same as rng_key() in kernels/common/rng.h: (pcg4d of (seed, purpose, 0, 0)).x."""
-    M = 0xFFFFFFFF
-    x, y, z, w = ((v * 1664525 + 1013904223) & M for v in (seed, purpose, 0, 0))
-    x = (x + y * w) & M; y = (y + z * x) & M; z = (z + x * y) & M; w = (w + y * z) & M
-    x ^= x >> 16; y ^= y >> 16; z ^= z >> 16; w ^= w >> 16
-    return (x + y * w) & M
-
-
-RNG_BOOTSTRAP = RNG_PURPOSE["bootstrap"]
-RNG_CHAIN = RNG_PURPOSE["chain"]
 
 
 @dataclass
@@ -73,11 +53,8 @@ class Bootstrap:
         return float(w.mean()), se, len(w)
 
 
-@dataclass
-class EngineStats:
-    counts: np.ndarray = field(default_factory=lambda: np.zeros(NCOUNT, np.int64))
-    mutations: int = 0
-    seconds: float = 0.0
+class EngineStats(_Stats):
+    """The engine's statistics, reported with the primary-sample kinds' names."""
 
     def as_dict(self):
         c = self.counts
@@ -131,67 +108,73 @@ def start_indices(bs: Bootstrap, n_chains: int, seed: int, indices=None) -> np.n
     return np.ascontiguousarray(indices, np.uint32)
 
 
-class MltEngine:
-    """Chains of one target on one device.
+class MltEngine(ChainEngine):
+    """Chains of one target in primary sample space on one device (the engine's
+    primary-sample plug-in, kernels/mlt/primary_sample.h).
 
-    The chains' state is :data:`STATE_BUFFERS` (device buffers, in one place: a new
-    buffer that carries state across launches goes there) plus :data:`STATE_HOST` and
-    the bootstrap; :meth:`state` / :meth:`load_state` save and restore all of it
-    (checkpoints, mltcl/checkpoint.py), whatever the target.
+    The chains' state is :meth:`state_buffers` plus :data:`STATE_HOST` and the bootstrap;
+    :meth:`state` / :meth:`load_state` save and restore all of it (checkpoints,
+    mltcl/checkpoint.py), whatever the target.
 
-    program: built from an entry file that includes mlt_engine.h; target: the values of
-    its MLT_TARGET_PARAMS, bound by name (e.g. ``PSSMLT_TARGET.bind(scene=..., max_depth=8,
-    rr_depth=5)``, mltcl/device/kernel_args.py); steps: float32 (n_dims, 2) small-step
-    ranges (s1, s2) per dim.
+    program: built from an entry file that includes mlt/primary_sample.h; target: the
+    values of its MLT_TARGET_PARAMS, bound by name (e.g. ``PSSMLT_TARGET.bind(scene=...,
+    max_depth=8, rr_depth=5)``, mltcl/device/kernel_args.py); steps: float32 (n_dims, 2)
+    small-step ranges (s1, s2) per dim.
     """
 
-    #: device buffers carried from launch to launch: attribute -> dtype
-    STATE_BUFFERS = {"u_buf": np.float32, "I_buf": np.float32, "L_buf": np.float32, "film_buf": np.float32,
-                     "cnt_buf": np.uint32, "tag_buf": np.uint32, "norm_buf": np.float32}
     #: host values carried from launch to launch (besides the bootstrap)
     STATE_HOST = ("large_sum", "large_sum_chain", "tags", "iteration", "boot_index")
+    RUN = MLT_RUN
 
     def __init__(self, device, program, target: Bound, n_dims: int, steps: np.ndarray,
                  n_chains: int, seed: int, chain_offset: int = 0, aos: bool | None = None):
-        if n_chains <= 0:
-            raise ParameterError(f"chains must be a positive integer, got {n_chains}")
-        self.dev = device
-        self.prg = program
         if not isinstance(target, Bound):
             raise ParameterError("MltEngine: target must be a bound target group (e.g. PSSMLT_TARGET.bind(...))")
-        self.target = target
-        self.n_dims = int(n_dims)
-        self.n_chains = int(n_chains)
-        if self.n_dims * self.n_chains >= 1 << 32:
+        if int(n_dims) * int(n_chains) >= 1 << 32:
             raise ParameterError(f"{n_chains} chains x {n_dims} PSS dimensions exceed 32-bit indexing; use fewer chains")
-        self.chain_offset = int(chain_offset)
-        self.seed = int(seed)
-        # PSS vectors: chain-major on CPUs (each work-item reads contiguous memory),
-        # dimension-major on GPUs (neighbouring work-items read neighbouring words)
-        self.aos = (not device.is_gpu) if aos is None else bool(aos)
-        self.key_boot = _u32_key(seed, RNG_BOOTSTRAP)
-        self.key_chain = _u32_key(seed, RNG_CHAIN)
+        super().__init__(device, program, target, n_chains, seed, chain_offset, aos)
+        self.n_dims = int(n_dims)
         self.steps_buf = device.buffer(kernel_steps(steps, self.n_dims))
         nc = self.n_chains
         self.u_buf = device.buffer(np.zeros(self.n_dims * nc, np.float32), writable=True)  # unread dims stay 0
         self.I_buf = device.empty(4 * nc)
         self.L_buf = device.empty(12 * nc)
         self.film_buf = device.empty(8 * nc)
-        self.cnt_buf = device.buffer(np.zeros(NCOUNT * nc, np.uint32), writable=True)
         self.large_buf = device.empty(4 * nc)
         self.tag_buf = device.buffer(np.zeros(nc, np.uint32), writable=True)
-        self.norm_buf = device.empty(8 * nc)
         self.large_sum = 0.0       # float64 sum of I over all large steps (refines b)
         self.large_sum_chain = np.zeros(nc, np.float64)   # the same per chain
         self.tags = np.zeros(nc, np.uint32)               # each chain's MLT_TARGET_TAG
-        self.iteration = 0
         self.stats = EngineStats()
         self._k_boot = cl.Kernel(program, MLT_BOOTSTRAP.name)
         self._k_init = cl.Kernel(program, MLT_INIT_CHAINS.name)
-        self._k_run = cl.Kernel(program, MLT_RUN.name)
-        self.rec_buf, self.rec_cap = None, 0
         self.bootstrap_result: Optional[Bootstrap] = None
         self.boot_index: Optional[np.ndarray] = None
+        self._run_opts = (0.0, 0)
+
+    def state_buffers(self):
+        return {"u_buf": (np.float32, self.n_dims), "I_buf": (np.float32, 1), "L_buf": (np.float32, 3),
+                "film_buf": (np.float32, 2), "cnt_buf": (np.uint32, NCOUNT), "tag_buf": (np.uint32, 1),
+                "norm_buf": (np.float32, 2)}
+
+    def layout(self):
+        return [self.n_chains, self.n_dims, self.seed]
+
+    def to_chain_major(self, name, a):
+        if name == "u_buf" and not self.aos:
+            return a.reshape(self.n_dims, self.n_chains).T.reshape(-1).copy()
+        return a
+
+    def from_chain_major(self, name, a):
+        if name == "u_buf" and not self.aos:
+            return np.ascontiguousarray(a.reshape(self.n_chains, self.n_dims).T)
+        return a
+
+    def run_args(self):
+        p_large, use_mis = self._run_opts
+        return dict(n_dims=self.n_dims, aos=int(self.aos), u_cur=self.u_buf, chain_I=self.I_buf,
+                    chain_L=self.L_buf, chain_film=self.film_buf, chain_tag=self.tag_buf, steps=self.steps_buf,
+                    p_large=p_large, use_mis=use_mis, large_I=self.large_buf)
 
     # ------------------------------------------------------------------ bootstrap
     def bootstrap(self, n: int, batch: int = 1 << 18) -> Bootstrap:
@@ -244,14 +227,6 @@ class MltEngine:
         iteration and large-step sums."""
         self.init_chains(indices)
 
-    def set_norm(self, b, scale):
-        """Per-chain normalisation for the following launches (mlt_run's chain_norm):
-        mass = scale w L / (I / b + p_mis)."""
-        norm = np.stack([np.broadcast_to(b, self.n_chains), np.broadcast_to(scale, self.n_chains)], 1)
-        if not (np.isfinite(norm).all() and (norm[:, 0] > 0).all()):
-            raise ValueError("chain normalisation needs finite b > 0")
-        cl.enqueue_copy(self.dev.queue, self.norm_buf, np.ascontiguousarray(norm, np.float32)).wait()
-
     def chain_I(self) -> np.ndarray:
         out = np.empty(self.n_chains, np.float32)
         cl.enqueue_copy(self.dev.queue, out, self.I_buf).wait()
@@ -268,9 +243,7 @@ class MltEngine:
     # ------------------------------------------------------------------ state
     def state(self) -> dict:
         """Everything the chains carry between launches, as numpy arrays and scalars."""
-        out = read_state_buffers(self)
-        if not self.aos:       # stored chain-major whatever the device's layout
-            out["buf_u_buf"] = out["buf_u_buf"].reshape(self.n_dims, self.n_chains).T.reshape(-1).copy()
+        out = self.read_buffers()
         for name in self.STATE_HOST:
             v = getattr(self, name)
             out["host_" + name] = np.zeros(0, np.uint32) if v is None else np.asarray(v)
@@ -278,20 +251,13 @@ class MltEngine:
         out.update(boot_I=bs.I, boot_tag=bs.tag if bs.tag is not None else np.zeros(0, np.uint32),
                    boot_scalars=np.array([bs.n, bs.b, bs.b_se, bs.seconds, bs.key], np.float64),
                    stats_counts=self.stats.counts, stats_scalars=np.array([self.stats.mutations, self.stats.seconds]),
-                   layout=np.array([self.n_chains, self.n_dims, self.seed], np.int64))
+                   layout=np.array(self.layout(), np.int64))
         return out
 
     def load_state(self, st) -> None:
         """Restore :meth:`state` (same target, chains, dimensions and seed; any device)."""
         self.check_layout(st)
-        for name, dtype in self.STATE_BUFFERS.items():
-            a = np.ascontiguousarray(st["buf_" + name], dtype)
-            if name == "u_buf" and not self.aos:
-                a = np.ascontiguousarray(a.reshape(self.n_chains, self.n_dims).T)
-            if a.nbytes != getattr(self, name).size:
-                raise ParameterError(f"chain state {name}: {a.nbytes} bytes, the engine's buffer {getattr(self, name).size}")
-            cl.enqueue_copy(self.dev.queue, getattr(self, name), a)
-        self.dev.queue.finish()
+        self.write_buffers(st)
         self.tags = np.array(st["host_tags"], np.uint32)
         restore_host_state(self, st)
 
@@ -305,29 +271,14 @@ class MltEngine:
     def run(self, n_iter: int, p_large: float, use_mis: bool = False) -> np.ndarray:
         """Advance all chains n_iter steps; returns the non-empty splat records (M, SPLAT.floats),
         masses normalised as set by :meth:`set_norm` (by default: b of the bootstrap)."""
-        nc = self.n_chains
-        slots = 2 * n_iter + 1
-        floats = SPLAT.floats * slots * nc
-        if floats > self.rec_cap:
-            self.rec_buf, self.rec_cap = self.dev.empty(4 * floats), floats
-        t0 = _time.perf_counter()
-        self.dev.launch(self._k_run, nc, *MLT_RUN.bind(
-            target=self.target, key=self.key_chain, n_chains=nc, chain_offset=self.chain_offset,
-            n_dims=self.n_dims, aos=int(self.aos), u_cur=self.u_buf, chain_I=self.I_buf, chain_L=self.L_buf,
-            chain_film=self.film_buf, chain_tag=self.tag_buf, chain_norm=self.norm_buf, steps=self.steps_buf,
-            iter_base=self.iteration, n_iter=n_iter, p_large=p_large, use_mis=1 if use_mis else 0, rec=self.rec_buf, counters=self.cnt_buf,
-            large_I=self.large_buf))
-        rec = np.empty(floats, np.float32)
-        large = np.empty(nc, np.float32)
-        cl.enqueue_copy(self.dev.queue, large, self.large_buf)
-        cl.enqueue_copy(self.dev.queue, rec, self.rec_buf).wait()
+        self._run_opts = (float(p_large), 1 if use_mis else 0)
+        rec = self.launch_run(n_iter)
+        large = np.empty(self.n_chains, np.float32)
+        cl.enqueue_copy(self.dev.queue, large, self.large_buf).wait()
         self.last_large_I = large
         self.large_sum_chain += large
         self.large_sum += float(large.astype(np.float64).sum())
-        self.iteration += n_iter
-        self.stats.mutations += nc * n_iter
-        self.stats.seconds += _time.perf_counter() - t0
-        return SPLAT.kept(rec)
+        return rec
 
     def refined_b(self):
         """b from the bootstrap and every large step so far (all independent uniform samples
@@ -337,29 +288,6 @@ class MltEngine:
         n_large = pss_counts(self.stats.counts)["proposed_large"]
         total = float(bs.I.astype(np.float64).sum()) + self.large_sum
         return total / (bs.n + n_large), bs.n + n_large
-
-    def counters(self) -> np.ndarray:
-        self.stats.counts = self.chain_counters().sum(0)
-        return self.stats.counts
-
-    def chain_counters(self) -> np.ndarray:
-        """(n_chains, NCOUNT) int64: each chain's counters (count_table)."""
-        c = np.empty(NCOUNT * self.n_chains, np.uint32)
-        cl.enqueue_copy(self.dev.queue, c, self.cnt_buf).wait()
-        return c.reshape(self.n_chains, NCOUNT).astype(np.int64)
-
-
-def read_state_buffers(eng) -> dict:
-    """``buf_<name>``: a host copy of each of eng.STATE_BUFFERS (attribute -> dtype), read from
-    eng.dev."""
-    out = {}
-    for name, dtype in eng.STATE_BUFFERS.items():
-        buf = getattr(eng, name)
-        a = np.empty(buf.size // np.dtype(dtype).itemsize, dtype)
-        cl.enqueue_copy(eng.dev.queue, a, buf)
-        out["buf_" + name] = a
-    eng.dev.queue.finish()
-    return out
 
 
 def restore_host_state(eng, st) -> None:

@@ -40,8 +40,9 @@ from mltcl.errors import BootstrapError, ParameterError
 from mltcl.integrators import registry
 from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
 from mltcl.integrators.bdpt import UNBOUNDED_CAP, length_means, world_sphere
-from mltcl.integrators.mlt_engine import (RNG_BOOTSTRAP, Bootstrap, MltEngine, _u32_key, chain_film_budget, pss_counts,
-                                         kept_starts, run_chains, systematic_resample)
+from mltcl.integrators.chain_engine import RNG_BOOTSTRAP, u32_key
+from mltcl.integrators.mlt_engine import (Bootstrap, MltEngine, chain_film_budget, kept_starts, pss_counts,
+                                         run_chains, systematic_resample)
 from mltcl.integrators.pssmlt import chain_engine, chain_job, default_chains, pss_steps, summary as pssmlt_summary
 
 ENTRY = "integrators/mmlt.cl"
@@ -363,7 +364,7 @@ def bdpt_halves(ctx, cap: int, seed: int, rr_depth: int, time_budget: float, oth
     per-sample variances, samples)."""
     out = []
     for h in (1, 2):
-        s = _u32_key(seed, RNG_BOOTSTRAP + 16 * h) & 0x7FFFFFFF
+        s = u32_key(seed, RNG_BOOTSTRAP + 16 * h) & 0x7FFFFFFF
         lm = length_means(ctx, cap, NORM_SAMPLES // 2, s, rr_depth, min_seconds=NORM_TIME_SHARE * time_budget / 2,
                           max_seconds=NORM_TIME_SHARE_MAX * time_budget / 2, rel_se=NORM_REL_SE * np.sqrt(2.0),
                           other_var=2.0 * other_var, max_samples=max_samples // 2)
@@ -512,7 +513,7 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
     t_start = _time.perf_counter()
     job = chain_job(ctx, "mmlt", cluster=True)
     eng = chain_engine(job, make, n_chains, seed, n_dims, n_boot * (cap + 1))
-    key = _u32_key(seed, RNG_BOOTSTRAP)
+    key = u32_key(seed, RNG_BOOTSTRAP)
     if job.resume is None:
         direct = None
         if direct_spp:

@@ -32,28 +32,27 @@ Pipeline:
 from __future__ import annotations
 
 import time as _time
+from functools import partial
 from typing import NamedTuple, Optional
 
 import numpy as np
-import pyopencl as cl
 
 from mltcl.checkpoint import ChainCheckpoints
-from mltcl.device.constants import MLT_COUNT, PMLT_CHECK as CHECK, PMLT_KIND, SPLAT
-from mltcl.device.kernel_args import MMLT_TARGET, PMLT_CHECK, PMLT_INIT, PMLT_RUN
+from mltcl.device.constants import MLT_COUNT, PMLT_CHECK as CHECK, PMLT_KIND
+from mltcl.device.kernel_args import MMLT_TARGET
 from mltcl.errors import BootstrapError, ParameterError
 from mltcl.integrators import registry
 from mltcl.integrators.importance import importance
 from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
 from mltcl.integrators.bdpt import UNBOUNDED_CAP, length_means, world_sphere
-from mltcl.integrators.mlt_engine import (NCOUNT, RNG_BOOTSTRAP, RNG_CHAIN, EngineStats, _u32_key,
-                                          chain_film_budget, count_table, read_state_buffers, run_chains,
-                                          systematic_resample)
+from mltcl.integrators.chain_engine import RNG_BOOTSTRAP, count_table, u32_key
+from mltcl.integrators.mlt_engine import chain_film_budget, run_chains, systematic_resample
 from mltcl.integrators.mmlt import (NORM_SAMPLES, NORM_TIME_SHARE, NORM_TIME_SHARE_MAX,
                                     norm_max_samples)
+from mltcl.integrators.path_space import PathSpaceChains
 from mltcl.integrators.pssmlt import chain_job, default_chains
 
 ENTRY = "integrators/pmlt.cl"
-PATH_VERTEX_WORDS = 24          # MLT_PATH_VERTEX_WORDS (mltcl/device/layout.py PATH_VERTEX)
 
 #: settings (declared in mltcl/integrators/registry.py MLT)
 MltSettings = registry.MLT.settings_class()
@@ -82,163 +81,6 @@ BOOT_MAX = 1 << 23
 MLT_NORM_REL_SE = 0.005
 
 
-class PathChains:
-    """The chains' paths on one device, and the launches that start and advance them. Its
-    whole state is :data:`STATE_BUFFERS` plus :data:`STATE_HOST` (:meth:`state`,
-    :meth:`load_state`: checkpoints)."""
-
-    STATE_BUFFERS = {"verts": np.uint32, "chain_n": np.uint32, "chain_time": np.float32,
-                     "chain_log_I": np.float32, "chain_film": np.float32, "counters": np.uint32,
-                     "len_weight": np.float32}
-    STATE_HOST = ("iteration", "b", "epoch")
-
-    def __init__(self, device, program, target, n_chains: int, cap: int, seed: int, film_size: tuple,
-                 aos: Optional[bool] = None):
-        self.dev, self.prg, self.target = device, program, target
-        self.n_chains, self.cap, self.seed = int(n_chains), int(cap), int(seed)
-        self.max_v = cap + 1
-        self.aos = (not device.is_gpu) if aos is None else bool(aos)
-        nc = self.n_chains
-        self.verts = device.empty(4 * PATH_VERTEX_WORDS * self.max_v * nc)
-        self.chain_n = device.buffer(np.zeros(nc, np.uint32), writable=True)
-        self.chain_time = device.empty(4 * nc)
-        self.chain_log_I = device.empty(4 * nc)
-        self.chain_film = device.empty(8 * nc)
-        self.counters = device.buffer(np.zeros(NCOUNT * nc, np.uint32), writable=True)
-        self.len_weight = device.buffer(np.zeros((self.max_v + 1) * nc, np.float32), writable=True)
-        self.norm_buf = device.empty(8 * nc)
-        self._norm_b = None         # the b in norm_buf
-        self.key = _u32_key(seed, RNG_CHAIN)
-        self.iteration = 0
-        self.b = 0.0
-        self.epoch = 0               # restarts so far (Restarts)
-        self.stats = EngineStats()
-        self.rec_buf, self.rec_cap = None, 0
-        self.kinds = dict(p_lens=0.0, p_caustic=0.0, lens_r1=0.1, lens_r2=10.0, caustic_t1=1e-4, caustic_t2=0.1)
-        self.width, self.height = (int(v) for v in film_size)
-        self.n_pixels = self.width * self.height
-        self.set_importance(None)
-        self._k_init = cl.Kernel(program, PMLT_INIT.name)
-        self._k_run = cl.Kernel(program, PMLT_RUN.name)
-        self._k_check = cl.Kernel(program, PMLT_CHECK.name)
-
-    def set_importance(self, g: Optional[np.ndarray]) -> None:
-        """The target's factor per pixel (mltcl/integrators/importance.py; None: 1)."""
-        self.g = None if g is None else np.ascontiguousarray(g, np.float32).ravel()
-        if self.g is not None and self.g.size != self.n_pixels:
-            raise ParameterError(f"importance of {self.g.size} pixels for a film of {self.n_pixels}")
-        self.g_buf = self.dev.buffer(self.g if self.g is not None else np.ones(self.n_pixels, np.float32))
-
-    def check(self, key_boot: int, index_base: int, n: int, batch: int = 1 << 18) -> np.ndarray:
-        """(n, PMLT_CHECK.floats) per bootstrap sample (kernel pmlt_check, record PMLT_CHECK):
-        MMLT's I, the same recomputed from its path times g (0 for a path E S+ L), its
-        strategy s, its vertex count, its film position and whether it is E S+ L."""
-        out = np.empty((n, CHECK.floats), np.float32)
-        buf = self.dev.empty(CHECK.nbytes * min(batch, max(n, 1)))
-        for off in range(0, n, batch):
-            m = min(batch, n - off)
-            self.dev.launch(self._k_check, m, *PMLT_CHECK.bind(
-                target=self.target, key=key_boot, index_base=index_base + off, n=m, importance=self.g_buf, out=buf))
-            cl.enqueue_copy(self.dev.queue, out[off:off + m], buf).wait()
-        return out
-
-    def _state_args(self):
-        return dict(n_chains=self.n_chains, aos=int(self.aos), verts=self.verts, chain_n=self.chain_n,
-                    chain_time=self.chain_time, chain_log_I=self.chain_log_I, chain_film=self.chain_film)
-
-    def init(self, key_boot: int, boot_index: np.ndarray) -> int:
-        """Start chain c from bootstrap sample boot_index[c]. A sample whose path does not
-        evaluate again (pmlt.h finds f = 0 where BDPT found light: a grazing specular
-        bounce beyond pmlt_delta_eval's tolerance, about 1 in 10^5 samples on cbox-spheres)
-        is replaced by the start of the chain before it. Returns how many were replaced."""
-        idx = np.ascontiguousarray(boot_index, np.uint32)
-        failed = np.zeros(self.n_chains, bool)
-        for _ in range(2):
-            self.dev.launch(self._k_init, self.n_chains, *PMLT_INIT.bind(
-                target=self.target, key=key_boot, boot_index=self.dev.buffer(idx), importance=self.g_buf,
-                **self._state_args()))
-            bad = self.path_lengths() == 0
-            failed |= bad
-            if not bad.any() or bad.all():
-                break
-            good = np.flatnonzero(~bad)
-            pos = np.searchsorted(good, np.flatnonzero(bad)) - 1       # the chain before it (wrapping)
-            idx = idx.copy()
-            idx[bad] = idx[good[pos]]
-        return int(failed.sum())
-
-    def path_lengths(self) -> np.ndarray:
-        n = np.empty(self.n_chains, np.uint32)
-        cl.enqueue_copy(self.dev.queue, n, self.chain_n).wait()
-        return n
-
-    def run(self, n_iter: int, p_large: float = 0.0, use_mis: bool = False) -> np.ndarray:
-        """Advance every chain n_iter mutations; the non-empty splat records. (p_large and
-        use_mis: the engine's signature, mltcl/integrators/mlt_engine.py run_chains; path
-        space has no large steps.)"""
-        nc = self.n_chains
-        floats = SPLAT.floats * (2 * n_iter + 1) * nc
-        if floats > self.rec_cap:
-            self.rec_buf, self.rec_cap = self.dev.empty(4 * floats), floats
-        if self._norm_b != self.b:
-            norm = np.tile(np.array([self.b, 1.0], np.float32), nc)
-            cl.enqueue_copy(self.dev.queue, self.norm_buf, norm).wait()
-            self._norm_b = self.b
-        t0 = _time.perf_counter()
-        self.dev.launch(self._k_run, nc, *PMLT_RUN.bind(
-            target=self.target, key=self.key, chain_offset=0, max_vertices=self.max_v, chain_norm=self.norm_buf,
-            iter_base=self.iteration, n_iter=n_iter, rec=self.rec_buf, counters=self.counters,
-            len_weight=self.len_weight, importance=self.g_buf,
-            **self.kinds, **self._state_args()))
-        rec = np.empty(floats, np.float32)
-        cl.enqueue_copy(self.dev.queue, rec, self.rec_buf).wait()
-        self.iteration += n_iter
-        self.stats.mutations += nc * n_iter
-        self.stats.seconds += _time.perf_counter() - t0
-        return SPLAT.kept(rec)
-
-    def length_share(self):
-        """Share of the recorded weight (all chains, all mutations) at each vertex count, and
-        its standard error over the chains (of the ratio of sums; the chains taken as
-        independent, which the copies of one start are not quite)."""
-        lw = np.empty((self.max_v + 1) * self.n_chains, np.float32)
-        cl.enqueue_copy(self.dev.queue, lw, self.len_weight).wait()
-        per = lw.reshape(self.n_chains, -1).astype(np.float64)
-        W = per.sum(1)
-        share = per.sum(0) / max(W.sum(), 1e-300)
-        n = self.n_chains
-        resid = per - np.outer(W, share)
-        se = np.sqrt((resid ** 2).sum(0) / max(n * (n - 1), 1)) / max(W.mean(), 1e-300)
-        return share, se
-
-    def chain_counters(self) -> np.ndarray:
-        """(n_chains, MLT_MAX_KINDS, MLT_COUNT) int64 (kinds PMLT_KIND_*)."""
-        c = np.empty(NCOUNT * self.n_chains, np.uint32)
-        cl.enqueue_copy(self.dev.queue, c, self.counters).wait()
-        return count_table(c.reshape(self.n_chains, NCOUNT)).astype(np.int64)
-
-    def state(self) -> dict:
-        out = read_state_buffers(self)
-        for name in self.STATE_HOST:
-            out["host_" + name] = np.asarray(getattr(self, name))
-        out["stats_scalars"] = np.array([self.stats.mutations, self.stats.seconds])
-        out["layout"] = np.array([self.n_chains, self.max_v, self.seed, int(self.aos)], np.int64)
-        return out
-
-    def load_state(self, st) -> None:
-        layout_ = [int(v) for v in st["layout"]]
-        if layout_ != [self.n_chains, self.max_v, self.seed, int(self.aos)]:
-            raise ParameterError(f"path chains of (chains, vertices, seed, aos) = {tuple(layout_)} do not fit "
-                                 f"{(self.n_chains, self.max_v, self.seed, int(self.aos))}")
-        for name, dtype in self.STATE_BUFFERS.items():
-            cl.enqueue_copy(self.dev.queue, getattr(self, name), np.ascontiguousarray(st["buf_" + name], dtype))
-        self.dev.queue.finish()
-        self.iteration = int(st["host_iteration"])
-        self.b = float(st["host_b"])
-        self.epoch = int(st["host_epoch"])
-        self.stats.mutations, self.stats.seconds = int(st["stats_scalars"][0]), float(st["stats_scalars"][1])
-
-
 class Restarts:
     """Every ``every`` mutations per chain, every chain starts again from a fresh bootstrap:
     n_boot new independent samples (the bootstrap stream's next index range), resampled in
@@ -248,7 +90,7 @@ class Restarts:
     takes many chains to a small, bright caustic region they mix out of slowly) then
     weighs on one epoch only."""
 
-    def __init__(self, chains: "PathChains", key_boot: int, n_boot: int, every: Optional[int], seed: int,
+    def __init__(self, chains: "PathSpaceChains", key_boot: int, n_boot: int, every: Optional[int], seed: int,
                  depths: list, b_len: np.ndarray):
         self.chains, self.key_boot, self.n_boot, self.every, self.seed = chains, key_boot, n_boot, every, seed
         self.depths, self.b_len = depths, b_len        # the lengths' shares of the starts (stratified_starts)
@@ -277,18 +119,13 @@ class Autocorrelation:
     its log I with the same chain's state one launch later, averaged over launches. Near 1:
     chains hardly move between launches (streaks, blotches); near 0: they mix."""
 
-    def __init__(self, chains: "PathChains"):
+    def __init__(self, chains: "PathSpaceChains"):
         self.chains, self.prev, self.it_prev = chains, None, chains.iteration
         self.sums = np.zeros(3)
         self.lags, self.n = 0, 0
 
     def _read(self):
-        c = self.chains
-        film = np.empty(2 * c.n_chains, np.float32)
-        log_i = np.empty(c.n_chains, np.float32)
-        cl.enqueue_copy(c.dev.queue, film, c.chain_film)
-        cl.enqueue_copy(c.dev.queue, log_i, c.chain_log_I).wait()
-        return np.column_stack([film.reshape(-1, 2), log_i]).astype(np.float64)
+        return self.chains.film_log_I()
 
     def __call__(self, _eng=None) -> None:
         cur = self._read()
@@ -319,8 +156,8 @@ def check_paths(ctx, cap: int, n: int, seed: int = 0, short_edge: float = 0.0) -
     prg = ctx.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap})
     target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=2, n_depths=cap - 1,
                               short_edge=short_edge)
-    chains = PathChains(ctx.device, prg, target, 1, cap, seed, film_size=(ctx.packed.width, ctx.packed.height))
-    return chains.check(_u32_key(seed, RNG_BOOTSTRAP), 0, n)
+    chains = PathSpaceChains(ctx.device, prg, target, 1, cap, seed, film_size=(ctx.packed.width, ctx.packed.height))
+    return chains.check(u32_key(seed, RNG_BOOTSTRAP), 0, n)
 
 
 def side_image(ctx, job, spp: int, seed: int, cap: int, rr_depth: int, short_edge: float) -> np.ndarray:
@@ -404,7 +241,7 @@ class PathBootstrap(NamedTuple):
         return self.lengths(depths) - depths[0]
 
 
-def draw_bootstrap(chains: PathChains, key: int, base: int, n_min: int, n_max: int, seconds: float) -> PathBootstrap:
+def draw_bootstrap(chains: PathSpaceChains, key: int, base: int, n_min: int, n_max: int, seconds: float) -> PathBootstrap:
     """Bootstrap samples from index ``base``, BOOT_BATCH at a time: n_min of them, then more
     while they take less than ``seconds`` in all, up to n_max."""
     t0 = _time.perf_counter()
@@ -442,6 +279,31 @@ def _b_per_length(boot: PathBootstrap, depths, bd):
     return b, se, float(np.sqrt(var_total))
 
 
+def make_path_chains(c, n: int, offset: int = 0, *, cap: int, seed: int, depths: list, short_edge: float,
+                     kinds: dict, importance: Optional[np.ndarray]) -> PathSpaceChains:
+    """The PathSpaceChains of n chains from chain ``offset`` on RenderContext c (a worker's
+    too: mltcl/cluster_mlt.py)."""
+    target = MMLT_TARGET.bind(scene=c.scene_args, world=world_sphere(c.scene), depth_lo=depths[0],
+                              n_depths=len(depths), short_edge=short_edge)
+    chains = PathSpaceChains(c.device, c.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap}), target, n, cap, seed,
+                             film_size=(c.packed.width, c.packed.height), chain_offset=offset)
+    chains.kinds.update(kinds)
+    chains.set_importance(importance)
+    return chains
+
+
+def path_chain_engine(job, make, n_chains: int, seed: int):
+    """One device: its PathSpaceChains; several: a MultiEngine over them; a cluster: a
+    ClusterEngine (as pssmlt.py chain_engine)."""
+    if job.client is not None:
+        from mltcl.cluster_mlt import ClusterEngine
+        return ClusterEngine(job, make, n_chains, seed)
+    if len(job.contexts) == 1:
+        return make(job.contexts[0], n_chains)
+    from mltcl.integrators.mlt_multi import MultiEngine
+    return MultiEngine(job.contexts, make, n_chains, seed)
+
+
 def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -> RenderResult:
     max_depth, rr_depth, seed = begin(registry.MLT, settings)
     cap = UNBOUNDED_CAP if max_depth == registry.UNBOUNDED_DEPTH else max_depth
@@ -456,9 +318,7 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
     n_boot = int(settings.bootstrap) if settings.bootstrap is not None else max(64 * n_chains, BOOT_BATCH)
     if n_boot < n_chains:
         raise ParameterError(f"bootstrap samples ({n_boot}) must be at least the number of chains ({n_chains})")
-    job = chain_job(ctx, "mlt")
-    if len(job.contexts) > 1:
-        raise ParameterError("mlt renders on one device (--device with one index)")
+    job = chain_job(ctx, "mlt", cluster=True)
     t_start = _time.perf_counter()
     depths = list(range(2, cap + 1))
     world = world_sphere(ctx.scene)
@@ -471,20 +331,22 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
         result.stats = _stats(settings, seed, n_chains, 0, None, {}, {}, [], 0, _time.perf_counter() - t_start, cap,
                               short_edge)
         return result
-    prg = ctx.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap})
-    target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world, depth_lo=depths[0], n_depths=len(depths),
-                              short_edge=short_edge)
-    chains = PathChains(dev, prg, target, n_chains, cap, seed, film_size=(w, h))
-    chains.kinds.update(p_lens=p_lens, p_caustic=p_caustic, lens_r1=0.1,
-                        lens_r2=float(np.sqrt(0.05 * w * h / np.pi)),
-                        caustic_t1=float(settings.caustic_theta1), caustic_t2=float(settings.caustic_theta2))
-    key_boot = _u32_key(seed, RNG_BOOTSTRAP)
+    kinds = dict(p_lens=p_lens, p_caustic=p_caustic, lens_r1=0.1, lens_r2=float(np.sqrt(0.05 * w * h / np.pi)),
+                 caustic_t1=float(settings.caustic_theta1), caustic_t2=float(settings.caustic_theta2))
+    key_boot = u32_key(seed, RNG_BOOTSTRAP)
+    if job.resume is None:
+        g = importance(ctx, job, settings.target, cap, seed, rr_depth)
+    else:
+        g = np.asarray(ChainCheckpoints.extra_of(job.resume).get("importance", np.zeros(0)))
+        g = g if g.size else None
+    make = partial(make_path_chains, cap=cap, seed=seed, depths=depths, short_edge=short_edge, kinds=kinds,
+                   importance=g)
+    chains = path_chain_engine(job, make, n_chains, seed)
     if job.resume is None:
         budget_s = settings.time or 0.0
-        chains.set_importance(importance(ctx, job, settings.target, cap, seed, rr_depth))
         bd = length_means(ctx, cap, NORM_SAMPLES, seed, rr_depth, min_seconds=NORM_TIME_SHARE * budget_s,
                           max_seconds=NORM_TIME_SHARE_MAX * budget_s, rel_se=MLT_NORM_REL_SE,
-                          max_samples=norm_max_samples(settings, w * h), importance=chains.g,
+                          max_samples=norm_max_samples(settings, w * h), importance=g,
                           skip_specular=True, short_edge=short_edge)
     film, budget = chain_film_budget(ctx, settings, progress, t_start)
     failures = 0
@@ -504,7 +366,7 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
         extra = dict(direct=direct, b_k=b_len, b_se=np.array([b_se[k] for k in depths]),
                      b_se_total=np.array([b_se_total]),
                      boot_scalars=np.array([boot.n, boot.seconds, failures]),
-                     importance=chains.g if chains.g is not None else np.zeros(0, np.float32))
+                     importance=g if g is not None else np.zeros(0, np.float32))
     ckpts = ChainCheckpoints(job, chains, film, budget, extra=extra if job.resume is None else None)
     if job.resume is not None:
         ckpts.restore()
@@ -512,8 +374,6 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
         ckpts.extra = extra
         direct = extra["direct"]
         failures = int(extra["boot_scalars"][2])
-        g = np.asarray(extra["importance"]) if "importance" in extra else np.zeros(0)
-        chains.set_importance(g if g.size else None)
     b_k = dict(zip(depths, (float(v) for v in extra["b_k"])))
     b_se = dict(zip(depths, (float(v) for v in extra["b_se"])))
     acf = Autocorrelation(chains)
@@ -549,6 +409,8 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
     result.stats["start_failures"] += restarts.failures
     if job.resume is not None:
         result.stats["resumed_from_spp"] = job.resume.header["n_samples"]
+    if hasattr(chains, "device_share"):
+        result.stats["device_share"] = chains.device_share()
     return result
 
 
@@ -564,7 +426,7 @@ def _stats(settings, seed, n_chains, n_boot, chains, b_k, b_se, depths, failures
     kinds = {}
     mutations = 0
     if chains is not None:
-        c = chains.chain_counters().sum(0)
+        c = count_table(chains.chain_counters().sum(0))
         for kind in PMLT_KIND.names:
             row = {name: int(c[PMLT_KIND[kind], MLT_COUNT[name]]) for name in MLT_COUNT.names}
             row["acceptance"] = row["accepted"] / row["proposed"] if row["proposed"] else None

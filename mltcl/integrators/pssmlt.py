@@ -163,7 +163,7 @@ def chain_job(ctx, name: str, cluster: bool = False):
     job = units.job_of(ctx)
     if job.client is not None and not cluster:
         raise ParameterError(f"{name} renders on the devices of one process "
-                             "(on a cluster: path, bdpt, pssmlt, mmlt)")
+                             "(on a cluster: path, bdpt, pssmlt, mmlt, mlt)")
     return job
 
 

@@ -1,6 +1,6 @@
 """A Dask LocalCluster of 2 worker processes renders the image of one process (bit for
 bit: path/bdpt: the same units on the same kind of device, merged in index order;
-pssmlt/mmlt: bootstrap ranges merged in index order, chain blocks whose records are
+pssmlt/mmlt/mlt: bootstrap ranges merged in index order, chain blocks whose records are
 concatenated in chain order each round), also when a worker is killed mid-render (Dask
 reruns its tasks elsewhere; nothing counted twice)."""
 import os
@@ -103,6 +103,40 @@ def test_killed_worker_mid_round_still_gives_the_complete_mlt_image(client, tmp_
     assert os.path.exists(flag), "no worker was killed"
     assert res.error is None and res.stats["mutations"] == one.stats["mutations"] >= MLT_KW["spp"] * 24 * 24
     assert np.array_equal(res.image, one.image) and res.stats["b"] == one.stats["b"]
+
+
+MLT_PATH_KW = dict(integrator="mlt", spp=24, seed=5, chains=512, bootstrap=8192, restart=8)
+MLT_PATH_SAME = ("b", "mutations", "mutation_kinds", "restarts", "start_failures")
+
+
+def test_local_cluster_renders_the_one_process_path_space_image(client):
+    # path-space chains: bootstrap checks as tasks, starts and restarts (every 8 mutations)
+    # as tasks per block, the failed starts replaced over all chains here
+    sc = mltcl.load_scene(TINY, res=24)
+    one = mltcl.render(sc, return_result=True, **MLT_PATH_KW)
+    res = mltcl.render(sc, client=client, return_result=True, **MLT_PATH_KW)
+    assert np.array_equal(res.image, one.image)
+    for k in MLT_PATH_SAME:
+        assert res.stats[k] == one.stats[k], k
+    assert res.stats["restarts"] >= 2
+    share = res.stats["device_share"]
+    assert len(share) == 2 and all(d["units"] > d["bootstrap_ranges"] > 0 for d in share), share
+
+
+def test_killed_worker_mid_round_still_gives_the_complete_path_space_image(client, tmp_path):
+    sc = mltcl.load_scene(TINY, res=24)
+    one = mltcl.render(sc, return_result=True, **MLT_PATH_KW)
+    flag = str(tmp_path / "killed")
+    register = getattr(client, "register_plugin", None) or client.register_worker_plugin
+    register(_kill_once("-round3-", flag), name="mltcl-kill-once")
+    try:
+        res = mltcl.render(sc, client=client, return_result=True, **MLT_PATH_KW)
+    finally:
+        client.unregister_worker_plugin("mltcl-kill-once")
+    assert os.path.exists(flag), "no worker was killed"
+    assert res.error is None and np.array_equal(res.image, one.image)
+    for k in MLT_PATH_SAME:
+        assert res.stats[k] == one.stats[k], k
 
 
 def test_cluster_mlt_checkpoint_resumes_in_one_process(client, tmp_path):

@@ -1,7 +1,7 @@
 """Several devices in one process (PoCL's two-device configurations, set in a subprocess
 since PoCL reads POCL_DEVICES when it loads): the image equals the one-device image bit
 for bit (path/bdpt: units are pure functions of their index, merged in index order;
-pssmlt/mmlt: one bootstrap split over the devices, chains in blocks whose records are
+pssmlt/mmlt/mlt: one bootstrap split over the devices, chains in blocks whose records are
 concatenated in chain order), and both devices take work."""
 import json
 import os
@@ -25,24 +25,35 @@ for integ, spp in (("path", 1024), ("bdpt", 256)):
     both = mltcl.render(sc, integrator=integ, spp=spp, seed=4, device=devices, return_result=True)
     out[integ] = {"equal": bool(np.array_equal(one, both.image)),
                   "units": [d["units"] for d in both.stats["device_share"]],
-                  "devices": len(mltcl.devices())}
-for integ in ("pssmlt", "mmlt"):
+                  "devices": len(devices)}
+for integ in ("pssmlt", "mmlt", "mlt"):
     kw = dict(integrator=integ, spp=20, seed=2, chains=512, bootstrap=8192, return_result=True)
     if integ == "mmlt":       # its chains restart in place on each device
         kw["rounds"] = 3
-    one = mltcl.render(sc, device=0, **kw)
+    if integ == "mlt":        # all chains start again from a new bootstrap every 8 mutations
+        kw["restart"] = 8
+    one = mltcl.render(sc, device=devices[:1], **kw)
     both = mltcl.render(sc, device="all", **kw)
+    same = ("mutation_kinds", "restarts", "start_failures") if integ == "mlt" else ("accepted_small",)
     out[integ] = {"equal": bool(np.array_equal(one.image, both.image)) and one.stats["b"] == both.stats["b"]
-                  and one.stats["accepted_small"] == both.stats["accepted_small"],
-                  "units": [d["chains"] for d in both.stats["device_share"]], "devices": len(mltcl.devices())}
+                  and all(one.stats[k] == both.stats[k] for k in same),
+                  "units": [d["chains"] for d in both.stats["device_share"]], "devices": len(devices)}
 # a pssmlt checkpoint of one device resumed on both continues the same chains
 import tempfile, os
 ck = os.path.join(tempfile.mkdtemp(), "c.ckpt")
 kw = dict(integrator="pssmlt", seed=2, chains=1024, bootstrap=8192)   # 1024 pixels: launches end at 28, 124 spp
-mltcl.render(sc, spp=28, device=0, checkpoint=ck, **kw)
+mltcl.render(sc, spp=28, device=devices[:1], checkpoint=ck, **kw)
 resumed = mltcl.render(sc, spp=124, device="all", resume=ck, **kw)
-out["pssmlt_resume_on_two"] = {"equal": bool(np.array_equal(resumed, mltcl.render(sc, spp=124, device=0, **kw))),
+out["pssmlt_resume_on_two"] = {"equal": bool(np.array_equal(resumed, mltcl.render(sc, spp=124, device=devices[:1], **kw))),
                                "units": [1, 1], "devices": 2}
+# an mlt checkpoint of both devices resumes on one as on both (the same chains)
+ck = os.path.join(tempfile.mkdtemp(), "m.ckpt")
+kw = dict(integrator="mlt", seed=3, chains=512, bootstrap=8192)
+mltcl.render(sc, spp=8, device="all", checkpoint=ck, **kw)
+on_one = mltcl.render(sc, spp=24, device=devices[:1], resume=ck, **kw)
+out["mlt_resume_on_one"] = {"equal": bool(np.array_equal(on_one, mltcl.render(sc, spp=24, device="all", resume=ck,
+                                                                               **kw))),
+                            "units": [1, 1], "devices": 2}
 print(json.dumps(out))
 """
 

@@ -10,7 +10,7 @@ import pytest
 import mltcl
 from mltcl.errors import ParameterError
 from mltcl.imageio import read_image, read_image_with_meta
-from mltcl.integrators import mlt_engine
+from mltcl.integrators import chain_engine
 from stats import ROOT, block_mean, small_cbox, tile_t_vs_reference
 
 
@@ -32,7 +32,7 @@ def _pool(device, ctx, prg, n, seed=11):
     from mltcl.integrators.mmlt import CandidatePool
     target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=1, n_depths=5,
                               short_edge=0.0)
-    return CandidatePool.render(device, prg, target, mlt_engine._u32_key(seed, mlt_engine.RNG_BOOTSTRAP), n,
+    return CandidatePool.render(device, prg, target, chain_engine.u32_key(seed, chain_engine.RNG_BOOTSTRAP), n,
                                 [1, 2, 3, 4, 5], 5)
 
 

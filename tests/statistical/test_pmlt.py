@@ -192,7 +192,7 @@ def test_mlt_matches_reference(device, name, kw):
     assert np.all(np.abs(tiles - 1) < np.maximum(0.1, 4 * se)), (tiles, se)
     for r in runs:
         st = r.stats
-        # a start whose path does not evaluate again is replaced (PathChains.init): rare
+        # a start whose path does not evaluate again is replaced (pmlt.py start_paths): rare
         assert st["start_failures"] <= 2 and st["mutations"] == 32 * 64 * 64
         for kind, p in (("lens", kw["p_lens"]), ("caustic", kw["p_caustic"])):
             k = st["mutation_kinds"][kind]

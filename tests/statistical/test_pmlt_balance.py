@@ -44,7 +44,7 @@ from mltcl.integrators import registry
 from mltcl.integrators.bdpt import world_sphere
 from mltcl.integrators.mlt_engine import MltEngine, systematic_resample
 from mltcl.integrators.mmlt import layout
-from mltcl.integrators.pmlt import PathChains
+from mltcl.integrators.path_space import PathSpaceChains as PathChains
 from mltcl.render import RenderContext
 from mltcl.stats import chi2_test
 from stats import ROOT

@@ -12,7 +12,7 @@ from mltcl.accel.bvh import MAX_DEPTH
 from mltcl.device import constants as C
 from mltcl.device.generate import generated_headers
 from mltcl.device.program import find_kernels_dir
-from mltcl.integrators import mlt_engine, pssmlt
+from mltcl.integrators import chain_engine, mlt_engine, pssmlt
 
 
 def _define(path, name):
@@ -76,7 +76,7 @@ def test_host_modules_read_the_declaration():
     d = mlt_engine.pss_counts(flat)
     assert d["accepted_large"] == 7 and d["nonfinite_proposals"] == 2 and set(d) == set(mlt_engine.COUNT_NAMES)
     # the RNG purposes are the ASCII tags they are documented as
-    assert mlt_engine.RNG_BOOTSTRAP == 0x424F4F54 and C.RNG_PURPOSE["path"] == 0x50415448
+    assert chain_engine.RNG_BOOTSTRAP == 0x424F4F54 and C.RNG_PURPOSE["path"] == 0x50415448
 
 
 def test_splat_record_sentinel():
