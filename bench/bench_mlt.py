@@ -44,7 +44,7 @@ def bias(x, r):
 def bench_mutations(dev):
     from mltcl.device.kernel_args import PSSMLT_TARGET
     from mltcl.integrators.registry import RR_DEPTH
-    from mltcl.integrators import mlt_engine
+    from mltcl.integrators import primary_sample
     from mltcl.integrators.pssmlt import PssmltSettings, default_chains, pss_dims, pss_steps
     scene = mltcl.load_scene(os.path.join(REPO, "scenes", "cbox.xml"))
     ctx = RenderContext(scene, dev)
@@ -52,7 +52,7 @@ def bench_mutations(dev):
     n_dims = pss_dims(8)
     chains = default_chains(dev)
     target = PSSMLT_TARGET.bind(scene=ctx.scene_args, max_depth=8, rr_depth=RR_DEPTH.default)
-    eng = mlt_engine.MltEngine(dev, prg, target, n_dims, pss_steps(PssmltSettings(), n_dims, 256, 256),
+    eng = primary_sample.PrimarySampleChains(dev, prg, target, n_dims, pss_steps(PssmltSettings(), n_dims, 256, 256),
                                chains, seed=0)
     eng.bootstrap(1 << 17)
     eng.init_chains()

@@ -145,7 +145,7 @@ def save_samples(path: str, job, pass_, st, elapsed_s: float, settings) -> None:
 
 class ChainCheckpoints:
     """Checkpoints of a Metropolis render (pssmlt, mmlt: anything on mltcl/integrators/
-    mlt_engine.py): the engine's whole state (MltEngine.state: every chain buffer, b and
+    primary_sample.py): the engine's whole state (PrimarySampleChains.state: every chain buffer, b and
     its large-step sums, counters, iteration, the bootstrap), the splat film and the
     mutation budget's schedule. Called after every launch (run_chains' after_launch);
     writes when ``every_s`` has passed, and at the end (:meth:`save`)."""

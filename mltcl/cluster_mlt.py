@@ -1,12 +1,12 @@
 """The Metropolis engine on a Dask cluster (pssmlt, mmlt, mlt with ``--cluster`` /
 ``client=``): :class:`ClusterEngine` wraps one worker's engine (mltcl/integrators/
 chain_engine.py ChainEngine, either plug-in); it has the interface of
-mltcl/integrators/mlt_engine.py MltEngine that pssmlt, mmlt, run_chains and the checkpoints
+mltcl/integrators/primary_sample.py PrimarySampleChains that pssmlt, mmlt, run_chains and the checkpoints
 use, and that of mltcl/integrators/path_space.py PathSpaceChains that mlt uses, and runs its
 work as Dask tasks.
 
 - The bootstrap: index ranges, each a task (a bootstrap sample is a pure function of its
-  index, MltEngine.bootstrap_range, PathSpaceChains.check), merged here in index order.
+  index, PrimarySampleChains.bootstrap_range, PathSpaceChains.check), merged here in index order.
 - The chains: contiguous blocks of chains (as many as the cluster has task slots, sizes
   differing by at most one), advanced by rounds. A round is one task per block, whose
   inputs are the block's chain state (every ChainEngine.state_buffers array, chain-major),
@@ -22,7 +22,7 @@ A worker that dies mid-task has its task rerun by Dask on another worker, from t
 the scheduler holds; a task that still fails is resubmitted from here (cluster.RETRIES
 times, with the scene scattered again if it went with the worker: cluster.Shared). A
 result is merged once per (block, round), so nothing is counted twice or lost. The chain
-state held here is also what a checkpoint writes (ChainCheckpoints: MltEngine.state's
+state held here is also what a checkpoint writes (ChainCheckpoints: PrimarySampleChains.state's
 format), so a cluster render resumes on one process or on a cluster, and back.
 
 Each worker builds one engine per block size (its chain_offset set per task) from the
@@ -40,7 +40,7 @@ import numpy as np
 from mltcl import cluster
 from mltcl.errors import DeviceError, MltclError, ParameterError
 from mltcl.integrators.chain_engine import NCOUNT, RNG_BOOTSTRAP, u32_key
-from mltcl.integrators.mlt_engine import (Bootstrap, EngineStats, MltEngine, kept_starts, restore_host_state,
+from mltcl.integrators.primary_sample import (Bootstrap, EngineStats, PrimarySampleChains, kept_starts, restore_host_state,
                                           start_indices)
 from mltcl.integrators.path_space import PathSpaceViews, restore_path_host
 
@@ -59,7 +59,7 @@ def _worker_engine(scene, scene_hash: str, hide_emitters, make, token: str, n: i
         cache["token"] = token
     if n not in cache:
         eng = make(ctx, n, 0)
-        if isinstance(eng, MltEngine):
+        if isinstance(eng, PrimarySampleChains):
             eng.bootstrap_result = Bootstrap(0, np.zeros(0, np.float32), 1.0, 0.0, 0.0, eng.key_boot)
         cache[n] = eng
     return cache[n]
@@ -73,7 +73,7 @@ def _load(eng, bufs, iteration: int) -> None:
     """Put a block's state into the engine (its host values empty)."""
     eng.write_buffers(bufs)
     eng.iteration = int(iteration)
-    if isinstance(eng, MltEngine):
+    if isinstance(eng, PrimarySampleChains):
         eng.tags = np.array(bufs["buf_tag_buf"], np.uint32)
 
 
@@ -142,7 +142,7 @@ def round_task(scene, scene_hash, hide_emitters, make, token, offset: int, bufs,
         t0 = _time.perf_counter()
         _load(eng, bufs, iteration)
         rec = eng.run(n_iter, p_large, use_mis)
-        large = eng.last_large_I.copy() if isinstance(eng, MltEngine) else None
+        large = eng.last_large_I.copy() if isinstance(eng, PrimarySampleChains) else None
         out = {"rec": rec, "large": large, "bufs": _buffers(eng), "seconds": _time.perf_counter() - t0}
     out["worker"] = cluster.worker_address()
     return out
@@ -180,10 +180,10 @@ class ClusterEngine(PathSpaceViews):
         self.path_layout = None               # path space: PathSpaceChains.layout of a block
 
     # the same bookkeeping as one engine's
-    set_bootstrap = MltEngine.set_bootstrap
-    refined_b = MltEngine.refined_b
-    counters = MltEngine.counters
-    check_layout = MltEngine.check_layout
+    set_bootstrap = PrimarySampleChains.set_bootstrap
+    refined_b = PrimarySampleChains.refined_b
+    counters = PrimarySampleChains.counters
+    check_layout = PrimarySampleChains.check_layout
 
     def _tasks(self, fn, kind: str, calls: list) -> list:
         """Run ``fn(scene, *self.args, *call)`` for every call as tasks; their results in order."""
@@ -322,7 +322,7 @@ class ClusterEngine(PathSpaceViews):
         self.stats.seconds += _time.perf_counter() - t0
         return np.concatenate([p["rec"] for p in parts])
 
-    # ------------------------------------------------------------------ state (MltEngine.state's format)
+    # ------------------------------------------------------------------ state (PrimarySampleChains.state's format)
     def state(self) -> dict:
         out = {k: self._cat(k) for k in self.bufs[0]}
         if self.n_dims is None:                  # path space (PathSpaceChains.state's format)

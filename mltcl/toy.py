@@ -1,5 +1,5 @@
 """Toy integrands run through the real Metropolis engine (kernels/integrators/toy.cl +
-mlt_engine.h), with no scene, to show what the method predicts:
+mlt/primary_sample.h), with no scene, to show what the method predicts:
 
 * ``run_1d``: f(x) = (x - 0.5)^2 on [0, 1] with (i) the symmetric random walk only,
   (ii) independent samples only, (iii) their mixture. Chains start on the left half; the
@@ -24,7 +24,7 @@ from mltcl.device import select_device
 from mltcl.device.constants import SPLAT
 from mltcl.device.kernel_args import TOY1D_QUADRATURE, TOY_QUADRATURE, TOY_TARGET
 from mltcl.errors import ParameterError
-from mltcl.integrators.mlt_engine import MltEngine, check_p_large, check_positive_int
+from mltcl.integrators.primary_sample import PrimarySampleChains, check_p_large, check_positive_int
 from mltcl.film import Film
 from mltcl.imageio import write_image
 from mltcl.plots import plot_toy_1d, pyplot
@@ -84,7 +84,7 @@ def run_1d(chains: int = 4096, iterations: int = 256, bins: int = 51, step: floa
         if mode not in MODES_1D:
             raise ParameterError(f"unknown 1D mode {mode!r}; modes: {', '.join(MODES_1D)}")
         p_large = MODES_1D[mode]
-        eng = MltEngine(dev, prg, TOY_TARGET.bind(toy_w=bins, toy_h=1), 1, np.array([[-1.0, step]], np.float32),
+        eng = PrimarySampleChains(dev, prg, TOY_TARGET.bind(toy_w=bins, toy_h=1), 1, np.array([[-1.0, step]], np.float32),
                         chains, seed)
         boot = eng.bootstrap(max(16 * chains, 1 << 16))
         eng.init_chains()
@@ -147,7 +147,7 @@ def run_image(expr: str = "moving_disk", width: int = 128, height: int = 96,
     dev = device if hasattr(device, "queue") else select_device(device)
     prg = _program(dev, {"MLT_TOY_IMAGE": 1}, f"#define MLT_TOY_EXPR(x, y, t, W, H) ({expr})\n")
     steps = np.array([[0.0, pixel_step / width], [0.0, pixel_step / height], [0.0, time_step]], np.float32)
-    eng = MltEngine(dev, prg, TOY_TARGET.bind(toy_w=width, toy_h=height), 3, steps, chains, seed)
+    eng = PrimarySampleChains(dev, prg, TOY_TARGET.bind(toy_w=width, toy_h=height), 3, steps, chains, seed)
     boot = eng.bootstrap(max(16 * chains, 1 << 16))
     eng.init_chains()
     film = Film(width, height, "box")

@@ -98,6 +98,9 @@
 #define PMLT_KIND_LENS    1u
 #define PMLT_KIND_CAUSTIC 2u
 
+/* mutation kinds of path-space MLT: how many */
+#define PMLT_NKIND 3u
+
 /* random dims of one mutation (rng(key, chain, iteration, dim)); generated vertex g reads VERTEX_BASE + VERTEX_DIMS g + (0 lobe, 1-2 direction or point, 3 light selection) */
 #define PMLT_DIM_KIND        0u
 #define PMLT_DIM_DEL         1u
@@ -113,7 +116,7 @@
 #define PMLT_DIM_VERTEX_BASE 16u
 #define PMLT_DIM_VERTEX_DIMS 4u
 
-/* per bootstrap sample (kernel pmlt_check): MMLT's I, the same recomputed from the path times g (the start weight; 0 for a path not the chains'), BDPT's s, the path's vertices, its film position (pixels), 1 if the path is E S+ L (bdpt.h path_specular_only) */
+/* per bootstrap sample (kernel path_space_check): MMLT's I, the same recomputed from the path times g (the start weight; 0 for a path not the chains'), BDPT's s, the path's vertices, its film position (pixels), 1 if the path is E S+ L (bdpt.h path_specular_only) */
 #define PMLT_CHECK_I_MMLT   0u
 #define PMLT_CHECK_WEIGHT   1u
 #define PMLT_CHECK_STRATEGY 2u

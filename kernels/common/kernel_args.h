@@ -45,16 +45,16 @@
 #define MLT_KARGS_aov_first_hit \
     MLT_SCENE_PARAMS, uint seed, uint spp, __global float* out
 
-#define MLT_KARGS_mlt_bootstrap \
+#define MLT_KARGS_primary_sample_bootstrap \
     MLT_TARGET_PARAMS, uint key, uint index_base, uint n, __global float* out_I, \
     __global uint* out_tag
 
-#define MLT_KARGS_mlt_init_chains \
+#define MLT_KARGS_primary_sample_init \
     MLT_TARGET_PARAMS, uint key, uint n_chains, uint n_dims, uint aos, \
     __global const uint* boot_index, __global float* u_cur, __global float* chain_I, \
     __global float* chain_L, __global float* chain_film, __global uint* chain_tag
 
-#define MLT_KARGS_mlt_run \
+#define MLT_KARGS_primary_sample_run \
     MLT_TARGET_PARAMS, uint key, uint n_chains, uint chain_offset, uint n_dims, uint aos, \
     __global float* u_cur, __global float* chain_I, __global float* chain_L, \
     __global float* chain_film, __global const uint* chain_tag, \
@@ -76,21 +76,21 @@
     __global const uint* candidate, __global float* u_cur, __global float* chain_I, \
     __global float* chain_L, __global float* chain_film, __global uint* chain_tag
 
-#define MLT_KARGS_pmlt_check \
+#define MLT_KARGS_path_space_check \
     MLT_MMLT_TARGET_PARAMS, uint key, uint index_base, uint n, __global const float* importance, \
     __global float* out
 
-#define MLT_KARGS_pmlt_init \
+#define MLT_KARGS_path_space_init \
     MLT_MMLT_TARGET_PARAMS, uint key, __global const uint* boot_index, uint n_chains, uint aos, \
     __global uint* verts, __global uint* chain_n, __global float* chain_time, \
     __global float* chain_log_I, __global float* chain_film, __global const float* importance
 
-#define MLT_KARGS_pmlt_run \
+#define MLT_KARGS_path_space_run \
     MLT_MMLT_TARGET_PARAMS, uint key, uint chain_offset, uint n_chains, uint aos, \
     __global uint* verts, __global uint* chain_n, __global float* chain_time, \
     __global float* chain_log_I, __global float* chain_film, __global const float* importance, \
     uint max_vertices, __global const float* chain_norm, uint iter_base, uint n_iter, \
-    float p_lens, float p_caustic, float lens_r1, float lens_r2, float caustic_t1, \
+    __global const float* kind_p, float lens_r1, float lens_r2, float caustic_t1, \
     float caustic_t2, __global float* rec, __global uint* counters, __global float* len_weight
 
 #define MLT_KARGS_toy1d_quadrature \

@@ -53,7 +53,7 @@ MLT_INLINE int bdpt_strategy_on(uint s, uint t)
  * path length k = 1 .. MLT_BDPT_MAX_DEPTH at out_len[MLT_BDPT_MAX_DEPTH * sample + k - 1]:
  * averaged over the samples, the image of length k integrated over the film, which
  * normalises mmlt and mlt; each contribution weighted by len_g at its pixel when len_g is
- * given: the integral of a target g(pixel) Y(f), integrators/pmlt.cl; without the paths
+ * given: the integral of a target g(pixel) Y(f), integrators/path_space.cl; without the paths
  * E S+ L, bdpt.h path_specular_only, when len_skip_specular; each times h, bdpt.h
  * path_short_edge_h, when len_short_edge > 0). Returns the number of non-finite
  * contributions dropped. */

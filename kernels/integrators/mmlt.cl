@@ -84,7 +84,7 @@ __kernel MLT_KERNEL_HINT void mmlt_pool(MLT_KARGS_mmlt_pool)
 
 /* Chain start from candidate (i, s), candidate[c] = (MLT_BDPT_MAX_DEPTH + 1) i + s: point i
  * of the bootstrap stream with its strategy coordinate moved into stratum s (its position
- * within the stratum kept), evaluated again (mlt_init_chains for candidates). */
+ * within the stratum kept), evaluated again (primary_sample_init for candidates). */
 __kernel MLT_KERNEL_HINT void mmlt_init_chains(MLT_KARGS_mmlt_init_chains)
 {
     uint c = get_global_id(0);

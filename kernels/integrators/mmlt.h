@@ -1,5 +1,5 @@
 /* Multiplexed Metropolis light transport (Hachisuka, Kaplanyan and Dachsbacher 2014) over
- * BDPT: the engine's target (integrators/mlt_engine.h) for a chain of path length k
+ * BDPT: the engine's target (mlt/primary_sample.h) for a chain of path length k
  * (segments; the chain's tag) is one connection strategy (s, t), s + t = k + 1, picked by
  * the primary-sample coordinate MMLT_DIM_STRATEGY with probability 1 / n_strat, and its
  * MIS-weighted contribution times n_strat:

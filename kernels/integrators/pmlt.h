@@ -18,9 +18,9 @@
  *   pc[i]  of generating z_i from the camera side (given z_{i-1}, z_{i-2})
  *   pl[i]  of generating z_i from the light side (given z_{i+1}, z_{i+2})
  * BDPT's density of strategy (s, t) is prod_{i<t} pc[i] prod_{i>=t} pl[i], which the
- * bootstrap check (kernel pmlt_check) compares with BDPT's own contributions.
+ * bootstrap check (kernel path_space_check) compares with BDPT's own contributions.
  *
- * Mutations (each proposal returns log T(y->x) - log T(x->y); kernel pmlt_run accepts):
+ * Mutations (each proposal returns log T(y->x) - log T(x->y); kernel path_space_run accepts):
  *   bidirectional  (sec. 11.4.2) delete the vertices [a, b) (and the edges around them: kd
  *                  >= 1 edges), add m = b - a + delta vertices (delta in {-1, 0, +1}), c' of
  *                  them from the camera side and m - c' from the light side, connect. T sums
@@ -634,7 +634,7 @@ MLT_INLINE int pmlt_caustic(const SceneData* sc, float time, const PathVertex* x
 }
 
 /* ---------------------------------------------------------------- one proposal
- * y from x by mutation `kind` (the path-space plug-in's propose, pmlt.cl, and
+ * y from x by mutation `kind` (the path-space plug-in's propose, path_space.cl, and
  * tests/statistical/test_pmlt_balance.py's):
  * its vertex count and time, and what its ratio needs (*desc: the bidirectional mutation's
  * (a, b, m, delta); *j: the perturbation's last retraced vertex). 0: no path was made. */

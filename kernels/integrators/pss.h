@@ -7,7 +7,7 @@
  *   perturbed:   u[dim] = wrap(u_cur[dim] + delta(rng(...)))  (MLT small steps)
  * A proposal is a pure function of (u_cur, key, stream, index), so an accepted proposal is
  * written back by re-evaluating pss_get for every dimension (pss_commit), or for those the
- * current and the proposed state can read (mlt_engine.h MLT_TARGET_COMMIT). */
+ * current and the proposed state can read (mlt/primary_sample.h MLT_TARGET_COMMIT). */
 #ifndef MLT_PSS_H
 #define MLT_PSS_H
 
@@ -35,7 +35,7 @@ MLT_INLINE Pss pss_independent(uint key, uint stream, uint index)
 
 /* Kelemen et al. 2002, sec. 4: symmetric perturbation of one coordinate, wrapped onto
  * [0,1); a value that rounds to exactly 1 is mapped to 0 (LuxCore and Tungsten do the same).
- * Per-dimension parameters (lr, s2), prepared on the host (mltcl/integrators/mlt_engine.py):
+ * Per-dimension parameters (lr, s2), prepared on the host (mltcl/integrators/primary_sample.py):
  *   lr > 0:  exponential step size in [s2 e^-lr, s2] (lr = log(s2 / s1)), random sign
  *   lr == 0: uniform step in [-s2, s2]
  *   lr < 0:  uniform step in [-s2, s2] WITHOUT wrapping (a random walk on the interval;

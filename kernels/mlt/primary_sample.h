@@ -64,7 +64,7 @@ MLT_INLINE float mlt_sanitize(float3* L, uint* nonfinite)
 
 /* Bootstrap: n independent samples x_i (PSS points i of the bootstrap stream); I(x_i) out.
  * Their weights are w_i = I(x_i) / p(x_i) with p = 1 on the unit hypercube. */
-__kernel MLT_KERNEL_HINT void mlt_bootstrap(MLT_KARGS_mlt_bootstrap)
+__kernel MLT_KERNEL_HINT void primary_sample_bootstrap(MLT_KARGS_primary_sample_bootstrap)
 {
     uint gid = get_global_id(0);
     if (gid >= n) return;
@@ -87,7 +87,7 @@ __kernel MLT_KERNEL_HINT void mlt_bootstrap(MLT_KARGS_mlt_bootstrap)
 
 /* Chain start: chain c takes bootstrap sample boot_index[c]; its PSS vector is recreated
  * from the bootstrap stream (no vector was stored) and evaluated again. */
-__kernel MLT_KERNEL_HINT void mlt_init_chains(MLT_KARGS_mlt_init_chains)
+__kernel MLT_KERNEL_HINT void primary_sample_init(MLT_KARGS_primary_sample_init)
 {
     uint c = get_global_id(0);
     if (c >= n_chains) return;
@@ -119,8 +119,8 @@ MLT_INLINE int pss_propose(const PssChain* x, uint kind, uint key, uint chain, u
     return 1;
 }
 
-#define MLT_PLUGIN_RUN mlt_run
-#define MLT_PLUGIN_RUN_KARGS MLT_KARGS_mlt_run
+#define MLT_PLUGIN_RUN primary_sample_run
+#define MLT_PLUGIN_RUN_KARGS MLT_KARGS_primary_sample_run
 #define MLT_PLUGIN_SETUP MLT_TARGET_SETUP
 #define MLT_PLUGIN_KINDS 2u
 #define MLT_PLUGIN_KIND_P(p) ((p)[PSS_KIND_SMALL] = 0.0f, (p)[PSS_KIND_LARGE] = p_large)

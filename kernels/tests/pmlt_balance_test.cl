@@ -1,12 +1,12 @@
 /* Detailed balance of path-space MLT's mutations (kernels/integrators/pmlt.h), pairwise.
  *
- * Work-item (chain c, step s) takes the chain's path x (as kernel pmlt_init / pmlt_run left
- * it), proposes y from it by mutation `kind` with the random numbers pmlt_run would use at
+ * Work-item (chain c, step s) takes the chain's path x (as kernel path_space_init / path_space_run left
+ * it), proposes y from it by mutation `kind` with the random numbers path_space_run would use at
  * iteration iter_base + s (rng(key, chain, it, dim)), and computes:
- *   - what pmlt_run computes: log I(x), log I(y), the mutation's log_t = log T(y->x) -
+ *   - what path_space_run computes: log I(x), log I(y), the mutation's log_t = log T(y->x) -
  *     log T(x->y), log_r; and the same at y for the reverse move (the log_t a chain sitting
  *     at y would compute for proposing x: desc (a, a + m, d, -delta), or the Jacobians
- *     swapped), from which the host takes a(x->y) and a(y->x) as pmlt_run does;
+ *     swapped), from which the host takes a(x->y) and a(y->x) as path_space_run does;
  *   - this file's own ABSOLUTE proposal densities T(x->y) and T(y->x), from the pair alone
  *     (the mutation's design, not its code): the kind's probability; whether the kind
  *     applies at the state and finds the same structure (specular chains, lobes) in both
@@ -20,8 +20,8 @@
  *     proposal fails later: the film distance of the retraced first vertex (lens), the turn
  *     angle of the first retraced ray (caustic; lens turns), the description (bidir).
  * The host (tests/statistical/test_pmlt_balance.py) does the comparisons in float64. */
-#include "integrators/mmlt.cl"      /* the bootstrap (mlt_bootstrap) and layout the host uses */
-#include "integrators/pmlt.cl"
+#include "integrators/mmlt.cl"      /* the bootstrap (primary_sample_bootstrap) and layout the host uses */
+#include "integrators/path_space.cl"
 
 #define BAL_NOUT 40u
 #define BAL_PI 3.14159265358979f
@@ -376,7 +376,7 @@ __kernel MLT_KERNEL_HINT void pmlt_balance_test(MLT_KARGS_pmlt_balance_test)
     int max_v = min((int)max_vertices, (int)PMLT_MAX_V);
     for (int i = 0; i < nx; ++i) y[i] = x[i];       /* so a partly made proposal shows what it drew */
 
-    /* ---- the proposal, as pmlt_run makes it */
+    /* ---- the proposal, as path_space_run makes it */
     int ny, j;
     int4 desc;
     float time_y;
@@ -418,14 +418,14 @@ __kernel MLT_KERNEL_HINT void pmlt_balance_test(MLT_KARGS_pmlt_balance_test)
     if (log_Iy == PMLT_NEG_INF) return;
     o[0] = 2.0f;
 
-    /* ---- pmlt_run's ratio, forward and (a chain at y proposing x) reverse */
+    /* ---- path_space_run's ratio, forward and (a chain at y proposing x) reverse */
     float log_t, log_t_rev;
     int4 rdesc = (int4)(desc.x, desc.x + desc.z, desc.y - desc.x, -desc.w);   /* bidir: y -> x */
     log_t = pmlt_proposal_log_t(&sc, kind, x, nx, pcx, plx, y, ny, pcy, ply, desc, j, max_v);
     log_t_rev = pmlt_proposal_log_t(&sc, kind, y, ny, pcy, ply, x, nx, pcx, plx, rdesc, j, max_v);
     float sel = log(pmlt_kind_norm(pmlt_kinds_applying(&sc, x, nx), p_lens, p_caustic))
               - log(pmlt_kind_norm(pmlt_kinds_applying(&sc, y, ny), p_lens, p_caustic));
-    log_t += sel;                                    /* pmlt_run's selection term */
+    log_t += sel;                                    /* path_space_run's selection term */
     log_t_rev -= sel;
     o[5] = log_t; o[6] = log_t_rev;
     o[7] = log_Iy - log_Ix + log_t;

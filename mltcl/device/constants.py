@@ -136,7 +136,7 @@ TEX = Group("MLT_TEX_", ("bitmap", "checker"), "Texture.type")
 TEX_FILTER = Group("MLT_FILTER_", ("bilinear", "nearest"), "Texture.filter")
 WRAP = Group("MLT_WRAP_", ("repeat", "clamp", "mirror"), "Texture.wrap")
 
-# ---- randomness (mltcl/integrators/mlt_engine.py <-> kernels/common/rng.h)
+# ---- randomness (mltcl/integrators/primary_sample.py <-> kernels/common/rng.h)
 RNG_PURPOSE = Group("MLT_RNG_", {"path": fourcc("PATH"), "bootstrap": fourcc("BOOT"), "chain": fourcc("CHAI"),
                                   "bdpt": fourcc("BDPT"), "aov": fourcc("AOVS")},
                     "purposes mixed into rng_key(seed, purpose): path tracing, bootstrap and chains "
@@ -153,7 +153,7 @@ PSS_VERTEX = Group("PSS_V_", ("light_sel", "light_u", "light_v", "lobe", "bsdf_u
 PSS_LAYOUT = Group("PSS_", {"vertex_base": len(PSS_CAMERA), "vertex_dims": len(PSS_VERTEX)},
                    "where the per-bounce coordinates start, and how many each bounce has")
 
-# ---- Metropolis engine (mltcl/integrators/mlt_engine.py <-> kernels/mlt/engine.h): one counter
+# ---- Metropolis engine (mltcl/integrators/primary_sample.py <-> kernels/mlt/engine.h): one counter
 # table for every plug-in, per chain and mutation kind
 MLT_COUNT = Group("MLT_COUNT_", ("proposed", "accepted", "not_applicable", "zero", "nonfinite"),
                   "per chain and kind: counter MLT_CSTRIDE * kind + MLT_COUNT_* (not_applicable: the kind "
@@ -165,7 +165,8 @@ MLT_COUNTERS = Group("MLT_", {"cstride": len(MLT_COUNT), "max_kinds": 3, "ncount
 PSS_KIND = Group("PSS_KIND_", ("small", "large"),
                  "mutation kinds of the primary-sample plug-in (kernels/mlt/primary_sample.h)")
 PMLT_KIND = Group("PMLT_KIND_", ("bidir", "lens", "caustic"), "mutation kinds of path-space MLT")
-# ---- path-space MLT (mltcl/integrators/pmlt.py <-> kernels/integrators/pmlt.h, pmlt.cl)
+PMLT_NKIND = Group("PMLT_", {"nkind": len(PMLT_KIND)}, "mutation kinds of path-space MLT: how many")
+# ---- path-space MLT (mltcl/integrators/pmlt.py <-> kernels/integrators/pmlt.h, path_space.cl)
 PMLT_DIM = Group("PMLT_DIM_", {"kind": 0, "del": 1, "add": 2, "split": 3, "lens_u": 4, "lens_v": 5, "film_x": 6,
                                "film_y": 7, "perturb_r": 8, "perturb_phi": 9, "time": 10, "vertex_base": 16,
                                "vertex_dims": 4},
@@ -173,7 +174,7 @@ PMLT_DIM = Group("PMLT_DIM_", {"kind": 0, "del": 1, "add": 2, "split": 3, "lens_
                  "VERTEX_BASE + VERTEX_DIMS g + (0 lobe, 1-2 direction or point, 3 light selection)")
 
 PMLT_CHECK = Record("PMLT_CHECK_", ("i_mmlt", "weight", "strategy", "vertices", "film_x", "film_y", "specular"),
-                    "per bootstrap sample (kernel pmlt_check): MMLT's I, the same recomputed from the path "
+                    "per bootstrap sample (kernel path_space_check): MMLT's I, the same recomputed from the path "
                     "times g (the start weight; 0 for a path not the chains'), BDPT's s, the path's vertices, "
                     "its film position (pixels), 1 if the path is E S+ L (bdpt.h path_specular_only)",
                     empty=False)
@@ -197,7 +198,7 @@ AOV_PIXEL = Group("MLT_AOV_", ("albedo_r", "albedo_g", "albedo_b", "normal_x", "
 AOV_NFLOATS = Group("MLT_AOV_", {"nfloats": len(AOV_PIXEL)}, "floats per pixel of the AOV kernel")
 
 GROUPS = [NULL, PRIM_FLAGS, MAT_FLAGS, MICROFACET, TRANSPORT, LIGHT, TEX, TEX_FILTER, WRAP, RNG_PURPOSE,
-          ENGINE_DIM, PSS_CAMERA, PSS_VERTEX, PSS_LAYOUT, MLT_COUNT, MLT_COUNTERS, PSS_KIND, PMLT_KIND,
+          ENGINE_DIM, PSS_CAMERA, PSS_VERTEX, PSS_LAYOUT, MLT_COUNT, MLT_COUNTERS, PSS_KIND, PMLT_KIND, PMLT_NKIND,
           PMLT_DIM, PMLT_CHECK.offsets, SPLAT.offsets, AOV_PIXEL,
           AOV_NFLOATS, MANIFOLD, MANIFOLD_TEST.offsets]
 

@@ -250,23 +250,23 @@ AOV_FIRST_HIT = Kernel(name="aov_first_hit", items=(
     SCENE, scalar("seed"), scalar("spp"),
     outbuf("out", doc="MLT_AOV_NFLOATS per pixel: albedo rgb, shading normal xyz, depth (means over spp)")))
 
-# ---- Metropolis engine, primary-sample plug-in (mltcl/integrators/mlt_engine.py <->
+# ---- Metropolis engine, primary-sample plug-in (mltcl/integrators/primary_sample.py <->
 # kernels/mlt/engine.h, kernels/mlt/primary_sample.h)
 TARGET = Slot("target", "MLT_TARGET_PARAMS")
-MLT_BOOTSTRAP = Kernel(name="mlt_bootstrap", items=(
+PRIMARY_SAMPLE_BOOTSTRAP = Kernel(name="primary_sample_bootstrap", items=(
     TARGET, scalar("key"), scalar("index_base"), scalar("n"), outbuf("out_I"),
     outbuf("out_tag", "uint", doc="MLT_TARGET_TAG of each sample")))
-MLT_INIT_CHAINS = Kernel(name="mlt_init_chains", items=(
+PRIMARY_SAMPLE_INIT = Kernel(name="primary_sample_init", items=(
     TARGET, scalar("key"), scalar("n_chains"), scalar("n_dims"), scalar("aos"),
     inbuf("boot_index", "uint"), outbuf("u_cur"), outbuf("chain_I"), outbuf("chain_L"), outbuf("chain_film"),
     outbuf("chain_tag", "uint")))
-MLT_RUN = Kernel(name="mlt_run", items=(
+PRIMARY_SAMPLE_RUN = Kernel(name="primary_sample_run", items=(
     TARGET, scalar("key"), scalar("n_chains"), scalar("chain_offset"), scalar("n_dims"), scalar("aos"),
     outbuf("u_cur"), outbuf("chain_I"), outbuf("chain_L"), outbuf("chain_film"), inbuf("chain_tag", "uint"),
     inbuf("chain_norm", doc="per chain (b, scale): mass = scale w L / (I / b + p_mis)"), inbuf("steps"),
     scalar("iter_base"), scalar("n_iter"), scalar("p_large", "float"),
     scalar("use_mis"), outbuf("rec"), outbuf("counters", "uint"), outbuf("large_I")))
-ENGINE_KERNELS = (MLT_BOOTSTRAP, MLT_INIT_CHAINS, MLT_RUN)
+ENGINE_KERNELS = (PRIMARY_SAMPLE_BOOTSTRAP, PRIMARY_SAMPLE_INIT, PRIMARY_SAMPLE_RUN)
 
 # targets of the engine
 PSSMLT_TARGET = Params("target", "MLT_PSSMLT_TARGET_PARAMS",
@@ -279,7 +279,7 @@ MMLT_TARGET = Params("target", "MLT_MMLT_TARGET_PARAMS",
                             scalar("short_edge", "float", doc="mlt: d0 of the chains' weight h of a path with a "
                                                               "short edge (bdpt.h path_short_edge_h; 0: h = 1)")),
                      doc="multiplexed MLT over BDPT (integrators/mmlt.cl)")
-# path-space MLT (mltcl/integrators/pmlt.py <-> kernels/integrators/pmlt.cl, the engine's
+# path-space MLT (mltcl/integrators/pmlt.py <-> kernels/integrators/path_space.cl, the engine's
 # path-space plug-in); its bootstrap is MMLT's (integrators/mmlt.h)
 _PMLT_STATE = (scalar("n_chains"), scalar("aos"),
                outbuf("verts", "uint", doc="PMLT_MAX_V path vertices (PathVertexStore) per chain"),
@@ -287,17 +287,17 @@ _PMLT_STATE = (scalar("n_chains"), scalar("aos"),
                outbuf("chain_log_I", doc="log luminance of f"), outbuf("chain_film", doc="2 per chain"))
 _PMLT_IMPORTANCE = inbuf("importance", doc="per pixel: the factor g of the chains' target g Y(f) "
                                           "(mltcl/integrators/importance.py)")
-PMLT_CHECK = Kernel(name="pmlt_check", items=(
+PATH_SPACE_CHECK = Kernel(name="path_space_check", items=(
     MMLT_TARGET, scalar("key"), scalar("index_base"), scalar("n"), _PMLT_IMPORTANCE,
     outbuf("out", doc="PMLT_CHECK_FLOATS per bootstrap sample (record PMLT_CHECK_*)")))
-PMLT_INIT = Kernel(name="pmlt_init", items=(MMLT_TARGET, scalar("key"), inbuf("boot_index", "uint"))
+PATH_SPACE_INIT = Kernel(name="path_space_init", items=(MMLT_TARGET, scalar("key"), inbuf("boot_index", "uint"))
                    + _PMLT_STATE + (_PMLT_IMPORTANCE,))
-PMLT_RUN = Kernel(name="pmlt_run", items=(
+PATH_SPACE_RUN = Kernel(name="path_space_run", items=(
     MMLT_TARGET, scalar("key"), scalar("chain_offset")) + _PMLT_STATE + (_PMLT_IMPORTANCE,) + (
     scalar("max_vertices", doc="longest path (vertices) a mutation may make"),
     inbuf("chain_norm", doc="per chain (b, scale): mass = b w f / I(f)"),
     scalar("iter_base"), scalar("n_iter"),
-    scalar("p_lens", "float"), scalar("p_caustic", "float", doc="the rest: bidirectional"),
+    inbuf("kind_p", doc="PMLT_NKIND: probability of each kind PMLT_KIND_* (kind 0, bidirectional, the rest)"),
     scalar("lens_r1", "float", doc="film perturbation radii (pixels)"), scalar("lens_r2", "float"),
     scalar("caustic_t1", "float", doc="caustic perturbation angles (radians)"), scalar("caustic_t2", "float"),
     outbuf("rec"), outbuf("counters", "uint", doc="MLT_NCOUNT per chain (kind x MLT_COUNT_*)"),
@@ -378,7 +378,7 @@ TEST_KERNELS = (BVH_TEST_INTERSECT, EMISSION_TEST_SAMPLE, PATH_VERTEX_TEST_ROUND
 
 KERNELS = ((PATH_TRACE_PIXELS, PATH_TRACE_RECORDS, BDPT_TRACE, BDPT_TRACE_STRATEGIES, BDPT_TRACE_LENGTHS,
             AOV_FIRST_HIT) + ENGINE_KERNELS + MMLT_KERNELS
-           + (PMLT_CHECK, PMLT_INIT, PMLT_RUN, TOY1D_QUADRATURE, TOY_QUADRATURE)
+           + (PATH_SPACE_CHECK, PATH_SPACE_INIT, PATH_SPACE_RUN, TOY1D_QUADRATURE, TOY_QUADRATURE)
            + (BVH_BUILD_LEVEL,) + TEST_KERNELS)
 GROUPS = (SCENE, PSSMLT_TARGET, MMLT_TARGET, TOY_TARGET)
 
@@ -398,7 +398,8 @@ PROGRAMS = (
             defines=(("MLT_BDPT_MAX_DEPTH", 4),)),
     Program("integrators/pssmlt.cl", ENGINE_KERNELS, PSSMLT_TARGET),
     Program("integrators/mmlt.cl", ENGINE_KERNELS + MMLT_KERNELS, MMLT_TARGET, (("MLT_BDPT_MAX_DEPTH", 4),)),
-    Program("integrators/pmlt.cl", (PMLT_CHECK, PMLT_INIT, PMLT_RUN), MMLT_TARGET, (("MLT_BDPT_MAX_DEPTH", 4),)),
+    Program("integrators/path_space.cl", (PATH_SPACE_CHECK, PATH_SPACE_INIT, PATH_SPACE_RUN), MMLT_TARGET,
+            (("MLT_BDPT_MAX_DEPTH", 4),)),
     Program("integrators/aov.cl", (AOV_FIRST_HIT,)),
     Program("integrators/toy.cl", ENGINE_KERNELS + (TOY1D_QUADRATURE,), TOY_TARGET, (("MLT_TOY_1D", 1),)),
     Program("integrators/toy.cl", ENGINE_KERNELS + (TOY_QUADRATURE,), TOY_TARGET, (("MLT_TOY_IMAGE", 1),)),

@@ -2,7 +2,7 @@
 chains of one device, their state in device buffers declared by the plug-in, the engine's
 counter table and per-chain normalisation, and the run launches.
 
-A plug-in's engine (mltcl/integrators/mlt_engine.py MltEngine: primary sample space;
+A plug-in's engine (mltcl/integrators/primary_sample.py PrimarySampleChains: primary sample space;
 mltcl/integrators/pmlt.py PathSpaceChains: path space) subclasses :class:`ChainEngine` and
 declares
 

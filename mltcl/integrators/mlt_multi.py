@@ -8,13 +8,13 @@ A chain's random numbers depend on its global index (the kernel's chain_offset) 
 records are chain-major, so the blocks' records concatenated in chain order are the
 one-device records, and the large-step sums are added over the chains in the same order:
 the image, b and the counters equal the one-device render's bit for bit, however the
-chains are split (tests/scale/test_devices.py). The state (MltEngine.state, stored
+chains are split (tests/scale/test_devices.py). The state (PrimarySampleChains.state, stored
 chain-major) is the concatenation of the blocks', so a checkpoint resumes on any number
 of devices.
 
 :class:`MultiEngine` wraps one device's engine (mltcl/integrators/chain_engine.py
-ChainEngine, either plug-in): it has the interface of mltcl/integrators/mlt_engine.py
-MltEngine that pssmlt, mmlt and run_chains use, and that of mltcl/integrators/pmlt.py
+ChainEngine, either plug-in): it has the interface of mltcl/integrators/primary_sample.py
+PrimarySampleChains that pssmlt, mmlt and run_chains use, and that of mltcl/integrators/pmlt.py
 PathSpaceChains that mlt uses (the bootstrap checks split over the devices as the
 primary-sample bootstrap is, the starts in blocks, a failed start replaced over all chains).
 """
@@ -28,7 +28,7 @@ from typing import Callable, List, Optional
 import numpy as np
 
 from mltcl.errors import ParameterError
-from mltcl.integrators.mlt_engine import EngineStats, MltEngine, kept_starts, start_indices
+from mltcl.integrators.primary_sample import EngineStats, PrimarySampleChains, kept_starts, start_indices
 from mltcl.integrators.path_space import PathSpaceViews
 
 #: bootstrap ranges per device at least (how its speed is measured)
@@ -46,7 +46,7 @@ def per_chain(eng) -> dict:
 
 class MultiEngine(PathSpaceViews):
     """Chains of one target over several devices; ``make(ctx, n_chains, chain_offset)``
-    builds one device's MltEngine (its program and target bound on that device)."""
+    builds one device's PrimarySampleChains (its program and target bound on that device)."""
 
     def __init__(self, contexts: list, make: Callable, n_chains: int, seed: int):
         if n_chains < len(contexts):
@@ -55,9 +55,9 @@ class MultiEngine(PathSpaceViews):
         self.n_chains, self.seed = int(n_chains), int(seed)
         self.pool = ThreadPoolExecutor(max_workers=len(contexts), thread_name_prefix="mltcl-mlt")
         # a one-chain engine per device runs its share of the bootstrap
-        self.probes: List[MltEngine] = [make(c, 1, 0) for c in contexts]
+        self.probes: List[PrimarySampleChains] = [make(c, 1, 0) for c in contexts]
         self.n_dims = getattr(self.probes[0], "n_dims", None)     # primary sample space
-        self.engines: List[MltEngine] = []
+        self.engines: List[PrimarySampleChains] = []
         self.bootstrap_result = None
         self.boot_share = np.ones(len(contexts))
         self.large_sum = 0.0
@@ -211,8 +211,8 @@ class MultiEngine(PathSpaceViews):
         return np.concatenate(recs)
 
     # the same bookkeeping as one engine's (they read bootstrap_result, stats, large_sum, chain_counters)
-    refined_b = MltEngine.refined_b
-    counters = MltEngine.counters
+    refined_b = PrimarySampleChains.refined_b
+    counters = PrimarySampleChains.counters
 
     # ------------------------------------------------------------------ state
     def state(self) -> dict:

@@ -1,5 +1,5 @@
 """Multiplexed MLT (Hachisuka, Kaplanyan and Dachsbacher 2014) over BDPT: primary-sample
-chains (the Metropolis engine, kernels/integrators/mlt_engine.h) whose target is one BDPT
+chains (the Metropolis engine, kernels/mlt/primary_sample.h) whose target is one BDPT
 strategy of a fixed path length, picked by a primary-sample coordinate
 (kernels/integrators/mmlt.cl).
 
@@ -41,7 +41,7 @@ from mltcl.integrators import registry
 from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
 from mltcl.integrators.bdpt import UNBOUNDED_CAP, length_means, world_sphere
 from mltcl.integrators.chain_engine import RNG_BOOTSTRAP, u32_key
-from mltcl.integrators.mlt_engine import (Bootstrap, MltEngine, chain_film_budget, kept_starts, pss_counts,
+from mltcl.integrators.primary_sample import (Bootstrap, PrimarySampleChains, chain_film_budget, kept_starts, pss_counts,
                                          run_chains, systematic_resample)
 from mltcl.integrators.pssmlt import chain_engine, chain_job, default_chains, pss_steps, summary as pssmlt_summary
 
@@ -292,8 +292,8 @@ class CandidatePool:
         return cls(bs.I, depths, bs.seconds, bs.key)
 
 
-class PoolChains(MltEngine):
-    """MltEngine whose chains start from pool candidates (kernels/integrators/mmlt.cl
+class PoolChains(PrimarySampleChains):
+    """PrimarySampleChains whose chains start from pool candidates (kernels/integrators/mmlt.cl
     mmlt_init_chains): indices are candidate indices (cap + 1) point + strategy."""
 
     def init_chains(self, indices: Optional[np.ndarray] = None) -> np.ndarray:

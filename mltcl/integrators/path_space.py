@@ -1,4 +1,4 @@
-"""The path-space plug-in of the Metropolis engine on the host (kernels/integrators/pmlt.cl):
+"""The path-space plug-in of the Metropolis engine on the host (kernels/integrators/path_space.cl):
 :class:`PathSpaceChains`, the chains' paths on one device, and what starts them; the
 integrator ``mlt`` drives it (mltcl/integrators/pmlt.py), mltcl/integrators/mlt_multi.py and
 mltcl/cluster_mlt.py run it on several devices and on a cluster."""
@@ -9,13 +9,15 @@ from typing import Optional
 import numpy as np
 import pyopencl as cl
 
-from mltcl.device.constants import PMLT_CHECK as CHECK
-from mltcl.device.kernel_args import PMLT_CHECK, PMLT_INIT, PMLT_RUN
+from mltcl.device.constants import PMLT_CHECK as CHECK, PMLT_KIND
+from mltcl.device.kernel_args import PATH_SPACE_CHECK, PATH_SPACE_INIT, PATH_SPACE_RUN
 from mltcl.device.layout import PATH_VERTEX
 from mltcl.errors import ParameterError
 from mltcl.integrators.chain_engine import NCOUNT, ChainEngine
 
 PATH_VERTEX_WORDS = PATH_VERTEX.size // 4     # MLT_PATH_VERTEX_WORDS
+#: the settings that give kinds 1, 2, ... of PMLT_KIND their probabilities (kind 0 the rest)
+KIND_P = tuple(f"p_{k}" for k in PMLT_KIND.names[1:])
 
 
 class PathSpaceViews:
@@ -50,12 +52,12 @@ class PathSpaceViews:
 
 class PathSpaceChains(PathSpaceViews, ChainEngine):
     """The chains' paths on one device (the engine's path-space plug-in,
-    kernels/integrators/pmlt.cl), and the launches that start and advance them. Its whole
+    kernels/integrators/path_space.cl), and the launches that start and advance them. Its whole
     state is :meth:`state_buffers` plus :data:`STATE_HOST` (:meth:`state`,
     :meth:`load_state`: checkpoints)."""
 
     STATE_HOST = ("iteration", "b", "epoch")
-    RUN = PMLT_RUN
+    RUN = PATH_SPACE_RUN
 
     def __init__(self, device, program, target, n_chains: int, cap: int, seed: int, film_size: tuple,
                  aos: Optional[bool] = None, chain_offset: int = 0):
@@ -72,12 +74,13 @@ class PathSpaceChains(PathSpaceViews, ChainEngine):
         self.key = self.key_chain
         self._b = 0.0
         self.epoch = 0               # restarts so far (Restarts)
-        self.kinds = dict(p_lens=0.0, p_caustic=0.0, lens_r1=0.1, lens_r2=10.0, caustic_t1=1e-4, caustic_t2=0.1)
+        self._kind_p = (None, None)             # kind_p as last uploaded, its buffer
+        self.kinds = dict(dict.fromkeys(KIND_P, 0.0), lens_r1=0.1, lens_r2=10.0, caustic_t1=1e-4, caustic_t2=0.1)
         self.width, self.height = (int(v) for v in film_size)
         self.n_pixels = self.width * self.height
         self.set_importance(None)
-        self._k_init = cl.Kernel(program, PMLT_INIT.name)
-        self._k_check = cl.Kernel(program, PMLT_CHECK.name)
+        self._k_init = cl.Kernel(program, PATH_SPACE_INIT.name)
+        self._k_check = cl.Kernel(program, PATH_SPACE_CHECK.name)
 
     def state_buffers(self):
         return {"verts": (np.uint32, PATH_VERTEX_WORDS * self.max_v), "chain_n": (np.uint32, 1),
@@ -89,7 +92,7 @@ class PathSpaceChains(PathSpaceViews, ChainEngine):
         return [self.n_chains, self.max_v, self.seed]
 
     def to_chain_major(self, name, a):
-        if name == "verts" and not self.aos:      # word-major slots (pmlt.cl PMLT_SLOT_*)
+        if name == "verts" and not self.aos:      # word-major slots (path_space.cl PMLT_SLOT_*)
             return a.reshape(PATH_VERTEX_WORDS, self.n_chains, self.max_v).transpose(1, 2, 0).reshape(-1).copy()
         return a
 
@@ -105,7 +108,12 @@ class PathSpaceChains(PathSpaceViews, ChainEngine):
     def run_args(self):
         a = self._state_args()
         del a["n_chains"]
-        return dict(a, max_vertices=self.max_v, len_weight=self.len_weight, importance=self.g_buf, **self.kinds)
+        p = {k: v for k, v in self.kinds.items() if k not in KIND_P}
+        kind_p = np.array([0.0] + [self.kinds[n] for n in KIND_P], np.float32)
+        if self._kind_p[0] is None or not np.array_equal(self._kind_p[0], kind_p):
+            self._kind_p = (kind_p, self.dev.buffer(kind_p))
+        return dict(a, max_vertices=self.max_v, len_weight=self.len_weight, importance=self.g_buf,
+                    kind_p=self._kind_p[1], **p)
 
     def set_importance(self, g: Optional[np.ndarray]) -> None:
         """The target's factor per pixel (mltcl/integrators/importance.py; None: 1)."""
@@ -115,21 +123,21 @@ class PathSpaceChains(PathSpaceViews, ChainEngine):
         self.g_buf = self.dev.buffer(self.g if self.g is not None else np.ones(self.n_pixels, np.float32))
 
     def check(self, key_boot: int, index_base: int, n: int, batch: int = 1 << 18) -> np.ndarray:
-        """(n, PMLT_CHECK.floats) per bootstrap sample (kernel pmlt_check, record PMLT_CHECK):
+        """(n, PMLT_CHECK.floats) per bootstrap sample (kernel path_space_check, record PMLT_CHECK):
         MMLT's I, the same recomputed from its path times g (0 for a path E S+ L), its
         strategy s, its vertex count, its film position and whether it is E S+ L."""
         out = np.empty((n, CHECK.floats), np.float32)
         buf = self.dev.empty(CHECK.nbytes * min(batch, max(n, 1)))
         for off in range(0, n, batch):
             m = min(batch, n - off)
-            self.dev.launch(self._k_check, m, *PMLT_CHECK.bind(
+            self.dev.launch(self._k_check, m, *PATH_SPACE_CHECK.bind(
                 target=self.target, key=key_boot, index_base=index_base + off, n=m, importance=self.g_buf, out=buf))
             cl.enqueue_copy(self.dev.queue, out[off:off + m], buf).wait()
         return out
 
     def start(self, key_boot: int, boot_index: np.ndarray) -> None:
-        """Chain c starts from bootstrap sample boot_index[c] (kernel pmlt_init)."""
-        self.dev.launch(self._k_init, self.n_chains, *PMLT_INIT.bind(
+        """Chain c starts from bootstrap sample boot_index[c] (kernel path_space_init)."""
+        self.dev.launch(self._k_init, self.n_chains, *PATH_SPACE_INIT.bind(
             target=self.target, key=key_boot, boot_index=self.dev.buffer(np.ascontiguousarray(boot_index, np.uint32)),
             importance=self.g_buf, **self._state_args()))
 

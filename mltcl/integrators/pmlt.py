@@ -1,6 +1,6 @@
 """Path-space Metropolis light transport (Veach and Guibas 1997; Veach's thesis, ch. 11):
 chains whose state is a light path's vertices, mutated by the bidirectional mutation, the
-lens perturbation and the caustic perturbation (kernels/integrators/pmlt.h, pmlt.cl).
+lens perturbation and the caustic perturbation (kernels/integrators/pmlt.h, path_space.cl).
 
 Pipeline:
 1. BDPT normalisation passes give b_k, the image of the paths of k segments integrated over
@@ -8,9 +8,9 @@ Pipeline:
    bootstrap's mean only for a length BDPT saw no light on: _b_per_length); b = sum of b_k.
 2. The bootstrap is MMLT's (kernels/integrators/mmlt.cl): sample i is one BDPT strategy of
    path length 2 + i mod (max_depth - 1); its start weight g Y(f) / p is recomputed from the
-   path its strategy drew (kernel pmlt_check), and the chains start from samples resampled
+   path its strategy drew (kernel path_space_check), and the chains start from samples resampled
    in proportion, each length's weights first scaled to its BDPT share b_k / b, stratified
-   over the film (stratified_starts), each from its path (pmlt_init), which removes
+   over the film (stratified_starts), each from its path (path_space_init), which removes
    start-up bias up to the bootstrap's resolution.
 3. Chains: each mutation proposes y from x with the real T(x -> y) and is accepted with
    a = min(1, f(y) T(y -> x) / (f(x) T(x -> y))); both states are recorded (expected-value
@@ -46,16 +46,16 @@ from mltcl.integrators.importance import importance
 from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
 from mltcl.integrators.bdpt import UNBOUNDED_CAP, length_means, world_sphere
 from mltcl.integrators.chain_engine import RNG_BOOTSTRAP, count_table, u32_key
-from mltcl.integrators.mlt_engine import chain_film_budget, run_chains, systematic_resample
+from mltcl.integrators.primary_sample import chain_film_budget, run_chains, systematic_resample
 from mltcl.integrators.mmlt import (NORM_SAMPLES, NORM_TIME_SHARE, NORM_TIME_SHARE_MAX,
                                     norm_max_samples)
-from mltcl.integrators.path_space import PathSpaceChains
+from mltcl.integrators.path_space import KIND_P, PathSpaceChains
 from mltcl.integrators.pssmlt import chain_job, default_chains
 
-ENTRY = "integrators/pmlt.cl"
+ENTRY = "integrators/path_space.cl"
 
 #: settings (declared in mltcl/integrators/registry.py MLT)
-MltSettings = registry.MLT.settings_class()
+PathSpaceSettings = registry.MLT.settings_class()
 
 #: chains on a CPU device (60 s, seeds 1, 2, relMSE with 4096 -> 8192 chains: glass-enclosed
 #: 0.018, 0.022-0.028 -> 0.015, 0.023; slit 0.044, 0.039 -> 0.045, 0.038; ajar 0.0071 -> 0.0062)
@@ -152,7 +152,7 @@ def check_paths(ctx, cap: int, n: int, seed: int = 0, short_edge: float = 0.0) -
     """(n, PMLT_CHECK.floats) per MMLT bootstrap sample of paths of 2 .. cap segments: MMLT's target I, the
     same recomputed from the sample's path by pmlt.h (f, densities, BDPT's MIS weight; times
     h with short_edge > 0, bdpt.h path_short_edge_h), its strategy s and its vertex count
-    (kernel pmlt_check, g = 1): the two must agree."""
+    (kernel path_space_check, g = 1): the two must agree."""
     prg = ctx.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap})
     target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=2, n_depths=cap - 1,
                               short_edge=short_edge)
@@ -221,7 +221,7 @@ def stratified_starts(weights: np.ndarray, film: np.ndarray, n: int, u: float,
 
 class PathBootstrap(NamedTuple):
     """Bootstrap samples base .. base + n: their start weights g Y(f) / p and film positions
-    (kernel pmlt_check) and the seconds they took."""
+    (kernel path_space_check) and the seconds they took."""
     base: int
     weights: np.ndarray
     film: np.ndarray
@@ -304,13 +304,13 @@ def path_chain_engine(job, make, n_chains: int, seed: int):
     return MultiEngine(job.contexts, make, n_chains, seed)
 
 
-def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -> RenderResult:
+def run_path_space_mlt(ctx, settings: PathSpaceSettings, progress: Optional[ProgressFn] = None) -> RenderResult:
     max_depth, rr_depth, seed = begin(registry.MLT, settings)
     cap = UNBOUNDED_CAP if max_depth == registry.UNBOUNDED_DEPTH else max_depth
-    p_lens, p_caustic = float(settings.p_lens), float(settings.p_caustic)
-    if p_lens + p_caustic > 1.0:
-        raise ParameterError(f"p_lens + p_caustic must be at most 1 (the rest is the bidirectional mutation), "
-                             f"got {p_lens} + {p_caustic}")
+    kind_p = {n: float(getattr(settings, n)) for n in KIND_P}
+    if sum(kind_p.values()) > 1.0:
+        raise ParameterError(f"{' + '.join(KIND_P)} must be at most 1 (the rest is the bidirectional mutation), "
+                             f"got {' + '.join(str(v) for v in kind_p.values())}")
     dev, ps = ctx.device, ctx.packed
     w, h = ps.width, ps.height
     n_chains = int(settings.chains) if settings.chains is not None else (default_chains(dev) if dev.is_gpu
@@ -331,7 +331,7 @@ def run_mlt(ctx, settings: MltSettings, progress: Optional[ProgressFn] = None) -
         result.stats = _stats(settings, seed, n_chains, 0, None, {}, {}, [], 0, _time.perf_counter() - t_start, cap,
                               short_edge)
         return result
-    kinds = dict(p_lens=p_lens, p_caustic=p_caustic, lens_r1=0.1, lens_r2=float(np.sqrt(0.05 * w * h / np.pi)),
+    kinds = dict(kind_p, lens_r1=0.1, lens_r2=float(np.sqrt(0.05 * w * h / np.pi)),
                  caustic_t1=float(settings.caustic_theta1), caustic_t2=float(settings.caustic_theta2))
     key_boot = u32_key(seed, RNG_BOOTSTRAP)
     if job.resume is None:
@@ -421,7 +421,7 @@ def _stats(settings, seed, n_chains, n_boot, chains, b_k, b_se, depths, failures
           "b": float(sum(b_k.values())), "b_se": float(b_se_total),
           "depths": [{"depth": k, "b": b_k[k], "b_se": b_se[k]} for k in depths],
           "start_failures": failures, "direct_spp": int(settings.direct_spp), "max_depth": settings.max_depth,
-          "max_depth_effective": cap, "p_lens": float(settings.p_lens), "p_caustic": float(settings.p_caustic),
+          "max_depth_effective": cap, **{n: float(getattr(settings, n)) for n in KIND_P},
           "target": settings.target, "short_edge_d0": short_edge}
     kinds = {}
     mutations = 0

@@ -2,7 +2,7 @@
 
 Bootstrap: N path-traced PSS samples, weights w_i = I(x_i), b = mean(w_i) (float64), chain
 starts by systematic resampling. Chains then run on the device (kernels/integrators/
-mlt_engine.h); the host splats their records and normalises by the mutations executed,
+mlt/primary_sample.h); the host splats their records and normalises by the mutations executed,
 so a time-budgeted or interrupted render is still an unbiased-in-the-limit image.
 """
 from __future__ import annotations
@@ -19,7 +19,7 @@ from mltcl.device.kernel_args import PSSMLT_TARGET
 from mltcl.errors import ParameterError
 from mltcl.integrators import registry
 from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
-from mltcl.integrators.mlt_engine import NCOUNT, MltEngine, chain_film_budget, pss_counts, run_chains
+from mltcl.integrators.primary_sample import NCOUNT, PrimarySampleChains, chain_film_budget, pss_counts, run_chains
 from mltcl.integrators.path import film_padding
 
 ENTRY = "integrators/pssmlt.cl"
@@ -118,15 +118,15 @@ def run_pssmlt(ctx, settings: PssmltSettings, progress: Optional[ProgressFn] = N
 
 
 def make_engine(c, n: int, offset: int = 0, *, max_depth: int, rr_depth: int, n_dims: int, steps, seed: int):
-    """The MltEngine of n chains from chain ``offset`` on RenderContext c."""
+    """The PrimarySampleChains of n chains from chain ``offset`` on RenderContext c."""
     # the kernel gets the real max_depth: coordinates past the layout are redrawn
     # independently at every proposal (pss_value), which keeps the proposal symmetric
-    return MltEngine(c.device, c.program(ENTRY), PSSMLT_TARGET.bind(
+    return PrimarySampleChains(c.device, c.program(ENTRY), PSSMLT_TARGET.bind(
         scene=c.scene_args, max_depth=max_depth, rr_depth=rr_depth), n_dims, steps, n, seed, chain_offset=offset)
 
 
 def chain_engine(job, make, n_chains: int, seed: int, n_dims: int, n_boot: int):
-    """One device: its MltEngine; several: a MultiEngine over them (mltcl/integrators/mlt_multi.py);
+    """One device: its PrimarySampleChains; several: a MultiEngine over them (mltcl/integrators/mlt_multi.py);
     a cluster: a ClusterEngine (mltcl/cluster_mlt.py). The chains' state is planned first
     (mltcl/memory.py)."""
     from mltcl import memory

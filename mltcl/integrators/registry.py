@@ -254,7 +254,7 @@ _MLT_SETTINGS = (
     _pos_float("film_step_px", 4.0, "largest film perturbation in pixels (smallest: 1/16 of it)",
                metavar="PX"),
 )
-#: the primary-sample chains' summed counters as reported (mltcl/integrators/mlt_engine.py pss_counts:
+#: the primary-sample chains' summed counters as reported (mltcl/integrators/primary_sample.py pss_counts:
 #: the engine's table, kinds PSS_KIND_* x MLT_COUNT_*)
 PSS_COUNT_NAMES = ("proposed_large", "accepted_large", "proposed_small", "accepted_small", "zero_proposals",
                    "nonfinite_proposals")
@@ -265,7 +265,7 @@ _MLT_STATS = (
     Stat("b_samples", "samples behind b"), Stat("bootstrap_seconds", "bootstrap wall time"),
     Stat("p_large", "large-step probability"), Stat("mis", "large-step MIS on"),
     Stat("pss_dims", "stored primary-sample dimensions per chain"),
-    *(Stat(n, f"summed chain counter {n} (mltcl/integrators/mlt_engine.py pss_counts)") for n in PSS_COUNT_NAMES),
+    *(Stat(n, f"summed chain counter {n} (mltcl/integrators/primary_sample.py pss_counts)") for n in PSS_COUNT_NAMES),
     Stat("acceptance_large", "acceptance rate of large steps"),
     Stat("acceptance_small", "acceptance rate of small steps"), Stat("acceptance", "overall acceptance"),
     Stat("zero_fraction", "fraction of zero proposals"), Stat("mutations", "mutations executed"),
@@ -316,7 +316,7 @@ MMLT = IntegratorSpec(
 MLT = IntegratorSpec(
     "mlt", "path-space MLT (Veach and Guibas 1997): chains over path vertices; bidirectional mutation, "
            "lens and caustic perturbations",
-    "mltcl.integrators.pmlt:run_mlt", COMMON + (
+    "mltcl.integrators.pmlt:run_path_space_mlt", COMMON + (
         _int("chains", None, "number of Markov chains (default: 8192 on a CPU, 65536 on a GPU)"),
         _int("bootstrap", None, "bootstrap samples (MMLT's BDPT strategies) the chain starts are resampled from "
                                 "(default max(64 x chains, 2^18), and with a time budget more while they take "

@@ -8,7 +8,7 @@ import pytest
 import mltcl
 from mltcl import toy
 from mltcl.errors import BootstrapError, ParameterError
-from mltcl.integrators import mlt_engine
+from mltcl.integrators import primary_sample
 from stats import block_mean, small_cbox, tile_t_vs_reference
 
 
@@ -60,7 +60,7 @@ def test_toy_bad_parameters(device):
 # ----------------------------------------------------------------------------- engine
 def test_systematic_resampling_is_proportional():
     w = np.array([0.0, 1.0, 3.0, 0.0, 4.0])
-    idx = mlt_engine.systematic_resample(w, 8000, 0.37)
+    idx = primary_sample.systematic_resample(w, 8000, 0.37)
     counts = np.bincount(idx, minlength=5)
     assert counts[0] == 0 and counts[3] == 0
     assert np.allclose(counts / 8000, w / w.sum(), atol=1 / 8000 + 1e-12)
@@ -77,7 +77,7 @@ def test_chain_start_replays_bootstrap_exactly(device):
     ctx = RenderContext(small_cbox(32), device)
     prg = ctx.program("integrators/pssmlt.cl")
     n_dims = pss_dims(8)
-    eng = mlt_engine.MltEngine(device, prg, _target(ctx), n_dims,
+    eng = primary_sample.PrimarySampleChains(device, prg, _target(ctx), n_dims,
                                pss_steps(PssmltSettings(), n_dims, 32, 32), 512, seed=11)
     boot = eng.bootstrap(1 << 14)
     idx = eng.init_chains()
@@ -87,7 +87,7 @@ def test_chain_start_replays_bootstrap_exactly(device):
     # and a chain replays: same seed and start -> identical states after some iterations
     eng.run(16, 0.3)
     u_a = eng.chain_u()
-    eng2 = mlt_engine.MltEngine(device, prg, _target(ctx), n_dims,
+    eng2 = primary_sample.PrimarySampleChains(device, prg, _target(ctx), n_dims,
                                 pss_steps(PssmltSettings(), n_dims, 32, 32), 512, seed=11)
     eng2.bootstrap(1 << 14)
     eng2.init_chains(idx)
@@ -96,7 +96,7 @@ def test_chain_start_replays_bootstrap_exactly(device):
     # the memory layout of the PSS vectors (chain-major on CPUs, dimension-major on GPUs)
     # changes nothing in the chains
     for aos in (False, True):
-        e = mlt_engine.MltEngine(device, prg, _target(ctx), n_dims,
+        e = primary_sample.PrimarySampleChains(device, prg, _target(ctx), n_dims,
                                  pss_steps(PssmltSettings(), n_dims, 32, 32), 512, seed=11, aos=aos)
         e.bootstrap_result = boot
         e.init_chains(idx)
@@ -104,7 +104,7 @@ def test_chain_start_replays_bootstrap_exactly(device):
         assert np.array_equal(e.chain_u(), u_a)
     # one chain alone, from (seed, chain index, its start): the same states as in the full run
     c = 37
-    solo = mlt_engine.MltEngine(device, prg, _target(ctx), n_dims,
+    solo = primary_sample.PrimarySampleChains(device, prg, _target(ctx), n_dims,
                                 pss_steps(PssmltSettings(), n_dims, 32, 32), 1, seed=11, chain_offset=c)
     solo.bootstrap_result = boot
     solo.init_chains(idx[c:c + 1])

@@ -1,21 +1,21 @@
 """Detailed balance of path-space MLT's mutations (kernels/integrators/pmlt.h), pair by pair.
 
 For pairs (x, y) that a chain of ``--integrator mlt`` really proposes (x: the chains'
-states from the bootstrap starts, as pmlt_init makes them, and the same chains 8 mutations
-later; y: the proposal pmlt_run would make at x with its random numbers), the test kernel
+states from the bootstrap starts, as path_space_init makes them, and the same chains 8 mutations
+later; y: the proposal path_space_run would make at x with its random numbers), the test kernel
 (kernels/tests/pmlt_balance_test.cl) computes the ABSOLUTE proposal densities T(x -> y) and
 T(y -> x) from the pair alone, as the mutation's design defines them (the kind's
 probability, whether the kind applies at the state and finds the same specular structure,
 the range limits, the Jacobians from film area / solid angle to the area product of the
 regenerated vertices, for the bidirectional mutation the deletion and addition
-probabilities and the sum over the splits), next to what pmlt_run computes (log I(x),
+probabilities and the sum over the splits), next to what path_space_run computes (log I(x),
 log I(y), the mutation's log_t = log T(y -> x) - log T(x -> y), forward and for the reverse
 move). Then, per pair, in float64 from the kernel's float32 pieces:
 
   * the kernel's log_t equals log T(y -> x) - log T(x -> y);
-  * reversibility: T(y -> x) > 0 wherever pmlt_run accepts with a(x -> y) > 0;
+  * reversibility: T(y -> x) > 0 wherever path_space_run accepts with a(x -> y) > 0;
   * detailed balance: log I(x) + log T(x -> y) + log a(x -> y) = log I(y) + log T(y -> x) +
-    log a(y -> x), a = min(1, exp(log_r)) from the kernel's own log_r, as pmlt_run takes it
+    log a(y -> x), a = min(1, exp(log_r)) from the kernel's own log_r, as path_space_run takes it
     (both sides -inf, i.e. a pair the kernel rejects and that cannot come back, balances).
 
 Tolerance 1e-3 in log: the pieces are float32 logs of magnitude up to ~30 summed over ~20
@@ -42,7 +42,7 @@ from mltcl.device.constants import PMLT_KIND
 from mltcl.device.kernel_args import MMLT_TARGET, PMLT_BALANCE_TEST
 from mltcl.integrators import registry
 from mltcl.integrators.bdpt import world_sphere
-from mltcl.integrators.mlt_engine import MltEngine, systematic_resample
+from mltcl.integrators.primary_sample import PrimarySampleChains, systematic_resample
 from mltcl.integrators.mmlt import layout
 from mltcl.integrators.path_space import PathSpaceChains as PathChains
 from mltcl.render import RenderContext
@@ -84,7 +84,7 @@ def _proposals(dev, scene_name):
     chains = PathChains(dev, prg, target, N_CHAINS, CAP, SEED, film_size=(RES, RES))   # importance all 1: I = Y(f)
     chains.kinds.update(KINDS)
     n_dims = layout(dev, prg)[0]
-    boot_eng = MltEngine(dev, prg, target, n_dims, np.full((n_dims, 2), (1e-3, 1e-2)), 1, SEED)
+    boot_eng = PrimarySampleChains(dev, prg, target, n_dims, np.full((n_dims, 2), (1e-3, 1e-2)), 1, SEED)
     boot = boot_eng.bootstrap(1 << 16)
     u = np.random.default_rng([SEED, 0x5EED]).random()
     chains.init(boot.key, systematic_resample(boot.I.astype(np.float64), N_CHAINS, u))
@@ -93,7 +93,7 @@ def _proposals(dev, scene_name):
     res = {k: [] for k in PMLT_KIND.names}
     for state_set in range(2):
         if state_set:
-            chains.run(8)            # pmlt_run with the default kinds: x a few mutations on
+            chains.run(8)            # path_space_run with the default kinds: x a few mutations on
         for kind in PMLT_KIND.names:
             dev.launch(knl, N_CHAINS * N_PROP, *PMLT_BALANCE_TEST.bind(
                 target=target, key=chains.key, n_chains=N_CHAINS, aos=int(chains.aos), verts=chains.verts,
@@ -143,7 +143,7 @@ def props(request, device):
 
 
 def _log_a(log_r):
-    """log of pmlt_run's a for a finite log I(x): 1 if log_r >= 0, 0 if NaN, else exp(log_r)."""
+    """log of path_space_run's a for a finite log I(x): 1 if log_r >= 0, 0 if NaN, else exp(log_r)."""
     la = np.minimum(log_r, 0.0)
     la[np.isnan(log_r)] = -np.inf
     return la

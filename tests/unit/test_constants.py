@@ -12,7 +12,7 @@ from mltcl.accel.bvh import MAX_DEPTH
 from mltcl.device import constants as C
 from mltcl.device.generate import generated_headers
 from mltcl.device.program import find_kernels_dir
-from mltcl.integrators import chain_engine, mlt_engine, pssmlt
+from mltcl.integrators import chain_engine, primary_sample, pssmlt
 
 
 def _define(path, name):
@@ -65,16 +65,16 @@ def test_constants_on_device(device, tmp_path):
 
 def test_host_modules_read_the_declaration():
     assert (pssmlt.PSS_VERTEX_BASE, pssmlt.PSS_VERTEX_DIMS) == (5, 7)
-    assert mlt_engine.NCOUNT == C.MLT_COUNTERS["ncount"] == C.MLT_COUNTERS["cstride"] * C.MLT_COUNTERS["max_kinds"]
+    assert primary_sample.NCOUNT == C.MLT_COUNTERS["ncount"] == C.MLT_COUNTERS["cstride"] * C.MLT_COUNTERS["max_kinds"]
     assert C.MLT_COUNTERS["cstride"] == len(C.MLT_COUNT)
     assert max(len(C.PSS_KIND), len(C.PMLT_KIND)) <= C.MLT_COUNTERS["max_kinds"]
     # counter MLT_CSTRIDE * kind + MLT_COUNT_* reads back as the table's [kind, count]
-    flat = np.zeros(mlt_engine.NCOUNT, np.int64)
+    flat = np.zeros(primary_sample.NCOUNT, np.int64)
     flat[C.MLT_COUNTERS["cstride"] * C.PSS_KIND["large"] + C.MLT_COUNT["accepted"]] = 7
     flat[C.MLT_COUNTERS["cstride"] * C.PSS_KIND["small"] + C.MLT_COUNT["nonfinite"]] = 2
-    assert mlt_engine.count_table(flat)[C.PSS_KIND["large"], C.MLT_COUNT["accepted"]] == 7
-    d = mlt_engine.pss_counts(flat)
-    assert d["accepted_large"] == 7 and d["nonfinite_proposals"] == 2 and set(d) == set(mlt_engine.COUNT_NAMES)
+    assert primary_sample.count_table(flat)[C.PSS_KIND["large"], C.MLT_COUNT["accepted"]] == 7
+    d = primary_sample.pss_counts(flat)
+    assert d["accepted_large"] == 7 and d["nonfinite_proposals"] == 2 and set(d) == set(primary_sample.COUNT_NAMES)
     # the RNG purposes are the ASCII tags they are documented as
     assert chain_engine.RNG_BOOTSTRAP == 0x424F4F54 and C.RNG_PURPOSE["path"] == 0x50415448
 

@@ -2,7 +2,7 @@
  * (mlt/engine.h), chains over path vertices. The bootstrap is MMLT's (integrators/mmlt.h:
  * bootstrap sample i a BDPT strategy of path length depth_lo + i mod n_depths, its weight
  * n_strat w C), and a chain starts from the path of the strategy its bootstrap sample drew
- * (pmlt_init).
+ * (path_space_init).
  *
  * Chain state (per chain c): PMLT_MAX_V path vertices (integrators/path_vertex.h, slot
  * c * PMLT_MAX_V + i, vertex-major on CPUs (aos = 1), word-major on GPUs), the vertex count,
@@ -147,10 +147,10 @@ MLT_INLINE float pmlt_boot_sample(const SceneData* sc, float4 world, float short
 /* Bootstrap samples index_base .. + n from their paths, a PMLT_CHECK record each: MMLT's
  * target luminance(n_strat w C), the same from this file's f, densities and MIS weight times
  * g at the path's pixel (the start weight g Y / p: chains start from samples resampled in
- * proportion, pmlt_init; with importance all 1 the check against BDPT; 0 for an E S+ L
+ * proportion, path_space_init; with importance all 1 the check against BDPT; 0 for an E S+ L
  * path), the strategy's s, the vertex count (0: no path), the film position and whether
  * the path is E S+ L (bdpt.h path_specular_only). */
-__kernel MLT_KERNEL_HINT void pmlt_check(MLT_KARGS_pmlt_check)
+__kernel MLT_KERNEL_HINT void path_space_check(MLT_KARGS_path_space_check)
 {
     uint gid = get_global_id(0);
     if (gid >= n) return;
@@ -173,7 +173,7 @@ __kernel MLT_KERNEL_HINT void pmlt_check(MLT_KARGS_pmlt_check)
 }
 
 /* Chain c starts from bootstrap sample boot_index[c]. */
-__kernel MLT_KERNEL_HINT void pmlt_init(MLT_KARGS_pmlt_init)
+__kernel MLT_KERNEL_HINT void path_space_init(MLT_KARGS_path_space_init)
 {
     uint c = get_global_id(0);
     if (c >= n_chains) return;
@@ -201,7 +201,7 @@ __kernel MLT_KERNEL_HINT void pmlt_init(MLT_KARGS_pmlt_init)
 /* ---------------------------------------------------------------- the plug-in
  * A chain's state: its path (n vertices, the time), the vertices' camera- and light-side
  * densities and g at its pixel; a proposal's also what its ratio needs (pmlt_propose).
- * Kinds PMLT_KIND_* with probabilities (the rest, p_lens, p_caustic); the target I = g Y(f)
+ * Kinds PMLT_KIND_* with probabilities kind_p (kind 0, bidirectional, the rest); the target I = g Y(f)
  * is held as log I (pmlt_log_target), eval's colour is f / I: mass = b w f / I. A chain
  * without a path (n < 3) records nothing. */
 typedef struct {
@@ -246,16 +246,16 @@ MLT_INLINE void path_state_commit(PathState* x, const PathState* y)
     x->n = y->n; x->time = y->time; x->g = y->g;
 }
 
-#define MLT_PLUGIN_RUN pmlt_run
-#define MLT_PLUGIN_RUN_KARGS MLT_KARGS_pmlt_run
+#define MLT_PLUGIN_RUN path_space_run
+#define MLT_PLUGIN_RUN_KARGS MLT_KARGS_path_space_run
 #define MLT_PLUGIN_SETUP MLT_TARGET_SETUP \
     int max_v = min((int)max_vertices, (int)PMLT_MAX_V); \
     float len_w[PMLT_MAX_V + 1];      /* recorded weight per vertex count (b_k / b in equilibrium) */ \
     __global float* my_len_w = len_weight + (size_t)(PMLT_MAX_V + 1) * c; \
     for (int q = 0; q <= PMLT_MAX_V; ++q) len_w[q] = my_len_w[q];
-#define MLT_PLUGIN_KINDS 3u
+#define MLT_PLUGIN_KINDS PMLT_NKIND
 #define MLT_PLUGIN_KIND_P(p) \
-    ((p)[PMLT_KIND_BIDIR] = 0.0f, (p)[PMLT_KIND_LENS] = p_lens, (p)[PMLT_KIND_CAUSTIC] = p_caustic)
+    { (p)[PMLT_KIND_BIDIR] = 0.0f; for (uint k = 1u; k < PMLT_NKIND; ++k) (p)[k] = kind_p[k]; }
 #define MLT_PLUGIN_DIM_KIND PMLT_DIM_KIND
 #define MLT_PLUGIN_LOG_TARGET 1
 #define MLT_STATE PathState

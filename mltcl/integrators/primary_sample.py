@@ -16,7 +16,7 @@ import numpy as np
 import pyopencl as cl
 
 from mltcl.device.constants import MLT_COUNT, NULL, PSS_KIND, SPLAT
-from mltcl.device.kernel_args import MLT_BOOTSTRAP, MLT_INIT_CHAINS, MLT_RUN, Bound
+from mltcl.device.kernel_args import PRIMARY_SAMPLE_BOOTSTRAP, PRIMARY_SAMPLE_INIT, PRIMARY_SAMPLE_RUN, Bound
 from mltcl.errors import BootstrapError, ParameterError
 from mltcl.integrators.chain_engine import NCOUNT, ChainEngine, EngineStats as _Stats, count_table
 from mltcl.integrators.registry import PSS_COUNT_NAMES
@@ -108,7 +108,7 @@ def start_indices(bs: Bootstrap, n_chains: int, seed: int, indices=None) -> np.n
     return np.ascontiguousarray(indices, np.uint32)
 
 
-class MltEngine(ChainEngine):
+class PrimarySampleChains(ChainEngine):
     """Chains of one target in primary sample space on one device (the engine's
     primary-sample plug-in, kernels/mlt/primary_sample.h).
 
@@ -124,12 +124,12 @@ class MltEngine(ChainEngine):
 
     #: host values carried from launch to launch (besides the bootstrap)
     STATE_HOST = ("large_sum", "large_sum_chain", "tags", "iteration", "boot_index")
-    RUN = MLT_RUN
+    RUN = PRIMARY_SAMPLE_RUN
 
     def __init__(self, device, program, target: Bound, n_dims: int, steps: np.ndarray,
                  n_chains: int, seed: int, chain_offset: int = 0, aos: bool | None = None):
         if not isinstance(target, Bound):
-            raise ParameterError("MltEngine: target must be a bound target group (e.g. PSSMLT_TARGET.bind(...))")
+            raise ParameterError("PrimarySampleChains: target must be a bound target group (e.g. PSSMLT_TARGET.bind(...))")
         if int(n_dims) * int(n_chains) >= 1 << 32:
             raise ParameterError(f"{n_chains} chains x {n_dims} PSS dimensions exceed 32-bit indexing; use fewer chains")
         super().__init__(device, program, target, n_chains, seed, chain_offset, aos)
@@ -146,8 +146,8 @@ class MltEngine(ChainEngine):
         self.large_sum_chain = np.zeros(nc, np.float64)   # the same per chain
         self.tags = np.zeros(nc, np.uint32)               # each chain's MLT_TARGET_TAG
         self.stats = EngineStats()
-        self._k_boot = cl.Kernel(program, MLT_BOOTSTRAP.name)
-        self._k_init = cl.Kernel(program, MLT_INIT_CHAINS.name)
+        self._k_boot = cl.Kernel(program, PRIMARY_SAMPLE_BOOTSTRAP.name)
+        self._k_init = cl.Kernel(program, PRIMARY_SAMPLE_INIT.name)
         self.bootstrap_result: Optional[Bootstrap] = None
         self.boot_index: Optional[np.ndarray] = None
         self._run_opts = (0.0, 0)
@@ -193,7 +193,7 @@ class MltEngine(ChainEngine):
         function of its index: ranges can run on any device, in any order)."""
         if getattr(self, "_boot_cap", 0) < m:
             self._boot_buf, self._boot_tag_buf, self._boot_cap = self.dev.empty(4 * m), self.dev.empty(4 * m), m
-        self.dev.launch(self._k_boot, m, *MLT_BOOTSTRAP.bind(target=self.target, key=self.key_boot, index_base=base,
+        self.dev.launch(self._k_boot, m, *PRIMARY_SAMPLE_BOOTSTRAP.bind(target=self.target, key=self.key_boot, index_base=base,
                                                              n=m, out_I=self._boot_buf, out_tag=self._boot_tag_buf))
         cl.enqueue_copy(self.dev.queue, out_tag, self._boot_tag_buf)
         cl.enqueue_copy(self.dev.queue, out_I, self._boot_buf).wait()
@@ -214,7 +214,7 @@ class MltEngine(ChainEngine):
         """Start chains from bootstrap samples (systematic resampling ∝ w_i unless given)."""
         indices = start_indices(self.bootstrap_result, self.n_chains, self.seed, indices)
         self.boot_index = indices
-        self.dev.launch(self._k_init, self.n_chains, *MLT_INIT_CHAINS.bind(
+        self.dev.launch(self._k_init, self.n_chains, *PRIMARY_SAMPLE_INIT.bind(
             target=self.target, key=self.key_boot, n_chains=self.n_chains, n_dims=self.n_dims,
             aos=int(self.aos), boot_index=self.dev.buffer(indices), u_cur=self.u_buf, chain_I=self.I_buf,
             chain_L=self.L_buf, chain_film=self.film_buf, chain_tag=self.tag_buf))
@@ -291,7 +291,7 @@ class MltEngine(ChainEngine):
 
 
 def restore_host_state(eng, st) -> None:
-    """The host side of :meth:`MltEngine.state` back into eng (an MltEngine or anything that
+    """The host side of :meth:`PrimarySampleChains.state` back into eng (an PrimarySampleChains or anything that
     keeps the same state, mltcl/cluster_mlt.py ClusterEngine): b's large-step sums, the
     iteration, the chain starts, the bootstrap and the counters."""
     eng.large_sum = float(st["host_large_sum"])
@@ -320,7 +320,7 @@ def chain_film_budget(ctx, settings, progress, t_start: float):
     return film, budget
 
 
-def run_chains(eng: MltEngine, film, budget, p_large: float, use_mis: bool, n_iter: int = 4,
+def run_chains(eng: PrimarySampleChains, film, budget, p_large: float, use_mis: bool, n_iter: int = 4,
                after_launch=None, round_end=None) -> None:
     """Launch eng's chains until ``budget`` (mltcl.integrators.base.Budget, in mutations) is
     spent, adding each launch's splats to ``film``. The first launch runs n_iter iterations
