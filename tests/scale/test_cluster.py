@@ -128,7 +128,7 @@ def test_killed_worker_mid_round_still_gives_the_complete_path_space_image(clien
     one = mltcl.render(sc, return_result=True, **MLT_PATH_KW)
     flag = str(tmp_path / "killed")
     register = getattr(client, "register_plugin", None) or client.register_worker_plugin
-    register(_kill_once("-round3-", flag), name="mltcl-kill-once")
+    register(_kill_once("-round", flag), name="mltcl-kill-once")     # the first round
     try:
         res = mltcl.render(sc, client=client, return_result=True, **MLT_PATH_KW)
     finally:
