@@ -27,9 +27,9 @@
 #define MLT_MANIFOLD_H
 
 /* MLT_MANIFOLD_MAX (chain vertices at most): common/constants.h */
-#define MF_MAX_ITER 24
+#define MF_MAX_ITER 16
 #define MF_TOL 2e-5f          /* max |c_i| at convergence (|c_i| ~ eta sin(angle)) */
-#define MF_BETA_MIN 1e-4f
+#define MF_BETA_MIN 1e-2f
 #define MF_SAME_TOL 1e-3f     /* vertices within this fraction of their edge: the same chain */
 
 typedef struct {
@@ -37,7 +37,7 @@ typedef struct {
     float3 u, v;          /* geometric tangent frame (position coordinates) */
     float3 dn_u, dn_v;    /* d ns along u and v */
     float2 uv;
-    uint material;
+    uint material, prim;
     float eta_a, eta_b;   /* IOR on the side toward x_{i-1}, toward x_{i+1} */
 } MfVertex;
 
@@ -75,7 +75,7 @@ MLT_INLINE float4 mf_block(const Frame* f, float3 du, float3 dv)
 MLT_INLINE MfVertex mf_vertex(const SceneData* sc, const Surface* s, float time)
 {
     MfVertex mv;
-    mv.p = s->p; mv.ng = s->ng; mv.ns = s->ns; mv.uv = s->uv; mv.material = s->material;
+    mv.p = s->p; mv.ng = s->ng; mv.ns = s->ns; mv.uv = s->uv; mv.material = s->material; mv.prim = s->prim;
     Frame fg = frame_from_normal(s->ng);
     mv.u = fg.s; mv.v = fg.t;
     mv.dn_u = (float3)(0.0f); mv.dn_v = (float3)(0.0f);
@@ -174,9 +174,11 @@ MLT_INLINE int mf_solve(int k, const float4* A, const float4* B, const float4* C
 }
 
 /* The surface hit by a ray from `from` (normal ng_from) toward target, if it is an interface
- * of `material` entered from the side `side` (sign of the ray's -d . ns); 0 otherwise. */
+ * of `material` entered from the side `side` (sign of the ray's -d . ns); 0 otherwise. A
+ * sphere's vertex stays on its sphere: the ray meets that sphere alone (what may lie between
+ * is checked once, on the solution: mf_clear); a mesh's vertex may move to any triangle. */
 MLT_INLINE int mf_trace_to(const SceneData* sc, float3 from, float3 ng_from, float3 target, float time,
-                           uint material, float side, Surface* s)
+                           uint material, uint prim, float side, Surface* s)
 {
     Ray r;
     r.o = ray_offset(from, ng_from, target - from);
@@ -184,7 +186,13 @@ MLT_INLINE int mf_trace_to(const SceneData* sc, float3 from, float3 ng_from, flo
     float len = mlt_length(d);
     if (!(len > 0.0f)) return 0;
     r.d = d / len; r.tmin = 0.0f; r.tmax = MLT_INF; r.time = time;
-    Hit h = bvh_intersect(sc, &r, 0);
+    Hit h;
+    if (prim >= sc->n_tris) {
+        __global const Sphere* sp = &sc->spheres[prim - sc->n_tris];
+        h.t = sphere_intersect(r.o, r.d, sphere_center(sp, time), sp->radius, 0.0f, MLT_INF);
+        h.prim = h.t > 0.0f ? prim : NULL_INDEX;
+        h.b1 = 0.0f; h.b2 = 0.0f;
+    } else h = bvh_intersect(sc, &r, 0);
     if (h.prim == NULL_INDEX) return 0;
     *s = surface_at(sc, &r, &h);
     return s->material == material && -mlt_dot(r.d, s->ns) * side > 0.0f;
@@ -192,8 +200,10 @@ MLT_INLINE int mf_trace_to(const SceneData* sc, float3 from, float3 ng_from, flo
 
 /* The seed chain: the interfaces of smooth dielectrics the segment x0 -> y crosses (x0 has
  * geometric normal ng0), at most k_max of them; k = 0 if the segment is clear, -1 if it
- * meets anything else or more interfaces. */
-MLT_INLINE int mf_seed(const SceneData* sc, float3 x0, float3 ng0, float3 y, float time, int k_max, MfChain* ch)
+ * meets anything else or more interfaces. r0, h0 (or 0): the segment's first ray, already
+ * traced to its closest hit (next-event estimation's shadow ray). */
+MLT_INLINE int mf_seed(const SceneData* sc, float3 x0, float3 ng0, float3 y, float time, int k_max,
+                       const Ray* r0, const Hit* h0, MfChain* ch)
 {
     ch->k = 0;
     float3 d = y - x0;
@@ -203,9 +213,14 @@ MLT_INLINE int mf_seed(const SceneData* sc, float3 x0, float3 ng0, float3 y, flo
     float3 o = x0, ng = ng0;
     for (;;) {
         Ray r;
-        r.d = d; r.o = ray_offset(o, ng, d); r.tmin = 0.0f; r.time = time;
-        r.tmax = shadow_tmax(o, d, mlt_length(y - o));
-        Hit h = bvh_intersect(sc, &r, 0);
+        Hit h;
+        if (r0 && ch->k == 0) {
+            r = *r0; h = *h0; d = r.d;
+        } else {
+            r.d = d; r.o = ray_offset(o, ng, d); r.tmin = 0.0f; r.time = time;
+            r.tmax = shadow_tmax(o, d, mlt_length(y - o));
+            h = bvh_intersect(sc, &r, 0);
+        }
         if (h.prim == NULL_INDEX) return ch->k;
         Surface s = surface_at(sc, &r, &h);
         __global const Material* m = &sc->materials[s.material];
@@ -245,7 +260,7 @@ MLT_INLINE int mf_newton(const SceneData* sc, MfChain* ch, float3 x0, float3 ng0
                 const MfVertex* v = &ch->v[i];
                 float3 target = v->p + beta * (d[i].x * v->u + d[i].y * v->v);
                 Surface s;
-                proj = mf_trace_to(sc, from, ng_from, target, time, v->material, mf_side(v), &s);
+                proj = mf_trace_to(sc, from, ng_from, target, time, v->material, v->prim, mf_side(v), &s);
                 if (proj) {
                     MfVertex mv = mf_vertex(sc, &s, time);
                     mv.eta_a = v->eta_a; mv.eta_b = v->eta_b;
@@ -283,29 +298,39 @@ MLT_INLINE int mf_newton(const SceneData* sc, MfChain* ch, float3 x0, float3 ng0
     return mlt_isfinite(*J) && *J > 0.0f;
 }
 
+/* Whether the segment a (normal na) -> b meets nothing short of b (its length times shorten,
+ * less the ray offsets). */
+MLT_INLINE int mf_clear(const SceneData* sc, float3 a, float3 na, float3 b, float shorten, float time)
+{
+    float3 d = b - a;
+    float dist = mlt_length(d);
+    d /= dist;
+    Ray r;
+    r.d = d; r.o = ray_offset(a, na, d); r.tmin = 0.0f; r.time = time;
+    r.tmax = shadow_tmax(a, d, dist) * shorten;
+    return bvh_intersect(sc, &r, 1).prim == NULL_INDEX;
+}
+
 /* Seed and solve: the refraction chain (1 .. k_max interfaces) from x0 to y, checked as a
- * light path: every vertex refracts (its neighbours on opposite sides), the last edge is
- * clear. 1 with ch, *J on success. */
+ * light path: every vertex refracts (its neighbours on opposite sides), the edges are
+ * clear. 1 with ch, *J on success. r0, h0: as mf_seed. */
 MLT_INLINE int mf_connect(const SceneData* sc, float3 x0, float3 ng0, float3 y, float3 ny, float time, int k_max,
-                          MfChain* ch, float* J)
+                          const Ray* r0, const Hit* h0, MfChain* ch, float* J)
 {
     if (k_max < 1) return 0;
-    if (mf_seed(sc, x0, ng0, y, time, k_max, ch) < 1) return 0;
+    if (mf_seed(sc, x0, ng0, y, time, k_max, r0, h0, ch) < 1) return 0;
     Frame fy = frame_from_normal(ny);
     if (!mf_newton(sc, ch, x0, ng0, y, fy.s, fy.t, time, J)) return 0;
     for (int i = 0; i < ch->k; ++i) {
         float3 a = i > 0 ? ch->v[i - 1].p : x0, b = i + 1 < ch->k ? ch->v[i + 1].p : y;
         if (mlt_dot(a - ch->v[i].p, ch->v[i].ns) * mlt_dot(b - ch->v[i].p, ch->v[i].ns) >= 0.0f) return 0;
     }
+    for (int i = 0; i < ch->k; ++i)    /* the edges into sphere vertices (mf_trace_to) */
+        if (ch->v[i].prim >= sc->n_tris
+            && !mf_clear(sc, i > 0 ? ch->v[i - 1].p : x0, i > 0 ? ch->v[i - 1].ng : ng0, ch->v[i].p, 1.0f, time))
+            return 0;
     const MfVertex* last = &ch->v[ch->k - 1];
-    float3 d = y - last->p;
-    float dist = mlt_length(d);
-    d /= dist;
-    Ray r;
-    r.d = d; r.o = ray_offset(last->p, last->ng, d); r.tmin = 0.0f; r.time = time;
-    r.tmax = shadow_tmax(last->p, d, dist) * 0.999f;
-    Hit h = bvh_intersect(sc, &r, 1);
-    return h.prim == NULL_INDEX;
+    return mf_clear(sc, last->p, last->ng, y, 0.999f, time);
 }
 
 /* The chain's radiance throughput toward x0 (each refraction's f, discrete lobes: weight x
@@ -341,6 +366,100 @@ MLT_INLINE float mf_light_pdf_area(const SceneData* sc, uint li, float3 x, float
         if (sphere_light_outside(s, mlt_dot(dc, dc)) && mlt_dot(y - sphere_center(s, time), d) <= 0.0f) return 0.0f;
     }
     return area_pdf_w(sc, li, x, y, n_y, time) * mlt_fabs(mlt_dot(n_y, d)) * mlt_rsqrt(d2) / d2;
+}
+
+/* ---------------------------------------------------------------- manifold next-event estimation
+ * (integrators/path.h, -D MLT_PATH_MANIFOLD_NEE). From a non-delta vertex x0 whose light
+ * sample y is hidden behind smooth dielectrics only, the refraction chain to y is solved
+ * (mf_connect, the seed being the segment x0 -> y); the estimate is f(x0) T(chain) Le(y) J /
+ * p_L(y), p_L the light-sampling density of y per area. Emitter hits of BSDF sampling reach
+ * the same paths (x0, then refractions only, then the light): both are weighted by the
+ * balance heuristic between p_L and p_B = p_bsdf(x0) P(lobes) J, the density of BSDF
+ * sampling per area of y. The solve from (x0, y) is deterministic, so a BSDF-sampled path
+ * counts as the manifold strategy's only where solving from its own x0 and y gives it back
+ * (mnee_bsdf_weight); elsewhere its weight is 1. The weights of every path sum to 1. */
+
+/* What a path tracer keeps about the walk since its last non-delta vertex. */
+typedef struct {
+    float3 x0, ng0;       /* the last non-delta vertex */
+    float pdf_w;          /* BSDF density of the direction sampled there */
+    float sel;            /* product of the delta lobes' probabilities since */
+    int k;                /* refractions since (-1: none yet, or not a chain of refractions) */
+    uint depth0;          /* x0's depth */
+    float3 v[MLT_MANIFOLD_MAX];
+} MneeTrack;
+
+MLT_INLINE void mnee_track_init(MneeTrack* t) { t->k = -1; t->x0 = (float3)(0.0f); t->ng0 = t->x0; t->pdf_w = 0.0f; t->sel = 0.0f; t->depth0 = 0u; }
+
+/* After BSDF sampling bs at s (wi local, depth): start a chain or extend it. */
+MLT_INLINE void mnee_track(MneeTrack* t, __global const Material* m, const Surface* s, float3 wi,
+                           const BsdfSample* bs, uint depth)
+{
+    if (!bs->delta) {
+        t->x0 = s->p; t->ng0 = s->ng; t->pdf_w = bs->pdf_w; t->sel = 1.0f; t->k = 0; t->depth0 = depth;
+    } else if (t->k >= 0) {
+        int refract = (wi.z > 0.0f) != (bs->wo.z > 0.0f);
+        if (m->type == MLT_BSDF_DIELECTRIC && refract && t->k < (int)MLT_MANIFOLD_MAX) {
+            t->v[t->k++] = s->p;
+            t->sel *= bs->pdf_w;
+        } else t->k = -1;
+    }
+}
+
+/* Whether a chain to the light sample can exist, from the shadow ray traced to it (if
+ * traced): the segment is blocked, and by a dielectric (a segment that meets anything else
+ * has no seed: mf_seed would fail, so skipping it changes nothing). */
+MLT_INLINE int mnee_may_connect(const SceneData* sc, int traced, uint prim)
+{
+    if (!traced) return 1;
+    if (prim == NULL_INDEX) return 0;
+    uint mat = prim < sc->n_tris ? sc->tri_info[prim].material : sc->spheres[prim - sc->n_tris].material;
+    return sc->materials[mat].type == MLT_BSDF_DIELECTRIC;
+}
+
+/* Interfaces a chain from a vertex at depth may have within max_depth segments (0: none). */
+MLT_INLINE int mnee_k_max(uint depth, uint max_depth)
+{
+    if (depth + 3u > max_depth || depth + 3u < depth) return 0;
+    return (int)min(max_depth - depth - 2u, (uint)MLT_MANIFOLD_MAX);
+}
+
+/* The manifold strategy's weighted estimate from s (material m, wi local) with the light
+ * sample ls (beta not applied). */
+MLT_INLINE float3 mnee_estimate(const SceneData* sc, const Surface* s, __global const Material* m, float3 wi,
+                                const LightSample* ls, int k_max, const Ray* r0, const Hit* h0, float time)
+{
+    if (ls->light == NULL_INDEX || ls->delta || !(ls->dist < MLT_INF) || k_max < 1) return (float3)(0.0f);
+    MfChain ch;
+    float J;
+    if (!mf_connect(sc, s->p, s->ng, ls->p, ls->n, time, k_max, r0, h0, &ch, &J)) return (float3)(0.0f);
+    float pdf_b;
+    float3 w01 = mlt_normalize(ch.v[0].p - s->p);
+    float3 f = bsdf_eval(sc, m, s->uv, wi, frame_to_local(&s->frame, w01), &pdf_b);
+    float3 Le = area_emitted(sc, ls->light, ls->n, mlt_normalize(ch.v[ch.k - 1].p - ls->p));
+    float p_l = mf_light_pdf_area(sc, ls->light, s->p, ls->p, ls->n, time);
+    if (!(max3(f) > 0.0f) || !(max3(Le) > 0.0f) || !(p_l > 0.0f)) return (float3)(0.0f);
+    float sel;
+    float3 T = mf_throughput(sc, &ch, s->p, ls->p, &sel);
+    return f * T * Le * (J / (p_l + pdf_b * sel * J));
+}
+
+/* The balance weight of a BSDF-sampled emitter hit e (light e->light) after the walk t. */
+MLT_INLINE float mnee_bsdf_weight(const SceneData* sc, const MneeTrack* t, const Surface* e, uint max_depth, float time)
+{
+    if (t->k < 1) return 1.0f;
+    MfChain ch;
+    float J;
+    if (!mf_connect(sc, t->x0, t->ng0, e->p, e->ng, time, mnee_k_max(t->depth0, max_depth), 0, 0, &ch, &J)
+        || ch.k != t->k)
+        return 1.0f;
+    for (int i = 0; i < ch.k; ++i) {
+        float3 a = i > 0 ? t->v[i - 1] : t->x0;
+        if (mlt_length(ch.v[i].p - t->v[i]) > MF_SAME_TOL * mlt_length(t->v[i] - a)) return 1.0f;
+    }
+    float p_l = mf_light_pdf_area(sc, e->light, t->x0, e->p, e->ng, time);
+    float p_b = t->pdf_w * t->sel * J;
+    return p_b / (p_b + p_l);
 }
 
 #endif

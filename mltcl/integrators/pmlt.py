@@ -4,7 +4,7 @@ lens perturbation and the caustic perturbation (kernels/integrators/pmlt.h, path
 
 Pipeline:
 1. BDPT normalisation passes give b_k, the image of the paths of k segments integrated over
-   the film, for k = 2 .. max_depth (mltcl/integrators/bdpt.py length_means; the
+   the film, for k = 2 .. max_depth (mltcl/integrators/normalisation.py length_means; the
    bootstrap's mean only for a length BDPT saw no light on: _b_per_length); b = sum of b_k.
 2. The bootstrap is MMLT's (kernels/integrators/mmlt.cl): sample i is one BDPT strategy of
    path length 2 + i mod (max_depth - 1); its start weight g Y(f) / p is recomputed from the
@@ -31,28 +31,31 @@ Pipeline:
 """
 from __future__ import annotations
 
+import functools
 import time as _time
-from functools import partial
 from typing import NamedTuple, Optional
 
 import numpy as np
 
 from mltcl.checkpoint import ChainCheckpoints
+from mltcl.cluster_mlt import ClusterEngine
 from mltcl.device.constants import MLT_COUNT, PMLT_CHECK as CHECK, PMLT_KIND
-from mltcl.device.kernel_args import MMLT_TARGET
+from mltcl.device.kernel_args import MLT_SIDE_PIXELS, MLT_SIDE_RECORDS, MMLT_TARGET
 from mltcl.errors import BootstrapError, ParameterError
 from mltcl.integrators import registry
 from mltcl.integrators.importance import importance
+from mltcl.integrators.mlt_multi import MultiEngine
 from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
-from mltcl.integrators.bdpt import UNBOUNDED_CAP, length_means, world_sphere
 from mltcl.integrators.chain_engine import RNG_BOOTSTRAP, count_table, u32_key
-from mltcl.integrators.primary_sample import chain_film_budget, run_chains, systematic_resample
-from mltcl.integrators.mmlt import (NORM_SAMPLES, NORM_TIME_SHARE, NORM_TIME_SHARE_MAX,
-                                    norm_max_samples)
+from mltcl.integrators.chain_setup import chain_job, default_chains
+from mltcl.integrators.normalisation import (NORM_SAMPLES, NORM_TIME_SHARE, NORM_TIME_SHARE_MAX, length_means,
+                                            norm_max_samples)
+from mltcl.integrators.passes import UNBOUNDED_CAP, PixelPass, side_image as pass_image, world_sphere
 from mltcl.integrators.path_space import KIND_P, PathSpaceChains
-from mltcl.integrators.pssmlt import chain_job, default_chains
+from mltcl.integrators.primary_sample import chain_film_budget, run_chains, systematic_resample
 
 ENTRY = "integrators/path_space.cl"
+SIDE_ENTRY = "integrators/mlt_side.cl"      # the side pass: the path tracer with its hook
 
 #: settings (declared in mltcl/integrators/registry.py MLT)
 PathSpaceSettings = registry.MLT.settings_class()
@@ -165,13 +168,12 @@ def side_image(ctx, job, spp: int, seed: int, cap: int, rr_depth: int, short_edg
     emitter directly or through specular bounces alone (E L, E S+ L; bdpt.h
     path_specular_only), and the share 1 - h of the paths whose first edge between non-delta
     vertices is followed by a delta vertex and shorter than short_edge (bdpt.h
-    path_short_edge_h). Path traced apart (path.h MLT_PATH_MLT_SIDE), on the render's
+    path_short_edge_h). Path traced apart (kernels/integrators/mlt_side.cl), on the render's
     devices or cluster (without its checkpoint: the result goes into the mlt checkpoint)."""
-    from mltcl.integrators import units
-    from mltcl.integrators.path import PathSettings, run_path
-    with units.side_pass(ctx, job):
-        return run_path(ctx, PathSettings(spp=spp, seed=seed, max_depth=cap, rr_depth=rr_depth),
-                        mlt_side=short_edge).image
+    side = functools.partial(PixelPass, entry=SIDE_ENTRY, kernels=(MLT_SIDE_PIXELS, MLT_SIDE_RECORDS),
+                             args={"short_edge": float(short_edge)})
+    return pass_image(ctx, job, side, registry.PATH.settings_class()(spp=spp, seed=seed, max_depth=cap,
+                                                                      rr_depth=rr_depth))
 
 
 def morton2(x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -296,11 +298,9 @@ def path_chain_engine(job, make, n_chains: int, seed: int):
     """One device: its PathSpaceChains; several: a MultiEngine over them; a cluster: a
     ClusterEngine (as pssmlt.py chain_engine)."""
     if job.client is not None:
-        from mltcl.cluster_mlt import ClusterEngine
         return ClusterEngine(job, make, n_chains, seed)
     if len(job.contexts) == 1:
         return make(job.contexts[0], n_chains)
-    from mltcl.integrators.mlt_multi import MultiEngine
     return MultiEngine(job.contexts, make, n_chains, seed)
 
 
@@ -339,7 +339,7 @@ def run_path_space_mlt(ctx, settings: PathSpaceSettings, progress: Optional[Prog
     else:
         g = np.asarray(ChainCheckpoints.extra_of(job.resume).get("importance", np.zeros(0)))
         g = g if g.size else None
-    make = partial(make_path_chains, cap=cap, seed=seed, depths=depths, short_edge=short_edge, kinds=kinds,
+    make = functools.partial(make_path_chains, cap=cap, seed=seed, depths=depths, short_edge=short_edge, kinds=kinds,
                    importance=g)
     chains = path_chain_engine(job, make, n_chains, seed)
     if job.resume is None:

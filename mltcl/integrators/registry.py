@@ -206,9 +206,14 @@ def _settings_class(spec: IntegratorSpec) -> type:
     return _CLASSES[spec.name]
 
 
+# the path tracer's manifold next-event estimation (path, and pssmlt's path tracer)
+MANIFOLD_NEE = Setting("manifold_nee", bool, False, "manifold next-event estimation: connect to light samples hidden "
+                       "behind smooth dielectrics through the refraction chain (Newton's method on the specular "
+                       "manifold, MIS with BSDF sampling)")
+
 PATH = IntegratorSpec(
     "path", "unidirectional path tracer with next-event estimation and MIS (the reference)",
-    "mltcl.integrators.path:run_path", COMMON,
+    "mltcl.integrators.path:run_path", COMMON + (MANIFOLD_NEE,),
     stats=(Stat("samples_per_s", "camera samples per second"),
            Stat("nonfinite_samples", "NaN/Inf samples discarded")))
 
@@ -275,6 +280,7 @@ _MLT_STATS = (
 PSSMLT = IntegratorSpec(
     "pssmlt", "primary-sample-space MLT (Kelemen et al. 2002) over the path tracer",
     "mltcl.integrators.pssmlt:run_pssmlt", COMMON + _MLT_SETTINGS + (
+        MANIFOLD_NEE,
         Setting("reference", str, None, "a reference image (EXR) of the same size: the time series in the "
                 "statistics (history) then also records the relMSE after every launch", xml=False,
                 metavar="REF", must="an image file name"),
@@ -285,7 +291,7 @@ PSSMLT = IntegratorSpec(
                            "given a reference); mltcl/diagnostics.py plots it"),
            Stat("bootstrap_history", "b and its standard error as the bootstrap grows: records of "
                                      "(samples, b, b_se) over doubling prefixes of the bootstrap")),
-    summary="mltcl.integrators.pssmlt:summary")
+    summary="mltcl.integrators.chain_setup:pss_summary")
 
 _MMLT_DEFAULTS = {"p_large": 0.1, "step_s1": 1.0 / 2048.0, "step_s2": 1.0 / 256.0}
 MMLT = IntegratorSpec(
@@ -407,9 +413,10 @@ def resolve(spec: IntegratorSpec, given: Mapping[str, Any], scene_options: Mappi
 
 def checked(spec: IntegratorSpec, settings):
     """``settings`` with every field checked against its declaration (for run functions
-    called directly, without :func:`resolve`)."""
+    called directly, without :func:`resolve`). A field the settings lack is not checked
+    (another integrator's settings run through path's pass: its own, not path's)."""
     for s in spec.settings:
-        v = getattr(settings, s.name)
+        v = getattr(settings, s.name, None)
         if v is not None:
             s.check(v)
     return settings
