@@ -289,8 +289,9 @@ def _summary(scene_path: str, integrator: str, result, progress: Progress, out: 
         line += f"\n  {st['nonfinite_samples']} non-finite samples discarded"
     share = st.get("device_share") or []
     if len(share) > 1:
-        total = sum(d.get("units", 0) for d in share) or 1
-        line += "".join(f"\n  {d['device']}: {d.get('units', 0)} units ({100 * d.get('units', 0) / total:.0f}%)"
+        key = "units" if "units" in share[0] else "chains"     # Metropolis chains over devices
+        total = sum(d.get(key, 0) for d in share) or 1
+        line += "".join(f"\n  {d['device']}: {d.get(key, 0)} {key} ({100 * d.get(key, 0) / total:.0f}%)"
                         + (f", failed: {d['error']}" if d.get("error") else "") for d in share)
     spec = registry.INTEGRATORS.get(integrator)
     extra = spec.summary_lines(st) if spec is not None else ""

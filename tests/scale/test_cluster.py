@@ -119,8 +119,9 @@ def test_local_cluster_renders_the_one_process_path_space_image(client):
     for k in MLT_PATH_SAME:
         assert res.stats[k] == one.stats[k], k
     assert res.stats["restarts"] >= 2
+    # (a worker killed by the test before may still be restarting: one or both ran tasks)
     share = res.stats["device_share"]
-    assert len(share) == 2 and all(d["units"] > d["bootstrap_ranges"] > 0 for d in share), share
+    assert 1 <= len(share) <= 2 and all(d["units"] > d["bootstrap_ranges"] > 0 for d in share), share
 
 
 def test_killed_worker_mid_round_still_gives_the_complete_path_space_image(client, tmp_path):
