@@ -4,20 +4,22 @@ run (NORM_*)."""
 from __future__ import annotations
 
 import time as _time
-from typing import NamedTuple, Optional
+from typing import Any, NamedTuple, Optional, Tuple
 
 import numpy as np
 import pyopencl as cl
 
 from mltcl.device.constants import SPLAT
-from mltcl.device.kernel_args import BDPT_TRACE_LENGTHS
+from mltcl.device.kernel_args import BDPT_TRACE_LENGTHS, Kernel
 from mltcl.integrators import units
+from mltcl.film import Film
 from mltcl.integrators.passes import BDPT_ENTRY, world_sphere
+from mltcl.signals import critical
 
 # b (mmlt: b_k per path length) comes from BDPT passes over the film: at least NORM_SAMPLES
-# samples, and with a time budget at least NORM_TIME_SHARE of it; then on while the relative standard error of b is
-# above NORM_REL_SE, up to NORM_TIME_SHARE_MAX of the budget (the image mean is b: its 1%
-# accuracy needs it; ajar at 60 s, 8% of the time: b's error over 8 seeds had an SD of 0.8%)
+# samples, and with a time budget at least NORM_TIME_SHARE of it; then on while the relative
+# standard error of b is above NORM_REL_SE, up to NORM_TIME_SHARE_MAX of the budget (the
+# image mean is b: its 1% accuracy needs it; ajar at 60 s, 8% of the time: b's error over 8 seeds had an SD of 0.8%)
 NORM_SAMPLES = 1 << 17
 # with an spp budget, past NORM_SAMPLES the passes go on while b's relative SE is above
 # NORM_REL_SE, up to one sample per NORM_MUTATIONS_PER_SAMPLE mutations of the budget (slit
@@ -28,12 +30,58 @@ NORM_TIME_SHARE_MAX = 0.25
 NORM_REL_SE = 0.003
 
 
+class PassImage:
+    """The BDPT image of a Metropolis render's normalisation passes (length_means: every
+    pass of one render, both of mmlt's halves): what a stop before the chains start keeps
+    (mltcl/render.py). ``spp`` counts the passes' samples per pixel."""
+
+    phase = "normalisation"
+
+    def __init__(self, ctx):
+        self.film = Film(ctx.packed.width, ctx.packed.height, ctx.rfilter, radius=ctx.rfilter_radius,
+                         stddev=ctx.rfilter_stddev)
+        self.spp = 0
+
+    def add(self, cam: np.ndarray, splats: np.ndarray, spp: int) -> None:
+        with critical():                 # a stop signal waits until film and spp agree
+            self.film.add_samples(*SPLAT.film_rgb(SPLAT.kept(cam)))
+            kept = SPLAT.kept(splats)
+            if len(kept):
+                self.film.add_splats(*SPLAT.film_rgb(kept))
+            self.spp += int(spp)
+
+    def image(self) -> np.ndarray:
+        return (self.film.develop() + self.film.develop_splat(1.0 / max(self.spp, 1))).astype(np.float32)
+
+
+#: called with the PassImage after each normalisation pass is merged (tests stop renders here)
+PASS_HOOK = None
+
+
+def pass_image_of(ctx) -> Optional[PassImage]:
+    """The render's PassImage (on its Job, made on first use); None without a Job."""
+    job = getattr(ctx, "job", None)
+    if job is None:
+        return None
+    if job.pass_image is None:
+        job.pass_image = PassImage(ctx)
+    return job.pass_image
+
+
 def norm_max_samples(settings, n_pixels: int) -> int:
     """With an spp budget, the most BDPT samples behind b (one per NORM_MUTATIONS_PER_SAMPLE
     mutations, at least NORM_SAMPLES); 0 with a time budget (a share of the time instead)."""
     if settings.spp is None:
         return 0
     return max(NORM_SAMPLES, int(settings.spp) * n_pixels // NORM_MUTATIONS_PER_SAMPLE)
+
+
+class LengthKernel(NamedTuple):
+    """The kernel length_means runs: ``sig`` (BDPT_TRACE_LENGTHS's parameters, then those of
+    ``args``) of ``entry``, built with -D MLT_BDPT_MAX_DEPTH."""
+    entry: str = BDPT_ENTRY
+    sig: Kernel = BDPT_TRACE_LENGTHS
+    args: Tuple[Tuple[str, Any], ...] = ()
 
 
 class LengthMeans(NamedTuple):
@@ -50,7 +98,7 @@ class LengthMeans(NamedTuple):
 
 def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_seconds: float = 0.0,
                  max_seconds: float = 0.0, rel_se: float = 0.0, other_var: float = 0.0, max_samples: int = 0,
-                 importance: Optional[np.ndarray] = None, skip_specular: bool = False, short_edge: float = 0.0):
+                 importance: Optional[np.ndarray] = None, kernel: Optional["LengthKernel"] = None):
     """BDPT's estimate, from at least n_samples samples (whole passes over the film) and at
     least min_seconds of rendering, of the image of each path length k = 1 .. cap integrated
     over the film (mean luminance per pixel): a LengthMeans. Past those minimums, passes go
@@ -61,12 +109,16 @@ def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_se
     It normalises mmlt and mlt: every strategy of a sample adds to its length, so the
     estimate is far less noisy than one from single strategies. With ``importance`` (a
     factor g per pixel, row-major), each contribution counts g at its pixel: the integral of
-    the target g Y(f) (mltcl/integrators/importance.py). With ``skip_specular``, without the
-    paths E S+ L (mlt's chains leave them out); with ``short_edge`` > 0, each path times the
-    chains' share h of it (bdpt.h path_short_edge_h, d0 = short_edge)."""
+    the target g Y(f) (mltcl/integrators/importance.py). ``kernel``: a hooked program's
+    kernel in place of bdpt.cl's bdpt_trace_lengths (kernels/integrators/bdpt_sample.h's
+    length hook: mlt's chains' share, mltcl/integrators/pmlt.py chain_lengths). The samples'
+    image (out_cam, out_splat: BDPT's, without importance or the hook's weight) goes into the
+    render's PassImage."""
     dev, npix = ctx.device, ctx.packed.width * ctx.packed.height
-    prg = ctx.program(BDPT_ENTRY, {"MLT_BDPT_MAX_DEPTH": cap})
-    knl = cl.Kernel(prg, BDPT_TRACE_LENGTHS.name)
+    acc = pass_image_of(ctx)
+    kernel = kernel or LengthKernel()
+    prg = ctx.program(kernel.entry, {"MLT_BDPT_MAX_DEPTH": cap})
+    knl = cl.Kernel(prg, kernel.sig.name)
     spp = max(1, -(-int(n_samples) // npix))
     per_spp = npix * (SPLAT.nbytes * (1 + cap) + 4 * cap)
     chunk = max(1, min(spp, units.MAX_RECORD_BYTES // per_spp))
@@ -96,13 +148,20 @@ def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_se
         return mean > 0 and np.sqrt(var) > rel_se * mean
     while more():
         m = min(chunk, spp - done) if done < spp else 1
-        dev.launch(knl, npix, *BDPT_TRACE_LENGTHS.bind(scene=ctx.scene_args, world=world, seed=seed, sample_base=done,
-                                                       spp=m, pixel_base=0, pixel_count=npix, max_depth=cap,
-                                                       rr_depth=rr_depth, n_nonfinite=bad, use_importance=int(use_g),
-                                                       importance=g_buf, skip_specular=int(skip_specular),
-                                                       short_edge=float(short_edge), **bufs))
+        dev.launch(knl, npix, *kernel.sig.bind(scene=ctx.scene_args, world=world, seed=seed, sample_base=done, spp=m,
+                                               pixel_base=0, pixel_count=npix, max_depth=cap, rr_depth=rr_depth,
+                                               n_nonfinite=bad, use_importance=int(use_g), importance=g_buf,
+                                               **dict(kernel.args), **bufs))
         out = np.empty(cap * npix * m, np.float32)
         cl.enqueue_copy(dev.queue, out, bufs["out_len"]).wait()
+        if acc is not None:
+            cam = np.empty(SPLAT.floats * npix * m, np.float32)
+            splats = np.empty(SPLAT.floats * npix * m * cap, np.float32)
+            cl.enqueue_copy(dev.queue, cam, bufs["out_cam"])
+            cl.enqueue_copy(dev.queue, splats, bufs["out_splat"]).wait()
+            acc.add(cam, splats, m)
+            if PASS_HOOK is not None:
+                PASS_HOOK(acc)
         x = out.reshape(-1, cap).astype(np.float64)
         total += x.sum(0)
         total_sq += (x * x).sum(0)

@@ -40,7 +40,7 @@ import numpy as np
 from mltcl.checkpoint import ChainCheckpoints
 from mltcl.cluster_mlt import ClusterEngine
 from mltcl.device.constants import MLT_COUNT, PMLT_CHECK as CHECK, PMLT_KIND
-from mltcl.device.kernel_args import MLT_SIDE_PIXELS, MLT_SIDE_RECORDS, MMLT_TARGET
+from mltcl.device.kernel_args import MLT_CHAIN_LENGTHS, MLT_SIDE_PIXELS, MLT_SIDE_RECORDS, PMLT_TARGET
 from mltcl.errors import BootstrapError, ParameterError
 from mltcl.integrators import registry
 from mltcl.integrators.importance import importance
@@ -48,8 +48,8 @@ from mltcl.integrators.mlt_multi import MultiEngine
 from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
 from mltcl.integrators.chain_engine import RNG_BOOTSTRAP, count_table, u32_key
 from mltcl.integrators.chain_setup import chain_job, default_chains
-from mltcl.integrators.normalisation import (NORM_SAMPLES, NORM_TIME_SHARE, NORM_TIME_SHARE_MAX, length_means,
-                                            norm_max_samples)
+from mltcl.integrators.normalisation import (NORM_SAMPLES, NORM_TIME_SHARE, NORM_TIME_SHARE_MAX, LengthKernel,
+                                            length_means, norm_max_samples)
 from mltcl.integrators.passes import UNBOUNDED_CAP, PixelPass, side_image as pass_image, world_sphere
 from mltcl.integrators.path_space import KIND_P, PathSpaceChains
 from mltcl.integrators.primary_sample import chain_film_budget, run_chains, systematic_resample
@@ -157,10 +157,17 @@ def check_paths(ctx, cap: int, n: int, seed: int = 0, short_edge: float = 0.0) -
     h with short_edge > 0, bdpt.h path_short_edge_h), its strategy s and its vertex count
     (kernel path_space_check, g = 1): the two must agree."""
     prg = ctx.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap})
-    target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=2, n_depths=cap - 1,
+    target = PMLT_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=2, n_depths=cap - 1,
                               short_edge=short_edge)
     chains = PathSpaceChains(ctx.device, prg, target, 1, cap, seed, film_size=(ctx.packed.width, ctx.packed.height))
     return chains.check(u32_key(seed, RNG_BOOTSTRAP), 0, n)
+
+
+def chain_lengths(short_edge: float) -> LengthKernel:
+    """length_means' kernel for b: the chains' share of each path length, without the paths
+    E S+ L (the side pass's), each path times h when short_edge > 0 (bdpt.h
+    path_short_edge_h; kernels/integrators/mlt_side.cl mlt_chain_lengths)."""
+    return LengthKernel(SIDE_ENTRY, MLT_CHAIN_LENGTHS, (("short_edge", float(short_edge)),))
 
 
 def side_image(ctx, job, spp: int, seed: int, cap: int, rr_depth: int, short_edge: float) -> np.ndarray:
@@ -285,7 +292,7 @@ def make_path_chains(c, n: int, offset: int = 0, *, cap: int, seed: int, depths:
                      kinds: dict, importance: Optional[np.ndarray]) -> PathSpaceChains:
     """The PathSpaceChains of n chains from chain ``offset`` on RenderContext c (a worker's
     too: mltcl/cluster_mlt.py)."""
-    target = MMLT_TARGET.bind(scene=c.scene_args, world=world_sphere(c.scene), depth_lo=depths[0],
+    target = PMLT_TARGET.bind(scene=c.scene_args, world=world_sphere(c.scene), depth_lo=depths[0],
                               n_depths=len(depths), short_edge=short_edge)
     chains = PathSpaceChains(c.device, c.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap}), target, n, cap, seed,
                              film_size=(c.packed.width, c.packed.height), chain_offset=offset)
@@ -323,11 +330,10 @@ def run_path_space_mlt(ctx, settings: PathSpaceSettings, progress: Optional[Prog
     depths = list(range(2, cap + 1))
     world = world_sphere(ctx.scene)
     short_edge = float(settings.short_edge) * float(world[3])
-    direct = (side_image(ctx, job, int(settings.direct_spp), seed, cap, rr_depth, short_edge)
-              if job.resume is None else None)
+    direct = None
     result = RenderResult(image=None)
     if not depths:                    # max_depth 1: the camera sees the emitters, nothing else
-        result.image = direct
+        result.image = side_image(ctx, job, int(settings.direct_spp), seed, cap, rr_depth, short_edge)
         result.stats = _stats(settings, seed, n_chains, 0, None, {}, {}, [], 0, _time.perf_counter() - t_start, cap,
                               short_edge)
         return result
@@ -347,7 +353,9 @@ def run_path_space_mlt(ctx, settings: PathSpaceSettings, progress: Optional[Prog
         bd = length_means(ctx, cap, NORM_SAMPLES, seed, rr_depth, min_seconds=NORM_TIME_SHARE * budget_s,
                           max_seconds=NORM_TIME_SHARE_MAX * budget_s, rel_se=MLT_NORM_REL_SE,
                           max_samples=norm_max_samples(settings, w * h), importance=g,
-                          skip_specular=True, short_edge=short_edge)
+                          kernel=chain_lengths(short_edge))
+        # after the normalisation passes, whose BDPT image a stop from here on keeps (mltcl/render.py)
+        direct = side_image(ctx, job, int(settings.direct_spp), seed, cap, rr_depth, short_edge)
     film, budget = chain_film_budget(ctx, settings, progress, t_start)
     failures = 0
     if job.resume is None:

@@ -29,7 +29,8 @@ perturbation and of the lens perturbation's multi-chain turns against ~ 1/theta 
 Parameters as run_mlt sets them (mltcl/integrators/pmlt.py): lens_r1 = 0.1,
 lens_r2 = sqrt(0.05 W H / pi), caustic angles and kind probabilities from the registry's
 defaults. Scenes: cbox-spheres (glass and mirror spheres: E D S+ D caustics, E S+ D lens
-paths) and glass-ball (E S D S L: the lens perturbation's multi-chain branch). Seeds fixed.
+paths), glass-ball (E S D S L: the lens perturbation's multi-chain branch) and materials
+(rough transmission, a thin sheet's and a mask's delta pass-through). Seeds fixed.
 """
 import os
 
@@ -39,7 +40,7 @@ import pytest
 
 import mltcl
 from mltcl.device.constants import PMLT_KIND
-from mltcl.device.kernel_args import MMLT_TARGET, PMLT_BALANCE_TEST
+from mltcl.device.kernel_args import MMLT_TARGET, PMLT_BALANCE_TEST, PMLT_TARGET
 from mltcl.integrators import registry
 from mltcl.integrators.passes import world_sphere
 from mltcl.integrators.primary_sample import PrimarySampleChains as MltEngine, systematic_resample
@@ -79,12 +80,12 @@ def _proposals(dev, scene_name):
     sc.camera.width = sc.camera.height = RES
     ctx = RenderContext(sc, dev)
     prg = ctx.program("tests/pmlt_balance_test.cl", {"MLT_BDPT_MAX_DEPTH": CAP})
-    target = MMLT_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=2, n_depths=CAP - 1,
-                              short_edge=0.0)
+    mmlt_target = dict(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=2, n_depths=CAP - 1)
+    target = PMLT_TARGET.bind(**mmlt_target, short_edge=0.0)
     chains = PathChains(dev, prg, target, N_CHAINS, CAP, SEED, film_size=(RES, RES))   # importance all 1: I = Y(f)
     chains.kinds.update(KINDS)
     n_dims = layout(dev, prg)[0]
-    boot_eng = MltEngine(dev, prg, target, n_dims, np.full((n_dims, 2), (1e-3, 1e-2)), 1, SEED)
+    boot_eng = MltEngine(dev, prg, MMLT_TARGET.bind(**mmlt_target), n_dims, np.full((n_dims, 2), (1e-3, 1e-2)), 1, SEED)
     boot = boot_eng.bootstrap(1 << 16)
     u = np.random.default_rng([SEED, 0x5EED]).random()
     chains.init(boot.key, systematic_resample(boot.I.astype(np.float64), N_CHAINS, u))
@@ -119,9 +120,12 @@ class _Float64(dict):
 # connection needs two diffuse vertices, and every light-side vertex a refraction out of the
 # glass, whose density pmlt_delta_eval maps by eta^2); lens 55000, 58000, 42500; multi-chain turns
 # 2300, 5700, 12600; caustic 4900, 3900, none (the camera sees everything through the window).
+# materials (rough glass, rough plastic, anisotropic metal, a thin pane, a masked panel: rough
+# transmission and pass-through): bidir 21400, lens 53500, turns 3160, caustic 7350.
 MIN_PAIRS = {"cbox-spheres": dict(bidir=10000, lens=20000, turn=500, caustic=1500),
              "glass-ball": dict(bidir=10000, lens=20000, turn=2000, caustic=1500),
-             "glass-enclosed": dict(bidir=1000, lens=20000, turn=5000, caustic=0)}
+             "glass-enclosed": dict(bidir=1000, lens=20000, turn=5000, caustic=0),
+             "materials": dict(bidir=8000, lens=20000, turn=1000, caustic=3000)}
 
 
 def _needs_caustics(name):
