@@ -59,7 +59,9 @@ MI_RELMSE = {
 RELMSE_FACTOR = 1.5
 # constant: mltcl's relMSE is consistently ~1.45-1.55x Mitsuba's (at 128 and 256 spp, with
 # the image mean unbiased to 0.03%); a variance difference not yet explained, so 2x here
-RELMSE_FACTOR_SCENE = {"constant": 2.0}
+RELMSE_FACTOR_SCENE = {"constant": 2.0,
+                       # the published-scenes issue's bound for its new shapes and emitters
+                       "spot_shapes": 1.3, "directional": 1.3}
 MAX_BIAS = 0.02
 MIN_BIAS_TOL = 0.005
 TILE_TOL = 0.03
