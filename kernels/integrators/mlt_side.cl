@@ -1,4 +1,4 @@
-/* mlt's passes beside its chains (integrators/pmlt.cl), the path tracer's and BDPT's with
+/* mlt's passes beside its chains (integrators/path_space.cl), the path tracer's and BDPT's with
  * their hooks.
  * Without -D MLT_BDPT_MAX_DEPTH, the side pass: the part of path space the chains leave out,
  * path traced apart. The path tracer (integrators/path.h) with its per-vertex weight hook:

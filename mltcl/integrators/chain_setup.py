@@ -10,7 +10,7 @@ from mltcl.cluster_mlt import ClusterEngine
 from mltcl.device.constants import PSS_CAMERA
 from mltcl.errors import ParameterError
 from mltcl.integrators import units
-from mltcl.integrators.mlt_engine import NCOUNT
+from mltcl.integrators.chain_engine import NCOUNT
 from mltcl.integrators.mlt_multi import MultiEngine
 from mltcl.integrators.passes import film_padding
 
@@ -32,7 +32,7 @@ def pss_steps(settings, n_dims: int, width: int, height: int, film_x: int = PSS_
 
 
 def chain_engine(job, make, n_chains: int, seed: int, n_dims: int, n_boot: int):
-    """One device: its MltEngine; several: a MultiEngine over them (mltcl/integrators/mlt_multi.py);
+    """One device: its PrimarySampleChains; several: a MultiEngine over them (mltcl/integrators/mlt_multi.py);
     a cluster: a ClusterEngine (mltcl/cluster_mlt.py). The chains' state is planned first
     (mltcl/memory.py)."""
     devices = [c.device for c in job.contexts]
@@ -65,7 +65,7 @@ def chain_job(ctx, name: str, cluster: bool = False):
     job = units.job_of(ctx)
     if job.client is not None and not cluster:
         raise ParameterError(f"{name} renders on the devices of one process "
-                             "(on a cluster: path, bdpt, pssmlt, mmlt)")
+                             "(on a cluster: path, bdpt, pssmlt, mmlt, mlt)")
     return job
 
 

@@ -1,5 +1,5 @@
 """Multiplexed MLT (Hachisuka, Kaplanyan and Dachsbacher 2014) over BDPT: primary-sample
-chains (the Metropolis engine, kernels/integrators/mlt_engine.h) whose target is one BDPT
+chains (the Metropolis engine, kernels/mlt/primary_sample.h) whose target is one BDPT
 strategy of a fixed path length, picked by a primary-sample coordinate
 (kernels/integrators/mmlt.cl).
 
@@ -39,12 +39,13 @@ from mltcl.device.kernel_args import MMLT_INIT_CHAINS, MMLT_LAYOUT, MMLT_POOL, M
 from mltcl.errors import BootstrapError, ParameterError
 from mltcl.integrators import registry
 from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
+from mltcl.integrators.chain_engine import RNG_BOOTSTRAP, u32_key
 from mltcl.integrators.chain_setup import chain_engine, chain_job, default_chains, pss_steps, pss_summary
 from mltcl.integrators.normalisation import (NORM_REL_SE, NORM_SAMPLES, NORM_TIME_SHARE, NORM_TIME_SHARE_MAX,
                                             length_means, norm_max_samples)
 from mltcl.integrators.passes import UNBOUNDED_CAP, BdptPass, side_image, world_sphere
-from mltcl.integrators.mlt_engine import (RNG_BOOTSTRAP, Bootstrap, MltEngine, _u32_key, chain_film_budget, pss_counts,
-                                         kept_starts, run_chains, systematic_resample)
+from mltcl.integrators.primary_sample import (Bootstrap, PrimarySampleChains, chain_film_budget, kept_starts,
+                                            pss_counts, run_chains, systematic_resample)
 
 ENTRY = "integrators/mmlt.cl"
 # Paths of one segment (the camera sees an emitter) are rendered apart, by BDPT's (0, 2)
@@ -281,8 +282,8 @@ class CandidatePool:
         return cls(bs.I, depths, bs.seconds, bs.key)
 
 
-class PoolChains(MltEngine):
-    """MltEngine whose chains start from pool candidates (kernels/integrators/mmlt.cl
+class PoolChains(PrimarySampleChains):
+    """PrimarySampleChains whose chains start from pool candidates (kernels/integrators/mmlt.cl
     mmlt_init_chains): indices are candidate indices (cap + 1) point + strategy."""
 
     def init_chains(self, indices: Optional[np.ndarray] = None) -> np.ndarray:
@@ -345,7 +346,7 @@ def bdpt_halves(ctx, cap: int, seed: int, rr_depth: int, time_budget: float, oth
     per-sample variances, samples)."""
     out = []
     for h in (1, 2):
-        s = _u32_key(seed, RNG_BOOTSTRAP + 16 * h) & 0x7FFFFFFF
+        s = u32_key(seed, RNG_BOOTSTRAP + 16 * h) & 0x7FFFFFFF
         lm = length_means(ctx, cap, NORM_SAMPLES // 2, s, rr_depth, min_seconds=NORM_TIME_SHARE * time_budget / 2,
                           max_seconds=NORM_TIME_SHARE_MAX * time_budget / 2, rel_se=NORM_REL_SE * np.sqrt(2.0),
                           other_var=2.0 * other_var, max_samples=max_samples // 2)
@@ -491,7 +492,7 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
     t_start = _time.perf_counter()
     job = chain_job(ctx, "mmlt", cluster=True)
     eng = chain_engine(job, make, n_chains, seed, n_dims, n_boot * (cap + 1))
-    key = _u32_key(seed, RNG_BOOTSTRAP)
+    key = u32_key(seed, RNG_BOOTSTRAP)
     if job.resume is None:
         direct = None
         if direct_spp:

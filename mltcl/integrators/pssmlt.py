@@ -2,7 +2,7 @@
 
 Bootstrap: N path-traced PSS samples, weights w_i = I(x_i), b = mean(w_i) (float64), chain
 starts by systematic resampling. Chains then run on the device (kernels/integrators/
-mlt_engine.h); the host splats their records and normalises by the mutations executed,
+mlt/primary_sample.h); the host splats their records and normalises by the mutations executed,
 so a time-budgeted or interrupted render is still an unbiased-in-the-limit image.
 """
 from __future__ import annotations
@@ -19,7 +19,7 @@ from mltcl.device.kernel_args import PSSMLT_TARGET
 from mltcl.integrators import registry
 from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
 from mltcl.integrators.chain_setup import chain_engine, chain_job, default_chains, pss_steps
-from mltcl.integrators.mlt_engine import MltEngine, chain_film_budget, pss_counts, run_chains
+from mltcl.integrators.primary_sample import PrimarySampleChains, chain_film_budget, pss_counts, run_chains
 
 ENTRY = "integrators/pssmlt.cl"
 PSS_VERTEX_BASE, PSS_VERTEX_DIMS = PSS_LAYOUT["vertex_base"], PSS_LAYOUT["vertex_dims"]
@@ -103,12 +103,12 @@ def run_pssmlt(ctx, settings: PssmltSettings, progress: Optional[ProgressFn] = N
 
 def make_engine(c, n: int, offset: int = 0, *, max_depth: int, rr_depth: int, n_dims: int, steps, seed: int,
                 manifold_nee: bool = False):
-    """The MltEngine of n chains from chain ``offset`` on RenderContext c (manifold_nee: the
+    """The PrimarySampleChains of n chains from chain ``offset`` on RenderContext c (manifold_nee: the
     path tracer with manifold next-event estimation, path.h; it draws no other numbers)."""
     # the kernel gets the real max_depth: coordinates past the layout are redrawn
     # independently at every proposal (pss_value), which keeps the proposal symmetric
     defines = {"MLT_PATH_MANIFOLD_NEE": 1} if manifold_nee else {}
-    return MltEngine(c.device, c.program(ENTRY, defines), PSSMLT_TARGET.bind(
+    return PrimarySampleChains(c.device, c.program(ENTRY, defines), PSSMLT_TARGET.bind(
         scene=c.scene_args, max_depth=max_depth, rr_depth=rr_depth), n_dims, steps, n, seed, chain_offset=offset)
 
 

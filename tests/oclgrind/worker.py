@@ -26,7 +26,7 @@ SMALL = (("mltcl.integrators.normalisation", "NORM_SAMPLES", 32),
          ("mltcl.integrators.mmlt", "NORM_SAMPLES", 32), ("mltcl.integrators.pmlt", "NORM_SAMPLES", 32),
          ("mltcl.integrators.mmlt", "POOL_MIN", 64), ("mltcl.integrators.mmlt", "POOL_MIN_ONE_ROUND", 64))
 #: integrator options per integrator: few chains and samples; mmlt in two rounds (the chains
-#: restart from a second pool: MltEngine.restart_chains), mlt restarting after 2 mutations
+#: restart from a second pool: PrimarySampleChains.restart_chains), mlt restarting after 2 mutations
 OPTIONS = {"path": {}, "bdpt": {}, "path-manifold": dict(manifold_nee=True),
            "pssmlt": dict(chains=16, bootstrap=64),
            "mmlt": dict(chains=16, bootstrap=64, rounds=2),

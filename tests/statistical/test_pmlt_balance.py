@@ -43,9 +43,9 @@ from mltcl.device.constants import PMLT_KIND
 from mltcl.device.kernel_args import MMLT_TARGET, PMLT_BALANCE_TEST, PMLT_TARGET
 from mltcl.integrators import registry
 from mltcl.integrators.passes import world_sphere
-from mltcl.integrators.mlt_engine import MltEngine, systematic_resample
+from mltcl.integrators.primary_sample import PrimarySampleChains as MltEngine, systematic_resample
 from mltcl.integrators.mmlt import layout
-from mltcl.integrators.pmlt import PathChains
+from mltcl.integrators.path_space import PathSpaceChains as PathChains
 from mltcl.render import RenderContext
 from mltcl.stats import chi2_test
 from stats import ROOT
