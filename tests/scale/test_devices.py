@@ -79,22 +79,35 @@ def test_two_devices_render_the_one_device_image(pocl_devices):
             assert sum(r["units"]) >= 7, (integ, r)
 
 
+def _render_device_indices(env):
+    """Global indices of the devices `--device all` uses (Oclgrind, where installed, is
+    listed too, often first, but never taken by 'all')."""
+    code = ("import json, mltcl.device as d; "
+            "print(json.dumps([i.index for i in d.list_devices() if 'oclgrind' not in i.platform.lower()]))")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120)
+    assert p.returncode == 0, p.stderr
+    return json.loads(p.stdout.strip().splitlines()[-1])
+
+
 def test_cli_device_all_and_list(tmp_path):
     env = _env("pthread pthread")
+    first, second = _render_device_indices(env)[:2]
     outs = {}
-    for dev in ("0", "all", "0,1"):
+    for dev in (f"{first}", "all", f"{first},{second}"):
         out = tmp_path / f"d{dev.replace(',', '_')}.exr"
         p = subprocess.run(mltcl_cmd("render", TINY, "-D", "res=16", "--spp", "64", "--device", dev,
                                      "-o", out, "--stats"), capture_output=True, text=True, env=env, timeout=600)
         assert p.returncode == 0, p.stderr
         # the progress line shows each device's share of the units (the summary too)
         last = p.stderr.strip().splitlines()[-1]
-        assert ("([0] " in last and "%, [1] " in last) == (dev != "0"), last
+        one = dev == f"{first}"
+        assert (f"([{first}] " in last and f"%, [{second}] " in last) == (not one), last
         outs[dev] = read_image(str(out))
         share = json.loads(open(str(out) + ".json").read())["device_share"]
-        assert len(share) == (1 if dev == "0" else 2)
-    assert np.array_equal(outs["0"], outs["all"]) and np.array_equal(outs["0"], outs["0,1"])
-    p = subprocess.run(mltcl_cmd("render", TINY, "--spp", "1", "--device", "0,0", "-q", "-o", tmp_path / "x.exr"),
+        assert len(share) == (1 if one else 2)
+    assert all(np.array_equal(outs[f"{first}"], img) for img in outs.values())
+    p = subprocess.run(mltcl_cmd("render", TINY, "--spp", "1", "--device", f"{first},{first}", "-q",
+                                 "-o", tmp_path / "x.exr"),
                        capture_output=True, text=True, env=env, timeout=600)
     assert p.returncode == 1 and "names a device twice" in p.stderr and "Traceback" not in p.stderr
 
