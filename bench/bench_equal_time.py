@@ -8,7 +8,8 @@ a short warm-up render first; Metropolis bootstraps count in T).
 Figures (one JSON object on stdout), per scene and integrator: spp (mutations per pixel for
 the Metropolis ones), relMSE (compare.py's: mean of (x - r)^2 / (r^2 + 1e-2)) and image-mean
 bias against the reference; per scene, ratio_<a>_over_<b> = relMSE(a) / relMSE(b) for every
-pair (> 1: b wins at equal time)."""
+pair (> 1: b wins at equal time). An integrator name may carry boolean settings after '+'
+(`path+manifold_nee`: path with manifold next-event estimation)."""
 from __future__ import annotations
 
 import argparse
@@ -43,8 +44,11 @@ def main():
         ref = np.asarray(read_image(os.path.join(REPO, "tests", "refs", name + ".exr")), np.float64)[..., :3]
         out = {}
         for integ in a.integrators:
-            mltcl.render(scene, integrator=integ, spp=1, seed=0, device=dev)      # build the program
-            res = mltcl.render(scene, integrator=integ, time=a.time, seed=a.seed, device=dev, return_result=True)
+            name_, *flags = integ.split("+")
+            kw = {f: True for f in flags}
+            mltcl.render(scene, integrator=name_, spp=1, seed=0, device=dev, **kw)      # build the program
+            res = mltcl.render(scene, integrator=name_, time=a.time, seed=a.seed, device=dev, return_result=True,
+                               **kw)
             img = np.asarray(res.image, np.float64)
             out[integ] = {"spp": res.stats["spp"], "seconds": res.stats["seconds"],
                           "relmse": relmse(img, ref), "bias": float(img.mean() / ref.mean() - 1.0)}
