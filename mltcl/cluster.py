@@ -70,14 +70,25 @@ def close(client) -> None:
         cluster.close()
 
 
+def _workers(client) -> Dict[str, Any]:
+    info = client.scheduler_info(n_workers=-1) if _accepts_n_workers(client) else client.scheduler_info()
+    return info.get("workers", {})
+
+
 def task_slots(client) -> int:
     """Tasks to keep in flight: TASKS_PER_THREAD per worker thread (at least 1)."""
-    info = client.scheduler_info(n_workers=-1) if _accepts_n_workers(client) else client.scheduler_info()
-    threads = sum(int(w.get("nthreads", 1)) for w in info.get("workers", {}).values())
+    threads = sum(int(w.get("nthreads", 1)) for w in _workers(client).values())
     if threads < 1:
         client.wait_for_workers(1, timeout=60)
         return task_slots(client)
     return TASKS_PER_THREAD * threads
+
+
+def worker_threads(client) -> List[str]:
+    """The address of every worker thread now (a worker of n threads n times), in a fixed
+    order: task i of a set given ``workers=[slots[i % len(slots)]]`` spreads the set over the
+    cluster, where the scheduler alone may put all of it on the worker it saw first."""
+    return [a for a, w in sorted(_workers(client).items()) for _ in range(max(1, int(w.get("nthreads", 1))))]
 
 
 def _accepts_n_workers(client) -> bool:
@@ -160,7 +171,11 @@ def lane_runner(client, pass_, job, lanes: List, new_lane: Callable):
                 lanes.append(by_worker[worker])
             return by_worker[worker]
 
-    def run(dispatch, results):
+    threads = worker_threads(client)
+
+    def run(dispatch, results, slot: int = 0):
+        # the slot's first tries go to a worker thread of its own (as ClusterEngine's blocks)
+        where = dict(workers=[threads[slot % len(threads)]], allow_other_workers=True) if threads else {}
         while True:
             unit = dispatch.take()
             if unit is None:
@@ -168,7 +183,8 @@ def lane_runner(client, pass_, job, lanes: List, new_lane: Callable):
             scene_f, pass_f = scene_s.future(), pass_s.future()
             for attempt in range(RETRIES + 1):
                 fut = client.submit(run_unit_task, scene_f, job.scene_hash, pass_f, unit, pure=False,
-                                    key=f"mltcl-unit-{job.scene_hash[:12]}-{unit.index}-{id(dispatch)}-{attempt}")
+                                    key=f"mltcl-unit-{job.scene_hash[:12]}-{unit.index}-{id(dispatch)}-{attempt}",
+                                    **(where if attempt == 0 else {}))
                 try:
                     raw = fut.result()
                     break

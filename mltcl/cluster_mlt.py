@@ -176,6 +176,7 @@ class ClusterEngine(PathSpaceViews):
         self.stats = EngineStats()
         self.rounds = 0
         self.share: Dict[str, dict] = {}      # worker address -> its tasks and seconds
+        self.threads: List[str] = []          # cluster.worker_threads at the last task set
         self.epoch = 0                        # path space: restarts so far
         self.path_layout = None               # path space: PathSpaceChains.layout of a block
 
@@ -188,6 +189,7 @@ class ClusterEngine(PathSpaceViews):
     def _tasks(self, fn, kind: str, calls: list) -> list:
         """Run ``fn(scene, *self.args, *call)`` for every call as tasks; their results in order."""
         scene_f = self.scene.future()
+        self.threads = cluster.worker_threads(self.client)
         futs = [self._submit(fn, kind, i, 0, c, scene_f) for i, c in enumerate(calls)]
         out = []
         for i, (fut, c) in enumerate(zip(futs, calls)):
@@ -214,8 +216,12 @@ class ClusterEngine(PathSpaceViews):
         import warnings
         with warnings.catch_warnings():        # a block's state is part of its task (so Dask can rerun it)
             warnings.filterwarnings("ignore", message=".*[Ll]arge.*")
+            # the first try on a worker of its own (block i on thread i of the cluster); a retry,
+            # or a task whose worker has gone, wherever the scheduler can run it
+            where = dict(workers=[self.threads[i % len(self.threads)]], allow_other_workers=True) \
+                if attempt == 0 and self.threads else {}
             return self.client.submit(fn, scene_f, *self.args, *call, pure=False,
-                                      key=f"mltcl-mlt-{self.token}-{kind}{self.rounds}-{i}-{attempt}")
+                                      key=f"mltcl-mlt-{self.token}-{kind}{self.rounds}-{i}-{attempt}", **where)
 
     # ------------------------------------------------------------------ bootstrap
     def bootstrap(self, n: int):

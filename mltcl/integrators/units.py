@@ -355,7 +355,7 @@ def run_units(pass_, settings, progress, job: Job, spp_word: str = "samples/s") 
         lanes: List[LaneStats] = []
         dispatch = _Dispatch(schedule, settings.time, t0, MAX_AHEAD_PER_LANE * slots)
         runner = cluster.lane_runner(job.client, pass_, job, lanes, LaneStats)
-        threads = [threading.Thread(target=runner, args=(dispatch, results), daemon=True,
+        threads = [threading.Thread(target=runner, args=(dispatch, results, i), daemon=True,
                                     name=f"mltcl-dask-{i}") for i in range(slots)]
     else:
         lanes = [LaneStats(lane_name(c.device)) for c in contexts]
