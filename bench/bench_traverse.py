@@ -2,10 +2,13 @@
 
     {"bench": "traverse", "commit": ..., "device": ..., "figures": {...}}
 
-For each scene (cbox; cbox with a ~1.3 M-triangle icosphere unless BENCH_QUICK=1) and each
-ray kind, the same rays are traced with kernels/tests/bvh_test.cl for every BVH width
-(2 = binary, 4, 8), the widths alternated over BENCH_REPS rounds; the figure is the median
-kernel time (OpenCL profiling events, warm-up launch excluded) as Mrays/s.
+For each scene (cbox; ajar without its one sphere; cbox with a ~1.3 M-triangle icosphere;
+BENCH_QUICK=1: cbox only) and each ray kind, the same rays are traced with
+kernels/tests/bvh_test.cl for every BVH width (2 = binary, 4, 8) and, when embreex imports,
+by Embree 4 through the same triangles (bench/embree_rays.py: one process per compute unit
+of the device), the contestants alternated over BENCH_REPS rounds; the figure is the median
+kernel time (OpenCL profiling events, warm-up launch excluded; Embree: the wall time of the
+parallel trace) as Mrays/s.
 
 ray kinds
   camera   pinhole camera rays through jittered pixel positions (coherent), closest hit
@@ -14,8 +17,12 @@ ray kinds
            any hit (stop at the first occluder), tmax just short of the light
 
 figures[scene][kind][f"w{width}"] = Mrays/s; figures[scene][kind]["speedup_8_over_2"];
+figures[scene][kind]["embree"] = Embree's Mrays/s, ["ratio_w8_over_embree"] (the issue-25
+roofline: >= 0.5 wanted), ["embree_hit_fraction"] (agrees with hit_fraction up to rays
+grazing edges); figures["embree"] = the worker count, or why Embree was not measured;
 figures[scene]["build"][f"w{width}"] = compile_scene seconds; plus ray counts and hit rates.
-Environment: MLTCL_DEVICE, BENCH_QUICK=1, BENCH_REPS (default 5), BENCH_RAYS (default 262144).
+Environment: MLTCL_DEVICE, BENCH_QUICK=1, BENCH_REPS (default 5), BENCH_RAYS (default 262144),
+BENCH_EMBREE=0 (leave Embree out).
 """
 from __future__ import annotations
 
@@ -25,7 +32,8 @@ import tempfile
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from common import device_name, emit, log  # noqa: E402
+from common import REPO, device_name, emit, log  # noqa: E402
+import embree_rays  # noqa: E402
 
 import numpy as np  # noqa: E402
 import pyopencl as cl  # noqa: E402
@@ -40,6 +48,7 @@ QUICK = os.environ.get("BENCH_QUICK", "") not in ("", "0")
 REPS = int(os.environ.get("BENCH_REPS", "5"))
 N_RAYS = int(os.environ.get("BENCH_RAYS", str(1 << 16 if QUICK else 1 << 18)))
 WIDTHS = (2, 4, 8)
+EMBREE = os.environ.get("BENCH_EMBREE", "1") not in ("", "0")
 
 
 class Tracer:
@@ -142,7 +151,24 @@ def shadow_rays(ps, pt, n, rng):
     return rays
 
 
-def bench_scene(dev, scene, rng):
+def without_spheres(xml_path, tmp):
+    """A copy of the scene file without its sphere shapes (Embree is given triangles only)."""
+    with open(xml_path) as fh:
+        xml = fh.read()
+    while True:
+        start = xml.find('<shape type="sphere"')
+        if start < 0:
+            break
+        tag_end = xml.find(">", start)
+        end = tag_end + 1 if xml[tag_end - 1] == "/" else xml.find("</shape>", start) + len("</shape>")
+        xml = xml[:start] + xml[end:]
+    out = os.path.join(tmp, "no_spheres_" + os.path.basename(xml_path))
+    with open(out, "w") as fh:     # the scene's relative file names made absolute
+        fh.write(xml.replace('value="meshes/', f'value="{os.path.dirname(os.path.abspath(xml_path))}/meshes/'))
+    return out
+
+
+def bench_scene(dev, scene, rng, embree_procs=0):
     fig = {"build": {}}
     tracers = {}
     for w in WIDTHS:
@@ -160,6 +186,10 @@ def bench_scene(dev, scene, rng):
     sh = shadow_rays(tracers[2].ps, pt, nrm, rng)
     if sh is not None:
         kinds["shadow"] = (sh, 1)
+    emb = None
+    if embree_procs and tracers[2].ps.n_spheres == 0:
+        ps = tracers[2].ps
+        emb = embree_rays.EmbreeWorkers(ps.pos0.reshape(-1, 3, 3)[:ps.n_tris], kinds, embree_procs)
     for kind, (rays, any_hit) in kinds.items():
         buf = dev.buffer(rays)
         n = len(rays)
@@ -168,9 +198,14 @@ def bench_scene(dev, scene, rng):
         for w in WIDTHS:   # warm-up (and the hit counts, which must agree)
             _, p, _ = tracers[w].trace(buf, n, any_hit)
             hits[w] = float((p != 0xFFFFFFFF).mean())
+        if emb:
+            res["embree"] = []
+            hits["embree"] = emb.trace(kind)[1] / n
         for _ in range(REPS):
             for w in WIDTHS:
                 res[w] += tracers[w].trace(buf, n, any_hit)[2]
+            if emb:
+                res["embree"].append(emb.trace(kind)[0])
         f = {"rays": n, "hit_fraction": round(hits[2], 4)}
         for w in WIDTHS:
             f[f"w{w}"] = round(n / float(np.median(res[w])) / 1e6, 3)
@@ -178,8 +213,14 @@ def bench_scene(dev, scene, rng):
                 f[f"w{w}_hit_fraction"] = round(hits[w], 4)
         f["speedup_8_over_2"] = round(f["w8"] / f["w2"], 3)
         f["speedup_4_over_2"] = round(f["w4"] / f["w2"], 3)
+        if emb:
+            f["embree"] = round(n / float(np.median(res["embree"])) / 1e6, 3)
+            f["embree_hit_fraction"] = round(hits["embree"], 4)
+            f["ratio_w8_over_embree"] = round(f["w8"] / f["embree"], 3)
         fig[kind] = f
         log(kind, f)
+    if emb:
+        emb.close()
     return fig
 
 
@@ -187,15 +228,21 @@ def main():
     dev = select_device()
     rng = np.random.default_rng(0)
     figures = {"reps": REPS}
+    why = embree_rays.available() if EMBREE else "BENCH_EMBREE=0"
+    procs = dev.info.compute_units if why is None else 0
+    figures["embree"] = {"processes": procs} if why is None else {"unavailable": why}
     scene_path = default_scene_path()
     log("cbox ...")
-    figures["cbox"] = bench_scene(dev, load_scene(scene_path), rng)
+    figures["cbox"] = bench_scene(dev, load_scene(scene_path), rng, procs)
     if not QUICK:
         from bench_path import _mesh_scene_xml
-        log("1.3M-triangle mesh ...")
         with tempfile.TemporaryDirectory(prefix="mltcl_bench_") as tmp:
+            log("ajar (without its sphere) ...")
+            figures["ajar_triangles"] = bench_scene(
+                dev, load_scene(without_spheres(os.path.join(REPO, "scenes", "ajar.xml"), tmp)), rng, procs)
+            log("1.3M-triangle mesh ...")
             xml_path, _ = _mesh_scene_xml(scene_path, tmp, 8)
-            figures["mesh_1m"] = bench_scene(dev, load_scene(xml_path), rng)
+            figures["mesh_1m"] = bench_scene(dev, load_scene(xml_path), rng, procs)
     emit("traverse", figures, device=device_name(dev))
 
 

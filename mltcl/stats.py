@@ -6,7 +6,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import stats as _st
 
 
 def chi2_test(observed: np.ndarray, expected: np.ndarray, min_expected: float = 5.0):
@@ -35,5 +34,6 @@ def chi2_test(observed: np.ndarray, expected: np.ndarray, min_expected: float = 
     if dof < 1:
         return 1.0, 0.0, 0, "fewer than two cells"
     stat = float(np.sum((o - e) ** 2 / e))
-    p = float(_st.chi2.sf(stat, dof))
+    from scipy import stats     # imported on use: scipy.stats takes ~1 s to import, and every CLI start imports this module (mltcl.toy)
+    p = float(stats.chi2.sf(stat, dof))
     return p, stat, dof, f"chi2 = {stat:.1f}, dof = {dof}, p = {p:.3g}"

@@ -3,6 +3,11 @@
 #define MLT_PORTABLE_H
 
 #define MLT_INLINE inline
+/* A hot function with one call site per caller (the BVH leaf test): always inlined, so that
+ * PoCL's compiler specialises it in its caller instead of passing the ray and hit through
+ * memory. Not for functions called from many places: forcing every MLT_INLINE function
+ * inline made path.cl's cold build ~15x slower. */
+#define MLT_HOT_INLINE inline __attribute__((always_inline))
 /* On every entry point (__kernel MLT_KERNEL_HINT void name(...)): OpenCL C 1.2's
  * vec_type_hint, saying the kernel computes in float4 (its float3 math). Intel's CPU runtime
  * then does not vectorize across work-items: its 8-wide (AVX2) work-item vectorization of

@@ -3,11 +3,12 @@
 #ifndef MLT_BVH_H
 #define MLT_BVH_H
 
+/* 1 / d per axis (1e30 where d is 0): one vector division, the same IEEE quotients as three
+ * scalar ones. */
 MLT_INLINE float3 safe_inv_dir(float3 d)
 {
-    const float big = 1e30f;
-    return (float3)(d.x != 0.0f ? 1.0f / d.x : big, d.y != 0.0f ? 1.0f / d.y : big,
-                    d.z != 0.0f ? 1.0f / d.z : big);
+    float3 q = (float3)(1.0f) / d;
+    return d != (float3)(0.0f) ? q : (float3)(1e30f);
 }
 
 #if MLT_BVH_WIDTH != 2

@@ -26,6 +26,14 @@ MLT_INLINE int mlt_any4(int4 m) { int2 b = m.lo | m.hi; return (b.x | b.y) < 0; 
 #define MLT_ROW4(p, row) (((__global const float4*)(p))[row])
 #define MLT_VMIN(a, b) ((a) < (b) ? (a) : (b))
 #define MLT_VMAX(a, b) ((a) > (b) ? (a) : (b))
+/* bit i of lane i, to turn a lane mask into a bit mask (mlt_or_lanes) */
+#if MLT_BVH_WIDTH == 8
+#define MLT_LANE_BITS ((int8)(1, 2, 4, 8, 16, 32, 64, 128))
+#define mlt_or_lanes(s) ((s)[0] | (s)[1] | (s)[2] | (s)[3] | (s)[4] | (s)[5] | (s)[6] | (s)[7])
+#else
+#define MLT_LANE_BITS ((int4)(1, 2, 4, 8))
+#define mlt_or_lanes(s) ((s)[0] | (s)[1] | (s)[2] | (s)[3])
+#endif
 typedef union { float4 v; float s[4]; } MltLanes4;
 typedef union { MltWFloat v; float s[MLT_BVH_WIDTH]; } MltLanesWF;
 typedef union { MltWInt v; int s[MLT_BVH_WIDTH]; } MltLanesWI;
@@ -56,7 +64,8 @@ MLT_INLINE RayShear ray_shear(const Ray* r)
     float dz = comp3(r->d, kz);
     if (dz < 0.0f) { uint t = kx; kx = ky; ky = t; }
     s.kx = kx; s.ky = ky; s.kz = kz;
-    s.sx = comp3(r->d, kx) / dz; s.sy = comp3(r->d, ky) / dz; s.sz = 1.0f / dz;
+    float4 q = (float4)(comp3(r->d, kx), comp3(r->d, ky), 1.0f, 1.0f) / (float4)(dz);   /* one division */
+    s.sx = q.x; s.sy = q.y; s.sz = q.z;
     s.ox = comp3(r->o, kx); s.oy = comp3(r->o, ky); s.oz = comp3(r->o, kz);
     return s;
 }
@@ -76,7 +85,7 @@ MLT_INLINE float4 block_row(const SceneData* sc, __global const TriBlock* b, uin
  * functions of a shared edge are computed from the same exact numbers in both triangles,
  * with FMA contraction off, so a ray through an edge or a vertex never slips between them.
  * Only the lanes flagged as triangles count (empty and sphere lanes hold zeros). */
-MLT_INLINE void block_intersect(const SceneData* sc, uint bi, const Ray* r, const RayShear* k, Hit* h)
+MLT_HOT_INLINE void block_intersect(const SceneData* sc, uint bi, const Ray* r, const RayShear* k, Hit* h)
 {
 #pragma OPENCL FP_CONTRACT OFF
     __global const TriBlock* b = &sc->blocks[bi];
@@ -162,12 +171,14 @@ MLT_INLINE Hit bvh_intersect(const SceneData* sc, const Ray* r, int any_hit)
             MltLanesWF dist;
             MltLanesWI hm;
             dist.v = tn;
-            hm.v = hit;
+            hm.v = hit & MLT_LANE_BITS;
+            uint mask = (uint)mlt_or_lanes(hm.s);
             __global const uint* ch = sc->nodes[cur].child;
-            /* push the hit children, keeping this node's run sorted far (bottom) to near (top) */
+            /* push the hit children in slot order, keeping this node's run sorted far
+             * (bottom) to near (top) */
             int base = sp;
-            for (int i = 0; i < MLT_BVH_WIDTH; ++i) {
-                if (!hm.s[i] || sp >= MLT_BVH_STACK) continue;
+            for (int i = 0; mask != 0u; ++i, mask >>= 1) {
+                if (!(mask & 1u) || sp >= MLT_BVH_STACK) continue;
                 float d = dist.s[i];
                 int j = sp++;
                 while (j > base && st_t[j - 1] < d) { st_node[j] = st_node[j - 1]; st_t[j] = st_t[j - 1]; --j; }

@@ -21,7 +21,6 @@ too, as Mitsuba 0.6 reads it).
 from __future__ import annotations
 
 import numpy as np
-from scipy import constants
 
 from ..tonemap import srgb_to_linear
 from .nodes import scene_error
@@ -147,6 +146,7 @@ def uniform_to_rgb(value: float, kind: str = REFLECTANCE) -> np.ndarray:
 def planck(wavelength_nm, temperature: float) -> np.ndarray:
     """Black body spectral radiance in W / (m^2 sr nm) at ``wavelength_nm`` (Planck's law)."""
     lam = np.asarray(wavelength_nm, np.float64) * 1e-9
+    from scipy import constants     # imported on use: scipy.constants takes ~0.2 s to import
     h, c, k = constants.h, constants.c, constants.k
     return 1e-9 * 2.0 * h * c * c / (lam ** 5 * np.expm1(h * c / (lam * k * temperature)))
 
