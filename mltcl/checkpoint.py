@@ -4,7 +4,9 @@ end, so that a stopped or killed render resumes and loses only the work since th
 A checkpoint is a numpy ``.npz`` archive (zip, a CRC per member): ``header`` (JSON: the
 format version, the integrator and every setting, the scene's hash, path and parameters,
 the budget and the counters) plus the state arrays (film sums and counts; for pssmlt the
-engine's chain buffers, mltcl/integrators/pssmlt.py). It is written to ``FILE.tmp``,
+engine's chain buffers, mltcl/integrators/pssmlt.py). Its ``kind``: ``samples`` (path,
+bdpt), ``chains`` (a Metropolis render's running chains) or ``phases`` (a Metropolis
+render stopped before its chains: the steps done so far, mltcl/phases.py). It is written to ``FILE.tmp``,
 flushed to disk, then renamed over ``FILE`` (``os.replace`` is atomic), so a kill at any
 moment leaves either the previous checkpoint or the new one, never a torn file.
 

@@ -295,7 +295,7 @@ def _summary(scene_path: str, integrator: str, result, progress: Progress, out: 
                         + (f", failed: {d['error']}" if d.get("error") else "") for d in share)
     spec = registry.INTEGRATORS.get(integrator)
     if st.get("phase", "render") != "render":      # stopped before the integrator's own statistics
-        return line + f"\n  the {st['phase']} passes' BDPT image (stopped before the chains started)"
+        return line + f"\n  stopped in its {st['phase']} phase, before the chains: the image of the samples so far"
     extra = spec.summary_lines(st) if spec is not None else ""
     if extra:
         line += "\n  " + extra
@@ -341,9 +341,11 @@ def _render_and_write(args, scene, scene_path, out, options, progress, caught) -
                         checkpoint=args.checkpoint, checkpoint_every=args.checkpoint_every,
                         resume=args.resume_checkpoint, client=args.client,
                         **cli_extras.render_options(args), **options)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as e:
         progress.close()
-        _eprint(f"{PROG}: {_stop_reason(caught)} before any samples were rendered; nothing written")
+        written = getattr(e, "checkpoint", None)
+        _eprint(f"{PROG}: {_stop_reason(caught)} before any samples were rendered; "
+                + (f"no image, checkpoint written to {written} (--resume continues)" if written else "nothing written"))
         return caught.exit_code
     finally:
         progress.close()

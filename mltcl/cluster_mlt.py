@@ -83,9 +83,10 @@ def bootstrap_task(scene, scene_hash, hide_emitters, make, token, base: int, m: 
         eng = _worker_engine(scene, scene_hash, hide_emitters, make, token, 1)
         t0 = _time.perf_counter()
         I, tag = np.empty(m, np.float32), np.empty(m, np.uint32)
-        eng.bootstrap_range(base, m, I, tag)
+        film, L = np.empty((m, 2), np.float32), np.empty((m, 3), np.float32)
+        eng.bootstrap_range(base, m, I, tag, film, L)
         seconds = _time.perf_counter() - t0
-    return {"I": I, "tag": tag, "seconds": seconds, "worker": cluster.worker_address()}
+    return {"I": I, "tag": tag, "film": film, "L": L, "seconds": seconds, "worker": cluster.worker_address()}
 
 
 def check_task(scene, scene_hash, hide_emitters, make, token, key_boot: int, base: int, m: int) -> dict:
@@ -231,8 +232,10 @@ class ClusterEngine(PathSpaceViews):
         batch = max(1024, min(1 << 18, n // (BOOT_RANGES_PER_SLOT * self.slots)))
         ranges = [(b, min(batch, n - b)) for b in range(0, n, batch)]
         parts = self._tasks(bootstrap_task, "boot", ranges)
-        return self.set_bootstrap(np.concatenate([p["I"] for p in parts]), np.concatenate([p["tag"] for p in parts]),
-                                  _time.perf_counter() - t0)
+        bs = self.set_bootstrap(np.concatenate([p["I"] for p in parts]), np.concatenate([p["tag"] for p in parts]),
+                                _time.perf_counter() - t0)
+        bs.film, bs.L = np.concatenate([p["film"] for p in parts]), np.concatenate([p["L"] for p in parts])
+        return bs
 
     def init_chains(self, indices=None) -> np.ndarray:
         indices = start_indices(self.bootstrap_result, self.n_chains, self.seed, indices)

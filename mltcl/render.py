@@ -4,9 +4,10 @@ Integrators, their settings and statistics are looked up in mltcl/integrators/re
 from __future__ import annotations
 
 import os
+import time as _time
 from typing import Any, Dict, List, Optional, Sequence
 
-from mltcl import checkpoint as ckm
+from mltcl import checkpoint as ckm, phases
 from mltcl.aov import finish
 from mltcl.device import Device, select_device, select_devices
 from mltcl.errors import ParameterError
@@ -124,6 +125,7 @@ def render(scene=None, integrator: Optional[str] = None, spp: Optional[int] = No
         resume=ck, scene_hash=h, scene=scene, host=ctx if client is not None else None,
         header={"integrator": spec.name, "settings": settings_doc, "scene_hash": h, "scene": scene.path,
                 "params": dict(getattr(scene, "params", None) or {})})
+    ctx.job.phases = phases.Phases(ctx.job, ck.arrays if ck is not None and ck.header.get("kind") == "phases" else None)
     try:
         result = spec.runner()(ctx, settings, progress)
     except KeyboardInterrupt as e:
@@ -145,14 +147,23 @@ def render(scene=None, integrator: Optional[str] = None, spp: Optional[int] = No
 
 
 def _stopped_early(job, stop: KeyboardInterrupt) -> RenderResult:
-    """A Metropolis render stopped (Ctrl-C, a stop signal) before its chains started: the
-    image of its normalisation passes (mltcl/integrators/normalisation.py PassImage), flagged by
-    stats["phase"]; with none yet, the stop goes on up."""
-    acc = job.pass_image
-    if acc is None or acc.spp == 0:
+    """A Metropolis render stopped (Ctrl-C, a stop signal) before its chains ran: its phases
+    so far are written as a checkpoint (with a checkpoint file; mltcl/phases.py), and the
+    result is the image of those phases (their PhaseImage), flagged by stats["phase"]. With
+    no image yet, the stop goes on up (carrying ``checkpoint``: the file written, or None)."""
+    ph = job.phases
+    stop.checkpoint = None
+    if ph is None or not (ph.steps or (job.pass_image is not None and job.pass_image.spp > 0)):
         raise stop
-    return RenderResult(image=acc.image(), interrupted=True, stop_signal=getattr(stop, "signal", None),
-                        stats={"phase": acc.phase, "spp": acc.spp})
+    if job.checkpoint:
+        phases.save(job)
+        stop.checkpoint = job.checkpoint
+    img = job.pass_image.image() if job.pass_image is not None else None
+    if img is None:
+        raise stop
+    return RenderResult(image=img, interrupted=True, stop_signal=getattr(stop, "signal", None),
+                        stats={"phase": ph.current, "spp": job.pass_image.spp,
+                               "seconds": _time.perf_counter() - ph.t0})
 
 
 def devices_description(devices: Sequence[Device]) -> str:

@@ -65,7 +65,7 @@
 
 #define MLT_KARGS_primary_sample_bootstrap \
     MLT_TARGET_PARAMS, uint key, uint index_base, uint n, __global float* out_I, \
-    __global uint* out_tag
+    __global uint* out_tag, __global float* out_film, __global float* out_L
 
 #define MLT_KARGS_primary_sample_init \
     MLT_TARGET_PARAMS, uint key, uint n_chains, uint n_dims, uint aos, \

@@ -62,7 +62,9 @@ MLT_INLINE float mlt_sanitize(float3* L, uint* nonfinite)
     return I > 0.0f ? I : 0.0f;
 }
 
-/* Bootstrap: n independent samples x_i (PSS points i of the bootstrap stream); I(x_i) out.
+/* Bootstrap: n independent samples x_i (PSS points i of the bootstrap stream); I(x_i), the
+ * tag, the film position and the value out (the film positions are uniform over the film:
+ * the samples are a path-traced image, what a stop before the chains keeps).
  * Their weights are w_i = I(x_i) / p(x_i) with p = 1 on the unit hypercube. */
 __kernel MLT_KERNEL_HINT void primary_sample_bootstrap(MLT_KARGS_primary_sample_bootstrap)
 {
@@ -78,6 +80,8 @@ __kernel MLT_KERNEL_HINT void primary_sample_bootstrap(MLT_KARGS_primary_sample_
     uint bad = 0u;
     out_I[gid] = mlt_sanitize(&L, &bad);
     out_tag[gid] = tag;
+    vstore2(film, gid, out_film);
+    vstore3(L, gid, out_L);
 }
 
 /* Layout of u_cur: aos = 0: structure of arrays, u[dim * chains + chain] (coalesced on GPUs);

@@ -262,7 +262,9 @@ AOV_FIRST_HIT = Kernel(name="aov_first_hit", items=(
 TARGET = Slot("target", "MLT_TARGET_PARAMS")
 PRIMARY_SAMPLE_BOOTSTRAP = Kernel(name="primary_sample_bootstrap", items=(
     TARGET, scalar("key"), scalar("index_base"), scalar("n"), outbuf("out_I"),
-    outbuf("out_tag", "uint", doc="MLT_TARGET_TAG of each sample")))
+    outbuf("out_tag", "uint", doc="MLT_TARGET_TAG of each sample"),
+    outbuf("out_film", doc="film position (pixels) of each sample, 2 floats"),
+    outbuf("out_L", doc="value (sanitised RGB) of each sample, 3 floats")))
 PRIMARY_SAMPLE_INIT = Kernel(name="primary_sample_init", items=(
     TARGET, scalar("key"), scalar("n_chains"), scalar("n_dims"), scalar("aos"),
     inbuf("boot_index", "uint"), outbuf("u_cur"), outbuf("chain_I"), outbuf("chain_L"), outbuf("chain_film"),

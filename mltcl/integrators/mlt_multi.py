@@ -73,8 +73,11 @@ class MultiEngine(PathSpaceViews):
         t0 = _time.perf_counter()
         out = np.empty(n, np.float32)
         tags = np.empty(n, np.uint32)
-        self._ranges(n, lambda e, base, m: e.bootstrap_range(base, m, out[base:base + m], tags[base:base + m]))
+        film, L = np.empty((n, 2), np.float32), np.empty((n, 3), np.float32)
+        self._ranges(n, lambda e, base, m: e.bootstrap_range(base, m, out[base:base + m], tags[base:base + m],
+                                                             film[base:base + m], L[base:base + m]))
         self.bootstrap_result = self.probes[0].set_bootstrap(out, tags, _time.perf_counter() - t0)
+        self.bootstrap_result.film, self.bootstrap_result.L = film, L
         return self.bootstrap_result
 
     def _ranges(self, n: int, fn) -> None:

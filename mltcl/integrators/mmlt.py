@@ -46,6 +46,8 @@ from mltcl.integrators.normalisation import (NORM_REL_SE, NORM_SAMPLES, NORM_TIM
 from mltcl.integrators.passes import UNBOUNDED_CAP, BdptPass, side_image, world_sphere
 from mltcl.integrators.primary_sample import (Bootstrap, PrimarySampleChains, chain_film_budget, kept_starts,
                                             pss_counts, run_chains, systematic_resample)
+from mltcl.phases import chains_resumed, phases_of
+from mltcl.signals import critical
 
 ENTRY = "integrators/mmlt.cl"
 # Paths of one segment (the camera sees an emitter) are rendered apart, by BDPT's (0, 2)
@@ -349,7 +351,7 @@ def bdpt_halves(ctx, cap: int, seed: int, rr_depth: int, time_budget: float, oth
         s = u32_key(seed, RNG_BOOTSTRAP + 16 * h) & 0x7FFFFFFF
         lm = length_means(ctx, cap, NORM_SAMPLES // 2, s, rr_depth, min_seconds=NORM_TIME_SHARE * time_budget / 2,
                           max_seconds=NORM_TIME_SHARE_MAX * time_budget / 2, rel_se=NORM_REL_SE * np.sqrt(2.0),
-                          other_var=2.0 * other_var, max_samples=max_samples // 2)
+                          other_var=2.0 * other_var, max_samples=max_samples // 2, step=f"normalisation_{h}")
         out.append((lm.mean, lm.var * max(lm.n - 1, 1), lm.n))   # length_means: the variance of the mean
     return out
 
@@ -401,30 +403,47 @@ def restarting(pool0: CandidatePool, counts) -> dict:
     return out
 
 
-def round_starts(pool0: CandidatePool, n_rounds: int, counts, restart: dict, seed: int, dev, prg, target, cap: int):
+def round_starts(pool0: CandidatePool, n_rounds: int, counts, restart: dict, seed: int, dev, prg, target, cap: int,
+                 phases=None):
     """The chains' starts of every round, (n_rounds, n_chains) candidate indices, ``counts``
     chains per length: round 0 from pool0, round r resampled from its own pool r (points
     r n .. (r + 1) n - 1 of the bootstrap stream), rendered here in turn (its candidates
     freed once drawn). A length that does not ``restart``, or has no live candidate in pool
     r, keeps its chains (NULL_INDEX). Returns (starts, all pools joined, live candidates per
-    length summed over the pools)."""
+    length summed over the pools). With ``phases`` (the render's, mltcl/phases.py) the rounds
+    so far are its step "rounds", recorded after every round (a resumed render goes on from
+    them)."""
     rng = np.random.default_rng([seed, 0x5EED])
     n = len(pool0.g)
     pools, rows = [], []
-    candidates = {}
-    for r in range(n_rounds):
-        p = pool0 if r == 0 else CandidatePool.render(dev, prg, target, pool0.key, n, pool0.depths, cap,
-                                                      first=r * n)
-        parts = p.starts(counts, rng.random())
-        if r:
-            parts = [q if q is not None and restart[k] else np.full(nk, KEEP_CHAIN, np.uint32)
-                     for q, k, nk in zip(parts, p.depths, counts)]
-        rows.append(np.concatenate(parts))
-        for k in p.depths:
-            candidates[k] = candidates.get(k, 0) + p.candidates(k)
-        if r:
-            p.f = None
-        pools.append(p)
+    per_round = []                  # live candidates per length, in the order of pool0.depths
+    st = phases.enter("rounds", "pool") if phases is not None else None
+    if st is not None:              # resumed: the rounds done, their pools' b estimates (g)
+        rows = list(np.asarray(st["rows"], np.uint32))
+        per_round = list(np.asarray(st["candidates"], np.int64))
+        g, secs = np.asarray(st["g"], np.float32), np.asarray(st["seconds"], np.float64)
+        for r in range(len(rows)):
+            rng.random()
+            pools.append(pool0 if r == 0 else CandidatePool(g[(r - 1) * n:r * n], pool0.depths, float(secs[r]),
+                                                            pool0.key, first=r * n))
+    for r in range(len(rows), n_rounds):
+        with critical():            # a stop signal waits for the round: its starts are kept
+            p = pool0 if r == 0 else CandidatePool.render(dev, prg, target, pool0.key, n, pool0.depths, cap,
+                                                          first=r * n)
+            parts = p.starts(counts, rng.random())
+            if r:
+                parts = [q if q is not None and restart[k] else np.full(nk, KEEP_CHAIN, np.uint32)
+                         for q, k, nk in zip(parts, p.depths, counts)]
+            rows.append(np.concatenate(parts).astype(np.uint32))
+            per_round.append(np.array([p.candidates(k) for k in p.depths], np.int64))
+            if r:
+                p.f = None
+            pools.append(p)
+            if phases is not None:
+                phases.put("rounds", rows=np.stack(rows), candidates=np.stack(per_round),
+                           g=np.concatenate([q.g for q in pools[1:]] or [np.zeros(0, np.float32)]),
+                           seconds=np.array([q.seconds for q in pools]))
+    candidates = dict(zip(pool0.depths, (int(c) for c in np.sum(per_round, 0))))
     return np.stack(rows).astype(np.uint32), CandidatePool.join(pools), candidates
 
 
@@ -493,20 +512,31 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
     job = chain_job(ctx, "mmlt", cluster=True)
     eng = chain_engine(job, make, n_chains, seed, n_dims, n_boot * (cap + 1))
     key = u32_key(seed, RNG_BOOTSTRAP)
-    if job.resume is None:
+    resumed = chains_resumed(job)
+    phases = phases_of(job)
+    if not resumed:
         direct = None
         if direct_spp:
-            direct = _direct_image(ctx, job, direct_spp, seed, rr_depth)
-        pool0 = CandidatePool.render(dev, prg, target_of(ctx), key, n_boot, depths, cap)
-        n_rounds = round_count(settings, pool0.seconds, n_chains, w * h, n_boot, cap)
-        if settings.rounds is None:        # chains of lengths whose pool gives them distinct starts
-            restart = restarting(pool0, pool0.counts(n_chains, None))
-            n_rounds = n_rounds if any(restart.values()) else 1
-            if n_rounds == 1 and settings.bootstrap is None:
-                pool0 = pool0.extended(dev, prg, target_of(ctx), cap,
-                                       max(POOL_PER_CHAIN_ONE_ROUND * n_chains, POOL_MIN_ONE_ROUND) - n_boot)
-        else:
-            restart = dict.fromkeys(depths, True)
+            direct = phases.run("direct", lambda: {"image": _direct_image(ctx, job, direct_spp, seed, rr_depth)})["image"]
+
+        def first_pool():
+            pool0 = CandidatePool.render(dev, prg, target_of(ctx), key, n_boot, depths, cap)
+            n_rounds = round_count(settings, pool0.seconds, n_chains, w * h, n_boot, cap)
+            if settings.rounds is None:        # chains of lengths whose pool gives them distinct starts
+                restart = restarting(pool0, pool0.counts(n_chains, None))
+                n_rounds = n_rounds if any(restart.values()) else 1
+                if n_rounds == 1 and settings.bootstrap is None:
+                    pool0 = pool0.extended(dev, prg, target_of(ctx), cap,
+                                           max(POOL_PER_CHAIN_ONE_ROUND * n_chains, POOL_MIN_ONE_ROUND) - n_boot)
+            else:
+                restart = dict.fromkeys(depths, True)
+            return dict(g=pool0.g, f=pool0.f, seconds=pool0.seconds, n_rounds=n_rounds,
+                        restart=np.array([restart[k] for k in depths]))
+        st = phases.run("pool", first_pool)
+        pool0 = CandidatePool(np.asarray(st["g"], np.float32), depths, float(st["seconds"]), key,
+                              f=np.asarray(st["f"], np.float32))
+        n_rounds = int(st["n_rounds"])
+        restart = dict(zip(depths, (bool(v) for v in st["restart"])))
         bd_halves = bdpt_halves(ctx, cap, seed, rr_depth, settings.time or 0.0,
                                 other_var=pool0.variance_of_b() / n_rounds, max_samples=norm_max_samples(settings, w * h))
     else:                   # what those passes gave, from the checkpoint
@@ -517,7 +547,7 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
     ckpts = ChainCheckpoints(job, eng, film, budget, extra=dict(
         bd_mean=np.array([h[0] for h in bd_halves]), bd_var=np.array([h[1] for h in bd_halves]),
         bd_n=np.array([h[2] for h in bd_halves], np.int64), **({} if direct is None else {"direct": direct})))
-    if job.resume is None:
+    if not resumed:
         live = sum(1 for k in depths if pool0.candidates(k))
         if live == 0:
             raise BootstrapError(f"bootstrap found no light-carrying path in {n_boot} samples; "
@@ -528,7 +558,9 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
         b_start = [cross_fit([[(float(m[k - 1]), float(v[k - 1]), int(n)) for m, v, n in bd_halves],
                               pool0.halves(k)])[0] for k in depths]
         counts = pool0.counts(n_chains, b_start)
-        starts, pool, candidates = round_starts(pool0, n_rounds, counts, restart, seed, dev, prg, target_of(ctx), cap)
+        starts, pool, candidates = round_starts(pool0, n_rounds, counts, restart, seed, dev, prg, target_of(ctx), cap,
+                                                phases=phases)
+        phases.enter("start")
         eng.bootstrap_result = boot = pool.bootstrap()
         if hasattr(eng, "boot_share"):   # several devices (MultiEngine): the pool ran on the first, so
             eng.boot_share = np.full(len(eng.contexts), 1.0 / len(eng.contexts))    # equal blocks of chains

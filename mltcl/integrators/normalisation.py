@@ -12,8 +12,8 @@ import pyopencl as cl
 from mltcl.device.constants import SPLAT
 from mltcl.device.kernel_args import BDPT_TRACE_LENGTHS, Kernel
 from mltcl.integrators import units
-from mltcl.film import Film
 from mltcl.integrators.passes import BDPT_ENTRY, world_sphere
+from mltcl.phases import image_of, phases_of
 from mltcl.signals import critical
 
 # b (mmlt: b_k per path length) comes from BDPT passes over the film: at least NORM_SAMPLES
@@ -28,44 +28,6 @@ NORM_MUTATIONS_PER_SAMPLE = 4
 NORM_TIME_SHARE = 0.08
 NORM_TIME_SHARE_MAX = 0.25
 NORM_REL_SE = 0.003
-
-
-class PassImage:
-    """The BDPT image of a Metropolis render's normalisation passes (length_means: every
-    pass of one render, both of mmlt's halves): what a stop before the chains start keeps
-    (mltcl/render.py). ``spp`` counts the passes' samples per pixel."""
-
-    phase = "normalisation"
-
-    def __init__(self, ctx):
-        self.film = Film(ctx.packed.width, ctx.packed.height, ctx.rfilter, radius=ctx.rfilter_radius,
-                         stddev=ctx.rfilter_stddev)
-        self.spp = 0
-
-    def add(self, cam: np.ndarray, splats: np.ndarray, spp: int) -> None:
-        with critical():                 # a stop signal waits until film and spp agree
-            self.film.add_samples(*SPLAT.film_rgb(SPLAT.kept(cam)))
-            kept = SPLAT.kept(splats)
-            if len(kept):
-                self.film.add_splats(*SPLAT.film_rgb(kept))
-            self.spp += int(spp)
-
-    def image(self) -> np.ndarray:
-        return (self.film.develop() + self.film.develop_splat(1.0 / max(self.spp, 1))).astype(np.float32)
-
-
-#: called with the PassImage after each normalisation pass is merged (tests stop renders here)
-PASS_HOOK = None
-
-
-def pass_image_of(ctx) -> Optional[PassImage]:
-    """The render's PassImage (on its Job, made on first use); None without a Job."""
-    job = getattr(ctx, "job", None)
-    if job is None:
-        return None
-    if job.pass_image is None:
-        job.pass_image = PassImage(ctx)
-    return job.pass_image
 
 
 def norm_max_samples(settings, n_pixels: int) -> int:
@@ -98,7 +60,8 @@ class LengthMeans(NamedTuple):
 
 def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_seconds: float = 0.0,
                  max_seconds: float = 0.0, rel_se: float = 0.0, other_var: float = 0.0, max_samples: int = 0,
-                 importance: Optional[np.ndarray] = None, kernel: Optional["LengthKernel"] = None):
+                 importance: Optional[np.ndarray] = None, kernel: Optional["LengthKernel"] = None,
+                 step: Optional[str] = None):
     """BDPT's estimate, from at least n_samples samples (whole passes over the film) and at
     least min_seconds of rendering, of the image of each path length k = 1 .. cap integrated
     over the film (mean luminance per pixel): a LengthMeans. Past those minimums, passes go
@@ -113,9 +76,12 @@ def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_se
     kernel in place of bdpt.cl's bdpt_trace_lengths (kernels/integrators/bdpt_sample.h's
     length hook: mlt's chains' share, mltcl/integrators/pmlt.py chain_lengths). The samples'
     image (out_cam, out_splat: BDPT's, without importance or the hook's weight) goes into the
-    render's PassImage."""
+    render's PhaseImage (mltcl/phases.py). ``step``: the name under which the passes' sums are
+    recorded after every pass in the render's Phases (a resumed render goes on from them; a
+    finished step runs no more passes)."""
     dev, npix = ctx.device, ctx.packed.width * ctx.packed.height
-    acc = pass_image_of(ctx)
+    acc = image_of(ctx)
+    phases = phases_of(ctx.job) if step is not None and getattr(ctx, "job", None) is not None else None
     kernel = kernel or LengthKernel()
     prg = ctx.program(kernel.entry, {"MLT_BDPT_MAX_DEPTH": cap})
     knl = cl.Kernel(prg, kernel.sig.name)
@@ -133,8 +99,15 @@ def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_se
     sum_sq = 0.0                     # of each sample's sum over the lengths
     done = 0
     t0 = _time.perf_counter()
+    before = phases.enter(step, "normalisation") if phases is not None else None
+    if before is not None:              # a resumed render: the passes so far
+        total, total_sq = np.array(before["total"], np.float64), np.array(before["total_sq"], np.float64)
+        sum_sq, done = float(before["sum_sq"]), int(before["passes_spp"])
+        t0 -= float(before["seconds"])
 
     def more() -> bool:
+        if before is not None and int(before["done"]):
+            return False
         el = _time.perf_counter() - t0
         if done < spp or el < min_seconds:
             return True
@@ -148,25 +121,30 @@ def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_se
         return mean > 0 and np.sqrt(var) > rel_se * mean
     while more():
         m = min(chunk, spp - done) if done < spp else 1
-        dev.launch(knl, npix, *kernel.sig.bind(scene=ctx.scene_args, world=world, seed=seed, sample_base=done, spp=m,
-                                               pixel_base=0, pixel_count=npix, max_depth=cap, rr_depth=rr_depth,
-                                               n_nonfinite=bad, use_importance=int(use_g), importance=g_buf,
-                                               **dict(kernel.args), **bufs))
-        out = np.empty(cap * npix * m, np.float32)
-        cl.enqueue_copy(dev.queue, out, bufs["out_len"]).wait()
-        if acc is not None:
-            cam = np.empty(SPLAT.floats * npix * m, np.float32)
-            splats = np.empty(SPLAT.floats * npix * m * cap, np.float32)
-            cl.enqueue_copy(dev.queue, cam, bufs["out_cam"])
-            cl.enqueue_copy(dev.queue, splats, bufs["out_splat"]).wait()
-            acc.add(cam, splats, m)
-            if PASS_HOOK is not None:
-                PASS_HOOK(acc)
-        x = out.reshape(-1, cap).astype(np.float64)
-        total += x.sum(0)
-        total_sq += (x * x).sum(0)
-        sum_sq += float(np.square(x.sum(1)).sum())
-        done += m
+        with critical():                 # a stop signal waits for the pass: its samples are kept
+            dev.launch(knl, npix, *kernel.sig.bind(scene=ctx.scene_args, world=world, seed=seed, sample_base=done,
+                                                   spp=m, pixel_base=0, pixel_count=npix, max_depth=cap,
+                                                   rr_depth=rr_depth, n_nonfinite=bad, use_importance=int(use_g),
+                                                   importance=g_buf, **dict(kernel.args), **bufs))
+            out = np.empty(cap * npix * m, np.float32)
+            cl.enqueue_copy(dev.queue, out, bufs["out_len"]).wait()
+            if acc is not None:
+                cam = np.empty(SPLAT.floats * npix * m, np.float32)
+                splats = np.empty(SPLAT.floats * npix * m * cap, np.float32)
+                cl.enqueue_copy(dev.queue, cam, bufs["out_cam"])
+                cl.enqueue_copy(dev.queue, splats, bufs["out_splat"]).wait()
+                acc.add(cam, splats, m)
+            x = out.reshape(-1, cap).astype(np.float64)
+            total += x.sum(0)
+            total_sq += (x * x).sum(0)
+            sum_sq += float(np.square(x.sum(1)).sum())
+            done += m
+            if phases is not None:
+                phases.put(step, total=total.copy(), total_sq=total_sq.copy(), sum_sq=sum_sq, passes_spp=done,
+                           seconds=_time.perf_counter() - t0)
+    if phases is not None and not (before is not None and int(before["done"])):
+        phases.put(step, done=True, total=total, total_sq=total_sq, sum_sq=sum_sq, passes_spp=done,
+                   seconds=_time.perf_counter() - t0)
     n = done * npix
     mean = total / n
     var = np.maximum(total_sq / n - mean * mean, 0.0) / max(n - 1, 1)

@@ -53,6 +53,8 @@ from mltcl.integrators.normalisation import (NORM_SAMPLES, NORM_TIME_SHARE, NORM
 from mltcl.integrators.passes import UNBOUNDED_CAP, PixelPass, side_image as pass_image, world_sphere
 from mltcl.integrators.path_space import KIND_P, PathSpaceChains
 from mltcl.integrators.primary_sample import chain_film_budget, run_chains, systematic_resample
+from mltcl.phases import chains_resumed, phases_of
+from mltcl.signals import critical
 
 ENTRY = "integrators/path_space.cl"
 SIDE_ENTRY = "integrators/mlt_side.cl"      # the side pass: the path tracer with its hook
@@ -250,19 +252,39 @@ class PathBootstrap(NamedTuple):
         return self.lengths(depths) - depths[0]
 
 
-def draw_bootstrap(chains: PathSpaceChains, key: int, base: int, n_min: int, n_max: int, seconds: float) -> PathBootstrap:
+def draw_bootstrap(chains: PathSpaceChains, key: int, base: int, n_min: int, n_max: int, seconds: float,
+                   phases=None) -> PathBootstrap:
     """Bootstrap samples from index ``base``, BOOT_BATCH at a time: n_min of them, then more
-    while they take less than ``seconds`` in all, up to n_max."""
+    while they take less than ``seconds`` in all, up to n_max. With ``phases`` (the render's,
+    mltcl/phases.py), the samples are its step "bootstrap", recorded after every batch (a
+    resumed render goes on from them)."""
     t0 = _time.perf_counter()
     weights, film = [], []
     done = 0
-    while done < n_min or (done < n_max and _time.perf_counter() - t0 < seconds):
+    st = phases.enter("bootstrap") if phases is not None else None
+    if st is not None:
+        weights, film, done = [np.asarray(st["weights"])], [np.asarray(st["film"])], int(st["samples"])
+        t0 -= float(st["seconds"])
+    while not (st is not None and int(st["done"])) and (
+            done < n_min or (done < n_max and _time.perf_counter() - t0 < seconds)):
         m = min(BOOT_BATCH, (n_min if done < n_min else n_max) - done)
-        rows = chains.check(key, base + done, m)
-        weights.append(rows[:, CHECK["weight"]].copy())
-        film.append(CHECK.cols(rows, "film_x", "film_y").copy())
-        done += m
-    return PathBootstrap(base, np.concatenate(weights), np.concatenate(film), _time.perf_counter() - t0)
+        with critical():             # a stop signal waits for the batch: its samples are kept
+            rows = chains.check(key, base + done, m)
+            weights.append(rows[:, CHECK["weight"]].copy())
+            film.append(CHECK.cols(rows, "film_x", "film_y").copy())
+            done += m
+            if phases is not None:
+                weights, film = [np.concatenate(weights)], [np.concatenate(film)]
+                phases.put("bootstrap", weights=weights[0], film=film[0], samples=done,
+                           seconds=_time.perf_counter() - t0)
+    boot = PathBootstrap(base, np.concatenate(weights), np.concatenate(film), _time.perf_counter() - t0)
+    if phases is not None and not (st is not None and int(st["done"])):
+        phases.put("bootstrap", done=True, weights=boot.weights, film=boot.film, samples=done, seconds=boot.seconds)
+    return boot
+
+
+def _or_empty(a: Optional[np.ndarray]) -> np.ndarray:
+    return np.zeros(0, np.float32) if a is None else a
 
 
 def _b_per_length(boot: PathBootstrap, depths, bd):
@@ -340,28 +362,34 @@ def run_path_space_mlt(ctx, settings: PathSpaceSettings, progress: Optional[Prog
     kinds = dict(kind_p, lens_r1=0.1, lens_r2=float(np.sqrt(0.05 * w * h / np.pi)),
                  caustic_t1=float(settings.caustic_theta1), caustic_t2=float(settings.caustic_theta2))
     key_boot = u32_key(seed, RNG_BOOTSTRAP)
-    if job.resume is None:
-        g = importance(ctx, job, settings.target, cap, seed, rr_depth)
+    resumed = chains_resumed(job)
+    phases = phases_of(job)
+    if not resumed:
+        g = phases.run("importance", lambda: {"g": _or_empty(importance(ctx, job, settings.target, cap, seed,
+                                                                        rr_depth))})["g"]
+        g = g if g.size else None
     else:
         g = np.asarray(ChainCheckpoints.extra_of(job.resume).get("importance", np.zeros(0)))
         g = g if g.size else None
     make = functools.partial(make_path_chains, cap=cap, seed=seed, depths=depths, short_edge=short_edge, kinds=kinds,
                    importance=g)
     chains = path_chain_engine(job, make, n_chains, seed)
-    if job.resume is None:
+    if not resumed:
         budget_s = settings.time or 0.0
         bd = length_means(ctx, cap, NORM_SAMPLES, seed, rr_depth, min_seconds=NORM_TIME_SHARE * budget_s,
                           max_seconds=NORM_TIME_SHARE_MAX * budget_s, rel_se=MLT_NORM_REL_SE,
                           max_samples=norm_max_samples(settings, w * h), importance=g,
-                          kernel=chain_lengths(short_edge))
+                          kernel=chain_lengths(short_edge), step="normalisation")
         # after the normalisation passes, whose BDPT image a stop from here on keeps (mltcl/render.py)
-        direct = side_image(ctx, job, int(settings.direct_spp), seed, cap, rr_depth, short_edge)
+        direct = phases.run("side", lambda: {"image": side_image(ctx, job, int(settings.direct_spp), seed, cap,
+                                                                  rr_depth, short_edge)})["image"]
     film, budget = chain_film_budget(ctx, settings, progress, t_start)
     failures = 0
-    if job.resume is None:
+    if not resumed:
         grow = settings.bootstrap is None and settings.time is not None
         boot = draw_bootstrap(chains, key_boot, 0, n_boot, max(n_boot, BOOT_MAX) if grow else n_boot,
-                              BOOT_TIME_SHARE * float(settings.time or 0.0))
+                              BOOT_TIME_SHARE * float(settings.time or 0.0), phases=phases)
+        phases.enter("start")
         b_k, b_se, b_se_total = _b_per_length(boot, depths, bd)
         if not (sum(b_k.values()) > 0 and boot.weights.max() > 0):
             raise BootstrapError(f"the bootstrap found no light-carrying path of 2 or more segments in {boot.n} "
@@ -375,8 +403,8 @@ def run_path_space_mlt(ctx, settings: PathSpaceSettings, progress: Optional[Prog
                      b_se_total=np.array([b_se_total]),
                      boot_scalars=np.array([boot.n, boot.seconds, failures]),
                      importance=g if g is not None else np.zeros(0, np.float32))
-    ckpts = ChainCheckpoints(job, chains, film, budget, extra=extra if job.resume is None else None)
-    if job.resume is not None:
+    ckpts = ChainCheckpoints(job, chains, film, budget, extra=extra if not resumed else None)
+    if resumed:
         ckpts.restore()
         extra = ChainCheckpoints.extra_of(job.resume)
         ckpts.extra = extra

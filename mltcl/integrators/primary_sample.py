@@ -43,6 +43,8 @@ class Bootstrap:
     seconds: float
     key: int
     tag: Optional[np.ndarray] = None   # uint32 per sample: MLT_TARGET_TAG (state space)
+    film: Optional[np.ndarray] = None  # (n, 2) film positions and (n, 3) values, where the engine
+    L: Optional[np.ndarray] = None     # kept them (several devices, a cluster: the bootstrap's image)
 
     def by_tag(self, tag: int):
         """(b, standard error, samples) of the samples with this tag."""
@@ -188,13 +190,21 @@ class PrimarySampleChains(ChainEngine):
             self.bootstrap_range(base, m, out[base:base + m], tags[base:base + m])
         return self.set_bootstrap(out, tags, _time.perf_counter() - t0)
 
-    def bootstrap_range(self, base: int, m: int, out_I: np.ndarray, out_tag: np.ndarray) -> None:
-        """Bootstrap samples [base, base + m) into out_I, out_tag (each sample is a pure
+    def bootstrap_range(self, base: int, m: int, out_I: np.ndarray, out_tag: np.ndarray,
+                        out_film: Optional[np.ndarray] = None, out_L: Optional[np.ndarray] = None) -> None:
+        """Bootstrap samples [base, base + m) into out_I, out_tag, and where given their film
+        positions (m, 2) and values (m, 3) into out_film, out_L (each sample is a pure
         function of its index: ranges can run on any device, in any order)."""
         if getattr(self, "_boot_cap", 0) < m:
             self._boot_buf, self._boot_tag_buf, self._boot_cap = self.dev.empty(4 * m), self.dev.empty(4 * m), m
-        self.dev.launch(self._k_boot, m, *PRIMARY_SAMPLE_BOOTSTRAP.bind(target=self.target, key=self.key_boot, index_base=base,
-                                                             n=m, out_I=self._boot_buf, out_tag=self._boot_tag_buf))
+            self._boot_film_buf, self._boot_L_buf = self.dev.empty(8 * m), self.dev.empty(12 * m)
+        self.dev.launch(self._k_boot, m, *PRIMARY_SAMPLE_BOOTSTRAP.bind(
+            target=self.target, key=self.key_boot, index_base=base, n=m, out_I=self._boot_buf,
+            out_tag=self._boot_tag_buf, out_film=self._boot_film_buf, out_L=self._boot_L_buf))
+        if out_film is not None:
+            cl.enqueue_copy(self.dev.queue, out_film, self._boot_film_buf)
+        if out_L is not None:
+            cl.enqueue_copy(self.dev.queue, out_L, self._boot_L_buf)
         cl.enqueue_copy(self.dev.queue, out_tag, self._boot_tag_buf)
         cl.enqueue_copy(self.dev.queue, out_I, self._boot_buf).wait()
 

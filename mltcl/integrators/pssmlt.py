@@ -20,10 +20,14 @@ from mltcl.integrators import registry
 from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
 from mltcl.integrators.chain_setup import chain_engine, chain_job, default_chains, pss_steps
 from mltcl.integrators.primary_sample import PrimarySampleChains, chain_film_budget, pss_counts, run_chains
+from mltcl.phases import chains_resumed, image_of, phases_of
+from mltcl.signals import critical
 
 ENTRY = "integrators/pssmlt.cl"
 PSS_VERTEX_BASE, PSS_VERTEX_DIMS = PSS_LAYOUT["vertex_base"], PSS_LAYOUT["vertex_dims"]
 PSS_DEPTH_CAP = 64                           # bounces with stored coordinates (more: redrawn each step)
+#: bootstrap samples per launch on one device (a stop keeps the launches done)
+BOOT_PHASE_BATCH = 1 << 16
 
 
 #: settings (declared, with their defaults and where they were measured, in
@@ -53,12 +57,14 @@ def run_pssmlt(ctx, settings: PssmltSettings, progress: Optional[ProgressFn] = N
     job = chain_job(ctx, "pssmlt", cluster=True)
     eng = chain_engine(job, make, n_chains, seed, n_dims, n_boot)
     t_start = _time.perf_counter()
-    if job.resume is None:
-        eng.bootstrap(n_boot)
+    resumed = chains_resumed(job)
+    if not resumed:
+        bootstrap_phase(eng, n_boot, phases_of(job), image_of(ctx))
+        phases_of(job).enter("start")
         eng.init_chains()
     film, budget = chain_film_budget(ctx, settings, progress, t_start)
     ckpts = ChainCheckpoints(job, eng, film, budget)
-    if job.resume is not None:
+    if resumed:
         ckpts.restore()
     boot = eng.bootstrap_result
     result = RenderResult(image=None)
@@ -99,6 +105,42 @@ def run_pssmlt(ctx, settings: PssmltSettings, progress: Optional[ProgressFn] = N
     if hasattr(eng, "device_share"):
         result.stats["device_share"] = eng.device_share()
     return result
+
+
+def bootstrap_phase(eng, n_boot: int, phases, image) -> None:
+    """eng's bootstrap of n_boot samples as the render's step "bootstrap" (mltcl/phases.py):
+    on one device BOOT_PHASE_BATCH samples per launch, each launch's I and tags recorded and
+    its samples added to the image's part "bootstrap" (a path-traced image: the samples'
+    film positions are uniform); on several devices or a cluster all at once. A resumed
+    render takes the recorded samples and renders the rest."""
+    st = phases.enter("bootstrap")
+    if st is not None and int(st["done"]):
+        eng.set_bootstrap(np.asarray(st["I"], np.float32), np.asarray(st["tag"], np.uint32), float(st["seconds"]))
+        return
+    done = int(st["samples"]) if st is not None else 0
+    seconds = float(st["seconds"]) if st is not None else 0.0
+    I, tag = np.empty(n_boot, np.float32), np.empty(n_boot, np.uint32)
+    if done:
+        I[:done], tag[:done] = st["I"], st["tag"]
+    if isinstance(eng, PrimarySampleChains):
+        m_max = min(BOOT_PHASE_BATCH, max(n_boot - done, 1))
+        film, L = np.empty((m_max, 2), np.float32), np.empty((m_max, 3), np.float32)
+        for base in range(done, n_boot, m_max):
+            m = min(m_max, n_boot - base)
+            with critical():             # a stop signal waits for the launch: its samples are kept
+                t0 = _time.perf_counter()
+                eng.bootstrap_range(base, m, I[base:base + m], tag[base:base + m], film[:m], L[:m])
+                seconds += _time.perf_counter() - t0
+                image.add_uniform("bootstrap", film[:m], L[:m], m, 1.0)
+                phases.put("bootstrap", I=I[:base + m], tag=tag[:base + m], samples=base + m, seconds=seconds)
+        eng.set_bootstrap(I, tag, seconds)
+    else:
+        bs = eng.bootstrap(n_boot)
+        with critical():
+            image.add_uniform("bootstrap", bs.film[done:], bs.L[done:], n_boot - done, 1.0)
+            bs.film = bs.L = None
+            I, tag, seconds = bs.I, bs.tag, seconds + bs.seconds
+    phases.put("bootstrap", done=True, I=I, tag=tag, samples=n_boot, seconds=seconds)
 
 
 def make_engine(c, n: int, offset: int = 0, *, max_depth: int, rr_depth: int, n_dims: int, steps, seed: int,

@@ -151,8 +151,9 @@ COMMON_STATS: Tuple[Stat, ...] = (
     Stat("resumed_from_spp", "samples per pixel (pssmlt: mutations per pixel) in the checkpoint resumed from"),
     Stat("checkpoint", "the checkpoint file written"),
     Stat("phase", "where the render ended: render (its own sampling or chains, finished or, with interrupted, "
-                  "stopped), or normalisation (a Metropolis render stopped before its chains started: the image "
-                  "is its normalisation passes' BDPT image, spp their samples)"),
+                  "stopped), or the phase a Metropolis render was stopped in before its chains ran (bootstrap, "
+                  "direct, pool, normalisation, side, start; mltcl/phases.py): the image is that of its phases "
+                  "so far, spp their samples per pixel"),
     Stat("interrupted", "whether a stop (Ctrl-C, SIGTERM, SIGHUP) ended the render early"),
 )
 

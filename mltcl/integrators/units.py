@@ -148,7 +148,8 @@ class Job:
     scene: Optional[object] = None                  # the Scene (sent to cluster workers)
     host: Optional[object] = None                   # with a cluster: this process's RenderContext
     header: dict = field(default_factory=dict)      # what a checkpoint records besides the state
-    pass_image: Optional[object] = None             # a Metropolis render's normalisation image (normalisation.PassImage)
+    pass_image: Optional[object] = None             # a Metropolis render's image before its chains (phases.PhaseImage)
+    phases: Optional[object] = None                 # its steps before the chains (mltcl/phases.py Phases)
     side: bool = False                              # a side pass (side_pass): a stop ends the whole render
 
 

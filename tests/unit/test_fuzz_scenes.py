@@ -138,14 +138,25 @@ def bsdf(draw, ids, depth=0):
 
 @st.composite
 def emitter(draw, area):
-    kind = "area" if area else draw(st.sampled_from(["point", "constant", "envmap", "spot"]))
-    body = [draw(rgb("radiance" if kind in ("area", "constant") else "intensity"))]
+    kind = "area" if area else draw(st.sampled_from(["point", "constant", "envmap", "spot", "directional"]))
+    value = {"area": "radiance", "constant": "radiance", "directional": "irradiance"}.get(kind, "intensity")
+    body = [draw(rgb(value))]
     if kind == "envmap":
         body = [f'<string name="filename" value="{draw(mostly(st.just(EXR), st.just("missing.exr"), 0.05))}"/>',
                 f'<float name="scale" value="{draw(POSITIVE)}"/>']
-    if kind in ("point", "spot"):
+    if kind == "point":
         body.append(f'<point name="position" value="{draw(vec3())}"/>' if draw(coin())
                     else draw(transform()))
+    if kind == "spot":                     # at the origin of to_world, lighting along its +z
+        body.append(draw(transform()))
+        for name in ("cutoff_angle", "beam_width"):
+            if draw(coin()):
+                body.append(f'<float name="{name}" value="{draw(mostly(POSITIVE, st.sampled_from(["179", "180"])))}"/>')
+    if kind == "directional":              # direction or to_world (both: an error)
+        if draw(coin()):
+            body.append(f'<vector name="direction" value="{draw(vec3())}"/>')
+        if draw(coin(0.3)):
+            body.append(draw(transform()))
     return f'<emitter type="{kind}">{"".join(body)}</emitter>'
 
 
