@@ -135,6 +135,19 @@ class SceneLoader:
             self.scene.ignored.append(note)
             warnings.warn(note, SceneWarning, stacklevel=2)
 
+    def _register_nested_ids(self, node: Node):
+        """A ``<bsdf>`` or ``<texture>`` with an id inside another plugin can be named by a
+        ``<ref>`` as a top-level one can (Mitsuba registers every id it reads; published
+        0.5/0.6 files refer to the BSDF inside a ``bumpmap`` or ``twosided`` this way)."""
+        for c in node.children:
+            rid = c.attrs.get("id")
+            if c.tag in ("bsdf", "texture") and rid is not None:
+                if rid in self.ids and self.ids[rid] is not c:
+                    prev = self.ids[rid]
+                    raise scene_error(c, f'duplicate id "{rid}" (first defined at {prev.loc})')
+                self.ids[rid] = c
+            self._register_nested_ids(c)
+
     # -- top level
     def run(self) -> Scene:
         for c in self.top:
@@ -149,6 +162,8 @@ class SceneLoader:
                     prev = self.ids[rid]
                     raise scene_error(c, f'duplicate id "{rid}" (first defined at {prev.loc})')
                 self.ids[rid] = c
+        for c in self.top:
+            self._register_nested_ids(c)
         # sensor first: the shutter interval is needed to validate animations
         for c in self.top:
             if c.tag == "sensor":

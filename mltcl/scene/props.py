@@ -211,12 +211,21 @@ class Props:
         check_magnitude(c, self.what, f'property "{name}"', arr)
         return arr
 
+    def _still_animation(self, c):
+        """The transform of an ``<animation>`` whose keyframes are all the same (a 0.6
+        habit on sensors); one that moves is only supported for a shape's to_world."""
+        frames = [parse_transform(k, f'{self.what}: animation keyframe') for k in c.children
+                  if k.tag == "transform"]
+        if not frames or any(not np.allclose(f, frames[0], rtol=0, atol=1e-12) for f in frames):
+            raise self._bad(c, "a moving <animation> is only supported for a shape's to_world")
+        return frames[0]
+
     def transform(self, name):
         c = self.props.get(name)
         if c is None:
             return None
         if c.tag == "animation":
-            raise self._bad(c, "<animation> is only supported for a shape's to_world")
+            return self._still_animation(c)
         self._expect(c, ("transform",))
         if c.tag == PY_VALUE_TAG:
             return matrix_value(c, c.py, f'{self.what}: property "{name}"')

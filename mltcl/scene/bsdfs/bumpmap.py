@@ -42,8 +42,10 @@ def texture_and_bsdf(ld, node, p, texture_name=None):
 @builder("bsdf", "bumpmap", props=("scale",), nested=("texture", "bsdf", "ref"))
 def build(ld, node, p):
     scale = p.float("scale", 1.0)
-    p.check()
-    tex, src = texture_and_bsdf(ld, node, p)
+    # Mitsuba takes the nested texture whatever its name (0.5/0.6 files name it "map")
+    named = [n for n, c in p.props.items() if n != "scale" and c.tag in ("texture", "ref")]
+    p.check(also_known=named[:1])
+    tex, src = texture_and_bsdf(ld, node, p, named[0] if named else None)
     params = dict(src.params, normal_tex=tex, bump_scale=scale, normalmap=False)
     return dataclasses.replace(src, params=params, id=node.attrs.get("id", ""), loc=node.loc)
 

@@ -1,0 +1,55 @@
+"""Published Mitsuba scene files (tests/data/published, sources in SOURCES.md) keep loading
+and rendering: each with stand-in assets of the formats it names (tests/data/published/
+assets.py), its integrator overridden by the caller (as `mltcl render --integrator path`
+does), rendered at 8 x 6 with 1 spp. Files naming third-party plugins give a plain
+SceneError naming the plugin. The whole table is bench/published_trial.py's."""
+import glob
+import os
+import sys
+import warnings
+
+import numpy as np
+import pytest
+
+import mltcl
+from mltcl.errors import SceneError
+from mltcl.scene.load import load_scene_to_render
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+PUBLISHED = os.path.join(HERE, "..", "data", "published")
+sys.path.insert(0, PUBLISHED)
+from assets import make_assets  # noqa: E402
+
+
+def _files(kind):
+    return sorted(glob.glob(os.path.join(PUBLISHED, kind, "*.xml")))
+
+
+def _id(path):
+    return os.path.basename(path)[:-4]
+
+
+def _load(xml, tmp_path):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")     # the file's own integrator, when unknown
+        return load_scene_to_render(make_assets(xml, str(tmp_path)), {}, "path")
+
+
+@pytest.mark.parametrize("xml", _files("v3") + _files("v06"), ids=_id)
+def test_published_file_renders(xml, tmp_path, device):
+    scene = _load(xml, tmp_path)
+    scene.camera.width, scene.camera.height = 8, 6
+    img = mltcl.render(scene, integrator="path", spp=1, seed=1, device=device)
+    assert img.shape == (6, 8, 3)
+    assert np.all(np.isfinite(img))
+
+
+@pytest.mark.parametrize("xml", _files("custom"), ids=_id)
+def test_third_party_plugins_are_named(xml, tmp_path):
+    with pytest.raises(SceneError, match=r'unsupported \w+ type "\w+"') as e:
+        _load(xml, tmp_path)
+    assert os.path.basename(xml) in str(e.value)
+
+
+def test_the_collection_holds_both_formats():
+    assert len(_files("v3")) >= 8 and len(_files("v06")) >= 5
