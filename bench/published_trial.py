@@ -35,7 +35,7 @@ PUBLISHED = os.path.join(REPO, "tests", "data", "published")
 def stored_files():
     return sorted(glob.glob(os.path.join(PUBLISHED, "v3", "*.xml"))) + \
         sorted(glob.glob(os.path.join(PUBLISHED, "v06", "*.xml"))) + \
-        sorted(glob.glob(os.path.join(PUBLISHED, "custom", "*.xml")))
+        sorted(glob.glob(os.path.join(PUBLISHED, "other", "*.xml")))
 
 
 def try_file(xml, device=None, res=(16, 12), spp=1):
@@ -73,7 +73,7 @@ def main():
         rows.append(dict(file=f"{kind}/{os.path.basename(xml)}", format=kind, result=status,
                          message=msg, warnings=notes))
     counts = {}
-    for fmt in ("v3", "v06", "custom"):
+    for fmt in ("v3", "v06", "other"):
         sel = [r for r in rows if r["format"] == fmt]
         media = [r for r in sel if r["result"] == "error" and "media are not supported" in r["message"]]
         counts[fmt] = dict(total=len(sel), renders=sum(r["result"] == "renders" for r in sel),

@@ -95,8 +95,12 @@ def _add_defines(p: argparse.ArgumentParser) -> None:
 
 
 def _load(path: str, defines, integrator: Optional[str] = None) -> "object":
-    """The scene at ``path``; ``integrator``: the one chosen for the render (None: the scene's)."""
-    return load_scene_to_render(path, dict(defines or []), integrator)
+    """The scene at ``path``; ``integrator``: the one chosen for the render (None: the scene's,
+    which must then be one mltcl can read)."""
+    scene = load_scene_to_render(path, dict(defines or []), integrator)
+    if scene.integrator_error is not None:
+        raise scene.integrator_error
+    return scene
 
 
 # ----------------------------------------------------------------------------- formatting

@@ -15,6 +15,7 @@ from mltcl.integrators.base import ProgressFn, RenderResult
 from mltcl.progress import Progress
 from mltcl.render_context import RenderContext, camera_spec, contexts_for  # noqa: F401
 from mltcl.scene.load import load_scene_to_render
+from mltcl.scene.loader import skip_integrator
 from mltcl.scene.types import Scene
 
 
@@ -100,6 +101,10 @@ def render(scene=None, integrator: Optional[str] = None, spp: Optional[int] = No
         raise ParameterError("render: give a scene (a Scene, an XML path or a dict)")
     if not isinstance(scene, Scene):
         scene = load_scene_to_render(scene, None, integrator)
+    if scene.integrator_error is not None:
+        if not integrator:
+            raise scene.integrator_error
+        skip_integrator(scene, integrator)
     name = integrator or scene.defaults.integrator or "path"
     spec = registry.get(name, from_scene=not integrator)
     if ck is None and spp is None and time is None:

@@ -60,7 +60,9 @@ def load_scene_to_render(src, params=None, integrator=None) -> Scene:
     """:func:`load_scene` for a render with the integrator the caller chose (None: the
     scene's). With a choice, the scene's ``<integrator>`` only gives settings: one mltcl
     does not have (sppm, vcm, ...), or one whose properties it does not know, is skipped
-    with a :class:`~mltcl.errors.SceneWarning` naming it (and its file:line)."""
+    with a :class:`~mltcl.errors.SceneWarning` naming it (and its file:line). Without one,
+    such an ``<integrator>`` is kept as ``Scene.integrator_error``: ``render(scene)`` raises
+    it, ``render(scene, integrator=NAME)`` skips it with the warning."""
     params = dict(params or {})
     if isinstance(src, dict):
         if params:

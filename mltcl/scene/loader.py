@@ -32,6 +32,16 @@ SCENE_CHILDREN = ("default", "include", "integrator", "sensor", "bsdf", "texture
 REFERENCEABLE_TAGS = ("bsdf", "texture", "shape", "emitter")
 
 
+def skip_integrator(scene: Scene, chosen: str) -> None:
+    """Render ``scene`` with the integrator ``chosen`` by the caller: its unreadable
+    ``<integrator>`` (``scene.integrator_error``) is skipped with a warning naming it."""
+    e, scene.integrator_error = scene.integrator_error, None
+    scene.defaults.integrator = chosen
+    note = f'{e}\n    the scene\'s <integrator> is ignored: rendering with "{chosen}" as chosen'
+    scene.ignored.append(note)
+    warnings.warn(note, SceneWarning, stacklevel=3)
+
+
 class SceneLoader:
     """One load: the scene being built and the bookkeeping builders share."""
 
@@ -58,6 +68,11 @@ class SceneLoader:
         p = Props(node, node.what, b.props, b.nested)
         value = b.build(self, node, p, *args)
         assert p.checked, f"builder of <{b.tag} type={b.type!r}> returned without p.check()"
+        for c in p.unqueried:
+            note = (f'{c.loc}: {node.what}: unknown property "{c.attrs["name"]}" ignored (as Mitsuba 0.6 '
+                    f'ignores an unqueried attribute, with a warning)')
+            self.scene.ignored.append(note)
+            warnings.warn(note, SceneWarning, stacklevel=2)
         return value
 
     def resolve(self, ref: Node, want: tuple):
@@ -123,17 +138,13 @@ class SceneLoader:
         """The scene's ``<integrator>``. When the caller chose the integrator, one that
         cannot be read (a type mltcl lacks, a property it does not know) is skipped with a
         warning: the render does not use it. Without a choice that is the error."""
-        if self.chosen_integrator is None:
-            self.build(node)
-            return
         try:
             self.build(node)
         except SceneError as e:
             self.scene.defaults.options.clear()
-            self.scene.defaults.integrator = self.chosen_integrator
-            note = f'{e}\n    the scene\'s <integrator> is ignored: rendering with "{self.chosen_integrator}" as chosen'
-            self.scene.ignored.append(note)
-            warnings.warn(note, SceneWarning, stacklevel=2)
+            self.scene.integrator_error = e
+            if self.chosen_integrator is not None:
+                skip_integrator(self.scene, self.chosen_integrator)
 
     def _register_nested_ids(self, node: Node):
         """A ``<bsdf>`` or ``<texture>`` with an id inside another plugin can be named by a

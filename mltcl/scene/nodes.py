@@ -23,7 +23,7 @@ PY_VALUE_TAG = "_py"
 
 class Node:
     """One XML element (or a dict entry) with where it came from."""
-    __slots__ = ("tag", "attrs", "children", "file", "line", "py")
+    __slots__ = ("tag", "attrs", "children", "file", "line", "py", "legacy")
 
     def __init__(self, tag, attrs, file, line, py=None):
         self.tag = tag
@@ -32,6 +32,7 @@ class Node:
         self.file = file
         self.line = line
         self.py = py  # dict form: the Python value of a property
+        self.legacy = False  # read from a Mitsuba 0.5/0.6 file (upgrade.py)
 
     @property
     def loc(self) -> Loc:

@@ -17,6 +17,7 @@ import numpy as np
 from .colors import COLOR_TAGS, ILLUMINANT, REFLECTANCE, UNBOUNDED, color_element
 from .nodes import PY_VALUE_TAG, Node, scene_error
 from .registry import UNSUPPORTED_ELEMENTS
+from .upgrade import READ_BY_06
 from .values import check_magnitude, matrix_value, parse_floats, parse_transform, required_attr, vec3_attrs
 
 #: elements that give a property a value
@@ -40,6 +41,7 @@ class Props:
         self.known = frozenset(known)
         self.nested_ok = tuple(nested_ok)
         self.checked = False
+        self.unqueried: List[Node] = []   # unknown properties of a 0.5/0.6 element (check)
         self.props: Dict[str, Node] = {}
         self.nested: List[Node] = []
         for c in node.children:
@@ -76,7 +78,9 @@ class Props:
         ``also_known``: names known only at load time (a shape's named ``<ref>``s)."""
         known = self.known | set(also_known)
         for name, c in self.props.items():
-            if name not in known:
+            if name not in known and self.node.legacy and name not in READ_BY_06:
+                self.unqueried.append(c)     # Mitsuba 0.6 warns about it and goes on
+            elif name not in known:
                 raise scene_error(c, f'{self.what}: unknown property "{name}"; known properties: '
                                      + ", ".join(sorted(known)))
         for c in self.nested:

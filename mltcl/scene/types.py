@@ -217,6 +217,10 @@ class Scene:
     path: str = "<dict>"
     #: what the file gives that mltcl accepts and ignores, one "file:line: what" each
     ignored: List[str] = field(default_factory=list)
+    #: the SceneError of an <integrator> that could not be read, loaded without a chosen
+    #: integrator: a render that chooses one skips it with a warning, one that does not
+    #: raises it (loader.skip_integrator)
+    integrator_error: Optional[Exception] = None
 
     # -- summaries used by `mltcl info`
     @property

@@ -29,6 +29,11 @@ from typing import Iterator, Optional, Tuple
 
 from .nodes import Node, scene_error
 
+#: properties Mitsuba 0.6 reads that change what is rendered and mltcl does not have:
+#: errors, where another unknown property of a 0.5/0.6 element is ignored with a warning
+#: (Mitsuba 0.6 warns about an attribute no plugin queried, and renders)
+READ_BY_06 = frozenset({"crop_offset_x", "crop_offset_y", "crop_width", "crop_height", "two_stage"})
+
 #: 0.x versions upgraded here (Mitsuba 0.3/0.4 files need Mitsuba 0.6's own XSLT upgrade)
 UPGRADED_MINOR_VERSIONS = (5, 6)
 
@@ -181,6 +186,8 @@ def upgrade_tree(root: Node, version: Optional[Tuple[int, int, int]]) -> None:
     if version is None or not needs_upgrade(version):
         return
     nodes = list(_walk(root))
+    for n in nodes:
+        n.legacy = True
     for n in nodes:                                            # 1. camelCase names
         if "name" in n.attrs and n.tag != "default":
             n.attrs["name"] = snake_case(n.attrs["name"])

@@ -37,7 +37,9 @@ def load(tmp_path, body, **params):
 def expect_error(tmp_path, body, marker, *needles, version="3.0.0", **params):
     path, text = write(tmp_path, body, version=version)
     with pytest.raises(SceneError) as ei:
-        load_scene(path, **params)
+        scene = load_scene(path, **params)
+        if scene.integrator_error is not None:     # what render(scene) raises first
+            raise scene.integrator_error
     msg = str(ei.value)
     assert f"{path}:{line_of(text, marker)}:" in msg, msg
     for n in needles:

@@ -35,7 +35,16 @@ def _load(xml, tmp_path):
         return load_scene_to_render(make_assets(xml, str(tmp_path)), {}, "path")
 
 
-@pytest.mark.parametrize("xml", _files("v3") + _files("v06"), ids=_id)
+#: the files that do not render, and what their plain error says (docs/published-scenes.md)
+EXPECTED_ERRORS = {
+    "objmake-moon": 'unsupported emitter type "sunsky" (the Hosek-Wilkie sun and sky model',
+    "tcc2-matpreview": 'unsupported bsdf type "roughconductor_heitz"',
+    "mitsuba06-blender-matpreview": '<scene> has no "version" attribute',
+}
+ALL = _files("v3") + _files("v06") + _files("other")
+
+
+@pytest.mark.parametrize("xml", [f for f in ALL if _id(f) not in EXPECTED_ERRORS], ids=_id)
 def test_published_file_renders(xml, tmp_path, device):
     scene = _load(xml, tmp_path)
     scene.camera.width, scene.camera.height = 8, 6
@@ -44,11 +53,13 @@ def test_published_file_renders(xml, tmp_path, device):
     assert np.all(np.isfinite(img))
 
 
-@pytest.mark.parametrize("xml", _files("custom"), ids=_id)
-def test_third_party_plugins_are_named(xml, tmp_path):
-    with pytest.raises(SceneError, match=r'unsupported \w+ type "\w+"') as e:
+@pytest.mark.parametrize("xml", [f for f in ALL if _id(f) in EXPECTED_ERRORS], ids=_id)
+def test_what_does_not_render_is_named(xml, tmp_path):
+    with pytest.raises(SceneError) as e:
         _load(xml, tmp_path)
-    assert os.path.basename(xml) in str(e.value)
+    msg = str(e.value)
+    assert msg.startswith(os.path.basename(xml) + ":") or os.sep + os.path.basename(xml) + ":" in msg, msg
+    assert EXPECTED_ERRORS[_id(xml)] in msg, msg
 
 
 def test_the_collection_holds_both_formats():

@@ -51,17 +51,29 @@ def test_unknown_integrator_overridden_in_render(tmp_path):
     assert img.shape == (32, 32, 3) and img.mean() > 0
     with pytest.raises(SceneError, match=f'{path}:{line}:.*unsupported integrator type "vcm"'):
         mltcl.render(path, spp=1)
-    with pytest.raises(SceneError, match=f"{path}:{line}:"):
-        load_scene(path)
+    scene = load_scene(path)                 # the choice may come at render time
+    with pytest.raises(SceneError, match=f'{path}:{line}:.*unsupported integrator type "vcm"'):
+        mltcl.render(scene, spp=1)
+    with pytest.warns(SceneWarning, match=f'{path}:{line}:.*"vcm"'):
+        again = mltcl.render(load_scene(path), integrator="bdpt", spp=1, seed=1)
+    assert np.array_equal(again, img)
 
 
 def test_unknown_integrator_property_overridden(tmp_path):
-    # a Mitsuba 0.6 path tracer's strictNormals: unknown to mltcl's path; ignored with a choice
+    # a Mitsuba 0.6 path tracer's strictNormals: ignored with a warning, as Mitsuba 0.6
+    # ignores an unqueried attribute
     path, line = _tiny_with(tmp_path, '<integrator type="path"><integer name="maxDepth" value="65"/>'
                                       '<boolean name="strictNormals" value="true"/></integrator>', "0.6.0")
-    with pytest.raises(SceneError, match=f'{path}:{line}:.*unknown property "strict_normals"'):
-        load_scene(path)
+    with pytest.warns(SceneWarning, match=f'{path}:{line}:.*unknown property "strict_normals" ignored'):
+        sc = load_scene(path)
+    assert sc.defaults.integrator == "path" and sc.defaults.max_depth == 65
+    assert any("strict_normals" in n for n in sc.ignored)
+    # in a Mitsuba 3 file it is the error, skipped when the caller chooses the integrator
+    path, line = _tiny_with(tmp_path, '<integrator type="path"><boolean name="strict_normals" value="true"/>'
+                                      '</integrator>')
     from mltcl.scene.load import load_scene_to_render
+    with pytest.raises(SceneError, match=f'{path}:{line}:.*unknown property "strict_normals"'):
+        mltcl.render(load_scene(path), spp=1)
     with pytest.warns(SceneWarning, match='(?s)strict_normals.*ignored: rendering with "path"'):
         sc = load_scene_to_render(path, {}, "path")
     assert sc.defaults.integrator == "path" and sc.defaults.options == {}
@@ -80,7 +92,7 @@ def _error(tmp_path, body, marker, *needles, version="3.0.0"):
     path, text = _write(tmp_path, body, version)
     line = next(i for i, t in enumerate(text.splitlines(), 1) if marker in t)
     with pytest.raises(SceneError) as ei:
-        load_scene(path)
+        mltcl.render(load_scene(path), spp=1)      # an <integrator>'s error comes at render time
     msg = str(ei.value)
     assert msg.startswith(f"{path}:{line}: "), msg
     for n in needles:
