@@ -95,37 +95,37 @@
 #define PSS_KIND_LARGE 1u
 
 /* mutation kinds of path-space MLT */
-#define PMLT_KIND_BIDIR   0u
-#define PMLT_KIND_LENS    1u
-#define PMLT_KIND_CAUSTIC 2u
+#define PATH_SPACE_KIND_BIDIR   0u
+#define PATH_SPACE_KIND_LENS    1u
+#define PATH_SPACE_KIND_CAUSTIC 2u
 
 /* mutation kinds of path-space MLT: how many */
-#define PMLT_NKIND 3u
+#define PATH_SPACE_NKIND 3u
 
 /* random dims of one mutation (rng(key, chain, iteration, dim)); generated vertex g reads VERTEX_BASE + VERTEX_DIMS g + (0 lobe, 1-2 direction or point, 3 light selection) */
-#define PMLT_DIM_KIND        0u
-#define PMLT_DIM_DEL         1u
-#define PMLT_DIM_ADD         2u
-#define PMLT_DIM_SPLIT       3u
-#define PMLT_DIM_LENS_U      4u
-#define PMLT_DIM_LENS_V      5u
-#define PMLT_DIM_FILM_X      6u
-#define PMLT_DIM_FILM_Y      7u
-#define PMLT_DIM_PERTURB_R   8u
-#define PMLT_DIM_PERTURB_PHI 9u
-#define PMLT_DIM_TIME        10u
-#define PMLT_DIM_VERTEX_BASE 16u
-#define PMLT_DIM_VERTEX_DIMS 4u
+#define PATH_SPACE_DIM_KIND        0u
+#define PATH_SPACE_DIM_DEL         1u
+#define PATH_SPACE_DIM_ADD         2u
+#define PATH_SPACE_DIM_SPLIT       3u
+#define PATH_SPACE_DIM_LENS_U      4u
+#define PATH_SPACE_DIM_LENS_V      5u
+#define PATH_SPACE_DIM_FILM_X      6u
+#define PATH_SPACE_DIM_FILM_Y      7u
+#define PATH_SPACE_DIM_PERTURB_R   8u
+#define PATH_SPACE_DIM_PERTURB_PHI 9u
+#define PATH_SPACE_DIM_TIME        10u
+#define PATH_SPACE_DIM_VERTEX_BASE 16u
+#define PATH_SPACE_DIM_VERTEX_DIMS 4u
 
-/* per bootstrap sample (kernel path_space_check): MMLT's I, the same recomputed from the path times g (the start weight; 0 for a path not the chains'), BDPT's s, the path's vertices, its film position (pixels), 1 if the path is E S+ L (bdpt.h path_specular_only) */
-#define PMLT_CHECK_I_MMLT   0u
-#define PMLT_CHECK_WEIGHT   1u
-#define PMLT_CHECK_STRATEGY 2u
-#define PMLT_CHECK_VERTICES 3u
-#define PMLT_CHECK_FILM_X   4u
-#define PMLT_CHECK_FILM_Y   5u
-#define PMLT_CHECK_SPECULAR 6u
-#define PMLT_CHECK_FLOATS 7u
+/* per bootstrap sample (kernel path_space_check): MMLT's I, the same recomputed from the path times g (the start weight; 0 for a path not the chains'), BDPT's s, the path's vertices, its film position (pixels), 1 if the path is E S+ L (path_space_split.h path_specular_only) */
+#define PATH_SPACE_CHECK_I_MMLT   0u
+#define PATH_SPACE_CHECK_WEIGHT   1u
+#define PATH_SPACE_CHECK_STRATEGY 2u
+#define PATH_SPACE_CHECK_VERTICES 3u
+#define PATH_SPACE_CHECK_FILM_X   4u
+#define PATH_SPACE_CHECK_FILM_Y   5u
+#define PATH_SPACE_CHECK_SPECULAR 6u
+#define PATH_SPACE_CHECK_FLOATS 7u
 
 /* splat record: film position (pixels) and rgb, written by common/splat.h */
 #define MLT_SPLAT_X 0u

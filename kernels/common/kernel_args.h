@@ -12,7 +12,7 @@
     MLT_SCENE_PARAMS, float4 world, uint depth_lo, uint n_depths
 
 /* path-space MLT (integrators/path_space.cl), its bootstrap MMLT's */
-#define MLT_PMLT_TARGET_PARAMS \
+#define MLT_PATH_SPACE_TARGET_PARAMS \
     MLT_SCENE_PARAMS, float4 world, uint depth_lo, uint n_depths, float short_edge
 
 /* toy integrands (integrators/toy.cl) */
@@ -95,16 +95,16 @@
     __global float* chain_L, __global float* chain_film, __global uint* chain_tag
 
 #define MLT_KARGS_path_space_check \
-    MLT_PMLT_TARGET_PARAMS, uint key, uint index_base, uint n, __global const float* importance, \
-    __global float* out
+    MLT_PATH_SPACE_TARGET_PARAMS, uint key, uint index_base, uint n, \
+    __global const float* importance, __global float* out
 
 #define MLT_KARGS_path_space_init \
-    MLT_PMLT_TARGET_PARAMS, uint key, __global const uint* boot_index, uint n_chains, uint aos, \
-    __global uint* verts, __global uint* chain_n, __global float* chain_time, \
+    MLT_PATH_SPACE_TARGET_PARAMS, uint key, __global const uint* boot_index, uint n_chains, \
+    uint aos, __global uint* verts, __global uint* chain_n, __global float* chain_time, \
     __global float* chain_log_I, __global float* chain_film, __global const float* importance
 
 #define MLT_KARGS_path_space_run \
-    MLT_PMLT_TARGET_PARAMS, uint key, uint chain_offset, uint n_chains, uint aos, \
+    MLT_PATH_SPACE_TARGET_PARAMS, uint key, uint chain_offset, uint n_chains, uint aos, \
     __global uint* verts, __global uint* chain_n, __global float* chain_time, \
     __global float* chain_log_I, __global float* chain_film, __global const float* importance, \
     uint max_vertices, __global const float* chain_norm, uint iter_base, uint n_iter, \
@@ -169,8 +169,8 @@
 #define MLT_KARGS_camera_test_sample_wi \
     __global const Camera* cam, __global const float* data, uint n, __global float* out
 
-#define MLT_KARGS_pmlt_balance_test \
-    MLT_PMLT_TARGET_PARAMS, uint key, uint n_chains, uint aos, __global const uint* verts, \
+#define MLT_KARGS_path_space_balance_test \
+    MLT_PATH_SPACE_TARGET_PARAMS, uint key, uint n_chains, uint aos, __global const uint* verts, \
     __global const uint* chain_n, __global const float* chain_time, uint max_vertices, \
     uint kind, uint iter_base, uint n_iter, float p_lens, float p_caustic, float lens_r1, \
     float lens_r2, float caustic_t1, float caustic_t2, __global float* out

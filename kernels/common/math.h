@@ -28,7 +28,7 @@ MLT_INLINE float3 mlt_cross(float3 a, float3 b)
 MLT_INLINE float mlt_length(float3 a) { return mlt_sqrt(mlt_dot(a, a)); }
 MLT_INLINE float3 mlt_normalize(float3 a) { return a * (1.0f / mlt_sqrt(mlt_dot(a, a))); }
 
-/* h of an edge of length d for mlt's short-edge split, d0 > 0 (integrators/bdpt.h
+/* h of an edge of length d for mlt's short-edge split, d0 > 0 (path_space_split.h
  * path_short_edge_h): smoothstep(d / d0), 3 d^2 / d0^2 near 0, 1 from d0 on. */
 MLT_INLINE float short_edge_h(float d, float d0)
 {

@@ -104,62 +104,6 @@ typedef struct {
     int infinite, on_surface;
 } PathVertex;
 
-/* Does the path z[0 .. n) in camera order (z[n - 1] on an emitter) reach the emitter through
- * delta events alone (E S+ L: every interior vertex a delta event)? mlt's chains leave these
- * paths out (integrators/pmlt.h pmlt_eval; b too: mlt_side.cl's bdpt_length_weight); the path
- * tracer renders them apart with E L (integrators/mlt_side.cl). */
-MLT_INLINE int path_specular_only(const PathVertex* z, uint n)
-{
-    for (uint i = 1u; i + 1u < n; ++i)
-        if (!z[i].delta) return 0;
-    return n >= 3u;
-}
-
-/* mlt's split of path space at short edges. Where a path's first edge between two
- * non-delta vertices a, b (the camera's left out; an emitter end counts when it is on a
- * surface) is followed by a delta vertex (a b S ...), its length d gives the chains' share
- * h = smoothstep(d / d0) of the path (common/math.h short_edge_h; h = 1 for every other
- * path), and the path tracer renders the rest, 1 - h (integrators/mlt_side.cl). f carries
- * 1 / d^2 on that edge: where two walls meet, the camera sees points whose next vertex is
- * millimetres away across the corner. A chain can leave such a path only by sampling a new
- * b from a (BSDF sampling, whose density carries the same 1 / d^2), and the bidirectional
- * mutation then reconnects b to the vertex after it, which a delta vertex rules out: the
- * whole specular tail to the light must be found again, and chains stayed for thousands of
- * mutations on one pixel (glass-enclosed: E S S D D S L, the lamp in its glass ball). h ~ 3
- * d^2 / d0^2 keeps the chains' f h bounded there; the path tracer's BSDF sampling renders
- * f (1 - h) well. */
-MLT_INLINE int path_vertex_non_delta(const PathVertex* v, int pinned)
-{
-    return pinned ? (v->on_surface && !v->infinite) : !v->delta;
-}
-
-/* Vertex k of the path cam[0 .. t) followed by light[s - 1] .. light[0]; *pinned: an
- * endpoint or a connection vertex (evaluated, not sampled: path_vertex_non_delta). */
-MLT_INLINE const PathVertex* path_vertex_at(const PathVertex* cam, uint t, const PathVertex* light, uint s, uint k,
-                                            int* pinned)
-{
-    uint n = s + t;
-    *pinned = k + 1u == n || (s > 0u && (k + 1u == t || k == t));
-    return k < t ? &cam[k] : &light[n - 1u - k];
-}
-
-/* h of the path cam[0 .. t) followed by light[s - 1] .. light[0] (s = 0: cam alone, ending
- * on an emitter; t = 1: light tracing), d0 > 0. */
-MLT_INLINE float path_short_edge_h(const PathVertex* cam, uint t, const PathVertex* light, uint s, float d0)
-{
-    uint n = s + t;
-    for (uint k = 1u; k + 1u < n; ++k) {
-        int pa, pb, pc;
-        const PathVertex* a = path_vertex_at(cam, t, light, s, k, &pa);
-        const PathVertex* b = path_vertex_at(cam, t, light, s, k + 1u, &pb);
-        if (!path_vertex_non_delta(a, pa) || !path_vertex_non_delta(b, pb)) continue;
-        if (k + 2u >= n) return 1.0f;                            /* b is the emitter end */
-        const PathVertex* c = path_vertex_at(cam, t, light, s, k + 2u, &pc);
-        return path_vertex_non_delta(c, pc) ? 1.0f : short_edge_h(mlt_length(b->p - a->p), d0);
-    }
-    return 1.0f;
-}
-
 MLT_INLINE float remap0(float f) { return f != 0.0f ? f : 1.0f; }
 
 /* Is v the vertex of a directional light (a delta in direction: no ray reaches it)? */

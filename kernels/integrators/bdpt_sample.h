@@ -56,7 +56,7 @@ MLT_INLINE int bdpt_strategy_on(uint s, uint t)
  * path length k = 1 .. MLT_BDPT_MAX_DEPTH at out_len[MLT_BDPT_MAX_DEPTH * sample + k - 1]:
  * averaged over the samples, the image of length k integrated over the film, which
  * normalises mmlt and mlt; each contribution weighted by len_g at its pixel when len_g is
- * given: the integral of a target g(pixel) Y(f), integrators/pmlt.cl; and by the length
+ * given: the integral of a target g(pixel) Y(f), integrators/path_space.cl; and by the length
  * hook's weight). Returns the number of non-finite contributions dropped. */
 MLT_INLINE uint bdpt_pixel_sample(const SceneData* sc, float4 world, uint key, uint gid, uint index,
                                   size_t sample, uint max_depth, uint rr_depth,

@@ -3,7 +3,7 @@
  * Without -D MLT_BDPT_MAX_DEPTH, the side pass: the part of path space the chains leave out,
  * path traced apart. The path tracer (integrators/path.h) with its per-vertex weight hook:
  * each contribution times 1 for a path on which the camera sees an emitter directly or
- * through delta bounces alone (E S* L, bdpt.h path_specular_only), else 1 - h (bdpt.h
+ * through delta bounces alone (E S* L, path_space_split.h path_specular_only), else 1 - h (path_space_split.h
  * path_short_edge_h with d0 = short_edge; h = 1 when short_edge is 0). A walk ends as soon as
  * its every later contribution would weigh 0. One work-item per pixel, as path.cl.
  * With -D MLT_BDPT_MAX_DEPTH, the chains' share of each path length for b: BDPT's per-length
@@ -94,6 +94,7 @@ __kernel MLT_KERNEL_HINT void mlt_side_records(MLT_KARGS_mlt_side_records)
 
 #else
 #include "integrators/bdpt.h"
+#include "integrators/path_space_split.h"
 
 #define MLT_BDPT_LENGTH_HOOK 1
 #define MLT_BDPT_LENGTH_PARAMS , float short_edge

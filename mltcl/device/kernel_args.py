@@ -226,9 +226,9 @@ _PATH_RECORDS = (outbuf("out_rec", doc="a splat record per sample"), outbuf("n_n
 PATH_TRACE_PIXELS = Kernel(name="path_trace_pixels", items=_PATH_COMMON + _PATH_SUMS)
 PATH_TRACE_RECORDS = Kernel(name="path_trace_records", items=_PATH_COMMON + _PATH_RECORDS)
 
-# ---- mlt's side pass (mltcl/integrators/pmlt.py <-> kernels/integrators/mlt_side.cl): the path
+# ---- mlt's side pass (mltcl/integrators/mlt.py <-> kernels/integrators/mlt_side.cl): the path
 # tracer's kernels with its weight hook's one parameter
-_MLT_SIDE = (scalar("short_edge", "float", doc="d0 of bdpt.h path_short_edge_h (0: h = 1)"),)
+_MLT_SIDE = (scalar("short_edge", "float", doc="d0 of path_space_split.h path_short_edge_h (0: h = 1)"),)
 MLT_SIDE_PIXELS = Kernel(name="mlt_side_pixels", items=_PATH_COMMON + _MLT_SIDE + _PATH_SUMS)
 MLT_SIDE_RECORDS = Kernel(name="mlt_side_records", items=_PATH_COMMON + _MLT_SIDE + _PATH_RECORDS)
 
@@ -250,7 +250,7 @@ _LENGTHS = (outbuf("out_len", doc="MLT_BDPT_MAX_DEPTH per sample: its luminance 
 BDPT_TRACE_LENGTHS = Kernel(name="bdpt_trace_lengths", items=_BDPT_COMMON + _LENGTHS)
 # mlt's chains' share of them (kernels/integrators/mlt_side.cl: the E S+ L paths left out)
 MLT_CHAIN_LENGTHS = Kernel(name="mlt_chain_lengths", items=_BDPT_COMMON + _LENGTHS + (
-    scalar("short_edge", "float", doc="> 0: each contribution times h (bdpt.h path_short_edge_h), as mlt's chains"),))
+    scalar("short_edge", "float", doc="> 0: each contribution times h (path_space_split.h path_short_edge_h), as mlt's chains"),))
 
 # ---- first-hit AOVs (mltcl/aov.py <-> kernels/integrators/aov.cl)
 AOV_FIRST_HIT = Kernel(name="aov_first_hit", items=(
@@ -285,33 +285,33 @@ MMLT_TARGET = Params("target", "MLT_MMLT_TARGET_PARAMS",
                             scalar("n_depths", doc="path lengths depth_lo .. depth_lo + n_depths - 1")),
                      doc="multiplexed MLT over BDPT (integrators/mmlt.cl)")
 # path-space MLT's: MMLT's (its bootstrap) and its chains' short-edge weight
-PMLT_TARGET = Params("target", "MLT_PMLT_TARGET_PARAMS", items=MMLT_TARGET.items + (
+PATH_SPACE_TARGET = Params("target", "MLT_PATH_SPACE_TARGET_PARAMS", items=MMLT_TARGET.items + (
     scalar("short_edge", "float", doc="d0 of the chains' weight h of a path with a short edge "
-                                      "(bdpt.h path_short_edge_h; 0: h = 1)"),),
+                                      "(path_space_split.h path_short_edge_h; 0: h = 1)"),),
                      doc="path-space MLT (integrators/path_space.cl), its bootstrap MMLT's")
-# path-space MLT (mltcl/integrators/pmlt.py <-> kernels/integrators/path_space.cl, the engine's
+# path-space MLT (mltcl/integrators/mlt.py <-> kernels/integrators/path_space.cl, the engine's
 # path-space plug-in); its bootstrap is MMLT's (integrators/mmlt.h)
-_PMLT_STATE = (scalar("n_chains"), scalar("aos"),
-               outbuf("verts", "uint", doc="PMLT_MAX_V path vertices (PathVertexStore) per chain"),
-               outbuf("chain_n", "uint", doc="vertices of each chain's path"), outbuf("chain_time"),
-               outbuf("chain_log_I", doc="log luminance of f"), outbuf("chain_film", doc="2 per chain"))
-_PMLT_IMPORTANCE = inbuf("importance", doc="per pixel: the factor g of the chains' target g Y(f) "
+_PATH_SPACE_STATE = (scalar("n_chains"), scalar("aos"),
+                     outbuf("verts", "uint", doc="PATH_SPACE_MAX_V path vertices (PathVertexStore) per chain"),
+                     outbuf("chain_n", "uint", doc="vertices of each chain's path"), outbuf("chain_time"),
+                     outbuf("chain_log_I", doc="log luminance of f"), outbuf("chain_film", doc="2 per chain"))
+_PATH_SPACE_IMPORTANCE = inbuf("importance", doc="per pixel: the factor g of the chains' target g Y(f) "
                                           "(mltcl/integrators/importance.py)")
 PATH_SPACE_CHECK = Kernel(name="path_space_check", items=(
-    PMLT_TARGET, scalar("key"), scalar("index_base"), scalar("n"), _PMLT_IMPORTANCE,
-    outbuf("out", doc="PMLT_CHECK_FLOATS per bootstrap sample (record PMLT_CHECK_*)")))
-PATH_SPACE_INIT = Kernel(name="path_space_init", items=(PMLT_TARGET, scalar("key"), inbuf("boot_index", "uint"))
-                   + _PMLT_STATE + (_PMLT_IMPORTANCE,))
+    PATH_SPACE_TARGET, scalar("key"), scalar("index_base"), scalar("n"), _PATH_SPACE_IMPORTANCE,
+    outbuf("out", doc="PATH_SPACE_CHECK_FLOATS per bootstrap sample (record PATH_SPACE_CHECK_*)")))
+PATH_SPACE_INIT = Kernel(name="path_space_init", items=(PATH_SPACE_TARGET, scalar("key"), inbuf("boot_index", "uint"))
+                   + _PATH_SPACE_STATE + (_PATH_SPACE_IMPORTANCE,))
 PATH_SPACE_RUN = Kernel(name="path_space_run", items=(
-    PMLT_TARGET, scalar("key"), scalar("chain_offset")) + _PMLT_STATE + (_PMLT_IMPORTANCE,) + (
+    PATH_SPACE_TARGET, scalar("key"), scalar("chain_offset")) + _PATH_SPACE_STATE + (_PATH_SPACE_IMPORTANCE,) + (
     scalar("max_vertices", doc="longest path (vertices) a mutation may make"),
     inbuf("chain_norm", doc="per chain (b, scale): mass = b w f / I(f)"),
     scalar("iter_base"), scalar("n_iter"),
-    inbuf("kind_p", doc="PMLT_NKIND: probability of each kind PMLT_KIND_* (kind 0, bidirectional, the rest)"),
+    inbuf("kind_p", doc="PATH_SPACE_NKIND: probability of each kind PATH_SPACE_KIND_* (kind 0, bidirectional, the rest)"),
     scalar("lens_r1", "float", doc="film perturbation radii (pixels)"), scalar("lens_r2", "float"),
     scalar("caustic_t1", "float", doc="caustic perturbation angles (radians)"), scalar("caustic_t2", "float"),
     outbuf("rec"), outbuf("counters", "uint", doc="MLT_NCOUNT per chain (kind x MLT_COUNT_*)"),
-    outbuf("len_weight", doc="PMLT_MAX_V + 1 per chain: the recorded weight of the states with n vertices")))
+    outbuf("len_weight", doc="PATH_SPACE_MAX_V + 1 per chain: the recorded weight of the states with n vertices")))
 MMLT_LAYOUT = Kernel(name="mmlt_layout", items=(outbuf("out", "uint", doc="dims, film_x, strategy"),))
 MMLT_READS_OF = Kernel(name="mmlt_reads_of", items=(
     scalar("k"), scalar("s"), outbuf("out", "uint", doc="n, then n ranges [a, b) of the coordinates strategy s reads")))
@@ -373,24 +373,24 @@ MANIFOLD_TEST_CONNECT = Kernel(name="manifold_test_connect", items=(
     SCENE, inbuf("q", doc="12 per query: x0, ng0, y, ny"), scalar("n"), scalar("k_max"),
     scalar("light", doc="light index of the y (area density), NULL_INDEX: none"),
     outbuf("out", doc="MLT_MFTEST_FLOATS per query")))
-# path-space MLT's mutations pairwise (kernels/tests/pmlt_balance_test.cl <-> tests/statistical/test_pmlt_balance.py)
-PMLT_BALANCE_TEST = Kernel(name="pmlt_balance_test", items=(
-    PMLT_TARGET, scalar("key"), scalar("n_chains"), scalar("aos"),
+# path-space MLT's mutations pairwise (kernels/tests/path_space_balance_test.cl <-> tests/statistical/test_path_space_balance.py)
+PATH_SPACE_BALANCE_TEST = Kernel(name="path_space_balance_test", items=(
+    PATH_SPACE_TARGET, scalar("key"), scalar("n_chains"), scalar("aos"),
     inbuf("verts", "uint", doc="the chains' paths, as PathSpaceChains keeps them"), inbuf("chain_n", "uint"),
-    inbuf("chain_time"), scalar("max_vertices"), scalar("kind", doc="PMLT_KIND_* of every proposal"),
+    inbuf("chain_time"), scalar("max_vertices"), scalar("kind", doc="PATH_SPACE_KIND_* of every proposal"),
     scalar("iter_base"), scalar("n_iter", doc="proposals per chain, from its one state"),
     scalar("p_lens", "float"), scalar("p_caustic", "float"), scalar("lens_r1", "float"), scalar("lens_r2", "float"),
     scalar("caustic_t1", "float"), scalar("caustic_t2", "float"),
     outbuf("out", doc="BAL_NOUT (40) per proposal, chain-major: see the kernel")))
 TEST_KERNELS = (BVH_TEST_INTERSECT, EMISSION_TEST_SAMPLE, PATH_VERTEX_TEST_ROUNDTRIP, BSDF_TEST_SAMPLE, BSDF_TEST_EVAL, BSDF_TEST_BIDIR, SAMPLING_TEST_WARP, SAMPLING_TEST_CDF,
-                SAMPLING_TEST_RNG, CAMERA_TEST_WE, CAMERA_TEST_ROUNDTRIP, CAMERA_TEST_SAMPLE_WI, PMLT_BALANCE_TEST,
+                SAMPLING_TEST_RNG, CAMERA_TEST_WE, CAMERA_TEST_ROUNDTRIP, CAMERA_TEST_SAMPLE_WI, PATH_SPACE_BALANCE_TEST,
                 MANIFOLD_TEST_CONNECT)
 
 KERNELS = ((PATH_TRACE_PIXELS, PATH_TRACE_RECORDS, MLT_SIDE_PIXELS, MLT_SIDE_RECORDS, BDPT_TRACE,
             BDPT_TRACE_STRATEGIES, BDPT_TRACE_LENGTHS, MLT_CHAIN_LENGTHS, AOV_FIRST_HIT) + ENGINE_KERNELS + MMLT_KERNELS
            + (PATH_SPACE_CHECK, PATH_SPACE_INIT, PATH_SPACE_RUN, TOY1D_QUADRATURE, TOY_QUADRATURE)
            + (BVH_BUILD_LEVEL,) + TEST_KERNELS)
-GROUPS = (SCENE, PSSMLT_TARGET, MMLT_TARGET, PMLT_TARGET, TOY_TARGET)
+GROUPS = (SCENE, PSSMLT_TARGET, MMLT_TARGET, PATH_SPACE_TARGET, TOY_TARGET)
 
 
 @dataclass(frozen=True)
@@ -410,7 +410,7 @@ PROGRAMS = (
             defines=(("MLT_BDPT_MAX_DEPTH", 4),)),
     Program("integrators/pssmlt.cl", ENGINE_KERNELS, PSSMLT_TARGET),
     Program("integrators/mmlt.cl", ENGINE_KERNELS + MMLT_KERNELS, MMLT_TARGET, (("MLT_BDPT_MAX_DEPTH", 4),)),
-    Program("integrators/path_space.cl", (PATH_SPACE_CHECK, PATH_SPACE_INIT, PATH_SPACE_RUN), PMLT_TARGET,
+    Program("integrators/path_space.cl", (PATH_SPACE_CHECK, PATH_SPACE_INIT, PATH_SPACE_RUN), PATH_SPACE_TARGET,
             (("MLT_BDPT_MAX_DEPTH", 4),)),
     Program("integrators/aov.cl", (AOV_FIRST_HIT,)),
     Program("integrators/toy.cl", ENGINE_KERNELS + (TOY1D_QUADRATURE,), TOY_TARGET, (("MLT_TOY_1D", 1),)),
@@ -423,7 +423,7 @@ PROGRAMS = (
     Program("tests/emission_test.cl", (EMISSION_TEST_SAMPLE,)),
     Program("tests/manifold_test.cl", (MANIFOLD_TEST_CONNECT,)),
     Program("tests/path_vertex_test.cl", (PATH_VERTEX_TEST_ROUNDTRIP,), defines=(("MLT_BDPT_MAX_DEPTH", 4),)),
-    Program("tests/pmlt_balance_test.cl", (PMLT_BALANCE_TEST,), PMLT_TARGET, (("MLT_BDPT_MAX_DEPTH", 4),)),
+    Program("tests/path_space_balance_test.cl", (PATH_SPACE_BALANCE_TEST,), PATH_SPACE_TARGET, (("MLT_BDPT_MAX_DEPTH", 4),)),
 )
 
 

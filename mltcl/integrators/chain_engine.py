@@ -3,7 +3,7 @@ chains of one device, their state in device buffers declared by the plug-in, the
 counter table and per-chain normalisation, and the run launches.
 
 A plug-in's engine (mltcl/integrators/primary_sample.py PrimarySampleChains: primary sample space;
-mltcl/integrators/pmlt.py PathSpaceChains: path space) subclasses :class:`ChainEngine` and
+mltcl/integrators/mlt.py PathSpaceChains: path space) subclasses :class:`ChainEngine` and
 declares
 
 - :meth:`ChainEngine.state_buffers`: device buffer attribute -> (dtype, values per chain),

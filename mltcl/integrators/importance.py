@@ -1,5 +1,5 @@
-"""The chains' target for path-space MLT (mltcl/integrators/pmlt.py): I(x) = g(pixel of x) Y(f(x))
-with g fixed per pixel before the chains start (kernels/integrators/path_space.cl pmlt_log_target).
+"""The chains' target for path-space MLT (mltcl/integrators/mlt.py): I(x) = g(pixel of x) Y(f(x))
+with g fixed per pixel before the chains start (kernels/integrators/path_space.cl path_space_log_target).
 
 Any fixed, positive g keeps the image unbiased: a state's splat carries b f / I, where b is the
 integral of I (BDPT's passes weight each contribution by g at its pixel,

@@ -14,7 +14,7 @@ of devices.
 
 :class:`MultiEngine` wraps one device's engine (mltcl/integrators/chain_engine.py
 ChainEngine, either plug-in): it has the interface of mltcl/integrators/primary_sample.py
-PrimarySampleChains that pssmlt, mmlt and run_chains use, and that of mltcl/integrators/pmlt.py
+PrimarySampleChains that pssmlt, mmlt and run_chains use, and that of mltcl/integrators/mlt.py
 PathSpaceChains that mlt uses (the bootstrap checks split over the devices as the
 primary-sample bootstrap is, the starts in blocks, a failed start replaced over all chains).
 """

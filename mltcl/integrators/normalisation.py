@@ -111,7 +111,7 @@ def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_se
     factor g per pixel, row-major), each contribution counts g at its pixel: the integral of
     the target g Y(f) (mltcl/integrators/importance.py). ``kernel``: a hooked program's
     kernel in place of bdpt.cl's bdpt_trace_lengths (kernels/integrators/bdpt_sample.h's
-    length hook: mlt's chains' share, mltcl/integrators/pmlt.py chain_lengths). The samples'
+    length hook: mlt's chains' share, mltcl/integrators/mlt.py chain_lengths). The samples'
     image (out_cam, out_splat: BDPT's, without importance or the hook's weight) goes into the
     render's PassImage."""
     dev, npix = ctx.device, ctx.packed.width * ctx.packed.height

@@ -1,6 +1,6 @@
 """The path-space plug-in of the Metropolis engine on the host (kernels/integrators/path_space.cl):
 :class:`PathSpaceChains`, the chains' paths on one device, and what starts them; the
-integrator ``mlt`` drives it (mltcl/integrators/pmlt.py), mltcl/integrators/mlt_multi.py and
+integrator ``mlt`` drives it (mltcl/integrators/mlt.py), mltcl/integrators/mlt_multi.py and
 mltcl/cluster_mlt.py run it on several devices and on a cluster."""
 from __future__ import annotations
 
@@ -9,15 +9,15 @@ from typing import Optional
 import numpy as np
 import pyopencl as cl
 
-from mltcl.device.constants import PMLT_CHECK as CHECK, PMLT_KIND
+from mltcl.device.constants import PATH_SPACE_CHECK_RECORD as CHECK, PATH_SPACE_KIND
 from mltcl.device.kernel_args import PATH_SPACE_CHECK, PATH_SPACE_INIT, PATH_SPACE_RUN
 from mltcl.device.layout import PATH_VERTEX
 from mltcl.errors import ParameterError
 from mltcl.integrators.chain_engine import NCOUNT, ChainEngine
 
 PATH_VERTEX_WORDS = PATH_VERTEX.size // 4     # MLT_PATH_VERTEX_WORDS
-#: the settings that give kinds 1, 2, ... of PMLT_KIND their probabilities (kind 0 the rest)
-KIND_P = tuple(f"p_{k}" for k in PMLT_KIND.names[1:])
+#: the settings that give kinds 1, 2, ... of PATH_SPACE_KIND their probabilities (kind 0 the rest)
+KIND_P = tuple(f"p_{k}" for k in PATH_SPACE_KIND.names[1:])
 
 
 class PathSpaceViews:
@@ -92,7 +92,7 @@ class PathSpaceChains(PathSpaceViews, ChainEngine):
         return [self.n_chains, self.max_v, self.seed]
 
     def to_chain_major(self, name, a):
-        if name == "verts" and not self.aos:      # word-major slots (path_space.cl PMLT_SLOT_*)
+        if name == "verts" and not self.aos:      # word-major slots (path_space.cl PATH_SPACE_SLOT_*)
             return a.reshape(PATH_VERTEX_WORDS, self.n_chains, self.max_v).transpose(1, 2, 0).reshape(-1).copy()
         return a
 
@@ -123,7 +123,7 @@ class PathSpaceChains(PathSpaceViews, ChainEngine):
         self.g_buf = self.dev.buffer(self.g if self.g is not None else np.ones(self.n_pixels, np.float32))
 
     def check(self, key_boot: int, index_base: int, n: int, batch: int = 1 << 18) -> np.ndarray:
-        """(n, PMLT_CHECK.floats) per bootstrap sample (kernel path_space_check, record PMLT_CHECK):
+        """(n, PATH_SPACE_CHECK_RECORD.floats) per bootstrap sample (kernel path_space_check, record PATH_SPACE_CHECK_RECORD):
         MMLT's I, the same recomputed from its path times g (0 for a path E S+ L), its
         strategy s, its vertex count, its film position and whether it is E S+ L."""
         out = np.empty((n, CHECK.floats), np.float32)
@@ -205,8 +205,8 @@ def length_share(per: np.ndarray):
 def start_paths(chains, key_boot: int, boot_index: np.ndarray) -> int:
     """Start chain c from bootstrap sample boot_index[c] (``chains``: PathSpaceChains or
     several of them, with start and path_lengths). A sample whose path does not evaluate
-    again (pmlt.h finds f = 0 where BDPT found light: a grazing specular bounce beyond
-    pmlt_delta_eval's tolerance, about 1 in 10^5 samples on cbox-spheres) is replaced by the
+    again (path_space_mutations.h finds f = 0 where BDPT found light: a grazing specular bounce beyond
+    bsdf_delta_eval's tolerance, about 1 in 10^5 samples on cbox-spheres) is replaced by the
     start of the chain before it. Returns how many were replaced."""
     idx = np.ascontiguousarray(boot_index, np.uint32)
     failed = np.zeros(chains.n_chains, bool)

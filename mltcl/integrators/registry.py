@@ -326,7 +326,7 @@ MMLT = IntegratorSpec(
 MLT = IntegratorSpec(
     "mlt", "path-space MLT (Veach and Guibas 1997): chains over path vertices; bidirectional mutation, "
            "lens and caustic perturbations",
-    "mltcl.integrators.pmlt:run_path_space_mlt", COMMON + (
+    "mltcl.integrators.mlt:run_path_space_mlt", COMMON + (
         _int("chains", None, "number of Markov chains (default: 8192 on a CPU, 65536 on a GPU)"),
         _int("bootstrap", None, "bootstrap samples (MMLT's BDPT strategies) the chain starts are resampled from "
                                 "(default max(64 x chains, 2^18), and with a time budget more while they take "
@@ -380,7 +380,7 @@ MLT = IntegratorSpec(
            Stat("autocorrelation", "the chains' correlation between consecutive launches (lag_mutations apart): "
                                    "of the film position (film_x, film_y) and of log I; near 1: the chains "
                                    "hardly move")),
-    summary="mltcl.integrators.pmlt:summary")
+    summary="mltcl.integrators.mlt:summary")
 
 #: name -> spec. One entry per integrator.
 INTEGRATORS: Dict[str, IntegratorSpec] = {s.name: s for s in (PATH, BDPT, PSSMLT, MMLT, MLT)}

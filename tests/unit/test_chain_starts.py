@@ -1,9 +1,9 @@
-"""mlt's chain starts (mltcl/integrators/pmlt.py stratified_starts): chains drawn from the
+"""mlt's chain starts (mltcl/integrators/mlt.py stratified_starts): chains drawn from the
 bootstrap in proportion to its weights along the film's Z-order, each path length's weights
 first scaled to BDPT's share of b. Deterministic: fixed weights and u."""
 import numpy as np
 
-from mltcl.integrators.pmlt import stratified_starts
+from mltcl.integrators.mlt import stratified_starts
 
 
 def _boot(n=4000, seed=5):

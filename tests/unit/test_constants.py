@@ -67,7 +67,7 @@ def test_host_modules_read_the_declaration():
     assert (pssmlt.PSS_VERTEX_BASE, pssmlt.PSS_VERTEX_DIMS) == (5, 7)
     assert primary_sample.NCOUNT == C.MLT_COUNTERS["ncount"] == C.MLT_COUNTERS["cstride"] * C.MLT_COUNTERS["max_kinds"]
     assert C.MLT_COUNTERS["cstride"] == len(C.MLT_COUNT)
-    assert max(len(C.PSS_KIND), len(C.PMLT_KIND)) <= C.MLT_COUNTERS["max_kinds"]
+    assert max(len(C.PSS_KIND), len(C.PATH_SPACE_KIND)) <= C.MLT_COUNTERS["max_kinds"]
     # counter MLT_CSTRIDE * kind + MLT_COUNT_* reads back as the table's [kind, count]
     flat = np.zeros(primary_sample.NCOUNT, np.int64)
     flat[C.MLT_COUNTERS["cstride"] * C.PSS_KIND["large"] + C.MLT_COUNT["accepted"]] = 7

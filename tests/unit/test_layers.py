@@ -47,7 +47,7 @@ LAYERS: Tuple[Tuple[str, Tuple[str, ...]], ...] = (
 
 #: the Metropolis engine's modules (issue 22, being restructured): their function-local
 #: imports are left to that work
-ENGINE_MODULES = frozenset(f"mltcl.integrators.{m}" for m in ("primary_sample", "pmlt", "pssmlt", "mmlt", "mlt_multi",
+ENGINE_MODULES = frozenset(f"mltcl.integrators.{m}" for m in ("primary_sample", "mlt", "pssmlt", "mmlt", "mlt_multi",
                                                               "units")) | {"mltcl.cluster_mlt"}
 
 class Import:

@@ -25,16 +25,16 @@ def _scene(name, res=64):
 @pytest.mark.parametrize("name", ["cbox", "cbox-spheres"])
 def test_path_f_and_densities_match_bdpt(device, name):
     # Every MMLT bootstrap sample is one BDPT strategy (s, t) of a path; from that path alone
-    # pmlt.h recomputes f(z), the camera- and light-side densities of every vertex, the
+    # path_space_mutations.h recomputes f(z), the camera- and light-side densities of every vertex, the
     # strategy's density and BDPT's power-heuristic weight. Their product n_strat w f / p
     # must be BDPT's own weighted contribution: float32 round-off (relative 1e-5 typical).
     # cbox-spheres has a glass and a mirror sphere: delta vertices, both transport modes.
-    from mltcl.integrators.pmlt import check_paths
+    from mltcl.integrators.mlt import check_paths
     from mltcl.render import RenderContext
     ctx = RenderContext(_scene(name, 32), device)
     out = check_paths(ctx, 5, 1 << 14, seed=3)
-    from mltcl.device.constants import PMLT_CHECK
-    I, mine, s, n, specular = (out[:, PMLT_CHECK[c]] for c in ("i_mmlt", "weight", "strategy", "vertices",
+    from mltcl.device.constants import PATH_SPACE_CHECK_RECORD
+    I, mine, s, n, specular = (out[:, PATH_SPACE_CHECK_RECORD[c]] for c in ("i_mmlt", "weight", "strategy", "vertices",
                                                                   "specular"))
     # the paths E S+ L (the camera sees an emitter through specular bounces alone: the mirror
     # and glass spheres' images of the lamp) are the path tracer's, not the chains': weight 0
@@ -54,14 +54,14 @@ def test_path_f_and_densities_match_bdpt(device, name):
 def test_specular_paths_are_the_path_tracers_and_left_out_of_b(device):
     # mlt splits the image: the paths E L and E S+ L (the camera sees an emitter through
     # specular bounces alone) are path traced (side_image), every other path is the
-    # chains', whose b leaves those out (pmlt.py chain_lengths). On glass-enclosed,
+    # chains', whose b leaves those out (mlt.py chain_lengths). On glass-enclosed,
     # where the lamp is seen through the window and its glass ball (45% of the image mean),
     # the two parts must add up to BDPT's whole within 4 standard errors (BDPT's, 1.1% of
     # the whole for each estimate; the path-traced part's from its two runs): a part counted
     # twice or lost is 45% off. Measured: -0.2% at 2^19 samples (0.2 SE).
     from mltcl.integrators import units
     from mltcl.integrators.normalisation import length_means
-    from mltcl.integrators.pmlt import chain_lengths, side_image
+    from mltcl.integrators.mlt import chain_lengths, side_image
     from mltcl.render import RenderContext
     sc = _scene("glass-enclosed", 32)
     ctx = RenderContext(sc, device)
@@ -109,7 +109,7 @@ def test_short_edge_paths_are_split_between_the_path_tracer_and_the_chains(devic
     from mltcl.integrators import units
     from mltcl.integrators.normalisation import length_means
     from mltcl.integrators.passes import world_sphere
-    from mltcl.integrators.pmlt import chain_lengths, side_image
+    from mltcl.integrators.mlt import chain_lengths, side_image
     from mltcl.render import RenderContext
     sc = _scene("glass-enclosed", 32)
     ctx = RenderContext(sc, device)
@@ -130,15 +130,15 @@ def test_short_edge_paths_are_split_between_the_path_tracer_and_the_chains(devic
 
 
 def test_the_chains_weigh_short_edge_paths_by_the_h_of_b(device):
-    # The chains' f h (pmlt.h pmlt_eval) must be the f h whose integral b is (bdpt.cl's
+    # The chains' f h (path_space_mutations.h path_space_eval) must be the f h whose integral b is (bdpt.cl's
     # path_short_edge_h): the bootstrap's start weights with and without the split, over the
     # same 2^20 paths, must shrink in the ratio BDPT's b does (glass-enclosed, d0 = 4 x the
     # radius: measured 0.795 +- 0.014 against 0.788 +- 0.014; without h the ratio is 1), and
     # every path's weight by a factor h in [0, 1].
-    from mltcl.device.constants import PMLT_CHECK as CHECK
+    from mltcl.device.constants import PATH_SPACE_CHECK_RECORD as CHECK
     from mltcl.integrators.normalisation import length_means
     from mltcl.integrators.passes import world_sphere
-    from mltcl.integrators.pmlt import chain_lengths, check_paths
+    from mltcl.integrators.mlt import chain_lengths, check_paths
     from mltcl.render import RenderContext
     sc = _scene("glass-enclosed", 32)
     ctx = RenderContext(sc, device)
@@ -194,7 +194,7 @@ def test_mlt_matches_reference(device, name, kw):
     assert np.all(np.abs(tiles - 1) < np.maximum(0.1, 4 * se)), (tiles, se)
     for r in runs:
         st = r.stats
-        # a start whose path does not evaluate again is replaced (pmlt.py start_paths): rare
+        # a start whose path does not evaluate again is replaced (mlt.py start_paths): rare
         assert st["start_failures"] <= 2 and st["mutations"] == 32 * 64 * 64
         for kind, p in (("lens", kw["p_lens"]), ("caustic", kw["p_caustic"])):
             k = st["mutation_kinds"][kind]

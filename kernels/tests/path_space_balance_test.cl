@@ -1,4 +1,4 @@
-/* Detailed balance of path-space MLT's mutations (kernels/integrators/pmlt.h), pairwise.
+/* Detailed balance of path-space MLT's mutations (kernels/integrators/path_space_mutations.h), pairwise.
  *
  * Work-item (chain c, step s) takes the chain's path x (as kernel path_space_init / path_space_run left
  * it), proposes y from it by mutation `kind` with the random numbers path_space_run would use at
@@ -14,12 +14,12 @@
  *     per pixel^2; turn angle theta in [t1, t2]: theta ~ 1/theta, per steradian
  *     1 / (2 pi theta sin(theta) ln(t2/t1))); the Jacobians from film area / solid angle to
  *     the area (pseudo-area across delta vertices: a factor |cos| / d^2 per traced edge, the
- *     convention of pmlt.h's f) of the regenerated vertices; for the bidirectional mutation
+ *     convention of path_space_mutations.h's f) of the regenerated vertices; for the bidirectional mutation
  *     the deletion and addition probabilities and the sum over the splits;
  *   - for the Monte Carlo checks, the proposal's raw draw where it can be seen even when the
  *     proposal fails later: the film distance of the retraced first vertex (lens), the turn
  *     angle of the first retraced ray (caustic; lens turns), the description (bidir).
- * The host (tests/statistical/test_pmlt_balance.py) does the comparisons in float64. */
+ * The host (tests/statistical/test_path_space_balance.py) does the comparisons in float64. */
 #include "integrators/mmlt.cl"      /* the bootstrap (primary_sample_bootstrap) and layout the host uses */
 #include "integrators/path_space.cl"
 
@@ -57,7 +57,7 @@ MLT_INLINE float bal_angle(float3 a, float3 b) { return 2.0f * asin(fmin(1.0f, 0
 
 /* Film position (pixels) of direction d from lens point p_lens, and |d film / d omega|
  * (pixels^2 per steradian). Pinhole: the film is the plane at distance 1 over
- * [-tx, tx] x [-ty, ty] (pmlt_camera_dir's map), so a pixel^2 is 4 tx ty / (W H) of plane
+ * [-tx, tx] x [-ty, ty] (path_space_camera_dir's map), so a pixel^2 is 4 tx ty / (W H) of plane
  * area, and a unit of plane area at angle theta off the axis subtends cos^3(theta) sr. */
 MLT_INLINE int bal_film(__global const Camera* c, float3 p_lens, float3 d, float2* film, float* jac)
 {
@@ -148,7 +148,7 @@ MLT_INLINE float bal_pl(const SceneData* sc, float4 world, float time, const Pat
     return p;
 }
 
-MLT_INLINE float bal_log(float x) { return x > 0.0f ? log(x) : PMLT_NEG_INF; }
+MLT_INLINE float bal_log(float x) { return x > 0.0f ? log(x) : PATH_SPACE_NEG_INF; }
 
 /* -------------------------------------------------------------- bidirectional mutation */
 /* Deleting vertices [a, b) of an n-vertex path removes the edges (i, i + 1) with
@@ -192,11 +192,11 @@ MLT_INLINE float bal_bidir_log_T(const SceneData* sc, float4 world, float time, 
     int d = b - a;
     float lp = bal_log(bal_p_del(a, b, nx)) + bal_log(bal_p_add(a, d, m, nx, max_v));
     *log_pdel_padd = lp;
-    if (lp == PMLT_NEG_INF) return PMLT_NEG_INF;
+    if (lp == PATH_SPACE_NEG_INF) return PATH_SPACE_NEG_INF;
     int c_lo = a == 0;
-    float sum = 0.0f, mx = PMLT_NEG_INF, terms[PMLT_MAX_V + 2];
+    float sum = 0.0f, mx = PATH_SPACE_NEG_INF, terms[PATH_SPACE_MAX_V + 2];
     for (int c = c_lo; c <= m; ++c) {
-        terms[c] = PMLT_NEG_INF;
+        terms[c] = PATH_SPACE_NEG_INF;
         int e2 = a + c;
         if (e2 < ny && (!bal_conn(sc, &y[e2 - 1]) || !bal_conn(sc, &y[e2]))) continue;
         float t = 0.0f;
@@ -205,9 +205,9 @@ MLT_INLINE float bal_bidir_log_T(const SceneData* sc, float4 world, float time, 
         terms[c] = t;
         mx = fmax(mx, t);
     }
-    if (mx == PMLT_NEG_INF) return PMLT_NEG_INF;
+    if (mx == PATH_SPACE_NEG_INF) return PATH_SPACE_NEG_INF;
     for (int c = c_lo; c <= m; ++c)
-        if (terms[c] > PMLT_NEG_INF) sum += exp(terms[c] - mx);
+        if (terms[c] > PATH_SPACE_NEG_INF) sum += exp(terms[c] - mx);
     return bal_log(p_kind) + lp + mx + log(sum / (float)(m + 1 - c_lo));
 }
 
@@ -224,7 +224,7 @@ MLT_INLINE float bal_ray_angle(const PathVertex* from, const PathVertex* hit, fl
 }
 
 /* A perturbation's centre at vertex a toward b: the direction between the vertices (what
- * pmlt.h turns now), or (off) the one from the origin a ray leaving a starts at. */
+ * path_space_mutations.h turns now), or (off) the one from the origin a ray leaving a starts at. */
 MLT_INLINE float3 bal_centre(const PathVertex* a, const PathVertex* b, int off)
 {
     return off ? normalize(b->p - bal_ray_origin(a, b)) : bal_dir(a, b);
@@ -268,10 +268,10 @@ MLT_INLINE float bal_lens_log_T(const SceneData* sc, const PathVertex* x, const 
                                 const PathVertex* from, int off, int range, float* r_out, float* theta0, int* nturn,
                                 uint* why)
 {
-    int ex[PMLT_MAX_V], ey[PMLT_MAX_V], rx, ry;
+    int ex[PATH_SPACE_MAX_V], ey[PATH_SPACE_MAX_V], rx, ry;
     int kx = bal_lens_chains(sc, x, n, ex, &rx), ky = bal_lens_chains(sc, y, n, ey, &ry);
     *why = 0u; *r_out = -1.0f; *theta0 = -1.0f; *nturn = 0;
-    if (kx == 0) { *why |= 1u; return PMLT_NEG_INF; }
+    if (kx == 0) { *why |= 1u; return PATH_SPACE_NEG_INF; }
     if (ky != kx || ry != rx) *why |= 2u;
     else for (int k = 0; k < kx; ++k) if (ex[k] != ey[k]) *why |= 2u;
     int J = ex[kx - 1];
@@ -299,7 +299,7 @@ MLT_INLINE float bal_lens_log_T(const SceneData* sc, const PathVertex* x, const 
         lt -= log(2.0f * BAL_PI * th * sin(th) * log(t2 / t1));
         ++*nturn;
     }
-    return *why ? PMLT_NEG_INF : lt;
+    return *why ? PATH_SPACE_NEG_INF : lt;
 }
 
 /* -------------------------------------------------------------- caustic perturbation */
@@ -322,7 +322,7 @@ MLT_INLINE float bal_caustic_log_T(const SceneData* sc, const PathVertex* x, con
 {
     int j = bal_caustic_j(sc, x, n), jy = bal_caustic_j(sc, y, n);
     *why = 0u; *theta = -1.0f;
-    if (j == 0) { *why |= 1u; return PMLT_NEG_INF; }
+    if (j == 0) { *why |= 1u; return PATH_SPACE_NEG_INF; }
     if (jy != j) *why |= 2u;
     if (!bal_same(&x[0], &y[0])) *why |= 2u;
     for (int i = j; i < n; ++i) if (!bal_same(&x[i], &y[i])) *why |= 2u;
@@ -333,11 +333,11 @@ MLT_INLINE float bal_caustic_log_T(const SceneData* sc, const PathVertex* x, con
     if (range && !(th >= t1 * (1.0f - 1e-2f) && th <= t2 * (1.0f + 1e-2f))) *why |= 32u;
     float lt = bal_log(p_kind) - log(2.0f * BAL_PI * th * sin(th) * log(t2 / t1));
     for (int i = 1; i < j; ++i) lt += bal_log(bal_g(&y[i + 1], &y[i]));
-    return *why ? PMLT_NEG_INF : lt;
+    return *why ? PATH_SPACE_NEG_INF : lt;
 }
 
 /* -------------------------------------------------------------- the kinds' selection */
-/* The probability that a chain at z picks kind k (pmlt.h's design: among the kinds that
+/* The probability that a chain at z picks kind k (path_space_mutations.h's design: among the kinds that
  * apply, in proportion to their p): the lens perturbation applies where the first
  * non-delta vertex after the lens is connectible or the emitter, the caustic one where
  * bal_caustic_j finds a chain, the bidirectional mutation always. */
@@ -348,12 +348,12 @@ MLT_INLINE float bal_kind_p(const SceneData* sc, const PathVertex* z, int n, uin
     float pl = (j == n - 1 || bal_conn(sc, &z[j])) ? p_lens : 0.0f;
     float pc = bal_caustic_j(sc, z, n) ? p_caustic : 0.0f;
     float pb = fmax(1.0f - p_lens - p_caustic, 0.0f);
-    float p = k == PMLT_KIND_LENS ? pl : k == PMLT_KIND_CAUSTIC ? pc : pb;
+    float p = k == PATH_SPACE_KIND_LENS ? pl : k == PATH_SPACE_KIND_CAUSTIC ? pc : pb;
     return pb + pl + pc > 0.0f ? p / (pb + pl + pc) : 0.0f;
 }
 
 /* -------------------------------------------------------------- the kernel */
-__kernel MLT_KERNEL_HINT void pmlt_balance_test(MLT_KARGS_pmlt_balance_test)
+__kernel MLT_KERNEL_HINT void path_space_balance_test(MLT_KARGS_path_space_balance_test)
 {
     uint gid = get_global_id(0);
     if (gid >= n_chains * n_iter) return;
@@ -365,41 +365,41 @@ __kernel MLT_KERNEL_HINT void pmlt_balance_test(MLT_KARGS_pmlt_balance_test)
     int nx = (int)chain_n[c];
     o[1] = (float)nx;
     if (nx < 3) return;
-    PathVertex x[PMLT_MAX_V], y[PMLT_MAX_V];
-    float pcx[PMLT_MAX_V], plx[PMLT_MAX_V], pcy[PMLT_MAX_V], ply[PMLT_MAX_V];
-    pmlt_load(verts, aos, c, n_chains, x, nx);
+    PathVertex x[PATH_SPACE_MAX_V], y[PATH_SPACE_MAX_V];
+    float pcx[PATH_SPACE_MAX_V], plx[PATH_SPACE_MAX_V], pcy[PATH_SPACE_MAX_V], ply[PATH_SPACE_MAX_V];
+    path_space_load(verts, aos, c, n_chains, x, nx);
     float time = chain_time[c];
     LogRgb fx, fy;
     float2 film_x = (float2)(0.0f), film_y = (float2)(0.0f);
-    float log_Ix = pmlt_eval(&sc, world, short_edge, time, x, nx, &fx, &film_x, pcx, plx) ? logrgb_log_I(&fx)
-                                                                                           : PMLT_NEG_INF;
+    float log_Ix = path_space_eval(&sc, world, short_edge, time, x, nx, &fx, &film_x, pcx, plx) ? logrgb_log_I(&fx)
+                                                                                           : PATH_SPACE_NEG_INF;
     o[3] = log_Ix; o[20] = film_x.x; o[21] = film_x.y;
-    if (log_Ix == PMLT_NEG_INF) return;
-    int max_v = min((int)max_vertices, (int)PMLT_MAX_V);
+    if (log_Ix == PATH_SPACE_NEG_INF) return;
+    int max_v = min((int)max_vertices, (int)PATH_SPACE_MAX_V);
     for (int i = 0; i < nx; ++i) y[i] = x[i];       /* so a partly made proposal shows what it drew */
 
     /* ---- the proposal, as path_space_run makes it */
     int ny, j;
     int4 desc;
     float time_y;
-    int made = pmlt_propose(&sc, world, time, x, nx, film_x, kind, max_v, lens_r1, lens_r2, caustic_t1, caustic_t2,
-                            key, chain, it, y, &ny, &desc, &j, &time_y);
+    int made = path_space_propose(&sc, world, time, x, nx, film_x, kind, max_v, lens_r1, lens_r2, caustic_t1, caustic_t2,
+                                  key, chain, it, y, &ny, &desc, &j, &time_y);
     o[11] = (float)desc.x; o[12] = (float)desc.y; o[13] = (float)desc.z; o[14] = (float)desc.w;
     o[15] = (float)j;
 
     /* ---- the raw draws (Monte Carlo checks), also of proposals that failed later */
     o[19] = -1.0f; o[24] = -1.0f;
-    if (kind == PMLT_KIND_LENS && !bal_same(&y[1], &x[1])) {
+    if (kind == PATH_SPACE_KIND_LENS && !bal_same(&y[1], &x[1])) {
         float2 f1;
         float jac;
         o[19] = bal_film(sc.cam, y[0].p, bal_dir(&y[0], &y[1]), &f1, &jac) ? length(f1 - film_x) : -2.0f;
     }
-    if (kind == PMLT_KIND_CAUSTIC && j >= 3 && bal_caustic_j(&sc, x, nx) == j && !bal_same(&y[j - 1], &x[j - 1])) {
+    if (kind == PATH_SPACE_KIND_CAUSTIC && j >= 3 && bal_caustic_j(&sc, x, nx) == j && !bal_same(&y[j - 1], &x[j - 1])) {
         o[19] = bal_ray_angle(&x[j], &y[j - 1], bal_centre(&x[j], &x[j - 1], 0));
         o[16] = bal_ray_angle(&x[j], &y[j - 1], bal_centre(&x[j], &x[j - 1], 1));    /* centre from the ray origin */
     }
-    if (kind == PMLT_KIND_LENS) {                   /* the first turn: y[j1] retraced, the turned ray hit */
-        int ends[PMLT_MAX_V], recon;
+    if (kind == PATH_SPACE_KIND_LENS) {                   /* the first turn: y[j1] retraced, the turned ray hit */
+        int ends[PATH_SPACE_MAX_V], recon;
         int k = bal_lens_chains(&sc, x, nx, ends, &recon);
         int j1 = ends[0];
         if (k >= 2 && !bal_same(&y[j1], &x[j1]) && !bal_same(&y[j1 + 1], &x[j1 + 1])) {
@@ -408,25 +408,25 @@ __kernel MLT_KERNEL_HINT void pmlt_balance_test(MLT_KARGS_pmlt_balance_test)
         }
     }
     /* what the sampler drew (its own formulas: a check of the measurements above) */
-    o[32] = kind == PMLT_KIND_CAUSTIC ? caustic_t2 * exp(-log(caustic_t2 / caustic_t1) * PMLT_U(PMLT_DIM_PERTURB_R))
-          : caustic_t2 * exp(-log(caustic_t2 / caustic_t1) * PMLT_UV(1, 0));
-    o[33] = lens_r2 * exp(-log(lens_r2 / lens_r1) * PMLT_U(PMLT_DIM_PERTURB_R));
+    o[32] = kind == PATH_SPACE_KIND_CAUSTIC ? caustic_t2 * exp(-log(caustic_t2 / caustic_t1) * PATH_SPACE_U(PATH_SPACE_DIM_PERTURB_R))
+          : caustic_t2 * exp(-log(caustic_t2 / caustic_t1) * PATH_SPACE_UV(1, 0));
+    o[33] = lens_r2 * exp(-log(lens_r2 / lens_r1) * PATH_SPACE_U(PATH_SPACE_DIM_PERTURB_R));
     if (!made) return;
     o[0] = 1.0f;
     o[2] = (float)ny;
-    float log_Iy = pmlt_eval(&sc, world, short_edge, time_y, y, ny, &fy, &film_y, pcy, ply) ? logrgb_log_I(&fy)
-                                                                                               : PMLT_NEG_INF;
+    float log_Iy = path_space_eval(&sc, world, short_edge, time_y, y, ny, &fy, &film_y, pcy, ply) ? logrgb_log_I(&fy)
+                                                                                               : PATH_SPACE_NEG_INF;
     o[4] = log_Iy;
-    if (log_Iy == PMLT_NEG_INF) return;
+    if (log_Iy == PATH_SPACE_NEG_INF) return;
     o[0] = 2.0f;
 
     /* ---- path_space_run's ratio, forward and (a chain at y proposing x) reverse */
     float log_t, log_t_rev;
     int4 rdesc = (int4)(desc.x, desc.x + desc.z, desc.y - desc.x, -desc.w);   /* bidir: y -> x */
-    log_t = pmlt_proposal_log_t(&sc, kind, x, nx, pcx, plx, y, ny, pcy, ply, desc, j, max_v);
-    log_t_rev = pmlt_proposal_log_t(&sc, kind, y, ny, pcy, ply, x, nx, pcx, plx, rdesc, j, max_v);
-    float sel = log(pmlt_kind_norm(pmlt_kinds_applying(&sc, x, nx), p_lens, p_caustic))
-              - log(pmlt_kind_norm(pmlt_kinds_applying(&sc, y, ny), p_lens, p_caustic));
+    log_t = path_space_proposal_log_t(&sc, kind, x, nx, pcx, plx, y, ny, pcy, ply, desc, j, max_v);
+    log_t_rev = path_space_proposal_log_t(&sc, kind, y, ny, pcy, ply, x, nx, pcx, plx, rdesc, j, max_v);
+    float sel = log(path_space_kind_norm(path_space_kinds_applying(&sc, x, nx), p_lens, p_caustic))
+              - log(path_space_kind_norm(path_space_kinds_applying(&sc, y, ny), p_lens, p_caustic));
     log_t += sel;                                    /* path_space_run's selection term */
     log_t_rev -= sel;
     o[5] = log_t; o[6] = log_t_rev;
@@ -435,8 +435,8 @@ __kernel MLT_KERNEL_HINT void pmlt_balance_test(MLT_KARGS_pmlt_balance_test)
 
     /* ---- the absolute densities, from the pair */
     uint why_f = 0u, why_r = 0u;
-    float lT_f = PMLT_NEG_INF, lT_r = PMLT_NEG_INF;
-    if (kind == PMLT_KIND_BIDIR) {
+    float lT_f = PATH_SPACE_NEG_INF, lT_r = PATH_SPACE_NEG_INF;
+    if (kind == PATH_SPACE_KIND_BIDIR) {
         /* the description from the pair: the kept prefix and suffix (bitwise copies) */
         int pre = 0, suf = 0;
         while (pre < min(nx, ny) && bal_same(&x[pre], &y[pre])) ++pre;
@@ -470,7 +470,7 @@ __kernel MLT_KERNEL_HINT void pmlt_balance_test(MLT_KARGS_pmlt_balance_test)
         /* The turn angles three ways (var). 0, symmetric (o[27], o[28]): both T with the angle
          * x drew, the perturbation as designed (its range limits are checked as traced only).
          * 1, as traced (o[9], o[10]): T(x -> y) with the angle x drew (between its centre, the
-         * direction between x's vertices as pmlt.h takes it, and the ray traced from
+         * direction between x's vertices as path_space_mutations.h takes it, and the ray traced from
          * ray_offset's origin to y's vertex), T(y -> x) with the angle y would have to draw
          * (its centre from y's vertices, the ray to x's vertex). 2, as traced with the centre
          * from the ray origin (o[35], o[36]): the same for a sampler that centres its turn on
@@ -484,7 +484,7 @@ __kernel MLT_KERNEL_HINT void pmlt_balance_test(MLT_KARGS_pmlt_balance_test)
             int nt_f, nt_r;
             uint wf, wr;
             float lf, lr;
-            if (kind == PMLT_KIND_LENS) {
+            if (kind == PATH_SPACE_KIND_LENS) {
                 lf = bal_lens_log_T(&sc, x, y, nx, p_kx, lens_r1, lens_r2, caustic_t1, caustic_t2, y, x, off, var, &r_f,
                                     &th_f, &nt_f, &wf);
                 lr = bal_lens_log_T(&sc, y, x, nx, p_ky, lens_r1, lens_r2, caustic_t1, caustic_t2, rm, rf, off, var, &r_r,

@@ -1,6 +1,6 @@
 """Path-space Metropolis light transport (Veach and Guibas 1997; Veach's thesis, ch. 11):
 chains whose state is a light path's vertices, mutated by the bidirectional mutation, the
-lens perturbation and the caustic perturbation (kernels/integrators/pmlt.h, path_space.cl).
+lens perturbation and the caustic perturbation (kernels/integrators/path_space_mutations.h, path_space.cl).
 
 Pipeline:
 1. BDPT normalisation passes give b_k, the image of the paths of k segments integrated over
@@ -18,13 +18,13 @@ Pipeline:
 4. A side part is path traced apart at direct_spp samples per pixel (side_image); the
    chains, their b and their starts leave it out:
    - the paths on which the camera sees an emitter directly or through specular bounces
-     alone (E L, E S+ L; bdpt.h path_specular_only). Only a lens perturbation or a whole new
+     alone (E L, E S+ L; path_space_split.h path_specular_only). Only a lens perturbation or a whole new
      path could move such a chain, and they are bright (on glass-enclosed, a lamp seen
      through a window, 45% of the image mean), so they took as large a share of the chains
      and mutations;
    - the share 1 - h of the paths whose first edge between non-delta vertices a b is
      followed by a delta vertex (a b S ...) and shorter than d0 = short_edge x the scene's
-     radius (bdpt.h path_short_edge_h): the chains' target is f h, bounded where f's 1 / d^2
+     radius (path_space_split.h path_short_edge_h): the chains' target is f h, bounded where f's 1 / d^2
      is not. Where two walls meet, chains sat on such paths for thousands of mutations on
      one pixel (a new b must be sampled from a, and the specular tail after b found again):
      the box's edges held most of the top error pixels of glass-enclosed.
@@ -39,8 +39,8 @@ import numpy as np
 
 from mltcl.checkpoint import ChainCheckpoints
 from mltcl.cluster_mlt import ClusterEngine
-from mltcl.device.constants import MLT_COUNT, PMLT_CHECK as CHECK, PMLT_KIND
-from mltcl.device.kernel_args import MLT_CHAIN_LENGTHS, MLT_SIDE_PIXELS, MLT_SIDE_RECORDS, PMLT_TARGET
+from mltcl.device.constants import MLT_COUNT, PATH_SPACE_CHECK_RECORD as CHECK, PATH_SPACE_KIND
+from mltcl.device.kernel_args import MLT_CHAIN_LENGTHS, MLT_SIDE_PIXELS, MLT_SIDE_RECORDS, PATH_SPACE_TARGET
 from mltcl.errors import BootstrapError, ParameterError
 from mltcl.integrators import registry
 from mltcl.integrators.importance import importance
@@ -152,29 +152,29 @@ class Autocorrelation:
 
 
 def check_paths(ctx, cap: int, n: int, seed: int = 0, short_edge: float = 0.0) -> np.ndarray:
-    """(n, PMLT_CHECK.floats) per MMLT bootstrap sample of paths of 2 .. cap segments: MMLT's target I, the
-    same recomputed from the sample's path by pmlt.h (f, densities, BDPT's MIS weight; times
-    h with short_edge > 0, bdpt.h path_short_edge_h), its strategy s and its vertex count
+    """(n, PATH_SPACE_CHECK_RECORD.floats) per MMLT bootstrap sample of paths of 2 .. cap segments: MMLT's target I, the
+    same recomputed from the sample's path by path_space_mutations.h (f, densities, BDPT's MIS weight; times
+    h with short_edge > 0, path_space_split.h path_short_edge_h), its strategy s and its vertex count
     (kernel path_space_check, g = 1): the two must agree."""
     prg = ctx.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap})
-    target = PMLT_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=2, n_depths=cap - 1,
-                              short_edge=short_edge)
+    target = PATH_SPACE_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=2, n_depths=cap - 1,
+                                    short_edge=short_edge)
     chains = PathSpaceChains(ctx.device, prg, target, 1, cap, seed, film_size=(ctx.packed.width, ctx.packed.height))
     return chains.check(u32_key(seed, RNG_BOOTSTRAP), 0, n)
 
 
 def chain_lengths(short_edge: float) -> LengthKernel:
     """length_means' kernel for b: the chains' share of each path length, without the paths
-    E S+ L (the side pass's), each path times h when short_edge > 0 (bdpt.h
+    E S+ L (the side pass's), each path times h when short_edge > 0 (path_space_split.h
     path_short_edge_h; kernels/integrators/mlt_side.cl mlt_chain_lengths)."""
     return LengthKernel(SIDE_ENTRY, MLT_CHAIN_LENGTHS, (("short_edge", float(short_edge)),))
 
 
 def side_image(ctx, job, spp: int, seed: int, cap: int, rr_depth: int, short_edge: float) -> np.ndarray:
     """The part of path space the chains leave out: the paths on which the camera sees an
-    emitter directly or through specular bounces alone (E L, E S+ L; bdpt.h
+    emitter directly or through specular bounces alone (E L, E S+ L; path_space_split.h
     path_specular_only), and the share 1 - h of the paths whose first edge between non-delta
-    vertices is followed by a delta vertex and shorter than short_edge (bdpt.h
+    vertices is followed by a delta vertex and shorter than short_edge (path_space_split.h
     path_short_edge_h). Path traced apart (kernels/integrators/mlt_side.cl), on the render's
     devices or cluster (without its checkpoint: the result goes into the mlt checkpoint)."""
     side = functools.partial(PixelPass, entry=SIDE_ENTRY, kernels=(MLT_SIDE_PIXELS, MLT_SIDE_RECORDS),
@@ -292,8 +292,8 @@ def make_path_chains(c, n: int, offset: int = 0, *, cap: int, seed: int, depths:
                      kinds: dict, importance: Optional[np.ndarray]) -> PathSpaceChains:
     """The PathSpaceChains of n chains from chain ``offset`` on RenderContext c (a worker's
     too: mltcl/cluster_mlt.py)."""
-    target = PMLT_TARGET.bind(scene=c.scene_args, world=world_sphere(c.scene), depth_lo=depths[0],
-                              n_depths=len(depths), short_edge=short_edge)
+    target = PATH_SPACE_TARGET.bind(scene=c.scene_args, world=world_sphere(c.scene), depth_lo=depths[0],
+                                    n_depths=len(depths), short_edge=short_edge)
     chains = PathSpaceChains(c.device, c.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap}), target, n, cap, seed,
                              film_size=(c.packed.width, c.packed.height), chain_offset=offset)
     chains.kinds.update(kinds)
@@ -435,8 +435,8 @@ def _stats(settings, seed, n_chains, n_boot, chains, b_k, b_se, depths, failures
     mutations = 0
     if chains is not None:
         c = count_table(chains.chain_counters().sum(0))
-        for kind in PMLT_KIND.names:
-            row = {name: int(c[PMLT_KIND[kind], MLT_COUNT[name]]) for name in MLT_COUNT.names}
+        for kind in PATH_SPACE_KIND.names:
+            row = {name: int(c[PATH_SPACE_KIND[kind], MLT_COUNT[name]]) for name in MLT_COUNT.names}
             row["acceptance"] = row["accepted"] / row["proposed"] if row["proposed"] else None
             kinds[kind] = row
         mutations = chains.stats.mutations

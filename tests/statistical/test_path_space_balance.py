@@ -1,21 +1,21 @@
-"""Detailed balance of path-space MLT's mutations (kernels/integrators/pmlt.h), pair by pair.
+"""Detailed balance of path-space MLT's mutations (kernels/integrators/path_space_mutations.h), pair by pair.
 
 For pairs (x, y) that a chain of ``--integrator mlt`` really proposes (x: the chains'
-states from the bootstrap starts, as pmlt_init makes them, and the same chains 8 mutations
-later; y: the proposal pmlt_run would make at x with its random numbers), the test kernel
-(kernels/tests/pmlt_balance_test.cl) computes the ABSOLUTE proposal densities T(x -> y) and
+states from the bootstrap starts, as path_space_init makes them, and the same chains 8 mutations
+later; y: the proposal path_space_run would make at x with its random numbers), the test kernel
+(kernels/tests/path_space_balance_test.cl) computes the ABSOLUTE proposal densities T(x -> y) and
 T(y -> x) from the pair alone, as the mutation's design defines them (the kind's
 probability, whether the kind applies at the state and finds the same specular structure,
 the range limits, the Jacobians from film area / solid angle to the area product of the
 regenerated vertices, for the bidirectional mutation the deletion and addition
-probabilities and the sum over the splits), next to what pmlt_run computes (log I(x),
+probabilities and the sum over the splits), next to what path_space_run computes (log I(x),
 log I(y), the mutation's log_t = log T(y -> x) - log T(x -> y), forward and for the reverse
 move). Then, per pair, in float64 from the kernel's float32 pieces:
 
   * the kernel's log_t equals log T(y -> x) - log T(x -> y);
-  * reversibility: T(y -> x) > 0 wherever pmlt_run accepts with a(x -> y) > 0;
+  * reversibility: T(y -> x) > 0 wherever path_space_run accepts with a(x -> y) > 0;
   * detailed balance: log I(x) + log T(x -> y) + log a(x -> y) = log I(y) + log T(y -> x) +
-    log a(y -> x), a = min(1, exp(log_r)) from the kernel's own log_r, as pmlt_run takes it
+    log a(y -> x), a = min(1, exp(log_r)) from the kernel's own log_r, as path_space_run takes it
     (both sides -inf, i.e. a pair the kernel rejects and that cannot come back, balances).
 
 Tolerance 1e-3 in log: the pieces are float32 logs of magnitude up to ~30 summed over ~20
@@ -26,7 +26,7 @@ mutation's descriptions (a, b, m) against p_del p_add (chi-square), the lens per
 film distance r against density ~ 1/r on [r1, r2], the turn angle theta of the caustic
 perturbation and of the lens perturbation's multi-chain turns against ~ 1/theta on [t1, t2].
 
-Parameters as run_mlt sets them (mltcl/integrators/pmlt.py): lens_r1 = 0.1,
+Parameters as run_mlt sets them (mltcl/integrators/mlt.py): lens_r1 = 0.1,
 lens_r2 = sqrt(0.05 W H / pi), caustic angles and kind probabilities from the registry's
 defaults. Scenes: cbox-spheres (glass and mirror spheres: E D S+ D caustics, E S+ D lens
 paths), glass-ball (E S D S L: the lens perturbation's multi-chain branch) and materials
@@ -39,8 +39,8 @@ import pyopencl as cl
 import pytest
 
 import mltcl
-from mltcl.device.constants import PMLT_KIND
-from mltcl.device.kernel_args import MMLT_TARGET, PMLT_BALANCE_TEST, PMLT_TARGET
+from mltcl.device.constants import PATH_SPACE_KIND
+from mltcl.device.kernel_args import MMLT_TARGET, PATH_SPACE_BALANCE_TEST, PATH_SPACE_TARGET
 from mltcl.integrators import registry
 from mltcl.integrators.passes import world_sphere
 from mltcl.integrators.primary_sample import PrimarySampleChains as MltEngine, systematic_resample
@@ -79,9 +79,9 @@ def _proposals(dev, scene_name):
     sc = mltcl.load_scene(os.path.join(ROOT, "scenes", scene_name + ".xml"))
     sc.camera.width = sc.camera.height = RES
     ctx = RenderContext(sc, dev)
-    prg = ctx.program("tests/pmlt_balance_test.cl", {"MLT_BDPT_MAX_DEPTH": CAP})
+    prg = ctx.program("tests/path_space_balance_test.cl", {"MLT_BDPT_MAX_DEPTH": CAP})
     mmlt_target = dict(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=2, n_depths=CAP - 1)
-    target = PMLT_TARGET.bind(**mmlt_target, short_edge=0.0)
+    target = PATH_SPACE_TARGET.bind(**mmlt_target, short_edge=0.0)
     chains = PathChains(dev, prg, target, N_CHAINS, CAP, SEED, film_size=(RES, RES))   # importance all 1: I = Y(f)
     chains.kinds.update(KINDS)
     n_dims = layout(dev, prg)[0]
@@ -89,17 +89,17 @@ def _proposals(dev, scene_name):
     boot = boot_eng.bootstrap(1 << 16)
     u = np.random.default_rng([SEED, 0x5EED]).random()
     chains.init(boot.key, systematic_resample(boot.I.astype(np.float64), N_CHAINS, u))
-    knl = cl.Kernel(prg, PMLT_BALANCE_TEST.name)
+    knl = cl.Kernel(prg, PATH_SPACE_BALANCE_TEST.name)
     out = dev.empty(4 * NOUT * N_CHAINS * N_PROP)
-    res = {k: [] for k in PMLT_KIND.names}
+    res = {k: [] for k in PATH_SPACE_KIND.names}
     for state_set in range(2):
         if state_set:
-            chains.run(8)            # pmlt_run with the default kinds: x a few mutations on
-        for kind in PMLT_KIND.names:
-            dev.launch(knl, N_CHAINS * N_PROP, *PMLT_BALANCE_TEST.bind(
+            chains.run(8)            # path_space_run with the default kinds: x a few mutations on
+        for kind in PATH_SPACE_KIND.names:
+            dev.launch(knl, N_CHAINS * N_PROP, *PATH_SPACE_BALANCE_TEST.bind(
                 target=target, key=chains.key, n_chains=N_CHAINS, aos=int(chains.aos), verts=chains.verts,
                 chain_n=chains.chain_n, chain_time=chains.chain_time, max_vertices=chains.max_v,
-                kind=PMLT_KIND[kind], iter_base=1000 * (1 + state_set), n_iter=N_PROP, out=out, **KINDS))
+                kind=PATH_SPACE_KIND[kind], iter_base=1000 * (1 + state_set), n_iter=N_PROP, out=out, **KINDS))
             o = np.empty(NOUT * N_CHAINS * N_PROP, np.float32)
             cl.enqueue_copy(dev.queue, o, out).wait()
             res[kind].append(o.reshape(-1, NOUT))
@@ -118,7 +118,7 @@ class _Float64(dict):
 # Valid pairs each scene must give (measured: cbox-spheres, glass-ball, glass-enclosed): bidir
 # 26500, 26000, 1560 (glass-enclosed's emitter sits in glass and the camera behind a window: a
 # connection needs two diffuse vertices, and every light-side vertex a refraction out of the
-# glass, whose density pmlt_delta_eval maps by eta^2); lens 55000, 58000, 42500; multi-chain turns
+# glass, whose density bsdf_delta_eval maps by eta^2); lens 55000, 58000, 42500; multi-chain turns
 # 2300, 5700, 12600; caustic 4900, 3900, none (the camera sees everything through the window).
 # materials (rough glass, rough plastic, anisotropic metal, a thin pane, a masked panel: rough
 # transmission and pass-through): bidir 21400, lens 53500, turns 3160, caustic 7350.
@@ -147,7 +147,7 @@ def props(request, device):
 
 
 def _log_a(log_r):
-    """log of pmlt_run's a for a finite log I(x): 1 if log_r >= 0, 0 if NaN, else exp(log_r)."""
+    """log of path_space_run's a for a finite log I(x): 1 if log_r >= 0, 0 if NaN, else exp(log_r)."""
     la = np.minimum(log_r, 0.0)
     la[np.isnan(log_r)] = -np.inf
     return la
@@ -192,7 +192,7 @@ def test_bidirectional_mutation_balances(props):
     bad_desc = (v[:, WHY].astype(int) & 2) != 0
     assert not bad_desc.any(), v[bad_desc][:5, [NX, NY, DA, DB, DM, 16, 17, 18]]
     assert len(v) >= MIN_PAIRS[name]["bidir"], len(v)
-    # the test kernel's p_del p_add against this file's (the design of pmlt.h's header), both ways
+    # the test kernel's p_del p_add against this file's (the design of path_space_mutations.h's header), both ways
     nx, ny = v[:, NX].astype(int), v[:, NY].astype(int)
     a, b, m = (v[:, c].astype(int) for c in (DA, DB, DM))
     pf = np.array([_p_del(a_, b_, n_) * _p_add(a_, b_ - a_, m_, n_, max_v) for a_, b_, m_, n_ in zip(a, b, m, nx)])
@@ -278,7 +278,7 @@ def test_perturbation_turns_balance_as_traced(props):
         msgs.append(f"{kind}: {len(v)} pairs, {np.sum(d > TOL)} off by > {TOL} in log (max {d.max():.2f}, median "
                     f"{np.median(d):.1e}), {back0.sum()} accepted with T(y->x) = 0")
     print(f"\n[{name} turns as traced, centre: {conv}] " + "; ".join(msgs))
-    # Turning about the vertex-to-vertex direction (pmlt.h before pmlt_traced_dir) left theta
+    # Turning about the vertex-to-vertex direction (path_space_mutations.h before path_space_traced_dir) left theta
     # and the angle back apart by 1e-6 .. 5e-5 rad, the ray being traced from ray_offset's
     # origin: log_t off by up to 4.2 and T(y -> x) = 0 on 18 .. 104 accepted pairs per scene.
     assert conv == "ray origin", "; ".join(msgs)
