@@ -43,15 +43,15 @@ def bias(x, r):
 
 def bench_mutations(dev):
     from mltcl.device.kernel_args import PSSMLT_TARGET
-    from mltcl.integrators.registry import RR_DEPTH
+    from mltcl.integrators.spec import RR_DEPTH
     from mltcl.integrators import primary_sample
-    from mltcl.integrators.chain_setup import default_chains, pss_steps
-    from mltcl.integrators.pssmlt import PssmltSettings, pss_dims
+    from mltcl.integrators.chain_setup import pss_steps
+    from mltcl.integrators.pssmlt import SPEC, PssmltSettings, pss_dims
     scene = mltcl.load_scene(os.path.join(REPO, "scenes", "cbox.xml"))
     ctx = RenderContext(scene, dev)
     prg = ctx.program("integrators/pssmlt.cl")
     n_dims = pss_dims(8)
-    chains = default_chains(dev)
+    chains = SPEC.choose(PssmltSettings(), dev).chains
     target = PSSMLT_TARGET.bind(scene=ctx.scene_args, max_depth=8, rr_depth=RR_DEPTH.default)
     eng = primary_sample.PrimarySampleChains(dev, prg, target, n_dims, pss_steps(PssmltSettings(), n_dims, 256, 256),
                                chains, seed=0)

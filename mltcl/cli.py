@@ -18,7 +18,7 @@ can add theirs with :func:`register_command`, and a module ``mltcl.toy`` exposin
 ``set_defaults(func=run)`` with ``run(args) -> int``).
 
 The render flags of integrator settings (--spp, --max-depth, --chains, ...) come from the
-declarations in mltcl/integrators/registry.py.
+integrators' SPECs, which mltcl/integrators/registry.py collects.
 """
 from __future__ import annotations
 

@@ -1,6 +1,7 @@
 """The public render entry point: scene + device -> compiled, uploaded RenderContext
 (mltcl/render_context.py, imported from here too) -> integrator -> RenderResult.
-Integrators, their settings and statistics are looked up in mltcl/integrators/registry.py."""
+Integrators, their settings and statistics are looked up in mltcl/integrators/registry.py (each
+integrator module's SPEC)."""
 from __future__ import annotations
 
 import os
@@ -11,6 +12,7 @@ from mltcl.aov import finish
 from mltcl.device import Device, select_device, select_devices
 from mltcl.errors import ParameterError
 from mltcl.integrators import registry, units
+from mltcl.integrators.spec import record_settings, resolve
 from mltcl.integrators.base import ProgressFn, RenderResult
 from mltcl.progress import Progress
 from mltcl.render_context import RenderContext, camera_spec, contexts_for  # noqa: F401
@@ -107,7 +109,7 @@ def render(scene=None, integrator: Optional[str] = None, spp: Optional[int] = No
     given = dict(options, spp=spp, time=time, seed=seed, max_depth=max_depth, rr_depth=rr_depth)
     if ck is not None:
         given = _resume_settings(ck, spec, given)
-    settings = registry.resolve(spec, given, scene.defaults.options)
+    settings = resolve(spec, given, scene.defaults.options)
     if checkpoint_every is not None and not (isinstance(checkpoint_every, (int, float)) and checkpoint_every > 0):
         raise ParameterError(f"checkpoint_every must be a positive number of seconds, got {checkpoint_every!r}")
     devices = _devices(device) if client is None else [_host_context_device()]
@@ -125,7 +127,7 @@ def render(scene=None, integrator: Optional[str] = None, spp: Optional[int] = No
         header={"integrator": spec.name, "settings": settings_doc, "scene_hash": h, "scene": scene.path,
                 "params": dict(getattr(scene, "params", None) or {})})
     try:
-        result = spec.runner()(ctx, settings, progress)
+        result = spec.run(ctx, settings, progress)
     except KeyboardInterrupt as e:
         result = _stopped_early(ctx.job, e)
     result.stats = dict(result.stats or {})
@@ -138,7 +140,7 @@ def render(scene=None, integrator: Optional[str] = None, spp: Optional[int] = No
     stats["checkpoint"] = str(checkpoint) if checkpoint else None
     for k in ("units", "device_share", "resumed_from_spp"):
         stats.setdefault(k, None)
-    result.stats = registry.record_settings(spec, settings, stats)
+    result.stats = record_settings(spec, settings, stats)
     if (aovs or denoise) and result.image is not None:
         finish(result, ctx, aovs, denoise, aov_spp, settings.seed)
     return result if return_result else result.image

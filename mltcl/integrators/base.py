@@ -11,7 +11,7 @@ import numpy as np
 import pyopencl as cl
 
 from mltcl.errors import DeviceError, MltclError, ParameterError
-from mltcl.integrators import registry
+from mltcl.integrators.spec import checked, depth
 from mltcl.notebook import ResultDisplay
 
 # kernels every integrator program is assembled from (one program per integrator entry file)
@@ -30,18 +30,18 @@ class RenderResult(ResultDisplay):
     noisy: Optional[np.ndarray] = None    # with denoise: the image before denoising
 
 
-def begin(spec, settings):
-    """What every run function does first: the settings checked against the integrator's
-    declaration (mltcl/integrators/registry.py) and the budget; returns (max_depth, rr_depth,
-    seed) as the kernels take them."""
-    registry.checked(spec, settings)
+def begin(declared, settings):
+    """What every run function does first: the settings checked against their declaration
+    ``declared`` (its SPEC's settings, or a pass's) and the budget; returns (max_depth,
+    rr_depth, seed) as the kernels take them."""
+    checked(declared, settings)
     check_budget(settings.spp, settings.time)
-    max_depth, rr_depth = registry.depth(settings)
+    max_depth, rr_depth = depth(settings)
     return max_depth, rr_depth, int(settings.seed)
 
 
 def check_budget(spp, time_s):
-    """Each value is checked by its declaration (mltcl/integrators/registry.py); here only
+    """Each value is checked by its declaration (the integrator's SPEC); here only
     that one of them is given."""
     if spp is None and time_s is None:
         raise ParameterError("give a sample budget (spp) or a time budget (time)")

@@ -10,12 +10,10 @@ from __future__ import annotations
 from typing import Optional
 
 from mltcl.errors import ParameterError
-from mltcl.integrators import registry, units
+from mltcl.integrators import units
 from mltcl.integrators.base import ProgressFn, RenderResult
-from mltcl.integrators.passes import BdptPass
-
-#: settings (declared in mltcl/integrators/registry.py BDPT)
-BdptSettings = registry.BDPT.settings_class()
+from mltcl.integrators.passes import BDPT_SETTINGS, BdptPass, BdptSettings
+from mltcl.integrators.spec import IntegratorSpec, Stat
 
 
 def run_bdpt(ctx, settings: BdptSettings, progress: Optional[ProgressFn] = None) -> RenderResult:
@@ -31,3 +29,12 @@ def run_bdpt(ctx, settings: BdptSettings, progress: Optional[ProgressFn] = None)
     if pass_.strat and n:
         result.stats["strategy_images"] = pass_.strat.write(pass_.strat_dev, settings.strategies, n)
     return result
+
+
+SPEC = IntegratorSpec(
+    "bdpt", "bidirectional path tracing: every connection strategy, power-heuristic MIS", run_bdpt,
+    BDPT_SETTINGS, rank=1,
+    stats=(Stat("samples_per_s", "camera samples (each with a light subpath) per second"),
+           Stat("nonfinite_samples", "NaN/Inf contributions discarded"),
+           Stat("max_depth_effective", "the path-length capacity compiled (max_depth, or 32 for -1)"),
+           Stat("strategy_images", "per-strategy EXR files written (the strategies setting)")))

@@ -1,7 +1,11 @@
 """What the Metropolis integrators (pssmlt, mmlt, mlt) share in setting up their chains: the
-default chain count, the render's job, the engine over its devices or cluster, the
+chains and bootstrap settings with their chosen defaults, the primary-sample settings and
+statistics (pssmlt, mmlt), the render's job, the engine over its devices or cluster, the
 primary-sample step ranges, and the primary-sample lines of the CLI's summary."""
 from __future__ import annotations
+
+import functools
+from typing import Tuple
 
 import numpy as np
 
@@ -13,11 +17,69 @@ from mltcl.integrators import units
 from mltcl.integrators.chain_engine import NCOUNT
 from mltcl.integrators.mlt_multi import MultiEngine
 from mltcl.integrators.passes import film_padding
+from mltcl.integrators.primary_sample import PSS_COUNT_NAMES
+from mltcl.integrators.spec import Chosen, Setting, Stat, int_setting, positive_float
+
+#: chains on a GPU (every Metropolis integrator; on a CPU each declares its own)
+GPU_CHAINS = 65536
 
 
-def default_chains(device) -> int:
-    """Chains of pssmlt (and of mmlt and mlt on a GPU) unless the chains setting says."""
-    return 65536 if device.is_gpu else 4096
+def _chains_for(cpu: int, values, device) -> int:
+    return GPU_CHAINS if device.is_gpu else cpu
+
+
+def _bootstrap_for(per_chain: int, least: int, values, device) -> int:
+    return max(per_chain * int(values.chains), least)
+
+
+def chains_setting(cpu: int) -> Setting:
+    """The chains setting; not given: ``cpu`` chains on a CPU, GPU_CHAINS on a GPU."""
+    return int_setting("chains", None, "number of Markov chains",
+                       chosen=Chosen(f"{cpu} on a CPU, {GPU_CHAINS} on a GPU", functools.partial(_chains_for, cpu)))
+
+
+def bootstrap_setting(help: str, per_chain: int, least_log2: int, more: str = "") -> Setting:
+    """The bootstrap setting; not given: max(per_chain x chains, 2^least_log2), ``more`` the
+    integrator's own addition to that rule in words."""
+    return int_setting("bootstrap", None, help, chosen=Chosen(
+        f"max({per_chain} x chains, 2^{least_log2}){more}",
+        functools.partial(_bootstrap_for, per_chain, 1 << least_log2)))
+
+
+def pss_settings(cpu_chains: int, bootstrap: Setting, p_large: float, step_s1: float,
+                 step_s2: float) -> Tuple[Setting, ...]:
+    """The settings of the primary-sample Metropolis integrators (pssmlt, mmlt), with each
+    one's defaults."""
+    return (
+        chains_setting(cpu_chains),
+        Setting("p_large", float, p_large, "probability of a large-step mutation", minimum=0.0, maximum=1.0,
+                must="in [0, 1]", metavar="P"),
+        bootstrap,
+        Setting("mis", bool, False, "combine large steps with multiple importance sampling"),
+        # Kelemen's exponential small step, in PSS units. Kelemen et al. used [1/1024, 1/64];
+        # smaller steps win on scenes lit through narrow gaps (bench_mlt on ajar at 30 s:
+        # relMSE 0.38 with [1/4096, 1/512], 0.47 with [1/1024, 1/256], 0.53 with [1/1024, 1/128])
+        positive_float("step_s1", step_s1, "smallest small-step size (PSS units)", metavar="S"),
+        positive_float("step_s2", step_s2, "largest small-step size (PSS units)", metavar="S"),
+        positive_float("film_step_px", 4.0, "largest film perturbation in pixels (smallest: 1/16 of it)",
+                       metavar="PX"),
+    )
+
+
+#: the statistics of the primary-sample Metropolis integrators (pssmlt, mmlt)
+PSS_STATS: Tuple[Stat, ...] = (
+    Stat("chains", "number of chains"), Stat("mutations_per_pixel", "mutations per pixel"),
+    Stat("bootstrap_samples", "bootstrap samples"), Stat("b", "normalisation b used for the image"),
+    Stat("b_bootstrap", "b from the bootstrap"), Stat("b_bootstrap_se", "its standard error"),
+    Stat("b_samples", "samples behind b"), Stat("bootstrap_seconds", "bootstrap wall time"),
+    Stat("p_large", "large-step probability"), Stat("mis", "large-step MIS on"),
+    Stat("pss_dims", "stored primary-sample dimensions per chain"),
+    *(Stat(n, f"summed chain counter {n} (mltcl/integrators/primary_sample.py pss_counts)") for n in PSS_COUNT_NAMES),
+    Stat("acceptance_large", "acceptance rate of large steps"),
+    Stat("acceptance_small", "acceptance rate of small steps"), Stat("acceptance", "overall acceptance"),
+    Stat("zero_fraction", "fraction of zero proposals"), Stat("mutations", "mutations executed"),
+    Stat("mutations_per_s", "mutations per second"),
+)
 
 
 def pss_steps(settings, n_dims: int, width: int, height: int, film_x: int = PSS_CAMERA["film_x"]) -> np.ndarray:
@@ -70,7 +132,7 @@ def chain_job(ctx, name: str, cluster: bool = False):
 
 
 def pss_summary(st: dict) -> str:
-    """Extra lines of the CLI's summary (registry.PSSMLT.summary; mmlt's begins with it)."""
+    """Extra lines of the CLI's summary (pssmlt's SPEC.summary; mmlt's begins with it)."""
     if "b" not in st:
         return ""
     pct = lambda v: "n/a" if v is None else f"{100 * v:.1f}%"  # noqa: E731

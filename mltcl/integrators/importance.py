@@ -22,8 +22,7 @@ from typing import Optional
 
 import numpy as np
 
-from mltcl.integrators import registry
-from mltcl.integrators.passes import BdptPass, side_image
+from mltcl.integrators.passes import BdptPass, BdptSettings, side_image
 
 #: relMSE's constant: (x - r)^2 / (r^2 + REL_EPS) (../shared/tools/compare.py)
 REL_EPS = 0.01
@@ -61,8 +60,7 @@ def relative_importance(pilot: np.ndarray, block: int = BLOCK) -> np.ndarray:
 def pilot_image(ctx, job, cap: int, seed: int, rr_depth: int, spp: int = PILOT_SPP) -> np.ndarray:
     """A BDPT image of all path lengths up to cap at spp samples per pixel, with a seed of its
     own, on the render's devices (the checkpoint keeps the importance made from it)."""
-    settings = registry.BDPT.settings_class()(spp=spp, seed=(seed + PILOT_SEED_OFFSET) & 0xFFFFFFFF, max_depth=cap,
-                                              rr_depth=rr_depth)
+    settings = BdptSettings(spp=spp, seed=(seed + PILOT_SEED_OFFSET) & 0xFFFFFFFF, max_depth=cap, rr_depth=rr_depth)
     return side_image(ctx, job, BdptPass, settings)
 
 

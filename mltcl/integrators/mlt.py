@@ -42,29 +42,27 @@ from mltcl.cluster_mlt import ClusterEngine
 from mltcl.device.constants import MLT_COUNT, PATH_SPACE_CHECK_RECORD as CHECK, PATH_SPACE_KIND
 from mltcl.device.kernel_args import MLT_CHAIN_LENGTHS, MLT_SIDE_PIXELS, MLT_SIDE_RECORDS, PATH_SPACE_TARGET
 from mltcl.errors import BootstrapError, ParameterError
-from mltcl.integrators import registry
 from mltcl.integrators.importance import importance
 from mltcl.integrators.mlt_multi import MultiEngine
 from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
 from mltcl.integrators.chain_engine import RNG_BOOTSTRAP, count_table, u32_key
-from mltcl.integrators.chain_setup import chain_job, default_chains
+from mltcl.integrators.chain_setup import bootstrap_setting, chain_job, chains_setting
 from mltcl.integrators.normalisation import (NORM_SAMPLES, NORM_TIME_SHARE, NORM_TIME_SHARE_MAX, LengthKernel,
                                             length_means, norm_max_samples)
-from mltcl.integrators.passes import UNBOUNDED_CAP, PixelPass, side_image as pass_image, world_sphere
+from mltcl.integrators.passes import UNBOUNDED_CAP, PathSettings, PixelPass, side_image as pass_image, world_sphere
 from mltcl.integrators.path_space import KIND_P, PathSpaceChains
 from mltcl.integrators.primary_sample import chain_film_budget, run_chains, systematic_resample
+from mltcl.integrators.spec import COMMON, UNBOUNDED_DEPTH, IntegratorSpec, Setting, Stat, int_setting, positive_float
 
 ENTRY = "integrators/path_space.cl"
 SIDE_ENTRY = "integrators/mlt_side.cl"      # the side pass: the path tracer with its hook
 
-#: settings (declared in mltcl/integrators/registry.py MLT)
-PathSpaceSettings = registry.MLT.settings_class()
-
 #: chains on a CPU device (60 s, seeds 1, 2, relMSE with 4096 -> 8192 chains: glass-enclosed
 #: 0.018, 0.022-0.028 -> 0.015, 0.023; slit 0.044, 0.039 -> 0.045, 0.038; ajar 0.0071 -> 0.0062)
 CPU_CHAINS = 8192
-#: bootstrap samples per check launch; the default bootstrap's least size
-BOOT_BATCH = 1 << 18
+#: bootstrap samples per check launch (2^BOOT_BATCH_LOG2); the default bootstrap's least size
+BOOT_BATCH_LOG2 = 18
+BOOT_BATCH = 1 << BOOT_BATCH_LOG2
 #: with a time budget and no bootstrap size given, the bootstrap grows past its least size
 #: while it takes at most this share of the budget, up to BOOT_MAX samples: each chain start
 #: is a sample, so a region's share of the chains, which slow-mixing chains keep, follows b
@@ -179,8 +177,7 @@ def side_image(ctx, job, spp: int, seed: int, cap: int, rr_depth: int, short_edg
     devices or cluster (without its checkpoint: the result goes into the mlt checkpoint)."""
     side = functools.partial(PixelPass, entry=SIDE_ENTRY, kernels=(MLT_SIDE_PIXELS, MLT_SIDE_RECORDS),
                              args={"short_edge": float(short_edge)})
-    return pass_image(ctx, job, side, registry.PATH.settings_class()(spp=spp, seed=seed, max_depth=cap,
-                                                                      rr_depth=rr_depth))
+    return pass_image(ctx, job, side, PathSettings(spp=spp, seed=seed, max_depth=cap, rr_depth=rr_depth))
 
 
 def morton2(x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -312,17 +309,16 @@ def path_chain_engine(job, make, n_chains: int, seed: int):
 
 
 def run_path_space_mlt(ctx, settings: PathSpaceSettings, progress: Optional[ProgressFn] = None) -> RenderResult:
-    max_depth, rr_depth, seed = begin(registry.MLT, settings)
-    cap = UNBOUNDED_CAP if max_depth == registry.UNBOUNDED_DEPTH else max_depth
+    max_depth, rr_depth, seed = begin(SPEC.settings, settings)
+    cap = UNBOUNDED_CAP if max_depth == UNBOUNDED_DEPTH else max_depth
     kind_p = {n: float(getattr(settings, n)) for n in KIND_P}
     if sum(kind_p.values()) > 1.0:
         raise ParameterError(f"{' + '.join(KIND_P)} must be at most 1 (the rest is the bidirectional mutation), "
                              f"got {' + '.join(str(v) for v in kind_p.values())}")
     dev, ps = ctx.device, ctx.packed
     w, h = ps.width, ps.height
-    n_chains = int(settings.chains) if settings.chains is not None else (default_chains(dev) if dev.is_gpu
-                                                                         else CPU_CHAINS)
-    n_boot = int(settings.bootstrap) if settings.bootstrap is not None else max(64 * n_chains, BOOT_BATCH)
+    chosen = SPEC.choose(settings, dev)
+    n_chains, n_boot = int(chosen.chains), int(chosen.bootstrap)
     if n_boot < n_chains:
         raise ParameterError(f"bootstrap samples ({n_boot}) must be at least the number of chains ({n_chains})")
     job = chain_job(ctx, "mlt", cluster=True)
@@ -452,7 +448,7 @@ def _stats(settings, seed, n_chains, n_boot, chains, b_k, b_se, depths, failures
 
 
 def summary(st: dict) -> str:
-    """Extra lines of the CLI's summary (registry.MLT.summary)."""
+    """Extra lines of the CLI's summary (SPEC.summary)."""
     lines = [f"  b = {st['b']:.4g} +- {st['b_se']:.2g} over {len(st['depths'])} path lengths, "
              f"{st['chains']} chains, {st['mutations_per_s']:.3g} mutations/s"]
     for kind, row in st.get("mutation_kinds", {}).items():
@@ -468,3 +464,69 @@ def summary(st: dict) -> str:
     if st.get("start_failures"):
         lines.append(f"  {st['start_failures']} chains found no start path")
     return "\n".join(lines)
+
+
+#: the chains' targets (mltcl/integrators/importance.py)
+TARGETS = ("luminance", "relative")
+
+SPEC = IntegratorSpec(
+    "mlt", "path-space MLT (Veach and Guibas 1997): chains over path vertices; bidirectional mutation, "
+           "lens and caustic perturbations",
+    run_path_space_mlt, COMMON + (
+        chains_setting(CPU_CHAINS),
+        bootstrap_setting("bootstrap samples (MMLT's BDPT strategies) the chain starts are resampled from", 64,
+                          BOOT_BATCH_LOG2, f", and with a time budget more while they take under "
+                          f"{BOOT_TIME_SHARE:.0%} of it, up to 2^{BOOT_MAX.bit_length() - 1}"),
+        # 20 s, seed 1, relMSE with (p_lens, p_caustic) = (0.25, 0.25) -> (0.5, 0.1): ajar 0.025 ->
+        # 0.016, cbox-spheres 0.029 -> 0.021, slit 0.14 -> 0.16 (within its seed-to-seed spread)
+        Setting("p_lens", float, 0.5, "probability of a lens perturbation (paths E S* D ..., with the multi-chain "
+                                      "extension)", minimum=0.0,
+                maximum=1.0, must="in [0, 1]", metavar="P"),
+        Setting("p_caustic", float, 0.1, "probability of a caustic perturbation (paths E D S+ D); the rest "
+                                          "is the bidirectional mutation", minimum=0.0, maximum=1.0,
+                must="in [0, 1]", metavar="P"),
+        int_setting("restart", None, "restart every chain from a fresh bootstrap after this many mutations per "
+                                     "chain", metavar="M", default_words="never"),
+        int_setting("direct_spp", 64, "samples per pixel of the path-traced part rendered apart from the chains: "
+                                      "the paths on which the camera sees an emitter directly or through specular "
+                                      "bounces alone (E L, E S+ L), and the share 1 - h of the paths with a short "
+                                      "edge"),
+        Setting("short_edge", float, 0.02, "length d0, as a fraction of the radius of a sphere around the scene, "
+                                           "below which a path's first edge between non-delta vertices, when a "
+                                           "delta vertex follows it, makes the path partly the path tracer's: "
+                                           "the chains take the share h = smoothstep(d / d0) (0: none)",
+                minimum=0.0, must="0 or more", metavar="F"),
+        positive_float("caustic_theta1", 1e-4, "smallest caustic perturbation angle (radians)", metavar="RAD"),
+        positive_float("caustic_theta2", 0.1, "largest caustic perturbation angle (radians)", metavar="RAD"),
+        # 60 s, seeds 1, 2, relMSE luminance -> relative: slit 0.090, 0.035 -> 0.117, 0.048 (image mean
+        # -0.5%, -6.2%); glass-enclosed 0.063, 0.075 -> 0.069, 0.059 (-1.4%, +5.8%); 30 s: ajar 0.025 ->
+        # 0.018, cbox-spheres 0.026 -> 0.012. Relative gives the bright regions, which carry the image
+        # mean, few mutations: lower relMSE where chains mix, a noisier image mean everywhere.
+        Setting("target", str, "luminance", "the chains' target: luminance (Y(f), Veach's) or relative (Y(f) over "
+                                            "a pilot's brightness per 8 x 8 pixels: effort where relMSE measures "
+                                            "the error)", special=TARGETS,
+                must=" or ".join(TARGETS), metavar="NAME"),
+    ),
+    stats=(Stat("chains", "number of chains"), Stat("bootstrap_samples", "bootstrap samples"),
+           Stat("b", "normalisation b (sum of b per path length)"),
+           Stat("b_se", "its standard error (of the sum: the lengths covary)"),
+           Stat("depths", "per path length of 2 or more segments: b and its standard error, and the share of "
+                          "the chains' recorded weight at that length (chain_share; it estimates b_k / b) with its "
+                          "standard error over the chains (chain_share_se)"),
+           Stat("start_failures", "chains whose start path did not evaluate again (they record nothing)"),
+           Stat("direct_spp", "samples per pixel of the part path traced apart from the chains (E L, E S+ L, "
+                              "and 1 - h of the paths with a short edge)"),
+           Stat("short_edge_d0", "the short-edge split's length d0 in scene units (0: none)"),
+           Stat("max_depth_effective", "the path-length capacity compiled (max_depth, or 32 for -1)"),
+           Stat("p_lens", "lens perturbation probability"), Stat("p_caustic", "caustic perturbation probability"),
+           Stat("target", "the chains' target (relative or luminance)"),
+           Stat("mutation_kinds", "per mutation kind (bidir, lens, caustic): proposed, accepted, invalid (the kind "
+                                  "does not apply or made no path), zero (f = 0) and the acceptance rate"),
+           Stat("acceptance", "accepted / all mutations"), Stat("mutations", "mutations executed"),
+           Stat("mutations_per_s", "mutations per second"),
+           Stat("restarts", "times every chain restarted from a fresh bootstrap (the restart setting)"),
+           Stat("autocorrelation", "the chains' correlation between consecutive launches (lag_mutations apart): "
+                                   "of the film position (film_x, film_y) and of log I; near 1: the chains "
+                                   "hardly move")),
+    summary=summary, rank=4)
+PathSpaceSettings = SPEC.settings_class()

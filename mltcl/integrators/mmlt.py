@@ -37,15 +37,16 @@ from mltcl.checkpoint import ChainCheckpoints
 from mltcl.device.constants import NULL
 from mltcl.device.kernel_args import MMLT_INIT_CHAINS, MMLT_LAYOUT, MMLT_POOL, MMLT_TARGET
 from mltcl.errors import BootstrapError, ParameterError
-from mltcl.integrators import registry
 from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
 from mltcl.integrators.chain_engine import RNG_BOOTSTRAP, u32_key
-from mltcl.integrators.chain_setup import chain_engine, chain_job, default_chains, pss_steps, pss_summary
+from mltcl.integrators.chain_setup import (PSS_STATS, bootstrap_setting, chain_engine, chain_job, pss_settings,
+                                           pss_steps, pss_summary)
 from mltcl.integrators.normalisation import (NORM_REL_SE, NORM_SAMPLES, NORM_TIME_SHARE, NORM_TIME_SHARE_MAX,
                                             length_means, norm_max_samples)
-from mltcl.integrators.passes import UNBOUNDED_CAP, BdptPass, side_image, world_sphere
+from mltcl.integrators.passes import UNBOUNDED_CAP, BdptPass, BdptSettings, side_image, world_sphere
 from mltcl.integrators.primary_sample import (Bootstrap, PrimarySampleChains, chain_film_budget, kept_starts,
                                             pss_counts, run_chains, systematic_resample)
+from mltcl.integrators.spec import COMMON, UNBOUNDED_DEPTH, IntegratorSpec, Stat, int_setting
 
 ENTRY = "integrators/mmlt.cl"
 # Paths of one segment (the camera sees an emitter) are rendered apart, by BDPT's (0, 2)
@@ -66,9 +67,9 @@ CPU_CHAINS = 16384
 # POOL_PER_CHAIN_ONE_ROUND points per chain, at least 2^18 (slit at 60 s: relMSE 0.28 from
 # 2^17 points, 0.14 from 2^19)
 POOL_PER_CHAIN = 8
-POOL_MIN = 1 << 17
+POOL_MIN_LOG2 = 17
 POOL_PER_CHAIN_ONE_ROUND = 32
-POOL_MIN_ONE_ROUND = 1 << 18
+POOL_MIN_ONE_ROUND_LOG2 = 18
 
 # Rounds. Long chains carry their stuck states (a chain on a rare bright path splats it
 # for hundreds of steps) into the image; fresh starts from a new pool cut those runs
@@ -92,12 +93,6 @@ KEEP_CHAIN = NULL["NULL_INDEX"]         # a start index: the chain keeps its sta
 # this long (their rate measured)
 ROUND_CALIBRATE_S = 1.0
 
-#: settings (declared in mltcl/integrators/registry.py MMLT)
-MmltSettings = registry.MMLT.settings_class()
-
-
-def default_mmlt_chains(dev) -> int:
-    return default_chains(dev) if dev.is_gpu else CPU_CHAINS
 
 
 def layout(dev, prg):
@@ -357,8 +352,8 @@ def bdpt_halves(ctx, cap: int, seed: int, rr_depth: int, time_budget: float, oth
 def _direct_image(ctx, job, spp: int, seed: int, rr_depth: int) -> np.ndarray:
     """Paths of one segment by BDPT's (0, 2) strategy, on the render's devices or cluster
     (without its checkpoint: the result goes into the mmlt checkpoint)."""
-    return side_image(ctx, job, BdptPass, registry.BDPT.settings_class()(spp=spp, seed=seed, max_depth=1,
-                                                                         rr_depth=rr_depth, only_s=0))
+    return side_image(ctx, job, BdptPass, BdptSettings(spp=spp, seed=seed, max_depth=1, rr_depth=rr_depth,
+                                                               only_s=0))
 
 
 def round_count(settings, pool_seconds: float, n_chains: int, n_pixels: int, n_boot: int, cap: int) -> int:
@@ -464,8 +459,8 @@ class Rounds:
 
 
 def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None) -> RenderResult:
-    max_depth, rr_depth, seed = begin(registry.MMLT, settings)
-    cap = UNBOUNDED_CAP if max_depth == registry.UNBOUNDED_DEPTH else max_depth
+    max_depth, rr_depth, seed = begin(SPEC.settings, settings)
+    cap = UNBOUNDED_CAP if max_depth == UNBOUNDED_DEPTH else max_depth
     if settings.depth is not None:
         if settings.depth > cap:
             raise ParameterError(f"depth must be at most max_depth = {cap}, got {settings.depth!r}")
@@ -476,8 +471,8 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
     p_large = float(settings.p_large)
     dev, ps = ctx.device, ctx.packed
     w, h = ps.width, ps.height
-    n_chains = int(settings.chains) if settings.chains is not None else default_mmlt_chains(dev)
-    n_boot = int(settings.bootstrap) if settings.bootstrap is not None else max(POOL_PER_CHAIN * n_chains, POOL_MIN)
+    chosen = SPEC.choose(settings, dev)
+    n_chains, n_boot = int(chosen.chains), int(chosen.bootstrap)
     prg = ctx.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap})
     n_dims, film_x, _ = layout(dev, prg)
     world = world_sphere(ctx.scene)
@@ -504,7 +499,7 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
             n_rounds = n_rounds if any(restart.values()) else 1
             if n_rounds == 1 and settings.bootstrap is None:
                 pool0 = pool0.extended(dev, prg, target_of(ctx), cap,
-                                       max(POOL_PER_CHAIN_ONE_ROUND * n_chains, POOL_MIN_ONE_ROUND) - n_boot)
+                                       max(POOL_PER_CHAIN_ONE_ROUND * n_chains, 1 << POOL_MIN_ONE_ROUND_LOG2) - n_boot)
         else:
             restart = dict.fromkeys(depths, True)
         bd_halves = bdpt_halves(ctx, cap, seed, rr_depth, settings.time or 0.0,
@@ -595,7 +590,7 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
 
 
 def summary(st: dict) -> str:
-    """Extra lines of the CLI's summary (registry.MMLT.summary): pssmlt's, then per length."""
+    """Extra lines of the CLI's summary (SPEC.summary): pssmlt's, then per length."""
     lines = [pss_summary(st)]
     if st.get("rounds", 1) > 1:
         lines.append(f"  rounds: {st['rounds']} ({st['round_iterations']} iterations per chain each), "
@@ -610,3 +605,34 @@ def summary(st: dict) -> str:
     if st.get("direct_spp"):
         lines.append(f"  length  1 (camera sees an emitter): BDPT at {st['direct_spp']} spp")
     return "\n".join(lines)
+
+
+# large steps are rarely accepted on hard scenes; fewer win (ajar, 32 mutations per pixel,
+# relMSE: 0.163 with p_large 0.3, 0.155 with 0.1, seeds 1 and 2; at 60 s, p_large 0.05:
+# 0.0099, 0.0094 against 0.1: 0.0096, 0.0091). Small steps twice pssmlt's (ajar at 60 s,
+# seeds 1, 2: [1/4096, 1/512] 0.0110, 0.0107; [1/2048, 1/256] 0.0096, 0.0091; [1/1024,
+# 1/128] 0.0099, 0.0096): a chain's step moves only the coordinates its strategies read.
+SPEC = IntegratorSpec(
+    "mmlt", "multiplexed MLT (Hachisuka et al. 2014): primary-sample chains over BDPT, one per path length",
+    run_mmlt, COMMON + pss_settings(
+        CPU_CHAINS, bootstrap_setting(
+            "candidate-pool points: chain starts are resampled from the candidates, every strategy of a point "
+            "one, one pool per round", POOL_PER_CHAIN, POOL_MIN_LOG2,
+            f" per round (one round: max({POOL_PER_CHAIN_ONE_ROUND} x chains, 2^{POOL_MIN_ONE_ROUND_LOG2}))"),
+        p_large=0.1, step_s1=1.0 / 2048.0, step_s2=1.0 / 256.0) + (
+        int_setting("depth", None, "render only the paths of exactly this many segments", metavar="K",
+                    default_words="every length up to max_depth"),
+        int_setting("rounds", None, "restart the chains this many times from fresh candidate pools", metavar="N",
+                    default_words=f"pools take about {POOL_TIME_SHARE:.0%} of a time budget; with spp, one round per "
+                                  f"{ROUND_MUTATIONS} mutations per chain; 1 where no pool gives distinct starts"),
+    ),
+    stats=PSS_STATS + (
+        Stat("depths", "per path length: b and its standard error, bootstrap samples, chains, acceptance "
+                       "of large and small steps"),
+        Stat("max_depth_effective", "the path-length capacity compiled (max_depth, or 32 for -1)"),
+        Stat("direct_spp", "samples per pixel of the paths of one segment, rendered apart by BDPT (0: by chains)"),
+        Stat("rounds", "rounds: the chains restarted from a fresh candidate pool each"),
+        Stat("round_iterations", "iterations per chain per round (-1: one round)"),
+        Stat("pool_points", "candidate-pool points of every round together")),
+    summary=summary, rank=3)
+MmltSettings = SPEC.settings_class()

@@ -18,8 +18,9 @@ from mltcl.device.kernel_args import BDPT_TRACE, BDPT_TRACE_STRATEGIES, PATH_TRA
 from mltcl.errors import ParameterError
 from mltcl.film import Film
 from mltcl.imageio import write_image
-from mltcl.integrators import registry, units
+from mltcl.integrators import units
 from mltcl.integrators.base import begin
+from mltcl.integrators.spec import COMMON, UNBOUNDED_DEPTH, Setting, int_setting, settings_class
 from mltcl.memory import Need, film_bytes
 
 BDPT_ENTRY = "integrators/bdpt.cl"
@@ -28,6 +29,28 @@ BOX_MAX_SPP = 64              # box filter: samples per pixel per launch at most
 # MLT_BDPT_MAX_DEPTH, one program per max_depth). max_depth = -1 (unbounded) is rendered with
 # paths of up to this many segments; longer paths are not sampled (stats: "max_depth_effective").
 UNBOUNDED_CAP = 32
+
+# ---- the passes' settings: the path and bdpt integrators' (their SPECs), and of the passes
+# other integrators run (mmlt's direct image, mlt's side pass and pilot)
+#: the path tracer's manifold next-event estimation (path, and pssmlt's path tracer)
+MANIFOLD_NEE = Setting("manifold_nee", bool, False, "manifold next-event estimation: connect to light samples hidden "
+                       "behind smooth dielectrics through the refraction chain (Newton's method on the specular "
+                       "manifold, MIS with BSDF sampling)")
+PATH_SETTINGS = COMMON + (MANIFOLD_NEE,)
+BDPT_SETTINGS = COMMON + (
+    # one strategy family alone, unweighted (tests, and for looking at what each finds):
+    # only_t = 1 is pure light tracing, only_s = 1 next-event estimation alone, only_s = 0
+    # emitter hitting alone; both given: the one strategy (s, t)
+    int_setting("only_s", None, "use only the strategies with this many light vertices, unweighted",
+                minimum=0, must="an integer >= 0", xml=False, metavar="S"),
+    int_setting("only_t", None, "use only the strategies with this many camera vertices, unweighted",
+                minimum=1, must="an integer >= 1", xml=False, metavar="T"),
+    Setting("strategies", str, None, "also write each strategy's image (weighted and unweighted, "
+            "paths of up to 6 segments) as EXR files into this folder", xml=False, metavar="DIR",
+            must="a folder name"),
+)
+PathSettings = settings_class("path", PATH_SETTINGS)
+BdptSettings = settings_class("bdpt", BDPT_SETTINGS)
 
 
 def film_padding(rfilter: str, radius, stddev) -> int:
@@ -54,8 +77,8 @@ class SamplePass:
 
     name = ""
 
-    def __init__(self, spec, ctx, settings):
-        self.max_depth, self.rr_depth, self.seed = begin(spec, settings)
+    def __init__(self, declared, ctx, settings):
+        self.max_depth, self.rr_depth, self.seed = begin(declared, settings)
         self.settings = settings
         self.width, self.height = ctx.packed.width, ctx.packed.height
         self.n_pixels = self.width * self.height
@@ -70,7 +93,7 @@ class SamplePass:
 
     def __setstate__(self, d):
         d = dict(d)
-        d["settings"] = registry.INTEGRATORS[self.name].settings_class()(**d["settings"])
+        d["settings"] = {"path": PathSettings, "bdpt": BdptSettings}[self.name](**d["settings"])
         self.__dict__.update(d)
 
     def new_film(self) -> Film:
@@ -145,12 +168,12 @@ class PixelPass(SamplePass):
     """The path tracer's kernels (kernels/integrators/path_pixel.h) as a pass: ``entry``'s
     kernels ``kernels`` = (box filter: pixel sums, any filter: splat records), built with
     ``defines``, bound with the extra arguments ``args`` (a hooked program's: path.h
-    MLT_PATH_HOOK). Settings: registry.PATH's."""
+    MLT_PATH_HOOK). Settings: PATH_SETTINGS."""
     name = "path"
 
     def __init__(self, ctx, settings, entry: str, kernels=(PATH_TRACE_PIXELS, PATH_TRACE_RECORDS),
                  defines: Optional[dict] = None, args: Optional[dict] = None):
-        super().__init__(registry.PATH, ctx, settings)
+        super().__init__(PATH_SETTINGS, ctx, settings)
         self.entry, self.defines, self.args = entry, dict(defines or {}), dict(args or {})
         if self.box:      # float32 pixel sums: 16 bytes per pixel whatever the spp
             self.tile, self.spp_cap = units.unit_shape(self.n_pixels, BOX_MAX_SPP, launch_bytes=16,
@@ -263,8 +286,8 @@ class BdptPass(SamplePass):
     name = "bdpt"
 
     def __init__(self, ctx, settings):
-        super().__init__(registry.BDPT, ctx, settings)
-        self.cap = UNBOUNDED_CAP if self.max_depth == registry.UNBOUNDED_DEPTH else self.max_depth
+        super().__init__(BDPT_SETTINGS, ctx, settings)
+        self.cap = UNBOUNDED_CAP if self.max_depth == UNBOUNDED_DEPTH else self.max_depth
         self.max_depth = self.cap
         self.defines = {"MLT_BDPT_MAX_DEPTH": self.cap}
         for name, v in (("MLT_BDPT_ONLY_S", settings.only_s), ("MLT_BDPT_ONLY_T", settings.only_t)):

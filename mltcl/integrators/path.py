@@ -6,14 +6,12 @@ from __future__ import annotations
 
 from typing import Optional
 
-from mltcl.integrators import registry, units
+from mltcl.integrators import units
 from mltcl.integrators.base import ProgressFn, RenderResult
-from mltcl.integrators.passes import PixelPass
+from mltcl.integrators.passes import PATH_SETTINGS, PathSettings, PixelPass
+from mltcl.integrators.spec import IntegratorSpec, Stat
 
 ENTRY = "integrators/path.cl"
-
-#: settings (declared in mltcl/integrators/registry.py PATH)
-PathSettings = registry.PATH.settings_class()
 
 
 class PathPass(PixelPass):
@@ -29,3 +27,10 @@ def run_path(ctx, settings: PathSettings, progress: Optional[ProgressFn] = None)
     """ctx: mltcl.render_context.RenderContext (device, packed scene, uploaded buffers, film spec;
     ctx.job: the devices, checkpoint and cluster of the render)."""
     return units.run_units(PathPass(ctx, settings), settings, progress, units.job_of(ctx))
+
+
+SPEC = IntegratorSpec(
+    "path", "unidirectional path tracer with next-event estimation and MIS (the reference)", run_path,
+    PATH_SETTINGS, rank=0,
+    stats=(Stat("samples_per_s", "camera samples per second"),
+           Stat("nonfinite_samples", "NaN/Inf samples discarded")))

@@ -19,7 +19,11 @@ from mltcl.device.constants import MLT_COUNT, NULL, PSS_KIND, SPLAT
 from mltcl.device.kernel_args import PRIMARY_SAMPLE_BOOTSTRAP, PRIMARY_SAMPLE_INIT, PRIMARY_SAMPLE_RUN, Bound
 from mltcl.errors import BootstrapError, ParameterError
 from mltcl.integrators.chain_engine import NCOUNT, ChainEngine, EngineStats as _Stats, count_table
-from mltcl.integrators.registry import PSS_COUNT_NAMES
+
+#: the chains' summed counters as reported (pss_counts: the engine's table, kinds PSS_KIND_*
+#: x MLT_COUNT_*)
+PSS_COUNT_NAMES = ("proposed_large", "accepted_large", "proposed_small", "accepted_small", "zero_proposals",
+                   "nonfinite_proposals")
 
 COUNT_NAMES = PSS_COUNT_NAMES       # the primary-sample chains' summed counters as reported (pss_counts)
 

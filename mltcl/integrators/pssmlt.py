@@ -16,19 +16,16 @@ import numpy as np
 from mltcl.checkpoint import ChainCheckpoints
 from mltcl.device.constants import PSS_LAYOUT
 from mltcl.device.kernel_args import PSSMLT_TARGET
-from mltcl.integrators import registry
 from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
-from mltcl.integrators.chain_setup import chain_engine, chain_job, default_chains, pss_steps
+from mltcl.integrators.chain_setup import (PSS_STATS, bootstrap_setting, chain_engine, chain_job, pss_settings,
+                                           pss_steps, pss_summary)
+from mltcl.integrators.passes import MANIFOLD_NEE
+from mltcl.integrators.spec import COMMON, IntegratorSpec, Setting, Stat
 from mltcl.integrators.primary_sample import PrimarySampleChains, chain_film_budget, pss_counts, run_chains
 
 ENTRY = "integrators/pssmlt.cl"
 PSS_VERTEX_BASE, PSS_VERTEX_DIMS = PSS_LAYOUT["vertex_base"], PSS_LAYOUT["vertex_dims"]
 PSS_DEPTH_CAP = 64                           # bounces with stored coordinates (more: redrawn each step)
-
-
-#: settings (declared, with their defaults and where they were measured, in
-#: mltcl/integrators/registry.py PSSMLT)
-PssmltSettings = registry.PSSMLT.settings_class()
 
 
 def pss_dims(depth: int) -> int:
@@ -37,11 +34,11 @@ def pss_dims(depth: int) -> int:
 
 
 def run_pssmlt(ctx, settings: PssmltSettings, progress: Optional[ProgressFn] = None) -> RenderResult:
-    max_depth, rr_depth, seed = begin(registry.PSSMLT, settings)
+    max_depth, rr_depth, seed = begin(SPEC.settings, settings)
     p_large = float(settings.p_large)
     dev, ps = ctx.device, ctx.packed
-    n_chains = int(settings.chains) if settings.chains is not None else default_chains(dev)
-    n_boot = int(settings.bootstrap) if settings.bootstrap is not None else max(16 * n_chains, 1 << 17)
+    chosen = SPEC.choose(settings, dev)
+    n_chains, n_boot = int(chosen.chains), int(chosen.bootstrap)
     depth_layout = min(max_depth, PSS_DEPTH_CAP)
     n_dims = pss_dims(depth_layout)
     w, h = ps.width, ps.height
@@ -155,3 +152,23 @@ def bootstrap_history(I: np.ndarray, first: int = 64):
         var = max(0.0, (s2[n - 1] - n * mean * mean) / (n - 1)) if n > 1 else 0.0
         out.append({"samples": int(n), "b": float(mean), "b_se": float(np.sqrt(var / n))})
     return out
+
+
+SPEC = IntegratorSpec(
+    "pssmlt", "primary-sample-space MLT (Kelemen et al. 2002) over the path tracer", run_pssmlt,
+    COMMON + pss_settings(4096, bootstrap_setting("bootstrap samples: chain starts are resampled from them and b "
+                                                  "is estimated from them", 16, 17),
+                          p_large=0.3, step_s1=1.0 / 4096.0, step_s2=1.0 / 512.0) + (
+        MANIFOLD_NEE,
+        Setting("reference", str, None, "a reference image (EXR) of the same size: the time series in the "
+                "statistics (history) then also records the relMSE after every launch", xml=False,
+                metavar="REF", must="an image file name"),
+    ),
+    stats=PSS_STATS + (
+        Stat("history", "time series: one record per launch (seconds, mutations, mutations_per_s, the "
+                        "cumulative proposed/accepted large and small steps, b refined with its SE, relmse "
+                        "given a reference); mltcl/diagnostics.py plots it"),
+        Stat("bootstrap_history", "b and its standard error as the bootstrap grows: records of "
+                                  "(samples, b, b_se) over doubling prefixes of the bootstrap")),
+    summary=pss_summary, rank=2)
+PssmltSettings = SPEC.settings_class()

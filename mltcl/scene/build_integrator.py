@@ -2,8 +2,8 @@
 file gives it.
 
 The properties an ``<integrator type=...>`` accepts are that integrator's declared
-settings (declared in mltcl/integrators/registry.py with their types, ranges and defaults,
-which hands them to this layer's table, integrator_settings.py); the values land in
+settings (declared in its module's SPEC with their types, ranges and defaults;
+mltcl/integrators/registry.py hands them to this layer's table, integrator_settings.py); the values land in
 ``Scene.defaults.options``, and the render call and the CLI may override them.
 """
 from __future__ import annotations

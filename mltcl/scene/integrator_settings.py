@@ -1,9 +1,9 @@
 """The settings each integrator type takes in a scene file: a table the scene layer reads and
 the integrator registry provides.
 
-The scene layer imports no integrator code. mltcl/integrators/registry.py, where every
-integrator's settings (name, type, allowed values, default) are declared once, hands this
-module a function giving them (:func:`declare`) when it is imported (``import mltcl``
+The scene layer imports no integrator code. mltcl/integrators/registry.py, which collects
+every integrator's settings (name, type, allowed values, default; declared once, in its
+module's SPEC), hands this module a function giving them (:func:`declare`) when it is imported (``import mltcl``
 imports it). build_integrator.py reads the properties of ``<integrator type=t>`` by t's
 entry, and RenderDefaults (types.py) takes the defaults of the settings a scene file leaves
 out from it.

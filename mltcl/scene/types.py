@@ -189,8 +189,8 @@ class Camera:
 class RenderDefaults:
     """Values the scene file gives as defaults for a render: the sampler's sample_count, the
     <integrator> type and the properties it sets (``options``, checked against the
-    integrator's declared settings in mltcl/integrators/registry.py, which also holds every
-    default and hands them to integrator_settings.py)."""
+    integrator's declared settings, its SPEC, which mltcl/integrators/registry.py collects and
+    hands to integrator_settings.py with every default)."""
     integrator: str = "path"
     spp: int = 4
     options: Dict[str, Any] = field(default_factory=dict)

@@ -24,7 +24,7 @@ SIZE = 4
 #: module constants set lower for an interpreter: (module, name, value)
 SMALL = (("mltcl.integrators.normalisation", "NORM_SAMPLES", 32),
          ("mltcl.integrators.mmlt", "NORM_SAMPLES", 32), ("mltcl.integrators.mlt", "NORM_SAMPLES", 32),
-         ("mltcl.integrators.mmlt", "POOL_MIN", 64), ("mltcl.integrators.mmlt", "POOL_MIN_ONE_ROUND", 64))
+         )
 #: integrator options per integrator: few chains and samples; mmlt in two rounds (the chains
 #: restart from a second pool: PrimarySampleChains.restart_chains), mlt restarting after 2 mutations
 OPTIONS = {"path": {}, "bdpt": {}, "path-manifold": dict(manifold_nee=True),

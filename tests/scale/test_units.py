@@ -9,6 +9,7 @@ import pytest
 
 import mltcl
 from mltcl.integrators import registry, units
+from mltcl.integrators.spec import resolve
 from mltcl.integrators.path import PathPass
 from mltcl.memory import MemoryPlanError
 from mltcl.render import RenderContext
@@ -61,7 +62,7 @@ def test_tiled_schedule_covers_every_pixel_once_per_sample():
 def test_unit_result_is_a_pure_function_of_the_unit(device):
     sc = _scene()
     ctx = RenderContext(sc, device)
-    settings = registry.resolve(registry.PATH, {"spp": 40, "seed": 5}, sc.defaults.options)
+    settings = resolve(registry.get("path"), {"spp": 40, "seed": 5}, sc.defaults.options)
     p = PathPass(ctx, settings)
     st = p.prepare(ctx)
     u = units.Unit(3, 7, 8, 0, p.n_pixels)

@@ -41,7 +41,7 @@ import pytest
 import mltcl
 from mltcl.device.constants import PATH_SPACE_KIND
 from mltcl.device.kernel_args import MMLT_TARGET, PATH_SPACE_BALANCE_TEST, PATH_SPACE_TARGET
-from mltcl.integrators import registry
+from mltcl.integrators.mlt import PathSpaceSettings
 from mltcl.integrators.passes import world_sphere
 from mltcl.integrators.primary_sample import PrimarySampleChains as MltEngine, systematic_resample
 from mltcl.integrators.mmlt import layout
@@ -68,7 +68,7 @@ LOG_PDEL_PADD_F, LOG_PDEL_PADD_R = 25, 26     # bidir rows
 # the turns as traced, for a sampler centring them on the ray from ray_offset's origin
 MC_OFF, MC_TURN_OFF, OFF_TF, OFF_TR, OFF_WHY, OFF_TH_F = 16, 17, 35, 36, 37, 38
 
-SETTINGS = registry.MLT.settings_class()()
+SETTINGS = PathSpaceSettings()
 KINDS = dict(p_lens=float(SETTINGS.p_lens), p_caustic=float(SETTINGS.p_caustic), lens_r1=0.1,
              lens_r2=float(np.sqrt(0.05 * RES * RES / np.pi)), caustic_t1=float(SETTINGS.caustic_theta1),
              caustic_t2=float(SETTINGS.caustic_theta2))

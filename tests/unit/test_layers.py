@@ -10,8 +10,8 @@ names (``from package import name`` names the submodule when there is one). The 
 * a function-local import of an mltcl module (an optional third-party package, e.g.
   distributed, matplotlib, pyoidn, mitsuba, may still be imported where it is used), except
   in ENGINE_MODULES, the Metropolis engine files being restructured for issue 22;
-* an import of one integrator module by another (integrator modules: those the registry
-  runs, ``IntegratorSpec.run``; issue 22: integrators are siblings, what they share lives
+* an import of one integrator module by another (integrator modules: those of the run
+  functions of the SPECs the registry collects; issue 22: integrators are siblings, what they share lives
   in modules below them, e.g. mltcl/integrators/passes.py, normalisation.py, chain_setup.py).
 """
 from __future__ import annotations
@@ -200,7 +200,7 @@ def test_no_function_local_mltcl_import():
 
 
 def _integrator_imports() -> Set[Tuple[str, str]]:
-    modules = {spec.run.partition(":")[0] for spec in registry.INTEGRATORS.values()}
+    modules = {spec.run.__module__ for spec in registry.INTEGRATORS.values()}
     assert modules <= set(MODULES), modules - set(MODULES)
     return {(i.source, i.target) for i in IMPORTS if i.source in modules and i.target in modules
             and i.source != i.target}
@@ -226,8 +226,8 @@ def test_the_walker_and_the_cycle_finder():
 def test_the_scene_layer_reads_the_registry_settings():
     """The table the registry hands the scene layer is the registry's, live."""
     assert integrator_settings.types() == tuple(registry.INTEGRATORS)
-    assert RenderDefaults(integrator="mmlt").setting("p_large") == registry.MMLT.setting("p_large").default != \
-        registry.PSSMLT.setting("p_large").default
-    assert RenderDefaults(integrator="not-declared").rr_depth == registry.PATH.setting("rr_depth").default
+    assert RenderDefaults(integrator="mmlt").setting("p_large") == registry.INTEGRATORS["mmlt"].setting("p_large").default != \
+        registry.INTEGRATORS["pssmlt"].setting("p_large").default
+    assert RenderDefaults(integrator="not-declared").rr_depth == registry.INTEGRATORS["path"].setting("rr_depth").default
     assert [s.name for s in integrator_settings.xml_settings("bdpt")] == \
-        [s.name for s in registry.BDPT.settings if s.xml]
+        [s.name for s in registry.INTEGRATORS["bdpt"].settings if s.xml]
