@@ -22,7 +22,7 @@ def declare(table: Callable[[], SettingsTable], fallback: str) -> None:
     """Let ``table()`` give, at every lookup, integrator type -> its settings, each with
     ``name``, ``type`` (int, float, bool or str), ``default``, ``xml`` (whether it is an
     ``<integrator>`` property) and ``problem(value)`` (None, or what the value must be), as
-    mltcl.integrators.registry.Setting has them. ``fallback``: the type whose defaults a
+    mltcl.integrators.spec.Setting has them. ``fallback``: the type whose defaults a
     RenderDefaults naming no declared type takes."""
     global _table, _fallback
     if fallback not in table():
