@@ -21,6 +21,14 @@ TINY = os.path.join(HERE, "..", "data", "scenes", "tiny.xml")
 TINY_ARGS = [TINY, "--spp", "1", "-D", "res=8", "-q"]
 
 
+def _load(text: str):
+    """The scene of ``text``; its unreadable <integrator> raised, as render(scene) raises it."""
+    sc = load_string(text)
+    if sc.integrator_error is not None:
+        raise sc.integrator_error
+    return sc
+
+
 def _xml(integrator: str) -> str:
     return f"""<scene version="3.0.0">{integrator}
       <sensor type="perspective"><film type="hdrfilm"><integer name="width" value="4"/>
@@ -47,7 +55,7 @@ def test_one_check_for_max_depth_zero(capsys):
     with pytest.raises(ParameterError, match="max_depth must be an integer >= 1, or -1"):
         S.resolve(R.get("path"), {"max_depth": 0}, {})
     with pytest.raises(SceneError, match='"max_depth": must be an integer >= 1, or -1 for unbounded'):
-        load_string(_xml('<integrator type="path"><integer name="max_depth" value="0"/></integrator>'))
+        _load(_xml('<integrator type="path"><integer name="max_depth" value="0"/></integrator>'))
     assert main(["render", *TINY_ARGS, "--max-depth", "0", "-o", "never-written.exr"]) == 2
     assert "--max-depth" in capsys.readouterr().err
 
@@ -60,9 +68,9 @@ def test_scene_integrator_properties_come_from_the_declaration():
     s = S.resolve(R.get("pssmlt"), {"chains": 8}, sc.defaults.options)   # API over scene over default
     assert (s.chains, s.p_large, s.mis, s.step_s1) == (8, 0.5, True, R.get("pssmlt").setting("step_s1").default)
     with pytest.raises(SceneError, match='unknown property "chains"'):
-        load_string(_xml('<integrator type="path"><integer name="chains" value="32"/></integrator>'))
+        _load(_xml('<integrator type="path"><integer name="chains" value="32"/></integrator>'))
     with pytest.raises(SceneError, match='"p_large": must be in \\[0, 1\\]'):
-        load_string(_xml('<integrator type="pssmlt"><float name="p_large" value="2"/></integrator>'))
+        _load(_xml('<integrator type="pssmlt"><float name="p_large" value="2"/></integrator>'))
 
 
 def test_cli_flags_come_from_the_declaration():
