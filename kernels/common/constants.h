@@ -87,20 +87,21 @@
 
 /* counters per kind, the most kinds a plug-in declares, counters per chain */
 #define MLT_CSTRIDE   5u
-#define MLT_MAX_KINDS 3u
-#define MLT_NCOUNT    15u
+#define MLT_MAX_KINDS 4u
+#define MLT_NCOUNT    20u
 
 /* mutation kinds of the primary-sample plug-in (kernels/mlt/primary_sample.h) */
 #define PSS_KIND_SMALL 0u
 #define PSS_KIND_LARGE 1u
 
 /* mutation kinds of path-space MLT */
-#define PMLT_KIND_BIDIR   0u
-#define PMLT_KIND_LENS    1u
-#define PMLT_KIND_CAUSTIC 2u
+#define PMLT_KIND_BIDIR    0u
+#define PMLT_KIND_LENS     1u
+#define PMLT_KIND_CAUSTIC  2u
+#define PMLT_KIND_MANIFOLD 3u
 
 /* mutation kinds of path-space MLT: how many */
-#define PMLT_NKIND 3u
+#define PMLT_NKIND 4u
 
 /* random dims of one mutation (rng(key, chain, iteration, dim)); generated vertex g reads VERTEX_BASE + VERTEX_DIMS g + (0 lobe, 1-2 direction or point, 3 light selection) */
 #define PMLT_DIM_KIND        0u

@@ -179,4 +179,10 @@
     MLT_SCENE_PARAMS, __global const float* q, uint n, uint k_max, uint light, \
     __global float* out
 
+#define MLT_KARGS_manifold_walk_test \
+    MLT_PMLT_TARGET_PARAMS, uint key, uint n_chains, uint aos, __global const uint* verts, \
+    __global const uint* chain_n, __global const float* chain_time, uint max_vertices, \
+    uint iter_base, uint n_iter, float p_lens, float p_caustic, float p_manifold, float lens_r1, \
+    float lens_r2, float caustic_t1, float caustic_t2, __global float* out
+
 #endif

@@ -29,6 +29,9 @@
  *                  the same specular bounces, reconnect to the next vertex.
  *   caustic        (sec. 11.4.4) paths E D S+ (D | L): turn the direction leaving the vertex
  *                  before the specular chain by theta ~ 1/theta, retrace, connect to the lens.
+ *   manifold       (Jakob and Marschner 2012) paths E S* D S+ L: move the film point, retrace,
+ *                  walk the light-side chain to the held emitter point by Newton's method
+ *                  (integrators/manifold_walk.h).
  * Randomness: rng(key, chain, iteration, PMLT_DIM_*). */
 #ifndef MLT_PMLT_H
 #define MLT_PMLT_H
@@ -549,11 +552,20 @@ MLT_INLINE int pmlt_caustic_applies(const SceneData* sc, const PathVertex* x, in
     return !x[j].delta && !x[j].infinite;
 }
 
-/* The perturbations that apply to x: bit PMLT_KIND_LENS, bit PMLT_KIND_CAUSTIC. */
-MLT_INLINE uint pmlt_kinds_applying(const SceneData* sc, const PathVertex* x, int nx)
+/* Retrace y[i .. j] of x's path (nx vertices) along dir from y[i - 1], every vertex before j
+ * specular with x's lobe there (pmlt_lobe_of); 0 when a ray misses or a lobe cannot be taken. */
+MLT_INLINE int pmlt_retrace(const SceneData* sc, float time, const PathVertex* x, int nx, int i, int j, float3 dir,
+                            PathVertex* y)
 {
-    return (pmlt_lens_applies(sc, x, nx) ? 1u << PMLT_KIND_LENS : 0u)
-         | (pmlt_caustic_applies(sc, x, nx) ? 1u << PMLT_KIND_CAUSTIC : 0u);
+    for (; i <= j; ++i) {
+        if (i >= 2 && y[i - 1].delta &&
+            !pmlt_scatter_dir(sc, &y[i - 1], vertex_dir(&y[i - 1], &y[i - 2]), 0.0f, (float2)(0.5f),
+                              pmlt_lobe_of(x, i - 1), MLT_TRANSPORT_RADIANCE, &dir))
+            return 0;
+        if (!pmlt_trace(sc, &y[i - 1], dir, time, i == nx - 1, &y[i])) return 0;
+        if (i < j) y[i].delta = 1;         /* a specular vertex: its lobe is forced next */
+    }
+    return 1;
 }
 
 /* Lens perturbation of x = E S* D ..., with Veach's multi-chain extension (thesis sec.
@@ -581,14 +593,7 @@ MLT_INLINE int pmlt_lens(const SceneData* sc, float time, const PathVertex* x, i
     int i = 1, k = 0;
     for (;;) {
         /* retrace up to the non-specular vertex j: from the lens or a turned direction at i - 1 */
-        for (; i <= j; ++i) {
-            if (i >= 2 && y[i - 1].delta &&
-                !pmlt_scatter_dir(sc, &y[i - 1], vertex_dir(&y[i - 1], &y[i - 2]), 0.0f, (float2)(0.5f),
-                                  pmlt_lobe_of(x, i - 1), MLT_TRANSPORT_RADIANCE, &dir))
-                return 0;
-            if (!pmlt_trace(sc, &y[i - 1], dir, time, i == nx - 1, &y[i])) return 0;
-            if (i < j) y[i].delta = 1;         /* a specular vertex: its lobe is forced next */
-        }
+        if (!pmlt_retrace(sc, time, x, nx, i, j, dir, y)) return 0;
         if (j == nx - 1) break;                 /* the emitter was hit */
         if (!x[j + 1].delta) {                  /* E S* D D: reconnect */
             if (!pmlt_connectible(sc, &y[j]) || !pmlt_connectible(sc, &x[j + 1])) return 0;
@@ -634,11 +639,23 @@ MLT_INLINE int pmlt_caustic(const SceneData* sc, float time, const PathVertex* x
     return pmlt_visible(sc, &y[1], &y[0], time);
 }
 
+#include "integrators/manifold_walk.h"
+
+/* The perturbations that apply to x: bit PMLT_KIND_LENS, bit PMLT_KIND_CAUSTIC, bit
+ * PMLT_KIND_MANIFOLD (integrators/manifold_walk.h). */
+MLT_INLINE uint pmlt_kinds_applying(const SceneData* sc, const PathVertex* x, int nx)
+{
+    return (pmlt_lens_applies(sc, x, nx) ? 1u << PMLT_KIND_LENS : 0u)
+         | (pmlt_caustic_applies(sc, x, nx) ? 1u << PMLT_KIND_CAUSTIC : 0u)
+         | (mwalk_applies(sc, x, nx) ? 1u << PMLT_KIND_MANIFOLD : 0u);
+}
+
 /* ---------------------------------------------------------------- one proposal
  * y from x by mutation `kind` (the path-space plug-in's propose, path_space.cl, and
  * tests/statistical/test_pmlt_balance.py's):
  * its vertex count and time, and what its ratio needs (*desc: the bidirectional mutation's
- * (a, b, m, delta); *j: the perturbation's last retraced vertex). 0: no path was made. */
+ * (a, b, m, delta), the manifold walk's log T(y -> x) - log T(x -> y) in desc.x as bits; *j:
+ * the perturbation's last retraced vertex). 0: no path was made. */
 MLT_INLINE int pmlt_propose(const SceneData* sc, float4 world, float time, const PathVertex* x, int nx, float2 film_x,
                             uint kind, int max_v, float lens_r1, float lens_r2, float t1, float t2, uint key, uint chain,
                             uint it, PathVertex* y, int* ny, int4* desc, int* j, float* time_y)
@@ -646,6 +663,12 @@ MLT_INLINE int pmlt_propose(const SceneData* sc, float4 world, float time, const
     *ny = nx; *j = 0; *desc = (int4)(0); *time_y = time;
     if (kind == PMLT_KIND_BIDIR) return pmlt_bidir(sc, world, time, x, nx, max_v, key, chain, it, y, ny, desc, time_y);
     if (kind == PMLT_KIND_LENS) return pmlt_lens(sc, time, x, nx, film_x, lens_r1, lens_r2, t1, t2, key, chain, it, y, j);
+    if (kind == PMLT_KIND_MANIFOLD) {       /* its ratio, computed with the move, in desc.x */
+        float log_t;
+        int ok = mwalk_propose(sc, time, x, nx, film_x, lens_r1, lens_r2, key, chain, it, y, &log_t);
+        desc->x = as_int(log_t);
+        return ok;
+    }
     return pmlt_caustic(sc, time, x, nx, t1, t2, key, chain, it, y, j);
 }
 
@@ -657,6 +680,7 @@ MLT_INLINE float pmlt_proposal_log_t(const SceneData* sc, uint kind, const PathV
 {
     if (kind == PMLT_KIND_BIDIR) return pmlt_bidir_log_t(sc, x, nx, pcx, plx, y, ny, pcy, ply, desc, max_v);
     if (kind == PMLT_KIND_LENS) return pmlt_lens_log_j(sc, x, j) - pmlt_lens_log_j(sc, y, j);
+    if (kind == PMLT_KIND_MANIFOLD) return as_float(desc.x);
     return pmlt_caustic_log_j(x, j) - pmlt_caustic_log_j(y, j);
 }
 

@@ -159,12 +159,12 @@ MLT_COUNT = Group("MLT_COUNT_", ("proposed", "accepted", "not_applicable", "zero
                   "per chain and kind: counter MLT_CSTRIDE * kind + MLT_COUNT_* (not_applicable: the kind "
                   "does not apply or made no state; zero: f(y) = 0, the non-finite ones too; nonfinite: f(y) "
                   "was not finite)")
-MLT_COUNTERS = Group("MLT_", {"cstride": len(MLT_COUNT), "max_kinds": 3, "ncount": 3 * len(MLT_COUNT)},
+MLT_COUNTERS = Group("MLT_", {"cstride": len(MLT_COUNT), "max_kinds": 4, "ncount": 4 * len(MLT_COUNT)},
                      "counters per kind, the most kinds a plug-in declares, counters per chain")
 # kind 0 of every plug-in is "the rest": probability 1 - the others', it always applies
 PSS_KIND = Group("PSS_KIND_", ("small", "large"),
                  "mutation kinds of the primary-sample plug-in (kernels/mlt/primary_sample.h)")
-PMLT_KIND = Group("PMLT_KIND_", ("bidir", "lens", "caustic"), "mutation kinds of path-space MLT")
+PMLT_KIND = Group("PMLT_KIND_", ("bidir", "lens", "caustic", "manifold"), "mutation kinds of path-space MLT")
 PMLT_NKIND = Group("PMLT_", {"nkind": len(PMLT_KIND)}, "mutation kinds of path-space MLT: how many")
 # ---- path-space MLT (mltcl/integrators/pmlt.py <-> kernels/integrators/pmlt.h, path_space.cl)
 PMLT_DIM = Group("PMLT_DIM_", {"kind": 0, "del": 1, "add": 2, "split": 3, "lens_u": 4, "lens_v": 5, "film_x": 6,

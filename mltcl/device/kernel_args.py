@@ -382,9 +382,19 @@ PMLT_BALANCE_TEST = Kernel(name="pmlt_balance_test", items=(
     scalar("p_lens", "float"), scalar("p_caustic", "float"), scalar("lens_r1", "float"), scalar("lens_r2", "float"),
     scalar("caustic_t1", "float"), scalar("caustic_t2", "float"),
     outbuf("out", doc="BAL_NOUT (40) per proposal, chain-major: see the kernel")))
+# the manifold walk pairwise (kernels/tests/manifold_walk_test.cl <-> tests/statistical/test_manifold_walk_balance.py)
+MANIFOLD_WALK_TEST = Kernel(name="manifold_walk_test", items=(
+    PMLT_TARGET, scalar("key"), scalar("n_chains"), scalar("aos"),
+    inbuf("verts", "uint", doc="the chains' paths, as PathSpaceChains keeps them"), inbuf("chain_n", "uint"),
+    inbuf("chain_time"), scalar("max_vertices"), scalar("iter_base"),
+    scalar("n_iter", doc="proposals per chain, from its one state"),
+    scalar("p_lens", "float"), scalar("p_caustic", "float"), scalar("p_manifold", "float"),
+    scalar("lens_r1", "float"), scalar("lens_r2", "float"), scalar("caustic_t1", "float"),
+    scalar("caustic_t2", "float"),
+    outbuf("out", doc="MWT_NOUT (24) per proposal, chain-major: see the kernel")))
 TEST_KERNELS = (BVH_TEST_INTERSECT, EMISSION_TEST_SAMPLE, PATH_VERTEX_TEST_ROUNDTRIP, BSDF_TEST_SAMPLE, BSDF_TEST_EVAL, BSDF_TEST_BIDIR, SAMPLING_TEST_WARP, SAMPLING_TEST_CDF,
                 SAMPLING_TEST_RNG, CAMERA_TEST_WE, CAMERA_TEST_ROUNDTRIP, CAMERA_TEST_SAMPLE_WI, PMLT_BALANCE_TEST,
-                MANIFOLD_TEST_CONNECT)
+                MANIFOLD_TEST_CONNECT, MANIFOLD_WALK_TEST)
 
 KERNELS = ((PATH_TRACE_PIXELS, PATH_TRACE_RECORDS, MLT_SIDE_PIXELS, MLT_SIDE_RECORDS, BDPT_TRACE,
             BDPT_TRACE_STRATEGIES, BDPT_TRACE_LENGTHS, MLT_CHAIN_LENGTHS, AOV_FIRST_HIT) + ENGINE_KERNELS + MMLT_KERNELS
@@ -424,6 +434,7 @@ PROGRAMS = (
     Program("tests/manifold_test.cl", (MANIFOLD_TEST_CONNECT,)),
     Program("tests/path_vertex_test.cl", (PATH_VERTEX_TEST_ROUNDTRIP,), defines=(("MLT_BDPT_MAX_DEPTH", 4),)),
     Program("tests/pmlt_balance_test.cl", (PMLT_BALANCE_TEST,), PMLT_TARGET, (("MLT_BDPT_MAX_DEPTH", 4),)),
+    Program("tests/manifold_walk_test.cl", (MANIFOLD_WALK_TEST,), PMLT_TARGET, (("MLT_BDPT_MAX_DEPTH", 4),)),
 )
 
 

@@ -311,10 +311,19 @@ def path_chain_engine(job, make, n_chains: int, seed: int):
     return MultiEngine(job.contexts, make, n_chains, seed)
 
 
+def kind_probabilities(settings) -> dict:
+    """p of each mutation kind but the bidirectional (KIND_P): the settings', p_manifold 0
+    unless manifold_walk is on."""
+    p = {n: float(getattr(settings, n)) for n in KIND_P}
+    if not settings.manifold_walk:
+        p["p_manifold"] = 0.0
+    return p
+
+
 def run_path_space_mlt(ctx, settings: PathSpaceSettings, progress: Optional[ProgressFn] = None) -> RenderResult:
     max_depth, rr_depth, seed = begin(registry.MLT, settings)
     cap = UNBOUNDED_CAP if max_depth == registry.UNBOUNDED_DEPTH else max_depth
-    kind_p = {n: float(getattr(settings, n)) for n in KIND_P}
+    kind_p = kind_probabilities(settings)
     if sum(kind_p.values()) > 1.0:
         raise ParameterError(f"{' + '.join(KIND_P)} must be at most 1 (the rest is the bidirectional mutation), "
                              f"got {' + '.join(str(v) for v in kind_p.values())}")
@@ -429,7 +438,7 @@ def _stats(settings, seed, n_chains, n_boot, chains, b_k, b_se, depths, failures
           "b": float(sum(b_k.values())), "b_se": float(b_se_total),
           "depths": [{"depth": k, "b": b_k[k], "b_se": b_se[k]} for k in depths],
           "start_failures": failures, "direct_spp": int(settings.direct_spp), "max_depth": settings.max_depth,
-          "max_depth_effective": cap, **{n: float(getattr(settings, n)) for n in KIND_P},
+          "max_depth_effective": cap, **kind_probabilities(settings),
           "target": settings.target, "short_edge_d0": short_edge}
     kinds = {}
     mutations = 0

@@ -339,6 +339,11 @@ MLT = IntegratorSpec(
         Setting("p_caustic", float, 0.1, "probability of a caustic perturbation (paths E D S+ D); the rest "
                                           "is the bidirectional mutation", minimum=0.0, maximum=1.0,
                 must="in [0, 1]", metavar="P"),
+        Setting("manifold_walk", bool, False, "manifold exploration (Jakob and Marschner 2012): on paths E S* D "
+                "S+ L, move the film point and walk the light-side specular chain to the held emitter point by "
+                "Newton's method (kernels/integrators/manifold_walk.h), with probability p_manifold"),
+        Setting("p_manifold", float, 0.3, "probability of a manifold walk where it applies (with manifold_walk on)",
+                minimum=0.0, maximum=1.0, must="in [0, 1]", metavar="P"),
         _int("restart", None, "restart every chain from a fresh bootstrap after this many mutations per chain "
                               "(default: never)", metavar="M"),
         _int("direct_spp", 64, "samples per pixel of the path-traced part rendered apart from the chains: the "
@@ -371,8 +376,9 @@ MLT = IntegratorSpec(
            Stat("short_edge_d0", "the short-edge split's length d0 in scene units (0: none)"),
            Stat("max_depth_effective", "the path-length capacity compiled (max_depth, or 32 for -1)"),
            Stat("p_lens", "lens perturbation probability"), Stat("p_caustic", "caustic perturbation probability"),
+           Stat("p_manifold", "manifold walk probability (0 with manifold_walk off)"),
            Stat("target", "the chains' target (relative or luminance)"),
-           Stat("mutation_kinds", "per mutation kind (bidir, lens, caustic): proposed, accepted, invalid (the kind "
+           Stat("mutation_kinds", "per mutation kind (bidir, lens, caustic, manifold): proposed, accepted, invalid (the kind "
                                   "does not apply or made no path), zero (f = 0) and the acceptance rate"),
            Stat("acceptance", "accepted / all mutations"), Stat("mutations", "mutations executed"),
            Stat("mutations_per_s", "mutations per second"),

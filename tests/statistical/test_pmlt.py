@@ -224,7 +224,8 @@ def test_mlt_statistics_in_header_and_json(device, tmp_path):
                  "--bootstrap", "4096", "-D", "res=16", "-q", "--stats", "-o", str(out)]) == 0
     st = json.load(open(str(out) + ".json"))
     assert [d["depth"] for d in st["depths"]] == [2, 3, 4, 5]
-    assert set(st["mutation_kinds"]) == {"bidir", "lens", "caustic"}
+    assert set(st["mutation_kinds"]) == {"bidir", "lens", "caustic", "manifold"}
+    assert st["mutation_kinds"]["manifold"]["proposed"] == 0 and st["p_manifold"] == 0.0     # off by default
     for row in st["mutation_kinds"].values():
         assert set(row) == {"proposed", "accepted", "not_applicable", "zero", "nonfinite", "acceptance"}
         assert row["accepted"] <= row["proposed"]

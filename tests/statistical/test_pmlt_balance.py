@@ -74,28 +74,39 @@ KINDS = dict(p_lens=float(SETTINGS.p_lens), p_caustic=float(SETTINGS.p_caustic),
              caustic_t2=float(SETTINGS.caustic_theta2))
 
 
-def _proposals(dev, scene_name):
-    """{kind: (N, NOUT) float32} over both state sets, and the max_vertices used."""
+#: the kinds this file tests (the manifold walk: test_manifold_walk_balance.py)
+TESTED_KINDS = ("bidir", "lens", "caustic")
+
+
+def start_chains(dev, scene_name, entry, kinds=KINDS, n_chains=N_CHAINS):
+    """The program of test kernel file ``entry``, the target and N_CHAINS chains started from
+    an MMLT bootstrap (importance all 1: I = Y(f)) on scene_name at RES x RES."""
     sc = mltcl.load_scene(os.path.join(ROOT, "scenes", scene_name + ".xml"))
     sc.camera.width = sc.camera.height = RES
     ctx = RenderContext(sc, dev)
-    prg = ctx.program("tests/pmlt_balance_test.cl", {"MLT_BDPT_MAX_DEPTH": CAP})
+    prg = ctx.program(entry, {"MLT_BDPT_MAX_DEPTH": CAP})
     mmlt_target = dict(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=2, n_depths=CAP - 1)
     target = PMLT_TARGET.bind(**mmlt_target, short_edge=0.0)
-    chains = PathChains(dev, prg, target, N_CHAINS, CAP, SEED, film_size=(RES, RES))   # importance all 1: I = Y(f)
-    chains.kinds.update(KINDS)
+    chains = PathChains(dev, prg, target, n_chains, CAP, SEED, film_size=(RES, RES))
+    chains.kinds.update(kinds)
     n_dims = layout(dev, prg)[0]
     boot_eng = MltEngine(dev, prg, MMLT_TARGET.bind(**mmlt_target), n_dims, np.full((n_dims, 2), (1e-3, 1e-2)), 1, SEED)
     boot = boot_eng.bootstrap(1 << 16)
     u = np.random.default_rng([SEED, 0x5EED]).random()
-    chains.init(boot.key, systematic_resample(boot.I.astype(np.float64), N_CHAINS, u))
+    chains.init(boot.key, systematic_resample(boot.I.astype(np.float64), n_chains, u))
+    return prg, target, chains
+
+
+def _proposals(dev, scene_name):
+    """{kind: (N, NOUT) float32} over both state sets, and the max_vertices used."""
+    prg, target, chains = start_chains(dev, scene_name, "tests/pmlt_balance_test.cl")
     knl = cl.Kernel(prg, PMLT_BALANCE_TEST.name)
     out = dev.empty(4 * NOUT * N_CHAINS * N_PROP)
-    res = {k: [] for k in PMLT_KIND.names}
+    res = {k: [] for k in TESTED_KINDS}
     for state_set in range(2):
         if state_set:
             chains.run(8)            # pmlt_run with the default kinds: x a few mutations on
-        for kind in PMLT_KIND.names:
+        for kind in TESTED_KINDS:
             dev.launch(knl, N_CHAINS * N_PROP, *PMLT_BALANCE_TEST.bind(
                 target=target, key=chains.key, n_chains=N_CHAINS, aos=int(chains.aos), verts=chains.verts,
                 chain_n=chains.chain_n, chain_time=chains.chain_time, max_vertices=chains.max_v,

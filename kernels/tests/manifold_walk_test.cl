@@ -1,0 +1,142 @@
+/* Detailed balance of the manifold walk (kernels/integrators/manifold_walk.h), pairwise.
+ *
+ * Work-item (chain c, step s) takes the chain's path x, proposes y from it by the walk with
+ * the random numbers path_space_run would use at iteration iter_base + s, and computes:
+ *   - what path_space_run computes: log I(x), log I(y), the kind's log_t (with the engine's
+ *     selection term log norm(x) - log norm(y)), and the same for the reverse move (the walk
+ *     from y to x's film point: mwalk_to), which must remake x;
+ *   - this file's own pieces of the ratio, from the pair alone: the structure (j, k, whether
+ *     the walk applies, by the design's rule), the lens Jacobian Jl (camera density of the
+ *     first edge and |cos| / d^2 of every later edge, the convention of pmlt.h's f) and the
+ *     generalised geometry term Jg = d(omega at D) / dA(y) by central differences of the
+ *     direction D -> x_1 as the emitter point moves in its tangent plane (each moved chain
+ *     solved by mf_newton; its own J unused), at x and at y.
+ * The host (tests/statistical/test_manifold_walk_balance.py) compares in float64. */
+#include "integrators/mmlt.cl"      /* the bootstrap (primary_sample_bootstrap) and layout the host uses */
+#include "integrators/path_space.cl"
+
+#define MWT_NOUT 24u
+
+/* The design's rule: E S* D S+ L, D the first non-delta vertex and connectible (its BSDF not
+ * all delta), 1 .. MLT_MANIFOLD_MAX chain vertices of smooth one-sided dielectrics (IOR != 1)
+ * or conductors, the emitter an area light's point. *j: D's index. */
+MLT_INLINE int mwt_applies(const SceneData* sc, const PathVertex* z, int n, int* j_out)
+{
+    int j = 1;
+    while (j < n - 1 && z[j].delta) ++j;
+    *j_out = j;
+    int k = n - 2 - j;
+    if (k < 1 || k > (int)MLT_MANIFOLD_MAX) return 0;
+    if (z[j].type != VTX_SURFACE || z[j].delta || bsdf_is_delta(&sc->materials[z[j].material])) return 0;
+    if (z[n - 1].type != VTX_LIGHT || z[n - 1].infinite || !z[n - 1].on_surface) return 0;
+    for (int i = j + 1; i < n - 1; ++i) {
+        __global const Material* m = &sc->materials[z[i].material];
+        if (!z[i].delta || (m->flags & MLT_MAT_TWOSIDED)) return 0;
+        if (m->type != MLT_BSDF_CONDUCTOR && !(m->type == MLT_BSDF_DIELECTRIC && m->ior != 1.0f)) return 0;
+    }
+    return 1;
+}
+
+/* log Jl: the camera's direction density at z0 -> z1 times |ng_i . w| / d^2 for every edge
+ * z_{i-1} -> z_i, i = 1 .. n-1. */
+MLT_INLINE float mwt_log_jl(const SceneData* sc, const PathVertex* z, int n)
+{
+    float3 d01 = normalize(z[1].p - z[0].p);
+    float l = log(camera_pdf_dir_w(sc->cam, z[0].p, d01));
+    for (int i = 1; i < n; ++i) {
+        float3 d = z[i].p - z[i - 1].p;
+        float d2 = dot(d, d);
+        l += log(fabs(dot(z[i].ng, d)) * rsqrt(d2) / d2);
+    }
+    return l;
+}
+
+/* log Jg = log |d(omega) / dy|: central differences of the direction z[j] -> x_1 as the
+ * emitter point moves by +-h (3e-3 of the last edge) along its tangent frame, each moved chain
+ * solved by mf_newton from z's (its J unused); -inf when one does not solve. */
+MLT_INLINE float mwt_log_jg_fd(const SceneData* sc, const PathVertex* z, int n, int j, float time)
+{
+    MfChain ch;
+    if (!mwalk_chain_of(sc, z, n, j, time, &ch)) return -INFINITY;
+    const PathVertex* e = &z[n - 1];
+    Frame fe = frame_from_normal(e->ng);
+    float h = 3e-3f * length(e->p - z[n - 2].p);
+    float3 dw[2];
+    for (int a = 0; a < 2; ++a) {
+        float3 ax = a ? fe.t : fe.s, w[2];
+        for (int sgn = 0; sgn < 2; ++sgn) {
+            MfChain c2 = ch;
+            float J;
+            if (!mf_newton(sc, &c2, z[j].p, z[j].ng, e->p + (sgn ? -h : h) * ax, fe.s, fe.t, time, &J))
+                return -INFINITY;
+            w[sgn] = normalize(c2.v[0].p - z[j].p);
+        }
+        dw[a] = (w[0] - w[1]) / (2.0f * h);
+    }
+    return log(length(cross(dw[0], dw[1])));
+}
+
+__kernel MLT_KERNEL_HINT void manifold_walk_test(MLT_KARGS_manifold_walk_test)
+{
+    uint gid = get_global_id(0);
+    if (gid >= n_chains * n_iter) return;
+    MLT_TARGET_SETUP
+    uint c = gid / n_iter, step = gid % n_iter;
+    uint chain = c, it = iter_base + step;
+    __global float* o = out + (size_t)MWT_NOUT * gid;
+    for (uint q = 0u; q < MWT_NOUT; ++q) o[q] = 0.0f;
+    int nx = (int)chain_n[c];
+    o[1] = (float)nx;
+    if (nx < 3) return;
+    PathVertex x[PMLT_MAX_V], y[PMLT_MAX_V], x2[PMLT_MAX_V];
+    float pcx[PMLT_MAX_V], plx[PMLT_MAX_V], pcy[PMLT_MAX_V], ply[PMLT_MAX_V];
+    pmlt_load(verts, aos, c, n_chains, x, nx);
+    float time = chain_time[c];
+    LogRgb fx, fy;
+    float2 film_x = (float2)(0.0f), film_y = (float2)(0.0f);
+    float log_Ix = pmlt_eval(&sc, world, short_edge, time, x, nx, &fx, &film_x, pcx, plx) ? logrgb_log_I(&fx)
+                                                                                           : PMLT_NEG_INF;
+    o[3] = log_Ix; o[20] = film_x.x; o[21] = film_x.y;
+    if (log_Ix == PMLT_NEG_INF) return;
+    int jt;
+    o[2] = (float)mwt_applies(&sc, x, nx, &jt) + 2.0f * (float)((pmlt_kinds_applying(&sc, x, nx) >> PMLT_KIND_MANIFOLD) & 1u);
+    o[19] = (float)jt; o[18] = (float)(nx - 2 - jt);
+    o[22] = lens_r2 * exp(-log(lens_r2 / lens_r1) * PMLT_U(PMLT_DIM_PERTURB_R));     /* the drawn film distance */
+    int max_v = min((int)max_vertices, (int)PMLT_MAX_V);
+    int ny, j;
+    int4 desc;
+    float time_y;
+    if (!pmlt_propose(&sc, world, time, x, nx, film_x, PMLT_KIND_MANIFOLD, max_v, lens_r1, lens_r2, caustic_t1,
+                      caustic_t2, key, chain, it, y, &ny, &desc, &j, &time_y))
+        return;
+    o[0] = 1.0f;
+    float log_Iy = pmlt_eval(&sc, world, short_edge, time_y, y, ny, &fy, &film_y, pcy, ply) ? logrgb_log_I(&fy)
+                                                                                               : PMLT_NEG_INF;
+    o[4] = log_Iy;
+    o[15] = length(film_y - film_x);
+    if (log_Iy == PMLT_NEG_INF) return;
+    o[0] = 2.0f;
+    float p[PMLT_NKIND];
+    p[PMLT_KIND_BIDIR] = 0.0f; p[PMLT_KIND_LENS] = p_lens; p[PMLT_KIND_CAUSTIC] = p_caustic;
+    p[PMLT_KIND_MANIFOLD] = p_manifold;
+    float norm_x = mlt_kind_norm(pmlt_kinds_applying(&sc, x, nx), p, PMLT_NKIND);
+    float norm_y = mlt_kind_norm(pmlt_kinds_applying(&sc, y, ny), p, PMLT_NKIND);
+    o[16] = log(p_manifold / norm_x); o[17] = log(p_manifold / norm_y);
+    float sel = log(norm_x) - log(norm_y);
+    float log_t = pmlt_proposal_log_t(&sc, PMLT_KIND_MANIFOLD, x, nx, pcx, plx, y, ny, pcy, ply, desc, j, max_v) + sel;
+    o[5] = log_t;
+    o[7] = log_Iy - log_Ix + log_t;
+    /* the reverse move: the walk from y back to x's film point */
+    float log_t_rev;
+    o[6] = -INFINITY; o[8] = -INFINITY;
+    if (mwalk_to(&sc, time_y, y, ny, film_y, film_x, x2, &log_t_rev)) {
+        float err = 0.0f;
+        for (int i = 1; i < nx; ++i) err = fmax(err, length(x2[i].p - x[i].p) / length(x[i].p - x[i - 1].p));
+        o[9] = 1.0f; o[10] = err;
+
+        o[6] = log_t_rev - sel;
+        o[8] = log_Ix - log_Iy + o[6];
+    }
+    o[11] = mwt_log_jl(&sc, x, nx); o[12] = mwt_log_jl(&sc, y, ny);
+    o[13] = mwt_log_jg_fd(&sc, x, nx, jt, time); o[14] = mwt_log_jg_fd(&sc, y, ny, jt, time_y);
+}
