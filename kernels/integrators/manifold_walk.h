@@ -1,5 +1,5 @@
 /* Manifold exploration (Jakob and Marschner 2012, sec. 5): the path-space mutation kind
- * PMLT_KIND_MANIFOLD of integrators/pmlt.h, for paths E S* D S+ L whose light end is a chain
+ * PATH_SPACE_KIND_MANIFOLD of integrators/path_space_mutations.h, for paths E S* D S+ L whose light end is a chain
  * of smooth interfaces (dielectric refractions and reflections, mirrors; at most
  * MLT_MANIFOLD_MAX vertices) from the first non-delta vertex D = z[j] to a point y = z[n-1]
  * on an area emitter. That covers E D S+ L (caustics seen directly, a lamp behind glass) and
@@ -12,10 +12,10 @@
  * manifold.h mf_newton). The chain must keep every vertex's lobe (reflection or refraction),
  * its edges must be clear.
  *
- * The ratio. In the measure of the other kinds (pmlt.h: f holds each specular vertex's lobe
+ * The ratio. In the measure of the other kinds (path_space_mutations.h: f holds each specular vertex's lobe
  * coefficient and the area factor conv of every edge; a delta is in the camera side's
  * direction), the multi-chain lens perturbation moves (film, direction at D) with a symmetric
- * density, so its target per d(film) d(omega_D) is f / Jl, Jl = pmlt_lens_log_j over z[1 ..
+ * density, so its target per d(film) d(omega_D) is f / Jl, Jl = path_space_lens_log_j over z[1 ..
  * n-1] (the density of the retraced vertices per film area and solid angle at D). This kind
  * moves (film, y) symmetrically (y held: a delta both ways), and per d(film) dA(y) the target
  * is f Jg / Jl, Jg = d(omega_D) / dA(y) the generalised geometry term of the chain D .. y
@@ -25,7 +25,7 @@
  * seeded with y's chain) returns x's chain: the proposal runs that reverse walk too (its J
  * is Jg(x)) and fails where it lands elsewhere (MF_SAME_TOL) or not at all.
  *
- * Randomness: rng(key, chain, it, PMLT_DIM_PERTURB_R / _PHI), the lens perturbation's. */
+ * Randomness: rng(key, chain, it, PATH_SPACE_DIM_PERTURB_R / _PHI), the lens perturbation's. */
 #ifndef MLT_MANIFOLD_WALK_H
 #define MLT_MANIFOLD_WALK_H
 
@@ -45,9 +45,9 @@ MLT_INLINE int mwalk_chain_material(const SceneData* sc, const PathVertex* v)
  * it of 1 .. MLT_MANIFOLD_MAX vertices the walk can hold, the emitter an area light? */
 MLT_INLINE int mwalk_applies(const SceneData* sc, const PathVertex* x, int nx)
 {
-    int j = pmlt_next_non_delta(x, nx, 1);
+    int j = path_space_next_non_delta(x, nx, 1);
     int k = nx - 2 - j;
-    if (k < 1 || k > (int)MLT_MANIFOLD_MAX || !pmlt_connectible(sc, &x[j])) return 0;
+    if (k < 1 || k > (int)MLT_MANIFOLD_MAX || !path_space_connectible(sc, &x[j])) return 0;
     const PathVertex* e = &x[nx - 1];
     if (e->type != VTX_LIGHT || e->infinite || !e->on_surface) return 0;
     for (int i = j + 1; i < nx - 1; ++i)
@@ -111,7 +111,7 @@ MLT_INLINE uint mwalk_lobes(const PathVertex* z, int n, int j)
 {
     uint bits = 0u;
     for (int i = j + 1; i < n - 1; ++i)
-        if (pmlt_lobe_of(z, i)) bits |= 1u << (uint)(i - j - 1);
+        if (path_space_lobe_of(z, i)) bits |= 1u << (uint)(i - j - 1);
     return bits;
 }
 
@@ -144,10 +144,10 @@ MLT_INLINE int mwalk_to(const SceneData* sc, float time, const PathVertex* x, in
     if (!mwalk_applies(sc, x, nx)) return 0;
     __global const Camera* cam = sc->cam;
     if (!(film.x >= 0.0f && film.x < (float)cam->width && film.y >= 0.0f && film.y < (float)cam->height)) return 0;
-    int j = pmlt_next_non_delta(x, nx, 1);
+    int j = path_space_next_non_delta(x, nx, 1);
     for (int i = 0; i < nx; ++i) y[i] = x[i];
-    if (!pmlt_retrace(sc, time, x, nx, 1, j, pmlt_camera_dir(cam, y[0].p, film), y)) return 0;
-    if (!pmlt_connectible(sc, &y[j])) return 0;
+    if (!path_space_retrace(sc, time, x, nx, 1, j, path_space_camera_dir(cam, y[0].p, film), y)) return 0;
+    if (!path_space_connectible(sc, &y[j])) return 0;
     MfChain ch;
     if (!mwalk_chain_of(sc, x, nx, j, time, &ch)) return 0;
     uint lobes = mwalk_lobes(x, nx, j);
@@ -162,18 +162,18 @@ MLT_INLINE int mwalk_to(const SceneData* sc, float time, const PathVertex* x, in
         v->delta = 1; v->infinite = 0; v->on_surface = 1;
     }
     for (int i = j; i < nx - 1; ++i)
-        if (!pmlt_visible(sc, &y[i], &y[i + 1], time)) return 0;
+        if (!path_space_visible(sc, &y[i], &y[i + 1], time)) return 0;
     /* the reverse move: D retraced from film_x, the chain walked from y's */
-    PathVertex xr[PMLT_MAX_V];
+    PathVertex xr[PATH_SPACE_MAX_V];
     for (int i = 0; i < nx; ++i) xr[i] = y[i];
-    if (!pmlt_retrace(sc, time, y, nx, 1, j, pmlt_camera_dir(cam, y[0].p, film_x), xr)
+    if (!path_space_retrace(sc, time, y, nx, 1, j, path_space_camera_dir(cam, y[0].p, film_x), xr)
         || !mwalk_same_vertices(xr, x, 1, j + 1))
         return 0;
     MfChain back;
     if (!mwalk_chain_of(sc, y, nx, j, time, &back) || !mwalk_solve(sc, &back, xr[j].p, xr[j].ng, e, lobes, time, &Jx)
         || !mwalk_same_chain(&back, x, j))
         return 0;
-    *log_t = (pmlt_lens_log_j(sc, x, nx - 1) - log(Jx)) - (pmlt_lens_log_j(sc, y, nx - 1) - log(Jy));
+    *log_t = (path_space_lens_log_j(sc, x, nx - 1) - log(Jx)) - (path_space_lens_log_j(sc, y, nx - 1) - log(Jy));
     return mlt_isfinite(*log_t);
 }
 
@@ -184,8 +184,8 @@ MLT_INLINE int mwalk_propose(const SceneData* sc, float time, const PathVertex* 
 {
     *log_t = 0.0f;
     if (!mwalk_applies(sc, x, nx)) return 0;
-    float r = r2 * exp(-log(r2 / r1) * PMLT_U(PMLT_DIM_PERTURB_R));
-    float2 sc2 = mlt_sincos_2pi(PMLT_U(PMLT_DIM_PERTURB_PHI));
+    float r = r2 * exp(-log(r2 / r1) * PATH_SPACE_U(PATH_SPACE_DIM_PERTURB_R));
+    float2 sc2 = mlt_sincos_2pi(PATH_SPACE_U(PATH_SPACE_DIM_PERTURB_PHI));
     return mwalk_to(sc, time, x, nx, film_x, film_x + r * (float2)(sc2.y, sc2.x), y, log_t);
 }
 

@@ -7,7 +7,7 @@
  *     from y to x's film point: mwalk_to), which must remake x;
  *   - this file's own pieces of the ratio, from the pair alone: the structure (j, k, whether
  *     the walk applies, by the design's rule), the lens Jacobian Jl (camera density of the
- *     first edge and |cos| / d^2 of every later edge, the convention of pmlt.h's f) and the
+ *     first edge and |cos| / d^2 of every later edge, the convention of path_space_mutations.h's f) and the
  *     generalised geometry term Jg = d(omega at D) / dA(y) by central differences of the
  *     direction D -> x_1 as the emitter point moves in its tangent plane (each moved chain
  *     solved by mf_newton; its own J unused), at x and at y.
@@ -88,42 +88,42 @@ __kernel MLT_KERNEL_HINT void manifold_walk_test(MLT_KARGS_manifold_walk_test)
     int nx = (int)chain_n[c];
     o[1] = (float)nx;
     if (nx < 3) return;
-    PathVertex x[PMLT_MAX_V], y[PMLT_MAX_V], x2[PMLT_MAX_V];
-    float pcx[PMLT_MAX_V], plx[PMLT_MAX_V], pcy[PMLT_MAX_V], ply[PMLT_MAX_V];
-    pmlt_load(verts, aos, c, n_chains, x, nx);
+    PathVertex x[PATH_SPACE_MAX_V], y[PATH_SPACE_MAX_V], x2[PATH_SPACE_MAX_V];
+    float pcx[PATH_SPACE_MAX_V], plx[PATH_SPACE_MAX_V], pcy[PATH_SPACE_MAX_V], ply[PATH_SPACE_MAX_V];
+    path_space_load(verts, aos, c, n_chains, x, nx);
     float time = chain_time[c];
     LogRgb fx, fy;
     float2 film_x = (float2)(0.0f), film_y = (float2)(0.0f);
-    float log_Ix = pmlt_eval(&sc, world, short_edge, time, x, nx, &fx, &film_x, pcx, plx) ? logrgb_log_I(&fx)
-                                                                                           : PMLT_NEG_INF;
+    float log_Ix = path_space_eval(&sc, world, short_edge, time, x, nx, &fx, &film_x, pcx, plx) ? logrgb_log_I(&fx)
+                                                                                           : PATH_SPACE_NEG_INF;
     o[3] = log_Ix; o[20] = film_x.x; o[21] = film_x.y;
-    if (log_Ix == PMLT_NEG_INF) return;
+    if (log_Ix == PATH_SPACE_NEG_INF) return;
     int jt;
-    o[2] = (float)mwt_applies(&sc, x, nx, &jt) + 2.0f * (float)((pmlt_kinds_applying(&sc, x, nx) >> PMLT_KIND_MANIFOLD) & 1u);
+    o[2] = (float)mwt_applies(&sc, x, nx, &jt) + 2.0f * (float)((path_space_kinds_applying(&sc, x, nx) >> PATH_SPACE_KIND_MANIFOLD) & 1u);
     o[19] = (float)jt; o[18] = (float)(nx - 2 - jt);
-    o[22] = lens_r2 * exp(-log(lens_r2 / lens_r1) * PMLT_U(PMLT_DIM_PERTURB_R));     /* the drawn film distance */
-    int max_v = min((int)max_vertices, (int)PMLT_MAX_V);
+    o[22] = lens_r2 * exp(-log(lens_r2 / lens_r1) * PATH_SPACE_U(PATH_SPACE_DIM_PERTURB_R));     /* the drawn film distance */
+    int max_v = min((int)max_vertices, (int)PATH_SPACE_MAX_V);
     int ny, j;
     int4 desc;
     float time_y;
-    if (!pmlt_propose(&sc, world, time, x, nx, film_x, PMLT_KIND_MANIFOLD, max_v, lens_r1, lens_r2, caustic_t1,
+    if (!path_space_propose(&sc, world, time, x, nx, film_x, PATH_SPACE_KIND_MANIFOLD, max_v, lens_r1, lens_r2, caustic_t1,
                       caustic_t2, key, chain, it, y, &ny, &desc, &j, &time_y))
         return;
     o[0] = 1.0f;
-    float log_Iy = pmlt_eval(&sc, world, short_edge, time_y, y, ny, &fy, &film_y, pcy, ply) ? logrgb_log_I(&fy)
-                                                                                               : PMLT_NEG_INF;
+    float log_Iy = path_space_eval(&sc, world, short_edge, time_y, y, ny, &fy, &film_y, pcy, ply) ? logrgb_log_I(&fy)
+                                                                                               : PATH_SPACE_NEG_INF;
     o[4] = log_Iy;
     o[15] = length(film_y - film_x);
-    if (log_Iy == PMLT_NEG_INF) return;
+    if (log_Iy == PATH_SPACE_NEG_INF) return;
     o[0] = 2.0f;
-    float p[PMLT_NKIND];
-    p[PMLT_KIND_BIDIR] = 0.0f; p[PMLT_KIND_LENS] = p_lens; p[PMLT_KIND_CAUSTIC] = p_caustic;
-    p[PMLT_KIND_MANIFOLD] = p_manifold;
-    float norm_x = mlt_kind_norm(pmlt_kinds_applying(&sc, x, nx), p, PMLT_NKIND);
-    float norm_y = mlt_kind_norm(pmlt_kinds_applying(&sc, y, ny), p, PMLT_NKIND);
+    float p[PATH_SPACE_NKIND];
+    p[PATH_SPACE_KIND_BIDIR] = 0.0f; p[PATH_SPACE_KIND_LENS] = p_lens; p[PATH_SPACE_KIND_CAUSTIC] = p_caustic;
+    p[PATH_SPACE_KIND_MANIFOLD] = p_manifold;
+    float norm_x = mlt_kind_norm(path_space_kinds_applying(&sc, x, nx), p, PATH_SPACE_NKIND);
+    float norm_y = mlt_kind_norm(path_space_kinds_applying(&sc, y, ny), p, PATH_SPACE_NKIND);
     o[16] = log(p_manifold / norm_x); o[17] = log(p_manifold / norm_y);
     float sel = log(norm_x) - log(norm_y);
-    float log_t = pmlt_proposal_log_t(&sc, PMLT_KIND_MANIFOLD, x, nx, pcx, plx, y, ny, pcy, ply, desc, j, max_v) + sel;
+    float log_t = path_space_proposal_log_t(&sc, PATH_SPACE_KIND_MANIFOLD, x, nx, pcx, plx, y, ny, pcy, ply, desc, j, max_v) + sel;
     o[5] = log_t;
     o[7] = log_Iy - log_Ix + log_t;
     /* the reverse move: the walk from y back to x's film point */

@@ -29,7 +29,7 @@ import pytest
 
 from mltcl.device.constants import MANIFOLD
 from mltcl.device.kernel_args import MANIFOLD_WALK_TEST
-from test_pmlt_balance import KINDS, N_CHAINS, N_PROP, SETTINGS, _log_a, start_chains
+from test_path_space_balance import KINDS, N_CHAINS, N_PROP, SETTINGS, _log_a, start_chains
 
 NOUT = 24                                   # the kernel's MWT_NOUT
 TOL_FD = 2e-2                               # in log: Jg by central differences of traced rays
