@@ -330,10 +330,19 @@ def path_chain_engine(job, make, n_chains: int, seed: int):
     return MultiEngine(job.contexts, make, n_chains, seed)
 
 
+def kind_probabilities(settings) -> dict:
+    """p of each mutation kind but the bidirectional (KIND_P): the settings', p_manifold 0
+    unless manifold_walk is on."""
+    p = {n: float(getattr(settings, n)) for n in KIND_P}
+    if not settings.manifold_walk:
+        p["p_manifold"] = 0.0
+    return p
+
+
 def run_path_space_mlt(ctx, settings: PathSpaceSettings, progress: Optional[ProgressFn] = None) -> RenderResult:
     max_depth, rr_depth, seed = begin(SPEC.settings, settings)
     cap = UNBOUNDED_CAP if max_depth == UNBOUNDED_DEPTH else max_depth
-    kind_p = {n: float(getattr(settings, n)) for n in KIND_P}
+    kind_p = kind_probabilities(settings)
     if sum(kind_p.values()) > 1.0:
         raise ParameterError(f"{' + '.join(KIND_P)} must be at most 1 (the rest is the bidirectional mutation), "
                              f"got {' + '.join(str(v) for v in kind_p.values())}")
@@ -453,7 +462,7 @@ def _stats(settings, seed, n_chains, n_boot, chains, b_k, b_se, depths, failures
           "b": float(sum(b_k.values())), "b_se": float(b_se_total),
           "depths": [{"depth": k, "b": b_k[k], "b_se": b_se[k]} for k in depths],
           "start_failures": failures, "direct_spp": int(settings.direct_spp), "max_depth": settings.max_depth,
-          "max_depth_effective": cap, **{n: float(getattr(settings, n)) for n in KIND_P},
+          "max_depth_effective": cap, **kind_probabilities(settings),
           "target": settings.target, "short_edge_d0": short_edge}
     kinds = {}
     mutations = 0
@@ -513,6 +522,11 @@ SPEC = IntegratorSpec(
         Setting("p_caustic", float, 0.1, "probability of a caustic perturbation (paths E D S+ D); the rest "
                                           "is the bidirectional mutation", minimum=0.0, maximum=1.0,
                 must="in [0, 1]", metavar="P"),
+        Setting("manifold_walk", bool, False, "manifold exploration (Jakob and Marschner 2012): on paths E S* D "
+                "S+ L, move the film point and walk the light-side specular chain to the held emitter point by "
+                "Newton's method (kernels/integrators/manifold_walk.h), with probability p_manifold"),
+        Setting("p_manifold", float, 0.3, "probability of a manifold walk where it applies (with manifold_walk on)",
+                minimum=0.0, maximum=1.0, must="in [0, 1]", metavar="P"),
         int_setting("restart", None, "restart every chain from a fresh bootstrap after this many mutations per "
                                      "chain", metavar="M", default_words="never"),
         int_setting("direct_spp", 64, "samples per pixel of the path-traced part rendered apart from the chains: "
@@ -547,8 +561,9 @@ SPEC = IntegratorSpec(
            Stat("short_edge_d0", "the short-edge split's length d0 in scene units (0: none)"),
            Stat("max_depth_effective", "the path-length capacity compiled (max_depth, or 32 for -1)"),
            Stat("p_lens", "lens perturbation probability"), Stat("p_caustic", "caustic perturbation probability"),
+           Stat("p_manifold", "manifold walk probability (0 with manifold_walk off)"),
            Stat("target", "the chains' target (relative or luminance)"),
-           Stat("mutation_kinds", "per mutation kind (bidir, lens, caustic): proposed, accepted, invalid (the kind "
+           Stat("mutation_kinds", "per mutation kind (bidir, lens, caustic, manifold): proposed, accepted, invalid (the kind "
                                   "does not apply or made no path), zero (f = 0) and the acceptance rate"),
            Stat("acceptance", "accepted / all mutations"), Stat("mutations", "mutations executed"),
            Stat("mutations_per_s", "mutations per second"),
