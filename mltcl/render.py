@@ -1,20 +1,24 @@
 """The public render entry point: scene + device -> compiled, uploaded RenderContext
 (mltcl/render_context.py, imported from here too) -> integrator -> RenderResult.
-Integrators, their settings and statistics are looked up in mltcl/integrators/registry.py."""
+Integrators, their settings and statistics are looked up in mltcl/integrators/registry.py (each
+integrator module's SPEC)."""
 from __future__ import annotations
 
 import os
+import time as _time
 from typing import Any, Dict, List, Optional, Sequence
 
-from mltcl import checkpoint as ckm
+from mltcl import checkpoint as ckm, phases
 from mltcl.aov import finish
 from mltcl.device import Device, select_device, select_devices
 from mltcl.errors import ParameterError
 from mltcl.integrators import registry, units
+from mltcl.integrators.spec import record_settings, resolve
 from mltcl.integrators.base import ProgressFn, RenderResult
 from mltcl.progress import Progress
 from mltcl.render_context import RenderContext, camera_spec, contexts_for  # noqa: F401
 from mltcl.scene.load import load_scene_to_render
+from mltcl.scene.loader import skip_integrator
 from mltcl.scene.types import Scene
 
 
@@ -100,6 +104,10 @@ def render(scene=None, integrator: Optional[str] = None, spp: Optional[int] = No
         raise ParameterError("render: give a scene (a Scene, an XML path or a dict)")
     if not isinstance(scene, Scene):
         scene = load_scene_to_render(scene, None, integrator)
+    if scene.integrator_error is not None:
+        if not integrator:
+            raise scene.integrator_error
+        skip_integrator(scene, integrator)
     name = integrator or scene.defaults.integrator or "path"
     spec = registry.get(name, from_scene=not integrator)
     if ck is None and spp is None and time is None:
@@ -107,7 +115,7 @@ def render(scene=None, integrator: Optional[str] = None, spp: Optional[int] = No
     given = dict(options, spp=spp, time=time, seed=seed, max_depth=max_depth, rr_depth=rr_depth)
     if ck is not None:
         given = _resume_settings(ck, spec, given)
-    settings = registry.resolve(spec, given, scene.defaults.options)
+    settings = resolve(spec, given, scene.defaults.options)
     if checkpoint_every is not None and not (isinstance(checkpoint_every, (int, float)) and checkpoint_every > 0):
         raise ParameterError(f"checkpoint_every must be a positive number of seconds, got {checkpoint_every!r}")
     devices = _devices(device) if client is None else [_host_context_device()]
@@ -124,8 +132,9 @@ def render(scene=None, integrator: Optional[str] = None, spp: Optional[int] = No
         resume=ck, scene_hash=h, scene=scene, host=ctx if client is not None else None,
         header={"integrator": spec.name, "settings": settings_doc, "scene_hash": h, "scene": scene.path,
                 "params": dict(getattr(scene, "params", None) or {})})
+    ctx.job.phases = phases.Phases(ctx.job, ck.arrays if ck is not None and ck.header.get("kind") == "phases" else None)
     try:
-        result = spec.runner()(ctx, settings, progress)
+        result = spec.run(ctx, settings, progress)
     except KeyboardInterrupt as e:
         result = _stopped_early(ctx.job, e)
     result.stats = dict(result.stats or {})
@@ -138,21 +147,30 @@ def render(scene=None, integrator: Optional[str] = None, spp: Optional[int] = No
     stats["checkpoint"] = str(checkpoint) if checkpoint else None
     for k in ("units", "device_share", "resumed_from_spp"):
         stats.setdefault(k, None)
-    result.stats = registry.record_settings(spec, settings, stats)
+    result.stats = record_settings(spec, settings, stats)
     if (aovs or denoise) and result.image is not None:
         finish(result, ctx, aovs, denoise, aov_spp, settings.seed)
     return result if return_result else result.image
 
 
 def _stopped_early(job, stop: KeyboardInterrupt) -> RenderResult:
-    """A Metropolis render stopped (Ctrl-C, a stop signal) before its chains started: the
-    image of its normalisation passes (mltcl/integrators/normalisation.py PassImage), flagged by
-    stats["phase"]; with none yet, the stop goes on up."""
-    acc = job.pass_image
-    if acc is None or acc.spp == 0:
+    """A Metropolis render stopped (Ctrl-C, a stop signal) before its chains ran: its phases
+    so far are written as a checkpoint (with a checkpoint file; mltcl/phases.py), and the
+    result is the image of those phases (their PhaseImage), flagged by stats["phase"]. With
+    no image yet, the stop goes on up (carrying ``checkpoint``: the file written, or None)."""
+    ph = job.phases
+    stop.checkpoint = None
+    if ph is None or not (ph.steps or (job.pass_image is not None and job.pass_image.spp > 0)):
         raise stop
-    return RenderResult(image=acc.image(), interrupted=True, stop_signal=getattr(stop, "signal", None),
-                        stats={"phase": acc.phase, "spp": acc.spp})
+    if job.checkpoint:
+        phases.save(job)
+        stop.checkpoint = job.checkpoint
+    img = job.pass_image.image() if job.pass_image is not None else None
+    if img is None:
+        raise stop
+    return RenderResult(image=img, interrupted=True, stop_signal=getattr(stop, "signal", None),
+                        stats={"phase": ph.current, "spp": job.pass_image.spp,
+                               "seconds": _time.perf_counter() - ph.t0})
 
 
 def devices_description(devices: Sequence[Device]) -> str:

@@ -37,15 +37,18 @@ from mltcl.checkpoint import ChainCheckpoints
 from mltcl.device.constants import NULL
 from mltcl.device.kernel_args import MMLT_INIT_CHAINS, MMLT_LAYOUT, MMLT_POOL, MMLT_TARGET
 from mltcl.errors import BootstrapError, ParameterError
-from mltcl.integrators import registry
 from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
 from mltcl.integrators.chain_engine import RNG_BOOTSTRAP, u32_key
-from mltcl.integrators.chain_setup import chain_engine, chain_job, default_chains, pss_steps, pss_summary
+from mltcl.integrators.chain_setup import (PSS_STATS, bootstrap_setting, chain_engine, chain_job, pss_settings,
+                                           pss_steps, pss_summary)
 from mltcl.integrators.normalisation import (NORM_REL_SE, NORM_SAMPLES, NORM_TIME_SHARE, NORM_TIME_SHARE_MAX,
                                             length_means, norm_max_samples)
-from mltcl.integrators.passes import UNBOUNDED_CAP, BdptPass, side_image, world_sphere
+from mltcl.integrators.passes import UNBOUNDED_CAP, BdptPass, BdptSettings, side_image, world_sphere
 from mltcl.integrators.primary_sample import (Bootstrap, PrimarySampleChains, chain_film_budget, kept_starts,
                                             pss_counts, run_chains, systematic_resample)
+from mltcl.integrators.spec import COMMON, UNBOUNDED_DEPTH, IntegratorSpec, Stat, int_setting
+from mltcl.phases import chains_resumed, phases_of
+from mltcl.signals import critical
 
 ENTRY = "integrators/mmlt.cl"
 # Paths of one segment (the camera sees an emitter) are rendered apart, by BDPT's (0, 2)
@@ -66,9 +69,9 @@ CPU_CHAINS = 16384
 # POOL_PER_CHAIN_ONE_ROUND points per chain, at least 2^18 (slit at 60 s: relMSE 0.28 from
 # 2^17 points, 0.14 from 2^19)
 POOL_PER_CHAIN = 8
-POOL_MIN = 1 << 17
+POOL_MIN_LOG2 = 17
 POOL_PER_CHAIN_ONE_ROUND = 32
-POOL_MIN_ONE_ROUND = 1 << 18
+POOL_MIN_ONE_ROUND_LOG2 = 18
 
 # Rounds. Long chains carry their stuck states (a chain on a rare bright path splats it
 # for hundreds of steps) into the image; fresh starts from a new pool cut those runs
@@ -92,12 +95,6 @@ KEEP_CHAIN = NULL["NULL_INDEX"]         # a start index: the chain keeps its sta
 # this long (their rate measured)
 ROUND_CALIBRATE_S = 1.0
 
-#: settings (declared in mltcl/integrators/registry.py MMLT)
-MmltSettings = registry.MMLT.settings_class()
-
-
-def default_mmlt_chains(dev) -> int:
-    return default_chains(dev) if dev.is_gpu else CPU_CHAINS
 
 
 def layout(dev, prg):
@@ -349,7 +346,7 @@ def bdpt_halves(ctx, cap: int, seed: int, rr_depth: int, time_budget: float, oth
         s = u32_key(seed, RNG_BOOTSTRAP + 16 * h) & 0x7FFFFFFF
         lm = length_means(ctx, cap, NORM_SAMPLES // 2, s, rr_depth, min_seconds=NORM_TIME_SHARE * time_budget / 2,
                           max_seconds=NORM_TIME_SHARE_MAX * time_budget / 2, rel_se=NORM_REL_SE * np.sqrt(2.0),
-                          other_var=2.0 * other_var, max_samples=max_samples // 2)
+                          other_var=2.0 * other_var, max_samples=max_samples // 2, step=f"normalisation_{h}")
         out.append((lm.mean, lm.var * max(lm.n - 1, 1), lm.n))   # length_means: the variance of the mean
     return out
 
@@ -357,8 +354,8 @@ def bdpt_halves(ctx, cap: int, seed: int, rr_depth: int, time_budget: float, oth
 def _direct_image(ctx, job, spp: int, seed: int, rr_depth: int) -> np.ndarray:
     """Paths of one segment by BDPT's (0, 2) strategy, on the render's devices or cluster
     (without its checkpoint: the result goes into the mmlt checkpoint)."""
-    return side_image(ctx, job, BdptPass, registry.BDPT.settings_class()(spp=spp, seed=seed, max_depth=1,
-                                                                         rr_depth=rr_depth, only_s=0))
+    return side_image(ctx, job, BdptPass, BdptSettings(spp=spp, seed=seed, max_depth=1, rr_depth=rr_depth,
+                                                               only_s=0))
 
 
 def round_count(settings, pool_seconds: float, n_chains: int, n_pixels: int, n_boot: int, cap: int) -> int:
@@ -401,30 +398,47 @@ def restarting(pool0: CandidatePool, counts) -> dict:
     return out
 
 
-def round_starts(pool0: CandidatePool, n_rounds: int, counts, restart: dict, seed: int, dev, prg, target, cap: int):
+def round_starts(pool0: CandidatePool, n_rounds: int, counts, restart: dict, seed: int, dev, prg, target, cap: int,
+                 phases=None):
     """The chains' starts of every round, (n_rounds, n_chains) candidate indices, ``counts``
     chains per length: round 0 from pool0, round r resampled from its own pool r (points
     r n .. (r + 1) n - 1 of the bootstrap stream), rendered here in turn (its candidates
     freed once drawn). A length that does not ``restart``, or has no live candidate in pool
     r, keeps its chains (NULL_INDEX). Returns (starts, all pools joined, live candidates per
-    length summed over the pools)."""
+    length summed over the pools). With ``phases`` (the render's, mltcl/phases.py) the rounds
+    so far are its step "rounds", recorded after every round (a resumed render goes on from
+    them)."""
     rng = np.random.default_rng([seed, 0x5EED])
     n = len(pool0.g)
     pools, rows = [], []
-    candidates = {}
-    for r in range(n_rounds):
-        p = pool0 if r == 0 else CandidatePool.render(dev, prg, target, pool0.key, n, pool0.depths, cap,
-                                                      first=r * n)
-        parts = p.starts(counts, rng.random())
-        if r:
-            parts = [q if q is not None and restart[k] else np.full(nk, KEEP_CHAIN, np.uint32)
-                     for q, k, nk in zip(parts, p.depths, counts)]
-        rows.append(np.concatenate(parts))
-        for k in p.depths:
-            candidates[k] = candidates.get(k, 0) + p.candidates(k)
-        if r:
-            p.f = None
-        pools.append(p)
+    per_round = []                  # live candidates per length, in the order of pool0.depths
+    st = phases.enter("rounds", "pool") if phases is not None else None
+    if st is not None:              # resumed: the rounds done, their pools' b estimates (g)
+        rows = list(np.asarray(st["rows"], np.uint32))
+        per_round = list(np.asarray(st["candidates"], np.int64))
+        g, secs = np.asarray(st["g"], np.float32), np.asarray(st["seconds"], np.float64)
+        for r in range(len(rows)):
+            rng.random()
+            pools.append(pool0 if r == 0 else CandidatePool(g[(r - 1) * n:r * n], pool0.depths, float(secs[r]),
+                                                            pool0.key, first=r * n))
+    for r in range(len(rows), n_rounds):
+        with critical():            # a stop signal waits for the round: its starts are kept
+            p = pool0 if r == 0 else CandidatePool.render(dev, prg, target, pool0.key, n, pool0.depths, cap,
+                                                          first=r * n)
+            parts = p.starts(counts, rng.random())
+            if r:
+                parts = [q if q is not None and restart[k] else np.full(nk, KEEP_CHAIN, np.uint32)
+                         for q, k, nk in zip(parts, p.depths, counts)]
+            rows.append(np.concatenate(parts).astype(np.uint32))
+            per_round.append(np.array([p.candidates(k) for k in p.depths], np.int64))
+            if r:
+                p.f = None
+            pools.append(p)
+            if phases is not None:
+                phases.put("rounds", rows=np.stack(rows), candidates=np.stack(per_round),
+                           g=np.concatenate([q.g for q in pools[1:]] or [np.zeros(0, np.float32)]),
+                           seconds=np.array([q.seconds for q in pools]))
+    candidates = dict(zip(pool0.depths, (int(c) for c in np.sum(per_round, 0))))
     return np.stack(rows).astype(np.uint32), CandidatePool.join(pools), candidates
 
 
@@ -464,8 +478,8 @@ class Rounds:
 
 
 def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None) -> RenderResult:
-    max_depth, rr_depth, seed = begin(registry.MMLT, settings)
-    cap = UNBOUNDED_CAP if max_depth == registry.UNBOUNDED_DEPTH else max_depth
+    max_depth, rr_depth, seed = begin(SPEC.settings, settings)
+    cap = UNBOUNDED_CAP if max_depth == UNBOUNDED_DEPTH else max_depth
     if settings.depth is not None:
         if settings.depth > cap:
             raise ParameterError(f"depth must be at most max_depth = {cap}, got {settings.depth!r}")
@@ -476,8 +490,8 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
     p_large = float(settings.p_large)
     dev, ps = ctx.device, ctx.packed
     w, h = ps.width, ps.height
-    n_chains = int(settings.chains) if settings.chains is not None else default_mmlt_chains(dev)
-    n_boot = int(settings.bootstrap) if settings.bootstrap is not None else max(POOL_PER_CHAIN * n_chains, POOL_MIN)
+    chosen = SPEC.choose(settings, dev)
+    n_chains, n_boot = int(chosen.chains), int(chosen.bootstrap)
     prg = ctx.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap})
     n_dims, film_x, _ = layout(dev, prg)
     world = world_sphere(ctx.scene)
@@ -493,20 +507,31 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
     job = chain_job(ctx, "mmlt", cluster=True)
     eng = chain_engine(job, make, n_chains, seed, n_dims, n_boot * (cap + 1))
     key = u32_key(seed, RNG_BOOTSTRAP)
-    if job.resume is None:
+    resumed = chains_resumed(job)
+    phases = phases_of(job)
+    if not resumed:
         direct = None
         if direct_spp:
-            direct = _direct_image(ctx, job, direct_spp, seed, rr_depth)
-        pool0 = CandidatePool.render(dev, prg, target_of(ctx), key, n_boot, depths, cap)
-        n_rounds = round_count(settings, pool0.seconds, n_chains, w * h, n_boot, cap)
-        if settings.rounds is None:        # chains of lengths whose pool gives them distinct starts
-            restart = restarting(pool0, pool0.counts(n_chains, None))
-            n_rounds = n_rounds if any(restart.values()) else 1
-            if n_rounds == 1 and settings.bootstrap is None:
-                pool0 = pool0.extended(dev, prg, target_of(ctx), cap,
-                                       max(POOL_PER_CHAIN_ONE_ROUND * n_chains, POOL_MIN_ONE_ROUND) - n_boot)
-        else:
-            restart = dict.fromkeys(depths, True)
+            direct = phases.run("direct", lambda: {"image": _direct_image(ctx, job, direct_spp, seed, rr_depth)})["image"]
+
+        def first_pool():
+            pool0 = CandidatePool.render(dev, prg, target_of(ctx), key, n_boot, depths, cap)
+            n_rounds = round_count(settings, pool0.seconds, n_chains, w * h, n_boot, cap)
+            if settings.rounds is None:        # chains of lengths whose pool gives them distinct starts
+                restart = restarting(pool0, pool0.counts(n_chains, None))
+                n_rounds = n_rounds if any(restart.values()) else 1
+                if n_rounds == 1 and settings.bootstrap is None:
+                    pool0 = pool0.extended(dev, prg, target_of(ctx), cap,
+                                           max(POOL_PER_CHAIN_ONE_ROUND * n_chains, 1 << POOL_MIN_ONE_ROUND_LOG2) - n_boot)
+            else:
+                restart = dict.fromkeys(depths, True)
+            return dict(g=pool0.g, f=pool0.f, seconds=pool0.seconds, n_rounds=n_rounds,
+                        restart=np.array([restart[k] for k in depths]))
+        st = phases.run("pool", first_pool)
+        pool0 = CandidatePool(np.asarray(st["g"], np.float32), depths, float(st["seconds"]), key,
+                              f=np.asarray(st["f"], np.float32))
+        n_rounds = int(st["n_rounds"])
+        restart = dict(zip(depths, (bool(v) for v in st["restart"])))
         bd_halves = bdpt_halves(ctx, cap, seed, rr_depth, settings.time or 0.0,
                                 other_var=pool0.variance_of_b() / n_rounds, max_samples=norm_max_samples(settings, w * h))
     else:                   # what those passes gave, from the checkpoint
@@ -517,7 +542,7 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
     ckpts = ChainCheckpoints(job, eng, film, budget, extra=dict(
         bd_mean=np.array([h[0] for h in bd_halves]), bd_var=np.array([h[1] for h in bd_halves]),
         bd_n=np.array([h[2] for h in bd_halves], np.int64), **({} if direct is None else {"direct": direct})))
-    if job.resume is None:
+    if not resumed:
         live = sum(1 for k in depths if pool0.candidates(k))
         if live == 0:
             raise BootstrapError(f"bootstrap found no light-carrying path in {n_boot} samples; "
@@ -528,7 +553,9 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
         b_start = [cross_fit([[(float(m[k - 1]), float(v[k - 1]), int(n)) for m, v, n in bd_halves],
                               pool0.halves(k)])[0] for k in depths]
         counts = pool0.counts(n_chains, b_start)
-        starts, pool, candidates = round_starts(pool0, n_rounds, counts, restart, seed, dev, prg, target_of(ctx), cap)
+        starts, pool, candidates = round_starts(pool0, n_rounds, counts, restart, seed, dev, prg, target_of(ctx), cap,
+                                                phases=phases)
+        phases.enter("start")
         eng.bootstrap_result = boot = pool.bootstrap()
         if hasattr(eng, "boot_share"):   # several devices (MultiEngine): the pool ran on the first, so
             eng.boot_share = np.full(len(eng.contexts), 1.0 / len(eng.contexts))    # equal blocks of chains
@@ -595,7 +622,7 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
 
 
 def summary(st: dict) -> str:
-    """Extra lines of the CLI's summary (registry.MMLT.summary): pssmlt's, then per length."""
+    """Extra lines of the CLI's summary (SPEC.summary): pssmlt's, then per length."""
     lines = [pss_summary(st)]
     if st.get("rounds", 1) > 1:
         lines.append(f"  rounds: {st['rounds']} ({st['round_iterations']} iterations per chain each), "
@@ -610,3 +637,34 @@ def summary(st: dict) -> str:
     if st.get("direct_spp"):
         lines.append(f"  length  1 (camera sees an emitter): BDPT at {st['direct_spp']} spp")
     return "\n".join(lines)
+
+
+# large steps are rarely accepted on hard scenes; fewer win (ajar, 32 mutations per pixel,
+# relMSE: 0.163 with p_large 0.3, 0.155 with 0.1, seeds 1 and 2; at 60 s, p_large 0.05:
+# 0.0099, 0.0094 against 0.1: 0.0096, 0.0091). Small steps twice pssmlt's (ajar at 60 s,
+# seeds 1, 2: [1/4096, 1/512] 0.0110, 0.0107; [1/2048, 1/256] 0.0096, 0.0091; [1/1024,
+# 1/128] 0.0099, 0.0096): a chain's step moves only the coordinates its strategies read.
+SPEC = IntegratorSpec(
+    "mmlt", "multiplexed MLT (Hachisuka et al. 2014): primary-sample chains over BDPT, one per path length",
+    run_mmlt, COMMON + pss_settings(
+        CPU_CHAINS, bootstrap_setting(
+            "candidate-pool points: chain starts are resampled from the candidates, every strategy of a point "
+            "one, one pool per round", POOL_PER_CHAIN, POOL_MIN_LOG2,
+            f" per round (one round: max({POOL_PER_CHAIN_ONE_ROUND} x chains, 2^{POOL_MIN_ONE_ROUND_LOG2}))"),
+        p_large=0.1, step_s1=1.0 / 2048.0, step_s2=1.0 / 256.0) + (
+        int_setting("depth", None, "render only the paths of exactly this many segments", metavar="K",
+                    default_words="every length up to max_depth"),
+        int_setting("rounds", None, "restart the chains this many times from fresh candidate pools", metavar="N",
+                    default_words=f"pools take about {POOL_TIME_SHARE:.0%} of a time budget; with spp, one round per "
+                                  f"{ROUND_MUTATIONS} mutations per chain; 1 where no pool gives distinct starts"),
+    ),
+    stats=PSS_STATS + (
+        Stat("depths", "per path length: b and its standard error, bootstrap samples, chains, acceptance "
+                       "of large and small steps"),
+        Stat("max_depth_effective", "the path-length capacity compiled (max_depth, or 32 for -1)"),
+        Stat("direct_spp", "samples per pixel of the paths of one segment, rendered apart by BDPT (0: by chains)"),
+        Stat("rounds", "rounds: the chains restarted from a fresh candidate pool each"),
+        Stat("round_iterations", "iterations per chain per round (-1: one round)"),
+        Stat("pool_points", "candidate-pool points of every round together")),
+    summary=summary, rank=3)
+MmltSettings = SPEC.settings_class()

@@ -1,9 +1,9 @@
 """The settings each integrator type takes in a scene file: a table the scene layer reads and
 the integrator registry provides.
 
-The scene layer imports no integrator code. mltcl/integrators/registry.py, where every
-integrator's settings (name, type, allowed values, default) are declared once, hands this
-module a function giving them (:func:`declare`) when it is imported (``import mltcl``
+The scene layer imports no integrator code. mltcl/integrators/registry.py, which collects
+every integrator's settings (name, type, allowed values, default; declared once, in its
+module's SPEC), hands this module a function giving them (:func:`declare`) when it is imported (``import mltcl``
 imports it). build_integrator.py reads the properties of ``<integrator type=t>`` by t's
 entry, and RenderDefaults (types.py) takes the defaults of the settings a scene file leaves
 out from it.
@@ -22,7 +22,7 @@ def declare(table: Callable[[], SettingsTable], fallback: str) -> None:
     """Let ``table()`` give, at every lookup, integrator type -> its settings, each with
     ``name``, ``type`` (int, float, bool or str), ``default``, ``xml`` (whether it is an
     ``<integrator>`` property) and ``problem(value)`` (None, or what the value must be), as
-    mltcl.integrators.registry.Setting has them. ``fallback``: the type whose defaults a
+    mltcl.integrators.spec.Setting has them. ``fallback``: the type whose defaults a
     RenderDefaults naming no declared type takes."""
     global _table, _fallback
     if fallback not in table():

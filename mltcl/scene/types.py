@@ -189,8 +189,8 @@ class Camera:
 class RenderDefaults:
     """Values the scene file gives as defaults for a render: the sampler's sample_count, the
     <integrator> type and the properties it sets (``options``, checked against the
-    integrator's declared settings in mltcl/integrators/registry.py, which also holds every
-    default and hands them to integrator_settings.py)."""
+    integrator's declared settings, its SPEC, which mltcl/integrators/registry.py collects and
+    hands to integrator_settings.py with every default)."""
     integrator: str = "path"
     spp: int = 4
     options: Dict[str, Any] = field(default_factory=dict)
@@ -217,6 +217,10 @@ class Scene:
     path: str = "<dict>"
     #: what the file gives that mltcl accepts and ignores, one "file:line: what" each
     ignored: List[str] = field(default_factory=list)
+    #: the SceneError of an <integrator> that could not be read, loaded without a chosen
+    #: integrator: a render that chooses one skips it with a warning, one that does not
+    #: raises it (loader.skip_integrator)
+    integrator_error: Optional[Exception] = None
 
     # -- summaries used by `mltcl info`
     @property
