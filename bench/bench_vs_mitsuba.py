@@ -3,8 +3,8 @@ prints one JSON object
 
     {"bench": "vs_mitsuba", "commit": ..., "device": ..., "figures": {...}}
 
-After one untimed warm-up render per contestant and scene (so compiled kernels are in the
-caches, as for any second render), each round runs every contestant once, one after the
+After one untimed warm-up render per contestant and scene (so compiled kernels and Python
+bytecode are in the caches, as for any second render), each round runs every contestant once, one after the
 other, as a fresh process rendering the same scene file at the same spp to a temporary EXR
 (so import, scene load, BVH build, kernel cache load, JIT and image write all count):
 
@@ -61,6 +61,9 @@ def main():
                     help="also time PSSMLT renders of SCENE at SPP mutations per pixel")
     args = ap.parse_args()
     env = dict(os.environ)
+    # the warm-up writes the checkouts' bytecode caches, as an installed package has them
+    # (with PYTHONDONTWRITEBYTECODE set, every mltcl process compiled its ~300 modules: ~1 s)
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
     if "DRJIT_LIBLLVM_PATH" not in env and os.path.exists(_LLVM):
         env["DRJIT_LIBLLVM_PATH"] = _LLVM
     variant = env.get("BENCH_MITSUBA_VARIANT") or ("llvm_ad_rgb" if env.get("DRJIT_LIBLLVM_PATH") else "scalar_rgb")

@@ -16,6 +16,17 @@ MLT_INLINE float mlt_fmax(float a, float b) { return MLT_SCALAR(fmax, __builtin_
 MLT_INLINE float mlt_fmin(float a, float b) { return MLT_SCALAR(fmin, __builtin_fminf)(a, b); }
 MLT_INLINE float mlt_copysign(float a, float b) { return MLT_SCALAR(copysign, __builtin_copysignf)(a, b); }
 MLT_INLINE int mlt_isfinite(float x) { return MLT_SCALAR(isfinite, __builtin_isfinite)(x); }
+/* Index of the lowest set bit of x != 0 (OpenCL C 1.2 has no ctz: popcount of the bits below it). */
+#ifdef MLT_SCALAR_BUILTINS
+#if __has_builtin(__builtin_ctz)
+#define MLT_HAS_CTZ 1
+#endif
+#endif
+#ifdef MLT_HAS_CTZ
+MLT_INLINE uint mlt_ctz(uint x) { return (uint)__builtin_ctz(x); }
+#else
+MLT_INLINE uint mlt_ctz(uint x) { return popcount((x & (0u - x)) - 1u); }
+#endif
 
 /* PoCL 3.0 calls vload3, dot, cross, length and normalize out of line (together ~10% of a
  * path in perf), so the kernels use these inline forms; normalize/length skip the builtins'

@@ -7,7 +7,20 @@
  * PoCL's compiler specialises it in its caller instead of passing the ray and hit through
  * memory. Not for functions called from many places: forcing every MLT_INLINE function
  * inline made path.cl's cold build ~15x slower. */
+#ifndef MLT_OPENCL_BUILTINS
 #define MLT_HOT_INLINE inline __attribute__((always_inline))
+#else   /* Oclgrind (see below): always_inline leaves llvm.experimental.noalias.scope.decl calls it cannot run */
+#define MLT_HOT_INLINE inline
+#endif
+/* The surface and light sampling of a path vertex (surface_at, light_sample): always inlined
+ * in programs that define MLT_INLINE_SHADING before this file (the path tracer's and
+ * PSSMLT's, one call site each), left to the compiler elsewhere (BDPT calls them from
+ * several places, and inlining them all lengthened its cold build). */
+#ifdef MLT_INLINE_SHADING
+#define MLT_SHADING_INLINE MLT_HOT_INLINE
+#else
+#define MLT_SHADING_INLINE MLT_INLINE
+#endif
 /* On every entry point (__kernel MLT_KERNEL_HINT void name(...)): OpenCL C 1.2's
  * vec_type_hint, saying the kernel computes in float4 (its float3 math). Intel's CPU runtime
  * then does not vectorize across work-items: its 8-wide (AVX2) work-item vectorization of

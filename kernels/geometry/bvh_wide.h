@@ -124,9 +124,12 @@ MLT_HOT_INLINE void block_intersect(const SceneData* sc, uint bi, const Ray* r, 
         MltLanes4 tl, ul, vl;
         tl.v = ok ? tt * inv : (float4)(MLT_INF);
         ul.v = v * inv; vl.v = w * inv;
-        for (uint i = 0u; i < 4u; ++i) {
-            if (tl.s[i] < h->t) { h->t = tl.s[i]; h->prim = b->prim[i]; h->b1 = ul.s[i]; h->b2 = vl.s[i]; }
-        }
+        /* the first lane of the smallest t (no t is NaN: ok lanes have tt != 0, det finite), as
+         * updating h lane by lane on t < h->t would pick it, without a branch per lane */
+        uint k = tl.s[1] < tl.s[0] ? 1u : 0u;
+        k = tl.s[2] < tl.s[k] ? 2u : k;
+        k = tl.s[3] < tl.s[k] ? 3u : k;
+        if (tl.s[k] < h->t) { h->t = tl.s[k]; h->prim = b->prim[k]; h->b1 = ul.s[k]; h->b2 = vl.s[k]; }
     }
     uint sph = flags & ((1u << MLT_TRI_BLOCK) - 1u);
     if (sph) {
@@ -177,8 +180,8 @@ MLT_INLINE Hit bvh_intersect(const SceneData* sc, const Ray* r, int any_hit)
             /* push the hit children in slot order, keeping this node's run sorted far
              * (bottom) to near (top) */
             int base = sp;
-            for (int i = 0; mask != 0u; ++i, mask >>= 1) {
-                if (!(mask & 1u) || sp >= MLT_BVH_STACK) continue;
+            for (; mask != 0u && sp < MLT_BVH_STACK; mask &= mask - 1u) {
+                uint i = mlt_ctz(mask);
                 float d = dist.s[i];
                 int j = sp++;
                 while (j > base && st_t[j - 1] < d) { st_node[j] = st_node[j - 1]; st_t[j] = st_t[j - 1]; --j; }

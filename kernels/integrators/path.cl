@@ -2,6 +2,7 @@
  * pixel_count); each launch adds `spp` samples with indices [sample_base, sample_base +
  * spp), written at the work-item's index. Non-finite samples are dropped and counted.
  * Parameters: MLT_KARGS_* declared in mltcl/device/kernel_args.py (bound by name on the host). */
+#define MLT_INLINE_SHADING 1      /* common/portable.h */
 #include "common/portable.h"
 #include "common/types.h"
 #include "common/rng.h"

@@ -1,5 +1,6 @@
 /* PSSMLT (Kelemen et al. 2002) over the path tracer: the engine's target is path_sample()
  * reading the fixed primary-sample layout of integrators/pss.h; u[0..1] cover the film. */
+#define MLT_INLINE_SHADING 1      /* common/portable.h */
 #include "common/portable.h"
 #include "common/types.h"
 #include "common/rng.h"

@@ -192,7 +192,7 @@ MLT_INLINE uint light_pick(const SceneData* sc, float u_sel, float* pmf)
 }
 
 /* Sample a light for shading point p at normalised time. u_sel picks the light, u a point. */
-MLT_INLINE LightSample light_sample(const SceneData* sc, float3 p, float time, float u_sel, float2 u)
+MLT_SHADING_INLINE LightSample light_sample(const SceneData* sc, float3 p, float time, float u_sel, float2 u)
 {
     LightSample ls;
     ls.Li = (float3)(0.0f); ls.pdf_w = 0.0f; ls.delta = 0; ls.dist = MLT_INF; ls.dir = (float3)(0.0f, 0.0f, 1.0f);

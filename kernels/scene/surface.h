@@ -37,7 +37,7 @@ MLT_INLINE void surface_perturb_normal(const SceneData* sc, Surface* s, float3 d
     if (l2 > 0.0f && mlt_isfinite(l2)) s->ns = np * mlt_rsqrt(l2);
 }
 
-MLT_INLINE Surface surface_at(const SceneData* sc, const Ray* r, const Hit* h)
+MLT_SHADING_INLINE Surface surface_at(const SceneData* sc, const Ray* r, const Hit* h)
 {
     Surface s;
     float3 dpdu = (float3)(0.0f), dpdv = (float3)(0.0f);
