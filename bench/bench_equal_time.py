@@ -7,7 +7,8 @@ a short warm-up render first; Metropolis bootstraps count in T).
 
 Figures (one JSON object on stdout), per scene and integrator: spp (mutations per pixel for
 the Metropolis ones), relMSE (compare.py's: mean of (x - r)^2 / (r^2 + 1e-2)) and image-mean
-bias against the reference; per scene, ratio_<a>_over_<b> = relMSE(a) / relMSE(b) for every
+bias against the reference (mlt: mutations/s and, per mutation kind, its acceptance and its share of
+the proposed and of the accepted moves); per scene, ratio_<a>_over_<b> = relMSE(a) / relMSE(b) for every
 pair (> 1: b wins at equal time). An integrator name may carry boolean settings after '+'
 (`path+manifold_nee`: path with manifold next-event estimation)."""
 from __future__ import annotations
@@ -55,6 +56,11 @@ def main():
             if "mutation_kinds" in res.stats:         # mlt: mutations/s and acceptance per kind
                 out[integ]["mutations_per_s"] = res.stats["mutations_per_s"]
                 out[integ]["acceptance"] = {k: v["acceptance"] for k, v in res.stats["mutation_kinds"].items()}
+                acc = sum(v["accepted"] for v in res.stats["mutation_kinds"].values())
+                out[integ]["share_of_accepted"] = {k: v["accepted"] / max(acc, 1)
+                                                   for k, v in res.stats["mutation_kinds"].items()}
+                out[integ]["share_of_proposed"] = {k: v["proposed"] / max(res.stats["mutations"], 1)
+                                                   for k, v in res.stats["mutation_kinds"].items()}
             log(name, integ, out[integ])
         for x, y in itertools.permutations(a.integrators, 2):
             out[f"ratio_{x}_over_{y}"] = out[x]["relmse"] / max(out[y]["relmse"], 1e-30)

@@ -540,10 +540,33 @@ MLT_INLINE int path_space_next_non_delta(const PathVertex* x, int nx, int from)
     return j;
 }
 
+/* Can a traced ray end at emitter vertex e? (an area light's point, an infinite light that
+ * is not a direction: not a point, spot or directional light) */
+MLT_INLINE int path_space_hittable_emitter(const SceneData* sc, const PathVertex* e)
+{
+    return e->on_surface || (e->infinite && !light_is_delta_dir(sc, e));
+}
+
+/* Does the lens perturbation of x retrace up to its emitter (no two non-delta vertices in a
+ * row after the first one: every chain ends in a turn or at the emitter, none reconnects)? */
+MLT_INLINE int path_space_lens_reaches_emitter(const PathVertex* x, int nx)
+{
+    int j = path_space_next_non_delta(x, nx, 1);
+    while (j < nx - 1) {
+        if (!x[j + 1].delta) return 0;
+        j = path_space_next_non_delta(x, nx, j + 1);
+    }
+    return 1;
+}
+
+/* The lens perturbation applies where the first non-delta vertex after the lens is
+ * connectible or the emitter, and, where its retrace ends at the emitter, a ray can hit that
+ * emitter: else it would land on another, hittable, emitter, from which no move comes back. */
 MLT_INLINE int path_space_lens_applies(const SceneData* sc, const PathVertex* x, int nx)
 {
     int j = path_space_next_non_delta(x, nx, 1);
-    return j == nx - 1 || path_space_connectible(sc, &x[j]);
+    if (!(j == nx - 1 || path_space_connectible(sc, &x[j]))) return 0;
+    return !path_space_lens_reaches_emitter(x, nx) || path_space_hittable_emitter(sc, &x[nx - 1]);
 }
 
 MLT_INLINE int path_space_caustic_applies(const SceneData* sc, const PathVertex* x, int nx)

@@ -339,13 +339,17 @@ MLT_INLINE float bal_caustic_log_T(const SceneData* sc, const PathVertex* x, con
 /* -------------------------------------------------------------- the kinds' selection */
 /* The probability that a chain at z picks kind k (path_space_mutations.h's design: among the kinds that
  * apply, in proportion to their p): the lens perturbation applies where the first
- * non-delta vertex after the lens is connectible or the emitter, the caustic one where
+ * non-delta vertex after the lens is connectible or the emitter, and its chains do not end
+ * at an emitter no ray can hit (a point, spot or directional light), the caustic one where
  * bal_caustic_j finds a chain, the bidirectional mutation always. */
 MLT_INLINE float bal_kind_p(const SceneData* sc, const PathVertex* z, int n, uint k, float p_lens, float p_caustic)
 {
     int j = 1;
     while (j < n - 1 && z[j].delta) ++j;
-    float pl = (j == n - 1 || bal_conn(sc, &z[j])) ? p_lens : 0.0f;
+    int ends[PATH_SPACE_MAX_V], recon;
+    int to_emitter = bal_lens_chains(sc, z, n, ends, &recon) > 0 && !recon;
+    int hittable = z[n - 1].on_surface || (z[n - 1].infinite && !light_is_delta_dir(sc, &z[n - 1]));
+    float pl = (j == n - 1 || bal_conn(sc, &z[j])) && (!to_emitter || hittable) ? p_lens : 0.0f;
     float pc = bal_caustic_j(sc, z, n) ? p_caustic : 0.0f;
     float pb = fmax(1.0f - p_lens - p_caustic, 0.0f);
     float p = k == PATH_SPACE_KIND_LENS ? pl : k == PATH_SPACE_KIND_CAUSTIC ? pc : pb;
@@ -452,11 +456,15 @@ __kernel MLT_KERNEL_HINT void path_space_balance_test(MLT_KARGS_path_space_balan
         int a = desc.x, b = desc.y, m = desc.z;
         int pin = sc.cam->aperture_radius == 0.0f;
         if (a > pre || nx - b > suf || ny - m - a != nx - b) why_f |= 2u;
+        /* a point light's vertex made anew is the old one too (its one position) */
+        int pt = y[ny - 1].type == VTX_LIGHT && !y[ny - 1].on_surface && !y[ny - 1].infinite;
         for (int i = a; i < min(pre, a + m); ++i)
-            if (!(i == 0 && pin) && !(i > 0 && y[i - 1].delta) && !(i + 1 < ny && y[i + 1].delta)) why_f |= 2u;
+            if (!(i == 0 && pin) && !(i == ny - 1 && pt) && !(i > 0 && y[i - 1].delta) && !(i + 1 < ny && y[i + 1].delta))
+                why_f |= 2u;
         for (int k = nx - b; k < suf; ++k) {
             int i = ny - 1 - k;
-            if (i >= a && i < a + m && !(i == 0 && pin) && !(i > 0 && y[i - 1].delta) && !(i + 1 < ny && y[i + 1].delta))
+            if (i >= a && i < a + m && !(i == 0 && pin) && !(i == ny - 1 && pt) && !(i > 0 && y[i - 1].delta)
+                && !(i + 1 < ny && y[i + 1].delta))
                 why_f |= 2u;
         }
         o[34] = (float)(pre > a || suf > nx - b);                         /* ambiguous */
