@@ -170,6 +170,10 @@ def _runs(name, R, kw, seed0, spp):
     # resampled by g Y / p, mass b f / (g Y) (a g missing from any one of them moves the tiles)
     ("cbox-spheres", dict(p_lens=0.3, p_caustic=0.5, target="relative")),
     ("glass-ball", dict(p_lens=0.6, p_caustic=0.2)),   # E S D S L: multi-chain lens perturbations
+    # the manifold walk (kernels/integrators/manifold_walk.h): E S D S L, E D S S L (caustics)
+    ("glass-ball", dict(p_lens=0.3, p_caustic=0.1, manifold_walk=True, p_manifold=0.5)),
+    # E D S L and E D S S L, a small lamp in a glass ball (reference 128 x 128)
+    ("glass-lamp", dict(p_lens=0.3, p_caustic=0.1, manifold_walk=True, p_manifold=0.5)),
 ])
 def test_mlt_matches_reference(device, name, kw):
     # R = 8 independent runs of 32 mutations per pixel (own bootstrap and b each). Image
@@ -182,7 +186,8 @@ def test_mlt_matches_reference(device, name, kw):
     R = 8
     runs = _runs(name, R, kw, 20, 32)
     imgs = np.array([r.image for r in runs])
-    ref = block_mean(read_image(os.path.join(REFS, name + ".exr"))[:, :, :3], 4)   # tests/refs
+    ref = read_image(os.path.join(REFS, name + ".exr"))[:, :, :3]       # tests/refs
+    ref = block_mean(ref, ref.shape[0] // 64)
     means = (imgs.mean((1, 2)) @ LUM) / (ref.mean((0, 1)) @ LUM)
     assert np.all(np.abs(means - 1) < 0.02), means
     t, t_crit = tile_t_vs_reference(imgs, ref, 16, 0.01)
@@ -196,7 +201,8 @@ def test_mlt_matches_reference(device, name, kw):
         st = r.stats
         # a start whose path does not evaluate again is replaced (mlt.py start_paths): rare
         assert st["start_failures"] <= 2 and st["mutations"] == 32 * 64 * 64
-        for kind, p in (("lens", kw["p_lens"]), ("caustic", kw["p_caustic"])):
+        for kind, p in (("lens", kw["p_lens"]), ("caustic", kw["p_caustic"]),
+                        ("manifold", kw.get("p_manifold", 0.3) if kw.get("manifold_walk") else 0.0)):
             k = st["mutation_kinds"][kind]
             assert (k["proposed"] > 0) == (p > 0)
         assert 0.05 < st["mutation_kinds"]["bidir"]["acceptance"] < 0.6
