@@ -1,17 +1,21 @@
 """The normalisation passes of the Metropolis integrators (mmlt, mlt): b, the image of each
-path length integrated over the film, from BDPT's samples (length_means), and how long they
-run (NORM_*)."""
+path length integrated over the film, from BDPT's samples (length_means, on the render's
+device or its cluster), and how long they run (NORM_*)."""
 from __future__ import annotations
 
 import time as _time
+import uuid
+from collections import deque
 from typing import Any, NamedTuple, Optional, Tuple
 
 import numpy as np
 import pyopencl as cl
 
+from mltcl import cluster
 from mltcl.device.constants import SPLAT
 from mltcl.device.kernel_args import BDPT_TRACE_LENGTHS, Kernel
 from mltcl.integrators import units
+from mltcl.errors import DeviceError, MltclError
 from mltcl.film import Film
 from mltcl.integrators.passes import BDPT_ENTRY, world_sphere
 from mltcl.signals import critical
@@ -96,6 +100,124 @@ class LengthMeans(NamedTuple):
     var_total: float
 
 
+class LengthPlan(NamedTuple):
+    """What every chunk of one length_means run shares: the kernel, the path-length cap, the
+    chunk size (samples per pixel per launch), the factor g per pixel (None: 1), the seed,
+    rr_depth, and whether the chunks return their samples' image records."""
+    kernel: LengthKernel
+    cap: int
+    chunk: int
+    importance: Optional[np.ndarray]
+    seed: int
+    rr_depth: int
+    image: bool
+
+
+class LengthChunks:
+    """length_means' kernel, buffers and uniforms on one device: run(base, m) renders the m
+    samples per pixel from sample index base and returns their per-length sums (float64, the
+    same additions wherever it runs) and, with plan.image, the samples' image records."""
+
+    def __init__(self, ctx, plan: LengthPlan):
+        dev, npix, cap, chunk = ctx.device, ctx.packed.width * ctx.packed.height, plan.cap, plan.chunk
+        self.ctx, self.plan, self.npix = ctx, plan, npix
+        prg = ctx.program(plan.kernel.entry, {"MLT_BDPT_MAX_DEPTH": cap})
+        self.knl = cl.Kernel(prg, plan.kernel.sig.name)
+        self.bufs = {"out_cam": dev.empty(SPLAT.nbytes * npix * chunk),
+                     "out_splat": dev.empty(SPLAT.nbytes * npix * chunk * cap),
+                     "out_len": dev.empty(4 * cap * npix * chunk)}
+        self.bad = dev.buffer(np.zeros(1, np.uint32), writable=True)
+        self.use_g = plan.importance is not None
+        self.g_buf = dev.buffer(np.ascontiguousarray(plan.importance, np.float32).ravel() if self.use_g
+                                else np.ones(1, np.float32))
+        self.world = world_sphere(ctx.scene)
+
+    def run(self, base: int, m: int) -> dict:
+        ctx, plan, npix, cap, dev = self.ctx, self.plan, self.npix, self.plan.cap, self.ctx.device
+        dev.launch(self.knl, npix, *plan.kernel.sig.bind(
+            scene=ctx.scene_args, world=self.world, seed=plan.seed, sample_base=base, spp=m, pixel_base=0,
+            pixel_count=npix, max_depth=cap, rr_depth=plan.rr_depth, n_nonfinite=self.bad,
+            use_importance=int(self.use_g), importance=self.g_buf, **dict(plan.kernel.args), **self.bufs))
+        out = np.empty(cap * npix * m, np.float32)
+        cl.enqueue_copy(dev.queue, out, self.bufs["out_len"]).wait()
+        part = {"m": m}
+        if plan.image:
+            part["cam"] = np.empty(SPLAT.floats * npix * m, np.float32)
+            part["splats"] = np.empty(SPLAT.floats * npix * m * cap, np.float32)
+            cl.enqueue_copy(dev.queue, part["cam"], self.bufs["out_cam"])
+            cl.enqueue_copy(dev.queue, part["splats"], self.bufs["out_splat"]).wait()
+        x = out.reshape(-1, cap).astype(np.float64)
+        part["total"], part["total_sq"] = x.sum(0), (x * x).sum(0)
+        part["sum_sq"] = float(np.square(x.sum(1)).sum())
+        return part
+
+
+def length_task(scene, scene_hash: str, hide_emitters, plan: LengthPlan, token: str, base: int, m: int) -> dict:
+    """On a cluster worker: LengthChunks.run of the render's plan (its kernel and buffers made
+    once per worker and render, ``token``)."""
+    with cluster.worker_lock:
+        ctx, store = cluster.worker_context(scene, scene_hash, hide_emitters)
+        if store.get("lengths_token") != token:
+            store["lengths"], store["lengths_token"] = LengthChunks(ctx, plan), token
+        part = store["lengths"].run(base, m)
+    part["worker"] = cluster.worker_address()
+    return part
+
+
+class _LocalChunks:
+    """Chunks run here, one at a time, when their result is asked for."""
+    window = 1
+
+    def __init__(self, ctx, plan: LengthPlan):
+        self.chunks = LengthChunks(ctx, plan)
+
+    def submit(self, base: int, m: int):
+        return base, m
+
+    def result(self, handle) -> dict:
+        return self.chunks.run(*handle)
+
+    def cancel(self, handle) -> None:
+        pass
+
+
+class _ClusterChunks:
+    """Chunks as tasks on the render's cluster, a few per worker thread in flight; a task
+    Dask could not finish is submitted again (cluster.RETRIES)."""
+
+    def __init__(self, job, plan: LengthPlan):
+        self.client, self.plan = job.client, plan
+        self.scene = cluster.Shared(self.client, job.scene)
+        self.args = (job.scene_hash, job.header.get("settings", {}).get("hide_emitters"), plan, uuid.uuid4().hex[:16])
+        self.window = cluster.task_slots(self.client) * cluster.TASKS_PER_THREAD
+
+    def _submit(self, base: int, m: int, attempt: int, scene_f):
+        return self.client.submit(length_task, scene_f, *self.args, base, m, pure=False,
+                                  key=f"mltcl-lengths-{self.args[-1]}-{base}-{attempt}")
+
+    def submit(self, base: int, m: int):
+        scene_f = self.scene.future()
+        return base, m, scene_f, self._submit(base, m, 0, scene_f)
+
+    def result(self, handle) -> dict:
+        base, m, used, fut = handle
+        for attempt in range(1, cluster.RETRIES + 2):
+            try:
+                part = fut.result()
+                part.pop("worker")
+                return part
+            except MltclError:
+                raise
+            except Exception as e:  # noqa: B902 - Dask could not finish it (its workers died)
+                if attempt > cluster.RETRIES:
+                    raise DeviceError(f"cluster task failed {attempt} times: {type(e).__name__}: {e}") from None
+                used = self.scene.renew(used)
+                fut = self._submit(base, m, attempt, used)
+
+    def cancel(self, handle) -> None:
+        handle[3].cancel()
+
+
 def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_seconds: float = 0.0,
                  max_seconds: float = 0.0, rel_se: float = 0.0, other_var: float = 0.0, max_samples: int = 0,
                  importance: Optional[np.ndarray] = None, kernel: Optional["LengthKernel"] = None):
@@ -113,22 +235,21 @@ def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_se
     kernel in place of bdpt.cl's bdpt_trace_lengths (kernels/integrators/bdpt_sample.h's
     length hook: mlt's chains' share, mltcl/integrators/mlt.py chain_lengths). The samples'
     image (out_cam, out_splat: BDPT's, without importance or the hook's weight) goes into the
-    render's PassImage."""
-    dev, npix = ctx.device, ctx.packed.width * ctx.packed.height
+    render's PassImage.
+
+    The passes run in chunks (sample ranges) on this device, or as tasks on the render's
+    cluster, merged here in sample order: the chunks and the sums are the same either way,
+    and a chunk past the last one the stopping rule asks for is dropped."""
+    npix = ctx.packed.width * ctx.packed.height
     acc = pass_image_of(ctx)
-    kernel = kernel or LengthKernel()
-    prg = ctx.program(kernel.entry, {"MLT_BDPT_MAX_DEPTH": cap})
-    knl = cl.Kernel(prg, kernel.sig.name)
     spp = max(1, -(-int(n_samples) // npix))
     per_spp = npix * (SPLAT.nbytes * (1 + cap) + 4 * cap)
     chunk = max(1, min(spp, units.MAX_RECORD_BYTES // per_spp))
-    bufs = {"out_cam": dev.empty(SPLAT.nbytes * npix * chunk),
-            "out_splat": dev.empty(SPLAT.nbytes * npix * chunk * cap),
-            "out_len": dev.empty(4 * cap * npix * chunk)}
-    bad = dev.buffer(np.zeros(1, np.uint32), writable=True)
-    use_g = importance is not None
-    g_buf = dev.buffer(np.ascontiguousarray(importance, np.float32).ravel() if use_g else np.ones(1, np.float32))
-    world = world_sphere(ctx.scene)
+    plan = LengthPlan(kernel or LengthKernel(), int(cap), chunk,
+                      None if importance is None else np.ascontiguousarray(importance, np.float32),
+                      int(seed), int(rr_depth), acc is not None)
+    job = units.job_of(ctx)
+    runner = _ClusterChunks(job, plan) if job.client is not None else _LocalChunks(ctx, plan)
     total, total_sq = np.zeros(cap), np.zeros(cap)
     sum_sq = 0.0                     # of each sample's sum over the lengths
     done = 0
@@ -146,27 +267,25 @@ def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_se
         if other_var > 0:
             var = var * other_var / (var + other_var) if var > 0 else 0.0
         return mean > 0 and np.sqrt(var) > rel_se * mean
+
+    pending: deque = deque()
+    submitted = 0                    # samples per pixel handed out
     while more():
-        m = min(chunk, spp - done) if done < spp else 1
-        dev.launch(knl, npix, *kernel.sig.bind(scene=ctx.scene_args, world=world, seed=seed, sample_base=done, spp=m,
-                                               pixel_base=0, pixel_count=npix, max_depth=cap, rr_depth=rr_depth,
-                                               n_nonfinite=bad, use_importance=int(use_g), importance=g_buf,
-                                               **dict(kernel.args), **bufs))
-        out = np.empty(cap * npix * m, np.float32)
-        cl.enqueue_copy(dev.queue, out, bufs["out_len"]).wait()
+        while len(pending) < runner.window:
+            m = min(chunk, spp - submitted) if submitted < spp else 1
+            pending.append(runner.submit(submitted, m))
+            submitted += m
+        part = runner.result(pending.popleft())
         if acc is not None:
-            cam = np.empty(SPLAT.floats * npix * m, np.float32)
-            splats = np.empty(SPLAT.floats * npix * m * cap, np.float32)
-            cl.enqueue_copy(dev.queue, cam, bufs["out_cam"])
-            cl.enqueue_copy(dev.queue, splats, bufs["out_splat"]).wait()
-            acc.add(cam, splats, m)
+            acc.add(part["cam"], part["splats"], part["m"])
             if PASS_HOOK is not None:
                 PASS_HOOK(acc)
-        x = out.reshape(-1, cap).astype(np.float64)
-        total += x.sum(0)
-        total_sq += (x * x).sum(0)
-        sum_sq += float(np.square(x.sum(1)).sum())
-        done += m
+        total += part["total"]
+        total_sq += part["total_sq"]
+        sum_sq += part["sum_sq"]
+        done += part["m"]
+    for h in pending:
+        runner.cancel(h)
     n = done * npix
     mean = total / n
     var = np.maximum(total_sq / n - mean * mean, 0.0) / max(n - 1, 1)

@@ -1,8 +1,9 @@
 """A Dask LocalCluster of 2 worker processes renders the image of one process (bit for
 bit: path/bdpt: the same units on the same kind of device, merged in index order;
 pssmlt/mmlt/mlt: bootstrap ranges merged in index order, chain blocks whose records are
-concatenated in chain order each round), also when a worker is killed mid-render (Dask
-reruns its tasks elsewhere; nothing counted twice)."""
+concatenated in chain order each round; mmlt/mlt: the BDPT normalisation passes' chunks
+merged in sample order), also when a worker is killed mid-render (Dask reruns its tasks
+elsewhere; nothing counted twice)."""
 import os
 import signal
 
@@ -58,12 +59,24 @@ def test_killed_worker_still_gives_the_complete_image(client):
 MLT_KW = dict(spp=100, seed=5, chains=512, bootstrap=8192)
 
 
+def _length_tokens(client) -> dict:
+    """Per worker: the token of the normalisation passes (length_means) it last ran tasks of.
+    (A closure: pickled by value, as _kill_once's plugin.)"""
+    def token():
+        from mltcl import cluster
+        return sorted(t for _, store in cluster._worker_cache.values() if (t := store.get("lengths_token")))
+    return client.run(token)
+
+
 @pytest.mark.parametrize("integrator", ["pssmlt", "mmlt"])
 def test_local_cluster_renders_the_one_process_mlt_image(client, integrator):
     sc = mltcl.load_scene(TINY, res=24)
     one = mltcl.render(sc, integrator=integrator, return_result=True, **MLT_KW)
+    before = _length_tokens(client)
     res = mltcl.render(sc, integrator=integrator, client=client, return_result=True, **MLT_KW)
     assert np.array_equal(res.image, one.image)
+    # mmlt's BDPT normalisation passes ran as tasks on the workers (length_means)
+    assert (_length_tokens(client) != before) == (integrator == "mmlt")
     for k in ("b", "mutations", "accepted_small", "accepted_large", "proposed_large"):
         assert res.stats[k] == one.stats[k], k
     share = res.stats["device_share"]
@@ -105,6 +118,23 @@ def test_killed_worker_mid_round_still_gives_the_complete_mlt_image(client, tmp_
     assert np.array_equal(res.image, one.image) and res.stats["b"] == one.stats["b"]
 
 
+def test_killed_worker_in_the_normalisation_passes_still_gives_the_complete_mmlt_image(client, tmp_path):
+    # a worker killed while it runs a chunk of mmlt's BDPT normalisation passes: the chunk
+    # runs again elsewhere, the passes merge the same sums in sample order
+    sc = mltcl.load_scene(TINY, res=24)
+    one = mltcl.render(sc, integrator="mmlt", return_result=True, **MLT_KW)
+    flag = str(tmp_path / "killed")
+    register = getattr(client, "register_plugin", None) or client.register_worker_plugin
+    register(_kill_once("mltcl-lengths-", flag), name="mltcl-kill-once")
+    try:
+        res = mltcl.render(sc, integrator="mmlt", client=client, return_result=True, **MLT_KW)
+    finally:
+        client.unregister_worker_plugin("mltcl-kill-once")
+    assert os.path.exists(flag), "no worker was killed"
+    assert res.error is None and res.stats["b"] == one.stats["b"]
+    assert np.array_equal(res.image, one.image)
+
+
 MLT_PATH_KW = dict(integrator="mlt", spp=24, seed=5, chains=512, bootstrap=8192, restart=8)
 MLT_PATH_SAME = ("b", "mutations", "mutation_kinds", "restarts", "start_failures")
 
@@ -114,8 +144,10 @@ def test_local_cluster_renders_the_one_process_path_space_image(client):
     # as tasks per block, the failed starts replaced over all chains here
     sc = mltcl.load_scene(TINY, res=24)
     one = mltcl.render(sc, return_result=True, **MLT_PATH_KW)
+    before = _length_tokens(client)
     res = mltcl.render(sc, client=client, return_result=True, **MLT_PATH_KW)
     assert np.array_equal(res.image, one.image)
+    assert _length_tokens(client) != before       # b's BDPT passes ran as tasks on the workers
     for k in MLT_PATH_SAME:
         assert res.stats[k] == one.stats[k], k
     assert res.stats["restarts"] >= 2
