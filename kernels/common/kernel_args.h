@@ -65,7 +65,7 @@
 
 #define MLT_KARGS_primary_sample_bootstrap \
     MLT_TARGET_PARAMS, uint key, uint index_base, uint n, __global float* out_I, \
-    __global uint* out_tag
+    __global uint* out_tag, __global float* out_film, __global float* out_L
 
 #define MLT_KARGS_primary_sample_init \
     MLT_TARGET_PARAMS, uint key, uint n_chains, uint n_dims, uint aos, \
@@ -178,5 +178,11 @@
 #define MLT_KARGS_manifold_test_connect \
     MLT_SCENE_PARAMS, __global const float* q, uint n, uint k_max, uint light, \
     __global float* out
+
+#define MLT_KARGS_manifold_walk_test \
+    MLT_PATH_SPACE_TARGET_PARAMS, uint key, uint n_chains, uint aos, __global const uint* verts, \
+    __global const uint* chain_n, __global const float* chain_time, uint max_vertices, \
+    uint iter_base, uint n_iter, float p_lens, float p_caustic, float p_manifold, float lens_r1, \
+    float lens_r2, float caustic_t1, float caustic_t2, __global float* out
 
 #endif

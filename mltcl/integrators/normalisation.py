@@ -14,10 +14,10 @@ import pyopencl as cl
 from mltcl import cluster
 from mltcl.device.constants import SPLAT
 from mltcl.device.kernel_args import BDPT_TRACE_LENGTHS, Kernel
-from mltcl.integrators import units
 from mltcl.errors import DeviceError, MltclError
-from mltcl.film import Film
+from mltcl.integrators import units
 from mltcl.integrators.passes import BDPT_ENTRY, world_sphere
+from mltcl.phases import image_of, phases_of
 from mltcl.signals import critical
 
 # b (mmlt: b_k per path length) comes from BDPT passes over the film: at least NORM_SAMPLES
@@ -32,44 +32,6 @@ NORM_MUTATIONS_PER_SAMPLE = 4
 NORM_TIME_SHARE = 0.08
 NORM_TIME_SHARE_MAX = 0.25
 NORM_REL_SE = 0.003
-
-
-class PassImage:
-    """The BDPT image of a Metropolis render's normalisation passes (length_means: every
-    pass of one render, both of mmlt's halves): what a stop before the chains start keeps
-    (mltcl/render.py). ``spp`` counts the passes' samples per pixel."""
-
-    phase = "normalisation"
-
-    def __init__(self, ctx):
-        self.film = Film(ctx.packed.width, ctx.packed.height, ctx.rfilter, radius=ctx.rfilter_radius,
-                         stddev=ctx.rfilter_stddev)
-        self.spp = 0
-
-    def add(self, cam: np.ndarray, splats: np.ndarray, spp: int) -> None:
-        with critical():                 # a stop signal waits until film and spp agree
-            self.film.add_samples(*SPLAT.film_rgb(SPLAT.kept(cam)))
-            kept = SPLAT.kept(splats)
-            if len(kept):
-                self.film.add_splats(*SPLAT.film_rgb(kept))
-            self.spp += int(spp)
-
-    def image(self) -> np.ndarray:
-        return (self.film.develop() + self.film.develop_splat(1.0 / max(self.spp, 1))).astype(np.float32)
-
-
-#: called with the PassImage after each normalisation pass is merged (tests stop renders here)
-PASS_HOOK = None
-
-
-def pass_image_of(ctx) -> Optional[PassImage]:
-    """The render's PassImage (on its Job, made on first use); None without a Job."""
-    job = getattr(ctx, "job", None)
-    if job is None:
-        return None
-    if job.pass_image is None:
-        job.pass_image = PassImage(ctx)
-    return job.pass_image
 
 
 def norm_max_samples(settings, n_pixels: int) -> int:
@@ -220,7 +182,8 @@ class _ClusterChunks:
 
 def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_seconds: float = 0.0,
                  max_seconds: float = 0.0, rel_se: float = 0.0, other_var: float = 0.0, max_samples: int = 0,
-                 importance: Optional[np.ndarray] = None, kernel: Optional["LengthKernel"] = None):
+                 importance: Optional[np.ndarray] = None, kernel: Optional["LengthKernel"] = None,
+                 step: Optional[str] = None):
     """BDPT's estimate, from at least n_samples samples (whole passes over the film) and at
     least min_seconds of rendering, of the image of each path length k = 1 .. cap integrated
     over the film (mean luminance per pixel): a LengthMeans. Past those minimums, passes go
@@ -235,13 +198,16 @@ def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_se
     kernel in place of bdpt.cl's bdpt_trace_lengths (kernels/integrators/bdpt_sample.h's
     length hook: mlt's chains' share, mltcl/integrators/mlt.py chain_lengths). The samples'
     image (out_cam, out_splat: BDPT's, without importance or the hook's weight) goes into the
-    render's PassImage.
+    render's PhaseImage (mltcl/phases.py). ``step``: the name under which the passes' sums are
+    recorded after every pass in the render's Phases (a resumed render goes on from them; a
+    finished step runs no more passes).
 
     The passes run in chunks (sample ranges) on this device, or as tasks on the render's
     cluster, merged here in sample order: the chunks and the sums are the same either way,
     and a chunk past the last one the stopping rule asks for is dropped."""
     npix = ctx.packed.width * ctx.packed.height
-    acc = pass_image_of(ctx)
+    acc = image_of(ctx)
+    phases = phases_of(ctx.job) if step is not None and getattr(ctx, "job", None) is not None else None
     spp = max(1, -(-int(n_samples) // npix))
     per_spp = npix * (SPLAT.nbytes * (1 + cap) + 4 * cap)
     chunk = max(1, min(spp, units.MAX_RECORD_BYTES // per_spp))
@@ -254,8 +220,15 @@ def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_se
     sum_sq = 0.0                     # of each sample's sum over the lengths
     done = 0
     t0 = _time.perf_counter()
+    before = phases.enter(step, "normalisation") if phases is not None else None
+    if before is not None:              # a resumed render: the passes so far
+        total, total_sq = np.array(before["total"], np.float64), np.array(before["total_sq"], np.float64)
+        sum_sq, done = float(before["sum_sq"]), int(before["passes_spp"])
+        t0 -= float(before["seconds"])
 
     def more() -> bool:
+        if before is not None and int(before["done"]):
+            return False
         el = _time.perf_counter() - t0
         if done < spp or el < min_seconds:
             return True
@@ -267,25 +240,29 @@ def length_means(ctx, cap: int, n_samples: int, seed: int, rr_depth: int, min_se
         if other_var > 0:
             var = var * other_var / (var + other_var) if var > 0 else 0.0
         return mean > 0 and np.sqrt(var) > rel_se * mean
-
     pending: deque = deque()
-    submitted = 0                    # samples per pixel handed out
+    submitted = done                 # samples per pixel handed out
     while more():
         while len(pending) < runner.window:
             m = min(chunk, spp - submitted) if submitted < spp else 1
             pending.append(runner.submit(submitted, m))
             submitted += m
-        part = runner.result(pending.popleft())
-        if acc is not None:
-            acc.add(part["cam"], part["splats"], part["m"])
-            if PASS_HOOK is not None:
-                PASS_HOOK(acc)
-        total += part["total"]
-        total_sq += part["total_sq"]
-        sum_sq += part["sum_sq"]
-        done += part["m"]
+        with critical():                 # a stop signal waits for the pass: its samples are kept
+            part = runner.result(pending.popleft())
+            if acc is not None:
+                acc.add(part["cam"], part["splats"], part["m"])
+            total += part["total"]
+            total_sq += part["total_sq"]
+            sum_sq += part["sum_sq"]
+            done += part["m"]
+            if phases is not None:
+                phases.put(step, total=total.copy(), total_sq=total_sq.copy(), sum_sq=sum_sq, passes_spp=done,
+                           seconds=_time.perf_counter() - t0)
     for h in pending:
         runner.cancel(h)
+    if phases is not None and not (before is not None and int(before["done"])):
+        phases.put(step, done=True, total=total, total_sq=total_sq, sum_sq=sum_sq, passes_spp=done,
+                   seconds=_time.perf_counter() - t0)
     n = done * npix
     mean = total / n
     var = np.maximum(total_sq / n - mean * mean, 0.0) / max(n - 1, 1)
