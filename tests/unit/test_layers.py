@@ -39,7 +39,7 @@ LAYERS: Tuple[Tuple[str, Tuple[str, ...]], ...] = (
     ("accel", ("mltcl.accel",)),
     ("scene", ("mltcl.scene",)),
     ("film", ("mltcl.film",)),
-    ("compiled scene", ("mltcl.compile", "mltcl.memory", "mltcl.checkpoint", "mltcl.render_context")),
+    ("compiled scene", ("mltcl.compile", "mltcl.memory", "mltcl.checkpoint", "mltcl.render_context", "mltcl.phases")),
     ("integrators", ("mltcl.integrators", "mltcl.cluster", "mltcl.cluster_mlt")),
     ("render", ("mltcl.render", "mltcl.aov", "mltcl.toy")),
     ("front ends", ("mltcl.cli_extras", "mltcl.cli", "mltcl.__main__", "mltcl")),
