@@ -141,7 +141,7 @@ def save_samples(path: str, job, pass_, st, elapsed_s: float, settings) -> None:
                   nonfinite=st.nonfinite, tile=pass_.tile,
                   seconds=st.seconds_before + elapsed_s, next_index=st.next_index,
                   next_base=st.next_base, beyond=[list(u) for u in st.beyond], spp_cap=pass_.spp_cap,
-                  budget={"spp": settings.spp, "time": settings.time})
+                  budget=job.header.get("budget", {"spp": settings.spp, "time": settings.time}))
     write(path, header, {"film_acc": fs["acc"], "film_spl": fs["spl"], "film_counts": fs["counts"]})
 
 
@@ -192,11 +192,13 @@ class ChainCheckpoints:
             arrays.update(film_acc=fs["acc"], film_spl=fs["spl"], film_counts=fs["counts"])
             arrays.update({"extra_" + k: np.asarray(v) for k, v in self.extra.items()})
             b = self.budget
-            header = dict(self.job.header, kind="chains", seconds=self.seconds_before + b.elapsed,
+            ph = getattr(self.job, "phases", None)     # this run's time from its start, its phases included
+            run_s = _time.perf_counter() - ph.t0 if ph is not None else b.elapsed
+            header = dict(self.job.header, kind="chains", seconds=self.seconds_before + run_s,
                           n_samples=self.eng.stats.mutations / max(1, self.film.width * self.film.height),
                           mutations=self.eng.stats.mutations,
-                          budget={"spp": self.job.header["settings"].get("spp"),
-                                  "time": self.job.header["settings"].get("time")},
+                          budget=self.job.header.get("budget", {"spp": self.job.header["settings"].get("spp"),
+                                                                "time": self.job.header["settings"].get("time")}),
                           budget_state={"done": b.done, "launches": b.launches, "first": b.first})
             write(self.job.checkpoint, header, arrays)
             self.last = _time.perf_counter()

@@ -12,7 +12,8 @@ on from its last batch (the work of the batch in progress at the stop is redone)
 
 :class:`PhaseImage` is the image a stop there writes: the sum of parts, each an unbiased
 image of the samples so far (BDPT's normalisation passes; pssmlt's bootstrap samples;
-mmlt's first candidate pool), combined with weights by their samples per pixel.
+mmlt's first candidate pool with its direct image), combined with weights by their samples
+per pixel.
 """
 from __future__ import annotations
 
@@ -45,13 +46,13 @@ class PhaseImage:
 
     def __init__(self, ctx):
         self.ctx = ctx
-        self.parts: Dict[str, list] = {}        # name -> [kind, Film, spp, samples]
+        self.parts: Dict[str, list] = {}        # name -> [kind, Film, spp, samples, addend]
 
     def _part(self, name: str, kind: str) -> list:
         if name not in self.parts:
             c = self.ctx
             film = Film(c.packed.width, c.packed.height, c.rfilter, radius=c.rfilter_radius, stddev=c.rfilter_stddev)
-            self.parts[name] = [kind, film, 0.0, 0]
+            self.parts[name] = [kind, film, 0.0, 0, None]
         return self.parts[name]
 
     @property
@@ -69,11 +70,16 @@ class PhaseImage:
                 p[1].add_splats(*SPLAT.film_rgb(kept))
             p[2] += int(spp)
 
-    def add_uniform(self, part: str, xy: np.ndarray, rgb: np.ndarray, samples: int, spp_per_sample: float) -> None:
+    def add_uniform(self, part: str, xy: np.ndarray, rgb: np.ndarray, samples: int, spp_per_sample: float,
+                    addend: Optional[np.ndarray] = None) -> None:
         """``samples`` samples at uniform film positions (xy, pixels) with values rgb (rows
-        of zero value may be left out); each counts spp_per_sample / (W H) samples per pixel."""
+        of zero value may be left out); each counts spp_per_sample / (W H) samples per pixel.
+        ``addend``: an image (H, W, 3) of the paths these samples leave out, added to the
+        part's (mmlt's pool: its direct image)."""
         with critical():
             p = self._part(part, "uniform")
+            if addend is not None:
+                p[4] = np.asarray(addend, np.float64)
             keep = np.any(np.asarray(rgb) != 0, axis=1)
             if keep.any():
                 p[1].add_splats(np.asarray(xy, np.float32)[keep], np.asarray(rgb, np.float32)[keep])
@@ -81,10 +87,11 @@ class PhaseImage:
             p[2] = p[3] * float(spp_per_sample) / (p[1].width * p[1].height)
 
     def _part_image(self, p) -> np.ndarray:
-        kind, film, spp, n = p
+        kind, film, spp, n, addend = p
         if kind == "bdpt":
             return film.develop().astype(np.float64) + film.splat_sum() / max(spp, 1e-300)
-        return film.splat_sum() * (film.width * film.height / max(n, 1))
+        img = film.splat_sum() * (film.width * film.height / max(n, 1))
+        return img if addend is None else img + addend
 
     def image(self) -> Optional[np.ndarray]:
         """The parts' images weighted by their spp; None before any sample."""
@@ -97,11 +104,13 @@ class PhaseImage:
 
     def state(self) -> Dict[str, np.ndarray]:
         out = {}
-        for name, (kind, film, spp, n) in self.parts.items():
+        for name, (kind, film, spp, n, addend) in self.parts.items():
             fs = film.state()
             pre = f"{IMAGE_PREFIX}{name}."
             out.update({pre + "acc": fs["acc"], pre + "spl": fs["spl"], pre + "counts": fs["counts"],
                         pre + "meta": np.array([1.0 if kind == "bdpt" else 0.0, spp, n], np.float64)})
+            if addend is not None:
+                out[pre + "addend"] = addend
         return out
 
     def load_state(self, arrays: Dict[str, np.ndarray]) -> None:
@@ -112,6 +121,7 @@ class PhaseImage:
             p = self._part(name, "bdpt" if is_bdpt else "uniform")
             p[1].load_state({"acc": arrays[pre + "acc"], "spl": arrays[pre + "spl"], "counts": arrays[pre + "counts"]})
             p[2], p[3] = spp, int(n)
+            p[4] = arrays.get(pre + "addend")
 
 
 class Phases:
@@ -123,6 +133,7 @@ class Phases:
         self.steps: Dict[str, Dict[str, np.ndarray]] = {}
         self.image_state: Dict[str, np.ndarray] = {}
         self.current = "setup"
+        self.step = ""                          # the step running now (its name in the checkpoint)
         self.t0 = _time.perf_counter()
         self.last_save = self.t0
         for k, v in (resumed or {}).items():
@@ -136,7 +147,7 @@ class Phases:
         """Step ``step`` begins (or resumes): it becomes ``current``; what it recorded before
         (a resumed checkpoint's, or earlier in this render), else None. ``phase``: the
         statistic's name for it (default: the step's)."""
-        self.current = phase or step
+        self.current, self.step = phase or step, step
         if HOOK is not None:
             HOOK(self)
         return self.steps.get(step)
@@ -165,7 +176,7 @@ class Phases:
         arrays), recorded as finished."""
         st = self.done(step)
         if st is not None:
-            self.current = phase or step
+            self.current, self.step = phase or step, step
             return st
         self.enter(step, phase)
         out = fn()
@@ -216,7 +227,6 @@ def save(job) -> None:
             arrays.update(ph.image_state)
         before = float(job.resume.header.get("seconds", 0.0)) if job.resume is not None else 0.0
         header = dict(job.header, kind="phases", phase=ph.current, n_samples=0,
-                      seconds=before + _time.perf_counter() - ph.t0,
-                      budget={"spp": job.header["settings"].get("spp"), "time": job.header["settings"].get("time")})
+                      seconds=before + _time.perf_counter() - ph.t0)
         ckm.write(job.checkpoint, header, arrays)
         ph.last_save = _time.perf_counter()

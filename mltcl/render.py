@@ -45,6 +45,13 @@ def _resume_settings(ck, spec, given: Dict[str, Any]) -> Dict[str, Any]:
     return out
 
 
+def _budget(settings, ck) -> Dict[str, Any]:
+    """The render's whole budget, as its checkpoints record it: spp, or the seconds of every
+    run so far (a resumed checkpoint's) plus this run's time."""
+    before = float(ck.header.get("seconds", 0.0)) if ck is not None else 0.0
+    return {"spp": settings.spp, "time": None if settings.time is None else before + float(settings.time)}
+
+
 def render(scene=None, integrator: Optional[str] = None, spp: Optional[int] = None,
            time: Optional[float] = None, seed: Optional[int] = None, device=None,
            max_depth: Optional[int] = None, rr_depth: Optional[int] = None,
@@ -131,7 +138,7 @@ def render(scene=None, integrator: Optional[str] = None, spp: Optional[int] = No
         checkpoint_every_s=float(checkpoint_every or units.DEFAULT_CHECKPOINT_EVERY_S),
         resume=ck, scene_hash=h, scene=scene, host=ctx if client is not None else None,
         header={"integrator": spec.name, "settings": settings_doc, "scene_hash": h, "scene": scene.path,
-                "params": dict(getattr(scene, "params", None) or {})})
+                "params": dict(getattr(scene, "params", None) or {}), "budget": _budget(settings, ck)})
     ctx.job.phases = phases.Phases(ctx.job, ck.arrays if ck is not None and ck.header.get("kind") == "phases" else None)
     try:
         result = spec.run(ctx, settings, progress)

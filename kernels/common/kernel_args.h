@@ -87,7 +87,8 @@
     uint k, uint s, __global uint* out
 
 #define MLT_KARGS_mmlt_pool \
-    MLT_MMLT_TARGET_PARAMS, uint key, uint index_base, uint n, __global float* out_f
+    MLT_MMLT_TARGET_PARAMS, uint key, uint index_base, uint n, __global float* out_f, \
+    uint records, __global float* out_rec
 
 #define MLT_KARGS_mmlt_init_chains \
     MLT_MMLT_TARGET_PARAMS, uint key, uint n_chains, uint n_dims, uint aos, \

@@ -38,11 +38,16 @@ __kernel MLT_KERNEL_HINT void mmlt_reads_of(MLT_KARGS_mmlt_reads_of)
  * their prefixes. A prefix is the subpath mmlt_strategy traces for that strategy (no
  * Russian roulette; the connection and its MIS weight overwrite, then restore, what tracing
  * further changed at the connected vertices), so out[s] is f_k at this point with the
- * strategy coordinate in stratum s, bit for bit. out[s] for s >= n_strat: 0. */
+ * strategy coordinate in stratum s, bit for bit. out[s] for s >= n_strat: 0. With rec (not
+ * 0), splat record s of the point is strategy s's MIS-weighted contribution at its film
+ * position (empty for none): the pool's BDPT image of paths of length k. */
 MLT_INLINE void mmlt_all_strategies(const SceneData* sc, const Pss* ps, float4 world, uint k, float2 film_scale,
-                                    __global float* out)
+                                    __global float* out, __global float* rec)
 {
-    for (uint s = 0u; s <= (uint)MLT_BDPT_MAX_DEPTH; ++s) out[s] = 0.0f;
+    for (uint s = 0u; s <= (uint)MLT_BDPT_MAX_DEPTH; ++s) {
+        out[s] = 0.0f;
+        if (rec) splat_clear(rec, s);
+    }
     if (k < 1u || k > (uint)MLT_BDPT_MAX_DEPTH) return;
     float u[BD_FIXED_DIMS];
     pss_get_n(ps, BD_FILM_X, BD_FIXED_DIMS, u);
@@ -66,11 +71,13 @@ MLT_INLINE void mmlt_all_strategies(const SceneData* sc, const Pss* ps, float4 w
         float3 L = c * (weight * (float)n_strat);
         uint bad = 0u;
         out[s] = mlt_sanitize(&L, &bad);
+        if (rec) splat_write(rec, s, film_s, L / (float)n_strat);
     }
 }
 
 /* The candidate pool: point i of the bootstrap stream (length depth_lo + i mod n_depths)
- * with every strategy s: out_f[(MLT_BDPT_MAX_DEPTH + 1) i + s] = f_k (0 for no strategy). */
+ * with every strategy s: out_f[(MLT_BDPT_MAX_DEPTH + 1) i + s] = f_k (0 for no strategy);
+ * records != 0: each strategy's splat record in out_rec, in the same slots. */
 __kernel MLT_KERNEL_HINT void mmlt_pool(MLT_KARGS_mmlt_pool)
 {
     uint gid = get_global_id(0);
@@ -78,8 +85,9 @@ __kernel MLT_KERNEL_HINT void mmlt_pool(MLT_KARGS_mmlt_pool)
     MLT_TARGET_SETUP
     uint i = index_base + gid;
     Pss ps = pss_independent(key, i, 0u);
-    mmlt_all_strategies(&sc, &ps, world, MLT_TARGET_TAG(i), film_scale,
-                        out_f + (size_t)((uint)MLT_BDPT_MAX_DEPTH + 1u) * gid);
+    size_t slot = (size_t)((uint)MLT_BDPT_MAX_DEPTH + 1u) * gid;
+    mmlt_all_strategies(&sc, &ps, world, MLT_TARGET_TAG(i), film_scale, out_f + slot,
+                        records ? out_rec + (size_t)MLT_SPLAT_FLOATS * slot : 0);
 }
 
 /* Chain start from candidate (i, s), candidate[c] = (MLT_BDPT_MAX_DEPTH + 1) i + s: point i

@@ -319,7 +319,9 @@ MMLT_READS_OF = Kernel(name="mmlt_reads_of", items=(
     scalar("k"), scalar("s"), outbuf("out", "uint", doc="n, then n ranges [a, b) of the coordinates strategy s reads")))
 MMLT_POOL = Kernel(name="mmlt_pool", items=(
     MMLT_TARGET, scalar("key"), scalar("index_base"), scalar("n"),
-    outbuf("out_f", doc="MLT_BDPT_MAX_DEPTH + 1 per point: f_k of each strategy s of its length")))
+    outbuf("out_f", doc="MLT_BDPT_MAX_DEPTH + 1 per point: f_k of each strategy s of its length"),
+    scalar("records", doc="nonzero: write each strategy's splat record into out_rec"),
+    outbuf("out_rec", doc="MLT_BDPT_MAX_DEPTH + 1 splat records per point (records != 0)")))
 MMLT_INIT_CHAINS = Kernel(name="mmlt_init_chains", items=(
     MMLT_TARGET, scalar("key"), scalar("n_chains"), scalar("n_dims"), scalar("aos"),
     inbuf("candidate", "uint", doc="per chain (MLT_BDPT_MAX_DEPTH + 1) * point + strategy"), outbuf("u_cur"),

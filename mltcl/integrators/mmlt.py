@@ -34,7 +34,7 @@ import numpy as np
 import pyopencl as cl
 
 from mltcl.checkpoint import ChainCheckpoints
-from mltcl.device.constants import NULL
+from mltcl.device.constants import NULL, SPLAT
 from mltcl.device.kernel_args import MMLT_INIT_CHAINS, MMLT_LAYOUT, MMLT_POOL, MMLT_TARGET
 from mltcl.errors import BootstrapError, ParameterError
 from mltcl.integrators.base import ProgressFn, RenderResult, begin, keep_partial
@@ -47,7 +47,7 @@ from mltcl.integrators.passes import UNBOUNDED_CAP, BdptPass, BdptSettings, side
 from mltcl.integrators.primary_sample import (Bootstrap, PrimarySampleChains, chain_film_budget, kept_starts,
                                             pss_counts, run_chains, systematic_resample)
 from mltcl.integrators.spec import COMMON, UNBOUNDED_DEPTH, IntegratorSpec, Stat, int_setting
-from mltcl.phases import chains_resumed, phases_of
+from mltcl.phases import chains_resumed, image_of, phases_of
 from mltcl.signals import critical
 
 ENTRY = "integrators/mmlt.cl"
@@ -94,6 +94,8 @@ KEEP_CHAIN = NULL["NULL_INDEX"]         # a start index: the chain keeps its sta
 # with a time budget, the rounds' length (iterations) is fixed once the chains have run
 # this long (their rate measured)
 ROUND_CALIBRATE_S = 1.0
+# points per launch of the first pool (a stop keeps the launches done)
+POOL_PHASE_BATCH = 1 << 16
 
 
 
@@ -203,21 +205,32 @@ class CandidatePool:
 
     @classmethod
     def render(cls, dev, prg, target, key: int, n: int, depths: List[int], cap: int, batch: int = 1 << 16,
-               first: int = 0):
-        """Points first .. first + n - 1 of the bootstrap stream."""
+               first: int = 0, records: bool = False):
+        """Points first .. first + n - 1 of the bootstrap stream. ``records``: also their
+        strategies' splat records (the non-empty ones, SPLAT rows, in ``records``): the
+        pool's BDPT image of each point's length."""
         t0 = _time.perf_counter()
         width = cap + 1
         f = np.empty((n, width), np.float32)
         m_max = min(batch, n)
         buf = dev.empty(4 * width * m_max)
+        rec_buf = dev.empty(SPLAT.nbytes * width * m_max if records else 4)
         knl = cl.Kernel(prg, MMLT_POOL.name)
+        kept = []
         for base in range(0, n, m_max):
             m = min(m_max, n - base)
-            dev.launch(knl, m, *MMLT_POOL.bind(target=target, key=key, index_base=first + base, n=m, out_f=buf))
+            dev.launch(knl, m, *MMLT_POOL.bind(target=target, key=key, index_base=first + base, n=m, out_f=buf,
+                                               records=int(records), out_rec=rec_buf))
             cl.enqueue_copy(dev.queue, f[base:base + m], buf).wait()
+            if records:
+                rec = np.empty(SPLAT.floats * width * m, np.float32)
+                cl.enqueue_copy(dev.queue, rec, rec_buf).wait()
+                kept.append(SPLAT.kept(rec))
         tag = depths[0] + (first + np.arange(n)) % len(depths)
         g = (f.astype(np.float64).sum(1) / np.where(tag == 1, 1, tag + 1)).astype(np.float32)   # mmlt_strategies
-        return cls(g, depths, _time.perf_counter() - t0, key, f=f, first=first)
+        pool = cls(g, depths, _time.perf_counter() - t0, key, f=f, first=first)
+        pool.records = np.concatenate(kept) if kept else None
+        return pool
 
     def halves(self, k: int):
         """The two independent halves (alternate points) of length k as (mean, variance, n)."""
@@ -243,15 +256,6 @@ class CandidatePool:
             j = resample_group(self.f[rows].reshape(-1).astype(np.float64), nk, u)
             out.append(None if j is None else ((self.first + rows[j // width]) * width + j % width).astype(np.uint32))
         return out
-
-    def extended(self, dev, prg, target, cap: int, n_more: int) -> "CandidatePool":
-        """This pool and its next n_more points (the same pool as one rendered that large)."""
-        if n_more <= 0:
-            return self
-        more = CandidatePool.render(dev, prg, target, self.key, n_more, self.depths, cap,
-                                    first=self.first + len(self.g))
-        return CandidatePool(np.concatenate([self.g, more.g]), self.depths, self.seconds + more.seconds, self.key,
-                             f=np.concatenate([self.f, more.f]), first=self.first)
 
     def variance_of_b(self) -> float:
         """The variance of this pool's estimate of b = sum over the lengths of b_k (its points
@@ -349,6 +353,47 @@ def bdpt_halves(ctx, cap: int, seed: int, rr_depth: int, time_budget: float, oth
                           other_var=2.0 * other_var, max_samples=max_samples // 2, step=f"normalisation_{h}")
         out.append((lm.mean, lm.var * max(lm.n - 1, 1), lm.n))   # length_means: the variance of the mean
     return out
+
+
+def pool_phase(phases, image, dev, prg, target, key: int, depths: List[int], cap: int, n_boot: int, decide,
+               direct: Optional[np.ndarray]) -> dict:
+    """The first candidate pool as the render's step "pool" (mltcl/phases.py), POOL_PHASE_BATCH
+    points per launch, each launch's points (g, f) recorded and its strategies' splat records
+    added to the image's part "pool" (with the direct image: a complete image); after the
+    first n_boot points ``decide(pool)`` gives (rounds, restart per length, the pool's
+    points), and the pool grows to those points. A resumed render goes on from the points
+    recorded. Returns the step's record: g, f, seconds, n_rounds, restart."""
+    st = phases.enter("pool")
+    if st is not None and int(st["done"]):
+        return st
+    points = int(st["points"]) if st is not None else 0
+    g = [np.asarray(st["g"], np.float32)] if st is not None else []
+    f = [np.asarray(st["f"], np.float32)] if st is not None else []
+    seconds = float(st["seconds"]) if st is not None else 0.0
+    decided = {k: st[k] for k in ("n_rounds", "restart", "n_total")} if st is not None and "n_total" in st else {}
+    while True:
+        goal = int(decided["n_total"]) if decided else n_boot
+        if points >= goal:
+            if decided:
+                break
+            n_rounds, restart, n_total = decide(CandidatePool(np.concatenate(g), depths, seconds, key,
+                                                              f=np.concatenate(f)))
+            decided = dict(n_rounds=np.asarray(n_rounds), restart=restart, n_total=np.asarray(n_total))
+            continue
+        m = min(POOL_PHASE_BATCH, goal - points)
+        with critical():                 # a stop signal waits for the launch: its points are kept
+            part = CandidatePool.render(dev, prg, target, key, m, depths, cap, first=points, records=image is not None)
+            g, f = [np.concatenate(g + [part.g])], [np.concatenate(f + [part.f])]
+            seconds += part.seconds
+            points += m
+            if image is not None:
+                rec = part.records
+                # each point counts len(depths) points: its length's share of them (exact to one point in N_k)
+                image.add_uniform("pool", SPLAT.cols(rec, "x", "y"), SPLAT.cols(rec, "r", "g", "b") * len(depths), m,
+                                  1.0 / len(depths), addend=direct)
+            phases.put("pool", g=g[0], f=f[0], points=points, seconds=seconds, **decided)
+    phases.put("pool", done=True, g=g[0], f=f[0], points=points, seconds=seconds, **decided)
+    return phases.get("pool")
 
 
 def _direct_image(ctx, job, spp: int, seed: int, rr_depth: int) -> np.ndarray:
@@ -514,20 +559,19 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
         if direct_spp:
             direct = phases.run("direct", lambda: {"image": _direct_image(ctx, job, direct_spp, seed, rr_depth)})["image"]
 
-        def first_pool():
-            pool0 = CandidatePool.render(dev, prg, target_of(ctx), key, n_boot, depths, cap)
+        def decide(pool0):
+            """(rounds, restart per length, the first pool's points) from its first n_boot points."""
             n_rounds = round_count(settings, pool0.seconds, n_chains, w * h, n_boot, cap)
             if settings.rounds is None:        # chains of lengths whose pool gives them distinct starts
                 restart = restarting(pool0, pool0.counts(n_chains, None))
                 n_rounds = n_rounds if any(restart.values()) else 1
-                if n_rounds == 1 and settings.bootstrap is None:
-                    pool0 = pool0.extended(dev, prg, target_of(ctx), cap,
-                                           max(POOL_PER_CHAIN_ONE_ROUND * n_chains, 1 << POOL_MIN_ONE_ROUND_LOG2) - n_boot)
+                n_total = n_boot
+                if n_rounds == 1 and settings.bootstrap is None:   # one round: a larger pool
+                    n_total = max(n_boot, POOL_PER_CHAIN_ONE_ROUND * n_chains, 1 << POOL_MIN_ONE_ROUND_LOG2)
             else:
-                restart = dict.fromkeys(depths, True)
-            return dict(g=pool0.g, f=pool0.f, seconds=pool0.seconds, n_rounds=n_rounds,
-                        restart=np.array([restart[k] for k in depths]))
-        st = phases.run("pool", first_pool)
+                restart, n_total = dict.fromkeys(depths, True), n_boot
+            return n_rounds, np.array([restart[k] for k in depths]), n_total
+        st = pool_phase(phases, image_of(ctx), dev, prg, target_of(ctx), key, depths, cap, n_boot, decide, direct)
         pool0 = CandidatePool(np.asarray(st["g"], np.float32), depths, float(st["seconds"]), key,
                               f=np.asarray(st["f"], np.float32))
         n_rounds = int(st["n_rounds"])

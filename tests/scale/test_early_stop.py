@@ -8,6 +8,7 @@ that came during the batch, at the end of its critical section). With an spp bud
 schedule does not depend on timing, so the resumed render must equal the uninterrupted one
 bit for bit."""
 import signal
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -45,69 +46,94 @@ def _uninterrupted(integrator):
     return _full[integrator]
 
 
-def _stop_in(phase, nth, stop):
-    """A hook that raises ``stop`` at its nth call in ``phase`` (1: as the phase's step
-    begins; 2: after its first batch, or the whole step, is recorded)."""
+def _stop_in(step, nth, stop):
+    """A hook that raises ``stop`` at its nth call in ``step`` (1: as the step begins; 2:
+    after its first batch, or the whole step, is recorded)."""
     seen = [0]
 
     def hook(ph):
-        if ph.current == phase:
+        if ph.step == step:
             seen[0] += 1
             if seen[0] == nth:
                 raise stop
     return hook
 
 
-# (integrator, phase, nth hook call, whether an image exists by then)
+# (integrator, step, nth hook call, the statistic "phase", whether an image exists by then)
 CASES = [
-    ("pssmlt", "bootstrap", 1, False),       # before its first launch: nothing yet
-    ("pssmlt", "bootstrap", 2, True),        # after the first of two launches: half the samples
-    ("pssmlt", "start", 1, True),            # all of the bootstrap's image
-    ("mmlt", "direct", 2, False),            # its direct image done, nothing of the full image
-    ("mmlt", "pool", 1, False),              # the direct image kept in the checkpoint
-    ("mmlt", "normalisation", 2, True),      # the first BDPT pass
-    ("mmlt", "normalisation", 4, True),      # as the second half begins
-    ("mmlt", "pool", 4, True),               # the rounds' pools, after the first round
-    ("mmlt", "start", 1, True),
-    ("mlt", "normalisation", 2, True),
-    ("mlt", "side", 1, True),
-    ("mlt", "bootstrap", 2, True),
-    ("mlt", "start", 1, True),
+    ("pssmlt", "bootstrap", 1, "bootstrap", False),     # before its first launch: nothing yet
+    ("pssmlt", "bootstrap", 2, "bootstrap", True),      # after the first of two launches: half the samples
+    ("pssmlt", "start", 1, "start", True),              # all of the bootstrap's image
+    ("mmlt", "direct", 2, "direct", False),             # its direct image done, nothing of the full image
+    ("mmlt", "pool", 1, "pool", False),                 # the direct image kept in the checkpoint
+    ("mmlt", "pool", 2, "pool", True),                  # the first pool's first launch, with the direct image
+    ("mmlt", "pool", 4, "pool", True),                  # its third launch: the one-round pool grows past n_boot
+    ("mmlt", "normalisation_1", 2, "normalisation", True),   # the pool's and the first BDPT pass's images
+    ("mmlt", "normalisation_2", 1, "normalisation", True),
+    ("mmlt", "rounds", 2, "pool", True),                # the rounds' starts, after the first round
+    ("mmlt", "start", 1, "start", True),
+    ("mlt", "normalisation", 2, "normalisation", True),
+    ("mlt", "side", 1, "side", True),
+    ("mlt", "bootstrap", 2, "bootstrap", True),
+    ("mlt", "start", 1, "start", True),
 ]
 
 
-def _check_scale(integrator, phase, nth, r, ck):
-    """The stopped image's scale, exactly where it is known (a BDPT sample's mean has heavy
-    tails: at 512 spp seeds 1-4 give 0.972-1.008 of the reference, too loose a check alone):
-    the normalisation passes' image is BDPT's render of their seed and samples; the luminance
-    of pssmlt's bootstrap image, averaged over the film, is the mean I of its samples."""
-    if phase == "normalisation" and integrator in ("mlt", "mmlt") and nth == 2:
+def _parts(ck):
+    """The stopped image's parts, rebuilt from the checkpoint: name -> (image, spp)."""
+    img = phases.PhaseImage(SimpleNamespace(packed=SimpleNamespace(width=RES, height=RES), rfilter="box",
+                                            rfilter_radius=None, rfilter_stddev=0.5))
+    img.load_state(ckm.load(ck).arrays)
+    return {name: (img._part_image(p), p[2]) for name, p in img.parts.items()}
+
+
+def _check_parts(integrator, step, r, ck, reference_mean):
+    """The stopped image is its parts weighted by their spp, and each part's scale is right
+    where it is known exactly (a mean of BDPT samples has heavy tails: at 512 spp seeds 1-4
+    give 0.972-1.008 of the reference, too loose a check alone): the normalisation passes'
+    part is BDPT's render of their seed and samples (mlt: the render's seed; mmlt's first
+    half: its own); the luminance of pssmlt's bootstrap part, averaged over the film, is the
+    mean I of its samples; that of mmlt's pool part, the pool's b (the sum over the lengths
+    of the mean g of their points) plus its direct image's. The mean is within 4% of the
+    reference; an image with mmlt's pool part within 15%: its direct image (length 1, BDPT's
+    (0, 2) strategy at 16 spp) is noisy on a 16 x 16 film (0.057 against 0.076 path-traced
+    at 256 spp), and so is mmlt's own finished image (0.123 against BDPT's 0.141)."""
+    arrays = ckm.load(ck).arrays
+    parts = _parts(ck)
+    total = sum(spp for _, spp in parts.values())
+    assert np.allclose(r.image, sum(img * (spp / total) for img, spp in parts.values()), rtol=1e-5, atol=1e-7)
+    if "bdpt" in parts and (integrator == "mlt" or step == "normalisation_1"):
         seed = SEED if integrator == "mlt" else u32_key(SEED, RNG_BOOTSTRAP + 16) & 0x7FFFFFFF
-        bdpt = mltcl.render(_scene(), integrator="bdpt", spp=int(r.stats["spp"]), seed=seed)
-        assert np.allclose(r.image, bdpt, rtol=1e-4, atol=1e-6)
-    if integrator == "pssmlt":
-        steps = ckm.load(ck).arrays
-        I = steps["phase.bootstrap.I"].astype(np.float64)
-        assert len(I) == r.stats["spp"] * RES * RES
-        assert luminance(r.image.astype(np.float64)).mean() == pytest.approx(I.mean(), rel=1e-4)
+        img, spp = parts["bdpt"]
+        assert np.allclose(img, mltcl.render(_scene(), integrator="bdpt", spp=int(spp), seed=seed),
+                           rtol=1e-4, atol=1e-6)
+    if "bootstrap" in parts:
+        I = arrays["phase.bootstrap.I"].astype(np.float64)
+        assert luminance(parts["bootstrap"][0]).mean() == pytest.approx(I.mean(), rel=1e-4)
+    if "pool" in parts:
+        g = arrays["phase.pool.g"].astype(np.float64)
+        depths = 2 + np.arange(len(g)) % 3          # tiny.xml: max_depth 4, lengths 2 .. 4
+        b = sum(g[depths == k].mean() for k in (2, 3, 4))
+        direct = luminance(arrays["phase.direct.image"].astype(np.float64)).mean()
+        assert luminance(parts["pool"][0]).mean() == pytest.approx(b + direct, rel=1e-4)
+    assert r.image.mean() == pytest.approx(reference_mean, rel=0.15 if "pool" in parts else 0.04)
 
 
-@pytest.mark.parametrize("integrator,phase,nth,has_image", CASES)
-def test_stop_in_each_phase_keeps_its_work_and_resumes(tmp_path, monkeypatch, reference_mean, integrator, phase,
-                                                        nth, has_image):
+@pytest.mark.parametrize("integrator,step,nth,phase,has_image", CASES)
+def test_stop_in_each_phase_keeps_its_work_and_resumes(tmp_path, monkeypatch, reference_mean, integrator, step,
+                                                        nth, phase, has_image):
     ck = str(tmp_path / "ck.npz")
-    monkeypatch.setattr(phases, "HOOK", _stop_in(phase, nth, Stopped(signal.SIGTERM)))
+    monkeypatch.setattr(phases, "HOOK", _stop_in(step, nth, Stopped(signal.SIGTERM)))
     if has_image:
         r = mltcl.render(_scene(), integrator=integrator, spp=SPP, seed=SEED, checkpoint=ck, return_result=True)
         assert r.interrupted and r.stop_signal == "SIGTERM"
         assert r.stats["interrupted"] is True and r.stats["phase"] == phase
         assert r.image.shape == (RES, RES, 3) and np.isfinite(r.image).all() and r.stats["spp"] > 0
-        assert r.image.mean() == pytest.approx(reference_mean, rel=0.04)
-        _check_scale(integrator, phase, nth, r, ck)
+        _check_parts(integrator, step, r, ck, reference_mean)
     else:
         with pytest.raises(Stopped) as e:
             mltcl.render(_scene(), integrator=integrator, spp=SPP, seed=SEED, checkpoint=ck, return_result=True)
-        nothing = (integrator, phase, nth) == ("pssmlt", "bootstrap", 1)    # stopped before any work
+        nothing = (integrator, step, nth) == ("pssmlt", "bootstrap", 1)    # stopped before any work
         assert e.value.checkpoint == (None if nothing else ck)
         if nothing:
             return
@@ -140,11 +166,11 @@ def test_a_second_stop_before_the_chains_resumes_from_the_first(tmp_path, monkey
 def test_every_stop_keeps_the_normalisation_image(monkeypatch, reference_mean, stop):
     exc = KeyboardInterrupt() if stop == "SIGINT" else Stopped(getattr(signal, stop))
     monkeypatch.setattr(phases, "HOOK", _stop_in("normalisation", 2, exc))
-    r = mltcl.render(_scene(), integrator="mmlt", spp=SPP, seed=SEED, return_result=True)
+    r = mltcl.render(_scene(), integrator="mlt", spp=SPP, seed=SEED, return_result=True)
     assert r.interrupted and r.stats["phase"] == "normalisation"
     assert r.stop_signal == (None if stop == "SIGINT" else stop)
-    # the first pass: NORM_SAMPLES / 2 BDPT samples over the 256 pixels
-    assert r.stats["spp"] >= 256
+    # the first pass: NORM_SAMPLES BDPT samples over the 256 pixels
+    assert r.stats["spp"] == 512
     assert r.image.mean() == pytest.approx(reference_mean, rel=0.04)
 
 
@@ -166,3 +192,19 @@ def test_mlt_stopped_in_its_side_pass_keeps_the_normalisation_image(monkeypatch,
 def test_a_finished_render_says_render():
     r = mltcl.render(_scene(), integrator="path", spp=2, seed=1, return_result=True)
     assert r.stats["phase"] == "render" and r.stats["interrupted"] is False
+
+
+def test_a_checkpoint_keeps_the_whole_time_budget(tmp_path, monkeypatch):
+    # the budget a checkpoint records is the render's whole one (every run's seconds plus
+    # this run's time), so that a render stopped and resumed twice still ends at it
+    ck = str(tmp_path / "ck.npz")
+    monkeypatch.setattr(phases, "HOOK", _stop_in("normalisation", 2, Stopped(signal.SIGTERM)))
+    mltcl.render(_scene(), integrator="mlt", time=30.0, seed=SEED, checkpoint=ck, chains=256, bootstrap=4096,
+                 return_result=True)
+    first = ckm.load(ck).header
+    assert first["kind"] == "phases" and first["budget"] == {"spp": None, "time": 30.0}
+    assert 0 < first["seconds"] < 30.0
+    monkeypatch.setattr(phases, "HOOK", _stop_in("start", 1, Stopped(signal.SIGTERM)))
+    mltcl.render(_scene(), resume=ck, checkpoint=ck, return_result=True)
+    second = ckm.load(ck).header
+    assert second["budget"] == {"spp": None, "time": pytest.approx(30.0)} and second["seconds"] > first["seconds"]
