@@ -38,6 +38,13 @@ def stored_files():
         sorted(glob.glob(os.path.join(PUBLISHED, "other", "*.xml")))
 
 
+def uses_media(xml) -> bool:
+    """Whether the file uses participating media (a <medium>, <volume> or <phase>): the
+    trial's counts leave those out."""
+    text = open(xml, encoding="utf-8", errors="replace").read()
+    return any(t in text for t in ("<medium", "<volume", "<phase"))
+
+
 def try_file(xml, device=None, res=(16, 12), spp=1):
     """('renders' | 'error' | 'crash', message, warnings)."""
     with tempfile.TemporaryDirectory() as tmp, warnings.catch_warnings(record=True) as caught:
@@ -71,18 +78,18 @@ def main():
         status, msg, notes = try_file(xml)
         log(f"{kind}/{os.path.basename(xml)}: {status} {msg}")
         rows.append(dict(file=f"{kind}/{os.path.basename(xml)}", format=kind, result=status,
-                         message=msg, warnings=notes))
+                         message=msg.split("\n")[0], warnings=notes, media=uses_media(xml)))
     counts = {}
     for fmt in ("v3", "v06", "other"):
         sel = [r for r in rows if r["format"] == fmt]
-        media = [r for r in sel if r["result"] == "error" and "media are not supported" in r["message"]]
         counts[fmt] = dict(total=len(sel), renders=sum(r["result"] == "renders" for r in sel),
-                           media=len(media), errors=sum(r["result"] == "error" for r in sel),
+                           media=sum(r["media"] for r in sel), errors=sum(r["result"] == "error" for r in sel),
                            crashes=sum(r["result"] == "crash" for r in sel))
     if args.table:
         for r in rows:
             res = "renders" if r["result"] == "renders" else f"{r['result']}: {r['message']}"
-            print(f"| `{r['file']}` | {res.replace('|', '/')} |")
+            media = " (uses media)" if r["media"] else ""
+            print(f"| `{r['file']}`{media} | {res.replace('|', '/')} |")
         print(json.dumps(counts))
         return
     emit("published_trial", dict(counts=counts, files=rows))

@@ -49,10 +49,9 @@ from mltcl.integrators.primary_sample import (Bootstrap, PrimarySampleChains, ch
 
 ENTRY = "integrators/mmlt.cl"
 # Paths of one segment (the camera sees an emitter) are rendered apart, by BDPT's (0, 2)
-# strategy at this many samples per pixel (as Mitsuba's MLT renders direct light apart):
-# one ray per sample, stratified by pixel, where chains would sit on the emitter's pixels
-# (on cbox they took 56% of the chains).
-DIRECT_SPP = 16
+# strategy at settings.direct_spp samples per pixel (as Mitsuba's MLT renders direct light
+# apart): one ray per sample, stratified by pixel, where chains would sit on the emitter's
+# pixels (on cbox they took 56% of the chains).
 # Chains on a CPU (a GPU: pssmlt's default). More, shorter chains make smaller blotches, as
 # long as the pool keeps them apart (few chains starting from the same candidate): ajar at
 # 64 mutations per pixel, relMSE (seeds 1, 2): 4096 chains, 2^18 pool points: 0.097, 0.099;
@@ -472,7 +471,7 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
         depths = [int(settings.depth)]
     else:
         depths = list(range(1 if cap == 1 else 2, cap + 1))
-    direct_spp = DIRECT_SPP if settings.depth is None and depths[0] > 1 else 0
+    direct_spp = settings.direct_spp if settings.depth is None and depths[0] > 1 else 0
     p_large = float(settings.p_large)
     dev, ps = ctx.device, ctx.packed
     w, h = ps.width, ps.height

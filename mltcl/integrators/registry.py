@@ -312,6 +312,8 @@ MMLT = IntegratorSpec(
         _int("rounds", None, "restart the chains this many times from fresh candidate pools (default: pools "
                              "take about 20% of a time budget; with spp, one round per 64 mutations per chain)",
              metavar="N"),
+        _int("direct_spp", 16, "samples per pixel of the paths of one segment (the camera sees an emitter), "
+                               "rendered apart from the chains by BDPT's (0, 2) strategy"),
     ),
     stats=_MLT_STATS + (
         Stat("depths", "per path length: b and its standard error, bootstrap samples, chains, acceptance "

@@ -118,6 +118,10 @@ def _shape_frame(ld, node, p) -> _ShapeFrame:
             if et != "area":
                 raise scene_error(c, f'{w}: only "area" emitters can be attached to a shape, found "{et}"')
             emitter_idx = ld.add_emitter(ld.build(c))
+        elif c.tag == "sensor":
+            raise scene_error(c, f'{w}: a <sensor> attached to a shape ("{c.attrs.get("type", "?")}", Mitsuba\'s '
+                                 "irradiance meters) is not supported; mltcl renders from one perspective or "
+                                 "thinlens <sensor> in the <scene>")
         else:
             raise scene_error(c, f"{w}: unexpected nested <{c.tag}>; allowed here: <bsdf>, <ref>, <emitter>")
     if bsdf_idx is None:

@@ -23,8 +23,16 @@ from .xml_reader import parse_xml_file, parse_xml_text, read_scene_elements
 
 
 def load_xml(path, **params) -> Scene:
-    """Read a Mitsuba 3 XML scene; keyword arguments override ``<default>`` values."""
-    return _load_xml(path, params, None)
+    """Read a Mitsuba 3 XML scene; keyword arguments override ``<default>`` values. An
+    ``<integrator>`` mltcl cannot read is an error here (:func:`load_scene` keeps it for the
+    render, which may choose another integrator)."""
+    return _strict(_load_xml(path, params, None))
+
+
+def _strict(scene: Scene) -> Scene:
+    if scene.integrator_error is not None:
+        raise scene.integrator_error
+    return scene
 
 
 def _load_xml(path, params, chosen_integrator) -> Scene:
@@ -38,7 +46,7 @@ def load_string(text: str, path: str = "<string>", **params) -> Scene:
     directory of ``path``)."""
     data = text.encode("utf-8") if isinstance(text, str) else text
     root = parse_xml_text(data, path)
-    return SceneLoader(read_scene_elements(root, params), path).run()
+    return _strict(SceneLoader(read_scene_elements(root, params), path).run())
 
 
 def load_dict(d: dict) -> Scene:

@@ -34,8 +34,10 @@ from .nodes import Node, scene_error
 #: (Mitsuba 0.6 warns about an attribute no plugin queried, and renders)
 READ_BY_06 = frozenset({"crop_offset_x", "crop_offset_y", "crop_width", "crop_height", "two_stage"})
 
-#: 0.x versions upgraded here (Mitsuba 0.3/0.4 files need Mitsuba 0.6's own XSLT upgrade)
-UPGRADED_MINOR_VERSIONS = (5, 6)
+#: 0.x versions upgraded here (Mitsuba 0.3 files need Mitsuba 0.6's own XSLT upgrade; a
+#: 0.4 file differs from 0.5 only in the name of the bump map, as Mitsuba 0.6's
+#: data/schema/upgrade_0.5.0.xsl says)
+UPGRADED_MINOR_VERSIONS = (4, 5, 6)
 
 #: (tag, 0.6 type) -> the type mltcl renders it with. Mitsuba 0.6's low-discrepancy
 #: samplers have no Mitsuba 3 plugin; mltcl ignores the sampler kind (it draws its own
@@ -188,6 +190,8 @@ def upgrade_tree(root: Node, version: Optional[Tuple[int, int, int]]) -> None:
     nodes = list(_walk(root))
     for n in nodes:
         n.legacy = True
+        if version[1] == 4 and n.tag == "bsdf" and n.attrs.get("type") == "bump":    # 0.4 -> 0.5
+            n.attrs["type"] = "bumpmap"
     for n in nodes:                                            # 1. camelCase names
         if "name" in n.attrs and n.tag != "default":
             n.attrs["name"] = snake_case(n.attrs["name"])

@@ -33,7 +33,7 @@ SUPPORTED_MAJOR_VERSIONS = (2, 3)
 #: deeper nesting than this is taken for an include cycle
 MAX_INCLUDE_DEPTH = 32
 _SUPPORTED_TEXT = ", ".join([f"0.{minor}.x" for minor in UPGRADED_MINOR_VERSIONS]
-                            + [f"{major}.x" for major in SUPPORTED_MAJOR_VERSIONS])  # "0.5.x, 0.6.x, 2.x, 3.x"
+                            + [f"{major}.x" for major in SUPPORTED_MAJOR_VERSIONS])  # "0.4.x, 0.5.x, 0.6.x, 2.x, 3.x"
 
 _PARAM_RE = re.compile(r"\$([A-Za-z_][A-Za-z0-9_]*)")
 

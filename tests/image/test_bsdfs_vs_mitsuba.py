@@ -9,7 +9,7 @@ llvm_ad_rgb path tracer). Mitsuba is not needed at run time.
                       RELMSE_FACTOR x Mitsuba's own at the same spp, image mean within MAX_BIAS
   bdpt, pssmlt,       scene ``all`` (every new BSDF together) at half resolution (the
   mmlt, mlt           reference box-filtered 2 x 2, which a box pixel filter makes the same
-                      expectation): image mean within MAX_BIAS
+                      expectation): image mean within MAX_BIAS (mmlt: MEAN_BOUND, below)
 """
 import glob
 import json
@@ -34,9 +34,15 @@ MAX_BIAS = 0.01
 OTHERS = {
     "bdpt": dict(spp=32),
     "pssmlt": dict(spp=128, bootstrap=1 << 21),
-    "mmlt": dict(spp=128, bootstrap=1 << 21),
+    "mmlt": dict(spp=128, bootstrap=1 << 21, direct_spp=256),
     "mlt": dict(spp=256, bootstrap=1 << 21),
 }
+# mmlt's image mean is its b (which the chains' splats sum to exactly) plus the part of one
+# segment it renders apart at direct_spp, 54% of this scene's mean (the emitter seen
+# directly): neither shrinks with more mutations. At the settings above the mean's standard
+# deviation over seeds 7..14 is 0.56% (mean -0.07%; at direct_spp 16: 1.08%), so its bound
+# is 3.5 of those: a factor 1.05 is still 5 of them outside it.
+MEAN_BOUND = {"mmlt": 0.02}
 
 
 def _relmse(x, r):
@@ -75,4 +81,5 @@ def test_other_integrators_mean(name, integrator):
                      np.float64)[..., :3]
     assert img.shape == ref.shape and np.all(np.isfinite(img))
     bias = img.mean() / ref.mean() - 1.0
-    assert abs(bias) < MAX_BIAS, f"{name} {integrator}: image-mean bias {bias:+.4f}"
+    bound = MEAN_BOUND.get(integrator, MAX_BIAS)
+    assert abs(bias) < bound, f"{name} {integrator}: image-mean bias {bias:+.4f}"

@@ -51,10 +51,27 @@ def test_06_alpha_on_smooth_bsdfs_is_dropped(tmp_path):
 
 
 @pytest.mark.parametrize("kind, hint", [("phong", "roughplastic"), ("ward", "roughconductor"),
-                                        ("roughdiffuse", "diffuse"), ("mixturebsdf", "blendbsdf")])
+                                        ("roughdiffuse", "diffuse")])
 def test_06_bsdfs_without_a_mitsuba3_form(tmp_path, kind, hint):
     test_parser.expect_error(tmp_path, f"""
     <bsdf type="{kind}"/>""", kind, f'unsupported bsdf type "{kind}"', hint, version="0.6.0")
+
+
+def test_06_mixturebsdf_of_two_is_their_blendbsdf(tmp_path):
+    parts = """<bsdf type="diffuse"><rgb name="reflectance" value="0.2, 0.4, 0.6"/></bsdf>
+               <bsdf type="roughconductor"><float name="alpha" value="0.3"/></bsdf>"""
+    mix = _bsdf(f"""<bsdf type="mixturebsdf"><string name="weights" value="0.3, 0.7"/>{parts}</bsdf>""",
+                version="0.6.0", tmp_path=tmp_path)[-1]
+    blend = _bsdf(f"""<bsdf type="blendbsdf"><float name="weight" value="0.7"/>{parts}</bsdf>""",
+                  tmp_path=tmp_path)[-1]
+    assert mix.kind == blend.kind == "blendbsdf"
+    assert mix.params["weight"] == pytest.approx(0.7) and blend.params["weight"] == pytest.approx(0.7)
+    assert [b.kind for b in mix.params["subs"]] == ["diffuse", "roughconductor"]
+    assert np.array_equal(mix.params["subs"][0].reflectance, blend.params["subs"][0].reflectance)
+    for weights, needle in (("0.2, 0.3, 0.5", "only a mixture of two BSDFs"), ("0.5, 0.3", "sum to 1")):
+        test_parser.expect_error(tmp_path, f"""
+    <bsdf type="mixturebsdf"><string name="weights" value="{weights}"/>{parts}</bsdf>""", "mixturebsdf",
+                                 needle, version="0.6.0")
 
 
 def test_microfacet_roughness_forms(tmp_path):

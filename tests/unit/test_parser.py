@@ -534,7 +534,7 @@ def test_err_missing_param(tmp_path):
 
 
 def test_err_version(tmp_path):
-    expect_error(tmp_path, "", "<scene", "0.4.0", "supported: 0.5.x, 0.6.x, 2.x, 3.x", version="0.4.0")
+    expect_error(tmp_path, "", "<scene", "0.3.0", "supported: 0.4.x, 0.5.x, 0.6.x, 2.x, 3.x", version="0.3.0")
     path = tmp_path / "nov.xml"
     path.write_text("<scene>\n</scene>\n")
     with pytest.raises(SceneError, match=f"{path}:1:.*version"):

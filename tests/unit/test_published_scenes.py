@@ -40,6 +40,12 @@ EXPECTED_ERRORS = {
     "objmake-moon": 'unsupported emitter type "sunsky" (the Hosek-Wilkie sun and sky model',
     "tcc2-matpreview": 'unsupported bsdf type "roughconductor_heitz"',
     "mitsuba06-blender-matpreview": '<scene> has no "version" attribute',
+    "mitsuba3-notebook-plane": '<scene> has no "version" attribute',
+    "mitsuba3-mphys-two-mirrors": 'unsupported emitter type "photon"',
+    "iyui-coating-testball": 'unsupported bsdf type "coating" (Mitsuba 0.6\'s coating has no Mitsuba 3 form',
+    "mitsuba06-test-bidir-0": 'a <sensor> attached to a shape ("irradiancemeter"',
+    "aguridi-glass-medium": "<matrix>: expected 16 (or 9) values, got 1",   # its $rot_matrix default "0"
+    "nclum-officebox-statler": 'property "distribution": "as" is not supported',  # 0.6's Ashikhmin-Shirley
 }
 ALL = _files("v3") + _files("v06") + _files("other")
 

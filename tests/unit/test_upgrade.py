@@ -130,4 +130,18 @@ def test_outside_the_subset_errors_name_the_line(tmp_path):
     expect_error(tmp_path, """
     <integrator type="volpath_simple"/>""", "volpath_simple", 'unsupported integrator type "volpath"')
     expect_error(tmp_path, "", "<scene", 'bad scene version "0.6"', version="0.6")
-    expect_error(tmp_path, "", "<scene", "0.3.0", "supported: 0.5.x, 0.6.x", version="0.3.0")
+    expect_error(tmp_path, "", "<scene", "0.3.0", "supported: 0.4.x, 0.5.x, 0.6.x", version="0.3.0")
+
+
+def test_a_04_file_is_read_as_05_with_its_bump_renamed(tmp_path):
+    # Mitsuba 0.6's upgrade_0.5.0.xsl: 0.4 -> 0.5 renames the bsdf "bump" to "bumpmap"
+    path, _ = test_parser.write(tmp_path, """
+    <texture type="checkerboard" id="h"/>
+    <shape type="sphere">
+        <bsdf type="bump">
+            <ref id="h"/>
+            <bsdf type="diffuse"><rgb name="diffuseReflectance" value="0.5"/></bsdf>
+        </bsdf>
+    </shape>""", version="0.4.0")
+    sc = load_scene(path)
+    assert any("normal_tex" in b.params for b in sc.bsdfs)

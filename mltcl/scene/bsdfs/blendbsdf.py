@@ -12,9 +12,15 @@ BLENDABLE = ("diffuse", "roughconductor", "roughdielectric", "roughplastic")
 
 @builder("bsdf", "blendbsdf", props=("weight",), nested=("bsdf", "ref"))
 def build(ld, node, p):
-    b = new_bsdf(node)
     w = spectrum_or_texture(ld, p, "weight", 0.5)
     p.check()
+    return blend(ld, node, p, w)
+
+
+def blend(ld, node, p, w):
+    """The blendbsdf (1 - w) x the first of ``node``'s two nested BSDFs + w x the second."""
+    b = new_bsdf(node)
+    b.kind = "blendbsdf"
     if len(p.nested) != 2:
         raise scene_error(node, f"{node.what}: must hold exactly two nested <bsdf> (found {len(p.nested)})")
     subs = []
