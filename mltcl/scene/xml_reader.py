@@ -95,9 +95,12 @@ def _check_version(root: Node, required=True):
         if version[1] in UPGRADED_MINOR_VERSIONS:
             upgrade_tree(root, version)
             return
+        if version[1] < min(UPGRADED_MINOR_VERSIONS):
+            raise scene_error(root, f'unsupported scene version "{ver}" (the Mitsuba 0.3 format, which '
+                                    'Mitsuba 0.6 upgrades on loading); supported: ' + _SUPPORTED_TEXT)
     if major not in SUPPORTED_MAJOR_VERSIONS:
         raise scene_error(root, f'unsupported scene version "{ver}" (Mitsuba {major}.x format); '
-                                f'supported: {_SUPPORTED_TEXT} (Mitsuba 3 XML; 0.5/0.6 upgraded as Mitsuba 3 does)')
+                                f'supported: {_SUPPORTED_TEXT} (Mitsuba 3 XML; 0.4-0.6 upgraded as Mitsuba 3 does)')
 
 
 def _expand(root: Node, params: Dict[str, str], overrides: set, depth=0) -> List[Node]:
