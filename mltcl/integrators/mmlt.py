@@ -52,10 +52,9 @@ from mltcl.signals import critical
 
 ENTRY = "integrators/mmlt.cl"
 # Paths of one segment (the camera sees an emitter) are rendered apart, by BDPT's (0, 2)
-# strategy at this many samples per pixel (as Mitsuba's MLT renders direct light apart):
-# one ray per sample, stratified by pixel, where chains would sit on the emitter's pixels
-# (on cbox they took 56% of the chains).
-DIRECT_SPP = 16
+# strategy at settings.direct_spp samples per pixel (as Mitsuba's MLT renders direct light
+# apart): one ray per sample, stratified by pixel, where chains would sit on the emitter's
+# pixels (on cbox they took 56% of the chains).
 # Chains on a CPU (a GPU: pssmlt's default). More, shorter chains make smaller blotches, as
 # long as the pool keeps them apart (few chains starting from the same candidate): ajar at
 # 64 mutations per pixel, relMSE (seeds 1, 2): 4096 chains, 2^18 pool points: 0.097, 0.099;
@@ -531,7 +530,7 @@ def run_mmlt(ctx, settings: MmltSettings, progress: Optional[ProgressFn] = None)
         depths = [int(settings.depth)]
     else:
         depths = list(range(1 if cap == 1 else 2, cap + 1))
-    direct_spp = DIRECT_SPP if settings.depth is None and depths[0] > 1 else 0
+    direct_spp = settings.direct_spp if settings.depth is None and depths[0] > 1 else 0
     p_large = float(settings.p_large)
     dev, ps = ctx.device, ctx.packed
     w, h = ps.width, ps.height
@@ -701,6 +700,8 @@ SPEC = IntegratorSpec(
         int_setting("rounds", None, "restart the chains this many times from fresh candidate pools", metavar="N",
                     default_words=f"pools take about {POOL_TIME_SHARE:.0%} of a time budget; with spp, one round per "
                                   f"{ROUND_MUTATIONS} mutations per chain; 1 where no pool gives distinct starts"),
+        int_setting("direct_spp", 16, "samples per pixel of the paths of one segment (the camera sees an "
+                                      "emitter), rendered apart from the chains by BDPT's (0, 2) strategy"),
     ),
     stats=PSS_STATS + (
         Stat("depths", "per path length: b and its standard error, bootstrap samples, chains, acceptance "
