@@ -33,7 +33,7 @@ SUPPORTED_MAJOR_VERSIONS = (2, 3)
 #: deeper nesting than this is taken for an include cycle
 MAX_INCLUDE_DEPTH = 32
 _SUPPORTED_TEXT = ", ".join([f"0.{minor}.x" for minor in UPGRADED_MINOR_VERSIONS]
-                            + [f"{major}.x" for major in SUPPORTED_MAJOR_VERSIONS])  # "0.5.x, 0.6.x, 2.x, 3.x"
+                            + [f"{major}.x" for major in SUPPORTED_MAJOR_VERSIONS])  # "0.4.x, 0.5.x, 0.6.x, 2.x, 3.x"
 
 _PARAM_RE = re.compile(r"\$([A-Za-z_][A-Za-z0-9_]*)")
 
@@ -95,9 +95,12 @@ def _check_version(root: Node, required=True):
         if version[1] in UPGRADED_MINOR_VERSIONS:
             upgrade_tree(root, version)
             return
+        if version[1] < min(UPGRADED_MINOR_VERSIONS):
+            raise scene_error(root, f'unsupported scene version "{ver}" (the Mitsuba 0.3 format, which '
+                                    'Mitsuba 0.6 upgrades on loading); supported: ' + _SUPPORTED_TEXT)
     if major not in SUPPORTED_MAJOR_VERSIONS:
         raise scene_error(root, f'unsupported scene version "{ver}" (Mitsuba {major}.x format); '
-                                f'supported: {_SUPPORTED_TEXT} (Mitsuba 3 XML; 0.5/0.6 upgraded as Mitsuba 3 does)')
+                                f'supported: {_SUPPORTED_TEXT} (Mitsuba 3 XML; 0.4-0.6 upgraded as Mitsuba 3 does)')
 
 
 def _expand(root: Node, params: Dict[str, str], overrides: set, depth=0) -> List[Node]:
