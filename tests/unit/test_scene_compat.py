@@ -578,3 +578,54 @@ def test_a_published_style_06_scene_renders_in_every_integrator(tmp_path, capsys
         assert img.shape[:2] == (6, 8) and np.all(np.isfinite(img))
         means[integ] = img.mean()
     assert all(m > 0 for m in means.values()), means
+
+
+# ----------------------------------------------------------------------------- what published files do
+def test_a_nested_bsdf_id_can_be_referenced(tmp_path):
+    # 0.5 Bitterli staircase: shapes name the twosided inside an id-less bumpmap
+    path, _ = _write(tmp_path, '''
+    <texture type="checkerboard" id="h"/>
+    <bsdf type="bumpmap">
+        <texture name="map" type="checkerboard"/>
+        <bsdf type="twosided" id="Alu"><bsdf type="roughconductor"/></bsdf>
+    </bsdf>
+    <shape type="sphere"><ref id="Alu"/></shape>''', "0.5.0")
+    sc = load_scene(path)
+    bumped = [b for b in sc.bsdfs if "normal_tex" in b.params]
+    assert len(bumped) == 1                      # the bumpmap took its texture named "map"
+    assert sc.bsdfs[sc.spheres[0].bsdf].id == "Alu" and "normal_tex" not in sc.bsdfs[sc.spheres[0].bsdf].params
+    path, text = _write(tmp_path, '''
+    <bsdf type="twosided" id="a"><bsdf type="diffuse" id="a"/></bsdf>''', name="dup.xml")
+    with pytest.raises(SceneError, match='duplicate id "a"'):
+        load_scene(path)
+
+
+@pytest.mark.parametrize("moving, ok", [(False, True), (True, False)])
+def test_a_sensor_animation_that_stands_still_is_its_transform(tmp_path, moving, ok):
+    m1 = "1 0 0 0 0 1 0 0 0 0 1 -5 0 0 0 1"
+    m2 = "1 0 0 0.5 0 1 0 0 0 0 1 -5 0 0 0 1" if moving else m1
+    path, _ = _write(tmp_path, f'''
+    <sensor type="perspective">
+        <float name="shutter_close" value="1"/>
+        <animation name="to_world">
+            <transform time="0"><matrix value="{m1}"/></transform>
+            <transform time="1"><matrix value="{m2}"/></transform>
+        </animation>
+    </sensor>
+    <shape type="sphere"/>''')
+    if ok:
+        assert np.allclose(load_scene(path).camera.to_world[:3, 3], [0, 0, -5])
+    else:
+        with pytest.raises(SceneError, match="a moving <animation> is only supported for a shape's to_world"):
+            load_scene(path)
+
+
+def test_a_06_unknown_property_is_ignored_with_a_warning_a_3x_one_is_an_error(tmp_path):
+    body = '<shape type="sphere"><bsdf type="roughplastic"><srgb name="reflectance" value="#eeddbb"/></bsdf></shape>'
+    path, _ = _write(tmp_path, body, "0.5.0")
+    with pytest.warns(SceneWarning, match='unknown property "reflectance" ignored'):
+        sc = load_scene(path)
+    assert any('"reflectance" ignored' in n for n in sc.ignored)
+    path, _ = _write(tmp_path, body, name="v3.xml")
+    with pytest.raises(SceneError, match='unknown property "reflectance"'):
+        load_scene(path)
