@@ -134,7 +134,7 @@ def child(pick, marker: str, spp: int, image_out: str) -> dict:
 
     def counted(*a, **k):
         prg = real_build(*a, **k)
-        builds.append((prg._mltcl_build_time, prg._mltcl_cache_hit))
+        builds.append((prg.mltcl_build_time, prg.mltcl_cache_hit))
         return prg
 
     _program.build_source = counted

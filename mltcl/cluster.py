@@ -30,7 +30,7 @@ RETRIES = 2
 TASKS_PER_THREAD = 2
 
 worker_lock = threading.Lock()       # one task at a time on a worker's device
-_worker_cache: Dict[str, tuple] = {}      # scene hash -> (RenderContext, {pass key: state})
+worker_cache: Dict[str, tuple] = {}      # scene hash -> (RenderContext, {pass key: state})
 
 
 def _distributed():
@@ -127,12 +127,12 @@ class Shared:
 def worker_context(scene, scene_hash: str, hide_emitters):
     """On a worker (its lock held): (RenderContext, a dict kept with it) of the scene,
     compiled for the worker's device once per worker process (the last scene only)."""
-    entry = _worker_cache.get(scene_hash)
+    entry = worker_cache.get(scene_hash)
     if entry is None:
-        _worker_cache.clear()
+        worker_cache.clear()
         ctx = RenderContext(scene, select_device(os.environ.get("MLTCL_DEVICE") or None),
                             hide_emitters=hide_emitters)
-        entry = _worker_cache[scene_hash] = (ctx, {})
+        entry = worker_cache[scene_hash] = (ctx, {})
     return entry
 
 

@@ -271,8 +271,8 @@ class ClusterEngine(PathSpaceViews):
         self.bufs = [p["bufs"] for p in parts]
         self.path_layout = parts[0]["layout"]
         self.rounds += 1
-        if self._b > 0:
-            self.set_norm(self._b, 1.0)
+        if self.norm_b > 0:
+            self.set_norm(self.norm_b, 1.0)
 
     def path_lengths(self) -> np.ndarray:
         return self._cat("buf_chain_n")
@@ -335,7 +335,7 @@ class ClusterEngine(PathSpaceViews):
     def state(self) -> dict:
         out = {k: self._cat(k) for k in self.bufs[0]}
         if self.n_dims is None:                  # path space (PathSpaceChains.state's format)
-            out.update(host_iteration=np.asarray(self.iteration), host_b=np.asarray(self._b),
+            out.update(host_iteration=np.asarray(self.iteration), host_b=np.asarray(self.norm_b),
                        host_epoch=np.asarray(self.epoch),
                        stats_scalars=np.array([self.stats.mutations, self.stats.seconds]),
                        layout=np.array([self.n_chains, *self.path_layout[1:]], np.int64))

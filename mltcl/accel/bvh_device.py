@@ -41,7 +41,7 @@ DEVICE_BUILD_MIN_PRIMS_UNCACHED = 300_000
 BUILDERS = ("auto", "host", "device")
 
 _SPLIT_LEAF = 0
-_ENTRY = "accel/bvh_build.cl"
+ENTRY = "accel/bvh_build.cl"
 
 
 def _float4(xyz: np.ndarray, w_bits: np.ndarray | None = None) -> np.ndarray:
@@ -80,7 +80,7 @@ def build_bvh_device(device, bmin, bmax, max_leaf: int = 4, n_bins: int = 16,
     n = lo32.shape[0]
     max_leaf = int(max_leaf)
     max_sah_leaf = max(int(max_sah_leaf), max_leaf)
-    kernel = cl.Kernel(device.build([_ENTRY], {"MLT_BUILD_BINS": int(n_bins)}), BVH_BUILD_LEVEL.name)
+    kernel = cl.Kernel(device.build([ENTRY], {"MLT_BUILD_BINS": int(n_bins)}), BVH_BUILD_LEVEL.name)
     q = device.queue
 
     src = [device.buffer(_float4(lo32, np.arange(n, dtype=np.uint32)), writable=True),
@@ -173,11 +173,11 @@ def builder_choice() -> str:
     return v
 
 
-def _kernel_cached(device) -> bool:
+def kernel_cached(device) -> bool:
     """Whether the build kernel's binary for ``device`` is in mltcl's kernel cache."""
     if os.environ.get("MLTCL_NO_CACHE"):
         return False
-    source = P.assemble([_ENTRY])
+    source = P.assemble([ENTRY])
     options = P.device_options(P.make_options({"MLT_BUILD_BINS": 16}), device)
     key = P.cache_key(source, options, device.cl_device)
     return (P.cache_dir() / f"{key}.bin").is_file()
@@ -191,7 +191,7 @@ def build_bvh_auto(bmin, bmax, device=None) -> Bvh:
     choice = builder_choice()
     n = int(np.shape(bmin)[0])
     auto = choice == "auto" and n >= DEVICE_BUILD_MIN_PRIMS and (
-        n >= DEVICE_BUILD_MIN_PRIMS_UNCACHED or device is None or _kernel_cached(device))
+        n >= DEVICE_BUILD_MIN_PRIMS_UNCACHED or device is None or kernel_cached(device))
     if device is not None and (choice == "device" or auto):
         try:
             return build_bvh_device(device, bmin, bmax)

@@ -61,25 +61,25 @@ def _platforms() -> list:
 #: which its own clang rejects: every build fails with "unknown target CPU 'generic'")
 _PROBE_SOURCE = "__kernel void mltcl_probe(__global int* a) { a[get_global_id(0)] = 1; }"
 #: (platform, device, version) -> None when the probe built, else the compiler's first error
-_probed: dict[tuple, str | None] = {}
+probed: dict[tuple, str | None] = {}
 #: devices left out by the probe, as "platform: device: reason", for messages
 UNUSABLE: list[str] = []
 
 
-def _compiler_fault(plat, d) -> str | None:
+def compiler_fault(plat, d) -> str | None:
     """Why ``d``'s OpenCL C compiler cannot build kernels, or None. Only PoCL (a CPU
     compiler that targets the host it runs on) is probed; a vendor's GPU driver is taken
     as it is (a context per probe would cost seconds there)."""
     if "portable computing language" not in plat.name.lower():
         return None
     key = (plat.name, plat.version, d.name, d.version)
-    if key not in _probed:
-        _probed[key] = _probe_on_disk(plat, d)
-    return _probed[key]
+    if key not in probed:
+        probed[key] = _probe_on_disk(plat, d)
+    return probed[key]
 
 
 def _probe_on_disk(plat, d) -> str | None:
-    """_compiler_fault's answer, kept in the kernel cache (``<key>.probe``: empty when the probe
+    """compiler_fault's answer, kept in the kernel cache (``<key>.probe``: empty when the probe
     built, else the error) so that a process whose kernels come from the cache does not
     start a compiler for the probe (0.2 s with PoCL); without a cache, probe each time."""
     path = None
@@ -129,7 +129,7 @@ def _enumerate() -> list[tuple[DeviceInfo, "cl.Device"]]:
         except (cl.LogicError, cl.RuntimeError, cl.Error):  # DEVICE_NOT_FOUND on empty platforms
             continue
         for d in devs:
-            fault = _compiler_fault(plat, d)
+            fault = compiler_fault(plat, d)
             if fault is not None:
                 UNUSABLE.append(f"{plat.name.strip()} ({plat.version.strip()}): {d.name.strip()}: "
                                 f"its compiler fails: {fault}")
@@ -249,7 +249,7 @@ class Device:
         if prg is None:
             prg = _program.build_source(self, source, options)
             self._programs[key] = prg
-        self.last_build_info = getattr(prg, "_mltcl_build_info", None)
+        self.last_build_info = getattr(prg, "mltcl_build_info", None)
         return prg
 
     # ------------------------------------------------------------------ memory

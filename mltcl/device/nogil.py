@@ -43,7 +43,7 @@ def _library():
     return None
 
 
-def _enqueue_fn():
+def enqueue_fn():
     global _fn
     with _lock:
         if _fn is None:
@@ -59,7 +59,7 @@ def _enqueue_fn():
 
 def enqueue_nd_range_kernel(queue, kernel, gsize, lsize, wait_for=None) -> "cl.Event":
     """cl.enqueue_nd_range_kernel for a 1-D launch, with the GIL released during the call."""
-    fn = _enqueue_fn()
+    fn = enqueue_fn()
     if fn:
         gws = (ctypes.c_size_t * 1)(int(gsize[0]))
         lws = (ctypes.c_size_t * 1)(int(lsize[0])) if lsize is not None else None

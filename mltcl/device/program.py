@@ -303,8 +303,8 @@ def _save_failed_source(source: str) -> str:
 def build_source(device: Any, source: str, options: str, use_cache: bool = True) -> cl.Program:
     """Build ``source`` for ``device`` (an mltcl Device, or needs ``ctx``+``cl_device``).
 
-    The returned program carries ``_mltcl_cache_hit``, ``_mltcl_build_time``,
-    ``_mltcl_build_log`` and ``_mltcl_build_info`` (a :class:`BuildInfo`).
+    The returned program carries ``mltcl_cache_hit``, ``mltcl_build_time``,
+    ``mltcl_build_log`` and ``mltcl_build_info`` (a :class:`BuildInfo`).
     """
     ctx = device.ctx
     dev = _cl_device(device)
@@ -352,10 +352,10 @@ def build_source(device: Any, source: str, options: str, use_cache: bool = True)
     seconds = time.perf_counter() - t0
     info = BuildInfo(key=key, options=options, cache_hit=hit, seconds=seconds,
                      log=_build_log(prg, dev), cache_path=path)
-    prg._mltcl_cache_hit = hit
-    prg._mltcl_build_time = seconds
-    prg._mltcl_build_log = info.log
-    prg._mltcl_build_info = info
+    prg.mltcl_cache_hit = hit
+    prg.mltcl_build_time = seconds
+    prg.mltcl_build_log = info.log
+    prg.mltcl_build_info = info
     log.info("built program %s… in %.3fs (%s)", key[:12], seconds,
              "cache hit" if hit else "source build")
     if info.log:

@@ -119,8 +119,8 @@ class MultiEngine(PathSpaceViews):
         self.engines = [self.make(c, n, off) for c, (off, n) in zip(self.contexts, blocks)]
         for e in self.engines:
             e.bootstrap_result = self.bootstrap_result
-            if self._b > 0:
-                e.b = self._b
+            if self.norm_b > 0:
+                e.b = self.norm_b
             if self.g is not None:
                 e.set_importance(self.g)
 
@@ -258,7 +258,7 @@ class MultiEngine(PathSpaceViews):
         self.iteration = int(st["host_iteration"])
         self.stats.mutations, self.stats.seconds = int(st["stats_scalars"][0]), float(st["stats_scalars"][1])
         if "host_b" in st:                        # path space
-            self._b, self.epoch = float(st["host_b"]), int(st["host_epoch"])
+            self.norm_b, self.epoch = float(st["host_b"]), int(st["host_epoch"])
             return
         self.bootstrap_result = self.engines[0].bootstrap_result
         for e in self.engines:

@@ -182,7 +182,7 @@ def cross_fit(halves):
     return 0.5 * (est[0] + est[1]), (float(1 / np.sqrt(prec)) if prec > 0 else 0.0)
 
 
-def _moments(x: np.ndarray):
+def moments(x: np.ndarray):
     """(mean, per-sample variance, samples) of x."""
     return (float(x.mean()), float(x.var(ddof=1)), len(x)) if len(x) > 1 else (float(x.sum()), 0.0, len(x))
 
@@ -222,7 +222,7 @@ class CandidatePool:
     def halves(self, k: int):
         """The two independent halves (alternate points) of length k as (mean, variance, n)."""
         g = self.g[self.tag == k].astype(np.float64)
-        return _moments(g[0::2]), _moments(g[1::2])
+        return moments(g[0::2]), moments(g[1::2])
 
     def candidates(self, k: int) -> Optional[int]:
         """Candidates of length k that carry light (None for a pool restored from a checkpoint)."""

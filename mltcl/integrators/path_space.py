@@ -26,18 +26,18 @@ class PathSpaceViews:
     set_norm once there are chains: has_chains), the starts (start_paths over start and
     path_lengths) and the length share (over length_weights)."""
 
-    _b = 0.0
+    norm_b = 0.0       # b's value; restoring a state sets it without renormalising the chains
 
     @property
     def b(self) -> float:
         """The normalisation of every chain: mass = b w f / I."""
-        return self._b
+        return self.norm_b
 
     @b.setter
     def b(self, value: float) -> None:
-        self._b = float(value)
-        if self._b > 0 and self.has_chains():
-            self.set_norm(self._b, 1.0)
+        self.norm_b = float(value)
+        if self.norm_b > 0 and self.has_chains():
+            self.set_norm(self.norm_b, 1.0)
 
     def has_chains(self) -> bool:
         return True
@@ -72,7 +72,7 @@ class PathSpaceChains(PathSpaceViews, ChainEngine):
         self.chain_film = device.empty(8 * nc)
         self.len_weight = device.buffer(np.zeros((self.max_v + 1) * nc, np.float32), writable=True)
         self.key = self.key_chain
-        self._b = 0.0
+        self.norm_b = 0.0
         self.epoch = 0               # restarts so far (Restarts)
         self._kind_p = (None, None)             # kind_p as last uploaded, its buffer
         self.kinds = dict(dict.fromkeys(KIND_P, 0.0), lens_r1=0.1, lens_r2=10.0, caustic_t1=1e-4, caustic_t2=0.1)
@@ -185,7 +185,7 @@ class PathSpaceChains(PathSpaceViews, ChainEngine):
 def restore_path_host(chains, st) -> None:
     """The host values of PathSpaceChains.state into chains (one engine or several)."""
     chains.iteration = int(st["host_iteration"])
-    chains._b = float(st["host_b"])
+    chains.norm_b = float(st["host_b"])
     chains.epoch = int(st["host_epoch"])
     chains.stats.mutations, chains.stats.seconds = int(st["stats_scalars"][0]), float(st["stats_scalars"][1])
 

@@ -285,7 +285,7 @@ def _local_lane(pass_, ctx, lane: LaneStats, dispatch: _Dispatch, results: "queu
     results.put(("exit", lane, None, None))
 
 
-class _State:
+class RunState:
     """What the merger holds: the film of the merged units and the counts."""
 
     def __init__(self, pass_, resume):
@@ -338,7 +338,7 @@ def run_units(pass_, settings, progress, job: Job, spp_word: str = "samples/s") 
         n_lanes = len(contexts)
     memory.check(pass_.plan([c.device for c in contexts]), [c.device for c in contexts],
                  host_copies=1 + MAX_AHEAD_PER_LANE * max(1, n_lanes) + in_flight(pass_) * max(1, n_lanes))
-    st = _State(pass_, job.resume)
+    st = RunState(pass_, job.resume)
     if job.resume is not None and [job.resume.header.get("spp_cap"), job.resume.header.get("tile")] != \
             [pass_.spp_cap, pass_.tile]:
         raise ckpt.CheckpointError(f"checkpoint {job.resume.path!r} has units of up to {job.resume.header.get('spp_cap')} "

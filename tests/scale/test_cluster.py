@@ -64,7 +64,7 @@ def _length_tokens(client) -> dict:
     (A closure: pickled by value, as _kill_once's plugin.)"""
     def token():
         from mltcl import cluster
-        return sorted(t for _, store in cluster._worker_cache.values() if (t := store.get("lengths_token")))
+        return sorted(t for _, store in cluster.worker_cache.values() if (t := store.get("lengths_token")))
     return client.run(token)
 
 

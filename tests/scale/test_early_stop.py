@@ -151,13 +151,13 @@ def test_every_stop_keeps_the_normalisation_image(monkeypatch, reference_mean, s
 def test_mlt_stopped_in_its_side_pass_keeps_the_normalisation_image(monkeypatch, reference_mean):
     # mlt's path-traced part (a side pass of units.run_units) runs after the normalisation
     # passes: a stop in its first unit ends the render with the passes' image
-    real_add = units._State.add
+    real_add = units.RunState.add
 
     def add(self, pass_, unit, raw):
         if pass_.name == "path":
             raise Stopped(signal.SIGTERM)
         return real_add(self, pass_, unit, raw)
-    monkeypatch.setattr(units._State, "add", add)
+    monkeypatch.setattr(units.RunState, "add", add)
     r = mltcl.render(_scene(), integrator="mlt", spp=SPP, seed=SEED, return_result=True)
     assert r.interrupted and r.stop_signal == "SIGTERM" and r.stats["phase"] == "side"
     assert r.image.mean() == pytest.approx(reference_mean, rel=0.04)

@@ -158,12 +158,12 @@ def test_cross_fit_is_unbiased_on_heavy_tails():
     # 4.4% low here (a high mean comes with a high variance estimate); the cross-fitted
     # combination's mean must be within 4 SEs (SE of the replicate mean ~0.35%) of 1 and
     # catches a factor 1.05.
-    from mltcl.integrators.mmlt import _moments, cross_fit
+    from mltcl.integrators.mmlt import moments, cross_fit
     rng = np.random.default_rng(7)
     est, naive = [], []
     for _ in range(3000):
         a, b = rng.lognormal(-2.0, 2.0, 2000), rng.lognormal(-2.0, 2.0, 2000)
-        est.append(cross_fit([(_moments(a[0::2]), _moments(a[1::2])), (_moments(b[0::2]), _moments(b[1::2]))])[0])
+        est.append(cross_fit([(moments(a[0::2]), moments(a[1::2])), (moments(b[0::2]), moments(b[1::2]))])[0])
         va, vb = a.var(ddof=1), b.var(ddof=1)
         naive.append((a.mean() / va + b.mean() / vb) / (1 / va + 1 / vb))
     est = np.array(est)

@@ -163,12 +163,12 @@ def test_auto_choice_follows_the_kernel_cache(device, monkeypatch, tmp_path):
     n = 2 * bd.DEVICE_BUILD_MIN_PRIMS
     assert n < bd.DEVICE_BUILD_MIN_PRIMS_UNCACHED
     lo, hi = triangle_bounds(*random_triangles(np.random.default_rng(8), n))
-    assert not bd._kernel_cached(device)
+    assert not bd.kernel_cached(device)
     host = build_bvh(lo, hi)
     assert np.array_equal(build_bvh_auto(lo, hi, device).prim_index, host.prim_index)   # numpy's order
     from mltcl.device import program as P                     # compile it into the (empty) cache
-    P.build_source(device, P.assemble([bd._ENTRY]), P.make_options({"MLT_BUILD_BINS": 16}))
-    assert bd._kernel_cached(device)
+    P.build_source(device, P.assemble([bd.ENTRY]), P.make_options({"MLT_BUILD_BINS": 16}))
+    assert bd.kernel_cached(device)
     built = build_bvh_auto(lo, hi, device)
     assert not np.array_equal(built.prim_index, host.prim_index)   # the device's order
     same_quality(built, host)

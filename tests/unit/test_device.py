@@ -104,7 +104,7 @@ def test_a_device_whose_compiler_fails_is_left_out(monkeypatch):
     # out of the list and named in `mltcl devices`; with none left, the error says why and
     # what to install.
     from mltcl.device import context
-    real = context._compiler_fault
+    real = context.compiler_fault
     devs = list_devices()
     first = devs[0]
 
@@ -112,19 +112,19 @@ def test_a_device_whose_compiler_fails_is_left_out(monkeypatch):
         if d.name.strip() == first.name and plat.name.strip() == first.platform:
             return "error: unknown target CPU 'generic'"
         return real(plat, d)
-    monkeypatch.setattr(context, "_compiler_fault", first_fails)
+    monkeypatch.setattr(context, "compiler_fault", first_fails)
     n_left = len(devs) - sum(1 for d in devs if (d.name, d.platform) == (first.name, first.platform))
     if n_left:
         left = list_devices()
         assert len(left) == n_left and [d.index for d in left] == list(range(n_left))
         assert first.name not in [d.name for d in left if d.platform == first.platform]
         assert "(left out)" in describe_devices() and "unknown target CPU" in describe_devices()
-    monkeypatch.setattr(context, "_compiler_fault", lambda plat, d: "error: unknown target CPU 'generic'")
+    monkeypatch.setattr(context, "compiler_fault", lambda plat, d: "error: unknown target CPU 'generic'")
     with pytest.raises(DeviceError, match="no OpenCL device can build kernels") as ei:
         select_device()
     assert "unknown target CPU 'generic'" in str(ei.value) and "pocl-opencl-icd" in str(ei.value)
     # the real probe passes the device the tests run on
-    monkeypatch.setattr(context, "_compiler_fault", real)
+    monkeypatch.setattr(context, "compiler_fault", real)
     assert list_devices() == devs
 
 
@@ -137,7 +137,7 @@ def test_the_probe_answer_is_kept_in_the_kernel_cache(tmp_path, monkeypatch):
     pocl = [d for d in devs if "portable computing language" in d.platform.lower()]
     if not pocl:
         pytest.skip("no PoCL device: nothing is probed")
-    context._probed.clear()
+    context.probed.clear()
     assert list_devices() == devs
     kept = sorted(p.name for p in (tmp_path / "cache").glob("*.probe"))
     assert len(kept) >= len(pocl)
@@ -145,13 +145,13 @@ def test_the_probe_answer_is_kept_in_the_kernel_cache(tmp_path, monkeypatch):
     def no_compiler(d):
         raise AssertionError("probed again")
     monkeypatch.setattr(context, "_probe", no_compiler)
-    context._probed.clear()
+    context.probed.clear()
     assert list_devices() == devs                      # answered from the cache
     monkeypatch.setenv("MLTCL_NO_CACHE", "1")
-    context._probed.clear()
+    context.probed.clear()
     with pytest.raises(AssertionError, match="probed again"):
         list_devices()
-    context._probed.clear()
+    context.probed.clear()
 
 
 # ----------------------------------------------------------------- assembly
@@ -270,13 +270,13 @@ def test_binary_cache_hit_and_header_change(tmp_path, monkeypatch):
 
     dev1 = select_device()
     p1 = dev1.build([f"{PROBE}/add.cl"], defines={"SCALE": 1})
-    assert p1._mltcl_cache_hit is False
+    assert p1.mltcl_cache_hit is False
     assert len(list(cache.glob("*.bin"))) == 1
 
     dev2 = select_device()  # fresh Device: no in-memory memo
     p2 = dev2.build([f"{PROBE}/add.cl"], defines={"SCALE": 1})
-    assert p2._mltcl_cache_hit is True
-    assert p2._mltcl_build_info.key == p1._mltcl_build_info.key
+    assert p2.mltcl_cache_hit is True
+    assert p2.mltcl_build_info.key == p1.mltcl_build_info.key
     a, b, out = _run_add(dev2, p2, 50)
     np.testing.assert_allclose(out, a + b)
 
@@ -284,8 +284,8 @@ def test_binary_cache_hit_and_header_change(tmp_path, monkeypatch):
     (root / PROBE / "inner.h").write_text("#pragma once\n#define PROBE_ZERO 10.0f\n")
     dev3 = select_device()
     p3 = dev3.build([f"{PROBE}/add.cl"], defines={"SCALE": 1})
-    assert p3._mltcl_cache_hit is False
-    assert p3._mltcl_build_info.key != p1._mltcl_build_info.key
+    assert p3.mltcl_cache_hit is False
+    assert p3.mltcl_build_info.key != p1.mltcl_build_info.key
     a, b, out = _run_add(dev3, p3, 50)
     np.testing.assert_allclose(out, a + b + 10.0)
 
@@ -298,7 +298,7 @@ def test_corrupt_cache_falls_back(device, monkeypatch):
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_bytes(b"garbage")
     p = prog.build_source(device, src, opts)
-    assert p._mltcl_cache_hit is False
+    assert p.mltcl_cache_hit is False
     assert path.read_bytes() != b"garbage"  # overwritten with a good binary
     a, b, out = _run_add(device, p, 10)
     np.testing.assert_allclose(out, (a + b) * 2)

@@ -231,3 +231,32 @@ def test_the_scene_layer_reads_the_registry_settings():
     assert RenderDefaults(integrator="not-declared").rr_depth == registry.INTEGRATORS["path"].setting("rr_depth").default
     assert [s.name for s in integrator_settings.xml_settings("bdpt")] == \
         [s.name for s in registry.INTEGRATORS["bdpt"].settings if s.xml]
+
+
+def _private_uses(root: Path) -> List[str]:
+    """``from mltcl... import _name`` and ``module._name`` (module an imported mltcl module) in
+    the Python files under root: a private name used outside its module."""
+    out = []
+    for path in sorted(root.rglob("*.py")):
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        modules = set()
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom) and (node.level or (node.module or "").startswith("mltcl")):
+                for a in node.names:
+                    if a.name.startswith("_") and not a.name.startswith("__"):
+                        out.append(f"{path}:{node.lineno}: imports {a.name}")
+                    modules.add(a.asname or a.name)
+            elif isinstance(node, ast.Import):
+                modules.update(a.asname or a.name.split(".")[0] for a in node.names if a.name.startswith("mltcl"))
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Attribute) and node.attr.startswith("_") and not node.attr.startswith("__") \
+                    and isinstance(node.value, ast.Name) and node.value.id in modules:
+                out.append(f"{path}:{node.lineno}: uses {node.value.id}.{node.attr}")
+    return out
+
+
+def test_no_private_name_is_used_across_modules():
+    """Issue 22: a name another module (a test, a benchmark) needs is public."""
+    root = PACKAGE.parent
+    uses = [u for d in (PACKAGE, root / "tests", root / "bench") for u in _private_uses(d)]
+    assert not uses, "private names used outside their module: " + "; ".join(uses)

@@ -10,7 +10,7 @@ SRC = "__kernel void k(__global uint* o, uint v) { o[get_global_id(0)] = v + get
 
 
 def test_launch_waits_for_its_events_and_uses_the_local_size(device):
-    assert nogil._enqueue_fn(), "clEnqueueNDRangeKernel not found: launches would hold the GIL"
+    assert nogil.enqueue_fn(), "clEnqueueNDRangeKernel not found: launches would hold the GIL"
     ctx, q = device.ctx, device.queue
     k = cl.Kernel(cl.Program(ctx, SRC).build(), "k")
     buf = cl.Buffer(ctx, cl.mem_flags.READ_WRITE, 4 * 64)
