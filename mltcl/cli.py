@@ -298,8 +298,9 @@ def _summary(scene_path: str, integrator: str, result, progress: Progress, out: 
         line += "".join(f"\n  {d['device']}: {d.get(key, 0)} {key} ({100 * d.get(key, 0) / total:.0f}%)"
                         + (f", failed: {d['error']}" if d.get("error") else "") for d in share)
     spec = registry.INTEGRATORS.get(integrator)
-    if st.get("phase", "render") != "render":      # stopped before the integrator's own statistics
-        return line + f"\n  stopped in its {st['phase']} phase, before the chains: the image of the samples so far"
+    if st.get("phase", "render") != "render":      # ended before the chains made a mutation
+        how = "stopped" if st.get("interrupted") else "its time budget ended"
+        return line + f"\n  {how} in its {st['phase']} phase, before the chains: the image of the samples so far"
     extra = spec.summary_lines(st) if spec is not None else ""
     if extra:
         line += "\n  " + extra

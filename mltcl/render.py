@@ -145,6 +145,7 @@ def render(scene=None, integrator: Optional[str] = None, spp: Optional[int] = No
     except KeyboardInterrupt as e:
         result = _stopped_early(ctx.job, e)
     result.stats = dict(result.stats or {})
+    _no_chain_work(ctx.job, result)
     result.stats.setdefault("phase", "render")
     result.stats["interrupted"] = bool(result.interrupted)
     stats = dict(result.stats or {}, integrator=spec.name)
@@ -178,6 +179,18 @@ def _stopped_early(job, stop: KeyboardInterrupt) -> RenderResult:
     return RenderResult(image=img, interrupted=True, stop_signal=getattr(stop, "signal", None),
                         stats={"phase": ph.current, "spp": job.pass_image.spp,
                                "seconds": _time.perf_counter() - ph.t0})
+
+
+def _no_chain_work(job, result: RenderResult) -> None:
+    """A Metropolis render whose chains made no mutation (its time budget spent before
+    them, or a stop in their first launch): the image of its phases instead (an image of
+    the chains' share would be black), flagged by stats["phase"] (the last phase) and spp."""
+    img = job.pass_image
+    if (result.stats.get("phase", "render") != "render" or result.stats.get("mutations", 1) != 0
+            or img is None or not img.spp > 0):
+        return
+    result.image = img.image()
+    result.stats.update(phase=job.phases.current, spp=img.spp)
 
 
 def devices_description(devices: Sequence[Device]) -> str:

@@ -208,3 +208,16 @@ def test_a_checkpoint_keeps_the_whole_time_budget(tmp_path, monkeypatch):
     mltcl.render(_scene(), resume=ck, checkpoint=ck, return_result=True)
     second = ckm.load(ck).header
     assert second["budget"] == {"spp": None, "time": pytest.approx(30.0)} and second["seconds"] > first["seconds"]
+
+
+@pytest.mark.parametrize("integrator", ["pssmlt", "mlt"])
+def test_chains_without_a_mutation_give_the_phases_image(monkeypatch, reference_mean, integrator):
+    # a time budget spent before the chains (their run loop does nothing here) gives the
+    # phases' image, not the chains' black one
+    import importlib
+    monkeypatch.setattr(importlib.import_module(f"mltcl.integrators.{integrator}"), "run_chains",
+                        lambda *a, **k: None)
+    r = mltcl.render(_scene(), integrator=integrator, spp=SPP, seed=SEED, return_result=True)
+    assert r.stats["mutations"] == 0 and not r.interrupted
+    assert r.stats["phase"] == "start" and r.stats["spp"] == 512
+    assert r.image.mean() == pytest.approx(reference_mean, rel=0.04)
