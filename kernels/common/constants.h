@@ -17,9 +17,10 @@
 #define MLT_MAT_NONLINEAR 2u
 #define MLT_MAT_NORMALMAP 4u
 
-/* Material.distribution */
+/* Material.distribution (as: Mitsuba 0.6's Ashikhmin-Shirley, roughconductor in 0.6 files) */
 #define MLT_MICROFACET_BECKMANN 0u
 #define MLT_MICROFACET_GGX      1u
+#define MLT_MICROFACET_AS       2u
 
 /* what a path carries (kernels/scene/bsdf.h bsdf_sample_mode, BDPT's two subpaths) */
 #define MLT_TRANSPORT_RADIANCE   0u

@@ -1,4 +1,5 @@
-/* Microfacet distributions (Mitsuba 3 MicrofacetDistribution), Beckmann or GGX with
+/* Microfacet distributions (Mitsuba 3 MicrofacetDistribution), Beckmann or GGX (or 0.6's
+ * Ashikhmin-Shirley, below) with
  * roughness a = (alpha_u, alpha_v) along the shading frame's tangents (isotropic: equal).
  * G1 is the exact form for GGX and Walter et al.'s rational approximation for Beckmann (as
  * Mitsuba's smith_g1). Sampling: GGX draws visible normals (Heitz 2018, exact for GGX),
@@ -7,7 +8,17 @@
 #ifndef MLT_MICROFACET_H
 #define MLT_MICROFACET_H
 
-/* MLT_MICROFACET_BECKMANN / _GGX: common/constants.h */
+/* MLT_MICROFACET_BECKMANN / _GGX / _AS: common/constants.h */
+
+/* Mitsuba 0.6's Ashikhmin-Shirley distribution (a roughconductor's "as") takes Phong
+ * exponents e = max(2 / alpha^2 - 2, 0) along the two tangents:
+ * D(m) = sqrt((e_u + 2)(e_v + 2)) / 2 pi cos_m^(e(m)), e(m) = (e_u m_x^2 + e_v m_y^2) /
+ * sin_m^2, sampled exactly with density D(m) cos_m; its G1 is the Beckmann rational
+ * approximation at b = sqrt(e(v) / 2 + 1) / tan theta_v, as 0.6's smithG1. */
+MLT_INLINE float2 microfacet_as_exponents(float2 a)
+{
+    return (float2)(mlt_fmax(2.0f / (a.x * a.x) - 2.0f, 0.0f), mlt_fmax(2.0f / (a.y * a.y) - 2.0f, 0.0f));
+}
 
 /* The roughness of material m at uv: (alpha, alpha_v), or alpha's texture (red channel) for
  * both (Material.tex_alpha). */
@@ -26,6 +37,13 @@ MLT_INLINE float microfacet_D(uint type, float2 a, float3 m)
     float c = m.z;
     if (c <= 0.0f) return 0.0f;
     float c2 = c * c;
+    if (type == MLT_MICROFACET_AS) {
+        float2 e = microfacet_as_exponents(a);
+        float s2 = m.x * m.x + m.y * m.y;
+        float ex = s2 > 0.0f ? (e.x * m.x * m.x + e.y * m.y * m.y) / s2 : 0.5f * (e.x + e.y);
+        float r = mlt_sqrt((e.x + 2.0f) * (e.y + 2.0f)) * (0.5f / MLT_PI) * pow(c, ex);
+        return r > 1e-20f ? r : 0.0f;
+    }
     float axy = a.x * a.y;
     float t2 = (sqr(m.x / a.x) + sqr(m.y / a.y)) / c2;   /* tan^2 theta scaled by the roughness */
     float r;
@@ -38,6 +56,15 @@ MLT_INLINE float microfacet_D(uint type, float2 a, float3 m)
 MLT_INLINE float microfacet_G1(uint type, float2 a, float3 v, float3 m)
 {
     if (mlt_dot(v, m) * v.z <= 0.0f) return 0.0f;
+    if (type == MLT_MICROFACET_AS) {
+        float s2 = v.x * v.x + v.y * v.y;
+        if (s2 <= 0.0f) return 1.0f;
+        float2 e = microfacet_as_exponents(a);
+        float ex = (e.x * v.x * v.x + e.y * v.y * v.y) / s2;
+        float b = mlt_sqrt(0.5f * ex + 1.0f) * mlt_fabs(v.z) * mlt_rsqrt(s2);   /* / tan theta_v */
+        if (b >= 1.6f) return 1.0f;
+        return (3.535f * b + 2.181f * b * b) / (1.0f + 2.276f * b + 2.577f * b * b);
+    }
     float xy2 = sqr(a.x * v.x) + sqr(a.y * v.y);
     if (xy2 <= 0.0f) return 1.0f;
     float ta2 = xy2 / (v.z * v.z);            /* alpha^2 tan^2 theta_v */
@@ -71,6 +98,21 @@ MLT_INLINE float3 microfacet_sample(uint type, float2 a, float3 wi, float2 u)
         p2 = (1.0f - s) * safe_sqrt(1.0f - p1 * p1) + s * p2;
         float3 nh = p1 * t1 + p2 * t2 + safe_sqrt(1.0f - p1 * p1 - p2 * p2) * vh;
         return mlt_normalize((float3)(a.x * nh.x, a.y * nh.y, mlt_fmax(nh.z, 1e-7f)));
+    }
+    if (type == MLT_MICROFACET_AS) {
+        /* the azimuth in a quadrant from tan phi = k tan(pi/2 t), k = sqrt((e_u + 2) / (e_v + 2)),
+         * mirrored into the four; then cos_m = (1 - u0)^(1 / (e(phi) + 2)) */
+        float2 e = microfacet_as_exponents(a);
+        float q = mlt_fmin(floor(4.0f * u.y), 3.0f);
+        float t = mlt_fmin(4.0f * u.y - q, 0x1.fffffep-1f);
+        int odd = (int)q & 1;
+        float phi = atan(mlt_sqrt((e.x + 2.0f) / (e.y + 2.0f)) * tan(0.5f * MLT_PI * (odd ? 1.0f - t : t)));
+        phi = q == 0.0f ? phi : q == 1.0f ? MLT_PI - phi : q == 2.0f ? MLT_PI + phi : 2.0f * MLT_PI - phi;
+        float cp = cos(phi), sp = sin(phi);
+        float ex = e.x * cp * cp + e.y * sp * sp;
+        float cm = pow(1.0f - u.x, 1.0f / (ex + 2.0f));
+        float sm = safe_sqrt(1.0f - cm * cm);
+        return (float3)(sm * cp, sm * sp, cm);
     }
     /* Beckmann: the azimuth from tan phi = (a_v / a_u) tan(2 pi u1), then tan^2 theta_m =
      * -alpha(phi)^2 log(1 - u0), alpha(phi)^-2 = cos^2 phi / a_u^2 + sin^2 phi / a_v^2,

@@ -128,7 +128,8 @@ NULL = Group("", {"NULL_INDEX": 0xFFFFFFFF}, "no index (no texture, no light, no
 PRIM_FLAGS = Group("MLT_", {"tri_has_normals": 1, "tri_has_uv": 2, "prim_moving": 4, "sphere_flip": 8},
                    "TriInfo.flags / Sphere.flags bits")
 MAT_FLAGS = Group("MLT_MAT_", {"twosided": 1, "nonlinear": 2, "normalmap": 4}, "Material.flags bits")
-MICROFACET = Group("MLT_MICROFACET_", ("beckmann", "ggx"), "Material.distribution")
+MICROFACET = Group("MLT_MICROFACET_", ("beckmann", "ggx", "as"),
+                   "Material.distribution (as: Mitsuba 0.6's Ashikhmin-Shirley, roughconductor in 0.6 files)")
 TRANSPORT = Group("MLT_TRANSPORT_", ("radiance", "importance"),
                   "what a path carries (kernels/scene/bsdf.h bsdf_sample_mode, BDPT's two subpaths)")
 LIGHT = Group("MLT_LIGHT_", ("triangle", "sphere", "point", "constant", "envmap", "spot", "directional"), "Light.type")

@@ -167,7 +167,9 @@ def microfacet_props(ld, node, p, b):
     """The microfacet BSDFs' roughness: ``distribution``, ``alpha`` (a number or a texture)
     or ``alpha_u``/``alpha_v`` (anisotropic), ``sample_visible`` (accepted: GGX always
     samples visible normals, Beckmann its distribution)."""
-    b.distribution = p.string("distribution", b.distribution, ("beckmann", "ggx"))
+    # Mitsuba 0.6's Ashikhmin-Shirley ("as") only as 0.6 had it: a roughconductor's, in a 0.5/0.6 file
+    allowed = ("beckmann", "ggx", "as") if node.legacy and b.kind == "roughconductor" else ("beckmann", "ggx")
+    b.distribution = p.string("distribution", b.distribution, allowed)
     p.bool("sample_visible", True)
     if p.has("alpha_u") or p.has("alpha_v"):
         if p.has("alpha"):

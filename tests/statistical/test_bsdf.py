@@ -80,6 +80,9 @@ MATERIALS = {
     "ggx-0.5": _material("roughconductor", alpha=0.5, distribution="ggx"),
     "aniso-ggx": _material("roughconductor", alpha=0.1, alpha_v=0.4, distribution="ggx"),
     "aniso-beckmann": _material("roughconductor", alpha=0.4, alpha_v=0.15, distribution="beckmann"),
+    # Mitsuba 0.6's Ashikhmin-Shirley (no Mitsuba 3 form: not compared with Mitsuba below)
+    "ashikhmin-0.3": _material("roughconductor", alpha=0.3, distribution="as"),
+    "ashikhmin-aniso": _material("roughconductor", alpha=0.15, alpha_v=0.5, distribution="as"),
     "glass-ggx-0.3": _material("roughdielectric", alpha=0.3, distribution="ggx"),
     "glass-beckmann-0.2": _material("roughdielectric", alpha=0.2, distribution="beckmann", ior=1.33),
     "glass-ggx-aniso": _material("roughdielectric", alpha=0.12, alpha_v=0.35, distribution="ggx"),
@@ -357,6 +360,8 @@ def _mitsuba_bsdf(mi, name):
 
 @pytest.mark.parametrize("name", NAMES)
 def test_eval_matches_mitsuba(h, name):
+    if name.startswith("ashikhmin"):
+        pytest.skip("Mitsuba 3 has no Ashikhmin-Shirley distribution (Mitsuba 0.6's)")
     mi = pytest.importorskip("mitsuba", reason="mitsuba 3 is not installed")
     mi.set_variant("scalar_rgb")
     bsdf = _mitsuba_bsdf(mi, name)

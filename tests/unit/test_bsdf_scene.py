@@ -74,6 +74,20 @@ def test_06_mixturebsdf_of_two_is_their_blendbsdf(tmp_path):
                                  needle, version="0.6.0")
 
 
+def test_06_ashikhmin_shirley_on_a_roughconductor(tmp_path):
+    # 0.6's "as" distribution, a roughconductor's in 0.6 (statistical/test_bsdf.py: ashikhmin-*)
+    b = _bsdf("""<bsdf type="roughconductor"><string name="distribution" value="as"/>
+                 <float name="alphaU" value="0.8"/><float name="alphaV" value="0.3"/></bsdf>""",
+              version="0.6.0", tmp_path=tmp_path)[0]
+    assert (b.distribution, b.alpha, b.alpha_v) == ("as", 0.8, 0.3)
+    test_parser.expect_error(tmp_path, """
+    <bsdf type="roughconductor"><string name="distribution" value="as"/></bsdf>""", "distribution",
+                             '"as" is not supported')
+    test_parser.expect_error(tmp_path, """
+    <bsdf type="roughplastic"><string name="distribution" value="as"/></bsdf>""", "distribution",
+                             '"as" is not supported', version="0.6.0")
+
+
 def test_microfacet_roughness_forms(tmp_path):
     bs = _bsdf("""<bsdf type="roughdielectric"><float name="alpha_u" value="0.1"/>
                   <float name="alpha_v" value="0.3"/></bsdf>

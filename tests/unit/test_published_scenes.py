@@ -45,9 +45,6 @@ EXPECTED_ERRORS = {
     "iyui-coating-testball": 'unsupported bsdf type "coating" (Mitsuba 0.6\'s coating has no Mitsuba 3 form',
     "mitsuba06-test-bidir-0": 'a <sensor> attached to a shape ("irradiancemeter"',
     "aguridi-glass-medium": "<matrix>: expected 16 (or 9) values, got 1",   # its $rot_matrix default "0"
-    "nclum-officebox-statler": 'property "distribution": "as" is not supported',  # 0.6's Ashikhmin-Shirley
-    "nclum-officebox-flower": 'property "distribution": "as" is not supported',
-    "nclum-officebox-starlight": 'property "distribution": "as" is not supported',
     "mitsuba06-test-luminaire": 'unsupported scene version "0.3.0" (the Mitsuba 0.3 format',
     "mitsuba06-test-phase": 'unsupported scene version "0.3.0" (the Mitsuba 0.3 format',
 }
@@ -73,4 +70,4 @@ def test_what_does_not_render_is_named(xml, tmp_path):
 
 
 def test_the_collection_holds_both_formats():
-    assert len(_files("v3")) >= 18 and len(_files("v06")) >= 29
+    assert len(_files("v3")) >= 18 and len(_files("v06")) >= 31
