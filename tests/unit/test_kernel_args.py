@@ -77,7 +77,8 @@ def test_bind_is_by_name_and_complete():
         K.TOY1D_QUADRATURE.bind(bins=3, n_sub=4, out=5)
     with pytest.raises(ParameterError, match="bound group"):
         K.PRIMARY_SAMPLE_BOOTSTRAP.bind(target={"toy_w": 1, "toy_h": 1}, key=0, index_base=0, n=1, out_I=object(),
-                           out_tag=object())
+                                        out_tag=object(), out_film=object(), out_L=object())
     target = K.TOY_TARGET.bind(toy_w=8, toy_h=2)
-    args = K.PRIMARY_SAMPLE_BOOTSTRAP.bind(target=target, key=1, index_base=0, n=1, out_I=object(), out_tag=object())
+    args = K.PRIMARY_SAMPLE_BOOTSTRAP.bind(target=target, key=1, index_base=0, n=1, out_I=object(), out_tag=object(),
+                                           out_film=object(), out_L=object())
     assert [int(a) for a in args[:3]] == [8, 2, 1]
