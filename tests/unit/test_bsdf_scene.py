@@ -3,6 +3,7 @@ the BSDF parts of the Mitsuba 0.6 upgrade."""
 import numpy as np
 import pytest
 
+import mltcl
 from mltcl.compile import BSDF_TYPES, compile_scene
 from mltcl.scene import load_dict, load_scene
 from mltcl.scene.bsdf_plugin import BSDF_PLUGINS, dispatch_header
@@ -141,3 +142,32 @@ def test_blendbsdf_parts_are_materials_of_their_own(tmp_path):
     test_parser.expect_error(tmp_path, """
     <bsdf type="blendbsdf"><bsdf type="diffuse"/><bsdf type="conductor"/></bsdf>""",
                              'type="conductor"', "blending conductor is not supported")
+
+
+AS_SCENE = """
+<sensor type="perspective"><float name="fov" value="40"/>
+ <transform name="toWorld"><lookAt origin="0, 0, 4" target="0, 0, 0" up="0, 1, 0"/></transform>
+ <film type="hdrfilm"><integer name="width" value="24"/><integer name="height" value="24"/><rfilter type="box"/></film>
+</sensor>
+<shape type="sphere"><float name="radius" value="1"/>
+ <bsdf type="roughconductor"><string name="distribution" value="as"/>
+  <float name="alphaU" value="0.15"/><float name="alphaV" value="0.5"/></bsdf></shape>
+<shape type="rectangle"><transform name="toWorld"><scale value="3"/><translate z="-1.5"/></transform>
+ <bsdf type="diffuse"><rgb name="reflectance" value="0.5, 0.5, 0.5"/></bsdf></shape>
+<shape type="sphere"><point name="center" x="2" y="2" z="2"/><float name="radius" value="0.4"/>
+ <emitter type="area"><rgb name="radiance" value="20, 20, 20"/></emitter></shape>"""
+
+
+def test_06_ashikhmin_shirley_in_every_integrator(tmp_path, device):
+    # an anisotropic "as" sphere lit by a sphere light off screen; the other integrators'
+    # image means against the path tracer's (measured at seed 3: bdpt +0.1%, pssmlt +0.4%,
+    # mmlt -0.1%, mlt +0.5%)
+    path, _ = test_parser.write(tmp_path, AS_SCENE, version="0.6.0")
+    means = {}
+    for integ, spp in (("path", 256), ("bdpt", 64), ("pssmlt", 256), ("mmlt", 256), ("mlt", 256)):
+        img = np.asarray(mltcl.render(load_scene(path), integrator=integ, spp=spp, seed=3, device=device))
+        assert np.all(np.isfinite(img))
+        means[integ] = img.mean()
+    assert means["path"] > 0.05
+    for integ, m in means.items():
+        assert abs(m / means["path"] - 1.0) < 0.03, (integ, m, means["path"])
