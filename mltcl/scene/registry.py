@@ -42,7 +42,7 @@ UNSUPPORTED_TYPES: Dict[str, Tuple[str, ...]] = {
     "bsdf": ("principled", "principledthin", "hair", "measured", "pplastic", "polarizer", "retarder",
              "circular",
              # Mitsuba 0.6's, which Mitsuba 3 has no form of
-             "phong", "ward", "roughdiffuse", "coating", "roughcoating", "difftrans", "hk",
+             "phong", "ward", "coating", "roughcoating", "difftrans", "hk",
              "irawan", "dipole", "sssbrdf"),
     "emitter": ("sunsky", "sun", "sky", "projector", "directionalarea", "collimated"),
     "sensor": ("orthographic",),
@@ -56,7 +56,6 @@ UNSUPPORTED_TYPES: Dict[str, Tuple[str, ...]] = {
 _UNSUPPORTED_HINTS = {
     ("bsdf", "phong"): "Mitsuba 0.6's phong has no Mitsuba 3 form; the nearest is roughplastic",
     ("bsdf", "ward"): "Mitsuba 0.6's ward has no Mitsuba 3 form; the nearest is roughplastic or roughconductor",
-    ("bsdf", "roughdiffuse"): "Mitsuba 0.6's roughdiffuse (Oren-Nayar) has no Mitsuba 3 form; the nearest is diffuse",
     ("bsdf", "coating"): "Mitsuba 0.6's coating has no Mitsuba 3 form; the nearest is plastic",
     ("bsdf", "roughcoating"): "Mitsuba 0.6's roughcoating has no Mitsuba 3 form; the nearest is roughplastic",
     ("emitter", "sunsky"): "the Hosek-Wilkie sun and sky model is not implemented; an envmap of the sky renders",

@@ -35,6 +35,10 @@ def _material(kind, **kw):
     m["c1"] = (1.0, 1.0, 1.0)
     if kind == "diffuse":
         m["c0"] = kw["reflectance"]
+    elif kind == "roughdiffuse":
+        m["c0"] = kw["reflectance"]
+        m["alpha"] = kw["alpha"]
+        m["distribution"] = 1 if kw.get("fast") else 0
     elif kind == "roughconductor":
         m["eta"], m["k"] = kw.get("eta", CU_ETA), kw.get("k", CU_K)
         m["alpha"] = kw["alpha"]
@@ -74,6 +78,9 @@ def _material(kind, **kw):
 
 MATERIALS = {
     "diffuse": _material("diffuse", reflectance=(0.7, 0.5, 0.3)),
+    # Mitsuba 0.6's Oren-Nayar, full model and fast approximation (no Mitsuba 3 form)
+    "roughdiffuse": _material("roughdiffuse", reflectance=(0.9, 0.6, 0.3), alpha=0.6),
+    "roughdiffuse-fast": _material("roughdiffuse", reflectance=(0.8, 0.5, 0.2), alpha=0.35, fast=True),
     "beckmann-0.1": _material("roughconductor", alpha=0.1, distribution="beckmann"),
     "beckmann-0.5": _material("roughconductor", alpha=0.5, distribution="beckmann"),
     "ggx-0.1": _material("roughconductor", alpha=0.1, distribution="ggx"),
@@ -362,6 +369,8 @@ def _mitsuba_bsdf(mi, name):
 def test_eval_matches_mitsuba(h, name):
     if name.startswith("ashikhmin"):
         pytest.skip("Mitsuba 3 has no Ashikhmin-Shirley distribution (Mitsuba 0.6's)")
+    if name.startswith("roughdiffuse"):
+        pytest.skip("Mitsuba 3 has no Oren-Nayar BSDF (Mitsuba 0.6's roughdiffuse: test_oren_nayar_formula)")
     mi = pytest.importorskip("mitsuba", reason="mitsuba 3 is not installed")
     mi.set_variant("scalar_rgb")
     bsdf = _mitsuba_bsdf(mi, name)
@@ -534,3 +543,63 @@ def test_textured_alpha(h, kind):
     r1 = _bidir(h, mats, 1, a, b, 0.4, texs=h.dev.buffer(tex))
     assert np.count_nonzero(r0[:, 0, 0]) > 500
     np.testing.assert_array_equal(r1, r0)
+
+
+# --------------------------------------------------------------------- 6. Mitsuba 0.6 BSDFs
+def _oren_nayar(rho, alpha, wi, wo, fast):
+    """Oren and Nayar 1994 (their eq. 30 with the interreflection term; fast: the qualitative
+    model, their eq. 32) with 0.6's sigma = alpha / sqrt(2), written over the angles."""
+    s2 = alpha * alpha / 2.0
+    ti, to = np.arccos(wi[:, 2]), np.arccos(wo[:, 2])
+    dphi = np.arctan2(wo[:, 1], wo[:, 0]) - np.arctan2(wi[:, 1], wi[:, 0])
+    cd = np.cos(dphi)
+    a, b = np.maximum(ti, to), np.minimum(ti, to)
+    c1 = 1 - 0.5 * s2 / (s2 + 0.33)
+    if fast:
+        v = c1 + 0.45 * s2 / (s2 + 0.09) * np.maximum(cd, 0) * np.sin(a) * np.tan(b)
+        return rho[None, :] * v[:, None] / np.pi
+    c2 = np.where(cd >= 0, 0.45 * s2 / (s2 + 0.09) * np.sin(a),
+                  0.45 * s2 / (s2 + 0.09) * (np.sin(a) - (2 * b / np.pi) ** 3))
+    c3 = 0.125 * s2 / (s2 + 0.09) * (4 * a * b / np.pi ** 2) ** 2
+    l1 = c1 + cd * c2 * np.tan(b) + (1 - np.abs(cd)) * c3 * np.tan((a + b) / 2)
+    l2 = 0.17 * s2 / (s2 + 0.13) * (1 - cd * (2 * b / np.pi) ** 2)
+    return (rho[None, :] * l1[:, None] + rho[None, :] ** 2 * l2[:, None]) / np.pi
+
+
+@pytest.mark.parametrize("name", ["roughdiffuse", "roughdiffuse-fast"])
+def test_oren_nayar_formula(h, name):
+    """roughdiffuse evaluates to Oren-Nayar's published model (0.6's alpha -> sigma), its
+    density the cosine-weighted one, and is diffuse again as alpha -> 0."""
+    m = MATERIALS[name]
+    rng = np.random.default_rng(17)
+    n = 5000
+    a, b = _upper_dirs(rng, n), _upper_dirs(rng, n)
+    f, pdf = h.eval(name, a.astype(np.float32), b.astype(np.float32))
+    ref = _oren_nayar(np.asarray(m["c0"], float), float(m["alpha"]), a, b, name.endswith("fast"))
+    np.testing.assert_allclose(f, ref * b[:, 2:3], rtol=2e-4, atol=1e-7)
+    np.testing.assert_allclose(pdf, b[:, 2] / np.pi, rtol=1e-5)
+    # the roughness changes the image: away from Lambert by more than 5% somewhere
+    assert np.max(np.abs(f / (np.asarray(m["c0"]) / np.pi * b[:, 2:3]) - 1.0)) > 0.05
+    smooth = m.copy()
+    smooth["alpha"] = 0.0
+    r = _bidir(h, h.dev.buffer(smooth), 0, a, b, 0.3)
+    np.testing.assert_allclose(r[:, 0, :3], np.asarray(m["c0"])[None, :] / np.pi * np.ones((n, 1)), rtol=1e-5)
+
+
+def test_roughdiffuse_textured_alpha(h):
+    """A textured alpha reads the mean of the texture's RGB (0.6's Texture::eval().average())."""
+    from mltcl.compile import TEX_CHECKER
+    tex = L.TEXTURE.zeros(1)
+    tex["type"] = TEX_CHECKER
+    tex["to_uv"] = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0)
+    tex["color0"] = tex["color1"] = (0.2, 0.5, 0.8)
+    m = np.concatenate([np.atleast_1d(MATERIALS["roughdiffuse"])] * 2)
+    m[0]["alpha"] = 0.5
+    m[1]["alpha"] = 0.0
+    m[1]["tex_alpha"] = 0
+    mats = h.dev.buffer(m)
+    rng = np.random.default_rng(22)
+    a, b = _upper_dirs(rng, 2000), _upper_dirs(rng, 2000)
+    r0 = _bidir(h, mats, 0, a, b, 0.4, texs=h.dev.buffer(tex))
+    r1 = _bidir(h, mats, 1, a, b, 0.4, texs=h.dev.buffer(tex))
+    np.testing.assert_allclose(r1, r0, rtol=1e-6, atol=1e-9)

@@ -51,8 +51,7 @@ def test_06_alpha_on_smooth_bsdfs_is_dropped(tmp_path):
     <bsdf type="conductor"><float name="alpha" value="0.2"/></bsdf>""", "alpha", 'unknown property "alpha"')
 
 
-@pytest.mark.parametrize("kind, hint", [("phong", "roughplastic"), ("ward", "roughconductor"),
-                                        ("roughdiffuse", "diffuse")])
+@pytest.mark.parametrize("kind, hint", [("phong", "roughplastic"), ("ward", "roughconductor")])
 def test_06_bsdfs_without_a_mitsuba3_form(tmp_path, kind, hint):
     test_parser.expect_error(tmp_path, f"""
     <bsdf type="{kind}"/>""", kind, f'unsupported bsdf type "{kind}"', hint, version="0.6.0")
@@ -144,30 +143,59 @@ def test_blendbsdf_parts_are_materials_of_their_own(tmp_path):
                              'type="conductor"', "blending conductor is not supported")
 
 
-AS_SCENE = """
+SPHERE_SCENE = """
 <sensor type="perspective"><float name="fov" value="40"/>
  <transform name="toWorld"><lookAt origin="0, 0, 4" target="0, 0, 0" up="0, 1, 0"/></transform>
  <film type="hdrfilm"><integer name="width" value="24"/><integer name="height" value="24"/><rfilter type="box"/></film>
 </sensor>
 <shape type="sphere"><float name="radius" value="1"/>
- <bsdf type="roughconductor"><string name="distribution" value="as"/>
-  <float name="alphaU" value="0.15"/><float name="alphaV" value="0.5"/></bsdf></shape>
+ {bsdf}</shape>
 <shape type="rectangle"><transform name="toWorld"><scale value="3"/><translate z="-1.5"/></transform>
  <bsdf type="diffuse"><rgb name="reflectance" value="0.5, 0.5, 0.5"/></bsdf></shape>
 <shape type="sphere"><point name="center" x="2" y="2" z="2"/><float name="radius" value="0.4"/>
  <emitter type="area"><rgb name="radiance" value="20, 20, 20"/></emitter></shape>"""
 
 
-def test_06_ashikhmin_shirley_in_every_integrator(tmp_path, device):
-    # an anisotropic "as" sphere lit by a sphere light off screen; the other integrators'
-    # image means against the path tracer's (measured at seed 3: bdpt +0.1%, pssmlt +0.4%,
-    # mmlt -0.1%, mlt +0.5%)
-    path, _ = test_parser.write(tmp_path, AS_SCENE, version="0.6.0")
+def _means_in_every_integrator(tmp_path, device, bsdf):
+    """A 0.6 sphere of BSDF ``bsdf`` (XML) lit by a sphere light off screen: each
+    integrator's image mean (seed 3)."""
+    path, _ = test_parser.write(tmp_path, SPHERE_SCENE.format(bsdf=bsdf), version="0.6.0")
     means = {}
     for integ, spp in (("path", 256), ("bdpt", 64), ("pssmlt", 256), ("mmlt", 256), ("mlt", 256)):
         img = np.asarray(mltcl.render(load_scene(path), integrator=integ, spp=spp, seed=3, device=device))
         assert np.all(np.isfinite(img))
         means[integ] = img.mean()
     assert means["path"] > 0.05
+    return means
+
+
+def test_06_ashikhmin_shirley_in_every_integrator(tmp_path, device):
+    # an anisotropic "as" sphere; the other integrators' image means against the path
+    # tracer's (measured at seed 3: bdpt +0.1%, pssmlt +0.4%, mmlt -0.1%, mlt +0.5%)
+    means = _means_in_every_integrator(tmp_path, device, """<bsdf type="roughconductor">
+  <string name="distribution" value="as"/><float name="alphaU" value="0.15"/><float name="alphaV" value="0.5"/></bsdf>""")
+    for integ, m in means.items():
+        assert abs(m / means["path"] - 1.0) < 0.03, (integ, m, means["path"])
+
+
+def test_06_roughdiffuse(tmp_path):
+    bs = _bsdf("""<bsdf type="roughdiffuse"><rgb name="diffuseReflectance" value="0.2, 0.4, 0.6"/>
+                  <boolean name="useFastApprox" value="true"/></bsdf>
+                  <bsdf type="roughdiffuse"><texture type="checkerboard" name="alpha">
+                  <rgb name="color0" value="0.1"/><rgb name="color1" value="0.4"/></texture></bsdf>""",
+               version="0.6.0", tmp_path=tmp_path)
+    assert bs[0].kind == "roughdiffuse" and bs[0].params["fast"] and bs[0].alpha == 0.2
+    np.testing.assert_allclose(bs[0].reflectance, [0.2, 0.4, 0.6])
+    assert bs[1].alpha.kind == "checkerboard" and not bs[1].params["fast"]
+    test_parser.expect_error(tmp_path, """
+    <bsdf type="roughdiffuse"><float name="alpha" value="-0.1"/></bsdf>""", "alpha", "alpha", version="0.6.0")
+
+
+def test_06_roughdiffuse_in_every_integrator(tmp_path, device):
+    # Oren-Nayar (0.6's full model, alpha 0.5): image means against the path tracer's
+    # (measured at seed 3: see the assertion's bound)
+    means = _means_in_every_integrator(tmp_path, device, """<bsdf type="roughdiffuse">
+  <rgb name="reflectance" value="0.8, 0.6, 0.4"/><float name="alpha" value="0.5"/></bsdf>""")
+    print({k: v / means["path"] - 1.0 for k, v in means.items()})
     for integ, m in means.items():
         assert abs(m / means["path"] - 1.0) < 0.03, (integ, m, means["path"])
