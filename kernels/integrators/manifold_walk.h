@@ -31,12 +31,16 @@
 
 #include "integrators/manifold.h"
 
-/* Can the walk's chain hold vertex v? (a smooth dielectric with an IOR, or a mirror) */
+/* Can the walk's chain hold vertex v? (a smooth one-sided dielectric with an IOR, or a
+ * mirror; opaque: a mask's pass-through is no half-vector constraint; no bump or normal map:
+ * mf_vertex's normal derivative does not see it) */
 MLT_INLINE int mwalk_chain_material(const SceneData* sc, const PathVertex* v)
 {
     if (v->type != VTX_SURFACE || !v->delta) return 0;
     __global const Material* m = &sc->materials[v->material];
-    if (m->flags & MLT_MAT_TWOSIDED) return 0;
+    if ((m->flags & MLT_MAT_TWOSIDED) || m->tex_opacity != NULL_INDEX || m->opacity < 1.0f
+        || m->tex_normal != NULL_INDEX)
+        return 0;
     if (m->type == MLT_BSDF_CONDUCTOR) return 1;
     return m->type == MLT_BSDF_DIELECTRIC && m->ior != 1.0f;
 }

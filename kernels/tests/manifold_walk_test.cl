@@ -18,8 +18,8 @@
 #define MWT_NOUT 24u
 
 /* The design's rule: E S* D S+ L, D the first non-delta vertex and connectible (its BSDF not
- * all delta), 1 .. MLT_MANIFOLD_MAX chain vertices of smooth one-sided dielectrics (IOR != 1)
- * or conductors, the emitter an area light's point. *j: D's index. */
+ * all delta), 1 .. MLT_MANIFOLD_MAX chain vertices of smooth one-sided opaque dielectrics (IOR
+ * != 1) or conductors, the emitter an area light's point. *j: D's index. */
 MLT_INLINE int mwt_applies(const SceneData* sc, const PathVertex* z, int n, int* j_out)
 {
     int j = 1;
@@ -31,7 +31,9 @@ MLT_INLINE int mwt_applies(const SceneData* sc, const PathVertex* z, int n, int*
     if (z[n - 1].type != VTX_LIGHT || z[n - 1].infinite || !z[n - 1].on_surface) return 0;
     for (int i = j + 1; i < n - 1; ++i) {
         __global const Material* m = &sc->materials[z[i].material];
-        if (!z[i].delta || (m->flags & MLT_MAT_TWOSIDED)) return 0;
+        if (!z[i].delta || (m->flags & MLT_MAT_TWOSIDED) || m->tex_opacity != NULL_INDEX || m->opacity < 1.0f
+            || m->tex_normal != NULL_INDEX)
+            return 0;
         if (m->type != MLT_BSDF_CONDUCTOR && !(m->type == MLT_BSDF_DIELECTRIC && m->ior != 1.0f)) return 0;
     }
     return 1;
