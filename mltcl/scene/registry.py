@@ -44,7 +44,7 @@ UNSUPPORTED_TYPES: Dict[str, Tuple[str, ...]] = {
              # Mitsuba 0.6's, which Mitsuba 3 has no form of
              "phong", "ward", "roughdiffuse", "coating", "roughcoating", "difftrans", "hk",
              "irawan", "dipole", "sssbrdf"),
-    "emitter": ("sunsky", "sun", "sky", "projector", "directionalarea", "collimated"),
+    "emitter": ("projector", "directionalarea", "collimated"),
     "sensor": ("orthographic",),
     # Mitsuba 3's, then Mitsuba 0.6's and other renderers' (a file may still name them)
     "integrator": ("volpath", "volpathmis", "prbvolpath", "direct", "ptracer", "aov", "moment", "prb",
@@ -59,9 +59,6 @@ _UNSUPPORTED_HINTS = {
     ("bsdf", "roughdiffuse"): "Mitsuba 0.6's roughdiffuse (Oren-Nayar) has no Mitsuba 3 form; the nearest is diffuse",
     ("bsdf", "coating"): "Mitsuba 0.6's coating has no Mitsuba 3 form; the nearest is plastic",
     ("bsdf", "roughcoating"): "Mitsuba 0.6's roughcoating has no Mitsuba 3 form; the nearest is roughplastic",
-    ("emitter", "sunsky"): "the Hosek-Wilkie sun and sky model is not implemented; an envmap of the sky renders",
-    ("emitter", "sky"): "the Hosek-Wilkie sky model is not implemented; an envmap of the sky renders",
-    ("emitter", "sun"): "the sun model is not implemented; a directional emitter of the sun's irradiance renders",
     ("integrator", "volpath"): "media are not supported",
     ("integrator", "volpathmis"): "media are not supported",
     ("integrator", "prbvolpath"): "media are not supported",

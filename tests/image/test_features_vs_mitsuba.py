@@ -18,8 +18,10 @@ llvm_ad_rgb, 8192 spp; see the README there). Mitsuba is not needed at run time.
                         serialized mesh (shape_index), area light with sampling_weight
   directional           two directional lights (direction / to_world, sampling_weight) and
                         a constant sky
+  sunsky                sunsky (sun_direction, turbidity, RGB albedo, sun_scale, to_world
+                        turning its +z zenith to +y): the Hosek-Wilkie sky and the sun disk
 
-The delta lights (spot, directional) also in pssmlt, mmlt and mlt: image mean within 1%
+The delta lights (spot, directional) and the sunsky also in pssmlt, mmlt and mlt: image mean within 1%
 (test_delta_lights_in_the_mlt_integrators; at seed 5 and 128 spp the largest is 0.63%).
 
 Per scene: the image mean must be within max(4 SE, 0.5%) and 2% of the reference (SE of the
@@ -55,13 +57,14 @@ MI_RELMSE = {
     "nearclip_spherelight": 0.00056,
     "spot_shapes": 0.01281,
     "directional": 0.00305,
+    "sunsky": 0.00050,
 }
 RELMSE_FACTOR = 1.5
 # constant: mltcl's relMSE is consistently ~1.45-1.55x Mitsuba's (at 128 and 256 spp, with
 # the image mean unbiased to 0.03%); a variance difference not yet explained, so 2x here
 RELMSE_FACTOR_SCENE = {"constant": 2.0,
                        # the published-scenes issue's bound for its new shapes and emitters
-                       "spot_shapes": 1.3, "directional": 1.3}
+                       "spot_shapes": 1.3, "directional": 1.3, "sunsky": 1.3}
 MAX_BIAS = 0.02
 MIN_BIAS_TOL = 0.005
 TILE_TOL = 0.03
@@ -110,7 +113,7 @@ MLT_FAMILY_BIAS = 0.01
 
 @pytest.mark.slow
 @pytest.mark.parametrize("integrator", ["pssmlt", "mmlt", "mlt"])
-@pytest.mark.parametrize("name", ["spot_shapes", "directional"])
+@pytest.mark.parametrize("name", ["spot_shapes", "directional", "sunsky"])
 def test_delta_lights_in_the_mlt_integrators(name, integrator):
     ref = np.asarray(read_image(os.path.join(REFS, name + ".exr")), np.float64)[..., :3]
     scene = mltcl.load_scene(os.path.join(SCENES, name + ".xml"))

@@ -37,7 +37,6 @@ def _load(xml, tmp_path):
 
 #: the files that do not render, and what their plain error says (docs/published-scenes.md)
 EXPECTED_ERRORS = {
-    "objmake-moon": 'unsupported emitter type "sunsky" (the Hosek-Wilkie sun and sky model',
     "tcc2-matpreview": 'unsupported bsdf type "roughconductor_heitz"',
     "mitsuba06-blender-matpreview": '<scene> has no "version" attribute',
     "mitsuba3-notebook-plane": '<scene> has no "version" attribute',
