@@ -39,6 +39,14 @@ def _material(kind, **kw):
         m["c0"] = kw["reflectance"]
         m["alpha"] = kw["alpha"]
         m["distribution"] = 1 if kw.get("fast") else 0
+    elif kind in ("phong", "ward"):
+        d, sp = np.asarray(kw["diffuse"]), np.asarray(kw["specular"])
+        m["c0"], m["c1"] = d, sp
+        lum = np.array([0.212671, 0.715160, 0.072169])
+        m["spec_weight"] = lum @ sp / (lum @ sp + lum @ d)
+        m["alpha"] = kw["alpha"]
+        m["alpha_v"] = kw.get("alpha_v", kw["alpha"])
+        m["distribution"] = kw.get("variant", 0)
     elif kind == "roughconductor":
         m["eta"], m["k"] = kw.get("eta", CU_ETA), kw.get("k", CU_K)
         m["alpha"] = kw["alpha"]
@@ -81,6 +89,13 @@ MATERIALS = {
     # Mitsuba 0.6's Oren-Nayar, full model and fast approximation (no Mitsuba 3 form)
     "roughdiffuse": _material("roughdiffuse", reflectance=(0.9, 0.6, 0.3), alpha=0.6),
     "roughdiffuse-fast": _material("roughdiffuse", reflectance=(0.8, 0.5, 0.2), alpha=0.35, fast=True),
+    # Mitsuba 0.6's modified Phong and Ward (variants 0 ward, 1 ward-duer, 2 balanced)
+    "phong": _material("phong", diffuse=(0.5, 0.3, 0.2), specular=(0.4, 0.4, 0.4), alpha=20.0),
+    "phong-sharp": _material("phong", diffuse=(0.1, 0.2, 0.3), specular=(0.6, 0.5, 0.4), alpha=300.0),
+    "ward": _material("ward", diffuse=(0.4, 0.3, 0.2), specular=(0.3, 0.3, 0.3), alpha=0.2),
+    "ward-duer": _material("ward", diffuse=(0.2, 0.3, 0.4), specular=(0.5, 0.5, 0.5), alpha=0.25, variant=1),
+    "ward-balanced": _material("ward", diffuse=(0.3, 0.2, 0.1), specular=(0.6, 0.6, 0.6), alpha=0.1,
+                               alpha_v=0.35, variant=2),
     "beckmann-0.1": _material("roughconductor", alpha=0.1, distribution="beckmann"),
     "beckmann-0.5": _material("roughconductor", alpha=0.5, distribution="beckmann"),
     "ggx-0.1": _material("roughconductor", alpha=0.1, distribution="ggx"),
@@ -369,6 +384,8 @@ def _mitsuba_bsdf(mi, name):
 def test_eval_matches_mitsuba(h, name):
     if name.startswith("ashikhmin"):
         pytest.skip("Mitsuba 3 has no Ashikhmin-Shirley distribution (Mitsuba 0.6's)")
+    if name.startswith(("phong", "ward")):
+        pytest.skip("Mitsuba 3 has no phong or ward BSDF (Mitsuba 0.6's: test_phong_ward_formula)")
     if name.startswith("roughdiffuse"):
         pytest.skip("Mitsuba 3 has no Oren-Nayar BSDF (Mitsuba 0.6's roughdiffuse: test_oren_nayar_formula)")
     mi = pytest.importorskip("mitsuba", reason="mitsuba 3 is not installed")
@@ -603,3 +620,41 @@ def test_roughdiffuse_textured_alpha(h):
     r0 = _bidir(h, mats, 0, a, b, 0.4, texs=h.dev.buffer(tex))
     r1 = _bidir(h, mats, 1, a, b, 0.4, texs=h.dev.buffer(tex))
     np.testing.assert_allclose(r1, r0, rtol=1e-6, atol=1e-9)
+
+
+def _phong_ward(name, wi, wo):
+    """f of Mitsuba 0.6's phong and ward, written over the angles: phong's lobe over the angle
+    to the mirror direction, ward's over the half vector's zenith and azimuth."""
+    m = MATERIALS[name]
+    kd, ks = np.asarray(m["c0"], float), np.asarray(m["c1"], float)
+    ci, co = wi[:, 2], wo[:, 2]
+    if name.startswith("phong"):
+        n = float(m["alpha"])
+        ang = np.arccos(np.clip(np.sum(wo * (wi * [-1, -1, 1]), 1), -1, 1))
+        spec = np.where(ang < np.pi / 2, (n + 2) / (2 * np.pi) * np.cos(ang) ** n, 0.0)
+    else:
+        au, av = float(m["alpha"]), float(m["alpha_v"])
+        H = wi + wo
+        th = np.arccos(H[:, 2] / np.linalg.norm(H, axis=1))
+        ph = np.arctan2(H[:, 1], H[:, 0])
+        e = np.exp(-np.tan(th) ** 2 * (np.cos(ph) ** 2 / au ** 2 + np.sin(ph) ** 2 / av ** 2))
+        g = {0: 1 / (4 * np.pi * au * av * np.sqrt(ci * co)), 1: 1 / (4 * np.pi * au * av * ci * co),
+             2: 1 / (np.pi * au * av * np.cos(th) ** 4 * np.sum(H * H, 1))}[int(m["distribution"])]
+        spec = g * e
+    return kd[None, :] / np.pi + ks[None, :] * spec[:, None]
+
+
+@pytest.mark.parametrize("name", ["phong", "phong-sharp", "ward", "ward-duer", "ward-balanced"])
+def test_phong_ward_formula(h, name):
+    """phong and ward evaluate to 0.6's formulas; near the mirror direction too."""
+    rng = np.random.default_rng(19)
+    n = 5000
+    a, b = _upper_dirs(rng, n), _upper_dirs(rng, n)
+    b[: n // 2] = a[: n // 2] * [-1, -1, 1] + 0.15 * rng.normal(size=(n // 2, 3))
+    b[:, 2] = np.abs(b[:, 2]) + 0.05
+    b /= np.linalg.norm(b, axis=1, keepdims=True)
+    f, _ = h.eval(name, a.astype(np.float32), b.astype(np.float32))
+    ref = _phong_ward(name, a, b) * b[:, 2:3]
+    np.testing.assert_allclose(f, ref, rtol=2e-3, atol=1e-6 * ref.max())
+    spec = ref - np.asarray(MATERIALS[name]["c0"])[None, :] / np.pi * b[:, 2:3]
+    assert np.count_nonzero(spec[:, 0] > 0.5 * ref[:, 0]) > n // 20   # the glossy lobe is exercised

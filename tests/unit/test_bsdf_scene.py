@@ -51,7 +51,7 @@ def test_06_alpha_on_smooth_bsdfs_is_dropped(tmp_path):
     <bsdf type="conductor"><float name="alpha" value="0.2"/></bsdf>""", "alpha", 'unknown property "alpha"')
 
 
-@pytest.mark.parametrize("kind, hint", [("phong", "roughplastic"), ("ward", "roughconductor")])
+@pytest.mark.parametrize("kind, hint", [("coating", "plastic"), ("roughcoating", "roughplastic")])
 def test_06_bsdfs_without_a_mitsuba3_form(tmp_path, kind, hint):
     test_parser.expect_error(tmp_path, f"""
     <bsdf type="{kind}"/>""", kind, f'unsupported bsdf type "{kind}"', hint, version="0.6.0")
@@ -196,6 +196,44 @@ def test_06_roughdiffuse_in_every_integrator(tmp_path, device):
     # (measured at seed 3: see the assertion's bound)
     means = _means_in_every_integrator(tmp_path, device, """<bsdf type="roughdiffuse">
   <rgb name="reflectance" value="0.8, 0.6, 0.4"/><float name="alpha" value="0.5"/></bsdf>""")
+    print({k: v / means["path"] - 1.0 for k, v in means.items()})
+    for integ, m in means.items():
+        assert abs(m / means["path"] - 1.0) < 0.03, (integ, m, means["path"])
+
+
+def test_06_phong_and_ward(tmp_path):
+    bs = _bsdf("""<bsdf type="phong"><rgb name="diffuseReflectance" value="0.8, 0.6, 0.4"/>
+                  <rgb name="specularReflectance" value="0.4"/><float name="exponent" value="50"/></bsdf>
+                  <bsdf type="ward"><string name="variant" value="Ward-Duer"/>
+                  <float name="alphaU" value="0.1"/><float name="alphaV" value="0.3"/></bsdf>
+                  <bsdf type="ward"/>""", version="0.6.0", tmp_path=tmp_path)
+    # phong: 0.8 + 0.4 > 1: both scaled by 1 / 1.2 (0.6's ensureEnergyConservation)
+    np.testing.assert_allclose(bs[0].diffuse_reflectance, np.array([0.8, 0.6, 0.4]) / 1.2)
+    np.testing.assert_allclose(bs[0].specular_reflectance, np.full(3, 0.4 / 1.2))
+    assert bs[0].params["exponent"] == 50.0
+    lum = np.array([0.212671, 0.715160, 0.072169])
+    assert bs[0].params["spec_weight"] == pytest.approx(0.4 / (0.4 + lum @ [0.8, 0.6, 0.4]))
+    assert (bs[1].params["variant"], bs[1].alpha, bs[1].alpha_v) == ("ward-duer", 0.1, 0.3)
+    assert (bs[2].params["variant"], bs[2].alpha, bs[2].alpha_v) == ("balanced", 0.1, 0.1)
+    np.testing.assert_allclose(bs[2].specular_reflectance, 0.2)
+    mats = compile_scene(load_scene(test_parser.write(tmp_path, """
+    <bsdf type="ward" id="w"><string name="variant" value="ward-duer"/></bsdf>
+    <shape type="sphere"><ref id="w"/></shape>""", version="0.6.0")[0])).materials
+    assert mats[0]["type"] == BSDF_TYPES["ward"] and mats[0]["distribution"] == 1
+    test_parser.expect_error(tmp_path, """
+    <bsdf type="ward"><string name="variant" value="duer"/></bsdf>""", "variant", 'variant "duer" is not supported',
+                             version="0.6.0")
+
+
+@pytest.mark.parametrize("bsdf", [
+    """<bsdf type="phong"><rgb name="diffuseReflectance" value="0.5, 0.4, 0.3"/>
+  <rgb name="specularReflectance" value="0.4"/><float name="exponent" value="40"/></bsdf>""",
+    """<bsdf type="ward"><rgb name="diffuseReflectance" value="0.3, 0.3, 0.5"/>
+  <rgb name="specularReflectance" value="0.5"/><float name="alphaU" value="0.1"/><float name="alphaV" value="0.3"/></bsdf>"""],
+    ids=["phong", "ward"])
+def test_06_phong_ward_in_every_integrator(tmp_path, device, bsdf):
+    # image means against the path tracer's (measured at seed 3: docs/bsdfs.md)
+    means = _means_in_every_integrator(tmp_path, device, bsdf)
     print({k: v / means["path"] - 1.0 for k, v in means.items()})
     for integ, m in means.items():
         assert abs(m / means["path"] - 1.0) < 0.03, (integ, m, means["path"])
