@@ -42,9 +42,9 @@ UNSUPPORTED_TYPES: Dict[str, Tuple[str, ...]] = {
     "bsdf": ("principled", "principledthin", "hair", "measured", "pplastic", "polarizer", "retarder",
              "circular",
              # Mitsuba 0.6's, which Mitsuba 3 has no form of
-             "phong", "ward", "coating", "roughcoating", "difftrans", "hk",
+             "coating", "roughcoating", "difftrans", "hk",
              "irawan", "dipole", "sssbrdf"),
-    "emitter": ("sunsky", "sun", "sky", "projector", "directionalarea", "collimated"),
+    "emitter": ("projector", "directionalarea", "collimated"),
     "sensor": ("orthographic",),
     # Mitsuba 3's, then Mitsuba 0.6's and other renderers' (a file may still name them)
     "integrator": ("volpath", "volpathmis", "prbvolpath", "direct", "ptracer", "aov", "moment", "prb",
@@ -54,13 +54,8 @@ UNSUPPORTED_TYPES: Dict[str, Tuple[str, ...]] = {
 }
 # ... and what the error adds for some of them
 _UNSUPPORTED_HINTS = {
-    ("bsdf", "phong"): "Mitsuba 0.6's phong has no Mitsuba 3 form; the nearest is roughplastic",
-    ("bsdf", "ward"): "Mitsuba 0.6's ward has no Mitsuba 3 form; the nearest is roughplastic or roughconductor",
     ("bsdf", "coating"): "Mitsuba 0.6's coating has no Mitsuba 3 form; the nearest is plastic",
     ("bsdf", "roughcoating"): "Mitsuba 0.6's roughcoating has no Mitsuba 3 form; the nearest is roughplastic",
-    ("emitter", "sunsky"): "the Hosek-Wilkie sun and sky model is not implemented; an envmap of the sky renders",
-    ("emitter", "sky"): "the Hosek-Wilkie sky model is not implemented; an envmap of the sky renders",
-    ("emitter", "sun"): "the sun model is not implemented; a directional emitter of the sun's irradiance renders",
     ("integrator", "volpath"): "media are not supported",
     ("integrator", "volpathmis"): "media are not supported",
     ("integrator", "prbvolpath"): "media are not supported",
