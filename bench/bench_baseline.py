@@ -5,7 +5,10 @@ whole `python -m mltcl render --stats` process run from its own tree, the trees 
 
     git worktree add /tmp/old 587e344
     python bench/bench_baseline.py --baseline /tmp/old [--scene ajar] [--integrators path pssmlt]
-                                   [--spp 64] [--rounds 3]
+                                   [--spp 64] [--rounds 3] [--concurrent]
+
+--concurrent runs each round's two renders at the same time instead (for a machine shared
+with other work: both see the same load).
 
 Figures (one JSON object on stdout): per integrator, `baseline` and `current` medians of the
 rate the render reports (samples_per_s for path and bdpt, mutations_per_s for the Metropolis
@@ -30,21 +33,36 @@ import numpy as np
 RATE_KEYS = ("samples_per_s", "mutations_per_s")
 
 
-def render_rate(tree: str, scene: str, integrator: str, spp: int, out_dir: str) -> float:
-    """The rate a render from `tree` reports in its statistics."""
+def start_render(tree: str, scene: str, integrator: str, spp: int, out_dir: str):
+    """(the render process from `tree`, its output image path)."""
     out = os.path.join(out_dir, f"{os.path.basename(tree.rstrip('/'))}-{integrator}.exr")
     env = dict(os.environ, PYTHONPATH=tree)
     env.pop("PYTHONSAFEPATH", None)
     env.pop("MLTCL_KERNELS_DIR", None)
     cmd = [sys.executable, "-m", "mltcl", "render", scene, "--integrator", integrator, "--spp", str(spp),
            "--seed", "1", "-o", out, "--stats", "-q"]
-    subprocess.run(cmd, cwd=tree, env=env, check=True, stdout=subprocess.DEVNULL)
+    return subprocess.Popen(cmd, cwd=tree, env=env, stdout=subprocess.DEVNULL), out
+
+
+def finish_render(proc, out: str) -> float:
+    """The rate the render of `proc` reports in its statistics."""
+    if proc.wait() != 0:
+        raise RuntimeError(f"{proc.args}: exit status {proc.returncode}")
     with open(out + ".json") as f:
         st = json.load(f)
     for k in RATE_KEYS:
         if st.get(k):
             return float(st[k])
-    raise RuntimeError(f"{tree}: no rate in the statistics of {integrator}")
+    raise RuntimeError(f"{out}: no rate in the statistics")
+
+
+def render_rates(trees: dict, scene_rel: str, integrator: str, spp: int, out_dir: str, concurrent: bool) -> dict:
+    """{tree name: rate} of one render from each tree, one after the other or all at once."""
+    if not concurrent:
+        return {n: finish_render(*start_render(t, os.path.join(t, scene_rel), integrator, spp, out_dir))
+                for n, t in trees.items()}
+    procs = {n: start_render(t, os.path.join(t, scene_rel), integrator, spp, out_dir) for n, t in trees.items()}
+    return {n: finish_render(*p) for n, p in procs.items()}
 
 
 def main():
@@ -54,20 +72,23 @@ def main():
     ap.add_argument("--integrators", nargs="*", default=["path", "pssmlt"])
     ap.add_argument("--spp", type=int, default=64)
     ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--concurrent", action="store_true",
+                    help="run each round's renders of the two trees at the same time (on a machine shared "
+                         "with other work both then see the same load; each has half of the machine)")
     a = ap.parse_args()
     trees = {"baseline": os.path.abspath(a.baseline), "current": REPO}
     scene_rel = os.path.join("scenes", a.scene + ".xml")
     rates = {i: {t: [] for t in trees} for i in a.integrators}
     with tempfile.TemporaryDirectory() as tmp:
-        for integ in a.integrators:
-            for name, tree in trees.items():         # build both programs first
-                render_rate(tree, os.path.join(tree, scene_rel), integ, 1, tmp)
+        for integ in a.integrators:                  # build both programs first
+            render_rates(trees, scene_rel, integ, 1, tmp, concurrent=False)
         for r in range(a.rounds):
             for integ in a.integrators:
-                for name, tree in trees.items():
-                    rates[integ][name].append(render_rate(tree, os.path.join(tree, scene_rel), integ, a.spp, tmp))
+                for name, rate in render_rates(trees, scene_rel, integ, a.spp, tmp, a.concurrent).items():
+                    rates[integ][name].append(rate)
                 log(r, integ, {k: round(v[-1]) for k, v in rates[integ].items()})
-    figures = {"scene": a.scene, "spp": a.spp, "rounds": a.rounds, "baseline": trees["baseline"]}
+    figures = {"scene": a.scene, "spp": a.spp, "rounds": a.rounds, "concurrent": a.concurrent,
+               "baseline": trees["baseline"]}
     for integ, by in rates.items():
         med = {k: float(np.median(v)) for k, v in by.items()}
         figures[integ] = {"baseline": med["baseline"], "current": med["current"],
