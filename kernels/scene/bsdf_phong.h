@@ -17,7 +17,7 @@ MLT_INLINE float phong_exponent(const SceneData* sc, __global const Material* m,
 }
 
 /* The sample of direction wo with f cos = fc and density pdf (none where pdf is 0: wo below
- * the surface or off every lobe); also ward's (scene/bsdf_ward.h, included after: code 10). */
+ * the surface or off every lobe); also ward's and coating's (included after: codes 10, 12). */
 MLT_INLINE BsdfSample lobes_sample_of(float3 wo, float3 fc, float pdf)
 {
     BsdfSample bs = bsdf_sample_none();

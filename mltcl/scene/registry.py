@@ -42,7 +42,7 @@ UNSUPPORTED_TYPES: Dict[str, Tuple[str, ...]] = {
     "bsdf": ("principled", "principledthin", "hair", "measured", "pplastic", "polarizer", "retarder",
              "circular",
              # Mitsuba 0.6's, which Mitsuba 3 has no form of
-             "coating", "roughcoating", "difftrans", "hk",
+             "roughcoating", "difftrans", "hk",
              "irawan", "dipole", "sssbrdf"),
     "emitter": ("sunsky", "sun", "sky", "projector", "directionalarea", "collimated"),
     "sensor": ("orthographic",),
@@ -54,7 +54,6 @@ UNSUPPORTED_TYPES: Dict[str, Tuple[str, ...]] = {
 }
 # ... and what the error adds for some of them
 _UNSUPPORTED_HINTS = {
-    ("bsdf", "coating"): "Mitsuba 0.6's coating has no Mitsuba 3 form; the nearest is plastic",
     ("bsdf", "roughcoating"): "Mitsuba 0.6's roughcoating has no Mitsuba 3 form; the nearest is roughplastic",
     ("emitter", "sunsky"): "the Hosek-Wilkie sun and sky model is not implemented; an envmap of the sky renders",
     ("emitter", "sky"): "the Hosek-Wilkie sky model is not implemented; an envmap of the sky renders",

@@ -119,6 +119,17 @@ MATERIALS["blend"] = _material("diffuse", reflectance=(0.0, 0.0, 0.0))
 MATERIALS["blend"]["type"] = BSDF_TYPES["blendbsdf"]
 MATERIALS["blend"]["weight"] = 0.3
 MATERIALS["blend"]["sub0"], MATERIALS["blend"]["sub1"] = list(MATERIALS).index("diffuse"), list(MATERIALS).index("ggx-0.5")
+# coating (Mitsuba 0.6): a dielectric layer (ior 1.6, tau = thickness x sigmaA) over ggx-0.5
+# and (ior 1.4, no absorption, ks 0.8) over diffuse
+for _name, _sub, _ior, _tau, _ks in (("coating-ggx", "ggx-0.5", 1.6, (0.1, 0.3, 0.6), 1.0),
+                                     ("coating-diffuse", "diffuse", 1.4, (0.0, 0.0, 0.0), 0.8)):
+    MATERIALS[_name] = _material("diffuse", reflectance=(0.0, 0.0, 0.0))
+    MATERIALS[_name]["type"] = BSDF_TYPES["coating"]
+    MATERIALS[_name]["ior"] = _ior
+    MATERIALS[_name]["c1"] = (_ks, _ks, _ks)
+    MATERIALS[_name]["c2"] = _tau
+    MATERIALS[_name]["spec_weight"] = 1.0 / (1.0 + np.mean(np.exp(-2.0 * np.asarray(_tau))))
+    MATERIALS[_name]["sub0"] = list(MATERIALS).index(_sub)
 NAMES = list(MATERIALS)
 MAT_INDEX = {n: i for i, n in enumerate(NAMES)}
 THETAS = (10.0, 50.0, 80.0)        # incident zenith angles, degrees
@@ -126,7 +137,7 @@ TRANSMISSIVE = [n for n in NAMES if n.startswith("glass")]
 CASES = [(n, t) for n in NAMES for t in THETAS] + [(n, t) for n in TRANSMISSIVE for t in (120.0, 160.0)]
 # sub-tests under the Sidak correction: one chi-square per case, plus one binomial test of
 # the specular lobe probability per plastic case
-N_SUBTESTS = len(CASES) + sum(1 for n, _ in CASES if n.startswith("plastic"))
+N_SUBTESTS = len(CASES) + sum(1 for n, _ in CASES if n.startswith(("plastic", "coating")))
 ALPHA_SUB = sidak(ALPHA, N_SUBTESTS)
 
 
@@ -242,7 +253,8 @@ def test_weight_is_eval_over_pdf(h, name, theta):
     wi = _wi(theta)
     wo, weight, pdf, delta = h.sample(name, wi, _uniform(50_000, 5 + int(theta)))
     ok = (pdf > 0.0) & ~delta
-    assert ok.mean() > 0.3
+    # coating: a nested direction beyond the layer's critical angle is lost (0.6's model)
+    assert ok.mean() > (0.1 if name.startswith("coating") else 0.3)
     f, epdf = h.eval(name, wi, wo[ok])
     np.testing.assert_allclose(epdf, pdf[ok], rtol=1e-3)
     np.testing.assert_allclose(weight[ok], f / epdf[:, None], rtol=1e-3, atol=1e-7)
@@ -384,6 +396,8 @@ def _mitsuba_bsdf(mi, name):
 def test_eval_matches_mitsuba(h, name):
     if name.startswith("ashikhmin"):
         pytest.skip("Mitsuba 3 has no Ashikhmin-Shirley distribution (Mitsuba 0.6's)")
+    if name.startswith("coating"):
+        pytest.skip("Mitsuba 3 has no coating BSDF (Mitsuba 0.6's: test_coating_lobes)")
     if name.startswith(("phong", "ward")):
         pytest.skip("Mitsuba 3 has no phong or ward BSDF (Mitsuba 0.6's: test_phong_ward_formula)")
     if name.startswith("roughdiffuse"):
@@ -658,3 +672,40 @@ def test_phong_ward_formula(h, name):
     np.testing.assert_allclose(f, ref, rtol=2e-3, atol=1e-6 * ref.max())
     spec = ref - np.asarray(MATERIALS[name]["c0"])[None, :] / np.pi * b[:, 2:3]
     assert np.count_nonzero(spec[:, 0] > 0.5 * ref[:, 0]) > n // 20   # the glossy lobe is exercised
+
+
+@pytest.mark.parametrize("name,theta", [c for c in CASES if c[0].startswith("coating")])
+def test_coating_lobes(h, name, theta):
+    """coating: the specular lobe's discrete probability (binomial test), mirror direction and
+    weight ks F_i / P_s; the nested lobe's f cos against 0.6's formula evaluated through the
+    nested material itself at the refracted directions."""
+    from scipy.stats import binomtest
+    m = MATERIALS[name]
+    eta, s = float(m["ior"]), float(m["spec_weight"])
+    wi = _wi(theta)
+    n = 200_000
+    wo, weight, pdf, delta = h.sample(name, wi, _uniform(n, 57 + int(theta)))
+    F = _fresnel_dielectric(wi[2], eta)
+    ps = F * s / (F * s + (1 - F) * (1 - s))
+    k = int(delta.sum())
+    assert binomtest(k, n, ps).pvalue > ALPHA_SUB, (k / n, ps)
+    assert np.allclose(wo[delta], [-wi[0], -wi[1], wi[2]], atol=1e-6)
+    np.testing.assert_allclose(pdf[delta], ps, rtol=1e-4)
+    np.testing.assert_allclose(weight[delta], np.broadcast_to(np.asarray(m["c1"]) * F / ps, (k, 3)), rtol=1e-4)
+    # the nested lobe
+    rng = np.random.default_rng(23)
+    a, b = np.tile(wi, (4000, 1)), _upper_dirs(rng, 4000)
+    f, p = h.eval(name, a.astype(np.float32), b.astype(np.float32))
+    def refr(w):
+        st2 = (1 - w[:, 2] ** 2) / eta ** 2
+        return np.column_stack([w[:, 0] / eta, w[:, 1] / eta, np.sqrt(1 - st2)])
+    ai, bi = refr(a), refr(b)
+    sub = NAMES[int(m["sub0"])]
+    fn, pn = h.eval(sub, ai.astype(np.float32), bi.astype(np.float32))
+    Fi, Fo = _fresnel_dielectric(a[:, 2], eta), _fresnel_dielectric(b[:, 2], eta)
+    att = np.exp(-np.asarray(m["c2"])[None, :] * (1 / ai[:, 2:3] + 1 / bi[:, 2:3]))
+    comp = b[:, 2:3] / (eta ** 2 * bi[:, 2:3])
+    ref = fn * att * ((1 - Fi) * (1 - Fo))[:, None] * comp
+    np.testing.assert_allclose(f, ref, rtol=2e-4, atol=1e-6 * ref.max())
+    np.testing.assert_allclose(p, pn * comp[:, 0] * (1 - ps), rtol=2e-4, atol=1e-6 * p.max())
+    assert np.count_nonzero(ref[:, 0] > 1e-3 * ref.max()) > 1000

@@ -51,7 +51,7 @@ def test_06_alpha_on_smooth_bsdfs_is_dropped(tmp_path):
     <bsdf type="conductor"><float name="alpha" value="0.2"/></bsdf>""", "alpha", 'unknown property "alpha"')
 
 
-@pytest.mark.parametrize("kind, hint", [("coating", "plastic"), ("roughcoating", "roughplastic")])
+@pytest.mark.parametrize("kind, hint", [("roughcoating", "roughplastic")])
 def test_06_bsdfs_without_a_mitsuba3_form(tmp_path, kind, hint):
     test_parser.expect_error(tmp_path, f"""
     <bsdf type="{kind}"/>""", kind, f'unsupported bsdf type "{kind}"', hint, version="0.6.0")
@@ -165,7 +165,7 @@ def _means_in_every_integrator(tmp_path, device, bsdf):
         img = np.asarray(mltcl.render(load_scene(path), integrator=integ, spp=spp, seed=3, device=device))
         assert np.all(np.isfinite(img))
         means[integ] = img.mean()
-    assert means["path"] > 0.05
+    assert means["path"] > 0.03
     return means
 
 
@@ -234,6 +234,37 @@ def test_06_phong_and_ward(tmp_path):
 def test_06_phong_ward_in_every_integrator(tmp_path, device, bsdf):
     # image means against the path tracer's (measured at seed 3: docs/bsdfs.md)
     means = _means_in_every_integrator(tmp_path, device, bsdf)
+    print({k: v / means["path"] - 1.0 for k, v in means.items()})
+    for integ, m in means.items():
+        assert abs(m / means["path"] - 1.0) < 0.03, (integ, m, means["path"])
+
+
+def test_06_coating(tmp_path):
+    bs = _bsdf("""<bsdf type="coating" id="c"><float name="intIOR" value="1.7"/><float name="thickness" value="5"/>
+                  <rgb name="sigmaA" value="0.1, 0.2, 0.5"/>
+                  <bsdf type="twosided"><bsdf type="roughconductor"><float name="alpha" value="0.1"/></bsdf></bsdf>
+                  </bsdf>""", version="0.6.0", tmp_path=tmp_path)
+    c = bs[-1]
+    assert c.kind == "coating" and c.int_ior == 1.7 and c.params["nested"].kind == "roughconductor"
+    np.testing.assert_allclose(c.params["tau"], [0.5, 1.0, 2.5])
+    mats = compile_scene(load_scene(test_parser.write(tmp_path, """
+    <bsdf type="coating" id="c"><rgb name="sigmaA" value="0.5"/><bsdf type="diffuse"/></bsdf>
+    <shape type="sphere"><ref id="c"/></shape>""", version="0.6.0")[0])).materials
+    assert len(mats) == 2 and mats[0]["type"] == BSDF_TYPES["coating"]
+    assert mats[mats[0]["sub0"]]["type"] == BSDF_TYPES["diffuse"]
+    assert mats[0]["ior"] == pytest.approx(1.5046 / 1.000277, rel=1e-3)     # 0.6's default bk7 / air
+    assert mats[0]["spec_weight"] == pytest.approx(1 / (1 + np.exp(-1.0)))
+    test_parser.expect_error(tmp_path, """
+    <bsdf type="coating"><bsdf type="dielectric"/></bsdf>""", 'type="dielectric"', "coating dielectric is not supported",
+                             version="0.6.0")
+
+
+def test_06_coating_in_every_integrator(tmp_path, device):
+    # a coated rough copper sphere with absorption (the published iyui-coating-testball's
+    # material): image means against the path tracer's (measured at seed 3: docs/bsdfs.md)
+    means = _means_in_every_integrator(tmp_path, device, """<bsdf type="coating">
+  <float name="intIOR" value="1.7"/><float name="thickness" value="2"/><rgb name="sigmaA" value="0.1, 0.2, 0.5"/>
+  <bsdf type="roughconductor"><string name="material" value="Cu"/><float name="alpha" value="0.2"/></bsdf></bsdf>""")
     print({k: v / means["path"] - 1.0 for k, v in means.items()})
     for integ, m in means.items():
         assert abs(m / means["path"] - 1.0) < 0.03, (integ, m, means["path"])

@@ -42,7 +42,6 @@ EXPECTED_ERRORS = {
     "mitsuba06-blender-matpreview": '<scene> has no "version" attribute',
     "mitsuba3-notebook-plane": '<scene> has no "version" attribute',
     "mitsuba3-mphys-two-mirrors": 'unsupported emitter type "photon"',
-    "iyui-coating-testball": 'unsupported bsdf type "coating" (Mitsuba 0.6\'s coating has no Mitsuba 3 form',
     "mitsuba06-test-bidir-0": 'a <sensor> attached to a shape ("irradiancemeter"',
     "aguridi-glass-medium": "<matrix>: expected 16 (or 9) values, got 1",   # its $rot_matrix default "0"
     "mitsuba06-test-luminaire": 'unsupported scene version "0.3.0" (the Mitsuba 0.3 format',
