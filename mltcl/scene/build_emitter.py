@@ -171,7 +171,7 @@ def build_sunsky(ld, node, p):
             raise scene_error(p.node_of("sun_direction"), f"{w}: sun_direction is zero")
         sun /= np.linalg.norm(sun)
     else:
-        sun = SK.sun_position(when)
+        sun = SK.sun_position(when, node.legacy)
     e.kind = "envmap"
     e.data = SK.bake(turbidity, albedo, sun, sky_scale, sun_scale, aperture, width)
     e.to_world = sky_to_world.copy()

@@ -98,9 +98,11 @@ def sky_radiance(d: np.ndarray, sun: np.ndarray, P: np.ndarray, R: np.ndarray) -
     return np.where(up[:, None], np.maximum(L, 0.0), 0.0) * RGB_NORMALIZATION
 
 
-def sun_position(when: dict) -> np.ndarray:
-    """The unit direction to the sun in Mitsuba 3's sky frame (+z up) for a place and time
-    (Blanco-Muriel et al. 2001, "Computing the solar vector", as Mitsuba 3's sunsky)."""
+def sun_position(when: dict, legacy: bool = False) -> np.ndarray:
+    """The unit direction to the sun in the sky frame (+z up) for a place and time
+    (Blanco-Muriel et al. 2001, "Computing the solar vector"): Mitsuba 3's sunsky's
+    direction, or with ``legacy`` Mitsuba 0.6's (its +y-up (sin az sin zen, cos zen,
+    -cos az sin zen), mapped by ENV_TO_SKY into the +z-up frame)."""
     dec_hours = when["hour"] - when["timezone"] + (when["minute"] + when["second"] / 60.0) / 60.0
     y, m, day = int(when["year"]), int(when["month"]), int(when["day"])
 
@@ -126,6 +128,9 @@ def sun_position(when: dict) -> np.ndarray:
     azimuth = math.atan2(-math.sin(ha), math.tan(decl) * math.cos(lat) - math.sin(lat) * math.cos(ha))
     azimuth %= 2 * math.pi
     zenith += 6371.01 / 149597890.0 * math.sin(zenith)
+    if legacy:
+        return ENV_TO_SKY @ np.array([math.sin(azimuth) * math.sin(zenith), math.cos(zenith),
+                                      -math.cos(azimuth) * math.sin(zenith)])
     phi = azimuth - math.pi
     return np.array([math.sin(zenith) * math.cos(phi), math.sin(zenith) * math.sin(phi), math.cos(zenith)])
 

@@ -109,3 +109,14 @@ def test_06_sky_has_y_up(tmp_path):
                                               '</emitter>', "0.6.0")).emitters if x.kind == "envmap"][0]
     np.testing.assert_allclose(e.to_world[:3, :3] @ np.array([0.0, 1.0, 0.0]), [0.0, 1.0, 0.0], atol=1e-12)
     assert e.data.shape == (33, 64, 3) and e.data.max() < 1.0           # sky only: no sun texels
+
+
+def test_06_sun_from_time_is_06s():
+    """Mitsuba 0.6 (src/emitters/sunsky/sunmodel.h): toSphere(zenith, azimuth) = (sin az sin z,
+    cos z, -cos az sin z) in its +y-up frame, the azimuth not shifted by pi as Mitsuba 3's."""
+    w = dict(S.DEFAULT_WHEN)
+    m3 = S.sun_position(w)                       # Mitsuba 3: (sin z cos(az - pi), sin z sin(az - pi), cos z)
+    zen, az = math.acos(m3[2]), math.atan2(-m3[1], -m3[0])
+    v06 = np.array([math.sin(az) * math.sin(zen), math.cos(zen), -math.cos(az) * math.sin(zen)])
+    np.testing.assert_allclose(S.ENV_TO_SKY.T @ S.sun_position(w, legacy=True), v06, atol=1e-12)
+    assert abs(m3 @ S.sun_position(w, legacy=True)) < 0.999      # the two conventions differ
