@@ -44,7 +44,7 @@ UNSUPPORTED_TYPES: Dict[str, Tuple[str, ...]] = {
              # Mitsuba 0.6's, which Mitsuba 3 has no form of
              "roughcoating", "difftrans", "hk",
              "irawan", "dipole", "sssbrdf"),
-    "emitter": ("sunsky", "sun", "sky", "projector", "directionalarea", "collimated"),
+    "emitter": ("projector", "directionalarea", "collimated"),
     "sensor": ("orthographic",),
     # Mitsuba 3's, then Mitsuba 0.6's and other renderers' (a file may still name them)
     "integrator": ("volpath", "volpathmis", "prbvolpath", "direct", "ptracer", "aov", "moment", "prb",
@@ -55,9 +55,6 @@ UNSUPPORTED_TYPES: Dict[str, Tuple[str, ...]] = {
 # ... and what the error adds for some of them
 _UNSUPPORTED_HINTS = {
     ("bsdf", "roughcoating"): "Mitsuba 0.6's roughcoating has no Mitsuba 3 form; the nearest is roughplastic",
-    ("emitter", "sunsky"): "the Hosek-Wilkie sun and sky model is not implemented; an envmap of the sky renders",
-    ("emitter", "sky"): "the Hosek-Wilkie sky model is not implemented; an envmap of the sky renders",
-    ("emitter", "sun"): "the sun model is not implemented; a directional emitter of the sun's irradiance renders",
     ("integrator", "volpath"): "media are not supported",
     ("integrator", "volpathmis"): "media are not supported",
     ("integrator", "prbvolpath"): "media are not supported",
