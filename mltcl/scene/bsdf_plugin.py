@@ -122,6 +122,24 @@ def wrapped_bsdf(ld, node, p):
     return ld.build(c), c
 
 
+def color_extremes(v):
+    """(max over texels and channels, mean RGB over texels) of a colour or texture."""
+    if isinstance(v, Texture):
+        px = (np.stack([v.color0, v.color1]) if v.kind == "checkerboard" else np.asarray(v.data)).reshape(-1, 3)
+        return px.max(axis=0), px.mean(axis=0)
+    v = np.asarray(v, float)
+    return v, v
+
+
+def color_scaled(v, s):
+    """A colour or texture times s."""
+    if isinstance(v, Texture):
+        if v.kind == "checkerboard":
+            return dataclasses.replace(v, color0=np.asarray(v.color0) * s, color1=np.asarray(v.color1) * s)
+        return dataclasses.replace(v, data=(np.asarray(v.data) * s).astype(np.float32))
+    return np.asarray(v, float) * s
+
+
 def spectrum_or_texture(ld, p, name, default):
     """A reflectance: a colour (default: ``default``), a nested named ``<texture>``, a
     ``<ref>`` to one, or (dict form) a Texture object."""

@@ -139,7 +139,7 @@ def sun_position(when: dict, legacy: bool = False) -> np.ndarray:
 ENV_TO_SKY = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
 
 
-def _texel_dirs(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+def texel_dirs(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Envmap-frame unit directions at lat-long coordinates (u, v) (Mitsuba 3: u = atan2(x, -z)
     / 2pi, v = acos(y) / pi), mapped into the sky frame."""
     phi, theta = 2.0 * math.pi * u, math.pi * v
@@ -161,7 +161,7 @@ def bake(turbidity: float, albedo, sun: np.ndarray, sky_scale: float, sun_scale:
     sp, cp = np.sin(2.0 * math.pi * u)[None, :], np.cos(2.0 * math.pi * u)[None, :]
     st, ct = np.sin(math.pi * v)[:, None], np.cos(math.pi * v)[:, None]
     d_env = np.stack(np.broadcast_arrays(st * sp, ct, -st * cp), axis=-1).reshape(-1, 3)
-    d = d_env @ ENV_TO_SKY.T                         # as _texel_dirs, separably
+    d = d_env @ ENV_TO_SKY.T                         # as texel_dirs, separably
     elevation = 0.5 * math.pi - math.acos(min(max(sun[2], -1.0), 1.0))
     P, R = sky_coefficients(turbidity, albedo, elevation)
     img = np.zeros((h * w, 3))
@@ -181,7 +181,7 @@ def bake(turbidity: float, albedo, sun: np.ndarray, sky_scale: float, sun_scale:
         ou, ov = (a.ravel() for a in np.meshgrid(o / w, o / (h - 1)))
         su = uu.ravel()[near][:, None] + ou[None, :]
         sv = np.clip(vv.ravel()[near][:, None] + ov[None, :], 0.0, 1.0)
-        cover = np.mean(_texel_dirs(su, sv) @ sun >= math.cos(half), axis=1)
+        cover = np.mean(texel_dirs(su, sv) @ sun >= math.cos(half), axis=1)
         # each texel's cell: solid angle sin(theta) du dv (2 pi^2), the poles' half cells
         cell = np.maximum(np.sin(math.pi * vv.ravel()[near]), 1e-8) * (2.0 * math.pi / w) * (math.pi / (h - 1))
         weight = cover * cell

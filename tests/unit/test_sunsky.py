@@ -55,7 +55,7 @@ def test_bake_keeps_the_sun_power_and_the_sky(width):
     sky = S.bake(4.7, 0.8, sun, 1.0, 0.0, S.SUN_APERTURE, width)
     uu, vv = np.meshgrid((np.arange(w) + 0.5) / w, v)
     P, R = S.sky_coefficients(4.7, 0.8, el)
-    model = S.sky_radiance(S._texel_dirs(uu.ravel(), vv.ravel()), sun, P, R).reshape(h, w, 3)
+    model = S.sky_radiance(S.texel_dirs(uu.ravel(), vv.ravel()), sun, P, R).reshape(h, w, 3)
     model[h // 2] *= 0.5
     np.testing.assert_allclose(sky, model, rtol=1e-5, atol=1e-9)
     assert np.all(sky[h // 2 + 1:] == 0) and np.all(sky[: h // 2] > 0)

@@ -6,11 +6,10 @@ Material of its own (sub0); it must have no delta lobe (COATABLE) and no mask or
 of its own. The sampling weight of the specular lobe is 0.6's 1 / (1 + mean exp(-2 tau))."""
 import numpy as np
 
-from ..bsdf_plugin import bsdf_plugin, ior, new_bsdf, spectrum_or_texture, wrapped_bsdf
+from ..bsdf_plugin import bsdf_plugin, color_extremes, color_scaled, ior, new_bsdf, spectrum_or_texture, wrapped_bsdf
 from ..nodes import scene_error
 from ..registry import builder
 from ..types import Texture
-from .phong import _extremes, _scaled
 
 COATABLE = ("diffuse", "roughconductor", "roughplastic", "roughdiffuse", "phong", "ward")
 
@@ -23,10 +22,10 @@ def build(ld, node, p):
     b.ext_ior = ior(p, "ext_ior", "air")
     thickness = p.float("thickness", 1.0, minimum=0.0)
     sigma = spectrum_or_texture(ld, p, "sigma_a", 0.0)
-    b.params["tau"] = _scaled(sigma, thickness)
+    b.params["tau"] = color_scaled(sigma, thickness)
     ks = spectrum_or_texture(ld, p, "specular_reflectance", 1.0)
-    kmax = float(np.max(_extremes(ks)[0]))
-    b.specular_reflectance = _scaled(ks, 1.0 / kmax) if kmax > 1.0 else ks    # 0.6's energy conservation
+    kmax = float(np.max(color_extremes(ks)[0]))
+    b.specular_reflectance = color_scaled(ks, 1.0 / kmax) if kmax > 1.0 else ks    # 0.6's energy conservation
     p.check()
     sub, c = wrapped_bsdf(ld, node, p)
     if sub.kind not in COATABLE:
@@ -44,6 +43,6 @@ def pack(b, m, pool):
     m["c1"], m["tex1"] = pool.spectrum(b.specular_reflectance, 1.0)
     tau = b.params["tau"]
     m["c2"], m["tex2"] = pool.spectrum(tau, 0.0)
-    mean_tau = _extremes(tau)[1] if isinstance(tau, Texture) else np.asarray(tau, float)
+    mean_tau = color_extremes(tau)[1] if isinstance(tau, Texture) else np.asarray(tau, float)
     m["spec_weight"] = 1.0 / (1.0 + float(np.mean(np.exp(-2.0 * mean_tau))))
     m["sub0"] = pool.material(b.params["nested"])

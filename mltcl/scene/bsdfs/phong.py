@@ -5,11 +5,9 @@ when max over channels of max(specular) + max(diffuse) exceeds 1 both are scaled
 (0.6's ensureEnergyConservation), and the glossy lobe is sampled with probability
 lum(specular) / (lum(specular) + lum(diffuse)) of their averages (for a texture, its
 mean)."""
-import dataclasses
-
 import numpy as np
 
-from ..bsdf_plugin import bsdf_plugin, new_bsdf, spectrum_or_texture
+from ..bsdf_plugin import bsdf_plugin, color_extremes, color_scaled, new_bsdf, spectrum_or_texture
 from ..nodes import PY_VALUE_TAG, scene_error
 from ..registry import builder
 from ..types import Texture
@@ -18,35 +16,18 @@ LOBE_PROPS = ("diffuse_reflectance", "specular_reflectance")
 _LUM = np.array([0.212671, 0.715160, 0.072169])
 
 
-def _extremes(v):
-    """(max over texels and channels, mean RGB over texels) of a colour or texture."""
-    if isinstance(v, Texture):
-        px = (np.stack([v.color0, v.color1]) if v.kind == "checkerboard" else np.asarray(v.data)).reshape(-1, 3)
-        return px.max(axis=0), px.mean(axis=0)
-    v = np.asarray(v, float)
-    return v, v
-
-
-def _scaled(v, s):
-    if isinstance(v, Texture):
-        if v.kind == "checkerboard":
-            return dataclasses.replace(v, color0=np.asarray(v.color0) * s, color1=np.asarray(v.color1) * s)
-        return dataclasses.replace(v, data=(np.asarray(v.data) * s).astype(np.float32))
-    return np.asarray(v, float) * s
-
-
 def lobe_props(ld, node, p):
     """A Bsdf with 0.6's diffuse (default 0.5) and specular (default 0.2) reflectances, scaled
     to conserve energy, and its glossy sampling weight (params["spec_weight"])."""
     b = new_bsdf(node)
     d = spectrum_or_texture(ld, p, "diffuse_reflectance", 0.5)
     s = spectrum_or_texture(ld, p, "specular_reflectance", 0.2)
-    (dmax, davg), (smax, savg) = _extremes(d), _extremes(s)
+    (dmax, davg), (smax, savg) = color_extremes(d), color_extremes(s)
     total = float(np.max(dmax + smax))
     if total > 1.0:
         ld.ignored(node, f"{node.what}: specular + diffuse reflectance reaches {total:.3g} > 1; both scaled "
                          f"by {1.0 / total:.3g} (as Mitsuba 0.6 does)")
-        d, s, davg, savg = _scaled(d, 1.0 / total), _scaled(s, 1.0 / total), davg / total, savg / total
+        d, s, davg, savg = color_scaled(d, 1.0 / total), color_scaled(s, 1.0 / total), davg / total, savg / total
     b.diffuse_reflectance, b.specular_reflectance = d, s
     ls, ldf = float(_LUM @ savg), float(_LUM @ davg)
     b.params["spec_weight"] = ls / (ls + ldf) if ls + ldf > 0 else 0.0
