@@ -4,10 +4,13 @@
  * path traced apart. The path tracer (integrators/path.h) with its per-vertex weight hook:
  * each contribution times 1 for a path on which the camera sees an emitter directly or
  * through delta bounces alone (E S* L, path_space_split.h path_specular_only), else 1 - h (path_space_split.h
- * path_short_edge_h with d0 = short_edge; h = 1 when short_edge is 0). A walk ends as soon as
+ * path_short_edge_h with d0 = short_edge; h = 1 when short_edge is 0); with -D MLT_SPLIT_DIRECT
+ * also 1 for the paths E S* D L (path_space_split.h path_direct_only: next-event estimation
+ * from the first non-delta vertex, or an emitter hit by sampling its BSDF). A walk ends as soon as
  * its every later contribution would weigh 0. One work-item per pixel, as path.cl.
  * With -D MLT_BDPT_MAX_DEPTH, the chains' share of each path length for b: BDPT's per-length
- * sums (bdpt.cl bdpt_trace_lengths) with its length hook: without the paths E S+ L, each
+ * sums (bdpt.cl bdpt_trace_lengths) with its length hook: without the paths E S+ L (and
+ * E S* D L with -D MLT_SPLIT_DIRECT), each
  * path times h (short_edge > 0). */
 #include "common/portable.h"
 #include "common/types.h"
@@ -37,6 +40,7 @@ typedef struct {
     int pending;          /* the first edge between non-delta vertices ends at the previous
                              vertex: h_pending, if this vertex turns out delta */
     int h_known;          /* h of every later contribution is h_path */
+    int direct;           /* the previous vertex is the first non-delta one (E S* D so far) */
     float h_pending, h_path;
 } PathHook;
 #define MLT_PATH_HOOK_PARAMS , float short_edge
@@ -47,14 +51,30 @@ MLT_INLINE void path_hook_init(PathHook* hk, float short_edge)
     hk->d0 = short_edge;
     hk->specular = 1; hk->prev_non_delta = 0; hk->pending = 0; hk->h_known = 0;
     hk->h_pending = 1.0f; hk->h_path = 1.0f;
+    hk->direct = 0;
 }
 
-/* The side's share of a path that ends at the next vertex by next-event estimation from it
- * (it is non-delta there, so the path is not E S* L: 1 - h, h = 1 unless known) */
-MLT_INLINE float path_hook_nee(const PathHook* hk) { return hk->h_known ? 1.0f - hk->h_path : 0.0f; }
+#ifdef MLT_SPLIT_DIRECT
+#define PATH_HOOK_DIRECT 1     /* E S* D L is the side pass's */
+#else
+#define PATH_HOOK_DIRECT 0
+#endif
 
-/* ... or on an emitter there (1 as well for E S* L) */
-MLT_INLINE float path_hook_emitter(const PathHook* hk) { return hk->specular ? 1.0f : path_hook_nee(hk); }
+/* The side's share of a path that ends at the next vertex by next-event estimation from it
+ * (it is non-delta there, so the path is not E S* L: 1 - h, h = 1 unless known; with
+ * MLT_SPLIT_DIRECT 1 where every vertex before it is delta: E S* D L) */
+MLT_INLINE float path_hook_nee(const PathHook* hk)
+{
+    if (PATH_HOOK_DIRECT && hk->specular) return 1.0f;
+    return hk->h_known ? 1.0f - hk->h_path : 0.0f;
+}
+
+/* ... or on an emitter there (1 as well for E S* L, and with MLT_SPLIT_DIRECT for E S* D L) */
+MLT_INLINE float path_hook_emitter(const PathHook* hk)
+{
+    if (hk->specular || (PATH_HOOK_DIRECT && hk->direct)) return 1.0f;
+    return hk->h_known ? 1.0f - hk->h_path : 0.0f;
+}
 
 MLT_INLINE int path_hook_scatter(PathHook* hk, float3 p, float3 prev_p, int delta)
 {
@@ -69,8 +89,9 @@ MLT_INLINE int path_hook_scatter(PathHook* hk, float3 p, float3 prev_p, int delt
         }
         hk->prev_non_delta = !delta;
     }
+    hk->direct = PATH_HOOK_DIRECT && !delta && hk->specular;
     if (!delta) hk->specular = 0;
-    return !((!hk->specular && !(hk->d0 > 0.0f)) || (hk->h_known && hk->h_path >= 1.0f));
+    return hk->direct || !((!hk->specular && !(hk->d0 > 0.0f)) || (hk->h_known && hk->h_path >= 1.0f));
 }
 
 #include "integrators/path.h"
@@ -102,10 +123,10 @@ __kernel MLT_KERNEL_HINT void mlt_side_records(MLT_KARGS_mlt_side_records)
 #define MLT_BDPT_LENGTH_NEEDS_Q (short_edge > 0.0f)
 
 /* The chains' share of the path cam[0 .. t) followed by light[s - 1] .. light[0]: 0 for
- * E S+ L (the side pass's), else h (1 when short_edge is 0). */
+ * E S+ L and, with -D MLT_SPLIT_DIRECT, E S* D L (the side pass's: path_side_only), else h (1 when short_edge is 0). */
 MLT_INLINE float bdpt_length_weight(const PathVertex* cam, uint t, const PathVertex* light, uint s, float short_edge)
 {
-    if (s == 0u && path_specular_only(cam, t)) return 0.0f;
+    if (path_side_only(cam, t, light, s)) return 0.0f;
     return short_edge > 0.0f ? path_short_edge_h(cam, t, light, s, short_edge) : 1.0f;
 }
 

@@ -140,14 +140,14 @@ MLT_INLINE float3 path_space_scatter(const SceneData* sc, const PathVertex* v, f
 }
 
 /* ---------------------------------------------------------------- evaluation
- * The chains leave out the paths E S+ L (path_space_split.h path_specular_only), which the path tracer
- * renders apart: only a lens perturbation or a whole new path could move such a chain, and
+ * The chains leave out the paths E S+ L (path_space_split.h path_specular_only; with -D
+ * MLT_SPLIT_DIRECT also E S* D L, path_direct_only), which the path tracer renders apart: only a lens perturbation or a whole new path could move such a chain, and
  * their pixels, which are bright (a lamp seen through a window: 45% of glass-enclosed's
  * image mean), would take as large a share of the chains. */
 /* f(z) h(z) (log form; h: path_space_split.h path_short_edge_h when short_edge > 0, the chains' share
  * of a path with a short edge), the film position, and pc / pl per vertex. Returns 0 when
  * f is 0, the path cannot be seen (off the film, nearer than the near clip) or is not the
- * chains' (path_specular_only). Visibility is not tested: every edge is either traced or
+ * chains' (path_side_only). Visibility is not tested: every edge is either traced or
  * tested when it is made. */
 MLT_INLINE int path_space_eval(const SceneData* sc, float4 world, float short_edge, float time, const PathVertex* z,
                                uint n, LogRgb* f, float2* film, float* pc, float* pl)
@@ -193,7 +193,7 @@ MLT_INLINE int path_space_eval(const SceneData* sc, float4 world, float short_ed
     if (n >= 3u) pl[n - 2u] = vertex_pdf_light(sc, world, e, &z[n - 2u]);
     pl[0] = 0.0f;                                              /* no light path reaches the lens */
     if (short_edge > 0.0f) logrgb_scale(f, path_short_edge_h(z, n, z, 0u, short_edge));
-    return f->lg > PATH_SPACE_NEG_INF && !path_specular_only(z, n);
+    return f->lg > PATH_SPACE_NEG_INF && !path_side_only(z, n, z, 0u);
 }
 
 /* ---------------------------------------------------------------- generating vertices */

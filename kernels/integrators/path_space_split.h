@@ -1,7 +1,8 @@
 /* mlt's split of path space between its chains and its side pass (the path tracer,
- * integrators/mlt_side.cl): the chains leave out the paths E S+ L (path_specular_only) and
- * take the share h of the paths with a short edge before a delta vertex (path_short_edge_h);
- * the side pass renders the rest. Both sides and the chains' b (mlt_side.cl
+ * integrators/mlt_side.cl): the chains leave out the paths E S+ L (path_specular_only), with
+ * -D MLT_SPLIT_DIRECT also the paths E S* D L (path_direct_only: direct lighting at the
+ * first non-delta vertex), and take the share h of the paths with a short edge before a
+ * delta vertex (path_short_edge_h); the side pass renders the rest. Both sides and the chains' b (mlt_side.cl
  * bdpt_length_weight) use these. Needs PathVertex (integrators/bdpt.h). */
 #ifndef MLT_PATH_SPACE_SPLIT_H
 #define MLT_PATH_SPACE_SPLIT_H
@@ -43,6 +44,34 @@ MLT_INLINE const PathVertex* path_vertex_at(const PathVertex* cam, uint t, const
     uint n = s + t;
     *pinned = k + 1u == n || (s > 0u && (k + 1u == t || k == t));
     return k < t ? &cam[k] : &light[n - 1u - k];
+}
+
+/* Is the path cam[0 .. t) followed by light[s - 1] .. light[0] (s = 0: cam alone, ending on
+ * an emitter) E S* D L: its first non-delta vertex after the camera (path_vertex_non_delta)
+ * the one before the emitter end? With -D MLT_SPLIT_DIRECT the chains leave these paths out
+ * (direct lighting, which the path tracer's next-event estimation renders well) and the side
+ * pass renders them (integrators/mlt_side.cl). */
+MLT_INLINE int path_direct_only(const PathVertex* cam, uint t, const PathVertex* light, uint s)
+{
+    uint n = s + t;
+    for (uint k = 1u; k + 1u < n; ++k) {
+        int pinned;
+        const PathVertex* v = path_vertex_at(cam, t, light, s, k, &pinned);
+        if (path_vertex_non_delta(v, pinned)) return k + 2u == n;
+    }
+    return 0;
+}
+
+/* Is the path left out of the chains (and their b and bootstrap) for the side pass: E S+ L,
+ * and E S* D L with -D MLT_SPLIT_DIRECT? Same arguments as path_direct_only. */
+MLT_INLINE int path_side_only(const PathVertex* cam, uint t, const PathVertex* light, uint s)
+{
+    if (s == 0u && path_specular_only(cam, t)) return 1;
+#ifdef MLT_SPLIT_DIRECT
+    return path_direct_only(cam, t, light, s);
+#else
+    return 0;
+#endif
 }
 
 /* h of the path cam[0 .. t) followed by light[s - 1] .. light[0] (s = 0: cam alone, ending

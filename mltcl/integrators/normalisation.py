@@ -44,10 +44,11 @@ def norm_max_samples(settings, n_pixels: int) -> int:
 
 class LengthKernel(NamedTuple):
     """The kernel length_means runs: ``sig`` (BDPT_TRACE_LENGTHS's parameters, then those of
-    ``args``) of ``entry``, built with -D MLT_BDPT_MAX_DEPTH."""
+    ``args``) of ``entry``, built with -D MLT_BDPT_MAX_DEPTH and ``defines``."""
     entry: str = BDPT_ENTRY
     sig: Kernel = BDPT_TRACE_LENGTHS
     args: Tuple[Tuple[str, Any], ...] = ()
+    defines: Tuple[Tuple[str, Any], ...] = ()
 
 
 class LengthMeans(NamedTuple):
@@ -83,7 +84,7 @@ class LengthChunks:
     def __init__(self, ctx, plan: LengthPlan):
         dev, npix, cap, chunk = ctx.device, ctx.packed.width * ctx.packed.height, plan.cap, plan.chunk
         self.ctx, self.plan, self.npix = ctx, plan, npix
-        prg = ctx.program(plan.kernel.entry, {"MLT_BDPT_MAX_DEPTH": cap})
+        prg = ctx.program(plan.kernel.entry, {"MLT_BDPT_MAX_DEPTH": cap, **dict(plan.kernel.defines)})
         self.knl = cl.Kernel(prg, plan.kernel.sig.name)
         self.bufs = {"out_cam": dev.empty(SPLAT.nbytes * npix * chunk),
                      "out_splat": dev.empty(SPLAT.nbytes * npix * chunk * cap),

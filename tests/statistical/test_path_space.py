@@ -157,6 +157,64 @@ def test_the_chains_weigh_short_edge_paths_by_the_h_of_b(device):
     assert abs(r_boot - r_bdpt) < 4 * np.hypot(se_boot, se_bdpt), (r_boot, se_boot, r_bdpt, se_bdpt)
 
 
+def test_direct_paths_are_the_side_passs_with_split_direct(device):
+    # With split_direct the paths E S* D L (direct lighting at the first non-delta vertex,
+    # path_space_split.h path_direct_only) are the side pass's (mlt_side.cl's path tracer
+    # hook) and left out of the chains' b (its BDPT length hook). On cbox-spheres (E D L,
+    # and E S D L seen in the mirror and through the glass sphere) at 32 px: the side pass's
+    # gain must be the chains' loss within 2% of it (the same samples on each side: measured
+    # 0.16% apart; a factor 1.05 on either is 5%), that part over a fifth of the image
+    # (measured 28%), and the parts must add up to BDPT's whole within 4 standard errors
+    # (each about 0.9% of the whole: measured +0.1%). Length 1 (E L, the lamp seen directly)
+    # is the side pass's: the chains' b starts at 2 segments.
+    from mltcl.integrators import units
+    from mltcl.integrators.normalisation import length_means
+    from mltcl.integrators.mlt import chain_lengths, side_image
+    from mltcl.render import RenderContext
+    ctx = RenderContext(_scene("cbox-spheres", 32), device)
+    cap = 8
+    whole, _, _, var_w = length_means(ctx, cap, 1 << 19, 3, 5)
+    chains, _, _, var_c = length_means(ctx, cap, 1 << 19, 4, 5, kernel=chain_lengths(0.0, True))
+    chains0, _, _, _ = length_means(ctx, cap, 1 << 19, 4, 5, kernel=chain_lengths(0.0))
+    side = [float(np.mean(side_image(ctx, units.job_of(ctx), 512, s, cap, 5, 0.0, True) @ LUM)) for s in (1, 2)]
+    spec = [float(np.mean(side_image(ctx, units.job_of(ctx), 512, s, cap, 5, 0.0) @ LUM)) for s in (1, 2)]
+    direct = chains0[1:].sum() - chains[1:].sum()
+    gain = float(np.mean(side)) - float(np.mean(spec))
+    assert direct > 0.2 * whole.sum(), (chains0, chains, whole.sum())
+    assert abs(gain / direct - 1) < 0.02, (gain, direct)
+    split = float(np.mean(side)) + chains[1:].sum()
+    se = np.sqrt(var_w + var_c + (side[0] - side[1]) ** 2 / 4)
+    assert se < 0.015 * whole.sum(), (se, whole.sum())
+    assert abs(split - whole.sum()) < 4 * se, (split, whole.sum(), se, side)
+
+
+def test_the_chains_leave_direct_paths_out_as_their_b_does(device):
+    # The chains' f (path_space_mutations.h path_space_eval) must leave out the paths whose b
+    # leaves them out (mlt_side.cl bdpt_length_weight): over the same 2^20 bootstrap paths of
+    # cbox-spheres, each start weight with split_direct is the one without or 0 (0 for every
+    # path of 3 vertices, E D L), and the sums shrink in the ratio BDPT's b does (4 SE, each
+    # ~0.5%; the ratio is ~0.5, so a path class on one side only is far off).
+    from mltcl.device.constants import PATH_SPACE_CHECK_RECORD as CHECK
+    from mltcl.integrators.normalisation import length_means
+    from mltcl.integrators.mlt import chain_lengths, check_paths
+    from mltcl.render import RenderContext
+    ctx = RenderContext(_scene("cbox-spheres", 32), device)
+    cap, n = 8, 1 << 20
+    r0, rd = check_paths(ctx, cap, n, 7), check_paths(ctx, cap, n, 7, split_direct=True)
+    w0, wd = r0[:, CHECK["weight"]].astype(np.float64), rd[:, CHECK["weight"]].astype(np.float64)
+    assert np.all((wd == w0) | (wd == 0)), np.sum((wd != w0) & (wd != 0))
+    assert np.all(wd[r0[:, CHECK["vertices"]] == 3] == 0)
+    assert 0.2 < np.mean((wd == 0) & (w0 > 0)) / np.mean(w0 > 0) < 0.9
+    r_boot = wd.sum() / w0.sum()
+    se_boot = np.sqrt(np.var(wd - r_boot * w0) / n) / w0.mean()
+    b_d, _, _, var_d = length_means(ctx, cap, 1 << 19, 4, 5, kernel=chain_lengths(0.0, True))
+    b_0, _, _, var_0 = length_means(ctx, cap, 1 << 19, 4, 5, kernel=chain_lengths(0.0))
+    r_bdpt = b_d[1:].sum() / b_0[1:].sum()              # the bootstrap's lengths: 2 .. cap segments
+    se_bdpt = np.sqrt(var_d + r_bdpt ** 2 * var_0) / b_0[1:].sum()
+    assert r_bdpt < 0.8, r_bdpt
+    assert abs(r_boot - r_bdpt) < 4 * np.hypot(se_boot, se_bdpt), (r_boot, se_boot, r_bdpt, se_bdpt)
+
+
 def _runs(name, R, kw, seed0, spp):
     return [mltcl.render(_scene(name), integrator="mlt", spp=spp, seed=seed0 + r, chains=1024, bootstrap=1 << 16,
                          direct_spp=256, return_result=True, **kw) for r in range(R)]
@@ -174,6 +232,10 @@ def _runs(name, R, kw, seed0, spp):
     ("glass-ball", dict(p_lens=0.3, p_caustic=0.1, manifold_walk=True, p_manifold=0.5)),
     # E D S L and E D S S L, a small lamp in a glass ball (reference 128 x 128)
     ("glass-lamp", dict(p_lens=0.3, p_caustic=0.1, manifold_walk=True, p_manifold=0.5)),
+    # direct lighting (E S* D L) the side pass's, the chains the rest (path_space_split.h
+    # path_direct_only): with the bidirectional mutation alone, and with the walk
+    ("cbox", dict(p_lens=0.0, p_caustic=0.0, split_direct=True)),
+    ("glass-ball", dict(p_lens=0.3, p_caustic=0.1, manifold_walk=True, p_manifold=0.5, split_direct=True)),
 ])
 def test_mlt_matches_reference(device, name, kw):
     # R = 8 independent runs of 32 mutations per pixel (own bootstrap and b each). Image
