@@ -14,6 +14,7 @@
  * The host (tests/statistical/test_manifold_walk_balance.py) compares in float64. */
 #include "integrators/mmlt.cl"      /* the bootstrap (primary_sample_bootstrap) and layout the host uses */
 #include "integrators/path_space.cl"
+#include "tests/path_space_test.h"
 
 #define MWT_NOUT 24u
 
@@ -80,26 +81,8 @@ MLT_INLINE float mwt_log_jg_fd(const SceneData* sc, const PathVertex* z, int n, 
 
 __kernel MLT_KERNEL_HINT void manifold_walk_test(MLT_KARGS_manifold_walk_test)
 {
-    uint gid = get_global_id(0);
-    if (gid >= n_chains * n_iter) return;
-    MLT_TARGET_SETUP
-    uint c = gid / n_iter, step = gid % n_iter;
-    uint chain = c, it = iter_base + step;
-    __global float* o = out + (size_t)MWT_NOUT * gid;
-    for (uint q = 0u; q < MWT_NOUT; ++q) o[q] = 0.0f;
-    int nx = (int)chain_n[c];
-    o[1] = (float)nx;
-    if (nx < 3) return;
-    PathVertex x[PATH_SPACE_MAX_V], y[PATH_SPACE_MAX_V], x2[PATH_SPACE_MAX_V];
-    float pcx[PATH_SPACE_MAX_V], plx[PATH_SPACE_MAX_V], pcy[PATH_SPACE_MAX_V], ply[PATH_SPACE_MAX_V];
-    path_space_load(verts, aos, c, n_chains, x, nx);
-    float time = chain_time[c];
-    LogRgb fx, fy;
-    float2 film_x = (float2)(0.0f), film_y = (float2)(0.0f);
-    float log_Ix = path_space_eval(&sc, world, short_edge, time, x, nx, &fx, &film_x, pcx, plx) ? logrgb_log_I(&fx)
-                                                                                           : PATH_SPACE_NEG_INF;
-    o[3] = log_Ix; o[20] = film_x.x; o[21] = film_x.y;
-    if (log_Ix == PATH_SPACE_NEG_INF) return;
+    PATH_SPACE_TEST_PROLOGUE(MWT_NOUT)
+    PathVertex x2[PATH_SPACE_MAX_V];
     int jt;
     o[2] = (float)mwt_applies(&sc, x, nx, &jt) + 2.0f * (float)((path_space_kinds_applying(&sc, x, nx) >> PATH_SPACE_KIND_MANIFOLD) & 1u);
     o[19] = (float)jt; o[18] = (float)(nx - 2 - jt);

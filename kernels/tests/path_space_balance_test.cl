@@ -22,6 +22,7 @@
  * The host (tests/statistical/test_path_space_balance.py) does the comparisons in float64. */
 #include "integrators/mmlt.cl"      /* the bootstrap (primary_sample_bootstrap) and layout the host uses */
 #include "integrators/path_space.cl"
+#include "tests/path_space_test.h"
 
 #define BAL_NOUT 40u
 #define BAL_PI 3.14159265358979f
@@ -359,26 +360,7 @@ MLT_INLINE float bal_kind_p(const SceneData* sc, const PathVertex* z, int n, uin
 /* -------------------------------------------------------------- the kernel */
 __kernel MLT_KERNEL_HINT void path_space_balance_test(MLT_KARGS_path_space_balance_test)
 {
-    uint gid = get_global_id(0);
-    if (gid >= n_chains * n_iter) return;
-    MLT_TARGET_SETUP
-    uint c = gid / n_iter, step = gid % n_iter;
-    uint chain = c, it = iter_base + step;
-    __global float* o = out + (size_t)BAL_NOUT * gid;
-    for (uint q = 0u; q < BAL_NOUT; ++q) o[q] = 0.0f;
-    int nx = (int)chain_n[c];
-    o[1] = (float)nx;
-    if (nx < 3) return;
-    PathVertex x[PATH_SPACE_MAX_V], y[PATH_SPACE_MAX_V];
-    float pcx[PATH_SPACE_MAX_V], plx[PATH_SPACE_MAX_V], pcy[PATH_SPACE_MAX_V], ply[PATH_SPACE_MAX_V];
-    path_space_load(verts, aos, c, n_chains, x, nx);
-    float time = chain_time[c];
-    LogRgb fx, fy;
-    float2 film_x = (float2)(0.0f), film_y = (float2)(0.0f);
-    float log_Ix = path_space_eval(&sc, world, short_edge, time, x, nx, &fx, &film_x, pcx, plx) ? logrgb_log_I(&fx)
-                                                                                           : PATH_SPACE_NEG_INF;
-    o[3] = log_Ix; o[20] = film_x.x; o[21] = film_x.y;
-    if (log_Ix == PATH_SPACE_NEG_INF) return;
+    PATH_SPACE_TEST_PROLOGUE(BAL_NOUT)
     int max_v = min((int)max_vertices, (int)PATH_SPACE_MAX_V);
     for (int i = 0; i < nx; ++i) y[i] = x[i];       /* so a partly made proposal shows what it drew */
 
