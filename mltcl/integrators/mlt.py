@@ -82,6 +82,15 @@ BOOT_MAX = 1 << 23
 #: BDPT passes 15.1 s -> 7.4 s, b's SE 0.35% -> 0.49%; slit and ajar unchanged: slit's b
 #: stays above 0.5% to the time cap, ajar's is below at the least share)
 MLT_NORM_REL_SE = 0.005
+#: with split_direct, the BDPT passes behind b stop at this share of a time budget (not
+#: NORM_TIME_SHARE_MAX), and the bootstrap grows while it takes at most SPLIT_BOOT_TIME_SHARE
+#: (not BOOT_TIME_SHARE): b is then the hard paths' alone, whose relative SE stays above
+#: MLT_NORM_REL_SE to the cap (glass-ball: 2.5% at 15 s), and the side pass takes its time
+#: from the chains (glass-ball, 60 s, seed 1, relMSE: side_share 0.25, BDPT passes' cap 0.25
+#: -> 0.12: 0.0069 -> 0.0050, b's SE 2.5% -> 3.4%; side_share 0.15, cap 0.12, bootstrap share
+#: 0.1 -> 0.05: 0.0051 -> 0.0040, chains 31 s -> 40 s)
+SPLIT_NORM_TIME_SHARE_MAX = 0.12
+SPLIT_BOOT_TIME_SHARE = 0.05
 
 
 class Restarts:
@@ -406,7 +415,8 @@ def run_path_space_mlt(ctx, settings: PathSpaceSettings, progress: Optional[Prog
     if not resumed:
         budget_s = settings.time or 0.0
         bd = length_means(ctx, cap, NORM_SAMPLES, seed, rr_depth, min_seconds=NORM_TIME_SHARE * budget_s,
-                          max_seconds=NORM_TIME_SHARE_MAX * budget_s, rel_se=MLT_NORM_REL_SE,
+                          max_seconds=(SPLIT_NORM_TIME_SHARE_MAX if split else NORM_TIME_SHARE_MAX) * budget_s,
+                          rel_se=MLT_NORM_REL_SE,
                           max_samples=norm_max_samples(settings, w * h), importance=g,
                           kernel=chain_lengths(short_edge, split), step="normalisation")
         # after the normalisation passes, whose BDPT image a stop from here on keeps (mltcl/render.py)
@@ -419,7 +429,8 @@ def run_path_space_mlt(ctx, settings: PathSpaceSettings, progress: Optional[Prog
     if not resumed:
         grow = settings.bootstrap is None and settings.time is not None
         boot = draw_bootstrap(chains, key_boot, 0, n_boot, max(n_boot, BOOT_MAX) if grow else n_boot,
-                              BOOT_TIME_SHARE * float(settings.time or 0.0), phases=phases)
+                              (SPLIT_BOOT_TIME_SHARE if split else BOOT_TIME_SHARE) * float(settings.time or 0.0),
+                              phases=phases)
         phases.enter("start")
         b_k, b_se, b_se_total = _b_per_length(boot, depths, bd)
         if not (sum(b_k.values()) > 0 and boot.weights.max() > 0):
@@ -563,7 +574,9 @@ SPEC = IntegratorSpec(
                                       "edge (with split_direct and a time budget: side_share instead)"),
         Setting("split_direct", bool, False, "leave direct lighting at the first non-delta vertex (paths E S* D L) "
                                              "to the path-traced part, the chains the rest (Veach and Guibas 1997)"),
-        Setting("side_share", float, 0.25, "with split_direct and a time budget, the share of the time the "
+        # glass-ball, 60 s: 0.15 and 0.25 within run-to-run noise, 0.5 twice the relMSE; the side
+        # pass's noise at 0.25 about 5% of the image's (docs/manifold.md)
+        Setting("side_share", float, 0.15, "with split_direct and a time budget, the share of the time the "
                                             "path-traced part renders for", minimum=0.01, maximum=1.0,
                 must="in [0.01, 1]", metavar="F"),
         Setting("short_edge", float, 0.02, "length d0, as a fraction of the radius of a sphere around the scene, "
