@@ -17,7 +17,8 @@
  * plane, project the chain back onto the surfaces by tracing x_0 -> x_1' -> ... (each hit must
  * be on an interface of the same material, reached from the same side), accept when it
  * projects and |c| decreases (beta = min(1, 2 beta)), else halve beta; fail when beta falls
- * below MF_BETA_MIN, after MF_MAX_ITER steps, or on a singular M.
+ * below beta_min (MF_BETA_MIN; next-event estimation: MF_NEE_BETA_MIN), after MF_MAX_ITER
+ * steps, or on a singular M.
  *
  * Geometry term: with x_0 fixed, dx_1/dx_{k+1} = -(M^-1)_{1k} C_k, and the solid angle at x_0
  * per unit area at x_{k+1}: J = |n_g1 . w_01| / |x_1 - x_0|^2 |det dx_1/dx_{k+1}| (for k = 0
@@ -30,6 +31,9 @@
 #define MF_MAX_ITER 16
 #define MF_TOL 2e-5f          /* max |c_i| at convergence (|c_i| ~ eta sin(angle)) */
 #define MF_BETA_MIN 1e-2f
+#ifndef MF_NEE_BETA_MIN       /* (tests/unit/test_manifold.py builds it at MF_BETA_MIN to compare) */
+#define MF_NEE_BETA_MIN 0.3f  /* next-event estimation's solves: one halving per step at most */
+#endif
 #define MF_SAME_TOL 1e-3f     /* vertices within this fraction of their edge: the same chain */
 
 typedef struct {
@@ -237,10 +241,11 @@ MLT_INLINE int mf_seed(const SceneData* sc, float3 x0, float3 ng0, float3 y, flo
 /* Side of vertex i's previous neighbour (+1: along ns): the projection keeps it. */
 MLT_INLINE float mf_side(const MfVertex* v) { return v->eta_a == 1.0f ? 1.0f : -1.0f; }
 
-/* Newton's method on ch (seeded) between x0 (normal ng0) and y (tangents yu, yv): 1 when
- * every constraint is met to MF_TOL; ch then holds the solution, *J its geometry term. */
-MLT_INLINE int mf_newton(const SceneData* sc, MfChain* ch, float3 x0, float3 ng0, float3 y, float3 yu, float3 yv,
-                         float time, float* J)
+/* Newton's method on ch (seeded) between x0 (normal ng0) and y (tangents yu, yv), failing
+ * when the step size falls below beta_min: 1 when every constraint is met to MF_TOL; ch then
+ * holds the solution, *J its geometry term. */
+MLT_INLINE int mf_newton_beta(const SceneData* sc, MfChain* ch, float3 x0, float3 ng0, float3 y, float3 yu,
+                              float3 yv, float time, float beta_min, float* J)
 {
     int k = ch->k;
     float2 c[MLT_MANIFOLD_MAX], d[MLT_MANIFOLD_MAX];
@@ -281,7 +286,7 @@ MLT_INLINE int mf_newton(const SceneData* sc, MfChain* ch, float3 x0, float3 ng0
                 }
             }
             beta *= 0.5f;
-            if (beta < MF_BETA_MIN) return 0;
+            if (beta < beta_min) return 0;
         }
     }
     if (!ok && !(err < MF_TOL)) return 0;
@@ -296,6 +301,13 @@ MLT_INLINE int mf_newton(const SceneData* sc, MfChain* ch, float3 x0, float3 ng0
     float d2 = mlt_dot(w, w);
     *J = mlt_fabs(mlt_dot(ch->v[0].ng, w)) * mlt_rsqrt(d2) / d2 * mlt_fabs(det);
     return mlt_isfinite(*J) && *J > 0.0f;
+}
+
+/* mf_newton_beta down to MF_BETA_MIN (manifold_walk.h's solves). */
+MLT_INLINE int mf_newton(const SceneData* sc, MfChain* ch, float3 x0, float3 ng0, float3 y, float3 yu, float3 yv,
+                         float time, float* J)
+{
+    return mf_newton_beta(sc, ch, x0, ng0, y, yu, yv, time, MF_BETA_MIN, J);
 }
 
 /* Whether the segment a (normal na) -> b meets nothing short of b (its length times shorten,
@@ -313,14 +325,17 @@ MLT_INLINE int mf_clear(const SceneData* sc, float3 a, float3 na, float3 b, floa
 
 /* Seed and solve: the refraction chain (1 .. k_max interfaces) from x0 to y, checked as a
  * light path: every vertex refracts (its neighbours on opposite sides), the edges are
- * clear. 1 with ch, *J on success. r0, h0: as mf_seed. */
+ * clear. 1 with ch, *J on success. r0, h0: as mf_seed. The solve gives up when neither the
+ * full nor the half Newton step reduces the error (MF_NEE_BETA_MIN): on glass-ball, where
+ * 60% of the seeded solves fail, the smaller steps took 3/4 of the solver's traces and
+ * found no solution the two steps miss (docs/manifold.md). */
 MLT_INLINE int mf_connect(const SceneData* sc, float3 x0, float3 ng0, float3 y, float3 ny, float time, int k_max,
                           const Ray* r0, const Hit* h0, MfChain* ch, float* J)
 {
     if (k_max < 1) return 0;
     if (mf_seed(sc, x0, ng0, y, time, k_max, r0, h0, ch) < 1) return 0;
     Frame fy = frame_from_normal(ny);
-    if (!mf_newton(sc, ch, x0, ng0, y, fy.s, fy.t, time, J)) return 0;
+    if (!mf_newton_beta(sc, ch, x0, ng0, y, fy.s, fy.t, time, MF_NEE_BETA_MIN, J)) return 0;
     for (int i = 0; i < ch->k; ++i) {
         float3 a = i > 0 ? ch->v[i - 1].p : x0, b = i + 1 < ch->k ? ch->v[i + 1].p : y;
         if (mlt_dot(a - ch->v[i].p, ch->v[i].ns) * mlt_dot(b - ch->v[i].p, ch->v[i].ns) >= 0.0f) return 0;
@@ -424,12 +439,19 @@ MLT_INLINE int mnee_k_max(uint depth, uint max_depth)
     return (int)min(max_depth - depth - 2u, (uint)MLT_MANIFOLD_MAX);
 }
 
+/* Whether x0 lies on the emitting side (normal n_e) of light point y: the manifold strategy
+ * solves only such (x0, y), for light sampling's paths and BSDF sampling's alike (where x0
+ * is behind a one-sided light, as the ceiling is behind cbox's, the seed segment is clear
+ * or its chain would have to turn round the light's plane). */
+MLT_INLINE int mnee_front(float3 x0, float3 y, float3 n_e) { return mlt_dot(n_e, x0 - y) > 0.0f; }
+
 /* The manifold strategy's weighted estimate from s (material m, wi local) with the light
  * sample ls (beta not applied). */
 MLT_INLINE float3 mnee_estimate(const SceneData* sc, const Surface* s, __global const Material* m, float3 wi,
                                 const LightSample* ls, int k_max, const Ray* r0, const Hit* h0, float time)
 {
     if (ls->light == NULL_INDEX || ls->delta || !(ls->dist < MLT_INF) || k_max < 1) return (float3)(0.0f);
+    if (!mnee_front(s->p, ls->p, ls->n)) return (float3)(0.0f);
     MfChain ch;
     float J;
     if (!mf_connect(sc, s->p, s->ng, ls->p, ls->n, time, k_max, r0, h0, &ch, &J)) return (float3)(0.0f);
@@ -448,6 +470,7 @@ MLT_INLINE float3 mnee_estimate(const SceneData* sc, const Surface* s, __global 
 MLT_INLINE float mnee_bsdf_weight(const SceneData* sc, const MneeTrack* t, const Surface* e, uint max_depth, float time)
 {
     if (t->k < 1) return 1.0f;
+    if (!mnee_front(t->x0, e->p, emitting_normal(e->ng, e->ns))) return 1.0f;
     MfChain ch;
     float J;
     if (!mf_connect(sc, t->x0, t->ng0, e->p, e->ng, time, mnee_k_max(t->depth0, max_depth), 0, 0, &ch, &J)

@@ -48,10 +48,10 @@ def _scene(tmp_path, name):
     return compile_scene(load_scene(str(p)))
 
 
-def _connect(device, ps, q, k_max=MANIFOLD["max"], light=0):
+def _connect(device, ps, q, k_max=MANIFOLD["max"], light=0, defines=None):
     q = np.ascontiguousarray(q, np.float32)
     n = len(q)
-    prg = device.build(["tests/manifold_test.cl"], {})
+    prg = device.build(["tests/manifold_test.cl"], defines or {})
     knl = cl.Kernel(prg, MANIFOLD_TEST_CONNECT.name)
     out = device.empty(4 * MANIFOLD_TEST.floats * n)
     device.launch(knl, n, *MANIFOLD_TEST_CONNECT.bind(scene=ps.upload(device), q=device.buffer(q), n=n,
@@ -184,3 +184,18 @@ def test_no_chain_when_blocked_or_clear(device, tmp_path):
     o = _connect(device, ps, q)
     assert list(o[:, MANIFOLD_TEST["ok"]]) == [0, 1] and o[1, MANIFOLD_TEST["k"]] == 2
     assert NULL["NULL_INDEX"] == 0xFFFFFFFF
+
+
+@pytest.mark.parametrize("name,below,k", CASES)
+def test_nee_step_control_finds_the_same_chains(device, tmp_path, name, below, k):
+    """Next-event estimation's solve gives up after one halving of the Newton step
+    (MF_NEE_BETA_MIN); on these queries it returns the chains, and J, that the step control
+    down to MF_BETA_MIN (the manifold walk's) returns, every one of them."""
+    ps = _scene(tmp_path, name)
+    q = _queries(np.random.default_rng(9), 1000, below, SPREAD[below and name != "pane"])
+    nee = _connect(device, ps, q)
+    full = _connect(device, ps, q, defines={"MF_NEE_BETA_MIN": "1e-2f"})
+    ok, ok_full = nee[:, MANIFOLD_TEST["ok"]] > 0, full[:, MANIFOLD_TEST["ok"]] > 0
+    assert ok_full.sum() > 900, ok_full.sum()
+    assert np.array_equal(ok, ok_full), (ok.sum(), ok_full.sum())
+    np.testing.assert_allclose(nee[ok, MANIFOLD_TEST["J"]], full[ok, MANIFOLD_TEST["J"]], rtol=1e-6)
