@@ -19,7 +19,10 @@ figures:
               (load the PLY, vertex normals, compile, BVH build, upload, kernel build, one
               launch of 1 spp, EXR write): ``cold`` with empty mltcl and PoCL kernel caches,
               ``warm`` with filled ones (median of --rounds), ``host_builder`` warm with
-              MLTCL_BVH_BUILDER=host; with --baseline DIR also another checkout (warm)
+              MLTCL_BVH_BUILDER=host; with --baseline DIR also another checkout (warm);
+              ``mitsuba``: a Mitsuba 3 process (load_file, render at 1 spp, write; Dr.Jit's
+              kernel cache warm) alternated with them, ``ratio_warm_over_mitsuba``
+              (issue 25 wants <= 1; --first-render-only: these figures alone)
 
 Environment: MLTCL_DEVICE picks the OpenCL device. BENCH_QUICK=1: soups up to 100k, a
 82k-triangle icosphere, one round. Takes ~3 minutes on a 2-core CPU (the numpy builder on
@@ -31,6 +34,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import subprocess
 import sys
 import tempfile
 import time
@@ -41,7 +45,7 @@ from common import REPO, device_name, emit, log, run_timed  # noqa: E402
 import numpy as np  # noqa: E402
 
 from bench_bvh import sphere_soup  # noqa: E402
-from bench_path import _mesh_scene_xml  # noqa: E402
+from bench_path import _LLVM, _mesh_scene_xml  # noqa: E402
 from mltcl.accel.bvh import build_bvh  # noqa: E402
 from mltcl.accel.bvh_device import build_bvh_device  # noqa: E402
 from mltcl.accel.wide import TRI_BLOCK, collapse_bvh, leaf_blocks, wide_sah_cost  # noqa: E402
@@ -130,8 +134,30 @@ def _render_s(scene_path, out, env):
     return run_timed([sys.executable, "-m", "mltcl", "render", scene_path, "--spp", "1", "-q", "-o", out], env)
 
 
+MITSUBA_FIRST = """
+import sys, mitsuba as mi
+mi.set_variant(sys.argv[3])
+mi.util.write_bitmap(sys.argv[2], mi.render(mi.load_file(sys.argv[1]), spp=1))
+"""
+
+
+def _mitsuba_env():
+    """The environment of a Mitsuba 3 process (llvm_ad_rgb with Debian's libLLVM, as
+    bench_vs_mitsuba.py), or None when mitsuba does not import."""
+    e = dict(os.environ)
+    if "DRJIT_LIBLLVM_PATH" not in e and os.path.exists(_LLVM):
+        e["DRJIT_LIBLLVM_PATH"] = _LLVM
+    try:
+        subprocess.run([sys.executable, "-c", "import mitsuba"], env=e, check=True, capture_output=True)
+    except subprocess.CalledProcessError:
+        return None
+    return e
+
+
 def bench_first_render(scene_path, tmp, rounds, baseline):
     out = os.path.join(tmp, "out.exr")
+    mi_env = _mitsuba_env()
+    variant = "llvm_ad_rgb" if mi_env and mi_env.get("DRJIT_LIBLLVM_PATH") else "scalar_rgb"
     base_env = dict(os.environ)
     base_env["PYTHONPATH"] = REPO + os.pathsep + base_env.get("PYTHONPATH", "")
     cold_dir = os.path.join(tmp, "cold")
@@ -144,16 +170,27 @@ def bench_first_render(scene_path, tmp, rounds, baseline):
     if baseline:
         contestants["baseline"] = dict(base_env, PYTHONPATH=os.path.abspath(baseline) + os.pathsep
                                        + os.environ.get("PYTHONPATH", ""))
+    def mitsuba_s():
+        return run_timed([sys.executable, "-c", MITSUBA_FIRST, scene_path, out, variant], mi_env)
+
     for e in contestants.values():   # warm-up: kernel caches
         _render_s(scene_path, out, e)
     times = {k: [] for k in contestants}
+    if mi_env:
+        mitsuba_s()                   # warm-up: Dr.Jit's kernel cache
+        times["mitsuba"] = []
     for _ in range(rounds):
         for k, e in contestants.items():
             times[k].append(_render_s(scene_path, out, e))
+        if mi_env:
+            times["mitsuba"].append(mitsuba_s())
         log("first render", {k: round(v[-1], 2) for k, v in times.items()})
     fig = {"cold": {"median_s": round(float(np.median(cold)), 3), "all_s": [round(x, 3) for x in cold]}}
     for k, v in times.items():
         fig[k] = {"median_s": round(float(np.median(v)), 3), "all_s": [round(x, 3) for x in v]}
+    if mi_env:
+        fig["mitsuba_variant"] = variant
+        fig["ratio_warm_over_mitsuba"] = round(fig["warm"]["median_s"] / fig["mitsuba"]["median_s"], 3)
     return fig
 
 
@@ -161,9 +198,17 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--rounds", type=int, default=1 if QUICK else 3)
     ap.add_argument("--baseline", default=None, help="another mltcl checkout to time in first_render")
+    ap.add_argument("--first-render-only", action="store_true", help="only the first_render figures")
     args = ap.parse_args()
     dev = select_device()
     figures = {"build": {}}
+    if args.first_render_only:
+        with tempfile.TemporaryDirectory(prefix="mltcl_bench_build_") as tmp:
+            xml_path, n_tris = _mesh_scene_xml(default_scene_path(), tmp, 6 if QUICK else 8, fmt="ply")
+            figures = {"first_render": bench_first_render(xml_path, tmp, args.rounds, args.baseline)}
+            figures["first_render"]["scene_tris"] = n_tris
+        emit("build", figures, device=device_name(dev))
+        return
     build_bvh_device(dev, *sphere_soup(1000))      # build kernel compiled / loaded from cache
     inputs = [("cbox", lambda: scene_bounds(default_scene_path())),
               ("lumpy_ply", lambda: scene_bounds(os.path.join(REPO, "tests", "data", "scenes", "meshes",

@@ -14,9 +14,10 @@ loader reads its environment once, when pyopencl loads:
   pocl_pip     OCL_ICD_VENDORS = pyopencl's bundled ``.libs/pocl.icd`` (only that platform,
                whatever /etc/OpenCL/vendors holds); mltcl's default device
   pocl_debian  OCL_ICD_FILENAMES = /usr/lib/x86_64-linux-gnu/libpocl.so.2 (BENCH_DEBIAN_POCL
-               overrides); the loader lists that library's platform first: device 0
+               overrides); the first device whose driver version names "debian"
   intel        OCL_ICD_FILENAMES = <sys.prefix>/lib/libintelocl.so (BENCH_INTEL_OCL
-               overrides); device 0
+               overrides); the first device of the "Intel" platform (the loader may list
+               others before it, e.g. Oclgrind)
 
 A runtime whose library is missing, or that the loader skips (e.g. a missing dependency:
 the dlopen error is reported), is ``{"status": "unavailable", "reason": ...}``, never an
@@ -34,7 +35,8 @@ figures[runtime]:
                  the warm-up; ``seconds`` = that render's time
   relmse, bias   that render (seed 1) against tests/refs/cbox.exr, as bench/bench_refs.py
                  computes them (the same on every runtime up to noise: compare with pocl_pip)
-  relmse_vs_default  the render against pocl_pip's render of the same round (same seed):
+  relmse_vs_default  the render against the default's render of the same round (same seed;
+                 figures["default"]: pocl_pip, or pocl_debian where pip's PoCL cannot run):
                  ~0 when the runtimes compute the same samples, about 2 x relmse when the
                  paths decorrelate (float differences change a few paths), larger = wrong
   ratio_samples_per_s_over_default, ratio_build_s_over_default: medians of per-round ratios
@@ -91,11 +93,11 @@ def runtimes() -> dict:
     out["pocl_pip"] = ({"env": {"OCL_ICD_VENDORS": icd}, "pick": None, "marker": "PoCL"} if icd else
                        {"unavailable": "pyopencl has no bundled .libs/pocl.icd (pip install pocl-binary-distribution)"})
     deb = os.environ.get("BENCH_DEBIAN_POCL", DEBIAN_POCL)
-    out["pocl_debian"] = ({"env": {"OCL_ICD_FILENAMES": deb}, "pick": 0, "marker": "debian"}
+    out["pocl_debian"] = ({"env": {"OCL_ICD_FILENAMES": deb}, "pick": "marker", "marker": "debian"}
                           if os.path.exists(deb) else
                           {"unavailable": f"{deb} not found (apt-get install pocl-opencl-icd)"})
     intel = os.environ.get("BENCH_INTEL_OCL", os.path.join(sys.prefix, "lib", "libintelocl.so"))
-    out["intel"] = ({"env": {"OCL_ICD_FILENAMES": intel}, "pick": 0, "marker": "Intel"}
+    out["intel"] = ({"env": {"OCL_ICD_FILENAMES": intel}, "pick": "marker", "marker": "Intel"}
                     if os.path.exists(intel) else
                     {"unavailable": f"{intel} not found (pip install intel-opencl-rt intel-cmplr-lib-rt "
                                     "in this environment, or set BENCH_INTEL_OCL)"})
@@ -122,6 +124,9 @@ def child(pick, marker: str, spp: int, image_out: str) -> dict:
     from mltcl.scene import load_scene
 
     infos = list_devices()
+    if pick == "marker":   # the first device of the runtime asked for (the loader may list others first: Oclgrind)
+        pick = next((i.index for i in infos
+                     if marker.lower() in f"{i.platform} {i.version} {i.driver_version}".lower()), 0)
     dev = select_device(pick)
     plat_version = dev.cl_device.platform.version.strip()
     if marker.lower() not in f"{dev.platform_name} {plat_version}".lower():
@@ -247,13 +252,15 @@ def main():
                 log(f"  {n}: " + json.dumps({k: v for k, v in res.items() if k not in ("image", "error")})
                     + (f"\n{res['error']}" if "error" in res else ""))
                 runs[n].append(res)
-        default = runs.get("pocl_pip")
-        if default is not None and not any(r.get("status") == "ok" for r in default):
-            default = None
-        figures = {n: summarize(n, runs[n], None if n == "pocl_pip" else default) for n in names}
+        # the reference of the ratios: pip's PoCL, else (a CPU it cannot build for) Debian's
+        ref = next((n for n in ("pocl_pip", "pocl_debian")
+                    if any(r.get("status") == "ok" for r in runs.get(n, []))), None)
+        default = runs[ref] if ref else None
+        figures = {n: summarize(n, runs[n], None if n == ref else default) for n in names}
     figures["scene"] = "scenes/cbox.xml"
+    figures["default"] = ref
     figures["total_s"] = round(time.perf_counter() - t0, 1)
-    dev = figures.get("pocl_pip", {}).get("device") or "unavailable"
+    dev = figures.get(ref, {}).get("device") if ref else "unavailable"
     emit("runtimes", figures, device=dev)
 
 

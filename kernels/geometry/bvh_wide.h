@@ -178,8 +178,15 @@ MLT_INLINE Hit bvh_intersect(const SceneData* sc, const Ray* r, int any_hit)
             uint mask = (uint)mlt_or_lanes(hm.s);
             __global const uint* ch = sc->nodes[cur].child;
             /* push the hit children in slot order, keeping this node's run sorted far
-             * (bottom) to near (top) */
+             * (bottom) to near (top); an any-hit ray (its answer is whether something is hit,
+             * not what) keeps slot order */
             int base = sp;
+            if (any_hit) {
+                for (; mask != 0u && sp < MLT_BVH_STACK; mask &= mask - 1u) {
+                    uint i = mlt_ctz(mask);
+                    st_node[sp] = ch[i]; st_t[sp] = dist.s[i]; ++sp;
+                }
+            }
             for (; mask != 0u && sp < MLT_BVH_STACK; mask &= mask - 1u) {
                 uint i = mlt_ctz(mask);
                 float d = dist.s[i];

@@ -103,6 +103,10 @@ MLT_INLINE void pss_get_n(const Pss* p, uint dim0, uint n, float* out)
     uint g0 = dim0 >> 2, g1 = (dim0 + n + 3u) >> 2;
     float hv[16];
     rng_float4_x4(p->key, p->stream, p->index, g0, hv);
+    if (!p->perturb) {           /* independent: the hashes are the values (pss_value4) */
+        for (uint i = 0u; i < n; ++i) out[i] = hv[dim0 + i - 4u * g0];
+        return;
+    }
     for (uint g = g0; g < g1; ++g) {
         uint j = 4u * (g - g0);
         float4 v = pss_value4(p, g, (float4)(hv[j], hv[j + 1u], hv[j + 2u], hv[j + 3u]));
