@@ -23,6 +23,10 @@
 #include "integrators/pss.h"
 #include "common/splat.h"
 #include "integrators/bdpt.h"
+#ifdef MLT_BDPT_MANIFOLD_NEE
+#include "integrators/manifold.h"
+#include "integrators/bdpt_manifold.h"
+#endif
 #include "integrators/bdpt_sample.h"
 
 __kernel MLT_KERNEL_HINT void bdpt_trace(MLT_KARGS_bdpt_trace)

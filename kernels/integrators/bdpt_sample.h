@@ -90,6 +90,27 @@ MLT_INLINE uint bdpt_pixel_sample(const SceneData* sc, float4 world, uint key, u
     float len_lum[MLT_BDPT_MAX_DEPTH];
     for (uint k = 0u; k < (uint)MLT_BDPT_MAX_DEPTH; ++k) len_lum[k] = 0.0f;
     for (uint t = 1u; t <= nc; ++t) {
+#ifdef MLT_BDPT_MANIFOLD_NEE
+        {   /* the manifold strategy from cam[t - 1] (integrators/bdpt_manifold.h), recorded as s = 1's */
+            float wm;
+            uint km;
+            float3 c = bdmf_connect(sc, &ps, &lay, world, time, cam, t, light, max_depth, &wm, &km);
+#if defined(MLT_BDPT_ONLY_S) || defined(MLT_BDPT_ONLY_T)
+            wm = bdpt_strategy_on(1u, t) && max3(c) > 0.0f ? 1.0f : 0.0f;
+#endif
+            if (wm > 0.0f && (!is_finite3(c) || !mlt_isfinite(wm))) ++bad;
+            else if (wm > 0.0f) {
+                L += c * wm;
+                len_lum[km - 1u] += (len_g ? len_g[gid] : 1.0f) * luminance(fmax(c * wm, (float3)(0.0f)));
+                if (out_strat && km <= (uint)BDPT_STRAT_K) {
+                    __global float* q = out_strat + 3u * ((size_t)(km * (km - 1u) / 2u + 1u) * npix + gid);
+                    __global float* q_uw = q + 3u * (size_t)BDPT_N_STRAT * npix;
+                    q[0] += c.x * wm; q[1] += c.y * wm; q[2] += c.z * wm;
+                    q_uw[0] += c.x; q_uw[1] += c.y; q_uw[2] += c.z;
+                }
+            }
+        }
+#endif
         for (uint s = 0u; s <= nl; ++s) {
             uint segments = s + t - 1u;
             if (segments < 1u || segments > max_depth || (s == 1u && t == 1u)) continue;
@@ -102,6 +123,9 @@ MLT_INLINE uint bdpt_pixel_sample(const SceneData* sc, float4 world, uint key, u
             PathVertex q;                              /* s = 1: the emitter vertex sampled */
             float3 c = bdpt_connect(sc, &ps, &lay, world, time, cam, t, light, s, &pre, &weight, &film_s,
                                     MLT_BDPT_LENGTH_NEEDS_Q ? &q : 0);
+#ifdef MLT_BDPT_MANIFOLD_NEE
+            if (s == 0u && weight > 0.0f) weight *= bdmf_hit_share(sc, cam, t, max_depth, time);
+#endif
 #if defined(MLT_BDPT_ONLY_S) || defined(MLT_BDPT_ONLY_T)
             weight = max3(c) > 0.0f ? 1.0f : 0.0f;      /* unweighted; c is 0 where blocked */
 #endif

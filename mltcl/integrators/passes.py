@@ -32,12 +32,13 @@ UNBOUNDED_CAP = 32
 
 # ---- the passes' settings: the path and bdpt integrators' (their SPECs), and of the passes
 # other integrators run (mmlt's direct image, mlt's side pass and pilot)
-#: the path tracer's manifold next-event estimation (path, and pssmlt's path tracer)
+#: manifold next-event estimation (path, pssmlt's path tracer, bdpt)
 MANIFOLD_NEE = Setting("manifold_nee", bool, False, "manifold next-event estimation: connect to light samples hidden "
                        "behind smooth dielectrics through the refraction chain (Newton's method on the specular "
                        "manifold, MIS with BSDF sampling)")
 PATH_SETTINGS = COMMON + (MANIFOLD_NEE,)
 BDPT_SETTINGS = COMMON + (
+    MANIFOLD_NEE,      # bdpt: the manifold strategy from each camera vertex (integrators/bdpt_manifold.h)
     # one strategy family alone, unweighted (tests, and for looking at what each finds):
     # only_t = 1 is pure light tracing, only_s = 1 next-event estimation alone, only_s = 0
     # emitter hitting alone; both given: the one strategy (s, t)
@@ -290,6 +291,8 @@ class BdptPass(SamplePass):
         self.cap = UNBOUNDED_CAP if self.max_depth == UNBOUNDED_DEPTH else self.max_depth
         self.max_depth = self.cap
         self.defines = {"MLT_BDPT_MAX_DEPTH": self.cap}
+        if getattr(settings, "manifold_nee", False):
+            self.defines["MLT_BDPT_MANIFOLD_NEE"] = 1
         for name, v in (("MLT_BDPT_ONLY_S", settings.only_s), ("MLT_BDPT_ONLY_T", settings.only_t)):
             if v is not None:
                 if v > self.cap + 1:

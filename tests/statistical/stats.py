@@ -88,6 +88,22 @@ def block_mean(img: np.ndarray, k: int) -> np.ndarray:
     return img.reshape(h // k, k, w // k, k, c).mean((1, 3))
 
 
+def check_strategy_images(folder, image) -> list:
+    """The EXR names in folder (bdpt's strategies setting); asserts that the MIS-weighted
+    images add up to image (box filter) and that each unweighted image carries at least its
+    weighted share everywhere."""
+    import glob
+    from mltcl.imageio import read_image
+    names = sorted(os.path.basename(p) for p in glob.glob(os.path.join(str(folder), "*.exr")))
+    read = lambda n: read_image(os.path.join(str(folder), n)).astype(np.float64)  # noqa: E731
+    total = sum(read(n) for n in names if "unweighted" not in n)
+    np.testing.assert_allclose(total, image, rtol=1e-4, atol=1e-6)
+    for n in names:
+        if "unweighted" in n:
+            assert np.all(read(n) >= read(n.replace("_unweighted", "")) - 1e-6), n
+    return names
+
+
 def tile_t_vs_reference(imgs: np.ndarray, ref: np.ndarray, tile: int = 16, alpha: float = 0.01):
     """t of the replicate mean of each tile x tile block (R replicate images imgs against
     the reference), and the two-sided critical value at Sidak-corrected alpha over the

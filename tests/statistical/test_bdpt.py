@@ -9,7 +9,7 @@ import pytest
 import mltcl
 from mltcl.errors import ParameterError
 from mltcl.imageio import read_image
-from stats import ROOT, block_mean, small_cbox
+from stats import ROOT, block_mean, check_strategy_images, small_cbox
 
 
 # strategies alone, unweighted: light tracing (t = 1), next-event estimation (s = 1),
@@ -102,21 +102,12 @@ def test_every_strategy_of_a_length_sees_the_same_light_through_a_gap(device):
 def test_weighted_strategy_images_sum_to_the_image(device, tmp_path):
     # strategies=DIR writes every strategy of up to 6 segments; with max_depth 4 that is all
     # of them, and their MIS-weighted images add up to the bdpt image (box filter)
-    import glob
     res = mltcl.render(small_cbox(32, max_depth=4), integrator="bdpt", spp=8, seed=5, device=device,
                        strategies=str(tmp_path), return_result=True)
-    names = sorted(os.path.basename(p) for p in glob.glob(str(tmp_path / "*.exr")))
+    names = check_strategy_images(tmp_path, res.image)
     # lengths 1..4: (k + 1) strategies each, less (1, 1); weighted and unweighted
     assert len(names) == 2 * (2 + 3 + 4 + 5 - 1) == res.stats["strategy_images"]
     assert "bdpt_s2_t1.exr" in names and "bdpt_s0_t5_unweighted.exr" in names
-    total = sum(read_image(str(tmp_path / n)).astype(np.float64) for n in names if "unweighted" not in n)
-    np.testing.assert_allclose(total, res.image, rtol=1e-4, atol=1e-6)
-    # an unweighted strategy carries at least its weighted share everywhere
-    for n in names:
-        if "unweighted" in n:
-            uw = read_image(str(tmp_path / n)).astype(np.float64)
-            wt = read_image(str(tmp_path / n.replace("_unweighted", ""))).astype(np.float64)
-            assert np.all(uw >= wt - 1e-6), n
 
 
 def test_specular_chains_weighted_toward_light_tracing_on_slit(device):

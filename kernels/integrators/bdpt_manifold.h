@@ -1,0 +1,162 @@
+/* Manifold next-event estimation as an extra strategy of BDPT (-D MLT_BDPT_MANIFOLD_NEE;
+ * integrators/bdpt_sample.h calls it, integrators/manifold.h solves the chains).
+ *
+ * The strategy: from camera vertex D = cam[t - 1] (t >= 2, connectible), with the light
+ * sample y that strategy s = 1 draws there (the same primary-sample coordinates), the
+ * refraction chain S_1 .. S_k from D to y through smooth dielectrics is solved (mf_connect;
+ * 1 <= k <= min(max_depth - t, MLT_MANIFOLD_MAX)), and the path cam[0 .. t) S_1 .. S_k y
+ * contributes beta(D) f(D) T(chain) Le(y) J / p_L(y), J = d(omega at D) / dA(y) the
+ * generalised geometry term, p_L the light sampler's density of y per area.
+ *
+ * MIS. Of BDPT's strategies, a path (prefix) D S+ L is made by s = 0 (the camera subpath
+ * refracts through the chain into the emitter) and by every connection whose light subpath
+ * holds y, the whole chain and D (s >= k + 2, light tracing t = 1 included, where the
+ * connection's two vertices are not delta); s = 1 .. k + 1 connect next to a delta vertex
+ * and cannot. The manifold strategy shares s = 0's BDPT weight w_0 (power heuristic over
+ * all of BDPT's strategies) by the balance heuristic between the two: the manifold strategy
+ * takes w_0 p_L / (p_L + p_B), s = 0 keeps w_0 p_B / (p_L + p_B), p_B = p_bsdf(D -> S_1)
+ * P(refraction lobes) J, s = 0's density of y per area with the camera prefix in common
+ * (as path.h's weights, times w_0). The other strategies keep their weights. The solve from
+ * (D, y) is deterministic, so an s = 0 path takes the reduced weight only where solving from
+ * its own D and y gives it back (bdmf_hit_share); every path's weights sum to 1.
+ *
+ * w_0 of a manifold path is bdpt_mis_weight's s = 0 weight of that path: the chain and y are
+ * written after cam[t - 1] as the camera subpath would have them (delta vertices with
+ * their lobes' probabilities as densities, as bdpt_walk records them), weighed, and the
+ * vertices there restored. */
+#ifndef MLT_BDPT_MANIFOLD_H
+#define MLT_BDPT_MANIFOLD_H
+
+#ifdef MLT_BDPT_LENGTH_HOOK
+#error "manifold next-event estimation is not a part of a length-hooked BDPT (mmlt, mlt)"
+#endif
+
+/* Interfaces a chain from camera vertex cam[t - 1] may have (0: none). */
+MLT_INLINE int bdmf_k_max(uint t, uint max_depth)
+{
+    uint lim = min(max_depth, (uint)BDPT_CAM_CAP - 1u);
+    return t + 1u > lim ? 0 : (int)min(lim - t, (uint)MLT_MANIFOLD_MAX);
+}
+
+/* f (times the cosine) of camera vertex d toward w (radiance transport) and the solid-angle
+ * density of sampling w there. */
+MLT_INLINE float3 bdmf_eval(const SceneData* sc, const PathVertex* d, float3 w, float* pdf_w)
+{
+    Frame fr = frame_from_normal(d->ns);
+    *pdf_w = 0.0f;
+    return bsdf_eval(sc, &sc->materials[d->material], d->uv, frame_to_local(&fr, d->wi), frame_to_local(&fr, w), pdf_w);
+}
+
+/* The manifold strategy's share of s = 0's weight, from the two densities of y per area. */
+MLT_INLINE float bdmf_share(float p_l, float p_b) { return p_l > 0.0f ? p_l / (p_l + p_b) : 0.0f; }
+
+/* Is camera vertex cam[j] (0 < j, followed by cam[j + 1]) a refraction sampled on a smooth
+ * dielectric, the kind of vertex mf_seed builds chains of? */
+MLT_INLINE int bdmf_refraction(const SceneData* sc, const PathVertex* cam, uint j)
+{
+    const PathVertex* v = &cam[j];
+    __global const Material* m = &sc->materials[v->material];
+    if (!v->delta || v->type != VTX_SURFACE || m->type != MLT_BSDF_DIELECTRIC || m->ior == 1.0f) return 0;
+    return mlt_dot(cam[j - 1u].p - v->p, v->ns) * mlt_dot(cam[j + 1u].p - v->p, v->ns) < 0.0f;
+}
+
+/* s = 0's BDPT weight of the path cam[0 .. t) ch y (light li, normal n_y), D = cam[t - 1]
+ * sampling S_1 with solid-angle density pdf_d. cam[t .. t + k] are overwritten and
+ * restored. */
+MLT_INLINE float bdmf_hit_mis(const SceneData* sc, float4 world, float time, PathVertex* cam, uint t,
+                              PathVertex* light, const MfChain* ch, float pdf_d, float3 y, float3 n_y, uint li)
+{
+    uint k = (uint)ch->k;
+    PathVertex saved[MLT_MANIFOLD_MAX + 1u];
+    for (uint i = 0u; i <= k; ++i) saved[i] = cam[t + i];
+    PathVertex* d = &cam[t - 1u];
+    float d_rev = d->pdf_rev, dm_rev = cam[t - 2u].pdf_rev;
+    int d_delta = d->delta;
+    for (uint i = 0u; i <= k; ++i) {
+        PathVertex* v = &cam[t + i];
+        if (i < k) {
+            const MfVertex* mv = &ch->v[i];
+            v->p = mv->p; v->ng = mv->ng; v->ns = mv->ns; v->uv = mv->uv;
+            v->material = mv->material; v->light = NULL_INDEX; v->delta = 1;
+        } else {
+            v->p = y; v->ng = v->ns = n_y; v->uv = (float2)(0.0f);
+            v->material = 0u; v->light = li; v->delta = 0;
+        }
+        v->type = VTX_SURFACE; v->infinite = 0; v->on_surface = 1;
+        v->beta = (float3)(0.0f); v->pdf_rev = 0.0f;
+        v->wi = mlt_normalize(cam[t + i - 1u].p - v->p);
+    }
+    d->delta = 0;
+    cam[t].pdf_fwd = pdf_w_to_area(pdf_d, d, &cam[t]);
+    for (uint i = 0u; i < k; ++i) {      /* chain vertex t + i: its lobe both ways */
+        PathVertex* v = &cam[t + i];
+        Frame fr = frame_from_normal(v->ns);
+        float3 wi = frame_to_local(&fr, v->wi), wo = frame_to_local(&fr, mlt_normalize(cam[t + i + 1u].p - v->p));
+        __global const Material* m = &sc->materials[v->material];
+        cam[t + i + 1u].pdf_fwd = pdf_w_to_area(bsdf_delta_pdf(sc, m, v->uv, wi, wo), v, &cam[t + i + 1u]);
+        cam[t + i - 1u].pdf_rev = pdf_w_to_area(bsdf_delta_pdf(sc, m, v->uv, wo, wi), v, &cam[t + i - 1u]);
+    }
+    cam[t - 2u].pdf_rev = vertex_pdf(sc, world, d, &cam[t], &cam[t - 2u]);
+    float w = bdpt_mis_weight(sc, world, time, cam, t + k + 1u, light, 0u, mis_none(), 0);
+    for (uint i = 0u; i <= k; ++i) cam[t + i] = saved[i];
+    d->pdf_rev = d_rev; d->delta = d_delta; cam[t - 2u].pdf_rev = dm_rev;
+    return w;
+}
+
+/* The manifold strategy from cam[t - 1] (unweighted contribution; its weight in *w, its
+ * path's segments in *segments). */
+MLT_INLINE float3 bdmf_connect(const SceneData* sc, const Pss* ps, const BdLayout* lay, float4 world, float time,
+                               PathVertex* cam, uint t, PathVertex* light, uint max_depth, float* w, uint* segments)
+{
+    *w = 0.0f; *segments = 0u;
+    float3 zero = (float3)(0.0f);
+    int k_max = bdmf_k_max(t, max_depth);
+    if (t < 2u || k_max < 1) return zero;
+    PathVertex* pt = &cam[t - 1u];
+    if (!vertex_connectible(sc, pt)) return zero;
+    float u[BD_NEE_DIMS];
+    pss_get_n(ps, lay->conn_nee + BD_NEE_DIMS * (t - 1u), BD_NEE_DIMS, u);
+    LightSample ls = light_sample(sc, pt->p, time, u[0], (float2)(u[1], u[2]));
+    if (ls.light == NULL_INDEX || ls.delta || !(ls.dist < MLT_INF) || !(ls.pdf_w > 0.0f)) return zero;
+    MfChain ch;
+    float J;
+    if (!mf_connect(sc, pt->p, pt->ng, ls.p, ls.n, time, k_max, 0, 0, &ch, &J)) return zero;
+    float pdf_d;
+    float3 f = bdmf_eval(sc, pt, mlt_normalize(ch.v[0].p - pt->p), &pdf_d);
+    float3 Le = area_emitted(sc, ls.light, ls.n, mlt_normalize(ch.v[ch.k - 1].p - ls.p));
+    float p_l = mf_light_pdf_area(sc, ls.light, pt->p, ls.p, ls.n, time);
+    if (!(max3(f) > 0.0f) || !(max3(Le) > 0.0f) || !(p_l > 0.0f)) return zero;
+    float sel;
+    float3 T = mf_throughput(sc, &ch, pt->p, ls.p, &sel);
+    float w0 = bdmf_hit_mis(sc, world, time, cam, t, light, &ch, pdf_d, ls.p, ls.n, ls.light);
+    *w = w0 * bdmf_share(p_l, pdf_d * sel * J);
+    *segments = t + (uint)ch.k;
+    return pt->beta * f * T * Le * (J / p_l);
+}
+
+/* The factor on s = 0's BDPT weight of the camera subpath cam[0 .. t) ending on an emitter:
+ * p_B / (p_L + p_B) where the manifold strategy makes the path too, else 1. */
+MLT_INLINE float bdmf_hit_share(const SceneData* sc, const PathVertex* cam, uint t, uint max_depth, float time)
+{
+    const PathVertex* y = &cam[t - 1u];
+    if (t < 4u || y->infinite || !y->on_surface || y->light == NULL_INDEX) return 1.0f;
+    uint j = t - 2u;
+    while (j > 1u && t - 2u - j < MLT_MANIFOLD_MAX && bdmf_refraction(sc, cam, j)) --j;
+    int k = (int)(t - 2u - j);
+    const PathVertex* d = &cam[j];
+    if (k < 1 || d->delta || !vertex_connectible(sc, d) || k > bdmf_k_max(j + 1u, max_depth)) return 1.0f;
+    MfChain ch;
+    float J;
+    if (!mf_connect(sc, d->p, d->ng, y->p, y->ng, time, bdmf_k_max(j + 1u, max_depth), 0, 0, &ch, &J) || ch.k != k)
+        return 1.0f;
+    for (int i = 0; i < k; ++i) {
+        const PathVertex* v = &cam[j + 1u + (uint)i];
+        if (mlt_length(ch.v[i].p - v->p) > MF_SAME_TOL * mlt_length(v->p - cam[j + (uint)i].p)) return 1.0f;
+    }
+    float pdf_d, sel;
+    bdmf_eval(sc, d, mlt_normalize(ch.v[0].p - d->p), &pdf_d);
+    mf_throughput(sc, &ch, d->p, y->p, &sel);
+    return 1.0f - bdmf_share(mf_light_pdf_area(sc, y->light, d->p, y->p, y->ng, time), pdf_d * sel * J);
+}
+
+#endif
