@@ -9,6 +9,7 @@ import pytest
 import mltcl
 from mltcl.errors import ParameterError
 from mltcl.imageio import read_image
+from mltcl.scene import load_string
 from stats import ROOT, block_mean, small_cbox
 
 
@@ -135,3 +136,45 @@ def test_specular_chains_weighted_toward_light_tracing_on_slit(device):
     # bounds near the geometric middle of the two conventions' medians (1.7, 34) and of the
     # new maximum and the old minimum (1.97, 9.8)
     assert np.median(rel) < 7 and max(rel) < 4.5, rel
+
+
+# A sphere whose BSDF has a delta lobe beside a diffuse one, under a rectangle light, at
+# max_depth 2 (direct light only: camera -> sphere -> light): the mirror highlight, which
+# only the camera path's hitting strategy (s = 0) samples, is 13% of the image (plastic)
+# and 24% (coating over diffuse); the diffuse part every strategy samples.
+MIXED_LOBE_SCENE = """<scene version="3.0.0">
+<integrator type="path"><integer name="max_depth" value="2"/></integrator>
+<sensor type="perspective"><float name="fov" value="30"/>
+ <transform name="to_world"><lookat origin="0, 0, 4" target="0, 0, 0" up="0, 1, 0"/></transform>
+ <film type="hdrfilm"><integer name="width" value="16"/><integer name="height" value="16"/><rfilter type="box"/></film>
+</sensor>
+<shape type="sphere"><float name="radius" value="1"/>{bsdf}</shape>
+<shape type="rectangle">
+ <transform name="to_world"><scale value="2"/><lookat origin="0, 2, 3" target="0, 0, 0" up="0, 1, 0"/></transform>
+ <emitter type="area"><rgb name="radiance" value="4, 4, 4"/></emitter></shape>
+</scene>"""
+# reference image means (RGB): plastic from Mitsuba 3.9.1 (llvm_ad_rgb, path, 16384 spp x 48
+# seeds: SE 0.008%; mltcl's plastic reads 0.1% lower in path and bdpt, its fdr_int being the
+# exact integral where Mitsuba's is a fit: docs/integrators.md); coating, which Mitsuba 3
+# lacks, from mltcl's path (16384 spp x 16 seeds: SE 0.026%; bdpt at that effort +0.07%)
+MIXED_LOBE = {
+    "plastic": ('<bsdf type="plastic"><rgb name="diffuse_reflectance" value="0.2, 0.15, 0.1"/></bsdf>', 0.102288),
+    "coating": ('<bsdf type="coating"><float name="thickness" value="1"/><rgb name="sigma_a" value="0.6, 0.6, 0.6"/>'
+                '<bsdf type="diffuse"><rgb name="reflectance" value="0.9, 0.7, 0.5"/></bsdf></bsdf>', 0.057530),
+}
+
+
+@pytest.mark.parametrize("bsdf, integ, spp", [("plastic", "bdpt", 1024), ("plastic", "path", 1024),
+                                               ("coating", "bdpt", 2048)])
+def test_mixed_delta_and_diffuse_lobes_unbiased(device, bsdf, integ, spp):
+    # BDPT once read 0.6-2% darker than path on such BSDFs, from two seeds each: the
+    # highlight's heavy tail, not a bias (docs/integrators.md). The bound: 8 seeds, relative
+    # SE of the mean 0.09% (plastic bdpt), 0.10% (plastic path), 0.13% (coating bdpt),
+    # measured -0.06%, -0.11%, -0.15%; within 0.35% of the reference. A 4% loss of the
+    # highlight's s = 0 contribution (injected into bdpt_connect) reads -0.59% (plastic) and
+    # -1.1% (coating) and fails.
+    xml, ref = MIXED_LOBE[bsdf]
+    sc = load_string(MIXED_LOBE_SCENE.format(bsdf=xml))
+    m = np.array([np.asarray(mltcl.render(sc, integrator=integ, spp=spp, seed=300 + r, device=device))[..., :3].mean()
+                  for r in range(8)])
+    assert abs(m.mean() / ref - 1) < 0.0035, (m.mean() / ref - 1, m.tolist())
