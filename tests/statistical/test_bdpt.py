@@ -9,7 +9,8 @@ import pytest
 import mltcl
 from mltcl.errors import ParameterError
 from mltcl.imageio import read_image
-from stats import ROOT, block_mean, small_cbox
+from mltcl.scene import load_string
+from stats import ROOT, block_mean, check_strategy_images, small_cbox
 
 
 # strategies alone, unweighted: light tracing (t = 1), next-event estimation (s = 1),
@@ -102,21 +103,12 @@ def test_every_strategy_of_a_length_sees_the_same_light_through_a_gap(device):
 def test_weighted_strategy_images_sum_to_the_image(device, tmp_path):
     # strategies=DIR writes every strategy of up to 6 segments; with max_depth 4 that is all
     # of them, and their MIS-weighted images add up to the bdpt image (box filter)
-    import glob
     res = mltcl.render(small_cbox(32, max_depth=4), integrator="bdpt", spp=8, seed=5, device=device,
                        strategies=str(tmp_path), return_result=True)
-    names = sorted(os.path.basename(p) for p in glob.glob(str(tmp_path / "*.exr")))
+    names = check_strategy_images(tmp_path, res.image)
     # lengths 1..4: (k + 1) strategies each, less (1, 1); weighted and unweighted
     assert len(names) == 2 * (2 + 3 + 4 + 5 - 1) == res.stats["strategy_images"]
     assert "bdpt_s2_t1.exr" in names and "bdpt_s0_t5_unweighted.exr" in names
-    total = sum(read_image(str(tmp_path / n)).astype(np.float64) for n in names if "unweighted" not in n)
-    np.testing.assert_allclose(total, res.image, rtol=1e-4, atol=1e-6)
-    # an unweighted strategy carries at least its weighted share everywhere
-    for n in names:
-        if "unweighted" in n:
-            uw = read_image(str(tmp_path / n)).astype(np.float64)
-            wt = read_image(str(tmp_path / n.replace("_unweighted", ""))).astype(np.float64)
-            assert np.all(uw >= wt - 1e-6), n
 
 
 def test_specular_chains_weighted_toward_light_tracing_on_slit(device):
@@ -135,3 +127,45 @@ def test_specular_chains_weighted_toward_light_tracing_on_slit(device):
     # bounds near the geometric middle of the two conventions' medians (1.7, 34) and of the
     # new maximum and the old minimum (1.97, 9.8)
     assert np.median(rel) < 7 and max(rel) < 4.5, rel
+
+
+# A sphere whose BSDF has a delta lobe beside a diffuse one, under a rectangle light, at
+# max_depth 2 (direct light only: camera -> sphere -> light): the mirror highlight, which
+# only the camera path's hitting strategy (s = 0) samples, is 13% of the image (plastic)
+# and 24% (coating over diffuse); the diffuse part every strategy samples.
+MIXED_LOBE_SCENE = """<scene version="3.0.0">
+<integrator type="path"><integer name="max_depth" value="2"/></integrator>
+<sensor type="perspective"><float name="fov" value="30"/>
+ <transform name="to_world"><lookat origin="0, 0, 4" target="0, 0, 0" up="0, 1, 0"/></transform>
+ <film type="hdrfilm"><integer name="width" value="16"/><integer name="height" value="16"/><rfilter type="box"/></film>
+</sensor>
+<shape type="sphere"><float name="radius" value="1"/>{bsdf}</shape>
+<shape type="rectangle">
+ <transform name="to_world"><scale value="2"/><lookat origin="0, 2, 3" target="0, 0, 0" up="0, 1, 0"/></transform>
+ <emitter type="area"><rgb name="radiance" value="4, 4, 4"/></emitter></shape>
+</scene>"""
+# reference image means (RGB): plastic from Mitsuba 3.9.1 (llvm_ad_rgb, path, 16384 spp x 48
+# seeds: SE 0.008%; mltcl's plastic reads 0.1% lower in path and bdpt, its fdr_int being the
+# exact integral where Mitsuba's is a fit: docs/integrators.md); coating, which Mitsuba 3
+# lacks, from mltcl's path (16384 spp x 16 seeds: SE 0.026%; bdpt at that effort +0.07%)
+MIXED_LOBE = {
+    "plastic": ('<bsdf type="plastic"><rgb name="diffuse_reflectance" value="0.2, 0.15, 0.1"/></bsdf>', 0.102288),
+    "coating": ('<bsdf type="coating"><float name="thickness" value="1"/><rgb name="sigma_a" value="0.6, 0.6, 0.6"/>'
+                '<bsdf type="diffuse"><rgb name="reflectance" value="0.9, 0.7, 0.5"/></bsdf></bsdf>', 0.057530),
+}
+
+
+@pytest.mark.parametrize("bsdf, integ, spp", [("plastic", "bdpt", 1024), ("plastic", "path", 1024),
+                                               ("coating", "bdpt", 2048)])
+def test_mixed_delta_and_diffuse_lobes_unbiased(device, bsdf, integ, spp):
+    # BDPT once read 0.6-2% darker than path on such BSDFs, from two seeds each: the
+    # highlight's heavy tail, not a bias (docs/integrators.md). The bound: 8 seeds, relative
+    # SE of the mean 0.09% (plastic bdpt), 0.10% (plastic path), 0.13% (coating bdpt),
+    # measured -0.06%, -0.11%, -0.15%; within 0.35% of the reference. A 4% loss of the
+    # highlight's s = 0 contribution (injected into bdpt_connect) reads -0.59% (plastic) and
+    # -1.1% (coating) and fails.
+    xml, ref = MIXED_LOBE[bsdf]
+    sc = load_string(MIXED_LOBE_SCENE.format(bsdf=xml))
+    m = np.array([np.asarray(mltcl.render(sc, integrator=integ, spp=spp, seed=300 + r, device=device))[..., :3].mean()
+                  for r in range(8)])
+    assert abs(m.mean() / ref - 1) < 0.0035, (m.mean() / ref - 1, m.tolist())
