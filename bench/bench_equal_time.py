@@ -10,7 +10,7 @@ the Metropolis ones), relMSE (compare.py's: mean of (x - r)^2 / (r^2 + 1e-2)) an
 bias against the reference (mlt: mutations/s and, per mutation kind, its acceptance and its share of
 the proposed and of the accepted moves); per scene, ratio_<a>_over_<b> = relMSE(a) / relMSE(b) for every
 pair (> 1: b wins at equal time). An integrator name may carry boolean settings after '+'
-(`path+manifold_nee`: path with manifold next-event estimation)."""
+(`path+manifold_nee`, `bdpt+manifold_nee`: with manifold next-event estimation)."""
 from __future__ import annotations
 
 import argparse

@@ -12,13 +12,15 @@
  * refracts through the chain into the emitter) and by every connection whose light subpath
  * holds y, the whole chain and D (s >= k + 2, light tracing t = 1 included, where the
  * connection's two vertices are not delta); s = 1 .. k + 1 connect next to a delta vertex
- * and cannot. The manifold strategy shares s = 0's BDPT weight w_0 (power heuristic over
- * all of BDPT's strategies) by the balance heuristic between the two: the manifold strategy
- * takes w_0 p_L / (p_L + p_B), s = 0 keeps w_0 p_B / (p_L + p_B), p_B = p_bsdf(D -> S_1)
- * P(refraction lobes) J, s = 0's density of y per area with the camera prefix in common
- * (as path.h's weights, times w_0). The other strategies keep their weights. The solve from
- * (D, y) is deterministic, so an s = 0 path takes the reduced weight only where solving from
- * its own D and y gives it back (bdmf_hit_share); every path's weights sum to 1.
+ * and cannot. Where the manifold strategy makes the path too (the solve from its D and y
+ * returns its chain, k within the strategy's k_max), the power heuristic over all of them:
+ * with w_0 s = 0's BDPT weight of the path and rho = p_M / p_0 = p_L / p_B (p_B = p_bsdf(D ->
+ * S_1) P(refraction lobes) J, s = 0's density of y per area, the camera prefix in common),
+ * R = rho^2 w_0 is the manifold strategy's p^2 over the sum of BDPT's, so every BDPT
+ * strategy's weight is divided by 1 + R and the manifold strategy takes R / (1 + R). A
+ * connection (s, t) finds w_0 = w_s prod_{j < s} (pdf_rev_j / pdf_fwd_j)^2 over its light
+ * vertices (the connection's reverse densities at light[s - 1], light[s - 2]). The solve
+ * from (D, y) is deterministic, so every path's weights sum to 1.
  *
  * w_0 of a manifold path is bdpt_mis_weight's s = 0 weight of that path: the chain and y are
  * written after cam[t - 1] as the camera subpath would have them (delta vertices with
@@ -47,17 +49,20 @@ MLT_INLINE float3 bdmf_eval(const SceneData* sc, const PathVertex* d, float3 w, 
     return bsdf_eval(sc, &sc->materials[d->material], d->uv, frame_to_local(&fr, d->wi), frame_to_local(&fr, w), pdf_w);
 }
 
-/* The manifold strategy's share of s = 0's weight, from the two densities of y per area. */
-MLT_INLINE float bdmf_share(float p_l, float p_b) { return p_l > 0.0f ? p_l / (p_l + p_b) : 0.0f; }
-
-/* Is camera vertex cam[j] (0 < j, followed by cam[j + 1]) a refraction sampled on a smooth
- * dielectric, the kind of vertex mf_seed builds chains of? */
-MLT_INLINE int bdmf_refraction(const SceneData* sc, const PathVertex* cam, uint j)
+/* Is vertex v (neighbours at a, b) a refraction sampled on a smooth dielectric, the kind of
+ * vertex mf_seed builds chains of? */
+MLT_INLINE int bdmf_refraction(const SceneData* sc, const PathVertex* v, float3 a, float3 b)
 {
-    const PathVertex* v = &cam[j];
     __global const Material* m = &sc->materials[v->material];
     if (!v->delta || v->type != VTX_SURFACE || m->type != MLT_BSDF_DIELECTRIC || m->ior == 1.0f) return 0;
-    return mlt_dot(cam[j - 1u].p - v->p, v->ns) * mlt_dot(cam[j + 1u].p - v->p, v->ns) < 0.0f;
+    return mlt_dot(a - v->p, v->ns) * mlt_dot(b - v->p, v->ns) < 0.0f;
+}
+
+/* R = rho^2 w_0 from the two densities of y per area and s = 0's weight w_0. */
+MLT_INLINE float bdmf_r(float p_l, float p_b, float w0)
+{
+    float rho = p_l / p_b;
+    return p_b > 0.0f && mlt_isfinite(rho) ? rho * rho * w0 : 0.0f;
 }
 
 /* s = 0's BDPT weight of the path cam[0 .. t) ch y (light li, normal n_y), D = cam[t - 1]
@@ -129,34 +134,105 @@ MLT_INLINE float3 bdmf_connect(const SceneData* sc, const Pss* ps, const BdLayou
     float sel;
     float3 T = mf_throughput(sc, &ch, pt->p, ls.p, &sel);
     float w0 = bdmf_hit_mis(sc, world, time, cam, t, light, &ch, pdf_d, ls.p, ls.n, ls.light);
-    *w = w0 * bdmf_share(p_l, pdf_d * sel * J);
+    float R = bdmf_r(p_l, pdf_d * sel * J, w0);     /* 0 where s = 0 cannot make the path */
+    *w = R / (1.0f + R);
     *segments = t + (uint)ch.k;
     return pt->beta * f * T * Le * (J / p_l);
 }
 
-/* The factor on s = 0's BDPT weight of the camera subpath cam[0 .. t) ending on an emitter:
- * p_B / (p_L + p_B) where the manifold strategy makes the path too, else 1. */
-MLT_INLINE float bdmf_hit_share(const SceneData* sc, const PathVertex* cam, uint t, uint max_depth, float time)
+/* rho = p_L / p_B of the camera subpath cam[0 .. t) ending on an emitter, where the manifold
+ * strategy makes it too (else 0). */
+MLT_INLINE float bdmf_hit_rho(const SceneData* sc, const PathVertex* cam, uint t, uint max_depth, float time)
 {
     const PathVertex* y = &cam[t - 1u];
-    if (t < 4u || y->infinite || !y->on_surface || y->light == NULL_INDEX) return 1.0f;
+    if (t < 4u || y->infinite || !y->on_surface || y->light == NULL_INDEX) return 0.0f;
     uint j = t - 2u;
-    while (j > 1u && t - 2u - j < MLT_MANIFOLD_MAX && bdmf_refraction(sc, cam, j)) --j;
+    while (j > 1u && t - 2u - j < MLT_MANIFOLD_MAX && bdmf_refraction(sc, &cam[j], cam[j - 1u].p, cam[j + 1u].p)) --j;
     int k = (int)(t - 2u - j);
     const PathVertex* d = &cam[j];
-    if (k < 1 || d->delta || !vertex_connectible(sc, d) || k > bdmf_k_max(j + 1u, max_depth)) return 1.0f;
+    if (k < 1 || d->delta || !vertex_connectible(sc, d) || k > bdmf_k_max(j + 1u, max_depth)) return 0.0f;
     MfChain ch;
     float J;
     if (!mf_connect(sc, d->p, d->ng, y->p, y->ng, time, bdmf_k_max(j + 1u, max_depth), 0, 0, &ch, &J) || ch.k != k)
-        return 1.0f;
+        return 0.0f;
     for (int i = 0; i < k; ++i) {
         const PathVertex* v = &cam[j + 1u + (uint)i];
-        if (mlt_length(ch.v[i].p - v->p) > MF_SAME_TOL * mlt_length(v->p - cam[j + (uint)i].p)) return 1.0f;
+        if (mlt_length(ch.v[i].p - v->p) > MF_SAME_TOL * mlt_length(v->p - cam[j + (uint)i].p)) return 0.0f;
     }
     float pdf_d, sel;
     bdmf_eval(sc, d, mlt_normalize(ch.v[0].p - d->p), &pdf_d);
     mf_throughput(sc, &ch, d->p, y->p, &sel);
-    return 1.0f - bdmf_share(mf_light_pdf_area(sc, y->light, d->p, y->p, y->ng, time), pdf_d * sel * J);
+    float rho = mf_light_pdf_area(sc, y->light, d->p, y->p, y->ng, time) / (pdf_d * sel * J);
+    return mlt_isfinite(rho) ? rho : 0.0f;
+}
+
+/* What a light subpath starts with, for the weights of its connections: y = light[0] on an
+ * area light, k refractions light[1 .. k], D = light[k + 1] connectible, and the solve from
+ * (D, y) returns that chain (k = 0: not so); p_L of y from D, P(lobes) J, S_1. */
+typedef struct {
+    int k;
+    float p_l, sel_j;
+    float3 s1;
+} BdmfLight;
+
+MLT_INLINE void bdmf_light_init(const SceneData* sc, const PathVertex* light, uint nl, float time, BdmfLight* b)
+{
+    b->k = 0; b->p_l = 0.0f; b->sel_j = 0.0f; b->s1 = (float3)(0.0f);
+    const PathVertex* y = &light[0];
+    if (nl < 3u || y->infinite || !y->on_surface || y->light == NULL_INDEX) return;
+    uint j = 1u;
+    while (j + 1u < nl && j <= MLT_MANIFOLD_MAX && bdmf_refraction(sc, &light[j], light[j - 1u].p, light[j + 1u].p)) ++j;
+    int k = (int)j - 1;
+    const PathVertex* d = &light[j];
+    if (k < 1 || d->type != VTX_SURFACE || !vertex_connectible(sc, d)) return;
+    MfChain ch;
+    float J;
+    if (!mf_connect(sc, d->p, d->ng, y->p, y->ng, time, MLT_MANIFOLD_MAX, 0, 0, &ch, &J) || ch.k != k) return;
+    for (int i = 0; i < k; ++i) {          /* ch.v[i] is light[k - i] */
+        const PathVertex* v = &light[(uint)(k - i)];
+        if (mlt_length(ch.v[i].p - v->p) > MF_SAME_TOL * mlt_length(v->p - light[(uint)(k - i) + 1u].p)) return;
+    }
+    float sel;
+    mf_throughput(sc, &ch, d->p, y->p, &sel);
+    b->p_l = mf_light_pdf_area(sc, y->light, d->p, y->p, y->ng, time);
+    b->sel_j = sel * J;
+    b->s1 = ch.v[0].p;
+    b->k = b->p_l > 0.0f ? k : 0;
+}
+
+/* BDPT's weight w of strategy (s, t), divided by 1 + R where the manifold strategy makes its
+ * path too (s = 0 after a refraction chain; s >= k + 2 on a light subpath that starts as bl
+ * says). */
+MLT_INLINE float bdmf_reweigh(const SceneData* sc, const Pss* ps, const BdLayout* lay, float4 world, float time,
+                              PathVertex* cam, uint t, const PathVertex* light, uint s, const BdmfLight* bl,
+                              uint max_depth, float w)
+{
+    if (s == 0u) {
+        float rho = bdmf_hit_rho(sc, cam, t, max_depth, time);
+        return w / (1.0f + rho * rho * w);
+    }
+    uint k = (uint)bl->k;
+    if (bl->k < 1 || s < k + 2u || (uint)bdmf_k_max(t + s - k - 1u, max_depth) < k) return w;
+    const PathVertex* d = &light[k + 1u];
+    if (s > k + 2u && d->delta) return w;
+    PathVertex pt = cam[t - 1u];          /* the connection's camera vertex (t = 1: the lens point) */
+    if (t == 1u) {
+        float u[BD_LENS_DIMS];
+        pss_get_n(ps, lay->conn_lens + BD_LENS_DIMS * (s - 1u), BD_LENS_DIMS, u);
+        CameraSample cs;
+        if (!camera_sample_wi(sc->cam, light[s - 1u].p, (float2)(u[0], u[1]), &cs)) return w;
+        pt.p = cs.p_lens;
+    }
+    const PathVertex* qs = &light[s - 1u];
+    const PathVertex* qsm = &light[s - 2u];
+    PathVertex dv = *d;                   /* D with its camera-side neighbour */
+    dv.wi = mlt_normalize((s > k + 2u ? light[k + 2u].p : pt.p) - d->p);
+    float pdf_d;
+    bdmf_eval(sc, &dv, mlt_normalize(bl->s1 - d->p), &pdf_d);
+    float prod = sqr(remap0(vertex_pdf(sc, world, qs, &pt, qsm)) / remap0(qsm->pdf_fwd))
+               * sqr(remap0(vertex_pdf(sc, world, &pt, t > 1u ? &cam[t - 2u] : &pt, qs)) / remap0(qs->pdf_fwd));
+    for (uint j = 0u; j + 2u < s; ++j) prod *= mis_ratio(&light[j]);
+    return w / (1.0f + bdmf_r(bl->p_l, pdf_d * bl->sel_j, w * prod));
 }
 
 #endif

@@ -80,6 +80,10 @@ MLT_INLINE uint bdpt_pixel_sample(const SceneData* sc, float4 world, uint key, u
     uint nl = bdpt_light_subpath(sc, &ps, &lay, world, time, max_depth, rr_depth, light);
     MisPrefix pre;
     mis_prefix(sc, cam, nc, light, nl, time, &pre);
+#ifdef MLT_BDPT_MANIFOLD_NEE
+    BdmfLight bml;
+    bdmf_light_init(sc, light, nl, time, &bml);
+#endif
     __global float* splats = out_splat + MLT_SPLAT_FLOATS * BDPT_LIGHT_CAP * sample;
     __global float* splats_uw = out_splat_uw ? out_splat_uw + MLT_SPLAT_FLOATS * BDPT_LIGHT_CAP * sample : 0;
     for (uint s = 0u; s < BDPT_LIGHT_CAP; ++s) {
@@ -124,7 +128,7 @@ MLT_INLINE uint bdpt_pixel_sample(const SceneData* sc, float4 world, uint key, u
             float3 c = bdpt_connect(sc, &ps, &lay, world, time, cam, t, light, s, &pre, &weight, &film_s,
                                     MLT_BDPT_LENGTH_NEEDS_Q ? &q : 0);
 #ifdef MLT_BDPT_MANIFOLD_NEE
-            if (s == 0u && weight > 0.0f) weight *= bdmf_hit_share(sc, cam, t, max_depth, time);
+            if (weight > 0.0f) weight = bdmf_reweigh(sc, &ps, &lay, world, time, cam, t, light, s, &bml, max_depth, weight);
 #endif
 #if defined(MLT_BDPT_ONLY_S) || defined(MLT_BDPT_ONLY_T)
             weight = max3(c) > 0.0f ? 1.0f : 0.0f;      /* unweighted; c is 0 where blocked */

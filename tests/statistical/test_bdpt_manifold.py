@@ -27,10 +27,10 @@ def relmse(x, ref):
 
 
 # (scene, spp, relMSE of bdpt + manifold_nee over plain bdpt's at the same spp: at most)
-# measured at 64 x 64, 4 seeds (64 spp; glass-lamp 16): glass-ball 0.46, glass-enclosed 0.18;
-# glass-lamp 1.00 (light tracing has the weight of these paths, the manifold strategy shares
-# s = 0's, which is ~0 there: docs/manifold.md)
-CASES = [("glass-ball", 64, 0.6), ("glass-enclosed", 64, 0.3), ("glass-lamp", 16, 1.02)]
+# measured at 64 x 64, 4 seeds (64 spp; glass-lamp 16): glass-ball 0.46, glass-enclosed 0.16,
+# glass-lamp 0.49 (where light tracing had most of the weight: the power heuristic over all
+# strategies and the manifold one, docs/manifold.md)
+CASES = [("glass-ball", 64, 0.6), ("glass-enclosed", 64, 0.3), ("glass-lamp", 16, 0.7)]
 
 
 @pytest.mark.parametrize("name,spp,gain", CASES)
