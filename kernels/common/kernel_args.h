@@ -186,4 +186,7 @@
     uint iter_base, uint n_iter, float p_lens, float p_caustic, float p_manifold, float lens_r1, \
     float lens_r2, float caustic_t1, float caustic_t2, __global float* out
 
+#define MLT_KARGS_bdpt_mis_test \
+    MLT_SCENE_PARAMS, float4 world, uint key, uint n, uint k, __global float* out
+
 #endif

@@ -373,6 +373,11 @@ EMISSION_TEST_SAMPLE = Kernel(name="emission_test_sample", items=(
 PATH_VERTEX_TEST_ROUNDTRIP = Kernel(name="path_vertex_test_roundtrip", items=(
     inbuf("in", doc="24 floats per vertex"), scalar("n"), outbuf("aos", "uint"), outbuf("soa", "uint"),
     outbuf("back", "uint")))
+# BDPT's MIS weights of a path sum to 1 (kernels/tests/bdpt_mis_test.cl <-> tests/unit/test_bdpt_mis.py)
+BDPT_MIS_TEST = Kernel(name="bdpt_mis_test", items=(
+    SCENE, scalar("world", "float4"), scalar("key"), scalar("n"),
+    scalar("k", doc="path segments, 2 .. MLT_BDPT_MAX_DEPTH"),
+    outbuf("out", doc="BMT_NOUT per work-item: see the kernel")))
 MANIFOLD_TEST_CONNECT = Kernel(name="manifold_test_connect", items=(
     SCENE, inbuf("q", doc="12 per query: x0, ng0, y, ny"), scalar("n"), scalar("k_max"),
     scalar("light", doc="light index of the y (area density), NULL_INDEX: none"),
@@ -398,7 +403,7 @@ MANIFOLD_WALK_TEST = Kernel(name="manifold_walk_test", items=(
     outbuf("out", doc="MWT_NOUT (24) per proposal, chain-major: see the kernel")))
 TEST_KERNELS = (BVH_TEST_INTERSECT, EMISSION_TEST_SAMPLE, PATH_VERTEX_TEST_ROUNDTRIP, BSDF_TEST_SAMPLE, BSDF_TEST_EVAL, BSDF_TEST_BIDIR, SAMPLING_TEST_WARP, SAMPLING_TEST_CDF,
                 SAMPLING_TEST_RNG, CAMERA_TEST_WE, CAMERA_TEST_ROUNDTRIP, CAMERA_TEST_SAMPLE_WI, PATH_SPACE_BALANCE_TEST,
-                MANIFOLD_TEST_CONNECT, MANIFOLD_WALK_TEST)
+                MANIFOLD_TEST_CONNECT, MANIFOLD_WALK_TEST, BDPT_MIS_TEST)
 
 KERNELS = ((PATH_TRACE_PIXELS, PATH_TRACE_RECORDS, MLT_SIDE_PIXELS, MLT_SIDE_RECORDS, BDPT_TRACE,
             BDPT_TRACE_STRATEGIES, BDPT_TRACE_LENGTHS, MLT_CHAIN_LENGTHS, AOV_FIRST_HIT) + ENGINE_KERNELS + MMLT_KERNELS
@@ -436,6 +441,7 @@ PROGRAMS = (
     Program("tests/camera_test.cl", (CAMERA_TEST_WE, CAMERA_TEST_ROUNDTRIP, CAMERA_TEST_SAMPLE_WI)),
     Program("tests/emission_test.cl", (EMISSION_TEST_SAMPLE,)),
     Program("tests/manifold_test.cl", (MANIFOLD_TEST_CONNECT,)),
+    Program("tests/bdpt_mis_test.cl", (BDPT_MIS_TEST,), defines=(("MLT_BDPT_MAX_DEPTH", 4),)),
     Program("tests/path_vertex_test.cl", (PATH_VERTEX_TEST_ROUNDTRIP,), defines=(("MLT_BDPT_MAX_DEPTH", 4),)),
     Program("tests/path_space_balance_test.cl", (PATH_SPACE_BALANCE_TEST,), PATH_SPACE_TARGET, (("MLT_BDPT_MAX_DEPTH", 4),)),
     Program("tests/manifold_walk_test.cl", (MANIFOLD_WALK_TEST,), PATH_SPACE_TARGET, (("MLT_BDPT_MAX_DEPTH", 4),)),
