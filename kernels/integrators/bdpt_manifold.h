@@ -123,6 +123,7 @@ MLT_INLINE float3 bdmf_connect(const SceneData* sc, const Pss* ps, const BdLayou
     pss_get_n(ps, lay->conn_nee + BD_NEE_DIMS * (t - 1u), BD_NEE_DIMS, u);
     LightSample ls = light_sample(sc, pt->p, time, u[0], (float2)(u[1], u[2]));
     if (ls.light == NULL_INDEX || ls.delta || !(ls.dist < MLT_INF) || !(ls.pdf_w > 0.0f)) return zero;
+    if (!mnee_front(pt->p, ls.p, ls.n)) return zero;          /* as path's: D on the emitting side */
     MfChain ch;
     float J;
     if (!mf_connect(sc, pt->p, pt->ng, ls.p, ls.n, time, k_max, 0, 0, &ch, &J)) return zero;
@@ -151,6 +152,7 @@ MLT_INLINE float bdmf_hit_rho(const SceneData* sc, const PathVertex* cam, uint t
     int k = (int)(t - 2u - j);
     const PathVertex* d = &cam[j];
     if (k < 1 || d->delta || !vertex_connectible(sc, d) || k > bdmf_k_max(j + 1u, max_depth)) return 0.0f;
+    if (!mnee_front(d->p, y->p, emitting_normal(y->ng, y->ns))) return 0.0f;
     MfChain ch;
     float J;
     if (!mf_connect(sc, d->p, d->ng, y->p, y->ng, time, bdmf_k_max(j + 1u, max_depth), 0, 0, &ch, &J) || ch.k != k)
@@ -184,7 +186,7 @@ MLT_INLINE void bdmf_light_init(const SceneData* sc, const PathVertex* light, ui
     while (j + 1u < nl && j <= MLT_MANIFOLD_MAX && bdmf_refraction(sc, &light[j], light[j - 1u].p, light[j + 1u].p)) ++j;
     int k = (int)j - 1;
     const PathVertex* d = &light[j];
-    if (k < 1 || d->type != VTX_SURFACE || !vertex_connectible(sc, d)) return;
+    if (k < 1 || d->type != VTX_SURFACE || !vertex_connectible(sc, d) || !mnee_front(d->p, y->p, y->ng)) return;
     MfChain ch;
     float J;
     if (!mf_connect(sc, d->p, d->ng, y->p, y->ng, time, MLT_MANIFOLD_MAX, 0, 0, &ch, &J) || ch.k != k) return;
