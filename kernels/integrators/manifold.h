@@ -34,6 +34,8 @@
 #ifndef MF_NEE_BETA_MIN       /* (tests/unit/test_manifold.py builds it at MF_BETA_MIN to compare) */
 #define MF_NEE_BETA_MIN 0.3f  /* next-event estimation's solves: one halving per step at most */
 #endif
+#define MF_SEED_LIFT 0.1f     /* a lifted seed's first ray: its rise per unit along the tangent plane */
+#define MF_SEED_LIFT_BELOW 0.5f  /* lifted only where y lies less than this sine below x0's tangent plane */
 #define MF_SAME_TOL 1e-3f     /* vertices within this fraction of their edge: the same chain */
 
 typedef struct {
@@ -202,11 +204,23 @@ MLT_INLINE int mf_trace_to(const SceneData* sc, float3 from, float3 ng_from, flo
     return s->material == material && -mlt_dot(r.d, s->ns) * side > 0.0f;
 }
 
+/* Whether the seed from x0 toward y is lifted: x0 reflects only, on the side n_lift (0: not
+ * a reflecting vertex), and y lies on or below that side's tangent plane. */
+MLT_INLINE int mf_seed_lifted(float3 x0, float3 n_lift, float3 y)
+{
+    float3 d = y - x0;
+    float c = mlt_dot(n_lift, d);
+    return mlt_dot(n_lift, n_lift) > 0.0f && !(c > 0.0f) && c > -MF_SEED_LIFT_BELOW * mlt_length(d);
+}
+
 /* The seed chain: the interfaces of smooth dielectrics the segment x0 -> y crosses (x0 has
  * geometric normal ng0), at most k_max of them; k = 0 if the segment is clear, -1 if it
  * meets anything else or more interfaces. r0, h0 (or 0): the segment's first ray, already
- * traced to its closest hit (next-event estimation's shadow ray). */
-MLT_INLINE int mf_seed(const SceneData* sc, float3 x0, float3 ng0, float3 y, float time, int k_max,
+ * traced to its closest hit (next-event estimation's shadow ray). Lifted (mf_seed_lifted:
+ * the segment would run into x0's own surface, while a refraction can bend light round it):
+ * the first ray leaves along the segment's direction in the tangent plane raised by
+ * MF_SEED_LIFT, and from its hit the seed goes straight to y. */
+MLT_INLINE int mf_seed(const SceneData* sc, float3 x0, float3 ng0, float3 n_lift, float3 y, float time, int k_max,
                        const Ray* r0, const Hit* h0, MfChain* ch)
 {
     ch->k = 0;
@@ -214,18 +228,26 @@ MLT_INLINE int mf_seed(const SceneData* sc, float3 x0, float3 ng0, float3 y, flo
     float dist = mlt_length(d);
     if (!(dist > 0.0f)) return -1;
     d /= dist;
+    int lifted = mf_seed_lifted(x0, n_lift, y);
+    if (lifted) {
+        float3 dt = d - n_lift * mlt_dot(n_lift, d);
+        float lt = mlt_length(dt);
+        if (!(lt > 1e-4f)) return -1;
+        d = mlt_normalize(dt / lt + MF_SEED_LIFT * n_lift);
+    }
     float3 o = x0, ng = ng0;
     for (;;) {
         Ray r;
         Hit h;
-        if (r0 && ch->k == 0) {
+        if (r0 && ch->k == 0 && !lifted) {
             r = *r0; h = *h0; d = r.d;
         } else {
+            if (lifted && ch->k > 0) d = mlt_normalize(y - o);
             r.d = d; r.o = ray_offset(o, ng, d); r.tmin = 0.0f; r.time = time;
-            r.tmax = shadow_tmax(o, d, mlt_length(y - o));
+            r.tmax = lifted && ch->k == 0 ? MLT_INF : shadow_tmax(o, d, mlt_length(y - o));
             h = bvh_intersect(sc, &r, 0);
         }
-        if (h.prim == NULL_INDEX) return ch->k;
+        if (h.prim == NULL_INDEX) return lifted && ch->k == 0 ? -1 : ch->k;
         Surface s = surface_at(sc, &r, &h);
         __global const Material* m = &sc->materials[s.material];
         if (m->type != MLT_BSDF_DIELECTRIC || ch->k >= k_max || m->ior == 1.0f) return -1;
@@ -325,15 +347,15 @@ MLT_INLINE int mf_clear(const SceneData* sc, float3 a, float3 na, float3 b, floa
 
 /* Seed and solve: the refraction chain (1 .. k_max interfaces) from x0 to y, checked as a
  * light path: every vertex refracts (its neighbours on opposite sides), the edges are
- * clear. 1 with ch, *J on success. r0, h0: as mf_seed. The solve gives up when neither the
+ * clear. 1 with ch, *J on success. n_lift, r0, h0: as mf_seed. The solve gives up when neither the
  * full nor the half Newton step reduces the error (MF_NEE_BETA_MIN): on glass-ball, where
  * 60% of the seeded solves fail, the smaller steps took 3/4 of the solver's traces and
  * found no solution the two steps miss (docs/manifold.md). */
-MLT_INLINE int mf_connect(const SceneData* sc, float3 x0, float3 ng0, float3 y, float3 ny, float time, int k_max,
-                          const Ray* r0, const Hit* h0, MfChain* ch, float* J)
+MLT_INLINE int mf_connect_lift(const SceneData* sc, float3 x0, float3 ng0, float3 n_lift, float3 y, float3 ny,
+                               float time, int k_max, const Ray* r0, const Hit* h0, MfChain* ch, float* J)
 {
     if (k_max < 1) return 0;
-    if (mf_seed(sc, x0, ng0, y, time, k_max, r0, h0, ch) < 1) return 0;
+    if (mf_seed(sc, x0, ng0, n_lift, y, time, k_max, r0, h0, ch) < 1) return 0;
     Frame fy = frame_from_normal(ny);
     if (!mf_newton_beta(sc, ch, x0, ng0, y, fy.s, fy.t, time, MF_NEE_BETA_MIN, J)) return 0;
     for (int i = 0; i < ch->k; ++i) {
@@ -346,6 +368,13 @@ MLT_INLINE int mf_connect(const SceneData* sc, float3 x0, float3 ng0, float3 y, 
             return 0;
     const MfVertex* last = &ch->v[ch->k - 1];
     return mf_clear(sc, last->p, last->ng, y, 0.999f, time);
+}
+
+/* mf_connect_lift with the straight seed always. */
+MLT_INLINE int mf_connect(const SceneData* sc, float3 x0, float3 ng0, float3 y, float3 ny, float time, int k_max,
+                          const Ray* r0, const Hit* h0, MfChain* ch, float* J)
+{
+    return mf_connect_lift(sc, x0, ng0, (float3)(0.0f), y, ny, time, k_max, r0, h0, ch, J);
 }
 
 /* The chain's radiance throughput toward x0 (each refraction's f, discrete lobes: weight x
@@ -397,6 +426,7 @@ MLT_INLINE float mf_light_pdf_area(const SceneData* sc, uint li, float3 x, float
 /* What a path tracer keeps about the walk since its last non-delta vertex. */
 typedef struct {
     float3 x0, ng0;       /* the last non-delta vertex */
+    float3 nl0;           /* its seed-lifting side (mnee_lift_normal) */
     float pdf_w;          /* BSDF density of the direction sampled there */
     float sel;            /* product of the delta lobes' probabilities since */
     int k;                /* refractions since (-1: none yet, or not a chain of refractions) */
@@ -404,14 +434,25 @@ typedef struct {
     float3 v[MLT_MANIFOLD_MAX];
 } MneeTrack;
 
-MLT_INLINE void mnee_track_init(MneeTrack* t) { t->k = -1; t->x0 = (float3)(0.0f); t->ng0 = t->x0; t->pdf_w = 0.0f; t->sel = 0.0f; t->depth0 = 0u; }
+MLT_INLINE void mnee_track_init(MneeTrack* t)
+{
+    t->k = -1; t->x0 = (float3)(0.0f); t->ng0 = t->x0; t->nl0 = t->x0; t->pdf_w = 0.0f; t->sel = 0.0f; t->depth0 = 0u;
+}
+
+/* The side whose tangent plane lifts the seeds from s (mf_seed): the geometric normal toward
+ * wi (local) on a diffuse surface, which reflects only; 0 elsewhere (straight seeds). */
+MLT_INLINE float3 mnee_lift_normal(__global const Material* m, const Surface* s, float3 wi)
+{
+    if (m->type != MLT_BSDF_DIFFUSE) return (float3)(0.0f);
+    return mlt_dot(s->ng, frame_to_world(&s->frame, wi)) > 0.0f ? s->ng : -s->ng;
+}
 
 /* After BSDF sampling bs at s (wi local, depth): start a chain or extend it. */
 MLT_INLINE void mnee_track(MneeTrack* t, __global const Material* m, const Surface* s, float3 wi,
                            const BsdfSample* bs, uint depth)
 {
     if (!bs->delta) {
-        t->x0 = s->p; t->ng0 = s->ng; t->pdf_w = bs->pdf_w; t->sel = 1.0f; t->k = 0; t->depth0 = depth;
+        t->x0 = s->p; t->ng0 = s->ng; t->nl0 = mnee_lift_normal(m, s, wi); t->pdf_w = bs->pdf_w; t->sel = 1.0f; t->k = 0; t->depth0 = depth;
     } else if (t->k >= 0) {
         int refract = (wi.z > 0.0f) != (bs->wo.z > 0.0f);
         if (m->type == MLT_BSDF_DIELECTRIC && refract && t->k < (int)MLT_MANIFOLD_MAX) {
@@ -446,15 +487,21 @@ MLT_INLINE int mnee_k_max(uint depth, uint max_depth)
 MLT_INLINE int mnee_front(float3 x0, float3 y, float3 n_e) { return mlt_dot(n_e, x0 - y) > 0.0f; }
 
 /* The manifold strategy's weighted estimate from s (material m, wi local) with the light
- * sample ls (beta not applied). */
+ * sample ls (beta not applied); traced: the shadow ray r0 was traced to ls, meeting h0. */
 MLT_INLINE float3 mnee_estimate(const SceneData* sc, const Surface* s, __global const Material* m, float3 wi,
-                                const LightSample* ls, int k_max, const Ray* r0, const Hit* h0, float time)
+                                const LightSample* ls, int k_max, int traced, const Ray* r0, const Hit* h0,
+                                float time)
 {
     if (ls->light == NULL_INDEX || ls->delta || !(ls->dist < MLT_INF) || k_max < 1) return (float3)(0.0f);
     if (!mnee_front(s->p, ls->p, ls->n)) return (float3)(0.0f);
+    float3 nl = mnee_lift_normal(m, s, wi);
+    int lifted = mf_seed_lifted(s->p, nl, ls->p);    /* the shadow ray is not the seed's first ray */
+    if (!lifted && !mnee_may_connect(sc, traced, h0->prim)) return (float3)(0.0f);
     MfChain ch;
     float J;
-    if (!mf_connect(sc, s->p, s->ng, ls->p, ls->n, time, k_max, r0, h0, &ch, &J)) return (float3)(0.0f);
+    if (!mf_connect_lift(sc, s->p, s->ng, nl, ls->p, ls->n, time, k_max, traced && !lifted ? r0 : 0,
+                         traced && !lifted ? h0 : 0, &ch, &J))
+        return (float3)(0.0f);
     float pdf_b;
     float3 w01 = mlt_normalize(ch.v[0].p - s->p);
     float3 f = bsdf_eval(sc, m, s->uv, wi, frame_to_local(&s->frame, w01), &pdf_b);
@@ -473,7 +520,7 @@ MLT_INLINE float mnee_bsdf_weight(const SceneData* sc, const MneeTrack* t, const
     if (!mnee_front(t->x0, e->p, emitting_normal(e->ng, e->ns))) return 1.0f;
     MfChain ch;
     float J;
-    if (!mf_connect(sc, t->x0, t->ng0, e->p, e->ng, time, mnee_k_max(t->depth0, max_depth), 0, 0, &ch, &J)
+    if (!mf_connect_lift(sc, t->x0, t->ng0, t->nl0, e->p, e->ng, time, mnee_k_max(t->depth0, max_depth), 0, 0, &ch, &J)
         || ch.k != t->k)
         return 1.0f;
     for (int i = 0; i < ch.k; ++i) {

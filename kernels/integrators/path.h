@@ -116,9 +116,8 @@ MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_
                 }
             }
 #ifdef MLT_PATH_MANIFOLD_NEE
-            if (mnee_may_connect(sc, nee_traced, nee_hit.prim))
-                L += beta * mnee_estimate(sc, &s, m, wi, &ls, mnee_k_max(depth, max_depth),
-                                          nee_traced ? &nee_ray : 0, nee_traced ? &nee_hit : 0, ray.time);
+            L += beta * mnee_estimate(sc, &s, m, wi, &ls, mnee_k_max(depth, max_depth), nee_traced, &nee_ray,
+                                      &nee_hit, ray.time);
 #else
             (void)nee_traced; (void)nee_ray; (void)nee_hit;
 #endif

@@ -1,5 +1,6 @@
 /* Test wrapper for the specular-manifold solver (kernels/integrators/manifold.h): one chain
- * connection per query, from a point x0 (geometric normal ng0) to a light point y (normal ny). */
+ * connection per query, from a point x0 (geometric normal ng0) to a light point y (normal ny);
+ * built with -D MLT_MFTEST_LIFT, x0 reflects on the side of ng0 (lifted seeds). */
 #include "common/portable.h"
 #include "common/types.h"
 #include "common/rng.h"
@@ -30,7 +31,11 @@ __kernel MLT_KERNEL_HINT void manifold_test_connect(MLT_KARGS_manifold_test_conn
     for (uint i = 0u; i < MLT_MFTEST_FLOATS; ++i) o[i] = 0.0f;
     MfChain ch;
     float J = 0.0f;
+#ifdef MLT_MFTEST_LIFT      /* x0 reflects on the side of ng0: lifted seeds (mf_seed) */
+    int ok = mf_connect_lift(&sc, x0, ng0, ng0, y, ny, 0.0f, (int)k_max, 0, 0, &ch, &J);
+#else
     int ok = mf_connect(&sc, x0, ng0, y, ny, 0.0f, (int)k_max, 0, 0, &ch, &J);
+#endif
     o[MLT_MFTEST_OK] = (float)ok;
     o[MLT_MFTEST_K] = (float)ch.k;
     if (!ok) return;

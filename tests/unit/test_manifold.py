@@ -199,3 +199,42 @@ def test_nee_step_control_finds_the_same_chains(device, tmp_path, name, below, k
     assert ok_full.sum() > 900, ok_full.sum()
     assert np.array_equal(ok, ok_full), (ok.sum(), ok_full.sum())
     np.testing.assert_allclose(nee[ok, MANIFOLD_TEST["J"]], full[ok, MANIFOLD_TEST["J"]], rtol=1e-6)
+
+
+CORE = ('<shape type="sphere"><float name="radius" value="0.5"/><ref id="glass"/></shape>'
+        '<shape type="sphere"><float name="radius" value="0.3"/><bsdf type="diffuse"/></shape>')
+
+
+def test_lifted_seed_reaches_light_below_the_tangent_plane(device, tmp_path):
+    """A diffuse core (r = 0.3) in a glass ball (r = 0.5; as in glass-ball.xml): from a core point
+    whose light point y lies below its tangent plane (sine 0 .. 0.5 below), the straight seed
+    runs into the core, while the refraction at the ball bends light round it. The lifted seed
+    (mf_seed, -D MLT_MFTEST_LIFT) finds such chains: each leaves x0 above its tangent plane,
+    obeys Snell's law at the ball and has a positive J; without lifting there are none."""
+    p = tmp_path / "core.xml"
+    p.write_text(SCENE.format(ior=IOR, shape=CORE))
+    ps = compile_scene(load_scene(str(p)))
+    rng = np.random.default_rng(4)
+    n = 6000
+    d = rng.normal(size=(n, 3))
+    nrm = d / np.linalg.norm(d, axis=1, keepdims=True)
+    x0 = 0.3 * nrm
+    y = np.column_stack([rng.uniform(-1, 1, n), np.full(n, 2.0), rng.uniform(-1, 1, n)])
+    s = np.sum(nrm * (y - x0), 1) / np.linalg.norm(y - x0, axis=1)
+    keep = (s <= 0) & (s > -0.5)
+    x0, nrm, y = x0[keep], nrm[keep], y[keep]
+    q = np.column_stack([x0, nrm, y, np.tile([0.0, -1.0, 0.0], (len(x0), 1))])
+    straight = _connect(device, ps, q)
+    lifted = _connect(device, ps, q, defines={"MLT_MFTEST_LIFT": 1})
+    assert straight[:, MANIFOLD_TEST["ok"]].sum() == 0
+    ok = lifted[:, MANIFOLD_TEST["ok"]] == 1
+    assert ok.sum() > 0.7 * len(q), (ok.sum(), len(q))      # 1172 of 1556
+    assert np.all(lifted[ok, MANIFOLD_TEST["k"]] == 1)
+    v = _verts(lifted[ok], 0)
+    assert np.allclose(np.linalg.norm(v, axis=1), 0.5, atol=1e-5)
+    assert np.all(np.sum(nrm[ok] * (v - x0[ok]), 1) > 0)
+    wi = x0[ok] - v; wi /= np.linalg.norm(wi, axis=1, keepdims=True)
+    wo = y[ok] - v; wo /= np.linalg.norm(wo, axis=1, keepdims=True)
+    tang, sides = _refract_ok(wi, wo, v / 0.5, IOR)
+    assert np.all(sides < 0) and np.max(tang) < 1e-4
+    assert np.all(np.isfinite(lifted[ok, MANIFOLD_TEST["J"]])) and np.all(lifted[ok, MANIFOLD_TEST["J"]] > 0)
