@@ -45,7 +45,8 @@ if _REASON:
 import mltcl  # noqa: E402
 
 CASES = ([f"render:{s}:{i}" for s in ("cbox-spheres", "metals") for i in ("path", "bdpt", "pssmlt", "mmlt", "mlt")]
-         + ["render:glass-ball:path-manifold", "bvh", "aov"])   # path-manifold: path with manifold_nee
+         + ["render:glass-ball:path-manifold", "render:glass-ball:bdpt-manifold", "bvh", "aov"])
+# path-manifold, bdpt-manifold: path and bdpt with manifold_nee
 
 
 def run_case(case: str, tmp_path) -> dict:

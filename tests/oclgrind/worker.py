@@ -28,6 +28,7 @@ SMALL = (("mltcl.integrators.normalisation", "NORM_SAMPLES", 32),
 #: integrator options per integrator: few chains and samples; mmlt in two rounds (the chains
 #: restart from a second pool: PrimarySampleChains.restart_chains), mlt restarting after 2 mutations
 OPTIONS = {"path": {}, "bdpt": {}, "path-manifold": dict(manifold_nee=True),
+           "bdpt-manifold": dict(manifold_nee=True),
            "pssmlt": dict(chains=16, bootstrap=64),
            "mmlt": dict(chains=16, bootstrap=64, rounds=2),
            "mlt": dict(chains=16, bootstrap=64, restart=2, direct_spp=1)}
