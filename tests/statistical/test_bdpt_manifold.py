@@ -79,3 +79,13 @@ def test_weighted_strategy_images_sum_to_the_image_with_manifold_nee(device, tmp
     s1 = read_image(str(tmp_path / "bdpt_s1_t4_unweighted.exr")).astype(np.float64).sum()
     s1_plain = read_image(str(tmp_path / "plain" / "bdpt_s1_t4_unweighted.exr")).astype(np.float64).sum()
     assert s1 > 1.05 * s1_plain, (s1, s1_plain)
+
+
+def test_manifold_nee_changes_nothing_without_glass(device):
+    # cbox has no dielectric: no seed chain exists, every BDPT weight is divided by 1 + 0, and
+    # the image is bit for bit plain BDPT's (the manifold strategy draws no random numbers)
+    sc = mltcl.load_scene(os.path.join(ROOT, "scenes", "cbox.xml"))
+    sc.camera.width = sc.camera.height = 32
+    a = mltcl.render(sc, integrator="bdpt", spp=4, seed=3, device=device)
+    b = mltcl.render(sc, integrator="bdpt", spp=4, seed=3, device=device, manifold_nee=True)
+    assert np.array_equal(a, b)
