@@ -27,10 +27,10 @@ def relmse(x, ref):
 
 
 # (scene, spp, relMSE of bdpt + manifold_nee over plain bdpt's at the same spp: at most)
-# measured at 64 x 64, 4 seeds (64 spp; glass-lamp 16): glass-ball 0.46, glass-enclosed 0.18;
-# glass-lamp 1.00 (light tracing has the weight of these paths, the manifold strategy shares
-# s = 0's, which is ~0 there: docs/manifold.md)
-CASES = [("glass-ball", 64, 0.6), ("glass-enclosed", 64, 0.3), ("glass-lamp", 16, 1.02)]
+# measured at 64 x 64, 4 seeds (64 spp; glass-lamp 16): glass-ball 0.46, glass-enclosed 0.16,
+# glass-lamp 0.49 (where light tracing had most of the weight: the power heuristic over all
+# strategies and the manifold one, docs/manifold.md)
+CASES = [("glass-ball", 64, 0.6), ("glass-enclosed", 64, 0.3), ("glass-lamp", 16, 0.7)]
 
 
 @pytest.mark.parametrize("name,spp,gain", CASES)
@@ -79,3 +79,13 @@ def test_weighted_strategy_images_sum_to_the_image_with_manifold_nee(device, tmp
     s1 = read_image(str(tmp_path / "bdpt_s1_t4_unweighted.exr")).astype(np.float64).sum()
     s1_plain = read_image(str(tmp_path / "plain" / "bdpt_s1_t4_unweighted.exr")).astype(np.float64).sum()
     assert s1 > 1.05 * s1_plain, (s1, s1_plain)
+
+
+def test_manifold_nee_changes_nothing_without_glass(device):
+    # cbox has no dielectric: no seed chain exists, every BDPT weight is divided by 1 + 0, and
+    # the image is bit for bit plain BDPT's (the manifold strategy draws no random numbers)
+    sc = mltcl.load_scene(os.path.join(ROOT, "scenes", "cbox.xml"))
+    sc.camera.width = sc.camera.height = 32
+    a = mltcl.render(sc, integrator="bdpt", spp=4, seed=3, device=device)
+    b = mltcl.render(sc, integrator="bdpt", spp=4, seed=3, device=device, manifold_nee=True)
+    assert np.array_equal(a, b)
