@@ -16,7 +16,9 @@ other, as a fresh process rendering the same scene file at the same spp to a tem
                is set (this script sets it if Debian's libLLVM 19 is there), else scalar_rgb
 
 figures[scene]: per contestant the median seconds over the rounds and all rounds' times;
-``speed_ratio_<name>`` = Mitsuba seconds / <name> seconds (>= 1: as fast as Mitsuba or faster).
+``speed_ratio_<name>`` = Mitsuba seconds / <name> seconds (>= 1: as fast as Mitsuba or faster);
+``cpu_ratio_<name>`` the same in CPU seconds (user + system, all threads; both renderers
+use every core), which a shared machine's load moves much less than wall seconds.
 With ``--pssmlt SCENE SPP``: ``figures["pssmlt_<scene>"]``, the mltcl contestants rendering
 with ``--integrator pssmlt`` (alternated likewise): whole-process seconds and mutations/s
 per pixel (mutations per pixel / the integrator's own seconds, bootstrap included, from
@@ -34,7 +36,7 @@ import subprocess
 import sys
 import tempfile
 
-from common import REPO, device_name, emit, log, run_timed
+from common import REPO, device_name, emit, log, run_timed, run_timed_cpu
 
 import numpy as np
 
@@ -96,23 +98,29 @@ def main():
         for name, spp in zip(args.scenes, args.spp):
             path = os.path.join(REPO, "scenes", f"{name}.xml")
             times = {k: [] for k in contestants}
+            cpu = {k: [] for k in contestants}
             if have_mi:
-                times["mitsuba"] = []
+                times["mitsuba"], cpu["mitsuba"] = [], []
             for _ in range(args.rounds):
                 for k, (root, extra) in contestants.items():
                     e = dict(env, **extra)
                     e["PYTHONPATH"] = root + os.pathsep + e.get("PYTHONPATH", "")
-                    times[k].append(run_timed([py, "-m", "mltcl", "render", path, "--spp", str(spp), "-q",
-                                          "-o", out], e))
+                    w, c = run_timed_cpu([py, "-m", "mltcl", "render", path, "--spp", str(spp), "-q", "-o", out], e)
+                    times[k].append(w)
+                    cpu[k].append(c)
                 if have_mi:
-                    times["mitsuba"].append(run_timed([py, "-c", MITSUBA_SNIPPET, path, str(spp), out, variant], env))
-                log(name, {k: round(v[-1], 2) for k, v in times.items()})
+                    w, c = run_timed_cpu([py, "-c", MITSUBA_SNIPPET, path, str(spp), out, variant], env)
+                    times["mitsuba"].append(w)
+                    cpu["mitsuba"].append(c)
+                log(name, {k: round(v[-1], 2) for k, v in times.items()}, "cpu", {k: round(v[-1], 2) for k, v in cpu.items()})
             f = {"spp": spp}
             for k, v in times.items():
-                f[k] = {"median_s": round(float(np.median(v)), 3), "all_s": [round(x, 3) for x in v]}
+                f[k] = {"median_s": round(float(np.median(v)), 3), "all_s": [round(x, 3) for x in v],
+                        "cpu_median_s": round(float(np.median(cpu[k])), 3), "cpu_all_s": [round(x, 3) for x in cpu[k]]}
             if have_mi:
                 for k in contestants:
                     f[f"speed_ratio_{k}"] = round(f["mitsuba"]["median_s"] / f[k]["median_s"], 3)
+                    f[f"cpu_ratio_{k}"] = round(f["mitsuba"]["cpu_median_s"] / f[k]["cpu_median_s"], 3)
             figures[name] = f
         if args.pssmlt:
             name, spp = args.pssmlt[0], int(args.pssmlt[1])

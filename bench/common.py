@@ -86,10 +86,21 @@ def timed(out: dict, key: str):
 
 def run_timed(cmd, env) -> float:
     """Wall seconds of a whole process (run from the temp folder); its stderr on failure."""
+    return run_timed_cpu(cmd, env)[0]
+
+
+def run_timed_cpu(cmd, env):
+    """(wall seconds, CPU seconds: user + system of all its threads) of a whole process, as
+    run_timed. CPU seconds move much less than wall seconds with a shared machine's load."""
+    import resource
     import tempfile
-    t = time.perf_counter()
+
+    def children_cpu():
+        r = resource.getrusage(resource.RUSAGE_CHILDREN)
+        return r.ru_utime + r.ru_stime
+    c, t = children_cpu(), time.perf_counter()
     r = subprocess.run(cmd, env=env, capture_output=True, text=True, cwd=tempfile.gettempdir())
-    dt = time.perf_counter() - t
+    dt, dc = time.perf_counter() - t, children_cpu() - c
     if r.returncode != 0:
         raise RuntimeError(f"{' '.join(cmd)} failed:\n{r.stderr[-2000:]}")
-    return dt
+    return dt, dc
