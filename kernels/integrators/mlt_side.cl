@@ -72,7 +72,8 @@ MLT_INLINE float path_hook_nee(const PathHook* hk)
 /* ... or on an emitter there (1 as well for E S* L, and with MLT_SPLIT_DIRECT for E S* D L) */
 MLT_INLINE float path_hook_emitter(const PathHook* hk)
 {
-    if (hk->specular || (PATH_HOOK_DIRECT && hk->direct)) return 1.0f;
+    int direct = PATH_HOOK_DIRECT && hk->direct;
+    if (hk->specular || direct) return 1.0f;
     return hk->h_known ? 1.0f - hk->h_path : 0.0f;
 }
 
