@@ -15,9 +15,15 @@
  *   path_hook_emitter(&hk)     the weight of a contribution that ends on an emitter at the
  *                              next vertex (or on the environment after it);
  *   path_hook_nee(&hk)         the weight of next-event estimation from the next vertex;
- *   path_hook_scatter(&hk, p, prev_p, delta)  after a BSDF sample at p (prev_p: the vertex
- *                              before, delta: a delta lobe was sampled): 0 ends the walk,
- *                              every later contribution weighing 0.
+ *   path_hook_mnee(&hk, p, prev_p)  with -D MLT_PATH_MANIFOLD_NEE, the weight of manifold
+ *                              next-event estimation from the vertex p (prev_p: the one
+ *                              before), which must be the hook's weight at the emitter hits
+ *                              of the same paths (their MIS weights sum to 1 with it): 0
+ *                              skips the solve;
+ *   path_hook_scatter(&hk, p, prev_p, &bs, m, wi)  after the BSDF sample bs at p (prev_p:
+ *                              the vertex before, m its material, wi the local direction
+ *                              toward the previous vertex): 0 ends the walk, every later
+ *                              contribution weighing 0.
  * Without it (below), every weight is 1 and no walk ends by it. */
 #ifndef MLT_PATH_H
 #define MLT_PATH_H
@@ -37,13 +43,17 @@ typedef struct { int none; } PathHook;
 MLT_INLINE void path_hook_init(PathHook* hk) { hk->none = 0; }
 MLT_INLINE float path_hook_emitter(const PathHook* hk) { (void)hk; return 1.0f; }
 MLT_INLINE float path_hook_nee(const PathHook* hk) { (void)hk; return 1.0f; }
-MLT_INLINE int path_hook_scatter(PathHook* hk, float3 p, float3 prev_p, int delta)
+MLT_INLINE float path_hook_mnee(const PathHook* hk, float3 p, float3 prev_p)
 {
-    (void)hk; (void)p; (void)prev_p; (void)delta;
+    (void)hk; (void)p; (void)prev_p;
+    return 1.0f;
+}
+MLT_INLINE int path_hook_scatter(PathHook* hk, float3 p, float3 prev_p, const BsdfSample* bs,
+                                 __global const Material* m, float3 wi)
+{
+    (void)hk; (void)p; (void)prev_p; (void)bs; (void)m; (void)wi;
     return 1;
 }
-#elif defined(MLT_PATH_MANIFOLD_NEE)
-#error "manifold next-event estimation is not a part of a hooked path tracer (mlt's side pass)"
 #endif
 
 MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_depth, uint rr_depth
@@ -116,8 +126,10 @@ MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_
                 }
             }
 #ifdef MLT_PATH_MANIFOLD_NEE
-            L += beta * mnee_estimate(sc, &s, m, wi, &ls, mnee_k_max(depth, max_depth), nee_traced, &nee_ray,
-                                      &nee_hit, ray.time);
+            float w_mnee = path_hook_mnee(&hk, s.p, prev_p);
+            if (w_mnee > 0.0f)
+                L += beta * (mnee_estimate(sc, &s, m, wi, &ls, mnee_k_max(depth, max_depth), nee_traced, &nee_ray,
+                                           &nee_hit, ray.time) * w_mnee);
 #else
             (void)nee_traced; (void)nee_ray; (void)nee_hit;
 #endif
@@ -129,7 +141,7 @@ MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_
 #ifdef MLT_PATH_MANIFOLD_NEE
         mnee_track(&mt, m, &s, wi, &bs, depth);
 #endif
-        if (!path_hook_scatter(&hk, s.p, prev_p, bs.delta)) break;   /* the rest weighs 0 */
+        if (!path_hook_scatter(&hk, s.p, prev_p, &bs, m, wi)) break;   /* the rest weighs 0 */
         float3 wo_w = frame_to_world(&s.frame, bs.wo);
         beta *= bs.weight;
         eta *= bs.eta;

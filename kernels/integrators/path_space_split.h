@@ -1,11 +1,15 @@
 /* mlt's split of path space between its chains and its side pass (the path tracer,
  * integrators/mlt_side.cl): the chains leave out the paths E S+ L (path_specular_only), with
  * -D MLT_SPLIT_DIRECT also the paths E S* D L (path_direct_only: direct lighting at the
- * first non-delta vertex), and take the share h of the paths with a short edge before a
+ * first non-delta vertex; with -D MLT_SPLIT_DIRECT_MNEE E S* D T* L, T a refraction on a
+ * smooth dielectric, up to MLT_MANIFOLD_MAX of them: what manifold next-event estimation
+ * builds from D), and take the share h of the paths with a short edge before a
  * delta vertex (path_short_edge_h); the side pass renders the rest. Both sides and the chains' b (mlt_side.cl
  * bdpt_length_weight) use these. Needs PathVertex (integrators/bdpt.h). */
 #ifndef MLT_PATH_SPACE_SPLIT_H
 #define MLT_PATH_SPACE_SPLIT_H
+
+#include "integrators/path_split_vertex.h"
 
 /* Does the path z[0 .. n) in camera order (z[n - 1] on an emitter) reach the emitter through
  * delta events alone (E S+ L: every interior vertex a delta event)? mlt's chains leave these
@@ -46,30 +50,57 @@ MLT_INLINE const PathVertex* path_vertex_at(const PathVertex* cam, uint t, const
     return k < t ? &cam[k] : &light[n - 1u - k];
 }
 
+/* Is vertex k (0 < k < n - 1) of the path cam[0 .. t) followed by light[s - 1] .. light[0]
+ * a sampled (not pinned) surface vertex that is a refraction of path_split_refraction's kind? */
+MLT_INLINE int path_vertex_refraction(const SceneData* sc, const PathVertex* cam, uint t, const PathVertex* light,
+                                      uint s, uint k)
+{
+    int pinned, pa, pb;
+    const PathVertex* v = path_vertex_at(cam, t, light, s, k, &pinned);
+    if (pinned || v->type != VTX_SURFACE || v->infinite) return 0;
+    const PathVertex* a = path_vertex_at(cam, t, light, s, k - 1u, &pa);
+    const PathVertex* b = path_vertex_at(cam, t, light, s, k + 1u, &pb);
+    return path_split_refraction(&sc->materials[v->material], v->delta, mlt_dot(vertex_dir(v, a), v->ns),
+                                 mlt_dot(vertex_dir(v, b), v->ns));
+}
+
 /* Is the path cam[0 .. t) followed by light[s - 1] .. light[0] (s = 0: cam alone, ending on
  * an emitter) E S* D L: its first non-delta vertex after the camera (path_vertex_non_delta)
- * the one before the emitter end? With -D MLT_SPLIT_DIRECT the chains leave these paths out
- * (direct lighting, which the path tracer's next-event estimation renders well) and the side
- * pass renders them (integrators/mlt_side.cl). */
-MLT_INLINE int path_direct_only(const PathVertex* cam, uint t, const PathVertex* light, uint s)
+ * the one before the emitter end? With -D MLT_SPLIT_DIRECT_MNEE E S* D T* L: the vertices
+ * between D and the emitter end, at most MLT_MANIFOLD_MAX, refractions
+ * (path_vertex_refraction). With -D MLT_SPLIT_DIRECT the chains leave these paths out
+ * (direct lighting, which the path tracer's next-event estimation, manifold or not, renders
+ * well) and the side pass renders them (integrators/mlt_side.cl). */
+MLT_INLINE int path_direct_only(const SceneData* sc, const PathVertex* cam, uint t, const PathVertex* light, uint s)
 {
     uint n = s + t;
     for (uint k = 1u; k + 1u < n; ++k) {
         int pinned;
         const PathVertex* v = path_vertex_at(cam, t, light, s, k, &pinned);
-        if (path_vertex_non_delta(v, pinned)) return k + 2u == n;
+        if (path_vertex_non_delta(v, pinned)) {
+#ifdef MLT_SPLIT_DIRECT_MNEE
+            if (n - 2u - k > MLT_MANIFOLD_MAX) return 0;
+            for (uint j = k + 1u; j + 1u < n; ++j)
+                if (!path_vertex_refraction(sc, cam, t, light, s, j)) return 0;
+            return 1;
+#else
+            (void)sc;
+            return k + 2u == n;
+#endif
+        }
     }
     return 0;
 }
 
 /* Is the path left out of the chains (and their b and bootstrap) for the side pass: E S+ L,
- * and E S* D L with -D MLT_SPLIT_DIRECT? Same arguments as path_direct_only. */
-MLT_INLINE int path_side_only(const PathVertex* cam, uint t, const PathVertex* light, uint s)
+ * and E S* D L (E S* D T* L) with -D MLT_SPLIT_DIRECT? Same arguments as path_direct_only. */
+MLT_INLINE int path_side_only(const SceneData* sc, const PathVertex* cam, uint t, const PathVertex* light, uint s)
 {
     if (s == 0u && path_specular_only(cam, t)) return 1;
 #ifdef MLT_SPLIT_DIRECT
-    return path_direct_only(cam, t, light, s);
+    return path_direct_only(sc, cam, t, light, s);
 #else
+    (void)sc; (void)light;
     return 0;
 #endif
 }

@@ -160,45 +160,58 @@ class Autocorrelation:
         return {"lag_mutations": self.lags / self.n, "film_x": float(r[0]), "film_y": float(r[1]), "log_I": float(r[2])}
 
 
-def split_defines(split_direct: bool) -> dict:
+def split_defines(split_direct: bool, manifold_nee: bool = False) -> dict:
     """The kernels' defines of the split of path space (path_space_split.h): with split_direct
-    the paths E S* D L are the side pass's."""
-    return {"MLT_SPLIT_DIRECT": 1} if split_direct else {}
+    the paths E S* D L are the side pass's, with manifold_nee too the paths E S* D T* L (T a
+    refraction on a smooth dielectric, path_split_refraction: what manifold next-event
+    estimation builds from D)."""
+    if not split_direct:
+        return {}
+    return {"MLT_SPLIT_DIRECT": 1, "MLT_SPLIT_DIRECT_MNEE": 1} if manifold_nee else {"MLT_SPLIT_DIRECT": 1}
 
 
-def check_paths(ctx, cap: int, n: int, seed: int = 0, short_edge: float = 0.0, split_direct: bool = False) -> np.ndarray:
+def side_defines(split_direct: bool, manifold_nee: bool = False) -> dict:
+    """The side pass's defines (kernels/integrators/mlt_side.cl): split_defines', with
+    manifold_nee also the path tracer's manifold next-event estimation."""
+    d = split_defines(split_direct, manifold_nee)
+    return dict(d, MLT_PATH_MANIFOLD_NEE=1) if "MLT_SPLIT_DIRECT_MNEE" in d else d
+
+
+def check_paths(ctx, cap: int, n: int, seed: int = 0, short_edge: float = 0.0, split_direct: bool = False,
+                manifold_nee: bool = False) -> np.ndarray:
     """(n, PATH_SPACE_CHECK_RECORD.floats) per MMLT bootstrap sample of paths of 2 .. cap segments: MMLT's target I, the
     same recomputed from the sample's path by path_space_mutations.h (f, densities, BDPT's MIS weight; times
     h with short_edge > 0, path_space_split.h path_short_edge_h; 0 for the side pass's paths), its strategy s and
     its vertex count (kernel path_space_check, g = 1): the two must agree."""
-    prg = ctx.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap, **split_defines(split_direct)})
+    prg = ctx.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap, **split_defines(split_direct, manifold_nee)})
     target = PATH_SPACE_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=2, n_depths=cap - 1,
                                     short_edge=short_edge)
     chains = PathSpaceChains(ctx.device, prg, target, 1, cap, seed, film_size=(ctx.packed.width, ctx.packed.height))
     return chains.check(u32_key(seed, RNG_BOOTSTRAP), 0, n)
 
 
-def chain_lengths(short_edge: float, split_direct: bool = False) -> LengthKernel:
+def chain_lengths(short_edge: float, split_direct: bool = False, manifold_nee: bool = False) -> LengthKernel:
     """length_means' kernel for b: the chains' share of each path length, without the paths
-    E S+ L (the side pass's; with split_direct also E S* D L), each path times h when
+    E S+ L (the side pass's; with split_direct also E S* D L, with manifold_nee E S* D T* L), each path times h when
     short_edge > 0 (path_space_split.h path_short_edge_h; kernels/integrators/mlt_side.cl
     mlt_chain_lengths)."""
     return LengthKernel(SIDE_ENTRY, MLT_CHAIN_LENGTHS, (("short_edge", float(short_edge)),),
-                        tuple(split_defines(split_direct).items()))
+                        tuple(split_defines(split_direct, manifold_nee).items()))
 
 
 def side_image(ctx, job, spp: Optional[int], seed: int, cap: int, rr_depth: int, short_edge: float,
-               split_direct: bool = False, seconds: Optional[float] = None) -> np.ndarray:
+               split_direct: bool = False, seconds: Optional[float] = None, manifold_nee: bool = False) -> np.ndarray:
     """The part of path space the chains leave out: the paths on which the camera sees an
     emitter directly or through specular bounces alone (E L, E S+ L; path_space_split.h
-    path_specular_only), with split_direct the paths E S* D L (path_direct_only), and the
+    path_specular_only), with split_direct the paths E S* D L (path_direct_only; with manifold_nee E S* D T* L,
+    rendered with manifold next-event estimation), and the
     share 1 - h of the paths whose first edge between non-delta vertices is followed by a
     delta vertex and shorter than short_edge (path_space_split.h path_short_edge_h). Path
     traced apart (kernels/integrators/mlt_side.cl) for spp samples per pixel or, with spp
     None, for ``seconds``, on the render's devices or cluster (without its checkpoint: the
     result goes into the mlt checkpoint)."""
     side = functools.partial(PixelPass, entry=SIDE_ENTRY, kernels=(MLT_SIDE_PIXELS, MLT_SIDE_RECORDS),
-                             defines=split_defines(split_direct), args={"short_edge": float(short_edge)})
+                             defines=side_defines(split_direct, manifold_nee), args={"short_edge": float(short_edge)})
     return pass_image(ctx, job, side, PathSettings(spp=spp, time=seconds if spp is None else None, seed=seed,
                                                    max_depth=cap, rr_depth=rr_depth))
 
@@ -337,12 +350,14 @@ def _b_per_length(boot: PathBootstrap, depths, bd):
 
 
 def make_path_chains(c, n: int, offset: int = 0, *, cap: int, seed: int, depths: list, short_edge: float,
-                     kinds: dict, importance: Optional[np.ndarray], split_direct: bool = False) -> PathSpaceChains:
+                     kinds: dict, importance: Optional[np.ndarray], split_direct: bool = False,
+                     manifold_nee: bool = False) -> PathSpaceChains:
     """The PathSpaceChains of n chains from chain ``offset`` on RenderContext c (a worker's
     too: mltcl/cluster_mlt.py)."""
     target = PATH_SPACE_TARGET.bind(scene=c.scene_args, world=world_sphere(c.scene), depth_lo=depths[0],
                                     n_depths=len(depths), short_edge=short_edge)
-    chains = PathSpaceChains(c.device, c.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap, **split_defines(split_direct)}),
+    chains = PathSpaceChains(c.device, c.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap,
+                                                         **split_defines(split_direct, manifold_nee)}),
                              target, n, cap, seed,
                              film_size=(c.packed.width, c.packed.height), chain_offset=offset)
     chains.kinds.update(kinds)
@@ -388,12 +403,17 @@ def run_path_space_mlt(ctx, settings: PathSpaceSettings, progress: Optional[Prog
     world = world_sphere(ctx.scene)
     short_edge = float(settings.short_edge) * float(world[3])
     split = bool(settings.split_direct)
+    mnee = bool(settings.manifold_nee)
+    if mnee and not split:
+        raise ParameterError("manifold_nee is for mlt's side pass, which renders the paths E S* D T* L only with "
+                             "split_direct: set split_direct too")
     side_spp, side_s = side_budget(settings)
     direct = None
     side_seconds = 0.0
     result = RenderResult(image=None)
     if not depths:                    # max_depth 1: the camera sees the emitters, nothing else
-        result.image = side_image(ctx, job, int(settings.direct_spp), seed, cap, rr_depth, short_edge, split)
+        result.image = side_image(ctx, job, int(settings.direct_spp), seed, cap, rr_depth, short_edge, split,
+                                  manifold_nee=mnee)
         result.stats = _stats(settings, seed, n_chains, 0, None, {}, {}, [], 0, _time.perf_counter() - t_start, cap,
                               short_edge)
         return result
@@ -410,7 +430,7 @@ def run_path_space_mlt(ctx, settings: PathSpaceSettings, progress: Optional[Prog
         g = np.asarray(ChainCheckpoints.extra_of(job.resume).get("importance", np.zeros(0)))
         g = g if g.size else None
     make = functools.partial(make_path_chains, cap=cap, seed=seed, depths=depths, short_edge=short_edge, kinds=kinds,
-                             importance=g, split_direct=split)
+                             importance=g, split_direct=split, manifold_nee=mnee)
     chains = path_chain_engine(job, make, n_chains, seed)
     if not resumed:
         budget_s = settings.time or 0.0
@@ -418,11 +438,11 @@ def run_path_space_mlt(ctx, settings: PathSpaceSettings, progress: Optional[Prog
                           max_seconds=(SPLIT_NORM_TIME_SHARE_MAX if split else NORM_TIME_SHARE_MAX) * budget_s,
                           rel_se=MLT_NORM_REL_SE,
                           max_samples=norm_max_samples(settings, w * h), importance=g,
-                          kernel=chain_lengths(short_edge, split), step="normalisation")
+                          kernel=chain_lengths(short_edge, split, mnee), step="normalisation")
         # after the normalisation passes, whose BDPT image a stop from here on keeps (mltcl/render.py)
         t_side = _time.perf_counter()
         direct = phases.run("side", lambda: {"image": side_image(ctx, job, side_spp, seed, cap, rr_depth, short_edge,
-                                                                  split, side_s)})["image"]
+                                                                  split, side_s, mnee)})["image"]
         side_seconds = _time.perf_counter() - t_side
     film, budget = chain_film_budget(ctx, settings, progress, t_start)
     failures = 0
@@ -502,6 +522,7 @@ def _stats(settings, seed, n_chains, n_boot, chains, b_k, b_se, depths, failures
           "start_failures": failures, "direct_spp": int(settings.direct_spp), "max_depth": settings.max_depth,
           "max_depth_effective": cap, **kind_probabilities(settings),
           "target": settings.target, "short_edge_d0": short_edge, "split_direct": bool(settings.split_direct),
+          "manifold_nee": bool(settings.manifold_nee),
           "side_seconds": 0.0}
     kinds = {}
     mutations = 0
@@ -574,6 +595,9 @@ SPEC = IntegratorSpec(
                                       "edge (with split_direct and a time budget: side_share instead)"),
         Setting("split_direct", bool, False, "leave direct lighting at the first non-delta vertex (paths E S* D L) "
                                              "to the path-traced part, the chains the rest (Veach and Guibas 1997)"),
+        Setting("manifold_nee", bool, False, "with split_direct: the path-traced part also renders the paths "
+                "E S* D T* L (T a refraction on a smooth dielectric, up to 4), with manifold next-event estimation "
+                "from D (Hanika et al. 2015) MIS-weighted against BSDF sampling; the chains the rest"),
         # glass-ball, 60 s: 0.15 and 0.25 within run-to-run noise, 0.5 twice the relMSE; the side
         # pass's noise at 0.25 about 5% of the image's (docs/manifold.md)
         Setting("side_share", float, 0.15, "with split_direct and a time budget, the share of the time the "
@@ -605,6 +629,8 @@ SPEC = IntegratorSpec(
            Stat("direct_spp", "samples per pixel of the part path traced apart from the chains (E L, E S+ L, "
                               "and 1 - h of the paths with a short edge)"),
            Stat("split_direct", "whether the paths E S* D L are the path-traced part's (the split_direct setting)"),
+           Stat("manifold_nee", "whether the paths E S* D T* L are the path-traced part's too, rendered with "
+                                "manifold next-event estimation (the manifold_nee setting)"),
            Stat("side_seconds", "seconds the path-traced part took in this run (0 when resumed)"),
            Stat("short_edge_d0", "the short-edge split's length d0 in scene units (0: none)"),
            Stat("max_depth_effective", "the path-length capacity compiled (max_depth, or 32 for -1)"),

@@ -215,6 +215,62 @@ def test_the_chains_leave_direct_paths_out_as_their_b_does(device):
     assert abs(r_boot - r_bdpt) < 4 * np.hypot(se_boot, se_bdpt), (r_boot, se_boot, r_bdpt, se_bdpt)
 
 
+def test_refracted_direct_paths_are_the_side_passs_with_manifold_nee(device):
+    # With split_direct and manifold_nee the side pass also renders the paths E S* D T+ L (T a
+    # refraction on a smooth dielectric, path_space_split.h path_direct_only with
+    # -D MLT_SPLIT_DIRECT_MNEE), with manifold next-event estimation from D; the chains' f
+    # and b leave them out. On glass-ball at 32 px (E D T T L: the caustic under the glass
+    # ball, 2.8% of the image): over the same 2^20 bootstrap paths each start weight is the
+    # one with split_direct alone or 0, the left-out ones of 5 vertices or more and 11% of
+    # the weight; the sums shrink in the ratio BDPT's b does; the side pass's gain over
+    # split_direct alone (the same walks with the manifold strategy added: 0.05% apart over
+    # two seeds) is the chains' loss in b (6 seeds, same seed on both sides, 5% apart per
+    # seed: 4 SE of their spread, about 8% of it; measured 1.7% apart); and side + chains
+    # add up to BDPT's whole within 4 standard errors (about 1% of it each). A class on one
+    # side only moves the gain or the loss by 100%.
+    from mltcl.device.constants import PATH_SPACE_CHECK_RECORD as CHECK
+    from mltcl.integrators import units
+    from mltcl.integrators.normalisation import length_means
+    from mltcl.integrators.mlt import chain_lengths, check_paths, side_image
+    from mltcl.render import RenderContext
+    ctx = RenderContext(_scene("glass-ball", 32), device)
+    cap, n = 8, 1 << 20
+    rd, rm = check_paths(ctx, cap, n, 7, split_direct=True), check_paths(ctx, cap, n, 7, split_direct=True,
+                                                                         manifold_nee=True)
+    wd, wm = rd[:, CHECK["weight"]].astype(np.float64), rm[:, CHECK["weight"]].astype(np.float64)
+    assert np.all((wm == wd) | (wm == 0)), np.sum((wm != wd) & (wm != 0))
+    left = (wm == 0) & (wd > 0)
+    assert np.all(rm[left, CHECK["vertices"]] >= 5) and wm.sum() < 0.95 * wd.sum(), (wm.sum(), wd.sum())
+    r_boot = wm.sum() / wd.sum()
+    se_boot = np.sqrt(np.var(wm - r_boot * wd) / n) / wd.mean()
+    b_m, b_d = (np.array([length_means(ctx, cap, 1 << 19, seed, 5, kernel=chain_lengths(0.0, True, mnee))[0]
+                          for seed in range(4, 10)]) for mnee in (True, False))
+    ratios = b_m[:, 1:].sum(1) / b_d[:, 1:].sum(1)
+    r_bdpt, se_bdpt = ratios.mean(), ratios.std(ddof=1) / np.sqrt(len(ratios))
+    assert abs(r_boot - r_bdpt) < 4 * np.hypot(se_boot, se_bdpt), (r_boot, se_boot, r_bdpt, se_bdpt)
+    losses = b_d[:, 1:].sum(1) - b_m[:, 1:].sum(1)
+    loss, se_loss = losses.mean(), losses.std(ddof=1) / np.sqrt(len(losses))
+    job = units.job_of(ctx)
+    side_m = [float(np.mean(side_image(ctx, job, 256, s, cap, 5, 0.0, True, manifold_nee=True) @ LUM))
+              for s in (1, 2)]
+    side_d = [float(np.mean(side_image(ctx, job, 256, s, cap, 5, 0.0, True) @ LUM)) for s in (1, 2)]
+    gains = np.array(side_m) - np.array(side_d)
+    whole, _, _, var_w = length_means(ctx, cap, 1 << 19, 3, 5)
+    assert loss > 0.02 * whole.sum() and se_loss < 0.03 * loss, (loss, se_loss, whole.sum())
+    assert abs(gains[0] - gains[1]) < 0.01 * loss, gains
+    assert abs(gains.mean() - loss) < 4 * se_loss, (gains, loss, se_loss)
+    split = float(np.mean(side_m)) + b_m[:, 1:].sum(1).mean()
+    se = np.sqrt(var_w + b_m[:, 1:].sum(1).var(ddof=1) / len(b_m) + (side_m[0] - side_m[1]) ** 2 / 4)
+    assert se < 0.015 * whole.sum(), (se, whole.sum())
+    assert abs(split - whole.sum()) < 4 * se, (split, whole.sum(), se, side_m)
+
+
+def test_manifold_nee_needs_split_direct(device):
+    with pytest.raises(ParameterError, match="manifold_nee"):
+        mltcl.render(small_cbox(16), integrator="mlt", spp=1, chains=16, bootstrap=256, manifold_nee=True,
+                     device=device)
+
+
 def _runs(name, R, kw, seed0, spp):
     return [mltcl.render(_scene(name), integrator="mlt", spp=spp, seed=seed0 + r, chains=1024, bootstrap=1 << 16,
                          direct_spp=256, return_result=True, **kw) for r in range(R)]
@@ -270,6 +326,21 @@ def test_mlt_matches_reference(device, name, kw):
         assert 0.05 < st["mutation_kinds"]["bidir"]["acceptance"] < 0.6
     if kw["p_caustic"] > 0:
         assert runs[0].stats["mutation_kinds"]["caustic"]["accepted"] > 0
+
+
+@pytest.mark.parametrize("name", ["glass-ball", "glass-enclosed"])
+def test_mlt_with_manifold_nee_matches_reference_mean(device, name):
+    # mlt with the manifold walk, split_direct and manifold_nee (the side pass renders
+    # E S* D T* L with manifold next-event estimation): the image mean is b (BDPT's passes,
+    # SE ~0.3%) plus the side pass's, so two runs of 8 mutations per pixel at 64 px give it
+    # to ~0.5%: within 1% of tests/refs (a factor 1.05 on either part of glass-enclosed's
+    # or glass-ball's image is over 1%).
+    kw = dict(p_lens=0.3, p_caustic=0.1, manifold_walk=True, p_manifold=0.5, split_direct=True, manifold_nee=True)
+    runs = _runs(name, 2, kw, 30, 8)
+    ref = read_image(os.path.join(REFS, name + ".exr"))[:, :, :3]
+    mean = np.mean([r.image.mean((0, 1)) @ LUM for r in runs]) / (ref.mean((0, 1)) @ LUM)
+    assert abs(mean - 1) < 0.01, (mean, [r.image.mean((0, 1)) @ LUM for r in runs], ref.mean((0, 1)) @ LUM)
+    assert all(r.stats["manifold_nee"] and r.stats["split_direct"] for r in runs)
 
 
 def test_mlt_replays_bit_for_bit(device):
