@@ -9,8 +9,9 @@ Figures (one JSON object on stdout), per scene and integrator: spp (mutations pe
 the Metropolis ones), relMSE (compare.py's: mean of (x - r)^2 / (r^2 + 1e-2)) and image-mean
 bias against the reference (mlt: mutations/s and, per mutation kind, its acceptance and its share of
 the proposed and of the accepted moves); per scene, ratio_<a>_over_<b> = relMSE(a) / relMSE(b) for every
-pair (> 1: b wins at equal time). An integrator name may carry boolean settings after '+'
-(`path+manifold_nee`, `bdpt+manifold_nee`: with manifold next-event estimation)."""
+pair (> 1: b wins at equal time). An integrator name may carry settings after '+': a name
+alone is a boolean set to true (`path+manifold_nee`, `bdpt+manifold_nee`: with manifold
+next-event estimation), `name=value` a number (`mlt+manifold_walk+p_manifold=0.4`)."""
 from __future__ import annotations
 
 import argparse
@@ -31,6 +32,14 @@ def relmse(x, r):
     return float(np.mean((x - r) ** 2 / (r * r + 1e-2)))
 
 
+def setting(flag: str):
+    """(name, value) of one '+' flag of a contestant: `name` is true, `name=value` a number."""
+    name, eq, value = flag.partition("=")
+    if not eq:
+        return name, True
+    return name, float(value) if any(c in value for c in ".eE") else int(value)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--time", type=float, default=60.0)
@@ -46,7 +55,7 @@ def main():
         out = {}
         for integ in a.integrators:
             name_, *flags = integ.split("+")
-            kw = {f: True for f in flags}
+            kw = dict(setting(f) for f in flags)
             mltcl.render(scene, integrator=name_, spp=1, seed=0, device=dev, **kw)      # build the program
             res = mltcl.render(scene, integrator=name_, time=a.time, seed=a.seed, device=dev, return_result=True,
                                **kw)
