@@ -334,7 +334,7 @@ def test_mlt_with_manifold_nee_matches_reference_mean(device, name):
     # E S* D T* L with manifold next-event estimation): the image mean is b (BDPT's passes,
     # SE ~0.3%) plus the side pass's, so two runs of 8 mutations per pixel at 64 px give it
     # to ~0.5%: within 1% of tests/refs (a factor 1.05 on either part of glass-enclosed's
-    # or glass-ball's image is over 1%).
+    # or glass-ball's image is over 1%; measured +0.05%, -0.32%).
     kw = dict(p_lens=0.3, p_caustic=0.1, manifold_walk=True, p_manifold=0.5, split_direct=True, manifold_nee=True)
     runs = _runs(name, 2, kw, 30, 8)
     ref = read_image(os.path.join(REFS, name + ".exr"))[:, :, :3]
