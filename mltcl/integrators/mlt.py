@@ -91,6 +91,12 @@ MLT_NORM_REL_SE = 0.005
 #: 0.1 -> 0.05: 0.0051 -> 0.0040, chains 31 s -> 40 s)
 SPLIT_NORM_TIME_SHARE_MAX = 0.12
 SPLIT_BOOT_TIME_SHARE = 0.05
+#: side_share when not given: with split_direct alone, and with manifold_nee, whose side pass
+#: carries E S* D T* L too (60 s: glass-ball 0.15 and 0.25 within noise alone, 0.25 5% better
+#: with manifold_nee; glass-enclosed with manifold_nee 0.0294 -> 0.0223 and 0.0143 -> 0.0111,
+#: 0.4 0.0234; docs/manifold.md)
+SIDE_SHARE = 0.15
+SIDE_SHARE_MNEE = 0.25
 
 
 class Restarts:
@@ -218,9 +224,13 @@ def side_image(ctx, job, spp: Optional[int], seed: int, cap: int, rr_depth: int,
 
 def side_budget(settings) -> tuple:
     """The side pass's budget (spp, seconds): with split_direct and a time budget, the share
-    side_share of the time; else direct_spp samples per pixel."""
+    side_share of the time (not given: SIDE_SHARE, with manifold_nee SIDE_SHARE_MNEE); else
+    direct_spp samples per pixel."""
     if settings.split_direct and settings.time is not None:
-        return None, float(settings.side_share) * float(settings.time)
+        share = settings.side_share
+        if share is None:
+            share = SIDE_SHARE_MNEE if settings.manifold_nee else SIDE_SHARE
+        return None, float(share) * float(settings.time)
     return int(settings.direct_spp), None
 
 
@@ -598,10 +608,9 @@ SPEC = IntegratorSpec(
         Setting("manifold_nee", bool, False, "with split_direct: the path-traced part also renders the paths "
                 "E S* D T* L (T a refraction on a smooth dielectric, up to 4), with manifold next-event estimation "
                 "from D (Hanika et al. 2015) MIS-weighted against BSDF sampling; the chains the rest"),
-        # glass-ball, 60 s: 0.15 and 0.25 within run-to-run noise, 0.5 twice the relMSE; the side
-        # pass's noise at 0.25 about 5% of the image's (docs/manifold.md)
-        Setting("side_share", float, 0.15, "with split_direct and a time budget, the share of the time the "
+        Setting("side_share", float, None, "with split_direct and a time budget, the share of the time the "
                                             "path-traced part renders for", minimum=0.01, maximum=1.0,
+                default_words=f"{SIDE_SHARE}, with manifold_nee {SIDE_SHARE_MNEE}",
                 must="in [0.01, 1]", metavar="F"),
         Setting("short_edge", float, 0.02, "length d0, as a fraction of the radius of a sphere around the scene, "
                                            "below which a path's first edge between non-delta vertices, when a "
