@@ -84,13 +84,21 @@ def cli_settings(with_common: bool = False, flagged: bool = True) -> List[Tuple[
     return list(out.values())
 
 
+def per_owner(texts: Sequence[tuple], sep: str) -> str:
+    """One text when every owner's (owner, text) agrees, else each distinct text once after
+    the owners that share it, in the owners' order ("path, bdpt: a; mlt: b" with sep ": ")."""
+    groups: dict = {}
+    for o, t in texts:
+        groups.setdefault(t, []).append(o)
+    if len(groups) == 1:
+        return texts[0][1]
+    return "; ".join(f"{', '.join(os)}{sep}{t}" for t, os in groups.items())
+
+
 def default_text(name: str, owners: Sequence[str]) -> str:
     """Setting ``name``'s default in words across the integrators ``owners``: one text when
     they agree, else each one's ("pssmlt 0.3; mmlt 0.1")."""
-    texts = [(o, INTEGRATORS[o].setting(name).default_text) for o in owners]
-    if len({t for _, t in texts}) == 1:
-        return texts[0][1]
-    return "; ".join(f"{o} {t}" for o, t in texts)
+    return per_owner([(o, INTEGRATORS[o].setting(name).default_text) for o in owners], " ")
 
 
 def flag_help(s: Setting, owners: Sequence[str]) -> str:
@@ -162,8 +170,7 @@ TABLE_END = "<!-- end of the generated settings table -->"
 def _meaning(s: Setting, owners: Sequence[str]) -> str:
     kind = "bool" if s.type is bool else s.must or "a string"
     where = " (not in a scene file)" if not s.xml else " (scene file and Python only)" if s.cli_flag is None else ""
-    helps = [(o, INTEGRATORS[o].setting(s.name).help) for o in owners]
-    text = helps[0][1] if len({h for _, h in helps}) == 1 else "; ".join(f"{o}: {h}" for o, h in helps)
+    text = per_owner([(o, INTEGRATORS[o].setting(s.name).help) for o in owners], ": ")
     return f"{kind}: {text}{where}"
 
 
