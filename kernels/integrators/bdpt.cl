@@ -24,6 +24,7 @@
 #include "common/splat.h"
 #include "integrators/bdpt.h"
 #ifdef MLT_BDPT_MANIFOLD_NEE
+#include "integrators/path_split_vertex.h"
 #include "integrators/manifold.h"
 #include "integrators/bdpt_manifold.h"
 #endif

@@ -49,13 +49,12 @@ MLT_INLINE float3 bdmf_eval(const SceneData* sc, const PathVertex* d, float3 w, 
     return bsdf_eval(sc, &sc->materials[d->material], d->uv, frame_to_local(&fr, d->wi), frame_to_local(&fr, w), pdf_w);
 }
 
-/* Is vertex v (neighbours at a, b) a refraction sampled on a smooth dielectric, the kind of
- * vertex mf_seed builds chains of? */
+/* Is surface vertex v (neighbours at a, b) a refraction sampled on a smooth dielectric, the
+ * kind of vertex mf_seed builds chains of (integrators/path_split_vertex.h)? */
 MLT_INLINE int bdmf_refraction(const SceneData* sc, const PathVertex* v, float3 a, float3 b)
 {
-    __global const Material* m = &sc->materials[v->material];
-    if (!v->delta || v->type != VTX_SURFACE || m->type != MLT_BSDF_DIELECTRIC || m->ior == 1.0f) return 0;
-    return mlt_dot(a - v->p, v->ns) * mlt_dot(b - v->p, v->ns) < 0.0f;
+    return v->type == VTX_SURFACE && path_split_refraction(&sc->materials[v->material], v->delta,
+                                                           mlt_dot(a - v->p, v->ns), mlt_dot(b - v->p, v->ns));
 }
 
 /* R = rho^2 w_0 from the two densities of y per area and s = 0's weight w_0. */
