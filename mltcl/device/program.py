@@ -11,9 +11,13 @@ Compiled binaries are cached on disk under ``$MLTCL_CACHE_DIR`` (default
 device version, driver version and pyopencl version. PoCL accepts its own
 binaries (``poclbin``), so the cache works on the CPU device too; if a binary is
 ever rejected we silently rebuild from source and overwrite the cache entry.
+Processes sharing a cache build each entry once: a build from source holds an
+exclusive lock on ``<key>.lock`` beside the entry (POSIX ``flock``; no lock where
+``fcntl`` is missing), and a process that waited on it reads the binary written.
 """
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import logging
 import os
@@ -293,11 +297,76 @@ def _write_atomic(path: Path, data: bytes) -> None:
         raise
 
 
+@contextlib.contextmanager
+def _build_lock(path: Path | None):
+    """Hold an exclusive lock on the cache entry ``path`` (``<key>.lock``) while it is
+    built; without a cache path, ``fcntl`` or a writable cache folder: no lock."""
+    f = None
+    if path is not None:
+        try:
+            import fcntl
+            path.parent.mkdir(parents=True, exist_ok=True)
+            f = open(path.with_suffix(".lock"), "a+b")
+        except (ImportError, OSError) as e:
+            log.debug("no build lock for %s: %s", path, e)
+    if f is None:
+        yield
+        return
+    with f:
+        fcntl.flock(f.fileno(), fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(f.fileno(), fcntl.LOCK_UN)
+
+
+def _load_cached(ctx: Any, dev: "cl.Device", path: Path | None, options: str):
+    """The program built from the cached binary at ``path``, or None (no entry, or one
+    the device rejects)."""
+    if path is None or not path.is_file():
+        return None
+    try:
+        binary = path.read_bytes()
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", cl.CompilerWarning)
+            return cl.Program(ctx, [dev], [binary]).build(options=options, devices=[dev])
+    except Exception as e:  # noqa: BLE001 - any failure: rebuild from source
+        log.debug("cached binary %s rejected (%s); rebuilding from source", path, e)
+        return None
+
+
 def _save_failed_source(source: str) -> str:
     fd, path = tempfile.mkstemp(prefix="mltcl-kernel-", suffix=".cl")
     with os.fdopen(fd, "w", encoding="utf-8") as f:
         f.write(source)
     return path
+
+
+def _build_from_source(device: Any, ctx: Any, dev: "cl.Device", source: str, options: str,
+                       path: Path | None) -> cl.Program:
+    """Build ``source`` and write its binary to the cache entry ``path`` (if any)."""
+    prg = cl.Program(ctx, source)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", cl.CompilerWarning)
+            prg.build(options=options, devices=[dev])
+    except cl.RuntimeError as e:
+        compiler_log = _build_log(prg, dev) or str(e)
+        saved = _save_failed_source(source)
+        raise KernelBuildError(
+            "OpenCL program failed to build\n"
+            f"  device:  {_device_description(device)}\n"
+            f"  options: {options}\n"
+            f"  source:  {saved}\n"
+            f"compiler log:\n{compiler_log}") from None
+    if path is not None:
+        try:
+            binaries = prg.get_info(cl.program_info.BINARIES)
+            if binaries and binaries[0]:
+                _write_atomic(path, bytes(binaries[0]))
+        except Exception as e:  # noqa: BLE001 - the cache is optional
+            log.debug("could not write kernel cache %s: %s", path, e)
+    return prg
 
 
 def build_source(device: Any, source: str, options: str, use_cache: bool = True) -> cl.Program:
@@ -313,41 +382,15 @@ def build_source(device: Any, source: str, options: str, use_cache: bool = True)
     path = cache_dir() / f"{key}.bin" if use_cache and not os.environ.get("MLTCL_NO_CACHE") else None
     t0 = time.perf_counter()
 
-    prg = None
-    hit = False
-    if path is not None and path.is_file():
-        try:
-            binary = path.read_bytes()
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", cl.CompilerWarning)
-                prg = cl.Program(ctx, [dev], [binary]).build(options=options, devices=[dev])
-            hit = True
-        except Exception as e:  # noqa: BLE001 - any failure: rebuild from source
-            log.debug("cached binary %s rejected (%s); rebuilding from source", path, e)
-            prg = None
-
-    if prg is None:
-        prg = cl.Program(ctx, source)
-        try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", cl.CompilerWarning)
-                prg.build(options=options, devices=[dev])
-        except cl.RuntimeError as e:
-            compiler_log = _build_log(prg, dev) or str(e)
-            saved = _save_failed_source(source)
-            raise KernelBuildError(
-                "OpenCL program failed to build\n"
-                f"  device:  {_device_description(device)}\n"
-                f"  options: {options}\n"
-                f"  source:  {saved}\n"
-                f"compiler log:\n{compiler_log}") from None
-        if path is not None:
-            try:
-                binaries = prg.get_info(cl.program_info.BINARIES)
-                if binaries and binaries[0]:
-                    _write_atomic(path, bytes(binaries[0]))
-            except Exception as e:  # noqa: BLE001 - the cache is optional
-                log.debug("could not write kernel cache %s: %s", path, e)
+    prg = _load_cached(ctx, dev, path, options)
+    lock = contextlib.nullcontext() if prg is not None else _build_lock(path)
+    with lock:
+        if prg is None:
+            # another process may have built the entry while this one waited for the lock
+            prg = _load_cached(ctx, dev, path, options)
+        hit = prg is not None
+        if prg is None:
+            prg = _build_from_source(device, ctx, dev, source, options, path)
 
     seconds = time.perf_counter() - t0
     info = BuildInfo(key=key, options=options, cache_hit=hit, seconds=seconds,

@@ -304,6 +304,33 @@ def test_corrupt_cache_falls_back(device, monkeypatch):
     np.testing.assert_allclose(out, (a + b) * 2)
 
 
+def test_a_build_waits_for_the_entry_another_process_is_building(device):
+    # a build from source holds an flock on <key>.lock (a second process sharing the cache,
+    # pytest-xdist's or a cluster's, waits for it); one that waited reads the binary
+    # written meanwhile instead of compiling the source again
+    import fcntl
+    import threading
+    src = prog.assemble([f"{PROBE}/add.cl"])
+    opts = prog.make_options({"SCALE": 3})
+    key = prog.cache_key(src, opts, device.cl_device)
+    path = Path(prog.cache_dir()) / f"{key}.bin"
+    built = prog.build_source(device, src, opts, use_cache=False)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    got = []
+    with open(path.with_suffix(".lock"), "a+b") as lock:
+        fcntl.flock(lock.fileno(), fcntl.LOCK_EX)
+        t = threading.Thread(target=lambda: got.append(prog.build_source(device, src, opts)))
+        t.start()
+        t.join(1.0)
+        assert t.is_alive() and not got          # waiting for the lock, not compiling
+        path.write_bytes(bytes(built.get_info(cl.program_info.BINARIES)[0]))
+        fcntl.flock(lock.fileno(), fcntl.LOCK_UN)
+    t.join(60.0)
+    assert got and got[0].mltcl_cache_hit is True
+    a, b, out = _run_add(device, got[0], 10)
+    np.testing.assert_allclose(out, (a + b) * 3)
+
+
 def test_zero_size_buffer(device):
     buf = device.buffer(np.zeros(0, np.float32))
     assert buf.size >= 16
