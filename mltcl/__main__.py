@@ -3,7 +3,7 @@ import sys
 
 if __name__ == "__main__":
     try:
-        from mltcl.cli import main
+        from mltcl.cli import run
     except KeyboardInterrupt:  # Ctrl-C while importing
         sys.exit(130)
-    sys.exit(main())
+    sys.exit(run())

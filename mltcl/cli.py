@@ -43,6 +43,7 @@ from mltcl.integrators import registry
 from mltcl.progress import Progress, si   # the progress callback (tqdm)
 from mltcl.render import default_scene_path, render
 from mltcl.scene.load import load_scene_to_render
+from mltcl.scene.shapes import lean_trimesh
 from mltcl.signals import stop_on_signals
 
 PROG = "mltcl"
@@ -485,5 +486,12 @@ def main(argv: Optional[List[str]] = None) -> int:
         return EXIT_INTERNAL
 
 
+def run() -> int:
+    """The ``mltcl`` command's entry: :func:`main` in a process of its own, where trimesh,
+    used only by the mesh loaders, is imported without scipy (mltcl.scene.shapes.lean_trimesh)."""
+    lean_trimesh()
+    return main()
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run())

@@ -12,7 +12,7 @@ import numpy as np
 
 from mltcl.accel.bvh import MAX_DEPTH as BVH_MAX_DEPTH
 from mltcl.accel.bvh_device import build_bvh_auto
-from mltcl.accel.wide import collapse_bvh, leaf_blocks, wide_sah_cost
+from mltcl.accel.wide import collapse_bvh, leaf_blocks
 from mltcl.device import constants as C, layout as L
 from mltcl.device.kernel_args import SCENE
 from mltcl.errors import SceneError
@@ -312,13 +312,13 @@ def compile_scene(scene: Scene, hide_emitters: bool | None = None, bvh_width: in
 
     # ---- triangles
     verts0, verts1, norms, uvs, vidx, info = [], [], [], [], [], []
-    tri_mesh = []   # mesh index per triangle (for emitters)
+    tri_first = [0]   # first triangle of each mesh (for emitters)
     v_off = 0
-    for mi, m in enumerate(scene.meshes):
+    for m in scene.meshes:
         nv = len(m.vertices)
         verts0.append(np.asarray(m.vertices, np.float32))
         moving = m.vertices_t1 is not None
-        verts1.append(np.asarray(m.vertices_t1 if moving else m.vertices, np.float32))
+        verts1.append(m.vertices_t1 if moving else m.vertices)
         norms.append(np.asarray(m.normals, np.float32) if m.normals is not None else np.zeros((nv, 3), np.float32))
         uvs.append(np.asarray(m.uvs, np.float32) if m.uvs is not None else np.zeros((nv, 2), np.float32))
         f = np.asarray(m.faces, np.int64)
@@ -331,16 +331,20 @@ def compile_scene(scene: Scene, hide_emitters: bool | None = None, bvh_width: in
         ti["flags"] = ((TRI_HAS_NORMALS if m.normals is not None else 0) | (TRI_HAS_UV if m.uvs is not None else 0)
                        | (PRIM_MOVING if moving else 0))
         info.append(ti)
-        tri_mesh.append(np.full(len(f), mi, np.int64))
+        tri_first.append(tri_first[-1] + len(f))
         v_off += nv
-    cat = lambda xs, shape, dt: np.concatenate(xs).astype(dt) if xs else np.zeros(shape, dt)  # noqa: E731
+
+    def cat(xs, shape, dt):   # one mesh's array as it is (no copy)
+        if not xs:
+            return np.zeros(shape, dt)
+        return (xs[0] if len(xs) == 1 else np.concatenate(xs)).astype(dt, copy=False)
     pos0 = cat(verts0, (0, 3), np.float32)
-    pos1 = cat(verts1, (0, 3), np.float32)
+    any_moving = any(m.vertices_t1 is not None for m in scene.meshes)
+    pos1 = cat([np.asarray(v, np.float32) for v in verts1], (0, 3), np.float32) if any_moving else pos0
     normals = cat(norms, (0, 3), np.float32)
     uv = cat(uvs, (0, 2), np.float32)
     tri_vidx = cat(vidx, (0, 3), np.uint32)
-    tri_info = np.concatenate(info) if info else L.TRI_INFO.zeros(0)
-    tri_mesh_idx = cat(tri_mesh, (0,), np.int64)
+    tri_info = cat(info, (0,), L.TRI_INFO.dtype)
     n_tris = len(tri_vidx)
 
     # ---- spheres
@@ -369,7 +373,7 @@ def compile_scene(scene: Scene, hide_emitters: bool | None = None, bvh_width: in
         if m.emitter is None:
             continue
         em = scene.emitters[m.emitter]
-        tris = np.nonzero(tri_mesh_idx == mi)[0]
+        tris = np.arange(tri_first[mi], tri_first[mi + 1])
         p0, p1, p2 = (pos0[tri_vidx[tris, k]].astype(np.float64) for k in range(3))
         areas = 0.5 * np.linalg.norm(np.cross(p1 - p0, p2 - p0), axis=1)
         total = areas.sum()
@@ -489,7 +493,7 @@ def compile_scene(scene: Scene, hide_emitters: bool | None = None, bvh_width: in
     tri_pos1 = pos1[tri_vidx].reshape(-1) if moving else np.zeros(9, np.float32)
     has_motion = moving or bool(len(spheres) and (spheres["flags"] & PRIM_MOVING).any())
 
-    stats = {"bvh_width": bvh_width, "bvh_depth": bvh.depth, "bvh_sah": bvh.sah_cost}
+    stats = {"bvh_width": bvh_width, "bvh_depth": bvh.depth}
     blocks = blocks1 = L.TRI_BLOCK_S.zeros(1)
     bvh_stack = BVH_STACK_DEFAULT
     if bvh_width == 2:
@@ -510,14 +514,14 @@ def compile_scene(scene: Scene, hide_emitters: bool | None = None, bvh_width: in
         if wide.stack_need > BVH_STACK_DEFAULT:
             bvh_stack = 1 << int(math.ceil(math.log2(wide.stack_need)))
         stats.update({"bvh_nodes": wide.n_nodes, "bvh_wide_depth": wide.depth, "bvh_blocks": n_blocks,
-                      "bvh_stack_need": wide.stack_need,
-                      "bvh_sah_wide": wide_sah_cost(wide)})
+                      "bvh_stack_need": wide.stack_need})
 
     textures = np.array(pool.entries, dtype=L.TEXTURE.dtype) if pool.entries else L.TEXTURE.zeros(0)
     texels = np.concatenate(pool.texels).astype(np.float32) if pool.texels else np.zeros(4, np.float32)
     hide = scene.defaults.hide_emitters if hide_emitters is None else hide_emitters
     return PackedScene(
-        camera=pack_camera(cam, hide), pos0=tri_pos0.astype(np.float32), pos1=tri_pos1.astype(np.float32),
+        camera=pack_camera(cam, hide), pos0=tri_pos0.astype(np.float32, copy=False),
+        pos1=tri_pos1.astype(np.float32, copy=False),
         normals=normals.reshape(-1), uvs=uv.reshape(-1), tri_vidx=tri_vidx.reshape(-1),
         tri_info=tri_info, spheres=spheres, nodes=nodes, prim_index=prim_index.astype(np.uint32),
         blocks=blocks, blocks1=blocks1,
@@ -543,8 +547,11 @@ def _pack_blocks(prim_index, slot_block, slot_lane, n_blocks, n_tris, tri_pos0, 
         if pos is None or not len(tp):
             continue
         P = pos.reshape(-1, 9) if in_order else pos.reshape(-1, 9)[tp]
-        # v row 3k + a, lane l: a view (block, row, lane) of the struct field
-        dst["v"].reshape(n_blocks, 9, B)[tf // B, :, tf % B] = P
+        # rows scattered to their (block, lane) slots, then each block transposed to v's
+        # layout (row 3k + a, lane l): two contiguous passes instead of a strided scatter
+        lanes = np.zeros((n_blocks * B, 9), np.float32)
+        lanes[tf] = P
+        dst["v"] = lanes.reshape(n_blocks, B, 9).transpose(0, 2, 1).reshape(n_blocks, 9 * B)
     prim = np.full(n_blocks * B, NULL_INDEX, np.uint32)
     prim[tf] = tp
     prim[sf] = sp

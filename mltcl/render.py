@@ -128,7 +128,9 @@ def render(scene=None, integrator: Optional[str] = None, spp: Optional[int] = No
     devices = _devices(device) if client is None else [_host_context_device()]
     contexts = contexts_for(scene, devices, hide_emitters=settings.hide_emitters)
     ctx = contexts[0]
-    h = ckm.scene_hash(ctx.packed, camera_spec(ctx))
+    # the hash names the scene to a checkpoint and to cluster workers (sha256 of every
+    # buffer: 0.3 s for a million triangles); a render with neither has no use for it
+    h = ckm.scene_hash(ctx.packed, camera_spec(ctx)) if checkpoint or ck is not None or client is not None else ""
     settings_doc = {s.name: getattr(settings, s.name) for s in spec.settings}
     if ck is not None:
         ck.check(spec.name, settings_doc, h)

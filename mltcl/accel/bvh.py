@@ -41,7 +41,7 @@ and therefore always terminates within the depth limit.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Optional
 
 import numpy as np
@@ -62,11 +62,19 @@ class Bvh:
     count: np.ndarray       # (M,) uint32: 0 for internal nodes, #prims for leaves
     prim_index: np.ndarray  # (N,) uint32: primitive ids in leaf order
     depth: int              # nodes on the longest root-to-leaf path (<= MAX_DEPTH)
-    sah_cost: float         # SAH cost (traversal 1, intersection 1), relative to the root area
     #: per node: first prim_index slot and primitive count of its subtree (the builders
     #: know them; None: mltcl.accel.wide.subtree_ranges derives them)
     sub_start: Optional[np.ndarray] = None
     sub_count: Optional[np.ndarray] = None
+    _sah: Optional[float] = field(default=None, repr=False)
+
+    @property
+    def sah_cost(self) -> float:
+        """SAH cost (traversal 1, intersection 1) relative to the root area (:func:`sah_cost`,
+        computed on first use: the renderer does not need it)."""
+        if self._sah is None:
+            self._sah = sah_cost(self)
+        return self._sah
 
     @property
     def n_nodes(self) -> int:
@@ -146,7 +154,7 @@ def empty_bvh() -> Bvh:
                left_first=np.zeros(1, np.uint32),
                count=np.zeros(1, np.uint32),
                prim_index=np.zeros(0, np.uint32),
-               depth=1, sah_cost=0.0)
+               depth=1)
 
 
 def prepare_bounds(bmin, bmax, max_leaf: int = 4, n_bins: int = 16):
@@ -423,7 +431,6 @@ def build_bvh(bmin, bmax, centroid=None, max_leaf: int = 4, n_bins: int = 16,
     m_nodes = next_id
     bvh = Bvh(bmin=out_lo[:m_nodes].copy(), bmax=out_hi[:m_nodes].copy(),
               left_first=out_lf[:m_nodes].copy(), count=out_cnt[:m_nodes].copy(),
-              prim_index=prim_index, depth=int(depth), sah_cost=0.0,
+              prim_index=prim_index, depth=int(depth),
               sub_start=out_start[:m_nodes].copy(), sub_count=out_size[:m_nodes].copy())
-    bvh.sah_cost = sah_cost(bvh)
     return bvh

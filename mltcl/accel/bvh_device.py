@@ -23,8 +23,7 @@ import os
 import numpy as np
 import pyopencl as cl
 
-from mltcl.accel.bvh import (MAX_DEPTH, Bvh, empty_bvh, build_bvh, column_max, column_min, prepare_bounds,
-                             sah_cost)
+from mltcl.accel.bvh import MAX_DEPTH, Bvh, empty_bvh, build_bvh, column_max, column_min, prepare_bounds
 from mltcl.device import program as P
 from mltcl.device.kernel_args import BVH_BUILD_LEVEL
 from mltcl.errors import MltclError, ParameterError
@@ -160,8 +159,7 @@ def build_bvh_device(device, bmin, bmax, max_leaf: int = 4, n_bins: int = 16,
         b.release()
     bvh = Bvh(bmin=np.ascontiguousarray(lo4[:, :3]), bmax=np.ascontiguousarray(hi4[:, :3]),
               left_first=out_lf[:m].copy(), count=out_cnt[:m].copy(), prim_index=prim_index,
-              depth=int(depth), sah_cost=0.0, sub_start=sub_start[:m], sub_count=sub_count[:m])
-    bvh.sah_cost = sah_cost(bvh)
+              depth=int(depth), sub_start=sub_start[:m], sub_count=sub_count[:m])
     return bvh
 
 

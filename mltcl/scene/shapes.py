@@ -7,7 +7,9 @@ geometric normal ``cross(v1-v0, v2-v0)`` points outward / along +z).
 """
 from __future__ import annotations
 
+import importlib.abc
 import os
+import sys
 from typing import Optional, Tuple
 
 import numpy as np
@@ -173,7 +175,7 @@ def load_obj(path: str, flip_tex_coords: bool = True) -> MeshData:
     in the order the faces first use them, polygons split into fans, normals and uvs kept
     when every face has them. ``flip_tex_coords`` (Mitsuba's default) stores v as 1 - v."""
     import io
-    import trimesh
+    trimesh = import_trimesh()
     with open(path, "rb") as fh:
         text = _obj_text_for_trimesh(path, fh.read())
     try:
@@ -204,6 +206,42 @@ def _first_use_order(v, f, n, uv) -> MeshData:
     return (v[order], new_index[f], None if n is None else n[order], None if uv is None else uv[order])
 
 
+class _NoScipy(importlib.abc.MetaPathFinder):
+    """An import finder that refuses scipy and its submodules."""
+
+    def find_spec(self, name, path=None, target=None):
+        if name == "scipy" or name.startswith("scipy."):
+            raise ImportError(f"{name} left out of trimesh's import (mltcl.scene.shapes.lean_trimesh)")
+        return None
+
+
+#: whether import_trimesh() imports trimesh without scipy (lean_trimesh() sets it)
+_lean = False
+
+
+def lean_trimesh() -> None:
+    """Make :func:`import_trimesh` import trimesh without scipy, for a process that uses
+    trimesh only through this module (the ``mltcl`` command): trimesh imports
+    scipy.spatial and scipy.sparse at its import for features the format loaders never
+    use, and keeps a placeholder that raises ImportError when such a feature is called."""
+    global _lean
+    _lean = True
+
+
+def import_trimesh():
+    """The trimesh module; without scipy after :func:`lean_trimesh` while trimesh and
+    scipy are not imported yet."""
+    if _lean and "trimesh" not in sys.modules and "scipy" not in sys.modules:
+        finder = _NoScipy()
+        sys.meta_path.insert(0, finder)
+        try:
+            import trimesh
+        finally:
+            sys.meta_path.remove(finder)
+    import trimesh
+    return trimesh
+
+
 # PLY vertex properties holding texture coordinates, in the order Mitsuba 3's PLY loader
 # tries them (it reads them as they are: no v flip for PLY)
 PLY_UV_NAMES = (("u", "v"), ("s", "t"), ("texture_u", "texture_v"))
@@ -222,7 +260,7 @@ def load_mesh_file(path: str, flip_tex_coords: bool = True) -> MeshData:
     ext = os.path.splitext(path)[1].lower().lstrip(".")
     if ext == "obj":
         return load_obj(path, flip_tex_coords)
-    import trimesh
+    trimesh = import_trimesh()
     loader = trimesh.exchange.load.mesh_loaders.get(ext)
     if loader is None:
         raise MeshFileError(f"cannot read mesh file {path}: unsupported extension .{ext}")
@@ -253,7 +291,7 @@ def _trimesh_parts(kw) -> list:
     if isinstance(kw, (list, tuple)):
         return [q for k in kw for q in _trimesh_parts(k)]
     if "geometry" in kw:
-        import trimesh
+        trimesh = import_trimesh()
         geometry = {name: _mesh_arrays(g) for name, g in kw["geometry"].items()
                     if isinstance(g, dict) and "faces" in g}
         graph = trimesh.scene.transforms.SceneGraph(base_frame=kw.get("base_frame", "world"))
