@@ -140,6 +140,26 @@ MLT_INLINE float3 bdmf_connect(const SceneData* sc, const Pss* ps, const BdLayou
     return pt->beta * f * T * Le * (J / p_l);
 }
 
+/* Does the solve from (D = d, y) return the path's own chain of k refractions? The path's
+ * chain vertex i is v0[i * step] (step +1 along a camera subpath, -1 along a light subpath),
+ * the one before it v0[(i - 1) * step], D for i = 0; a solver vertex within MF_SAME_TOL of
+ * that edge's length counts as the same. Also gives p_L of y from D, P(lobes) (*sel), J and
+ * the chain's first vertex S_1. */
+MLT_INLINE int bdmf_same_chain(const SceneData* sc, const PathVertex* d, const PathVertex* v0, int step, int k,
+                               int k_max, const PathVertex* y, float time, float* p_l, float* sel, float* J, float3* s1)
+{
+    MfChain ch;
+    if (!mf_connect(sc, d->p, d->ng, y->p, y->ng, time, k_max, 0, 0, &ch, J) || ch.k != k) return 0;
+    for (int i = 0; i < k; ++i) {
+        const PathVertex* v = v0 + i * step;
+        if (mlt_length(ch.v[i].p - v->p) > MF_SAME_TOL * mlt_length(v->p - (v - step)->p)) return 0;
+    }
+    mf_throughput(sc, &ch, d->p, y->p, sel);
+    *p_l = mf_light_pdf_area(sc, y->light, d->p, y->p, y->ng, time);
+    *s1 = ch.v[0].p;
+    return 1;
+}
+
 /* rho = p_L / p_B of the camera subpath cam[0 .. t) ending on an emitter, where the manifold
  * strategy makes it too (else 0). */
 MLT_INLINE float bdmf_hit_rho(const SceneData* sc, const PathVertex* cam, uint t, uint max_depth, float time)
@@ -152,18 +172,12 @@ MLT_INLINE float bdmf_hit_rho(const SceneData* sc, const PathVertex* cam, uint t
     const PathVertex* d = &cam[j];
     if (k < 1 || d->delta || !vertex_connectible(sc, d) || k > bdmf_k_max(j + 1u, max_depth)) return 0.0f;
     if (!mnee_front(d->p, y->p, emitting_normal(y->ng, y->ns))) return 0.0f;
-    MfChain ch;
-    float J;
-    if (!mf_connect(sc, d->p, d->ng, y->p, y->ng, time, bdmf_k_max(j + 1u, max_depth), 0, 0, &ch, &J) || ch.k != k)
+    float p_l, sel, J, pdf_d;
+    float3 s1;
+    if (!bdmf_same_chain(sc, d, &cam[j + 1u], 1, k, bdmf_k_max(j + 1u, max_depth), y, time, &p_l, &sel, &J, &s1))
         return 0.0f;
-    for (int i = 0; i < k; ++i) {
-        const PathVertex* v = &cam[j + 1u + (uint)i];
-        if (mlt_length(ch.v[i].p - v->p) > MF_SAME_TOL * mlt_length(v->p - cam[j + (uint)i].p)) return 0.0f;
-    }
-    float pdf_d, sel;
-    bdmf_eval(sc, d, mlt_normalize(ch.v[0].p - d->p), &pdf_d);
-    mf_throughput(sc, &ch, d->p, y->p, &sel);
-    float rho = mf_light_pdf_area(sc, y->light, d->p, y->p, y->ng, time) / (pdf_d * sel * J);
+    bdmf_eval(sc, d, mlt_normalize(s1 - d->p), &pdf_d);
+    float rho = p_l / (pdf_d * sel * J);
     return mlt_isfinite(rho) ? rho : 0.0f;
 }
 
@@ -186,18 +200,12 @@ MLT_INLINE void bdmf_light_init(const SceneData* sc, const PathVertex* light, ui
     int k = (int)j - 1;
     const PathVertex* d = &light[j];
     if (k < 1 || d->type != VTX_SURFACE || !vertex_connectible(sc, d) || !mnee_front(d->p, y->p, y->ng)) return;
-    MfChain ch;
-    float J;
-    if (!mf_connect(sc, d->p, d->ng, y->p, y->ng, time, MLT_MANIFOLD_MAX, 0, 0, &ch, &J) || ch.k != k) return;
-    for (int i = 0; i < k; ++i) {          /* ch.v[i] is light[k - i] */
-        const PathVertex* v = &light[(uint)(k - i)];
-        if (mlt_length(ch.v[i].p - v->p) > MF_SAME_TOL * mlt_length(v->p - light[(uint)(k - i) + 1u].p)) return;
-    }
-    float sel;
-    mf_throughput(sc, &ch, d->p, y->p, &sel);
-    b->p_l = mf_light_pdf_area(sc, y->light, d->p, y->p, y->ng, time);
+    float p_l, sel, J;
+    float3 s1;
+    if (!bdmf_same_chain(sc, d, &light[(uint)k], -1, k, MLT_MANIFOLD_MAX, y, time, &p_l, &sel, &J, &s1)) return;
+    b->p_l = p_l;
     b->sel_j = sel * J;
-    b->s1 = ch.v[0].p;
+    b->s1 = s1;
     b->k = b->p_l > 0.0f ? k : 0;
 }
 
