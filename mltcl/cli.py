@@ -34,9 +34,9 @@ from typing import Callable, Dict, List, Optional, Tuple
 
 import numpy as np
 
-from mltcl import __version__, cli_extras, cluster
+from mltcl import __version__, cli_extras, cluster, prebuild
 from mltcl.checkpoint import load as load_checkpoint
-from mltcl.device.context import describe_devices
+from mltcl.device.context import describe_devices, select_devices
 from mltcl.errors import ImageIOError, MltclError, SceneWarning
 from mltcl.imageio import SUPPORTED_EXTENSIONS
 from mltcl.integrators import registry
@@ -321,8 +321,13 @@ def _run_render(args) -> int:
     scene_path = args.scene if args.scene is not None else default_scene_path()
     out = args.output or (os.path.splitext(os.path.basename(scene_path))[0] + ".exr")
     _check_output(out)
-    scene = _load(scene_path, defines, (ck.integrator if ck is not None else None) or args.integrator)
     options = registry.cli_options(args)
+    chosen = (ck.integrator if ck is not None else None) or args.integrator
+    if not args.cluster:
+        # devices opened before the scene loads, so that the kernels build while it does
+        args.device = select_devices(args.device)
+        prebuild.start(args.device, scene_path, dict(defines or []), chosen, options)
+    scene = _load(scene_path, defines, chosen)
     name = (ck.integrator if ck is not None else None) or args.integrator or scene.defaults.integrator or "path"
     registry.reject_foreign_options(name, options)
     args.resume_checkpoint = ck

@@ -28,7 +28,7 @@ from mltcl.device import program as P
 from mltcl.device.kernel_args import BVH_BUILD_LEVEL
 from mltcl.errors import MltclError, ParameterError
 
-__all__ = ["build_bvh_device", "build_bvh_auto", "DEVICE_BUILD_MIN_PRIMS", "DEVICE_BUILD_MIN_PRIMS_UNCACHED",
+__all__ = ["build_bvh_device", "build_bvh_auto", "build_program", "DEVICE_BUILD_MIN_PRIMS", "DEVICE_BUILD_MIN_PRIMS_UNCACHED",
            "BUILDERS"]
 
 #: below this many primitives the numpy builder is as fast (and needs no build kernel)
@@ -79,7 +79,7 @@ def build_bvh_device(device, bmin, bmax, max_leaf: int = 4, n_bins: int = 16,
     n = lo32.shape[0]
     max_leaf = int(max_leaf)
     max_sah_leaf = max(int(max_sah_leaf), max_leaf)
-    kernel = cl.Kernel(device.build([ENTRY], {"MLT_BUILD_BINS": int(n_bins)}), BVH_BUILD_LEVEL.name)
+    kernel = cl.Kernel(device.build(*build_program(n_bins)), BVH_BUILD_LEVEL.name)
     q = device.queue
 
     src = [device.buffer(_float4(lo32, np.arange(n, dtype=np.uint32)), writable=True),
@@ -163,6 +163,11 @@ def build_bvh_device(device, bmin, bmax, max_leaf: int = 4, n_bins: int = 16,
     return bvh
 
 
+def build_program(n_bins: int = 16) -> tuple:
+    """(entry files, defines) of the build kernel's program for ``n_bins`` SAH bins."""
+    return [ENTRY], {"MLT_BUILD_BINS": int(n_bins)}
+
+
 def builder_choice() -> str:
     """``$MLTCL_BVH_BUILDER``: auto (the default), host or device."""
     v = os.environ.get("MLTCL_BVH_BUILDER", "").strip().lower() or "auto"
@@ -175,8 +180,9 @@ def kernel_cached(device) -> bool:
     """Whether the build kernel's binary for ``device`` is in mltcl's kernel cache."""
     if os.environ.get("MLTCL_NO_CACHE"):
         return False
-    source = P.assemble([ENTRY])
-    options = P.device_options(P.make_options({"MLT_BUILD_BINS": 16}), device)
+    entry_files, defines = build_program()
+    source = P.assemble(entry_files)
+    options = P.device_options(P.make_options(defines), device)
     key = P.cache_key(source, options, device.cl_device)
     return (P.cache_dir() / f"{key}.bin").is_file()
 

@@ -18,7 +18,9 @@ import hashlib
 import logging
 import os
 import re
+import contextlib
 import tempfile
+import threading
 import time
 import warnings
 from dataclasses import dataclass
@@ -300,6 +302,18 @@ def _save_failed_source(source: str) -> str:
     return path
 
 
+@contextlib.contextmanager
+def _compiler_output_ignored():
+    """pyopencl's CompilerWarning ignored, in the main thread (catch_warnings swaps
+    process-wide state, so another thread leaves the filters as they are)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", cl.CompilerWarning)
+        yield
+
+
 def build_source(device: Any, source: str, options: str, use_cache: bool = True) -> cl.Program:
     """Build ``source`` for ``device`` (an mltcl Device, or needs ``ctx``+``cl_device``).
 
@@ -312,14 +326,17 @@ def build_source(device: Any, source: str, options: str, use_cache: bool = True)
     key = cache_key(source, options, dev)
     path = cache_dir() / f"{key}.bin" if use_cache and not os.environ.get("MLTCL_NO_CACHE") else None
     t0 = time.perf_counter()
+    # a background build of the same program (prebuild): wait for it, then load its binary
+    ahead = _in_flight.get(key)
+    if ahead is not None and ahead[0] is not threading.current_thread():
+        ahead[1].wait()
 
     prg = None
     hit = False
     if path is not None and path.is_file():
         try:
             binary = path.read_bytes()
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", cl.CompilerWarning)
+            with _compiler_output_ignored():
                 prg = cl.Program(ctx, [dev], [binary]).build(options=options, devices=[dev])
             hit = True
         except Exception as e:  # noqa: BLE001 - any failure: rebuild from source
@@ -329,8 +346,7 @@ def build_source(device: Any, source: str, options: str, use_cache: bool = True)
     if prg is None:
         prg = cl.Program(ctx, source)
         try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", cl.CompilerWarning)
+            with _compiler_output_ignored():
                 prg.build(options=options, devices=[dev])
         except cl.RuntimeError as e:
             compiler_log = _build_log(prg, dev) or str(e)
@@ -367,6 +383,38 @@ def build(device: Any, entry_files: Sequence[str] | str, defines: Mapping[str, A
           prefix: str = "") -> cl.Program:
     """Assemble ``entry_files`` (+ ``prefix``) and build them with ``defines``."""
     return build_source(device, assemble(entry_files, prefix), make_options(defines))
+
+
+#: cache key -> (thread, Event set when it is done) of the builds prebuild() runs
+_in_flight: dict = {}
+
+
+def prebuild(device: Any, programs: Sequence[tuple]) -> threading.Thread:
+    """Build ``programs`` ((entry_files, defines) pairs) on ``device`` (an mltcl Device)
+    one after the other in a background thread, so that their binaries are in the
+    device's programs and in mltcl's kernel cache when the render asks for them; a
+    :func:`build_source` of one of them meanwhile waits for it instead of compiling it a
+    second time. A failed build is left for the render's own build to report."""
+    jobs = []
+    for entry_files, defines in programs:
+        source, options = assemble(entry_files), make_options(defines)
+        key = cache_key(source, device_options(options, device), _cl_device(device))
+        jobs.append((entry_files, defines, key))
+    thread = threading.Thread(target=_run_prebuilds, args=(device, jobs), name="mltcl-prebuild", daemon=True)
+    for *_, key in jobs:
+        _in_flight.setdefault(key, (thread, threading.Event()))
+    thread.start()
+    return thread
+
+
+def _run_prebuilds(device, jobs) -> None:
+    for entry_files, defines, key in jobs:
+        try:
+            device.build(entry_files, defines)
+        except Exception as e:  # noqa: BLE001 - the render's own build reports it
+            log.debug("prebuild of %s failed: %s", entry_files, e)
+        finally:
+            _in_flight.pop(key, (None, threading.Event()))[1].set()
 
 
 # --------------------------------------------------------------------------- launch

@@ -19,8 +19,12 @@ class PathPass(PixelPass):
     MLT_PATH_MANIFOLD_NEE; settings that do not declare it run without)."""
 
     def __init__(self, ctx, settings):
-        mnee = getattr(settings, "manifold_nee", False)
-        super().__init__(ctx, settings, ENTRY, defines={"MLT_PATH_MANIFOLD_NEE": 1} if mnee else {})
+        super().__init__(ctx, settings, ENTRY, defines=path_defines(getattr(settings, "manifold_nee", False)))
+
+
+def path_defines(manifold_nee) -> dict:
+    """path.cl's -D values besides the scene's."""
+    return {"MLT_PATH_MANIFOLD_NEE": 1} if manifold_nee else {}
 
 
 def run_path(ctx, settings: PathSettings, progress: Optional[ProgressFn] = None) -> RenderResult:
@@ -31,6 +35,6 @@ def run_path(ctx, settings: PathSettings, progress: Optional[ProgressFn] = None)
 
 SPEC = IntegratorSpec(
     "path", "unidirectional path tracer with next-event estimation and MIS (the reference)", run_path,
-    PATH_SETTINGS, rank=0,
+    PATH_SETTINGS, rank=0, programs=lambda options: [(ENTRY, path_defines(options.get("manifold_nee")))],
     stats=(Stat("samples_per_s", "camera samples per second"),
            Stat("nonfinite_samples", "NaN/Inf samples discarded")))

@@ -14,6 +14,8 @@ which hands each plugin to its builder (``build_*.py``, registered in ``registry
 from __future__ import annotations
 
 import os
+from dataclasses import dataclass
+from typing import Optional
 
 from ..errors import SceneError
 from .dict_form import DICT_FILE, dict_scene_elements
@@ -79,3 +81,54 @@ def load_scene_to_render(src, params=None, integrator=None) -> Scene:
     scene = _load_xml(src, params, integrator)
     scene.params = params     # the $name values it was loaded with (a checkpoint loads it again)
     return scene
+
+
+#: bytes per triangle of a mesh file whose header does not give its triangle count (a
+#: binary STL's 50; OBJ text and compressed formats need more or fewer): outline()'s guess
+BYTES_PER_TRIANGLE_GUESS = 50
+
+
+@dataclass
+class Outline:
+    """What a scene file says about the render before any shape is built."""
+    integrator: Optional[str]   # the <integrator>'s type (None: none in the file)
+    triangles: int              # mesh-file triangles: exact for PLY (its header), else a guess from the size
+    animated: bool              # a shape with an <animation> (moving geometry: MLT_HAS_MOTION)
+
+
+def outline(path, params=None) -> Outline:
+    """:class:`Outline` of the XML scene at ``path`` (parsed, not built: milliseconds, so a
+    render can start its kernel builds while the scene loads). Errors are the loader's."""
+    top = read_scene_elements(parse_xml_file(os.fspath(path)), dict(params or {}))
+    integrator = next((c.attrs.get("type") for c in top if c.tag == "integrator"), None)
+    triangles, animated = 0, False
+    stack = [(c, False) for c in top]      # (node, inside a shape)
+    while stack:
+        node, in_shape = stack.pop()
+        in_shape |= node.tag == "shape"
+        animated |= in_shape and node.tag == "animation"
+        stack.extend((c, in_shape) for c in node.children)
+        if node.tag == "shape":
+            for c in node.children:
+                if c.tag == "string" and c.attrs.get("name") == "filename":
+                    triangles += _triangles_hint(node.path_of(c.attrs.get("value", "")))
+    return Outline(integrator, triangles, animated)
+
+
+def _triangles_hint(path: str) -> int:
+    """A mesh file's triangle count: a PLY header's face count (polygons count once), else
+    its size / BYTES_PER_TRIANGLE_GUESS; 0 for a file that is not there."""
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(4096)
+            size = os.fstat(fh.fileno()).st_size
+    except OSError:
+        return 0
+    if head.startswith(b"ply"):
+        for line in head.split(b"\n"):
+            words = line.split()
+            if words[:2] == [b"element", b"face"] and len(words) == 3 and words[2].isdigit():
+                return int(words[2])
+            if words[:1] == [b"end_header"]:
+                break
+    return size // BYTES_PER_TRIANGLE_GUESS
