@@ -107,37 +107,48 @@ MLT_INLINE float bdmf_hit_mis(const SceneData* sc, float4 world, float time, Pat
     return w;
 }
 
-/* The manifold strategy from cam[t - 1] (unweighted contribution; its weight in *w, its
- * path's segments in *segments). */
+/* The manifold strategy's path from cam[t - 1] to the point y (normal n_y) on area light li:
+ * its unweighted contribution, its weight in *w, its chain in *ch (ch->k = 0 where there is
+ * none) and its segments in *segments. */
+MLT_INLINE float3 bdmf_connect_to(const SceneData* sc, float4 world, float time, PathVertex* cam, uint t,
+                                  PathVertex* light, uint max_depth, float3 y, float3 n_y, uint li, MfChain* ch,
+                                  float* w, uint* segments)
+{
+    *w = 0.0f; *segments = 0u; ch->k = 0;
+    float3 zero = (float3)(0.0f);
+    int k_max = bdmf_k_max(t, max_depth);
+    PathVertex* pt = &cam[t - 1u];
+    if (t < 2u || k_max < 1 || !vertex_connectible(sc, pt)) return zero;
+    if (!mnee_front(pt->p, y, n_y)) return zero;          /* as path's: D on the emitting side */
+    float J;
+    if (!mf_connect(sc, pt->p, pt->ng, y, n_y, time, k_max, 0, 0, ch, &J)) { ch->k = 0; return zero; }
+    float pdf_d;
+    float3 f = bdmf_eval(sc, pt, mlt_normalize(ch->v[0].p - pt->p), &pdf_d);
+    float3 Le = area_emitted(sc, li, n_y, mlt_normalize(ch->v[ch->k - 1].p - y));
+    float p_l = mf_light_pdf_area(sc, li, pt->p, y, n_y, time);
+    if (!(max3(f) > 0.0f) || !(max3(Le) > 0.0f) || !(p_l > 0.0f)) return zero;
+    float sel;
+    float3 T = mf_throughput(sc, ch, pt->p, y, &sel);
+    float w0 = bdmf_hit_mis(sc, world, time, cam, t, light, ch, pdf_d, y, n_y, li);
+    float R = bdmf_r(p_l, pdf_d * sel * J, w0);     /* 0 where s = 0 cannot make the path */
+    *w = R / (1.0f + R);
+    *segments = t + (uint)ch->k;
+    return pt->beta * f * T * Le * (J / p_l);
+}
+
+/* The manifold strategy from cam[t - 1] with the light sample s = 1 draws there (unweighted
+ * contribution; its weight in *w, its path's segments in *segments). */
 MLT_INLINE float3 bdmf_connect(const SceneData* sc, const Pss* ps, const BdLayout* lay, float4 world, float time,
                                PathVertex* cam, uint t, PathVertex* light, uint max_depth, float* w, uint* segments)
 {
     *w = 0.0f; *segments = 0u;
-    float3 zero = (float3)(0.0f);
-    int k_max = bdmf_k_max(t, max_depth);
-    if (t < 2u || k_max < 1) return zero;
-    PathVertex* pt = &cam[t - 1u];
-    if (!vertex_connectible(sc, pt)) return zero;
+    if (t < 2u || bdmf_k_max(t, max_depth) < 1 || !vertex_connectible(sc, &cam[t - 1u])) return (float3)(0.0f);
     float u[BD_NEE_DIMS];
     pss_get_n(ps, lay->conn_nee + BD_NEE_DIMS * (t - 1u), BD_NEE_DIMS, u);
-    LightSample ls = light_sample(sc, pt->p, time, u[0], (float2)(u[1], u[2]));
-    if (ls.light == NULL_INDEX || ls.delta || !(ls.dist < MLT_INF) || !(ls.pdf_w > 0.0f)) return zero;
-    if (!mnee_front(pt->p, ls.p, ls.n)) return zero;          /* as path's: D on the emitting side */
+    LightSample ls = light_sample(sc, cam[t - 1u].p, time, u[0], (float2)(u[1], u[2]));
+    if (ls.light == NULL_INDEX || ls.delta || !(ls.dist < MLT_INF) || !(ls.pdf_w > 0.0f)) return (float3)(0.0f);
     MfChain ch;
-    float J;
-    if (!mf_connect(sc, pt->p, pt->ng, ls.p, ls.n, time, k_max, 0, 0, &ch, &J)) return zero;
-    float pdf_d;
-    float3 f = bdmf_eval(sc, pt, mlt_normalize(ch.v[0].p - pt->p), &pdf_d);
-    float3 Le = area_emitted(sc, ls.light, ls.n, mlt_normalize(ch.v[ch.k - 1].p - ls.p));
-    float p_l = mf_light_pdf_area(sc, ls.light, pt->p, ls.p, ls.n, time);
-    if (!(max3(f) > 0.0f) || !(max3(Le) > 0.0f) || !(p_l > 0.0f)) return zero;
-    float sel;
-    float3 T = mf_throughput(sc, &ch, pt->p, ls.p, &sel);
-    float w0 = bdmf_hit_mis(sc, world, time, cam, t, light, &ch, pdf_d, ls.p, ls.n, ls.light);
-    float R = bdmf_r(p_l, pdf_d * sel * J, w0);     /* 0 where s = 0 cannot make the path */
-    *w = R / (1.0f + R);
-    *segments = t + (uint)ch.k;
-    return pt->beta * f * T * Le * (J / p_l);
+    return bdmf_connect_to(sc, world, time, cam, t, light, max_depth, ls.p, ls.n, ls.light, &ch, w, segments);
 }
 
 /* Does the solve from (D = d, y) return the path's own chain of k refractions? The path's

@@ -8,10 +8,16 @@
  * the non-delta part's density elsewhere), and the connection's densities computed as
  * bdpt_connect computes them (vertex_f_pdfs; t = 1 with a pinhole lens at x_0). A strategy
  * takes part when neither vertex beside its connection had a delta lobe sampled.
+ * With -D MLT_BDPT_MANIFOLD_NEE (kernels/integrators/bdpt_manifold.h) every weight is
+ * reweighed as bdpt_sample.h does (bdmf_reweigh, the light subpath read by bdmf_light_init)
+ * and the manifold strategy from each camera vertex x_{t-1} (t = 2 .. k - 1) toward x_k is
+ * solved (bdmf_connect_to): where its path is this one (the same segments, every chain
+ * vertex within 1e-3 of its edge's length of the path's) its weight joins the sums.
  * out, per work-item (BMT_NOUT floats): valid, sum of the weights (with mis_prefix),
- * sum (without), the number of strategies, the delta mask of x_1 .. x_{k-1} (bit i - 1),
- * the BSDF type of x_1 .. x_3 (-1 beyond k - 1), then w_s for s = 0 .. MLT_BDPT_MAX_DEPTH
- * (0 where s does not take part). */
+ * sum (without), the number of BDPT strategies, the delta mask of x_1 .. x_{k-1} (bit
+ * i - 1), the BSDF type of x_1 .. x_3 (-1 beyond k - 1), then w_s for s = 0 ..
+ * MLT_BDPT_MAX_DEPTH (0 where s does not take part), then 1 where the manifold strategy
+ * makes the path (else 0), and its weight. */
 #include "common/portable.h"
 #include "common/types.h"
 #include "common/rng.h"
@@ -31,9 +37,14 @@
 #include "integrators/pss.h"
 #include "common/splat.h"
 #include "integrators/bdpt.h"
+#ifdef MLT_BDPT_MANIFOLD_NEE
+#include "integrators/path_split_vertex.h"
+#include "integrators/manifold.h"
+#include "integrators/bdpt_manifold.h"
+#endif
 
 #define BMT_HEAD 8u
-#define BMT_NOUT (BMT_HEAD + MLT_BDPT_MAX_DEPTH + 1u)
+#define BMT_NOUT (BMT_HEAD + MLT_BDPT_MAX_DEPTH + 3u)
 
 /* Area density at `next` of sampling it from surface vertex v reached from prev: the
  * delta lobe's probability (bsdf_delta_pdf) where v's lobe is a delta, else vertex_pdf. */
@@ -126,6 +137,10 @@ __kernel void bdpt_mis_test(MLT_KARGS_bdpt_mis_test)
     }
     MisPrefix pre;
     mis_prefix(&sc, cam, nc, light, k, time, &pre);
+#ifdef MLT_BDPT_MANIFOLD_NEE
+    BdmfLight bml;
+    bdmf_light_init(&sc, light, k, time, &bml);
+#endif
     float sum = 0.0f, sum0 = 0.0f, n_strat = 0.0f;
     for (uint s = 0u; s <= k; ++s) {
         uint t = k + 1u - s;
@@ -134,11 +149,35 @@ __kernel void bdpt_mis_test(MLT_KARGS_bdpt_mis_test)
                              (s == 1u || vertex_connectible(&sc, &light[s - 1u])));
         if (!ok) continue;
         float w = bmt_weight(&sc, world, time, cam, k, light, s, &pre);
+        float w0 = bmt_weight(&sc, world, time, cam, k, light, s, 0);
+#ifdef MLT_BDPT_MANIFOLD_NEE
+        w = bdmf_reweigh(&sc, &ps, &lay, world, time, cam, t, light, s, &bml, (uint)MLT_BDPT_MAX_DEPTH, w);
+        w0 = bdmf_reweigh(&sc, &ps, &lay, world, time, cam, t, light, s, &bml, (uint)MLT_BDPT_MAX_DEPTH, w0);
+#endif
         sum += w;
-        sum0 += bmt_weight(&sc, world, time, cam, k, light, s, 0);
+        sum0 += w0;
         n_strat += 1.0f;
         o[BMT_HEAD + s] = w;
     }
+#ifdef MLT_BDPT_MANIFOLD_NEE
+    for (uint t = 2u; t + 1u <= k; ++t) {
+        MfChain ch;
+        float wm;
+        uint segments;
+        bdmf_connect_to(&sc, world, time, cam, t, light, (uint)MLT_BDPT_MAX_DEPTH, e->p, emitting_normal(e->ng, e->ns),
+                        e->light, &ch, &wm, &segments);
+        int same = segments == k && ch.k == (int)(k - t);
+        for (int i = 0; same && i < ch.k; ++i) {
+            const PathVertex* v = &cam[t + (uint)i];
+            same = mlt_length(ch.v[i].p - v->p) < 1e-3f * mlt_length(v->p - cam[t + (uint)i - 1u].p);
+        }
+        if (!same) continue;
+        o[BMT_NOUT - 2u] = 1.0f;
+        o[BMT_NOUT - 1u] = wm;
+        sum += wm;
+        sum0 += wm;
+    }
+#endif
     uint mask = 0u;
     for (uint i = 1u; i < k; ++i) mask |= cam[i].delta ? 1u << (i - 1u) : 0u;
     o[0] = 1.0f; o[1] = sum; o[2] = sum0; o[3] = n_strat; o[4] = (float)mask;

@@ -442,6 +442,7 @@ PROGRAMS = (
     Program("tests/emission_test.cl", (EMISSION_TEST_SAMPLE,)),
     Program("tests/manifold_test.cl", (MANIFOLD_TEST_CONNECT,)),
     Program("tests/bdpt_mis_test.cl", (BDPT_MIS_TEST,), defines=(("MLT_BDPT_MAX_DEPTH", 4),)),
+    Program("tests/bdpt_mis_test.cl", (BDPT_MIS_TEST,), defines=(("MLT_BDPT_MAX_DEPTH", 6), ("MLT_BDPT_MANIFOLD_NEE", 1))),
     Program("tests/path_vertex_test.cl", (PATH_VERTEX_TEST_ROUNDTRIP,), defines=(("MLT_BDPT_MAX_DEPTH", 4),)),
     Program("tests/path_space_balance_test.cl", (PATH_SPACE_BALANCE_TEST,), PATH_SPACE_TARGET, (("MLT_BDPT_MAX_DEPTH", 4),)),
     Program("tests/manifold_walk_test.cl", (MANIFOLD_WALK_TEST,), PATH_SPACE_TARGET, (("MLT_BDPT_MAX_DEPTH", 4),)),

@@ -22,7 +22,9 @@ VARIANTS = [("integrators/path.cl", {}, ""), ("integrators/mlt_side.cl", {}, "")
             ("integrators/bdpt.cl", {"MLT_BDPT_MAX_DEPTH": 8, "MLT_BDPT_ONLY_S": 1}, ""),
             ("integrators/bdpt.cl", {"MLT_BDPT_MAX_DEPTH": 8, "MLT_BDPT_ONLY_T": 1}, ""),
             ("tests/bvh_test.cl", {}, ""), ("tests/bsdf_test.cl", {}, ""), ("tests/sampling_test.cl", {}, ""),
+            ("integrators/bdpt.cl", {"MLT_BDPT_MAX_DEPTH": 8, "MLT_BDPT_MANIFOLD_NEE": 1}, ""),
             ("tests/bdpt_mis_test.cl", {"MLT_BDPT_MAX_DEPTH": 4}, ""),
+            ("tests/bdpt_mis_test.cl", {"MLT_BDPT_MAX_DEPTH": 6, "MLT_BDPT_MANIFOLD_NEE": 1}, ""),
             ("accel/bvh_build.cl", {}, ""), ("accel/bvh_build.cl", {"MLT_BUILD_BINS": 8}, "")]
 
 
