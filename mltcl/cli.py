@@ -36,7 +36,7 @@ import numpy as np
 
 from mltcl import __version__, cli_extras, cluster, prebuild
 from mltcl.checkpoint import load as load_checkpoint
-from mltcl.device.context import describe_devices, select_devices
+from mltcl.device.context import describe_devices
 from mltcl.errors import ImageIOError, MltclError, SceneWarning
 from mltcl.imageio import SUPPORTED_EXTENSIONS
 from mltcl.integrators import registry
@@ -323,11 +323,12 @@ def _run_render(args) -> int:
     _check_output(out)
     options = registry.cli_options(args)
     chosen = (ck.integrator if ck is not None else None) or args.integrator
-    if not args.cluster:
-        # devices opened before the scene loads, so that the kernels build while it does
-        args.device = select_devices(args.device)
-        prebuild.start(args.device, scene_path, dict(defines or []), chosen, options)
+    pre = None
+    if not args.cluster:   # devices opened and kernels built while the scene loads
+        pre = prebuild.Prebuild(args.device, scene_path, dict(defines or []), chosen, options)
     scene = _load(scene_path, defines, chosen)
+    if pre is not None:
+        args.device = pre.devices()
     name = (ck.integrator if ck is not None else None) or args.integrator or scene.defaults.integrator or "path"
     registry.reject_foreign_options(name, options)
     args.resume_checkpoint = ck

@@ -55,7 +55,7 @@ def _float4(xyz: np.ndarray, w_bits: np.ndarray | None = None) -> np.ndarray:
 CPU_ITEMS = 1024
 
 
-def _launch_shape(n_open: int, device):
+def launch_shape(n_open: int, device):
     """(work-items, local size) for a level. CPU: one work-item per work-group, so that the
     few wide nodes near the root run on cores of their own, and one work-group function for
     PoCL to compile (a second local size costs ~1 s more on a cold kernel cache); at most
@@ -113,7 +113,7 @@ def build_bvh_device(device, bmin, bmax, max_leaf: int = 4, n_bins: int = 16,
         K = count.size
         for buf, arr in zip(open_bufs, (start, count, nid, rec_of)):
             cl.enqueue_copy(q, buf, arr)
-        items, ls = _launch_shape(K, device)
+        items, ls = launch_shape(K, device)
         device.launch(kernel, items, *BVH_BUILD_LEVEL.bind(
             lo=src[0], hi=src[1], open_start=open_bufs[0], open_count=open_bufs[1],
             open_id=open_bufs[2], open_rec=open_bufs[3], n_open=K, rec=recs[0], level=level,

@@ -246,6 +246,8 @@ class Device:
         options = _program.make_options(defines)
         key = (source, options)
         prg = self._programs.get(key)
+        if prg is None and _program.wait_for_prebuild(self, source, options):
+            prg = self._programs.get(key)
         if prg is None:
             prg = _program.build_source(self, source, options)
             self._programs[key] = prg

@@ -1,4 +1,5 @@
-"""Kernel launches that release Python's GIL while the driver runs them.
+"""Kernel launches (and program binary reads) that release Python's GIL while the driver
+runs them.
 
 pyopencl holds the GIL inside clEnqueueNDRangeKernel, and PoCL's ``basic`` device runs
 the kernel inside that call (``pthread`` hands it to its own threads and returns). With
@@ -11,6 +12,11 @@ call, lets the other devices run meanwhile.
 The OpenCL library is the one pyopencl loaded (its wheel's bundled ICD loader), else
 the system's; without one, or when the call fails, pyopencl's own enqueue is used (it
 raises pyopencl's exceptions for the failure).
+
+The same holds for clGetProgramInfo(CL_PROGRAM_BINARIES) (program_binary): PoCL compiles
+a work-group function of every kernel for the binary (2 s for path.cl), during which
+pyopencl's get_info holds the GIL and a kernel build in a background thread
+(mltcl/prebuild.py) would stop the scene load.
 """
 from __future__ import annotations
 
@@ -24,6 +30,10 @@ import pyopencl as cl
 
 _lock = threading.Lock()
 _fn = None          # clEnqueueNDRangeKernel; False when there is none
+_info_fn = None     # clGetProgramInfo; False when there is none
+#: cl_program_info values (CL/cl.h)
+CL_PROGRAM_BINARY_SIZES = 0x1165
+CL_PROGRAM_BINARIES = 0x1166
 
 
 def _library():
@@ -70,3 +80,32 @@ def enqueue_nd_range_kernel(queue, kernel, gsize, lsize, wait_for=None) -> "cl.E
         if err == 0 and ev.value:
             return cl.Event.from_int_ptr(ev.value, retain=False)
     return cl.enqueue_nd_range_kernel(queue, kernel, gsize, lsize, wait_for=wait_for)
+
+
+def _program_info_fn():
+    global _info_fn
+    with _lock:
+        if _info_fn is None:
+            lib = _library()
+            fn = getattr(lib, "clGetProgramInfo", None) if lib is not None else None
+            if fn is not None:
+                fn.restype = ctypes.c_int32
+                fn.argtypes = [ctypes.c_void_p, ctypes.c_uint32, ctypes.c_size_t, ctypes.c_void_p, ctypes.c_void_p]
+            _info_fn = fn if fn is not None else False
+        return _info_fn
+
+
+def program_binary(program) -> bytes:
+    """The binary of ``program`` (a cl.Program built for one device), with the GIL
+    released while the driver makes it; pyopencl's get_info where the call fails."""
+    fn = _program_info_fn()
+    if fn:
+        size = ctypes.c_size_t(0)
+        err = fn(program.int_ptr, CL_PROGRAM_BINARY_SIZES, ctypes.sizeof(size), ctypes.byref(size), None)
+        if err == 0 and size.value:
+            buf = ctypes.create_string_buffer(size.value)
+            ptrs = (ctypes.c_void_p * 1)(ctypes.cast(buf, ctypes.c_void_p))
+            if fn(program.int_ptr, CL_PROGRAM_BINARIES, ctypes.sizeof(ptrs), ptrs, None) == 0:
+                return buf.raw
+    binaries = program.get_info(cl.program_info.BINARIES)
+    return bytes(binaries[0]) if binaries and binaries[0] else b""

@@ -31,6 +31,7 @@ import numpy as np
 import pyopencl as cl
 
 from mltcl.device import nogil
+from mltcl.device.kernel_args import Arg, Params
 from mltcl.device.paths import KERNELS_DIR, find_kernels_dir, kernels_dir  # noqa: F401
 from mltcl.errors import DeviceMemoryError, KernelBuildError
 
@@ -302,6 +303,22 @@ def _save_failed_source(source: str) -> str:
     return path
 
 
+#: per thread: None, or the (program, cache path) pairs whose cache writes run_prebuilds
+#: makes after its warm-up launches
+_cache_writes = threading.local()
+
+
+def _write_cache(prg: "cl.Program", path: Path) -> None:
+    """``prg``'s binary into the kernel cache file ``path`` (PoCL compiles a work-group
+    function of every kernel for it: seconds for a large program, GIL released)."""
+    try:
+        binary = nogil.program_binary(prg)
+        if binary:
+            _write_atomic(path, binary)
+    except Exception as e:  # noqa: BLE001 - the cache is optional
+        log.debug("could not write kernel cache %s: %s", path, e)
+
+
 @contextlib.contextmanager
 def _compiler_output_ignored():
     """pyopencl's CompilerWarning ignored, in the main thread (catch_warnings swaps
@@ -326,10 +343,7 @@ def build_source(device: Any, source: str, options: str, use_cache: bool = True)
     key = cache_key(source, options, dev)
     path = cache_dir() / f"{key}.bin" if use_cache and not os.environ.get("MLTCL_NO_CACHE") else None
     t0 = time.perf_counter()
-    # a background build of the same program (prebuild): wait for it, then load its binary
-    ahead = _in_flight.get(key)
-    if ahead is not None and ahead[0] is not threading.current_thread():
-        ahead[1].wait()
+    _wait_for(key)   # a background build of the same program for another Device: then from the cache
 
     prg = None
     hit = False
@@ -358,12 +372,11 @@ def build_source(device: Any, source: str, options: str, use_cache: bool = True)
                 f"  source:  {saved}\n"
                 f"compiler log:\n{compiler_log}") from None
         if path is not None:
-            try:
-                binaries = prg.get_info(cl.program_info.BINARIES)
-                if binaries and binaries[0]:
-                    _write_atomic(path, bytes(binaries[0]))
-            except Exception as e:  # noqa: BLE001 - the cache is optional
-                log.debug("could not write kernel cache %s: %s", path, e)
+            pending = getattr(_cache_writes, "pending", None)
+            if pending is not None:      # run_prebuilds writes it after its warm-up launches
+                pending.append((prg, path))
+            else:
+                _write_cache(prg, path)
 
     seconds = time.perf_counter() - t0
     info = BuildInfo(key=key, options=options, cache_hit=hit, seconds=seconds,
@@ -390,31 +403,106 @@ _in_flight: dict = {}
 
 
 def prebuild(device: Any, programs: Sequence[tuple]) -> threading.Thread:
-    """Build ``programs`` ((entry_files, defines) pairs) on ``device`` (an mltcl Device)
-    one after the other in a background thread, so that their binaries are in the
-    device's programs and in mltcl's kernel cache when the render asks for them; a
+    """Build ``programs`` ((entry_files, defines, launches) triples) on ``device`` (an
+    mltcl Device) one after the other in a background thread, so that their binaries are
+    in the device's programs and in mltcl's kernel cache when the render asks for them; a
     :func:`build_source` of one of them meanwhile waits for it instead of compiling it a
-    second time. A failed build is left for the render's own build to report."""
-    jobs = []
-    for entry_files, defines in programs:
-        source, options = assemble(entry_files), make_options(defines)
-        key = cache_key(source, device_options(options, device), _cl_device(device))
-        jobs.append((entry_files, defines, key))
-    thread = threading.Thread(target=_run_prebuilds, args=(device, jobs), name="mltcl-prebuild", daemon=True)
-    for *_, key in jobs:
-        _in_flight.setdefault(key, (thread, threading.Event()))
+    second time. ``launches``: (kernel declaration, items, local size) triples, each then
+    given a :func:`warm_launch`. A failure is left for the render's own build or launch to
+    report."""
+    thread = threading.Thread(target=lambda: run_prebuilds(device, jobs), name="mltcl-prebuild", daemon=True)
+    jobs = claim_prebuilds(device, programs, thread)
     thread.start()
     return thread
 
 
-def _run_prebuilds(device, jobs) -> None:
-    for entry_files, defines, key in jobs:
+def _wait_for(key: str) -> bool:
+    """Wait for another thread's prebuild of the program ``key``; whether there was one."""
+    ahead = _in_flight.get(key)
+    if ahead is None or ahead[0] is threading.current_thread():
+        return False
+    ahead[1].wait()
+    return True
+
+
+def wait_for_prebuild(device: Any, source: str, options: str) -> bool:
+    """Wait for a prebuild of ``source`` with ``options`` on ``device`` running in another
+    thread; whether there was one (its program is then in the Device's programs)."""
+    if not _in_flight:
+        return False
+    return _wait_for(cache_key(source, device_options(options, device), _cl_device(device)))
+
+
+def claim_prebuilds(device: Any, programs: Sequence[tuple], owner: threading.Thread) -> list:
+    """:func:`prebuild`'s jobs for :func:`run_prebuilds` in thread ``owner``: from now on
+    a build of one of ``programs`` in another thread waits for it."""
+    jobs = []
+    for entry_files, defines, launches in programs:
+        source, options = assemble(entry_files), make_options(defines)
+        key = cache_key(source, device_options(options, device), _cl_device(device))
+        _in_flight.setdefault(key, (owner, threading.Event()))
+        jobs.append((entry_files, defines, launches, key))
+    return jobs
+
+
+def run_prebuilds(device: Any, jobs: list) -> None:
+    """Build (and warm up) the programs of :func:`claim_prebuilds`' ``jobs``, in order;
+    their binaries go into the kernel cache after that (a binary costs PoCL a compile of
+    every kernel in the program, which the render's first launch does not wait for)."""
+    _cache_writes.pending = []
+    try:
+        _build_and_warm(device, jobs)
+    finally:
+        pending, _cache_writes.pending = _cache_writes.pending, None
+        for prg, path in pending:
+            _write_cache(prg, path)
+
+
+def _build_and_warm(device, jobs) -> None:
+    for entry_files, defines, launches, key in jobs:
         try:
-            device.build(entry_files, defines)
+            prg = device.build(entry_files, defines)
         except Exception as e:  # noqa: BLE001 - the render's own build reports it
             log.debug("prebuild of %s failed: %s", entry_files, e)
+            continue
         finally:
             _in_flight.pop(key, (None, threading.Event()))[1].set()
+        for kernel, n_items, local_size in launches:
+            try:
+                warm_launch(device, prg, kernel, n_items, local_size)
+            except Exception as e:  # noqa: BLE001 - the render's own launch reports it
+                log.debug("warm-up launch of %s failed: %s", kernel.name, e)
+
+
+#: bytes of the buffer warm_launch() passes for every buffer argument (a Camera fits)
+WARM_BUFFER_BYTES = 4096
+
+
+def _flat_args(group) -> list:
+    out = []
+    for it in group.items:
+        if isinstance(it, Arg):
+            out.append(it)
+        elif isinstance(it, Params):
+            out += _flat_args(it)
+        else:
+            raise KernelBuildError(f"{getattr(group, 'name', '?')}: a program slot cannot be warmed up")
+    return out
+
+
+def warm_launch(device: Any, program: "cl.Program", kernel, n_items: int, local_size="auto") -> None:
+    """Launch ``kernel`` (an mltcl.device.kernel_args.Kernel of ``program``) over ``n_items``
+    work-items (``local_size`` as :func:`launch` takes it) with every buffer argument a zeroed buffer and every scalar 0, on a queue of
+    its own, and wait for it. PoCL compiles a kernel's work-group function at its first
+    launch of each shape (local size; grid under 65536 items or not): warmed up with the
+    render's shape, the render's first launch finds it compiled. Only for kernels whose
+    work-items return at once when the sizes they read are 0."""
+    dummy = device.buffer(np.zeros(WARM_BUFFER_BYTES, np.uint8), writable=True)
+    values = [dummy if a.buffer else a.value((0.0,) * 4 if a.ctype == "float4" else 0, "warm-up launch")
+              for a in _flat_args(kernel)]
+    queue = cl.CommandQueue(device.ctx, _cl_device(device))
+    launch(queue, cl.Kernel(program, kernel.name), n_items, *values, local_size=local_size).wait()
+    dummy.release()
 
 
 # --------------------------------------------------------------------------- launch

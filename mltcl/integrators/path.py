@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from typing import Optional
 
+from mltcl.device.kernel_args import PATH_TRACE_PIXELS, PATH_TRACE_RECORDS
 from mltcl.integrators import units
 from mltcl.integrators.base import ProgressFn, RenderResult
 from mltcl.integrators.passes import PATH_SETTINGS, PathSettings, PixelPass
@@ -27,6 +28,15 @@ def path_defines(manifold_nee) -> dict:
     return {"MLT_PATH_MANIFOLD_NEE": 1} if manifold_nee else {}
 
 
+def path_programs(options, outline) -> list:
+    """IntegratorSpec.programs: path.cl, and the first launch of its kernel for the film's
+    filter (PixelPass: pixel sums for a box filter, else splat records) over the first
+    unit's pixels (a tile of the film), in work-groups of the launch's default size."""
+    kernel = PATH_TRACE_PIXELS if outline.rfilter == "box" else PATH_TRACE_RECORDS
+    first = min(outline.pixels, units.UNIT_SAMPLES)
+    return [(ENTRY, path_defines(options.get("manifold_nee")), [(kernel, first, "auto")] if first else [])]
+
+
 def run_path(ctx, settings: PathSettings, progress: Optional[ProgressFn] = None) -> RenderResult:
     """ctx: mltcl.render_context.RenderContext (device, packed scene, uploaded buffers, film spec;
     ctx.job: the devices, checkpoint and cluster of the render)."""
@@ -35,6 +45,6 @@ def run_path(ctx, settings: PathSettings, progress: Optional[ProgressFn] = None)
 
 SPEC = IntegratorSpec(
     "path", "unidirectional path tracer with next-event estimation and MIS (the reference)", run_path,
-    PATH_SETTINGS, rank=0, programs=lambda options: [(ENTRY, path_defines(options.get("manifold_nee")))],
+    PATH_SETTINGS, rank=0, programs=path_programs,
     stats=(Stat("samples_per_s", "camera samples per second"),
            Stat("nonfinite_samples", "NaN/Inf samples discarded")))

@@ -20,7 +20,7 @@ from typing import Optional
 from ..errors import SceneError
 from .dict_form import DICT_FILE, dict_scene_elements
 from .loader import SceneLoader
-from .types import Scene
+from .types import Camera, Scene
 from .xml_reader import parse_xml_file, parse_xml_text, read_scene_elements
 
 
@@ -94,6 +94,8 @@ class Outline:
     integrator: Optional[str]   # the <integrator>'s type (None: none in the file)
     triangles: int              # mesh-file triangles: exact for PLY (its header), else a guess from the size
     animated: bool              # a shape with an <animation> (moving geometry: MLT_HAS_MOTION)
+    pixels: int = 0             # the film's width x height
+    rfilter: str = ""           # the film's reconstruction filter
 
 
 def outline(path, params=None) -> Outline:
@@ -112,7 +114,19 @@ def outline(path, params=None) -> Outline:
             for c in node.children:
                 if c.tag == "string" and c.attrs.get("name") == "filename":
                     triangles += _triangles_hint(node.path_of(c.attrs.get("value", "")))
-    return Outline(integrator, triangles, animated)
+    cam = Camera()
+    film = next((f for c in top if c.tag == "sensor" for f in c.children if f.tag == "film"), None)
+    size = {"width": cam.width, "height": cam.height}
+    rfilter = cam.rfilter
+    for c in film.children if film is not None else ():
+        if c.tag == "integer" and c.attrs.get("name") in size:
+            try:
+                size[c.attrs["name"]] = int(c.attrs.get("value", ""))
+            except ValueError:
+                pass            # the loader reports it
+        elif c.tag == "rfilter":
+            rfilter = c.attrs.get("type", rfilter)
+    return Outline(integrator, triangles, animated, size["width"] * size["height"], rfilter)
 
 
 def _triangles_hint(path: str) -> int:

@@ -11,6 +11,8 @@ import pytest
 from mltcl import prebuild
 from mltcl.device import program as prog
 from mltcl.device import select_device
+from mltcl.device.kernel_args import PATH_TRACE_PIXELS, PATH_TRACE_RECORDS
+from mltcl.errors import DeviceError
 from mltcl.integrators.path import ENTRY, path_defines
 from mltcl.render_context import RenderContext
 from mltcl.scene import load_scene
@@ -51,30 +53,44 @@ def test_outline_reads_integrator_triangles_and_motion(tmp_path):
     ol = outline(str(tmp_path / "s.xml"))
     assert (ol.integrator, ol.animated) == ("bdpt", True)
     assert ol.triangles == 7 + 5000 // 50
-    (tmp_path / "still.xml").write_text('<scene version="3.0.0"><shape type="ply">'
-                                        '<string name="filename" value="m.ply"/></shape></scene>')
-    assert outline(str(tmp_path / "still.xml")) == type(ol)(None, 7, False)
+    assert (ol.pixels, ol.rfilter) == (768 * 576, "gaussian")      # Mitsuba's film defaults
+    (tmp_path / "still.xml").write_text(
+        '<scene version="3.0.0"><sensor type="perspective"><film type="hdrfilm">'
+        '<integer name="width" value="$w"/><integer name="height" value="30"/><rfilter type="box"/></film>'
+        '</sensor><shape type="ply"><string name="filename" value="m.ply"/></shape></scene>')
+    assert outline(str(tmp_path / "still.xml"), {"w": "20"}) == type(ol)(None, 7, False, 600, "box")
 
 
-def test_a_build_of_a_program_in_flight_waits_for_it(device):
+def test_a_build_of_a_program_in_flight_waits_for_it(device, monkeypatch):
+    builds = []
+    real_build = prog.build_source
+    monkeypatch.setattr(prog, "build_source", lambda d, src, opts, **k: builds.append(opts) or real_build(d, src, opts, **k))
     defines = {"SCALE": 2, "MLT_PREBUILD_TEST": 1}
-    thread = prog.prebuild(device, [([PROBE], defines)])
-    prg = prog.build(device, [PROBE], defines)        # waits, then loads the binary it wrote
+    thread = prog.prebuild(device, [([PROBE], defines, [])])
+    prg = device.build([PROBE], defines)              # waits for it: one compile
     thread.join()
-    assert prg.mltcl_cache_hit
-    fresh = prog.build(device, [PROBE], {"SCALE": 2, "MLT_PREBUILD_TEST": 2})
-    assert not fresh.mltcl_cache_hit
+    assert len(builds) == 1 and prg is device.build([PROBE], defines)
+    assert os.listdir(os.environ["MLTCL_CACHE_DIR"])  # its binary cached once it was done
 
 
 def test_start_builds_what_the_path_tracer_asks_for(device, monkeypatch):
-    builds = []
-    real = prog.build_source
-    monkeypatch.setattr(prog, "build_source", lambda d, src, opts, **k: builds.append(opts) or real(d, src, opts, **k))
+    builds, launches = [], []
+    real_build, real_launch = prog.build_source, prog.warm_launch
+    monkeypatch.setattr(prog, "build_source", lambda d, src, opts, **k: builds.append(opts) or real_build(d, src, opts, **k))
+    monkeypatch.setattr(prog, "warm_launch", lambda *a: launches.append(a[2:]) or real_launch(*a))
     path = os.path.join(ROOT, "scenes", "cbox.xml")
-    threads = prebuild.start([device], path, integrator="path", options={})
-    assert len(threads) == 1
-    threads[0].join()
+    pre = prebuild.Prebuild(None, path, integrator="path", options={})
+    dev, = pre.devices()
+    pre.thread.join()
     assert len(builds) == 1                           # cbox: no BVH build kernel
-    ctx = RenderContext(load_scene(path), device)
+    ctx = RenderContext(load_scene(path), dev)
     ctx.program(ENTRY, path_defines(False))           # the prebuilt program: no build
     assert len(builds) == 1
+    kernel = PATH_TRACE_PIXELS if ctx.rfilter == "box" else PATH_TRACE_RECORDS
+    assert launches == [(kernel, ctx.packed.width * ctx.packed.height, "auto")]
+
+
+def test_a_device_error_comes_from_devices():
+    pre = prebuild.Prebuild("no such device", os.path.join(ROOT, "scenes", "cbox.xml"))
+    with pytest.raises(DeviceError, match="no such device"):
+        pre.devices()
