@@ -19,7 +19,8 @@ figures:
               (load the PLY, vertex normals, compile, BVH build, upload, kernel build, one
               launch of 1 spp, EXR write): ``cold`` with empty mltcl and PoCL kernel caches,
               ``warm`` with filled ones (median of --rounds), ``host_builder`` warm with
-              MLTCL_BVH_BUILDER=host; with --baseline DIR also another checkout (warm);
+              MLTCL_BVH_BUILDER=host; with --baseline DIR also another checkout (``baseline``
+              warm, ``cold_baseline`` alternated with ``cold``);
               ``mitsuba``: a Mitsuba 3 process (load_file, render at 1 spp, write; Dr.Jit's
               kernel cache warm) alternated with them, ``ratio_warm_over_mitsuba``
               (issue 25 wants <= 1; --first-render-only: these figures alone)
@@ -161,15 +162,19 @@ def bench_first_render(scene_path, tmp, rounds, baseline):
     base_env = dict(os.environ)
     base_env["PYTHONPATH"] = REPO + os.pathsep + base_env.get("PYTHONPATH", "")
     cold_dir = os.path.join(tmp, "cold")
-    cold = []
-    for i in range(rounds):
-        e = dict(base_env, MLTCL_CACHE_DIR=os.path.join(cold_dir, f"mltcl{i}"),
-                 POCL_CACHE_DIR=os.path.join(cold_dir, f"pocl{i}"))
-        cold.append(_render_s(scene_path, out, e))
+    base_tree = dict(base_env, PYTHONPATH=os.path.abspath(baseline) + os.pathsep
+                     + os.environ.get("PYTHONPATH", "")) if baseline else None
+    colds = {"cold": base_env, **({"cold_baseline": base_tree} if baseline else {})}
+    cold = {k: [] for k in colds}
+    for i in range(rounds):   # alternated, each with caches of its own
+        for k, env in colds.items():
+            e = dict(env, MLTCL_CACHE_DIR=os.path.join(cold_dir, f"{k}-mltcl{i}"),
+                     POCL_CACHE_DIR=os.path.join(cold_dir, f"{k}-pocl{i}"))
+            cold[k].append(_render_s(scene_path, out, e))
+        log("cold render", {k: round(v[-1], 2) for k, v in cold.items()})
     contestants = {"warm": base_env, "host_builder": dict(base_env, MLTCL_BVH_BUILDER="host")}
     if baseline:
-        contestants["baseline"] = dict(base_env, PYTHONPATH=os.path.abspath(baseline) + os.pathsep
-                                       + os.environ.get("PYTHONPATH", ""))
+        contestants["baseline"] = base_tree
     def mitsuba_s():
         return run_timed([sys.executable, "-c", MITSUBA_FIRST, scene_path, out, variant], mi_env)
 
@@ -185,8 +190,8 @@ def bench_first_render(scene_path, tmp, rounds, baseline):
         if mi_env:
             times["mitsuba"].append(mitsuba_s())
         log("first render", {k: round(v[-1], 2) for k, v in times.items()})
-    fig = {"cold": {"median_s": round(float(np.median(cold)), 3), "all_s": [round(x, 3) for x in cold]}}
-    for k, v in times.items():
+    fig = {}
+    for k, v in list(cold.items()) + list(times.items()):
         fig[k] = {"median_s": round(float(np.median(v)), 3), "all_s": [round(x, 3) for x in v]}
     if mi_env:
         fig["mitsuba_variant"] = variant
