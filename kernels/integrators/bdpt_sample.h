@@ -9,9 +9,10 @@
  *                                bdpt_trace_pixel (each with a leading comma);
  *   MLT_BDPT_LENGTH_NEEDS_Q      nonzero where the weight needs the emitter vertex that
  *                                strategy s = 1 samples;
- *   bdpt_length_weight(sc, cam, t, light, s MLT_BDPT_LENGTH_ARGS)  the weight of the path
- *                                cam[0 .. t) followed by light[s - 1] .. light[0] (s = 1:
- *                                light is that emitter vertex); 0 leaves it out.
+ *   bdpt_length_weight(sc, time, cam, t, light, s MLT_BDPT_LENGTH_ARGS)  the weight of the
+ *                                path cam[0 .. t) followed by light[s - 1] .. light[0] at the
+ *                                sample's time (s = 1: light is that emitter vertex); 0 leaves
+ *                                it out.
  * Without it (below), every contribution counts fully. */
 #ifndef MLT_BDPT_SAMPLE_H
 #define MLT_BDPT_SAMPLE_H
@@ -20,9 +21,10 @@
 #define MLT_BDPT_LENGTH_PARAMS
 #define MLT_BDPT_LENGTH_ARGS
 #define MLT_BDPT_LENGTH_NEEDS_Q 0
-MLT_INLINE float bdpt_length_weight(const SceneData* sc, const PathVertex* cam, uint t, const PathVertex* light, uint s)
+MLT_INLINE float bdpt_length_weight(const SceneData* sc, float time, const PathVertex* cam, uint t,
+                                    const PathVertex* light, uint s)
 {
-    (void)sc; (void)cam; (void)t; (void)light; (void)s;
+    (void)sc; (void)time; (void)cam; (void)t; (void)light; (void)s;
     return 1.0f;
 }
 #endif
@@ -136,7 +138,7 @@ MLT_INLINE uint bdpt_pixel_sample(const SceneData* sc, float4 world, uint key, u
             if (!(weight > 0.0f)) continue;
             if (!is_finite3(c) || !mlt_isfinite(weight)) { ++bad; continue; }
             float g = len_g ? len_g[t == 1u ? camera_film_pixel(sc->cam, film_s) : gid] : 1.0f;
-            float h = bdpt_length_weight(sc, cam, t, s == 1u ? &q : light, s MLT_BDPT_LENGTH_ARGS);
+            float h = bdpt_length_weight(sc, time, cam, t, s == 1u ? &q : light, s MLT_BDPT_LENGTH_ARGS);
             if (h > 0.0f) len_lum[segments - 1u] += g * h * luminance(fmax(c * weight, (float3)(0.0f)));
             if (t == 1u) {
                 splat_write(splats, s - 1u, film_s, c * weight);

@@ -513,19 +513,23 @@ MLT_INLINE float3 mnee_estimate(const SceneData* sc, const Surface* s, __global 
     return f * T * Le * (J / (p_l + pdf_b * sel * J));
 }
 
-/* The balance weight of a BSDF-sampled emitter hit e (light e->light) after the walk t. */
-MLT_INLINE float mnee_bsdf_weight(const SceneData* sc, const MneeTrack* t, const Surface* e, uint max_depth, float time)
+/* The balance weight of a BSDF-sampled emitter hit e (light e->light) after the walk t;
+ * after a chain of refractions the solve from (x0, e) does not give back (the manifold
+ * strategy cannot make the path), `unsolved` (path.h: path_hook_mnee_unsolved, 1 but in mlt's
+ * side pass with -D MLT_SPLIT_DIRECT_SOLVED). */
+MLT_INLINE float mnee_bsdf_weight(const SceneData* sc, const MneeTrack* t, const Surface* e, uint max_depth, float time,
+                                  float unsolved)
 {
     if (t->k < 1) return 1.0f;
-    if (!mnee_front(t->x0, e->p, emitting_normal(e->ng, e->ns))) return 1.0f;
+    if (!mnee_front(t->x0, e->p, emitting_normal(e->ng, e->ns))) return unsolved;
     MfChain ch;
     float J;
     if (!mf_connect_lift(sc, t->x0, t->ng0, t->nl0, e->p, e->ng, time, mnee_k_max(t->depth0, max_depth), 0, 0, &ch, &J)
         || ch.k != t->k)
-        return 1.0f;
+        return unsolved;
     for (int i = 0; i < ch.k; ++i) {
         float3 a = i > 0 ? t->v[i - 1] : t->x0;
-        if (mlt_length(ch.v[i].p - t->v[i]) > MF_SAME_TOL * mlt_length(t->v[i] - a)) return 1.0f;
+        if (mlt_length(ch.v[i].p - t->v[i]) > MF_SAME_TOL * mlt_length(t->v[i] - a)) return unsolved;
     }
     float p_l = mf_light_pdf_area(sc, e->light, t->x0, e->p, e->ng, time);
     float p_b = t->pdf_w * t->sel * J;

@@ -10,7 +10,9 @@
  * -D MLT_SPLIT_DIRECT_MNEE (and -D MLT_PATH_MANIFOLD_NEE: path.h's manifold next-event
  * estimation, MIS-weighted against BSDF sampling) 1 for E S* D T* L (T: the refractions of
  * path_split_vertex.h path_split_refraction, at most MLT_MANIFOLD_MAX): next-event estimation,
- * manifold or not, from D, and emitter hits after D and such refractions alone. Manifold
+ * manifold or not, from D, and emitter hits after D and such refractions alone (with
+ * -D MLT_SPLIT_DIRECT_SOLVED only where the manifold solve from D gives their chain back:
+ * path_hook_mnee_unsolved). Manifold
  * next-event estimation from a later vertex weighs 1 - h as the emitter hits of its paths do
  * (0 skips it). A walk ends as soon as
  * its every later contribution would weigh 0. One work-item per pixel, as path.cl.
@@ -37,7 +39,7 @@
 #include "integrators/pss.h"
 #include "common/splat.h"
 #include "integrators/path_split_vertex.h"
-#ifdef MLT_PATH_MANIFOLD_NEE
+#if defined(MLT_PATH_MANIFOLD_NEE) || defined(MLT_SPLIT_DIRECT_SOLVED)
 #include "integrators/manifold.h"
 #endif
 
@@ -101,6 +103,19 @@ MLT_INLINE float path_hook_mnee(const PathHook* hk, float3 p, float3 prev_p)
     return 1.0f - short_edge_h(mlt_length(p - prev_p), hk->d0);
 }
 
+/* ... or on an emitter there after a chain of refractions that the manifold strategy's solve
+ * does not give back: with MLT_SPLIT_DIRECT_SOLVED 0 on E S* D T+ L (such paths are the
+ * chains', path_space_split.h path_mnee_solves), else 1 (BSDF sampling's alone) */
+MLT_INLINE float path_hook_mnee_unsolved(const PathHook* hk)
+{
+#ifdef MLT_SPLIT_DIRECT_SOLVED
+    return hk->direct && hk->n_t > 0 ? 0.0f : 1.0f;
+#else
+    (void)hk;
+    return 1.0f;
+#endif
+}
+
 MLT_INLINE int path_hook_scatter(PathHook* hk, float3 p, float3 prev_p, const BsdfSample* bs,
                                  __global const Material* m, float3 wi)
 {
@@ -161,10 +176,10 @@ __kernel MLT_KERNEL_HINT void mlt_side_records(MLT_KARGS_mlt_side_records)
 
 /* The chains' share of the path cam[0 .. t) followed by light[s - 1] .. light[0]: 0 for
  * E S+ L and, with -D MLT_SPLIT_DIRECT, E S* D L or E S* D T* L (the side pass's: path_side_only), else h (1 when short_edge is 0). */
-MLT_INLINE float bdpt_length_weight(const SceneData* sc, const PathVertex* cam, uint t, const PathVertex* light, uint s,
-                                    float short_edge)
+MLT_INLINE float bdpt_length_weight(const SceneData* sc, float time, const PathVertex* cam, uint t,
+                                    const PathVertex* light, uint s, float short_edge)
 {
-    if (path_side_only(sc, cam, t, light, s)) return 0.0f;
+    if (path_side_only(sc, time, cam, t, light, s)) return 0.0f;
     return short_edge > 0.0f ? path_short_edge_h(cam, t, light, s, short_edge) : 1.0f;
 }
 

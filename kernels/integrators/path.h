@@ -20,6 +20,9 @@
  *                              before), which must be the hook's weight at the emitter hits
  *                              of the same paths (their MIS weights sum to 1 with it): 0
  *                              skips the solve;
+ *   path_hook_mnee_unsolved(&hk)  with -D MLT_PATH_MANIFOLD_NEE, the weight of an emitter
+ *                              hit at the next vertex after a chain of refractions that the
+ *                              manifold strategy's solve does not give back;
  *   path_hook_scatter(&hk, p, prev_p, &bs, m, wi)  after the BSDF sample bs at p (prev_p:
  *                              the vertex before, m its material, wi the local direction
  *                              toward the previous vertex): 0 ends the walk, every later
@@ -48,6 +51,7 @@ MLT_INLINE float path_hook_mnee(const PathHook* hk, float3 p, float3 prev_p)
     (void)hk; (void)p; (void)prev_p;
     return 1.0f;
 }
+MLT_INLINE float path_hook_mnee_unsolved(const PathHook* hk) { (void)hk; return 1.0f; }
 MLT_INLINE int path_hook_scatter(PathHook* hk, float3 p, float3 prev_p, const BsdfSample* bs,
                                  __global const Material* m, float3 wi)
 {
@@ -88,7 +92,7 @@ MLT_INLINE float3 path_li(const SceneData* sc, const Pss* ps, Ray ray, uint max_
                 float w = 1.0f;
                 if (!prev_delta) w = mis_balance(prev_pdf_w, area_pdf_w(sc, s.light, prev_p, s.p, s.ng, ray.time));
 #ifdef MLT_PATH_MANIFOLD_NEE
-                else w = mnee_bsdf_weight(sc, &mt, &s, max_depth, ray.time);
+                else w = mnee_bsdf_weight(sc, &mt, &s, max_depth, ray.time, path_hook_mnee_unsolved(&hk));
 #endif
                 L += beta * Le * w;
             }

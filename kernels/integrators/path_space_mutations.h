@@ -193,7 +193,7 @@ MLT_INLINE int path_space_eval(const SceneData* sc, float4 world, float short_ed
     if (n >= 3u) pl[n - 2u] = vertex_pdf_light(sc, world, e, &z[n - 2u]);
     pl[0] = 0.0f;                                              /* no light path reaches the lens */
     if (short_edge > 0.0f) logrgb_scale(f, path_short_edge_h(z, n, z, 0u, short_edge));
-    return f->lg > PATH_SPACE_NEG_INF && !path_side_only(sc, z, n, z, 0u);
+    return f->lg > PATH_SPACE_NEG_INF && !path_side_only(sc, time, z, n, z, 0u);
 }
 
 /* ---------------------------------------------------------------- generating vertices */

@@ -3,13 +3,17 @@
  * -D MLT_SPLIT_DIRECT also the paths E S* D L (path_direct_only: direct lighting at the
  * first non-delta vertex; with -D MLT_SPLIT_DIRECT_MNEE E S* D T* L, T a refraction on a
  * smooth dielectric, up to MLT_MANIFOLD_MAX of them: what manifold next-event estimation
- * builds from D), and take the share h of the paths with a short edge before a
- * delta vertex (path_short_edge_h); the side pass renders the rest. Both sides and the chains' b (mlt_side.cl
- * bdpt_length_weight) use these. Needs PathVertex (integrators/bdpt.h). */
+ * builds from D; with -D MLT_SPLIT_DIRECT_SOLVED only those it makes, path_mnee_solves), and
+ * take the share h of the paths with a short edge before a delta vertex (path_short_edge_h);
+ * the side pass renders the rest. Both sides and the chains' b (mlt_side.cl
+ * bdpt_length_weight) use these. Needs PathVertex (integrators/bdpt.h) and what
+ * integrators/manifold.h needs. */
 #ifndef MLT_PATH_SPACE_SPLIT_H
 #define MLT_PATH_SPACE_SPLIT_H
 
 #include "integrators/path_split_vertex.h"
+/* (the program's first include of manifold.h is its only one: outside the #ifdef below) */
+#include "integrators/manifold.h"
 
 /* Does the path z[0 .. n) in camera order (z[n - 1] on an emitter) reach the emitter through
  * delta events alone (E S+ L: every interior vertex a delta event)? mlt's chains leave these
@@ -64,14 +68,55 @@ MLT_INLINE int path_vertex_refraction(const SceneData* sc, const PathVertex* cam
                                  mlt_dot(vertex_dir(v, b), v->ns));
 }
 
+#ifdef MLT_SPLIT_DIRECT_SOLVED
+/* Does manifold next-event estimation from D, vertex k of the path cam[0 .. t) followed by
+ * light[s - 1] .. light[0], its refractions k + 1 .. n - 2, make the path: the emitter end y
+ * on an area light, D on y's emitting side (mnee_front), and the solve from (D, y), run as
+ * the side pass's path tracer runs it (manifold.h mnee_bsdf_weight: D's seed-lifting side
+ * mnee_lift_normal, mnee_k_max of D's depth k - 1 within MLT_BDPT_MAX_DEPTH, the sample's
+ * time), gives back the path's vertices (within MF_SAME_TOL of an edge)? A function of the
+ * path alone. */
+MLT_INLINE int path_mnee_solves(const SceneData* sc, float time, const PathVertex* cam, uint t, const PathVertex* light,
+                                uint s, uint k)
+{
+    uint n = s + t;
+    int pa, pd, py;
+    const PathVertex* a = path_vertex_at(cam, t, light, s, k - 1u, &pa);
+    const PathVertex* d = path_vertex_at(cam, t, light, s, k, &pd);
+    const PathVertex* y = path_vertex_at(cam, t, light, s, n - 1u, &py);
+    if (y->infinite || !y->on_surface || y->light == NULL_INDEX || d->type != VTX_SURFACE) return 0;
+    float3 n_y = y->type == VTX_LIGHT ? y->ng : emitting_normal(y->ng, y->ns);
+    if (!mnee_front(d->p, y->p, n_y)) return 0;
+    float3 nl = (float3)(0.0f);
+    if (sc->materials[d->material].type == MLT_BSDF_DIFFUSE)
+        nl = mlt_dot(d->ng, a->p - d->p) > 0.0f ? d->ng : -d->ng;
+    int kt = (int)(n - 2u - k);
+    MfChain ch;
+    float J;
+    if (!mf_connect_lift(sc, d->p, d->ng, nl, y->p, y->ng, time, mnee_k_max(k - 1u, MLT_BDPT_MAX_DEPTH), 0, 0, &ch, &J)
+        || ch.k != kt)
+        return 0;
+    for (int i = 0; i < kt; ++i) {
+        int pv, pp;
+        const PathVertex* v = path_vertex_at(cam, t, light, s, k + 1u + (uint)i, &pv);
+        const PathVertex* prev = path_vertex_at(cam, t, light, s, k + (uint)i, &pp);
+        if (mlt_length(ch.v[i].p - v->p) > MF_SAME_TOL * mlt_length(v->p - prev->p)) return 0;
+    }
+    return 1;
+}
+#endif
+
 /* Is the path cam[0 .. t) followed by light[s - 1] .. light[0] (s = 0: cam alone, ending on
  * an emitter) E S* D L: its first non-delta vertex after the camera (path_vertex_non_delta)
  * the one before the emitter end? With -D MLT_SPLIT_DIRECT_MNEE E S* D T* L: the vertices
  * between D and the emitter end, at most MLT_MANIFOLD_MAX, refractions
- * (path_vertex_refraction). With -D MLT_SPLIT_DIRECT the chains leave these paths out
- * (direct lighting, which the path tracer's next-event estimation, manifold or not, renders
- * well) and the side pass renders them (integrators/mlt_side.cl). */
-MLT_INLINE int path_direct_only(const SceneData* sc, const PathVertex* cam, uint t, const PathVertex* light, uint s)
+ * (path_vertex_refraction); with -D MLT_SPLIT_DIRECT_SOLVED too, where there is a T, only
+ * the paths manifold next-event estimation from D makes (path_mnee_solves). With
+ * -D MLT_SPLIT_DIRECT the chains leave these paths out (direct lighting, which the path
+ * tracer's next-event estimation, manifold or not, renders well) and the side pass renders
+ * them (integrators/mlt_side.cl). time: the path's. */
+MLT_INLINE int path_direct_only(const SceneData* sc, float time, const PathVertex* cam, uint t, const PathVertex* light,
+                                uint s)
 {
     uint n = s + t;
     for (uint k = 1u; k + 1u < n; ++k) {
@@ -82,9 +127,14 @@ MLT_INLINE int path_direct_only(const SceneData* sc, const PathVertex* cam, uint
             if (n - 2u - k > MLT_MANIFOLD_MAX) return 0;
             for (uint j = k + 1u; j + 1u < n; ++j)
                 if (!path_vertex_refraction(sc, cam, t, light, s, j)) return 0;
-            return 1;
+#ifdef MLT_SPLIT_DIRECT_SOLVED
+            return k + 2u == n || path_mnee_solves(sc, time, cam, t, light, s, k);
 #else
-            (void)sc;
+            (void)time;
+            return 1;
+#endif
+#else
+            (void)sc; (void)time;
             return k + 2u == n;
 #endif
         }
@@ -94,13 +144,14 @@ MLT_INLINE int path_direct_only(const SceneData* sc, const PathVertex* cam, uint
 
 /* Is the path left out of the chains (and their b and bootstrap) for the side pass: E S+ L,
  * and E S* D L (E S* D T* L) with -D MLT_SPLIT_DIRECT? Same arguments as path_direct_only. */
-MLT_INLINE int path_side_only(const SceneData* sc, const PathVertex* cam, uint t, const PathVertex* light, uint s)
+MLT_INLINE int path_side_only(const SceneData* sc, float time, const PathVertex* cam, uint t, const PathVertex* light,
+                              uint s)
 {
     if (s == 0u && path_specular_only(cam, t)) return 1;
 #ifdef MLT_SPLIT_DIRECT
-    return path_direct_only(sc, cam, t, light, s);
+    return path_direct_only(sc, time, cam, t, light, s);
 #else
-    (void)sc; (void)light;
+    (void)sc; (void)time; (void)light;
     return 0;
 #endif
 }

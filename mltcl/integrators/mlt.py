@@ -166,47 +166,53 @@ class Autocorrelation:
         return {"lag_mutations": self.lags / self.n, "film_x": float(r[0]), "film_y": float(r[1]), "log_I": float(r[2])}
 
 
-def split_defines(split_direct: bool, manifold_nee: bool = False) -> dict:
+def split_defines(split_direct: bool, manifold_nee: bool = False, solved: bool = False) -> dict:
     """The kernels' defines of the split of path space (path_space_split.h): with split_direct
     the paths E S* D L are the side pass's, with manifold_nee too the paths E S* D T* L (T a
     refraction on a smooth dielectric, path_split_refraction: what manifold next-event
-    estimation builds from D)."""
+    estimation builds from D), with solved (split_solved) of those with a T only the ones
+    manifold next-event estimation from D makes (path_mnee_solves)."""
     if not split_direct:
         return {}
-    return {"MLT_SPLIT_DIRECT": 1, "MLT_SPLIT_DIRECT_MNEE": 1} if manifold_nee else {"MLT_SPLIT_DIRECT": 1}
+    if not manifold_nee:
+        return {"MLT_SPLIT_DIRECT": 1}
+    d = {"MLT_SPLIT_DIRECT": 1, "MLT_SPLIT_DIRECT_MNEE": 1}
+    return dict(d, MLT_SPLIT_DIRECT_SOLVED=1) if solved else d
 
 
-def side_defines(split_direct: bool, manifold_nee: bool = False) -> dict:
+def side_defines(split_direct: bool, manifold_nee: bool = False, solved: bool = False) -> dict:
     """The side pass's defines (kernels/integrators/mlt_side.cl): split_defines', with
     manifold_nee also the path tracer's manifold next-event estimation."""
-    d = split_defines(split_direct, manifold_nee)
+    d = split_defines(split_direct, manifold_nee, solved)
     return dict(d, MLT_PATH_MANIFOLD_NEE=1) if "MLT_SPLIT_DIRECT_MNEE" in d else d
 
 
 def check_paths(ctx, cap: int, n: int, seed: int = 0, short_edge: float = 0.0, split_direct: bool = False,
-                manifold_nee: bool = False) -> np.ndarray:
+                manifold_nee: bool = False, solved: bool = False) -> np.ndarray:
     """(n, PATH_SPACE_CHECK_RECORD.floats) per MMLT bootstrap sample of paths of 2 .. cap segments: MMLT's target I, the
     same recomputed from the sample's path by path_space_mutations.h (f, densities, BDPT's MIS weight; times
     h with short_edge > 0, path_space_split.h path_short_edge_h; 0 for the side pass's paths), its strategy s and
     its vertex count (kernel path_space_check, g = 1): the two must agree."""
-    prg = ctx.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap, **split_defines(split_direct, manifold_nee)})
+    prg = ctx.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap, **split_defines(split_direct, manifold_nee, solved)})
     target = PATH_SPACE_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=2, n_depths=cap - 1,
                                     short_edge=short_edge)
     chains = PathSpaceChains(ctx.device, prg, target, 1, cap, seed, film_size=(ctx.packed.width, ctx.packed.height))
     return chains.check(u32_key(seed, RNG_BOOTSTRAP), 0, n)
 
 
-def chain_lengths(short_edge: float, split_direct: bool = False, manifold_nee: bool = False) -> LengthKernel:
+def chain_lengths(short_edge: float, split_direct: bool = False, manifold_nee: bool = False,
+                  solved: bool = False) -> LengthKernel:
     """length_means' kernel for b: the chains' share of each path length, without the paths
     E S+ L (the side pass's; with split_direct also E S* D L, with manifold_nee E S* D T* L), each path times h when
     short_edge > 0 (path_space_split.h path_short_edge_h; kernels/integrators/mlt_side.cl
     mlt_chain_lengths)."""
     return LengthKernel(SIDE_ENTRY, MLT_CHAIN_LENGTHS, (("short_edge", float(short_edge)),),
-                        tuple(split_defines(split_direct, manifold_nee).items()))
+                        tuple(split_defines(split_direct, manifold_nee, solved).items()))
 
 
 def side_image(ctx, job, spp: Optional[int], seed: int, cap: int, rr_depth: int, short_edge: float,
-               split_direct: bool = False, seconds: Optional[float] = None, manifold_nee: bool = False) -> np.ndarray:
+               split_direct: bool = False, seconds: Optional[float] = None, manifold_nee: bool = False,
+               solved: bool = False) -> np.ndarray:
     """The part of path space the chains leave out: the paths on which the camera sees an
     emitter directly or through specular bounces alone (E L, E S+ L; path_space_split.h
     path_specular_only), with split_direct the paths E S* D L (path_direct_only; with manifold_nee E S* D T* L,
@@ -217,7 +223,8 @@ def side_image(ctx, job, spp: Optional[int], seed: int, cap: int, rr_depth: int,
     None, for ``seconds``, on the render's devices or cluster (without its checkpoint: the
     result goes into the mlt checkpoint)."""
     side = functools.partial(PixelPass, entry=SIDE_ENTRY, kernels=(MLT_SIDE_PIXELS, MLT_SIDE_RECORDS),
-                             defines=side_defines(split_direct, manifold_nee), args={"short_edge": float(short_edge)})
+                             defines=side_defines(split_direct, manifold_nee, solved),
+                             args={"short_edge": float(short_edge)})
     return pass_image(ctx, job, side, PathSettings(spp=spp, time=seconds if spp is None else None, seed=seed,
                                                    max_depth=cap, rr_depth=rr_depth))
 
@@ -361,13 +368,13 @@ def _b_per_length(boot: PathBootstrap, depths, bd):
 
 def make_path_chains(c, n: int, offset: int = 0, *, cap: int, seed: int, depths: list, short_edge: float,
                      kinds: dict, importance: Optional[np.ndarray], split_direct: bool = False,
-                     manifold_nee: bool = False) -> PathSpaceChains:
+                     manifold_nee: bool = False, solved: bool = False) -> PathSpaceChains:
     """The PathSpaceChains of n chains from chain ``offset`` on RenderContext c (a worker's
     too: mltcl/cluster_mlt.py)."""
     target = PATH_SPACE_TARGET.bind(scene=c.scene_args, world=world_sphere(c.scene), depth_lo=depths[0],
                                     n_depths=len(depths), short_edge=short_edge)
     chains = PathSpaceChains(c.device, c.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap,
-                                                         **split_defines(split_direct, manifold_nee)}),
+                                                         **split_defines(split_direct, manifold_nee, solved)}),
                              target, n, cap, seed,
                              film_size=(c.packed.width, c.packed.height), chain_offset=offset)
     chains.kinds.update(kinds)
@@ -417,13 +424,17 @@ def run_path_space_mlt(ctx, settings: PathSpaceSettings, progress: Optional[Prog
     if mnee and not split:
         raise ParameterError("manifold_nee is for mlt's side pass, which renders the paths E S* D T* L only with "
                              "split_direct: set split_direct too")
+    solved = bool(settings.split_solved)
+    if solved and not mnee:
+        raise ParameterError("split_solved narrows the side pass's paths E S* D T* L, which it renders only with "
+                             "manifold_nee: set manifold_nee (and split_direct) too")
     side_spp, side_s = side_budget(settings)
     direct = None
     side_seconds = 0.0
     result = RenderResult(image=None)
     if not depths:                    # max_depth 1: the camera sees the emitters, nothing else
         result.image = side_image(ctx, job, int(settings.direct_spp), seed, cap, rr_depth, short_edge, split,
-                                  manifold_nee=mnee)
+                                  manifold_nee=mnee, solved=solved)
         result.stats = _stats(settings, seed, n_chains, 0, None, {}, {}, [], 0, _time.perf_counter() - t_start, cap,
                               short_edge)
         return result
@@ -440,7 +451,7 @@ def run_path_space_mlt(ctx, settings: PathSpaceSettings, progress: Optional[Prog
         g = np.asarray(ChainCheckpoints.extra_of(job.resume).get("importance", np.zeros(0)))
         g = g if g.size else None
     make = functools.partial(make_path_chains, cap=cap, seed=seed, depths=depths, short_edge=short_edge, kinds=kinds,
-                             importance=g, split_direct=split, manifold_nee=mnee)
+                             importance=g, split_direct=split, manifold_nee=mnee, solved=solved)
     chains = path_chain_engine(job, make, n_chains, seed)
     if not resumed:
         budget_s = settings.time or 0.0
@@ -448,11 +459,11 @@ def run_path_space_mlt(ctx, settings: PathSpaceSettings, progress: Optional[Prog
                           max_seconds=(SPLIT_NORM_TIME_SHARE_MAX if split else NORM_TIME_SHARE_MAX) * budget_s,
                           rel_se=MLT_NORM_REL_SE,
                           max_samples=norm_max_samples(settings, w * h), importance=g,
-                          kernel=chain_lengths(short_edge, split, mnee), step="normalisation")
+                          kernel=chain_lengths(short_edge, split, mnee, solved), step="normalisation")
         # after the normalisation passes, whose BDPT image a stop from here on keeps (mltcl/render.py)
         t_side = _time.perf_counter()
         direct = phases.run("side", lambda: {"image": side_image(ctx, job, side_spp, seed, cap, rr_depth, short_edge,
-                                                                  split, side_s, mnee)})["image"]
+                                                                  split, side_s, mnee, solved)})["image"]
         side_seconds = _time.perf_counter() - t_side
     film, budget = chain_film_budget(ctx, settings, progress, t_start)
     failures = 0
@@ -532,7 +543,7 @@ def _stats(settings, seed, n_chains, n_boot, chains, b_k, b_se, depths, failures
           "start_failures": failures, "direct_spp": int(settings.direct_spp), "max_depth": settings.max_depth,
           "max_depth_effective": cap, **kind_probabilities(settings),
           "target": settings.target, "short_edge_d0": short_edge, "split_direct": bool(settings.split_direct),
-          "manifold_nee": bool(settings.manifold_nee),
+          "manifold_nee": bool(settings.manifold_nee), "split_solved": bool(settings.split_solved),
           "side_seconds": 0.0}
     kinds = {}
     mutations = 0
@@ -608,6 +619,10 @@ SPEC = IntegratorSpec(
         Setting("manifold_nee", bool, False, "with split_direct: the path-traced part also renders the paths "
                 "E S* D T* L (T a refraction on a smooth dielectric, up to 4), with manifold next-event estimation "
                 "from D (Hanika et al. 2015) MIS-weighted against BSDF sampling; the chains the rest"),
+        Setting("split_solved", bool, False, "with manifold_nee: of the paths E S* D T+ L, the path-traced part "
+                "renders only those its manifold next-event estimation from D makes (the solve from D and the "
+                "emitter point gives their chain back); the chains the rest, which BSDF sampling alone would "
+                "render (caustics round an occluder)"),
         Setting("side_share", float, None, "with split_direct and a time budget, the share of the time the "
                                             "path-traced part renders for", minimum=0.01, maximum=1.0,
                 default_words=f"{SIDE_SHARE}, with manifold_nee {SIDE_SHARE_MNEE}",
@@ -640,6 +655,8 @@ SPEC = IntegratorSpec(
            Stat("split_direct", "whether the paths E S* D L are the path-traced part's (the split_direct setting)"),
            Stat("manifold_nee", "whether the paths E S* D T* L are the path-traced part's too, rendered with "
                                 "manifold next-event estimation (the manifold_nee setting)"),
+           Stat("split_solved", "whether, of those with a refraction, only the ones manifold next-event estimation "
+                                "from D makes are (the split_solved setting)"),
            Stat("side_seconds", "seconds the path-traced part took in this run (0 when resumed)"),
            Stat("short_edge_d0", "the short-edge split's length d0 in scene units (0: none)"),
            Stat("max_depth_effective", "the path-length capacity compiled (max_depth, or 32 for -1)"),

@@ -265,6 +265,66 @@ def test_refracted_direct_paths_are_the_side_passs_with_manifold_nee(device):
     assert abs(split - whole.sum()) < 4 * se, (split, whole.sum(), se, side_m)
 
 
+def test_unsolved_refracted_paths_stay_the_chains_with_split_solved(device):
+    # With split_solved too, of the paths E S* D T+ L the side pass renders only those manifold
+    # next-event estimation from D makes (the solve from D and the emitter point gives their
+    # chain back: path_space_split.h path_mnee_solves, the side's emitter hits weighing 0
+    # elsewhere: mlt_side.cl path_hook_mnee_unsolved); the chains keep the rest. On glass-ball
+    # at 32 px (the caustic under the ball where the straight segment from the floor to the
+    # light meets the orange core: no seed): over the same 2^20 bootstrap paths each start
+    # weight is manifold_nee's, or split_direct's alone where manifold_nee's is 0, the ones
+    # given back all of 5 vertices or more (E D T T L), 1.6% of the weight; the sums grow in
+    # the ratio BDPT's b does (6 seeds, paired: measured 0.4% of the whole, SE 3.4% of it);
+    # the side pass's loss against manifold_nee's (the same walks, 16 seeds; BSDF sampling's
+    # caustic, SE ~7%) is the chains' gain in b (measured 1.6% apart), and side + chains add
+    # up to BDPT's whole within 4 standard errors. The class moved on one side only (or twice)
+    # moves the loss or the gain by 100%; image means: test_mlt_with_manifold_nee_matches_reference_mean.
+    from mltcl.device.constants import PATH_SPACE_CHECK_RECORD as CHECK
+    from mltcl.integrators import units
+    from mltcl.integrators.normalisation import length_means
+    from mltcl.integrators.mlt import chain_lengths, check_paths, side_image
+    from mltcl.render import RenderContext
+    ctx = RenderContext(_scene("glass-ball", 32), device)
+    cap, n = 8, 1 << 20
+    rd = check_paths(ctx, cap, n, 7, split_direct=True)
+    rm = check_paths(ctx, cap, n, 7, split_direct=True, manifold_nee=True)
+    rs = check_paths(ctx, cap, n, 7, split_direct=True, manifold_nee=True, solved=True)
+    wd, wm, ws = (r[:, CHECK["weight"]].astype(np.float64) for r in (rd, rm, rs))
+    assert np.all((ws == wm) | ((wm == 0) & ((ws == wd) | (ws == 0)))), np.sum(ws != wm)
+    back = (ws > 0) & (wm == 0)
+    share = ws[back].sum() / wd.sum()
+    assert back.sum() > 100 and np.all(rs[back, CHECK["vertices"]] >= 5) and 0.005 < share < 0.05, (back.sum(), share)
+    r_boot = ws.sum() / wm.sum()
+    se_boot = np.sqrt(np.var(ws - r_boot * wm) / n) / wm.mean()
+    b_s, b_m = (np.array([length_means(ctx, cap, 1 << 19, seed, 5, kernel=chain_lengths(0.0, True, True, solved))[0]
+                          for seed in range(4, 10)]) for solved in (True, False))
+    ratios = b_s[:, 1:].sum(1) / b_m[:, 1:].sum(1)
+    r_bdpt, se_bdpt = ratios.mean(), ratios.std(ddof=1) / np.sqrt(len(ratios))
+    assert abs(r_boot - r_bdpt) < 4 * np.hypot(se_boot, se_bdpt), (r_boot, se_boot, r_bdpt, se_bdpt)
+    gains = b_s[:, 1:].sum(1) - b_m[:, 1:].sum(1)
+    gain, se_gain = gains.mean(), gains.std(ddof=1) / np.sqrt(len(gains))
+    whole, _, _, var_w = length_means(ctx, cap, 1 << 19, 3, 5)
+    assert gain > 0.003 * whole.sum() and se_gain < 0.1 * gain, (gain, se_gain, whole.sum())
+    job = units.job_of(ctx)
+    seeds = range(100, 3300, 200)
+    side = {solved: np.array([float(np.mean(side_image(ctx, job, 512, s, cap, 5, 0.0, True, manifold_nee=True,
+                                                       solved=solved) @ LUM)) for s in seeds])
+            for solved in (True, False)}
+    losses = side[False] - side[True]
+    loss, se_loss = losses.mean(), losses.std(ddof=1) / np.sqrt(len(losses))
+    assert se_loss < 0.15 * loss and abs(loss - gain) < 4 * np.hypot(se_gain, se_loss), (loss, se_loss, gain, se_gain)
+    split = side[True].mean() + b_s[:, 1:].sum(1).mean()
+    se = np.sqrt(var_w + b_s[:, 1:].sum(1).var(ddof=1) / len(b_s) + side[True].var(ddof=1) / len(seeds))
+    assert se < 0.015 * whole.sum(), (se, whole.sum())
+    assert abs(split - whole.sum()) < 4 * se, (split, whole.sum(), se)
+
+
+def test_split_solved_needs_manifold_nee(device):
+    with pytest.raises(ParameterError, match="split_solved"):
+        mltcl.render(small_cbox(16), integrator="mlt", spp=1, chains=16, bootstrap=256, split_direct=True,
+                     split_solved=True, device=device)
+
+
 def test_manifold_nee_needs_split_direct(device):
     with pytest.raises(ParameterError, match="manifold_nee"):
         mltcl.render(small_cbox(16), integrator="mlt", spp=1, chains=16, bootstrap=256, manifold_nee=True,
@@ -328,19 +388,21 @@ def test_mlt_matches_reference(device, name, kw):
         assert runs[0].stats["mutation_kinds"]["caustic"]["accepted"] > 0
 
 
-@pytest.mark.parametrize("name", ["glass-ball", "glass-enclosed"])
-def test_mlt_with_manifold_nee_matches_reference_mean(device, name):
+@pytest.mark.parametrize("name,solved", [("glass-ball", False), ("glass-enclosed", False), ("glass-ball", True)])
+def test_mlt_with_manifold_nee_matches_reference_mean(device, name, solved):
     # mlt with the manifold walk, split_direct and manifold_nee (the side pass renders
     # E S* D T* L with manifold next-event estimation): the image mean is b (BDPT's passes,
     # SE ~0.3%) plus the side pass's, so two runs of 8 mutations per pixel at 64 px give it
     # to ~0.5%: within 1% of tests/refs (a factor 1.05 on either part of glass-enclosed's
-    # or glass-ball's image is over 1%; measured +0.05%, -0.32%).
-    kw = dict(p_lens=0.3, p_caustic=0.1, manifold_walk=True, p_manifold=0.5, split_direct=True, manifold_nee=True)
+    # or glass-ball's image is over 1%; measured +0.05%, -0.32%). With split_solved (the
+    # chains keep the paths E S* D T+ L the manifold solve does not make) on glass-ball too.
+    kw = dict(p_lens=0.3, p_caustic=0.1, manifold_walk=True, p_manifold=0.5, split_direct=True, manifold_nee=True,
+              split_solved=solved)
     runs = _runs(name, 2, kw, 30, 8)
     ref = read_image(os.path.join(REFS, name + ".exr"))[:, :, :3]
     mean = np.mean([r.image.mean((0, 1)) @ LUM for r in runs]) / (ref.mean((0, 1)) @ LUM)
     assert abs(mean - 1) < 0.01, (mean, [r.image.mean((0, 1)) @ LUM for r in runs], ref.mean((0, 1)) @ LUM)
-    assert all(r.stats["manifold_nee"] and r.stats["split_direct"] for r in runs)
+    assert all(r.stats["manifold_nee"] and r.stats["split_direct"] and r.stats["split_solved"] == solved for r in runs)
 
 
 def test_mlt_replays_bit_for_bit(device):

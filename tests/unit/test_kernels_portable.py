@@ -19,6 +19,11 @@ VARIANTS = [("integrators/path.cl", {}, ""), ("integrators/mlt_side.cl", {}, "")
             ("integrators/mlt_side.cl", {"MLT_SPLIT_DIRECT": 1}, ""),
             ("integrators/mlt_side.cl", {"MLT_SPLIT_DIRECT": 1, "MLT_SPLIT_DIRECT_MNEE": 1, "MLT_PATH_MANIFOLD_NEE": 1}, ""),
             ("integrators/mlt_side.cl", {"MLT_BDPT_MAX_DEPTH": 3, "MLT_SPLIT_DIRECT": 1, "MLT_SPLIT_DIRECT_MNEE": 1}, ""),
+            # and with split_solved
+            ("integrators/mlt_side.cl", {"MLT_SPLIT_DIRECT": 1, "MLT_SPLIT_DIRECT_MNEE": 1, "MLT_SPLIT_DIRECT_SOLVED": 1,
+                                         "MLT_PATH_MANIFOLD_NEE": 1}, ""),
+            ("integrators/mlt_side.cl", {"MLT_BDPT_MAX_DEPTH": 3, "MLT_SPLIT_DIRECT": 1, "MLT_SPLIT_DIRECT_MNEE": 1,
+                                         "MLT_SPLIT_DIRECT_SOLVED": 1}, ""),
             ("integrators/bdpt.cl", {"MLT_BDPT_MAX_DEPTH": 8, "MLT_BDPT_ONLY_S": 1}, ""),
             ("integrators/bdpt.cl", {"MLT_BDPT_MAX_DEPTH": 8, "MLT_BDPT_ONLY_T": 1}, ""),
             ("tests/bvh_test.cl", {}, ""), ("tests/bsdf_test.cl", {}, ""), ("tests/sampling_test.cl", {}, ""),
