@@ -23,13 +23,12 @@ import os
 import numpy as np
 import pyopencl as cl
 
-from mltcl.accel.bvh import (MAX_DEPTH, Bvh, empty_bvh, build_bvh, column_max, column_min, prepare_bounds,
-                             sah_cost)
+from mltcl.accel.bvh import MAX_DEPTH, Bvh, empty_bvh, build_bvh, column_max, column_min, prepare_bounds
 from mltcl.device import program as P
 from mltcl.device.kernel_args import BVH_BUILD_LEVEL
 from mltcl.errors import MltclError, ParameterError
 
-__all__ = ["build_bvh_device", "build_bvh_auto", "DEVICE_BUILD_MIN_PRIMS", "DEVICE_BUILD_MIN_PRIMS_UNCACHED",
+__all__ = ["build_bvh_device", "build_bvh_auto", "build_program", "DEVICE_BUILD_MIN_PRIMS", "DEVICE_BUILD_MIN_PRIMS_UNCACHED",
            "BUILDERS"]
 
 #: below this many primitives the numpy builder is as fast (and needs no build kernel)
@@ -80,7 +79,7 @@ def build_bvh_device(device, bmin, bmax, max_leaf: int = 4, n_bins: int = 16,
     n = lo32.shape[0]
     max_leaf = int(max_leaf)
     max_sah_leaf = max(int(max_sah_leaf), max_leaf)
-    kernel = cl.Kernel(device.build([ENTRY], {"MLT_BUILD_BINS": int(n_bins)}), BVH_BUILD_LEVEL.name)
+    kernel = cl.Kernel(device.build(*build_program(n_bins)), BVH_BUILD_LEVEL.name)
     q = device.queue
 
     src = [device.buffer(_float4(lo32, np.arange(n, dtype=np.uint32)), writable=True),
@@ -160,9 +159,13 @@ def build_bvh_device(device, bmin, bmax, max_leaf: int = 4, n_bins: int = 16,
         b.release()
     bvh = Bvh(bmin=np.ascontiguousarray(lo4[:, :3]), bmax=np.ascontiguousarray(hi4[:, :3]),
               left_first=out_lf[:m].copy(), count=out_cnt[:m].copy(), prim_index=prim_index,
-              depth=int(depth), sah_cost=0.0, sub_start=sub_start[:m], sub_count=sub_count[:m])
-    bvh.sah_cost = sah_cost(bvh)
+              depth=int(depth), sub_start=sub_start[:m], sub_count=sub_count[:m])
     return bvh
+
+
+def build_program(n_bins: int = 16) -> tuple:
+    """(entry files, defines) of the build kernel's program for ``n_bins`` SAH bins."""
+    return [ENTRY], {"MLT_BUILD_BINS": int(n_bins)}
 
 
 def builder_choice() -> str:
@@ -177,8 +180,9 @@ def kernel_cached(device) -> bool:
     """Whether the build kernel's binary for ``device`` is in mltcl's kernel cache."""
     if os.environ.get("MLTCL_NO_CACHE"):
         return False
-    source = P.assemble([ENTRY])
-    options = P.device_options(P.make_options({"MLT_BUILD_BINS": 16}), device)
+    entry_files, defines = build_program()
+    source = P.assemble(entry_files)
+    options = P.device_options(P.make_options(defines), device)
     key = P.cache_key(source, options, device.cl_device)
     return (P.cache_dir() / f"{key}.bin").is_file()
 
