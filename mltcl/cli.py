@@ -494,9 +494,22 @@ def main(argv: Optional[List[str]] = None) -> int:
 
 def run() -> int:
     """The ``mltcl`` command's entry: :func:`main` in a process of its own, where trimesh,
-    used only by the mesh loaders, is imported without scipy (mltcl.scene.shapes.lean_trimesh)."""
+    used only by the mesh loaders, is imported without scipy (mltcl.scene.shapes.lean_trimesh)
+    and numpy asks for no transparent huge pages (unless $NUMPY_MADVISE_HUGEPAGE says so)."""
     lean_trimesh()
+    _numpy_small_pages()
     return main()
+
+
+def _numpy_small_pages() -> None:
+    """numpy's madvise(MADV_HUGEPAGE) on large arrays off: where the kernel compacts memory
+    for such regions on a page fault (Debian's transparent_hugepage/defrag = madvise), a
+    million-triangle scene's compile spent 0.6 s of its 3 s in those stalls (docs/benchmarks.md)."""
+    if "NUMPY_MADVISE_HUGEPAGE" in os.environ:
+        return
+    toggle = getattr(getattr(getattr(np, "_core", None), "multiarray", None), "_set_madvise_hugepage", None)
+    if toggle is not None:
+        toggle(False)
 
 
 if __name__ == "__main__":
