@@ -34,7 +34,7 @@ from typing import Callable, Dict, List, Optional, Tuple
 
 import numpy as np
 
-from mltcl import __version__, cli_extras, cluster
+from mltcl import __version__, cli_extras, cluster, prebuild
 from mltcl.checkpoint import load as load_checkpoint
 from mltcl.device.context import describe_devices
 from mltcl.errors import ImageIOError, MltclError, SceneWarning
@@ -43,6 +43,7 @@ from mltcl.integrators import registry
 from mltcl.progress import Progress, si   # the progress callback (tqdm)
 from mltcl.render import default_scene_path, render
 from mltcl.scene.load import load_scene_to_render
+from mltcl.scene.shapes import lean_trimesh
 from mltcl.signals import stop_on_signals
 
 PROG = "mltcl"
@@ -320,8 +321,14 @@ def _run_render(args) -> int:
     scene_path = args.scene if args.scene is not None else default_scene_path()
     out = args.output or (os.path.splitext(os.path.basename(scene_path))[0] + ".exr")
     _check_output(out)
-    scene = _load(scene_path, defines, (ck.integrator if ck is not None else None) or args.integrator)
     options = registry.cli_options(args)
+    chosen = (ck.integrator if ck is not None else None) or args.integrator
+    pre = None
+    if not args.cluster:   # devices opened and kernels built while the scene loads
+        pre = prebuild.Prebuild(args.device, scene_path, dict(defines or []), chosen, options)
+    scene = _load(scene_path, defines, chosen)
+    if pre is not None:
+        args.device = pre.devices()
     name = (ck.integrator if ck is not None else None) or args.integrator or scene.defaults.integrator or "path"
     registry.reject_foreign_options(name, options)
     args.resume_checkpoint = ck
@@ -485,5 +492,25 @@ def main(argv: Optional[List[str]] = None) -> int:
         return EXIT_INTERNAL
 
 
+def run() -> int:
+    """The ``mltcl`` command's entry: :func:`main` in a process of its own, where trimesh,
+    used only by the mesh loaders, is imported without scipy (mltcl.scene.shapes.lean_trimesh)
+    and numpy asks for no transparent huge pages (unless $NUMPY_MADVISE_HUGEPAGE says so)."""
+    lean_trimesh()
+    _numpy_small_pages()
+    return main()
+
+
+def _numpy_small_pages() -> None:
+    """numpy's madvise(MADV_HUGEPAGE) on large arrays off: where the kernel compacts memory
+    for such regions on a page fault (Debian's transparent_hugepage/defrag = madvise), a
+    million-triangle scene's compile spent 0.6 s of its 3 s in those stalls (docs/benchmarks.md)."""
+    if "NUMPY_MADVISE_HUGEPAGE" in os.environ:
+        return
+    toggle = getattr(getattr(getattr(np, "_core", None), "multiarray", None), "_set_madvise_hugepage", None)
+    if toggle is not None:
+        toggle(False)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run())

@@ -107,37 +107,68 @@ MLT_INLINE float bdmf_hit_mis(const SceneData* sc, float4 world, float time, Pat
     return w;
 }
 
-/* The manifold strategy from cam[t - 1] (unweighted contribution; its weight in *w, its
- * path's segments in *segments). */
+/* The manifold strategy's path from cam[t - 1] to the point y (normal n_y) on area light li:
+ * its unweighted contribution, its weight in *w, its chain in *ch (ch->k = 0 where there is
+ * none) and its segments in *segments. */
+MLT_INLINE float3 bdmf_connect_to(const SceneData* sc, float4 world, float time, PathVertex* cam, uint t,
+                                  PathVertex* light, uint max_depth, float3 y, float3 n_y, uint li, MfChain* ch,
+                                  float* w, uint* segments)
+{
+    *w = 0.0f; *segments = 0u; ch->k = 0;
+    float3 zero = (float3)(0.0f);
+    int k_max = bdmf_k_max(t, max_depth);
+    PathVertex* pt = &cam[t - 1u];
+    if (t < 2u || k_max < 1 || !vertex_connectible(sc, pt)) return zero;
+    if (!mnee_front(pt->p, y, n_y)) return zero;          /* as path's: D on the emitting side */
+    float J;
+    if (!mf_connect(sc, pt->p, pt->ng, y, n_y, time, k_max, 0, 0, ch, &J)) { ch->k = 0; return zero; }
+    float pdf_d;
+    float3 f = bdmf_eval(sc, pt, mlt_normalize(ch->v[0].p - pt->p), &pdf_d);
+    float3 Le = area_emitted(sc, li, n_y, mlt_normalize(ch->v[ch->k - 1].p - y));
+    float p_l = mf_light_pdf_area(sc, li, pt->p, y, n_y, time);
+    if (!(max3(f) > 0.0f) || !(max3(Le) > 0.0f) || !(p_l > 0.0f)) return zero;
+    float sel;
+    float3 T = mf_throughput(sc, ch, pt->p, y, &sel);
+    float w0 = bdmf_hit_mis(sc, world, time, cam, t, light, ch, pdf_d, y, n_y, li);
+    float R = bdmf_r(p_l, pdf_d * sel * J, w0);     /* 0 where s = 0 cannot make the path */
+    *w = R / (1.0f + R);
+    *segments = t + (uint)ch->k;
+    return pt->beta * f * T * Le * (J / p_l);
+}
+
+/* The manifold strategy from cam[t - 1] with the light sample s = 1 draws there (unweighted
+ * contribution; its weight in *w, its path's segments in *segments). */
 MLT_INLINE float3 bdmf_connect(const SceneData* sc, const Pss* ps, const BdLayout* lay, float4 world, float time,
                                PathVertex* cam, uint t, PathVertex* light, uint max_depth, float* w, uint* segments)
 {
     *w = 0.0f; *segments = 0u;
-    float3 zero = (float3)(0.0f);
-    int k_max = bdmf_k_max(t, max_depth);
-    if (t < 2u || k_max < 1) return zero;
-    PathVertex* pt = &cam[t - 1u];
-    if (!vertex_connectible(sc, pt)) return zero;
+    if (t < 2u || bdmf_k_max(t, max_depth) < 1 || !vertex_connectible(sc, &cam[t - 1u])) return (float3)(0.0f);
     float u[BD_NEE_DIMS];
     pss_get_n(ps, lay->conn_nee + BD_NEE_DIMS * (t - 1u), BD_NEE_DIMS, u);
-    LightSample ls = light_sample(sc, pt->p, time, u[0], (float2)(u[1], u[2]));
-    if (ls.light == NULL_INDEX || ls.delta || !(ls.dist < MLT_INF) || !(ls.pdf_w > 0.0f)) return zero;
-    if (!mnee_front(pt->p, ls.p, ls.n)) return zero;          /* as path's: D on the emitting side */
+    LightSample ls = light_sample(sc, cam[t - 1u].p, time, u[0], (float2)(u[1], u[2]));
+    if (ls.light == NULL_INDEX || ls.delta || !(ls.dist < MLT_INF) || !(ls.pdf_w > 0.0f)) return (float3)(0.0f);
     MfChain ch;
-    float J;
-    if (!mf_connect(sc, pt->p, pt->ng, ls.p, ls.n, time, k_max, 0, 0, &ch, &J)) return zero;
-    float pdf_d;
-    float3 f = bdmf_eval(sc, pt, mlt_normalize(ch.v[0].p - pt->p), &pdf_d);
-    float3 Le = area_emitted(sc, ls.light, ls.n, mlt_normalize(ch.v[ch.k - 1].p - ls.p));
-    float p_l = mf_light_pdf_area(sc, ls.light, pt->p, ls.p, ls.n, time);
-    if (!(max3(f) > 0.0f) || !(max3(Le) > 0.0f) || !(p_l > 0.0f)) return zero;
-    float sel;
-    float3 T = mf_throughput(sc, &ch, pt->p, ls.p, &sel);
-    float w0 = bdmf_hit_mis(sc, world, time, cam, t, light, &ch, pdf_d, ls.p, ls.n, ls.light);
-    float R = bdmf_r(p_l, pdf_d * sel * J, w0);     /* 0 where s = 0 cannot make the path */
-    *w = R / (1.0f + R);
-    *segments = t + (uint)ch.k;
-    return pt->beta * f * T * Le * (J / p_l);
+    return bdmf_connect_to(sc, world, time, cam, t, light, max_depth, ls.p, ls.n, ls.light, &ch, w, segments);
+}
+
+/* Does the solve from (D = d, y) return the path's own chain of k refractions? The path's
+ * chain vertex i is v0[i * step] (step +1 along a camera subpath, -1 along a light subpath),
+ * the one before it v0[(i - 1) * step], D for i = 0; a solver vertex within MF_SAME_TOL of
+ * that edge's length counts as the same. Also gives p_L of y from D, P(lobes) (*sel), J and
+ * the chain's first vertex S_1. */
+MLT_INLINE int bdmf_same_chain(const SceneData* sc, const PathVertex* d, const PathVertex* v0, int step, int k,
+                               int k_max, const PathVertex* y, float time, float* p_l, float* sel, float* J, float3* s1)
+{
+    MfChain ch;
+    if (!mf_connect(sc, d->p, d->ng, y->p, y->ng, time, k_max, 0, 0, &ch, J) || ch.k != k) return 0;
+    for (int i = 0; i < k; ++i) {
+        const PathVertex* v = v0 + i * step;
+        if (mlt_length(ch.v[i].p - v->p) > MF_SAME_TOL * mlt_length(v->p - (v - step)->p)) return 0;
+    }
+    mf_throughput(sc, &ch, d->p, y->p, sel);
+    *p_l = mf_light_pdf_area(sc, y->light, d->p, y->p, y->ng, time);
+    *s1 = ch.v[0].p;
+    return 1;
 }
 
 /* rho = p_L / p_B of the camera subpath cam[0 .. t) ending on an emitter, where the manifold
@@ -152,18 +183,12 @@ MLT_INLINE float bdmf_hit_rho(const SceneData* sc, const PathVertex* cam, uint t
     const PathVertex* d = &cam[j];
     if (k < 1 || d->delta || !vertex_connectible(sc, d) || k > bdmf_k_max(j + 1u, max_depth)) return 0.0f;
     if (!mnee_front(d->p, y->p, emitting_normal(y->ng, y->ns))) return 0.0f;
-    MfChain ch;
-    float J;
-    if (!mf_connect(sc, d->p, d->ng, y->p, y->ng, time, bdmf_k_max(j + 1u, max_depth), 0, 0, &ch, &J) || ch.k != k)
+    float p_l, sel, J, pdf_d;
+    float3 s1;
+    if (!bdmf_same_chain(sc, d, &cam[j + 1u], 1, k, bdmf_k_max(j + 1u, max_depth), y, time, &p_l, &sel, &J, &s1))
         return 0.0f;
-    for (int i = 0; i < k; ++i) {
-        const PathVertex* v = &cam[j + 1u + (uint)i];
-        if (mlt_length(ch.v[i].p - v->p) > MF_SAME_TOL * mlt_length(v->p - cam[j + (uint)i].p)) return 0.0f;
-    }
-    float pdf_d, sel;
-    bdmf_eval(sc, d, mlt_normalize(ch.v[0].p - d->p), &pdf_d);
-    mf_throughput(sc, &ch, d->p, y->p, &sel);
-    float rho = mf_light_pdf_area(sc, y->light, d->p, y->p, y->ng, time) / (pdf_d * sel * J);
+    bdmf_eval(sc, d, mlt_normalize(s1 - d->p), &pdf_d);
+    float rho = p_l / (pdf_d * sel * J);
     return mlt_isfinite(rho) ? rho : 0.0f;
 }
 
@@ -186,18 +211,12 @@ MLT_INLINE void bdmf_light_init(const SceneData* sc, const PathVertex* light, ui
     int k = (int)j - 1;
     const PathVertex* d = &light[j];
     if (k < 1 || d->type != VTX_SURFACE || !vertex_connectible(sc, d) || !mnee_front(d->p, y->p, y->ng)) return;
-    MfChain ch;
-    float J;
-    if (!mf_connect(sc, d->p, d->ng, y->p, y->ng, time, MLT_MANIFOLD_MAX, 0, 0, &ch, &J) || ch.k != k) return;
-    for (int i = 0; i < k; ++i) {          /* ch.v[i] is light[k - i] */
-        const PathVertex* v = &light[(uint)(k - i)];
-        if (mlt_length(ch.v[i].p - v->p) > MF_SAME_TOL * mlt_length(v->p - light[(uint)(k - i) + 1u].p)) return;
-    }
-    float sel;
-    mf_throughput(sc, &ch, d->p, y->p, &sel);
-    b->p_l = mf_light_pdf_area(sc, y->light, d->p, y->p, y->ng, time);
+    float p_l, sel, J;
+    float3 s1;
+    if (!bdmf_same_chain(sc, d, &light[(uint)k], -1, k, MLT_MANIFOLD_MAX, y, time, &p_l, &sel, &J, &s1)) return;
+    b->p_l = p_l;
     b->sel_j = sel * J;
-    b->s1 = ch.v[0].p;
+    b->s1 = s1;
     b->k = b->p_l > 0.0f ? k : 0;
 }
 

@@ -1,0 +1,96 @@
+"""Kernel builds started while the scene loads (mltcl/prebuild.py): the scene outline they
+are predicted from, the background build a later build of the same program waits for, and
+the programs the path tracer then asks for already built."""
+from __future__ import annotations
+
+import os
+import struct
+
+import pytest
+
+from mltcl import prebuild
+from mltcl.device import program as prog
+from mltcl.device import select_device
+from mltcl.device.kernel_args import PATH_TRACE_PIXELS, PATH_TRACE_RECORDS
+from mltcl.errors import DeviceError
+from mltcl.integrators.path import ENTRY, path_defines
+from mltcl.render_context import RenderContext
+from mltcl.scene import load_scene
+from mltcl.scene.load import outline
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+PROBE = "tests/device_probe/add.cl"
+
+
+@pytest.fixture(autouse=True)
+def _fresh_cache(tmp_path, monkeypatch):
+    monkeypatch.setenv("MLTCL_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.delenv("MLTCL_NO_CACHE", raising=False)
+    monkeypatch.delenv("MLTCL_BVH_BUILDER", raising=False)
+
+
+@pytest.fixture(scope="module")
+def device():
+    return select_device()
+
+
+def _binary_ply(path, n_faces):
+    head = (f"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+            f"property float z\nelement face {n_faces}\nproperty list uchar int vertex_indices\nend_header\n")
+    body = struct.pack("<9f", 0, 0, 0, 1, 0, 0, 0, 1, 0) + struct.pack("<B3i", 3, 0, 1, 2) * n_faces
+    path.write_bytes(head.encode() + body)
+
+
+def test_outline_reads_integrator_triangles_and_motion(tmp_path):
+    _binary_ply(tmp_path / "m.ply", 7)
+    (tmp_path / "big.obj").write_bytes(b"#" * 5000)
+    (tmp_path / "s.xml").write_text(
+        '<scene version="3.0.0"><integrator type="bdpt"/>'
+        '<shape type="ply"><string name="filename" value="m.ply"/></shape>'
+        '<shape type="obj"><string name="filename" value="big.obj"/>'
+        '<animation name="to_world"><transform time="0"/><transform time="1"><translate x="1"/></transform>'
+        '</animation></shape></scene>')
+    ol = outline(str(tmp_path / "s.xml"))
+    assert (ol.integrator, ol.animated) == ("bdpt", True)
+    assert ol.triangles == 7 + 5000 // 50
+    assert (ol.pixels, ol.rfilter) == (768 * 576, "gaussian")      # Mitsuba's film defaults
+    (tmp_path / "still.xml").write_text(
+        '<scene version="3.0.0"><sensor type="perspective"><film type="hdrfilm">'
+        '<integer name="width" value="$w"/><integer name="height" value="30"/><rfilter type="box"/></film>'
+        '</sensor><shape type="ply"><string name="filename" value="m.ply"/></shape></scene>')
+    assert outline(str(tmp_path / "still.xml"), {"w": "20"}) == type(ol)(None, 7, False, 600, "box")
+
+
+def test_a_build_of_a_program_in_flight_waits_for_it(device, monkeypatch):
+    builds = []
+    real_build = prog.build_source
+    monkeypatch.setattr(prog, "build_source", lambda d, src, opts, **k: builds.append(opts) or real_build(d, src, opts, **k))
+    defines = {"SCALE": 2, "MLT_PREBUILD_TEST": 1}
+    thread = prog.prebuild(device, [([PROBE], defines, [])])
+    prg = device.build([PROBE], defines)              # waits for it: one compile
+    thread.join()
+    assert len(builds) == 1 and prg is device.build([PROBE], defines)
+    assert os.listdir(os.environ["MLTCL_CACHE_DIR"])  # its binary cached once it was done
+
+
+def test_start_builds_what_the_path_tracer_asks_for(device, monkeypatch):
+    builds, launches = [], []
+    real_build, real_launch = prog.build_source, prog.warm_launch
+    monkeypatch.setattr(prog, "build_source", lambda d, src, opts, **k: builds.append(opts) or real_build(d, src, opts, **k))
+    monkeypatch.setattr(prog, "warm_launch", lambda *a: launches.append(a[2:]) or real_launch(*a))
+    path = os.path.join(ROOT, "scenes", "cbox.xml")
+    pre = prebuild.Prebuild(None, path, integrator="path", options={})
+    dev, = pre.devices()
+    pre.thread.join()
+    assert len(builds) == 1                           # cbox: no BVH build kernel
+    ctx = RenderContext(load_scene(path), dev)
+    ctx.program(ENTRY, path_defines(False))           # the prebuilt program: no build
+    assert len(builds) == 1
+    kernel = PATH_TRACE_PIXELS if ctx.rfilter == "box" else PATH_TRACE_RECORDS
+    assert launches == [(kernel, ctx.packed.width * ctx.packed.height, "auto")]
+
+
+def test_a_device_error_comes_from_devices():
+    pre = prebuild.Prebuild("no such device", os.path.join(ROOT, "scenes", "cbox.xml"))
+    with pytest.raises(DeviceError, match="no such device"):
+        pre.devices()
