@@ -24,6 +24,9 @@
 #include "common/splat.h"
 #include "integrators/path_pixel.h"
 
+/* MLT_PATH_SUMS_ONLY / MLT_PATH_RECORDS_ONLY: a program of one of the two kernels (each
+ * inlines the whole path tracer: one is half the compile). */
+#ifndef MLT_PATH_RECORDS_ONLY
 /* Box filter: per-pixel sums (rgb, count of finite samples) accumulated by the host. */
 __kernel MLT_KERNEL_HINT void path_trace_pixels(MLT_KARGS_path_trace_pixels)   /* out_sum: r, g, b, n per pixel */
 {
@@ -31,7 +34,9 @@ __kernel MLT_KERNEL_HINT void path_trace_pixels(MLT_KARGS_path_trace_pixels)   /
     path_trace_pixel(&sc, get_global_id(0), seed, sample_base, spp, pixel_base, pixel_count, max_depth, rr_depth,
                      out_sum, 0, n_nonfinite);
 }
+#endif
 
+#ifndef MLT_PATH_SUMS_ONLY
 /* Any filter: one splat record per sample (common/splat.h); a non-finite sample leaves an
  * empty record, dropped on the host. */
 __kernel MLT_KERNEL_HINT void path_trace_records(MLT_KARGS_path_trace_records)
@@ -40,3 +45,4 @@ __kernel MLT_KERNEL_HINT void path_trace_records(MLT_KARGS_path_trace_records)
     path_trace_pixel(&sc, get_global_id(0), seed, sample_base, spp, pixel_base, pixel_count, max_depth, rr_depth,
                      0, out_rec, n_nonfinite);
 }
+#endif

@@ -20,21 +20,27 @@ class PathPass(PixelPass):
     MLT_PATH_MANIFOLD_NEE; settings that do not declare it run without)."""
 
     def __init__(self, ctx, settings):
-        super().__init__(ctx, settings, ENTRY, defines=path_defines(getattr(settings, "manifold_nee", False)))
+        super().__init__(ctx, settings, ENTRY, defines=path_defines(getattr(settings, "manifold_nee", False),
+                                                                    ctx.rfilter == "box"))
 
 
-def path_defines(manifold_nee) -> dict:
-    """path.cl's -D values besides the scene's."""
-    return {"MLT_PATH_MANIFOLD_NEE": 1} if manifold_nee else {}
+def path_defines(manifold_nee, box: bool) -> dict:
+    """path.cl's -D values besides the scene's: with the one kernel PixelPass launches
+    (``box`` filter: pixel sums, else splat records)."""
+    d = {"MLT_PATH_SUMS_ONLY": 1} if box else {"MLT_PATH_RECORDS_ONLY": 1}
+    if manifold_nee:
+        d["MLT_PATH_MANIFOLD_NEE"] = 1
+    return d
 
 
 def path_programs(options, outline) -> list:
     """IntegratorSpec.programs: path.cl, and the first launch of its kernel for the film's
     filter (PixelPass: pixel sums for a box filter, else splat records) over the first
     unit's pixels (a tile of the film), in work-groups of the launch's default size."""
-    kernel = PATH_TRACE_PIXELS if outline.rfilter == "box" else PATH_TRACE_RECORDS
+    box = outline.rfilter == "box"
     first = min(outline.pixels, units.UNIT_SAMPLES)
-    return [(ENTRY, path_defines(options.get("manifold_nee")), [(kernel, first, "auto")] if first else [])]
+    launches = [(PATH_TRACE_PIXELS if box else PATH_TRACE_RECORDS, first, "auto")] if first else []
+    return [(ENTRY, path_defines(options.get("manifold_nee"), box), launches)]
 
 
 def run_path(ctx, settings: PathSettings, progress: Optional[ProgressFn] = None) -> RenderResult:

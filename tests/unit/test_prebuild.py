@@ -84,7 +84,7 @@ def test_start_builds_what_the_path_tracer_asks_for(device, monkeypatch):
     pre.thread.join()
     assert len(builds) == 1                           # cbox: no BVH build kernel
     ctx = RenderContext(load_scene(path), dev)
-    ctx.program(ENTRY, path_defines(False))           # the prebuilt program: no build
+    ctx.program(ENTRY, path_defines(False, ctx.rfilter == "box"))     # the prebuilt program: no build
     assert len(builds) == 1
     kernel = PATH_TRACE_PIXELS if ctx.rfilter == "box" else PATH_TRACE_RECORDS
     assert launches == [(kernel, ctx.packed.width * ctx.packed.height, "auto")]
