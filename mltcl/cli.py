@@ -36,7 +36,7 @@ import numpy as np
 
 from mltcl import __version__, cli_extras, cluster, prebuild
 from mltcl.checkpoint import load as load_checkpoint
-from mltcl.device.context import describe_devices, select_devices
+from mltcl.device.context import describe_devices
 from mltcl.errors import ImageIOError, MltclError, SceneWarning
 from mltcl.imageio import SUPPORTED_EXTENSIONS
 from mltcl.integrators import registry
@@ -323,11 +323,12 @@ def _run_render(args) -> int:
     _check_output(out)
     options = registry.cli_options(args)
     chosen = (ck.integrator if ck is not None else None) or args.integrator
-    if not args.cluster:
-        # devices opened before the scene loads, so that the kernels build while it does
-        args.device = select_devices(args.device)
-        prebuild.start(args.device, scene_path, dict(defines or []), chosen, options)
+    pre = None
+    if not args.cluster:   # devices opened and kernels built while the scene loads
+        pre = prebuild.Prebuild(args.device, scene_path, dict(defines or []), chosen, options)
     scene = _load(scene_path, defines, chosen)
+    if pre is not None:
+        args.device = pre.devices()
     name = (ck.integrator if ck is not None else None) or args.integrator or scene.defaults.integrator or "path"
     registry.reject_foreign_options(name, options)
     args.resume_checkpoint = ck
@@ -493,9 +494,22 @@ def main(argv: Optional[List[str]] = None) -> int:
 
 def run() -> int:
     """The ``mltcl`` command's entry: :func:`main` in a process of its own, where trimesh,
-    used only by the mesh loaders, is imported without scipy (mltcl.scene.shapes.lean_trimesh)."""
+    used only by the mesh loaders, is imported without scipy (mltcl.scene.shapes.lean_trimesh)
+    and numpy asks for no transparent huge pages (unless $NUMPY_MADVISE_HUGEPAGE says so)."""
     lean_trimesh()
+    _numpy_small_pages()
     return main()
+
+
+def _numpy_small_pages() -> None:
+    """numpy's madvise(MADV_HUGEPAGE) on large arrays off: where the kernel compacts memory
+    for such regions on a page fault (Debian's transparent_hugepage/defrag = madvise), a
+    million-triangle scene's compile spent 0.6 s of its 3 s in those stalls (docs/benchmarks.md)."""
+    if "NUMPY_MADVISE_HUGEPAGE" in os.environ:
+        return
+    toggle = getattr(getattr(getattr(np, "_core", None), "multiarray", None), "_set_madvise_hugepage", None)
+    if toggle is not None:
+        toggle(False)
 
 
 if __name__ == "__main__":
