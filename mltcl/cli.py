@@ -323,9 +323,16 @@ def _run_render(args) -> int:
     _check_output(out)
     options = registry.cli_options(args)
     chosen = (ck.integrator if ck is not None else None) or args.integrator
-    pre = None
-    if not args.cluster:   # devices opened and kernels built while the scene loads
-        pre = prebuild.Prebuild(args.device, scene_path, dict(defines or []), chosen, options)
+    if args.cluster:
+        return _load_and_render(args, scene_path, out, defines, chosen, options, ck)
+    pre = prebuild.Prebuild(args.device, scene_path, dict(defines or []), chosen, options)
+    try:   # devices opened and kernels built while the scene loads
+        return _load_and_render(args, scene_path, out, defines, chosen, options, ck, pre)
+    finally:
+        pre.close()
+
+
+def _load_and_render(args, scene_path, out, defines, chosen, options, ck, pre=None) -> int:
     scene = _load(scene_path, defines, chosen)
     if pre is not None:
         args.device = pre.devices()

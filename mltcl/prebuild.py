@@ -39,6 +39,7 @@ class Prebuild:
         self._opened = threading.Event()
         self._devices = None
         self._error: Optional[BaseException] = None
+        self._stop = threading.Event()
         # Oclgrind's uninitialised-value checker needs every host call in the context's
         # thread (Device.host_thread_only): then the devices open here, nothing is prebuilt
         if os.environ.get("OCLGRIND_UNINITIALIZED", "0") not in ("", "0"):
@@ -48,6 +49,13 @@ class Prebuild:
             return
         self.thread = threading.Thread(target=self._run, args=(device_spec,), name="mltcl-prebuild", daemon=True)
         self.thread.start()
+
+    def close(self) -> None:
+        """Stop the background work after what it is doing now and wait for it (before the
+        process exits: a thread still inside the OpenCL driver crashes PoCL's teardown)."""
+        self._stop.set()
+        if self.thread is not None:
+            self.thread.join()
 
     def devices(self) -> list:
         """The devices (waits until they are open; raises what opening them raised)."""
@@ -71,7 +79,7 @@ class Prebuild:
         finally:
             self._opened.set()
         for d, dev_jobs in jobs:
-            P.run_prebuilds(d, dev_jobs)
+            P.run_prebuilds(d, dev_jobs, self._stop)
 
     def _programs(self) -> list:
         """Per device, the (entry files, defines, launches) the render will build."""

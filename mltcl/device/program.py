@@ -445,21 +445,29 @@ def claim_prebuilds(device: Any, programs: Sequence[tuple], owner: threading.Thr
     return jobs
 
 
-def run_prebuilds(device: Any, jobs: list) -> None:
+def run_prebuilds(device: Any, jobs: list, stop: threading.Event | None = None) -> None:
     """Build (and warm up) the programs of :func:`claim_prebuilds`' ``jobs``, in order;
     their binaries go into the kernel cache after that (a binary costs PoCL a compile of
-    every kernel in the program, which the render's first launch does not wait for)."""
+    every kernel in the program, which the render's first launch does not wait for).
+    Once ``stop`` is set, what has not started is skipped (a binary left out of the cache
+    is written by a later run's build)."""
+    stop = stop if stop is not None else threading.Event()
     _cache_writes.pending = []
     try:
-        _build_and_warm(device, jobs)
+        _build_and_warm(device, jobs, stop)
     finally:
         pending, _cache_writes.pending = _cache_writes.pending, None
         for prg, path in pending:
-            _write_cache(prg, path)
+            if not stop.is_set():
+                _write_cache(prg, path)
+        for *_, key in jobs:             # jobs skipped after a stop
+            _in_flight.pop(key, (None, threading.Event()))[1].set()
 
 
-def _build_and_warm(device, jobs) -> None:
+def _build_and_warm(device, jobs, stop) -> None:
     for entry_files, defines, launches, key in jobs:
+        if stop.is_set():
+            return
         try:
             prg = device.build(entry_files, defines)
         except Exception as e:  # noqa: BLE001 - the render's own build reports it
