@@ -4,10 +4,17 @@
 ``MLTCL_DEVICE``). With ``MLTCL_TEST_DEVICES="0,gpu"`` (comma-separated device specs) every
 device-dependent test runs once per listed device. Without any OpenCL platform the tests
 that need a device are skipped with the reason.
+
+Under pytest-xdist (the README's ``-n 2``) a test marked ``exclusive`` (one that times the
+machine's cores) runs while no other worker runs a test: every test holds a shared flock on
+a file of this run, an exclusive one holds it exclusively, and a turnstile lock taken
+first keeps the other workers from starting tests while an exclusive one waits.
 """
 from __future__ import annotations
 
+import contextlib
 import os
+import tempfile
 
 import numpy as np
 import pytest
@@ -40,3 +47,34 @@ def rng_np():
 def build_test_program(device, entry, prefix=""):
     """Build a kernels/ entry file for ``device`` (memoized by the Device)."""
     return device.build([entry], prefix=prefix)
+
+
+@contextlib.contextmanager
+def _flock(path, mode):
+    import fcntl
+    with open(path, "a+b") as f:
+        fcntl.flock(f.fileno(), mode)
+        try:
+            yield
+        finally:
+            fcntl.flock(f.fileno(), fcntl.LOCK_UN)
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_protocol(item, nextitem):
+    """Under xdist, a test's setup, call and teardown (module fixtures set up for it
+    included) hold this run's lock: shared, or exclusive for ``@pytest.mark.exclusive``."""
+    uid = os.environ.get("PYTEST_XDIST_TESTRUNUID")
+    if not uid:
+        yield
+        return
+    import fcntl
+    base = os.path.join(tempfile.gettempdir(), f"mltcl-tests-{uid}")
+    if item.get_closest_marker("exclusive") is not None:
+        with _flock(base + ".turnstile", fcntl.LOCK_EX), _flock(base + ".run", fcntl.LOCK_EX):
+            yield
+    else:
+        with _flock(base + ".turnstile", fcntl.LOCK_EX):
+            pass
+        with _flock(base + ".run", fcntl.LOCK_SH):
+            yield

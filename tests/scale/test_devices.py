@@ -135,6 +135,7 @@ print(json.dumps({"solo_s": solo, "units": {d["device"]: d["units"] for d in bot
 """
 
 
+@pytest.mark.exclusive
 def test_pthread_basic_the_faster_device_does_most_units():
     """POCL_DEVICES="pthread basic": a device on every core and one on a single thread. Units
     go to whichever device is free, so the faster one does most of them (path), and the
