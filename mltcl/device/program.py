@@ -306,8 +306,8 @@ def _save_failed_source(source: str) -> str:
     return path
 
 
-#: per thread: None, or the (program, cache path) pairs whose cache writes run_prebuilds
-#: makes after its warm-up launches
+#: per thread: None, or the (program, cache path, build lock) triples whose cache writes
+#: run_prebuilds makes after its warm-up launches (holding the entry's lock till then)
 _cache_writes = threading.local()
 
 
@@ -334,27 +334,36 @@ def _compiler_output_ignored():
         yield
 
 
-@contextlib.contextmanager
-def _build_lock(path: Path | None):
-    """Hold an exclusive lock on the cache entry ``path`` (``<key>.lock``) while it is
-    built; without a cache path, ``fcntl`` or a writable cache folder: no lock."""
-    f = None
-    if path is not None:
-        try:
-            import fcntl
-            path.parent.mkdir(parents=True, exist_ok=True)
-            f = open(path.with_suffix(".lock"), "a+b")
-        except (ImportError, OSError) as e:
-            log.debug("no build lock for %s: %s", path, e)
-    if f is None:
-        yield
-        return
-    with f:
-        fcntl.flock(f.fileno(), fcntl.LOCK_EX)
-        try:
-            yield
-        finally:
-            fcntl.flock(f.fileno(), fcntl.LOCK_UN)
+class _BuildLock:
+    """An exclusive lock on the cache entry ``path`` (``<key>.lock``) while it is built;
+    without a cache path, ``fcntl`` or a writable cache folder: no lock. Held from
+    :meth:`acquire` to :meth:`release` (the second a no-op), which may come from the thread
+    that writes the entry's binary later (run_prebuilds)."""
+
+    def __init__(self, path: Path | None):
+        self._f = None
+        self.kept = False          # released by run_prebuilds after its cache write
+        if path is not None:
+            try:
+                import fcntl
+                path.parent.mkdir(parents=True, exist_ok=True)
+                self._f = open(path.with_suffix(".lock"), "a+b")
+                self._fcntl = fcntl
+            except (ImportError, OSError) as e:
+                log.debug("no build lock for %s: %s", path, e)
+
+    def acquire(self) -> "_BuildLock":
+        if self._f is not None:
+            self._fcntl.flock(self._f.fileno(), self._fcntl.LOCK_EX)
+        return self
+
+    def release(self) -> None:
+        f, self._f = self._f, None
+        if f is not None:
+            try:
+                self._fcntl.flock(f.fileno(), self._fcntl.LOCK_UN)
+            finally:
+                f.close()
 
 
 def _load_cached(ctx: Any, dev: "cl.Device", path: Path | None, options: str):
@@ -372,9 +381,10 @@ def _load_cached(ctx: Any, dev: "cl.Device", path: Path | None, options: str):
 
 
 def _build_from_source(device: Any, ctx: Any, dev: "cl.Device", source: str, options: str,
-                       path: Path | None) -> cl.Program:
+                       path: Path | None, lock: _BuildLock) -> cl.Program:
     """Build ``source``; its binary goes to the cache entry ``path`` (if any): now, or
-    after run_prebuilds' warm-up launches when it is the one building."""
+    after run_prebuilds' warm-up launches when it is the one building, which then also
+    releases the entry's build ``lock`` (else the caller does)."""
     prg = cl.Program(ctx, source)
     try:
         with _compiler_output_ignored():
@@ -391,7 +401,8 @@ def _build_from_source(device: Any, ctx: Any, dev: "cl.Device", source: str, opt
     if path is not None:
         pending = getattr(_cache_writes, "pending", None)
         if pending is not None:      # run_prebuilds writes it after its warm-up launches
-            pending.append((prg, path))
+            pending.append((prg, path, lock))
+            lock.kept = True
         else:
             _write_cache(prg, path)
     return prg
@@ -412,13 +423,18 @@ def build_source(device: Any, source: str, options: str, use_cache: bool = True)
     _wait_for(key)   # a background build of the same program for another Device: then from the cache
 
     prg = _load_cached(ctx, dev, path, options)
-    with contextlib.nullcontext() if prg is not None else _build_lock(path):
-        if prg is None:
+    hit = prg is not None
+    if prg is None:
+        lock = _BuildLock(path).acquire()
+        try:
             # another process may have built the entry while this one waited for the lock
             prg = _load_cached(ctx, dev, path, options)
-        hit = prg is not None
-        if prg is None:
-            prg = _build_from_source(device, ctx, dev, source, options, path)
+            hit = prg is not None
+            if prg is None:
+                prg = _build_from_source(device, ctx, dev, source, options, path, lock)
+        finally:
+            if not lock.kept:
+                lock.release()
 
     seconds = time.perf_counter() - t0
     info = BuildInfo(key=key, options=options, cache_hit=hit, seconds=seconds,
@@ -499,9 +515,12 @@ def run_prebuilds(device: Any, jobs: list, stop: threading.Event | None = None) 
         _build_and_warm(device, jobs, stop)
     finally:
         pending, _cache_writes.pending = _cache_writes.pending, None
-        for prg, path in pending:
-            if not stop.is_set():
-                _write_cache(prg, path)
+        for prg, path, lock in pending:
+            try:
+                if not stop.is_set():
+                    _write_cache(prg, path)
+            finally:
+                lock.release()
         for *_, key in jobs:             # jobs skipped after a stop
             _in_flight.pop(key, (None, threading.Event()))[1].set()
 

@@ -94,3 +94,34 @@ def test_a_device_error_comes_from_devices():
     pre = prebuild.Prebuild("no such device", os.path.join(ROOT, "scenes", "cbox.xml"))
     with pytest.raises(DeviceError, match="no such device"):
         pre.devices()
+
+
+def test_a_prebuilt_entry_stays_locked_until_its_binary_is_written(device, monkeypatch):
+    # the prebuild thread writes a binary after its warm-up launches; till then another
+    # process sharing the cache waits on the entry's build lock instead of compiling it again
+    import fcntl
+    cache = os.environ["MLTCL_CACHE_DIR"]
+    seen = []
+    real_build = prog.build_source
+
+    def locked(name):
+        with open(os.path.join(cache, name), "a+b") as f:
+            try:
+                fcntl.flock(f.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                return True
+            fcntl.flock(f.fileno(), fcntl.LOCK_UN)
+            return False
+
+    def build(d, src, opts, **k):
+        prg = real_build(d, src, opts, **k)
+        names = os.listdir(cache)
+        seen.append(([n for n in names if n.endswith(".bin")], [locked(n) for n in names if n.endswith(".lock")]))
+        return prg
+
+    monkeypatch.setattr(prog, "build_source", build)
+    prog.prebuild(device, [([PROBE], {"SCALE": 5, "MLT_PREBUILD_TEST": 2}, [])]).join()
+    assert seen == [([], [True])]                     # built, its binary not written: locked
+    names = os.listdir(cache)
+    assert len([n for n in names if n.endswith(".bin")]) == 1
+    assert [locked(n) for n in names if n.endswith(".lock")] == [False]
