@@ -160,11 +160,9 @@ MLT_INLINE int bdmf_same_chain(const SceneData* sc, const PathVertex* d, const P
                                int k_max, const PathVertex* y, float time, float* p_l, float* sel, float* J, float3* s1)
 {
     MfChain ch;
-    if (!mf_connect(sc, d->p, d->ng, y->p, y->ng, time, k_max, 0, 0, &ch, J) || ch.k != k) return 0;
-    for (int i = 0; i < k; ++i) {
-        const PathVertex* v = v0 + i * step;
-        if (mlt_length(ch.v[i].p - v->p) > MF_SAME_TOL * mlt_length(v->p - (v - step)->p)) return 0;
-    }
+    float3 p[MLT_MANIFOLD_MAX];
+    for (int i = 0; i < k && i < (int)MLT_MANIFOLD_MAX; ++i) p[i] = v0[i * step].p;
+    if (!mf_connect(sc, d->p, d->ng, y->p, y->ng, time, k_max, 0, 0, &ch, J) || !mf_chain_is(&ch, d->p, p, k)) return 0;
     mf_throughput(sc, &ch, d->p, y->p, sel);
     *p_l = mf_light_pdf_area(sc, y->light, d->p, y->p, y->ng, time);
     *s1 = ch.v[0].p;

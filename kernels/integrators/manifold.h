@@ -52,6 +52,18 @@ typedef struct {
     MfVertex v[MLT_MANIFOLD_MAX];
 } MfChain;
 
+/* Is the solver's chain ch the chain p[0 .. k) of a path from x0: k vertices, each within
+ * MF_SAME_TOL of its edge's length (from the vertex before it, x0 for the first) of p's? */
+MLT_INLINE int mf_chain_is(const MfChain* ch, float3 x0, const float3* p, int k)
+{
+    if (ch->k != k) return 0;
+    for (int i = 0; i < k; ++i) {
+        float3 a = i > 0 ? p[i - 1] : x0;
+        if (mlt_length(ch->v[i].p - p[i]) > MF_SAME_TOL * mlt_length(p[i] - a)) return 0;
+    }
+    return 1;
+}
+
 /* 2x2 matrices as float4 (a, b; c, d) = (x, y, z, w) */
 MLT_INLINE float mf_det(float4 m) { return m.x * m.w - m.y * m.z; }
 MLT_INLINE float4 mf_mul(float4 a, float4 b)
@@ -439,12 +451,20 @@ MLT_INLINE void mnee_track_init(MneeTrack* t)
     t->k = -1; t->x0 = (float3)(0.0f); t->ng0 = t->x0; t->nl0 = t->x0; t->pdf_w = 0.0f; t->sel = 0.0f; t->depth0 = 0u;
 }
 
+/* The seed-lifting side of a vertex of material m with geometric normal ng, w (world, any
+ * length) toward the vertex before it: ng turned toward w on a diffuse surface, else none
+ * (0). */
+MLT_INLINE float3 mnee_lift_side(__global const Material* m, float3 ng, float3 w)
+{
+    if (m->type != MLT_BSDF_DIFFUSE) return (float3)(0.0f);
+    return mlt_dot(ng, w) > 0.0f ? ng : -ng;
+}
+
 /* The side whose tangent plane lifts the seeds from s (mf_seed): the geometric normal toward
  * wi (local) on a diffuse surface, which reflects only; 0 elsewhere (straight seeds). */
 MLT_INLINE float3 mnee_lift_normal(__global const Material* m, const Surface* s, float3 wi)
 {
-    if (m->type != MLT_BSDF_DIFFUSE) return (float3)(0.0f);
-    return mlt_dot(s->ng, frame_to_world(&s->frame, wi)) > 0.0f ? s->ng : -s->ng;
+    return mnee_lift_side(m, s->ng, frame_to_world(&s->frame, wi));
 }
 
 /* After BSDF sampling bs at s (wi local, depth): start a chain or extend it. */
@@ -525,12 +545,8 @@ MLT_INLINE float mnee_bsdf_weight(const SceneData* sc, const MneeTrack* t, const
     MfChain ch;
     float J;
     if (!mf_connect_lift(sc, t->x0, t->ng0, t->nl0, e->p, e->ng, time, mnee_k_max(t->depth0, max_depth), 0, 0, &ch, &J)
-        || ch.k != t->k)
+        || !mf_chain_is(&ch, t->x0, t->v, t->k))
         return unsolved;
-    for (int i = 0; i < ch.k; ++i) {
-        float3 a = i > 0 ? t->v[i - 1] : t->x0;
-        if (mlt_length(ch.v[i].p - t->v[i]) > MF_SAME_TOL * mlt_length(t->v[i] - a)) return unsolved;
-    }
     float p_l = mf_light_pdf_area(sc, e->light, t->x0, e->p, e->ng, time);
     float p_b = t->pdf_w * t->sel * J;
     return p_b / (p_b + p_l);

@@ -87,22 +87,17 @@ MLT_INLINE int path_mnee_solves(const SceneData* sc, float time, const PathVerte
     if (y->infinite || !y->on_surface || y->light == NULL_INDEX || d->type != VTX_SURFACE) return 0;
     float3 n_y = y->type == VTX_LIGHT ? y->ng : emitting_normal(y->ng, y->ns);
     if (!mnee_front(d->p, y->p, n_y)) return 0;
-    float3 nl = (float3)(0.0f);
-    if (sc->materials[d->material].type == MLT_BSDF_DIFFUSE)
-        nl = mlt_dot(d->ng, a->p - d->p) > 0.0f ? d->ng : -d->ng;
+    float3 nl = mnee_lift_side(&sc->materials[d->material], d->ng, a->p - d->p);
     int kt = (int)(n - 2u - k);
+    float3 p[MLT_MANIFOLD_MAX];
+    for (int i = 0; i < kt && i < (int)MLT_MANIFOLD_MAX; ++i) {
+        int pv;
+        p[i] = path_vertex_at(cam, t, light, s, k + 1u + (uint)i, &pv)->p;
+    }
     MfChain ch;
     float J;
-    if (!mf_connect_lift(sc, d->p, d->ng, nl, y->p, y->ng, time, mnee_k_max(k - 1u, MLT_BDPT_MAX_DEPTH), 0, 0, &ch, &J)
-        || ch.k != kt)
-        return 0;
-    for (int i = 0; i < kt; ++i) {
-        int pv, pp;
-        const PathVertex* v = path_vertex_at(cam, t, light, s, k + 1u + (uint)i, &pv);
-        const PathVertex* prev = path_vertex_at(cam, t, light, s, k + (uint)i, &pp);
-        if (mlt_length(ch.v[i].p - v->p) > MF_SAME_TOL * mlt_length(v->p - prev->p)) return 0;
-    }
-    return 1;
+    return mf_connect_lift(sc, d->p, d->ng, nl, y->p, y->ng, time, mnee_k_max(k - 1u, MLT_BDPT_MAX_DEPTH), 0, 0, &ch, &J)
+           && mf_chain_is(&ch, d->p, p, kt);
 }
 #endif
 
