@@ -86,7 +86,6 @@ class Prebuild:
         scene_path, params, integrator, options = self._args
         try:
             ol = outline(scene_path, params)
-            choice = bvh_device.builder_choice()
         except (MltclError, OSError):
             return [[] for _ in self._devices]
         spec = registry.INTEGRATORS.get(integrator or ol.integrator or registry.FALLBACK)
@@ -94,8 +93,7 @@ class Prebuild:
         for i, dev in enumerate(self._devices):
             programs = []
             # compile_scene builds the BVH on the first device (bvh_device.build_bvh_auto)
-            if i == 0 and choice != "host" and (ol.triangles >= bvh_device.DEVICE_BUILD_MIN_PRIMS_UNCACHED or (
-                    ol.triangles >= bvh_device.DEVICE_BUILD_MIN_PRIMS and bvh_device.kernel_cached(dev))):
+            if i == 0 and bvh_device.device_builds(ol.triangles, dev):
                 entry_files, defines = bvh_device.build_program()
                 programs.append((entry_files, defines, [(BVH_BUILD_LEVEL, *bvh_device.launch_shape(1, dev))]))
             if spec is not None and spec.programs is not None:

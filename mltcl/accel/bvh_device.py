@@ -28,7 +28,7 @@ from mltcl.device import program as P
 from mltcl.device.kernel_args import BVH_BUILD_LEVEL
 from mltcl.errors import MltclError, ParameterError
 
-__all__ = ["build_bvh_device", "build_bvh_auto", "build_program", "DEVICE_BUILD_MIN_PRIMS", "DEVICE_BUILD_MIN_PRIMS_UNCACHED",
+__all__ = ["build_bvh_device", "build_bvh_auto", "build_program", "device_builds", "DEVICE_BUILD_MIN_PRIMS", "DEVICE_BUILD_MIN_PRIMS_UNCACHED",
            "BUILDERS"]
 
 #: below this many primitives the numpy builder is as fast (and needs no build kernel)
@@ -187,16 +187,21 @@ def kernel_cached(device) -> bool:
     return (P.cache_dir() / f"{key}.bin").is_file()
 
 
+def device_builds(n: int, device) -> bool:
+    """Whether build_bvh_auto builds the BVH of ``n`` primitives on ``device`` (None: no
+    device)."""
+    choice = builder_choice()
+    auto = choice == "auto" and n >= DEVICE_BUILD_MIN_PRIMS and (
+        n >= DEVICE_BUILD_MIN_PRIMS_UNCACHED or kernel_cached(device))
+    return device is not None and (choice == "device" or auto)
+
+
 def build_bvh_auto(bmin, bmax, device=None) -> Bvh:
     """The scene compiler's build: on ``device`` when there is one and the scene has at
     least DEVICE_BUILD_MIN_PRIMS primitives (DEVICE_BUILD_MIN_PRIMS_UNCACHED while the
     build kernel still has to be compiled), else the numpy builder. ``$MLTCL_BVH_BUILDER``
     = host / device forces one."""
-    choice = builder_choice()
-    n = int(np.shape(bmin)[0])
-    auto = choice == "auto" and n >= DEVICE_BUILD_MIN_PRIMS and (
-        n >= DEVICE_BUILD_MIN_PRIMS_UNCACHED or device is None or kernel_cached(device))
-    if device is not None and (choice == "device" or auto):
+    if device_builds(int(np.shape(bmin)[0]), device):
         try:
             return build_bvh_device(device, bmin, bmax)
         except MltclError as e:   # a device or kernel build error: say how to avoid the device

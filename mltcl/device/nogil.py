@@ -29,8 +29,7 @@ import threading
 import pyopencl as cl
 
 _lock = threading.Lock()
-_fn = None          # clEnqueueNDRangeKernel; False when there is none
-_info_fn = None     # clGetProgramInfo; False when there is none
+_fns: dict = {}     # OpenCL function name -> its ctypes function, False when there is none
 #: cl_program_info values (CL/cl.h)
 CL_PROGRAM_BINARY_SIZES = 0x1165
 CL_PROGRAM_BINARIES = 0x1166
@@ -53,18 +52,24 @@ def _library():
     return None
 
 
-def enqueue_fn():
-    global _fn
+def _cl_function(name: str, argtypes: list):
+    """The OpenCL library's function ``name`` (returning cl_int) with ``argtypes``, looked up
+    once; False when there is none."""
     with _lock:
-        if _fn is None:
+        if name not in _fns:
             lib = _library()
-            fn = getattr(lib, "clEnqueueNDRangeKernel", None) if lib is not None else None
+            fn = getattr(lib, name, None) if lib is not None else None
             if fn is not None:
                 fn.restype = ctypes.c_int32
-                fn.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_uint32, ctypes.c_void_p, ctypes.c_void_p,
-                               ctypes.c_void_p, ctypes.c_uint32, ctypes.c_void_p, ctypes.c_void_p]
-            _fn = fn if fn is not None else False
-        return _fn
+                fn.argtypes = argtypes
+            _fns[name] = fn if fn is not None else False
+        return _fns[name]
+
+
+def enqueue_fn():
+    return _cl_function("clEnqueueNDRangeKernel", [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_uint32, ctypes.c_void_p,
+                                                   ctypes.c_void_p, ctypes.c_void_p, ctypes.c_uint32, ctypes.c_void_p,
+                                                   ctypes.c_void_p])
 
 
 def enqueue_nd_range_kernel(queue, kernel, gsize, lsize, wait_for=None) -> "cl.Event":
@@ -82,23 +87,11 @@ def enqueue_nd_range_kernel(queue, kernel, gsize, lsize, wait_for=None) -> "cl.E
     return cl.enqueue_nd_range_kernel(queue, kernel, gsize, lsize, wait_for=wait_for)
 
 
-def _program_info_fn():
-    global _info_fn
-    with _lock:
-        if _info_fn is None:
-            lib = _library()
-            fn = getattr(lib, "clGetProgramInfo", None) if lib is not None else None
-            if fn is not None:
-                fn.restype = ctypes.c_int32
-                fn.argtypes = [ctypes.c_void_p, ctypes.c_uint32, ctypes.c_size_t, ctypes.c_void_p, ctypes.c_void_p]
-            _info_fn = fn if fn is not None else False
-        return _info_fn
-
-
 def program_binary(program) -> bytes:
     """The binary of ``program`` (a cl.Program built for one device), with the GIL
     released while the driver makes it; pyopencl's get_info where the call fails."""
-    fn = _program_info_fn()
+    fn = _cl_function("clGetProgramInfo", [ctypes.c_void_p, ctypes.c_uint32, ctypes.c_size_t, ctypes.c_void_p,
+                                           ctypes.c_void_p])
     if fn:
         size = ctypes.c_size_t(0)
         err = fn(program.int_ptr, CL_PROGRAM_BINARY_SIZES, ctypes.sizeof(size), ctypes.byref(size), None)
