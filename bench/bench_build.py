@@ -23,7 +23,10 @@ figures:
               warm, ``cold_baseline`` alternated with ``cold``);
               ``mitsuba``: a Mitsuba 3 process (load_file, render at 1 spp, write; Dr.Jit's
               kernel cache warm) alternated with them, ``ratio_warm_over_mitsuba``
-              (issue 25 wants <= 1; --first-render-only: these figures alone)
+              (issue 25 wants <= 1; --first-render-only: these figures alone). The checkouts'
+              Python bytecode is compiled first (compileall), as an installed package's is:
+              with $PYTHONDONTWRITEBYTECODE set, every run would compile mltcl's ~100 modules
+              from source (0.2 s), which Mitsuba's and the libraries' installed ones never do
 
 Environment: MLTCL_DEVICE picks the OpenCL device. BENCH_QUICK=1: soups up to 100k, a
 82k-triangle icosphere, one round. Takes ~3 minutes on a 2-core CPU (the numpy builder on
@@ -155,8 +158,16 @@ def _mitsuba_env():
     return e
 
 
+def _compile_bytecode(tree):
+    """The .pyc files of ``tree``'s mltcl package, as pip's install writes them."""
+    subprocess.run([sys.executable, "-m", "compileall", "-q", os.path.join(tree, "mltcl")], check=True,
+                   capture_output=True)
+
+
 def bench_first_render(scene_path, tmp, rounds, baseline):
     out = os.path.join(tmp, "out.exr")
+    for tree in [REPO] + ([baseline] if baseline else []):
+        _compile_bytecode(tree)
     mi_env = _mitsuba_env()
     variant = "llvm_ad_rgb" if mi_env and mi_env.get("DRJIT_LIBLLVM_PATH") else "scalar_rgb"
     base_env = dict(os.environ)

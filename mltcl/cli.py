@@ -23,6 +23,7 @@ integrators' SPECs, which mltcl/integrators/registry.py collects.
 from __future__ import annotations
 
 import argparse
+import ctypes
 import importlib
 import json
 import math
@@ -502,9 +503,11 @@ def main(argv: Optional[List[str]] = None) -> int:
 def run() -> int:
     """The ``mltcl`` command's entry: :func:`main` in a process of its own, where trimesh,
     used only by the mesh loaders, is imported without scipy (mltcl.scene.shapes.lean_trimesh)
-    and numpy asks for no transparent huge pages (unless $NUMPY_MADVISE_HUGEPAGE says so)."""
+    numpy asks for no transparent huge pages (unless $NUMPY_MADVISE_HUGEPAGE says so) and
+    its OpenBLAS runs in the calling thread (unless $OPENBLAS_NUM_THREADS says otherwise)."""
     lean_trimesh()
     _numpy_small_pages()
+    blas_in_one_thread()
     return main()
 
 
@@ -517,6 +520,37 @@ def _numpy_small_pages() -> None:
     toggle = getattr(getattr(getattr(np, "_core", None), "multiarray", None), "_set_madvise_hugepage", None)
     if toggle is not None:
         toggle(False)
+
+
+#: OpenBLAS' thread-count setters, by the symbol prefixes of its builds (numpy's wheels:
+#: scipy_openblas with 64-bit ints; a system OpenBLAS: plain)
+_BLAS_SETTERS = ("scipy_openblas_set_num_threads64_", "scipy_openblas_set_num_threads",
+                 "openblas_set_num_threads64_", "openblas_set_num_threads")
+
+
+def blas_in_one_thread() -> None:
+    """numpy's OpenBLAS in one thread. The command's only matrix products are (N, 3) x (3, 3)
+    transforms of mesh vertices, which OpenBLAS splits over its threads; those then spin
+    waiting for work beside PoCL's and the prebuild thread (a 1.3 M-triangle PLY render's
+    transform took 0.08-0.3 s instead of 0.03-0.05 s on a loaded 2-core CPU). The library is
+    the one numpy loaded (found in /proc/self/maps, Linux); elsewhere nothing changes."""
+    if "OPENBLAS_NUM_THREADS" in os.environ:
+        return
+    try:
+        with open("/proc/self/maps") as fh:
+            paths = {ln.split(None, 5)[5].strip() for ln in fh if "openblas" in ln.lower() and ln.count(" ") >= 5}
+    except OSError:
+        return
+    for path in sorted(paths):
+        try:
+            lib = ctypes.CDLL(path)
+        except OSError:
+            continue
+        setter = next((getattr(lib, name) for name in _BLAS_SETTERS if hasattr(lib, name)), None)
+        if setter is not None:
+            setter.argtypes = [ctypes.c_int]
+            setter.restype = None
+            setter(1)
 
 
 if __name__ == "__main__":
