@@ -14,6 +14,8 @@ from typing import Optional, Tuple
 
 import numpy as np
 
+from mltcl.scene import ply
+
 MeshData = Tuple[np.ndarray, np.ndarray, Optional[np.ndarray], Optional[np.ndarray]]
 
 DISK_SEGMENTS = 256
@@ -251,23 +253,20 @@ def load_mesh_file(path: str, flip_tex_coords: bool = True) -> MeshData:
     """Load a mesh file with the vertex normals and uvs it holds (``None`` where it holds
     none; :func:`vertex_normals` recomputes them as Mitsuba 3 does).
 
-    OBJ: :func:`load_obj` (trimesh's OBJ loader). PLY, STL, OFF, GLB, glTF: trimesh's format loaders
-    (``trimesh.exchange.load.mesh_loaders``), which return the file's arrays as Trimesh
-    constructor keywords. No Trimesh object is built from them, so nothing is merged,
+    OBJ: :func:`load_obj` (trimesh's OBJ loader). Binary PLY: mltcl.scene.ply (numpy; the
+    keywords trimesh's PLY loader returns, without importing trimesh). PLY, STL, OFF, GLB,
+    glTF: trimesh's format loaders (``trimesh.exchange.load.mesh_loaders``), which return
+    the file's arrays as Trimesh constructor keywords. No Trimesh object is built from them, so nothing is merged,
     reordered or cached away: the vertices are the file's, in the file's order."""
     if not os.path.isfile(path):
         raise MeshFileError(f"mesh file not found: {path}")
     ext = os.path.splitext(path)[1].lower().lstrip(".")
     if ext == "obj":
         return load_obj(path, flip_tex_coords)
-    trimesh = import_trimesh()
-    loader = trimesh.exchange.load.mesh_loaders.get(ext)
-    if loader is None:
-        raise MeshFileError(f"cannot read mesh file {path}: unsupported extension .{ext}")
-    extra = {"fix_texture": False, "skip_materials": True} if ext == "ply" else {}
     try:
-        with open(path, "rb") as fh:
-            kw = loader(fh, file_type=ext, resolver=trimesh.resolvers.FilePathResolver(path), **extra)
+        kw = ply.read_binary_ply(path) if ext == "ply" else None
+        if kw is None:
+            kw = _trimesh_load(path, ext)
         parts = _trimesh_parts(kw)
     except MeshFileError as e:
         raise MeshFileError(f"cannot read mesh file {path}: {e}")
@@ -282,6 +281,17 @@ def load_mesh_file(path: str, flip_tex_coords: bool = True) -> MeshData:
         # own values are what Mitsuba's texture lookup expects (as OBJ's after its v flip)
         uv = np.column_stack([uv[:, 0], 1.0 - uv[:, 1]])
     return v, f, n, uv
+
+
+def _trimesh_load(path: str, ext: str):
+    """trimesh's format loader's output (Trimesh constructor keywords) for the file."""
+    trimesh = import_trimesh()
+    loader = trimesh.exchange.load.mesh_loaders.get(ext)
+    if loader is None:
+        raise MeshFileError(f"unsupported extension .{ext}")
+    extra = {"fix_texture": False, "skip_materials": True} if ext == "ply" else {}
+    with open(path, "rb") as fh:
+        return loader(fh, file_type=ext, resolver=trimesh.resolvers.FilePathResolver(path), **extra)
 
 
 def _trimesh_parts(kw) -> list:
