@@ -177,14 +177,9 @@ def builder_choice() -> str:
 
 
 def kernel_cached(device) -> bool:
-    """Whether the build kernel's binary for ``device`` is in mltcl's kernel cache."""
-    if os.environ.get("MLTCL_NO_CACHE"):
-        return False
+    """Whether the build kernel for ``device`` is in mltcl's kernel cache."""
     entry_files, defines = build_program()
-    source = P.assemble(entry_files)
-    options = P.device_options(P.make_options(defines), device)
-    key = P.cache_key(source, options, device.cl_device)
-    return (P.cache_dir() / f"{key}.bin").is_file()
+    return P.is_cached(device, P.assemble(entry_files), P.make_options(defines))
 
 
 def device_builds(n: int, device) -> bool:

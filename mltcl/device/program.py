@@ -254,6 +254,37 @@ def cache_key(source: str, options: str, cl_device: "cl.Device") -> str:
     return h.hexdigest()
 
 
+#: the suffix of a kernel cache entry holding a program binary, and of one holding a stamp
+#: (see keeps_own_builds)
+BINARY_SUFFIX, STAMP_SUFFIX = ".bin", ".pocl"
+
+
+def keeps_own_builds(device: Any) -> bool:
+    """Whether ``device``'s driver keeps its own builds: PoCL (its kernel cache, unless
+    $POCL_KERNEL_CACHE is 0). Its kernel cache entries are then stamps: a build from the
+    same source is served from PoCL's cache (0.1 s for path.cl), where reading the program
+    binary for mltcl's cache costs PoCL a compile of every kernel's generic work-group
+    function (1.6-2.4 s for path.cl on a 2-core CPU, which a cold start's first launch
+    waited for)."""
+    return ("portable computing language" in _platform_name(_cl_device(device))
+            and os.environ.get("POCL_KERNEL_CACHE", "").strip() != "0")
+
+
+def entry_path(device: Any, key: str) -> Path:
+    """The kernel cache entry of the program ``key`` on ``device``: ``<key>.bin``, the
+    program binary, or ``<key>.pocl``, a stamp saying the driver's own cache holds the
+    build (keeps_own_builds)."""
+    return cache_dir() / (key + (STAMP_SUFFIX if keeps_own_builds(device) else BINARY_SUFFIX))
+
+
+def is_cached(device: Any, source: str, options: str) -> bool:
+    """Whether the kernel cache has an entry for ``source`` built with ``options`` (as
+    make_options gives them) on ``device``."""
+    if os.environ.get("MLTCL_NO_CACHE"):
+        return False
+    return entry_path(device, cache_key(source, device_options(options, device), _cl_device(device))).is_file()
+
+
 @dataclass
 class BuildInfo:
     key: str
@@ -313,8 +344,13 @@ _cache_writes = threading.local()
 
 def _write_cache(prg: "cl.Program", path: Path) -> None:
     """``prg``'s binary into the kernel cache file ``path`` (PoCL compiles a work-group
-    function of every kernel for it: seconds for a large program, GIL released)."""
+    function of every kernel for it: seconds for a large program, GIL released), or the
+    stamp where ``path`` is one (entry_path)."""
     try:
+        if path.suffix == STAMP_SUFFIX:
+            platform = prg.get_info(cl.program_info.DEVICES)[0].platform
+            _write_atomic(path, f"{platform.name.strip()} {platform.version.strip()}\n".encode("utf-8", "replace"))
+            return
         binary = nogil.program_binary(prg)
         if binary:
             _write_atomic(path, binary)
@@ -366,14 +402,17 @@ class _BuildLock:
                 f.close()
 
 
-def _load_cached(ctx: Any, dev: "cl.Device", path: Path | None, options: str):
-    """The program built from the cached binary at ``path``, or None (no entry, or one
-    the device rejects)."""
+def _load_cached(ctx: Any, dev: "cl.Device", path: Path | None, options: str, source: str):
+    """The program built from the cached binary at ``path`` (from ``source`` where the
+    entry is a stamp: the driver's cache serves it), or None (no entry, or one the device
+    rejects)."""
     if path is None or not path.is_file():
         return None
     try:
-        binary = path.read_bytes()
         with _compiler_output_ignored():
+            if path.suffix == STAMP_SUFFIX:
+                return cl.Program(ctx, source).build(options=options, devices=[dev])
+            binary = path.read_bytes()
             return cl.Program(ctx, [dev], [binary]).build(options=options, devices=[dev])
     except Exception as e:  # noqa: BLE001 - any failure: rebuild from source
         log.debug("cached binary %s rejected (%s); rebuilding from source", path, e)
@@ -400,7 +439,7 @@ def _build_from_source(device: Any, ctx: Any, dev: "cl.Device", source: str, opt
             f"compiler log:\n{compiler_log}") from None
     if path is not None:
         pending = getattr(_cache_writes, "pending", None)
-        if pending is not None:      # run_prebuilds writes it after its warm-up launches
+        if pending is not None and path.suffix != STAMP_SUFFIX:   # run_prebuilds writes it after its warm-ups
             pending.append((prg, path, lock))
             lock.kept = True
         else:
@@ -418,17 +457,17 @@ def build_source(device: Any, source: str, options: str, use_cache: bool = True)
     dev = _cl_device(device)
     options = device_options(options, device)
     key = cache_key(source, options, dev)
-    path = cache_dir() / f"{key}.bin" if use_cache and not os.environ.get("MLTCL_NO_CACHE") else None
+    path = entry_path(device, key) if use_cache and not os.environ.get("MLTCL_NO_CACHE") else None
     t0 = time.perf_counter()
     _wait_for(key)   # a background build of the same program for another Device: then from the cache
 
-    prg = _load_cached(ctx, dev, path, options)
+    prg = _load_cached(ctx, dev, path, options, source)
     hit = prg is not None
     if prg is None:
         lock = _BuildLock(path).acquire()
         try:
             # another process may have built the entry while this one waited for the lock
-            prg = _load_cached(ctx, dev, path, options)
+            prg = _load_cached(ctx, dev, path, options, source)
             hit = prg is not None
             if prg is None:
                 prg = _build_from_source(device, ctx, dev, source, options, path, lock)

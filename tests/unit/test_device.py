@@ -260,7 +260,20 @@ def test_trivial_kernel_runs(device):
     np.testing.assert_allclose(out, a * 6.0)
 
 
-def test_binary_cache_hit_and_header_change(tmp_path, monkeypatch):
+@pytest.fixture(params=["binary", "stamp"])
+def entry_kind(request, monkeypatch, device):
+    """The kind of kernel cache entry a build writes: a program binary (PoCL with its own
+    kernel cache off, or another driver) or a stamp (PoCL keeping its builds)."""
+    if request.param == "binary":
+        monkeypatch.setenv("POCL_KERNEL_CACHE", "0")
+    elif not prog.keeps_own_builds(device):
+        pytest.skip("the device's driver keeps no builds of its own (not PoCL)")
+    else:
+        monkeypatch.delenv("POCL_KERNEL_CACHE", raising=False)
+    return {"binary": prog.BINARY_SUFFIX, "stamp": prog.STAMP_SUFFIX}[request.param]
+
+
+def test_binary_cache_hit_and_header_change(tmp_path, monkeypatch, entry_kind):
     root = tmp_path / "kernels"
     (root / PROBE).mkdir(parents=True)
     for f in ("add.cl", "util.h", "inner.h"):
@@ -271,7 +284,8 @@ def test_binary_cache_hit_and_header_change(tmp_path, monkeypatch):
     dev1 = select_device()
     p1 = dev1.build([f"{PROBE}/add.cl"], defines={"SCALE": 1})
     assert p1.mltcl_cache_hit is False
-    assert len(list(cache.glob("*.bin"))) == 1
+    assert len(list(cache.glob("*.bin"))) + len(list(cache.glob("*.pocl"))) == 1
+    assert len(list(cache.glob("*" + entry_kind))) == 1
 
     dev2 = select_device()  # fresh Device: no in-memory memo
     p2 = dev2.build([f"{PROBE}/add.cl"], defines={"SCALE": 1})
@@ -291,6 +305,7 @@ def test_binary_cache_hit_and_header_change(tmp_path, monkeypatch):
 
 
 def test_corrupt_cache_falls_back(device, monkeypatch):
+    monkeypatch.setenv("POCL_KERNEL_CACHE", "0")      # binary entries
     src = prog.assemble([f"{PROBE}/add.cl"])
     opts = prog.make_options({"SCALE": 2})
     key = prog.cache_key(src, opts, device.cl_device)
@@ -304,12 +319,13 @@ def test_corrupt_cache_falls_back(device, monkeypatch):
     np.testing.assert_allclose(out, (a + b) * 2)
 
 
-def test_a_build_waits_for_the_entry_another_process_is_building(device):
+def test_a_build_waits_for_the_entry_another_process_is_building(device, monkeypatch):
     # a build from source holds an flock on <key>.lock (a second process sharing the cache,
     # pytest-xdist's or a cluster's, waits for it); one that waited reads the binary
     # written meanwhile instead of compiling the source again
     import fcntl
     import threading
+    monkeypatch.setenv("POCL_KERNEL_CACHE", "0")      # binary entries
     src = prog.assemble([f"{PROBE}/add.cl"])
     opts = prog.make_options({"SCALE": 3})
     key = prog.cache_key(src, opts, device.cl_device)
@@ -329,6 +345,36 @@ def test_a_build_waits_for_the_entry_another_process_is_building(device):
     assert got and got[0].mltcl_cache_hit is True
     a, b, out = _run_add(device, got[0], 10)
     np.testing.assert_allclose(out, (a + b) * 3)
+
+
+def test_a_pocl_entry_is_a_stamp_and_reads_no_binary(device, monkeypatch):
+    # PoCL keeps its own builds: the entry is a stamp, and no program binary is read for it
+    # (PoCL would compile every kernel's generic work-group function for that)
+    from mltcl.device import nogil
+    if "portable computing language" not in device.cl_device.platform.name.lower():
+        pytest.skip("not a PoCL device")
+    monkeypatch.delenv("POCL_KERNEL_CACHE", raising=False)
+    read = []
+    monkeypatch.setattr(nogil, "program_binary", lambda p: read.append(p) or b"")
+    cache = Path(prog.cache_dir())
+    p1 = select_device().build([f"{PROBE}/add.cl"], defines={"SCALE": 4})
+    stamps = list(cache.glob("*" + prog.STAMP_SUFFIX))
+    assert p1.mltcl_cache_hit is False and not read
+    assert len(stamps) == 1 and not list(cache.glob("*" + prog.BINARY_SUFFIX))
+    assert stamps[0].stem == p1.mltcl_build_info.key
+    dev2 = select_device()
+    p2 = dev2.build([f"{PROBE}/add.cl"], defines={"SCALE": 4})
+    assert p2.mltcl_cache_hit is True and not read
+    a, b, out = _run_add(dev2, p2, 20)
+    np.testing.assert_allclose(out, (a + b) * 4)
+    # another program's stamp says nothing about this one
+    assert select_device().build([f"{PROBE}/add.cl"], defines={"SCALE": 6}).mltcl_cache_hit is False
+    # with PoCL's own cache off a stamp is no entry: a miss, and a binary is written
+    monkeypatch.setenv("POCL_KERNEL_CACHE", "0")
+    monkeypatch.setattr(nogil, "program_binary", lambda p: bytes(p.get_info(cl.program_info.BINARIES)[0]))
+    p3 = select_device().build([f"{PROBE}/add.cl"], defines={"SCALE": 4})
+    assert p3.mltcl_cache_hit is False
+    assert [q.stem for q in cache.glob("*" + prog.BINARY_SUFFIX)] == [p1.mltcl_build_info.key]
 
 
 def test_zero_size_buffer(device):

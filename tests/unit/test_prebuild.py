@@ -100,6 +100,7 @@ def test_a_prebuilt_entry_stays_locked_until_its_binary_is_written(device, monke
     # the prebuild thread writes a binary after its warm-up launches; till then another
     # process sharing the cache waits on the entry's build lock instead of compiling it again
     import fcntl
+    monkeypatch.setenv("POCL_KERNEL_CACHE", "0")      # binary entries (a stamp is written at once)
     cache = os.environ["MLTCL_CACHE_DIR"]
     seen = []
     real_build = prog.build_source
