@@ -52,15 +52,20 @@ typedef struct {
     MfVertex v[MLT_MANIFOLD_MAX];
 } MfChain;
 
-/* Is the solver's chain ch the chain p[0 .. k) of a path from x0: k vertices, each within
- * MF_SAME_TOL of its edge's length (from the vertex before it, x0 for the first) of p's? */
+/* Is p not the path vertex q (a: the vertex before q): farther from q than MF_SAME_TOL of
+ * the edge's length |q - a|? */
+MLT_INLINE int mf_off_edge(float3 p, float3 q, float3 a)
+{
+    return mlt_length(p - q) > MF_SAME_TOL * mlt_length(q - a);
+}
+
+/* Is the solver's chain ch the chain p[0 .. k) of a path from x0: k vertices, none off its
+ * edge (mf_off_edge; from the vertex before it, x0 for the first) of p's? */
 MLT_INLINE int mf_chain_is(const MfChain* ch, float3 x0, const float3* p, int k)
 {
     if (ch->k != k) return 0;
-    for (int i = 0; i < k; ++i) {
-        float3 a = i > 0 ? p[i - 1] : x0;
-        if (mlt_length(ch->v[i].p - p[i]) > MF_SAME_TOL * mlt_length(p[i] - a)) return 0;
-    }
+    for (int i = 0; i < k; ++i)
+        if (mf_off_edge(ch->v[i].p, p[i], i > 0 ? p[i - 1] : x0)) return 0;
     return 1;
 }
 

@@ -68,8 +68,8 @@ MLT_INLINE void mwalk_etas(__global const Material* m, float3 p, float3 ns, floa
 }
 
 /* The manifold chain of path z's vertices z[j + 1 .. n - 2] (their surfaces found again by
- * tracing each edge from the vertex before it; every hit must be the vertex, to 1e-3 of the
- * edge); 0 if one is not. */
+ * tracing each edge from the vertex before it; every hit must be the vertex, to MF_SAME_TOL
+ * of the traced edge); 0 if one is not. */
 MLT_INLINE int mwalk_chain_of(const SceneData* sc, const PathVertex* z, int n, int j, float time, MfChain* ch)
 {
     ch->k = n - 2 - j;
@@ -85,7 +85,7 @@ MLT_INLINE int mwalk_chain_of(const SceneData* sc, const PathVertex* z, int n, i
         Hit h = bvh_intersect(sc, &r, 0);
         if (h.prim == NULL_INDEX) return 0;
         Surface s = surface_at(sc, &r, &h);
-        if (s.material != v->material || mlt_length(s.p - v->p) > 1e-3f * len) return 0;
+        if (s.material != v->material || mlt_length(s.p - v->p) > MF_SAME_TOL * len) return 0;
         MfVertex mv = mf_vertex(sc, &s, time);
         mwalk_etas(&sc->materials[s.material], s.p, s.ns, a->p, z[j + 2 + i].p, &mv);
         ch->v[i] = mv;
@@ -119,21 +119,20 @@ MLT_INLINE uint mwalk_lobes(const PathVertex* z, int n, int j)
     return bits;
 }
 
-/* Is the solved chain within MF_SAME_TOL of z's vertices z[j + 1 ..]? */
-MLT_INLINE int mwalk_same_chain(const MfChain* ch, const PathVertex* z, int j)
+/* Is the solved chain ch path z's chain z[j + 1 .. n - 2] (manifold.h mf_chain_is, from D = z[j])? */
+MLT_INLINE int mwalk_same_chain(const MfChain* ch, const PathVertex* z, int n, int j)
 {
-    for (int i = 0; i < ch->k; ++i) {
-        float3 q = z[j + 1 + i].p;
-        if (mlt_length(ch->v[i].p - q) > MF_SAME_TOL * mlt_length(q - z[j + i].p)) return 0;
-    }
-    return 1;
+    int k = n - 2 - j;
+    float3 p[MLT_MANIFOLD_MAX];
+    for (int i = 0; i < k && i < (int)MLT_MANIFOLD_MAX; ++i) p[i] = z[j + 1 + i].p;
+    return mf_chain_is(ch, z[j].p, p, k);
 }
 
-/* Are vertices [lo, hi) of a and b within MF_SAME_TOL of their edges (b's)? */
+/* Are vertices [lo, hi) of a and b the same (manifold.h mf_off_edge, on b's edges)? */
 MLT_INLINE int mwalk_same_vertices(const PathVertex* a, const PathVertex* b, int lo, int hi)
 {
     for (int i = lo; i < hi; ++i)
-        if (mlt_length(a[i].p - b[i].p) > MF_SAME_TOL * mlt_length(b[i].p - b[i - 1].p)) return 0;
+        if (mf_off_edge(a[i].p, b[i].p, b[i - 1].p)) return 0;
     return 1;
 }
 
@@ -175,7 +174,7 @@ MLT_INLINE int mwalk_to(const SceneData* sc, float time, const PathVertex* x, in
         return 0;
     MfChain back;
     if (!mwalk_chain_of(sc, y, nx, j, time, &back) || !mwalk_solve(sc, &back, xr[j].p, xr[j].ng, e, lobes, time, &Jx)
-        || !mwalk_same_chain(&back, x, j))
+        || !mwalk_same_chain(&back, x, nx, j))
         return 0;
     *log_t = (path_space_lens_log_j(sc, x, nx - 1) - log(Jx)) - (path_space_lens_log_j(sc, y, nx - 1) - log(Jy));
     return mlt_isfinite(*log_t);
