@@ -508,6 +508,7 @@ def run() -> int:
     lean_trimesh()
     _numpy_small_pages()
     blas_in_one_thread()
+    malloc_keeps_freed_memory()
     return main()
 
 
@@ -520,6 +521,32 @@ def _numpy_small_pages() -> None:
     toggle = getattr(getattr(getattr(np, "_core", None), "multiarray", None), "_set_madvise_hugepage", None)
     if toggle is not None:
         toggle(False)
+
+
+#: glibc's mallopt parameters (malloc.h)
+M_TRIM_THRESHOLD, M_MMAP_THRESHOLD = -1, -3
+#: the largest M_MMAP_THRESHOLD glibc takes on 64-bit systems (HEAP_MAX_SIZE / 2)
+MMAP_THRESHOLD_MAX = 32 << 20
+
+
+def malloc_keeps_freed_memory() -> None:
+    """glibc's malloc keeps memory freed by the process for its next allocations: blocks
+    up to 32 MiB come from the heap and the heap is not trimmed. Otherwise every large
+    numpy temporary of a big scene's load and compile is a fresh mmap, a page fault per
+    4 KiB (275 000 faults, 0.6 s of system time for a 1.3 M-triangle PLY's first spp).
+    Without glibc (or where $MALLOC_MMAP_THRESHOLD_ / $GLIBC_TUNABLES say otherwise):
+    nothing changes."""
+    if any(k in os.environ for k in ("GLIBC_TUNABLES", "MALLOC_MMAP_THRESHOLD_", "MALLOC_TRIM_THRESHOLD_")):
+        return
+    try:
+        libc = ctypes.CDLL(None)
+        mallopt = libc.mallopt
+    except (OSError, AttributeError):
+        return
+    mallopt.argtypes = [ctypes.c_int, ctypes.c_int]
+    mallopt.restype = ctypes.c_int
+    mallopt(M_MMAP_THRESHOLD, MMAP_THRESHOLD_MAX)
+    mallopt(M_TRIM_THRESHOLD, 2 ** 31 - 1)
 
 
 #: OpenBLAS' thread-count setters, by the symbol prefixes of its builds (numpy's wheels:

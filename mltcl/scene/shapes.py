@@ -379,35 +379,74 @@ def _concatenate(parts) -> MeshData:
     return v, f, n, uv
 
 
+#: faces per block of :func:`vertex_normals`' per-face arithmetic: its temporaries stay in
+#: the CPU's caches and are reused (a fresh array of every face per operation cost a page
+#: fault per 4 KiB: 300 MB, 0.15 s, for a 1.3 M-triangle mesh)
+NORMALS_BLOCK = 1 << 15
+
+
 def vertex_normals(v: np.ndarray, f: np.ndarray) -> np.ndarray:
     """Smooth vertex normals as Mitsuba 3 recomputes them for a mesh without any
     (``Mesh::recompute_vertex_normals``): the sum over the faces around a vertex of the
     unit face normal times the face's interior angle at that vertex (Thuermer and
     Wuethrich 1998), normalised. Faces of zero area add nothing; a vertex whose sum is
-    zero gets Mitsuba's placeholder (1, 0, 0)."""
+    zero gets Mitsuba's placeholder (1, 0, 0). Per corner and coordinate the faces add in
+    their order (np.add.at, block after block), and the three corners' sums then in turn."""
     v = np.asarray(v, np.float64)
     f = np.asarray(f, np.int64).reshape(-1, 3)
-    # one coordinate / one corner at a time: contiguous 1-D passes only
-    i0, i1, i2 = (np.ascontiguousarray(f[:, j]) for j in range(3))
+    n_faces = len(f)
     xyz = [np.ascontiguousarray(v[:, a]) for a in range(3)]
-    p0 = [c[i0] for c in xyz]
-    e01 = [c[i1] - q for c, q in zip(xyz, p0)]
-    e02 = [c[i2] - q for c, q in zip(xyz, p0)]
-    e12 = [b - a for a, b in zip(e01, e02)]
-    n = [e01[1] * e02[2] - e01[2] * e02[1], e01[2] * e02[0] - e01[0] * e02[2], e01[0] * e02[1] - e01[1] * e02[0]]
-    length = np.sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2])
-    inv = np.divide(1.0, length, out=np.zeros_like(length), where=length > 0)   # zero-area faces add nothing
+    acc = np.zeros((3, 3, len(v)))        # [corner, coordinate, vertex]
+    blk = min(NORMALS_BLOCK, max(n_faces, 1))
+    p0, e01, e02, e12, n = ([np.empty(blk) for _ in range(3)] for _ in range(5))
+    t, length, inv, d, w = (np.empty(blk) for _ in range(5))
 
-    def dot(a, b):
-        return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+    def dot(a, b, out):
+        np.multiply(a[0], b[0], out=out)
+        np.multiply(a[1], b[1], out=t)
+        out += t
+        np.multiply(a[2], b[2], out=t)
+        out += t
 
-    # interior angle at each corner: atan2(|a x b|, a . b); |a x b| is twice the area at all three
-    dots = (dot(e01, e02), -dot(e12, e01), dot(e02, e12))
-    out = np.zeros_like(v)
-    for idx, d in zip((i0, i1, i2), dots):
-        w = np.arctan2(length, d) * inv
+    for lo in range(0, n_faces, blk):
+        m = min(blk, n_faces - lo)
+        if m < blk:   # the last block: views of its length
+            p0, e01, e02, e12, n = ([x[:m] for x in xs] for xs in (p0, e01, e02, e12, n))
+            t, length, inv, d, w = (x[:m] for x in (t, length, inv, d, w))
+        corners = np.ascontiguousarray(f[lo:lo + m].T)
         for a in range(3):
-            out[:, a] += np.bincount(idx, weights=n[a] * w, minlength=len(v))
+            np.take(xyz[a], corners[0], out=p0[a])
+            np.take(xyz[a], corners[1], out=e01[a])
+            np.take(xyz[a], corners[2], out=e02[a])
+            e01[a] -= p0[a]
+            e02[a] -= p0[a]
+            np.subtract(e02[a], e01[a], out=e12[a])
+        for a, (b, c) in enumerate(((1, 2), (2, 0), (0, 1))):     # n = e01 x e02
+            np.multiply(e01[b], e02[c], out=n[a])
+            np.multiply(e01[c], e02[b], out=t)
+            n[a] -= t
+        dot(n, n, length)
+        np.sqrt(length, out=length)
+        inv[:] = 0.0                                            # zero-area faces add nothing
+        np.divide(1.0, length, out=inv, where=length > 0)
+        # interior angle at each corner: atan2(|a x b|, a . b); |a x b| is twice the area at all three
+        for k in range(3):
+            if k == 0:
+                dot(e01, e02, d)
+            elif k == 1:
+                dot(e12, e01, d)
+                np.negative(d, out=d)
+            else:
+                dot(e02, e12, d)
+            np.arctan2(length, d, out=w)
+            w *= inv
+            for a in range(3):
+                np.multiply(n[a], w, out=t)
+                np.add.at(acc[k, a], corners[k], t)
+    out = np.zeros_like(v)
+    for k in range(3):
+        for a in range(3):
+            out[:, a] += acc[k, a]
     length = np.linalg.norm(out, axis=1)
     good = length > 0
     out[good] /= length[good, None]

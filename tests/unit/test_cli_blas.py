@@ -1,6 +1,7 @@
-"""The ``mltcl`` command runs numpy's OpenBLAS in one thread (mltcl.cli.blas_in_one_thread):
-its only matrix products are small vertex transforms, whose worker threads would spin beside
-PoCL's; $OPENBLAS_NUM_THREADS still decides where set."""
+"""Process settings of the ``mltcl`` command: numpy's OpenBLAS in one thread
+(mltcl.cli.blas_in_one_thread: its only matrix products are small vertex transforms, whose
+worker threads would spin beside PoCL's; $OPENBLAS_NUM_THREADS still decides where set),
+and glibc's malloc keeping freed memory for reuse (malloc_keeps_freed_memory)."""
 import os
 import subprocess
 import sys
@@ -48,3 +49,29 @@ def test_openblas_runs_in_one_thread():
 def test_openblas_num_threads_set_is_kept():
     before, after = _threads({"OPENBLAS_NUM_THREADS": "2"})
     assert before == after == 2
+
+
+REUSE = """
+import resource, sys
+import numpy as np
+import mltcl.cli as cli
+if sys.argv[1] == "on":
+    cli.malloc_keeps_freed_memory()
+np._core.multiarray._set_madvise_hugepage(False)
+a = np.ones(20 << 17)          # 20 MiB, touched
+del a
+f0 = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+b = np.ones(20 << 17)          # the same size again
+print(resource.getrusage(resource.RUSAGE_SELF).ru_minflt - f0)
+"""
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="glibc's malloc")
+def test_freed_memory_is_reused_without_page_faults():
+    # glibc's default mmaps a 20 MiB array afresh (a fault per 4 KiB page); kept, the
+    # memory of a freed one serves the next
+    env = {k: v for k, v in os.environ.items() if k not in ("GLIBC_TUNABLES", "MALLOC_MMAP_THRESHOLD_")}
+    env["PYTHONPATH"] = ROOT + os.pathsep + os.environ.get("PYTHONPATH", "")
+    faults = {mode: int(subprocess.run([sys.executable, "-c", REUSE, mode], check=True, env=env, cwd=ROOT,
+                                       capture_output=True, text=True).stdout) for mode in ("off", "on")}
+    assert faults["off"] > 4000 and faults["on"] < 500, faults

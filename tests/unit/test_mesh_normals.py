@@ -159,3 +159,49 @@ def test_glb_node_transforms_and_normals(tmp_path):
     np.testing.assert_allclose(v, REF["lumpy_vertices"] @ T[:3, :3].T + T[:3, 3], atol=1e-5)
     assert f.tolist() == REF["lumpy_faces"].tolist()
     np.testing.assert_allclose(n, normals @ T[:3, :3].T, atol=1e-5)
+
+
+def _normals_whole_arrays(v, f):
+    """vertex_normals as one pass of whole-mesh arrays (np.bincount per corner): what the
+    block-wise version must equal bit for bit."""
+    v = np.asarray(v, np.float64)
+    f = np.asarray(f, np.int64).reshape(-1, 3)
+    i0, i1, i2 = (np.ascontiguousarray(f[:, j]) for j in range(3))
+    xyz = [np.ascontiguousarray(v[:, a]) for a in range(3)]
+    p0 = [c[i0] for c in xyz]
+    e01 = [c[i1] - q for c, q in zip(xyz, p0)]
+    e02 = [c[i2] - q for c, q in zip(xyz, p0)]
+    e12 = [b - a for a, b in zip(e01, e02)]
+    n = [e01[1] * e02[2] - e01[2] * e02[1], e01[2] * e02[0] - e01[0] * e02[2], e01[0] * e02[1] - e01[1] * e02[0]]
+    length = np.sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2])
+    inv = np.divide(1.0, length, out=np.zeros_like(length), where=length > 0)
+
+    def dot(a, b):
+        return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+    out = np.zeros_like(v)
+    for idx, d in zip((i0, i1, i2), (dot(e01, e02), -dot(e12, e01), dot(e02, e12))):
+        w = np.arctan2(length, d) * inv
+        for a in range(3):
+            out[:, a] += np.bincount(idx, weights=n[a] * w, minlength=len(v))
+    length = np.linalg.norm(out, axis=1)
+    good = length > 0
+    out[good] /= length[good, None]
+    out[~good] = (1.0, 0.0, 0.0)
+    return out
+
+
+@pytest.mark.parametrize("block", [7, 64, 1 << 15])
+def test_block_wise_normals_equal_whole_array_ones(monkeypatch, block):
+    # blocks of faces (the last one shorter), zero-area faces, a vertex no face uses and
+    # vertices shared by many faces: the same bits as whole-array arithmetic
+    rng = np.random.default_rng(11)
+    v = rng.normal(size=(300, 3))
+    f = rng.integers(0, 299, size=(1000, 3))
+    f[::17, 1] = f[::17, 0]                  # degenerate: two corners the same vertex
+    f[5::23] = f[5::23, :1]                  # all three
+    monkeypatch.setattr(S, "NORMALS_BLOCK", block)
+    got = S.vertex_normals(v, f)
+    assert np.array_equal(got, _normals_whole_arrays(v, f))
+    assert np.array_equal(got[299], [1.0, 0.0, 0.0])
+    mesh_v, mesh_f = REF["lumpy_vertices"], REF["lumpy_faces"]
+    assert np.array_equal(S.vertex_normals(mesh_v, mesh_f), _normals_whole_arrays(mesh_v, mesh_f))
