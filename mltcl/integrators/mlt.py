@@ -31,6 +31,7 @@ Pipeline:
 """
 from __future__ import annotations
 
+import dataclasses
 import functools
 import time as _time
 from typing import NamedTuple, Optional
@@ -166,77 +167,98 @@ class Autocorrelation:
         return {"lag_mutations": self.lags / self.n, "film_x": float(r[0]), "film_y": float(r[1]), "log_I": float(r[2])}
 
 
-def split_defines(split_direct: bool, manifold_nee: bool = False, solved: bool = False) -> dict:
-    """The kernels' defines of the split of path space (path_space_split.h): with split_direct
-    the paths E S* D L are the side pass's, with manifold_nee too the paths E S* D T* L (T a
-    refraction on a smooth dielectric, path_split_refraction: what manifold next-event
-    estimation builds from D), with solved (split_solved) of those with a T only the ones
-    manifold next-event estimation from D makes (path_mnee_solves)."""
-    if not split_direct:
-        return {}
-    if not manifold_nee:
-        return {"MLT_SPLIT_DIRECT": 1}
-    d = {"MLT_SPLIT_DIRECT": 1, "MLT_SPLIT_DIRECT_MNEE": 1}
-    return dict(d, MLT_SPLIT_DIRECT_SOLVED=1) if solved else d
+@dataclasses.dataclass(frozen=True)
+class Split:
+    """Which paths the side pass takes besides E L, E S+ L and the short edges' share 1 - h, the
+    chains the rest (path_space_split.h): with ``direct`` (the split_direct setting) the paths
+    E S* D L, with ``mnee`` too (manifold_nee) the paths E S* D T* L (T a refraction on a smooth
+    dielectric, path_split_refraction: what manifold next-event estimation builds from D), with
+    ``solved`` (split_solved) of those with a T only the ones manifold next-event estimation
+    from D makes (path_mnee_solves). ParameterError for mnee without direct, solved without mnee."""
+    direct: bool = False
+    mnee: bool = False
+    solved: bool = False
+
+    def __post_init__(self):
+        if self.mnee and not self.direct:
+            raise ParameterError("manifold_nee is for mlt's side pass, which renders the paths E S* D T* L only "
+                                 "with split_direct: set split_direct too")
+        if self.solved and not self.mnee:
+            raise ParameterError("split_solved narrows the side pass's paths E S* D T* L, which it renders only "
+                                 "with manifold_nee: set manifold_nee (and split_direct) too")
+
+    @classmethod
+    def of(cls, settings) -> "Split":
+        """The split mlt's settings ask for."""
+        return cls(bool(settings.split_direct), bool(settings.manifold_nee), bool(settings.split_solved))
+
+    def defines(self) -> dict:
+        """The kernels' defines of the split (path_space_split.h)."""
+        if not self.direct:
+            return {}
+        if not self.mnee:
+            return {"MLT_SPLIT_DIRECT": 1}
+        d = {"MLT_SPLIT_DIRECT": 1, "MLT_SPLIT_DIRECT_MNEE": 1}
+        return dict(d, MLT_SPLIT_DIRECT_SOLVED=1) if self.solved else d
+
+    def side_defines(self) -> dict:
+        """The side pass's defines (kernels/integrators/mlt_side.cl): defines', with mnee also the
+        path tracer's manifold next-event estimation."""
+        d = self.defines()
+        return dict(d, MLT_PATH_MANIFOLD_NEE=1) if self.mnee else d
 
 
-def side_defines(split_direct: bool, manifold_nee: bool = False, solved: bool = False) -> dict:
-    """The side pass's defines (kernels/integrators/mlt_side.cl): split_defines', with
-    manifold_nee also the path tracer's manifold next-event estimation."""
-    d = split_defines(split_direct, manifold_nee, solved)
-    return dict(d, MLT_PATH_MANIFOLD_NEE=1) if "MLT_SPLIT_DIRECT_MNEE" in d else d
+#: the side pass's paths with no split_direct: E L, E S+ L and the short edges' share
+NO_SPLIT = Split()
 
 
-def check_paths(ctx, cap: int, n: int, seed: int = 0, short_edge: float = 0.0, split_direct: bool = False,
-                manifold_nee: bool = False, solved: bool = False) -> np.ndarray:
+def check_paths(ctx, cap: int, n: int, seed: int = 0, short_edge: float = 0.0, split: Split = NO_SPLIT) -> np.ndarray:
     """(n, PATH_SPACE_CHECK_RECORD.floats) per MMLT bootstrap sample of paths of 2 .. cap segments: MMLT's target I, the
     same recomputed from the sample's path by path_space_mutations.h (f, densities, BDPT's MIS weight; times
     h with short_edge > 0, path_space_split.h path_short_edge_h; 0 for the side pass's paths), its strategy s and
     its vertex count (kernel path_space_check, g = 1): the two must agree."""
-    prg = ctx.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap, **split_defines(split_direct, manifold_nee, solved)})
+    prg = ctx.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap, **split.defines()})
     target = PATH_SPACE_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=2, n_depths=cap - 1,
                                     short_edge=short_edge)
     chains = PathSpaceChains(ctx.device, prg, target, 1, cap, seed, film_size=(ctx.packed.width, ctx.packed.height))
     return chains.check(u32_key(seed, RNG_BOOTSTRAP), 0, n)
 
 
-def chain_lengths(short_edge: float, split_direct: bool = False, manifold_nee: bool = False,
-                  solved: bool = False) -> LengthKernel:
-    """length_means' kernel for b: the chains' share of each path length, without the paths
-    E S+ L (the side pass's; with split_direct also E S* D L, with manifold_nee E S* D T* L), each path times h when
+def chain_lengths(short_edge: float, split: Split = NO_SPLIT) -> LengthKernel:
+    """length_means' kernel for b: the chains' share of each path length, without the side pass's
+    paths (E S+ L and those of the split), each path times h when
     short_edge > 0 (path_space_split.h path_short_edge_h; kernels/integrators/mlt_side.cl
     mlt_chain_lengths)."""
     return LengthKernel(SIDE_ENTRY, MLT_CHAIN_LENGTHS, (("short_edge", float(short_edge)),),
-                        tuple(split_defines(split_direct, manifold_nee, solved).items()))
+                        tuple(split.defines().items()))
 
 
 def side_image(ctx, job, spp: Optional[int], seed: int, cap: int, rr_depth: int, short_edge: float,
-               split_direct: bool = False, seconds: Optional[float] = None, manifold_nee: bool = False,
-               solved: bool = False) -> np.ndarray:
+               split: Split = NO_SPLIT, seconds: Optional[float] = None) -> np.ndarray:
     """The part of path space the chains leave out: the paths on which the camera sees an
     emitter directly or through specular bounces alone (E L, E S+ L; path_space_split.h
-    path_specular_only), with split_direct the paths E S* D L (path_direct_only; with manifold_nee E S* D T* L,
-    rendered with manifold next-event estimation), and the
+    path_specular_only), those of the split (Split; E S* D T* L rendered with manifold next-event
+    estimation), and the
     share 1 - h of the paths whose first edge between non-delta vertices is followed by a
     delta vertex and shorter than short_edge (path_space_split.h path_short_edge_h). Path
     traced apart (kernels/integrators/mlt_side.cl) for spp samples per pixel or, with spp
     None, for ``seconds``, on the render's devices or cluster (without its checkpoint: the
     result goes into the mlt checkpoint)."""
     side = functools.partial(PixelPass, entry=SIDE_ENTRY, kernels=(MLT_SIDE_PIXELS, MLT_SIDE_RECORDS),
-                             defines=side_defines(split_direct, manifold_nee, solved),
+                             defines=split.side_defines(),
                              args={"short_edge": float(short_edge)})
     return pass_image(ctx, job, side, PathSettings(spp=spp, time=seconds if spp is None else None, seed=seed,
                                                    max_depth=cap, rr_depth=rr_depth))
 
 
-def side_budget(settings) -> tuple:
-    """The side pass's budget (spp, seconds): with split_direct and a time budget, the share
-    side_share of the time (not given: SIDE_SHARE, with manifold_nee SIDE_SHARE_MNEE); else
+def side_budget(settings, split: Split) -> tuple:
+    """The side pass's budget (spp, seconds): with split.direct and a time budget, the share
+    side_share of the time (not given: SIDE_SHARE, with split.mnee SIDE_SHARE_MNEE); else
     direct_spp samples per pixel."""
-    if settings.split_direct and settings.time is not None:
+    if split.direct and settings.time is not None:
         share = settings.side_share
         if share is None:
-            share = SIDE_SHARE_MNEE if settings.manifold_nee else SIDE_SHARE
+            share = SIDE_SHARE_MNEE if split.mnee else SIDE_SHARE
         return None, float(share) * float(settings.time)
     return int(settings.direct_spp), None
 
@@ -367,14 +389,12 @@ def _b_per_length(boot: PathBootstrap, depths, bd):
 
 
 def make_path_chains(c, n: int, offset: int = 0, *, cap: int, seed: int, depths: list, short_edge: float,
-                     kinds: dict, importance: Optional[np.ndarray], split_direct: bool = False,
-                     manifold_nee: bool = False, solved: bool = False) -> PathSpaceChains:
+                     kinds: dict, importance: Optional[np.ndarray], split: Split = NO_SPLIT) -> PathSpaceChains:
     """The PathSpaceChains of n chains from chain ``offset`` on RenderContext c (a worker's
     too: mltcl/cluster_mlt.py)."""
     target = PATH_SPACE_TARGET.bind(scene=c.scene_args, world=world_sphere(c.scene), depth_lo=depths[0],
                                     n_depths=len(depths), short_edge=short_edge)
-    chains = PathSpaceChains(c.device, c.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap,
-                                                         **split_defines(split_direct, manifold_nee, solved)}),
+    chains = PathSpaceChains(c.device, c.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap, **split.defines()}),
                              target, n, cap, seed,
                              film_size=(c.packed.width, c.packed.height), chain_offset=offset)
     chains.kinds.update(kinds)
@@ -419,22 +439,13 @@ def run_path_space_mlt(ctx, settings: PathSpaceSettings, progress: Optional[Prog
     depths = list(range(2, cap + 1))
     world = world_sphere(ctx.scene)
     short_edge = float(settings.short_edge) * float(world[3])
-    split = bool(settings.split_direct)
-    mnee = bool(settings.manifold_nee)
-    if mnee and not split:
-        raise ParameterError("manifold_nee is for mlt's side pass, which renders the paths E S* D T* L only with "
-                             "split_direct: set split_direct too")
-    solved = bool(settings.split_solved)
-    if solved and not mnee:
-        raise ParameterError("split_solved narrows the side pass's paths E S* D T* L, which it renders only with "
-                             "manifold_nee: set manifold_nee (and split_direct) too")
-    side_spp, side_s = side_budget(settings)
+    split = Split.of(settings)
+    side_spp, side_s = side_budget(settings, split)
     direct = None
     side_seconds = 0.0
     result = RenderResult(image=None)
     if not depths:                    # max_depth 1: the camera sees the emitters, nothing else
-        result.image = side_image(ctx, job, int(settings.direct_spp), seed, cap, rr_depth, short_edge, split,
-                                  manifold_nee=mnee, solved=solved)
+        result.image = side_image(ctx, job, int(settings.direct_spp), seed, cap, rr_depth, short_edge, split)
         result.stats = _stats(settings, seed, n_chains, 0, None, {}, {}, [], 0, _time.perf_counter() - t_start, cap,
                               short_edge)
         return result
@@ -451,27 +462,27 @@ def run_path_space_mlt(ctx, settings: PathSpaceSettings, progress: Optional[Prog
         g = np.asarray(ChainCheckpoints.extra_of(job.resume).get("importance", np.zeros(0)))
         g = g if g.size else None
     make = functools.partial(make_path_chains, cap=cap, seed=seed, depths=depths, short_edge=short_edge, kinds=kinds,
-                             importance=g, split_direct=split, manifold_nee=mnee, solved=solved)
+                             importance=g, split=split)
     chains = path_chain_engine(job, make, n_chains, seed)
     if not resumed:
         budget_s = settings.time or 0.0
         bd = length_means(ctx, cap, NORM_SAMPLES, seed, rr_depth, min_seconds=NORM_TIME_SHARE * budget_s,
-                          max_seconds=(SPLIT_NORM_TIME_SHARE_MAX if split else NORM_TIME_SHARE_MAX) * budget_s,
+                          max_seconds=(SPLIT_NORM_TIME_SHARE_MAX if split.direct else NORM_TIME_SHARE_MAX) * budget_s,
                           rel_se=MLT_NORM_REL_SE,
                           max_samples=norm_max_samples(settings, w * h), importance=g,
-                          kernel=chain_lengths(short_edge, split, mnee, solved), step="normalisation")
+                          kernel=chain_lengths(short_edge, split), step="normalisation")
         # after the normalisation passes, whose BDPT image a stop from here on keeps (mltcl/render.py)
         t_side = _time.perf_counter()
         direct = phases.run("side", lambda: {"image": side_image(ctx, job, side_spp, seed, cap, rr_depth, short_edge,
-                                                                  split, side_s, mnee, solved)})["image"]
+                                                                  split, side_s)})["image"]
         side_seconds = _time.perf_counter() - t_side
     film, budget = chain_film_budget(ctx, settings, progress, t_start)
     failures = 0
     if not resumed:
         grow = settings.bootstrap is None and settings.time is not None
+        boot_share = SPLIT_BOOT_TIME_SHARE if split.direct else BOOT_TIME_SHARE
         boot = draw_bootstrap(chains, key_boot, 0, n_boot, max(n_boot, BOOT_MAX) if grow else n_boot,
-                              (SPLIT_BOOT_TIME_SHARE if split else BOOT_TIME_SHARE) * float(settings.time or 0.0),
-                              phases=phases)
+                              boot_share * float(settings.time or 0.0), phases=phases)
         phases.enter("start")
         b_k, b_se, b_se_total = _b_per_length(boot, depths, bd)
         if not (sum(b_k.values()) > 0 and boot.weights.max() > 0):

@@ -169,14 +169,14 @@ def test_direct_paths_are_the_side_passs_with_split_direct(device):
     # is the side pass's: the chains' b starts at 2 segments.
     from mltcl.integrators import units
     from mltcl.integrators.normalisation import length_means
-    from mltcl.integrators.mlt import chain_lengths, side_image
+    from mltcl.integrators.mlt import Split, chain_lengths, side_image
     from mltcl.render import RenderContext
     ctx = RenderContext(_scene("cbox-spheres", 32), device)
     cap = 8
     whole, _, _, var_w = length_means(ctx, cap, 1 << 19, 3, 5)
-    chains, _, _, var_c = length_means(ctx, cap, 1 << 19, 4, 5, kernel=chain_lengths(0.0, True))
+    chains, _, _, var_c = length_means(ctx, cap, 1 << 19, 4, 5, kernel=chain_lengths(0.0, Split(True)))
     chains0, _, _, _ = length_means(ctx, cap, 1 << 19, 4, 5, kernel=chain_lengths(0.0))
-    side = [float(np.mean(side_image(ctx, units.job_of(ctx), 512, s, cap, 5, 0.0, True) @ LUM)) for s in (1, 2)]
+    side = [float(np.mean(side_image(ctx, units.job_of(ctx), 512, s, cap, 5, 0.0, Split(True)) @ LUM)) for s in (1, 2)]
     spec = [float(np.mean(side_image(ctx, units.job_of(ctx), 512, s, cap, 5, 0.0) @ LUM)) for s in (1, 2)]
     direct = chains0[1:].sum() - chains[1:].sum()
     gain = float(np.mean(side)) - float(np.mean(spec))
@@ -196,18 +196,18 @@ def test_the_chains_leave_direct_paths_out_as_their_b_does(device):
     # ~0.5%; the ratio is ~0.5, so a path class on one side only is far off).
     from mltcl.device.constants import PATH_SPACE_CHECK_RECORD as CHECK
     from mltcl.integrators.normalisation import length_means
-    from mltcl.integrators.mlt import chain_lengths, check_paths
+    from mltcl.integrators.mlt import Split, chain_lengths, check_paths
     from mltcl.render import RenderContext
     ctx = RenderContext(_scene("cbox-spheres", 32), device)
     cap, n = 8, 1 << 20
-    r0, rd = check_paths(ctx, cap, n, 7), check_paths(ctx, cap, n, 7, split_direct=True)
+    r0, rd = check_paths(ctx, cap, n, 7), check_paths(ctx, cap, n, 7, split=Split(True))
     w0, wd = r0[:, CHECK["weight"]].astype(np.float64), rd[:, CHECK["weight"]].astype(np.float64)
     assert np.all((wd == w0) | (wd == 0)), np.sum((wd != w0) & (wd != 0))
     assert np.all(wd[r0[:, CHECK["vertices"]] == 3] == 0)
     assert 0.2 < np.mean((wd == 0) & (w0 > 0)) / np.mean(w0 > 0) < 0.9
     r_boot = wd.sum() / w0.sum()
     se_boot = np.sqrt(np.var(wd - r_boot * w0) / n) / w0.mean()
-    b_d, _, _, var_d = length_means(ctx, cap, 1 << 19, 4, 5, kernel=chain_lengths(0.0, True))
+    b_d, _, _, var_d = length_means(ctx, cap, 1 << 19, 4, 5, kernel=chain_lengths(0.0, Split(True)))
     b_0, _, _, var_0 = length_means(ctx, cap, 1 << 19, 4, 5, kernel=chain_lengths(0.0))
     r_bdpt = b_d[1:].sum() / b_0[1:].sum()              # the bootstrap's lengths: 2 .. cap segments
     se_bdpt = np.sqrt(var_d + r_bdpt ** 2 * var_0) / b_0[1:].sum()
@@ -231,19 +231,20 @@ def test_refracted_direct_paths_are_the_side_passs_with_manifold_nee(device):
     from mltcl.device.constants import PATH_SPACE_CHECK_RECORD as CHECK
     from mltcl.integrators import units
     from mltcl.integrators.normalisation import length_means
-    from mltcl.integrators.mlt import chain_lengths, check_paths, side_image
+    from mltcl.integrators.mlt import Split, chain_lengths, check_paths, side_image
     from mltcl.render import RenderContext
     ctx = RenderContext(_scene("glass-ball", 32), device)
     cap, n = 8, 1 << 20
-    rd, rm = check_paths(ctx, cap, n, 7, split_direct=True), check_paths(ctx, cap, n, 7, split_direct=True,
-                                                                         manifold_nee=True)
+    rd, rm = check_paths(ctx, cap, n, 7, split=Split(True)), check_paths(ctx, cap, n, 7,
+                                                                         split=Split(True, True))
     wd, wm = rd[:, CHECK["weight"]].astype(np.float64), rm[:, CHECK["weight"]].astype(np.float64)
     assert np.all((wm == wd) | (wm == 0)), np.sum((wm != wd) & (wm != 0))
     left = (wm == 0) & (wd > 0)
     assert np.all(rm[left, CHECK["vertices"]] >= 5) and wm.sum() < 0.95 * wd.sum(), (wm.sum(), wd.sum())
     r_boot = wm.sum() / wd.sum()
     se_boot = np.sqrt(np.var(wm - r_boot * wd) / n) / wd.mean()
-    b_m, b_d = (np.array([length_means(ctx, cap, 1 << 19, seed, 5, kernel=chain_lengths(0.0, True, mnee))[0]
+    b_m, b_d = (np.array([length_means(ctx, cap, 1 << 19, seed, 5,
+                                       kernel=chain_lengths(0.0, Split(True, mnee)))[0]
                           for seed in range(4, 10)]) for mnee in (True, False))
     ratios = b_m[:, 1:].sum(1) / b_d[:, 1:].sum(1)
     r_bdpt, se_bdpt = ratios.mean(), ratios.std(ddof=1) / np.sqrt(len(ratios))
@@ -251,9 +252,9 @@ def test_refracted_direct_paths_are_the_side_passs_with_manifold_nee(device):
     losses = b_d[:, 1:].sum(1) - b_m[:, 1:].sum(1)
     loss, se_loss = losses.mean(), losses.std(ddof=1) / np.sqrt(len(losses))
     job = units.job_of(ctx)
-    side_m = [float(np.mean(side_image(ctx, job, 256, s, cap, 5, 0.0, True, manifold_nee=True) @ LUM))
+    side_m = [float(np.mean(side_image(ctx, job, 256, s, cap, 5, 0.0, Split(True, True)) @ LUM))
               for s in (1, 2)]
-    side_d = [float(np.mean(side_image(ctx, job, 256, s, cap, 5, 0.0, True) @ LUM)) for s in (1, 2)]
+    side_d = [float(np.mean(side_image(ctx, job, 256, s, cap, 5, 0.0, Split(True)) @ LUM)) for s in (1, 2)]
     gains = np.array(side_m) - np.array(side_d)
     whole, _, _, var_w = length_means(ctx, cap, 1 << 19, 3, 5)
     assert loss > 0.02 * whole.sum() and se_loss < 0.03 * loss, (loss, se_loss, whole.sum())
@@ -282,13 +283,13 @@ def test_unsolved_refracted_paths_stay_the_chains_with_split_solved(device):
     from mltcl.device.constants import PATH_SPACE_CHECK_RECORD as CHECK
     from mltcl.integrators import units
     from mltcl.integrators.normalisation import length_means
-    from mltcl.integrators.mlt import chain_lengths, check_paths, side_image
+    from mltcl.integrators.mlt import Split, chain_lengths, check_paths, side_image
     from mltcl.render import RenderContext
     ctx = RenderContext(_scene("glass-ball", 32), device)
     cap, n = 8, 1 << 20
-    rd = check_paths(ctx, cap, n, 7, split_direct=True)
-    rm = check_paths(ctx, cap, n, 7, split_direct=True, manifold_nee=True)
-    rs = check_paths(ctx, cap, n, 7, split_direct=True, manifold_nee=True, solved=True)
+    rd = check_paths(ctx, cap, n, 7, split=Split(True))
+    rm = check_paths(ctx, cap, n, 7, split=Split(True, True))
+    rs = check_paths(ctx, cap, n, 7, split=Split(True, True, True))
     wd, wm, ws = (r[:, CHECK["weight"]].astype(np.float64) for r in (rd, rm, rs))
     assert np.all((ws == wm) | ((wm == 0) & ((ws == wd) | (ws == 0)))), np.sum(ws != wm)
     back = (ws > 0) & (wm == 0)
@@ -296,7 +297,8 @@ def test_unsolved_refracted_paths_stay_the_chains_with_split_solved(device):
     assert back.sum() > 100 and np.all(rs[back, CHECK["vertices"]] >= 5) and 0.005 < share < 0.05, (back.sum(), share)
     r_boot = ws.sum() / wm.sum()
     se_boot = np.sqrt(np.var(ws - r_boot * wm) / n) / wm.mean()
-    b_s, b_m = (np.array([length_means(ctx, cap, 1 << 19, seed, 5, kernel=chain_lengths(0.0, True, True, solved))[0]
+    b_s, b_m = (np.array([length_means(ctx, cap, 1 << 19, seed, 5,
+                                       kernel=chain_lengths(0.0, Split(True, True, solved)))[0]
                           for seed in range(4, 10)]) for solved in (True, False))
     ratios = b_s[:, 1:].sum(1) / b_m[:, 1:].sum(1)
     r_bdpt, se_bdpt = ratios.mean(), ratios.std(ddof=1) / np.sqrt(len(ratios))
@@ -307,8 +309,8 @@ def test_unsolved_refracted_paths_stay_the_chains_with_split_solved(device):
     assert gain > 0.003 * whole.sum() and se_gain < 0.1 * gain, (gain, se_gain, whole.sum())
     job = units.job_of(ctx)
     seeds = range(100, 3300, 200)
-    side = {solved: np.array([float(np.mean(side_image(ctx, job, 512, s, cap, 5, 0.0, True, manifold_nee=True,
-                                                       solved=solved) @ LUM)) for s in seeds])
+    side = {solved: np.array([float(np.mean(side_image(ctx, job, 512, s, cap, 5, 0.0,
+                                                       Split(True, True, solved)) @ LUM)) for s in seeds])
             for solved in (True, False)}
     losses = side[False] - side[True]
     loss, se_loss = losses.mean(), losses.std(ddof=1) / np.sqrt(len(losses))

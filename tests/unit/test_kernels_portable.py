@@ -15,7 +15,7 @@ TOY = ("#define MLT_TOY_EXPR_1D(x) ((x - 0.5f) * (x - 0.5f))\n"
 VARIANTS = [("integrators/path.cl", {}, ""), ("integrators/mlt_side.cl", {}, ""), ("integrators/pssmlt.cl", {}, ""),
             ("integrators/toy.cl", {"MLT_TOY_1D": 1}, TOY), ("integrators/toy.cl", {"MLT_TOY_IMAGE": 1}, TOY),
             ("integrators/bdpt.cl", {"MLT_BDPT_MAX_DEPTH": 3}, ""), ("integrators/mlt_side.cl", {"MLT_BDPT_MAX_DEPTH": 3}, ""),
-            # mlt's split_direct, and with manifold_nee (mlt.py side_defines / split_defines)
+            # mlt's split_direct, and with manifold_nee (mlt.py Split.side_defines / Split.defines)
             ("integrators/mlt_side.cl", {"MLT_SPLIT_DIRECT": 1}, ""),
             ("integrators/mlt_side.cl", {"MLT_SPLIT_DIRECT": 1, "MLT_SPLIT_DIRECT_MNEE": 1, "MLT_PATH_MANIFOLD_NEE": 1}, ""),
             ("integrators/mlt_side.cl", {"MLT_BDPT_MAX_DEPTH": 3, "MLT_SPLIT_DIRECT": 1, "MLT_SPLIT_DIRECT_MNEE": 1}, ""),
