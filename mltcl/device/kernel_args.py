@@ -94,16 +94,20 @@ class _ParamList:
         return ", ".join(it.macro if isinstance(it, (Params, Slot)) else f"{it.c_type()} {self.c_prefix}{it.name}"
                          for it in self.items)
 
-    def c_flat(self, slots: Optional[Mapping[str, "Params"]] = None) -> List[Tuple[str, str]]:
-        """(C name, C type) of every parameter, nested groups expanded, each Slot filled
-        from ``slots``."""
-        out: List[Tuple[str, str]] = []
+    def flat(self, slots: Optional[Mapping[str, "Params"]] = None) -> List[Tuple[str, Arg]]:
+        """(C name, Arg) of every parameter, nested groups expanded, each Slot filled from
+        ``slots`` (a KeyError names a Slot it does not fill)."""
+        out: List[Tuple[str, Arg]] = []
         for it in self.items:
             if isinstance(it, (Params, Slot)):
-                out += (slots[it.name] if isinstance(it, Slot) else it).c_flat(slots)
+                out += ((slots or {})[it.name] if isinstance(it, Slot) else it).flat(slots)
             else:
-                out.append((self.c_prefix + it.name, it.c_type()))
+                out.append((self.c_prefix + it.name, it))
         return out
+
+    def c_flat(self, slots: Optional[Mapping[str, "Params"]] = None) -> List[Tuple[str, str]]:
+        """(C name, C type) of every parameter (flat)."""
+        return [(name, a.c_type()) for name, a in self.flat(slots)]
 
     def c_names(self, slots: Optional[Mapping[str, "Params"]] = None) -> List[str]:
         return [n for n, _ in self.c_flat(slots)]

@@ -34,7 +34,6 @@ import numpy as np
 import pyopencl as cl
 
 from mltcl.device import nogil
-from mltcl.device.kernel_args import Arg, Params
 from mltcl.device.paths import KERNELS_DIR, find_kernels_dir, kernels_dir  # noqa: F401
 from mltcl.errors import DeviceMemoryError, KernelBuildError
 
@@ -254,6 +253,12 @@ def cache_key(source: str, options: str, cl_device: "cl.Device") -> str:
     return h.hexdigest()
 
 
+def program_key(device: Any, source: str, options: str) -> str:
+    """The kernel cache key of ``source`` built with ``options`` (as make_options gives them)
+    on ``device``: cache_key of the options as built for it (device_options)."""
+    return cache_key(source, device_options(options, device), _cl_device(device))
+
+
 #: the suffix of a kernel cache entry holding a program binary, and of one holding a stamp
 #: (see keeps_own_builds)
 BINARY_SUFFIX, STAMP_SUFFIX = ".bin", ".pocl"
@@ -282,7 +287,7 @@ def is_cached(device: Any, source: str, options: str) -> bool:
     make_options gives them) on ``device``."""
     if os.environ.get("MLTCL_NO_CACHE"):
         return False
-    return entry_path(device, cache_key(source, device_options(options, device), _cl_device(device))).is_file()
+    return entry_path(device, program_key(device, source, options)).is_file()
 
 
 @dataclass
@@ -455,8 +460,8 @@ def build_source(device: Any, source: str, options: str, use_cache: bool = True)
     """
     ctx = device.ctx
     dev = _cl_device(device)
+    key = program_key(device, source, options)
     options = device_options(options, device)
-    key = cache_key(source, options, dev)
     path = entry_path(device, key) if use_cache and not os.environ.get("MLTCL_NO_CACHE") else None
     t0 = time.perf_counter()
     _wait_for(key)   # a background build of the same program for another Device: then from the cache
@@ -527,7 +532,7 @@ def wait_for_prebuild(device: Any, source: str, options: str) -> bool:
     thread; whether there was one (its program is then in the Device's programs)."""
     if not _in_flight:
         return False
-    return _wait_for(cache_key(source, device_options(options, device), _cl_device(device)))
+    return _wait_for(program_key(device, source, options))
 
 
 def claim_prebuilds(device: Any, programs: Sequence[tuple], owner: threading.Thread) -> list:
@@ -535,8 +540,7 @@ def claim_prebuilds(device: Any, programs: Sequence[tuple], owner: threading.Thr
     a build of one of ``programs`` in another thread waits for it."""
     jobs = []
     for entry_files, defines, launches in programs:
-        source, options = assemble(entry_files), make_options(defines)
-        key = cache_key(source, device_options(options, device), _cl_device(device))
+        key = program_key(device, assemble(entry_files), make_options(defines))
         _in_flight.setdefault(key, (owner, threading.Event()))
         jobs.append((entry_files, defines, launches, key))
     return jobs
@@ -586,16 +590,13 @@ def _build_and_warm(device, jobs, stop) -> None:
 WARM_BUFFER_BYTES = 4096
 
 
-def _flat_args(group) -> list:
-    out = []
-    for it in group.items:
-        if isinstance(it, Arg):
-            out.append(it)
-        elif isinstance(it, Params):
-            out += _flat_args(it)
-        else:
-            raise KernelBuildError(f"{getattr(group, 'name', '?')}: a program slot cannot be warmed up")
-    return out
+def _flat_args(kernel) -> list:
+    """The Args of ``kernel``, nested groups expanded (kernel_args flat); a kernel with a
+    program slot cannot be warmed up."""
+    try:
+        return [a for _, a in kernel.flat()]
+    except KeyError:
+        raise KernelBuildError(f"{kernel.name}: a program slot cannot be warmed up") from None
 
 
 def warm_launch(device: Any, program: "cl.Program", kernel, n_items: int, local_size="auto") -> None:
