@@ -39,6 +39,16 @@ def device(request):
     return _open(request.param)
 
 
+@pytest.fixture
+def fresh_kernel_cache(tmp_path, monkeypatch):
+    """An empty kernel cache of the test's own, caching on: $MLTCL_CACHE_DIR is
+    tmp_path/cache, $MLTCL_NO_CACHE unset. Returns the cache's folder."""
+    cache = tmp_path / "cache"
+    monkeypatch.setenv("MLTCL_CACHE_DIR", str(cache))
+    monkeypatch.delenv("MLTCL_NO_CACHE", raising=False)
+    return cache
+
+
 @pytest.fixture(scope="session")
 def rng_np():
     return np.random.default_rng(12345)

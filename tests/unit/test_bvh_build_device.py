@@ -153,13 +153,11 @@ def test_builder_choice(device, monkeypatch):
         build_bvh_auto(lo, hi, device)
 
 
-def test_auto_choice_follows_the_kernel_cache(device, monkeypatch, tmp_path):
+def test_auto_choice_follows_the_kernel_cache(device, monkeypatch, fresh_kernel_cache):
     """Mid-size scenes build on the device only once its build kernel is cached (compiling
     it costs about what numpy takes for them)."""
     import mltcl.accel.bvh_device as bd
     monkeypatch.delenv("MLTCL_BVH_BUILDER", raising=False)
-    monkeypatch.delenv("MLTCL_NO_CACHE", raising=False)
-    monkeypatch.setenv("MLTCL_CACHE_DIR", str(tmp_path))
     n = 2 * bd.DEVICE_BUILD_MIN_PRIMS
     assert n < bd.DEVICE_BUILD_MIN_PRIMS_UNCACHED
     lo, hi = triangle_bounds(*random_triangles(np.random.default_rng(8), n))

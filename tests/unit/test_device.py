@@ -17,11 +17,10 @@ PROBE = "tests/device_probe"
 
 
 @pytest.fixture(autouse=True)
-def _fresh_cache(tmp_path, monkeypatch):
-    monkeypatch.setenv("MLTCL_CACHE_DIR", str(tmp_path / "cache"))
+def _environment(fresh_kernel_cache, monkeypatch):
+    """Each test: a fresh kernel cache (tests/conftest.py), the default device and kernels folder."""
     monkeypatch.delenv("MLTCL_DEVICE", raising=False)
     monkeypatch.delenv("MLTCL_KERNELS_DIR", raising=False)
-    monkeypatch.delenv("MLTCL_NO_CACHE", raising=False)
 
 
 @pytest.fixture(scope="module")
@@ -128,7 +127,7 @@ def test_a_device_whose_compiler_fails_is_left_out(monkeypatch):
     assert list_devices() == devs
 
 
-def test_the_probe_answer_is_kept_in_the_kernel_cache(tmp_path, monkeypatch):
+def test_the_probe_answer_is_kept_in_the_kernel_cache(fresh_kernel_cache, monkeypatch):
     # the probe's answer per PoCL device lives in the kernel cache (<key>.probe), so that a
     # process whose kernels come from the cache starts no compiler for it; MLTCL_NO_CACHE
     # probes again
@@ -139,7 +138,7 @@ def test_the_probe_answer_is_kept_in_the_kernel_cache(tmp_path, monkeypatch):
         pytest.skip("no PoCL device: nothing is probed")
     context.probed.clear()
     assert list_devices() == devs
-    kept = sorted(p.name for p in (tmp_path / "cache").glob("*.probe"))
+    kept = sorted(p.name for p in fresh_kernel_cache.glob("*.probe"))
     assert len(kept) >= len(pocl)
 
     def no_compiler(d):

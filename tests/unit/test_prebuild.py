@@ -23,9 +23,8 @@ PROBE = "tests/device_probe/add.cl"
 
 
 @pytest.fixture(autouse=True)
-def _fresh_cache(tmp_path, monkeypatch):
-    monkeypatch.setenv("MLTCL_CACHE_DIR", str(tmp_path / "cache"))
-    monkeypatch.delenv("MLTCL_NO_CACHE", raising=False)
+def _environment(fresh_kernel_cache, monkeypatch):
+    """Each test: a fresh kernel cache (tests/conftest.py), the BVH builder chosen as by default."""
     monkeypatch.delenv("MLTCL_BVH_BUILDER", raising=False)
 
 
