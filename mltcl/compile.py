@@ -456,9 +456,10 @@ def compile_scene(scene: Scene, hide_emitters: bool | None = None, bvh_width: in
 
     # ---- BVH over triangles then spheres (bounds cover both shutter times)
     if n_tris:   # float32 corners: their bounds are exact
-        corners = [pos0[tri_vidx[:, k]] for k in range(3)]
+        # np.take(axis=0) copies whole rows (2-4x faster than fancy indexing of rows)
+        corners = [np.take(pos0, tri_vidx[:, k], axis=0) for k in range(3)]
         if (tri_info["flags"] & PRIM_MOVING).any():
-            corners += [pos1[tri_vidx[:, k]] for k in range(3)]
+            corners += [np.take(pos1, tri_vidx[:, k], axis=0) for k in range(3)]
         tb_min, tb_max = corners[0], corners[0]
         for c in corners[1:]:
             tb_min, tb_max = np.minimum(tb_min, c), np.maximum(tb_max, c)
@@ -483,14 +484,14 @@ def compile_scene(scene: Scene, hide_emitters: bool | None = None, bvh_width: in
     new_of_old[tri_order] = np.arange(n_tris)
     prim_index = np.where(prim_index < n_tris, new_of_old[np.minimum(prim_index, max(n_tris - 1, 0))],
                           prim_index) if n_tris else prim_index
-    tri_vidx = tri_vidx[tri_order]
-    tri_info = tri_info[tri_order]
+    tri_vidx = np.take(tri_vidx, tri_order, axis=0)
+    tri_info = np.take(tri_info, tri_order, axis=0)
     if len(light_arr):
         is_tri = light_arr["type"] == LIGHT_TRIANGLE
         light_arr["prim"][is_tri] = new_of_old[light_arr["prim"][is_tri]]
     moving = bool((tri_info["flags"] & PRIM_MOVING).any()) if n_tris else False
-    tri_pos0 = pos0[tri_vidx].reshape(-1) if n_tris else np.zeros(9, np.float32)
-    tri_pos1 = pos1[tri_vidx].reshape(-1) if moving else np.zeros(9, np.float32)
+    tri_pos0 = np.take(pos0, tri_vidx, axis=0).reshape(-1) if n_tris else np.zeros(9, np.float32)
+    tri_pos1 = np.take(pos1, tri_vidx, axis=0).reshape(-1) if moving else np.zeros(9, np.float32)
     has_motion = moving or bool(len(spheres) and (spheres["flags"] & PRIM_MOVING).any())
 
     stats = {"bvh_width": bvh_width, "bvh_depth": bvh.depth}
@@ -542,15 +543,16 @@ def _pack_blocks(prim_index, slot_block, slot_lane, n_blocks, n_tris, tri_pos0, 
     is_tri = prim_index < n_tris
     lane = slot_block * B + slot_lane          # (block, lane) as one flat index
     tf, tp, sf, sp = lane[is_tri], prim_index[is_tri], lane[~is_tri], prim_index[~is_tri]
-    in_order = np.array_equal(tp, np.arange(len(tp)))   # triangles numbered in leaf order
+    src = np.full(n_blocks * B, -1, np.int64)   # (block, lane) slot -> its triangle, -1: none
+    src[tf] = tp
+    empty = src < 0
     for dst, pos in ((blocks, tri_pos0), (blocks1, tri_pos1)):
         if pos is None or not len(tp):
             continue
-        P = pos.reshape(-1, 9) if in_order else pos.reshape(-1, 9)[tp]
-        # rows scattered to their (block, lane) slots, then each block transposed to v's
-        # layout (row 3k + a, lane l): two contiguous passes instead of a strided scatter
-        lanes = np.zeros((n_blocks * B, 9), np.float32)
-        lanes[tf] = P
+        # every slot's row gathered (np.take: a row copy loop), empty lanes zeroed, then
+        # each block transposed to v's layout (row 3k + a, lane l): contiguous passes
+        lanes = np.take(pos.reshape(-1, 9), src, axis=0, mode="clip")
+        lanes[empty] = 0.0
         dst["v"] = lanes.reshape(n_blocks, B, 9).transpose(0, 2, 1).reshape(n_blocks, 9 * B)
     prim = np.full(n_blocks * B, NULL_INDEX, np.uint32)
     prim[tf] = tp
