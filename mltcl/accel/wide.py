@@ -97,14 +97,16 @@ def _node_levels(bvh: Bvh) -> list:
     return out
 
 
-def merge_small_subtrees(bvh: Bvh, block: int, node_cost: float, max_prims: int) -> np.ndarray:
+def merge_small_subtrees(bvh: Bvh, block: int, node_cost: float, max_prims: int,
+                         area: np.ndarray | None = None) -> np.ndarray:
     """Which binary nodes end a wide-tree path as one leaf: bottom-up SAH choice between
     testing a subtree of at most ``max_prims`` primitives as one run of ceil(n / block)
     blocks and keeping its split (``node_cost`` per binary inner node, relative to a block
-    test). Binary leaves are always leaves; the root never merges."""
+    test). Binary leaves are always leaves; the root never merges. ``area``: the nodes'
+    box areas, where the caller has them."""
     lf = bvh.left_first.astype(np.int64)
     _, sub_count = subtree_ranges(bvh)
-    area = _area(bvh.bmin, bvh.bmax)
+    area = _area(bvh.bmin, bvh.bmax) if area is None else area
     blocks = (sub_count + block - 1) // block
     best = np.zeros(bvh.n_nodes)
     merge = bvh.count > 0
@@ -141,8 +143,8 @@ def collapse_bvh(bvh: Bvh, width: int, node_cost: float | None = None) -> WideBv
         node_cost = MERGE_NODE_COST
     lf = bvh.left_first.astype(np.int64)
     sub_start, sub_count = subtree_ranges(bvh)
-    is_leaf = merge_small_subtrees(bvh, TRI_BLOCK, node_cost, 4 * TRI_BLOCK) if bvh.n_prims else bvh.count > 0
     area = _area(bvh.bmin, bvh.bmax)
+    is_leaf = merge_small_subtrees(bvh, TRI_BLOCK, node_cost, 4 * TRI_BLOCK, area) if bvh.n_prims else bvh.count > 0
     empty = bvh.n_prims == 0
 
     frontier = np.zeros(1, np.int64)             # binary nodes that become wide nodes (this level)
@@ -192,22 +194,19 @@ def collapse_bvh(bvh: Bvh, width: int, node_cost: float | None = None) -> WideBv
     leaf_ref = np.full((M, W), -1, np.int64)
     kids = np.zeros(M, np.int64)
     for li, (C, n) in enumerate(levels):
-        K = C.shape[0]
-        ids = first_id[li] + np.arange(K)
+        ids = slice(first_id[li], first_id[li + 1])    # a level's wide nodes are consecutive
         valid = C >= 0
         cc = np.maximum(C, 0)
-        lo, hi = bvh.bmin[cc], bvh.bmax[cc]            # (K, W, 3)
+        lo, hi = np.take(bvh.bmin, cc, axis=0), np.take(bvh.bmax, cc, axis=0)      # (K, W, 3)
         for a in range(3):
             bounds[ids, 2 * a, :] = np.where(valid, lo[..., a], _BIG)
             bounds[ids, 2 * a + 1, :] = np.where(valid, hi[..., a], -_BIG)
         leaf = valid & is_leaf[cc]
         inner = valid & ~leaf
-        leaf_ref[ids[:, None].repeat(W, 1)[leaf], np.nonzero(leaf)[1]] = C[leaf]
+        leaf_ref[ids][leaf] = C[leaf]
         # inner children become the next level's nodes, in row-major order
         nxt = first_id[li + 1] + np.arange(int(inner.sum()))
-        ch = child[ids]
-        ch[inner] = nxt.astype(np.uint32)
-        child[ids] = ch
+        child[ids][inner] = nxt.astype(np.uint32)
         kids[ids] = n
     # leaf slots get LEAF_BIT now; leaf_blocks() fills in block ranges
     child[leaf_ref >= 0] = LEAF_BIT
@@ -216,7 +215,7 @@ def collapse_bvh(bvh: Bvh, width: int, node_cost: float | None = None) -> WideBv
     need = np.zeros(M, np.int64)
     for li in range(len(levels) - 1, -1, -1):
         K = levels[li][0].shape[0]
-        ids = first_id[li] + np.arange(K)
+        ids = slice(first_id[li], first_id[li + 1])
         ch = child[ids].astype(np.int64)
         inner = (ch != NULL_INDEX) & (ch < LEAF_BIT)
         sub = np.where(inner, need[np.where(inner, ch, 0)], 0).max(axis=1) if K else np.zeros(0, np.int64)
