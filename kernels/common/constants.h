@@ -119,6 +119,9 @@
 #define PATH_SPACE_DIM_VERTEX_BASE 16u
 #define PATH_SPACE_DIM_VERTEX_DIMS 4u
 
+/* bootstrap sample index bit: a camera-pool sample (mltcl/integrators/mlt.py boot_camera): the camera subpath of MMLT's sample of that index with its strategy s = 0 alone, MIS-weighted */
+#define PATH_SPACE_BOOT_CAMERA 0x80000000u
+
 /* per bootstrap sample (kernel path_space_check): MMLT's I, the same recomputed from the path times g (the start weight; 0 for a path not the chains'), BDPT's s, the path's vertices, its film position (pixels), 1 if the path is E S+ L (path_space_split.h path_specular_only) */
 #define PATH_SPACE_CHECK_I_MMLT   0u
 #define PATH_SPACE_CHECK_WEIGHT   1u

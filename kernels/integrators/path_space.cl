@@ -20,23 +20,28 @@
 
 /* The path of the strategy MMLT's sample (point ps, path length k) draws, in camera order;
  * its vertex count (0 when the strategy carries nothing) and, through *mmlt_I, the
- * sample's MMLT target luminance(n_strat w C), through *s_out its strategy's s. */
+ * sample's MMLT target luminance(n_strat w C), through *s_out its strategy's s. With
+ * camera_only (a camera-pool sample, PATH_SPACE_BOOT_CAMERA) the strategy is s = 0 whatever
+ * the sample's strategy coordinate: its camera subpath of k segments, a path where it ends on
+ * an emitter (*mmlt_I 0). */
 MLT_INLINE int path_space_start_path(const SceneData* sc, const Pss* ps, float4 world, uint k, float2 film_scale,
-                                     PathVertex* z, float* time_out, float* mmlt_I, uint* s_out)
+                                     int camera_only, PathVertex* z, float* time_out, float* mmlt_I, uint* s_out)
 {
     *mmlt_I = 0.0f;
     *s_out = 0u;        /* a sample that carries nothing has s 0 (path_space_check records it) */
     *time_out = 0.0f;
     float2 film = (float2)(0.0f);
-    float3 L = mmlt_sample(sc, ps, world, k, film_scale, &film);
-    *mmlt_I = luminance(L);
-    if (!(max3(L) > 0.0f)) return 0;
+    if (!camera_only) {
+        float3 L = mmlt_sample(sc, ps, world, k, film_scale, &film);
+        *mmlt_I = luminance(L);
+        if (!(max3(L) > 0.0f)) return 0;
+    }
     /* the same subpaths again (mmlt_sample keeps none) */
     float u[BD_FIXED_DIMS + 1u];
     pss_get_n(ps, BD_FILM_X, BD_FIXED_DIMS + 1u, u);
     film = (float2)(u[BD_FILM_X], u[BD_FILM_X + 1u]) * film_scale;
     uint n_strat = mmlt_strategies(k);
-    uint s = k == 1u ? 0u : min((uint)(u[MMLT_DIM_STRATEGY] * (float)n_strat), n_strat - 1u);
+    uint s = camera_only || k == 1u ? 0u : min((uint)(u[MMLT_DIM_STRATEGY] * (float)n_strat), n_strat - 1u);
     uint t = k + 1u - s;
     float time = u[BD_TIME];
     *time_out = time; *s_out = s;
@@ -58,6 +63,7 @@ MLT_INLINE int path_space_start_path(const SceneData* sc, const Pss* ps, float4 
     }
     if (s == 0u) {
         PathVertex* e = &z[t - 1u];
+        if (e->light == NULL_INDEX) return 0;       /* a camera-pool walk that ends off the emitters */
         if (e->infinite) path_space_light_vertex(e, e->light, e->p, e->ng, 1, 0);
         else path_space_light_vertex(e, e->light, e->p, emitting_normal(e->ng, e->ns), 0, 1);
     } else if (s == 1u) {
@@ -124,7 +130,8 @@ MLT_INLINE float path_space_log_target(const SceneData* sc, __global const float
 /* Bootstrap sample i (MMLT's: point i of the bootstrap stream, path length k) from the path
  * its strategy drew (path_space_start_path): MMLT's target luminance(n_strat w C) (*I_mmlt), the same from this
  * file's f, densities and MIS weight (returned), its strategy's s, vertex count (0: no
- * path) and film position. */
+ * path) and film position. A camera-pool sample (i with PATH_SPACE_BOOT_CAMERA) draws s = 0
+ * alone, so its weight is w f / p without MMLT's n_strat. */
 MLT_INLINE float path_space_boot_sample(const SceneData* sc, float4 world, float short_edge, float2 film_scale, uint key,
                                         uint i, uint k,
                                         float* I_mmlt, uint* s, int* nz, float2* film, int* specular)
@@ -134,7 +141,8 @@ MLT_INLINE float path_space_boot_sample(const SceneData* sc, float4 world, float
     float time;
     *film = (float2)(0.0f);
     *specular = 0;
-    *nz = path_space_start_path(sc, &ps, world, k, film_scale, z, &time, I_mmlt, s);
+    int camera_only = (i & PATH_SPACE_BOOT_CAMERA) != 0u;
+    *nz = path_space_start_path(sc, &ps, world, k, film_scale, camera_only, z, &time, I_mmlt, s);
     if (*nz <= 0) return 0.0f;
     *specular = path_specular_only(z, (uint)*nz);
     LogRgb f;
@@ -143,7 +151,7 @@ MLT_INLINE float path_space_boot_sample(const SceneData* sc, float4 world, float
     int t = *nz - (int)*s;
     float lp = path_space_log_split_pdf(pc, pl, 0, t, *nz);
     float w = path_space_mis_weight(sc, z, *nz, pc, pl, (int)*s);
-    return w > 0.0f ? (float)mmlt_strategies(k) * w * exp(logrgb_log_I(&f) - lp) : 0.0f;
+    return w > 0.0f ? (float)(camera_only ? 1u : mmlt_strategies(k)) * w * exp(logrgb_log_I(&f) - lp) : 0.0f;
 }
 
 /* Bootstrap samples index_base .. + n from their paths, a PATH_SPACE_CHECK_RECORD record each: MMLT's
@@ -185,7 +193,8 @@ __kernel MLT_KERNEL_HINT void path_space_init(MLT_KARGS_path_space_init)
     PathVertex z[PATH_SPACE_MAX_V];
     float time, I_mmlt;
     uint s;
-    int n = path_space_start_path(&sc, &ps, world, MLT_TARGET_TAG(i), film_scale, z, &time, &I_mmlt, &s);
+    int n = path_space_start_path(&sc, &ps, world, MLT_TARGET_TAG(i), film_scale, (i & PATH_SPACE_BOOT_CAMERA) != 0u,
+                                  z, &time, &I_mmlt, &s);
     LogRgb f;
     float2 film = (float2)(0.0f);
     float pc[PATH_SPACE_MAX_V], pl[PATH_SPACE_MAX_V];

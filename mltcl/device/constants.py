@@ -174,6 +174,11 @@ PATH_SPACE_DIM = Group("PATH_SPACE_DIM_", {"kind": 0, "del": 1, "add": 2, "split
                  "random dims of one mutation (rng(key, chain, iteration, dim)); generated vertex g reads "
                  "VERTEX_BASE + VERTEX_DIMS g + (0 lobe, 1-2 direction or point, 3 light selection)")
 
+PATH_SPACE_BOOT = Group("PATH_SPACE_BOOT_", {"camera": 0x80000000},
+                        "bootstrap sample index bit: a camera-pool sample (mltcl/integrators/mlt.py boot_camera): the "
+                        "camera subpath of MMLT's sample of that index with its strategy s = 0 alone, MIS-weighted",
+                        hex=True)
+
 PATH_SPACE_CHECK_RECORD = Record("PATH_SPACE_CHECK_", ("i_mmlt", "weight", "strategy", "vertices", "film_x", "film_y", "specular"),
                                  "per bootstrap sample (kernel path_space_check): MMLT's I, the same recomputed from the path "
                                  "times g (the start weight; 0 for a path not the chains'), BDPT's s, the path's vertices, "
@@ -200,7 +205,7 @@ AOV_NFLOATS = Group("MLT_AOV_", {"nfloats": len(AOV_PIXEL)}, "floats per pixel o
 
 GROUPS = [NULL, PRIM_FLAGS, MAT_FLAGS, MICROFACET, TRANSPORT, LIGHT, TEX, TEX_FILTER, WRAP, RNG_PURPOSE,
           ENGINE_DIM, PSS_CAMERA, PSS_VERTEX, PSS_LAYOUT, MLT_COUNT, MLT_COUNTERS, PSS_KIND, PATH_SPACE_KIND, PATH_SPACE_NKIND,
-          PATH_SPACE_DIM, PATH_SPACE_CHECK_RECORD.offsets, SPLAT.offsets, AOV_PIXEL,
+          PATH_SPACE_DIM, PATH_SPACE_BOOT, PATH_SPACE_CHECK_RECORD.offsets, SPLAT.offsets, AOV_PIXEL,
           AOV_NFLOATS, MANIFOLD, MANIFOLD_TEST.offsets]
 
 RECORDS = (PATH_SPACE_CHECK_RECORD, SPLAT, MANIFOLD_TEST)

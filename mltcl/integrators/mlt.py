@@ -5,7 +5,7 @@ lens perturbation and the caustic perturbation (kernels/integrators/path_space_m
 Pipeline:
 1. BDPT normalisation passes give b_k, the image of the paths of k segments integrated over
    the film, for k = 2 .. max_depth (mltcl/integrators/normalisation.py length_means; the
-   bootstrap's mean only for a length BDPT saw no light on: _b_per_length); b = sum of b_k.
+   bootstrap's mean only for a length BDPT saw no light on: b_per_length); b = sum of b_k.
 2. The bootstrap is MMLT's (kernels/integrators/mmlt.cl): sample i is one BDPT strategy of
    path length 2 + i mod (max_depth - 1); its start weight g Y(f) / p is recomputed from the
    path its strategy drew (kernel path_space_check), and the chains start from samples resampled
@@ -40,7 +40,7 @@ import numpy as np
 
 from mltcl.checkpoint import ChainCheckpoints
 from mltcl.cluster_mlt import ClusterEngine
-from mltcl.device.constants import MLT_COUNT, PATH_SPACE_CHECK_RECORD as CHECK, PATH_SPACE_KIND
+from mltcl.device.constants import MLT_COUNT, PATH_SPACE_BOOT, PATH_SPACE_CHECK_RECORD as CHECK, PATH_SPACE_KIND
 from mltcl.device.kernel_args import MLT_CHAIN_LENGTHS, MLT_SIDE_PIXELS, MLT_SIDE_RECORDS, PATH_SPACE_TARGET
 from mltcl.errors import BootstrapError, ParameterError
 from mltcl.integrators.importance import importance
@@ -74,6 +74,8 @@ BOOT_BATCH = 1 << BOOT_BATCH_LOG2
 #: 2^21, 2^22 samples 0.046, 0.029, 0.018)
 BOOT_TIME_SHARE = 0.1
 BOOT_MAX = 1 << 23
+#: the camera pool's bit in a bootstrap sample's index (draw_bootstrap)
+BOOT_CAMERA = PATH_SPACE_BOOT["camera"]
 
 
 #: mlt's b: BDPT passes (mmlt's NORM_SAMPLES, NORM_TIME_SHARE .. NORM_TIME_SHARE_MAX) go on
@@ -110,8 +112,9 @@ class Restarts:
     weighs on one epoch only."""
 
     def __init__(self, chains: "PathSpaceChains", key_boot: int, n_boot: int, every: Optional[int], seed: int,
-                 depths: list, b_len: np.ndarray):
+                 depths: list, b_len: np.ndarray, camera: float = 0.0):
         self.chains, self.key_boot, self.n_boot, self.every, self.seed = chains, key_boot, n_boot, every, seed
+        self.camera = camera           # draw_bootstrap's camera share
         self.depths, self.b_len = depths, b_len        # the lengths' shares of the starts (stratified_starts)
         self.failures = 0
         self.seconds = 0.0
@@ -123,12 +126,13 @@ class Restarts:
         t0 = _time.perf_counter()
         c.epoch += 1
         base = c.epoch * self.n_boot
-        boot = draw_bootstrap(c, self.key_boot, base, self.n_boot, self.n_boot, 0.0)
+        boot = draw_bootstrap(c, self.key_boot, base, self.n_boot, self.n_boot, 0.0, camera=self.camera,
+                              n_depths=len(self.depths))
         if boot.weights.max() > 0:
             u = np.random.default_rng([self.seed, 0x5EED, c.epoch]).random()
             idx = stratified_starts(boot.weights, boot.film, c.n_chains, u, boot.length_index(self.depths),
-                                    self.b_len).astype(np.uint64) + base
-            self.failures += c.init(self.key_boot, idx.astype(np.uint32))
+                                    self.b_len)
+            self.failures += c.init(self.key_boot, boot.indices()[idx])
         self.seconds += _time.perf_counter() - t0
 
 
@@ -212,16 +216,18 @@ class Split:
 NO_SPLIT = Split()
 
 
-def check_paths(ctx, cap: int, n: int, seed: int = 0, short_edge: float = 0.0, split: Split = NO_SPLIT) -> np.ndarray:
+def check_paths(ctx, cap: int, n: int, seed: int = 0, short_edge: float = 0.0, split: Split = NO_SPLIT,
+                index_base: int = 0) -> np.ndarray:
     """(n, PATH_SPACE_CHECK_RECORD.floats) per MMLT bootstrap sample of paths of 2 .. cap segments: MMLT's target I, the
     same recomputed from the sample's path by path_space_mutations.h (f, densities, BDPT's MIS weight; times
     h with short_edge > 0, path_space_split.h path_short_edge_h; 0 for the side pass's paths), its strategy s and
-    its vertex count (kernel path_space_check, g = 1): the two must agree."""
+    its vertex count (kernel path_space_check, g = 1): the two must agree. Samples index_base .. + n (with
+    BOOT_CAMERA: camera-pool samples, draw_bootstrap)."""
     prg = ctx.program(ENTRY, {"MLT_BDPT_MAX_DEPTH": cap, **split.defines()})
     target = PATH_SPACE_TARGET.bind(scene=ctx.scene_args, world=world_sphere(ctx.scene), depth_lo=2, n_depths=cap - 1,
                                     short_edge=short_edge)
     chains = PathSpaceChains(ctx.device, prg, target, 1, cap, seed, film_size=(ctx.packed.width, ctx.packed.height))
-    return chains.check(u32_key(seed, RNG_BOOTSTRAP), 0, n)
+    return chains.check(u32_key(seed, RNG_BOOTSTRAP), index_base, n)
 
 
 def chain_lengths(short_edge: float, split: Split = NO_SPLIT) -> LengthKernel:
@@ -309,21 +315,36 @@ def stratified_starts(weights: np.ndarray, film: np.ndarray, n: int, u: float,
 
 
 class PathBootstrap(NamedTuple):
-    """Bootstrap samples base .. base + n: their start weights g Y(f) / p and film positions
-    (kernel path_space_check) and the seconds they took."""
+    """Bootstrap samples: their start weights g Y(f) / p and film positions (kernel
+    path_space_check), the seconds they took and their indices in the bootstrap stream
+    (``index``; None: base .. base + n). An index with PATH_SPACE_BOOT_CAMERA is a
+    camera-pool sample (draw_bootstrap's ``camera``), whose weight is scaled here to the
+    MMLT samples' (see draw_bootstrap)."""
     base: int
     weights: np.ndarray
     film: np.ndarray
     seconds: float
+    index: Optional[np.ndarray] = None
 
     @property
     def n(self) -> int:
         return len(self.weights)
 
+    def indices(self) -> np.ndarray:
+        """Each sample's index in the bootstrap stream (uint32; path_space_init's boot_index)."""
+        if self.index is not None:
+            return self.index
+        return (self.base + np.arange(self.n, dtype=np.int64)).astype(np.uint32)
+
+    def camera_pool(self) -> np.ndarray:
+        """True for the camera-pool samples."""
+        return (self.indices() & np.uint32(BOOT_CAMERA)) != 0
+
     def lengths(self, depths: list) -> np.ndarray:
         """The samples' path lengths (segments): sample i is MMLT's, one BDPT strategy of a
-        path of depths[i mod len(depths)] segments (kernels/integrators/mmlt.cl)."""
-        return depths[0] + (self.base + np.arange(self.n, dtype=np.int64)) % len(depths)
+        path of depths[i mod len(depths)] segments (kernels/integrators/mmlt.cl), i its whole
+        index (a camera-pool one's with its bit)."""
+        return depths[0] + self.indices().astype(np.int64) % len(depths)
 
     def length_index(self, depths: list) -> np.ndarray:
         """The samples' path lengths as indices into ``depths`` (stratified_starts)."""
@@ -331,41 +352,82 @@ class PathBootstrap(NamedTuple):
 
 
 def draw_bootstrap(chains: PathSpaceChains, key: int, base: int, n_min: int, n_max: int, seconds: float,
-                   phases=None) -> PathBootstrap:
+                   phases=None, camera: float = 0.0, n_depths: int = 1) -> PathBootstrap:
     """Bootstrap samples from index ``base``, BOOT_BATCH at a time: n_min of them, then more
     while they take less than ``seconds`` in all, up to n_max. With ``phases`` (the render's,
     mltcl/phases.py), the samples are its step "bootstrap", recorded after every batch (a
-    resumed render goes on from them)."""
+    resumed render goes on from them).
+
+    ``camera`` > 0 (the boot_camera setting): that share of each batch is camera-pool samples,
+    indices base, base + 1, ... with PATH_SPACE_BOOT_CAMERA: MMLT's sample of the index with
+    strategy s = 0 alone (its camera subpath ending on an emitter, BDPT-MIS-weighted), and the
+    MMLT samples' own s = 0 paths weigh 0. An MMLT sample tries s = 0 with probability
+    1 / n_strat (MMLT's), so the paths only s = 0 finds (the camera seeing a diffuse point
+    through glass that is lit through glass) come from few, heavy samples, each copied to tens
+    of chains that stay where it lies (glass-ball, 2^21 samples: every length's heaviest start
+    an s = 0 one, 29-58 chains of 8192, the other strategies' at most 1). Each pool estimates
+    its part of each length's b_k; a camera-pool weight is scaled by the length's MMLT count
+    over its camera count, so that the union's weights of a length sum to the MMLT count times
+    both parts (n_depths: the lengths MMLT's samples cycle through)."""
     t0 = _time.perf_counter()
-    weights, film = [], []
+    weights, film, index = [], [], []
     done = 0
     st = phases.enter("bootstrap") if phases is not None else None
     if st is not None:
         weights, film, done = [np.asarray(st["weights"])], [np.asarray(st["film"])], int(st["samples"])
+        index = [np.asarray(st["index"], np.uint32) if "index" in st
+                 else (base + np.arange(done, dtype=np.int64)).astype(np.uint32)]
         t0 -= float(st["seconds"])
+    n_cam = int(np.count_nonzero(index[0] & np.uint32(BOOT_CAMERA))) if index else 0
     while not (st is not None and int(st["done"])) and (
             done < n_min or (done < n_max and _time.perf_counter() - t0 < seconds)):
         m = min(BOOT_BATCH, (n_min if done < n_min else n_max) - done)
+        m_cam = int(round(camera * m))
         with critical():             # a stop signal waits for the batch: its samples are kept
-            rows = chains.check(key, base + done, m)
-            weights.append(rows[:, CHECK["weight"]].copy())
-            film.append(CHECK.cols(rows, "film_x", "film_y").copy())
+            for first, count in ((base + done - n_cam, m - m_cam), (BOOT_CAMERA | (base + n_cam), m_cam)):
+                if not count:
+                    continue
+                rows = chains.check(key, first, count)
+                w = rows[:, CHECK["weight"]].copy()
+                if camera > 0 and not first & BOOT_CAMERA:
+                    w[rows[:, CHECK["strategy"]] == 0] = 0.0
+                weights.append(w)
+                film.append(CHECK.cols(rows, "film_x", "film_y").copy())
+                index.append((first + np.arange(count, dtype=np.int64)).astype(np.uint32))
             done += m
+            n_cam += m_cam
             if phases is not None:
-                weights, film = [np.concatenate(weights)], [np.concatenate(film)]
-                phases.put("bootstrap", weights=weights[0], film=film[0], samples=done,
+                weights, film, index = [np.concatenate(weights)], [np.concatenate(film)], [np.concatenate(index)]
+                phases.put("bootstrap", weights=weights[0], film=film[0], index=index[0], samples=done,
                            seconds=_time.perf_counter() - t0)
-    boot = PathBootstrap(base, np.concatenate(weights), np.concatenate(film), _time.perf_counter() - t0)
+    raw = PathBootstrap(base, np.concatenate(weights), np.concatenate(film), _time.perf_counter() - t0,
+                        np.concatenate(index))
     if phases is not None and not (st is not None and int(st["done"])):
-        phases.put("bootstrap", done=True, weights=boot.weights, film=boot.film, samples=done, seconds=boot.seconds)
-    return boot
+        phases.put("bootstrap", done=True, weights=raw.weights, film=raw.film, index=raw.index, samples=done,
+                   seconds=raw.seconds)
+    return camera_scaled(raw, n_depths)
+
+
+def camera_scaled(boot: PathBootstrap, n_depths: int) -> PathBootstrap:
+    """boot with each camera-pool weight times its length's MMLT sample count over its
+    camera-pool count (draw_bootstrap)."""
+    cam = boot.camera_pool()
+    if not cam.any():
+        return boot
+    k = boot.indices().astype(np.int64) % n_depths
+    n_mmlt = np.bincount(k[~cam], minlength=n_depths).astype(np.float64)
+    n_cam = np.bincount(k[cam], minlength=n_depths).astype(np.float64)
+    scale = np.divide(n_mmlt, n_cam, out=np.zeros_like(n_mmlt), where=n_cam > 0)
+    w = boot.weights.astype(np.float64)
+    w[cam] *= scale[k[cam]]
+    return boot._replace(weights=w.astype(np.float32))
 
 
 def _or_empty(a: Optional[np.ndarray]) -> np.ndarray:
     return np.zeros(0, np.float32) if a is None else a
 
 
-def _b_per_length(boot: PathBootstrap, depths, bd):
+def b_per_length(boot: PathBootstrap, depths, bd):
     """b_k per length, with its standard error, and the standard error of b = their sum:
     BDPT's estimate (``bd``: length_means, every strategy of a sample counts; its lengths
     covary, var_total); the bootstrap's mean of the start weights only for a length BDPT saw
@@ -375,16 +437,24 @@ def _b_per_length(boot: PathBootstrap, depths, bd):
     BDPT's.)"""
     I = boot.weights.astype(np.float64)
     lengths = boot.lengths(depths)
+    cam = boot.camera_pool()
     b, se = {}, {}
     var_total = float(bd.var_total)
     for k in depths:
         if bd.var[k - 1] > 0 or bd.mean[k - 1] > 0:
             b[k], se[k] = float(bd.mean[k - 1]), float(np.sqrt(bd.var[k - 1]))
         else:
-            w = I[lengths == k]
-            b[k] = float(w.mean()) if len(w) else 0.0
-            se[k] = float(w.std(ddof=1) / np.sqrt(len(w))) if len(w) > 1 else 0.0
-            var_total += se[k] ** 2
+            # the sum of each pool's mean of its part (a camera-pool weight carries its length's
+            # MMLT count over its camera count: camera_scaled)
+            w_m, w_c = I[(lengths == k) & ~cam], I[(lengths == k) & cam]
+            if len(w_c):
+                w_c = w_c * (len(w_c) / max(len(w_m), 1))
+            b[k], var_k = 0.0, 0.0
+            for w in (w_m, w_c):
+                b[k] += float(w.mean()) if len(w) else 0.0
+                var_k += float(w.var(ddof=1) / len(w)) if len(w) > 1 else 0.0
+            se[k] = float(np.sqrt(var_k))
+            var_total += var_k
     return b, se, float(np.sqrt(var_total))
 
 
@@ -482,17 +552,18 @@ def run_path_space_mlt(ctx, settings: PathSpaceSettings, progress: Optional[Prog
         grow = settings.bootstrap is None and settings.time is not None
         boot_share = SPLIT_BOOT_TIME_SHARE if split.direct else BOOT_TIME_SHARE
         boot = draw_bootstrap(chains, key_boot, 0, n_boot, max(n_boot, BOOT_MAX) if grow else n_boot,
-                              boot_share * float(settings.time or 0.0), phases=phases)
+                              boot_share * float(settings.time or 0.0), phases=phases,
+                              camera=float(settings.boot_camera), n_depths=len(depths))
         phases.enter("start")
-        b_k, b_se, b_se_total = _b_per_length(boot, depths, bd)
+        b_k, b_se, b_se_total = b_per_length(boot, depths, bd)
         if not (sum(b_k.values()) > 0 and boot.weights.max() > 0):
             raise BootstrapError(f"the bootstrap found no light-carrying path of 2 or more segments in {boot.n} "
                                  "samples; is every emitter occluded or black?")
         chains.b = float(sum(b_k.values()))
         u = np.random.default_rng([seed, 0x5EED]).random()
         b_len = np.array([b_k[k] for k in depths])
-        failures = chains.init(key_boot, stratified_starts(boot.weights, boot.film, n_chains, u,
-                                                           boot.length_index(depths), b_len))
+        failures = chains.init(key_boot, boot.indices()[stratified_starts(boot.weights, boot.film, n_chains, u,
+                                                                          boot.length_index(depths), b_len)])
         extra = dict(direct=direct, b_k=b_len, b_se=np.array([b_se[k] for k in depths]),
                      b_se_total=np.array([b_se_total]),
                      boot_scalars=np.array([boot.n, boot.seconds, failures]),
@@ -509,7 +580,7 @@ def run_path_space_mlt(ctx, settings: PathSpaceSettings, progress: Optional[Prog
     acf = Autocorrelation(chains)
     acf()
     restarts = Restarts(chains, key_boot, int(extra["boot_scalars"][0]), settings.restart, seed,
-                        depths=depths, b_len=extra["b_k"])
+                        depths=depths, b_len=extra["b_k"], camera=float(settings.boot_camera))
 
     def after_launch(eng):
         acf()
@@ -549,6 +620,7 @@ def _stats(settings, seed, n_chains, n_boot, chains, b_k, b_se, depths, failures
            b_se_total: float = 0.0) -> dict:
     w_h = None
     st = {"integrator": "mlt", "seed": seed, "seconds": seconds, "chains": n_chains, "bootstrap_samples": n_boot,
+          "boot_camera": float(settings.boot_camera),
           "b": float(sum(b_k.values())), "b_se": float(b_se_total),
           "depths": [{"depth": k, "b": b_k[k], "b_se": b_se[k]} for k in depths],
           "start_failures": failures, "direct_spp": int(settings.direct_spp), "max_depth": settings.max_depth,
@@ -606,6 +678,11 @@ SPEC = IntegratorSpec(
         bootstrap_setting("bootstrap samples (MMLT's BDPT strategies) the chain starts are resampled from", 64,
                           BOOT_BATCH_LOG2, f", and with a time budget more while they take under "
                           f"{BOOT_TIME_SHARE:.0%} of it, up to 2^{BOOT_MAX.bit_length() - 1}"),
+        Setting("boot_camera", float, 0.0, "share of the bootstrap samples that are camera paths ending on an "
+                "emitter (BDPT's strategy s = 0 alone, MIS-weighted; MMLT's samples, which try it with probability "
+                "1 / (k + 1), then leave it out): the paths only the camera's own walk finds (a diffuse point seen "
+                "and lit through glass) start from many light-weight samples instead of a few heavy ones",
+                minimum=0.0, maximum=0.9, must="in [0, 0.9]", metavar="F"),
         # 20 s, seed 1, relMSE with (p_lens, p_caustic) = (0.25, 0.25) -> (0.5, 0.1): ajar 0.025 ->
         # 0.016, cbox-spheres 0.029 -> 0.021, slit 0.14 -> 0.16 (within its seed-to-seed spread)
         Setting("p_lens", float, 0.5, "probability of a lens perturbation (paths E S* D ..., with the multi-chain "

@@ -221,3 +221,20 @@ def test_chains_without_a_mutation_give_the_phases_image(monkeypatch, reference_
     assert r.stats["mutations"] == 0 and not r.interrupted
     assert r.stats["phase"] == "start" and r.stats["spp"] == 512
     assert r.image.mean() == pytest.approx(reference_mean, rel=0.04)
+
+
+def test_mlt_with_a_camera_pool_resumes_its_bootstrap_bit_for_bit(tmp_path, monkeypatch):
+    # boot_camera: the bootstrap's phase record keeps each sample's stream index (the camera
+    # pool's carry PATH_SPACE_BOOT_CAMERA), so a render stopped after the first of its two
+    # bootstrap batches resumes to the uninterrupted image exactly (without the indices the
+    # resumed starts would be other samples' paths)
+    kw = dict(integrator="mlt", spp=SPP, seed=SEED, boot_camera=0.5, bootstrap=1 << 19)
+    full = mltcl.render(_scene(), **kw)
+    ck = str(tmp_path / "ck.npz")
+    monkeypatch.setattr(phases, "HOOK", _stop_in("bootstrap", 2, Stopped(signal.SIGTERM)))
+    r = mltcl.render(_scene(), checkpoint=ck, return_result=True, **kw)
+    assert r.interrupted and r.stats["phase"] == "bootstrap"
+    monkeypatch.setattr(phases, "HOOK", None)
+    resumed = mltcl.render(_scene(), spp=SPP, resume=ck, checkpoint=ck, return_result=True)
+    assert resumed.stats["phase"] == "render" and resumed.stats["boot_camera"] == 0.5
+    assert np.array_equal(resumed.image, full)

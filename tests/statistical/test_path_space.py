@@ -321,6 +321,43 @@ def test_unsolved_refracted_paths_stay_the_chains_with_split_solved(device):
     assert abs(split - whole.sum()) < 4 * se, (split, whole.sum(), se)
 
 
+def test_camera_pool_samples_are_mmlts_s0_part_of_each_length(device):
+    # boot_camera's camera-pool samples (indices with PATH_SPACE_BOOT_CAMERA, mlt.py
+    # draw_bootstrap): MMLT's sample of the index with strategy s = 0 alone, its camera subpath
+    # of k segments ending on an emitter, weight w_0 f / p_0 (BDPT's power-heuristic weight,
+    # no n_strat). MMLT's own samples draw s = 0 with probability 1 / n_strat and weigh it
+    # n_strat w_0 f / p_0, so per length the camera pool's mean weight equals MMLT's mean of
+    # its s = 0 samples' weights (the others counted 0; MMLT's own kernel computes each such
+    # weight, path_space_check's i_mmlt, from mmlt.h): within 4 combined standard errors, over
+    # 2^20 samples of each pool on a constant environment over diffuse shapes at 32 px (camera
+    # paths that escape, s = 0, carry much of every length), the total's SE under 1.2% of it,
+    # so a factor 1.05 on the camera pool's weights fails (as would a missing or doubled
+    # n_strat). Every camera-pool row is s = 0 with the length's k + 1 vertices.
+    from mltcl.device.constants import PATH_SPACE_CHECK_RECORD as CHECK
+    from mltcl.integrators.mlt import BOOT_CAMERA, check_paths
+    from mltcl.render import RenderContext
+    sc = mltcl.load_scene(os.path.join(ROOT, "tests", "data", "scenes", "features", "constant.xml"))
+    sc.camera.width = sc.camera.height = 32
+    ctx = RenderContext(sc, device)
+    cap, n = 5, 1 << 20
+    rm = check_paths(ctx, cap, n, 7)
+    rc = check_paths(ctx, cap, n, 7, index_base=BOOT_CAMERA)
+    k_m = 2 + np.arange(n) % (cap - 1)
+    k_c = 2 + (BOOT_CAMERA + np.arange(n)) % (cap - 1)
+    w_m = np.where(rm[:, CHECK["strategy"]] == 0, rm[:, CHECK["i_mmlt"]], 0.0).astype(np.float64)
+    w_c = rc[:, CHECK["weight"]].astype(np.float64)
+    live = w_c > 0
+    assert live.sum() > 2000 and np.all(rc[:, CHECK["strategy"]] == 0)
+    assert np.all(rc[live, CHECK["vertices"]] == k_c[live] + 1)
+    tot_m = tot_c = var = 0.0
+    for k in range(2, cap + 1):
+        a, c = w_m[k_m == k], w_c[k_c == k]
+        se = np.hypot(a.std(ddof=1) / np.sqrt(len(a)), c.std(ddof=1) / np.sqrt(len(c)))
+        assert c.mean() > 0 and abs(a.mean() - c.mean()) < 4 * se, (k, a.mean(), c.mean(), se)
+        tot_m, tot_c, var = tot_m + a.mean(), tot_c + c.mean(), var + se * se
+    assert np.sqrt(var) < 0.012 * tot_c and abs(tot_m - tot_c) < 4 * np.sqrt(var), (tot_m, tot_c, np.sqrt(var))
+
+
 def test_split_solved_needs_manifold_nee(device):
     with pytest.raises(ParameterError, match="split_solved"):
         mltcl.render(small_cbox(16), integrator="mlt", spp=1, chains=16, bootstrap=256, split_direct=True,
@@ -354,6 +391,9 @@ def _runs(name, R, kw, seed0, spp):
     # path_direct_only): with the bidirectional mutation alone, and with the walk
     ("cbox", dict(p_lens=0.0, p_caustic=0.0, split_direct=True)),
     ("glass-ball", dict(p_lens=0.3, p_caustic=0.1, manifold_walk=True, p_manifold=0.5, split_direct=True)),
+    # the camera pool (boot_camera): three quarters of the bootstrap camera paths with s = 0 alone
+    ("glass-ball", dict(p_lens=0.3, p_caustic=0.1, manifold_walk=True, p_manifold=0.5, split_direct=True,
+                        boot_camera=0.75)),
 ])
 def test_mlt_matches_reference(device, name, kw):
     # R = 8 independent runs of 32 mutations per pixel (own bootstrap and b each). Image
@@ -438,7 +478,8 @@ def test_mlt_statistics_in_header_and_json(device, tmp_path):
 
 
 @pytest.mark.parametrize("kw", [dict(p_lens=1.5), dict(p_lens=0.6, p_caustic=0.6), dict(chains=0),
-                                dict(caustic_theta1=0.0), dict(direct_spp=0), dict(target="tonemapped")])
+                                dict(caustic_theta1=0.0), dict(direct_spp=0), dict(target="tonemapped"),
+                                dict(boot_camera=0.95), dict(boot_camera=-0.1)])
 def test_mlt_bad_parameters(device, kw):
     args = dict(spp=1, chains=64, bootstrap=4096, max_depth=5)
     args.update(kw)

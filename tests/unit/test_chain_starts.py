@@ -45,3 +45,27 @@ def test_each_length_draws_chains_by_bdpts_share_and_a_heavy_sample_only_its_sha
     w0 = np.where(lengths == 0, 0.0, w)
     idx0 = stratified_starts(w0, film, n, 0.5, lengths, b_len)
     assert not np.any(lengths[idx0] == 0) and len(idx0) == n
+
+
+def test_camera_pool_weights_are_scaled_to_the_mmlt_samples_count_per_length():
+    # draw_bootstrap's camera pool (boot_camera): a camera-pool sample estimates its length's
+    # s = 0 part with its own count, so its weight is scaled by the length's MMLT count over
+    # its camera count; b_per_length's bootstrap b_k (a length BDPT saw no light on) is then
+    # the MMLT samples' mean plus the camera samples' own mean, whatever the two counts.
+    from types import SimpleNamespace
+    from mltcl.integrators.mlt import BOOT_CAMERA, PathBootstrap, b_per_length, camera_scaled
+    depths = [2, 3]
+    mmlt = np.arange(6, dtype=np.uint32)                                  # lengths 2, 3, 2, 3, 2, 3
+    cam = (BOOT_CAMERA | np.arange(2, dtype=np.int64)).astype(np.uint32)  # (2^31 + i) % 2: 2, 3
+    w = np.array([1, 2, 1, 2, 1, 2, 6, 9], np.float32)
+    raw = PathBootstrap(0, w, np.zeros((8, 2), np.float32), 0.0, np.concatenate([mmlt, cam]))
+    assert np.array_equal(raw.lengths(depths), [2, 3, 2, 3, 2, 3, 2, 3])
+    assert np.array_equal(raw.camera_pool(), [False] * 6 + [True] * 2)
+    scaled = camera_scaled(raw, len(depths))
+    assert np.array_equal(scaled.weights, [1, 2, 1, 2, 1, 2, 18, 27])        # 3 MMLT samples per length, 1 camera
+    bd = SimpleNamespace(mean=np.zeros(3), var=np.zeros(3), var_total=0.0)   # BDPT saw no light (index k - 1)
+    b, se, _ = b_per_length(scaled, depths, bd)
+    assert b == {2: 1.0 + 6.0, 3: 2.0 + 9.0}
+    # without a camera pool nothing moves
+    plain = PathBootstrap(0, w[:6], np.zeros((6, 2), np.float32), 0.0)
+    assert camera_scaled(plain, 2) is plain and np.array_equal(plain.indices(), mmlt)
