@@ -32,9 +32,9 @@ def _header(fh):
     while True:
         chunk = fh.read(_HEADER_CHUNK)
         head += chunk
-        at = head.find(b"end_header")
+        at = head.find(b"\nend_header")       # the line, not the words in a comment
         if at >= 0:
-            nl = head.find(b"\n", at)
+            nl = head.find(b"\n", at + 1)
             if nl >= 0:
                 return head[:at].split(b"\n"), nl + 1
         if not chunk or len(head) > 64 * _HEADER_CHUNK:

@@ -16,11 +16,12 @@ NP_TYPE = {v: k for k, v in ply.PLY_TYPES.items() if k in ("char", "uchar", "sho
                                                           "float", "double")}
 
 
-def write_binary_ply(path, vertex_props, faces, order="<", count_type="u1", index_type="i4", before=None):
+def write_binary_ply(path, vertex_props, faces, order="<", count_type="u1", index_type="i4", before=None,
+                     comment="written by test_mesh_ply"):
     """A binary PLY: vertex_props [(name, array)] (one dtype each), faces a list of index
     lists; ``before``: an element (name, [(prop, array)]) written ahead of the vertices."""
     fmt = {"<": "binary_little_endian", ">": "binary_big_endian"}[order]
-    head = ["ply", f"format {fmt} 1.0", "comment written by test_mesh_ply"]
+    head = ["ply", f"format {fmt} 1.0", f"comment {comment}"]
     body = b""
     for name, props in ([before] if before else []) + [("vertex", vertex_props)]:
         head.append(f"element {name} {len(props[0][1])}")
@@ -132,3 +133,11 @@ def test_binary_ply_loads_without_trimesh():
     env = dict(os.environ, PYTHONPATH=ROOT + os.pathsep + os.environ.get("PYTHONPATH", ""))
     out = subprocess.run([sys.executable, "-c", code], check=True, env=env, cwd=ROOT, capture_output=True, text=True)
     assert out.stdout.split() == ["False"]
+
+
+def test_a_header_comment_naming_end_header_is_a_comment(tmp_path, monkeypatch):
+    v, tris, _, _ = _grid()
+    xyz = [(c, v[:, i]) for i, c in enumerate("xyz")]
+    plain = write_binary_ply(tmp_path / "plain.ply", xyz, tris)
+    tricky = write_binary_ply(tmp_path / "tricky.ply", xyz, tris, comment="the data follows end_header")
+    _same(S.load_mesh_file(tricky), _via_trimesh(monkeypatch, plain))
