@@ -125,7 +125,10 @@ class Restarts:
             return
         t0 = _time.perf_counter()
         c.epoch += 1
-        base = c.epoch * self.n_boot
+        # the epochs' index ranges cycle through the 2^31 indices below BOOT_CAMERA (an MMLT
+        # index at or past it would be read as a camera-pool sample's, one past 2^32 is no
+        # uint): epoch e + 2^31 // n_boot draws epoch e's samples again, with its own u
+        base = c.epoch % max(BOOT_CAMERA // self.n_boot, 1) * self.n_boot
         boot = draw_bootstrap(c, self.key_boot, base, self.n_boot, self.n_boot, 0.0, camera=self.camera,
                               n_depths=len(self.depths))
         if boot.weights.max() > 0:

@@ -7,6 +7,18 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 TINY = os.path.join(HERE, "..", "data", "scenes", "tiny.xml")
+#: a constant environment over diffuse shapes: camera paths that escape carry much of every
+#: length, so with mlt's boot_camera = 0.5 most chains start from camera-pool samples (16 px,
+#: 256 chains: 206-213 per epoch; 24 px, 512 chains: 414-426; on tiny.xml 0-1 of 256)
+CONSTANT = os.path.join(HERE, "..", "data", "scenes", "features", "constant.xml")
+
+
+def constant_scene(res: int):
+    """CONSTANT with a film of res x res pixels (its camera takes no res parameter)."""
+    import mltcl
+    sc = mltcl.load_scene(CONSTANT)
+    sc.camera.width = sc.camera.height = res
+    return sc
 
 
 def mltcl_cmd(*args):

@@ -12,7 +12,7 @@ import mltcl
 from mltcl.checkpoint import CheckpointError, load
 from mltcl.cli import main
 from mltcl.imageio import read_image
-from scale_helpers import TINY, start, wait_for
+from scale_helpers import TINY, constant_scene, start, wait_for
 
 
 def _samples_in(path):
@@ -141,14 +141,17 @@ def test_mmlt_resume_keeps_its_rounds(tmp_path, device):
     assert np.isfinite(more.image).all() and more.image.mean() > 0
 
 
-@pytest.mark.parametrize("target", ["luminance", "relative"])
-def test_mlt_resume_continues_the_same_chains(tmp_path, device, target):
+@pytest.mark.parametrize("target,extra", [("luminance", {}), ("relative", {}),
+                                          ("luminance", dict(boot_camera=0.5, restart=8))])
+def test_mlt_resume_continues_the_same_chains(tmp_path, device, target, extra):
     """A resumed mlt render goes on from the checkpoint's paths with its b, its bootstrap
     and (target relative) its importance image: the image of 28 + 96 mutations per pixel is
-    the uninterrupted 124's, bit for bit."""
-    sc = mltcl.load_scene(TINY, res=16)
+    the uninterrupted 124's, bit for bit. With boot_camera and restarts (every 8 mutations per
+    chain, checked after each launch: 2 before the checkpoint, 4 in all), every epoch's
+    bootstrap half from the camera pool (on a scene where most chains start from it)."""
+    sc = constant_scene(16) if extra else mltcl.load_scene(TINY, res=16)
     kw = dict(integrator="mlt", seed=5, device=device, chains=256, bootstrap=4096, target=target,
-              return_result=True)
+              return_result=True, **extra)
     ck = tmp_path / "a.ckpt"
     first = mltcl.render(sc, spp=28, checkpoint=ck, **kw)
     assert first.stats["spp"] == 28
@@ -157,3 +160,6 @@ def test_mlt_resume_continues_the_same_chains(tmp_path, device, target):
     assert more.stats["resumed_from_spp"] == 28 and more.stats["target"] == target
     assert more.stats["mutations"] == ref.stats["mutations"] and more.stats["b"] == ref.stats["b"]
     assert np.array_equal(more.image, ref.image)
+    if extra:
+        assert more.stats["restarts"] == ref.stats["restarts"] > first.stats["restarts"] >= 1
+        assert more.stats["boot_camera"] == 0.5

@@ -13,7 +13,7 @@ import pytest
 import mltcl
 from mltcl.cli import main
 from mltcl.imageio import read_image
-from scale_helpers import TINY
+from scale_helpers import TINY, constant_scene
 
 distributed = pytest.importorskip("distributed")
 
@@ -139,13 +139,17 @@ MLT_PATH_KW = dict(integrator="mlt", spp=24, seed=5, chains=512, bootstrap=8192,
 MLT_PATH_SAME = ("b", "mutations", "mutation_kinds", "restarts", "start_failures")
 
 
-def test_local_cluster_renders_the_one_process_path_space_image(client):
+@pytest.mark.parametrize("boot_camera", [0.0, 0.5])
+def test_local_cluster_renders_the_one_process_path_space_image(client, boot_camera):
     # path-space chains: bootstrap checks as tasks, starts and restarts (every 8 mutations)
-    # as tasks per block, the failed starts replaced over all chains here
-    sc = mltcl.load_scene(TINY, res=24)
-    one = mltcl.render(sc, return_result=True, **MLT_PATH_KW)
+    # as tasks per block, the failed starts replaced over all chains here; with boot_camera,
+    # half of every bootstrap (the restarts' too) from the camera pool (indices with bit 31),
+    # on a scene where most chains start from it
+    sc = constant_scene(24) if boot_camera else mltcl.load_scene(TINY, res=24)
+    kw = dict(MLT_PATH_KW, boot_camera=boot_camera)
+    one = mltcl.render(sc, return_result=True, **kw)
     before = _length_tokens(client)
-    res = mltcl.render(sc, client=client, return_result=True, **MLT_PATH_KW)
+    res = mltcl.render(sc, client=client, return_result=True, **kw)
     assert np.array_equal(res.image, one.image)
     assert _length_tokens(client) != before       # b's BDPT passes ran as tasks on the workers
     for k in MLT_PATH_SAME:

@@ -12,11 +12,13 @@ import numpy as np
 import pytest
 
 from mltcl.imageio import read_image
-from scale_helpers import TINY, mltcl_cmd
+from scale_helpers import CONSTANT, TINY, mltcl_cmd
 
 SNIPPET = r"""
 import json, sys, numpy as np, mltcl, mltcl.device
 sc = mltcl.load_scene(sys.argv[1], res=32)
+sc_camera = mltcl.load_scene(sys.argv[2])     # boot_camera: most chains start from the camera pool
+sc_camera.camera.width = sc_camera.camera.height = 32
 out = {}
 devices = mltcl.device.select_devices("all")
 for integ, spp in (("path", 1024), ("bdpt", 256)):
@@ -26,18 +28,22 @@ for integ, spp in (("path", 1024), ("bdpt", 256)):
     out[integ] = {"equal": bool(np.array_equal(one, both.image)),
                   "units": [d["units"] for d in both.stats["device_share"]],
                   "devices": len(devices)}
-for integ in ("pssmlt", "mmlt", "mlt"):
+for name in ("pssmlt", "mmlt", "mlt", "mlt_boot_camera"):
+    integ = name.split("_")[0]
     kw = dict(integrator=integ, spp=20, seed=2, chains=512, bootstrap=8192, return_result=True)
     if integ == "mmlt":       # its chains restart in place on each device
         kw["rounds"] = 3
     if integ == "mlt":        # all chains start again from a new bootstrap every 8 mutations
         kw["restart"] = 8
-    one = mltcl.render(sc, device=devices[:1], **kw)
-    both = mltcl.render(sc, device="all", **kw)
+    if name == "mlt_boot_camera":     # half of each bootstrap (restarts' too) from the camera pool
+        kw["boot_camera"] = 0.5
+    scene = sc_camera if "boot_camera" in kw else sc
+    one = mltcl.render(scene, device=devices[:1], **kw)
+    both = mltcl.render(scene, device="all", **kw)
     same = ("mutation_kinds", "restarts", "start_failures") if integ == "mlt" else ("accepted_small",)
-    out[integ] = {"equal": bool(np.array_equal(one.image, both.image)) and one.stats["b"] == both.stats["b"]
-                  and all(one.stats[k] == both.stats[k] for k in same),
-                  "units": [d["chains"] for d in both.stats["device_share"]], "devices": len(devices)}
+    out[name] = {"equal": bool(np.array_equal(one.image, both.image)) and one.stats["b"] == both.stats["b"]
+                 and all(one.stats[k] == both.stats[k] for k in same),
+                 "units": [d["chains"] for d in both.stats["device_share"]], "devices": len(devices)}
 # a pssmlt checkpoint of one device resumed on both continues the same chains
 import tempfile, os
 ck = os.path.join(tempfile.mkdtemp(), "c.ckpt")
@@ -46,14 +52,15 @@ mltcl.render(sc, spp=28, device=devices[:1], checkpoint=ck, **kw)
 resumed = mltcl.render(sc, spp=124, device="all", resume=ck, **kw)
 out["pssmlt_resume_on_two"] = {"equal": bool(np.array_equal(resumed, mltcl.render(sc, spp=124, device=devices[:1], **kw))),
                                "units": [1, 1], "devices": 2}
-# an mlt checkpoint of both devices resumes on one as on both (the same chains)
-ck = os.path.join(tempfile.mkdtemp(), "m.ckpt")
-kw = dict(integrator="mlt", seed=3, chains=512, bootstrap=8192)
-mltcl.render(sc, spp=8, device="all", checkpoint=ck, **kw)
-on_one = mltcl.render(sc, spp=24, device=devices[:1], resume=ck, **kw)
-out["mlt_resume_on_one"] = {"equal": bool(np.array_equal(on_one, mltcl.render(sc, spp=24, device="all", resume=ck,
-                                                                               **kw))),
-                            "units": [1, 1], "devices": 2}
+# an mlt checkpoint of both devices resumes on one as on both (the same chains; with the
+# camera pool, restarts before and after the checkpoint)
+for name, extra in (("mlt_resume_on_one", {}), ("mlt_boot_camera_resume_on_one", dict(boot_camera=0.5, restart=8))):
+    ck = os.path.join(tempfile.mkdtemp(), "m.ckpt")
+    kw = dict(integrator="mlt", seed=3, chains=512, bootstrap=8192, **extra)
+    mltcl.render(sc, spp=8, device="all", checkpoint=ck, **kw)
+    on_one = mltcl.render(sc, spp=24, device=devices[:1], resume=ck, **kw)
+    out[name] = {"equal": bool(np.array_equal(on_one, mltcl.render(sc, spp=24, device="all", resume=ck, **kw))),
+                 "units": [1, 1], "devices": 2}
 print(json.dumps(out))
 """
 
@@ -66,7 +73,7 @@ def _env(pocl_devices):
 
 @pytest.mark.parametrize("pocl_devices", ["pthread pthread", "pthread basic"])
 def test_two_devices_render_the_one_device_image(pocl_devices):
-    p = subprocess.run([sys.executable, "-c", SNIPPET, TINY], capture_output=True, text=True,
+    p = subprocess.run([sys.executable, "-c", SNIPPET, TINY, CONSTANT], capture_output=True, text=True,
                        env=_env(pocl_devices), timeout=600)
     assert p.returncode == 0, p.stderr
     res = json.loads(p.stdout.strip().splitlines()[-1])

@@ -2,6 +2,7 @@
 bootstrap in proportion to its weights along the film's Z-order, each path length's weights
 first scaled to BDPT's share of b. Deterministic: fixed weights and u."""
 import numpy as np
+import pytest
 
 from mltcl.integrators.mlt import stratified_starts
 
@@ -69,3 +70,47 @@ def test_camera_pool_weights_are_scaled_to_the_mmlt_samples_count_per_length():
     # without a camera pool nothing moves
     plain = PathBootstrap(0, w[:6], np.zeros((6, 2), np.float32), 0.0)
     assert camera_scaled(plain, 2) is plain and np.array_equal(plain.indices(), mmlt)
+
+
+class _Chains:
+    """PathSpaceChains' check and init for Restarts, on the host: sample i's weight 1, strategy
+    i mod 3, film point from i; init records the indices the chains start from."""
+
+    def __init__(self, n_chains, epoch, iteration):
+        self.n_chains, self.epoch, self.iteration = n_chains, epoch, iteration
+        self.checked, self.started = [], []
+
+    def check(self, key, first, count):
+        from mltcl.device.constants import PATH_SPACE_CHECK_RECORD as CHECK
+        i = first + np.arange(count, dtype=np.int64)
+        rows = np.zeros((count, CHECK.floats), np.float32)
+        rows[:, CHECK["weight"]] = 1.0
+        rows[:, CHECK["strategy"]] = i % 3
+        rows[:, CHECK["film_x"]], rows[:, CHECK["film_y"]] = i % 32, (i // 32) % 32
+        self.checked.append((first, count))
+        return rows
+
+    def init(self, key, idx):
+        self.started.append(np.asarray(idx))
+        return 0
+
+
+@pytest.mark.parametrize("camera", [0.0, 0.5])
+def test_restarts_keep_every_epochs_indices_below_the_camera_bit(camera):
+    # Restarts draws epoch e's bootstrap from index e n_boot on; past 2^31 an MMLT index would
+    # carry BOOT_CAMERA (read as a camera-pool sample's: s = 0 alone, scaled as one) and past
+    # 2^32 it is no uint. An epoch whose range crosses 2^31 (here the 2^31 / 2^12-th, with the
+    # camera share or none) draws from indices below it, each pool's sample count as asked.
+    from mltcl.integrators.mlt import BOOT_CAMERA, Restarts
+    n_boot, every = 1 << 12, 10
+    for epoch in (BOOT_CAMERA // n_boot - 1, 3 * BOOT_CAMERA // n_boot - 1):
+        c = _Chains(256, epoch, (epoch + 1) * every)
+        Restarts(c, 7, n_boot, every, 1, depths=[2, 3, 4], b_len=np.ones(3), camera=camera)()
+        assert c.epoch == epoch + 1 and len(c.started) == 1 and len(c.started[0]) == 256
+        mmlt = [(f, m) for f, m in c.checked if not f & BOOT_CAMERA]
+        cam = [(f & ~BOOT_CAMERA, m) for f, m in c.checked if f & BOOT_CAMERA]
+        n_cam = round(camera * n_boot)
+        assert sum(m for _, m in mmlt) == n_boot - n_cam and sum(m for _, m in cam) == n_cam
+        assert all(0 <= f and f + m <= BOOT_CAMERA for f, m in mmlt + cam), c.checked
+        started_cam = (c.started[0] & np.uint32(BOOT_CAMERA)) != 0
+        assert started_cam.any() == (camera > 0)
