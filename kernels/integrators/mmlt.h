@@ -128,8 +128,10 @@ MLT_INLINE void mmlt_commit(const Pss* ps, __global float* u_cur, uint k)
 }
 
 /* MMLT's target setup and tags (its kernels' parameters: MLT_MMLT_TARGET_PARAMS): bootstrap
- * sample i explores path length depth_lo + i mod n_depths */
-#define MMLT_SETUP SceneData sc; MLT_SCENE_INIT(sc); \
+ * sample i explores path length depth_lo + i mod n_depths. MMLT_SCENE_SETUP declares the scene sc,
+ * MMLT_SETUP also film_scale (the film's size in pixels, for kernels that map a sample to the film). */
+#define MMLT_SCENE_SETUP SceneData sc; MLT_SCENE_INIT(sc);
+#define MMLT_SETUP MMLT_SCENE_SETUP \
     float2 film_scale = (float2)((float)sc.cam->width, (float)sc.cam->height);
 #define MMLT_TAG(i) (depth_lo + (i) % n_depths)
 

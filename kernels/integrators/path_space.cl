@@ -259,7 +259,8 @@ MLT_INLINE void path_state_commit(PathState* x, const PathState* y)
 
 #define MLT_PLUGIN_RUN path_space_run
 #define MLT_PLUGIN_RUN_KARGS MLT_KARGS_path_space_run
-#define MLT_PLUGIN_SETUP MLT_TARGET_SETUP \
+/* the run kernel takes its film positions from the chains' paths: the scene without film_scale */
+#define MLT_PLUGIN_SETUP MMLT_SCENE_SETUP \
     int max_v = min((int)max_vertices, (int)PATH_SPACE_MAX_V); \
     float len_w[PATH_SPACE_MAX_V + 1];      /* recorded weight per vertex count (b_k / b in equilibrium) */ \
     __global float* my_len_w = len_weight + (size_t)(PATH_SPACE_MAX_V + 1) * c; \

@@ -26,6 +26,12 @@ VARIANTS = [("integrators/path.cl", {}, ""), ("integrators/mlt_side.cl", {}, "")
                                          "MLT_SPLIT_DIRECT_SOLVED": 1}, ""),
             ("integrators/bdpt.cl", {"MLT_BDPT_MAX_DEPTH": 8, "MLT_BDPT_ONLY_S": 1}, ""),
             ("integrators/bdpt.cl", {"MLT_BDPT_MAX_DEPTH": 8, "MLT_BDPT_ONLY_T": 1}, ""),
+            # mlt's chains (mlt.py ENTRY with Split.defines): no split, split_direct, manifold_nee, split_solved
+            ("integrators/path_space.cl", {}, ""), ("integrators/path_space.cl", {"MLT_BDPT_MAX_DEPTH": 3}, ""),
+            ("integrators/path_space.cl", {"MLT_SPLIT_DIRECT": 1}, ""),
+            ("integrators/path_space.cl", {"MLT_BDPT_MAX_DEPTH": 3, "MLT_SPLIT_DIRECT": 1, "MLT_SPLIT_DIRECT_MNEE": 1}, ""),
+            ("integrators/path_space.cl", {"MLT_SPLIT_DIRECT": 1, "MLT_SPLIT_DIRECT_MNEE": 1,
+                                           "MLT_SPLIT_DIRECT_SOLVED": 1}, ""),
             ("tests/bvh_test.cl", {}, ""), ("tests/bsdf_test.cl", {}, ""), ("tests/sampling_test.cl", {}, ""),
             ("integrators/bdpt.cl", {"MLT_BDPT_MAX_DEPTH": 8, "MLT_BDPT_MANIFOLD_NEE": 1}, ""),
             ("tests/bdpt_mis_test.cl", {"MLT_BDPT_MAX_DEPTH": 4}, ""),
