@@ -45,8 +45,9 @@ if _REASON:
 import mltcl  # noqa: E402
 
 CASES = ([f"render:{s}:{i}" for s in ("cbox-spheres", "metals") for i in ("path", "bdpt", "pssmlt", "mmlt", "mlt")]
-         + ["render:glass-ball:path-manifold", "render:glass-ball:bdpt-manifold", "bvh", "aov"])
-# path-manifold, bdpt-manifold: path and bdpt with manifold_nee
+         + ["render:glass-ball:path-manifold", "render:glass-ball:bdpt-manifold", "render:glass-lamp:mlt-manifold",
+            "bvh", "aov"])
+# path-manifold, bdpt-manifold: path and bdpt with manifold_nee; mlt-manifold: mlt with manifold_walk
 
 
 def run_case(case: str, tmp_path) -> dict:
@@ -80,8 +81,11 @@ def test_no_diagnostics(case, tmp_path):
             assert out["accepted_small"] + out["accepted_large"] > 0, out
         if integrator == "mmlt":                  # a second round: the chains restarted
             assert out["rounds"] == 2, out
-        if integrator == "mlt":
+        if integrator in ("mlt", "mlt-manifold"):
             assert out["restarts"] >= 1 and out["acceptance"] > 0.0, out
+        if integrator == "mlt-manifold":          # walks proposed and accepted: manifold_walk.h's paths ran
+            walk = out["mutation_kinds"]["manifold"]
+            assert walk["proposed"] > 0 and walk["accepted"] > 0, out
     elif kind == "bvh":
         assert out["same_leaves"], out
     else:

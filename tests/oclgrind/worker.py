@@ -19,6 +19,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 SCENES = {"cbox-spheres": os.path.join(ROOT, "scenes", "cbox-spheres.xml"),
           "glass-ball": os.path.join(ROOT, "scenes", "glass-ball.xml"),
+          "glass-lamp": os.path.join(ROOT, "scenes", "glass-lamp.xml"),
           "metals": os.path.join(ROOT, "tests", "data", "scenes", "features", "metals.xml")}
 SIZE = 4
 #: module constants set lower for an interpreter: (module, name, value)
@@ -26,12 +27,14 @@ SMALL = (("mltcl.integrators.normalisation", "NORM_SAMPLES", 32),
          ("mltcl.integrators.mmlt", "NORM_SAMPLES", 32), ("mltcl.integrators.mlt", "NORM_SAMPLES", 32),
          )
 #: integrator options per integrator: few chains and samples; mmlt in two rounds (the chains
-#: restart from a second pool: PrimarySampleChains.restart_chains), mlt restarting after 2 mutations
+#: restart from a second pool: PrimarySampleChains.restart_chains), mlt restarting after 2 mutations;
+#: mlt-manifold: mlt with the manifold walk (on glass-lamp, whose lit paths pass the glass: E D S+ L)
 OPTIONS = {"path": {}, "bdpt": {}, "path-manifold": dict(manifold_nee=True),
            "bdpt-manifold": dict(manifold_nee=True),
            "pssmlt": dict(chains=16, bootstrap=64),
            "mmlt": dict(chains=16, bootstrap=64, rounds=2),
            "mlt": dict(chains=16, bootstrap=64, restart=2, direct_spp=1)}
+OPTIONS["mlt-manifold"] = dict(OPTIONS["mlt"], manifold_walk=True, p_lens=0.2, p_manifold=0.6)
 
 
 def _small():
@@ -55,7 +58,7 @@ def render(scene: str, integrator: str) -> dict:
     sc.camera.width = sc.camera.height = SIZE
     r = mltcl.render(sc, integrator=integrator.split("-")[0], spp=1, seed=1, device=_device(), return_result=True,
                      **OPTIONS[integrator])
-    keys = ("accepted_small", "accepted_large", "rounds", "restarts", "acceptance", "mutations")
+    keys = ("accepted_small", "accepted_large", "rounds", "restarts", "acceptance", "mutations", "mutation_kinds")
     return {"mean": float(np.mean(r.image)), "finite": bool(np.all(np.isfinite(r.image))),
             **{k: r.stats[k] for k in keys if k in r.stats}}
 
