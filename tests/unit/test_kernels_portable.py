@@ -36,7 +36,10 @@ VARIANTS = [("integrators/path.cl", {}, ""), ("integrators/mlt_side.cl", {}, "")
             ("integrators/bdpt.cl", {"MLT_BDPT_MAX_DEPTH": 8, "MLT_BDPT_MANIFOLD_NEE": 1}, ""),
             ("tests/bdpt_mis_test.cl", {"MLT_BDPT_MAX_DEPTH": 4}, ""),
             ("tests/bdpt_mis_test.cl", {"MLT_BDPT_MAX_DEPTH": 6, "MLT_BDPT_MANIFOLD_NEE": 1}, ""),
-            ("accel/bvh_build.cl", {}, ""), ("accel/bvh_build.cl", {"MLT_BUILD_BINS": 8}, "")]
+            ("accel/bvh_build.cl", {}, ""), ("accel/bvh_build.cl", {"MLT_BUILD_BINS": 8}, ""),
+            # mmlt's chains and the AOV pass
+            ("integrators/mmlt.cl", {}, ""), ("integrators/mmlt.cl", {"MLT_BDPT_MAX_DEPTH": 3}, ""),
+            ("integrators/aov.cl", {}, "")]
 
 
 @pytest.mark.skipif(CLANG is None, reason="no clang on PATH (apt install clang-14)")
