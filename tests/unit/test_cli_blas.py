@@ -72,6 +72,10 @@ def test_freed_memory_is_reused_without_page_faults():
     # memory of a freed one serves the next
     env = {k: v for k, v in os.environ.items() if k not in ("GLIBC_TUNABLES", "MALLOC_MMAP_THRESHOLD_")}
     env["PYTHONPATH"] = ROOT + os.pathsep + os.environ.get("PYTHONPATH", "")
-    faults = {mode: int(subprocess.run([sys.executable, "-c", REUSE, mode], check=True, env=env, cwd=ROOT,
-                                       capture_output=True, text=True).stdout) for mode in ("off", "on")}
+    # the fewest faults of three fresh processes each: where the heap cannot grow in place
+    # (sbrk refused next to a mapping), glibc serves that block by mmap whatever the setting
+    # (one CI run of two: 5121 faults kept too); without the setting every run faults afresh
+    faults = {mode: min(int(subprocess.run([sys.executable, "-c", REUSE, mode], check=True, env=env, cwd=ROOT,
+                                           capture_output=True, text=True).stdout) for _ in range(3))
+              for mode in ("off", "on")}
     assert faults["off"] > 4000 and faults["on"] < 500, faults
