@@ -303,12 +303,18 @@ def test_binary_cache_hit_and_header_change(tmp_path, monkeypatch, entry_kind):
     np.testing.assert_allclose(out, a + b + 10.0)
 
 
+def _probe_entry(device, scale):
+    """(source, options, cache entry path) of the probe's add.cl built with SCALE = scale, as
+    build_source keys it (program_key, entry_path: a binary entry with POCL_KERNEL_CACHE=0)."""
+    src = prog.assemble([f"{PROBE}/add.cl"])
+    opts = prog.make_options({"SCALE": scale})
+    return src, opts, prog.entry_path(device, prog.program_key(device, src, opts))
+
+
 def test_corrupt_cache_falls_back(device, monkeypatch):
     monkeypatch.setenv("POCL_KERNEL_CACHE", "0")      # binary entries
-    src = prog.assemble([f"{PROBE}/add.cl"])
-    opts = prog.make_options({"SCALE": 2})
-    key = prog.cache_key(src, opts, device.cl_device)
-    path = Path(prog.cache_dir()) / f"{key}.bin"
+    src, opts, path = _probe_entry(device, 2)
+    assert path.suffix == prog.BINARY_SUFFIX
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_bytes(b"garbage")
     p = prog.build_source(device, src, opts)
@@ -325,10 +331,7 @@ def test_a_build_waits_for_the_entry_another_process_is_building(device, monkeyp
     import fcntl
     import threading
     monkeypatch.setenv("POCL_KERNEL_CACHE", "0")      # binary entries
-    src = prog.assemble([f"{PROBE}/add.cl"])
-    opts = prog.make_options({"SCALE": 3})
-    key = prog.cache_key(src, opts, device.cl_device)
-    path = Path(prog.cache_dir()) / f"{key}.bin"
+    src, opts, path = _probe_entry(device, 3)
     built = prog.build_source(device, src, opts, use_cache=False)
     path.parent.mkdir(parents=True, exist_ok=True)
     got = []
