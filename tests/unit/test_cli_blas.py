@@ -52,11 +52,15 @@ def test_openblas_num_threads_set_is_kept():
 
 
 REUSE = """
-import resource, sys
+import ctypes, resource, sys
 import numpy as np
 import mltcl.cli as cli
 if sys.argv[1] == "on":
     cli.malloc_keeps_freed_memory()
+elif sys.argv[1] == "direct":      # the same two mallopt calls, made here
+    libc = ctypes.CDLL(None)
+    libc.mallopt(cli.M_MMAP_THRESHOLD, cli.MMAP_THRESHOLD_MAX)
+    libc.mallopt(cli.M_TRIM_THRESHOLD, 2 ** 31 - 1)
 np._core.multiarray._set_madvise_hugepage(False)
 a = np.ones(20 << 17)          # 20 MiB, touched
 del a
@@ -72,10 +76,18 @@ def test_freed_memory_is_reused_without_page_faults():
     # memory of a freed one serves the next
     env = {k: v for k, v in os.environ.items() if k not in ("GLIBC_TUNABLES", "MALLOC_MMAP_THRESHOLD_")}
     env["PYTHONPATH"] = ROOT + os.pathsep + os.environ.get("PYTHONPATH", "")
-    # the fewest faults of three fresh processes each: where the heap cannot grow in place
-    # (sbrk refused next to a mapping), glibc serves that block by mmap whatever the setting
-    # (one CI run of two: 5121 faults kept too); without the setting every run faults afresh
-    faults = {mode: min(int(subprocess.run([sys.executable, "-c", REUSE, mode], check=True, env=env, cwd=ROOT,
-                                           capture_output=True, text=True).stdout) for _ in range(3))
-              for mode in ("off", "on")}
-    assert faults["off"] > 4000 and faults["on"] < 500, faults
+
+    def faults(mode):
+        # the fewest of three fresh processes: a process whose heap cannot grow in place
+        # (sbrk refused next to a mapping) gets that block by mmap whatever the setting
+        return min(int(subprocess.run([sys.executable, "-c", REUSE, mode], check=True, env=env, cwd=ROOT,
+                                      capture_output=True, text=True).stdout) for _ in range(3))
+
+    # where this process's malloc ignores glibc's mallopt (another allocator preloaded, a
+    # sandbox's memory layout: CI machines at 6742664 and a704019 saw 5121 faults both ways)
+    # the command's setting cannot help, and the direct calls show it
+    direct = faults("direct")
+    if direct > 4000:
+        pytest.skip(f"mallopt does not keep freed memory here ({direct} faults with it called directly)")
+    got = {mode: faults(mode) for mode in ("off", "on")}
+    assert got["off"] > 4000 and got["on"] < 500, (got, direct)
