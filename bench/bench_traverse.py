@@ -8,7 +8,8 @@ kernels/tests/bvh_test.cl for every BVH width (2 = binary, 4, 8) and, when embre
 by Embree 4 through the same triangles (bench/embree_rays.py: one process per compute unit
 of the device), the contestants alternated over BENCH_REPS rounds; the figure is the median
 kernel time (OpenCL profiling events, warm-up launch excluded; Embree: the wall time of the
-parallel trace) as Mrays/s.
+parallel trace) as Mrays/s. Packet contestants (PACKETS: kernels/tests/bvh_packet_test.cl,
+16 rays per work-item through the 8-wide tree) trace the same rays in the same rounds.
 
 ray kinds
   camera   pinhole camera rays through jittered pixel positions (coherent), closest hit
@@ -17,12 +18,13 @@ ray kinds
            any hit (stop at the first occluder), tmax just short of the light
 
 figures[scene][kind][f"w{width}"] = Mrays/s; figures[scene][kind]["speedup_8_over_2"];
+figures[scene][kind]["p16"] (and each PACKETS name) = Mrays/s, [f"ratio_p16_over_w8"];
 figures[scene][kind]["embree"] = Embree's Mrays/s, ["ratio_w8_over_embree"] (the issue-25
 roofline: >= 0.5 wanted), ["embree_hit_fraction"] (agrees with hit_fraction up to rays
 grazing edges); figures["embree"] = the worker count, or why Embree was not measured;
 figures[scene]["build"][f"w{width}"] = compile_scene seconds; plus ray counts and hit rates.
 Environment: MLTCL_DEVICE, BENCH_QUICK=1, BENCH_REPS (default 5), BENCH_RAYS (default 262144),
-BENCH_EMBREE=0 (leave Embree out).
+BENCH_EMBREE=0 (leave Embree out), BENCH_PACKETS (comma-separated PACKETS names, default all).
 """
 from __future__ import annotations
 
@@ -40,7 +42,7 @@ import pyopencl as cl  # noqa: E402
 
 from mltcl.compile import LIGHT_TRIANGLE, compile_scene  # noqa: E402
 from mltcl.device import select_device  # noqa: E402
-from mltcl.device.kernel_args import BVH_TEST_INTERSECT  # noqa: E402
+from mltcl.device.kernel_args import BVH_TEST_INTERSECT, BVH_TEST_PACKET  # noqa: E402
 from mltcl.render import default_scene_path  # noqa: E402
 from mltcl.scene import load_scene  # noqa: E402
 
@@ -48,22 +50,34 @@ QUICK = os.environ.get("BENCH_QUICK", "") not in ("", "0")
 REPS = int(os.environ.get("BENCH_REPS", "5"))
 N_RAYS = int(os.environ.get("BENCH_RAYS", str(1 << 16 if QUICK else 1 << 18)))
 WIDTHS = (2, 4, 8)
+#: packet contestants (kernels/tests/bvh_packet_test.cl on the 8-wide tree): build options of
+#: geometry/bvh_packet.h. p16: near-to-far by the first active ray; p16u: slot order;
+#: p16s: a stack entry with at most 2 active rays finished ray by ray.
+PACKETS = {"p16": {}, "p16u": {"MLT_PACKET_ORDER": 0}, "p16s": {"MLT_PACKET_SPARSE": 2}}
+PACKETS = {k: v for k, v in PACKETS.items() if k in os.environ.get("BENCH_PACKETS", ",".join(PACKETS)).split(",")}
 EMBREE = os.environ.get("BENCH_EMBREE", "1") not in ("", "0")
 
 
 class Tracer:
-    def __init__(self, dev, ps):
+    """Rays through bvh_test.cl (one per work-item) or, ``packet`` given (its build options),
+    through bvh_packet_test.cl (16 per work-item)."""
+
+    def __init__(self, dev, ps, packet=None, scene=None):
         self.dev, self.ps = dev, ps
-        prg = dev.build(["tests/bvh_test.cl"], ps.kernel_defines())
-        self.knl = cl.Kernel(prg, BVH_TEST_INTERSECT.name)
-        self.scene = ps.upload(dev)
+        self.sig = BVH_TEST_INTERSECT if packet is None else BVH_TEST_PACKET
+        self.per_item = 1 if packet is None else 16
+        entry = "tests/bvh_test.cl" if packet is None else "tests/bvh_packet_test.cl"
+        prg = dev.build([entry], {**ps.kernel_defines(), **(packet or {})})
+        self.knl = cl.Kernel(prg, self.sig.name)
+        self.scene = ps.upload(dev) if scene is None else scene
 
     def trace(self, rays_buf, n, any_hit, reps=1):
         out_t, out_p = self.dev.empty(4 * n), self.dev.empty(4 * n)
         times = []
         for _ in range(reps):
-            ev = self.dev.launch(self.knl, n, *BVH_TEST_INTERSECT.bind(scene=self.scene, rays=rays_buf, n=n,
-                                                                       any_hit=any_hit, out_t=out_t, out_prim=out_p))
+            ev = self.dev.launch(self.knl, (n + self.per_item - 1) // self.per_item,
+                                 *self.sig.bind(scene=self.scene, rays=rays_buf, n=n, any_hit=any_hit,
+                                                out_t=out_t, out_prim=out_p))
             ev.wait()
             times.append((ev.profile.end - ev.profile.start) * 1e-9)
         t = np.empty(n, np.float32)
@@ -177,6 +191,8 @@ def bench_scene(dev, scene, rng, embree_procs=0):
         fig["build"][f"w{w}"] = round(time.perf_counter() - t, 3)
         tracers[w] = Tracer(dev, ps)
         fig["build"][f"w{w}_nodes"] = ps.stats["bvh_nodes"]
+    for name, opts in PACKETS.items():
+        tracers[name] = Tracer(dev, tracers[8].ps, opts, tracers[8].scene)
     fig["triangles"] = tracers[2].ps.n_tris
     cam = camera_rays(tracers[2].ps, rng, N_RAYS)
     buf = dev.buffer(cam)
@@ -193,24 +209,28 @@ def bench_scene(dev, scene, rng, embree_procs=0):
     for kind, (rays, any_hit) in kinds.items():
         buf = dev.buffer(rays)
         n = len(rays)
-        res = {w: [] for w in WIDTHS}
+        names = WIDTHS + tuple(PACKETS)
+        res = {w: [] for w in names}
         hits = {}
-        for w in WIDTHS:   # warm-up (and the hit counts, which must agree)
+        for w in names:   # warm-up (and the hit counts, which must agree)
             _, p, _ = tracers[w].trace(buf, n, any_hit)
             hits[w] = float((p != 0xFFFFFFFF).mean())
         if emb:
             res["embree"] = []
             hits["embree"] = emb.trace(kind)[1] / n
         for _ in range(REPS):
-            for w in WIDTHS:
+            for w in names:
                 res[w] += tracers[w].trace(buf, n, any_hit)[2]
             if emb:
                 res["embree"].append(emb.trace(kind)[0])
         f = {"rays": n, "hit_fraction": round(hits[2], 4)}
-        for w in WIDTHS:
-            f[f"w{w}"] = round(n / float(np.median(res[w])) / 1e6, 3)
+        for w in names:
+            key = w if w in PACKETS else f"w{w}"
+            f[key] = round(n / float(np.median(res[w])) / 1e6, 3)
             if abs(hits[w] - hits[2]) > 1e-3:
-                f[f"w{w}_hit_fraction"] = round(hits[w], 4)
+                f[f"{key}_hit_fraction"] = round(hits[w], 4)
+        for w in PACKETS:
+            f[f"ratio_{w}_over_w8"] = round(f[w] / f["w8"], 3)
         f["speedup_8_over_2"] = round(f["w8"] / f["w2"], 3)
         f["speedup_4_over_2"] = round(f["w4"] / f["w2"], 3)
         if emb:

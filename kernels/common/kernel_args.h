@@ -130,6 +130,10 @@
     MLT_SCENE_PARAMS, __global const float* rays, uint n, uint any_hit, __global float* out_t, \
     __global uint* out_prim
 
+#define MLT_KARGS_bvh_test_packet \
+    MLT_SCENE_PARAMS, __global const float* rays, uint n, uint any_hit, __global float* out_t, \
+    __global uint* out_prim
+
 #define MLT_KARGS_emission_test_sample \
     MLT_SCENE_PARAMS, float4 world, __global const float* u, uint n, __global float* out
 

@@ -343,6 +343,8 @@ TOY_QUADRATURE = Kernel(name="toy_quadrature", items=(scalar("w"), scalar("h"), 
 BVH_TEST_INTERSECT = Kernel(name="bvh_test_intersect", items=(
     SCENE, inbuf("rays", doc="ox oy oz dx dy dz tmax time"), scalar("n"), scalar("any_hit"),
     outbuf("out_t"), outbuf("out_prim", "uint")))
+# the same queries 16 rays per work-item (kernels/tests/bvh_packet_test.cl, geometry/bvh_packet.h)
+BVH_TEST_PACKET = Kernel(name="bvh_test_packet", items=BVH_TEST_INTERSECT.items)
 # ---- device BVH build (mltcl/accel/bvh_device.py <-> kernels/accel/bvh_build.cl)
 BVH_BUILD_LEVEL = Kernel(name="bvh_build_level", items=(
     outbuf("lo", "float4", doc="primitive boxes' min (w: the primitive id's bits); median splits reorder"),
@@ -405,7 +407,7 @@ MANIFOLD_WALK_TEST = Kernel(name="manifold_walk_test", items=(
     scalar("lens_r1", "float"), scalar("lens_r2", "float"), scalar("caustic_t1", "float"),
     scalar("caustic_t2", "float"),
     outbuf("out", doc="MWT_NOUT (24) per proposal, chain-major: see the kernel")))
-TEST_KERNELS = (BVH_TEST_INTERSECT, EMISSION_TEST_SAMPLE, PATH_VERTEX_TEST_ROUNDTRIP, BSDF_TEST_SAMPLE, BSDF_TEST_EVAL, BSDF_TEST_BIDIR, SAMPLING_TEST_WARP, SAMPLING_TEST_CDF,
+TEST_KERNELS = (BVH_TEST_INTERSECT, BVH_TEST_PACKET, EMISSION_TEST_SAMPLE, PATH_VERTEX_TEST_ROUNDTRIP, BSDF_TEST_SAMPLE, BSDF_TEST_EVAL, BSDF_TEST_BIDIR, SAMPLING_TEST_WARP, SAMPLING_TEST_CDF,
                 SAMPLING_TEST_RNG, CAMERA_TEST_WE, CAMERA_TEST_ROUNDTRIP, CAMERA_TEST_SAMPLE_WI, PATH_SPACE_BALANCE_TEST,
                 MANIFOLD_TEST_CONNECT, MANIFOLD_WALK_TEST, BDPT_MIS_TEST)
 
@@ -440,6 +442,7 @@ PROGRAMS = (
     Program("integrators/toy.cl", ENGINE_KERNELS + (TOY_QUADRATURE,), TOY_TARGET, (("MLT_TOY_IMAGE", 1),)),
     Program("accel/bvh_build.cl", (BVH_BUILD_LEVEL,)),
     Program("tests/bvh_test.cl", (BVH_TEST_INTERSECT,)),
+    Program("tests/bvh_packet_test.cl", (BVH_TEST_PACKET,)),
     Program("tests/bsdf_test.cl", (BSDF_TEST_SAMPLE, BSDF_TEST_EVAL, BSDF_TEST_BIDIR)),
     Program("tests/sampling_test.cl", (SAMPLING_TEST_WARP, SAMPLING_TEST_CDF, SAMPLING_TEST_RNG)),
     Program("tests/camera_test.cl", (CAMERA_TEST_WE, CAMERA_TEST_ROUNDTRIP, CAMERA_TEST_SAMPLE_WI)),
