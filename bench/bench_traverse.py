@@ -16,6 +16,9 @@ ray kinds
   bounce   cosine-distributed rays leaving the camera-ray hit points (incoherent), closest hit
   shadow   rays from the camera-ray hit points to uniformly chosen points on the emitters,
            any hit (stop at the first occluder), tmax just short of the light
+  bounce_binned  the bounce rays sorted into 96 direction bins (binned)
+  shadow_bounce  shadow rays from the bounce rays' hit points (the path's second vertex:
+           incoherent origins, as every next-event ray after the first)
 
 figures[scene][kind][f"w{width}"] = Mrays/s; figures[scene][kind]["speedup_8_over_2"];
 figures[scene][kind]["p16"] (and each PACKETS name) = Mrays/s, [f"ratio_p16_over_w8"];
@@ -51,9 +54,12 @@ REPS = int(os.environ.get("BENCH_REPS", "5"))
 N_RAYS = int(os.environ.get("BENCH_RAYS", str(1 << 16 if QUICK else 1 << 18)))
 WIDTHS = (2, 4, 8)
 #: packet contestants (kernels/tests/bvh_packet_test.cl on the 8-wide tree): build options of
-#: geometry/bvh_packet.h. p16: near-to-far by the first active ray; p16u: slot order;
-#: p16s: a stack entry with at most 2 active rays finished ray by ray.
-PACKETS = {"p16": {}, "p16u": {"MLT_PACKET_ORDER": 0}, "p16s": {"MLT_PACKET_SPARSE": 2}}
+#: geometry/bvh_packet.h. p16: its defaults (near to far by the first active ray, a stack
+#: entry with at most 4 active rays finished ray by ray); p16d: never ray by ray; p16u: slot
+#: order; p16c: rays dropped from a stack entry their hit is nearer than; p16pm: lane masks to
+#: bits without AVX-512's vpmovd2m.
+PACKETS = {"p16": {}, "p16d": {"MLT_PACKET_SPARSE": 0}, "p16u": {"MLT_PACKET_ORDER": 0},
+           "p16c": {"MLT_PACKET_CULL": 1}, "p16pm": {"MLT_PACKET_PORTABLE_MASK": 1}}
 PACKETS = {k: v for k, v in PACKETS.items() if k in os.environ.get("BENCH_PACKETS", ",".join(PACKETS)).split(",")}
 EMBREE = os.environ.get("BENCH_EMBREE", "1") not in ("", "0")
 
@@ -165,6 +171,21 @@ def shadow_rays(ps, pt, n, rng):
     return rays
 
 
+def binned(rays, n=4):
+    """The rays reordered by direction (a cube map of 6 n x n bins, stable: in each bin in
+    their order before), the sort a wavefront tracer could do to make packets coherent."""
+    d = rays[:, 3:6]
+    a = np.abs(d)
+    axis = np.argmax(a, axis=1)
+    rows = np.arange(len(d))
+    face = 2 * axis + (d[rows, axis] < 0)
+    m = a[rows, axis]
+    uv = np.stack([d[rows, (axis + 1) % 3], d[rows, (axis + 2) % 3]], 1) / m[:, None]
+    cell = np.clip(((uv + 1) * 0.5 * n).astype(np.int64), 0, n - 1)
+    key = (face * n + cell[:, 0]) * n + cell[:, 1]
+    return np.ascontiguousarray(rays[np.argsort(key, kind="stable")])
+
+
 def without_spheres(xml_path, tmp):
     """A copy of the scene file without its sphere shapes (Embree is given triangles only)."""
     with open(xml_path) as fh:
@@ -202,6 +223,13 @@ def bench_scene(dev, scene, rng, embree_procs=0):
     sh = shadow_rays(tracers[2].ps, pt, nrm, rng)
     if sh is not None:
         kinds["shadow"] = (sh, 1)
+    kinds["bounce_binned"] = (binned(kinds["bounce"][0]), 0)
+    if sh is not None:   # next-event rays of the second path vertex: from the bounce rays' hits
+        b = kinds["bounce"][0]
+        buf = dev.buffer(b)
+        t, p, _ = tracers[2].trace(buf, len(b), 0)
+        pt2, nrm2 = hit_frames(tracers[2].ps, b, t, p)
+        kinds["shadow_bounce"] = (shadow_rays(tracers[2].ps, pt2, nrm2, rng), 1)
     emb = None
     if embree_procs and tracers[2].ps.n_spheres == 0:
         ps = tracers[2].ps

@@ -45,6 +45,14 @@
 #define MLT_SCALAR_BUILTINS 1
 #endif
 #endif
+/* An int16 lane mask (lanes 0 or -1) as 16 bits, bit l = lane l: AVX-512DQ's vpmovd2m where
+ * the compiler has it (PoCL on AVX-512 CPUs), else left undefined (geometry/bvh_packet.h then
+ * or-reduces the lanes, ~8 instructions more). */
+#if defined(__AVX512DQ__) && defined(__has_builtin)
+#if __has_builtin(__builtin_ia32_cvtd2mask512)
+#define MLT_MASK16_BITS(m) ((uint)__builtin_ia32_cvtd2mask512(m))
+#endif
+#endif
 #define MLT_EPS_RAY 1e-5f
 #define MLT_INF 1e30f
 

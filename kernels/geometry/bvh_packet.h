@@ -12,8 +12,14 @@
  * Build options
  *   MLT_PACKET_ORDER  1 (default): children pushed near to far by the entry distance of the
  *                     packet's first active ray; 0: slot order. Any-hit queries use slot order.
- *   MLT_PACKET_SPARSE k > 0: a stack entry reached by at most k rays is finished ray by ray
- *                     (single-ray traversal of that subtree, bvh_subtree_single); 0 (default): never. */
+ *   MLT_PACKET_SPARSE k > 0 (default 4): a stack entry reached by at most k rays is finished
+ *                     ray by ray (single-ray traversal of that subtree, bvh_subtree_single);
+ *                     0: never (docs/benchmarks.md "Packet traversal" has the measurements).
+ *   MLT_PACKET_CULL   1: a stack entry keeps each ray's entry distance, and a ray whose hit is
+ *                     nearer by the time the entry is popped drops out of it; 0 (default): the
+ *                     entry's rays all go on (the next node's box test drops them).
+ *   MLT_PACKET_PORTABLE_MASK 1: lane masks to bits by or-reduction even where portable.h has
+ *                     MLT_MASK16_BITS (AVX-512's vpmovd2m). */
 #ifndef MLT_BVH_PACKET_H
 #define MLT_BVH_PACKET_H
 
@@ -24,7 +30,13 @@
 #define MLT_PACKET_ORDER 1
 #endif
 #ifndef MLT_PACKET_SPARSE
-#define MLT_PACKET_SPARSE 0
+#define MLT_PACKET_SPARSE 4
+#endif
+#ifndef MLT_PACKET_CULL
+#define MLT_PACKET_CULL 0
+#endif
+#ifndef MLT_PACKET_PORTABLE_MASK
+#define MLT_PACKET_PORTABLE_MASK 0
 #endif
 
 #define MLT_PACKET_SIZE 16u
@@ -37,11 +49,15 @@ typedef union { uint16 v; uint s[16]; } MltLanes16U;
 
 MLT_INLINE uint mlt_bits16(int16 m)
 {
+#if defined(MLT_MASK16_BITS) && !MLT_PACKET_PORTABLE_MASK
+    return MLT_MASK16_BITS(m);
+#else
     int16 b = m & MLT_LANE_BITS16;
     int8 c = b.lo | b.hi;
     int4 d = c.lo | c.hi;
     int2 e = d.lo | d.hi;
     return (uint)(e.x | e.y);
+#endif
 }
 MLT_INLINE int16 mlt_mask16(uint bits) { return ((int16)((int)bits) & MLT_LANE_BITS16) != (int16)(0); }
 /* lane-wise choice among three by an axis index 0, 1, 2 */
@@ -254,6 +270,9 @@ MLT_INLINE HitPacket bvh_intersect_packet(const SceneData* sc, const RayPacket* 
 #if MLT_PACKET_ORDER
     float st_t[MLT_BVH_STACK];
 #endif
+#if MLT_PACKET_CULL
+    float16 st_tn[MLT_BVH_STACK];
+#endif
     int sp = 0;
     uint cur = 0u, cur_mask = active, done = 0u;
     for (;;) {
@@ -287,11 +306,19 @@ MLT_INLINE HitPacket bvh_intersect_packet(const SceneData* sc, const RayPacket* 
             float d = (m >> lead) & 1u ? tl.s[lead] : INFINITY;
             int j = sp++;
             while (!any_hit && j > base && st_t[j - 1] < d) {
-                st_node[j] = st_node[j - 1]; st_mask[j] = st_mask[j - 1]; st_t[j] = st_t[j - 1]; --j;
+                st_node[j] = st_node[j - 1]; st_mask[j] = st_mask[j - 1]; st_t[j] = st_t[j - 1];
+#if MLT_PACKET_CULL
+                st_tn[j] = st_tn[j - 1];
+#endif
+                --j;
             }
             st_node[j] = c; st_mask[j] = m; st_t[j] = d;
 #else
-            st_node[sp] = c; st_mask[sp] = m; ++sp;
+            int j = sp++;
+            st_node[j] = c; st_mask[j] = m;
+#endif
+#if MLT_PACKET_CULL
+            st_tn[j] = tn;
 #endif
         }
         /* pop; leaves are tested here */
@@ -300,6 +327,9 @@ MLT_INLINE HitPacket bvh_intersect_packet(const SceneData* sc, const RayPacket* 
             --sp;
             uint c = st_node[sp];
             uint m = st_mask[sp] & ~done;
+#if MLT_PACKET_CULL
+            if (!any_hit) m &= mlt_bits16(st_tn[sp] <= h.t);
+#endif
             if (m == 0u) continue;
 #if MLT_PACKET_SPARSE
             if (popcount(m) <= MLT_PACKET_SPARSE) {

@@ -32,7 +32,8 @@ import bench_traverse as bt  # noqa: E402
 N_RAYS = 4093                 # not a multiple of 16: the last packet holds 13 rays
 NULL = 0xFFFFFFFF
 #: variants of bvh_packet.h the bench measures (build options)
-VARIANTS = ({}, {"MLT_PACKET_ORDER": 0}, {"MLT_PACKET_SPARSE": 2})
+VARIANTS = ({}, {"MLT_PACKET_SPARSE": 0}, {"MLT_PACKET_PORTABLE_MASK": 1}, {"MLT_PACKET_ORDER": 0},
+            {"MLT_PACKET_CULL": 1, "MLT_PACKET_SPARSE": 8})
 
 
 def _trace(device, ps, rays, any_hit, kernel, entry, per_item, extra=None):
@@ -119,7 +120,7 @@ def test_packet_moving_soup_and_partial_packets(device):
     for n in (1, 15, 17, 2000):
         for any_hit in (0, 1):
             check_same_hits(device, ps, rays[:n].copy(), any_hit)
-    check_same_hits(device, ps, rays, 0, {"MLT_PACKET_SPARSE": 2})
+    check_same_hits(device, ps, rays, 0, {"MLT_PACKET_SPARSE": 0})
 
 
 @pytest.mark.parametrize("motion", [0, 1])
