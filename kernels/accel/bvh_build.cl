@@ -212,11 +212,14 @@ MLT_INLINE void build_node(uint gid, MLT_KARGS_bvh_build_level)
     cr[6] = (float4)(rcmin.xyz, 0.0f); cr[7] = (float4)(rcmax.xyz, 0.0f);
 }
 
-/* each work-item takes open nodes gid, gid + global size, ...: on CPUs fewer work-groups
- * than nodes (PoCL's per-group overhead is ~1 us, as much as a small node's work) */
+/* each work-item takes a contiguous run of open nodes (nodes, and so their primitive ranges
+ * and records, are in memory order): on CPUs fewer work-groups than nodes (PoCL's per-group
+ * overhead is ~1 us, as much as a small node's work), each reading its memory in order */
 __kernel MLT_KERNEL_HINT void bvh_build_level(MLT_KARGS_bvh_build_level)
 {
-    for (uint gid = get_global_id(0); gid < n_open; gid += get_global_size(0))
+    uint items = get_global_size(0), g = get_global_id(0);
+    uint first = (uint)(((ulong)g * n_open) / items), last = (uint)(((ulong)(g + 1) * n_open) / items);
+    for (uint gid = first; gid < last; gid++)
         build_node(gid, lo, hi, open_start, open_count, open_id, open_rec, n_open, rec, level, max_leaf,
                    max_sah_leaf, max_depth, node_lo, node_hi, prim_index, split_out, dst_lo, dst_hi, child_rec);
 }
