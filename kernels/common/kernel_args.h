@@ -193,4 +193,21 @@
 #define MLT_KARGS_bdpt_mis_test \
     MLT_SCENE_PARAMS, float4 world, uint key, uint n, uint k, __global float* out
 
+#define MLT_KARGS_wf_camera \
+    MLT_SCENE_PARAMS, uint seed, uint sample_base, uint n, __global float* state
+
+#define MLT_KARGS_wf_intersect \
+    MLT_SCENE_PARAMS, __global const float* rays, uint n, uint shadow, uint any_hit, \
+    __global float* hits
+
+#define MLT_KARGS_wf_shade \
+    MLT_SCENE_PARAMS, __global float* state, __global const float* hits, uint n, uint depth, \
+    uint seed, uint max_depth, uint rr_depth, __global float* shadow, __global uint* alive
+
+#define MLT_KARGS_wf_connect \
+    __global float* state, __global const float* shadow, __global const float* hits, uint n
+
+#define MLT_KARGS_wf_traffic \
+    __global const float* src, uint n, __global float* dst
+
 #endif

@@ -345,6 +345,45 @@ BVH_TEST_INTERSECT = Kernel(name="bvh_test_intersect", items=(
     outbuf("out_t"), outbuf("out_prim", "uint")))
 # the same queries 16 rays per work-item (kernels/tests/bvh_packet_test.cl, geometry/bvh_packet.h)
 BVH_TEST_PACKET = Kernel(name="bvh_test_packet", items=BVH_TEST_INTERSECT.items)
+# the wavefront probe (kernels/tests/wavefront_probe.cl <-> bench/bench_wavefront.py): path
+# queues in global memory, layouts declared by bench_wavefront.py (-D WF_*)
+#: (field, words) of each buffer, in order: the path state, the shadow record, the hit
+WF_LAYOUTS = {
+    "S": (("O", 3), ("D", 3), ("TMIN", 1), ("TMAX", 1), ("TIME", 1), ("BETA", 3), ("L", 3), ("ETA", 1),
+          ("PREV_PDF", 1), ("PREV_DELTA", 1), ("PREV_P", 3), ("PIXEL", 1), ("SAMPLE", 1)),
+    "SH": (("O", 3), ("D", 3), ("TMAX", 1), ("TIME", 1), ("A", 3), ("C", 1), ("VALID", 1)),
+    "H": (("T", 1), ("PRIM", 1), ("B1", 1), ("B2", 1)),
+}
+
+
+def wf_offsets(kind: str) -> dict:
+    """Field -> first word of the WF_LAYOUTS[kind] record, and "WORDS" -> its length."""
+    out, w = {}, 0
+    for name, k in WF_LAYOUTS[kind]:
+        out[name] = w
+        w += k
+    out["WORDS"] = w
+    return out
+
+
+WF_PROBE_DEFINES = tuple(
+    [(f"WF_{kind}_{f}", w) for kind in WF_LAYOUTS for f, w in wf_offsets(kind).items() if f != "WORDS"]
+    + [("WF_STATE_WORDS", wf_offsets("S")["WORDS"]), ("WF_SHADOW_WORDS", wf_offsets("SH")["WORDS"]),
+       ("WF_HIT_WORDS", wf_offsets("H")["WORDS"]), ("WF_AOS", 0), ("WF_ITEMS", 1), ("WF_DIFFUSE", 0),
+       ("WF_CDF_STEPS", 1), ("WF_TRAFFIC_WORDS", 24)])
+WF_CAMERA = Kernel(name="wf_camera", items=(
+    SCENE, scalar("seed"), scalar("sample_base"), scalar("n", doc="paths"), outbuf("state", doc="path states")))
+WF_INTERSECT = Kernel(name="wf_intersect", items=(
+    SCENE, inbuf("rays", doc="path states (shadow 0) or shadow records (shadow 1)"), scalar("n"),
+    scalar("shadow"), scalar("any_hit"), outbuf("hits", doc="t, prim, b1, b2 per path")))
+WF_SHADE = Kernel(name="wf_shade", items=(
+    SCENE, outbuf("state", doc="path states, updated in place"), inbuf("hits"), scalar("n"), scalar("depth"),
+    scalar("seed"), scalar("max_depth"), scalar("rr_depth"),
+    outbuf("shadow", doc="shadow ray and pending contribution per path"), outbuf("alive", "uint")))
+WF_CONNECT = Kernel(name="wf_connect", items=(
+    outbuf("state"), inbuf("shadow"), inbuf("hits", doc="the shadow rays' any-hit queries"), scalar("n")))
+WF_TRAFFIC = Kernel(name="wf_traffic", items=(inbuf("src"), scalar("n"), outbuf("dst")))
+WF_KERNELS = (WF_CAMERA, WF_INTERSECT, WF_SHADE, WF_CONNECT, WF_TRAFFIC)
 # ---- device BVH build (mltcl/accel/bvh_device.py <-> kernels/accel/bvh_build.cl)
 BVH_BUILD_LEVEL = Kernel(name="bvh_build_level", items=(
     outbuf("lo", "float4", doc="primitive boxes' min (w: the primitive id's bits); median splits reorder"),
@@ -409,7 +448,7 @@ MANIFOLD_WALK_TEST = Kernel(name="manifold_walk_test", items=(
     outbuf("out", doc="MWT_NOUT (24) per proposal, chain-major: see the kernel")))
 TEST_KERNELS = (BVH_TEST_INTERSECT, BVH_TEST_PACKET, EMISSION_TEST_SAMPLE, PATH_VERTEX_TEST_ROUNDTRIP, BSDF_TEST_SAMPLE, BSDF_TEST_EVAL, BSDF_TEST_BIDIR, SAMPLING_TEST_WARP, SAMPLING_TEST_CDF,
                 SAMPLING_TEST_RNG, CAMERA_TEST_WE, CAMERA_TEST_ROUNDTRIP, CAMERA_TEST_SAMPLE_WI, PATH_SPACE_BALANCE_TEST,
-                MANIFOLD_TEST_CONNECT, MANIFOLD_WALK_TEST, BDPT_MIS_TEST)
+                MANIFOLD_TEST_CONNECT, MANIFOLD_WALK_TEST, BDPT_MIS_TEST) + WF_KERNELS
 
 KERNELS = ((PATH_TRACE_PIXELS, PATH_TRACE_RECORDS, MLT_SIDE_PIXELS, MLT_SIDE_RECORDS, BDPT_TRACE,
             BDPT_TRACE_STRATEGIES, BDPT_TRACE_LENGTHS, MLT_CHAIN_LENGTHS, AOV_FIRST_HIT) + ENGINE_KERNELS + MMLT_KERNELS
@@ -443,6 +482,7 @@ PROGRAMS = (
     Program("accel/bvh_build.cl", (BVH_BUILD_LEVEL,)),
     Program("tests/bvh_test.cl", (BVH_TEST_INTERSECT,)),
     Program("tests/bvh_packet_test.cl", (BVH_TEST_PACKET,)),
+    Program("tests/wavefront_probe.cl", WF_KERNELS, defines=WF_PROBE_DEFINES),
     Program("tests/bsdf_test.cl", (BSDF_TEST_SAMPLE, BSDF_TEST_EVAL, BSDF_TEST_BIDIR)),
     Program("tests/sampling_test.cl", (SAMPLING_TEST_WARP, SAMPLING_TEST_CDF, SAMPLING_TEST_RNG)),
     Program("tests/camera_test.cl", (CAMERA_TEST_WE, CAMERA_TEST_ROUNDTRIP, CAMERA_TEST_SAMPLE_WI)),
