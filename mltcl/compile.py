@@ -84,8 +84,9 @@ class PackedScene:
 
     def upload(self, device) -> dict:
         """The scene's kernel arguments by name (bind with ``scene=`` or SCENE.bind): a
-        device buffer per array, the counts as scalars."""
-        return {a.name: device.buffer(np.ascontiguousarray(getattr(self, a.host or a.name))) if a.buffer
+        device buffer per array (a CPU device reads the arrays in place: they are not
+        changed after compile_scene), the counts as scalars."""
+        return {a.name: device.buffer(np.ascontiguousarray(getattr(self, a.host or a.name)), share=True) if a.buffer
                 else getattr(self, a.host or a.name) for a in SCENE.args}
 
     @property
@@ -337,7 +338,10 @@ def compile_scene(scene: Scene, hide_emitters: bool | None = None, bvh_width: in
     def cat(xs, shape, dt):   # one mesh's array as it is (no copy)
         if not xs:
             return np.zeros(shape, dt)
-        return (xs[0] if len(xs) == 1 else np.concatenate(xs)).astype(dt, copy=False)
+        if len(xs) == 1:
+            return xs[0].astype(dt, copy=False)
+        out = L.aligned_empty((sum(len(x) for x in xs),) + tuple(shape[1:]), dt)   # uploaded in place
+        return np.concatenate(xs, out=out, casting="unsafe")
     pos0 = cat(verts0, (0, 3), np.float32)
     any_moving = any(m.vertices_t1 is not None for m in scene.meshes)
     pos1 = cat([np.asarray(v, np.float32) for v in verts1], (0, 3), np.float32) if any_moving else pos0
@@ -484,14 +488,20 @@ def compile_scene(scene: Scene, hide_emitters: bool | None = None, bvh_width: in
     new_of_old[tri_order] = np.arange(n_tris)
     prim_index = np.where(prim_index < n_tris, new_of_old[np.minimum(prim_index, max(n_tris - 1, 0))],
                           prim_index) if n_tris else prim_index
-    tri_vidx = np.take(tri_vidx, tri_order, axis=0)
-    tri_info = np.take(tri_info, tri_order, axis=0)
+    # the uploaded arrays in memory a CPU device reads in place (layout.aligned_empty);
+    # mode="clip" (the indices are in range) writes into out directly, "raise" buffers it
+    tri_vidx = np.take(tri_vidx, tri_order, axis=0, out=L.aligned_empty(tri_vidx.shape, tri_vidx.dtype), mode="clip")
+    tri_info = np.take(tri_info, tri_order, axis=0, out=L.aligned_empty(tri_info.shape, tri_info.dtype), mode="clip")
     if len(light_arr):
         is_tri = light_arr["type"] == LIGHT_TRIANGLE
         light_arr["prim"][is_tri] = new_of_old[light_arr["prim"][is_tri]]
     moving = bool((tri_info["flags"] & PRIM_MOVING).any()) if n_tris else False
-    tri_pos0 = np.take(pos0, tri_vidx, axis=0).reshape(-1) if n_tris else np.zeros(9, np.float32)
-    tri_pos1 = np.take(pos1, tri_vidx, axis=0).reshape(-1) if moving else np.zeros(9, np.float32)
+    tri_pos0 = (np.take(pos0, tri_vidx, axis=0, out=L.aligned_empty(tri_vidx.shape + (3,), pos0.dtype),
+                        mode="clip").reshape(-1)
+                if n_tris else np.zeros(9, np.float32))
+    tri_pos1 = (np.take(pos1, tri_vidx, axis=0, out=L.aligned_empty(tri_vidx.shape + (3,), pos1.dtype),
+                        mode="clip").reshape(-1)
+                if moving else np.zeros(9, np.float32))
     has_motion = moving or bool(len(spheres) and (spheres["flags"] & PRIM_MOVING).any())
 
     stats = {"bvh_width": bvh_width, "bvh_depth": bvh.depth}

@@ -282,8 +282,19 @@ class Device:
             arr = full
         cl.enqueue_copy(self.queue, buf, arr).wait()
 
-    def buffer(self, host_array: np.ndarray, writable: bool = False) -> "cl.Buffer":
-        """A device buffer initialised from ``host_array`` (16 bytes if it is empty)."""
+    def shares_host_memory(self, host_array: np.ndarray) -> bool:
+        """Whether :meth:`buffer` with ``share=True`` would use ``host_array``'s memory in
+        place: a CPU device (not Oclgrind's checker) and a non-empty C-contiguous array
+        starting on the device's CL_DEVICE_MEM_BASE_ADDR_ALIGN (layout.aligned_empty)."""
+        align = max(int(self.cl_device.mem_base_addr_align) // 8, 1)
+        return (self.is_cpu and not self.is_gpu and self._kept_buffers is None and host_array.nbytes > 0
+                and host_array.flags.c_contiguous and host_array.ctypes.data % align == 0)
+
+    def buffer(self, host_array: np.ndarray, writable: bool = False, share: bool = False) -> "cl.Buffer":
+        """A device buffer initialised from ``host_array`` (16 bytes if it is empty).
+        ``share``: where :meth:`shares_host_memory`, the buffer is ``host_array``'s memory
+        (CL_MEM_USE_HOST_PTR: no copy, no fresh pages; the buffer keeps the array alive),
+        so the caller must not change the array while the buffer is in use; elsewhere a copy."""
         arr = np.ascontiguousarray(host_array)
         mf = cl.mem_flags
         access = mf.READ_WRITE if writable else mf.READ_ONLY
@@ -293,7 +304,8 @@ class Device:
         try:
             if nbytes == 0:
                 return self._keep(cl.Buffer(self.ctx, access | mf.COPY_HOST_PTR, hostbuf=np.zeros(16, np.uint8)))
-            return self._keep(cl.Buffer(self.ctx, access | mf.COPY_HOST_PTR, hostbuf=arr))
+            use = mf.USE_HOST_PTR if share and self.shares_host_memory(arr) else mf.COPY_HOST_PTR
+            return self._keep(cl.Buffer(self.ctx, access | use, hostbuf=arr))
         except (cl.MemoryError, cl.RuntimeError, cl.LogicError) as e:
             if _program.is_memory_error(e):
                 raise self._memory_error(nbytes, "buffer", e) from None

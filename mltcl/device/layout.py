@@ -19,6 +19,29 @@ from mltcl.device.paths import KERNELS_DIR
 
 _NP = {"float": np.float32, "uint": np.uint32, "int": np.int32}
 
+#: start alignment of host arrays a CPU device may read in place (Device.buffer(share=True)):
+#: OpenCL's largest built-in type (long16), the CL_DEVICE_MEM_BASE_ADDR_ALIGN of PoCL's CPU
+#: device; numpy aligns to 16 bytes only, and the kernels load float8 / float16 values
+HOST_ALIGN = 128
+
+
+def _aligned(shape, dtype, alloc) -> np.ndarray:
+    dt = np.dtype(dtype)
+    nbytes = int(np.prod(shape, dtype=np.int64)) * dt.itemsize
+    raw = alloc(nbytes + HOST_ALIGN, np.uint8)
+    off = -raw.ctypes.data % HOST_ALIGN
+    return raw[off:off + nbytes].view(dt).reshape(shape)
+
+
+def aligned_empty(shape, dtype) -> np.ndarray:
+    """An uninitialised array whose data starts on a HOST_ALIGN boundary."""
+    return _aligned(shape, dtype, np.empty)
+
+
+def aligned_zeros(shape, dtype) -> np.ndarray:
+    """:func:`aligned_empty` filled with zeros (calloc'd: pages are zeroed as they are touched)."""
+    return _aligned(shape, dtype, np.zeros)
+
 
 @dataclass
 class Struct:
@@ -47,7 +70,7 @@ class Struct:
         return "\n".join(line for line in lines if line)
 
     def zeros(self, n: int) -> np.ndarray:
-        return np.zeros(max(int(n), 0), self.dtype)
+        return aligned_zeros(max(int(n), 0), self.dtype)
 
 
 def _f(name, n=1):

@@ -259,6 +259,32 @@ def test_trivial_kernel_runs(device):
     np.testing.assert_allclose(out, a * 6.0)
 
 
+def test_shared_buffer_reads_the_host_array_in_place(device):
+    """buffer(share=True): on a CPU device an aligned array is the buffer's memory (a later
+    host write is what a kernel reads); an unaligned one, share=False and GPUs copy."""
+    from mltcl.device.layout import HOST_ALIGN, aligned_empty, aligned_zeros
+    prg = device.build([f"{PROBE}/add.cl"], defines={"SCALE": 1.0})
+    kernel = cl.Kernel(prg, "add")
+    zero = device.buffer(np.zeros(64, np.float32))
+    for make in (aligned_empty, aligned_zeros):
+        a = make((8, 8), np.float32)
+        assert a.shape == (8, 8) and a.ctypes.data % HOST_ALIGN == 0 and a.flags.c_contiguous
+    a = aligned_zeros(64, np.float32)
+    unaligned = np.zeros(65, np.float32)[1:]
+    assert device.shares_host_memory(a) == (device.is_cpu and not device.is_gpu)
+    assert not device.shares_host_memory(unaligned)
+    for arr, share in ((a, True), (a, False), (unaligned, True)):
+        arr[:] = 1.0
+        buf = device.buffer(arr, share=share)
+        arr[:] = 2.0                      # after the buffer was made
+        out = np.zeros(64, np.float32)
+        bo = device.buffer(out, writable=True)
+        device.launch(kernel, 64, buf, zero, bo, np.int32(64), local_size=None).wait()
+        cl.enqueue_copy(device.queue, out, bo).wait()
+        in_place = share and device.shares_host_memory(arr)
+        np.testing.assert_array_equal(out, np.full(64, 2.0 if in_place else 1.0, np.float32))
+
+
 @pytest.fixture(params=["binary", "stamp"])
 def entry_kind(request, monkeypatch, device):
     """The kind of kernel cache entry a build writes: a program binary (PoCL with its own
