@@ -23,7 +23,10 @@ ray kinds
 figures[scene][kind][f"w{width}"] = Mrays/s; figures[scene][kind]["speedup_8_over_2"];
 figures[scene][kind]["p16"] (and each PACKETS name) = Mrays/s, [f"ratio_p16_over_w8"];
 figures[scene][kind]["embree"] = Embree's Mrays/s, ["ratio_w8_over_embree"] (the issue-25
-roofline: >= 0.5 wanted), ["embree_hit_fraction"] (agrees with hit_fraction up to rays
+roofline: >= 0.5 wanted), ["embree_net"] and ["ratio_w8_over_embree_net"]: Embree's rate with
+the binding's own cost taken out (the same number of rays that miss the scene's bounds, traced
+in the same round, their time subtracted: embreex's per-ray loop, ~40 ns a ray, is most of
+a small scene's time), ["embree_hit_fraction"] (agrees with hit_fraction up to rays
 grazing edges); figures["embree"] = the worker count, or why Embree was not measured;
 figures[scene]["build"][f"w{width}"] = compile_scene seconds; plus ray counts and hit rates.
 Environment: MLTCL_DEVICE, BENCH_QUICK=1, BENCH_REPS (default 5), BENCH_RAYS (default 262144),
@@ -107,6 +110,17 @@ def camera_rays(ps, rng, n):
     rays = np.zeros((n, 8), np.float32)
     rays[:, :3] = c["pos"]
     rays[:, 3:6] = d[order]
+    rays[:, 6] = 1e30
+    return rays
+
+
+def miss_rays(tris, n):
+    """n rays that start outside the triangles' bounds and point away from them: what Embree
+    does with them (one root box test) is the binding's per-ray cost."""
+    lo, hi = tris.reshape(-1, 3).min(0), tris.reshape(-1, 3).max(0)
+    rays = np.zeros((n, 8), np.float32)
+    rays[:, :3] = hi + (hi - lo) + 1.0
+    rays[:, 3:6] = 1.0 / np.sqrt(3.0)
     rays[:, 6] = 1e30
     return rays
 
@@ -233,7 +247,11 @@ def bench_scene(dev, scene, rng, embree_procs=0):
     emb = None
     if embree_procs and tracers[2].ps.n_spheres == 0:
         ps = tracers[2].ps
-        emb = embree_rays.EmbreeWorkers(ps.pos0.reshape(-1, 3, 3)[:ps.n_tris], kinds, embree_procs)
+        tris = ps.pos0.reshape(-1, 3, 3)[:ps.n_tris]
+        emb_kinds = dict(kinds)
+        for any_hit in (0, 1):     # the binding's floor: rays leaving the bounds, one per ray of a kind
+            emb_kinds[f"floor{any_hit}"] = (miss_rays(tris, max(len(r) for r, _ in kinds.values())), any_hit)
+        emb = embree_rays.EmbreeWorkers(tris, emb_kinds, embree_procs)
     for kind, (rays, any_hit) in kinds.items():
         buf = dev.buffer(rays)
         n = len(rays)
@@ -244,13 +262,16 @@ def bench_scene(dev, scene, rng, embree_procs=0):
             _, p, _ = tracers[w].trace(buf, n, any_hit)
             hits[w] = float((p != 0xFFFFFFFF).mean())
         if emb:
-            res["embree"] = []
+            res["embree"], res["floor"] = [], []
             hits["embree"] = emb.trace(kind)[1] / n
+            emb.trace(f"floor{any_hit}")
         for _ in range(REPS):
             for w in names:
                 res[w] += tracers[w].trace(buf, n, any_hit)[2]
             if emb:
                 res["embree"].append(emb.trace(kind)[0])
+                # floor rays of this kind's count (the floor set is the largest kind's size)
+                res["floor"].append(emb.trace(f"floor{any_hit}")[0] * n / len(emb_kinds[f"floor{any_hit}"][0]))
         f = {"rays": n, "hit_fraction": round(hits[2], 4)}
         for w in names:
             key = w if w in PACKETS else f"w{w}"
@@ -265,6 +286,11 @@ def bench_scene(dev, scene, rng, embree_procs=0):
             f["embree"] = round(n / float(np.median(res["embree"])) / 1e6, 3)
             f["embree_hit_fraction"] = round(hits["embree"], 4)
             f["ratio_w8_over_embree"] = round(f["w8"] / f["embree"], 3)
+            net = float(np.median(np.array(res["embree"]) - np.array(res["floor"])))
+            f["embree_binding_ns_per_ray"] = round(float(np.median(res["floor"])) / n * 1e9 * embree_procs, 1)
+            if net > 0:
+                f["embree_net"] = round(n / net / 1e6, 3)
+                f["ratio_w8_over_embree_net"] = round(f["w8"] / f["embree_net"], 3)
         fig[kind] = f
         log(kind, f)
     if emb:
