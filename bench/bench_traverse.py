@@ -16,11 +16,17 @@ ray kinds
   bounce   cosine-distributed rays leaving the camera-ray hit points (incoherent), closest hit
   shadow   rays from the camera-ray hit points to uniformly chosen points on the emitters,
            any hit (stop at the first occluder), tmax just short of the light
+  bounce_binned  the bounce rays sorted into 96 direction bins (binned)
+  shadow_bounce  shadow rays from the bounce rays' hit points (the path's second vertex:
+           incoherent origins, as every next-event ray after the first)
 
 figures[scene][kind][f"w{width}"] = Mrays/s; figures[scene][kind]["speedup_8_over_2"];
 figures[scene][kind]["p16"] (and each PACKETS name) = Mrays/s, [f"ratio_p16_over_w8"];
 figures[scene][kind]["embree"] = Embree's Mrays/s, ["ratio_w8_over_embree"] (the issue-25
-roofline: >= 0.5 wanted), ["embree_hit_fraction"] (agrees with hit_fraction up to rays
+roofline: >= 0.5 wanted), ["embree_net"] and ["ratio_w8_over_embree_net"]: Embree's rate with
+the binding's own cost taken out (the same number of rays that miss the scene's bounds, traced
+in the same round, their time subtracted: embreex's per-ray loop, ~40 ns a ray, is most of
+a small scene's time), ["embree_hit_fraction"] (agrees with hit_fraction up to rays
 grazing edges); figures["embree"] = the worker count, or why Embree was not measured;
 figures[scene]["build"][f"w{width}"] = compile_scene seconds; plus ray counts and hit rates.
 Environment: MLTCL_DEVICE, BENCH_QUICK=1, BENCH_REPS (default 5), BENCH_RAYS (default 262144),
@@ -51,9 +57,12 @@ REPS = int(os.environ.get("BENCH_REPS", "5"))
 N_RAYS = int(os.environ.get("BENCH_RAYS", str(1 << 16 if QUICK else 1 << 18)))
 WIDTHS = (2, 4, 8)
 #: packet contestants (kernels/tests/bvh_packet_test.cl on the 8-wide tree): build options of
-#: geometry/bvh_packet.h. p16: near-to-far by the first active ray; p16u: slot order;
-#: p16s: a stack entry with at most 2 active rays finished ray by ray.
-PACKETS = {"p16": {}, "p16u": {"MLT_PACKET_ORDER": 0}, "p16s": {"MLT_PACKET_SPARSE": 2}}
+#: geometry/bvh_packet.h. p16: its defaults (near to far by the first active ray, a stack
+#: entry with at most 4 active rays finished ray by ray); p16d: never ray by ray; p16u: slot
+#: order; p16c: rays dropped from a stack entry their hit is nearer than; p16pm: lane masks to
+#: bits without AVX-512's vpmovd2m.
+PACKETS = {"p16": {}, "p16d": {"MLT_PACKET_SPARSE": 0}, "p16u": {"MLT_PACKET_ORDER": 0},
+           "p16c": {"MLT_PACKET_CULL": 1}, "p16pm": {"MLT_PACKET_PORTABLE_MASK": 1}}
 PACKETS = {k: v for k, v in PACKETS.items() if k in os.environ.get("BENCH_PACKETS", ",".join(PACKETS)).split(",")}
 EMBREE = os.environ.get("BENCH_EMBREE", "1") not in ("", "0")
 
@@ -101,6 +110,17 @@ def camera_rays(ps, rng, n):
     rays = np.zeros((n, 8), np.float32)
     rays[:, :3] = c["pos"]
     rays[:, 3:6] = d[order]
+    rays[:, 6] = 1e30
+    return rays
+
+
+def miss_rays(tris, n):
+    """n rays that start outside the triangles' bounds and point away from them: what Embree
+    does with them (one root box test) is the binding's per-ray cost."""
+    lo, hi = tris.reshape(-1, 3).min(0), tris.reshape(-1, 3).max(0)
+    rays = np.zeros((n, 8), np.float32)
+    rays[:, :3] = hi + (hi - lo) + 1.0
+    rays[:, 3:6] = 1.0 / np.sqrt(3.0)
     rays[:, 6] = 1e30
     return rays
 
@@ -165,6 +185,21 @@ def shadow_rays(ps, pt, n, rng):
     return rays
 
 
+def binned(rays, n=4):
+    """The rays reordered by direction (a cube map of 6 n x n bins, stable: in each bin in
+    their order before), the sort a wavefront tracer could do to make packets coherent."""
+    d = rays[:, 3:6]
+    a = np.abs(d)
+    axis = np.argmax(a, axis=1)
+    rows = np.arange(len(d))
+    face = 2 * axis + (d[rows, axis] < 0)
+    m = a[rows, axis]
+    uv = np.stack([d[rows, (axis + 1) % 3], d[rows, (axis + 2) % 3]], 1) / m[:, None]
+    cell = np.clip(((uv + 1) * 0.5 * n).astype(np.int64), 0, n - 1)
+    key = (face * n + cell[:, 0]) * n + cell[:, 1]
+    return np.ascontiguousarray(rays[np.argsort(key, kind="stable")])
+
+
 def without_spheres(xml_path, tmp):
     """A copy of the scene file without its sphere shapes (Embree is given triangles only)."""
     with open(xml_path) as fh:
@@ -202,10 +237,21 @@ def bench_scene(dev, scene, rng, embree_procs=0):
     sh = shadow_rays(tracers[2].ps, pt, nrm, rng)
     if sh is not None:
         kinds["shadow"] = (sh, 1)
+    kinds["bounce_binned"] = (binned(kinds["bounce"][0]), 0)
+    if sh is not None:   # next-event rays of the second path vertex: from the bounce rays' hits
+        b = kinds["bounce"][0]
+        buf = dev.buffer(b)
+        t, p, _ = tracers[2].trace(buf, len(b), 0)
+        pt2, nrm2 = hit_frames(tracers[2].ps, b, t, p)
+        kinds["shadow_bounce"] = (shadow_rays(tracers[2].ps, pt2, nrm2, rng), 1)
     emb = None
     if embree_procs and tracers[2].ps.n_spheres == 0:
         ps = tracers[2].ps
-        emb = embree_rays.EmbreeWorkers(ps.pos0.reshape(-1, 3, 3)[:ps.n_tris], kinds, embree_procs)
+        tris = ps.pos0.reshape(-1, 3, 3)[:ps.n_tris]
+        emb_kinds = dict(kinds)
+        for any_hit in (0, 1):     # the binding's floor: rays leaving the bounds, one per ray of a kind
+            emb_kinds[f"floor{any_hit}"] = (miss_rays(tris, max(len(r) for r, _ in kinds.values())), any_hit)
+        emb = embree_rays.EmbreeWorkers(tris, emb_kinds, embree_procs)
     for kind, (rays, any_hit) in kinds.items():
         buf = dev.buffer(rays)
         n = len(rays)
@@ -216,13 +262,16 @@ def bench_scene(dev, scene, rng, embree_procs=0):
             _, p, _ = tracers[w].trace(buf, n, any_hit)
             hits[w] = float((p != 0xFFFFFFFF).mean())
         if emb:
-            res["embree"] = []
+            res["embree"], res["floor"] = [], []
             hits["embree"] = emb.trace(kind)[1] / n
+            emb.trace(f"floor{any_hit}")
         for _ in range(REPS):
             for w in names:
                 res[w] += tracers[w].trace(buf, n, any_hit)[2]
             if emb:
                 res["embree"].append(emb.trace(kind)[0])
+                # floor rays of this kind's count (the floor set is the largest kind's size)
+                res["floor"].append(emb.trace(f"floor{any_hit}")[0] * n / len(emb_kinds[f"floor{any_hit}"][0]))
         f = {"rays": n, "hit_fraction": round(hits[2], 4)}
         for w in names:
             key = w if w in PACKETS else f"w{w}"
@@ -237,6 +286,11 @@ def bench_scene(dev, scene, rng, embree_procs=0):
             f["embree"] = round(n / float(np.median(res["embree"])) / 1e6, 3)
             f["embree_hit_fraction"] = round(hits["embree"], 4)
             f["ratio_w8_over_embree"] = round(f["w8"] / f["embree"], 3)
+            net = float(np.median(np.array(res["embree"]) - np.array(res["floor"])))
+            f["embree_binding_ns_per_ray"] = round(float(np.median(res["floor"])) / n * 1e9 * embree_procs, 1)
+            if net > 0:
+                f["embree_net"] = round(n / net / 1e6, 3)
+                f["ratio_w8_over_embree_net"] = round(f["w8"] / f["embree_net"], 3)
         fig[kind] = f
         log(kind, f)
     if emb:
