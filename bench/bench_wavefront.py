@@ -18,7 +18,10 @@ OpenCL profiling events, medians):
              megakernel's shape: the work-item loop is not innermost, so scalar)
   shade_aos  straight line, array-of-structures state
   shade_diffuse  (scenes with diffuse BSDFs only) the specialised shade: triangles, diffuse
-             without textures, triangle area lights, fixed-step light pick
+             without textures, triangle area lights, fixed-step light pick; shade_diffuse_aos
+             the same with the AoS state
+  shade_hint, shade_aos_hint, shade_diffuse_hint  the same with vec_type_hint(float4) (Intel's
+             runtime then does not vectorise; PoCL ignores it)
   trace_w8, shadow_w8  single-ray traversal (wf_intersect) of the vertex's rays and of its
              compacted shadow rays; trace_p16, shadow_p16: the same rays through
              bvh_test_packet (16 per work-item; its defaults)
@@ -28,12 +31,15 @@ OpenCL profiling events, medians):
   mega       the megakernel (path_trace_pixels) for the same samples
 
 figures[scene]: per_sample_ns of each (summed over the vertices, divided by the samples),
-their ratios, the paths per vertex, and the estimate
-  wavefront_p16_ns = trace_p16 + shadow_p16 + shade + connect + compact
-against mega_ns (speedup_p16 = mega / wavefront_p16). figures["traffic"]: wf_traffic GB/s
+time_<k>_over_shade, the paths per vertex, and the estimate
+  wavefront_p16_ns = trace_p16 + shadow_p16 + the fastest general shade + connect + compact
+against mega (speedup_p16 = mega / wavefront_p16; wavefront_w8_ns, speedup_w8 with
+single-ray traversal; *_diffuse_*: with the fastest diffuse-only shade). figures["traffic"]: wf_traffic GB/s
 (read + written) and ns per path at 24 and 48 words, queues of 2^16, 2^18, 2^20 paths.
 Environment: MLTCL_DEVICE, BENCH_QUICK=1 (cbox only, 1 spp), BENCH_REPS (default 3),
-BENCH_SPP (default 4).
+BENCH_SPP (default 4), BENCH_SHADES (comma-separated shade contestants; default shade,
+shade_loop, shade_aos, shade_diffuse, shade_diffuse_aos; on Intel's runtime name the
+hinted ones: its vectorised wf_shade crashes its compiler or computes wrong shadow rays).
 """
 from __future__ import annotations
 
@@ -60,7 +66,11 @@ NULL = 0xFFFFFFFF
 S, SH, H = K.wf_offsets("S"), K.wf_offsets("SH"), K.wf_offsets("H")
 #: shade contestants: build options of wavefront_probe.cl over its defaults
 SHADES = {"shade": {}, "shade_loop": {"WF_ITEMS": 16}, "shade_aos": {"WF_AOS": 1},
-          "shade_diffuse": {"WF_DIFFUSE": 1}}
+          "shade_diffuse": {"WF_DIFFUSE": 1}, "shade_diffuse_aos": {"WF_DIFFUSE": 1, "WF_AOS": 1},
+          "shade_hint": {"WF_HINT": 1}, "shade_aos_hint": {"WF_AOS": 1, "WF_HINT": 1},
+          "shade_diffuse_hint": {"WF_DIFFUSE": 1, "WF_HINT": 1}}
+SHADES = {k: SHADES[k] for k in os.environ.get("BENCH_SHADES", "shade,shade_loop,shade_aos,shade_diffuse,"
+                                                                "shade_diffuse_aos").split(",")}
 
 
 def event_s(ev) -> float:
@@ -188,8 +198,8 @@ def bench_scene(dev, name, xml, spp, diffuse):
     npix = int(ps.camera[0]["width"]) * int(ps.camera[0]["height"])
     n = npix * spp
     log(name, "paths", n, "max_depth", max_depth)
-    probes = {k: Probe(dev, ps, sa, o) for k, o in SHADES.items() if diffuse or k != "shade_diffuse"}
-    base = probes["shade"]
+    probes = {k: Probe(dev, ps, sa, o) for k, o in SHADES.items() if diffuse or not o.get("WF_DIFFUSE")}
+    base = Probe(dev, ps, sa, {"WF_HINT": 1})      # the wavefront run: never vectorised by Intel's runtime
     L, queues = wavefront(base, n, 7, max_depth, keep=True)
     from bench_traverse import Tracer
     p16 = Tracer(dev, ps, {}, sa)
@@ -208,7 +218,7 @@ def bench_scene(dev, name, xml, spp, diffuse):
                        srays=dev.buffer(packet_rays(st, None, shd)) if sq.shape[1] else None,
                        work=dev.empty(4 * S["WORDS"] * m), shb=dev.empty(4 * SH["WORDS"] * m),
                        alive=dev.empty(4 * m), hb=dev.empty(4 * H["WORDS"] * m), occ=dev.empty(4 * H["WORDS"] * max(sq.shape[1], 1)),
-                       tr=dev.empty(4 * (S["WORDS"] + H["WORDS"]) * m)))
+                       tr=dev.empty(4 * (S["WORDS"] + H["WORDS"]) * m), tr2=dev.empty(4 * (S["WORDS"] + H["WORDS"]) * m)))
     tr_probe = Probe(dev, ps, sa, {"WF_TRAFFIC_WORDS": S["WORDS"] + H["WORDS"]})
     for r in range(REPS + 1):          # round 0: warm-up
         tot = {k: 0.0 for k in times}
@@ -225,25 +235,28 @@ def bench_scene(dev, name, xml, spp, diffuse):
                 tot["shadow_w8"] += event_s(base.launch(K.WF_INTERSECT, q["ms"], rays=q["sq"], n=q["ms"], shadow=1,
                                                         any_hit=1, hits=q["occ"]))
                 tot["shadow_p16"] += sum(p16.trace(q["srays"], q["ms"], 1)[2])
-                tot["connect"] += event_s(base.launch(K.WF_CONNECT, q["ms"], state=q["work"], shadow=q["sq"],
-                                                      hits=q["occ"], n=q["ms"]))
+            tot["connect"] += event_s(base.launch(K.WF_CONNECT, m, state=q["work"], shadow=q["shb"],
+                                                  hits=q["hb"], n=m))
             tot["trace_p16"] += sum(p16.trace(q["rays"], m, 0)[2])
-            tot["compact"] += event_s(tr_probe.launch(K.WF_TRAFFIC, m, src=q["tr"], n=m, dst=q["work"]))
+            tot["compact"] += event_s(tr_probe.launch(K.WF_TRAFFIC, m, src=q["tr"], n=m, dst=q["tr2"]))
         tot["mega"] = megakernel(dev, ps, sa, 7, spp, max_depth, records=False)[1]
         if r:
             for k in times:
                 times[k].append(tot[k])
     ns = {k: float(np.median(v)) / n * 1e9 for k, v in times.items()}
     fig["per_sample_ns"] = {k: round(v, 2) for k, v in ns.items()}
-    fig["shade_ratio_loop_over_straight"] = round(ns["shade_loop"] / ns["shade"], 3)
-    fig["shade_ratio_soa_over_aos"] = round(ns["shade_aos"] / ns["shade"], 3)
-    if "shade_diffuse" in ns:
-        fig["shade_ratio_general_over_diffuse"] = round(ns["shade"] / ns["shade_diffuse"], 3)
-    rest = ns["shade"] + ns["connect"] + ns["compact"]
-    fig["wavefront_w8_ns"] = round(ns["trace_w8"] + ns["shadow_w8"] + rest, 2)
-    fig["wavefront_p16_ns"] = round(ns["trace_p16"] + ns["shadow_p16"] + rest, 2)
-    fig["speedup_w8"] = round(ns["mega"] / fig["wavefront_w8_ns"], 3)
-    fig["speedup_p16"] = round(ns["mega"] / fig["wavefront_p16_ns"], 3)
+    for k in probes:
+        if k != "shade" and "shade" in probes:
+            fig[f"time_{k}_over_shade"] = round(ns[k] / ns["shade"], 3)
+    general = min((k for k in probes if not SHADES[k].get("WF_DIFFUSE")), key=ns.get)
+    special = [k for k in probes if SHADES[k].get("WF_DIFFUSE")]
+    for tag, k in [("", general)] + ([("_diffuse", min(special, key=ns.get))] if special else []):
+        rest = ns[k] + ns["connect"] + ns["compact"]
+        fig[f"wavefront{tag}_shade"] = k
+        fig[f"wavefront{tag}_w8_ns"] = round(ns["trace_w8"] + ns["shadow_w8"] + rest, 2)
+        fig[f"wavefront{tag}_p16_ns"] = round(ns["trace_p16"] + ns["shadow_p16"] + rest, 2)
+        fig[f"speedup{tag}_w8"] = round(ns["mega"] / fig[f"wavefront{tag}_w8_ns"], 3)
+        fig[f"speedup{tag}_p16"] = round(ns["mega"] / fig[f"wavefront{tag}_p16_ns"], 3)
     log(name, fig)
     return fig
 

@@ -9,6 +9,7 @@
  *   WF_ITEMS  paths per work-item of wf_shade, one after the other (1: straight line; > 1
  *             puts a loop around the shading, the megakernel's shape, which keeps PoCL's
  *             work-item loop from being innermost);
+ *   WF_HINT   1: wf_shade with MLT_KERNEL_HINT too (below);
  *   WF_DIFFUSE  1: the specialised shade (triangles, diffuse BSDFs without textures or
  *             opacity, triangle area lights, the light pick as WF_CDF_STEPS fixed
  *             bisection steps): the same results as the general one on such a scene.
@@ -36,6 +37,15 @@
 #include "integrators/pss.h"
 #include "integrators/path.h"
 
+/* Intel's CPU runtime vectorises a kernel without the float4 hint across work-items
+ * (common/portable.h MLT_KERNEL_HINT): every kernel here but wf_shade has it; wf_shade only
+ * with -D WF_HINT 1 */
+#if WF_HINT
+#define WF_SHADE_HINT MLT_KERNEL_HINT
+#else
+#define WF_SHADE_HINT
+#endif
+
 #if WF_AOS
 #define WF_AT(words, w, i, n) ((size_t)(i) * (words) + (w))
 #else
@@ -50,7 +60,7 @@
 
 /* Camera rays of paths [0, n): path i is sample sample_base + i / npix of pixel i % npix,
  * as path_trace_pixel's sample k of pixel gid (path_sample: the same PSS coordinates). */
-__kernel void wf_camera(MLT_KARGS_wf_camera)
+__kernel MLT_KERNEL_HINT void wf_camera(MLT_KARGS_wf_camera)
 {
     uint i = get_global_id(0);
     if (i >= n) return;
@@ -73,7 +83,7 @@ __kernel void wf_camera(MLT_KARGS_wf_camera)
 
 /* Closest (any_hit 0) or any hit of each path's ray: the state's (shadow 0) or its shadow
  * ray (shadow 1, tmin 0; a path without one: a miss). hits: t, prim, b1, b2. */
-__kernel void wf_intersect(MLT_KARGS_wf_intersect)
+__kernel MLT_KERNEL_HINT void wf_intersect(MLT_KARGS_wf_intersect)
 {
     uint i = get_global_id(0);
     if (i >= n) return;
@@ -182,8 +192,8 @@ MLT_INLINE BsdfSample wf_diffuse_sample(__global const Material* m, float3 wi, f
 #endif
 
 /* path_li's loop body at vertex `depth` for path i, from the hit of its ray */
-MLT_INLINE void wf_shade_one(const SceneData* sc, __global float* st, __global const float* hits, __global float* sh,
-                             __global uint* alive, uint i, uint n, uint depth, uint key, uint max_depth, uint rr_depth)
+MLT_HOT_INLINE void wf_shade_one(const SceneData* sc, __global float* st, __global const float* hits, __global float* sh,
+                                 __global uint* alive, uint i, uint n, uint depth, uint key, uint max_depth, uint rr_depth)
 {
     Ray ray;
     ray.o = WF_ST3(WF_S_O); ray.d = WF_ST3(WF_S_D);
@@ -280,7 +290,7 @@ MLT_INLINE void wf_shade_one(const SceneData* sc, __global float* st, __global c
 
 /* Paths [0, n) at vertex depth: state in place; shadow: the shadow ray and a, c; alive: 1
  * where the path goes on (its next ray in the state). */
-__kernel void wf_shade(MLT_KARGS_wf_shade)
+__kernel WF_SHADE_HINT void wf_shade(MLT_KARGS_wf_shade)
 {
     uint g = get_global_id(0);
     if (g * WF_ITEMS >= n) return;
@@ -296,19 +306,20 @@ __kernel void wf_shade(MLT_KARGS_wf_shade)
 #endif
 }
 
-/* L += a * c where the shadow ray was traced and hit nothing (hits: its any-hit query) */
-__kernel void wf_connect(MLT_KARGS_wf_connect)
+/* L += a * c where the shadow ray was traced and hit nothing (hits: its any-hit query);
+ * written in scalars: a float3 value in a kernel keeps PoCL's work-item loop from being
+ * vectorised (LLVM's loop vectoriser takes scalar-typed instructions only) */
+__kernel MLT_KERNEL_HINT void wf_connect(MLT_KARGS_wf_connect)
 {
     uint i = get_global_id(0);
     if (i >= n) return;
     __global float* st = state;
     __global const float* sh = shadow;
     if (WF_SH(WF_SH_VALID) != 0.0f && as_uint(WF_HT(WF_H_PRIM)) == NULL_INDEX) {
-        float3 L = WF_ST3(WF_S_L);
-        float3 a = (float3)(WF_SH(WF_SH_A), WF_SH(WF_SH_A + 1), WF_SH(WF_SH_A + 2));
         float c = WF_SH(WF_SH_C);
-        L += a * c;
-        WF_SET3(WF_S_L, L);
+        WF_ST(WF_S_L) += WF_SH(WF_SH_A) * c;
+        WF_ST(WF_S_L + 1) += WF_SH(WF_SH_A + 1) * c;
+        WF_ST(WF_S_L + 2) += WF_SH(WF_SH_A + 2) * c;
     }
 }
 
@@ -316,7 +327,7 @@ __kernel void wf_connect(MLT_KARGS_wf_connect)
  * read from src and written to dst at the same places (SoA: word w of path i at w * n + i),
  * each scaled by 1 + 2^-23 (so that the store depends on the load); the loop over words has
  * a constant trip count and is unrolled, leaving the work-item loop innermost */
-__kernel void wf_traffic(MLT_KARGS_wf_traffic)
+__kernel MLT_KERNEL_HINT void wf_traffic(MLT_KARGS_wf_traffic)
 {
     uint i = get_global_id(0);
     if (i >= n) return;
