@@ -37,15 +37,6 @@
 #include "integrators/pss.h"
 #include "integrators/path.h"
 
-/* Intel's CPU runtime vectorises a kernel without the float4 hint across work-items
- * (common/portable.h MLT_KERNEL_HINT): every kernel here but wf_shade has it; wf_shade only
- * with -D WF_HINT 1 */
-#if WF_HINT
-#define WF_SHADE_HINT MLT_KERNEL_HINT
-#else
-#define WF_SHADE_HINT
-#endif
-
 #if WF_AOS
 #define WF_AT(words, w, i, n) ((size_t)(i) * (words) + (w))
 #else
@@ -290,7 +281,14 @@ MLT_HOT_INLINE void wf_shade_one(const SceneData* sc, __global float* st, __glob
 
 /* Paths [0, n) at vertex depth: state in place; shadow: the shadow ray and a, c; alive: 1
  * where the path goes on (its next ray in the state). */
-__kernel WF_SHADE_HINT void wf_shade(MLT_KARGS_wf_shade)
+/* Intel's CPU runtime vectorises a kernel without the float4 hint across work-items
+ * (common/portable.h MLT_KERNEL_HINT): every other kernel here has it, wf_shade only with
+ * -D WF_HINT 1 */
+#if WF_HINT
+__kernel MLT_KERNEL_HINT void wf_shade(MLT_KARGS_wf_shade)
+#else
+__kernel void wf_shade(MLT_KARGS_wf_shade)
+#endif
 {
     uint g = get_global_id(0);
     if (g * WF_ITEMS >= n) return;
