@@ -464,9 +464,10 @@ def compile_scene(scene: Scene, hide_emitters: bool | None = None, bvh_width: in
         corners = [np.take(pos0, tri_vidx[:, k], axis=0) for k in range(3)]
         if (tri_info["flags"] & PRIM_MOVING).any():
             corners += [np.take(pos1, tri_vidx[:, k], axis=0) for k in range(3)]
-        tb_min, tb_max = corners[0], corners[0]
-        for c in corners[1:]:
-            tb_min, tb_max = np.minimum(tb_min, c), np.maximum(tb_max, c)
+        tb_min, tb_max = np.minimum(corners[0], corners[1]), np.maximum(corners[0], corners[1])
+        for c in corners[2:]:
+            np.minimum(tb_min, c, out=tb_min)
+            np.maximum(tb_max, c, out=tb_max)
     else:
         tb_min = tb_max = np.zeros((0, 3))
     if len(spheres):
@@ -476,7 +477,9 @@ def compile_scene(scene: Scene, hide_emitters: bool | None = None, bvh_width: in
         sb_min, sb_max = np.minimum(c0, c1) - r, np.maximum(c0, c1) + r
     else:
         sb_min = sb_max = np.zeros((0, 3), np.float32)
-    bvh = build_bvh_auto(np.concatenate([tb_min, sb_min]), np.concatenate([tb_max, sb_max]), device)
+    if len(sb_min):
+        tb_min, tb_max = np.concatenate([tb_min, sb_min]), np.concatenate([tb_max, sb_max])
+    bvh = build_bvh_auto(tb_min, tb_max, device)
     if bvh.depth > BVH_MAX_DEPTH:
         raise SceneError(f"BVH depth {bvh.depth} exceeds the traversal stack ({BVH_MAX_DEPTH})", None)
 
@@ -563,7 +566,9 @@ def _pack_blocks(prim_index, slot_block, slot_lane, n_blocks, n_tris, tri_pos0, 
         # each block transposed to v's layout (row 3k + a, lane l): contiguous passes
         lanes = np.take(pos.reshape(-1, 9), src, axis=0, mode="clip")
         lanes[empty] = 0.0
-        dst["v"] = lanes.reshape(n_blocks, B, 9).transpose(0, 2, 1).reshape(n_blocks, 9 * B)
+        # written through a (block, row, lane) view of v: no transposed copy of every lane
+        v = dst["v"].reshape(n_blocks, 9, B)
+        v[...] = lanes.reshape(n_blocks, B, 9).transpose(0, 2, 1)
     prim = np.full(n_blocks * B, NULL_INDEX, np.uint32)
     prim[tf] = tp
     prim[sf] = sp
