@@ -68,9 +68,12 @@ S, SH, H = K.wf_offsets("S"), K.wf_offsets("SH"), K.wf_offsets("H")
 SHADES = {"shade": {}, "shade_loop": {"WF_ITEMS": 16}, "shade_aos": {"WF_AOS": 1},
           "shade_diffuse": {"WF_DIFFUSE": 1}, "shade_diffuse_aos": {"WF_DIFFUSE": 1, "WF_AOS": 1},
           "shade_hint": {"WF_HINT": 1}, "shade_aos_hint": {"WF_AOS": 1, "WF_HINT": 1},
-          "shade_diffuse_hint": {"WF_DIFFUSE": 1, "WF_HINT": 1}}
+          "shade_diffuse_hint": {"WF_DIFFUSE": 1, "WF_HINT": 1},
+          "shade_scalar": {"WF_DIFFUSE": 1, "WF_SCALAR": 1}, "shade_scalar_aos": {"WF_DIFFUSE": 1, "WF_SCALAR": 1, "WF_AOS": 1},
+          "shade_scalar_loop": {"WF_DIFFUSE": 1, "WF_SCALAR": 1, "WF_ITEMS": 16}}
 SHADES = {k: SHADES[k] for k in os.environ.get("BENCH_SHADES", "shade,shade_loop,shade_aos,shade_diffuse,"
-                                                                "shade_diffuse_aos").split(",")}
+                                                                "shade_diffuse_aos,shade_scalar,shade_scalar_aos,"
+                                                                "shade_scalar_loop").split(",")}
 
 
 def event_s(ev) -> float:

@@ -369,7 +369,7 @@ def wf_offsets(kind: str) -> dict:
 WF_PROBE_DEFINES = tuple(
     [(f"WF_{kind}_{f}", w) for kind in WF_LAYOUTS for f, w in wf_offsets(kind).items() if f != "WORDS"]
     + [("WF_STATE_WORDS", wf_offsets("S")["WORDS"]), ("WF_SHADOW_WORDS", wf_offsets("SH")["WORDS"]),
-       ("WF_HIT_WORDS", wf_offsets("H")["WORDS"]), ("WF_AOS", 0), ("WF_ITEMS", 1), ("WF_HINT", 0), ("WF_DIFFUSE", 0),
+       ("WF_HIT_WORDS", wf_offsets("H")["WORDS"]), ("WF_AOS", 0), ("WF_ITEMS", 1), ("WF_HINT", 0), ("WF_DIFFUSE", 0), ("WF_SCALAR", 0),
        ("WF_CDF_STEPS", 1), ("WF_TRAFFIC_WORDS", 24)])
 WF_CAMERA = Kernel(name="wf_camera", items=(
     SCENE, scalar("seed"), scalar("sample_base"), scalar("n", doc="paths"), outbuf("state", doc="path states")))

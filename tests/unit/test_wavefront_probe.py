@@ -5,8 +5,9 @@ compaction) gives each sample's radiance bit for bit equal to path_trace_records
 same seed, on cbox (diffuse, triangle light), ajar (a conductor, a sphere, 2450 triangles;
 max_depth 12 with roulette from depth 5) and cbox-spheres (dielectric and conductor
 spheres). The shade's variants the bench times (array-of-structures state, 16 paths per
-work-item one after the other, the diffuse-only specialisation on cbox) give the same
-radiance too, so their timings compare the same work.
+work-item one after the other, the diffuse-only specialisation on cbox, and the same in
+scalars, which PoCL vectorises) give the same radiance too, so their timings compare the
+same work.
 """
 from __future__ import annotations
 
@@ -49,8 +50,9 @@ def test_wavefront_equals_megakernel(device, name):
     _check(device, name, {})
 
 
-@pytest.mark.parametrize("opts", [{"WF_AOS": 1}, {"WF_ITEMS": 16}, {"WF_DIFFUSE": 1}],
-                         ids=["aos", "items16", "diffuse"])
+@pytest.mark.parametrize("opts", [{"WF_AOS": 1}, {"WF_ITEMS": 16}, {"WF_DIFFUSE": 1}, {"WF_DIFFUSE": 1, "WF_SCALAR": 1},
+                                  {"WF_DIFFUSE": 1, "WF_SCALAR": 1, "WF_AOS": 1}],
+                         ids=["aos", "items16", "diffuse", "scalar", "scalar_aos"])
 def test_shade_variants_equal_megakernel(device, opts):
     _check(device, "cbox", opts)
 
