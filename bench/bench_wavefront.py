@@ -20,8 +20,11 @@ OpenCL profiling events, medians):
   shade_diffuse  (scenes with diffuse BSDFs only) the specialised shade: triangles, diffuse
              without textures, triangle area lights, fixed-step light pick; shade_diffuse_aos
              the same with the AoS state
-  shade_hint, shade_aos_hint, shade_diffuse_hint  the same with vec_type_hint(float4) (Intel's
-             runtime then does not vectorise; PoCL ignores it)
+  shade_scalar  the diffuse-only shade written in scalars for the vectoriser (WF_SCALAR),
+             which PoCL vectorises 8 wide; shade_scalar_aos with the AoS state;
+             shade_scalar_loop 16 paths per work-item (not vectorised)
+  shade_hint, shade_aos_hint, shade_diffuse_hint, shade_scalar_hint  the same with
+             vec_type_hint(float4) (Intel's runtime then does not vectorise; PoCL ignores it)
   trace_w8, shadow_w8  single-ray traversal (wf_intersect) of the vertex's rays and of its
              compacted shadow rays; trace_p16, shadow_p16: the same rays through
              bvh_test_packet (16 per work-item; its defaults)
@@ -70,7 +73,8 @@ SHADES = {"shade": {}, "shade_loop": {"WF_ITEMS": 16}, "shade_aos": {"WF_AOS": 1
           "shade_hint": {"WF_HINT": 1}, "shade_aos_hint": {"WF_AOS": 1, "WF_HINT": 1},
           "shade_diffuse_hint": {"WF_DIFFUSE": 1, "WF_HINT": 1},
           "shade_scalar": {"WF_DIFFUSE": 1, "WF_SCALAR": 1}, "shade_scalar_aos": {"WF_DIFFUSE": 1, "WF_SCALAR": 1, "WF_AOS": 1},
-          "shade_scalar_loop": {"WF_DIFFUSE": 1, "WF_SCALAR": 1, "WF_ITEMS": 16}}
+          "shade_scalar_loop": {"WF_DIFFUSE": 1, "WF_SCALAR": 1, "WF_ITEMS": 16},
+          "shade_scalar_hint": {"WF_DIFFUSE": 1, "WF_SCALAR": 1, "WF_HINT": 1}}
 SHADES = {k: SHADES[k] for k in os.environ.get("BENCH_SHADES", "shade,shade_loop,shade_aos,shade_diffuse,"
                                                                 "shade_diffuse_aos,shade_scalar,shade_scalar_aos,"
                                                                 "shade_scalar_loop").split(",")}
