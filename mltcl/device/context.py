@@ -100,6 +100,12 @@ def _probe_on_disk(plat, d) -> str | None:
     return fault
 
 
+#: the probes' contexts, kept for the process: when PoCL's last context is released it
+#: drops its compiler's state, and the device's own context (made next) then started it again
+#: (0.35 s of a first run's next compile)
+probe_contexts: list = []
+
+
 def _probe(d) -> tuple[str | None, bool]:
     """Build _PROBE_SOURCE on ``d``: (None, or the compiler's first error line; whether the
     answer is the compiler's, to keep: a context that cannot be made now may be later)."""
@@ -107,6 +113,7 @@ def _probe(d) -> tuple[str | None, bool]:
         ctx = cl.Context([d])
     except (cl.LogicError, cl.RuntimeError, cl.Error) as e:
         return f"no context: {e}", False
+    probe_contexts.append(ctx)
     prg = cl.Program(ctx, _PROBE_SOURCE)
     try:
         prg.build()

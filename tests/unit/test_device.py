@@ -153,6 +153,22 @@ def test_the_probe_answer_is_kept_in_the_kernel_cache(fresh_kernel_cache, monkey
     context.probed.clear()
 
 
+def test_a_probe_keeps_its_context(fresh_kernel_cache):
+    # PoCL drops its compiler's state with its last context: the probe's context is kept,
+    # so that the device's own context does not start the compiler again
+    from mltcl.device import context
+    pocl = [d for p in cl.get_platforms() if "portable computing language" in p.name.lower()
+            for d in p.get_devices()]
+    if not pocl:
+        pytest.skip("no PoCL device: nothing is probed")
+    before = len(context.probe_contexts)
+    context.probed.clear()
+    list_devices()
+    kept = context.probe_contexts[before:]
+    assert [c.devices for c in kept] == [[d] for d in pocl]
+    context.probed.clear()
+
+
 # ----------------------------------------------------------------- assembly
 
 def test_kernels_dir_lookup(monkeypatch, tmp_path):
