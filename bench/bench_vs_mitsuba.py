@@ -10,6 +10,8 @@ other, as a fresh process rendering the same scene file at the same spp to a tem
 
   mltcl        python -m mltcl render SCENE --spp N (this checkout; BVH width by device)
   mltcl_w2     the same with MLTCL_BVH_WIDTH=2 (the binary BVH)
+  mltcl_mega   (--megakernel) the same with --wavefront off: the path megakernel where
+               mltcl's default picks the wavefront path tracer (mltcl/integrators/wavefront.py)
   baseline     the same from another checkout given with --baseline DIR (e.g. an exported
                older commit: git archive 587e344 | tar -x -C /tmp/base)
   mitsuba      mi.load_file + mi.render + write, variant llvm_ad_rgb when DRJIT_LIBLLVM_PATH
@@ -25,7 +27,7 @@ per pixel (mutations per pixel / the integrator's own seconds, bootstrap include
 ``--stats``).
 
     python bench/bench_vs_mitsuba.py [--scenes cbox ajar] [--spp 1024 256] [--rounds 3]
-                                     [--baseline DIR] [--no-w2]
+                                     [--baseline DIR] [--no-w2] [--megakernel]
 """
 from __future__ import annotations
 
@@ -59,6 +61,7 @@ def main():
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--baseline", default=None, help="another mltcl checkout to time as 'baseline'")
     ap.add_argument("--no-w2", action="store_true", help="skip the binary-BVH contestant")
+    ap.add_argument("--megakernel", action="store_true", help="also time mltcl with --wavefront off")
     ap.add_argument("--pssmlt", nargs=2, metavar=("SCENE", "SPP"), default=None,
                     help="also time PSSMLT renders of SCENE at SPP mutations per pixel")
     args = ap.parse_args()
@@ -78,18 +81,21 @@ def main():
     figures = {"rounds": args.rounds, "mitsuba_variant": variant if have_mi else None}
     with tempfile.TemporaryDirectory(prefix="mltcl_vs_mi_") as tmp:
         out = os.path.join(tmp, "out.exr")
-        contestants = {"mltcl": (REPO, {})}
+        # name: (checkout, environment, path-render flags)
+        contestants = {"mltcl": (REPO, {}, [])}
         if not args.no_w2:
-            contestants["mltcl_w2"] = (REPO, {"MLTCL_BVH_WIDTH": "2"})
+            contestants["mltcl_w2"] = (REPO, {"MLTCL_BVH_WIDTH": "2"}, [])
+        if args.megakernel:
+            contestants["mltcl_mega"] = (REPO, {}, ["--wavefront", "off"])
         if args.baseline:
-            contestants["baseline"] = (os.path.abspath(args.baseline), {})
+            contestants["baseline"] = (os.path.abspath(args.baseline), {}, [])
         # warm-up, not timed: kernel binaries / PoCL work-group functions / Dr.Jit kernels cached
         for name in args.scenes + ([args.pssmlt[0]] if args.pssmlt else []):
             path = os.path.join(REPO, "scenes", f"{name}.xml")
-            for k, (root, extra) in contestants.items():
+            for k, (root, extra, flags) in contestants.items():
                 e = dict(env, **extra)
                 e["PYTHONPATH"] = root + os.pathsep + e.get("PYTHONPATH", "")
-                run_timed([py, "-m", "mltcl", "render", path, "--spp", "1", "-q", "-o", out], e)
+                run_timed([py, "-m", "mltcl", "render", path, "--spp", "1", "-q", "-o", out, *flags], e)
                 if args.pssmlt and name == args.pssmlt[0]:
                     run_timed([py, "-m", "mltcl", "render", path, "--integrator", "pssmlt", "--spp", "1", "-q",
                           "-o", out], e)
@@ -102,10 +108,11 @@ def main():
             if have_mi:
                 times["mitsuba"], cpu["mitsuba"] = [], []
             for _ in range(args.rounds):
-                for k, (root, extra) in contestants.items():
+                for k, (root, extra, flags) in contestants.items():
                     e = dict(env, **extra)
                     e["PYTHONPATH"] = root + os.pathsep + e.get("PYTHONPATH", "")
-                    w, c = run_timed_cpu([py, "-m", "mltcl", "render", path, "--spp", str(spp), "-q", "-o", out], e)
+                    w, c = run_timed_cpu([py, "-m", "mltcl", "render", path, "--spp", str(spp), "-q", "-o", out,
+                                          *flags], e)
                     times[k].append(w)
                     cpu[k].append(c)
                 if have_mi:
@@ -128,7 +135,7 @@ def main():
             secs = {k: [] for k in contestants}
             rates = {k: [] for k in contestants}
             for _ in range(args.rounds):
-                for k, (root, extra) in contestants.items():
+                for k, (root, extra, _flags) in contestants.items():
                     e = dict(env, **extra)
                     e["PYTHONPATH"] = root + os.pathsep + e.get("PYTHONPATH", "")
                     secs[k].append(run_timed([py, "-m", "mltcl", "render", path, "--integrator", "pssmlt",

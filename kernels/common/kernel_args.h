@@ -63,6 +63,39 @@
 #define MLT_KARGS_aov_first_hit \
     MLT_SCENE_PARAMS, uint seed, uint spp, __global float* out
 
+#define MLT_KARGS_pwf_camera \
+    MLT_SCENE_PARAMS, uint seed, uint sample_base, uint pixel_base, uint pixel_count, \
+    uint first, uint count, uint cap, __global float* state
+
+#define MLT_KARGS_pwf_trace \
+    MLT_SCENE_PARAMS, __global const float* state, uint count, uint cap, __global float* hits
+
+#define MLT_KARGS_pwf_shade \
+    MLT_SCENE_PARAMS, __global float* state, __global const float* hits, uint count, uint cap, \
+    uint depth, uint seed, uint max_depth, uint rr_depth, __global float* shadow, \
+    __global uint* alive
+
+#define MLT_KARGS_pwf_count \
+    __global const uint* alive, __global const float* shadow, uint count, uint cap, \
+    __global uint* places, __global uint* blocks
+
+#define MLT_KARGS_pwf_scan \
+    __global uint* blocks, uint n_blocks, __global uint* counters
+
+#define MLT_KARGS_pwf_compact \
+    __global const float* state, __global const float* shadow, __global const uint* alive, \
+    uint count, uint cap, uint sample_base, uint pixel_base, uint pixel_count, \
+    __global const uint* places, __global const uint* blocks, __global float* next_state, \
+    __global float* shadow_queue, __global float* radiance
+
+#define MLT_KARGS_pwf_shadow \
+    MLT_SCENE_PARAMS, __global const float* shadow_queue, uint count, uint cap, \
+    __global float* next_state, __global float* radiance
+
+#define MLT_KARGS_pwf_accumulate \
+    __global const float* radiance, uint spp, uint pixel_count, __global float* out_sum, \
+    __global uint* n_nonfinite
+
 #define MLT_KARGS_primary_sample_bootstrap \
     MLT_TARGET_PARAMS, uint key, uint index_base, uint n, __global float* out_I, \
     __global uint* out_tag, __global float* out_film, __global float* out_L

@@ -345,15 +345,19 @@ BVH_TEST_INTERSECT = Kernel(name="bvh_test_intersect", items=(
     outbuf("out_t"), outbuf("out_prim", "uint")))
 # the same queries 16 rays per work-item (kernels/tests/bvh_packet_test.cl, geometry/bvh_packet.h)
 BVH_TEST_PACKET = Kernel(name="bvh_test_packet", items=BVH_TEST_INTERSECT.items)
-# the wavefront probe (kernels/tests/wavefront_probe.cl <-> bench/bench_wavefront.py): path
-# queues in global memory, layouts declared by bench_wavefront.py (-D WF_*)
-#: (field, words) of each buffer, in order: the path state, the shadow record, the hit
+# the wavefront path tracer (kernels/integrators/path_wavefront.cl <-> mltcl/integrators/path_wavefront.py)
+# and its probe (kernels/tests/wavefront_probe.cl <-> bench/bench_wavefront.py): path queues in
+# global memory, their layouts passed by -D WF_*
+#: (field, words) of each buffer, in order: the path state, the shadow record, the hit, the
+#: shadow queue (path_wavefront.cl: a shadow ray with where its contribution goes)
 WF_LAYOUTS = {
     "S": (("O", 3), ("D", 3), ("TMIN", 1), ("TMAX", 1), ("TIME", 1), ("BETA", 3), ("L", 3), ("ETA", 1),
           ("PREV_PDF", 1), ("PREV_DELTA", 1), ("PREV_P", 3), ("PIXEL", 1), ("SAMPLE", 1)),
     "SH": (("O", 3), ("D", 3), ("TMAX", 1), ("TIME", 1), ("A", 3), ("C", 1), ("VALID", 1)),
     "H": (("T", 1), ("PRIM", 1), ("B1", 1), ("B2", 1)),
+    "Q": (("O", 3), ("D", 3), ("TMAX", 1), ("TIME", 1), ("A", 3), ("C", 1), ("DST", 1), ("LIVE", 1)),
 }
+WF_WORDS_NAMES = {"S": "WF_STATE_WORDS", "SH": "WF_SHADOW_WORDS", "H": "WF_HIT_WORDS", "Q": "WF_QUEUE_WORDS"}
 
 
 def wf_offsets(kind: str) -> dict:
@@ -366,11 +370,12 @@ def wf_offsets(kind: str) -> dict:
     return out
 
 
-WF_PROBE_DEFINES = tuple(
+#: -D values of the layouts: WF_<kind>_<field> (first word), WF_<...>_WORDS, and the SoA order
+WF_LAYOUT_DEFINES = tuple(
     [(f"WF_{kind}_{f}", w) for kind in WF_LAYOUTS for f, w in wf_offsets(kind).items() if f != "WORDS"]
-    + [("WF_STATE_WORDS", wf_offsets("S")["WORDS"]), ("WF_SHADOW_WORDS", wf_offsets("SH")["WORDS"]),
-       ("WF_HIT_WORDS", wf_offsets("H")["WORDS"]), ("WF_AOS", 0), ("WF_ITEMS", 1), ("WF_HINT", 0), ("WF_DIFFUSE", 0), ("WF_SCALAR", 0),
-       ("WF_CDF_STEPS", 1), ("WF_TRAFFIC_WORDS", 24)])
+    + [(WF_WORDS_NAMES[kind], wf_offsets(kind)["WORDS"]) for kind in WF_LAYOUTS] + [("WF_AOS", 0), ("WF_BLOCK", 64)])
+WF_PROBE_DEFINES = WF_LAYOUT_DEFINES + (
+    ("WF_ITEMS", 1), ("WF_HINT", 0), ("WF_DIFFUSE", 0), ("WF_SCALAR", 0), ("WF_CDF_STEPS", 1), ("WF_TRAFFIC_WORDS", 24))
 WF_CAMERA = Kernel(name="wf_camera", items=(
     SCENE, scalar("seed"), scalar("sample_base"), scalar("n", doc="paths"), outbuf("state", doc="path states")))
 WF_INTERSECT = Kernel(name="wf_intersect", items=(
@@ -384,6 +389,31 @@ WF_CONNECT = Kernel(name="wf_connect", items=(
     outbuf("state"), inbuf("shadow"), inbuf("hits", doc="the shadow rays' any-hit queries"), scalar("n")))
 WF_TRAFFIC = Kernel(name="wf_traffic", items=(inbuf("src"), scalar("n"), outbuf("dst")))
 WF_KERNELS = (WF_CAMERA, WF_INTERSECT, WF_SHADE, WF_CONNECT, WF_TRAFFIC)
+_PWF_QUEUE = (scalar("count", doc="paths in the queue"), scalar("cap", doc="the queues' stride (paths)"))
+PWF_CAMERA = Kernel(name="pwf_camera", items=(
+    SCENE, scalar("seed"), scalar("sample_base"), *_PIXELS, scalar("first", doc="the chunk's first path"), *_PWF_QUEUE,
+    outbuf("state", doc="path states")))
+PWF_TRACE = Kernel(name="pwf_trace", items=(SCENE, inbuf("state"), *_PWF_QUEUE,
+                                            outbuf("hits", doc="t, prim, b1, b2 per path")))
+PWF_SHADE = Kernel(name="pwf_shade", items=(
+    SCENE, outbuf("state", doc="path states, updated in place"), inbuf("hits"), *_PWF_QUEUE, scalar("depth"),
+    scalar("seed"), scalar("max_depth"), scalar("rr_depth"),
+    outbuf("shadow", doc="shadow ray and pending contribution per path"), outbuf("alive", "uint")))
+PWF_COUNT = Kernel(name="pwf_count", items=(
+    inbuf("alive", "uint"), inbuf("shadow"), *_PWF_QUEUE, outbuf("places", "uint", doc="2 per path"),
+    outbuf("blocks", "uint", doc="2 per WF_BLOCK paths")))
+PWF_SCAN = Kernel(name="pwf_scan", items=(outbuf("blocks", "uint"), scalar("n_blocks"),
+                                          outbuf("counters", "uint", doc="live paths, shadow rays")))
+PWF_COMPACT = Kernel(name="pwf_compact", items=(
+    inbuf("state"), inbuf("shadow"), inbuf("alive", "uint"), *_PWF_QUEUE, scalar("sample_base"), *_PIXELS,
+    inbuf("places", "uint"), inbuf("blocks", "uint", doc="each block's first places (pwf_scan)"), outbuf("next_state", doc="the live paths"),
+    outbuf("shadow_queue"), outbuf("radiance", doc="3 per path of the launch")))
+PWF_SHADOW = Kernel(name="pwf_shadow", items=(SCENE, inbuf("shadow_queue"), *_PWF_QUEUE, outbuf("next_state"),
+                                              outbuf("radiance")))
+PWF_ACCUMULATE = Kernel(name="pwf_accumulate", items=(
+    inbuf("radiance"), scalar("spp"), scalar("pixel_count"), outbuf("out_sum", doc="4 per pixel: r, g, b, n"),
+    outbuf("n_nonfinite", "uint")))
+PWF_KERNELS = (PWF_CAMERA, PWF_TRACE, PWF_SHADE, PWF_COUNT, PWF_SCAN, PWF_COMPACT, PWF_SHADOW, PWF_ACCUMULATE)
 # ---- device BVH build (mltcl/accel/bvh_device.py <-> kernels/accel/bvh_build.cl)
 BVH_BUILD_LEVEL = Kernel(name="bvh_build_level", items=(
     outbuf("lo", "float4", doc="primitive boxes' min (w: the primitive id's bits); median splits reorder"),
@@ -451,7 +481,7 @@ TEST_KERNELS = (BVH_TEST_INTERSECT, BVH_TEST_PACKET, EMISSION_TEST_SAMPLE, PATH_
                 MANIFOLD_TEST_CONNECT, MANIFOLD_WALK_TEST, BDPT_MIS_TEST) + WF_KERNELS
 
 KERNELS = ((PATH_TRACE_PIXELS, PATH_TRACE_RECORDS, MLT_SIDE_PIXELS, MLT_SIDE_RECORDS, BDPT_TRACE,
-            BDPT_TRACE_STRATEGIES, BDPT_TRACE_LENGTHS, MLT_CHAIN_LENGTHS, AOV_FIRST_HIT) + ENGINE_KERNELS + MMLT_KERNELS
+            BDPT_TRACE_STRATEGIES, BDPT_TRACE_LENGTHS, MLT_CHAIN_LENGTHS, AOV_FIRST_HIT) + PWF_KERNELS + ENGINE_KERNELS + MMLT_KERNELS
            + (PATH_SPACE_CHECK, PATH_SPACE_INIT, PATH_SPACE_RUN, TOY1D_QUADRATURE, TOY_QUADRATURE)
            + (BVH_BUILD_LEVEL,) + TEST_KERNELS)
 GROUPS = (SCENE, PSSMLT_TARGET, MMLT_TARGET, PATH_SPACE_TARGET, TOY_TARGET)
@@ -468,6 +498,7 @@ class Program:
 
 PROGRAMS = (
     Program("integrators/path.cl", (PATH_TRACE_PIXELS, PATH_TRACE_RECORDS)),
+    Program("integrators/path_wavefront.cl", PWF_KERNELS, defines=WF_LAYOUT_DEFINES + (("WF_CDF_STEPS", 1),)),
     Program("integrators/mlt_side.cl", (MLT_SIDE_PIXELS, MLT_SIDE_RECORDS)),
     Program("integrators/mlt_side.cl", (MLT_CHAIN_LENGTHS,), defines=(("MLT_BDPT_MAX_DEPTH", 4),)),
     Program("integrators/bdpt.cl", (BDPT_TRACE, BDPT_TRACE_STRATEGIES, BDPT_TRACE_LENGTHS),

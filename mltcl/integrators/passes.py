@@ -36,7 +36,12 @@ UNBOUNDED_CAP = 32
 MANIFOLD_NEE = Setting("manifold_nee", bool, False, "manifold next-event estimation: connect to light samples hidden "
                        "behind smooth dielectrics through the refraction chain (Newton's method on the specular "
                        "manifold, MIS with BSDF sampling)")
-PATH_SETTINGS = COMMON + (MANIFOLD_NEE,)
+#: the path tracer's wavefront (mltcl/integrators/wavefront.py): auto where the render qualifies
+WAVEFRONT = Setting("wavefront", str, "auto", "the wavefront path tracer, the megakernel's image: auto where "
+                    "the render qualifies (CPU devices, diffuse triangles, triangle lights, box filter), on "
+                    "(an error where not), off (the megakernel)",
+                    special=("auto", "on", "off"), must="auto, on or off", metavar="MODE")
+PATH_SETTINGS = COMMON + (MANIFOLD_NEE, WAVEFRONT)
 BDPT_SETTINGS = COMMON + (
     MANIFOLD_NEE,      # bdpt: the manifold strategy from each camera vertex (integrators/bdpt_manifold.h)
     # one strategy family alone, unweighted (tests, and for looking at what each finds):

@@ -9,8 +9,9 @@ from typing import Optional
 from mltcl.device.kernel_args import PATH_TRACE_PIXELS, PATH_TRACE_RECORDS
 from mltcl.integrators import units
 from mltcl.integrators.base import ProgressFn, RenderResult
-from mltcl.integrators.passes import PATH_SETTINGS, PathSettings, PixelPass
+from mltcl.integrators.passes import PATH_SETTINGS, WAVEFRONT, PathSettings, PixelPass
 from mltcl.integrators.spec import IntegratorSpec, Stat
+from mltcl.integrators.wavefront import WavefrontPass, use_wavefront
 
 ENTRY = "integrators/path.cl"
 
@@ -22,6 +23,9 @@ class PathPass(PixelPass):
     def __init__(self, ctx, settings):
         super().__init__(ctx, settings, ENTRY, defines=path_defines(getattr(settings, "manifold_nee", False),
                                                                     ctx.rfilter == "box"))
+
+    def stats(self, n_samples, seconds) -> dict:
+        return {**super().stats(n_samples, seconds), "wavefront": False}
 
 
 def path_defines(manifold_nee, box: bool) -> dict:
@@ -45,12 +49,25 @@ def path_programs(options, outline) -> list:
 
 def run_path(ctx, settings: PathSettings, progress: Optional[ProgressFn] = None) -> RenderResult:
     """ctx: mltcl.render_context.RenderContext (device, packed scene, uploaded buffers, film spec;
-    ctx.job: the devices, checkpoint and cluster of the render)."""
-    return units.run_units(PathPass(ctx, settings), settings, progress, units.job_of(ctx))
+    ctx.job: the devices, checkpoint and cluster of the render). The wavefront pass
+    (mltcl/integrators/wavefront.py) where the wavefront setting and the render allow it,
+    else the megakernel: the same image either way."""
+    job = units.job_of(ctx)
+    mode = getattr(settings, "wavefront", WAVEFRONT.default)     # settings of an integrator without it: the default
+    manifold = bool(getattr(settings, "manifold_nee", False))
+    devices = [c.device for c in job.contexts] or [ctx.device]
+    if job.client is not None:       # a cluster's workers: devices unknown here, the megakernel unless forced
+        devices = devices if mode == "on" else [None]
+    if use_wavefront(mode, ctx.packed, ctx.rfilter, manifold, devices):
+        pass_ = WavefrontPass(ctx, settings, path_defines(manifold, True))
+    else:
+        pass_ = PathPass(ctx, settings)
+    return units.run_units(pass_, settings, progress, job)
 
 
 SPEC = IntegratorSpec(
     "path", "unidirectional path tracer with next-event estimation and MIS (the reference)", run_path,
     PATH_SETTINGS, rank=0, programs=path_programs,
     stats=(Stat("samples_per_s", "camera samples per second"),
-           Stat("nonfinite_samples", "NaN/Inf samples discarded")))
+           Stat("nonfinite_samples", "NaN/Inf samples discarded"),
+           Stat("wavefront", "rendered by the wavefront path tracer (the wavefront setting)")))

@@ -1,0 +1,120 @@
+"""The wavefront path tracer (mltcl/integrators/wavefront.py, kernels/integrators/path_wavefront.cl)
+renders the megakernel's image bit for bit: several seeds, a sample count its units do not
+divide, a unit cut into several chunks, a render resumed from a checkpoint; the wavefront
+setting's rule (which renders qualify, auto / on / off) and its errors."""
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import mltcl
+from mltcl.errors import ParameterError
+from mltcl.integrators import wavefront as W
+from mltcl.render_context import RenderContext
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+def _scene(name="cbox", w=40, h=24):
+    sc = mltcl.load_scene(os.path.join(ROOT, "scenes", f"{name}.xml"))
+    sc.camera.width, sc.camera.height = w, h
+    return sc
+
+
+def _render(device, mode, **kw):
+    kw = {"integrator": "path", "spp": 5, "seed": 7, **kw}
+    return mltcl.render(kw.pop("scene", None) or _scene(), device=device, wavefront=mode, return_result=True, **kw)
+
+
+def _same(a, b):
+    bad = int((a.image != b.image).any(-1).sum())
+    assert bad == 0, f"{bad} pixels differ, max |diff| {np.abs(a.image - b.image).max()}"
+
+
+@pytest.mark.parametrize("seed", [1, 7, 123456])
+def test_wavefront_equals_megakernel(device, seed):
+    # 5 spp: units of 1, 2 and 2 samples (the last one cut)
+    a, b = _render(device, "on", seed=seed), _render(device, "off", seed=seed)
+    assert a.stats["wavefront"] is True and b.stats["wavefront"] is False
+    assert float(a.image.mean()) > 0.01          # not an image of zeros
+    _same(a, b)
+
+
+def test_chunks_equal_megakernel(device, monkeypatch):
+    # queues of 333 paths: each unit of 960 or more paths goes through several chunks
+    monkeypatch.setattr(W, "CHUNK", 333)
+    _same(_render(device, "on", spp=6, max_depth=5), _render(device, "off", spp=6, max_depth=5))
+
+
+def test_hide_emitters_and_short_paths_equal_megakernel(device):
+    for kw in ({"max_depth": 1}, {"max_depth": 2}, {"hide_emitters": True, "rr_depth": 1}):
+        _same(_render(device, "on", spp=3, **kw), _render(device, "off", spp=3, **kw))
+
+
+def test_resumed_wavefront_equals_uninterrupted_megakernel(device, tmp_path):
+    ck = tmp_path / "w.ckpt"
+    first = _render(device, "on", spp=7, checkpoint=str(ck))
+    assert first.stats["wavefront"] is True
+    more = mltcl.render(_scene(), spp=20, device=device, resume=str(ck), return_result=True)
+    assert more.stats["wavefront"] is True and more.stats["resumed_from_spp"] == 7
+    _same(more, _render(device, "off", spp=20))
+
+
+def _reason(device, name, **camera):
+    sc = _scene(name, 8, 8)
+    for k, v in camera.items():
+        setattr(sc.camera, k, v)
+    ctx = RenderContext(sc, device)
+    return W.scene_reason(ctx.packed, ctx.rfilter, False)
+
+
+def test_which_scenes_qualify(device):
+    assert _reason(device, "cbox") is None
+    assert "spheres" in _reason(device, "cbox-spheres")
+    assert _reason(device, "ajar") is not None
+    assert "filter" in _reason(device, "cbox", rfilter="tent")
+    assert "thin lens" in _reason(device, "cbox", kind="thinlens", aperture_radius=0.05)
+    ctx = RenderContext(_scene("cbox", 8, 8), device)
+    assert "manifold_nee" in W.scene_reason(ctx.packed, ctx.rfilter, True)
+
+
+def test_auto_uses_the_wavefront_where_it_qualifies(device):
+    if not device.is_cpu or device.is_gpu:
+        assert _render(device, "auto", spp=1).stats["wavefront"] is False
+        return
+    assert _render(device, "auto", spp=1).stats["wavefront"] is True
+    assert _render(device, "auto", spp=1, scene=_scene("cbox-spheres")).stats["wavefront"] is False
+    assert _render(device, "auto", spp=1, manifold_nee=True).stats["wavefront"] is False
+
+
+def test_gpu_devices_do_not_qualify():
+    class Gpu:
+        name, is_cpu, is_gpu = "Some GPU", False, True
+
+    assert "not a CPU" in W.device_reason(Gpu())
+    with pytest.raises(ParameterError, match="not a CPU"):
+        W.use_wavefront("on", _packed_cbox(), "box", False, [Gpu()])
+    assert W.use_wavefront("auto", _packed_cbox(), "box", False, [Gpu()]) is False
+    assert W.use_wavefront("off", _packed_cbox(), "box", False, []) is False
+
+
+def _packed_cbox():
+    from mltcl.compile import compile_scene
+    return compile_scene(_scene("cbox", 8, 8), bvh_width=8)
+
+
+def test_setting_errors(device):
+    with pytest.raises(ParameterError, match="wavefront must be auto, on or off"):
+        _render(device, "sometimes", spp=1)
+    with pytest.raises(ParameterError, match="wavefront on: .*spheres"):
+        _render(device, "on", spp=1, scene=_scene("cbox-spheres", 8, 8))
+
+
+def test_cli_wavefront_on_for_a_scene_that_does_not_qualify(tmp_path):
+    p = subprocess.run([sys.executable, "-m", "mltcl", "render", os.path.join(ROOT, "scenes", "cbox-spheres.xml"),
+                        "--spp", "1", "--wavefront", "on", "-q", "-o", str(tmp_path / "x.exr")],
+                       cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert p.returncode != 0
+    assert "wavefront on" in p.stderr and "spheres" in p.stderr and "Traceback" not in p.stderr
