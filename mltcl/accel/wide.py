@@ -147,6 +147,9 @@ def collapse_bvh(bvh: Bvh, width: int, node_cost: float | None = None) -> WideBv
     is_leaf = merge_small_subtrees(bvh, TRI_BLOCK, node_cost, 4 * TRI_BLOCK, area) if bvh.n_prims else bvh.count > 0
     empty = bvh.n_prims == 0
 
+    # a child slot's claim to be opened next: its box area if it is an inner node, else -1
+    # (one entry more, -1, for the empty slots' index -1)
+    grow_score = np.append(np.where(is_leaf, -1.0, area), -1.0)
     frontier = np.zeros(1, np.int64)             # binary nodes that become wide nodes (this level)
     levels = []                                  # per level: (binary children (K, W), count (K,))
     while frontier.size:
@@ -166,13 +169,11 @@ def collapse_bvh(bvh: Bvh, width: int, node_cost: float | None = None) -> WideBv
             n[:] = 0
         rows = np.arange(K)
         for _ in range(W - 2):
-            valid = C >= 0
-            cand = valid & ~is_leaf[np.maximum(C, 0)]
-            if not cand.any():
+            score = grow_score[C]               # -1: an empty slot (C = -1: the last entry) or a leaf
+            if not (score >= 0.0).any():
                 break
-            score = np.where(cand, area[np.maximum(C, 0)], -1.0)
             j = np.argmax(score, axis=1)
-            grow = cand[rows, j]
+            grow = score[rows, j] >= 0.0
             r = rows[grow]
             jj = j[grow]
             c = C[r, jj]
@@ -193,14 +194,16 @@ def collapse_bvh(bvh: Bvh, width: int, node_cost: float | None = None) -> WideBv
     child = np.full((M, W), NULL_INDEX, np.uint32)
     leaf_ref = np.full((M, W), -1, np.int64)
     kids = np.zeros(M, np.int64)
+    # the binary boxes with one inverted box more, for the empty slots' index -1
+    box_lo = np.concatenate([bvh.bmin.astype(np.float32), np.full((1, 3), _BIG, np.float32)])
+    box_hi = np.concatenate([bvh.bmax.astype(np.float32), np.full((1, 3), -_BIG, np.float32)])
     for li, (C, n) in enumerate(levels):
         ids = slice(first_id[li], first_id[li + 1])    # a level's wide nodes are consecutive
         valid = C >= 0
         cc = np.maximum(C, 0)
-        lo, hi = np.take(bvh.bmin, cc, axis=0), np.take(bvh.bmax, cc, axis=0)      # (K, W, 3)
-        for a in range(3):
-            bounds[ids, 2 * a, :] = np.where(valid, lo[..., a], _BIG)
-            bounds[ids, 2 * a + 1, :] = np.where(valid, hi[..., a], -_BIG)
+        lo, hi = np.take(box_lo, C, axis=0), np.take(box_hi, C, axis=0)            # (K, W, 3)
+        bounds[ids, 0::2, :] = lo.transpose(0, 2, 1)
+        bounds[ids, 1::2, :] = hi.transpose(0, 2, 1)
         leaf = valid & is_leaf[cc]
         inner = valid & ~leaf
         leaf_ref[ids][leaf] = C[leaf]
