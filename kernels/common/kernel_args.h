@@ -77,16 +77,25 @@
 
 #define MLT_KARGS_pwf_count \
     __global const uint* alive, __global const float* shadow, uint count, uint cap, \
-    __global uint* places, __global uint* blocks
+    __global uint* blocks
 
 #define MLT_KARGS_pwf_scan \
     __global uint* blocks, uint n_blocks, __global uint* counters
 
-#define MLT_KARGS_pwf_compact \
+#define MLT_KARGS_pwf_lists \
     __global const float* state, __global const float* shadow, __global const uint* alive, \
     uint count, uint cap, uint sample_base, uint pixel_base, uint pixel_count, \
-    __global const uint* places, __global const uint* blocks, __global float* next_state, \
-    __global float* shadow_queue, __global float* radiance
+    __global const uint* blocks, __global uint* src, __global uint* shadow_src, \
+    __global uint* dst, __global float* radiance
+
+#define MLT_KARGS_pwf_gather \
+    __global const float* state, __global const uint* src, __global const uint* counters, \
+    uint count, uint cap, __global float* next_state
+
+#define MLT_KARGS_pwf_gather_shadow \
+    __global const float* shadow, __global const uint* alive, __global const uint* shadow_src, \
+    __global const uint* dst, __global const uint* counters, uint count, uint cap, \
+    __global float* shadow_queue
 
 #define MLT_KARGS_pwf_shadow \
     MLT_SCENE_PARAMS, __global const float* shadow_queue, uint count, uint cap, \

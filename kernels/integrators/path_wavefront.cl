@@ -10,11 +10,11 @@
  *   pwf_shade    path_li's loop body (integrators/path_wavefront.h wf_shade_scalar): emission
  *                with MIS, the light sample's shadow ray and pending contribution, the BSDF
  *                sample and roulette; alive: 1 where the path goes on
- *   pwf_count, pwf_scan, pwf_compact  live paths into the next queue, in order (their
- *                number at counters[0]), the radiance of ended ones into `radiance`, the
- *                shadow rays into their queue (counters[1]) with the place their
- *                contribution goes to (a live path's next-queue state or an ended path's
- *                radiance)
+ *   pwf_count, pwf_scan, pwf_lists, pwf_gather, pwf_gather_shadow  live paths into the
+ *                next queue, in order (their number at counters[0]), the radiance of ended
+ *                ones into `radiance`, the shadow rays into their queue (counters[1]) with
+ *                the place their contribution goes to (a live path's next-queue state or an
+ *                ended path's radiance)
  *   pwf_shadow   any hit of the shadow rays, 16 per work-item, adding a * c where
  *                unoccluded (each place gets at most one per vertex)
  * then pwf_accumulate sums each pixel's samples in sample order as path_trace_pixel does.
@@ -128,8 +128,7 @@ __kernel void pwf_shade(MLT_KARGS_pwf_shade)
 }
 
 /* Blocks of WF_BLOCK paths (work-item b: paths [b WF_BLOCK, (b + 1) WF_BLOCK) of [0, count)):
- * each path's place among its block's live paths and among its shadow rays at places[2 i],
- * places[2 i + 1], the block's counts at blocks[2 b], blocks[2 b + 1] */
+ * the block's live paths and shadow rays at blocks[2 b], blocks[2 b + 1] */
 __kernel void pwf_count(MLT_KARGS_pwf_count)
 {
     uint b = get_global_id(0), first = b * WF_BLOCK;
@@ -137,7 +136,6 @@ __kernel void pwf_count(MLT_KARGS_pwf_count)
     uint n = cap, end = min(count, first + WF_BLOCK), nl = 0u, ns = 0u;
     __global const float* sh = shadow;
     for (uint i = first; i < end; ++i) {
-        places[2u * i] = nl; places[2u * i + 1u] = ns;
         nl += alive[i] != 0u;
         ns += WF_SH(WF_SH_VALID) != 0.0f;
     }
@@ -158,42 +156,61 @@ __kernel void pwf_scan(MLT_KARGS_pwf_scan)
     counters[0] = nl; counters[1] = ns;
 }
 
-/* Path i of [0, count) to its place (its block's first plus its place in the block): live,
- * its state into the next queue; ended, its radiance into `radiance`; a shadow ray, into
- * the shadow queue with where its contribution goes. Queue order is path order, so the
- * next vertex's packets hold neighbouring paths. */
-__kernel void pwf_compact(MLT_KARGS_pwf_compact)
+/* Block b's paths in order (as pwf_count): a live path i gets the next place j of the next
+ * queue (src[j] = i, dst[i] = j), an ended one's radiance goes to its place in `radiance`
+ * (dst[i]), a shadow ray gets the next place j of the shadow queue (shadow_src[j] = i).
+ * Queue order is path order, so the next vertex's packets hold neighbouring paths. */
+__kernel void pwf_lists(MLT_KARGS_pwf_lists)
 {
-    uint i = get_global_id(0);
-    if (i >= count) return;
-    uint n = cap, b = i / WF_BLOCK;
+    uint b = get_global_id(0), first = b * WF_BLOCK;
+    if (first >= count) return;
+    uint n = cap, end = min(count, first + WF_BLOCK);
+    uint dl = blocks[2u * b], ds = blocks[2u * b + 1u];
     __global const float* st = state;
     __global const float* sh = shadow;
-    __global float* q = shadow_queue;
-    uint live = alive[i] != 0u;
-    uint slot = (as_uint(WF_ST(WF_S_SAMPLE)) - sample_base) * pixel_count + (as_uint(WF_ST(WF_S_PIXEL)) - pixel_base);
-    uint dl = blocks[2u * b] + places[2u * i];
-    uint dst = live ? dl : slot;
-    if (live) {
-#pragma unroll
-        for (uint w = 0u; w < WF_STATE_WORDS; ++w) next_state[(size_t)w * n + dl] = WF_ST(w);
-    } else {
-        radiance[3u * (size_t)slot] = WF_ST(WF_S_L);
-        radiance[3u * (size_t)slot + 1u] = WF_ST(WF_S_L + 1);
-        radiance[3u * (size_t)slot + 2u] = WF_ST(WF_S_L + 2);
-    }
-    if (WF_SH(WF_SH_VALID) != 0.0f) {
-        uint j = blocks[2u * b + 1u] + places[2u * i + 1u];
-#pragma unroll
-        for (uint c = 0u; c < 3u; ++c) {
-            q[(size_t)(WF_Q_O + c) * n + j] = WF_SH(WF_SH_O + c);
-            q[(size_t)(WF_Q_D + c) * n + j] = WF_SH(WF_SH_D + c);
-            q[(size_t)(WF_Q_A + c) * n + j] = WF_SH(WF_SH_A + c);
+    for (uint i = first; i < end; ++i) {
+        if (alive[i]) {
+            src[dl] = i; dst[i] = dl; ++dl;
+        } else {
+            uint slot = (as_uint(WF_ST(WF_S_SAMPLE)) - sample_base) * pixel_count + (as_uint(WF_ST(WF_S_PIXEL)) - pixel_base);
+            dst[i] = slot;
+            radiance[3u * (size_t)slot] = WF_ST(WF_S_L);
+            radiance[3u * (size_t)slot + 1u] = WF_ST(WF_S_L + 1);
+            radiance[3u * (size_t)slot + 2u] = WF_ST(WF_S_L + 2);
         }
-        q[(size_t)WF_Q_TMAX * n + j] = WF_SH(WF_SH_TMAX); q[(size_t)WF_Q_TIME * n + j] = WF_SH(WF_SH_TIME);
-        q[(size_t)WF_Q_C * n + j] = WF_SH(WF_SH_C);
-        q[(size_t)WF_Q_DST * n + j] = as_float(dst); q[(size_t)WF_Q_LIVE * n + j] = (float)live;
+        if (WF_SH(WF_SH_VALID) != 0.0f) shadow_src[ds++] = i;
     }
+}
+
+/* Next-queue place j of [0, counters[0]): the state of path src[j] (a gather: the stores
+ * are contiguous) */
+__kernel void pwf_gather(MLT_KARGS_pwf_gather)
+{
+    uint j = get_global_id(0);
+    if (j >= count || j >= counters[0]) return;
+    size_t n = cap, i = src[j];
+#pragma unroll
+    for (uint w = 0u; w < WF_STATE_WORDS; ++w) next_state[w * n + j] = state[w * n + i];
+}
+
+/* Shadow-queue place j of [0, counters[1]): the shadow ray of path shadow_src[j] with
+ * where its contribution goes (dst, and whether that is a next-queue state) */
+__kernel void pwf_gather_shadow(MLT_KARGS_pwf_gather_shadow)
+{
+    uint j = get_global_id(0);
+    if (j >= count || j >= counters[1]) return;
+    size_t n = cap, i = shadow_src[j];
+#pragma unroll
+    for (uint c = 0u; c < 3u; ++c) {
+        shadow_queue[(WF_Q_O + c) * n + j] = shadow[(WF_SH_O + c) * n + i];
+        shadow_queue[(WF_Q_D + c) * n + j] = shadow[(WF_SH_D + c) * n + i];
+        shadow_queue[(WF_Q_A + c) * n + j] = shadow[(WF_SH_A + c) * n + i];
+    }
+    shadow_queue[WF_Q_TMAX * n + j] = shadow[WF_SH_TMAX * n + i];
+    shadow_queue[WF_Q_TIME * n + j] = shadow[WF_SH_TIME * n + i];
+    shadow_queue[WF_Q_C * n + j] = shadow[WF_SH_C * n + i];
+    shadow_queue[WF_Q_DST * n + j] = as_float(dst[i]);
+    shadow_queue[WF_Q_LIVE * n + j] = alive[i] != 0u ? 1.0f : 0.0f;
 }
 
 /* Any hit of shadow rays [0, count) (tmin 0); where unoccluded, L += a * c at the ray's

@@ -400,20 +400,26 @@ PWF_SHADE = Kernel(name="pwf_shade", items=(
     scalar("seed"), scalar("max_depth"), scalar("rr_depth"),
     outbuf("shadow", doc="shadow ray and pending contribution per path"), outbuf("alive", "uint")))
 PWF_COUNT = Kernel(name="pwf_count", items=(
-    inbuf("alive", "uint"), inbuf("shadow"), *_PWF_QUEUE, outbuf("places", "uint", doc="2 per path"),
-    outbuf("blocks", "uint", doc="2 per WF_BLOCK paths")))
+    inbuf("alive", "uint"), inbuf("shadow"), *_PWF_QUEUE, outbuf("blocks", "uint", doc="2 per WF_BLOCK paths")))
 PWF_SCAN = Kernel(name="pwf_scan", items=(outbuf("blocks", "uint"), scalar("n_blocks"),
                                           outbuf("counters", "uint", doc="live paths, shadow rays")))
-PWF_COMPACT = Kernel(name="pwf_compact", items=(
+PWF_LISTS = Kernel(name="pwf_lists", items=(
     inbuf("state"), inbuf("shadow"), inbuf("alive", "uint"), *_PWF_QUEUE, scalar("sample_base"), *_PIXELS,
-    inbuf("places", "uint"), inbuf("blocks", "uint", doc="each block's first places (pwf_scan)"), outbuf("next_state", doc="the live paths"),
-    outbuf("shadow_queue"), outbuf("radiance", doc="3 per path of the launch")))
+    inbuf("blocks", "uint", doc="each block's first places (pwf_scan)"),
+    outbuf("src", "uint", doc="per next-queue place: its path"), outbuf("shadow_src", "uint"),
+    outbuf("dst", "uint", doc="per path: its next-queue or radiance place"),
+    outbuf("radiance", doc="3 per path of the launch")))
+PWF_GATHER = Kernel(name="pwf_gather", items=(
+    inbuf("state"), inbuf("src", "uint"), inbuf("counters", "uint"), *_PWF_QUEUE, outbuf("next_state")))
+PWF_GATHER_SHADOW = Kernel(name="pwf_gather_shadow", items=(
+    inbuf("shadow"), inbuf("alive", "uint"), inbuf("shadow_src", "uint"), inbuf("dst", "uint"),
+    inbuf("counters", "uint"), *_PWF_QUEUE, outbuf("shadow_queue")))
 PWF_SHADOW = Kernel(name="pwf_shadow", items=(SCENE, inbuf("shadow_queue"), *_PWF_QUEUE, outbuf("next_state"),
                                               outbuf("radiance")))
 PWF_ACCUMULATE = Kernel(name="pwf_accumulate", items=(
     inbuf("radiance"), scalar("spp"), scalar("pixel_count"), outbuf("out_sum", doc="4 per pixel: r, g, b, n"),
     outbuf("n_nonfinite", "uint")))
-PWF_KERNELS = (PWF_CAMERA, PWF_TRACE, PWF_SHADE, PWF_COUNT, PWF_SCAN, PWF_COMPACT, PWF_SHADOW, PWF_ACCUMULATE)
+PWF_KERNELS = (PWF_CAMERA, PWF_TRACE, PWF_SHADE, PWF_COUNT, PWF_SCAN, PWF_LISTS, PWF_GATHER, PWF_GATHER_SHADOW, PWF_SHADOW, PWF_ACCUMULATE)
 # ---- device BVH build (mltcl/accel/bvh_device.py <-> kernels/accel/bvh_build.cl)
 BVH_BUILD_LEVEL = Kernel(name="bvh_build_level", items=(
     outbuf("lo", "float4", doc="primitive boxes' min (w: the primitive id's bits); median splits reorder"),

@@ -98,7 +98,7 @@ class WavefrontPass(PixelPass):
         return {**super().stats(n_samples, seconds), "wavefront": True}
 
     def plan(self, devices) -> list:
-        words = 2 * _WORDS["S"] + _WORDS["SH"] + _WORDS["H"] + _WORDS["Q"] + 3
+        words = 2 * _WORDS["S"] + _WORDS["SH"] + _WORDS["H"] + _WORDS["Q"] + 4
         return super().plan(devices) + [
             Need("a chunk's path queues", 4 * words * self.cap, "device", "a smaller film (width, height)", single=False),
             Need("a unit's path radiance", 4 * self.radiance_floats, "device", "a smaller film (width, height)")]
@@ -110,7 +110,8 @@ class WavefrontPass(PixelPass):
         st["wf"] = {kn.name: cl.Kernel(prg, kn.name) for kn in K.PWF_KERNELS}
         st["queues"] = {"state": dev.empty(4 * _WORDS["S"] * cap), "next_state": dev.empty(4 * _WORDS["S"] * cap),
                         "shadow": dev.empty(4 * _WORDS["SH"] * cap), "hits": dev.empty(4 * _WORDS["H"] * cap),
-                        "shadow_queue": dev.empty(4 * _WORDS["Q"] * cap), "alive": dev.empty(4 * cap), "places": dev.empty(8 * cap),
+                        "shadow_queue": dev.empty(4 * _WORDS["Q"] * cap), "alive": dev.empty(4 * cap), "src": dev.empty(4 * cap),
+                        "shadow_src": dev.empty(4 * cap), "dst": dev.empty(4 * cap),
                         "radiance": dev.empty(4 * self.radiance_floats), "counters": dev.empty(8),
                         "blocks": dev.empty(8 * (-(-cap // _BLOCK)))}
         st["counts"] = np.zeros(2, np.uint32)
@@ -145,14 +146,21 @@ class WavefrontPass(PixelPass):
                       alive=q["alive"])
             n_blocks = -(-count // _BLOCK)
             self._run(st, K.PWF_COUNT, n_blocks, alive=q["alive"], shadow=q["shadow"], count=count, cap=cap,
-                      places=q["places"], blocks=q["blocks"])
+                      blocks=q["blocks"])
             self._run(st, K.PWF_SCAN, 1, blocks=q["blocks"], n_blocks=n_blocks, counters=q["counters"])
             read = cl.enqueue_copy(dev.queue, st["counts"], q["counters"], is_blocking=False)
-            self._run(st, K.PWF_COMPACT, count, state=q["state"], shadow=q["shadow"], alive=q["alive"], count=count,
-                      cap=cap, sample_base=unit.sample_base, **pix, places=q["places"], blocks=q["blocks"], next_state=q["next_state"],
-                      shadow_queue=q["shadow_queue"], radiance=q["radiance"])
+            self._run(st, K.PWF_LISTS, n_blocks, state=q["state"], shadow=q["shadow"], alive=q["alive"], count=count,
+                      cap=cap, sample_base=unit.sample_base, **pix, blocks=q["blocks"], src=q["src"],
+                      shadow_src=q["shadow_src"], dst=q["dst"], radiance=q["radiance"])
             read.wait()
             live, n_shadow = int(st["counts"][0]), int(st["counts"][1])
+            if live:
+                self._run(st, K.PWF_GATHER, live, state=q["state"], src=q["src"], counters=q["counters"], count=count,
+                          cap=cap, next_state=q["next_state"])
+            if n_shadow:
+                self._run(st, K.PWF_GATHER_SHADOW, n_shadow, shadow=q["shadow"], alive=q["alive"],
+                          shadow_src=q["shadow_src"], dst=q["dst"], counters=q["counters"], count=count, cap=cap,
+                          shadow_queue=q["shadow_queue"])
             if n_shadow:
                 self._run(st, K.PWF_SHADOW, n_shadow, 16, shadow_queue=q["shadow_queue"], count=n_shadow, cap=cap,
                           next_state=q["next_state"], radiance=q["radiance"])
