@@ -92,13 +92,9 @@
     __global const float* state, __global const uint* src, __global const uint* counters, \
     uint count, uint cap, __global float* next_state
 
-#define MLT_KARGS_pwf_gather_shadow \
-    __global const float* shadow, __global const uint* alive, __global const uint* shadow_src, \
-    __global const uint* dst, __global const uint* counters, uint count, uint cap, \
-    __global float* shadow_queue
-
 #define MLT_KARGS_pwf_shadow \
-    MLT_SCENE_PARAMS, __global const float* shadow_queue, uint count, uint cap, \
+    MLT_SCENE_PARAMS, __global const float* shadow, __global const uint* shadow_src, \
+    __global const uint* dst, __global const uint* alive, uint count, uint cap, \
     __global float* next_state, __global float* radiance
 
 #define MLT_KARGS_pwf_accumulate \

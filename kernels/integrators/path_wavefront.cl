@@ -10,12 +10,12 @@
  *   pwf_shade    path_li's loop body (integrators/path_wavefront.h wf_shade_scalar): emission
  *                with MIS, the light sample's shadow ray and pending contribution, the BSDF
  *                sample and roulette; alive: 1 where the path goes on
- *   pwf_count, pwf_scan, pwf_lists, pwf_gather, pwf_gather_shadow  live paths into the
- *                next queue, in order (their number at counters[0]), the radiance of ended
- *                ones into `radiance`, the shadow rays into their queue (counters[1]) with
- *                the place their contribution goes to (a live path's next-queue state or an
- *                ended path's radiance)
- *   pwf_shadow   any hit of the shadow rays, 16 per work-item, adding a * c where
+ *   pwf_count, pwf_scan, pwf_lists, pwf_gather  live paths into the next queue, in order
+ *                (their number at counters[0]), the radiance of ended ones into `radiance`,
+ *                the list of the paths with a shadow ray (counters[1]) and where each
+ *                path's contribution goes (a live path's next-queue state or an ended
+ *                path's radiance)
+ *   pwf_shadow   any hit of the listed shadow rays, 16 per work-item, adding a * c where
  *                unoccluded (each place gets at most one per vertex)
  * then pwf_accumulate sums each pixel's samples in sample order as path_trace_pixel does.
  * Queues are SoA with the stride cap (WF_AOS 0). Parameters: MLT_KARGS_pwf_* in
@@ -40,8 +40,6 @@
 #include "integrators/pss.h"
 #include "integrators/path.h"
 #include "integrators/path_wavefront.h"
-
-#define WF_Q(w) sq[WF_AT(WF_QUEUE_WORDS, (w), i, n)]
 
 /* Camera rays of the launch's paths [first, first + count) into queue places [0, count):
  * path_sample's film position and camera_ray for a pinhole camera, in scalars for the
@@ -79,14 +77,16 @@ __kernel void pwf_camera(MLT_KARGS_pwf_camera)
     (void)u2; (void)u3; (void)u5; (void)u6; (void)u7;
 }
 
-/* 16 rays of a queue (word WF_*_O.. of buffer q with words per record `words`, stride n)
- * from record first: lane l = record first + l, idle lanes a copy of the first */
-MLT_INLINE RayPacket pwf_packet(__global const float* q, uint o, uint d, uint tmin, uint tmax, uint time, uint first,
-                                uint cnt, uint n)
+/* 16 rays of an SoA buffer q of stride n (their fields from the words o, d, tmin (NULL_INDEX:
+ * 0), tmax, time): lane l the record first + l, or idx[first + l] where idx is given; idle
+ * lanes a copy of the first */
+MLT_INLINE RayPacket pwf_packet(__global const float* q, __global const uint* idx, uint o, uint d, uint tmin, uint tmax,
+                                uint time, uint first, uint cnt, uint n)
 {
     MltLanes16F f[9];
     for (uint l = 0u; l < MLT_PACKET_SIZE; ++l) {
         size_t r = first + (l < cnt ? l : 0u);
+        if (idx) r = idx[r];
         f[0].s[l] = q[(size_t)o * n + r]; f[1].s[l] = q[(size_t)(o + 1u) * n + r];
         f[2].s[l] = q[(size_t)(o + 2u) * n + r];
         f[3].s[l] = q[(size_t)d * n + r]; f[4].s[l] = q[(size_t)(d + 1u) * n + r];
@@ -107,7 +107,7 @@ __kernel void pwf_trace(MLT_KARGS_pwf_trace)
     if (first >= count) return;
     SceneData sc; MLT_SCENE_INIT(sc);
     uint n = cap, cnt = min(count - first, MLT_PACKET_SIZE);
-    RayPacket rp = pwf_packet(state, WF_S_O, WF_S_D, WF_S_TMIN, WF_S_TMAX, WF_S_TIME, first, cnt, n);
+    RayPacket rp = pwf_packet(state, 0, WF_S_O, WF_S_D, WF_S_TMIN, WF_S_TMAX, WF_S_TIME, first, cnt, n);
     HitPacket h = bvh_intersect_packet(&sc, &rp, cnt == MLT_PACKET_SIZE ? MLT_PACKET_ALL : (1u << cnt) - 1u, 0);
     MltLanes16F t, b1, b2; MltLanes16U p;
     t.v = h.t; b1.v = h.b1; b2.v = h.b2; p.v = h.prim;
@@ -193,52 +193,32 @@ __kernel void pwf_gather(MLT_KARGS_pwf_gather)
     for (uint w = 0u; w < WF_STATE_WORDS; ++w) next_state[w * n + j] = state[w * n + i];
 }
 
-/* Shadow-queue place j of [0, counters[1]): the shadow ray of path shadow_src[j] with
- * where its contribution goes (dst, and whether that is a next-queue state) */
-__kernel void pwf_gather_shadow(MLT_KARGS_pwf_gather_shadow)
-{
-    uint j = get_global_id(0);
-    if (j >= count || j >= counters[1]) return;
-    size_t n = cap, i = shadow_src[j];
-#pragma unroll
-    for (uint c = 0u; c < 3u; ++c) {
-        shadow_queue[(WF_Q_O + c) * n + j] = shadow[(WF_SH_O + c) * n + i];
-        shadow_queue[(WF_Q_D + c) * n + j] = shadow[(WF_SH_D + c) * n + i];
-        shadow_queue[(WF_Q_A + c) * n + j] = shadow[(WF_SH_A + c) * n + i];
-    }
-    shadow_queue[WF_Q_TMAX * n + j] = shadow[WF_SH_TMAX * n + i];
-    shadow_queue[WF_Q_TIME * n + j] = shadow[WF_SH_TIME * n + i];
-    shadow_queue[WF_Q_C * n + j] = shadow[WF_SH_C * n + i];
-    shadow_queue[WF_Q_DST * n + j] = as_float(dst[i]);
-    shadow_queue[WF_Q_LIVE * n + j] = alive[i] != 0u ? 1.0f : 0.0f;
-}
-
-/* Any hit of shadow rays [0, count) (tmin 0); where unoccluded, L += a * c at the ray's
- * place (wf_connect's expression) */
+/* Any hit of the shadow rays of paths shadow_src[0 .. count) (tmin 0); where unoccluded,
+ * L += a * c at the path's place dst[i] (wf_connect's expression): its next-queue state
+ * where it lives on, else its radiance */
 __kernel void pwf_shadow(MLT_KARGS_pwf_shadow)
 {
     uint first = get_global_id(0) * MLT_PACKET_SIZE;
     if (first >= count) return;
     SceneData sc; MLT_SCENE_INIT(sc);
     uint n = cap, cnt = min(count - first, MLT_PACKET_SIZE);
-    __global const float* sq = shadow_queue;
-    RayPacket rp = pwf_packet(sq, WF_Q_O, WF_Q_D, NULL_INDEX, WF_Q_TMAX, WF_Q_TIME, first, cnt, n);
+    __global const float* sh = shadow;
+    RayPacket rp = pwf_packet(sh, shadow_src, WF_SH_O, WF_SH_D, NULL_INDEX, WF_SH_TMAX, WF_SH_TIME, first, cnt, n);
     HitPacket h = bvh_intersect_packet(&sc, &rp, cnt == MLT_PACKET_SIZE ? MLT_PACKET_ALL : (1u << cnt) - 1u, 1);
     MltLanes16U p;
     p.v = h.prim;
     for (uint l = 0u; l < cnt; ++l) {
         if (p.s[l] != NULL_INDEX) continue;
-        uint i = first + l;
-        uint dst = as_uint(WF_Q(WF_Q_DST));
-        float c = WF_Q(WF_Q_C);
-        if (WF_Q(WF_Q_LIVE) != 0.0f) {
-            next_state[(size_t)WF_S_L * n + dst] += WF_Q(WF_Q_A) * c;
-            next_state[(size_t)(WF_S_L + 1) * n + dst] += WF_Q(WF_Q_A + 1) * c;
-            next_state[(size_t)(WF_S_L + 2) * n + dst] += WF_Q(WF_Q_A + 2) * c;
+        uint i = shadow_src[first + l], to = dst[i];
+        float c = WF_SH(WF_SH_C);
+        if (alive[i]) {
+            next_state[(size_t)WF_S_L * n + to] += WF_SH(WF_SH_A) * c;
+            next_state[(size_t)(WF_S_L + 1) * n + to] += WF_SH(WF_SH_A + 1) * c;
+            next_state[(size_t)(WF_S_L + 2) * n + to] += WF_SH(WF_SH_A + 2) * c;
         } else {
-            radiance[3u * (size_t)dst] += WF_Q(WF_Q_A) * c;
-            radiance[3u * (size_t)dst + 1u] += WF_Q(WF_Q_A + 1) * c;
-            radiance[3u * (size_t)dst + 2u] += WF_Q(WF_Q_A + 2) * c;
+            radiance[3u * (size_t)to] += WF_SH(WF_SH_A) * c;
+            radiance[3u * (size_t)to + 1u] += WF_SH(WF_SH_A + 1) * c;
+            radiance[3u * (size_t)to + 2u] += WF_SH(WF_SH_A + 2) * c;
         }
     }
 }

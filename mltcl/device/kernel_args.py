@@ -348,16 +348,14 @@ BVH_TEST_PACKET = Kernel(name="bvh_test_packet", items=BVH_TEST_INTERSECT.items)
 # the wavefront path tracer (kernels/integrators/path_wavefront.cl <-> mltcl/integrators/path_wavefront.py)
 # and its probe (kernels/tests/wavefront_probe.cl <-> bench/bench_wavefront.py): path queues in
 # global memory, their layouts passed by -D WF_*
-#: (field, words) of each buffer, in order: the path state, the shadow record, the hit, the
-#: shadow queue (path_wavefront.cl: a shadow ray with where its contribution goes)
+#: (field, words) of each buffer, in order: the path state, the shadow record, the hit
 WF_LAYOUTS = {
     "S": (("O", 3), ("D", 3), ("TMIN", 1), ("TMAX", 1), ("TIME", 1), ("BETA", 3), ("L", 3), ("ETA", 1),
           ("PREV_PDF", 1), ("PREV_DELTA", 1), ("PREV_P", 3), ("PIXEL", 1), ("SAMPLE", 1)),
     "SH": (("O", 3), ("D", 3), ("TMAX", 1), ("TIME", 1), ("A", 3), ("C", 1), ("VALID", 1)),
     "H": (("T", 1), ("PRIM", 1), ("B1", 1), ("B2", 1)),
-    "Q": (("O", 3), ("D", 3), ("TMAX", 1), ("TIME", 1), ("A", 3), ("C", 1), ("DST", 1), ("LIVE", 1)),
 }
-WF_WORDS_NAMES = {"S": "WF_STATE_WORDS", "SH": "WF_SHADOW_WORDS", "H": "WF_HIT_WORDS", "Q": "WF_QUEUE_WORDS"}
+WF_WORDS_NAMES = {"S": "WF_STATE_WORDS", "SH": "WF_SHADOW_WORDS", "H": "WF_HIT_WORDS"}
 
 
 def wf_offsets(kind: str) -> dict:
@@ -411,15 +409,13 @@ PWF_LISTS = Kernel(name="pwf_lists", items=(
     outbuf("radiance", doc="3 per path of the launch")))
 PWF_GATHER = Kernel(name="pwf_gather", items=(
     inbuf("state"), inbuf("src", "uint"), inbuf("counters", "uint"), *_PWF_QUEUE, outbuf("next_state")))
-PWF_GATHER_SHADOW = Kernel(name="pwf_gather_shadow", items=(
-    inbuf("shadow"), inbuf("alive", "uint"), inbuf("shadow_src", "uint"), inbuf("dst", "uint"),
-    inbuf("counters", "uint"), *_PWF_QUEUE, outbuf("shadow_queue")))
-PWF_SHADOW = Kernel(name="pwf_shadow", items=(SCENE, inbuf("shadow_queue"), *_PWF_QUEUE, outbuf("next_state"),
-                                              outbuf("radiance")))
+PWF_SHADOW = Kernel(name="pwf_shadow", items=(
+    SCENE, inbuf("shadow"), inbuf("shadow_src", "uint"), inbuf("dst", "uint"), inbuf("alive", "uint"), *_PWF_QUEUE,
+    outbuf("next_state"), outbuf("radiance")))
 PWF_ACCUMULATE = Kernel(name="pwf_accumulate", items=(
     inbuf("radiance"), scalar("spp"), scalar("pixel_count"), outbuf("out_sum", doc="4 per pixel: r, g, b, n"),
     outbuf("n_nonfinite", "uint")))
-PWF_KERNELS = (PWF_CAMERA, PWF_TRACE, PWF_SHADE, PWF_COUNT, PWF_SCAN, PWF_LISTS, PWF_GATHER, PWF_GATHER_SHADOW, PWF_SHADOW, PWF_ACCUMULATE)
+PWF_KERNELS = (PWF_CAMERA, PWF_TRACE, PWF_SHADE, PWF_COUNT, PWF_SCAN, PWF_LISTS, PWF_GATHER, PWF_SHADOW, PWF_ACCUMULATE)
 # ---- device BVH build (mltcl/accel/bvh_device.py <-> kernels/accel/bvh_build.cl)
 BVH_BUILD_LEVEL = Kernel(name="bvh_build_level", items=(
     outbuf("lo", "float4", doc="primitive boxes' min (w: the primitive id's bits); median splits reorder"),

@@ -98,7 +98,7 @@ class WavefrontPass(PixelPass):
         return {**super().stats(n_samples, seconds), "wavefront": True}
 
     def plan(self, devices) -> list:
-        words = 2 * _WORDS["S"] + _WORDS["SH"] + _WORDS["H"] + _WORDS["Q"] + 4
+        words = 2 * _WORDS["S"] + _WORDS["SH"] + _WORDS["H"] + 4
         return super().plan(devices) + [
             Need("a chunk's path queues", 4 * words * self.cap, "device", "a smaller film (width, height)", single=False),
             Need("a unit's path radiance", 4 * self.radiance_floats, "device", "a smaller film (width, height)")]
@@ -110,7 +110,7 @@ class WavefrontPass(PixelPass):
         st["wf"] = {kn.name: cl.Kernel(prg, kn.name) for kn in K.PWF_KERNELS}
         st["queues"] = {"state": dev.empty(4 * _WORDS["S"] * cap), "next_state": dev.empty(4 * _WORDS["S"] * cap),
                         "shadow": dev.empty(4 * _WORDS["SH"] * cap), "hits": dev.empty(4 * _WORDS["H"] * cap),
-                        "shadow_queue": dev.empty(4 * _WORDS["Q"] * cap), "alive": dev.empty(4 * cap), "src": dev.empty(4 * cap),
+                        "alive": dev.empty(4 * cap), "src": dev.empty(4 * cap),
                         "shadow_src": dev.empty(4 * cap), "dst": dev.empty(4 * cap),
                         "radiance": dev.empty(4 * self.radiance_floats), "counters": dev.empty(8),
                         "blocks": dev.empty(8 * (-(-cap // _BLOCK)))}
@@ -158,11 +158,8 @@ class WavefrontPass(PixelPass):
                 self._run(st, K.PWF_GATHER, live, state=q["state"], src=q["src"], counters=q["counters"], count=count,
                           cap=cap, next_state=q["next_state"])
             if n_shadow:
-                self._run(st, K.PWF_GATHER_SHADOW, n_shadow, shadow=q["shadow"], alive=q["alive"],
-                          shadow_src=q["shadow_src"], dst=q["dst"], counters=q["counters"], count=count, cap=cap,
-                          shadow_queue=q["shadow_queue"])
-            if n_shadow:
-                self._run(st, K.PWF_SHADOW, n_shadow, 16, shadow_queue=q["shadow_queue"], count=n_shadow, cap=cap,
-                          next_state=q["next_state"], radiance=q["radiance"])
+                self._run(st, K.PWF_SHADOW, n_shadow, 16, shadow=q["shadow"], shadow_src=q["shadow_src"], dst=q["dst"],
+                          alive=q["alive"], count=n_shadow, cap=cap, next_state=q["next_state"],
+                          radiance=q["radiance"])
             q["state"], q["next_state"] = q["next_state"], q["state"]
             count, depth = live, depth + 1
