@@ -15,14 +15,14 @@ import pyopencl as cl
 from mltcl.device import kernel_args as K
 from mltcl.device.constants import NULL, MAT_FLAGS, LIGHT
 from mltcl.errors import ParameterError
+from mltcl.integrators import units
 from mltcl.integrators.passes import PixelPass
 from mltcl.memory import Need
 from mltcl.scene.bsdf_plugin import BSDF_PLUGINS
 
 ENTRY = "integrators/path_wavefront.cl"
-MODES = ("auto", "on", "off")
 NULL_INDEX = NULL["NULL_INDEX"]
-CHUNK = 1 << 18          # paths per queue at most (a unit has at most units.UNIT_SAMPLES)
+CHUNK = units.UNIT_SAMPLES      # paths per queue at most: a unit's paths are one queue
 _BLOCK = dict(K.WF_LAYOUT_DEFINES)["WF_BLOCK"]      # paths per block of the compaction
 _WORDS = {kind: K.wf_offsets(kind)["WORDS"] for kind in K.WF_LAYOUTS}
 
