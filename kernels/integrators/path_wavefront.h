@@ -3,7 +3,10 @@
  * in scalars. Needs the -D WF_* layout values of mltcl/device/kernel_args.py WF_LAYOUTS
  * (WF_STATE_WORDS, WF_SHADOW_WORDS, WF_HIT_WORDS, WF_S_* / WF_SH_* / WF_H_*), WF_AOS (0: word
  * w of path i at w * n + i, 1: at i * WORDS + w) and WF_CDF_STEPS (>= log2 n_lights); the
- * accessors WF_ST / WF_SH / WF_HT read the buffers st, sh, hits at path i of n. */
+ * accessors WF_ST / WF_SH / WF_HT read the buffers st, sh, hits at path i of n. The scene's
+ * kinds the shade covers besides triangles and `diffuse`: WF_SPHERES 1 where it has spheres
+ * (none moving, none a light), WF_CONDUCTOR 1 where a material is the smooth `conductor`
+ * (its specular_reflectance not a texture); both chosen by mltcl/integrators/wavefront.py. */
 #ifndef MLT_PATH_WAVEFRONT_H
 #define MLT_PATH_WAVEFRONT_H
 
@@ -44,7 +47,8 @@ MLT_HOT_INLINE uint wf_light_pick(const SceneData* sc, float u_sel)
  * light_sample, area_pdf_w, diffuse_eval / diffuse_sample, pss_get_n, ray_offset,
  * shadow_tmax, frame_from_normal, tri_shading_normal written out): the same results, for
  * triangles without motion or normal maps, diffuse without textures, lit by triangle area
- * lights. */
+ * lights; with WF_SPHERES, surface_at's sphere branch (without uv: no texture reads it) and
+ * with WF_CONDUCTOR, conductor_sample (a delta: no light sample) as selects beside them. */
 /* 20 bytes: returned through memory, which the compiler turns into scalars; a 12- or
  * 16-byte struct is returned as { <2 x float>, float } (the x86-64 ABI), a vector type the
  * loop vectoriser refuses ("instruction return type cannot be vectorized") */
@@ -145,6 +149,20 @@ MLT_HOT_INLINE float wf_tri_pdf(float pmf, V3 p0, V3 p1, V3 p2, V3 p, V3 p_l, V3
     return cos_l <= 0.0f || area <= 0.0f ? 0.0f : pmf * d2 / (area * cos_l);
 }
 
+/* fresnel_conductor of the three channels one after the other: each channel's cosine
+ * (|ci| <= 1) passes through min(ci, 2 + r) with the previous channel's term r (>= 0, or NaN,
+ * which fmin drops): ci itself, but the channels depend on each other, so that the SLP
+ * vectoriser cannot pack them into <2 x float> operations, which the work-item loop
+ * vectoriser refuses ("instruction return type cannot be vectorized": the shade then runs
+ * scalar, 2.5x slower; ci + 0 r is folded away) */
+MLT_HOT_INLINE V3 wf_fresnel_conductor(float ci, __global const Material* m)
+{
+    float r0 = fresnel_conductor1(ci, m->eta[0], m->k[0]);
+    float r1 = fresnel_conductor1(mlt_fmin(ci, 2.0f + r0), m->eta[1], m->k[1]);
+    float r2 = fresnel_conductor1(mlt_fmin(ci, 2.0f + r1), m->eta[2], m->k[2]);
+    return v3(r0, r1, r2);
+}
+
 MLT_HOT_INLINE void wf_shade_scalar(const SceneData* sc, __global float* st, __global const float* hits,
                                     __global float* sh, __global uint* alive, uint i, uint n, uint depth, uint key,
                                     uint max_depth, uint rr_depth)
@@ -160,15 +178,33 @@ MLT_HOT_INLINE void wf_shade_scalar(const SceneData* sc, __global float* st, __g
     uint prim = as_uint(WF_HT(WF_H_PRIM));
     float b1 = WF_HT(WF_H_B1), b2 = WF_HT(WF_H_B2), b0 = 1.0f - b1 - b2;
     int hit = prim != NULL_INDEX;
+#if WF_SPHERES
+    int on_sphere = hit && prim >= sc->n_tris;
+    uint tri = hit && !on_sphere ? prim : 0u;
+#else
     uint tri = hit ? prim : 0u;
+#endif
     /* surface_at (a triangle) */
     __global const float* q = sc->pos0 + 9u * tri;
     V3 p0 = v3_g(q), p1 = v3_g(q + 3), p2 = v3_g(q + 6);
     V3 sp = v3_bary(b0, p0, b1, p1, b2, p2);
     V3 ng = v3_normalize(v3_cross(v3_sub(p1, p0), v3_sub(p2, p0)));
     V3 ns = wf_tri_ns(sc, tri, b1, b2, ng);
-    F3 fr = f3_from(ns);
     uint mat = sc->tri_info[tri].material, light = sc->tri_info[tri].light;
+#if WF_SPHERES
+    /* surface_at (a sphere): the hit reprojected onto it, the normal outward (or flipped) */
+    __global const Sphere* sph = &sc->spheres[on_sphere ? prim - sc->n_tris : 0u];
+    float th = WF_HT(WF_H_T), rad = sph->radius;
+    V3 cen = v3_g(sph->center);
+    V3 sn = v3_normalize(v3_sub(v3(ro.x + rd.x * th, ro.y + rd.y * th, ro.z + rd.z * th), cen));
+    V3 sng = v3_sel((sph->flags & MLT_SPHERE_FLIP) != 0u, v3(-sn.x, -sn.y, -sn.z), sn);
+    sp = v3_sel(on_sphere, v3(cen.x + sn.x * rad, cen.y + sn.y * rad, cen.z + sn.z * rad), sp);
+    ng = v3_sel(on_sphere, sng, ng);
+    ns = v3_sel(on_sphere, sng, ns);
+    mat = on_sphere ? sph->material : mat;
+    light = on_sphere ? sph->light : light;
+#endif
+    F3 fr = f3_from(ns);
     V3 wi_w = v3(-rd.x, -rd.y, -rd.z);
     /* emission of a light hit, MIS against the light sample from prev_p */
     uint el = light != NULL_INDEX ? light : 0u;
@@ -214,7 +250,13 @@ MLT_HOT_INLINE void wf_shade_scalar(const SceneData* sc, __global float* st, __g
     int front = wi.z > 0.0f && wo_l.z > 0.0f;
     float bsdf_pdf = front && wo_l.z > 0.0f ? wo_l.z * MLT_INV_PI : 0.0f;
     V3 f = front ? v3_mul(c0, MLT_INV_PI * wo_l.z) : v3(0.0f, 0.0f, 0.0f);
-    int shadow = go && ls_ok && v3_max(f) > 0.0f;
+#if WF_CONDUCTOR
+    __global const Material* mt = &sc->materials[mat];
+    int delta = mt->type == MLT_BSDF_CONDUCTOR;
+#else
+    int delta = 0;
+#endif
+    int shadow = go && !delta && ls_ok && v3_max(f) > 0.0f;
     V3 sr_o = v3_offset(sp, ng, dir);
     V3 tgt = v3(sp.x + dir.x * dist, sp.y + dir.y * dist, sp.z + dir.z * dist);
     float sr_tmax = dist - 2.0f * (MLT_EPS_RAY * (mlt_fmax(1.0f, v3_absmax(sp)) + mlt_fmax(1.0f, v3_absmax(tgt))));
@@ -231,9 +273,19 @@ MLT_HOT_INLINE void wf_shade_scalar(const SceneData* sc, __global float* st, __g
     dx = origin ? 0.0f : dx; dy = origin ? 0.0f : dy;
     V3 wo = v3(dx, dy, safe_sqrt(1.0f - dx * dx - dy * dy));
     float bs_pdf = wo.z > 0.0f ? wo.z * MLT_INV_PI : 0.0f;
-    int bs_ok = wi.z > 0.0f && bs_pdf > 0.0f && v3_max(c0) > 0.0f;
+    V3 weight = c0;
+#if WF_CONDUCTOR
+    /* conductor_sample: the mirror direction, weight fresnel_conductor * specular_reflectance */
+    V3 c1 = v3_g(mt->c1);
+    V3 fc = wf_fresnel_conductor(wi.z, mt);
+    fc = v3(fc.x * c1.x, fc.y * c1.y, fc.z * c1.z);
+    wo = v3_sel(delta, v3(-wi.x, -wi.y, wi.z), wo);
+    bs_pdf = delta ? (wi.z > 0.0f ? 1.0f : 0.0f) : bs_pdf;
+    weight = v3_sel(delta, fc, c0);
+#endif
+    int bs_ok = wi.z > 0.0f && bs_pdf > 0.0f && v3_max(weight) > 0.0f;
     V3 wo_w = f3_world(fr, wo);
-    V3 nbeta = v3(beta.x * c0.x, beta.y * c0.y, beta.z * c0.z);
+    V3 nbeta = v3(beta.x * weight.x, beta.y * weight.y, beta.z * weight.z);
     float beta_max = v3_max(nbeta);
     float qrr = mlt_fmin(beta_max * eta * eta, 0.95f);
     int rr = depth + 1u >= rr_depth;
@@ -249,9 +301,9 @@ MLT_HOT_INLINE void wf_shade_scalar(const SceneData* sc, __global float* st, __g
         WF_ST(WF_S_TMIN) = 0.0f; WF_ST(WF_S_TMAX) = MLT_INF;
         WF_ST(WF_S_BETA) = nbeta.x; WF_ST(WF_S_BETA + 1) = nbeta.y; WF_ST(WF_S_BETA + 2) = nbeta.z;
         WF_ST(WF_S_PREV_P) = sp.x; WF_ST(WF_S_PREV_P + 1) = sp.y; WF_ST(WF_S_PREV_P + 2) = sp.z;
-        WF_ST(WF_S_ETA) = eta * 1.0f; WF_ST(WF_S_PREV_PDF) = bs_pdf; WF_ST(WF_S_PREV_DELTA) = 0.0f;
+        WF_ST(WF_S_ETA) = eta * 1.0f; WF_ST(WF_S_PREV_PDF) = bs_pdf; WF_ST(WF_S_PREV_DELTA) = (float)delta;
     }
-    (void)tmin; (void)tmax;
+    (void)tmin; (void)tmax; (void)ro;
     V3 z3 = v3(0.0f, 0.0f, 0.0f);
     V3 so = v3_sel(shadow, sr_o, z3), sd = v3_sel(shadow, dir, z3), sa = v3_sel(shadow, a, z3);
     WF_SH(WF_SH_O) = so.x; WF_SH(WF_SH_O + 1) = so.y; WF_SH(WF_SH_O + 2) = so.z;

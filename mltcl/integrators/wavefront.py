@@ -29,23 +29,24 @@ _WORDS = {kind: K.wf_offsets(kind)["WORDS"] for kind in K.WF_LAYOUTS}
 
 def scene_reason(packed, rfilter: str, manifold_nee: bool) -> Optional[str]:
     """None where the wavefront's kernels (path_wavefront.cl pwf_camera, path_wavefront.h
-    wf_shade_scalar) cover the scene: the 8-wide BVH, a pinhole camera, triangles only and
-    none moving, every material a `diffuse`
-    without texture, opacity, normal map or twosided, only triangle area lights, the box
-    filter, no manifold NEE; else why not, in words."""
+    wf_shade_scalar) cover the scene: the 8-wide BVH, a pinhole camera, triangles (and
+    spheres), none moving, every material a `diffuse` or a smooth `conductor` without
+    texture, opacity, normal map or twosided, only triangle area lights, the box filter, no
+    manifold NEE; else why not, in words."""
     mats = packed.materials
-    diffuse = BSDF_PLUGINS["diffuse"].code
+    diffuse, conductor = BSDF_PLUGINS["diffuse"].code, BSDF_PLUGINS["conductor"].code
     checks = (
         (packed.bvh_width == 8, f"the BVH is {packed.bvh_width}-wide (packet traversal reads the 8-wide one)"),
         (not packed.has_motion, "the scene moves"),
         (float(packed.camera[0]["aperture_radius"]) == 0.0, "the camera is a thin lens (aperture_radius > 0)"),
-        (packed.n_spheres == 0, "the scene has spheres"),
         (packed.n_tris > 0, "the scene has no triangles"),
         (packed.env_light == NULL_INDEX, "the scene has an environment light"),
         (packed.n_lights > 0 and bool(np.all(packed.lights["type"][:packed.n_lights] == LIGHT["triangle"])),
          "a light is not a triangle area light"),
-        (bool(np.all(mats["type"] == diffuse)), "a BSDF is not `diffuse`"),
-        (bool(np.all(mats["tex0"] == NULL_INDEX)), "a diffuse reflectance is a texture"),
+        (bool(np.all((mats["type"] == diffuse) | (mats["type"] == conductor))),
+         "a BSDF is neither `diffuse` nor `conductor`"),
+        (bool(np.all(np.where(mats["type"] == diffuse, mats["tex0"], mats["tex1"]) == NULL_INDEX)),
+         "a diffuse reflectance or a conductor's specular_reflectance is a texture"),
         (bool(np.all((mats["flags"] & (MAT_FLAGS["twosided"] | MAT_FLAGS["normalmap"])) == 0)),
          "a BSDF is twosided or has a normal map"),
         (bool(np.all((mats["tex_normal"] == NULL_INDEX) & (mats["tex_opacity"] == NULL_INDEX)
@@ -83,6 +84,13 @@ def cdf_steps(n_lights: int) -> int:
     return max(1, int(math.ceil(math.log2(max(n_lights, 1)))))
 
 
+def shade_defines(packed) -> dict:
+    """The -D values of wf_shade_scalar for a qualifying scene: the light pick's steps and
+    the kinds of surface it holds besides diffuse triangles."""
+    return {"WF_CDF_STEPS": cdf_steps(packed.n_lights), "WF_SPHERES": int(packed.n_spheres > 0),
+            "WF_CONDUCTOR": int(bool(np.any(packed.materials["type"] == BSDF_PLUGINS["conductor"].code)))}
+
+
 class WavefrontPass(PixelPass):
     """PixelPass's box-filter units rendered by path_wavefront.cl, in chunks of at most
     CHUNK paths: per device state holds one chunk's queues and the radiance of the largest
@@ -92,7 +100,7 @@ class WavefrontPass(PixelPass):
         super().__init__(ctx, settings, "integrators/path.cl", defines=entry_defines)
         self.cap = min(self.tile * self.spp_cap, CHUNK)
         self.radiance_floats = 3 * self.tile * self.spp_cap
-        self.wf_defines = {**dict(K.WF_LAYOUT_DEFINES), "WF_CDF_STEPS": cdf_steps(ctx.packed.n_lights)}
+        self.wf_defines = {**dict(K.WF_LAYOUT_DEFINES), **shade_defines(ctx.packed)}
 
     def stats(self, n_samples, seconds) -> dict:
         return {**super().stats(n_samples, seconds), "wavefront": True}

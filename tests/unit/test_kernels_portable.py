@@ -6,10 +6,12 @@ import subprocess
 
 import pytest
 
+from mltcl.device.kernel_args import WF_LAYOUT_DEFINES
 from mltcl.device.layout import BVH_WIDTHS
 from mltcl.device.program import assemble
 
 CLANG = shutil.which("clang-14") or shutil.which("clang")
+WF = dict(WF_LAYOUT_DEFINES)
 TOY = ("#define MLT_TOY_EXPR_1D(x) ((x - 0.5f) * (x - 0.5f))\n"
        "#define MLT_TOY_EXPR(x, y, t, W, H) (x / W + y / H + t)\n")
 VARIANTS = [("integrators/path.cl", {}, ""), ("integrators/mlt_side.cl", {}, ""), ("integrators/pssmlt.cl", {}, ""),
@@ -40,6 +42,9 @@ VARIANTS = [("integrators/path.cl", {}, ""), ("integrators/mlt_side.cl", {}, "")
             # mmlt's chains and the AOV pass
             ("integrators/mmlt.cl", {}, ""), ("integrators/mmlt.cl", {"MLT_BDPT_MAX_DEPTH": 3}, ""),
             ("integrators/aov.cl", {}, "")]
+# the wavefront path tracer (wavefront.py WavefrontPass.wf_defines), which runs the 8-wide
+# BVH of scenes without motion: diffuse triangles, and with spheres and conductors
+WF_SHADES = [{"WF_CDF_STEPS": 1, "WF_SPHERES": 0, "WF_CONDUCTOR": 0}, {"WF_CDF_STEPS": 3, "WF_SPHERES": 1, "WF_CONDUCTOR": 1}]
 
 
 @pytest.mark.skipif(CLANG is None, reason="no clang on PATH (apt install clang-14)")
@@ -47,6 +52,16 @@ VARIANTS = [("integrators/path.cl", {}, ""), ("integrators/mlt_side.cl", {}, "")
 @pytest.mark.parametrize("motion", [0, 1])
 @pytest.mark.parametrize("entry,defines,prefix", VARIANTS, ids=[f"{v[0]}{list(v[1])}" for v in VARIANTS])
 def test_kernel_source_is_strict_opencl_1_2(tmp_path, entry, defines, prefix, motion, width):
+    _strict(tmp_path, entry, defines, prefix, motion, width)
+
+
+@pytest.mark.skipif(CLANG is None, reason="no clang on PATH (apt install clang-14)")
+@pytest.mark.parametrize("shade", WF_SHADES, ids=lambda d: "-".join(f"{k}={v}" for k, v in d.items()))
+def test_wavefront_source_is_strict_opencl_1_2(tmp_path, shade):
+    _strict(tmp_path, "integrators/path_wavefront.cl", {**WF, **shade}, "", 0, 8)
+
+
+def _strict(tmp_path, entry, defines, prefix, motion, width):
     src = tmp_path / "k.cl"
     src.write_text(assemble([entry], prefix=prefix))
     args = [CLANG, "-x", "cl", "-cl-std=CL1.2", "-fsyntax-only", "-Wall", "-Wextra", "-Wno-unused-parameter",

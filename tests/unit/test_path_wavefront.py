@@ -1,6 +1,7 @@
 """The wavefront path tracer (mltcl/integrators/wavefront.py, kernels/integrators/path_wavefront.cl)
 renders the megakernel's image bit for bit: several seeds, a sample count its units do not
-divide, a unit cut into several chunks, a render resumed from a checkpoint; the wavefront
+divide, a unit cut into several chunks, a render resumed from a checkpoint, spheres and
+conductors; the wavefront
 setting's rule (which renders qualify, auto / on / off) and its errors."""
 import os
 import subprocess
@@ -42,6 +43,34 @@ def test_wavefront_equals_megakernel(device, seed):
     _same(a, b)
 
 
+def _metal_spheres(tmp_path):
+    """cbox-spheres with its glass a gold conductor (eta, k per channel) and its mirror sphere's
+    normals flipped (seen from outside: the conductor's back, black)"""
+    xml = open(os.path.join(ROOT, "scenes", "cbox-spheres.xml")).read()
+    glass = xml[xml.index('<bsdf type="dielectric" id="glass">'):]
+    glass = glass[:glass.index("</bsdf>") + len("</bsdf>")]
+    mirror = '<shape type="sphere" id="mirror-sphere">'
+    assert glass and mirror in xml
+    xml = xml.replace(glass, '<bsdf type="conductor" id="glass"><string name="material" value="Au"/></bsdf>')
+    xml = xml.replace(mirror, mirror + '<boolean name="flip_normals" value="true"/>')
+    path = tmp_path / "metal-spheres.xml"
+    path.write_text(xml)
+    sc = mltcl.load_scene(str(path))
+    sc.camera.width, sc.camera.height = 40, 24
+    return sc
+
+
+@pytest.mark.parametrize("name", ["ajar", "metal-spheres"])
+def test_spheres_and_conductors_equal_megakernel(device, name, tmp_path):
+    # ajar: a brass mirror sphere (material none, Fresnel term 1); metal-spheres: gold (the
+    # per-channel Fresnel term) and a sphere with flipped normals
+    sc = _metal_spheres(tmp_path) if name == "metal-spheres" else _scene("ajar")
+    a, b = _render(device, "on", scene=sc, spp=4), _render(device, "off", scene=sc, spp=4)
+    assert a.stats["wavefront"] is True
+    assert float(a.image.mean()) > 0.01
+    _same(a, b)
+
+
 def test_chunks_equal_megakernel(device, monkeypatch):
     # queues of 333 paths: each unit of 960 or more paths goes through several chunks
     monkeypatch.setattr(W, "CHUNK", 333)
@@ -72,8 +101,8 @@ def _reason(device, name, **camera):
 
 def test_which_scenes_qualify(device):
     assert _reason(device, "cbox") is None
-    assert "spheres" in _reason(device, "cbox-spheres")
-    assert _reason(device, "ajar") is not None
+    assert _reason(device, "ajar") is None
+    assert "neither `diffuse` nor `conductor`" in _reason(device, "cbox-spheres")     # its glass
     assert "filter" in _reason(device, "cbox", rfilter="tent")
     assert "thin lens" in _reason(device, "cbox", kind="thinlens", aperture_radius=0.05)
     ctx = RenderContext(_scene("cbox", 8, 8), device)
@@ -108,7 +137,7 @@ def _packed_cbox():
 def test_setting_errors(device):
     with pytest.raises(ParameterError, match="wavefront must be auto, on or off"):
         _render(device, "sometimes", spp=1)
-    with pytest.raises(ParameterError, match="wavefront on: .*spheres"):
+    with pytest.raises(ParameterError, match="wavefront on: .*neither `diffuse` nor `conductor`"):
         _render(device, "on", spp=1, scene=_scene("cbox-spheres", 8, 8))
 
 
@@ -117,4 +146,4 @@ def test_cli_wavefront_on_for_a_scene_that_does_not_qualify(tmp_path):
                         "--spp", "1", "--wavefront", "on", "-q", "-o", str(tmp_path / "x.exr")],
                        cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert p.returncode != 0
-    assert "wavefront on" in p.stderr and "spheres" in p.stderr and "Traceback" not in p.stderr
+    assert "wavefront on" in p.stderr and "`conductor`" in p.stderr and "Traceback" not in p.stderr
