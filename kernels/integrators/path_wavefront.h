@@ -6,7 +6,8 @@
  * accessors WF_ST / WF_SH / WF_HT read the buffers st, sh, hits at path i of n. The scene's
  * kinds the shade covers besides triangles and `diffuse`: WF_SPHERES 1 where it has spheres
  * (none moving, none a light), WF_CONDUCTOR 1 where a material is the smooth `conductor`
- * (its specular_reflectance not a texture); both chosen by mltcl/integrators/wavefront.py. */
+ * (its specular_reflectance not a texture), WF_DIELECTRIC 1 where one is the smooth
+ * `dielectric` (likewise); all chosen by mltcl/integrators/wavefront.py. */
 #ifndef MLT_PATH_WAVEFRONT_H
 #define MLT_PATH_WAVEFRONT_H
 
@@ -48,7 +49,8 @@ MLT_HOT_INLINE uint wf_light_pick(const SceneData* sc, float u_sel)
  * shadow_tmax, frame_from_normal, tri_shading_normal written out): the same results, for
  * triangles without motion or normal maps, diffuse without textures, lit by triangle area
  * lights; with WF_SPHERES, surface_at's sphere branch (without uv: no texture reads it) and
- * with WF_CONDUCTOR, conductor_sample (a delta: no light sample) as selects beside them. */
+ * with WF_CONDUCTOR, conductor_sample and with WF_DIELECTRIC, dielectric_sample (deltas: no
+ * light sample) as selects beside them. */
 /* 20 bytes: returned through memory, which the compiler turns into scalars; a 12- or
  * 16-byte struct is returned as { <2 x float>, float } (the x86-64 ABI), a vector type the
  * loop vectoriser refuses ("instruction return type cannot be vectorized") */
@@ -250,11 +252,17 @@ MLT_HOT_INLINE void wf_shade_scalar(const SceneData* sc, __global float* st, __g
     int front = wi.z > 0.0f && wo_l.z > 0.0f;
     float bsdf_pdf = front && wo_l.z > 0.0f ? wo_l.z * MLT_INV_PI : 0.0f;
     V3 f = front ? v3_mul(c0, MLT_INV_PI * wo_l.z) : v3(0.0f, 0.0f, 0.0f);
-#if WF_CONDUCTOR
-    __global const Material* mt = &sc->materials[mat];
-    int delta = mt->type == MLT_BSDF_CONDUCTOR;
-#else
     int delta = 0;
+#if WF_CONDUCTOR || WF_DIELECTRIC
+    __global const Material* mt = &sc->materials[mat];
+#endif
+#if WF_CONDUCTOR
+    int is_cond = mt->type == MLT_BSDF_CONDUCTOR;
+    delta = delta || is_cond;
+#endif
+#if WF_DIELECTRIC
+    int is_diel = mt->type == MLT_BSDF_DIELECTRIC;
+    delta = delta || is_diel;
 #endif
     int shadow = go && !delta && ls_ok && v3_max(f) > 0.0f;
     V3 sr_o = v3_offset(sp, ng, dir);
@@ -274,23 +282,49 @@ MLT_HOT_INLINE void wf_shade_scalar(const SceneData* sc, __global float* st, __g
     V3 wo = v3(dx, dy, safe_sqrt(1.0f - dx * dx - dy * dy));
     float bs_pdf = wo.z > 0.0f ? wo.z * MLT_INV_PI : 0.0f;
     V3 weight = c0;
+    float bs_eta = 1.0f;
+#if WF_CONDUCTOR || WF_DIELECTRIC
+    V3 c1 = v3_g(mt->c1);
+#endif
 #if WF_CONDUCTOR
     /* conductor_sample: the mirror direction, weight fresnel_conductor * specular_reflectance */
-    V3 c1 = v3_g(mt->c1);
     V3 fc = wf_fresnel_conductor(wi.z, mt);
-    fc = v3(fc.x * c1.x, fc.y * c1.y, fc.z * c1.z);
-    wo = v3_sel(delta, v3(-wi.x, -wi.y, wi.z), wo);
-    bs_pdf = delta ? (wi.z > 0.0f ? 1.0f : 0.0f) : bs_pdf;
-    weight = v3_sel(delta, fc, c0);
+    wo = v3_sel(is_cond, v3(-wi.x, -wi.y, wi.z), wo);
+    bs_pdf = is_cond ? 1.0f : bs_pdf;
+    weight = v3_sel(is_cond, v3(fc.x * c1.x, fc.y * c1.y, fc.z * c1.z), weight);
 #endif
-    int bs_ok = wi.z > 0.0f && bs_pdf > 0.0f && v3_max(weight) > 0.0f;
+    int bs_ok = wi.z > 0.0f && bs_pdf > 0.0f;      /* diffuse, conductor */
+#if WF_DIELECTRIC
+    /* dielectric_sample: reflection with probability F (fresnel_dielectric), else refraction
+     * with weight specular_transmittance eta_ti^2 */
+    float u_lobe = WF_PICK(r + PSS_V_LOBE), ior = mt->ior;
+    int outside = wi.z >= 0.0f;
+    float rcp_eta = 1.0f / ior, eta_it = outside ? ior : rcp_eta, eta_ti = outside ? rcp_eta : ior;
+    float ct_sqr = 1.0f - sqr(eta_ti) * (1.0f - sqr(wi.z));      /* sqr: the same roundings */
+    float ci_d = mlt_fabs(wi.z), ct = safe_sqrt(ct_sqr);
+    float a_s = (-eta_it * ct + ci_d) / (eta_it * ct + ci_d), a_p = (-eta_it * ci_d + ct) / (eta_it * ci_d + ct);
+    float fr_d = ior == 1.0f ? 0.0f : ci_d == 0.0f ? 1.0f : 0.5f * (a_s * a_s + a_p * a_p);
+    float cos_t = outside ? -ct : ct;
+    int refl = u_lobe < fr_d;
+    V3 c2 = v3_g(mt->c2);
+    float t2 = eta_ti * eta_ti;
+    V3 wd = v3_sel(refl, v3(-wi.x, -wi.y, wi.z), v3(-eta_ti * wi.x, -eta_ti * wi.y, cos_t));
+    wo = v3_sel(is_diel, wd, wo);
+    bs_pdf = is_diel ? (refl ? fr_d : 1.0f - fr_d) : bs_pdf;
+    weight = v3_sel(is_diel, v3_sel(refl, c1, v3(c2.x * t2, c2.y * t2, c2.z * t2)), weight);
+    bs_eta = is_diel && !refl ? eta_it : 1.0f;
+    bs_ok = is_diel ? bs_pdf > 0.0f : bs_ok;
+#endif
+    bs_ok = bs_ok && v3_max(weight) > 0.0f;
     V3 wo_w = f3_world(fr, wo);
     V3 nbeta = v3(beta.x * weight.x, beta.y * weight.y, beta.z * weight.z);
     float beta_max = v3_max(nbeta);
-    float qrr = mlt_fmin(beta_max * eta * eta, 0.95f);
+    float neta = eta * bs_eta;
+    float qrr = mlt_fmin(beta_max * neta * neta, 0.95f);
     int rr = depth + 1u >= rr_depth;
     int survive = !rr || u_rr < qrr;
-    nbeta = rr ? v3(nbeta.x / qrr, nbeta.y / qrr, nbeta.z / qrr) : nbeta;
+    /* v3_sel, not ?: on V3 values (a branch and phis, which SLP packs into <2 x float>) */
+    nbeta = v3_sel(rr, v3(nbeta.x / qrr, nbeta.y / qrr, nbeta.z / qrr), nbeta);
     int live = go && bs_ok && survive && beta_max > 0.0f;
     V3 nro = v3_offset(sp, ng, wo_w);
     WF_ST(WF_S_L) = L.x; WF_ST(WF_S_L + 1) = L.y; WF_ST(WF_S_L + 2) = L.z;
@@ -301,7 +335,7 @@ MLT_HOT_INLINE void wf_shade_scalar(const SceneData* sc, __global float* st, __g
         WF_ST(WF_S_TMIN) = 0.0f; WF_ST(WF_S_TMAX) = MLT_INF;
         WF_ST(WF_S_BETA) = nbeta.x; WF_ST(WF_S_BETA + 1) = nbeta.y; WF_ST(WF_S_BETA + 2) = nbeta.z;
         WF_ST(WF_S_PREV_P) = sp.x; WF_ST(WF_S_PREV_P + 1) = sp.y; WF_ST(WF_S_PREV_P + 2) = sp.z;
-        WF_ST(WF_S_ETA) = eta * 1.0f; WF_ST(WF_S_PREV_PDF) = bs_pdf; WF_ST(WF_S_PREV_DELTA) = (float)delta;
+        WF_ST(WF_S_ETA) = neta; WF_ST(WF_S_PREV_PDF) = bs_pdf; WF_ST(WF_S_PREV_DELTA) = (float)delta;
     }
     (void)tmin; (void)tmax; (void)ro;
     V3 z3 = v3(0.0f, 0.0f, 0.0f);

@@ -374,7 +374,7 @@ WF_LAYOUT_DEFINES = tuple(
     + [(WF_WORDS_NAMES[kind], wf_offsets(kind)["WORDS"]) for kind in WF_LAYOUTS] + [("WF_AOS", 0), ("WF_BLOCK", 64)])
 WF_PROBE_DEFINES = WF_LAYOUT_DEFINES + (
     ("WF_ITEMS", 1), ("WF_HINT", 0), ("WF_DIFFUSE", 0), ("WF_SCALAR", 0), ("WF_CDF_STEPS", 1),
-    ("WF_SPHERES", 0), ("WF_CONDUCTOR", 0), ("WF_TRAFFIC_WORDS", 24))
+    ("WF_SPHERES", 0), ("WF_CONDUCTOR", 0), ("WF_DIELECTRIC", 0), ("WF_TRAFFIC_WORDS", 24))
 WF_CAMERA = Kernel(name="wf_camera", items=(
     SCENE, scalar("seed"), scalar("sample_base"), scalar("n", doc="paths"), outbuf("state", doc="path states")))
 WF_INTERSECT = Kernel(name="wf_intersect", items=(

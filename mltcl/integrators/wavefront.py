@@ -30,11 +30,11 @@ _WORDS = {kind: K.wf_offsets(kind)["WORDS"] for kind in K.WF_LAYOUTS}
 def scene_reason(packed, rfilter: str, manifold_nee: bool) -> Optional[str]:
     """None where the wavefront's kernels (path_wavefront.cl pwf_camera, path_wavefront.h
     wf_shade_scalar) cover the scene: the 8-wide BVH, a pinhole camera, triangles (and
-    spheres), none moving, every material a `diffuse` or a smooth `conductor` without
-    texture, opacity, normal map or twosided, only triangle area lights, the box filter, no
+    spheres), none moving, every material a `diffuse`, a smooth `conductor` or a smooth
+    `dielectric` without texture, opacity, normal map or twosided, only triangle area lights, the box filter, no
     manifold NEE; else why not, in words."""
     mats = packed.materials
-    diffuse, conductor = BSDF_PLUGINS["diffuse"].code, BSDF_PLUGINS["conductor"].code
+    diffuse, conductor, dielectric = (BSDF_PLUGINS[n].code for n in ("diffuse", "conductor", "dielectric"))
     checks = (
         (packed.bvh_width == 8, f"the BVH is {packed.bvh_width}-wide (packet traversal reads the 8-wide one)"),
         (not packed.has_motion, "the scene moves"),
@@ -43,10 +43,10 @@ def scene_reason(packed, rfilter: str, manifold_nee: bool) -> Optional[str]:
         (packed.env_light == NULL_INDEX, "the scene has an environment light"),
         (packed.n_lights > 0 and bool(np.all(packed.lights["type"][:packed.n_lights] == LIGHT["triangle"])),
          "a light is not a triangle area light"),
-        (bool(np.all((mats["type"] == diffuse) | (mats["type"] == conductor))),
-         "a BSDF is neither `diffuse` nor `conductor`"),
+        (bool(np.all(np.isin(mats["type"], (diffuse, conductor, dielectric)))),
+         "a BSDF is not `diffuse`, `conductor` or `dielectric`"),
         (bool(np.all(np.where(mats["type"] == diffuse, mats["tex0"], mats["tex1"]) == NULL_INDEX)),
-         "a diffuse reflectance or a conductor's specular_reflectance is a texture"),
+         "a diffuse reflectance or a specular_reflectance is a texture"),
         (bool(np.all((mats["flags"] & (MAT_FLAGS["twosided"] | MAT_FLAGS["normalmap"])) == 0)),
          "a BSDF is twosided or has a normal map"),
         (bool(np.all((mats["tex_normal"] == NULL_INDEX) & (mats["tex_opacity"] == NULL_INDEX)
@@ -88,7 +88,8 @@ def shade_defines(packed) -> dict:
     """The -D values of wf_shade_scalar for a qualifying scene: the light pick's steps and
     the kinds of surface it holds besides diffuse triangles."""
     return {"WF_CDF_STEPS": cdf_steps(packed.n_lights), "WF_SPHERES": int(packed.n_spheres > 0),
-            "WF_CONDUCTOR": int(bool(np.any(packed.materials["type"] == BSDF_PLUGINS["conductor"].code)))}
+            **{f"WF_{n.upper()}": int(bool(np.any(packed.materials["type"] == BSDF_PLUGINS[n].code)))
+               for n in ("conductor", "dielectric")}}
 
 
 class WavefrontPass(PixelPass):

@@ -44,7 +44,10 @@ VARIANTS = [("integrators/path.cl", {}, ""), ("integrators/mlt_side.cl", {}, "")
             ("integrators/aov.cl", {}, "")]
 # the wavefront path tracer (wavefront.py WavefrontPass.wf_defines), which runs the 8-wide
 # BVH of scenes without motion: diffuse triangles, and with spheres and conductors
-WF_SHADES = [{"WF_CDF_STEPS": 1, "WF_SPHERES": 0, "WF_CONDUCTOR": 0}, {"WF_CDF_STEPS": 3, "WF_SPHERES": 1, "WF_CONDUCTOR": 1}]
+WF_SHADES = [{"WF_CDF_STEPS": 1, "WF_SPHERES": 0, "WF_CONDUCTOR": 0, "WF_DIELECTRIC": 0},
+             {"WF_CDF_STEPS": 3, "WF_SPHERES": 1, "WF_CONDUCTOR": 1, "WF_DIELECTRIC": 0},
+             {"WF_CDF_STEPS": 2, "WF_SPHERES": 1, "WF_CONDUCTOR": 0, "WF_DIELECTRIC": 1},
+             {"WF_CDF_STEPS": 2, "WF_SPHERES": 0, "WF_CONDUCTOR": 1, "WF_DIELECTRIC": 1}]
 
 
 @pytest.mark.skipif(CLANG is None, reason="no clang on PATH (apt install clang-14)")

@@ -1,7 +1,7 @@
 """The wavefront path tracer (mltcl/integrators/wavefront.py, kernels/integrators/path_wavefront.cl)
 renders the megakernel's image bit for bit: several seeds, a sample count its units do not
-divide, a unit cut into several chunks, a render resumed from a checkpoint, spheres and
-conductors; the wavefront
+divide, a unit cut into several chunks, a render resumed from a checkpoint, spheres, conductors
+and dielectrics; the wavefront
 setting's rule (which renders qualify, auto / on / off) and its errors."""
 import os
 import subprocess
@@ -60,11 +60,31 @@ def _metal_spheres(tmp_path):
     return sc
 
 
-@pytest.mark.parametrize("name", ["ajar", "metal-spheres"])
-def test_spheres_and_conductors_equal_megakernel(device, name, tmp_path):
+def _glass_box(tmp_path):
+    """cbox with a glass cube (triangles, ior 1.5, a tinted transmittance) and a glass sphere
+    of ior 1.33 inside a mirror-free room"""
+    xml = open(os.path.join(ROOT, "scenes", "cbox.xml")).read()
+    glass = ('<bsdf type="dielectric" id="wf-glass"><float name="int_ior" value="1.5"/>'
+             '<rgb name="specular_transmittance" value="0.9, 0.8, 0.7"/></bsdf>'
+             '<bsdf type="dielectric" id="wf-water"><float name="int_ior" value="1.33"/></bsdf>'
+             '<shape type="cube"><transform name="to_world"><scale value="0.25"/><translate x="0.3" y="-0.6" z="0.2"/>'
+             '</transform><ref id="wf-glass"/></shape>'
+             '<shape type="sphere"><point name="center" x="-0.35" y="-0.55" z="-0.2"/><float name="radius" value="0.3"/>'
+             '<ref id="wf-water"/></shape>')
+    path = tmp_path / "glass-box.xml"
+    path.write_text(xml.replace("</scene>", glass + "</scene>"))
+    sc = mltcl.load_scene(str(path))
+    sc.camera.width, sc.camera.height = 40, 24
+    return sc
+
+
+@pytest.mark.parametrize("name", ["ajar", "metal-spheres", "cbox-spheres", "glass-box"])
+def test_spheres_and_delta_bsdfs_equal_megakernel(device, name, tmp_path):
     # ajar: a brass mirror sphere (material none, Fresnel term 1); metal-spheres: gold (the
-    # per-channel Fresnel term) and a sphere with flipped normals
-    sc = _metal_spheres(tmp_path) if name == "metal-spheres" else _scene("ajar")
+    # per-channel Fresnel term) and a sphere with flipped normals; cbox-spheres: a glass and
+    # a mirror sphere; glass-box: a glass cube of triangles and a water sphere
+    make = {"metal-spheres": _metal_spheres, "glass-box": _glass_box}.get(name)
+    sc = make(tmp_path) if make else _scene(name)
     a, b = _render(device, "on", scene=sc, spp=4), _render(device, "off", scene=sc, spp=4)
     assert a.stats["wavefront"] is True
     assert float(a.image.mean()) > 0.01
@@ -102,7 +122,8 @@ def _reason(device, name, **camera):
 def test_which_scenes_qualify(device):
     assert _reason(device, "cbox") is None
     assert _reason(device, "ajar") is None
-    assert "neither `diffuse` nor `conductor`" in _reason(device, "cbox-spheres")     # its glass
+    assert _reason(device, "cbox-spheres") is None
+    assert "not `diffuse`, `conductor` or `dielectric`" in _reason(device, "materials")
     assert "filter" in _reason(device, "cbox", rfilter="tent")
     assert "thin lens" in _reason(device, "cbox", kind="thinlens", aperture_radius=0.05)
     ctx = RenderContext(_scene("cbox", 8, 8), device)
@@ -114,7 +135,7 @@ def test_auto_uses_the_wavefront_where_it_qualifies(device):
         assert _render(device, "auto", spp=1).stats["wavefront"] is False
         return
     assert _render(device, "auto", spp=1).stats["wavefront"] is True
-    assert _render(device, "auto", spp=1, scene=_scene("cbox-spheres")).stats["wavefront"] is False
+    assert _render(device, "auto", spp=1, scene=_scene("materials")).stats["wavefront"] is False
     assert _render(device, "auto", spp=1, manifold_nee=True).stats["wavefront"] is False
 
 
@@ -137,13 +158,13 @@ def _packed_cbox():
 def test_setting_errors(device):
     with pytest.raises(ParameterError, match="wavefront must be auto, on or off"):
         _render(device, "sometimes", spp=1)
-    with pytest.raises(ParameterError, match="wavefront on: .*neither `diffuse` nor `conductor`"):
-        _render(device, "on", spp=1, scene=_scene("cbox-spheres", 8, 8))
+    with pytest.raises(ParameterError, match="wavefront on: .*not `diffuse`, `conductor` or `dielectric`"):
+        _render(device, "on", spp=1, scene=_scene("materials", 8, 8))
 
 
 def test_cli_wavefront_on_for_a_scene_that_does_not_qualify(tmp_path):
-    p = subprocess.run([sys.executable, "-m", "mltcl", "render", os.path.join(ROOT, "scenes", "cbox-spheres.xml"),
+    p = subprocess.run([sys.executable, "-m", "mltcl", "render", os.path.join(ROOT, "scenes", "materials.xml"),
                         "--spp", "1", "--wavefront", "on", "-q", "-o", str(tmp_path / "x.exr")],
                        cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert p.returncode != 0
-    assert "wavefront on" in p.stderr and "`conductor`" in p.stderr and "Traceback" not in p.stderr
+    assert "wavefront on" in p.stderr and "`dielectric`" in p.stderr and "Traceback" not in p.stderr
