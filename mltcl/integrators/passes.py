@@ -38,7 +38,8 @@ MANIFOLD_NEE = Setting("manifold_nee", bool, False, "manifold next-event estimat
                        "manifold, MIS with BSDF sampling)")
 #: the path tracer's wavefront (mltcl/integrators/wavefront.py): auto where the render qualifies
 WAVEFRONT = Setting("wavefront", str, "auto", "the wavefront path tracer, the megakernel's image: auto where "
-                    "the render qualifies (CPU devices, diffuse triangles, triangle lights, box filter), on "
+                    "the render qualifies (CPU devices, triangles and spheres, `diffuse` and smooth `conductor` "
+                    "and `dielectric` BSDFs, triangle lights, box filter), on "
                     "(an error where not), off (the megakernel)",
                     special=("auto", "on", "off"), must="auto, on or off", metavar="MODE")
 PATH_SETTINGS = COMMON + (MANIFOLD_NEE, WAVEFRONT)

@@ -123,15 +123,18 @@ SPEED_SNIPPET = r"""
 import json, sys, time, mltcl, mltcl.device
 sc = mltcl.load_scene(sys.argv[1], res=64)
 devices = mltcl.device.select_devices("all")
-mltcl.render(sc, integrator="path", spp=1, device=devices)     # both devices build their programs
+# path with the megakernel: the wavefront's many short launches, each waited for, do not
+# keep their solo speeds when the two devices share the cores (measured: pthread 0.63 s
+# and basic 0.91 s alone, 10 and 12 units together), and the scheduler is what this checks
+mltcl.render(sc, integrator="path", spp=1, device=devices, wavefront="off")     # both build their programs
 mltcl.render(sc, integrator="pssmlt", spp=1, chains=64, bootstrap=4096, device=devices)
 solo = {d.name: 0.0 for d in devices}
 for _ in range(2):                                              # interleaved: the same load for both
     for d in devices:
         t = time.perf_counter()
-        mltcl.render(sc, integrator="path", spp=128, seed=1, device=[d])
+        mltcl.render(sc, integrator="path", spp=128, seed=1, device=[d], wavefront="off")
         solo[d.name] += time.perf_counter() - t
-both = mltcl.render(sc, integrator="path", spp=1024, seed=1, device=devices, return_result=True)
+both = mltcl.render(sc, integrator="path", spp=1024, seed=1, device=devices, wavefront="off", return_result=True)
 shares = []
 for _ in range(3):
     mlt = mltcl.render(sc, integrator="pssmlt", spp=1, seed=1, chains=1024, bootstrap=1 << 20, device=devices,
