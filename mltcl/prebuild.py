@@ -99,6 +99,6 @@ class Prebuild:
             if spec is not None and spec.programs is not None:
                 scene_defines = {"MLT_HAS_MOTION": int(ol.animated), "MLT_BVH_WIDTH": default_bvh_width(dev)}
                 programs += [([entry], {**scene_defines, **defines}, launches)
-                             for entry, defines, launches in spec.programs(options, ol)]
+                             for entry, defines, launches in spec.programs(options, ol, dev)]
             out.append(programs)
         return out

@@ -11,7 +11,7 @@ from mltcl.integrators import units
 from mltcl.integrators.base import ProgressFn, RenderResult
 from mltcl.integrators.passes import PATH_SETTINGS, WAVEFRONT, PathSettings, PixelPass
 from mltcl.integrators.spec import IntegratorSpec, Stat
-from mltcl.integrators.wavefront import WavefrontPass, use_wavefront
+from mltcl.integrators.wavefront import ENTRY as WF_ENTRY, WavefrontPass, outline_defines, outline_launches, use_wavefront
 
 ENTRY = "integrators/path.cl"
 
@@ -37,12 +37,17 @@ def path_defines(manifold_nee, box: bool) -> dict:
     return d
 
 
-def path_programs(options, outline) -> list:
-    """IntegratorSpec.programs: path.cl, and the first launch of its kernel for the film's
-    filter (PixelPass: pixel sums for a box filter, else splat records) over the first
-    unit's pixels (a tile of the film), in work-groups of the launch's default size."""
+def path_programs(options, outline, device) -> list:
+    """IntegratorSpec.programs: path_wavefront.cl where the outline shows nothing against the
+    wavefront (wavefront.outline_defines) and its kernels' first launches, else path.cl and
+    the first launch of its kernel for the film's filter (PixelPass: pixel sums for a box
+    filter, else splat records) over the first unit's pixels (a tile of the film), in
+    work-groups of the launch's default size."""
     box = outline.rfilter == "box"
     first = min(outline.pixels, units.UNIT_SAMPLES)
+    wf = outline_defines(outline, options, device)
+    if wf is not None:
+        return [(WF_ENTRY, wf, outline_launches(first, first) if first else [])]
     launches = [(PATH_TRACE_PIXELS if box else PATH_TRACE_RECORDS, first, "auto")] if first else []
     return [(ENTRY, path_defines(options.get("manifold_nee"), box), launches)]
 

@@ -189,9 +189,9 @@ class IntegratorSpec:
     stats: Tuple[Stat, ...] = ()        # its own, besides COMMON_STATS
     summary: Optional[Callable] = None  # summary(stats) -> extra CLI lines
     rank: int = 100                     # place in listings (help, README): lowest first, then by name
-    #: programs(options, outline) -> [(entry, defines, launches)]: the programs a render
-    #: with the settings in ``options`` (a dict; a setting left out has its default) of a
-    #: scene of that mltcl.scene.load.Outline builds, without the scene's defines, and its
+    #: programs(options, outline, device) -> [(entry, defines, launches)]: the programs a
+    #: render on ``device`` with the settings in ``options`` (a dict; a setting left out has
+    #: its default) of a scene of that mltcl.scene.load.Outline builds, without the scene's defines, and its
     #: first launches ((kernel declaration, items) pairs; see device.program.warm_launch)
     #: (mltcl/prebuild.py starts them while the scene loads; None: none known)
     programs: Optional[Callable] = None

@@ -24,6 +24,7 @@ ENTRY = "integrators/path_wavefront.cl"
 NULL_INDEX = NULL["NULL_INDEX"]
 CHUNK = units.UNIT_SAMPLES      # paths per queue at most: a unit's paths are one queue
 _BLOCK = dict(K.WF_LAYOUT_DEFINES)["WF_BLOCK"]      # paths per block of the compaction
+PACKET = 16                     # rays per work-item of pwf_trace and pwf_shadow (geometry/bvh_packet.h MLT_PACKET_SIZE)
 _WORDS = {kind: K.wf_offsets(kind)["WORDS"] for kind in K.WF_LAYOUTS}
 
 
@@ -92,6 +93,41 @@ def shade_defines(packed) -> dict:
                for n in ("conductor", "dielectric")}}
 
 
+#: emissive triangles of a shape type with an area emitter, for the prebuild's guess of the
+#: light count (another type: a guess of 1; a wrong guess costs only a background build)
+_EMITTER_TRIANGLES = {"rectangle": 2, "cube": 12}
+_SHADE_BSDFS = ("diffuse", "conductor", "dielectric")
+
+
+def outline_defines(ol, options, device) -> Optional[dict]:
+    """The prebuild's guess (mltcl/prebuild.py) from a scene file's outline (scene.load.Outline),
+    before the scene is built: the wavefront's -D values where nothing in the outline is
+    against a wavefront render on ``device`` (scene_reason and use_wavefront decide at render
+    time), else None."""
+    kinds = {}
+    for tag, kind in ol.types:
+        kinds.setdefault(tag, set()).add(kind)
+    if (options.get("wavefront", "auto") == "off" or options.get("manifold_nee") or device_reason(device)
+            or ol.animated or ol.rfilter != "box" or kinds.get("sensor", set()) - {"perspective"}
+            or not kinds.get("bsdf", set()) <= set(_SHADE_BSDFS) or kinds.get("texture")
+            or kinds.get("emitter", set()) - {"area"} or not ol.emitter_shapes or "sphere" in ol.emitter_shapes):
+        return None
+    lights = sum(_EMITTER_TRIANGLES.get(t, 1) for t in ol.emitter_shapes)
+    return {**dict(K.WF_LAYOUT_DEFINES), "WF_CDF_STEPS": cdf_steps(lights),
+            "WF_SPHERES": int("sphere" in kinds.get("shape", ())),
+            **{f"WF_{n.upper()}": int(n in kinds.get("bsdf", ())) for n in _SHADE_BSDFS if n != "diffuse"}}
+
+
+def outline_launches(first: int, pixels: int) -> list:
+    """The wavefront's kernels over a first chunk of ``first`` paths of a unit of ``pixels``
+    pixels, as WavefrontPass launches them (the prebuild's warm-up shapes)."""
+    blocks = -(-first // _BLOCK)
+    packets = -(-first // PACKET)
+    return [(K.PWF_CAMERA, first, "auto"), (K.PWF_TRACE, packets, "auto"), (K.PWF_SHADE, first, "auto"),
+            (K.PWF_COUNT, blocks, "auto"), (K.PWF_SCAN, 1, "auto"), (K.PWF_LISTS, blocks, "auto"),
+            (K.PWF_GATHER, first, "auto"), (K.PWF_SHADOW, packets, "auto"), (K.PWF_ACCUMULATE, pixels, "auto")]
+
+
 class WavefrontPass(PixelPass):
     """PixelPass's box-filter units rendered by path_wavefront.cl, in chunks of at most
     CHUNK paths: per device state holds one chunk's queues and the radiance of the largest
@@ -149,7 +185,7 @@ class WavefrontPass(PixelPass):
                   count=count, cap=cap, state=q["state"])
         depth = 0
         while count:
-            self._run(st, K.PWF_TRACE, count, 16, state=q["state"], count=count, cap=cap, hits=q["hits"])
+            self._run(st, K.PWF_TRACE, count, PACKET, state=q["state"], count=count, cap=cap, hits=q["hits"])
             self._run(st, K.PWF_SHADE, count, state=q["state"], hits=q["hits"], count=count, cap=cap, depth=depth,
                       seed=self.seed, max_depth=self.max_depth, rr_depth=self.rr_depth, shadow=q["shadow"],
                       alive=q["alive"])
@@ -167,7 +203,7 @@ class WavefrontPass(PixelPass):
                 self._run(st, K.PWF_GATHER, live, state=q["state"], src=q["src"], counters=q["counters"], count=count,
                           cap=cap, next_state=q["next_state"])
             if n_shadow:
-                self._run(st, K.PWF_SHADOW, n_shadow, 16, shadow=q["shadow"], shadow_src=q["shadow_src"], dst=q["dst"],
+                self._run(st, K.PWF_SHADOW, n_shadow, PACKET, shadow=q["shadow"], shadow_src=q["shadow_src"], dst=q["dst"],
                           alive=q["alive"], count=n_shadow, cap=cap, next_state=q["next_state"],
                           radiance=q["radiance"])
             q["state"], q["next_state"] = q["next_state"], q["state"]

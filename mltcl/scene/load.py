@@ -96,6 +96,8 @@ class Outline:
     animated: bool              # a shape with an <animation> (moving geometry: MLT_HAS_MOTION)
     pixels: int = 0             # the film's width x height
     rfilter: str = ""           # the film's reconstruction filter
+    types: frozenset = frozenset()      # (tag, type) of every element with a type: ("bsdf", "diffuse"), ...
+    emitter_shapes: tuple = ()          # the type of every shape holding an emitter
 
 
 def outline(path, params=None) -> Outline:
@@ -103,14 +105,18 @@ def outline(path, params=None) -> Outline:
     render can start its kernel builds while the scene loads). Errors are the loader's."""
     top = read_scene_elements(parse_xml_file(os.fspath(path)), dict(params or {}))
     integrator = next((c.attrs.get("type") for c in top if c.tag == "integrator"), None)
-    triangles, animated = 0, False
+    triangles, animated, types, emitter_shapes = 0, False, set(), []
     stack = [(c, False) for c in top]      # (node, inside a shape)
     while stack:
         node, in_shape = stack.pop()
         in_shape |= node.tag == "shape"
         animated |= in_shape and node.tag == "animation"
         stack.extend((c, in_shape) for c in node.children)
+        if "type" in node.attrs:
+            types.add((node.tag, node.attrs["type"]))
         if node.tag == "shape":
+            if any(c.tag == "emitter" for c in node.children):
+                emitter_shapes.append(node.attrs.get("type", ""))
             for c in node.children:
                 if c.tag == "string" and c.attrs.get("name") == "filename":
                     triangles += _triangles_hint(node.path_of(c.attrs.get("value", "")))
@@ -126,7 +132,8 @@ def outline(path, params=None) -> Outline:
                 pass            # the loader reports it
         elif c.tag == "rfilter":
             rfilter = c.attrs.get("type", rfilter)
-    return Outline(integrator, triangles, animated, size["width"] * size["height"], rfilter)
+    return Outline(integrator, triangles, animated, size["width"] * size["height"], rfilter, frozenset(types),
+                   tuple(emitter_shapes))
 
 
 def _triangles_hint(path: str) -> int:

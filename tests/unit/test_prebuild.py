@@ -11,9 +11,12 @@ import pytest
 from mltcl import prebuild
 from mltcl.device import program as prog
 from mltcl.device import select_device
-from mltcl.device.kernel_args import PATH_TRACE_PIXELS, PATH_TRACE_RECORDS
+from mltcl.device.kernel_args import PATH_TRACE_PIXELS, PATH_TRACE_RECORDS, PWF_KERNELS
 from mltcl.errors import DeviceError
+from mltcl.integrators import wavefront as W
+from mltcl.integrators.passes import PathSettings
 from mltcl.integrators.path import ENTRY, path_defines
+from mltcl.integrators.units import UNIT_SAMPLES
 from mltcl.render_context import RenderContext
 from mltcl.scene import load_scene
 from mltcl.scene.load import outline
@@ -57,7 +60,9 @@ def test_outline_reads_integrator_triangles_and_motion(tmp_path):
         '<scene version="3.0.0"><sensor type="perspective"><film type="hdrfilm">'
         '<integer name="width" value="$w"/><integer name="height" value="30"/><rfilter type="box"/></film>'
         '</sensor><shape type="ply"><string name="filename" value="m.ply"/></shape></scene>')
-    assert outline(str(tmp_path / "still.xml"), {"w": "20"}) == type(ol)(None, 7, False, 600, "box")
+    still = outline(str(tmp_path / "still.xml"), {"w": "20"})
+    assert still == type(ol)(None, 7, False, 600, "box", frozenset({("sensor", "perspective"), ("film", "hdrfilm"),
+                                                                 ("rfilter", "box"), ("shape", "ply")}), ())
 
 
 def test_a_build_of_a_program_in_flight_waits_for_it(device, monkeypatch):
@@ -72,21 +77,46 @@ def test_a_build_of_a_program_in_flight_waits_for_it(device, monkeypatch):
     assert os.listdir(os.environ["MLTCL_CACHE_DIR"])  # its binary cached once it was done
 
 
-def test_start_builds_what_the_path_tracer_asks_for(device, monkeypatch):
+def _prebuilt(monkeypatch, scene, options):
+    """(builds, launches, device) of a Prebuild of a path render of scenes/<scene>.xml"""
     builds, launches = [], []
     real_build, real_launch = prog.build_source, prog.warm_launch
     monkeypatch.setattr(prog, "build_source", lambda d, src, opts, **k: builds.append(opts) or real_build(d, src, opts, **k))
     monkeypatch.setattr(prog, "warm_launch", lambda *a: launches.append(a[2:]) or real_launch(*a))
-    path = os.path.join(ROOT, "scenes", "cbox.xml")
-    pre = prebuild.Prebuild(None, path, integrator="path", options={})
+    pre = prebuild.Prebuild(None, os.path.join(ROOT, "scenes", f"{scene}.xml"), integrator="path", options=options)
     dev, = pre.devices()
     pre.thread.join()
-    assert len(builds) == 1                           # cbox: no BVH build kernel
-    ctx = RenderContext(load_scene(path), dev)
+    return builds, launches, dev
+
+
+@pytest.mark.parametrize("scene,options", [("cbox", {"wavefront": "off"}), ("materials", {})])
+def test_start_builds_what_the_path_megakernel_asks_for(device, monkeypatch, scene, options):
+    # the megakernel: asked for, or the outline shows what the wavefront does not cover
+    # (materials.xml: rough and layered BSDFs, textures)
+    builds, launches, dev = _prebuilt(monkeypatch, scene, options)
+    assert len(builds) == 1                           # no BVH build kernel
+    ctx = RenderContext(load_scene(os.path.join(ROOT, "scenes", f"{scene}.xml")), dev)
     ctx.program(ENTRY, path_defines(False, ctx.rfilter == "box"))     # the prebuilt program: no build
     assert len(builds) == 1
     kernel = PATH_TRACE_PIXELS if ctx.rfilter == "box" else PATH_TRACE_RECORDS
-    assert launches == [(kernel, ctx.packed.width * ctx.packed.height, "auto")]
+    assert launches == [(kernel, min(ctx.packed.width * ctx.packed.height, UNIT_SAMPLES), "auto")]
+
+
+@pytest.mark.parametrize("scene", ["cbox", "ajar", "glass-ball"])
+def test_start_builds_what_the_wavefront_asks_for(device, monkeypatch, scene):
+    # diffuse triangles (cbox); spheres and a conductor (ajar); a dielectric (glass-ball)
+    builds, launches, dev = _prebuilt(monkeypatch, scene, {})
+    ctx = RenderContext(load_scene(os.path.join(ROOT, "scenes", f"{scene}.xml")), dev)
+    if W.device_reason(dev) is not None:              # a GPU: the megakernel
+        assert launches[0][0] in (PATH_TRACE_PIXELS, PATH_TRACE_RECORDS)
+        return
+    assert len(builds) == 1
+    wf = W.WavefrontPass(ctx, PathSettings(spp=1), path_defines(False, True))
+    ctx.program(W.ENTRY, wf.wf_defines)               # the prebuilt program: no build
+    assert len(builds) == 1
+    first = min(ctx.packed.width * ctx.packed.height, UNIT_SAMPLES)
+    assert launches == W.outline_launches(first, first)
+    assert {k for k, *_ in launches} == set(PWF_KERNELS)
 
 
 def test_a_device_error_comes_from_devices():
