@@ -1,7 +1,8 @@
 /* The wavefront path tracer for the scenes mltcl/integrators/wavefront.py qualifies
  * (triangles and spheres without motion or normal maps, diffuse and smooth conductor and
  * dielectric BSDFs without textures, triangle area lights, the box filter): path_li (integrators/path.h) split into kernels over a queue of
- * paths, each path's radiance bit for bit the megakernel's and the pixel sums those of
+ * paths, each path's radiance bit for bit the megakernel's (but where a ray meets the edge
+ * two triangles share: mltcl/integrators/wavefront.py) and the pixel sums those of
  * path_trace_pixels. A launch's paths, rendered in chunks of at most cap (one queue each), are the samples [sample_base, sample_base + spp) of
  * the pixels [pixel_base, pixel_base + pixel_count): path p is sample sample_base + p /
  * pixel_count of pixel pixel_base + p % pixel_count, its radiance at radiance[3 p ..].

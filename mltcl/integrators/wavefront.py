@@ -1,7 +1,11 @@
 """The path tracer as a wavefront (kernels/integrators/path_wavefront.cl) for the scenes its
 scalar shade covers: a pass of mltcl/integrators/units.py with PixelPass's units (the same
 tiles, samples per unit, seeds and pixel sums), so its image, checkpoints and cluster tasks
-are the megakernel's bit for bit. A unit's paths go through queues of at most CHUNK paths;
+are the megakernel's bit for bit, but for a ray through an edge two triangles share: both
+are hit at the same t, and which one is reported depends on the order the traversals reach
+their leaves (tests/unit/test_bvh_packet.py), so the hit point may differ in its last bits
+(ajar, 256 x 256 at 16 spp: 2 pixels of 65536, by at most 2.4e-7). A unit's paths go
+through queues of at most CHUNK paths;
 per vertex the host reads two counters (paths left, shadow rays), nothing else; the
 compaction keeps the paths' order."""
 from __future__ import annotations

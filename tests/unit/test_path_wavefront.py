@@ -1,7 +1,8 @@
 """The wavefront path tracer (mltcl/integrators/wavefront.py, kernels/integrators/path_wavefront.cl)
 renders the megakernel's image bit for bit: several seeds, a sample count its units do not
 divide, a unit cut into several chunks, a render resumed from a checkpoint, spheres, conductors
-and dielectrics; the wavefront
+and dielectrics (at these sizes no ray meets an edge two triangles share, where the
+traversals may report either triangle: wavefront.py); the wavefront
 setting's rule (which renders qualify, auto / on / off) and its errors."""
 import os
 import subprocess
