@@ -42,6 +42,10 @@
 #include "integrators/path.h"
 #include "integrators/path_wavefront.h"
 
+#if WF_PACKET != MLT_PACKET_SIZE
+#error "the host's rays per packet (-D WF_PACKET, mltcl/device/kernel_args.py) are not geometry/bvh_packet.h's"
+#endif
+
 /* Camera rays of the launch's paths [first, first + count) into queue places [0, count):
  * path_sample's film position and camera_ray for a pinhole camera, in scalars for the
  * work-item vectoriser (path_wavefront.h's V3; the same operations, so the same rays) */

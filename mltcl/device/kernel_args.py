@@ -371,7 +371,8 @@ def wf_offsets(kind: str) -> dict:
 #: -D values of the layouts: WF_<kind>_<field> (first word), WF_<...>_WORDS, and the SoA order
 WF_LAYOUT_DEFINES = tuple(
     [(f"WF_{kind}_{f}", w) for kind in WF_LAYOUTS for f, w in wf_offsets(kind).items() if f != "WORDS"]
-    + [(WF_WORDS_NAMES[kind], wf_offsets(kind)["WORDS"]) for kind in WF_LAYOUTS] + [("WF_AOS", 0), ("WF_BLOCK", 64)])
+    + [(WF_WORDS_NAMES[kind], wf_offsets(kind)["WORDS"]) for kind in WF_LAYOUTS] + [("WF_AOS", 0), ("WF_BLOCK", 64)]
+    + [("WF_PACKET", 16)])       # rays per pwf_trace / pwf_shadow work-item: geometry/bvh_packet.h's float16 lanes
 WF_PROBE_DEFINES = WF_LAYOUT_DEFINES + (
     ("WF_ITEMS", 1), ("WF_HINT", 0), ("WF_DIFFUSE", 0), ("WF_SCALAR", 0), ("WF_CDF_STEPS", 1),
     ("WF_SPHERES", 0), ("WF_CONDUCTOR", 0), ("WF_DIELECTRIC", 0), ("WF_TRAFFIC_WORDS", 24))

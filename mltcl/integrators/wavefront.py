@@ -28,7 +28,7 @@ ENTRY = "integrators/path_wavefront.cl"
 NULL_INDEX = NULL["NULL_INDEX"]
 CHUNK = units.UNIT_SAMPLES      # paths per queue at most: a unit's paths are one queue
 _BLOCK = dict(K.WF_LAYOUT_DEFINES)["WF_BLOCK"]      # paths per block of the compaction
-PACKET = 16                     # rays per work-item of pwf_trace and pwf_shadow (geometry/bvh_packet.h MLT_PACKET_SIZE)
+PACKET = dict(K.WF_LAYOUT_DEFINES)["WF_PACKET"]     # rays per work-item of pwf_trace and pwf_shadow
 _WORDS = {kind: K.wf_offsets(kind)["WORDS"] for kind in K.WF_LAYOUTS}
 
 
