@@ -29,6 +29,8 @@ NULL_INDEX = NULL["NULL_INDEX"]
 CHUNK = units.UNIT_SAMPLES      # paths per queue at most: a unit's paths are one queue
 _BLOCK = dict(K.WF_LAYOUT_DEFINES)["WF_BLOCK"]      # paths per block of the compaction
 PACKET = dict(K.WF_LAYOUT_DEFINES)["WF_PACKET"]     # rays per work-item of pwf_trace and pwf_shadow
+#: the BSDFs wf_shade_scalar covers: diffuse always, each other one under -D WF_<NAME>
+_SHADE_BSDFS = ("diffuse", "conductor", "dielectric")
 _WORDS = {kind: K.wf_offsets(kind)["WORDS"] for kind in K.WF_LAYOUTS}
 
 
@@ -39,7 +41,7 @@ def scene_reason(packed, rfilter: str, manifold_nee: bool) -> Optional[str]:
     `dielectric` without texture, opacity, normal map or twosided, only triangle area lights, the box filter, no
     manifold NEE; else why not, in words."""
     mats = packed.materials
-    diffuse, conductor, dielectric = (BSDF_PLUGINS[n].code for n in ("diffuse", "conductor", "dielectric"))
+    diffuse = BSDF_PLUGINS["diffuse"].code
     checks = (
         (packed.bvh_width == 8, f"the BVH is {packed.bvh_width}-wide (packet traversal reads the 8-wide one)"),
         (not packed.has_motion, "the scene moves"),
@@ -48,7 +50,7 @@ def scene_reason(packed, rfilter: str, manifold_nee: bool) -> Optional[str]:
         (packed.env_light == NULL_INDEX, "the scene has an environment light"),
         (packed.n_lights > 0 and bool(np.all(packed.lights["type"][:packed.n_lights] == LIGHT["triangle"])),
          "a light is not a triangle area light"),
-        (bool(np.all(np.isin(mats["type"], (diffuse, conductor, dielectric)))),
+        (bool(np.all(np.isin(mats["type"], [BSDF_PLUGINS[n].code for n in _SHADE_BSDFS]))),
          "a BSDF is not `diffuse`, `conductor` or `dielectric`"),
         (bool(np.all(np.where(mats["type"] == diffuse, mats["tex0"], mats["tex1"]) == NULL_INDEX)),
          "a diffuse reflectance or a specular_reflectance is a texture"),
@@ -94,13 +96,12 @@ def shade_defines(packed) -> dict:
     the kinds of surface it holds besides diffuse triangles."""
     return {"WF_CDF_STEPS": cdf_steps(packed.n_lights), "WF_SPHERES": int(packed.n_spheres > 0),
             **{f"WF_{n.upper()}": int(bool(np.any(packed.materials["type"] == BSDF_PLUGINS[n].code)))
-               for n in ("conductor", "dielectric")}}
+               for n in _SHADE_BSDFS if n != "diffuse"}}
 
 
 #: emissive triangles of a shape type with an area emitter, for the prebuild's guess of the
 #: light count (another type: a guess of 1; a wrong guess costs only a background build)
 _EMITTER_TRIANGLES = {"rectangle": 2, "cube": 12}
-_SHADE_BSDFS = ("diffuse", "conductor", "dielectric")
 
 
 def outline_defines(ol, options, device) -> Optional[dict]:
