@@ -78,10 +78,11 @@ def test_freed_memory_is_reused_without_page_faults():
     env["PYTHONPATH"] = ROOT + os.pathsep + os.environ.get("PYTHONPATH", "")
 
     def faults(mode):
-        # the fewest of three fresh processes: a process whose heap cannot grow in place
-        # (sbrk refused next to a mapping) gets that block by mmap whatever the setting
+        # the fewest of eight fresh processes: a process whose heap cannot grow in place
+        # (sbrk refused next to a mapping) gets that block by mmap whatever the setting, and
+        # three were too few (a fresh-clone CI run at 2c927f8: direct 0, on 5121 faults)
         return min(int(subprocess.run([sys.executable, "-c", REUSE, mode], check=True, env=env, cwd=ROOT,
-                                      capture_output=True, text=True).stdout) for _ in range(3))
+                                      capture_output=True, text=True).stdout) for _ in range(8))
 
     # where this process's malloc ignores glibc's mallopt (another allocator preloaded, a
     # sandbox's memory layout: CI machines at 6742664 and a704019 saw 5121 faults both ways)
