@@ -74,15 +74,17 @@ print(resource.getrusage(resource.RUSAGE_SELF).ru_minflt - f0)
 def test_freed_memory_is_reused_without_page_faults():
     # glibc's default mmaps a 20 MiB array afresh (a fault per 4 KiB page); kept, the
     # memory of a freed one serves the next
-    env = {k: v for k, v in os.environ.items() if k not in ("GLIBC_TUNABLES", "MALLOC_MMAP_THRESHOLD_")}
+    # without the variables malloc_keeps_freed_memory defers to (dask's nanny, started by
+    # the cluster tests in the same pytest worker, sets MALLOC_TRIM_THRESHOLD_ in os.environ)
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("GLIBC_TUNABLES", "MALLOC_MMAP_THRESHOLD_", "MALLOC_TRIM_THRESHOLD_")}
     env["PYTHONPATH"] = ROOT + os.pathsep + os.environ.get("PYTHONPATH", "")
 
     def faults(mode):
-        # the fewest of eight fresh processes: a process whose heap cannot grow in place
-        # (sbrk refused next to a mapping) gets that block by mmap whatever the setting, and
-        # three were too few (a fresh-clone CI run at 2c927f8: direct 0, on 5121 faults)
+        # the fewest of three fresh processes: a process whose heap cannot grow in place
+        # (sbrk refused next to a mapping) gets that block by mmap whatever the setting
         return min(int(subprocess.run([sys.executable, "-c", REUSE, mode], check=True, env=env, cwd=ROOT,
-                                      capture_output=True, text=True).stdout) for _ in range(8))
+                                      capture_output=True, text=True).stdout) for _ in range(3))
 
     # where this process's malloc ignores glibc's mallopt (another allocator preloaded, a
     # sandbox's memory layout: CI machines at 6742664 and a704019 saw 5121 faults both ways)
